@@ -1,0 +1,16 @@
+# brdfmap_core: all numerics. Depends on Eigen and the standard library only: no HTTP, JSON,
+# images or logging. Each sub-folder lists its own sources.
+set(BRDFMAP_CORE_SOURCES)
+foreach(part math table formats synth model fit render)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${part}/sources.cmake)
+endforeach()
+list(TRANSFORM BRDFMAP_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+
+add_library(brdfmap_core STATIC ${BRDFMAP_CORE_SOURCES})
+target_include_directories(brdfmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brdfmap_core PUBLIC Eigen3::Eigen Threads::Threads
+                                   PRIVATE brdfmap_warnings)
+
+# brdfmap_image: image files (PNG, EXR, HDR) and plots through OpenImageIO. Kept apart so the
+# numerical core and its tests never link OpenImageIO.
+add_subdirectory(image)

@@ -1,0 +1,59 @@
+// Options of the MAP-EM fit (METHOD.md section 2). Every field has a documented default;
+// `validate()` throws InvalidArgument naming the field when a value is out of range.
+#pragma once
+
+#include <string>
+
+namespace brdfmap {
+
+/// How cells of the observed distribution d(theta_h, phi_h) without any sample are treated.
+enum class MissingMode {
+  prior,  ///< the paper: missing cells count as zeros, the Dirichlet prior fills the hole
+  em,     ///< EM for incomplete data: missing cells are left out of the likelihood / imputed
+  both,   ///< EM for incomplete data and the Dirichlet prior together
+};
+
+/// Which microfacet density family is fitted.
+enum class DensityForm {
+  separable,    ///< the paper: p = rho_s u(theta) v(phi)
+  slope_space,  ///< constrained mixtures over rotated slope space, p = q(x, y) / cos^3 theta
+};
+
+/// Candidate range of the Fresnel reflectance at normal incidence R_s.
+enum class FresnelRange { metal, dielectric, automatic };
+
+/// Preset that sets grid resolutions, M, N and iteration caps together.
+enum class Quality { draft, standard, high };
+
+struct FitOptions {
+  Quality quality = Quality::standard;
+  int m_components = 16;         ///< M, components of u(theta)
+  int n_components = 16;         ///< N, components of v(phi)
+  MissingMode missing_mode = MissingMode::both;
+  DensityForm density_form = DensityForm::separable;
+  double prior_weight = 1.0;     ///< w_u, strength of the Dirichlet prior on u (eq. 19)
+  FresnelRange fresnel_range = FresnelRange::automatic;
+  double phi_period = 6.283185307179586;  ///< 2 pi, or pi for half-turn-symmetric materials
+  bool per_channel_lobe = false; ///< one lobe shape per channel instead of a shared one
+  bool printed_appendix_update = false;  ///< reproduce the paper's typo (tests/benchmarks only)
+  int theta_bins = 0;            ///< (theta_h) grid resolution; 0 = from the quality preset
+  int phi_bins = 0;              ///< (phi_h) grid resolution; 0 = from the quality preset
+  int max_outer_iterations = 0;  ///< 0 = from the quality preset
+  int max_inner_iterations = 0;  ///< 0 = from the quality preset
+  double tolerance = 0.0;        ///< relative change that stops the outer loop; 0 = preset
+
+  /// Throws InvalidArgument naming the offending field.
+  void validate() const;
+};
+
+const char* to_string(MissingMode mode);
+const char* to_string(DensityForm form);
+const char* to_string(FresnelRange range);
+const char* to_string(Quality quality);
+/// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
+MissingMode parse_missing_mode(const std::string& text);
+DensityForm parse_density_form(const std::string& text);
+FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "dielectric", "auto"
+Quality parse_quality(const std::string& text);
+
+}  // namespace brdfmap

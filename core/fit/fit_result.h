@@ -1,0 +1,64 @@
+// Value types of a finished fit: every parameter, the options used and diagnostics.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fit/fit_options.h"
+#include "math/conventions.h"
+
+namespace brdfmap {
+
+/// A constrained Gaussian mixture (METHOD.md eq. 7-10): component k (1-based) has mean
+/// offset + spacing * k and standard deviation spacing; weights are >= 0 and sum to 1.
+/// period > 0 makes the components wrapped (periodic) with that period; 0 = not periodic.
+struct MixtureParameters {
+  std::vector<double> weights;
+  double offset = 0.0;   ///< Gamma (for u) or Lambda (for v), radians or slope units
+  double spacing = 0.1;  ///< tau (for u) or sigma (for v)
+  double period = 0.0;
+};
+
+/// One microfacet density p(h).
+///  separable:   p = rho_s * u(theta_h) * v(phi_h)                         (the paper, eq. 5)
+///  slope_space: p = rho_s * u(x) * v(y) / cos^3 theta_h, with x = tan theta_h cos(phi_h - phi0),
+///               y = tan theta_h sin(phi_h - phi0)
+struct DensityParameters {
+  DensityForm form = DensityForm::separable;
+  double rho_s = 1.0;
+  MixtureParameters u;
+  MixtureParameters v;
+  double phi0 = 0.0;  ///< slope-space rotation (radians); unused for the separable form
+};
+
+/// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (METHOD.md eq. 1).
+struct FitParameters {
+  Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
+  Rgb fresnel_r0{0.04, 0.04, 0.04};  ///< R_s of Schlick's Fresnel (eq. 3) per channel
+  /// One density shared by all channels, or three (one per channel) when fitted per channel.
+  std::vector<DensityParameters> lobes;
+};
+
+enum class FitStatus { converged, iteration_cap, failed };
+const char* to_string(FitStatus status);
+
+struct FitDiagnostics {
+  FitStatus status = FitStatus::failed;
+  std::string reason;                  ///< why it failed or stopped; empty when converged
+  int outer_iterations = 0;
+  int inner_iterations = 0;            ///< total over all outer iterations
+  std::vector<double> objective_trace; ///< MAP objective (eq. 20) after each inner iteration
+  std::map<std::string, double> timings_seconds;  ///< per stage: "diffuse", "binning", "em", ...
+  std::vector<std::string> notes;      ///< e.g. "R_s of channel r left the metal range"
+  std::size_t observed_samples = 0;
+  std::size_t missing_samples = 0;
+};
+
+struct FitResult {
+  FitParameters parameters;
+  FitOptions options;  ///< the options actually used (preset values resolved)
+  FitDiagnostics diagnostics;
+};
+
+}  // namespace brdfmap

@@ -1,0 +1,2 @@
+// Placeholder translation unit until the image layer lands.
+namespace brdfmap {}

@@ -1,0 +1,3 @@
+# Sources of core/model, listed explicitly. Paths relative to core/.
+list(APPEND BRDFMAP_CORE_SOURCES
+)

@@ -1,0 +1,4 @@
+# Sources of core/table, listed explicitly. Paths relative to core/.
+list(APPEND BRDFMAP_CORE_SOURCES
+  table/brdf_table.cpp
+)

@@ -1,0 +1,5 @@
+add_subdirectory(json)
+add_subdirectory(cli)
+if(BRDFMAP_BUILD_SERVER)
+  add_subdirectory(daemon)
+endif()

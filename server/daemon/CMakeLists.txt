@@ -1,0 +1,1 @@
+# brdfmapd: the HTTP fitting service (added by the service work).
