@@ -1,0 +1,2 @@
+// Placeholder translation unit; replaced by the real table_io implementation.
+namespace brdfmap {}
