@@ -1,0 +1,132 @@
+#include "render/sphere_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "math/errors.h"
+
+namespace brdfmap {
+
+void RenderOptions::validate() const {
+  if (size < 1 || size > 8192) {
+    throw InvalidArgument("render option size: expected 1..8192 pixels, got " +
+                          std::to_string(size));
+  }
+  if (!std::isfinite(tangent_angle)) {
+    throw InvalidArgument("render option tangent_angle: expected a finite angle");
+  }
+  if (threads < 0 || threads > 256) {
+    throw InvalidArgument("render option threads: expected 0..256, got " + std::to_string(threads));
+  }
+}
+
+std::optional<Rgb> shade_sphere_point(const BrdfFunction& brdf,
+                                      const std::vector<DirectionalLight>& lights,
+                                      const SurfaceFrame& frame) {
+  Rgb sum{0.0, 0.0, 0.0};
+  const Vec3 view_local = frame.to_local(Vec3{0.0, 0.0, 1.0});
+  // Exactly at the limb the view is tangent to the surface: the BRDF is undefined there and
+  // the projected area is zero, so the pixel is black rather than a hole.
+  if (view_local.z <= 0.0) return sum;
+  for (const DirectionalLight& light : lights) {
+    const Vec3 light_local = frame.to_local(light.direction);
+    const double cos_theta_i = light_local.z;
+    // Below the local horizon the light does not reach the surface point.
+    if (cos_theta_i <= 0.0) continue;
+    const std::optional<Rgb> f_r = brdf.evaluate(light_local, view_local);
+    if (!f_r) return std::nullopt;
+    const double weight = light.solid_angle * cos_theta_i;
+    for (int c = 0; c < 3; ++c) sum[c] += (*f_r)[c] * light.radiance[c] * weight;
+  }
+  return sum;
+}
+
+namespace {
+
+/// Shades one image row into `image` (rows are disjoint, so no locking is needed).
+void shade_row(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+               const RenderOptions& options, int row, RenderImage& image) {
+  const double y = pixel_center_y(row, image.size);
+  for (int column = 0; column < image.size; ++column) {
+    const double x = pixel_center_x(column, image.size);
+    const std::optional<SurfaceFrame> frame = sphere_surface_frame(x, y, options.tangent_angle);
+    if (!frame) continue;
+    const std::size_t i = image.index(row, column);
+    image.on_sphere[i] = 1;
+    const std::optional<Rgb> value = shade_sphere_point(brdf, lights, *frame);
+    if (!value) {
+      image.hole[i] = 1;
+      continue;
+    }
+    for (int c = 0; c < 3; ++c) image.rgb[3 * i + c] = static_cast<float>((*value)[c]);
+  }
+}
+
+}  // namespace
+
+RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+                          const RenderOptions& options) {
+  options.validate();
+  validate_lights(lights);
+  RenderImage image;
+  image.size = options.size;
+  const std::size_t pixels = static_cast<std::size_t>(options.size) * options.size;
+  image.rgb.assign(3 * pixels, 0.0f);
+  image.on_sphere.assign(pixels, 0);
+  image.hole.assign(pixels, 0);
+
+  int thread_count = options.threads;
+  if (thread_count == 0) thread_count = static_cast<int>(std::thread::hardware_concurrency());
+  // hardware_concurrency() may report 0 when unknown; more threads than rows would idle.
+  thread_count = std::clamp(thread_count, 1, options.size);
+
+  // Rows are handed out one at a time so the short rows near the poles balance the long ones.
+  std::atomic<int> next_row{0};
+  std::atomic<bool> stop{false};
+  bool cancelled = false;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&]() {
+    try {
+      for (;;) {
+        if (stop.load()) return;
+        const int row = next_row.fetch_add(1);
+        if (row >= options.size) return;
+        if (options.keep_going && !options.keep_going()) {
+          std::lock_guard<std::mutex> lock(failure_mutex);
+          cancelled = true;
+          stop = true;
+          return;
+        }
+        shade_row(brdf, lights, options, row, image);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      stop = true;
+    }
+  };
+  if (thread_count == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(thread_count));
+    for (int t = 0; t < thread_count; ++t) pool.emplace_back(worker);
+    for (auto& thread : pool) thread.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  if (cancelled) throw Cancelled("render cancelled by its caller");
+
+  for (std::size_t i = 0; i < pixels; ++i) {
+    image.covered_pixels += image.on_sphere[i];
+    image.hole_pixels += image.hole[i];
+  }
+  return image;
+}
+
+}  // namespace brdfmap
