@@ -1,3 +1,8 @@
 # Pure numerics: brdfmap_core only (no OpenImageIO).
 brdfmap_add_test(test_render SOURCES test_sphere_renderer.cpp test_environment_lights.cpp
                  LIBS brdfmap_core)
+
+# Image files and plots: brdfmap_image, plus OpenImageIO itself to read the files back.
+pkg_check_modules(OIIO_TESTS REQUIRED IMPORTED_TARGET OpenImageIO)
+brdfmap_add_test(test_render_image SOURCES test_image_io.cpp
+                 LIBS brdfmap_image PkgConfig::OIIO_TESTS)
