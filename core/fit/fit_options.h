@@ -25,13 +25,18 @@ enum class FresnelRange { metal, dielectric, automatic };
 /// Preset that sets grid resolutions, M, N and iteration caps together.
 enum class Quality { draft, standard, high };
 
+/// All options of fit_brdf(). A value of 0 in the integer/tolerance fields means "take it from
+/// the quality preset" (see resolve_quality_preset()); the presets are documented in the README.
 struct FitOptions {
   Quality quality = Quality::standard;
-  int m_components = 16;         ///< M, components of u(theta)
-  int n_components = 16;         ///< N, components of v(phi)
-  MissingMode missing_mode = MissingMode::both;
-  DensityForm density_form = DensityForm::separable;
-  double prior_weight = 1.0;     ///< w_u, strength of the Dirichlet prior on u (eq. 19)
+  int m_components = 0;          ///< M, components of u(theta) (or u(x)); 0 = preset
+  int n_components = 0;          ///< N, components of v(phi) (or v(y)); 0 = preset
+  MissingMode missing_mode = MissingMode::em;
+  DensityForm density_form = DensityForm::slope_space;
+  /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
+  /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
+  /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
+  double prior_weight = 0.05;
   FresnelRange fresnel_range = FresnelRange::automatic;
   double phi_period = 6.283185307179586;  ///< 2 pi, or pi for half-turn-symmetric materials
   bool per_channel_lobe = false; ///< one lobe shape per channel instead of a shared one
@@ -45,6 +50,10 @@ struct FitOptions {
   /// Throws InvalidArgument naming the offending field.
   void validate() const;
 };
+
+/// Validates `options` and returns a copy where every "0 = from the preset" field holds the
+/// value of its quality preset (draft / standard / high, documented in the README).
+FitOptions resolve_quality_preset(const FitOptions& options);
 
 const char* to_string(MissingMode mode);
 const char* to_string(DensityForm form);

@@ -1,3 +1,5 @@
 # Sources of core/math, listed explicitly. Paths relative to core/.
 list(APPEND BRDFMAP_CORE_SOURCES
+  math/constrained_gmm.cpp
+  math/quadrature.cpp
 )

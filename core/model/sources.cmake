@@ -1,3 +1,7 @@
 # Sources of core/model, listed explicitly. Paths relative to core/.
 list(APPEND BRDFMAP_CORE_SOURCES
+  model/microfacet_density.cpp
+  model/shadowing_table.cpp
+  model/fitted_brdf.cpp
+  model/reconstruct_table.cpp
 )

@@ -1,0 +1,141 @@
+// FitOptions: validation, names of the enumerations and the quality presets.
+#include "fit/fit_options.h"
+
+#include <cmath>
+#include <string>
+
+#include "math/conventions.h"
+#include "math/errors.h"
+
+namespace brdfmap {
+
+namespace {
+
+void require(bool condition, const std::string& field, const std::string& expected) {
+  if (!condition) throw InvalidArgument("fit option '" + field + "': expected " + expected);
+}
+
+/// Values one quality preset fills in.
+struct Preset {
+  int m_components;
+  int n_components;
+  int theta_bins;
+  int phi_bins;
+  int max_outer_iterations;
+  int max_inner_iterations;
+  double tolerance;
+};
+
+Preset preset_of(Quality quality) {
+  switch (quality) {
+    case Quality::draft: return {12, 12, 48, 36, 3, 60, 1e-3};
+    case Quality::standard: return {16, 16, 72, 64, 4, 120, 1e-4};
+    case Quality::high: return {24, 24, 128, 96, 8, 400, 1e-5};
+  }
+  return {16, 16, 72, 64, 4, 120, 1e-4};
+}
+
+}  // namespace
+
+void FitOptions::validate() const {
+  require(m_components == 0 || (m_components >= 1 && m_components <= 256), "M",
+          "an integer in [1, 256] (or 0 = preset)");
+  require(n_components == 0 || (n_components >= 1 && n_components <= 256), "N",
+          "an integer in [1, 256] (or 0 = preset)");
+  require(std::isfinite(prior_weight) && prior_weight >= 0.0 && prior_weight <= 1000.0,
+          "prior_weight", "a finite number in [0, 1000]");
+  // The period must divide a full turn so the wrapped mixture is a function on the circle.
+  const double turns = kTwoPi / phi_period;
+  require(std::isfinite(phi_period) && phi_period > 0.0 && phi_period <= kTwoPi + 1e-9 &&
+              std::fabs(turns - std::round(turns)) < 1e-6,
+          "phi_period", "2 pi divided by a positive integer (radians), e.g. 6.2832 or 3.1416");
+  require(theta_bins == 0 || (theta_bins >= 8 && theta_bins <= 2048), "theta_bins",
+          "an integer in [8, 2048] (or 0 = preset)");
+  require(phi_bins == 0 || (phi_bins >= 8 && phi_bins <= 2048), "phi_bins",
+          "an integer in [8, 2048] (or 0 = preset)");
+  require(max_outer_iterations >= 0 && max_outer_iterations <= 1000, "max_outer_iterations",
+          "an integer in [1, 1000] (or 0 = preset)");
+  require(max_inner_iterations >= 0 && max_inner_iterations <= 100000, "max_inner_iterations",
+          "an integer in [1, 100000] (or 0 = preset)");
+  require(std::isfinite(tolerance) && tolerance >= 0.0 && tolerance < 1.0, "tolerance",
+          "a number in [0, 1) (0 = preset)");
+}
+
+FitOptions resolve_quality_preset(const FitOptions& options) {
+  options.validate();
+  FitOptions resolved = options;
+  const Preset preset = preset_of(options.quality);
+  if (resolved.m_components == 0) resolved.m_components = preset.m_components;
+  if (resolved.n_components == 0) resolved.n_components = preset.n_components;
+  if (resolved.theta_bins == 0) resolved.theta_bins = preset.theta_bins;
+  if (resolved.phi_bins == 0) resolved.phi_bins = preset.phi_bins;
+  if (resolved.max_outer_iterations == 0) resolved.max_outer_iterations = preset.max_outer_iterations;
+  if (resolved.max_inner_iterations == 0) resolved.max_inner_iterations = preset.max_inner_iterations;
+  if (resolved.tolerance == 0.0) resolved.tolerance = preset.tolerance;
+  return resolved;
+}
+
+const char* to_string(MissingMode mode) {
+  switch (mode) {
+    case MissingMode::prior: return "prior";
+    case MissingMode::em: return "em";
+    case MissingMode::both: return "both";
+  }
+  return "?";
+}
+
+const char* to_string(DensityForm form) {
+  switch (form) {
+    case DensityForm::separable: return "separable";
+    case DensityForm::slope_space: return "slope";
+  }
+  return "?";
+}
+
+const char* to_string(FresnelRange range) {
+  switch (range) {
+    case FresnelRange::metal: return "metal";
+    case FresnelRange::dielectric: return "dielectric";
+    case FresnelRange::automatic: return "auto";
+  }
+  return "?";
+}
+
+const char* to_string(Quality quality) {
+  switch (quality) {
+    case Quality::draft: return "draft";
+    case Quality::standard: return "standard";
+    case Quality::high: return "high";
+  }
+  return "?";
+}
+
+MissingMode parse_missing_mode(const std::string& text) {
+  if (text == "prior") return MissingMode::prior;
+  if (text == "em") return MissingMode::em;
+  if (text == "both") return MissingMode::both;
+  throw InvalidArgument("missing mode '" + text + "': expected one of prior, em, both");
+}
+
+DensityForm parse_density_form(const std::string& text) {
+  if (text == "separable") return DensityForm::separable;
+  // "slope_space" is accepted as an alias of the printed name "slope".
+  if (text == "slope" || text == "slope_space") return DensityForm::slope_space;
+  throw InvalidArgument("density form '" + text + "': expected one of separable, slope");
+}
+
+FresnelRange parse_fresnel_range(const std::string& text) {
+  if (text == "metal") return FresnelRange::metal;
+  if (text == "dielectric") return FresnelRange::dielectric;
+  if (text == "auto" || text == "automatic") return FresnelRange::automatic;
+  throw InvalidArgument("R_s range '" + text + "': expected one of metal, dielectric, auto");
+}
+
+Quality parse_quality(const std::string& text) {
+  if (text == "draft") return Quality::draft;
+  if (text == "standard") return Quality::standard;
+  if (text == "high") return Quality::high;
+  throw InvalidArgument("quality '" + text + "': expected one of draft, standard, high");
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,60 @@
+// FittedBrdf: the fitted semi-parametric Ashikhmin-Shirley BRDF as a BrdfFunction
+// (METHOD.md eq. 1 plus the Lambert term), per channel c:
+//
+//   f_c(k1, k2) = rho_d_c / pi + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
+//
+// with one density p shared by the channels (or one per channel), F_c Schlick's Fresnel with
+// R_s = fresnel_r0[c]. The value does not change when p is scaled (scale invariance), so rho_s
+// plays no role here.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "fit/fit_result.h"
+#include "math/quadrature.h"
+#include "model/brdf_function.h"
+#include "model/microfacet_density.h"
+#include "model/shadowing_table.h"
+
+namespace brdfmap {
+
+/// How FittedBrdf obtains g(k).
+enum class ShadowingEvaluation {
+  table,   ///< tabulated over (theta_k, phi_k), bilinear (fast; the default)
+  direct,  ///< quadrature on every call (slow; the reference for tests and benchmarks)
+};
+
+class FittedBrdf : public BrdfFunction {
+ public:
+  /// Builds the densities and their shadowing tables. Throws InvalidArgument when the
+  /// parameters are malformed (lobe count not 1 or 3, invalid mixture, non-finite albedo).
+  explicit FittedBrdf(const FitParameters& parameters,
+                      ShadowingEvaluation shadowing = ShadowingEvaluation::table,
+                      const ShadowingResolution& resolution = {});
+
+  /// f_r per channel; zero when either direction is on or below the horizon. Never NaN/Inf,
+  /// never std::nullopt (the model is defined everywhere). Thread-safe.
+  std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override;
+
+  /// The specular part only (without rho_d / pi).
+  Rgb specular(const Vec3& k1, const Vec3& k2) const;
+
+  const FitParameters& parameters() const { return parameters_; }
+  /// Number of densities: 1 (shared lobe) or 3 (per channel).
+  int lobe_count() const { return static_cast<int>(densities_.size()); }
+  const MicrofacetDensity& density(int lobe) const { return densities_[lobe]; }
+  const ShadowingTable& shadowing(int lobe) const { return tables_[lobe]; }
+
+ private:
+  double lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h) const;
+
+  FitParameters parameters_;
+  ShadowingEvaluation shadowing_mode_;
+  std::vector<MicrofacetDensity> densities_;
+  std::vector<ShadowingTable> tables_;
+  std::vector<QuadratureNode> direct_nodes_;
+};
+
+}  // namespace brdfmap

@@ -1,0 +1,74 @@
+// Shadowing normalisers g(k) and <h.n> by quadrature, tabulated over (theta_k, phi_k).
+#include "model/shadowing_table.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "math/errors.h"
+
+namespace brdfmap {
+
+ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
+                               const ShadowingResolution& resolution)
+    : theta_count_(resolution.table_theta), phi_count_(resolution.table_phi) {
+  if (theta_count_ < 2 || phi_count_ < 2) {
+    throw InvalidArgument("ShadowingTable: expected at least 2 x 2 table nodes");
+  }
+  const std::vector<QuadratureNode> nodes =
+      hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
+  // p at every node once, pre-multiplied by the solid-angle weight.
+  std::vector<double> weighted_p(nodes.size());
+  double mean_cosine = 0.0;
+  for (std::size_t q = 0; q < nodes.size(); ++q) {
+    weighted_p[q] = density.evaluate(nodes[q].direction) * nodes[q].weight;
+    mean_cosine += nodes[q].direction.z * weighted_p[q];
+  }
+  mean_cosine_ = mean_cosine;
+  // Why a relative floor: see floor(). A zero density (all weights 0) gives floor 0 and
+  // g = 0; FittedBrdf treats a zero <h.n> as "no specular lobe".
+  floor_ = 1e-9 * mean_cosine_;
+  values_.assign(static_cast<std::size_t>(theta_count_) * phi_count_, 0.0);
+  const double dtheta = kHalfPi / (theta_count_ - 1);
+  const double dphi = kTwoPi / phi_count_;
+  for (int i = 0; i < theta_count_; ++i) {
+    for (int j = 0; j < phi_count_; ++j) {
+      const Vec3 k = direction_from_spherical(i * dtheta, j * dphi);
+      double sum = 0.0;
+      for (std::size_t q = 0; q < nodes.size(); ++q) {
+        const double cosine = nodes[q].direction.dot(k);
+        if (cosine > 0.0) sum += cosine * weighted_p[q];
+      }
+      values_[static_cast<std::size_t>(i) * phi_count_ + j] = std::max(sum, floor_);
+    }
+  }
+}
+
+double ShadowingTable::g(const Vec3& k) const {
+  const Spherical s = spherical_from_direction(k);
+  // Directions below the horizon never reach here from FittedBrdf; clamp theta to the table
+  // so a caller passing one still gets a finite value.
+  const double ti = std::min(s.theta, kHalfPi) / (kHalfPi / (theta_count_ - 1));
+  const int i0 = std::min(static_cast<int>(ti), theta_count_ - 2);
+  const double wt = std::min(ti - i0, 1.0);
+  const double pj = s.phi / (kTwoPi / phi_count_);
+  const int j0 = static_cast<int>(pj) % phi_count_;
+  const int j1 = (j0 + 1) % phi_count_;
+  const double wp = pj - std::floor(pj);
+  const double* row0 = &values_[static_cast<std::size_t>(i0) * phi_count_];
+  const double* row1 = row0 + phi_count_;
+  const double a = row0[j0] * (1.0 - wp) + row0[j1] * wp;
+  const double b = row1[j0] * (1.0 - wp) + row1[j1] * wp;
+  return std::max(a * (1.0 - wt) + b * wt, floor_);
+}
+
+double ShadowingTable::direct_g(const MicrofacetDensity& density,
+                                const std::vector<QuadratureNode>& nodes, const Vec3& k) {
+  double sum = 0.0;
+  for (const QuadratureNode& node : nodes) {
+    const double cosine = node.direction.dot(k);
+    if (cosine > 0.0) sum += cosine * density.evaluate(node.direction) * node.weight;
+  }
+  return sum;
+}
+
+}  // namespace brdfmap

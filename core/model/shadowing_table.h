@@ -1,0 +1,53 @@
+// The normalisers of the Ashikhmin-Shirley model for one microfacet density p:
+//
+//   <h.n> = integral over the hemisphere of (h.n) p(h) dw_h                   (eq. 2)
+//   g(k)  = integral over h.k > 0 of (h.k) p(h) dw_h                          (eq. 4)
+//
+// both by quadrature (math/quadrature.h). g is smooth in k even for a sharp p, so it is
+// tabulated over (theta_k, phi_k) and interpolated bilinearly; `direct_g` integrates it afresh
+// (the reference the table is tested against). Note g(n) = <h.n>.
+#pragma once
+
+#include <vector>
+
+#include "math/conventions.h"
+#include "math/quadrature.h"
+#include "model/microfacet_density.h"
+
+namespace brdfmap {
+
+/// Resolutions of the shadowing table and of its quadrature.
+struct ShadowingResolution {
+  int table_theta = 46;       ///< theta_k nodes on [0, pi/2] (2 degree steps)
+  int table_phi = 48;         ///< phi_k nodes on [0, 2 pi) (7.5 degree steps)
+  int quadrature_theta = 64;  ///< rings of the half-vector quadrature (graded to the pole)
+  int quadrature_phi = 64;    ///< azimuths of the half-vector quadrature
+};
+
+/// Tabulated g(k) and <h.n> of one density. Immutable after construction, thread-safe.
+class ShadowingTable {
+ public:
+  ShadowingTable(const MicrofacetDensity& density, const ShadowingResolution& resolution = {});
+
+  /// <h.n> (eq. 2).
+  double mean_cosine() const { return mean_cosine_; }
+  /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there).
+  double g(const Vec3& k) const;
+  /// Lower bound applied to every g: 1e-9 <h.n>. g only vanishes for a direction on the
+  /// horizon with a density concentrated at the normal; the floor keeps 1 / (g(k1) g(k2))
+  /// finite there without touching any value a reflection above the horizon produces.
+  double floor() const { return floor_; }
+
+  /// g(k) by direct quadrature with `nodes` (the reference evaluation).
+  static double direct_g(const MicrofacetDensity& density, const std::vector<QuadratureNode>& nodes,
+                         const Vec3& k);
+
+ private:
+  int theta_count_ = 0;
+  int phi_count_ = 0;
+  double mean_cosine_ = 0.0;
+  double floor_ = 0.0;
+  std::vector<double> values_;  ///< [i_theta * phi_count + i_phi]
+};
+
+}  // namespace brdfmap

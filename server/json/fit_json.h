@@ -1,0 +1,44 @@
+// fit.json: the versioned JSON document of a finished fit (schema "brdfmap.fit/1", documented
+// in the README), and FitOptions from string key/value pairs (CLI and HTTP query parameters).
+#pragma once
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "fit/fit_options.h"
+#include "fit/fit_result.h"
+
+namespace brdfmap {
+
+/// The schema identifier written to, and required in, every fit.json.
+inline constexpr const char* kFitSchema = "brdfmap.fit/1";
+
+/// The whole FitResult as a fit.json document (parameters, options, diagnostics).
+nlohmann::json fit_result_to_json(const FitResult& result);
+
+/// Parses a fit.json document. Strict: a missing field, a wrong type, a wrong schema or an
+/// invalid value throws FormatError naming the field (e.g. "parameters.lobes[0].u.weights").
+FitResult fit_result_from_json(const nlohmann::json& document);
+
+/// FitOptions as the JSON object stored under "options" (keys as in fit_options_from_strings).
+nlohmann::json fit_options_to_json(const FitOptions& options);
+/// Inverse of fit_options_to_json; FormatError naming the field on wrong types/values;
+/// unknown keys are rejected.
+FitOptions fit_options_from_json(const nlohmann::json& object);
+
+/// The option keys accepted by fit_options_from_strings, in documentation order.
+const char* const* fit_option_keys();
+
+/// FitOptions from string pairs. Keys: quality, M, N, missing, prior_weight, rs, density,
+/// phi_period (degrees: 360 or 180, ...), per_channel (true/false/1/0), printed_appendix_update,
+/// theta_bins, phi_bins, max_outer_iterations, max_inner_iterations, tolerance. Keys not given
+/// keep their defaults. Throws InvalidArgument naming an unknown key (and listing the accepted
+/// ones) or a key whose value does not parse; the result is validated.
+FitOptions fit_options_from_strings(const std::map<std::string, std::string>& values);
+
+/// The inverse: every option as a string (phi_period in degrees).
+std::map<std::string, std::string> fit_options_to_strings(const FitOptions& options);
+
+}  // namespace brdfmap
