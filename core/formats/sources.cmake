@@ -1,3 +1,10 @@
 # Sources of core/formats, listed explicitly. Paths relative to core/.
 list(APPEND BRDFMAP_CORE_SOURCES
+  formats/number_text.cpp
+  formats/file_bytes.cpp
+  formats/table_format.cpp
+  formats/csv_format.cpp
+  formats/utia_format.cpp
+  formats/merl_format.cpp
+  formats/astm_format.cpp
 )

@@ -1,4 +1,5 @@
 # Sources of core/table, listed explicitly. Paths relative to core/.
 list(APPEND BRDFMAP_CORE_SOURCES
   table/brdf_table.cpp
+  table/table_grid.cpp
 )

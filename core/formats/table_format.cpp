@@ -1,0 +1,122 @@
+#include "formats/table_format.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <cstring>
+
+#include "formats/number_text.h"
+#include "math/errors.h"
+
+namespace brdfmap {
+namespace {
+
+constexpr std::size_t kUtiaBytes = 1990656;
+
+std::string lower(std::string_view text) {
+  std::string out(text);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+std::int32_t read_int32_le(std::string_view data, std::size_t offset) {
+  std::uint32_t bits = 0;
+  for (int b = 3; b >= 0; --b) {
+    bits = (bits << 8) | static_cast<unsigned char>(data[offset + static_cast<std::size_t>(b)]);
+  }
+  std::int32_t value = 0;
+  std::memcpy(&value, &bits, sizeof(value));
+  return value;
+}
+
+/// True when the leading text looks like an ASTM header (a NUM_POINTS or VARS key line
+/// before the first blank line).
+bool looks_like_astm(std::string_view data) {
+  LineReader lines(data.substr(0, std::min<std::size_t>(data.size(), 65536)));
+  bool seen_content = false;
+  while (auto line = lines.next()) {
+    const std::string_view text = trim(*line);
+    if (text.empty()) {
+      // Leading blank lines are skipped; the first blank line after content ends the header.
+      if (seen_content) return false;
+      continue;
+    }
+    if (text[0] == '#') continue;
+    seen_content = true;
+    const std::size_t end = text.find_first_of(" \t");
+    const std::string_view key = text.substr(0, end);
+    if (key == "NUM_POINTS" || key == "VARS") return true;
+  }
+  return false;
+}
+
+bool looks_like_csv(std::string_view data) {
+  LineReader lines(data.substr(0, std::min<std::size_t>(data.size(), 65536)));
+  while (auto line = lines.next()) {
+    const std::string_view text = trim(*line);
+    if (text.empty() || text[0] == '#') continue;
+    return text.compare(0, 7, "theta_i") == 0;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string to_string(TableFormat format) {
+  switch (format) {
+    case TableFormat::csv: return "csv";
+    case TableFormat::json: return "json";
+    case TableFormat::utia: return "utia";
+    case TableFormat::merl: return "merl";
+    case TableFormat::astm: return "astm";
+  }
+  return "unknown";
+}
+
+TableFormat parse_table_format(std::string_view name) {
+  const std::string key = lower(name);
+  if (key == "csv") return TableFormat::csv;
+  if (key == "json") return TableFormat::json;
+  if (key == "utia" || key == "bin") return TableFormat::utia;
+  if (key == "merl" || key == "binary") return TableFormat::merl;
+  if (key == "astm") return TableFormat::astm;
+  throw InvalidArgument("unknown table format '" + std::string(name) +
+                        "' (expected one of csv, json, utia, merl, astm)");
+}
+
+std::optional<TableFormat> format_from_extension(std::string_view path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) {
+    return std::nullopt;
+  }
+  const std::string extension = lower(path.substr(dot + 1));
+  if (extension == "csv") return TableFormat::csv;
+  if (extension == "json") return TableFormat::json;
+  if (extension == "bin") return TableFormat::utia;
+  if (extension == "binary") return TableFormat::merl;
+  if (extension == "astm") return TableFormat::astm;
+  return std::nullopt;
+}
+
+TableFormat detect_table_format(std::string_view data, const std::string& source_name) {
+  if (data.empty()) throw FormatError(source_name + ": empty input (0 bytes), not a BRDF table");
+  if (data.size() == kUtiaBytes) return TableFormat::utia;
+  if (data.size() >= 12 && read_int32_le(data, 0) == 90 && read_int32_le(data, 4) == 90 &&
+      read_int32_le(data, 8) == 180) {
+    return TableFormat::merl;
+  }
+  const std::size_t first = data.find_first_not_of(" \t\r\n");
+  if (first != std::string_view::npos && data[first] == '{') return TableFormat::json;
+  if (looks_like_astm(data)) return TableFormat::astm;
+  if (looks_like_csv(data)) return TableFormat::csv;
+  if (const auto by_extension = format_from_extension(source_name)) return *by_extension;
+  throw FormatError(source_name + ": cannot recognise the table format from " +
+                    std::to_string(data.size()) +
+                    " bytes: expected exactly 1990656 bytes (utia), an int32 header 90 90 180 "
+                    "(merl), a leading '{' (json), a NUM_POINTS or VARS header line (astm) or "
+                    "a header line theta_i,phi_i,theta_o,phi_o,... (csv); pass --format");
+}
+
+}  // namespace brdfmap
