@@ -5,6 +5,28 @@ add_library(brdfmap_bench_baselines STATIC
   baselines/baseline_geometry.cpp
   baselines/ggx_baseline.cpp
   baselines/tabulated_ndf_baseline.cpp
+  suite/material_suite.cpp
 )
 target_include_directories(brdfmap_bench_baselines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brdfmap_bench_baselines PUBLIC brdfmap_core PRIVATE brdfmap_warnings)
+
+# Timing, machine description and Markdown helpers.
+add_library(brdfmap_bench_support STATIC common/bench_support.cpp)
+target_include_directories(brdfmap_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brdfmap_bench_support PRIVATE brdfmap_warnings)
+
+# Plots through OpenImageIO (bench only; the core never links it).
+pkg_check_modules(BENCH_OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+add_library(brdfmap_bench_plot STATIC plot/scatter_plot.cpp)
+target_include_directories(brdfmap_bench_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brdfmap_bench_plot PRIVATE PkgConfig::BENCH_OIIO brdfmap_warnings)
+
+# brdfmap_add_bench(NAME SOURCES ... LIBS ...): one bench program.
+function(brdfmap_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE brdfmap_bench_baselines brdfmap_bench_support
+                                        brdfmap_bench_plot ${ARG_LIBS} brdfmap_warnings)
+endfunction()
+
+brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)

@@ -236,6 +236,8 @@ GgxFitResult fit_ggx_baseline(const BrdfTable& table, const GgxFitOptions& optio
   best_cost = levenberg_marquardt(problem, best_x, options.max_iterations, options.tolerance,
                                   result.iterations);
   result.parameters = decode(best_x);
+  // The model is unchanged by turning the tangent through pi: report the angle in [0, pi).
+  result.parameters.tangent_angle = wrap_angle(result.parameters.tangent_angle, kPi);
   result.cost = best_cost;
   return result;
 }
