@@ -1,19 +1,19 @@
 # Benchmarks (issue 6): baselines, the synthetic suite and the bench programs.
-# `bash bench/run.sh` builds and runs everything and writes bench/REPORT.md and the plots.
+# `bash bench/run.sh` builds and runs everything and writes bench/REPORT.md and bench/plots/.
 
-add_library(brdfmap_bench_baselines STATIC
+# Baselines, the suite, scoring, timing and Markdown helpers (no image library).
+add_library(brdfmap_bench_common STATIC
   baselines/baseline_geometry.cpp
   baselines/ggx_baseline.cpp
   baselines/tabulated_ndf_baseline.cpp
+  baselines/interpolation_baseline.cpp
+  common/bench_support.cpp
   suite/material_suite.cpp
+  suite/scoring.cpp
+  suite/suite_runner.cpp
 )
-target_include_directories(brdfmap_bench_baselines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(brdfmap_bench_baselines PUBLIC brdfmap_core PRIVATE brdfmap_warnings)
-
-# Timing, machine description and Markdown helpers.
-add_library(brdfmap_bench_support STATIC common/bench_support.cpp)
-target_include_directories(brdfmap_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(brdfmap_bench_support PRIVATE brdfmap_warnings)
+target_include_directories(brdfmap_bench_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brdfmap_bench_common PUBLIC brdfmap_core PRIVATE brdfmap_warnings)
 
 # Plots through OpenImageIO (bench only; the core never links it).
 pkg_check_modules(BENCH_OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
@@ -25,8 +25,9 @@ target_link_libraries(brdfmap_bench_plot PRIVATE PkgConfig::BENCH_OIIO brdfmap_w
 function(brdfmap_add_bench name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE brdfmap_bench_baselines brdfmap_bench_support
-                                        brdfmap_bench_plot ${ARG_LIBS} brdfmap_warnings)
+  target_link_libraries(${name} PRIVATE brdfmap_bench_common brdfmap_bench_plot ${ARG_LIBS}
+                                        brdfmap_warnings)
 endfunction()
 
+brdfmap_add_bench(bench_accuracy SOURCES programs/bench_accuracy.cpp)
 brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
