@@ -1,4 +1,5 @@
 # test_table: the table layer and synthetic data (core only).
-brdfmap_add_test(test_table SOURCES test_brdf_table.cpp test_synth.cpp LIBS brdfmap_core)
+brdfmap_add_test(test_table SOURCES test_brdf_table.cpp test_synth.cpp test_interpolator.cpp
+                 LIBS brdfmap_core)
 # test_table_io: every file format, detection and read_table/write_table (needs brdfmap_json).
 brdfmap_add_test(test_table_io SOURCES test_formats.cpp LIBS brdfmap_json brdfmap_core)

@@ -1,0 +1,86 @@
+// Multilinear interpolation of a gridded BRDF table: rho_table(k1, k2) in the paper's eq. 22.
+//
+// The table's 4-D grid (theta_i, phi_i, theta_o, phi_o) is interpolated linearly along each
+// axis (16 corners). The phi axes are periodic with period 2 pi: between the last azimuth and
+// the first one + 2 pi the interpolation wraps (UTIA: between 352.5 and 360 = 0 deg). The theta
+// axes are not periodic.
+//
+// "No data" rule (evaluate returns std::nullopt):
+//   * theta_i or theta_o outside [first, last] grid value (beyond a 1e-9 rad tolerance that
+//     absorbs the rounding of direction -> angle conversions) -- unless clamp_theta_to_edge;
+//   * a direction on or below the horizon (z <= 0), or a non-finite angle;
+//   * any corner that carries a non-zero weight is a missing sample. Corners with weight
+//     exactly zero are ignored, so evaluating at a grid node returns that node's value even
+//     when its neighbours are missing.
+// With clamp_theta_to_edge, theta is clamped into [first, last] before interpolating: this is
+// the baseline "holes above the last measured elevation filled from the nearest edge".
+//
+// Exactness: on data that is multilinear in (theta_i, phi_i, theta_o, phi_o) within the grid
+// cells the result is exact (up to rounding). Cost: a few array look-ups (uniform axes are
+// indexed directly, others by binary search), one acos and atan2 per direction and at most 16
+// corners; no allocation; thread-safe (all state is immutable after construction).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "model/brdf_function.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap {
+
+/// Options of TableInterpolator.
+struct InterpolatorOptions {
+  /// Clamp theta_i / theta_o into the grid's measured range instead of returning no data.
+  bool clamp_theta_to_edge = false;
+};
+
+/// The measured table as a BrdfFunction, by multilinear interpolation (eq. 22).
+class TableInterpolator final : public BrdfFunction {
+ public:
+  /// Copies the values of `table`, which must be gridded (table.grid set, samples in
+  /// RegularGrid order, every axis non-empty and strictly increasing, phi in [0, 2 pi)).
+  /// Throws InvalidArgument otherwise (e.g. scattered or MERL tables).
+  explicit TableInterpolator(const BrdfTable& table, const InterpolatorOptions& options = {});
+
+  /// f_r at unit directions k1 (light) and k2 (viewer), or std::nullopt per the rule above.
+  std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override;
+
+  /// The same from spherical angles (radians; phi wrapped into [0, 2 pi) first).
+  std::optional<Rgb> evaluate_angles(double theta_i, double phi_i, double theta_o,
+                                     double phi_o) const;
+
+  const RegularGrid& grid() const { return grid_; }
+  const InterpolatorOptions& options() const { return options_; }
+
+ private:
+  /// One axis prepared for fast look-up.
+  struct Axis {
+    std::vector<double> values;
+    bool periodic = false;
+    bool uniform = false;   ///< equally spaced (within 1e-9 relative): index computed directly
+    double origin = 0.0;
+    double step = 0.0;
+  };
+  /// The two neighbouring node indices along an axis and the weight of the upper one.
+  struct Bracket {
+    std::size_t lower = 0;
+    std::size_t upper = 0;
+    double weight_upper = 0.0;
+  };
+
+  static Axis make_axis(const std::vector<double>& values, bool periodic, const char* name);
+  /// Brackets a theta value; false when it is outside the axis and clamping is off.
+  bool bracket_theta(const Axis& axis, double theta, Bracket& out) const;
+  /// Brackets a (wrapped) phi value on a periodic axis.
+  static void bracket_phi(const Axis& axis, double phi, Bracket& out);
+
+  RegularGrid grid_;
+  InterpolatorOptions options_;
+  Axis theta_i_, phi_i_, theta_o_, phi_o_;
+  std::vector<double> values_;         ///< 3 per grid node, node order of RegularGrid
+  std::vector<std::uint8_t> missing_;  ///< 1 per grid node
+};
+
+}  // namespace brdfmap
