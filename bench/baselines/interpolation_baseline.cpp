@@ -1,21 +1,21 @@
 #include "baselines/interpolation_baseline.h"
 
-#if __has_include("table/table_interpolator.h")
 #include "table/table_interpolator.h"
-#define BRDFMAP_BENCH_HAVE_INTERPOLATOR 0
-#else
-#define BRDFMAP_BENCH_HAVE_INTERPOLATOR 0
-#endif
 
 namespace brdfmap::bench {
 
-bool interpolation_baseline_available() { return BRDFMAP_BENCH_HAVE_INTERPOLATOR != 0; }
+bool interpolation_baseline_available() { return true; }
 
 std::shared_ptr<const BrdfFunction> make_interpolation_baseline(const BrdfTable& table,
                                                                 std::string* why) {
-  (void)table;
-  if (why) *why = "core/table/table_interpolator.h is not available in this build";
-  return nullptr;
+  try {
+    InterpolatorOptions options;
+    options.clamp_theta_to_edge = true;
+    return std::make_shared<TableInterpolator>(table, options);
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    return nullptr;
+  }
 }
 
 }  // namespace brdfmap::bench

@@ -1,6 +1,6 @@
 // Baseline 1 (issue 6): the measured table's own multilinear interpolation (eq. 22) with theta
 // clamped at the table's edge, so the missing region is filled from the nearest measured
-// elevation. This wraps core/table's interpolator when it is available in the build.
+// elevation: core/table's TableInterpolator with clamp_theta_to_edge.
 #pragma once
 
 #include <memory>
@@ -11,7 +11,7 @@
 
 namespace brdfmap::bench {
 
-/// True when core/table provides the interpolator (table/table_interpolator.h).
+/// True when the interpolator can be built (always, since core/table provides it).
 bool interpolation_baseline_available();
 
 /// The clamped interpolator of `table`, or null when it is unavailable (see `why`).
