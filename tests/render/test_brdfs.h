@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 
 #include "math/conventions.h"
 #include "model/brdf_function.h"
