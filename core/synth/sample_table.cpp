@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 
+#include "formats/number_text.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -60,12 +60,7 @@ void validate(const MissingMask& mask, const NoiseOptions& noise) {
   }
 }
 
-std::string format_number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string format_number(double value) { return format_shortest(value); }
 
 }  // namespace
 

@@ -3,4 +3,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   table/brdf_table.cpp
   table/table_grid.cpp
   table/table_interpolator.cpp
+  table/table_summary.cpp
 )
