@@ -1,0 +1,133 @@
+// The brdfmap info / convert / synth commands, run as a real process.
+#include <catch2/catch.hpp>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include "formats/file_bytes.h"
+
+namespace {
+
+const std::string kBinary = BRDFMAP_BINARY_DIR "/server/cli/brdfmap";
+const std::string kData = BRDFMAP_TEST_DATA_DIR "/table/";
+
+struct Run {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr
+};
+
+Run run(const std::string& arguments) {
+  Run result;
+  const std::string command = kBinary + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+/// A fresh scratch directory per test case.
+std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("brdfmap_test_cli_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("brdfmap info on a synthetic UTIA file prints the right figures") {
+  const auto dir = scratch("utia");
+  const std::string file = (dir / "sub" / "demo.bin").string();  // parent is created
+  const Run synth = run("synth --model ggx --alpha-x 0.3 --alpha-y 0.1 --theta-cutoff 45 --seed 3 --out " + file);
+  INFO(synth.output);
+  REQUIRE(synth.exit_code == 0);
+  CHECK(std::filesystem::file_size(file) == 1990656);
+  const Run info = run("info " + file);
+  INFO(info.output);
+  REQUIRE(info.exit_code == 0);
+  // theta in {0, 15, 30, 45} of 6 values is kept: 4 * 48 * 4 * 48 = 36864 observed.
+  CHECK_THAT(info.output, Catch::Contains("format: utia\n"));
+  CHECK_THAT(info.output, Catch::Contains("encoding: linear\n"));
+  CHECK_THAT(info.output, Catch::Contains("samples: 82944\n"));
+  CHECK_THAT(info.output, Catch::Contains("observed: 36864\n"));
+  CHECK_THAT(info.output, Catch::Contains("missing: 46080\n"));
+  CHECK_THAT(info.output, Catch::Contains("missing fraction: 0.555556\n"));
+  CHECK_THAT(info.output, Catch::Contains("layout: grid 6 x 48 x 6 x 48"));
+  CHECK_THAT(info.output, Catch::Contains("theta_i range (deg): 0 .. 45\n"));
+  CHECK_THAT(info.output, Catch::Contains("phi_o range (deg): 0 .. 352.5\n"));
+  CHECK_THAT(info.output, Catch::Contains("negative values: 0\n"));
+  CHECK_THAT(info.output, Catch::Contains("nan values in source: 138240\n"));  // 46080 * 3
+  // The same seed writes the same bytes.
+  const std::string again = (dir / "again.bin").string();
+  REQUIRE(run("synth --alpha-x 0.3 --alpha-y 0.1 --model ggx --seed 3 --theta-cutoff 45 --out " + again).exit_code == 0);
+  CHECK(brdfmap::read_file_bytes(file) == brdfmap::read_file_bytes(again));
+}
+
+TEST_CASE("brdfmap info on the hand-written ASTM file prints its figures") {
+  const Run info = run("info " + kData + "tiny.astm");
+  INFO(info.output);
+  REQUIRE(info.exit_code == 0);
+  CHECK_THAT(info.output, Catch::Contains("format: astm\n"));
+  CHECK_THAT(info.output, Catch::Contains("samples: 3\n"));
+  CHECK_THAT(info.output, Catch::Contains("missing: 0\n"));
+  CHECK_THAT(info.output, Catch::Contains("layout: scattered\n"));
+  CHECK_THAT(info.output, Catch::Contains("theta_i range (deg): 0 .. 75\n"));
+  CHECK_THAT(info.output, Catch::Contains("theta_o range (deg): 15 .. 45\n"));
+  CHECK_THAT(info.output, Catch::Contains("phi_i range (deg): 0 .. 270\n"));
+  CHECK_THAT(info.output, Catch::Contains("value R range: 0.01 .. 1.5\n"));
+  CHECK_THAT(info.output, Catch::Contains("value B range: -0.005 .. 3\n"));
+  CHECK_THAT(info.output, Catch::Contains("negative values: 1\n"));
+  CHECK_THAT(info.output, Catch::Contains("metadata astm.SAMPLE_NAME: painted aluminium\n"));
+}
+
+TEST_CASE("--format works before or after the file and overrides detection") {
+  const std::string file = kData + "tiny.csv";
+  CHECK(run("info --format csv " + file).exit_code == 0);
+  CHECK(run("info " + file + " --format=csv").exit_code == 0);
+  const Run forced = run("info " + file + " --format json");
+  CHECK(forced.exit_code == 3);
+  CHECK_THAT(forced.output, Catch::Contains("byte offset"));
+}
+
+TEST_CASE("exit codes: usage 2, bad input 3, unreadable file 4, help 0") {
+  const auto dir = scratch("codes");
+  CHECK(run("info --bogus " + kData + "tiny.csv").exit_code == 2);
+  CHECK(run("info").exit_code == 2);
+  CHECK(run("synth --model as --out x.csv").exit_code == 2);
+  CHECK(run("synth --model lambert --alpha-x 0.2 --out x.csv").exit_code == 2);
+  CHECK(run("convert " + kData + "tiny.csv").exit_code == 2);
+  const std::string bad = (dir / "bad.csv").string();
+  brdfmap::write_file_bytes(bad, "theta_i,phi_i,theta_o,phi_o,r,g,b\n0,0,100,0,1,1,1\n");
+  const Run rejected = run("info " + bad);
+  CHECK(rejected.exit_code == 3);
+  CHECK_THAT(rejected.output, Catch::Contains("line 2") && Catch::Contains("theta_o"));
+  CHECK(run("synth --alpha-x -1 --out " + (dir / "x.csv").string()).exit_code == 3);
+  CHECK(run("info " + (dir / "absent.csv").string()).exit_code == 4);
+  for (const char* command : {"info", "convert", "synth"}) {
+    const Run help = run(std::string(command) + " --help");
+    CHECK(help.exit_code == 0);
+    CHECK_THAT(help.output, Catch::StartsWith("usage: brdfmap"));
+  }
+}
+
+TEST_CASE("brdfmap convert round-trips CSV -> JSON -> CSV and refuses a non-UTIA grid for .bin") {
+  const auto dir = scratch("convert");
+  const std::string csv = (dir / "a.csv").string(), json = (dir / "a.json").string(),
+                    back = (dir / "b.csv").string();
+  REQUIRE(run("synth --model ward --grid 15,60,30 --dropout 0.2 --negatives 0.01 --out " + csv).exit_code == 0);
+  REQUIRE(run("convert " + csv + " " + json).exit_code == 0);
+  REQUIRE(run("convert " + json + " " + back).exit_code == 0);
+  const std::string a = brdfmap::read_file_bytes(csv), b = brdfmap::read_file_bytes(back);
+  // The metadata block differs (source file/format lines); the rows must be identical.
+  CHECK(a.substr(a.find("theta_i,")) == b.substr(b.find("theta_i,")));
+  const Run refused = run("convert " + csv + " " + (dir / "a.bin").string());
+  CHECK(refused.exit_code == 3);
+  CHECK_THAT(refused.output, Catch::Contains("5x12x5x12"));
+  CHECK(run("convert " + csv + " " + (dir / "noext").string() + " --to astm").exit_code == 0);
+}
