@@ -4,4 +4,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   render/sphere_frame.cpp
   render/sphere_renderer.cpp
   render/environment_lights.cpp
+  render/distribution_view.cpp
 )
