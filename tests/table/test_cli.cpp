@@ -86,7 +86,7 @@ TEST_CASE("brdfmap info on the hand-written ASTM file prints its figures") {
   CHECK_THAT(info.output, Catch::Contains("metadata astm.SAMPLE_NAME: painted aluminium\n"));
 }
 
-TEST_CASE("--format works before or after the file and overrides detection") {
+TEST_CASE("the format option works before or after the file and overrides detection") {
   const std::string file = kData + "tiny.csv";
   CHECK(run("info --format csv " + file).exit_code == 0);
   CHECK(run("info " + file + " --format=csv").exit_code == 0);
@@ -95,7 +95,7 @@ TEST_CASE("--format works before or after the file and overrides detection") {
   CHECK_THAT(forced.output, Catch::Contains("byte offset"));
 }
 
-TEST_CASE("exit codes: usage 2, bad input 3, unreadable file 4, help 0") {
+TEST_CASE("exit codes are 2 for usage 3 for bad input 4 for an unreadable file and 0 for help") {
   const auto dir = scratch("codes");
   CHECK(run("info --bogus " + kData + "tiny.csv").exit_code == 2);
   CHECK(run("info").exit_code == 2);

@@ -88,7 +88,7 @@ std::string put_float64(std::string bytes, std::size_t offset, double value) {
 
 // ------------------------------------------------------------------------------ round trips
 
-TEST_CASE("CSV, JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped table") {
+TEST_CASE("CSV JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped table") {
   const BrdfTable table = noisy_utia_table();
   REQUIRE(table.missing_count() > 0);
   SECTION("csv") { require_identical(table, read_csv_table(write_csv_table(table), "rt.csv")); }
@@ -134,7 +134,7 @@ TEST_CASE("CSV, JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped t
   }
 }
 
-TEST_CASE("scattered and one-channel tables round trip through CSV, JSON and ASTM") {
+TEST_CASE("scattered and one-channel tables round trip through CSV JSON and ASTM") {
   const Lambert lambert({0.2, 0.4, 0.6});
   BrdfTable scattered = sample_table(
       lambert, SynthGrid::scattered({{0.1, 0.2, 0.3, 0.4}, {1.2, 6.0, 0.01, 3.3}, {0.0, 0.0, 1.5, 5.5}}));
@@ -271,7 +271,7 @@ TEST_CASE("the JSON reader rejects each class of bad input with a precise messag
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [5]}", "b.json"), Contains("samples[0]"));
 }
 
-TEST_CASE("the UTIA reader rejects wrong sizes and infinities, keeps negatives and NaN as missing") {
+TEST_CASE("the UTIA reader rejects wrong sizes and infinities and keeps negatives and NaN as missing") {
   const std::string good = write_utia_table(noisy_utia_table());
   CHECK_THROWS_WITH(read_utia_table("", "c.bin"), Contains("c.bin") && Contains("got 0"));
   CHECK_THROWS_WITH(read_utia_table(good.substr(0, good.size() - 8), "c.bin"),
@@ -341,7 +341,7 @@ std::string synthetic_merl() {
 
 }  // namespace
 
-TEST_CASE("the MERL reader converts half/difference cells, scales channels, marks negatives") {
+TEST_CASE("the MERL reader converts half/difference cells and scales channels and marks negatives missing") {
   const std::string bytes = synthetic_merl();
   CHECK(detect_table_format(bytes, "x.dat") == TableFormat::merl);
   const BrdfTable t = read_merl_table(bytes, "e.binary");
@@ -376,7 +376,7 @@ TEST_CASE("the MERL reader converts half/difference cells, scales channels, mark
                     Contains("byte offset " + std::to_string(12 + 8 * 77)) && Contains("NaN"));
 }
 
-TEST_CASE("half/difference conversion puts the half vector at (theta_h, phi_h)") {
+TEST_CASE("half/difference conversion puts the half vector at theta_h and phi_h") {
   Vec3 k1, k2;
   directions_from_half_difference(0.4, 1.1, 0.3, 2.0, k1, k2);
   const Spherical h = spherical_from_direction(half_vector(k1, k2));

@@ -111,7 +111,7 @@ TEST_CASE("outside the measured theta range there is no data unless clamping is 
   CHECK((*edge)[0] == Approx(0.3 / kPi));
 }
 
-TEST_CASE("a missing corner with non-zero weight gives no data; zero-weight corners are ignored") {
+TEST_CASE("a missing corner with non-zero weight gives no data and zero-weight corners are ignored") {
   const Lambert lambert({0.3, 0.3, 0.3});
   MissingMask mask;
   mask.azimuth_gaps.push_back({30.0, 31.0, GapTarget::outgoing});  // phi_o = 30 deg is missing

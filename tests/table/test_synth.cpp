@@ -81,7 +81,7 @@ TEST_CASE("GGX D integrates to one over projected area and is anisotropic in the
   CHECK(ggx.distribution(dir_deg(10, 0)) > 2.0 * ggx.distribution(dir_deg(10, 90)));
 }
 
-TEST_CASE("every analytic model is reciprocal: f(k1, k2) == f(k2, k1)") {
+TEST_CASE("every analytic model is reciprocal") {
   GgxParameters gp;
   gp.alpha_x = 0.25;
   gp.alpha_y = 0.08;
@@ -215,7 +215,7 @@ TEST_CASE("missing mask: theta cut-off and azimuth gaps mark exactly the right s
   CHECK(expected_missing > 0);
 }
 
-TEST_CASE("additive noise produces detector-like negatives, multiplicative noise alone does not") {
+TEST_CASE("additive noise produces detector-like negatives and multiplicative noise alone does not") {
   const Lambert dark({0.001, 0.001, 0.001});
   NoiseOptions gain_only;
   gain_only.relative_sigma = 2.0;
