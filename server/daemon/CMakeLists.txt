@@ -1,1 +1,28 @@
-# brdfmapd: the HTTP fitting service (added by the service work).
+# brdfmap_service: the HTTP fitting service as a library (config, job store, worker pool,
+# routes); brdfmapd: its thin main. cpp-httplib has no CMake config on Debian: pkg-config.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+add_library(brdfmap_service STATIC
+  server_config.cpp
+  problem.cpp
+  job_store.cpp
+  job_manager.cpp
+  metrics.cpp
+  render_cache.cpp
+  http_params.cpp
+  fit_backend.cpp
+  service.cpp
+  service_routes.cpp
+)
+target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_compile_definitions(brdfmap_service PRIVATE BRDFMAP_VERSION="${PROJECT_VERSION}")
+target_link_libraries(brdfmap_service
+  PUBLIC brdfmap_core brdfmap_json brdfmap_image PkgConfig::HTTPLIB spdlog::spdlog
+         nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE brdfmap_warnings)
+
+add_executable(brdfmapd main.cpp)
+target_link_libraries(brdfmapd PRIVATE brdfmap_service brdfmap_warnings)
+install(TARGETS brdfmapd RUNTIME DESTINATION bin)

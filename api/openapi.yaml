@@ -1,0 +1,610 @@
+openapi: 3.0.3
+info:
+  title: brdfmapd
+  version: 0.1.0
+  description: |
+    The brdfmap fitting service. Clients upload a measured BRDF table, the service fits the
+    semi-parametric Ashikhmin-Shirley model (Hara, Inoue and Urahama) by MAP-EM on a bounded
+    worker pool, and serves the fitted parameters, reconstructed tables, evaluations, sphere
+    previews and plots.
+
+    * Angles at this interface are degrees; BRDF values are f_r in 1/sr, linear RGB.
+    * Every error is an RFC 9457 problem document (`application/problem+json`), including 404
+      for unknown paths and 405 (with `Allow`) for a known path with the wrong method.
+    * When the service runs with a bearer token, every endpoint except `/livez` and `/readyz`
+      needs `Authorization: Bearer TOKEN`.
+    * Every request may carry `X-Request-ID` (1-128 characters of `A-Za-z0-9._-`); the response
+      echoes it, or carries a generated one.
+    * Every query parameter has a default, so the bare URL works. Unknown query parameters are
+      rejected with 400.
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
+tags:
+  - name: fits
+  - name: results
+  - name: probes
+
+paths:
+  /v1/fits:
+    post:
+      tags: [fits]
+      operationId: createFit
+      summary: Upload a table and queue a fit
+      description: |
+        The body is the table as received. It is stored in the data directory before the answer
+        is sent, so an accepted job survives a restart (also `kill -9`). The fit runs on the
+        worker pool; the answer is `202 Accepted` with `Location: /v1/fits/{id}`.
+        With `Prefer: wait=N` (RFC 7240, N in seconds, at most 60) the service waits up to N
+        seconds and answers `200` with the finished resource when the fit is done in time
+        (and `Preference-Applied: wait=N`).
+        With `Idempotency-Key` a retry of the same upload returns the job created the first
+        time (`200`, header `Idempotent-Replayed: true`) instead of a new one; the same key
+        with a different body or options is a `422`.
+      parameters:
+        - name: format
+          in: query
+          description: |
+            Table format. `auto` detects it from the content (and size): CSV, JSON, UTIA .bin,
+            MERL .binary or ASTM text. `text/csv` and `application/json` bodies need no format.
+          schema: {type: string, enum: [auto, csv, json, utia, merl, astm], default: auto}
+        - name: encoding
+          in: query
+          description: Value encoding of a UTIA .bin upload (linear, srgb, or the 1/140-scaled variant).
+          schema: {type: string, enum: [linear, srgb, scaled140], default: linear}
+        - name: name
+          in: query
+          description: Source name recorded with the job and used in error messages.
+          schema: {type: string, default: upload, maxLength: 200}
+        - name: quality
+          in: query
+          description: Preset for grid resolutions, M, N and iteration caps.
+          schema: {type: string, enum: [draft, standard, high], default: standard}
+        - name: m
+          in: query
+          description: M, the number of components of u(theta_h); at most the server's --max-components.
+          schema: {type: integer, minimum: 1, default: 16}
+        - name: n
+          in: query
+          description: N, the number of components of v(phi_h); at most the server's --max-components.
+          schema: {type: integer, minimum: 1, default: 16}
+        - name: missing
+          in: query
+          description: How unobserved (theta_h, phi_h) cells are treated.
+          schema: {type: string, enum: [prior, em, both], default: both}
+        - name: prior_weight
+          in: query
+          description: Strength w_u of the Dirichlet prior on u (eq. 19).
+          schema: {type: number, minimum: 0, default: 1.0}
+        - name: rs
+          in: query
+          description: Candidate range of the Fresnel reflectance R_s.
+          schema: {type: string, enum: [metal, dielectric, auto], default: auto}
+        - name: density
+          in: query
+          description: Microfacet density family.
+          schema: {type: string, enum: [separable, slope_space], default: separable}
+        - name: phi_period
+          in: query
+          description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
+          schema: {type: number, enum: [360, 180], default: 360}
+        - name: per_channel
+          in: query
+          description: Fit one lobe shape per colour channel instead of a shared one.
+          schema: {type: boolean, default: false}
+        - name: Prefer
+          in: header
+          description: '`wait=N`: wait up to N seconds (0-60) for the fit to finish.'
+          schema: {type: string, example: wait=10}
+        - name: Idempotency-Key
+          in: header
+          description: 1-128 printable ASCII characters identifying this upload for safe retries.
+          schema: {type: string, maxLength: 128}
+      requestBody:
+        required: true
+        content:
+          text/csv:
+            schema: {type: string}
+            example: |
+              theta_i,phi_i,theta_o,phi_o,r,g,b
+              0,0,0,0,0.31,0.30,0.29
+          application/json:
+            schema: {$ref: '#/components/schemas/TableDocument'}
+          application/octet-stream:
+            schema: {type: string, format: binary}
+      responses:
+        '200':
+          description: 'The fit finished within the Prefer wait time, or an idempotent replay.'
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Fit'}
+        '202':
+          description: Accepted and queued.
+          headers:
+            Location:
+              schema: {type: string, example: /v1/fits/3f2a9c0d4b5e6f71}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Fit'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '411': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Busy'}
+        default: {$ref: '#/components/responses/Problem'}
+    get:
+      tags: [fits]
+      operationId: listFits
+      summary: List the fits, newest first
+      parameters:
+        - name: status
+          in: query
+          description: Only fits with this status (default all).
+          schema: {$ref: '#/components/schemas/FitStatus'}
+        - name: limit
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 1000, default: 100}
+      responses:
+        '200':
+          description: The fits (without parameters or diagnostics).
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [fits]
+                properties:
+                  fits:
+                    type: array
+                    items: {$ref: '#/components/schemas/Fit'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [fits]
+      operationId: getFit
+      summary: Status, progress, timings, options, and the result when done
+      responses:
+        '200':
+          description: The job resource.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Fit'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Problem'}
+    delete:
+      tags: [fits]
+      operationId: deleteFit
+      summary: Cancel a queued or running fit, or remove a finished one
+      description: |
+        A queued or running fit is cancelled (`200`, status `cancelled`; a running fit stops at
+        its next progress report). A finished fit (succeeded, failed or cancelled) is removed
+        with its upload and result (`204`).
+      responses:
+        '200':
+          description: Cancelled.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Fit'}
+        '204': {description: Removed.}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/table:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getReconstructedTable
+      summary: The fitted BRDF sampled on a regular grid
+      description: |
+        The grid has theta_i, theta_o = 0, theta_step, ... <= theta_max and
+        phi_i, phi_o = 0, phi_step, ... < 360 (degrees). `format=utia` always writes the UTIA
+        grid (15 deg, 7.5 deg, up to 75 deg); step options other than those are a 400 there.
+      parameters:
+        - name: format
+          in: query
+          schema: {type: string, enum: [csv, json, utia], default: csv}
+        - name: theta_step
+          in: query
+          schema: {type: number, minimum: 0.5, maximum: 90, default: 15}
+        - name: phi_step
+          in: query
+          schema: {type: number, minimum: 0.5, maximum: 360, default: 15}
+        - name: theta_max
+          in: query
+          schema: {type: number, minimum: 0, maximum: 90, default: 75}
+      responses:
+        '200':
+          description: The table.
+          content:
+            text/csv:
+              schema: {type: string}
+            application/json:
+              schema: {$ref: '#/components/schemas/TableDocument'}
+            application/octet-stream:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/evaluate:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    post:
+      tags: [results]
+      operationId: evaluateFit
+      summary: Evaluate the fitted BRDF at given directions
+      description: |
+        `text/csv` in: header `theta_i,phi_i,theta_o,phi_o` (degrees), one direction pair per
+        row; `text/csv` out: the same columns with `r,g,b` appended. `application/json` in:
+        `{"directions": [[theta_i, phi_i, theta_o, phi_o], ...]}`; out: `{"values": [[r, g, b], ...]}`.
+        The answer has the body's media type. At most 1,000,000 rows.
+      requestBody:
+        required: true
+        content:
+          text/csv:
+            schema: {type: string}
+            example: |
+              theta_i,phi_i,theta_o,phi_o
+              30,0,30,180
+          application/json:
+            schema:
+              type: object
+              required: [directions]
+              properties:
+                directions:
+                  type: array
+                  items:
+                    type: array
+                    minItems: 4
+                    maxItems: 4
+                    items: {type: number}
+      responses:
+        '200':
+          description: The values.
+          content:
+            text/csv:
+              schema: {type: string}
+            application/json:
+              schema:
+                type: object
+                required: [values]
+                properties:
+                  values:
+                    type: array
+                    items:
+                      type: array
+                      minItems: 3
+                      maxItems: 3
+                      items: {type: number}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/preview.png:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getPreviewPng
+      summary: Sphere preview, 8-bit PNG (tone-mapped)
+      parameters:
+        - $ref: '#/components/parameters/Light'
+        - $ref: '#/components/parameters/Size'
+        - $ref: '#/components/parameters/Tangent'
+        - $ref: '#/components/parameters/Source'
+        - $ref: '#/components/parameters/Exposure'
+      responses:
+        '200':
+          description: The image. The same query gives the same bytes (renders are cached).
+          content:
+            image/png:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/preview.exr:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getPreviewExr
+      summary: Sphere preview, linear radiance as OpenEXR (half float RGB)
+      parameters:
+        - $ref: '#/components/parameters/Light'
+        - $ref: '#/components/parameters/Size'
+        - $ref: '#/components/parameters/Tangent'
+        - $ref: '#/components/parameters/Source'
+      responses:
+        '200':
+          description: The image. The same query gives the same bytes.
+          content:
+            image/x-exr:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/plots/distribution.png:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getDistributionPlot
+      summary: Observed distribution d(theta_h, phi_h) beside the fitted density
+      parameters:
+        - $ref: '#/components/parameters/Size'
+      responses:
+        '200':
+          description: The plot.
+          content:
+            image/png:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /v1/fits/{id}/plots/slices.png:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getSlicesPlot
+      summary: Measured and fitted f_r along slices of the table
+      parameters:
+        - $ref: '#/components/parameters/Size'
+      responses:
+        '200':
+          description: The plot.
+          content:
+            image/png:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
+  /livez:
+    get:
+      tags: [probes]
+      operationId: livez
+      summary: The process answers (no token needed)
+      security: [{}]
+      responses:
+        '200':
+          description: Alive.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Probe'}
+
+  /readyz:
+    get:
+      tags: [probes]
+      operationId: readyz
+      summary: Ready to accept fits (no token needed)
+      description: 503 while starting, while stopping, or when the data directory is not writable.
+      security: [{}]
+      responses:
+        '200':
+          description: Ready.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Probe'}
+        '503': {$ref: '#/components/responses/Problem'}
+
+  /metrics:
+    get:
+      tags: [probes]
+      operationId: metrics
+      summary: Prometheus text exposition
+      description: |
+        `brdfmap_http_requests_total{route,method,status}`, `brdfmap_fit_duration_seconds`
+        (histogram), `brdfmap_queue_depth`, `brdfmap_fits_running`,
+        `brdfmap_fits_total{outcome}`, `brdfmap_render_cache_bytes`.
+      responses:
+        '200':
+          description: Metrics.
+          content:
+            text/plain:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: Set with `--token-file` or `BRDFMAP_TOKEN`; off when neither is given.
+
+  parameters:
+    FitId:
+      name: id
+      in: path
+      required: true
+      schema: {type: string, pattern: '^[0-9a-f]{16}$'}
+    Light:
+      name: light
+      in: query
+      description: |
+        `THETA,PHI[,R,G,B[,OMEGA]]`: a directional light at (theta, phi) degrees with RGB
+        radiance (default 1,1,1) and solid angle OMEGA (default 1). Repeat for more lights (at
+        most the server's --max-lights). Default: one white light at the view direction, `0,0`.
+      style: form
+      explode: true
+      schema:
+        type: array
+        items: {type: string}
+        default: ['0,0']
+    Size:
+      name: size
+      in: query
+      description: Image width and height in pixels, at most the server's --max-preview-px.
+      schema: {type: integer, minimum: 8, default: 256}
+    Tangent:
+      name: tangent
+      in: query
+      description: Angle of the tangent field (degrees) in the image plane; turns anisotropic highlights.
+      schema: {type: number, default: 0}
+    Source:
+      name: source
+      in: query
+      description: |
+        `fitted` renders the fit (eq. 23 with cos theta_i), `measured` the uploaded table through
+        its multilinear interpolator (holes where it has no data; the table must be gridded),
+        `compare` a sheet measured | fitted | difference.
+      schema: {type: string, enum: [measured, fitted, compare], default: fitted}
+    Exposure:
+      name: exposure
+      in: query
+      description: Exposure in stops applied before sRGB encoding.
+      schema: {type: number, default: 0}
+
+  responses:
+    Problem:
+      description: An RFC 9457 problem.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    BadRequest:
+      description: A malformed table (the detail names the line or offset and the expected form), an unknown or invalid query parameter.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unauthorized:
+      description: A token is configured and the request has no or a wrong bearer token.
+      headers:
+        WWW-Authenticate:
+          schema: {type: string, example: Bearer realm="brdfmapd"}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    NotFound:
+      description: No fit with this id (or an unknown path).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    NotReady:
+      description: The fit has not succeeded (yet); the detail gives its status.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    TooLarge:
+      description: The body exceeds --max-upload-bytes (checked from Content-Length before reading, and while reading).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Busy:
+      description: The fit queue is full (or the service is stopping); retry after the given seconds.
+      headers:
+        Retry-After:
+          schema: {type: integer, example: 5}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+
+  schemas:
+    Problem:
+      type: object
+      description: RFC 9457 problem details.
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string, description: 'A URI; "about:blank" or "/problems/NAME"', example: /problems/bad-table}
+        title: {type: string, example: Bad Request}
+        status: {type: integer, example: 400}
+        detail: {type: string, example: 'upload, line 3: expected 7 comma-separated numbers'}
+        instance: {type: string, description: The request path.}
+        request_id: {type: string}
+
+    FitStatus:
+      type: string
+      enum: [queued, running, succeeded, failed, cancelled]
+
+    Fit:
+      type: object
+      required: [id, status, created_at, options, links]
+      properties:
+        id: {type: string, example: 3f2a9c0d4b5e6f71}
+        status: {$ref: '#/components/schemas/FitStatus'}
+        source:
+          type: object
+          properties:
+            name: {type: string}
+            format: {type: string}
+            encoding: {type: string}
+            bytes: {type: integer}
+            content_type: {type: string}
+        options:
+          type: object
+          description: The fit options as given in the query (strings), validated.
+          additionalProperties: {type: string}
+        created_at: {type: string, format: date-time}
+        started_at: {type: string, format: date-time}
+        finished_at: {type: string, format: date-time}
+        duration_seconds: {type: number}
+        attempts: {type: integer, description: 'Runs started, counting restarts.'}
+        progress:
+          type: object
+          description: Present while running.
+          required: [stage, iteration, objective]
+          properties:
+            stage: {type: string, example: em}
+            outer_iteration: {type: integer}
+            iteration: {type: integer}
+            objective: {type: number}
+            fraction: {type: number}
+        error:
+          type: string
+          description: Why the fit failed (status failed) or was cancelled.
+        result:
+          type: object
+          description: When succeeded (and for a failed fit's diagnostics), the same document as the CLI's fit.json.
+          additionalProperties: true
+        links:
+          type: object
+          additionalProperties: {type: string}
+
+    TableDocument:
+      type: object
+      required: [samples]
+      properties:
+        samples:
+          type: array
+          description: '[theta_i, phi_i, theta_o, phi_o, r, g, b] in degrees; null values mean missing.'
+          items:
+            type: array
+            items: {type: number, nullable: true}
+        metadata:
+          type: object
+          additionalProperties: true
+
+    Probe:
+      type: object
+      required: [status]
+      properties:
+        status: {type: string, example: ok}
+        version: {type: string}
+        queue_depth: {type: integer}

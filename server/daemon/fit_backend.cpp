@@ -1,0 +1,176 @@
+#include "daemon/fit_backend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/problem.h"
+#include "fit/fitter.h"
+#include "image/image_io.h"
+#include "math/conventions.h"
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+#include "model/reconstruct_table.h"
+#include "render/sphere_renderer.h"
+
+#include "image/plots.h"
+#include "json/fit_json.h"
+#include "json/table_io.h"
+#include "table/table_interpolator.h"
+
+namespace brdfmap::service {
+namespace {
+
+[[noreturn]] void not_available(const std::string& what) {
+  throw ApiError(501, "not-implemented", what + " is not available in this build");
+}
+
+}  // namespace
+
+const std::vector<std::string>& fit_option_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> list;
+    for (const char* const* key = fit_option_keys(); key && *key; ++key) list.emplace_back(*key);
+    return list;
+  }();
+  return names;
+}
+
+void validate_upload_format(const UploadFormat& format) {
+  static const char* formats[] = {"auto", "csv", "json", "utia", "merl", "astm"};
+  if (std::find(std::begin(formats), std::end(formats), format.format) == std::end(formats)) {
+    throw InvalidArgument("format '" + format.format +
+                          "': expected one of auto, csv, json, utia, merl, astm");
+  }
+  static const char* encodings[] = {"linear", "srgb", "utia_scaled"};
+  if (std::find(std::begin(encodings), std::end(encodings), format.encoding) ==
+      std::end(encodings)) {
+    throw InvalidArgument("encoding '" + format.encoding +
+                          "': expected one of linear, srgb, utia_scaled");
+  }
+}
+
+BrdfTable parse_upload(const std::string& bytes, const UploadFormat& format) {
+  validate_upload_format(format);
+  ReadOptions options;
+  if (format.format != "auto") options.format = parse_table_format(format.format);
+  options.utia_encoding = parse_utia_encoding(format.encoding);
+  return read_table(bytes, format.source_name, options);
+}
+
+FitOptions fit_options_from_query(const std::map<std::string, std::string>& query,
+                                  int max_components) {
+  const FitOptions options = fit_options_from_strings(query);
+  // Why resolve: M and N of 0 mean "from the quality preset", which must respect the limit too.
+  const FitOptions resolved = resolve_quality_preset(options);
+  if (resolved.m_components > max_components || resolved.n_components > max_components) {
+    throw InvalidArgument("fit options M and N must be at most " +
+                          std::to_string(max_components) + " (--max-components), got M=" +
+                          std::to_string(resolved.m_components) +
+                          ", N=" + std::to_string(resolved.n_components));
+  }
+  return options;
+}
+
+FitOutcome run_fit_job(const JobRecord& record, const std::string& upload,
+                       const JobProgressSink& progress, int max_components) {
+  UploadFormat format;
+  format.format = record.format;
+  format.encoding = record.encoding;
+  format.source_name = record.source_name;
+  const BrdfTable table = parse_upload(upload, format);
+  const FitOptions options = fit_options_from_query(record.options, max_components);
+  const ProgressCallback callback = [&progress](const FitProgress& p) {
+    return progress(JobProgress{p.stage, p.outer_iteration, p.inner_iteration, p.objective,
+                                p.fraction});
+  };
+  const FitResult result = fit_brdf(table, options, callback);
+  FitOutcome outcome;
+  outcome.fit_failed = result.diagnostics.status == FitStatus::failed;
+  outcome.reason = result.diagnostics.reason;
+  outcome.result_json = fit_result_to_json(result).dump(2) + "\n";
+  return outcome;
+}
+
+std::shared_ptr<const FittedModel> load_fitted_model(const std::string& result_json) {
+  const FitResult result = fit_result_from_json(nlohmann::json::parse(result_json));
+  auto model = std::make_shared<FittedModel>();
+  model->brdf = std::make_shared<FittedBrdf>(result.parameters);
+  model->result_json = result_json;
+  return model;
+}
+
+std::string reconstructed_table(const FittedModel& model, const std::string& format,
+                                const GridRequest& grid) {
+  const RegularGrid nodes =
+      regular_grid(degrees_to_radians(grid.theta_step), degrees_to_radians(grid.theta_max),
+                   degrees_to_radians(grid.phi_step));
+  const BrdfTable table = reconstruct_table(*model.brdf, nodes);
+  return write_table(table, parse_table_format(format));
+}
+
+std::vector<Rgb> evaluate_model(const FittedModel& model,
+                                const std::vector<std::array<double, 4>>& directions) {
+  std::vector<Rgb> values;
+  values.reserve(directions.size());
+  for (const auto& d : directions) {
+    const Vec3 k1 = direction_from_spherical(degrees_to_radians(d[0]), degrees_to_radians(d[1]));
+    const Vec3 k2 = direction_from_spherical(degrees_to_radians(d[2]), degrees_to_radians(d[3]));
+    const std::optional<Rgb> value = model.brdf->evaluate(k1, k2);
+    // Why 0: a fitted model is defined everywhere; nullopt would only come from a direction
+    // below the horizon, where the BRDF is zero by convention.
+    values.push_back(value ? *value : Rgb{0.0, 0.0, 0.0});
+  }
+  return values;
+}
+
+std::string render_preview(const FittedModel& model, const BrdfTable* measured,
+                           const PreviewRequest& request) {
+  RenderOptions options;
+  options.size = request.size;
+  options.tangent_angle = degrees_to_radians(request.tangent_degrees);
+  // Why one thread: the service already runs requests and fits in parallel.
+  options.threads = 1;
+  std::unique_ptr<TableInterpolator> interpolator;
+  if (request.source != "fitted") {
+    if (!measured || !measured->grid) {
+      throw ApiError(409, "not-gridded",
+                     "source=" + request.source +
+                         " needs an upload on a regular grid (UTIA-like); this one is scattered "
+                         "or MERL's half/difference layout; use source=fitted");
+    }
+    interpolator = std::make_unique<TableInterpolator>(*measured);
+  }
+  PngOptions png;
+  png.exposure_ev = request.exposure;
+  std::vector<unsigned char> bytes;
+  if (request.source == "compare") {
+    if (request.exr) {
+      throw ApiError(400, "invalid-parameter", "source=compare is a PNG sheet; use preview.png");
+    }
+    ComparisonRow row;
+    row.label = "measured | fitted | difference";
+    row.measured = render_sphere(*interpolator, request.lights, options);
+    row.reconstructed = render_sphere(*model.brdf, request.lights, options);
+    bytes = comparison_sheet_png({row}, png);
+  } else {
+    const BrdfFunction& brdf =
+        request.source == "measured" ? static_cast<const BrdfFunction&>(*interpolator) : *model.brdf;
+    const RenderImage image = render_sphere(brdf, request.lights, options);
+    bytes = request.exr ? encode_exr(image) : encode_png(image, png);
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
+std::string render_plot(const FittedModel& model, const BrdfTable& measured,
+                        const std::string& kind, int size) {
+  (void)model;
+  (void)measured;
+  (void)size;
+  not_available("the " + kind + " plot");
+}
+
+}  // namespace brdfmap::service

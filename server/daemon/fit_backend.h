@@ -1,0 +1,90 @@
+// The service's calls into the core, the JSON layer and the image layer, in one place so the
+// HTTP handlers stay thin (parse -> call here -> serialise): reading uploads, validating fit
+// options, running a fit, and everything derived from a finished fit (reconstructed tables,
+// evaluation, previews, plots).
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "daemon/job_manager.h"
+#include "fit/fit_options.h"
+#include "model/brdf_function.h"
+#include "render/scene_light.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap::service {
+
+/// How an upload is to be read.
+struct UploadFormat {
+  std::string format = "auto";      ///< auto|csv|json|utia|merl|astm
+  std::string encoding = "linear";  ///< UTIA value encoding: linear|srgb|utia_scaled
+  std::string source_name = "upload";
+};
+
+/// The fit option names accepted as query parameters of POST /v1/fits.
+const std::vector<std::string>& fit_option_names();
+
+/// Checks the format and encoding names; throws InvalidArgument listing the valid ones.
+void validate_upload_format(const UploadFormat& format);
+
+/// Parses an upload. Throws FormatError naming the source, the line or offset and the
+/// expected form, InvalidArgument for a bad format or encoding name.
+BrdfTable parse_upload(const std::string& bytes, const UploadFormat& format);
+
+/// Fit options from query strings (names: fit_option_names()). Throws InvalidArgument
+/// naming the parameter. M and N above `max_components` are rejected.
+FitOptions fit_options_from_query(const std::map<std::string, std::string>& query,
+                                  int max_components);
+
+/// Reads the upload, runs the fit with progress reports, serialises fit.json.
+FitOutcome run_fit_job(const JobRecord& record, const std::string& upload,
+                       const JobProgressSink& progress, int max_components);
+
+/// A finished fit, ready to evaluate (built once per job and cached by the service).
+struct FittedModel {
+  std::shared_ptr<const BrdfFunction> brdf;
+  std::string result_json;
+};
+
+/// Builds the model from a stored fit.json. Throws std::runtime_error when it is unusable.
+std::shared_ptr<const FittedModel> load_fitted_model(const std::string& result_json);
+
+/// Regular grid in degrees for reconstructed tables.
+struct GridRequest {
+  double theta_step = 15.0;
+  double phi_step = 15.0;
+  double theta_max = 75.0;
+};
+
+/// The fitted BRDF sampled on a grid and written as csv, json or utia.
+std::string reconstructed_table(const FittedModel& model, const std::string& format,
+                                const GridRequest& grid);
+
+/// f_r at direction pairs (degrees: theta_i, phi_i, theta_o, phi_o).
+std::vector<Rgb> evaluate_model(const FittedModel& model,
+                                const std::vector<std::array<double, 4>>& directions);
+
+/// A preview request (every field validated by the handler).
+struct PreviewRequest {
+  std::vector<DirectionalLight> lights;
+  int size = 256;
+  double tangent_degrees = 0.0;
+  std::string source = "fitted";  ///< measured|fitted|compare
+  double exposure = 0.0;
+  bool exr = false;
+};
+
+/// PNG or EXR bytes of a sphere preview. `measured` is the job's upload (needed for
+/// source=measured|compare). Throws ApiError 409 when the measured table cannot be rendered.
+std::string render_preview(const FittedModel& model, const BrdfTable* measured,
+                           const PreviewRequest& request);
+
+/// PNG bytes of a plot: kind "distribution" or "slices".
+std::string render_plot(const FittedModel& model, const BrdfTable& measured,
+                        const std::string& kind, int size);
+
+}  // namespace brdfmap::service

@@ -1,0 +1,109 @@
+#include "daemon/http_params.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "daemon/problem.h"
+
+namespace brdfmap::service {
+namespace {
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+std::string format_bound(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+}  // namespace
+
+bool parse_finite(const std::string& text, double* value) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return false;
+  char* end = nullptr;
+  const double parsed = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(parsed)) return false;
+  *value = parsed;
+  return true;
+}
+
+void check_query(const httplib::Request& req, const std::vector<std::string>& allowed,
+                 const std::vector<std::string>& repeatable) {
+  std::set<std::string> seen;
+  for (const auto& [name, value] : req.params) {
+    (void)value;
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      throw ApiError(400, "unknown-parameter",
+                     "unknown query parameter '" + name.substr(0, 64) + "' (accepted: " +
+                         join(allowed) + ")");
+    }
+    if (!seen.insert(name).second &&
+        std::find(repeatable.begin(), repeatable.end(), name) == repeatable.end()) {
+      throw ApiError(400, "repeated-parameter", "query parameter '" + name + "' given more than once");
+    }
+  }
+}
+
+std::string query_text(const httplib::Request& req, const std::string& name,
+                       const std::string& fallback) {
+  return req.has_param(name.c_str()) ? req.get_param_value(name.c_str()) : fallback;
+}
+
+double query_number(const httplib::Request& req, const std::string& name, double fallback,
+                    double lo, double hi) {
+  if (!req.has_param(name.c_str())) return fallback;
+  const std::string text = req.get_param_value(name.c_str());
+  double value = 0.0;
+  if (!parse_finite(text, &value) || value < lo || value > hi) {
+    throw ApiError(400, "invalid-parameter",
+                   "query parameter '" + name + "': expected a number in [" + format_bound(lo) +
+                       ", " + format_bound(hi) + "], got '" + text.substr(0, 64) + "'");
+  }
+  return value;
+}
+
+int query_integer(const httplib::Request& req, const std::string& name, int fallback, int lo,
+                  int hi) {
+  if (!req.has_param(name.c_str())) return fallback;
+  const std::string text = req.get_param_value(name.c_str());
+  double value = 0.0;
+  if (!parse_finite(text, &value) || value != std::floor(value) || value < lo || value > hi) {
+    throw ApiError(400, "invalid-parameter",
+                   "query parameter '" + name + "': expected an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
+                       text.substr(0, 64) + "'");
+  }
+  return static_cast<int>(value);
+}
+
+std::string query_choice(const httplib::Request& req, const std::string& name,
+                         const std::string& fallback, std::initializer_list<const char*> choices) {
+  const std::string value = query_text(req, name, fallback);
+  std::vector<std::string> names;
+  for (const char* c : choices) {
+    if (value == c) return value;
+    names.emplace_back(c);
+  }
+  throw ApiError(400, "invalid-parameter",
+                 "query parameter '" + name + "': expected one of " + join(names) + ", got '" +
+                     value.substr(0, 64) + "'");
+}
+
+std::string media_type(const httplib::Request& req) {
+  std::string type = req.get_header_value("Content-Type");
+  const auto semicolon = type.find(';');
+  if (semicolon != std::string::npos) type.resize(semicolon);
+  while (!type.empty() && std::isspace(static_cast<unsigned char>(type.back()))) type.pop_back();
+  std::transform(type.begin(), type.end(), type.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return type;
+}
+
+}  // namespace brdfmap::service

@@ -1,0 +1,40 @@
+// Strict query-string and header helpers for the handlers: unknown parameters, repeated
+// parameters and malformed numbers are 400 problems that name the parameter.
+#pragma once
+
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include <httplib.h>
+
+namespace brdfmap::service {
+
+/// Throws ApiError 400 for a parameter not in `allowed`, or given more than once unless it is
+/// in `repeatable`.
+void check_query(const httplib::Request& req, const std::vector<std::string>& allowed,
+                 const std::vector<std::string>& repeatable = {});
+
+/// The parameter's value, or `fallback` when absent.
+std::string query_text(const httplib::Request& req, const std::string& name,
+                       const std::string& fallback);
+
+/// A finite number in [lo, hi]; `fallback` when absent. ApiError 400 otherwise.
+double query_number(const httplib::Request& req, const std::string& name, double fallback,
+                    double lo, double hi);
+
+/// An integer in [lo, hi]; `fallback` when absent. ApiError 400 otherwise.
+int query_integer(const httplib::Request& req, const std::string& name, int fallback, int lo,
+                  int hi);
+
+/// One of `choices`; `fallback` when absent. ApiError 400 listing the choices otherwise.
+std::string query_choice(const httplib::Request& req, const std::string& name,
+                         const std::string& fallback, std::initializer_list<const char*> choices);
+
+/// The media type of Content-Type without parameters, lower case ("text/csv").
+std::string media_type(const httplib::Request& req);
+
+/// Parses a number from text (whole string, finite); false when it is not one.
+bool parse_finite(const std::string& text, double* value);
+
+}  // namespace brdfmap::service

@@ -1,0 +1,86 @@
+// brdfmapd: the brdfmap HTTP fitting service. Everything lives in brdfmap_service; this file
+// parses the configuration, binds, and turns SIGTERM / SIGINT into a graceful stop.
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <httplib.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "daemon/server_config.h"
+#include "daemon/service.h"
+
+int main(int argc, char** argv) {
+  using namespace brdfmap::service;
+  ServerConfig config;
+  try {
+    bool help = false;
+    config = parse_server_config(std::vector<std::string>(argv + 1, argv + argc),
+                                 process_environment(), &help);
+    if (help) {
+      std::cout << server_help_text();
+      return 0;
+    }
+  } catch (const ConfigError& e) {
+    std::cerr << "brdfmapd: " << e.what() << "\n";
+    return 2;
+  }
+
+  auto logger = spdlog::stderr_logger_mt("brdfmapd");
+  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
+  logger->set_level(spdlog::level::from_str(config.log_level));
+  logger->flush_on(spdlog::level::info);
+
+  // Block the stop signals in every thread; one thread waits for them with sigwait.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // Why: a client that disconnects mid-response must not kill the process.
+  signal(SIGPIPE, SIG_IGN);
+
+  try {
+    Service service(config, logger);
+    httplib::Server server;
+    service.setup(server);
+    int port = config.port;
+    if (port == 0) {
+      port = server.bind_to_any_port(config.host);
+      if (port <= 0) throw std::runtime_error("cannot bind " + config.host + " on any port");
+    } else if (!server.bind_to_port(config.host, port)) {
+      throw std::runtime_error("cannot bind " + config.host + ":" + std::to_string(port));
+    }
+    service.start();
+    logger->info("listening on http://{}:{} (data dir {}, token {})", config.host, port,
+                 config.data_dir, config.token.empty() ? "off" : "on");
+    // The tests and scripts read this line to learn the port.
+    std::printf("brdfmapd listening on http://%s:%d\n", config.host.c_str(), port);
+    std::fflush(stdout);
+
+    std::thread signal_thread([&] {
+      int received = 0;
+      sigwait(&stop_signals, &received);
+      logger->info("signal {}: stopping (running requests finish, queued fits are kept)",
+                   received);
+      service.begin_shutdown();
+      server.stop();
+    });
+    const bool listened = server.listen_after_bind();
+    if (!listened) logger->error("the listening socket failed");
+    service.stop();
+    // Why: listen_after_bind can also return without a signal (socket error); wake the
+    // signal thread so it can be joined.
+    pthread_kill(signal_thread.native_handle(), SIGTERM);
+    signal_thread.join();
+    logger->info("stopped");
+    return listened ? 0 : 1;
+  } catch (const std::exception& e) {
+    logger->error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,35 @@
+// RenderCache: least-recently-used cache of rendered bytes (previews, plots, tables) under a
+// byte budget. Renders are deterministic, so the same key always maps to the same bytes.
+#pragma once
+
+#include <cstddef>
+#include <list>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+namespace brdfmap::service {
+
+class RenderCache {
+ public:
+  /// `budget_bytes` 0 disables the cache.
+  explicit RenderCache(std::size_t budget_bytes) : budget_(budget_bytes) {}
+
+  std::optional<std::string> get(const std::string& key);
+  /// Stores a value; values larger than the budget are not kept.
+  void put(const std::string& key, const std::string& value);
+  /// Drops every entry whose key starts with `prefix` (a deleted job's renders).
+  void erase_prefix(const std::string& prefix);
+  std::size_t bytes() const;
+
+ private:
+  using Entry = std::pair<std::string, std::string>;  ///< key, value
+  std::size_t budget_;
+  std::size_t bytes_ = 0;
+  mutable std::mutex mutex_;
+  std::list<Entry> entries_;  ///< most recently used first
+  std::unordered_map<std::string, std::list<Entry>::iterator> index_;
+};
+
+}  // namespace brdfmap::service

@@ -1,0 +1,53 @@
+// ServerConfig: every setting of brdfmapd, with its default, parsed strictly from the command
+// line and the environment (flags win over environment variables).
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace brdfmap::service {
+
+/// All settings of the service. Defaults are the documented ones (README, section service).
+struct ServerConfig {
+  std::string host = "127.0.0.1";    ///< bind address; loopback unless asked otherwise
+  int port = 8080;                   ///< 0 = an ephemeral port (printed on the "listening" line)
+  std::string data_dir = "./var";    ///< job store: uploads, options, status, results
+  int workers = 0;                   ///< fit workers; resolved to the core count when 0 is not asked
+  bool workers_given = false;        ///< true when --workers / BRDFMAP_WORKERS was set explicitly
+  int queue_size = 64;               ///< queued (not running) fits before POST answers 503
+  std::string token_file;            ///< file holding the bearer token (trailing newline stripped)
+  std::string token;                 ///< resolved token; empty = no authentication
+  std::size_t max_upload_bytes = 64u << 20;  ///< request body limit; MERL files are 34,992,012 B
+  int max_preview_px = 1024;         ///< largest preview / plot edge in pixels
+  int max_components = 64;           ///< largest M and N a client may ask for
+  int max_lights = 16;               ///< most `light` parameters in one preview request
+  int request_timeout_s = 30;        ///< socket read/write timeout per request
+  int http_threads = 16;             ///< connection threads (each slow client holds one)
+  std::size_t render_cache_bytes = 64u << 20;  ///< memory for cached renders and plots
+  std::string log_level = "info";    ///< trace, debug, info, warn, error, off
+};
+
+/// Thrown for a bad command line or environment; main() prints it and exits with status 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses the arguments after the program name. `env` maps variable names to values
+/// (BRDFMAP_HOST, BRDFMAP_PORT, BRDFMAP_DATA_DIR, BRDFMAP_WORKERS, BRDFMAP_QUEUE_SIZE,
+/// BRDFMAP_TOKEN, BRDFMAP_TOKEN_FILE, BRDFMAP_MAX_UPLOAD_BYTES, BRDFMAP_LOG_LEVEL, ...).
+/// Sets `*help` and returns defaults when --help is given. Reads the token file. Throws
+/// ConfigError naming the flag or variable and the expected form.
+ServerConfig parse_server_config(const std::vector<std::string>& args,
+                                 const std::map<std::string, std::string>& env, bool* help);
+
+/// The --help text, listing every flag, its environment variable and default.
+std::string server_help_text();
+
+/// The environment of this process as a map (for parse_server_config).
+std::map<std::string, std::string> process_environment();
+
+}  // namespace brdfmap::service

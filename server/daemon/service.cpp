@@ -1,0 +1,344 @@
+#include "daemon/service.h"
+
+#include <chrono>
+#include <exception>
+
+#include "daemon/problem.h"
+#include "math/errors.h"
+
+namespace brdfmap::service {
+namespace {
+
+/// Start time of the request the current connection thread is serving (pre-routing sets it,
+/// the access logger reads it; httplib serves one request per thread at a time).
+thread_local std::chrono::steady_clock::time_point t_request_start;
+
+bool valid_request_id(const std::string& id) {
+  if (id.empty() || id.size() > 128) return false;
+  for (char ch : id) {
+    const bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') ||
+                    (ch >= '0' && ch <= '9') || ch == '.' || ch == '_' || ch == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// Comparison whose time does not depend on where the strings differ (token checks).
+bool constant_time_equal(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  const std::string& longer = a.size() >= b.size() ? a : b;
+  for (std::size_t i = 0; i < longer.size(); ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= static_cast<unsigned char>(x ^ y);
+  }
+  return diff == 0;
+}
+
+/// A path as it may appear in the log: printable ASCII only (httplib percent-decodes paths,
+/// so a request could otherwise inject line breaks), at most 200 characters.
+std::string loggable(const std::string& text) {
+  std::string out;
+  for (char ch : text.substr(0, 200)) {
+    out.push_back(ch >= 0x20 && ch < 0x7f ? ch : '?');
+  }
+  if (text.size() > 200) out += "...";
+  return out;
+}
+
+const char* const kAllMethods[] = {"GET", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"};
+
+}  // namespace
+
+Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
+    : config_(std::move(config)),
+      logger_(std::move(logger)),
+      store_(config_.data_dir),
+      render_cache_(config_.render_cache_bytes) {
+  const int max_components = config_.max_components;
+  jobs_ = std::make_unique<JobManager>(
+      store_, config_.workers, config_.queue_size,
+      [max_components](const JobRecord& record, const std::string& upload,
+                       const JobProgressSink& progress) {
+        return run_fit_job(record, upload, progress, max_components);
+      },
+      [this](const std::string& outcome, double seconds) {
+        metrics_.observe_fit(outcome, seconds);
+        logger_->info("fit finished: {} after {:.3f} s", outcome, seconds);
+      });
+}
+
+Service::~Service() { stop(); }
+
+void Service::start() {
+  for (const auto& problem : jobs_->start()) logger_->warn("job store: {}", problem);
+  logger_->info("job store {}: {} jobs, {} queued; {} workers, queue size {}", config_.data_dir,
+                jobs_->list().size(), jobs_->queue_depth(), config_.workers, config_.queue_size);
+  ready_ = true;
+}
+
+void Service::begin_shutdown() {
+  stopping_ = true;
+  ready_ = false;
+}
+
+void Service::stop() {
+  ready_ = false;
+  if (jobs_) jobs_->stop();
+}
+
+void Service::setup(httplib::Server& server) {
+  const auto timeout = static_cast<time_t>(config_.request_timeout_s);
+  server.set_read_timeout(timeout, 0);
+  server.set_write_timeout(timeout, 0);
+  server.set_keep_alive_timeout(5);
+  server.set_keep_alive_max_count(100);
+  // A backstop only: it applies when Content-Length is present (pre_routing checks first).
+  server.set_payload_max_length(config_.max_upload_bytes);
+  const auto threads = static_cast<std::size_t>(config_.http_threads);
+  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+
+  server.set_pre_routing_handler(
+      [this](const httplib::Request& req, httplib::Response& res) { return pre_routing(req, res); });
+  server.set_logger(
+      [this](const httplib::Request& req, const httplib::Response& res) { log_request(req, res); });
+  server.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request& req,
+                              httplib::Response& res) -> httplib::Server::HandlerResponse {
+    // Only answers that carry no body yet (httplib's own 400/404/413/416...) get the
+    // envelope; problem documents written by handlers pass unchanged.
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    const std::string detail =
+        res.status == 404 ? "no resource at '" + loggable(req.path) + "' (see api/openapi.yaml)"
+                          : std::string(status_title(res.status));
+    write_problem(req, res, res.status, res.status == 404 ? "not-found" : "", detail);
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+  server.set_exception_handler(
+      [this](const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
+        // Why a fixed detail: exception text may hold paths or data and must not leak into
+        // the answer (httplib 0.11.4 would put it into a header).
+        std::string what = "unknown exception";
+        try {
+          if (error) std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        const std::string rid = res.get_header_value("X-Request-ID");
+        logger_->error("unhandled exception (request {}): {}", rid, what);
+        res.headers.clear();
+        res.set_header("X-Request-ID", rid);
+        write_problem(req, res, 500, "internal", "internal error; request id " + rid);
+      });
+
+  const std::string id = "([^/]+)";
+  auto add_get = [&](const std::string& pattern, const std::string& label, Handler handler) {
+    routes_.push_back({"GET", pattern, label});
+    server.Get(pattern, [this, handler](const httplib::Request& req, httplib::Response& res) {
+      guarded(req, res, handler);
+    });
+  };
+  auto add_delete = [&](const std::string& pattern, const std::string& label, Handler handler) {
+    routes_.push_back({"DELETE", pattern, label});
+    server.Delete(pattern, [this, handler](const httplib::Request& req, httplib::Response& res) {
+      guarded(req, res, handler);
+    });
+  };
+  auto add_post = [&](const std::string& pattern, const std::string& label, BodyHandler handler) {
+    routes_.push_back({"POST", pattern, label});
+    server.Post(pattern, [this, handler](const httplib::Request& req, httplib::Response& res,
+                                         const httplib::ContentReader& reader) {
+      guarded(req, res, [&](const httplib::Request& r, httplib::Response& s) {
+        const std::string body = read_body(r, reader);
+        handler(r, s, body);
+      });
+    });
+  };
+  using namespace std::placeholders;
+  add_post("/v1/fits", "/v1/fits", std::bind(&Service::handle_create_fit, this, _1, _2, _3));
+  add_get("/v1/fits", "/v1/fits", std::bind(&Service::handle_list_fits, this, _1, _2));
+  add_get("/v1/fits/" + id, "/v1/fits/{id}", std::bind(&Service::handle_get_fit, this, _1, _2));
+  add_delete("/v1/fits/" + id, "/v1/fits/{id}",
+             std::bind(&Service::handle_delete_fit, this, _1, _2));
+  add_get("/v1/fits/" + id + "/table", "/v1/fits/{id}/table",
+          std::bind(&Service::handle_table, this, _1, _2));
+  add_post("/v1/fits/" + id + "/evaluate", "/v1/fits/{id}/evaluate",
+           std::bind(&Service::handle_evaluate, this, _1, _2, _3));
+  add_get("/v1/fits/" + id + "/preview\\.png", "/v1/fits/{id}/preview.png",
+          [this](const httplib::Request& req, httplib::Response& res) {
+            handle_preview(req, res, false);
+          });
+  add_get("/v1/fits/" + id + "/preview\\.exr", "/v1/fits/{id}/preview.exr",
+          [this](const httplib::Request& req, httplib::Response& res) {
+            handle_preview(req, res, true);
+          });
+  add_get("/v1/fits/" + id + "/plots/distribution\\.png", "/v1/fits/{id}/plots/distribution.png",
+          [this](const httplib::Request& req, httplib::Response& res) {
+            handle_plot(req, res, "distribution");
+          });
+  add_get("/v1/fits/" + id + "/plots/slices\\.png", "/v1/fits/{id}/plots/slices.png",
+          [this](const httplib::Request& req, httplib::Response& res) {
+            handle_plot(req, res, "slices");
+          });
+  add_get("/livez", "/livez", std::bind(&Service::handle_livez, this, _1, _2));
+  add_get("/readyz", "/readyz", std::bind(&Service::handle_readyz, this, _1, _2));
+  add_get("/metrics", "/metrics", std::bind(&Service::handle_metrics, this, _1, _2));
+
+  // 405 with Allow for every known path asked with another method.
+  std::map<std::string, std::vector<std::string>> methods_by_pattern;
+  std::map<std::string, std::string> label_by_pattern;
+  for (const Route& route : routes_) {
+    methods_by_pattern[route.pattern].push_back(route.method);
+    label_by_pattern[route.pattern] = route.label;
+  }
+  for (const auto& [pattern, methods] : methods_by_pattern) {
+    std::string allow;
+    for (const auto& m : methods) allow += (allow.empty() ? "" : ", ") + m + (m == "GET" ? ", HEAD" : "");
+    route_patterns_.emplace_back(std::regex(pattern), label_by_pattern[pattern]);
+    const Handler not_allowed = [allow](const httplib::Request& req, httplib::Response&) {
+      throw ApiError(405, "method-not-allowed",
+                     req.method + " is not allowed on " + req.path + "; allowed: " + allow,
+                     {{"Allow", allow}});
+    };
+    auto wrapped = [this, not_allowed](const httplib::Request& req, httplib::Response& res) {
+      guarded(req, res, not_allowed);
+    };
+    for (const char* method : kAllMethods) {
+      if (std::find(methods.begin(), methods.end(), method) != methods.end()) continue;
+      const std::string m = method;
+      if (m == "GET") server.Get(pattern, wrapped);
+      if (m == "POST") server.Post(pattern, httplib::Server::Handler(wrapped));
+      if (m == "PUT") server.Put(pattern, httplib::Server::Handler(wrapped));
+      if (m == "PATCH") server.Patch(pattern, httplib::Server::Handler(wrapped));
+      if (m == "DELETE") server.Delete(pattern, httplib::Server::Handler(wrapped));
+      if (m == "OPTIONS") server.Options(pattern, wrapped);
+    }
+  }
+}
+
+httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& req,
+                                                      httplib::Response& res) {
+  t_request_start = std::chrono::steady_clock::now();
+  std::string request_id = req.get_header_value("X-Request-ID");
+  if (!valid_request_id(request_id)) request_id = new_job_id();
+  res.set_header("X-Request-ID", request_id);
+
+  const bool has_body = req.has_header("Transfer-Encoding") ||
+                        (req.has_header("Content-Length") &&
+                         req.get_header_value("Content-Length") != "0");
+  auto reject = [&](int status, const std::string& slug, const std::string& detail) {
+    // Why close: the body was not read, so the connection cannot carry another request.
+    if (has_body) res.set_header("Connection", "close");
+    write_problem(req, res, status, slug, detail);
+    return httplib::Server::HandlerResponse::Handled;
+  };
+
+  if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz") {
+    const std::string auth = req.get_header_value("Authorization");
+    const std::string prefix = "Bearer ";
+    const bool ok = auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
+                    constant_time_equal(auth.substr(prefix.size()), config_.token);
+    if (!ok) {
+      res.set_header("WWW-Authenticate", "Bearer realm=\"brdfmapd\"");
+      return reject(401, "unauthorized",
+                    auth.empty() ? "this service needs 'Authorization: Bearer TOKEN'"
+                                 : "the bearer token is not valid");
+    }
+  }
+  if (req.has_header("Content-Encoding")) {
+    const std::string encoding = req.get_header_value("Content-Encoding");
+    if (encoding != "identity") {
+      // Why: httplib would inflate a compressed body without any size limit.
+      return reject(415, "unsupported-content-encoding",
+                    "Content-Encoding '" + loggable(encoding) +
+                        "' is not accepted; send the body uncompressed");
+    }
+  }
+  if (req.has_header("Transfer-Encoding")) {
+    const std::string te = req.get_header_value("Transfer-Encoding");
+    if (req.method != "POST" || te != "chunked") {
+      return reject(411, "length-required",
+                    "Transfer-Encoding '" + loggable(te) + "' is not accepted on " + req.method +
+                        " " + loggable(req.path) + "; send Content-Length");
+    }
+  }
+  const bool body_method = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+  if (body_method && !req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
+    // Why: without either header httplib would read the body until the client closes.
+    res.set_header("Connection", "close");
+    return reject(411, "length-required", req.method + " needs Content-Length (or chunked)");
+  }
+  if (req.has_header("Content-Length")) {
+    const std::string text = req.get_header_value("Content-Length");
+    const bool digits = !text.empty() && text.size() <= 19 &&
+                        text.find_first_not_of("0123456789") == std::string::npos;
+    if (!digits) return reject(400, "bad-content-length", "Content-Length must be a number");
+    const unsigned long long length = std::stoull(text);
+    if (length > config_.max_upload_bytes) {
+      return reject(413, "body-too-large",
+                    "the body has " + text + " bytes; the limit is " +
+                        std::to_string(config_.max_upload_bytes) + " (--max-upload-bytes)");
+    }
+  }
+  return httplib::Server::HandlerResponse::Unhandled;
+}
+
+std::string Service::read_body(const httplib::Request& req, const httplib::ContentReader& reader) {
+  (void)req;
+  std::string body;
+  bool too_large = false;
+  const std::size_t limit = config_.max_upload_bytes;
+  reader([&](const char* data, std::size_t length) {
+    // Why count here: chunked bodies carry no Content-Length for the pre-routing check.
+    if (body.size() + length > limit) {
+      too_large = true;
+      return false;
+    }
+    body.append(data, length);
+    return true;
+  });
+  if (too_large) {
+    throw ApiError(413, "body-too-large",
+                   "the body exceeds the limit of " + std::to_string(limit) +
+                       " bytes (--max-upload-bytes)",
+                   {{"Connection", "close"}});
+  }
+  return body;
+}
+
+void Service::guarded(const httplib::Request& req, httplib::Response& res,
+                      const Handler& handler) {
+  try {
+    handler(req, res);
+  } catch (const ApiError& e) {
+    write_problem(req, res, e);
+  } catch (const FormatError& e) {
+    write_problem(req, res, 400, "bad-table", e.what());
+  } catch (const InvalidArgument& e) {
+    write_problem(req, res, 400, "invalid-argument", e.what());
+  } catch (const std::exception& e) {
+    const std::string rid = res.get_header_value("X-Request-ID");
+    logger_->error("request {} failed: {}", rid, e.what());
+    write_problem(req, res, 500, "internal", "internal error; request id " + rid);
+  }
+}
+
+std::string Service::route_label(const httplib::Request& req) const {
+  for (const auto& [pattern, label] : route_patterns_) {
+    if (std::regex_match(req.path, pattern)) return label;
+  }
+  return "unmatched";
+}
+
+void Service::log_request(const httplib::Request& req, const httplib::Response& res) {
+  const double ms = std::chrono::duration<double, std::milli>(
+                        std::chrono::steady_clock::now() - t_request_start)
+                        .count();
+  metrics_.count_request(route_label(req), req.method, res.status);
+  // Never the Authorization header or the query: only what identifies the request.
+  logger_->info("{} \"{} {}\" {} {} {:.1f}ms rid={}", req.remote_addr, loggable(req.method),
+                loggable(req.path), res.status, res.body.size(), ms,
+                res.get_header_value("X-Request-ID"));
+}
+
+}  // namespace brdfmap::service

@@ -1,0 +1,106 @@
+// Service: the HTTP face of brdfmapd. setup() registers every route, the pre-routing checks
+// (request id, bearer token, body limits), the access logger, and the error and exception
+// handlers on an httplib::Server; handlers are thin (parse -> fit_backend -> serialise) and
+// every error leaves as one RFC 9457 problem document (problem.h).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+
+#include "daemon/fit_backend.h"
+#include "daemon/job_manager.h"
+#include "daemon/job_store.h"
+#include "daemon/metrics.h"
+#include "daemon/render_cache.h"
+#include "daemon/server_config.h"
+
+namespace brdfmap::service {
+
+class Service {
+ public:
+  /// Opens the data directory (throws std::runtime_error when it cannot be created).
+  Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger);
+  ~Service();
+
+  /// Registers routes and handlers and applies the server-level limits (timeouts, payload
+  /// length, connection threads).
+  void setup(httplib::Server& server);
+
+  /// Loads the job store and starts the fit workers; readiness turns on.
+  void start();
+  /// Readiness off and new uploads refused (SIGTERM: called before server.stop()).
+  void begin_shutdown();
+  /// Stops the workers; running fits are left queued on disk.
+  void stop();
+
+  const ServerConfig& config() const { return config_; }
+
+ private:
+  using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
+  using BodyHandler = std::function<void(const httplib::Request&, httplib::Response&,
+                                         const std::string& body)>;
+  struct Route {
+    std::string method;   ///< GET, POST, DELETE
+    std::string pattern;  ///< httplib regex
+    std::string label;    ///< metrics label, e.g. "/v1/fits/{id}"
+  };
+
+  // Middleware.
+  httplib::Server::HandlerResponse pre_routing(const httplib::Request& req,
+                                               httplib::Response& res);
+  void log_request(const httplib::Request& req, const httplib::Response& res);
+  std::string route_label(const httplib::Request& req) const;
+  /// Runs a handler, turning every exception into a problem document.
+  void guarded(const httplib::Request& req, httplib::Response& res, const Handler& handler);
+  /// Reads the body through a counting content reader (limit: max_upload_bytes).
+  std::string read_body(const httplib::Request& req, const httplib::ContentReader& reader);
+
+  // Handlers (service_routes.cpp).
+  void handle_create_fit(const httplib::Request& req, httplib::Response& res,
+                         const std::string& body);
+  void handle_list_fits(const httplib::Request& req, httplib::Response& res);
+  void handle_get_fit(const httplib::Request& req, httplib::Response& res);
+  void handle_delete_fit(const httplib::Request& req, httplib::Response& res);
+  void handle_table(const httplib::Request& req, httplib::Response& res);
+  void handle_evaluate(const httplib::Request& req, httplib::Response& res,
+                       const std::string& body);
+  void handle_preview(const httplib::Request& req, httplib::Response& res, bool exr);
+  void handle_plot(const httplib::Request& req, httplib::Response& res, const std::string& kind);
+  void handle_livez(const httplib::Request& req, httplib::Response& res);
+  void handle_readyz(const httplib::Request& req, httplib::Response& res);
+  void handle_metrics(const httplib::Request& req, httplib::Response& res);
+
+  /// The job resource as JSON (with the result document when `with_result`).
+  nlohmann::json job_json(const JobSnapshot& job, bool with_result) const;
+  /// The fitted model of a succeeded job (404 / 409 problems otherwise), cached in memory.
+  std::shared_ptr<const FittedModel> fitted_model(const std::string& id);
+  /// The parsed upload of a job, cached in memory (the last few).
+  std::shared_ptr<const BrdfTable> measured_table(const std::string& id);
+  void forget_job(const std::string& id);
+
+  ServerConfig config_;
+  std::shared_ptr<spdlog::logger> logger_;
+  JobStore store_;
+  Metrics metrics_;
+  RenderCache render_cache_;
+  std::unique_ptr<JobManager> jobs_;
+  std::atomic<bool> ready_{false};
+  std::atomic<bool> stopping_{false};
+  std::vector<Route> routes_;
+  std::vector<std::pair<std::regex, std::string>> route_patterns_;  ///< for labels
+
+  std::mutex models_mutex_;
+  std::map<std::string, std::shared_ptr<const FittedModel>> models_;
+  std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
+};
+
+}  // namespace brdfmap::service
