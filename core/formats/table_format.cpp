@@ -30,6 +30,18 @@ std::int32_t read_int32_le(std::string_view data, std::size_t offset) {
   return value;
 }
 
+/// True when the first 512 bytes are printable ASCII or whitespace (UTF-8 multi-byte
+/// characters are allowed too: bytes >= 0x80).
+bool looks_like_text(std::string_view data) {
+  const std::size_t n = std::min<std::size_t>(data.size(), 512);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char c = static_cast<unsigned char>(data[i]);
+    const bool text = (c >= 0x20 && c != 0x7f) || c == '\t' || c == '\n' || c == '\r';
+    if (!text) return false;
+  }
+  return true;
+}
+
 /// True when the leading text looks like an ASTM header (a NUM_POINTS or VARS key line
 /// before the first blank line).
 bool looks_like_astm(std::string_view data) {
@@ -102,15 +114,19 @@ std::optional<TableFormat> format_from_extension(std::string_view path) {
 
 TableFormat detect_table_format(std::string_view data, const std::string& source_name) {
   if (data.empty()) throw FormatError(source_name + ": empty input (0 bytes), not a BRDF table");
+  // Text formats are recognised first, but only when the leading bytes are text: a CSV that
+  // happens to be 1,990,656 bytes long is still a CSV, and a float64 array is never all text.
+  if (looks_like_text(data)) {
+    const std::size_t first = data.find_first_not_of(" \t\r\n");
+    if (first != std::string_view::npos && data[first] == '{') return TableFormat::json;
+    if (looks_like_astm(data)) return TableFormat::astm;
+    if (looks_like_csv(data)) return TableFormat::csv;
+  }
   if (data.size() == kUtiaBytes) return TableFormat::utia;
   if (data.size() >= 12 && read_int32_le(data, 0) == 90 && read_int32_le(data, 4) == 90 &&
       read_int32_le(data, 8) == 180) {
     return TableFormat::merl;
   }
-  const std::size_t first = data.find_first_not_of(" \t\r\n");
-  if (first != std::string_view::npos && data[first] == '{') return TableFormat::json;
-  if (looks_like_astm(data)) return TableFormat::astm;
-  if (looks_like_csv(data)) return TableFormat::csv;
   if (const auto by_extension = format_from_extension(source_name)) return *by_extension;
   throw FormatError(source_name + ": cannot recognise the table format from " +
                     std::to_string(data.size()) +

@@ -395,6 +395,10 @@ TEST_CASE("formats are detected by content and size before the extension") {
   CHECK(detect_table_format(read_file_bytes(kData + "tiny.astm"), "a.csv") == TableFormat::astm);
   CHECK(detect_table_format(read_file_bytes(kData + "tiny.csv"), "a.json") == TableFormat::csv);
   CHECK(detect_table_format("garbage", "a.csv") == TableFormat::csv);  // extension fallback
+  // A text table that happens to have the UTIA size is still text.
+  std::string padded = read_file_bytes(kData + "tiny.csv");
+  padded.resize(kUtiaFileBytes, '\n');
+  CHECK(detect_table_format(padded, "x") == TableFormat::csv);
   CHECK_THROWS_WITH(detect_table_format("garbage", "upload"), Contains("upload") && Contains("--format"));
   CHECK_THROWS_WITH(detect_table_format("", "upload"), Contains("empty"));
   // Forced format overrides detection (and then fails on content that does not fit).
