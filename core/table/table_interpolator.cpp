@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "math/errors.h"
@@ -21,6 +22,25 @@ double snap_weight(double weight) {
   if (weight > 1.0 - kWeightSnap) return 1.0;
   return weight;
 }
+
+/// Elevation of a direction (need not be exactly unit length).
+double theta_of(const Vec3& k) {
+  const double z = k.z / std::sqrt(k.x * k.x + k.y * k.y + k.z * k.z);
+  // Clamp: rounding can push z a hair past 1 and acos would return NaN.
+  return std::acos(std::min(1.0, z));
+}
+
+/// Azimuth of a direction in [0, 2 pi), without the fmod of wrap_angle.
+double phi_of(const Vec3& k) {
+  const double phi = std::atan2(k.y, k.x);
+  if (phi >= 0.0) return phi;
+  const double wrapped = phi + kTwoPi;
+  // -tiny + 2 pi rounds to exactly 2 pi, which is outside [0, 2 pi).
+  return wrapped < kTwoPi ? wrapped : 0.0;
+}
+
+/// wrap_angle without the fmod for the common case of an angle already in [0, 2 pi).
+double wrap_fast(double phi) { return phi >= 0.0 && phi < kTwoPi ? phi : wrap_angle(phi); }
 
 }  // namespace
 
@@ -74,15 +94,19 @@ TableInterpolator::TableInterpolator(const BrdfTable& table, const InterpolatorO
   theta_o_ = make_axis(grid_.theta_o, false, "theta_o");
   phi_o_ = make_axis(grid_.phi_o, true, "phi_o");
   values_.resize(3 * table.samples.size());
-  missing_.resize(table.samples.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < table.samples.size(); ++i) {
     const BrdfSample& s = table.samples[i];
-    // A sample without a finite value cannot contribute; treat it as missing.
+    // A missing sample is stored as NaN: any interpolation that gives it a non-zero weight
+    // produces NaN, which evaluate_angles turns into "no data" with one check at the end.
     const bool usable = !s.missing && std::isfinite(s.value[0]) && std::isfinite(s.value[1]) &&
                         std::isfinite(s.value[2]);
-    missing_[i] = usable ? 0 : 1;
-    for (std::size_t c = 0; c < 3; ++c) values_[3 * i + c] = usable ? s.value[c] : 0.0;
+    for (std::size_t c = 0; c < 3; ++c) values_[3 * i + c] = usable ? s.value[c] : nan;
   }
+  stride_theta_i_ = 3 * grid_.phi_i.size() * grid_.theta_o.size() * grid_.phi_o.size();
+  stride_phi_i_ = 3 * grid_.theta_o.size() * grid_.phi_o.size();
+  stride_theta_o_ = 3 * grid_.phi_o.size();
+  stride_phi_o_ = 3;
 }
 
 bool TableInterpolator::bracket_theta(const Axis& axis, double theta, Bracket& out) const {
@@ -157,33 +181,57 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
   }
   Bracket b[4];
   if (!bracket_theta(theta_i_, theta_i, b[0])) return std::nullopt;
-  bracket_phi(phi_i_, wrap_angle(phi_i), b[1]);
+  bracket_phi(phi_i_, wrap_fast(phi_i), b[1]);
   if (!bracket_theta(theta_o_, theta_o, b[2])) return std::nullopt;
-  bracket_phi(phi_o_, wrap_angle(phi_o), b[3]);
+  bracket_phi(phi_o_, wrap_fast(phi_o), b[3]);
 
-  Rgb sum{0.0, 0.0, 0.0};
-  for (int corner = 0; corner < 16; ++corner) {
-    double weight = 1.0;
-    std::size_t index[4];
-    for (int axis = 0; axis < 4; ++axis) {
-      const bool upper = (corner >> axis) & 1;
-      weight *= upper ? b[axis].weight_upper : 1.0 - b[axis].weight_upper;
-      index[axis] = upper ? b[axis].upper : b[axis].lower;
+  // Per axis the corners that carry weight: one when the weight is exactly 0 or 1 (a grid
+  // node, whose missing neighbour must not matter), two otherwise.
+  struct Corners {
+    std::size_t offset[2];
+    double weight[2];
+    int count;
+  };
+  const std::size_t strides[4] = {stride_theta_i_, stride_phi_i_, stride_theta_o_, stride_phi_o_};
+  Corners axes[4];
+  for (int a = 0; a < 4; ++a) {
+    const double w = b[a].weight_upper;
+    Corners& corners = axes[a];
+    if (w == 0.0) {
+      corners = {{b[a].lower * strides[a], 0}, {1.0, 0.0}, 1};
+    } else if (w == 1.0) {
+      corners = {{b[a].upper * strides[a], 0}, {1.0, 0.0}, 1};
+    } else {
+      corners = {{b[a].lower * strides[a], b[a].upper * strides[a]}, {1.0 - w, w}, 2};
     }
-    if (weight == 0.0) continue;
-    const std::size_t node = grid_.index(index[0], index[1], index[2], index[3]);
-    if (missing_[node]) return std::nullopt;
-    for (std::size_t c = 0; c < 3; ++c) sum[c] += weight * values_[3 * node + c];
   }
-  return sum;
+  double r = 0.0, g = 0.0, bl = 0.0;
+  for (int i0 = 0; i0 < axes[0].count; ++i0) {
+    for (int i1 = 0; i1 < axes[1].count; ++i1) {
+      const std::size_t offset01 = axes[0].offset[i0] + axes[1].offset[i1];
+      const double weight01 = axes[0].weight[i0] * axes[1].weight[i1];
+      for (int i2 = 0; i2 < axes[2].count; ++i2) {
+        const std::size_t offset012 = offset01 + axes[2].offset[i2];
+        const double weight012 = weight01 * axes[2].weight[i2];
+        for (int i3 = 0; i3 < axes[3].count; ++i3) {
+          const double* node = values_.data() + offset012 + axes[3].offset[i3];
+          const double weight = weight012 * axes[3].weight[i3];
+          r += weight * node[0];
+          g += weight * node[1];
+          bl += weight * node[2];
+        }
+      }
+    }
+  }
+  // A missing corner with non-zero weight made the sum NaN.
+  if (std::isnan(r) || std::isnan(g) || std::isnan(bl)) return std::nullopt;
+  return Rgb{r, g, bl};
 }
 
 std::optional<Rgb> TableInterpolator::evaluate(const Vec3& k1, const Vec3& k2) const {
   // Below the horizon there is no reflection measurement.
   if (k1.z <= 0.0 || k2.z <= 0.0) return std::nullopt;
-  const Spherical incident = spherical_from_direction(k1);
-  const Spherical outgoing = spherical_from_direction(k2);
-  return evaluate_angles(incident.theta, incident.phi, outgoing.theta, outgoing.phi);
+  return evaluate_angles(theta_of(k1), phi_of(k1), theta_of(k2), phi_of(k2));
 }
 
 }  // namespace brdfmap

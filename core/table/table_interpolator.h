@@ -21,7 +21,6 @@
 // corners; no allocation; thread-safe (all state is immutable after construction).
 #pragma once
 
-#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -79,8 +78,8 @@ class TableInterpolator final : public BrdfFunction {
   RegularGrid grid_;
   InterpolatorOptions options_;
   Axis theta_i_, phi_i_, theta_o_, phi_o_;
-  std::vector<double> values_;         ///< 3 per grid node, node order of RegularGrid
-  std::vector<std::uint8_t> missing_;  ///< 1 per grid node
+  std::vector<double> values_;  ///< 3 per grid node, node order of RegularGrid; NaN = missing
+  std::size_t stride_theta_i_ = 0, stride_phi_i_ = 0, stride_theta_o_ = 0, stride_phi_o_ = 0;
 };
 
 }  // namespace brdfmap
