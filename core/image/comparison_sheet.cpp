@@ -45,13 +45,12 @@ std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>
     }
     size = std::max(size, row.measured.size);
   }
-  const int margin = 20, gap = 16, header = 56, label_height = style.font_size + 16;
+  const int margin = 20, gap = 16, header = 56, label_height = 2 * style.font_size + 20;
   const int row_height = label_height + size + gap;
   Canvas canvas(2 * margin + 3 * size + 2 * gap,
                 header + static_cast<int>(rows.size()) * row_height + margin, image_detail::kWhite,
                 style.font);
-  const char* titles[3] = {"measured (eq. 22, with holes)", "reconstructed (fitted model)",
-                           "|measured - reconstructed|"};
+  const char* titles[3] = {"measured (eq. 22)", "reconstructed (fit)", "|difference|"};
   for (int k = 0; k < 3; ++k) {
     canvas.text(margin + k * (size + gap) + size / 2, header - 12, titles[k], style.font_size,
                 image_detail::kBlack, Align::centre, Align::end);
@@ -69,10 +68,13 @@ std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>
     }
     const int y = header + static_cast<int>(r) * row_height;
     char stats[128];
-    std::snprintf(stats, sizeof stats, "   [holes: %zu px, relative RMS difference: %.1f%%]",
+    std::snprintf(stats, sizeof stats,
+                  "holes: %zu px   relative RMS difference (pixels without holes): %.1f%%",
                   row.measured.hole_pixels,
                   100.0 * relative_rms_difference(row.measured, row.reconstructed));
-    canvas.text(margin, y + 4, row.label + stats, style.font_size - 1, image_detail::kBlack,
+    canvas.text(margin, y + 4, row.label, style.font_size - 1, image_detail::kBlack, Align::start,
+                Align::start);
+    canvas.text(margin, y + 8 + style.font_size, stats, style.font_size - 3, image_detail::kBlack,
                 Align::start, Align::start);
     const RenderImage* images[3] = {&row.measured, &row.reconstructed, &difference};
     for (int k = 0; k < 3; ++k) {

@@ -147,7 +147,7 @@ TEST_CASE("Comparison sheet: holes in the measured column only, difference stati
 
   const PlotStyle style;
   const DecodedPng png = decode_png(comparison_sheet_png(rows, {}, style));
-  const int margin = 20, gap = 16, header = 56, label = style.font_size + 16;
+  const int margin = 20, gap = 16, header = 56, label = 2 * style.font_size + 20;
   REQUIRE(png.width == 2 * margin + 3 * 64 + 2 * gap);
   REQUIRE(png.height == header + 2 * (label + 64 + gap) + margin);
   // Pixel (row 32, column 1) of the sphere lies at the limb: a hole in the measured render.
