@@ -27,8 +27,8 @@ namespace {
 
 const std::string kData = BRDFMAP_TEST_DATA_DIR "/table/";
 
-/// A UTIA-shaped synthetic table with missing samples, noise and negatives.
-BrdfTable noisy_utia_table() {
+/// A synthetic table with missing samples, noise and negatives (UTIA grid by default).
+BrdfTable make_noisy_table(const SynthGrid& grid) {
   GgxParameters p;
   p.alpha_x = 0.25;
   p.alpha_y = 0.1;
@@ -41,7 +41,13 @@ BrdfTable noisy_utia_table() {
   NoiseOptions noise;
   noise.relative_sigma = 0.03;
   noise.additive_sigma = 0.002;
-  return sample_table(ggx, SynthGrid::utia(), mask, noise, 11);
+  return sample_table(ggx, grid, mask, noise, 11);
+}
+
+/// The UTIA-shaped noisy table, computed once (sections and test cases re-run their set-up).
+const BrdfTable& noisy_utia_table() {
+  static const BrdfTable table = make_noisy_table(SynthGrid::utia());
+  return table;
 }
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
@@ -89,10 +95,14 @@ std::string put_float64(std::string bytes, std::size_t offset, double value) {
 // ------------------------------------------------------------------------------ round trips
 
 TEST_CASE("CSV JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped table") {
-  const BrdfTable table = noisy_utia_table();
+  const BrdfTable& table = noisy_utia_table();
   REQUIRE(table.missing_count() > 0);
   SECTION("csv") { require_identical(table, read_csv_table(write_csv_table(table), "rt.csv")); }
-  SECTION("json") { require_identical(table, read_json_table(write_json_table(table), "rt.json")); }
+  SECTION("json") {
+    // A 4x coarser phi grid keeps the (slow in debug builds) JSON parse short.
+    const BrdfTable coarse = make_noisy_table(SynthGrid::regular(15.0, 75.0, 15.0));
+    require_identical(coarse, read_json_table(write_json_table(coarse), "rt.json"));
+  }
   SECTION("utia linear, table -> bytes -> table -> bytes") {
     const std::string bytes = write_utia_table(table);
     CHECK(bytes.size() == kUtiaFileBytes);
@@ -119,11 +129,12 @@ TEST_CASE("CSV JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped ta
   SECTION("astm keeps the observed samples bit for bit") {
     // The observed rows still lie on a grid, so the reader grids them again (with the
     // azimuth gap's phi_i columns absent); compare the observed samples as sorted lists.
-    const BrdfTable back = read_astm_table(write_astm_table(table), "rt.astm");
+    const BrdfTable coarse = make_noisy_table(SynthGrid::regular(15.0, 75.0, 15.0));
+    const BrdfTable back = read_astm_table(write_astm_table(coarse), "rt.astm");
     CHECK(back.grid);
-    CHECK(back.observed_count() == table.observed_count());
+    CHECK(back.observed_count() == coarse.observed_count());
     BrdfTable observed_a, observed_b;
-    for (const auto& s : table.samples) if (!s.missing) observed_a.samples.push_back(s);
+    for (const auto& s : coarse.samples) if (!s.missing) observed_a.samples.push_back(s);
     for (const auto& s : back.samples) if (!s.missing) observed_b.samples.push_back(s);
     auto key = [](const BrdfSample& x, const BrdfSample& y) {
       return std::tie(x.theta_i, x.phi_i, x.theta_o, x.phi_o) < std::tie(y.theta_i, y.phi_i, y.theta_o, y.phi_o);
@@ -330,11 +341,15 @@ std::string synthetic_merl() {
   for (int d = 0; d < 3; ++d) {
     for (int b = 0; b < 4; ++b) bytes[static_cast<std::size_t>(4 * d + b)] = static_cast<char>((dims[d] >> (8 * b)) & 0xff);
   }
+  // The values only change with i_theta_h (every 16200 cells): write one little-endian block
+  // per i_theta_h and copy it.
   for (std::size_t c = 0; c < 3; ++c) {
-    for (std::size_t cell = 0; cell < 1458000; ++cell) {
-      const double value = cell == 0 ? -1.0 : 1500.0 * (1.0 + static_cast<double>(cell / 16200));
-      set_float64(bytes, 12 + (c * 1458000 + cell) * 8, value);
+    for (std::size_t i_theta_h = 0; i_theta_h < 90; ++i_theta_h) {
+      const std::size_t start = 12 + (c * 1458000 + i_theta_h * 16200) * 8;
+      set_float64(bytes, start, 1500.0 * (1.0 + static_cast<double>(i_theta_h)));
+      for (std::size_t k = 1; k < 16200; ++k) std::memcpy(&bytes[start + 8 * k], &bytes[start], 8);
     }
+    set_float64(bytes, 12 + c * 1458000 * 8, -1.0);
   }
   return bytes;
 }
@@ -388,7 +403,7 @@ TEST_CASE("half/difference conversion puts the half vector at theta_h and phi_h"
 // ------------------------------------------------------------------------------- detection
 
 TEST_CASE("formats are detected by content and size before the extension") {
-  const BrdfTable utia = noisy_utia_table();
+  const BrdfTable& utia = noisy_utia_table();
   CHECK(detect_table_format(write_utia_table(utia), "a.csv") == TableFormat::utia);
   CHECK(detect_table_format(write_json_table(utia), "a.bin") == TableFormat::json);
   CHECK(detect_table_format("  \n{\"samples\": []}", "noext") == TableFormat::json);
