@@ -150,7 +150,9 @@ BrdfTable read_json_table_file(const std::string& path) {
 std::string write_json_table(const BrdfTable& table) {
   json metadata = json::object();
   for (const auto& [key, value] : table.metadata) metadata[key] = value;
-  std::string out = "{\n  \"metadata\": " + metadata.dump() + ",\n  \"samples\": [";
+  // replace: metadata copied from other formats may hold bytes that are not UTF-8.
+  std::string out = "{\n  \"metadata\": " + metadata.dump(-1, ' ', false, json::error_handler_t::replace) +
+                    ",\n  \"samples\": [";
   // Gridded tables repeat the same few angles: cache their exact degree text.
   std::unordered_map<double, std::string> angle_text;
   auto angle = [&angle_text](double radians) -> const std::string& {

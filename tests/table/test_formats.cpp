@@ -169,6 +169,12 @@ TEST_CASE("scattered and one-channel tables round trip through CSV JSON and ASTM
     CHECK_THROWS_AS(write_table(scattered, TableFormat::merl), InvalidArgument);
     require_identical(scattered, read_table(write_table(scattered, TableFormat::json), "x"));
   }
+  SECTION("metadata that is not UTF-8 does not stop the JSON writer") {
+    BrdfTable latin1 = scattered;
+    latin1.metadata["material"] = "alumin\xedum";
+    const BrdfTable back = read_json_table(write_json_table(latin1), "x.json");
+    CHECK(back.metadata.count("material") == 1);
+  }
 }
 
 // ------------------------------------------------------------------------- hand-written files
