@@ -31,3 +31,4 @@ endfunction()
 
 brdfmap_add_bench(bench_accuracy SOURCES programs/bench_accuracy.cpp)
 brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
+brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)

@@ -143,8 +143,9 @@ int main(int argc, char** argv) {
   std::string out = "## Accuracy: baselines and brdfmap on the suite\n\n";
   out += "Suite: 4 materials x {clean, noisy} at UTIA sampling (theta 0..75 deg step 15, phi step "
          "7.5 deg: 82,944 direction pairs x 3 channels); nothing above 75 deg is observed. Noise: "
-         "2 % multiplicative + additive sigma 0.003 1/sr. Scored on theta 0..85 deg step 5, phi "
-         "step 15 deg (186,624 pairs); missing region = max(theta_i, theta_o) > 75 deg. Errors: "
+         "2 % multiplicative + additive sigma 0.003 1/sr. Scored with core/fit/accuracy.h on "
+         "theta 3, 9, ..., 87 deg and phi 7.5, 22.5, ..., 352.5 deg (129,600 pairs, none on a "
+         "UTIA node); missing region = max(theta_i, theta_o) > 75 deg. Errors: "
          "relative RMS of cosine-weighted values (rel) and RMS of log(1 + f cos theta_i) "
          "differences (log), METHOD.md section 5. Fit times are medians of up to 3 runs on one "
          "thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";

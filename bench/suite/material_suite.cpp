@@ -75,16 +75,4 @@ std::vector<SuiteCase> suite_cases(const std::vector<SuiteMaterial>& materials) 
   return out;
 }
 
-std::vector<DirectionPair> scoring_directions() {
-  const SynthGrid dense = SynthGrid::dense();
-  const RegularGrid& g = *dense.regular_grid;
-  std::vector<DirectionPair> pairs;
-  pairs.reserve(g.size());
-  for (double ti : g.theta_i)
-    for (double pi : g.phi_i)
-      for (double to : g.theta_o)
-        for (double po : g.phi_o) pairs.push_back({ti, pi, to, po});
-  return pairs;
-}
-
 }  // namespace brdfmap::bench

@@ -1,6 +1,6 @@
 // The fixed benchmark suite (issue 6): four synthetic materials sampled like a UTIA table
 // (theta 0..75 deg step 15, phi step 7.5 deg; nothing above 75 deg), each with and without
-// noise, and the dense direction set the reconstructions are scored on.
+// noise (scoring: suite/scoring.h).
 //
 // The materials were chosen once, before any method was run on them, to span the cases the
 // issue names; they are never adjusted to favour a method:
@@ -57,9 +57,5 @@ std::vector<SuiteCase> suite_cases(const std::vector<SuiteMaterial>& materials);
 /// Samples `truth` like suite_cases does, on any grid (used by the scaling benchmarks).
 BrdfTable sample_case(const BrdfFunction& truth, const SynthGrid& grid, bool noisy,
                       std::uint64_t seed);
-
-/// The dense scoring set: theta 0..85 deg step 5, phi step 15 deg, for incidence and view
-/// (186,624 pairs), including the missing region max(theta_i, theta_o) > 75 deg.
-std::vector<DirectionPair> scoring_directions();
 
 }  // namespace brdfmap::bench

@@ -1,11 +1,11 @@
-// Scoring a reconstruction against the suite's truth on the dense direction set
-// (METHOD.md section 5), split into the observed region and the missing region
-// max(theta_i, theta_o) > 75 deg:
-//   relative RMS of cosine-weighted values  sqrt(sum (f_hat - f)^2 cos^2 theta_i / sum f^2 cos^2 theta_i)
-//   log RMS                                 sqrt(mean (log(1 + f_hat cos theta_i) - log(1 + f cos theta_i))^2)
-// over every direction pair of the region and every channel.
+// Scoring a reconstruction against the suite's truth (METHOD.md section 5) with
+// core/fit/accuracy.h: relative RMS of cosine-weighted values and log RMS, split into the
+// observed region and the missing region max(theta_i, theta_o) > 75 deg, on
+// evaluation_directions(6, 15): theta 3, 9, ..., 87 deg and phi 7.5, 22.5, ..., 352.5 deg for
+// incidence and view (129,600 pairs), all offset from the UTIA nodes the fits see.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "model/brdf_function.h"
@@ -13,18 +13,19 @@
 
 namespace brdfmap::bench {
 
-/// The truth evaluated once on the scoring directions, with each pair's region.
+/// What a reconstruction is scored against.
 struct TruthValues {
+  std::shared_ptr<const BrdfFunction> truth;
   std::vector<DirectionPair> directions;
-  std::vector<Vec3> k1, k2;
-  std::vector<Rgb> value;
-  std::vector<bool> missing_region;
+  double missing_theta = 0.0;  ///< radians
 };
 
-/// Evaluates `truth` on `directions`; a pair is in the missing region when
-/// max(theta_i, theta_o) exceeds `missing_theta_deg`.
-TruthValues evaluate_truth(const BrdfFunction& truth, const std::vector<DirectionPair>& directions,
-                           double missing_theta_deg);
+/// Theta step (deg) and phi step (deg) of the scoring directions.
+constexpr double kScoringThetaStepDeg = 6.0;
+constexpr double kScoringPhiStepDeg = 15.0;
+
+/// The truth with the suite's scoring directions and cutoff (degrees).
+TruthValues evaluate_truth(std::shared_ptr<const BrdfFunction> truth, double missing_theta_deg);
 
 /// Errors of one reconstruction.
 struct Score {
@@ -32,10 +33,10 @@ struct Score {
   double missing_relative_rms = 0.0;
   double observed_log_rms = 0.0;
   double missing_log_rms = 0.0;
-  long holes = 0;  ///< pairs where the reconstruction returned no value (scored as 0)
+  long holes = 0;  ///< pairs where the reconstruction returned no value (left out of the sums)
 };
 
-/// Scores `model` against the tabulated truth. `threads` > 1 splits the directions.
-Score score_model(const BrdfFunction& model, const TruthValues& truth, int threads = 1);
+/// Scores `model` against the truth.
+Score score_model(const BrdfFunction& model, const TruthValues& truth);
 
 }  // namespace brdfmap::bench

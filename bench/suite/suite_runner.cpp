@@ -1,25 +1,13 @@
 #include "suite/suite_runner.h"
 
-#include <map>
-
 #include "fit/fitter.h"
 #include "model/fitted_brdf.h"
 
 namespace brdfmap::bench {
 
 std::vector<TruthValues> suite_truths(const std::vector<SuiteCase>& cases) {
-  const std::vector<DirectionPair> directions = scoring_directions();
-  std::map<const SuiteMaterial*, std::size_t> index;
-  std::vector<TruthValues> per_material;
   std::vector<TruthValues> out;
-  for (const SuiteCase& c : cases) {
-    auto it = index.find(c.material);
-    if (it == index.end()) {
-      per_material.push_back(evaluate_truth(*c.material->truth, directions, kMissingThetaDeg));
-      it = index.emplace(c.material, per_material.size() - 1).first;
-    }
-    out.push_back(per_material[it->second]);
-  }
+  for (const SuiteCase& c : cases) out.push_back(evaluate_truth(c.material->truth, kMissingThetaDeg));
   return out;
 }
 
@@ -55,8 +43,7 @@ MethodResult run_method(const std::string& name, const FitFunction& fit,
       cr.failed = true;
       ++result.failed_cases;
     } else {
-      // Scoring is not timed; both cores share it.
-      cr.score = score_model(*model.brdf, truths[i], 2);
+      cr.score = score_model(*model.brdf, truths[i]);  // not timed
       result.mean_score.observed_relative_rms += cr.score.observed_relative_rms;
       result.mean_score.missing_relative_rms += cr.score.missing_relative_rms;
       result.mean_score.observed_log_rms += cr.score.observed_log_rms;
