@@ -88,6 +88,7 @@ const char* to_string(DensityForm form) {
   switch (form) {
     case DensityForm::separable: return "separable";
     case DensityForm::slope_space: return "slope";
+    case DensityForm::projected_disk: return "disk";
   }
   return "?";
 }
@@ -121,7 +122,8 @@ DensityForm parse_density_form(const std::string& text) {
   if (text == "separable") return DensityForm::separable;
   // "slope_space" is accepted as an alias of the printed name "slope".
   if (text == "slope" || text == "slope_space") return DensityForm::slope_space;
-  throw InvalidArgument("density form '" + text + "': expected one of separable, slope");
+  if (text == "disk" || text == "projected_disk") return DensityForm::projected_disk;
+  throw InvalidArgument("density form '" + text + "': expected one of separable, slope, disk");
 }
 
 FresnelRange parse_fresnel_range(const std::string& text) {

@@ -17,6 +17,10 @@ enum class MissingMode {
 enum class DensityForm {
   separable,    ///< the paper: p = rho_s u(theta) v(phi)
   slope_space,  ///< constrained mixtures over rotated slope space, p = q(x, y) / cos^3 theta
+  /// Constrained mixtures over the rotated projected disk, x = sin theta cos(phi - phi0),
+  /// y = sin theta sin(phi - phi0) (the tangential components of h), p = q(x, y). Bounded
+  /// coordinates keep heavy (GGX-like) tails from stretching the mixtures. Name "disk".
+  projected_disk,
 };
 
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
@@ -32,7 +36,7 @@ struct FitOptions {
   int m_components = 0;          ///< M, components of u(theta) (or u(x)); 0 = preset
   int n_components = 0;          ///< N, components of v(phi) (or v(y)); 0 = preset
   MissingMode missing_mode = MissingMode::em;
-  DensityForm density_form = DensityForm::slope_space;
+  DensityForm density_form = DensityForm::projected_disk;
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.

@@ -24,12 +24,14 @@ struct MixtureParameters {
 ///  separable:   p = rho_s * u(theta_h) * v(phi_h)                         (the paper, eq. 5)
 ///  slope_space: p = rho_s * u(x) * v(y) / cos^3 theta_h, with x = tan theta_h cos(phi_h - phi0),
 ///               y = tan theta_h sin(phi_h - phi0)
+///  projected_disk: p = rho_s * u(x) * v(y), x = sin theta_h cos(phi_h - phi0),
+///               y = sin theta_h sin(phi_h - phi0)
 struct DensityParameters {
   DensityForm form = DensityForm::separable;
   double rho_s = 1.0;
   MixtureParameters u;
   MixtureParameters v;
-  double phi0 = 0.0;  ///< slope-space rotation (radians); unused for the separable form
+  double phi0 = 0.0;  ///< slope/disk rotation (radians); unused for the separable form
 };
 
 /// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (METHOD.md eq. 1).

@@ -3,4 +3,9 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/fit_options.cpp
   fit/fit_result.cpp
   fit/fitter.cpp
+  fit/observed_distribution.cpp
+  fit/em_fitter.cpp
+  fit/diffuse_separation.cpp
+  fit/fresnel_fit.cpp
+  fit/accuracy.cpp
 )

@@ -1,6 +1,7 @@
 // Constrained Gaussian mixtures: plain and wrapped component densities and design matrices.
 #include "math/constrained_gmm.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "math/conventions.h"
@@ -52,7 +53,15 @@ double component_density(double x, double mean, double sd, double period) {
 
 double ConstrainedGmm::density(double x) const {
   double sum = 0.0;
-  for (int k = 1; k <= size(); ++k) {
+  int first = 1;
+  int last = size();
+  if (period <= 0.0) {
+    // Only components whose mean lies within the cutoff of x contribute; the means are
+    // equally spaced, so that window is found directly (cost independent of the count).
+    first = std::max(first, static_cast<int>(std::floor((x - offset) / spacing - kCutoffSigmas)));
+    last = std::min(last, static_cast<int>(std::ceil((x - offset) / spacing + kCutoffSigmas)));
+  }
+  for (int k = first; k <= last; ++k) {
     const double w = weights[k - 1];
     if (w == 0.0) continue;
     sum += w * component_density(x, mean(k), spacing, period);

@@ -43,6 +43,12 @@ SlopeCoordinates slope_coordinates(const Vec3& h, double phi0) {
   return out;
 }
 
+SlopeCoordinates disk_coordinates(const Vec3& h, double phi0) {
+  const double c = std::cos(phi0);
+  const double s = std::sin(phi0);
+  return {h.x * c + h.y * s, -h.x * s + h.y * c};
+}
+
 ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture) {
   ConstrainedGmm gmm;
   gmm.weights = mixture.weights;
@@ -70,6 +76,10 @@ double MicrofacetDensity::evaluate(const Vec3& h) const {
     const Spherical s = spherical_from_direction(h);
     const double phi = v_.period > 0.0 ? wrap_angle(s.phi, v_.period) : s.phi;
     return parameters_.rho_s * u_.density(s.theta) * v_.density(phi);
+  }
+  if (parameters_.form == DensityForm::projected_disk) {
+    const SlopeCoordinates xy = disk_coordinates(h, parameters_.phi0);
+    return parameters_.rho_s * u_.density(xy.x) * v_.density(xy.y);
   }
   const SlopeCoordinates xy = slope_coordinates(h, parameters_.phi0);
   const double cos3 = h.z * h.z * h.z;

@@ -24,6 +24,8 @@ struct SlopeCoordinates {
 
 /// x = tan(theta) cos(phi - phi0), y = tan(theta) sin(phi - phi0). Needs h.z > 0.
 SlopeCoordinates slope_coordinates(const Vec3& h, double phi0);
+/// x = sin(theta) cos(phi - phi0), y = sin(theta) sin(phi - phi0): the projected disk.
+SlopeCoordinates disk_coordinates(const Vec3& h, double phi0);
 
 /// Evaluates p(h). Immutable, thread-safe.
 class MicrofacetDensity {

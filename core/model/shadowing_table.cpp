@@ -45,6 +45,11 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
 
 double ShadowingTable::g(const Vec3& k) const {
   const Spherical s = spherical_from_direction(k);
+  return g_at(s.theta, s.phi);
+}
+
+double ShadowingTable::g_at(double theta, double phi) const {
+  const Spherical s{theta, wrap_angle(phi)};
   // Directions below the horizon never reach here from FittedBrdf; clamp theta to the table
   // so a caller passing one still gets a finite value.
   const double ti = std::min(s.theta, kHalfPi) / (kHalfPi / (theta_count_ - 1));

@@ -33,6 +33,9 @@ class ShadowingTable {
   double mean_cosine() const { return mean_cosine_; }
   /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there).
   double g(const Vec3& k) const;
+  /// g at a direction given by its angles (theta in [0, pi/2], phi in [0, 2 pi)); the same
+  /// interpolation as g(k) without the acos/atan2.
+  double g_at(double theta, double phi) const;
   /// Lower bound applied to every g: 1e-9 <h.n>. g only vanishes for a direction on the
   /// horizon with a density concentrated at the normal; the floor keeps 1 / (g(k1) g(k2))
   /// finite there without touching any value a reflection above the horizon produces.

@@ -1,0 +1,26 @@
+// Diffuse/specular separation (METHOD.md section 1: "the paper separates rho_d first").
+//
+// Method (documented in the README): per channel, rho_d = pi * (the 10th percentile of the
+// observed values among samples whose half vector is at least 40 degrees from the normal),
+// clamped to >= 0. Far from the mirror direction a glossy lobe is small, and a low percentile
+// is robust to the lobe's remaining tail, to noise and to detector negatives; holes simply do
+// not enter. When fewer than 64 samples qualify, all observed samples are used. The fitter
+// then refines rho_d jointly with R_s by least squares (fresnel_fit.h) in every outer iteration.
+#pragma once
+
+#include "math/conventions.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap {
+
+/// Settings of estimate_diffuse_albedo.
+struct DiffuseSeparationSettings {
+  double min_theta_h = 0.6981317007977318;  ///< 40 degrees: samples closer to n are skipped
+  double percentile = 0.1;                  ///< which order statistic of pi * f is taken
+  int min_samples = 64;                     ///< fewer qualifying samples: use all of them
+};
+
+/// Robust initial rho_d per channel (see the file comment). Never negative; 0 for an empty table.
+Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSettings& settings = {});
+
+}  // namespace brdfmap

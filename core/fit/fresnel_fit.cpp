@@ -1,0 +1,94 @@
+// Weighted least squares for (rho_d, R_s) with a candidate grid and continuous refinement.
+#include "fit/fresnel_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "math/conventions.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Why 10: see the file comment (R_s above 1 only for scaled data; beyond 10 it is a failure
+// of the lobe shape, not a reflectance).
+constexpr double kMaxRs = 10.0;
+
+std::vector<double> candidates(FresnelRange range) {
+  std::vector<double> out;
+  if (range != FresnelRange::metal) {
+    for (int i = 0; i <= 18; ++i) out.push_back(0.02 + 0.01 * i);  // 0.02 .. 0.20
+  }
+  if (range != FresnelRange::dielectric) {
+    for (int i = 0; i <= 8; ++i) out.push_back(0.5 + 0.05 * i);  // 0.50 .. 0.90
+  }
+  return out;
+}
+
+bool in_range(FresnelRange range, double r_s) {
+  const bool dielectric = r_s >= 0.02 - 1e-12 && r_s <= 0.2 + 1e-12;
+  const bool metal = r_s >= 0.5 - 1e-12 && r_s <= 0.9 + 1e-12;
+  if (range == FresnelRange::metal) return metal;
+  if (range == FresnelRange::dielectric) return dielectric;
+  return metal || dielectric;
+}
+
+}  // namespace
+
+void FresnelAccumulator::add(double value, double lobe, double schlick_term, double weight) {
+  if (!std::isfinite(value) || !std::isfinite(lobe) || !(weight > 0.0)) return;
+  // y = f - K s5 is explained by b1 = 1/pi (times rho_d) and b2 = K (1 - s5) (times R_s).
+  const double y = value - lobe * schlick_term;
+  const double b1 = 1.0 / kPi;
+  const double b2 = lobe * (1.0 - schlick_term);
+  s11 += weight * b1 * b1;
+  s12 += weight * b1 * b2;
+  s22 += weight * b2 * b2;
+  s1y += weight * b1 * y;
+  s2y += weight * b2 * y;
+  syy += weight * y * y;
+  ++count_;
+}
+
+double FresnelAccumulator::error(double rho_d, double r_s) const {
+  return syy - 2.0 * (rho_d * s1y + r_s * s2y) + rho_d * rho_d * s11 + 2.0 * rho_d * r_s * s12 +
+         r_s * r_s * s22;
+}
+
+FresnelFit fit_fresnel_and_diffuse(const FresnelAccumulator& acc, FresnelRange range,
+                                   bool fit_diffuse, double fixed_rho_d) {
+  auto best_rho_d = [&](double r_s) {
+    if (!fit_diffuse || !(acc.s11 > 0.0)) return fixed_rho_d;
+    return std::max(0.0, (acc.s1y - r_s * acc.s12) / acc.s11);
+  };
+  auto best_r_s = [&](double rho_d) {
+    if (!(acc.s22 > 0.0)) return 0.04;
+    return std::clamp((acc.s2y - rho_d * acc.s12) / acc.s22, 0.0, kMaxRs);
+  };
+  FresnelFit fit;
+  fit.error = INFINITY;
+  for (double r_s : candidates(range)) {
+    const double rho_d = best_rho_d(r_s);
+    const double e = acc.error(rho_d, r_s);
+    if (e < fit.error) fit = {r_s, rho_d, e, false};
+  }
+  // Continuous refinement: the joint optimum, or alternating constrained 1-D optima (a few
+  // rounds converge because the problem is a convex quadratic on a box).
+  double r_s = fit.r_s;
+  double rho_d = fit.rho_d;
+  for (int round = 0; round < 50; ++round) {
+    r_s = best_r_s(rho_d);
+    rho_d = best_rho_d(r_s);
+  }
+  const double e = acc.error(rho_d, r_s);
+  if (std::isfinite(e) && e <= fit.error) {
+    fit.r_s = r_s;
+    fit.rho_d = rho_d;
+    fit.error = e;
+    fit.left_range = !in_range(range, r_s);
+  }
+  return fit;
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,143 @@
+// Binning of the specular residual onto the grid of the observed distribution.
+#include "fit/observed_distribution.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "math/errors.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Slopes beyond tan 85 degrees carry no usable data: the sample's half vector is within 5
+// degrees of the horizon, where every measured configuration is at grazing incidence.
+const double kMaxSlope = std::tan(degrees_to_radians(85.0));
+// x = scale * sinh(t): cells are ~scale * t_step wide at the normal (0.0085 slope units, half a
+// degree, at 72 bins) and widen towards grazing, where densities are smooth.
+constexpr double kSlopeScale = 0.05;
+
+}  // namespace
+
+int DistributionGrid::locate(const Vec3& h) const {
+  if (h.z <= 0.0) return -1;
+  if (form == DensityForm::separable) {
+    const Spherical s = spherical_from_direction(h);
+    const int theta_bins = a_count() - a_padding;
+    int i = static_cast<int>(s.theta / a_step);
+    // theta == pi/2 exactly falls on the upper edge: keep it in the last cell.
+    i = std::min(i, theta_bins - 1);
+    int j = static_cast<int>(wrap_angle(s.phi, b_period) / b_step);
+    j = std::min(j, b_count() - 1);
+    return (i + a_padding) * b_count() + j;
+  }
+  const double c = std::cos(phi0);
+  const double sn = std::sin(phi0);
+  double x = h.x * c + h.y * sn;
+  double y = -h.x * sn + h.y * c;
+  if (form == DensityForm::slope_space) {
+    x /= h.z;
+    y /= h.z;
+  }
+  if (std::fabs(x) > slope_extent || std::fabs(y) > slope_extent) return -1;
+  const int i = std::clamp(static_cast<int>((std::asinh(x / slope_scale) + slope_t_max) / a_step),
+                           0, a_count() - 1);
+  const int j = std::clamp(static_cast<int>((std::asinh(y / slope_scale) + slope_t_max) / b_step),
+                           0, b_count() - 1);
+  return i * b_count() + j;
+}
+
+double DistributionGrid::value_factor(DensityForm form, const Vec3& h) {
+  return form == DensityForm::slope_space ? h.z * h.z * h.z : 1.0;
+}
+
+DistributionGrid make_separable_grid(int theta_bins, int phi_bins, double phi_period) {
+  if (theta_bins < 2 || phi_bins < 2 || !(phi_period > 0.0)) {
+    throw InvalidArgument("make_separable_grid: expected >= 2 bins per axis and a period > 0");
+  }
+  DistributionGrid grid;
+  grid.form = DensityForm::separable;
+  grid.a_step = kHalfPi / theta_bins;
+  grid.a_padding = std::max(1, theta_bins / 6);
+  for (int i = -grid.a_padding; i < theta_bins; ++i) {
+    grid.a_nodes.push_back((i + 0.5) * grid.a_step);
+    grid.a_widths.push_back(grid.a_step);
+  }
+  grid.b_period = phi_period;
+  grid.b_step = phi_period / phi_bins;
+  for (int j = 0; j < phi_bins; ++j) {
+    grid.b_nodes.push_back((j + 0.5) * grid.b_step);
+    grid.b_widths.push_back(grid.b_step);
+  }
+  return grid;
+}
+
+DistributionGrid make_slope_grid(int x_bins, int y_bins, double phi0) {
+  return make_rotated_grid(DensityForm::slope_space, x_bins, y_bins, phi0);
+}
+
+DistributionGrid make_rotated_grid(DensityForm form, int x_bins, int y_bins, double phi0) {
+  if (x_bins < 2 || y_bins < 2) throw InvalidArgument("make_rotated_grid: expected >= 2 bins per axis");
+  if (form == DensityForm::separable) throw InvalidArgument("make_rotated_grid: not for the separable form");
+  DistributionGrid grid;
+  grid.form = form;
+  grid.phi0 = phi0;
+  grid.slope_scale = kSlopeScale;
+  // The disk ends at |x| = 1 (the horizon); slopes end at tan 85 degrees.
+  grid.slope_extent = form == DensityForm::slope_space ? kMaxSlope : 1.0;
+  grid.slope_t_max = std::asinh(grid.slope_extent / kSlopeScale);
+  auto fill = [&](int bins, double& step, std::vector<double>& nodes, std::vector<double>& widths) {
+    step = 2.0 * grid.slope_t_max / bins;
+    for (int i = 0; i < bins; ++i) {
+      const double lo = kSlopeScale * std::sinh(-grid.slope_t_max + i * step);
+      const double hi = kSlopeScale * std::sinh(-grid.slope_t_max + (i + 1) * step);
+      nodes.push_back(kSlopeScale * std::sinh(-grid.slope_t_max + (i + 0.5) * step));
+      widths.push_back(hi - lo);
+    }
+  };
+  fill(x_bins, grid.a_step, grid.a_nodes, grid.a_widths);
+  fill(y_bins, grid.b_step, grid.b_nodes, grid.b_widths);
+  return grid;
+}
+
+Eigen::MatrixXd ObservedDistribution::areas() const {
+  Eigen::MatrixXd out(grid.a_count(), grid.b_count());
+  for (int i = 0; i < grid.a_count(); ++i) {
+    for (int j = 0; j < grid.b_count(); ++j) out(i, j) = grid.a_widths[i] * grid.b_widths[j];
+  }
+  return out;
+}
+
+Eigen::MatrixXd ObservedDistribution::mass() const { return value.cwiseProduct(areas()); }
+
+ObservedDistribution bin_distribution(const DistributionGrid& grid, const std::vector<int>& cells,
+                                      const std::vector<double>& values) {
+  if (cells.size() != values.size()) {
+    throw InvalidArgument("bin_distribution: cells and values differ in length");
+  }
+  ObservedDistribution d;
+  d.grid = grid;
+  const int rows = grid.a_count();
+  const int cols = grid.b_count();
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(rows, cols);
+  d.counts = Eigen::MatrixXd::Zero(rows, cols);
+  for (std::size_t s = 0; s < cells.size(); ++s) {
+    const int cell = cells[s];
+    if (cell < 0 || !std::isfinite(values[s])) continue;
+    sums(cell / cols, cell % cols) += values[s];
+    d.counts(cell / cols, cell % cols) += 1.0;
+  }
+  d.value = Eigen::MatrixXd::Zero(rows, cols);
+  d.observed = Eigen::MatrixXd::Zero(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      if (d.counts(i, j) > 0.0) {
+        d.observed(i, j) = 1.0;
+        d.value(i, j) = std::max(0.0, sums(i, j) / d.counts(i, j));
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace brdfmap
