@@ -244,3 +244,27 @@ TEST_CASE("scattered synthetic pairs keep their order and validate angles") {
   bad.dropout_fraction = 1.5;
   CHECK_THROWS_AS(sample_table(lambert, pairs, bad), InvalidArgument);
 }
+
+TEST_CASE("analytic models stay finite on a grid that reaches the horizon") {
+  GgxParameters gp;
+  gp.alpha_x = 0.05;
+  gp.alpha_y = 0.5;
+  WardParameters wp;
+  wp.alpha_x = 0.05;
+  WardParameters classic = wp;
+  classic.variant = WardVariant::classic;
+  const AnisotropicGgx ggx(gp);
+  const AnisotropicWard ward(wp), ward_classic(classic);
+  for (const BrdfFunction* model : {static_cast<const BrdfFunction*>(&ggx),
+                                    static_cast<const BrdfFunction*>(&ward),
+                                    static_cast<const BrdfFunction*>(&ward_classic)}) {
+    const BrdfTable table = sample_table(*model, SynthGrid::regular(10.0, 90.0, 45.0));
+    REQUIRE(table.grid->theta_i.back() == degrees_to_radians(90.0));
+    std::size_t non_finite = 0;
+    for (const BrdfSample& s : table.samples) {
+      for (double v : s.value) non_finite += std::isfinite(v) ? 0 : 1;
+    }
+    CHECK(non_finite == 0);
+    CHECK(table.missing_count() == 0);
+  }
+}
