@@ -1,0 +1,11 @@
+# test_hostile: hostile HTTP input against the real brdfmapd child process (raw sockets,
+# httplib client). Needs the daemon binary; zlib builds the gzip bomb.
+if(TARGET brdfmapd)
+  pkg_check_modules(HOSTILE_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  pkg_check_modules(HOSTILE_ZLIB REQUIRED IMPORTED_TARGET zlib)
+  find_package(nlohmann_json 3.2 REQUIRED)
+  brdfmap_add_test(test_hostile SOURCES test_hostile_http.cpp
+                   LIBS PkgConfig::HOSTILE_HTTPLIB PkgConfig::HOSTILE_ZLIB nlohmann_json::nlohmann_json
+                        Threads::Threads)
+  add_dependencies(test_hostile brdfmapd)
+endif()
