@@ -54,7 +54,8 @@ double parse_field(std::string_view field, const std::string& name, const std::s
 
 BrdfTable read_astm_table(std::string_view data, const std::string& source_name) {
   if (trim(data).empty()) {
-    throw FormatError(source_name + ": empty input: expected an ASTM header with NUM_POINTS and VARS");
+    throw FormatError(source_name +
+                      ": empty input: expected an ASTM header with NUM_POINTS and VARS");
   }
   LineReader lines(data);
   std::map<std::string, std::string> header;
@@ -84,10 +85,12 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
     header_line[key] = lines.line_number();
   }
   if (!header.count("NUM_POINTS")) {
-    throw FormatError(source_name + ": header: missing the NUM_POINTS key (expected 'NUM_POINTS n')");
+    throw FormatError(source_name +
+                      ": header: missing the NUM_POINTS key (expected 'NUM_POINTS n')");
   }
   if (!header.count("VARS")) {
-    throw FormatError(source_name + ": header: missing the VARS key (expected e.g. "
+    throw FormatError(source_name +
+                      ": header: missing the VARS key (expected e.g. "
                       "'VARS theta_i,phi_i,theta_s,phi_s,R,G,B')");
   }
   const std::string& num_text = header["NUM_POINTS"];
@@ -95,18 +98,21 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
   const long long num_points = std::strtoll(num_text.c_str(), &num_end, 10);
   if (num_text.empty() || *num_end != '\0' || num_points <= 0) {
     throw FormatError(where(source_name, header_line["NUM_POINTS"]) +
-                      ", field NUM_POINTS: expected a positive integer, got '" + excerpt(num_text) + "'");
+                      ", field NUM_POINTS: expected a positive integer, got '" + excerpt(num_text) +
+                      "'");
   }
   const std::vector<std::string> vars = split_names(header["VARS"]);
   if (vars.size() < 5) {
-    throw FormatError(where(source_name, header_line["VARS"]) + ", field VARS: expected 4 angle "
+    throw FormatError(where(source_name, header_line["VARS"]) +
+                      ", field VARS: expected 4 angle "
                       "columns (theta_i, phi_i, theta_s, phi_s) and 1 or 3 value columns, got " +
                       std::to_string(vars.size()) + " columns");
   }
   const std::size_t value_columns = vars.size() - 4;
   if (value_columns != 1 && value_columns != 3) {
-    throw FormatError(where(source_name, header_line["VARS"]) + ", field VARS: " +
-                      std::to_string(value_columns) + " value columns; brdfmap reads 1 (one "
+    throw FormatError(where(source_name, header_line["VARS"]) +
+                      ", field VARS: " + std::to_string(value_columns) +
+                      " value columns; brdfmap reads 1 (one "
                       "channel) or 3 (R, G, B). Spectral files must be reduced to RGB or split "
                       "per wavelength first: the reader does not guess which columns are RGB");
   }
@@ -125,7 +131,8 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
                         " comma-separated fields (VARS), got " + std::to_string(fields.size()));
     }
     double angles[4];
-    for (std::size_t a = 0; a < 4; ++a) angles[a] = parse_field(fields[a], angle_names[a], source_name, line_no);
+    for (std::size_t a = 0; a < 4; ++a)
+      angles[a] = parse_field(fields[a], angle_names[a], source_name, line_no);
     for (std::size_t a : {std::size_t{0}, std::size_t{2}}) {
       // Why the tolerance: pi/2 printed with few digits can land a hair above pi/2.
       if (angles[a] < 0.0 || angles[a] > kHalfPi + 1e-9) {
@@ -159,10 +166,11 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
     parse_row(line, lines.line_number());
   }
   if (table.samples.size() != static_cast<std::size_t>(num_points)) {
-    throw FormatError(where(source_name, header_line["NUM_POINTS"]) + ", field NUM_POINTS: says " +
-                      std::to_string(num_points) + " data rows, the file has " +
-                      std::to_string(table.samples.size()) +
-                      (table.samples.size() < static_cast<std::size_t>(num_points) ? " (truncated?)" : ""));
+    throw FormatError(
+        where(source_name, header_line["NUM_POINTS"]) + ", field NUM_POINTS: says " +
+        std::to_string(num_points) + " data rows, the file has " +
+        std::to_string(table.samples.size()) +
+        (table.samples.size() < static_cast<std::size_t>(num_points) ? " (truncated?)" : ""));
   }
   grid_if_regular(table);
   for (const auto& [key, value] : header) table.metadata["astm." + key] = value;
@@ -177,8 +185,9 @@ BrdfTable read_astm_table_file(const std::string& path) {
 
 std::string write_astm_table(const BrdfTable& table) {
   if (table.observed_count() == 0) {
-    throw InvalidArgument("ASTM output needs at least one observed sample (the format has no "
-                          "missing marker and NUM_POINTS must be positive)");
+    throw InvalidArgument(
+        "ASTM output needs at least one observed sample (the format has no "
+        "missing marker and NUM_POINTS must be positive)");
   }
   const bool one_channel = table.channel_count == 1;
   std::string out = "# brdfmap BRDF table, angles in radians\n";
@@ -201,7 +210,8 @@ std::string write_astm_table(const BrdfTable& table) {
     if (s.missing) continue;
     out += format_shortest(s.theta_i) + "," + format_shortest(s.phi_i) + "," +
            format_shortest(s.theta_o) + "," + format_shortest(s.phi_o);
-    for (std::size_t c = 0; c < (one_channel ? 1u : 3u); ++c) out += "," + format_shortest(s.value[c]);
+    for (std::size_t c = 0; c < (one_channel ? 1u : 3u); ++c)
+      out += "," + format_shortest(s.value[c]);
     out += "\n";
   }
   return out;

@@ -56,9 +56,8 @@ double parse_angle(std::string_view field, const char* name, double lower_deg, d
   }
   if (parsed.value < lower_deg || parsed.value > upper_deg) {
     throw FormatError(where(source_name, line) + ", field " + name + ": " +
-                      format_shortest(parsed.value) + " is outside [" +
-                      format_shortest(lower_deg) + ", " + format_shortest(upper_deg) +
-                      "] degrees");
+                      format_shortest(parsed.value) + " is outside [" + format_shortest(lower_deg) +
+                      ", " + format_shortest(upper_deg) + "] degrees");
   }
   return parsed.value;
 }
@@ -104,10 +103,14 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
     }
     const std::size_t line_no = lines.line_number();
     BrdfSample s;
-    s.theta_i = degrees_to_radians(parse_angle(fields[0], "theta_i", 0.0, 90.0, source_name, line_no));
-    s.phi_i = wrap_angle(degrees_to_radians(parse_angle(fields[1], "phi_i", -360.0, 360.0, source_name, line_no)));
-    s.theta_o = degrees_to_radians(parse_angle(fields[2], "theta_o", 0.0, 90.0, source_name, line_no));
-    s.phi_o = wrap_angle(degrees_to_radians(parse_angle(fields[3], "phi_o", -360.0, 360.0, source_name, line_no)));
+    s.theta_i =
+        degrees_to_radians(parse_angle(fields[0], "theta_i", 0.0, 90.0, source_name, line_no));
+    s.phi_i = wrap_angle(
+        degrees_to_radians(parse_angle(fields[1], "phi_i", -360.0, 360.0, source_name, line_no)));
+    s.theta_o =
+        degrees_to_radians(parse_angle(fields[2], "theta_o", 0.0, 90.0, source_name, line_no));
+    s.phi_o = wrap_angle(
+        degrees_to_radians(parse_angle(fields[3], "phi_o", -360.0, 360.0, source_name, line_no)));
     for (int c = 0; c < channels; ++c) {
       const std::string_view field = fields[4 + static_cast<std::size_t>(c)];
       const ParsedNumber parsed = parse_number_field(field);

@@ -49,8 +49,10 @@ void directions_from_half_difference(double theta_h, double phi_h, double theta_
 
 BrdfTable read_merl_table(std::string_view data, const std::string& source_name) {
   if (data.size() < 12) {
-    throw FormatError(source_name + ": a MERL .binary file starts with a 12-byte header "
-                      "(int32 90, 90, 180); got only " + std::to_string(data.size()) + " bytes");
+    throw FormatError(source_name +
+                      ": a MERL .binary file starts with a 12-byte header "
+                      "(int32 90, 90, 180); got only " +
+                      std::to_string(data.size()) + " bytes");
   }
   const std::int32_t dims[3] = {read_int32_le(data.data()), read_int32_le(data.data() + 4),
                                 read_int32_le(data.data() + 8)};
@@ -60,7 +62,8 @@ BrdfTable read_merl_table(std::string_view data, const std::string& source_name)
                       std::to_string(dims[2]) + ", expected 90 90 180");
   }
   if (data.size() != kMerlFileBytes) {
-    throw FormatError(source_name + ": a MERL .binary file has exactly 34992012 bytes "
+    throw FormatError(source_name +
+                      ": a MERL .binary file has exactly 34992012 bytes "
                       "(12-byte header + 3 x 1458000 float64), got " +
                       std::to_string(data.size()) +
                       (data.size() < kMerlFileBytes ? " (truncated?)" : ""));
@@ -88,8 +91,8 @@ BrdfTable read_merl_table(std::string_view data, const std::string& source_name)
           const double stored = read_float64_le(data.data() + offset);
           if (!std::isfinite(stored)) {
             throw FormatError(source_name + ": byte offset " + std::to_string(offset) +
-                              " (channel " + std::to_string(c) + ", cell " +
-                              std::to_string(cell) + "): " + (std::isnan(stored) ? "NaN" : "infinite") +
+                              " (channel " + std::to_string(c) + ", cell " + std::to_string(cell) +
+                              "): " + (std::isnan(stored) ? "NaN" : "infinite") +
                               " value, expected a finite number (MERL marks no data with "
                               "negative values)");
           }

@@ -77,11 +77,16 @@ bool looks_like_csv(std::string_view data) {
 
 std::string to_string(TableFormat format) {
   switch (format) {
-    case TableFormat::csv: return "csv";
-    case TableFormat::json: return "json";
-    case TableFormat::utia: return "utia";
-    case TableFormat::merl: return "merl";
-    case TableFormat::astm: return "astm";
+    case TableFormat::csv:
+      return "csv";
+    case TableFormat::json:
+      return "json";
+    case TableFormat::utia:
+      return "utia";
+    case TableFormat::merl:
+      return "merl";
+    case TableFormat::astm:
+      return "astm";
   }
   return "unknown";
 }

@@ -10,7 +10,8 @@ namespace brdfmap {
 /// A table file format. Names (to_string / parse_table_format): csv, json, utia, merl, astm.
 enum class TableFormat {
   csv,   ///< theta_i,phi_i,theta_o,phi_o,r,g,b (degrees) or ...,value; see csv_format.h
-  json,  ///< {"samples": [[theta_i, phi_i, theta_o, phi_o, r, g, b], ...]}; server/json/table_json.h
+  json,  ///< {"samples": [[theta_i, phi_i, theta_o, phi_o, r, g, b], ...]};
+         ///< server/json/table_json.h
   utia,  ///< UTIA BRDF database .bin (1,990,656 bytes of float64); see utia_format.h
   merl,  ///< MERL isotropic .binary (half/difference layout); see merl_format.h (read only)
   astm,  ///< ASTM E1392-style goniometer text (radians); see astm_format.h

@@ -35,18 +35,24 @@ void write_float64_le(double value, char* bytes) {
 
 double decode(double stored, UtiaEncoding encoding) {
   switch (encoding) {
-    case UtiaEncoding::linear: return stored;
-    case UtiaEncoding::srgb: return srgb_to_linear(stored);
-    case UtiaEncoding::utia_scaled: return srgb_to_linear(stored / 140.0) * 100.0;
+    case UtiaEncoding::linear:
+      return stored;
+    case UtiaEncoding::srgb:
+      return srgb_to_linear(stored);
+    case UtiaEncoding::utia_scaled:
+      return srgb_to_linear(stored / 140.0) * 100.0;
   }
   return stored;
 }
 
 double encode(double linear, UtiaEncoding encoding) {
   switch (encoding) {
-    case UtiaEncoding::linear: return linear;
-    case UtiaEncoding::srgb: return linear_to_srgb(linear);
-    case UtiaEncoding::utia_scaled: return linear_to_srgb(linear / 100.0) * 140.0;
+    case UtiaEncoding::linear:
+      return linear;
+    case UtiaEncoding::srgb:
+      return linear_to_srgb(linear);
+    case UtiaEncoding::utia_scaled:
+      return linear_to_srgb(linear / 100.0) * 140.0;
   }
   return linear;
 }
@@ -66,9 +72,12 @@ double linear_to_srgb(double linear) {
 
 std::string to_string(UtiaEncoding encoding) {
   switch (encoding) {
-    case UtiaEncoding::linear: return "linear";
-    case UtiaEncoding::srgb: return "srgb";
-    case UtiaEncoding::utia_scaled: return "utia_scaled";
+    case UtiaEncoding::linear:
+      return "linear";
+    case UtiaEncoding::srgb:
+      return "srgb";
+    case UtiaEncoding::utia_scaled:
+      return "utia_scaled";
   }
   return "unknown";
 }
@@ -87,8 +96,10 @@ UtiaEncoding parse_utia_encoding(std::string_view name) {
 BrdfTable read_utia_table(std::string_view data, const std::string& source_name,
                           UtiaEncoding encoding) {
   if (data.size() != kUtiaFileBytes) {
-    throw FormatError(source_name + ": a UTIA .bin file has exactly 1990656 bytes "
-                      "(3 channels x 82944 float64 values), got " + std::to_string(data.size()) +
+    throw FormatError(source_name +
+                      ": a UTIA .bin file has exactly 1990656 bytes "
+                      "(3 channels x 82944 float64 values), got " +
+                      std::to_string(data.size()) +
                       (data.size() < kUtiaFileBytes ? " (truncated?)" : ""));
   }
   const RegularGrid grid = utia_grid();
@@ -117,9 +128,9 @@ BrdfTable read_utia_table(std::string_view data, const std::string& source_name,
             } else if (std::isinf(stored)) {
               throw FormatError(source_name + ": byte offset " + std::to_string(offset) +
                                 " (channel " + std::to_string(channel) + ", theta_i " +
-                                std::to_string(15 * a) + " deg, phi_i index " +
-                                std::to_string(b) + ", theta_v " + std::to_string(15 * c) +
-                                " deg, phi_v index " + std::to_string(d) +
+                                std::to_string(15 * a) + " deg, phi_i index " + std::to_string(b) +
+                                ", theta_v " + std::to_string(15 * c) + " deg, phi_v index " +
+                                std::to_string(d) +
                                 "): infinite value, expected a finite number or NaN");
             } else if (stored < 0.0) {
               ++negative_values;

@@ -53,7 +53,8 @@ BrdfTable read_utia_table(std::string_view data, const std::string& source_name,
                           UtiaEncoding encoding = UtiaEncoding::linear);
 
 /// read_utia_table on the bytes of a file (std::runtime_error when it cannot be read).
-BrdfTable read_utia_table_file(const std::string& path, UtiaEncoding encoding = UtiaEncoding::linear);
+BrdfTable read_utia_table_file(const std::string& path,
+                               UtiaEncoding encoding = UtiaEncoding::linear);
 
 /// The 1,990,656 bytes of a UTIA file holding `table`. Throws InvalidArgument unless the
 /// table is gridded on the UTIA grid with 82,944 samples.

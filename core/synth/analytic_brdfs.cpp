@@ -11,8 +11,8 @@ namespace {
 
 void require_positive(double value, const char* model, const char* name) {
   if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string(model) + ": " + name + " must be a positive finite number, got " +
-                          std::to_string(value));
+    throw InvalidArgument(std::string(model) + ": " + name +
+                          " must be a positive finite number, got " + std::to_string(value));
   }
 }
 
@@ -37,9 +37,7 @@ Vec3 rotate_into_tangent_frame(const Vec3& k, double cos_tangent, double sin_tan
   return {cos_tangent * k.x + sin_tangent * k.y, -sin_tangent * k.x + cos_tangent * k.y, k.z};
 }
 
-Rgb lambert_term(const Rgb& rho_d) {
-  return {rho_d[0] / kPi, rho_d[1] / kPi, rho_d[2] / kPi};
-}
+Rgb lambert_term(const Rgb& rho_d) { return {rho_d[0] / kPi, rho_d[1] / kPi, rho_d[2] / kPi}; }
 
 }  // namespace
 
@@ -115,8 +113,7 @@ AnisotropicWard::AnisotropicWard(const WardParameters& parameters) : parameters_
 std::optional<Rgb> AnisotropicWard::evaluate(const Vec3& k1, const Vec3& k2) const {
   // Outside the reflection hemisphere the BRDF is zero, and the normalisations divide by cos.
   if (k1.z <= 0.0 || k2.z <= 0.0) return Rgb{0.0, 0.0, 0.0};
-  const Vec3 h_unnormalised =
-      rotate_into_tangent_frame(k1 + k2, cos_tangent_, sin_tangent_);
+  const Vec3 h_unnormalised = rotate_into_tangent_frame(k1 + k2, cos_tangent_, sin_tangent_);
   const double ax = parameters_.alpha_x;
   const double ay = parameters_.alpha_y;
   // tan^2 theta_h (cos^2 phi_h / ax^2 + sin^2 phi_h / ay^2) = (hx^2/ax^2 + hy^2/ay^2) / hz^2;
@@ -140,7 +137,9 @@ std::optional<Rgb> AnisotropicWard::evaluate(const Vec3& k1, const Vec3& k2) con
 // ---------------------------------------------------------------------------------------------
 // Lambert
 
-Lambert::Lambert(const Rgb& rho_d) : rho_d_(rho_d) { require_channels(rho_d, 1.0, "lambert", "rho_d"); }
+Lambert::Lambert(const Rgb& rho_d) : rho_d_(rho_d) {
+  require_channels(rho_d, 1.0, "lambert", "rho_d");
+}
 
 std::optional<Rgb> Lambert::evaluate(const Vec3& k1, const Vec3& k2) const {
   // Zero outside the reflection hemisphere, like every BRDF here.

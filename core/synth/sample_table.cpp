@@ -125,8 +125,8 @@ SynthGrid SynthGrid::scattered(std::vector<DirectionPair> pairs) {
   return result;
 }
 
-BrdfTable sample_table(const BrdfFunction& function, const SynthGrid& grid,
-                       const MissingMask& mask, const NoiseOptions& noise, std::uint64_t seed) {
+BrdfTable sample_table(const BrdfFunction& function, const SynthGrid& grid, const MissingMask& mask,
+                       const NoiseOptions& noise, std::uint64_t seed) {
   validate(mask, noise);
   BrdfTable table;
   table.channel_count = 3;
@@ -210,8 +210,10 @@ BrdfTable sample_table(const BrdfFunction& function, const SynthGrid& grid,
   if (mask.dropout_fraction > 0.0) {
     table.metadata["dropout_fraction"] = format_number(mask.dropout_fraction);
   }
-  if (noise.relative_sigma > 0.0) table.metadata["noise_relative_sigma"] = format_number(noise.relative_sigma);
-  if (noise.additive_sigma > 0.0) table.metadata["noise_additive_sigma"] = format_number(noise.additive_sigma);
+  if (noise.relative_sigma > 0.0)
+    table.metadata["noise_relative_sigma"] = format_number(noise.relative_sigma);
+  if (noise.additive_sigma > 0.0)
+    table.metadata["noise_additive_sigma"] = format_number(noise.additive_sigma);
   return table;
 }
 

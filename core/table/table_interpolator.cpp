@@ -81,13 +81,16 @@ TableInterpolator::Axis TableInterpolator::make_axis(const std::vector<double>& 
 TableInterpolator::TableInterpolator(const BrdfTable& table, const InterpolatorOptions& options)
     : options_(options) {
   if (!table.grid) {
-    throw InvalidArgument("TableInterpolator needs a gridded table (table.grid set); this one "
-                          "is scattered" + std::string(table.isotropic ? " and isotropic (MERL?)" : ""));
+    throw InvalidArgument(
+        "TableInterpolator needs a gridded table (table.grid set); this one "
+        "is scattered" +
+        std::string(table.isotropic ? " and isotropic (MERL?)" : ""));
   }
   grid_ = *table.grid;
   if (grid_.size() != table.samples.size()) {
     throw InvalidArgument("TableInterpolator: the grid has " + std::to_string(grid_.size()) +
-                          " nodes but the table " + std::to_string(table.samples.size()) + " samples");
+                          " nodes but the table " + std::to_string(table.samples.size()) +
+                          " samples");
   }
   theta_i_ = make_axis(grid_.theta_i, false, "theta_i");
   phi_i_ = make_axis(grid_.phi_i, true, "phi_i");
@@ -161,8 +164,8 @@ void TableInterpolator::bracket_phi(const Axis& axis, double phi, Bracket& out) 
   if (axis.uniform) {
     lower = static_cast<std::size_t>(std::max(0.0, std::floor((phi - axis.origin) / axis.step)));
   } else {
-    lower = static_cast<std::size_t>(
-        std::upper_bound(axis.values.begin(), axis.values.end(), phi) - axis.values.begin());
+    lower = static_cast<std::size_t>(std::upper_bound(axis.values.begin(), axis.values.end(), phi) -
+                                     axis.values.begin());
     lower = lower == 0 ? 0 : lower - 1;
   }
   lower = std::min(lower, n - 2);
@@ -172,8 +175,8 @@ void TableInterpolator::bracket_phi(const Axis& axis, double phi, Bracket& out) 
   out.weight_upper = snap_weight(std::min(1.0, std::max(0.0, (phi - axis.values[lower]) / span)));
 }
 
-std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi_i,
-                                                      double theta_o, double phi_o) const {
+std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi_i, double theta_o,
+                                                      double phi_o) const {
   // NaN or infinite angles have no bracket (and would make the index arithmetic undefined).
   if (!std::isfinite(theta_i) || !std::isfinite(phi_i) || !std::isfinite(theta_o) ||
       !std::isfinite(phi_o)) {

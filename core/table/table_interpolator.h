@@ -58,7 +58,7 @@ class TableInterpolator final : public BrdfFunction {
   struct Axis {
     std::vector<double> values;
     bool periodic = false;
-    bool uniform = false;   ///< equally spaced (within 1e-9 relative): index computed directly
+    bool uniform = false;  ///< equally spaced (within 1e-9 relative): index computed directly
     double origin = 0.0;
     double step = 0.0;
   };

@@ -41,16 +41,18 @@ TableSummary summarize_table(const BrdfTable& table) {
       const double v = s.value[c];
       // A non-missing NaN cannot come from a reader; skip it rather than poison min/max.
       if (std::isnan(v)) continue;
-      summary.value_min[c] = std::isnan(summary.value_min[c]) ? v : std::min(summary.value_min[c], v);
-      summary.value_max[c] = std::isnan(summary.value_max[c]) ? v : std::max(summary.value_max[c], v);
+      summary.value_min[c] =
+          std::isnan(summary.value_min[c]) ? v : std::min(summary.value_min[c], v);
+      summary.value_max[c] =
+          std::isnan(summary.value_max[c]) ? v : std::max(summary.value_max[c], v);
       if (v < 0.0) ++summary.negative_count;
     }
   }
   summary.missing_count = summary.sample_count - summary.observed_count;
-  summary.missing_fraction = summary.sample_count == 0
-                                 ? 0.0
-                                 : static_cast<double>(summary.missing_count) /
-                                       static_cast<double>(summary.sample_count);
+  summary.missing_fraction =
+      summary.sample_count == 0
+          ? 0.0
+          : static_cast<double>(summary.missing_count) / static_cast<double>(summary.sample_count);
   return summary;
 }
 

@@ -22,7 +22,8 @@ int cmd_convert(const Args& args) {
   const ParsedArgs parsed = parse_args(args, kConvertOptions);
   if (parsed.help) {
     std::cout << format_help(
-        "brdfmap convert IN OUT [--format NAME] [--to NAME] [--encoding NAME] [--out-encoding NAME]",
+        "brdfmap convert IN OUT [--format NAME] [--to NAME] [--encoding NAME] [--out-encoding "
+        "NAME]",
         "Reads IN (format detected by content, or --format) and writes OUT (format from --to or "
         "OUT's extension .csv .json .bin .astm). UTIA output needs a table on the UTIA grid; "
         "ASTM output leaves missing samples out; merl is read only.",
@@ -35,7 +36,8 @@ int cmd_convert(const Args& args) {
   }
   ReadOptions read_options;
   if (parsed.has("format")) read_options.format = parse_table_format(parsed.get("format"));
-  if (parsed.has("encoding")) read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  if (parsed.has("encoding"))
+    read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
   WriteOptions write_options;
   if (parsed.has("out-encoding")) {
     write_options.utia_encoding = parse_utia_encoding(parsed.get("out-encoding"));

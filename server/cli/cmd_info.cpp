@@ -65,8 +65,7 @@ int cmd_info(const Args& args) {
   out << "channels: " << s.channel_count << "\n";
   if (s.gridded) {
     out << "layout: grid " << s.grid_shape[0] << " x " << s.grid_shape[1] << " x "
-        << s.grid_shape[2] << " x " << s.grid_shape[3]
-        << " (theta_i x phi_i x theta_o x phi_o)\n";
+        << s.grid_shape[2] << " x " << s.grid_shape[3] << " (theta_i x phi_i x theta_o x phi_o)\n";
   } else {
     out << "layout: scattered\n";
   }
@@ -87,8 +86,10 @@ int cmd_info(const Args& args) {
   }
   out << "negative values: " << s.negative_count << "\n";
   out << "nan values: " << s.nan_count << "\n";
-  if (!meta("source_nan_count").empty()) out << "nan values in source: " << meta("source_nan_count") << "\n";
-  if (!meta("negative_count").empty()) out << "negative values in source: " << meta("negative_count") << "\n";
+  if (!meta("source_nan_count").empty())
+    out << "nan values in source: " << meta("source_nan_count") << "\n";
+  if (!meta("negative_count").empty())
+    out << "negative values in source: " << meta("negative_count") << "\n";
   for (const auto& [key, value] : table.metadata) {
     if (key == "source_format" || key == "source_file" || key == "encoding" ||
         key == "source_nan_count" || key == "negative_count") {

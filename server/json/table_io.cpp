@@ -12,13 +12,19 @@ namespace brdfmap {
 
 BrdfTable read_table(std::string_view data, const std::string& source_name,
                      const ReadOptions& options) {
-  const TableFormat format = options.format ? *options.format : detect_table_format(data, source_name);
+  const TableFormat format =
+      options.format ? *options.format : detect_table_format(data, source_name);
   switch (format) {
-    case TableFormat::csv: return read_csv_table(data, source_name);
-    case TableFormat::json: return read_json_table(data, source_name);
-    case TableFormat::utia: return read_utia_table(data, source_name, options.utia_encoding);
-    case TableFormat::merl: return read_merl_table(data, source_name);
-    case TableFormat::astm: return read_astm_table(data, source_name);
+    case TableFormat::csv:
+      return read_csv_table(data, source_name);
+    case TableFormat::json:
+      return read_json_table(data, source_name);
+    case TableFormat::utia:
+      return read_utia_table(data, source_name, options.utia_encoding);
+    case TableFormat::merl:
+      return read_merl_table(data, source_name);
+    case TableFormat::astm:
+      return read_astm_table(data, source_name);
   }
   throw InvalidArgument("read_table: unknown table format");
 }
@@ -29,10 +35,14 @@ BrdfTable read_table_file(const std::string& path, const ReadOptions& options) {
 
 std::string write_table(const BrdfTable& table, TableFormat format, const WriteOptions& options) {
   switch (format) {
-    case TableFormat::csv: return write_csv_table(table);
-    case TableFormat::json: return write_json_table(table);
-    case TableFormat::utia: return write_utia_table(table, options.utia_encoding);
-    case TableFormat::astm: return write_astm_table(table);
+    case TableFormat::csv:
+      return write_csv_table(table);
+    case TableFormat::json:
+      return write_json_table(table);
+    case TableFormat::utia:
+      return write_utia_table(table, options.utia_encoding);
+    case TableFormat::astm:
+      return write_astm_table(table);
     case TableFormat::merl:
       throw InvalidArgument("the merl format is read only; write csv, json, utia or astm");
   }

@@ -38,7 +38,8 @@ BrdfTable read_table_file(const std::string& path, const ReadOptions& options = 
 /// The bytes of `table` in `format`: csv, json, utia or astm. Throws InvalidArgument for merl
 /// (read only) or for a table the format cannot hold (UTIA needs the UTIA grid; ASTM needs an
 /// observed sample).
-std::string write_table(const BrdfTable& table, TableFormat format, const WriteOptions& options = {});
+std::string write_table(const BrdfTable& table, TableFormat format,
+                        const WriteOptions& options = {});
 
 /// write_table to a file. The format defaults to the one implied by the path's extension
 /// (InvalidArgument when there is none). Throws std::runtime_error when the file cannot be

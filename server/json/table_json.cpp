@@ -68,8 +68,9 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
   }
   const json& rows = document["samples"];
   if (!rows.is_array() || rows.empty()) {
-    throw FormatError(source_name + ": \"samples\" must be a non-empty array of rows, got " +
-                      (rows.is_array() ? std::string("an empty array") : std::string(rows.type_name())));
+    throw FormatError(
+        source_name + ": \"samples\" must be a non-empty array of rows, got " +
+        (rows.is_array() ? std::string("an empty array") : std::string(rows.type_name())));
   }
   BrdfTable table;
   if (document.contains("metadata")) {
@@ -99,12 +100,14 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
     const json& row = rows[r];
     if (!row.is_array()) {
       throw FormatError(source_name + ": samples[" + std::to_string(r) +
-                        "]: expected an array of 5 or 7 numbers, got " + std::string(row.type_name()));
+                        "]: expected an array of 5 or 7 numbers, got " +
+                        std::string(row.type_name()));
     }
     if (r == 0) {
       row_length = row.size();
       if (row_length != 5 && row_length != 7) {
-        throw FormatError(source_name + ": samples[0]: expected 7 elements (theta_i, phi_i, "
+        throw FormatError(source_name +
+                          ": samples[0]: expected 7 elements (theta_i, phi_i, "
                           "theta_o, phi_o, r, g, b) or 5 (..., value), got " +
                           std::to_string(row_length));
       }
@@ -115,9 +118,11 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
     }
     BrdfSample s;
     s.theta_i = degrees_to_radians(read_angle(row[0], r, 0, row_length, 0.0, 90.0, source_name));
-    s.phi_i = wrap_angle(degrees_to_radians(read_angle(row[1], r, 1, row_length, -360.0, 360.0, source_name)));
+    s.phi_i = wrap_angle(
+        degrees_to_radians(read_angle(row[1], r, 1, row_length, -360.0, 360.0, source_name)));
     s.theta_o = degrees_to_radians(read_angle(row[2], r, 2, row_length, 0.0, 90.0, source_name));
-    s.phi_o = wrap_angle(degrees_to_radians(read_angle(row[3], r, 3, row_length, -360.0, 360.0, source_name)));
+    s.phi_o = wrap_angle(
+        degrees_to_radians(read_angle(row[3], r, 3, row_length, -360.0, 360.0, source_name)));
     for (std::size_t c = 0; c + 4 < row_length; ++c) {
       const json& element = row[4 + c];
       if (element.is_null()) {
@@ -151,8 +156,9 @@ std::string write_json_table(const BrdfTable& table) {
   json metadata = json::object();
   for (const auto& [key, value] : table.metadata) metadata[key] = value;
   // replace: metadata copied from other formats may hold bytes that are not UTF-8.
-  std::string out = "{\n  \"metadata\": " + metadata.dump(-1, ' ', false, json::error_handler_t::replace) +
-                    ",\n  \"samples\": [";
+  std::string out =
+      "{\n  \"metadata\": " + metadata.dump(-1, ' ', false, json::error_handler_t::replace) +
+      ",\n  \"samples\": [";
   // Gridded tables repeat the same few angles: cache their exact degree text.
   std::unordered_map<double, std::string> angle_text;
   auto angle = [&angle_text](double radians) -> const std::string& {
@@ -166,7 +172,8 @@ std::string write_json_table(const BrdfTable& table) {
   for (std::size_t i = 0; i < table.samples.size(); ++i) {
     const BrdfSample& s = table.samples[i];
     out += i == 0 ? "\n    [" : ",\n    [";
-    out += angle(s.theta_i) + ", " + angle(s.phi_i) + ", " + angle(s.theta_o) + ", " + angle(s.phi_o);
+    out +=
+        angle(s.theta_i) + ", " + angle(s.phi_i) + ", " + angle(s.theta_o) + ", " + angle(s.phi_o);
     for (std::size_t c = 0; c < channels; ++c) {
       // JSON has no NaN: a missing (or non-finite) value is null.
       const bool is_null = s.missing || !std::isfinite(s.value[c]);

@@ -1,10 +1,11 @@
 // The brdfmap info / convert / synth commands, run as a real process.
-#include <catch2/catch.hpp>
+#include <sys/wait.h>
+
 #include <array>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 
 #include "formats/file_bytes.h"
 
@@ -25,7 +26,8 @@ Run run(const std::string& arguments) {
   REQUIRE(pipe != nullptr);
   std::array<char, 4096> buffer{};
   std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
@@ -33,7 +35,8 @@ Run run(const std::string& arguments) {
 
 /// A fresh scratch directory per test case.
 std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("brdfmap_test_cli_" + name);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("brdfmap_test_cli_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -44,7 +47,8 @@ std::filesystem::path scratch(const std::string& name) {
 TEST_CASE("brdfmap info on a synthetic UTIA file prints the right figures") {
   const auto dir = scratch("utia");
   const std::string file = (dir / "sub" / "demo.bin").string();  // parent is created
-  const Run synth = run("synth --model ggx --alpha-x 0.3 --alpha-y 0.1 --theta-cutoff 45 --seed 3 --out " + file);
+  const Run synth =
+      run("synth --model ggx --alpha-x 0.3 --alpha-y 0.1 --theta-cutoff 45 --seed 3 --out " + file);
   INFO(synth.output);
   REQUIRE(synth.exit_code == 0);
   CHECK(std::filesystem::file_size(file) == 1990656);
@@ -65,7 +69,9 @@ TEST_CASE("brdfmap info on a synthetic UTIA file prints the right figures") {
   CHECK_THAT(info.output, Catch::Contains("nan values in source: 138240\n"));  // 46080 * 3
   // The same seed writes the same bytes.
   const std::string again = (dir / "again.bin").string();
-  REQUIRE(run("synth --alpha-x 0.3 --alpha-y 0.1 --model ggx --seed 3 --theta-cutoff 45 --out " + again).exit_code == 0);
+  REQUIRE(
+      run("synth --alpha-x 0.3 --alpha-y 0.1 --model ggx --seed 3 --theta-cutoff 45 --out " + again)
+          .exit_code == 0);
   CHECK(brdfmap::read_file_bytes(file) == brdfmap::read_file_bytes(again));
 }
 
@@ -120,7 +126,8 @@ TEST_CASE("brdfmap convert round-trips CSV -> JSON -> CSV and refuses a non-UTIA
   const auto dir = scratch("convert");
   const std::string csv = (dir / "a.csv").string(), json = (dir / "a.json").string(),
                     back = (dir / "b.csv").string();
-  REQUIRE(run("synth --model ward --grid 15,60,30 --dropout 0.2 --negatives 0.01 --out " + csv).exit_code == 0);
+  REQUIRE(run("synth --model ward --grid 15,60,30 --dropout 0.2 --negatives 0.01 --out " + csv)
+              .exit_code == 0);
   REQUIRE(run("convert " + csv + " " + json).exit_code == 0);
   REQUIRE(run("convert " + json + " " + back).exit_code == 0);
   const std::string a = brdfmap::read_file_bytes(csv), b = brdfmap::read_file_bytes(back);

@@ -1,11 +1,11 @@
 // Table formats: round trips, hand-written files, rejection of bad input, format detection.
-#include <catch2/catch.hpp>
 #include <algorithm>
-#include <tuple>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <tuple>
 
 #include "formats/astm_format.h"
 #include "formats/csv_format.h"
@@ -81,7 +81,8 @@ void require_identical(const BrdfTable& a, const BrdfTable& b) {
 void set_float64(std::string& bytes, std::size_t offset, double value) {
   std::uint64_t bits = 0;
   std::memcpy(&bits, &value, 8);
-  for (int b = 0; b < 8; ++b) bytes[offset + static_cast<std::size_t>(b)] = static_cast<char>((bits >> (8 * b)) & 0xff);
+  for (int b = 0; b < 8; ++b)
+    bytes[offset + static_cast<std::size_t>(b)] = static_cast<char>((bits >> (8 * b)) & 0xff);
 }
 
 /// A copy of `bytes` with one little-endian float64 replaced.
@@ -134,10 +135,13 @@ TEST_CASE("CSV JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped ta
     CHECK(back.grid);
     CHECK(back.observed_count() == coarse.observed_count());
     BrdfTable observed_a, observed_b;
-    for (const auto& s : coarse.samples) if (!s.missing) observed_a.samples.push_back(s);
-    for (const auto& s : back.samples) if (!s.missing) observed_b.samples.push_back(s);
+    for (const auto& s : coarse.samples)
+      if (!s.missing) observed_a.samples.push_back(s);
+    for (const auto& s : back.samples)
+      if (!s.missing) observed_b.samples.push_back(s);
     auto key = [](const BrdfSample& x, const BrdfSample& y) {
-      return std::tie(x.theta_i, x.phi_i, x.theta_o, x.phi_o) < std::tie(y.theta_i, y.phi_i, y.theta_o, y.phi_o);
+      return std::tie(x.theta_i, x.phi_i, x.theta_o, x.phi_o) <
+             std::tie(y.theta_i, y.phi_i, y.theta_o, y.phi_o);
     };
     std::sort(observed_a.samples.begin(), observed_a.samples.end(), key);
     std::sort(observed_b.samples.begin(), observed_b.samples.end(), key);
@@ -148,7 +152,8 @@ TEST_CASE("CSV JSON and UTIA round trips are bit-exact on a noisy UTIA-shaped ta
 TEST_CASE("scattered and one-channel tables round trip through CSV JSON and ASTM") {
   const Lambert lambert({0.2, 0.4, 0.6});
   BrdfTable scattered = sample_table(
-      lambert, SynthGrid::scattered({{0.1, 0.2, 0.3, 0.4}, {1.2, 6.0, 0.01, 3.3}, {0.0, 0.0, 1.5, 5.5}}));
+      lambert,
+      SynthGrid::scattered({{0.1, 0.2, 0.3, 0.4}, {1.2, 6.0, 0.01, 3.3}, {0.0, 0.0, 1.5, 5.5}}));
   scattered.samples[1].value = {1.0 / 3.0, -1e-300, 123456789.123};
   SECTION("rgb") {
     require_identical(scattered, read_csv_table(write_csv_table(scattered), "s.csv"));
@@ -208,7 +213,7 @@ TEST_CASE("a one-channel CSV on a grid is ordered by the grid and absent rows ar
   CHECK(t.samples[1].value[0] == 0.25);  // (0, 180)
   CHECK(t.samples[2].value[0] == 0.75);  // (15, 0)
   CHECK(t.samples[2].value[2] == 0.75);
-  CHECK(t.samples[3].missing);           // (15, 180) was absent
+  CHECK(t.samples[3].missing);  // (15, 180) was absent
   CHECK(t.samples[3].phi_i == degrees_to_radians(180.0));
 }
 
@@ -269,7 +274,8 @@ TEST_CASE("the JSON reader rejects each class of bad input with a precise messag
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [[0,0,0,0,1,2,3]", "b.json"),
                     Contains("byte offset"));
   CHECK_THROWS_WITH(read_json_table("[1,2]", "b.json"), Contains("expected a JSON object"));
-  CHECK_THROWS_WITH(read_json_table("{\"sample\": []}", "b.json"), Contains("unknown key \"sample\""));
+  CHECK_THROWS_WITH(read_json_table("{\"sample\": []}", "b.json"),
+                    Contains("unknown key \"sample\""));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": []}", "b.json"), Contains("non-empty"));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [[0,0,0,0,1,2]]}", "b.json"),
                     Contains("samples[0]") && Contains("got 6"));
@@ -283,12 +289,14 @@ TEST_CASE("the JSON reader rejects each class of bad input with a precise messag
                     Contains("samples[0][0]") && Contains("null"));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [[0,0,5,0,1,\"2\",3]]}", "b.json"),
                     Contains("samples[0][5] (g)"));
-  CHECK_THROWS_WITH(read_json_table("{\"samples\": [[0,0,5,0,1,2,3]], \"metadata\": {\"a\": [1]}}", "b.json"),
-                    Contains("metadata[\"a\"]"));
+  CHECK_THROWS_WITH(
+      read_json_table("{\"samples\": [[0,0,5,0,1,2,3]], \"metadata\": {\"a\": [1]}}", "b.json"),
+      Contains("metadata[\"a\"]"));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [5]}", "b.json"), Contains("samples[0]"));
 }
 
-TEST_CASE("the UTIA reader rejects wrong sizes and infinities and keeps negatives and NaN as missing") {
+TEST_CASE(
+    "the UTIA reader rejects wrong sizes and infinities and keeps negatives and NaN as missing") {
   const std::string good = write_utia_table(noisy_utia_table());
   CHECK_THROWS_WITH(read_utia_table("", "c.bin"), Contains("c.bin") && Contains("got 0"));
   CHECK_THROWS_WITH(read_utia_table(good.substr(0, good.size() - 8), "c.bin"),
@@ -318,11 +326,13 @@ TEST_CASE("the ASTM reader rejects each class of bad input with a precise messag
                     Contains("NUM_POINTS") && Contains("says 2") && Contains("has 1"));
   CHECK_THROWS_WITH(read_astm_table(head + row + row + row, "d.astm"),
                     Contains("line 6") && Contains("more data rows"));
-  CHECK_THROWS_WITH(read_astm_table("VARS a,b,c,d,e\n\n" + row, "d.astm"), Contains("missing the NUM_POINTS"));
+  CHECK_THROWS_WITH(read_astm_table("VARS a,b,c,d,e\n\n" + row, "d.astm"),
+                    Contains("missing the NUM_POINTS"));
   CHECK_THROWS_WITH(read_astm_table("NUM_POINTS x\nVARS a,b,c,d,e\n\n" + row, "d.astm"),
                     Contains("line 1") && Contains("positive integer"));
-  CHECK_THROWS_WITH(read_astm_table("NUM_POINTS 1\nVARS a,b,c,d,e,f,g,h\n\n1,1,1,1,1,1,1,1\n", "d.astm"),
-                    Contains("4 value columns") && Contains("1 (one channel) or 3"));
+  CHECK_THROWS_WITH(
+      read_astm_table("NUM_POINTS 1\nVARS a,b,c,d,e,f,g,h\n\n1,1,1,1,1,1,1,1\n", "d.astm"),
+      Contains("4 value columns") && Contains("1 (one channel) or 3"));
   CHECK_THROWS_WITH(read_astm_table(head + "0.1,0.2,0.3,0.4,1,2\n" + row, "d.astm"),
                     Contains("line 4") && Contains("expected 7") && Contains("got 6"));
   CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,0.2,x,0.4,1,2,3\n", "d.astm"),
@@ -331,8 +341,9 @@ TEST_CASE("the ASTM reader rejects each class of bad input with a precise messag
                     Contains("theta_s") && Contains("outside [0, pi/2]"));
   CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,0.2,0.3,0.4,nan,2,3\n", "d.astm"),
                     Contains("field R") && Contains("NaN is not allowed"));
-  CHECK_THROWS_WITH(read_astm_table("NUM_POINTS 1\nNUM_POINTS 1\nVARS a,b,c,d,e\n\n1,1,1,1,1\n", "d.astm"),
-                    Contains("appears twice"));
+  CHECK_THROWS_WITH(
+      read_astm_table("NUM_POINTS 1\nNUM_POINTS 1\nVARS a,b,c,d,e\n\n1,1,1,1,1\n", "d.astm"),
+      Contains("appears twice"));
 }
 
 // ----------------------------------------------------------------------------------- MERL
@@ -345,7 +356,8 @@ std::string synthetic_merl() {
   std::string bytes(kMerlFileBytes, '\0');
   const std::int32_t dims[3] = {90, 90, 180};
   for (int d = 0; d < 3; ++d) {
-    for (int b = 0; b < 4; ++b) bytes[static_cast<std::size_t>(4 * d + b)] = static_cast<char>((dims[d] >> (8 * b)) & 0xff);
+    for (int b = 0; b < 4; ++b)
+      bytes[static_cast<std::size_t>(4 * d + b)] = static_cast<char>((dims[d] >> (8 * b)) & 0xff);
   }
   // The values only change with i_theta_h (every 16200 cells): write one little-endian block
   // per i_theta_h and copy it.
@@ -362,7 +374,9 @@ std::string synthetic_merl() {
 
 }  // namespace
 
-TEST_CASE("the MERL reader converts half/difference cells and scales channels and marks negatives missing") {
+TEST_CASE(
+    "the MERL reader converts half/difference cells and scales channels and marks negatives "
+    "missing") {
   const std::string bytes = synthetic_merl();
   CHECK(detect_table_format(bytes, "x.dat") == TableFormat::merl);
   const BrdfTable t = read_merl_table(bytes, "e.binary");
@@ -391,7 +405,8 @@ TEST_CASE("the MERL reader converts half/difference cells and scales channels an
                     Contains("exactly 34992012") && Contains("got 1000"));
   std::string bad_header = bytes;
   bad_header[8] = 90;
-  CHECK_THROWS_WITH(read_merl_table(bad_header, "e.binary"), Contains("90 90 90") && Contains("expected 90 90 180"));
+  CHECK_THROWS_WITH(read_merl_table(bad_header, "e.binary"),
+                    Contains("90 90 90") && Contains("expected 90 90 180"));
   CHECK_THROWS_WITH(read_merl_table("abc", "e.binary"), Contains("12-byte header"));
   CHECK_THROWS_WITH(read_merl_table(put_float64(bytes, 12 + 8 * 77, NAN), "e.binary"),
                     Contains("byte offset " + std::to_string(12 + 8 * 77)) && Contains("NaN"));
@@ -420,7 +435,8 @@ TEST_CASE("formats are detected by content and size before the extension") {
   std::string padded = read_file_bytes(kData + "tiny.csv");
   padded.resize(kUtiaFileBytes, '\n');
   CHECK(detect_table_format(padded, "x") == TableFormat::csv);
-  CHECK_THROWS_WITH(detect_table_format("garbage", "upload"), Contains("upload") && Contains("--format"));
+  CHECK_THROWS_WITH(detect_table_format("garbage", "upload"),
+                    Contains("upload") && Contains("--format"));
   CHECK_THROWS_WITH(detect_table_format("", "upload"), Contains("empty"));
   // Forced format overrides detection (and then fails on content that does not fit).
   ReadOptions as_csv;
@@ -437,7 +453,7 @@ TEST_CASE("grid detection refuses sparse or duplicated samples") {
   samples[1].theta_i = 0.1;
   samples[2].theta_o = 0.2;  // 3 samples on 2x1x2x1 = 4 nodes: a grid
   CHECK(find_regular_grid(samples));
-  samples[2].phi_o = 0.3;    // now 2x1x2x2 = 8 nodes for 3 samples: too sparse
+  samples[2].phi_o = 0.3;  // now 2x1x2x2 = 8 nodes for 3 samples: too sparse
   CHECK_FALSE(find_regular_grid(samples));
   std::vector<BrdfSample> duplicated(2);
   CHECK_FALSE(find_regular_grid(duplicated));

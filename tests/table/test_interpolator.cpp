@@ -14,7 +14,8 @@ namespace {
 
 /// Multilinear in the four grid coordinates (a product of affine factors), per channel.
 Rgb multilinear(double theta_i, double phi_i, double theta_o, double phi_o) {
-  const double base = (1.0 + 2.0 * theta_i) * (0.5 + phi_i) * (3.0 - theta_o) * (1.0 + 0.25 * phi_o);
+  const double base =
+      (1.0 + 2.0 * theta_i) * (0.5 + phi_i) * (3.0 - theta_o) * (1.0 + 0.25 * phi_o);
   return {base, 2.0 * base + theta_i, base - 0.5 * phi_o};
 }
 
@@ -65,7 +66,8 @@ TEST_CASE("interpolation is exact on data multilinear in the grid coordinates") 
             const auto value = interpolator.evaluate_angles(ti, pi_, to, po);
             REQUIRE(value);
             const Rgb expected = multilinear(ti, pi_, to, po);
-            for (int ch = 0; ch < 3; ++ch) CHECK((*value)[ch] == Approx(expected[ch]).epsilon(1e-12));
+            for (int ch = 0; ch < 3; ++ch)
+              CHECK((*value)[ch] == Approx(expected[ch]).epsilon(1e-12));
             ++checked;
           }
     CHECK(checked == 8 * 6 * 7 * 6);
@@ -111,7 +113,8 @@ TEST_CASE("outside the measured theta range there is no data unless clamping is 
   CHECK((*edge)[0] == Approx(0.3 / kPi));
 }
 
-TEST_CASE("a missing corner with non-zero weight gives no data and zero-weight corners are ignored") {
+TEST_CASE(
+    "a missing corner with non-zero weight gives no data and zero-weight corners are ignored") {
   const Lambert lambert({0.3, 0.3, 0.3});
   MissingMask mask;
   mask.azimuth_gaps.push_back({30.0, 31.0, GapTarget::outgoing});  // phi_o = 30 deg is missing

@@ -26,8 +26,9 @@ struct GgxCase {
 
 TEST_CASE("GGX matches values computed independently from the spherical-angle slope form") {
   // Expected values were computed outside this code base with the theta_h/phi_h form
-  //   D = 1 / (pi ax ay cos^4 theta_h (1 + tan^2 theta_h (cos^2 phi_h / ax^2 + sin^2 phi_h / ay^2))^2)
-  //   G1 = 1 / (1 + Lambda), Lambda = (-1 + sqrt(1 + 1/a^2)) / 2, a = 1 / (alpha(phi) tan theta)
+  //   D = 1 / (pi ax ay cos^4 theta_h (1 + tan^2 theta_h (cos^2 phi_h / ax^2 + sin^2 phi_h /
+  //   ay^2))^2) G1 = 1 / (1 + Lambda), Lambda = (-1 + sqrt(1 + 1/a^2)) / 2, a = 1 / (alpha(phi) tan
+  //   theta)
   // i.e. a different formula path than the Cartesian one in analytic_brdfs.cpp.
   GgxParameters p1;
   p1.alpha_x = 0.3;
@@ -215,7 +216,8 @@ TEST_CASE("missing mask: theta cut-off and azimuth gaps mark exactly the right s
   CHECK(expected_missing > 0);
 }
 
-TEST_CASE("additive noise produces detector-like negatives and multiplicative noise alone does not") {
+TEST_CASE(
+    "additive noise produces detector-like negatives and multiplicative noise alone does not") {
   const Lambert dark({0.001, 0.001, 0.001});
   NoiseOptions gain_only;
   gain_only.relative_sigma = 2.0;
@@ -255,9 +257,9 @@ TEST_CASE("analytic models stay finite on a grid that reaches the horizon") {
   classic.variant = WardVariant::classic;
   const AnisotropicGgx ggx(gp);
   const AnisotropicWard ward(wp), ward_classic(classic);
-  for (const BrdfFunction* model : {static_cast<const BrdfFunction*>(&ggx),
-                                    static_cast<const BrdfFunction*>(&ward),
-                                    static_cast<const BrdfFunction*>(&ward_classic)}) {
+  for (const BrdfFunction* model :
+       {static_cast<const BrdfFunction*>(&ggx), static_cast<const BrdfFunction*>(&ward),
+        static_cast<const BrdfFunction*>(&ward_classic)}) {
     const BrdfTable table = sample_table(*model, SynthGrid::regular(10.0, 90.0, 45.0));
     REQUIRE(table.grid->theta_i.back() == degrees_to_radians(90.0));
     std::size_t non_finite = 0;
