@@ -1,4 +1,5 @@
 // The comparison sheet of plots.h: measured | reconstructed | difference per light set.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -47,12 +48,14 @@ std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>
   }
   const int margin = 20, gap = 16, header = 56, label_height = 2 * style.font_size + 20;
   const int row_height = label_height + size + gap;
-  Canvas canvas(2 * margin + 3 * size + 2 * gap,
+  // Columns are at least 180 pixels wide so titles and labels fit; renders sit centred.
+  const int column = std::max(size, 180);
+  Canvas canvas(2 * margin + 3 * column + 2 * gap,
                 header + static_cast<int>(rows.size()) * row_height + margin, image_detail::kWhite,
                 style.font);
   const char* titles[3] = {"measured (eq. 22)", "reconstructed (fit)", "|difference|"};
   for (int k = 0; k < 3; ++k) {
-    canvas.text(margin + k * (size + gap) + size / 2, header - 12, titles[k], style.font_size,
+    canvas.text(margin + k * (column + gap) + column / 2, header - 12, titles[k], style.font_size,
                 image_detail::kBlack, Align::centre, Align::end);
   }
   for (std::size_t r = 0; r < rows.size(); ++r) {
@@ -78,8 +81,8 @@ std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>
                 Align::start, Align::start);
     const RenderImage* images[3] = {&row.measured, &row.reconstructed, &difference};
     for (int k = 0; k < 3; ++k) {
-      canvas.paste(image_detail::render_to_display(*images[k], png), margin + k * (size + gap),
-                   y + label_height);
+      canvas.paste(image_detail::render_to_display(*images[k], png),
+                   margin + k * (column + gap) + (column - images[k]->size) / 2, y + label_height);
     }
   }
   char footer[96];

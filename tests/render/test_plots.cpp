@@ -148,14 +148,16 @@ TEST_CASE("Comparison sheet: holes in the measured column only, difference stati
   const PlotStyle style;
   const DecodedPng png = decode_png(comparison_sheet_png(rows, {}, style));
   const int margin = 20, gap = 16, header = 56, label = 2 * style.font_size + 20;
-  REQUIRE(png.width == 2 * margin + 3 * 64 + 2 * gap);
+  const int column = 180;  // minimum column width
+  REQUIRE(png.width == 2 * margin + 3 * column + 2 * gap);
   REQUIRE(png.height == header + 2 * (label + 64 + gap) + margin);
   // Pixel (row 32, column 1) of the sphere lies at the limb: a hole in the measured render.
   const std::size_t limb = rows[0].measured.index(32, 1);
   REQUIRE(rows[0].measured.hole[limb]);
   const int y = header + label + 32;
-  const unsigned char* measured = png.at(margin + 1, y);
-  const unsigned char* reconstructed = png.at(margin + 64 + gap + 1, y);
+  const int offset = (column - 64) / 2;  // renders sit centred in their columns
+  const unsigned char* measured = png.at(margin + offset + 1, y);
+  const unsigned char* reconstructed = png.at(margin + column + gap + offset + 1, y);
   REQUIRE(
       (measured[1] == 0 && (measured[0] == 255 || measured[0] == 0) && measured[0] == measured[2]));
   REQUIRE(!(reconstructed[0] == 255 && reconstructed[1] == 0 && reconstructed[2] == 255));
