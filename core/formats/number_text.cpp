@@ -98,6 +98,11 @@ std::vector<std::string_view> split_fields(std::string_view text, char separator
   }
 }
 
+std::string_view skip_byte_order_mark(std::string_view text) {
+  if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.remove_prefix(3);
+  return text;
+}
+
 std::string excerpt(std::string_view text, std::size_t limit) {
   if (text.size() <= limit) return std::string(text);
   return std::string(text.substr(0, limit)) + "...";

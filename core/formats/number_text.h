@@ -38,13 +38,17 @@ std::string_view trim(std::string_view text);
 /// Splits on `separator` (no quoting); an empty text gives one empty field.
 std::vector<std::string_view> split_fields(std::string_view text, char separator);
 
+/// `text` without a leading UTF-8 byte-order mark (EF BB BF), if it has one.
+std::string_view skip_byte_order_mark(std::string_view text);
+
 /// At most `limit` characters of `text`, with "..." when cut, for error messages.
 std::string excerpt(std::string_view text, std::size_t limit = 40);
 
-/// Reads text line by line with 1-based line numbers; handles \n and \r\n.
+/// Reads text line by line with 1-based line numbers; handles \n and \r\n and skips a
+/// leading UTF-8 byte-order mark (spreadsheets write one).
 class LineReader {
  public:
-  explicit LineReader(std::string_view data) : data_(data) {}
+  explicit LineReader(std::string_view data) : data_(skip_byte_order_mark(data)) {}
   /// Next line without its terminator, or std::nullopt at the end.
   std::optional<std::string_view> next();
   /// 1-based number of the line last returned by next().

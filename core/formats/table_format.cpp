@@ -122,8 +122,9 @@ TableFormat detect_table_format(std::string_view data, const std::string& source
   // Text formats are recognised first, but only when the leading bytes are text: a CSV that
   // happens to be 1,990,656 bytes long is still a CSV, and a float64 array is never all text.
   if (looks_like_text(data)) {
-    const std::size_t first = data.find_first_not_of(" \t\r\n");
-    if (first != std::string_view::npos && data[first] == '{') return TableFormat::json;
+    const std::string_view text = skip_byte_order_mark(data);
+    const std::size_t first = text.find_first_not_of(" \t\r\n");
+    if (first != std::string_view::npos && text[first] == '{') return TableFormat::json;
     if (looks_like_astm(data)) return TableFormat::astm;
     if (looks_like_csv(data)) return TableFormat::csv;
   }

@@ -431,6 +431,12 @@ TEST_CASE("formats are detected by content and size before the extension") {
   CHECK(detect_table_format(read_file_bytes(kData + "tiny.astm"), "a.csv") == TableFormat::astm);
   CHECK(detect_table_format(read_file_bytes(kData + "tiny.csv"), "a.json") == TableFormat::csv);
   CHECK(detect_table_format("garbage", "a.csv") == TableFormat::csv);  // extension fallback
+  // A UTF-8 byte-order mark (spreadsheet exports) is skipped by detection and the readers.
+  const std::string bom = "\xEF\xBB\xBF";
+  CHECK(detect_table_format(bom + read_file_bytes(kData + "tiny.csv"), "x") == TableFormat::csv);
+  CHECK(read_table(bom + read_file_bytes(kData + "tiny.csv"), "x").size() == 4);
+  CHECK(read_table(bom + read_file_bytes(kData + "tiny.astm"), "x").size() == 3);
+  CHECK(read_table(bom + read_file_bytes(kData + "tiny.json"), "x").size() == 3);
   // A text table that happens to have the UTIA size is still text.
   std::string padded = read_file_bytes(kData + "tiny.csv");
   padded.resize(kUtiaFileBytes, '\n');
