@@ -267,6 +267,9 @@ TEST_CASE("the CSV reader rejects each class of bad input with a precise message
                     Contains("field g") && Contains("finite"));
   CHECK_THROWS_WITH(read_csv_table(h + "0,0,10,0,1,2,3x\n", "a.csv"), Contains("field b"));
   CHECK_THROWS_WITH(read_csv_table(h + "0,0,10,0,1,,3\n", "a.csv"), Contains("field g"));
+  // Truncated mid-row (a cut upload).
+  CHECK_THROWS_WITH(read_csv_table(h + "0,0,10,0,1,2,3\n0,0,1", "a.csv"),
+                    Contains("line 3") && Contains("expected 7") && Contains("got 3"));
 }
 
 TEST_CASE("the JSON reader rejects each class of bad input with a precise message") {
@@ -328,6 +331,10 @@ TEST_CASE("the ASTM reader rejects each class of bad input with a precise messag
                     Contains("line 6") && Contains("more data rows"));
   CHECK_THROWS_WITH(read_astm_table("VARS a,b,c,d,e\n\n" + row, "d.astm"),
                     Contains("missing the NUM_POINTS"));
+  CHECK_THROWS_WITH(read_astm_table("NUM_POINTS 1\n\n" + row, "d.astm"),
+                    Contains("missing the VARS"));
+  CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,7.0,0.3,0.4,1,2,3\n", "d.astm"),
+                    Contains("line 5") && Contains("phi_i") && Contains("outside [-2 pi, 2 pi]"));
   CHECK_THROWS_WITH(read_astm_table("NUM_POINTS x\nVARS a,b,c,d,e\n\n" + row, "d.astm"),
                     Contains("line 1") && Contains("positive integer"));
   CHECK_THROWS_WITH(
@@ -408,6 +415,8 @@ TEST_CASE(
   CHECK_THROWS_WITH(read_merl_table(bad_header, "e.binary"),
                     Contains("90 90 90") && Contains("expected 90 90 180"));
   CHECK_THROWS_WITH(read_merl_table("abc", "e.binary"), Contains("12-byte header"));
+  CHECK_THROWS_WITH(read_merl_table("", "e.binary"),
+                    Contains("e.binary") && Contains("got only 0"));
   CHECK_THROWS_WITH(read_merl_table(put_float64(bytes, 12 + 8 * 77, NAN), "e.binary"),
                     Contains("byte offset " + std::to_string(12 + 8 * 77)) && Contains("NaN"));
 }
