@@ -33,3 +33,13 @@ brdfmap_add_bench(bench_accuracy SOURCES programs/bench_accuracy.cpp)
 brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
 brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)
 brdfmap_add_bench(bench_scaling SOURCES programs/bench_scaling.cpp)
+
+# The service load test needs the JSON/table writers and cpp-httplib; it runs brdfmapd as a
+# child process, so it is only built when the daemon is.
+if(TARGET brdfmapd)
+  pkg_check_modules(BENCH_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  find_package(nlohmann_json 3.2 REQUIRED)
+  brdfmap_add_bench(bench_service SOURCES programs/bench_service.cpp
+                    LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
+  add_dependencies(bench_service brdfmapd)
+endif()

@@ -1,0 +1,339 @@
+// bench_service: a loopback load test of brdfmapd (issue 6), with cpp-httplib clients.
+//   * fit throughput: 8 concurrent clients each post one UTIA-sized table (standard options)
+//     and wait for it; fits per second = fits / wall time; a 503 (queue full) is retried after
+//     0.5 s like a well-behaved client would.
+//   * latency p50 / p99 and requests per second of GET /v1/fits/{id} (status), POST .../evaluate
+//     (64 directions, JSON) and GET .../preview.png (cached after a warm-up request) at 1, 8 and
+//     64 concurrent clients, one connection per request.
+// Every scenario is bounded in request count and in time; only 127.0.0.1 is contacted. Any
+// answer other than 2xx or the documented 503 back-pressure counts as an error.
+//
+// Usage: bench_service --daemon PATH/TO/brdfmapd --fragments DIR [--plots DIR] [--quick]
+// Writes DIR/service.md. The daemon is started on an ephemeral port with a temporary data
+// directory and stopped with SIGTERM at the end.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/bench_support.h"
+#include "json/table_io.h"
+#include "suite/material_suite.h"
+
+extern char** environ;
+
+using namespace brdfmap;
+using namespace brdfmap::bench;
+
+namespace {
+
+struct Daemon {
+  pid_t pid = -1;
+  int port = 0;
+  std::string data_dir;
+};
+
+/// Starts brdfmapd and waits for its "listening" line (at most 20 s).
+bool start_daemon(const std::string& binary, Daemon& daemon, std::string& error) {
+  char dir_template[] = "/tmp/brdfmap-bench-XXXXXX";
+  if (!mkdtemp(dir_template)) {
+    error = "cannot create a temporary data directory";
+    return false;
+  }
+  daemon.data_dir = dir_template;
+  int fds[2];
+  if (pipe(fds) != 0) {
+    error = "pipe failed";
+    return false;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  std::vector<std::string> args{binary, "--host", "127.0.0.1", "--port", "0", "--data-dir",
+                                daemon.data_dir, "--log-level", "warn"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int rc = posix_spawn(&daemon.pid, binary.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+  if (rc != 0) {
+    close(fds[0]);
+    error = "cannot start " + binary + ": " + std::strerror(rc);
+    return false;
+  }
+  std::string text;
+  const double deadline = now_seconds() + 20.0;
+  char buffer[256];
+  while (now_seconds() < deadline) {
+    const ssize_t n = read(fds[0], buffer, sizeof buffer);
+    if (n <= 0) break;
+    text.append(buffer, n);
+    const auto pos = text.find("listening on http://127.0.0.1:");
+    if (pos != std::string::npos && text.find('\n', pos) != std::string::npos) {
+      daemon.port = std::stoi(text.substr(pos + std::strlen("listening on http://127.0.0.1:")));
+      break;
+    }
+  }
+  close(fds[0]);  // the daemon's later stdout writes go nowhere (log level warn keeps it quiet)
+  if (daemon.port == 0) {
+    error = "brdfmapd did not report a listening port: " + text;
+    return false;
+  }
+  return true;
+}
+
+void stop_daemon(Daemon& daemon) {
+  if (daemon.pid > 0) {
+    kill(daemon.pid, SIGTERM);
+    int status = 0;
+    waitpid(daemon.pid, &status, 0);
+    daemon.pid = -1;
+  }
+  if (!daemon.data_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::remove_all(daemon.data_dir, ec);
+  }
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t i = static_cast<std::size_t>(std::min<double>(
+      values.size() - 1, std::max(0.0, std::ceil(q * values.size()) - 1.0)));
+  return values[i];
+}
+
+struct LoadResult {
+  std::vector<double> latency;
+  int ok = 0, back_pressure = 0, errors = 0;
+  double wall = 0.0;
+  std::string first_error;
+};
+
+/// `clients` threads, each with its own client, issue `request` until `total` requests are done
+/// or `budget` seconds have passed.
+LoadResult run_load(int port, int clients, int total, double budget,
+                    const std::function<httplib::Result(httplib::Client&)>& request) {
+  LoadResult result;
+  std::mutex mutex;
+  std::atomic<int> issued{0};
+  const double start = now_seconds();
+  auto worker = [&] {
+    httplib::Client client("127.0.0.1", port);
+    client.set_connection_timeout(10, 0);
+    client.set_read_timeout(30, 0);
+    while (issued.fetch_add(1) < total && now_seconds() - start < budget) {
+      const double t0 = now_seconds();
+      const httplib::Result r = request(client);
+      const double dt = now_seconds() - t0;
+      std::lock_guard<std::mutex> lock(mutex);
+      if (r && r->status >= 200 && r->status < 300) {
+        ++result.ok;
+        result.latency.push_back(dt);
+      } else if (r && r->status == 503) {
+        ++result.back_pressure;
+      } else {
+        ++result.errors;
+        if (result.first_error.empty()) {
+          result.first_error = r ? format("HTTP %d: %.200s", r->status, r->body.c_str())
+                                 : "transport error " + httplib::to_string(r.error());
+        }
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int c = 0; c < clients; ++c) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  result.wall = now_seconds() - start;
+  return result;
+}
+
+/// TcpExt ListenOverflows of the host (/proc/net/netstat): SYNs dropped because a listen queue
+/// was full; each one costs the client a ~1 s retransmission. -1 when unavailable.
+long listen_overflows() {
+  std::FILE* f = std::fopen("/proc/net/netstat", "r");
+  if (!f) return -1;
+  char header[8192], values[8192];
+  long result = -1;
+  while (std::fgets(header, sizeof header, f) && std::fgets(values, sizeof values, f)) {
+    if (std::strncmp(header, "TcpExt:", 7) != 0) continue;
+    std::vector<std::string> names, numbers;
+    for (char* t = std::strtok(header, " \n"); t; t = std::strtok(nullptr, " \n")) names.push_back(t);
+    for (char* t = std::strtok(values, " \n"); t; t = std::strtok(nullptr, " \n")) numbers.push_back(t);
+    for (std::size_t i = 0; i < names.size() && i < numbers.size(); ++i) {
+      if (names[i] == "ListenOverflows") result = std::stol(numbers[i]);
+    }
+  }
+  std::fclose(f);
+  return result;
+}
+
+std::string job_status(httplib::Client& client, const std::string& id) {
+  const httplib::Result r = client.Get(("/v1/fits/" + id).c_str());
+  if (!r || r->status != 200) return "unreachable";
+  return nlohmann::json::parse(r->body).value("status", "unknown");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string daemon_path, fragments = ".";
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--daemon" && i + 1 < argc) daemon_path = argv[++i];
+    else if (arg == "--fragments" && i + 1 < argc) fragments = argv[++i];
+    else if (arg == "--plots" && i + 1 < argc) ++i;  // accepted for a uniform command line
+    else if (arg == "--quick") quick = true;
+    else {
+      std::fprintf(stderr, "usage: %s --daemon PATH [--fragments DIR] [--quick]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::string out = "## Service load (loopback)\n\n";
+  Daemon daemon;
+  std::string error;
+  if (daemon_path.empty() || !start_daemon(daemon_path, daemon, error)) {
+    out += "Not measured: " + (daemon_path.empty() ? std::string("no --daemon given") : error) +
+           "\n\n";
+    write_text_file(fragments + "/service.md", out);
+    std::printf("%s", out.c_str());
+    stop_daemon(daemon);
+    return 0;
+  }
+  const std::vector<SuiteMaterial> materials = suite_materials();
+  const BrdfTable table = sample_case(*materials[1].truth, SynthGrid::utia(), false, 11);
+  const std::string upload = write_table(table, TableFormat::utia);
+  const std::string fit_path = "/v1/fits?format=utia&quality=standard&name=bench";
+  bool all_clean = true;
+
+  // --- Fit throughput --------------------------------------------------------------------
+  const int fit_clients = quick ? 2 : 8;
+  std::mutex ids_mutex;
+  std::vector<std::string> ids;
+  LoadResult fits = run_load(daemon.port, fit_clients, fit_clients, 240.0, [&](httplib::Client& c) {
+    for (;;) {
+      httplib::Result r = c.Post(fit_path.c_str(), upload, "application/octet-stream");
+      if (r && r->status == 503) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        continue;
+      }
+      if (!r || r->status != 202) return r;
+      const std::string id = nlohmann::json::parse(r->body).value("id", "");
+      {
+        std::lock_guard<std::mutex> lock(ids_mutex);
+        ids.push_back(id);
+      }
+      for (;;) {
+        const std::string s = job_status(c, id);
+        if (s != "queued" && s != "running") break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      return r;
+    }
+  });
+  int succeeded = 0;
+  {
+    httplib::Client c("127.0.0.1", daemon.port);
+    for (const std::string& id : ids) succeeded += job_status(c, id) == "succeeded" ? 1 : 0;
+  }
+  out += format("Daemon: default options (2 fit workers = cores, queue 64, 16 HTTP threads), "
+                "ephemeral port, temporary data directory.\n\n"
+                "**Fit throughput:** %d clients each posted one UTIA-sized table (82,944 pairs, "
+                "`standard`) and polled it: %d of %zu fits succeeded in %.2f s wall = **%.2f "
+                "fits/s**; HTTP errors %d.\n\n",
+                fit_clients, succeeded, ids.size(), fits.wall, succeeded / fits.wall, fits.errors);
+  if (fits.errors > 0 || succeeded != static_cast<int>(ids.size())) all_clean = false;
+  if (ids.empty() || succeeded == 0) {
+    out += "No fit succeeded, so the latency scenarios were not run" +
+           (fits.first_error.empty() ? std::string(".") : ": " + fits.first_error) + "\n\n";
+    write_text_file(fragments + "/service.md", out);
+    std::printf("%s", out.c_str());
+    stop_daemon(daemon);
+    return 0;
+  }
+  std::string id;
+  {
+    httplib::Client c("127.0.0.1", daemon.port);
+    for (const std::string& candidate : ids) {
+      if (job_status(c, candidate) == "succeeded") {
+        id = candidate;
+        break;
+      }
+    }
+  }
+
+  // --- Latency scenarios ---------------------------------------------------------------
+  nlohmann::json directions = nlohmann::json::array();
+  for (int i = 0; i < 64; ++i) {
+    directions.push_back({5.0 + (i % 8) * 9.0, (i * 37) % 360, 5.0 + (i / 8) * 9.0, (i * 91) % 360});
+  }
+  const std::string evaluate_body = nlohmann::json{{"directions", directions}}.dump();
+  const std::string status_path = "/v1/fits/" + id;
+  const std::string evaluate_path = status_path + "/evaluate";
+  const std::string preview_path = status_path + "/preview.png?size=256&light=30,45";
+  {
+    httplib::Client c("127.0.0.1", daemon.port);
+    c.Get(preview_path.c_str());  // warm the render cache
+  }
+  struct Endpoint {
+    const char* name;
+    std::function<httplib::Result(httplib::Client&)> request;
+  };
+  const std::vector<Endpoint> endpoints{
+      {"status `GET /v1/fits/{id}`", [&](httplib::Client& c) { return c.Get(status_path.c_str()); }},
+      {"evaluate `POST .../evaluate` (64 directions)",
+       [&](httplib::Client& c) {
+         return c.Post(evaluate_path.c_str(), evaluate_body, "application/json");
+       }},
+      {"cached preview `GET .../preview.png?size=256`",
+       [&](httplib::Client& c) { return c.Get(preview_path.c_str()); }},
+  };
+  MarkdownTable latency({"endpoint", "clients", "requests ok", "503", "errors", "req/s",
+                         "p50 ms", "p99 ms", "listen overflows"});
+  std::string error_notes;
+  for (const Endpoint& e : endpoints) {
+    for (int clients : {1, 8, 64}) {
+      const int total = quick ? 50 : 1000;
+      const long overflows_before = listen_overflows();
+      const LoadResult r = run_load(daemon.port, clients, total, quick ? 2.0 : 6.0, e.request);
+      const long overflows = overflows_before >= 0 ? listen_overflows() - overflows_before : -1;
+      latency.add_row({e.name, std::to_string(clients), std::to_string(r.ok),
+                       std::to_string(r.back_pressure), std::to_string(r.errors),
+                       format("%.0f", r.ok / r.wall), format("%.2f", 1e3 * percentile(r.latency, 0.5)),
+                       format("%.2f", 1e3 * percentile(r.latency, 0.99)),
+                       overflows >= 0 ? std::to_string(overflows) : "n/a"});
+      if (r.errors > 0) {
+        all_clean = false;
+        error_notes += format("- %s at %d clients: %s\n", e.name, clients, r.first_error.c_str());
+      }
+    }
+  }
+  out += "**Latency** (one connection per request; each scenario stops after 1,000 requests or "
+         "6 s; no fit running meanwhile). `listen overflows` is the host's TcpExt ListenOverflows "
+         "counter during the scenario: connection attempts the kernel dropped because the "
+         "daemon's listen queue was full; the client's SYN is then retransmitted after about "
+         "1 s, which is what a p99 near 1,000 ms shows.\n\n" + latency.str() + "\n";
+  if (!error_notes.empty()) out += "Errors seen:\n\n" + error_notes + "\n";
+  out += format("Goal (issue 6): no errors other than the documented 503 back-pressure: %s.\n\n",
+                goal_word(all_clean));
+  stop_daemon(daemon);
+  write_text_file(fragments + "/service.md", out);
+  std::printf("%s", out.c_str());
+  return 0;
+}
