@@ -222,6 +222,13 @@ int cmd_synth(const Args& args) {
 
   BrdfTable table = sample_table(*model, grid, mask, noise, parse_seed(parsed));
   table.metadata["model"] = parsed.get("model", "ggx");
+  // Provenance: the model options as given, so a table records the truth it was drawn from.
+  for (const OptionSpec& spec : synth_model_option_specs()) {
+    if (spec.name != "model" && parsed.has(spec.name)) {
+      table.metadata["synth." + spec.name] = parsed.get(spec.name);
+    }
+  }
+  table.metadata["synth.grid"] = parsed.get("grid", "utia");
   const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   write_table_file(table, out_path, to, write_options);
