@@ -50,6 +50,22 @@ struct PreparedSample {
 struct LobeModel {
   std::optional<MicrofacetDensity> density;
   std::optional<ShadowingTable> shadowing;
+  std::optional<MixtureLookup> u_lookup, v_lookup;  ///< fast u, v for the per-sample passes
+
+  /// p(h) through the lookups (same value as density->evaluate up to ~1e-5 of the peak).
+  double fast_density(const Vec3& h) const {
+    const DensityParameters& p = density->parameters();
+    // Same horizon guard as MicrofacetDensity::evaluate.
+    if (h.z < 1e-3) return 0.0;
+    if (p.form == DensityForm::separable) {
+      const Spherical s = spherical_from_direction(h);
+      return p.rho_s * (*u_lookup)(s.theta) * (*v_lookup)(s.phi);
+    }
+    const SlopeCoordinates xy = p.form == DensityForm::projected_disk ? disk_coordinates(h, p.phi0)
+                                                                       : slope_coordinates(h, p.phi0);
+    const double jacobian = p.form == DensityForm::projected_disk ? 1.0 : 1.0 / (h.z * h.z * h.z);
+    return p.rho_s * (*u_lookup)(xy.x) * (*v_lookup)(xy.y) * jacobian;
+  }
 
   /// 4 g(k1) g(k2) / <h.n>: the factor turning a specular value / F into p(h). Before the
   /// first fit, the sharp-lobe limit g(k) = (k.n) <h.n> with <h.n> = 1.
@@ -61,7 +77,7 @@ struct LobeModel {
   /// K = p <h.n> / (4 g g), the specular value divided by F.
   double lobe_factor(const PreparedSample& s) const {
     if (!density || !shadowing || !(shadowing->mean_cosine() > 0.0)) return 0.0;
-    const double value = density->evaluate(s.h) / inverse_factor(s);
+    const double value = fast_density(s.h) / inverse_factor(s);
     return std::isfinite(value) ? value : 0.0;
   }
 };
@@ -262,6 +278,8 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       for (int l = 0; l < lobe_count; ++l) {
         lobes[l].density.emplace(params.lobes[l]);
         lobes[l].shadowing.emplace(*lobes[l].density);
+        lobes[l].u_lookup.emplace(lobes[l].density->u());
+        lobes[l].v_lookup.emplace(lobes[l].density->v());
       }
       shadowing_time += seconds_since(t);
 

@@ -52,4 +52,20 @@ struct ConstrainedGmm {
               Eigen::MatrixXd* design1 = nullptr, Eigen::MatrixXd* design2 = nullptr) const;
 };
 
+/// A constrained mixture tabulated on a fine uniform grid and interpolated linearly: for
+/// evaluating one mixture at very many points (the fitter's per-sample passes). The table spans
+/// the components' means +- 9 spacings (one period when wrapped); outside it the density is 0.
+/// With 4096 nodes the relative interpolation error is ~1e-5 of the peak.
+class MixtureLookup {
+ public:
+  explicit MixtureLookup(const ConstrainedGmm& mixture, int nodes = 4096);
+  double operator()(double x) const;
+
+ private:
+  double origin_ = 0.0;
+  double step_ = 1.0;
+  double period_ = 0.0;
+  std::vector<double> values_;
+};
+
 }  // namespace brdfmap

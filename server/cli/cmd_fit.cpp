@@ -1,14 +1,134 @@
-// PLACEHOLDER: replaced by the real implementation of 'brdfmap fit'.
+// brdfmap fit: fit the semi-parametric Ashikhmin-Shirley model to a table, write DIR/fit.json.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <map>
 
-#include "cli/commands.h"
 #include "cli/args.h"
+#include "cli/commands.h"
+#include "fit/fitter.h"
+#include "json/fit_json.h"
+#include "json/table_io.h"
 
 namespace brdfmap::cli {
+namespace {
 
-int cmd_fit(const Args&) {
-  std::cerr << "brdfmap fit: not implemented yet\n";
-  return kExitFailure;
+/// Command-line option name -> fit option key (fit_options_from_strings).
+const std::map<std::string, std::string>& option_keys() {
+  static const std::map<std::string, std::string> keys = {
+      {"M", "M"},
+      {"N", "N"},
+      {"missing", "missing"},
+      {"prior-weight", "prior_weight"},
+      {"rs", "rs"},
+      {"quality", "quality"},
+      {"density", "density"},
+      {"phi-period", "phi_period"},
+      {"theta-bins", "theta_bins"},
+      {"phi-bins", "phi_bins"},
+      {"max-outer", "max_outer_iterations"},
+      {"max-inner", "max_inner_iterations"},
+      {"tolerance", "tolerance"},
+  };
+  return keys;
+}
+
+std::vector<OptionSpec> fit_option_specs() {
+  return {
+      {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
+      {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
+      {"out", "DIR", "output directory for fit.json (default: .)"},
+      {"M", "M", "components of u (default: quality preset; standard 16)"},
+      {"N", "N", "components of v (default: quality preset; standard 16)"},
+      {"missing", "MODE", "missing data: em (default), prior, both"},
+      {"prior-weight", "W", "Dirichlet prior strength relative to the data mass (default 0.05)"},
+      {"rs", "RANGE", "R_s candidates: auto (default), metal, dielectric"},
+      {"quality", "Q", "preset: draft, standard (default), high"},
+      {"density", "FORM", "density form: disk (default), separable (the paper's), slope"},
+      {"phi-period", "DEG", "azimuth period of the separable form: 360 (default) or 180, ..."},
+      {"per-channel", "", "one lobe shape per channel (default: shared lobe)"},
+      {"theta-bins", "N", "first-axis resolution of d (default: preset)"},
+      {"phi-bins", "N", "second-axis resolution of d (default: preset)"},
+      {"max-outer", "N", "outer iteration cap (default: preset)"},
+      {"max-inner", "N", "inner EM iteration cap (default: preset)"},
+      {"tolerance", "T", "outer relative-change tolerance (default: preset)"},
+      {"quiet", "", "no progress line on stderr"},
+  };
+}
+
+void print_summary(const FitResult& r, const std::string& path, double seconds) {
+  const FitDiagnostics& d = r.diagnostics;
+  const FitParameters& p = r.parameters;
+  std::printf("status      %s%s%s\n", to_string(d.status), d.reason.empty() ? "" : ": ",
+              d.reason.c_str());
+  std::printf("samples     %zu observed, %zu missing\n", d.observed_samples, d.missing_samples);
+  std::printf("iterations  %d outer, %d inner EM; %.3f s\n", d.outer_iterations,
+              d.inner_iterations, seconds);
+  std::printf("options     density %s, missing %s, M %d, N %d, quality %s, R_s range %s\n",
+              to_string(r.options.density_form), to_string(r.options.missing_mode),
+              r.options.m_components, r.options.n_components, to_string(r.options.quality),
+              to_string(r.options.fresnel_range));
+  std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
+  std::printf("R_s         %.5f %.5f %.5f\n", p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2]);
+  for (std::size_t l = 0; l < p.lobes.size(); ++l) {
+    const DensityParameters& lobe = p.lobes[l];
+    std::printf("lobe %zu      %s: tau %.5f gamma %.5f sigma %.5f lambda %.5f phi0 %.2f deg\n", l,
+                to_string(lobe.form), lobe.u.spacing, lobe.u.offset, lobe.v.spacing,
+                lobe.v.offset, radians_to_degrees(lobe.phi0));
+  }
+  if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
+  for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());
+  std::printf("wrote       %s\n", path.c_str());
+}
+
+}  // namespace
+
+int cmd_fit(const Args& args) {
+  const std::vector<OptionSpec> specs = fit_option_specs();
+  const ParsedArgs parsed = parse_args(args, specs);
+  if (parsed.help) {
+    std::cout << format_help("brdfmap fit INPUT [--out DIR] [fit options]",
+                             "Fits the semi-parametric Ashikhmin-Shirley model by MAP-EM and "
+                             "writes DIR/fit.json (schema brdfmap.fit/1).",
+                             specs);
+    return kExitOk;
+  }
+  if (parsed.positional.size() != 1) throw UsageError("expected exactly one INPUT table (see --help)");
+  std::map<std::string, std::string> values;
+  for (const auto& [option, key] : option_keys()) {
+    if (parsed.has(option)) values[key] = parsed.get(option);
+  }
+  if (parsed.has("per-channel")) values["per_channel"] = "true";
+  const FitOptions options = fit_options_from_strings(values);  // InvalidArgument -> exit 3
+
+  ReadOptions read;
+  if (parsed.has("format")) read.format = parse_table_format(parsed.get("format"));
+  if (parsed.has("encoding")) read.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  const BrdfTable table = read_table_file(parsed.positional[0], read);
+
+  const std::filesystem::path dir = parsed.get("out", ".");
+  std::filesystem::create_directories(dir);
+  const std::string out_path = (dir / "fit.json").string();
+
+  const bool quiet = parsed.has("quiet");
+  const auto start = std::chrono::steady_clock::now();
+  auto last = start;
+  bool printed = false;
+  const FitResult result = fit_brdf(table, options, [&](const FitProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet || (now - last < std::chrono::milliseconds(100) && p.stage != "done")) return true;
+    last = now;
+    std::fprintf(stderr, "\rfit: %-8s outer %d inner %4d objective %11.6g  %3.0f%%", p.stage.c_str(),
+                 p.outer_iteration, p.inner_iteration, p.objective, 100.0 * p.fraction);
+    printed = true;
+    return true;
+  });
+  if (printed) std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_fit_file(result, out_path);
+  print_summary(result, out_path, seconds);
+  return result.diagnostics.status == FitStatus::failed ? kExitFailure : kExitOk;
 }
 
 }  // namespace brdfmap::cli

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <stdexcept>
 
 #include "math/conventions.h"
 #include "math/errors.h"
@@ -344,6 +347,30 @@ FitResult fit_result_from_json(const json& document) {
   result.diagnostics.observed_samples = static_cast<std::size_t>(observed);
   result.diagnostics.missing_samples = static_cast<std::size_t>(missing);
   return result;
+}
+
+FitResult read_fit_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw FormatError(path + ": not valid JSON at byte " + std::to_string(e.byte) + "");
+  }
+  try {
+    return fit_result_from_json(document);
+  } catch (const FormatError& e) {
+    throw FormatError(path + ": " + e.what());
+  }
+}
+
+void write_fit_file(const FitResult& result, const std::string& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  out << fit_result_to_json(result).dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
 }
 
 }  // namespace brdfmap

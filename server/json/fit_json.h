@@ -22,6 +22,14 @@ nlohmann::json fit_result_to_json(const FitResult& result);
 /// invalid value throws FormatError naming the field (e.g. "parameters.lobes[0].u.weights").
 FitResult fit_result_from_json(const nlohmann::json& document);
 
+/// Reads and parses a fit.json file. Throws std::runtime_error when it cannot be read and
+/// FormatError (prefixed with the path) when it is not valid JSON or not a valid fit document.
+FitResult read_fit_file(const std::string& path);
+
+/// Writes fit_result_to_json(result) to `path` (pretty-printed). Throws std::runtime_error on
+/// I/O failure.
+void write_fit_file(const FitResult& result, const std::string& path);
+
 /// FitOptions as the JSON object stored under "options" (keys as in fit_options_from_strings).
 nlohmann::json fit_options_to_json(const FitOptions& options);
 /// Inverse of fit_options_to_json; FormatError naming the field on wrong types/values;
