@@ -1,5 +1,6 @@
 // The brdfmap info / convert / synth commands, run as a real process.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <catch2/catch.hpp>
@@ -33,19 +34,32 @@ Run run(const std::string& arguments) {
   return result;
 }
 
-/// A fresh scratch directory per test case.
-std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("brdfmap_test_cli_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+/// A fresh scratch directory per test case and process (parallel builds share /tmp), removed
+/// when the test case ends.
+class Scratch {
+ public:
+  explicit Scratch(const std::string& name)
+      : dir_(std::filesystem::temp_directory_path() /
+             ("brdfmap_test_cli_" + name + "_" + std::to_string(getpid()))) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  ~Scratch() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+  std::filesystem::path operator/(const std::string& name) const { return dir_ / name; }
+
+ private:
+  std::filesystem::path dir_;
+};
 
 }  // namespace
 
 TEST_CASE("brdfmap info on a synthetic UTIA file prints the right figures") {
-  const auto dir = scratch("utia");
+  const Scratch dir("utia");
   const std::string file = (dir / "sub" / "demo.bin").string();  // parent is created
   const Run synth =
       run("synth --model ggx --alpha-x 0.3 --alpha-y 0.1 --theta-cutoff 45 --seed 3 --out " + file);
@@ -102,7 +116,7 @@ TEST_CASE("the format option works before or after the file and overrides detect
 }
 
 TEST_CASE("exit codes are 2 for usage 3 for bad input 4 for an unreadable file and 0 for help") {
-  const auto dir = scratch("codes");
+  const Scratch dir("codes");
   CHECK(run("info --bogus " + kData + "tiny.csv").exit_code == 2);
   CHECK(run("info").exit_code == 2);
   CHECK(run("synth --model as --out x.csv").exit_code == 2);
@@ -123,7 +137,7 @@ TEST_CASE("exit codes are 2 for usage 3 for bad input 4 for an unreadable file a
 }
 
 TEST_CASE("brdfmap convert round-trips CSV -> JSON -> CSV and refuses a non-UTIA grid for .bin") {
-  const auto dir = scratch("convert");
+  const Scratch dir("convert");
   const std::string csv = (dir / "a.csv").string(), json = (dir / "a.json").string(),
                     back = (dir / "b.csv").string();
   REQUIRE(run("synth --model ward --grid 15,60,30 --dropout 0.2 --negatives 0.01 --out " + csv)
