@@ -30,6 +30,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Interior gaps up to 2 x 4 cells wide are closed in prior mode (fill_interior_gaps).
+constexpr int kGapRadius = 4;
+
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -223,7 +226,11 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
           // Guard: F >= R_s >= 0; a zero F (R_s = 0 at normal incidence) carries no information.
           values[i] = fresnel > 1e-12 ? residual * factor / fresnel * s.value_factor : 0.0;
         }
-        distributions.push_back(bin_distribution(grid, cells, values));
+        ObservedDistribution d = bin_distribution(grid, cells, values);
+        // prior mode counts unobserved cells as zeros: close the sampling pattern's interior
+        // gaps first so only the real hole is empty (em / both impute them from the model).
+        if (opt.missing_mode == MissingMode::prior) d = fill_interior_gaps(d, kGapRadius);
+        distributions.push_back(std::move(d));
       }
       if (outer == 1 && opt.density_form != DensityForm::separable && !rotated) {
         rotated = true;

@@ -140,4 +140,46 @@ ObservedDistribution bin_distribution(const DistributionGrid& grid, const std::v
   return d;
 }
 
+ObservedDistribution fill_interior_gaps(const ObservedDistribution& d, int radius) {
+  ObservedDistribution out = d;
+  const int rows = d.grid.a_count();
+  const int cols = d.grid.b_count();
+  const bool periodic = d.grid.b_period > 0.0;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      if (d.observed(i, j) > 0.0) continue;
+      double best_value = 0.0;
+      int best_span = radius * 2 + 1;
+      // Along a: nearest observed cell below and above within the radius.
+      int lo = -1, hi = -1;
+      for (int r = 1; r <= radius && lo < 0; ++r) if (i - r >= 0 && d.observed(i - r, j) > 0.0) lo = r;
+      for (int r = 1; r <= radius && hi < 0; ++r) if (i + r < rows && d.observed(i + r, j) > 0.0) hi = r;
+      if (lo > 0 && hi > 0) {
+        best_span = lo + hi;
+        best_value = (d.value(i - lo, j) * hi + d.value(i + hi, j) * lo) / (lo + hi);
+      }
+      // Along b (wrapping when periodic).
+      auto column = [&](int jj) { return periodic ? (jj % cols + cols) % cols : jj; };
+      lo = hi = -1;
+      for (int r = 1; r <= radius && lo < 0; ++r) {
+        const int jj = column(j - r);
+        if (jj >= 0 && d.observed(i, jj) > 0.0) lo = r;
+      }
+      for (int r = 1; r <= radius && hi < 0; ++r) {
+        const int jj = column(j + r);
+        if (jj < cols && d.observed(i, jj) > 0.0) hi = r;
+      }
+      if (lo > 0 && hi > 0 && lo + hi < best_span) {
+        best_span = lo + hi;
+        best_value = (d.value(i, column(j - lo)) * hi + d.value(i, column(j + hi)) * lo) / (lo + hi);
+      }
+      if (best_span <= 2 * radius) {
+        out.value(i, j) = best_value;
+        out.observed(i, j) = 1.0;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace brdfmap

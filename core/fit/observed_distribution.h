@@ -80,4 +80,12 @@ struct ObservedDistribution {
 ObservedDistribution bin_distribution(const DistributionGrid& grid, const std::vector<int>& cells,
                                       const std::vector<double>& values);
 
+/// Fills interior gaps: an unobserved cell with observed cells on both sides within `radius`
+/// cells along one axis (the b axis wraps when periodic) gets the distance-weighted mean of the
+/// two nearest ones and is then counted as observed. Such gaps come from the sampling pattern
+/// being sparser than the grid, not from missing measurements; the hole beyond the data has
+/// observed cells on one side only and stays unobserved. Used by the `prior` missing mode,
+/// where an unobserved cell is a zero.
+ObservedDistribution fill_interior_gaps(const ObservedDistribution& d, int radius);
+
 }  // namespace brdfmap
