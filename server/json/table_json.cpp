@@ -52,6 +52,9 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
   } catch (const json::parse_error& e) {
     throw FormatError(source_name + ": invalid JSON at byte offset " + std::to_string(e.byte) +
                       ": " + e.what());
+  } catch (const json::exception& e) {
+    // Why: a number beyond the double range (1e999) is out_of_range, not parse_error.
+    throw FormatError(source_name + ": invalid JSON: " + e.what());
   }
   if (!document.is_object()) {
     throw FormatError(source_name + ": expected a JSON object with a \"samples\" array, got " +

@@ -296,6 +296,8 @@ TEST_CASE("the JSON reader rejects each class of bad input with a precise messag
       read_json_table("{\"samples\": [[0,0,5,0,1,2,3]], \"metadata\": {\"a\": [1]}}", "b.json"),
       Contains("metadata[\"a\"]"));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [5]}", "b.json"), Contains("samples[0]"));
+  // A number beyond the double range is nlohmann's out_of_range, not a parse_error.
+  CHECK_THROWS_AS(read_json_table("{\"samples\": [[0,0,5,0,1e999,2,3]]}", "b.json"), FormatError);
 }
 
 TEST_CASE(
