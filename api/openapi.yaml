@@ -52,48 +52,76 @@ paths:
           schema: {type: string, enum: [auto, csv, json, utia, merl, astm], default: auto}
         - name: encoding
           in: query
-          description: Value encoding of a UTIA .bin upload (linear, srgb, or the 1/140-scaled variant).
-          schema: {type: string, enum: [linear, srgb, scaled140], default: linear}
+          description: Value encoding of a UTIA .bin upload (linear, srgb, or utia_scaled, the 1/140-scaled variant).
+          schema: {type: string, enum: [linear, srgb, utia_scaled], default: linear}
         - name: name
           in: query
           description: Source name recorded with the job and used in error messages.
           schema: {type: string, default: upload, maxLength: 200}
         - name: quality
           in: query
-          description: Preset for grid resolutions, M, N and iteration caps.
+          description: |
+            Fit options: the names, meanings and defaults of the CLI's fit options (README,
+            section fit; server/json/fit_json.h fit_options_from_strings). An unknown name or a
+            malformed value is a 400. `quality` is the preset for grid resolutions, M, N and
+            iteration caps.
           schema: {type: string, enum: [draft, standard, high], default: standard}
-        - name: m
+        - name: M
           in: query
-          description: M, the number of components of u(theta_h); at most the server's --max-components.
-          schema: {type: integer, minimum: 1, default: 16}
-        - name: n
+          description: M, the number of components of u; 0 = from the quality preset. At most --max-components.
+          schema: {type: integer, minimum: 0, default: 0}
+        - name: N
           in: query
-          description: N, the number of components of v(phi_h); at most the server's --max-components.
-          schema: {type: integer, minimum: 1, default: 16}
+          description: N, the number of components of v; 0 = from the quality preset. At most --max-components.
+          schema: {type: integer, minimum: 0, default: 0}
         - name: missing
           in: query
-          description: How unobserved (theta_h, phi_h) cells are treated.
-          schema: {type: string, enum: [prior, em, both], default: both}
+          description: How unobserved (theta_h, phi_h) cells are treated (default em).
+          schema: {type: string, enum: [prior, em, both], default: em}
         - name: prior_weight
           in: query
-          description: Strength w_u of the Dirichlet prior on u (eq. 19).
-          schema: {type: number, minimum: 0, default: 1.0}
+          description: Strength w_u of the Dirichlet prior on u (eq. 19), a fraction of the data's mass.
+          schema: {type: number, minimum: 0, default: 0.05}
         - name: rs
           in: query
           description: Candidate range of the Fresnel reflectance R_s.
           schema: {type: string, enum: [metal, dielectric, auto], default: auto}
         - name: density
           in: query
-          description: Microfacet density family.
-          schema: {type: string, enum: [separable, slope_space], default: separable}
+          description: Microfacet density family (names and default as in the README fit section).
+          schema: {type: string}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
-          schema: {type: number, enum: [360, 180], default: 360}
+          schema: {type: number, default: 360}
         - name: per_channel
           in: query
           description: Fit one lobe shape per colour channel instead of a shared one.
           schema: {type: boolean, default: false}
+        - name: printed_appendix_update
+          in: query
+          description: Reproduce the paper's printed M-step (for comparisons only).
+          schema: {type: boolean, default: false}
+        - name: theta_bins
+          in: query
+          description: theta_h grid resolution of the observed distribution; 0 = from the preset.
+          schema: {type: integer, minimum: 0, default: 0}
+        - name: phi_bins
+          in: query
+          description: phi_h grid resolution; 0 = from the preset.
+          schema: {type: integer, minimum: 0, default: 0}
+        - name: max_outer_iterations
+          in: query
+          description: Cap of the outer (EM / shadowing / Fresnel) loop; 0 = from the preset.
+          schema: {type: integer, minimum: 0, default: 0}
+        - name: max_inner_iterations
+          in: query
+          description: Cap of the EM iterations per outer iteration; 0 = from the preset.
+          schema: {type: integer, minimum: 0, default: 0}
+        - name: tolerance
+          in: query
+          description: Relative change that stops the outer loop; 0 = from the preset.
+          schema: {type: number, minimum: 0, default: 0}
         - name: Prefer
           in: header
           description: '`wait=N`: wait up to N seconds (0-60) for the fit to finish.'
@@ -224,6 +252,7 @@ paths:
           in: query
           schema: {type: number, minimum: 0, maximum: 90, default: 75}
       responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
         '200':
           description: The table.
           content:
@@ -311,6 +340,7 @@ paths:
         - $ref: '#/components/parameters/Source'
         - $ref: '#/components/parameters/Exposure'
       responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
         '200':
           description: The image. The same query gives the same bytes (renders are cached).
           content:
@@ -335,6 +365,7 @@ paths:
         - $ref: '#/components/parameters/Tangent'
         - $ref: '#/components/parameters/Source'
       responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
         '200':
           description: The image. The same query gives the same bytes.
           content:
@@ -354,8 +385,9 @@ paths:
       operationId: getDistributionPlot
       summary: Observed distribution d(theta_h, phi_h) beside the fitted density
       parameters:
-        - $ref: '#/components/parameters/Size'
+        - $ref: '#/components/parameters/PlotSize'
       responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
         '200':
           description: The plot.
           content:
@@ -373,10 +405,11 @@ paths:
     get:
       tags: [results]
       operationId: getSlicesPlot
-      summary: Measured and fitted f_r along slices of the table
+      summary: d and f along theta_h (phi_h = 0, 90 deg) and along phi_h (theta_h = 10, 30 deg)
       parameters:
-        - $ref: '#/components/parameters/Size'
+        - $ref: '#/components/parameters/PlotSize'
       responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
         '200':
           description: The plot.
           content:
@@ -464,6 +497,11 @@ components:
       in: query
       description: Image width and height in pixels, at most the server's --max-preview-px.
       schema: {type: integer, minimum: 8, default: 256}
+    PlotSize:
+      name: size
+      in: query
+      description: Width of one plot panel in pixels (height 2/3 of it), at most the server's --max-preview-px.
+      schema: {type: integer, minimum: 64, default: 512}
     Tangent:
       name: tangent
       in: query
@@ -574,7 +612,7 @@ components:
             stage: {type: string, example: em}
             outer_iteration: {type: integer}
             iteration: {type: integer}
-            objective: {type: number}
+            objective: {type: number, nullable: true}
             fraction: {type: number}
         error:
           type: string

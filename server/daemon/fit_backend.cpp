@@ -14,6 +14,7 @@
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 #include "model/reconstruct_table.h"
+#include "render/distribution_view.h"
 #include "render/sphere_renderer.h"
 
 #include "image/plots.h"
@@ -23,10 +24,6 @@
 
 namespace brdfmap::service {
 namespace {
-
-[[noreturn]] void not_available(const std::string& what) {
-  throw ApiError(501, "not-implemented", what + " is not available in this build");
-}
 
 }  // namespace
 
@@ -167,10 +164,31 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
 
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size) {
-  (void)model;
-  (void)measured;
-  (void)size;
-  not_available("the " + kind + " plot");
+  const DistributionView view = distribution_view(*model.brdf, &measured);
+  DistributionPlotData data;
+  data.fitted.theta_h = view.theta_h;
+  data.fitted.phi_h = view.phi_h;
+  data.fitted.values = view.fitted;
+  if (!view.observed.empty()) {
+    data.observed.theta_h = view.theta_h;
+    data.observed.phi_h = view.phi_h;
+    data.observed.values = view.observed;
+    data.observed.observed = view.observed_mask;
+  }
+  PlotStyle style;
+  style.panel_width = size;
+  // Why 64: the smallest panel the plot layer accepts.
+  style.panel_height = std::max(64, size * 2 / 3);
+  std::vector<unsigned char> bytes;
+  if (kind == "distribution") {
+    data.title = "observed d | fitted f";
+    bytes = plot_distribution_png(data, style);
+  } else {
+    const auto panels = distribution_slices(
+        data, {0.0, degrees_to_radians(90.0)}, {degrees_to_radians(10.0), degrees_to_radians(30.0)});
+    bytes = plot_lines_png(panels, style);
+  }
+  return std::string(bytes.begin(), bytes.end());
 }
 
 }  // namespace brdfmap::service

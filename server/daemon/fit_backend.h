@@ -16,6 +16,12 @@
 #include "render/scene_light.h"
 #include "table/brdf_table.h"
 
+namespace brdfmap {
+// Forward declaration only: fitted_brdf.h brings Eigen, whose parameter names clash with the
+// `_res` macro of <resolv.h> that httplib.h includes.
+class FittedBrdf;
+}  // namespace brdfmap
+
 namespace brdfmap::service {
 
 /// How an upload is to be read.
@@ -46,7 +52,7 @@ FitOutcome run_fit_job(const JobRecord& record, const std::string& upload,
 
 /// A finished fit, ready to evaluate (built once per job and cached by the service).
 struct FittedModel {
-  std::shared_ptr<const BrdfFunction> brdf;
+  std::shared_ptr<const FittedBrdf> brdf;
   std::string result_json;
 };
 
@@ -83,7 +89,9 @@ struct PreviewRequest {
 std::string render_preview(const FittedModel& model, const BrdfTable* measured,
                            const PreviewRequest& request);
 
-/// PNG bytes of a plot: kind "distribution" or "slices".
+/// PNG bytes of a plot: kind "distribution" (d and f heat maps) or "slices" (d and f along
+/// theta_h at phi_h = 0 and 90 deg, and along phi_h at theta_h = 10 and 30 deg). `size` is
+/// the width of one panel in pixels (height 2/3 of it).
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size);
 

@@ -96,6 +96,51 @@ std::string query_choice(const httplib::Request& req, const std::string& name,
                      value.substr(0, 64) + "'");
 }
 
+namespace {
+
+int hex_value(char ch) {
+  if (ch >= '0' && ch <= '9') return ch - '0';
+  if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
+  if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
+  return -1;
+}
+
+std::string percent_decode(const std::string& text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '+') {
+      out.push_back(' ');
+    } else if (text[i] == '%' && i + 2 < text.size() && hex_value(text[i + 1]) >= 0 &&
+               hex_value(text[i + 2]) >= 0) {
+      out.push_back(static_cast<char>(hex_value(text[i + 1]) * 16 + hex_value(text[i + 2])));
+      i += 2;
+    } else {
+      out.push_back(text[i]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> query_values(const httplib::Request& req, const std::string& name) {
+  std::vector<std::string> values;
+  const auto question = req.target.find('?');
+  if (question == std::string::npos) return values;
+  std::size_t begin = question + 1;
+  while (begin <= req.target.size()) {
+    std::size_t end = req.target.find('&', begin);
+    if (end == std::string::npos) end = req.target.size();
+    const std::string pair = req.target.substr(begin, end - begin);
+    const auto eq = pair.find('=');
+    if (percent_decode(pair.substr(0, eq)) == name) {
+      values.push_back(eq == std::string::npos ? std::string() : percent_decode(pair.substr(eq + 1)));
+    }
+    begin = end + 1;
+  }
+  return values;
+}
+
 std::string media_type(const httplib::Request& req) {
   std::string type = req.get_header_value("Content-Type");
   const auto semicolon = type.find(';');

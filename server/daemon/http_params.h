@@ -31,6 +31,10 @@ int query_integer(const httplib::Request& req, const std::string& name, int fall
 std::string query_choice(const httplib::Request& req, const std::string& name,
                          const std::string& fallback, std::initializer_list<const char*> choices);
 
+/// Every value of a repeatable parameter in request order, duplicates kept (httplib 0.11.4
+/// drops repeated identical `name=value` pairs from req.params), percent-decoded.
+std::vector<std::string> query_values(const httplib::Request& req, const std::string& name);
+
 /// The media type of Content-Type without parameters, lower case ("text/csv").
 std::string media_type(const httplib::Request& req);
 

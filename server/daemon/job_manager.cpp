@@ -38,6 +38,7 @@ std::vector<std::string> JobManager::start() {
       jobs_[record.id] = Job{record, std::nullopt, false};
     }
     stopping_ = false;
+    waiters_released_ = false;
   }
   for (int i = 0; i < worker_count_; ++i) threads_.emplace_back([this] { worker_loop(); });
   return problems;
@@ -152,7 +153,7 @@ std::optional<JobSnapshot> JobManager::wait_finished(const std::string& id,
   while (true) {
     const auto it = jobs_.find(id);
     if (it == jobs_.end()) return std::nullopt;
-    if (is_finished(it->second.record.status) ||
+    if (is_finished(it->second.record.status) || waiters_released_ ||
         changed_.wait_until(lock, deadline) == std::cv_status::timeout) {
       const auto again = jobs_.find(id);
       if (again == jobs_.end()) return std::nullopt;
@@ -166,6 +167,14 @@ std::optional<std::string> JobManager::result_json(const std::string& id) const 
 }
 
 std::string JobManager::upload(const std::string& id) const { return store_.load_upload(id); }
+
+void JobManager::release_waiters() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    waiters_released_ = true;
+  }
+  changed_.notify_all();
+}
 
 void JobManager::stop() {
   {

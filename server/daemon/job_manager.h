@@ -104,6 +104,10 @@ class JobManager {
   /// The upload of a job as received.
   std::string upload(const std::string& id) const;
 
+  /// Wakes every wait_finished() caller now and makes later calls return at once (shutdown:
+  /// a request waiting for a fit must not hold up the graceful stop).
+  void release_waiters();
+
   /// Stops the workers (see the file comment). Idempotent.
   void stop();
 
@@ -135,6 +139,7 @@ class JobManager {
   std::map<std::string, std::string> idempotency_;  ///< key -> job id
   std::size_t running_ = 0;
   bool stopping_ = false;
+  bool waiters_released_ = false;
   std::mutex submit_mutex_;  ///< serialises submissions (idempotency check + store write)
   std::vector<std::thread> threads_;
 };

@@ -48,6 +48,21 @@ std::string loggable(const std::string& text) {
 
 const char* const kAllMethods[] = {"GET", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"};
 
+/// Makes httplib end the connection after this response. Why: when a request body was not
+/// read to its end (refused before or while reading), the rest of it must never be parsed as
+/// further requests on a keep-alive connection (request smuggling). httplib 0.11.4 ignores a
+/// "Connection: close" response header for that, but it closes the connection when a content
+/// provider reports failure -- so the body goes out through one that fails after writing it.
+void close_after_response(httplib::Response& res) {
+  auto body = std::make_shared<std::string>(std::move(res.body));
+  res.body.clear();
+  res.set_content_provider(body->size(), res.get_header_value("Content-Type"),
+                           [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             sink.write(body->data() + offset, length);
+                             return false;
+                           });
+}
+
 }  // namespace
 
 Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
@@ -80,6 +95,7 @@ void Service::start() {
 void Service::begin_shutdown() {
   stopping_ = true;
   ready_ = false;
+  if (jobs_) jobs_->release_waiters();
 }
 
 void Service::stop() {
@@ -106,7 +122,7 @@ void Service::setup(httplib::Server& server) {
                               httplib::Response& res) -> httplib::Server::HandlerResponse {
     // Only answers that carry no body yet (httplib's own 400/404/413/416...) get the
     // envelope; problem documents written by handlers pass unchanged.
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    if (!res.body.empty() || res.content_provider_) return httplib::Server::HandlerResponse::Unhandled;
     const std::string detail =
         res.status == 404 ? "no resource at '" + loggable(req.path) + "' (see api/openapi.yaml)"
                           : std::string(status_title(res.status));
@@ -152,6 +168,7 @@ void Service::setup(httplib::Server& server) {
         const std::string body = read_body(r, reader);
         handler(r, s, body);
       });
+      if (res.get_header_value("Connection") == "close") close_after_response(res);
     });
   };
   using namespace std::placeholders;
@@ -230,6 +247,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     // Why close: the body was not read, so the connection cannot carry another request.
     if (has_body) res.set_header("Connection", "close");
     write_problem(req, res, status, slug, detail);
+    if (res.get_header_value("Connection") == "close") close_after_response(res);
     return httplib::Server::HandlerResponse::Handled;
   };
 

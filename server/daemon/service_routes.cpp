@@ -142,6 +142,9 @@ std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
   } catch (const json::parse_error& e) {
     throw ApiError(400, "bad-json", std::string("directions: invalid JSON at byte ") +
                                         std::to_string(e.byte) + ": expected a JSON object");
+  } catch (const json::exception& e) {
+    // Why: a number beyond the double range (1e999) is out_of_range, not parse_error.
+    throw ApiError(400, "bad-json", std::string("directions: invalid JSON: ") + e.what());
   }
   if (!doc.is_object() || !doc.contains("directions") || !doc["directions"].is_array()) {
     throw ApiError(400, "bad-directions", "directions: expected {\"directions\": [[theta_i, phi_i, theta_o, phi_o], ...]}");
@@ -522,7 +525,8 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   const std::string id = path_id(req);
   PreviewRequest preview;
   preview.exr = exr;
-  const std::size_t light_count = req.get_param_value_count("light");
+  const std::vector<std::string> light_texts = query_values(req, "light");
+  const std::size_t light_count = light_texts.size();
   if (light_count > static_cast<std::size_t>(config_.max_lights)) {
     throw ApiError(400, "invalid-parameter",
                    "at most " + std::to_string(config_.max_lights) + " lights (--max-lights), got " +
@@ -530,7 +534,7 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   }
   std::string key = id + "|preview|" + (exr ? "exr" : "png");
   for (std::size_t i = 0; i < light_count; ++i) {
-    preview.lights.push_back(parse_light(req.get_param_value("light", i), i));
+    preview.lights.push_back(parse_light(light_texts[i], i));
   }
   if (preview.lights.empty()) preview.lights.push_back(directional_light_from_degrees(0.0, 0.0));
   for (const auto& light : preview.lights) {

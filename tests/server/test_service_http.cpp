@@ -1,0 +1,369 @@
+// The HTTP suite: every endpoint and documented error status of api/openapi.yaml, spoken to
+// the real brdfmapd (a child on an ephemeral loopback port, or BRDFMAP_TEST_URL such as the
+// container) with a real client; JSON bodies are checked against the spec's schemas.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "service_harness.h"
+
+using namespace brdfmap::service_test;
+using nlohmann::json;
+
+namespace {
+
+/// Posts a table and returns the answer.
+httplib::Result post_table(httplib::Client& client, const std::string& body,
+                           const std::string& query = kFastFit,
+                           const std::string& type = "text/csv", httplib::Headers headers = {}) {
+  return client.Post(("/v1/fits?" + query).c_str(), headers, body, type.c_str());
+}
+
+void require_conforms(const std::string& path, const std::string& method,
+                      const httplib::Result& res) {
+  const auto problems = SpecChecker::instance().check(path, method, res);
+  INFO(join_problems(problems));
+  CHECK(problems.empty());
+}
+
+/// The problem document of an error answer, checked against the spec.
+json require_problem(const std::string& path, const std::string& method,
+                     const httplib::Result& res, int status) {
+  REQUIRE(res);
+  INFO(res->body);
+  REQUIRE(res->status == status);
+  REQUIRE(res->get_header_value("Content-Type") == "application/problem+json");
+  require_conforms(path, method, res);
+  const json doc = json::parse(res->body);
+  CHECK(doc.at("status") == status);
+  CHECK(!doc.at("detail").get<std::string>().empty());
+  return doc;
+}
+
+/// One fit shared by the result tests (fitted once per test process).
+const std::string& shared_fit_id() {
+  static const std::string id = [] {
+    auto client = make_client(suite_target());
+    const auto res = post_table(*client, synthetic_csv(0));
+    if (!res || res->status != 202) throw std::runtime_error("POST /v1/fits failed");
+    const std::string fit_id = json::parse(res->body).at("id");
+    const json done = wait_finished(*client, fit_id);
+    if (done.at("status") != "succeeded") {
+      throw std::runtime_error("the shared fit did not succeed: " + done.dump());
+    }
+    return fit_id;
+  }();
+  return id;
+}
+
+bool is_png(const std::string& bytes) { return bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0; }
+
+}  // namespace
+
+TEST_CASE("probes: livez, readyz and metrics answer as documented", "[http]") {
+  auto client = make_client(suite_target());
+  const auto live = client->Get("/livez");
+  REQUIRE(live);
+  CHECK(live->status == 200);
+  require_conforms("/livez", "GET", live);
+  const auto ready = client->Get("/readyz");
+  REQUIRE(ready);
+  CHECK(ready->status == 200);
+  require_conforms("/readyz", "GET", ready);
+  const auto metrics = client->Get("/metrics");
+  REQUIRE(metrics);
+  CHECK(metrics->status == 200);
+  CHECK(metrics->get_header_value("Content-Type").rfind("text/plain", 0) == 0);
+  for (const char* name : {"brdfmap_http_requests_total{route=\"/livez\",method=\"GET\",status=\"200\"}",
+                           "brdfmap_queue_depth ", "brdfmap_fits_running ",
+                           "brdfmap_fit_duration_seconds_bucket{le=\"+Inf\"}",
+                           "brdfmap_fits_total{outcome=\"succeeded\"}"}) {
+    INFO(name);
+    CHECK(metrics->body.find(name) != std::string::npos);
+  }
+}
+
+TEST_CASE("errors: unknown paths, wrong methods and bad parameters are problem documents",
+          "[http]") {
+  auto client = make_client(suite_target());
+  SECTION("404 for an unknown path") {
+    const auto res = client->Get("/v2/nothing");
+    REQUIRE(res);
+    CHECK(res->status == 404);
+    CHECK(res->get_header_value("Content-Type") == "application/problem+json");
+    CHECK(json::parse(res->body).at("status") == 404);
+  }
+  SECTION("404 for an unknown or malformed fit id") {
+    require_problem("/v1/fits/{id}", "GET", client->Get("/v1/fits/0123456789abcdef"), 404);
+    require_problem("/v1/fits/{id}", "GET", client->Get("/v1/fits/not-an-id"), 404);
+    require_problem("/v1/fits/{id}/table", "GET", client->Get("/v1/fits/0123456789abcdef/table"), 404);
+    require_problem("/v1/fits/{id}", "DELETE", client->Delete("/v1/fits/0123456789abcdef"), 404);
+  }
+  SECTION("405 with Allow for a known path and another method") {
+    const auto res = client->Put("/v1/fits", "x", "text/plain");
+    const json doc = require_problem("/v1/fits", "PUT", res, 405);
+    const std::string allow = res->get_header_value("Allow");
+    CHECK(allow.find("POST") != std::string::npos);
+    CHECK(allow.find("GET") != std::string::npos);
+    const auto del = client->Delete("/livez");
+    REQUIRE(del);
+    CHECK(del->status == 405);
+  }
+  SECTION("400 for an unknown or malformed query parameter") {
+    require_problem("/v1/fits", "GET", client->Get("/v1/fits?colour=red"), 400);
+    require_problem("/v1/fits", "GET", client->Get("/v1/fits?limit=0"), 400);
+    const json doc = require_problem("/v1/fits", "POST",
+                                     post_table(*client, synthetic_csv(), "quality=ultra"), 400);
+    CHECK(doc.at("detail").get<std::string>().find("quality") != std::string::npos);
+    require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(), "M=100000"), 400);
+    require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(), "bogus=1"), 400);
+  }
+  SECTION("400 for a malformed table names the line") {
+    const std::string bad = "theta_i,phi_i,theta_o,phi_o,r,g,b\n0,0,0,0,1,1,1\n0,0,oops\n";
+    const json doc = require_problem("/v1/fits", "POST", post_table(*client, bad), 400);
+    CHECK(doc.at("detail").get<std::string>().find("line 3") != std::string::npos);
+    require_problem("/v1/fits", "POST", post_table(*client, "{\"samples\": 5}", kFastFit, "application/json"), 400);
+    require_problem("/v1/fits", "POST", post_table(*client, "", kFastFit), 400);
+  }
+  SECTION("415 for an unsupported media type or a compressed body") {
+    require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(), kFastFit, "text/plain"), 415);
+    const httplib::Headers gzip = {{"Content-Encoding", "gzip"}};
+    require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(), kFastFit, "text/csv", gzip), 415);
+  }
+  SECTION("the request id is echoed, and generated when absent") {
+    const auto res = client->Get("/v1/fits/0123456789abcdef", {{"X-Request-ID", "trace-42.a_b"}});
+    REQUIRE(res);
+    CHECK(res->get_header_value("X-Request-ID") == "trace-42.a_b");
+    CHECK(json::parse(res->body).at("request_id") == "trace-42.a_b");
+    const auto generated = client->Get("/livez", {{"X-Request-ID", "bad id with spaces"}});
+    REQUIRE(generated);
+    CHECK(generated->get_header_value("X-Request-ID").size() == 16);
+  }
+}
+
+TEST_CASE("fits: upload, poll, parameters, listing and removal", "[http]") {
+  auto client = make_client(suite_target());
+  const auto res = post_table(*client, synthetic_csv(1));
+  REQUIRE(res);
+  INFO(res->body);
+  REQUIRE(res->status == 202);
+  require_conforms("/v1/fits", "POST", res);
+  const json accepted = json::parse(res->body);
+  const std::string id = accepted.at("id");
+  CHECK(res->get_header_value("Location") == "/v1/fits/" + id);
+  CHECK(accepted.at("options").at("quality") == "draft");
+  CHECK(accepted.at("source").at("format") == "csv");
+
+  const json done = wait_finished(*client, id);
+  INFO(done.dump());
+  REQUIRE(done.at("status") == "succeeded");
+  const auto got = client->Get(("/v1/fits/" + id).c_str());
+  require_conforms("/v1/fits/{id}", "GET", got);
+  const json fit = json::parse(got->body);
+  CHECK(fit.at("result").contains("parameters"));
+  CHECK(fit.at("result").contains("diagnostics"));
+  CHECK(fit.at("duration_seconds").get<double>() >= 0.0);
+  CHECK(!fit.contains("progress"));
+
+  const auto list = client->Get("/v1/fits?status=succeeded");
+  REQUIRE(list);
+  require_conforms("/v1/fits", "GET", list);
+  std::set<std::string> ids;
+  const json listed = json::parse(list->body);
+  for (const auto& f : listed.at("fits")) {
+    CHECK(f.at("status") == "succeeded");
+    CHECK(!f.contains("result"));
+    ids.insert(f.at("id").get<std::string>());
+  }
+  CHECK(ids.count(id) == 1);
+
+  const auto removed = client->Delete(("/v1/fits/" + id).c_str());
+  REQUIRE(removed);
+  CHECK(removed->status == 204);
+  require_problem("/v1/fits/{id}", "GET", client->Get(("/v1/fits/" + id).c_str()), 404);
+}
+
+TEST_CASE("fits: JSON and octet-stream uploads are accepted with their formats", "[http]") {
+  auto client = make_client(suite_target());
+  const auto as_json = post_table(*client, synthetic_json(), kFastFit, "application/json");
+  REQUIRE(as_json);
+  INFO(as_json->body);
+  CHECK(as_json->status == 202);
+  CHECK(json::parse(as_json->body).at("source").at("format") == "json");
+  const auto as_bytes = post_table(*client, synthetic_csv(2), std::string(kFastFit) + "&format=csv",
+                                   "application/octet-stream");
+  REQUIRE(as_bytes);
+  CHECK(as_bytes->status == 202);
+  const auto contradiction =
+      post_table(*client, synthetic_csv(2), std::string(kFastFit) + "&format=utia");
+  require_problem("/v1/fits", "POST", contradiction, 400);
+  for (const auto* r : {&as_json, &as_bytes}) {
+    const std::string id = json::parse((*r)->body).at("id");
+    wait_finished(*client, id);
+    client->Delete(("/v1/fits/" + id).c_str());
+  }
+}
+
+TEST_CASE("fits: Idempotency-Key replays the first job and rejects a different body", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string key = "test-key-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+  const httplib::Headers headers = {{"Idempotency-Key", key}};
+  const auto first = post_table(*client, synthetic_csv(3), kFastFit, "text/csv", headers);
+  REQUIRE(first);
+  REQUIRE(first->status == 202);
+  const auto again = post_table(*client, synthetic_csv(3), kFastFit, "text/csv", headers);
+  REQUIRE(again);
+  CHECK(again->status == 200);
+  CHECK(again->get_header_value("Idempotent-Replayed") == "true");
+  require_conforms("/v1/fits", "POST", again);
+  const std::string id = json::parse(first->body).at("id");
+  CHECK(json::parse(again->body).at("id") == id);
+  require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(4), kFastFit, "text/csv", headers), 422);
+  wait_finished(*client, id);
+  client->Delete(("/v1/fits/" + id).c_str());
+}
+
+TEST_CASE("fits: Prefer wait returns the finished resource", "[http]") {
+  auto client = make_client(suite_target());
+  const auto res = post_table(*client, synthetic_csv(5), kFastFit, "text/csv", {{"Prefer", "wait=60"}});
+  REQUIRE(res);
+  INFO(res->body);
+  CHECK(res->get_header_value("Preference-Applied") == "wait=60");
+  const json doc = json::parse(res->body);
+  // 200 exactly when the fit finished within the wait, 202 otherwise.
+  const bool finished = doc.at("status") != "queued" && doc.at("status") != "running";
+  CHECK(res->status == (finished ? 200 : 202));
+  require_conforms("/v1/fits", "POST", res);
+  wait_finished(*client, doc.at("id"));
+  client->Delete(("/v1/fits/" + doc.at("id").get<std::string>()).c_str());
+}
+
+TEST_CASE("results: reconstructed tables in csv, json and utia", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string base = "/v1/fits/" + shared_fit_id() + "/table";
+  const auto csv = client->Get(base.c_str());
+  REQUIRE(csv);
+  REQUIRE(csv->status == 200);
+  CHECK(csv->get_header_value("Content-Type") == "text/csv");
+  std::istringstream lines(csv->body);
+  std::string line;
+  std::size_t rows = 0;
+  bool header_ok = false;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header_ok) {
+      header_ok = line == "theta_i,phi_i,theta_o,phi_o,r,g,b";
+      continue;
+    }
+    ++rows;
+  }
+  CHECK(header_ok);
+  CHECK(rows == 6u * 24u * 6u * 24u);  // defaults: theta 0..75 step 15, phi step 15
+
+  const auto coarse = client->Get((base + "?format=json&theta_step=30&phi_step=90&theta_max=60").c_str());
+  REQUIRE(coarse);
+  REQUIRE(coarse->status == 200);
+  require_conforms("/v1/fits/{id}/table", "GET", coarse);
+  CHECK(json::parse(coarse->body).at("samples").size() == 3u * 4u * 3u * 4u);
+
+  const auto utia = client->Get((base + "?format=utia").c_str());
+  REQUIRE(utia);
+  REQUIRE(utia->status == 200);
+  CHECK(utia->body.size() == 1990656u);
+  require_problem("/v1/fits/{id}/table", "GET", client->Get((base + "?format=utia&phi_step=15").c_str()), 400);
+  require_problem("/v1/fits/{id}/table", "GET", client->Get((base + "?format=xml").c_str()), 400);
+  require_problem("/v1/fits/{id}/table", "GET", client->Get((base + "?theta_step=0.5&phi_step=0.5").c_str()), 400);
+}
+
+TEST_CASE("results: evaluate in CSV and JSON", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string path = "/v1/fits/" + shared_fit_id() + "/evaluate";
+  const auto csv = client->Post(path.c_str(), "theta_i,phi_i,theta_o,phi_o\n30,0,30,180\n45,90,20,270\n", "text/csv");
+  REQUIRE(csv);
+  INFO(csv->body);
+  REQUIRE(csv->status == 200);
+  std::istringstream lines(csv->body);
+  std::string header, row;
+  std::getline(lines, header);
+  CHECK(header == "theta_i,phi_i,theta_o,phi_o,r,g,b");
+  int rows = 0;
+  double first_r = 0.0;
+  while (std::getline(lines, row)) {
+    if (row.empty()) continue;
+    ++rows;
+    std::vector<double> fields;
+    std::istringstream cells(row);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) fields.push_back(std::stod(cell));
+    REQUIRE(fields.size() == 7);
+    if (rows == 1) first_r = fields[4];
+    for (int c = 4; c < 7; ++c) CHECK((std::isfinite(fields[c]) && fields[c] > 0.0));
+  }
+  CHECK(rows == 2);
+
+  const auto js = client->Post(path.c_str(), R"({"directions": [[30, 0, 30, 180]]})", "application/json");
+  REQUIRE(js);
+  REQUIRE(js->status == 200);
+  require_conforms("/v1/fits/{id}/evaluate", "POST", js);
+  const json values = json::parse(js->body).at("values");
+  REQUIRE(values.size() == 1);
+  // The same direction pair through CSV and JSON gives the same value.
+  CHECK(values[0][0].get<double>() == Approx(first_r).epsilon(1e-6));
+
+  require_problem("/v1/fits/{id}/evaluate", "POST", client->Post(path.c_str(), "a,b\n1,2\n", "text/csv"), 400);
+  require_problem("/v1/fits/{id}/evaluate", "POST", client->Post(path.c_str(), R"({"directions": [[1, 2]]})", "application/json"), 400);
+  require_problem("/v1/fits/{id}/evaluate", "POST", client->Post(path.c_str(), "x", "image/png"), 415);
+}
+
+TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string base = "/v1/fits/" + shared_fit_id();
+  const auto png = client->Get((base + "/preview.png").c_str());
+  REQUIRE(png);
+  INFO(png->body.substr(0, 300));
+  REQUIRE(png->status == 200);
+  CHECK(png->get_header_value("Content-Type") == "image/png");
+  CHECK(is_png(png->body));
+  const auto same = client->Get((base + "/preview.png").c_str());
+  REQUIRE(same);
+  CHECK(same->body == png->body);
+  const auto not_modified = client->Get((base + "/preview.png").c_str(), {{"If-None-Match", png->get_header_value("ETag")}});
+  REQUIRE(not_modified);
+  CHECK(not_modified->status == 304);
+
+  const auto lit = client->Get((base + "/preview.png?light=40,0&light=60,180,1,0.5,0.5,2&size=64&tangent=30&exposure=1").c_str());
+  REQUIRE(lit);
+  REQUIRE(lit->status == 200);
+  CHECK(is_png(lit->body));
+  CHECK(lit->body != png->body);
+
+  const auto exr = client->Get((base + "/preview.exr?size=32").c_str());
+  REQUIRE(exr);
+  REQUIRE(exr->status == 200);
+  CHECK(exr->get_header_value("Content-Type") == "image/x-exr");
+  CHECK(exr->body.compare(0, 4, "\x76\x2f\x31\x01") == 0);
+
+  for (const char* source : {"measured", "compare"}) {
+    const auto res = client->Get((base + "/preview.png?size=48&source=" + source).c_str());
+    REQUIRE(res);
+    INFO(source << ": " << res->body.substr(0, 300));
+    CHECK(res->status == 200);
+    CHECK(is_png(res->body));
+  }
+  for (const char* plot : {"distribution", "slices"}) {
+    const auto res = client->Get((base + "/plots/" + plot + ".png?size=128").c_str());
+    REQUIRE(res);
+    INFO(plot << ": " << res->body.substr(0, 300));
+    CHECK(res->status == 200);
+    CHECK(is_png(res->body));
+  }
+  require_problem("/v1/fits/{id}/preview.png", "GET", client->Get((base + "/preview.png?size=100000").c_str()), 400);
+  require_problem("/v1/fits/{id}/preview.png", "GET", client->Get((base + "/preview.png?light=abc").c_str()), 400);
+  require_problem("/v1/fits/{id}/preview.png", "GET", client->Get((base + "/preview.png?source=painted").c_str()), 400);
+  std::string many = base + "/preview.png?size=16";
+  for (int i = 0; i < 40; ++i) many += "&light=10,0";
+  require_problem("/v1/fits/{id}/preview.png", "GET", client->Get(many.c_str()), 400);
+  require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
+}

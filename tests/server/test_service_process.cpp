@@ -1,0 +1,195 @@
+// Tests that control the brdfmapd process itself: restart and kill -9 persistence, SIGTERM
+// keeping queued jobs, the bounded queue (503), bearer tokens, upload limits and the command
+// line. Each starts its own daemon on an ephemeral loopback port with its own data directory.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "service_harness.h"
+
+using namespace brdfmap::service_test;
+using nlohmann::json;
+
+namespace {
+
+std::string post_id(httplib::Client& client, const std::string& body, int expected = 202) {
+  const auto res = client.Post((std::string("/v1/fits?") + kFastFit).c_str(), body, "text/csv");
+  REQUIRE(res);
+  INFO(res->body);
+  REQUIRE(res->status == expected);
+  return json::parse(res->body).at("id");
+}
+
+}  // namespace
+
+TEST_CASE("process: finished fits survive a SIGTERM restart unchanged", "[process]") {
+  TempDir dir("brdfmapd-restart");
+  const std::string data = dir.path() + "/var";
+  std::string id, result, table;
+  {
+    Daemon daemon(data, {"--workers", "1"});
+    auto client = make_client(daemon.port());
+    id = post_id(*client, synthetic_csv(10));
+    const json done = wait_finished(*client, id);
+    REQUIRE(done.at("status") == "succeeded");
+    result = done.at("result").dump();
+    table = client->Get(("/v1/fits/" + id + "/table?theta_step=30&phi_step=90").c_str())->body;
+    CHECK(daemon.terminate() == 0);
+  }
+  Daemon again(data, {"--workers", "1"});
+  auto client = make_client(again.port());
+  const auto res = client->Get(("/v1/fits/" + id).c_str());
+  REQUIRE(res);
+  REQUIRE(res->status == 200);
+  const json doc = json::parse(res->body);
+  CHECK(doc.at("status") == "succeeded");
+  CHECK(doc.at("result").dump() == result);
+  CHECK(client->Get(("/v1/fits/" + id + "/table?theta_step=30&phi_step=90").c_str())->body == table);
+}
+
+TEST_CASE("process: accepted jobs survive kill -9 and run after the restart", "[process]") {
+  TempDir dir("brdfmapd-crash");
+  const std::string data = dir.path() + "/var";
+  std::string first, second;
+  {
+    // --workers 0: jobs are stored and stay queued, so the crash surely hits unfinished jobs.
+    Daemon daemon(data, {"--workers", "0"});
+    auto client = make_client(daemon.port());
+    first = post_id(*client, synthetic_csv(11));
+    second = post_id(*client, synthetic_csv(12));
+    CHECK(json::parse(client->Get(("/v1/fits/" + first).c_str())->body).at("status") == "queued");
+    daemon.kill_hard();
+  }
+  Daemon again(data, {"--workers", "1"});
+  auto client = make_client(again.port());
+  for (const auto& id : {first, second}) {
+    const json done = wait_finished(*client, id);
+    INFO(done.dump());
+    CHECK(done.at("status") == "succeeded");
+    CHECK(done.at("attempts") == 1);
+  }
+}
+
+TEST_CASE("process: SIGTERM keeps queued jobs for the next start", "[process]") {
+  TempDir dir("brdfmapd-term");
+  const std::string data = dir.path() + "/var";
+  std::string id;
+  {
+    Daemon daemon(data, {"--workers", "0"});
+    auto client = make_client(daemon.port());
+    id = post_id(*client, synthetic_csv(13));
+    CHECK(daemon.terminate() == 0);
+    CHECK(daemon.log().find("stopping") != std::string::npos);
+  }
+  Daemon again(data, {"--workers", "0"});
+  auto client = make_client(again.port());
+  const auto res = client->Get(("/v1/fits/" + id).c_str());
+  REQUIRE(res);
+  CHECK(json::parse(res->body).at("status") == "queued");
+  // Results of an unfinished fit are a 409 problem.
+  const auto table = client->Get(("/v1/fits/" + id + "/table").c_str());
+  REQUIRE(table);
+  CHECK(table->status == 409);
+  CHECK(table->get_header_value("Content-Type") == "application/problem+json");
+}
+
+TEST_CASE("process: a full queue answers 503 with Retry-After, never a hang", "[process]") {
+  TempDir dir("brdfmapd-queue");
+  Daemon daemon(dir.path() + "/var", {"--workers", "0", "--queue-size", "2"});
+  auto client = make_client(daemon.port());
+  const std::string a = post_id(*client, synthetic_csv(20));
+  post_id(*client, synthetic_csv(21));
+  const auto full = client->Post((std::string("/v1/fits?") + kFastFit).c_str(), synthetic_csv(22), "text/csv");
+  REQUIRE(full);
+  CHECK(full->status == 503);
+  CHECK(full->get_header_value("Retry-After") == "5");
+  CHECK(full->get_header_value("Content-Type") == "application/problem+json");
+  const auto problems = SpecChecker::instance().check("/v1/fits", "POST", full);
+  INFO(join_problems(problems));
+  CHECK(problems.empty());
+  // Cancelling a queued job frees its place.
+  const auto cancelled = client->Delete(("/v1/fits/" + a).c_str());
+  REQUIRE(cancelled);
+  CHECK(cancelled->status == 200);
+  CHECK(json::parse(cancelled->body).at("status") == "cancelled");
+  post_id(*client, synthetic_csv(22));
+  const std::string metrics = client->Get("/metrics")->body;
+  CHECK(metrics.find("brdfmap_queue_depth 2") != std::string::npos);
+  CHECK(metrics.find("status=\"503\"") != std::string::npos);
+}
+
+TEST_CASE("process: the bearer token guards everything but the probes and stays out of the log",
+          "[process]") {
+  TempDir dir("brdfmapd-token");
+  const std::string token = "s3cret-token-value";
+  const std::string token_file = dir.path() + "/token";
+  std::ofstream(token_file) << token << "\n";
+  Daemon daemon(dir.path() + "/var", {"--token-file", token_file});
+  auto anonymous = make_client(daemon.port());
+  for (const char* path : {"/v1/fits", "/metrics", "/v1/fits/0123456789abcdef"}) {
+    const auto res = anonymous->Get(path);
+    REQUIRE(res);
+    INFO(path);
+    CHECK(res->status == 401);
+    CHECK(res->get_header_value("WWW-Authenticate").rfind("Bearer", 0) == 0);
+    CHECK(res->get_header_value("Content-Type") == "application/problem+json");
+  }
+  CHECK(anonymous->Get("/livez")->status == 200);
+  CHECK(anonymous->Get("/readyz")->status == 200);
+  auto wrong = make_client(daemon.port(), "not-the-token");
+  CHECK(wrong->Get("/v1/fits")->status == 401);
+  auto right = make_client(daemon.port(), token);
+  CHECK(right->Get("/v1/fits")->status == 200);
+  const std::string id = post_id(*right, synthetic_csv(30));
+  CHECK(right->Get(("/v1/fits/" + id).c_str())->status == 200);
+  CHECK(daemon.log().find(token) == std::string::npos);
+  // The environment variable works the same way.
+  Daemon env_daemon(dir.path() + "/var2", {}, {{"BRDFMAP_TOKEN", token}});
+  CHECK(make_client(env_daemon.port())->Get("/v1/fits")->status == 401);
+  CHECK(make_client(env_daemon.port(), token)->Get("/v1/fits")->status == 200);
+}
+
+TEST_CASE("process: bodies over --max-upload-bytes are 413, with or without Content-Length",
+          "[process]") {
+  TempDir dir("brdfmapd-limit");
+  Daemon daemon(dir.path() + "/var", {"--max-upload-bytes", "4096"});
+  auto client = make_client(daemon.port());
+  const std::string big = synthetic_csv();
+  REQUIRE(big.size() > 4096);
+  const auto sized = client->Post("/v1/fits", big, "text/csv");
+  REQUIRE(sized);
+  CHECK(sized->status == 413);
+  CHECK(sized->get_header_value("Content-Type") == "application/problem+json");
+  // Chunked: no Content-Length for the early check; the counting reader stops it.
+  auto chunked_client = make_client(daemon.port());
+  const auto chunked = chunked_client->Post(
+      "/v1/fits",
+      [&big](size_t offset, httplib::DataSink& sink) {
+        const size_t n = std::min<size_t>(1024, big.size() - offset);
+        sink.write(big.data() + offset, n);
+        if (offset + n == big.size()) sink.done();
+        return true;
+      },
+      "text/csv");
+  if (chunked) CHECK(chunked->status == 413);
+  CHECK(make_client(daemon.port())->Get("/livez")->status == 200);
+}
+
+TEST_CASE("process: the command line and environment are validated strictly", "[process]") {
+  const auto help = run_daemon({"--help"});
+  CHECK(help.exit_code == 0);
+  for (const char* flag : {"--host", "--port", "--data-dir", "--workers", "--queue-size", "--token-file",
+                           "--max-upload-bytes", "--max-preview-px", "--max-components", "--max-lights",
+                           "--request-timeout"}) {
+    INFO(flag);
+    CHECK(help.output.find(flag) != std::string::npos);
+  }
+  const auto unknown = run_daemon({"--colour", "red"});
+  CHECK(unknown.exit_code == 2);
+  CHECK(unknown.output.find("--colour") != std::string::npos);
+  CHECK(run_daemon({"--port", "http"}).exit_code == 2);
+  CHECK(run_daemon({"--workers"}).exit_code == 2);
+  CHECK(run_daemon({"--port", "1", "--port", "2"}).exit_code == 2);
+  CHECK(run_daemon({}, {{"BRDFMAP_PORT", "99999"}}).exit_code == 2);
+  CHECK(run_daemon({"--token-file", "/nonexistent/token"}).exit_code == 2);
+}

@@ -1,0 +1,228 @@
+// Unit tests of the service's parts without HTTP: configuration parsing, the crash-safe job
+// store, the bounded job manager (with a scripted fit runner), the render cache and metrics.
+#include <catch2/catch.hpp>
+
+#include <sys/stat.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "daemon/job_manager.h"
+#include "daemon/job_store.h"
+#include "daemon/metrics.h"
+#include "daemon/problem.h"
+#include "daemon/render_cache.h"
+#include "daemon/server_config.h"
+#include "math/errors.h"
+#include "service_harness.h"
+
+using namespace brdfmap::service;
+using brdfmap::service_test::TempDir;
+
+namespace {
+
+ServerConfig parse(const std::vector<std::string>& args,
+                   const std::map<std::string, std::string>& env = {}) {
+  bool help = false;
+  return parse_server_config(args, env, &help);
+}
+
+JobRecord record_with(const std::string& key = "", const std::string& hash = "h") {
+  JobRecord r;
+  r.source_name = "upload";
+  r.format = "csv";
+  r.encoding = "linear";
+  r.content_type = "text/csv";
+  r.idempotency_key = key;
+  r.request_hash = hash;
+  r.options = {{"quality", "draft"}};
+  return r;
+}
+
+/// A runner that blocks until released, reporting progress in a loop (cancellable).
+struct ScriptedRunner {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  FitRunner runner() {
+    return [this](const JobRecord&, const std::string& upload, const JobProgressSink& progress) {
+      ++runs;
+      int iteration = 0;
+      while (!release) {
+        if (!progress(JobProgress{"em", 1, ++iteration, -1.0, 0.5})) {
+          throw brdfmap::Cancelled("cancelled");
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      return FitOutcome{"{\"upload\": " + std::to_string(upload.size()) + "}\n", false, ""};
+    };
+  }
+};
+
+}  // namespace
+
+TEST_CASE("config: defaults, flags, environment and strict errors") {
+  const ServerConfig d = parse({});
+  CHECK(d.host == "127.0.0.1");
+  CHECK(d.port == 8080);
+  CHECK(d.data_dir == "./var");
+  CHECK(d.workers >= 1);
+  CHECK(d.max_upload_bytes >= 34992012u);  // a MERL file fits
+  CHECK(d.token.empty());
+  const ServerConfig c = parse({"--port=9000", "--workers", "0", "--data-dir", "/tmp/x"},
+                               {{"BRDFMAP_PORT", "7000"}, {"BRDFMAP_QUEUE_SIZE", "3"}});
+  CHECK(c.port == 9000);  // the flag wins over the environment
+  CHECK(c.workers == 0);
+  CHECK(c.queue_size == 3);
+  CHECK(c.data_dir == "/tmp/x");
+  CHECK_THROWS_AS(parse({"--bogus"}), ConfigError);
+  CHECK_THROWS_AS(parse({"positional"}), ConfigError);
+  CHECK_THROWS_AS(parse({"--port", "65536"}), ConfigError);
+  CHECK_THROWS_AS(parse({"--port", "80x"}), ConfigError);
+  CHECK_THROWS_AS(parse({"--max-upload-bytes"}), ConfigError);
+  CHECK_THROWS_AS(parse({"--log-level", "loud"}), ConfigError);
+  CHECK_THROWS_AS(parse({}, {{"BRDFMAP_WORKERS", "-1"}}), ConfigError);
+  CHECK_THROWS_AS(parse({}, {{"BRDFMAP_TOKEN", "has space"}}), ConfigError);
+  CHECK(parse({}, {{"BRDFMAP_TOKEN", "abc"}}).token == "abc");
+  bool help = false;
+  parse_server_config({"--help"}, {}, &help);
+  CHECK(help);
+}
+
+TEST_CASE("job store: atomic files, reload, and half-written jobs dropped") {
+  TempDir dir("job-store");
+  JobStore store(dir.path() + "/nested/var");
+  JobRecord r = record_with("k1");
+  r.id = new_job_id();
+  r.created_at = now_rfc3339();
+  store.create(r, "upload bytes");
+  store.save_result(r.id, "{\"x\": 1}");
+  r.status = JobStatus::succeeded;
+  store.save_record(r);
+  // A folder without job.json was never acknowledged: load_all removes it.
+  const std::string orphan = dir.path() + "/nested/var/jobs/00000000000000ff";
+  std::filesystem::create_directories(orphan);
+  std::ofstream(orphan + "/upload") << "partial";
+  // A leftover temporary file from a crash is ignored.
+  std::ofstream(dir.path() + "/nested/var/jobs/" + r.id + "/.job.json.tmp") << "{broken";
+  std::vector<std::string> problems;
+  const auto loaded = store.load_all(&problems);
+  CHECK(problems.empty());
+  REQUIRE(loaded.size() == 1);
+  CHECK(loaded[0].id == r.id);
+  CHECK(loaded[0].status == JobStatus::succeeded);
+  CHECK(loaded[0].idempotency_key == "k1");
+  CHECK(loaded[0].options == r.options);
+  CHECK(store.load_upload(r.id) == "upload bytes");
+  CHECK(*store.load_result(r.id) == "{\"x\": 1}");
+  CHECK(!std::filesystem::exists(orphan));
+  store.remove(r.id);
+  CHECK(store.load_all(nullptr).empty());
+  CHECK(new_job_id() != new_job_id());
+  CHECK(new_job_id().size() == 16);
+}
+
+TEST_CASE("job manager: bounded queue, idempotency, cancel, and re-queue after restart") {
+  TempDir dir("job-manager");
+  JobStore store(dir.path());
+  ScriptedRunner script;
+  std::vector<std::string> outcomes;
+  std::mutex outcomes_mutex;
+  std::string finished_id, queued_id;
+  {
+    JobManager jobs(store, 1, 1, script.runner(), [&](const std::string& o, double) {
+      std::lock_guard<std::mutex> lock(outcomes_mutex);
+      outcomes.push_back(o);
+    });
+    jobs.start();
+    const auto first = jobs.submit(record_with("key-a", "h1"), "aaa");
+    CHECK(!first.replayed);
+    // Wait until the single worker holds the first job; the queue (size 1) is then empty.
+    while (jobs.running_count() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const auto replay = jobs.submit(record_with("key-a", "h1"), "aaa");
+    CHECK(replay.replayed);
+    CHECK(replay.job.record.id == first.job.record.id);
+    try {
+      jobs.submit(record_with("key-a", "other"), "bbb");
+      FAIL("a reused key with another body must be rejected");
+    } catch (const ApiError& e) {
+      CHECK(e.status() == 422);
+    }
+    const auto second = jobs.submit(record_with(), "bb");
+    queued_id = second.job.record.id;
+    try {
+      jobs.submit(record_with(), "cc");
+      FAIL("the queue of size 1 is full");
+    } catch (const ApiError& e) {
+      CHECK(e.status() == 503);
+      CHECK(e.headers().at("Retry-After") == "5");
+    }
+    const auto running = jobs.get(first.job.record.id);
+    REQUIRE(running);
+    CHECK(running->record.status == JobStatus::running);
+    REQUIRE(running->progress);
+    CHECK(running->progress->stage == "em");
+    // Cancel the running job through its progress callback.
+    JobSnapshot cancelled;
+    CHECK(jobs.cancel_or_remove(first.job.record.id, &cancelled) ==
+          JobManager::DeleteOutcome::cancelled);
+    const auto after = jobs.wait_finished(first.job.record.id, std::chrono::seconds(10));
+    REQUIRE(after);
+    CHECK(after->record.status == JobStatus::cancelled);
+    // Now the second one runs; stop() interrupts it and leaves it queued on disk.
+    while (jobs.running_count() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    jobs.stop();
+    CHECK(jobs.get(queued_id)->record.status == JobStatus::queued);
+  }
+  {
+    script.release = true;
+    JobManager jobs(store, 1, 1, script.runner());
+    jobs.start();
+    const auto done = jobs.wait_finished(queued_id, std::chrono::seconds(10));
+    REQUIRE(done);
+    CHECK(done->record.status == JobStatus::succeeded);
+    CHECK(done->record.attempts == 2);  // interrupted once, then run to the end
+    CHECK(*jobs.result_json(queued_id) == "{\"upload\": 2}\n");
+    // The idempotency key survives the restart.
+    const auto replay = jobs.list();
+    CHECK(replay.size() == 2);
+    CHECK(jobs.cancel_or_remove(queued_id, nullptr) == JobManager::DeleteOutcome::removed);
+    CHECK(!jobs.get(queued_id));
+  }
+  CHECK(outcomes == std::vector<std::string>{"cancelled"});
+}
+
+TEST_CASE("render cache: least recently used entries leave first, budget respected") {
+  RenderCache cache(100);
+  cache.put("a|1", std::string(40, 'a'));
+  cache.put("b|1", std::string(40, 'b'));
+  CHECK(cache.get("a|1"));  // a is now the most recent
+  cache.put("c|1", std::string(40, 'c'));
+  CHECK(cache.get("a|1"));
+  CHECK(!cache.get("b|1"));
+  CHECK(cache.bytes() <= 100);
+  cache.put("huge", std::string(200, 'x'));
+  CHECK(!cache.get("huge"));
+  cache.erase_prefix("a|");
+  CHECK(!cache.get("a|1"));
+  CHECK(cache.get("c|1"));
+}
+
+TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histogram") {
+  Metrics metrics;
+  metrics.count_request("/v1/fits", "POST", 202);
+  metrics.count_request("/v1/fits", "POST", 202);
+  metrics.observe_fit("succeeded", 0.3);
+  metrics.observe_fit("failed", 20.0);
+  MetricGauges gauges;
+  gauges.queue_depth = 3;
+  const std::string text = metrics.render(gauges);
+  CHECK(text.find("brdfmap_http_requests_total{route=\"/v1/fits\",method=\"POST\",status=\"202\"} 2") != std::string::npos);
+  CHECK(text.find("brdfmap_fits_total{outcome=\"succeeded\"} 1") != std::string::npos);
+  CHECK(text.find("brdfmap_fit_duration_seconds_bucket{le=\"0.25\"} 0") != std::string::npos);
+  CHECK(text.find("brdfmap_fit_duration_seconds_bucket{le=\"0.5\"} 1") != std::string::npos);
+  CHECK(text.find("brdfmap_fit_duration_seconds_bucket{le=\"30\"} 2") != std::string::npos);
+  CHECK(text.find("brdfmap_fit_duration_seconds_count 2") != std::string::npos);
+  CHECK(text.find("brdfmap_queue_depth 3") != std::string::npos);
+}
