@@ -50,6 +50,7 @@ class AnisotropicGgx final : public BrdfFunction {
   /// Smith's masking G1(k) for a unit direction in the (unrotated) local frame.
   double masking(const Vec3& k) const;
 
+  /// The parameters given at construction.
   const GgxParameters& parameters() const { return parameters_; }
 
  private:
@@ -95,6 +96,7 @@ class AnisotropicWard final : public BrdfFunction {
   /// Zero for directions on or below the horizon.
   std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override;
 
+  /// The parameters given at construction.
   const WardParameters& parameters() const { return parameters_; }
 
  private:
@@ -112,6 +114,7 @@ class Lambert final : public BrdfFunction {
   /// rho_d / pi above the horizon, zero on or below it.
   std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override;
 
+  /// The diffuse albedo per channel.
   const Rgb& rho_d() const { return rho_d_; }
 
  private:

@@ -50,7 +50,9 @@ class TableInterpolator final : public BrdfFunction {
   std::optional<Rgb> evaluate_angles(double theta_i, double phi_i, double theta_o,
                                      double phi_o) const;
 
+  /// The grid the table was measured on.
   const RegularGrid& grid() const { return grid_; }
+  /// The options given at construction.
   const InterpolatorOptions& options() const { return options_; }
 
  private:
