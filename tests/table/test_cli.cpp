@@ -119,7 +119,7 @@ TEST_CASE("exit codes are 2 for usage 3 for bad input 4 for an unreadable file a
   const Scratch dir("codes");
   CHECK(run("info --bogus " + kData + "tiny.csv").exit_code == 2);
   CHECK(run("info").exit_code == 2);
-  CHECK(run("synth --model as --out x.csv").exit_code == 2);
+  CHECK(run("synth --model phong --out x.csv").exit_code == 2);
   CHECK(run("synth --model lambert --alpha-x 0.2 --out x.csv").exit_code == 2);
   CHECK(run("convert " + kData + "tiny.csv").exit_code == 2);
   const std::string bad = (dir / "bad.csv").string();
