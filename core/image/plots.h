@@ -35,6 +35,7 @@ struct HeatMapGrid {
   /// 1 where the cell has samples, 0 where it has none; empty = every cell observed.
   std::vector<std::uint8_t> observed;
 
+  /// True when the grid holds no values (an absent d).
   bool empty() const { return values.empty(); }
   /// Throws InvalidArgument (naming `what`) when the sizes do not match or axes are not
   /// increasing or values are not finite.

@@ -21,9 +21,9 @@ namespace brdfmap {
 
 /// Orthonormal surface frame at one point of the sphere, in scene coordinates.
 struct SurfaceFrame {
-  Vec3 normal;
-  Vec3 tangent;
-  Vec3 bitangent;
+  Vec3 normal;     ///< n, outward unit normal (the local +z)
+  Vec3 tangent;    ///< t, the local +x (the rotated tangent field)
+  Vec3 bitangent;  ///< b = n x t, the local +y
 
   /// Scene direction -> local BRDF frame (tangent = +x, bitangent = +y, normal = +z).
   Vec3 to_local(const Vec3& scene_direction) const {

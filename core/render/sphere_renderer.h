@@ -53,6 +53,7 @@ struct RenderImage {
   std::size_t covered_pixels = 0;       ///< number of on_sphere pixels
   std::size_t hole_pixels = 0;          ///< number of hole pixels
 
+  /// Flat pixel index of (row, column) into on_sphere / hole (x3 into rgb).
   std::size_t index(int row, int column) const {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(size) +
            static_cast<std::size_t>(column);
