@@ -64,9 +64,13 @@ std::vector<double> ticks(const Axis& axis) {
   if (axis.log) {
     const int first = static_cast<int>(std::floor(std::log10(axis.lo)));
     const int last = static_cast<int>(std::ceil(std::log10(axis.hi)));
-    const bool sparse = last - first <= 2;
+    const double decades = std::log10(axis.hi / axis.lo);
+    // Why: a narrow log range needs intermediate ticks to be readable at all.
+    const std::vector<double> mantissas =
+        decades < 1.0 ? std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}
+                      : (last - first <= 3 ? std::vector<double>{1, 2, 5} : std::vector<double>{1});
     for (int e = first; e <= last; ++e) {
-      for (double m : sparse ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
+      for (double m : mantissas) {
         const double v = m * std::pow(10.0, e);
         if (v >= axis.lo && v <= axis.hi) out.push_back(v);
       }
@@ -117,7 +121,7 @@ void write_plot_png(const std::string& path, const PlotSpec& spec) {
   OIIO::ImageBuf image(image_spec);
   ibuf::fill(image, {1.0f, 1.0f, 1.0f});
 
-  const int left = 90, right = 230, top = 50, bottom = 70;
+  const int left = 90, right = 230, top = 70, bottom = 70;
   Axis ax, ay;
   ax.log = spec.log_x;
   ay.log = spec.log_y;
@@ -145,10 +149,10 @@ void write_plot_png(const std::string& path, const PlotSpec& spec) {
     text(image, ax.pixel_lo - 6, py, tick_label(v), 14, TextAlignX::Right, TextAlignY::Center);
   }
   ibuf::render_box(image, ax.pixel_lo, ay.pixel_hi, ax.pixel_hi, ay.pixel_lo, black, false);
-  text(image, spec.width / 2, 30, spec.title, 18, TextAlignX::Center);
+  text(image, spec.width / 2, 26, spec.title, 18, TextAlignX::Center);
   text(image, (ax.pixel_lo + ax.pixel_hi) / 2, spec.height - 20,
        spec.x_label + (spec.log_x ? " (log)" : ""), 15, TextAlignX::Center);
-  text(image, 8, top - 12, spec.y_label + (spec.log_y ? " (log)" : ""), 15);
+  text(image, 8, top - 14, spec.y_label + (spec.log_y ? " (log)" : ""), 15);
 
   auto usable = [&](double x, double y) {
     return std::isfinite(x) && std::isfinite(y) && (!ax.log || x > 0.0) && (!ay.log || y > 0.0);

@@ -7,6 +7,8 @@
 // Writes DIR/render.md (Markdown section of bench/REPORT.md) and plots/render_scaling.png.
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -39,12 +41,24 @@ std::vector<DirectionalLight> make_lights(int n) {
   return lights;
 }
 
+/// Median render time; renders slower than 2 s are repeated at most 3 times (time budget).
+/// Results are memoised per (brdf, lights, size, threads) so the scaling table reuses them.
 double time_render(const BrdfFunction& brdf, int lights, int size, int threads, int repeats) {
+  static std::map<std::tuple<const BrdfFunction*, int, int, int>, double> memo;
+  const auto key = std::make_tuple(&brdf, lights, size, threads);
+  if (auto it = memo.find(key); it != memo.end()) return it->second;
   const std::vector<DirectionalLight> light_set = make_lights(lights);
   RenderOptions options;
   options.size = size;
   options.threads = threads;
-  return time_repeated(repeats, [&] { render_sphere(brdf, light_set, options); }).median();
+  std::vector<double> times;
+  for (int r = 0; r < std::max(1, repeats); ++r) {
+    const double t0 = now_seconds();
+    render_sphere(brdf, light_set, options);
+    times.push_back(now_seconds() - t0);
+    if (times.back() > 2.0 && r + 1 >= std::min(repeats, 3)) break;
+  }
+  return memo[key] = median_of(times);
 }
 
 }  // namespace
@@ -70,33 +84,40 @@ int main(int argc, char** argv) {
   const int repeats = cli.quick ? 1 : 5;
   const int reference_repeats = cli.quick ? 1 : 3;
 
-  MarkdownTable table_md({"lights", "threads", "fitted (tabulated g), s", "reference (quadrature g), s",
-                          "speed-up"});
-  double speedup_one_light = 0.0;
+  MarkdownTable table_md({"lights", "threads", "512 x 512 fitted (tabulated g), s"});
   for (int lights : {1, 64}) {
     for (int threads : {1, 2}) {
       const double t_fit = time_render(fitted, lights, 512, threads, repeats);
-      std::string t_ref_text = "not run (see below)", ratio_text = "";
-      // The reference evaluates two quadratures per light and pixel: only the 1-light case is
-      // affordable inside the bench's time budget.
-      if (lights == 1) {
-        const double t_ref = time_render(reference, lights, 512, threads, reference_repeats);
-        t_ref_text = format("%.3f", t_ref);
-        ratio_text = format("%.1fx", t_ref / t_fit);
-        if (threads == 1) speedup_one_light = t_ref / t_fit;
-      }
-      table_md.add_row({std::to_string(lights), std::to_string(threads), format("%.4f", t_fit),
-                        t_ref_text, ratio_text});
+      table_md.add_row({std::to_string(lights), std::to_string(threads), format("%.4f", t_fit)});
     }
   }
-  out += "512 x 512 sphere, medians of " + std::to_string(repeats) + " renders (reference: " +
-         std::to_string(reference_repeats) + "); material: satin fitted at `standard`.\n\n";
+  out += "512 x 512 sphere, medians of " + std::to_string(repeats) +
+         " renders (3 when a render takes over 2 s); material: satin fitted at `standard`; "
+         "64 lights spread over the camera-facing hemisphere.\n\n";
   out += table_md.str() + "\n";
+  // The reference recomputes g(k1) and g(k2) by quadrature at every evaluation; at 512 x 512
+  // that is minutes per frame, so both evaluations are timed on the same smaller image (the
+  // cost of both is proportional to the number of shaded pixels, so the ratio carries over).
+  const int reference_size = cli.quick ? 32 : 48;
+  MarkdownTable ref_md({"image", "threads", "fitted s", "reference s", "speed-up",
+                        "reference extrapolated to 512 x 512, s"});
+  double speedup_one_light = 0.0;
+  for (int threads : {1, 2}) {
+    const double t_fit = time_render(fitted, 1, reference_size, threads, repeats);
+    const double t_ref =
+        time_render(reference, 1, reference_size, threads, threads == 1 ? reference_repeats : 1);
+    if (threads == 1) speedup_one_light = t_ref / t_fit;
+    const double scale = (512.0 * 512.0) / (reference_size * reference_size);
+    ref_md.add_row({format("%d x %d, 1 light", reference_size, reference_size),
+                    std::to_string(threads), format("%.5f", t_fit), format("%.4f", t_ref),
+                    format("%.0fx", t_ref / t_fit), format("%.0f", t_ref * scale)});
+  }
+  out += "Tabulated g against the reference that integrates g by quadrature on every call "
+         "(`ShadowingEvaluation::direct`), same fitted parameters, 1 light, medians of " +
+         std::to_string(reference_repeats) + " renders (reference on 2 threads: 1 render):\n\n" + ref_md.str() + "\n";
   out += format("Goal (issue 4): 1-light fitted render >= 10x faster than the quadrature "
-                "reference: %.1fx, %s.\n\n",
+                "reference: %.0fx, %s.\n\n",
                 speedup_one_light, goal_word(speedup_one_light >= 10.0));
-  out += "The reference's 64-light render is not run: it costs about 64 times its 1-light "
-         "render.\n\n";
 
   // Scaling with lights and image size (fitted evaluation, 1 thread).
   PlotSpec plot;
@@ -112,7 +133,7 @@ int main(int argc, char** argv) {
     series.colour = palette_colour(colour++);
     series.line = true;
     for (int lights : {1, 4, 16, 64}) {
-      const double t = time_render(fitted, lights, size, 1, cli.quick ? 1 : 3);
+      const double t = time_render(fitted, lights, size, 1, repeats);
       series.x.push_back(lights);
       series.y.push_back(t);
       scaling.add_row({std::to_string(size), std::to_string(lights), format("%.4f", t)});

@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
 
   RepeatPolicy policy;
   policy.repeats = cli.quick ? 1 : 3;
-  policy.repeat_below_seconds = 0.4;
+  policy.repeat_below_seconds = 0.25;
   std::vector<Point> points;
   for (const Setting& s : settings) {
     points.push_back({&s, run_method(s.knob + " " + s.label, brdfmap_fit_function(s.options),
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
     plot.x_label = "mean fit time, s";
     plot.y_label = std::string("mean ") + what;
     PlotSeries all{"settings", {}, {}, palette_colour(0), false, 3, {}};
-    PlotSeries front_series{"Pareto front", {}, {}, palette_colour(3), true, 0, {}};
+    PlotSeries front_series{"Pareto front", {}, {}, palette_colour(3), true, 2, {}};
     PlotSeries preset_series{"presets", {}, {}, palette_colour(2), false, 6, {}};
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (!std::isfinite(error[i])) continue;

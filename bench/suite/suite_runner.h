@@ -49,7 +49,7 @@ struct MethodResult {
 /// `repeat_below_seconds`, otherwise the first run alone.
 struct RepeatPolicy {
   int repeats = 3;
-  double repeat_below_seconds = 1.5;
+  double repeat_below_seconds = 1.0;
 };
 
 /// Truth values of every case's material (cases share materials).
