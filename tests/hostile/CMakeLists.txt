@@ -9,3 +9,6 @@ if(TARGET brdfmapd)
                         Threads::Threads)
   add_dependencies(test_hostile brdfmapd)
 endif()
+# test_reader_regressions: inputs that once escaped a table reader as a non-FormatError.
+brdfmap_add_test(test_reader_regressions SOURCES test_reader_regressions.cpp
+                 LIBS brdfmap_json brdfmap_core)
