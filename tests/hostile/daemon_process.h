@@ -217,6 +217,7 @@ struct RawResponse {
   int status = 0;  ///< 0 when nothing (or no status line) arrived
   std::map<std::string, std::string> headers;  ///< names lower-cased
   std::string body;
+  std::string trailing;  ///< bytes after the first response (a further response), if any
 };
 
 inline RawResponse parse_raw_response(const std::string& data) {
@@ -237,7 +238,17 @@ inline RawResponse parse_raw_response(const std::string& data) {
     while (!value.empty() && value.front() == ' ') value.erase(value.begin());
     r.headers[name] = value;
   }
-  if (end != std::string::npos) r.body = data.substr(end + 4);
+  if (end != std::string::npos) {
+    r.body = data.substr(end + 4);
+    // Anything after Content-Length bytes is a second response on the same connection.
+    if (r.headers.count("content-length")) {
+      const std::size_t length = std::strtoull(r.headers["content-length"].c_str(), nullptr, 10);
+      if (r.body.size() > length) {
+        r.trailing = r.body.substr(length);
+        r.body.resize(length);
+      }
+    }
+  }
   return r;
 }
 
