@@ -28,6 +28,8 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+# Found here so that every directory sees the imported targets (they are directory-scoped).
+find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 
 add_subdirectory(core)
