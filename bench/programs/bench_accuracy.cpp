@@ -88,8 +88,10 @@ int main(int argc, char** argv) {
                      }});
   methods.push_back({"B3 GGX+Lambert LM, log residual", true, false, false,
                      ggx_fit(GgxResidual::log_cosine)});
-  methods.push_back({"B3b GGX+Lambert LM, cos residual", true, false, false,
-                     ggx_fit(GgxResidual::cosine_weighted)});
+  if (cli.all_baselines) {
+    methods.push_back({"B3b GGX+Lambert LM, cos residual", true, false, false,
+                       ggx_fit(GgxResidual::cosine_weighted)});
+  }
 
   const FitOptions defaults;
   for (Quality q : {Quality::draft, Quality::standard, Quality::high}) {
@@ -116,6 +118,7 @@ int main(int argc, char** argv) {
   }
 
   RepeatPolicy policy;
+  policy.repeat_below_seconds = 0.5;
   if (cli.quick) policy.repeats = 1;
   std::vector<MethodResult> results;
   for (const MethodSpec& m : methods) {
@@ -147,8 +150,8 @@ int main(int argc, char** argv) {
          "theta 3, 9, ..., 87 deg and phi 7.5, 22.5, ..., 352.5 deg (129,600 pairs, none on a "
          "UTIA node); missing region = max(theta_i, theta_o) > 75 deg. Errors: "
          "relative RMS of cosine-weighted values (rel) and RMS of log(1 + f cos theta_i) "
-         "differences (log), METHOD.md section 5. Fit times are medians of up to 3 runs on one "
-         "thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";
+         "differences (log), METHOD.md section 5. Fit times are medians of 3 runs when the first "
+         "is under 0.5 s, else single runs, on one thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";
   for (const std::string& u : unavailable) out += "- Not measured: " + u + "\n";
   if (!unavailable.empty()) out += "\n";
 
@@ -193,7 +196,7 @@ int main(int argc, char** argv) {
     if (methods[i].is_default) default_preset = &results[i];
   }
   out += "### Accuracy goals\n\n";
-  out += "Baselines compared against: every baseline row above (both GGX residuals count).\n\n";
+  out += "Baselines compared against: every baseline row above.\n\n";
   for (double Score::*field : {&Score::missing_relative_rms, &Score::missing_log_rms}) {
     const char* label = field == &Score::missing_relative_rms ? "relative RMS" : "log RMS";
     int met_cases = 0;

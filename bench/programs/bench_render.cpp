@@ -41,7 +41,7 @@ std::vector<DirectionalLight> make_lights(int n) {
   return lights;
 }
 
-/// Median render time; renders slower than 2 s are repeated at most 3 times (time budget).
+/// Median render time; a render slower than 2 s is not repeated (time budget).
 /// Results are memoised per (brdf, lights, size, threads) so the scaling table reuses them.
 double time_render(const BrdfFunction& brdf, int lights, int size, int threads, int repeats) {
   static std::map<std::tuple<const BrdfFunction*, int, int, int>, double> memo;
@@ -56,7 +56,7 @@ double time_render(const BrdfFunction& brdf, int lights, int size, int threads, 
     const double t0 = now_seconds();
     render_sphere(brdf, light_set, options);
     times.push_back(now_seconds() - t0);
-    if (times.back() > 2.0 && r + 1 >= std::min(repeats, 3)) break;
+    if (times.back() > 2.0) break;
   }
   return memo[key] = median_of(times);
 }
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     }
   }
   out += "512 x 512 sphere, medians of " + std::to_string(repeats) +
-         " renders (3 when a render takes over 2 s); material: satin fitted at `standard`; "
+         " renders (a single one when a render takes over 2 s); material: satin fitted at `standard`; "
          "64 lights spread over the camera-facing hemisphere.\n\n";
   out += table_md.str() + "\n";
   // The reference recomputes g(k1) and g(k2) by quadrature at every evaluation; at 512 x 512

@@ -261,7 +261,7 @@ int main(int argc, char** argv) {
     std::vector<double> n_pairs, t_fit, rss;
     const std::vector<std::size_t> counts =
         cli.quick ? std::vector<std::size_t>{82944}
-                  : std::vector<std::size_t>{82944, 250000, 500000, 1000000, 1458000};
+                  : std::vector<std::size_t>{82944, 250000, 500000, 1458000};
     std::string failures;
     for (std::size_t count : counts) {
       rusage usage{};

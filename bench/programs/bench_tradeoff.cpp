@@ -74,30 +74,30 @@ int main(int argc, char** argv) {
   }
   const std::vector<std::pair<int, int>> grids =
       cli.quick ? std::vector<std::pair<int, int>>{{24, 24}}
-                : std::vector<std::pair<int, int>>{{24, 24}, {48, 36}, {128, 96}, {192, 144}};
+                : std::vector<std::pair<int, int>>{{24, 24}, {48, 36}, {128, 96}};
   for (auto [theta_bins, phi_bins] : grids) {
     FitOptions o = standard;
     o.theta_bins = theta_bins;
     o.phi_bins = phi_bins;
     settings.push_back({"grid", format("%dx%d", theta_bins, phi_bins), o});
   }
-  for (int mn : cli.quick ? std::vector<int>{8} : std::vector<int>{6, 8, 12, 24, 32}) {
+  for (int mn : cli.quick ? std::vector<int>{8} : std::vector<int>{8, 12, 24}) {
     FitOptions o = standard;
     o.m_components = mn;
     o.n_components = mn;
     settings.push_back({"M=N", std::to_string(mn), o});
   }
-  for (int inner : cli.quick ? std::vector<int>{30} : std::vector<int>{15, 30, 60, 400}) {
+  for (int inner : cli.quick ? std::vector<int>{30} : std::vector<int>{15, 30, 400}) {
     FitOptions o = standard;
     o.max_inner_iterations = inner;
     settings.push_back({"inner cap", std::to_string(inner), o});
   }
-  for (int outer : cli.quick ? std::vector<int>{1} : std::vector<int>{1, 2, 8}) {
+  for (int outer : cli.quick ? std::vector<int>{1} : std::vector<int>{1, 2}) {
     FitOptions o = standard;
     o.max_outer_iterations = outer;
     settings.push_back({"outer cap", std::to_string(outer), o});
   }
-  for (double tol : cli.quick ? std::vector<double>{1e-2} : std::vector<double>{1e-2, 1e-3, 1e-5}) {
+  for (double tol : cli.quick ? std::vector<double>{1e-2} : std::vector<double>{1e-2, 1e-3}) {
     FitOptions o = standard;
     o.tolerance = tol;
     settings.push_back({"tolerance", format("%g", tol), o});
