@@ -221,7 +221,7 @@ EmStatistics e_step_direct(const DistributionGrid& grid, const Eigen::MatrixXd& 
 }
 
 EmState m_step(const EmStatistics& s, const EmState& previous, double prior_weight,
-               bool printed_appendix_update) {
+               bool printed_appendix_update, double min_a_spacing, double min_b_spacing) {
   EmState next = previous;
   const int m_count = previous.u.size();
   const int n_count = previous.v.size();
@@ -247,7 +247,7 @@ EmState m_step(const EmStatistics& s, const EmState& previous, double prior_weig
   }
   const double nu = s.second_a.sum() - 2.0 * gamma * s.first_a.sum() + gamma * gamma * w;
   next.u.offset = gamma;
-  next.u.spacing = std::max(spacing_root(w, mu, nu), kMinSpacing);
+  next.u.spacing = std::max({spacing_root(w, mu, nu), kMinSpacing, min_a_spacing});
   // Lambda with the current sigma, then sigma with the new Lambda.
   const double sigma = previous.v.spacing;
   double lambda_offset = (s.first_b.sum() - sigma * index_n.dot(s.s_b)) / w;
@@ -259,7 +259,7 @@ EmState m_step(const EmStatistics& s, const EmState& previous, double prior_weig
   }
   const double eta = s.second_b.sum() - 2.0 * lambda_offset * s.first_b.sum() +
                      lambda_offset * lambda_offset * w;
-  double new_sigma = std::max(spacing_root(w, xi, eta), kMinSpacing);
+  double new_sigma = std::max({spacing_root(w, xi, eta), kMinSpacing, min_b_spacing});
   if (previous.v.period > 0.0) {
     // Wider than the period, a wrapped component is flat: nothing is gained, so stop there.
     new_sigma = std::min(new_sigma, previous.v.period);
@@ -329,27 +329,36 @@ EmReport run_em(const ObservedDistribution& d, EmState& state, const EmSettings&
     if (settings.impute_missing) impute(observed_mass, d.observed, areas, mixture_on_grid(grid, state), &mass);
     const EmStatistics stats = settings.direct_reference ? e_step_direct(grid, mass, state)
                                                          : e_step(grid, mass, state);
-    EmState next = m_step(stats, state, settings.prior_weight, settings.printed_appendix_update);
+    EmState next = m_step(stats, state, settings.prior_weight, settings.printed_appendix_update,
+                          settings.min_a_spacing, settings.min_b_spacing);
     if (!state_is_finite(next) || !(next.rho_s > 0.0)) {
       report.failed = true;
       report.reason = "EM produced non-finite parameters at inner iteration " + std::to_string(it);
       return report;
     }
-    state = next;
     double objective = 0.0;
     if (settings.impute_missing) {
-      const Eigen::MatrixXd f = mixture_on_grid(grid, state);
+      const Eigen::MatrixXd f = mixture_on_grid(grid, next);
       const double p_obs = impute(observed_mass, d.observed, areas, f, nullptr);
-      objective = map_objective(grid, observed_mass, state, settings.prior_weight) -
+      objective = map_objective(grid, observed_mass, next, settings.prior_weight) -
                   std::log(std::max(p_obs, kMinDensity));
     } else {
-      objective = map_objective(grid, observed_mass, state, settings.prior_weight);
+      objective = map_objective(grid, observed_mass, next, settings.prior_weight);
     }
     if (!std::isfinite(objective)) {
       report.failed = true;
       report.reason = "EM objective became non-finite at inner iteration " + std::to_string(it);
       return report;
     }
+    // With imputation the M-step maximises the completed-data objective of continuous
+    // Gaussians, not exactly the truncated grid likelihood, so near convergence a step can lower
+    // the latter by a hair (also rounding with fixed d). Such a step is not taken: the run stops
+    // at the best state, and the reported objective never falls.
+    if (it > 1 && objective < previous) {
+      report.converged = true;
+      break;
+    }
+    state = next;
     report.objective_trace.push_back(objective);
     report.iterations = it;
     if (on_iteration && !on_iteration(it, objective)) {

@@ -48,6 +48,10 @@ struct EmSettings {
   bool impute_missing = false;
   bool printed_appendix_update = false;
   bool direct_reference = false;  ///< use em_iteration_direct (benchmarks/tests only)
+  /// Floors of tau and sigma (0 = only the numerical floor 1e-6). The fitter sets half the
+  /// finest cell of each axis: the binned d cannot resolve a narrower component.
+  double min_a_spacing = 0.0;
+  double min_b_spacing = 0.0;
 };
 
 /// Outcome of one inner EM run.
@@ -97,7 +101,8 @@ EmStatistics e_step_direct(const DistributionGrid& grid, const Eigen::MatrixXd& 
 /// [1e-6, ...] and sigma <= period for a periodic axis (both keep each step monotone because
 /// the conditional objective is unimodal in tau and sigma).
 EmState m_step(const EmStatistics& statistics, const EmState& previous, double prior_weight,
-               bool printed_appendix_update);
+               bool printed_appendix_update, double min_a_spacing = 0.0,
+               double min_b_spacing = 0.0);
 
 /// One full iteration: e_step (or e_step_direct) then m_step, for fixed masses.
 EmState em_iteration(const DistributionGrid& grid, const Eigen::MatrixXd& mass,

@@ -116,6 +116,18 @@ double principal_axis(const ObservedDistribution& d) {
   return 0.5 * std::atan2(2.0 * sxy, sxx - syy);
 }
 
+/// True when the cells at or above half the peak of d span at most 2 cells along an axis
+/// through the peak: the lobe is not resolved by the grid.
+bool peak_is_unresolved(const ObservedDistribution& d) {
+  Eigen::Index pi = 0, pj = 0;
+  const double peak = d.value.maxCoeff(&pi, &pj);
+  if (!(peak > 0.0)) return false;
+  int along_a = 0, along_b = 0;
+  for (Eigen::Index i = 0; i < d.value.rows(); ++i) along_a += d.value(i, pj) >= 0.5 * peak ? 1 : 0;
+  for (Eigen::Index j = 0; j < d.value.cols(); ++j) along_b += d.value(pi, j) >= 0.5 * peak ? 1 : 0;
+  return along_a <= 2 || along_b <= 2;
+}
+
 std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
   static const char* names[] = {"r", "g", "b"};
   std::ostringstream out;
@@ -204,6 +216,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
 
     bool converged = false;
     bool rotated = false;  // slope form: phi0 found from the first binning
+    bool resolution_noted = false;
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     for (int outer = 1; outer <= opt.max_outer_iterations; ++outer) {
       diag.outer_iterations = outer;
@@ -231,6 +244,16 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         // gaps first so only the real hole is empty (em / both impute them from the model).
         if (opt.missing_mode == MissingMode::prior) d = fill_interior_gaps(d, kGapRadius);
         distributions.push_back(std::move(d));
+      }
+      if (!resolution_noted) {
+        for (const ObservedDistribution& d : distributions) {
+          if (peak_is_unresolved(d)) {
+            diag.notes.push_back("the observed lobe is at most 2 cells of d wide (resolution limit of "
+                                 "the grid); raise --theta-bins / --phi-bins or expect a wider lobe");
+            resolution_noted = true;
+            break;
+          }
+        }
       }
       if (outer == 1 && opt.density_form != DensityForm::separable && !rotated) {
         rotated = true;
@@ -262,7 +285,16 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
           continue;
         }
         any_signal = true;
+        // Half the finest cell: a narrower component is below what d can resolve.
+        settings.min_a_spacing = 0.5 * *std::min_element(grid.a_widths.begin(), grid.a_widths.end());
+        settings.min_b_spacing = 0.5 * *std::min_element(grid.b_widths.begin(), grid.b_widths.end());
         if (outer == 1) states[l] = best_initial_em_state(d, opt.m_components, opt.n_components, settings);
+        if (outer == 1) {
+          for (EmState* s : {&states[l]}) {
+            s->u.spacing = std::max(s->u.spacing, settings.min_a_spacing);
+            s->v.spacing = std::max(s->v.spacing, settings.min_b_spacing);
+          }
+        }
         const EmReport em = run_em(d, states[l], settings, [&](int inner, double objective) {
           report("em", outer, inner, objective,
                  (outer - 1.0 + static_cast<double>(inner) / opt.max_inner_iterations) /
@@ -335,6 +367,17 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       if (!any_signal) {
         converged = true;
         break;
+      }
+    }
+    for (std::size_t l = 0; l < params.lobes.size(); ++l) {
+      const DensityParameters& lobe = params.lobes[l];
+      if (!(lobe.rho_s > 0.0)) continue;
+      // The floors of EM (see EmSettings) are active: the lobe is as narrow as the grid allows.
+      if (lobe.u.spacing <= settings.min_a_spacing * (1.0 + 1e-9) ||
+          lobe.v.spacing <= settings.min_b_spacing * (1.0 + 1e-9)) {
+        diag.notes.push_back("lobe " + std::to_string(l) +
+                             " is at the resolution limit of d (a spacing equals half the finest "
+                             "cell); raise --theta-bins / --phi-bins for a sharper lobe");
       }
     }
     for (int c = 0; c < 3; ++c) {
