@@ -25,10 +25,29 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
   for (const DensityParameters& lobe : parameters.lobes) {
     densities_.emplace_back(lobe);
     tables_.emplace_back(densities_.back(), resolution);
+    u_lookups_.emplace_back(densities_.back().u());
+    v_lookups_.emplace_back(densities_.back().v());
   }
   if (shadowing_mode_ == ShadowingEvaluation::direct) {
     direct_nodes_ = hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
   }
+}
+
+double FittedBrdf::density_value(int lobe, const Vec3& h) const {
+  if (shadowing_mode_ == ShadowingEvaluation::direct) return densities_[lobe].evaluate(h);
+  const DensityParameters& p = densities_[lobe].parameters();
+  // The same horizon guard as MicrofacetDensity::evaluate.
+  if (h.z < 1e-3) return 0.0;
+  if (p.form == DensityForm::separable) {
+    const Spherical s = spherical_from_direction(h);
+    return p.rho_s * u_lookups_[lobe](s.theta) * v_lookups_[lobe](s.phi);
+  }
+  if (p.form == DensityForm::projected_disk) {
+    const SlopeCoordinates xy = disk_coordinates(h, p.phi0);
+    return p.rho_s * u_lookups_[lobe](xy.x) * v_lookups_[lobe](xy.y);
+  }
+  const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
+  return p.rho_s * u_lookups_[lobe](xy.x) * v_lookups_[lobe](xy.y) / (h.z * h.z * h.z);
 }
 
 double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h) const {
@@ -46,7 +65,7 @@ double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const V
     g1 = std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k1), table.floor());
     g2 = std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k2), table.floor());
   }
-  const double p = densities_[lobe].evaluate(h);
+  const double p = density_value(lobe, h);
   const double value = p * mean_cosine / (4.0 * g1 * g2);
   // Guard: a pathological density could still overflow; the BRDF must stay finite.
   return std::isfinite(value) && value > 0.0 ? value : 0.0;

@@ -22,7 +22,7 @@ namespace brdfmap {
 
 /// How FittedBrdf obtains g(k).
 enum class ShadowingEvaluation {
-  table,   ///< tabulated over (theta_k, phi_k), bilinear (fast; the default)
+  table,   ///< g tabulated over (theta_k, phi_k), u and v tabulated (fast; the default)
   direct,  ///< quadrature on every call (slow; the reference for tests and benchmarks)
 };
 
@@ -55,6 +55,10 @@ class FittedBrdf : public BrdfFunction {
   std::vector<MicrofacetDensity> densities_;
   std::vector<ShadowingTable> tables_;
   std::vector<QuadratureNode> direct_nodes_;
+  /// Tabulated u and v per lobe (table mode): p(h) in a few look-ups instead of M + N exps.
+  std::vector<MixtureLookup> u_lookups_, v_lookups_;
+
+  double density_value(int lobe, const Vec3& h) const;
 };
 
 }  // namespace brdfmap
