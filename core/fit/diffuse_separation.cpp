@@ -30,7 +30,10 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
     const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i);
     const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
     if (k1.z <= 0.0 || k2.z <= 0.0) continue;
-    is_far[i] = half_vector(k1, k2).z <= cos_limit ? 1 : 0;
+    // Far from the peak, and neither direction grazing: there Fresnel and the 1/(g g) factor
+    // lift even a lobe's tail above the diffuse level.
+    const bool grazing = std::min(k1.z, k2.z) < settings.min_cos_theta;
+    is_far[i] = half_vector(k1, k2).z <= cos_limit && !grazing ? 1 : 0;
   }
   for (int c = 0; c < 3; ++c) {
     std::vector<double> far, all;

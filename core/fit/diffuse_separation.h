@@ -1,7 +1,8 @@
 // Diffuse/specular separation (METHOD.md section 1: "the paper separates rho_d first").
 //
 // Method (documented in the README): per channel, rho_d = pi * (the 10th percentile of the
-// observed values among samples whose half vector is at least 40 degrees from the normal),
+// observed values among samples whose half vector is at least 40 degrees from the normal and
+// whose directions are both within 60 degrees of it),
 // clamped to >= 0. Far from the mirror direction a glossy lobe is small, and a low percentile
 // is robust to the lobe's remaining tail, to noise and to detector negatives; holes simply do
 // not enter. When fewer than 64 samples qualify, all observed samples are used. The fitter
@@ -18,6 +19,7 @@ struct DiffuseSeparationSettings {
   double min_theta_h = 0.6981317007977318;  ///< 40 degrees: samples closer to n are skipped
   double percentile = 0.1;                  ///< which order statistic of pi * f is taken
   int min_samples = 64;                     ///< fewer qualifying samples: use all of them
+  double min_cos_theta = 0.5;               ///< skip samples with theta_i or theta_o > 60 deg
 };
 
 /// Robust initial rho_d per channel (see the file comment). Never negative; 0 for an empty table.
