@@ -80,9 +80,13 @@ cleanup() {
 }
 trap cleanup EXIT
 podman volume create "$volume" > /dev/null
+# Host network (STACK.md): the port and the loopback address come from the environment, so
+# the image's HEALTHCHECK (which reads BRDFMAP_PORT) probes the same port.
 run_container() {
-  podman run -d --name "$name" --network=host -v "$volume:/var/lib/brdfmap" \
-    -e BRDFMAP_TOKEN="$token" -e BRDFMAP_WORKERS=2 "$image" --host 127.0.0.1 --port "$port" > /dev/null
+  # --health-interval disable: no systemd timer here; the check is run by hand below.
+  podman run -d --name "$name" --network=host --health-interval disable -v "$volume:/var/lib/brdfmap" \
+    -e BRDFMAP_HOST=127.0.0.1 -e BRDFMAP_PORT="$port" -e BRDFMAP_TOKEN="$token" \
+    -e BRDFMAP_WORKERS=2 "$image" > /dev/null
 }
 wait_ready() {
   for _ in $(seq 1 300); do

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <fstream>
+#include <thread>
 
 #include "service_harness.h"
 
@@ -91,6 +92,36 @@ TEST_CASE("process: SIGTERM keeps queued jobs for the next start", "[process]") 
   REQUIRE(table);
   CHECK(table->status == 409);
   CHECK(table->get_header_value("Content-Type") == "application/problem+json");
+}
+
+TEST_CASE("process: SIGTERM lets a request in flight finish with an answer", "[process]") {
+  TempDir dir("brdfmapd-inflight");
+  Daemon daemon(dir.path() + "/var", {"--workers", "0"});
+  int waiting_status = 0;
+  std::string waiting_body;
+  std::thread request([&] {
+    auto client = make_client(daemon.port());
+    // With no worker the fit never finishes: the request waits until the stop releases it.
+    const auto res = client->Post((std::string("/v1/fits?") + kFastFit).c_str(),
+                                  {{"Prefer", "wait=30"}}, synthetic_csv(14), "text/csv");
+    if (res) {
+      waiting_status = res->status;
+      waiting_body = res->body;
+    }
+  });
+  // Let the upload arrive and start waiting before the signal.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (make_client(daemon.port())->Get("/v1/fits")->body.find("\"queued\"") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto before = std::chrono::steady_clock::now();
+  CHECK(daemon.terminate() == 0);
+  request.join();
+  REQUIRE(waiting_status == 202);
+  CHECK(json::parse(waiting_body).at("status") == "queued");
+  // The stop did not sit out the 30 s wait.
+  CHECK(std::chrono::steady_clock::now() - before < std::chrono::seconds(20));
 }
 
 TEST_CASE("process: a full queue answers 503 with Retry-After, never a hang", "[process]") {
