@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <set>
+#include <sstream>
 
 #include "daemon/problem.h"
 
@@ -150,5 +151,37 @@ std::string media_type(const httplib::Request& req) {
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return type;
 }
+
+static bool is_fit_id(const std::string& id) {
+  return id.size() == 16 && id.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
+std::string path_fit_id(const httplib::Request& req) {
+  const std::string id = req.matches.size() > 1 ? std::string(req.matches[1]) : std::string();
+  if (!is_fit_id(id)) {
+    throw ApiError(404, "not-found",
+                   "no fit with id '" + id.substr(0, 40) + "' (ids are 16 hex digits)");
+  }
+  return id;
+}
+
+
+std::string trim(const std::string& text) {
+  std::size_t begin = 0, end = text.size();
+  while (begin < end && std::isspace(static_cast<unsigned char>(text[begin]))) ++begin;
+  while (end > begin && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
+  return text.substr(begin, end - begin);
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, separator)) parts.push_back(part);
+  if (!text.empty() && text.back() == separator) parts.emplace_back();
+  return parts;
+}
+
+/// `Prefer: wait=N` (RFC 7240): seconds to wait, 0 when absent; capped at 60.
 
 }  // namespace brdfmap::service

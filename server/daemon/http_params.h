@@ -38,6 +38,15 @@ std::vector<std::string> query_values(const httplib::Request& req, const std::st
 /// The media type of Content-Type without parameters, lower case ("text/csv").
 std::string media_type(const httplib::Request& req);
 
+/// The {id} of a /v1/fits/{id}... path (16 lowercase hex digits); ApiError 404 otherwise.
+std::string path_fit_id(const httplib::Request& req);
+
+/// Text without leading and trailing white space.
+std::string trim(const std::string& text);
+
+/// Fields of `text` separated by `separator` (an empty trailing field is kept).
+std::vector<std::string> split(const std::string& text, char separator);
+
 /// Parses a number from text (whole string, finite); false when it is not one.
 bool parse_finite(const std::string& text, double* value);
 

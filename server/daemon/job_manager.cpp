@@ -78,7 +78,20 @@ JobManager::Submitted JobManager::submit(JobRecord record, const std::string& up
   record.status = JobStatus::queued;
   record.created_at = now_rfc3339();
   // The acknowledgement point: once job.json is durable the job survives any crash.
-  store_.create(record, upload);
+  try {
+    store_.create(record, upload);
+  } catch (const std::runtime_error&) {
+    // Why 507: a full (or read-only) data directory is the server's storage, not the client's
+    // request; the half-written folder goes (nothing was acknowledged) and stored jobs stay.
+    try {
+      store_.remove(record.id);
+    } catch (const std::exception&) {
+    }
+    throw ApiError(507, "insufficient-storage",
+                   "the data directory cannot store the upload (disk full or not writable); "
+                   "nothing was accepted, retry later",
+                   {{"Retry-After", "60"}});
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   jobs_[record.id] = Job{record, std::nullopt, false};
   if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
