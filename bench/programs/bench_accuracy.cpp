@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
                        brdfmap_fit_function(o)});
   }
   for (MissingMode mode : {MissingMode::prior, MissingMode::em, MissingMode::both}) {
-    for (DensityForm form : {DensityForm::separable, DensityForm::slope_space}) {
+    for (DensityForm form :
+         {DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk}) {
       FitOptions o = defaults;
       o.missing_mode = mode;
       o.density_form = form;

@@ -288,8 +288,10 @@ int main(int argc, char** argv) {
     out += "### Fit time and peak memory vs sample count\n\n";
     out += "Satin material, `standard` options, scattered direction pairs with theta <= 75 deg, "
            "one fit per child process pinned to one core (single runs: each is long and they "
-           "form a series). Peak RSS is the child's ru_maxrss and includes the table itself "
-           "(a BrdfSample is 64 bytes).\n\n";
+           "form a series). Peak RSS is the child's ru_maxrss; it includes the table itself "
+           "(a BrdfSample is 64 bytes) and about 130 MiB of the bench process's own start-up "
+           "footprint (shared libraries, OpenImageIO among them for the plots): compare the "
+           "growth, not the first row.\n\n";
     out += f_table.str() + "\n";
     if (!failures.empty()) out += "Not measured:" + failures + "\n\n";
     if (n_pairs.size() >= 2) {

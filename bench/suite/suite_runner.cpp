@@ -76,7 +76,7 @@ long brdfmap_parameter_count(const FitParameters& parameters) {
   long count = 6;
   for (const DensityParameters& lobe : parameters.lobes) {
     count += static_cast<long>(lobe.u.weights.size() + lobe.v.weights.size()) + 5;
-    if (lobe.form == DensityForm::slope_space) count += 1;
+    if (lobe.form != DensityForm::separable) count += 1;  // phi0 of the rotated forms
   }
   return count;
 }

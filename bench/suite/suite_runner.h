@@ -65,7 +65,7 @@ MethodResult run_method(const std::string& name, const FitFunction& fit,
 FitFunction brdfmap_fit_function(const FitOptions& options);
 
 /// Number of stored parameters of a brdfmap fit: rho_d and R_s per channel, and per lobe
-/// the M + N mixture weights, two offsets, two spacings, rho_s (and phi0 in slope space).
+/// the M + N mixture weights, two offsets, two spacings, rho_s (and phi0 of a rotated form).
 long brdfmap_parameter_count(const FitParameters& parameters);
 
 }  // namespace brdfmap::bench
