@@ -170,9 +170,12 @@ TEST_CASE("faults: kill -9 at random points during 100 fits loses and duplicates
   // Restart once more and check every accepted job, by id and by name.
   daemon = std::make_unique<DaemonProcess>(data_dir.string(), args, (dir / "daemon.log").string());
   client.port = daemon->port();
+  // Count submissions by name in the store itself (every job folder's job.json).
   std::map<std::string, int> name_count;
-  for (const auto& job : json::parse(client.get("/v1/fits?limit=1000")->body).at("fits")) {
-    ++name_count[job.at("source").at("name").get<std::string>()];
+  for (const auto& entry : std::filesystem::directory_iterator(data_dir / "jobs")) {
+    const auto record = entry.path() / "job.json";
+    if (!std::filesystem::exists(record)) continue;
+    ++name_count[json::parse(slurp(record)).at("source_name").get<std::string>()];
   }
   int reran = 0;
   for (const auto& [id, t] : accepted) {
@@ -259,7 +262,7 @@ TEST_CASE("faults: a full disk refuses uploads clearly and damages nothing store
     REQUIRE((refusal->status == 507 || refusal->status == 503));
     REQUIRE(refusal->get_header_value("Content-Type").find("application/problem+json") == 0);
     const json problem = json::parse(refusal->body);
-    REQUIRE(problem.at("detail").get<std::string>().find("storage") != std::string::npos);
+    REQUIRE(problem.at("detail").get<std::string>().find("disk full") != std::string::npos);
     REQUIRE(accepted >= 1);
 
     // Nothing already stored changed; the first fit is still served whole.
