@@ -16,16 +16,12 @@
 #include "model/reconstruct_table.h"
 #include "render/distribution_view.h"
 #include "render/sphere_renderer.h"
-
 #include "image/plots.h"
 #include "json/fit_json.h"
 #include "json/table_io.h"
 #include "table/table_interpolator.h"
 
 namespace brdfmap::service {
-namespace {
-
-}  // namespace
 
 const std::vector<std::string>& fit_option_names() {
   static const std::vector<std::string> names = [] {
