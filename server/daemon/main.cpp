@@ -2,6 +2,7 @@
 // parses the configuration, binds, and turns SIGTERM / SIGINT into a graceful stop.
 #include <pthread.h>
 #include <signal.h>
+#include <sys/socket.h>
 
 #include <cstdio>
 #include <iostream>
@@ -48,12 +49,25 @@ int main(int argc, char** argv) {
     Service service(config, logger);
     httplib::Server server;
     service.setup(server);
+    // Why: cpp-httplib 0.11.4 listens with a backlog of 5, compiled into Debian's library, so a
+    // burst of a few dozen clients overflows the accept queue and the kernel drops their SYNs
+    // (they retry after a second). Remember the listening socket and listen again on it with a
+    // deeper queue once it is bound; Linux applies the new backlog to the same socket.
+    socket_t listen_socket = -1;
+    server.set_socket_options([&listen_socket](socket_t sock) {
+      httplib::default_socket_options(sock);
+      listen_socket = sock;
+    });
     int port = config.port;
     if (port == 0) {
       port = server.bind_to_any_port(config.host);
       if (port <= 0) throw std::runtime_error("cannot bind " + config.host + " on any port");
     } else if (!server.bind_to_port(config.host, port)) {
       throw std::runtime_error("cannot bind " + config.host + ":" + std::to_string(port));
+    }
+    constexpr int kListenBacklog = 1024;
+    if (listen_socket >= 0 && ::listen(listen_socket, kListenBacklog) != 0) {
+      logger->warn("could not deepen the listen queue to {}", kListenBacklog);
     }
     service.start();
     logger->info("listening on http://{}:{} (data dir {}, token {})", config.host, port,
