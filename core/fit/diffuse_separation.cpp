@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace brdfmap {
@@ -35,16 +36,70 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
     const bool grazing = std::min(k1.z, k2.z) < settings.min_cos_theta;
     is_far[i] = half_vector(k1, k2).z <= cos_limit && !grazing ? 1 : 0;
   }
+  // Group the far samples by their half vector (theta_h, phi_h cell): a lobe's tail is nearly
+  // constant within a group, while zero-mean noise averages out. Why: a low percentile of the
+  // raw samples picks the most negative noise draws, so with additive/multiplicative noise it
+  // under-estimates rho_d by ~1.3 noise sigmas; the specular residual then gets a positive floor
+  // over the whole hemisphere, which EM turns into a broad, heavy tail of the lobe.
+  const double theta_h_step = settings.group_theta_h;
+  const int phi_groups = std::max(1, settings.group_phi_count);
+  std::vector<int> group(table.samples.size(), -1);
+  int group_count = 0;
+  if (theta_h_step > 0.0) {
+    const int theta_groups = static_cast<int>(std::ceil(kHalfPi / theta_h_step)) + 1;
+    group_count = theta_groups * phi_groups;
+    for (std::size_t i = 0; i < table.samples.size(); ++i) {
+      if (is_far[i] != 1) continue;
+      const BrdfSample& s = table.samples[i];
+      const Spherical h = spherical_from_direction(
+          half_vector(direction_from_spherical(s.theta_i, s.phi_i), direction_from_spherical(s.theta_o, s.phi_o)));
+      const int a = std::clamp(static_cast<int>(h.theta / theta_h_step), 0, theta_groups - 1);
+      const int b = std::clamp(static_cast<int>(wrap_angle(h.phi) / kTwoPi * phi_groups), 0, phi_groups - 1);
+      group[i] = a * phi_groups + b;
+    }
+  }
   for (int c = 0; c < 3; ++c) {
     std::vector<double> far, all;
+    std::vector<std::vector<double>> members(static_cast<std::size_t>(group_count));
     for (std::size_t i = 0; i < table.samples.size(); ++i) {
       const double value = table.samples[i].value[c];
       if (is_far[i] < 0 || !std::isfinite(value)) continue;
       all.push_back(kPi * value);
       if (is_far[i] == 1) far.push_back(kPi * value);
+      if (group[i] >= 0) members[static_cast<std::size_t>(group[i])].push_back(kPi * value);
     }
-    std::vector<double>& pool =
-        static_cast<int>(far.size()) >= settings.min_samples ? far : all;
+    // Each group's mean, taken relative to its first member so that a noise-free constant group
+    // gives exactly its value (a plain mean's rounding could leave a tiny positive residual
+    // everywhere, which EM would fit as a lobe). The percentile is then taken over the groups
+    // weighted by their sizes: small, noisy groups count little, and duplicated samples change
+    // nothing.
+    std::vector<std::pair<double, double>> group_means;  // (mean, samples)
+    double total = 0.0;
+    for (const std::vector<double>& group_values : members) {
+      if (static_cast<int>(group_values.size()) < settings.min_group_size) continue;
+      double offset_sum = 0.0;
+      for (double v : group_values) offset_sum += v - group_values.front();
+      const double n = static_cast<double>(group_values.size());
+      group_means.emplace_back(group_values.front() + offset_sum / n, n);
+      total += n;
+    }
+    if (static_cast<int>(group_means.size()) >= settings.min_groups) {
+      std::sort(group_means.begin(), group_means.end());
+      double cumulative = 0.0;
+      double value = group_means.back().first;
+      for (const auto& [mean, n] : group_means) {
+        cumulative += n;
+        if (cumulative >= settings.percentile * total) {
+          value = mean;
+          break;
+        }
+      }
+      // Negative percentiles (noisy dark samples) mean "no measurable diffuse part".
+      rho_d[c] = std::max(0.0, value);
+      continue;
+    }
+    std::vector<double>& pool = static_cast<int>(far.size()) >= settings.min_samples ? far
+                                                                                       : all;
     // Negative percentiles (noisy dark samples) mean "no measurable diffuse part".
     rho_d[c] = std::max(0.0, percentile_of(pool, settings.percentile));
   }

@@ -2,7 +2,8 @@
 //
 // Method (documented in the README): per channel, rho_d = pi * (the 10th percentile of the
 // observed values among samples whose half vector is at least 40 degrees from the normal and
-// whose directions are both within 60 degrees of it),
+// whose directions are both within 60 degrees of it; those samples are first averaged within
+// groups of similar half vector, so that zero-mean noise does not bias the percentile low),
 // clamped to >= 0. Far from the mirror direction a glossy lobe is small, and a low percentile
 // is robust to the lobe's remaining tail, to noise and to detector negatives; holes simply do
 // not enter. When fewer than 64 samples qualify, all observed samples are used. The fitter
@@ -20,6 +21,12 @@ struct DiffuseSeparationSettings {
   double percentile = 0.1;                  ///< which order statistic of pi * f is taken
   int min_samples = 64;                     ///< fewer qualifying samples: use all of them
   double min_cos_theta = 0.5;               ///< skip samples with theta_i or theta_o > 60 deg
+  /// theta_h width (radians, 5 deg) of the half-vector groups whose mean values enter the
+  /// percentile (weighted by group size) instead of the raw samples (noise averages out); <= 0: off.
+  double group_theta_h = 0.08726646259971647;
+  int group_phi_count = 12;   ///< phi_h groups over the full circle (30 deg each)
+  int min_group_size = 1;     ///< smaller groups are left out
+  int min_groups = 16;        ///< fewer usable groups: percentile of the raw far samples
 };
 
 /// Robust initial rho_d per channel (see the file comment). Never negative; 0 for an empty table.

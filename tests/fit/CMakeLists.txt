@@ -1,5 +1,6 @@
 # Tests of the reconstruction (core/fit, core/model, server/json/fit_json).
 brdfmap_add_test(test_fit
   SOURCES test_em.cpp test_density.cpp test_recovery.cpp test_ggx_accuracy.cpp test_fit_status.cpp
+    test_noisy_diffuse.cpp
   LIBS brdfmap_core)
 brdfmap_add_test(test_fit_json SOURCES test_fit_json.cpp LIBS brdfmap_json)
