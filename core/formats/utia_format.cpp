@@ -136,6 +136,12 @@ BrdfTable read_utia_table(std::string_view data, const std::string& source_name,
               ++negative_values;
             }
             s.value[channel] = decode(stored, encoding);
+            // Why: a finite stored value can still overflow when decoded (sRGB raises to 2.4).
+            if (!std::isnan(stored) && !std::isfinite(s.value[channel])) {
+              throw FormatError(source_name + ": byte offset " + std::to_string(offset) +
+                                ": value " + std::to_string(stored) + " is infinite once decoded as " +
+                                to_string(encoding) + ", expected a value the encoding maps to a finite number");
+            }
           }
           // One NaN channel makes the sample missing: BrdfSample has one missing flag.
           if (s.missing) s.value = {nan, nan, nan};
