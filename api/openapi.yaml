@@ -163,6 +163,14 @@ paths:
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Busy'}
+        '507':
+          description: The data directory is full; the upload was not stored (nothing already stored is touched). Retry after freeing space.
+          headers:
+            Retry-After:
+              schema: {type: integer, example: 60}
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
         default: {$ref: '#/components/responses/Problem'}
     get:
       tags: [fits]
