@@ -24,6 +24,12 @@ if(BRDFMAP_SANITIZE)
   target_compile_options(brdfmap_warnings INTERFACE -fsanitize=address,undefined
                                                     -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(brdfmap_warnings INTERFACE -fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # Why: GCC 12 with -fsanitize reports -Wmaybe-uninitialized inside libstdc++'s <regex>
+    # (std::__detail::_StateT, pulled in by httplib.h); the warning is a known false positive
+    # of the instrumented build and is not raised by the Release build, which keeps it.
+    target_compile_options(brdfmap_warnings INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
