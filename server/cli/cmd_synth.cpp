@@ -140,9 +140,9 @@ std::uint64_t parse_seed(const ParsedArgs& args) {
 
 }  // namespace
 
-/// HOOK for further model families: builds the BrdfFunction named by --model from the parsed
-/// arguments. The fitted-model family ("as", the semi-parametric Ashikhmin-Shirley model) is
-/// to be added here by its owner, with its options in synth_model_option_specs(). Throws
+/// Builds the BrdfFunction named by --model from the parsed arguments: the analytic models and
+/// the fitted-model family ("as", the semi-parametric Ashikhmin-Shirley model read from
+/// --fit FIT.json). A new family goes here, its options in synth_model_option_specs(). Throws
 /// UsageError for an unknown model or options that do not apply to it, InvalidArgument for
 /// parameter values outside a model's domain.
 std::unique_ptr<BrdfFunction> make_synth_model(const std::string& model, const ParsedArgs& args) {
