@@ -88,8 +88,26 @@ paths:
           schema: {type: string, enum: [metal, dielectric, auto], default: auto}
         - name: density
           in: query
-          description: Microfacet density family (names and default as in the README fit section).
-          schema: {type: string}
+          description: |
+            Microfacet density family (README, section fit): `elliptical` (the default; an
+            elliptical radial profile, exactly GGX for one profile, with fitted axes alpha_x,
+            alpha_y), `disk`, `separable` (the paper's form) or `slope`.
+          schema: {type: string, enum: [elliptical, disk, separable, slope], default: elliptical}
+        - name: amplitude
+          in: query
+          description: |
+            How the specular amplitude F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,
+            c = k1.h, is fitted per channel: `free` (both >= 0), `bounded` (also
+            fresnel_r0 + fresnel_rise <= 1, so F never exceeds 1), `schlick` (the paper:
+            fresnel_rise = 1 - fresnel_r0, R_s from the candidate grid).
+          schema: {type: string, enum: [free, bounded, schlick], default: free}
+        - name: isotropy
+          in: query
+          description: |
+            Whether the density may differ between azimuths: `auto` (decided from the data;
+            the result's diagnostics.isotropic and isotropy_reason say what was decided),
+            `isotropic` (rotation invariant about the normal), `anisotropic`.
+          schema: {type: string, enum: [auto, isotropic, anisotropic], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
@@ -626,12 +644,195 @@ components:
           type: string
           description: Why the fit failed (status failed) or was cancelled.
         result:
-          type: object
-          description: When succeeded (and for a failed fit's diagnostics), the same document as the CLI's fit.json.
-          additionalProperties: true
+          $ref: '#/components/schemas/FitDocument'
         links:
           type: object
           additionalProperties: {type: string}
+
+    FitDocument:
+      type: object
+      description: |
+        When succeeded (and for a failed fit's diagnostics), the same document as the CLI's
+        fit.json (schema `brdfmap.fit/1`, README section fit). Fields marked "added later" are
+        absent from results stored by older versions of the service; readers then take the
+        stated defaults.
+      required: [schema, parameters, options, diagnostics]
+      additionalProperties: false
+      properties:
+        schema: {type: string, enum: [brdfmap.fit/1]}
+        parameters: {$ref: '#/components/schemas/FitParameters'}
+        options: {$ref: '#/components/schemas/FitOptions'}
+        diagnostics: {$ref: '#/components/schemas/FitDiagnostics'}
+
+    FitParameters:
+      type: object
+      description: 'The fitted BRDF: f = rho_d / pi + the specular lobe, per channel (METHOD.md eq. 1).'
+      required: [rho_d, fresnel_r0, lobes]
+      additionalProperties: false
+      properties:
+        rho_d:
+          type: array
+          description: Diffuse albedo per channel (r, g, b).
+          minItems: 3
+          maxItems: 3
+          items: {type: number}
+        fresnel_r0:
+          type: array
+          description: 'Specular amplitude at normal incidence per channel (r, g, b): F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5, c = k1.h.'
+          minItems: 3
+          maxItems: 3
+          items: {type: number}
+        fresnel_rise:
+          type: array
+          description: 'Added later. The (1 - c)^5 coefficient of F per channel (r, g, b); Schlick''s form is 1 - fresnel_r0, the value taken when absent.'
+          minItems: 3
+          maxItems: 3
+          items: {type: number}
+        lobes:
+          type: array
+          description: One density shared by all channels, or three (one per channel).
+          minItems: 1
+          maxItems: 3
+          items: {$ref: '#/components/schemas/DensityLobe'}
+
+    DensityLobe:
+      type: object
+      description: One microfacet density p(h) (README section fit, density forms).
+      required: [form, rho_s, phi0, u, v]
+      additionalProperties: false
+      properties:
+        form: {type: string, enum: [elliptical, disk, separable, slope]}
+        rho_s: {type: number, minimum: 0}
+        phi0: {type: number, description: 'Rotation of the density axes about the normal, radians (unused by separable).'}
+        alpha_x: {type: number, description: 'Added later. elliptical: slope scale along the rotated x axis (1 when absent).'}
+        alpha_y: {type: number, description: 'Added later. elliptical: slope scale along the rotated y axis (1 when absent).'}
+        u: {$ref: '#/components/schemas/Mixture'}
+        v: {$ref: '#/components/schemas/Mixture'}
+
+    Mixture:
+      type: object
+      description: 'A constrained Gaussian mixture: component k (1-based) has mean offset + spacing k and standard deviation spacing.'
+      required: [weights, offset, spacing, period]
+      additionalProperties: false
+      properties:
+        weights:
+          type: array
+          description: Component weights, >= 0, summing to 1.
+          minItems: 1
+          items: {type: number, minimum: 0}
+        offset: {type: number}
+        spacing: {type: number}
+        period: {type: number, minimum: 0, description: '> 0 for a wrapped (periodic) mixture, radians; 0 otherwise.'}
+
+    FitOptions:
+      type: object
+      description: |
+        The options the fit actually used (preset values resolved); the keys and values of the
+        createFit query parameters, as JSON types (phi_period in degrees).
+      required: [quality, M, N, missing, prior_weight, rs, density, phi_period, per_channel,
+                 printed_appendix_update, theta_bins, phi_bins, max_outer_iterations,
+                 max_inner_iterations, tolerance]
+      additionalProperties: false
+      properties:
+        quality: {type: string, enum: [draft, standard, high]}
+        M: {type: integer}
+        N: {type: integer}
+        missing: {type: string, enum: [prior, em, both]}
+        prior_weight: {type: number, minimum: 0}
+        rs: {type: string, enum: [metal, dielectric, auto]}
+        density: {type: string, enum: [elliptical, disk, separable, slope]}
+        amplitude: {type: string, enum: [free, bounded, schlick], description: 'Added later; absent means schlick (what older versions fitted).'}
+        isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
+        phi_period: {type: number}
+        per_channel: {type: boolean}
+        printed_appendix_update: {type: boolean}
+        theta_bins: {type: integer}
+        phi_bins: {type: integer}
+        max_outer_iterations: {type: integer}
+        max_inner_iterations: {type: integer}
+        tolerance: {type: number, minimum: 0}
+
+    FitDiagnostics:
+      type: object
+      required: [status, reason, outer_iterations, inner_iterations, objective_trace,
+                 timings_seconds, notes, observed_samples, missing_samples]
+      additionalProperties: false
+      properties:
+        status: {type: string, enum: [converged, iteration_cap, failed], description: 'iteration_cap: the outer cap stopped the fit; the result is usable (see quality.still_moving).'}
+        reason: {type: string, description: Why it failed or stopped; empty when converged.}
+        outer_iterations: {type: integer, minimum: 0}
+        inner_iterations: {type: integer, minimum: 0}
+        objective_trace:
+          type: array
+          description: The MAP objective after each inner iteration, all outer iterations concatenated.
+          items: {type: number}
+        timings_seconds:
+          type: object
+          description: Seconds per stage (diffuse, binning, em, shadowing, fresnel, total, ...).
+          additionalProperties: {type: number}
+        notes:
+          type: array
+          items: {type: string}
+        observed_samples: {type: integer, minimum: 0}
+        missing_samples: {type: integer, minimum: 0}
+        isotropic: {type: boolean, description: 'Added later. Whether the fitted density is rotation invariant about the normal (false when absent).'}
+        isotropy_reason: {type: string, description: Added later. Why the density is (an)isotropic.}
+        amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
+        quality: {$ref: '#/components/schemas/FitQuality'}
+
+    FitQuality:
+      type: object
+      description: |
+        Added later. How well the fitted BRDF reproduces the observed samples it was fitted to
+        (observed, finite, both directions above the horizon): relative RMS of cosine-weighted
+        values, sqrt(sum (f^ - f)^2 cos^2 theta_i / sum f^2 cos^2 theta_i), and RMS of
+        log(1 + f^ cos theta_i) - log(1 + f cos theta_i), per channel and over all channels.
+        Comparable across options and presets (the MAP objective is not). When absent (older
+        results), not assessed.
+      required: [assessed, samples, channels, rel_rms_cos, log_rms, worst_region,
+                 last_relative_change, still_moving]
+      additionalProperties: false
+      properties:
+        assessed: {type: boolean, description: 'False when no model was compared (a failed fit); the numbers are then 0.'}
+        samples: {type: integer, minimum: 0, description: Observed samples compared.}
+        channels:
+          type: object
+          required: [r, g, b]
+          additionalProperties: false
+          properties:
+            r: {$ref: '#/components/schemas/ChannelQuality'}
+            g: {$ref: '#/components/schemas/ChannelQuality'}
+            b: {$ref: '#/components/schemas/ChannelQuality'}
+        rel_rms_cos: {type: number, minimum: 0, description: Over all channels.}
+        log_rms: {type: number, minimum: 0, description: Over all channels.}
+        worst_region: {$ref: '#/components/schemas/ResidualRegion'}
+        last_relative_change: {type: number, minimum: 0, description: 'Relative change of the predictions in the last outer iteration (compared with options.tolerance).'}
+        still_moving: {type: boolean, description: 'last_relative_change was above the tolerance when the fit stopped: usable, but more outer iterations could change it.'}
+
+    ChannelQuality:
+      type: object
+      required: [rel_rms_cos, log_rms]
+      additionalProperties: false
+      properties:
+        rel_rms_cos: {type: number, minimum: 0}
+        log_rms: {type: number, minimum: 0}
+
+    ResidualRegion:
+      type: object
+      description: |
+        The theta_i x theta_o cell (15 degrees each way) holding the largest share of the
+        squared cosine-weighted residual; all 0 (samples 0) when the residual is 0 everywhere.
+      required: [theta_i_min_deg, theta_i_max_deg, theta_o_min_deg, theta_o_max_deg, share,
+                 rel_rms_cos, samples]
+      additionalProperties: false
+      properties:
+        theta_i_min_deg: {type: number, minimum: 0, maximum: 90}
+        theta_i_max_deg: {type: number, minimum: 0, maximum: 90}
+        theta_o_min_deg: {type: number, minimum: 0, maximum: 90}
+        theta_o_max_deg: {type: number, minimum: 0, maximum: 90}
+        share: {type: number, minimum: 0, maximum: 1, description: Fraction of the total squared residual inside the cell.}
+        rel_rms_cos: {type: number, minimum: 0, description: Relative RMS inside the cell.}
+        samples: {type: integer, minimum: 0}
 
     TableDocument:
       type: object

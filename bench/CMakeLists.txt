@@ -7,6 +7,7 @@ add_library(brdfmap_bench_common STATIC
   baselines/ggx_baseline.cpp
   baselines/tabulated_ndf_baseline.cpp
   baselines/interpolation_baseline.cpp
+  baselines/nearest_neighbour_baseline.cpp
   common/bench_support.cpp
   suite/material_suite.cpp
   suite/scoring.cpp
@@ -30,6 +31,7 @@ function(brdfmap_add_bench name)
 endfunction()
 
 brdfmap_add_bench(bench_accuracy SOURCES programs/bench_accuracy.cpp)
+brdfmap_add_bench(bench_heldout SOURCES programs/bench_heldout.cpp)
 brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
 brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)
 brdfmap_add_bench(bench_scaling SOURCES programs/bench_scaling.cpp)

@@ -28,8 +28,8 @@ LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
   -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON >/dev/null
-cmake --build "$BUILD" -j2 --target bench_accuracy bench_tradeoff bench_scaling bench_render \
-  bench_service brdfmapd
+cmake --build "$BUILD" -j2 --target bench_accuracy bench_heldout bench_tradeoff bench_scaling \
+  bench_render bench_service brdfmapd
 BUILD_SECONDS=$(( $(date +%s) - START ))
 
 rm -rf "$FRAGMENTS"
@@ -45,11 +45,12 @@ run() {
   echo "   ${SECONDS_OF[$name]} s" >&2
 }
 run bench_accuracy
+run bench_heldout
 run bench_tradeoff
 run bench_scaling
 run bench_render
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
-cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
+cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
 TOTAL=$(( $(date +%s) - START ))
 {
   echo "QUICK='$QUICK'"; echo "TOTAL=$TOTAL"; echo "BUILD_SECONDS=$BUILD_SECONDS"
@@ -61,6 +62,14 @@ TOTAL=$(( $(date +%s) - START ))
 fi
 # shellcheck disable=SC1091
 source "$FRAGMENTS/run.env"
+
+# A run from before bench_heldout existed has no held-out section: assemble without it.
+HELDOUT_MD=()
+HELDOUT_TIME="not run"
+if [[ -f "$FRAGMENTS/heldout.md" ]]; then
+  HELDOUT_MD=("$FRAGMENTS/heldout.md")
+  HELDOUT_TIME="${SECONDS_bench_heldout:-?} s"
+fi
 
 COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
 {
@@ -74,17 +83,19 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
   echo "processes shared the machine; all comparisons are ratios measured in the same run."
   echo
   echo "Runtime: ${TOTAL} s in total (build ${BUILD_SECONDS} s; accuracy ${SECONDS_bench_accuracy} s," \
+       "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
        "renders ${SECONDS_bench_render} s, service ${SECONDS_bench_service} s)."
   echo
   echo "## Goals"
   echo
   grep -h -E '\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured' \
-    "$FRAGMENTS/accuracy.md" "$FRAGMENTS/scaling.md" "$FRAGMENTS/render.md" \
-    "$FRAGMENTS/service.md" | sed -e 's/^- //' -e 's/^/- /'
+    "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
+    "$FRAGMENTS/render.md" "$FRAGMENTS/service.md" | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy tradeoff scaling render service; do
+  for part in accuracy heldout tradeoff scaling render service; do
+    if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     cat "$FRAGMENTS/$part.md"
   done
   echo "## Method notes"

@@ -26,7 +26,10 @@ struct DiffuseSeparationSettings {
   double group_theta_h = 0.08726646259971647;
   int group_phi_count = 12;   ///< phi_h groups over the full circle (30 deg each)
   int min_group_size = 1;     ///< smaller groups are left out
-  int min_groups = 16;        ///< fewer usable groups: percentile of the raw far samples
+  /// Fewer usable groups: percentile of the raw far samples. 4, not more: a goniometer scan
+  /// with a few incidences has only a handful of far half-vector groups, and the raw percentile
+  /// it would fall back to is biased low by about 1.3 noise sigmas.
+  int min_groups = 4;
 };
 
 /// Robust initial rho_d per channel (see the file comment). Never negative; 0 for an empty table.

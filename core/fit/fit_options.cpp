@@ -28,11 +28,13 @@ struct Preset {
 
 Preset preset_of(Quality quality) {
   switch (quality) {
-    case Quality::draft: return {12, 12, 48, 36, 3, 60, 1e-3};
-    case Quality::standard: return {16, 16, 72, 64, 4, 120, 1e-4};
-    case Quality::high: return {24, 24, 128, 96, 8, 400, 1e-5};
+    // Tolerances: a relative change of the predictions a tenth of the typical observed-sample
+    // error (1-3 %) or less no longer changes any figure a user compares.
+    case Quality::draft: return {12, 12, 48, 36, 3, 60, 3e-3};
+    case Quality::standard: return {16, 16, 72, 64, 4, 120, 1e-3};
+    case Quality::high: return {24, 24, 128, 96, 8, 400, 3e-4};
   }
-  return {16, 16, 72, 64, 4, 120, 1e-4};
+  return {16, 16, 72, 64, 4, 120, 1e-3};
 }
 
 }  // namespace
@@ -89,6 +91,7 @@ const char* to_string(DensityForm form) {
     case DensityForm::separable: return "separable";
     case DensityForm::slope_space: return "slope";
     case DensityForm::projected_disk: return "disk";
+    case DensityForm::elliptical: return "elliptical";
   }
   return "?";
 }
@@ -123,7 +126,9 @@ DensityForm parse_density_form(const std::string& text) {
   // "slope_space" is accepted as an alias of the printed name "slope".
   if (text == "slope" || text == "slope_space") return DensityForm::slope_space;
   if (text == "disk" || text == "projected_disk") return DensityForm::projected_disk;
-  throw InvalidArgument("density form '" + text + "': expected one of separable, slope, disk");
+  if (text == "elliptical") return DensityForm::elliptical;
+  throw InvalidArgument("density form '" + text +
+                        "': expected one of elliptical, separable, slope, disk");
 }
 
 FresnelRange parse_fresnel_range(const std::string& text) {
@@ -131,6 +136,38 @@ FresnelRange parse_fresnel_range(const std::string& text) {
   if (text == "dielectric") return FresnelRange::dielectric;
   if (text == "auto" || text == "automatic") return FresnelRange::automatic;
   throw InvalidArgument("R_s range '" + text + "': expected one of metal, dielectric, auto");
+}
+
+const char* to_string(AmplitudeMode mode) {
+  switch (mode) {
+    case AmplitudeMode::free: return "free";
+    case AmplitudeMode::bounded: return "bounded";
+    case AmplitudeMode::schlick: return "schlick";
+  }
+  return "?";
+}
+
+const char* to_string(Isotropy isotropy) {
+  switch (isotropy) {
+    case Isotropy::automatic: return "auto";
+    case Isotropy::isotropic: return "isotropic";
+    case Isotropy::anisotropic: return "anisotropic";
+  }
+  return "?";
+}
+
+AmplitudeMode parse_amplitude_mode(const std::string& text) {
+  if (text == "free") return AmplitudeMode::free;
+  if (text == "bounded") return AmplitudeMode::bounded;
+  if (text == "schlick") return AmplitudeMode::schlick;
+  throw InvalidArgument("amplitude '" + text + "': expected one of free, bounded, schlick");
+}
+
+Isotropy parse_isotropy(const std::string& text) {
+  if (text == "auto" || text == "automatic") return Isotropy::automatic;
+  if (text == "isotropic") return Isotropy::isotropic;
+  if (text == "anisotropic") return Isotropy::anisotropic;
+  throw InvalidArgument("isotropy '" + text + "': expected one of auto, isotropic, anisotropic");
 }
 
 Quality parse_quality(const std::string& text) {

@@ -21,6 +21,25 @@ enum class DensityForm {
   /// y = sin theta sin(phi - phi0) (the tangential components of h), p = q(x, y). Bounded
   /// coordinates keep heavy (GGX-like) tails from stretching the mixtures. Name "disk".
   projected_disk,
+  /// Elliptical radial profile (the default):
+  /// p = rho_s u(w) / (pi a_x a_y (1 + s)^2 cos^4 theta_h) with s = (x / a_x)^2 + (y / a_y)^2
+  /// over rotated slopes and w = s / (1 + s); u a constrained mixture over w. Exactly GGX for
+  /// u = 1; rotation invariant when a_x = a_y. Name "elliptical".
+  elliptical,
+};
+
+/// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^5 is fitted per channel.
+enum class AmplitudeMode {
+  free,     ///< a_c, b_c >= 0 by non-negative least squares (the default)
+  bounded,  ///< as free, with a_c + b_c <= 1 (F never above 1: energy conserving)
+  schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (METHOD.md eq. 3)
+};
+
+/// Whether the fitted density may differ between azimuths.
+enum class Isotropy {
+  automatic,    ///< decided from the data (single-phi_i tables are isotropic)
+  isotropic,    ///< rotation invariant about the normal
+  anisotropic,  ///< the density's axes and widths are fitted
 };
 
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
@@ -36,7 +55,9 @@ struct FitOptions {
   int m_components = 0;          ///< M, components of u(theta) (or u(x)); 0 = preset
   int n_components = 0;          ///< N, components of v(phi) (or v(y)); 0 = preset
   MissingMode missing_mode = MissingMode::em;
-  DensityForm density_form = DensityForm::projected_disk;
+  DensityForm density_form = DensityForm::elliptical;
+  AmplitudeMode amplitude = AmplitudeMode::free;
+  Isotropy isotropy = Isotropy::automatic;
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -63,10 +84,15 @@ const char* to_string(MissingMode mode);
 const char* to_string(DensityForm form);
 const char* to_string(FresnelRange range);
 const char* to_string(Quality quality);
+const char* to_string(AmplitudeMode mode);
+const char* to_string(Isotropy isotropy);
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
 MissingMode parse_missing_mode(const std::string& text);
 DensityForm parse_density_form(const std::string& text);
 FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "dielectric", "auto"
 Quality parse_quality(const std::string& text);
+AmplitudeMode parse_amplitude_mode(const std::string& text);  ///< "free", "bounded", "schlick"
+Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
+
 
 }  // namespace brdfmap

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fit/fit_options.h"
+#include "fit/fit_quality.h"
 #include "math/conventions.h"
 
 namespace brdfmap {
@@ -26,18 +27,34 @@ struct MixtureParameters {
 ///               y = tan theta_h sin(phi_h - phi0)
 ///  projected_disk: p = rho_s * u(x) * v(y), x = sin theta_h cos(phi_h - phi0),
 ///               y = sin theta_h sin(phi_h - phi0)
+///  elliptical: p = rho_s * u(w) / (pi alpha_x alpha_y (1 + s)^2 cos^4 theta_h), with
+///               s = (x / alpha_x)^2 + (y / alpha_y)^2 over the rotated slopes x, y and
+///               w = s / (1 + s); v is unused (one flat component, kept for a uniform layout).
 struct DensityParameters {
   DensityForm form = DensityForm::separable;
   double rho_s = 1.0;
   MixtureParameters u;
   MixtureParameters v;
-  double phi0 = 0.0;  ///< slope/disk rotation (radians); unused for the separable form
+  double phi0 = 0.0;  ///< slope/disk/elliptical rotation (radians); unused for the separable form
+  double alpha_x = 1.0;  ///< elliptical: slope scale along the rotated x axis
+  double alpha_y = 1.0;  ///< elliptical: slope scale along the rotated y axis
 };
 
 /// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (METHOD.md eq. 1).
 struct FitParameters {
   Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
-  Rgb fresnel_r0{0.04, 0.04, 0.04};  ///< R_s of Schlick's Fresnel (eq. 3) per channel
+  /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,
+  /// c = k1.h. Schlick's form (eq. 3) is fresnel_rise = 1 - fresnel_r0; a fitted amplitude has
+  /// both free (>= 0), since p is scale invariant and F is then the only magnitude knob.
+  Rgb fresnel_r0{0.04, 0.04, 0.04};
+  Rgb fresnel_rise{0.96, 0.96, 0.96};
+  /// F_c(cos_d), cos_d = k1.h (clamped to [0, 1]).
+  double amplitude(int channel, double cos_d) const;
+  /// Sets Schlick's form with R_s = r0 per channel.
+  void set_schlick(const Rgb& r0) {
+    fresnel_r0 = r0;
+    for (int c = 0; c < 3; ++c) fresnel_rise[c] = 1.0 - r0[c];
+  }
   /// One density shared by all channels, or three (one per channel) when fitted per channel.
   std::vector<DensityParameters> lobes;
 };
@@ -55,6 +72,15 @@ struct FitDiagnostics {
   std::vector<std::string> notes;      ///< e.g. "R_s of channel r left the metal range"
   std::size_t observed_samples = 0;
   std::size_t missing_samples = 0;
+  /// Whether the fitted density is rotation invariant about the normal, and why.
+  bool isotropic = false;
+  std::string isotropy_reason;
+  /// True when some channel's amplitude lets F exceed 1 (a_c > 1 or a_c + b_c > 1): the lobe
+  /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape
+  /// the density cannot represent). Always false with AmplitudeMode::bounded / schlick.
+  bool amplitude_exceeds_bound = false;
+  /// How well the fitted BRDF reproduces the observed samples (fit_quality.h).
+  FitQuality quality;
 };
 
 struct FitResult {

@@ -3,9 +3,12 @@
 //   2. bin the specular residual, converted to a density estimate with the current <h.n>, g
 //      and F, onto the grid of d (observed_distribution.h);
 //   3. re-fit the density to d by MAP-EM (em_fitter.h), warm-started from the previous fit;
-//   4. recompute <h.n> and g (shadowing_table.h) and fit R_s and rho_d per channel
-//      (fresnel_fit.h); repeat 2-4 until the model's predictions at the samples change by less
-//      than `tolerance` (relative RMS), or the outer iteration cap.
+//   4. recompute <h.n> and g (shadowing_table.h) and fit the specular amplitude per channel
+//      (fresnel_fit.h: free a + b (1 - c)^5, bounded, or the paper's Schlick R_s grid); repeat
+//      2-4 until the model's predictions at the samples change by less than `tolerance`
+//      (relative RMS), or the outer iteration cap.
+// The elliptical form (the default) first finds the lobe's axes (lobe_axes.h) from the density
+// estimates of the first binning, and decides isotropy; its d is one-dimensional (over t).
 #include "fit/fitter.h"
 
 #include <algorithm>
@@ -18,10 +21,11 @@
 #include "fit/diffuse_separation.h"
 #include "fit/em_fitter.h"
 #include "fit/fresnel_fit.h"
+#include "fit/lobe_axes.h"
 #include "fit/observed_distribution.h"
 #include "math/errors.h"
-#include "model/fresnel.h"
 #include "model/microfacet_density.h"
+#include "model/fitted_brdf.h"
 #include "model/shadowing_table.h"
 
 namespace brdfmap {
@@ -30,8 +34,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Interior gaps up to 2 x 4 cells wide are closed in prior mode (fill_interior_gaps).
+// Interior gaps up to 2 x 4 cells wide are closed before every EM (fill_interior_gaps).
 constexpr int kGapRadius = 4;
+// Isotropy `auto`: the anisotropic ellipse is kept when it leaves at most this fraction of the
+// variance the best circle leaves unexplained (and the axes differ by more than 10%).
+constexpr double kAnisotropyGain = 0.9;
+constexpr double kIsotropicRatio = 1.1;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -53,22 +61,6 @@ struct PreparedSample {
 struct LobeModel {
   std::optional<MicrofacetDensity> density;
   std::optional<ShadowingTable> shadowing;
-  std::optional<MixtureLookup> u_lookup, v_lookup;  ///< fast u, v for the per-sample passes
-
-  /// p(h) through the lookups (same value as density->evaluate up to ~1e-5 of the peak).
-  double fast_density(const Vec3& h) const {
-    const DensityParameters& p = density->parameters();
-    // Same horizon guard as MicrofacetDensity::evaluate.
-    if (h.z < 1e-3) return 0.0;
-    if (p.form == DensityForm::separable) {
-      const Spherical s = spherical_from_direction(h);
-      return p.rho_s * (*u_lookup)(s.theta) * (*v_lookup)(s.phi);
-    }
-    const SlopeCoordinates xy = p.form == DensityForm::projected_disk ? disk_coordinates(h, p.phi0)
-                                                                       : slope_coordinates(h, p.phi0);
-    const double jacobian = p.form == DensityForm::projected_disk ? 1.0 : 1.0 / (h.z * h.z * h.z);
-    return p.rho_s * (*u_lookup)(xy.x) * (*v_lookup)(xy.y) * jacobian;
-  }
 
   /// 4 g(k1) g(k2) / <h.n>: the factor turning a specular value / F into p(h). Before the
   /// first fit, the sharp-lobe limit g(k) = (k.n) <h.n> with <h.n> = 1.
@@ -80,21 +72,39 @@ struct LobeModel {
   /// K = p <h.n> / (4 g g), the specular value divided by F.
   double lobe_factor(const PreparedSample& s) const {
     if (!density || !shadowing || !(shadowing->mean_cosine() > 0.0)) return 0.0;
-    const double value = fast_density(s.h) / inverse_factor(s);
+    const double value = density->evaluate_fast(s.h) / inverse_factor(s);
     return std::isfinite(value) ? value : 0.0;
   }
 };
 
 double initial_r_s(FresnelRange range) { return range == FresnelRange::metal ? 0.7 : 0.05; }
 
-DensityParameters to_density(const EmState& state, DensityForm form, double phi0) {
+DensityParameters to_density(const EmState& state, const DistributionGrid& grid) {
   DensityParameters p;
-  p.form = form;
+  p.form = grid.form;
   p.rho_s = state.rho_s;
   p.u = {state.u.weights, state.u.offset, state.u.spacing, state.u.period};
   p.v = {state.v.weights, state.v.offset, state.v.spacing, state.v.period};
-  p.phi0 = form == DensityForm::separable ? 0.0 : phi0;
+  p.phi0 = grid.form == DensityForm::separable ? 0.0 : grid.phi0;
+  if (grid.form == DensityForm::elliptical) {
+    p.alpha_x = grid.alpha_x;
+    p.alpha_y = grid.alpha_y;
+  }
   return p;
+}
+
+/// True when every observed sample has the same phi_i (a goniometer's single incidence plane):
+/// such a table cannot tell an anisotropic lobe from an isotropic one.
+bool single_incidence_azimuth(const std::vector<double>& phi_i) {
+  for (double phi : phi_i) {
+    if (std::fabs(std::remainder(phi - phi_i.front(), kTwoPi)) > 1e-6) return false;
+  }
+  return true;
+}
+
+/// Elliptical grid for the axes: 2 cells of zeta in [0, 1] per theta bin of the preset.
+DistributionGrid elliptical_grid(const LobeAxes& axes, int theta_bins) {
+  return make_elliptical_grid(2 * theta_bins, axes.phi0, axes.alpha_x, axes.alpha_y);
 }
 
 /// Principal axis of the core of d in unrotated slope space (cells above 5% of the peak).
@@ -166,6 +176,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
   // Observed samples above the horizon, with their fixed geometry.
   std::vector<PreparedSample> samples;
   samples.reserve(table.samples.size());
+  std::vector<double> incidence_azimuths;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
@@ -183,11 +194,14 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
     const double m = 1.0 - p.cos_d;
     p.schlick_term = m * m * m * m * m;
     p.weight = p.k1.z * p.k1.z;
-    p.value_factor = DistributionGrid::value_factor(opt.density_form, p.h);
     p.value = s.value;
     samples.push_back(p);
+    // phi_i is meaningless at normal incidence.
+    if (s.theta_i > 1e-6) incidence_azimuths.push_back(p.phi_i);
   }
   if (samples.empty()) return fail("the table has no observed samples above the horizon");
+  const bool elliptical = opt.density_form == DensityForm::elliptical;
+  const bool schlick = opt.amplitude == AmplitudeMode::schlick;
 
   try {
     report("diffuse", 0, 0, 0.0, 0.0);
@@ -195,17 +209,27 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
     FitParameters& params = result.parameters;
     params.rho_d = estimate_diffuse_albedo(table);
     const double r_s0 = initial_r_s(opt.fresnel_range);
-    params.fresnel_r0 = {r_s0, r_s0, r_s0};
+    params.set_schlick({r_s0, r_s0, r_s0});
     diag.timings_seconds["diffuse"] = seconds_since(t);
 
     const int lobe_count = opt.per_channel_lobe ? 3 : 1;
     std::vector<LobeModel> lobes(lobe_count);
     std::vector<EmState> states(lobe_count);
     std::vector<double> predictions(samples.size(), 0.0);
-    DistributionGrid grid = opt.density_form == DensityForm::separable
-                                ? make_separable_grid(opt.theta_bins, opt.phi_bins, opt.phi_period)
-                                : make_rotated_grid(opt.density_form, opt.theta_bins, opt.phi_bins, 0.0);
-    for (PreparedSample& s : samples) s.cell = grid.locate(s.h);
+    // The 2-D forms start on their own grid; the elliptical form bins on a slope grid first to
+    // find the lobe's principal axis and its density estimates, then moves to its t grid.
+    DistributionGrid grid =
+        opt.density_form == DensityForm::separable
+            ? make_separable_grid(opt.theta_bins, opt.phi_bins, opt.phi_period)
+            : make_rotated_grid(elliptical ? DensityForm::slope_space : opt.density_form,
+                                opt.theta_bins, opt.phi_bins, 0.0);
+    auto place_samples = [&] {
+      for (PreparedSample& s : samples) {
+        s.cell = grid.locate(s.h);
+        s.value_factor = grid.value_factor(s.h);
+      }
+    };
+    place_samples();
 
     EmSettings settings;
     settings.max_iterations = opt.max_inner_iterations;
@@ -214,9 +238,23 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
     settings.impute_missing = opt.missing_mode != MissingMode::prior;
     settings.printed_appendix_update = opt.printed_appendix_update;
 
+    // Density estimate p(h) of one sample for lobe l with the current model (sum over the
+    // lobe's channels of the specular residual, over the sum of their amplitudes).
+    auto density_estimate = [&](const PreparedSample& s, int l) {
+      double residual = 0.0, amplitude = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        if (lobe_count == 3 && c != l) continue;
+        residual += s.value[c] - params.rho_d[c] / kPi;
+        amplitude += params.amplitude(c, s.cos_d);
+      }
+      // Guard: F >= a >= 0; a zero amplitude carries no information about p.
+      return amplitude > 1e-12 ? residual * lobes[l].inverse_factor(s) / amplitude : 0.0;
+    };
+
     bool converged = false;
-    bool rotated = false;  // slope form: phi0 found from the first binning
+    bool rotated = false;  // slope/disk/elliptical: the axes found from the first binning
     bool resolution_noted = false;
+    double last_change = INFINITY;
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     for (int outer = 1; outer <= opt.max_outer_iterations; ++outer) {
       diag.outer_iterations = outer;
@@ -227,25 +265,17 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         std::vector<int> cells(samples.size());
         std::vector<double> values(samples.size());
         for (std::size_t i = 0; i < samples.size(); ++i) {
-          const PreparedSample& s = samples[i];
-          const double factor = lobes[l].inverse_factor(s);
-          double residual = 0.0, fresnel = 0.0;
-          for (int c = 0; c < 3; ++c) {
-            if (lobe_count == 3 && c != l) continue;
-            residual += s.value[c] - params.rho_d[c] / kPi;
-            fresnel += schlick_fresnel(params.fresnel_r0[c], s.cos_d);
-          }
-          cells[i] = s.cell;
-          // Guard: F >= R_s >= 0; a zero F (R_s = 0 at normal incidence) carries no information.
-          values[i] = fresnel > 1e-12 ? residual * factor / fresnel * s.value_factor : 0.0;
+          cells[i] = samples[i].cell;
+          values[i] = density_estimate(samples[i], l) * samples[i].value_factor;
         }
         ObservedDistribution d = bin_distribution(grid, cells, values);
-        // prior mode counts unobserved cells as zeros: close the sampling pattern's interior
-        // gaps first so only the real hole is empty (em / both impute them from the model).
-        if (opt.missing_mode == MissingMode::prior) d = fill_interior_gaps(d, kGapRadius);
+        // Close the sampling pattern's interior gaps (cells between observed ones) by
+        // interpolation, in every missing mode, so only the real hole is left to the model:
+        // imputing them from the mixture would let its shape, not the data, fill them.
+        d = fill_interior_gaps(d, kGapRadius);
         distributions.push_back(std::move(d));
       }
-      if (!resolution_noted) {
+      if (!resolution_noted && !elliptical) {
         for (const ObservedDistribution& d : distributions) {
           if (peak_is_unresolved(d)) {
             diag.notes.push_back("the observed lobe is at most 2 cells of d wide (resolution limit of "
@@ -257,13 +287,54 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       }
       if (outer == 1 && opt.density_form != DensityForm::separable && !rotated) {
         rotated = true;
-        // Align the slope axes with the principal axes of the lobe (phi0), once.
+        // Align the axes with the principal axes of the lobe (phi0), once.
         ObservedDistribution summed = distributions[0];
         for (int l = 1; l < lobe_count; ++l) summed.value += distributions[l].value;
         const double phi0 = principal_axis(summed);
-        grid = make_rotated_grid(opt.density_form, opt.theta_bins, opt.phi_bins, phi0);
-        for (PreparedSample& s : samples) s.cell = grid.locate(s.h);
-        --outer;  // re-bin on the rotated grid; the rotation does not count as an iteration
+        if (elliptical) {
+          std::vector<Vec3> half_vectors(samples.size());
+          std::vector<double> estimates(samples.size());
+          for (std::size_t i = 0; i < samples.size(); ++i) {
+            half_vectors[i] = samples[i].h;
+            double sum = 0.0;
+            for (int l = 0; l < lobe_count; ++l) sum += density_estimate(samples[i], l);
+            estimates[i] = sum;
+          }
+          const bool one_azimuth = !incidence_azimuths.empty() && single_incidence_azimuth(incidence_azimuths);
+          const bool try_anisotropic = opt.isotropy != Isotropy::isotropic;
+          const LobeAxes axes = estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic);
+          LobeAxes chosen = axes;
+          const double ratio = std::max(axes.alpha_x, axes.alpha_y) / std::min(axes.alpha_x, axes.alpha_y);
+          std::ostringstream why;
+          if (opt.isotropy == Isotropy::isotropic) {
+            why << "isotropic: requested";
+          } else if (opt.isotropy == Isotropy::anisotropic) {
+            why << "anisotropic: requested";
+          } else if (ratio > kIsotropicRatio &&
+                     axes.unexplained_anisotropic <= kAnisotropyGain * axes.unexplained_isotropic) {
+            why << "anisotropic: an ellipse with axis ratio " << ratio << " leaves "
+                << axes.unexplained_anisotropic << " of the lobe's variance unexplained, a circle "
+                << axes.unexplained_isotropic;
+            if (one_azimuth) why << " (one phi_i: decided from the outgoing azimuths)";
+          } else {
+            why << "isotropic: the best ellipse (axis ratio " << ratio << ", unexplained variance "
+                << axes.unexplained_anisotropic << ") is not clearly better than a circle ("
+                << axes.unexplained_isotropic << ")";
+            if (one_azimuth) why << " (one phi_i: decided from the outgoing azimuths)";
+          }
+          const bool isotropic = why.str().rfind("isotropic", 0) == 0;
+          if (isotropic) {
+            const LobeAxes circle = estimate_lobe_axes(half_vectors, estimates, 0.0, false);
+            chosen = circle;
+          }
+          diag.isotropic = isotropic;
+          diag.isotropy_reason = why.str();
+          grid = elliptical_grid(chosen, opt.theta_bins);
+        } else {
+          grid = make_rotated_grid(opt.density_form, opt.theta_bins, opt.phi_bins, phi0);
+        }
+        place_samples();
+        --outer;  // re-bin on the new grid; the rotation does not count as an iteration
         diag.outer_iterations = outer;
         binning_time += seconds_since(t);
         continue;
@@ -278,8 +349,8 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
           // No positive specular residual for this lobe: a purely diffuse channel.
           params.lobes.resize(lobe_count);
           DensityParameters zero = to_density(initial_em_state(grid, Eigen::MatrixXd::Ones(grid.a_count(), grid.b_count()),
-                                                               opt.m_components, opt.n_components),
-                                              opt.density_form, grid.phi0);
+                                                               opt.m_components, elliptical ? 1 : opt.n_components),
+                                              grid);
           zero.rho_s = 0.0;
           params.lobes[l] = zero;
           continue;
@@ -288,12 +359,14 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         // Half the finest cell: a narrower component is below what d can resolve.
         settings.min_a_spacing = 0.5 * *std::min_element(grid.a_widths.begin(), grid.a_widths.end());
         settings.min_b_spacing = 0.5 * *std::min_element(grid.b_widths.begin(), grid.b_widths.end());
-        if (outer == 1) states[l] = best_initial_em_state(d, opt.m_components, opt.n_components, settings);
+        // Elliptical: the b axis is one periodic cell and v one component as wide as the
+        // period, i.e. flat (its wrapped Gaussian varies by ~1e-9 over the cell).
+        if (elliptical) settings.min_b_spacing = grid.b_period;
+        const int n_count = elliptical ? 1 : opt.n_components;
         if (outer == 1) {
-          for (EmState* s : {&states[l]}) {
-            s->u.spacing = std::max(s->u.spacing, settings.min_a_spacing);
-            s->v.spacing = std::max(s->v.spacing, settings.min_b_spacing);
-          }
+          states[l] = best_initial_em_state(d, opt.m_components, n_count, settings);
+          states[l].u.spacing = std::max(states[l].u.spacing, settings.min_a_spacing);
+          states[l].v.spacing = std::max(states[l].v.spacing, settings.min_b_spacing);
         }
         const EmReport em = run_em(d, states[l], settings, [&](int inner, double objective) {
           report("em", outer, inner, objective,
@@ -306,7 +379,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
                                     em.objective_trace.end());
         if (em.failed) return fail(em.reason + " (outer iteration " + std::to_string(outer) + ")");
         params.lobes.resize(lobe_count);
-        params.lobes[l] = to_density(states[l], opt.density_form, grid.phi0);
+        params.lobes[l] = to_density(states[l], grid);
       }
       em_time += seconds_since(t);
       if (!any_signal) {
@@ -317,30 +390,43 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       for (int l = 0; l < lobe_count; ++l) {
         lobes[l].density.emplace(params.lobes[l]);
         lobes[l].shadowing.emplace(*lobes[l].density);
-        lobes[l].u_lookup.emplace(lobes[l].density->u());
-        lobes[l].v_lookup.emplace(lobes[l].density->v());
       }
       shadowing_time += seconds_since(t);
 
       t = Clock::now();
       std::vector<FresnelAccumulator> accumulators(3);
+      std::vector<AmplitudeAccumulator> amplitude_accumulators(3);
       std::vector<double> lobe_values(samples.size() * lobe_count);
       for (std::size_t i = 0; i < samples.size(); ++i) {
         const PreparedSample& s = samples[i];
         for (int l = 0; l < lobe_count; ++l) lobe_values[i * lobe_count + l] = lobes[l].lobe_factor(s);
         for (int c = 0; c < 3; ++c) {
           const double k = lobe_values[i * lobe_count + (lobe_count == 3 ? c : 0)];
-          accumulators[c].add(s.value[c], k, s.schlick_term, s.weight);
+          if (schlick) {
+            accumulators[c].add(s.value[c], k, s.schlick_term, s.weight);
+          } else {
+            amplitude_accumulators[c].add(s.value[c], k, s.schlick_term, s.weight);
+          }
         }
       }
       for (int c = 0; c < 3; ++c) {
-        // rho_d stays at the robust separation's value: refitting it jointly with R_s feeds
-        // back through the clamped residual (a higher rho_d removes the lobe's tail from d, the
-        // narrower lobe then asks for a higher rho_d) and drifts away from the truth.
-        const FresnelFit fit = fit_fresnel_and_diffuse(accumulators[c], opt.fresnel_range, false,
-                                                       params.rho_d[c]);
-        params.rho_d[c] = fit.rho_d;
-        params.fresnel_r0[c] = fit.r_s;
+        // rho_d stays at the robust separation's value: refitting it jointly with the amplitude
+        // feeds back through the lobe (the residual's floor is already part of the binned d, so
+        // the joint optimum lowers rho_d further and lets the grazing rise grow; measured on
+        // noisy goniometer-like data: rho_d 0.234 -> 0.228, b 6.8 -> 10.2 for a truth of 0.25, 0).
+        if (schlick) {
+          const FresnelFit fit = fit_fresnel_and_diffuse(accumulators[c], opt.fresnel_range, false,
+                                                         params.rho_d[c]);
+          params.rho_d[c] = fit.rho_d;
+          params.fresnel_r0[c] = fit.r_s;
+          params.fresnel_rise[c] = 1.0 - fit.r_s;
+        } else {
+          AmplitudeAccumulator& acc = amplitude_accumulators[c];
+          acc.set_rho_d(params.rho_d[c]);
+          const AmplitudeFit fit = fit_amplitude(acc, opt.amplitude == AmplitudeMode::bounded);
+          params.fresnel_r0[c] = fit.normal;
+          params.fresnel_rise[c] = fit.rise;
+        }
       }
       // Convergence: relative RMS change of the model's predictions at the samples.
       double change = 0.0, norm = 0.0;
@@ -349,8 +435,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         double predicted = 0.0;
         for (int c = 0; c < 3; ++c) {
           const double k = lobe_values[i * lobe_count + (lobe_count == 3 ? c : 0)];
-          predicted += params.rho_d[c] / kPi +
-                       k * (params.fresnel_r0[c] + (1.0 - params.fresnel_r0[c]) * s.schlick_term);
+          predicted += params.rho_d[c] / kPi + k * params.amplitude(c, s.cos_d);
         }
         change += (predicted - predictions[i]) * (predicted - predictions[i]) * s.weight;
         norm += predicted * predicted * s.weight;
@@ -360,11 +445,13 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       if (!std::isfinite(change) || !std::isfinite(norm)) {
         return fail("non-finite model predictions at outer iteration " + std::to_string(outer));
       }
-      if (outer > 1 && norm > 0.0 && std::sqrt(change / norm) < opt.tolerance) {
+      if (outer > 1 && norm > 0.0) last_change = std::sqrt(change / norm);
+      if (outer > 1 && norm > 0.0 && last_change < opt.tolerance) {
         converged = true;
         break;
       }
       if (!any_signal) {
+        last_change = 0.0;
         converged = true;
         break;
       }
@@ -374,30 +461,57 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
       if (!(lobe.rho_s > 0.0)) continue;
       // The floors of EM (see EmSettings) are active: the lobe is as narrow as the grid allows.
       if (lobe.u.spacing <= settings.min_a_spacing * (1.0 + 1e-9) ||
-          lobe.v.spacing <= settings.min_b_spacing * (1.0 + 1e-9)) {
+          (!elliptical && lobe.v.spacing <= settings.min_b_spacing * (1.0 + 1e-9))) {
         diag.notes.push_back("lobe " + std::to_string(l) +
                              " is at the resolution limit of d (a spacing equals half the finest "
                              "cell); raise --theta-bins / --phi-bins for a sharper lobe");
       }
     }
+    if (schlick) {
+      for (int c = 0; c < 3; ++c) {
+        const double r_s = params.fresnel_r0[c];
+        const bool metal = r_s >= 0.5 - 1e-12 && r_s <= 0.9 + 1e-12;
+        const bool dielectric = r_s >= 0.02 - 1e-12 && r_s <= 0.2 + 1e-12;
+        const bool inside = opt.fresnel_range == FresnelRange::metal        ? metal
+                            : opt.fresnel_range == FresnelRange::dielectric ? dielectric
+                                                                            : metal || dielectric;
+        if (!inside) diag.notes.push_back(format_r_s_note(c, r_s, opt.fresnel_range));
+      }
+    }
     for (int c = 0; c < 3; ++c) {
-      const double r_s = params.fresnel_r0[c];
-      const bool metal = r_s >= 0.5 - 1e-12 && r_s <= 0.9 + 1e-12;
-      const bool dielectric = r_s >= 0.02 - 1e-12 && r_s <= 0.2 + 1e-12;
-      const bool inside = opt.fresnel_range == FresnelRange::metal        ? metal
-                          : opt.fresnel_range == FresnelRange::dielectric ? dielectric
-                                                                          : metal || dielectric;
-      if (!inside) diag.notes.push_back(format_r_s_note(c, r_s, opt.fresnel_range));
+      // F reaches its maximum a + b at grazing (b >= 0) or a at normal incidence (b < 0).
+      const double peak = params.fresnel_r0[c] + std::max(params.fresnel_rise[c], 0.0);
+      if (peak > 1.0 + 1e-9) diag.amplitude_exceeds_bound = true;
+    }
+    if (diag.amplitude_exceeds_bound) {
+      diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1 for some "
+                           "channel): the lobe reflects more than a perfect mirror's facets would; "
+                           "use --amplitude bounded for an energy-conserving fit");
     }
     diag.timings_seconds["binning"] = binning_time;
     diag.timings_seconds["em"] = em_time;
     diag.timings_seconds["shadowing"] = shadowing_time;
     diag.timings_seconds["fresnel"] = fresnel_time;
     diag.status = converged ? FitStatus::converged : FitStatus::iteration_cap;
+    diag.quality.last_relative_change = std::isfinite(last_change) ? last_change : 1.0;
+    diag.quality.still_moving = !converged;
     if (!converged) {
-      diag.reason = "outer iteration cap (" + std::to_string(opt.max_outer_iterations) +
-                    ") reached before the relative change fell below the tolerance";
+      std::ostringstream why;
+      why << "outer iteration cap (" << opt.max_outer_iterations
+          << ") reached with the predictions still changing by " << diag.quality.last_relative_change
+          << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
+      diag.reason = why.str();
     }
+    t = Clock::now();
+    {
+      const FitQuality assessed = assess_fit_quality(table, FittedBrdf(params));
+      const double change_kept = diag.quality.last_relative_change;
+      const bool moving_kept = diag.quality.still_moving;
+      diag.quality = assessed;
+      diag.quality.last_relative_change = change_kept;
+      diag.quality.still_moving = moving_kept;
+    }
+    diag.timings_seconds["quality"] = seconds_since(t);
     report("done", diag.outer_iterations, 0, diag.objective_trace.empty() ? 0.0 : diag.objective_trace.back(), 1.0);
   } catch (const Cancelled&) {
     throw;

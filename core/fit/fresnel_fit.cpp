@@ -91,4 +91,71 @@ FresnelFit fit_fresnel_and_diffuse(const FresnelAccumulator& acc, FresnelRange r
   return fit;
 }
 
+void AmplitudeAccumulator::add(double value, double lobe, double schlick_term, double weight) {
+  if (!std::isfinite(value) || !std::isfinite(lobe) || !(weight > 0.0)) return;
+  const double b1 = lobe;
+  const double b2 = lobe * schlick_term;
+  g11 += weight * b1 * b1;
+  g12 += weight * b1 * b2;
+  g22 += weight * b2 * b2;
+  kv_ += weight * b1 * value;
+  kqv_ += weight * b2 * value;
+  vv_ += weight * value * value;
+  w_ += weight;
+  k_ += weight * b1;
+  kq_ += weight * b2;
+  v_ += weight * value;
+  ++count_;
+  set_rho_d(0.0);
+}
+
+void AmplitudeAccumulator::set_rho_d(double rho_d) {
+  const double d = rho_d / kPi;
+  r1 = kv_ - d * k_;
+  r2 = kqv_ - d * kq_;
+  yy = vv_ - 2.0 * d * v_ + d * d * w_;
+}
+
+double AmplitudeAccumulator::error(double a, double b) const {
+  return yy - 2.0 * (a * r1 + b * r2) + a * a * g11 + 2.0 * a * b * g12 + b * b * g22;
+}
+
+AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
+  // In the variables (a, e), e = a + b = F at grazing, F = a (1 - q) + e q with q = (1 - c)^5:
+  // F >= 0 at every angle exactly when a >= 0 and e >= 0 (F is linear in q on [0, 1]), and
+  // F <= 1 exactly when a, e <= 1. A box, so the minimum is among the 3 x 3 choices of each
+  // variable free, at its lower or at its upper bound.
+  const double h11 = acc.g11 - 2.0 * acc.g12 + acc.g22;
+  const double h12 = acc.g12 - acc.g22;
+  const double h22 = acc.g22;
+  const double s1 = acc.r1 - acc.r2;
+  const double s2 = acc.r2;
+  const double upper = bounded ? 1.0 : INFINITY;
+  auto error = [&](double a, double e) { return acc.error(a, e - a); };
+  AmplitudeFit best;
+  best.error = INFINITY;
+  auto consider = [&](double a, double e) {
+    if (!(a >= 0.0) || !(e >= 0.0) || a > upper || e > upper) return;
+    const double err = error(a, e);
+    if (std::isfinite(err) && err < best.error) best = {a, e - a, err};
+  };
+  const double bounds[] = {0.0, upper};
+  // Both free.
+  const double det = h11 * h22 - h12 * h12;
+  if (det > 1e-12 * h11 * h22 && det > 0.0) {
+    consider((s1 * h22 - s2 * h12) / det, (s2 * h11 - s1 * h12) / det);
+  }
+  for (double fixed : bounds) {
+    if (!std::isfinite(fixed)) continue;
+    // a fixed, e free; e fixed, a free.
+    if (h22 > 0.0) consider(fixed, std::clamp((s2 - fixed * h12) / h22, 0.0, upper));
+    if (h11 > 0.0) consider(std::clamp((s1 - fixed * h12) / h11, 0.0, upper), fixed);
+    for (double other : bounds) {
+      if (std::isfinite(other)) consider(fixed, other);
+    }
+  }
+  if (!std::isfinite(best.error)) best = {0.0, 0.0, acc.yy};
+  return best;
+}
+
 }  // namespace brdfmap

@@ -42,4 +42,45 @@ struct FresnelFit {
 FresnelFit fit_fresnel_and_diffuse(const FresnelAccumulator& acc, FresnelRange range,
                                    bool fit_diffuse, double fixed_rho_d);
 
+/// The free specular amplitude (AmplitudeMode free / bounded): with rho_d and the lobe shape
+/// fixed, the specular residual y = f - rho_d / pi of every sample is linear in (a, b):
+///   y = a K + b K (1 - c)^5,   K = p <h.n> / (4 g(k1) g(k2)),  c = k1.h.
+/// Since p is scale invariant, a and b carry the lobe's whole magnitude and its rise towards
+/// grazing; Schlick's form ties them (b = 1 - a), which forces a Fresnel rise on lobes that have
+/// none and caps the magnitude at a mirror's (issue 10). Weighted normal equations per channel.
+class AmplitudeAccumulator {
+ public:
+  /// Adds one sample: measured value f, lobe factor K, Schlick term (1 - c)^5, weight.
+  void add(double value, double lobe, double schlick_term, double weight);
+  /// Sets the diffuse albedo the residual y = f - rho_d / pi is taken against (default 0).
+  void set_rho_d(double rho_d);
+  /// Weighted squared error of (a, b) at the current rho_d.
+  double error(double a, double b) const;
+  std::size_t count() const { return count_; }
+
+  // Normal equations in (a, b) at the current rho_d (refreshed by set_rho_d).
+  double g11 = 0, g12 = 0, g22 = 0, r1 = 0, r2 = 0, yy = 0;
+
+ private:
+  // Sums over the samples (weight w, value v, lobe K, Schlick term q): w K v, w K q v, w v^2,
+  // w, w K, w K q, w v.
+  double kv_ = 0, kqv_ = 0, vv_ = 0, w_ = 0, k_ = 0, kq_ = 0, v_ = 0;
+  std::size_t count_ = 0;
+};
+
+/// Result of fit_amplitude.
+struct AmplitudeFit {
+  double normal = 0.0;   ///< a: F at normal incidence (c = 1)
+  double rise = 0.0;     ///< b: F(grazing) - F(normal), >= -a
+  double error = 0.0;
+};
+
+/// Least squares for (a, b) with F >= 0 at every angle (a >= 0 and a + b >= 0: b may be negative,
+/// a lobe that dims towards grazing, as a sheen's normalisation makes it); with `bounded` also
+/// F <= 1 (a <= 1 and a + b <= 1). Exact: in (a, a + b) the constraints are a box, and the
+/// minimum of the convex quadratic is among the optima with each variable free or at a bound.
+AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded);
+
+
+
 }  // namespace brdfmap

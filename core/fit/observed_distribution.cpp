@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "math/errors.h"
+#include "model/microfacet_density.h"
 
 namespace brdfmap {
 
@@ -19,8 +20,25 @@ constexpr double kSlopeScale = 0.05;
 
 }  // namespace
 
+double elliptical_radius_squared(const Vec3& h, double phi0, double alpha_x, double alpha_y) {
+  const double c = std::cos(phi0);
+  const double sn = std::sin(phi0);
+  const double x = (h.x * c + h.y * sn) / (h.z * alpha_x);
+  const double y = (-h.x * sn + h.y * c) / (h.z * alpha_y);
+  return x * x + y * y;
+}
+
 int DistributionGrid::locate(const Vec3& h) const {
   if (h.z <= 0.0) return -1;
+  if (form == DensityForm::elliptical) {
+    // Half vectors within 5 degrees of the horizon carry no usable data (see kMaxSlope).
+    if (h.z < std::cos(std::atan(kMaxSlope))) return -1;
+    const double r2 = elliptical_radius_squared(h, phi0, alpha_x, alpha_y);
+    // The positive half: cells a_padding + half_bins ... (bin_distribution mirrors them).
+    const int half_bins = (a_count() - 2 * a_padding) / 2;
+    const int i = std::min(static_cast<int>(elliptical_coordinate(r2) / a_step), half_bins - 1);
+    return a_padding + half_bins + i;
+  }
   if (form == DensityForm::separable) {
     const Spherical s = spherical_from_direction(h);
     const int theta_bins = a_count() - a_padding;
@@ -47,8 +65,39 @@ int DistributionGrid::locate(const Vec3& h) const {
   return i * b_count() + j;
 }
 
-double DistributionGrid::value_factor(DensityForm form, const Vec3& h) {
-  return form == DensityForm::slope_space ? h.z * h.z * h.z : 1.0;
+double DistributionGrid::value_factor(const Vec3& h) const {
+  if (form == DensityForm::slope_space) return h.z * h.z * h.z;
+  if (form == DensityForm::elliptical) {
+    const double r2 = elliptical_radius_squared(h, phi0, alpha_x, alpha_y);
+    const double cos2 = h.z * h.z;
+    return kPi * alpha_x * alpha_y * elliptical_profile_factor(r2) * cos2 * cos2;
+  }
+  return 1.0;
+}
+
+DistributionGrid make_elliptical_grid(int zeta_bins, double phi0, double alpha_x, double alpha_y) {
+  if (zeta_bins < 2 || !(alpha_x > 0.0) || !(alpha_y > 0.0) || !std::isfinite(alpha_x) ||
+      !std::isfinite(alpha_y)) {
+    throw InvalidArgument("make_elliptical_grid: expected >= 2 bins and scales > 0");
+  }
+  DistributionGrid grid;
+  grid.form = DensityForm::elliptical;
+  grid.phi0 = phi0;
+  grid.alpha_x = alpha_x;
+  grid.alpha_y = alpha_y;
+  grid.a_step = 1.0 / zeta_bins;
+  // Padding beyond |zeta| = 1, where the profile is zero (bin_distribution marks it so).
+  grid.a_padding = std::max(1, zeta_bins / 8);
+  for (int i = -zeta_bins - grid.a_padding; i < zeta_bins + grid.a_padding; ++i) {
+    grid.a_nodes.push_back((i + 0.5) * grid.a_step);
+    grid.a_widths.push_back(grid.a_step);
+  }
+  // One periodic cell of unit width: the v mixture is flat on it (see em_fitter.h).
+  grid.b_period = 1.0;
+  grid.b_step = 1.0;
+  grid.b_nodes = {0.5};
+  grid.b_widths = {1.0};
+  return grid;
 }
 
 DistributionGrid make_separable_grid(int theta_bins, int phi_bins, double phi_period) {
@@ -78,7 +127,9 @@ DistributionGrid make_slope_grid(int x_bins, int y_bins, double phi0) {
 
 DistributionGrid make_rotated_grid(DensityForm form, int x_bins, int y_bins, double phi0) {
   if (x_bins < 2 || y_bins < 2) throw InvalidArgument("make_rotated_grid: expected >= 2 bins per axis");
-  if (form == DensityForm::separable) throw InvalidArgument("make_rotated_grid: not for the separable form");
+  if (form == DensityForm::separable || form == DensityForm::elliptical) {
+    throw InvalidArgument("make_rotated_grid: only for the slope and disk forms");
+  }
   DistributionGrid grid;
   grid.form = form;
   grid.phi0 = phi0;
@@ -126,9 +177,25 @@ ObservedDistribution bin_distribution(const DistributionGrid& grid, const std::v
     if (cell < 0 || !std::isfinite(values[s])) continue;
     sums(cell / cols, cell % cols) += values[s];
     d.counts(cell / cols, cell % cols) += 1.0;
+    if (grid.form == DensityForm::elliptical) {
+      // The profile is even in zeta: every sample also lands in the mirrored cell.
+      const int mirror = rows - 1 - cell / cols;
+      sums(mirror, 0) += values[s];
+      d.counts(mirror, 0) += 1.0;
+    }
   }
   d.value = Eigen::MatrixXd::Zero(rows, cols);
   d.observed = Eigen::MatrixXd::Zero(rows, cols);
+  if (grid.form == DensityForm::elliptical) {
+    // Beyond |zeta| = 1 the profile is known: zero (zeta = 1 is s = infinity, and every density
+    // with a finite mean cosine has u -> 0 there). Counted as observed zeros, they keep the
+    // mixture's Gaussians from spilling mass past the horizon, which would otherwise lift the
+    // lobe's far tail -- and with it g(k) near grazing.
+    for (int i = 0; i < grid.a_padding; ++i) {
+      d.observed(i, 0) = 1.0;
+      d.observed(rows - 1 - i, 0) = 1.0;
+    }
+  }
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       if (d.counts(i, j) > 0.0) {

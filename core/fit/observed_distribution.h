@@ -10,6 +10,12 @@
 //                  the value stored is q = p cos^3 theta_h (METHOD.md section 1).
 //  disk form:      cells over the rotated projected disk (x, y) = sin theta_h (cos, sin)(...),
 //                  sinh-graded over |x|, |y| <= 1; the value stored is p itself.
+//  elliptical form: one axis only, zeta = sqrt(1 - (1 + s)^(-1/2)) with
+//                  s = (x / alpha_x)^2 + (y / alpha_y)^2 over the rotated slopes, uniform cells
+//                  on [-1, 1] (every sample is binned at +zeta and mirrored to -zeta) plus
+//                  padding cells beyond +-1 (observed zeros: zeta = 1 is s = infinity); the b axis is a single periodic
+//                  cell of unit width. The value stored is the profile
+//                  u = p cos^4 theta_h pi alpha_x alpha_y (1 + s)^(3/2) (model/microfacet_density.h).
 //
 // The EM (em_fitter.h) works on the cell masses value * a_width * b_width.
 #pragma once
@@ -38,8 +44,9 @@ struct DistributionGrid {
   /// Flat cell index i * b_count + j of the cell holding the unit half vector h, or -1 when h
   /// is outside the grid (below the horizon, or steeper than the slope grid).
   int locate(const Vec3& h) const;
-  /// Factor turning p(h) into the value stored on this grid: 1 (separable) or cos^3 theta_h.
-  static double value_factor(DensityForm form, const Vec3& h);
+  /// Factor turning p(h) into the value stored on this grid: 1 (separable, disk),
+  /// cos^3 theta_h (slope) or pi alpha_x alpha_y (1 + s)^(3/2) cos^4 theta_h (elliptical).
+  double value_factor(const Vec3& h) const;
 
   // Private layout of the axes, filled by the make_* functions.
   double a_step = 0.0;         ///< separable: theta step; slope: step of the sinh parameter
@@ -47,7 +54,18 @@ struct DistributionGrid {
   double slope_scale = 0.0;    ///< slope: x = slope_scale * sinh(t)
   double slope_t_max = 0.0;    ///< slope: t runs over [-t_max, t_max]
   double slope_extent = 0.0;   ///< slope / disk: |x|, |y| covered by the grid
+  double alpha_x = 1.0;        ///< elliptical: slope scale along the rotated x axis
+  double alpha_y = 1.0;        ///< elliptical: slope scale along the rotated y axis
 };
+
+/// Elliptical grid: 2 zeta_bins uniform cells over zeta in [-1, 1] plus zeta_bins / 8 padding
+/// cells on each side, one periodic b cell. Throws InvalidArgument for zeta_bins < 2 or
+/// non-positive scales.
+DistributionGrid make_elliptical_grid(int zeta_bins, double phi0, double alpha_x, double alpha_y);
+
+/// s = (x / alpha_x)^2 + (y / alpha_y)^2 of a unit half vector with h.z > 0, with x, y its
+/// slopes rotated by phi0 (the elliptical form's coordinate is zeta(s), microfacet_density.h).
+double elliptical_radius_squared(const Vec3& h, double phi0, double alpha_x, double alpha_y);
 
 /// (theta_h, phi_h) grid: theta_bins cells on [0, pi/2] (plus theta_bins / 6 padding cells
 /// below 0) by phi_bins cells on [0, phi_period).

@@ -8,4 +8,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/diffuse_separation.cpp
   fit/fresnel_fit.cpp
   fit/accuracy.cpp
+  fit/fit_quality.cpp
+  fit/lobe_axes.cpp
 )

@@ -6,7 +6,6 @@
 #include <string>
 
 #include "math/errors.h"
-#include "model/fresnel.h"
 
 namespace brdfmap {
 
@@ -18,15 +17,14 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
     throw InvalidArgument("FittedBrdf: expected 1 or 3 lobes, got " + std::to_string(lobes));
   }
   for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(parameters.rho_d[c]) || !std::isfinite(parameters.fresnel_r0[c])) {
-      throw InvalidArgument("FittedBrdf: rho_d and fresnel_r0 must be finite");
+    if (!std::isfinite(parameters.rho_d[c]) || !std::isfinite(parameters.fresnel_r0[c]) ||
+        !std::isfinite(parameters.fresnel_rise[c])) {
+      throw InvalidArgument("FittedBrdf: rho_d, fresnel_r0 and fresnel_rise must be finite");
     }
   }
   for (const DensityParameters& lobe : parameters.lobes) {
     densities_.emplace_back(lobe);
     tables_.emplace_back(densities_.back(), resolution);
-    u_lookups_.emplace_back(densities_.back().u());
-    v_lookups_.emplace_back(densities_.back().v());
   }
   if (shadowing_mode_ == ShadowingEvaluation::direct) {
     direct_nodes_ = hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
@@ -34,20 +32,8 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
 }
 
 double FittedBrdf::density_value(int lobe, const Vec3& h) const {
-  if (shadowing_mode_ == ShadowingEvaluation::direct) return densities_[lobe].evaluate(h);
-  const DensityParameters& p = densities_[lobe].parameters();
-  // The same horizon guard as MicrofacetDensity::evaluate.
-  if (h.z < 1e-3) return 0.0;
-  if (p.form == DensityForm::separable) {
-    const Spherical s = spherical_from_direction(h);
-    return p.rho_s * u_lookups_[lobe](s.theta) * v_lookups_[lobe](s.phi);
-  }
-  if (p.form == DensityForm::projected_disk) {
-    const SlopeCoordinates xy = disk_coordinates(h, p.phi0);
-    return p.rho_s * u_lookups_[lobe](xy.x) * v_lookups_[lobe](xy.y);
-  }
-  const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
-  return p.rho_s * u_lookups_[lobe](xy.x) * v_lookups_[lobe](xy.y) / (h.z * h.z * h.z);
+  return shadowing_mode_ == ShadowingEvaluation::direct ? densities_[lobe].evaluate(h)
+                                                        : densities_[lobe].evaluate_fast(h);
 }
 
 double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h) const {
@@ -82,11 +68,11 @@ Rgb FittedBrdf::specular(const Vec3& k1, const Vec3& k2) const {
   if (densities_.size() == 1) {
     const double factor = lobe_factor(0, k1, k2, h);
     for (int c = 0; c < 3; ++c) {
-      out[c] = factor * schlick_fresnel(parameters_.fresnel_r0[c], cos_d);
+      out[c] = factor * parameters_.amplitude(c, cos_d);
     }
   } else {
     for (int c = 0; c < 3; ++c) {
-      out[c] = lobe_factor(c, k1, k2, h) * schlick_fresnel(parameters_.fresnel_r0[c], cos_d);
+      out[c] = lobe_factor(c, k1, k2, h) * parameters_.amplitude(c, cos_d);
     }
   }
   return out;

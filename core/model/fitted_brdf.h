@@ -3,9 +3,9 @@
 //
 //   f_c(k1, k2) = rho_d_c / pi + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
 //
-// with one density p shared by the channels (or one per channel), F_c Schlick's Fresnel with
-// R_s = fresnel_r0[c]. The value does not change when p is scaled (scale invariance), so rho_s
-// plays no role here.
+// with one density p shared by the channels (or one per channel) and the specular amplitude
+// F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5 (Schlick's Fresnel when rise = 1 - r0).
+// The value does not change when p is scaled (scale invariance), so rho_s plays no role here.
 #pragma once
 
 #include <memory>
@@ -55,8 +55,6 @@ class FittedBrdf : public BrdfFunction {
   std::vector<MicrofacetDensity> densities_;
   std::vector<ShadowingTable> tables_;
   std::vector<QuadratureNode> direct_nodes_;
-  /// Tabulated u and v per lobe (table mode): p(h) in a few look-ups instead of M + N exps.
-  std::vector<MixtureLookup> u_lookups_, v_lookups_;
 
   double density_value(int lobe, const Vec3& h) const;
 };

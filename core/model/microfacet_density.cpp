@@ -58,32 +58,70 @@ ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture) {
   return gmm;
 }
 
-MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
-    : parameters_(parameters) {
+static const DensityParameters& checked(const DensityParameters& parameters) {
   check_mixture(parameters.u, "u");
   check_mixture(parameters.v, "v");
   if (!std::isfinite(parameters.rho_s) || parameters.rho_s < 0.0) {
     throw InvalidArgument("density: rho_s must be finite and non-negative");
   }
   if (!std::isfinite(parameters.phi0)) throw InvalidArgument("density: phi0 is not finite");
-  u_ = to_constrained_gmm(parameters.u);
-  v_ = to_constrained_gmm(parameters.v);
+  if (parameters.form == DensityForm::elliptical &&
+      (!std::isfinite(parameters.alpha_x) || !(parameters.alpha_x > 0.0) ||
+       !std::isfinite(parameters.alpha_y) || !(parameters.alpha_y > 0.0))) {
+    throw InvalidArgument("density: alpha_x and alpha_y must be positive numbers");
+  }
+  return parameters;
+}
+
+MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
+    : parameters_(checked(parameters)),
+      u_(to_constrained_gmm(parameters.u)),
+      v_(to_constrained_gmm(parameters.v)),
+      u_lookup_(u_),
+      v_lookup_(v_) {}
+
+bool MicrofacetDensity::isotropic() const {
+  return parameters_.form == DensityForm::elliptical && parameters_.alpha_x == parameters_.alpha_y;
+}
+
+template <class U, class V>
+double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) const {
+  if (h.z < kMinHalfVectorZ) return 0.0;
+  const DensityParameters& p = parameters_;
+  switch (p.form) {
+    case DensityForm::separable: {
+      const Spherical s = spherical_from_direction(h);
+      const double phi = v_.period > 0.0 ? wrap_angle(s.phi, v_.period) : s.phi;
+      return p.rho_s * u(s.theta) * v(phi);
+    }
+    case DensityForm::projected_disk: {
+      const SlopeCoordinates xy = disk_coordinates(h, p.phi0);
+      return p.rho_s * u(xy.x) * v(xy.y);
+    }
+    case DensityForm::slope_space: {
+      const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
+      return p.rho_s * u(xy.x) * v(xy.y) / (h.z * h.z * h.z);
+    }
+    case DensityForm::elliptical: {
+      const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
+      const double x = xy.x / p.alpha_x;
+      const double y = xy.y / p.alpha_y;
+      const double radius_squared = x * x + y * y;
+      const double cos2 = h.z * h.z;
+      return p.rho_s * u(elliptical_coordinate(radius_squared)) /
+             (kPi * p.alpha_x * p.alpha_y * elliptical_profile_factor(radius_squared) * cos2 * cos2);
+    }
+  }
+  return 0.0;
 }
 
 double MicrofacetDensity::evaluate(const Vec3& h) const {
-  if (h.z < kMinHalfVectorZ) return 0.0;
-  if (parameters_.form == DensityForm::separable) {
-    const Spherical s = spherical_from_direction(h);
-    const double phi = v_.period > 0.0 ? wrap_angle(s.phi, v_.period) : s.phi;
-    return parameters_.rho_s * u_.density(s.theta) * v_.density(phi);
-  }
-  if (parameters_.form == DensityForm::projected_disk) {
-    const SlopeCoordinates xy = disk_coordinates(h, parameters_.phi0);
-    return parameters_.rho_s * u_.density(xy.x) * v_.density(xy.y);
-  }
-  const SlopeCoordinates xy = slope_coordinates(h, parameters_.phi0);
-  const double cos3 = h.z * h.z * h.z;
-  return parameters_.rho_s * u_.density(xy.x) * v_.density(xy.y) / cos3;
+  return evaluate_with(
+      h, [this](double x) { return u_.density(x); }, [this](double y) { return v_.density(y); });
+}
+
+double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
+  return evaluate_with(h, u_lookup_, v_lookup_);
 }
 
 }  // namespace brdfmap

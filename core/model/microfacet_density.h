@@ -5,10 +5,33 @@
 //   slope_space p(h) = rho_s u(x) v(y) / cos^3 theta_h,  x = tan theta_h cos(phi_h - phi0),
 //                                                         y = tan theta_h sin(phi_h - phi0)
 //
+//   projected_disk p(h) = rho_s u(x) v(y),  x = sin theta_h cos(phi_h - phi0), y = ...
+//   elliptical  p(h) = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h),
+//               s = (x / a_x)^2 + (y / a_y)^2 over the rotated slopes,
+//               zeta = sqrt(1 - (1 + s)^(-1/2))
+//
 // u and v are constrained Gaussian mixtures (math/constrained_gmm.h); in the separable form v
 // is wrapped with the azimuth period (2 pi or pi). The slope form draws elliptical lobes whose
 // width in theta depends on phi (brushed metal, satin), which the separable product cannot.
+//
+// The elliptical form is the default. u is a constrained mixture over zeta in (-1, 1), fitted
+// to the binned profile mirrored about zeta = 0 (p depends on s only, so the profile is even):
+// the lobe's peak is then an interior, flat maximum, not a boundary the Gaussians must end at.
+// GGX (Trowbridge-Reitz) with roughness (a_x, a_y) is exactly u = 1 - zeta^2; other widths and
+// Beckmann-like lobes give smooth even functions vanishing at |zeta| = 1 -- which a few
+// constrained Gaussians of one width follow, where the peak and the long tail of the lobe would
+// need very different widths in theta or in slopes. rho_s only scales p (scale invariance).
+// Every level set is
+// an ellipse in slope space: an isotropic lobe (a_x = a_y) is exactly rotation invariant, an
+// anisotropic one keeps one profile shape along every azimuth (no cross-shaped artefacts of a
+// product of two 1-D functions), and the 1-D profile is fitted from all azimuths at once, so
+// where some azimuths were not measured it is still determined.
+//
+// This class is the one place p(h) is written; every evaluation (quadrature, the fitted BRDF,
+// the fitter's per-sample passes) goes through evaluate() or its tabulated twin evaluate_fast().
 #pragma once
+
+#include <cmath>
 
 #include "fit/fit_result.h"
 #include "math/constrained_gmm.h"
@@ -27,6 +50,19 @@ SlopeCoordinates slope_coordinates(const Vec3& h, double phi0);
 /// x = sin(theta) cos(phi - phi0), y = sin(theta) sin(phi - phi0): the projected disk.
 SlopeCoordinates disk_coordinates(const Vec3& h, double phi0);
 
+/// The elliptical form's coordinate zeta(s) = sqrt(1 - (1 + s)^(-1/2)) in [0, 1): ~ r / sqrt 2
+/// near the peak (so an even, smooth function of the elliptical radius r = sqrt s stays smooth
+/// in zeta, mirrored to negative zeta), and 1 - zeta ~ 1 / (4 r) in the tail, which keeps
+/// several times more of [0, 1] for the tail than s / (1 + s) would.
+inline double elliptical_coordinate(double s) { return std::sqrt(1.0 - 1.0 / std::sqrt(1.0 + s)); }
+
+/// (1 + s)^(3/2): the profile u(zeta) = q(s) (1 + s)^(3/2) pi a_x a_y, q = p cos^4 theta_h the
+/// facet mass per unit slope area. For GGX of roughness (a_x, a_y), u = 1 - zeta^2 exactly.
+inline double elliptical_profile_factor(double s) {
+  const double root = std::sqrt(1.0 + s);
+  return (1.0 + s) * root;
+}
+
 /// Evaluates p(h). Immutable, thread-safe.
 class MicrofacetDensity {
  public:
@@ -34,17 +70,29 @@ class MicrofacetDensity {
   /// weights, non-positive spacing, non-finite values).
   explicit MicrofacetDensity(const DensityParameters& parameters);
 
-  /// p(h) for a unit half vector; 0 on or below the horizon.
+  /// p(h) for a unit half vector, the mixtures summed exactly; 0 near and below the horizon.
   double evaluate(const Vec3& h) const;
+  /// p(h) with u and v read from tables (math/constrained_gmm.h MixtureLookup, ~1e-5 of the
+  /// peak): for evaluating very many half vectors. Same coordinates and horizon guard.
+  double evaluate_fast(const Vec3& h) const;
+
+  /// True when p is exactly invariant under rotation about the normal (elliptical form with
+  /// alpha_x == alpha_y).
+  bool isotropic() const;
 
   const DensityParameters& parameters() const { return parameters_; }
   const ConstrainedGmm& u() const { return u_; }
   const ConstrainedGmm& v() const { return v_; }
 
  private:
+  template <class U, class V>
+  double evaluate_with(const Vec3& h, const U& u, const V& v) const;
+
   DensityParameters parameters_;
   ConstrainedGmm u_;
   ConstrainedGmm v_;
+  MixtureLookup u_lookup_;
+  MixtureLookup v_lookup_;
 };
 
 /// Converts MixtureParameters (fit_result.h) to the math-layer mixture.

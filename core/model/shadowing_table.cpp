@@ -30,8 +30,15 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
   values_.assign(static_cast<std::size_t>(theta_count_) * phi_count_, 0.0);
   const double dtheta = kHalfPi / (theta_count_ - 1);
   const double dphi = kTwoPi / phi_count_;
+  // An isotropic density has an isotropic g: integrate one azimuth and copy it, so the table
+  // (and every BRDF value built from it) is exactly invariant under rotation about the normal.
+  const bool isotropic = density.isotropic();
   for (int i = 0; i < theta_count_; ++i) {
     for (int j = 0; j < phi_count_; ++j) {
+      if (isotropic && j > 0) {
+        values_[static_cast<std::size_t>(i) * phi_count_ + j] = values_[static_cast<std::size_t>(i) * phi_count_];
+        continue;
+      }
       const Vec3 k = direction_from_spherical(i * dtheta, j * dphi);
       double sum = 0.0;
       for (std::size_t q = 0; q < nodes.size(); ++q) {

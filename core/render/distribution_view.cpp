@@ -5,7 +5,6 @@
 #include <string>
 
 #include "math/errors.h"
-#include "model/fresnel.h"
 
 namespace brdfmap {
 
@@ -59,7 +58,7 @@ DistributionView distribution_view(const FittedBrdf& fitted, const BrdfTable* ta
     for (int c = first_channel; c <= last_channel; ++c) {
       finite = finite && std::isfinite(sample.value[c]);
       residual += sample.value[c] - parameters.rho_d[c] / kPi;
-      fresnel += schlick_fresnel(parameters.fresnel_r0[c], k1.dot(h));
+      fresnel += parameters.amplitude(c, k1.dot(h));
     }
     if (!finite) continue;
     const std::size_t cell = static_cast<std::size_t>(i) * options.phi_bins + j;

@@ -125,6 +125,77 @@ SynthGrid SynthGrid::scattered(std::vector<DirectionPair> pairs) {
   return result;
 }
 
+SynthGrid SynthGrid::instrument(const std::vector<double>& incidence_deg,
+                                const std::vector<double>& phi_i_deg, double theta_o_step_deg,
+                                double phi_o_step_deg, double theta_o_max_deg) {
+  const std::string where = "instrument layout: ";
+  if (incidence_deg.empty()) throw InvalidArgument(where + "incidence_deg is empty");
+  if (phi_i_deg.empty()) throw InvalidArgument(where + "phi_i_deg is empty");
+  std::vector<double> theta_i;
+  for (std::size_t i = 0; i < incidence_deg.size(); ++i) {
+    const double t = incidence_deg[i];
+    if (!(t >= 0.0 && t <= 90.0)) {
+      throw InvalidArgument(where + "incidence_deg[" + std::to_string(i) + "] = " +
+                            format_number(t) + " is outside [0, 90] degrees");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (incidence_deg[j] == t) {
+        throw InvalidArgument(where + "incidence_deg lists " + format_number(t) + " twice");
+      }
+    }
+    theta_i.push_back(degrees_to_radians(t));
+  }
+  std::vector<double> phi_i;
+  for (std::size_t i = 0; i < phi_i_deg.size(); ++i) {
+    const double p = phi_i_deg[i];
+    if (!(p >= -360.0 && p <= 360.0)) {
+      throw InvalidArgument(where + "phi_i_deg[" + std::to_string(i) + "] = " + format_number(p) +
+                            " is outside [-360, 360] degrees");
+    }
+    const double wrapped = wrap_angle(degrees_to_radians(p));
+    for (std::size_t j = 0; j < phi_i.size(); ++j) {
+      if (phi_i[j] == wrapped) {
+        throw InvalidArgument(where + "phi_i_deg lists " + format_number(p) +
+                              " twice (after wrapping into [0, 360))");
+      }
+    }
+    phi_i.push_back(wrapped);
+  }
+  if (!(theta_o_step_deg > 0.0 && theta_o_step_deg <= 90.0)) {
+    throw InvalidArgument(where + "theta_o_step_deg = " + format_number(theta_o_step_deg) +
+                          " must lie in (0, 90] degrees");
+  }
+  if (!(phi_o_step_deg > 0.0 && phi_o_step_deg <= 360.0)) {
+    throw InvalidArgument(where + "phi_o_step_deg = " + format_number(phi_o_step_deg) +
+                          " must lie in (0, 360] degrees");
+  }
+  if (!(theta_o_max_deg >= 0.0 && theta_o_max_deg <= 90.0)) {
+    throw InvalidArgument(where + "theta_o_max_deg = " + format_number(theta_o_max_deg) +
+                          " must lie in [0, 90] degrees");
+  }
+  // theta_o = 0 is a single direction: it is listed once per incidence, not once per phi_o.
+  std::vector<double> theta_o = make_axis_radians(theta_o_step_deg, theta_o_max_deg, false);
+  const std::vector<double> phi_o = make_axis_radians(phi_o_step_deg, 360.0, true);
+  const std::size_t per_incidence = 1 + (theta_o.size() - 1) * phi_o.size();
+  const std::size_t total = theta_i.size() * phi_i.size() * per_incidence;
+  // The same cap as regular(): 50 million pairs is about 3 GB of samples.
+  if (total > 50'000'000) {
+    throw InvalidArgument(where + std::to_string(total) +
+                          " direction pairs is too many (limit 50,000,000); use larger steps");
+  }
+  SynthGrid result;
+  result.pairs.reserve(total);
+  for (double ti : theta_i) {
+    for (double pi : phi_i) {
+      result.pairs.push_back({ti, pi, 0.0, 0.0});
+      for (std::size_t t = 1; t < theta_o.size(); ++t) {
+        for (double po : phi_o) result.pairs.push_back({ti, pi, theta_o[t], po});
+      }
+    }
+  }
+  return result;
+}
+
 BrdfTable sample_table(const BrdfFunction& function, const SynthGrid& grid, const MissingMask& mask,
                        const NoiseOptions& noise, std::uint64_t seed) {
   validate(mask, noise);

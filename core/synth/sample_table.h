@@ -5,8 +5,21 @@
 //   SynthGrid    default SynthGrid::utia(): theta 0..75 deg step 15, phi 0..352.5 deg step 7.5,
 //                the same for incidence and view: 6*48*6*48 = 82,944 direction pairs, in the
 //                UTIA sample order (RegularGrid). Also SynthGrid::dense() (theta 0..85 step 5,
-//                phi 0..345 step 15), SynthGrid::regular(theta_step, theta_max, phi_step) and
-//                SynthGrid::scattered(pairs).
+//                phi 0..345 step 15), SynthGrid::regular(theta_step, theta_max, phi_step),
+//                SynthGrid::scattered(pairs) and SynthGrid::instrument(...), the goniometer
+//                layout below.
+//   instrument   SynthGrid::instrument(incidence_deg, phi_i_deg, theta_o_step_deg,
+//                phi_o_step_deg, theta_o_max_deg = 90): what a goniometer measures, a few
+//                incidences and fine outgoing steps. For every incidence theta_i (each of
+//                incidence_deg) at every phi_i (each of phi_i_deg), in that order: theta_o = 0
+//                once (at phi_o = 0: it is one direction whatever phi_o), then theta_o = step,
+//                2 step, ... <= theta_o_max_deg, each with phi_o = 0, phi_step, ... < 360,
+//                phi_o fastest. A scattered table (table.grid empty). Example, a Light Tec
+//                Mini-Diff V2: instrument({0, 20, 40, 60}, {180}, 1, 10) gives
+//                4 * (1 + 90 * 36) = 12,964 pairs. Limits (InvalidArgument naming the argument
+//                otherwise): both lists non-empty, no duplicates, incidence_deg in [0, 90],
+//                phi_i_deg in [-360, 360] (wrapped into [0, 360)), theta_o_step_deg in (0, 90],
+//                phi_o_step_deg in (0, 360], theta_o_max_deg in [0, 90].
 //   MissingMask  default: nothing missing. theta_cutoff_deg (a sample with theta_i or theta_o
 //                strictly above it is missing), azimuth_gaps (phi ranges, per direction),
 //                dropout_fraction (each sample independently missing with that probability).
@@ -57,6 +70,14 @@ struct SynthGrid {
   /// A scattered list. Throws InvalidArgument for an angle outside theta in [0, pi/2] or
   /// a non-finite phi (phi is wrapped into [0, 2 pi)).
   static SynthGrid scattered(std::vector<DirectionPair> pairs);
+  /// The goniometer layout (see the option block at the top of this file): every incidence
+  /// (theta_i of incidence_deg x phi_i of phi_i_deg, degrees) with theta_o = 0 once and then
+  /// theta_o = k theta_o_step_deg <= theta_o_max_deg at phi_o = 0, phi_o_step_deg, ... < 360.
+  /// A scattered list (regular_grid empty). Throws InvalidArgument, naming the argument, for
+  /// an empty list, a duplicate, an angle out of range or a step that is not positive.
+  static SynthGrid instrument(const std::vector<double>& incidence_deg,
+                              const std::vector<double>& phi_i_deg, double theta_o_step_deg,
+                              double phi_o_step_deg, double theta_o_max_deg = 90.0);
 };
 
 /// Which direction(s) an azimuth gap removes.

@@ -24,6 +24,8 @@ const std::map<std::string, std::string>& option_keys() {
       {"rs", "rs"},
       {"quality", "quality"},
       {"density", "density"},
+      {"amplitude", "amplitude"},
+      {"isotropy", "isotropy"},
       {"phi-period", "phi_period"},
       {"theta-bins", "theta_bins"},
       {"phi-bins", "phi_bins"},
@@ -45,7 +47,13 @@ std::vector<OptionSpec> fit_option_specs() {
       {"prior-weight", "W", "Dirichlet prior strength relative to the data mass (default 0.05)"},
       {"rs", "RANGE", "R_s candidates: auto (default), metal, dielectric"},
       {"quality", "Q", "preset: draft, standard (default), high"},
-      {"density", "FORM", "density form: disk (default), separable (the paper's), slope"},
+      {"density", "FORM",
+       "density form: elliptical (default), disk, separable (the paper's), slope"},
+      {"amplitude", "MODE",
+       "amplitude F = a + b (1 - k1.h)^5 per channel: free (default), bounded (a + b <= 1), "
+       "schlick (b = 1 - a, the paper's)"},
+      {"isotropy", "MODE",
+       "density symmetry: auto (default; from the data), isotropic, anisotropic"},
       {"phi-period", "DEG", "azimuth period of the separable form: 360 (default) or 180, ..."},
       {"per-channel", "", "one lobe shape per channel (default: shared lobe)"},
       {"theta-bins", "N", "first-axis resolution of d (default: preset)"},
@@ -57,6 +65,45 @@ std::vector<OptionSpec> fit_option_specs() {
   };
 }
 
+/// Percent of a share in [0, 1], for the summary.
+double percent(double share) { return 100.0 * share; }
+
+/// The fit's agreement with the samples it was fitted to (FitDiagnostics::quality), and what an
+/// iteration-capped result means.
+void print_quality(const FitDiagnostics& d, double tolerance) {
+  const FitQuality& q = d.quality;
+  if (!q.assessed) {
+    if (d.status != FitStatus::failed) std::printf("quality     not assessed\n");
+  } else {
+    std::printf("quality     on %zu observed samples: rel RMS (cos-weighted) r/g/b "
+                "%.4f/%.4f/%.4f (all %.4f), log RMS %.4f/%.4f/%.4f (all %.4f)\n",
+                q.samples, q.channels[0].rel_rms_cos, q.channels[1].rel_rms_cos,
+                q.channels[2].rel_rms_cos, q.rel_rms_cos, q.channels[0].log_rms,
+                q.channels[1].log_rms, q.channels[2].log_rms, q.log_rms);
+    const ResidualRegion& w = q.worst_region;
+    if (w.samples > 0) {
+      std::printf("            worst region theta_i %g-%g, theta_o %g-%g deg (%.0f%% of the "
+                  "residual; rel RMS %.4f over its %zu samples)\n",
+                  w.theta_i_min_deg, w.theta_i_max_deg, w.theta_o_min_deg, w.theta_o_max_deg,
+                  percent(w.share), w.rel_rms_cos, w.samples);
+    } else {
+      std::printf("            no residual: the model reproduces every compared sample\n");
+    }
+  }
+  if (d.status == FitStatus::iteration_cap) {
+    if (q.still_moving) {
+      std::printf("cap         the outer iteration cap stopped the fit; the result is usable, but "
+                  "it was still moving (last relative change %.3g > tolerance %.3g): more outer "
+                  "iterations (--max-outer) could change it\n",
+                  q.last_relative_change, tolerance);
+    } else {
+      std::printf("cap         the outer iteration cap stopped the fit; the result is usable and "
+                  "was no longer moving (last relative change %.3g, tolerance %.3g)\n",
+                  q.last_relative_change, tolerance);
+    }
+  }
+}
+
 void print_summary(const FitResult& r, const std::string& path, double seconds) {
   const FitDiagnostics& d = r.diagnostics;
   const FitParameters& p = r.parameters;
@@ -65,18 +112,41 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   std::printf("samples     %zu observed, %zu missing\n", d.observed_samples, d.missing_samples);
   std::printf("iterations  %d outer, %d inner EM; %.3f s\n", d.outer_iterations,
               d.inner_iterations, seconds);
-  std::printf("options     density %s, missing %s, M %d, N %d, quality %s, R_s range %s\n",
+  std::printf("options     density %s, missing %s, amplitude %s, isotropy %s, M %d, N %d, "
+              "quality %s, R_s range %s\n",
               to_string(r.options.density_form), to_string(r.options.missing_mode),
+              to_string(r.options.amplitude), to_string(r.options.isotropy),
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
   std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
-  std::printf("R_s         %.5f %.5f %.5f\n", p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2]);
+  std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^5)%s\n",
+              p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],
+              p.fresnel_rise[1], p.fresnel_rise[2],
+              d.amplitude_exceeds_bound ? "; F exceeds 1 for some channel" : "");
   for (std::size_t l = 0; l < p.lobes.size(); ++l) {
     const DensityParameters& lobe = p.lobes[l];
-    std::printf("lobe %zu      %s: tau %.5f gamma %.5f sigma %.5f lambda %.5f phi0 %.2f deg\n", l,
-                to_string(lobe.form), lobe.u.spacing, lobe.u.offset, lobe.v.spacing,
-                lobe.v.offset, radians_to_degrees(lobe.phi0));
+    if (lobe.form == DensityForm::elliptical) {
+      std::printf("lobe %zu      %s: alpha_x %.5f alpha_y %.5f phi0 %.2f deg, u: tau %.5f "
+                  "gamma %.5f\n",
+                  l, to_string(lobe.form), lobe.alpha_x, lobe.alpha_y,
+                  radians_to_degrees(lobe.phi0), lobe.u.spacing, lobe.u.offset);
+    } else {
+      std::printf("lobe %zu      %s: tau %.5f gamma %.5f sigma %.5f lambda %.5f phi0 %.2f deg\n",
+                  l, to_string(lobe.form), lobe.u.spacing, lobe.u.offset, lobe.v.spacing,
+                  lobe.v.offset, radians_to_degrees(lobe.phi0));
+    }
   }
+  if (d.status != FitStatus::failed) {
+    const std::string word = d.isotropic ? "isotropic" : "anisotropic";
+    // The reason may already start with the verdict ("anisotropic: ..."); say it once.
+    if (d.isotropy_reason.compare(0, word.size(), word) == 0) {
+      std::printf("isotropy    %s\n", d.isotropy_reason.c_str());
+    } else {
+      std::printf("isotropy    %s%s%s\n", word.c_str(), d.isotropy_reason.empty() ? "" : ": ",
+                  d.isotropy_reason.c_str());
+    }
+  }
+  print_quality(d, r.options.tolerance);
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());
   std::printf("wrote       %s\n", path.c_str());

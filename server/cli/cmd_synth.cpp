@@ -40,6 +40,13 @@ std::vector<OptionSpec> synth_option_specs() {
       {"grid", "SPEC",
        "utia (default: theta 0..75 step 15, phi step 7.5), dense (theta 0..85 "
        "step 5, phi step 15) or THETA_STEP,THETA_MAX,PHI_STEP in degrees"},
+      {"incidence", "LIST",
+       "goniometer layout instead of --grid: incidence angles theta_i in degrees, "
+       "comma-separated (e.g. 0,20,40,60)"},
+      {"phi-i", "LIST", "goniometer layout: incidence azimuths in degrees (default 180)"},
+      {"outgoing-step", "THETA,PHI",
+       "goniometer layout: outgoing steps in degrees (default 1,10; theta_o = 0 once)"},
+      {"outgoing-max", "DEG", "goniometer layout: largest theta_o in degrees (default 90)"},
       {"theta-cutoff", "DEG",
        "samples with theta_i or theta_o above DEG are missing (default off)"},
       {"azimuth-gap", "A,B[,i|o|both]",
@@ -105,6 +112,29 @@ SynthGrid parse_grid(const std::string& spec) {
                      spec + "'");
   }
   return SynthGrid::regular(values[0], values[1], values[2]);
+}
+
+/// The goniometer layout of --incidence, --phi-i, --outgoing-step and --outgoing-max
+/// (SynthGrid::instrument). Only called when --incidence is given.
+SynthGrid parse_instrument(const ParsedArgs& args) {
+  if (args.has("grid")) {
+    throw UsageError("options --grid and --incidence both choose the sampling layout; give one");
+  }
+  const std::vector<double> incidence = parse_list("incidence", args.get("incidence"));
+  const std::vector<double> phi_i =
+      args.has("phi-i") ? parse_list("phi-i", args.get("phi-i")) : std::vector<double>{180.0};
+  double theta_step = 1.0, phi_step = 10.0;
+  if (args.has("outgoing-step")) {
+    const std::vector<double> steps = parse_list("outgoing-step", args.get("outgoing-step"));
+    if (steps.size() != 2) {
+      throw UsageError("option --outgoing-step expects THETA,PHI (degrees), got '" +
+                       args.get("outgoing-step") + "'");
+    }
+    theta_step = steps[0];
+    phi_step = steps[1];
+  }
+  const double theta_max = args.get_double("outgoing-max", 90.0);
+  return SynthGrid::instrument(incidence, phi_i, theta_step, phi_step, theta_max);
 }
 
 AzimuthGap parse_gap(const std::string& text) {
@@ -193,10 +223,11 @@ int cmd_synth(const Args& args) {
   const ParsedArgs parsed = parse_args(args, specs);
   if (parsed.help) {
     std::cout << format_help(
-        "brdfmap synth [--model ggx|ward|lambert|as] [model options] [--grid SPEC] "
+        "brdfmap synth [--model ggx|ward|lambert|as] [model options] "
+        "[--grid SPEC | --incidence LIST [goniometer options]] "
         "[mask and noise options] --out FILE [--to NAME]",
-        "Samples an analytic BRDF on a grid, marks a missing mask, adds noise "
-        "with a fixed seed, and writes the table. Same options and seed give "
+        "Samples an analytic BRDF on a grid or a goniometer layout, marks a missing mask, adds "
+        "noise with a fixed seed, and writes the table. Same options and seed give "
         "the same file.",
         specs);
     return kExitOk;
@@ -217,7 +248,17 @@ int cmd_synth(const Args& args) {
     write_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
 
   const std::unique_ptr<BrdfFunction> model = make_synth_model(parsed.get("model", "ggx"), parsed);
-  const SynthGrid grid = parse_grid(parsed.get("grid", "utia"));
+  const bool instrument = parsed.has("incidence");
+  if (!instrument) {
+    for (const char* name : {"phi-i", "outgoing-step", "outgoing-max"}) {
+      if (parsed.has(name)) {
+        throw UsageError("option --" + std::string(name) +
+                         " belongs to the goniometer layout and needs --incidence LIST");
+      }
+    }
+  }
+  const SynthGrid grid =
+      instrument ? parse_instrument(parsed) : parse_grid(parsed.get("grid", "utia"));
   MissingMask mask;
   mask.theta_cutoff_deg = parsed.get_double("theta-cutoff", -1.0);
   if (parsed.has("theta-cutoff") && mask.theta_cutoff_deg < 0.0) {
@@ -238,7 +279,15 @@ int cmd_synth(const Args& args) {
       table.metadata["synth." + spec.name] = parsed.get(spec.name);
     }
   }
-  table.metadata["synth.grid"] = parsed.get("grid", "utia");
+  if (instrument) {
+    table.metadata["synth.grid"] = "instrument";
+    table.metadata["synth.incidence"] = parsed.get("incidence");
+    table.metadata["synth.phi-i"] = parsed.get("phi-i", "180");
+    table.metadata["synth.outgoing-step"] = parsed.get("outgoing-step", "1,10");
+    table.metadata["synth.outgoing-max"] = parsed.get("outgoing-max", "90");
+  } else {
+    table.metadata["synth.grid"] = parsed.get("grid", "utia");
+  }
   const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   write_table_file(table, out_path, to, write_options);

@@ -24,6 +24,8 @@ constexpr const char* kOptionKeys[] = {"quality",
                                        "prior_weight",
                                        "rs",
                                        "density",
+                                       "amplitude",
+                                       "isotropy",
                                        "phi_period",
                                        "per_channel",
                                        "printed_appendix_update",
@@ -104,6 +106,82 @@ Rgb get_rgb(const json& object, const std::string& key, const std::string& path)
   return {values[0], values[1], values[2]};
 }
 
+/// The value of an optional field (added in a later version of the layout), or `fallback`
+/// when the field is absent. A present field must still have the right type.
+double get_number_or(const json& object, const std::string& key, const std::string& path,
+                     double fallback) {
+  return object.contains(key) ? get_number(object, key, path) : fallback;
+}
+
+bool get_bool_or(const json& object, const std::string& key, const std::string& path,
+                 bool fallback) {
+  return object.contains(key) ? get_bool(object, key, path) : fallback;
+}
+
+std::size_t get_count(const json& object, const std::string& key, const std::string& path) {
+  const long long value = get_integer(object, key, path);
+  if (value < 0) fail(join(path, key), "an integer >= 0");
+  return static_cast<std::size_t>(value);
+}
+
+constexpr const char* kChannelNames[] = {"r", "g", "b"};
+
+json quality_to_json(const FitQuality& q) {
+  json channels = json::object();
+  for (int c = 0; c < 3; ++c) {
+    channels[kChannelNames[c]] = json{{"rel_rms_cos", q.channels[c].rel_rms_cos},
+                                      {"log_rms", q.channels[c].log_rms}};
+  }
+  const ResidualRegion& w = q.worst_region;
+  return json{{"assessed", q.assessed},
+              {"samples", q.samples},
+              {"channels", channels},
+              {"rel_rms_cos", q.rel_rms_cos},
+              {"log_rms", q.log_rms},
+              {"worst_region",
+               {{"theta_i_min_deg", w.theta_i_min_deg},
+                {"theta_i_max_deg", w.theta_i_max_deg},
+                {"theta_o_min_deg", w.theta_o_min_deg},
+                {"theta_o_max_deg", w.theta_o_max_deg},
+                {"share", w.share},
+                {"rel_rms_cos", w.rel_rms_cos},
+                {"samples", w.samples}}},
+              {"last_relative_change", q.last_relative_change},
+              {"still_moving", q.still_moving}};
+}
+
+FitQuality quality_from_json(const json& object, const std::string& path) {
+  if (!object.is_object()) fail(path, "an object");
+  FitQuality q;
+  q.assessed = get_bool(object, "assessed", path);
+  q.samples = get_count(object, "samples", path);
+  const json& channels = member(object, "channels", path);
+  const std::string cpath = join(path, "channels");
+  for (int c = 0; c < 3; ++c) {
+    const json& channel = member(channels, kChannelNames[c], cpath);
+    const std::string chpath = join(cpath, kChannelNames[c]);
+    q.channels[c].rel_rms_cos = get_number(channel, "rel_rms_cos", chpath);
+    q.channels[c].log_rms = get_number(channel, "log_rms", chpath);
+  }
+  q.rel_rms_cos = get_number(object, "rel_rms_cos", path);
+  q.log_rms = get_number(object, "log_rms", path);
+  const std::string wpath = join(path, "worst_region");
+  const json& w = member(object, "worst_region", path);
+  q.worst_region.theta_i_min_deg = get_number(w, "theta_i_min_deg", wpath);
+  q.worst_region.theta_i_max_deg = get_number(w, "theta_i_max_deg", wpath);
+  q.worst_region.theta_o_min_deg = get_number(w, "theta_o_min_deg", wpath);
+  q.worst_region.theta_o_max_deg = get_number(w, "theta_o_max_deg", wpath);
+  q.worst_region.share = get_number(w, "share", wpath);
+  if (q.worst_region.share < 0.0 || q.worst_region.share > 1.0 + 1e-9) {
+    fail(join(wpath, "share"), "a number in [0, 1]");
+  }
+  q.worst_region.rel_rms_cos = get_number(w, "rel_rms_cos", wpath);
+  q.worst_region.samples = get_count(w, "samples", wpath);
+  q.last_relative_change = get_number(object, "last_relative_change", path);
+  q.still_moving = get_bool(object, "still_moving", path);
+  return q;
+}
+
 json mixture_to_json(const MixtureParameters& m) {
   return json{{"weights", m.weights}, {"offset", m.offset}, {"spacing", m.spacing},
               {"period", m.period}};
@@ -180,6 +258,8 @@ FitOptions fit_options_from_strings(const std::map<std::string, std::string>& va
     else if (key == "prior_weight") o.prior_weight = parse_double_text(key, text);
     else if (key == "rs") o.fresnel_range = parse_fresnel_range(text);
     else if (key == "density") o.density_form = parse_density_form(text);
+    else if (key == "amplitude") o.amplitude = parse_amplitude_mode(text);
+    else if (key == "isotropy") o.isotropy = parse_isotropy(text);
     else if (key == "phi_period") o.phi_period = degrees_to_radians(parse_double_text(key, text));
     else if (key == "per_channel") o.per_channel_lobe = parse_bool_text(key, text);
     else if (key == "printed_appendix_update") o.printed_appendix_update = parse_bool_text(key, text);
@@ -202,6 +282,8 @@ std::map<std::string, std::string> fit_options_to_strings(const FitOptions& o) {
           {"prior_weight", number_text(o.prior_weight)},
           {"rs", to_string(o.fresnel_range)},
           {"density", to_string(o.density_form)},
+          {"amplitude", to_string(o.amplitude)},
+          {"isotropy", to_string(o.isotropy)},
           {"phi_period", number_text(radians_to_degrees(o.phi_period))},
           {"per_channel", o.per_channel_lobe ? "true" : "false"},
           {"printed_appendix_update", o.printed_appendix_update ? "true" : "false"},
@@ -220,6 +302,8 @@ json fit_options_to_json(const FitOptions& o) {
               {"prior_weight", o.prior_weight},
               {"rs", to_string(o.fresnel_range)},
               {"density", to_string(o.density_form)},
+              {"amplitude", to_string(o.amplitude)},
+              {"isotropy", to_string(o.isotropy)},
               {"phi_period", radians_to_degrees(o.phi_period)},
               {"per_channel", o.per_channel_lobe},
               {"printed_appendix_update", o.printed_appendix_update},
@@ -246,6 +330,14 @@ FitOptions fit_options_from_json(const json& object) {
   o.prior_weight = get_number(object, "prior_weight", path);
   o.fresnel_range = as_field(path + ".rs", [&] { return parse_fresnel_range(get_string(object, "rs", path)); });
   o.density_form = as_field(path + ".density", [&] { return parse_density_form(get_string(object, "density", path)); });
+  // Absent from documents written before the amplitude and isotropy options existed: those
+  // versions fitted Schlick's amplitude and always fitted the density's azimuthal shape.
+  o.amplitude = object.contains("amplitude")
+                    ? as_field(path + ".amplitude", [&] { return parse_amplitude_mode(get_string(object, "amplitude", path)); })
+                    : AmplitudeMode::schlick;
+  o.isotropy = object.contains("isotropy")
+                   ? as_field(path + ".isotropy", [&] { return parse_isotropy(get_string(object, "isotropy", path)); })
+                   : Isotropy::anisotropic;
   o.phi_period = degrees_to_radians(get_number(object, "phi_period", path));
   o.per_channel_lobe = get_bool(object, "per_channel", path);
   o.printed_appendix_update = get_bool(object, "printed_appendix_update", path);
@@ -267,6 +359,8 @@ json fit_result_to_json(const FitResult& result) {
     lobes.push_back(json{{"form", to_string(lobe.form)},
                          {"rho_s", lobe.rho_s},
                          {"phi0", lobe.phi0},
+                         {"alpha_x", lobe.alpha_x},
+                         {"alpha_y", lobe.alpha_y},
                          {"u", mixture_to_json(lobe.u)},
                          {"v", mixture_to_json(lobe.v)}});
   }
@@ -278,6 +372,7 @@ json fit_result_to_json(const FitResult& result) {
       {"parameters",
        {{"rho_d", result.parameters.rho_d},
         {"fresnel_r0", result.parameters.fresnel_r0},
+        {"fresnel_rise", result.parameters.fresnel_rise},
         {"lobes", lobes}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
@@ -289,7 +384,11 @@ json fit_result_to_json(const FitResult& result) {
         {"timings_seconds", timings},
         {"notes", d.notes},
         {"observed_samples", d.observed_samples},
-        {"missing_samples", d.missing_samples}}}};
+        {"missing_samples", d.missing_samples},
+        {"isotropic", d.isotropic},
+        {"isotropy_reason", d.isotropy_reason},
+        {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
+        {"quality", quality_to_json(d.quality)}}}};
 }
 
 FitResult fit_result_from_json(const json& document) {
@@ -300,6 +399,12 @@ FitResult fit_result_from_json(const json& document) {
   const json& parameters = member(document, "parameters", "");
   result.parameters.rho_d = get_rgb(parameters, "rho_d", "parameters");
   result.parameters.fresnel_r0 = get_rgb(parameters, "fresnel_r0", "parameters");
+  // Documents written before the fitted amplitude hold R_s only: Schlick's form, rise 1 - R_s.
+  if (parameters.contains("fresnel_rise")) {
+    result.parameters.fresnel_rise = get_rgb(parameters, "fresnel_rise", "parameters");
+  } else {
+    result.parameters.set_schlick(result.parameters.fresnel_r0);
+  }
   const json& lobes = member(parameters, "lobes", "parameters");
   if (!lobes.is_array() || (lobes.size() != 1 && lobes.size() != 3)) {
     fail("parameters.lobes", "an array of 1 or 3 lobes");
@@ -312,6 +417,10 @@ FitResult fit_result_from_json(const json& document) {
     lobe.rho_s = get_number(lobes[i], "rho_s", path);
     if (lobe.rho_s < 0.0) fail(path + ".rho_s", "a number >= 0");
     lobe.phi0 = get_number(lobes[i], "phi0", path);
+    lobe.alpha_x = get_number_or(lobes[i], "alpha_x", path, 1.0);
+    lobe.alpha_y = get_number_or(lobes[i], "alpha_y", path, 1.0);
+    if (lobe.alpha_x <= 0.0) fail(path + ".alpha_x", "a number > 0");
+    if (lobe.alpha_y <= 0.0) fail(path + ".alpha_y", "a number > 0");
     lobe.u = mixture_from_json(member(lobes[i], "u", path), path + ".u");
     lobe.v = mixture_from_json(member(lobes[i], "v", path), path + ".v");
     result.parameters.lobes.push_back(lobe);
@@ -346,6 +455,16 @@ FitResult fit_result_from_json(const json& document) {
   if (missing < 0) fail(dpath + ".missing_samples", "an integer >= 0");
   result.diagnostics.observed_samples = static_cast<std::size_t>(observed);
   result.diagnostics.missing_samples = static_cast<std::size_t>(missing);
+  // Fields added after the first layout: absent in results stored by older versions.
+  result.diagnostics.isotropic = get_bool_or(diag, "isotropic", dpath, false);
+  if (diag.contains("isotropy_reason")) {
+    result.diagnostics.isotropy_reason = get_string(diag, "isotropy_reason", dpath);
+  }
+  result.diagnostics.amplitude_exceeds_bound =
+      get_bool_or(diag, "amplitude_exceeds_bound", dpath, false);
+  if (diag.contains("quality")) {
+    result.diagnostics.quality = quality_from_json(diag.at("quality"), dpath + ".quality");
+  }
   return result;
 }
 

@@ -20,6 +20,12 @@ nlohmann::json fit_result_to_json(const FitResult& result);
 
 /// Parses a fit.json document. Strict: a missing field, a wrong type, a wrong schema or an
 /// invalid value throws FormatError naming the field (e.g. "parameters.lobes[0].u.weights").
+/// Fields added to the layout after its first version may be absent (documents stored by older
+/// versions stay readable) and then take these values: parameters.fresnel_rise = 1 - fresnel_r0
+/// (Schlick), lobes[].alpha_x / alpha_y = 1, options.amplitude = schlick, options.isotropy =
+/// anisotropic (what those versions fitted), diagnostics.isotropic / amplitude_exceeds_bound =
+/// false, isotropy_reason empty, quality not assessed. When present they are checked like the
+/// others.
 FitResult fit_result_from_json(const nlohmann::json& document);
 
 /// Reads and parses a fit.json file. Throws std::runtime_error when it cannot be read and
@@ -33,14 +39,16 @@ void write_fit_file(const FitResult& result, const std::string& path);
 /// FitOptions as the JSON object stored under "options" (keys as in fit_options_from_strings).
 nlohmann::json fit_options_to_json(const FitOptions& options);
 /// Inverse of fit_options_to_json; FormatError naming the field on wrong types/values;
-/// unknown keys are rejected.
+/// unknown keys are rejected. Absent "amplitude" / "isotropy" (older documents) read as
+/// schlick / anisotropic; every other key is required.
 FitOptions fit_options_from_json(const nlohmann::json& object);
 
 /// The option keys accepted by fit_options_from_strings, in documentation order.
 const char* const* fit_option_keys();
 
 /// FitOptions from string pairs. Keys: quality, M, N, missing, prior_weight, rs, density,
-/// phi_period (degrees: 360 or 180, ...), per_channel (true/false/1/0), printed_appendix_update,
+/// amplitude (free, bounded, schlick), isotropy (auto, isotropic, anisotropic), phi_period
+/// (degrees: 360 or 180, ...), per_channel (true/false/1/0), printed_appendix_update,
 /// theta_bins, phi_bins, max_outer_iterations, max_inner_iterations, tolerance. Keys not given
 /// keep their defaults. Throws InvalidArgument naming an unknown key (and listing the accepted
 /// ones) or a key whose value does not parse; the result is validated.

@@ -31,7 +31,7 @@ inline MixtureParameters bump_mixture(int count, double offset, double spacing, 
 inline FitParameters disk_model_parameters() {
   FitParameters p;
   p.rho_d = {0.10, 0.08, 0.05};
-  p.fresnel_r0 = {0.05, 0.05, 0.05};
+  p.set_schlick({0.05, 0.05, 0.05});
   DensityParameters lobe;
   lobe.form = DensityForm::projected_disk;
   lobe.rho_s = 1.0;
@@ -46,7 +46,7 @@ inline FitParameters disk_model_parameters() {
 inline FitParameters separable_model_parameters() {
   FitParameters p;
   p.rho_d = {0.10, 0.08, 0.05};
-  p.fresnel_r0 = {0.05, 0.05, 0.05};
+  p.set_schlick({0.05, 0.05, 0.05});
   DensityParameters lobe;
   lobe.form = DensityForm::separable;
   lobe.rho_s = 1.0;

@@ -27,6 +27,60 @@ FitResult sample_result() {
   return r;
 }
 
+/// A result with every field added after the first layout set to a non-default value.
+FitResult extended_result() {
+  FitResult r = sample_result();
+  r.parameters.fresnel_r0 = {0.03, 0.05, 0.07};
+  r.parameters.fresnel_rise = {0.5, 0.25, 1.5};
+  DensityParameters lobe = r.parameters.lobes[0];
+  lobe.form = DensityForm::elliptical;
+  lobe.alpha_x = 0.3;
+  lobe.alpha_y = 0.125;
+  r.parameters.lobes = {lobe, lobe, lobe};
+  r.parameters.lobes[2].alpha_y = 0.0625;
+  r.options.amplitude = AmplitudeMode::bounded;
+  r.options.isotropy = Isotropy::isotropic;
+  r.options.per_channel_lobe = true;
+  r.diagnostics.isotropic = true;
+  r.diagnostics.isotropy_reason = "one phi_i";
+  r.diagnostics.amplitude_exceeds_bound = true;
+  FitQuality& q = r.diagnostics.quality;
+  q.assessed = true;
+  q.samples = 60000;
+  q.channels[0] = {0.031, 0.0041};
+  q.channels[1] = {0.029, 0.0040};
+  q.channels[2] = {0.035, 0.0043};
+  q.rel_rms_cos = 0.032;
+  q.log_rms = 0.0042;
+  q.worst_region.theta_i_min_deg = 30.0;
+  q.worst_region.theta_i_max_deg = 45.0;
+  q.worst_region.theta_o_min_deg = 60.0;
+  q.worst_region.theta_o_max_deg = 75.0;
+  q.worst_region.share = 0.41;
+  q.worst_region.rel_rms_cos = 0.12;
+  q.worst_region.samples = 1152;
+  q.last_relative_change = 3.5e-4;
+  q.still_moving = true;
+  return r;
+}
+
+/// fit_result_to_json(result) without the fields added after the first layout: what older
+/// versions wrote.
+nlohmann::json first_layout(const FitResult& result) {
+  nlohmann::json document = fit_result_to_json(result);
+  document["parameters"].erase("fresnel_rise");
+  for (auto& lobe : document["parameters"]["lobes"]) {
+    lobe.erase("alpha_x");
+    lobe.erase("alpha_y");
+  }
+  document["options"].erase("amplitude");
+  document["options"].erase("isotropy");
+  for (const char* key : {"isotropic", "isotropy_reason", "amplitude_exceeds_bound", "quality"}) {
+    document["diagnostics"].erase(key);
+  }
+  return document;
+}
+
 std::string format_error_of(const nlohmann::json& document) {
   try {
     fit_result_from_json(document);
@@ -58,6 +112,144 @@ TEST_CASE("fit.json round-trips every field", "[json]") {
   CHECK(back.diagnostics.timings_seconds == original.diagnostics.timings_seconds);
   CHECK(back.diagnostics.notes == original.diagnostics.notes);
   CHECK(back.diagnostics.missing_samples == 20736);
+}
+
+TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and quality",
+          "[json]") {
+  const FitResult original = extended_result();
+  const nlohmann::json document = fit_result_to_json(original);
+  CHECK(document.at("options").at("amplitude") == "bounded");
+  CHECK(document.at("options").at("isotropy") == "isotropic");
+  CHECK(document.at("parameters").at("lobes").at(0).at("form") == "elliptical");
+  CHECK(document.at("diagnostics").at("quality").at("channels").at("g").at("rel_rms_cos") == 0.029);
+  CHECK(document.at("diagnostics").at("quality").at("worst_region").at("theta_o_min_deg") == 60.0);
+  const FitResult back = fit_result_from_json(nlohmann::json::parse(document.dump()));
+  CHECK(back.parameters.fresnel_r0 == original.parameters.fresnel_r0);
+  CHECK(back.parameters.fresnel_rise == original.parameters.fresnel_rise);
+  REQUIRE(back.parameters.lobes.size() == 3);
+  for (std::size_t l = 0; l < 3; ++l) {
+    CHECK(back.parameters.lobes[l].form == DensityForm::elliptical);
+    CHECK(back.parameters.lobes[l].alpha_x == original.parameters.lobes[l].alpha_x);
+    CHECK(back.parameters.lobes[l].alpha_y == original.parameters.lobes[l].alpha_y);
+  }
+  CHECK(back.options.amplitude == AmplitudeMode::bounded);
+  CHECK(back.options.isotropy == Isotropy::isotropic);
+  CHECK(back.options.density_form == original.options.density_form);
+  const FitDiagnostics& d = back.diagnostics;
+  CHECK(d.isotropic);
+  CHECK(d.isotropy_reason == "one phi_i");
+  CHECK(d.amplitude_exceeds_bound);
+  const FitQuality& q = d.quality;
+  const FitQuality& o = original.diagnostics.quality;
+  CHECK(q.assessed);
+  CHECK(q.samples == o.samples);
+  for (int c = 0; c < 3; ++c) {
+    CHECK(q.channels[c].rel_rms_cos == o.channels[c].rel_rms_cos);
+    CHECK(q.channels[c].log_rms == o.channels[c].log_rms);
+  }
+  CHECK(q.rel_rms_cos == o.rel_rms_cos);
+  CHECK(q.log_rms == o.log_rms);
+  CHECK(q.worst_region.theta_i_min_deg == 30.0);
+  CHECK(q.worst_region.theta_i_max_deg == 45.0);
+  CHECK(q.worst_region.theta_o_min_deg == 60.0);
+  CHECK(q.worst_region.theta_o_max_deg == 75.0);
+  CHECK(q.worst_region.share == o.worst_region.share);
+  CHECK(q.worst_region.rel_rms_cos == o.worst_region.rel_rms_cos);
+  CHECK(q.worst_region.samples == 1152);
+  CHECK(q.last_relative_change == o.last_relative_change);
+  CHECK(q.still_moving);
+  // Written again, the document is the same.
+  CHECK(fit_result_to_json(back) == document);
+}
+
+TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]") {
+  const FitResult original = extended_result();
+  const FitResult back = fit_result_from_json(first_layout(original));
+  // Schlick's form: rise = 1 - R_s per channel.
+  CHECK(back.parameters.fresnel_r0 == original.parameters.fresnel_r0);
+  for (int c = 0; c < 3; ++c) {
+    CHECK(back.parameters.fresnel_rise[c] == 1.0 - original.parameters.fresnel_r0[c]);
+  }
+  for (const DensityParameters& lobe : back.parameters.lobes) {
+    CHECK(lobe.alpha_x == 1.0);
+    CHECK(lobe.alpha_y == 1.0);
+  }
+  CHECK(back.options.amplitude == AmplitudeMode::schlick);
+  CHECK(back.options.isotropy == Isotropy::anisotropic);
+  CHECK_FALSE(back.diagnostics.isotropic);
+  CHECK(back.diagnostics.isotropy_reason.empty());
+  CHECK_FALSE(back.diagnostics.amplitude_exceeds_bound);
+  CHECK_FALSE(back.diagnostics.quality.assessed);
+  CHECK(back.diagnostics.quality.samples == 0);
+  CHECK(back.diagnostics.observed_samples == original.diagnostics.observed_samples);
+
+  // A document exactly as the first layout's writer produced it (disk form, shared lobe).
+  const nlohmann::json stored = nlohmann::json::parse(R"({
+    "schema": "brdfmap.fit/1",
+    "parameters": { "rho_d": [0.1, 0.08, 0.05], "fresnel_r0": [0.04, 0.05, 0.06],
+      "lobes": [ { "form": "disk", "rho_s": 1.0, "phi0": 0.4,
+                   "u": { "weights": [0.25, 0.5, 0.25], "offset": -0.2, "spacing": 0.1, "period": 0 },
+                   "v": { "weights": [0.5, 0.5], "offset": -0.1, "spacing": 0.1, "period": 0 } } ] },
+    "options": { "quality": "standard", "M": 16, "N": 16, "missing": "em", "prior_weight": 0.05,
+                 "rs": "auto", "density": "disk", "phi_period": 360, "per_channel": false,
+                 "printed_appendix_update": false, "theta_bins": 72, "phi_bins": 64,
+                 "max_outer_iterations": 4, "max_inner_iterations": 120, "tolerance": 0.0001 },
+    "diagnostics": { "status": "converged", "reason": "", "outer_iterations": 3,
+                     "inner_iterations": 300, "objective_trace": [-1.5, -1.25],
+                     "timings_seconds": { "total": 0.5 }, "notes": [],
+                     "observed_samples": 82944, "missing_samples": 0 } })");
+  const FitResult old = fit_result_from_json(stored);
+  CHECK(old.parameters.lobes.at(0).form == DensityForm::projected_disk);
+  CHECK(old.parameters.fresnel_rise[0] == 1.0 - 0.04);
+  CHECK(old.parameters.fresnel_rise[2] == 1.0 - 0.06);
+  CHECK(old.options.density_form == DensityForm::projected_disk);
+  CHECK(old.options.amplitude == AmplitudeMode::schlick);
+  CHECK(old.diagnostics.status == FitStatus::converged);
+  // Written back, it has the current layout and reads to the same values.
+  const nlohmann::json rewritten = fit_result_to_json(old);
+  CHECK(rewritten.at("parameters").contains("fresnel_rise"));
+  CHECK(rewritten.at("options").at("amplitude") == "schlick");
+  CHECK(fit_result_to_json(fit_result_from_json(rewritten)) == rewritten);
+}
+
+TEST_CASE("fit.json reader checks the new fields when present", "[json]") {
+  const nlohmann::json good = fit_result_to_json(extended_result());
+  nlohmann::json bad = good;
+  bad["parameters"]["fresnel_rise"] = {0.1, 0.2};
+  CHECK(format_error_of(bad).find("parameters.fresnel_rise") != std::string::npos);
+  bad = good;
+  bad["parameters"]["lobes"][1]["alpha_y"] = 0.0;
+  CHECK(format_error_of(bad).find("parameters.lobes[1].alpha_y") != std::string::npos);
+  bad = good;
+  bad["parameters"]["lobes"][0]["alpha_x"] = "wide";
+  CHECK(format_error_of(bad).find("parameters.lobes[0].alpha_x") != std::string::npos);
+  bad = good;
+  bad["options"]["amplitude"] = "huge";
+  CHECK(format_error_of(bad).find("options.amplitude") != std::string::npos);
+  bad = good;
+  bad["options"]["isotropy"] = true;
+  CHECK(format_error_of(bad).find("options.isotropy") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["isotropic"] = "yes";
+  CHECK(format_error_of(bad).find("diagnostics.isotropic") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["amplitude_exceeds_bound"] = 1;
+  CHECK(format_error_of(bad).find("diagnostics.amplitude_exceeds_bound") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["quality"]["channels"].erase("b");
+  CHECK(format_error_of(bad).find("diagnostics.quality.channels.b") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["quality"]["worst_region"]["share"] = 1.5;
+  CHECK(format_error_of(bad).find("diagnostics.quality.worst_region.share") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["quality"]["worst_region"]["samples"] = -1;
+  CHECK(format_error_of(bad).find("diagnostics.quality.worst_region.samples") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["quality"].erase("still_moving");
+  CHECK(format_error_of(bad).find("diagnostics.quality.still_moving") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["quality"] = 0.5;
+  CHECK(format_error_of(bad).find("diagnostics.quality") != std::string::npos);
 }
 
 TEST_CASE("fit.json reader is strict and names the field", "[json]") {
@@ -97,6 +289,8 @@ TEST_CASE("fit options from strings: known keys parse, unknown keys are named", 
                                                  {"rs", "metal"},
                                                  {"quality", "draft"},
                                                  {"density", "separable"},
+                                                 {"amplitude", "schlick"},
+                                                 {"isotropy", "anisotropic"},
                                                  {"phi_period", "180"},
                                                  {"per_channel", "true"}});
   CHECK(o.m_components == 20);
@@ -106,6 +300,8 @@ TEST_CASE("fit options from strings: known keys parse, unknown keys are named", 
   CHECK(o.fresnel_range == FresnelRange::metal);
   CHECK(o.quality == Quality::draft);
   CHECK(o.density_form == DensityForm::separable);
+  CHECK(o.amplitude == AmplitudeMode::schlick);
+  CHECK(o.isotropy == Isotropy::anisotropic);
   CHECK(o.phi_period == Approx(kPi));
   CHECK(o.per_channel_lobe);
   try {
@@ -118,9 +314,30 @@ TEST_CASE("fit options from strings: known keys parse, unknown keys are named", 
   CHECK_THROWS_AS(fit_options_from_strings({{"M", "-3"}}), InvalidArgument);
   CHECK_THROWS_AS(fit_options_from_strings({{"phi_period", "100"}}), InvalidArgument);
   CHECK_THROWS_AS(fit_options_from_strings({{"missing", "zeros"}}), InvalidArgument);
+  CHECK_THROWS_AS(fit_options_from_strings({{"amplitude", "fixed"}}), InvalidArgument);
+  CHECK_THROWS_AS(fit_options_from_strings({{"isotropy", "radial"}}), InvalidArgument);
+  CHECK(fit_options_from_strings({{"isotropy", "auto"}}).isotropy == Isotropy::automatic);
+  CHECK(fit_options_from_strings({{"density", "elliptical"}}).density_form ==
+        DensityForm::elliptical);
+  // Defaults when not given.
+  const FitOptions defaults = fit_options_from_strings({});
+  CHECK(defaults.amplitude == AmplitudeMode::free);
+  CHECK(defaults.isotropy == Isotropy::automatic);
+  CHECK(defaults.density_form == DensityForm::elliptical);
+  // Every key fit_options_to_strings writes is an accepted key, and every accepted key is
+  // written.
+  const auto strings = fit_options_to_strings(o);
+  std::size_t keys = 0;
+  for (const char* const* k = fit_option_keys(); *k; ++k) {
+    ++keys;
+    CHECK(strings.count(*k) == 1);
+  }
+  CHECK(strings.size() == keys);
   // Round trip through strings.
   const FitOptions again = fit_options_from_strings(fit_options_to_strings(o));
   CHECK(again.m_components == o.m_components);
+  CHECK(again.amplitude == o.amplitude);
+  CHECK(again.isotropy == o.isotropy);
   CHECK(again.phi_period == Approx(o.phi_period));
   CHECK(again.per_channel_lobe == o.per_channel_lobe);
 }
@@ -139,12 +356,19 @@ TEST_CASE("option validation and names", "[options]") {
   for (MissingMode m : {MissingMode::prior, MissingMode::em, MissingMode::both}) {
     CHECK(parse_missing_mode(to_string(m)) == m);
   }
-  for (DensityForm f : {DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk}) {
+  for (DensityForm f : {DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk,
+                        DensityForm::elliptical}) {
     CHECK(parse_density_form(to_string(f)) == f);
   }
   for (FresnelRange r : {FresnelRange::metal, FresnelRange::dielectric, FresnelRange::automatic}) {
     CHECK(parse_fresnel_range(to_string(r)) == r);
   }
   for (Quality q : {Quality::draft, Quality::standard, Quality::high}) CHECK(parse_quality(to_string(q)) == q);
+  for (AmplitudeMode a : {AmplitudeMode::free, AmplitudeMode::bounded, AmplitudeMode::schlick}) {
+    CHECK(parse_amplitude_mode(to_string(a)) == a);
+  }
+  for (Isotropy i : {Isotropy::automatic, Isotropy::isotropic, Isotropy::anisotropic}) {
+    CHECK(parse_isotropy(to_string(i)) == i);
+  }
   CHECK_THROWS_AS(parse_quality("best"), InvalidArgument);
 }

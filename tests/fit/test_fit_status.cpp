@@ -73,6 +73,7 @@ TEST_CASE("per-channel lobes and a colour specular", "[fit][status]") {
   for (bool per_channel : {false, true}) {
     FitOptions options;
     options.per_channel_lobe = per_channel;
+    options.amplitude = AmplitudeMode::schlick;  // the paper's R_s grid and its range notes
     options.fresnel_range = FresnelRange::metal;
     const FitResult r = fit_brdf(table, options);
     REQUIRE(r.diagnostics.status != FitStatus::failed);
@@ -83,5 +84,48 @@ TEST_CASE("per-channel lobes and a colour specular", "[fit][status]") {
     bool noted = false;
     for (const auto& note : r.diagnostics.notes) noted = noted || note.find("channel b") != std::string::npos;
     CHECK(noted);
+  }
+}
+
+TEST_CASE("a free amplitude keeps a colour specular's order and reports the physical bound", "[fit][status]") {
+  GgxParameters p;
+  p.alpha_x = 0.3;
+  p.alpha_y = 0.15;
+  p.r0 = {0.9, 0.6, 0.3};
+  p.rho_d = {0.02, 0.02, 0.02};
+  const AnisotropicGgx truth(p);
+  const BrdfTable table = sample_table(truth, SynthGrid::utia());
+  const FitResult free_fit = fit_brdf(table, FitOptions{});
+  REQUIRE(free_fit.diagnostics.status != FitStatus::failed);
+  const Rgb& a = free_fit.parameters.fresnel_r0;
+  CHECK(a[0] > a[1]);
+  CHECK(a[1] > a[2]);
+  // Schlick with these r0 stays below 1, and so does the amplitude that reproduces it.
+  CHECK_FALSE(free_fit.diagnostics.amplitude_exceeds_bound);
+
+  // The same table 3x brighter than any mirror: the free amplitude follows it and says so; the
+  // bounded amplitude stays physical (F <= 1 at every angle) and does not.
+  BrdfTable bright = table;
+  for (BrdfSample& s : bright.samples) {
+    for (double& v : s.value) v *= 3.0;
+  }
+  const FitResult over = fit_brdf(bright, FitOptions{});
+  REQUIRE(over.diagnostics.status != FitStatus::failed);
+  CHECK(over.diagnostics.amplitude_exceeds_bound);
+  bool noted = false;
+  for (const auto& note : over.diagnostics.notes) noted = noted || note.find("physical bound") != std::string::npos;
+  CHECK(noted);
+  FitOptions bounded;
+  bounded.amplitude = AmplitudeMode::bounded;
+  const FitResult capped = fit_brdf(bright, bounded);
+  REQUIRE(capped.diagnostics.status != FitStatus::failed);
+  CHECK_FALSE(capped.diagnostics.amplitude_exceeds_bound);
+  for (int c = 0; c < 3; ++c) {
+    const double normal = capped.parameters.fresnel_r0[c];
+    const double grazing = normal + capped.parameters.fresnel_rise[c];
+    CHECK(normal >= 0.0);
+    CHECK(normal <= 1.0 + 1e-12);
+    CHECK(grazing >= -1e-12);
+    CHECK(grazing <= 1.0 + 1e-12);
   }
 }

@@ -71,6 +71,8 @@ TEST_CASE("with theta > 75 deg removed, em and prior both reconstruct the remove
   for (MissingMode mode : {MissingMode::em, MissingMode::prior, MissingMode::both}) {
     FitOptions options;
     options.missing_mode = mode;
+    // The truth is a disk-form model: fitted in its own family, the hole is recoverable exactly.
+    options.density_form = DensityForm::projected_disk;
     const FitResult result = fit_brdf(table, options);
     REQUIRE(result.diagnostics.status != FitStatus::failed);
     const FittedBrdf fitted(result.parameters);

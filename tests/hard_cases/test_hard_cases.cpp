@@ -197,8 +197,8 @@ TEST_CASE("hard: grazing directions up to 89.9 deg stay finite", "[hard]") {
 }
 
 TEST_CASE("hard: dynamic range 1e-4 to 1e4 in one table", "[hard]") {
-  // Expected: not failed; finite; relative RMS below 0.5 (the peak dominates it); R_s may
-  // leave its range (the table is brighter than a mirror), and then a note says so.
+  // Expected: not failed; finite; relative RMS below 0.5 (the peak dominates it); the amplitude
+  // may exceed the physical bound (the table is brighter than a mirror), and then a note says so.
   GgxParameters p = glossy(0.02, 0.02, 1e-4 * kPi, 0.9);
   const AnisotropicGgx base(p);
   BrdfTable table = sample_table(base, test_grid());
@@ -213,7 +213,12 @@ TEST_CASE("hard: dynamic range 1e-4 to 1e4 in one table", "[hard]") {
   const RecordedFit fit = run_fit(table, draft_options());
   require_sane_success(fit);
   for (int c = 0; c < 3; ++c) {
-    if (fit.result.parameters.fresnel_r0[c] > 1.0) REQUIRE(has_note(fit.result, "R_s"));
+    const double normal = fit.result.parameters.fresnel_r0[c];
+    const double grazing = normal + fit.result.parameters.fresnel_rise[c];
+    if (std::max(normal, grazing) > 1.0) {
+      REQUIRE(fit.result.diagnostics.amplitude_exceeds_bound);
+      REQUIRE(has_note(fit.result, "physical bound"));
+    }
   }
 }
 

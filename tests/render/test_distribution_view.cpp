@@ -14,7 +14,7 @@ namespace {
 FitParameters known_parameters() {
   FitParameters parameters;
   parameters.rho_d = {0.05, 0.08, 0.1};
-  parameters.fresnel_r0 = {0.6, 0.5, 0.4};
+  parameters.set_schlick({0.6, 0.5, 0.4});
   DensityParameters lobe;
   lobe.form = DensityForm::separable;
   lobe.rho_s = 2.0;

@@ -13,7 +13,7 @@ namespace {
 FitParameters anisotropic_fit() {
   FitParameters parameters;
   parameters.rho_d = {0.04, 0.06, 0.1};
-  parameters.fresnel_r0 = {0.8, 0.6, 0.3};
+  parameters.set_schlick({0.8, 0.6, 0.3});
   DensityParameters lobe;
   lobe.rho_s = 1.0;
   lobe.u = {{0.6, 0.3, 0.1}, -0.06, 0.07, 0.0};

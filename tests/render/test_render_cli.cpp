@@ -47,7 +47,7 @@ std::filesystem::path scratch(const std::string& name) {
 std::string write_fit(const std::filesystem::path& dir) {
   brdfmap::FitResult fit;
   fit.parameters.rho_d = {0.05, 0.08, 0.1};
-  fit.parameters.fresnel_r0 = {0.8, 0.6, 0.4};
+  fit.parameters.set_schlick({0.8, 0.6, 0.4});
   brdfmap::DensityParameters lobe;
   lobe.u = {{0.5, 0.3, 0.2}, -0.08, 0.08, 0.0};
   lobe.v = {{0.35, 0.15, 0.35, 0.15}, -brdfmap::kHalfPi, brdfmap::kHalfPi, brdfmap::kTwoPi};

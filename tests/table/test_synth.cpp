@@ -1,9 +1,21 @@
 // Analytic BRDFs and synthetic tables: independent GGX values, reciprocity, determinism, masks.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
 #include <memory>
+#include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include "formats/csv_format.h"
+#include "formats/file_bytes.h"
 #include "math/errors.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
@@ -269,4 +281,159 @@ TEST_CASE("analytic models stay finite on a grid that reaches the horizon") {
     CHECK(non_finite == 0);
     CHECK(table.missing_count() == 0);
   }
+}
+
+TEST_CASE("the goniometer layout of a Mini-Diff V2 has 4 * (1 + 90 * 36) pairs") {
+  const SynthGrid grid = SynthGrid::instrument({0, 20, 40, 60}, {180}, 1.0, 10.0);
+  CHECK_FALSE(grid.regular_grid);
+  REQUIRE(grid.pairs.size() == 12964);
+  // theta_o = 0 once per incidence (at phi_o = 0), then 90 elevations x 36 azimuths each.
+  std::map<double, int> zenith_per_incidence, pairs_per_incidence;
+  for (const DirectionPair& p : grid.pairs) {
+    CHECK(p.phi_i == Approx(kPi));
+    ++pairs_per_incidence[p.theta_i];
+    if (p.theta_o == 0.0) {
+      ++zenith_per_incidence[p.theta_i];
+      CHECK(p.phi_o == 0.0);
+    }
+    CHECK(p.theta_o <= kHalfPi + 1e-12);
+    CHECK(p.phi_o < kTwoPi);
+  }
+  REQUIRE(zenith_per_incidence.size() == 4);
+  for (const auto& [theta_i, count] : zenith_per_incidence) CHECK(count == 1);
+  for (const auto& [theta_i, count] : pairs_per_incidence) CHECK(count == 1 + 90 * 36);
+  // Order: incidence by incidence, theta_o = 0 first, then phi_o fastest.
+  CHECK(grid.pairs[0].theta_i == 0.0);
+  CHECK(grid.pairs[1].theta_o == Approx(degrees_to_radians(1.0)));
+  CHECK(grid.pairs[1].phi_o == 0.0);
+  CHECK(grid.pairs[2].phi_o == Approx(degrees_to_radians(10.0)));
+  CHECK(grid.pairs[36].phi_o == Approx(degrees_to_radians(350.0)));
+  CHECK(grid.pairs[37].theta_o == Approx(degrees_to_radians(2.0)));
+  CHECK(grid.pairs[3241].theta_i == Approx(degrees_to_radians(20.0)));
+  CHECK(grid.pairs.back().theta_i == Approx(degrees_to_radians(60.0)));
+  CHECK(grid.pairs.back().theta_o == Approx(kHalfPi));
+  CHECK(grid.pairs.back().phi_o == Approx(degrees_to_radians(350.0)));
+
+  // Several azimuths of incidence, a lower theta_o_max and coarser steps; a sampled table keeps
+  // the layout and stays scattered.
+  const SynthGrid two = SynthGrid::instrument({10, 50}, {0, 90, -90}, 5.0, 30.0, 75.0);
+  CHECK(two.pairs.size() == 2 * 3 * (1 + 15 * 12));
+  std::size_t zeniths = 0;
+  for (const DirectionPair& p : two.pairs) zeniths += p.theta_o == 0.0 ? 1 : 0;
+  CHECK(zeniths == 6);
+  CHECK(two.pairs[2 * (1 + 15 * 12)].phi_i == Approx(degrees_to_radians(270.0)));
+  const Lambert lambert({0.5, 0.5, 0.5});
+  const BrdfTable table = sample_table(lambert, two);
+  CHECK_FALSE(table.grid);
+  CHECK(table.size() == two.pairs.size());
+  CHECK(table.missing_count() == 0);
+}
+
+TEST_CASE("the goniometer layout rejects bad arguments and names them") {
+  using Catch::Contains;
+  CHECK_THROWS_AS(SynthGrid::instrument({}, {180}, 1, 10), InvalidArgument);
+  CHECK_THROWS_WITH(SynthGrid::instrument({}, {180}, 1, 10), Contains("incidence_deg"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({0, 95}, {180}, 1, 10),
+                    Contains("incidence_deg[1]") && Contains("95"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({-1}, {180}, 1, 10), Contains("incidence_deg[0]"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({std::nan("")}, {180}, 1, 10),
+                    Contains("incidence_deg[0]"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({20, 20}, {180}, 1, 10),
+                    Contains("incidence_deg") && Contains("twice"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({0}, {}, 1, 10), Contains("phi_i_deg"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({0}, {400}, 1, 10), Contains("phi_i_deg[0]"));
+  CHECK_THROWS_WITH(SynthGrid::instrument({0}, {0, 360}, 1, 10), Contains("phi_i_deg"));
+  for (double bad_step : {0.0, -1.0, 91.0, std::nan("")}) {
+    CHECK_THROWS_WITH(SynthGrid::instrument({0}, {180}, bad_step, 10),
+                      Contains("theta_o_step_deg"));
+  }
+  for (double bad_step : {0.0, -10.0, 361.0, std::nan("")}) {
+    CHECK_THROWS_WITH(SynthGrid::instrument({0}, {180}, 1, bad_step), Contains("phi_o_step_deg"));
+  }
+  for (double bad_max : {-1.0, 90.5, std::nan("")}) {
+    CHECK_THROWS_WITH(SynthGrid::instrument({0}, {180}, 1, 10, bad_max),
+                      Contains("theta_o_max_deg"));
+  }
+  // Limits themselves are accepted: theta_o_max 0 gives the zenith view alone.
+  CHECK(SynthGrid::instrument({0, 90}, {-360, 180}, 90, 360, 0).pairs.size() == 4);
+  CHECK(SynthGrid::instrument({0}, {180}, 90, 360).pairs.size() == 2);
+}
+
+namespace {
+
+/// Runs the built brdfmap binary (stdout and stderr together), as tests/table/test_cli.cpp does.
+std::pair<int, std::string> run_brdfmap(const std::string& arguments) {
+  const std::string binary = BRDFMAP_BINARY_DIR "/server/cli/brdfmap";
+  INFO("the CLI tests need the brdfmap target built: " << binary);
+  REQUIRE(std::filesystem::exists(binary));
+  FILE* pipe = popen((binary + " " + arguments + " 2>&1").c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string output;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+}  // namespace
+
+TEST_CASE("brdfmap synth --incidence writes the goniometer layout") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("brdfmap_test_synth_instrument_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string csv = (dir / "minidiff.csv").string();
+  const auto [code, output] =
+      run_brdfmap("synth --model ggx --incidence 0,20,40,60 --out " + csv);
+  INFO(output);
+  REQUIRE(code == 0);
+  CHECK_THAT(output, Catch::Contains("12964 samples, 0 missing"));
+  // One CSV row per pair.
+  std::istringstream lines(read_file_bytes(csv));
+  std::string line;
+  std::size_t rows = 0, zenith_rows = 0;
+  bool header = false;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      CHECK_THAT(line, Catch::StartsWith("theta_i,phi_i,theta_o,phi_o"));
+      continue;
+    }
+    ++rows;
+    std::istringstream fields(line);
+    std::string theta_i, phi_i, theta_o;
+    std::getline(fields, theta_i, ',');
+    std::getline(fields, phi_i, ',');
+    std::getline(fields, theta_o, ',');
+    CHECK(phi_i == "180");
+    zenith_rows += theta_o == "0" ? 1 : 0;
+  }
+  CHECK(rows == 12964);
+  CHECK(zenith_rows == 4);
+  const BrdfTable table = read_csv_table_file(csv);
+  CHECK(table.observed_count() == 12964);
+  CHECK(table.metadata.at("synth.grid") == "instrument");
+  CHECK(table.metadata.at("synth.incidence") == "0,20,40,60");
+
+  // Explicit steps, azimuths of incidence and a lower theta_o_max.
+  const auto [code2, output2] = run_brdfmap(
+      "synth --model lambert --incidence 10,50 --phi-i 0,90 --outgoing-step 5,30 "
+      "--outgoing-max 75 --out " + csv);
+  INFO(output2);
+  CHECK(code2 == 0);
+  CHECK_THAT(output2, Catch::Contains(std::to_string(2 * 2 * (1 + 15 * 12)) + " samples"));
+
+  // Conflicts and misuse are usage errors (2); values out of range are invalid input (3).
+  CHECK(run_brdfmap("synth --incidence 0,20 --grid utia --out " + csv).first == 2);
+  CHECK(run_brdfmap("synth --phi-i 180 --out " + csv).first == 2);
+  CHECK(run_brdfmap("synth --outgoing-step 1,10 --out " + csv).first == 2);
+  CHECK(run_brdfmap("synth --outgoing-max 75 --out " + csv).first == 2);
+  CHECK(run_brdfmap("synth --incidence 0,20 --outgoing-step 1 --out " + csv).first == 2);
+  CHECK(run_brdfmap("synth --incidence 0,x --out " + csv).first == 2);
+  const auto [code3, output3] = run_brdfmap("synth --incidence 0,95 --out " + csv);
+  CHECK(code3 == 3);
+  CHECK_THAT(output3, Catch::Contains("incidence_deg[1]"));
+  CHECK(run_brdfmap("synth --incidence 0 --outgoing-step 0,10 --out " + csv).first == 3);
+  std::filesystem::remove_all(dir);
 }

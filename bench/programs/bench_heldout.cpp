@@ -1,0 +1,567 @@
+// bench_heldout: held-out prediction on goniometer-like sampling (issue 10). Each suite
+// material is sampled like a Light Tec Mini-Diff V2 (theta_i 0, 20, 40, 60 deg at phi_i 180 deg;
+// theta_o 0..75 deg step 1, phi_o step 10 deg; theta_o = 0 once), then a block of directions is
+// hidden from the fit and predicted:
+//   (a) incidence: fit on theta_i <= 40 deg, predict theta_i = 60 deg (every outgoing direction);
+//   (b) elevation: fit on theta_o <= 60 deg, predict 60 < theta_o <= 75 deg;
+//   (c) azimuth gap: fit without phi_o in [50, 130] deg, predict those azimuths.
+// Every method is scored on the hidden pairs against the noise-free truth (relative RMS of
+// cosine-weighted values and log RMS, the formulas of core/fit/accuracy.h). States the goals
+// as met or missed.
+//
+// Usage: bench_heldout --fragments DIR --plots DIR [--quick]
+//   --quick: two materials, clean only (a smoke run).
+// Writes DIR/heldout.md and DIR/heldout.csv.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "baselines/ggx_baseline.h"
+#include "baselines/interpolation_baseline.h"
+#include "baselines/nearest_neighbour_baseline.h"
+#include "baselines/tabulated_ndf_baseline.h"
+#include "common/bench_cli.h"
+#include "common/bench_support.h"
+#include "fit/accuracy.h"
+#include "fit/fitter.h"
+#include "suite/material_suite.h"
+#include "suite/suite_runner.h"
+#include "synth/sample_table.h"
+
+using namespace brdfmap;
+using namespace brdfmap::bench;
+
+namespace {
+
+// The layout (degrees): a Mini-Diff V2 with theta_o capped at 75 deg, where real instruments
+// start to taper their values.
+const std::vector<double> kIncidenceDeg{0.0, 20.0, 40.0, 60.0};
+const std::vector<double> kPhiIDeg{180.0};
+constexpr double kThetaOStepDeg = 1.0;
+constexpr double kPhiOStepDeg = 10.0;
+constexpr double kThetaOMaxDeg = 75.0;
+/// Angle comparisons on layout values (radians); the layout's angles are exact multiples.
+constexpr double kEps = 1e-9;
+
+/// One held-out protocol.
+struct Protocol {
+  std::string key;          ///< "a", "b", "c"
+  std::string name;         ///< "incidence", ...
+  std::string description;  ///< one line for the report
+  std::function<bool(const BrdfSample&)> held_out;
+  bool azimuth_gap = false;  ///< the linear-in-phi baseline applies
+};
+
+std::vector<Protocol> protocols() {
+  const double gap_begin = degrees_to_radians(50.0) - kEps;
+  const double gap_end = degrees_to_radians(130.0) + kEps;
+  return {
+      {"a", "incidence", "fit on theta_i <= 40 deg, predict theta_i = 60 deg",
+       [](const BrdfSample& s) { return s.theta_i > degrees_to_radians(40.0) + kEps; }, false},
+      {"b", "elevation", "fit on theta_o <= 60 deg, predict 60 < theta_o <= 75 deg",
+       [](const BrdfSample& s) { return s.theta_o > degrees_to_radians(60.0) + kEps; }, false},
+      {"c", "azimuth gap", "fit without phi_o in [50, 130] deg, predict it",
+       [gap_begin, gap_end](const BrdfSample& s) {
+         return s.theta_o > kEps && s.phi_o >= gap_begin && s.phi_o <= gap_end;
+       },
+       true},
+  };
+}
+
+/// One material in one variant (clean or noisy), sampled on the layout.
+struct Case {
+  const SuiteMaterial* material = nullptr;
+  bool noisy = false;
+  std::string name;  ///< "<material>" or "<material>+noise"
+  BrdfTable table;
+};
+
+/// Predictions of a method for the held-out pairs (std::nullopt: the method has no value).
+using Predictions = std::vector<std::optional<Rgb>>;
+
+/// Held-out errors (core/fit/accuracy.h formulas on an explicit pair list).
+struct HeldoutScore {
+  double rel = std::numeric_limits<double>::quiet_NaN();
+  double log = std::numeric_limits<double>::quiet_NaN();
+  std::size_t holes = 0;  ///< pairs without a prediction (left out of the sums)
+};
+
+HeldoutScore score(const std::vector<DirectionPair>& pairs, const std::vector<Rgb>& truth,
+                   const Predictions& predicted) {
+  double squared_error = 0.0, squared_truth = 0.0, squared_log = 0.0;
+  std::size_t values = 0;
+  HeldoutScore out;
+  out.holes = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (!predicted[p]) {
+      ++out.holes;
+      continue;
+    }
+    const double cosine = std::cos(pairs[p].theta_i);
+    for (int c = 0; c < 3; ++c) {
+      const double f = truth[p][c] * cosine;
+      const double f_hat = (*predicted[p])[c] * cosine;
+      squared_error += (f_hat - f) * (f_hat - f);
+      squared_truth += f * f;
+      const double dl = std::log1p(std::max(f_hat, 0.0)) - std::log1p(std::max(f, 0.0));
+      squared_log += dl * dl;
+      ++values;
+    }
+  }
+  if (values > 0) {
+    out.rel = squared_truth > 0.0 ? std::sqrt(squared_error / squared_truth) : 0.0;
+    out.log = std::sqrt(squared_log / static_cast<double>(values));
+  }
+  return out;
+}
+
+Predictions evaluate_on(const BrdfFunction& model, const std::vector<DirectionPair>& pairs) {
+  Predictions out;
+  out.reserve(pairs.size());
+  for (const DirectionPair& p : pairs) {
+    out.push_back(model.evaluate(direction_from_spherical(p.theta_i, p.phi_i),
+                                 direction_from_spherical(p.theta_o, p.phi_o)));
+  }
+  return out;
+}
+
+/// Sorted distinct values (within kEps).
+std::vector<double> distinct(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  std::vector<double> out;
+  for (double v : values) {
+    if (out.empty() || v - out.back() > kEps) out.push_back(v);
+  }
+  return out;
+}
+
+std::size_t index_of(const std::vector<double>& axis, double value) {
+  const auto it = std::lower_bound(axis.begin(), axis.end(), value - kEps);
+  return static_cast<std::size_t>(it - axis.begin());
+}
+
+/// The observed samples of a layout table as a gridded table for TableInterpolator: the axes
+/// are the distinct observed theta_i, phi_i, theta_o and (theta_o > 0) phi_o values; the
+/// single theta_o = 0 sample of an incidence fills every phi_o node of that row (it is one
+/// direction); nodes without a sample are missing. Nothing is estimated here.
+BrdfTable regrid_observed(const BrdfTable& table) {
+  std::vector<double> ti, pi, to, po;
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    ti.push_back(s.theta_i);
+    pi.push_back(s.phi_i);
+    to.push_back(s.theta_o);
+    if (s.theta_o > kEps) po.push_back(s.phi_o);
+  }
+  RegularGrid grid;
+  grid.theta_i = distinct(ti);
+  grid.phi_i = distinct(pi);
+  grid.theta_o = distinct(to);
+  grid.phi_o = distinct(po);
+  if (grid.phi_o.empty()) grid.phi_o = {0.0};
+  BrdfTable out;
+  out.channel_count = table.channel_count;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.samples.resize(grid.size());
+  for (std::size_t a = 0; a < grid.theta_i.size(); ++a)
+    for (std::size_t b = 0; b < grid.phi_i.size(); ++b)
+      for (std::size_t c = 0; c < grid.theta_o.size(); ++c)
+        for (std::size_t d = 0; d < grid.phi_o.size(); ++d) {
+          BrdfSample& s = out.samples[grid.index(a, b, c, d)];
+          s.theta_i = grid.theta_i[a];
+          s.phi_i = grid.phi_i[b];
+          s.theta_o = grid.theta_o[c];
+          s.phi_o = grid.phi_o[d];
+          s.missing = true;
+          s.value = {nan, nan, nan};
+        }
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    const std::size_t a = index_of(grid.theta_i, s.theta_i), b = index_of(grid.phi_i, s.phi_i),
+                      c = index_of(grid.theta_o, s.theta_o);
+    if (s.theta_o > kEps) {
+      BrdfSample& node = out.samples[grid.index(a, b, c, index_of(grid.phi_o, s.phi_o))];
+      node.missing = false;
+      node.value = s.value;
+    } else {
+      for (std::size_t d = 0; d < grid.phi_o.size(); ++d) {
+        BrdfSample& node = out.samples[grid.index(a, b, c, d)];
+        node.missing = false;
+        node.value = s.value;
+      }
+    }
+  }
+  out.grid = std::move(grid);
+  return out;
+}
+
+/// Linear interpolation in phi_o along each (theta_i, phi_i, theta_o) ring of observed samples:
+/// between the nearest observed azimuths below and above (periodic). No value when the ring
+/// has no observed sample.
+Predictions linear_in_phi(const BrdfTable& table, const std::vector<DirectionPair>& pairs) {
+  using Key = std::tuple<long long, long long, long long>;
+  auto key = [](double a, double b, double c) {
+    return Key{std::llround(a * 1e6), std::llround(b * 1e6), std::llround(c * 1e6)};
+  };
+  std::map<Key, std::vector<std::pair<double, Rgb>>> rings;
+  for (const BrdfSample& s : table.samples) {
+    if (!s.missing) rings[key(s.theta_i, s.phi_i, s.theta_o)].push_back({s.phi_o, s.value});
+  }
+  for (auto& [k, ring] : rings) {
+    std::sort(ring.begin(), ring.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+  }
+  Predictions out;
+  for (const DirectionPair& p : pairs) {
+    const auto it = rings.find(key(p.theta_i, p.phi_i, p.theta_o));
+    if (it == rings.end()) {
+      out.push_back(std::nullopt);
+      continue;
+    }
+    const auto& ring = it->second;
+    const double phi = wrap_angle(p.phi_o);
+    // First observed azimuth above phi (wrapping to the first one), and the one before it.
+    std::size_t upper = static_cast<std::size_t>(
+        std::upper_bound(ring.begin(), ring.end(), phi,
+                         [](double v, const auto& e) { return v < e.first; }) -
+        ring.begin());
+    const std::size_t lower = upper == 0 ? ring.size() - 1 : upper - 1;
+    if (upper == ring.size()) upper = 0;
+    double span = ring[upper].first - ring[lower].first;
+    double offset = phi - ring[lower].first;
+    if (span <= 0.0) span += kTwoPi;
+    if (offset < 0.0) offset += kTwoPi;
+    const double w = ring.size() == 1 ? 0.0 : offset / span;
+    Rgb v;
+    for (int c = 0; c < 3; ++c) v[c] = (1.0 - w) * ring[lower].second[c] + w * ring[upper].second[c];
+    out.push_back(v);
+  }
+  return out;
+}
+
+/// What a method returns: its predictions for the held-out pairs and, when it is a
+/// BrdfFunction, the function itself (used to cross-check the scoring).
+struct MethodOutput {
+  std::shared_ptr<const BrdfFunction> model;
+  Predictions predictions;
+  std::string note;
+};
+
+using PredictFunction =
+    std::function<MethodOutput(const BrdfTable&, const std::vector<DirectionPair>&)>;
+
+/// A method: fits the training table and predicts the held-out pairs.
+struct Method {
+  std::string name;
+  std::string key;  ///< brdfmap, b1, b2, b3, nn, phi
+  bool azimuth_only = false;
+  PredictFunction predict;
+};
+
+PredictFunction from_fit(const FitFunction& fit) {
+  return [fit](const BrdfTable& table, const std::vector<DirectionPair>& pairs) {
+    FittedModel m = fit(table);
+    MethodOutput out;
+    out.note = m.note;
+    out.model = m.brdf;
+    out.predictions = m.brdf ? evaluate_on(*m.brdf, pairs) : Predictions(pairs.size());
+    return out;
+  };
+}
+
+/// One method on one case and protocol.
+struct Cell {
+  HeldoutScore score;
+  double seconds = 0.0;
+  bool failed = false;
+  bool applicable = true;
+  std::string note;
+};
+
+/// An error for the tables: 4 decimals, or 2 significant digits below 0.001 (B3 on a GGX truth
+/// is exact to rounding and must not print as 0).
+std::string number(double v) {
+  if (!std::isfinite(v)) return "—";
+  if (v != 0.0 && std::abs(v) < 1e-3) return format("%.1e", v);
+  return format("%.4f", v);
+}
+
+std::string cell_text(const Cell& c) {
+  if (!c.applicable) return "n/a";
+  if (c.failed) return "fail";
+  std::string text = number(c.score.rel) + " / " + number(c.score.log);
+  if (c.score.holes > 0) text += format(" (%zu holes)", c.score.holes);
+  return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const BenchCli cli = parse_bench_cli(argc, argv);
+  const double start = now_seconds();
+  const std::vector<SuiteMaterial> materials = suite_materials();
+  const SynthGrid layout =
+      SynthGrid::instrument(kIncidenceDeg, kPhiIDeg, kThetaOStepDeg, kPhiOStepDeg, kThetaOMaxDeg);
+
+  std::vector<Case> cases;
+  std::uint64_t seed = 2001;
+  for (const SuiteMaterial& material : materials) {
+    if (cli.quick && cases.size() >= 2) break;
+    for (bool noisy : {false, true}) {
+      if (noisy && cli.quick) continue;
+      NoiseOptions noise;
+      if (noisy) {
+        noise.relative_sigma = kNoiseRelativeSigma;
+        noise.additive_sigma = kNoiseAdditiveSigma;
+      }
+      Case c;
+      c.material = &material;
+      c.noisy = noisy;
+      c.name = noisy ? material.name + "+noise" : material.name;
+      c.table = sample_table(*material.truth, layout, {}, noise, seed++);
+      cases.push_back(std::move(c));
+    }
+  }
+
+  const FitOptions defaults;
+  std::vector<Method> methods;
+  methods.push_back({format("brdfmap default (%s %s %s)", to_string(defaults.quality),
+                            to_string(defaults.missing_mode), to_string(defaults.density_form)),
+                     "brdfmap", false, from_fit(brdfmap_fit_function(defaults))});
+  methods.push_back({"B1 interpolation, theta clamped", "b1", false,
+                     from_fit([](const BrdfTable& table) {
+                       FittedModel m;
+                       m.brdf = make_interpolation_baseline(regrid_observed(table), &m.note);
+                       return m;
+                     })});
+  methods.push_back({"B2 tabulated NDF, no prior", "b2", false,
+                     from_fit([](const BrdfTable& table) {
+                       FittedModel m;
+                       m.brdf = std::make_shared<TabulatedNdfBrdf>(fit_tabulated_ndf(table));
+                       return m;
+                     })});
+  methods.push_back({"B3 GGX+Lambert LM, log residual", "b3", false,
+                     from_fit([](const BrdfTable& table) {
+                       FittedModel m;
+                       m.brdf = std::make_shared<GgxBaselineBrdf>(fit_ggx_baseline(table).parameters);
+                       return m;
+                     })});
+  methods.push_back({"nearest neighbour", "nn", false, from_fit([](const BrdfTable& table) {
+                       FittedModel m;
+                       m.brdf = std::make_shared<NearestNeighbourBrdf>(table);
+                       return m;
+                     })});
+  methods.push_back({"linear in phi_o across the gap", "phi", true,
+                     [](const BrdfTable& table, const std::vector<DirectionPair>& pairs) {
+                       MethodOutput out;
+                       out.predictions = linear_in_phi(table, pairs);
+                       return out;
+                     }});
+
+  const std::vector<Protocol> protos = protocols();
+  // results[protocol][case][method]
+  std::vector<std::vector<std::vector<Cell>>> results(
+      protos.size(), std::vector<std::vector<Cell>>(cases.size(), std::vector<Cell>(methods.size())));
+  std::vector<std::vector<std::size_t>> held_counts(protos.size(),
+                                                    std::vector<std::size_t>(cases.size()));
+  std::vector<std::string> consistency;
+  std::string csv = "protocol,case,method,held_out_pairs,training_samples,rel_rms,log_rms,holes,"
+                    "fit_seconds,failed,note\n";
+  for (std::size_t p = 0; p < protos.size(); ++p) {
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      BrdfTable training = cases[c].table;
+      std::vector<DirectionPair> held;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      for (BrdfSample& s : training.samples) {
+        if (!protos[p].held_out(s)) continue;
+        held.push_back({s.theta_i, s.phi_i, s.theta_o, s.phi_o});
+        s.missing = true;
+        s.value = {nan, nan, nan};
+      }
+      held_counts[p][c] = held.size();
+      std::vector<Rgb> truth;
+      truth.reserve(held.size());
+      for (const DirectionPair& d : held) {
+        truth.push_back(*cases[c].material->truth->evaluate(
+            direction_from_spherical(d.theta_i, d.phi_i), direction_from_spherical(d.theta_o, d.phi_o)));
+      }
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        Cell& cell = results[p][c][m];
+        if (methods[m].azimuth_only && !protos[p].azimuth_gap) {
+          cell.applicable = false;
+          continue;
+        }
+        const double t0 = now_seconds();
+        MethodOutput output;
+        try {
+          output = methods[m].predict(training, held);
+        } catch (const std::exception& e) {
+          output = MethodOutput{};
+          output.note = e.what();
+        }
+        if (output.predictions.size() != held.size()) output.predictions.assign(held.size(), std::nullopt);
+        cell.seconds = now_seconds() - t0;
+        cell.note = output.note;
+        cell.score = score(held, truth, output.predictions);
+        cell.failed = cell.score.holes == held.size();
+        // The explicit-list score must agree with core/fit/accuracy.h (cut beyond every theta,
+        // so every pair is in its "observed" region).
+        if (output.model && !cell.failed) {
+          const AccuracyReport check =
+              measure_accuracy(*output.model, *cases[c].material->truth, held, kHalfPi + 1.0);
+          const auto differs = [](double x, double y) { return std::abs(x - y) > 1e-9 * (1.0 + y); };
+          if (differs(check.observed.rel_rms_cos, cell.score.rel) ||
+              differs(check.observed.log_rms, cell.score.log) ||
+              check.observed.undefined != cell.score.holes) {
+            consistency.push_back(format("(%s) %s, %s: rel %.6g log %.6g vs %.6g / %.6g",
+                                         protos[p].key.c_str(), cases[c].name.c_str(),
+                                         methods[m].name.c_str(), cell.score.rel, cell.score.log,
+                                         check.observed.rel_rms_cos, check.observed.log_rms));
+          }
+        }
+        std::fprintf(stderr, "(%s) %-14s %-34s rel %.4f log %.4f holes %zu  %.2fs %s\n",
+                     protos[p].key.c_str(), cases[c].name.c_str(), methods[m].name.c_str(),
+                     cell.score.rel, cell.score.log, cell.score.holes, cell.seconds,
+                     cell.note.c_str());
+        std::string note = cell.note;
+        std::replace(note.begin(), note.end(), ',', ';');
+        std::replace(note.begin(), note.end(), '\n', ' ');
+        csv += format("%s,%s,%s,%zu,%zu,%.6g,%.6g,%zu,%.4g,%d,%s\n", protos[p].name.c_str(),
+                      cases[c].name.c_str(), methods[m].name.c_str(), held.size(),
+                      training.observed_count(), cell.score.rel, cell.score.log, cell.score.holes,
+                      cell.seconds, cell.failed ? 1 : 0, note.c_str());
+      }
+    }
+  }
+  write_text_file(cli.fragments + "/heldout.csv", csv);
+
+  std::string out = "## Held-out prediction on goniometer-like sampling\n\n";
+  out += format(
+      "Layout: a Light Tec Mini-Diff V2 (`SynthGrid::instrument`): theta_i 0, 20, 40, 60 deg at "
+      "phi_i 180 deg; theta_o 0..75 deg step 1 (above 75 deg instruments taper their values, so "
+      "it is left out), phi_o 0..350 deg step 10, theta_o = 0 once per incidence: %zu direction "
+      "pairs x 3 channels per material. Each protocol hides a block of these pairs from the fit "
+      "(marked missing in the table the method receives) and scores the prediction there against "
+      "the noise-free truth: relative RMS of cosine-weighted values / RMS of log(1 + f cos "
+      "theta_i) differences (the core/fit/accuracy.h formulas on the hidden pair list). Cells are "
+      "`rel / log`; `n/a` = the method does not apply to the protocol. Noisy cases (`+noise`: "
+      "%.0f %% multiplicative + additive sigma %.3g 1/sr) fit noisy values and are still scored "
+      "against the clean truth. Goals are evaluated on the clean cases. B1 needs a gridded table: "
+      "the training samples are put on the grid of their own distinct angles (the theta_o = 0 "
+      "sample copied to every phi_o node) and interpolated with theta clamped to the training "
+      "range; in (c) its phi_o axis skips the gap, so it is linear in phi_o across it like the "
+      "linear-in-phi baseline. The nearest neighbour uses chord distances of both directions, "
+      "reciprocity included. B3's model family contains the two GGX truths (plastic, brushed): on "
+      "clean data it recovers them to rounding, so within 1.25x of B3 there asks for an "
+      "essentially exact fit. One fit per cell, single-threaded; per-cell numbers and fit times in "
+      "`heldout.csv` next to this report.\n\n",
+      layout.pairs.size(), 100.0 * kNoiseRelativeSigma, kNoiseAdditiveSigma);
+  for (const std::string& line : consistency) {
+    out += "- Scoring check: the explicit-list score differs from measure_accuracy: " + line + "\n";
+  }
+  if (!consistency.empty()) out += "\n";
+
+  for (std::size_t p = 0; p < protos.size(); ++p) {
+    std::vector<std::string> header{"material"};
+    for (const Method& m : methods) {
+      if (!m.azimuth_only || protos[p].azimuth_gap) header.push_back(m.name);
+    }
+    MarkdownTable table(header);
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      std::vector<std::string> row{cases[c].name};
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        if (results[p][c][m].applicable) row.push_back(cell_text(results[p][c][m]));
+      }
+      table.add_row(row);
+    }
+    out += format("### (%s) %s: %s (%zu held-out pairs, %zu training samples)\n\n",
+                  protos[p].key.c_str(), protos[p].name.c_str(), protos[p].description.c_str(),
+                  held_counts[p][0], layout.pairs.size() - held_counts[p][0]);
+    out += table.str() + "\n";
+  }
+
+  // Goals, on the clean cases.
+  auto method_index = [&](const std::string& key) {
+    for (std::size_t m = 0; m < methods.size(); ++m)
+      if (methods[m].key == key) return m;
+    return methods.size();
+  };
+  const std::size_t own = method_index("brdfmap");
+  out += "### Held-out goals\n\n";
+  struct Goal {
+    std::string key;
+    std::string label;
+  };
+  const std::vector<Goal> below_goals{{"nn", "nearest neighbour"},
+                                      {"b1", "B1 clamped interpolation"},
+                                      {"phi", "linear in phi_o across the gap (protocol c)"},
+                                      {"b2", "B2 tabulated NDF"}};
+  for (const char* metric : {"rel", "log"}) {
+    const bool rel = std::string(metric) == "rel";
+    const char* metric_label = rel ? "relative RMS" : "log RMS";
+    auto value = [&](const Cell& cell) {
+      return cell.failed ? std::numeric_limits<double>::infinity()
+                         : (rel ? cell.score.rel : cell.score.log);
+    };
+    for (const Goal& goal : below_goals) {
+      const std::size_t other = method_index(goal.key);
+      int met = 0, total = 0;
+      std::string misses;
+      for (std::size_t p = 0; p < protos.size(); ++p) {
+        for (std::size_t c = 0; c < cases.size(); ++c) {
+          if (cases[c].noisy || !results[p][c][other].applicable) continue;
+          ++total;
+          const double a = value(results[p][c][own]), b = value(results[p][c][other]);
+          if (a < b) {
+            ++met;
+          } else {
+            misses += format(" (%s) %s %s vs %s;", protos[p].key.c_str(), cases[c].name.c_str(),
+                             number(a).c_str(), number(b).c_str());
+          }
+        }
+      }
+      out += format("- Goal (issue 10): held-out %s of brdfmap default below %s on every "
+                    "material and protocol, %d of %d: %s%s\n",
+                    metric_label, goal.label.c_str(), met, total, goal_word(met == total),
+                    misses.empty() ? "" : (" Missed on:" + misses).c_str());
+    }
+    {
+      const std::size_t b3 = method_index("b3");
+      int met = 0, total = 0;
+      std::string misses;
+      for (std::size_t p = 0; p < protos.size(); ++p) {
+        for (std::size_t c = 0; c < cases.size(); ++c) {
+          if (cases[c].noisy) continue;
+          const bool ggx_truth =
+              cases[c].material->name == "plastic" || cases[c].material->name == "brushed";
+          ++total;
+          const double a = value(results[p][c][own]), b = value(results[p][c][b3]);
+          const bool ok = ggx_truth ? a <= 1.25 * b : a < b;
+          if (ok) {
+            ++met;
+          } else {
+            misses += format(" (%s) %s %s vs %s (x%.3g);", protos[p].key.c_str(),
+                             cases[c].name.c_str(), number(a).c_str(), number(b).c_str(), a / b);
+          }
+        }
+      }
+      out += format("- Goal (issue 10): held-out %s of brdfmap default within 1.25x of B3 GGX LM "
+                    "where the truth is GGX (plastic, brushed) and below it elsewhere, %d of %d: "
+                    "%s%s\n",
+                    metric_label, met, total, goal_word(met == total),
+                    misses.empty() ? "" : (" Missed on:" + misses).c_str());
+    }
+  }
+  out += format("\nRun time of this section: %.0f s.\n\n", now_seconds() - start);
+  write_text_file(cli.fragments + "/heldout.md", out);
+  std::printf("%s", out.c_str());
+  return 0;
+}

@@ -1,0 +1,115 @@
+// Fit quality on the observed samples (fit_quality.h): the METHOD.md section 5 errors on the
+// table's own directions, and the theta_i x theta_o cell holding most of the residual.
+#include "fit/fit_quality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "math/conventions.h"
+#include "model/brdf_function.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap {
+
+namespace {
+
+/// Cells per theta axis: 0-15, 15-30, ..., 75-90 degrees.
+constexpr int kCells = static_cast<int>(90.0 / kQualityCellDegrees + 0.5);
+
+/// The cell of an elevation. Why the 1e-9: grid nodes such as 15 degrees come back from
+/// radians as 14.999999999999998 and belong to the cell they start, not the one below.
+int cell_of(double theta) {
+  const int cell = static_cast<int>(std::floor(radians_to_degrees(theta) / kQualityCellDegrees + 1e-9));
+  return std::clamp(cell, 0, kCells - 1);
+}
+
+/// Sums of one channel (or of all channels together).
+struct Sums {
+  double squared_error = 0.0;  ///< sum (f^ - f)^2 cos^2 theta_i
+  double squared_value = 0.0;  ///< sum f^2 cos^2 theta_i
+  double squared_log = 0.0;    ///< sum (log(1 + f^ cos) - log(1 + f cos))^2
+  std::size_t values = 0;
+
+  void add(double f_hat_cos, double f_cos) {
+    squared_error += (f_hat_cos - f_cos) * (f_hat_cos - f_cos);
+    squared_value += f_cos * f_cos;
+    const double dl = std::log1p(std::max(f_hat_cos, 0.0)) - std::log1p(std::max(f_cos, 0.0));
+    squared_log += dl * dl;
+    ++values;
+  }
+  double rel_rms_cos() const {
+    return squared_value > 0.0 ? std::sqrt(squared_error / squared_value) : 0.0;
+  }
+  double log_rms() const { return values > 0 ? std::sqrt(squared_log / values) : 0.0; }
+};
+
+/// A finite number, or 0: the quality goes to JSON, which has no NaN or infinity.
+double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0; }
+
+}  // namespace
+
+FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model) {
+  std::array<Sums, 3> channels{};
+  Sums overall;
+  std::vector<Sums> cells(static_cast<std::size_t>(kCells * kCells));
+  std::vector<std::size_t> cell_samples(cells.size(), 0);
+  std::size_t samples = 0;
+
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i);
+    const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
+    if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
+    const std::optional<Rgb> predicted = model.evaluate(k1, k2);
+    if (!predicted) continue;
+    const std::size_t cell =
+        static_cast<std::size_t>(cell_of(s.theta_i) * kCells + cell_of(s.theta_o));
+    const double cosine = std::cos(s.theta_i);
+    for (int c = 0; c < 3; ++c) {
+      const double f_cos = s.value[c] * cosine;
+      const double f_hat_cos = (*predicted)[c] * cosine;
+      channels[c].add(f_hat_cos, f_cos);
+      overall.add(f_hat_cos, f_cos);
+      cells[cell].add(f_hat_cos, f_cos);
+    }
+    ++cell_samples[cell];
+    ++samples;
+  }
+
+  FitQuality quality;
+  quality.samples = samples;
+  quality.assessed = samples > 0;
+  if (samples == 0) return quality;
+  for (int c = 0; c < 3; ++c) {
+    quality.channels[c].rel_rms_cos = finite_or_zero(channels[c].rel_rms_cos());
+    quality.channels[c].log_rms = finite_or_zero(channels[c].log_rms());
+  }
+  quality.rel_rms_cos = finite_or_zero(overall.rel_rms_cos());
+  quality.log_rms = finite_or_zero(overall.log_rms());
+
+  // The worst region: the largest share of the squared residual (the first cell on ties, in
+  // theta_i-major order). None when the residual is zero everywhere.
+  if (overall.squared_error > 0.0 && std::isfinite(overall.squared_error)) {
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < cells.size(); ++i) {
+      if (cells[i].squared_error > cells[worst].squared_error) worst = i;
+    }
+    const int i_theta_i = static_cast<int>(worst) / kCells;
+    const int i_theta_o = static_cast<int>(worst) % kCells;
+    ResidualRegion& region = quality.worst_region;
+    region.theta_i_min_deg = i_theta_i * kQualityCellDegrees;
+    region.theta_i_max_deg = (i_theta_i + 1) * kQualityCellDegrees;
+    region.theta_o_min_deg = i_theta_o * kQualityCellDegrees;
+    region.theta_o_max_deg = (i_theta_o + 1) * kQualityCellDegrees;
+    region.share = finite_or_zero(cells[worst].squared_error / overall.squared_error);
+    region.rel_rms_cos = finite_or_zero(cells[worst].rel_rms_cos());
+    region.samples = cell_samples[worst];
+  }
+  return quality;
+}
+
+}  // namespace brdfmap

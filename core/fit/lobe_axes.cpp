@@ -1,0 +1,191 @@
+// Ellipse search for the elliptical density form.
+#include "fit/lobe_axes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "math/errors.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Bins of t for the unexplained-variance criterion: fine enough to follow a lobe profile,
+// coarse enough that a bin holds many estimates of a UTIA table or a goniometer scan.
+constexpr int kProfileBins = 64;
+// Half vectors within 5 degrees of the horizon are left out (as the observed distribution does).
+const double kMinHalfVectorZ = std::cos(degrees_to_radians(85.0));
+// The scale puts the profile's half maximum at this s (see the file comment): sqrt(2) - 1,
+// where a GGX lobe of roughness alpha falls to half its peak.
+constexpr double kHalfMaximumS = 0.41421356237309503;
+// Scales are kept in [1e-3, 10]: below, a lobe is narrower than any measurement resolves;
+// above, it is flat over the hemisphere and the scale no longer matters.
+constexpr double kMinAlpha = 1e-3;
+constexpr double kMaxAlpha = 10.0;
+// Largest anisotropy searched: |log(alpha_x / alpha_y)| <= 4 (a ratio of 55).
+constexpr double kMaxLogRatio = 4.0;
+
+struct Estimates {
+  std::vector<Vec3> h;
+  std::vector<double> root;   ///< sqrt of max(p, 0)
+};
+
+/// t = log(1 + s) and sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a
+/// function of s alone for an elliptical lobe), of every estimate for one ellipse.
+void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t,
+                    std::vector<double>& z) {
+  const double c = std::cos(phi0), sn = std::sin(phi0);
+  t.resize(e.h.size());
+  z.resize(e.h.size());
+  for (std::size_t i = 0; i < e.h.size(); ++i) {
+    const Vec3& h = e.h[i];
+    const double x = (h.x * c + h.y * sn) / (h.z * ax);
+    const double y = (-h.x * sn + h.y * c) / (h.z * ay);
+    const double one_plus_s = 1.0 + x * x + y * y;
+    t[i] = std::log(one_plus_s);
+    z[i] = e.root[i] * h.z * h.z;
+  }
+}
+
+/// Fraction of the variance of sqrt(y) left inside the t bins.
+double unexplained(const Estimates& e, double phi0, double ax, double ay) {
+  std::vector<double> t, z;
+  profile_points(e, phi0, ax, ay, t, z);
+  const double t_max = *std::max_element(t.begin(), t.end());
+  if (!(t_max > 0.0)) return 1.0;
+  std::vector<double> sum(kProfileBins, 0.0), sum2(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  double total = 0.0, total2 = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+    sum[b] += z[i];
+    sum2[b] += z[i] * z[i];
+    count[b] += 1.0;
+    total += z[i];
+    total2 += z[i] * z[i];
+  }
+  const double n = static_cast<double>(t.size());
+  const double total_variance = total2 - total * total / n;
+  if (!(total_variance > 0.0)) return 1.0;
+  double within = 0.0;
+  for (int b = 0; b < kProfileBins; ++b) {
+    if (count[b] > 0.0) within += sum2[b] - sum[b] * sum[b] / count[b];
+  }
+  return std::max(within, 0.0) / total_variance;
+}
+
+/// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
+double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
+  std::vector<double> t, z;
+  profile_points(e, phi0, ax, ay, t, z);
+  const double t_max = *std::max_element(t.begin(), t.end());
+  if (!(t_max > 0.0)) return 1.0;
+  std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+    sum[b] += z[i] * z[i];
+    count[b] += 1.0;
+  }
+  const double step = t_max / kProfileBins;
+  int peak = -1;
+  double peak_value = 0.0;
+  for (int b = 0; b < kProfileBins; ++b) {
+    if (count[b] > 0.0 && sum[b] / count[b] > peak_value) {
+      peak_value = sum[b] / count[b];
+      peak = b;
+    }
+  }
+  if (peak < 0) return 1.0;
+  double t_half = -1.0;
+  double previous_t = (peak + 0.5) * step, previous_value = peak_value;
+  for (int b = peak + 1; b < kProfileBins; ++b) {
+    if (!(count[b] > 0.0)) continue;
+    const double value = sum[b] / count[b];
+    const double tb = (b + 0.5) * step;
+    if (value < 0.5 * peak_value) {
+      // Linear between the last bin above half and this one.
+      const double w = (previous_value - 0.5 * peak_value) / std::max(previous_value - value, 1e-300);
+      t_half = previous_t + w * (tb - previous_t);
+      break;
+    }
+    previous_t = tb;
+    previous_value = value;
+  }
+  // The profile never falls to half within the data: the lobe is broader than the scale (grow
+  // it); a half maximum inside the first bin is unresolved (shrink it by the bin's extent).
+  if (t_half < 0.0) return 2.0;
+  t_half = std::max(t_half, 0.5 * step);
+  const double s_half = std::expm1(t_half);
+  return std::sqrt(s_half / kHalfMaximumS);
+}
+
+/// Golden-section minimum of f on [lo, hi].
+double golden_minimum(const std::function<double(double)>& f, double lo, double hi, int steps) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = lo, b = hi;
+  double c = b - r * (b - a), d = a + r * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int i = 0; i < steps; ++i) {
+    if (fc < fd) {
+      b = d; d = c; fd = fc; c = b - r * (b - a); fc = f(c);
+    } else {
+      a = c; c = d; fc = fd; d = a + r * (b - a); fd = f(d);
+    }
+  }
+  return fc < fd ? c : d;
+}
+
+}  // namespace
+
+LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
+                            double phi0_guess, bool anisotropic) {
+  if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
+  Estimates e;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (!(h[i].z >= kMinHalfVectorZ) || !std::isfinite(p[i])) continue;
+    e.h.push_back(h[i]);
+    e.root.push_back(std::sqrt(std::max(p[i], 0.0)));
+  }
+  LobeAxes axes;
+  if (e.h.size() < 8) return axes;
+  auto clamp_alpha = [](double a) { return std::clamp(a, kMinAlpha, kMaxAlpha); };
+  // Isotropic: the scale alone (the criterion does not depend on it, the half maximum does).
+  double alpha = 0.3;
+  for (int round = 0; round < 8; ++round) {
+    const double factor = half_maximum_rescale(e, 0.0, alpha, alpha);
+    alpha = clamp_alpha(alpha * factor);
+    if (std::fabs(std::log(factor)) < 0.02) break;
+  }
+  axes.alpha_x = axes.alpha_y = alpha;
+  axes.unexplained_isotropic = unexplained(e, 0.0, alpha, alpha);
+  axes.unexplained_anisotropic = axes.unexplained_isotropic;
+  if (!anisotropic) return axes;
+
+  // Anisotropic: alpha_x = alpha e^(r/2), alpha_y = alpha e^(-r/2); search r, then phi0, then r.
+  double phi0 = phi0_guess;
+  auto criterion = [&](double r, double angle) {
+    return unexplained(e, angle, alpha * std::exp(0.5 * r), alpha * std::exp(-0.5 * r));
+  };
+  double ratio = golden_minimum([&](double r) { return criterion(r, phi0); }, -kMaxLogRatio,
+                                kMaxLogRatio, 24);
+  phi0 = golden_minimum([&](double a) { return criterion(ratio, a); }, phi0 - 0.25 * kPi,
+                        phi0 + 0.25 * kPi, 18);
+  ratio = golden_minimum([&](double r) { return criterion(r, phi0); }, ratio - 1.0, ratio + 1.0, 16);
+  // Rescale with the shape fixed (the geometric mean scale alpha).
+  for (int round = 0; round < 6; ++round) {
+    const double factor =
+        half_maximum_rescale(e, phi0, alpha * std::exp(0.5 * ratio), alpha * std::exp(-0.5 * ratio));
+    alpha = clamp_alpha(alpha * factor);
+    if (std::fabs(std::log(factor)) < 0.02) break;
+  }
+  const double aniso = criterion(ratio, phi0);
+  if (aniso < axes.unexplained_isotropic) {
+    axes.phi0 = wrap_angle(phi0, kPi);
+    axes.alpha_x = clamp_alpha(alpha * std::exp(0.5 * ratio));
+    axes.alpha_y = clamp_alpha(alpha * std::exp(-0.5 * ratio));
+    axes.unexplained_anisotropic = aniso;
+  }
+  return axes;
+}
+
+}  // namespace brdfmap
