@@ -75,7 +75,8 @@ struct FitDiagnostics {
   /// Whether the fitted density is rotation invariant about the normal, and why.
   bool isotropic = false;
   std::string isotropy_reason;
-  /// True when some channel's amplitude lets F exceed 1 (a_c > 1 or a_c + b_c > 1): the lobe
+  /// True when some channel's amplitude lets F exceed 1 by more than 5 % (a_c or a_c + b_c above
+  /// 1.05; a Schlick lobe refitted from noisy data lands within a few percent of 1): the lobe
   /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape
   /// the density cannot represent). Always false with AmplitudeMode::bounded / schlick.
   bool amplitude_exceeds_bound = false;

@@ -40,6 +40,9 @@ constexpr int kGapRadius = 4;
 // variance the best circle leaves unexplained (and the axes differ by more than 10%).
 constexpr double kAnisotropyGain = 0.9;
 constexpr double kIsotropicRatio = 1.1;
+// F may exceed 1 by this much before the fit reports the physical bound exceeded: a Schlick
+// lobe (F(grazing) = 1 exactly) refitted from noisy samples lands a percent or two either side.
+constexpr double kAmplitudeBoundTolerance = 0.05;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -272,7 +275,10 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         // Close the sampling pattern's interior gaps (cells between observed ones) by
         // interpolation, in every missing mode, so only the real hole is left to the model:
         // imputing them from the mixture would let its shape, not the data, fill them.
-        d = fill_interior_gaps(d, kGapRadius);
+        // The elliptical profile is one smooth 1-D function: every gap between two observed
+        // zeta cells is interior, however wide (UTIA's 15-degree steps leave wide ones near a
+        // sharp peak), and a straight line across it is the smoothest guess.
+        d = fill_interior_gaps(d, elliptical ? grid.a_count() : kGapRadius);
         distributions.push_back(std::move(d));
       }
       if (!resolution_noted && !elliptical) {
@@ -481,10 +487,10 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
     for (int c = 0; c < 3; ++c) {
       // F reaches its maximum a + b at grazing (b >= 0) or a at normal incidence (b < 0).
       const double peak = params.fresnel_r0[c] + std::max(params.fresnel_rise[c], 0.0);
-      if (peak > 1.0 + 1e-9) diag.amplitude_exceeds_bound = true;
+      if (peak > 1.0 + kAmplitudeBoundTolerance) diag.amplitude_exceeds_bound = true;
     }
     if (diag.amplitude_exceeds_bound) {
-      diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1 for some "
+      diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1.05 for some "
                            "channel): the lobe reflects more than a perfect mirror's facets would; "
                            "use --amplitude bounded for an energy-conserving fit");
     }

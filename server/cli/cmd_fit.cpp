@@ -122,7 +122,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^5)%s\n",
               p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],
               p.fresnel_rise[1], p.fresnel_rise[2],
-              d.amplitude_exceeds_bound ? "; F exceeds 1 for some channel" : "");
+              d.amplitude_exceeds_bound ? "; F exceeds the physical bound (1.05) for some channel" : "");
   for (std::size_t l = 0; l < p.lobes.size(); ++l) {
     const DensityParameters& lobe = p.lobes[l];
     if (lobe.form == DensityForm::elliptical) {

@@ -215,7 +215,7 @@ TEST_CASE("hard: dynamic range 1e-4 to 1e4 in one table", "[hard]") {
   for (int c = 0; c < 3; ++c) {
     const double normal = fit.result.parameters.fresnel_r0[c];
     const double grazing = normal + fit.result.parameters.fresnel_rise[c];
-    if (std::max(normal, grazing) > 1.0) {
+    if (std::max(normal, grazing) > 1.05) {
       REQUIRE(fit.result.diagnostics.amplitude_exceeds_bound);
       REQUIRE(has_note(fit.result, "physical bound"));
     }
