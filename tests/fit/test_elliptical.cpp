@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "fit/em_fitter.h"
@@ -40,8 +41,24 @@ GgxParameters ggx(double ax, double ay, double tangent_deg) {
 
 /// The elliptical density fitted by the EM to the exact profile of `truth` on the fitter's grid
 /// (standard preset: 72 theta bins -> 144 zeta cells per half, M = 16).
-DensityParameters fit_exact_profile(const AnisotropicGgx& truth) {
-  const GgxParameters& g = truth.parameters();
+/// An elliptical lobe D(h) with its axes, to fit exactly.
+struct ExactLobe {
+  GgxParameters g;                         ///< axes (alpha_x, alpha_y, tangent_angle)
+  std::function<double(const Vec3&)> D;    ///< the density, any scale
+};
+
+/// Beckmann with the axes of `g`: D = exp(-s) / (pi a_x a_y cos^4 theta_h), s the elliptical
+/// slope radius squared (the Gaussian-slope lobe of the Ward models).
+ExactLobe beckmann(const GgxParameters& g) {
+  return {g, [g](const Vec3& h) {
+            if (h.z <= 0.0) return 0.0;
+            const double s = elliptical_radius_squared(h, g.tangent_angle, g.alpha_x, g.alpha_y);
+            return std::exp(-s) / (kPi * g.alpha_x * g.alpha_y * h.z * h.z * h.z * h.z);
+          }};
+}
+
+DensityParameters fit_exact_profile(const ExactLobe& lobe) {
+  const GgxParameters& g = lobe.g;
   const DistributionGrid grid = make_elliptical_grid(144, g.tangent_angle, g.alpha_x, g.alpha_y);
   // Cell centres carry the exact profile (at the half vector along the x axis with that s).
   std::vector<int> cells;
@@ -55,7 +72,7 @@ DensityParameters fit_exact_profile(const AnisotropicGgx& truth) {
     const Vec3 h = Vec3{slope * c, slope * sn, 1.0}.normalized();
     if (h.z < std::cos(degrees_to_radians(85.0))) continue;
     cells.push_back(grid.locate(h));
-    values.push_back(truth.distribution(h) * grid.value_factor(h));
+    values.push_back(lobe.D(h) * grid.value_factor(h));
   }
   const ObservedDistribution d = bin_distribution(grid, cells, values);
   EmSettings settings;
@@ -108,7 +125,8 @@ TEST_CASE("elliptical: the density fitted to an exact GGX profile reproduces D a
   // hemisphere below 3 %, the BRDF through FittedBrdf (table mode) below 4 % relative RMS.
   for (const GgxParameters& g : {ggx(0.12, 0.12, 0.0), ggx(0.35, 0.05, 0.0), ggx(0.5, 0.35, 30.0)}) {
     const AnisotropicGgx truth(g);
-    const DensityParameters fitted = fit_exact_profile(truth);
+    const DensityParameters fitted =
+        fit_exact_profile({g, [&truth](const Vec3& h) { return truth.distribution(h); }});
     const MicrofacetDensity density(fitted);
     // Scale-free comparison: normalise both to <h.n> = 1.
     const std::vector<QuadratureNode> nodes = hemisphere_quadrature(256, 128);
@@ -150,9 +168,37 @@ TEST_CASE("elliptical: the density fitted to an exact GGX profile reproduces D a
   }
 }
 
+TEST_CASE("elliptical: the density fitted to an exact Gaussian-slope (Ward-like) profile reproduces it",
+          "[model][elliptical]") {
+  // The Ward lobes of the benchmark suite have Gaussian slopes: exp(-s), a profile that vanishes
+  // well before |zeta| = 1. Tolerance stated from the measured 3.0-3.5 %: relative L2 of
+  // p (h.n) below 5 % (a constrained mixture of one width follows the GGX cap more closely).
+  for (const GgxParameters& g : {ggx(0.30, 0.12, 30.0), ggx(0.5, 0.35, 0.0), ggx(0.1, 0.1, 0.0)}) {
+    const ExactLobe lobe = beckmann(g);
+    const MicrofacetDensity density(fit_exact_profile(lobe));
+    const std::vector<QuadratureNode> nodes = hemisphere_quadrature(256, 128);
+    double mean_fit = 0.0, mean_true = 0.0;
+    for (const QuadratureNode& n : nodes) {
+      mean_fit += density.evaluate(n.direction) * n.direction.z * n.weight;
+      mean_true += lobe.D(n.direction) * n.direction.z * n.weight;
+    }
+    double error = 0.0, norm = 0.0;
+    for (const QuadratureNode& n : nodes) {
+      const double a = density.evaluate(n.direction) / mean_fit;
+      const double b = lobe.D(n.direction) / mean_true;
+      error += (a - b) * (a - b) * n.direction.z * n.weight;
+      norm += b * b * n.direction.z * n.weight;
+    }
+    INFO("alpha " << g.alpha_x << " x " << g.alpha_y << ": relative L2 " << std::sqrt(error / norm));
+    CHECK(std::sqrt(error / norm) < 0.05);
+  }
+}
+
 TEST_CASE("elliptical: the shadowing of an isotropic density is exactly rotation invariant",
           "[model][elliptical]") {
-  const DensityParameters p = fit_exact_profile(AnisotropicGgx(ggx(0.2, 0.2, 0.0)));
+  const AnisotropicGgx round(ggx(0.2, 0.2, 0.0));
+  const DensityParameters p =
+      fit_exact_profile({round.parameters(), [&round](const Vec3& h) { return round.distribution(h); }});
   FitParameters parameters;
   parameters.set_schlick({0.04, 0.04, 0.04});
   parameters.rho_d = {0.1, 0.1, 0.1};
