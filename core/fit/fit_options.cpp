@@ -61,6 +61,11 @@ void FitOptions::validate() const {
           "an integer in [1, 100000] (or 0 = preset)");
   require(std::isfinite(tolerance) && tolerance >= 0.0 && tolerance < 1.0, "tolerance",
           "a number in [0, 1) (0 = preset)");
+  // Only the elliptical form has an exactly rotation-invariant member; the others cannot honour
+  // an isotropic request, and silently fitting an anisotropic density would be a guess.
+  require(isotropy != Isotropy::isotropic || density_form == DensityForm::elliptical, "isotropy",
+          "'auto' or 'anisotropic' with density " + std::string(to_string(density_form)) +
+              " (an isotropic fit needs density elliptical)");
 }
 
 FitOptions resolve_quality_preset(const FitOptions& options) {

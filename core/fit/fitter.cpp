@@ -205,6 +205,10 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
   if (samples.empty()) return fail("the table has no observed samples above the horizon");
   const bool elliptical = opt.density_form == DensityForm::elliptical;
   const bool schlick = opt.amplitude == AmplitudeMode::schlick;
+  if (!elliptical) {
+    diag.isotropy_reason = std::string("not decided: the ") + to_string(opt.density_form) +
+                           " form has no isotropic member (use density elliptical)";
+  }
 
   try {
     report("diffuse", 0, 0, 0.0, 0.0);
