@@ -97,6 +97,25 @@ DensityParameters fit_exact_profile(const ExactLobe& lobe) {
   return p;
 }
 
+/// Relative L2 distance of p (h.n) over the hemisphere, both normalised to <h.n> = 1 (p is only
+/// defined up to scale).
+double relative_l2(const MicrofacetDensity& density, const std::function<double(const Vec3&)>& D) {
+  const std::vector<QuadratureNode> nodes = hemisphere_quadrature(256, 128);
+  double mean_fit = 0.0, mean_true = 0.0;
+  for (const QuadratureNode& n : nodes) {
+    mean_fit += density.evaluate(n.direction) * n.direction.z * n.weight;
+    mean_true += D(n.direction) * n.direction.z * n.weight;
+  }
+  double error = 0.0, norm = 0.0;
+  for (const QuadratureNode& n : nodes) {
+    const double a = density.evaluate(n.direction) / mean_fit;
+    const double b = D(n.direction) / mean_true;
+    error += (a - b) * (a - b) * n.direction.z * n.weight;
+    norm += b * b * n.direction.z * n.weight;
+  }
+  return std::sqrt(error / norm);
+}
+
 }  // namespace
 
 TEST_CASE("elliptical: GGX is exactly the profile 1 - zeta^2", "[model][elliptical]") {
@@ -127,23 +146,10 @@ TEST_CASE("elliptical: the density fitted to an exact GGX profile reproduces D a
     const AnisotropicGgx truth(g);
     const DensityParameters fitted =
         fit_exact_profile({g, [&truth](const Vec3& h) { return truth.distribution(h); }});
-    const MicrofacetDensity density(fitted);
-    // Scale-free comparison: normalise both to <h.n> = 1.
-    const std::vector<QuadratureNode> nodes = hemisphere_quadrature(256, 128);
-    double mean_fit = 0.0, mean_true = 0.0;
-    for (const QuadratureNode& n : nodes) {
-      mean_fit += density.evaluate(n.direction) * n.direction.z * n.weight;
-      mean_true += truth.distribution(n.direction) * n.direction.z * n.weight;
-    }
-    double error = 0.0, norm = 0.0;
-    for (const QuadratureNode& n : nodes) {
-      const double a = density.evaluate(n.direction) / mean_fit;
-      const double b = truth.distribution(n.direction) / mean_true;
-      error += (a - b) * (a - b) * n.direction.z * n.weight;
-      norm += b * b * n.direction.z * n.weight;
-    }
-    INFO("alpha " << g.alpha_x << " x " << g.alpha_y << ": relative L2 " << std::sqrt(error / norm));
-    CHECK(std::sqrt(error / norm) < 0.03);
+    const double error = relative_l2(MicrofacetDensity(fitted),
+                                     [&truth](const Vec3& h) { return truth.distribution(h); });
+    INFO("alpha " << g.alpha_x << " x " << g.alpha_y << ": relative L2 " << error);
+    CHECK(error < 0.03);
 
     FitParameters parameters;
     parameters.rho_d = {0.0, 0.0, 0.0};
@@ -175,22 +181,9 @@ TEST_CASE("elliptical: the density fitted to an exact Gaussian-slope (Ward-like)
   // p (h.n) below 5 % (a constrained mixture of one width follows the GGX cap more closely).
   for (const GgxParameters& g : {ggx(0.30, 0.12, 30.0), ggx(0.5, 0.35, 0.0), ggx(0.1, 0.1, 0.0)}) {
     const ExactLobe lobe = beckmann(g);
-    const MicrofacetDensity density(fit_exact_profile(lobe));
-    const std::vector<QuadratureNode> nodes = hemisphere_quadrature(256, 128);
-    double mean_fit = 0.0, mean_true = 0.0;
-    for (const QuadratureNode& n : nodes) {
-      mean_fit += density.evaluate(n.direction) * n.direction.z * n.weight;
-      mean_true += lobe.D(n.direction) * n.direction.z * n.weight;
-    }
-    double error = 0.0, norm = 0.0;
-    for (const QuadratureNode& n : nodes) {
-      const double a = density.evaluate(n.direction) / mean_fit;
-      const double b = lobe.D(n.direction) / mean_true;
-      error += (a - b) * (a - b) * n.direction.z * n.weight;
-      norm += b * b * n.direction.z * n.weight;
-    }
-    INFO("alpha " << g.alpha_x << " x " << g.alpha_y << ": relative L2 " << std::sqrt(error / norm));
-    CHECK(std::sqrt(error / norm) < 0.05);
+    const double error = relative_l2(MicrofacetDensity(fit_exact_profile(lobe)), lobe.D);
+    INFO("alpha " << g.alpha_x << " x " << g.alpha_y << ": relative L2 " << error);
+    CHECK(error < 0.05);
   }
 }
 
