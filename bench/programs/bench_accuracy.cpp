@@ -336,9 +336,10 @@ int main(int argc, char** argv) {
          "is under 0.5 s, else single runs, on one thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";
   out += format("brdfmap rows are named `brdfmap <quality> <missing mode> <density form> "
                 "<amplitude>`; each keeps the default options (`%s`, isotropy %s) except what its "
-                "name says. Amplitude `free`: a_c, b_c >= 0 by least squares in F_c = a_c + b_c "
-                "(1 - k.h)^5; `bounded`: the same with a_c + b_c <= 1; `schlick`: the paper's "
-                "b_c = 1 - a_c with a_c = R_s from the candidate grid. `standard em disk schlick` "
+                "name says. Amplitude `free`: a_c, b_c by least squares in F_c = a_c + b_c "
+                "(1 - k.h)^5 with F_c >= 0 at every angle (a_c >= 0, a_c + b_c >= 0: b_c < 0 is "
+                "a lobe that dims towards grazing); `bounded`: the same with F_c <= 1 as well; "
+                "`schlick`: the paper's b_c = 1 - a_c with a_c = R_s from the candidate grid. `standard em disk schlick` "
                 "is the previous default; `printed-appendix` reproduces the paper's printed "
                 "update (run for the separable form only).\n\n",
                 method_name(defaults).c_str(), to_string(defaults.isotropy));
@@ -504,7 +505,7 @@ int main(int argc, char** argv) {
     const double own = default_preset->mean_score.*field;
     const double bound = kMeanFactor * best->mean_score.*field;
     out += format("- Goal (issue 10): default preset (`%s`) mean %s-region relative RMS %s <= "
-                  "%.2f x the best baseline's mean (%s, %s; bound %s; ratio %.3g): %s "
+                  "%.2f x the best baseline's mean (%s: %s; bound %s; ratio %.3g): %s "
                   "(baseline means:%s)\n",
                   default_name.c_str(), region, cell(own).c_str(), kMeanFactor,
                   best->method.c_str(), cell(best->mean_score.*field).c_str(), cell(bound).c_str(),
@@ -554,7 +555,7 @@ int main(int argc, char** argv) {
       } else if (cr.failed) {
         misses += format(" %s fit failed;", cases[c].name.c_str());
       } else {
-        misses += format(" %s %s vs %s %s (x%.3g);", cases[c].name.c_str(),
+        misses += format(" %s %s vs %s: %s (x%.3g);", cases[c].name.c_str(),
                          cell(cr.score.missing_relative_rms).c_str(), best->method.c_str(),
                          cell(reference).c_str(),
                          reference > 0.0 ? cr.score.missing_relative_rms / reference

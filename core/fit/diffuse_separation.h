@@ -7,7 +7,7 @@
 // clamped to >= 0. Far from the mirror direction a glossy lobe is small, and a low percentile
 // is robust to the lobe's remaining tail, to noise and to detector negatives; holes simply do
 // not enter. When fewer than 64 samples qualify, all observed samples are used. The fitter
-// then refines rho_d jointly with R_s by least squares (fresnel_fit.h) in every outer iteration.
+// keeps rho_d fixed (fitter.cpp says why) and fits the specular amplitude against it.
 #pragma once
 
 #include "math/conventions.h"

@@ -22,16 +22,17 @@ enum class DensityForm {
   /// coordinates keep heavy (GGX-like) tails from stretching the mixtures. Name "disk".
   projected_disk,
   /// Elliptical radial profile (the default):
-  /// p = rho_s u(w) / (pi a_x a_y (1 + s)^2 cos^4 theta_h) with s = (x / a_x)^2 + (y / a_y)^2
-  /// over rotated slopes and w = s / (1 + s); u a constrained mixture over w. Exactly GGX for
-  /// u = 1; rotation invariant when a_x = a_y. Name "elliptical".
+  /// p = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h) with
+  /// s = (x / a_x)^2 + (y / a_y)^2 over rotated slopes and zeta = sqrt(1 - (1 + s)^(-1/2)); u a
+  /// constrained mixture over zeta (model/microfacet_density.h). Exactly GGX for u = 1 - zeta^2;
+  /// rotation invariant when a_x = a_y. Name "elliptical".
   elliptical,
 };
 
 /// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^5 is fitted per channel.
 enum class AmplitudeMode {
-  free,     ///< a_c, b_c >= 0 by non-negative least squares (the default)
-  bounded,  ///< as free, with a_c + b_c <= 1 (F never above 1: energy conserving)
+  free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares (the default)
+  bounded,  ///< as free, with a_c <= 1 and a_c + b_c <= 1 (F never above 1: energy conserving)
   schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (METHOD.md eq. 3)
 };
 

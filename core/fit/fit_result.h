@@ -78,7 +78,7 @@ struct FitDiagnostics {
   /// True when some channel's amplitude lets F exceed 1 by more than 5 % (a_c or a_c + b_c above
   /// 1.05; a Schlick lobe refitted from noisy data lands within a few percent of 1): the lobe
   /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape
-  /// the density cannot represent). Always false with AmplitudeMode::bounded / schlick.
+  /// the density cannot represent). Always false with AmplitudeMode::bounded.
   bool amplitude_exceeds_bound = false;
   /// How well the fitted BRDF reproduces the observed samples (fit_quality.h).
   FitQuality quality;

@@ -10,7 +10,7 @@
 // variance is compared with the total. The overall scale does not change the level sets; it is
 // set so that the profile falls to half its peak at s = sqrt(2) - 1, where a GGX lobe of
 // roughness alpha does (a Beckmann lobe at s = log 2), so that a GGX-like lobe has a nearly flat
-// profile u over w and every lobe's core and tail fall on well-resolved cells.
+// profile u over zeta and every lobe's core and tail fall on well-resolved cells.
 #pragma once
 
 #include <vector>

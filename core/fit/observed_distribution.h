@@ -102,8 +102,9 @@ ObservedDistribution bin_distribution(const DistributionGrid& grid, const std::v
 /// cells along one axis (the b axis wraps when periodic) gets the distance-weighted mean of the
 /// two nearest ones and is then counted as observed. Such gaps come from the sampling pattern
 /// being sparser than the grid, not from missing measurements; the hole beyond the data has
-/// observed cells on one side only and stays unobserved. Used by the `prior` missing mode,
-/// where an unobserved cell is a zero.
+/// observed cells on one side only and stays unobserved. Used before every EM in every missing
+/// mode (the elliptical form with an unlimited radius): the `prior` mode would count such a cell
+/// as a zero, the `em` mode would let the mixture's shape, not the data, fill it.
 ObservedDistribution fill_interior_gaps(const ObservedDistribution& d, int radius);
 
 }  // namespace brdfmap

@@ -52,7 +52,7 @@ SlopeCoordinates disk_coordinates(const Vec3& h, double phi0);
 
 /// The elliptical form's coordinate zeta(s) = sqrt(1 - (1 + s)^(-1/2)) in [0, 1): ~ r / sqrt 2
 /// near the peak (so an even, smooth function of the elliptical radius r = sqrt s stays smooth
-/// in zeta, mirrored to negative zeta), and 1 - zeta ~ 1 / (4 r) in the tail, which keeps
+/// in zeta, mirrored to negative zeta), and 1 - zeta ~ 1 / (2 r) in the tail, which keeps
 /// several times more of [0, 1] for the tail than s / (1 + s) would.
 inline double elliptical_coordinate(double s) { return std::sqrt(1.0 - 1.0 / std::sqrt(1.0 + s)); }
 
