@@ -1,6 +1,8 @@
 # test_table: the table layer and synthetic data (core only).
 brdfmap_add_test(test_table SOURCES test_brdf_table.cpp test_synth.cpp test_interpolator.cpp
                  LIBS brdfmap_core)
+# test_synth.cpp also runs `brdfmap synth` for the goniometer layout.
+add_dependencies(test_table brdfmap)
 # test_table_io: every file format, detection and read_table/write_table (needs brdfmap_json).
 brdfmap_add_test(test_table_io SOURCES test_formats.cpp LIBS brdfmap_json brdfmap_core)
 # test_table_cli: runs the built brdfmap binary (info, convert, synth).
