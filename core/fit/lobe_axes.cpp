@@ -48,18 +48,20 @@ void profile_points(const Estimates& e, double phi0, double ax, double ay, std::
   }
 }
 
-/// Fraction of the variance of sqrt(y) left inside the t bins.
+/// Fraction of the variance of sqrt(q) that a smooth function of t leaves unexplained: the
+/// residual about the piecewise-linear interpolation of the bin means (a piecewise-constant
+/// profile would add each bin's slope squared to the residual, which grows with the spread of t
+/// and so biases the axis ratio low).
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<double> t, z;
   profile_points(e, phi0, ax, ay, t, z);
   const double t_max = *std::max_element(t.begin(), t.end());
   if (!(t_max > 0.0)) return 1.0;
-  std::vector<double> sum(kProfileBins, 0.0), sum2(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   double total = 0.0, total2 = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
     sum[b] += z[i];
-    sum2[b] += z[i] * z[i];
     count[b] += 1.0;
     total += z[i];
     total2 += z[i] * z[i];
@@ -67,11 +69,30 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   const double n = static_cast<double>(t.size());
   const double total_variance = total2 - total * total / n;
   if (!(total_variance > 0.0)) return 1.0;
-  double within = 0.0;
+  // Bin means at the bin centres; empty bins are skipped by the interpolation.
+  std::vector<double> centre, mean;
   for (int b = 0; b < kProfileBins; ++b) {
-    if (count[b] > 0.0) within += sum2[b] - sum[b] * sum[b] / count[b];
+    if (count[b] > 0.0) {
+      centre.push_back((b + 0.5) * t_max / kProfileBins);
+      mean.push_back(sum[b] / count[b]);
+    }
   }
-  return std::max(within, 0.0) / total_variance;
+  double residual = 0.0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const auto upper = std::upper_bound(centre.begin(), centre.end(), t[i]);
+    double fit = 0.0;
+    if (upper == centre.begin()) {
+      fit = mean.front();
+    } else if (upper == centre.end()) {
+      fit = mean.back();
+    } else {
+      const std::size_t k = static_cast<std::size_t>(upper - centre.begin());
+      const double w = (t[i] - centre[k - 1]) / (centre[k] - centre[k - 1]);
+      fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
+    }
+    residual += (z[i] - fit) * (z[i] - fit);
+  }
+  return residual / total_variance;
 }
 
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.

@@ -6,8 +6,8 @@
 // estimate, times cos^4 theta_h (the facet mass per unit slope area), should be a function of s
 // alone (model/microfacet_density.h). The shape (alpha_x / alpha_y and phi0) is chosen to
 // minimise the variance left unexplained by that function: the estimates (square-rooted, which
-// weighs peak and tail alike as a Poisson deviance would) are binned over t and the within-bin
-// variance is compared with the total. The overall scale does not change the level sets; it is
+// weighs peak and tail alike as a Poisson deviance would) are binned over t, and their residual
+// about the piecewise-linear interpolation of the bin means is compared with their variance. The overall scale does not change the level sets; it is
 // set so that the profile falls to half its peak at s = sqrt(2) - 1, where a GGX lobe of
 // roughness alpha does (a Beckmann lobe at s = log 2), so that a GGX-like lobe has a nearly flat
 // profile u over zeta and every lobe's core and tail fall on well-resolved cells.
