@@ -153,10 +153,81 @@ std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
   return out.str();
 }
 
+/// Sets amplitude_exceeds_bound (with its note) when some channel's F can exceed 1.
+void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
+  if (diag.amplitude_exceeds_bound) return;
+  for (int c = 0; c < 3; ++c) {
+    // F reaches its maximum a + b at grazing (b >= 0) or a at normal incidence (b < 0).
+    const double peak = params.fresnel_r0[c] + std::max(params.fresnel_rise[c], 0.0);
+    if (peak > 1.0 + kAmplitudeBoundTolerance) diag.amplitude_exceeds_bound = true;
+  }
+  if (diag.amplitude_exceeds_bound) {
+    diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1.05 for some "
+                         "channel): the lobe reflects more than a perfect mirror's facets would; "
+                         "use --amplitude bounded for an energy-conserving fit");
+  }
+}
+
+/// Largest magnitude of the finite observed values the fit squares without trouble. Why: the
+/// fit squares values (weights, moments, the objective); past about 1e154 the squares overflow
+/// (a table of 1e154s "succeeded" with rho_d = 0) and below about 1e-154 they underflow.
+constexpr double kLargestUnscaled = 1e50;
+constexpr double kSmallestUnscaled = 1e-50;
+
+FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
+                       const ProgressCallback& progress);
+
 }  // namespace
 
 FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
                    const ProgressCallback& progress) {
+  double largest = 0.0;
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    for (int c = 0; c < 3; ++c) {
+      if (std::isfinite(s.value[c])) largest = std::max(largest, std::abs(s.value[c]));
+    }
+  }
+  if (!(largest > kLargestUnscaled) && !(largest > 0.0 && largest < kSmallestUnscaled)) {
+    return fit_in_range(table, options, progress);
+  }
+  // The model is linear in the values (rho_d / pi + F p, p a density): fit the table scaled to
+  // a largest value of 1, then scale rho_d and the amplitude F back.
+  BrdfTable scaled = table;
+  for (BrdfSample& s : scaled.samples) {
+    if (s.missing) continue;
+    for (int c = 0; c < 3; ++c) s.value[c] /= largest;
+  }
+  FitResult result = fit_in_range(scaled, options, progress);
+  FitDiagnostics& diag = result.diagnostics;
+  std::ostringstream note;
+  note << "the values were divided by their largest magnitude " << largest
+       << " for the fit (squares of such values leave the double range); rho_d and the "
+          "amplitude are scaled back, the objective trace is that of the scaled table";
+  diag.notes.push_back(note.str());
+  if (diag.status == FitStatus::failed) return result;
+  FitParameters& params = result.parameters;
+  for (int c = 0; c < 3; ++c) {
+    params.rho_d[c] *= largest;
+    params.fresnel_r0[c] *= largest;
+    params.fresnel_rise[c] *= largest;
+    if (!std::isfinite(params.rho_d[c]) || !std::isfinite(params.fresnel_r0[c]) ||
+        !std::isfinite(params.fresnel_rise[c])) {
+      diag.status = FitStatus::failed;
+      diag.reason = "the fitted diffuse albedo or amplitude scaled back to the table's values "
+                    "leaves the double range (largest value " + std::to_string(largest) + ")";
+      return result;
+    }
+  }
+  // A bounded amplitude is bounded for the scaled table: the flag is about the physics.
+  if (result.options.amplitude != AmplitudeMode::bounded) check_amplitude_bound(params, diag);
+  return result;
+}
+
+namespace {
+
+FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
+                       const ProgressCallback& progress) {
   const Clock::time_point start = Clock::now();
   FitResult result;
   const FitOptions opt = resolve_quality_preset(options);  // throws InvalidArgument
@@ -488,16 +559,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
         if (!inside) diag.notes.push_back(format_r_s_note(c, r_s, opt.fresnel_range));
       }
     }
-    for (int c = 0; c < 3; ++c) {
-      // F reaches its maximum a + b at grazing (b >= 0) or a at normal incidence (b < 0).
-      const double peak = params.fresnel_r0[c] + std::max(params.fresnel_rise[c], 0.0);
-      if (peak > 1.0 + kAmplitudeBoundTolerance) diag.amplitude_exceeds_bound = true;
-    }
-    if (diag.amplitude_exceeds_bound) {
-      diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1.05 for some "
-                           "channel): the lobe reflects more than a perfect mirror's facets would; "
-                           "use --amplitude bounded for an energy-conserving fit");
-    }
+    check_amplitude_bound(params, diag);
     diag.timings_seconds["binning"] = binning_time;
     diag.timings_seconds["em"] = em_time;
     diag.timings_seconds["shadowing"] = shadowing_time;
@@ -532,5 +594,7 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
   diag.timings_seconds["total"] = seconds_since(start);
   return result;
 }
+
+}  // namespace
 
 }  // namespace brdfmap

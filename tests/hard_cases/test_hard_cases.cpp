@@ -243,6 +243,35 @@ TEST_CASE("hard: values near the float limits and denormals", "[hard]") {
   require_sane_success(run_fit(mixed, draft_options()));
 }
 
+TEST_CASE("hard: a constant table of 1e154 (squares overflow) fits rho_d = pi 1e154", "[hard]") {
+  // Expected for every level: converged, rho_d = pi * level within 3 % per channel (a constant
+  // table is a Lambertian one), the model reproduces the level within 3 %, and a note says the
+  // table was rescaled. Before the rescaling, 1e154 "succeeded" with rho_d = 0.
+  const Lambert unit({1.0, 1.0, 1.0});
+  const BrdfTable base = scaled(sample_table(unit, test_grid()), kPi);  // f = 1 everywhere
+  for (double level : {1e154, 1.5e160, 1e300, 1e-154, 1e-300}) {
+    INFO("level " << level);
+    const RecordedFit fit = run_fit(scaled(base, level), draft_options());
+    require_sane_success(fit);
+    for (int c = 0; c < 3; ++c) {
+      REQUIRE(fit.result.parameters.rho_d[c] == Approx(kPi * level).epsilon(0.03));
+    }
+    REQUIRE(has_note(fit.result, "divided by their largest magnitude"));
+    const FittedBrdf model(fit.result.parameters);
+    for (const DirectionPair& d : probe_directions()) {
+      const auto value = model.evaluate(direction_from_spherical(d.theta_i, d.phi_i),
+                                        direction_from_spherical(d.theta_o, d.phi_o));
+      REQUIRE(value.has_value());
+      for (int c = 0; c < 3; ++c) REQUIRE((*value)[c] == Approx(level).epsilon(0.03));
+    }
+  }
+  // An ordinary table is fitted as it is (no rescaling note).
+  const RecordedFit plain = run_fit(base, draft_options());
+  require_sane_success(plain);
+  REQUIRE(!has_note(plain.result, "divided by their largest magnitude"));
+  REQUIRE(plain.result.parameters.rho_d[0] == Approx(kPi).epsilon(0.03));
+}
+
 TEST_CASE("hard: negative and NaN samples (detector noise)", "[hard]") {
   // Expected: not failed; finite; relative RMS below 0.35 despite additive dark noise that
   // makes ~3% of the values negative (the darkest ones) and NaN values in observed samples.
