@@ -1,10 +1,12 @@
 // The JSON table format: reader and writer.
 #include "json/table_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
+#include <vector>
 
 #include "formats/file_bytes.h"
 #include "formats/number_text.h"
@@ -46,9 +48,34 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
   if (data.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw FormatError(source_name + ": empty input: expected a JSON object {\"samples\": [...]}");
   }
+  // Why: the JSON parser takes a NUL byte for the end of the input, so "{...}\0anything" would
+  // pass as the document before the NUL. No JSON text holds a raw NUL.
+  if (const auto nul = data.find('\0'); nul != std::string_view::npos) {
+    throw FormatError(source_name + ": a NUL byte at byte offset " + std::to_string(nul) +
+                      ": JSON text cannot contain one (nothing may follow the document)");
+  }
   json document;
+  // Duplicate keys: the parser would keep the last one silently, so a second "samples" could
+  // hide the rows a reader of the first one sees. One set of keys per open object.
+  std::vector<std::vector<std::string>> keys;
+  const json::parser_callback_t unique_keys = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == json::parse_event_t::key && !keys.empty()) {
+      const std::string key = parsed.get<std::string>();
+      auto& seen = keys.back();
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+        throw FormatError(source_name + ": duplicate key \"" + excerpt(key) +
+                          "\" in an object (each key may appear once)");
+      }
+      seen.push_back(key);
+    }
+    return true;
+  };
   try {
-    document = json::parse(data.begin(), data.end());
+    document = json::parse(data.begin(), data.end(), unique_keys);
   } catch (const json::parse_error& e) {
     throw FormatError(source_name + ": invalid JSON at byte offset " + std::to_string(e.byte) +
                       ": " + e.what());
