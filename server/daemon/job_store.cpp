@@ -45,6 +45,9 @@ std::string parent_of(const std::string& path) {
   return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
 }
 
+/// Name prefix of a job folder being deleted: DATA_DIR/jobs/.deleted-ID-RANDOM.
+constexpr const char* kTombstonePrefix = ".deleted-";
+
 bool is_job_id(const std::string& name) {
   if (name.size() != 16) return false;
   for (char ch : name) {
@@ -182,15 +185,29 @@ JobStore::JobStore(std::string data_dir) : data_dir_(std::move(data_dir)) {
 std::string JobStore::job_dir(const std::string& id) const { return jobs_dir_ + "/" + id; }
 
 void JobStore::create(const JobRecord& record, const std::string& upload) {
+  // Serialised before anything is written: a record that cannot be written as JSON (text that
+  // is not UTF-8) throws here and leaves no folder behind.
+  const std::string record_text = record_to_json(record).dump(2) + "\n";
   const std::string dir = job_dir(record.id);
-  make_dir(dir);
-  fsync_path(jobs_dir_, O_RDONLY | O_DIRECTORY);
-  write_file_atomic(dir + "/upload", upload);
-  save_record(record);
+  if (::mkdir(dir.c_str(), 0750) != 0) throw os_error("cannot create", dir);
+  try {
+    fsync_path(jobs_dir_, O_RDONLY | O_DIRECTORY);
+    write_file_atomic(dir + "/upload", upload);
+    write_file_atomic(dir + "/job.json", record_text);  // the acknowledgement point
+  } catch (...) {
+    // Never an upload without its job.json: nothing was acknowledged, the folder goes.
+    try {
+      remove_tree(dir);
+    } catch (const std::exception&) {
+      // Left for load_all(), which removes folders without job.json at the next start.
+    }
+    throw;
+  }
 }
 
 void JobStore::save_record(const JobRecord& record) {
-  write_file_atomic(job_dir(record.id) + "/job.json", record_to_json(record).dump(2) + "\n");
+  const std::string text = record_to_json(record).dump(2) + "\n";
+  write_file_atomic(job_dir(record.id) + "/job.json", text);
 }
 
 void JobStore::save_result(const std::string& id, const std::string& result_json) {
@@ -208,8 +225,28 @@ std::string JobStore::load_upload(const std::string& id) const {
 }
 
 void JobStore::remove(const std::string& id) {
-  remove_tree(job_dir(id));
-  fsync_path(jobs_dir_, O_RDONLY | O_DIRECTORY);
+  // Atomic from the API's view: the rename to a tombstone name is the deletion (load_all never
+  // loads a tombstone, it removes it); the files go afterwards, and a crash in between only
+  // leaves a tombstone for the next start.
+  const std::string dir = job_dir(id);
+  const std::string tombstone = jobs_dir_ + "/" + kTombstonePrefix + id + "-" + new_job_id();
+  if (::rename(dir.c_str(), tombstone.c_str()) != 0) throw os_error("cannot remove", dir);
+  try {
+    fsync_path(jobs_dir_, O_RDONLY | O_DIRECTORY);
+  } catch (const std::exception&) {
+    // Not durable: undo, so the job stays as it was (the caller answers that it failed).
+    const int saved = errno;
+    if (::rename(tombstone.c_str(), dir.c_str()) == 0) {
+      errno = saved;
+      throw os_error("cannot remove", dir);
+    }
+    // The tombstone stays and the job is gone either way: a restart will not load it.
+  }
+  try {
+    remove_tree(tombstone);
+  } catch (const std::exception&) {
+    // A tombstone that cannot be removed now is removed by load_all() at the next start.
+  }
 }
 
 std::vector<JobRecord> JobStore::load_all(std::vector<std::string>* problems) {
@@ -220,6 +257,15 @@ std::vector<JobRecord> JobStore::load_all(std::vector<std::string>* problems) {
   while (const dirent* entry = ::readdir(dir)) names.emplace_back(entry->d_name);
   ::closedir(dir);
   for (const auto& name : names) {
+    if (name.compare(0, std::strlen(kTombstonePrefix), kTombstonePrefix) == 0) {
+      // A deleted job whose files were not all removed (a crash, a read-only moment).
+      try {
+        remove_tree(jobs_dir_ + "/" + name);
+      } catch (const std::exception& e) {
+        if (problems) problems->push_back(e.what());
+      }
+      continue;
+    }
     if (!is_job_id(name)) continue;
     const std::string path = job_dir(name) + "/job.json";
     std::optional<std::string> text;

@@ -5,7 +5,9 @@
 //                                DATA_DIR/jobs/ID/result.json  fit.json of a finished fit
 // Every file is written atomically: write ID/.NAME.tmp, fsync, rename over NAME, fsync the
 // folder. A job folder without job.json is an upload that was never acknowledged and is
-// removed on load; after a crash (kill -9) every acknowledged job is found again.
+// removed on load; after a crash (kill -9) every acknowledged job is found again. A deletion
+// renames ID to .deleted-ID-RANDOM first (the commit point), then removes the files; load
+// removes such tombstones, so a deleted job never comes back.
 #pragma once
 
 #include <cstdint>
@@ -61,13 +63,18 @@ class JobStore {
   /// Creates DATA_DIR/jobs when needed; throws std::runtime_error when it cannot.
   explicit JobStore(std::string data_dir);
 
-  /// Stores a new job: the upload first, then job.json (the acknowledgement point).
+  /// Stores a new job: the upload first, then job.json (the acknowledgement point). On any
+  /// error the folder is removed again and the error rethrown (std::runtime_error for the
+  /// file system, nlohmann::json::exception for a record that is not valid UTF-8).
   void create(const JobRecord& record, const std::string& upload);
+  /// Replaces job.json; throws (and leaves the old file) when it cannot.
   void save_record(const JobRecord& record);
   void save_result(const std::string& id, const std::string& result_json);
   std::optional<std::string> load_result(const std::string& id) const;
   std::string load_upload(const std::string& id) const;
-  /// Deletes the job folder and everything in it.
+  /// Deletes the job folder and everything in it: renamed to a tombstone first (atomic; the
+  /// job is gone for load_all() from then on), then removed. Throws std::runtime_error, with
+  /// the job left as it was, when the rename cannot be made durable (read-only, I/O error).
   void remove(const std::string& id);
   /// Every acknowledged job; removes half-written folders; skips (and reports in `problems`)
   /// folders whose job.json cannot be read.
