@@ -194,6 +194,11 @@ paths:
       tags: [fits]
       operationId: listFits
       summary: List the fits, newest first
+      description: |
+        One page of at most `limit` fits. When more follow, `links.next` is the URL of the next
+        page: the same `limit` and `status` with `after` = the id of this page's last fit. The
+        order is stable, so fits created while paging do not shift later pages (they are newer
+        and come before the first page).
       parameters:
         - name: status
           in: query
@@ -202,6 +207,12 @@ paths:
         - name: limit
           in: query
           schema: {type: integer, minimum: 1, maximum: 1000, default: 100}
+        - name: after
+          in: query
+          description: |
+            Cursor: list the fits that come after this fit (its id) in newest-first order. An
+            id that names no fit (for example one deleted meanwhile) is a 400.
+          schema: {type: string, pattern: '^[0-9a-f]{16}$'}
       responses:
         '200':
           description: The fits (without parameters or diagnostics).
@@ -214,6 +225,14 @@ paths:
                   fits:
                     type: array
                     items: {$ref: '#/components/schemas/Fit'}
+                  links:
+                    type: object
+                    description: Present when more fits follow this page.
+                    required: [next]
+                    properties:
+                      next:
+                        type: string
+                        description: URL of the next page (`/v1/fits?limit=N[&status=S]&after=ID`).
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         default: {$ref: '#/components/responses/Problem'}
@@ -241,7 +260,11 @@ paths:
       description: |
         A queued or running fit is cancelled (`200`, status `cancelled`; a running fit stops at
         its next progress report). A finished fit (succeeded, failed or cancelled) is removed
-        with its upload and result (`204`).
+        with its upload and result (`204`). The change is stored before it is answered: a
+        removed fit never comes back after a restart, and when the data directory cannot store
+        it (disk full, read-only) the answer is `507` and the fit is left as it was. Of
+        concurrent DELETEs of one fit, one removes it and the others get `404` (or the same
+        cancellation).
       responses:
         '200':
           description: Cancelled.
@@ -251,6 +274,13 @@ paths:
         '204': {description: Removed.}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '507':
+          description: The data directory cannot store the change; nothing changed.
+          headers:
+            Retry-After: {schema: {type: integer}}
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/table:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -165,6 +166,47 @@ std::string path_fit_id(const httplib::Request& req) {
   return id;
 }
 
+bool is_clean_utf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char b = p[i];
+    if (b < 0x80) {
+      if (b < 0x20 || b == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    std::uint32_t code = 0, least = 0;
+    if (b >= 0xc2 && b <= 0xdf) {
+      length = 2, code = b & 0x1fu, least = 0x80;
+    } else if (b >= 0xe0 && b <= 0xef) {
+      length = 3, code = b & 0x0fu, least = 0x800;
+    } else if (b >= 0xf0 && b <= 0xf4) {
+      length = 4, code = b & 0x07u, least = 0x10000;
+    } else {
+      return false;  // a continuation byte, an overlong lead (c0, c1) or past U+10FFFF
+    }
+    if (i + length > n) return false;
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((p[i + k] & 0xc0u) != 0x80u) return false;
+      code = (code << 6) | (p[i + k] & 0x3fu);
+    }
+    if (code < least || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return false;
+    if (code >= 0x80 && code <= 0x9f) return false;  // C1 controls
+    i += length;
+  }
+  return true;
+}
+
+std::string bearer_token(const std::string& authorization) {
+  static const std::string scheme = "bearer";
+  if (authorization.size() <= scheme.size() + 1 || authorization[scheme.size()] != ' ') return {};
+  for (std::size_t i = 0; i < scheme.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(authorization[i])) != scheme[i]) return {};
+  }
+  return authorization.substr(scheme.size() + 1);
+}
 
 std::string trim(const std::string& text) {
   std::size_t begin = 0, end = text.size();

@@ -41,6 +41,14 @@ std::string media_type(const httplib::Request& req);
 /// The {id} of a /v1/fits/{id}... path (16 lowercase hex digits); ApiError 404 otherwise.
 std::string path_fit_id(const httplib::Request& req);
 
+/// True when `text` is valid UTF-8 (shortest forms, no surrogates, at most U+10FFFF) without
+/// control characters (C0, DEL, C1): safe to store, log and echo as JSON.
+bool is_clean_utf8(const std::string& text);
+
+/// The token of an `Authorization: Bearer TOKEN` value; the scheme name is case-insensitive
+/// (RFC 9110 section 11.1), the token is not. Empty when the value is not of that form.
+std::string bearer_token(const std::string& authorization);
+
 /// Text without leading and trailing white space.
 std::string trim(const std::string& text);
 

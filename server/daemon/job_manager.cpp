@@ -8,12 +8,13 @@
 namespace brdfmap::service {
 
 JobManager::JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
-                       FinishObserver on_finished)
+                       FinishObserver on_finished, StoreErrorLog on_store_error)
     : store_(store),
       worker_count_(std::max(0, workers)),
       queue_size_(static_cast<std::size_t>(std::max(0, queue_size))),
       runner_(std::move(runner)),
-      on_finished_(std::move(on_finished)) {}
+      on_finished_(std::move(on_finished)),
+      on_store_error_(std::move(on_store_error)) {}
 
 JobManager::~JobManager() { stop(); }
 
@@ -35,7 +36,9 @@ std::vector<std::string> JobManager::start() {
         queue_.push_back(record.id);
       }
       if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
-      jobs_[record.id] = Job{record, std::nullopt, false};
+      Job job;
+      job.record = record;
+      jobs_[record.id] = std::move(job);
     }
     stopping_ = false;
     waiters_released_ = false;
@@ -79,21 +82,21 @@ JobManager::Submitted JobManager::submit(JobRecord record, const std::string& up
   record.created_at = now_rfc3339();
   // The acknowledgement point: once job.json is durable the job survives any crash.
   try {
+    // create() removes its half-written folder itself on every error (nothing acknowledged).
     store_.create(record, upload);
-  } catch (const std::runtime_error&) {
+  } catch (const std::runtime_error& e) {
     // Why 507: a full (or read-only) data directory is the server's storage, not the client's
-    // request; the half-written folder goes (nothing was acknowledged) and stored jobs stay.
-    try {
-      store_.remove(record.id);
-    } catch (const std::exception&) {
-    }
+    // request; stored jobs stay as they are.
+    if (on_store_error_) on_store_error_("new job " + record.id + ": cannot store it: " + e.what());
     throw ApiError(507, "insufficient-storage",
                    "the data directory cannot store the upload (disk full or not writable); "
                    "nothing was accepted, retry later",
                    {{"Retry-After", "60"}});
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  jobs_[record.id] = Job{record, std::nullopt, false};
+  Job job;
+  job.record = record;
+  jobs_[record.id] = std::move(job);
   if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
   queue_.push_back(record.id);
   work_.notify_one();
@@ -121,30 +124,107 @@ std::vector<JobSnapshot> JobManager::list() const {
   return all;
 }
 
+std::optional<std::vector<JobSnapshot>> JobManager::list_page(const std::string& status,
+                                                               const std::string& after,
+                                                               std::size_t limit,
+                                                               bool* more) const {
+  const std::vector<JobSnapshot> all = list();
+  std::size_t begin = 0;
+  if (!after.empty()) {
+    const auto at = std::find_if(all.begin(), all.end(),
+                                 [&](const JobSnapshot& j) { return j.record.id == after; });
+    if (at == all.end()) return std::nullopt;
+    begin = static_cast<std::size_t>(at - all.begin()) + 1;
+  }
+  std::vector<JobSnapshot> page;
+  if (more) *more = false;
+  for (std::size_t i = begin; i < all.size(); ++i) {
+    if (!status.empty() && status != to_string(all[i].record.status)) continue;
+    if (page.size() >= limit) {
+      if (more) *more = true;
+      break;
+    }
+    page.push_back(all[i]);
+  }
+  return page;
+}
+
+std::size_t JobManager::job_count() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return jobs_.size();
+}
+
+std::shared_ptr<std::mutex> JobManager::io_mutex(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second.io;
+}
+
+namespace {
+
+ApiError delete_not_stored(const std::string& id, const std::string& what) {
+  return ApiError(507, "insufficient-storage",
+                  "fit " + id + " could not be " + what +
+                      ": the data directory is not writable (disk full or read-only); the fit is "
+                      "unchanged, retry later",
+                  {{"Retry-After", "60"}});
+}
+
+}  // namespace
+
 JobManager::DeleteOutcome JobManager::cancel_or_remove(const std::string& id,
                                                        JobSnapshot* cancelled_job) {
+  const auto io = io_mutex(id);
+  if (!io) return DeleteOutcome::not_found;
+  // Why the job's own mutex: a concurrent DELETE, or the worker saving the fit's final status,
+  // must not write this job's files between our decision and our write.
+  std::lock_guard<std::mutex> io_lock(*io);
   std::unique_lock<std::mutex> lock(mutex_);
-  const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return DeleteOutcome::not_found;
+  auto it = jobs_.find(id);
+  if (it == jobs_.end() || it->second.io != io) return DeleteOutcome::not_found;  // removed meanwhile
   Job& job = it->second;
   if (is_finished(job.record.status)) {
-    const std::string key = job.record.idempotency_key;
-    jobs_.erase(it);
-    if (!key.empty()) idempotency_.erase(key);
     lock.unlock();
-    store_.remove(id);
+    try {
+      store_.remove(id);
+    } catch (const std::runtime_error& e) {
+      if (on_store_error_) on_store_error_("job " + id + ": cannot remove it: " + e.what());
+      throw delete_not_stored(id, "removed");
+    }
+    lock.lock();
+    it = jobs_.find(id);
+    if (it != jobs_.end()) {
+      const std::string key = it->second.record.idempotency_key;
+      jobs_.erase(it);
+      if (!key.empty()) {
+        const auto k = idempotency_.find(key);
+        if (k != idempotency_.end() && k->second == id) idempotency_.erase(k);
+      }
+    }
+    lock.unlock();
     changed_.notify_all();
     return DeleteOutcome::removed;
   }
-  if (job.record.status == JobStatus::queued) {
-    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
-    job.record.status = JobStatus::cancelled;
-    job.record.finished_at = now_rfc3339();
-    job.record.error = "cancelled by DELETE before it started";
-    const JobRecord record = job.record;
-    if (cancelled_job) *cancelled_job = {record, std::nullopt};
+  if (job.record.status == JobStatus::queued || job.stalled) {
+    // Stored first; only then is it cancelled in memory (and out of the queue). A worker that
+    // took it from the queue meanwhile waits for `io` and then sees it is no longer queued.
+    JobRecord record = job.record;
+    record.status = JobStatus::cancelled;
+    record.finished_at = now_rfc3339();
+    record.error = job.stalled ? "cancelled by DELETE (its last run's status was never stored)"
+                               : "cancelled by DELETE before it started";
     lock.unlock();
-    persist(record);
+    if (!persist(record, "cannot store its cancellation")) throw delete_not_stored(id, "cancelled");
+    lock.lock();
+    it = jobs_.find(id);
+    if (it != jobs_.end()) {
+      it->second.record = record;
+      it->second.stalled = false;
+      it->second.progress.reset();
+    }
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
+    lock.unlock();
+    if (cancelled_job) *cancelled_job = {record, std::nullopt};
     changed_.notify_all();
     if (on_finished_) on_finished_("cancelled", 0.0);
     return DeleteOutcome::cancelled;
@@ -176,10 +256,23 @@ std::optional<JobSnapshot> JobManager::wait_finished(const std::string& id,
 }
 
 std::optional<std::string> JobManager::result_json(const std::string& id) const {
+  // Under the job's mutex: a DELETE removing the files right now finishes first, and then the
+  // job is gone (nullopt) rather than half there.
+  const auto io = io_mutex(id);
+  if (!io) return std::nullopt;
+  std::lock_guard<std::mutex> io_lock(*io);
+  if (io_mutex(id) != io) return std::nullopt;
   return store_.load_result(id);
 }
 
-std::string JobManager::upload(const std::string& id) const { return store_.load_upload(id); }
+std::string JobManager::upload(const std::string& id) const {
+  const auto io = io_mutex(id);
+  if (io) {
+    std::lock_guard<std::mutex> io_lock(*io);
+    if (io_mutex(id) == io) return store_.load_upload(id);
+  }
+  throw ApiError(404, "not-found", "no fit with id '" + id + "'");
+}
 
 void JobManager::release_waiters() {
   {
@@ -211,12 +304,13 @@ std::size_t JobManager::running_count() const {
   return running_;
 }
 
-void JobManager::persist(const JobRecord& record) {
+bool JobManager::persist(const JobRecord& record, const char* what) {
   try {
     store_.save_record(record);
-  } catch (const std::exception&) {
-    // Why swallowed: the in-memory state stays right and is served; the next successful
-    // save (or a re-run after restart) repairs the file. Readiness reports the store.
+    return true;
+  } catch (const std::exception& e) {
+    if (on_store_error_) on_store_error_("job " + record.id + ": " + what + ": " + e.what());
+    return false;
   }
 }
 
@@ -235,18 +329,28 @@ void JobManager::worker_loop() {
 }
 
 void JobManager::run_one(const std::string& id) {
+  const auto io = io_mutex(id);
+  if (!io) return;  // removed after it was taken from the queue
   JobRecord record;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Job& job = jobs_.at(id);
-    job.record.status = JobStatus::running;
-    job.record.started_at = now_rfc3339();
-    job.record.attempts += 1;
-    job.progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
-    record = job.record;
-    ++running_;
+    std::lock_guard<std::mutex> io_lock(*io);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = jobs_.find(id);
+      // Cancelled (by a DELETE that held `io`) after the worker took it from the queue.
+      if (it == jobs_.end() || it->second.record.status != JobStatus::queued) return;
+      Job& job = it->second;
+      job.record.status = JobStatus::running;
+      job.record.started_at = now_rfc3339();
+      job.record.attempts += 1;
+      job.progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
+      record = job.record;
+      ++running_;
+    }
+    // Why run even when this save fails: job.json then still says queued, and a restart runs
+    // the job again, which is what "running" would have caused too; the final save decides.
+    persist(record, "cannot store that it started");
   }
-  persist(record);
   changed_.notify_all();
 
   const auto started = std::chrono::steady_clock::now();
@@ -279,39 +383,59 @@ void JobManager::run_one(const std::string& id) {
     }
   }
   std::string label;
+  std::lock_guard<std::mutex> io_lock(*io);
+  JobRecord final_record;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Job& job = jobs_.at(id);  // a running job is never removed (DELETE only flags it)
+    final_record = job.record;
+    if (cancelled && !job.cancel_requested) {
+      // Interrupted by stop(): back to queued, so the next start runs it again.
+      interrupted = true;
+      final_record.status = JobStatus::queued;
+      final_record.started_at.clear();
+    } else if (job.cancel_requested) {
+      // Also when the fit finished before it saw the flag: the DELETE answer said cancelled.
+      final_record.status = JobStatus::cancelled;
+      final_record.error = "cancelled by DELETE while running";
+    } else if (!error.empty()) {
+      final_record.status = JobStatus::failed;
+      final_record.error = error;
+    } else if (outcome.fit_failed) {
+      final_record.status = JobStatus::failed;
+      final_record.error = outcome.reason.empty() ? "the fit failed" : outcome.reason;
+    } else {
+      final_record.status = JobStatus::succeeded;
+    }
+    if (!interrupted) {
+      final_record.finished_at = now_rfc3339();
+      final_record.duration_seconds = seconds;
+    }
+    label = to_string(final_record.status);
+  }
+  const bool saved = persist(final_record, interrupted
+                                               ? "cannot store that it was interrupted"
+                                               : "cannot save its final status");
   {
     std::lock_guard<std::mutex> lock(mutex_);
     Job& job = jobs_.at(id);
     --running_;
     job.progress.reset();
-    if (cancelled && !job.cancel_requested) {
-      // Interrupted by stop(): back to queued, so the next start runs it again.
-      interrupted = true;
-      job.record.status = JobStatus::queued;
-      job.record.started_at.clear();
-    } else if (job.cancel_requested) {
-      // Also when the fit finished before it saw the flag: the DELETE answer said cancelled.
-      job.record.status = JobStatus::cancelled;
-      job.record.error = "cancelled by DELETE while running";
-    } else if (!error.empty()) {
-      job.record.status = JobStatus::failed;
-      job.record.error = error;
-    } else if (outcome.fit_failed) {
-      job.record.status = JobStatus::failed;
-      job.record.error = outcome.reason.empty() ? "the fit failed" : outcome.reason;
-    } else {
-      job.record.status = JobStatus::succeeded;
+    job.cancel_requested = false;
+    if (saved) {
+      job.record = final_record;
+    } else if (!interrupted) {
+      // job.json still says "running" (as `record` was stored): report exactly that, and let
+      // the next start run it again. Nothing runs it until then; a DELETE cancels it.
+      job.stalled = true;
     }
-    if (!interrupted) {
-      job.record.finished_at = now_rfc3339();
-      job.record.duration_seconds = seconds;
-    }
-    label = to_string(job.record.status);
-    record = job.record;
   }
-  persist(record);
   changed_.notify_all();
-  if (!interrupted && on_finished_) on_finished_(label, seconds);
+  if (saved && !interrupted && on_finished_) on_finished_(label, seconds);
+  if (!saved && !interrupted && on_store_error_) {
+    on_store_error_("job " + id + ": the fit ended " + label + " but job.json still says '" +
+                    to_string(record.status) + "'; it is reported so and runs again at the next start");
+  }
 }
 
 }  // namespace brdfmap::service

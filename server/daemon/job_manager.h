@@ -10,6 +10,11 @@
 //    (a crash or a stop interrupted them) are queued again in creation order.
 //  * stop() lets no new job start, interrupts running fits through their progress callback
 //    and leaves them queued on disk for the next start.
+//  * Every state change of a job is written under that job's own mutex and takes effect in
+//    memory only once job.json (or the deletion) is on disk: the API reports what a restart
+//    will find. A change that cannot be stored is refused (DELETE: ApiError 507) or, for a
+//    fit's final status, leaves the job as stored ("running", run again at the next start)
+//    and is reported to the StoreErrorLog.
 #pragma once
 
 #include <chrono>
@@ -64,10 +69,13 @@ using FitRunner = std::function<FitOutcome(const JobRecord& record, const std::s
 /// the run's duration in seconds.
 using FinishObserver = std::function<void(const std::string& outcome, double seconds)>;
 
+/// Told about every state change that could not be stored (the message names the job).
+using StoreErrorLog = std::function<void(const std::string& message)>;
+
 class JobManager {
  public:
   JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
-             FinishObserver on_finished = {});
+             FinishObserver on_finished = {}, StoreErrorLog on_store_error = {});
   ~JobManager();
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
@@ -91,17 +99,27 @@ class JobManager {
   /// Every job, newest first.
   std::vector<JobSnapshot> list() const;
 
+  /// One page of list(): at most `limit` jobs with `status` (empty: any) that come after the
+  /// job `after` (empty: from the newest) in newest-first order; `more` is set when further
+  /// matching jobs follow. Returns nullopt when `after` names no job.
+  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
+                                                    const std::string& after, std::size_t limit,
+                                                    bool* more) const;
+  std::size_t job_count() const;
+
   enum class DeleteOutcome { not_found, cancelled, removed };
-  /// Cancels a queued or running job, removes a finished one.
+  /// Cancels a queued or running job, removes a finished one. Concurrent calls for one job are
+  /// serialised: one removes it, the later ones find nothing. Throws ApiError 507 (the job
+  /// left as it was) when the cancellation or the removal cannot be stored.
   DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job);
 
   /// Waits until the job is finished or `timeout` passed; returns its state (nullopt: unknown).
   std::optional<JobSnapshot> wait_finished(const std::string& id,
                                            std::chrono::milliseconds timeout) const;
 
-  /// fit.json of a job that has one.
+  /// fit.json of a job that has one (nullopt also when there is no such job).
   std::optional<std::string> result_json(const std::string& id) const;
-  /// The upload of a job as received.
+  /// The upload of a job as received; ApiError 404 when there is no such job.
   std::string upload(const std::string& id) const;
 
   /// Wakes every wait_finished() caller now and makes later calls return at once (shutdown:
@@ -119,17 +137,27 @@ class JobManager {
     JobRecord record;
     std::optional<JobProgress> progress;
     bool cancel_requested = false;
+    /// Its final status could not be stored: record is what job.json says ("running"), but no
+    /// worker runs it; it runs again at the next start. DELETE cancels it like a queued job.
+    bool stalled = false;
+    /// Serialises this job's state changes with its files (taken before mutex_, never while
+    /// holding it).
+    std::shared_ptr<std::mutex> io = std::make_shared<std::mutex>();
   };
 
   void worker_loop();
   void run_one(const std::string& id);
-  void persist(const JobRecord& record);  ///< save_record; errors logged into the record only
+  /// save_record; false (and the StoreErrorLog told) when it could not be stored.
+  bool persist(const JobRecord& record, const char* what);
+  /// The job's io mutex, or nullptr when there is no such job.
+  std::shared_ptr<std::mutex> io_mutex(const std::string& id) const;
 
   JobStore& store_;
   int worker_count_;
   std::size_t queue_size_;
   FitRunner runner_;
   FinishObserver on_finished_;
+  StoreErrorLog on_store_error_;
 
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;  ///< any job changed state

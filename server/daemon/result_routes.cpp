@@ -193,7 +193,11 @@ std::shared_ptr<const FittedModel> Service::fitted_model(const std::string& id) 
                        "; results exist only for succeeded fits");
   }
   const auto text = jobs_->result_json(id);
-  if (!text) throw std::runtime_error("fit " + id + ": result.json is missing");
+  if (!text) {
+    // Deleted since the status check (result_json waits for a DELETE in progress).
+    if (!jobs_->get(id)) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
+    throw std::runtime_error("fit " + id + ": result.json is missing");
+  }
   auto model = load_fitted_model(*text);
   std::lock_guard<std::mutex> lock(models_mutex_);
   // Why bounded: each model holds shadowing tables; keep the recently used ones only.

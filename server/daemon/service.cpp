@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 
+#include "daemon/http_params.h"
 #include "daemon/problem.h"
 #include "math/errors.h"
 
@@ -80,7 +81,8 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
       [this](const std::string& outcome, double seconds) {
         metrics_.observe_fit(outcome, seconds);
         logger_->info("fit finished: {} after {:.3f} s", outcome, seconds);
-      });
+      },
+      [this](const std::string& message) { logger_->error("job store: {}", message); });
 }
 
 Service::~Service() { stop(); }
@@ -253,9 +255,8 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
 
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz") {
     const std::string auth = req.get_header_value("Authorization");
-    const std::string prefix = "Bearer ";
-    const bool ok = auth.size() > prefix.size() && auth.compare(0, prefix.size(), prefix) == 0 &&
-                    constant_time_equal(auth.substr(prefix.size()), config_.token);
+    const std::string token = bearer_token(auth);  // the scheme is case-insensitive
+    const bool ok = !token.empty() && constant_time_equal(token, config_.token);
     if (!ok) {
       res.set_header("WWW-Authenticate", "Bearer realm=\"brdfmapd\"");
       return reject(401, "unauthorized",

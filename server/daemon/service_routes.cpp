@@ -98,6 +98,13 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   if (format.source_name.empty() || format.source_name.size() > 200) {
     throw ApiError(400, "invalid-parameter", "query parameter 'name': expected 1-200 characters");
   }
+  // Why here, before anything is read or stored: the name is written into job.json and echoed
+  // in JSON answers and error messages, which must be valid UTF-8 without control characters.
+  if (!is_clean_utf8(format.source_name)) {
+    throw ApiError(400, "invalid-parameter",
+                   "query parameter 'name': expected UTF-8 text without control characters "
+                   "(after percent-decoding)");
+  }
   if (type == "text/csv" || type == "application/json") {
     const std::string implied = type == "text/csv" ? "csv" : "json";
     if (format.format != "auto" && format.format != implied) {
@@ -164,17 +171,36 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
 }
 
 void Service::handle_list_fits(const httplib::Request& req, httplib::Response& res) {
-  check_query(req, {"status", "limit"});
+  check_query(req, {"status", "limit", "after"});
   const std::string status =
       query_choice(req, "status", "", {"", "queued", "running", "succeeded", "failed", "cancelled"});
   const int limit = query_integer(req, "limit", 100, 1, 1000);
-  json fits = json::array();
-  for (const auto& job : jobs_->list()) {
-    if (!status.empty() && status != to_string(job.record.status)) continue;
-    if (static_cast<int>(fits.size()) >= limit) break;
-    fits.push_back(job_json(job, false));
+  const std::string after = query_text(req, "after", "");
+  const bool after_given = req.has_param("after");
+  if (after_given && (after.size() != 16 || after.find_first_not_of("0123456789abcdef") != std::string::npos)) {
+    throw ApiError(400, "invalid-parameter",
+                   "query parameter 'after': expected the id of a fit (16 hex digits), as in the "
+                   "'next' link of the previous page");
   }
-  res.set_content(json{{"fits", fits}}.dump(), "application/json");
+  bool more = false;
+  const auto page = jobs_->list_page(status, after, static_cast<std::size_t>(limit), &more);
+  if (!page) {
+    throw ApiError(400, "invalid-parameter",
+                   "query parameter 'after': no fit with id '" + after +
+                       "' (it was deleted); start again from the first page");
+  }
+  json fits = json::array();
+  for (const auto& job : *page) fits.push_back(job_json(job, false));
+  json doc = {{"fits", fits}};
+  if (more) {
+    // Why the id of the last job: the order (newest first) is stable, so the next page starts
+    // right after it however many jobs were added in between.
+    std::string next = "/v1/fits?limit=" + std::to_string(limit);
+    if (!status.empty()) next += "&status=" + status;
+    next += "&after=" + page->back().record.id;
+    doc["links"] = {{"next", next}};
+  }
+  res.set_content(doc.dump(), "application/json");
 }
 
 void Service::handle_get_fit(const httplib::Request& req, httplib::Response& res) {
@@ -229,7 +255,7 @@ void Service::handle_metrics(const httplib::Request& req, httplib::Response& res
   gauges.queue_depth = jobs_->queue_depth();
   gauges.fits_running = jobs_->running_count();
   gauges.render_cache_bytes = render_cache_.bytes();
-  gauges.jobs_stored = jobs_->list().size();
+  gauges.jobs_stored = jobs_->job_count();
   res.set_content(metrics_.render(gauges), "text/plain; version=0.0.4");
 }
 

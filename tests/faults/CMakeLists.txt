@@ -7,3 +7,9 @@ if(TARGET brdfmapd)
                    LIBS PkgConfig::FAULTS_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
   add_dependencies(test_faults brdfmapd)
 endif()
+# test_store_faults: a data directory that turns read-only under the daemon (issue 11).
+if(TARGET brdfmapd)
+  brdfmap_add_test(test_store_faults SOURCES test_store_faults.cpp
+                   LIBS PkgConfig::FAULTS_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+  add_dependencies(test_store_faults brdfmapd)
+endif()

@@ -12,3 +12,9 @@ endif()
 # test_reader_regressions: inputs that once escaped a table reader as a non-FormatError.
 brdfmap_add_test(test_reader_regressions SOURCES test_reader_regressions.cpp
                  LIBS brdfmap_json brdfmap_core)
+# test_hostile_store: the job store under hostile names, racing DELETEs, paging (issue 11).
+if(TARGET brdfmapd)
+  brdfmap_add_test(test_hostile_store SOURCES test_hostile_store.cpp
+                   LIBS PkgConfig::HOSTILE_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+  add_dependencies(test_hostile_store brdfmapd)
+endif()
