@@ -1,11 +1,19 @@
 // brdfmapd: the brdfmap HTTP fitting service. Everything lives in brdfmap_service; this file
 // parses the configuration, binds, and turns SIGTERM / SIGINT into a graceful stop.
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <mutex>
 #include <thread>
 
 #include <httplib.h>
@@ -49,21 +57,36 @@ int main(int argc, char** argv) {
     Service service(config, logger);
     httplib::Server server;
     service.setup(server);
-    // Why: cpp-httplib 0.11.4 listens with a backlog of 5, compiled into Debian's library, so a
+    // Why not httplib::default_socket_options: it sets SO_REUSEPORT, with which a second
+    // daemon binds a port already in use and the traffic splits between the two. SO_REUSEADDR
+    // alone still allows a restart while old connections are in TIME_WAIT, but (on Linux) not
+    // a second listener. TCP_NODELAY: without it a keep-alive response waits for the delayed
+    // ACK of the previous one (~40 ms a request); accepted sockets inherit it on Linux.
+    //
+    // cpp-httplib 0.11.4 listens with a backlog of 5, compiled into Debian's library, so a
     // burst of a few dozen clients overflows the accept queue and the kernel drops their SYNs
     // (they retry after a second). Remember the listening socket and listen again on it with a
     // deeper queue once it is bound; Linux applies the new backlog to the same socket.
     socket_t listen_socket = -1;
     server.set_socket_options([&listen_socket](socket_t sock) {
-      httplib::default_socket_options(sock);
+      int yes = 1;
+      setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+      setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
       listen_socket = sock;
     });
     int port = config.port;
+    errno = 0;
     if (port == 0) {
       port = server.bind_to_any_port(config.host);
       if (port <= 0) throw std::runtime_error("cannot bind " + config.host + " on any port");
     } else if (!server.bind_to_port(config.host, port)) {
-      throw std::runtime_error("cannot bind " + config.host + ":" + std::to_string(port));
+      const int err = errno;
+      if (err == EADDRINUSE) {
+        throw std::runtime_error("port " + std::to_string(port) + " on " + config.host +
+                                 " is already in use (another brdfmapd?); choose --port");
+      }
+      throw std::runtime_error("cannot bind " + config.host + ":" + std::to_string(port) +
+                               (err ? std::string(": ") + std::strerror(err) : std::string()));
     }
     constexpr int kListenBacklog = 1024;
     if (listen_socket >= 0 && ::listen(listen_socket, kListenBacklog) != 0) {
