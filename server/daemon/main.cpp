@@ -20,6 +20,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/data_dir_lock.h"
 #include "daemon/server_config.h"
 #include "daemon/service.h"
 
@@ -54,6 +55,8 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   try {
+    // Why first: two daemons on one data directory would both run every queued fit.
+    const DataDirLock data_dir_lock(config.data_dir);
     Service service(config, logger);
     httplib::Server server;
     service.setup(server);
