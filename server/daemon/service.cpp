@@ -251,6 +251,23 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     return httplib::Server::HandlerResponse::Handled;
   };
 
+  // Framing first (before authentication): a request whose end is not unambiguous is answered
+  // 400 and the connection closed, so no byte after it can run as a further request (request
+  // smuggling behind a proxy that reads the framing differently).
+  const std::size_t length_headers = req.get_header_value_count("Content-Length");
+  const std::size_t encoding_headers = req.get_header_value_count("Transfer-Encoding");
+  const bool no_body_method = req.method == "GET" || req.method == "HEAD" || req.method == "OPTIONS";
+  std::string framing;
+  if (length_headers > 1) framing = "more than one Content-Length header";
+  else if (encoding_headers > 1) framing = "more than one Transfer-Encoding header";
+  else if (length_headers && encoding_headers) framing = "both Content-Length and Transfer-Encoding";
+  else if (no_body_method && has_body) framing = "a body on " + req.method;
+  if (!framing.empty()) {
+    res.set_header("Connection", "close");
+    return reject(400, "ambiguous-framing",
+                  "the request has " + framing + "; its end is ambiguous, so the connection is closed");
+  }
+
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz") {
     const std::string auth = req.get_header_value("Authorization");
     const std::string prefix = "Bearer ";
@@ -302,11 +319,10 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
 }
 
 std::string Service::read_body(const httplib::Request& req, const httplib::ContentReader& reader) {
-  (void)req;
   std::string body;
   bool too_large = false;
   const std::size_t limit = config_.max_upload_bytes;
-  reader([&](const char* data, std::size_t length) {
+  const bool complete = reader([&](const char* data, std::size_t length) {
     // Why count here: chunked bodies carry no Content-Length for the pre-routing check.
     if (body.size() + length > limit) {
       too_large = true;
@@ -319,6 +335,12 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
     throw ApiError(413, "body-too-large",
                    "the body exceeds the limit of " + std::to_string(limit) +
                        " bytes (--max-upload-bytes)",
+                   {{"Connection", "close"}});
+  }
+  if (!complete) {
+    // Why: a malformed chunk size or a body cut short leaves the connection at an unknown
+    // offset; nothing after it may be parsed as a request.
+    throw ApiError(400, "bad-framing", "the request body is malformed (chunk size or length)",
                    {{"Connection", "close"}});
   }
   return body;
