@@ -7,6 +7,7 @@ find_package(nlohmann_json 3.2 REQUIRED)
 add_library(brdfmap_service STATIC
   server_config.cpp
   data_dir_lock.cpp
+  connection_guard.cpp
   problem.cpp
   job_store.cpp
   job_manager.cpp

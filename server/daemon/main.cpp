@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
     if (listen_socket >= 0 && ::listen(listen_socket, kListenBacklog) != 0) {
       logger->warn("could not deepen the listen queue to {}", kListenBacklog);
     }
+    service.watch_connections(port);
     service.start();
     logger->info("listening on http://{}:{} (data dir {}, token {})", config.host, port,
                  config.data_dir, config.token.empty() ? "off" : "on");
@@ -102,17 +103,35 @@ int main(int argc, char** argv) {
     std::printf("brdfmapd listening on http://%s:%d\n", config.host.c_str(), port);
     std::fflush(stdout);
 
+    std::mutex done_mutex;
+    std::condition_variable done_cv;
+    bool done = false;
     std::thread signal_thread([&] {
       int received = 0;
       sigwait(&stop_signals, &received);
-      logger->info("signal {}: stopping (running requests finish, queued fits are kept)",
-                   received);
+      logger->info("signal {}: stopping (requests in flight get {} s, queued fits are kept)",
+                   received, config.drain_grace_s);
       service.begin_shutdown();
       server.stop();
+      // The exit bound: connections are cut after the drain grace (ConnectionGuard); should
+      // anything still hold the process 5 s later, it ends here. Jobs left running are
+      // queued again at the next start, as after a crash.
+      std::unique_lock<std::mutex> lock(done_mutex);
+      const auto bound = std::chrono::seconds(config.drain_grace_s + 5);
+      if (!done_cv.wait_for(lock, bound, [&] { return done; })) {
+        logger->error("still running {} s after the signal: exiting now",
+                      config.drain_grace_s + 5);
+        _exit(1);
+      }
     });
     const bool listened = server.listen_after_bind();
     if (!listened) logger->error("the listening socket failed");
     service.stop();
+    {
+      std::lock_guard<std::mutex> lock(done_mutex);
+      done = true;
+    }
+    done_cv.notify_all();
     // Why: listen_after_bind can also return without a signal (socket error); wake the
     // signal thread so it can be joined.
     pthread_kill(signal_thread.native_handle(), SIGTERM);

@@ -90,9 +90,19 @@ const std::vector<Setting>& settings() {
          c.max_lights = static_cast<int>(parse_integer(t, w, 1, 1024));
        }},
       {"request-timeout", "BRDFMAP_REQUEST_TIMEOUT", "SECONDS",
-       "socket read/write timeout of a request (default 30)",
+       "socket read/write timeout, and the deadline of a whole request head (default 30)",
        [](ServerConfig& c, const std::string& t, const std::string& w) {
          c.request_timeout_s = static_cast<int>(parse_integer(t, w, 1, 3600));
+       }},
+      {"body-timeout", "BRDFMAP_BODY_TIMEOUT", "SECONDS",
+       "a request body must arrive within this after its head (default 120)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.body_timeout_s = static_cast<int>(parse_integer(t, w, 1, 86400));
+       }},
+      {"drain-grace", "BRDFMAP_DRAIN_GRACE", "SECONDS",
+       "after SIGTERM, requests in flight are cut after this (default 10)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.drain_grace_s = static_cast<int>(parse_integer(t, w, 0, 600));
        }},
       {"http-threads", "BRDFMAP_HTTP_THREADS", "N",
        "connection threads; each open connection holds one (default 16)",

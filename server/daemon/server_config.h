@@ -24,7 +24,9 @@ struct ServerConfig {
   int max_preview_px = 1024;         ///< largest preview / plot edge in pixels
   int max_components = 64;           ///< largest M and N a client may ask for
   int max_lights = 16;               ///< most `light` parameters in one preview request
-  int request_timeout_s = 30;        ///< socket read/write timeout per request
+  int request_timeout_s = 30;        ///< socket read/write timeout; also the deadline of a whole request head
+  int body_timeout_s = 120;          ///< deadline of a request body, from the end of its head
+  int drain_grace_s = 10;            ///< after SIGTERM: requests in flight get this long, then are cut
   int http_threads = 16;             ///< connection threads (each slow client holds one)
   std::size_t render_cache_bytes = 64u << 20;  ///< memory for cached renders and plots
   std::string log_level = "info";    ///< trace, debug, info, warn, error, off

@@ -70,6 +70,11 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
       logger_(std::move(logger)),
       store_(config_.data_dir),
       render_cache_(config_.render_cache_bytes) {
+  ConnectionGuard::Limits limits;
+  limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
+  limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);
+  limits.drain_grace = std::chrono::seconds(config_.drain_grace_s);
+  guard_ = std::make_unique<ConnectionGuard>(limits, logger_);
   const int max_components = config_.max_components;
   jobs_ = std::make_unique<JobManager>(
       store_, config_.workers, config_.queue_size,
@@ -92,15 +97,19 @@ void Service::start() {
   ready_ = true;
 }
 
+void Service::watch_connections(int port) { guard_->start(port); }
+
 void Service::begin_shutdown() {
   stopping_ = true;
   ready_ = false;
   if (jobs_) jobs_->release_waiters();
+  guard_->begin_drain();
 }
 
 void Service::stop() {
   ready_ = false;
   if (jobs_) jobs_->stop();
+  if (guard_) guard_->stop();
 }
 
 void Service::setup(httplib::Server& server) {
@@ -243,6 +252,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   const bool has_body = req.has_header("Transfer-Encoding") ||
                         (req.has_header("Content-Length") &&
                          req.get_header_value("Content-Length") != "0");
+  guard_->head_received(req.remote_addr, req.remote_port, has_body);
   auto reject = [&](int status, const std::string& slug, const std::string& detail) {
     // Why close: the body was not read, so the connection cannot carry another request.
     if (has_body) res.set_header("Connection", "close");
@@ -343,6 +353,7 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
     throw ApiError(400, "bad-framing", "the request body is malformed (chunk size or length)",
                    {{"Connection", "close"}});
   }
+  guard_->body_received(req.remote_addr, req.remote_port);
   return body;
 }
 
@@ -374,6 +385,7 @@ void Service::log_request(const httplib::Request& req, const httplib::Response& 
   const double ms = std::chrono::duration<double, std::milli>(
                         std::chrono::steady_clock::now() - t_request_start)
                         .count();
+  guard_->response_sent(req.remote_addr, req.remote_port);
   metrics_.count_request(route_label(req), req.method, res.status);
   // Never the Authorization header or the query: only what identifies the request.
   logger_->info("{} \"{} {}\" {} {} {:.1f}ms rid={}", req.remote_addr, loggable(req.method),

@@ -16,6 +16,7 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/connection_guard.h"
 #include "daemon/fit_backend.h"
 #include "daemon/job_manager.h"
 #include "daemon/job_store.h"
@@ -37,7 +38,10 @@ class Service {
 
   /// Loads the job store and starts the fit workers; readiness turns on.
   void start();
-  /// Readiness off and new uploads refused (SIGTERM: called before server.stop()).
+  /// Starts the per-request deadlines on the connections accepted on `port` (after bind).
+  void watch_connections(int port);
+  /// Readiness off and new uploads refused; idle connections are closed now and the others
+  /// after the drain grace (SIGTERM: called before server.stop()).
   void begin_shutdown();
   /// Stops the workers; running fits are left queued on disk.
   void stop();
@@ -93,6 +97,7 @@ class Service {
   Metrics metrics_;
   RenderCache render_cache_;
   std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};
   std::atomic<bool> stopping_{false};
   std::vector<Route> routes_;
