@@ -8,6 +8,10 @@ if(TARGET brdfmapd)
                    LIBS PkgConfig::HOSTILE_HTTPLIB PkgConfig::HOSTILE_ZLIB nlohmann_json::nlohmann_json
                         Threads::Threads)
   add_dependencies(test_hostile brdfmapd)
+  # test_hostile_net: two daemons, keep-alive latency, framing, deadlines, SIGTERM bound.
+  brdfmap_add_test(test_hostile_net SOURCES test_hostile_net.cpp
+                   LIBS PkgConfig::HOSTILE_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+  add_dependencies(test_hostile_net brdfmapd)
 endif()
 # test_reader_regressions: inputs that once escaped a table reader as a non-FormatError.
 brdfmap_add_test(test_reader_regressions SOURCES test_reader_regressions.cpp
