@@ -1,5 +1,6 @@
-// DataDirLock: one brdfmapd per data directory. An exclusive flock on DATA_DIR/brdfmapd.lock,
-// held (the descriptor open) for the lifetime of the object; the file records the holder's pid.
+// DataDirLock: one brdfmapd per data directory. An exclusive flock on the directory itself,
+// held (the descriptor open) for the lifetime of the object; DATA_DIR/brdfmapd.lock records
+// the holder's pid for the refusal message of a second daemon.
 #pragma once
 
 #include <string>
@@ -16,7 +17,7 @@ class DataDirLock {
   DataDirLock(const DataDirLock&) = delete;
   DataDirLock& operator=(const DataDirLock&) = delete;
 
-  /// Name of the lock file inside the data directory.
+  /// Name of the pid file inside the data directory.
   static constexpr const char* kFileName = "brdfmapd.lock";
 
  private:
