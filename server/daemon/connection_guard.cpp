@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 
@@ -105,6 +106,7 @@ void ConnectionGuard::set_phase(const std::string& addr, int port, Phase phase,
   e.phase = phase;
   e.deadline = deadline;
   e.updated = Clock::now();
+  if (phase == Phase::head) e.head_since = e.updated;
 }
 
 void ConnectionGuard::head_received(const std::string& addr, int port, bool expects_body) {
@@ -154,6 +156,8 @@ void ConnectionGuard::scan() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     std::map<Key, Entry> seen;
+    std::vector<std::pair<const OpenConnection*, Entry*>> held;  // heads being read or idle
+    bool waiting = false;  // some connection waits for a thread
     for (const OpenConnection& c : open) {
       const Key key{c.host, c.port};
       auto it = entries_.find(key);
@@ -162,6 +166,7 @@ void ConnectionGuard::scan() {
         e.phase = Phase::head;
         e.deadline = started + limits_.head_deadline;
         e.updated = started;
+        e.head_since = started;
       } else {
         e = it->second;
       }
@@ -182,7 +187,29 @@ void ConnectionGuard::scan() {
         if (!draining_) ++deadline_closes_;
         e.closed = true;  // not twice while httplib finishes with it
       }
-      seen[key] = e;
+      if (!close && !draining_ && e.phase == Phase::head) {
+        int unread = 0;
+        if (::ioctl(c.fd, FIONREAD, &unread) == 0 && unread > 0) {
+          if (e.unread_since == Clock::time_point::max()) e.unread_since = now;
+          if (now - e.unread_since >= std::chrono::milliseconds(500)) waiting = true;
+        } else {
+          e.unread_since = Clock::time_point::max();
+        }
+      }
+      Entry& stored = seen[key] = e;
+      if (!e.closed && e.phase == Phase::head && e.unread_since == Clock::time_point::max()) {
+        held.emplace_back(&c, &stored);
+      }
+    }
+    if (waiting) {
+      const Clock::time_point now = Clock::now();
+      for (auto& [c, e] : held) {
+        if (now - e->head_since < limits_.busy_head_deadline) continue;
+        to_close.emplace_back(c->fd, c->host + ":" + std::to_string(c->port) +
+                                         " (slow request head or idle while connections wait)");
+        ++deadline_closes_;
+        e->closed = true;
+      }
     }
     // Entries reported after the scan began belong to connections opened meanwhile.
     for (const auto& [key, e] : entries_) {

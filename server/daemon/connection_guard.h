@@ -9,7 +9,9 @@
 // The connection threads report progress from the pre-routing handler, the body reader and
 // the access logger (keyed by the peer address and port, as httplib reports them).
 // begin_drain() (SIGTERM) shuts down idle connections and partial heads at once and every
-// other connection after `drain_grace`.
+// other connection after `drain_grace`. While accepted connections wait for a connection thread
+// (their bytes stay unread), heads and keep-alive waits older than `busy_head_deadline` are cut,
+// so a queued request (a health probe) gets a thread within about that time.
 #pragma once
 
 #include <chrono>
@@ -32,6 +34,9 @@ class ConnectionGuard {
     Clock::duration head_deadline = std::chrono::seconds(30);
     Clock::duration body_deadline = std::chrono::seconds(120);
     Clock::duration drain_grace = std::chrono::seconds(10);
+    /// While connections wait for a thread (their bytes sit unread for 0.5 s), a head still
+    /// being read (or an idle keep-alive wait) older than this is cut: the thread reserve.
+    Clock::duration busy_head_deadline = std::chrono::seconds(2);
   };
 
   ConnectionGuard(Limits limits, std::shared_ptr<spdlog::logger> logger);
@@ -62,6 +67,8 @@ class ConnectionGuard {
     Phase phase = Phase::head;
     Clock::time_point deadline = Clock::time_point::max();
     Clock::time_point updated;
+    Clock::time_point head_since;  ///< start of the head phase
+    Clock::time_point unread_since = Clock::time_point::max();  ///< bytes unread in the kernel since
     bool closed = false;  ///< shut down by the guard already
   };
   using Key = std::pair<std::string, int>;
