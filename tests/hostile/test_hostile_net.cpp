@@ -273,3 +273,38 @@ TEST_CASE("net: SIGTERM ends the process within the bound even with slow connect
   // The documented bound: --drain-grace (10 s) + 5 s.
   REQUIRE(seconds < 15.0);
 }
+
+TEST_CASE("net: with every connection thread held by slow heads, a queued /livez gets a thread",
+          "[hostile][net]") {
+  TempDir tmp;
+  // The default 30 s timeouts: only the reserve rule (cut heads older than 2 s while
+  // connections wait for a thread) frees a thread in time.
+  DaemonProcess d((tmp.path / "data").string(), {"--workers", "0", "--http-threads", "4"},
+                  (tmp.path / "d.log").string());
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> slow;
+  for (int k = 0; k < 6; ++k) {
+    slow.emplace_back([&] {
+      RawSocket s(d.port());
+      if (!s.send_all("GET /livez HTTP/1.1\r\nHost: 127.0.0.1\r\n")) return;
+      const auto end = Clock::now() + std::chrono::seconds(20);
+      while (!stop && Clock::now() < end) {
+        if (s.readable(500)) return;
+        if (!s.send_all("X-Slow: 1\r\n")) return;
+      }
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  httplib::Client client("127.0.0.1", d.port());
+  client.set_connection_timeout(15);
+  client.set_read_timeout(15);
+  const auto start = Clock::now();
+  const auto res = client.Get("/livez");
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  stop = true;
+  for (auto& t : slow) t.join();
+  WARN("/livez with 6 slow heads on 4 threads (30 s timeouts) answered after " << seconds << " s");
+  REQUIRE(res);
+  REQUIRE(res->status == 200);
+  REQUIRE(seconds < 5.0);
+}
