@@ -71,6 +71,11 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
       logger_(std::move(logger)),
       store_(config_.data_dir),
       render_cache_(config_.render_cache_bytes) {
+  ConnectionGuard::Limits limits;
+  limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
+  limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);
+  limits.drain_grace = std::chrono::seconds(config_.drain_grace_s);
+  guard_ = std::make_unique<ConnectionGuard>(limits, logger_);
   const int max_components = config_.max_components;
   jobs_ = std::make_unique<JobManager>(
       store_, config_.workers, config_.queue_size,
@@ -94,15 +99,19 @@ void Service::start() {
   ready_ = true;
 }
 
+void Service::watch_connections(int port) { guard_->start(port); }
+
 void Service::begin_shutdown() {
   stopping_ = true;
   ready_ = false;
   if (jobs_) jobs_->release_waiters();
+  guard_->begin_drain();
 }
 
 void Service::stop() {
   ready_ = false;
   if (jobs_) jobs_->stop();
+  if (guard_) guard_->stop();
 }
 
 void Service::setup(httplib::Server& server) {
@@ -245,6 +254,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   const bool has_body = req.has_header("Transfer-Encoding") ||
                         (req.has_header("Content-Length") &&
                          req.get_header_value("Content-Length") != "0");
+  guard_->head_received(req.remote_addr, req.remote_port, has_body);
   auto reject = [&](int status, const std::string& slug, const std::string& detail) {
     // Why close: the body was not read, so the connection cannot carry another request.
     if (has_body) res.set_header("Connection", "close");
@@ -252,6 +262,23 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     if (res.get_header_value("Connection") == "close") close_after_response(res);
     return httplib::Server::HandlerResponse::Handled;
   };
+
+  // Framing first (before authentication): a request whose end is not unambiguous is answered
+  // 400 and the connection closed, so no byte after it can run as a further request (request
+  // smuggling behind a proxy that reads the framing differently).
+  const std::size_t length_headers = req.get_header_value_count("Content-Length");
+  const std::size_t encoding_headers = req.get_header_value_count("Transfer-Encoding");
+  const bool no_body_method = req.method == "GET" || req.method == "HEAD" || req.method == "OPTIONS";
+  std::string framing;
+  if (length_headers > 1) framing = "more than one Content-Length header";
+  else if (encoding_headers > 1) framing = "more than one Transfer-Encoding header";
+  else if (length_headers && encoding_headers) framing = "both Content-Length and Transfer-Encoding";
+  else if (no_body_method && has_body) framing = "a body on " + req.method;
+  if (!framing.empty()) {
+    res.set_header("Connection", "close");
+    return reject(400, "ambiguous-framing",
+                  "the request has " + framing + "; its end is ambiguous, so the connection is closed");
+  }
 
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz") {
     const std::string auth = req.get_header_value("Authorization");
@@ -303,11 +330,10 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
 }
 
 std::string Service::read_body(const httplib::Request& req, const httplib::ContentReader& reader) {
-  (void)req;
   std::string body;
   bool too_large = false;
   const std::size_t limit = config_.max_upload_bytes;
-  reader([&](const char* data, std::size_t length) {
+  const bool complete = reader([&](const char* data, std::size_t length) {
     // Why count here: chunked bodies carry no Content-Length for the pre-routing check.
     if (body.size() + length > limit) {
       too_large = true;
@@ -322,6 +348,13 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
                        " bytes (--max-upload-bytes)",
                    {{"Connection", "close"}});
   }
+  if (!complete) {
+    // Why: a malformed chunk size or a body cut short leaves the connection at an unknown
+    // offset; nothing after it may be parsed as a request.
+    throw ApiError(400, "bad-framing", "the request body is malformed (chunk size or length)",
+                   {{"Connection", "close"}});
+  }
+  guard_->body_received(req.remote_addr, req.remote_port);
   return body;
 }
 
@@ -353,6 +386,7 @@ void Service::log_request(const httplib::Request& req, const httplib::Response& 
   const double ms = std::chrono::duration<double, std::milli>(
                         std::chrono::steady_clock::now() - t_request_start)
                         .count();
+  guard_->response_sent(req.remote_addr, req.remote_port);
   metrics_.count_request(route_label(req), req.method, res.status);
   // Never the Authorization header or the query: only what identifies the request.
   logger_->info("{} \"{} {}\" {} {} {:.1f}ms rid={}", req.remote_addr, loggable(req.method),
