@@ -203,7 +203,9 @@ TEST_CASE("store: three concurrent DELETEs of a queued job: never 500, never res
   REQUIRE(list);
   REQUIRE(list->status == 200);
   std::set<std::string> listed;
-  for (const auto& job : json::parse(list->body).at("fits")) {
+  // The parsed document must outlive the loop (at() returns a reference into it).
+  const json listed_document = json::parse(list->body);
+  for (const auto& job : listed_document.at("fits")) {
     INFO("job " << job.dump());
     REQUIRE(job.at("status") == "cancelled");
     listed.insert(job.at("id").get<std::string>());
