@@ -696,7 +696,7 @@ components:
 
     FitParameters:
       type: object
-      description: 'The fitted BRDF: f = rho_d / pi + the specular lobe, per channel (METHOD.md eq. 1).'
+      description: 'The fitted BRDF: f = rho_d / pi + the specular lobe, per channel (docs/method.md eq. 1).'
       required: [rho_d, fresnel_r0, lobes]
       additionalProperties: false
       properties:

@@ -29,7 +29,7 @@ std::vector<PreparedSample> prepare_samples(const BrdfTable& table);
 /// Channel mean (R + G + B) / 3: the "luminance" the shared lobe shape is extracted from.
 inline double channel_mean(const Rgb& value) { return (value[0] + value[1] + value[2]) / 3.0; }
 
-/// Schlick's Fresnel term F(c) = r0 + (1 - r0)(1 - c)^5 (METHOD.md eq. 3).
+/// Schlick's Fresnel term F(c) = r0 + (1 - r0)(1 - c)^5 (docs/method.md eq. 3).
 inline double schlick_fresnel(double cos_k_h, double r0) {
   // Why: rounding can push k.h a hair outside [0, 1]; the fifth power must see [0, 1].
   const double c = cos_k_h < 0.0 ? 0.0 : (cos_k_h > 1.0 ? 1.0 : cos_k_h);

@@ -236,7 +236,7 @@ std::optional<Rgb> TabulatedNdfBrdf::evaluate(const Vec3& k1, const Vec3& k2) co
   const Spherical sh = spherical_from_direction(h);
   const Spherical s1 = spherical_from_direction(k1);
   const Spherical s2 = spherical_from_direction(k2);
-  // Why: g gets small near grazing (METHOD.md section 1); guard the division.
+  // Why: g gets small near grazing (docs/method.md section 1); guard the division.
   const double floor = 1e-9 * model_.mean_cosine;
   const double g1 = std::max(model_.shadowing_at(s1.theta, s1.phi), floor);
   const double g2 = std::max(model_.shadowing_at(s2.theta, s2.phi), floor);

@@ -1,6 +1,6 @@
 // Baseline 2 (issue 6): a non-parametric tabulated microfacet density extracted iteratively
 // from the data with no prior, after Ngan, Durand and Matusik 2005 and the power iteration of
-// Dupuy et al. 2015, inside the same Ashikhmin-Shirley model as brdfmap (METHOD.md eq. 1):
+// Dupuy et al. 2015, inside the same Ashikhmin-Shirley model as brdfmap (docs/method.md eq. 1):
 //
 //   f_c(k1, k2) = rho_d_c / pi + k_s_c * p(h) <h.n> F(k1 . h) / (4 g(k1) g(k2))
 //

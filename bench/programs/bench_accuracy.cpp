@@ -1,5 +1,5 @@
 // bench_accuracy: the baselines and brdfmap side by side on the fixed suite (issue 6):
-// per case and on average, observed- and missing-region error (METHOD.md section 5), fit time
+// per case and on average, observed- and missing-region error (docs/method.md section 5), fit time
 // (median of repeated runs) and parameter count; brdfmap in each quality preset, each
 // missing-data mode and density form, each specular amplitude mode, the previous default and
 // the paper's printed appendix update. States the accuracy goals of issues 6 and 10 as met or
@@ -332,7 +332,7 @@ int main(int argc, char** argv) {
          "theta 3, 9, ..., 87 deg and phi 7.5, 22.5, ..., 352.5 deg (129,600 pairs, none on a "
          "UTIA node); missing region = max(theta_i, theta_o) > 75 deg. Errors: "
          "relative RMS of cosine-weighted values (rel) and RMS of log(1 + f cos theta_i) "
-         "differences (log), METHOD.md section 5. Fit times are medians of 3 runs when the first "
+         "differences (log), docs/method.md section 5. Fit times are medians of 3 runs when the first "
          "is under 0.5 s, else single runs, on one thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";
   out += format("brdfmap rows are named `brdfmap <quality> <missing mode> <density form> "
                 "<amplitude>`; each keeps the default options (`%s`, isotropy %s) except what its "

@@ -1,4 +1,4 @@
-// Scoring a reconstruction against the suite's truth (METHOD.md section 5) with
+// Scoring a reconstruction against the suite's truth (docs/method.md section 5) with
 // core/fit/accuracy.h: relative RMS of cosine-weighted values and log RMS, split into the
 // observed region and the missing region max(theta_i, theta_o) > 75 deg, on
 // evaluation_directions(6, 15): theta 3, 9, ..., 87 deg and phi 7.5, 22.5, ..., 352.5 deg for

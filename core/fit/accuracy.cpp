@@ -1,4 +1,4 @@
-// METHOD.md section 5 error measures.
+// docs/method.md section 5 error measures.
 #include "fit/accuracy.h"
 
 #include <algorithm>

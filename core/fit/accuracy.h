@@ -1,4 +1,4 @@
-// Accuracy of a BRDF against a known truth (METHOD.md section 5), split into the region the
+// Accuracy of a BRDF against a known truth (docs/method.md section 5), split into the region the
 // table observed and the region it did not (e.g. max(theta_i, theta_o) > 75 deg for UTIA):
 //
 //   rel_rms_cos = sqrt( sum (f^ - f)^2 cos^2 theta_i / sum f^2 cos^2 theta_i )

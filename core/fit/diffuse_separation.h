@@ -1,4 +1,4 @@
-// Diffuse/specular separation (METHOD.md section 1: "the paper separates rho_d first").
+// Diffuse/specular separation (docs/method.md section 1: "the paper separates rho_d first").
 //
 // Method (documented in the README): per channel, rho_d = pi * (the 10th percentile of the
 // observed values among samples whose half vector is at least 40 degrees from the normal and

@@ -1,4 +1,4 @@
-// The inner MAP-EM of the reconstruction (METHOD.md section 2, eq. 13-21): fits the product of
+// The inner MAP-EM of the reconstruction (docs/method.md section 2, eq. 13-21): fits the product of
 // two constrained Gaussian mixtures u (axis a: theta or x) and v (axis b: phi or y) to the
 // cell masses D of an observed distribution, maximising
 //
@@ -13,7 +13,7 @@
 // M-step (closed form, an ECM sequence so each step raises L for fixed D): rho_s = W,
 // u_m = (w alpha_m + S_m) / (w + W), v_n = S_n / W, Gamma with the current tau, then
 // tau = (sqrt(mu^2 + 4 W nu) - mu) / (2 W) with mu = sum lambda D m (a - Gamma) -- the index
-// m of the a-component: the CORRECTED update (METHOD.md erratum); likewise Lambda, sigma with n.
+// m of the a-component: the CORRECTED update (docs/method.md erratum); likewise Lambda, sigma with n.
 // `printed_appendix_update` reproduces the paper's typo (n in mu, m in xi) for tests.
 //
 // Missing cells: with `impute_missing` (EM for incomplete data) every unobserved cell receives

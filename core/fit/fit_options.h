@@ -1,4 +1,4 @@
-// Options of the MAP-EM fit (METHOD.md section 2). Every field has a documented default;
+// Options of the MAP-EM fit (docs/method.md section 2). Every field has a documented default;
 // `validate()` throws InvalidArgument naming the field when a value is out of range.
 #pragma once
 
@@ -33,7 +33,7 @@ enum class DensityForm {
 enum class AmplitudeMode {
   free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares (the default)
   bounded,  ///< as free, with a_c <= 1 and a_c + b_c <= 1 (F never above 1: energy conserving)
-  schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (METHOD.md eq. 3)
+  schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (docs/method.md eq. 3)
 };
 
 /// Whether the fitted density may differ between azimuths.

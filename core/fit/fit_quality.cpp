@@ -1,4 +1,4 @@
-// Fit quality on the observed samples (fit_quality.h): the METHOD.md section 5 errors on the
+// Fit quality on the observed samples (fit_quality.h): the docs/method.md section 5 errors on the
 // table's own directions, and the theta_i x theta_o cell holding most of the residual.
 #include "fit/fit_quality.h"
 

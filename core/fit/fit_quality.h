@@ -12,7 +12,7 @@ namespace brdfmap {
 struct BrdfTable;
 class BrdfFunction;
 
-/// Errors on the observed samples of one channel (METHOD.md section 5 metrics, on the table's
+/// Errors on the observed samples of one channel (docs/method.md section 5 metrics, on the table's
 /// own directions): relative RMS of cosine-weighted values and RMS of log(1 + f cos theta_i).
 struct ChannelQuality {
   double rel_rms_cos = 0.0;
@@ -58,7 +58,7 @@ inline constexpr double kQualityCellDegrees = 15.0;
 ///   log_rms     = sqrt( mean (log(1 + f^ cos theta_i) - log(1 + f cos theta_i))^2 )
 ///                 (values clamped at 0 inside the logarithm: measured noise can be negative)
 ///
-/// (the METHOD.md section 5 metrics of fit/accuracy.h, on the table's own directions). The
+/// (the docs/method.md section 5 metrics of fit/accuracy.h, on the table's own directions). The
 /// samples are binned by theta_i and theta_o into kQualityCellDegrees cells; worst_region is
 /// the cell with the largest share of the total squared cosine-weighted residual (all zero, with
 /// samples 0, when the residual is 0 everywhere). `assessed` is true when at least one sample

@@ -11,7 +11,7 @@
 
 namespace brdfmap {
 
-/// A constrained Gaussian mixture (METHOD.md eq. 7-10): component k (1-based) has mean
+/// A constrained Gaussian mixture (docs/method.md eq. 7-10): component k (1-based) has mean
 /// offset + spacing * k and standard deviation spacing; weights are >= 0 and sum to 1.
 /// period > 0 makes the components wrapped (periodic) with that period; 0 = not periodic.
 struct MixtureParameters {
@@ -40,7 +40,7 @@ struct DensityParameters {
   double alpha_y = 1.0;  ///< elliptical: slope scale along the rotated y axis
 };
 
-/// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (METHOD.md eq. 1).
+/// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (docs/method.md eq. 1).
 struct FitParameters {
   Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
   /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,

@@ -1,4 +1,4 @@
-// fit_brdf: the outer loop of the MAP-EM reconstruction (METHOD.md section 2):
+// fit_brdf: the outer loop of the MAP-EM reconstruction (docs/method.md section 2):
 //   1. rho_d from the robust separation (diffuse_separation.h);
 //   2. bin the specular residual, converted to a density estimate with the current <h.n>, g
 //      and F, onto the grid of d (observed_distribution.h);

@@ -1,5 +1,5 @@
 // Entry point of the reconstruction: fit the semi-parametric Ashikhmin-Shirley model of
-// Hara, Inoue and Urahama to a BrdfTable by MAP-EM (METHOD.md section 2).
+// Hara, Inoue and Urahama to a BrdfTable by MAP-EM (docs/method.md section 2).
 //
 // CONTRACT used by the CLI, the renderer and the service (the fitter may add, not rename):
 //   FitProgress, ProgressCallback, FitResult (fit_result.h), fit_brdf(), FittedBrdf.

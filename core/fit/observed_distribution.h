@@ -1,4 +1,4 @@
-// The observed distribution d over the half-vector domain (METHOD.md section 2, step 1): the
+// The observed distribution d over the half-vector domain (docs/method.md section 2, step 1): the
 // specular residual of every sample, converted to a density estimate, averaged per cell of a
 // tensor grid. Each cell keeps whether any sample fell into it (its "observed" flag).
 //
@@ -7,7 +7,7 @@
 //                  counting as false zeros), phi_h on [0, period) and periodic.
 //  slope form:     cells over rotated slopes (x, y) = tan theta_h (cos, sin)(phi_h - phi0),
 //                  sinh-graded (fine near the normal, coarse towards grazing) up to tan 85 deg;
-//                  the value stored is q = p cos^3 theta_h (METHOD.md section 1).
+//                  the value stored is q = p cos^3 theta_h (docs/method.md section 1).
 //  disk form:      cells over the rotated projected disk (x, y) = sin theta_h (cos, sin)(...),
 //                  sinh-graded over |x|, |y| <= 1; the value stored is p itself.
 //  elliptical form: one axis only, zeta = sqrt(1 - (1 + s)^(-1/2)) with

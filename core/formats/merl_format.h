@@ -1,4 +1,4 @@
-// MERL BRDF database files (.binary), METHOD.md section 4. Read only.
+// MERL BRDF database files (.binary), docs/method.md section 4. Read only.
 //
 // Header: 3 x int32 little-endian, which must be 90, 90, 180 (theta_h, theta_d, phi_d bins);
 // then 3 planes (R, G, B) of 1,458,000 float64 little-endian values: 34,992,012 bytes in all.

@@ -1,4 +1,4 @@
-// UTIA BRDF database files (.bin), METHOD.md section 4.
+// UTIA BRDF database files (.bin), docs/method.md section 4.
 //
 // No header; exactly 1,990,656 bytes = 3 channels x 82,944 float64 little-endian values,
 // layout [channel R,G,B][theta_i][phi_i][theta_v][phi_v] with phi_v fastest:

@@ -1,4 +1,4 @@
-// Constrained Gaussian mixtures (Kameoka's harmonic-clustering form; METHOD.md eq. 7-10):
+// Constrained Gaussian mixtures (Kameoka's harmonic-clustering form; docs/method.md eq. 7-10):
 //
 //   u(x) = sum_{k=1..K} w_k N(x; offset + spacing k, spacing^2),   w_k >= 0, sum w_k = 1
 //

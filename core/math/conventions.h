@@ -8,7 +8,7 @@
 //    file formats that store degrees (CSV, JSON tables) and command-line / HTTP options.
 //  * theta lies in [0, pi/2] on the reflection hemisphere; phi is wrapped into [0, 2 pi).
 //  * A BRDF value f_r(k1, k2) is the plain BRDF (1/sr), never f_r * cos(theta_i). Renderers
-//    multiply by cos(theta_i) themselves (METHOD.md section 3).
+//    multiply by cos(theta_i) themselves (docs/method.md section 3).
 //  * Colour values are linear RGB, channel order R, G, B.
 #pragma once
 

@@ -1,5 +1,5 @@
 // FittedBrdf: the fitted semi-parametric Ashikhmin-Shirley BRDF as a BrdfFunction
-// (METHOD.md eq. 1 plus the Lambert term), per channel c:
+// (docs/method.md eq. 1 plus the Lambert term), per channel c:
 //
 //   f_c(k1, k2) = rho_d_c / pi + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
 //

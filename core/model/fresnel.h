@@ -1,4 +1,4 @@
-// Schlick's approximation of the Fresnel reflectance (METHOD.md eq. 3).
+// Schlick's approximation of the Fresnel reflectance (docs/method.md eq. 3).
 #pragma once
 
 namespace brdfmap {

@@ -8,7 +8,7 @@
 // f: the fitted microfacet density p(h) = rho_s u(theta_h) v(phi_h) (eq. 5; for a slope-space
 // fit, its p(h)) evaluated at the cell centres.
 //
-// d: the fitter's final binning step (METHOD.md section 2, steps 1-3) redone with the fitted
+// d: the fitter's final binning step (docs/method.md section 2, steps 1-3) redone with the fitted
 // parameters: for every observed sample above the horizon,
 //   d_s = sum_c (value_c - rho_d_c / pi) * 4 g(k1) g(k2) / (<h.n> sum_c F_c(k1 . h)),
 // an estimate of p(h) on the same scale as f (the factor 4 g g / <h.n> scales with p). A cell's

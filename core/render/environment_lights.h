@@ -1,4 +1,4 @@
-// Environment map -> a finite set of directional lights (METHOD.md section 3: "an environment
+// Environment map -> a finite set of directional lights (docs/method.md section 3: "an environment
 // map is approximated by a finite set of them").
 //
 // Lat-long mapping (scene frame of scene_light.h, +y up, camera on +z):

@@ -1,4 +1,4 @@
-// Directional lights of the preview scene (METHOD.md section 3, eq. 22-23).
+// Directional lights of the preview scene (docs/method.md section 3, eq. 22-23).
 //
 // Scene frame (used by every file in core/render):
 //   * +x points right in the image, +y up in the image, +z from the sphere towards the camera.

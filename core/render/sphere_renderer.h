@@ -1,10 +1,10 @@
-// Orthographic preview of a unit sphere under directional lights (METHOD.md section 3).
+// Orthographic preview of a unit sphere under directional lights (docs/method.md section 3).
 //
 //   P(pixel) = sum_i f_r(k1_i, k2) L_i omega_i cos(theta_i)
 //
 // with k1_i, k2 in the pixel's local frame (sphere_frame.h) and cos(theta_i) = k1_i . n. This
 // is eq. 22 for a measured table and eq. 23 with the cosine restored on the specular term
-// for a fitted model (the printed eq. 23 drops it; METHOD.md section 3). A convex sphere under
+// for a fitted model (the printed eq. 23 drops it; docs/method.md section 3). A convex sphere under
 // directional lights has no inter-reflection and no cast shadow, so every pixel is shaded
 // directly; nothing is ray traced.
 //

@@ -31,10 +31,10 @@ struct GgxParameters {
 ///   f(k1, k2) = rho_d / pi + D(h) * G1(k1) * G1(k2) * F(k1 . h) / (4 cos theta_i cos theta_o)
 ///   D(h)      = 1 / (pi alpha_x alpha_y (h_x^2 / alpha_x^2 + h_y^2 / alpha_y^2 + h_z^2)^2)
 ///   G1(k)     = 2 / (1 + sqrt(1 + (alpha_x^2 k_x^2 + alpha_y^2 k_y^2) / k_z^2))
-///   F(c)      = r0 + (1 - r0) (1 - c)^5                (Schlick, per channel; METHOD.md eq. 3)
+///   F(c)      = r0 + (1 - r0) (1 - c)^5                (Schlick, per channel; docs/method.md eq. 3)
 ///
 /// with h the half vector and (h_x, h_y) expressed in the rotated tangent frame. G is the
-/// uncorrelated Smith product G1(k1) G1(k2), the same separable form METHOD.md section 1 shows
+/// uncorrelated Smith product G1(k1) G1(k2), the same separable form docs/method.md section 1 shows
 /// the Ashikhmin-Shirley model reduces to.
 class AnisotropicGgx final : public BrdfFunction {
  public:

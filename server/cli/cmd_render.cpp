@@ -1,4 +1,4 @@
-// brdfmap render (FIT.json | TABLE): an orthographic sphere preview (METHOD.md section 3).
+// brdfmap render (FIT.json | TABLE): an orthographic sphere preview (docs/method.md section 3).
 // A fit renders through FittedBrdf (eq. 23 with the cosine restored), a table through the
 // multilinear interpolator (eq. 22), with holes where the table has no data.
 #include <chrono>

@@ -1,6 +1,6 @@
 // Anisotropic GGX truth at UTIA sampling with theta > 75 deg missing and 2% noise: the fit
 // must beat the table's own multilinear interpolation (theta clamped at 75 deg) in the missing
-// region, and stay within max(1.25 x its error, 0.15) in the observed region (METHOD.md 5).
+// region, and stay within max(1.25 x its error, 0.15) in the observed region (docs/method.md 5).
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -147,7 +147,7 @@ inline void require_clear_failure(const FitResult& r) {
   REQUIRE(!r.diagnostics.reason.empty());
 }
 
-/// Relative RMS of cosine-weighted values (METHOD.md section 5) between the fit and a truth on
+/// Relative RMS of cosine-weighted values (docs/method.md section 5) between the fit and a truth on
 /// `pairs`, over all channels.
 inline double relative_rms(const FitResult& r, const BrdfFunction& truth,
                            const std::vector<DirectionPair>& pairs) {

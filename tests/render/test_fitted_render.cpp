@@ -77,7 +77,7 @@ TEST_CASE("Fitted render with tabulated g matches the quadrature reference") {
       total += b.rgb[i];
     }
     REQUIRE(total > 0.0);
-    // g is smooth in k (METHOD.md section 1), so its table is accurate to well under 1%.
+    // g is smooth in k (docs/method.md section 1), so its table is accurate to well under 1%.
     REQUIRE(difference / total < 0.01);
   }
 }

@@ -1,4 +1,4 @@
-// Properties of the sphere renderer (METHOD.md section 3): the cosine law on a Lambertian
+// Properties of the sphere renderer (docs/method.md section 3): the cosine law on a Lambertian
 // sphere, agreement with direct per-pixel evaluation, the hole rule, the tangent field.
 #include <catch2/catch.hpp>
 #include <cmath>
