@@ -106,18 +106,12 @@ void AmplitudeAccumulator::add(double value, double lobe, double schlick_term, d
   kq_ += weight * b2;
   v_ += weight * value;
   ++count_;
-  set_rho_d(0.0);
 }
 
-void AmplitudeAccumulator::set_rho_d(double rho_d) {
-  const double d = rho_d / kPi;
-  r1 = kv_ - d * k_;
-  r2 = kqv_ - d * kq_;
-  yy = vv_ - 2.0 * d * v_ + d * d * w_;
-}
+void AmplitudeAccumulator::set_rho_d(double rho_d) { rho_d_ = rho_d; }
 
 double AmplitudeAccumulator::error(double a, double b) const {
-  return yy - 2.0 * (a * r1 + b * r2) + a * a * g11 + 2.0 * a * b * g12 + b * b * g22;
+  return yy() - 2.0 * (a * r1() + b * r2()) + a * a * g11 + 2.0 * a * b * g12 + b * b * g22;
 }
 
 AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
@@ -128,8 +122,8 @@ AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
   const double h11 = acc.g11 - 2.0 * acc.g12 + acc.g22;
   const double h12 = acc.g12 - acc.g22;
   const double h22 = acc.g22;
-  const double s1 = acc.r1 - acc.r2;
-  const double s2 = acc.r2;
+  const double s1 = acc.r1() - acc.r2();
+  const double s2 = acc.r2();
   const double upper = bounded ? 1.0 : INFINITY;
   auto error = [&](double a, double e) { return acc.error(a, e - a); };
   AmplitudeFit best;
@@ -154,7 +148,7 @@ AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
       if (std::isfinite(other)) consider(fixed, other);
     }
   }
-  if (!std::isfinite(best.error)) best = {0.0, 0.0, acc.yy};
+  if (!std::isfinite(best.error)) best = {0.0, 0.0, acc.yy()};
   return best;
 }
 

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "fit/fit_options.h"
+#include "math/conventions.h"
 
 namespace brdfmap {
 
@@ -58,10 +59,18 @@ class AmplitudeAccumulator {
   double error(double a, double b) const;
   std::size_t count() const { return count_; }
 
-  // Normal equations in (a, b) at the current rho_d (refreshed by set_rho_d).
-  double g11 = 0, g12 = 0, g22 = 0, r1 = 0, r2 = 0, yy = 0;
+  // Normal equations in (a, b): the Gram matrix, and the right-hand side and the residual's
+  // squared norm at the current rho_d (derived from the sums below).
+  double g11 = 0, g12 = 0, g22 = 0;
+  double r1() const { return kv_ - rho_d_ / kPi * k_; }
+  double r2() const { return kqv_ - rho_d_ / kPi * kq_; }
+  double yy() const {
+    const double d = rho_d_ / kPi;
+    return vv_ - 2.0 * d * v_ + d * d * w_;
+  }
 
  private:
+  double rho_d_ = 0.0;
   // Sums over the samples (weight w, value v, lobe K, Schlick term q): w K v, w K q v, w v^2,
   // w, w K, w K q, w v.
   double kv_ = 0, kqv_ = 0, vv_ = 0, w_ = 0, k_ = 0, kq_ = 0, v_ = 0;
