@@ -129,8 +129,19 @@ void Service::setup(httplib::Server& server) {
       [this](const httplib::Request& req, httplib::Response& res) { return pre_routing(req, res); });
   server.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { log_request(req, res); });
+  // `Expect: 100-continue`: httplib asks this handler before it sends "100 Continue". The
+  // same checks as every request (framing, token, Content-Length limit) decide, so a client
+  // that would be refused 401 or 413 gets that answer instead of an invitation to send its body.
+  server.set_expect_100_continue_handler(
+      [this](const httplib::Request& req, httplib::Response& res) {
+        if (pre_routing(req, res) == httplib::Server::HandlerResponse::Handled) return res.status;
+        return 100;
+      });
   server.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request& req,
                               httplib::Response& res) -> httplib::Server::HandlerResponse {
+    // httplib's own answers to a request it could not parse (400, 414) run no pre-routing:
+    // give them a request id too, so every answer can be found in the log.
+    if (!res.has_header("X-Request-ID")) res.set_header("X-Request-ID", new_job_id());
     // Only answers that carry no body yet (httplib's own 400/404/413/416...) get the
     // envelope; problem documents written by handlers pass unchanged.
     if (!res.body.empty() || res.content_provider_) return httplib::Server::HandlerResponse::Unhandled;
@@ -247,9 +258,12 @@ void Service::setup(httplib::Server& server) {
 httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& req,
                                                       httplib::Response& res) {
   t_request_start = std::chrono::steady_clock::now();
-  std::string request_id = req.get_header_value("X-Request-ID");
-  if (!valid_request_id(request_id)) request_id = new_job_id();
-  res.set_header("X-Request-ID", request_id);
+  // Set once: with `Expect: 100-continue` these checks have run already (see setup()).
+  if (!res.has_header("X-Request-ID")) {
+    std::string request_id = req.get_header_value("X-Request-ID");
+    if (!valid_request_id(request_id)) request_id = new_job_id();
+    res.set_header("X-Request-ID", request_id);
+  }
 
   const bool has_body = req.has_header("Transfer-Encoding") ||
                         (req.has_header("Content-Length") &&

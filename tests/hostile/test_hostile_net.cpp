@@ -308,3 +308,83 @@ TEST_CASE("net: with every connection thread held by slow heads, a queued /livez
   REQUIRE(res->status == 200);
   REQUIRE(seconds < 5.0);
 }
+
+/// Reads until `needle` has arrived, the peer closes or `timeout_ms` passes.
+std::string read_until(RawSocket& s, const std::string& needle, int timeout_ms) {
+  std::string data;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (Clock::now() < deadline && data.find(needle) == std::string::npos) {
+    if (!s.readable(50)) continue;
+    char chunk[4096];
+    const ssize_t n = ::recv(s.fd(), chunk, sizeof chunk, 0);
+    if (n <= 0) break;
+    data.append(chunk, static_cast<std::size_t>(n));
+  }
+  return data;
+}
+
+TEST_CASE("net: Expect 100-continue is refused 401 / 413 before the body is invited",
+          "[hostile][net]") {
+  TempDir tmp;
+  const auto token_file = tmp.path / "token";
+  { std::ofstream(token_file) << "s3cret-token-value-0123456789abcdef\n"; }
+  DaemonProcess d((tmp.path / "data").string(),
+                  {"--workers", "0", "--token-file", token_file.string(), "--max-upload-bytes",
+                   "100000"},
+                  (tmp.path / "d.log").string());
+  auto head = [](const std::string& auth, std::size_t length) {
+    return "POST /v1/fits HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: text/csv\r\n" + auth +
+           "Content-Length: " + std::to_string(length) + "\r\nExpect: 100-continue\r\n\r\n";
+  };
+  struct Case {
+    const char* name;
+    std::string request;
+    int status;
+  };
+  const std::string good = "Authorization: Bearer s3cret-token-value-0123456789abcdef\r\n";
+  const std::vector<Case> refused = {
+      {"no token", head("", 5000), 401},
+      {"wrong token", head("Authorization: Bearer wrong\r\n", 5000), 401},
+      {"body above --max-upload-bytes", head(good, 200000), 413},
+  };
+  for (const auto& c : refused) {
+    INFO("case: " << c.name);
+    RawSocket s(d.port());
+    REQUIRE(s.send_all(c.request));
+    bool closed = false;
+    const std::string data = read_until_close(s, 5000, &closed);
+    INFO("answer: " << data.substr(0, 300));
+    REQUIRE(data.find("100 Continue") == std::string::npos);
+    const RawResponse r = parse_raw_response(data);
+    REQUIRE(r.status == c.status);
+    REQUIRE(r.headers.count("x-request-id") == 1);
+    REQUIRE(r.headers.at("content-type").find("application/problem+json") != std::string::npos);
+  }
+  // The check can pass: an authorised, small upload is invited to send its body.
+  RawSocket s(d.port());
+  REQUIRE(s.send_all(head(good, 10)));
+  const std::string invited = read_until(s, "\r\n\r\n", 5000);
+  REQUIRE(invited.rfind("HTTP/1.1 100 Continue", 0) == 0);
+}
+
+TEST_CASE("net: answers to requests httplib cannot parse carry a request id", "[hostile][net]") {
+  TempDir tmp;
+  DaemonProcess d((tmp.path / "data").string(), {"--workers", "0"}, (tmp.path / "d.log").string());
+  const std::vector<std::pair<const char*, std::string>> cases = {
+      {"URI above 8 KiB", "GET /livez?x=" + std::string(9000, 'a') + " HTTP/1.1\r\nHost: h\r\n\r\n"},
+      {"malformed request line", "NONSENSE\r\nHost: h\r\n\r\n"},
+  };
+  for (const auto& [name, request] : cases) {
+    INFO("case: " << name);
+    RawSocket s(d.port());
+    REQUIRE(s.send_all(request));
+    bool closed = false;
+    const std::string data = read_until_close(s, 5000, &closed);
+    INFO("answer: " << data.substr(0, 300));
+    const RawResponse r = parse_raw_response(data);
+    REQUIRE(r.status >= 400);
+    REQUIRE(r.status < 500);
+    REQUIRE(r.headers.count("x-request-id") == 1);
+    REQUIRE(!r.headers.at("x-request-id").empty());
+  }
+}
