@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <initializer_list>
+#include <optional>
 #include <cstdlib>
 #include <map>
 #include <set>
 
 #include "formats/file_bytes.h"
 #include "formats/number_text.h"
+#include "formats/pointer_file.h"
+#include "formats/spectral_to_rgb.h"
 #include "math/errors.h"
 #include "table/table_grid.h"
 
@@ -50,9 +55,170 @@ double parse_field(std::string_view field, const std::string& name, const std::s
   return parsed.value;
 }
 
+/// The columns of the data rows: 4 angles, then the value columns.
+struct AstmColumns {
+  std::string angle_names[4];
+  std::vector<std::string> value_names;
+  bool inferred_phi_s = false;  ///< VARS omitted phi_s; the rows carry it as the 4th field
+};
+
+bool same_name(const std::string& name, std::initializer_list<const char*> accepted) {
+  for (const char* candidate : accepted) {
+    const std::string_view c(candidate);
+    if (name.size() == c.size() &&
+        std::equal(name.begin(), name.end(), c.begin(), [](char a, char b) {
+          return std::tolower(static_cast<unsigned char>(a)) == b;
+        })) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool names_an_angle(const std::string& name) {
+  std::string lower;
+  for (char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower.rfind("theta", 0) == 0 || lower.rfind("phi", 0) == 0;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
+}
+
+/// The column layout from VARS and the field count of the first data row. Why the one
+/// inference: goniometer software writes VARS theta_i,phi_i,theta_s,<values> while its rows
+/// carry phi_s as the 4th field; any other disagreement is an error that shows both.
+AstmColumns resolve_columns(const std::vector<std::string>& vars, std::size_t row_fields,
+                            const std::string& source_name, std::size_t vars_line,
+                            std::size_t row_line) {
+  AstmColumns columns;
+  if (row_fields == vars.size()) {
+    if (vars.size() < 5) {
+      throw FormatError(where(source_name, vars_line) +
+                        ", field VARS: expected 4 angle columns (theta_i, phi_i, theta_s, "
+                        "phi_s) and at least 1 value column, got " +
+                        std::to_string(vars.size()) + " columns");
+    }
+    for (std::size_t a = 0; a < 4; ++a) columns.angle_names[a] = vars[a];
+    columns.value_names.assign(vars.begin() + 4, vars.end());
+    return columns;
+  }
+  const bool standard_start = vars.size() >= 4 && same_name(vars[0], {"theta_i"}) &&
+                              same_name(vars[1], {"phi_i"}) &&
+                              same_name(vars[2], {"theta_s", "theta_o", "theta_r"}) &&
+                              !names_an_angle(vars[3]);
+  if (row_fields == vars.size() + 1 && standard_start) {
+    columns.angle_names[0] = vars[0];
+    columns.angle_names[1] = vars[1];
+    columns.angle_names[2] = vars[2];
+    columns.angle_names[3] = "phi_s";
+    columns.value_names.assign(vars.begin() + 3, vars.end());
+    columns.inferred_phi_s = true;
+    return columns;
+  }
+  std::string hint = "every row needs one field per VARS name";
+  if (row_fields == vars.size() + 1) {
+    hint = "a missing phi_s is inferred only when VARS starts theta_i,phi_i,theta_s followed by "
+           "the value columns";
+  }
+  throw FormatError(where(source_name, vars_line) + ", field VARS: names " +
+                    std::to_string(vars.size()) + " columns (" + excerpt(joined(vars), 80) +
+                    ") but the first data row (line " + std::to_string(row_line) + ") has " +
+                    std::to_string(row_fields) + " fields; " + hint);
+}
+
+/// How the value columns become channels.
+struct ValueMapping {
+  int channel_count = 3;
+  bool spectral = false;
+  SpectralWeights weights;   ///< when spectral
+  std::string description;   ///< metadata "channel_mapping"; empty for plain R, G, B / one channel
+};
+
+ValueMapping resolve_values(const AstmColumns& columns, ChannelMode mode,
+                            const std::string& source_name, std::size_t vars_line) {
+  const std::vector<std::string>& names = columns.value_names;
+  std::vector<double> wavelengths;
+  std::optional<std::string> not_wavelength, wavelength_name;
+  for (const std::string& name : names) {
+    if (const auto nm = wavelength_from_column_name(name)) {
+      wavelengths.push_back(*nm);
+      if (!wavelength_name) wavelength_name = name;
+    } else if (!not_wavelength) {
+      not_wavelength = name;
+    }
+  }
+  const std::string field = where(source_name, vars_line) + ", field VARS: ";
+  const std::string count_text = std::to_string(names.size()) + " value column" +
+                                 (names.size() == 1 ? "" : "s") + " (" +
+                                 excerpt(joined(names), 60) + ")" +
+                                 (columns.inferred_phi_s ? " after the inferred phi_s" : "");
+  bool spectral = false;
+  switch (mode) {
+    case ChannelMode::automatic:
+      if (!not_wavelength) {
+        spectral = true;
+      } else if (wavelength_name) {
+        throw FormatError(field + "mixes columns named by wavelength ('" + *wavelength_name +
+                          "') with others ('" + *not_wavelength +
+                          "'); pass --channels as-is to read 1 or 3 columns in file order");
+      } else if (names.size() != 1 && names.size() != 3) {
+        throw FormatError(field + count_text +
+                          "; brdfmap reads 1 (one channel), 3 (R, G, B in file order) or any "
+                          "number of columns named by wavelength such as 465nm,525nm,630nm "
+                          "(spectral)");
+      }
+      break;
+    case ChannelMode::spectral:
+      if (not_wavelength) {
+        throw FormatError(field + "value column '" + excerpt(*not_wavelength) +
+                          "' is not named by a wavelength (expected e.g. 465nm): --channels "
+                          "spectral needs every value column to be one");
+      }
+      spectral = true;
+      break;
+    case ChannelMode::as_is:
+      if (names.size() != 1 && names.size() != 3) {
+        throw FormatError(field + count_text + "; --channels as-is reads 1 (one channel) or 3 "
+                          "(R, G, B in file order)");
+      }
+      break;
+  }
+  ValueMapping mapping;
+  if (!spectral) {
+    mapping.channel_count = names.size() == 1 ? 1 : 3;
+    if (wavelength_name) {
+      mapping.description = "as-is: " + joined(names) + " taken in file order";
+    }
+    return mapping;
+  }
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (wavelengths[k] < kSpectralMinNm || wavelengths[k] > kSpectralMaxNm) {
+      throw FormatError(field + "value column '" + names[k] +
+                        "' is outside the 360-830 nm range of the colour-matching functions");
+    }
+    for (std::size_t j = 0; j < k; ++j) {
+      if (wavelengths[j] == wavelengths[k]) {
+        throw FormatError(field + "value columns '" + names[j] + "' and '" + names[k] +
+                          "' name the same wavelength");
+      }
+    }
+  }
+  mapping.spectral = true;
+  mapping.channel_count = 3;
+  mapping.weights = spectral_to_rgb_weights(wavelengths);
+  mapping.description = "spectral: " + joined(names) +
+                        " -> linear sRGB (CIE 1931 2-degree, flat spectrum = grey)";
+  return mapping;
+}
+
 }  // namespace
 
-BrdfTable read_astm_table(std::string_view data, const std::string& source_name) {
+BrdfTable read_astm_table(std::string_view data, const std::string& source_name,
+                          ChannelMode channels) {
+  reject_pointer_file(data, source_name);
   if (trim(data).empty()) {
     throw FormatError(source_name +
                       ": empty input: expected an ASTM header with NUM_POINTS and VARS");
@@ -61,19 +227,17 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
   std::map<std::string, std::string> header;
   std::map<std::string, std::size_t> header_line;
   std::optional<std::string_view> pending_row;
-  bool seen_content = false;
+  std::size_t pending_line = 0;
   while (auto raw = lines.next()) {
     const std::string_view line = trim(*raw);
-    if (line.empty()) {
-      if (seen_content) break;
-      continue;
-    }
-    if (line[0] == '#') continue;
+    // Why blank lines do not end the header: instrument exports put blank lines between groups
+    // of keys (NUM_POINTS can come after them); the header ends at the first data row.
+    if (line.empty() || line[0] == '#') continue;
     if (starts_like_number(line)) {
       pending_row = line;
+      pending_line = lines.line_number();
       break;
     }
-    seen_content = true;
     const std::size_t end = line.find_first_of(" \t");
     const std::string key(line.substr(0, end));
     const std::string value(end == std::string_view::npos ? "" : trim(line.substr(end)));
@@ -86,7 +250,8 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
   }
   if (!header.count("NUM_POINTS")) {
     throw FormatError(source_name +
-                      ": header: missing the NUM_POINTS key (expected 'NUM_POINTS n')");
+                      ": header: missing the NUM_POINTS key (expected 'NUM_POINTS n' on a "
+                      "header line before the first data row)");
   }
   if (!header.count("VARS")) {
     throw FormatError(source_name +
@@ -101,34 +266,30 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
                       ", field NUM_POINTS: expected a positive integer, got '" + excerpt(num_text) +
                       "'");
   }
+  const std::size_t vars_line = header_line["VARS"];
   const std::vector<std::string> vars = split_names(header["VARS"]);
-  if (vars.size() < 5) {
-    throw FormatError(where(source_name, header_line["VARS"]) +
-                      ", field VARS: expected 4 angle "
-                      "columns (theta_i, phi_i, theta_s, phi_s) and 1 or 3 value columns, got " +
-                      std::to_string(vars.size()) + " columns");
-  }
-  const std::size_t value_columns = vars.size() - 4;
-  if (value_columns != 1 && value_columns != 3) {
-    throw FormatError(where(source_name, header_line["VARS"]) +
-                      ", field VARS: " + std::to_string(value_columns) +
-                      " value columns; brdfmap reads 1 (one "
-                      "channel) or 3 (R, G, B). Spectral files must be reduced to RGB or split "
-                      "per wavelength first: the reader does not guess which columns are RGB");
-  }
+  const std::size_t first_row_fields =
+      pending_row ? split_fields(*pending_row, ',').size() : vars.size();
+  const AstmColumns columns =
+      resolve_columns(vars, first_row_fields, source_name, vars_line, pending_line);
+  const ValueMapping mapping = resolve_values(columns, channels, source_name, vars_line);
+  const std::size_t field_count = 4 + columns.value_names.size();
 
   BrdfTable table;
-  table.channel_count = static_cast<int>(value_columns);
-  const std::string angle_names[4] = {vars[0], vars[1], vars[2], vars[3]};
+  table.channel_count = mapping.channel_count;
+  const std::string* angle_names = columns.angle_names;
+  std::vector<double> values(columns.value_names.size());
   auto parse_row = [&](std::string_view line, std::size_t line_no) {
     if (table.samples.size() >= static_cast<std::size_t>(num_points)) {
       throw FormatError(where(source_name, line_no) + ": more data rows than NUM_POINTS " +
                         std::to_string(num_points));
     }
     const std::vector<std::string_view> fields = split_fields(line, ',');
-    if (fields.size() != vars.size()) {
-      throw FormatError(where(source_name, line_no) + ": expected " + std::to_string(vars.size()) +
-                        " comma-separated fields (VARS), got " + std::to_string(fields.size()));
+    if (fields.size() != field_count) {
+      throw FormatError(where(source_name, line_no) + ": expected " + std::to_string(field_count) +
+                        " comma-separated fields (VARS" +
+                        (columns.inferred_phi_s ? " and the inferred phi_s" : "") + "), got " +
+                        std::to_string(fields.size()));
     }
     double angles[4];
     for (std::size_t a = 0; a < 4; ++a)
@@ -153,13 +314,27 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
     s.phi_i = angles[1];
     s.theta_o = angles[2];
     s.phi_o = angles[3];
-    for (std::size_t c = 0; c < value_columns; ++c) {
-      s.value[c] = parse_field(fields[4 + c], vars[4 + c], source_name, line_no);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      values[k] = parse_field(fields[4 + k], columns.value_names[k], source_name, line_no);
     }
-    if (value_columns == 1) s.value[1] = s.value[2] = s.value[0];
+    if (mapping.spectral) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        double sum = 0.0;
+        for (std::size_t k = 0; k < values.size(); ++k) sum += mapping.weights.weights[c][k] * values[k];
+        // Finite inputs times bounded weights stay finite unless they are near DBL_MAX.
+        if (!std::isfinite(sum)) {
+          throw FormatError(where(source_name, line_no) +
+                            ": the spectral values overflow when reduced to RGB");
+        }
+        s.value[c] = sum;
+      }
+    } else {
+      for (std::size_t c = 0; c < values.size(); ++c) s.value[c] = values[c];
+      if (values.size() == 1) s.value[1] = s.value[2] = s.value[0];
+    }
     table.samples.push_back(s);
   };
-  if (pending_row) parse_row(*pending_row, lines.line_number());
+  if (pending_row) parse_row(*pending_row, pending_line);
   while (auto raw = lines.next()) {
     const std::string_view line = trim(*raw);
     if (line.empty() || line[0] == '#') continue;
@@ -176,6 +351,12 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name)
   for (const auto& [key, value] : header) table.metadata["astm." + key] = value;
   table.metadata["source_format"] = "astm";
   table.metadata["source_file"] = source_name;
+  if (columns.inferred_phi_s) {
+    table.metadata["columns_inferred"] =
+        "VARS names no phi_s column but the rows carry one more field: read as theta_i, phi_i, "
+        "theta_s, phi_s (the standard order)";
+  }
+  if (!mapping.description.empty()) table.metadata["channel_mapping"] = mapping.description;
   return table;
 }
 

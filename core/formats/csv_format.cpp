@@ -8,6 +8,7 @@
 
 #include "formats/file_bytes.h"
 #include "formats/number_text.h"
+#include "formats/pointer_file.h"
 #include "math/errors.h"
 #include "table/table_grid.h"
 
@@ -65,6 +66,7 @@ double parse_angle(std::string_view field, const char* name, double lower_deg, d
 }  // namespace
 
 BrdfTable read_csv_table(std::string_view data, const std::string& source_name) {
+  reject_pointer_file(data, source_name);
   BrdfTable table;
   LineReader lines(data);
   int channels = 0;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "formats/file_bytes.h"
+#include "formats/pointer_file.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -48,6 +49,7 @@ void directions_from_half_difference(double theta_h, double phi_h, double theta_
 }
 
 BrdfTable read_merl_table(std::string_view data, const std::string& source_name) {
+  reject_pointer_file(data, source_name);
   if (data.size() < 12) {
     throw FormatError(source_name +
                       ": a MERL .binary file starts with a 12-byte header "

@@ -2,6 +2,9 @@
 list(APPEND BRDFMAP_CORE_SOURCES
   formats/number_text.cpp
   formats/file_bytes.cpp
+  formats/pointer_file.cpp
+  formats/channel_mode.cpp
+  formats/spectral_to_rgb.cpp
   formats/table_format.cpp
   formats/csv_format.cpp
   formats/utia_format.cpp

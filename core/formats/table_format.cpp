@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "formats/number_text.h"
+#include "formats/pointer_file.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -43,19 +44,17 @@ bool looks_like_text(std::string_view data) {
 }
 
 /// True when the leading text looks like an ASTM header (a NUM_POINTS or VARS key line
-/// before the first blank line).
+/// before the first data row; blank lines may separate header lines, as instruments write them).
 bool looks_like_astm(std::string_view data) {
   LineReader lines(data.substr(0, std::min<std::size_t>(data.size(), 65536)));
-  bool seen_content = false;
   while (auto line = lines.next()) {
     const std::string_view text = trim(*line);
-    if (text.empty()) {
-      // Leading blank lines are skipped; the first blank line after content ends the header.
-      if (seen_content) return false;
-      continue;
+    if (text.empty() || text[0] == '#') continue;
+    const char c = text[0];
+    // A line that starts like a number is the first data row: the header is over.
+    if (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
+      return false;
     }
-    if (text[0] == '#') continue;
-    seen_content = true;
     const std::size_t end = text.find_first_of(" \t");
     const std::string_view key = text.substr(0, end);
     if (key == "NUM_POINTS" || key == "VARS") return true;
@@ -119,6 +118,7 @@ std::optional<TableFormat> format_from_extension(std::string_view path) {
 
 TableFormat detect_table_format(std::string_view data, const std::string& source_name) {
   if (data.empty()) throw FormatError(source_name + ": empty input (0 bytes), not a BRDF table");
+  reject_pointer_file(data, source_name);
   // Text formats are recognised first, but only when the leading bytes are text: a CSV that
   // happens to be 1,990,656 bytes long is still a CSV, and a float64 array is never all text.
   if (looks_like_text(data)) {

@@ -27,10 +27,11 @@ TableFormat parse_table_format(std::string_view name);
 /// The format implied by a file name's extension (.csv, .json, .bin, .binary, .astm), if any.
 std::optional<TableFormat> format_from_extension(std::string_view path);
 
-/// Recognises a format by content and size, in this order:
+/// Recognises a format by content and size, in this order (a Git LFS pointer is rejected
+/// first with a FormatError saying what it is):
 ///   when the first 512 bytes are text: first non-blank character '{' -> json; a header line
-///   whose key is NUM_POINTS or VARS -> astm; first non-comment line starting with "theta_i"
-///   -> csv; then exactly 1,990,656 bytes -> utia; >= 12 bytes starting with int32 90, 90, 180
+///   whose key is NUM_POINTS or VARS before the first data row -> astm; first non-comment
+///   line starting with "theta_i" -> csv; then exactly 1,990,656 bytes -> utia; >= 12 bytes starting with int32 90, 90, 180
 ///   -> merl; otherwise the extension of `source_name`. Throws FormatError naming
 /// `source_name` and what each format would need when nothing matches.
 TableFormat detect_table_format(std::string_view data, const std::string& source_name);

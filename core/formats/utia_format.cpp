@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "formats/file_bytes.h"
+#include "formats/pointer_file.h"
 #include "math/errors.h"
 #include "table/table_grid.h"
 
@@ -95,6 +96,7 @@ UtiaEncoding parse_utia_encoding(std::string_view name) {
 
 BrdfTable read_utia_table(std::string_view data, const std::string& source_name,
                           UtiaEncoding encoding) {
+  reject_pointer_file(data, source_name);
   if (data.size() != kUtiaFileBytes) {
     throw FormatError(source_name +
                       ": a UTIA .bin file has exactly 1990656 bytes "
