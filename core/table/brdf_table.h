@@ -52,7 +52,8 @@ struct BrdfTable {
   int channel_count = 3;
   std::vector<BrdfSample> samples;
   std::optional<RegularGrid> grid;
-  /// True for tables that only depend on |phi_i - phi_o| (MERL).
+  /// True for tables that only depend on phi_o - phi_i: MERL (by its layout), tables with one
+  /// phi_i (by construction; table/table_isotropy.h) and tables declared isotropic by the user.
   bool isotropic = false;
   /// Free-form provenance: "source_format", "source_file", "encoding", user metadata.
   std::map<std::string, std::string> metadata;

@@ -4,4 +4,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   table/table_grid.cpp
   table/table_interpolator.cpp
   table/table_summary.cpp
+  table/table_isotropy.cpp
 )

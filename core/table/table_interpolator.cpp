@@ -44,6 +44,26 @@ double wrap_fast(double phi) { return phi >= 0.0 && phi < kTwoPi ? phi : wrap_an
 
 }  // namespace
 
+const char* to_string(CornerRule rule) {
+  switch (rule) {
+    case CornerRule::strict:
+      return "strict";
+    case CornerRule::renormalize:
+      return "renormalize";
+    case CornerRule::nearest:
+      return "nearest";
+  }
+  return "unknown";
+}
+
+CornerRule parse_corner_rule(const std::string& text) {
+  if (text == "strict") return CornerRule::strict;
+  if (text == "renormalize") return CornerRule::renormalize;
+  if (text == "nearest") return CornerRule::nearest;
+  throw InvalidArgument("measured interpolation '" + text +
+                        "': expected one of strict, renormalize, nearest");
+}
+
 TableInterpolator::Axis TableInterpolator::make_axis(const std::vector<double>& values,
                                                      bool periodic, const char* name) {
   if (values.empty()) {
@@ -110,6 +130,44 @@ TableInterpolator::TableInterpolator(const BrdfTable& table, const InterpolatorO
   stride_phi_i_ = 3 * grid_.theta_o.size() * grid_.phi_o.size();
   stride_theta_o_ = 3 * grid_.phi_o.size();
   stride_phi_o_ = 3;
+  fill_pole_nodes();
+}
+
+void TableInterpolator::fill_pole_nodes() {
+  const std::size_t n_ti = grid_.theta_i.size(), n_pi = grid_.phi_i.size();
+  const std::size_t n_to = grid_.theta_o.size(), n_po = grid_.phi_o.size();
+  // Mean of the present nodes in one pole group (given by their offsets); the missing ones get it.
+  const auto fill_group = [this](const std::vector<std::size_t>& offsets) {
+    double sum[3] = {0.0, 0.0, 0.0};
+    std::size_t present = 0;
+    for (std::size_t o : offsets) {
+      if (std::isnan(values_[o])) continue;
+      for (std::size_t c = 0; c < 3; ++c) sum[c] += values_[o + c];
+      ++present;
+    }
+    if (present == 0 || present == offsets.size()) return;
+    for (std::size_t o : offsets) {
+      if (!std::isnan(values_[o])) continue;
+      for (std::size_t c = 0; c < 3; ++c) values_[o + c] = sum[c] / static_cast<double>(present);
+    }
+  };
+  std::vector<std::size_t> group;
+  if (grid_.theta_o.front() == 0.0 && n_po > 1) {
+    for (std::size_t a = 0; a < n_ti; ++a)
+      for (std::size_t b = 0; b < n_pi; ++b) {
+        group.clear();
+        for (std::size_t d = 0; d < n_po; ++d) group.push_back(3 * grid_.index(a, b, 0, d));
+        fill_group(group);
+      }
+  }
+  if (grid_.theta_i.front() == 0.0 && n_pi > 1) {
+    for (std::size_t c = 0; c < n_to; ++c)
+      for (std::size_t d = 0; d < n_po; ++d) {
+        group.clear();
+        for (std::size_t b = 0; b < n_pi; ++b) group.push_back(3 * grid_.index(0, b, c, d));
+        fill_group(group);
+      }
+  }
 }
 
 bool TableInterpolator::bracket_theta(const Axis& axis, double theta, Bracket& out) const {
@@ -182,6 +240,11 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
       !std::isfinite(phi_o)) {
     return std::nullopt;
   }
+  if (phi_i_.values.size() == 1) {
+    // Isotropic by construction: rotate the query about the normal onto the measured plane.
+    phi_o = phi_o - phi_i + phi_i_.values.front();
+    phi_i = phi_i_.values.front();
+  }
   Bracket b[4];
   if (!bracket_theta(theta_i_, theta_i, b[0])) return std::nullopt;
   bracket_phi(phi_i_, wrap_fast(phi_i), b[1]);
@@ -209,6 +272,11 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
     }
   }
   double r = 0.0, g = 0.0, bl = 0.0;
+  // For the lenient rules: the weight of the present corners and the heaviest present corner.
+  double present_weight = 0.0;
+  double best_weight = -1.0;
+  const double* best = nullptr;
+  const bool strict = options_.corners == CornerRule::strict;
   for (int i0 = 0; i0 < axes[0].count; ++i0) {
     for (int i1 = 0; i1 < axes[1].count; ++i1) {
       const std::size_t offset01 = axes[0].offset[i0] + axes[1].offset[i1];
@@ -219,12 +287,28 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
         for (int i3 = 0; i3 < axes[3].count; ++i3) {
           const double* node = values_.data() + offset012 + axes[3].offset[i3];
           const double weight = weight012 * axes[3].weight[i3];
+          if (!strict) {
+            if (std::isnan(node[0]) || weight <= 0.0) continue;
+            present_weight += weight;
+            if (weight > best_weight) {
+              best_weight = weight;
+              best = node;
+            }
+          }
           r += weight * node[0];
           g += weight * node[1];
           bl += weight * node[2];
         }
       }
     }
+  }
+  if (options_.corners == CornerRule::nearest) {
+    if (!best) return std::nullopt;
+    return Rgb{best[0], best[1], best[2]};
+  }
+  if (options_.corners == CornerRule::renormalize) {
+    if (!(present_weight > 0.0)) return std::nullopt;
+    return Rgb{r / present_weight, g / present_weight, bl / present_weight};
   }
   // A missing corner with non-zero weight made the sum NaN.
   if (std::isnan(r) || std::isnan(g) || std::isnan(bl)) return std::nullopt;

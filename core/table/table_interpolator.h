@@ -9,9 +9,24 @@
 //   * theta_i or theta_o outside [first, last] grid value (beyond a 1e-9 rad tolerance that
 //     absorbs the rounding of direction -> angle conversions) -- unless clamp_theta_to_edge;
 //   * a direction on or below the horizon (z <= 0), or a non-finite angle;
-//   * any corner that carries a non-zero weight is a missing sample. Corners with weight
-//     exactly zero are ignored, so evaluating at a grid node returns that node's value even
-//     when its neighbours are missing.
+//   * with CornerRule::strict (the default, eq. 22 as written): any corner that carries a
+//     non-zero weight is a missing sample. Corners with weight exactly zero are ignored, so
+//     evaluating at a grid node returns that node's value even when its neighbours are missing.
+//     CornerRule::renormalize instead averages the present corners with their weights divided
+//     by the weight they sum to (no data only when every weighted corner is missing);
+//     CornerRule::nearest takes the present corner of largest weight, without blending. Both
+//     keep a table with scattered dropouts from previewing as a checkerboard of holes.
+//
+// Pole nodes: at theta = 0 every azimuth is the same direction, so a missing node on a theta
+// axis that starts at 0 takes the mean of the measured nodes at that pole (the same node for
+// every phi_o when theta_o = 0, every phi_i when theta_i = 0). Goniometers measure theta_s = 0
+// once (at phi_s = 0); without this the other phi_s nodes there would be holes around the
+// normal.
+//
+// One phi_i (a goniometer's plane of incidence, isotropic by construction): the grid holds
+// only f(theta_i, theta_o, phi_o - phi_i), so a query is rotated about the normal onto the
+// measured plane, evaluating (theta_i, phi_i_table, theta_o, phi_o - phi_i + phi_i_table).
+// With several phi_i the grid itself covers the azimuths and is interpolated as it is.
 // With clamp_theta_to_edge, theta is clamped into [first, last] before interpolating: this is
 // the baseline "holes above the last measured elevation filled from the nearest edge".
 //
@@ -22,6 +37,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "model/brdf_function.h"
@@ -29,10 +45,24 @@
 
 namespace brdfmap {
 
+/// What a missing corner of the interpolation cell does (see the rule above).
+enum class CornerRule {
+  strict,       ///< no data when a weighted corner is missing (the default)
+  renormalize,  ///< blend the present corners, weights renormalised to sum to 1
+  nearest,      ///< the present corner of largest weight
+};
+
+/// "strict", "renormalize", "nearest".
+const char* to_string(CornerRule rule);
+/// Parses the names of to_string; throws InvalidArgument listing them.
+CornerRule parse_corner_rule(const std::string& text);
+
 /// Options of TableInterpolator.
 struct InterpolatorOptions {
   /// Clamp theta_i / theta_o into the grid's measured range instead of returning no data.
   bool clamp_theta_to_edge = false;
+  /// How missing corners are treated.
+  CornerRule corners = CornerRule::strict;
 };
 
 /// The measured table as a BrdfFunction, by multilinear interpolation (eq. 22).
@@ -54,6 +84,8 @@ class TableInterpolator final : public BrdfFunction {
   const RegularGrid& grid() const { return grid_; }
   /// The options given at construction.
   const InterpolatorOptions& options() const { return options_; }
+  /// True when the grid has a single phi_i and queries are rotated onto it.
+  bool single_incidence_azimuth() const { return grid_.phi_i.size() == 1; }
 
  private:
   /// One axis prepared for fast look-up.
@@ -76,6 +108,8 @@ class TableInterpolator final : public BrdfFunction {
   bool bracket_theta(const Axis& axis, double theta, Bracket& out) const;
   /// Brackets a (wrapped) phi value on a periodic axis.
   static void bracket_phi(const Axis& axis, double phi, Bracket& out);
+  /// Fills missing nodes at theta = 0 from the measured nodes at the same pole.
+  void fill_pole_nodes();
 
   RegularGrid grid_;
   InterpolatorOptions options_;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "table/table_isotropy.h"
+
 namespace brdfmap {
 namespace {
 
@@ -19,7 +21,8 @@ TableSummary summarize_table(const BrdfTable& table) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   summary.sample_count = table.samples.size();
   summary.channel_count = table.channel_count;
-  summary.isotropic = table.isotropic;
+  summary.single_phi_i = has_single_incidence_azimuth(table);
+  summary.isotropic = table.isotropic || summary.single_phi_i;
   if (table.grid) {
     summary.gridded = true;
     summary.grid_shape = {table.grid->theta_i.size(), table.grid->phi_i.size(),

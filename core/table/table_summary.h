@@ -26,7 +26,8 @@ struct TableSummary {
   bool gridded = false;
   /// theta_i, phi_i, theta_o, phi_o axis sizes when gridded, zeros otherwise.
   std::array<std::size_t, 4> grid_shape{0, 0, 0, 0};
-  bool isotropic = false;
+  bool isotropic = false;     ///< table.isotropic, or single_phi_i
+  bool single_phi_i = false;  ///< every observed sample has the same phi_i (table_isotropy.h)
   AngleRange theta_i, phi_i, theta_o, phi_o;
   Rgb value_min{0.0, 0.0, 0.0};  ///< per channel; NaN when nothing is observed
   Rgb value_max{0.0, 0.0, 0.0};

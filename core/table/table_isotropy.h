@@ -1,0 +1,19 @@
+// Tables that are isotropic by construction: a goniometer measures in one plane of incidence
+// (a single phi_i), so such a table holds only f(theta_i, theta_o, phi_o - phi_i) and cannot
+// show any dependence on the absolute azimuth.
+#pragma once
+
+#include "table/brdf_table.h"
+
+namespace brdfmap {
+
+/// True when the table has observed samples and all of them share one phi_i (within 1e-9 rad,
+/// modulo 2 pi). A gridded table qualifies when its phi_i axis has a single value.
+bool has_single_incidence_azimuth(const BrdfTable& table);
+
+/// Sets table.isotropic when the table is isotropic by construction (one phi_i) or when
+/// `declared` (the caller knows the material is isotropic). Never clears the flag (MERL tables
+/// are isotropic by their half/difference layout).
+void mark_isotropy(BrdfTable& table, bool declared);
+
+}  // namespace brdfmap
