@@ -382,13 +382,20 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             estimates[i] = sum;
           }
           const bool one_azimuth = !incidence_azimuths.empty() && single_incidence_azimuth(incidence_azimuths);
-          const bool try_anisotropic = opt.isotropy != Isotropy::isotropic;
+          // A table isotropic by construction (one phi_i, MERL, or declared) cannot tell an
+          // ellipse from a circle, so `auto` takes the circle instead of guessing.
+          const bool by_construction =
+              opt.isotropy == Isotropy::automatic && (table.isotropic || one_azimuth);
+          const bool try_anisotropic = opt.isotropy != Isotropy::isotropic && !by_construction;
           const LobeAxes axes = estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic);
           LobeAxes chosen = axes;
           const double ratio = std::max(axes.alpha_x, axes.alpha_y) / std::min(axes.alpha_x, axes.alpha_y);
           std::ostringstream why;
           if (opt.isotropy == Isotropy::isotropic) {
             why << "isotropic: requested";
+          } else if (by_construction) {
+            why << "isotropic: the table is isotropic by construction ("
+                << (one_azimuth ? "one phi_i" : "flagged isotropic") << ")";
           } else if (opt.isotropy == Isotropy::anisotropic) {
             why << "anisotropic: requested";
           } else if (ratio > kIsotropicRatio &&
