@@ -4,17 +4,18 @@
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/table_read_options.h"
 #include "json/table_io.h"
 
 namespace brdfmap::cli {
 namespace {
 
-const std::vector<OptionSpec> kConvertOptions = {
+const std::vector<OptionSpec> kConvertOptions = with_table_read_options({
     {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
     {"to", "NAME", "output format: csv, json, utia, astm (default: from OUT's extension)"},
     {"encoding", "NAME", "UTIA input value encoding: linear (default), srgb, utia_scaled"},
     {"out-encoding", "NAME", "UTIA output value encoding: linear (default), srgb, utia_scaled"},
-};
+});
 
 }  // namespace
 
@@ -23,7 +24,7 @@ int cmd_convert(const Args& args) {
   if (parsed.help) {
     std::cout << format_help(
         "brdfmap convert IN OUT [--format NAME] [--to NAME] [--encoding NAME] [--out-encoding "
-        "NAME]",
+        "NAME] [--channels MODE] [--isotropic]",
         "Reads IN (format detected by content, or --format) and writes OUT (format from --to or "
         "OUT's extension .csv .json .bin .astm). UTIA output needs a table on the UTIA grid; "
         "ASTM output leaves missing samples out; merl is read only.",
@@ -38,6 +39,7 @@ int cmd_convert(const Args& args) {
   if (parsed.has("format")) read_options.format = parse_table_format(parsed.get("format"));
   if (parsed.has("encoding"))
     read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  apply_table_read_options(parsed, read_options);
   WriteOptions write_options;
   if (parsed.has("out-encoding")) {
     write_options.utia_encoding = parse_utia_encoding(parsed.get("out-encoding"));

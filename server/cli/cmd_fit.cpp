@@ -7,6 +7,7 @@
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/table_read_options.h"
 #include "fit/fitter.h"
 #include "json/fit_json.h"
 #include "json/table_io.h"
@@ -37,7 +38,7 @@ const std::map<std::string, std::string>& option_keys() {
 }
 
 std::vector<OptionSpec> fit_option_specs() {
-  return {
+  return with_table_read_options({
       {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
       {"out", "DIR", "output directory for fit.json (default: .)"},
@@ -62,7 +63,7 @@ std::vector<OptionSpec> fit_option_specs() {
       {"max-inner", "N", "inner EM iteration cap (default: preset)"},
       {"tolerance", "T", "outer relative-change tolerance (default: preset)"},
       {"quiet", "", "no progress line on stderr"},
-  };
+  });
 }
 
 /// Percent of a share in [0, 1], for the summary.
@@ -175,6 +176,7 @@ int cmd_fit(const Args& args) {
   ReadOptions read;
   if (parsed.has("format")) read.format = parse_table_format(parsed.get("format"));
   if (parsed.has("encoding")) read.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  apply_table_read_options(parsed, read);
   const BrdfTable table = read_table_file(parsed.positional[0], read);
 
   const std::filesystem::path dir = parsed.get("out", ".");

@@ -4,6 +4,7 @@
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/table_read_options.h"
 #include "json/table_io.h"
 #include "math/conventions.h"
 #include "table/table_summary.h"
@@ -11,10 +12,10 @@
 namespace brdfmap::cli {
 namespace {
 
-const std::vector<OptionSpec> kInfoOptions = {
+const std::vector<OptionSpec> kInfoOptions = with_table_read_options({
     {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
     {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
-};
+});
 
 std::string number(double value) {
   std::ostringstream out;
@@ -32,10 +33,13 @@ std::string degrees(const AngleRange& range) {
 int cmd_info(const Args& args) {
   const ParsedArgs parsed = parse_args(args, kInfoOptions);
   if (parsed.help) {
-    std::cout << format_help("brdfmap info FILE [--format NAME] [--encoding NAME]",
+    std::cout << format_help("brdfmap info FILE [--format NAME] [--encoding NAME] "
+                             "[--channels MODE] [--isotropic]",
                              "Reads a BRDF table and prints its format, sample count, layout, the "
                              "angular domain covered by observed samples (degrees), the missing "
-                             "fraction, per-channel value ranges, negatives and NaN counts.",
+                             "fraction, per-channel value ranges, negatives and NaN counts, "
+                             "whether the table is isotropic and why, and how its value columns "
+                             "became channels.",
                              kInfoOptions);
     return kExitOk;
   }
@@ -47,6 +51,7 @@ int cmd_info(const Args& args) {
   ReadOptions options;
   if (parsed.has("format")) options.format = parse_table_format(parsed.get("format"));
   if (parsed.has("encoding")) options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  apply_table_read_options(parsed, options);
   const BrdfTable table = read_table_file(path, options);
   const TableSummary s = summarize_table(table);
 
@@ -69,7 +74,19 @@ int cmd_info(const Args& args) {
   } else {
     out << "layout: scattered\n";
   }
-  out << "isotropic: " << (s.isotropic ? "yes" : "no") << "\n";
+  out << "isotropic: ";
+  if (s.single_phi_i) {
+    out << "yes (one phi_i)\n";
+  } else if (options.isotropic) {
+    out << "yes (declared with --isotropic)\n";
+  } else if (s.isotropic) {
+    out << "yes (" << (meta("source_format") == "merl" ? "MERL half/difference layout" : "flagged")
+        << ")\n";
+  } else {
+    out << "no\n";
+  }
+  if (!meta("channel_mapping").empty()) out << "channel mapping: " << meta("channel_mapping") << "\n";
+  if (!meta("columns_inferred").empty()) out << "columns inferred: " << meta("columns_inferred") << "\n";
   if (s.observed_count > 0) {
     out << "theta_i range (deg): " << degrees(s.theta_i) << "\n";
     out << "phi_i range (deg): " << degrees(s.phi_i) << "\n";
@@ -92,7 +109,8 @@ int cmd_info(const Args& args) {
     out << "negative values in source: " << meta("negative_count") << "\n";
   for (const auto& [key, value] : table.metadata) {
     if (key == "source_format" || key == "source_file" || key == "encoding" ||
-        key == "source_nan_count" || key == "negative_count") {
+        key == "source_nan_count" || key == "negative_count" || key == "channel_mapping" ||
+        key == "columns_inferred") {
       continue;
     }
     out << "metadata " << key << ": " << value << "\n";

@@ -8,6 +8,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/render_inputs.h"
+#include "cli/table_read_options.h"
 #include "image/image_io.h"
 #include "image/plots.h"
 #include "model/fitted_brdf.h"
@@ -18,7 +19,7 @@
 namespace brdfmap::cli {
 namespace {
 
-const std::vector<OptionSpec> kPlotOptions = {
+const std::vector<OptionSpec> kPlotOptions = with_table_read_options({
     {"out", "DIR", "output directory, created if missing (default plots); -o is the same"},
     {"theta-bins", "N", "theta_h cells of the plot grid on [0, 90] degrees (default 45)"},
     {"phi-bins", "N", "phi_h cells of the plot grid on [0, 360) degrees (default 90)"},
@@ -32,7 +33,7 @@ const std::vector<OptionSpec> kPlotOptions = {
     {"exposure", "EV", "compare.png: exposure in stops (default 0)"},
     {"threads", "N", "compare.png: render threads, 0 = all cores (default 0)"},
     {"encoding", "NAME", "UTIA table value encoding: linear (default), srgb, utia_scaled"},
-};
+});
 
 constexpr double kRadiance = 3.14159265358979323846;
 
@@ -102,6 +103,7 @@ int cmd_plot(const Args& raw_args) {
   ReadOptions read_options;
   if (parsed.has("encoding"))
     read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  apply_table_read_options(parsed, read_options);
 
   const ModelSource model = read_model_source(parsed.positional[0], read_options);
   if (!model.fit) {

@@ -9,6 +9,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/render_inputs.h"
+#include "cli/table_read_options.h"
 #include "image/image_io.h"
 #include "model/fitted_brdf.h"
 #include "render/environment_lights.h"
@@ -18,7 +19,7 @@
 namespace brdfmap::cli {
 namespace {
 
-const std::vector<OptionSpec> kRenderOptions = {
+const std::vector<OptionSpec> kRenderOptions = with_table_read_options({
     {"light", "THETA,PHI[,R,G,B]",
      "directional light: scene angles in degrees (theta from the view axis, phi from +x "
      "towards +y) and radiance (default 3.14159,3.14159,3.14159); default: one light at 0,0",
@@ -32,9 +33,13 @@ const std::vector<OptionSpec> kRenderOptions = {
     {"threads", "N", "render threads, 0 = all cores (default 0)"},
     {"shadowing", "MODE", "FIT: g(k) from the 'table' (default) or by 'direct' quadrature"},
     {"clamp-theta", "", "TABLE: clamp theta to the measured range instead of leaving holes"},
+    {"measured-interp", "RULE",
+     "TABLE: missing grid corners: strict (default; a hole wherever a weighted corner is "
+     "missing), renormalize (blend the corners that exist), nearest (the heaviest corner that "
+     "exists)"},
     {"encoding", "NAME", "UTIA table value encoding: linear (default), srgb, utia_scaled"},
     {"out", "FILE", "output image, .png or .exr (default render.png); -o is the same"},
-};
+});
 
 constexpr double kDefaultRadiance = 3.14159265358979323846;
 
@@ -50,7 +55,9 @@ int cmd_render(const Args& raw_args) {
         "Renders a unit sphere seen orthographically along -z under directional lights. A "
         "fit.json renders the fitted model; a gridded table renders by multilinear "
         "interpolation, and pixels where it has no data are holes (PNG: magenta/black "
-        "checkerboard; EXR: channel 'hole').",
+        "checkerboard; EXR: channel 'hole'). A table with one phi_i is rotated onto its plane "
+        "of incidence (isotropic by construction); --measured-interp fills holes left by "
+        "missing grid corners.",
         kRenderOptions);
     return kExitOk;
   }
@@ -98,10 +105,14 @@ int cmd_render(const Args& raw_args) {
   ReadOptions read_options;
   if (parsed.has("encoding"))
     read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
+  apply_table_read_options(parsed, read_options);
   const ModelSource source = read_model_source(parsed.positional[0], read_options);
   std::unique_ptr<BrdfFunction> brdf;
   if (source.fit) {
     if (parsed.has("clamp-theta")) throw UsageError("--clamp-theta applies to a TABLE only");
+    if (parsed.has("measured-interp")) {
+      throw UsageError("--measured-interp applies to a TABLE only");
+    }
     brdf = std::make_unique<FittedBrdf>(source.fit->parameters, shadowing == "direct"
                                                                     ? ShadowingEvaluation::direct
                                                                     : ShadowingEvaluation::table);
@@ -109,6 +120,9 @@ int cmd_render(const Args& raw_args) {
     if (parsed.has("shadowing")) throw UsageError("--shadowing applies to a FIT.json only");
     InterpolatorOptions interpolator;
     interpolator.clamp_theta_to_edge = parsed.has("clamp-theta");
+    if (parsed.has("measured-interp")) {
+      interpolator.corners = parse_corner_rule(parsed.get("measured-interp"));
+    }
     brdf = std::make_unique<TableInterpolator>(*source.table, interpolator);
   }
 

@@ -5,15 +5,22 @@
 #include "formats/csv_format.h"
 #include "formats/file_bytes.h"
 #include "formats/merl_format.h"
+#include "formats/pointer_file.h"
 #include "json/table_json.h"
 #include "math/errors.h"
+#include "table/table_isotropy.h"
 
 namespace brdfmap {
 
-BrdfTable read_table(std::string_view data, const std::string& source_name,
-                     const ReadOptions& options) {
-  const TableFormat format =
-      options.format ? *options.format : detect_table_format(data, source_name);
+namespace {
+
+BrdfTable read_in_format(std::string_view data, const std::string& source_name,
+                         TableFormat format, const ReadOptions& options) {
+  if (options.channels == ChannelMode::spectral && format != TableFormat::astm) {
+    throw InvalidArgument("channel mode spectral applies to ASTM files (their VARS line names "
+                          "the value columns by wavelength); " + source_name + " is " +
+                          to_string(format));
+  }
   switch (format) {
     case TableFormat::csv:
       return read_csv_table(data, source_name);
@@ -24,9 +31,23 @@ BrdfTable read_table(std::string_view data, const std::string& source_name,
     case TableFormat::merl:
       return read_merl_table(data, source_name);
     case TableFormat::astm:
-      return read_astm_table(data, source_name);
+      return read_astm_table(data, source_name, options.channels);
   }
   throw InvalidArgument("read_table: unknown table format");
+}
+
+}  // namespace
+
+BrdfTable read_table(std::string_view data, const std::string& source_name,
+                     const ReadOptions& options) {
+  // Why here as well as in the readers: a pointer given with --format json or detected by
+  // extension should be named as such by every path.
+  reject_pointer_file(data, source_name);
+  const TableFormat format =
+      options.format ? *options.format : detect_table_format(data, source_name);
+  BrdfTable table = read_in_format(data, source_name, format, options);
+  mark_isotropy(table, options.isotropic);
+  return table;
 }
 
 BrdfTable read_table_file(const std::string& path, const ReadOptions& options) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "formats/channel_mode.h"
 #include "formats/table_format.h"
 #include "formats/utia_format.h"
 #include "table/brdf_table.h"
@@ -19,6 +20,12 @@ struct ReadOptions {
   std::optional<TableFormat> format;
   /// Value encoding of UTIA files (ignored by the other formats). Default linear.
   UtiaEncoding utia_encoding = UtiaEncoding::linear;
+  /// How value columns become channels (formats/channel_mode.h). Only ASTM files name their
+  /// value columns; `spectral` on any other format is an InvalidArgument, `as-is` a no-op.
+  ChannelMode channels = ChannelMode::automatic;
+  /// The caller knows the material is isotropic: sets BrdfTable::isotropic. Tables with one
+  /// phi_i get the flag either way (table/table_isotropy.h).
+  bool isotropic = false;
 };
 
 /// How write_table encodes its output.
@@ -28,7 +35,7 @@ struct WriteOptions {
 };
 
 /// Parses a table held in memory. `source_name` (a path or "<upload>") names the input in
-/// error messages. Throws FormatError for malformed input.
+/// error messages. Throws FormatError for malformed input (a Git LFS pointer says so).
 BrdfTable read_table(std::string_view data, const std::string& source_name,
                      const ReadOptions& options = {});
 
