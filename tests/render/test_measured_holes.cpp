@@ -9,6 +9,7 @@
 #include "render/sphere_renderer.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
+#include "table/table_grid.h"
 #include "table/table_interpolator.h"
 
 using namespace brdfmap;
@@ -97,4 +98,59 @@ TEST_CASE("Reconstructed render of a fit to the holey table has no holes") {
       REQUIRE(fitted_image.rgb[i] >= 0.0f);
     }
   }
+}
+
+TEST_CASE("A table with 10% dropout previews without holes under renormalize and nearest") {
+  const AnisotropicWard truth(material());
+  MissingMask mask;
+  mask.dropout_fraction = 0.1;
+  const BrdfTable table = sample_table(truth, SynthGrid::regular(15.0, 90.0, 15.0), mask, {}, 3);
+  RenderOptions options;
+  options.size = 64;
+  options.threads = 2;
+  const DirectionalLight light = directional_light_from_degrees(20.0, 30.0);
+  const RenderImage strict = render_sphere(TableInterpolator(table), {light}, options);
+  INFO("strict: " << strict.hole_pixels << " holes of " << strict.covered_pixels);
+  // Most cells have at least one of their 16 corners missing.
+  CHECK(strict.hole_pixels > strict.covered_pixels / 2);
+  for (const CornerRule rule : {CornerRule::renormalize, CornerRule::nearest}) {
+    InterpolatorOptions lenient;
+    lenient.corners = rule;
+    const RenderImage image = render_sphere(TableInterpolator(table, lenient), {light}, options);
+    INFO(to_string(rule) << ": " << image.hole_pixels << " holes");
+    CHECK(image.hole_pixels == 0);
+    CHECK(image.covered_pixels == strict.covered_pixels);
+  }
+}
+
+TEST_CASE("A goniometer table (one phi_i) previews like the isotropic material it samples") {
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.25;
+  p.rho_d = {0.1, 0.1, 0.1};
+  p.r0 = {0.5, 0.5, 0.5};
+  const AnisotropicGgx truth(p);
+  BrdfTable table = sample_table(
+      truth, SynthGrid::instrument({0, 10, 20, 30, 40, 50, 60, 70, 80, 90}, {180}, 2.0, 5.0));
+  REQUIRE(grid_if_regular(table));
+  REQUIRE(table.grid->phi_i.size() == 1);
+  const TableInterpolator measured(table);
+  RenderOptions options;
+  options.size = 48;
+  options.threads = 2;
+  const DirectionalLight light = directional_light_from_degrees(30.0, 0.0);
+  const RenderImage image = render_sphere(measured, {light}, options);
+  const RenderImage reference = render_sphere(truth, {light}, options);
+  // Compare the brightest pixel (the highlight) and the mean over the pixels both cover.
+  double peak = 0.0, peak_reference = 0.0, sum = 0.0, sum_reference = 0.0;
+  for (std::size_t i = 0; i < image.on_sphere.size(); ++i) {
+    if (!image.on_sphere[i] || image.hole[i]) continue;
+    const double g = image.rgb[3 * i + 1], g_reference = reference.rgb[3 * i + 1];
+    peak = std::max(peak, g);
+    peak_reference = std::max(peak_reference, g_reference);
+    sum += g;
+    sum_reference += g_reference;
+  }
+  CHECK(image.hole_pixels < image.covered_pixels / 50);
+  CHECK(peak == Approx(peak_reference).epsilon(0.15));
+  CHECK(sum == Approx(sum_reference).epsilon(0.05));
 }

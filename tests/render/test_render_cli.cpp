@@ -188,3 +188,36 @@ TEST_CASE("brdfmap render and plot: exit codes") {
   std::ofstream(dir / "broken.json") << "{\"schema\": \"brdfmap.fit/1\", \"parameters\": 3}";
   CHECK(run("render " + (dir / "broken.json").string()).exit_code == 3);
 }
+
+TEST_CASE("brdfmap render: the Mini-Diff V2 red paint renders red, with its highlight") {
+  const auto dir = scratch("instrument");
+  const std::string file = BRDFMAP_TEST_DATA_DIR "/table/minidiff_red.astm";
+  const std::string spectral = (dir / "spectral.exr").string();
+  const std::string as_is = (dir / "as_is.exr").string();
+  // The light near the view axis: every lit pixel's incidence is within the measured 0-60 deg.
+  REQUIRE(run("render " + file + " --light 10,0 --size 64 -o " + spectral).exit_code == 0);
+  REQUIRE(run("render " + file + " --light 10,0 --size 64 --channels as-is -o " + as_is)
+              .exit_code == 0);
+  const Image red = read_image(spectral);
+  const Image blue = read_image(as_is);
+  REQUIRE(red.channels == 5);
+  double sum[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  float peak = 0.0f;
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i + 4 < red.pixels.size(); i += 5) {
+    if (red.pixels[i + 4] != 0.0f || red.pixels[i + 3] == 0.0f) continue;  // hole / off-sphere
+    for (int c = 0; c < 3; ++c) {
+      sum[0][c] += red.pixels[i + static_cast<std::size_t>(c)];
+      sum[1][c] += blue.pixels[i + static_cast<std::size_t>(c)];
+    }
+    peak = std::max(peak, red.pixels[i + 1]);
+    ++lit;
+  }
+  REQUIRE(lit > 1000);
+  INFO("spectral R " << sum[0][0] << " B " << sum[0][2] << "; as-is R " << sum[1][0] << " B "
+                     << sum[1][2]);
+  CHECK(sum[0][0] > 1.5 * sum[0][2]);  // 630 nm -> R: the paint is red
+  CHECK(sum[1][2] > 1.5 * sum[1][0]);  // the columns taken in file order make it blue
+  // The gloss lobe shows (one phi_i rotated onto every pixel's plane of incidence).
+  CHECK(peak > 3.0 * sum[0][1] / static_cast<double>(lit));
+}

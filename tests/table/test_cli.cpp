@@ -152,3 +152,73 @@ TEST_CASE("brdfmap convert round-trips CSV -> JSON -> CSV and refuses a non-UTIA
   CHECK_THAT(refused.output, Catch::Contains("5x12x5x12"));
   CHECK(run("convert " + csv + " " + (dir / "noext").string() + " --to astm").exit_code == 0);
 }
+
+TEST_CASE("info convert fit and render work on the Mini-Diff V2 layout file") {
+  const Scratch dir("instrument");
+  const std::string file = kData + "minidiff_red.astm";
+  const Run info = run("info " + file);
+  INFO(info.output);
+  REQUIRE(info.exit_code == 0);
+  CHECK_THAT(info.output, Catch::Contains("format: astm\n"));
+  CHECK_THAT(info.output, Catch::Contains("isotropic: yes (one phi_i)\n"));
+  CHECK_THAT(info.output, Catch::Contains("layout: grid 4 x 1 x 7 x 12"));
+  CHECK_THAT(info.output, Catch::Contains("columns inferred: VARS names no phi_s"));
+  CHECK_THAT(info.output, Catch::Contains("channel mapping: spectral: 465nm,525nm,630nm"));
+  CHECK_THAT(info.output, Catch::Contains("metadata astm.SYSTEM_NAME: Mini-Diff V2\n"));
+  const Run as_is = run("info " + file + " --channels as-is");
+  CHECK(as_is.exit_code == 0);
+  CHECK_THAT(as_is.output, Catch::Contains("channel mapping: as-is"));
+
+  const std::string csv = (dir / "red.csv").string();
+  REQUIRE(run("convert " + file + " " + csv).exit_code == 0);
+  const Run back = run("info " + csv);
+  CHECK(back.exit_code == 0);
+  CHECK_THAT(back.output, Catch::Contains("isotropic: yes (one phi_i)\n"));
+
+  const Run fit = run("fit " + file + " --quality draft --quiet --out " + (dir / "fit").string());
+  INFO(fit.output);
+  CHECK(fit.exit_code == 0);
+  CHECK_THAT(fit.output, Catch::Contains("isotropy    isotropic: the table is isotropic by "
+                                         "construction (one phi_i)"));
+  CHECK(std::filesystem::exists(dir / "fit" / "fit.json"));
+
+  // Lit pixels near the limb see the light beyond the measured theta_i = 60 deg: clamp them.
+  const Run render = run("render " + file + " --light 10,0 --size 48 --clamp-theta "
+                         "--measured-interp renormalize -o " + (dir / "r.png").string());
+  INFO(render.output);
+  CHECK(render.exit_code == 0);
+  CHECK_THAT(render.output, Catch::Contains(" 0 hole pixels"));
+}
+
+TEST_CASE("the new table options reject bad values and non-data files") {
+  const Scratch dir("instrument_bad");
+  const Run channels = run("info " + kData + "minidiff_red.astm --channels rgb");
+  CHECK(channels.exit_code == 3);
+  CHECK_THAT(channels.output, Catch::Contains("auto, spectral, as-is"));
+  const Run spectral_csv = run("info " + kData + "tiny.csv --channels spectral");
+  CHECK(spectral_csv.exit_code == 3);
+  CHECK_THAT(spectral_csv.output, Catch::Contains("spectral applies to ASTM"));
+  const Run rgb_spectral = run("info " + kData + "tiny.astm --channels spectral");
+  CHECK(rgb_spectral.exit_code == 3);
+  CHECK_THAT(rgb_spectral.output, Catch::Contains("line 6") && Catch::Contains("'R'"));
+  const Run interp = run("render " + kData + "minidiff_red.astm --measured-interp cubic -o " +
+                         (dir / "x.png").string());
+  CHECK(interp.exit_code == 3);
+  CHECK_THAT(interp.output, Catch::Contains("strict, renormalize, nearest"));
+  const Run declared = run("info " + kData + "tiny.csv --isotropic");
+  CHECK(declared.exit_code == 0);
+  CHECK_THAT(declared.output, Catch::Contains("isotropic: yes (declared with --isotropic)\n"));
+  CHECK_THAT(run("info " + kData + "tiny.csv").output, Catch::Contains("isotropic: no\n"));
+
+  const std::string pointer = (dir / "gold-metallic-paint.binary").string();
+  brdfmap::write_file_bytes(pointer,
+                            "version https://git-lfs.github.com/spec/v1\n"
+                            "oid sha256:0f6c0e3b5a4d8f1e2b7c9a3d5e6f708192a3b4c5d6e7f8091a2b3c4d5e6f7081\n"
+                            "size 34992012\n");
+  for (const char* format : {"", " --format merl", " --format utia"}) {
+    const Run lfs = run("info " + pointer + format);
+    INFO(format);
+    CHECK(lfs.exit_code == 3);
+    CHECK_THAT(lfs.output, Catch::Contains("Git LFS pointer") && Catch::Contains("34992012"));
+  }
+}

@@ -341,9 +341,13 @@ TEST_CASE("the ASTM reader rejects each class of bad input with a precise messag
                     Contains("line 1") && Contains("positive integer"));
   CHECK_THROWS_WITH(
       read_astm_table("NUM_POINTS 1\nVARS a,b,c,d,e,f,g,h\n\n1,1,1,1,1,1,1,1\n", "d.astm"),
-      Contains("4 value columns") && Contains("1 (one channel) or 3"));
+      Contains("4 value columns") && Contains("1 (one channel), 3"));
+  // The first data row decides the column count against VARS; later rows against that.
   CHECK_THROWS_WITH(read_astm_table(head + "0.1,0.2,0.3,0.4,1,2\n" + row, "d.astm"),
-                    Contains("line 4") && Contains("expected 7") && Contains("got 6"));
+                    Contains("line 2") && Contains("names 7 columns") && Contains("line 4") &&
+                        Contains("has 6 fields"));
+  CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,0.2,0.3,0.4,1,2\n", "d.astm"),
+                    Contains("line 5") && Contains("expected 7") && Contains("got 6"));
   CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,0.2,x,0.4,1,2,3\n", "d.astm"),
                     Contains("line 5") && Contains("theta_s") && Contains("'x'"));
   CHECK_THROWS_WITH(read_astm_table(head + row + "0.1,0.2,1.6,0.4,1,2,3\n", "d.astm"),

@@ -2,10 +2,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "math/errors.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
+#include "table/table_grid.h"
 #include "table/table_interpolator.h"
 
 using namespace brdfmap;
@@ -147,4 +149,151 @@ TEST_CASE("the interpolator reproduces grid nodes and refuses scattered tables")
   BrdfTable scattered = table;
   scattered.grid.reset();
   CHECK_THROWS_AS(TableInterpolator(scattered), InvalidArgument);
+}
+
+namespace {
+
+/// An isotropic GGX (alpha_x = alpha_y) on a goniometer layout: one phi_i = 180 deg, theta_o = 0
+/// only at phi_o = 0, gridded (the other theta_o = 0 nodes are missing).
+BrdfTable goniometer_table(const BrdfFunction& truth, double theta_step, double phi_step) {
+  BrdfTable table =
+      sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, theta_step, phi_step));
+  REQUIRE(grid_if_regular(table));
+  return table;
+}
+
+GgxParameters isotropic_gloss() {
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.3;
+  p.rho_d = {0.2, 0.2, 0.2};
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("a table with one phi_i is evaluated by rotating the query onto its plane") {
+  const AnisotropicGgx truth(isotropic_gloss());
+  const BrdfTable table = goniometer_table(truth, 2.0, 5.0);
+  REQUIRE(table.grid->phi_i.size() == 1);
+  const TableInterpolator interpolator(table);
+  CHECK(interpolator.single_incidence_azimuth());
+  // Incidence at the measured theta_i (20 deg) but any azimuth: the value must follow the
+  // isotropic truth, which only depends on phi_o - phi_i.
+  std::size_t compared = 0;
+  for (double phi_i_deg : {0.0, 37.0, 90.0, 180.0, 301.0}) {
+    for (double theta_o_deg : {10.0, 20.0, 35.0}) {
+      for (double delta_deg : {0.0, 30.0, 180.0, 250.0}) {
+        const Vec3 k1 = direction_from_spherical(degrees_to_radians(20.0), degrees_to_radians(phi_i_deg));
+        const Vec3 k2 = direction_from_spherical(degrees_to_radians(theta_o_deg),
+                                                 degrees_to_radians(phi_i_deg + delta_deg));
+        const auto value = interpolator.evaluate(k1, k2);
+        const auto expected = truth.evaluate(k1, k2);
+        REQUIRE(value);
+        REQUIRE(expected);
+        // Interpolation error of a 2 x 5 deg grid on a lobe of alpha 0.3: a few percent.
+        CHECK((*value)[0] == Approx((*expected)[0]).epsilon(0.05));
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared == 60);
+}
+
+TEST_CASE("missing pole nodes at theta_o = 0 are filled from the measured one") {
+  const AnisotropicGgx truth(isotropic_gloss());
+  const BrdfTable table = goniometer_table(truth, 10.0, 30.0);
+  REQUIRE(table.missing_count() > 0);  // theta_o = 0 is measured at phi_o = 0 only
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) REQUIRE(s.theta_o == 0.0);
+  }
+  const TableInterpolator interpolator(table);
+  // Near the normal, between azimuth nodes: every corner at theta_o = 0 is the same direction.
+  const double pi_table = table.grid->phi_i.front();
+  const auto near_normal = interpolator.evaluate_angles(degrees_to_radians(40.0), pi_table,
+                                                        degrees_to_radians(3.0),
+                                                        degrees_to_radians(75.0));
+  REQUIRE(near_normal);
+  const auto at_normal =
+      interpolator.evaluate_angles(degrees_to_radians(40.0), pi_table, 0.0, degrees_to_radians(200.0));
+  REQUIRE(at_normal);
+  const auto measured = truth.evaluate(direction_from_spherical(degrees_to_radians(40.0), pi_table),
+                                       Vec3{0.0, 0.0, 1.0});
+  CHECK((*at_normal)[0] == Approx((*measured)[0]).epsilon(1e-12));
+}
+
+TEST_CASE("renormalize and nearest survive dropout where strict leaves holes") {
+  const Lambert lambert({0.3, 0.3, 0.3});
+  MissingMask mask;
+  mask.dropout_fraction = 0.1;
+  const BrdfTable table = sample_table(lambert, SynthGrid::regular(15.0, 75.0, 15.0), mask, {}, 7);
+  REQUIRE(table.missing_count() > table.size() / 20);
+  InterpolatorOptions renormalize, nearest;
+  renormalize.corners = CornerRule::renormalize;
+  nearest.corners = CornerRule::nearest;
+  const TableInterpolator strict_interp(table);
+  const TableInterpolator renormalize_interp(table, renormalize);
+  const TableInterpolator nearest_interp(table, nearest);
+  std::size_t queries = 0, strict_holes = 0, lenient_holes = 0;
+  for (double ti = 1.0; ti < 75.0; ti += 7.3) {
+    for (double pi = 3.0; pi < 360.0; pi += 41.0) {
+      for (double to = 2.0; to < 75.0; to += 9.1) {
+        for (double po = 5.0; po < 360.0; po += 37.0) {
+          const double a[4] = {degrees_to_radians(ti), degrees_to_radians(pi),
+                               degrees_to_radians(to), degrees_to_radians(po)};
+          ++queries;
+          if (!strict_interp.evaluate_angles(a[0], a[1], a[2], a[3])) ++strict_holes;
+          const auto r = renormalize_interp.evaluate_angles(a[0], a[1], a[2], a[3]);
+          const auto n = nearest_interp.evaluate_angles(a[0], a[1], a[2], a[3]);
+          REQUIRE(static_cast<bool>(r) == static_cast<bool>(n));
+          if (!r) {
+            ++lenient_holes;
+            continue;
+          }
+          // A constant table stays constant under any convex blend of its present corners.
+          CHECK((*r)[0] == Approx(0.3 / kPi).epsilon(1e-12));
+          CHECK((*n)[1] == Approx(0.3 / kPi).epsilon(1e-12));
+        }
+      }
+    }
+  }
+  INFO(queries << " queries, strict holes " << strict_holes << ", lenient " << lenient_holes);
+  // 16 corners at 10% dropout: most cells have a missing corner, almost none have all 16.
+  CHECK(strict_holes > queries / 2);
+  CHECK(lenient_holes == 0);
+  CHECK(parse_corner_rule("renormalize") == CornerRule::renormalize);
+  CHECK(std::string(to_string(CornerRule::nearest)) == "nearest");
+  CHECK_THROWS_AS(parse_corner_rule("linear"), InvalidArgument);
+}
+
+TEST_CASE("renormalize blends the present corners with their relative weights") {
+  // Two nodes along phi_o, one of the four theta_o neighbours missing: a query between them
+  // renormalises over the present ones, so linear data stays linear where both ends exist.
+  RegularGrid grid;
+  grid.theta_i = {0.5};
+  grid.phi_i = {0.0};
+  grid.theta_o = {0.2, 0.6};
+  grid.phi_o = {0.0, kPi};
+  BrdfTable table;
+  for (double c : grid.theta_o)
+    for (double d : grid.phi_o) {
+      BrdfSample s;
+      s.theta_i = 0.5;
+      s.theta_o = c;
+      s.phi_o = d;
+      s.value = {c + d, c + d, c + d};
+      table.samples.push_back(s);
+    }
+  table.samples[3].missing = true;  // theta_o 0.6, phi_o pi
+  table.samples[3].value = {NAN, NAN, NAN};
+  table.grid = grid;
+  InterpolatorOptions options;
+  options.corners = CornerRule::renormalize;
+  const TableInterpolator interpolator(table, options);
+  // Weights: theta_o 0.2 -> 0.75, 0.6 -> 0.25; phi_o 0 -> 0.5, pi -> 0.5. Present: (0.2, 0),
+  // (0.2, pi), (0.6, 0) with weights 0.375, 0.375, 0.125.
+  const auto value = interpolator.evaluate_angles(0.5, 0.0, 0.3, kPi / 2.0);
+  REQUIRE(value);
+  const double expected = (0.375 * 0.2 + 0.375 * (0.2 + kPi) + 0.125 * 0.6) / 0.875;
+  CHECK((*value)[0] == Approx(expected).epsilon(1e-12));
+  CHECK_FALSE(TableInterpolator(table).evaluate_angles(0.5, 0.0, 0.3, kPi / 2.0));
 }
