@@ -58,7 +58,7 @@ std::optional<double> wavelength_from_column_name(std::string_view name) {
 std::array<double, 3> cie1931_xyz(double nm) {
   // Wyman, Sloan and Shirley, "Simple Analytic Approximations to the CIE XYZ Color Matching
   // Functions", JCGT 2(2), 2013: the multi-lobe piecewise Gaussian fit of the 1931 2-degree
-  // observer (their equations 2-4).
+  // observer.
   const double x = 1.056 * lobe(nm, 599.8, 37.9, 31.0) + 0.362 * lobe(nm, 442.0, 16.0, 26.7) -
                    0.065 * lobe(nm, 501.1, 20.4, 26.2);
   const double y = 0.821 * lobe(nm, 568.8, 46.9, 40.5) + 0.286 * lobe(nm, 530.9, 16.3, 31.1);
