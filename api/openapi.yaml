@@ -322,6 +322,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/evaluate:
@@ -406,6 +407,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/preview.exr:
@@ -431,6 +433,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/plots/distribution.png:
@@ -453,6 +456,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/plots/slices.png:
@@ -475,6 +479,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
   /livez:
@@ -608,6 +613,15 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     TooLarge:
       description: The body exceeds --max-upload-bytes (checked from Content-Length before reading, and while reading).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    RenderBusy:
+      description: >-
+        Every render slot (--render-slots) stayed busy for --render-wait seconds; retry after
+        Retry-After seconds.
+      headers:
+        Retry-After: {schema: {type: integer}}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}

@@ -13,6 +13,7 @@ add_library(brdfmap_service STATIC
   job_manager.cpp
   metrics.cpp
   render_cache.cpp
+  work_slots.cpp
   http_params.cpp
   fit_backend.cpp
   service.cpp

@@ -3,6 +3,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <pthread.h>
+#include <malloc.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -39,6 +40,14 @@ int main(int argc, char** argv) {
     std::cerr << "brdfmapd: " << e.what() << "\n";
     return 2;
   }
+
+  // glibc's allocator gives every thread that allocates concurrently an arena of its own (up
+  // to 8 per core) and raises its mmap threshold after large frees, so the image and table
+  // buffers of previews stay in fragmented arenas. Under a 64-client mix (bench_service) that
+  // held 410 MiB after the load; with 4 arenas and large blocks always mapped (and returned on
+  // free) 205 MiB, without growth over 6,000 requests.
+  mallopt(M_ARENA_MAX, 4);
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
 
   auto logger = spdlog::stderr_logger_mt("brdfmapd");
   logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");

@@ -57,7 +57,13 @@ std::string Metrics::render(const MetricGauges& gauges) const {
       << "brdfmap_jobs_stored " << gauges.jobs_stored << "\n"
       << "# HELP brdfmap_render_cache_bytes Bytes held by the render cache.\n"
          "# TYPE brdfmap_render_cache_bytes gauge\n"
-      << "brdfmap_render_cache_bytes " << gauges.render_cache_bytes << "\n";
+      << "brdfmap_render_cache_bytes " << gauges.render_cache_bytes << "\n"
+      << "# HELP brdfmap_render_slots_in_use Previews, plots and tables being computed.\n"
+         "# TYPE brdfmap_render_slots_in_use gauge\n"
+      << "brdfmap_render_slots_in_use " << gauges.render_slots_in_use << "\n"
+      << "# HELP brdfmap_render_slots_waiting Requests waiting for a render slot.\n"
+         "# TYPE brdfmap_render_slots_waiting gauge\n"
+      << "brdfmap_render_slots_waiting " << gauges.render_slots_waiting << "\n";
   return out.str();
 }
 

@@ -16,6 +16,8 @@ struct MetricGauges {
   std::size_t fits_running = 0;
   std::size_t render_cache_bytes = 0;
   std::size_t jobs_stored = 0;
+  std::size_t render_slots_in_use = 0;
+  std::size_t render_slots_waiting = 0;
 };
 
 /// Thread-safe counters: requests by route/method/status, fits by outcome, fit durations.

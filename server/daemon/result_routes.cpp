@@ -234,6 +234,19 @@ void Service::forget_job(const std::string& id) {
   render_cache_.erase_prefix(id + "|");
 }
 
+WorkSlots::Lease Service::render_slot() {
+  std::optional<WorkSlots::Lease> slot =
+      render_slots_.acquire(std::chrono::seconds(config_.render_wait_s));
+  if (!slot) {
+    throw ApiError(503, "busy",
+                   "every render slot (" + std::to_string(render_slots_.capacity()) +
+                       ", --render-slots) stayed busy for " + std::to_string(config_.render_wait_s) +
+                       " s; retry later",
+                   {{"Retry-After", "2"}});
+  }
+  return std::move(*slot);
+}
+
 void Service::handle_table(const httplib::Request& req, httplib::Response& res) {
   check_query(req, {"format", "theta_step", "phi_step", "theta_max"});
   const std::string id = path_fit_id(req);
@@ -268,6 +281,7 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   if (auto cached = render_cache_.get(key)) {
     bytes = std::move(*cached);
   } else {
+    const auto slot = render_slot();
     bytes = reconstructed_table(*model, format, grid);
     render_cache_.put(key, bytes);
   }
@@ -351,6 +365,7 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   } else {
     std::shared_ptr<const BrdfTable> measured;
     if (preview.source != "fitted") measured = measured_table(id);
+    const auto slot = render_slot();
     bytes = render_preview(*model, measured.get(), preview);
     render_cache_.put(key, bytes);
   }
@@ -370,6 +385,7 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
     bytes = std::move(*cached);
   } else {
     const auto measured = measured_table(id);
+    const auto slot = render_slot();
     bytes = render_plot(*model, *measured, kind, size);
     render_cache_.put(key, bytes);
   }

@@ -105,9 +105,20 @@ const std::vector<Setting>& settings() {
          c.drain_grace_s = static_cast<int>(parse_integer(t, w, 0, 600));
        }},
       {"http-threads", "BRDFMAP_HTTP_THREADS", "N",
-       "connection threads; each open connection holds one (default 16)",
+       "connection threads; each open connection holds one (default 64)",
        [](ServerConfig& c, const std::string& t, const std::string& w) {
          c.http_threads = static_cast<int>(parse_integer(t, w, 2, 1024));
+       }},
+      {"render-slots", "BRDFMAP_RENDER_SLOTS", "N",
+       "previews, plots and reconstructed tables computed at once; others wait for a slot "
+       "(default 0 = the number of cores)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.render_slots = static_cast<int>(parse_integer(t, w, 0, 256));
+       }},
+      {"render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
+       "how long a render waits for a slot before it is answered 503 (default 30)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.render_wait_s = static_cast<int>(parse_integer(t, w, 1, 3600));
        }},
       {"render-cache-bytes", "BRDFMAP_RENDER_CACHE_BYTES", "BYTES",
        "memory for cached previews and plots (default 67108864; 0 = no cache)",
@@ -195,6 +206,9 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
   }
   if (!config.workers_given) {
     config.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  }
+  if (config.render_slots == 0) {
+    config.render_slots = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
   if (!config.token_file.empty()) {
     config.token = read_token_file(config.token_file);

@@ -27,7 +27,9 @@ struct ServerConfig {
   int request_timeout_s = 30;        ///< socket read/write timeout; also the deadline of a whole request head
   int body_timeout_s = 120;          ///< deadline of a request body, from the end of its head
   int drain_grace_s = 10;            ///< after SIGTERM: requests in flight get this long, then are cut
-  int http_threads = 16;             ///< connection threads (each slow client holds one)
+  int http_threads = 64;             ///< connection threads (each open connection holds one)
+  int render_slots = 0;              ///< renders / plots / tables at once; 0 = the core count
+  int render_wait_s = 30;            ///< how long a render waits for a slot before 503
   std::size_t render_cache_bytes = 64u << 20;  ///< memory for cached renders and plots
   std::string log_level = "info";    ///< trace, debug, info, warn, error, off
 };

@@ -70,7 +70,8 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
     : config_(std::move(config)),
       logger_(std::move(logger)),
       store_(config_.data_dir),
-      render_cache_(config_.render_cache_bytes) {
+      render_cache_(config_.render_cache_bytes),
+      render_slots_(config_.render_slots) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
   limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);

@@ -22,6 +22,7 @@
 #include "daemon/job_store.h"
 #include "daemon/metrics.h"
 #include "daemon/render_cache.h"
+#include "daemon/work_slots.h"
 #include "daemon/server_config.h"
 
 namespace brdfmap::service {
@@ -90,12 +91,15 @@ class Service {
   /// The parsed upload of a job, cached in memory (the last few).
   std::shared_ptr<const BrdfTable> measured_table(const std::string& id);
   void forget_job(const std::string& id);
+  /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
+  WorkSlots::Lease render_slot();
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
   JobStore store_;
   Metrics metrics_;
   RenderCache render_cache_;
+  WorkSlots render_slots_;
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};

@@ -15,6 +15,7 @@
 #include "daemon/problem.h"
 #include "daemon/render_cache.h"
 #include "daemon/server_config.h"
+#include "daemon/work_slots.h"
 #include "math/errors.h"
 #include "service_harness.h"
 
@@ -85,6 +86,10 @@ TEST_CASE("config: defaults, flags, environment and strict errors") {
   CHECK_THROWS_AS(parse({}, {{"BRDFMAP_WORKERS", "-1"}}), ConfigError);
   CHECK_THROWS_AS(parse({}, {{"BRDFMAP_TOKEN", "has space"}}), ConfigError);
   CHECK(parse({}, {{"BRDFMAP_TOKEN", "abc"}}).token == "abc");
+  CHECK(d.render_slots >= 1);  // 0 (the default) resolves to the core count
+  CHECK(parse({"--render-slots", "3", "--render-wait", "5"}).render_slots == 3);
+  CHECK(parse({}, {{"BRDFMAP_RENDER_WAIT", "7"}}).render_wait_s == 7);
+  CHECK_THROWS_AS(parse({"--render-wait", "0"}), ConfigError);
   bool help = false;
   parse_server_config({"--help"}, {}, &help);
   CHECK(help);
@@ -207,6 +212,46 @@ TEST_CASE("render cache: least recently used entries leave first, budget respect
   cache.erase_prefix("a|");
   CHECK(!cache.get("a|1"));
   CHECK(cache.get("c|1"));
+}
+
+TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on release") {
+  WorkSlots slots(2);
+  auto first = slots.acquire(std::chrono::milliseconds(10));
+  auto second = slots.acquire(std::chrono::milliseconds(10));
+  REQUIRE(first);
+  REQUIRE(second);
+  CHECK(slots.in_use() == 2);
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(!slots.acquire(std::chrono::milliseconds(50)));  // full: times out
+  CHECK(std::chrono::steady_clock::now() - t0 >= std::chrono::milliseconds(50));
+  // A waiter gets the slot as soon as a holder lets go.
+  std::atomic<bool> got{false};
+  std::thread waiter([&] { got = slots.acquire(std::chrono::seconds(10)).has_value(); });
+  while (slots.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  first.reset();
+  waiter.join();
+  CHECK(got);
+  CHECK(slots.in_use() == 1);  // the waiter's lease ended with its thread's expression
+  // Many threads, never more than two inside.
+  std::atomic<int> inside{0}, most{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < 8; ++t) {
+    pool.emplace_back([&] {
+      for (int i = 0; i < 50; ++i) {
+        auto lease = slots.acquire(std::chrono::seconds(10));
+        if (!lease) continue;
+        const int now = ++inside;
+        int seen = most.load();
+        while (now > seen && !most.compare_exchange_weak(seen, now)) {
+        }
+        --inside;
+      }
+    });
+  }
+  for (auto& t : pool) t.join();
+  CHECK(most.load() == 1);  // `second` is still held: one slot left for the eight threads
+  second.reset();
+  CHECK(slots.in_use() == 0);
 }
 
 TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histogram") {

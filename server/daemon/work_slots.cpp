@@ -1,0 +1,41 @@
+#include "daemon/work_slots.h"
+
+#include <algorithm>
+
+namespace brdfmap::service {
+
+WorkSlots::WorkSlots(int slots) : capacity_(std::max(1, slots)) {}
+
+WorkSlots::Lease::~Lease() {
+  if (owner_) owner_->release();
+}
+
+std::optional<WorkSlots::Lease> WorkSlots::acquire(std::chrono::milliseconds wait) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  ++waiting_;
+  const bool got = freed_.wait_for(lock, wait, [this] { return in_use_ < capacity_; });
+  --waiting_;
+  if (!got) return std::nullopt;
+  ++in_use_;
+  return Lease(this);
+}
+
+int WorkSlots::in_use() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return in_use_;
+}
+
+int WorkSlots::waiting() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return waiting_;
+}
+
+void WorkSlots::release() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    --in_use_;
+  }
+  freed_.notify_one();
+}
+
+}  // namespace brdfmap::service
