@@ -183,6 +183,21 @@ long listen_overflows() {
   return result;
 }
 
+/// VmRSS and VmHWM (peak) of a process in MiB, from /proc/PID/status; -1 when unavailable.
+std::pair<double, double> rss_mib(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/status").c_str(), "r");
+  if (!f) return {-1.0, -1.0};
+  double rss = -1.0, hwm = -1.0;
+  char line[256];
+  while (std::fgets(line, sizeof line, f)) {
+    long kb = 0;
+    if (std::sscanf(line, "VmRSS: %ld kB", &kb) == 1) rss = kb / 1024.0;
+    if (std::sscanf(line, "VmHWM: %ld kB", &kb) == 1) hwm = kb / 1024.0;
+  }
+  std::fclose(f);
+  return {rss, hwm};
+}
+
 std::string job_status(httplib::Client& client, const std::string& id) {
   const httplib::Result r = client.Get(("/v1/fits/" + id).c_str());
   if (!r || r->status != 200) return "unreachable";
@@ -330,6 +345,151 @@ int main(int argc, char** argv) {
          "daemon's listen queue was full; the client's SYN is then retransmitted after about "
          "1 s, which is what a p99 near 1,000 ms shows.\n\n" + latency.str() + "\n";
   if (!error_notes.empty()) out += "Errors seen:\n\n" + error_notes + "\n";
+
+  // --- Mixed load: 64 clients, every kind of request at once, memory tracked ---------------
+  {
+    const BrdfTable small = sample_case(*materials[0].truth, SynthGrid::regular(15.0, 75.0, 30.0), false, 5);
+    const std::string small_upload = write_table(small, TableFormat::csv);
+    const int total = quick ? 300 : 6000;
+    const int checkpoint = quick ? 100 : 1000;
+    struct Kind {
+      const char* name;
+      int share;  // out of 100
+    };
+    const std::vector<Kind> kinds{{"status", 35}, {"evaluate", 20}, {"preview (uncached)", 15},
+                                  {"list", 10}, {"upload + delete", 10}, {"plot / table", 10}};
+    std::vector<std::vector<double>> kind_latency(kinds.size());
+    std::vector<int> ok(kinds.size(), 0), busy(kinds.size(), 0), failed(kinds.size(), 0);
+    std::string first_failure;
+    std::mutex mutex;
+    std::atomic<int> issued{0}, done{0};
+    std::atomic<bool> finished{false};
+    std::vector<std::pair<int, double>> rss_at;  // (requests done, VmRSS MiB)
+    const auto before = rss_mib(daemon.pid);
+    double rss_peak_sampled = before.first;
+    std::thread sampler([&] {
+      int next = checkpoint;
+      while (!finished) {
+        const auto now = rss_mib(daemon.pid);
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          rss_peak_sampled = std::max(rss_peak_sampled, now.first);
+          if (done >= next) {
+            rss_at.push_back({next, now.first});
+            next += checkpoint;
+          }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+    const double start = now_seconds();
+    auto worker = [&](int seed) {
+      httplib::Client client("127.0.0.1", daemon.port);
+      client.set_connection_timeout(10, 0);
+      client.set_read_timeout(60, 0);
+      std::uint64_t state = 0x9e3779b97f4a7c15ull * (seed + 1);
+      auto next_random = [&state] {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        return state;
+      };
+      for (int n = issued.fetch_add(1); n < total && now_seconds() - start < 240.0;
+           n = issued.fetch_add(1)) {
+        const int pick = static_cast<int>(next_random() % 100);
+        std::size_t kind = 0;
+        for (int acc = 0; kind < kinds.size(); ++kind) {
+          acc += kinds[kind].share;
+          if (pick < acc) break;
+        }
+        const std::string& job = ids[next_random() % ids.size()];
+        const double t0 = now_seconds();
+        httplib::Result r = [&]() -> httplib::Result {
+          switch (kind) {
+            case 0: return client.Get(("/v1/fits/" + job).c_str());
+            case 1:
+              return client.Post(("/v1/fits/" + job + "/evaluate").c_str(), evaluate_body,
+                                 "application/json");
+            case 2: {
+              // A light and size not asked before: a cache miss and a render.
+              const int size = 128 << (next_random() % 3);
+              const std::string light = format("%d,%d", static_cast<int>(next_random() % 70),
+                                               static_cast<int>(next_random() % 360));
+              return client.Get(("/v1/fits/" + job + "/preview.png?size=" + std::to_string(size) +
+                                 "&light=" + light).c_str());
+            }
+            case 3: return client.Get("/v1/fits?limit=100");
+            case 4: {
+              httplib::Result posted =
+                  client.Post("/v1/fits?format=csv&quality=draft&name=mixed", small_upload, "text/csv");
+              if (posted && posted->status == 202) {
+                const std::string new_id = nlohmann::json::parse(posted->body).value("id", "");
+                httplib::Result removed = client.Delete(("/v1/fits/" + new_id).c_str());
+                if (!removed || removed->status >= 300) return removed;
+              }
+              return posted;
+            }
+            default:
+              return (next_random() % 2)
+                         ? client.Get(("/v1/fits/" + job + "/plots/distribution.png").c_str())
+                         : client.Get(("/v1/fits/" + job + "/table?format=csv").c_str());
+          }
+        }();
+        const double dt = now_seconds() - t0;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (r && r->status >= 200 && r->status < 300) {
+          ++ok[kind];
+          kind_latency[kind].push_back(dt);
+        } else if (r && r->status == 503) {
+          ++busy[kind];
+        } else {
+          ++failed[kind];
+          if (first_failure.empty()) {
+            first_failure = format("%s: ", kinds[kind].name) +
+                            (r ? format("HTTP %d: %.200s", r->status, r->body.c_str())
+                               : "transport error " + httplib::to_string(r.error()));
+          }
+        }
+        ++done;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int c = 0; c < 64; ++c) pool.emplace_back(worker, c);
+    for (std::thread& t : pool) t.join();
+    const double wall = now_seconds() - start;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    finished = true;
+    sampler.join();
+    const auto after = rss_mib(daemon.pid);
+    MarkdownTable mixed({"request", "ok", "503", "errors", "p50 ms", "p99 ms"});
+    std::vector<double> all;
+    int all_failed = 0;
+    for (std::size_t k = 0; k < kinds.size(); ++k) {
+      mixed.add_row({kinds[k].name, std::to_string(ok[k]), std::to_string(busy[k]),
+                     std::to_string(failed[k]), format("%.2f", 1e3 * percentile(kind_latency[k], 0.5)),
+                     format("%.2f", 1e3 * percentile(kind_latency[k], 0.99))});
+      all.insert(all.end(), kind_latency[k].begin(), kind_latency[k].end());
+      all_failed += failed[k];
+    }
+    mixed.add_row({"all", std::to_string(all.size()), "", std::to_string(all_failed),
+                   format("%.2f", 1e3 * percentile(all, 0.5)), format("%.2f", 1e3 * percentile(all, 0.99))});
+    std::string growth;
+    for (const auto& [n, mib] : rss_at) growth += format("%s%d: %.0f", growth.empty() ? "" : ", ", n, mib);
+    out += format("**Mixed load** (issue 11): 64 clients, %d requests in %.1f s, each one of: status "
+                  "35 %%, evaluate 20 %%, an uncached preview (random light, 128-512 px) 15 %%, list 10 %%, "
+                  "a small upload (draft fit) then its DELETE 10 %%, plot or CSV table 10 %%; one "
+                  "connection per client (keep-alive).\n\n",
+                  static_cast<int>(all.size()) + all_failed, wall) +
+           mixed.str() + "\n" +
+           format("Daemon memory (VmRSS): %.0f MiB before, %.0f MiB after, peak %.0f MiB (VmHWM, "
+                  "since the daemon started: includes the fit-throughput scenario) / %.0f MiB "
+                  "(sampled every 0.1 s during this scenario). After every %d requests: %s MiB.\n\n",
+                  before.first, after.first, after.second, rss_peak_sampled, checkpoint, growth.c_str());
+    if (all_failed > 0) {
+      all_clean = false;
+      out += "First error: " + first_failure + "\n\n";
+    }
+  }
   out += format("Goal (issue 6): no errors other than the documented 503 back-pressure: %s.\n\n",
                 goal_word(all_clean));
   stop_daemon(daemon);
