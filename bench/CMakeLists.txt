@@ -33,6 +33,7 @@ endfunction()
 brdfmap_add_bench(bench_accuracy SOURCES programs/bench_accuracy.cpp)
 brdfmap_add_bench(bench_heldout SOURCES programs/bench_heldout.cpp)
 brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
+brdfmap_add_bench(bench_preview SOURCES programs/bench_preview.cpp LIBS brdfmap_image)
 brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)
 brdfmap_add_bench(bench_scaling SOURCES programs/bench_scaling.cpp)
 
