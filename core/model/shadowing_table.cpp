@@ -14,6 +14,8 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
   if (theta_count_ < 2 || phi_count_ < 2) {
     throw InvalidArgument("ShadowingTable: expected at least 2 x 2 table nodes");
   }
+  theta_step_ = kHalfPi / (theta_count_ - 1);
+  phi_step_ = kTwoPi / phi_count_;
   const std::vector<QuadratureNode> nodes =
       hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
   // p at every node once, pre-multiplied by the solid-angle weight.
@@ -51,21 +53,34 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
 }
 
 double ShadowingTable::g(const Vec3& k) const {
-  const Spherical s = spherical_from_direction(k);
-  return g_at(s.theta, s.phi);
+  // spherical_from_direction() step by step, with its wrap_angle(atan2) replaced by one branch:
+  // atan2 lies in [-pi, pi], where fmod(phi, 2 pi) is phi itself, so the result is identical.
+  const Vec3 unit = k.normalized();
+  const double z = unit.z > 1.0 ? 1.0 : (unit.z < -1.0 ? -1.0 : unit.z);
+  const double theta = std::acos(z);
+  double phi = std::atan2(unit.y, unit.x);
+  if (phi < 0.0) phi += kTwoPi;
+  if (phi >= kTwoPi) phi = 0.0;
+  return interpolate(theta, phi);
 }
 
 double ShadowingTable::g_at(double theta, double phi) const {
-  const Spherical s{theta, wrap_angle(phi)};
+  return interpolate(theta, wrap_angle(phi));
+}
+
+double ShadowingTable::interpolate(double theta, double wrapped_phi) const {
   // Directions below the horizon never reach here from FittedBrdf; clamp theta to the table
   // so a caller passing one still gets a finite value.
-  const double ti = std::min(s.theta, kHalfPi) / (kHalfPi / (theta_count_ - 1));
+  const double ti = std::min(theta, kHalfPi) / theta_step_;
   const int i0 = std::min(static_cast<int>(ti), theta_count_ - 2);
   const double wt = std::min(ti - i0, 1.0);
-  const double pj = s.phi / (kTwoPi / phi_count_);
-  const int j0 = static_cast<int>(pj) % phi_count_;
-  const int j1 = (j0 + 1) % phi_count_;
-  const double wp = pj - std::floor(pj);
+  // wrapped_phi < 2 pi, but the quotient can round up to phi_count: that node is node 0.
+  const double pj = wrapped_phi / phi_step_;
+  const int whole = static_cast<int>(pj);
+  const int j0 = whole >= phi_count_ ? whole - phi_count_ : whole;
+  const int j1 = j0 + 1 == phi_count_ ? 0 : j0 + 1;
+  // pj >= 0, so truncation is floor (and needs no libm call).
+  const double wp = pj - static_cast<double>(whole);
   const double* row0 = &values_[static_cast<std::size_t>(i0) * phi_count_];
   const double* row1 = row0 + phi_count_;
   const double a = row0[j0] * (1.0 - wp) + row0[j1] * wp;

@@ -31,7 +31,9 @@ class ShadowingTable {
 
   /// <h.n> (eq. 2).
   double mean_cosine() const { return mean_cosine_; }
-  /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there).
+  /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there). The same value
+  /// as g_at(spherical_from_direction(k)), computed without the general angle wrapping: the
+  /// renderer calls it once per pixel and light.
   double g(const Vec3& k) const;
   /// g at a direction given by its angles (theta in [0, pi/2], phi in [0, 2 pi)); the same
   /// interpolation as g(k) without the acos/atan2.
@@ -46,8 +48,14 @@ class ShadowingTable {
                          const Vec3& k);
 
  private:
+  /// The bilinear interpolation for theta in [0, pi/2] (larger is clamped) and phi already
+  /// wrapped to [0, 2 pi).
+  double interpolate(double theta, double wrapped_phi) const;
+
   int theta_count_ = 0;
   int phi_count_ = 0;
+  double theta_step_ = 0.0;  ///< pi/2 / (theta_count - 1)
+  double phi_step_ = 0.0;    ///< 2 pi / phi_count
   double mean_cosine_ = 0.0;
   double floor_ = 0.0;
   std::vector<double> values_;  ///< [i_theta * phi_count + i_phi]
