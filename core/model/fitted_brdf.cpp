@@ -26,6 +26,7 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
     densities_.emplace_back(lobe);
     tables_.emplace_back(densities_.back(), resolution);
   }
+  for (int c = 0; c < 3; ++c) diffuse_[c] = parameters.rho_d[c] / kPi;
   if (shadowing_mode_ == ShadowingEvaluation::direct) {
     direct_nodes_ = hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
   }
@@ -36,58 +37,84 @@ double FittedBrdf::density_value(int lobe, const Vec3& h) const {
                                                         : densities_[lobe].evaluate_fast(h);
 }
 
-double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h) const {
+double FittedBrdf::shadowing_value(int lobe, const Vec3& k) const {
   const ShadowingTable& table = tables_[lobe];
-  const double mean_cosine = table.mean_cosine();
+  if (shadowing_mode_ == ShadowingEvaluation::table) return table.g(k);
+  // Same floor as the table (see ShadowingTable::floor()).
+  return std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k), table.floor());
+}
+
+double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h,
+                               ViewShadowing& view) const {
+  const double mean_cosine = tables_[lobe].mean_cosine();
   // A density without mass (all weights zero) has no specular lobe.
   if (!(mean_cosine > 0.0)) return 0.0;
-  double g1 = 0.0;
-  double g2 = 0.0;
-  if (shadowing_mode_ == ShadowingEvaluation::table) {
-    g1 = table.g(k1);
-    g2 = table.g(k2);
-  } else {
-    // Same floor as the table (see ShadowingTable::floor()).
-    g1 = std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k1), table.floor());
-    g2 = std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k2), table.floor());
-  }
   const double p = density_value(lobe, h);
+  // g1 and g2 are at least the (positive) floor, so a p that is zero, negative or NaN gives
+  // a value the guard below sets to 0 anyway: skipping the g lookups changes nothing. Most
+  // light and pixel pairs of a sharp lobe end here.
+  if (!(p > 0.0)) return 0.0;
+  const double g1 = shadowing_value(lobe, k1);
+  if (!view.known[lobe]) {
+    view.g[lobe] = shadowing_value(lobe, k2);
+    view.known[lobe] = true;
+  }
+  const double g2 = view.g[lobe];
   const double value = p * mean_cosine / (4.0 * g1 * g2);
   // Guard: a pathological density could still overflow; the BRDF must stay finite.
   return std::isfinite(value) && value > 0.0 ? value : 0.0;
 }
 
-Rgb FittedBrdf::specular(const Vec3& k1, const Vec3& k2) const {
+Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
   Rgb out{0.0, 0.0, 0.0};
   if (k1.z <= 0.0 || k2.z <= 0.0) return out;
   const Vec3 sum = k1 + k2;
+  const double length = sum.length();
   // k1 = -k2 cannot happen above the horizon; guard anyway against a zero half vector.
-  if (sum.length() <= 0.0) return out;
-  const Vec3 h = sum.normalized();
+  if (length <= 0.0) return out;
+  // sum.normalized() without computing the length a second time (the same arithmetic).
+  const Vec3 h = sum * (1.0 / length);
   const double cos_d = k1.normalized().dot(h);
   if (densities_.size() == 1) {
-    const double factor = lobe_factor(0, k1, k2, h);
+    const double factor = lobe_factor(0, k1, k2, h, view);
     for (int c = 0; c < 3; ++c) {
       out[c] = factor * parameters_.amplitude(c, cos_d);
     }
   } else {
     for (int c = 0; c < 3; ++c) {
-      out[c] = lobe_factor(c, k1, k2, h) * parameters_.amplitude(c, cos_d);
+      out[c] = lobe_factor(c, k1, k2, h, view) * parameters_.amplitude(c, cos_d);
     }
   }
   return out;
 }
 
-std::optional<Rgb> FittedBrdf::evaluate(const Vec3& k1, const Vec3& k2) const {
+Rgb FittedBrdf::evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
   Rgb out{0.0, 0.0, 0.0};
   if (k1.z <= 0.0 || k2.z <= 0.0) return out;
-  const Rgb spec = specular(k1, k2);
+  const Rgb spec = specular_with(k1, k2, view);
   for (int c = 0; c < 3; ++c) {
-    const double value = parameters_.rho_d[c] / kPi + spec[c];
+    const double value = diffuse_[c] + spec[c];
     // Non-negativity and finiteness are part of the contract (BrdfFunction).
     out[c] = std::isfinite(value) && value > 0.0 ? value : 0.0;
   }
   return out;
+}
+
+Rgb FittedBrdf::specular(const Vec3& k1, const Vec3& k2) const {
+  ViewShadowing view;
+  return specular_with(k1, k2, view);
+}
+
+std::optional<Rgb> FittedBrdf::evaluate(const Vec3& k1, const Vec3& k2) const {
+  ViewShadowing view;
+  return evaluate_with(k1, k2, view);
+}
+
+bool FittedBrdf::evaluate_view(const Vec3& k2, const Vec3* k1, std::size_t count,
+                               Rgb* values) const {
+  ViewShadowing view;
+  for (std::size_t i = 0; i < count; ++i) values[i] = evaluate_with(k1[i], k2, view);
+  return true;
 }
 
 }  // namespace brdfmap

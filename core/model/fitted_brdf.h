@@ -37,6 +37,10 @@ class FittedBrdf : public BrdfFunction {
   /// f_r per channel; zero when either direction is on or below the horizon. Never NaN/Inf,
   /// never std::nullopt (the model is defined everywhere). Thread-safe.
   std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override;
+  /// The values of evaluate() with g(k2) computed once per lobe for all k1 (and not at all
+  /// when p(h) vanishes for every k1). Always true.
+  bool evaluate_view(const Vec3& k2, const Vec3* k1, std::size_t count,
+                     Rgb* values) const override;
 
   /// The specular part only (without rho_d / pi).
   Rgb specular(const Vec3& k1, const Vec3& k2) const;
@@ -48,9 +52,21 @@ class FittedBrdf : public BrdfFunction {
   const ShadowingTable& shadowing(int lobe) const { return tables_[lobe]; }
 
  private:
-  double lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h) const;
+  /// g(k2) per lobe for one view direction k2, each computed when a lobe first needs it.
+  struct ViewShadowing {
+    double g[3] = {0.0, 0.0, 0.0};
+    bool known[3] = {false, false, false};
+  };
+
+  /// g(k) of one lobe, from the table or by quadrature (with the table's floor).
+  double shadowing_value(int lobe, const Vec3& k) const;
+  double lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h,
+                     ViewShadowing& view) const;
+  Rgb specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const;
+  Rgb evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const;
 
   FitParameters parameters_;
+  Rgb diffuse_{0.0, 0.0, 0.0};  ///< rho_d / pi per channel, divided once
   ShadowingEvaluation shadowing_mode_;
   std::vector<MicrofacetDensity> densities_;
   std::vector<ShadowingTable> tables_;
