@@ -5,6 +5,11 @@
 namespace brdfmap {
 
 std::optional<SurfaceFrame> sphere_surface_frame(double x, double y, double tangent_angle) {
+  return sphere_surface_frame(x, y, std::cos(tangent_angle), std::sin(tangent_angle));
+}
+
+std::optional<SurfaceFrame> sphere_surface_frame(double x, double y, double cos_tangent_angle,
+                                                 double sin_tangent_angle) {
   const double r2 = x * x + y * y;
   if (r2 > 1.0) return std::nullopt;
   SurfaceFrame frame;
@@ -18,7 +23,7 @@ std::optional<SurfaceFrame> sphere_surface_frame(double x, double y, double tang
   base = base.normalized();
   const Vec3 rotated_quarter = n.cross(base);
   frame.tangent =
-      (base * std::cos(tangent_angle) + rotated_quarter * std::sin(tangent_angle)).normalized();
+      (base * cos_tangent_angle + rotated_quarter * sin_tangent_angle).normalized();
   frame.bitangent = n.cross(frame.tangent);
   return frame;
 }

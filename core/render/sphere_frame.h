@@ -44,5 +44,9 @@ inline double pixel_center_y(int row, int size) { return 1.0 - (2.0 * row + 1.0)
 /// Frame of the sphere point seen at scene (x, y), or std::nullopt when x^2 + y^2 > 1 (off the
 /// sphere). `tangent_angle` (radians) rotates the base tangent field documented above.
 std::optional<SurfaceFrame> sphere_surface_frame(double x, double y, double tangent_angle);
+/// The same frame with cos and sin of the tangent angle given (a renderer computes them once
+/// per image rather than once per pixel); identical values.
+std::optional<SurfaceFrame> sphere_surface_frame(double x, double y, double cos_tangent_angle,
+                                                 double sin_tangent_angle);
 
 }  // namespace brdfmap

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "math/errors.h"
 
@@ -48,22 +49,51 @@ std::optional<Rgb> shade_sphere_point(const BrdfFunction& brdf,
 
 namespace {
 
-/// Shades one image row into `image` (rows are disjoint, so no locking is needed).
+/// Per-thread buffers of shade_row(), sized once per render so no pixel allocates.
+struct RowScratch {
+  std::vector<Vec3> light_local;             ///< k1 of the lights above the pixel's horizon
+  std::vector<const DirectionalLight*> lit;  ///< those lights, in the order of `lights`
+  std::vector<Rgb> f_r;                      ///< f_r(k1, k2) of each of them
+  explicit RowScratch(std::size_t lights) : light_local(lights), lit(lights), f_r(lights) {}
+};
+
+/// Shades one image row into `image` (rows are disjoint, so no locking is needed). The rule
+/// and the arithmetic are shade_sphere_point()'s, in the same order, so the pixels equal it
+/// exactly; the BRDF is asked for all of a pixel's lights at once (evaluate_view) so that it
+/// can share the work that depends on the view direction alone.
 void shade_row(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
-               const RenderOptions& options, int row, RenderImage& image) {
+               double cos_tangent, double sin_tangent, int row, RenderImage& image,
+               RowScratch& scratch) {
   const double y = pixel_center_y(row, image.size);
   for (int column = 0; column < image.size; ++column) {
     const double x = pixel_center_x(column, image.size);
-    const std::optional<SurfaceFrame> frame = sphere_surface_frame(x, y, options.tangent_angle);
+    const std::optional<SurfaceFrame> frame = sphere_surface_frame(x, y, cos_tangent, sin_tangent);
     if (!frame) continue;
     const std::size_t i = image.index(row, column);
     image.on_sphere[i] = 1;
-    const std::optional<Rgb> value = shade_sphere_point(brdf, lights, *frame);
-    if (!value) {
+    const Vec3 view_local = frame->to_local(Vec3{0.0, 0.0, 1.0});
+    // The limb: black, not a hole (see shade_sphere_point).
+    if (view_local.z <= 0.0) continue;
+    std::size_t count = 0;
+    for (const DirectionalLight& light : lights) {
+      const Vec3 light_local = frame->to_local(light.direction);
+      if (light_local.z <= 0.0) continue;
+      scratch.light_local[count] = light_local;
+      scratch.lit[count] = &light;
+      ++count;
+    }
+    if (count > 0 &&
+        !brdf.evaluate_view(view_local, scratch.light_local.data(), count, scratch.f_r.data())) {
       image.hole[i] = 1;
       continue;
     }
-    for (int c = 0; c < 3; ++c) image.rgb[3 * i + c] = static_cast<float>((*value)[c]);
+    Rgb sum{0.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < count; ++k) {
+      const DirectionalLight& light = *scratch.lit[k];
+      const double weight = light.solid_angle * scratch.light_local[k].z;
+      for (int c = 0; c < 3; ++c) sum[c] += scratch.f_r[k][c] * light.radiance[c] * weight;
+    }
+    for (int c = 0; c < 3; ++c) image.rgb[3 * i + c] = static_cast<float>(sum[c]);
   }
 }
 
@@ -91,8 +121,11 @@ RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<Directiona
   bool cancelled = false;
   std::exception_ptr failure;
   std::mutex failure_mutex;
+  const double cos_tangent = std::cos(options.tangent_angle);
+  const double sin_tangent = std::sin(options.tangent_angle);
   auto worker = [&]() {
     try {
+      RowScratch scratch(lights.size());
       for (;;) {
         if (stop.load()) return;
         const int row = next_row.fetch_add(1);
@@ -103,7 +136,7 @@ RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<Directiona
           stop = true;
           return;
         }
-        shade_row(brdf, lights, options, row, image);
+        shade_row(brdf, lights, cos_tangent, sin_tangent, row, image, scratch);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
