@@ -1,7 +1,7 @@
 # Pure numerics: brdfmap_core only (no OpenImageIO).
 brdfmap_add_test(test_render SOURCES test_sphere_renderer.cpp test_environment_lights.cpp
                  test_distribution_view.cpp test_measured_holes.cpp
-                 test_fitted_render.cpp
+                 test_fitted_render.cpp test_render_fast_path.cpp
                  LIBS brdfmap_core)
 
 # Image files and plots: brdfmap_image, plus OpenImageIO itself to read the files back.
