@@ -32,21 +32,27 @@ void check_mixture(const MixtureParameters& m, const char* name) {
   }
 }
 
-}  // namespace
-
-SlopeCoordinates slope_coordinates(const Vec3& h, double phi0) {
-  const double c = std::cos(phi0);
-  const double s = std::sin(phi0);
+// The rotation by phi0 given by its cosine and sine: evaluate() takes them from the
+// constructor instead of calling cos and sin for every half vector.
+SlopeCoordinates rotated_slopes(const Vec3& h, double c, double s) {
   SlopeCoordinates out;
   out.x = (h.x * c + h.y * s) / h.z;
   out.y = (-h.x * s + h.y * c) / h.z;
   return out;
 }
 
-SlopeCoordinates disk_coordinates(const Vec3& h, double phi0) {
-  const double c = std::cos(phi0);
-  const double s = std::sin(phi0);
+SlopeCoordinates rotated_disk(const Vec3& h, double c, double s) {
   return {h.x * c + h.y * s, -h.x * s + h.y * c};
+}
+
+}  // namespace
+
+SlopeCoordinates slope_coordinates(const Vec3& h, double phi0) {
+  return rotated_slopes(h, std::cos(phi0), std::sin(phi0));
+}
+
+SlopeCoordinates disk_coordinates(const Vec3& h, double phi0) {
+  return rotated_disk(h, std::cos(phi0), std::sin(phi0));
 }
 
 ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture) {
@@ -78,7 +84,9 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
       u_(to_constrained_gmm(parameters.u)),
       v_(to_constrained_gmm(parameters.v)),
       u_lookup_(u_),
-      v_lookup_(v_) {}
+      v_lookup_(v_),
+      cos_phi0_(std::cos(parameters_.phi0)),
+      sin_phi0_(std::sin(parameters_.phi0)) {}
 
 bool MicrofacetDensity::isotropic() const {
   return parameters_.form == DensityForm::elliptical && parameters_.alpha_x == parameters_.alpha_y;
@@ -95,15 +103,15 @@ double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) c
       return p.rho_s * u(s.theta) * v(phi);
     }
     case DensityForm::projected_disk: {
-      const SlopeCoordinates xy = disk_coordinates(h, p.phi0);
+      const SlopeCoordinates xy = rotated_disk(h, cos_phi0_, sin_phi0_);
       return p.rho_s * u(xy.x) * v(xy.y);
     }
     case DensityForm::slope_space: {
-      const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
+      const SlopeCoordinates xy = rotated_slopes(h, cos_phi0_, sin_phi0_);
       return p.rho_s * u(xy.x) * v(xy.y) / (h.z * h.z * h.z);
     }
     case DensityForm::elliptical: {
-      const SlopeCoordinates xy = slope_coordinates(h, p.phi0);
+      const SlopeCoordinates xy = rotated_slopes(h, cos_phi0_, sin_phi0_);
       const double x = xy.x / p.alpha_x;
       const double y = xy.y / p.alpha_y;
       const double radius_squared = x * x + y * y;

@@ -93,6 +93,8 @@ class MicrofacetDensity {
   ConstrainedGmm v_;
   MixtureLookup u_lookup_;
   MixtureLookup v_lookup_;
+  double cos_phi0_;  ///< cos(parameters_.phi0), computed once
+  double sin_phi0_;  ///< sin(parameters_.phi0)
 };
 
 /// Converts MixtureParameters (fit_result.h) to the math-layer mixture.
