@@ -8,6 +8,7 @@ add_library(brdfmap_service STATIC
   server_config.cpp
   data_dir_lock.cpp
   connection_guard.cpp
+  head_limits.cpp
   problem.cpp
   job_store.cpp
   job_manager.cpp

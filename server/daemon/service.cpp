@@ -1,8 +1,11 @@
 #include "daemon/service.h"
 
+#include <sys/socket.h>
+
 #include <chrono>
 #include <exception>
 
+#include "daemon/head_limits.h"
 #include "daemon/http_params.h"
 #include "daemon/problem.h"
 #include "math/errors.h"
@@ -124,7 +127,11 @@ void Service::setup(httplib::Server& server) {
   // A backstop only: it applies when Content-Length is present (pre_routing checks first).
   server.set_payload_max_length(config_.max_upload_bytes);
   const auto threads = static_cast<std::size_t>(config_.http_threads);
-  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  // Connection threads meter every request head as httplib reads it (head_limits.h).
+  server.new_task_queue = [threads] { return new MeteredTaskQueue(threads); };
+  set_head_limits(HeadLimits{}, [this](int fd, HeadViolation violation) {
+    refuse_head(fd, violation);
+  });
 
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return pre_routing(req, res); });
@@ -397,10 +404,43 @@ std::string Service::route_label(const httplib::Request& req) const {
   return "unmatched";
 }
 
+void Service::refuse_head(int fd, HeadViolation violation) {
+  const int status = head_violation_status(violation);
+  const std::string request_id = new_job_id();
+  const std::string detail = std::string(head_violation_detail(violation)) +
+                             "; the request was not read further and the connection is closed";
+  const std::string body =
+      nlohmann::json{{"type", "/problems/head-too-large"},
+                     {"title", status_title(status)},
+                     {"status", status},
+                     {"detail", detail},
+                     {"request_id", request_id}}
+          .dump();
+  const std::string answer = "HTTP/1.1 " + std::to_string(status) + " " + status_title(status) +
+                             "\r\nContent-Type: application/problem+json\r\nX-Request-ID: " +
+                             request_id + "\r\nConnection: close\r\nContent-Length: " +
+                             std::to_string(body.size()) + "\r\n\r\n" + body;
+  // Best effort: the client may not read it; the connection is closed either way.
+  std::size_t sent = 0;
+  while (sent < answer.size()) {
+    const ssize_t n = ::send(fd, answer.data() + sent, answer.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  metrics_.count_request("(request head)", "-", status);
+  logger_->warn("request head refused with {}: {} rid={}", status, head_violation_detail(violation),
+                request_id);
+}
+
 void Service::log_request(const httplib::Request& req, const httplib::Response& res) {
-  const double ms = std::chrono::duration<double, std::milli>(
-                        std::chrono::steady_clock::now() - t_request_start)
-                        .count();
+  head_limits_next_request();
+  // httplib's own answers (a head it could not parse) never reached pre_routing: no start time.
+  const bool timed = t_request_start != std::chrono::steady_clock::time_point{};
+  const double ms = timed ? std::chrono::duration<double, std::milli>(
+                                std::chrono::steady_clock::now() - t_request_start)
+                                .count()
+                          : 0.0;
+  t_request_start = {};
   guard_->response_sent(req.remote_addr, req.remote_port);
   metrics_.count_request(route_label(req), req.method, res.status);
   // Never the Authorization header or the query: only what identifies the request.

@@ -18,6 +18,7 @@
 
 #include "daemon/connection_guard.h"
 #include "daemon/fit_backend.h"
+#include "daemon/head_limits.h"
 #include "daemon/job_manager.h"
 #include "daemon/job_store.h"
 #include "daemon/metrics.h"
@@ -91,6 +92,8 @@ class Service {
   /// The parsed upload of a job, cached in memory (the last few).
   std::shared_ptr<const BrdfTable> measured_table(const std::string& id);
   void forget_job(const std::string& id);
+  /// Answers (414 / 431) and logs a request head that broke a limit (head_limits.h).
+  void refuse_head(int fd, HeadViolation violation);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();
 

@@ -388,3 +388,63 @@ TEST_CASE("net: answers to requests httplib cannot parse carry a request id", "[
     REQUIRE(!r.headers.at("x-request-id").empty());
   }
 }
+
+/// VmRSS of a process in KiB (0 when unreadable).
+long rss_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return 0;
+}
+
+TEST_CASE("net: oversized request heads are refused before they are buffered, also with a token",
+          "[hostile][net]") {
+  TempDir tmp;
+  const auto token_file = tmp.path / "token";
+  { std::ofstream(token_file) << "s3cret-token-value-0123456789abcdef\n"; }
+  DaemonProcess d((tmp.path / "data").string(), {"--workers", "0", "--token-file", token_file.string()},
+                  (tmp.path / "d.log").string());
+  struct Case {
+    const char* name;
+    std::string start;
+    std::string repeated;  // sent over and over until the daemon stops reading
+    int status;
+  };
+  const std::vector<Case> cases = {
+      {"30,000 header lines of 8 KB", "GET /v1/fits HTTP/1.1\r\nHost: h\r\n",
+       "X-Filler: " + std::string(8000, 'a') + "\r\n", 431},
+      {"a 200 MB request line without a newline", "GET /", std::string(1 << 20, 'a'), 414},
+      {"a 100 MB header line", "GET /v1/fits HTTP/1.1\r\nX-Long: ", std::string(1 << 20, 'b'), 431},
+  };
+  const long before = rss_kib(d.pid());
+  REQUIRE(before > 0);
+  for (const auto& c : cases) {
+    INFO("case: " << c.name);
+    RawSocket s(d.port());
+    REQUIRE(s.send_all(c.start));
+    std::size_t sent = c.start.size();
+    const std::size_t budget = c.status == 414 ? (200u << 20) : (100u << 20);
+    int lines = 0;
+    while (sent < budget && (c.repeated.size() > 9000 || lines < 30000)) {
+      if (!s.send_all(c.repeated)) break;  // the daemon closed the connection
+      sent += c.repeated.size();
+      ++lines;
+    }
+    bool closed = false;
+    const std::string data = read_until_close(s, 5000, &closed);
+    INFO("answer: " << data.substr(0, 300) << " after " << sent << " bytes sent");
+    const RawResponse r = parse_raw_response(data);
+    REQUIRE(r.status == c.status);
+    REQUIRE(r.headers.count("x-request-id") == 1);
+    REQUIRE(closed);
+    // Refused within the limits, not after buffering what was sent.
+    REQUIRE(sent < (16u << 20));
+  }
+  const long after = rss_kib(d.pid());
+  INFO("RSS before " << before << " KiB, after " << after << " KiB");
+  REQUIRE(after - before < 16 * 1024);
+  httplib::Client client("127.0.0.1", d.port());
+  REQUIRE(client.Get("/livez")->status == 200);
+}

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "daemon/head_limits.h"
 #include "daemon/job_manager.h"
 #include "daemon/job_store.h"
 #include "daemon/metrics.h"
@@ -212,6 +213,48 @@ TEST_CASE("render cache: least recently used entries leave first, budget respect
   cache.erase_prefix("a|");
   CHECK(!cache.get("a|1"));
   CHECK(cache.get("c|1"));
+}
+
+TEST_CASE("head meter: request line, header lines, field count and head size bounded") {
+  HeadLimits limits;
+  limits.max_request_line = 20;
+  limits.max_field_line = 30;
+  limits.max_fields = 3;
+  limits.max_head = 200;
+  auto feed = [&](const std::string& text) {
+    HeadMeter m(limits);
+    return m.feed(text.data(), text.size());
+  };
+  CHECK(feed("GET / HTTP/1.1\r\nA: 1\r\nB: 2\r\n\r\n") == HeadViolation::none);
+  CHECK(feed("GET /" + std::string(30, 'a')) == HeadViolation::request_line_too_long);
+  CHECK(feed("GET / HTTP/1.1\r\nX: " + std::string(40, 'b')) == HeadViolation::field_too_long);
+  CHECK(feed("GET / HTTP/1.1\r\nA: 1\r\nB: 2\r\nC: 3\r\nD: 4\r\n") == HeadViolation::too_many_fields);
+  std::string big = "GET / HTTP/1.1\r\n";
+  limits.max_fields = 100;
+  for (int i = 0; i < 20; ++i) big += "H: 0123456789\r\n";
+  CHECK(feed(big) == HeadViolation::head_too_large);
+  // Bare "\n" line ends count as line ends; empty lines before the request line are skipped.
+  CHECK(feed("\r\n\nGET / HTTP/1.1\nA: 1\n\n") == HeadViolation::none);
+  // After the head's empty line nothing is counted (a body) until start().
+  HeadMeter m(limits);
+  const std::string head = "POST / HTTP/1.1\r\nContent-Length: 500\r\n\r\n";
+  CHECK(m.feed(head.data(), head.size()) == HeadViolation::none);
+  CHECK(!m.in_head());
+  const std::string body(500, 'x');
+  CHECK(m.feed(body.data(), body.size()) == HeadViolation::none);
+  m.start();
+  CHECK(m.in_head());
+  CHECK(m.feed(body.data(), body.size()) == HeadViolation::request_line_too_long);
+  // A line split over reads, "\r" at the end of one read and "\n" at the start of the next.
+  HeadMeter split(limits);
+  const std::string a = "GET / HTTP/1.1\r", b = "\n\r", c = "\n";
+  CHECK(split.feed(a.data(), a.size()) == HeadViolation::none);
+  CHECK(split.feed(b.data(), b.size()) == HeadViolation::none);
+  CHECK(split.in_head());
+  CHECK(split.feed(c.data(), c.size()) == HeadViolation::none);
+  CHECK(!split.in_head());
+  CHECK(head_violation_status(HeadViolation::request_line_too_long) == 414);
+  CHECK(head_violation_status(HeadViolation::too_many_fields) == 431);
 }
 
 TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on release") {

@@ -1,0 +1,144 @@
+#include "daemon/head_limits.h"
+
+#include <sys/socket.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+#include <mutex>
+
+namespace brdfmap::service {
+
+void HeadMeter::start() {
+  in_head_ = true;
+  request_line_done_ = false;
+  line_bytes_ = 0;
+  last_was_cr_ = false;
+  fields_ = 0;
+  total_ = 0;
+}
+
+HeadViolation HeadMeter::feed(const char* data, std::size_t n) {
+  for (std::size_t i = 0; i < n && in_head_; ++i) {
+    ++total_;
+    if (data[i] != '\n') {
+      ++line_bytes_;
+      last_was_cr_ = data[i] == '\r';
+    } else {
+      // A line ends; "\r\n" and a bare "\n" are both line ends for httplib.
+      const std::size_t length = last_was_cr_ ? line_bytes_ - 1 : line_bytes_;
+      line_bytes_ = 0;
+      last_was_cr_ = false;
+      if (!request_line_done_) {
+        // Empty lines before the request line are skipped by parsers (RFC 9112 2.2).
+        if (length > 0) request_line_done_ = true;
+      } else if (length == 0) {
+        in_head_ = false;  // the empty line: the head is complete
+        break;
+      } else if (++fields_ > limits_.max_fields) {
+        return HeadViolation::too_many_fields;
+      }
+    }
+    if (!request_line_done_ && line_bytes_ > limits_.max_request_line) {
+      return HeadViolation::request_line_too_long;
+    }
+    if (request_line_done_ && line_bytes_ > limits_.max_field_line) return HeadViolation::field_too_long;
+    if (total_ > limits_.max_head) return HeadViolation::head_too_large;
+  }
+  return HeadViolation::none;
+}
+
+int head_violation_status(HeadViolation v) {
+  return v == HeadViolation::request_line_too_long ? 414 : 431;
+}
+
+const char* head_violation_detail(HeadViolation v) {
+  switch (v) {
+    case HeadViolation::request_line_too_long:
+      return "the request line is longer than 8192 bytes";
+    case HeadViolation::field_too_long:
+      return "a header line is longer than 8192 bytes";
+    case HeadViolation::too_many_fields:
+      return "the request has more than 100 header lines";
+    case HeadViolation::head_too_large:
+      return "the request head is larger than 65536 bytes";
+    case HeadViolation::none:
+      break;
+  }
+  return "the request head is acceptable";
+}
+
+namespace {
+
+struct ThreadState {
+  bool metered = false;  ///< a connection thread of the server
+  int fd = -1;           ///< the socket the meter's state belongs to
+  HeadMeter meter;
+};
+
+thread_local ThreadState t_state;
+
+std::mutex g_mutex;
+std::atomic<bool> g_enabled{false};
+HeadLimits g_limits;
+HeadViolationHandler g_handler;
+
+}  // namespace
+
+void set_head_limits(const HeadLimits& limits, HeadViolationHandler handler) {
+  std::lock_guard<std::mutex> lock(g_mutex);
+  g_limits = limits;
+  g_handler = std::move(handler);
+  g_enabled = true;
+}
+
+void head_limits_next_request() { t_state.meter.start(); }
+
+void MeteredTaskQueue::enqueue(std::function<void()> fn) {
+  pool_.enqueue([fn = std::move(fn)] {
+    t_state.metered = true;
+    t_state.fd = -1;  // each task is one connection
+    fn();
+  });
+}
+
+namespace detail {
+
+/// What recv() does after the system call (see the header).
+ssize_t after_recv(int fd, const void* buffer, ssize_t n) {
+  ThreadState& s = t_state;
+  if (!s.metered || !g_enabled.load(std::memory_order_relaxed)) return n;
+  if (s.fd != fd) {
+    s.fd = fd;
+    HeadLimits limits;
+    {
+      std::lock_guard<std::mutex> lock(g_mutex);
+      limits = g_limits;
+    }
+    s.meter = HeadMeter(limits);
+  }
+  if (n <= 0) return n;
+  const HeadViolation v = s.meter.feed(static_cast<const char*>(buffer), static_cast<std::size_t>(n));
+  if (v == HeadViolation::none) return n;
+  HeadViolationHandler handler;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    handler = g_handler;
+  }
+  if (handler) handler(fd, v);
+  // The rest of the head is never read: the connection ends here, and httplib sees its end.
+  ::shutdown(fd, SHUT_RDWR);
+  s.fd = -1;
+  return 0;
+}
+
+}  // namespace detail
+}  // namespace brdfmap::service
+
+// The interposed recv (see head_limits.h): the system call, then the meter.
+extern "C" ssize_t recv(int fd, void* buffer, size_t length, int flags) {
+  const ssize_t n = static_cast<ssize_t>(
+      syscall(SYS_recvfrom, fd, buffer, length, flags, nullptr, nullptr));
+  return brdfmap::service::detail::after_recv(fd, buffer, n);
+}
