@@ -17,9 +17,14 @@ void HeadMeter::start() {
   last_was_cr_ = false;
   fields_ = 0;
   total_ = 0;
+  read_ahead_ = 0;
 }
 
 HeadViolation HeadMeter::feed(const char* data, std::size_t n) {
+  if (!in_head_) {
+    read_ahead_ += n;
+    return HeadViolation::none;
+  }
   for (std::size_t i = 0; i < n && in_head_; ++i) {
     ++total_;
     if (data[i] != '\n') {
@@ -35,6 +40,7 @@ HeadViolation HeadMeter::feed(const char* data, std::size_t n) {
         if (length > 0) request_line_done_ = true;
       } else if (length == 0) {
         in_head_ = false;  // the empty line: the head is complete
+        read_ahead_ = n - i - 1;
         break;
       } else if (++fields_ > limits_.max_fields) {
         return HeadViolation::too_many_fields;
@@ -94,6 +100,10 @@ void set_head_limits(const HeadLimits& limits, HeadViolationHandler handler) {
 }
 
 void head_limits_next_request() { t_state.meter.start(); }
+
+std::size_t head_limits_read_ahead() {
+  return t_state.metered && t_state.fd >= 0 ? t_state.meter.read_ahead() : 0;
+}
 
 void MeteredTaskQueue::enqueue(std::function<void()> fn) {
   pool_.enqueue([fn = std::move(fn)] {

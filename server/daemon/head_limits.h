@@ -38,6 +38,8 @@ class HeadMeter {
   /// Counts `n` bytes read; after the head's empty line, bytes are not counted until start().
   HeadViolation feed(const char* data, std::size_t n);
   bool in_head() const { return in_head_; }
+  /// Bytes read after the head's empty line since it ended (a body, or pipelined requests).
+  std::size_t read_ahead() const { return read_ahead_; }
 
  private:
   HeadLimits limits_;
@@ -45,6 +47,7 @@ class HeadMeter {
   bool request_line_done_ = false;
   std::size_t line_bytes_ = 0;  ///< bytes of the current line so far (without '\n')
   bool last_was_cr_ = false;
+  std::size_t read_ahead_ = 0;
   std::size_t fields_ = 0;
   std::size_t total_ = 0;
 };
@@ -61,6 +64,10 @@ using HeadViolationHandler = std::function<void(int fd, HeadViolation violation)
 void set_head_limits(const HeadLimits& limits, HeadViolationHandler handler);
 /// The calling connection thread has sent a response: the next bytes are a new head.
 void head_limits_next_request();
+/// On a connection thread, between the end of a head and its body: the bytes httplib has read
+/// past the head (HeadMeter::read_ahead); 0 elsewhere. More than the declared body means
+/// pipelined requests, which httplib 0.11.4 would drop with its per-request read buffer.
+std::size_t head_limits_read_ahead();
 
 /// httplib's thread pool, with every task's thread marked as a connection thread (metered).
 class MeteredTaskQueue : public httplib::TaskQueue {

@@ -16,6 +16,8 @@ namespace {
 /// Start time of the request the current connection thread is serving (pre-routing sets it,
 /// the access logger reads it; httplib serves one request per thread at a time).
 thread_local std::chrono::steady_clock::time_point t_request_start;
+/// This request arrived with further requests behind it in the same read (pipelining).
+thread_local bool t_pipelined = false;
 
 bool valid_request_id(const std::string& id) {
   if (id.empty() || id.size() > 128) return false;
@@ -60,7 +62,9 @@ const char* const kAllMethods[] = {"GET", "POST", "PUT", "PATCH", "DELETE", "OPT
 void close_after_response(httplib::Response& res) {
   auto body = std::make_shared<std::string>(std::move(res.body));
   res.body.clear();
-  res.set_content_provider(body->size(), res.get_header_value("Content-Type"),
+  const std::string type = res.get_header_value("Content-Type");
+  res.headers.erase("Content-Type");  // set_content_provider sets it again
+  res.set_content_provider(body->size(), type,
                            [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
                              sink.write(body->data() + offset, length);
                              return false;
@@ -288,6 +292,18 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   // Framing first (before authentication): a request whose end is not unambiguous is answered
   // 400 and the connection closed, so no byte after it can run as a further request (request
   // smuggling behind a proxy that reads the framing differently).
+  // Pipelined requests: httplib 0.11.4 reads ahead into a buffer that it drops after each
+  // request, so the requests behind this one would never be answered and the client would wait
+  // for the keep-alive timeout. Answer this one with Connection: close instead; clients retry
+  // unanswered pipelined requests on a new connection (RFC 9112, 9.3.2).
+  {
+    const std::size_t ahead = head_limits_read_ahead();
+    const std::string length_text = req.get_header_value("Content-Length");
+    const bool digits = !length_text.empty() && length_text.size() <= 19 &&
+                        length_text.find_first_not_of("0123456789") == std::string::npos;
+    const unsigned long long declared = digits ? std::stoull(length_text) : 0;
+    t_pipelined = !req.has_header("Transfer-Encoding") && ahead > declared;
+  }
   const std::size_t length_headers = req.get_header_value_count("Content-Length");
   const std::size_t encoding_headers = req.get_header_value_count("Transfer-Encoding");
   const bool no_body_method = req.method == "GET" || req.method == "HEAD" || req.method == "OPTIONS";
@@ -394,6 +410,10 @@ void Service::guarded(const httplib::Request& req, httplib::Response& res,
     const std::string rid = res.get_header_value("X-Request-ID");
     logger_->error("request {} failed: {}", rid, e.what());
     write_problem(req, res, 500, "internal", "internal error; request id " + rid);
+  }
+  if (t_pipelined && res.get_header_value("Connection") != "close") {
+    res.set_header("Connection", "close");
+    if (!res.content_provider_) close_after_response(res);
   }
 }
 

@@ -448,3 +448,28 @@ TEST_CASE("net: oversized request heads are refused before they are buffered, al
   httplib::Client client("127.0.0.1", d.port());
   REQUIRE(client.Get("/livez")->status == 200);
 }
+
+TEST_CASE("net: pipelined requests get an answer and a prompt close, not a keep-alive stall",
+          "[hostile][net]") {
+  TempDir tmp;
+  DaemonProcess d((tmp.path / "data").string(), {"--workers", "0"}, (tmp.path / "d.log").string());
+  RawSocket s(d.port());
+  const auto t0 = Clock::now();
+  REQUIRE(s.send_all("GET /livez HTTP/1.1\r\nHost: h\r\n\r\nGET /readyz HTTP/1.1\r\nHost: h\r\n\r\n"));
+  bool closed = false;
+  const std::string data = read_until_close(s, 8000, &closed);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  INFO("answer: " << data.substr(0, 300) << " after " << seconds << " s");
+  const RawResponse r = parse_raw_response(data);
+  REQUIRE(r.status == 200);
+  REQUIRE(r.headers.count("connection") == 1);
+  REQUIRE(r.headers.at("connection") == "close");
+  REQUIRE(closed);
+  REQUIRE(seconds < 2.0);  // httplib's keep-alive wait is 5 s
+  // A single request on a keep-alive connection is not affected.
+  RawSocket k(d.port());
+  REQUIRE(k.send_all("GET /livez HTTP/1.1\r\nHost: h\r\n\r\n"));
+  const std::string one = read_until(k, "\"ok\"", 3000);
+  REQUIRE(parse_raw_response(one).status == 200);
+  REQUIRE(one.find("Connection: close") == std::string::npos);
+}

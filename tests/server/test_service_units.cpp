@@ -242,7 +242,9 @@ TEST_CASE("head meter: request line, header lines, field count and head size bou
   CHECK(!m.in_head());
   const std::string body(500, 'x');
   CHECK(m.feed(body.data(), body.size()) == HeadViolation::none);
+  CHECK(m.read_ahead() == 500);  // counted as read ahead, not as head
   m.start();
+  CHECK(m.read_ahead() == 0);
   CHECK(m.in_head());
   CHECK(m.feed(body.data(), body.size()) == HeadViolation::request_line_too_long);
   // A line split over reads, "\r" at the end of one read and "\n" at the start of the next.
@@ -253,6 +255,11 @@ TEST_CASE("head meter: request line, header lines, field count and head size bou
   CHECK(split.in_head());
   CHECK(split.feed(c.data(), c.size()) == HeadViolation::none);
   CHECK(!split.in_head());
+  // Two requests in one read: the second is read ahead of the first's (empty) body.
+  HeadMeter two(limits);
+  const std::string pipelined = "GET / HTTP/1.1\r\n\r\nGET /x HTTP/1.1\r\n\r\n";
+  CHECK(two.feed(pipelined.data(), pipelined.size()) == HeadViolation::none);
+  CHECK(two.read_ahead() == std::string("GET /x HTTP/1.1\r\n\r\n").size());
   CHECK(head_violation_status(HeadViolation::request_line_too_long) == 414);
   CHECK(head_violation_status(HeadViolation::too_many_fields) == 431);
 }
