@@ -23,7 +23,8 @@ double percentile_of(std::vector<double>& values, double fraction) {
 Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSettings& settings) {
   Rgb rho_d{0.0, 0.0, 0.0};
   // Which samples are far from the peak does not depend on the channel: decide once.
-  std::vector<signed char> is_far(table.samples.size(), -1);  // -1 unusable, 0 near, 1 far
+  // -1 unusable, 0 near the peak, 1 far from it, 2 grazing.
+  std::vector<signed char> is_far(table.samples.size(), -1);
   const double cos_limit = std::cos(settings.min_theta_h);
   for (std::size_t i = 0; i < table.samples.size(); ++i) {
     const BrdfSample& s = table.samples[i];
@@ -34,7 +35,7 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
     // Far from the peak, and neither direction grazing: there Fresnel and the 1/(g g) factor
     // lift even a lobe's tail above the diffuse level.
     const bool grazing = std::min(k1.z, k2.z) < settings.min_cos_theta;
-    is_far[i] = half_vector(k1, k2).z <= cos_limit && !grazing ? 1 : 0;
+    is_far[i] = grazing ? 2 : half_vector(k1, k2).z <= cos_limit ? 1 : 0;
   }
   // Group the far samples by their half vector (theta_h, phi_h cell): a lobe's tail is nearly
   // constant within a group, while zero-mean noise averages out. Why: a low percentile of the
@@ -59,11 +60,15 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
     }
   }
   for (int c = 0; c < 3; ++c) {
-    std::vector<double> far, all;
+    std::vector<double> far, all, grazing;
     std::vector<std::vector<double>> members(static_cast<std::size_t>(group_count));
     for (std::size_t i = 0; i < table.samples.size(); ++i) {
       const double value = table.samples[i].value[c];
       if (is_far[i] < 0 || !std::isfinite(value)) continue;
+      if (is_far[i] == 2) {
+        grazing.push_back(kPi * value);
+        continue;
+      }
       all.push_back(kPi * value);
       if (is_far[i] == 1) far.push_back(kPi * value);
       if (group[i] >= 0) members[static_cast<std::size_t>(group[i])].push_back(kPi * value);
@@ -98,8 +103,12 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
       rho_d[c] = std::max(0.0, value);
       continue;
     }
+    // Grazing samples only when nothing else is there: goniometer software tapers its values
+    // to 0 towards the horizon (a Mini-Diff above 75 degrees), and a percentile over those
+    // zeros would take rho_d = 0.
     std::vector<double>& pool = static_cast<int>(far.size()) >= settings.min_samples ? far
-                                                                                       : all;
+                                : !all.empty()                                    ? all
+                                                                                  : grazing;
     // Negative percentiles (noisy dark samples) mean "no measurable diffuse part".
     rho_d[c] = std::max(0.0, percentile_of(pool, settings.percentile));
   }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/fitter.h"
 #include "formats/astm_format.h"
 #include "formats/csv_format.h"
 #include "formats/file_bytes.h"
@@ -136,6 +137,22 @@ TEST_CASE("the colour-matching fit and the spectral weights behave as documented
     INFO(name);
     CHECK_FALSE(wavelength_from_column_name(name));
   }
+}
+
+TEST_CASE("the real-layout red paint fits red: the horizon taper does not zero rho_d", "[fit]") {
+  // Mini-Diff software tapers its values towards 0 at 90 deg; with this sparse layout the
+  // diffuse separation falls back to a percentile of the samples, which took those zeros and
+  // gave rho_d = 0 (a grey fit of a red paint).
+  const BrdfTable table = read_table_file(kRealLayout);
+  FitOptions options;
+  options.quality = Quality::draft;
+  const FitResult result = fit_brdf(table, options);
+  REQUIRE(result.diagnostics.status != FitStatus::failed);
+  const Rgb& rho_d = result.parameters.rho_d;
+  INFO("rho_d " << rho_d[0] << " " << rho_d[1] << " " << rho_d[2]);
+  CHECK(rho_d[0] > 0.3);
+  CHECK(rho_d[0] > 2.0 * rho_d[1]);
+  CHECK(rho_d[1] > rho_d[2]);
 }
 
 TEST_CASE("the ASTM reader rejects each class of bad instrument header with a precise message") {
