@@ -1,7 +1,7 @@
 # brdfmap_core: all numerics. Depends on Eigen and the standard library only: no HTTP, JSON,
 # images or logging. Each sub-folder lists its own sources.
 set(BRDFMAP_CORE_SOURCES)
-foreach(part math table formats synth model fit render)
+foreach(part math table formats synth model fit render sampling export)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${part}/sources.cmake)
 endforeach()
 list(TRANSFORM BRDFMAP_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

@@ -1,0 +1,139 @@
+#include "export/fit_export.h"
+
+#include <cstdio>
+
+#include "export/ggx_approximation.h"
+#include "export/merl_writer.h"
+#include "export/renderer_material.h"
+#include "math/errors.h"
+#include "sampling/directional_albedo.h"
+
+namespace brdfmap {
+namespace {
+
+std::string number(double value, const char* format = "%.6g") {
+  char text[32];
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+bool fit_is_isotropic(const FittedBrdf& brdf) {
+  for (int lobe = 0; lobe < brdf.lobe_count(); ++lobe) {
+    if (!brdf.density(lobe).isotropic()) return false;
+  }
+  return true;
+}
+
+std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std::string>& notes) {
+  std::string text;
+  for (const auto& note : notes) text += "# " + note + "\n";
+  text += "theta_i_deg,E_r,E_g,E_b,specular_r,specular_g,specular_b\n";
+  for (const AlbedoRow& row : rows) {
+    text += number(radians_to_degrees(row.theta_i), "%.4f");
+    for (double v : row.total) text += "," + number(v, "%.8g");
+    for (double v : row.specular) text += "," + number(v, "%.8g");
+    text += "\n";
+  }
+  return text;
+}
+
+}  // namespace
+
+ExportTarget parse_export_target(const std::string& name) {
+  for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
+                         ExportTarget::merl, ExportTarget::albedo}) {
+    if (name == to_string(t)) return t;
+  }
+  throw InvalidArgument("unknown export '" + name + "'; expected one of " + export_target_names());
+}
+
+const char* to_string(ExportTarget target) {
+  switch (target) {
+    case ExportTarget::mitsuba: return "mitsuba";
+    case ExportTarget::pbrt: return "pbrt";
+    case ExportTarget::materialx: return "materialx";
+    case ExportTarget::merl: return "merl";
+    case ExportTarget::albedo: return "albedo";
+  }
+  return "?";
+}
+
+const char* export_target_names() { return "mitsuba, pbrt, materialx, merl, albedo"; }
+
+bool amplitude_bounded(const FitParameters& parameters) {
+  for (int c = 0; c < 3; ++c) {
+    if (parameters.fresnel_r0[c] > 1.0 || parameters.fresnel_r0[c] + parameters.fresnel_rise[c] > 1.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::string& source) {
+  ExportOutput out;
+  switch (target) {
+    case ExportTarget::mitsuba:
+    case ExportTarget::pbrt:
+    case ExportTarget::materialx: {
+      const GgxApproximation approximation = fit_ggx_approximation(brdf);
+      out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
+                          number(approximation.rel_rms_cos, "%.4f") +
+                          " against the reconstruction (cos-weighted, whole hemisphere)");
+      if (!approximation.isotropic && approximation.ggx.tangent_angle != 0.0) {
+        out.notes.push_back("alpha_x lies along the tangent turned by " +
+                            number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
+                            " deg: rotate the tangent frame by that angle");
+      }
+      if (target == ExportTarget::mitsuba) {
+        out.bytes = mitsuba_material(approximation, source);
+        out.media_type = "application/xml";
+        out.extension = ".xml";
+      } else if (target == ExportTarget::pbrt) {
+        out.bytes = pbrt_material(approximation, source);
+        out.media_type = "text/plain";
+        out.extension = ".pbrt";
+      } else {
+        out.bytes = materialx_document(approximation, source);
+        out.media_type = "application/xml";
+        out.extension = ".mtlx";
+      }
+      break;
+    }
+    case ExportTarget::merl: {
+      MerlWriteOptions options;
+      options.average_azimuths = !fit_is_isotropic(brdf);
+      out.bytes = merl_bytes(brdf, options);
+      out.media_type = "application/octet-stream";
+      out.extension = ".binary";
+      out.notes.push_back(options.average_azimuths
+                              ? "anisotropic fit: the MERL file holds its azimuthal average over " +
+                                    std::to_string(options.azimuths) +
+                                    " phi_h (MERL tables are isotropic)"
+                              : "isotropic fit: the MERL file holds the reconstruction exactly");
+      break;
+    }
+    case ExportTarget::albedo: {
+      const auto rows = directional_albedo(brdf);
+      const double largest = largest_specular_albedo(rows);
+      const bool bounded = amplitude_bounded(brdf.parameters());
+      out.notes.push_back("directional albedo E(theta_i) of " + source +
+                          (fit_is_isotropic(brdf) ? "" : ", averaged over phi_i"));
+      std::string furnace = "white furnace: largest specular albedo " + number(largest, "%.4f");
+      if (bounded) {
+        furnace += largest <= 1.0 + 1e-3 ? " <= 1 (amplitude bounded: as it must be)"
+                                         : " > 1 although the amplitude is bounded (quadrature error?)";
+      } else {
+        furnace += std::string(" (amplitude not bounded by 1: ") +
+                   (largest > 1.0 ? "the lobe reflects more than it receives)" : "still <= 1)");
+      }
+      out.notes.push_back(furnace);
+      out.bytes = albedo_csv(rows, out.notes);
+      out.media_type = "text/csv";
+      out.extension = ".csv";
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace brdfmap

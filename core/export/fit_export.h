@@ -1,0 +1,37 @@
+// The exports of a fit, by name: what `brdfmap export --to NAME` and GET /v1/fits/{id}/export
+// write. Renderer materials are the GGX stand-in (ggx_approximation.h); merl and albedo are
+// computed from the reconstruction itself.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "model/fitted_brdf.h"
+
+namespace brdfmap {
+
+enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo };
+
+/// "mitsuba", "pbrt", "materialx", "merl", "albedo"; InvalidArgument naming them otherwise.
+ExportTarget parse_export_target(const std::string& name);
+const char* to_string(ExportTarget target);
+/// The names parse_export_target accepts, comma-separated.
+const char* export_target_names();
+
+struct ExportOutput {
+  std::string bytes;
+  std::string media_type;  ///< e.g. "application/xml", "text/csv"
+  std::string extension;   ///< e.g. ".xml", ".pbrt", ".mtlx", ".binary", ".csv"
+  /// What a user should know, one line each: the stand-in's relRMS, the azimuthal average of
+  /// an anisotropic MERL export, the white-furnace result of the albedo table.
+  std::vector<std::string> notes;
+};
+
+/// True when F_c <= 1 at every angle for every channel (a_c <= 1 and a_c + b_c <= 1): the
+/// specular albedo is then physically bounded by 1.
+bool amplitude_bounded(const FitParameters& parameters);
+
+/// Computes one export. `source` names the fit in the file's comments.
+ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::string& source);
+
+}  // namespace brdfmap

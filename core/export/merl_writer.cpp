@@ -1,0 +1,74 @@
+#include "export/merl_writer.h"
+
+#include <cstdint>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+#include "formats/merl_format.h"
+#include "math/errors.h"
+
+namespace brdfmap {
+namespace {
+
+constexpr int kThetaHBins = 90;
+constexpr int kThetaDBins = 90;
+constexpr int kPhiDBins = 180;
+constexpr std::size_t kCells = 1458000;
+constexpr double kChannelScale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
+
+void put_le(char* out, std::uint64_t bits, int bytes) {
+  for (int b = 0; b < bytes; ++b) out[b] = static_cast<char>((bits >> (8 * b)) & 0xffu);
+}
+
+void put_double(char* out, double value) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  put_le(out, bits, 8);
+}
+
+}  // namespace
+
+std::string merl_bytes(const BrdfFunction& brdf, const MerlWriteOptions& options) {
+  if (options.azimuths < 1) throw InvalidArgument("merl: azimuths must be >= 1");
+  if (options.threads < 1) throw InvalidArgument("merl: threads must be >= 1");
+  std::string bytes(kMerlFileBytes, '\0');
+  put_le(&bytes[0], kThetaHBins, 4);
+  put_le(&bytes[4], kThetaDBins, 4);
+  put_le(&bytes[8], kPhiDBins, 4);
+  const int azimuths = options.average_azimuths ? options.azimuths : 1;
+  // One theta_h row per task: rows are independent and write disjoint byte ranges.
+  auto write_rows = [&](int first_row, int stride) {
+    for (int i_theta_h = first_row; i_theta_h < kThetaHBins; i_theta_h += stride) {
+      const double warped = (i_theta_h + 0.5) / kThetaHBins;
+      const double theta_h = warped * warped * kHalfPi;
+      for (int i_theta_d = 0; i_theta_d < kThetaDBins; ++i_theta_d) {
+        const double theta_d = (i_theta_d + 0.5) / kThetaDBins * kHalfPi;
+        for (int i_phi_d = 0; i_phi_d < kPhiDBins; ++i_phi_d) {
+          const double phi_d = (i_phi_d + 0.5) / kPhiDBins * kPi;
+          Rgb sum{0.0, 0.0, 0.0};
+          for (int a = 0; a < azimuths; ++a) {
+            Vec3 k1, k2;
+            directions_from_half_difference(theta_h, kTwoPi * a / azimuths, theta_d, phi_d, k1, k2);
+            if (k1.z <= 0.0 || k2.z <= 0.0) continue;
+            const Rgb value = brdf.evaluate(k1, k2).value_or(Rgb{0.0, 0.0, 0.0});
+            for (int c = 0; c < 3; ++c) sum[c] += value[c];
+          }
+          const std::size_t cell = static_cast<std::size_t>(i_phi_d) +
+                                   kPhiDBins * (static_cast<std::size_t>(i_theta_d) +
+                                                kThetaDBins * static_cast<std::size_t>(i_theta_h));
+          for (std::size_t c = 0; c < 3; ++c) {
+            put_double(&bytes[12 + (c * kCells + cell) * 8], sum[c] / azimuths / kChannelScale[c]);
+          }
+        }
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int t = 1; t < options.threads; ++t) workers.emplace_back(write_rows, t, options.threads);
+  write_rows(0, options.threads);
+  for (auto& worker : workers) worker.join();
+  return bytes;
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,7 @@
+# Sources of core/export, listed explicitly. Paths relative to core/.
+list(APPEND BRDFMAP_CORE_SOURCES
+  export/ggx_approximation.cpp
+  export/renderer_material.cpp
+  export/merl_writer.cpp
+  export/fit_export.cpp
+)
