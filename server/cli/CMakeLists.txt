@@ -9,6 +9,7 @@ add_executable(brdfmap
   cmd_table.cpp
   cmd_render.cpp
   cmd_plot.cpp
+  cmd_export.cpp
 )
 target_include_directories(brdfmap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_definitions(brdfmap PRIVATE BRDFMAP_VERSION="${PROJECT_VERSION}")

@@ -17,5 +17,6 @@ int cmd_eval(const Args& args);     ///< evaluate a fit at directions from a CSV
 int cmd_table(const Args& args);    ///< write a reconstructed table from a fit
 int cmd_render(const Args& args);   ///< render a sphere preview
 int cmd_plot(const Args& args);     ///< plot d and f
+int cmd_export(const Args& args);   ///< write a fit for renderers (materials, MERL, albedo)
 
 }  // namespace brdfmap::cli

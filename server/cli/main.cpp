@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"table", brdfmap::cli::cmd_table, "write a reconstructed table from a fit"},
     {"render", brdfmap::cli::cmd_render, "render a sphere preview (PNG or EXR)"},
     {"plot", brdfmap::cli::cmd_plot, "plot the observed and fitted distributions"},
+    {"export", brdfmap::cli::cmd_export, "write a fit for renderers (Mitsuba, pbrt, MaterialX, MERL)"},
 };
 
 void print_usage(std::ostream& out) {
