@@ -19,7 +19,7 @@ function(brdfmap_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(area table fit render server hard_cases hostile faults fuzz)
+foreach(area table fit render export server hard_cases hostile faults fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

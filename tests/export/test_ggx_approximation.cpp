@@ -1,0 +1,71 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "export/fit_export.h"
+#include "export/ggx_approximation.h"
+#include "export/renderer_material.h"
+#include "export_test_support.h"
+#include "math/errors.h"
+
+using namespace brdfmap;
+
+TEST_CASE("the stand-in recovers an anisotropic lobe's axes, rotation and colours", "[export]") {
+  const FitParameters parameters =
+      test::model_with(test::elliptical_lobe(0.3, 0.12, 0.35), {0.2, 0.1, 0.05}, {0.9, 0.6, 0.3});
+  const FittedBrdf brdf(parameters);
+  const GgxApproximation a = fit_ggx_approximation(brdf);
+  CHECK_FALSE(a.isotropic);
+  // The profile is not exactly GGX's 1 - zeta^2, so the axes move a little, not much.
+  CHECK(a.ggx.alpha_x == Approx(0.3).epsilon(0.25));
+  CHECK(a.ggx.alpha_y == Approx(0.12).epsilon(0.25));
+  CHECK(a.ggx.alpha_x / a.ggx.alpha_y == Approx(2.5).epsilon(0.1));
+  CHECK(a.ggx.tangent_angle == Approx(0.35).margin(0.03));
+  for (int c = 0; c < 3; ++c) CHECK(a.ggx.rho_d[c] == Approx(parameters.rho_d[c]).margin(0.03));
+  CHECK(a.ggx.r0[0] > a.ggx.r0[1]);
+  CHECK(a.ggx.r0[1] > a.ggx.r0[2]);
+  CHECK(a.rel_rms_cos < 0.15);
+  // The reported error is the error of the stated parameters, recomputed independently.
+  CHECK(approximation_error(brdf, AnisotropicGgx(a.ggx)) == Approx(a.rel_rms_cos).epsilon(1e-6));
+}
+
+TEST_CASE("an isotropic fit gets an isotropic stand-in and a roughplastic", "[export]") {
+  const FittedBrdf brdf(
+      test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0), {0.4, 0.3, 0.2}, {0.04, 0.04, 0.04}));
+  const GgxApproximation a = fit_ggx_approximation(brdf);
+  CHECK(a.isotropic);
+  CHECK(a.ggx.alpha_x == a.ggx.alpha_y);
+  CHECK(a.ggx.tangent_angle == 0.0);
+  CHECK(renderer_material(a.ggx) == RendererMaterial::coated_diffuse);
+  const std::string mitsuba = mitsuba_material(a, "fit.json");
+  CHECK(mitsuba.find("type=\"roughplastic\"") != std::string::npos);
+  CHECK(mitsuba.find("relRMS") != std::string::npos);
+  const std::string pbrt = pbrt_material(a, "fit.json");
+  CHECK(pbrt.find("\"coateddiffuse\"") != std::string::npos);
+  CHECK(pbrt.find("\"bool remaproughness\" [ false ]") != std::string::npos);
+  // IOR 1.5 <-> r0 0.04.
+  CHECK(coat_ior(a.ggx) == Approx(1.5).epsilon(0.15));
+}
+
+TEST_CASE("a metal is a conductor whose k reproduces r0", "[export]") {
+  const FittedBrdf brdf(
+      test::model_with(test::elliptical_lobe(0.2, 0.08, 0.0), {0.0, 0.0, 0.0}, {0.95, 0.64, 0.54}));
+  const GgxApproximation a = fit_ggx_approximation(brdf);
+  REQUIRE(renderer_material(a.ggx) == RendererMaterial::conductor);
+  const std::string mitsuba = mitsuba_material(a, "fit.json");
+  CHECK(mitsuba.find("type=\"roughconductor\"") != std::string::npos);
+  CHECK(mitsuba.find("name=\"alpha_u\"") != std::string::npos);
+  const std::string materialx = materialx_document(a, "fit.json");
+  CHECK(materialx.find("<standard_surface") != std::string::npos);
+  CHECK(materialx.find("name=\"metalness\" type=\"float\" value=\"1\"") != std::string::npos);
+  const ExportOutput out = export_fit(brdf, ExportTarget::pbrt, "fit.json");
+  CHECK(out.bytes.find("\"conductor\"") != std::string::npos);
+  REQUIRE_FALSE(out.notes.empty());
+  CHECK(out.notes.front().find("relRMS") != std::string::npos);
+}
+
+TEST_CASE("export names are checked", "[export]") {
+  CHECK(parse_export_target("materialx") == ExportTarget::materialx);
+  CHECK_THROWS_AS(parse_export_target("blender"), InvalidArgument);
+  CHECK_THROWS_WITH(parse_export_target(""), Catch::Contains("mitsuba, pbrt"));
+}
