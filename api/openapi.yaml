@@ -325,6 +325,49 @@ paths:
         '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
+  /v1/fits/{id}/export:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: exportFit
+      summary: The fit for renderers (the bytes `brdfmap export --to NAME` writes)
+      description: |
+        `mitsuba` (Mitsuba 3 `<bsdf>`), `pbrt` (pbrt-v4 `MakeNamedMaterial`) and `materialx`
+        (a `standard_surface` document) hold an anisotropic GGX + Lambert stand-in fitted to the
+        reconstruction; the file's comments state its relRMS against the reconstruction and the
+        tangent rotation to apply. `merl` is the reconstruction as a MERL `.binary` table
+        (34,992,012 bytes; an anisotropic fit as its average over phi_h). `albedo` is the
+        directional albedo E(theta_i) per channel as CSV, with the white-furnace check in its
+        comments. The same notes, joined by `; `, are in the `X-Export-Notes` header.
+      parameters:
+        - name: to
+          in: query
+          required: true
+          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo]}
+      responses:
+        '200':
+          description: The export.
+          headers:
+            X-Export-Notes:
+              description: What the export approximates and how well (relRMS, averaging, furnace).
+              schema: {type: string}
+          content:
+            application/xml:
+              schema: {type: string}
+            text/plain:
+              schema: {type: string}
+            text/csv:
+              schema: {type: string}
+            application/octet-stream:
+              schema: {type: string, format: binary}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/RenderBusy'}
+        default: {$ref: '#/components/responses/Problem'}
+
   /v1/fits/{id}/evaluate:
     parameters:
       - $ref: '#/components/parameters/FitId'

@@ -19,6 +19,7 @@ add_library(brdfmap_service STATIC
   service.cpp
   service_routes.cpp
   result_routes.cpp
+  export_routes.cpp
 )
 target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_definitions(brdfmap_service PRIVATE BRDFMAP_VERSION="${PROJECT_VERSION}")

@@ -220,6 +220,8 @@ void Service::setup(httplib::Server& server) {
           [this](const httplib::Request& req, httplib::Response& res) {
             handle_plot(req, res, "slices");
           });
+  add_get("/v1/fits/" + id + "/export", "/v1/fits/{id}/export",
+          std::bind(&Service::handle_export, this, _1, _2));
   add_get("/livez", "/livez", std::bind(&Service::handle_livez, this, _1, _2));
   add_get("/readyz", "/readyz", std::bind(&Service::handle_readyz, this, _1, _2));
   add_get("/metrics", "/metrics", std::bind(&Service::handle_metrics, this, _1, _2));

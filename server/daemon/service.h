@@ -80,6 +80,7 @@ class Service {
                        const std::string& body);
   void handle_preview(const httplib::Request& req, httplib::Response& res, bool exr);
   void handle_plot(const httplib::Request& req, httplib::Response& res, const std::string& kind);
+  void handle_export(const httplib::Request& req, httplib::Response& res);  ///< export_routes.cpp
   void handle_livez(const httplib::Request& req, httplib::Response& res);
   void handle_readyz(const httplib::Request& req, httplib::Response& res);
   void handle_metrics(const httplib::Request& req, httplib::Response& res);

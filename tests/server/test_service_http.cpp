@@ -367,3 +367,35 @@ TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
   require_problem("/v1/fits/{id}/preview.png", "GET", client->Get(many.c_str()), 400);
   require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
 }
+
+TEST_CASE("results: exports for renderers, MERL and albedo", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string base = "/v1/fits/" + shared_fit_id() + "/export";
+  const auto mitsuba = client->Get((base + "?to=mitsuba").c_str());
+  REQUIRE(mitsuba);
+  REQUIRE(mitsuba->status == 200);
+  require_conforms("/v1/fits/{id}/export", "GET", mitsuba);
+  CHECK(mitsuba->get_header_value("Content-Type") == "application/xml");
+  CHECK(mitsuba->body.find("<bsdf type=") != std::string::npos);
+  CHECK(mitsuba->body.find("relRMS") != std::string::npos);
+  CHECK(mitsuba->get_header_value("X-Export-Notes").find("relRMS") != std::string::npos);
+  // Cached: the same bytes and notes again.
+  const auto again = client->Get((base + "?to=mitsuba").c_str());
+  REQUIRE(again);
+  CHECK(again->body == mitsuba->body);
+  CHECK(again->get_header_value("X-Export-Notes") == mitsuba->get_header_value("X-Export-Notes"));
+  const auto pbrt = client->Get((base + "?to=pbrt").c_str());
+  REQUIRE(pbrt);
+  CHECK(pbrt->body.find("MakeNamedMaterial") != std::string::npos);
+  const auto albedo = client->Get((base + "?to=albedo").c_str());
+  REQUIRE(albedo);
+  CHECK(albedo->get_header_value("Content-Type") == "text/csv");
+  CHECK(albedo->body.find("theta_i_deg,E_r,E_g,E_b") != std::string::npos);
+  const auto merl = client->Get((base + "?to=merl").c_str());
+  REQUIRE(merl);
+  REQUIRE(merl->status == 200);
+  CHECK(merl->body.size() == 34992012u);
+  require_problem("/v1/fits/{id}/export", "GET", client->Get(base.c_str()), 400);
+  require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=blender").c_str()), 400);
+  require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=pbrt&size=3").c_str()), 400);
+}

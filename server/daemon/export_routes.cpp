@@ -1,0 +1,54 @@
+// GET /v1/fits/{id}/export?to=NAME: a finished fit for renderers (core/export/fit_export.h),
+// the same bytes `brdfmap export` writes.
+// The core header first: Eigen must be parsed before httplib's macros are defined.
+#include "export/fit_export.h"
+
+#include "daemon/service.h"
+
+#include "daemon/http_params.h"
+#include "daemon/problem.h"
+
+namespace brdfmap::service {
+
+void Service::handle_export(const httplib::Request& req, httplib::Response& res) {
+  check_query(req, {"to"});
+  const std::string id = path_fit_id(req);
+  if (!req.has_param("to")) {
+    throw ApiError(400, "invalid-parameter",
+                   std::string("query parameter 'to' is required: one of ") + export_target_names());
+  }
+  const std::string to = query_choice(req, "to", "mitsuba",
+                                      {"mitsuba", "pbrt", "materialx", "merl", "albedo"});
+  const ExportTarget target = parse_export_target(to);
+  const auto model = fitted_model(id);
+  const std::string key = id + "|export|" + to;
+  std::string bytes, type, notes, extension;
+  if (auto cached = render_cache_.get(key)) {
+    // One entry holds both, so the notes cannot be evicted without the bytes.
+    const auto newline = cached->find('\n');
+    notes = cached->substr(0, newline);
+    bytes = cached->substr(newline + 1);
+  } else {
+    const auto slot = render_slot();
+    ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
+    for (const auto& note : output.notes) notes += (notes.empty() ? "" : "; ") + note;
+    bytes = std::move(output.bytes);
+    // Why not the MERL table: 35 MB would push every preview out of the cache.
+    if (target != ExportTarget::merl) {
+      render_cache_.put(key, notes + "\n" + bytes);
+    }
+  }
+  switch (target) {
+    case ExportTarget::mitsuba: type = "application/xml", extension = ".xml"; break;
+    case ExportTarget::pbrt: type = "text/plain", extension = ".pbrt"; break;
+    case ExportTarget::materialx: type = "application/xml", extension = ".mtlx"; break;
+    case ExportTarget::merl: type = "application/octet-stream", extension = ".binary"; break;
+    case ExportTarget::albedo: type = "text/csv", extension = ".csv"; break;
+  }
+  res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
+  res.set_header("X-Export-Notes", notes);
+  res.status = 200;
+  res.set_content(bytes, type.c_str());
+}
+
+}  // namespace brdfmap::service
