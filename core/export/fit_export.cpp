@@ -79,7 +79,7 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
       out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
                           number(approximation.rel_rms_cos, "%.4f") +
                           " against the reconstruction (cos-weighted, whole hemisphere)");
-      if (!approximation.isotropic && approximation.ggx.tangent_angle != 0.0) {
+      if (needs_tangent_rotation(approximation)) {
         out.notes.push_back("alpha_x lies along the tangent turned by " +
                             number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
                             " deg: rotate the tangent frame by that angle");

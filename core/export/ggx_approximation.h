@@ -20,6 +20,8 @@
 // model and solved exactly (variable projection), so the simplex moves in three dimensions only.
 #pragma once
 
+#include <cmath>
+
 #include "model/fitted_brdf.h"
 #include "synth/analytic_brdfs.h"
 
@@ -44,6 +46,13 @@ struct GgxApproximation {
 /// Fits the stand-in to `brdf`. The start is the first lobe's axes when it is elliptical,
 /// else the best of a few isotropic roughnesses. Deterministic.
 GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const ApproximationGrid& grid = {});
+
+/// True when the stand-in is anisotropic and its axes are turned by more than 0.5 deg from the
+/// tangent: the renderer must then rotate its tangent frame (no material has the parameter).
+inline bool needs_tangent_rotation(const GgxApproximation& a) {
+  return !a.isotropic && a.ggx.alpha_x != a.ggx.alpha_y &&
+         std::abs(a.ggx.tangent_angle) > 0.5 * kPi / 180.0;
+}
 
 /// rel_rms_cos of any BRDF against the reconstruction on the grid (the test of the number
 /// fit_ggx_approximation reports).

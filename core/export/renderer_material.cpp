@@ -39,11 +39,16 @@ std::vector<std::string> header_lines(const GgxApproximation& a, const std::stri
                   number(a.rel_rms_cos));
   lines.push_back("alpha_x " + number(a.ggx.alpha_x) + ", alpha_y " + number(a.ggx.alpha_y) +
                   ", r0 " + triple(a.ggx.r0, " ") + ", rho_d " + triple(a.ggx.rho_d, " "));
-  if (!a.isotropic) {
+  if (needs_tangent_rotation(a)) {
     lines.push_back("alpha_x lies along the tangent turned by " +
                     number(radians_to_degrees(a.ggx.tangent_angle)) +
                     " deg about the normal (from +u towards +v): rotate the mesh's tangent "
-                    "frame by that angle when it is not 0");
+                    "frame by that angle");
+  }
+  const double largest_diffuse = std::max({a.ggx.rho_d[0], a.ggx.rho_d[1], a.ggx.rho_d[2]});
+  if (renderer_material(a.ggx) == RendererMaterial::conductor && largest_diffuse > 0.0) {
+    lines.push_back("written as a conductor: the stand-in's diffuse term (rho_d up to " +
+                    number(largest_diffuse) + ") is left out");
   }
   return lines;
 }
@@ -58,8 +63,11 @@ std::string commented(const std::vector<std::string>& lines, const std::string& 
 }  // namespace
 
 RendererMaterial renderer_material(const GgxParameters& ggx) {
-  const double largest = std::max({ggx.rho_d[0], ggx.rho_d[1], ggx.rho_d[2]});
-  return largest < 0.01 ? RendererMaterial::conductor : RendererMaterial::coated_diffuse;
+  const double largest_diffuse = std::max({ggx.rho_d[0], ggx.rho_d[1], ggx.rho_d[2]});
+  const double largest_r0 = std::max({ggx.r0[0], ggx.r0[1], ggx.r0[2]});
+  // Dielectrics reflect 2-8 % at normal incidence; well above that only a metal does.
+  return largest_diffuse < 0.01 || largest_r0 >= 0.2 ? RendererMaterial::conductor
+                                                     : RendererMaterial::coated_diffuse;
 }
 
 double coat_ior(const GgxParameters& ggx) {

@@ -3,7 +3,8 @@
 // against the reconstruction and the tangent rotation the renderer has to apply itself (none
 // of the three materials has a rotation parameter that means the same in every renderer).
 //
-// Which material: a stand-in without a diffuse term (every rho_d_c < 0.01) is a conductor whose
+// Which material: a stand-in with a metal's reflectance (some r0_c >= 0.2; dielectrics have
+// 0.02-0.08) or without a diffuse term (every rho_d_c < 0.01) is a conductor whose
 // normal-incidence reflectance is r0 (eta = 1, k = 2 sqrt(r0 / (1 - r0)) reproduces r0 exactly,
 // which is what pbrt-v4's "reflectance" parameter does); otherwise a diffuse base under a
 // dielectric coat whose IOR gives the channels' mean r0, n = (1 + sqrt r0) / (1 - sqrt r0).
@@ -19,7 +20,7 @@ namespace brdfmap {
 
 enum class RendererMaterial { conductor, coated_diffuse };
 
-/// conductor when every rho_d_c < 0.01, else coated_diffuse.
+/// conductor when some r0_c >= 0.2 or every rho_d_c < 0.01, else coated_diffuse.
 RendererMaterial renderer_material(const GgxParameters& ggx);
 
 /// The dielectric IOR whose normal-incidence reflectance is the channels' mean r0.

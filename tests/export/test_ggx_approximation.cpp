@@ -69,3 +69,13 @@ TEST_CASE("export names are checked", "[export]") {
   CHECK_THROWS_AS(parse_export_target("blender"), InvalidArgument);
   CHECK_THROWS_WITH(parse_export_target(""), Catch::Contains("mitsuba, pbrt"));
 }
+
+TEST_CASE("a metal with a little diffuse is still a conductor, and says what it drops", "[export]") {
+  GgxApproximation a;
+  a.ggx.r0 = {0.95, 0.64, 0.54};
+  a.ggx.rho_d = {0.02, 0.02, 0.02};
+  CHECK(renderer_material(a.ggx) == RendererMaterial::conductor);
+  CHECK(pbrt_material(a, "fit.json").find("diffuse term (rho_d up to 0.02) is left out") != std::string::npos);
+  a.ggx.r0 = {0.04, 0.04, 0.04};
+  CHECK(renderer_material(a.ggx) == RendererMaterial::coated_diffuse);
+}
