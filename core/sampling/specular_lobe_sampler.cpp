@@ -93,7 +93,7 @@ SpecularLobeSampler::LobeTable SpecularLobeSampler::build(const MicrofacetDensit
 }
 
 Vec3 SpecularLobeSampler::sample_half_vector(const LobeTable& table, double u1, double u2,
-                                             double u3) const {
+                                             double u3, double& cell_density) const {
   const std::size_t i = find_interval(table.row_cdf.data(), theta_count_, u1);
   const double* cdf = &table.cell_cdf[i * (table.phi_count + 1)];
   const std::size_t j = find_interval(cdf, table.phi_count, u2);
@@ -103,6 +103,7 @@ Vec3 SpecularLobeSampler::sample_half_vector(const LobeTable& table, double u1, 
   const double z_top = std::cos(theta_edges_[i]);
   const double z_bottom = std::cos(theta_edges_[i + 1]);
   const double z = z_top + (z_bottom - z_top) * u3;
+  cell_density = table.density[i * table.phi_count + j];
   const double phi = (static_cast<double>(j) + v) * kTwoPi / table.phi_count;
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
   return {r * std::cos(phi), r * std::sin(phi), z};
@@ -138,14 +139,17 @@ std::optional<DirectionSample> SpecularLobeSampler::sample(const Vec3& k1, doubl
     lobe = std::min(lobes_.size() - 1, static_cast<std::size_t>(scaled));
     u1 = scaled - static_cast<double>(lobe);
   }
-  const Vec3 h = sample_half_vector(lobes_[lobe], u1, u2, u3);
+  double cell_density = 0.0;
+  const Vec3 h = sample_half_vector(lobes_[lobe], u1, u2, u3, cell_density);
   const double cos_d = k1.dot(h);
   if (cos_d <= 0.0) return std::nullopt;
   const Vec3 k2 = h * (2.0 * cos_d) - k1;
   if (k2.z <= 0.0) return std::nullopt;
   DirectionSample s;
   s.k2 = k2;
-  s.pdf = pdf(k1, k2);
+  // One lobe: the drawn cell's density is pdf_h, no need to find the cell again from angles.
+  const double pdf_h = lobes_.size() == 1 ? cell_density : half_vector_pdf(h);
+  s.pdf = pdf_h / (4.0 * cos_d);
   if (!(s.pdf > 0.0)) return std::nullopt;
   return s;
 }

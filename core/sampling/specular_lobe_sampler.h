@@ -56,7 +56,8 @@ class SpecularLobeSampler {
   };
 
   LobeTable build(const MicrofacetDensity& density, int phi_count) const;
-  Vec3 sample_half_vector(const LobeTable& table, double u1, double u2, double u3) const;
+  Vec3 sample_half_vector(const LobeTable& table, double u1, double u2, double u3,
+                          double& cell_density) const;
   double lobe_pdf(const LobeTable& table, const Vec3& h) const;
 
   int theta_count_;

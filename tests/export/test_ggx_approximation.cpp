@@ -12,19 +12,18 @@ using namespace brdfmap;
 
 TEST_CASE("the stand-in recovers an anisotropic lobe's axes, rotation and colours", "[export]") {
   const FitParameters parameters =
-      test::model_with(test::elliptical_lobe(0.3, 0.12, 0.35), {0.2, 0.1, 0.05}, {0.9, 0.6, 0.3});
+      test::model_with(test::ggx_profile_lobe(0.3, 0.12, 0.35), {0.2, 0.1, 0.05}, {0.9, 0.6, 0.3});
   const FittedBrdf brdf(parameters);
   const GgxApproximation a = fit_ggx_approximation(brdf);
   CHECK_FALSE(a.isotropic);
-  // The profile is not exactly GGX's 1 - zeta^2, so the axes move a little, not much.
-  CHECK(a.ggx.alpha_x == Approx(0.3).epsilon(0.25));
-  CHECK(a.ggx.alpha_y == Approx(0.12).epsilon(0.25));
-  CHECK(a.ggx.alpha_x / a.ggx.alpha_y == Approx(2.5).epsilon(0.1));
+  // The mixture only approximates 1 - zeta^2, so the axes may move a little.
+  CHECK(a.ggx.alpha_x == Approx(0.3).epsilon(0.1));
+  CHECK(a.ggx.alpha_y == Approx(0.12).epsilon(0.1));
   CHECK(a.ggx.tangent_angle == Approx(0.35).margin(0.03));
   for (int c = 0; c < 3; ++c) CHECK(a.ggx.rho_d[c] == Approx(parameters.rho_d[c]).margin(0.03));
   CHECK(a.ggx.r0[0] > a.ggx.r0[1]);
   CHECK(a.ggx.r0[1] > a.ggx.r0[2]);
-  CHECK(a.rel_rms_cos < 0.15);
+  CHECK(a.rel_rms_cos < 0.1);
   // The reported error is the error of the stated parameters, recomputed independently.
   CHECK(approximation_error(brdf, AnisotropicGgx(a.ggx)) == Approx(a.rel_rms_cos).epsilon(1e-6));
 }

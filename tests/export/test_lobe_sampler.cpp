@@ -119,12 +119,17 @@ TEST_CASE("importance-sampled albedo agrees with the quadrature", "[sampling]") 
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const int n = 200000;
   Rgb estimate{0.0, 0.0, 0.0};
+  int disagreements = 0;
   for (int i = 0; i < n; ++i) {
     const auto s = sampler.sample(k1, uniform(rng), uniform(rng), uniform(rng));
     if (!s) continue;
+    // sample() reads pdf_h from the drawn cell; pdf() finds the cell from k2 again. Only a
+    // half vector rounding onto a cell edge may land in the neighbour.
+    if (std::abs(s->pdf - sampler.pdf(k1, s->k2)) > 1e-9 * s->pdf) ++disagreements;
     const Rgb f = brdf.specular(k1, s->k2);
     for (int c = 0; c < 3; ++c) estimate[c] += f[c] * s->k2.z / s->pdf / n;
   }
+  CHECK(disagreements < n / 1000);
   const Rgb reference = specular_albedo(brdf, k1);
   for (int c = 0; c < 3; ++c) CHECK(estimate[c] == Approx(reference[c]).epsilon(0.01));
 }
