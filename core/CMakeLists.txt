@@ -10,6 +10,10 @@ add_library(brdfmap_core STATIC ${BRDFMAP_CORE_SOURCES})
 target_include_directories(brdfmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brdfmap_core PUBLIC Eigen3::Eigen Threads::Threads
                                    PRIVATE brdfmap_warnings)
+# Why: no numerics code reads errno after a math call, and with errno off sqrt compiles to the
+# instruction alone (no branch and libm call for a negative argument) in the hot loops of the
+# density, the shadowing lookup and the renderer.
+target_compile_options(brdfmap_core PRIVATE -fno-math-errno)
 
 # brdfmap_image: image files (PNG, EXR, HDR) and plots through OpenImageIO. Kept apart so the
 # numerical core and its tests never link OpenImageIO.

@@ -98,18 +98,8 @@ MixtureLookup::MixtureLookup(const ConstrainedGmm& mixture, int nodes) : period_
   step_ = (hi - lo) / (nodes - 1);
   values_.resize(nodes);
   for (int i = 0; i < nodes; ++i) values_[i] = mixture.density(lo + i * step_);
-}
-
-double MixtureLookup::operator()(double x) const {
-  if (period_ > 0.0) x = wrap_angle(x, period_);
-  const double t = (x - origin_) / step_;
-  // Outside the tabulated span every component is beyond its cutoff: the density is 0.
-  if (!(t >= 0.0) || t >= static_cast<double>(values_.size() - 1)) {
-    return t == static_cast<double>(values_.size() - 1) ? values_.back() : 0.0;
-  }
-  const std::size_t i = static_cast<std::size_t>(t);
-  const double w = t - static_cast<double>(i);
-  return values_[i] * (1.0 - w) + values_[i + 1] * w;
+  inverse_step_ = 1.0 / step_;
+  last_ = static_cast<double>(nodes - 1);
 }
 
 }  // namespace brdfmap

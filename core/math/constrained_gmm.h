@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "math/conventions.h"
+
 namespace brdfmap {
 
 /// N(x; mean, sd^2), the normal density.
@@ -59,11 +61,25 @@ struct ConstrainedGmm {
 class MixtureLookup {
  public:
   explicit MixtureLookup(const ConstrainedGmm& mixture, int nodes = 4096);
-  double operator()(double x) const;
+  /// Inline: the renderer and the fitter call it once per half vector.
+  double operator()(double x) const {
+    if (period_ > 0.0) x = wrap_angle(x, period_);
+    // A product with the stored reciprocal instead of a division by step_; the node index can
+    // differ from the quotient's only where x sits within one rounding of a node, where both
+    // neighbouring interpolations agree to the last bits.
+    const double t = (x - origin_) * inverse_step_;
+    // Outside the tabulated span every component is beyond its cutoff: the density is 0.
+    if (!(t >= 0.0) || t >= last_) return t == last_ ? values_.back() : 0.0;
+    const std::size_t i = static_cast<std::size_t>(t);
+    const double w = t - static_cast<double>(i);
+    return values_[i] * (1.0 - w) + values_[i + 1] * w;
+  }
 
  private:
   double origin_ = 0.0;
   double step_ = 1.0;
+  double inverse_step_ = 1.0;  ///< 1 / step_
+  double last_ = 0.0;          ///< index of the last node, as a double
   double period_ = 0.0;
   std::vector<double> values_;
 };

@@ -86,7 +86,15 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
       u_lookup_(u_),
       v_lookup_(v_),
       cos_phi0_(std::cos(parameters_.phi0)),
-      sin_phi0_(std::sin(parameters_.phi0)) {}
+      sin_phi0_(std::sin(parameters_.phi0)) {
+  if (parameters_.form == DensityForm::elliptical) {
+    cos_over_alpha_x_ = cos_phi0_ / parameters_.alpha_x;
+    sin_over_alpha_x_ = sin_phi0_ / parameters_.alpha_x;
+    cos_over_alpha_y_ = cos_phi0_ / parameters_.alpha_y;
+    sin_over_alpha_y_ = sin_phi0_ / parameters_.alpha_y;
+    elliptical_scale_ = parameters_.rho_s / (kPi * parameters_.alpha_x * parameters_.alpha_y);
+  }
+}
 
 bool MicrofacetDensity::isotropic() const {
   return parameters_.form == DensityForm::elliptical && parameters_.alpha_x == parameters_.alpha_y;
@@ -129,7 +137,23 @@ double MicrofacetDensity::evaluate(const Vec3& h) const {
 }
 
 double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
-  return evaluate_with(h, u_lookup_, v_lookup_);
+  if (parameters_.form != DensityForm::elliptical) return evaluate_with(h, u_lookup_, v_lookup_);
+  // The elliptical form of evaluate_with() rearranged for the many-evaluation callers (the
+  // renderer, the fitter's per-sample passes): with r = sqrt(1 + s),
+  //   zeta = sqrt(1 - 1/r),  1 / ((1 + s)^(3/2) cos^4) = (1/r)^3 (1/h.z)^4,
+  // so one square root of 1 + s serves both, and the divisions left are 1/h.z and 1/r (the
+  // rotation, 1/alpha and 1/(pi a_x a_y) are folded into constants). Same value up to the
+  // last bits (tests/fit test_density_fast.cpp bounds the difference).
+  if (h.z < kMinHalfVectorZ) return 0.0;
+  const double inverse_z = 1.0 / h.z;
+  const double x = (h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_) * inverse_z;
+  const double y = (h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_) * inverse_z;
+  const double root = std::sqrt(1.0 + (x * x + y * y));
+  const double inverse_root = 1.0 / root;
+  const double zeta = std::sqrt(1.0 - inverse_root);
+  const double inverse_z2 = inverse_z * inverse_z;
+  return elliptical_scale_ * u_lookup_(zeta) * (inverse_root * inverse_root * inverse_root) *
+         (inverse_z2 * inverse_z2);
 }
 
 }  // namespace brdfmap

@@ -95,6 +95,13 @@ class MicrofacetDensity {
   MixtureLookup v_lookup_;
   double cos_phi0_;  ///< cos(parameters_.phi0), computed once
   double sin_phi0_;  ///< sin(parameters_.phi0)
+  // Elliptical form only (evaluate_fast): the rotation by phi0 and the scaling by 1/alpha in
+  // one step, and rho_s / (pi a_x a_y).
+  double cos_over_alpha_x_ = 0.0;
+  double sin_over_alpha_x_ = 0.0;
+  double cos_over_alpha_y_ = 0.0;
+  double sin_over_alpha_y_ = 0.0;
+  double elliptical_scale_ = 0.0;
 };
 
 /// Converts MixtureParameters (fit_result.h) to the math-layer mixture.

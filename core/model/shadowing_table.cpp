@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "math/errors.h"
+#include "math/fast_atan2.h"
 
 namespace brdfmap {
 
@@ -35,6 +36,7 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
   // An isotropic density has an isotropic g: integrate one azimuth and copy it, so the table
   // (and every BRDF value built from it) is exactly invariant under rotation about the normal.
   const bool isotropic = density.isotropic();
+  isotropic_ = isotropic;
   for (int i = 0; i < theta_count_; ++i) {
     for (int j = 0; j < phi_count_; ++j) {
       if (isotropic && j > 0) {
@@ -53,12 +55,14 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
 }
 
 double ShadowingTable::g(const Vec3& k) const {
-  // spherical_from_direction() step by step, with its wrap_angle(atan2) replaced by one branch:
-  // atan2 lies in [-pi, pi], where fmod(phi, 2 pi) is phi itself, so the result is identical.
-  const Vec3 unit = k.normalized();
-  const double z = unit.z > 1.0 ? 1.0 : (unit.z < -1.0 ? -1.0 : unit.z);
-  const double theta = std::acos(z);
-  double phi = std::atan2(unit.y, unit.x);
+  // theta = atan2(|k_xy|, k_z) and phi = atan2(k_y, k_x) need no normalisation of k (both are
+  // scale invariant) and are the angles of spherical_from_direction() within 1e-9 rad
+  // (math/fast_atan2.h), far below the 2-degree node spacing. An isotropic table has equal
+  // values along phi, so its phi is not computed at all.
+  const double radius = std::sqrt(k.x * k.x + k.y * k.y);
+  const double theta = fast_atan2(radius, k.z);
+  if (isotropic_) return interpolate(theta, 0.0);
+  double phi = fast_atan2(k.y, k.x);
   if (phi < 0.0) phi += kTwoPi;
   if (phi >= kTwoPi) phi = 0.0;
   return interpolate(theta, phi);

@@ -31,9 +31,9 @@ class ShadowingTable {
 
   /// <h.n> (eq. 2).
   double mean_cosine() const { return mean_cosine_; }
-  /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there). The same value
-  /// as g_at(spherical_from_direction(k)), computed without the general angle wrapping: the
-  /// renderer calls it once per pixel and light.
+  /// g(k) (eq. 4) by bilinear interpolation, never below floor() (see there); k need not be
+  /// unit. g_at(spherical_from_direction(k)) within ~1e-9 relative (angles from fast_atan2):
+  /// the renderer calls it once per pixel and light.
   double g(const Vec3& k) const;
   /// g at a direction given by its angles (theta in [0, pi/2], phi in [0, 2 pi)); the same
   /// interpolation as g(k) without the acos/atan2.
@@ -58,6 +58,7 @@ class ShadowingTable {
   double phi_step_ = 0.0;    ///< 2 pi / phi_count
   double mean_cosine_ = 0.0;
   double floor_ = 0.0;
+  bool isotropic_ = false;  ///< every row is constant in phi (an isotropic density)
   std::vector<double> values_;  ///< [i_theta * phi_count + i_phi]
 };
 
