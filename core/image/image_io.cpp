@@ -24,12 +24,22 @@ void PngOptions::validate() const {
   }
 }
 
-unsigned char tone_map_to_srgb8(double linear, double exposure_ev) {
-  double v = linear * std::exp2(exposure_ev);
+namespace {
+
+/// tone_map_to_srgb8 with the exposure already turned into a scale (render_to_display calls it
+/// three times per pixel with one exposure).
+unsigned char scaled_to_srgb8(double linear, double scale) {
+  double v = linear * scale;
   // Display range: negative light does not exist and values above white saturate.
   v = std::clamp(std::isfinite(v) ? v : 0.0, 0.0, 1.0);
   const double encoded = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
   return static_cast<unsigned char>(std::lround(std::clamp(encoded, 0.0, 1.0) * 255.0));
+}
+
+}  // namespace
+
+unsigned char tone_map_to_srgb8(double linear, double exposure_ev) {
+  return scaled_to_srgb8(linear, std::exp2(exposure_ev));
 }
 
 namespace image_detail {
@@ -48,6 +58,10 @@ std::vector<unsigned char> encode_buffer(const OIIO::ImageBuf& buffer,
   OIIO::ImageSpec spec = buffer.spec();
   spec.set_format(pixel_type);
   if (format_extension == "exr") spec.attribute("compression", "zip");
+  // Why level 1: at OpenImageIO's default (6) zlib took longer than the render of a 512^2
+  // preview; level 1 is several times faster for a file a little larger (bench_preview). Plots
+  // are served interactively too and take the same level.
+  if (format_extension == "png") spec.attribute("png:compressionLevel", 1);
   // The proxy is passed again through the spec so every plugin version picks it up.
   OIIO::Filesystem::IOProxy* proxy_pointer = &proxy;
   spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_pointer);
@@ -61,6 +75,7 @@ OIIO::ImageBuf render_to_display(const RenderImage& image, const PngOptions& opt
   options.validate();
   OIIO::ImageBuf buffer(OIIO::ImageSpec(image.size, image.size, 3, OIIO::TypeDesc::FLOAT));
   std::vector<float> pixels(3 * static_cast<std::size_t>(image.size) * image.size);
+  const double scale = std::exp2(options.exposure_ev);
   for (int row = 0; row < image.size; ++row) {
     for (int column = 0; column < image.size; ++column) {
       const std::size_t i = image.index(row, column);
@@ -74,7 +89,7 @@ OIIO::ImageBuf render_to_display(const RenderImage& image, const PngOptions& opt
         out[2] = magenta ? 1.0f : 0.0f;
       } else {
         for (int c = 0; c < 3; ++c) {
-          out[c] = tone_map_to_srgb8(image.rgb[3 * i + c], options.exposure_ev) / 255.0f;
+          out[c] = scaled_to_srgb8(image.rgb[3 * i + c], scale) / 255.0f;
         }
       }
     }
