@@ -568,6 +568,37 @@ int main(int argc, char** argv) {
                   misses.empty() ? "" : (" Missed on:" + misses).c_str());
   }
 
+  // Issue 13: the default (standard) fit against B2, which does the same work (a tabulated NDF
+  // from the same UTIA-sized tables); both timed in this run, on the same cases.
+  {
+    const MethodResult* b2 = nullptr;
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      if (methods[i].key == "b2") b2 = &results[i];
+    }
+    if (b2 && default_preset && b2->failed_cases == 0 && default_preset->failed_cases == 0 &&
+        default_preset->mean_fit_seconds > 0.0) {
+      constexpr double kFitSpeedFactor = 4.0;
+      const double ratio = b2->mean_fit_seconds / default_preset->mean_fit_seconds;
+      int met = 0;
+      double slowest = std::numeric_limits<double>::infinity();
+      for (std::size_t c = 0; c < cases.size(); ++c) {
+        const double own = default_preset->cases[c].fit_time.median();
+        const double other = b2->cases[c].fit_time.median();
+        const double case_ratio = own > 0.0 ? other / own : 0.0;
+        slowest = std::min(slowest, case_ratio);
+        if (case_ratio >= kFitSpeedFactor) ++met;
+      }
+      out += format("- Goal (issue 13): fit time >= %.0fx faster than B2 (mean of per-case medians, "
+                    "this run): default %.3f s, B2 %.3f s, %.2fx: %s (per case %d of %zu, lowest "
+                    "%.2fx)\n",
+                    kFitSpeedFactor, default_preset->mean_fit_seconds, b2->mean_fit_seconds, ratio,
+                    goal_word(ratio >= kFitSpeedFactor), met, cases.size(), slowest);
+    } else {
+      out += "- Goal (issue 13): fit time >= 4x faster than B2: not measured (a fit failed or a "
+             "row is missing).\n";
+    }
+  }
+
   // Issue 10 goal 4: rotation invariance of isotropic fits. Checked on every suite case whose
   // default fit reports an isotropic density, on every suite case with an isotropic truth (one
   // whose own spread under the same rotations is below kIsotropicTruthSpread) whatever its fit

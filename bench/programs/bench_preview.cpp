@@ -20,6 +20,7 @@
 #include "render/environment_lights.h"
 #include "render/sphere_renderer.h"
 #include "suite/material_suite.h"
+#include "table/table_interpolator.h"
 
 using namespace brdfmap;
 using namespace brdfmap::bench;
@@ -130,6 +131,22 @@ int main(int argc, char** argv) {
                   threads == 1 ? format("%.1fx", loop.median() / t.median()) : ""});
     }
   }
+  // The measured-table preview (the service's source=measured): the same sphere and light, the
+  // table interpolated where the fit would be evaluated.
+  const TableInterpolator measured(table);
+  double measured_goal_median = 0.0;
+  MarkdownTable measured_md({"threads", "render min, ms", "render median, ms", "hole pixels"});
+  for (int threads : {1, 2}) {
+    RenderOptions options;
+    options.size = kSize;
+    options.threads = threads;
+    RenderImage image;
+    const Timing t =
+        time_repeated(fast_repeats, [&] { image = render_sphere(measured, scenes[0].lights, options); });
+    if (threads == 2) measured_goal_median = t.median();
+    measured_md.add_row({std::to_string(threads), ms(t.minimum()), ms(t.median()),
+                         std::to_string(image.hole_pixels)});
+  }
   const Timing png = time_repeated(fast_repeats, [&] { encode_png(one_light_image); });
   const std::size_t png_bytes = encode_png(one_light_image).size();
 
@@ -148,6 +165,11 @@ int main(int argc, char** argv) {
                 "min %s ms, median %s ms.\n\n",
                 ms(build.minimum()).c_str(), ms(build.median()).c_str(), png_bytes,
                 ms(png.minimum()).c_str(), ms(png.median()).c_str());
+  out += "The measured-table preview (the satin table itself, interpolated; 1 light, " +
+         std::to_string(fast_repeats) + " repeats):\n\n" + measured_md.str() + "\n";
+  out += format("Goal (issue 13): 512 x 512 measured-table preview, 1 light, 2 threads <= 50 ms: "
+                "%s ms, %s.\n\n",
+                ms(measured_goal_median).c_str(), goal_word(measured_goal_median <= 0.050));
   out += format("Goal (issue 13): 512 x 512 preview, 1 light, 2 threads <= 20 ms: %s ms, %s.\n\n",
                 ms(goal_median[0]).c_str(), goal_word(goal_median[0] <= 0.020));
   out += format("Goal (issue 13): 512 x 512 preview, 64-light environment, 2 threads <= 0.3 s: "
