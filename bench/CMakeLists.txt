@@ -9,6 +9,7 @@ add_library(brdfmap_bench_common STATIC
   baselines/interpolation_baseline.cpp
   baselines/nearest_neighbour_baseline.cpp
   common/bench_support.cpp
+  common/peak_rss.cpp
   suite/material_suite.cpp
   suite/scoring.cpp
   suite/suite_runner.cpp

@@ -9,11 +9,15 @@
 // Writes DIR/preview.md (Markdown section of bench/REPORT.md).
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include "common/bench_cli.h"
 #include "common/bench_support.h"
+#include "common/peak_rss.h"
 #include "fit/fitter.h"
 #include "image/image_io.h"
 #include "model/fitted_brdf.h"
@@ -167,6 +171,44 @@ int main(int argc, char** argv) {
                 ms(png.minimum()).c_str(), ms(png.median()).c_str());
   out += "The measured-table preview (the satin table itself, interpolated; 1 light, " +
          std::to_string(fast_repeats) + " repeats):\n\n" + measured_md.str() + "\n";
+  // Peak RSS per request kind, each in a child process of its own (common/peak_rss.h).
+  {
+    MarkdownTable rss({"work (one run in a fresh child)", "child start, MiB", "peak, MiB",
+                       "increase, MiB"});
+    RenderOptions options;
+    options.size = kSize;
+    options.threads = 2;
+    const std::vector<std::pair<std::string, std::function<void()>>> kinds = {
+        {"standard fit of the UTIA satin table", [&] { fit_brdf(table, FitOptions{}); }},
+        {"1-light preview: build model, render, PNG",
+         [&] {
+           const FittedBrdf model(fit.parameters);
+           encode_png(render_sphere(model, scenes[0].lights, options));
+         }},
+        {"64-light preview: build model, render, PNG",
+         [&] {
+           const FittedBrdf model(fit.parameters);
+           encode_png(render_sphere(model, scenes[1].lights, options));
+         }},
+        {"measured-table preview: interpolator, render, PNG",
+         [&] {
+           const TableInterpolator interpolator(table);
+           encode_png(render_sphere(interpolator, scenes[0].lights, options));
+         }},
+    };
+    for (const auto& [name, work] : kinds) {
+      const std::optional<PeakRss> r = peak_rss_in_child(work);
+      if (!r) {
+        rss.add_row({name, "not measured", "", ""});
+        continue;
+      }
+      rss.add_row({name, format("%.1f", r->start_mib), format("%.1f", r->peak_mib),
+                   format("%.1f", r->increase_mib())});
+    }
+    out += "Peak resident memory (issue 13), getrusage(RUSAGE_SELF).ru_maxrss of a forked child "
+           "that does the work once; \"child start\" is what it shares with this bench at the "
+           "fork, the increase is the work's own:\n\n" + rss.str() + "\n";
+  }
   out += format("Goal (issue 13): 512 x 512 measured-table preview, 1 light, 2 threads <= 50 ms: "
                 "%s ms, %s.\n\n",
                 ms(measured_goal_median).c_str(), goal_word(measured_goal_median <= 0.050));

@@ -34,17 +34,17 @@ inline double fast_atan2(double y, double x) {
     t = small / big;
   }
   const double t2 = t * t;
-  // Horner in t^2 over the coefficients (-1)^n / (2n + 1), n = 9 .. 0.
-  double series = -1.0 / 19.0;
-  series = series * t2 + 1.0 / 17.0;
-  series = series * t2 - 1.0 / 15.0;
-  series = series * t2 + 1.0 / 13.0;
-  series = series * t2 - 1.0 / 11.0;
-  series = series * t2 + 1.0 / 9.0;
-  series = series * t2 - 1.0 / 7.0;
-  series = series * t2 + 1.0 / 5.0;
-  series = series * t2 - 1.0 / 3.0;
-  series = series * t2 + 1.0;
+  // The coefficients (-1)^n / (2n + 1), n = 0 .. 9, in t^2 by Estrin's scheme: pairs, then
+  // pairs of pairs, so the dependent chain is 4 multiply-adds deep instead of Horner's 10
+  // (the lookup is latency-bound).
+  const double t4 = t2 * t2;
+  const double t8 = t4 * t4;
+  const double p01 = 1.0 - (1.0 / 3.0) * t2;
+  const double p23 = 1.0 / 5.0 - (1.0 / 7.0) * t2;
+  const double p45 = 1.0 / 9.0 - (1.0 / 11.0) * t2;
+  const double p67 = 1.0 / 13.0 - (1.0 / 15.0) * t2;
+  const double p89 = 1.0 / 17.0 - (1.0 / 19.0) * t2;
+  const double series = (p01 + t4 * p23) + t8 * ((p45 + t4 * p67) + t8 * p89);
   double angle = base + t * series;  // atan(small / big) in [0, pi/4]
   if (ay > ax) angle = kHalfPi - angle;
   if (x < 0.0) angle = kPi - angle;
