@@ -9,17 +9,22 @@
 // Writes DIR/preview.md (Markdown section of bench/REPORT.md).
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include "common/bench_cli.h"
 #include "common/bench_support.h"
+#include "common/peak_rss.h"
 #include "fit/fitter.h"
 #include "image/image_io.h"
 #include "model/fitted_brdf.h"
 #include "render/environment_lights.h"
 #include "render/sphere_renderer.h"
 #include "suite/material_suite.h"
+#include "table/table_interpolator.h"
 
 using namespace brdfmap;
 using namespace brdfmap::bench;
@@ -130,6 +135,22 @@ int main(int argc, char** argv) {
                   threads == 1 ? format("%.1fx", loop.median() / t.median()) : ""});
     }
   }
+  // The measured-table preview (the service's source=measured): the same sphere and light, the
+  // table interpolated where the fit would be evaluated.
+  const TableInterpolator measured(table);
+  double measured_goal_median = 0.0;
+  MarkdownTable measured_md({"threads", "render min, ms", "render median, ms", "hole pixels"});
+  for (int threads : {1, 2}) {
+    RenderOptions options;
+    options.size = kSize;
+    options.threads = threads;
+    RenderImage image;
+    const Timing t =
+        time_repeated(fast_repeats, [&] { image = render_sphere(measured, scenes[0].lights, options); });
+    if (threads == 2) measured_goal_median = t.median();
+    measured_md.add_row({std::to_string(threads), ms(t.minimum()), ms(t.median()),
+                         std::to_string(image.hole_pixels)});
+  }
   const Timing png = time_repeated(fast_repeats, [&] { encode_png(one_light_image); });
   const std::size_t png_bytes = encode_png(one_light_image).size();
 
@@ -148,6 +169,49 @@ int main(int argc, char** argv) {
                 "min %s ms, median %s ms.\n\n",
                 ms(build.minimum()).c_str(), ms(build.median()).c_str(), png_bytes,
                 ms(png.minimum()).c_str(), ms(png.median()).c_str());
+  out += "The measured-table preview (the satin table itself, interpolated; 1 light, " +
+         std::to_string(fast_repeats) + " repeats):\n\n" + measured_md.str() + "\n";
+  // Peak RSS per request kind, each in a child process of its own (common/peak_rss.h).
+  {
+    MarkdownTable rss({"work (one run in a fresh child)", "child start, MiB", "peak, MiB",
+                       "increase, MiB"});
+    RenderOptions options;
+    options.size = kSize;
+    options.threads = 2;
+    const std::vector<std::pair<std::string, std::function<void()>>> kinds = {
+        {"standard fit of the UTIA satin table", [&] { fit_brdf(table, FitOptions{}); }},
+        {"1-light preview: build model, render, PNG",
+         [&] {
+           const FittedBrdf model(fit.parameters);
+           encode_png(render_sphere(model, scenes[0].lights, options));
+         }},
+        {"64-light preview: build model, render, PNG",
+         [&] {
+           const FittedBrdf model(fit.parameters);
+           encode_png(render_sphere(model, scenes[1].lights, options));
+         }},
+        {"measured-table preview: interpolator, render, PNG",
+         [&] {
+           const TableInterpolator interpolator(table);
+           encode_png(render_sphere(interpolator, scenes[0].lights, options));
+         }},
+    };
+    for (const auto& [name, work] : kinds) {
+      const std::optional<PeakRss> r = peak_rss_in_child(work);
+      if (!r) {
+        rss.add_row({name, "not measured", "", ""});
+        continue;
+      }
+      rss.add_row({name, format("%.1f", r->start_mib), format("%.1f", r->peak_mib),
+                   format("%.1f", r->increase_mib())});
+    }
+    out += "Peak resident memory (issue 13), getrusage(RUSAGE_SELF).ru_maxrss of a forked child "
+           "that does the work once; \"child start\" is what it shares with this bench at the "
+           "fork, the increase is the work's own:\n\n" + rss.str() + "\n";
+  }
+  out += format("Goal (issue 13): 512 x 512 measured-table preview, 1 light, 2 threads <= 50 ms: "
+                "%s ms, %s.\n\n",
+                ms(measured_goal_median).c_str(), goal_word(measured_goal_median <= 0.050));
   out += format("Goal (issue 13): 512 x 512 preview, 1 light, 2 threads <= 20 ms: %s ms, %s.\n\n",
                 ms(goal_median[0]).c_str(), goal_word(goal_median[0] <= 0.020));
   out += format("Goal (issue 13): 512 x 512 preview, 64-light environment, 2 threads <= 0.3 s: "
