@@ -10,4 +10,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   formats/utia_format.cpp
   formats/merl_format.cpp
   formats/astm_format.cpp
+  formats/read_any_table.cpp
+  formats/write_any_table.cpp
 )

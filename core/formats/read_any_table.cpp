@@ -1,0 +1,60 @@
+#include "formats/read_any_table.h"
+
+#include "formats/astm_format.h"
+#include "formats/csv_format.h"
+#include "formats/file_bytes.h"
+#include "formats/merl_format.h"
+#include "formats/pointer_file.h"
+#include "math/errors.h"
+#include "table/table_isotropy.h"
+
+namespace brdfmap {
+
+namespace {
+
+BrdfTable read_in_format(std::string_view data, const std::string& source_name,
+                         TableFormat format, const ReadOptions& options, JsonTableReader json) {
+  if (options.channels == ChannelMode::spectral && format != TableFormat::astm) {
+    throw InvalidArgument("channel mode spectral applies to ASTM files (their VARS line names "
+                          "the value columns by wavelength); " + source_name + " is " +
+                          to_string(format));
+  }
+  switch (format) {
+    case TableFormat::csv:
+      return read_csv_table(data, source_name);
+    case TableFormat::json:
+      if (!json) {
+        throw InvalidArgument(source_name + " is a JSON table; this reader was given no JSON "
+                              "parser (read it through the JSON layer)");
+      }
+      return json(data, source_name);
+    case TableFormat::utia:
+      return read_utia_table(data, source_name, options.utia_encoding);
+    case TableFormat::merl:
+      return read_merl_table(data, source_name);
+    case TableFormat::astm:
+      return read_astm_table(data, source_name, options.channels);
+  }
+  throw InvalidArgument("read_any_table: unknown table format");
+}
+
+}  // namespace
+
+BrdfTable read_any_table(std::string_view data, const std::string& source_name,
+                         const ReadOptions& options, JsonTableReader json) {
+  // Why here as well as in the readers: a pointer given with --format json or detected by
+  // extension should be named as such by every path.
+  reject_pointer_file(data, source_name);
+  const TableFormat format =
+      options.format ? *options.format : detect_table_format(data, source_name);
+  BrdfTable table = read_in_format(data, source_name, format, options, json);
+  mark_isotropy(table, options.isotropic);
+  return table;
+}
+
+BrdfTable read_any_table_file(const std::string& path, const ReadOptions& options,
+                              JsonTableReader json) {
+  return read_any_table(read_file_bytes(path), path, options, json);
+}
+
+}  // namespace brdfmap
