@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "formats/file_bytes.h"
+#include "formats/little_endian.h"
 #include "formats/pointer_file.h"
 #include "math/errors.h"
 
@@ -17,22 +18,6 @@ constexpr int kThetaDBins = 90;
 constexpr int kPhiDBins = 180;
 constexpr std::size_t kCells = 1458000;
 constexpr double kChannelScale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
-
-std::int32_t read_int32_le(const char* bytes) {
-  std::uint32_t bits = 0;
-  for (int b = 3; b >= 0; --b) bits = (bits << 8) | static_cast<unsigned char>(bytes[b]);
-  std::int32_t value = 0;
-  std::memcpy(&value, &bits, sizeof(value));
-  return value;
-}
-
-double read_float64_le(const char* bytes) {
-  std::uint64_t bits = 0;
-  for (int b = 7; b >= 0; --b) bits = (bits << 8) | static_cast<unsigned char>(bytes[b]);
-  double value = 0.0;
-  std::memcpy(&value, &bits, sizeof(value));
-  return value;
-}
 
 }  // namespace
 

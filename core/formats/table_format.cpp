@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "formats/little_endian.h"
 #include "formats/number_text.h"
 #include "formats/pointer_file.h"
 #include "math/errors.h"
@@ -19,16 +20,6 @@ std::string lower(std::string_view text) {
   std::transform(out.begin(), out.end(), out.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return out;
-}
-
-std::int32_t read_int32_le(std::string_view data, std::size_t offset) {
-  std::uint32_t bits = 0;
-  for (int b = 3; b >= 0; --b) {
-    bits = (bits << 8) | static_cast<unsigned char>(data[offset + static_cast<std::size_t>(b)]);
-  }
-  std::int32_t value = 0;
-  std::memcpy(&value, &bits, sizeof(value));
-  return value;
 }
 
 /// True when the first 512 bytes are printable ASCII or whitespace (UTF-8 multi-byte
@@ -129,8 +120,8 @@ TableFormat detect_table_format(std::string_view data, const std::string& source
     if (looks_like_csv(data)) return TableFormat::csv;
   }
   if (data.size() == kUtiaBytes) return TableFormat::utia;
-  if (data.size() >= 12 && read_int32_le(data, 0) == 90 && read_int32_le(data, 4) == 90 &&
-      read_int32_le(data, 8) == 180) {
+  if (data.size() >= 12 && read_int32_le(data.data()) == 90 &&
+      read_int32_le(data.data() + 4) == 90 && read_int32_le(data.data() + 8) == 180) {
     return TableFormat::merl;
   }
   if (const auto by_extension = format_from_extension(source_name)) return *by_extension;

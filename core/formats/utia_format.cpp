@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "formats/file_bytes.h"
+#include "formats/little_endian.h"
 #include "formats/pointer_file.h"
 #include "math/errors.h"
 #include "table/table_grid.h"
@@ -16,23 +17,6 @@ namespace brdfmap {
 namespace {
 
 constexpr std::size_t kCellsPerChannel = 82944;
-
-double read_float64_le(const char* bytes) {
-  std::uint64_t bits = 0;
-  for (int b = 7; b >= 0; --b) bits = (bits << 8) | static_cast<unsigned char>(bytes[b]);
-  double value = 0.0;
-  std::memcpy(&value, &bits, sizeof(value));
-  return value;
-}
-
-void write_float64_le(double value, char* bytes) {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &value, sizeof(bits));
-  for (int b = 0; b < 8; ++b) {
-    bytes[b] = static_cast<char>(bits & 0xffu);
-    bits >>= 8;
-  }
-}
 
 double decode(double stored, UtiaEncoding encoding) {
   switch (encoding) {
