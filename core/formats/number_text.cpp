@@ -58,6 +58,24 @@ std::string_view trim(std::string_view text) {
   return text.substr(begin, end - begin);
 }
 
+std::optional<double> parse_real(std::string_view text) {
+  if (text.empty() || text != trim(text)) return std::nullopt;
+  const ParsedNumber parsed = parse_number_field(text);
+  if (!parsed.ok || parsed.is_nan) return std::nullopt;
+  return parsed.value;
+}
+
+std::optional<int> parse_integer(std::string_view text) {
+  std::string_view digits = text;
+  if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);
+  if (digits.empty() || digits[0] == '+') return std::nullopt;
+  long long value = 0;
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (error != std::errc() || end != digits.data() + digits.size()) return std::nullopt;
+  if (value < -1000000000LL || value > 1000000000LL) return std::nullopt;
+  return static_cast<int>(value);
+}
+
 ParsedNumber parse_number_field(std::string_view text) {
   ParsedNumber parsed;
   const std::string_view field = trim(text);

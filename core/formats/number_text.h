@@ -32,6 +32,15 @@ struct ParsedNumber {
 /// characters, infinities and out-of-range values (ok == false).
 ParsedNumber parse_number_field(std::string_view text);
 
+/// The real-number parser of option values (command line and query strings alike): the whole
+/// of `text`, without surrounding space, in decimal or exponent form with an optional sign.
+/// std::nullopt when it is not such a number, or not finite ("nan", "inf", 1e999).
+std::optional<double> parse_real(std::string_view text);
+
+/// The integer parser of option values: an optional sign and decimal digits only ("16.0" and
+/// "1e2" are not integers), within [-1e9, 1e9]; std::nullopt otherwise.
+std::optional<int> parse_integer(std::string_view text);
+
 /// Removes leading and trailing spaces, tabs and carriage returns.
 std::string_view trim(std::string_view text);
 

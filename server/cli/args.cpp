@@ -1,8 +1,12 @@
 #include "cli/args.h"
 
+#include <optional>
+
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+
+#include "formats/number_text.h"
 
 namespace brdfmap::cli {
 
@@ -20,24 +24,17 @@ const std::vector<std::string>& ParsedArgs::all(const std::string& name) const {
 double ParsedArgs::get_double(const std::string& name, double fallback) const {
   if (!has(name)) return fallback;
   const std::string text = get(name);
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-    throw UsageError("option --" + name + " expects a number, got '" + text + "'");
-  }
-  return value;
+  const std::optional<double> value = parse_real(text);
+  if (!value) throw UsageError("option --" + name + " expects a number, got '" + text + "'");
+  return *value;
 }
 
 int ParsedArgs::get_int(const std::string& name, int fallback) const {
   if (!has(name)) return fallback;
   const std::string text = get(name);
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || value < -1000000000L ||
-      value > 1000000000L) {
-    throw UsageError("option --" + name + " expects an integer, got '" + text + "'");
-  }
-  return static_cast<int>(value);
+  const std::optional<int> value = parse_integer(text);
+  if (!value) throw UsageError("option --" + name + " expects an integer, got '" + text + "'");
+  return *value;
 }
 
 ParsedArgs parse_args(const std::vector<std::string>& args, const std::vector<OptionSpec>& specs) {

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <cstdint>
 #include <cstdlib>
 #include <set>
 #include <sstream>
 
+#include "formats/number_text.h"
 #include "daemon/problem.h"
 
 namespace brdfmap::service {
@@ -28,11 +30,9 @@ std::string format_bound(double value) {
 }  // namespace
 
 bool parse_finite(const std::string& text, double* value) {
-  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return false;
-  char* end = nullptr;
-  const double parsed = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || !std::isfinite(parsed)) return false;
-  *value = parsed;
+  const std::optional<double> parsed = parse_real(text);
+  if (!parsed) return false;
+  *value = *parsed;
   return true;
 }
 
@@ -75,14 +75,15 @@ int query_integer(const httplib::Request& req, const std::string& name, int fall
                   int hi) {
   if (!req.has_param(name.c_str())) return fallback;
   const std::string text = req.get_param_value(name.c_str());
-  double value = 0.0;
-  if (!parse_finite(text, &value) || value != std::floor(value) || value < lo || value > hi) {
+  const std::optional<int> parsed = parse_integer(text);
+  const int value = parsed.value_or(0);
+  if (!parsed || value < lo || value > hi) {
     throw ApiError(400, "invalid-parameter",
                    "query parameter '" + name + "': expected an integer in [" +
                        std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
                        text.substr(0, 64) + "'");
   }
-  return static_cast<int>(value);
+  return value;
 }
 
 std::string query_choice(const httplib::Request& req, const std::string& name,
@@ -206,13 +207,6 @@ std::string bearer_token(const std::string& authorization) {
     if (std::tolower(static_cast<unsigned char>(authorization[i])) != scheme[i]) return {};
   }
   return authorization.substr(scheme.size() + 1);
-}
-
-std::string trim(const std::string& text) {
-  std::size_t begin = 0, end = text.size();
-  while (begin < end && std::isspace(static_cast<unsigned char>(text[begin]))) ++begin;
-  while (end > begin && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
-  return text.substr(begin, end - begin);
 }
 
 std::vector<std::string> split(const std::string& text, char separator) {

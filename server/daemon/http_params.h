@@ -49,9 +49,6 @@ bool is_clean_utf8(const std::string& text);
 /// (RFC 9110 section 11.1), the token is not. Empty when the value is not of that form.
 std::string bearer_token(const std::string& authorization);
 
-/// Text without leading and trailing white space.
-std::string trim(const std::string& text);
-
 /// Fields of `text` separated by `separator` (an empty trailing field is kept).
 std::vector<std::string> split(const std::string& text, char separator);
 

@@ -2,12 +2,14 @@
 #include "json/fit_json.h"
 
 #include <cmath>
+#include <optional>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
 
+#include "formats/number_text.h"
 #include "math/conventions.h"
 #include "math/errors.h"
 
@@ -219,22 +221,19 @@ bool parse_bool_text(const std::string& key, const std::string& text) {
 }
 
 double parse_double_text(const std::string& key, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
+  const std::optional<double> value = parse_real(text);
+  if (!value) {
     throw InvalidArgument("fit option '" + key + "': expected a number, got '" + text + "'");
   }
-  return value;
+  return *value;
 }
 
 int parse_int_text(const std::string& key, const std::string& text) {
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || value < -1000000000L ||
-      value > 1000000000L) {
+  const std::optional<int> value = parse_integer(text);
+  if (!value) {
     throw InvalidArgument("fit option '" + key + "': expected an integer, got '" + text + "'");
   }
-  return static_cast<int>(value);
+  return *value;
 }
 
 std::string number_text(double value) {
