@@ -7,6 +7,7 @@ add_library(brdfmap_image STATIC
   plots.cpp
   line_plots.cpp
   comparison_sheet.cpp
+  distribution_plot_data.cpp
 )
 target_include_directories(brdfmap_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(brdfmap_image PUBLIC brdfmap_core PRIVATE PkgConfig::OIIO brdfmap_warnings)

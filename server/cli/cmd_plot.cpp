@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/render_inputs.h"
 #include "cli/table_read_options.h"
+#include "image/distribution_plot_data.h"
 #include "image/image_io.h"
 #include "image/plots.h"
 #include "model/fitted_brdf.h"
@@ -34,18 +35,6 @@ const std::vector<OptionSpec> kPlotOptions = with_table_read_options({
     {"threads", "N", "compare.png: render threads, 0 = all cores (default 0)"},
     {"encoding", "NAME", "UTIA table value encoding: linear (default), srgb, utia_scaled"},
 });
-
-constexpr double kRadiance = 3.14159265358979323846;
-
-HeatMapGrid to_heat_map(const DistributionView& view, const std::vector<double>& values,
-                        const std::vector<std::uint8_t>& mask) {
-  HeatMapGrid grid;
-  grid.theta_h = view.theta_h;
-  grid.phi_h = view.phi_h;
-  grid.values = values;
-  grid.observed = mask;
-  return grid;
-}
 
 std::vector<double> degrees_list(const ParsedArgs& parsed, const std::string& option,
                                  const std::vector<double>& fallback) {
@@ -97,9 +86,9 @@ int cmd_plot(const Args& raw_args) {
   png.exposure_ev = parsed.get_double("exposure", 0.0);
   png.validate();
   const DirectionalLight near_light = parse_light(parsed.get("near-light", "10,0"), "near-light",
-                                                  {kRadiance, kRadiance, kRadiance}, 1.0);
+                                                  kDefaultLightSolidAngle);
   const DirectionalLight far_light = parse_light(parsed.get("far-light", "60,0"), "far-light",
-                                                 {kRadiance, kRadiance, kRadiance}, 1.0);
+                                                 kDefaultLightSolidAngle);
   ReadOptions read_options;
   if (parsed.has("encoding"))
     read_options.utia_encoding = parse_utia_encoding(parsed.get("encoding"));
@@ -115,13 +104,11 @@ int cmd_plot(const Args& raw_args) {
 
   const FittedBrdf fitted(model.fit->parameters);
   const DistributionView view = distribution_view(fitted, table ? &*table : nullptr, view_options);
-  DistributionPlotData data;
-  data.fitted = to_heat_map(view, view.fitted, {});
-  if (table) data.observed = to_heat_map(view, view.observed, view.observed_mask);
-  data.title = std::filesystem::path(parsed.positional[0]).filename().string() +
-               (table ? " vs " + std::filesystem::path(parsed.positional[1]).filename().string()
-                      : std::string()) +
-               (view.lobe == 1 ? "  (green lobe of a per-channel fit)" : "");
+  const DistributionPlotData data = distribution_plot_data(
+      view, std::filesystem::path(parsed.positional[0]).filename().string() +
+                (table ? " vs " + std::filesystem::path(parsed.positional[1]).filename().string()
+                       : std::string()) +
+                (view.lobe == 1 ? "  (green lobe of a per-channel fit)" : ""));
 
   const std::filesystem::path dir = parsed.get("out", "plots");
   std::filesystem::create_directories(dir);

@@ -20,11 +20,12 @@ namespace brdfmap::cli {
 namespace {
 
 const std::vector<OptionSpec> kRenderOptions = with_table_read_options({
-    {"light", "THETA,PHI[,R,G,B]",
+    {"light", "THETA,PHI[,R,G,B[,OMEGA]]",
      "directional light: scene angles in degrees (theta from the view axis, phi from +x "
-     "towards +y) and radiance (default 3.14159,3.14159,3.14159); default: one light at 0,0",
+     "towards +y), radiance (default pi,pi,pi: a white Lambertian lit head-on shows 1) and "
+     "solid angle; default: one light at 0,0",
      true},
-    {"light-solid-angle", "SR", "solid angle of every --light (default 1)"},
+    {"light-solid-angle", "SR", "solid angle of every --light without OMEGA (default 1)"},
     {"env", "FILE", "lat-long environment map (EXR, HDR) reduced to directional lights"},
     {"env-lights", "K", "number of lights the environment map is reduced to (default 64)"},
     {"size", "PX", "image width and height (default 256)"},
@@ -40,8 +41,6 @@ const std::vector<OptionSpec> kRenderOptions = with_table_read_options({
     {"encoding", "NAME", "UTIA table value encoding: linear (default), srgb, utia_scaled"},
     {"out", "FILE", "output image, .png or .exr (default render.png); -o is the same"},
 });
-
-constexpr double kDefaultRadiance = 3.14159265358979323846;
 
 }  // namespace
 
@@ -83,11 +82,10 @@ int cmd_render(const Args& raw_args) {
     throw UsageError("option --shadowing expects 'table' or 'direct', got '" + shadowing + "'");
   }
 
-  const double solid_angle = parsed.get_double("light-solid-angle", 1.0);
+  const double solid_angle = parsed.get_double("light-solid-angle", kDefaultLightSolidAngle);
   std::vector<DirectionalLight> lights;
   for (const std::string& spec : parsed.all("light")) {
-    lights.push_back(parse_light(
-        spec, "light", {kDefaultRadiance, kDefaultRadiance, kDefaultRadiance}, solid_angle));
+    lights.push_back(parse_light(spec, "light", solid_angle));
   }
   if (parsed.has("env-lights") && !parsed.has("env")) {
     throw UsageError("option --env-lights needs --env FILE");
@@ -98,8 +96,7 @@ int cmd_render(const Args& raw_args) {
     lights.insert(lights.end(), env_lights.begin(), env_lights.end());
   }
   if (lights.empty() && !parsed.has("env")) {
-    lights.push_back(directional_light_from_degrees(
-        0.0, 0.0, {kDefaultRadiance, kDefaultRadiance, kDefaultRadiance}, solid_angle));
+    lights.push_back(parse_light("0,0", "light", solid_angle));
   }
 
   ReadOptions read_options;

@@ -4,6 +4,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "json/fit_json.h"
+#include "json/front_end_defaults.h"
 #include "json/table_io.h"
 #include "model/fitted_brdf.h"
 #include "model/reconstruct_table.h"
@@ -14,9 +15,9 @@ int cmd_table(const Args& args) {
   const std::vector<OptionSpec> specs = {
       {"format", "NAME", "output format: csv, json, utia (default: from OUT's extension)"},
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
-      {"theta-step", "DEG", "theta step of the grid (default 5; utia: fixed 15)"},
+      {"theta-step", "DEG", "theta step of the grid (default 15; utia: fixed 15)"},
       {"phi-step", "DEG", "phi step of the grid (default 15; utia: fixed 7.5)"},
-      {"theta-max", "DEG", "largest theta, at most 90 (default 90; utia: fixed 75)"},
+      {"theta-max", "DEG", "largest theta, at most 90 (default 75; utia: fixed 75)"},
   };
   const ParsedArgs parsed = parse_args(args, specs);
   if (parsed.help) {
@@ -37,9 +38,12 @@ int cmd_table(const Args& args) {
   if (utia && (parsed.has("theta-step") || parsed.has("phi-step") || parsed.has("theta-max"))) {
     throw UsageError("the UTIA layout is fixed (theta 0..75 step 15, phi step 7.5): drop the step options");
   }
-  const double theta_step = parsed.get_double("theta-step", utia ? 15.0 : 5.0);
-  const double phi_step = parsed.get_double("phi-step", utia ? 7.5 : 15.0);
-  const double theta_max = parsed.get_double("theta-max", utia ? 75.0 : 90.0);
+  const double theta_step =
+      parsed.get_double("theta-step", utia ? kUtiaThetaStepDeg : kDefaultTableThetaStepDeg);
+  const double phi_step =
+      parsed.get_double("phi-step", utia ? kUtiaPhiStepDeg : kDefaultTablePhiStepDeg);
+  const double theta_max =
+      parsed.get_double("theta-max", utia ? kUtiaThetaMaxDeg : kDefaultTableThetaMaxDeg);
   const RegularGrid grid = regular_grid(degrees_to_radians(theta_step), degrees_to_radians(theta_max),
                                         degrees_to_radians(phi_step));
   const FitResult fit = read_fit_file(parsed.positional[0]);

@@ -16,7 +16,10 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "fit/fit_result.h"
+#include "formats/number_text.h"
 #include "json/fit_json.h"
+#include "json/front_end_defaults.h"
+#include "json/light_spec.h"
 #include "json/table_io.h"
 #include "math/errors.h"
 #include "render/scene_light.h"
@@ -63,26 +66,24 @@ inline std::vector<double> parse_number_list(const std::string& text, const std:
   std::stringstream stream(text);
   std::string item;
   while (std::getline(stream, item, ',')) {
-    char* end = nullptr;
-    const double value = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(value)) {
+    const std::optional<double> value = parse_real(item);
+    if (!value) {
       throw UsageError("option --" + option + ": '" + item + "' in '" + text + "' is not a number");
     }
-    numbers.push_back(value);
+    numbers.push_back(*value);
   }
   return numbers;
 }
 
-/// "THETA,PHI[,R,G,B]" (degrees, radiance) -> a light of solid angle `solid_angle`.
+/// The light of option --`option` (json/light_spec.h); UsageError naming the option when the
+/// text is malformed or out of range.
 inline DirectionalLight parse_light(const std::string& text, const std::string& option,
-                                    const Rgb& default_radiance, double solid_angle) {
-  const std::vector<double> v = parse_number_list(text, option);
-  if (v.size() != 2 && v.size() != 5) {
-    throw UsageError("option --" + option + " expects THETA,PHI or THETA,PHI,R,G,B, got '" + text +
-                     "'");
+                                    double solid_angle) {
+  try {
+    return parse_light_spec(text, solid_angle);
+  } catch (const InvalidArgument& e) {
+    throw UsageError("option --" + option + ": " + e.what());
   }
-  const Rgb radiance = v.size() == 5 ? Rgb{v[2], v[3], v[4]} : default_radiance;
-  return directional_light_from_degrees(v[0], v[1], radiance, solid_angle);
 }
 
 /// Rewrites the shorthand "-o FILE" to "--out FILE" so the shared parser accepts it.
