@@ -12,4 +12,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   formats/astm_format.cpp
   formats/read_any_table.cpp
   formats/write_any_table.cpp
+  formats/direction_csv.cpp
 )

@@ -4,4 +4,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   model/shadowing_table.cpp
   model/fitted_brdf.cpp
   model/reconstruct_table.cpp
+  model/evaluate_directions.cpp
 )
