@@ -49,7 +49,9 @@ paths:
           description: |
             Table format. `auto` detects it from the content (and size): CSV, JSON, UTIA .bin,
             MERL .binary or ASTM text. `text/csv` and `application/json` bodies need no format.
-          schema: {type: string, enum: [auto, csv, json, utia, merl, astm], default: auto}
+            `bin` and `binary` are aliases of utia and merl, as on the command line (the job
+            records the format's own name).
+          schema: {type: string, enum: [auto, csv, json, utia, merl, astm, bin, binary], default: auto}
         - name: encoding
           in: query
           description: Value encoding of a UTIA .bin upload (linear, srgb, or utia_scaled, the 1/140-scaled variant).
@@ -545,7 +547,7 @@ components:
       in: query
       description: |
         `THETA,PHI[,R,G,B[,OMEGA]]`: a directional light at (theta, phi) degrees with RGB
-        radiance (default 1,1,1) and solid angle OMEGA (default 1). Repeat for more lights (at
+        radiance (default pi,pi,pi, as on the command line: a white Lambertian lit head-on shows 1) and solid angle OMEGA (default 1). Repeat for more lights (at
         most the server's --max-lights). Default: one white light at the view direction, `0,0`.
       style: form
       explode: true

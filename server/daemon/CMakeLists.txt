@@ -16,6 +16,7 @@ add_library(brdfmap_service STATIC
   work_slots.cpp
   http_params.cpp
   fit_backend.cpp
+  fit_upload.cpp
   service.cpp
   service_routes.cpp
   result_routes.cpp

@@ -12,10 +12,12 @@
 #include "image/image_io.h"
 #include "math/conventions.h"
 #include "math/errors.h"
+#include "model/evaluate_directions.h"
 #include "model/fitted_brdf.h"
 #include "model/reconstruct_table.h"
 #include "render/distribution_view.h"
 #include "render/sphere_renderer.h"
+#include "image/distribution_plot_data.h"
 #include "image/plots.h"
 #include "json/fit_json.h"
 #include "json/table_io.h"
@@ -33,11 +35,8 @@ const std::vector<std::string>& fit_option_names() {
 }
 
 void validate_upload_format(const UploadFormat& format) {
-  static const char* formats[] = {"auto", "csv", "json", "utia", "merl", "astm"};
-  if (std::find(std::begin(formats), std::end(formats), format.format) == std::end(formats)) {
-    throw InvalidArgument("format '" + format.format +
-                          "': expected one of auto, csv, json, utia, merl, astm");
-  }
+  // Why parse_table_format: the names (and the bin/binary aliases) the CLI accepts too.
+  if (format.format != "auto") parse_table_format(format.format);
   static const char* encodings[] = {"linear", "srgb", "utia_scaled"};
   if (std::find(std::begin(encodings), std::end(encodings), format.encoding) ==
       std::end(encodings)) {
@@ -68,13 +67,16 @@ FitOptions fit_options_from_query(const std::map<std::string, std::string>& quer
   return options;
 }
 
-FitOutcome run_fit_job(const JobRecord& record, const std::string& upload,
-                       const JobProgressSink& progress, int max_components) {
+BrdfTable parse_job_upload(const JobRecord& record, const std::string& bytes) {
   UploadFormat format;
   format.format = record.format;
   format.encoding = record.encoding;
   format.source_name = record.source_name;
-  const BrdfTable table = parse_upload(upload, format);
+  return parse_upload(bytes, format);
+}
+
+FitOutcome run_fit_job(const JobRecord& record, const BrdfTable& table,
+                       const JobProgressSink& progress, int max_components) {
   const FitOptions options = fit_options_from_query(record.options, max_components);
   const ProgressCallback callback = [&progress](const FitProgress& p) {
     return progress(JobProgress{p.stage, p.outer_iteration, p.inner_iteration, p.objective,
@@ -107,17 +109,7 @@ std::string reconstructed_table(const FittedModel& model, const std::string& for
 
 std::vector<Rgb> evaluate_model(const FittedModel& model,
                                 const std::vector<std::array<double, 4>>& directions) {
-  std::vector<Rgb> values;
-  values.reserve(directions.size());
-  for (const auto& d : directions) {
-    const Vec3 k1 = direction_from_spherical(degrees_to_radians(d[0]), degrees_to_radians(d[1]));
-    const Vec3 k2 = direction_from_spherical(degrees_to_radians(d[2]), degrees_to_radians(d[3]));
-    const std::optional<Rgb> value = model.brdf->evaluate(k1, k2);
-    // Why 0: a fitted model is defined everywhere; nullopt would only come from a direction
-    // below the horizon, where the BRDF is zero by convention.
-    values.push_back(value ? *value : Rgb{0.0, 0.0, 0.0});
-  }
-  return values;
+  return evaluate_at_degrees(*model.brdf, directions);
 }
 
 std::string render_preview(const FittedModel& model, const BrdfTable* measured,
@@ -160,17 +152,8 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
 
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size) {
-  const DistributionView view = distribution_view(*model.brdf, &measured);
-  DistributionPlotData data;
-  data.fitted.theta_h = view.theta_h;
-  data.fitted.phi_h = view.phi_h;
-  data.fitted.values = view.fitted;
-  if (!view.observed.empty()) {
-    data.observed.theta_h = view.theta_h;
-    data.observed.phi_h = view.phi_h;
-    data.observed.values = view.observed;
-    data.observed.observed = view.observed_mask;
-  }
+  DistributionPlotData data =
+      distribution_plot_data(distribution_view(*model.brdf, &measured), "");
   PlotStyle style;
   style.panel_width = size;
   // Why 64: the smallest panel the plot layer accepts.

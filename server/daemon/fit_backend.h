@@ -12,6 +12,7 @@
 
 #include "daemon/job_manager.h"
 #include "fit/fit_options.h"
+#include "json/front_end_defaults.h"
 #include "model/brdf_function.h"
 #include "render/scene_light.h"
 #include "table/brdf_table.h"
@@ -46,8 +47,11 @@ BrdfTable parse_upload(const std::string& bytes, const UploadFormat& format);
 FitOptions fit_options_from_query(const std::map<std::string, std::string>& query,
                                   int max_components);
 
-/// Reads the upload, runs the fit with progress reports, serialises fit.json.
-FitOutcome run_fit_job(const JobRecord& record, const std::string& upload,
+/// The upload of a stored job parsed as its record says (format, encoding, source name).
+BrdfTable parse_job_upload(const JobRecord& record, const std::string& bytes);
+
+/// Runs the fit of `record` on its parsed upload with progress reports, serialises fit.json.
+FitOutcome run_fit_job(const JobRecord& record, const BrdfTable& table,
                        const JobProgressSink& progress, int max_components);
 
 /// A finished fit, ready to evaluate (built once per job and cached by the service).
@@ -61,9 +65,9 @@ std::shared_ptr<const FittedModel> load_fitted_model(const std::string& result_j
 
 /// Regular grid in degrees for reconstructed tables.
 struct GridRequest {
-  double theta_step = 15.0;
-  double phi_step = 15.0;
-  double theta_max = 75.0;
+  double theta_step = kDefaultTableThetaStepDeg;
+  double phi_step = kDefaultTablePhiStepDeg;
+  double theta_max = kDefaultTableThetaMaxDeg;
 };
 
 /// The fitted BRDF sampled on a grid and written as csv, json or utia.

@@ -47,7 +47,8 @@ std::vector<std::string> JobManager::start() {
   return problems;
 }
 
-JobManager::Submitted JobManager::submit(JobRecord record, const std::string& upload) {
+JobManager::Submitted JobManager::submit(JobRecord record, const std::string& upload,
+                                        std::shared_ptr<const BrdfTable> parsed) {
   std::lock_guard<std::mutex> submit_lock(submit_mutex_);
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -96,6 +97,7 @@ JobManager::Submitted JobManager::submit(JobRecord record, const std::string& up
   std::lock_guard<std::mutex> lock(mutex_);
   Job job;
   job.record = record;
+  job.parsed = std::move(parsed);
   jobs_[record.id] = std::move(job);
   if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
   queue_.push_back(record.id);
@@ -332,6 +334,7 @@ void JobManager::run_one(const std::string& id) {
   const auto io = io_mutex(id);
   if (!io) return;  // removed after it was taken from the queue
   JobRecord record;
+  JobUpload upload;
   {
     std::lock_guard<std::mutex> io_lock(*io);
     {
@@ -345,6 +348,8 @@ void JobManager::run_one(const std::string& id) {
       job.record.attempts += 1;
       job.progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
       record = job.record;
+      // Why moved out: the table is needed for this run only; an interrupted run parses again.
+      upload.parsed = std::move(job.parsed);
       ++running_;
     }
     // Why run even when this save fails: job.json then still says queued, and a restart runs
@@ -365,7 +370,8 @@ void JobManager::run_one(const std::string& id) {
   std::string error;
   bool cancelled = false;
   try {
-    outcome = runner_(record, store_.load_upload(id), sink);
+    if (!upload.parsed) upload.bytes = store_.load_upload(id);
+    outcome = runner_(record, upload, sink);
   } catch (const Cancelled&) {
     cancelled = true;
   } catch (const std::exception& e) {

@@ -33,6 +33,10 @@
 
 #include "daemon/job_store.h"
 
+namespace brdfmap {
+class BrdfTable;
+}  // namespace brdfmap
+
 namespace brdfmap::service {
 
 /// Progress of a running job, as last reported by the fit.
@@ -60,9 +64,17 @@ struct FitOutcome {
 /// Reports progress; returns false when the job must stop (cancelled or shutting down).
 using JobProgressSink = std::function<bool(const JobProgress&)>;
 
-/// Runs one fit from the stored upload. Throws brdfmap::Cancelled when the sink returned
-/// false, anything else for a failure (the message becomes the job's error).
-using FitRunner = std::function<FitOutcome(const JobRecord& record, const std::string& upload,
+/// What a worker fits. A job submitted by this process carries the table its handler parsed
+/// (to validate the upload), so the upload is not parsed a second time; a job loaded from the
+/// store after a restart carries only the stored bytes.
+struct JobUpload {
+  std::string bytes;                         ///< empty when `parsed` is set (not read then)
+  std::shared_ptr<const BrdfTable> parsed;   ///< null: parse `bytes`
+};
+
+/// Runs one fit. Throws brdfmap::Cancelled when the sink returned false, anything else for a
+/// failure (the message becomes the job's error).
+using FitRunner = std::function<FitOutcome(const JobRecord& record, const JobUpload& upload,
                                            const JobProgressSink& progress)>;
 
 /// Called once per finished run with the outcome ("succeeded", "failed", "cancelled") and
@@ -93,7 +105,10 @@ class JobManager {
   /// Stores and queues a new job (`record.id`, created_at and status are set here).
   /// With an idempotency key already used for the same request_hash the first job is returned
   /// (replayed = true); for another hash, ApiError 422. Queue full or stopping: ApiError 503.
-  Submitted submit(JobRecord record, const std::string& upload);
+  /// `parsed`, the table already parsed from `upload`, is handed to the worker in memory and
+  /// dropped once the job ran.
+  Submitted submit(JobRecord record, const std::string& upload,
+                   std::shared_ptr<const BrdfTable> parsed = nullptr);
 
   std::optional<JobSnapshot> get(const std::string& id) const;
   /// Every job, newest first.
@@ -137,6 +152,8 @@ class JobManager {
     JobRecord record;
     std::optional<JobProgress> progress;
     bool cancel_requested = false;
+    /// The upload as the handler parsed it (submit()); null after a restart or once run.
+    std::shared_ptr<const BrdfTable> parsed;
     /// Its final status could not be stored: record is what job.json says ("running"), but no
     /// worker runs it; it runs again at the next start. DELETE cancels it like a queued job.
     bool stalled = false;

@@ -10,6 +10,9 @@
 
 #include "daemon/http_params.h"
 #include "daemon/problem.h"
+#include "formats/direction_csv.h"
+#include "json/front_end_defaults.h"
+#include "json/light_spec.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -29,65 +32,16 @@ std::string canonical_number(double value) {
   return text;
 }
 
-/// Reads evaluate's CSV body: header theta_i,phi_i,theta_o,phi_o, then 4 numbers per row.
-std::vector<std::array<double, 4>> parse_direction_csv(const std::string& body,
+/// Reads evaluate's CSV body (formats/direction_csv.h) as 400 / 413 problems.
+std::vector<DegreeDirections> parse_direction_csv_body(const std::string& body,
                                                        std::size_t max_rows) {
-  std::vector<std::array<double, 4>> directions;
-  std::istringstream in(body);
-  std::string line;
-  int line_number = 0;
-  bool header_seen = false;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    line = trim(line);
-    if (line.empty()) continue;
-    const auto fields = split(line, ',');
-    if (!header_seen) {
-      std::string header;
-      for (const auto& f : fields) {
-        std::string name = trim(f);
-        std::transform(name.begin(), name.end(), name.begin(),
-                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        header += (header.empty() ? "" : ",") + name;
-      }
-      if (header != "theta_i,phi_i,theta_o,phi_o") {
-        throw ApiError(400, "bad-directions",
-                       "directions, line " + std::to_string(line_number) +
-                           ": expected the header 'theta_i,phi_i,theta_o,phi_o'");
-      }
-      header_seen = true;
-      continue;
-    }
-    if (fields.size() != 4) {
-      throw ApiError(400, "bad-directions",
-                     "directions, line " + std::to_string(line_number) + ": expected 4 fields, got " +
-                         std::to_string(fields.size()));
-    }
-    std::array<double, 4> d{};
-    for (int k = 0; k < 4; ++k) {
-      if (!parse_finite(trim(fields[k]), &d[k])) {
-        throw ApiError(400, "bad-directions",
-                       "directions, line " + std::to_string(line_number) + ", field " +
-                           std::to_string(k + 1) + ": expected a number (degrees)");
-      }
-    }
-    if (d[0] < 0 || d[0] > 90 || d[2] < 0 || d[2] > 90) {
-      throw ApiError(400, "bad-directions",
-                     "directions, line " + std::to_string(line_number) +
-                         ": theta_i and theta_o must lie in [0, 90] degrees");
-    }
-    directions.push_back(d);
-    if (directions.size() > max_rows) {
-      throw ApiError(413, "too-many-rows",
-                     "at most " + std::to_string(max_rows) + " directions per request");
-    }
+  try {
+    return parse_direction_csv(body, "directions", max_rows);
+  } catch (const TooManyDirections& e) {
+    throw ApiError(413, "too-many-rows", e.what());
+  } catch (const FormatError& e) {
+    throw ApiError(400, "bad-directions", e.what());
   }
-  if (!header_seen) {
-    throw ApiError(400, "bad-directions",
-                   "directions: empty body; expected the header 'theta_i,phi_i,theta_o,phi_o'");
-  }
-  return directions;
 }
 
 std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
@@ -140,26 +94,10 @@ std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
   return directions;
 }
 
-/// `THETA,PHI[,R,G,B[,OMEGA]]` in degrees.
+/// Light #index of the query (json/light_spec.h), 400 naming it when malformed.
 DirectionalLight parse_light(const std::string& text, std::size_t index) {
-  const auto fields = split(text, ',');
-  std::vector<double> values;
-  bool numbers_ok = true;
-  for (const auto& f : fields) {
-    double v = 0.0;
-    numbers_ok = numbers_ok && parse_finite(trim(f), &v);
-    values.push_back(v);
-  }
-  const bool count_ok = values.size() == 2 || values.size() == 5 || values.size() == 6;
-  if (!count_ok || !numbers_ok) {
-    throw ApiError(400, "invalid-parameter",
-                   "light #" + std::to_string(index + 1) + " '" + text.substr(0, 64) +
-                       "': expected THETA,PHI[,R,G,B[,OMEGA]] (degrees, numbers)");
-  }
-  const Rgb radiance = values.size() >= 5 ? Rgb{values[2], values[3], values[4]} : Rgb{1.0, 1.0, 1.0};
-  const double omega = values.size() == 6 ? values[5] : 1.0;
   try {
-    return directional_light_from_degrees(values[0], values[1], radiance, omega);
+    return parse_light_spec(text, kDefaultLightSolidAngle);
   } catch (const InvalidArgument& e) {
     throw ApiError(400, "invalid-parameter",
                    "light #" + std::to_string(index + 1) + ": " + e.what());
@@ -213,16 +151,17 @@ std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) 
   }
   const auto job = jobs_->get(id);
   if (!job) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
-  UploadFormat format;
-  format.format = job->record.format;
-  format.encoding = job->record.encoding;
-  format.source_name = job->record.source_name;
-  auto table = std::make_shared<const BrdfTable>(parse_upload(jobs_->upload(id), format));
+  auto table = std::make_shared<const BrdfTable>(parse_job_upload(job->record, jobs_->upload(id)));
+  remember_measured_table(id, table);
+  return table;
+}
+
+void Service::remember_measured_table(const std::string& id,
+                                      std::shared_ptr<const BrdfTable> table) {
   std::lock_guard<std::mutex> lock(models_mutex_);
   // Why 4: a MERL table is about 80 MB in memory.
-  if (tables_.size() >= 4) tables_.erase(tables_.begin());
-  tables_[id] = table;
-  return table;
+  if (tables_.size() >= 4 && tables_.count(id) == 0) tables_.erase(tables_.begin());
+  tables_[id] = std::move(table);
 }
 
 void Service::forget_job(const std::string& id) {
@@ -254,17 +193,17 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   GridRequest grid;
   if (format == "utia") {
     // The UTIA layout is fixed; other steps cannot be written as a .bin file.
-    grid = GridRequest{15.0, 7.5, 75.0};
-    if (query_number(req, "theta_step", 15.0, 0.5, 90) != 15.0 ||
-        query_number(req, "phi_step", 7.5, 0.5, 360) != 7.5 ||
-        query_number(req, "theta_max", 75.0, 0, 90) != 75.0) {
+    grid = GridRequest{kUtiaThetaStepDeg, kUtiaPhiStepDeg, kUtiaThetaMaxDeg};
+    if (query_number(req, "theta_step", kUtiaThetaStepDeg, 0.5, 90) != kUtiaThetaStepDeg ||
+        query_number(req, "phi_step", kUtiaPhiStepDeg, 0.5, 360) != kUtiaPhiStepDeg ||
+        query_number(req, "theta_max", kUtiaThetaMaxDeg, 0, 90) != kUtiaThetaMaxDeg) {
       throw ApiError(400, "invalid-parameter",
                      "format=utia has the fixed grid theta_step=15, phi_step=7.5, theta_max=75");
     }
   } else {
-    grid.theta_step = query_number(req, "theta_step", 15.0, 0.5, 90);
-    grid.phi_step = query_number(req, "phi_step", 15.0, 0.5, 360);
-    grid.theta_max = query_number(req, "theta_max", 75.0, 0, 90);
+    grid.theta_step = query_number(req, "theta_step", kDefaultTableThetaStepDeg, 0.5, 90);
+    grid.phi_step = query_number(req, "phi_step", kDefaultTablePhiStepDeg, 0.5, 360);
+    grid.theta_max = query_number(req, "theta_max", kDefaultTableThetaMaxDeg, 0, 90);
   }
   const double thetas = std::floor(grid.theta_max / grid.theta_step + 1e-9) + 1;
   const double phis = std::ceil(360.0 / grid.phi_step - 1e-9);
@@ -305,17 +244,11 @@ void Service::handle_evaluate(const httplib::Request& req, httplib::Response& re
   }
   const std::size_t max_rows = 1000000;
   const auto model = fitted_model(id);
-  const auto directions = type == "text/csv" ? parse_direction_csv(body, max_rows)
+  const auto directions = type == "text/csv" ? parse_direction_csv_body(body, max_rows)
                                              : parse_direction_json(body, max_rows);
   const auto values = evaluate_model(*model, directions);
   if (type == "text/csv") {
-    std::string out = "theta_i,phi_i,theta_o,phi_o,r,g,b\n";
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      for (double d : directions[i]) out += format_number(d) + ",";
-      out += format_number(values[i][0]) + "," + format_number(values[i][1]) + "," +
-             format_number(values[i][2]) + "\n";
-    }
-    res.set_content(out, "text/csv");
+    res.set_content(write_direction_values_csv(directions, values), "text/csv");
   } else {
     json rows = json::array();
     for (const auto& v : values) rows.push_back({v[0], v[1], v[2]});
@@ -343,7 +276,7 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   for (std::size_t i = 0; i < light_count; ++i) {
     preview.lights.push_back(parse_light(light_texts[i], i));
   }
-  if (preview.lights.empty()) preview.lights.push_back(directional_light_from_degrees(0.0, 0.0));
+  if (preview.lights.empty()) preview.lights.push_back(parse_light_spec("0,0", kDefaultLightSolidAngle));
   for (const auto& light : preview.lights) {
     key += "|" + canonical_number(light.direction.x) + "," + canonical_number(light.direction.y) +
            "," + canonical_number(light.direction.z) + "," + canonical_number(light.radiance[0]) +

@@ -80,9 +80,13 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
   const int max_components = config_.max_components;
   jobs_ = std::make_unique<JobManager>(
       store_, config_.workers, config_.queue_size,
-      [max_components](const JobRecord& record, const std::string& upload,
-                       const JobProgressSink& progress) {
-        return run_fit_job(record, upload, progress, max_components);
+      [this, max_components](const JobRecord& record, const JobUpload& upload,
+                             const JobProgressSink& progress) {
+        std::shared_ptr<const BrdfTable> table = upload.parsed;
+        if (!table) table = std::make_shared<const BrdfTable>(parse_job_upload(record, upload.bytes));
+        // Why: previews and plots of this job need the same table; keep it for them.
+        remember_measured_table(record.id, table);
+        return run_fit_job(record, *table, progress, max_components);
       },
       [this](const std::string& outcome, double seconds) {
         metrics_.observe_fit(outcome, seconds);

@@ -69,27 +69,31 @@ class Service {
   /// Reads the body through a counting content reader (limit: max_upload_bytes).
   std::string read_body(const httplib::Request& req, const httplib::ContentReader& reader);
 
-  // Handlers (service_routes.cpp).
+  // Handlers of the job resources and the probes (service_routes.cpp).
   void handle_create_fit(const httplib::Request& req, httplib::Response& res,
                          const std::string& body);
   void handle_list_fits(const httplib::Request& req, httplib::Response& res);
   void handle_get_fit(const httplib::Request& req, httplib::Response& res);
   void handle_delete_fit(const httplib::Request& req, httplib::Response& res);
+  void handle_livez(const httplib::Request& req, httplib::Response& res);
+  void handle_readyz(const httplib::Request& req, httplib::Response& res);
+  void handle_metrics(const httplib::Request& req, httplib::Response& res);
+  // Handlers of the results of finished fits (result_routes.cpp).
   void handle_table(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res,
                        const std::string& body);
   void handle_preview(const httplib::Request& req, httplib::Response& res, bool exr);
   void handle_plot(const httplib::Request& req, httplib::Response& res, const std::string& kind);
-  void handle_livez(const httplib::Request& req, httplib::Response& res);
-  void handle_readyz(const httplib::Request& req, httplib::Response& res);
-  void handle_metrics(const httplib::Request& req, httplib::Response& res);
 
+  // Caches and helpers shared by the handlers (result_routes.cpp, service_routes.cpp).
   /// The job resource as JSON (with the result document when `with_result`).
   nlohmann::json job_json(const JobSnapshot& job, bool with_result) const;
   /// The fitted model of a succeeded job (404 / 409 problems otherwise), cached in memory.
   std::shared_ptr<const FittedModel> fitted_model(const std::string& id);
   /// The parsed upload of a job, cached in memory (the last few).
   std::shared_ptr<const BrdfTable> measured_table(const std::string& id);
+  /// Puts a job's parsed upload into the measured_table cache.
+  void remember_measured_table(const std::string& id, std::shared_ptr<const BrdfTable> table);
   void forget_job(const std::string& id);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();

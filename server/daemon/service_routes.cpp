@@ -8,8 +8,10 @@
 
 #include "daemon/service.h"
 
+#include "daemon/fit_upload.h"
 #include "daemon/http_params.h"
 #include "daemon/problem.h"
+#include "formats/number_text.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -20,7 +22,7 @@ using nlohmann::json;
 int preferred_wait(const httplib::Request& req) {
   int wait = 0;
   for (const auto& token : split(req.get_header_value("Prefer"), ',')) {
-    const std::string t = trim(token);
+    const std::string t(trim(token));
     if (t.compare(0, 5, "wait=") == 0) {
       double seconds = 0.0;
       if (!parse_finite(t.substr(5), &seconds) || seconds < 0) {
@@ -86,52 +88,13 @@ json Service::job_json(const JobSnapshot& job, bool with_result) const {
 
 void Service::handle_create_fit(const httplib::Request& req, httplib::Response& res,
                                 const std::string& body) {
-  std::vector<std::string> allowed = {"format", "encoding", "name"};
-  for (const auto& n : fit_option_names()) allowed.push_back(n);
-  check_query(req, allowed);
-
-  const std::string type = media_type(req);
-  UploadFormat format;
-  format.format = query_text(req, "format", "auto");
-  format.encoding = query_text(req, "encoding", "linear");
-  format.source_name = query_text(req, "name", "upload");
-  if (format.source_name.empty() || format.source_name.size() > 200) {
-    throw ApiError(400, "invalid-parameter", "query parameter 'name': expected 1-200 characters");
-  }
-  // Why here, before anything is read or stored: the name is written into job.json and echoed
-  // in JSON answers and error messages, which must be valid UTF-8 without control characters.
-  if (!is_clean_utf8(format.source_name)) {
-    throw ApiError(400, "invalid-parameter",
-                   "query parameter 'name': expected UTF-8 text without control characters "
-                   "(after percent-decoding)");
-  }
-  if (type == "text/csv" || type == "application/json") {
-    const std::string implied = type == "text/csv" ? "csv" : "json";
-    if (format.format != "auto" && format.format != implied) {
-      throw ApiError(400, "invalid-parameter",
-                     "format '" + format.format + "' contradicts Content-Type " + type +
-                         "; use application/octet-stream with ?format=");
-    }
-    format.format = implied;
-  } else if (type != "application/octet-stream") {
-    throw ApiError(415, "unsupported-media-type",
-                   (type.empty() ? std::string("no Content-Type") : "Content-Type '" + type + "'") +
-                       ": expected text/csv, application/json or application/octet-stream");
-  }
   if (stopping_) {
     throw ApiError(503, "stopping", "the service is stopping; retry shortly", {{"Retry-After", "5"}});
   }
-  if (body.empty()) throw ApiError(400, "bad-table", format.source_name + ": the body is empty");
-
-  std::map<std::string, std::string> options;
-  for (const auto& n : fit_option_names()) {
-    if (req.has_param(n.c_str())) options[n] = req.get_param_value(n.c_str());
-  }
-  fit_options_from_query(options, config_.max_components);  // 400 on a bad option
-  const BrdfTable table = parse_upload(body, format);        // 400 on a bad table
-  if (table.observed_count() == 0) {
-    throw ApiError(400, "bad-table", format.source_name + ": the table has no observed sample");
-  }
+  const FitUpload upload = validate_fit_upload(req, body, config_.max_components);
+  const UploadFormat& format = upload.format;
+  const std::string& type = upload.content_type;
+  const std::map<std::string, std::string>& options = upload.options;
 
   const int wait_seconds = preferred_wait(req);
   const std::string key = req.get_header_value("Idempotency-Key");
@@ -155,7 +118,7 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   for (const auto& [name, value] : options) fingerprint += "\n" + name + "=" + value;
   record.request_hash = fnv1a_hex(body) + fnv1a_hex(fingerprint);
 
-  JobManager::Submitted submitted = jobs_->submit(record, body);
+  JobManager::Submitted submitted = jobs_->submit(record, body, upload.table);
   JobSnapshot job = submitted.job;
   if (wait_seconds > 0 && !is_finished(job.record.status)) {
     if (auto done = jobs_->wait_finished(job.record.id, std::chrono::seconds(wait_seconds))) {

@@ -47,7 +47,7 @@ struct ScriptedRunner {
   std::atomic<bool> release{false};
   std::atomic<int> runs{0};
   FitRunner runner() {
-    return [this](const JobRecord&, const std::string& upload, const JobProgressSink& progress) {
+    return [this](const JobRecord&, const JobUpload& upload, const JobProgressSink& progress) {
       ++runs;
       int iteration = 0;
       while (!release) {
@@ -56,7 +56,7 @@ struct ScriptedRunner {
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-      return FitOutcome{"{\"upload\": " + std::to_string(upload.size()) + "}\n", false, ""};
+      return FitOutcome{"{\"upload\": " + std::to_string(upload.bytes.size()) + "}\n", false, ""};
     };
   }
 };

@@ -1,0 +1,30 @@
+// The validation of a POST /v1/fits request, apart from the handler so that the fuzzer
+// (tests/fuzz/fuzz_fit_request.cpp) drives the very code the service runs.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include <httplib.h>
+
+#include "daemon/fit_backend.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap::service {
+
+/// A request that passed every check: what the job needs before it is stored.
+struct FitUpload {
+  UploadFormat format;                       ///< format canonical ("auto" or a format's name)
+  std::string content_type;                  ///< the media type of the body
+  std::map<std::string, std::string> options;  ///< the fit options given, as text
+  std::shared_ptr<const BrdfTable> table;    ///< the parsed body (parsed here, once per job)
+};
+
+/// The checks of POST /v1/fits in order: query names, format, name, Content-Type, an empty
+/// body, the fit options (against `max_components`), then the table itself and the "no
+/// observed sample" rule. Throws ApiError (4xx), FormatError or InvalidArgument (400).
+FitUpload validate_fit_upload(const httplib::Request& req, const std::string& body,
+                              int max_components);
+
+}  // namespace brdfmap::service
