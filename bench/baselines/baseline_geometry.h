@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "math/conventions.h"
+// Why here: the baselines use core's Schlick term (argument order r0, cos), not a copy.
+#include "model/fresnel.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap::bench {
@@ -28,15 +30,6 @@ std::vector<PreparedSample> prepare_samples(const BrdfTable& table);
 
 /// Channel mean (R + G + B) / 3: the "luminance" the shared lobe shape is extracted from.
 inline double channel_mean(const Rgb& value) { return (value[0] + value[1] + value[2]) / 3.0; }
-
-/// Schlick's Fresnel term F(c) = r0 + (1 - r0)(1 - c)^5 (docs/method.md eq. 3).
-inline double schlick_fresnel(double cos_k_h, double r0) {
-  // Why: rounding can push k.h a hair outside [0, 1]; the fifth power must see [0, 1].
-  const double c = cos_k_h < 0.0 ? 0.0 : (cos_k_h > 1.0 ? 1.0 : cos_k_h);
-  const double one_minus = 1.0 - c;
-  const double sq = one_minus * one_minus;
-  return r0 + (1.0 - r0) * sq * sq * one_minus;
-}
 
 /// Least-squares fit of y ~ a + b * x with weights w, both coefficients constrained to be
 /// >= 0 (the active-set solution of the 2-variable non-negative problem). Used to refit the

@@ -177,7 +177,7 @@ double ggx_specular_shape(const GgxBaselineParameters& p, const Vec3& k1, const 
     const double t2 = (ax2 * k.x * k.x + ay2 * k.y * k.y) / (k.z * k.z);
     return 2.0 / (1.0 + std::sqrt(1.0 + t2));
   };
-  const double fresnel = schlick_fresnel(k1.dot(h), p.r0);
+  const double fresnel = schlick_fresnel(p.r0, k1.dot(h));
   return distribution * masking(k1r) * masking(k2r) * fresnel / (4.0 * k1.z * k2.z);
 }
 

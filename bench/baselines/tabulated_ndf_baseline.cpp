@@ -169,7 +169,7 @@ Extraction extract(const std::vector<PreparedSample>& samples,
       const AngularSample& a = angles[s];
       const double g1 = model.shadowing_at(a.theta_1, a.phi_1);
       const double g2 = model.shadowing_at(a.theta_2, a.phi_2);
-      const double fresnel = schlick_fresnel(samples[s].cos_k_h, r0);
+      const double fresnel = schlick_fresnel(r0, samples[s].cos_k_h);
       const double specular = channel_mean(samples[s].value) - rho_d_mean / kPi;
       const double estimate = specular * 4.0 * g1 * g2 / (model.mean_cosine * fresnel);
       const double ti = clamp(a.theta_h / theta_step, 0.0, nt - 1.0);
@@ -202,7 +202,7 @@ Extraction extract(const std::vector<PreparedSample>& samples,
     const double g1 = std::max(model.shadowing_at(a.theta_1, a.phi_1), 1e-9);
     const double g2 = std::max(model.shadowing_at(a.theta_2, a.phi_2), 1e-9);
     shape[s] = model.density_at(a.theta_h, a.phi_h) * model.mean_cosine *
-               schlick_fresnel(samples[s].cos_k_h, r0) / (4.0 * g1 * g2);
+               schlick_fresnel(r0, samples[s].cos_k_h) / (4.0 * g1 * g2);
     weight[s] = samples[s].cos_theta_i * samples[s].cos_theta_i;
   }
   Extraction out;
@@ -241,7 +241,7 @@ std::optional<Rgb> TabulatedNdfBrdf::evaluate(const Vec3& k1, const Vec3& k2) co
   const double g1 = std::max(model_.shadowing_at(s1.theta, s1.phi), floor);
   const double g2 = std::max(model_.shadowing_at(s2.theta, s2.phi), floor);
   const double shape = model_.density_at(sh.theta, sh.phi) * model_.mean_cosine *
-                       schlick_fresnel(k1.dot(h), model_.r0) / (4.0 * g1 * g2);
+                       schlick_fresnel(model_.r0, k1.dot(h)) / (4.0 * g1 * g2);
   Rgb out;
   for (int c = 0; c < 3; ++c) out[c] = model_.rho_d[c] / kPi + model_.k_s[c] * shape;
   return out;
