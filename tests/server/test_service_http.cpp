@@ -3,7 +3,13 @@
 // container) with a real client; JSON bodies are checked against the spec's schemas.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -366,4 +372,85 @@ TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
   for (int i = 0; i < 40; ++i) many += "&light=10,0";
   require_problem("/v1/fits/{id}/preview.png", "GET", client->Get(many.c_str()), 400);
   require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
+}
+
+namespace {
+
+/// Exit code of `brdfmap ARGUMENTS` (the CLI of this build), its output discarded.
+int run_cli(const std::string& arguments) {
+  const std::string command =
+      std::string(BRDFMAP_BINARY_DIR) + "/server/cli/brdfmap " + arguments + " >/dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::size_t csv_data_rows(const std::string& text) {
+  std::istringstream lines(text);
+  std::string line;
+  std::size_t rows = 0;
+  bool header = false;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    ++rows;
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("drift: the CLI and the API share defaults, format names and number rules", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string id = shared_fit_id();
+  const std::string base = "/v1/fits/" + id;
+
+  // A light without R,G,B has radiance pi in both front ends (json/front_end_defaults.h).
+  const auto plain = client->Get((base + "/preview.exr?size=32").c_str());
+  const auto pi = client->Get(
+      (base + "/preview.exr?size=32&light=0,0,3.141592653589793,3.141592653589793,3.141592653589793")
+          .c_str());
+  REQUIRE(plain);
+  REQUIRE(pi);
+  REQUIRE(plain->status == 200);
+  REQUIRE(pi->status == 200);
+  CHECK(plain->body == pi->body);
+
+  // `brdfmap table` and GET .../table sample the same default grid.
+  const json job = json::parse(client->Get(base.c_str())->body);
+  const auto dir = std::filesystem::temp_directory_path() / ("brdfmap_drift_" + id);
+  std::filesystem::create_directories(dir);
+  const std::string fit_path = (dir / "fit.json").string();
+  const std::string cli_table = (dir / "cli.csv").string();
+  { std::ofstream(fit_path) << job.at("result").dump(); }
+  REQUIRE(run_cli("table " + fit_path + " " + cli_table) == 0);
+  std::ifstream in(cli_table);
+  const std::string cli_text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const auto api_table = client->Get((base + "/table").c_str());
+  REQUIRE(api_table);
+  REQUIRE(api_table->status == 200);
+  CHECK(csv_data_rows(cli_text) == csv_data_rows(api_table->body));
+
+  // The format aliases parse_table_format accepts (bin = utia) are accepted by uploads too.
+  const auto utia = client->Get((base + "/table?format=utia").c_str());
+  REQUIRE(utia);
+  REQUIRE(utia->status == 200);
+  const auto aliased = post_table(*client, utia->body, std::string(kFastFit) + "&format=bin",
+                                  "application/octet-stream");
+  REQUIRE(aliased);
+  INFO(aliased->body);
+  REQUIRE(aliased->status == 202);
+  const std::string aliased_id = json::parse(aliased->body).at("id");
+  CHECK(json::parse(aliased->body).at("source").at("format") == "utia");
+  client->Delete(("/v1/fits/" + aliased_id).c_str());
+
+  // An integer option written as "16.0" is refused everywhere: query, fit option and CLI flag.
+  require_problem("/v1/fits/{id}/preview.png", "GET",
+                  client->Get((base + "/preview.png?size=16.0").c_str()), 400);
+  require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(0), "M=16.0"), 400);
+  CHECK(run_cli("render " + fit_path + " --size 16.0 -o " + (dir / "r.png").string()) == 2);
+  CHECK(run_cli("render " + fit_path + " --size 16 -o " + (dir / "r.png").string()) == 0);
+  std::filesystem::remove_all(dir);
 }
