@@ -212,11 +212,13 @@ TEST_CASE("faults: a full disk refuses uploads clearly and damages nothing store
   const auto dir = make_temp_dir("brdfmap-fulldisk");
   const auto mount_point = dir / "small";
   std::filesystem::create_directories(mount_point);
+  // Why a failure, not a skip: a test that passes without testing anything hides the gap. It
+  // carries the ctest label "container" (root, CAP_SYS_ADMIN); `ctest -LE container` leaves it out.
   if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=2m") != 0) {
-    WARN("skipped: cannot mount a 2 MiB tmpfs (" << std::strerror(errno)
-                                                  << "); run as root to test a full disk");
+    const std::string reason = std::strerror(errno);
     std::filesystem::remove_all(dir);
-    return;
+    FAIL("cannot mount a 2 MiB tmpfs (" << reason
+                                        << "): run as root or in the container to test a full disk");
   }
   struct Unmount {
     std::filesystem::path path;

@@ -3,8 +3,10 @@
 // region, and stay within max(1.25 x its error, 0.15) in the observed region (docs/method.md 5).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "fit/accuracy.h"
 #include "fit/fitter.h"
@@ -70,7 +72,9 @@ TEST_CASE("GGX at UTIA sampling: the fit beats clamped interpolation in the hole
 }
 
 TEST_CASE("accuracy table over missing modes and density forms", "[.][accuracy_table]") {
-  // Hidden (run with the tag): the full table of the report, one fit per cell.
+  // Hidden (run with the tag): the full table of the report, one fit per cell. Every cell must
+  // fit, and for every material some form and mode must beat clamped interpolation in the hole
+  // (the claim the table supports).
   const auto pairs = evaluation_directions(6.0, 15.0);
   const double cutoff = degrees_to_radians(75.0);
   for (const GgxCase& c : kCases) {
@@ -81,24 +85,26 @@ TEST_CASE("accuracy table over missing modes and density forms", "[.][accuracy_t
     const AccuracyReport base = measure_accuracy(TableInterpolator(table, clamp), truth, pairs, cutoff);
     std::printf("| %.2f/%.2f rot %2.0f | interp | %.3f | %.3f |\n", c.alpha_x, c.alpha_y,
                 c.tangent_deg, base.observed.rel_rms_cos, base.missing.rel_rms_cos);
+    double best_missing = std::numeric_limits<double>::infinity();
     for (DensityForm form : {DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk}) {
       for (MissingMode mode : {MissingMode::prior, MissingMode::em, MissingMode::both}) {
         FitOptions options;
         options.density_form = form;
         options.missing_mode = mode;
         const FitResult result = fit_brdf(table, options);
-        if (result.diagnostics.status == FitStatus::failed) {
-          std::printf("| | %s %s | failed: %s | |\n", to_string(form), to_string(mode),
-                      result.diagnostics.reason.c_str());
-          continue;
-        }
+        INFO(to_string(form) << " " << to_string(mode) << ": " << result.diagnostics.reason);
+        REQUIRE(result.diagnostics.status != FitStatus::failed);
         const AccuracyReport a = measure_accuracy(FittedBrdf(result.parameters), truth, pairs, cutoff);
         std::printf("| | %s %s | %.3f | %.3f |\n", to_string(form), to_string(mode),
                     a.observed.rel_rms_cos, a.missing.rel_rms_cos);
+        REQUIRE(std::isfinite(a.observed.rel_rms_cos));
+        REQUIRE(std::isfinite(a.missing.rel_rms_cos));
+        best_missing = std::min(best_missing, a.missing.rel_rms_cos);
       }
     }
+    INFO("alpha " << c.alpha_x << " / " << c.alpha_y << " rotated " << c.tangent_deg);
+    CHECK(best_missing < base.missing.rel_rms_cos);
   }
-  SUCCEED();
 }
 
 TEST_CASE("isotropic input gives a nearly constant v(phi) (separable form)", "[fit]") {

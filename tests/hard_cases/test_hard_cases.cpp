@@ -17,6 +17,23 @@ using namespace brdfmap::hard;
 
 namespace {
 
+/// `brdf` times a constant: the truth of a table that scaled() rescaled.
+class ScaledBrdf : public BrdfFunction {
+ public:
+  ScaledBrdf(const BrdfFunction& brdf, double factor) : brdf_(brdf), factor_(factor) {}
+  std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override {
+    std::optional<Rgb> value = brdf_.evaluate(k1, k2);
+    if (value) {
+      for (double& channel : *value) channel *= factor_;
+    }
+    return value;
+  }
+
+ private:
+  const BrdfFunction& brdf_;
+  double factor_;
+};
+
 GgxParameters glossy(double alpha_x, double alpha_y, double rho_d = 0.1, double r0 = 0.6) {
   GgxParameters p;
   p.alpha_x = alpha_x;
@@ -212,6 +229,10 @@ TEST_CASE("hard: dynamic range 1e-4 to 1e4 in one table", "[hard]") {
   REQUIRE(low * 1e4 / peak < 1e-3);
   const RecordedFit fit = run_fit(table, draft_options());
   require_sane_success(fit);
+  const ScaledBrdf truth(base, 1e4 / peak);
+  const double error = relative_rms(fit.result, truth, evaluation_pairs(80.0));
+  WARN("dynamic range: relative RMS " << error);
+  REQUIRE(error < 0.5);
   for (int c = 0; c < 3; ++c) {
     const double normal = fit.result.parameters.fresnel_r0[c];
     const double grazing = normal + fit.result.parameters.fresnel_rise[c];
