@@ -6,17 +6,28 @@ target_link_libraries(brdfmap_catch_main PUBLIC Catch2::Catch2)
 
 set(BRDFMAP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# brdfmap_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2)
-# One executable per area; ctest gets one test per TEST_CASE.
+# brdfmap_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2 [LABELS l1 l2])
+# One executable per area; ctest gets one test per TEST_CASE. Labels (ctest -L NAME):
+#   fast       seconds in all; `ctest -L fast` is the quick check before a commit
+#   slow       fits, renders and real daemons (the default)
+#   container  slow, and needs root / CAP_SYS_ADMIN (mounts a tmpfs); `ctest -LE container`
+#              leaves it out (one label per test: catch_discover_tests mangles label lists)
+#   sanitizer  every test of a -DBRDFMAP_SANITIZE=ON build (instead of the labels above)
 function(brdfmap_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS slow)
+  endif()
+  if(BRDFMAP_SANITIZE)
+    set(ARG_LABELS sanitizer)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     BRDFMAP_TEST_DATA_DIR="${BRDFMAP_TEST_DATA_DIR}"
     BRDFMAP_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE brdfmap_catch_main ${ARG_LIBS} brdfmap_warnings)
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600 LABELS "${ARG_LABELS}")
 endfunction()
 
 foreach(area table fit render server hard_cases hostile faults fuzz)

@@ -15,7 +15,7 @@ if(TARGET brdfmapd)
 endif()
 # test_reader_regressions: inputs that once escaped a table reader as a non-FormatError.
 brdfmap_add_test(test_reader_regressions SOURCES test_reader_regressions.cpp
-                 LIBS brdfmap_json brdfmap_core)
+                 LIBS brdfmap_json brdfmap_core LABELS fast)
 # test_hostile_store: the job store under hostile names, racing DELETEs, paging (issue 11).
 if(TARGET brdfmapd)
   brdfmap_add_test(test_hostile_store SOURCES test_hostile_store.cpp

@@ -7,7 +7,7 @@ brdfmap_add_test(test_render SOURCES test_sphere_renderer.cpp test_environment_l
 # Image files and plots: brdfmap_image, plus OpenImageIO itself to read the files back.
 pkg_check_modules(OIIO_TESTS REQUIRED IMPORTED_TARGET OpenImageIO)
 brdfmap_add_test(test_render_image SOURCES test_image_io.cpp test_plots.cpp
-                 LIBS brdfmap_image PkgConfig::OIIO_TESTS)
+                 LIBS brdfmap_image PkgConfig::OIIO_TESTS LABELS fast)
 
 # The render and plot commands as real processes (fit.json written through brdfmap_json).
 brdfmap_add_test(test_render_cli SOURCES test_render_cli.cpp

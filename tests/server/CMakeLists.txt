@@ -23,18 +23,22 @@ target_link_libraries(brdfmap_service_harness PUBLIC brdfmap_service brdfmap_jso
 add_dependencies(brdfmap_service_harness brdfmap_openapi_json)
 
 brdfmap_add_test(test_service_units SOURCES test_service_units.cpp
-                 LIBS brdfmap_service_harness brdfmap_service)
+                 LIBS brdfmap_service_harness brdfmap_service LABELS fast)
 
+set(BRDFMAP_SERVICE_LABEL slow)
+if(BRDFMAP_SANITIZE)
+  set(BRDFMAP_SERVICE_LABEL sanitizer)
+endif()
 foreach(suite http process)
   add_executable(test_service_${suite} test_service_${suite}.cpp)
   target_link_libraries(test_service_${suite} PRIVATE brdfmap_catch_main brdfmap_service_harness
                         brdfmap_warnings)
   add_dependencies(test_service_${suite} brdfmapd)
   add_test(NAME test_service_${suite} COMMAND test_service_${suite} --durations yes)
-  set_tests_properties(test_service_${suite} PROPERTIES TIMEOUT 900)
+  set_tests_properties(test_service_${suite} PROPERTIES TIMEOUT 900 LABELS ${BRDFMAP_SERVICE_LABEL})
 endforeach()
 # The README's curl walkthrough, run as written (it cannot go stale).
 add_test(NAME service_walkthrough
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walkthrough.sh
                  ${PROJECT_BINARY_DIR}/server/daemon/brdfmapd ${PROJECT_BINARY_DIR}/server/cli/brdfmap)
-set_tests_properties(service_walkthrough PROPERTIES TIMEOUT 900)
+set_tests_properties(service_walkthrough PROPERTIES TIMEOUT 900 LABELS ${BRDFMAP_SERVICE_LABEL})
