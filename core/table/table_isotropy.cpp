@@ -21,6 +21,7 @@ bool has_single_incidence_azimuth(const BrdfTable& table) {
 }
 
 void mark_isotropy(BrdfTable& table, bool declared) {
+  if (declared) table.metadata["isotropy_declared"] = "yes";
   if (declared || has_single_incidence_azimuth(table)) table.isotropic = true;
 }
 

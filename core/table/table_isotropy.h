@@ -12,8 +12,11 @@ namespace brdfmap {
 bool has_single_incidence_azimuth(const BrdfTable& table);
 
 /// Sets table.isotropic when the table is isotropic by construction (one phi_i) or when
-/// `declared` (the caller knows the material is isotropic). Never clears the flag (MERL tables
-/// are isotropic by their half/difference layout).
+/// `declared` (the caller knows the material is isotropic; recorded as metadata
+/// isotropy_declared = yes). Never clears the flag (MERL tables are isotropic by their
+/// half/difference layout). One phi_i makes the *table* a function of phi_o - phi_i (what the
+/// interpolator relies on), not the material: an anisotropic lobe measured in one plane still
+/// shows its ellipse over phi_o, so the fitter decides from the data unless it was declared.
 void mark_isotropy(BrdfTable& table, bool declared);
 
 }  // namespace brdfmap

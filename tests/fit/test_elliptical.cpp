@@ -13,6 +13,7 @@
 #include "fit/fresnel_fit.h"
 #include "fit/lobe_axes.h"
 #include "fit/observed_distribution.h"
+#include "table/table_isotropy.h"
 #include "math/quadrature.h"
 #include "model/fitted_brdf.h"
 #include "model/microfacet_density.h"
@@ -301,4 +302,28 @@ TEST_CASE("amplitude: the constrained least squares is optimal and feasible", "[
       }
     }
   }
+}
+
+TEST_CASE("elliptical: an anisotropic lobe measured in one plane of incidence stays anisotropic",
+          "[fit][elliptical]") {
+  // A goniometer layout (one phi_i) of brushed metal: the table is a function of phi_o - phi_i,
+  // but its half vectors cover every azimuth and show the ellipse. Fitted as a circle (what a
+  // one-phi_i rule did), its held-out error went from 0.03 to 1.1.
+  GgxParameters g = ggx(0.35, 0.05, 0.0);
+  g.rho_d = {0.02, 0.02, 0.02};
+  const AnisotropicGgx truth(g);
+  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  mark_isotropy(table, false);
+  REQUIRE(table.isotropic);  // the table's layout, which the interpolator uses
+  const FitResult r = fit_brdf(table, FitOptions{});
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  INFO(r.diagnostics.isotropy_reason);
+  CHECK_FALSE(r.diagnostics.isotropic);
+  const auto& lobe = r.parameters.lobes[0];
+  CHECK(std::max(lobe.alpha_x, lobe.alpha_y) / std::min(lobe.alpha_x, lobe.alpha_y) > 4.0);
+  // Declared isotropic (the user knows better), auto takes the circle.
+  mark_isotropy(table, true);
+  const FitResult declared = fit_brdf(table, FitOptions{});
+  INFO(declared.diagnostics.isotropy_reason);
+  CHECK(declared.diagnostics.isotropic);
 }

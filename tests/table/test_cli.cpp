@@ -178,8 +178,13 @@ TEST_CASE("info convert fit and render work on the Mini-Diff V2 layout file") {
   const Run fit = run("fit " + file + " --quality draft --quiet --out " + (dir / "fit").string());
   INFO(fit.output);
   CHECK(fit.exit_code == 0);
-  CHECK_THAT(fit.output, Catch::Contains("isotropy    isotropic: the table is isotropic by "
-                                         "construction (one phi_i)"));
+  // One phi_i: the fit decides isotropy from the outgoing azimuths (the paint is isotropic).
+  CHECK_THAT(fit.output, Catch::Contains("isotropy    isotropic: the best ellipse"));
+  CHECK_THAT(fit.output, Catch::Contains("(one phi_i: decided from the outgoing azimuths)"));
+  const Run declared = run("fit " + file + " --isotropic --quality draft --quiet --out " +
+                           (dir / "fit-declared").string());
+  CHECK(declared.exit_code == 0);
+  CHECK_THAT(declared.output, Catch::Contains("isotropy    isotropic: the table is declared isotropic"));
   CHECK(std::filesystem::exists(dir / "fit" / "fit.json"));
 
   // Lit pixels near the limb see the light beyond the measured theta_i = 60 deg: clamp them.
