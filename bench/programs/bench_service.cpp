@@ -267,7 +267,7 @@ int main(int argc, char** argv) {
     httplib::Client c("127.0.0.1", daemon.port);
     for (const std::string& id : ids) succeeded += job_status(c, id) == "succeeded" ? 1 : 0;
   }
-  out += format("Daemon: default options (2 fit workers = cores, queue 64, 16 HTTP threads), "
+  out += format("Daemon: default options (2 fit workers = cores, queue 64, 64 HTTP threads, 2 render slots = cores), "
                 "ephemeral port, temporary data directory.\n\n"
                 "**Fit throughput:** %d clients each posted one UTIA-sized table (82,944 pairs, "
                 "`standard`) and polled it: %d of %zu fits succeeded in %.2f s wall = **%.2f "
