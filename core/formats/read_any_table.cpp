@@ -1,10 +1,14 @@
 #include "formats/read_any_table.h"
 
+#include <cmath>
+#include <sstream>
+
 #include "formats/astm_format.h"
 #include "formats/csv_format.h"
 #include "formats/file_bytes.h"
 #include "formats/merl_format.h"
 #include "formats/pointer_file.h"
+#include "math/conventions.h"
 #include "math/errors.h"
 #include "table/table_isotropy.h"
 
@@ -48,6 +52,25 @@ BrdfTable read_any_table(std::string_view data, const std::string& source_name,
   const TableFormat format =
       options.format ? *options.format : detect_table_format(data, source_name);
   BrdfTable table = read_in_format(data, source_name, format, options, json);
+  if (options.theta_max_deg) {
+    const double limit = *options.theta_max_deg;
+    if (!std::isfinite(limit) || limit <= 0.0 || limit > 90.0) {
+      throw InvalidArgument("theta max must be in (0, 90] degrees");
+    }
+    // A hair above the limit, so samples exactly on it (75 deg read from radians) stay.
+    const double theta_max = degrees_to_radians(limit) + 1e-9;
+    std::size_t cut = 0;
+    for (BrdfSample& s : table.samples) {
+      if (s.missing || (s.theta_i <= theta_max && s.theta_o <= theta_max)) continue;
+      s.missing = true;
+      s.value = {NAN, NAN, NAN};
+      ++cut;
+    }
+    std::ostringstream text;
+    text << limit;
+    table.metadata["theta_max_deg"] = text.str();
+    table.metadata["theta_max_cut"] = std::to_string(cut);
+  }
   mark_isotropy(table, options.isotropic);
   return table;
 }

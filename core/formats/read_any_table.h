@@ -27,6 +27,10 @@ struct ReadOptions {
   /// The caller knows the material is isotropic: sets BrdfTable::isotropic. Tables with one
   /// phi_i get the flag either way (table/table_isotropy.h).
   bool isotropic = false;
+  /// Samples with theta_i or theta_o above this (degrees) are read as missing: goniometer
+  /// software tapers its values towards 0 near the horizon (a Mini-Diff above 75 deg), which no
+  /// BRDF does. std::nullopt (the default): every sample as it is.
+  std::optional<double> theta_max_deg;
 };
 
 /// Parses a JSON table (server/json/table_json.h provides one).

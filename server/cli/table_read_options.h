@@ -1,6 +1,6 @@
 // The table-reading options that info, convert, fit, render and plot share (header only):
-// --channels (how value columns become R, G, B) and --isotropic (declare the material
-// isotropic). --format and --encoding stay with each command, whose help words them.
+// --channels (how value columns become R, G, B), --isotropic (declare the material
+// isotropic) and --theta-max (drop an instrument's horizon taper). --format and --encoding stay with each command, whose help words them.
 #pragma once
 
 #include <vector>
@@ -21,6 +21,9 @@ inline std::vector<OptionSpec> table_read_option_specs() {
       {"isotropic", "",
        "the material is isotropic (f depends on phi_o - phi_i only); tables with one phi_i are "
        "treated so without it"},
+      {"theta-max", "DEG",
+       "read samples with theta_i or theta_o above DEG as missing (goniometer software tapers "
+       "its values to 0 near the horizon, e.g. a Mini-Diff above 75)"},
   };
 }
 
@@ -34,6 +37,7 @@ inline std::vector<OptionSpec> with_table_read_options(std::vector<OptionSpec> s
 inline void apply_table_read_options(const ParsedArgs& parsed, ReadOptions& options) {
   if (parsed.has("channels")) options.channels = parse_channel_mode(parsed.get("channels"));
   if (parsed.has("isotropic")) options.isotropic = true;
+  if (parsed.has("theta-max")) options.theta_max_deg = parsed.get_double("theta-max", 90.0);
 }
 
 }  // namespace brdfmap::cli

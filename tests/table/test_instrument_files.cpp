@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "fit/fitter.h"
+#include "model/fitted_brdf.h"
+#include "synth/analytic_brdfs.h"
+#include "synth/sample_table.h"
 #include "formats/astm_format.h"
 #include "formats/csv_format.h"
 #include "formats/file_bytes.h"
@@ -153,6 +156,58 @@ TEST_CASE("the real-layout red paint fits red: the horizon taper does not zero r
   CHECK(rho_d[0] > 0.3);
   CHECK(rho_d[0] > 2.0 * rho_d[1]);
   CHECK(rho_d[1] > rho_d[2]);
+}
+
+TEST_CASE("theta max: --theta-max reads an instrument's horizon taper as missing, and the fit improves",
+          "[fit]") {
+  // A Mini-Diff-like layout whose software tapers the values linearly to 0 from 75 to 90 deg.
+  GgxParameters g;
+  g.alpha_x = g.alpha_y = 0.2;
+  g.r0 = {0.04, 0.04, 0.04};
+  g.rho_d = {0.5, 0.17, 0.05};
+  const AnisotropicGgx truth(g);
+  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 3, 15, 89));
+  for (BrdfSample& s : table.samples) {
+    const double theta_o = radians_to_degrees(s.theta_o);
+    if (theta_o > 75.0 + 1e-9) {
+      for (double& v : s.value) v *= (90.0 - theta_o) / 15.0;
+    }
+  }
+  const std::string csv = write_table(table, TableFormat::csv);
+  ReadOptions cut;
+  cut.theta_max_deg = 75.0;
+  const BrdfTable all = read_table(csv, "taper.csv");
+  const BrdfTable kept = read_table(csv, "taper.csv", cut);
+  const TableSummary before = summarize_table(all), after = summarize_table(kept);
+  CHECK(after.missing_count > before.missing_count);
+  CHECK(kept.metadata.at("theta_max_deg") == "75");
+  // Error against the truth where the instrument measured properly (theta_o <= 75).
+  auto error = [&](const BrdfTable& input) {
+    FitOptions options;
+    options.quality = Quality::draft;
+    const FitResult r = fit_brdf(input, options);
+    REQUIRE(r.diagnostics.status != FitStatus::failed);
+    const FittedBrdf model(r.parameters);
+    double num = 0.0, den = 0.0;
+    for (const BrdfSample& s : table.samples) {
+      if (s.theta_o > degrees_to_radians(75.0) + 1e-9) continue;
+      const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i);
+      const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
+      const Rgb f = *model.evaluate(k1, k2), t = *truth.evaluate(k1, k2);
+      for (int c = 0; c < 3; ++c) {
+        num += (f[c] - t[c]) * (f[c] - t[c]) * k1.z * k1.z;
+        den += t[c] * t[c] * k1.z * k1.z;
+      }
+    }
+    return std::sqrt(num / den);
+  };
+  const double with_taper = error(all), without = error(kept);
+  INFO("relRMS with the taper " << with_taper << ", read with --theta-max 75 " << without);
+  CHECK(without < 0.8 * with_taper);
+  CHECK(without < 0.05);
+  ReadOptions bad;
+  bad.theta_max_deg = 95.0;
+  CHECK_THROWS_AS(read_table(csv, "taper.csv", bad), InvalidArgument);
 }
 
 TEST_CASE("the ASTM reader rejects each class of bad instrument header with a precise message") {
