@@ -5,27 +5,18 @@
 #include <thread>
 #include <vector>
 
+#include "formats/little_endian.h"
 #include "formats/merl_format.h"
 #include "math/errors.h"
 
 namespace brdfmap {
 namespace {
 
-constexpr int kThetaHBins = 90;
-constexpr int kThetaDBins = 90;
-constexpr int kPhiDBins = 180;
-constexpr std::size_t kCells = 1458000;
-constexpr double kChannelScale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
-
-void put_le(char* out, std::uint64_t bits, int bytes) {
-  for (int b = 0; b < bytes; ++b) out[b] = static_cast<char>((bits >> (8 * b)) & 0xffu);
-}
-
-void put_double(char* out, double value) {
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &value, sizeof bits);
-  put_le(out, bits, 8);
-}
+constexpr int kThetaHBins = kMerlThetaHBins;
+constexpr int kThetaDBins = kMerlThetaDBins;
+constexpr int kPhiDBins = kMerlPhiDBins;
+constexpr std::size_t kCells = kMerlCells;
+constexpr const double* kChannelScale = kMerlChannelScale;
 
 }  // namespace
 
@@ -33,9 +24,9 @@ std::string merl_bytes(const BrdfFunction& brdf, const MerlWriteOptions& options
   if (options.azimuths < 1) throw InvalidArgument("merl: azimuths must be >= 1");
   if (options.threads < 1) throw InvalidArgument("merl: threads must be >= 1");
   std::string bytes(kMerlFileBytes, '\0');
-  put_le(&bytes[0], kThetaHBins, 4);
-  put_le(&bytes[4], kThetaDBins, 4);
-  put_le(&bytes[8], kPhiDBins, 4);
+  write_int32_le(kThetaHBins, &bytes[0]);
+  write_int32_le(kThetaDBins, &bytes[4]);
+  write_int32_le(kPhiDBins, &bytes[8]);
   const int azimuths = options.average_azimuths ? options.azimuths : 1;
   // One theta_h row per task: rows are independent and write disjoint byte ranges.
   auto write_rows = [&](int first_row, int stride) {
@@ -58,7 +49,7 @@ std::string merl_bytes(const BrdfFunction& brdf, const MerlWriteOptions& options
                                    kPhiDBins * (static_cast<std::size_t>(i_theta_d) +
                                                 kThetaDBins * static_cast<std::size_t>(i_theta_h));
           for (std::size_t c = 0; c < 3; ++c) {
-            put_double(&bytes[12 + (c * kCells + cell) * 8], sum[c] / azimuths / kChannelScale[c]);
+            write_float64_le(sum[c] / azimuths / kChannelScale[c], &bytes[12 + (c * kCells + cell) * 8]);
           }
         }
       }

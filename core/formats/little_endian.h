@@ -25,6 +25,16 @@ inline double read_float64_le(const char* bytes) {
   return value;
 }
 
+/// Stores `value` little-endian at `bytes` (4 bytes).
+inline void write_int32_le(std::int32_t value, char* bytes) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &value, sizeof(bits));
+  for (int b = 0; b < 4; ++b) {
+    bytes[b] = static_cast<char>(bits & 0xffu);
+    bits >>= 8;
+  }
+}
+
 /// Stores `value` little-endian at `bytes` (8 bytes).
 inline void write_float64_le(double value, char* bytes) {
   std::uint64_t bits = 0;

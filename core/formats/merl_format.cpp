@@ -13,11 +13,11 @@
 namespace brdfmap {
 namespace {
 
-constexpr int kThetaHBins = 90;
-constexpr int kThetaDBins = 90;
-constexpr int kPhiDBins = 180;
-constexpr std::size_t kCells = 1458000;
-constexpr double kChannelScale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
+constexpr int kThetaHBins = kMerlThetaHBins;
+constexpr int kThetaDBins = kMerlThetaDBins;
+constexpr int kPhiDBins = kMerlPhiDBins;
+constexpr std::size_t kCells = kMerlCells;
+constexpr const double* kChannelScale = kMerlChannelScale;
 
 }  // namespace
 

@@ -25,6 +25,14 @@
 
 namespace brdfmap {
 
+/// The MERL layout: theta_h (warped), theta_d and phi_d bins, cells per channel, and the
+/// per-channel scale from stored doubles to reflectance (shared by the reader and the writer).
+constexpr int kMerlThetaHBins = 90;
+constexpr int kMerlThetaDBins = 90;
+constexpr int kMerlPhiDBins = 180;
+constexpr std::size_t kMerlCells = 1458000;
+constexpr double kMerlChannelScale[3] = {1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0};
+
 /// Size of a MERL .binary file in bytes (12 + 3 * 1458000 * 8).
 constexpr std::size_t kMerlFileBytes = 34992012;
 
