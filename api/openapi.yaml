@@ -110,6 +110,15 @@ paths:
             the result's diagnostics.isotropic and isotropy_reason say what was decided),
             `isotropic` (rotation invariant about the normal), `anisotropic`.
           schema: {type: string, enum: [auto, isotropic, anisotropic], default: auto}
+        - name: profile
+          in: query
+          description: |
+            The elliptical density's radial profile: `auto` (both are fitted; the closed form is
+            kept unless the mixture reproduces the observed samples more than 10 % better, and
+            diagnostics.profile_reason says which and why), `student-t` (the closed form: a
+            Student-t slope distribution, GGX to Beckmann, two shape numbers), `mixture` (the
+            semi-parametric constrained mixture).
+          schema: {type: string, enum: [auto, student-t, mixture], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
@@ -795,6 +804,9 @@ components:
         phi0: {type: number, description: 'Rotation of the density axes about the normal, radians (unused by separable).'}
         alpha_x: {type: number, description: 'Added later. elliptical: slope scale along the rotated x axis (1 when absent).'}
         alpha_y: {type: number, description: 'Added later. elliptical: slope scale along the rotated y axis (1 when absent).'}
+        profile: {type: string, enum: [mixture, student-t], description: 'Added later. elliptical: the profile u is the mixture u (mixture; when absent) or the closed form (1 + s)^(3/2) (1 + profile_beta s / profile_nu)^-(profile_nu + 1) (student-t; u then unused).'}
+        profile_beta: {type: number, exclusiveMinimum: 0, description: 'Added later. elliptical student-t: scale of s (1 when absent).'}
+        profile_nu: {type: number, exclusiveMinimum: 0, description: 'Added later. elliptical student-t: tail index, 1 = GGX, large = Beckmann (1 when absent).'}
         u: {$ref: '#/components/schemas/Mixture'}
         v: {$ref: '#/components/schemas/Mixture'}
 
@@ -832,6 +844,7 @@ components:
         density: {type: string, enum: [elliptical, disk, separable, slope]}
         amplitude: {type: string, enum: [free, bounded, schlick], description: 'Added later; absent means schlick (what older versions fitted).'}
         isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
+        profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
         phi_period: {type: number}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -866,6 +879,7 @@ components:
         missing_samples: {type: integer, minimum: 0}
         isotropic: {type: boolean, description: 'Added later. Whether the fitted density is rotation invariant about the normal (false when absent).'}
         isotropy_reason: {type: string, description: Added later. Why the density is (an)isotropic.}
+        profile_reason: {type: string, description: 'Added later. elliptical: which profile was kept and why (with both observed relative RMS under profile auto).'}
         amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
         quality: {$ref: '#/components/schemas/FitQuality'}
 

@@ -69,11 +69,13 @@ FitFunction ggx_fit(GgxResidual residual) {
   };
 }
 
-/// "brdfmap <quality> <missing mode> <density form> <amplitude mode>[ isotropy][ printed-appendix]".
+/// "brdfmap <quality> <missing mode> <density form> <amplitude mode>[ isotropy][ profile P]
+/// [ printed-appendix]".
 std::string method_name(const FitOptions& o) {
   std::string name = format("brdfmap %s %s %s %s", to_string(o.quality), to_string(o.missing_mode),
                             to_string(o.density_form), to_string(o.amplitude));
   if (o.isotropy != Isotropy::automatic) name += std::string(" ") + to_string(o.isotropy);
+  if (o.profile != ProfileMode::automatic) name += std::string(" profile ") + to_string(o.profile);
   if (o.printed_appendix_update) name += " printed-appendix";
   return name;
 }
@@ -242,6 +244,11 @@ int main(int argc, char** argv) {
     o.quality = q;
     add_brdfmap(o, true);
   }
+  for (ProfileMode p : {ProfileMode::mixture, ProfileMode::student_t}) {  // the profiles alone
+    FitOptions o = defaults;
+    o.profile = p;
+    add_brdfmap(o, false);
+  }
   for (AmplitudeMode a : {AmplitudeMode::schlick, AmplitudeMode::bounded}) {  // amplitude modes
     FitOptions o = defaults;
     o.amplitude = a;
@@ -335,7 +342,8 @@ int main(int argc, char** argv) {
          "differences (log), docs/method.md section 5. Fit times are medians of 3 runs when the first "
          "is under 0.5 s, else single runs, on one thread; full per-case numbers in `accuracy.csv` next to this report.\n\n";
   out += format("brdfmap rows are named `brdfmap <quality> <missing mode> <density form> "
-                "<amplitude>`; each keeps the default options (`%s`, isotropy %s) except what its "
+                "<amplitude>` (and `profile P` when the elliptical profile is not `auto`: `mixture` "
+                "the constrained mixture alone, `student-t` the closed form alone); each keeps the default options (`%s`, isotropy %s) except what its "
                 "name says. Amplitude `free`: a_c, b_c by least squares in F_c = a_c + b_c "
                 "(1 - k.h)^5 with F_c >= 0 at every angle (a_c >= 0, a_c + b_c >= 0: b_c < 0 is "
                 "a lobe that dims towards grazing); `bounded`: the same with F_c <= 1 as well; "

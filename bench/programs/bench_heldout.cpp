@@ -336,6 +336,13 @@ int main(int argc, char** argv) {
   methods.push_back({format("brdfmap default (%s %s %s)", to_string(defaults.quality),
                             to_string(defaults.missing_mode), to_string(defaults.density_form)),
                      "brdfmap", false, from_fit(brdfmap_fit_function(defaults))});
+  {
+    // The mixture profile alone: what the closed form of the default changes off the data.
+    FitOptions mixture = defaults;
+    mixture.profile = ProfileMode::mixture;
+    methods.push_back({"brdfmap profile mixture", "brdfmap_mixture", false,
+                       from_fit(brdfmap_fit_function(mixture))});
+  }
   methods.push_back({"B1 interpolation, theta clamped", "b1", false,
                      from_fit([](const BrdfTable& table) {
                        FittedModel m;

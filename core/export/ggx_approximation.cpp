@@ -227,8 +227,10 @@ GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const Approximati
   const DensityParameters& lobe = brdf.parameters().lobes.front();
   double start_x = 0.2, start_y = 0.2, start_angle = 0.0;
   if (lobe.form == DensityForm::elliptical) {
-    start_x = lobe.alpha_x;
-    start_y = lobe.alpha_y;
+    // The closed-form profile is GGX of roughness alpha / sqrt(beta) when nu = 1.
+    const double shrink = lobe.profile == ProfileShape::student_t ? 1.0 / std::sqrt(lobe.profile_beta) : 1.0;
+    start_x = lobe.alpha_x * shrink;
+    start_y = lobe.alpha_y * shrink;
     start_angle = lobe.phi0;
   }
   double best_start = objective(start_x, start_y, start_angle, scratch);

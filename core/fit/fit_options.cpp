@@ -175,6 +175,36 @@ Isotropy parse_isotropy(const std::string& text) {
   throw InvalidArgument("isotropy '" + text + "': expected one of auto, isotropic, anisotropic");
 }
 
+const char* to_string(ProfileShape shape) {
+  switch (shape) {
+    case ProfileShape::mixture: return "mixture";
+    case ProfileShape::student_t: return "student-t";
+  }
+  return "?";
+}
+
+const char* to_string(ProfileMode mode) {
+  switch (mode) {
+    case ProfileMode::automatic: return "auto";
+    case ProfileMode::mixture: return "mixture";
+    case ProfileMode::student_t: return "student-t";
+  }
+  return "?";
+}
+
+ProfileShape parse_profile_shape(const std::string& text) {
+  if (text == "mixture") return ProfileShape::mixture;
+  if (text == "student-t") return ProfileShape::student_t;
+  throw InvalidArgument("profile shape '" + text + "': expected one of mixture, student-t");
+}
+
+ProfileMode parse_profile_mode(const std::string& text) {
+  if (text == "auto" || text == "automatic") return ProfileMode::automatic;
+  if (text == "mixture") return ProfileMode::mixture;
+  if (text == "student-t") return ProfileMode::student_t;
+  throw InvalidArgument("profile '" + text + "': expected one of auto, mixture, student-t");
+}
+
 Quality parse_quality(const std::string& text) {
   if (text == "draft") return Quality::draft;
   if (text == "standard") return Quality::standard;

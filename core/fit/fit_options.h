@@ -43,6 +43,24 @@ enum class Isotropy {
   anisotropic,  ///< the density's axes and widths are fitted
 };
 
+/// The elliptical form's radial profile u(zeta) (model/microfacet_density.h).
+enum class ProfileShape {
+  mixture,    ///< a constrained Gaussian mixture over zeta (semi-parametric)
+  /// The closed form u = (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1): a Student-t slope
+  /// distribution, GGX for beta = nu = 1 and Beckmann's Gaussian slopes as nu grows. Name
+  /// "student-t".
+  student_t,
+};
+
+/// Which profile the elliptical form fits.
+enum class ProfileMode {
+  /// Both; the closed form is kept unless the mixture reproduces the observed samples clearly
+  /// better (fitter.cpp, kProfileTolerance). The default.
+  automatic,
+  mixture,    ///< the mixture only
+  student_t,  ///< the closed form only
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -59,6 +77,7 @@ struct FitOptions {
   DensityForm density_form = DensityForm::elliptical;
   AmplitudeMode amplitude = AmplitudeMode::free;
   Isotropy isotropy = Isotropy::automatic;
+  ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -87,6 +106,8 @@ const char* to_string(FresnelRange range);
 const char* to_string(Quality quality);
 const char* to_string(AmplitudeMode mode);
 const char* to_string(Isotropy isotropy);
+const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
+const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
 MissingMode parse_missing_mode(const std::string& text);
 DensityForm parse_density_form(const std::string& text);
@@ -94,6 +115,8 @@ FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "diele
 Quality parse_quality(const std::string& text);
 AmplitudeMode parse_amplitude_mode(const std::string& text);  ///< "free", "bounded", "schlick"
 Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
+ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
+ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
 
 
 }  // namespace brdfmap

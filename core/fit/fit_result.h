@@ -27,9 +27,11 @@ struct MixtureParameters {
 ///               y = tan theta_h sin(phi_h - phi0)
 ///  projected_disk: p = rho_s * u(x) * v(y), x = sin theta_h cos(phi_h - phi0),
 ///               y = sin theta_h sin(phi_h - phi0)
-///  elliptical: p = rho_s * u(w) / (pi alpha_x alpha_y (1 + s)^2 cos^4 theta_h), with
+///  elliptical: p = rho_s * u(zeta) / (pi alpha_x alpha_y (1 + s)^(3/2) cos^4 theta_h), with
 ///               s = (x / alpha_x)^2 + (y / alpha_y)^2 over the rotated slopes x, y and
-///               w = s / (1 + s); v is unused (one flat component, kept for a uniform layout).
+///               zeta = sqrt(1 - (1 + s)^(-1/2)); u is the mixture `u` (profile mixture) or
+///               (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1) (profile student_t, `u` unused);
+///               v is unused (one flat component, kept for a uniform layout).
 struct DensityParameters {
   DensityForm form = DensityForm::separable;
   double rho_s = 1.0;
@@ -38,6 +40,9 @@ struct DensityParameters {
   double phi0 = 0.0;  ///< slope/disk/elliptical rotation (radians); unused for the separable form
   double alpha_x = 1.0;  ///< elliptical: slope scale along the rotated x axis
   double alpha_y = 1.0;  ///< elliptical: slope scale along the rotated y axis
+  ProfileShape profile = ProfileShape::mixture;  ///< elliptical: the form of u
+  double profile_beta = 1.0;  ///< elliptical student_t: scale of s (> 0)
+  double profile_nu = 1.0;    ///< elliptical student_t: tail index (> 0; 1 = GGX)
 };
 
 /// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (docs/method.md eq. 1).
@@ -75,6 +80,8 @@ struct FitDiagnostics {
   /// Whether the fitted density is rotation invariant about the normal, and why.
   bool isotropic = false;
   std::string isotropy_reason;
+  /// Which profile the elliptical form kept, and why (empty for the other forms).
+  std::string profile_reason;
   /// True when some channel's amplitude lets F exceed 1 by more than 5 % (a_c or a_c + b_c above
   /// 1.05; a Schlick lobe refitted from noisy data lands within a few percent of 1): the lobe
   /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape

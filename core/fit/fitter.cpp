@@ -23,6 +23,7 @@
 #include "fit/fresnel_fit.h"
 #include "fit/lobe_axes.h"
 #include "fit/observed_distribution.h"
+#include "fit/closed_form_fit.h"
 #include "math/errors.h"
 #include "model/microfacet_density.h"
 #include "model/fitted_brdf.h"
@@ -43,6 +44,10 @@ constexpr double kIsotropicRatio = 1.1;
 // F may exceed 1 by this much before the fit reports the physical bound exceeded: a Schlick
 // lobe (F(grazing) = 1 exactly) refitted from noisy samples lands a percent or two either side.
 constexpr double kAmplitudeBoundTolerance = 0.05;
+// Profile `auto`: the mixture replaces the closed form only when its observed relative RMS is
+// lower by more than this fraction (two shape numbers extrapolate past the data by their family,
+// a mixture by its last components).
+constexpr double kProfileTolerance = 0.10;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -334,12 +339,21 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     bool resolution_noted = false;
     double last_change = INFINITY;
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
-    for (int outer = 1; outer <= opt.max_outer_iterations; ++outer) {
-      diag.outer_iterations = outer;
-      report("binning", outer, 0, 0.0, (outer - 1.0) / opt.max_outer_iterations);
+    std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
+    int ratio_refinements = 0;
+    auto run_outer = [&](ProfileShape shape, int max_outer) -> std::optional<std::string> {
+    converged = false;
+    last_change = INFINITY;
+    const int outer_before = diag.outer_iterations;
+    for (int outer = 1; outer <= max_outer; ++outer) {
+      diag.outer_iterations = outer_before + outer;
+      report("binning", outer, 0, 0.0, (outer - 1.0) / max_outer);
       t = Clock::now();
+      // The closed form is fitted to the samples themselves (closed_form_fit.h); d is binned
+      // only for the first iteration's axes.
+      const bool closed_form = elliptical && shape == ProfileShape::student_t && rotated;
       std::vector<ObservedDistribution> distributions;
-      for (int l = 0; l < lobe_count; ++l) {
+      for (int l = 0; l < lobe_count && !closed_form; ++l) {
         std::vector<int> cells(samples.size());
         std::vector<double> values(samples.size());
         for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -428,7 +442,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         }
         place_samples();
         --outer;  // re-bin on the new grid; the rotation does not count as an iteration
-        diag.outer_iterations = outer;
+        diag.outer_iterations = outer_before + outer;
         binning_time += seconds_since(t);
         continue;
       }
@@ -437,6 +451,51 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       t = Clock::now();
       bool any_signal = false;
       for (int l = 0; l < lobe_count; ++l) {
+        if (closed_form) {
+          ClosedFormSettings cs;
+          cs.phi0 = grid.phi0;
+          cs.alpha_x = grid.alpha_x;
+          cs.alpha_y = grid.alpha_y;
+          cs.bounded = opt.amplitude == AmplitudeMode::bounded;
+          if (lobe_count == 3) cs.channels = {l};
+          for (int c = 0; c < 3; ++c) cs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
+          const bool first = closed_fits.size() != static_cast<std::size_t>(lobe_count);
+          // The axes' ratio is refined on the first two iterations whose g comes from a fitted
+          // density (never for an isotropic fit: it would break the rotation invariance); later
+          // iterations keep it (it moves by < 0.1 % after two).
+          if (lobes[l].shadowing.has_value()) ++ratio_refinements;
+          cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value() && ratio_refinements <= 2 * lobe_count;
+          if (!first) {
+            cs.start_valid = true;
+            cs.start_beta = closed_fits[l].beta;
+            cs.start_nu = closed_fits[l].nu;
+            cs.start_kappa = closed_fits[l].kappa;
+          }
+          std::vector<ClosedFormSample> points;
+          points.reserve(samples.size());
+          for (const PreparedSample& s : samples) {
+            const double cos2 = s.h.z * s.h.z;
+            const double scale = 1.0 / (lobes[l].inverse_factor(s) * cos2 * cos2);
+            if (!std::isfinite(scale) || !(scale > 0.0)) continue;
+            points.push_back({s.h, s.weight, scale, s.schlick_term, s.value});
+          }
+          const ClosedFormFit fitted = fit_closed_form(points, cs);
+          if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
+          closed_fits.resize(lobe_count);
+          closed_fits[l] = fitted;
+          DensityParameters closed = to_density(
+              initial_em_state(grid, Eigen::MatrixXd::Ones(grid.a_count(), grid.b_count()), 1, 1), grid);
+          closed.profile = ProfileShape::student_t;
+          closed.profile_beta = fitted.beta;
+          closed.profile_nu = fitted.nu;
+          closed.alpha_x = grid.alpha_x * std::exp(0.5 * fitted.kappa);
+          closed.alpha_y = grid.alpha_y * std::exp(-0.5 * fitted.kappa);
+          closed.rho_s = 1.0;
+          params.lobes.resize(lobe_count);
+          params.lobes[l] = closed;
+          any_signal = true;
+          continue;
+        }
         const ObservedDistribution& d = distributions[l];
         if (!(d.mass().sum() > 0.0)) {
           // No positive specular residual for this lobe: a purely diffuse channel.
@@ -463,14 +522,13 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         }
         const EmReport em = run_em(d, states[l], settings, [&](int inner, double objective) {
           report("em", outer, inner, objective,
-                 (outer - 1.0 + static_cast<double>(inner) / opt.max_inner_iterations) /
-                     opt.max_outer_iterations);
+                 (outer - 1.0 + static_cast<double>(inner) / opt.max_inner_iterations) / max_outer);
           return true;
         });
         diag.inner_iterations += em.iterations;
         diag.objective_trace.insert(diag.objective_trace.end(), em.objective_trace.begin(),
                                     em.objective_trace.end());
-        if (em.failed) return fail(em.reason + " (outer iteration " + std::to_string(outer) + ")");
+        if (em.failed) return em.reason + " (outer iteration " + std::to_string(outer) + ")";
         params.lobes.resize(lobe_count);
         params.lobes[l] = to_density(states[l], grid);
       }
@@ -515,10 +573,22 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           params.fresnel_rise[c] = 1.0 - fit.r_s;
         } else {
           AmplitudeAccumulator& acc = amplitude_accumulators[c];
-          acc.set_rho_d(params.rho_d[c]);
-          const AmplitudeFit fit = fit_amplitude(acc, opt.amplitude == AmplitudeMode::bounded);
-          params.fresnel_r0[c] = fit.normal;
-          params.fresnel_rise[c] = fit.rise;
+          const bool bounded = opt.amplitude == AmplitudeMode::bounded;
+          if (shape == ProfileShape::student_t) {
+            // The closed form ties the lobe's tail to its core, so the diffuse floor is fitted
+            // with the amplitude: the separation's estimate is biased by the tail it cannot see
+            // (plastic on a goniometer layout: rho_d 0.4511 for 0.45, which shifted nu and b
+            // and put 3 % on a held-out incidence; fitted jointly, 0.4500).
+            const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, bounded, std::max(1.0, 2.0 * params.rho_d[c]));
+            params.rho_d[c] = fit.rho_d;
+            params.fresnel_r0[c] = fit.amplitude.normal;
+            params.fresnel_rise[c] = fit.amplitude.rise;
+          } else {
+            acc.set_rho_d(params.rho_d[c]);
+            const AmplitudeFit fit = fit_amplitude(acc, bounded);
+            params.fresnel_r0[c] = fit.normal;
+            params.fresnel_rise[c] = fit.rise;
+          }
         }
       }
       // Convergence: relative RMS change of the model's predictions at the samples.
@@ -536,7 +606,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       }
       fresnel_time += seconds_since(t);
       if (!std::isfinite(change) || !std::isfinite(norm)) {
-        return fail("non-finite model predictions at outer iteration " + std::to_string(outer));
+        return "non-finite model predictions at outer iteration " + std::to_string(outer);
       }
       if (outer > 1 && norm > 0.0) last_change = std::sqrt(change / norm);
       if (outer > 1 && norm > 0.0 && last_change < opt.tolerance) {
@@ -549,9 +619,64 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         break;
       }
     }
+    return std::nullopt;
+    };
+
+    // The profile: the mixture, the closed form, or both with the closed form kept unless the
+    // mixture reproduces the observed samples clearly better (ProfileMode::automatic).
+    const bool try_closed = elliptical && opt.profile != ProfileMode::mixture;
+    const bool try_mixture = !elliptical || opt.profile != ProfileMode::student_t;
+    std::optional<FitQuality> chosen_quality;
+    if (try_mixture) {
+      if (auto failure = run_outer(ProfileShape::mixture, opt.max_outer_iterations)) return fail(*failure);
+    }
+    const bool has_signal = !params.lobes.empty() &&
+                            std::any_of(params.lobes.begin(), params.lobes.end(),
+                                        [](const DensityParameters& lobe) { return lobe.rho_s > 0.0; });
+    if (try_closed && !try_mixture) {
+      if (auto failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations)) return fail(*failure);
+      diag.profile_reason = "student-t: requested";
+    } else if (try_closed && has_signal) {
+      t = Clock::now();
+      const FitParameters mixture_params = params;
+      const bool mixture_converged = converged;
+      const double mixture_change = last_change;
+      const int mixture_outer = diag.outer_iterations;
+      const FitQuality mixture_quality = assess_fit_quality(table, FittedBrdf(params));
+      const std::optional<std::string> failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations);
+      std::ostringstream why;
+      std::optional<FitQuality> closed_quality;
+      if (!failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));
+      if (closed_quality &&
+          closed_quality->rel_rms_cos <= (1.0 + kProfileTolerance) * mixture_quality.rel_rms_cos) {
+        why << "student-t (beta " << params.lobes[0].profile_beta << ", nu " << params.lobes[0].profile_nu
+            << "): observed relative RMS " << closed_quality->rel_rms_cos << " against the mixture's "
+            << mixture_quality.rel_rms_cos << " (the closed form is kept unless the mixture is more than "
+            << 100.0 * kProfileTolerance << "% better)";
+        chosen_quality = closed_quality;
+      } else {
+        why << "mixture: observed relative RMS " << mixture_quality.rel_rms_cos;
+        if (closed_quality) {
+          why << " against the closed form's " << closed_quality->rel_rms_cos;
+        } else {
+          why << " (the closed form failed: " << *failure << ")";
+        }
+        params = mixture_params;
+        converged = mixture_converged;
+        last_change = mixture_change;
+        diag.outer_iterations = mixture_outer;
+        chosen_quality = mixture_quality;
+      }
+      diag.profile_reason = why.str();
+      diag.timings_seconds["profile"] = seconds_since(t);
+    } else if (elliptical) {
+      diag.profile_reason = has_signal ? "mixture: requested" : "mixture: no specular signal";
+    }
+
     for (std::size_t l = 0; l < params.lobes.size(); ++l) {
       const DensityParameters& lobe = params.lobes[l];
       if (!(lobe.rho_s > 0.0)) continue;
+      if (lobe.form == DensityForm::elliptical && lobe.profile == ProfileShape::student_t) continue;
       // The floors of EM (see EmSettings) are active: the lobe is as narrow as the grid allows.
       if (lobe.u.spacing <= settings.min_a_spacing * (1.0 + 1e-9) ||
           (!elliptical && lobe.v.spacing <= settings.min_b_spacing * (1.0 + 1e-9))) {
@@ -588,7 +713,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     }
     t = Clock::now();
     {
-      const FitQuality assessed = assess_fit_quality(table, FittedBrdf(params));
+      const FitQuality assessed = chosen_quality ? *chosen_quality : assess_fit_quality(table, FittedBrdf(params));
       const double change_kept = diag.quality.last_relative_change;
       const bool moving_kept = diag.quality.still_moving;
       diag.quality = assessed;

@@ -108,6 +108,24 @@ void AmplitudeAccumulator::add(double value, double lobe, double schlick_term, d
   ++count_;
 }
 
+AmplitudeAccumulator AmplitudeAccumulator::from_sums(double wkk, double wkkq, double wkkqq, double wkv,
+                                                     double wkqv, double wvv, double w, double wk,
+                                                     double wkq, double wv, std::size_t count) {
+  AmplitudeAccumulator acc;
+  acc.g11 = wkk;
+  acc.g12 = wkkq;
+  acc.g22 = wkkqq;
+  acc.kv_ = wkv;
+  acc.kqv_ = wkqv;
+  acc.vv_ = wvv;
+  acc.w_ = w;
+  acc.k_ = wk;
+  acc.kq_ = wkq;
+  acc.v_ = wv;
+  acc.count_ = count;
+  return acc;
+}
+
 void AmplitudeAccumulator::set_rho_d(double rho_d) { rho_d_ = rho_d; }
 
 double AmplitudeAccumulator::error(double a, double b) const {
@@ -150,6 +168,95 @@ AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
   }
   if (!std::isfinite(best.error)) best = {0.0, 0.0, acc.yy()};
   return best;
+}
+
+AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bounded, double rho_d_max) {
+  // Basis of the residual v ~ x0 + x1 K (1 - q) + x2 K q with x0 = rho_d / pi, x1 = a,
+  // x2 = e = a + b; its Gram matrix G and right-hand side r from the accumulated sums.
+  const double g11 = acc.g11, g12 = acc.g12, g22 = acc.g22;
+  const double G[3][3] = {
+      {acc.sum_w(), acc.sum_wk() - acc.sum_wkq(), acc.sum_wkq()},
+      {acc.sum_wk() - acc.sum_wkq(), g11 - 2.0 * g12 + g22, g12 - g22},
+      {acc.sum_wkq(), g12 - g22, g22}};
+  const double r[3] = {acc.sum_wv(), acc.sum_wkv() - acc.sum_wkqv(), acc.sum_wkqv()};
+  const double lower[3] = {0.0, 0.0, 0.0};
+  const double upper[3] = {std::max(rho_d_max, 0.0) / kPi, bounded ? 1.0 : INFINITY, bounded ? 1.0 : INFINITY};
+  auto error = [&](const double x[3]) {
+    double e = acc.sum_wvv();
+    for (int i = 0; i < 3; ++i) {
+      e -= 2.0 * x[i] * r[i];
+      for (int j = 0; j < 3; ++j) e += x[i] * G[i][j] * x[j];
+    }
+    return e;
+  };
+  double best[3] = {0.0, 0.0, 0.0};
+  double best_error = error(best);
+  // state 0 = free, 1 = at the lower bound, 2 = at the upper bound.
+  for (int code = 0; code < 27; ++code) {
+    const int state[3] = {code % 3, (code / 3) % 3, code / 9};
+    double x[3];
+    int free_index[3], free_count = 0;
+    bool skip = false;
+    for (int i = 0; i < 3; ++i) {
+      if (state[i] == 0) {
+        free_index[free_count++] = i;
+      } else {
+        x[i] = state[i] == 1 ? lower[i] : upper[i];
+        if (!std::isfinite(x[i])) skip = true;
+      }
+    }
+    if (skip) continue;
+    if (free_count > 0) {
+      // Solve the free block: G_ff x_f = r_f - G_fc x_c (at most 3 x 3, by Gaussian elimination).
+      double m[3][4];
+      for (int a = 0; a < free_count; ++a) {
+        const int i = free_index[a];
+        double rhs = r[i];
+        for (int j = 0; j < 3; ++j) {
+          if (state[j] != 0) rhs -= G[i][j] * x[j];
+        }
+        for (int b = 0; b < free_count; ++b) m[a][b] = G[i][free_index[b]];
+        m[a][free_count] = rhs;
+      }
+      bool singular = false;
+      for (int c = 0; c < free_count && !singular; ++c) {
+        int pivot = c;
+        for (int a = c + 1; a < free_count; ++a) {
+          if (std::fabs(m[a][c]) > std::fabs(m[pivot][c])) pivot = a;
+        }
+        if (!(std::fabs(m[pivot][c]) > 1e-300)) {
+          singular = true;
+          break;
+        }
+        if (pivot != c) {
+          for (int b = 0; b <= free_count; ++b) std::swap(m[c][b], m[pivot][b]);
+        }
+        for (int a = 0; a < free_count; ++a) {
+          if (a == c) continue;
+          const double f = m[a][c] / m[c][c];
+          for (int b = c; b <= free_count; ++b) m[a][b] -= f * m[c][b];
+        }
+      }
+      if (singular) continue;
+      for (int a = 0; a < free_count; ++a) {
+        const int i = free_index[a];
+        x[i] = m[a][free_count] / m[a][a];
+        if (!(x[i] >= lower[i]) || x[i] > upper[i]) skip = true;
+      }
+      if (skip) continue;
+    }
+    const double e = error(x);
+    if (std::isfinite(e) && e < best_error) {
+      best_error = e;
+      for (int i = 0; i < 3; ++i) best[i] = x[i];
+    }
+  }
+  AmplitudeDiffuseFit out;
+  out.rho_d = best[0] * kPi;
+  out.amplitude.normal = best[1];
+  out.amplitude.rise = best[2] - best[1];
+  out.amplitude.error = best_error;
+  return out;
 }
 
 }  // namespace brdfmap

@@ -53,6 +53,11 @@ class AmplitudeAccumulator {
  public:
   /// Adds one sample: measured value f, lobe factor K, Schlick term (1 - c)^5, weight.
   void add(double value, double lobe, double schlick_term, double weight);
+  /// An accumulator holding given sums (over samples of weight w, value v, lobe K, Schlick term
+  /// q): w K^2, w K^2 q, w K^2 q^2, w K v, w K q v, w v^2, w, w K, w K q, w v, and their count.
+  static AmplitudeAccumulator from_sums(double wkk, double wkkq, double wkkqq, double wkv, double wkqv,
+                                        double wvv, double w, double wk, double wkq, double wv,
+                                        std::size_t count);
   /// Sets the diffuse albedo the residual y = f - rho_d / pi is taken against (default 0).
   void set_rho_d(double rho_d);
   /// Weighted squared error of (a, b) at the current rho_d.
@@ -64,6 +69,13 @@ class AmplitudeAccumulator {
   double g11 = 0, g12 = 0, g22 = 0;
   double r1() const { return kv_ - rho_d_ / kPi * k_; }
   double r2() const { return kqv_ - rho_d_ / kPi * kq_; }
+  double sum_w() const { return w_; }
+  double sum_wk() const { return k_; }
+  double sum_wkq() const { return kq_; }
+  double sum_wv() const { return v_; }
+  double sum_wkv() const { return kv_; }
+  double sum_wkqv() const { return kqv_; }
+  double sum_wvv() const { return vv_; }
   double yy() const {
     const double d = rho_d_ / kPi;
     return vv_ - 2.0 * d * v_ + d * d * w_;
@@ -89,6 +101,17 @@ struct AmplitudeFit {
 /// F <= 1 (a <= 1 and a + b <= 1). Exact: in (a, a + b) the constraints are a box, and the
 /// minimum of the convex quadratic is among the optima with each variable free or at a bound.
 AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded);
+
+/// Result of fit_amplitude_and_diffuse.
+struct AmplitudeDiffuseFit {
+  AmplitudeFit amplitude;
+  double rho_d = 0.0;
+};
+
+/// (rho_d, a, b) jointly by least squares: rho_d in [0, rho_d_max], (a, b) constrained as in
+/// fit_amplitude. Exact: in (rho_d, a, a + b) the constraints are a box, and the minimum of the
+/// convex quadratic is among the 27 choices of each variable free or at one of its bounds.
+AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bounded, double rho_d_max);
 
 
 

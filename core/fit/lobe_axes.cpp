@@ -2,6 +2,7 @@
 #include "fit/lobe_axes.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 
@@ -71,15 +72,20 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   if (!(total_variance > 0.0)) return 1.0;
   // Bin means at the bin centres; empty bins are skipped by the interpolation.
   std::vector<double> centre, mean;
+  std::array<int, kProfileBins> position{};  // index in centre of each non-empty bin
   for (int b = 0; b < kProfileBins; ++b) {
     if (count[b] > 0.0) {
+      position[b] = static_cast<int>(centre.size());
       centre.push_back((b + 0.5) * t_max / kProfileBins);
       mean.push_back(sum[b] / count[b]);
     }
   }
   double residual = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const auto upper = std::upper_bound(centre.begin(), centre.end(), t[i]);
+    // The first centre above t[i] (what upper_bound would find): the sample's own bin is
+    // non-empty, and every centre before it lies below t[i], every one after it above.
+    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+    const auto upper = centre.begin() + position[b] + (centre[position[b]] > t[i] ? 0 : 1);
     double fit = 0.0;
     if (upper == centre.begin()) {
       fit = mean.front();

@@ -10,4 +10,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/accuracy.cpp
   fit/fit_quality.cpp
   fit/lobe_axes.cpp
+  fit/closed_form_fit.cpp
 )

@@ -2,4 +2,5 @@
 list(APPEND BRDFMAP_CORE_SOURCES
   math/constrained_gmm.cpp
   math/quadrature.cpp
+  math/nelder_mead.cpp
 )

@@ -1,4 +1,4 @@
-// p(h) in the separable and the slope-space forms.
+// p(h) in the separable, slope-space, projected-disk and elliptical forms.
 #include "model/microfacet_density.h"
 
 #include <cmath>
@@ -76,6 +76,11 @@ static const DensityParameters& checked(const DensityParameters& parameters) {
        !std::isfinite(parameters.alpha_y) || !(parameters.alpha_y > 0.0))) {
     throw InvalidArgument("density: alpha_x and alpha_y must be positive numbers");
   }
+  if (parameters.form == DensityForm::elliptical && parameters.profile == ProfileShape::student_t &&
+      (!std::isfinite(parameters.profile_beta) || !(parameters.profile_beta > 0.0) ||
+       !std::isfinite(parameters.profile_nu) || !(parameters.profile_nu > 0.0))) {
+    throw InvalidArgument("density: profile_beta and profile_nu must be positive numbers");
+  }
   return parameters;
 }
 
@@ -93,7 +98,18 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     cos_over_alpha_y_ = cos_phi0_ / parameters_.alpha_y;
     sin_over_alpha_y_ = sin_phi0_ / parameters_.alpha_y;
     elliptical_scale_ = parameters_.rho_s / (kPi * parameters_.alpha_x * parameters_.alpha_y);
+    student_t_ = parameters_.profile == ProfileShape::student_t;
   }
+}
+
+double MicrofacetDensity::profile(double zeta) const {
+  if (parameters_.form != DensityForm::elliptical) return 0.0;
+  if (!student_t_) return u_.density(zeta);
+  if (!(zeta < 1.0)) return 0.0;
+  // 1 + s = (1 - zeta^2)^-2 (the inverse of elliptical_coordinate).
+  const double one_minus = 1.0 - zeta * zeta;
+  const double s = 1.0 / (one_minus * one_minus) - 1.0;
+  return elliptical_profile_factor(s) * student_t_slopes(s, parameters_.profile_beta, parameters_.profile_nu);
 }
 
 bool MicrofacetDensity::isotropic() const {
@@ -124,6 +140,10 @@ double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) c
       const double y = xy.y / p.alpha_y;
       const double radius_squared = x * x + y * y;
       const double cos2 = h.z * h.z;
+      if (student_t_) {
+        return p.rho_s * student_t_slopes(radius_squared, p.profile_beta, p.profile_nu) /
+               (kPi * p.alpha_x * p.alpha_y * cos2 * cos2);
+      }
       return p.rho_s * u(elliptical_coordinate(radius_squared)) /
              (kPi * p.alpha_x * p.alpha_y * elliptical_profile_factor(radius_squared) * cos2 * cos2);
     }
@@ -148,10 +168,15 @@ double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
   const double inverse_z = 1.0 / h.z;
   const double x = (h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_) * inverse_z;
   const double y = (h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_) * inverse_z;
+  const double inverse_z2 = inverse_z * inverse_z;
+  if (student_t_) {
+    return elliptical_scale_ *
+           student_t_slopes(x * x + y * y, parameters_.profile_beta, parameters_.profile_nu) *
+           (inverse_z2 * inverse_z2);
+  }
   const double root = std::sqrt(1.0 + (x * x + y * y));
   const double inverse_root = 1.0 / root;
   const double zeta = std::sqrt(1.0 - inverse_root);
-  const double inverse_z2 = inverse_z * inverse_z;
   return elliptical_scale_ * u_lookup_(zeta) * (inverse_root * inverse_root * inverse_root) *
          (inverse_z2 * inverse_z2);
 }

@@ -1,4 +1,4 @@
-// The microfacet density p(h) of the semi-parametric Ashikhmin-Shirley model, in its two forms
+// The microfacet density p(h) of the semi-parametric Ashikhmin-Shirley model, in its four forms
 // (fit/fit_result.h, DensityParameters):
 //
 //   separable   p(h) = rho_s u(theta_h) v(phi_h)                                  (eq. 5-10)
@@ -8,7 +8,8 @@
 //   projected_disk p(h) = rho_s u(x) v(y),  x = sin theta_h cos(phi_h - phi0), y = ...
 //   elliptical  p(h) = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h),
 //               s = (x / a_x)^2 + (y / a_y)^2 over the rotated slopes,
-//               zeta = sqrt(1 - (1 + s)^(-1/2))
+//               zeta = sqrt(1 - (1 + s)^(-1/2)); u a mixture over zeta, or the closed form
+//               u = (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1) (profile student_t)
 //
 // u and v are constrained Gaussian mixtures (math/constrained_gmm.h); in the separable form v
 // is wrapped with the azimuth period (2 pi or pi). The slope form draws elliptical lobes whose
@@ -63,6 +64,13 @@ inline double elliptical_profile_factor(double s) {
   return (1.0 + s) * root;
 }
 
+/// (1 + beta s / nu)^-(nu + 1): the Student-t slope distribution of the closed-form profile
+/// (fit_result.h, ProfileShape::student_t), up to its normalisation (p is scale invariant).
+/// GGX for beta = nu = 1; exp(-beta s) (Beckmann) as nu grows.
+inline double student_t_slopes(double s, double beta, double nu) {
+  return std::exp(-(nu + 1.0) * std::log1p(beta * s / nu));
+}
+
 /// Evaluates p(h). Immutable, thread-safe.
 class MicrofacetDensity {
  public:
@@ -79,6 +87,8 @@ class MicrofacetDensity {
   /// True when p is exactly invariant under rotation about the normal (elliptical form with
   /// alpha_x == alpha_y).
   bool isotropic() const;
+  /// The elliptical form's profile u(zeta), zeta in [0, 1) (0 for the other forms).
+  double profile(double zeta) const;
 
   const DensityParameters& parameters() const { return parameters_; }
   const ConstrainedGmm& u() const { return u_; }
@@ -102,6 +112,7 @@ class MicrofacetDensity {
   double cos_over_alpha_y_ = 0.0;
   double sin_over_alpha_y_ = 0.0;
   double elliptical_scale_ = 0.0;
+  bool student_t_ = false;  ///< elliptical with the closed-form profile
 };
 
 /// Converts MixtureParameters (fit_result.h) to the math-layer mixture.

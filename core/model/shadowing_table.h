@@ -6,6 +6,14 @@
 // both by quadrature (math/quadrature.h). g is smooth in k even for a sharp p, so it is
 // tabulated over (theta_k, phi_k) and interpolated bilinearly; `direct_g` integrates it afresh
 // (the reference the table is tested against). Note g(n) = <h.n>.
+//
+// The theta nodes are dense at the horizon: theta_i = pi/2 (1 - (1 - i / (n - 1))^2), from
+// 4 degrees apart at the normal to 0.04 degrees at the horizon. Away from the horizon g is
+// smooth (for the elliptical form, symmetric under h_xy -> -h_xy, it is exactly
+// <h.n> cos theta_k while no facet of the lobe faces away from k); only the band where the
+// plane h.k = 0 cuts into the lobe changes fast, and there 2-degree nodes were too coarse: a
+// GGX lobe of roughness 0.12 fitted exactly was still 0.8 % off (relative RMS) beyond 75
+// degrees, 0.07 % with these nodes (the same 46 of them).
 #pragma once
 
 #include <vector>
@@ -18,7 +26,7 @@ namespace brdfmap {
 
 /// Resolutions of the shadowing table and of its quadrature.
 struct ShadowingResolution {
-  int table_theta = 46;       ///< theta_k nodes on [0, pi/2] (2 degree steps)
+  int table_theta = 46;       ///< theta_k nodes on [0, pi/2], dense at the horizon (see above)
   int table_phi = 48;         ///< phi_k nodes on [0, 2 pi) (7.5 degree steps)
   int quadrature_theta = 64;  ///< rings of the half-vector quadrature (graded to the pole)
   int quadrature_phi = 64;    ///< azimuths of the half-vector quadrature
@@ -51,10 +59,12 @@ class ShadowingTable {
   /// The bilinear interpolation for theta in [0, pi/2] (larger is clamped) and phi already
   /// wrapped to [0, 2 pi).
   double interpolate(double theta, double wrapped_phi) const;
+  /// theta of node i.
+  double node_theta(int i) const;
 
   int theta_count_ = 0;
   int phi_count_ = 0;
-  double theta_step_ = 0.0;  ///< pi/2 / (theta_count - 1)
+  double node_step_ = 0.0;   ///< 1 / (theta_count - 1)
   double phi_step_ = 0.0;    ///< 2 pi / phi_count
   double mean_cosine_ = 0.0;
   double floor_ = 0.0;

@@ -27,6 +27,7 @@ const std::map<std::string, std::string>& option_keys() {
       {"density", "density"},
       {"amplitude", "amplitude"},
       {"isotropy", "isotropy"},
+      {"profile", "profile"},
       {"phi-period", "phi_period"},
       {"theta-bins", "theta_bins"},
       {"phi-bins", "phi_bins"},
@@ -55,6 +56,9 @@ std::vector<OptionSpec> fit_option_specs() {
        "schlick (b = 1 - a, the paper's)"},
       {"isotropy", "MODE",
        "density symmetry: auto (default; from the data), isotropic, anisotropic"},
+      {"profile", "MODE",
+       "elliptical profile: auto (default; the closed form unless the mixture is clearly "
+       "better), student-t (closed form), mixture (the semi-parametric one)"},
       {"phi-period", "DEG", "azimuth period of the separable form: 360 (default) or 180, ..."},
       {"per-channel", "", "one lobe shape per channel (default: shared lobe)"},
       {"theta-bins", "N", "first-axis resolution of d (default: preset)"},
@@ -113,10 +117,11 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   std::printf("samples     %zu observed, %zu missing\n", d.observed_samples, d.missing_samples);
   std::printf("iterations  %d outer, %d inner EM; %.3f s\n", d.outer_iterations,
               d.inner_iterations, seconds);
-  std::printf("options     density %s, missing %s, amplitude %s, isotropy %s, M %d, N %d, "
-              "quality %s, R_s range %s\n",
+  std::printf("options     density %s, missing %s, amplitude %s, isotropy %s, profile %s, M %d, "
+              "N %d, quality %s, R_s range %s\n",
               to_string(r.options.density_form), to_string(r.options.missing_mode),
               to_string(r.options.amplitude), to_string(r.options.isotropy),
+              to_string(r.options.profile),
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
   std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
@@ -126,7 +131,12 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
               d.amplitude_exceeds_bound ? "; F exceeds the physical bound (1.05) for some channel" : "");
   for (std::size_t l = 0; l < p.lobes.size(); ++l) {
     const DensityParameters& lobe = p.lobes[l];
-    if (lobe.form == DensityForm::elliptical) {
+    if (lobe.form == DensityForm::elliptical && lobe.profile == ProfileShape::student_t) {
+      std::printf("lobe %zu      %s: alpha_x %.5f alpha_y %.5f phi0 %.2f deg, student-t profile: "
+                  "beta %.5f nu %.4f\n",
+                  l, to_string(lobe.form), lobe.alpha_x, lobe.alpha_y,
+                  radians_to_degrees(lobe.phi0), lobe.profile_beta, lobe.profile_nu);
+    } else if (lobe.form == DensityForm::elliptical) {
       std::printf("lobe %zu      %s: alpha_x %.5f alpha_y %.5f phi0 %.2f deg, u: tau %.5f "
                   "gamma %.5f\n",
                   l, to_string(lobe.form), lobe.alpha_x, lobe.alpha_y,
@@ -147,6 +157,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
                   d.isotropy_reason.c_str());
     }
   }
+  if (!d.profile_reason.empty()) std::printf("profile     %s\n", d.profile_reason.c_str());
   print_quality(d, r.options.tolerance);
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());

@@ -28,6 +28,7 @@ constexpr const char* kOptionKeys[] = {"quality",
                                        "density",
                                        "amplitude",
                                        "isotropy",
+                                       "profile",
                                        "phi_period",
                                        "per_channel",
                                        "printed_appendix_update",
@@ -259,6 +260,7 @@ FitOptions fit_options_from_strings(const std::map<std::string, std::string>& va
     else if (key == "density") o.density_form = parse_density_form(text);
     else if (key == "amplitude") o.amplitude = parse_amplitude_mode(text);
     else if (key == "isotropy") o.isotropy = parse_isotropy(text);
+    else if (key == "profile") o.profile = parse_profile_mode(text);
     else if (key == "phi_period") o.phi_period = degrees_to_radians(parse_double_text(key, text));
     else if (key == "per_channel") o.per_channel_lobe = parse_bool_text(key, text);
     else if (key == "printed_appendix_update") o.printed_appendix_update = parse_bool_text(key, text);
@@ -283,6 +285,7 @@ std::map<std::string, std::string> fit_options_to_strings(const FitOptions& o) {
           {"density", to_string(o.density_form)},
           {"amplitude", to_string(o.amplitude)},
           {"isotropy", to_string(o.isotropy)},
+          {"profile", to_string(o.profile)},
           {"phi_period", number_text(radians_to_degrees(o.phi_period))},
           {"per_channel", o.per_channel_lobe ? "true" : "false"},
           {"printed_appendix_update", o.printed_appendix_update ? "true" : "false"},
@@ -303,6 +306,7 @@ json fit_options_to_json(const FitOptions& o) {
               {"density", to_string(o.density_form)},
               {"amplitude", to_string(o.amplitude)},
               {"isotropy", to_string(o.isotropy)},
+              {"profile", to_string(o.profile)},
               {"phi_period", radians_to_degrees(o.phi_period)},
               {"per_channel", o.per_channel_lobe},
               {"printed_appendix_update", o.printed_appendix_update},
@@ -337,6 +341,10 @@ FitOptions fit_options_from_json(const json& object) {
   o.isotropy = object.contains("isotropy")
                    ? as_field(path + ".isotropy", [&] { return parse_isotropy(get_string(object, "isotropy", path)); })
                    : Isotropy::anisotropic;
+  // Absent before the closed-form profile existed: those versions fitted the mixture.
+  o.profile = object.contains("profile")
+                  ? as_field(path + ".profile", [&] { return parse_profile_mode(get_string(object, "profile", path)); })
+                  : ProfileMode::mixture;
   o.phi_period = degrees_to_radians(get_number(object, "phi_period", path));
   o.per_channel_lobe = get_bool(object, "per_channel", path);
   o.printed_appendix_update = get_bool(object, "printed_appendix_update", path);
@@ -360,6 +368,9 @@ json fit_result_to_json(const FitResult& result) {
                          {"phi0", lobe.phi0},
                          {"alpha_x", lobe.alpha_x},
                          {"alpha_y", lobe.alpha_y},
+                         {"profile", to_string(lobe.profile)},
+                         {"profile_beta", lobe.profile_beta},
+                         {"profile_nu", lobe.profile_nu},
                          {"u", mixture_to_json(lobe.u)},
                          {"v", mixture_to_json(lobe.v)}});
   }
@@ -386,6 +397,7 @@ json fit_result_to_json(const FitResult& result) {
         {"missing_samples", d.missing_samples},
         {"isotropic", d.isotropic},
         {"isotropy_reason", d.isotropy_reason},
+        {"profile_reason", d.profile_reason},
         {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
         {"quality", quality_to_json(d.quality)}}}};
 }
@@ -420,6 +432,14 @@ FitResult fit_result_from_json(const json& document) {
     lobe.alpha_y = get_number_or(lobes[i], "alpha_y", path, 1.0);
     if (lobe.alpha_x <= 0.0) fail(path + ".alpha_x", "a number > 0");
     if (lobe.alpha_y <= 0.0) fail(path + ".alpha_y", "a number > 0");
+    // Absent before the closed-form profile existed (every lobe was a mixture).
+    if (lobes[i].contains("profile")) {
+      lobe.profile = as_field(path + ".profile", [&] { return parse_profile_shape(get_string(lobes[i], "profile", path)); });
+    }
+    lobe.profile_beta = get_number_or(lobes[i], "profile_beta", path, 1.0);
+    lobe.profile_nu = get_number_or(lobes[i], "profile_nu", path, 1.0);
+    if (!(lobe.profile_beta > 0.0)) fail(path + ".profile_beta", "a number > 0");
+    if (!(lobe.profile_nu > 0.0)) fail(path + ".profile_nu", "a number > 0");
     lobe.u = mixture_from_json(member(lobes[i], "u", path), path + ".u");
     lobe.v = mixture_from_json(member(lobes[i], "v", path), path + ".v");
     result.parameters.lobes.push_back(lobe);
@@ -458,6 +478,9 @@ FitResult fit_result_from_json(const json& document) {
   result.diagnostics.isotropic = get_bool_or(diag, "isotropic", dpath, false);
   if (diag.contains("isotropy_reason")) {
     result.diagnostics.isotropy_reason = get_string(diag, "isotropy_reason", dpath);
+  }
+  if (diag.contains("profile_reason")) {
+    result.diagnostics.profile_reason = get_string(diag, "profile_reason", dpath);
   }
   result.diagnostics.amplitude_exceeds_bound =
       get_bool_or(diag, "amplitude_exceeds_bound", dpath, false);

@@ -38,7 +38,12 @@ FitResult extended_result() {
   lobe.alpha_y = 0.125;
   r.parameters.lobes = {lobe, lobe, lobe};
   r.parameters.lobes[2].alpha_y = 0.0625;
+  r.parameters.lobes[1].profile = ProfileShape::student_t;
+  r.parameters.lobes[1].profile_beta = 1.25;
+  r.parameters.lobes[1].profile_nu = 3.5;
   r.options.amplitude = AmplitudeMode::bounded;
+  r.options.profile = ProfileMode::student_t;
+  r.diagnostics.profile_reason = "student-t: requested";
   r.options.isotropy = Isotropy::isotropic;
   r.options.per_channel_lobe = true;
   r.diagnostics.isotropic = true;
@@ -72,10 +77,14 @@ nlohmann::json first_layout(const FitResult& result) {
   for (auto& lobe : document["parameters"]["lobes"]) {
     lobe.erase("alpha_x");
     lobe.erase("alpha_y");
+    lobe.erase("profile");
+    lobe.erase("profile_beta");
+    lobe.erase("profile_nu");
   }
   document["options"].erase("amplitude");
   document["options"].erase("isotropy");
-  for (const char* key : {"isotropic", "isotropy_reason", "amplitude_exceeds_bound", "quality"}) {
+  document["options"].erase("profile");
+  for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "amplitude_exceeds_bound", "quality"}) {
     document["diagnostics"].erase(key);
   }
   return document;
@@ -131,7 +140,13 @@ TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and qu
     CHECK(back.parameters.lobes[l].form == DensityForm::elliptical);
     CHECK(back.parameters.lobes[l].alpha_x == original.parameters.lobes[l].alpha_x);
     CHECK(back.parameters.lobes[l].alpha_y == original.parameters.lobes[l].alpha_y);
+    CHECK(back.parameters.lobes[l].profile == original.parameters.lobes[l].profile);
+    CHECK(back.parameters.lobes[l].profile_beta == original.parameters.lobes[l].profile_beta);
+    CHECK(back.parameters.lobes[l].profile_nu == original.parameters.lobes[l].profile_nu);
   }
+  CHECK(document.at("parameters").at("lobes").at(1).at("profile") == "student-t");
+  CHECK(back.options.profile == ProfileMode::student_t);
+  CHECK(back.diagnostics.profile_reason == "student-t: requested");
   CHECK(back.options.amplitude == AmplitudeMode::bounded);
   CHECK(back.options.isotropy == Isotropy::isotropic);
   CHECK(back.options.density_form == original.options.density_form);
@@ -173,8 +188,11 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   for (const DensityParameters& lobe : back.parameters.lobes) {
     CHECK(lobe.alpha_x == 1.0);
     CHECK(lobe.alpha_y == 1.0);
+    CHECK(lobe.profile == ProfileShape::mixture);
   }
   CHECK(back.options.amplitude == AmplitudeMode::schlick);
+  CHECK(back.options.profile == ProfileMode::mixture);
+  CHECK(back.diagnostics.profile_reason.empty());
   CHECK(back.options.isotropy == Isotropy::anisotropic);
   CHECK_FALSE(back.diagnostics.isotropic);
   CHECK(back.diagnostics.isotropy_reason.empty());
@@ -226,6 +244,18 @@ TEST_CASE("fit.json reader checks the new fields when present", "[json]") {
   bad = good;
   bad["options"]["amplitude"] = "huge";
   CHECK(format_error_of(bad).find("options.amplitude") != std::string::npos);
+  bad = good;
+  bad["parameters"]["lobes"][1]["profile"] = "lorentz";
+  CHECK(format_error_of(bad).find("parameters.lobes[1].profile") != std::string::npos);
+  bad = good;
+  bad["parameters"]["lobes"][1]["profile_nu"] = 0.0;
+  CHECK(format_error_of(bad).find("parameters.lobes[1].profile_nu") != std::string::npos);
+  bad = good;
+  bad["parameters"]["lobes"][1]["profile_beta"] = -1.0;
+  CHECK(format_error_of(bad).find("parameters.lobes[1].profile_beta") != std::string::npos);
+  bad = good;
+  bad["options"]["profile"] = "gaussian";
+  CHECK(format_error_of(bad).find("options.profile") != std::string::npos);
   bad = good;
   bad["options"]["isotropy"] = true;
   CHECK(format_error_of(bad).find("options.isotropy") != std::string::npos);

@@ -1,0 +1,207 @@
+// Value-space fit of the closed-form elliptical profile (closed_form_fit.h).
+#include "fit/closed_form_fit.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "fit/fresnel_fit.h"
+#include "math/nelder_mead.h"
+#include "model/microfacet_density.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Bins of zeta(s) on [0, 1) inside which t(beta s) is taken constant: 1/512 of zeta is below
+// 0.3 % of a GGX lobe's width at its steepest.
+constexpr int kBins = 512;
+
+// Per bin: the sums the channel accumulators are built from (t is applied per bin).
+struct Bin {
+  double s = 0.0;     ///< representative s (w E^2-weighted mean)
+  double wee = 0.0;   ///< sum w E^2
+  double weeq = 0.0;  ///< sum w E^2 q
+  double weeqq = 0.0; ///< sum w E^2 q^2
+  double we = 0.0;    ///< sum w E
+  double weq = 0.0;   ///< sum w E q
+  std::array<double, 3> wev{};   ///< sum w E v_c
+  std::array<double, 3> weqv{};  ///< sum w E q v_c
+  std::size_t count = 0;
+};
+
+struct Binned {
+  std::vector<Bin> bins;
+  std::array<double, 3> wv{}, wvv{};
+  double w = 0.0;
+  std::size_t count = 0;
+};
+
+struct Slopes {
+  double x2 = 0.0;  ///< (x / alpha_x)^2 on the base axes
+  double y2 = 0.0;
+};
+
+Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vector<Slopes>& slopes, double kappa) {
+  Binned out;
+  out.bins.assign(kBins, Bin{});
+  const double ex = std::exp(-kappa), ey = std::exp(kappa);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const ClosedFormSample& p = samples[i];
+    const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
+    const double zeta = elliptical_coordinate(s);
+    const int b = std::min(kBins - 1, static_cast<int>(zeta * kBins));
+    Bin& bin = out.bins[b];
+    const double w = p.weight, e = p.lobe_scale, q = p.schlick_term;
+    const double wee = w * e * e;
+    bin.s += wee * s;
+    bin.wee += wee;
+    bin.weeq += wee * q;
+    bin.weeqq += wee * q * q;
+    bin.we += w * e;
+    bin.weq += w * e * q;
+    for (int c = 0; c < 3; ++c) {
+      bin.wev[c] += w * e * p.value[c];
+      bin.weqv[c] += w * e * q * p.value[c];
+      out.wv[c] += w * p.value[c];
+      out.wvv[c] += w * p.value[c] * p.value[c];
+    }
+    out.w += w;
+    ++bin.count;
+    ++out.count;
+  }
+  for (Bin& bin : out.bins) {
+    if (bin.wee > 0.0) bin.s /= bin.wee;
+  }
+  return out;
+}
+
+// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel.
+double error_of(const Binned& binned, const ClosedFormSettings& settings, double beta, double nu, Rgb* rho_d) {
+  std::array<double, 3> kv{}, kqv{};
+  double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
+  for (const Bin& bin : binned.bins) {
+    if (bin.count == 0) continue;
+    const double t = student_t_slopes(bin.s, beta, nu);
+    const double t2 = t * t;
+    g11 += t2 * bin.wee;
+    g12 += t2 * bin.weeq;
+    g22 += t2 * bin.weeqq;
+    k += t * bin.we;
+    kq += t * bin.weq;
+    for (int c : settings.channels) {
+      kv[c] += t * bin.wev[c];
+      kqv[c] += t * bin.weqv[c];
+    }
+  }
+  double error = 0.0, total = 0.0;
+  for (int c : settings.channels) {
+    const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
+        g11, g12, g22, kv[c], kqv[c], binned.wvv[c], binned.w, k, kq, binned.wv[c], binned.count);
+    const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
+    error += fit.amplitude.error;
+    total += binned.wvv[c];
+    if (rho_d) (*rho_d)[c] = fit.rho_d;
+  }
+  return total > 0.0 ? error / total : INFINITY;
+}
+
+double clamp_log_beta(double x) { return std::clamp(x, std::log(1e-3), std::log(1e3)); }
+double clamp_log_nu(double x) { return std::clamp(x, std::log(0.25), std::log(1000.0)); }
+
+struct ShapeFit {
+  double log_beta = 0.0, log_nu = 0.0, error = INFINITY;
+};
+
+// (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead.
+ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, const ShapeFit* start) {
+  auto cost = [&](double lb, double ln) {
+    return error_of(binned, settings, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
+  };
+  ShapeFit best;
+  if (start) {
+    // The start's error was measured on other bins (another kappa): measure it here.
+    best = {start->log_beta, start->log_nu, cost(start->log_beta, start->log_nu)};
+  } else {
+    for (int i = 0; i < 13; ++i) {
+      const double lb = std::log(0.05) + (std::log(20.0) - std::log(0.05)) * i / 12.0;
+      for (int j = 0; j < 9; ++j) {
+        const double ln = std::log(0.25) + (std::log(1000.0) - std::log(0.25)) * j / 8.0;
+        const double e = cost(lb, ln);
+        if (e < best.error) best = {lb, ln, e};
+      }
+    }
+  }
+  const double step = start ? 0.05 : 0.25;
+  const NelderMeadResult r = minimize_nelder_mead(
+      [&](const std::vector<double>& x) { return cost(x[0], x[1]); }, {best.log_beta, best.log_nu},
+      {step, 1.5 * step}, 1e-4, 200);
+  if (r.value < best.error) best = {clamp_log_beta(r.x[0]), clamp_log_nu(r.x[1]), r.value};
+  return best;
+}
+
+}  // namespace
+
+ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
+  ClosedFormFit out;
+  std::vector<Slopes> slopes;
+  slopes.reserve(samples.size());
+  const double c = std::cos(settings.phi0), sn = std::sin(settings.phi0);
+  for (const ClosedFormSample& p : samples) {
+    const double x = (p.h.x * c + p.h.y * sn) / (p.h.z * settings.alpha_x);
+    const double y = (-p.h.x * sn + p.h.y * c) / (p.h.z * settings.alpha_y);
+    slopes.push_back({x * x, y * y});
+  }
+  if (samples.empty()) return out;
+
+  ShapeFit warm;
+  const ShapeFit* start = nullptr;
+  if (settings.start_valid) {
+    warm = {std::log(settings.start_beta), std::log(settings.start_nu), INFINITY};
+    start = &warm;
+  }
+  double kappa = settings.start_kappa;
+  ShapeFit shape = fit_shape(bin_samples(samples, slopes, kappa), settings, start);
+  if (settings.refine_ratio) {
+    // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial.
+    auto trial = [&](double k, ShapeFit& s) {
+      s = fit_shape(bin_samples(samples, slopes, k), settings, &s);
+      return s.error;
+    };
+    const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+    double lo = -kMaxAxisRatioChange, hi = kMaxAxisRatioChange;
+    double k1 = hi - golden * (hi - lo), k2 = lo + golden * (hi - lo);
+    ShapeFit s1 = shape, s2 = shape;
+    double f1 = trial(k1, s1), f2 = trial(k2, s2);
+    while (hi - lo > 2e-3) {
+      if (f1 <= f2) {
+        hi = k2;
+        k2 = k1;
+        f2 = f1;
+        s2 = s1;
+        k1 = hi - golden * (hi - lo);
+        f1 = trial(k1, s1);
+      } else {
+        lo = k1;
+        k1 = k2;
+        f1 = f2;
+        s1 = s2;
+        k2 = lo + golden * (hi - lo);
+        f2 = trial(k2, s2);
+      }
+    }
+    const ShapeFit& better = f1 <= f2 ? s1 : s2;
+    if (better.error < shape.error) {
+      shape = better;
+      kappa = f1 <= f2 ? k1 : k2;
+    }
+  }
+  out.beta = std::exp(shape.log_beta);
+  out.nu = std::exp(shape.log_nu);
+  out.kappa = kappa;
+  out.error = error_of(bin_samples(samples, slopes, kappa), settings, out.beta, out.nu, &out.rho_d);
+  out.valid = std::isfinite(out.error);
+  return out;
+}
+
+}  // namespace brdfmap

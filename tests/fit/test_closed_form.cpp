@@ -1,0 +1,237 @@
+// The closed-form (Student-t) elliptical profile: its value-space fit (fit/closed_form_fit.h),
+// the joint diffuse + amplitude least squares it uses, the Nelder-Mead minimiser, and the
+// `--profile auto` choice in the fitter.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "fit/accuracy.h"
+#include "fit/fitter.h"
+#include "fit/fresnel_fit.h"
+#include "math/nelder_mead.h"
+#include "model/fitted_brdf.h"
+#include "model/microfacet_density.h"
+#include "synth/analytic_brdfs.h"
+#include "synth/sample_table.h"
+
+using namespace brdfmap;
+
+namespace {
+
+GgxParameters copper(double ax, double ay, double tangent_deg) {
+  GgxParameters p;
+  p.alpha_x = ax;
+  p.alpha_y = ay;
+  p.tangent_angle = degrees_to_radians(tangent_deg);
+  p.r0 = {0.95, 0.64, 0.54};
+  p.rho_d = {0.02, 0.02, 0.02};
+  return p;
+}
+
+GgxParameters plastic() {
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.12;
+  p.r0 = {0.04, 0.04, 0.04};
+  p.rho_d = {0.45, 0.12, 0.08};
+  return p;
+}
+
+/// Relative RMS of cosine-weighted values of `model` against the true values of `held`.
+double held_out_error(const BrdfFunction& model, const std::vector<BrdfSample>& held) {
+  double num = 0.0, den = 0.0;
+  for (const BrdfSample& s : held) {
+    const auto f = model.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                  direction_from_spherical(s.theta_o, s.phi_o));
+    REQUIRE(f);
+    const double c = std::cos(s.theta_i);
+    for (int ch = 0; ch < 3; ++ch) {
+      num += ((*f)[ch] - s.value[ch]) * ((*f)[ch] - s.value[ch]) * c * c;
+      den += s.value[ch] * s.value[ch] * c * c;
+    }
+  }
+  return std::sqrt(num / den);
+}
+
+}  // namespace
+
+TEST_CASE("closed form: Nelder-Mead finds the minimum of the Rosenbrock valley", "[math]") {
+  const NelderMeadResult r = minimize_nelder_mead(
+      [](const std::vector<double>& x) {
+        return 100.0 * (x[1] - x[0] * x[0]) * (x[1] - x[0] * x[0]) + (1.0 - x[0]) * (1.0 - x[0]);
+      },
+      {-1.2, 1.0}, {0.3, 0.3}, 1e-9, 2000);
+  CHECK(r.x[0] == Approx(1.0).margin(1e-4));
+  CHECK(r.x[1] == Approx(1.0).margin(1e-4));
+  CHECK(r.value < 1e-8);
+}
+
+TEST_CASE("closed form: the joint diffuse and amplitude least squares is optimal and feasible",
+          "[fit][amplitude]") {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    AmplitudeAccumulator acc;
+    const double d_true = 0.3 * uniform(rng) - 0.05;  // sometimes below 0: the bound is active
+    const double a_true = 1.5 * uniform(rng) - 0.3, e_true = 1.5 * uniform(rng) - 0.3;
+    for (int i = 0; i < 300; ++i) {
+      const double k = 3.0 * uniform(rng), q = std::pow(uniform(rng), 3.0);
+      const double f = d_true / kPi + k * (a_true * (1.0 - q) + e_true * q) + 0.02 * noise(rng);
+      acc.add(f, k, q, 0.2 + uniform(rng));
+    }
+    for (bool bounded : {false, true}) {
+      const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, bounded, 0.5);
+      const double a = fit.amplitude.normal, e = fit.amplitude.normal + fit.amplitude.rise;
+      CHECK(fit.rho_d >= 0.0);
+      CHECK(fit.rho_d <= 0.5 + 1e-12);
+      CHECK(a >= 0.0);
+      CHECK(e >= -1e-12);
+      if (bounded) {
+        CHECK(a <= 1.0 + 1e-12);
+        CHECK(e <= 1.0 + 1e-12);
+      }
+      // The error it reports is the error of what it returns ...
+      AmplitudeAccumulator at = acc;
+      at.set_rho_d(fit.rho_d);
+      CHECK(at.error(a, e - a) == Approx(fit.amplitude.error).epsilon(1e-9).margin(1e-12));
+      // ... and no feasible point nearby is better (convex: local = global).
+      for (int probe = 0; probe < 60; ++probe) {
+        const double d2 = std::clamp(fit.rho_d + 0.05 * noise(rng), 0.0, 0.5);
+        double a2 = std::max(0.0, a + 0.05 * noise(rng)), e2 = std::max(0.0, e + 0.05 * noise(rng));
+        if (bounded) {
+          a2 = std::min(a2, 1.0);
+          e2 = std::min(e2, 1.0);
+        }
+        AmplitudeAccumulator other = acc;
+        other.set_rho_d(d2);
+        CHECK(other.error(a2, e2 - a2) >= fit.amplitude.error - 1e-9 * std::max(1.0, fit.amplitude.error));
+      }
+    }
+  }
+}
+
+TEST_CASE("closed form: GGX is the profile beta = nu = 1 on its own axes", "[model][elliptical]") {
+  const GgxParameters g = copper(0.3, 0.1, 20.0);
+  const AnisotropicGgx truth(g);
+  DensityParameters p;
+  p.form = DensityForm::elliptical;
+  p.u.weights = {1.0};
+  p.v.weights = {1.0};
+  p.phi0 = g.tangent_angle;
+  p.alpha_x = g.alpha_x;
+  p.alpha_y = g.alpha_y;
+  p.profile = ProfileShape::student_t;
+  const MicrofacetDensity density(p);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 h = direction_from_spherical(1.4 * uniform(rng), kTwoPi * uniform(rng));
+    // Same scale: p = D exactly (rho_s 1 and the GGX normalisation 1 / (pi a_x a_y)).
+    CHECK(density.evaluate(h) == Approx(truth.distribution(h)).epsilon(1e-12));
+    CHECK(density.evaluate_fast(h) == Approx(truth.distribution(h)).epsilon(1e-12));
+  }
+  // The profile u(zeta) = 1 - zeta^2 (microfacet_density.h).
+  for (double zeta : {0.0, 0.3, 0.7, 0.95}) CHECK(density.profile(zeta) == Approx(1.0 - zeta * zeta).epsilon(1e-12));
+}
+
+TEST_CASE("closed form: an anisotropic GGX metal is recovered, in the hole too", "[fit][elliptical]") {
+  const GgxParameters g = copper(0.35, 0.05, 0.0);
+  const AnisotropicGgx truth(g);
+  MissingMask mask;
+  mask.theta_cutoff_deg = 75.0;
+  const BrdfTable table = sample_table(truth, SynthGrid::utia(), mask);
+  FitOptions options;
+  options.profile = ProfileMode::student_t;
+  const FitResult r = fit_brdf(table, options);
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  const DensityParameters& lobe = r.parameters.lobes.at(0);
+  REQUIRE(lobe.profile == ProfileShape::student_t);
+  INFO(r.diagnostics.profile_reason);
+  // GGX: nu = 1, and the axes / sqrt(beta) are the truth's (the axis ratio refined: 7.0).
+  CHECK(lobe.profile_nu == Approx(1.0).epsilon(0.01));
+  const double ax = lobe.alpha_x / std::sqrt(lobe.profile_beta), ay = lobe.alpha_y / std::sqrt(lobe.profile_beta);
+  CHECK(std::max(ax, ay) == Approx(0.35).epsilon(0.01));
+  CHECK(std::min(ax, ay) == Approx(0.05).epsilon(0.01));
+  for (int c = 0; c < 3; ++c) {
+    CHECK(r.parameters.rho_d[c] == Approx(0.02).epsilon(0.01));
+    CHECK(r.parameters.fresnel_r0[c] == Approx(g.r0[c]).epsilon(0.01));
+  }
+  const FittedBrdf model(r.parameters);
+  const AccuracyReport acc =
+      measure_accuracy(model, truth, evaluation_directions(), degrees_to_radians(75.0));
+  CHECK(acc.observed.rel_rms_cos < 0.003);
+  CHECK(acc.missing.rel_rms_cos < 0.005);
+}
+
+TEST_CASE("closed form: on a goniometer layout a GGX plastic predicts a held-out incidence",
+          "[fit][elliptical]") {
+  // A Mini-Diff-like layout: theta_i 0, 20, 40, 60 at one phi_i; 60 is held out.
+  const AnisotropicGgx truth(plastic());
+  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  std::vector<BrdfSample> held;
+  for (BrdfSample& s : table.samples) {
+    if (s.theta_i > degrees_to_radians(50.0)) {
+      held.push_back(s);
+      s.missing = true;
+    }
+  }
+  REQUIRE(!held.empty());
+  FitOptions closed;
+  closed.profile = ProfileMode::student_t;
+  FitOptions mixture;
+  mixture.profile = ProfileMode::mixture;
+  const FitResult rc = fit_brdf(table, closed), rm = fit_brdf(table, mixture);
+  REQUIRE(rc.diagnostics.status != FitStatus::failed);
+  REQUIRE(rm.diagnostics.status != FitStatus::failed);
+  const double error_closed = held_out_error(FittedBrdf(rc.parameters), held);
+  const double error_mixture = held_out_error(FittedBrdf(rm.parameters), held);
+  INFO("held-out relative RMS: closed form " << error_closed << ", mixture " << error_mixture);
+  // The separation's rho_d is biased by the tail; fitted jointly it is the truth's.
+  CHECK(rc.parameters.rho_d[0] == Approx(0.45).epsilon(1e-3));
+  CHECK(error_closed < 0.003);
+  CHECK(error_closed < 0.5 * error_mixture);
+}
+
+TEST_CASE("closed form: an isotropic fit stays exactly isotropic", "[fit][elliptical]") {
+  const AnisotropicGgx truth(plastic());
+  const BrdfTable table = sample_table(truth, SynthGrid::utia());
+  const FitResult r = fit_brdf(table, FitOptions{});
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  REQUIRE(r.diagnostics.isotropic);
+  const DensityParameters& lobe = r.parameters.lobes.at(0);
+  CHECK(lobe.profile == ProfileShape::student_t);
+  // The ratio refinement is off for an isotropic fit: the axes are equal to the last bit.
+  CHECK(lobe.alpha_x == lobe.alpha_y);
+  CHECK(MicrofacetDensity(lobe).isotropic());
+}
+
+TEST_CASE("closed form: profile auto keeps the mixture for a lobe no Student-t can follow",
+          "[fit][elliptical]") {
+  // A ring of facets tilted ~25 degrees from the normal (a profile peaking at zeta = 0.47, not
+  // at 0): a mixture of the fitter's own family represents it, no Student-t lobe does.
+  FitParameters ring;
+  ring.rho_d = {0.2, 0.2, 0.2};
+  ring.set_schlick({0.05, 0.05, 0.05});
+  DensityParameters lobe;
+  lobe.form = DensityForm::elliptical;
+  lobe.alpha_x = lobe.alpha_y = 0.3;
+  lobe.u.offset = -1.0;
+  lobe.u.spacing = 2.0 / 17.0;  // means -1 + k 2/17, k = 1..16
+  lobe.u.weights.assign(16, 0.0);
+  for (int k : {4, 5, 12, 13}) lobe.u.weights[k - 1] = 0.25;  // around zeta = -+0.47
+  lobe.v.weights = {1.0};
+  lobe.v.spacing = kTwoPi;
+  ring.lobes = {lobe};
+  const FittedBrdf truth(ring);
+  const BrdfTable table = sample_table(truth, SynthGrid::utia());
+  const FitResult r = fit_brdf(table, FitOptions{});
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  INFO(r.diagnostics.profile_reason);
+  CHECK(r.diagnostics.profile_reason.rfind("mixture:", 0) == 0);
+  CHECK(r.parameters.lobes.at(0).profile == ProfileShape::mixture);
+  // A single-scale lobe (GGX plastic) keeps the closed form.
+  const FitResult ggx = fit_brdf(sample_table(AnisotropicGgx(plastic()), SynthGrid::utia()), FitOptions{});
+  INFO(ggx.diagnostics.profile_reason);
+  CHECK(ggx.diagnostics.profile_reason.rfind("student-t", 0) == 0);
+}
