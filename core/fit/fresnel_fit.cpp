@@ -194,7 +194,7 @@ AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bou
   // state 0 = free, 1 = at the lower bound, 2 = at the upper bound.
   for (int code = 0; code < 27; ++code) {
     const int state[3] = {code % 3, (code / 3) % 3, code / 9};
-    double x[3];
+    double x[3] = {0.0, 0.0, 0.0};
     int free_index[3], free_count = 0;
     bool skip = false;
     for (int i = 0; i < 3; ++i) {
