@@ -880,6 +880,7 @@ components:
         isotropic: {type: boolean, description: 'Added later. Whether the fitted density is rotation invariant about the normal (false when absent).'}
         isotropy_reason: {type: string, description: Added later. Why the density is (an)isotropic.}
         profile_reason: {type: string, description: 'Added later. elliptical: which profile was kept and why (with both observed relative RMS under profile auto).'}
+        amplitude_reason: {type: string, description: 'Added later. How the amplitude''s rise was fitted: free per channel, or tied across channels (fresnel_rise[c] = r (1 - fresnel_r0[c]), closed-form profile) with both errors.'}
         amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
         quality: {$ref: '#/components/schemas/FitQuality'}
 

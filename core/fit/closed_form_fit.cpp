@@ -173,7 +173,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     double k1 = hi - golden * (hi - lo), k2 = lo + golden * (hi - lo);
     ShapeFit s1 = shape, s2 = shape;
     double f1 = trial(k1, s1), f2 = trial(k2, s2);
-    while (hi - lo > 2e-3) {
+    while (hi - lo > 5e-3) {
       if (f1 <= f2) {
         hi = k2;
         k2 = k1;

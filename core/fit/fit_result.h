@@ -82,6 +82,9 @@ struct FitDiagnostics {
   std::string isotropy_reason;
   /// Which profile the elliptical form kept, and why (empty for the other forms).
   std::string profile_reason;
+  /// How the amplitude's rise was fitted: per channel, or tied across channels (closed-form
+  /// profile), and why.
+  std::string amplitude_reason;
   /// True when some channel's amplitude lets F exceed 1 by more than 5 % (a_c or a_c + b_c above
   /// 1.05; a Schlick lobe refitted from noisy data lands within a few percent of 1): the lobe
   /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape

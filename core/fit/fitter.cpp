@@ -12,6 +12,7 @@
 #include "fit/fitter.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -48,6 +49,11 @@ constexpr double kAmplitudeBoundTolerance = 0.05;
 // lower by more than this fraction (two shape numbers extrapolate past the data by their family,
 // a mixture by its last components).
 constexpr double kProfileTolerance = 0.10;
+// The closed form's amplitude: the rise is tied across channels unless the free rises lower the
+// weighted squared error by more than this fraction (two numbers more).
+constexpr double kSharedRiseTolerance = 0.02;
+// Profile `auto`: outer iterations of the mixture before the closed form starts from it.
+constexpr int kAutoMixtureIterations = 2;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -341,7 +347,9 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
     int ratio_refinements = 0;
-    auto run_outer = [&](ProfileShape shape, int max_outer) -> std::optional<std::string> {
+    std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
+    // `warm`: the mixture continues from its EM state instead of a fresh start.
+    auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
     converged = false;
     last_change = INFINITY;
     const int outer_before = diag.outer_iterations;
@@ -462,7 +470,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           const bool first = closed_fits.size() != static_cast<std::size_t>(lobe_count);
           // The axes' ratio is refined on the first two iterations whose g comes from a fitted
           // density (never for an isotropic fit: it would break the rotation invariance); later
-          // iterations keep it (it moves by < 0.1 % after two).
+          // iterations keep it (it moved by < 0.1 % after two).
           if (lobes[l].shadowing.has_value()) ++ratio_refinements;
           cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value() && ratio_refinements <= 2 * lobe_count;
           if (!first) {
@@ -471,7 +479,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             cs.start_nu = closed_fits[l].nu;
             cs.start_kappa = closed_fits[l].kappa;
           }
-          std::vector<ClosedFormSample> points;
+          points.clear();  // reused: its capacity stays across iterations
           points.reserve(samples.size());
           for (const PreparedSample& s : samples) {
             const double cos2 = s.h.z * s.h.z;
@@ -515,7 +523,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         // period, i.e. flat (its wrapped Gaussian varies by ~1e-9 over the cell).
         if (elliptical) settings.min_b_spacing = grid.b_period;
         const int n_count = elliptical ? 1 : opt.n_components;
-        if (outer == 1) {
+        if (outer == 1 && !warm) {
           states[l] = best_initial_em_state(d, opt.m_components, n_count, settings);
           states[l].u.spacing = std::max(states[l].u.spacing, settings.min_a_spacing);
           states[l].v.spacing = std::max(states[l].v.spacing, settings.min_b_spacing);
@@ -560,6 +568,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           }
         }
       }
+      std::array<AmplitudeDiffuseFit, 3> free_fits{};
       for (int c = 0; c < 3; ++c) {
         // rho_d stays at the robust separation's value: refitting it jointly with the amplitude
         // feeds back through the lobe (the residual's floor is already part of the binned d, so
@@ -580,6 +589,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             // (plastic on a goniometer layout: rho_d 0.4511 for 0.45, which shifted nu and b
             // and put 3 % on a held-out incidence; fitted jointly, 0.4500).
             const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, bounded, std::max(1.0, 2.0 * params.rho_d[c]));
+            free_fits[c] = fit;
             params.rho_d[c] = fit.rho_d;
             params.fresnel_r0[c] = fit.amplitude.normal;
             params.fresnel_rise[c] = fit.amplitude.rise;
@@ -590,6 +600,39 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             params.fresnel_rise[c] = fit.rise;
           }
         }
+      }
+      if (!schlick && shape == ProfileShape::student_t) {
+        // The rise tied across channels, b_c = r (1 - a_c), unless the free rises fit the
+        // samples clearly better (fresnel_fit.h, fit_shared_rise): far from grazing b is the
+        // least determined number (plastic, noisy, goniometer layout: b_g 1.15 for 0.96, 8 % on
+        // a held-out incidence).
+        Rgb rho_d_max{};
+        double free_error = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
+          free_error += free_fits[c].amplitude.error;
+        }
+        std::array<AmplitudeAccumulator, 3> accs = {amplitude_accumulators[0], amplitude_accumulators[1],
+                                                   amplitude_accumulators[2]};
+        const SharedRiseFit shared = fit_shared_rise(accs, {0, 1, 2}, opt.amplitude == AmplitudeMode::bounded, rho_d_max);
+        std::ostringstream why;
+        if (shared.valid && shared.error <= (1.0 + kSharedRiseTolerance) * free_error) {
+          for (int c = 0; c < 3; ++c) {
+            params.rho_d[c] = shared.channels[c].rho_d;
+            params.fresnel_r0[c] = shared.channels[c].amplitude.normal;
+            params.fresnel_rise[c] = shared.channels[c].amplitude.rise;
+          }
+          why << "shared rise: b_c = " << shared.ratio << " (1 - a_c); weighted squared error "
+              << shared.error << " against " << free_error << " with a free rise per channel";
+        } else {
+          why << "free rise per channel: weighted squared error " << free_error << " against "
+              << shared.error << " with a shared rise (ratio " << shared.ratio << ")";
+        }
+        diag.amplitude_reason = why.str();
+      } else if (!schlick) {
+        diag.amplitude_reason = "free rise per channel";
+      } else {
+        diag.amplitude_reason = "schlick";
       }
       // Convergence: relative RMS change of the model's predictions at the samples.
       double change = 0.0, norm = 0.0;
@@ -627,14 +670,19 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     const bool try_closed = elliptical && opt.profile != ProfileMode::mixture;
     const bool try_mixture = !elliptical || opt.profile != ProfileMode::student_t;
     std::optional<FitQuality> chosen_quality;
+    // Under auto the mixture first runs a shorter budget: its result is the comparison and the
+    // closed form's start; it only goes on to the full budget when it is kept.
+    const int mixture_budget = try_closed && try_mixture
+                                   ? std::min(kAutoMixtureIterations, opt.max_outer_iterations)
+                                   : opt.max_outer_iterations;
     if (try_mixture) {
-      if (auto failure = run_outer(ProfileShape::mixture, opt.max_outer_iterations)) return fail(*failure);
+      if (auto failure = run_outer(ProfileShape::mixture, mixture_budget, false)) return fail(*failure);
     }
     const bool has_signal = !params.lobes.empty() &&
                             std::any_of(params.lobes.begin(), params.lobes.end(),
                                         [](const DensityParameters& lobe) { return lobe.rho_s > 0.0; });
     if (try_closed && !try_mixture) {
-      if (auto failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations)) return fail(*failure);
+      if (auto failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false)) return fail(*failure);
       diag.profile_reason = "student-t: requested";
     } else if (try_closed && has_signal) {
       t = Clock::now();
@@ -643,7 +691,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       const double mixture_change = last_change;
       const int mixture_outer = diag.outer_iterations;
       const FitQuality mixture_quality = assess_fit_quality(table, FittedBrdf(params));
-      const std::optional<std::string> failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations);
+      const std::optional<std::string> failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false);
       std::ostringstream why;
       std::optional<FitQuality> closed_quality;
       if (!failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));
@@ -666,6 +714,25 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         last_change = mixture_change;
         diag.outer_iterations = mixture_outer;
         chosen_quality = mixture_quality;
+        if (!converged && mixture_budget < opt.max_outer_iterations) {
+          // The rest of the mixture's budget, from its own state.
+          for (int l = 0; l < lobe_count; ++l) {
+            lobes[l].density.emplace(params.lobes[l]);
+            lobes[l].shadowing.emplace(*lobes[l].density);
+          }
+          if (auto more = run_outer(ProfileShape::mixture, opt.max_outer_iterations - mixture_budget, true)) {
+            return fail(*more);
+          }
+          chosen_quality = assess_fit_quality(table, FittedBrdf(params));
+          why.str("");
+          why << "mixture: observed relative RMS " << chosen_quality->rel_rms_cos << " (after "
+              << mixture_budget << " outer iterations " << mixture_quality.rel_rms_cos << ")";
+          if (closed_quality) {
+            why << " against the closed form's " << closed_quality->rel_rms_cos;
+          } else {
+            why << " (the closed form failed: " << *failure << ")";
+          }
+        }
       }
       diag.profile_reason = why.str();
       diag.timings_seconds["profile"] = seconds_since(t);

@@ -259,4 +259,152 @@ AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bou
   return out;
 }
 
+namespace {
+
+// One channel with the rise tied: e = a + b = r + a (1 - r). In (x0 = rho_d / pi, a) the model
+// is x0 + a K (1 - r q) + r K q: two free variables, a box, solved by trying each variable free
+// or at a bound (a's upper bound also keeps e <= 1 when bounded).
+AmplitudeDiffuseFit fit_tied_channel(const AmplitudeAccumulator& acc, double r, bool bounded, double rho_d_max) {
+  const double g11 = acc.g11, g12 = acc.g12, g22 = acc.g22;
+  // The 3 x 3 Gram of the basis (1, K (1 - q), K q) and its right-hand side, as in
+  // fit_amplitude_and_diffuse; x = x0_vec + T (x0, a) with x0_vec = (0, 0, r),
+  // T = [[1, 0], [0, 1], [0, 1 - r]].
+  const double G[3][3] = {
+      {acc.sum_w(), acc.sum_wk() - acc.sum_wkq(), acc.sum_wkq()},
+      {acc.sum_wk() - acc.sum_wkq(), g11 - 2.0 * g12 + g22, g12 - g22},
+      {acc.sum_wkq(), g12 - g22, g22}};
+  const double rv[3] = {acc.sum_wv(), acc.sum_wkv() - acc.sum_wkqv(), acc.sum_wkqv()};
+  auto error3 = [&](const double x[3]) {
+    double e = acc.sum_wvv();
+    for (int i = 0; i < 3; ++i) {
+      e -= 2.0 * x[i] * rv[i];
+      for (int j = 0; j < 3; ++j) e += x[i] * G[i][j] * x[j];
+    }
+    return e;
+  };
+  auto full = [&](double x0, double a, double out[3]) {
+    out[0] = x0;
+    out[1] = a;
+    out[2] = r + a * (1.0 - r);
+  };
+  // Bounds on a: F >= 0 needs a >= 0 and e >= 0; F <= 1 (bounded) needs a <= 1 and e <= 1.
+  double a_lo = 0.0, a_hi = bounded ? 1.0 : INFINITY;
+  const double slope = 1.0 - r;  // e = r + a slope
+  if (slope > 0.0) {
+    a_lo = std::max(a_lo, -r / slope);
+    if (bounded) a_hi = std::min(a_hi, (1.0 - r) / slope);
+  } else if (slope < 0.0) {
+    a_hi = std::min(a_hi, -r / slope);
+    if (bounded) a_lo = std::max(a_lo, (1.0 - r) / slope);
+  } else if (r < 0.0 || (bounded && r > 1.0)) {
+    a_hi = -1.0;  // e = r for every a: infeasible
+  }
+  AmplitudeDiffuseFit best;
+  best.amplitude.error = INFINITY;
+  if (!(a_lo <= a_hi)) return best;
+  // Reduced 2 x 2 problem: H z = c, z = (x0, a).
+  const double T[3][2] = {{1.0, 0.0}, {0.0, 1.0}, {0.0, 1.0 - r}};
+  const double base[3] = {0.0, 0.0, r};
+  double H[2][2] = {{0, 0}, {0, 0}}, c[2] = {0, 0};
+  for (int p = 0; p < 2; ++p) {
+    for (int q = 0; q < 2; ++q) {
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) H[p][q] += T[i][p] * G[i][j] * T[j][q];
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      double gx = 0.0;
+      for (int j = 0; j < 3; ++j) gx += G[i][j] * base[j];
+      c[p] += T[i][p] * (rv[i] - gx);
+    }
+  }
+  const double lo[2] = {0.0, a_lo}, hi[2] = {std::max(rho_d_max, 0.0) / kPi, a_hi};
+  auto consider = [&](double x0, double a) {
+    if (!(x0 >= lo[0]) || x0 > hi[0] || !(a >= lo[1]) || a > hi[1]) return;
+    double x[3];
+    full(x0, a, x);
+    const double e = error3(x);
+    if (std::isfinite(e) && e < best.amplitude.error) {
+      best.amplitude.error = e;
+      best.rho_d = x0 * kPi;
+      best.amplitude.normal = a;
+      best.amplitude.rise = x[2] - a;
+    }
+  };
+  const double det = H[0][0] * H[1][1] - H[0][1] * H[0][1];
+  if (det > 1e-14 * std::fabs(H[0][0] * H[1][1]) && det > 0.0) {
+    consider((c[0] * H[1][1] - c[1] * H[0][1]) / det, (c[1] * H[0][0] - c[0] * H[0][1]) / det);
+  }
+  for (double x0 : {lo[0], hi[0]}) {
+    if (!std::isfinite(x0)) continue;
+    if (H[1][1] > 0.0) consider(x0, std::clamp((c[1] - H[0][1] * x0) / H[1][1], lo[1], hi[1]));
+    for (double a : {lo[1], hi[1]}) {
+      if (std::isfinite(a)) consider(x0, a);
+    }
+  }
+  for (double a : {lo[1], hi[1]}) {
+    if (!std::isfinite(a)) continue;
+    if (H[0][0] > 0.0) consider(std::clamp((c[0] - H[0][1] * a) / H[0][0], lo[0], hi[0]), a);
+  }
+  return best;
+}
+
+}  // namespace
+
+SharedRiseFit fit_shared_rise(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
+                              bool bounded, const Rgb& rho_d_max) {
+  auto total = [&](double r, std::array<AmplitudeDiffuseFit, 3>* out) {
+    double sum = 0.0;
+    for (int c : channels) {
+      const AmplitudeDiffuseFit fit = fit_tied_channel(acc[c], r, bounded, rho_d_max[c]);
+      sum += fit.amplitude.error;
+      if (out) (*out)[c] = fit;
+    }
+    return sum;
+  };
+  constexpr double kLow = -1.0, kHigh = 2.0;
+  constexpr int kGrid = 31;
+  double best_r = 0.0, best = INFINITY;
+  for (int i = 0; i < kGrid; ++i) {
+    const double r = kLow + (kHigh - kLow) * i / (kGrid - 1);
+    const double e = total(r, nullptr);
+    if (e < best) {
+      best = e;
+      best_r = r;
+    }
+  }
+  const double step = (kHigh - kLow) / (kGrid - 1);
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  double lo = std::max(kLow, best_r - step), hi = std::min(kHigh, best_r + step);
+  double r1 = hi - golden * (hi - lo), r2 = lo + golden * (hi - lo);
+  double f1 = total(r1, nullptr), f2 = total(r2, nullptr);
+  for (int iteration = 0; iteration < 60 && hi - lo > 1e-9; ++iteration) {
+    if (f1 <= f2) {
+      hi = r2;
+      r2 = r1;
+      f2 = f1;
+      r1 = hi - golden * (hi - lo);
+      f1 = total(r1, nullptr);
+    } else {
+      lo = r1;
+      r1 = r2;
+      f1 = f2;
+      r2 = lo + golden * (hi - lo);
+      f2 = total(r2, nullptr);
+    }
+  }
+  const double r = f1 <= f2 ? r1 : r2;
+  SharedRiseFit out;
+  const double e = total(r, &out.channels);
+  if (e <= best) {
+    out.ratio = r;
+    out.error = e;
+  } else {
+    out.ratio = best_r;
+    out.error = total(best_r, &out.channels);
+  }
+  out.valid = std::isfinite(out.error);
+  return out;
+}
+
 }  // namespace brdfmap

@@ -10,6 +10,9 @@
 // a scaled table) and rho_d >= 0.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "fit/fit_options.h"
 #include "math/conventions.h"
 
@@ -112,6 +115,25 @@ struct AmplitudeDiffuseFit {
 /// fit_amplitude. Exact: in (rho_d, a, a + b) the constraints are a box, and the minimum of the
 /// convex quadratic is among the 27 choices of each variable free or at one of its bounds.
 AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bounded, double rho_d_max);
+
+/// Result of fit_shared_rise.
+struct SharedRiseFit {
+  double ratio = 0.0;                ///< r: b_c = r (1 - a_c) in every channel
+  std::array<AmplitudeDiffuseFit, 3> channels{};
+  double error = 0.0;                ///< summed over the channels
+  bool valid = false;
+};
+
+/// (rho_d,c, a_c) per channel with the rise tied across channels, b_c = r (1 - a_c), one r:
+/// Schlick's form (r = 1) scaled, which a dielectric, a Schlick metal, a lobe without Fresnel
+/// rise (r = 0) and a sheen that dims towards grazing (r < 0) all have. Four numbers where the
+/// free amplitude has six: the rise is the weakest-determined one when no sample is near grazing
+/// (a goniometer's few incidences), and sharing it divides its noise between the channels. For
+/// each r the channels are exact box-constrained least squares (F >= 0, and <= 1 when
+/// `bounded`); r is searched on [-1, 2] (a grid, then golden section). `channels` lists which
+/// accumulators take part (the others are left zero).
+SharedRiseFit fit_shared_rise(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
+                              bool bounded, const Rgb& rho_d_max);
 
 
 

@@ -158,6 +158,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
     }
   }
   if (!d.profile_reason.empty()) std::printf("profile     %s\n", d.profile_reason.c_str());
+  if (!d.amplitude_reason.empty()) std::printf("amplitude   %s\n", d.amplitude_reason.c_str());
   print_quality(d, r.options.tolerance);
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());

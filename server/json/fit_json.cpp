@@ -398,6 +398,7 @@ json fit_result_to_json(const FitResult& result) {
         {"isotropic", d.isotropic},
         {"isotropy_reason", d.isotropy_reason},
         {"profile_reason", d.profile_reason},
+        {"amplitude_reason", d.amplitude_reason},
         {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
         {"quality", quality_to_json(d.quality)}}}};
 }
@@ -481,6 +482,9 @@ FitResult fit_result_from_json(const json& document) {
   }
   if (diag.contains("profile_reason")) {
     result.diagnostics.profile_reason = get_string(diag, "profile_reason", dpath);
+  }
+  if (diag.contains("amplitude_reason")) {
+    result.diagnostics.amplitude_reason = get_string(diag, "amplitude_reason", dpath);
   }
   result.diagnostics.amplitude_exceeds_bound =
       get_bool_or(diag, "amplitude_exceeds_bound", dpath, false);

@@ -3,6 +3,7 @@
 // `--profile auto` choice in the fitter.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -108,6 +109,51 @@ TEST_CASE("closed form: the joint diffuse and amplitude least squares is optimal
         CHECK(other.error(a2, e2 - a2) >= fit.amplitude.error - 1e-9 * std::max(1.0, fit.amplitude.error));
       }
     }
+  }
+}
+
+TEST_CASE("closed form: the shared rise recovers a tied amplitude and is optimal over r",
+          "[fit][amplitude]") {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (double r_true : {1.0, 0.0, -0.03, 0.6}) {  // -0.03: F(grazing) of channel b still >= 0
+    const Rgb a_true{0.9, 0.6, 0.04}, d_true{0.02, 0.1, 0.3};
+    std::array<AmplitudeAccumulator, 3> acc;
+    for (int i = 0; i < 2000; ++i) {
+      const double k = 2.0 * uniform(rng), q = std::pow(uniform(rng), 4.0), w = 0.5 + uniform(rng);
+      for (int c = 0; c < 3; ++c) {
+        const double b = r_true * (1.0 - a_true[c]);
+        acc[c].add(d_true[c] / kPi + k * (a_true[c] + b * q) + 1e-4 * noise(rng), k, q, w);
+      }
+    }
+    const SharedRiseFit fit = fit_shared_rise(acc, {0, 1, 2}, false, {1.0, 1.0, 1.0});
+    REQUIRE(fit.valid);
+    INFO("r true " << r_true << ", fitted " << fit.ratio);
+    CHECK(fit.ratio == Approx(r_true).margin(0.01));
+    double sum = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const AmplitudeDiffuseFit& ch = fit.channels[c];
+      CHECK(ch.amplitude.normal == Approx(a_true[c]).margin(2e-3));
+      CHECK(ch.rho_d == Approx(d_true[c]).margin(2e-3));
+      // The rise really is tied, and F >= 0 at grazing.
+      CHECK(ch.amplitude.rise == Approx(fit.ratio * (1.0 - ch.amplitude.normal)).margin(1e-9));
+      CHECK(ch.amplitude.normal + ch.amplitude.rise >= -1e-12);
+      sum += ch.amplitude.error;
+    }
+    CHECK(fit.error == Approx(sum).epsilon(1e-12));
+    // At least as good as the truth's own numbers, and the free per-channel fit (two numbers
+    // more) at least as good as it.
+    double truth_error = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      AmplitudeAccumulator at = acc[c];
+      at.set_rho_d(d_true[c]);
+      truth_error += at.error(a_true[c], r_true * (1.0 - a_true[c]));
+    }
+    CHECK(fit.error <= truth_error * (1.0 + 1e-9));
+    double free_error = 0.0;
+    for (int c = 0; c < 3; ++c) free_error += fit_amplitude_and_diffuse(acc[c], false, 1.0).amplitude.error;
+    CHECK(free_error <= fit.error * (1.0 + 1e-9));
   }
 }
 

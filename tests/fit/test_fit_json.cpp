@@ -44,6 +44,7 @@ FitResult extended_result() {
   r.options.amplitude = AmplitudeMode::bounded;
   r.options.profile = ProfileMode::student_t;
   r.diagnostics.profile_reason = "student-t: requested";
+  r.diagnostics.amplitude_reason = "shared rise";
   r.options.isotropy = Isotropy::isotropic;
   r.options.per_channel_lobe = true;
   r.diagnostics.isotropic = true;
@@ -84,7 +85,8 @@ nlohmann::json first_layout(const FitResult& result) {
   document["options"].erase("amplitude");
   document["options"].erase("isotropy");
   document["options"].erase("profile");
-  for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "amplitude_exceeds_bound", "quality"}) {
+  for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "amplitude_reason",
+                          "amplitude_exceeds_bound", "quality"}) {
     document["diagnostics"].erase(key);
   }
   return document;
@@ -147,6 +149,7 @@ TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and qu
   CHECK(document.at("parameters").at("lobes").at(1).at("profile") == "student-t");
   CHECK(back.options.profile == ProfileMode::student_t);
   CHECK(back.diagnostics.profile_reason == "student-t: requested");
+  CHECK(back.diagnostics.amplitude_reason == "shared rise");
   CHECK(back.options.amplitude == AmplitudeMode::bounded);
   CHECK(back.options.isotropy == Isotropy::isotropic);
   CHECK(back.options.density_form == original.options.density_form);
@@ -193,6 +196,7 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   CHECK(back.options.amplitude == AmplitudeMode::schlick);
   CHECK(back.options.profile == ProfileMode::mixture);
   CHECK(back.diagnostics.profile_reason.empty());
+  CHECK(back.diagnostics.amplitude_reason.empty());
   CHECK(back.options.isotropy == Isotropy::anisotropic);
   CHECK_FALSE(back.diagnostics.isotropic);
   CHECK(back.diagnostics.isotropy_reason.empty());
