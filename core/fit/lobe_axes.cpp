@@ -26,8 +26,6 @@ constexpr double kMinAlpha = 1e-3;
 constexpr double kMaxAlpha = 10.0;
 // Largest anisotropy searched: |log(alpha_x / alpha_y)| <= 4 (a ratio of 55).
 constexpr double kMaxLogRatio = 4.0;
-// Estimates the axis search uses at most (see estimate_lobe_axes).
-constexpr std::size_t kMaxEstimates = 24000;
 
 struct Estimates {
   std::vector<Vec3> h;
@@ -169,19 +167,9 @@ double golden_minimum(const std::function<double(double)>& f, double lo, double 
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
                             double phi0_guess, bool anisotropic) {
   if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
-  // The search evaluates its criterion ~80 times over every estimate; beyond kMaxEstimates a
-  // regular subsample (every k-th usable estimate) decides the axes as well (a UTIA table
-  // has 82,944) at a fraction of the cost.
-  std::size_t usable = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    if (h[i].z >= kMinHalfVectorZ && std::isfinite(p[i])) ++usable;
-  }
-  const std::size_t stride = (usable + kMaxEstimates - 1) / kMaxEstimates;
   Estimates e;
-  std::size_t seen = 0;
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!(h[i].z >= kMinHalfVectorZ) || !std::isfinite(p[i])) continue;
-    if (seen++ % std::max<std::size_t>(stride, 1) != 0) continue;
     e.h.push_back(h[i]);
     e.root.push_back(std::sqrt(std::max(p[i], 0.0)));
   }
