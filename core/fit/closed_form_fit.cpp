@@ -169,11 +169,12 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       return s.error;
     };
     const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-    double lo = -kMaxAxisRatioChange, hi = kMaxAxisRatioChange;
+    double lo = std::max(-kMaxAxisRatioChange, settings.start_kappa - settings.ratio_bracket);
+    double hi = std::min(kMaxAxisRatioChange, settings.start_kappa + settings.ratio_bracket);
     double k1 = hi - golden * (hi - lo), k2 = lo + golden * (hi - lo);
     ShapeFit s1 = shape, s2 = shape;
     double f1 = trial(k1, s1), f2 = trial(k2, s2);
-    while (hi - lo > 5e-3) {
+    while (hi - lo > 4e-3) {
       if (f1 <= f2) {
         hi = k2;
         k2 = k1;

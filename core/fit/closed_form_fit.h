@@ -32,6 +32,8 @@ struct ClosedFormSettings {
   double alpha_x = 1.0;
   double alpha_y = 1.0;
   bool refine_ratio = false;  ///< search kappa (else kappa = start_kappa)
+  /// Searched range of kappa: start_kappa -+ ratio_bracket, within -+kMaxAxisRatioChange.
+  double ratio_bracket = 0.3;
   bool bounded = false;       ///< F <= 1 (AmplitudeMode::bounded)
   std::vector<int> channels = {0, 1, 2};  ///< channels this lobe carries
   Rgb rho_d_max{1.0, 1.0, 1.0};

@@ -52,6 +52,8 @@ constexpr double kProfileTolerance = 0.10;
 // The closed form's amplitude: the rise is tied across channels unless the free rises lower the
 // weighted squared error by more than this fraction (two numbers more).
 constexpr double kSharedRiseTolerance = 0.02;
+// After its first search the axes' ratio (log) is refined within this distance of its last value.
+constexpr double kRatioRefinementStep = 0.04;
 // Profile `auto`: outer iterations of the mixture before the closed form starts from it.
 constexpr int kAutoMixtureIterations = 2;
 
@@ -346,7 +348,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     double last_change = INFINITY;
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
-    int ratio_refinements = 0;
+    bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
@@ -468,11 +470,11 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           if (lobe_count == 3) cs.channels = {l};
           for (int c = 0; c < 3; ++c) cs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
           const bool first = closed_fits.size() != static_cast<std::size_t>(lobe_count);
-          // The axes' ratio is refined on the first two iterations whose g comes from a fitted
-          // density (never for an isotropic fit: it would break the rotation invariance); later
-          // iterations keep it (it moved by < 0.1 % after two).
-          if (lobes[l].shadowing.has_value()) ++ratio_refinements;
-          cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value() && ratio_refinements <= 2 * lobe_count;
+          // The axes' ratio is refined on every iteration whose g comes from a fitted density
+          // (never for an isotropic fit: it would break the rotation invariance): over the
+          // whole range the first time, then within kRatioRefinementStep of the last value.
+          cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value();
+          if (cs.refine_ratio && ratio_refined) cs.ratio_bracket = kRatioRefinementStep;
           if (!first) {
             cs.start_valid = true;
             cs.start_beta = closed_fits[l].beta;
@@ -488,6 +490,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             points.push_back({s.h, s.weight, scale, s.schlick_term, s.value});
           }
           const ClosedFormFit fitted = fit_closed_form(points, cs);
+          if (cs.refine_ratio && l == lobe_count - 1) ratio_refined = true;
           if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
           closed_fits.resize(lobe_count);
           closed_fits[l] = fitted;
