@@ -241,6 +241,27 @@ int main(int argc, char** argv) {
   const int fit_clients = quick ? 2 : 8;
   std::mutex ids_mutex;
   std::vector<std::string> ids;
+  // While the fits run, one client asks for a job's status every 20 ms (a new connection each
+  // time, like a polling script): the latency a user sees while both workers are busy.
+  std::atomic<bool> fits_done{false};
+  std::vector<double> busy_status;
+  std::thread prober([&] {
+    while (!fits_done.load()) {
+      std::string probe_id;
+      {
+        std::lock_guard<std::mutex> lock(ids_mutex);
+        if (!ids.empty()) probe_id = ids.front();
+      }
+      if (!probe_id.empty()) {
+        httplib::Client c("127.0.0.1", daemon.port);
+        const double t0 = now_seconds();
+        const httplib::Result r = c.Get(("/v1/fits/" + probe_id).c_str());
+        const double t1 = now_seconds();
+        if (r && r->status == 200) busy_status.push_back(t1 - t0);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   LoadResult fits = run_load(daemon.port, fit_clients, fit_clients, 240.0, [&](httplib::Client& c) {
     for (;;) {
       httplib::Result r = c.Post(fit_path.c_str(), upload, "application/octet-stream");
@@ -262,6 +283,8 @@ int main(int argc, char** argv) {
       return r;
     }
   });
+  fits_done = true;
+  prober.join();
   int succeeded = 0;
   {
     httplib::Client c("127.0.0.1", daemon.port);
@@ -273,6 +296,15 @@ int main(int argc, char** argv) {
                 "`standard`) and polled it: %d of %zu fits succeeded in %.2f s wall = **%.2f "
                 "fits/s**; HTTP errors %d.\n\n",
                 fit_clients, succeeded, ids.size(), fits.wall, succeeded / fits.wall, fits.errors);
+  if (!busy_status.empty()) {
+    const double p99 = percentile(busy_status, 0.99);
+    out += format("**Status under fit load:** meanwhile one client asked for a job's status every "
+                  "20 ms on a new connection: %zu answers, p50 %.2f ms, p99 %.2f ms (both fit "
+                  "workers busy; they run at a lower scheduling priority than the HTTP threads). "
+                  "Goal (issue 13): status p99 <= 10 ms under fit load: **%s**.\n\n",
+                  busy_status.size(), 1e3 * percentile(busy_status, 0.5), 1e3 * p99,
+                  p99 <= 0.010 ? "met" : "MISSED");
+  }
   if (fits.errors > 0 || succeeded != static_cast<int>(ids.size())) all_clean = false;
   if (ids.empty() || succeeded == 0) {
     out += "No fit succeeded, so the latency scenarios were not run" +

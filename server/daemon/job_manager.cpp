@@ -1,11 +1,20 @@
 #include "daemon/job_manager.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 
 #include "daemon/problem.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
+
+namespace {
+// The nice value of a fit worker thread (0 = the HTTP threads' priority, 19 = the lowest).
+constexpr int kWorkerNice = 10;
+}  // namespace
 
 JobManager::JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
                        FinishObserver on_finished, StoreErrorLog on_store_error)
@@ -317,6 +326,10 @@ bool JobManager::persist(const JobRecord& record, const char* what) {
 }
 
 void JobManager::worker_loop() {
+  // Fits are batch work: below the HTTP threads in the scheduler, so a status request is
+  // answered promptly while every worker computes (Linux: the nice value is per thread). If the
+  // call fails the worker keeps the normal priority, which is only slower to answer beside.
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
   while (true) {
     std::string id;
     {
