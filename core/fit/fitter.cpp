@@ -617,7 +617,14 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         }
         std::array<AmplitudeAccumulator, 3> accs = {amplitude_accumulators[0], amplitude_accumulators[1],
                                                    amplitude_accumulators[2]};
-        const SharedRiseFit shared = fit_shared_rise(accs, {0, 1, 2}, opt.amplitude == AmplitudeMode::bounded, rho_d_max);
+        const bool bounded = opt.amplitude == AmplitudeMode::bounded;
+        SharedRiseFit shared = fit_shared_rise(accs, {0, 1, 2}, bounded, rho_d_max);
+        // The simplest that fits: Schlick's rise (r = 1) if it is within the tolerance of the
+        // shared one, the shared one if it is within the tolerance of the free rises.
+        const SharedRiseFit schlick_rise = fit_shared_rise_at(accs, {0, 1, 2}, bounded, rho_d_max, 1.0);
+        const bool is_schlick = schlick_rise.valid && shared.valid &&
+                                schlick_rise.error <= (1.0 + kSharedRiseTolerance) * shared.error;
+        if (is_schlick) shared = schlick_rise;
         std::ostringstream why;
         if (shared.valid && shared.error <= (1.0 + kSharedRiseTolerance) * free_error) {
           for (int c = 0; c < 3; ++c) {
@@ -625,7 +632,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             params.fresnel_r0[c] = shared.channels[c].amplitude.normal;
             params.fresnel_rise[c] = shared.channels[c].amplitude.rise;
           }
-          why << "shared rise: b_c = " << shared.ratio << " (1 - a_c); weighted squared error "
+          why << (is_schlick ? "Schlick's rise: b_c = 1 - a_c" : "shared rise: b_c = r (1 - a_c), r = ")
+              << (is_schlick ? std::string() : std::to_string(shared.ratio)) << "; weighted squared error "
               << shared.error << " against " << free_error << " with a free rise per channel";
         } else {
           why << "free rise per channel: weighted squared error " << free_error << " against "

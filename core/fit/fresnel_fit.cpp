@@ -351,6 +351,18 @@ AmplitudeDiffuseFit fit_tied_channel(const AmplitudeAccumulator& acc, double r, 
 
 }  // namespace
 
+SharedRiseFit fit_shared_rise_at(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
+                                 bool bounded, const Rgb& rho_d_max, double ratio) {
+  SharedRiseFit out;
+  out.ratio = ratio;
+  for (int c : channels) {
+    out.channels[c] = fit_tied_channel(acc[c], ratio, bounded, rho_d_max[c]);
+    out.error += out.channels[c].amplitude.error;
+  }
+  out.valid = std::isfinite(out.error);
+  return out;
+}
+
 SharedRiseFit fit_shared_rise(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
                               bool bounded, const Rgb& rho_d_max) {
   auto total = [&](double r, std::array<AmplitudeDiffuseFit, 3>* out) {

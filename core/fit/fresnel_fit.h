@@ -135,6 +135,10 @@ struct SharedRiseFit {
 SharedRiseFit fit_shared_rise(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
                               bool bounded, const Rgb& rho_d_max);
 
+/// The same with r given (r = 1: Schlick's form, b_c = 1 - a_c, with a_c and rho_d,c free).
+SharedRiseFit fit_shared_rise_at(const std::array<AmplitudeAccumulator, 3>& acc, const std::vector<int>& channels,
+                                 bool bounded, const Rgb& rho_d_max, double ratio);
+
 
 
 }  // namespace brdfmap

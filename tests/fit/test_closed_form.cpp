@@ -151,6 +151,16 @@ TEST_CASE("closed form: the shared rise recovers a tied amplitude and is optimal
       truth_error += at.error(a_true[c], r_true * (1.0 - a_true[c]));
     }
     CHECK(fit.error <= truth_error * (1.0 + 1e-9));
+    // r fixed at the optimum found costs nothing; Schlick's r = 1 is as good only when the
+    // data have it.
+    CHECK(fit_shared_rise_at(acc, {0, 1, 2}, false, {1.0, 1.0, 1.0}, fit.ratio).error ==
+          Approx(fit.error).epsilon(1e-12));
+    const double schlick_error = fit_shared_rise_at(acc, {0, 1, 2}, false, {1.0, 1.0, 1.0}, 1.0).error;
+    if (r_true == 1.0) {
+      CHECK(schlick_error <= fit.error * 1.02);  // within the fitter's tolerance (fitter.cpp)
+    } else {
+      CHECK(schlick_error > 2.0 * fit.error);
+    }
     double free_error = 0.0;
     for (int c = 0; c < 3; ++c) free_error += fit_amplitude_and_diffuse(acc[c], false, 1.0).amplitude.error;
     CHECK(free_error <= fit.error * (1.0 + 1e-9));
