@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "export/brdf_explorer_writer.h"
 #include "export/ggx_approximation.h"
 #include "export/merl_writer.h"
 #include "export/renderer_material.h"
@@ -41,7 +42,7 @@ std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std
 
 ExportTarget parse_export_target(const std::string& name) {
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
-                         ExportTarget::merl, ExportTarget::albedo}) {
+                         ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer}) {
     if (name == to_string(t)) return t;
   }
   throw InvalidArgument("unknown export '" + name + "'; expected one of " + export_target_names());
@@ -54,11 +55,12 @@ const char* to_string(ExportTarget target) {
     case ExportTarget::materialx: return "materialx";
     case ExportTarget::merl: return "merl";
     case ExportTarget::albedo: return "albedo";
+    case ExportTarget::brdf_explorer: return "brdf-explorer";
   }
   return "?";
 }
 
-const char* export_target_names() { return "mitsuba, pbrt, materialx, merl, albedo"; }
+const char* export_target_names() { return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer"; }
 
 bool amplitude_bounded(const FitParameters& parameters) {
   for (int c = 0; c < 3; ++c) {
@@ -130,6 +132,14 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
       out.bytes = albedo_csv(rows, out.notes);
       out.media_type = "text/csv";
       out.extension = ".csv";
+      break;
+    }
+    case ExportTarget::brdf_explorer: {
+      out.bytes = brdf_explorer_document(brdf, source);
+      out.media_type = "text/plain";
+      out.extension = ".brdf";
+      out.notes.push_back("BRDF Explorer shader of the fitted model itself (its tables as constant "
+                          "arrays): no approximation beyond 32-bit floats");
       break;
     }
   }

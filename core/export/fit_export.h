@@ -1,6 +1,7 @@
 // The exports of a fit, by name: what `brdfmap export --to NAME` and GET /v1/fits/{id}/export
 // write. Renderer materials are the GGX stand-in (ggx_approximation.h); merl and albedo are
-// computed from the reconstruction itself.
+// computed from the reconstruction itself; brdf-explorer is the fitted model as GLSL
+// (brdf_explorer_writer.h).
 #pragma once
 
 #include <string>
@@ -10,9 +11,10 @@
 
 namespace brdfmap {
 
-enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo };
+enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo, brdf_explorer };
 
-/// "mitsuba", "pbrt", "materialx", "merl", "albedo"; InvalidArgument naming them otherwise.
+/// "mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"; InvalidArgument naming
+/// them otherwise.
 ExportTarget parse_export_target(const std::string& name);
 const char* to_string(ExportTarget target);
 /// The names parse_export_target accepts, comma-separated.
@@ -21,7 +23,7 @@ const char* export_target_names();
 struct ExportOutput {
   std::string bytes;
   std::string media_type;  ///< e.g. "application/xml", "text/csv"
-  std::string extension;   ///< e.g. ".xml", ".pbrt", ".mtlx", ".binary", ".csv"
+  std::string extension;   ///< e.g. ".xml", ".pbrt", ".mtlx", ".binary", ".csv", ".brdf"
   /// What a user should know, one line each: the stand-in's relRMS, the azimuthal average of
   /// an anisotropic MERL export, the white-furnace result of the albedo table.
   std::vector<std::string> notes;

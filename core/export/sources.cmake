@@ -3,5 +3,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   export/ggx_approximation.cpp
   export/renderer_material.cpp
   export/merl_writer.cpp
+  export/brdf_explorer_writer.cpp
   export/fit_export.cpp
 )

@@ -1,5 +1,5 @@
 // brdfmap export: write a fit for a renderer (Mitsuba 3, pbrt-v4, MaterialX), as a MERL
-// .binary table, or as a directional-albedo table.
+// .binary table, as a directional-albedo table, or as a BRDF Explorer shader.
 #include <fstream>
 #include <iostream>
 
@@ -22,11 +22,12 @@ int cmd_export(const Args& args) {
   const ParsedArgs parsed = parse_args(expanded, specs);
   if (parsed.help) {
     std::cout << format_help(
-        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo [-o OUT]",
+        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer [-o OUT]",
         "mitsuba, pbrt and materialx write an anisotropic GGX + Lambert stand-in fitted to the "
         "reconstruction (its relRMS is printed and written into the file); merl writes the "
         "reconstruction as a MERL .binary table (anisotropic fits as their azimuthal average); "
-        "albedo writes E(theta_i) per channel as CSV with the white-furnace check.",
+        "albedo writes E(theta_i) per channel as CSV with the white-furnace check; brdf-explorer "
+        "writes a BRDF Explorer .brdf file whose GLSL evaluates the fitted model itself.",
         specs);
     return kExitOk;
   }

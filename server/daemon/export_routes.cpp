@@ -18,7 +18,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
                    std::string("query parameter 'to' is required: one of ") + export_target_names());
   }
   const std::string to = query_choice(req, "to", "mitsuba",
-                                      {"mitsuba", "pbrt", "materialx", "merl", "albedo"});
+                                      {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"});
   const ExportTarget target = parse_export_target(to);
   const auto model = fitted_model(id);
   const std::string key = id + "|export|" + to;
@@ -44,6 +44,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     case ExportTarget::materialx: type = "application/xml", extension = ".mtlx"; break;
     case ExportTarget::merl: type = "application/octet-stream", extension = ".binary"; break;
     case ExportTarget::albedo: type = "text/csv", extension = ".csv"; break;
+    case ExportTarget::brdf_explorer: type = "text/plain", extension = ".brdf"; break;
   }
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
   res.set_header("X-Export-Notes", notes);
