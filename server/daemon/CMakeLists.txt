@@ -4,6 +4,15 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
+# The service serves its own API description (GET /openapi.yaml): api/openapi.yaml compiled in.
+set(BRDFMAP_OPENAPI_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/openapi_yaml.h)
+add_custom_command(OUTPUT ${BRDFMAP_OPENAPI_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/api/openapi.yaml
+          -DOUTPUT=${BRDFMAP_OPENAPI_HEADER} -DSYMBOL=kOpenApiYaml
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/api/openapi.yaml ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "api/openapi.yaml -> generated/openapi_yaml.h")
+
 add_library(brdfmap_service STATIC
   server_config.cpp
   data_dir_lock.cpp
@@ -22,8 +31,10 @@ add_library(brdfmap_service STATIC
   service_routes.cpp
   result_routes.cpp
   export_routes.cpp
+  ${BRDFMAP_OPENAPI_HEADER}
 )
-target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(brdfmap_service PRIVATE BRDFMAP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(brdfmap_service
   PUBLIC brdfmap_core brdfmap_json brdfmap_image PkgConfig::HTTPLIB spdlog::spdlog

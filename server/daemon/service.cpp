@@ -240,6 +240,7 @@ void Service::setup(httplib::Server& server) {
   add_get("/livez", "/livez", std::bind(&Service::handle_livez, this, _1, _2));
   add_get("/readyz", "/readyz", std::bind(&Service::handle_readyz, this, _1, _2));
   add_get("/metrics", "/metrics", std::bind(&Service::handle_metrics, this, _1, _2));
+  add_get("/openapi\\.yaml", "/openapi.yaml", std::bind(&Service::handle_openapi, this, _1, _2));
 
   // 405 with Allow for every known path asked with another method.
   std::map<std::string, std::vector<std::string>> methods_by_pattern;

@@ -79,6 +79,7 @@ class Service {
   void handle_livez(const httplib::Request& req, httplib::Response& res);
   void handle_readyz(const httplib::Request& req, httplib::Response& res);
   void handle_metrics(const httplib::Request& req, httplib::Response& res);
+  void handle_openapi(const httplib::Request& req, httplib::Response& res);
   // Handlers of the results of finished fits (result_routes.cpp).
   void handle_table(const httplib::Request& req, httplib::Response& res);
   void handle_evaluate(const httplib::Request& req, httplib::Response& res,

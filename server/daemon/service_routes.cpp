@@ -13,6 +13,7 @@
 #include "daemon/problem.h"
 #include "formats/number_text.h"
 #include "math/errors.h"
+#include "openapi_yaml.h"
 
 namespace brdfmap::service {
 namespace {
@@ -222,6 +223,12 @@ void Service::handle_metrics(const httplib::Request& req, httplib::Response& res
   gauges.render_slots_in_use = static_cast<std::size_t>(render_slots_.in_use());
   gauges.render_slots_waiting = static_cast<std::size_t>(render_slots_.waiting());
   res.set_content(metrics_.render(gauges), "text/plain; version=0.0.4");
+}
+
+void Service::handle_openapi(const httplib::Request& req, httplib::Response& res) {
+  check_query(req, {});
+  // api/openapi.yaml as it was when the service was built (generated/openapi_yaml.h).
+  res.set_content(reinterpret_cast<const char*>(kOpenApiYaml), kOpenApiYaml_size, "application/yaml");
 }
 
 }  // namespace brdfmap::service
