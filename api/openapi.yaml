@@ -350,12 +350,16 @@ paths:
         tangent rotation to apply. `merl` is the reconstruction as a MERL `.binary` table
         (34,992,012 bytes; an anisotropic fit as its average over phi_h). `albedo` is the
         directional albedo E(theta_i) per channel as CSV, with the white-furnace check in its
-        comments. The same notes, joined by `; `, are in the `X-Export-Notes` header.
+        comments. `brdf-explorer` is a BRDF Explorer `.brdf` file (`text/plain`) whose GLSL
+        `BRDF(L, V, N, X, Y)` evaluates the fitted model itself: the Student-t profile as a
+        formula, mixture profiles and the shadowing table g as constant arrays interpolated as
+        the service interpolates them. The same notes, joined by `; `, are in the
+        `X-Export-Notes` header.
       parameters:
         - name: to
           in: query
           required: true
-          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo]}
+          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer]}
       responses:
         '200':
           description: The export.
@@ -579,6 +583,23 @@ paths:
           content:
             text/plain:
               schema: {type: string}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+
+  /openapi.yaml:
+    get:
+      tags: [probes]
+      operationId: openapi
+      summary: This API description
+      description: |
+        The `api/openapi.yaml` the service was built with, byte for byte. Needs the token when
+        one is configured.
+      responses:
+        '200':
+          description: The OpenAPI document.
+          content:
+            application/yaml:
+              schema: {type: string}
+        '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
 
 components:

@@ -38,7 +38,48 @@ std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std
   return text;
 }
 
+ExportOutput stand_in_output(const GgxApproximation& approximation, ExportTarget target,
+                             const std::string& source) {
+  ExportOutput out;
+  out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
+                      number(approximation.rel_rms_cos, "%.4f") +
+                      " against the reconstruction (cos-weighted, whole hemisphere)");
+  if (needs_tangent_rotation(approximation)) {
+    out.notes.push_back("alpha_x lies along the tangent turned by " +
+                        number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
+                        " deg: rotate the tangent frame by that angle");
+  }
+  if (target == ExportTarget::mitsuba) {
+    out.bytes = mitsuba_material(approximation, source);
+    out.media_type = "application/xml";
+    out.extension = ".xml";
+  } else if (target == ExportTarget::pbrt) {
+    out.bytes = pbrt_material(approximation, source);
+    out.media_type = "text/plain";
+    out.extension = ".pbrt";
+  } else {
+    out.bytes = materialx_document(approximation, source);
+    out.media_type = "application/xml";
+    out.extension = ".mtlx";
+  }
+  return out;
+}
+
 }  // namespace
+
+bool is_stand_in(ExportTarget target) {
+  return target == ExportTarget::mitsuba || target == ExportTarget::pbrt || target == ExportTarget::materialx;
+}
+
+std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const FittedBrdf& brdf,
+                                                                    const std::string& source) {
+  const GgxApproximation approximation = fit_ggx_approximation(brdf);
+  std::vector<std::pair<ExportTarget, ExportOutput>> out;
+  for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx}) {
+    out.emplace_back(t, stand_in_output(approximation, t, source));
+  }
+  return out;
+}
 
 ExportTarget parse_export_target(const std::string& name) {
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
@@ -76,31 +117,8 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
   switch (target) {
     case ExportTarget::mitsuba:
     case ExportTarget::pbrt:
-    case ExportTarget::materialx: {
-      const GgxApproximation approximation = fit_ggx_approximation(brdf);
-      out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
-                          number(approximation.rel_rms_cos, "%.4f") +
-                          " against the reconstruction (cos-weighted, whole hemisphere)");
-      if (needs_tangent_rotation(approximation)) {
-        out.notes.push_back("alpha_x lies along the tangent turned by " +
-                            number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
-                            " deg: rotate the tangent frame by that angle");
-      }
-      if (target == ExportTarget::mitsuba) {
-        out.bytes = mitsuba_material(approximation, source);
-        out.media_type = "application/xml";
-        out.extension = ".xml";
-      } else if (target == ExportTarget::pbrt) {
-        out.bytes = pbrt_material(approximation, source);
-        out.media_type = "text/plain";
-        out.extension = ".pbrt";
-      } else {
-        out.bytes = materialx_document(approximation, source);
-        out.media_type = "application/xml";
-        out.extension = ".mtlx";
-      }
-      break;
-    }
+    case ExportTarget::materialx:
+      return stand_in_output(fit_ggx_approximation(brdf), target, source);
     case ExportTarget::merl: {
       MerlWriteOptions options;
       options.average_azimuths = !fit_is_isotropic(brdf);
@@ -138,8 +156,8 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
       out.bytes = brdf_explorer_document(brdf, source);
       out.media_type = "text/plain";
       out.extension = ".brdf";
-      out.notes.push_back("BRDF Explorer shader of the fitted model itself (its tables as constant "
-                          "arrays): no approximation beyond 32-bit floats");
+      out.notes.push_back("BRDF Explorer shader of the fitted model itself (mixtures and g as "
+                          "constant arrays, interpolated as brdfmap does; 32-bit floats)");
       break;
     }
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/fitted_brdf.h"
@@ -32,6 +33,14 @@ struct ExportOutput {
 /// True when F_c <= 1 at every angle for every channel (a_c <= 1 and a_c + b_c <= 1): the
 /// specular albedo is then physically bounded by 1.
 bool amplitude_bounded(const FitParameters& parameters);
+
+/// mitsuba, pbrt and materialx: the materials of the GGX stand-in.
+bool is_stand_in(ExportTarget target);
+
+/// The three stand-in exports (mitsuba, pbrt, materialx) from one stand-in fit, which is their
+/// whole cost: for a caller that keeps all three (the service's cache).
+std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const FittedBrdf& brdf,
+                                                                    const std::string& source);
 
 /// Computes one export. `source` names the fit in the file's comments.
 ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::string& source);

@@ -30,12 +30,31 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     bytes = cached->substr(newline + 1);
   } else {
     const auto slot = render_slot();
-    ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
-    for (const auto& note : output.notes) notes += (notes.empty() ? "" : "; ") + note;
-    bytes = std::move(output.bytes);
-    // Why not the MERL table: 35 MB would push every preview out of the cache.
-    if (target != ExportTarget::merl) {
-      render_cache_.put(key, notes + "\n" + bytes);
+    auto joined = [](const ExportOutput& output) {
+      std::string text;
+      for (const auto& note : output.notes) text += (text.empty() ? "" : "; ") + note;
+      return text;
+    };
+    if (is_stand_in(target)) {
+      // One stand-in fit makes all three materials: keep them all, so asking for the next
+      // renderer's costs nothing.
+      for (const auto& [material, output] : stand_in_exports(*model->brdf, "fit " + id)) {
+        const std::string output_notes = joined(output);
+        const std::string name = to_string(material);
+        if (material == target) {
+          notes = output_notes;
+          bytes = output.bytes;
+        }
+        render_cache_.put(id + "|export|" + name, output_notes + "\n" + output.bytes);
+      }
+    } else {
+      ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
+      notes = joined(output);
+      bytes = std::move(output.bytes);
+      // Why not the MERL table: 35 MB would push every preview out of the cache.
+      if (target != ExportTarget::merl) {
+        render_cache_.put(key, notes + "\n" + bytes);
+      }
     }
   }
   switch (target) {

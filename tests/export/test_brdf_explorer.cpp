@@ -343,7 +343,8 @@ TEST_CASE("the BRDF Explorer GLSL compiles with glslangValidator", "[export][brd
     const FittedBrdf brdf(fit.parameters);
     const auto path = dir / (fit.name + ".frag");
     std::ofstream(path) << fragment_shader(brdf_explorer_document(brdf, fit.name));
-    const int status = run(tool + " " + path.string(), output);
+    // -l: also link the stage (every function the shader calls must be defined).
+    const int status = run(tool + " -l " + path.string(), output);
     INFO(output);
     CHECK(status == 0);
   }

@@ -63,6 +63,24 @@ TEST_CASE("a metal is a conductor whose k reproduces r0", "[export]") {
   CHECK(out.notes.front().find("relRMS") != std::string::npos);
 }
 
+TEST_CASE("the three stand-ins from one fit are the exports one by one", "[export]") {
+  const FittedBrdf brdf(
+      test::model_with(test::elliptical_lobe(0.2, 0.08, 0.3), {0.1, 0.1, 0.1}, {0.04, 0.04, 0.04}));
+  const auto all = stand_in_exports(brdf, "fit.json");
+  REQUIRE(all.size() == 3);
+  for (const auto& [target, output] : all) {
+    INFO(to_string(target));
+    CHECK(is_stand_in(target));
+    const ExportOutput single = export_fit(brdf, target, "fit.json");
+    CHECK(output.bytes == single.bytes);
+    CHECK(output.notes == single.notes);
+    CHECK(output.extension == single.extension);
+  }
+  CHECK(all[0].first == ExportTarget::mitsuba);
+  CHECK_FALSE(is_stand_in(ExportTarget::merl));
+  CHECK_FALSE(is_stand_in(ExportTarget::brdf_explorer));
+}
+
 TEST_CASE("export names are checked", "[export]") {
   CHECK(parse_export_target("materialx") == ExportTarget::materialx);
   CHECK_THROWS_AS(parse_export_target("blender"), InvalidArgument);

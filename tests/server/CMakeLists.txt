@@ -33,6 +33,7 @@ foreach(suite http process)
   add_executable(test_service_${suite} test_service_${suite}.cpp)
   target_link_libraries(test_service_${suite} PRIVATE brdfmap_catch_main brdfmap_service_harness
                         brdfmap_warnings)
+  target_compile_definitions(test_service_${suite} PRIVATE BRDFMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_service_${suite} brdfmapd)
   add_test(NAME test_service_${suite} COMMAND test_service_${suite} --durations yes)
   set_tests_properties(test_service_${suite} PROPERTIES TIMEOUT 900 LABELS ${BRDFMAP_SERVICE_LABEL})

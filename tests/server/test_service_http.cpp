@@ -91,6 +91,20 @@ TEST_CASE("probes: livez, readyz and metrics answer as documented", "[http]") {
   }
 }
 
+TEST_CASE("the service serves its own API description", "[http]") {
+  auto client = make_client(suite_target());
+  const auto spec = client->Get("/openapi.yaml");
+  REQUIRE(spec);
+  CHECK(spec->status == 200);
+  require_conforms("/openapi.yaml", "GET", spec);
+  CHECK(spec->get_header_value("Content-Type") == "application/yaml");
+  std::ifstream file(std::string(BRDFMAP_SOURCE_DIR) + "/api/openapi.yaml", std::ios::binary);
+  const std::string expected((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  REQUIRE(!expected.empty());
+  CHECK(spec->body == expected);
+  require_problem("/openapi.yaml", "GET", client->Get("/openapi.yaml?version=2"), 400);
+}
+
 TEST_CASE("errors: unknown paths, wrong methods and bad parameters are problem documents",
           "[http]") {
   auto client = make_client(suite_target());
@@ -401,6 +415,14 @@ TEST_CASE("results: exports for renderers, MERL and albedo", "[http]") {
   REQUIRE(merl);
   REQUIRE(merl->status == 200);
   CHECK(merl->body.size() == 34992012u);
+  const auto shader = client->Get((base + "?to=brdf-explorer").c_str());
+  REQUIRE(shader);
+  REQUIRE(shader->status == 200);
+  require_conforms("/v1/fits/{id}/export", "GET", shader);
+  CHECK(shader->get_header_value("Content-Type") == "text/plain");
+  CHECK(shader->body.rfind("analytic\n", 0) == 0);
+  CHECK(shader->body.find("vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)") != std::string::npos);
+  CHECK(shader->get_header_value("Content-Disposition").find(".brdf\"") != std::string::npos);
   require_problem("/v1/fits/{id}/export", "GET", client->Get(base.c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=blender").c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=pbrt&size=3").c_str()), 400);
