@@ -20,71 +20,13 @@
 
 #include "export/brdf_explorer_writer.h"
 #include "export/fit_export.h"
-#include "export_test_support.h"
+#include "brdf_explorer_fixtures.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 
 using namespace brdfmap;
 
 namespace {
-
-DensityParameters student_t_lobe() {
-  DensityParameters lobe = test::elliptical_lobe(0.3, 0.1, 0.4);
-  lobe.profile = ProfileShape::student_t;
-  lobe.profile_beta = 1.3;
-  lobe.profile_nu = 2.5;
-  return lobe;
-}
-
-DensityParameters disk_lobe() {
-  DensityParameters lobe;
-  lobe.form = DensityForm::projected_disk;
-  lobe.rho_s = 0.7;
-  lobe.phi0 = 0.2;
-  lobe.u = {{0.1, 0.3, 0.5, 0.3, 0.1}, -0.6, 0.2, 0.0};
-  lobe.v = {{0.2, 0.6, 0.2}, -0.4, 0.2, 0.0};
-  return lobe;
-}
-
-DensityParameters separable_lobe() {
-  DensityParameters lobe;
-  lobe.form = DensityForm::separable;
-  lobe.u = {{0.5, 0.3, 0.2}, -0.1, 0.1, 0.0};
-  lobe.v = {{0.4, 0.3, 0.3}, 0.0, 2.0, kTwoPi};
-  return lobe;
-}
-
-DensityParameters slope_lobe() {
-  DensityParameters lobe;
-  lobe.form = DensityForm::slope_space;
-  lobe.phi0 = -0.3;
-  lobe.u = {{0.2, 0.6, 0.2}, -0.3, 0.15, 0.0};
-  lobe.v = {{0.3, 0.4, 0.3}, -0.2, 0.1, 0.0};
-  return lobe;
-}
-
-struct NamedFit {
-  std::string name;
-  FitParameters parameters;
-};
-
-/// The fits every test below covers: each density form, both elliptical profiles, isotropic
-/// and anisotropic shadowing tables, one shared lobe and one per channel.
-std::vector<NamedFit> fits() {
-  const Rgb rho_d{0.2, 0.15, 0.1}, r0{0.9, 0.6, 0.5};
-  std::vector<NamedFit> out;
-  out.push_back({"elliptical_student_t", test::model_with(student_t_lobe(), rho_d, r0)});
-  out.push_back({"elliptical_mixture", test::model_with(test::elliptical_lobe(0.25, 0.12, 0.3), rho_d, r0)});
-  out.push_back({"elliptical_isotropic", test::model_with(test::ggx_profile_lobe(0.2, 0.2, 0.0), rho_d, r0)});
-  out.push_back({"disk", test::model_with(disk_lobe(), rho_d, r0)});
-  out.push_back({"separable", test::model_with(separable_lobe(), rho_d, r0)});
-  out.push_back({"slope", test::model_with(slope_lobe(), rho_d, r0)});
-  FitParameters per_channel = test::model_with(student_t_lobe(), rho_d, r0);
-  per_channel.lobes = {student_t_lobe(), test::elliptical_lobe(0.2, 0.2, 0.0), disk_lobe()};
-  per_channel.fresnel_rise = {0.1, 0.3, 0.5};
-  out.push_back({"per_channel", per_channel});
-  return out;
-}
 
 /// The emitted constants, read back: `const float NAME = V;`, `const int NAME = N;` and
 /// `const float NAME[N] = float[N](...);`.
@@ -224,7 +166,7 @@ std::filesystem::path scratch_dir() {
 
 TEST_CASE("the BRDF Explorer document has the format's blocks and the fitted constants",
           "[export][brdf-explorer]") {
-  const FitParameters parameters = fits()[0].parameters;
+  const FitParameters parameters = test::brdf_explorer_fits()[0].parameters;
   const FittedBrdf brdf(parameters);
   const ExportOutput out = export_fit(brdf, ExportTarget::brdf_explorer, "fit.json");
   CHECK(out.extension == ".brdf");
@@ -253,7 +195,7 @@ TEST_CASE("the BRDF Explorer document has the format's blocks and the fitted con
 
 TEST_CASE("the emitted shadowing tables reproduce the model's g", "[export][brdf-explorer]") {
   std::mt19937 rng(7);
-  for (const NamedFit& fit : fits()) {
+  for (const test::NamedFit& fit : test::brdf_explorer_fits()) {
     INFO(fit.name);
     const FittedBrdf brdf(fit.parameters);
     const Emitted emitted(brdf_explorer_shader(brdf_explorer_document(brdf, fit.name)));
@@ -276,7 +218,7 @@ TEST_CASE("the emitted shadowing tables reproduce the model's g", "[export][brdf
 TEST_CASE("the emitted mixture tables reproduce the model's profiles", "[export][brdf-explorer]") {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (const NamedFit& fit : fits()) {
+  for (const test::NamedFit& fit : test::brdf_explorer_fits()) {
     INFO(fit.name);
     const FittedBrdf brdf(fit.parameters);
     const Emitted emitted(brdf_explorer_shader(brdf_explorer_document(brdf, fit.name)));
@@ -338,7 +280,7 @@ TEST_CASE("the BRDF Explorer GLSL compiles with glslangValidator", "[export][brd
     std::ofstream(broken) << "#version 330\nout vec4 c;\nvoid main() { c = vec3(1.0); }\n";
     CHECK(run(tool + " " + broken.string(), output) != 0);
   }
-  for (const NamedFit& fit : fits()) {
+  for (const test::NamedFit& fit : test::brdf_explorer_fits()) {
     INFO(fit.name);
     const FittedBrdf brdf(fit.parameters);
     const auto path = dir / (fit.name + ".frag");
