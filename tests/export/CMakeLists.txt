@@ -13,6 +13,9 @@ add_custom_command(OUTPUT ${BRDFMAP_EXPLORER_SHADERS}
 
 brdfmap_add_test(test_export SOURCES test_ggx_approximation.cpp test_merl_round_trip.cpp
                  test_lobe_sampler.cpp test_white_furnace.cpp
-                 test_brdf_explorer.cpp test_brdf_explorer_eval.cpp ${BRDFMAP_EXPLORER_SHADERS}
                  LIBS brdfmap_core)
-target_include_directories(test_export PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The BRDF Explorer export: tables read back, shaders compiled by glslangValidator (which
+# must be installed: the test fails without it) and their math run as C++. Seconds: fast.
+brdfmap_add_test(test_export_brdf_explorer SOURCES test_brdf_explorer.cpp test_brdf_explorer_eval.cpp
+                 ${BRDFMAP_EXPLORER_SHADERS} LIBS brdfmap_core LABELS fast)
+target_include_directories(test_export_brdf_explorer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
