@@ -18,6 +18,8 @@ WORKDIR /src
 COPY CMakeLists.txt ./
 COPY core core
 COPY server server
+# The daemon serves api/openapi.yaml (GET /openapi.yaml), compiled in at build time.
+COPY api api
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
       -DBRDFMAP_BUILD_TESTS=OFF -DBRDFMAP_BUILD_BENCH=OFF \
  && cmake --build /build -j"$(nproc)" --target brdfmapd brdfmap \
