@@ -826,8 +826,8 @@ components:
         alpha_x: {type: number, description: 'Added later. elliptical: slope scale along the rotated x axis (1 when absent).'}
         alpha_y: {type: number, description: 'Added later. elliptical: slope scale along the rotated y axis (1 when absent).'}
         profile: {type: string, enum: [mixture, student-t], description: 'Added later. elliptical: the profile u is the mixture u (mixture; when absent) or the closed form (1 + s)^(3/2) (1 + profile_beta s / profile_nu)^-(profile_nu + 1) (student-t; u then unused).'}
-        profile_beta: {type: number, exclusiveMinimum: 0, description: 'Added later. elliptical student-t: scale of s (1 when absent).'}
-        profile_nu: {type: number, exclusiveMinimum: 0, description: 'Added later. elliptical student-t: tail index, 1 = GGX, large = Beckmann (1 when absent).'}
+        profile_beta: {type: number, minimum: 0, exclusiveMinimum: true, description: 'Added later. elliptical student-t: scale of s (1 when absent).'}
+        profile_nu: {type: number, minimum: 0, exclusiveMinimum: true, description: 'Added later. elliptical student-t: tail index, 1 = GGX, large = Beckmann (1 when absent).'}
         u: {$ref: '#/components/schemas/Mixture'}
         v: {$ref: '#/components/schemas/Mixture'}
 
