@@ -4,6 +4,20 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 
+# The web viewer (GET /): web/ inlined into one page and embedded as a header.
+set(BRDFMAP_VIEWER_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.css
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.js)
+set(BRDFMAP_VIEWER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/viewer_page.h)
+add_custom_command(OUTPUT ${BRDFMAP_VIEWER_HEADER} ${CMAKE_CURRENT_BINARY_DIR}/viewer/index.html
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${CMAKE_CURRENT_SOURCE_DIR}/web
+          -DOUTPUT=${BRDFMAP_VIEWER_HEADER}
+          -DPAGE_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/viewer/index.html
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_page.cmake
+  DEPENDS ${BRDFMAP_VIEWER_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_page.cmake
+  COMMENT "server/daemon/web -> viewer_page.h")
+
 add_library(brdfmap_service STATIC
   server_config.cpp
   data_dir_lock.cpp
@@ -22,8 +36,11 @@ add_library(brdfmap_service STATIC
   service_routes.cpp
   result_routes.cpp
   export_routes.cpp
+  viewer_routes.cpp
+  ${BRDFMAP_VIEWER_HEADER}
 )
-target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(brdfmap_service PRIVATE BRDFMAP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(brdfmap_service
   PUBLIC brdfmap_core brdfmap_json brdfmap_image PkgConfig::HTTPLIB spdlog::spdlog

@@ -21,6 +21,7 @@
 #include "image/plots.h"
 #include "json/fit_json.h"
 #include "json/table_io.h"
+#include "json/viewer_model.h"
 #include "table/table_interpolator.h"
 
 namespace brdfmap::service {
@@ -110,6 +111,10 @@ std::string reconstructed_table(const FittedModel& model, const std::string& for
 std::vector<Rgb> evaluate_model(const FittedModel& model,
                                 const std::vector<std::array<double, 4>>& directions) {
   return evaluate_at_degrees(*model.brdf, directions);
+}
+
+std::string viewer_model(const FittedModel& model) {
+  return viewer_model_json(*model.brdf).dump();
 }
 
 std::string render_preview(const FittedModel& model, const BrdfTable* measured,

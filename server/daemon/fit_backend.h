@@ -88,6 +88,10 @@ struct PreviewRequest {
   bool exr = false;
 };
 
+/// The model document of a fit for clients that evaluate it themselves (the web viewer's
+/// shader): json/viewer_model.h, serialised.
+std::string viewer_model(const FittedModel& model);
+
 /// PNG or EXR bytes of a sphere preview. `measured` is the job's upload (needed for
 /// source=measured|compare). Throws ApiError 409 when the measured table cannot be rendered.
 std::string render_preview(const FittedModel& model, const BrdfTable* measured,

@@ -325,4 +325,19 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
   send_bytes(req, res, bytes, "image/png");
 }
 
+void Service::handle_model(const httplib::Request& req, httplib::Response& res) {
+  check_query(req, {});
+  const std::string id = path_fit_id(req);
+  const auto model = fitted_model(id);
+  const std::string key = id + "|model";
+  std::string bytes;
+  if (auto cached = render_cache_.get(key)) {
+    bytes = std::move(*cached);
+  } else {
+    bytes = viewer_model(*model);
+    render_cache_.put(key, bytes);
+  }
+  send_bytes(req, res, bytes, "application/json");
+}
+
 }  // namespace brdfmap::service

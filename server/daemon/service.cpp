@@ -237,6 +237,9 @@ void Service::setup(httplib::Server& server) {
           });
   add_get("/v1/fits/" + id + "/export", "/v1/fits/{id}/export",
           std::bind(&Service::handle_export, this, _1, _2));
+  add_get("/v1/fits/" + id + "/model", "/v1/fits/{id}/model",
+          std::bind(&Service::handle_model, this, _1, _2));
+  add_get("/", "/", std::bind(&Service::handle_viewer, this, _1, _2));
   add_get("/livez", "/livez", std::bind(&Service::handle_livez, this, _1, _2));
   add_get("/readyz", "/readyz", std::bind(&Service::handle_readyz, this, _1, _2));
   add_get("/metrics", "/metrics", std::bind(&Service::handle_metrics, this, _1, _2));
@@ -324,7 +327,9 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
                   "the request has " + framing + "; its end is ambiguous, so the connection is closed");
   }
 
-  if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz") {
+  // The viewer's page holds no data (it asks for the token and sends it with every API call).
+  const bool viewer_page = req.path == "/" && (req.method == "GET" || req.method == "HEAD");
+  if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz" && !viewer_page) {
     const std::string auth = req.get_header_value("Authorization");
     const std::string token = bearer_token(auth);  // the scheme is case-insensitive
     const bool ok = !token.empty() && constant_time_equal(token, config_.token);

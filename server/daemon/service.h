@@ -86,6 +86,9 @@ class Service {
   void handle_preview(const httplib::Request& req, httplib::Response& res, bool exr);
   void handle_plot(const httplib::Request& req, httplib::Response& res, const std::string& kind);
   void handle_export(const httplib::Request& req, httplib::Response& res);  ///< export_routes.cpp
+  void handle_model(const httplib::Request& req, httplib::Response& res);
+  /// The web viewer's page (viewer_routes.cpp): served without the token, which it asks for.
+  void handle_viewer(const httplib::Request& req, httplib::Response& res);
 
   // Caches and helpers shared by the handlers (result_routes.cpp, service_routes.cpp).
   /// The job resource as JSON (with the result document when `with_result`).
