@@ -11,8 +11,8 @@ info:
     * Angles at this interface are degrees; BRDF values are f_r in 1/sr, linear RGB.
     * Every error is an RFC 9457 problem document (`application/problem+json`), including 404
       for unknown paths and 405 (with `Allow`) for a known path with the wrong method.
-    * When the service runs with a bearer token, every endpoint except `/livez` and `/readyz`
-      needs `Authorization: Bearer TOKEN`.
+    * When the service runs with a bearer token, every endpoint except `/livez`, `/readyz` and
+      the viewer page `/` needs `Authorization: Bearer TOKEN`.
     * Every request may carry `X-Request-ID` (1-128 characters of `A-Za-z0-9._-`); the response
       echoes it, or carries a generated one.
     * Every query parameter has a default, so the bare URL works. Unknown query parameters are
@@ -26,6 +26,7 @@ tags:
   - name: fits
   - name: results
   - name: probes
+  - name: viewer
 
 paths:
   /v1/fits:
@@ -513,6 +514,31 @@ paths:
         '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
 
+  /v1/fits/{id}/model:
+    parameters:
+      - $ref: '#/components/parameters/FitId'
+    get:
+      tags: [results]
+      operationId: getViewerModel
+      summary: The fitted model as tables a client evaluates without quadrature (the viewer's shader)
+      description: |
+        Per lobe the density sampled finely, <h.n> and g(k) at the shadowing table's nodes;
+        with them f = rho_d/pi + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)) per channel (F = r0 +
+        rise (1 - k1.h)^5) is reproduced by interpolation alone (the viewer's WebGL frames
+        match the server's previews to the 8-bit level). Cached like the previews (ETag).
+      responses:
+        '304': {description: 'If-None-Match matched the ETag.'}
+        '200':
+          description: The model tables.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ViewerModel'}
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409': {$ref: '#/components/responses/NotReady'}
+        default: {$ref: '#/components/responses/Problem'}
+
   /v1/fits/{id}/plots/slices.png:
     parameters:
       - $ref: '#/components/parameters/FitId'
@@ -535,6 +561,32 @@ paths:
         '409': {$ref: '#/components/responses/NotReady'}
         '503': {$ref: '#/components/responses/RenderBusy'}
         default: {$ref: '#/components/responses/Problem'}
+
+  /:
+    get:
+      tags: [viewer]
+      operationId: getViewer
+      summary: The web viewer (one self-contained HTML page; no token needed)
+      description: |
+        An HTML page with its CSS and JavaScript inlined (no other resource, no other site):
+        the list of fits, uploads by file picker or drag and drop, the progress of a running
+        fit, the measured and fitted server previews under a chosen light and exposure, the
+        fitted model relit live in WebGL 2 from `/v1/fits/{id}/model`, the plots and downloads.
+        The page holds no data: when the service has a token the page asks for it, keeps it in
+        the browser session (sessionStorage) and sends it as `Authorization: Bearer TOKEN` with
+        every API call, never in a URL. Sent with a `Content-Security-Policy` that allows this
+        origin only.
+      security: [{}]
+      responses:
+        '200':
+          description: The page.
+          headers:
+            Content-Security-Policy:
+              schema: {type: string}
+          content:
+            text/html:
+              schema: {type: string}
+        '400': {$ref: '#/components/responses/BadRequest'}
 
   /livez:
     get:
@@ -689,6 +741,72 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
 
   schemas:
+    ViewerModel:
+      type: object
+      description: |
+        The fitted model for client-side evaluation (schema `brdfmap.viewer-model/1`).
+        Directions are in the local frame (normal +z, tangent +x), angles radians.
+      required: [schema, rho_d, fresnel_r0, fresnel_rise, lobes]
+      properties:
+        schema: {type: string, enum: [brdfmap.viewer-model/1]}
+        rho_d: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        fresnel_r0: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        fresnel_rise: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        lobes:
+          type: array
+          description: One lobe shared by the channels, or three (one per channel).
+          minItems: 1
+          maxItems: 3
+          items:
+            type: object
+            required: [form, rho_s, phi0, alpha_x, alpha_y, mean_cosine, min_half_vector_z, density, shadowing]
+            properties:
+              form: {type: string, enum: [elliptical, disk, separable, slope]}
+              rho_s: {type: number}
+              phi0: {type: number, description: Rotation of the lobe's axes (radians).}
+              alpha_x: {type: number}
+              alpha_y: {type: number}
+              mean_cosine: {type: number, description: '<h.n> (eq. 2).'}
+              min_half_vector_z: {type: number, description: p is 0 where h.z is below this.}
+              density:
+                type: object
+                description: |
+                  `profile` (elliptical form): u at zeta_j = j / (samples - 1), linear between;
+                  p = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h) with
+                  s = (x/a_x)^2 + (y/a_y)^2 over the slopes x, y = tan theta_h (cos, sin)(phi_h - phi0)
+                  and zeta = sqrt(1 - (1 + s)^(-1/2)).
+                  `product` (other forms): p = rho_s u(a) v(b) (slope: / cos^3 theta_h) over
+                  `coordinates` angles (theta_h, phi_h), disk (sin theta_h (cos, sin)(phi_h - phi0))
+                  or slope (tan theta_h (cos, sin)(phi_h - phi0)); each factor at
+                  lo + (hi - lo) j / (samples - 1), 0 outside [lo, hi] unless period > 0 (wrapped).
+                required: [kind, samples]
+                properties:
+                  kind: {type: string, enum: [profile, product]}
+                  samples: {type: integer, minimum: 2}
+                  values: {type: array, items: {type: number}}
+                  coordinates: {type: string, enum: [angles, disk, slope]}
+                  u: {$ref: '#/components/schemas/ViewerFactor'}
+                  v: {$ref: '#/components/schemas/ViewerFactor'}
+              shadowing:
+                type: object
+                description: |
+                  g(k) (eq. 4) at theta_i = pi/2 (1 - (1 - i / (theta_nodes - 1))^2) and
+                  phi_j = 2 pi j / phi_nodes, row-major in theta; bilinear (periodic in phi),
+                  never below `floor`.
+                required: [theta_nodes, phi_nodes, floor, values]
+                properties:
+                  theta_nodes: {type: integer}
+                  phi_nodes: {type: integer}
+                  floor: {type: number}
+                  values: {type: array, items: {type: number}}
+    ViewerFactor:
+      type: object
+      required: [lo, hi, period, values]
+      properties:
+        lo: {type: number}
+        hi: {type: number}
+        period: {type: number}
+        values: {type: array, items: {type: number}}
     Problem:
       type: object
       description: RFC 9457 problem details.

@@ -20,8 +20,23 @@ json rgb_json(const Rgb& value) { return json::array({value[0], value[1], value[
 /// but JSON has no NaN: 0 is what FittedBrdf's guards make of them).
 double finite(double value) { return std::isfinite(value) ? value : 0.0; }
 
+/// One factor of a product density sampled on [lo, hi]: the mixture's support (means +- 9
+/// standard deviations) or, when wrapped, one period [0, period].
+json factor_json(const ConstrainedGmm& mixture) {
+  const bool periodic = mixture.period > 0.0;
+  const int count = static_cast<int>(mixture.weights.size());
+  const double lo = periodic ? 0.0 : mixture.offset + mixture.spacing * (1 - 9);
+  const double hi = periodic ? mixture.period : mixture.offset + mixture.spacing * (count + 9);
+  json values = json::array();
+  for (int j = 0; j < kViewerFactorSamples; ++j) {
+    values.push_back(finite(mixture.density(lo + (hi - lo) * j / (kViewerFactorSamples - 1))));
+  }
+  return {{"lo", lo}, {"hi", hi}, {"period", mixture.period}, {"values", values}};
+}
+
 json density_json(const MicrofacetDensity& density) {
-  if (density.parameters().form == DensityForm::elliptical) {
+  const DensityForm form = density.parameters().form;
+  if (form == DensityForm::elliptical) {
     json values = json::array();
     for (int j = 0; j < kViewerProfileSamples; ++j) {
       const double zeta = static_cast<double>(j) / (kViewerProfileSamples - 1);
@@ -29,19 +44,14 @@ json density_json(const MicrofacetDensity& density) {
     }
     return {{"kind", "profile"}, {"samples", kViewerProfileSamples}, {"values", values}};
   }
-  json values = json::array();
-  for (int i = 0; i < kViewerGridTheta; ++i) {
-    const double t = static_cast<double>(i) / (kViewerGridTheta - 1);
-    const double theta = kHalfPi * t * t;
-    for (int j = 0; j < kViewerGridPhi; ++j) {
-      const double phi = kTwoPi * j / kViewerGridPhi;
-      values.push_back(finite(density.evaluate(direction_from_spherical(theta, phi))));
-    }
-  }
-  return {{"kind", "grid"},
-          {"theta_nodes", kViewerGridTheta},
-          {"phi_nodes", kViewerGridPhi},
-          {"values", values}};
+  const char* coordinates = form == DensityForm::separable        ? "angles"
+                            : form == DensityForm::projected_disk ? "disk"
+                                                                  : "slope";
+  return {{"kind", "product"},
+          {"coordinates", coordinates},
+          {"samples", kViewerFactorSamples},
+          {"u", factor_json(density.u())},
+          {"v", factor_json(density.v())}};
 }
 
 json shadowing_json(const ShadowingTable& table) {

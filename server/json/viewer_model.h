@@ -11,9 +11,8 @@ class FittedBrdf;
 
 /// Number of profile samples of an elliptical lobe (zeta_j = j / (n - 1), j = 0 .. n - 1).
 inline constexpr int kViewerProfileSamples = 1024;
-/// theta_h and phi_h nodes of the density grid of the other forms.
-inline constexpr int kViewerGridTheta = 128;
-inline constexpr int kViewerGridPhi = 128;
+/// Samples of each factor u, v of the other (product) forms.
+inline constexpr int kViewerFactorSamples = 2048;
 
 /// The document of GET /v1/fits/{id}/model (schema "brdfmap.viewer-model/1"):
 ///
@@ -21,15 +20,18 @@ inline constexpr int kViewerGridPhi = 128;
 ///     "lobes": [ { "form", "rho_s", "phi0", "alpha_x", "alpha_y", "mean_cosine",
 ///                  "min_half_vector_z",
 ///                  "density": { "kind": "profile", "samples": n, "values": [u(zeta_j)] }
-///                          |  { "kind": "grid", "theta_nodes": nt, "phi_nodes": np,
-///                               "values": [p(theta_i, phi_j)], row-major in theta },
+///                          |  { "kind": "product", "coordinates": "angles|disk|slope",
+///                               "samples": n, "u": FACTOR, "v": FACTOR },
 ///                  "shadowing": { "theta_nodes": 46, "phi_nodes": 48, "floor": f,
 ///                                 "values": [g(theta_i, phi_j)], row-major in theta } } ] }
 ///
 /// Elliptical lobes: p(h) = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h) with u
-/// linear between the samples (the closed-form profile is sampled the same way). Other forms:
-/// p at theta_i = pi/2 (i / (nt - 1))^2 (dense at the normal), phi_j = 2 pi j / np, bilinear
-/// and periodic in phi. g: theta_i = pi/2 (1 - (1 - i / (n - 1))^2), phi_j = 2 pi j / np,
+/// linear between the samples (the closed-form profile is sampled the same way). The other
+/// forms are p = rho_s u(a) v(b) (slope: divided by cos^3 theta_h) over their coordinates
+/// (a, b): angles (theta_h, phi_h), disk (sin theta_h (cos, sin)(phi_h - phi0)) or slope
+/// (tan theta_h (cos, sin)(phi_h - phi0)); FACTOR = { "lo", "hi", "period", "values" } holds
+/// the factor at lo + (hi - lo) j / (n - 1), linear between, 0 outside [lo, hi] unless period
+/// > 0 (then [lo, hi] = [0, period] and the argument is wrapped into it). g: theta_i = pi/2 (1 - (1 - i / (n - 1))^2), phi_j = 2 pi j / np,
 /// bilinear, never below `floor`. p is 0 where h.z < min_half_vector_z.
 nlohmann::json viewer_model_json(const FittedBrdf& brdf);
 

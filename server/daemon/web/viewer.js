@@ -119,7 +119,8 @@
       await refreshList();
       select(job.id);
     } catch (e) {
-      error.textContent = file.name + ': ' + e.message;
+      // The problem document's detail names the upload (?name=) where the error is in it.
+      error.textContent = e.message;
       error.hidden = false;
     }
   }
@@ -356,12 +357,15 @@ const float PI = 3.14159265358979;
 const float HALF_PI = 1.57079632679490;
 const float TWO_PI = 6.28318530717959;
 uniform highp sampler2D gTable;    // g(k): width phi nodes, height theta nodes x lobes
-uniform highp sampler2D density;   // profile: width samples, height lobes; grid: phi x theta*lobes
+uniform highp sampler2D density;   // samples x rows: profile one row per lobe, product u, v per lobe
 uniform int lobeCount;
-uniform int densityKind;           // 0 elliptical profile, 1 (theta_h, phi_h) grid
+uniform int densityKind;           // 0 elliptical profile, 1 product u(a) v(b)
+uniform int coordKind;             // product: 0 angles (theta_h, phi_h), 1 disk, 2 slope
 uniform int gTheta, gPhi;
-uniform int dA, dB;                // profile samples | grid theta nodes, grid phi nodes
+uniform int dA;                    // samples per row of the density texture
 uniform vec4 axes[3];              // phi0, alpha_x, alpha_y, rho_s
+uniform vec4 ranges[3];            // product: u lo, u hi, v lo, v hi
+uniform vec2 periods[3];           // product: u period, v period (0: not wrapped)
 uniform vec2 norms[3];             // <h.n>, floor of g
 uniform float minHz;
 uniform vec3 rhoD, r0, rise;
@@ -397,6 +401,16 @@ float gAt(int lobe, vec3 k) {
   return max(mix(a, b, wt), norms[lobe].y);
 }
 
+// One factor of a product density: this row of the density texture samples [lo, hi].
+float factor(int row, float x, vec2 lohi, float period) {
+  if (period > 0.0) x = x - period * floor(x / period);
+  float f = (x - lohi.x) / (lohi.y - lohi.x) * float(dA - 1);
+  if (f < 0.0 || f > float(dA - 1)) return 0.0;
+  int j0 = min(int(f), dA - 2);
+  return mix(texelFetch(density, ivec2(j0, row), 0).r, texelFetch(density, ivec2(j0 + 1, row), 0).r,
+             f - float(j0));
+}
+
 float densityAt(int lobe, vec3 h) {
   if (h.z < minHz) return 0.0;
   vec4 ax = axes[lobe];
@@ -413,20 +427,21 @@ float densityAt(int lobe, vec3 h) {
     float z2 = h.z * h.z;
     return ax.w * u / (PI * ax.y * ax.z * root * root * root * z2 * z2);
   }
-  float theta = acos(clamp(h.z, -1.0, 1.0));
-  float ti = sqrt(clamp(theta / HALF_PI, 0.0, 1.0)) * float(dA - 1);
-  int i0 = min(int(ti), dA - 2);
-  float t0 = float(i0) / float(dA - 1), t1 = float(i0 + 1) / float(dA - 1);
-  float wt = clamp((theta - HALF_PI * t0 * t0) / (HALF_PI * (t1 * t1 - t0 * t0)), 0.0, 1.0);
-  float pj = azimuth(h) / (TWO_PI / float(dB));
-  int whole = int(pj);
-  float wp = pj - float(whole);
-  int j0 = whole % dB;
-  int j1 = (j0 + 1) % dB;
-  int row = lobe * dA + i0;
-  float a = mix(texelFetch(density, ivec2(j0, row), 0).r, texelFetch(density, ivec2(j1, row), 0).r, wp);
-  float b = mix(texelFetch(density, ivec2(j0, row + 1), 0).r, texelFetch(density, ivec2(j1, row + 1), 0).r, wp);
-  return mix(a, b, wt);
+  // A product u(a) v(b) over the form's coordinates (json/viewer_model.h).
+  float a, b;
+  if (coordKind == 0) {
+    a = acos(clamp(h.z, -1.0, 1.0));
+    b = azimuth(h);
+  } else {
+    float c = cos(ax.x), s = sin(ax.x);
+    a = h.x * c + h.y * s;
+    b = h.y * c - h.x * s;
+    if (coordKind == 2) { a /= h.z; b /= h.z; }
+  }
+  vec4 range = ranges[lobe];
+  vec2 period = periods[lobe];
+  float p = ax.w * factor(2 * lobe, a, range.xy, period.x) * factor(2 * lobe + 1, b, range.zw, period.y);
+  return coordKind == 2 ? p / (h.z * h.z * h.z) : p;
 }
 
 float lobeFactor(int lobe, vec3 k1, vec3 k2, vec3 h) {
@@ -530,26 +545,40 @@ void main() {
       const d = lobes[0].density;
       const gValues = new Float32Array(g.theta_nodes * g.phi_nodes * lobes.length);
       lobes.forEach((lobe, i) => gValues.set(lobe.shadowing.values, i * g.theta_nodes * g.phi_nodes));
-      const grid = d.kind === 'grid';
-      const dWidth = grid ? d.phi_nodes : d.samples;
-      const dRows = grid ? d.theta_nodes : 1;
-      const dValues = new Float32Array(dWidth * dRows * lobes.length);
-      lobes.forEach((lobe, i) => dValues.set(lobe.density.values, i * dWidth * dRows));
+      const product = d.kind === 'product';
+      const rows = product ? 2 : 1;
+      const dValues = new Float32Array(d.samples * rows * lobes.length);
+      lobes.forEach((lobe, i) => {
+        if (product) {
+          dValues.set(lobe.density.u.values, (2 * i) * d.samples);
+          dValues.set(lobe.density.v.values, (2 * i + 1) * d.samples);
+        } else {
+          dValues.set(lobe.density.values, i * d.samples);
+        }
+      });
       textures = [texture(0, g.phi_nodes, g.theta_nodes * lobes.length, gValues),
-                  texture(1, dWidth, dRows * lobes.length, dValues)];
+                  texture(1, d.samples, rows * lobes.length, dValues)];
       gl.uniform1i(loc('gTable'), 0);
       gl.uniform1i(loc('density'), 1);
       gl.uniform1i(loc('lobeCount'), lobes.length);
-      gl.uniform1i(loc('densityKind'), grid ? 1 : 0);
+      gl.uniform1i(loc('densityKind'), product ? 1 : 0);
+      gl.uniform1i(loc('coordKind'), product ? ['angles', 'disk', 'slope'].indexOf(d.coordinates) : 0);
       gl.uniform1i(loc('gTheta'), g.theta_nodes);
       gl.uniform1i(loc('gPhi'), g.phi_nodes);
-      gl.uniform1i(loc('dA'), grid ? d.theta_nodes : d.samples);
-      gl.uniform1i(loc('dB'), grid ? d.phi_nodes : 1);
+      gl.uniform1i(loc('dA'), d.samples);
       const axes = new Float32Array(12), norms = new Float32Array(6);
+      const ranges = new Float32Array(12), periods = new Float32Array(6);
       lobes.forEach((lobe, i) => {
         axes.set([lobe.phi0, lobe.alpha_x, lobe.alpha_y, lobe.rho_s], 4 * i);
         norms.set([lobe.mean_cosine, lobe.shadowing.floor], 2 * i);
+        if (product) {
+          const { u, v } = lobe.density;
+          ranges.set([u.lo, u.hi, v.lo, v.hi], 4 * i);
+          periods.set([u.period, v.period], 2 * i);
+        }
       });
+      gl.uniform4fv(loc('ranges'), ranges);
+      gl.uniform2fv(loc('periods'), periods);
       gl.uniform4fv(loc('axes'), axes);
       gl.uniform2fv(loc('norms'), norms);
       gl.uniform1f(loc('minHz'), lobes[0].min_half_vector_z);

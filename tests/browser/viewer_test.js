@@ -1,0 +1,432 @@
+'use strict';
+// The web viewer of brdfmapd in a real browser: a brdfmapd with a bearer token on a free
+// loopback port and a temporary data directory, headless Chromium driven by puppeteer-core.
+// It enters the token, uploads a synthetic table, watches the progress bar reach done, checks
+// from screenshots that the spheres are drawn, compares the WebGL frame with the server's PNG
+// for the same light, uploads a bad file and sees its error, downloads fit.json, and fails on
+// any console error.
+//
+// node viewer_test.js --daemon PATH/brdfmapd --cli PATH/brdfmap --out DIR [--chromium PATH]
+const assert = require('assert');
+const crypto = require('crypto');
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+const { spawn, execFileSync } = require('child_process');
+
+let puppeteer;
+try {
+  puppeteer = require('puppeteer-core');
+} catch (e) {
+  console.error('puppeteer-core is not installed: run `npm ci` in tests/browser');
+  process.exit(1);
+}
+
+// The WebGL frame against the server's PNG on the sphere (pixels inside 0.95 of the radius):
+// mean absolute difference over R, G, B in 8-bit levels (1 level = 1/255). The shader reads
+// the same g tables and evaluates the density from 1024 profile samples (elliptical form) or
+// 2048 samples of each factor (product forms) in single precision; measured in SwiftShader:
+// 0 levels for the elliptical fit, 0.0001 (max 1) for a per-channel disk fit. The bound
+// leaves room for GPUs that round otherwise, while a wrong frame, tangent, light or exposure
+// is tens of levels off over large areas (checked below with a frame at another light).
+const MAX_MEAN_DIFFERENCE = 0.5;
+const MAX_PIXEL_DIFFERENCE = 8;
+
+function parseArgs(argv) {
+  const args = { chromium: '/usr/bin/chromium' };
+  for (let i = 2; i < argv.length; i += 2) {
+    const key = argv[i].replace(/^--/, '');
+    if (!['daemon', 'cli', 'out', 'chromium'].includes(key) || argv[i + 1] === undefined) {
+      console.error('usage: node viewer_test.js --daemon BRDFMAPD --cli BRDFMAP --out DIR [--chromium PATH]');
+      process.exit(2);
+    }
+    args[key] = argv[i + 1];
+  }
+  if (!args.daemon || !args.cli || !args.out) {
+    console.error('usage: node viewer_test.js --daemon BRDFMAPD --cli BRDFMAP --out DIR [--chromium PATH]');
+    process.exit(2);
+  }
+  return args;
+}
+
+function startDaemon(daemonPath, dataDir, tokenFile) {
+  const child = spawn(daemonPath, ['--host', '127.0.0.1', '--port', '0', '--data-dir', dataDir,
+                                   '--token-file', tokenFile],
+                      { stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  child.stderr.on('data', (chunk) => { log += chunk; });
+  return new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error('brdfmapd did not start:\n' + log)), 20000);
+    child.stdout.on('data', (chunk) => {
+      out += chunk;
+      const match = /listening on (http:\/\/127\.0\.0\.1:\d+)/.exec(out);
+      if (match) {
+        clearTimeout(timer);
+        resolve({ child, url: match[1], log: () => log });
+      }
+    });
+    child.on('exit', (code) => reject(new Error('brdfmapd exited with ' + code + ':\n' + log)));
+  });
+}
+
+// Statistics of PNG screenshots, decoded by the browser: per image the mean and standard
+// deviation of the luminance on the sphere (inside 0.95 of the radius) and of the background
+// (outside 1.05), the largest channel value on the sphere; for two images the mean and largest
+// absolute difference on the sphere.
+async function pixelStats(page, pngs) {
+  const encoded = pngs.map((png) => Buffer.from(png).toString('base64'));
+  return page.evaluate(async (list) => {
+    const images = [];
+    for (const b64 of list) {
+      const img = new Image();
+      img.src = 'data:image/png;base64,' + b64;
+      await img.decode();
+      const c = document.createElement('canvas');
+      c.width = img.naturalWidth;
+      c.height = img.naturalHeight;
+      const ctx = c.getContext('2d');
+      ctx.drawImage(img, 0, 0);
+      images.push({ w: c.width, h: c.height, data: ctx.getImageData(0, 0, c.width, c.height).data });
+    }
+    const region = (w, h, col, row) => {
+      const x = (2 * col + 1) / w - 1, y = 1 - (2 * row + 1) / h;
+      const r2 = x * x + y * y;
+      return r2 <= 0.95 * 0.95 ? 'sphere' : r2 > 1.05 * 1.05 ? 'background' : 'edge';
+    };
+    const out = images.map(({ w, h, data }) => {
+      const acc = { sphere: [0, 0, 0], background: [0, 0, 0] };
+      let max = 0;
+      for (let row = 0; row < h; ++row) {
+        for (let col = 0; col < w; ++col) {
+          const where = region(w, h, col, row);
+          if (where === 'edge') continue;
+          const i = 4 * (row * w + col);
+          const lum = 0.2126 * data[i] + 0.7152 * data[i + 1] + 0.0722 * data[i + 2];
+          acc[where][0] += 1; acc[where][1] += lum; acc[where][2] += lum * lum;
+          if (where === 'sphere') max = Math.max(max, data[i], data[i + 1], data[i + 2]);
+        }
+      }
+      const summary = (a) => {
+        const mean = a[1] / Math.max(1, a[0]);
+        return { pixels: a[0], mean, sd: Math.sqrt(Math.max(0, a[2] / Math.max(1, a[0]) - mean * mean)) };
+      };
+      return { width: w, height: h, sphere: summary(acc.sphere), background: summary(acc.background), max };
+    });
+    let difference = null;
+    if (images.length === 2) {
+      const [a, b] = images;
+      if (a.w === b.w && a.h === b.h) {
+        let sum = 0, count = 0, largest = 0;
+        for (let row = 0; row < a.h; ++row) {
+          for (let col = 0; col < a.w; ++col) {
+            if (region(a.w, a.h, col, row) !== 'sphere') continue;
+            const i = 4 * (row * a.w + col);
+            for (let c = 0; c < 3; ++c) {
+              const d = Math.abs(a.data[i + c] - b.data[i + c]);
+              sum += d; count += 1; largest = Math.max(largest, d);
+            }
+          }
+        }
+        difference = { mean: sum / count, max: largest };
+      }
+    }
+    return { images: out, difference };
+  }, encoded);
+}
+
+async function waitFor(page, description, predicate, arg, timeoutMs = 60000) {
+  try {
+    await page.waitForFunction(predicate, { timeout: timeoutMs, polling: 50 }, arg);
+  } catch (e) {
+    throw new Error('timed out waiting for ' + description);
+  }
+}
+
+async function setSlider(page, id, value) {
+  await page.$eval('#' + id, (el, v) => {
+    el.value = String(v);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, value);
+}
+
+// Waits until the live frame and both server previews show `tag` ("THETA,PHI|EV").
+async function waitForLight(page, tag) {
+  await waitFor(page, 'the spheres at ' + tag, (t) =>
+    ['live', 'fitted-preview', 'measured-preview'].every((id) => document.getElementById(id).dataset.light === t), tag);
+}
+
+// The live canvas (a screenshot of it) against the server's PNG for the same light, fetched
+// here directly from the API (not the page's copy of it).
+async function compareLiveWithServer(page, out, name, server) {
+  const tag = await page.$eval('#live', (c) => c.dataset.light);
+  const [lightText, exposure] = tag.split('|');
+  const res = await fetch(server.url + '/v1/fits/' + server.id + '/preview.png?light=' + lightText +
+                          '&exposure=' + exposure + '&size=256',
+                          { headers: { Authorization: 'Bearer ' + server.token } });
+  assert.strictEqual(res.status, 200, 'server preview for ' + tag);
+  const png = Buffer.from(await res.arrayBuffer());
+  const live = await (await page.$('#live')).screenshot({ type: 'png' });
+  fs.writeFileSync(path.join(out, name + '-webgl.png'), live);
+  fs.writeFileSync(path.join(out, name + '-server.png'), png);
+  const stats = await pixelStats(page, [live, png]);
+  assert.ok(stats.difference, name + ': the images differ in size: ' + JSON.stringify(stats.images));
+  return stats;
+}
+
+function checkSphere(label, s) {
+  // Drawn: the sphere is well above the background (the page shows level 40 there) and not
+  // one flat colour.
+  assert.ok(s.sphere.pixels > 40000, label + ': sphere region too small: ' + JSON.stringify(s));
+  assert.ok(s.sphere.mean > s.background.mean + 20,
+            label + ': the sphere is not brighter than the background: ' + JSON.stringify(s));
+  assert.ok(s.sphere.sd > 3, label + ': the sphere is flat (blank?): ' + JSON.stringify(s));
+  assert.ok(s.max > 150, label + ': no highlight on the sphere: ' + JSON.stringify(s));
+}
+
+async function main() {
+  const args = parseArgs(process.argv);
+  const out = path.resolve(args.out);
+  fs.mkdirSync(out, { recursive: true });
+  const work = fs.mkdtempSync(path.join(os.tmpdir(), 'brdfmap-browser-'));
+  const token = crypto.randomBytes(18).toString('hex');
+  const tokenFile = path.join(work, 'token');
+  fs.writeFileSync(tokenFile, token + '\n', { mode: 0o600 });
+  const table = path.join(work, 'demo.csv');
+  execFileSync(args.cli, ['synth', '--grid', '15,75,30', '--out', table], { stdio: 'ignore' });
+  const bad = path.join(work, 'bad.csv');
+  fs.writeFileSync(bad, 'theta_i,phi_i,theta_o,phi_o,r,g,b\n0,0,95,0,1,1,1\n');
+
+  const daemon = await startDaemon(args.daemon, path.join(work, 'var'), tokenFile);
+  let browser;
+  const problems = [];
+  const requestUrls = [];
+  const results = {};
+  try {
+    // Plain HTTP: the page needs no token, the API does.
+    const pageRes = await fetch(daemon.url + '/');
+    assert.strictEqual(pageRes.status, 200, 'GET / without a token');
+    assert.match(pageRes.headers.get('content-type'), /^text\/html/);
+    assert.match(pageRes.headers.get('content-security-policy'), /default-src 'none'/);
+    const html = await pageRes.text();
+    assert.ok(!/(src|href)="(https?:)?\/\//.test(html), 'the page refers to another site');
+    results.page_bytes = Buffer.byteLength(html);
+    const listRes = await fetch(daemon.url + '/v1/fits');
+    assert.strictEqual(listRes.status, 401, 'GET /v1/fits without a token');
+
+    browser = await puppeteer.launch({
+      executablePath: args.chromium,
+      headless: true,
+      args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+             '--ignore-gpu-blocklist', '--disable-dev-shm-usage'],
+      defaultViewport: { width: 1280, height: 1180, deviceScaleFactor: 1 },
+    });
+    const page = await browser.newPage();
+    // Chromium logs every 4xx answer as a console error. Two are expected, once each: the
+    // first list request before the token is entered (401) and the bad upload (400).
+    const expectedFailures = [{ status: 401, url: /\/v1\/fits\?limit=/ },
+                              { status: 400, url: /\/v1\/fits\?name=bad\.csv&/ }];
+    page.on('console', (message) => {
+      if (message.type() !== 'error' && message.type() !== 'assert') return;
+      const failed = /^Failed to load resource: the server responded with a status of (\d+)/.exec(message.text());
+      const url = (message.location() || {}).url || '';
+      if (failed) {
+        const i = expectedFailures.findIndex((f) => f.status === +failed[1] && f.url.test(url));
+        if (i >= 0) { expectedFailures.splice(i, 1); return; }
+      }
+      problems.push('console: ' + message.text() + (url ? ' (' + url + ')' : ''));
+    });
+    page.on('pageerror', (error) => problems.push('page error: ' + error.message));
+    page.on('request', (request) => requestUrls.push(request.url()));
+    const downloads = path.join(out, 'downloads');
+    fs.rmSync(downloads, { recursive: true, force: true });
+    fs.mkdirSync(downloads, { recursive: true });
+    const cdp = await page.createCDPSession();
+    await cdp.send('Browser.setDownloadBehavior', { behavior: 'allow', downloadPath: downloads });
+
+    await page.goto(daemon.url + '/', { waitUntil: 'load' });
+    assert.ok(await page.evaluate(() => !!document.createElement('canvas').getContext('webgl2')),
+              'this Chromium has no WebGL 2');
+    // The token: asked for, entered once, kept in sessionStorage.
+    await waitFor(page, 'the token form', () => !document.getElementById('token-form').hidden);
+    await page.type('#token-input', token);
+    await page.click('#token-form button[type=submit]');
+    await waitFor(page, 'the token to be accepted', () => !document.getElementById('token-state').hidden);
+    assert.strictEqual(await page.evaluate(() => sessionStorage.getItem('brdfmap.token')), token);
+
+    // Upload by the file picker and watch the progress bar.
+    await page.select('#quality', 'draft');
+    await (await page.$('#file-input')).uploadFile(table);
+    const seen = [];
+    const started = Date.now();
+    for (;;) {
+      const snapshot = await page.evaluate(() => ({
+        state: document.getElementById('progress-box').dataset.state,
+        value: document.getElementById('progress').position >= 0 ? document.getElementById('progress').value : -1,
+        text: document.getElementById('progress-text').textContent,
+      }));
+      const last = seen[seen.length - 1];
+      if (!last || last.state !== snapshot.state || last.text !== snapshot.text) seen.push(snapshot);
+      if (['succeeded', 'failed', 'cancelled'].includes(snapshot.state)) break;
+      assert.ok(Date.now() - started < 180000, 'the fit did not finish: ' + JSON.stringify(seen));
+      await new Promise((r) => setTimeout(r, 40));
+    }
+    const done = seen[seen.length - 1];
+    results.progress_states = seen.map((s) => s.state + ' ' + s.text);
+    assert.strictEqual(done.state, 'succeeded', 'fit: ' + JSON.stringify(seen));
+    assert.strictEqual(done.value, 1, 'the bar is not full when done');
+    assert.match(done.text, /^succeeded in \d/);
+    for (const s of seen.filter((x) => x.state === 'running')) {
+      assert.match(s.text, /^\w[\w ]* · outer \d+ · iteration \d+ · \d+%$/, 'running text');
+    }
+    await waitFor(page, 'the fit in the list', () =>
+      [...document.querySelectorAll('#fit-list tbody tr')].some((tr) => /demo\.csv/.test(tr.textContent) && /succeeded/.test(tr.textContent)));
+
+    // Both spheres and the live view at the default light, and the plots.
+    await waitForLight(page, '30,0|0');
+    await waitFor(page, 'the plots', () => ['distribution-plot', 'slices-plot'].every((id) => {
+      const img = document.getElementById(id);
+      return img.complete && img.naturalWidth > 0;
+    }));
+    await page.screenshot({ path: path.join(out, 'viewer.png'), fullPage: true });
+    const shots = {};
+    for (const id of ['measured-preview', 'fitted-preview', 'live']) {
+      shots[id] = await (await page.$('#' + id)).screenshot({ type: 'png' });
+      fs.writeFileSync(path.join(out, id + '.png'), shots[id]);
+    }
+    const sphereStats = await pixelStats(page, Object.values(shots));
+    Object.keys(shots).forEach((id, i) => {
+      results[id] = sphereStats.images[i];
+      checkSphere(id, sphereStats.images[i]);
+    });
+    for (const id of ['distribution-plot', 'slices-plot']) {
+      const plot = await (await page.$('#' + id)).screenshot({ type: 'png' });
+      const s = (await pixelStats(page, [plot])).images[0];
+      assert.ok(s.width >= 300 && s.sphere.sd > 5, id + ' looks empty: ' + JSON.stringify(s));
+    }
+
+    // The WebGL frame against the server's PNG for the same light and exposure.
+    const fitId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
+    const server = { url: daemon.url, id: fitId, token };
+    const head = await compareLiveWithServer(page, out, 'light-30-0', server);
+    results.difference_30_0 = head.difference;
+    await setSlider(page, 'light-theta', 55);
+    await setSlider(page, 'light-phi', 120);
+    await setSlider(page, 'exposure', 1);
+    await waitForLight(page, '55,120|1');
+    const oblique = await compareLiveWithServer(page, out, 'light-55-120-ev1', server);
+    results.difference_55_120_ev1 = oblique.difference;
+    for (const [name, s] of [['30,0', head], ['55,120 +1 EV', oblique]]) {
+      checkSphere('live ' + name, s.images[0]);
+      assert.ok(s.difference.mean < MAX_MEAN_DIFFERENCE,
+                `light ${name}: WebGL vs server mean |difference| ${s.difference.mean.toFixed(3)} levels >= ${MAX_MEAN_DIFFERENCE}`);
+      assert.ok(s.difference.max <= MAX_PIXEL_DIFFERENCE,
+                `light ${name}: WebGL vs server largest |difference| ${s.difference.max} levels > ${MAX_PIXEL_DIFFERENCE}`);
+    }
+    // A frame that is wrong must fail the comparison: the live view at another light.
+    await setSlider(page, 'light-phi', 300);
+    await waitFor(page, 'the live view at phi 300', () => document.getElementById('live').dataset.light === '55,300|1');
+    const wrong = await pixelStats(page, [await (await page.$('#live')).screenshot({ type: 'png' }),
+                                          fs.readFileSync(path.join(out, 'light-55-120-ev1-server.png'))]);
+    results.difference_wrong_light = wrong.difference;
+    assert.ok(wrong.difference.mean > 4 * MAX_MEAN_DIFFERENCE,
+              'the comparison cannot tell lights apart: ' + JSON.stringify(wrong.difference));
+
+    // Dragging on the live sphere moves the light (the sliders follow) and redraws.
+    const box = await (await page.$('#live')).boundingBox();
+    await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
+    await page.mouse.down();
+    const frames = [];
+    for (let i = 1; i <= 10; ++i) {
+      await page.mouse.move(box.x + box.width * (0.5 + 0.03 * i), box.y + box.height * (0.5 - 0.02 * i));
+      frames.push(await page.$eval('#live', (c) => c.dataset.light));
+    }
+    await page.mouse.up();
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    const dragged = await page.evaluate(() => ({
+      theta: +document.getElementById('light-theta').value,
+      phi: +document.getElementById('light-phi').value,
+      live: document.getElementById('live').dataset.light,
+    }));
+    results.drag = dragged;
+    assert.ok(dragged.theta > 20 && dragged.theta < 50 && dragged.phi > 20 && dragged.phi < 50,
+              'drag did not move the light: ' + JSON.stringify(dragged));
+    // The live frame shows the dragged light (the sliders hold it to their 0.5 degree step).
+    const [liveTheta, livePhi] = dragged.live.split('|')[0].split(',').map(Number);
+    assert.ok(Math.abs(liveTheta - dragged.theta) <= 0.5 && Math.abs(livePhi - dragged.phi) <= 0.5,
+              'the live view did not follow the drag: ' + JSON.stringify(dragged));
+    assert.ok(new Set(frames).size >= 5, 'the live view did not redraw while dragging: ' + JSON.stringify(frames));
+    results.redraw_ms = await page.evaluate(() => window.brdfmapViewer.timeRedraws(40));
+
+    // Downloads through the page (the token goes in the header, not the URL).
+    await page.click('#downloads a[data-path="fit.json"]');
+    await page.click('#downloads a[data-path="table?format=csv"]');
+    const deadline = Date.now() + 20000;
+    let files = [];
+    while (Date.now() < deadline) {
+      files = fs.readdirSync(downloads).filter((f) => !f.endsWith('.crdownload'));
+      if (files.length >= 2) break;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    const fitJson = files.find((f) => f.endsWith('-fit.json'));
+    const tableCsv = files.find((f) => f.endsWith('-table.csv'));
+    assert.ok(fitJson && tableCsv, 'downloads: ' + JSON.stringify(files));
+    assert.strictEqual(JSON.parse(fs.readFileSync(path.join(downloads, fitJson), 'utf8')).schema, 'brdfmap.fit/1');
+    const csvHead = fs.readFileSync(path.join(downloads, tableCsv), 'utf8').slice(0, 400);
+    assert.ok(/^theta_i,phi_i,theta_o,phi_o,r,g,b$/m.test(csvHead), 'table.csv: ' + csvHead);
+
+    // Another density form with one lobe per channel, uploaded through the API: the shader's
+    // grid path and three lobes. Selected in the list, it is drawn and compared the same way.
+    const second = await fetch(daemon.url + '/v1/fits?quality=draft&density=disk&per_channel=true&name=disk.csv',
+                               { method: 'POST', body: fs.readFileSync(table),
+                                 headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'text/csv' } });
+    assert.strictEqual(second.status, 202, 'second upload');
+    const secondId = (await second.json()).id;
+    await waitFor(page, 'the second fit in the list', (id) =>
+      !!document.querySelector('#fit-list tr[data-id="' + id + '"]'), secondId);
+    await page.click('#fit-list tr[data-id="' + secondId + '"]');
+    await waitFor(page, 'the second fit to succeed', () =>
+      document.getElementById('progress-box').dataset.state === 'succeeded', undefined, 120000);
+    await setSlider(page, 'light-theta', 40);
+    await setSlider(page, 'light-phi', 200);
+    await waitForLight(page, '40,200|1');
+    const disk = await compareLiveWithServer(page, out, 'disk-light-40-200-ev1', { url: daemon.url, id: secondId, token });
+    results.difference_disk_per_channel_40_200_ev1 = disk.difference;
+    checkSphere('live disk', disk.images[0]);
+    assert.ok(disk.difference.mean < MAX_MEAN_DIFFERENCE,
+              `disk form: WebGL vs server mean |difference| ${disk.difference.mean.toFixed(3)} levels >= ${MAX_MEAN_DIFFERENCE}`);
+    assert.ok(disk.difference.max <= MAX_PIXEL_DIFFERENCE,
+              `disk form: WebGL vs server largest |difference| ${disk.difference.max} levels > ${MAX_PIXEL_DIFFERENCE}`);
+
+    // A bad file: the problem document's detail appears under the drop zone.
+    await (await page.$('#file-input')).uploadFile(bad);
+    await waitFor(page, 'the upload error', () => !document.getElementById('upload-error').hidden);
+    const errorText = await page.$eval('#upload-error', (el) => el.textContent);
+    results.bad_upload_error = errorText;
+    assert.match(errorText, /^bad\.csv: line 2, field theta_o: 95 is outside \[0, 90\] degrees$/);
+    await page.screenshot({ path: path.join(out, 'viewer-bad-upload.png'), fullPage: true });
+
+    // The token never travels in a URL and never reaches the log.
+    assert.ok(requestUrls.length > 10, 'too few requests recorded');
+    for (const url of requestUrls) assert.ok(!url.includes(token), 'the token is in a URL: ' + url);
+    assert.ok(!daemon.log().includes(token), 'the token is in the daemon log');
+    assert.ok(/GET \/v1\/fits\/[0-9a-f]+\/model" 200/.test(daemon.log()), 'the model was not fetched');
+    assert.deepStrictEqual(problems, [], 'console errors');
+    results.screenshots = out;
+    console.log(JSON.stringify(results, null, 1));
+    console.log('browser test OK');
+  } catch (error) {
+    if (problems.length) console.error('console errors so far:\n  ' + problems.join('\n  '));
+    throw error;
+  } finally {
+    if (browser) await browser.close();
+    daemon.child.kill('SIGTERM');
+    await new Promise((r) => daemon.child.once('exit', r));
+    fs.rmSync(work, { recursive: true, force: true });
+  }
+}
+
+main().catch((error) => {
+  console.error(error && error.stack ? error.stack : error);
+  process.exit(1);
+});
