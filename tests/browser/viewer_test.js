@@ -150,16 +150,20 @@ async function setSlider(page, id, value) {
   }, value);
 }
 
-// Waits until the live frame and both server previews show `tag` ("THETA,PHI|EV").
-async function waitForLight(page, tag) {
-  await waitFor(page, 'the spheres at ' + tag, (t) =>
-    ['live', 'fitted-preview', 'measured-preview'].every((id) => document.getElementById(id).dataset.light === t), tag);
+// Waits until the live frame and both server previews show `tag` ("THETA,PHI|EV") of fit `id`.
+async function waitForLight(page, tag, id) {
+  await waitFor(page, 'the spheres of ' + id + ' at ' + tag, ([t, fit]) =>
+    ['live', 'fitted-preview', 'measured-preview'].every((e) => {
+      const d = document.getElementById(e).dataset;
+      return d.light === t && d.fit === fit;
+    }), [tag, id]);
 }
 
 // The live canvas (a screenshot of it) against the server's PNG for the same light, fetched
 // here directly from the API (not the page's copy of it).
 async function compareLiveWithServer(page, out, name, server) {
-  const tag = await page.$eval('#live', (c) => c.dataset.light);
+  const [tag, liveFit] = await page.$eval('#live', (c) => [c.dataset.light, c.dataset.fit]);
+  assert.strictEqual(liveFit, server.id, name + ': the live view shows another fit');
   const [lightText, exposure] = tag.split('|');
   const res = await fetch(server.url + '/v1/fits/' + server.id + '/preview.png?light=' + lightText +
                           '&exposure=' + exposure + '&size=256',
@@ -282,8 +286,9 @@ async function main() {
     await waitFor(page, 'the fit in the list', () =>
       [...document.querySelectorAll('#fit-list tbody tr')].some((tr) => /demo\.csv/.test(tr.textContent) && /succeeded/.test(tr.textContent)));
 
+    const fitId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
     // Both spheres and the live view at the default light, and the plots.
-    await waitForLight(page, '30,0|0');
+    await waitForLight(page, '30,0|0', fitId);
     await waitFor(page, 'the plots', () => ['distribution-plot', 'slices-plot'].every((id) => {
       const img = document.getElementById(id);
       return img.complete && img.naturalWidth > 0;
@@ -306,14 +311,13 @@ async function main() {
     }
 
     // The WebGL frame against the server's PNG for the same light and exposure.
-    const fitId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
     const server = { url: daemon.url, id: fitId, token };
     const head = await compareLiveWithServer(page, out, 'light-30-0', server);
     results.difference_30_0 = head.difference;
     await setSlider(page, 'light-theta', 55);
     await setSlider(page, 'light-phi', 120);
     await setSlider(page, 'exposure', 1);
-    await waitForLight(page, '55,120|1');
+    await waitForLight(page, '55,120|1', fitId);
     const oblique = await compareLiveWithServer(page, out, 'light-55-120-ev1', server);
     results.difference_55_120_ev1 = oblique.difference;
     for (const [name, s] of [['30,0', head], ['55,120 +1 EV', oblique]]) {
@@ -389,7 +393,7 @@ async function main() {
       document.getElementById('progress-box').dataset.state === 'succeeded', undefined, 120000);
     await setSlider(page, 'light-theta', 40);
     await setSlider(page, 'light-phi', 200);
-    await waitForLight(page, '40,200|1');
+    await waitForLight(page, '40,200|1', secondId);
     const disk = await compareLiveWithServer(page, out, 'disk-light-40-200-ev1', { url: daemon.url, id: secondId, token });
     results.difference_disk_per_channel_40_200_ev1 = disk.difference;
     checkSphere('live disk', disk.images[0]);

@@ -151,6 +151,12 @@
     $('progress').value = 0;
     $('progress-text').textContent = '';
     $('progress-box').dataset.state = '';
+    // Nothing of the previous fit may stay on screen as if it were this one's.
+    live.clear();
+    for (const img of [$('fitted-preview'), $('measured-preview')]) {
+      delete img.dataset.light;
+      delete img.dataset.fit;
+    }
     for (const row of $('fit-list').tBodies[0].rows) row.classList.toggle('selected', row.dataset.id === id);
     poll(id);
   }
@@ -216,7 +222,7 @@
       const model = await apiJson('/v1/fits/' + id + '/model');
       if (state.selected !== id) return;
       state.model = model;
-      live.setModel(model);
+      live.setModel(model, id);
       requestDraw();
     } catch (e) {
       $('live-note').textContent = 'live view unavailable: ' + e.message;
@@ -266,8 +272,9 @@
         note.hidden = false;
       }),
     ]);
-    if (fittedOk) fitted.dataset.light = tag;
-    if (measuredOk) { measured.dataset.light = tag; note.hidden = true; }
+    if (state.selected !== id) return;
+    if (fittedOk) { fitted.dataset.light = tag; fitted.dataset.fit = id; }
+    if (measuredOk) { measured.dataset.light = tag; measured.dataset.fit = id; note.hidden = true; }
   }
 
   // ---- downloads ------------------------------------------------------------------------
@@ -496,7 +503,7 @@ void main() {
     if (!gl) {
       note.textContent = 'this browser has no WebGL 2: the server previews only';
       note.hidden = false;
-      return { setModel() {}, draw() { return false; } };
+      return { setModel() {}, clear() {}, draw() { return false; } };
     }
     function compile(type, source) {
       const shader = gl.createShader(type);
@@ -537,8 +544,18 @@ void main() {
     }
     let textures = [];
     let ready = false;
+    let fitId = '';
 
-    function setModel(model) {
+    function clear() {
+      ready = false;
+      delete canvas.dataset.light;
+      delete canvas.dataset.fit;
+      gl.clearColor(40 / 255, 40 / 255, 40 / 255, 1);
+      gl.clear(gl.COLOR_BUFFER_BIT);
+    }
+
+    function setModel(model, id) {
+      fitId = id;
       for (const t of textures) gl.deleteTexture(t);
       const lobes = model.lobes;
       const g = lobes[0].shadowing;
@@ -606,11 +623,12 @@ void main() {
       gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
       const ms = performance.now() - started;
       canvas.dataset.light = lightText() + '|' + light.exposure;
+      canvas.dataset.fit = fitId;
       canvas.dataset.frameMs = ms.toFixed(2);
       $('frame-time').textContent = ms.toFixed(1) + ' ms/frame';
       return true;
     }
-    return { setModel, draw };
+    return { setModel, clear, draw };
   })();
 
   let drawPending = false;
