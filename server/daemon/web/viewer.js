@@ -602,6 +602,11 @@ void main() {
       gl.uniform3fv(loc('rhoD'), model.rho_d);
       gl.uniform3fv(loc('r0'), model.fresnel_r0);
       gl.uniform3fv(loc('rise'), model.fresnel_rise);
+      // One pixel drawn now: the driver finishes compiling the program here, so the frame
+      // times shown are those of redraws.
+      gl.viewport(0, 0, 1, 1);
+      gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
       ready = true;
     }
 
