@@ -5,6 +5,8 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -372,6 +374,115 @@ TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
   for (int i = 0; i < 40; ++i) many += "&light=10,0";
   require_problem("/v1/fits/{id}/preview.png", "GET", client->Get(many.c_str()), 400);
   require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
+}
+
+namespace {
+
+/// Linear interpolation in a sampled row: values at lo + (hi - lo) j / (n - 1).
+double sampled(const json& values, double lo, double hi, double x) {
+  const int n = static_cast<int>(values.size());
+  const double f = (x - lo) / (hi - lo) * (n - 1);
+  if (f < 0.0 || f > n - 1) return 0.0;
+  const int j = std::min(static_cast<int>(f), n - 2);
+  return values[j].get<double>() * (j + 1 - f) + values[j + 1].get<double>() * (f - j);
+}
+
+/// g(k) of one lobe of the model document: bilinear on the documented nodes.
+double model_g(const json& shadowing, double kx, double ky, double kz) {
+  const int nt = shadowing.at("theta_nodes"), np = shadowing.at("phi_nodes");
+  const json& v = shadowing.at("values");
+  const double half_pi = std::acos(0.0);
+  const double theta = std::clamp(std::atan2(std::hypot(kx, ky), kz), 0.0, half_pi);
+  const double ti = (1.0 - std::sqrt(1.0 - theta / half_pi)) * (nt - 1);
+  const int i0 = std::min(static_cast<int>(ti), nt - 2);
+  auto node = [&](int i) { const double x = 1.0 - double(i) / (nt - 1); return half_pi * (1 - x * x); };
+  const double wt = std::clamp((theta - node(i0)) / (node(i0 + 1) - node(i0)), 0.0, 1.0);
+  double phi = std::atan2(ky, kx);
+  if (phi < 0) phi += 4 * half_pi;
+  const double pj = phi / (4 * half_pi / np);
+  const int j0 = static_cast<int>(pj) % np, j1 = (j0 + 1) % np;
+  const double wp = pj - std::floor(pj);
+  auto at = [&](int i, int j) { return v[i * np + j].get<double>(); };
+  const double a = at(i0, j0) * (1 - wp) + at(i0, j1) * wp;
+  const double b = at(i0 + 1, j0) * (1 - wp) + at(i0 + 1, j1) * wp;
+  return std::max(a * (1 - wt) + b * wt, shadowing.at("floor").get<double>());
+}
+
+/// f_r of an elliptical-profile model document at (k1, k2) given in degrees.
+std::array<double, 3> model_brdf(const json& model, const std::array<double, 4>& d) {
+  const double rad = std::acos(-1.0) / 180.0;
+  auto dir = [&](double t, double p) {
+    return std::array<double, 3>{std::sin(t * rad) * std::cos(p * rad), std::sin(t * rad) * std::sin(p * rad),
+                                 std::cos(t * rad)};
+  };
+  const auto k1 = dir(d[0], d[1]), k2 = dir(d[2], d[3]);
+  std::array<double, 3> h{k1[0] + k2[0], k1[1] + k2[1], k1[2] + k2[2]};
+  const double len = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  for (double& c : h) c /= len;
+  const double m = 1.0 - (k1[0] * h[0] + k1[1] * h[1] + k1[2] * h[2]);
+  const json& lobe = model.at("lobes").at(0);
+  REQUIRE(lobe.at("density").at("kind") == "profile");
+  const double phi0 = lobe.at("phi0"), ax = lobe.at("alpha_x"), ay = lobe.at("alpha_y");
+  const double x = (h[0] * std::cos(phi0) + h[1] * std::sin(phi0)) / h[2] / ax;
+  const double y = (h[1] * std::cos(phi0) - h[0] * std::sin(phi0)) / h[2] / ay;
+  const double root = std::sqrt(1.0 + x * x + y * y);
+  const double zeta = std::sqrt(1.0 - 1.0 / root);
+  const double u = sampled(lobe.at("density").at("values"), 0.0, 1.0, zeta);
+  const double p = lobe.at("rho_s").get<double>() * u /
+                   (std::acos(-1.0) * ax * ay * root * root * root * std::pow(h[2], 4));
+  const double factor = p * lobe.at("mean_cosine").get<double>() /
+                        (4 * model_g(lobe.at("shadowing"), k1[0], k1[1], k1[2]) *
+                         model_g(lobe.at("shadowing"), k2[0], k2[1], k2[2]));
+  std::array<double, 3> f{};
+  for (int c = 0; c < 3; ++c) {
+    f[c] = model.at("rho_d")[c].get<double>() / std::acos(-1.0) +
+           factor * (model.at("fresnel_r0")[c].get<double>() + model.at("fresnel_rise")[c].get<double>() * std::pow(m, 5));
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("results: the viewer's model document reproduces evaluate, and GET / is the page", "[http]") {
+  auto client = make_client(suite_target());
+  const std::string base = "/v1/fits/" + shared_fit_id();
+  const auto res = client->Get((base + "/model").c_str());
+  REQUIRE(res);
+  INFO(res->body.substr(0, 300));
+  REQUIRE(res->status == 200);
+  require_conforms("/v1/fits/{id}/model", "GET", res);
+  const json model = json::parse(res->body);
+  CHECK(model.at("schema") == "brdfmap.viewer-model/1");
+  const json& lobe = model.at("lobes").at(0);
+  CHECK(lobe.at("shadowing").at("values").size() == 46u * 48u);
+  const std::vector<std::array<double, 4>> directions = {
+      {30, 0, 30, 180}, {45, 90, 20, 270}, {10, 0, 70, 200}, {60, 30, 60, 210}, {0, 0, 0, 0}, {80, 120, 5, 300}};
+  json body = {{"directions", json::array()}};
+  for (const auto& d : directions) body["directions"].push_back({d[0], d[1], d[2], d[3]});
+  const auto evaluated = client->Post((base + "/evaluate").c_str(), body.dump(), "application/json");
+  REQUIRE(evaluated);
+  REQUIRE(evaluated->status == 200);
+  const json values = json::parse(evaluated->body).at("values");
+  for (std::size_t i = 0; i < directions.size(); ++i) {
+    const auto f = model_brdf(model, directions[i]);
+    for (int c = 0; c < 3; ++c) {
+      const double expected = values[i][c].get<double>();
+      INFO("direction " << i << " channel " << c << ": model " << f[c] << ", evaluate " << expected);
+      CHECK(std::fabs(f[c] - expected) <= 1e-3 * expected + 1e-9);
+    }
+  }
+  require_problem("/v1/fits/{id}/model", "GET", client->Get((base + "/model?x=1").c_str()), 400);
+  require_problem("/v1/fits/{id}/model", "GET", client->Get("/v1/fits/0123456789abcdef/model"), 404);
+
+  const auto page = client->Get("/");
+  REQUIRE(page);
+  REQUIRE(page->status == 200);
+  CHECK(page->get_header_value("Content-Type") == "text/html; charset=utf-8");
+  CHECK(page->get_header_value("Content-Security-Policy").find("default-src 'none'") != std::string::npos);
+  CHECK(page->body.rfind("<!doctype html>", 0) == 0);
+  CHECK(page->body.find("/v1/fits/") != std::string::npos);
+  CHECK(page->body.find("<!-- inline:") == std::string::npos);
+  require_problem("/", "GET", client->Get("/?x=1"), 400);
 }
 
 TEST_CASE("results: exports for renderers, MERL and albedo", "[http]") {

@@ -149,7 +149,7 @@ TEST_CASE("process: a full queue answers 503 with Retry-After, never a hang", "[
   CHECK(metrics.find("status=\"503\"") != std::string::npos);
 }
 
-TEST_CASE("process: the bearer token guards everything but the probes and stays out of the log",
+TEST_CASE("process: the bearer token guards everything but the probes and the page, and stays out of the log",
           "[process]") {
   TempDir dir("brdfmapd-token");
   const std::string token = "s3cret-token-value";
@@ -167,6 +167,9 @@ TEST_CASE("process: the bearer token guards everything but the probes and stays 
   }
   CHECK(anonymous->Get("/livez")->status == 200);
   CHECK(anonymous->Get("/readyz")->status == 200);
+  // The viewer's page holds no data and asks for the token itself; only GET / is open.
+  CHECK(anonymous->Get("/")->status == 200);
+  CHECK(anonymous->Post("/", "x", "text/plain")->status == 401);
   auto wrong = make_client(daemon.port(), "not-the-token");
   CHECK(wrong->Get("/v1/fits")->status == 401);
   auto right = make_client(daemon.port(), token);
