@@ -259,7 +259,9 @@ async function main() {
     assert.strictEqual(await page.evaluate(() => sessionStorage.getItem('brdfmap.token')), token);
 
     // Upload by the file picker and watch the progress bar.
-    await page.select('#quality', 'draft');
+    // The high preset keeps this small table's fit running for about a second, so the bar is
+    // seen while it moves.
+    await page.select('#quality', 'high');
     await (await page.$('#file-input')).uploadFile(table);
     const seen = [];
     const started = Date.now();
@@ -280,8 +282,13 @@ async function main() {
     assert.strictEqual(done.state, 'succeeded', 'fit: ' + JSON.stringify(seen));
     assert.strictEqual(done.value, 1, 'the bar is not full when done');
     assert.match(done.text, /^succeeded in \d/);
+    const moving = seen.filter((x) => x.state === 'queued' || x.state === 'running');
+    assert.ok(moving.length >= 1, 'the bar was never seen before done: ' + JSON.stringify(seen));
+    // The bar shows the job's fraction as reported (a second fitting pass, e.g. the other
+    // profile under profile=auto, starts again from 0).
     for (const s of seen.filter((x) => x.state === 'running')) {
       assert.match(s.text, /^\w[\w ]* · outer \d+ · iteration \d+ · \d+%$/, 'running text');
+      assert.ok(s.value >= 0 && s.value <= 1, 'the bar is out of range: ' + JSON.stringify(seen));
     }
     await waitFor(page, 'the fit in the list', () =>
       [...document.querySelectorAll('#fit-list tbody tr')].some((tr) => /demo\.csv/.test(tr.textContent) && /succeeded/.test(tr.textContent)));
