@@ -13,6 +13,20 @@ add_custom_command(OUTPUT ${BRDFMAP_OPENAPI_HEADER}
   DEPENDS ${PROJECT_SOURCE_DIR}/api/openapi.yaml ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "api/openapi.yaml -> generated/openapi_yaml.h")
 
+# The web viewer (GET /): web/ inlined into one page and embedded as a header.
+set(BRDFMAP_VIEWER_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.css
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.js)
+set(BRDFMAP_VIEWER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/viewer_page.h)
+add_custom_command(OUTPUT ${BRDFMAP_VIEWER_HEADER} ${CMAKE_CURRENT_BINARY_DIR}/viewer/index.html
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${CMAKE_CURRENT_SOURCE_DIR}/web
+          -DOUTPUT=${BRDFMAP_VIEWER_HEADER}
+          -DPAGE_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/viewer/index.html
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_page.cmake
+  DEPENDS ${BRDFMAP_VIEWER_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_page.cmake
+  COMMENT "server/daemon/web -> viewer_page.h")
+
 add_library(brdfmap_service STATIC
   server_config.cpp
   data_dir_lock.cpp
@@ -32,6 +46,8 @@ add_library(brdfmap_service STATIC
   result_routes.cpp
   export_routes.cpp
   ${BRDFMAP_OPENAPI_HEADER}
+  viewer_routes.cpp
+  ${BRDFMAP_VIEWER_HEADER}
 )
 target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
