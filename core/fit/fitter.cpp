@@ -248,9 +248,13 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
   FitDiagnostics& diag = result.diagnostics;
   diag.observed_samples = table.observed_count();
   diag.missing_samples = table.missing_count();
+  // The part of the whole fit the current pass of the outer loop covers: under profile auto the
+  // mixture, the closed form and (when it is kept) the rest of the mixture run one after the
+  // other, and the fraction reported must not go back.
+  double pass_start = 0.0, pass_span = 1.0;
   auto report = [&](const char* stage, int outer, int inner, double objective, double fraction) {
     if (!progress) return;
-    FitProgress p{stage, outer, inner, objective, fraction};
+    FitProgress p{stage, outer, inner, objective, pass_start + pass_span * std::clamp(fraction, 0.0, 1.0)};
     if (!progress(p)) throw Cancelled("fit cancelled by the progress callback");
   };
   auto fail = [&](const std::string& reason) {
@@ -687,6 +691,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
                                    ? std::min(kAutoMixtureIterations, opt.max_outer_iterations)
                                    : opt.max_outer_iterations;
     if (try_mixture) {
+      if (try_closed) pass_span = 0.4;
       if (auto failure = run_outer(ProfileShape::mixture, mixture_budget, false)) return fail(*failure);
     }
     const bool has_signal = !params.lobes.empty() &&
@@ -702,7 +707,11 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       const double mixture_change = last_change;
       const int mixture_outer = diag.outer_iterations;
       const FitQuality mixture_quality = assess_fit_quality(table, FittedBrdf(params));
+      pass_start = 0.4;
+      pass_span = 0.5;
       const std::optional<std::string> failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false);
+      pass_start = 0.9;
+      pass_span = 0.1;
       std::ostringstream why;
       std::optional<FitQuality> closed_quality;
       if (!failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));
@@ -799,6 +808,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       diag.quality.still_moving = moving_kept;
     }
     diag.timings_seconds["quality"] = seconds_since(t);
+    pass_start = 0.0;
+    pass_span = 1.0;
     report("done", diag.outer_iterations, 0, diag.objective_trace.empty() ? 0.0 : diag.objective_trace.back(), 1.0);
   } catch (const Cancelled&) {
     throw;

@@ -10,64 +10,23 @@
 #include "cli/table_read_options.h"
 #include "fit/fitter.h"
 #include "json/fit_json.h"
+#include "json/fit_option_table.h"
 #include "json/table_io.h"
 
 namespace brdfmap::cli {
 namespace {
 
-/// Command-line option name -> fit option key (fit_options_from_strings).
-const std::map<std::string, std::string>& option_keys() {
-  static const std::map<std::string, std::string> keys = {
-      {"M", "M"},
-      {"N", "N"},
-      {"missing", "missing"},
-      {"prior-weight", "prior_weight"},
-      {"rs", "rs"},
-      {"quality", "quality"},
-      {"density", "density"},
-      {"amplitude", "amplitude"},
-      {"isotropy", "isotropy"},
-      {"profile", "profile"},
-      {"phi-period", "phi_period"},
-      {"theta-bins", "theta_bins"},
-      {"phi-bins", "phi_bins"},
-      {"max-outer", "max_outer_iterations"},
-      {"max-inner", "max_inner_iterations"},
-      {"tolerance", "tolerance"},
-  };
-  return keys;
-}
-
+/// The flags of `brdfmap fit`: the input's, then every fit option of fit_option_table() (the
+/// same table the HTTP query and fit.json read), then the summary's.
 std::vector<OptionSpec> fit_option_specs() {
-  return with_table_read_options({
+  std::vector<OptionSpec> specs = {
       {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
       {"out", "DIR", "output directory for fit.json (default: .)"},
-      {"M", "M", "components of u (default: quality preset; standard 16)"},
-      {"N", "N", "components of v (default: quality preset; standard 16)"},
-      {"missing", "MODE", "missing data: em (default), prior, both"},
-      {"prior-weight", "W", "Dirichlet prior strength relative to the data mass (default 0.05)"},
-      {"rs", "RANGE", "R_s candidates: auto (default), metal, dielectric"},
-      {"quality", "Q", "preset: draft, standard (default), high"},
-      {"density", "FORM",
-       "density form: elliptical (default), disk, separable (the paper's), slope"},
-      {"amplitude", "MODE",
-       "amplitude F = a + b (1 - k1.h)^5 per channel: free (default), bounded (a + b <= 1), "
-       "schlick (b = 1 - a, the paper's)"},
-      {"isotropy", "MODE",
-       "density symmetry: auto (default; from the data), isotropic, anisotropic"},
-      {"profile", "MODE",
-       "elliptical profile: auto (default; the closed form unless the mixture is clearly "
-       "better), student-t (closed form), mixture (the semi-parametric one)"},
-      {"phi-period", "DEG", "azimuth period of the separable form: 360 (default) or 180, ..."},
-      {"per-channel", "", "one lobe shape per channel (default: shared lobe)"},
-      {"theta-bins", "N", "first-axis resolution of d (default: preset)"},
-      {"phi-bins", "N", "second-axis resolution of d (default: preset)"},
-      {"max-outer", "N", "outer iteration cap (default: preset)"},
-      {"max-inner", "N", "inner EM iteration cap (default: preset)"},
-      {"tolerance", "T", "outer relative-change tolerance (default: preset)"},
-      {"quiet", "", "no progress line on stderr"},
-  });
+  };
+  for (const FitOptionRow& row : fit_option_table()) specs.push_back({row.flag, row.metavar, row.help});
+  specs.push_back({"quiet", "", "no progress line on stderr"});
+  return with_table_read_options(specs);
 }
 
 /// Percent of a share in [0, 1], for the summary.
@@ -179,10 +138,11 @@ int cmd_fit(const Args& args) {
   }
   if (parsed.positional.size() != 1) throw UsageError("expected exactly one INPUT table (see --help)");
   std::map<std::string, std::string> values;
-  for (const auto& [option, key] : option_keys()) {
-    if (parsed.has(option)) values[key] = parsed.get(option);
+  for (const FitOptionRow& row : fit_option_table()) {
+    if (!parsed.has(row.flag)) continue;
+    // A switch (no value) given alone means true.
+    values[row.key] = row.metavar[0] == '\0' ? std::string("true") : parsed.get(row.flag);
   }
-  if (parsed.has("per-channel")) values["per_channel"] = "true";
   const FitOptions options = fit_options_from_strings(values);  // InvalidArgument -> exit 3
 
   ReadOptions read;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "formats/number_text.h"
+#include "json/fit_option_table.h"
 #include "math/conventions.h"
 #include "math/errors.h"
 
@@ -19,29 +20,20 @@ namespace {
 
 using nlohmann::json;
 
-constexpr const char* kOptionKeys[] = {"quality",
-                                       "M",
-                                       "N",
-                                       "missing",
-                                       "prior_weight",
-                                       "rs",
-                                       "density",
-                                       "amplitude",
-                                       "isotropy",
-                                       "profile",
-                                       "phi_period",
-                                       "per_channel",
-                                       "printed_appendix_update",
-                                       "theta_bins",
-                                       "phi_bins",
-                                       "max_outer_iterations",
-                                       "max_inner_iterations",
-                                       "tolerance",
-                                       nullptr};
+/// The option keys of fit_option_table(), nullptr-terminated (fit_option_keys()).
+const char* const* option_keys() {
+  static const std::vector<const char*> keys = [] {
+    std::vector<const char*> out;
+    for (const FitOptionRow& row : fit_option_table()) out.push_back(row.key);
+    out.push_back(nullptr);
+    return out;
+  }();
+  return keys.data();
+}
 
 std::string accepted_keys() {
   std::string list;
-  for (const char* const* k = kOptionKeys; *k; ++k) {
+  for (const char* const* k = option_keys(); *k; ++k) {
     if (!list.empty()) list += ", ";
     list += *k;
   }
@@ -215,144 +207,72 @@ auto as_field(const std::string& field, F&& parse) -> decltype(parse()) {
   }
 }
 
-bool parse_bool_text(const std::string& key, const std::string& text) {
-  if (text == "true" || text == "1" || text == "yes" || text == "on") return true;
-  if (text == "false" || text == "0" || text == "no" || text == "off") return false;
-  throw InvalidArgument("fit option '" + key + "': expected true or false, got '" + text + "'");
-}
-
-double parse_double_text(const std::string& key, const std::string& text) {
-  const std::optional<double> value = parse_real(text);
-  if (!value) {
-    throw InvalidArgument("fit option '" + key + "': expected a number, got '" + text + "'");
-  }
-  return *value;
-}
-
-int parse_int_text(const std::string& key, const std::string& text) {
-  const std::optional<int> value = parse_integer(text);
-  if (!value) {
-    throw InvalidArgument("fit option '" + key + "': expected an integer, got '" + text + "'");
-  }
-  return *value;
-}
-
-std::string number_text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 }  // namespace
 
-const char* const* fit_option_keys() { return kOptionKeys; }
+const char* const* fit_option_keys() { return option_keys(); }
 
 FitOptions fit_options_from_strings(const std::map<std::string, std::string>& values) {
   FitOptions o;
   for (const auto& [key, text] : values) {
-    if (key == "quality") o.quality = parse_quality(text);
-    else if (key == "M") o.m_components = parse_int_text(key, text);
-    else if (key == "N") o.n_components = parse_int_text(key, text);
-    else if (key == "missing") o.missing_mode = parse_missing_mode(text);
-    else if (key == "prior_weight") o.prior_weight = parse_double_text(key, text);
-    else if (key == "rs") o.fresnel_range = parse_fresnel_range(text);
-    else if (key == "density") o.density_form = parse_density_form(text);
-    else if (key == "amplitude") o.amplitude = parse_amplitude_mode(text);
-    else if (key == "isotropy") o.isotropy = parse_isotropy(text);
-    else if (key == "profile") o.profile = parse_profile_mode(text);
-    else if (key == "phi_period") o.phi_period = degrees_to_radians(parse_double_text(key, text));
-    else if (key == "per_channel") o.per_channel_lobe = parse_bool_text(key, text);
-    else if (key == "printed_appendix_update") o.printed_appendix_update = parse_bool_text(key, text);
-    else if (key == "theta_bins") o.theta_bins = parse_int_text(key, text);
-    else if (key == "phi_bins") o.phi_bins = parse_int_text(key, text);
-    else if (key == "max_outer_iterations") o.max_outer_iterations = parse_int_text(key, text);
-    else if (key == "max_inner_iterations") o.max_inner_iterations = parse_int_text(key, text);
-    else if (key == "tolerance") o.tolerance = parse_double_text(key, text);
-    else throw InvalidArgument("unknown fit option '" + key + "' (accepted: " + accepted_keys() + ")");
+    const FitOptionRow* row = find_fit_option(key);
+    if (!row) throw InvalidArgument("unknown fit option '" + key + "' (accepted: " + accepted_keys() + ")");
+    row->set(o, text);
   }
   o.validate();
   return o;
 }
 
 std::map<std::string, std::string> fit_options_to_strings(const FitOptions& o) {
-  return {{"quality", to_string(o.quality)},
-          {"M", std::to_string(o.m_components)},
-          {"N", std::to_string(o.n_components)},
-          {"missing", to_string(o.missing_mode)},
-          {"prior_weight", number_text(o.prior_weight)},
-          {"rs", to_string(o.fresnel_range)},
-          {"density", to_string(o.density_form)},
-          {"amplitude", to_string(o.amplitude)},
-          {"isotropy", to_string(o.isotropy)},
-          {"profile", to_string(o.profile)},
-          {"phi_period", number_text(radians_to_degrees(o.phi_period))},
-          {"per_channel", o.per_channel_lobe ? "true" : "false"},
-          {"printed_appendix_update", o.printed_appendix_update ? "true" : "false"},
-          {"theta_bins", std::to_string(o.theta_bins)},
-          {"phi_bins", std::to_string(o.phi_bins)},
-          {"max_outer_iterations", std::to_string(o.max_outer_iterations)},
-          {"max_inner_iterations", std::to_string(o.max_inner_iterations)},
-          {"tolerance", number_text(o.tolerance)}};
+  std::map<std::string, std::string> out;
+  for (const FitOptionRow& row : fit_option_table()) out[row.key] = row.text(o);
+  return out;
 }
 
 json fit_options_to_json(const FitOptions& o) {
-  return json{{"quality", to_string(o.quality)},
-              {"M", o.m_components},
-              {"N", o.n_components},
-              {"missing", to_string(o.missing_mode)},
-              {"prior_weight", o.prior_weight},
-              {"rs", to_string(o.fresnel_range)},
-              {"density", to_string(o.density_form)},
-              {"amplitude", to_string(o.amplitude)},
-              {"isotropy", to_string(o.isotropy)},
-              {"profile", to_string(o.profile)},
-              {"phi_period", radians_to_degrees(o.phi_period)},
-              {"per_channel", o.per_channel_lobe},
-              {"printed_appendix_update", o.printed_appendix_update},
-              {"theta_bins", o.theta_bins},
-              {"phi_bins", o.phi_bins},
-              {"max_outer_iterations", o.max_outer_iterations},
-              {"max_inner_iterations", o.max_inner_iterations},
-              {"tolerance", o.tolerance}};
+  json out = json::object();
+  for (const FitOptionRow& row : fit_option_table()) {
+    const std::string text = row.text(o);
+    switch (row.kind) {
+      case FitOptionKind::text: out[row.key] = text; break;
+      case FitOptionKind::integer: out[row.key] = std::stoll(text); break;
+      case FitOptionKind::number: out[row.key] = std::stod(text); break;
+      case FitOptionKind::boolean: out[row.key] = text == "true"; break;
+    }
+  }
+  return out;
 }
 
 FitOptions fit_options_from_json(const json& object) {
   const std::string path = "options";
   if (!object.is_object()) fail(path, "an object");
   for (auto it = object.begin(); it != object.end(); ++it) {
-    bool known = false;
-    for (const char* const* k = kOptionKeys; *k; ++k) known = known || it.key() == *k;
-    if (!known) fail(path + "." + it.key(), "no such option (accepted: " + accepted_keys() + ")");
+    if (!find_fit_option(it.key())) fail(path + "." + it.key(), "no such option (accepted: " + accepted_keys() + ")");
   }
   FitOptions o;
-  o.quality = as_field(path + ".quality", [&] { return parse_quality(get_string(object, "quality", path)); });
-  o.m_components = static_cast<int>(get_integer(object, "M", path));
-  o.n_components = static_cast<int>(get_integer(object, "N", path));
-  o.missing_mode = as_field(path + ".missing", [&] { return parse_missing_mode(get_string(object, "missing", path)); });
-  o.prior_weight = get_number(object, "prior_weight", path);
-  o.fresnel_range = as_field(path + ".rs", [&] { return parse_fresnel_range(get_string(object, "rs", path)); });
-  o.density_form = as_field(path + ".density", [&] { return parse_density_form(get_string(object, "density", path)); });
-  // Absent from documents written before the amplitude and isotropy options existed: those
-  // versions fitted Schlick's amplitude and always fitted the density's azimuthal shape.
-  o.amplitude = object.contains("amplitude")
-                    ? as_field(path + ".amplitude", [&] { return parse_amplitude_mode(get_string(object, "amplitude", path)); })
-                    : AmplitudeMode::schlick;
-  o.isotropy = object.contains("isotropy")
-                   ? as_field(path + ".isotropy", [&] { return parse_isotropy(get_string(object, "isotropy", path)); })
-                   : Isotropy::anisotropic;
-  // Absent before the closed-form profile existed: those versions fitted the mixture.
-  o.profile = object.contains("profile")
-                  ? as_field(path + ".profile", [&] { return parse_profile_mode(get_string(object, "profile", path)); })
-                  : ProfileMode::mixture;
-  o.phi_period = degrees_to_radians(get_number(object, "phi_period", path));
-  o.per_channel_lobe = get_bool(object, "per_channel", path);
-  o.printed_appendix_update = get_bool(object, "printed_appendix_update", path);
-  o.theta_bins = static_cast<int>(get_integer(object, "theta_bins", path));
-  o.phi_bins = static_cast<int>(get_integer(object, "phi_bins", path));
-  o.max_outer_iterations = static_cast<int>(get_integer(object, "max_outer_iterations", path));
-  o.max_inner_iterations = static_cast<int>(get_integer(object, "max_inner_iterations", path));
-  o.tolerance = get_number(object, "tolerance", path);
+  for (const FitOptionRow& row : fit_option_table()) {
+    const std::string field = path + "." + row.key;
+    std::string text;
+    if (!object.contains(row.key) && row.absent_in_older_documents) {
+      text = *row.absent_in_older_documents;  // written before the option existed
+    } else {
+      switch (row.kind) {
+        case FitOptionKind::text: text = get_string(object, row.key, path); break;
+        case FitOptionKind::integer: text = std::to_string(get_integer(object, row.key, path)); break;
+        case FitOptionKind::number: {
+          std::ostringstream number;
+          number.precision(17);
+          number << get_number(object, row.key, path);
+          text = number.str();
+          break;
+        }
+        case FitOptionKind::boolean: text = get_bool(object, row.key, path) ? "true" : "false"; break;
+      }
+    }
+    as_field(field, [&] {
+      row.set(o, text);
+      return 0;
+    });
+  }
   as_field(path, [&] {
     o.validate();
     return 0;

@@ -43,13 +43,18 @@ TEST_CASE("the progress callback reports stages and can cancel", "[fit][status]"
   const BrdfTable table = sample_table(truth, SynthGrid::regular(15, 75, 15));
   int calls = 0;
   bool saw_em = false;
+  double last_fraction = 0.0;
   const FitResult r = fit_brdf(table, FitOptions{}, [&](const FitProgress& p) {
     ++calls;
     saw_em = saw_em || p.stage == "em";
     CHECK(p.fraction >= 0.0);
     CHECK(p.fraction <= 1.0);
+    // Never backwards, also across the passes of profile auto (mixture, then closed form).
+    CHECK(p.fraction >= last_fraction - 1e-12);
+    last_fraction = p.fraction;
     return true;
   });
+  CHECK(last_fraction == 1.0);
   CHECK(calls > 3);
   CHECK(saw_em);
   CHECK(r.diagnostics.inner_iterations > 0);

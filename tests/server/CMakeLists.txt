@@ -24,6 +24,7 @@ add_dependencies(brdfmap_service_harness brdfmap_openapi_json)
 
 brdfmap_add_test(test_service_units SOURCES test_service_units.cpp
                  LIBS brdfmap_service_harness brdfmap_service LABELS fast)
+target_compile_definitions(test_service_units PRIVATE BRDFMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(BRDFMAP_SERVICE_LABEL slow)
 if(BRDFMAP_SANITIZE)
