@@ -16,6 +16,10 @@ ShadowingTable::ShadowingTable(const MicrofacetDensity& density,
     throw InvalidArgument("ShadowingTable: expected at least 2 x 2 table nodes");
   }
   node_step_ = 1.0 / (theta_count_ - 1);
+  node_thetas_.resize(theta_count_);
+  for (int i = 0; i < theta_count_; ++i) node_thetas_[i] = node_theta(i);
+  inverse_widths_.resize(theta_count_ - 1);
+  for (int i = 0; i + 1 < theta_count_; ++i) inverse_widths_[i] = 1.0 / (node_thetas_[i + 1] - node_thetas_[i]);
   phi_step_ = kTwoPi / phi_count_;
   const std::vector<QuadratureNode> nodes =
       hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
@@ -93,8 +97,7 @@ double ShadowingTable::interpolate(double theta, double wrapped_phi) const {
   const double t = std::clamp(theta, 0.0, kHalfPi);
   const double ti = (1.0 - std::sqrt(1.0 - t / kHalfPi)) / node_step_;
   const int i0 = std::min(static_cast<int>(ti), theta_count_ - 2);
-  const double theta0 = node_theta(i0), theta1 = node_theta(i0 + 1);
-  const double wt = std::clamp((t - theta0) / (theta1 - theta0), 0.0, 1.0);
+  const double wt = std::clamp((t - node_thetas_[i0]) * inverse_widths_[i0], 0.0, 1.0);
   // wrapped_phi < 2 pi, but the quotient can round up to phi_count: that node is node 0.
   const double pj = wrapped_phi / phi_step_;
   const int whole = static_cast<int>(pj);

@@ -65,6 +65,8 @@ class ShadowingTable {
   int theta_count_ = 0;
   int phi_count_ = 0;
   double node_step_ = 0.0;   ///< 1 / (theta_count - 1)
+  std::vector<double> node_thetas_;    ///< theta of every node
+  std::vector<double> inverse_widths_; ///< 1 / (theta_{i+1} - theta_i)
   double phi_step_ = 0.0;    ///< 2 pi / phi_count
   double mean_cosine_ = 0.0;
   double floor_ = 0.0;
