@@ -102,4 +102,13 @@ MixtureLookup::MixtureLookup(const ConstrainedGmm& mixture, int nodes) : period_
   last_ = static_cast<double>(nodes - 1);
 }
 
+MixtureLookup::MixtureLookup(const std::function<double(double)>& function, double lo, double hi, int nodes) {
+  origin_ = lo;
+  step_ = (hi - lo) / (nodes - 1);
+  values_.resize(nodes);
+  for (int i = 0; i < nodes; ++i) values_[i] = function(lo + i * step_);
+  inverse_step_ = 1.0 / step_;
+  last_ = static_cast<double>(nodes - 1);
+}
+
 }  // namespace brdfmap

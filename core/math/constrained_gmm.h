@@ -8,6 +8,7 @@
 // includes. Radians or slope units, whatever the caller's coordinate is.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +62,9 @@ struct ConstrainedGmm {
 class MixtureLookup {
  public:
   explicit MixtureLookup(const ConstrainedGmm& mixture, int nodes = 4096);
+  /// Any function tabulated the same way on [lo, hi] (0 outside): the closed-form profile of
+  /// the elliptical density (model/microfacet_density.h) takes the renderer's fast path too.
+  MixtureLookup(const std::function<double(double)>& function, double lo, double hi, int nodes = 4096);
   /// Inline: the renderer and the fitter call it once per half vector.
   double operator()(double x) const {
     if (period_ > 0.0) x = wrap_angle(x, period_);

@@ -15,6 +15,11 @@ namespace {
 // configuration with both directions above the horizon needs it. p is taken as 0 there.
 constexpr double kMinHalfVectorZ = 1e-3;
 
+// The closed-form profile's lookup (evaluate_fast): nodes over zeta in [0, 1], the last few below
+// 1 evaluated by the formula instead.
+constexpr int kProfileNodes = 4096;
+constexpr double kLastTabulatedZeta = 1.0 - 4.0 / (kProfileNodes - 1);
+
 void check_mixture(const MixtureParameters& m, const char* name) {
   if (m.weights.empty()) throw InvalidArgument(std::string("density: ") + name + ".weights is empty");
   for (double w : m.weights) {
@@ -99,6 +104,13 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     sin_over_alpha_y_ = sin_phi0_ / parameters_.alpha_y;
     elliptical_scale_ = parameters_.rho_s / (kPi * parameters_.alpha_x * parameters_.alpha_y);
     student_t_ = parameters_.profile == ProfileShape::student_t;
+    if (student_t_) {
+      // The closed form tabulated over zeta like a mixture, so evaluate_fast costs the same;
+      // the last kExactProfileNodes nodes below zeta = 1 are left to the formula (a heavy tail,
+      // nu < 1/2, makes u grow without bound there).
+      u_lookup_ = MixtureLookup([this](double zeta) { return zeta < kLastTabulatedZeta ? profile(zeta) : 0.0; },
+                                0.0, 1.0, kProfileNodes);
+    }
   }
 }
 
@@ -169,14 +181,14 @@ double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
   const double x = (h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_) * inverse_z;
   const double y = (h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_) * inverse_z;
   const double inverse_z2 = inverse_z * inverse_z;
-  if (student_t_) {
+  const double root = std::sqrt(1.0 + (x * x + y * y));
+  const double inverse_root = 1.0 / root;
+  const double zeta = std::sqrt(1.0 - inverse_root);
+  if (student_t_ && !(zeta < kLastTabulatedZeta)) {
     return elliptical_scale_ *
            student_t_slopes(x * x + y * y, parameters_.profile_beta, parameters_.profile_nu) *
            (inverse_z2 * inverse_z2);
   }
-  const double root = std::sqrt(1.0 + (x * x + y * y));
-  const double inverse_root = 1.0 / root;
-  const double zeta = std::sqrt(1.0 - inverse_root);
   return elliptical_scale_ * u_lookup_(zeta) * (inverse_root * inverse_root * inverse_root) *
          (inverse_z2 * inverse_z2);
 }

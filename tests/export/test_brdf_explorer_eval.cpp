@@ -58,7 +58,9 @@ TEST_CASE("the BRDF Explorer shaders evaluate the fitted model", "[export][brdf-
     }
     // The formula forms differ by the 9 printed digits only; tabulated mixtures also by the
     // tables' interpolation (1024 nodes here, 4096 over a wider span in core).
-    const double relative = tabulated ? 1e-3 : 1e-6;
+    // The closed form is a formula in the shader and a 4096-node table in core's fast path
+    // (MicrofacetDensity::evaluate_fast): 1e-5.
+    const double relative = tabulated ? 1e-3 : 1e-5;
     double worst = 0.0, peak = 0.0;
     std::vector<std::pair<Rgb, Rgb>> pairs;
     for (int n = 0; n < 4000; ++n) {
