@@ -37,6 +37,7 @@ brdfmap_add_bench(bench_render SOURCES programs/bench_render.cpp)
 brdfmap_add_bench(bench_preview SOURCES programs/bench_preview.cpp LIBS brdfmap_image)
 brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)
 brdfmap_add_bench(bench_scaling SOURCES programs/bench_scaling.cpp)
+brdfmap_add_bench(bench_export SOURCES programs/bench_export.cpp)
 
 # The service load test needs the JSON/table writers and cpp-httplib; it runs brdfmapd as a
 # child process, so it is only built when the daemon is.

@@ -29,7 +29,7 @@ LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
   -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON >/dev/null
 cmake --build "$BUILD" -j2 --target bench_accuracy bench_heldout bench_tradeoff bench_scaling \
-  bench_render bench_preview bench_service brdfmapd
+  bench_render bench_preview bench_export bench_service brdfmapd
 BUILD_SECONDS=$(( $(date +%s) - START ))
 
 rm -rf "$FRAGMENTS"
@@ -50,6 +50,7 @@ run bench_tradeoff
 run bench_scaling
 run bench_render
 run bench_preview
+run bench_export
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
 cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
 TOTAL=$(( $(date +%s) - START ))
@@ -75,6 +76,9 @@ fi
 # Likewise a run from before bench_preview existed has no preview section.
 PREVIEW_MD=()
 if [[ -f "$FRAGMENTS/preview.md" ]]; then PREVIEW_MD=("$FRAGMENTS/preview.md"); fi
+# And one from before bench_export existed has no export section.
+HAVE_EXPORT=0
+if [[ -f "$FRAGMENTS/export.md" ]]; then HAVE_EXPORT=1; fi
 
 COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
 {
@@ -90,7 +94,8 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
   echo "Runtime: ${TOTAL} s in total (build ${BUILD_SECONDS} s; accuracy ${SECONDS_bench_accuracy} s," \
        "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
-       "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, service ${SECONDS_bench_service} s)."
+       "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, exports ${SECONDS_bench_export:-?} s," \
+       "service ${SECONDS_bench_service} s)."
   echo
   echo "## Goals"
   echo
@@ -99,9 +104,10 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview service; do
+  for part in accuracy heldout tradeoff scaling render preview export service; do
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
+    if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi
     cat "$FRAGMENTS/$part.md"
   done
   echo "## Method notes"

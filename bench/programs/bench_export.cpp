@@ -1,0 +1,108 @@
+// bench_export: what taking a fit into a renderer costs and how close the stand-ins are.
+//   * per suite material (clean, UTIA sampling, default fit): the GGX + Lambert stand-in's relRMS
+//     against the reconstruction and its fitted roughnesses, and the time of its fit;
+//   * importance sampling of the fitted lobe (core/sampling): the sampler's build time, ns per
+//     sample() and per pdf() call, over a fixed stream of light directions and random numbers;
+//   * the size in bytes and the time of every export kind (core/export export_fit).
+// Usage: bench_export --fragments DIR [--plots DIR] [--quick]. Writes DIR/export.md.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/bench_cli.h"
+#include "common/bench_support.h"
+#include "export/fit_export.h"
+#include "export/ggx_approximation.h"
+#include "fit/fitter.h"
+#include "model/fitted_brdf.h"
+#include "sampling/specular_lobe_sampler.h"
+#include "suite/material_suite.h"
+
+using namespace brdfmap;
+using namespace brdfmap::bench;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const BenchCli cli = parse_bench_cli(argc, argv);
+  const std::vector<SuiteMaterial> materials = suite_materials();
+  std::string out = "## Exports and importance sampling\n\n";
+  out += "Each suite material, clean, at UTIA sampling with nothing above 75 deg, fitted with the "
+         "default options; one thread. Stand-in: the anisotropic GGX + Lambert material the "
+         "Mitsuba, pbrt and MaterialX exports write, fitted to the reconstruction over the whole "
+         "hemisphere (core/export/ggx_approximation.h; relRMS of cos-weighted values). Sampling: "
+         "SpecularLobeSampler (tabulated-CDF half vectors), 200,000 draws over random light "
+         "directions; ns per call is wall time over the calls.\n\n";
+  out += "| material | stand-in relRMS | alpha_x | alpha_y | stand-in fit s | sampler build ms | "
+         "sample() ns | pdf() ns |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  const int draws = cli.quick ? 20000 : 200000;
+  std::vector<std::pair<std::string, FitParameters>> fits;
+  for (const SuiteMaterial& material : materials) {
+    const BrdfTable table = sample_case(*material.truth, SynthGrid::utia(), false, 7);
+    const FitResult result = fit_brdf(table, FitOptions{});
+    if (result.diagnostics.status == FitStatus::failed) {
+      out += format("| %s | fit failed: %s |  |  |  |  |  |  |\n", material.name.c_str(),
+                    result.diagnostics.reason.c_str());
+      continue;
+    }
+    const FittedBrdf brdf(result.parameters);
+    auto t0 = std::chrono::steady_clock::now();
+    const GgxApproximation stand_in = fit_ggx_approximation(brdf);
+    const double stand_in_seconds = seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    const SpecularLobeSampler sampler(brdf);
+    const double build_ms = 1e3 * seconds_since(t0);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    std::vector<Vec3> lights(draws);
+    std::vector<std::array<double, 3>> numbers(draws);
+    for (int i = 0; i < draws; ++i) {
+      lights[i] = direction_from_spherical(1.4 * uniform(rng), 6.283185307179586 * uniform(rng));
+      numbers[i] = {uniform(rng), uniform(rng), uniform(rng)};
+    }
+    std::vector<Vec3> drawn;
+    drawn.reserve(draws);
+    t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < draws; ++i) {
+      const auto s = sampler.sample(lights[i], numbers[i][0], numbers[i][1], numbers[i][2]);
+      if (s) drawn.push_back(s->k2);
+    }
+    const double sample_ns = 1e9 * seconds_since(t0) / draws;
+    double checksum = 0.0;
+    t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < drawn.size(); ++i) checksum += sampler.pdf(lights[i], drawn[i]);
+    const double pdf_ns = drawn.empty() ? 0.0 : 1e9 * seconds_since(t0) / static_cast<double>(drawn.size());
+    if (!(checksum >= 0.0)) std::fprintf(stderr, "non-finite pdf sum\n");
+    out += format("| %s | %.4f | %.4f | %.4f | %.2f | %.1f | %.0f | %.0f |\n", material.name.c_str(),
+                  stand_in.rel_rms_cos, stand_in.ggx.alpha_x, stand_in.ggx.alpha_y, stand_in_seconds,
+                  build_ms, sample_ns, pdf_ns);
+    std::fprintf(stderr, "%s: stand-in %.4f, sample %.0f ns\n", material.name.c_str(), stand_in.rel_rms_cos,
+                 sample_ns);
+    fits.emplace_back(material.name, result.parameters);
+  }
+  if (!fits.empty()) {
+    out += "\nExport sizes and times, for the " + fits.front().first + " fit (" +
+           std::string(export_target_names()) + "):\n\n| export | bytes | s |\n|---|---:|---:|\n";
+    const FittedBrdf brdf(fits.front().second);
+    for (const char* name : {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const ExportOutput e = export_fit(brdf, parse_export_target(name), "bench");
+      out += format("| %s | %zu | %.3f |\n", name, e.bytes.size(), seconds_since(t0));
+    }
+    out += "\n(mitsuba, pbrt and materialx each fit the stand-in here; the service fits it once for "
+           "all three and caches them.)\n\n";
+  }
+  write_text_file(cli.fragments + "/export.md", out);
+  std::printf("%s", out.c_str());
+  return 0;
+}
