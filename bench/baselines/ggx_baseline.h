@@ -20,7 +20,7 @@
 
 #include <string>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap::bench {

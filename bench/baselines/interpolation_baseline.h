@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap::bench {

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "synth/sample_table.h"
 #include "table/brdf_table.h"
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "synth/sample_table.h"
 
 namespace brdfmap::bench {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/fit_options.h"
 #include "math/errors.h"
 
 namespace brdfmap {

@@ -12,7 +12,7 @@
 #include <cstddef>
 #include <string>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 
 namespace brdfmap {
 

@@ -11,7 +11,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "synth/sample_table.h"
 
 namespace brdfmap {

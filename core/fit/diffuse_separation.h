@@ -1,6 +1,6 @@
 // Diffuse/specular separation (docs/method.md section 1: "the paper separates rho_d first").
 //
-// Method (documented in the README): per channel, rho_d = pi * (the 10th percentile of the
+// Method (documented in docs/fitting.md): per channel, rho_d = pi * (the 10th percentile of the
 // observed values among samples whose half vector is at least 40 degrees from the normal and
 // whose directions are both within 60 degrees of it; those samples are first averaged within
 // groups of similar half vector, so that zero-mean noise does not bias the percentile low),

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "model/model_parameters.h"
+
 namespace brdfmap {
 
 /// How cells of the observed distribution d(theta_h, phi_h) without any sample are treated.
@@ -13,21 +15,6 @@ enum class MissingMode {
   both,   ///< EM for incomplete data and the Dirichlet prior together
 };
 
-/// Which microfacet density family is fitted.
-enum class DensityForm {
-  separable,    ///< the paper: p = rho_s u(theta) v(phi)
-  slope_space,  ///< constrained mixtures over rotated slope space, p = q(x, y) / cos^3 theta
-  /// Constrained mixtures over the rotated projected disk, x = sin theta cos(phi - phi0),
-  /// y = sin theta sin(phi - phi0) (the tangential components of h), p = q(x, y). Bounded
-  /// coordinates keep heavy (GGX-like) tails from stretching the mixtures. Name "disk".
-  projected_disk,
-  /// Elliptical radial profile (the default):
-  /// p = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h) with
-  /// s = (x / a_x)^2 + (y / a_y)^2 over rotated slopes and zeta = sqrt(1 - (1 + s)^(-1/2)); u a
-  /// constrained mixture over zeta (model/microfacet_density.h). Exactly GGX for u = 1 - zeta^2;
-  /// rotation invariant when a_x = a_y. Name "elliptical".
-  elliptical,
-};
 
 /// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^5 is fitted per channel.
 enum class AmplitudeMode {
@@ -43,14 +30,6 @@ enum class Isotropy {
   anisotropic,  ///< the density's axes and widths are fitted
 };
 
-/// The elliptical form's radial profile u(zeta) (model/microfacet_density.h).
-enum class ProfileShape {
-  mixture,    ///< a constrained Gaussian mixture over zeta (semi-parametric)
-  /// The closed form u = (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1): a Student-t slope
-  /// distribution, GGX for beta = nu = 1 and Beckmann's Gaussian slopes as nu grows. Name
-  /// "student-t".
-  student_t,
-};
 
 /// Which profile the elliptical form fits.
 enum class ProfileMode {
@@ -68,7 +47,7 @@ enum class FresnelRange { metal, dielectric, automatic };
 enum class Quality { draft, standard, high };
 
 /// All options of fit_brdf(). A value of 0 in the integer/tolerance fields means "take it from
-/// the quality preset" (see resolve_quality_preset()); the presets are documented in the README.
+/// the quality preset" (see resolve_quality_preset()); the presets are documented in docs/fitting.md.
 struct FitOptions {
   Quality quality = Quality::standard;
   int m_components = 0;          ///< M, components of u(theta) (or u(x)); 0 = preset
@@ -97,7 +76,7 @@ struct FitOptions {
 };
 
 /// Validates `options` and returns a copy where every "0 = from the preset" field holds the
-/// value of its quality preset (draft / standard / high, documented in the README).
+/// value of its quality preset (draft / standard / high, documented in docs/fitting.md).
 FitOptions resolve_quality_preset(const FitOptions& options);
 
 const char* to_string(MissingMode mode);

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "math/conventions.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {

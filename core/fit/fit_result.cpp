@@ -1,16 +1,10 @@
-// Names of the fit status values; the specular amplitude.
+// Names of the fit status values.
 #include "fit/fit_result.h"
 
 #include <algorithm>
 
 namespace brdfmap {
 
-double FitParameters::amplitude(int channel, double cos_d) const {
-  // Clamp: rounding can put k.h a hair outside [0, 1]; (1 - c)^5 must stay in [0, 1].
-  const double m = 1.0 - std::clamp(cos_d, 0.0, 1.0);
-  const double m2 = m * m;
-  return fresnel_r0[channel] + fresnel_rise[channel] * m2 * m2 * m;
-}
 
 const char* to_string(FitStatus status) {
   switch (status) {

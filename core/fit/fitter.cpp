@@ -8,7 +8,11 @@
 //      2-4 until the model's predictions at the samples change by less than `tolerance`
 //      (relative RMS), or the outer iteration cap.
 // The elliptical form (the default) first finds the lobe's axes (lobe_axes.h) from the density
-// estimates of the first binning, and decides isotropy; its d is one-dimensional (over t).
+// estimates of the first binning, and decides isotropy; its d is one-dimensional (over zeta).
+//   5. elliptical, profile auto or student-t: the closed-form profile, fitted to the samples
+//      themselves with rho_d and the amplitude (closed_form_fit.h), continuing from the
+//      mixture's state under auto; auto keeps the closed form unless the mixture's observed
+//      error is clearly lower (kProfileTolerance), and then finishes the mixture's budget.
 #include "fit/fitter.h"
 
 #include <algorithm>

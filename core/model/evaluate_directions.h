@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "formats/direction_csv.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 
 namespace brdfmap {
 

@@ -12,9 +12,9 @@
 #include <optional>
 #include <vector>
 
-#include "fit/fit_result.h"
+#include "model/model_parameters.h"
 #include "math/quadrature.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "model/microfacet_density.h"
 #include "model/shadowing_table.h"
 

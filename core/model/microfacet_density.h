@@ -1,5 +1,5 @@
 // The microfacet density p(h) of the semi-parametric Ashikhmin-Shirley model, in its four forms
-// (fit/fit_result.h, DensityParameters):
+// (model/model_parameters.h, DensityParameters):
 //
 //   separable   p(h) = rho_s u(theta_h) v(phi_h)                                  (eq. 5-10)
 //   slope_space p(h) = rho_s u(x) v(y) / cos^3 theta_h,  x = tan theta_h cos(phi_h - phi0),
@@ -34,7 +34,7 @@
 
 #include <cmath>
 
-#include "fit/fit_result.h"
+#include "model/model_parameters.h"
 #include "math/constrained_gmm.h"
 #include "math/conventions.h"
 

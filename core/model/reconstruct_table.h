@@ -2,7 +2,7 @@
 // e.g. the input's own UTIA layout or a dense one up to 90 degrees.
 #pragma once
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {

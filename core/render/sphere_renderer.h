@@ -23,7 +23,7 @@
 #include <functional>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "render/scene_light.h"
 #include "render/sphere_frame.h"
 

@@ -3,7 +3,7 @@
 // synthetic tables are sampled from (sample_table.h), so the tests and benchmarks can compare
 // a reconstruction against a known function.
 //
-// All three implement BrdfFunction (model/brdf_function.h) and follow core/math/conventions.h:
+// All three implement BrdfFunction (table/brdf_function.h) and follow core/math/conventions.h:
 // k1 points to the light, k2 to the viewer, both unit vectors with z > 0, the value is the plain
 // BRDF f_r (1/sr) per channel. Every model is reciprocal: f(k1, k2) == f(k2, k1).
 //
@@ -13,7 +13,7 @@
 #pragma once
 
 #include "math/conventions.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 
 namespace brdfmap {
 

@@ -38,7 +38,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {

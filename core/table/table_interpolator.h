@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {

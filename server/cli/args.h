@@ -10,7 +10,7 @@
 
 namespace brdfmap::cli {
 
-/// Exit codes of the brdfmap CLI (documented in the README).
+/// Exit codes of the brdfmap CLI (documented in docs/fitting.md and docs/formats.md).
 enum ExitCode : int {
   kExitOk = 0,
   kExitFailure = 1,     ///< the operation ran but failed (e.g. a fit with status "failed")

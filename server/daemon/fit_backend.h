@@ -13,7 +13,7 @@
 #include "daemon/job_manager.h"
 #include "fit/fit_options.h"
 #include "json/front_end_defaults.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 #include "render/scene_light.h"
 #include "table/brdf_table.h"
 

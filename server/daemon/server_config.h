@@ -10,7 +10,7 @@
 
 namespace brdfmap::service {
 
-/// All settings of the service. Defaults are the documented ones (README, section service).
+/// All settings of the service. Defaults are the documented ones (docs/service.md).
 struct ServerConfig {
   std::string host = "127.0.0.1";    ///< bind address; loopback unless asked otherwise
   int port = 8080;                   ///< 0 = an ephemeral port (printed on the "listening" line)

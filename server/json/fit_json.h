@@ -1,5 +1,5 @@
 // fit.json: the versioned JSON document of a finished fit (schema "brdfmap.fit/1", documented
-// in the README), and FitOptions from string key/value pairs (CLI and HTTP query parameters).
+// in docs/fitting.md), and FitOptions from string key/value pairs (CLI and HTTP query parameters).
 #pragma once
 
 #include <map>

@@ -1,7 +1,7 @@
 // The fit options as every front end spells them: one row per option with its key (HTTP query
 // parameter and fit.json "options" key), its `brdfmap fit` flag, its kind, a one-line help text
 // and how it is read from and written to text. fit_json.cpp (strings and JSON), the CLI's
-// flags and --help, and the test against api/openapi.yaml and the README all read this table,
+// flags and --help, and the test against api/openapi.yaml and docs/ all read this table,
 // so an option is added in one place (plus the FitOptions field it sets).
 #pragma once
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "math/conventions.h"
-#include "model/brdf_function.h"
+#include "table/brdf_function.h"
 
 namespace brdfmap::test {
 

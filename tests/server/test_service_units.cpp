@@ -327,8 +327,8 @@ TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histo
 }
 
 // The one option table (server/json/fit_option_table.h) against the API description and the
-// README: a fit option added to the table but not documented (or documented but gone) fails.
-TEST_CASE("every fit option of the table is documented in api/openapi.yaml and the README", "[options]") {
+// docs: a fit option added to the table but not documented (or documented but gone) fails.
+TEST_CASE("every fit option of the table is documented in api/openapi.yaml and docs/", "[options]") {
   std::ifstream spec_file(BRDFMAP_OPENAPI_JSON);
   REQUIRE(spec_file);
   const nlohmann::json spec = nlohmann::json::parse(spec_file);
@@ -339,9 +339,13 @@ TEST_CASE("every fit option of the table is documented in api/openapi.yaml and t
   for (const auto& [name, value] : spec.at("components").at("schemas").at("FitOptions").at("properties").items()) {
     schema.insert(name);
   }
-  std::ifstream readme_file(std::string(BRDFMAP_SOURCE_DIR) + "/README.md");
-  REQUIRE(readme_file);
-  const std::string readme((std::istreambuf_iterator<char>(readme_file)), std::istreambuf_iterator<char>());
+  // The fit options are documented in docs/fitting.md (flags) and docs/service.md (query keys).
+  std::string readme;
+  for (const char* doc : {"/docs/fitting.md", "/docs/service.md"}) {
+    std::ifstream file(std::string(BRDFMAP_SOURCE_DIR) + doc);
+    REQUIRE(file);
+    readme.append((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  }
   std::set<std::string> keys;
   for (const brdfmap::FitOptionRow& row : brdfmap::fit_option_table()) {
     keys.insert(row.key);

@@ -1,0 +1,91 @@
+// The parameters of a fitted BRDF (docs/method.md eq. 1-10): the density form, the mixtures or
+// the closed-form profile of each lobe, and the diffuse albedo and specular amplitude. The model
+// layer evaluates them (microfacet_density.h, fitted_brdf.h); the fitter (core/fit) produces
+// them, so they live here, below both.
+#pragma once
+
+#include <vector>
+
+#include "math/conventions.h"
+
+namespace brdfmap {
+
+/// Which microfacet density family is fitted.
+enum class DensityForm {
+  separable,    ///< the paper: p = rho_s u(theta) v(phi)
+  slope_space,  ///< constrained mixtures over rotated slope space, p = q(x, y) / cos^3 theta
+  /// Constrained mixtures over the rotated projected disk, x = sin theta cos(phi - phi0),
+  /// y = sin theta sin(phi - phi0) (the tangential components of h), p = q(x, y). Bounded
+  /// coordinates keep heavy (GGX-like) tails from stretching the mixtures. Name "disk".
+  projected_disk,
+  /// Elliptical radial profile (the default):
+  /// p = rho_s u(zeta) / (pi a_x a_y (1 + s)^(3/2) cos^4 theta_h) with
+  /// s = (x / a_x)^2 + (y / a_y)^2 over rotated slopes and zeta = sqrt(1 - (1 + s)^(-1/2)); u a
+  /// constrained mixture over zeta (model/microfacet_density.h). Exactly GGX for u = 1 - zeta^2;
+  /// rotation invariant when a_x = a_y. Name "elliptical".
+  elliptical,
+};
+
+/// The elliptical form's radial profile u(zeta) (model/microfacet_density.h).
+enum class ProfileShape {
+  mixture,    ///< a constrained Gaussian mixture over zeta (semi-parametric)
+  /// The closed form u = (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1): a Student-t slope
+  /// distribution, GGX for beta = nu = 1 and Beckmann's Gaussian slopes as nu grows. Name
+  /// "student-t".
+  student_t,
+};
+
+/// A constrained Gaussian mixture (docs/method.md eq. 7-10): component k (1-based) has mean
+/// offset + spacing * k and standard deviation spacing; weights are >= 0 and sum to 1.
+/// period > 0 makes the components wrapped (periodic) with that period; 0 = not periodic.
+struct MixtureParameters {
+  std::vector<double> weights;
+  double offset = 0.0;   ///< Gamma (for u) or Lambda (for v), radians or slope units
+  double spacing = 0.1;  ///< tau (for u) or sigma (for v)
+  double period = 0.0;
+};
+
+/// One microfacet density p(h).
+///  separable:   p = rho_s * u(theta_h) * v(phi_h)                         (the paper, eq. 5)
+///  slope_space: p = rho_s * u(x) * v(y) / cos^3 theta_h, with x = tan theta_h cos(phi_h - phi0),
+///               y = tan theta_h sin(phi_h - phi0)
+///  projected_disk: p = rho_s * u(x) * v(y), x = sin theta_h cos(phi_h - phi0),
+///               y = sin theta_h sin(phi_h - phi0)
+///  elliptical: p = rho_s * u(zeta) / (pi alpha_x alpha_y (1 + s)^(3/2) cos^4 theta_h), with
+///               s = (x / alpha_x)^2 + (y / alpha_y)^2 over the rotated slopes x, y and
+///               zeta = sqrt(1 - (1 + s)^(-1/2)); u is the mixture `u` (profile mixture) or
+///               (1 + s)^(3/2) (1 + beta s / nu)^-(nu + 1) (profile student_t, `u` unused);
+///               v is unused (one flat component, kept for a uniform layout).
+struct DensityParameters {
+  DensityForm form = DensityForm::separable;
+  double rho_s = 1.0;
+  MixtureParameters u;
+  MixtureParameters v;
+  double phi0 = 0.0;  ///< slope/disk/elliptical rotation (radians); unused for the separable form
+  double alpha_x = 1.0;  ///< elliptical: slope scale along the rotated x axis
+  double alpha_y = 1.0;  ///< elliptical: slope scale along the rotated y axis
+  ProfileShape profile = ProfileShape::mixture;  ///< elliptical: the form of u
+  double profile_beta = 1.0;  ///< elliptical student_t: scale of s (> 0)
+  double profile_nu = 1.0;    ///< elliptical student_t: tail index (> 0; 1 = GGX)
+};
+
+/// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (docs/method.md eq. 1).
+struct FitParameters {
+  Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
+  /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,
+  /// c = k1.h. Schlick's form (eq. 3) is fresnel_rise = 1 - fresnel_r0; a fitted amplitude has
+  /// both free (>= 0), since p is scale invariant and F is then the only magnitude knob.
+  Rgb fresnel_r0{0.04, 0.04, 0.04};
+  Rgb fresnel_rise{0.96, 0.96, 0.96};
+  /// F_c(cos_d), cos_d = k1.h (clamped to [0, 1]).
+  double amplitude(int channel, double cos_d) const;
+  /// Sets Schlick's form with R_s = r0 per channel.
+  void set_schlick(const Rgb& r0) {
+    fresnel_r0 = r0;
+    for (int c = 0; c < 3; ++c) fresnel_rise[c] = 1.0 - r0[c];
+  }
+  /// One density shared by all channels, or three (one per channel) when fitted per channel.
+  std::vector<DensityParameters> lobes;
+};
+
+}  // namespace brdfmap
