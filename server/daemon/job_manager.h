@@ -34,7 +34,7 @@
 #include "daemon/job_store.h"
 
 namespace brdfmap {
-class BrdfTable;
+struct BrdfTable;
 }  // namespace brdfmap
 
 namespace brdfmap::service {
