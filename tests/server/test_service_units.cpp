@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -168,7 +169,14 @@ TEST_CASE("job manager: bounded queue, idempotency, cancel, and re-queue after r
       CHECK(e.status() == 503);
       CHECK(e.headers().at("Retry-After") == "5");
     }
-    const auto running = jobs.get(first.job.record.id);
+    // The worker reports "starting" until the runner's first progress call; wait (bounded)
+    // for the runner's own stage rather than racing it.
+    std::optional<JobSnapshot> running;
+    for (int i = 0; i < 5000; ++i) {
+      running = jobs.get(first.job.record.id);
+      if (running && running->progress && running->progress->stage == "em") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     REQUIRE(running);
     CHECK(running->record.status == JobStatus::running);
     REQUIRE(running->progress);
