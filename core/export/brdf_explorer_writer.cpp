@@ -150,9 +150,67 @@ std::string density_function(int lobe, const MicrofacetDensity& density, int nod
 }
 
 /// g(k) of one lobe: its node values and the bilinear interpolation of ShadowingTable::g.
-std::string shadowing_function(int lobe, const ShadowingTable& table, bool isotropic,
-                               const ShadowingResolution& resolution) {
+/// The lobe's factor p <h.n> / (4 g(k1) g(k2)), 0 for a lobe without mass.
+std::string lobe_factor_function(const std::string& tag, const ShadowingTable& table) {
+  std::string out = "float " + tag + "(vec3 k1, vec3 k2, vec3 h) {\n";
+  if (!(table.mean_cosine() > 0.0)) return out + "  return 0.0;\n}\n";
+  out += "  float p = " + tag + "_p(h);\n";
+  out += "  if (!(p > 0.0)) return 0.0;\n";
+  out += "  float value = p * " + tag + "_mean_cosine / (4.0 * " + tag + "_g(k1) * " + tag + "_g(k2));\n";
+  out += "  return value > 0.0 && value < 3.0e38 ? value : 0.0;\n";
+  out += "}\n";
+  return out;
+}
+
+/// g(k) of a closed-form lobe (model/shadowing_table.h): its T table and the formula.
+std::string closed_form_shadowing(const std::string& tag, const ShadowingTable& table,
+                                  const DensityParameters& density, bool isotropic) {
+  const int last = static_cast<int>(table.tail().size()) - 1;
+  std::string out;
+  out += "const float " + tag + "_mean_cosine = " + literal(table.mean_cosine()) + ";\n";
+  out += "const float " + tag + "_g_floor = " + literal(table.floor()) + ";\n";
+  out += "const float " + tag + "_g_tail_scale = " + literal(table.tail_scale()) + ";\n";
+  out += "const float " + tag + "_g_root_beta = " + literal(table.root_beta()) + ";\n";
+  out += "const float " + tag + "_g_alpha_x = " + literal(density.alpha_x) + ";\n";
+  out += "const float " + tag + "_g_alpha_y = " + literal(density.alpha_y) + ";\n";
+  out += "const float " + tag + "_g_cos_phi0 = " + literal(std::cos(density.phi0)) + ";\n";
+  out += "const float " + tag + "_g_sin_phi0 = " + literal(std::sin(density.phi0)) + ";\n";
+  out += float_array(tag + "_g_tail", table.tail());
+  out += float_array(tag + "_g_tail_slope", table.tail_slope());
+  out += "float " + tag + "_g(vec3 k) {\n";
+  out += "  float len = length(k);\n";
+  out += "  float kz = max(k.z, 0.0);\n";
+  if (isotropic) {
+    out += "  float along = " + tag + "_g_alpha_x * length(vec2(k.x, k.y));\n";
+  } else {
+    out += "  float kx = k.x * " + tag + "_g_cos_phi0 + k.y * " + tag + "_g_sin_phi0;\n";
+    out += "  float ky = k.y * " + tag + "_g_cos_phi0 - k.x * " + tag + "_g_sin_phi0;\n";
+    out += "  float along = length(vec2(" + tag + "_g_alpha_x * kx, " + tag + "_g_alpha_y * ky));\n";
+  }
+  out += "  float sz = " + tag + "_g_root_beta * kz;\n";
+  out += "  if (!(along + sz > 0.0) || !(len > 0.0)) return " + tag + "_g_floor;\n";
+  out += "  float u = sz / (along + sz) * " + literal(last) + ";\n";
+  out += "  int i = clamp(int(u), 0, " + std::to_string(last - 1) + ");\n";
+  out += "  float w = u - float(i);\n";
+  out += "  float tau;\n";
+  out += "  if (i == " + std::to_string(last - 1) + ") {\n";
+  out += "    tau = " + tag + "_g_tail[i] * (1.0 - w);\n";
+  out += "  } else {\n";
+  out += "    float w2 = w * w, w3 = w2 * w;\n";
+  out += "    tau = (2.0 * w3 - 3.0 * w2 + 1.0) * " + tag + "_g_tail[i] + (w3 - 2.0 * w2 + w) * " + tag +
+         "_g_tail_slope[i] + (3.0 * w2 - 2.0 * w3) * " + tag + "_g_tail[i + 1] + (w3 - w2) * " + tag +
+         "_g_tail_slope[i + 1];\n";
+  out += "  }\n";
+  out += "  return max((" + tag + "_mean_cosine * kz + along * " + tag + "_g_tail_scale * tau) / len, " + tag +
+         "_g_floor);\n";
+  out += "}\n";
+  return out;
+}
+
+std::string shadowing_function(int lobe, const ShadowingTable& table, const DensityParameters& density,
+                               bool isotropic, const ShadowingResolution& resolution) {
   const std::string tag = "brdfmap_lobe" + std::to_string(lobe);
+  if (table.closed_form()) return closed_form_shadowing(tag, table, density, isotropic) + lobe_factor_function(tag, table);
   const int nt = resolution.table_theta, np = resolution.table_phi;
   const double node_step = 1.0 / (nt - 1), phi_step = kTwoPi / np;
   std::vector<double> values;
@@ -182,18 +240,7 @@ std::string shadowing_function(int lobe, const ShadowingTable& table, bool isotr
     out += "  return max(a * (1.0 - w.x) + b * w.x, " + tag + "_g_floor);\n";
   }
   out += "}\n";
-  // The lobe's factor p <h.n> / (4 g(k1) g(k2)), 0 for a lobe without mass.
-  out += "float " + tag + "(vec3 k1, vec3 k2, vec3 h) {\n";
-  if (!(table.mean_cosine() > 0.0)) {
-    out += "  return 0.0;\n}\n";
-    return out;
-  }
-  out += "  float p = " + tag + "_p(h);\n";
-  out += "  if (!(p > 0.0)) return 0.0;\n";
-  out += "  float value = p * " + tag + "_mean_cosine / (4.0 * " + tag + "_g(k1) * " + tag + "_g(k2));\n";
-  out += "  return value > 0.0 && value < 3.0e38 ? value : 0.0;\n";
-  out += "}\n";
-  return out;
+  return out + lobe_factor_function(tag, table);
 }
 
 // The cell search of ShadowingTable::interpolate, shared by the lobes.
@@ -256,7 +303,8 @@ std::string brdf_explorer_document(const FittedBrdf& brdf, const std::string& so
   for (int lobe = 0; lobe < lobes; ++lobe) {
     doc += "\n// Lobe " + std::to_string(lobe) + "\n";
     doc += density_function(lobe, brdf.density(lobe), options.mixture_nodes);
-    doc += shadowing_function(lobe, brdf.shadowing(lobe), brdf.density(lobe).isotropic(), options.shadowing);
+    doc += shadowing_function(lobe, brdf.shadowing(lobe), brdf.density(lobe).parameters(),
+                              brdf.density(lobe).isotropic(), options.shadowing);
   }
   doc += R"(
 vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) {

@@ -107,7 +107,9 @@ double error_of(const Binned& binned, const ClosedFormSettings& settings, double
 }
 
 double clamp_log_beta(double x) { return std::clamp(x, std::log(1e-3), std::log(1e3)); }
-double clamp_log_nu(double x) { return std::clamp(x, std::log(0.25), std::log(1000.0)); }
+// nu > 1/2: below it the mean slope is infinite, and with it the projected area g of every
+// direction off the normal (model/shadowing_table.h); 0.6 keeps g's table well conditioned.
+double clamp_log_nu(double x) { return std::clamp(x, std::log(0.6), std::log(1000.0)); }
 
 struct ShapeFit {
   double log_beta = 0.0, log_nu = 0.0, error = INFINITY;

@@ -86,6 +86,11 @@ struct LobeModel {
   /// first fit, the sharp-lobe limit g(k) = (k.n) <h.n> with <h.n> = 1.
   double inverse_factor(const PreparedSample& s) const {
     if (!shadowing || !(shadowing->mean_cosine() > 0.0)) return 4.0 * s.k1.z * s.k2.z;
+    // The closed form takes the directions (no sine or cosine), the table the angles (no
+    // arc tangent).
+    if (shadowing->closed_form()) {
+      return 4.0 * shadowing->g(s.k1) * shadowing->g(s.k2) / shadowing->mean_cosine();
+    }
     return 4.0 * shadowing->g_at(s.theta_i, s.phi_i) * shadowing->g_at(s.theta_o, s.phi_o) /
            shadowing->mean_cosine();
   }

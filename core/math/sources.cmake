@@ -3,4 +3,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   math/constrained_gmm.cpp
   math/quadrature.cpp
   math/nelder_mead.cpp
+  math/incomplete_beta.cpp
 )

@@ -78,8 +78,10 @@ struct Emitted {
     const double w = u - static_cast<double>(i);
     return t[i] * (1.0 - w) + t[i + 1] * w;
   }
-  /// The shader's bilinear g(k) from the emitted node values.
+  /// The shader's g(k): the closed form from its emitted T table, or the bilinear
+  /// interpolation of the emitted node values.
   double g(const std::string& lobe, const Vec3& k) const {
+    if (scalars.count(lobe + "_g_tail_scale")) return closed_form_g(lobe, k);
     const int nt = static_cast<int>(scalar(lobe + "_g_theta_count"));
     const int np = static_cast<int>(scalar(lobe + "_g_phi_count"));
     const std::vector<double>& t = array(lobe + "_g_table");
@@ -99,7 +101,29 @@ struct Emitted {
     const double b = at(i0 + 1, j0) * (1.0 - wp) + at(i0 + 1, j1) * wp;
     return std::max(a * (1.0 - wt) + b * wt, scalar(lobe + "_g_floor"));
   }
+  double closed_form_g(const std::string& lobe, const Vec3& k) const;
 };
+
+/// The closed-form g of model/shadowing_table.h, written out again from its emitted constants.
+double Emitted::closed_form_g(const std::string& lobe, const Vec3& k) const {
+  const std::vector<double>& tail = array(lobe + "_g_tail");
+  const std::vector<double>& slope = array(lobe + "_g_tail_slope");
+  REQUIRE(tail.size() == slope.size());
+  const double c = scalar(lobe + "_g_cos_phi0"), s = scalar(lobe + "_g_sin_phi0");
+  const double kx = k.x * c + k.y * s, ky = k.y * c - k.x * s;
+  const double along = std::hypot(scalar(lobe + "_g_alpha_x") * kx, scalar(lobe + "_g_alpha_y") * ky);
+  const double kz = std::max(k.z, 0.0);
+  const double scaled_z = scalar(lobe + "_g_root_beta") * kz;
+  const double u = scaled_z / (along + scaled_z) * static_cast<double>(tail.size() - 1);
+  const std::size_t i = std::min(static_cast<std::size_t>(u), tail.size() - 2);
+  const double w = u - static_cast<double>(i);
+  const double tau = i + 2 == tail.size()
+                         ? tail[i] * (1.0 - w)
+                         : (2 * w * w * w - 3 * w * w + 1) * tail[i] + (w * w * w - 2 * w * w + w) * slope[i] +
+                               (3 * w * w - 2 * w * w * w) * tail[i + 1] + (w * w * w - w * w) * slope[i + 1];
+  return std::max((scalar(lobe + "_mean_cosine") * kz + along * scalar(lobe + "_g_tail_scale") * tau) / k.length(),
+                  scalar(lobe + "_g_floor"));
+}
 
 Vec3 random_direction(std::mt19937& rng, double theta_max) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -202,7 +226,11 @@ TEST_CASE("the emitted shadowing tables reproduce the model's g", "[export][brdf
     for (int lobe = 0; lobe < brdf.lobe_count(); ++lobe) {
       const std::string tag = "brdfmap_lobe" + std::to_string(lobe);
       CHECK(relative(emitted.scalar(tag + "_mean_cosine"), brdf.shadowing(lobe).mean_cosine()) < 1e-8);
-      CHECK(emitted.scalar(tag + "_g_phi_count") == (brdf.density(lobe).isotropic() ? 1 : 48));
+      if (brdf.shadowing(lobe).closed_form()) {
+        CHECK(emitted.array(tag + "_g_tail").size() == brdf.shadowing(lobe).tail().size());
+      } else {
+        CHECK(emitted.scalar(tag + "_g_phi_count") == (brdf.density(lobe).isotropic() ? 1 : 48));
+      }
       double worst = 0.0;
       for (int n = 0; n < 2000; ++n) {
         // Near the horizon too, where the nodes are densest.
