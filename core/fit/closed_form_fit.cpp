@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "fit/fresnel_fit.h"
+#include "math/golden_section.h"
 #include "math/nelder_mead.h"
 #include "model/microfacet_density.h"
 
@@ -163,38 +165,25 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   double kappa = settings.start_kappa;
   ShapeFit shape = fit_shape(bin_samples(samples, slopes, kappa), settings, start);
   if (settings.refine_ratio) {
-    // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial.
-    auto trial = [&](double k, ShapeFit& s) {
-      s = fit_shape(bin_samples(samples, slopes, k), settings, &s);
-      return s.error;
+    // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial: each probe
+    // starts from the fit at the probe kept beside it (the first two from the fit at start_kappa).
+    std::vector<ShapeFit> fits;  // by probe index
+    auto trial = [&](const GoldenSectionProbe& p) {
+      const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
+      fits.push_back(fit_shape(bin_samples(samples, slopes, p.x), settings, &from));
+      return fits.back().error;
     };
-    const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-    double lo = std::max(-kMaxAxisRatioChange, settings.start_kappa - settings.ratio_bracket);
-    double hi = std::min(kMaxAxisRatioChange, settings.start_kappa + settings.ratio_bracket);
-    double k1 = hi - golden * (hi - lo), k2 = lo + golden * (hi - lo);
-    ShapeFit s1 = shape, s2 = shape;
-    double f1 = trial(k1, s1), f2 = trial(k2, s2);
-    while (hi - lo > 4e-3) {
-      if (f1 <= f2) {
-        hi = k2;
-        k2 = k1;
-        f2 = f1;
-        s2 = s1;
-        k1 = hi - golden * (hi - lo);
-        f1 = trial(k1, s1);
-      } else {
-        lo = k1;
-        k1 = k2;
-        f1 = f2;
-        s1 = s2;
-        k2 = lo + golden * (hi - lo);
-        f2 = trial(k2, s2);
-      }
-    }
-    const ShapeFit& better = f1 <= f2 ? s1 : s2;
+    GoldenSectionOptions golden;
+    // The tolerance ends the search: the bracket is at most 2 kMaxAxisRatioChange wide.
+    golden.max_iterations = 1000;
+    golden.x_tolerance = 4e-3;
+    const GoldenSectionResult best =
+        minimize_golden_section(trial, std::max(-kMaxAxisRatioChange, settings.start_kappa - settings.ratio_bracket),
+                                std::min(kMaxAxisRatioChange, settings.start_kappa + settings.ratio_bracket), golden);
+    const ShapeFit& better = fits[best.index];
     if (better.error < shape.error) {
       shape = better;
-      kappa = f1 <= f2 ? k1 : k2;
+      kappa = best.x;
     }
   }
   out.beta = std::exp(shape.log_beta);

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <vector>
 
+#include "math/box_least_squares.h"
 #include "math/conventions.h"
+#include "math/golden_section.h"
 
 namespace brdfmap {
 
@@ -137,119 +139,66 @@ AmplitudeFit fit_amplitude(const AmplitudeAccumulator& acc, bool bounded) {
   // F >= 0 at every angle exactly when a >= 0 and e >= 0 (F is linear in q on [0, 1]), and
   // F <= 1 exactly when a, e <= 1. A box, so the minimum is among the 3 x 3 choices of each
   // variable free, at its lower or at its upper bound.
-  const double h11 = acc.g11 - 2.0 * acc.g12 + acc.g22;
-  const double h12 = acc.g12 - acc.g22;
-  const double h22 = acc.g22;
-  const double s1 = acc.r1() - acc.r2();
-  const double s2 = acc.r2();
+  BoxQuadratic q;
+  q.n = 2;
+  q.a[0][0] = acc.g11 - 2.0 * acc.g12 + acc.g22;
+  q.a[0][1] = q.a[1][0] = acc.g12 - acc.g22;
+  q.a[1][1] = acc.g22;
+  q.b = {acc.r1() - acc.r2(), acc.r2(), 0.0};
   const double upper = bounded ? 1.0 : INFINITY;
-  auto error = [&](double a, double e) { return acc.error(a, e - a); };
-  AmplitudeFit best;
-  best.error = INFINITY;
-  auto consider = [&](double a, double e) {
-    if (!(a >= 0.0) || !(e >= 0.0) || a > upper || e > upper) return;
-    const double err = error(a, e);
-    if (std::isfinite(err) && err < best.error) best = {a, e - a, err};
-  };
-  const double bounds[] = {0.0, upper};
-  // Both free.
-  const double det = h11 * h22 - h12 * h12;
-  if (det > 1e-12 * h11 * h22 && det > 0.0) {
-    consider((s1 * h22 - s2 * h12) / det, (s2 * h11 - s1 * h12) / det);
-  }
-  for (double fixed : bounds) {
-    if (!std::isfinite(fixed)) continue;
-    // a fixed, e free; e fixed, a free.
-    if (h22 > 0.0) consider(fixed, std::clamp((s2 - fixed * h12) / h22, 0.0, upper));
-    if (h11 > 0.0) consider(std::clamp((s1 - fixed * h12) / h11, 0.0, upper), fixed);
-    for (double other : bounds) {
-      if (std::isfinite(other)) consider(fixed, other);
-    }
-  }
-  if (!std::isfinite(best.error)) best = {0.0, 0.0, acc.yy()};
-  return best;
+  q.lo = {0.0, 0.0, 0.0};
+  q.hi = {upper, upper, 0.0};
+  const BoxMinimum m = minimize_box_quadratic(q, [&](const BoxPoint& x) { return acc.error(x[0], x[1] - x[0]); });
+  if (!m.found) return {0.0, 0.0, acc.yy()};
+  return {m.x[0], m.x[1] - m.x[0], m.value};
 }
 
-AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bounded, double rho_d_max) {
-  // Basis of the residual v ~ x0 + x1 K (1 - q) + x2 K q with x0 = rho_d / pi, x1 = a,
-  // x2 = e = a + b; its Gram matrix G and right-hand side r from the accumulated sums.
-  const double g11 = acc.g11, g12 = acc.g12, g22 = acc.g22;
-  const double G[3][3] = {
-      {acc.sum_w(), acc.sum_wk() - acc.sum_wkq(), acc.sum_wkq()},
-      {acc.sum_wk() - acc.sum_wkq(), g11 - 2.0 * g12 + g22, g12 - g22},
-      {acc.sum_wkq(), g12 - g22, g22}};
-  const double r[3] = {acc.sum_wv(), acc.sum_wkv() - acc.sum_wkqv(), acc.sum_wkqv()};
-  const double lower[3] = {0.0, 0.0, 0.0};
-  const double upper[3] = {std::max(rho_d_max, 0.0) / kPi, bounded ? 1.0 : INFINITY, bounded ? 1.0 : INFINITY};
-  auto error = [&](const double x[3]) {
-    double e = acc.sum_wvv();
+namespace {
+
+/// The 3 x 3 Gram matrix G of the basis (1, K (1 - q), K q) of the residual and its right-hand
+/// side r, from the accumulated sums: the error of coefficients x is vv - 2 x.r + x^T G x.
+struct DiffuseAmplitudeNormal {
+  double G[3][3];
+  double r[3];
+  double vv;
+
+  explicit DiffuseAmplitudeNormal(const AmplitudeAccumulator& acc)
+      : G{{acc.sum_w(), acc.sum_wk() - acc.sum_wkq(), acc.sum_wkq()},
+          {acc.sum_wk() - acc.sum_wkq(), acc.g11 - 2.0 * acc.g12 + acc.g22, acc.g12 - acc.g22},
+          {acc.sum_wkq(), acc.g12 - acc.g22, acc.g22}},
+        r{acc.sum_wv(), acc.sum_wkv() - acc.sum_wkqv(), acc.sum_wkqv()},
+        vv(acc.sum_wvv()) {}
+
+  double error(const BoxPoint& x) const {
+    double e = vv;
     for (int i = 0; i < 3; ++i) {
       e -= 2.0 * x[i] * r[i];
       for (int j = 0; j < 3; ++j) e += x[i] * G[i][j] * x[j];
     }
     return e;
-  };
-  double best[3] = {0.0, 0.0, 0.0};
-  double best_error = error(best);
-  // state 0 = free, 1 = at the lower bound, 2 = at the upper bound.
-  for (int code = 0; code < 27; ++code) {
-    const int state[3] = {code % 3, (code / 3) % 3, code / 9};
-    double x[3] = {0.0, 0.0, 0.0};
-    int free_index[3], free_count = 0;
-    bool skip = false;
-    for (int i = 0; i < 3; ++i) {
-      if (state[i] == 0) {
-        free_index[free_count++] = i;
-      } else {
-        x[i] = state[i] == 1 ? lower[i] : upper[i];
-        if (!std::isfinite(x[i])) skip = true;
-      }
-    }
-    if (skip) continue;
-    if (free_count > 0) {
-      // Solve the free block: G_ff x_f = r_f - G_fc x_c (at most 3 x 3, by Gaussian elimination).
-      double m[3][4];
-      for (int a = 0; a < free_count; ++a) {
-        const int i = free_index[a];
-        double rhs = r[i];
-        for (int j = 0; j < 3; ++j) {
-          if (state[j] != 0) rhs -= G[i][j] * x[j];
-        }
-        for (int b = 0; b < free_count; ++b) m[a][b] = G[i][free_index[b]];
-        m[a][free_count] = rhs;
-      }
-      bool singular = false;
-      for (int c = 0; c < free_count && !singular; ++c) {
-        int pivot = c;
-        for (int a = c + 1; a < free_count; ++a) {
-          if (std::fabs(m[a][c]) > std::fabs(m[pivot][c])) pivot = a;
-        }
-        if (!(std::fabs(m[pivot][c]) > 1e-300)) {
-          singular = true;
-          break;
-        }
-        if (pivot != c) {
-          for (int b = 0; b <= free_count; ++b) std::swap(m[c][b], m[pivot][b]);
-        }
-        for (int a = 0; a < free_count; ++a) {
-          if (a == c) continue;
-          const double f = m[a][c] / m[c][c];
-          for (int b = c; b <= free_count; ++b) m[a][b] -= f * m[c][b];
-        }
-      }
-      if (singular) continue;
-      for (int a = 0; a < free_count; ++a) {
-        const int i = free_index[a];
-        x[i] = m[a][free_count] / m[a][a];
-        if (!(x[i] >= lower[i]) || x[i] > upper[i]) skip = true;
-      }
-      if (skip) continue;
-    }
-    const double e = error(x);
-    if (std::isfinite(e) && e < best_error) {
-      best_error = e;
-      for (int i = 0; i < 3; ++i) best[i] = x[i];
-    }
+  }
+};
+
+}  // namespace
+
+AmplitudeDiffuseFit fit_amplitude_and_diffuse(AmplitudeAccumulator acc, bool bounded, double rho_d_max) {
+  // Basis of the residual v ~ x0 + x1 K (1 - q) + x2 K q with x0 = rho_d / pi, x1 = a,
+  // x2 = e = a + b: a box (fit_amplitude), with x0 in [0, rho_d_max / pi].
+  const DiffuseAmplitudeNormal normal(acc);
+  BoxQuadratic q;
+  q.n = 3;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) q.a[i][j] = normal.G[i][j];
+    q.b[i] = normal.r[i];
+  }
+  q.lo = {0.0, 0.0, 0.0};
+  q.hi = {std::max(rho_d_max, 0.0) / kPi, bounded ? 1.0 : INFINITY, bounded ? 1.0 : INFINITY};
+  BoxPoint best{0.0, 0.0, 0.0};
+  double best_error = normal.error(best);
+  const BoxMinimum m = minimize_box_quadratic(q, [&](const BoxPoint& x) { return normal.error(x); });
+  if (m.found && m.value < best_error) {
+    best = m.x;
+    best_error = m.value;
   }
   AmplitudeDiffuseFit out;
   out.rho_d = best[0] * kPi;
@@ -265,28 +214,11 @@ namespace {
 // is x0 + a K (1 - r q) + r K q: two free variables, a box, solved by trying each variable free
 // or at a bound (a's upper bound also keeps e <= 1 when bounded).
 AmplitudeDiffuseFit fit_tied_channel(const AmplitudeAccumulator& acc, double r, bool bounded, double rho_d_max) {
-  const double g11 = acc.g11, g12 = acc.g12, g22 = acc.g22;
-  // The 3 x 3 Gram of the basis (1, K (1 - q), K q) and its right-hand side, as in
-  // fit_amplitude_and_diffuse; x = x0_vec + T (x0, a) with x0_vec = (0, 0, r),
-  // T = [[1, 0], [0, 1], [0, 1 - r]].
-  const double G[3][3] = {
-      {acc.sum_w(), acc.sum_wk() - acc.sum_wkq(), acc.sum_wkq()},
-      {acc.sum_wk() - acc.sum_wkq(), g11 - 2.0 * g12 + g22, g12 - g22},
-      {acc.sum_wkq(), g12 - g22, g22}};
-  const double rv[3] = {acc.sum_wv(), acc.sum_wkv() - acc.sum_wkqv(), acc.sum_wkqv()};
-  auto error3 = [&](const double x[3]) {
-    double e = acc.sum_wvv();
-    for (int i = 0; i < 3; ++i) {
-      e -= 2.0 * x[i] * rv[i];
-      for (int j = 0; j < 3; ++j) e += x[i] * G[i][j] * x[j];
-    }
-    return e;
-  };
-  auto full = [&](double x0, double a, double out[3]) {
-    out[0] = x0;
-    out[1] = a;
-    out[2] = r + a * (1.0 - r);
-  };
+  // The 3 x 3 normal equations of fit_amplitude_and_diffuse; x = x0_vec + T (x0, a) with
+  // x0_vec = (0, 0, r), T = [[1, 0], [0, 1], [0, 1 - r]].
+  const DiffuseAmplitudeNormal normal(acc);
+  const double(&G)[3][3] = normal.G;
+  auto full = [&](double x0, double a) { return BoxPoint{x0, a, r + a * (1.0 - r)}; };
   // Bounds on a: F >= 0 needs a >= 0 and e >= 0; F <= 1 (bounded) needs a <= 1 and e <= 1.
   double a_lo = 0.0, a_hi = bounded ? 1.0 : INFINITY;
   const double slope = 1.0 - r;  // e = r + a slope
@@ -315,37 +247,26 @@ AmplitudeDiffuseFit fit_tied_channel(const AmplitudeAccumulator& acc, double r, 
     for (int i = 0; i < 3; ++i) {
       double gx = 0.0;
       for (int j = 0; j < 3; ++j) gx += G[i][j] * base[j];
-      c[p] += T[i][p] * (rv[i] - gx);
+      c[p] += T[i][p] * (normal.r[i] - gx);
     }
   }
-  const double lo[2] = {0.0, a_lo}, hi[2] = {std::max(rho_d_max, 0.0) / kPi, a_hi};
-  auto consider = [&](double x0, double a) {
-    if (!(x0 >= lo[0]) || x0 > hi[0] || !(a >= lo[1]) || a > hi[1]) return;
-    double x[3];
-    full(x0, a, x);
-    const double e = error3(x);
-    if (std::isfinite(e) && e < best.amplitude.error) {
-      best.amplitude.error = e;
-      best.rho_d = x0 * kPi;
-      best.amplitude.normal = a;
-      best.amplitude.rise = x[2] - a;
-    }
-  };
-  const double det = H[0][0] * H[1][1] - H[0][1] * H[0][1];
-  if (det > 1e-14 * std::fabs(H[0][0] * H[1][1]) && det > 0.0) {
-    consider((c[0] * H[1][1] - c[1] * H[0][1]) / det, (c[1] * H[0][0] - c[0] * H[0][1]) / det);
-  }
-  for (double x0 : {lo[0], hi[0]}) {
-    if (!std::isfinite(x0)) continue;
-    if (H[1][1] > 0.0) consider(x0, std::clamp((c[1] - H[0][1] * x0) / H[1][1], lo[1], hi[1]));
-    for (double a : {lo[1], hi[1]}) {
-      if (std::isfinite(a)) consider(x0, a);
-    }
-  }
-  for (double a : {lo[1], hi[1]}) {
-    if (!std::isfinite(a)) continue;
-    if (H[0][0] > 0.0) consider(std::clamp((c[0] - H[0][1] * a) / H[0][0], lo[0], hi[0]), a);
-  }
+  BoxQuadratic reduced;
+  reduced.n = 2;
+  reduced.a[0][0] = H[0][0];
+  // H is symmetric up to the rounding of its two sums; one of them serves both triangles.
+  reduced.a[0][1] = reduced.a[1][0] = H[0][1];
+  reduced.a[1][1] = H[1][1];
+  reduced.b = {c[0], c[1], 0.0};
+  reduced.lo = {0.0, a_lo, 0.0};
+  reduced.hi = {std::max(rho_d_max, 0.0) / kPi, a_hi, 0.0};
+  const BoxMinimum m =
+      minimize_box_quadratic(reduced, [&](const BoxPoint& z) { return normal.error(full(z[0], z[1])); });
+  if (!m.found) return best;
+  const BoxPoint x = full(m.x[0], m.x[1]);
+  best.amplitude.error = m.value;
+  best.rho_d = x[0] * kPi;
+  best.amplitude.normal = x[1];
+  best.amplitude.rise = x[2] - x[1];
   return best;
 }
 
@@ -386,26 +307,12 @@ SharedRiseFit fit_shared_rise(const std::array<AmplitudeAccumulator, 3>& acc, co
     }
   }
   const double step = (kHigh - kLow) / (kGrid - 1);
-  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-  double lo = std::max(kLow, best_r - step), hi = std::min(kHigh, best_r + step);
-  double r1 = hi - golden * (hi - lo), r2 = lo + golden * (hi - lo);
-  double f1 = total(r1, nullptr), f2 = total(r2, nullptr);
-  for (int iteration = 0; iteration < 60 && hi - lo > 1e-9; ++iteration) {
-    if (f1 <= f2) {
-      hi = r2;
-      r2 = r1;
-      f2 = f1;
-      r1 = hi - golden * (hi - lo);
-      f1 = total(r1, nullptr);
-    } else {
-      lo = r1;
-      r1 = r2;
-      f1 = f2;
-      r2 = lo + golden * (hi - lo);
-      f2 = total(r2, nullptr);
-    }
-  }
-  const double r = f1 <= f2 ? r1 : r2;
+  GoldenSectionOptions golden;
+  golden.max_iterations = 60;
+  golden.x_tolerance = 1e-9;
+  const double r = minimize_golden_section([&](double x) { return total(x, nullptr); },
+                                           std::max(kLow, best_r - step), std::min(kHigh, best_r + step), golden)
+                       .x;
   SharedRiseFit out;
   const double e = total(r, &out.channels);
   if (e <= best) {

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "math/errors.h"
+#include "math/golden_section.h"
 
 namespace brdfmap {
 
@@ -146,20 +147,14 @@ double half_maximum_rescale(const Estimates& e, double phi0, double ax, double a
   return std::sqrt(s_half / kHalfMaximumS);
 }
 
-/// Golden-section minimum of f on [lo, hi].
+/// Golden-section minimum of f on [lo, hi] after `steps` reductions. A tie keeps the right-hand
+/// probe, the rule the axis estimates were validated with (a tie means the criterion is flat
+/// there, and either probe is as good).
 double golden_minimum(const std::function<double(double)>& f, double lo, double hi, int steps) {
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = lo, b = hi;
-  double c = b - r * (b - a), d = a + r * (b - a);
-  double fc = f(c), fd = f(d);
-  for (int i = 0; i < steps; ++i) {
-    if (fc < fd) {
-      b = d; d = c; fd = fc; c = b - r * (b - a); fc = f(c);
-    } else {
-      a = c; c = d; fc = fd; d = a + r * (b - a); fd = f(d);
-    }
-  }
-  return fc < fd ? c : d;
+  GoldenSectionOptions options;
+  options.max_iterations = steps;
+  options.ties_keep_left = false;
+  return minimize_golden_section(f, lo, hi, options).x;
 }
 
 }  // namespace

@@ -3,4 +3,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   math/constrained_gmm.cpp
   math/quadrature.cpp
   math/nelder_mead.cpp
+  math/golden_section.cpp
+  math/box_least_squares.cpp
 )
