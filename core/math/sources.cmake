@@ -4,4 +4,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   math/quadrature.cpp
   math/nelder_mead.cpp
   math/incomplete_beta.cpp
+  math/golden_section.cpp
+  math/box_least_squares.cpp
 )
