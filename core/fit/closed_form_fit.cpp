@@ -16,8 +16,12 @@ namespace brdfmap {
 namespace {
 
 // Bins of zeta(s) on [0, 1) inside which t(beta s) is taken constant: 1/512 of zeta is below
-// 0.3 % of a GGX lobe's width at its steepest.
+// 0.3 % of a GGX lobe's width at its steepest, enough to compare shapes and axis ratios. Taking
+// t constant over a bin still biases (beta, nu) by ~1e-4 (a GGX plastic came out at nu =
+// 1.0005, 2.7e-4 off at a held-out incidence), so the chosen shape is refined once more on
+// bins 16 times finer (a warm-started Nelder-Mead; 3.8e-6 on the same cell).
 constexpr int kBins = 512;
+constexpr int kFineBins = 8192;
 
 // Per bin: the sums the channel accumulators are built from (t is applied per bin).
 struct Bin {
@@ -44,15 +48,16 @@ struct Slopes {
   double y2 = 0.0;
 };
 
-Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vector<Slopes>& slopes, double kappa) {
+Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vector<Slopes>& slopes, double kappa,
+                   int bins = kBins) {
   Binned out;
-  out.bins.assign(kBins, Bin{});
+  out.bins.assign(bins, Bin{});
   const double ex = std::exp(-kappa), ey = std::exp(kappa);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const ClosedFormSample& p = samples[i];
     const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
     const double zeta = elliptical_coordinate(s);
-    const int b = std::min(kBins - 1, static_cast<int>(zeta * kBins));
+    const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
     Bin& bin = out.bins[b];
     const double w = p.weight, e = p.lobe_scale, q = p.schlick_term;
     const double wee = w * e * e;
@@ -75,6 +80,9 @@ Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vect
   for (Bin& bin : out.bins) {
     if (bin.wee > 0.0) bin.s /= bin.wee;
   }
+  // Only occupied bins count (error_of skips the others); drop them once here.
+  out.bins.erase(std::remove_if(out.bins.begin(), out.bins.end(), [](const Bin& b) { return b.count == 0; }),
+                 out.bins.end());
   return out;
 }
 
@@ -111,14 +119,17 @@ double error_of(const Binned& binned, const ClosedFormSettings& settings, double
 double clamp_log_beta(double x) { return std::clamp(x, std::log(1e-3), std::log(1e3)); }
 // nu > 1/2: below it the mean slope is infinite, and with it the projected area g of every
 // direction off the normal (model/shadowing_table.h); 0.6 keeps g's table well conditioned.
-double clamp_log_nu(double x) { return std::clamp(x, std::log(0.6), std::log(1000.0)); }
+constexpr double kMinNu = 0.6, kMaxNu = 1000.0;
+double clamp_log_nu(double x) { return std::clamp(x, std::log(kMinNu), std::log(kMaxNu)); }
 
 struct ShapeFit {
   double log_beta = 0.0, log_nu = 0.0, error = INFINITY;
 };
 
-// (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead.
-ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, const ShapeFit* start) {
+// (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead (first step
+// `warm_step` in log beta when warm-started, stopping at `tolerance` in the logarithms).
+ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, const ShapeFit* start,
+                   double warm_step = 0.05, double tolerance = 1e-4) {
   auto cost = [&](double lb, double ln) {
     return error_of(binned, settings, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
   };
@@ -130,16 +141,16 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, con
     for (int i = 0; i < 13; ++i) {
       const double lb = std::log(0.05) + (std::log(20.0) - std::log(0.05)) * i / 12.0;
       for (int j = 0; j < 9; ++j) {
-        const double ln = std::log(0.25) + (std::log(1000.0) - std::log(0.25)) * j / 8.0;
+        const double ln = std::log(kMinNu) + (std::log(kMaxNu) - std::log(kMinNu)) * j / 8.0;
         const double e = cost(lb, ln);
         if (e < best.error) best = {lb, ln, e};
       }
     }
   }
-  const double step = start ? 0.05 : 0.25;
+  const double step = start ? warm_step : 0.25;
   const NelderMeadResult r = minimize_nelder_mead(
       [&](const std::vector<double>& x) { return cost(x[0], x[1]); }, {best.log_beta, best.log_nu},
-      {step, 1.5 * step}, 1e-4, 200);
+      {step, 1.5 * step}, tolerance, 200);
   if (r.value < best.error) best = {clamp_log_beta(r.x[0]), clamp_log_nu(r.x[1]), r.value};
   return best;
 }
@@ -188,10 +199,16 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       kappa = best.x;
     }
   }
+  // The refinement on fine bins (see kFineBins).
+  const Binned fine = bin_samples(samples, slopes, kappa, kFineBins);
+  const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7);
+  if (polished.error <= error_of(fine, settings, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr)) {
+    shape = polished;
+  }
   out.beta = std::exp(shape.log_beta);
   out.nu = std::exp(shape.log_nu);
   out.kappa = kappa;
-  out.error = error_of(bin_samples(samples, slopes, kappa), settings, out.beta, out.nu, &out.rho_d);
+  out.error = error_of(fine, settings, out.beta, out.nu, &out.rho_d);
   out.valid = std::isfinite(out.error);
   return out;
 }
