@@ -52,6 +52,12 @@ run bench_render
 run bench_preview
 run bench_export
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
+# Last: a build from scratch of its own, with nothing else running (not in a quick run).
+if [[ -z "$QUICK" ]]; then
+  SETUP_T0=$(date +%s)
+  bash "$ROOT/bench/setup_time.sh" "$FRAGMENTS"
+  SECONDS_OF[setup]=$(( $(date +%s) - SETUP_T0 ))
+fi
 cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
 TOTAL=$(( $(date +%s) - START ))
 {
@@ -76,6 +82,9 @@ fi
 # Likewise a run from before bench_preview existed has no preview section.
 PREVIEW_MD=()
 if [[ -f "$FRAGMENTS/preview.md" ]]; then PREVIEW_MD=("$FRAGMENTS/preview.md"); fi
+# And one from before the set-up timing existed has no set-up section.
+SETUP_MD=()
+if [[ -f "$FRAGMENTS/setup.md" ]]; then SETUP_MD=("$FRAGMENTS/setup.md"); fi
 # And one from before bench_export existed has no export section.
 HAVE_EXPORT=0
 if [[ -f "$FRAGMENTS/export.md" ]]; then HAVE_EXPORT=1; fi
@@ -95,19 +104,21 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
        "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
        "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, exports ${SECONDS_bench_export:-?} s," \
-       "service ${SECONDS_bench_service} s)."
+       "service ${SECONDS_bench_service} s, set-up ${SECONDS_setup:-?} s)."
   echo
   echo "## Goals"
   echo
   grep -h -E '\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured' \
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
-    "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" | sed -e 's/^- //' -e 's/^/- /'
+    "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
+    ${SETUP_MD[@]+"${SETUP_MD[@]}"} | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview export service; do
+  for part in accuracy heldout tradeoff scaling render preview export service setup; do
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi
+    if [[ $part == setup && ${#SETUP_MD[@]} == 0 ]]; then continue; fi
     cat "$FRAGMENTS/$part.md"
   done
   echo "## Method notes"
