@@ -159,14 +159,20 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, con
 
 ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
   ClosedFormFit out;
-  std::vector<Slopes> slopes;
-  slopes.reserve(samples.size());
-  const double c = std::cos(settings.phi0), sn = std::sin(settings.phi0);
-  for (const ClosedFormSample& p : samples) {
-    const double x = (p.h.x * c + p.h.y * sn) / (p.h.z * settings.alpha_x);
-    const double y = (-p.h.x * sn + p.h.y * c) / (p.h.z * settings.alpha_y);
-    slopes.push_back({x * x, y * y});
-  }
+  // The squared slopes on the base axes turned by phi0 + angle.
+  auto slopes_at = [&](double angle) {
+    std::vector<Slopes> out_slopes;
+    out_slopes.reserve(samples.size());
+    const double c = std::cos(settings.phi0 + angle), sn = std::sin(settings.phi0 + angle);
+    for (const ClosedFormSample& p : samples) {
+      const double x = (p.h.x * c + p.h.y * sn) / (p.h.z * settings.alpha_x);
+      const double y = (-p.h.x * sn + p.h.y * c) / (p.h.z * settings.alpha_y);
+      out_slopes.push_back({x * x, y * y});
+    }
+    return out_slopes;
+  };
+  double angle = settings.refine_angle ? settings.start_angle : 0.0;
+  std::vector<Slopes> slopes = slopes_at(angle);
   if (samples.empty()) return out;
 
   ShapeFit warm;
@@ -199,6 +205,27 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       kappa = best.x;
     }
   }
+  if (settings.refine_angle) {
+    // The axes' angle, as the ratio: golden section with (beta, nu) warm-started from the
+    // probe kept beside (the axis estimate's angle is ~3e-4 rad off, which for a 7:1 lobe moves
+    // s by ~0.8 % at the lobe's flank).
+    std::vector<ShapeFit> fits;
+    auto trial = [&](const GoldenSectionProbe& p) {
+      const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
+      fits.push_back(fit_shape(bin_samples(samples, slopes_at(p.x), kappa), settings, &from));
+      return fits.back().error;
+    };
+    GoldenSectionOptions golden;
+    golden.max_iterations = 1000;
+    golden.x_tolerance = 2e-6;
+    const GoldenSectionResult best = minimize_golden_section(
+        trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
+    if (fits[best.index].error < shape.error) {
+      shape = fits[best.index];
+      angle = best.x;
+      slopes = slopes_at(angle);
+    }
+  }
   // The refinement on fine bins (see kFineBins).
   const Binned fine = bin_samples(samples, slopes, kappa, kFineBins);
   const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7);
@@ -208,6 +235,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   out.beta = std::exp(shape.log_beta);
   out.nu = std::exp(shape.log_nu);
   out.kappa = kappa;
+  out.angle = angle;
   out.error = error_of(fine, settings, out.beta, out.nu, &out.rho_d);
   out.valid = std::isfinite(out.error);
   return out;

@@ -34,6 +34,10 @@ struct ClosedFormSettings {
   bool refine_ratio = false;  ///< search kappa (else kappa = start_kappa)
   /// Searched range of kappa: start_kappa -+ ratio_bracket, within -+kMaxAxisRatioChange.
   double ratio_bracket = 0.3;
+  /// Search the axes' angle too: phi0 + angle, angle in start_angle -+ angle_bracket (radians).
+  bool refine_angle = false;
+  double start_angle = 0.0;
+  double angle_bracket = 0.02;
   bool bounded = false;       ///< F <= 1 (AmplitudeMode::bounded)
   std::vector<int> channels = {0, 1, 2};  ///< channels this lobe carries
   Rgb rho_d_max{1.0, 1.0, 1.0};
@@ -46,6 +50,8 @@ struct ClosedFormFit {
   double nu = 1.0;
   /// The axes become alpha_x e^(kappa / 2), alpha_y e^(-kappa / 2) (their product unchanged).
   double kappa = 0.0;
+  /// The axes turned to phi0 + angle (0 unless refine_angle).
+  double angle = 0.0;
   Rgb rho_d{0.0, 0.0, 0.0};
   double error = 0.0;  ///< weighted squared error over the weighted sum of values^2
   bool valid = false;

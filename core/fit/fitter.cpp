@@ -19,6 +19,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -58,6 +59,8 @@ constexpr double kProfileTolerance = 0.10;
 constexpr double kSharedRiseTolerance = 0.02;
 // After its first search the axes' ratio (log) is refined within this distance of its last value.
 constexpr double kRatioRefinementStep = 0.04;
+// Later refinements of the axes' angle search within this many radians of the last value.
+constexpr double kAngleRefinementStep = 0.003;
 // Profile `auto`: outer iterations of the mixture before the closed form starts from it.
 constexpr int kAutoMixtureIterations = 2;
 
@@ -488,11 +491,15 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           // whole range the first time, then within kRatioRefinementStep of the last value.
           cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value();
           if (cs.refine_ratio && ratio_refined) cs.ratio_bracket = kRatioRefinementStep;
+          // The axes' angle with the ratio (never for an isotropic fit).
+          cs.refine_angle = cs.refine_ratio;
+          if (cs.refine_angle && ratio_refined) cs.angle_bracket = kAngleRefinementStep;
           if (!first) {
             cs.start_valid = true;
             cs.start_beta = closed_fits[l].beta;
             cs.start_nu = closed_fits[l].nu;
             cs.start_kappa = closed_fits[l].kappa;
+            cs.start_angle = closed_fits[l].angle;
           }
           points.clear();  // reused: its capacity stays across iterations
           points.reserve(samples.size());
@@ -514,6 +521,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           closed.profile_nu = fitted.nu;
           closed.alpha_x = grid.alpha_x * std::exp(0.5 * fitted.kappa);
           closed.alpha_y = grid.alpha_y * std::exp(-0.5 * fitted.kappa);
+          closed.phi0 = grid.phi0 + fitted.angle;
           closed.rho_s = 1.0;
           params.lobes.resize(lobe_count);
           params.lobes[l] = closed;
