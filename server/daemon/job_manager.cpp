@@ -232,6 +232,10 @@ JobManager::DeleteOutcome JobManager::cancel_or_remove(const std::string& id,
       it->second.record = record;
       it->second.stalled = false;
       it->second.progress.reset();
+      // Why: the parsed upload was kept for the run that will now never come; a cancelled job
+      // stays listed until a second DELETE, and its table (~100 KB for a small upload, 80 MB
+      // for a MERL file) must not stay with it.
+      it->second.parsed.reset();
     }
     queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
     lock.unlock();

@@ -22,6 +22,7 @@
 #include "daemon/work_slots.h"
 #include "json/fit_option_table.h"
 #include "math/errors.h"
+#include "table/brdf_table.h"
 #include <nlohmann/json.hpp>
 #include "service_harness.h"
 
@@ -209,6 +210,37 @@ TEST_CASE("job manager: bounded queue, idempotency, cancel, and re-queue after r
     CHECK(!jobs.get(queued_id));
   }
   CHECK(outcomes == std::vector<std::string>{"cancelled"});
+}
+
+TEST_CASE("job manager: a job cancelled while queued lets go of its parsed upload") {
+  // A cancelled job stays listed until a second DELETE; the table parsed for a run that never
+  // comes must not stay with it (a client that uploads and cancels grew the daemon by the
+  // table's size per job, without bound).
+  TempDir dir("job-manager-parsed");
+  JobStore store(dir.path());
+  ScriptedRunner script;
+  JobManager jobs(store, 0, 4, script.runner());  // 0 workers: submitted jobs stay queued
+  jobs.start();
+  std::vector<std::weak_ptr<const brdfmap::BrdfTable>> tables;
+  std::vector<std::string> ids;
+  for (int i = 0; i < 3; ++i) {
+    auto table = std::make_shared<const brdfmap::BrdfTable>();
+    tables.push_back(table);
+    ids.push_back(jobs.submit(record_with(), "x", std::move(table)).job.record.id);
+  }
+  for (const auto& t : tables) CHECK(!t.expired());  // held for the run
+  for (const std::string& id : ids) {
+    CHECK(jobs.cancel_or_remove(id, nullptr) == JobManager::DeleteOutcome::cancelled);
+  }
+  CHECK(jobs.job_count() == 3);
+  CHECK(jobs.queue_depth() == 0);
+  for (const auto& t : tables) CHECK(t.expired());
+  for (const std::string& id : ids) {
+    CHECK(jobs.get(id)->record.status == JobStatus::cancelled);
+    CHECK(jobs.cancel_or_remove(id, nullptr) == JobManager::DeleteOutcome::removed);
+  }
+  CHECK(jobs.job_count() == 0);
+  CHECK(script.runs == 0);
 }
 
 TEST_CASE("render cache: least recently used entries leave first, budget respected") {
