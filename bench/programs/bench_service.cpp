@@ -5,6 +5,9 @@
 //   * latency p50 / p99 and requests per second of GET /v1/fits/{id} (status), POST .../evaluate
 //     (64 directions, JSON) and GET .../preview.png (cached after a warm-up request) at 1, 8 and
 //     64 concurrent clients, one connection per request.
+//   * a 64-client mix of every kind of request, with the daemon's memory sampled between rounds
+//     of 1,000 requests (nothing in flight) next to the render cache's bytes and the jobs
+//     listed, so growth is reported net of the bounded cache.
 // Every scenario is bounded in request count and in time; only 127.0.0.1 is contacted. Any
 // answer other than 2xx or the documented 503 back-pressure counts as an error.
 //
@@ -21,8 +24,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -196,6 +201,30 @@ std::pair<double, double> rss_mib(pid_t pid) {
   }
   std::fclose(f);
   return {rss, hwm};
+}
+
+/// RssAnon of a process in MiB (heap, stacks; not the mapped libraries); -1 when unavailable.
+double anon_rss_mib(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/status").c_str(), "r");
+  if (!f) return -1.0;
+  double anon = -1.0;
+  char line[256];
+  while (std::fgets(line, sizeof line, f)) {
+    long kb = 0;
+    if (std::sscanf(line, "RssAnon: %ld kB", &kb) == 1) anon = kb / 1024.0;
+  }
+  std::fclose(f);
+  return anon;
+}
+
+/// One gauge of GET /metrics ("brdfmap_render_cache_bytes"); -1 when unavailable.
+double metric_gauge(int port, const std::string& name) {
+  httplib::Client c("127.0.0.1", port);
+  const httplib::Result r = c.Get("/metrics");
+  if (!r || r->status != 200) return -1.0;
+  const auto pos = r->body.find("\n" + name + " ");
+  if (pos == std::string::npos) return -1.0;
+  return std::atof(r->body.c_str() + pos + 1 + name.size() + 1);
 }
 
 std::string job_status(httplib::Client& client, const std::string& id) {
@@ -394,39 +423,48 @@ int main(int argc, char** argv) {
     std::vector<int> ok(kinds.size(), 0), busy(kinds.size(), 0), failed(kinds.size(), 0);
     std::string first_failure;
     std::mutex mutex;
-    std::atomic<int> issued{0}, done{0};
+    std::atomic<int> issued{0};
     std::atomic<bool> finished{false};
-    std::vector<std::pair<int, double>> rss_at;  // (requests done, VmRSS MiB)
+    // Memory between rounds of `checkpoint` requests, with no request in flight: a sample taken
+    // mid-load also counts the buffers of the renders and tables being answered at that instant
+    // (tens of MiB with 64 clients), which says nothing about growth.
+    struct MemoryPoint {
+      int requests;
+      double rss, anon, cache_mib, jobs;
+    };
+    std::vector<MemoryPoint> memory_at;
     const auto before = rss_mib(daemon.pid);
     double rss_peak_sampled = before.first;
     std::thread sampler([&] {
-      int next = checkpoint;
       while (!finished) {
         const auto now = rss_mib(daemon.pid);
         {
           std::lock_guard<std::mutex> lock(mutex);
           rss_peak_sampled = std::max(rss_peak_sampled, now.first);
-          if (done >= next) {
-            rss_at.push_back({next, now.first});
-            next += checkpoint;
-          }
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
     });
     const double start = now_seconds();
-    auto worker = [&](int seed) {
-      httplib::Client client("127.0.0.1", daemon.port);
-      client.set_connection_timeout(10, 0);
-      client.set_read_timeout(60, 0);
-      std::uint64_t state = 0x9e3779b97f4a7c15ull * (seed + 1);
+    // One client (one keep-alive connection) and one random stream per worker for the whole mix.
+    std::vector<std::unique_ptr<httplib::Client>> clients;
+    std::vector<std::uint64_t> states;
+    for (int c = 0; c < 64; ++c) {
+      clients.push_back(std::make_unique<httplib::Client>("127.0.0.1", daemon.port));
+      clients.back()->set_connection_timeout(10, 0);
+      clients.back()->set_read_timeout(60, 0);
+      states.push_back(0x9e3779b97f4a7c15ull * (c + 1));
+    }
+    auto worker = [&](int seed, int round_end) {
+      httplib::Client& client = *clients[seed];
+      std::uint64_t& state = states[seed];
       auto next_random = [&state] {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
         return state;
       };
-      for (int n = issued.fetch_add(1); n < total && now_seconds() - start < 240.0;
+      for (int n = issued.fetch_add(1); n < round_end && now_seconds() - start < 240.0;
            n = issued.fetch_add(1)) {
         const int pick = static_cast<int>(next_random() % 100);
         std::size_t kind = 0;
@@ -482,14 +520,25 @@ int main(int argc, char** argv) {
                                : "transport error " + httplib::to_string(r.error()));
           }
         }
-        ++done;
       }
+      // The claim that ended the loop belongs to the next round.
+      issued.fetch_sub(1);
     };
-    std::vector<std::thread> pool;
-    for (int c = 0; c < 64; ++c) pool.emplace_back(worker, c);
-    for (std::thread& t : pool) t.join();
-    const double wall = now_seconds() - start;
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    double quiet_seconds = 0.0;
+    for (int round_end = checkpoint; round_end <= total; round_end += checkpoint) {
+      std::vector<std::thread> pool;
+      for (int c = 0; c < 64; ++c) pool.emplace_back(worker, c, round_end);
+      for (std::thread& t : pool) t.join();
+      const double quiet_start = now_seconds();
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      const double cache = metric_gauge(daemon.port, "brdfmap_render_cache_bytes");
+      memory_at.push_back({std::min(issued.load(), round_end), rss_mib(daemon.pid).first,
+                           anon_rss_mib(daemon.pid), cache >= 0 ? cache / (1024.0 * 1024.0) : -1.0,
+                           metric_gauge(daemon.port, "brdfmap_jobs_stored")});
+      quiet_seconds += now_seconds() - quiet_start;
+      if (now_seconds() - start >= 240.0) break;
+    }
+    const double wall = now_seconds() - start - quiet_seconds;
     finished = true;
     sampler.join();
     const auto after = rss_mib(daemon.pid);
@@ -506,7 +555,16 @@ int main(int argc, char** argv) {
     mixed.add_row({"all", std::to_string(all.size()), "", std::to_string(all_failed),
                    format("%.2f", 1e3 * percentile(all, 0.5)), format("%.2f", 1e3 * percentile(all, 0.99))});
     std::string growth;
-    for (const auto& [n, mib] : rss_at) growth += format("%s%d: %.0f", growth.empty() ? "" : ", ", n, mib);
+    for (const MemoryPoint& m : memory_at) {
+      growth += format("%s%d: %.0f", growth.empty() ? "" : ", ", m.requests, m.rss);
+    }
+    MarkdownTable memory({"requests", "VmRSS MiB", "anonymous MiB", "render cache MiB",
+                          "jobs listed", "VmRSS - cache MiB"});
+    for (const MemoryPoint& m : memory_at) {
+      memory.add_row({std::to_string(m.requests), format("%.1f", m.rss), format("%.1f", m.anon),
+                      format("%.1f", m.cache_mib), format("%.0f", m.jobs),
+                      format("%.1f", m.rss - m.cache_mib)});
+    }
     out += format("**Mixed load** (issue 11): 64 clients, %d requests in %.1f s, each one of: status "
                   "35 %%, evaluate 20 %%, an uncached preview (random light, 128-512 px) 15 %%, list 10 %%, "
                   "a small upload (draft fit) then its DELETE 10 %%, plot or CSV table 10 %%; one "
@@ -517,6 +575,29 @@ int main(int argc, char** argv) {
                   "since the daemon started: includes the fit-throughput scenario) / %.0f MiB "
                   "(sampled every 0.1 s during this scenario). After every %d requests: %s MiB.\n\n",
                   before.first, after.first, after.second, rss_peak_sampled, checkpoint, growth.c_str());
+    if (memory_at.size() >= 2) {
+      // Growth is judged from the first checkpoint (thread stacks, arenas and the model cache
+      // are warm by then) and net of the render cache, which fills towards its budget over
+      // the whole mix (about 30 KB a preview) and is bounded by --render-cache-bytes. The mix
+      // also leaves every upload it cancelled while queued listed (a second DELETE would
+      // remove it): a few KB per job, counted in "jobs listed".
+      const MemoryPoint& first = memory_at.front();
+      const MemoryPoint& last = memory_at.back();
+      const double net = (last.rss - last.cache_mib) - (first.rss - first.cache_mib);
+      const double per_thousand = net * 1000.0 / std::max(1, last.requests - first.requests);
+      out += format("**Memory over the mix**, sampled between rounds of %d requests with no "
+                    "request in flight (the 64 clients keep their connections; render cache "
+                    "bytes and listed jobs from GET /metrics):\n\n",
+                    checkpoint) +
+             memory.str() + "\n" +
+             format("From %d to %d requests: VmRSS %+.1f MiB, of which the render cache %+.1f "
+                    "MiB (budget 64 MiB) and the rest %+.1f MiB (%+.0f jobs listed). Goal "
+                    "(issue 13): no growth over 1,000 requests beyond the render cache "
+                    "(rest <= 2 MiB per 1,000 requests; measured %.1f): **%s**.\n\n",
+                    first.requests, last.requests, last.rss - first.rss,
+                    last.cache_mib - first.cache_mib, net, last.jobs - first.jobs, per_thousand,
+                    per_thousand <= 2.0 ? "met" : "MISSED");
+    }
     if (all_failed > 0) {
       all_clean = false;
       out += "First error: " + first_failure + "\n\n";

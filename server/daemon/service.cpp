@@ -1,5 +1,6 @@
 #include "daemon/service.h"
 
+#include <malloc.h>
 #include <sys/socket.h>
 
 #include <chrono>
@@ -71,6 +72,19 @@ void close_after_response(httplib::Response& res) {
                            });
 }
 
+/// Hands the heap a finished render freed back to the system. A preview, plot or table
+/// allocates and frees many blocks below the mmap threshold (main.cpp); glibc keeps those free
+/// pages in its arenas, pinned between long-lived blocks such as render-cache entries, so the
+/// retained memory grew with every render. Under the 64-client mix (bench_service), with RSS
+/// sampled between rounds of 1,000 requests: RSS minus the render cache's bytes rose 148 ->
+/// 162 MiB from 1,000 to 6,000 requests without this and 139 -> 142 MiB with it (the rest is
+/// the cancelled jobs the mix leaves listed). One trim costs well under a render's time.
+void release_freed_heap() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
 }  // namespace
 
 Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
@@ -78,7 +92,7 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
       logger_(std::move(logger)),
       store_(config_.data_dir),
       render_cache_(config_.render_cache_bytes),
-      render_slots_(config_.render_slots) {
+      render_slots_(config_.render_slots, release_freed_heap) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
   limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);

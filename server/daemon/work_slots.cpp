@@ -4,7 +4,8 @@
 
 namespace brdfmap::service {
 
-WorkSlots::WorkSlots(int slots) : capacity_(std::max(1, slots)) {}
+WorkSlots::WorkSlots(int slots, std::function<void()> after_release)
+    : capacity_(std::max(1, slots)), after_release_(std::move(after_release)) {}
 
 WorkSlots::Lease::~Lease() {
   if (owner_) owner_->release();
@@ -36,6 +37,7 @@ void WorkSlots::release() {
     --in_use_;
   }
   freed_.notify_one();
+  if (after_release_) after_release_();
 }
 
 }  // namespace brdfmap::service

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <optional>
 
@@ -14,8 +15,10 @@ namespace brdfmap::service {
 
 class WorkSlots {
  public:
-  /// `slots` >= 1 requests may hold a slot at once.
-  explicit WorkSlots(int slots);
+  /// `slots` >= 1 requests may hold a slot at once. `after_release`, when set, runs after every
+  /// release, outside the lock, on the releasing thread (the daemon returns the freed heap to
+  /// the system there).
+  explicit WorkSlots(int slots, std::function<void()> after_release = {});
 
   /// Holds one slot until destroyed.
   class Lease {
@@ -44,6 +47,7 @@ class WorkSlots {
   void release();
 
   const int capacity_;
+  const std::function<void()> after_release_;
   mutable std::mutex mutex_;
   std::condition_variable freed_;
   int in_use_ = 0;

@@ -348,6 +348,30 @@ TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on rele
   CHECK(slots.in_use() == 0);
 }
 
+TEST_CASE("work slots: the after-release hook runs once per release, with the slot free") {
+  // The daemon returns a render's freed heap to the system from this hook.
+  std::atomic<int> calls{0};
+  WorkSlots* self = nullptr;
+  std::atomic<int> in_use_seen{-1};
+  WorkSlots slots(1, [&] {
+    ++calls;
+    in_use_seen = self->in_use();  // would deadlock if the hook ran under the lock
+  });
+  self = &slots;
+  {
+    auto lease = slots.acquire(std::chrono::milliseconds(10));
+    REQUIRE(lease);
+    CHECK(calls == 0);
+    auto moved = std::move(*lease);
+    lease.reset();  // the moved-from lease holds nothing: no release, no call
+    CHECK(calls == 0);
+  }
+  CHECK(calls == 1);
+  CHECK(in_use_seen == 0);
+  CHECK(slots.acquire(std::chrono::milliseconds(0)).has_value());  // released at once
+  CHECK(calls == 2);
+}
+
 TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histogram") {
   Metrics metrics;
   metrics.count_request("/v1/fits", "POST", 202);
