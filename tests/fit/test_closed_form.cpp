@@ -212,14 +212,34 @@ TEST_CASE("closed form: an anisotropic GGX metal is recovered, in the hole too",
   CHECK(std::max(ax, ay) == Approx(0.35).epsilon(0.01));
   CHECK(std::min(ax, ay) == Approx(0.05).epsilon(0.01));
   for (int c = 0; c < 3; ++c) {
-    CHECK(r.parameters.rho_d[c] == Approx(0.02).epsilon(0.01));
+    // A metal's floor is ~1/1000 of its peak, and on UTIA's 15-degree steps it trades with
+    // the lobe's far tail: within 5e-4 absolute (2.5 %); the BRDF's errors are checked below.
+    CHECK(r.parameters.rho_d[c] == Approx(0.02).margin(5e-4));
     CHECK(r.parameters.fresnel_r0[c] == Approx(g.r0[c]).epsilon(0.01));
   }
   const FittedBrdf model(r.parameters);
   const AccuracyReport acc =
       measure_accuracy(model, truth, evaluation_directions(), degrees_to_radians(75.0));
-  CHECK(acc.observed.rel_rms_cos < 0.003);
-  CHECK(acc.missing.rel_rms_cos < 0.005);
+  CHECK(acc.observed.rel_rms_cos < 0.001);
+  CHECK(acc.missing.rel_rms_cos < 0.002);
+}
+
+TEST_CASE("closed form: the axes' angle of a turned anisotropic lobe is refined", "[fit][elliptical]") {
+  // The axis estimate alone is ~0.03 degrees off for a 7:1 lobe, which moves s by ~1 % at the
+  // lobe's flank; refined with the closed form it is within 0.01 degrees.
+  for (double tangent_deg : {20.0, -37.0}) {
+    INFO("tangent " << tangent_deg << " degrees");
+    const AnisotropicGgx truth(copper(0.35, 0.05, tangent_deg));
+    MissingMask mask;
+    mask.theta_cutoff_deg = 75.0;
+    FitOptions options;
+    options.profile = ProfileMode::student_t;
+    const FitResult r = fit_brdf(sample_table(truth, SynthGrid::utia(), mask), options);
+    REQUIRE(r.diagnostics.status != FitStatus::failed);
+    const double found = radians_to_degrees(wrap_angle(r.parameters.lobes.at(0).phi0, kPi));
+    const double expected = radians_to_degrees(wrap_angle(degrees_to_radians(tangent_deg), kPi));
+    CHECK(std::abs(found - expected) < 0.01);
+  }
 }
 
 TEST_CASE("closed form: on a goniometer layout a GGX plastic predicts a held-out incidence",
