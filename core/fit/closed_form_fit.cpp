@@ -48,6 +48,12 @@ struct Slopes {
   double y2 = 0.0;
 };
 
+/// h_x / h_z and h_y / h_z: a half vector's slopes before any rotation.
+struct Tangent {
+  double x = 0.0;
+  double y = 0.0;
+};
+
 Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vector<Slopes>& slopes, double kappa,
                    int bins = kBins) {
   Binned out;
@@ -159,14 +165,21 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, con
 
 ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
   ClosedFormFit out;
-  // The squared slopes on the base axes turned by phi0 + angle.
+  // The squared slopes on the base axes turned by phi0 + angle, from the slopes h_xy / h_z
+  // computed once (the angle search turns them many times).
+  std::vector<Tangent> tangents;
+  tangents.reserve(samples.size());
+  for (const ClosedFormSample& p : samples) tangents.push_back({p.h.x / p.h.z, p.h.y / p.h.z});
   auto slopes_at = [&](double angle) {
     std::vector<Slopes> out_slopes;
     out_slopes.reserve(samples.size());
-    const double c = std::cos(settings.phi0 + angle), sn = std::sin(settings.phi0 + angle);
-    for (const ClosedFormSample& p : samples) {
-      const double x = (p.h.x * c + p.h.y * sn) / (p.h.z * settings.alpha_x);
-      const double y = (-p.h.x * sn + p.h.y * c) / (p.h.z * settings.alpha_y);
+    const double c = std::cos(settings.phi0 + angle) / settings.alpha_x;
+    const double sx = std::sin(settings.phi0 + angle) / settings.alpha_x;
+    const double cy = std::cos(settings.phi0 + angle) / settings.alpha_y;
+    const double sy = std::sin(settings.phi0 + angle) / settings.alpha_y;
+    for (const Tangent& t : tangents) {
+      const double x = t.x * c + t.y * sx;
+      const double y = -t.x * sy + t.y * cy;
       out_slopes.push_back({x * x, y * y});
     }
     return out_slopes;
@@ -217,7 +230,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     };
     GoldenSectionOptions golden;
     golden.max_iterations = 1000;
-    golden.x_tolerance = 2e-6;
+    golden.x_tolerance = 1e-5;
     const GoldenSectionResult best = minimize_golden_section(
         trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
     if (fits[best.index].error < shape.error) {
