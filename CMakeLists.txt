@@ -37,6 +37,10 @@ find_package(Threads REQUIRED)
 # Found here so that every directory sees the imported targets (they are directory-scoped).
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PkgConfig REQUIRED)
+# libpq, the C client of the PostgreSQL job store (Debian libpq-dev); the store and its tests.
+if(BRDFMAP_BUILD_SERVER)
+  pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+endif()
 
 add_subdirectory(core)
 add_subdirectory(server)

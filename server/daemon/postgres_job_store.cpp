@@ -1,0 +1,491 @@
+#include "daemon/postgres_job_store.h"
+
+#include <libpq-fe.h>
+
+#include <cstdlib>
+#include <functional>
+
+namespace brdfmap::service {
+namespace {
+
+// The key of the advisory lock that serialises migrations across replicas ("brdfmap" in ASCII).
+constexpr const char* kMigrationLockKey = "27710323258384752";
+
+struct Migration {
+  int version;
+  const char* name;
+  std::vector<const char*> statements;
+};
+
+// Append only: a released migration is never edited, a change is a new version.
+const std::vector<Migration>& migrations() {
+  static const std::vector<Migration> all = {
+      {1,
+       "jobs, uploads, results and idempotency keys",
+       {R"sql(CREATE TABLE jobs (
+             id text PRIMARY KEY,
+             status text NOT NULL
+               CHECK (status IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+             source_name text NOT NULL,
+             format text NOT NULL,
+             encoding text NOT NULL,
+             content_type text NOT NULL,
+             upload_bytes bigint NOT NULL CHECK (upload_bytes >= 0),
+             options jsonb NOT NULL,
+             request_hash text NOT NULL,
+             created_at timestamptz NOT NULL,
+             started_at timestamptz,
+             finished_at timestamptz,
+             duration_seconds double precision NOT NULL DEFAULT 0,
+             attempts integer NOT NULL DEFAULT 0,
+             error text NOT NULL DEFAULT '',
+             lease_owner text,
+             lease_expires_at timestamptz,
+             -- A lease exists exactly while the job runs.
+             CHECK ((status = 'running') = (lease_owner IS NOT NULL AND lease_expires_at IS NOT NULL))
+           ))sql",
+        R"sql(CREATE TABLE job_uploads (
+             job_id text PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+             bytes bytea NOT NULL
+           ))sql",
+        // The primary key is what makes a result write-once.
+        R"sql(CREATE TABLE job_results (
+             job_id text PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+             status text NOT NULL CHECK (status IN ('succeeded', 'failed', 'cancelled')),
+             document text,
+             written_by text NOT NULL,
+             written_at timestamptz NOT NULL DEFAULT now()
+           ))sql",
+        // Deferred so that create() can reserve the key before the job row exists.
+        R"sql(CREATE TABLE idempotency_keys (
+             key text PRIMARY KEY,
+             job_id text NOT NULL UNIQUE
+               REFERENCES jobs (id) ON DELETE CASCADE DEFERRABLE INITIALLY DEFERRED,
+             request_hash text NOT NULL,
+             created_at timestamptz NOT NULL DEFAULT now()
+           ))sql"}},
+      {2, "claim order index", {R"sql(CREATE INDEX jobs_claimable ON jobs (created_at, id)
+             WHERE status IN ('queued', 'running'))sql"}},
+  };
+  return all;
+}
+
+// Timestamps leave the database as RFC 3339 UTC with milliseconds, like now_rfc3339().
+#define BRDFMAP_TS(col) \
+  "coalesce(to_char(" col " AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"'), '')"
+
+// The columns of a JobRecord, in the order row_to_record() reads them.
+constexpr const char* kRecordColumns =
+    "jobs.id, jobs.status, jobs.source_name, jobs.format, jobs.encoding, jobs.content_type, "
+    "jobs.upload_bytes, jobs.options::text, jobs.request_hash, " BRDFMAP_TS("jobs.created_at") ", "
+    BRDFMAP_TS("jobs.started_at") ", " BRDFMAP_TS("jobs.finished_at") ", "
+    "jobs.duration_seconds, jobs.attempts, jobs.error, "
+    "coalesce((SELECT k.key FROM idempotency_keys k WHERE k.job_id = jobs.id), '')";
+
+#undef BRDFMAP_TS
+
+constexpr const char* kSqlStateUniqueViolation = "23505";
+constexpr const char* kSqlStateForeignKeyViolation = "23503";
+
+using ResultPtr = std::unique_ptr<PGresult, decltype(&PQclear)>;
+
+/// One statement parameter: NULL when `value` is empty; `binary` for bytea.
+struct Param {
+  std::optional<std::string> value;
+  bool binary = false;
+};
+Param text(std::string v) { return Param{std::move(v), false}; }
+Param bytes(const std::string& v) { return Param{v, true}; }
+Param null_param() { return Param{std::nullopt, false}; }
+
+std::string field(const PGresult* res, int row, int col) {
+  if (PQgetisnull(res, row, col)) return {};
+  return std::string(PQgetvalue(res, row, col),
+                     static_cast<std::size_t>(PQgetlength(res, row, col)));
+}
+
+JobRecord row_to_record(const PGresult* res, int row) {
+  JobRecord r;
+  r.id = field(res, row, 0);
+  r.status = parse_job_status(field(res, row, 1));
+  r.source_name = field(res, row, 2);
+  r.format = field(res, row, 3);
+  r.encoding = field(res, row, 4);
+  r.content_type = field(res, row, 5);
+  r.upload_bytes = std::stoull(field(res, row, 6));
+  const nlohmann::json options = nlohmann::json::parse(field(res, row, 7));
+  for (const auto& [key, value] : options.items()) r.options[key] = value.get<std::string>();
+  r.request_hash = field(res, row, 8);
+  r.created_at = field(res, row, 9);
+  r.started_at = field(res, row, 10);
+  r.finished_at = field(res, row, 11);
+  r.duration_seconds = std::strtod(field(res, row, 12).c_str(), nullptr);
+  r.attempts = std::stoi(field(res, row, 13));
+  r.error = field(res, row, 14);
+  r.idempotency_key = field(res, row, 15);
+  return r;
+}
+
+std::string seconds_text(double seconds) {
+  if (!(seconds > 0.0)) throw std::invalid_argument("lease_seconds must be positive");
+  return std::to_string(seconds);
+}
+
+}  // namespace
+
+PostgresError::PostgresError(const std::string& operation, const std::string& message,
+                             std::string sqlstate)
+    : std::runtime_error("postgres job store: " + operation + ": " + message +
+                         (sqlstate.empty() ? "" : " (SQLSTATE " + sqlstate + ")")),
+      sqlstate_(std::move(sqlstate)) {}
+
+const char* to_string(CompleteOutcome outcome) {
+  switch (outcome) {
+    case CompleteOutcome::completed:
+      return "completed";
+    case CompleteOutcome::already_completed:
+      return "already completed";
+    case CompleteOutcome::not_lease_owner:
+      return "not the lease owner";
+  }
+  return "unknown";
+}
+
+/// The libpq connection and the statement helpers; callers hold PostgresJobStore::mutex_.
+struct PostgresJobStore::Connection {
+  PGconn* conn = nullptr;
+
+  explicit Connection(const std::string& conninfo) : conn(PQconnectdb(conninfo.c_str())) {
+    if (conn == nullptr) throw PostgresError("connect", "out of memory", "");
+    if (PQstatus(conn) != CONNECTION_OK) {
+      const std::string message = trimmed(PQerrorMessage(conn));
+      PQfinish(conn);
+      conn = nullptr;
+      throw PostgresError("connect", message, "");
+    }
+  }
+  ~Connection() {
+    if (conn != nullptr) PQfinish(conn);
+  }
+
+  static std::string trimmed(const char* message) {
+    std::string text = message != nullptr ? message : "";
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    return text.empty() ? "unknown error" : text;
+  }
+
+  /// A connection the server dropped (restart, failover) is re-established here, before an
+  /// operation starts, never in the middle of one.
+  void ensure_connected(const std::string& operation) {
+    if (PQstatus(conn) == CONNECTION_OK) return;
+    PQreset(conn);
+    if (PQstatus(conn) != CONNECTION_OK) {
+      throw PostgresError(operation + " (reconnect)", trimmed(PQerrorMessage(conn)), "");
+    }
+  }
+
+  /// Runs one parameterised statement. Throws PostgresError unless the server answered with
+  /// a result; `binary_result` asks for the columns in binary (bytea without escaping).
+  ResultPtr exec(const std::string& operation, const char* sql, const std::vector<Param>& params,
+                 bool binary_result = false) {
+    std::vector<const char*> values;
+    std::vector<int> lengths, formats;
+    for (const Param& p : params) {
+      values.push_back(p.value ? p.value->data() : nullptr);
+      lengths.push_back(p.value ? static_cast<int>(p.value->size()) : 0);
+      formats.push_back(p.binary ? 1 : 0);
+    }
+    ResultPtr res(PQexecParams(conn, sql, static_cast<int>(params.size()), nullptr, values.data(),
+                               lengths.data(), formats.data(), binary_result ? 1 : 0),
+                  &PQclear);
+    if (!res) throw PostgresError(operation, trimmed(PQerrorMessage(conn)), "");
+    const ExecStatusType status = PQresultStatus(res.get());
+    if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
+      const char* state = PQresultErrorField(res.get(), PG_DIAG_SQLSTATE);
+      throw PostgresError(operation, trimmed(PQresultErrorMessage(res.get())),
+                          state != nullptr ? state : "");
+    }
+    return res;
+  }
+
+  /// Runs `body` in a transaction; rolls back when it throws or returns false.
+  bool transaction(const std::string& operation, const std::function<bool()>& body) {
+    exec(operation + " (begin)", "BEGIN", {});
+    bool commit = false;
+    try {
+      commit = body();
+    } catch (...) {
+      rollback();
+      throw;
+    }
+    if (!commit) {
+      rollback();
+      return false;
+    }
+    exec(operation + " (commit)", "COMMIT", {});
+    return true;
+  }
+
+  void rollback() {
+    // Best effort: when the connection is gone the server has rolled back already.
+    if (PQstatus(conn) == CONNECTION_OK) {
+      ResultPtr res(PQexec(conn, "ROLLBACK"), &PQclear);
+    }
+  }
+};
+
+PostgresJobStore::PostgresJobStore(const std::string& conninfo)
+    : conn_(std::make_unique<Connection>(conninfo)) {
+  migrate();
+}
+
+PostgresJobStore::~PostgresJobStore() = default;
+
+int PostgresJobStore::latest_schema_version() { return migrations().back().version; }
+
+void PostgresJobStore::migrate() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Migration& m : migrations()) {
+    const std::string op = "migration " + std::to_string(m.version) + " (" + m.name + ")";
+    conn_->transaction(op, [&] {
+      // The lock is held until this transaction ends: a replica starting at the same moment
+      // waits here and then finds the migration recorded.
+      conn_->exec(op, "SELECT pg_advisory_xact_lock($1::bigint)", {text(kMigrationLockKey)});
+      // Checked first rather than CREATE TABLE IF NOT EXISTS, which logs a notice every start.
+      const ResultPtr exists =
+          conn_->exec(op, "SELECT to_regclass('schema_migrations') IS NOT NULL", {});
+      if (field(exists.get(), 0, 0) != "t") {
+        conn_->exec(op,
+                    "CREATE TABLE schema_migrations ("
+                    " version integer PRIMARY KEY,"
+                    " name text NOT NULL,"
+                    " applied_at timestamptz NOT NULL DEFAULT now())",
+                    {});
+      }
+      const ResultPtr current =
+          conn_->exec(op, "SELECT coalesce(max(version), 0) FROM schema_migrations", {});
+      const int applied = std::stoi(field(current.get(), 0, 0));
+      if (applied > latest_schema_version()) {
+        throw PostgresError(op,
+                            "the database schema is at version " + std::to_string(applied) +
+                                ", newer than this build's " +
+                                std::to_string(latest_schema_version()),
+                            "");
+      }
+      if (applied >= m.version) return false;  // nothing to do: roll back the empty transaction
+      for (const char* statement : m.statements) conn_->exec(op, statement, {});
+      conn_->exec(op, "INSERT INTO schema_migrations (version, name) VALUES ($1::integer, $2)",
+                  {text(std::to_string(m.version)), text(m.name)});
+      return true;
+    });
+  }
+}
+
+int PostgresJobStore::schema_version() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected("schema version");
+  const ResultPtr res =
+      conn_->exec("schema version", "SELECT coalesce(max(version), 0) FROM schema_migrations", {});
+  return std::stoi(field(res.get(), 0, 0));
+}
+
+CreateOutcome PostgresJobStore::create(const JobRecord& record, const std::string& upload) {
+  const std::string op = "create job '" + record.id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  // Two attempts: the job owning a replayed key may be deleted between the two transactions.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const bool created = conn_->transaction(op, [&] {
+      if (!record.idempotency_key.empty()) {
+        // Waits for a concurrent creator of the same key to finish, then reserves it or not.
+        const ResultPtr reserved = conn_->exec(
+            op,
+            "INSERT INTO idempotency_keys (key, job_id, request_hash) VALUES ($1, $2, $3) "
+            "ON CONFLICT (key) DO NOTHING RETURNING job_id",
+            {text(record.idempotency_key), text(record.id), text(record.request_hash)});
+        if (PQntuples(reserved.get()) == 0) return false;
+      }
+      conn_->exec(op,
+                  "INSERT INTO jobs (id, status, source_name, format, encoding, content_type,"
+                  " upload_bytes, options, request_hash, created_at)"
+                  " VALUES ($1, 'queued', $2, $3, $4, $5, $6::bigint, $7::jsonb, $8,"
+                  " coalesce(nullif($9, '')::timestamptz, now()))",
+                  {text(record.id), text(record.source_name), text(record.format),
+                   text(record.encoding), text(record.content_type),
+                   text(std::to_string(upload.size())), text(nlohmann::json(record.options).dump()),
+                   text(record.request_hash), text(record.created_at)});
+      conn_->exec(op, "INSERT INTO job_uploads (job_id, bytes) VALUES ($1, $2::bytea)",
+                  {text(record.id), bytes(upload)});
+      return true;
+    });
+    if (created) {
+      const ResultPtr res = conn_->exec(
+          op, (std::string("SELECT ") + kRecordColumns + " FROM jobs WHERE id = $1").c_str(),
+          {text(record.id)});
+      return CreateOutcome{CreateOutcome::Kind::created, row_to_record(res.get(), 0)};
+    }
+    const ResultPtr existing = conn_->exec(op,
+                                           (std::string("SELECT ") + kRecordColumns +
+                                            ", k.request_hash FROM idempotency_keys k JOIN jobs ON "
+                                            "jobs.id = k.job_id WHERE k.key = $1")
+                                               .c_str(),
+                                           {text(record.idempotency_key)});
+    if (PQntuples(existing.get()) == 0) continue;
+    const bool same = field(existing.get(), 0, 16) == record.request_hash;
+    return CreateOutcome{same ? CreateOutcome::Kind::replayed : CreateOutcome::Kind::key_conflict,
+                         row_to_record(existing.get(), 0)};
+  }
+  throw PostgresError(
+      op,
+      "idempotency key '" + record.idempotency_key + "' is being created and deleted concurrently",
+      "");
+}
+
+std::optional<JobRecord> PostgresJobStore::claim(const std::string& replica_id,
+                                                 double lease_seconds) {
+  const std::string op = "claim for replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  // One statement, one transaction: the row lock taken by FOR UPDATE is held until the UPDATE
+  // commits, and SKIP LOCKED lets a concurrent claimer move on to the next job instead of
+  // waiting for this one.
+  const std::string sql =
+      std::string(
+          "UPDATE jobs SET status = 'running', lease_owner = $1,"
+          " lease_expires_at = now() + make_interval(secs => $2::double precision),"
+          " attempts = attempts + 1, started_at = now(), finished_at = NULL, error = ''"
+          " WHERE id = (SELECT id FROM jobs"
+          "   WHERE status = 'queued' OR (status = 'running' AND lease_expires_at < now())"
+          "   ORDER BY created_at, id FOR UPDATE SKIP LOCKED LIMIT 1)"
+          " RETURNING ") +
+      kRecordColumns;
+  const ResultPtr res =
+      conn_->exec(op, sql.c_str(), {text(replica_id), text(seconds_text(lease_seconds))});
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  return row_to_record(res.get(), 0);
+}
+
+bool PostgresJobStore::heartbeat(const std::string& id, const std::string& replica_id,
+                                 double lease_seconds) {
+  const std::string op = "heartbeat of job '" + id + "' by replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  // An expired lease is lost even before another replica claims the job: the owner learns
+  // it at the next heartbeat instead of racing the claimer.
+  const ResultPtr res = conn_->exec(
+      op,
+      "UPDATE jobs SET lease_expires_at = now() + make_interval(secs => $3::double precision)"
+      " WHERE id = $1 AND status = 'running' AND lease_owner = $2 AND lease_expires_at >= now()",
+      {text(id), text(replica_id), text(seconds_text(lease_seconds))});
+  return std::string(PQcmdTuples(res.get())) == "1";
+}
+
+CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::string& replica_id,
+                                           JobStatus status,
+                                           const std::optional<std::string>& result_json,
+                                           const std::string& error) {
+  if (!is_finished(status)) {
+    throw std::invalid_argument(std::string("complete() needs a final status, got ") +
+                                to_string(status));
+  }
+  const std::string op = "complete job '" + id + "' by replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  CompleteOutcome outcome = CompleteOutcome::completed;
+  conn_->transaction(op, [&] {
+    try {
+      conn_->exec(op,
+                  "INSERT INTO job_results (job_id, status, document, written_by)"
+                  " VALUES ($1, $2, $3, $4)",
+                  {text(id), text(to_string(status)),
+                   result_json ? text(*result_json) : null_param(), text(replica_id)});
+    } catch (const PostgresError& e) {
+      if (e.sqlstate() == kSqlStateUniqueViolation) {
+        outcome = CompleteOutcome::already_completed;
+        return false;
+      }
+      if (e.sqlstate() == kSqlStateForeignKeyViolation) {  // the job was deleted
+        outcome = CompleteOutcome::not_lease_owner;
+        return false;
+      }
+      throw;
+    }
+    const ResultPtr updated =
+        conn_->exec(op,
+                    "UPDATE jobs SET status = $2, finished_at = now(),"
+                    " duration_seconds = greatest(0, extract(epoch FROM now() - started_at)),"
+                    " error = $4, lease_owner = NULL, lease_expires_at = NULL"
+                    " WHERE id = $1 AND status = 'running' AND lease_owner = $3",
+                    {text(id), text(to_string(status)), text(replica_id), text(error)});
+    if (std::string(PQcmdTuples(updated.get())) != "1") {
+      outcome = CompleteOutcome::not_lease_owner;
+      return false;
+    }
+    return true;
+  });
+  return outcome;
+}
+
+std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {
+  const std::string op = "get job '" + id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(
+      op, (std::string("SELECT ") + kRecordColumns + " FROM jobs WHERE id = $1").c_str(),
+      {text(id)});
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  return row_to_record(res.get(), 0);
+}
+
+std::vector<JobRecord> PostgresJobStore::list() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected("list jobs");
+  const ResultPtr res = conn_->exec(
+      "list jobs",
+      (std::string("SELECT ") + kRecordColumns + " FROM jobs ORDER BY created_at, id").c_str(), {});
+  std::vector<JobRecord> records;
+  records.reserve(static_cast<std::size_t>(PQntuples(res.get())));
+  for (int row = 0; row < PQntuples(res.get()); ++row)
+    records.push_back(row_to_record(res.get(), row));
+  return records;
+}
+
+std::optional<std::string> PostgresJobStore::load_upload(const std::string& id) {
+  const std::string op = "load upload of job '" + id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res =
+      conn_->exec(op, "SELECT bytes FROM job_uploads WHERE job_id = $1", {text(id)}, true);
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  return field(res.get(), 0, 0);
+}
+
+std::optional<std::string> PostgresJobStore::load_result(const std::string& id) {
+  const std::string op = "load result of job '" + id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res =
+      conn_->exec(op, "SELECT document FROM job_results WHERE job_id = $1", {text(id)});
+  if (PQntuples(res.get()) == 0 || PQgetisnull(res.get(), 0, 0)) return std::nullopt;
+  return field(res.get(), 0, 0);
+}
+
+bool PostgresJobStore::remove(const std::string& id) {
+  const std::string op = "remove job '" + id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  // Uploads, results and the idempotency key go with the job (ON DELETE CASCADE).
+  const ResultPtr res = conn_->exec(op, "DELETE FROM jobs WHERE id = $1", {text(id)});
+  return std::string(PQcmdTuples(res.get())) == "1";
+}
+
+std::string PostgresJobStore::lease_owner(const std::string& id) {
+  const std::string op = "lease owner of job '" + id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res =
+      conn_->exec(op, "SELECT coalesce(lease_owner, '') FROM jobs WHERE id = $1", {text(id)});
+  return PQntuples(res.get()) == 0 ? std::string() : field(res.get(), 0, 0);
+}
+
+}  // namespace brdfmap::service

@@ -1,0 +1,117 @@
+// PostgresJobStore: fit jobs, their uploads, results and idempotency keys in a PostgreSQL
+// database shared by any number of brdfmapd replicas (the JobStore keeps them in one data
+// directory instead).
+//
+//  * The constructor connects and applies the schema migrations this build knows (table
+//    schema_migrations; one transaction per migration under pg_advisory_xact_lock, so replicas
+//    starting at once apply each migration exactly once). A database whose schema is newer than
+//    this build is refused rather than written with an older idea of the tables.
+//  * Work is shared by leases: claim() takes the oldest queued job, or a running one whose lease
+//    has expired, with SELECT ... FOR UPDATE SKIP LOCKED, so two replicas never take the same
+//    job while its lease holds. Lease times are the database's clock, not the replicas'.
+//  * complete() writes the result once: the results table's primary key is the job id and the
+//    job's UPDATE requires the caller to hold the lease, both in one transaction. A second
+//    writer is refused by the database (unique violation or no row owned), not by timing.
+//  * Every statement is parameterised (PQexecParams); uploads travel as binary bytea.
+//  * One connection per object, used under a mutex. A broken connection (database restarted)
+//    fails the operation in progress with PostgresError and is re-established at the next one;
+//    nothing is retried behind the caller's back, since a statement may have committed.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "daemon/job_store.h"
+
+namespace brdfmap::service {
+
+/// A failed database operation: what the store was doing, the server's message and, when the
+/// server sent one, the SQLSTATE code.
+class PostgresError : public std::runtime_error {
+ public:
+  PostgresError(const std::string& operation, const std::string& message, std::string sqlstate);
+  const std::string& sqlstate() const { return sqlstate_; }
+
+ private:
+  std::string sqlstate_;
+};
+
+/// What create() did with a record.
+struct CreateOutcome {
+  enum class Kind {
+    created,   ///< the job was stored
+    replayed,  ///< the idempotency key was known with the same request hash: `record` is that job
+    key_conflict,  ///< the key was known with another request hash: `record` is the other job
+  };
+  Kind kind = Kind::created;
+  JobRecord record;
+};
+
+/// What complete() did.
+enum class CompleteOutcome {
+  completed,          ///< status and result written
+  already_completed,  ///< refused: the job already has a result
+  not_lease_owner,    ///< refused: the job is not running under this replica's lease (or is gone)
+};
+const char* to_string(CompleteOutcome outcome);
+
+class PostgresJobStore {
+ public:
+  /// `conninfo` is a libpq connection string or URI (the daemon's BRDFMAP_DATABASE_URL).
+  /// Connects and migrates; throws PostgresError naming the step that failed.
+  explicit PostgresJobStore(const std::string& conninfo);
+  ~PostgresJobStore();
+  PostgresJobStore(const PostgresJobStore&) = delete;
+  PostgresJobStore& operator=(const PostgresJobStore&) = delete;
+
+  /// The newest schema version this build knows (the number of its migrations).
+  static int latest_schema_version();
+  /// The newest version recorded in schema_migrations.
+  int schema_version();
+
+  /// Stores a new queued job with its upload. With an idempotency key, the key is unique
+  /// across the database: a replay returns the existing job (replayed or key_conflict by the
+  /// request hash) and stores nothing.
+  CreateOutcome create(const JobRecord& record, const std::string& upload);
+
+  /// Takes the oldest claimable job (queued, or running with an expired lease): status
+  /// running, lease owner `replica_id` until now + `lease_seconds`, attempts + 1.
+  /// std::nullopt when there is none.
+  std::optional<JobRecord> claim(const std::string& replica_id, double lease_seconds);
+
+  /// Extends the lease to now + `lease_seconds` when `replica_id` still holds an unexpired
+  /// lease on a running job; false otherwise (the replica must stop working on it).
+  bool heartbeat(const std::string& id, const std::string& replica_id, double lease_seconds);
+
+  /// Finishes a running job owned by `replica_id` with a final `status` (succeeded, failed or
+  /// cancelled), its fit.json (std::nullopt when there is none) and `error`. The lease may
+  /// have expired as long as no other replica has claimed the job since.
+  CompleteOutcome complete(const std::string& id, const std::string& replica_id, JobStatus status,
+                           const std::optional<std::string>& result_json,
+                           const std::string& error = "");
+
+  std::optional<JobRecord> get(const std::string& id);
+  /// Every job, oldest first.
+  std::vector<JobRecord> list();
+  /// The upload bytes; std::nullopt when the job does not exist.
+  std::optional<std::string> load_upload(const std::string& id);
+  /// The result document; std::nullopt when the job has none (yet).
+  std::optional<std::string> load_result(const std::string& id);
+  /// Deletes the job with its upload, result and idempotency key; false when it did not exist.
+  bool remove(const std::string& id);
+
+  /// The replica holding the job's lease; empty when none (readiness and tests).
+  std::string lease_owner(const std::string& id);
+
+ private:
+  struct Connection;
+  void migrate();
+  std::mutex mutex_;
+  std::unique_ptr<Connection> conn_;
+};
+
+}  // namespace brdfmap::service

@@ -1,0 +1,4 @@
+# deploy/kubernetes/ validated offline (kubectl with no cluster, then check_manifests.py).
+add_test(NAME kubernetes_manifests
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validate_kubernetes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(kubernetes_manifests PROPERTIES TIMEOUT 300 LABELS slow)

@@ -1,0 +1,322 @@
+// PostgresJobStore against a real PostgreSQL started by the test (PostgresServer): schema
+// migrations, idempotency keys, lease-based claiming by concurrent replicas, lost leases,
+// write-once results and a database restart. Each TEST_CASE runs in its own process (ctest)
+// with its own cluster.
+#include <libpq-fe.h>
+
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "daemon/postgres_job_store.h"
+#include "store/postgres_server.h"
+
+namespace {
+
+using brdfmap::service::CompleteOutcome;
+using brdfmap::service::CreateOutcome;
+using brdfmap::service::JobRecord;
+using brdfmap::service::JobStatus;
+using brdfmap::service::PostgresError;
+using brdfmap::service::PostgresJobStore;
+using brdfmap::testing::PostgresServer;
+using Catch::Matchers::Contains;
+
+JobRecord make_record(const std::string& key = "", const std::string& hash = "hash-a") {
+  JobRecord r;
+  r.id = brdfmap::service::new_job_id();
+  r.source_name = "plastic.csv";
+  r.format = "csv";
+  r.encoding = "auto";
+  r.content_type = "text/csv";
+  r.options = {{"model", "student-t"}, {"lobes", "2"}};
+  r.idempotency_key = key;
+  r.request_hash = hash;
+  r.created_at = brdfmap::service::now_rfc3339();
+  return r;
+}
+
+/// The result of one statement on a separate connection: its first value, or "SQLSTATE xxxxx"
+/// when it failed. For checks the store has no operation for.
+std::string raw_query(const std::string& conninfo, const std::string& sql) {
+  PGconn* conn = PQconnectdb(conninfo.c_str());
+  REQUIRE(PQstatus(conn) == CONNECTION_OK);
+  PGresult* res = PQexec(conn, sql.c_str());
+  std::string out;
+  if (PQresultStatus(res) == PGRES_TUPLES_OK && PQntuples(res) > 0) {
+    out = PQgetvalue(res, 0, 0);
+  } else if (PQresultStatus(res) == PGRES_FATAL_ERROR) {
+    const char* state = PQresultErrorField(res, PG_DIAG_SQLSTATE);
+    out = std::string("SQLSTATE ") + (state != nullptr ? state : "?");
+  }
+  PQclear(res);
+  PQfinish(conn);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("postgres store: migrations apply once, again idempotently, and from replicas at once",
+          "[postgres]") {
+  PostgresServer server;
+  const int latest = PostgresJobStore::latest_schema_version();
+  REQUIRE(latest >= 1);
+
+  server.create_database("once");
+  {
+    PostgresJobStore store(server.conninfo("once"));
+    CHECK(store.schema_version() == latest);
+  }
+  {
+    PostgresJobStore again(server.conninfo("once"));  // a restart of the same replica
+    CHECK(again.schema_version() == latest);
+  }
+  CHECK(raw_query(server.conninfo("once"), "SELECT count(*) FROM schema_migrations") ==
+        std::to_string(latest));
+
+  // Four replicas starting on an empty database at the same moment: the advisory lock makes
+  // each migration run once; none of them fails.
+  server.create_database("together");
+  std::atomic<int> failures{0};
+  std::atomic<bool> go{false};
+  std::vector<std::thread> replicas;
+  for (int i = 0; i < 4; ++i) {
+    replicas.emplace_back([&] {
+      while (!go) std::this_thread::yield();
+      try {
+        PostgresJobStore store(server.conninfo("together"));
+      } catch (const std::exception& e) {
+        UNSCOPED_INFO(e.what());
+        ++failures;
+      }
+    });
+  }
+  go = true;
+  for (auto& t : replicas) t.join();
+  CHECK(failures == 0);
+  CHECK(raw_query(server.conninfo("together"), "SELECT count(*) FROM schema_migrations") ==
+        std::to_string(latest));
+
+  // A database migrated by a newer build is refused, not written with older assumptions.
+  raw_query(server.conninfo("once"), "INSERT INTO schema_migrations (version, name) VALUES (" +
+                                         std::to_string(latest + 1) + ", 'from the future')");
+  CHECK_THROWS_WITH(PostgresJobStore(server.conninfo("once")), Contains("newer than this build"));
+}
+
+TEST_CASE("postgres store: create, idempotent replay and a conflicting key", "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore store(server.conninfo());
+
+  const std::string upload("id,value\n\0\xff\x01 binary bytes\n", 28);
+  const JobRecord first = make_record("key-1", "hash-a");
+  const CreateOutcome created = store.create(first, upload);
+  REQUIRE(created.kind == CreateOutcome::Kind::created);
+  CHECK(created.record.id == first.id);
+  CHECK(created.record.status == JobStatus::queued);
+  CHECK(created.record.options == first.options);
+  CHECK(created.record.created_at == first.created_at);
+  CHECK(created.record.idempotency_key == "key-1");
+  CHECK(created.record.upload_bytes == upload.size());
+  CHECK(store.load_upload(first.id) == upload);
+  CHECK_FALSE(store.load_result(first.id).has_value());
+
+  // The same request again (a client retry) under a new id: the first job, nothing stored.
+  const CreateOutcome replay = store.create(make_record("key-1", "hash-a"), "ignored");
+  CHECK(replay.kind == CreateOutcome::Kind::replayed);
+  CHECK(replay.record.id == first.id);
+
+  // The same key for another request: reported distinctly, still nothing stored.
+  const CreateOutcome conflict = store.create(make_record("key-1", "hash-b"), "other");
+  CHECK(conflict.kind == CreateOutcome::Kind::key_conflict);
+  CHECK(conflict.record.id == first.id);
+  CHECK(store.list().size() == 1);
+
+  // Without a key every request is a new job.
+  CHECK(store.create(make_record(), "a").kind == CreateOutcome::Kind::created);
+  CHECK(store.create(make_record(), "b").kind == CreateOutcome::Kind::created);
+  CHECK(store.list().size() == 3);
+
+  // Four replicas receiving the same keyed request at once: one job.
+  std::atomic<int> created_count{0}, replayed_count{0};
+  std::vector<std::thread> replicas;
+  for (int i = 0; i < 4; ++i) {
+    replicas.emplace_back([&] {
+      PostgresJobStore replica(server.conninfo());
+      const CreateOutcome out = replica.create(make_record("key-2", "hash-c"), "same");
+      if (out.kind == CreateOutcome::Kind::created) ++created_count;
+      if (out.kind == CreateOutcome::Kind::replayed) ++replayed_count;
+    });
+  }
+  for (auto& t : replicas) t.join();
+  CHECK(created_count == 1);
+  CHECK(replayed_count == 3);
+  CHECK(store.list().size() == 4);
+
+  // Removing a job frees its key and takes its upload with it.
+  CHECK(store.remove(first.id));
+  CHECK_FALSE(store.remove(first.id));
+  CHECK_FALSE(store.get(first.id).has_value());
+  CHECK_FALSE(store.load_upload(first.id).has_value());
+  CHECK(store.create(make_record("key-1", "hash-b"), "new").kind == CreateOutcome::Kind::created);
+}
+
+TEST_CASE("postgres store: three replicas claim 200 queued jobs, each exactly once", "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore setup(server.conninfo());
+  std::set<std::string> queued;
+  for (int i = 0; i < 200; ++i) {
+    const JobRecord r = make_record();
+    REQUIRE(setup.create(r, "upload " + r.id).kind == CreateOutcome::Kind::created);
+    queued.insert(r.id);
+  }
+
+  // Each replica its own connection; leases long enough to hold for the whole run, so a
+  // second claim of any job would be a broken SKIP LOCKED / lease condition.
+  constexpr int kReplicas = 3;
+  std::vector<std::vector<std::string>> claimed(kReplicas);
+  std::atomic<int> errors{0};
+  std::atomic<bool> go{false};
+  std::vector<std::thread> replicas;
+  for (int i = 0; i < kReplicas; ++i) {
+    replicas.emplace_back([&, i] {
+      try {
+        PostgresJobStore store(server.conninfo());
+        const std::string me = "replica-" + std::to_string(i);
+        while (!go) std::this_thread::yield();
+        while (const auto job = store.claim(me, 60.0)) {
+          claimed[static_cast<std::size_t>(i)].push_back(job->id);
+          if (job->attempts != 1 || store.lease_owner(job->id) != me ||
+              store.load_upload(job->id) != "upload " + job->id ||
+              store.complete(job->id, me, JobStatus::succeeded, "{\"by\":\"" + me + "\"}") !=
+                  CompleteOutcome::completed) {
+            ++errors;
+          }
+        }
+      } catch (const std::exception& e) {
+        UNSCOPED_INFO(e.what());
+        ++errors;
+      }
+    });
+  }
+  go = true;
+  for (auto& t : replicas) t.join();
+  CHECK(errors == 0);
+
+  std::multiset<std::string> all;
+  for (int i = 0; i < kReplicas; ++i) {
+    INFO("replica-" << i << " claimed " << claimed[static_cast<std::size_t>(i)].size());
+    CHECK_FALSE(claimed[static_cast<std::size_t>(i)].empty());  // the work was shared
+    all.insert(claimed[static_cast<std::size_t>(i)].begin(),
+               claimed[static_cast<std::size_t>(i)].end());
+  }
+  CHECK(all.size() == 200);
+  CHECK(std::set<std::string>(all.begin(), all.end()) == queued);
+  for (const JobRecord& r : setup.list()) {
+    CHECK(r.status == JobStatus::succeeded);
+    CHECK(r.attempts == 1);
+    CHECK(setup.load_result(r.id).has_value());
+  }
+  CHECK_FALSE(setup.claim("late", 60.0).has_value());
+}
+
+TEST_CASE(
+    "postgres store: a replica that stops heartbeating loses its job, a result is written once",
+    "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore a(server.conninfo());
+  PostgresJobStore b(server.conninfo());
+  const JobRecord job = make_record();
+  REQUIRE(a.create(job, "upload").kind == CreateOutcome::Kind::created);
+
+  const auto taken = a.claim("replica-a", 1.0);
+  REQUIRE(taken.has_value());
+  CHECK(taken->id == job.id);
+  CHECK(taken->status == JobStatus::running);
+  CHECK(taken->attempts == 1);
+  CHECK_FALSE(b.claim("replica-b", 1.0).has_value());  // the lease holds
+  CHECK(a.heartbeat(job.id, "replica-a", 1.0));
+  CHECK_FALSE(b.heartbeat(job.id, "replica-b", 1.0));  // not b's lease
+
+  // replica-a stops heartbeating (hung or killed): its lease runs out.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1300));
+  CHECK_FALSE(a.heartbeat(job.id, "replica-a", 1.0));
+  const auto retaken = b.claim("replica-b", 30.0);
+  REQUIRE(retaken.has_value());
+  CHECK(retaken->id == job.id);
+  CHECK(retaken->attempts == 2);
+  CHECK(b.lease_owner(job.id) == "replica-b");
+
+  // replica-a wakes up and tries to finish: refused, nothing written.
+  CHECK(a.complete(job.id, "replica-a", JobStatus::succeeded, "{\"by\":\"a\"}") ==
+        CompleteOutcome::not_lease_owner);
+  CHECK_FALSE(a.load_result(job.id).has_value());
+
+  CHECK(b.complete(job.id, "replica-b", JobStatus::succeeded, "{\"by\":\"b\"}") ==
+        CompleteOutcome::completed);
+  // Second writers, the owner itself or another replica: refused by the results table's key.
+  CHECK(b.complete(job.id, "replica-b", JobStatus::failed, "{\"by\":\"b again\"}") ==
+        CompleteOutcome::already_completed);
+  CHECK(a.complete(job.id, "replica-a", JobStatus::succeeded, "{\"by\":\"a\"}") ==
+        CompleteOutcome::already_completed);
+  CHECK(a.load_result(job.id) == "{\"by\":\"b\"}");
+  const auto finished = a.get(job.id);
+  REQUIRE(finished.has_value());
+  CHECK(finished->status == JobStatus::succeeded);
+  CHECK_FALSE(finished->finished_at.empty());
+  CHECK(a.lease_owner(job.id).empty());
+  CHECK_FALSE(a.heartbeat(job.id, "replica-b", 1.0));
+  CHECK_FALSE(a.claim("replica-a", 1.0).has_value());
+
+  // The database itself refuses a second result row, whoever writes it.
+  CHECK(raw_query(server.conninfo(),
+                  "INSERT INTO job_results (job_id, status, written_by) "
+                  "VALUES ('" +
+                      job.id + "', 'succeeded', 'intruder')") == "SQLSTATE 23505");
+  CHECK_THROWS_AS(a.complete(job.id, "replica-a", JobStatus::running, std::nullopt),
+                  std::invalid_argument);
+}
+
+TEST_CASE("postgres store: results survive a database restart and a reconnect", "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore store(server.conninfo());
+  const JobRecord job = make_record("key-r", "hash-r");
+  REQUIRE(store.create(job, std::string("\0upload\0", 8)).kind == CreateOutcome::Kind::created);
+  REQUIRE(store.claim("replica-a", 30.0).has_value());
+  const std::string doc = "{\"model\":\"student-t\",\"residual\":6.1e-6}";
+  REQUIRE(store.complete(job.id, "replica-a", JobStatus::succeeded, doc) ==
+          CompleteOutcome::completed);
+
+  // While the database is down a new replica cannot start, and says why.
+  server.stop();
+  CHECK_THROWS_WITH(PostgresJobStore(server.conninfo()), Contains("postgres job store: connect"));
+  server.start();
+
+  // The old connection was cut: at most one operation fails, naming itself, then the store
+  // reconnects.
+  try {
+    store.get(job.id);
+  } catch (const PostgresError& e) {
+    CHECK_THAT(e.what(), Contains("get job '" + job.id + "'"));
+  }
+  CHECK(store.load_result(job.id) == doc);
+  CHECK(store.load_upload(job.id) == std::string("\0upload\0", 8));
+
+  server.restart();
+  PostgresJobStore later(server.conninfo());  // a replica started afterwards
+  CHECK(later.load_result(job.id) == doc);
+  const auto record = later.get(job.id);
+  REQUIRE(record.has_value());
+  CHECK(record->status == JobStatus::succeeded);
+  CHECK(record->idempotency_key == "key-r");
+  CHECK(later.create(make_record("key-r", "hash-r"), "x").kind == CreateOutcome::Kind::replayed);
+}
+
+TEST_CASE("postgres store: a bad connection string is a clear error", "[postgres]") {
+  CHECK_THROWS_WITH(PostgresJobStore("host=/nonexistent-brdfmap-socket-dir dbname=x"),
+                    Contains("postgres job store: connect"));
+  CHECK_THROWS_WITH(PostgresJobStore("not a connection string"),
+                    Contains("postgres job store: connect"));
+}
