@@ -89,14 +89,17 @@ constexpr const char* kSqlStateForeignKeyViolation = "23503";
 
 using ResultPtr = std::unique_ptr<PGresult, decltype(&PQclear)>;
 
-/// One statement parameter: NULL when `value` is empty; `binary` for bytea.
+/// One statement parameter: NULL when it has no value; `binary` for bytea. An upload is
+/// referred to, not copied (it may be tens of megabytes); it outlives the statement.
 struct Param {
   std::optional<std::string> value;
+  const std::string* view = nullptr;
   bool binary = false;
+  const std::string* data() const { return view != nullptr ? view : (value ? &*value : nullptr); }
 };
-Param text(std::string v) { return Param{std::move(v), false}; }
-Param bytes(const std::string& v) { return Param{v, true}; }
-Param null_param() { return Param{std::nullopt, false}; }
+Param text(std::string v) { return Param{std::move(v), nullptr, false}; }
+Param bytes(const std::string& v) { return Param{std::nullopt, &v, true}; }
+Param null_param() { return Param{}; }
 
 std::string field(const PGresult* res, int row, int col) {
   if (PQgetisnull(res, row, col)) return {};
@@ -191,8 +194,16 @@ struct PostgresJobStore::Connection {
     std::vector<const char*> values;
     std::vector<int> lengths, formats;
     for (const Param& p : params) {
-      values.push_back(p.value ? p.value->data() : nullptr);
-      lengths.push_back(p.value ? static_cast<int>(p.value->size()) : 0);
+      const std::string* data = p.data();
+      // PostgreSQL's limit for one field; libpq's lengths are int.
+      if (data != nullptr && data->size() >= (std::size_t{1} << 30)) {
+        throw PostgresError(operation,
+                            "a value of " + std::to_string(data->size()) +
+                                " bytes exceeds PostgreSQL's 1 GiB field limit",
+                            "");
+      }
+      values.push_back(data != nullptr ? data->data() : nullptr);
+      lengths.push_back(data != nullptr ? static_cast<int>(data->size()) : 0);
       formats.push_back(p.binary ? 1 : 0);
     }
     ResultPtr res(PQexecParams(conn, sql, static_cast<int>(params.size()), nullptr, values.data(),

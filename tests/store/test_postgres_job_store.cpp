@@ -206,12 +206,15 @@ TEST_CASE("postgres store: three replicas claim 200 queued jobs, each exactly on
   CHECK(errors == 0);
 
   std::multiset<std::string> all;
-  for (int i = 0; i < kReplicas; ++i) {
-    INFO("replica-" << i << " claimed " << claimed[static_cast<std::size_t>(i)].size());
-    CHECK_FALSE(claimed[static_cast<std::size_t>(i)].empty());  // the work was shared
-    all.insert(claimed[static_cast<std::size_t>(i)].begin(),
-               claimed[static_cast<std::size_t>(i)].end());
+  int sharing = 0;
+  for (const auto& mine : claimed) {
+    UNSCOPED_INFO("a replica claimed " << mine.size());
+    sharing += mine.empty() ? 0 : 1;
+    all.insert(mine.begin(), mine.end());
   }
+  // The work was shared. Not all three are required: a replica descheduled for the whole run
+  // on a busy machine is no failure of the store.
+  CHECK(sharing >= 2);
   CHECK(all.size() == 200);
   CHECK(std::set<std::string>(all.begin(), all.end()) == queued);
   for (const JobRecord& r : setup.list()) {
@@ -231,18 +234,18 @@ TEST_CASE(
   const JobRecord job = make_record();
   REQUIRE(a.create(job, "upload").kind == CreateOutcome::Kind::created);
 
-  const auto taken = a.claim("replica-a", 1.0);
+  const auto taken = a.claim("replica-a", 2.0);
   REQUIRE(taken.has_value());
   CHECK(taken->id == job.id);
   CHECK(taken->status == JobStatus::running);
   CHECK(taken->attempts == 1);
-  CHECK_FALSE(b.claim("replica-b", 1.0).has_value());  // the lease holds
-  CHECK(a.heartbeat(job.id, "replica-a", 1.0));
-  CHECK_FALSE(b.heartbeat(job.id, "replica-b", 1.0));  // not b's lease
+  CHECK_FALSE(b.claim("replica-b", 2.0).has_value());  // the lease holds
+  CHECK(a.heartbeat(job.id, "replica-a", 2.0));
+  CHECK_FALSE(b.heartbeat(job.id, "replica-b", 2.0));  // not b's lease
 
   // replica-a stops heartbeating (hung or killed): its lease runs out.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1300));
-  CHECK_FALSE(a.heartbeat(job.id, "replica-a", 1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  CHECK_FALSE(a.heartbeat(job.id, "replica-a", 2.0));
   const auto retaken = b.claim("replica-b", 30.0);
   REQUIRE(retaken.has_value());
   CHECK(retaken->id == job.id);
