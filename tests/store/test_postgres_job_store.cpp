@@ -282,6 +282,83 @@ TEST_CASE(
                   std::invalid_argument);
 }
 
+TEST_CASE("postgres store: jobs of a replica that dies are finished by the others, once",
+          "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore setup(server.conninfo());
+  for (int i = 0; i < 30; ++i) {
+    REQUIRE(setup.create(make_record(), "upload").kind == CreateOutcome::Kind::created);
+  }
+  constexpr double kLease = 1.5;
+
+  // A replica takes five jobs and dies (its connection closes, it never heartbeats again).
+  std::set<std::string> orphaned;
+  {
+    PostgresJobStore dying(server.conninfo());
+    for (int i = 0; i < 5; ++i) orphaned.insert(dying.claim("dying", kLease).value().id);
+  }
+  // A slow but live replica keeps its one job past the first lease by heartbeating.
+  PostgresJobStore keeper(server.conninfo());
+  const std::string kept = keeper.claim("keeper", kLease).value().id;
+  std::atomic<bool> keep_going{true};
+  std::atomic<int> lost_heartbeats{0};
+  std::thread heart([&] {
+    while (keep_going) {
+      if (!keeper.heartbeat(kept, "keeper", kLease)) ++lost_heartbeats;
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    }
+  });
+
+  // Two workers drain the queue until every job has a result, taking over expired leases.
+  std::atomic<int> errors{0};
+  std::vector<std::thread> workers;
+  for (int w = 0; w < 2; ++w) {
+    workers.emplace_back([&, w] {
+      try {
+        PostgresJobStore store(server.conninfo());
+        const std::string me = "worker-" + std::to_string(w);
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        while (std::chrono::steady_clock::now() < deadline) {
+          if (const auto job = store.claim(me, kLease)) {
+            if (job->id == kept) ++errors;  // a heartbeating owner must keep its job
+            if (store.complete(job->id, me, JobStatus::succeeded, "{\"by\":\"" + me + "\"}") !=
+                CompleteOutcome::completed) {
+              ++errors;
+            }
+            continue;
+          }
+          int unfinished = 0;
+          for (const JobRecord& r : store.list()) {
+            unfinished += brdfmap::service::is_finished(r.status) || r.id == kept ? 0 : 1;
+          }
+          if (unfinished == 0) break;
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+      } catch (const std::exception& e) {
+        UNSCOPED_INFO(e.what());
+        ++errors;
+      }
+    });
+  }
+  for (auto& t : workers) t.join();
+  keep_going = false;
+  heart.join();
+  CHECK(errors == 0);
+  CHECK(lost_heartbeats == 0);
+  CHECK(keeper.complete(kept, "keeper", JobStatus::succeeded, "{\"by\":\"keeper\"}") ==
+        CompleteOutcome::completed);
+
+  for (const JobRecord& r : setup.list()) {
+    INFO("job " << r.id);
+    CHECK(r.status == JobStatus::succeeded);
+    CHECK(r.attempts == (orphaned.count(r.id) != 0 ? 2 : 1));
+    const auto doc = setup.load_result(r.id);
+    REQUIRE(doc.has_value());
+    CHECK(doc->find(r.id == kept ? "keeper" : "worker-") != std::string::npos);
+  }
+  CHECK(raw_query(server.conninfo(), "SELECT count(*) FROM job_results") == "30");
+}
+
 TEST_CASE("postgres store: results survive a database restart and a reconnect", "[postgres]") {
   PostgresServer server;
   PostgresJobStore store(server.conninfo());
