@@ -110,7 +110,8 @@ TEST_CASE("postgres store: create, idempotent replay and a conflicting key", "[p
   PostgresServer server;
   PostgresJobStore store(server.conninfo());
 
-  const std::string upload("id,value\n\0\xff\x01 binary bytes\n", 28);
+  static const char kBytes[] = "id,value\n\0\xff\x01 binary bytes\n";  // a NUL and a high byte
+  const std::string upload(kBytes, sizeof kBytes - 1);
   const JobRecord first = make_record("key-1", "hash-a");
   const CreateOutcome created = store.create(first, upload);
   REQUIRE(created.kind == CreateOutcome::Kind::created);
