@@ -184,7 +184,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     }
     return out_slopes;
   };
-  double angle = settings.refine_angle ? settings.start_angle : 0.0;
+  double angle = settings.start_angle;
   std::vector<Slopes> slopes = slopes_at(angle);
   if (samples.empty()) return out;
 
@@ -219,24 +219,27 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     }
   }
   if (settings.refine_angle) {
-    // The axes' angle, as the ratio: golden section with (beta, nu) warm-started from the
-    // probe kept beside (the axis estimate's angle is ~3e-4 rad off, which for a 7:1 lobe moves
-    // s by ~0.8 % at the lobe's flank).
-    std::vector<ShapeFit> fits;
+    // The axes' angle, by golden section with the shape held (one error per probe, not a
+    // Nelder-Mead: the angle and the shape barely interact, and the outer iterations alternate
+    // them anyway); the shape is refitted at the angle found. The axis estimate's angle is ~3e-4
+    // rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
+    const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
     auto trial = [&](const GoldenSectionProbe& p) {
-      const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
-      fits.push_back(fit_shape(bin_samples(samples, slopes_at(p.x), kappa), settings, &from));
-      return fits.back().error;
+      return error_of(bin_samples(samples, slopes_at(p.x), kappa), settings, beta, nu, nullptr);
     };
     GoldenSectionOptions golden;
     golden.max_iterations = 1000;
     golden.x_tolerance = 1e-5;
     const GoldenSectionResult best = minimize_golden_section(
         trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
-    if (fits[best.index].error < shape.error) {
-      shape = fits[best.index];
-      angle = best.x;
-      slopes = slopes_at(angle);
+    if (best.value < shape.error) {
+      const std::vector<Slopes> turned = slopes_at(best.x);
+      const ShapeFit refitted = fit_shape(bin_samples(samples, turned, kappa), settings, &shape);
+      if (refitted.error < shape.error) {
+        shape = refitted;
+        angle = best.x;
+        slopes = turned;
+      }
     }
   }
   // The refinement on fine bins (see kFineBins).

@@ -61,6 +61,8 @@ constexpr double kSharedRiseTolerance = 0.02;
 constexpr double kRatioRefinementStep = 0.04;
 // Later refinements of the axes' angle search within this many radians of the last value.
 constexpr double kAngleRefinementStep = 0.003;
+// An angle refinement that moved the axes by less than this (radians) ends their refinement.
+constexpr double kAngleSettled = 2e-5;
 // Profile `auto`: outer iterations of the mixture before the closed form starts from it.
 constexpr int kAutoMixtureIterations = 2;
 
@@ -365,6 +367,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
     bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
+    std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
@@ -492,7 +495,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           cs.refine_ratio = !diag.isotropic && lobes[l].shadowing.has_value();
           if (cs.refine_ratio && ratio_refined) cs.ratio_bracket = kRatioRefinementStep;
           // The axes' angle with the ratio (never for an isotropic fit).
-          cs.refine_angle = cs.refine_ratio;
+          // Once an iteration moved it by less than kAngleSettled the angle is kept.
+          cs.refine_angle = cs.refine_ratio && !(l < static_cast<int>(angle_settled.size()) && angle_settled[l]);
           if (cs.refine_angle && ratio_refined) cs.angle_bracket = kAngleRefinementStep;
           if (!first) {
             cs.start_valid = true;
@@ -511,6 +515,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           }
           const ClosedFormFit fitted = fit_closed_form(points, cs);
           if (cs.refine_ratio && l == lobe_count - 1) ratio_refined = true;
+          angle_settled.resize(lobe_count, false);
+          if (cs.refine_angle && std::fabs(fitted.angle - cs.start_angle) < kAngleSettled) angle_settled[l] = true;
           if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
           closed_fits.resize(lobe_count);
           closed_fits[l] = fitted;

@@ -39,8 +39,7 @@ double FittedBrdf::density_value(int lobe, const Vec3& h) const {
 
 double FittedBrdf::shadowing_value(int lobe, const Vec3& k) const {
   const ShadowingTable& table = tables_[lobe];
-  // The closed form is exact: it is its own reference.
-  if (shadowing_mode_ == ShadowingEvaluation::table || table.closed_form()) return table.g(k);
+  if (shadowing_mode_ == ShadowingEvaluation::table) return table.g(k);
   // Same floor as the table (see ShadowingTable::floor()).
   return std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k), table.floor());
 }

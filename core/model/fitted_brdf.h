@@ -23,9 +23,7 @@ namespace brdfmap {
 /// How FittedBrdf obtains g(k).
 enum class ShadowingEvaluation {
   table,   ///< g tabulated over (theta_k, phi_k), u and v tabulated (fast; the default)
-  /// p by its formula and g by quadrature on every call (slow; the reference for tests and
-  /// benchmarks); a closed-form g (model/shadowing_table.h) is exact and used in both modes.
-  direct,
+  direct,  ///< quadrature on every call (slow; the reference for tests and benchmarks)
 };
 
 class FittedBrdf : public BrdfFunction {

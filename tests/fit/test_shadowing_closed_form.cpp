@@ -177,16 +177,27 @@ TEST_CASE("closed-form shadowing: a GGX truth is reproduced through FittedBrdf",
   parameters.rho_d = g.rho_d;
   parameters.set_schlick(g.r0);
   parameters.lobes = {student_t(g.alpha_x, g.alpha_y, g.tangent_angle, 1.0, 1.0)};
-  const FittedBrdf model(parameters, ShadowingEvaluation::direct);
+  const FittedBrdf model(parameters);
+  const MicrofacetDensity& density = model.density(0);
+  const ShadowingTable& table = model.shadowing(0);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  double worst = 0.0;
+  double worst_exact = 0.0, worst_fast = 0.0;
   for (int n = 0; n < 3000; ++n) {
     const Vec3 k1 = direction_from_spherical(degrees_to_radians(89.5) * unit(rng), kTwoPi * unit(rng));
     const Vec3 k2 = direction_from_spherical(degrees_to_radians(89.5) * unit(rng), kTwoPi * unit(rng));
-    const Rgb f = *model.evaluate(k1, k2), t = *truth.evaluate(k1, k2);
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f[c] - t[c]) / t[c]);
+    const Rgb t = *truth.evaluate(k1, k2);
+    // The model's formula with p evaluated exactly and g from the closed form: rounding only.
+    const Vec3 h = half_vector(k1, k2);
+    const double lobe = density.evaluate(h) * table.mean_cosine() / (4.0 * table.g(k1) * table.g(k2));
+    const Rgb f = *model.evaluate(k1, k2);  // the fast path: p from its 4096-node table
+    for (int c = 0; c < 3; ++c) {
+      const double exact = parameters.rho_d[c] / kPi + lobe * parameters.amplitude(c, k1.dot(h));
+      worst_exact = std::max(worst_exact, std::abs(exact - t[c]) / t[c]);
+      worst_fast = std::max(worst_fast, std::abs(f[c] - t[c]) / t[c]);
+    }
   }
-  // p is the formula (evaluate, not the fast table) and g the closed form: rounding only.
-  CHECK(worst < 1e-9);
+  CHECK(worst_exact < 1e-9);
+  // The fast path's profile table is within ~1e-5 of the lobe's peak (microfacet_density.h).
+  CHECK(worst_fast < 1e-4);
 }
