@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fit/fresnel_fit.h"
+#include "math/equal_directions.h"
 #include "math/golden_section.h"
 #include "math/nelder_mead.h"
 #include "model/microfacet_density.h"
@@ -23,9 +24,9 @@ namespace {
 constexpr int kBins = 512;
 constexpr int kFineBins = 8192;
 
-// Per bin: the sums the channel accumulators are built from (t is applied per bin).
-struct Bin {
-  double s = 0.0;     ///< representative s (w E^2-weighted mean)
+// The sums the channel accumulators are built from, over the samples of one bin (t is applied
+// per bin) or of one group of samples with the same half vector (which always share a bin).
+struct Sums {
   double wee = 0.0;   ///< sum w E^2
   double weeq = 0.0;  ///< sum w E^2 q
   double weeqq = 0.0; ///< sum w E^2 q^2
@@ -34,6 +35,23 @@ struct Bin {
   std::array<double, 3> wev{};   ///< sum w E v_c
   std::array<double, 3> weqv{};  ///< sum w E q v_c
   std::size_t count = 0;
+
+  void add(const Sums& o) {
+    wee += o.wee;
+    weeq += o.weeq;
+    weeqq += o.weeqq;
+    we += o.we;
+    weq += o.weq;
+    for (int c = 0; c < 3; ++c) {
+      wev[c] += o.wev[c];
+      weqv[c] += o.weqv[c];
+    }
+    count += o.count;
+  }
+};
+
+struct Bin : Sums {
+  double s = 0.0;  ///< representative s (w E^2-weighted mean)
 };
 
 struct Binned {
@@ -54,34 +72,58 @@ struct Tangent {
   double y = 0.0;
 };
 
-Binned bin_samples(const std::vector<ClosedFormSample>& samples, const std::vector<Slopes>& slopes, double kappa,
-                   int bins = kBins) {
-  Binned out;
-  out.bins.assign(bins, Bin{});
-  const double ex = std::exp(-kappa), ey = std::exp(kappa);
+/// The samples grouped by half vector (math/equal_directions.h): each trial bins the groups,
+/// not the samples. `totals` holds the sums over all samples that do not depend on the bins.
+struct Grouped {
+  std::vector<Tangent> tangents;  ///< per group
+  std::vector<Sums> sums;         ///< per group
+  Binned totals;                  ///< wv, wvv, w, count; no bins
+};
+
+Grouped group_samples(const std::vector<ClosedFormSample>& samples) {
+  std::vector<Vec3> half_vectors;
+  half_vectors.reserve(samples.size());
+  for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
+  const DirectionGroups groups = group_equal_directions(half_vectors);
+  Grouped out;
+  out.tangents.resize(groups.count);
+  out.sums.resize(groups.count);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const ClosedFormSample& p = samples[i];
+    const int g = groups.group[i];
+    out.tangents[g] = {p.h.x / p.h.z, p.h.y / p.h.z};
+    Sums& sum = out.sums[g];
+    const double w = p.weight, e = p.lobe_scale, q = p.schlick_term;
+    const double wee = w * e * e;
+    sum.wee += wee;
+    sum.weeq += wee * q;
+    sum.weeqq += wee * q * q;
+    sum.we += w * e;
+    sum.weq += w * e * q;
+    for (int c = 0; c < 3; ++c) {
+      sum.wev[c] += w * e * p.value[c];
+      sum.weqv[c] += w * e * q * p.value[c];
+      out.totals.wv[c] += w * p.value[c];
+      out.totals.wvv[c] += w * p.value[c] * p.value[c];
+    }
+    ++sum.count;
+    out.totals.w += w;
+    ++out.totals.count;
+  }
+  return out;
+}
+
+Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, double kappa, int bins = kBins) {
+  Binned out = grouped.totals;
+  out.bins.assign(bins, Bin{});
+  const double ex = std::exp(-kappa), ey = std::exp(kappa);
+  for (std::size_t i = 0; i < grouped.sums.size(); ++i) {
     const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
     const double zeta = elliptical_coordinate(s);
     const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
     Bin& bin = out.bins[b];
-    const double w = p.weight, e = p.lobe_scale, q = p.schlick_term;
-    const double wee = w * e * e;
-    bin.s += wee * s;
-    bin.wee += wee;
-    bin.weeq += wee * q;
-    bin.weeqq += wee * q * q;
-    bin.we += w * e;
-    bin.weq += w * e * q;
-    for (int c = 0; c < 3; ++c) {
-      bin.wev[c] += w * e * p.value[c];
-      bin.weqv[c] += w * e * q * p.value[c];
-      out.wv[c] += w * p.value[c];
-      out.wvv[c] += w * p.value[c] * p.value[c];
-    }
-    out.w += w;
-    ++bin.count;
-    ++out.count;
+    bin.s += grouped.sums[i].wee * s;
+    bin.add(grouped.sums[i]);
   }
   for (Bin& bin : out.bins) {
     if (bin.wee > 0.0) bin.s /= bin.wee;
@@ -165,19 +207,18 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, con
 
 ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
   ClosedFormFit out;
+  if (samples.empty()) return out;
+  const Grouped grouped = group_samples(samples);
   // The squared slopes on the base axes turned by phi0 + angle, from the slopes h_xy / h_z
-  // computed once (the angle search turns them many times).
-  std::vector<Tangent> tangents;
-  tangents.reserve(samples.size());
-  for (const ClosedFormSample& p : samples) tangents.push_back({p.h.x / p.h.z, p.h.y / p.h.z});
+  // computed once per group (the angle search turns them many times).
   auto slopes_at = [&](double angle) {
     std::vector<Slopes> out_slopes;
-    out_slopes.reserve(samples.size());
+    out_slopes.reserve(grouped.tangents.size());
     const double c = std::cos(settings.phi0 + angle) / settings.alpha_x;
     const double sx = std::sin(settings.phi0 + angle) / settings.alpha_x;
     const double cy = std::cos(settings.phi0 + angle) / settings.alpha_y;
     const double sy = std::sin(settings.phi0 + angle) / settings.alpha_y;
-    for (const Tangent& t : tangents) {
+    for (const Tangent& t : grouped.tangents) {
       const double x = t.x * c + t.y * sx;
       const double y = -t.x * sy + t.y * cy;
       out_slopes.push_back({x * x, y * y});
@@ -186,7 +227,6 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   };
   double angle = settings.start_angle;
   std::vector<Slopes> slopes = slopes_at(angle);
-  if (samples.empty()) return out;
 
   ShapeFit warm;
   const ShapeFit* start = nullptr;
@@ -195,14 +235,14 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     start = &warm;
   }
   double kappa = settings.start_kappa;
-  ShapeFit shape = fit_shape(bin_samples(samples, slopes, kappa), settings, start);
+  ShapeFit shape = fit_shape(bin_samples(grouped, slopes, kappa), settings, start);
   if (settings.refine_ratio) {
     // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial: each probe
     // starts from the fit at the probe kept beside it (the first two from the fit at start_kappa).
     std::vector<ShapeFit> fits;  // by probe index
     auto trial = [&](const GoldenSectionProbe& p) {
       const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
-      fits.push_back(fit_shape(bin_samples(samples, slopes, p.x), settings, &from));
+      fits.push_back(fit_shape(bin_samples(grouped, slopes, p.x), settings, &from));
       return fits.back().error;
     };
     GoldenSectionOptions golden;
@@ -225,7 +265,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     // rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
     const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
     auto trial = [&](const GoldenSectionProbe& p) {
-      return error_of(bin_samples(samples, slopes_at(p.x), kappa), settings, beta, nu, nullptr);
+      return error_of(bin_samples(grouped, slopes_at(p.x), kappa), settings, beta, nu, nullptr);
     };
     GoldenSectionOptions golden;
     golden.max_iterations = 1000;
@@ -234,7 +274,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
         trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
     if (best.value < shape.error) {
       const std::vector<Slopes> turned = slopes_at(best.x);
-      const ShapeFit refitted = fit_shape(bin_samples(samples, turned, kappa), settings, &shape);
+      const ShapeFit refitted = fit_shape(bin_samples(grouped, turned, kappa), settings, &shape);
       if (refitted.error < shape.error) {
         shape = refitted;
         angle = best.x;
@@ -243,7 +283,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     }
   }
   // The refinement on fine bins (see kFineBins).
-  const Binned fine = bin_samples(samples, slopes, kappa, kFineBins);
+  const Binned fine = bin_samples(grouped, slopes, kappa, kFineBins);
   const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7);
   if (polished.error <= error_of(fine, settings, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr)) {
     shape = polished;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "math/equal_directions.h"
 #include "math/errors.h"
 #include "math/golden_section.h"
 
@@ -28,47 +29,56 @@ constexpr double kMaxAlpha = 10.0;
 // Largest anisotropy searched: |log(alpha_x / alpha_y)| <= 4 (a ratio of 55).
 constexpr double kMaxLogRatio = 4.0;
 
+/// The estimates grouped by half vector (math/equal_directions.h): estimates at one h share t,
+/// so each criterion evaluation takes one logarithm per group.
 struct Estimates {
-  std::vector<Vec3> h;
-  std::vector<double> root;   ///< sqrt of max(p, 0)
+  std::vector<Vec3> h;          ///< per group
+  std::vector<double> n;        ///< estimates in the group
+  std::vector<double> mean;     ///< mean of sqrt(max(p, 0)) over the group
+  std::vector<double> scatter;  ///< sum of (sqrt(max(p, 0)) - mean)^2 over the group
 };
 
 /// t = log(1 + s) and sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a
-/// function of s alone for an elliptical lobe), of every estimate for one ellipse.
+/// function of s alone for an elliptical lobe), of every group's mean for one ellipse, and the
+/// factor cos^2 theta_h that takes sqrt(p) to sqrt(q).
 void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t,
-                    std::vector<double>& z) {
+                    std::vector<double>& z, std::vector<double>& factor) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
   t.resize(e.h.size());
   z.resize(e.h.size());
+  factor.resize(e.h.size());
   for (std::size_t i = 0; i < e.h.size(); ++i) {
     const Vec3& h = e.h[i];
     const double x = (h.x * c + h.y * sn) / (h.z * ax);
     const double y = (-h.x * sn + h.y * c) / (h.z * ay);
     const double one_plus_s = 1.0 + x * x + y * y;
     t[i] = std::log(one_plus_s);
-    z[i] = e.root[i] * h.z * h.z;
+    factor[i] = h.z * h.z;
+    z[i] = e.mean[i] * factor[i];
   }
 }
 
 /// Fraction of the variance of sqrt(q) that a smooth function of t leaves unexplained: the
 /// residual about the piecewise-linear interpolation of the bin means (a piecewise-constant
 /// profile would add each bin's slope squared to the residual, which grows with the spread of t
-/// and so biases the axis ratio low).
+/// and so biases the axis ratio low). A group of n estimates with mean m and scatter S about it
+/// adds n (m - fit)^2 + S to the residual, exactly what its estimates add one by one.
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t, z;
-  profile_points(e, phi0, ax, ay, t, z);
+  std::vector<double> t, z, factor;
+  profile_points(e, phi0, ax, ay, t, z, factor);
   const double t_max = *std::max_element(t.begin(), t.end());
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
-  double total = 0.0, total2 = 0.0;
+  double total = 0.0, total2 = 0.0, n = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    sum[b] += z[i];
-    count[b] += 1.0;
-    total += z[i];
-    total2 += z[i] * z[i];
+    const double group_scatter = e.scatter[i] * factor[i] * factor[i];
+    sum[b] += e.n[i] * z[i];
+    count[b] += e.n[i];
+    total += e.n[i] * z[i];
+    total2 += e.n[i] * z[i] * z[i] + group_scatter;
+    n += e.n[i];
   }
-  const double n = static_cast<double>(t.size());
   const double total_variance = total2 - total * total / n;
   if (!(total_variance > 0.0)) return 1.0;
   // Bin means at the bin centres; empty bins are skipped by the interpolation.
@@ -83,7 +93,7 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   }
   double residual = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    // The first centre above t[i] (what upper_bound would find): the sample's own bin is
+    // The first centre above t[i] (what upper_bound would find): the group's own bin is
     // non-empty, and every centre before it lies below t[i], every one after it above.
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
     const auto upper = centre.begin() + position[b] + (centre[position[b]] > t[i] ? 0 : 1);
@@ -97,22 +107,23 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
       const double w = (t[i] - centre[k - 1]) / (centre[k] - centre[k - 1]);
       fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
     }
-    residual += (z[i] - fit) * (z[i] - fit);
+    residual += e.n[i] * (z[i] - fit) * (z[i] - fit) + e.scatter[i] * factor[i] * factor[i];
   }
   return residual / total_variance;
 }
 
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
 double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t, z;
-  profile_points(e, phi0, ax, ay, t, z);
+  std::vector<double> t, z, factor;
+  profile_points(e, phi0, ax, ay, t, z, factor);
   const double t_max = *std::max_element(t.begin(), t.end());
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    sum[b] += z[i] * z[i];
-    count[b] += 1.0;
+    // The group's sum of q: n m^2 + S, times cos^4 theta_h.
+    sum[b] += e.n[i] * z[i] * z[i] + e.scatter[i] * factor[i] * factor[i];
+    count[b] += e.n[i];
   }
   const double step = t_max / kProfileBins;
   int peak = -1;
@@ -162,14 +173,32 @@ double golden_minimum(const std::function<double(double)>& f, double lo, double 
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
                             double phi0_guess, bool anisotropic) {
   if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
-  Estimates e;
+  std::vector<Vec3> used_h;
+  std::vector<double> roots;
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!(h[i].z >= kMinHalfVectorZ) || !std::isfinite(p[i])) continue;
-    e.h.push_back(h[i]);
-    e.root.push_back(std::sqrt(std::max(p[i], 0.0)));
+    used_h.push_back(h[i]);
+    roots.push_back(std::sqrt(std::max(p[i], 0.0)));
+  }
+  const DirectionGroups groups = group_equal_directions(used_h);
+  Estimates e;
+  e.h.resize(groups.count);
+  e.n.assign(groups.count, 0.0);
+  e.mean.assign(groups.count, 0.0);
+  e.scatter.assign(groups.count, 0.0);
+  for (std::size_t i = 0; i < used_h.size(); ++i) {
+    const int g = groups.group[i];
+    e.h[g] = used_h[i];
+    e.n[g] += 1.0;
+    e.mean[g] += roots[i];
+  }
+  for (int g = 0; g < groups.count; ++g) e.mean[g] /= e.n[g];
+  for (std::size_t i = 0; i < used_h.size(); ++i) {
+    const int g = groups.group[i];
+    e.scatter[g] += (roots[i] - e.mean[g]) * (roots[i] - e.mean[g]);
   }
   LobeAxes axes;
-  if (e.h.size() < 8) return axes;
+  if (used_h.size() < 8) return axes;
   auto clamp_alpha = [](double a) { return std::clamp(a, kMinAlpha, kMaxAlpha); };
   // Isotropic: the scale alone (the criterion does not depend on it, the half maximum does).
   double alpha = 0.3;

@@ -6,4 +6,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   math/incomplete_beta.cpp
   math/golden_section.cpp
   math/box_least_squares.cpp
+  math/equal_directions.cpp
 )
