@@ -114,8 +114,9 @@ paths:
         - name: profile
           in: query
           description: |
-            The elliptical density's radial profile: `auto` (both are fitted; the closed form is
-            kept unless the mixture reproduces the observed samples more than 10 % better, and
+            The elliptical density's radial profile: `auto` (the closed form first; the mixture is
+            tried only when the closed form misses the observed samples by more than 5 % relative
+            RMS, and kept only when it reproduces them more than 10 % better;
             diagnostics.profile_reason says which and why), `student-t` (the closed form: a
             Student-t slope distribution, GGX to Beckmann, two shape numbers), `mixture` (the
             semi-parametric constrained mixture).

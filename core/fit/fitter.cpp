@@ -10,9 +10,10 @@
 // The elliptical form (the default) first finds the lobe's axes (lobe_axes.h) from the density
 // estimates of the first binning, and decides isotropy; its d is one-dimensional (over zeta).
 //   5. elliptical, profile auto or student-t: the closed-form profile, fitted to the samples
-//      themselves with rho_d and the amplitude (closed_form_fit.h), continuing from the
-//      mixture's state under auto; auto keeps the closed form unless the mixture's observed
-//      error is clearly lower (kProfileTolerance), and then finishes the mixture's budget.
+//      themselves with rho_d and the amplitude (closed_form_fit.h). Under auto the mixture is
+//      tried only when the closed form misses the observed samples by more than
+//      kClosedFormAdequate, replaces it only when its observed error is clearly lower
+//      (kProfileTolerance), and then finishes its budget.
 #include "fit/fitter.h"
 
 #include <algorithm>
@@ -63,7 +64,12 @@ constexpr double kRatioRefinementStep = 0.04;
 constexpr double kAngleRefinementStep = 0.003;
 // An angle refinement that moved the axes by less than this (radians) ends their refinement.
 constexpr double kAngleSettled = 2e-5;
-// Profile `auto`: outer iterations of the mixture before the closed form starts from it.
+// Profile `auto`: the mixture is tried only when the closed form's observed relative RMS (cos^2
+// weighted, fit_quality.h) exceeds this: the suite's bound on the observed error. Below it the
+// mixture was never kept on the suite or the goniometer-like tables, and trying it costs about
+// 40 % of a fit; a noisy measurement above it tries the mixture as before.
+constexpr double kClosedFormAdequate = 0.05;
+// Profile `auto`: outer iterations of the mixture before it is compared with the closed form.
 constexpr int kAutoMixtureIterations = 2;
 
 double seconds_since(Clock::time_point start) {
@@ -364,7 +370,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     bool rotated = false;  // slope/disk/elliptical: the axes found from the first binning
     bool resolution_noted = false;
     double last_change = INFINITY;
-    double binning_time = 0.0, em_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
+    double binning_time = 0.0, em_time = 0.0, closed_form_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
     bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
     std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
@@ -481,6 +487,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       bool any_signal = false;
       for (int l = 0; l < lobe_count; ++l) {
         if (closed_form) {
+          report("closed-form", outer, 0, closed_fits.size() == static_cast<std::size_t>(lobe_count) ? closed_fits[l].error : 0.0,
+                 (outer - 1.0 + (l + 0.5) / lobe_count) / max_outer);
           ClosedFormSettings cs;
           cs.phi0 = grid.phi0;
           cs.alpha_x = grid.alpha_x;
@@ -532,6 +540,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           params.lobes.resize(lobe_count);
           params.lobes[l] = closed;
           any_signal = true;
+          closed_form_time += seconds_since(t);
+          t = Clock::now();
           continue;
         }
         const ObservedDistribution& d = distributions[l];
@@ -703,84 +713,97 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     return std::nullopt;
     };
 
-    // The profile: the mixture, the closed form, or both with the closed form kept unless the
-    // mixture reproduces the observed samples clearly better (ProfileMode::automatic).
+    // The profile: the mixture, the closed form, or (auto) the closed form first and the mixture
+    // only when the closed form misses the observed samples by more than kClosedFormAdequate;
+    // the mixture then replaces it only when its observed error is clearly lower
+    // (kProfileTolerance).
     const bool try_closed = elliptical && opt.profile != ProfileMode::mixture;
     const bool try_mixture = !elliptical || opt.profile != ProfileMode::student_t;
     std::optional<FitQuality> chosen_quality;
-    // Under auto the mixture first runs a shorter budget: its result is the comparison and the
-    // closed form's start; it only goes on to the full budget when it is kept.
-    const int mixture_budget = try_closed && try_mixture
-                                   ? std::min(kAutoMixtureIterations, opt.max_outer_iterations)
-                                   : opt.max_outer_iterations;
-    if (try_mixture) {
-      if (try_closed) pass_span = 0.4;
-      if (auto failure = run_outer(ProfileShape::mixture, mixture_budget, false)) return fail(*failure);
-    }
-    const bool has_signal = !params.lobes.empty() &&
-                            std::any_of(params.lobes.begin(), params.lobes.end(),
-                                        [](const DensityParameters& lobe) { return lobe.rho_s > 0.0; });
     if (try_closed && !try_mixture) {
       if (auto failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false)) return fail(*failure);
       diag.profile_reason = "student-t: requested";
-    } else if (try_closed && has_signal) {
+    } else if (!try_closed) {
+      if (auto failure = run_outer(ProfileShape::mixture, opt.max_outer_iterations, false)) return fail(*failure);
+      if (elliptical) {
+        const bool has_signal = std::any_of(params.lobes.begin(), params.lobes.end(),
+                                            [](const DensityParameters& lobe) { return lobe.rho_s > 0.0; });
+        diag.profile_reason = has_signal ? "mixture: requested" : "mixture: no specular signal";
+      }
+    } else {
+      const FitParameters start_params = params;  // rho_d from the separation, the first amplitude
+      pass_span = 0.6;
+      const std::optional<std::string> closed_failure =
+          run_outer(ProfileShape::student_t, opt.max_outer_iterations, false);
       t = Clock::now();
-      const FitParameters mixture_params = params;
-      const bool mixture_converged = converged;
-      const double mixture_change = last_change;
-      const int mixture_outer = diag.outer_iterations;
-      const FitQuality mixture_quality = assess_fit_quality(table, FittedBrdf(params));
-      pass_start = 0.4;
-      pass_span = 0.5;
-      const std::optional<std::string> failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false);
-      pass_start = 0.9;
-      pass_span = 0.1;
-      std::ostringstream why;
       std::optional<FitQuality> closed_quality;
-      if (!failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));
-      if (closed_quality &&
-          closed_quality->rel_rms_cos <= (1.0 + kProfileTolerance) * mixture_quality.rel_rms_cos) {
+      if (!closed_failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));
+      const bool has_signal = !closed_failure &&
+                              std::any_of(params.lobes.begin(), params.lobes.end(),
+                                          [](const DensityParameters& lobe) { return lobe.rho_s > 0.0; });
+      std::ostringstream why;
+      if (closed_quality && !has_signal) {
+        why << "student-t: no specular signal";
+        chosen_quality = closed_quality;
+      } else if (closed_quality && closed_quality->rel_rms_cos <= kClosedFormAdequate) {
         why << "student-t (beta " << params.lobes[0].profile_beta << ", nu " << params.lobes[0].profile_nu
-            << "): observed relative RMS " << closed_quality->rel_rms_cos << " against the mixture's "
-            << mixture_quality.rel_rms_cos << " (the closed form is kept unless the mixture is more than "
-            << 100.0 * kProfileTolerance << "% better)";
+            << "): observed relative RMS " << closed_quality->rel_rms_cos << " (within "
+            << kClosedFormAdequate << ", the mixture was not tried)";
         chosen_quality = closed_quality;
       } else {
-        why << "mixture: observed relative RMS " << mixture_quality.rel_rms_cos;
-        if (closed_quality) {
-          why << " against the closed form's " << closed_quality->rel_rms_cos;
-        } else {
-          why << " (the closed form failed: " << *failure << ")";
+        // The mixture from the start (its own rho_d and amplitude; the axes and isotropy kept),
+        // first for kAutoMixtureIterations, then for the rest of its budget only if it is kept.
+        const FitParameters closed_params = params;
+        const bool closed_converged = converged;
+        const double closed_change = last_change;
+        const int closed_outer = diag.outer_iterations;
+        params = start_params;
+        for (int l = 0; l < lobe_count; ++l) {
+          lobes[l].density.reset();
+          lobes[l].shadowing.reset();
         }
-        params = mixture_params;
-        converged = mixture_converged;
-        last_change = mixture_change;
-        diag.outer_iterations = mixture_outer;
-        chosen_quality = mixture_quality;
-        if (!converged && mixture_budget < opt.max_outer_iterations) {
-          // The rest of the mixture's budget, from its own state.
-          for (int l = 0; l < lobe_count; ++l) {
-            lobes[l].density.emplace(params.lobes[l]);
-            lobes[l].shadowing.emplace(*lobes[l].density);
+        diag.outer_iterations = 0;
+        pass_start = 0.6;
+        pass_span = 0.3;
+        const int mixture_budget = std::min(kAutoMixtureIterations, opt.max_outer_iterations);
+        if (auto failure = run_outer(ProfileShape::mixture, mixture_budget, false)) return fail(*failure);
+        const FitQuality mixture_quality = assess_fit_quality(table, FittedBrdf(params));
+        pass_start = 0.9;
+        pass_span = 0.1;
+        if (closed_quality &&
+            closed_quality->rel_rms_cos <= (1.0 + kProfileTolerance) * mixture_quality.rel_rms_cos) {
+          why << "student-t (beta " << closed_params.lobes[0].profile_beta << ", nu "
+              << closed_params.lobes[0].profile_nu << "): observed relative RMS " << closed_quality->rel_rms_cos
+              << " against the mixture's " << mixture_quality.rel_rms_cos
+              << " (the closed form is kept unless the mixture is more than " << 100.0 * kProfileTolerance
+              << "% better)";
+          params = closed_params;
+          converged = closed_converged;
+          last_change = closed_change;
+          diag.outer_iterations = closed_outer;
+          chosen_quality = closed_quality;
+        } else {
+          chosen_quality = mixture_quality;
+          if (!converged && mixture_budget < opt.max_outer_iterations) {
+            // The rest of the mixture's budget, from its own state.
+            if (auto more = run_outer(ProfileShape::mixture, opt.max_outer_iterations - mixture_budget, true)) {
+              return fail(*more);
+            }
+            chosen_quality = assess_fit_quality(table, FittedBrdf(params));
           }
-          if (auto more = run_outer(ProfileShape::mixture, opt.max_outer_iterations - mixture_budget, true)) {
-            return fail(*more);
+          why << "mixture: observed relative RMS " << chosen_quality->rel_rms_cos;
+          if (chosen_quality->rel_rms_cos != mixture_quality.rel_rms_cos) {
+            why << " (after " << mixture_budget << " outer iterations " << mixture_quality.rel_rms_cos << ")";
           }
-          chosen_quality = assess_fit_quality(table, FittedBrdf(params));
-          why.str("");
-          why << "mixture: observed relative RMS " << chosen_quality->rel_rms_cos << " (after "
-              << mixture_budget << " outer iterations " << mixture_quality.rel_rms_cos << ")";
           if (closed_quality) {
             why << " against the closed form's " << closed_quality->rel_rms_cos;
           } else {
-            why << " (the closed form failed: " << *failure << ")";
+            why << " (the closed form failed: " << *closed_failure << ")";
           }
         }
       }
       diag.profile_reason = why.str();
       diag.timings_seconds["profile"] = seconds_since(t);
-    } else if (elliptical) {
-      diag.profile_reason = has_signal ? "mixture: requested" : "mixture: no specular signal";
     }
 
     for (std::size_t l = 0; l < params.lobes.size(); ++l) {
@@ -809,6 +832,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     check_amplitude_bound(params, diag);
     diag.timings_seconds["binning"] = binning_time;
     diag.timings_seconds["em"] = em_time;
+    if (closed_form_time > 0.0) diag.timings_seconds["closed_form"] = closed_form_time;
     diag.timings_seconds["shadowing"] = shadowing_time;
     diag.timings_seconds["fresnel"] = fresnel_time;
     diag.status = converged ? FitStatus::converged : FitStatus::iteration_cap;

@@ -95,8 +95,8 @@ std::vector<FitOptionRow> make_table() {
                           "density symmetry: auto (default; from the data), isotropic, anisotropic",
                           &FitOptions::isotropy, parse_isotropy, std::string("anisotropic")));
   rows.push_back(text_row("profile", "profile", "MODE",
-                          "elliptical profile: auto (default; the closed form unless the mixture is "
-                          "clearly better), student-t (closed form), mixture (the semi-parametric one)",
+                          "elliptical profile: auto (default; the closed form, the mixture only where "
+                          "it fits clearly better), student-t (closed form), mixture (the semi-parametric one)",
                           &FitOptions::profile, parse_profile_mode, std::string("mixture")));
   rows.push_back({"phi_period", "phi-period", "DEG", FitOptionKind::number,
                   "azimuth period of the separable form: 360 (default) or 180, ...",

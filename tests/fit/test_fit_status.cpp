@@ -41,27 +41,40 @@ TEST_CASE("a Lambertian table gives a purely diffuse fit with a note", "[fit][st
 TEST_CASE("the progress callback reports stages and can cancel", "[fit][status]") {
   const FittedBrdf truth(test::disk_model_parameters());
   const BrdfTable table = sample_table(truth, SynthGrid::regular(15, 75, 15));
-  int calls = 0;
-  bool saw_em = false;
-  double last_fraction = 0.0;
-  const FitResult r = fit_brdf(table, FitOptions{}, [&](const FitProgress& p) {
-    ++calls;
-    saw_em = saw_em || p.stage == "em";
-    CHECK(p.fraction >= 0.0);
-    CHECK(p.fraction <= 1.0);
-    // Never backwards, also across the passes of profile auto (mixture, then closed form).
-    CHECK(p.fraction >= last_fraction - 1e-12);
-    last_fraction = p.fraction;
-    return true;
-  });
-  CHECK(last_fraction == 1.0);
-  CHECK(calls > 3);
-  CHECK(saw_em);
-  CHECK(r.diagnostics.inner_iterations > 0);
-  CHECK(r.diagnostics.objective_trace.size() == static_cast<std::size_t>(r.diagnostics.inner_iterations));
-  CHECK(r.diagnostics.timings_seconds.count("em") == 1);
-  CHECK_THROWS_AS(fit_brdf(table, FitOptions{}, [](const FitProgress& p) { return p.stage != "em"; }),
-                  Cancelled);
+  // The default (profile auto: the closed form) reports "closed-form" per outer iteration; the
+  // mixture reports "em" per inner iteration and traces the objective.
+  FitOptions mixture;
+  mixture.profile = ProfileMode::mixture;
+  for (const auto& [options, stage] : {std::pair{FitOptions{}, std::string("closed-form")},
+                                       std::pair{mixture, std::string("em")}}) {
+    INFO("stage " << stage);
+    int calls = 0;
+    bool saw_stage = false;
+    double last_fraction = 0.0;
+    const FitResult r = fit_brdf(table, options, [&](const FitProgress& p) {
+      ++calls;
+      saw_stage = saw_stage || p.stage == stage;
+      CHECK(p.fraction >= 0.0);
+      CHECK(p.fraction <= 1.0);
+      // Never backwards, also across the passes of profile auto.
+      CHECK(p.fraction >= last_fraction - 1e-12);
+      last_fraction = p.fraction;
+      return true;
+    });
+    CHECK(last_fraction == 1.0);
+    CHECK(calls > 3);
+    CHECK(saw_stage);
+    if (stage == "em") {
+      CHECK(r.diagnostics.inner_iterations > 0);
+      CHECK(r.diagnostics.timings_seconds.count("em") == 1);
+    } else {
+      CHECK(r.diagnostics.timings_seconds.count("closed_form") == 1);
+    }
+    CHECK(r.diagnostics.objective_trace.size() == static_cast<std::size_t>(r.diagnostics.inner_iterations));
+    const std::string cancel_at = stage;
+    CHECK_THROWS_AS(fit_brdf(table, options, [&](const FitProgress& p) { return p.stage != cancel_at; }),
+                    Cancelled);
+  }
   FitOptions bad;
   bad.m_components = -2;
   CHECK_THROWS_AS(fit_brdf(table, bad), InvalidArgument);
