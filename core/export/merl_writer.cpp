@@ -10,33 +10,24 @@
 #include "math/errors.h"
 
 namespace brdfmap {
-namespace {
-
-constexpr int kThetaHBins = kMerlThetaHBins;
-constexpr int kThetaDBins = kMerlThetaDBins;
-constexpr int kPhiDBins = kMerlPhiDBins;
-constexpr std::size_t kCells = kMerlCells;
-constexpr const double* kChannelScale = kMerlChannelScale;
-
-}  // namespace
 
 std::string merl_bytes(const BrdfFunction& brdf, const MerlWriteOptions& options) {
   if (options.azimuths < 1) throw InvalidArgument("merl: azimuths must be >= 1");
   if (options.threads < 1) throw InvalidArgument("merl: threads must be >= 1");
   std::string bytes(kMerlFileBytes, '\0');
-  write_int32_le(kThetaHBins, &bytes[0]);
-  write_int32_le(kThetaDBins, &bytes[4]);
-  write_int32_le(kPhiDBins, &bytes[8]);
+  write_int32_le(kMerlThetaHBins, &bytes[0]);
+  write_int32_le(kMerlThetaDBins, &bytes[4]);
+  write_int32_le(kMerlPhiDBins, &bytes[8]);
   const int azimuths = options.average_azimuths ? options.azimuths : 1;
   // One theta_h row per task: rows are independent and write disjoint byte ranges.
   auto write_rows = [&](int first_row, int stride) {
-    for (int i_theta_h = first_row; i_theta_h < kThetaHBins; i_theta_h += stride) {
-      const double warped = (i_theta_h + 0.5) / kThetaHBins;
+    for (int i_theta_h = first_row; i_theta_h < kMerlThetaHBins; i_theta_h += stride) {
+      const double warped = (i_theta_h + 0.5) / kMerlThetaHBins;
       const double theta_h = warped * warped * kHalfPi;
-      for (int i_theta_d = 0; i_theta_d < kThetaDBins; ++i_theta_d) {
-        const double theta_d = (i_theta_d + 0.5) / kThetaDBins * kHalfPi;
-        for (int i_phi_d = 0; i_phi_d < kPhiDBins; ++i_phi_d) {
-          const double phi_d = (i_phi_d + 0.5) / kPhiDBins * kPi;
+      for (int i_theta_d = 0; i_theta_d < kMerlThetaDBins; ++i_theta_d) {
+        const double theta_d = (i_theta_d + 0.5) / kMerlThetaDBins * kHalfPi;
+        for (int i_phi_d = 0; i_phi_d < kMerlPhiDBins; ++i_phi_d) {
+          const double phi_d = (i_phi_d + 0.5) / kMerlPhiDBins * kPi;
           Rgb sum{0.0, 0.0, 0.0};
           for (int a = 0; a < azimuths; ++a) {
             Vec3 k1, k2;
@@ -46,10 +37,10 @@ std::string merl_bytes(const BrdfFunction& brdf, const MerlWriteOptions& options
             for (int c = 0; c < 3; ++c) sum[c] += value[c];
           }
           const std::size_t cell = static_cast<std::size_t>(i_phi_d) +
-                                   kPhiDBins * (static_cast<std::size_t>(i_theta_d) +
-                                                kThetaDBins * static_cast<std::size_t>(i_theta_h));
+                                   kMerlPhiDBins * (static_cast<std::size_t>(i_theta_d) +
+                                                    kMerlThetaDBins * static_cast<std::size_t>(i_theta_h));
           for (std::size_t c = 0; c < 3; ++c) {
-            write_float64_le(sum[c] / azimuths / kChannelScale[c], &bytes[12 + (c * kCells + cell) * 8]);
+            write_float64_le(sum[c] / azimuths / kMerlChannelScale[c], &bytes[12 + (c * kMerlCells + cell) * 8]);
           }
         }
       }

@@ -11,15 +11,6 @@
 #include "math/errors.h"
 
 namespace brdfmap {
-namespace {
-
-constexpr int kThetaHBins = kMerlThetaHBins;
-constexpr int kThetaDBins = kMerlThetaDBins;
-constexpr int kPhiDBins = kMerlPhiDBins;
-constexpr std::size_t kCells = kMerlCells;
-constexpr const double* kChannelScale = kMerlChannelScale;
-
-}  // namespace
 
 void directions_from_half_difference(double theta_h, double phi_h, double theta_d, double phi_d,
                                      Vec3& k1, Vec3& k2) {
@@ -43,7 +34,7 @@ BrdfTable read_merl_table(std::string_view data, const std::string& source_name)
   }
   const std::int32_t dims[3] = {read_int32_le(data.data()), read_int32_le(data.data() + 4),
                                 read_int32_le(data.data() + 8)};
-  if (dims[0] != kThetaHBins || dims[1] != kThetaDBins || dims[2] != kPhiDBins) {
+  if (dims[0] != kMerlThetaHBins || dims[1] != kMerlThetaDBins || dims[2] != kMerlPhiDBins) {
     throw FormatError(source_name + ": header (bytes 0-11) holds dimensions " +
                       std::to_string(dims[0]) + " " + std::to_string(dims[1]) + " " +
                       std::to_string(dims[2]) + ", expected 90 90 180");
@@ -58,23 +49,23 @@ BrdfTable read_merl_table(std::string_view data, const std::string& source_name)
   BrdfTable table;
   table.channel_count = 3;
   table.isotropic = true;
-  table.samples.reserve(kCells);
+  table.samples.reserve(kMerlCells);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::size_t below_horizon = 0;
-  for (int i_theta_h = 0; i_theta_h < kThetaHBins; ++i_theta_h) {
-    const double warped = (i_theta_h + 0.5) / kThetaHBins;
+  for (int i_theta_h = 0; i_theta_h < kMerlThetaHBins; ++i_theta_h) {
+    const double warped = (i_theta_h + 0.5) / kMerlThetaHBins;
     const double theta_h = warped * warped * kHalfPi;
-    for (int i_theta_d = 0; i_theta_d < kThetaDBins; ++i_theta_d) {
-      const double theta_d = (i_theta_d + 0.5) / kThetaDBins * kHalfPi;
-      for (int i_phi_d = 0; i_phi_d < kPhiDBins; ++i_phi_d) {
-        const double phi_d = (i_phi_d + 0.5) / kPhiDBins * kPi;
+    for (int i_theta_d = 0; i_theta_d < kMerlThetaDBins; ++i_theta_d) {
+      const double theta_d = (i_theta_d + 0.5) / kMerlThetaDBins * kHalfPi;
+      for (int i_phi_d = 0; i_phi_d < kMerlPhiDBins; ++i_phi_d) {
+        const double phi_d = (i_phi_d + 0.5) / kMerlPhiDBins * kPi;
         const std::size_t cell = static_cast<std::size_t>(i_phi_d) +
-                                 kPhiDBins * (static_cast<std::size_t>(i_theta_d) +
-                                              kThetaDBins * static_cast<std::size_t>(i_theta_h));
+                                 kMerlPhiDBins * (static_cast<std::size_t>(i_theta_d) +
+                                                  kMerlThetaDBins * static_cast<std::size_t>(i_theta_h));
         BrdfSample s;
         bool no_data = false;
         for (std::size_t c = 0; c < 3; ++c) {
-          const std::size_t offset = 12 + (c * kCells + cell) * 8;
+          const std::size_t offset = 12 + (c * kMerlCells + cell) * 8;
           const double stored = read_float64_le(data.data() + offset);
           if (!std::isfinite(stored)) {
             throw FormatError(source_name + ": byte offset " + std::to_string(offset) +
@@ -84,7 +75,7 @@ BrdfTable read_merl_table(std::string_view data, const std::string& source_name)
                               "negative values)");
           }
           if (stored < 0.0) no_data = true;
-          s.value[c] = stored * kChannelScale[c];
+          s.value[c] = stored * kMerlChannelScale[c];
         }
         Vec3 k1, k2;
         directions_from_half_difference(theta_h, 0.0, theta_d, phi_d, k1, k2);

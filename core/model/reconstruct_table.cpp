@@ -33,28 +33,16 @@ BrdfTable reconstruct_table(const BrdfFunction& brdf, const RegularGrid& grid) {
   BrdfTable table;
   table.channel_count = 3;
   table.grid = grid;
-  table.samples.reserve(grid.size());
-  for (double theta_i : grid.theta_i) {
-    for (double phi_i : grid.phi_i) {
-      const Vec3 k1 = direction_from_spherical(theta_i, phi_i);
-      for (double theta_o : grid.theta_o) {
-        for (double phi_o : grid.phi_o) {
-          BrdfSample s;
-          s.theta_i = theta_i;
-          s.phi_i = phi_i;
-          s.theta_o = theta_o;
-          s.phi_o = phi_o;
-          const auto value = brdf.evaluate(k1, direction_from_spherical(theta_o, phi_o));
-          if (value) {
-            s.value = *value;
-          } else {
-            s.missing = true;
-            const double nan = std::numeric_limits<double>::quiet_NaN();
-            s.value = {nan, nan, nan};
-          }
-          table.samples.push_back(s);
-        }
-      }
+  table.samples = regular_grid_samples(grid);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (BrdfSample& s : table.samples) {
+    const auto value = brdf.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                     direction_from_spherical(s.theta_o, s.phi_o));
+    if (value) {
+      s.value = *value;
+    } else {
+      s.missing = true;
+      s.value = {nan, nan, nan};
     }
   }
   table.metadata["source_format"] = "reconstruction";

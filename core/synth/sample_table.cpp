@@ -202,20 +202,8 @@ BrdfTable sample_table(const BrdfFunction& function, const SynthGrid& grid, cons
   BrdfTable table;
   table.channel_count = 3;
   if (grid.regular_grid) {
-    const RegularGrid& g = *grid.regular_grid;
-    table.samples.reserve(g.size());
-    for (double theta_i : g.theta_i)
-      for (double phi_i : g.phi_i)
-        for (double theta_o : g.theta_o)
-          for (double phi_o : g.phi_o) {
-            BrdfSample s;
-            s.theta_i = theta_i;
-            s.phi_i = phi_i;
-            s.theta_o = theta_o;
-            s.phi_o = phi_o;
-            table.samples.push_back(s);
-          }
-    table.grid = g;
+    table.samples = regular_grid_samples(*grid.regular_grid);
+    table.grid = *grid.regular_grid;
   } else {
     table.samples.reserve(grid.pairs.size());
     for (const DirectionPair& pair : grid.pairs) {

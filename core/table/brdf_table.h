@@ -44,6 +44,10 @@ struct RegularGrid {
   }
 };
 
+/// The direction pairs of `grid` as samples in its documented order: angles set, values 0 and
+/// not missing (synthetic tables and reconstructions fill in the values).
+std::vector<BrdfSample> regular_grid_samples(const RegularGrid& grid);
+
 /// A table of BRDF samples. Scattered by default; `grid` is set when `samples` is exactly the
 /// regular grid in the order documented on RegularGrid (readers of gridded formats set it,
 /// the interpolator needs it).
