@@ -308,8 +308,37 @@ TEST_CASE("closed form: profile auto keeps the mixture for a lobe no Student-t c
   INFO(r.diagnostics.profile_reason);
   CHECK(r.diagnostics.profile_reason.rfind("mixture:", 0) == 0);
   CHECK(r.parameters.lobes.at(0).profile == ProfileShape::mixture);
-  // A single-scale lobe (GGX plastic) keeps the closed form.
+  // A single-scale lobe (GGX plastic) keeps the closed form, without trying the mixture: it
+  // reproduces the samples far within kClosedFormAdequate (5 %).
   const FitResult ggx = fit_brdf(sample_table(AnisotropicGgx(plastic()), SynthGrid::utia()), FitOptions{});
   INFO(ggx.diagnostics.profile_reason);
   CHECK(ggx.diagnostics.profile_reason.rfind("student-t", 0) == 0);
+  CHECK(ggx.diagnostics.profile_reason.find("not tried") != std::string::npos);
+  CHECK(ggx.diagnostics.timings_seconds.count("em") == 1);
+  CHECK(ggx.diagnostics.inner_iterations == 0);  // no EM ran
+}
+
+TEST_CASE("closed form: profile auto tries the mixture on noisy samples and keeps the closed form",
+          "[fit][elliptical]") {
+  // 12 % multiplicative noise: no model reproduces the samples within 5 %, so auto fits the
+  // mixture too; it is not 10 % better than the closed form (both are at the noise), and the
+  // closed form is kept, as its parameters from a student-t-only fit of the same table.
+  NoiseOptions noise;
+  noise.relative_sigma = 0.12;
+  const BrdfTable table = sample_table(AnisotropicGgx(plastic()), SynthGrid::utia(), {}, noise, 11);
+  const FitResult r = fit_brdf(table, FitOptions{});
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  INFO(r.diagnostics.profile_reason);
+  CHECK(r.diagnostics.quality.rel_rms_cos > 0.05);
+  CHECK(r.diagnostics.profile_reason.rfind("student-t", 0) == 0);
+  CHECK(r.diagnostics.profile_reason.find("against the mixture's") != std::string::npos);
+  CHECK(r.diagnostics.inner_iterations > 0);  // the mixture's EM ran
+  FitOptions closed_only;
+  closed_only.profile = ProfileMode::student_t;
+  const FitResult c = fit_brdf(table, closed_only);
+  const DensityParameters& kept = r.parameters.lobes.at(0);
+  const DensityParameters& alone = c.parameters.lobes.at(0);
+  CHECK(kept.profile_beta == alone.profile_beta);
+  CHECK(kept.profile_nu == alone.profile_nu);
+  CHECK(r.parameters.rho_d[1] == c.parameters.rho_d[1]);
 }
