@@ -173,20 +173,21 @@ double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
   // The elliptical form of evaluate_with() rearranged for the many-evaluation callers (the
   // renderer, the fitter's per-sample passes): with r = sqrt(1 + s),
   //   zeta = sqrt(1 - 1/r),  1 / ((1 + s)^(3/2) cos^4) = (1/r)^3 (1/h.z)^4,
-  // so one square root of 1 + s serves both, and the divisions left are 1/h.z and 1/r (the
-  // rotation, 1/alpha and 1/(pi a_x a_y) are folded into constants). Same value up to the
-  // last bits (tests/fit test_density_fast.cpp bounds the difference).
+  // so one square root of 1 + s serves both (the rotation, 1/alpha and 1/(pi a_x a_y) are
+  // folded into constants). 1/r = h.z / sqrt(h.z^2 + s h.z^2) takes the slopes times h.z, so
+  // the division 1/h.z is not on the way to zeta (the two run side by side). Same value up to
+  // the last bits (tests/fit test_density_fast.cpp bounds the difference).
   if (h.z < kMinHalfVectorZ) return 0.0;
   const double inverse_z = 1.0 / h.z;
-  const double x = (h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_) * inverse_z;
-  const double y = (h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_) * inverse_z;
+  const double x_z = h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_;  // x h.z
+  const double y_z = h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_;  // y h.z
+  const double s_z2 = x_z * x_z + y_z * y_z;                             // s h.z^2
   const double inverse_z2 = inverse_z * inverse_z;
-  const double root = std::sqrt(1.0 + (x * x + y * y));
-  const double inverse_root = 1.0 / root;
+  const double inverse_root = h.z / std::sqrt(h.z * h.z + s_z2);
   const double zeta = std::sqrt(1.0 - inverse_root);
   if (student_t_ && !(zeta < kLastTabulatedZeta)) {
     return elliptical_scale_ *
-           student_t_slopes(x * x + y * y, parameters_.profile_beta, parameters_.profile_nu) *
+           student_t_slopes(s_z2 * inverse_z2, parameters_.profile_beta, parameters_.profile_nu) *
            (inverse_z2 * inverse_z2);
   }
   return elliptical_scale_ * u_lookup_(zeta) * (inverse_root * inverse_root * inverse_root) *

@@ -4,6 +4,7 @@
 // them, so they live here, below both.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "math/conventions.h"
@@ -77,8 +78,14 @@ struct FitParameters {
   /// both free (>= 0), since p is scale invariant and F is then the only magnitude knob.
   Rgb fresnel_r0{0.04, 0.04, 0.04};
   Rgb fresnel_rise{0.96, 0.96, 0.96};
-  /// F_c(cos_d), cos_d = k1.h (clamped to [0, 1]).
-  double amplitude(int channel, double cos_d) const;
+  /// F_c(cos_d), cos_d = k1.h (clamped to [0, 1]). Inline: the renderer calls it per channel,
+  /// light and pixel.
+  double amplitude(int channel, double cos_d) const {
+    // Clamp: rounding can put k.h a hair outside [0, 1]; (1 - c)^5 must stay in [0, 1].
+    const double m = 1.0 - std::clamp(cos_d, 0.0, 1.0);
+    const double m2 = m * m;
+    return fresnel_r0[channel] + fresnel_rise[channel] * m2 * m2 * m;
+  }
   /// Sets Schlick's form with R_s = r0 per channel.
   void set_schlick(const Rgb& r0) {
     fresnel_r0 = r0;

@@ -1,6 +1,5 @@
 # Sources of core/model, listed explicitly. Paths relative to core/.
 list(APPEND BRDFMAP_CORE_SOURCES
-  model/model_parameters.cpp
   model/microfacet_density.cpp
   model/shadowing_table.cpp
   model/fitted_brdf.cpp
