@@ -319,6 +319,11 @@ std::size_t JobManager::running_count() const {
   return running_;
 }
 
+std::optional<std::string> JobManager::not_ready_reason() {
+  if (!store_.writable()) return std::string("the data directory is not writable");
+  return std::nullopt;
+}
+
 bool JobManager::persist(const JobRecord& record, const char* what) {
   try {
     store_.save_record(record);

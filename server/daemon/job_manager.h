@@ -31,76 +31,23 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/job_queue.h"
 #include "daemon/job_store.h"
-
-namespace brdfmap {
-struct BrdfTable;
-}  // namespace brdfmap
 
 namespace brdfmap::service {
 
-/// Progress of a running job, as last reported by the fit.
-struct JobProgress {
-  std::string stage;
-  int outer_iteration = 0;
-  int inner_iteration = 0;
-  double objective = 0.0;
-  double fraction = 0.0;
-};
-
-/// A consistent copy of one job's state.
-struct JobSnapshot {
-  JobRecord record;
-  std::optional<JobProgress> progress;  ///< set while running and reported
-};
-
-/// What a fit run produced: the fit.json document and whether the fit itself failed.
-struct FitOutcome {
-  std::string result_json;
-  bool fit_failed = false;
-  std::string reason;  ///< the fit's failure reason
-};
-
-/// Reports progress; returns false when the job must stop (cancelled or shutting down).
-using JobProgressSink = std::function<bool(const JobProgress&)>;
-
-/// What a worker fits. A job submitted by this process carries the table its handler parsed
-/// (to validate the upload), so the upload is not parsed a second time; a job loaded from the
-/// store after a restart carries only the stored bytes.
-struct JobUpload {
-  std::string bytes;                         ///< empty when `parsed` is set (not read then)
-  std::shared_ptr<const BrdfTable> parsed;   ///< null: parse `bytes`
-};
-
-/// Runs one fit. Throws brdfmap::Cancelled when the sink returned false, anything else for a
-/// failure (the message becomes the job's error).
-using FitRunner = std::function<FitOutcome(const JobRecord& record, const JobUpload& upload,
-                                           const JobProgressSink& progress)>;
-
-/// Called once per finished run with the outcome ("succeeded", "failed", "cancelled") and
-/// the run's duration in seconds.
-using FinishObserver = std::function<void(const std::string& outcome, double seconds)>;
-
-/// Told about every state change that could not be stored (the message names the job).
-using StoreErrorLog = std::function<void(const std::string& message)>;
-
-class JobManager {
+/// The embedded JobQueue: one process, one data directory.
+class JobManager : public JobQueue {
  public:
   JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
              FinishObserver on_finished = {}, StoreErrorLog on_store_error = {});
-  ~JobManager();
+  ~JobManager() override;
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
   /// Loads the store (re-queueing unfinished jobs) and starts the workers. Returns the
   /// problems met while loading (unreadable job files), for the log.
-  std::vector<std::string> start();
-
-  /// Result of submit(): the job and whether it is an idempotent replay of an earlier one.
-  struct Submitted {
-    JobSnapshot job;
-    bool replayed = false;
-  };
+  std::vector<std::string> start() override;
 
   /// Stores and queues a new job (`record.id`, created_at and status are set here).
   /// With an idempotency key already used for the same request_hash the first job is returned
@@ -108,44 +55,45 @@ class JobManager {
   /// `parsed`, the table already parsed from `upload`, is handed to the worker in memory and
   /// dropped once the job ran.
   Submitted submit(JobRecord record, const std::string& upload,
-                   std::shared_ptr<const BrdfTable> parsed = nullptr);
+                   std::shared_ptr<const BrdfTable> parsed = nullptr) override;
 
-  std::optional<JobSnapshot> get(const std::string& id) const;
+  std::optional<JobSnapshot> get(const std::string& id) const override;
   /// Every job, newest first.
-  std::vector<JobSnapshot> list() const;
+  std::vector<JobSnapshot> list() const override;
 
   /// One page of list(): at most `limit` jobs with `status` (empty: any) that come after the
   /// job `after` (empty: from the newest) in newest-first order; `more` is set when further
   /// matching jobs follow. Returns nullopt when `after` names no job.
   std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
                                                     const std::string& after, std::size_t limit,
-                                                    bool* more) const;
-  std::size_t job_count() const;
+                                                    bool* more) const override;
+  std::size_t job_count() const override;
 
-  enum class DeleteOutcome { not_found, cancelled, removed };
   /// Cancels a queued or running job, removes a finished one. Concurrent calls for one job are
   /// serialised: one removes it, the later ones find nothing. Throws ApiError 507 (the job
   /// left as it was) when the cancellation or the removal cannot be stored.
-  DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job);
+  DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) override;
 
   /// Waits until the job is finished or `timeout` passed; returns its state (nullopt: unknown).
   std::optional<JobSnapshot> wait_finished(const std::string& id,
-                                           std::chrono::milliseconds timeout) const;
+                                           std::chrono::milliseconds timeout) const override;
 
   /// fit.json of a job that has one (nullopt also when there is no such job).
-  std::optional<std::string> result_json(const std::string& id) const;
+  std::optional<std::string> result_json(const std::string& id) const override;
   /// The upload of a job as received; ApiError 404 when there is no such job.
-  std::string upload(const std::string& id) const;
+  std::string upload(const std::string& id) const override;
 
   /// Wakes every wait_finished() caller now and makes later calls return at once (shutdown:
   /// a request waiting for a fit must not hold up the graceful stop).
-  void release_waiters();
+  void release_waiters() override;
 
   /// Stops the workers (see the file comment). Idempotent.
-  void stop();
+  void stop() override;
 
-  std::size_t queue_depth() const;
-  std::size_t running_count() const;
+  std::size_t queue_depth() const override;
+  std::size_t running_count() const override;
+  /// Ready while the data directory takes new files.
+  std::optional<std::string> not_ready_reason() override;
 
  private:
   struct Job {

@@ -87,10 +87,10 @@ void release_freed_heap() {
 
 }  // namespace
 
-Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
+Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
+                 const JobQueueFactory& make_queue)
     : config_(std::move(config)),
       logger_(std::move(logger)),
-      store_(config_.data_dir),
       render_cache_(config_.render_cache_bytes),
       render_slots_(config_.render_slots, release_freed_heap) {
   ConnectionGuard::Limits limits;
@@ -99,29 +99,38 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger)
   limits.drain_grace = std::chrono::seconds(config_.drain_grace_s);
   guard_ = std::make_unique<ConnectionGuard>(limits, logger_);
   const int max_components = config_.max_components;
-  jobs_ = std::make_unique<JobManager>(
-      store_, config_.workers, config_.queue_size,
-      [this, max_components](const JobRecord& record, const JobUpload& upload,
-                             const JobProgressSink& progress) {
-        std::shared_ptr<const BrdfTable> table = upload.parsed;
-        if (!table) table = std::make_shared<const BrdfTable>(parse_job_upload(record, upload.bytes));
-        // Why: previews and plots of this job need the same table; keep it for them.
-        remember_measured_table(record.id, table);
-        return run_fit_job(record, *table, progress, max_components);
-      },
-      [this](const std::string& outcome, double seconds) {
-        metrics_.observe_fit(outcome, seconds);
-        logger_->info("fit finished: {} after {:.3f} s", outcome, seconds);
-      },
-      [this](const std::string& message) { logger_->error("job store: {}", message); });
+  FitRunner runner = [this, max_components](const JobRecord& record, const JobUpload& upload,
+                                             const JobProgressSink& progress) {
+    std::shared_ptr<const BrdfTable> table = upload.parsed;
+    if (!table) table = std::make_shared<const BrdfTable>(parse_job_upload(record, upload.bytes));
+    // Why: previews and plots of this job need the same table; keep it for them.
+    remember_measured_table(record.id, table);
+    return run_fit_job(record, *table, progress, max_components);
+  };
+  FinishObserver on_finished = [this](const std::string& outcome, double seconds) {
+    metrics_.observe_fit(outcome, seconds);
+    logger_->info("fit finished: {} after {:.3f} s", outcome, seconds);
+  };
+  StoreErrorLog on_store_error = [this](const std::string& message) {
+    logger_->error("job store: {}", message);
+  };
+  if (make_queue) {
+    jobs_ = make_queue(std::move(runner), std::move(on_finished), std::move(on_store_error));
+  } else {
+    store_ = std::make_unique<JobStore>(config_.data_dir);
+    jobs_ = std::make_unique<JobManager>(*store_, config_.workers, config_.queue_size,
+                                         std::move(runner), std::move(on_finished),
+                                         std::move(on_store_error));
+  }
 }
 
 Service::~Service() { stop(); }
 
 void Service::start() {
   for (const auto& problem : jobs_->start()) logger_->warn("job store: {}", problem);
-  logger_->info("job store {}: {} jobs, {} queued; {} workers, queue size {}", config_.data_dir,
-                jobs_->list().size(), jobs_->queue_depth(), config_.workers, config_.queue_size);
+  logger_->info("job store {}: {} jobs, {} queued; {} workers, queue size {}",
+                store_ ? config_.data_dir : "postgres", jobs_->job_count(), jobs_->queue_depth(),
+                config_.workers, config_.queue_size);
   ready_ = true;
 }
 

@@ -28,10 +28,17 @@
 
 namespace brdfmap::service {
 
+/// Makes the JobQueue of a store other than the embedded one (brdfmapd --store postgres), given
+/// what runs a fit and what observes the outcomes.
+using JobQueueFactory = std::function<std::unique_ptr<JobQueue>(
+    FitRunner runner, FinishObserver on_finished, StoreErrorLog on_store_error)>;
+
 class Service {
  public:
-  /// Opens the data directory (throws std::runtime_error when it cannot be created).
-  Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger);
+  /// Opens the data directory (throws std::runtime_error when it cannot be created), or, with
+  /// a `make_queue`, the store that makes (which throws when it cannot be opened).
+  Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
+          const JobQueueFactory& make_queue = {});
   ~Service();
 
   /// Registers routes and handlers and applies the server-level limits (timeouts, payload
@@ -108,11 +115,11 @@ class Service {
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
-  JobStore store_;
+  std::unique_ptr<JobStore> store_;  ///< the embedded store; null with another JobQueue
   Metrics metrics_;
   RenderCache render_cache_;
   WorkSlots render_slots_;
-  std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<JobQueue> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};
   std::atomic<bool> stopping_{false};

@@ -119,7 +119,7 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   for (const auto& [name, value] : options) fingerprint += "\n" + name + "=" + value;
   record.request_hash = fnv1a_hex(body) + fnv1a_hex(fingerprint);
 
-  JobManager::Submitted submitted = jobs_->submit(record, body, upload.table);
+  JobQueue::Submitted submitted = jobs_->submit(record, body, upload.table);
   JobSnapshot job = submitted.job;
   if (wait_seconds > 0 && !is_finished(job.record.status)) {
     if (auto done = jobs_->wait_finished(job.record.id, std::chrono::seconds(wait_seconds))) {
@@ -180,12 +180,12 @@ void Service::handle_delete_fit(const httplib::Request& req, httplib::Response& 
   const std::string id = path_fit_id(req);
   JobSnapshot cancelled;
   switch (jobs_->cancel_or_remove(id, &cancelled)) {
-    case JobManager::DeleteOutcome::not_found:
+    case JobQueue::DeleteOutcome::not_found:
       throw ApiError(404, "not-found", "no fit with id '" + id + "'");
-    case JobManager::DeleteOutcome::cancelled:
+    case JobQueue::DeleteOutcome::cancelled:
       res.set_content(job_json(cancelled, false).dump(), "application/json");
       return;
-    case JobManager::DeleteOutcome::removed:
+    case JobQueue::DeleteOutcome::removed:
       forget_job(id);
       res.status = 204;
       return;
@@ -203,8 +203,8 @@ void Service::handle_readyz(const httplib::Request& req, httplib::Response& res)
     throw ApiError(503, "not-ready", stopping_ ? "the service is stopping" : "the service is starting",
                    {{"Retry-After", "1"}});
   }
-  if (!store_.writable()) {
-    throw ApiError(503, "not-ready", "the data directory is not writable", {{"Retry-After", "5"}});
+  if (const auto reason = jobs_->not_ready_reason()) {
+    throw ApiError(503, "not-ready", *reason, {{"Retry-After", "5"}});
   }
   res.set_content(json{{"status", "ready"},
                        {"version", BRDFMAP_VERSION},
