@@ -59,11 +59,11 @@ target_link_libraries(brdfmap_service
 
 # The PostgreSQL job store shared by brdfmapd replicas: libpq's C API (PkgConfig::LIBPQ, found
 # at the top level so that the tests see it too).
-add_library(brdfmap_postgres_store STATIC postgres_job_store.cpp)
+add_library(brdfmap_postgres_store STATIC postgres_job_store.cpp replica_job_manager.cpp)
 target_link_libraries(brdfmap_postgres_store
   PUBLIC brdfmap_service PkgConfig::LIBPQ
   PRIVATE brdfmap_warnings)
 
 add_executable(brdfmapd main.cpp)
-target_link_libraries(brdfmapd PRIVATE brdfmap_service brdfmap_warnings)
+target_link_libraries(brdfmapd PRIVATE brdfmap_service brdfmap_postgres_store brdfmap_warnings)
 install(TARGETS brdfmapd RUNTIME DESTINATION bin)

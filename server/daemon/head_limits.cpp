@@ -120,6 +120,10 @@ ssize_t after_recv(int fd, const void* buffer, ssize_t n) {
   ThreadState& s = t_state;
   if (!s.metered || !g_enabled.load(std::memory_order_relaxed)) return n;
   if (s.fd != fd) {
+    // The first socket a connection task reads is its client's; any other one is read by a
+    // handler (brdfmapd --store postgres: libpq's connection to the database) and is not a
+    // request head.
+    if (s.fd >= 0) return n;
     s.fd = fd;
     HeadLimits limits;
     {

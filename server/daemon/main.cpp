@@ -15,6 +15,7 @@
 #include <cstring>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <httplib.h>
@@ -22,8 +23,21 @@
 #include <spdlog/spdlog.h>
 
 #include "daemon/data_dir_lock.h"
+#include "daemon/replica_job_manager.h"
 #include "daemon/server_config.h"
 #include "daemon/service.h"
+
+namespace {
+
+/// The replica's name when none is given: HOSTNAME-PID (unique among live replicas; a
+/// restarted replica is a new owner, so it never mistakes a dead one's lease for its own).
+std::string default_replica_id() {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') std::strcpy(host, "brdfmapd");
+  return std::string(host) + "-" + std::to_string(getpid());
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace brdfmap::service;
@@ -64,9 +78,36 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   try {
-    // Why first: two daemons on one data directory would both run every queued fit.
-    const DataDirLock data_dir_lock(config.data_dir);
-    Service service(config, logger);
+    // Why first: two daemons on one data directory would both run every queued fit. Replicas
+    // of the PostgreSQL store share their work through leases instead and keep no data
+    // directory.
+    std::optional<DataDirLock> data_dir_lock;
+    JobQueueFactory make_queue;
+    if (config.store == "postgres") {
+      if (config.replica_id.empty()) config.replica_id = default_replica_id();
+      make_queue = [&config, logger](FitRunner runner, FinishObserver on_finished,
+                                     StoreErrorLog on_store_error) -> std::unique_ptr<JobQueue> {
+        ReplicaJobManager::Options options;
+        options.conninfo = config.database_url;
+        options.replica_id = config.replica_id;
+        options.workers = config.workers;
+        options.queue_size = config.queue_size;
+        options.lease_seconds = config.lease_seconds;
+        options.poll_interval = std::chrono::milliseconds(config.poll_interval_ms);
+        try {
+          return std::make_unique<ReplicaJobManager>(
+              options, std::move(runner), std::move(on_finished), std::move(on_store_error),
+              [logger](const std::string& message) { logger->info("job store: {}", message); });
+        } catch (const PostgresError& e) {
+          throw std::runtime_error(std::string("--store postgres: cannot open the job database "
+                                               "(BRDFMAP_DATABASE_URL / --database-url-file): ") +
+                                   e.what());
+        }
+      };
+    } else {
+      data_dir_lock.emplace(config.data_dir);
+    }
+    Service service(config, logger, make_queue);
     httplib::Server server;
     service.setup(server);
     // Why not httplib::default_socket_options: it sets SO_REUSEPORT, with which a second
@@ -106,8 +147,14 @@ int main(int argc, char** argv) {
     }
     service.watch_connections(port);
     service.start();
-    logger->info("listening on http://{}:{} (data dir {}, token {})", config.host, port,
-                 config.data_dir, config.token.empty() ? "off" : "on");
+    if (config.store == "postgres") {
+      logger->info("listening on http://{}:{} (postgres store, replica {}, lease {} s, token {})",
+                   config.host, port, config.replica_id, config.lease_seconds,
+                   config.token.empty() ? "off" : "on");
+    } else {
+      logger->info("listening on http://{}:{} (data dir {}, token {})", config.host, port,
+                   config.data_dir, config.token.empty() ? "off" : "on");
+    }
     // The tests and scripts read this line to learn the port.
     std::printf("brdfmapd listening on http://%s:%d\n", config.host.c_str(), port);
     std::fflush(stdout);

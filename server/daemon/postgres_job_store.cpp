@@ -66,6 +66,10 @@ const std::vector<Migration>& migrations() {
            ))sql"}},
       {2, "claim order index", {R"sql(CREATE INDEX jobs_claimable ON jobs (created_at, id)
              WHERE status IN ('queued', 'running'))sql"}},
+      // A DELETE answered by one replica while another runs the fit: the owner learns it at
+      // its next lease renewal.
+      {3, "cancellation requests",
+       {"ALTER TABLE jobs ADD COLUMN cancel_requested boolean NOT NULL DEFAULT false"}},
   };
   return all;
 }
@@ -389,6 +393,86 @@ bool PostgresJobStore::heartbeat(const std::string& id, const std::string& repli
       " WHERE id = $1 AND status = 'running' AND lease_owner = $2 AND lease_expires_at >= now()",
       {text(id), text(replica_id), text(seconds_text(lease_seconds))});
   return std::string(PQcmdTuples(res.get())) == "1";
+}
+
+std::optional<bool> PostgresJobStore::renew(const std::string& id, const std::string& replica_id,
+                                            double lease_seconds) {
+  const std::string op = "renewal of job '" + id + "' by replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(
+      op,
+      "UPDATE jobs SET lease_expires_at = now() + make_interval(secs => $3::double precision)"
+      " WHERE id = $1 AND status = 'running' AND lease_owner = $2 AND lease_expires_at >= now()"
+      " RETURNING cancel_requested",
+      {text(id), text(replica_id), text(seconds_text(lease_seconds))});
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  return field(res.get(), 0, 0) == "t";
+}
+
+bool PostgresJobStore::release(const std::string& id, const std::string& replica_id) {
+  const std::string op = "release of job '" + id + "' by replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(
+      op,
+      "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires_at = NULL,"
+      " started_at = NULL WHERE id = $1 AND status = 'running' AND lease_owner = $2",
+      {text(id), text(replica_id)});
+  return std::string(PQcmdTuples(res.get())) == "1";
+}
+
+CancelOutcome PostgresJobStore::cancel(const std::string& id, const std::string& replica_id,
+                                       const std::string& error) {
+  const std::string op = "cancel job '" + id + "' by replica '" + replica_id + "'";
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected(op);
+  CancelOutcome outcome = CancelOutcome::not_found;
+  conn_->transaction(op, [&] {
+    // The row lock orders this against a claim (SKIP LOCKED passes it by) and a complete().
+    const ResultPtr row =
+        conn_->exec(op, "SELECT status FROM jobs WHERE id = $1 FOR UPDATE", {text(id)});
+    if (PQntuples(row.get()) == 0) return false;
+    const JobStatus status = parse_job_status(field(row.get(), 0, 0));
+    if (is_finished(status)) {
+      outcome = CancelOutcome::finished;
+      return false;
+    }
+    if (status == JobStatus::running) {
+      conn_->exec(op, "UPDATE jobs SET cancel_requested = true WHERE id = $1", {text(id)});
+      outcome = CancelOutcome::requested;
+      return true;
+    }
+    conn_->exec(op,
+                "INSERT INTO job_results (job_id, status, document, written_by)"
+                " VALUES ($1, 'cancelled', NULL, $2)",
+                {text(id), text(replica_id)});
+    conn_->exec(op,
+                "UPDATE jobs SET status = 'cancelled', finished_at = now(), error = $2,"
+                " cancel_requested = true WHERE id = $1",
+                {text(id), text(error)});
+    outcome = CancelOutcome::cancelled;
+    return true;
+  });
+  return outcome;
+}
+
+void PostgresJobStore::ping() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected("ping");
+  conn_->exec("ping", "SELECT 1", {});
+}
+
+PostgresJobStore::Counts PostgresJobStore::counts() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  conn_->ensure_connected("count jobs");
+  const ResultPtr res = conn_->exec(
+      "count jobs",
+      "SELECT count(*) FILTER (WHERE status = 'queued'), count(*) FILTER (WHERE status = "
+      "'running'), count(*) FROM jobs",
+      {});
+  return Counts{std::stoull(field(res.get(), 0, 0)), std::stoull(field(res.get(), 0, 1)),
+                std::stoull(field(res.get(), 0, 2))};
 }
 
 CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::string& replica_id,

@@ -18,6 +18,7 @@
 //    nothing is retried behind the caller's back, since a statement may have committed.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -59,6 +60,14 @@ enum class CompleteOutcome {
 };
 const char* to_string(CompleteOutcome outcome);
 
+/// What cancel() did.
+enum class CancelOutcome {
+  cancelled,  ///< a queued job: now cancelled, with its (empty) result row
+  requested,  ///< a running job: flagged; its lease owner stops it at the next renewal
+  finished,   ///< nothing to cancel: the job had finished
+  not_found,
+};
+
 class PostgresJobStore {
  public:
   /// `conninfo` is a libpq connection string or URI (the daemon's BRDFMAP_DATABASE_URL).
@@ -93,6 +102,29 @@ class PostgresJobStore {
   CompleteOutcome complete(const std::string& id, const std::string& replica_id, JobStatus status,
                            const std::optional<std::string>& result_json,
                            const std::string& error = "");
+
+  /// heartbeat() that also reports whether a cancellation was requested (cancel()):
+  /// std::nullopt when the lease is lost, else the flag.
+  std::optional<bool> renew(const std::string& id, const std::string& replica_id,
+                            double lease_seconds);
+
+  /// Gives a running job owned by `replica_id` back to the queue (a stopping replica); false
+  /// when it does not hold it.
+  bool release(const std::string& id, const std::string& replica_id);
+
+  /// DELETE of an unfinished job: a queued one is cancelled at once (status and result row,
+  /// `error` as the reason, written as `replica_id`), a running one is flagged for its owner.
+  CancelOutcome cancel(const std::string& id, const std::string& replica_id,
+                       const std::string& error);
+
+  /// One round trip (readiness); throws PostgresError when the database does not answer.
+  void ping();
+
+  /// How many jobs are queued, running and stored in all.
+  struct Counts {
+    std::size_t queued = 0, running = 0, total = 0;
+  };
+  Counts counts();
 
   std::optional<JobRecord> get(const std::string& id);
   /// Every job, oldest first.

@@ -126,6 +126,42 @@ const std::vector<Setting>& settings() {
          c.render_cache_bytes =
              static_cast<std::size_t>(parse_integer(t, w, 0, 64LL * 1024 * 1024 * 1024));
        }},
+      {"store", "BRDFMAP_STORE", "KIND",
+       "embedded (default: the data directory) or postgres (a database shared by replicas; "
+       "its URL from BRDFMAP_DATABASE_URL or --database-url-file)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         if (t != "embedded" && t != "postgres") {
+           throw ConfigError(w + " expects embedded|postgres, got '" + t + "'");
+         }
+         c.store = t;
+       }},
+      {"database-url-file", "BRDFMAP_DATABASE_URL_FILE", "FILE",
+       "--store postgres: read the libpq connection string or URI from FILE (or set "
+       "BRDFMAP_DATABASE_URL)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         if (t.empty()) throw ConfigError(w + " expects a file name, got an empty value");
+         c.database_url_file = t;
+       }},
+      {"replica-id", "BRDFMAP_REPLICA_ID", "ID",
+       "--store postgres: this replica's name in the job leases (default HOSTNAME-PID)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         const bool printable = !t.empty() && t.size() <= 128 &&
+                                std::all_of(t.begin(), t.end(),
+                                            [](char ch) { return ch > 0x20 && ch < 0x7f; });
+         if (!printable) throw ConfigError(w + " expects 1-128 printable ASCII characters");
+         c.replica_id = t;
+       }},
+      {"lease-seconds", "BRDFMAP_LEASE_SECONDS", "SECONDS",
+       "--store postgres: a running fit's lease; another replica takes the fit over when its "
+       "replica has not renewed it for this long (default 30)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.lease_seconds = static_cast<int>(parse_integer(t, w, 1, 3600));
+       }},
+      {"poll-interval-ms", "BRDFMAP_POLL_INTERVAL_MS", "MS",
+       "--store postgres: how often idle workers look for queued fits (default 500)",
+       [](ServerConfig& c, const std::string& t, const std::string& w) {
+         c.poll_interval_ms = static_cast<int>(parse_integer(t, w, 10, 60000));
+       }},
       {"log-level", "BRDFMAP_LOG_LEVEL", "LEVEL",
        "trace, debug, info, warn, error or off (default info)",
        [](ServerConfig& c, const std::string& t, const std::string& w) {
@@ -139,9 +175,9 @@ const std::vector<Setting>& settings() {
   return list;
 }
 
-std::string read_token_file(const std::string& path) {
+std::string read_token_file(const std::string& path, const std::string& flag = "--token-file") {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError("--token-file: cannot read '" + path + "'");
+  if (!in) throw ConfigError(flag + ": cannot read '" + path + "'");
   std::ostringstream text;
   text << in.rdbuf();
   std::string token = text.str();
@@ -216,6 +252,34 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
   } else if (const auto it = env.find("BRDFMAP_TOKEN"); it != env.end()) {
     config.token = it->second;
     check_token(config.token, "environment variable BRDFMAP_TOKEN");
+  }
+  if (config.store == "postgres") {
+    if (!config.database_url_file.empty()) {
+      config.database_url = read_token_file(config.database_url_file, "--database-url-file");
+      if (config.database_url.empty()) {
+        throw ConfigError("--database-url-file " + config.database_url_file + ": the file is empty");
+      }
+    } else if (const auto it = env.find("BRDFMAP_DATABASE_URL"); it != env.end() && !it->second.empty()) {
+      config.database_url = it->second;
+    } else {
+      throw ConfigError(
+          "--store postgres needs the database's connection string: set BRDFMAP_DATABASE_URL "
+          "or give --database-url-file FILE");
+    }
+  } else {
+    // Why refused: with the embedded store these settings would do nothing, which hides a typo
+    // in --store (BRDFMAP_DATABASE_URL alone is allowed: an environment may be shared).
+    for (const char* flag : {"database-url-file", "replica-id", "lease-seconds", "poll-interval-ms"}) {
+      const bool from_env = [&] {
+        for (const auto& s : settings()) {
+          if (flag == std::string(s.flag)) return env.count(s.env) > 0;
+        }
+        return false;
+      }();
+      if (seen[flag] || from_env) {
+        throw ConfigError(std::string("--") + flag + " applies to --store postgres only");
+      }
+    }
   }
   return config;
 }

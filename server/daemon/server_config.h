@@ -32,6 +32,12 @@ struct ServerConfig {
   int render_wait_s = 30;            ///< how long a render waits for a slot before 503
   std::size_t render_cache_bytes = 64u << 20;  ///< memory for cached renders and plots
   std::string log_level = "info";    ///< trace, debug, info, warn, error, off
+  std::string store = "embedded";    ///< embedded (data_dir) or postgres (database_url)
+  std::string database_url_file;     ///< file holding the database URL (trailing newline stripped)
+  std::string database_url;          ///< resolved libpq connection string; postgres only
+  std::string replica_id;            ///< lease owner name; empty = HOSTNAME-PID at start
+  int lease_seconds = 30;            ///< a running fit's lease (postgres)
+  int poll_interval_ms = 500;        ///< idle workers look for queued fits this often (postgres)
 };
 
 /// Thrown for a bad command line or environment; main() prints it and exits with status 2.

@@ -1,0 +1,519 @@
+#include "daemon/replica_job_manager.h"
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "daemon/problem.h"
+#include "math/errors.h"
+
+namespace brdfmap::service {
+namespace {
+
+// The nice value of a fit worker thread, as in JobManager: below the HTTP and heartbeat
+// threads, so a lease is renewed on time while every worker computes.
+constexpr int kWorkerNice = 10;
+// How often a final state that could not be written is tried again during an outage.
+constexpr auto kFinishRetry = std::chrono::milliseconds(500);
+// How often wait_finished() reads the job again.
+constexpr auto kWaitPoll = std::chrono::milliseconds(100);
+
+ApiError database_unavailable(const PostgresError& e) {
+  // Why 503 and not 500: the request was fine and will succeed once the database answers;
+  // nothing was stored (or, for a read, nothing changed).
+  return ApiError(503, "database-unavailable",
+                  std::string("the job database cannot be reached; retry shortly (") + e.what() +
+                      ")",
+                  {{"Retry-After", "2"}});
+}
+
+bool newest_first(const JobSnapshot& a, const JobSnapshot& b) {
+  return a.record.created_at != b.record.created_at ? a.record.created_at > b.record.created_at
+                                                    : a.record.id > b.record.id;
+}
+
+}  // namespace
+
+ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
+                                     FinishObserver on_finished, StoreErrorLog on_store_error,
+                                     InfoLog on_info)
+    : options_(std::move(options)),
+      runner_(std::move(runner)),
+      on_finished_(std::move(on_finished)),
+      on_store_error_(std::move(on_store_error)),
+      on_info_(std::move(on_info)) {
+  options_.workers = std::max(0, options_.workers);
+  // The first connection migrates the schema; the others find it done.
+  reads_ = std::make_unique<PostgresJobStore>(options_.conninfo);
+  heartbeats_ = std::make_unique<PostgresJobStore>(options_.conninfo);
+  for (int i = 0; i < options_.workers; ++i) {
+    worker_stores_.push_back(std::make_unique<PostgresJobStore>(options_.conninfo));
+  }
+}
+
+ReplicaJobManager::~ReplicaJobManager() { stop(); }
+
+std::vector<std::string> ReplicaJobManager::start() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = false;
+    waiters_released_ = false;
+  }
+  try {
+    const auto counts = reads_->counts();
+    queued_gauge_ = counts.queued;
+    total_gauge_ = counts.total;
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+  }
+  threads_.emplace_back([this] { heartbeat_loop(); });
+  for (auto& store : worker_stores_) {
+    PostgresJobStore* s = store.get();
+    threads_.emplace_back([this, s] { worker_loop(*s); });
+  }
+  return {};
+}
+
+JobQueue::Submitted ReplicaJobManager::submit(JobRecord record, const std::string& upload,
+                                              std::shared_ptr<const BrdfTable> /*parsed*/) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) {
+      throw ApiError(503, "stopping", "the service is stopping; retry shortly",
+                     {{"Retry-After", "5"}});
+    }
+  }
+  record.id = new_job_id();
+  record.status = JobStatus::queued;
+  // Why empty: the database's clock stamps it, so the claim order is the same for every
+  // replica whatever their clocks say.
+  record.created_at.clear();
+  CreateOutcome outcome;
+  try {
+    if (reads_->counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
+      throw ApiError(503, "queue-full",
+                     "the fit queue is full (" + std::to_string(options_.queue_size) +
+                         " jobs waiting); retry later",
+                     {{"Retry-After", "5"}});
+    }
+    // The acknowledgement point: create() returns once its transaction committed.
+    outcome = reads_->create(record, upload);
+    note_recovered();
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    if (on_store_error_) on_store_error_("new job " + record.id + ": cannot store it: " + e.what());
+    throw database_unavailable(e);
+  }
+  switch (outcome.kind) {
+    case CreateOutcome::Kind::created:
+      break;
+    case CreateOutcome::Kind::replayed:
+      return {snapshot(outcome.record), true};
+    case CreateOutcome::Kind::key_conflict:
+      throw ApiError(422, "idempotency-key-reused",
+                     "Idempotency-Key '" + record.idempotency_key + "' was used for job " +
+                         outcome.record.id + " with a different body or options");
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++wake_generation_;
+  }
+  changed_.notify_all();
+  return {snapshot(outcome.record), false};
+}
+
+JobSnapshot ReplicaJobManager::snapshot(const JobRecord& record) const {
+  JobSnapshot snap{record, std::nullopt};
+  if (record.status == JobStatus::running) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = running_.find(record.id);
+    if (it != running_.end()) snap.progress = it->second.progress;
+  }
+  return snap;
+}
+
+std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
+  std::optional<JobRecord> record;
+  try {
+    record = reads_->get(id);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+  if (!record) return std::nullopt;
+  return snapshot(*record);
+}
+
+std::vector<JobSnapshot> ReplicaJobManager::list() const {
+  std::vector<JobRecord> records;
+  try {
+    records = reads_->list();
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+  std::vector<JobSnapshot> all;
+  all.reserve(records.size());
+  for (const JobRecord& r : records) all.push_back(snapshot(r));
+  std::sort(all.begin(), all.end(), newest_first);
+  return all;
+}
+
+std::optional<std::vector<JobSnapshot>> ReplicaJobManager::list_page(const std::string& status,
+                                                                      const std::string& after,
+                                                                      std::size_t limit,
+                                                                      bool* more) const {
+  const std::vector<JobSnapshot> all = list();
+  std::size_t begin = 0;
+  if (!after.empty()) {
+    const auto at = std::find_if(all.begin(), all.end(),
+                                 [&](const JobSnapshot& j) { return j.record.id == after; });
+    if (at == all.end()) return std::nullopt;
+    begin = static_cast<std::size_t>(at - all.begin()) + 1;
+  }
+  std::vector<JobSnapshot> page;
+  if (more) *more = false;
+  for (std::size_t i = begin; i < all.size(); ++i) {
+    if (!status.empty() && status != to_string(all[i].record.status)) continue;
+    if (page.size() >= limit) {
+      if (more) *more = true;
+      break;
+    }
+    page.push_back(all[i]);
+  }
+  return page;
+}
+
+std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
+
+JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& id,
+                                                            JobSnapshot* cancelled_job) {
+  try {
+    const std::optional<JobRecord> record = reads_->get(id);
+    if (!record) return DeleteOutcome::not_found;
+    if (!is_finished(record->status)) {
+      switch (reads_->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
+        case CancelOutcome::not_found:
+          return DeleteOutcome::not_found;
+        case CancelOutcome::cancelled: {
+          const auto now = reads_->get(id);
+          if (cancelled_job && now) *cancelled_job = {*now, std::nullopt};
+          if (on_finished_) on_finished_("cancelled", 0.0);
+          return DeleteOutcome::cancelled;
+        }
+        case CancelOutcome::requested: {
+          // Running here: stop at the fit's next progress report rather than the next renewal.
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (const auto it = running_.find(id); it != running_.end()) {
+              it->second.cancel_requested = true;
+            }
+          }
+          if (cancelled_job) {
+            *cancelled_job = snapshot(*record);
+            cancelled_job->record.status = JobStatus::cancelled;
+          }
+          return DeleteOutcome::cancelled;
+        }
+        case CancelOutcome::finished:
+          break;  // finished meanwhile: removed below, as a DELETE of a finished job is
+      }
+    }
+    return reads_->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+}
+
+std::optional<JobSnapshot> ReplicaJobManager::wait_finished(
+    const std::string& id, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::optional<JobSnapshot> last;
+  while (true) {
+    try {
+      const auto record = reads_->get(id);
+      if (!record) return std::nullopt;
+      last = snapshot(*record);
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+      return last;
+    }
+    if (is_finished(last->record.status)) return last;
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (waiters_released_ || std::chrono::steady_clock::now() >= deadline) return last;
+    changed_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() + kWaitPoll));
+    if (waiters_released_) return last;
+  }
+}
+
+std::optional<std::string> ReplicaJobManager::result_json(const std::string& id) const {
+  try {
+    return reads_->load_result(id);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+}
+
+std::string ReplicaJobManager::upload(const std::string& id) const {
+  std::optional<std::string> bytes;
+  try {
+    bytes = reads_->load_upload(id);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+  if (!bytes) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
+  return *bytes;
+}
+
+void ReplicaJobManager::release_waiters() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    waiters_released_ = true;
+  }
+  changed_.notify_all();
+}
+
+void ReplicaJobManager::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  for (auto& thread : threads_) {
+    if (thread.joinable()) thread.join();
+  }
+  threads_.clear();
+}
+
+std::size_t ReplicaJobManager::queue_depth() const { return queued_gauge_; }
+
+std::size_t ReplicaJobManager::running_count() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return running_.size();
+}
+
+std::optional<std::string> ReplicaJobManager::not_ready_reason() {
+  try {
+    reads_->ping();
+    note_recovered();
+    return std::nullopt;
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    return std::string("the job database cannot be reached");
+  }
+}
+
+bool ReplicaJobManager::pause(std::chrono::milliseconds d) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait_for(lock, d, [this] { return stopping_; });
+  return stopping_;
+}
+
+void ReplicaJobManager::note_outage(const std::string& what) const {
+  if (!outage_.exchange(true) && on_store_error_) {
+    on_store_error_("the job database cannot be reached (" + what +
+                    "); answering 503 until it is back");
+  }
+}
+
+void ReplicaJobManager::note_recovered() const {
+  if (outage_.exchange(false) && on_info_) on_info_("the job database answers again");
+}
+
+void ReplicaJobManager::heartbeat_loop() {
+  const auto interval = std::chrono::milliseconds(
+      std::max<long long>(100, static_cast<long long>(options_.lease_seconds * 1000.0 / 3.0)));
+  while (!pause(interval)) {
+    std::vector<std::string> ids;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [id, run] : running_) {
+        if (!run.lease_lost) ids.push_back(id);
+      }
+    }
+    for (const std::string& id : ids) {
+      try {
+        const std::optional<bool> cancel =
+            heartbeats_->renew(id, options_.replica_id, options_.lease_seconds);
+        std::lock_guard<std::mutex> lock(mutex_);
+        const auto it = running_.find(id);
+        if (it == running_.end()) continue;
+        if (!cancel) {
+          it->second.lease_lost = true;
+        } else if (*cancel) {
+          it->second.cancel_requested = true;
+        }
+      } catch (const PostgresError& e) {
+        // Tried again at the next tick; a lease that expires meanwhile is lost then.
+        note_outage(e.what());
+      }
+    }
+    try {
+      const auto counts = heartbeats_->counts();
+      queued_gauge_ = counts.queued;
+      total_gauge_ = counts.total;
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+    }
+  }
+}
+
+void ReplicaJobManager::worker_loop(PostgresJobStore& store) {
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  while (true) {
+    std::uint64_t generation = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) return;
+      generation = wake_generation_;
+    }
+    std::optional<JobRecord> claimed;
+    try {
+      claimed = store.claim(options_.replica_id, options_.lease_seconds);
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+      if (pause(options_.poll_interval)) return;
+      continue;
+    }
+    if (claimed) {
+      run_claimed(store, *claimed);
+      continue;
+    }
+    // Idle: wait for the poll interval, or less when this replica accepted a job meanwhile.
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait_for(lock, options_.poll_interval,
+                      [&] { return stopping_ || wake_generation_ != generation; });
+  }
+}
+
+void ReplicaJobManager::run_claimed(PostgresJobStore& store, const JobRecord& record) {
+  const std::string& id = record.id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_[id].progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
+  }
+  changed_.notify_all();
+  auto forget = [&] {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_.erase(id);
+    }
+    changed_.notify_all();
+  };
+
+  JobUpload upload;
+  bool cancel_first = false;
+  try {
+    // A DELETE may have flagged it while its previous owner ran it.
+    const std::optional<bool> cancel = store.renew(id, options_.replica_id, options_.lease_seconds);
+    if (!cancel) {
+      forget();
+      return;
+    }
+    cancel_first = *cancel;
+    if (!cancel_first) {
+      auto bytes = store.load_upload(id);
+      if (!bytes) {  // deleted since the claim
+        forget();
+        return;
+      }
+      upload.bytes = std::move(*bytes);
+    }
+  } catch (const PostgresError& e) {
+    // Nothing was done: the lease expires and the job is claimed again.
+    note_outage(e.what());
+    forget();
+    return;
+  }
+
+  const auto started = std::chrono::steady_clock::now();
+  const JobProgressSink sink = [this, &id](const JobProgress& progress) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Running& run = running_.at(id);
+    run.progress = progress;
+    return !(run.cancel_requested || run.lease_lost || stopping_);
+  };
+  FitOutcome outcome;
+  std::string error;
+  bool interrupted = cancel_first;
+  if (!cancel_first) {
+    try {
+      outcome = runner_(record, upload, sink);
+    } catch (const Cancelled&) {
+      interrupted = true;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  Running state;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state = running_.at(id);
+  }
+  if (state.lease_lost) {
+    if (on_info_) on_info_("job " + id + ": lease lost; another replica runs it");
+    forget();
+    return;
+  }
+  if (interrupted && !state.cancel_requested && !cancel_first) {
+    // Stopping: give the job back now rather than after the lease expires.
+    try {
+      store.release(id, options_.replica_id);
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+    }
+    forget();
+    return;
+  }
+  JobStatus status = JobStatus::succeeded;
+  std::optional<std::string> result;
+  if (interrupted) {
+    status = JobStatus::cancelled;
+    error = "cancelled by DELETE while running";
+  } else if (!error.empty()) {
+    status = JobStatus::failed;
+  } else if (outcome.fit_failed) {
+    status = JobStatus::failed;
+    error = outcome.reason.empty() ? "the fit failed" : outcome.reason;
+    result = outcome.result_json;
+  } else {
+    result = outcome.result_json;
+  }
+  const bool written = finish(store, id, status, result, error);
+  forget();
+  if (written && on_finished_) on_finished_(to_string(status), seconds);
+}
+
+bool ReplicaJobManager::finish(PostgresJobStore& store, const std::string& id, JobStatus status,
+                               const std::optional<std::string>& result_json,
+                               const std::string& error) {
+  while (true) {
+    try {
+      const CompleteOutcome outcome =
+          store.complete(id, options_.replica_id, status, result_json, error);
+      note_recovered();
+      if (outcome == CompleteOutcome::completed) return true;
+      if (on_info_) on_info_("job " + id + ": result not written (" + to_string(outcome) + ")");
+      return false;
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+      // Why retried: the fit is done and its lease may outlive the outage. Stopping gives up;
+      // the lease then expires and another replica runs the fit again.
+      if (pause(kFinishRetry)) {
+        if (on_store_error_) {
+          on_store_error_("job " + id + ": stopping before its result could be written; it runs again");
+        }
+        return false;
+      }
+    }
+  }
+}
+
+}  // namespace brdfmap::service

@@ -1,0 +1,127 @@
+// ReplicaJobManager: the JobQueue of brdfmapd --store postgres. Jobs, uploads and results live
+// in one PostgreSQL database (PostgresJobStore) that any number of replicas share:
+//
+//  * submit() answers only once the job's row and upload are committed (the acknowledgement
+//    point), then wakes this replica's idle workers.
+//  * Each worker claims the oldest queued job (or one whose lease expired: its replica died)
+//    on its own connection, polling every `poll_interval` while idle. A heartbeat thread renews
+//    the leases of the fits running here every lease/3; a lease found lost stops the fit
+//    without writing anything (another replica has it), a cancellation requested through any
+//    replica stops it as cancelled. The result is written once by complete(), retried while
+//    the database is unreachable.
+//  * Every read (GET of a job, a result, a list) goes to the database, so any replica answers
+//    for every job. While the database cannot be reached, reads and submissions throw ApiError
+//    503 (problem type database-unavailable, Retry-After) and the workers wait; connections are
+//    re-established by the store at the next operation, so the replica recovers by itself.
+//  * stop() interrupts the fits running here and gives their jobs back to the queue.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/job_queue.h"
+#include "daemon/postgres_job_store.h"
+
+namespace brdfmap::service {
+
+class ReplicaJobManager : public JobQueue {
+ public:
+  struct Options {
+    std::string conninfo;      ///< libpq connection string or URI
+    std::string replica_id;    ///< the lease owner name of this replica
+    int workers = 1;           ///< fit workers; 0 = accept and serve jobs but run none
+    int queue_size = 64;       ///< queued jobs (in the whole database) before submit() answers 503
+    double lease_seconds = 30;
+    std::chrono::milliseconds poll_interval{500};
+  };
+  /// Tells about what the replica did that the log should show (claims lost, outages).
+  using InfoLog = std::function<void(const std::string& message)>;
+
+  /// Connects (and migrates the schema): throws PostgresError naming what failed, so that a
+  /// missing or unreachable database stops the daemon at startup.
+  ReplicaJobManager(Options options, FitRunner runner, FinishObserver on_finished = {},
+                    StoreErrorLog on_store_error = {}, InfoLog on_info = {});
+  ~ReplicaJobManager() override;
+  ReplicaJobManager(const ReplicaJobManager&) = delete;
+  ReplicaJobManager& operator=(const ReplicaJobManager&) = delete;
+
+  std::vector<std::string> start() override;
+  Submitted submit(JobRecord record, const std::string& upload,
+                   std::shared_ptr<const BrdfTable> parsed = nullptr) override;
+  std::optional<JobSnapshot> get(const std::string& id) const override;
+  std::vector<JobSnapshot> list() const override;
+  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
+                                                    const std::string& after, std::size_t limit,
+                                                    bool* more) const override;
+  /// The last count of stored jobs (refreshed by the heartbeat thread; metrics only).
+  std::size_t job_count() const override;
+  DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) override;
+  /// Polls the database; on an outage returns the last state it read (the job was
+  /// acknowledged already, a 503 now would make the client send it again).
+  std::optional<JobSnapshot> wait_finished(const std::string& id,
+                                           std::chrono::milliseconds timeout) const override;
+  std::optional<std::string> result_json(const std::string& id) const override;
+  std::string upload(const std::string& id) const override;
+  void release_waiters() override;
+  void stop() override;
+  /// The last count of queued jobs in the database (refreshed by the heartbeat thread).
+  std::size_t queue_depth() const override;
+  /// Fits running on this replica.
+  std::size_t running_count() const override;
+  /// Not ready while the database does not answer.
+  std::optional<std::string> not_ready_reason() override;
+
+  const std::string& replica_id() const { return options_.replica_id; }
+
+ private:
+  /// A fit running on this replica.
+  struct Running {
+    std::optional<JobProgress> progress;
+    bool cancel_requested = false;  ///< DELETE through any replica
+    bool lease_lost = false;        ///< another replica may have it now: write nothing
+  };
+
+  void worker_loop(PostgresJobStore& store);
+  void run_claimed(PostgresJobStore& store, const JobRecord& record);
+  void heartbeat_loop();
+  /// Writes the final state, retrying while the database is unreachable; false when it could
+  /// not be written (lease lost, or stopping during an outage: the lease then expires).
+  bool finish(PostgresJobStore& store, const std::string& id, JobStatus status,
+              const std::optional<std::string>& result_json, const std::string& error);
+  /// Sleeps up to `d` or until stop(); true when stopping.
+  bool pause(std::chrono::milliseconds d) const;
+  JobSnapshot snapshot(const JobRecord& record) const;
+  /// Reports a database failure once per outage (and its end once).
+  void note_outage(const std::string& what) const;
+  void note_recovered() const;
+
+  Options options_;
+  FitRunner runner_;
+  FinishObserver on_finished_;
+  StoreErrorLog on_store_error_;
+  InfoLog on_info_;
+
+  std::unique_ptr<PostgresJobStore> reads_;       ///< HTTP requests
+  std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
+  std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
+
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;  ///< stop, wake-ups, local state changes
+  std::map<std::string, Running> running_;
+  std::uint64_t wake_generation_ = 0;
+  bool stopping_ = false;
+  bool waiters_released_ = false;
+  mutable std::atomic<bool> outage_{false};
+  std::atomic<std::size_t> queued_gauge_{0};
+  std::atomic<std::size_t> total_gauge_{0};
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace brdfmap::service

@@ -1,0 +1,360 @@
+// brdfmapd --store postgres: several replicas on one real PostgreSQL database (PostgresServer).
+// What must hold whatever happens to a replica or to the database:
+//  * every acknowledged upload (2xx) completes, exactly once: one job row and one result row
+//    per acknowledged upload, none lost, none duplicated;
+//  * a fit whose replica was killed (kill -9) mid-fit is finished by another replica after its
+//    lease expired;
+//  * any replica, also one started after the work was done, serves every job and result;
+//  * while the database is down, replicas answer 503 (readiness, uploads as problem+json with
+//    Retry-After) and stay up; they recover by themselves when it is back.
+#include <libpq-fe.h>
+
+#include <catch2/catch.hpp>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <thread>
+
+#include "hostile/daemon_process.h"
+#include "store/postgres_server.h"
+
+namespace {
+
+using brdfmap::testing::DaemonProcess;
+using brdfmap::testing::PostgresServer;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// The cheapest fit the server tests use: a small CSV table, draft quality, 4x4 components.
+const char* const kFitQuery = "/v1/fits?quality=draft&M=4&N=4&max_outer_iterations=2";
+
+/// Rows of a query as text (column by column), run on a fresh connection.
+std::vector<std::vector<std::string>> query(const std::string& conninfo, const std::string& sql) {
+  PGconn* conn = PQconnectdb(conninfo.c_str());
+  if (PQstatus(conn) != CONNECTION_OK) {
+    const std::string message = PQerrorMessage(conn);
+    PQfinish(conn);
+    throw std::runtime_error("test query: cannot connect: " + message);
+  }
+  PGresult* res = PQexec(conn, sql.c_str());
+  if (PQresultStatus(res) != PGRES_TUPLES_OK) {
+    const std::string message = PQresultErrorMessage(res);
+    PQclear(res);
+    PQfinish(conn);
+    throw std::runtime_error("test query '" + sql + "': " + message);
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (int r = 0; r < PQntuples(res); ++r) {
+    std::vector<std::string> row;
+    for (int c = 0; c < PQnfields(res); ++c) row.emplace_back(PQgetvalue(res, r, c));
+    rows.push_back(row);
+  }
+  PQclear(res);
+  PQfinish(conn);
+  return rows;
+}
+
+long long count(const std::string& conninfo, const std::string& sql) {
+  return std::stoll(query(conninfo, sql).at(0).at(0));
+}
+
+/// A replica: brdfmapd --store postgres as a child process, restartable under a new id.
+class Replica {
+ public:
+  Replica(std::string name, std::string dir, std::string url_file, std::vector<std::string> extra)
+      : name_(std::move(name)), dir_(std::move(dir)), url_file_(std::move(url_file)),
+        extra_(std::move(extra)) {
+    start();
+  }
+  void start() {
+    ++generation_;
+    id_ = name_ + "-" + std::to_string(generation_);
+    std::vector<std::string> args = {"--store", "postgres", "--database-url-file", url_file_,
+                                     "--replica-id", id_};
+    args.insert(args.end(), extra_.begin(), extra_.end());
+    process_ = std::make_unique<DaemonProcess>(dir_, args, dir_ + "/" + name_ + ".log");
+  }
+  void kill_hard() { process_->kill_now(); }
+  bool alive() { return process_->alive(); }
+  int port() const { return process_->port(); }
+  const std::string& id() const { return id_; }
+  std::string log() const { return process_->read_log(); }
+
+ private:
+  std::string name_, dir_, url_file_, id_;
+  std::vector<std::string> extra_;
+  int generation_ = 0;
+  std::unique_ptr<DaemonProcess> process_;
+};
+
+httplib::Result http_get(int port, const std::string& path) {
+  httplib::Client c("127.0.0.1", port);
+  c.set_connection_timeout(3);
+  c.set_read_timeout(15);
+  return c.Get(path.c_str());
+}
+
+httplib::Result http_post(int port, const std::string& body, const std::string& key) {
+  httplib::Client c("127.0.0.1", port);
+  c.set_connection_timeout(3);
+  c.set_read_timeout(15);
+  httplib::Headers headers = {{"Idempotency-Key", key}};
+  return c.Post(kFitQuery, headers, body, "text/csv");
+}
+
+/// A folder with the database URL file, and the database itself.
+struct Setup {
+  PostgresServer server;
+  std::string dir = brdfmap::testing::make_temp_dir("brdfmap-replicas").string();
+  std::string url_file = dir + "/database-url";
+  std::string conninfo;
+  Setup() {
+    server.create_database("brdfmap");
+    conninfo = server.conninfo("brdfmap");
+    std::ofstream(url_file) << conninfo << "\n";
+  }
+  ~Setup() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  }
+};
+
+/// Waits until no job is queued or running (true) or `limit` passed (false).
+bool wait_all_finished(const std::string& conninfo, std::chrono::seconds limit) {
+  const auto deadline = Clock::now() + limit;
+  while (Clock::now() < deadline) {
+    try {
+      if (count(conninfo, "SELECT count(*) FROM jobs WHERE status IN ('queued', 'running')") == 0) {
+        return true;
+      }
+    } catch (const std::runtime_error&) {
+      // the database restarting: ask again
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  return false;
+}
+
+/// Every acknowledged job succeeded with exactly one result row, and the database holds no
+/// other job.
+void require_exactly_once(const std::string& conninfo, const std::set<std::string>& accepted) {
+  const auto jobs = query(conninfo, "SELECT id, status FROM jobs ORDER BY id");
+  std::set<std::string> stored;
+  for (const auto& row : jobs) {
+    INFO("job " << row[0]);
+    CHECK(row[1] == "succeeded");
+    stored.insert(row[0]);
+  }
+  CHECK(stored == accepted);
+  CHECK(count(conninfo, "SELECT count(*) FROM job_results") == static_cast<long long>(accepted.size()));
+  CHECK(count(conninfo, "SELECT count(*) FROM (SELECT job_id FROM job_results GROUP BY job_id "
+                        "HAVING count(*) > 1) d") == 0);
+  CHECK(count(conninfo, "SELECT count(*) FROM jobs j LEFT JOIN job_results r ON r.job_id = j.id "
+                        "WHERE r.job_id IS NULL OR r.status <> 'succeeded' OR r.document IS NULL") == 0);
+}
+
+const std::vector<std::string> kReplicaArgs = {"--workers", "1", "--lease-seconds", "2",
+                                               "--poll-interval-ms", "100", "--queue-size", "1000",
+                                               "--log-level", "warn"};
+
+}  // namespace
+
+TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit, each job done once",
+          "[store][replicas]") {
+  Setup setup;
+  std::vector<std::unique_ptr<Replica>> replicas;
+  for (int r = 0; r < 3; ++r) {
+    replicas.push_back(std::make_unique<Replica>("r" + std::to_string(r), setup.dir,
+                                                 setup.url_file, kReplicaArgs));
+  }
+  const std::vector<std::string> tables = {brdfmap::testing::small_csv_table(0.2, 4.0, 12.0),
+                                           brdfmap::testing::small_csv_table(0.05, 10.0, 8.0),
+                                           brdfmap::testing::small_csv_table(0.4, 1.0, 20.0)};
+  std::set<std::string> accepted;
+  // A job running when its replica died -> the replicas that died running it (a retaken job
+  // can be running on the next victim too).
+  std::map<std::string, std::vector<std::string>> killed_job_owners;
+  constexpr int kUploads = 200;
+  constexpr int kKills = 20;
+  int kills = 0;
+
+  // Kills replica `r` while it runs a fit (the lease table says so), then restarts it.
+  auto kill_mid_fit = [&](std::size_t r) -> bool {
+    Replica& victim = *replicas[r];
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    std::vector<std::vector<std::string>> running;
+    while (Clock::now() < deadline) {
+      running = query(setup.conninfo, "SELECT id FROM jobs WHERE status = 'running' AND lease_owner = '" +
+                                          victim.id() + "' AND lease_expires_at > now()");
+      if (!running.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    REQUIRE_FALSE(running.empty());  // a fit was in progress on it
+    victim.kill_hard();
+    const std::string id = running[0][0];
+    const std::string dead = victim.id();
+    victim.start();
+    // Mid-fit only if the fit had not written its result in the instant before the kill.
+    if (count(setup.conninfo, "SELECT count(*) FROM job_results WHERE job_id = '" + id +
+                                  "' AND written_by = '" + dead + "'") == 0) {
+      killed_job_owners[id].push_back(dead);
+      ++kills;
+      return true;
+    }
+    return false;
+  };
+
+  for (int k = 0; k < kUploads; ++k) {
+    const std::string key = "upload-" + std::to_string(k);
+    const std::string& table = tables[static_cast<std::size_t>(k) % tables.size()];
+    // Sent to replica k mod 3; with the same Idempotency-Key to the next one if it does not
+    // answer, so that a retry can never make a second job.
+    bool acknowledged = false;
+    for (int attempt = 0; attempt < 6 && !acknowledged; ++attempt) {
+      Replica& target = *replicas[static_cast<std::size_t>(k + attempt) % replicas.size()];
+      const auto res = http_post(target.port(), table, key);
+      if (res && (res->status == 202 || res->status == 200)) {
+        accepted.insert(json::parse(res->body).at("id").get<std::string>());
+        acknowledged = true;
+      }
+    }
+    REQUIRE(acknowledged);
+    // A kill every 10 uploads, rotating over the replicas: 20 in all.
+    if (k % 10 == 9 && kills < kKills) {
+      for (int tries = 0; tries < 5; ++tries) {
+        if (kill_mid_fit(static_cast<std::size_t>(kills) % replicas.size())) break;
+      }
+    }
+  }
+  REQUIRE(kills == kKills);
+  REQUIRE(accepted.size() == kUploads);
+
+  INFO("replica log r0:\n" << replicas[0]->log().substr(0, 3000));
+  REQUIRE(wait_all_finished(setup.conninfo, std::chrono::seconds(150)));
+  require_exactly_once(setup.conninfo, accepted);
+
+  // Each fit whose replica died was finished by another one, in a later attempt.
+  std::size_t kills_seen = 0;
+  for (const auto& [id, dead] : killed_job_owners) {
+    kills_seen += dead.size();
+    INFO("job " << id << " was running on " << dead.size() << " replicas when they were killed");
+    const auto row = query(setup.conninfo,
+                           "SELECT r.written_by, j.attempts FROM job_results r JOIN jobs j ON "
+                           "j.id = r.job_id WHERE r.job_id = '" + id + "'");
+    REQUIRE(row.size() == 1);
+    for (const std::string& replica : dead) CHECK(row[0][0] != replica);
+    CHECK(std::stoi(row[0][1]) >= static_cast<int>(dead.size()) + 1);
+  }
+  CHECK(kills_seen == static_cast<std::size_t>(kKills));
+
+  // A replica started now (running no fits) serves every job with its result.
+  Replica late("late", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  int served = 0;
+  for (const std::string& id : accepted) {
+    const auto res = http_get(late.port(), "/v1/fits/" + id);
+    REQUIRE(res);
+    INFO("GET /v1/fits/" << id << ": " << res->status << " " << res->body.substr(0, 300)
+                          << "\nlate replica's log:\n" << late.log().substr(0, 3000));
+    REQUIRE(res->status == 200);
+    const json doc = json::parse(res->body);
+    CHECK(doc.at("status") == "succeeded");
+    CHECK(doc.at("result").at("parameters").is_object());
+    ++served;
+  }
+  CHECK(served == kUploads);
+  const auto model = http_get(late.port(), "/v1/fits/" + *accepted.begin() + "/model");
+  REQUIRE(model);
+  CHECK(model->status == 200);
+  for (auto& replica : replicas) CHECK(replica->alive());
+}
+
+TEST_CASE("replicas: the database stopped and restarted under load; 503 while down, nothing lost",
+          "[store][replicas]") {
+  Setup setup;
+  std::vector<std::unique_ptr<Replica>> replicas;
+  for (int r = 0; r < 3; ++r) {
+    replicas.push_back(std::make_unique<Replica>("r" + std::to_string(r), setup.dir,
+                                                 setup.url_file, kReplicaArgs));
+  }
+  const std::string table = brdfmap::testing::small_csv_table();
+
+  // A client posting all along: before, during and after the outage.
+  std::mutex mutex;
+  std::set<std::string> accepted;
+  std::atomic<int> refused_503{0}, other{0};
+  std::atomic<bool> done{false};
+  std::thread client([&] {
+    for (int k = 0; !done; ++k) {
+      const auto res = http_post(replicas[static_cast<std::size_t>(k) % 3]->port(), table,
+                                 "load-" + std::to_string(k));
+      if (res && (res->status == 202 || res->status == 200)) {
+        std::lock_guard<std::mutex> lock(mutex);
+        accepted.insert(json::parse(res->body).at("id").get<std::string>());
+      } else if (res && res->status == 503) {
+        ++refused_503;
+      } else {
+        ++other;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  auto accepted_count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return accepted.size();
+  };
+  while (accepted_count() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+
+  setup.server.stop();
+  // Down for longer than a lease: fits that end meanwhile keep their results until it is back.
+  const auto down_until = Clock::now() + std::chrono::seconds(4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (auto& replica : replicas) {
+    const auto ready = http_get(replica->port(), "/readyz");
+    REQUIRE(ready);
+    CHECK(ready->status == 503);
+    const auto post = http_post(replica->port(), table, "during-outage");
+    REQUIRE(post);
+    CHECK(post->status == 503);
+    CHECK(post->get_header_value("Content-Type") == "application/problem+json");
+    CHECK_FALSE(post->get_header_value("Retry-After").empty());
+    CHECK(json::parse(post->body).at("status") == 503);
+    const auto list = http_get(replica->port(), "/v1/fits");
+    REQUIRE(list);
+    CHECK(list->status == 503);
+  }
+  const std::size_t before_restart = accepted_count();
+  std::this_thread::sleep_until(down_until);
+  CHECK(accepted_count() == before_restart);  // nothing is acknowledged while it is down
+  setup.server.start();
+
+  // Every replica recovers by itself.
+  for (auto& replica : replicas) {
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    int status = 0;
+    while (Clock::now() < deadline) {
+      const auto ready = http_get(replica->port(), "/readyz");
+      status = ready ? ready->status : 0;
+      if (status == 200) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    CHECK(status == 200);
+  }
+  const std::size_t after_restart = accepted_count();
+  while (accepted_count() < after_restart + 10) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  done = true;
+  client.join();
+
+  CHECK(refused_503 > 0);
+  CHECK(other == 0);
+  REQUIRE(wait_all_finished(setup.conninfo, std::chrono::seconds(120)));
+  require_exactly_once(setup.conninfo, accepted);
+  for (auto& replica : replicas) {
+    INFO(replica->id() << " log:\n" << replica->log().substr(0, 2000));
+    CHECK(replica->alive());
+  }
+}
