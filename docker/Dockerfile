@@ -29,7 +29,8 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
 FROM ${BASE_IMAGE} AS runtime
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libcpp-httplib0.11 libopenimageio2.4 libspdlog1.10 fonts-dejavu-core curl ca-certificates \
+      libcpp-httplib0.11 libopenimageio2.4 libspdlog1.10 libpq5 fonts-dejavu-core curl \
+      ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --user-group --home-dir /var/lib/brdfmap \
       --shell /usr/sbin/nologin brdfmap \

@@ -19,3 +19,15 @@ if(TARGET brdfmapd)
                         nlohmann_json::nlohmann_json Threads::Threads LABELS slow)
   add_dependencies(test_replicas brdfmapd)
 endif()
+
+# The HTTP suite against brdfmapd --store postgres: the same API and answers as the embedded
+# store gives (the suite itself runs against the embedded store as test_service_http).
+if(TARGET brdfmapd AND TARGET test_service_http)
+  add_test(NAME http_suite_postgres
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/http_suite_postgres.sh ${PROJECT_BINARY_DIR})
+  if(BRDFMAP_SANITIZE)
+    set_tests_properties(http_suite_postgres PROPERTIES LABELS sanitizer TIMEOUT 600)
+  else()
+    set_tests_properties(http_suite_postgres PROPERTIES LABELS slow TIMEOUT 600)
+  endif()
+endif()
