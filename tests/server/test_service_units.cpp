@@ -102,6 +102,38 @@ TEST_CASE("config: defaults, flags, environment and strict errors") {
   CHECK(help);
 }
 
+TEST_CASE("config: --store postgres needs a database URL; its settings are refused without it") {
+  CHECK(parse({}).store == "embedded");
+  const ServerConfig p = parse({"--store", "postgres", "--lease-seconds", "3", "--replica-id", "a1"},
+                               {{"BRDFMAP_DATABASE_URL", "postgresql://db/brdfmap"}});
+  CHECK(p.store == "postgres");
+  CHECK(p.database_url == "postgresql://db/brdfmap");
+  CHECK(p.lease_seconds == 3);
+  CHECK(p.replica_id == "a1");
+  TempDir dir("config-url");
+  const std::string file = dir.path() + "/url";
+  std::ofstream(file) << "host=/run/db dbname=brdfmap\n";
+  // The file wins over the environment; its trailing newline is not part of the URL.
+  CHECK(parse({"--store=postgres", "--database-url-file", file},
+              {{"BRDFMAP_DATABASE_URL", "postgresql://other"}})
+            .database_url == "host=/run/db dbname=brdfmap");
+  CHECK_THROWS_WITH(parse({"--store", "postgres"}),
+                    Catch::Contains("BRDFMAP_DATABASE_URL") && Catch::Contains("--database-url-file"));
+  CHECK_THROWS_WITH(parse({"--store", "postgres", "--database-url-file", dir.path() + "/missing"}),
+                    Catch::Contains("cannot read"));
+  CHECK_THROWS_WITH(parse({"--store", "sqlite"}), Catch::Contains("embedded|postgres"));
+  CHECK_THROWS_WITH(parse({"--lease-seconds", "5"}), Catch::Contains("--store postgres only"));
+  CHECK_THROWS_AS(parse({}, {{"BRDFMAP_REPLICA_ID", "x"}}), ConfigError);
+  CHECK_THROWS_AS(parse({"--store", "postgres", "--lease-seconds", "0"},
+                        {{"BRDFMAP_DATABASE_URL", "x"}}),
+                  ConfigError);
+  CHECK_THROWS_AS(parse({"--store", "postgres", "--replica-id", "has space"},
+                        {{"BRDFMAP_DATABASE_URL", "x"}}),
+                  ConfigError);
+  // An environment shared with embedded daemons may carry the URL: not an error there.
+  CHECK(parse({}, {{"BRDFMAP_DATABASE_URL", "postgresql://db"}}).store == "embedded");
+}
+
 TEST_CASE("job store: atomic files, reload, and half-written jobs dropped") {
   TempDir dir("job-store");
   JobStore store(dir.path() + "/nested/var");
