@@ -1,5 +1,6 @@
-# brdfmapd replicas. Each pod is stateless once the PostgreSQL store is wired in
-# (BRDFMAP_DATABASE_URL); until then each pod keeps its jobs in its own emptyDir.
+# brdfmapd replicas sharing one PostgreSQL database (BRDFMAP_STORE=postgres,
+# BRDFMAP_DATABASE_URL from the Secret): each pod is stateless; jobs, uploads and results live in
+# the database, and a pod that dies loses its running fits to the others after the lease.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -45,6 +46,11 @@ spec:
               value: "8080"
             - name: BRDFMAP_DATA_DIR
               value: /var/lib/brdfmap
+            - name: BRDFMAP_STORE
+              value: postgres
+            # A pod that stops renewing its leases (killed, cut off) loses its fits after this.
+            - name: BRDFMAP_LEASE_SECONDS
+              value: "30"
             # Fit workers match the CPU limit: fits are CPU-bound.
             - name: BRDFMAP_WORKERS
               value: "2"
@@ -69,8 +75,8 @@ spec:
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
-          # /livez answers while the process serves HTTP; /readyz only once the store is loaded
-          # and writable, and not while draining. Neither needs the token.
+          # /livez answers while the process serves HTTP; /readyz only while the database
+          # answers, and not while draining. Neither needs the token.
           livenessProbe:
             httpGet:
               path: /livez

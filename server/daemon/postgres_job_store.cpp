@@ -478,7 +478,7 @@ PostgresJobStore::Counts PostgresJobStore::counts() {
 CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::string& replica_id,
                                            JobStatus status,
                                            const std::optional<std::string>& result_json,
-                                           const std::string& error) {
+                                           const std::string& error, JobStatus* written_status) {
   if (!is_finished(status)) {
     throw std::invalid_argument(std::string("complete() needs a final status, got ") +
                                 to_string(status));
@@ -488,12 +488,27 @@ CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::str
   conn_->ensure_connected(op);
   CompleteOutcome outcome = CompleteOutcome::completed;
   conn_->transaction(op, [&] {
+    // Why first, under the row lock: a DELETE (cancel()) answered "cancelled" while the fit
+    // ran must not be contradicted by a result written afterwards; cancel() takes the same
+    // lock, so one of the two comes first.
+    JobStatus final_status = status;
+    std::optional<std::string> document = result_json;
+    std::string final_error = error;
+    const ResultPtr flag = conn_->exec(
+        op, "SELECT status, cancel_requested FROM jobs WHERE id = $1 FOR UPDATE", {text(id)});
+    if (PQntuples(flag.get()) == 1 && field(flag.get(), 0, 0) == "running" &&
+        field(flag.get(), 0, 1) == "t" && status != JobStatus::cancelled) {
+      final_status = JobStatus::cancelled;
+      document.reset();
+      final_error = "cancelled by DELETE while running";
+    }
+    if (written_status) *written_status = final_status;
     try {
       conn_->exec(op,
                   "INSERT INTO job_results (job_id, status, document, written_by)"
                   " VALUES ($1, $2, $3, $4)",
-                  {text(id), text(to_string(status)),
-                   result_json ? text(*result_json) : null_param(), text(replica_id)});
+                  {text(id), text(to_string(final_status)),
+                   document ? text(*document) : null_param(), text(replica_id)});
     } catch (const PostgresError& e) {
       if (e.sqlstate() == kSqlStateUniqueViolation) {
         outcome = CompleteOutcome::already_completed;
@@ -511,7 +526,7 @@ CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::str
                     " duration_seconds = greatest(0, extract(epoch FROM now() - started_at)),"
                     " error = $4, lease_owner = NULL, lease_expires_at = NULL"
                     " WHERE id = $1 AND status = 'running' AND lease_owner = $3",
-                    {text(id), text(to_string(status)), text(replica_id), text(error)});
+                    {text(id), text(to_string(final_status)), text(replica_id), text(final_error)});
     if (std::string(PQcmdTuples(updated.get())) != "1") {
       outcome = CompleteOutcome::not_lease_owner;
       return false;

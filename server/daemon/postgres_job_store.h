@@ -98,10 +98,12 @@ class PostgresJobStore {
 
   /// Finishes a running job owned by `replica_id` with a final `status` (succeeded, failed or
   /// cancelled), its fit.json (std::nullopt when there is none) and `error`. The lease may
-  /// have expired as long as no other replica has claimed the job since.
+  /// have expired as long as no other replica has claimed the job since. A job whose
+  /// cancellation was requested (cancel()) is written as cancelled, without the document;
+  /// `written_status` (when given) receives the status written.
   CompleteOutcome complete(const std::string& id, const std::string& replica_id, JobStatus status,
                            const std::optional<std::string>& result_json,
-                           const std::string& error = "");
+                           const std::string& error = "", JobStatus* written_status = nullptr);
 
   /// heartbeat() that also reports whether a cancellation was requested (cancel()):
   /// std::nullopt when the lease is lost, else the flag.

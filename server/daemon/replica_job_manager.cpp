@@ -486,18 +486,19 @@ void ReplicaJobManager::run_claimed(PostgresJobStore& store, const JobRecord& re
   } else {
     result = outcome.result_json;
   }
-  const bool written = finish(store, id, status, result, error);
+  const bool written = finish(store, id, &status, result, error);
   forget();
   if (written && on_finished_) on_finished_(to_string(status), seconds);
 }
 
-bool ReplicaJobManager::finish(PostgresJobStore& store, const std::string& id, JobStatus status,
+bool ReplicaJobManager::finish(PostgresJobStore& store, const std::string& id, JobStatus* status,
                                const std::optional<std::string>& result_json,
                                const std::string& error) {
+  const JobStatus requested = *status;  // a failed attempt may have set *status already
   while (true) {
     try {
       const CompleteOutcome outcome =
-          store.complete(id, options_.replica_id, status, result_json, error);
+          store.complete(id, options_.replica_id, requested, result_json, error, status);
       note_recovered();
       if (outcome == CompleteOutcome::completed) return true;
       if (on_info_) on_info_("job " + id + ": result not written (" + to_string(outcome) + ")");

@@ -93,7 +93,8 @@ class ReplicaJobManager : public JobQueue {
   void heartbeat_loop();
   /// Writes the final state, retrying while the database is unreachable; false when it could
   /// not be written (lease lost, or stopping during an outage: the lease then expires).
-  bool finish(PostgresJobStore& store, const std::string& id, JobStatus status,
+  /// `*status` becomes the status written (cancelled when a DELETE came first).
+  bool finish(PostgresJobStore& store, const std::string& id, JobStatus* status,
               const std::optional<std::string>& result_json, const std::string& error);
   /// Sleeps up to `d` or until stop(); true when stopping.
   bool pause(std::chrono::milliseconds d) const;

@@ -80,6 +80,8 @@ class Replica {
     process_ = std::make_unique<DaemonProcess>(dir_, args, dir_ + "/" + name_ + ".log");
   }
   void kill_hard() { process_->kill_now(); }
+  /// SIGTERM and wait for the graceful stop.
+  void terminate() { process_->stop(); }
   bool alive() { return process_->alive(); }
   int port() const { return process_->port(); }
   const std::string& id() const { return id_; }
@@ -183,16 +185,41 @@ TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit,
   constexpr int kKills = 20;
   int kills = 0;
 
-  // Kills replica `r` while it runs a fit (the lease table says so), then restarts it.
+  int uploads = 0;
+  // Posts the next upload to replica `r`; with the same Idempotency-Key to the next replica if
+  // it does not answer, so that a retry can never make a second job.
+  auto upload_next = [&](std::size_t r) {
+    const int k = uploads++;
+    const std::string key = "upload-" + std::to_string(k);
+    const std::string& table = tables[static_cast<std::size_t>(k) % tables.size()];
+    bool acknowledged = false;
+    for (std::size_t attempt = 0; attempt < 6 && !acknowledged; ++attempt) {
+      Replica& target = *replicas[(r + attempt) % replicas.size()];
+      const auto res = http_post(target.port(), table, key);
+      if (res && (res->status == 202 || res->status == 200)) {
+        accepted.insert(json::parse(res->body).at("id").get<std::string>());
+        acknowledged = true;
+      }
+    }
+    REQUIRE(acknowledged);
+  };
+
+  // Kills replica `r` while it runs a fit (the lease table says so), then restarts it. While
+  // it runs none, the next upload goes to it (it wakes its own worker for it).
   auto kill_mid_fit = [&](std::size_t r) -> bool {
     Replica& victim = *replicas[r];
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    auto next_post = Clock::now();
     std::vector<std::vector<std::string>> running;
     while (Clock::now() < deadline) {
       running = query(setup.conninfo, "SELECT id FROM jobs WHERE status = 'running' AND lease_owner = '" +
                                           victim.id() + "' AND lease_expires_at > now()");
       if (!running.empty()) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (uploads < kUploads && Clock::now() >= next_post) {
+        upload_next(r);
+        next_post = Clock::now() + std::chrono::milliseconds(200);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     REQUIRE_FALSE(running.empty());  // a fit was in progress on it
     victim.kill_hard();
@@ -209,23 +236,10 @@ TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit,
     return false;
   };
 
-  for (int k = 0; k < kUploads; ++k) {
-    const std::string key = "upload-" + std::to_string(k);
-    const std::string& table = tables[static_cast<std::size_t>(k) % tables.size()];
-    // Sent to replica k mod 3; with the same Idempotency-Key to the next one if it does not
-    // answer, so that a retry can never make a second job.
-    bool acknowledged = false;
-    for (int attempt = 0; attempt < 6 && !acknowledged; ++attempt) {
-      Replica& target = *replicas[static_cast<std::size_t>(k + attempt) % replicas.size()];
-      const auto res = http_post(target.port(), table, key);
-      if (res && (res->status == 202 || res->status == 200)) {
-        accepted.insert(json::parse(res->body).at("id").get<std::string>());
-        acknowledged = true;
-      }
-    }
-    REQUIRE(acknowledged);
-    // A kill every 10 uploads, rotating over the replicas: 20 in all.
-    if (k % 10 == 9 && kills < kKills) {
+  // Round-robin uploads; a kill after every 8th, rotating over the replicas, until 20.
+  while (uploads < kUploads) {
+    upload_next(static_cast<std::size_t>(uploads) % replicas.size());
+    if (uploads % 8 == 0 && kills < kKills) {
       for (int tries = 0; tries < 5; ++tries) {
         if (kill_mid_fit(static_cast<std::size_t>(kills) % replicas.size())) break;
       }
@@ -357,4 +371,67 @@ TEST_CASE("replicas: the database stopped and restarted under load; 503 while do
     INFO(replica->id() << " log:\n" << replica->log().substr(0, 2000));
     CHECK(replica->alive());
   }
+}
+
+TEST_CASE("replicas: a DELETE through one replica cancels the fit another one runs; SIGTERM gives "
+          "a running fit back", "[store][replicas]") {
+  Setup setup;
+  Replica worker("worker", setup.dir, setup.url_file, kReplicaArgs);
+  Replica front("front", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  // A fit of a few seconds (the read-only disk test's), so that it is still running when the
+  // DELETE arrives and when the replica is stopped.
+  const std::string slow_query = "/v1/fits?quality=standard&max_outer_iterations=40&tolerance=1e-12";
+  auto post_slow = [&](int port) {
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(15);
+    const auto res = c.Post(slow_query.c_str(), brdfmap::testing::small_csv_table(), "text/csv");
+    REQUIRE(res);
+    REQUIRE(res->status == 202);
+    return json::parse(res->body).at("id").get<std::string>();
+  };
+  auto wait_running_on = [&](const std::string& id, const std::string& replica) {
+    const auto deadline = Clock::now() + std::chrono::seconds(20);
+    while (count(setup.conninfo, "SELECT count(*) FROM jobs WHERE id = '" + id +
+                                     "' AND status = 'running' AND lease_owner = '" + replica + "'") == 0) {
+      REQUIRE(Clock::now() < deadline);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  };
+
+  const std::string id = post_slow(front.port());
+  wait_running_on(id, worker.id());
+  {
+    httplib::Client c("127.0.0.1", front.port());
+    const auto res = c.Delete(("/v1/fits/" + id).c_str());
+    REQUIRE(res);
+    CHECK(res->status == 200);
+    CHECK(json::parse(res->body).at("status") == "cancelled");
+  }
+  // The worker stops at its next lease renewal (lease/3) and writes the cancellation.
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  std::vector<std::vector<std::string>> row;
+  while (Clock::now() < deadline) {
+    row = query(setup.conninfo, "SELECT j.status, r.status, r.written_by FROM jobs j JOIN "
+                                "job_results r ON r.job_id = j.id WHERE j.id = '" + id + "'");
+    if (!row.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  REQUIRE(row.size() == 1);
+  CHECK(row[0][0] == "cancelled");
+  CHECK(row[0][1] == "cancelled");
+  CHECK(row[0][2] == worker.id());
+  const auto got = http_get(front.port(), "/v1/fits/" + id);
+  REQUIRE(got);
+  CHECK(json::parse(got->body).at("status") == "cancelled");
+
+  // SIGTERM while a fit runs: the job is queued again at once (no lease to wait for).
+  const std::string second = post_slow(front.port());
+  wait_running_on(second, worker.id());
+  worker.terminate();
+  const auto after = query(setup.conninfo, "SELECT status, coalesce(lease_owner, '') FROM jobs "
+                                           "WHERE id = '" + second + "'");
+  REQUIRE(after.size() == 1);
+  CHECK(after[0][0] == "queued");
+  CHECK(after[0][1].empty());
+  CHECK(count(setup.conninfo, "SELECT count(*) FROM job_results WHERE job_id = '" + second + "'") == 0);
 }
