@@ -131,7 +131,17 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   const std::string location = "/v1/fits/" + job.record.id;
   res.set_header("Location", location);
   res.status = (submitted.replayed || is_finished(job.record.status)) ? 200 : 202;
-  res.set_content(job_json(job, true).dump(), "application/json");
+  json doc;
+  try {
+    doc = job_json(job, true);
+  } catch (const ApiError& e) {
+    // Why: the job is stored (acknowledged). A store that cannot read its result just now
+    // (--store postgres, the database gone since) must not turn the acknowledgement into a 503
+    // the client would answer by uploading again; the result is one GET away.
+    if (e.status() != 503) throw;
+    doc = job_json(job, false);
+  }
+  res.set_content(doc.dump(), "application/json");
 }
 
 void Service::handle_list_fits(const httplib::Request& req, httplib::Response& res) {
