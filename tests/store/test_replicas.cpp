@@ -287,7 +287,7 @@ TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit,
   for (auto& replica : replicas) CHECK(replica->alive());
 }
 
-TEST_CASE("replicas: the database stopped and restarted under load; 503 while down, nothing lost",
+TEST_CASE("replicas: the database stopped and restarted under load: 503 while down, nothing lost",
           "[store][replicas]") {
   Setup setup;
   std::vector<std::unique_ptr<Replica>> replicas;
@@ -373,7 +373,7 @@ TEST_CASE("replicas: the database stopped and restarted under load; 503 while do
   }
 }
 
-TEST_CASE("replicas: a DELETE through one replica cancels the fit another one runs; SIGTERM gives "
+TEST_CASE("replicas: a DELETE through one replica cancels the fit another one runs, SIGTERM gives "
           "a running fit back", "[store][replicas]") {
   Setup setup;
   Replica worker("worker", setup.dir, setup.url_file, kReplicaArgs);
