@@ -48,6 +48,15 @@ if [ -z "$port" ]; then
 fi
 status=0
 BRDFMAP_TEST_URL="http://127.0.0.1:$port" "$build_dir/tests/server/test_service_http" || status=$?
+# The replica stops gracefully on SIGTERM (exit 0; a sanitizer build's report fails it too).
+kill -TERM "$daemon_pid"
+daemon_status=0
+wait "$daemon_pid" || daemon_status=$?
+daemon_pid=
+if [ "$daemon_status" != 0 ] || grep -q "Sanitizer" "$dir/daemon.log"; then
+  echo "brdfmapd --store postgres exited with $daemon_status after SIGTERM" >&2
+  status=1
+fi
 if [ "$status" != 0 ]; then
   echo "--- brdfmapd log ---" >&2
   tail -50 "$dir/daemon.log" >&2
