@@ -80,8 +80,8 @@ class Replica {
     process_ = std::make_unique<DaemonProcess>(dir_, args, dir_ + "/" + name_ + ".log");
   }
   void kill_hard() { process_->kill_now(); }
-  /// SIGTERM and wait for the graceful stop.
-  void terminate() { process_->stop(); }
+  /// SIGTERM and wait for the graceful stop; the wait status (0: exit status 0).
+  int terminate() { return process_->stop(); }
   bool alive() { return process_->alive(); }
   int port() const { return process_->port(); }
   const std::string& id() const { return id_; }
@@ -285,6 +285,9 @@ TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit,
   REQUIRE(model);
   CHECK(model->status == 200);
   for (auto& replica : replicas) CHECK(replica->alive());
+  // A clean stop after all that (in a sanitizer build: no report either).
+  for (auto& replica : replicas) CHECK(replica->terminate() == 0);
+  CHECK(late.terminate() == 0);
 }
 
 TEST_CASE("replicas: the database stopped and restarted under load: 503 while down, nothing lost",
@@ -370,6 +373,7 @@ TEST_CASE("replicas: the database stopped and restarted under load: 503 while do
   for (auto& replica : replicas) {
     INFO(replica->id() << " log:\n" << replica->log().substr(0, 2000));
     CHECK(replica->alive());
+    CHECK(replica->terminate() == 0);
   }
 }
 
@@ -427,7 +431,7 @@ TEST_CASE("replicas: a DELETE through one replica cancels the fit another one ru
   // SIGTERM while a fit runs: the job is queued again at once (no lease to wait for).
   const std::string second = post_slow(front.port());
   wait_running_on(second, worker.id());
-  worker.terminate();
+  CHECK(worker.terminate() == 0);
   const auto after = query(setup.conninfo, "SELECT status, coalesce(lease_owner, '') FROM jobs "
                                            "WHERE id = '" + second + "'");
   REQUIRE(after.size() == 1);
