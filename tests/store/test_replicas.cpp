@@ -300,20 +300,28 @@ TEST_CASE("replicas: the database stopped and restarted under load: 503 while do
   }
   const std::string table = brdfmap::testing::small_csv_table();
 
-  // A client posting all along: before, during and after the outage.
+  // A client posting all along: before, during and after the outage. As a client should, it
+  // sends a refused upload again with the same Idempotency-Key until it is acknowledged: an
+  // upload whose commit reached the database but whose answer was lost with the connection
+  // (refused with 503) is then acknowledged as the same job, never stored twice.
   std::mutex mutex;
   std::set<std::string> accepted;
   std::atomic<int> refused_503{0}, other{0};
   std::atomic<bool> done{false};
   std::thread client([&] {
-    for (int k = 0; !done; ++k) {
-      const auto res = http_post(replicas[static_cast<std::size_t>(k) % 3]->port(), table,
+    int k = 0;
+    bool retry = false;
+    for (int attempt = 0; !done || retry; ++attempt) {
+      if (!retry) ++k;
+      const auto res = http_post(replicas[static_cast<std::size_t>(attempt) % 3]->port(), table,
                                  "load-" + std::to_string(k));
+      retry = false;
       if (res && (res->status == 202 || res->status == 200)) {
         std::lock_guard<std::mutex> lock(mutex);
         accepted.insert(json::parse(res->body).at("id").get<std::string>());
       } else if (res && res->status == 503) {
         ++refused_503;
+        retry = true;
       } else {
         ++other;
       }
