@@ -248,6 +248,7 @@ paths:
                         description: URL of the next page (`/v1/fits?limit=N[&status=S]&after=ID`).
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/StoreUnavailable'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}:
@@ -265,6 +266,7 @@ paths:
               schema: {$ref: '#/components/schemas/Fit'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/StoreUnavailable'}
         default: {$ref: '#/components/responses/Problem'}
     delete:
       tags: [fits]
@@ -294,6 +296,7 @@ paths:
           content:
             application/problem+json:
               schema: {$ref: '#/components/schemas/Problem'}
+        '503': {$ref: '#/components/responses/StoreUnavailable'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/table:
@@ -441,6 +444,7 @@ paths:
         '409': {$ref: '#/components/responses/NotReady'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/StoreUnavailable'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/preview.png:
@@ -542,6 +546,7 @@ paths:
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409': {$ref: '#/components/responses/NotReady'}
+        '503': {$ref: '#/components/responses/StoreUnavailable'}
         default: {$ref: '#/components/responses/Problem'}
 
   /v1/fits/{id}/plots/slices.png:
@@ -746,15 +751,26 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     RenderBusy:
       description: >-
-        Every render slot (--render-slots) stayed busy for --render-wait seconds; retry after
-        Retry-After seconds.
+        Every render slot (--render-slots) stayed busy for --render-wait seconds, or (with
+        --store postgres) the database cannot be reached; retry after Retry-After seconds.
+      headers:
+        Retry-After: {schema: {type: integer}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    StoreUnavailable:
+      description: >-
+        With --store postgres: the database cannot be reached just now (docs/scale-out.md); retry
+        after Retry-After seconds. The embedded store never answers this.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     Busy:
-      description: The fit queue is full (or the service is stopping); retry after the given seconds.
+      description: >-
+        The fit queue is full, the service is stopping, or (with --store postgres) the database
+        cannot be reached; retry after the given seconds.
       headers:
         Retry-After:
           schema: {type: integer, example: 5}

@@ -487,7 +487,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       bool any_signal = false;
       for (int l = 0; l < lobe_count; ++l) {
         if (closed_form) {
-          report("closed-form", outer, 0, closed_fits.size() == static_cast<std::size_t>(lobe_count) ? closed_fits[l].error : 0.0,
+          report("closed_form", outer, 0, closed_fits.size() == static_cast<std::size_t>(lobe_count) ? closed_fits[l].error : 0.0,
                  (outer - 1.0 + (l + 0.5) / lobe_count) / max_outer);
           ClosedFormSettings cs;
           cs.phi0 = grid.phi0;

@@ -58,6 +58,10 @@ std::vector<unsigned char> encode_buffer(const OIIO::ImageBuf& buffer,
   OIIO::ImageSpec spec = buffer.spec();
   spec.set_format(pixel_type);
   if (format_extension == "exr") spec.attribute("compression", "zip");
+  // No capture date: OpenImageIO's EXR writer stamps the current time (capDate) unless
+  // DateTime is set, so the same image encoded a second later gave other bytes (and another
+  // ETag); an empty DateTime writes none.
+  spec.attribute("DateTime", "");
   // Why level 1: at OpenImageIO's default (6) zlib took longer than the render of a 512^2
   // preview; level 1 is several times faster for a file a little larger (bench_preview). Plots
   // are served interactively too and take the same level.

@@ -48,7 +48,7 @@ def main():
         routes = set(re.findall(r'add_get\("([^"]+)"', f.read()))
     with open(config_cpp) as f:
         known_env = set(re.findall(r'"(BRDFMAP_[A-Z_]+)"', f.read()))
-    # Read by the PostgreSQL store once `--store postgres` is wired in (docs/scale-out.md).
+    # Read by brdfmapd --store postgres (docs/scale-out.md).
     known_env.add("BRDFMAP_DATABASE_URL")
 
     pod = deployment["spec"]["template"]

@@ -41,11 +41,11 @@ TEST_CASE("a Lambertian table gives a purely diffuse fit with a note", "[fit][st
 TEST_CASE("the progress callback reports stages and can cancel", "[fit][status]") {
   const FittedBrdf truth(test::disk_model_parameters());
   const BrdfTable table = sample_table(truth, SynthGrid::regular(15, 75, 15));
-  // The default (profile auto: the closed form) reports "closed-form" per outer iteration; the
+  // The default (profile auto: the closed form) reports "closed_form" per outer iteration; the
   // mixture reports "em" per inner iteration and traces the objective.
   FitOptions mixture;
   mixture.profile = ProfileMode::mixture;
-  for (const auto& [options, stage] : {std::pair{FitOptions{}, std::string("closed-form")},
+  for (const auto& [options, stage] : {std::pair{FitOptions{}, std::string("closed_form")},
                                        std::pair{mixture, std::string("em")}}) {
     INFO("stage " << stage);
     int calls = 0;

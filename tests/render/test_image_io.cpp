@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -77,7 +79,9 @@ TEST_CASE("EXR render reads back with the same size, values and masks") {
     REQUIRE(pixels[5 * i + 3] == (image.on_sphere[i] ? 1.0f : 0.0f));
     REQUIRE(pixels[5 * i + 4] == (image.hole[i] ? 1.0f : 0.0f));
   }
-  // The in-memory encoder produces the very same file.
+  // The in-memory encoder produces the very same file, also a second later (no time stamp).
+  REQUIRE(encode_exr(image) == read_all(path));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   REQUIRE(encode_exr(image) == read_all(path));
 }
 
