@@ -64,9 +64,6 @@ class JobManager : public JobQueue {
   /// One page of list(): at most `limit` jobs with `status` (empty: any) that come after the
   /// job `after` (empty: from the newest) in newest-first order; `more` is set when further
   /// matching jobs follow. Returns nullopt when `after` names no job.
-  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
-                                                    const std::string& after, std::size_t limit,
-                                                    bool* more) const override;
   std::size_t job_count() const override;
 
   /// Cancels a queued or running job, removes a finished one. Concurrent calls for one job are

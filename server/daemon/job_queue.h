@@ -11,6 +11,7 @@
 // the store cannot answer now (queue full, stopping, database unreachable), 507 for a full disk.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <functional>
@@ -72,6 +73,12 @@ using FinishObserver = std::function<void(const std::string& outcome, double sec
 /// Told about every state change that could not be stored (the message names the job).
 using StoreErrorLog = std::function<void(const std::string& message)>;
 
+/// The order of JobQueue::list(): newest first by created_at, then by id.
+inline bool newest_first(const JobSnapshot& a, const JobSnapshot& b) {
+  return a.record.created_at != b.record.created_at ? a.record.created_at > b.record.created_at
+                                                    : a.record.id > b.record.id;
+}
+
 class JobQueue {
  public:
   virtual ~JobQueue() = default;
@@ -90,13 +97,33 @@ class JobQueue {
   virtual Submitted submit(JobRecord record, const std::string& upload,
                            std::shared_ptr<const BrdfTable> parsed = nullptr) = 0;
   virtual std::optional<JobSnapshot> get(const std::string& id) const = 0;
-  /// Every job, newest first.
+  /// Every job, newest first (newest_first below).
   virtual std::vector<JobSnapshot> list() const = 0;
-  /// One page of list() after the job `after` (nullopt when `after` names no job).
-  virtual std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
-                                                            const std::string& after,
-                                                            std::size_t limit,
-                                                            bool* more) const = 0;
+  /// One page of list(): the jobs after the job `after` (all when empty) with `status` (any
+  /// when empty), at most `limit`; `more` says whether others follow. nullopt when `after`
+  /// names no job. The same for every store, so it is written once, over list().
+  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status, const std::string& after,
+                                                    std::size_t limit, bool* more) const {
+    const std::vector<JobSnapshot> all = list();
+    std::size_t begin = 0;
+    if (!after.empty()) {
+      const auto at = std::find_if(all.begin(), all.end(),
+                                   [&](const JobSnapshot& j) { return j.record.id == after; });
+      if (at == all.end()) return std::nullopt;
+      begin = static_cast<std::size_t>(at - all.begin()) + 1;
+    }
+    std::vector<JobSnapshot> page;
+    if (more) *more = false;
+    for (std::size_t i = begin; i < all.size(); ++i) {
+      if (!status.empty() && status != to_string(all[i].record.status)) continue;
+      if (page.size() >= limit) {
+        if (more) *more = true;
+        break;
+      }
+      page.push_back(all[i]);
+    }
+    return page;
+  }
   virtual std::size_t job_count() const = 0;
   /// Cancels a queued or running job, removes a finished one.
   virtual DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) = 0;

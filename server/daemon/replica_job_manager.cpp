@@ -29,11 +29,6 @@ ApiError database_unavailable(const PostgresError& e) {
                   {{"Retry-After", "2"}});
 }
 
-bool newest_first(const JobSnapshot& a, const JobSnapshot& b) {
-  return a.record.created_at != b.record.created_at ? a.record.created_at > b.record.created_at
-                                                    : a.record.id > b.record.id;
-}
-
 }  // namespace
 
 ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
@@ -159,31 +154,6 @@ std::vector<JobSnapshot> ReplicaJobManager::list() const {
   for (const JobRecord& r : records) all.push_back(snapshot(r));
   std::sort(all.begin(), all.end(), newest_first);
   return all;
-}
-
-std::optional<std::vector<JobSnapshot>> ReplicaJobManager::list_page(const std::string& status,
-                                                                      const std::string& after,
-                                                                      std::size_t limit,
-                                                                      bool* more) const {
-  const std::vector<JobSnapshot> all = list();
-  std::size_t begin = 0;
-  if (!after.empty()) {
-    const auto at = std::find_if(all.begin(), all.end(),
-                                 [&](const JobSnapshot& j) { return j.record.id == after; });
-    if (at == all.end()) return std::nullopt;
-    begin = static_cast<std::size_t>(at - all.begin()) + 1;
-  }
-  std::vector<JobSnapshot> page;
-  if (more) *more = false;
-  for (std::size_t i = begin; i < all.size(); ++i) {
-    if (!status.empty() && status != to_string(all[i].record.status)) continue;
-    if (page.size() >= limit) {
-      if (more) *more = true;
-      break;
-    }
-    page.push_back(all[i]);
-  }
-  return page;
 }
 
 std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }

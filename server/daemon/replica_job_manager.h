@@ -57,9 +57,6 @@ class ReplicaJobManager : public JobQueue {
                    std::shared_ptr<const BrdfTable> parsed = nullptr) override;
   std::optional<JobSnapshot> get(const std::string& id) const override;
   std::vector<JobSnapshot> list() const override;
-  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status,
-                                                    const std::string& after, std::size_t limit,
-                                                    bool* more) const override;
   /// The last count of stored jobs (refreshed by the heartbeat thread; metrics only).
   std::size_t job_count() const override;
   DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) override;
