@@ -56,11 +56,11 @@ double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const V
   if (!(p > 0.0)) return 0.0;
   const double g1 = shadowing_value(lobe, k1);
   if (!view.known[lobe]) {
-    view.g[lobe] = shadowing_value(lobe, k2);
+    // <h.n> / (4 g(k2)): the part of the factor that depends on the view alone.
+    view.scale[lobe] = mean_cosine / (4.0 * shadowing_value(lobe, k2));
     view.known[lobe] = true;
   }
-  const double g2 = view.g[lobe];
-  const double value = p * mean_cosine / (4.0 * g1 * g2);
+  const double value = p * view.scale[lobe] / g1;
   // Guard: a pathological density could still overflow; the BRDF must stay finite.
   return std::isfinite(value) && value > 0.0 ? value : 0.0;
 }
@@ -74,7 +74,9 @@ Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& vie
   if (length <= 0.0) return out;
   // sum.normalized() without computing the length a second time (the same arithmetic).
   const Vec3 h = sum * (1.0 / length);
-  const double cos_d = k1.normalized().dot(h);
+  // k1 and k2 are unit vectors (the contract of BrdfFunction; the half vector above relies on
+  // it too), so k1.h needs no normalisation of k1.
+  const double cos_d = k1.dot(h);
   if (densities_.size() == 1) {
     const double factor = lobe_factor(0, k1, k2, h, view);
     for (int c = 0; c < 3; ++c) {

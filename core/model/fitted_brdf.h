@@ -52,9 +52,10 @@ class FittedBrdf : public BrdfFunction {
   const ShadowingTable& shadowing(int lobe) const { return tables_[lobe]; }
 
  private:
-  /// g(k2) per lobe for one view direction k2, each computed when a lobe first needs it.
+  /// <h.n> / (4 g(k2)) per lobe for one view direction k2, each computed when a lobe first
+  /// needs it.
   struct ViewShadowing {
-    double g[3] = {0.0, 0.0, 0.0};
+    double scale[3] = {0.0, 0.0, 0.0};
     bool known[3] = {false, false, false};
   };
 
