@@ -99,11 +99,23 @@ paths:
         - name: amplitude
           in: query
           description: |
-            How the specular amplitude F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,
-            c = k1.h, is fitted per channel: `free` (both >= 0), `bounded` (also
+            How the specular amplitude F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n,
+            c = k1.h (n: rise_exponent), is fitted per channel: `free` (both >= 0), `bounded` (also
             fresnel_r0 + fresnel_rise <= 1, so F never exceeds 1), `schlick` (the paper:
             fresnel_rise = 1 - fresnel_r0, R_s from the candidate grid).
           schema: {type: string, enum: [free, bounded, schlick], default: free}
+        - name: rise_exponent
+          in: query
+          description: |
+            The exponent n of the amplitude's rise, F_c(c) = fresnel_r0[c] + fresnel_rise[c]
+            (1 - c)^n: `auto` (the closed-form profile fits both and keeps n = 1 only when it
+            reproduces the samples more than 5 % better in weighted squared error; otherwise, and
+            for the mixture profile, n = 5), `5` (Schlick's Fresnel rise), `1` (linear: with
+            fresnel_rise = -fresnel_r0, F = fresnel_r0 c, a lobe that brightens towards grazing
+            like a Ward or sheen lobe rather than a shadowed microfacet lobe). Not `1` with
+            amplitude `schlick`. parameters.fresnel_exponent holds the n fitted and
+            diagnostics.amplitude_reason says why.
+          schema: {type: string, enum: [auto, '5', '1'], default: auto}
         - name: isotropy
           in: query
           description: |
@@ -533,7 +545,7 @@ paths:
       description: |
         Per lobe the density sampled finely, <h.n> and g(k) at the shadowing table's nodes;
         with them f = rho_d/pi + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)) per channel (F = r0 +
-        rise (1 - k1.h)^5) is reproduced by interpolation alone (the viewer's WebGL frames
+        rise (1 - k1.h)^n, n = fresnel_exponent) is reproduced by interpolation alone (the viewer's WebGL frames
         match the server's previews to the 8-bit level). Cached like the previews (ETag).
       responses:
         '304': {description: 'If-None-Match matched the ETag.'}
@@ -790,6 +802,7 @@ components:
         rho_d: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
         fresnel_r0: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
         fresnel_rise: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        fresnel_exponent: {type: number, description: 'The exponent n of the rise (1 - k1.h)^n: 5 or 1.'}
         lobes:
           type: array
           description: One lobe shared by the channels, or three (one per channel).
@@ -932,16 +945,21 @@ components:
           items: {type: number}
         fresnel_r0:
           type: array
-          description: 'Specular amplitude at normal incidence per channel (r, g, b): F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5, c = k1.h.'
+          description: 'Specular amplitude at normal incidence per channel (r, g, b): F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n, c = k1.h, n = fresnel_exponent.'
           minItems: 3
           maxItems: 3
           items: {type: number}
         fresnel_rise:
           type: array
-          description: 'Added later. The (1 - c)^5 coefficient of F per channel (r, g, b); Schlick''s form is 1 - fresnel_r0, the value taken when absent.'
+          description: 'Added later. The (1 - c)^n coefficient of F per channel (r, g, b); Schlick''s form is 1 - fresnel_r0, the value taken when absent.'
           minItems: 3
           maxItems: 3
           items: {type: number}
+        fresnel_exponent:
+          type: number
+          minimum: 0.5
+          maximum: 10
+          description: 'Added later. The exponent n of the rise (1 - c)^n: 5 (Schlick''s, the value taken when absent) or 1 (linear); the fitter writes one of these two, a file may hold any n in [0.5, 10].'
         lobes:
           type: array
           description: One density shared by all channels, or three (one per channel).
@@ -999,6 +1017,7 @@ components:
         rs: {type: string, enum: [metal, dielectric, auto]}
         density: {type: string, enum: [elliptical, disk, separable, slope]}
         amplitude: {type: string, enum: [free, bounded, schlick], description: 'Added later; absent means schlick (what older versions fitted).'}
+        rise_exponent: {type: string, enum: [auto, '5', '1'], description: 'Added later; absent means 5 (what older versions fitted).'}
         isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
         profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
         phi_period: {type: number}

@@ -30,6 +30,13 @@ std::string literal(double value) {
   return out;
 }
 
+/// The rise exponent as a comment shows it: "5", "1", else the float literal.
+std::string exponent_text(double n) {
+  if (n == kSchlickRiseExponent) return "5";
+  if (n == kLinearRiseExponent) return "1";
+  return literal(n);
+}
+
 std::string vec3_literal(const Rgb& c) {
   return "vec3(" + literal(c[0]) + ", " + literal(c[1]) + ", " + literal(c[2]) + ")";
 }
@@ -277,7 +284,7 @@ std::string brdf_explorer_document(const FittedBrdf& brdf, const std::string& so
   const int lobes = brdf.lobe_count();
   std::string doc = "analytic\n\n";
   doc += "# The fitted semi-parametric Ashikhmin-Shirley BRDF of " + source + ", written by brdfmap:\n";
-  doc += "#   f = rho_d / pi + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)),  F = r0 + rise (1 - k1.h)^5\n";
+  doc += "#   f = rho_d / pi + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)),  F = r0 + rise (1 - k1.h)^" + exponent_text(parameters.fresnel_exponent) + "\n";
   doc += "# evaluated as brdfmap evaluates it (p and g from the tables below where brdfmap uses\n";
   doc += "# tables). " + std::to_string(lobes) + (lobes == 1 ? " lobe shared by the channels"
                                                               : " lobes, one per channel (r, g, b)") + ":";
@@ -317,9 +324,17 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) {
   if (show_specular && len > 0.0) {
     vec3 h = sum / len;
     float m = 1.0 - clamp(dot(normalize(k1), h), 0.0, 1.0);
-    float m2 = m * m;
-    vec3 amplitude = brdfmap_fresnel_r0 + brdfmap_fresnel_rise * (m2 * m2 * m);
 )";
+  // The rise (1 - c)^n (model/model_parameters.h, rise_term): Schlick's fifth power multiplied
+  // out, the linear one as it is, any other n through pow.
+  if (parameters.fresnel_exponent == kSchlickRiseExponent) {
+    doc += "    float m2 = m * m;\n    float rise = m2 * m2 * m;\n";
+  } else if (parameters.fresnel_exponent == kLinearRiseExponent) {
+    doc += "    float rise = m;\n";
+  } else {
+    doc += "    float rise = pow(m, " + literal(parameters.fresnel_exponent) + ");\n";
+  }
+  doc += "    vec3 amplitude = brdfmap_fresnel_r0 + brdfmap_fresnel_rise * rise;\n";
   if (lobes == 1) {
     doc += "    value += brdfmap_lobe0(k1, k2, h) * amplitude;\n";
   } else {

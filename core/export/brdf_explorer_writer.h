@@ -15,7 +15,7 @@
 //   * g(k): the shadowing table's node values (model/shadowing_table.h: theta nodes dense at the
 //     horizon, phi every 2 pi / n), interpolated bilinearly as ShadowingTable::g does, with the
 //     same floor; one row of theta values when the lobe is isotropic;
-//   * <h.n>, the amplitude F_c(c) = r0_c + rise_c (1 - c)^5 and rho_d.
+//   * <h.n>, the amplitude F_c(c) = r0_c + rise_c (1 - c)^n and rho_d.
 //
 // Every table is preceded by its grid constants (`_lo`, `_step`, `_count`), so a reader can
 // interpolate it without knowing this file (the tests do). Numbers are written with 9

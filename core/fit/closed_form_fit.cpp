@@ -11,6 +11,7 @@
 #include "math/golden_section.h"
 #include "math/nelder_mead.h"
 #include "model/microfacet_density.h"
+#include "model/model_parameters.h"
 
 namespace brdfmap {
 
@@ -24,28 +25,35 @@ namespace {
 constexpr int kBins = 512;
 constexpr int kFineBins = 8192;
 
+// The sums of one rise exponent's term q = (1 - k1.h)^n (ClosedFormSettings::rise_exponents).
+struct RiseSums {
+  double weeq = 0.0;   ///< sum w E^2 q
+  double weeqq = 0.0;  ///< sum w E^2 q^2
+  double weq = 0.0;    ///< sum w E q
+  std::array<double, 3> weqv{};  ///< sum w E q v_c
+
+  void add(const RiseSums& o) {
+    weeq += o.weeq;
+    weeqq += o.weeqq;
+    weq += o.weq;
+    for (int c = 0; c < 3; ++c) weqv[c] += o.weqv[c];
+  }
+};
+
 // The sums the channel accumulators are built from, over the samples of one bin (t is applied
 // per bin) or of one group of samples with the same half vector (which always share a bin).
 struct Sums {
   double wee = 0.0;   ///< sum w E^2
-  double weeq = 0.0;  ///< sum w E^2 q
-  double weeqq = 0.0; ///< sum w E^2 q^2
   double we = 0.0;    ///< sum w E
-  double weq = 0.0;   ///< sum w E q
   std::array<double, 3> wev{};   ///< sum w E v_c
-  std::array<double, 3> weqv{};  ///< sum w E q v_c
+  std::array<RiseSums, kMaxRiseCandidates> rise{};  ///< per candidate exponent
   std::size_t count = 0;
 
   void add(const Sums& o) {
     wee += o.wee;
-    weeq += o.weeq;
-    weeqq += o.weeqq;
     we += o.we;
-    weq += o.weq;
-    for (int c = 0; c < 3; ++c) {
-      wev[c] += o.wev[c];
-      weqv[c] += o.weqv[c];
-    }
+    for (int c = 0; c < 3; ++c) wev[c] += o.wev[c];
+    for (int r = 0; r < kMaxRiseCandidates; ++r) rise[r].add(o.rise[r]);
     count += o.count;
   }
 };
@@ -80,7 +88,7 @@ struct Grouped {
   Binned totals;                  ///< wv, wvv, w, count; no bins
 };
 
-Grouped group_samples(const std::vector<ClosedFormSample>& samples) {
+Grouped group_samples(const std::vector<ClosedFormSample>& samples, const std::vector<double>& exponents) {
   std::vector<Vec3> half_vectors;
   half_vectors.reserve(samples.size());
   for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
@@ -93,18 +101,22 @@ Grouped group_samples(const std::vector<ClosedFormSample>& samples) {
     const int g = groups.group[i];
     out.tangents[g] = {p.h.x / p.h.z, p.h.y / p.h.z};
     Sums& sum = out.sums[g];
-    const double w = p.weight, e = p.lobe_scale, q = p.schlick_term;
+    const double w = p.weight, e = p.lobe_scale;
     const double wee = w * e * e;
     sum.wee += wee;
-    sum.weeq += wee * q;
-    sum.weeqq += wee * q * q;
     sum.we += w * e;
-    sum.weq += w * e * q;
     for (int c = 0; c < 3; ++c) {
       sum.wev[c] += w * e * p.value[c];
-      sum.weqv[c] += w * e * q * p.value[c];
       out.totals.wv[c] += w * p.value[c];
       out.totals.wvv[c] += w * p.value[c] * p.value[c];
+    }
+    for (std::size_t r = 0; r < exponents.size(); ++r) {
+      const double q = rise_term(p.cos_d, exponents[r]);
+      RiseSums& rise = sum.rise[r];
+      rise.weeq += wee * q;
+      rise.weeqq += wee * q * q;
+      rise.weq += w * e * q;
+      for (int c = 0; c < 3; ++c) rise.weqv[c] += w * e * q * p.value[c];
     }
     ++sum.count;
     out.totals.w += w;
@@ -134,34 +146,54 @@ Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, do
   return out;
 }
 
-// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel.
-double error_of(const Binned& binned, const ClosedFormSettings& settings, double beta, double nu, Rgb* rho_d) {
-  std::array<double, 3> kv{}, kqv{};
-  double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
+// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel for
+// each candidate rise exponent; a later candidate is taken only when its error is below
+// (1 - kLinearRiseTolerance) times the first's (the first is the preferred one). `rise` gets the
+// index of the candidate taken.
+double error_of(const Binned& binned, const ClosedFormSettings& settings, double beta, double nu, Rgb* rho_d,
+                int* rise = nullptr) {
+  const int candidates = static_cast<int>(settings.rise_exponents.size());
+  std::array<std::array<double, 3>, kMaxRiseCandidates> kqv{};
+  std::array<double, 3> kv{};
+  std::array<double, kMaxRiseCandidates> g12{}, g22{}, kq{};
+  double g11 = 0.0, k = 0.0;
   for (const Bin& bin : binned.bins) {
     if (bin.count == 0) continue;
     const double t = student_t_slopes(bin.s, beta, nu);
     const double t2 = t * t;
     g11 += t2 * bin.wee;
-    g12 += t2 * bin.weeq;
-    g22 += t2 * bin.weeqq;
     k += t * bin.we;
-    kq += t * bin.weq;
-    for (int c : settings.channels) {
-      kv[c] += t * bin.wev[c];
-      kqv[c] += t * bin.weqv[c];
+    for (int c : settings.channels) kv[c] += t * bin.wev[c];
+    for (int r = 0; r < candidates; ++r) {
+      const RiseSums& q = bin.rise[r];
+      g12[r] += t2 * q.weeq;
+      g22[r] += t2 * q.weeqq;
+      kq[r] += t * q.weq;
+      for (int c : settings.channels) kqv[r][c] += t * q.weqv[c];
     }
   }
-  double error = 0.0, total = 0.0;
-  for (int c : settings.channels) {
-    const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
-        g11, g12, g22, kv[c], kqv[c], binned.wvv[c], binned.w, k, kq, binned.wv[c], binned.count);
-    const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
-    error += fit.amplitude.error;
-    total += binned.wvv[c];
-    if (rho_d) (*rho_d)[c] = fit.rho_d;
+  double total = 0.0;
+  for (int c : settings.channels) total += binned.wvv[c];
+  double best = INFINITY, first = INFINITY;
+  for (int r = 0; r < candidates; ++r) {
+    double error = 0.0;
+    Rgb diffuse{0.0, 0.0, 0.0};
+    for (int c : settings.channels) {
+      const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
+          g11, g12[r], g22[r], kv[c], kqv[r][c], binned.wvv[c], binned.w, k, kq[r], binned.wv[c], binned.count);
+      const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
+      error += fit.amplitude.error;
+      diffuse[c] = fit.rho_d;
+    }
+    const double relative = total > 0.0 ? error / total : INFINITY;
+    if (r == 0) first = relative;
+    if (r == 0 || (relative < (1.0 - kLinearRiseTolerance) * first && relative < best)) {
+      best = relative;
+      if (rho_d) *rho_d = diffuse;
+      if (rise) *rise = r;
+    }
   }
-  return total > 0.0 ? error / total : INFINITY;
+  return best;
 }
 
 double clamp_log_beta(double x) { return std::clamp(x, std::log(1e-3), std::log(1e3)); }
@@ -208,7 +240,8 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, con
 ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
   ClosedFormFit out;
   if (samples.empty()) return out;
-  const Grouped grouped = group_samples(samples);
+  if (settings.rise_exponents.empty() || settings.rise_exponents.size() > kMaxRiseCandidates) return out;
+  const Grouped grouped = group_samples(samples, settings.rise_exponents);
   // The squared slopes on the base axes turned by phi0 + angle, from the slopes h_xy / h_z
   // computed once per group (the angle search turns them many times).
   auto slopes_at = [&](double angle) {
@@ -292,7 +325,9 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   out.nu = std::exp(shape.log_nu);
   out.kappa = kappa;
   out.angle = angle;
-  out.error = error_of(fine, settings, out.beta, out.nu, &out.rho_d);
+  int rise = 0;
+  out.error = error_of(fine, settings, out.beta, out.nu, &out.rho_d, &rise);
+  out.rise_exponent = settings.rise_exponents[rise];
   out.valid = std::isfinite(out.error);
   return out;
 }

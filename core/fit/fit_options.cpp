@@ -63,6 +63,9 @@ void FitOptions::validate() const {
           "a number in [0, 1) (0 = preset)");
   // Only the elliptical form has an exactly rotation-invariant member; the others cannot honour
   // an isotropic request, and silently fitting an anisotropic density would be a guess.
+  // The paper's R_s grid is Schlick's form: its rise is (1 - k.h)^5 by definition.
+  require(rise_exponent != RiseExponent::linear || amplitude != AmplitudeMode::schlick, "rise_exponent",
+          "'auto' or '5' with amplitude schlick (Schlick's form has the exponent 5)");
   require(isotropy != Isotropy::isotropic || density_form == DensityForm::elliptical, "isotropy",
           "'auto' or 'anisotropic' with density " + std::string(to_string(density_form)) +
               " (an isotropic fit needs density elliptical)");
@@ -150,6 +153,22 @@ const char* to_string(AmplitudeMode mode) {
     case AmplitudeMode::schlick: return "schlick";
   }
   return "?";
+}
+
+const char* to_string(RiseExponent exponent) {
+  switch (exponent) {
+    case RiseExponent::automatic: return "auto";
+    case RiseExponent::schlick: return "5";
+    case RiseExponent::linear: return "1";
+  }
+  return "?";
+}
+
+RiseExponent parse_rise_exponent(const std::string& text) {
+  if (text == "auto" || text == "automatic") return RiseExponent::automatic;
+  if (text == "5") return RiseExponent::schlick;
+  if (text == "1") return RiseExponent::linear;
+  throw InvalidArgument("rise exponent '" + text + "': expected one of auto, 5, 1");
 }
 
 const char* to_string(Isotropy isotropy) {

@@ -16,11 +16,21 @@ enum class MissingMode {
 };
 
 
-/// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^5 is fitted per channel.
+/// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^n is fitted per channel (n: RiseExponent).
 enum class AmplitudeMode {
   free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares (the default)
   bounded,  ///< as free, with a_c <= 1 and a_c + b_c <= 1 (F never above 1: energy conserving)
   schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (docs/method.md eq. 3)
+};
+
+/// The exponent n of the amplitude's rise term (1 - k.h)^n (model/model_parameters.h).
+enum class RiseExponent {
+  /// The closed-form profile tries both and keeps n = 1 only when it fits the observed samples
+  /// clearly better (closed_form_fit.h, kLinearRiseTolerance); otherwise, and for the mixture
+  /// profile, n = 5. The default. Name "auto".
+  automatic,
+  schlick,  ///< n = 5, Schlick's Fresnel rise. Name "5".
+  linear,   ///< n = 1 (with amplitude free or bounded only). Name "1".
 };
 
 /// Whether the fitted density may differ between azimuths.
@@ -55,6 +65,7 @@ struct FitOptions {
   MissingMode missing_mode = MissingMode::em;
   DensityForm density_form = DensityForm::elliptical;
   AmplitudeMode amplitude = AmplitudeMode::free;
+  RiseExponent rise_exponent = RiseExponent::automatic;
   Isotropy isotropy = Isotropy::automatic;
   ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
@@ -85,6 +96,7 @@ const char* to_string(FresnelRange range);
 const char* to_string(Quality quality);
 const char* to_string(AmplitudeMode mode);
 const char* to_string(Isotropy isotropy);
+const char* to_string(RiseExponent exponent);  ///< "auto", "5", "1"
 const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
 const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
@@ -93,6 +105,7 @@ DensityForm parse_density_form(const std::string& text);
 FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "dielectric", "auto"
 Quality parse_quality(const std::string& text);
 AmplitudeMode parse_amplitude_mode(const std::string& text);  ///< "free", "bounded", "schlick"
+RiseExponent parse_rise_exponent(const std::string& text);  ///< "auto", "5", "1"
 Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
 ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
 ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"

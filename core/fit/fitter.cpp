@@ -4,7 +4,7 @@
 //      and F, onto the grid of d (observed_distribution.h);
 //   3. re-fit the density to d by MAP-EM (em_fitter.h), warm-started from the previous fit;
 //   4. recompute <h.n> and g (shadowing_table.h) and fit the specular amplitude per channel
-//      (fresnel_fit.h: free a + b (1 - c)^5, bounded, or the paper's Schlick R_s grid); repeat
+//      (fresnel_fit.h: free a + b (1 - c)^n, bounded, or the paper's Schlick R_s grid); repeat
 //      2-4 until the model's predictions at the samples change by less than `tolerance`
 //      (relative RMS), or the outer iteration cap.
 // The elliptical form (the default) first finds the lobe's axes (lobe_axes.h) from the density
@@ -81,7 +81,6 @@ struct PreparedSample {
   Vec3 k1, k2, h;
   double theta_i = 0.0, phi_i = 0.0, theta_o = 0.0, phi_o = 0.0;
   double cos_d = 1.0;         ///< k1.h
-  double schlick_term = 0.0;  ///< (1 - k1.h)^5
   double weight = 0.0;        ///< cos^2 theta_i: the weighting of the accuracy metric (METHOD 5)
   double value_factor = 1.0;  ///< p -> value stored on the grid of d
   Rgb value{};
@@ -183,6 +182,26 @@ std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
                                                                            : "metal and dielectric")
       << " range";
   if (r_s > 1.0) out << " (above 1: the data is brighter than a perfect mirror; a scaled table?)";
+  return out.str();
+}
+
+/// The rise exponent's part of FitDiagnostics::amplitude_reason.
+std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool closed_form) {
+  std::ostringstream out;
+  out << "; rise (1 - k.h)^" << exponent;
+  if (opt.rise_exponent != RiseExponent::automatic) {
+    out << " (requested)";
+  } else if (!closed_form) {
+    out << " (Schlick's; only the closed-form profile tries the linear rise)";
+  } else if (opt.per_channel_lobe) {
+    out << " (Schlick's; one exponent per model, so a lobe per channel keeps it)";
+  } else if (exponent == kLinearRiseExponent) {
+    out << " (linear: it fitted the samples more than " << 100.0 * kLinearRiseTolerance
+        << " % better than Schlick's fifth power)";
+  } else {
+    out << " (Schlick's: the linear rise did not fit the samples more than " << 100.0 * kLinearRiseTolerance
+        << " % better)";
+  }
   return out.str();
 }
 
@@ -302,8 +321,6 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     p.theta_o = s.theta_o;
     p.phi_o = wrap_angle(s.phi_o);
     p.cos_d = std::clamp(p.k1.dot(p.h), 0.0, 1.0);
-    const double m = 1.0 - p.cos_d;
-    p.schlick_term = m * m * m * m * m;
     p.weight = p.k1.z * p.k1.z;
     p.value = s.value;
     samples.push_back(p);
@@ -375,6 +392,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
     std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
+    double rise_exponent = kSchlickRiseExponent;  // n of the amplitude's rise term
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
     converged = false;
@@ -494,6 +512,12 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           cs.alpha_x = grid.alpha_x;
           cs.alpha_y = grid.alpha_y;
           cs.bounded = opt.amplitude == AmplitudeMode::bounded;
+          // The rise exponent: one per model, so a lobe per channel keeps Schlick's unless the
+          // linear one is requested (three lobes could choose differently).
+          cs.rise_exponents = {opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent};
+          if (opt.rise_exponent == RiseExponent::automatic && !schlick && lobe_count == 1) {
+            cs.rise_exponents.push_back(kLinearRiseExponent);
+          }
           if (lobe_count == 3) cs.channels = {l};
           for (int c = 0; c < 3; ++c) cs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
           const bool first = closed_fits.size() != static_cast<std::size_t>(lobe_count);
@@ -519,7 +543,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             const double cos2 = s.h.z * s.h.z;
             const double scale = 1.0 / (lobes[l].inverse_factor(s) * cos2 * cos2);
             if (!std::isfinite(scale) || !(scale > 0.0)) continue;
-            points.push_back({s.h, s.weight, scale, s.schlick_term, s.value});
+            points.push_back({s.h, s.weight, scale, s.cos_d, s.value});
           }
           const ClosedFormFit fitted = fit_closed_form(points, cs);
           if (cs.refine_ratio && l == lobe_count - 1) ratio_refined = true;
@@ -528,6 +552,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
           closed_fits.resize(lobe_count);
           closed_fits[l] = fitted;
+          rise_exponent = fitted.rise_exponent;
           DensityParameters closed = to_density(
               initial_em_state(grid, Eigen::MatrixXd::Ones(grid.a_count(), grid.b_count()), 1, 1), grid);
           closed.profile = ProfileShape::student_t;
@@ -596,15 +621,19 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       std::vector<FresnelAccumulator> accumulators(3);
       std::vector<AmplitudeAccumulator> amplitude_accumulators(3);
       std::vector<double> lobe_values(samples.size() * lobe_count);
+      // The closed form chose the exponent with its shape; the mixture's is the requested one.
+      if (!closed_form) rise_exponent = opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent;
+      params.fresnel_exponent = rise_exponent;
       for (std::size_t i = 0; i < samples.size(); ++i) {
         const PreparedSample& s = samples[i];
         for (int l = 0; l < lobe_count; ++l) lobe_values[i * lobe_count + l] = lobes[l].lobe_factor(s);
+        const double rise = rise_term(s.cos_d, rise_exponent);
         for (int c = 0; c < 3; ++c) {
           const double k = lobe_values[i * lobe_count + (lobe_count == 3 ? c : 0)];
           if (schlick) {
-            accumulators[c].add(s.value[c], k, s.schlick_term, s.weight);
+            accumulators[c].add(s.value[c], k, rise, s.weight);
           } else {
-            amplitude_accumulators[c].add(s.value[c], k, s.schlick_term, s.weight);
+            amplitude_accumulators[c].add(s.value[c], k, rise, s.weight);
           }
         }
       }
@@ -659,7 +688,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         // The simplest that fits: Schlick's rise (r = 1) if it is within the tolerance of the
         // shared one, the shared one if it is within the tolerance of the free rises.
         const SharedRiseFit schlick_rise = fit_shared_rise_at(accs, {0, 1, 2}, bounded, rho_d_max, 1.0);
-        const bool is_schlick = schlick_rise.valid && shared.valid &&
+        const bool is_schlick = rise_exponent == kSchlickRiseExponent && schlick_rise.valid && shared.valid &&
                                 schlick_rise.error <= (1.0 + kSharedRiseTolerance) * shared.error;
         if (is_schlick) shared = schlick_rise;
         std::ostringstream why;
@@ -676,9 +705,9 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           why << "free rise per channel: weighted squared error " << free_error << " against "
               << shared.error << " with a shared rise (ratio " << shared.ratio << ")";
         }
-        diag.amplitude_reason = why.str();
+        diag.amplitude_reason = why.str() + rise_exponent_reason(opt, rise_exponent, closed_form);
       } else if (!schlick) {
-        diag.amplitude_reason = "free rise per channel";
+        diag.amplitude_reason = "free rise per channel" + rise_exponent_reason(opt, rise_exponent, closed_form);
       } else {
         diag.amplitude_reason = "schlick";
       }

@@ -48,13 +48,14 @@ FresnelFit fit_fresnel_and_diffuse(const FresnelAccumulator& acc, FresnelRange r
 
 /// The free specular amplitude (AmplitudeMode free / bounded): with rho_d and the lobe shape
 /// fixed, the specular residual y = f - rho_d / pi of every sample is linear in (a, b):
-///   y = a K + b K (1 - c)^5,   K = p <h.n> / (4 g(k1) g(k2)),  c = k1.h.
+///   y = a K + b K q,   q = (1 - c)^n,   K = p <h.n> / (4 g(k1) g(k2)),  c = k1.h
+/// (n = 5, Schlick's rise, or 1: FitParameters::fresnel_exponent; the caller passes q).
 /// Since p is scale invariant, a and b carry the lobe's whole magnitude and its rise towards
 /// grazing; Schlick's form ties them (b = 1 - a), which forces a Fresnel rise on lobes that have
 /// none and caps the magnitude at a mirror's (issue 10). Weighted normal equations per channel.
 class AmplitudeAccumulator {
  public:
-  /// Adds one sample: measured value f, lobe factor K, Schlick term (1 - c)^5, weight.
+  /// Adds one sample: measured value f, lobe factor K, rise term q = (1 - c)^n, weight.
   void add(double value, double lobe, double schlick_term, double weight);
   /// An accumulator holding given sums (over samples of weight w, value v, lobe K, Schlick term
   /// q): w K^2, w K^2 q, w K^2 q^2, w K v, w K q v, w v^2, w, w K, w K q, w v, and their count.

@@ -22,6 +22,10 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
       throw InvalidArgument("FittedBrdf: rho_d, fresnel_r0 and fresnel_rise must be finite");
     }
   }
+  if (!(parameters.fresnel_exponent >= kMinRiseExponent && parameters.fresnel_exponent <= kMaxRiseExponent)) {
+    throw InvalidArgument("FittedBrdf: fresnel_exponent must be in [" + std::to_string(kMinRiseExponent) + ", " +
+                          std::to_string(kMaxRiseExponent) + "], got " + std::to_string(parameters.fresnel_exponent));
+  }
   for (const DensityParameters& lobe : parameters.lobes) {
     densities_.emplace_back(lobe);
     tables_.emplace_back(densities_.back(), resolution);

@@ -4,7 +4,7 @@
 //   f_c(k1, k2) = rho_d_c / pi + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
 //
 // with one density p shared by the channels (or one per channel) and the specular amplitude
-// F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5 (Schlick's Fresnel when rise = 1 - r0).
+// F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n (Schlick's Fresnel when n = 5, rise = 1 - r0).
 // The value does not change when p is scaled (scale invariance), so rho_s plays no role here.
 #pragma once
 

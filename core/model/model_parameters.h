@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "math/conventions.h"
@@ -70,25 +71,47 @@ struct DensityParameters {
   double profile_nu = 1.0;    ///< elliptical student_t: tail index (> 0; 1 = GGX)
 };
 
+/// The rise term (1 - c)^n of the specular amplitude, c = k1.h clamped to [0, 1]: n = 5 is
+/// Schlick's Fresnel rise; n = 1 a lobe whose amplitude changes linearly in c (fitted with
+/// b = -a, F = a c: a sheen or Ward-like lobe that brightens towards grazing less than a
+/// shadowed microfacet lobe does). Other n > 0 through std::pow.
+inline double rise_term(double cos_d, double exponent) {
+  // Clamp: rounding can put k.h a hair outside [0, 1]; (1 - c)^n must stay in [0, 1].
+  const double m = 1.0 - std::clamp(cos_d, 0.0, 1.0);
+  if (exponent == 5.0) {
+    const double m2 = m * m;
+    return m2 * m2 * m;
+  }
+  if (exponent == 1.0) return m;
+  return std::pow(m, exponent);
+}
+
+/// The exponents the fitter chooses between (FitOptions::rise_exponent).
+constexpr double kSchlickRiseExponent = 5.0;
+constexpr double kLinearRiseExponent = 1.0;
+/// The range a model file may hold (FittedBrdf rejects others).
+constexpr double kMinRiseExponent = 0.5;
+constexpr double kMaxRiseExponent = 10.0;
+
 /// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (docs/method.md eq. 1).
 struct FitParameters {
   Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
-  /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^5,
-  /// c = k1.h. Schlick's form (eq. 3) is fresnel_rise = 1 - fresnel_r0; a fitted amplitude has
-  /// both free (>= 0), since p is scale invariant and F is then the only magnitude knob.
+  /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n,
+  /// c = k1.h, n = fresnel_exponent. Schlick's form (eq. 3) is n = 5, fresnel_rise = 1 -
+  /// fresnel_r0; a fitted amplitude has both free (F >= 0), since p is scale invariant and F is
+  /// then the only magnitude knob.
   Rgb fresnel_r0{0.04, 0.04, 0.04};
   Rgb fresnel_rise{0.96, 0.96, 0.96};
+  double fresnel_exponent = kSchlickRiseExponent;  ///< n above: 5 (Schlick) or 1 (linear)
   /// F_c(cos_d), cos_d = k1.h (clamped to [0, 1]). Inline: the renderer calls it per channel,
   /// light and pixel.
   double amplitude(int channel, double cos_d) const {
-    // Clamp: rounding can put k.h a hair outside [0, 1]; (1 - c)^5 must stay in [0, 1].
-    const double m = 1.0 - std::clamp(cos_d, 0.0, 1.0);
-    const double m2 = m * m;
-    return fresnel_r0[channel] + fresnel_rise[channel] * m2 * m2 * m;
+    return fresnel_r0[channel] + fresnel_rise[channel] * rise_term(cos_d, fresnel_exponent);
   }
   /// Sets Schlick's form with R_s = r0 per channel.
   void set_schlick(const Rgb& r0) {
     fresnel_r0 = r0;
+    fresnel_exponent = kSchlickRiseExponent;
     for (int c = 0; c < 3; ++c) fresnel_rise[c] = 1.0 - r0[c];
   }
   /// One density shared by all channels, or three (one per channel) when fitted per channel.

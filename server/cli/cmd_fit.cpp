@@ -84,9 +84,9 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
   std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
-  std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^5)%s\n",
+  std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^%g)%s\n",
               p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],
-              p.fresnel_rise[1], p.fresnel_rise[2],
+              p.fresnel_rise[1], p.fresnel_rise[2], p.fresnel_exponent,
               d.amplitude_exceeds_bound ? "; F exceeds the physical bound (1.05) for some channel" : "");
   for (std::size_t l = 0; l < p.lobes.size(); ++l) {
     const DensityParameters& lobe = p.lobes[l];

@@ -303,6 +303,7 @@ json fit_result_to_json(const FitResult& result) {
        {{"rho_d", result.parameters.rho_d},
         {"fresnel_r0", result.parameters.fresnel_r0},
         {"fresnel_rise", result.parameters.fresnel_rise},
+        {"fresnel_exponent", result.parameters.fresnel_exponent},
         {"lobes", lobes}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
@@ -336,6 +337,14 @@ FitResult fit_result_from_json(const json& document) {
     result.parameters.fresnel_rise = get_rgb(parameters, "fresnel_rise", "parameters");
   } else {
     result.parameters.set_schlick(result.parameters.fresnel_r0);
+  }
+  // Documents written before the linear rise have Schlick's exponent.
+  if (parameters.contains("fresnel_exponent")) {
+    const double n = get_number(parameters, "fresnel_exponent", "parameters");
+    if (!(n >= kMinRiseExponent && n <= kMaxRiseExponent)) {
+      fail("parameters.fresnel_exponent", "a number in [0.5, 10] (the rise (1 - k1.h)^n)");
+    }
+    result.parameters.fresnel_exponent = n;
   }
   const json& lobes = member(parameters, "lobes", "parameters");
   if (!lobes.is_array() || (lobes.size() != 1 && lobes.size() != 3)) {

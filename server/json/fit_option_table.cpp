@@ -88,9 +88,13 @@ std::vector<FitOptionRow> make_table() {
   // Documents written before the free amplitude, the isotropy decision and the closed-form
   // profile existed hold what those versions fitted.
   rows.push_back(text_row("amplitude", "amplitude", "MODE",
-                          "amplitude F = a + b (1 - k1.h)^5 per channel: free (default), bounded "
+                          "amplitude F = a + b (1 - k1.h)^n per channel: free (default), bounded "
                           "(a + b <= 1), schlick (b = 1 - a, the paper's)",
                           &FitOptions::amplitude, parse_amplitude_mode, std::string("schlick")));
+  rows.push_back(text_row("rise_exponent", "rise-exponent", "N",
+                          "exponent n of the amplitude's rise (1 - k1.h)^n: auto (default; 1 where the "
+                          "closed form fits clearly better with it, else 5), 5 (Schlick's), 1 (linear)",
+                          &FitOptions::rise_exponent, parse_rise_exponent, std::string("5")));
   rows.push_back(text_row("isotropy", "isotropy", "MODE",
                           "density symmetry: auto (default; from the data), isotropic, anisotropic",
                           &FitOptions::isotropy, parse_isotropy, std::string("anisotropic")));

@@ -92,6 +92,7 @@ json viewer_model_json(const FittedBrdf& brdf) {
           {"rho_d", rgb_json(parameters.rho_d)},
           {"fresnel_r0", rgb_json(parameters.fresnel_r0)},
           {"fresnel_rise", rgb_json(parameters.fresnel_rise)},
+          {"fresnel_exponent", parameters.fresnel_exponent},
           {"lobes", lobes}};
 }
 

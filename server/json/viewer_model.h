@@ -16,7 +16,7 @@ inline constexpr int kViewerFactorSamples = 2048;
 
 /// The document of GET /v1/fits/{id}/model (schema "brdfmap.viewer-model/1"):
 ///
-///   { "schema", "rho_d": [3], "fresnel_r0": [3], "fresnel_rise": [3],
+///   { "schema", "rho_d": [3], "fresnel_r0": [3], "fresnel_rise": [3], "fresnel_exponent": n,
 ///     "lobes": [ { "form", "rho_s", "phi0", "alpha_x", "alpha_y", "mean_cosine",
 ///                  "min_half_vector_z",
 ///                  "density": { "kind": "profile", "samples": n, "values": [u(zeta_j)] }

@@ -65,6 +65,11 @@ inline std::vector<NamedFit> brdf_explorer_fits() {
   per_channel.lobes = {student_t_lobe(), elliptical_lobe(0.2, 0.2, 0.0), disk_lobe()};
   per_channel.fresnel_rise = {0.1, 0.3, 0.5};
   out.push_back({"per_channel", per_channel});
+  // The linear rise, F = a c (b = -a, n = 1), as the fitter gives a Ward-like lobe.
+  FitParameters linear = model_with(student_t_lobe(), rho_d, r0);
+  for (int c = 0; c < 3; ++c) linear.fresnel_rise[c] = -r0[c];
+  linear.fresnel_exponent = kLinearRiseExponent;
+  out.push_back({"linear_rise", linear});
   return out;
 }
 

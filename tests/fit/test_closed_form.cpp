@@ -10,6 +10,7 @@
 #include "fit/accuracy.h"
 #include "fit/fitter.h"
 #include "fit/fresnel_fit.h"
+#include "math/errors.h"
 #include "math/nelder_mead.h"
 #include "model/fitted_brdf.h"
 #include "model/microfacet_density.h"
@@ -341,4 +342,79 @@ TEST_CASE("closed form: profile auto tries the mixture on noisy samples and keep
   CHECK(kept.profile_beta == alone.profile_beta);
   CHECK(kept.profile_nu == alone.profile_nu);
   CHECK(r.parameters.rho_d[1] == c.parameters.rho_d[1]);
+}
+
+TEST_CASE("closed form: a Ward lobe takes the linear rise and predicts a held-out incidence; GGX keeps Schlick's",
+          "[fit][elliptical]") {
+  // A classic Ward fabric (its normalisation grows like 1 / sqrt(cos theta_i cos theta_o), slower
+  // than a shadowed microfacet lobe) on the Mini-Diff-like layout, theta_i = 60 held out.
+  WardParameters ward;
+  ward.alpha_x = 0.5;
+  ward.alpha_y = 0.35;
+  ward.rho_s = {0.06, 0.06, 0.06};
+  ward.rho_d = {0.55, 0.50, 0.40};
+  ward.variant = WardVariant::classic;
+  const AnisotropicWard fabric(ward);
+  const AnisotropicGgx gloss(plastic());
+  auto goniometer = [](const BrdfFunction& truth, std::vector<BrdfSample>& held) {
+    BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+    for (BrdfSample& s : table.samples) {
+      if (s.theta_i > degrees_to_radians(50.0)) {
+        held.push_back(s);
+        s.missing = true;
+      }
+    }
+    return table;
+  };
+  std::vector<BrdfSample> fabric_held, gloss_held;
+  const BrdfTable fabric_table = goniometer(fabric, fabric_held);
+  const BrdfTable gloss_table = goniometer(gloss, gloss_held);
+
+  const FitResult automatic = fit_brdf(fabric_table, FitOptions{});
+  FitOptions schlick_only;
+  schlick_only.rise_exponent = RiseExponent::schlick;
+  const FitResult fifth = fit_brdf(fabric_table, schlick_only);
+  REQUIRE(automatic.diagnostics.status != FitStatus::failed);
+  REQUIRE(fifth.diagnostics.status != FitStatus::failed);
+  const double error_auto = held_out_error(FittedBrdf(automatic.parameters), fabric_held);
+  const double error_fifth = held_out_error(FittedBrdf(fifth.parameters), fabric_held);
+  INFO("fabric held-out relative RMS: auto " << error_auto << " (n = " << automatic.parameters.fresnel_exponent
+       << "), n = 5 " << error_fifth << "; " << automatic.diagnostics.amplitude_reason);
+  CHECK(automatic.parameters.fresnel_exponent == kLinearRiseExponent);
+  CHECK(fifth.parameters.fresnel_exponent == kSchlickRiseExponent);
+  CHECK(automatic.diagnostics.amplitude_reason.find("linear") != std::string::npos);
+  CHECK(error_auto < 0.01);
+  CHECK(error_auto < 0.25 * error_fifth);
+  CHECK(automatic.parameters.rho_d[1] == Approx(0.50).epsilon(5e-3));
+
+  const FitResult glossy = fit_brdf(gloss_table, FitOptions{});
+  REQUIRE(glossy.diagnostics.status != FitStatus::failed);
+  INFO(glossy.diagnostics.amplitude_reason);
+  CHECK(glossy.parameters.fresnel_exponent == kSchlickRiseExponent);
+  CHECK(held_out_error(FittedBrdf(glossy.parameters), gloss_held) < 0.003);
+}
+
+TEST_CASE("closed form: the rise term is (1 - c)^n, clamped, and a model's exponent is checked", "[model]") {
+  for (double c : {0.0, 0.1, 0.37, 0.5, 0.9, 1.0}) {
+    CHECK(rise_term(c, 5.0) == Approx(std::pow(1.0 - c, 5.0)).margin(1e-15));
+    CHECK(rise_term(c, 1.0) == Approx(1.0 - c).margin(1e-15));
+    CHECK(rise_term(c, 2.5) == Approx(std::pow(1.0 - c, 2.5)).margin(1e-15));
+  }
+  // Rounding can put k.h a hair outside [0, 1].
+  CHECK(rise_term(1.0 + 1e-15, 1.0) == 0.0);
+  CHECK(rise_term(-1e-15, 5.0) == 1.0);
+  FitParameters p;
+  p.lobes.push_back(DensityParameters{});
+  p.fresnel_r0 = {0.3, 0.3, 0.3};
+  p.fresnel_rise = {-0.3, -0.3, -0.3};
+  p.fresnel_exponent = 1.0;
+  CHECK(p.amplitude(0, 0.25) == Approx(0.3 * 0.25));  // b = -a: F = a c
+  p.fresnel_exponent = 0.0;
+  CHECK_THROWS_AS(FittedBrdf(p), InvalidArgument);
+  p.fresnel_exponent = 11.0;
+  CHECK_THROWS_AS(FittedBrdf(p), InvalidArgument);
+  FitOptions o;
+  o.amplitude = AmplitudeMode::schlick;
+  o.rise_exponent = RiseExponent::linear;
+  CHECK_THROWS_AS(o.validate(), InvalidArgument);
 }

@@ -32,6 +32,8 @@ FitResult extended_result() {
   FitResult r = sample_result();
   r.parameters.fresnel_r0 = {0.03, 0.05, 0.07};
   r.parameters.fresnel_rise = {0.5, 0.25, 1.5};
+  r.parameters.fresnel_exponent = kLinearRiseExponent;
+  r.options.rise_exponent = RiseExponent::linear;
   DensityParameters lobe = r.parameters.lobes[0];
   lobe.form = DensityForm::elliptical;
   lobe.alpha_x = 0.3;
@@ -75,6 +77,7 @@ FitResult extended_result() {
 nlohmann::json first_layout(const FitResult& result) {
   nlohmann::json document = fit_result_to_json(result);
   document["parameters"].erase("fresnel_rise");
+  document["parameters"].erase("fresnel_exponent");
   for (auto& lobe : document["parameters"]["lobes"]) {
     lobe.erase("alpha_x");
     lobe.erase("alpha_y");
@@ -83,6 +86,7 @@ nlohmann::json first_layout(const FitResult& result) {
     lobe.erase("profile_nu");
   }
   document["options"].erase("amplitude");
+  document["options"].erase("rise_exponent");
   document["options"].erase("isotropy");
   document["options"].erase("profile");
   for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "amplitude_reason",
@@ -137,6 +141,9 @@ TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and qu
   const FitResult back = fit_result_from_json(nlohmann::json::parse(document.dump()));
   CHECK(back.parameters.fresnel_r0 == original.parameters.fresnel_r0);
   CHECK(back.parameters.fresnel_rise == original.parameters.fresnel_rise);
+  CHECK(back.parameters.fresnel_exponent == kLinearRiseExponent);
+  CHECK(back.options.rise_exponent == RiseExponent::linear);
+  CHECK(document.at("options").at("rise_exponent") == "1");
   REQUIRE(back.parameters.lobes.size() == 3);
   for (std::size_t l = 0; l < 3; ++l) {
     CHECK(back.parameters.lobes[l].form == DensityForm::elliptical);
@@ -188,6 +195,8 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   for (int c = 0; c < 3; ++c) {
     CHECK(back.parameters.fresnel_rise[c] == 1.0 - original.parameters.fresnel_r0[c]);
   }
+  CHECK(back.parameters.fresnel_exponent == kSchlickRiseExponent);
+  CHECK(back.options.rise_exponent == RiseExponent::schlick);
   for (const DensityParameters& lobe : back.parameters.lobes) {
     CHECK(lobe.alpha_x == 1.0);
     CHECK(lobe.alpha_y == 1.0);
@@ -224,6 +233,8 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   CHECK(old.parameters.lobes.at(0).form == DensityForm::projected_disk);
   CHECK(old.parameters.fresnel_rise[0] == 1.0 - 0.04);
   CHECK(old.parameters.fresnel_rise[2] == 1.0 - 0.06);
+  CHECK(old.parameters.fresnel_exponent == kSchlickRiseExponent);
+  CHECK(old.options.rise_exponent == RiseExponent::schlick);
   CHECK(old.options.density_form == DensityForm::projected_disk);
   CHECK(old.options.amplitude == AmplitudeMode::schlick);
   CHECK(old.diagnostics.status == FitStatus::converged);
@@ -239,6 +250,15 @@ TEST_CASE("fit.json reader checks the new fields when present", "[json]") {
   nlohmann::json bad = good;
   bad["parameters"]["fresnel_rise"] = {0.1, 0.2};
   CHECK(format_error_of(bad).find("parameters.fresnel_rise") != std::string::npos);
+  bad = good;
+  bad["parameters"]["fresnel_exponent"] = 0.0;
+  CHECK(format_error_of(bad).find("parameters.fresnel_exponent") != std::string::npos);
+  bad = good;
+  bad["parameters"]["fresnel_exponent"] = "five";
+  CHECK(format_error_of(bad).find("parameters.fresnel_exponent") != std::string::npos);
+  bad = good;
+  bad["options"]["rise_exponent"] = "3";
+  CHECK(format_error_of(bad).find("options.rise_exponent") != std::string::npos);
   bad = good;
   bad["parameters"]["lobes"][1]["alpha_y"] = 0.0;
   CHECK(format_error_of(bad).find("parameters.lobes[1].alpha_y") != std::string::npos);

@@ -376,6 +376,7 @@ uniform vec2 periods[3];           // product: u period, v period (0: not wrappe
 uniform vec2 norms[3];             // <h.n>, floor of g
 uniform float minHz;
 uniform vec3 rhoD, r0, rise;
+uniform float riseExponent;        // n of the rise (1 - k1.h)^n: 5 Schlick, 1 linear
 uniform vec3 lightDir, radiance;
 uniform float solidAngle, exposureScale, size, tangentAngle;
 out vec4 color;
@@ -464,8 +465,8 @@ vec3 brdf(vec3 k1, vec3 k2) {
   if (k1.z <= 0.0 || k2.z <= 0.0) return vec3(0.0);
   vec3 h = normalize(k1 + k2);
   float m = 1.0 - clamp(dot(normalize(k1), h), 0.0, 1.0);
-  float m2 = m * m;
-  vec3 amplitude = r0 + rise * (m2 * m2 * m);
+  // The rise (1 - c)^n; pow(0, n) is 0 for the n > 0 a model holds.
+  vec3 amplitude = r0 + rise * pow(m, riseExponent);
   vec3 factor = lobeCount == 1 ? vec3(lobeFactor(0, k1, k2, h))
                                : vec3(lobeFactor(0, k1, k2, h), lobeFactor(1, k1, k2, h),
                                       lobeFactor(2, k1, k2, h));
@@ -602,6 +603,8 @@ void main() {
       gl.uniform3fv(loc('rhoD'), model.rho_d);
       gl.uniform3fv(loc('r0'), model.fresnel_r0);
       gl.uniform3fv(loc('rise'), model.fresnel_rise);
+      // Models stored before the linear rise have Schlick's exponent.
+      gl.uniform1f(loc('riseExponent'), model.fresnel_exponent === undefined ? 5 : model.fresnel_exponent);
       // One pixel drawn now: the driver finishes compiling the program here, so the frame
       // times shown are those of redraws.
       gl.viewport(0, 0, 1, 1);
