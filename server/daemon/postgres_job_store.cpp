@@ -382,17 +382,7 @@ std::optional<JobRecord> PostgresJobStore::claim(const std::string& replica_id,
 
 bool PostgresJobStore::heartbeat(const std::string& id, const std::string& replica_id,
                                  double lease_seconds) {
-  const std::string op = "heartbeat of job '" + id + "' by replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
-  conn_->ensure_connected(op);
-  // An expired lease is lost even before another replica claims the job: the owner learns
-  // it at the next heartbeat instead of racing the claimer.
-  const ResultPtr res = conn_->exec(
-      op,
-      "UPDATE jobs SET lease_expires_at = now() + make_interval(secs => $3::double precision)"
-      " WHERE id = $1 AND status = 'running' AND lease_owner = $2 AND lease_expires_at >= now()",
-      {text(id), text(replica_id), text(seconds_text(lease_seconds))});
-  return std::string(PQcmdTuples(res.get())) == "1";
+  return renew(id, replica_id, lease_seconds).has_value();
 }
 
 std::optional<bool> PostgresJobStore::renew(const std::string& id, const std::string& replica_id,
@@ -400,6 +390,8 @@ std::optional<bool> PostgresJobStore::renew(const std::string& id, const std::st
   const std::string op = "renewal of job '" + id + "' by replica '" + replica_id + "'";
   std::lock_guard<std::mutex> lock(mutex_);
   conn_->ensure_connected(op);
+  // An expired lease is lost even before another replica claims the job: the owner learns
+  // it at the next renewal instead of racing the claimer.
   const ResultPtr res = conn_->exec(
       op,
       "UPDATE jobs SET lease_expires_at = now() + make_interval(secs => $3::double precision)"

@@ -93,7 +93,8 @@ class PostgresJobStore {
   std::optional<JobRecord> claim(const std::string& replica_id, double lease_seconds);
 
   /// Extends the lease to now + `lease_seconds` when `replica_id` still holds an unexpired
-  /// lease on a running job; false otherwise (the replica must stop working on it).
+  /// lease on a running job; false otherwise (the replica must stop working on it). renew()
+  /// without the cancellation flag.
   bool heartbeat(const std::string& id, const std::string& replica_id, double lease_seconds);
 
   /// Finishes a running job owned by `replica_id` with a final `status` (succeeded, failed or

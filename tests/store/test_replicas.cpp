@@ -164,16 +164,21 @@ const std::vector<std::string> kReplicaArgs = {"--workers", "1", "--lease-second
                                                "--poll-interval-ms", "100", "--queue-size", "1000",
                                                "--log-level", "warn"};
 
+/// `count` replicas r0, r1, ... on the setup's database, with kReplicaArgs.
+std::vector<std::unique_ptr<Replica>> start_replicas(const Setup& setup, int count) {
+  std::vector<std::unique_ptr<Replica>> replicas;
+  for (int r = 0; r < count; ++r) {
+    replicas.push_back(std::make_unique<Replica>("r" + std::to_string(r), setup.dir, setup.url_file, kReplicaArgs));
+  }
+  return replicas;
+}
+
 }  // namespace
 
 TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit, each job done once",
           "[store][replicas]") {
   Setup setup;
-  std::vector<std::unique_ptr<Replica>> replicas;
-  for (int r = 0; r < 3; ++r) {
-    replicas.push_back(std::make_unique<Replica>("r" + std::to_string(r), setup.dir,
-                                                 setup.url_file, kReplicaArgs));
-  }
+  std::vector<std::unique_ptr<Replica>> replicas = start_replicas(setup, 3);
   const std::vector<std::string> tables = {brdfmap::testing::small_csv_table(0.2, 4.0, 12.0),
                                            brdfmap::testing::small_csv_table(0.05, 10.0, 8.0),
                                            brdfmap::testing::small_csv_table(0.4, 1.0, 20.0)};
@@ -293,11 +298,7 @@ TEST_CASE("replicas: 200 uploads over three replicas, 20 of them killed mid-fit,
 TEST_CASE("replicas: the database stopped and restarted under load: 503 while down, nothing lost",
           "[store][replicas]") {
   Setup setup;
-  std::vector<std::unique_ptr<Replica>> replicas;
-  for (int r = 0; r < 3; ++r) {
-    replicas.push_back(std::make_unique<Replica>("r" + std::to_string(r), setup.dir,
-                                                 setup.url_file, kReplicaArgs));
-  }
+  std::vector<std::unique_ptr<Replica>> replicas = start_replicas(setup, 3);
   const std::string table = brdfmap::testing::small_csv_table();
 
   // A client posting all along: before, during and after the outage. As a client should, it
