@@ -345,8 +345,10 @@ int main(int argc, char** argv) {
                 "<amplitude>` (and `profile P` when the elliptical profile is not `auto`: `mixture` "
                 "the constrained mixture alone, `student-t` the closed form alone); each keeps the default options (`%s`, isotropy %s) except what its "
                 "name says. Amplitude `free`: a_c, b_c by least squares in F_c = a_c + b_c "
-                "(1 - k.h)^5 with F_c >= 0 at every angle (a_c >= 0, a_c + b_c >= 0: b_c < 0 is "
-                "a lobe that dims towards grazing); `bounded`: the same with F_c <= 1 as well; "
+                "(1 - k.h)^n with F_c >= 0 at every angle (a_c >= 0, a_c + b_c >= 0: b_c < 0 is "
+                "a lobe that dims towards grazing), n = 5 (Schlick's rise) or, where the closed "
+                "form fits the samples more than 5 %% better with it, 1 (the linear rise; "
+                "`--rise-exponent auto`); `bounded`: the same with F_c <= 1 as well; "
                 "`schlick`: the paper's b_c = 1 - a_c with a_c = R_s from the candidate grid. `standard em disk schlick` "
                 "is the previous default; `printed-appendix` reproduces the paper's printed "
                 "update (run for the separable form only).\n\n",
@@ -406,13 +408,13 @@ int main(int argc, char** argv) {
   if (default_preset) {
     MarkdownTable t({"case", "observed rel", "missing rel", "observed log", "missing log",
                      "isotropic", "a = fresnel_r0 (r, g, b)", "b = fresnel_rise (r, g, b)",
-                     "F > 1", "status", "fit quality rel (observed samples)"});
+                     "n = fresnel_exponent", "F > 1", "status", "fit quality rel (observed samples)"});
     std::string reasons;
     for (std::size_t c = 0; c < cases.size(); ++c) {
       const CaseResult& cr = default_preset->cases[c];
       const FitRecord* rec = default_records[c];
       if (cr.failed || !rec) {
-        t.add_row({cases[c].name, "fail", "fail", "fail", "fail", "—", "—", "—", "—",
+        t.add_row({cases[c].name, "fail", "fail", "fail", "fail", "—", "—", "—", "—", "—",
                    rec ? to_string(rec->result.diagnostics.status) : "failed", "—"});
         reasons += format("- %s: failed: %s\n", cases[c].name.c_str(), cr.note.c_str());
         continue;
@@ -424,7 +426,7 @@ int main(int argc, char** argv) {
       t.add_row({cases[c].name, cell(cr.score.observed_relative_rms),
                  cell(cr.score.missing_relative_rms), cell(cr.score.observed_log_rms),
                  cell(cr.score.missing_log_rms), d.isotropic ? "yes" : "no",
-                 rgb_text(p.fresnel_r0), rgb_text(p.fresnel_rise),
+                 rgb_text(p.fresnel_r0), rgb_text(p.fresnel_rise), format("%g", p.fresnel_exponent),
                  d.amplitude_exceeds_bound ? "yes" : "no", status,
                  d.quality.assessed ? cell(d.quality.rel_rms_cos) : "—"});
       reasons += format("- %s: %s\n", cases[c].name.c_str(), d.isotropy_reason.c_str());
