@@ -108,9 +108,9 @@ paths:
           in: query
           description: |
             The exponent n of the amplitude's rise, F_c(c) = fresnel_r0[c] + fresnel_rise[c]
-            (1 - c)^n: `auto` (the closed-form profile fits both and keeps n = 1 only when it
-            reproduces the samples more than 5 % better in weighted squared error; otherwise, and
-            for the mixture profile, n = 5), `5` (Schlick's Fresnel rise), `1` (linear: with
+            (1 - c)^n: `auto` (once the amplitude dims towards grazing the closed-form profile fits
+            both and keeps n = 1 only when it reproduces the samples more than 5 % better in
+            weighted squared error; otherwise, and for the mixture profile, n = 5), `5` (Schlick's Fresnel rise), `1` (linear: with
             fresnel_rise = -fresnel_r0, F = fresnel_r0 c, a lobe that brightens towards grazing
             like a Ward or sheen lobe rather than a shadowed microfacet lobe). Not `1` with
             amplitude `schlick`. parameters.fresnel_exponent holds the n fitted and

@@ -146,54 +146,37 @@ Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, do
   return out;
 }
 
-// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel for
-// each candidate rise exponent; a later candidate is taken only when its error is below
-// (1 - kLinearRiseTolerance) times the first's (the first is the preferred one). `rise` gets the
-// index of the candidate taken.
-double error_of(const Binned& binned, const ClosedFormSettings& settings, double beta, double nu, Rgb* rho_d,
-                int* rise = nullptr) {
-  const int candidates = static_cast<int>(settings.rise_exponents.size());
-  std::array<std::array<double, 3>, kMaxRiseCandidates> kqv{};
-  std::array<double, 3> kv{};
-  std::array<double, kMaxRiseCandidates> g12{}, g22{}, kq{};
-  double g11 = 0.0, k = 0.0;
+// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel, for
+// the rise exponent settings.rise_exponents[rise].
+double error_of(const Binned& binned, const ClosedFormSettings& settings, int rise, double beta, double nu,
+                Rgb* rho_d) {
+  std::array<double, 3> kv{}, kqv{};
+  double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
   for (const Bin& bin : binned.bins) {
     if (bin.count == 0) continue;
     const double t = student_t_slopes(bin.s, beta, nu);
     const double t2 = t * t;
+    const RiseSums& q = bin.rise[rise];
     g11 += t2 * bin.wee;
+    g12 += t2 * q.weeq;
+    g22 += t2 * q.weeqq;
     k += t * bin.we;
-    for (int c : settings.channels) kv[c] += t * bin.wev[c];
-    for (int r = 0; r < candidates; ++r) {
-      const RiseSums& q = bin.rise[r];
-      g12[r] += t2 * q.weeq;
-      g22[r] += t2 * q.weeqq;
-      kq[r] += t * q.weq;
-      for (int c : settings.channels) kqv[r][c] += t * q.weqv[c];
-    }
-  }
-  double total = 0.0;
-  for (int c : settings.channels) total += binned.wvv[c];
-  double best = INFINITY, first = INFINITY;
-  for (int r = 0; r < candidates; ++r) {
-    double error = 0.0;
-    Rgb diffuse{0.0, 0.0, 0.0};
+    kq += t * q.weq;
     for (int c : settings.channels) {
-      const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
-          g11, g12[r], g22[r], kv[c], kqv[r][c], binned.wvv[c], binned.w, k, kq[r], binned.wv[c], binned.count);
-      const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
-      error += fit.amplitude.error;
-      diffuse[c] = fit.rho_d;
-    }
-    const double relative = total > 0.0 ? error / total : INFINITY;
-    if (r == 0) first = relative;
-    if (r == 0 || (relative < (1.0 - kLinearRiseTolerance) * first && relative < best)) {
-      best = relative;
-      if (rho_d) *rho_d = diffuse;
-      if (rise) *rise = r;
+      kv[c] += t * bin.wev[c];
+      kqv[c] += t * q.weqv[c];
     }
   }
-  return best;
+  double error = 0.0, total = 0.0;
+  for (int c : settings.channels) {
+    const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
+        g11, g12, g22, kv[c], kqv[c], binned.wvv[c], binned.w, k, kq, binned.wv[c], binned.count);
+    const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
+    error += fit.amplitude.error;
+    total += binned.wvv[c];
+    if (rho_d) (*rho_d)[c] = fit.rho_d;
+  }
+  return total > 0.0 ? error / total : INFINITY;
 }
 
 double clamp_log_beta(double x) { return std::clamp(x, std::log(1e-3), std::log(1e3)); }
@@ -208,10 +191,10 @@ struct ShapeFit {
 
 // (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead (first step
 // `warm_step` in log beta when warm-started, stopping at `tolerance` in the logarithms).
-ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, const ShapeFit* start,
+ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, int rise, const ShapeFit* start,
                    double warm_step = 0.05, double tolerance = 1e-4) {
   auto cost = [&](double lb, double ln) {
-    return error_of(binned, settings, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
+    return error_of(binned, settings, rise, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
   };
   ShapeFit best;
   if (start) {
@@ -258,77 +241,90 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     }
     return out_slopes;
   };
-  double angle = settings.start_angle;
-  std::vector<Slopes> slopes = slopes_at(angle);
+  // One candidate exponent's whole search; warm-started from the settings' shape only when
+  // `warm_start` (the exponent the previous iteration chose: another one's shape may be far).
+  auto solve = [&](int rise, bool warm_start) {
+    ClosedFormFit fit;
+    double angle = settings.start_angle;
+    std::vector<Slopes> slopes = slopes_at(angle);
 
-  ShapeFit warm;
-  const ShapeFit* start = nullptr;
-  if (settings.start_valid) {
-    warm = {std::log(settings.start_beta), std::log(settings.start_nu), INFINITY};
-    start = &warm;
-  }
-  double kappa = settings.start_kappa;
-  ShapeFit shape = fit_shape(bin_samples(grouped, slopes, kappa), settings, start);
-  if (settings.refine_ratio) {
-    // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial: each probe
-    // starts from the fit at the probe kept beside it (the first two from the fit at start_kappa).
-    std::vector<ShapeFit> fits;  // by probe index
-    auto trial = [&](const GoldenSectionProbe& p) {
-      const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
-      fits.push_back(fit_shape(bin_samples(grouped, slopes, p.x), settings, &from));
-      return fits.back().error;
-    };
-    GoldenSectionOptions golden;
-    // The tolerance ends the search: the bracket is at most 2 kMaxAxisRatioChange wide.
-    golden.max_iterations = 1000;
-    golden.x_tolerance = 4e-3;
-    const GoldenSectionResult best =
-        minimize_golden_section(trial, std::max(-kMaxAxisRatioChange, settings.start_kappa - settings.ratio_bracket),
-                                std::min(kMaxAxisRatioChange, settings.start_kappa + settings.ratio_bracket), golden);
-    const ShapeFit& better = fits[best.index];
-    if (better.error < shape.error) {
-      shape = better;
-      kappa = best.x;
+    ShapeFit warm;
+    const ShapeFit* start = nullptr;
+    if (warm_start) {
+      warm = {std::log(settings.start_beta), std::log(settings.start_nu), INFINITY};
+      start = &warm;
     }
-  }
-  if (settings.refine_angle) {
-    // The axes' angle, by golden section with the shape held (one error per probe, not a
-    // Nelder-Mead: the angle and the shape barely interact, and the outer iterations alternate
-    // them anyway); the shape is refitted at the angle found. The axis estimate's angle is ~3e-4
-    // rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
-    const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
-    auto trial = [&](const GoldenSectionProbe& p) {
-      return error_of(bin_samples(grouped, slopes_at(p.x), kappa), settings, beta, nu, nullptr);
-    };
-    GoldenSectionOptions golden;
-    golden.max_iterations = 1000;
-    golden.x_tolerance = 1e-5;
-    const GoldenSectionResult best = minimize_golden_section(
-        trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
-    if (best.value < shape.error) {
-      const std::vector<Slopes> turned = slopes_at(best.x);
-      const ShapeFit refitted = fit_shape(bin_samples(grouped, turned, kappa), settings, &shape);
-      if (refitted.error < shape.error) {
-        shape = refitted;
-        angle = best.x;
-        slopes = turned;
+    double kappa = settings.start_kappa;
+    ShapeFit shape = fit_shape(bin_samples(grouped, slopes, kappa), settings, rise, start);
+    if (settings.refine_ratio) {
+      // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial: each
+      // probe starts from the fit at the probe kept beside it (the first two from the fit at
+      // start_kappa).
+      std::vector<ShapeFit> fits;  // by probe index
+      auto trial = [&](const GoldenSectionProbe& p) {
+        const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
+        fits.push_back(fit_shape(bin_samples(grouped, slopes, p.x), settings, rise, &from));
+        return fits.back().error;
+      };
+      GoldenSectionOptions golden;
+      // The tolerance ends the search: the bracket is at most 2 kMaxAxisRatioChange wide.
+      golden.max_iterations = 1000;
+      golden.x_tolerance = 4e-3;
+      const GoldenSectionResult best = minimize_golden_section(
+          trial, std::max(-kMaxAxisRatioChange, settings.start_kappa - settings.ratio_bracket),
+          std::min(kMaxAxisRatioChange, settings.start_kappa + settings.ratio_bracket), golden);
+      const ShapeFit& better = fits[best.index];
+      if (better.error < shape.error) {
+        shape = better;
+        kappa = best.x;
       }
     }
+    if (settings.refine_angle) {
+      // The axes' angle, by golden section with the shape held (one error per probe, not a
+      // Nelder-Mead: the angle and the shape barely interact, and the outer iterations
+      // alternate them anyway); the shape is refitted at the angle found. The axis estimate's
+      // angle is ~3e-4 rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
+      const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
+      auto trial = [&](const GoldenSectionProbe& p) {
+        return error_of(bin_samples(grouped, slopes_at(p.x), kappa), settings, rise, beta, nu, nullptr);
+      };
+      GoldenSectionOptions golden;
+      golden.max_iterations = 1000;
+      golden.x_tolerance = 1e-5;
+      const GoldenSectionResult best = minimize_golden_section(
+          trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
+      if (best.value < shape.error) {
+        const std::vector<Slopes> turned = slopes_at(best.x);
+        const ShapeFit refitted = fit_shape(bin_samples(grouped, turned, kappa), settings, rise, &shape);
+        if (refitted.error < shape.error) {
+          shape = refitted;
+          angle = best.x;
+          slopes = turned;
+        }
+      }
+    }
+    // The refinement on fine bins (see kFineBins).
+    const Binned fine = bin_samples(grouped, slopes, kappa, kFineBins);
+    const ShapeFit polished = fit_shape(fine, settings, rise, &shape, 0.01, 1e-7);
+    if (polished.error <= error_of(fine, settings, rise, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr)) {
+      shape = polished;
+    }
+    fit.beta = std::exp(shape.log_beta);
+    fit.nu = std::exp(shape.log_nu);
+    fit.kappa = kappa;
+    fit.angle = angle;
+    fit.rise_exponent = settings.rise_exponents[rise];
+    fit.error = error_of(fine, settings, rise, fit.beta, fit.nu, &fit.rho_d);
+    fit.valid = std::isfinite(fit.error);
+    return fit;
+  };
+  // The first candidate is the preferred one; another is taken only when its error is below
+  // (1 - kLinearRiseTolerance) times the first's.
+  for (std::size_t r = 0; r < settings.rise_exponents.size(); ++r) {
+    const bool warm_start = settings.start_valid && settings.rise_exponents[r] == settings.start_rise_exponent;
+    const ClosedFormFit fit = solve(static_cast<int>(r), warm_start);
+    if (r == 0 || (fit.valid && (!out.valid || fit.error < (1.0 - kLinearRiseTolerance) * out.error))) out = fit;
   }
-  // The refinement on fine bins (see kFineBins).
-  const Binned fine = bin_samples(grouped, slopes, kappa, kFineBins);
-  const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7);
-  if (polished.error <= error_of(fine, settings, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr)) {
-    shape = polished;
-  }
-  out.beta = std::exp(shape.log_beta);
-  out.nu = std::exp(shape.log_nu);
-  out.kappa = kappa;
-  out.angle = angle;
-  int rise = 0;
-  out.error = error_of(fine, settings, out.beta, out.nu, &out.rho_d, &rise);
-  out.rise_exponent = settings.rise_exponents[rise];
-  out.valid = std::isfinite(out.error);
   return out;
 }
 

@@ -8,8 +8,8 @@
 // weighted squared error (cos^2 theta_i weights: the accuracy metric's), so the lobe's core,
 // tail, amplitude and diffuse floor are fitted together -- not alternated, which converges
 // slowly when the diffuse floor and the tail trade against each other. With two candidate
-// exponents both are solved at every trial shape and the search sees the better one (the second
-// only when clearly better, kLinearRiseTolerance), so shape and rise are chosen together.
+// exponents the whole search runs for each, and the second is taken only when its error is
+// clearly lower (kLinearRiseTolerance): each exponent is compared at its own best shape.
 //
 // Speed: samples are grouped in fine bins of the elliptical coordinate, inside which t is taken
 // constant, so each trial of (beta, nu) costs O(bins), not O(samples).
@@ -47,6 +47,9 @@ struct ClosedFormSettings {
   Rgb rho_d_max{1.0, 1.0, 1.0};
   double start_beta = 1.0, start_nu = 1.0, start_kappa = 0.0;
   bool start_valid = false;   ///< start from (start_beta, start_nu): refinement only
+  /// The exponent the start's shape was fitted with: only that candidate starts from it, the
+  /// others search from scratch.
+  double start_rise_exponent = 5.0;
 };
 
 struct ClosedFormFit {

@@ -25,9 +25,10 @@ enum class AmplitudeMode {
 
 /// The exponent n of the amplitude's rise term (1 - k.h)^n (model/model_parameters.h).
 enum class RiseExponent {
-  /// The closed-form profile tries both and keeps n = 1 only when it fits the observed samples
-  /// clearly better (closed_form_fit.h, kLinearRiseTolerance); otherwise, and for the mixture
-  /// profile, n = 5. The default. Name "auto".
+  /// Once the amplitude dims towards grazing (some b_c < 0) the closed-form profile tries both
+  /// and keeps n = 1 only when it fits the observed samples clearly better (closed_form_fit.h,
+  /// kLinearRiseTolerance); otherwise, and for the mixture profile, n = 5. The default. Name
+  /// "auto".
   automatic,
   schlick,  ///< n = 5, Schlick's Fresnel rise. Name "5".
   linear,   ///< n = 1 (with amplitude free or bounded only). Name "1".

@@ -186,7 +186,7 @@ std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
 }
 
 /// The rise exponent's part of FitDiagnostics::amplitude_reason.
-std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool closed_form) {
+std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool closed_form, bool linear_tried) {
   std::ostringstream out;
   out << "; rise (1 - k.h)^" << exponent;
   if (opt.rise_exponent != RiseExponent::automatic) {
@@ -195,6 +195,8 @@ std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool cl
     out << " (Schlick's; only the closed-form profile tries the linear rise)";
   } else if (opt.per_channel_lobe) {
     out << " (Schlick's; one exponent per model, so a lobe per channel keeps it)";
+  } else if (!linear_tried) {
+    out << " (Schlick's; the linear rise was not tried: the amplitude never dimmed towards grazing)";
   } else if (exponent == kLinearRiseExponent) {
     out << " (linear: it fitted the samples more than " << 100.0 * kLinearRiseTolerance
         << " % better than Schlick's fifth power)";
@@ -393,6 +395,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
     double rise_exponent = kSchlickRiseExponent;  // n of the amplitude's rise term
+    bool linear_rise_tried = false;  // auto: the closed form searched with n = 1 too
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
     converged = false;
@@ -513,10 +516,18 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           cs.alpha_y = grid.alpha_y;
           cs.bounded = opt.amplitude == AmplitudeMode::bounded;
           // The rise exponent: one per model, so a lobe per channel keeps Schlick's unless the
-          // linear one is requested (three lobes could choose differently).
+          // linear one is requested (three lobes could choose differently). Under auto the
+          // linear rise is tried once the amplitude dims towards grazing (some b_c < 0: a lobe a
+          // Fresnel rise does not describe) or was chosen before; a lobe that rises towards
+          // grazing (metals, dielectrics) pays for one search only.
           cs.rise_exponents = {opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent};
           if (opt.rise_exponent == RiseExponent::automatic && !schlick && lobe_count == 1) {
-            cs.rise_exponents.push_back(kLinearRiseExponent);
+            const bool dims = std::any_of(params.fresnel_rise.begin(), params.fresnel_rise.end(),
+                                          [](double b) { return b < 0.0; });
+            if (dims || rise_exponent == kLinearRiseExponent) {
+              cs.rise_exponents.push_back(kLinearRiseExponent);
+              linear_rise_tried = true;
+            }
           }
           if (lobe_count == 3) cs.channels = {l};
           for (int c = 0; c < 3; ++c) cs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
@@ -536,6 +547,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
             cs.start_nu = closed_fits[l].nu;
             cs.start_kappa = closed_fits[l].kappa;
             cs.start_angle = closed_fits[l].angle;
+            cs.start_rise_exponent = closed_fits[l].rise_exponent;
           }
           points.clear();  // reused: its capacity stays across iterations
           points.reserve(samples.size());
@@ -705,9 +717,9 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           why << "free rise per channel: weighted squared error " << free_error << " against "
               << shared.error << " with a shared rise (ratio " << shared.ratio << ")";
         }
-        diag.amplitude_reason = why.str() + rise_exponent_reason(opt, rise_exponent, closed_form);
+        diag.amplitude_reason = why.str() + rise_exponent_reason(opt, rise_exponent, closed_form, linear_rise_tried);
       } else if (!schlick) {
-        diag.amplitude_reason = "free rise per channel" + rise_exponent_reason(opt, rise_exponent, closed_form);
+        diag.amplitude_reason = "free rise per channel" + rise_exponent_reason(opt, rise_exponent, closed_form, linear_rise_tried);
       } else {
         diag.amplitude_reason = "schlick";
       }
