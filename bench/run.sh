@@ -58,7 +58,6 @@ if [[ -z "$QUICK" ]]; then
   bash "$ROOT/bench/setup_time.sh" "$FRAGMENTS"
   SECONDS_OF[setup]=$(( $(date +%s) - SETUP_T0 ))
 fi
-cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
 TOTAL=$(( $(date +%s) - START ))
 {
   echo "QUICK='$QUICK'"; echo "TOTAL=$TOTAL"; echo "BUILD_SECONDS=$BUILD_SECONDS"
@@ -68,6 +67,9 @@ TOTAL=$(( $(date +%s) - START ))
   for k in "${!SECONDS_OF[@]}"; do echo "SECONDS_$k=${SECONDS_OF[$k]}"; done
 } > "$FRAGMENTS/run.env"
 fi
+# The raw numbers next to the report, from the same fragments (also after --assemble-only, when a
+# section was re-run on its own).
+cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
 # shellcheck disable=SC1091
 source "$FRAGMENTS/run.env"
 

@@ -185,6 +185,12 @@ std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
   return out.str();
 }
 
+/// The share of F at normal incidence that F must lose towards grazing (b_c < -share a_c) before
+/// auto tries the linear rise: a Ward-like lobe fitted with n = 5 sits at b = -a; a metal's red
+/// channel (a near 1, b near 0) can dip a little below 0 in an early iteration, and a search
+/// more for it costs ~15 % of the fit (brushed copper, paired runs: 0.215 -> 0.257 s) and keeps n = 5.
+constexpr double kDimmingShare = 0.25;
+
 /// The rise exponent's part of FitDiagnostics::amplitude_reason.
 std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool closed_form, bool linear_tried) {
   std::ostringstream out;
@@ -517,13 +523,14 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           cs.bounded = opt.amplitude == AmplitudeMode::bounded;
           // The rise exponent: one per model, so a lobe per channel keeps Schlick's unless the
           // linear one is requested (three lobes could choose differently). Under auto the
-          // linear rise is tried once the amplitude dims towards grazing (some b_c < 0: a lobe a
-          // Fresnel rise does not describe) or was chosen before; a lobe that rises towards
-          // grazing (metals, dielectrics) pays for one search only.
+          // linear rise is tried once the amplitude dims towards grazing (some channel's F falls
+          // by more than kDimmingShare from normal incidence to grazing: a lobe no Fresnel rise
+          // describes) or was chosen before; a lobe that rises towards grazing (metals,
+          // dielectrics) pays for one search only.
           cs.rise_exponents = {opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent};
           if (opt.rise_exponent == RiseExponent::automatic && !schlick && lobe_count == 1) {
-            const bool dims = std::any_of(params.fresnel_rise.begin(), params.fresnel_rise.end(),
-                                          [](double b) { return b < 0.0; });
+            bool dims = false;
+            for (int c = 0; c < 3; ++c) dims = dims || params.fresnel_rise[c] < -kDimmingShare * params.fresnel_r0[c];
             if (dims || rise_exponent == kLinearRiseExponent) {
               cs.rise_exponents.push_back(kLinearRiseExponent);
               linear_rise_tried = true;
