@@ -76,10 +76,10 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   std::printf("samples     %zu observed, %zu missing\n", d.observed_samples, d.missing_samples);
   std::printf("iterations  %d outer, %d inner EM; %.3f s\n", d.outer_iterations,
               d.inner_iterations, seconds);
-  std::printf("options     density %s, missing %s, amplitude %s, isotropy %s, profile %s, M %d, "
-              "N %d, quality %s, R_s range %s\n",
+  std::printf("options     density %s, missing %s, amplitude %s, rise exponent %s, isotropy %s, profile %s, "
+              "M %d, N %d, quality %s, R_s range %s\n",
               to_string(r.options.density_form), to_string(r.options.missing_mode),
-              to_string(r.options.amplitude), to_string(r.options.isotropy),
+              to_string(r.options.amplitude), to_string(r.options.rise_exponent), to_string(r.options.isotropy),
               to_string(r.options.profile),
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
