@@ -49,11 +49,12 @@ struct Sums {
   std::array<RiseSums, kMaxRiseCandidates> rise{};  ///< per candidate exponent
   std::size_t count = 0;
 
-  void add(const Sums& o) {
+  /// Adds `o`; of the rise sums only the first `rises` (the candidates in use).
+  void add(const Sums& o, int rises) {
     wee += o.wee;
     we += o.we;
     for (int c = 0; c < 3; ++c) wev[c] += o.wev[c];
-    for (int r = 0; r < kMaxRiseCandidates; ++r) rise[r].add(o.rise[r]);
+    for (int r = 0; r < rises; ++r) rise[r].add(o.rise[r]);
     count += o.count;
   }
 };
@@ -83,6 +84,7 @@ struct Tangent {
 /// The samples grouped by half vector (math/equal_directions.h): each trial bins the groups,
 /// not the samples. `totals` holds the sums over all samples that do not depend on the bins.
 struct Grouped {
+  int rises = 0;                  ///< rise exponents summed (ClosedFormSettings::rise_exponents)
   std::vector<Tangent> tangents;  ///< per group
   std::vector<Sums> sums;         ///< per group
   Binned totals;                  ///< wv, wvv, w, count; no bins
@@ -94,6 +96,7 @@ Grouped group_samples(const std::vector<ClosedFormSample>& samples, const std::v
   for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
   const DirectionGroups groups = group_equal_directions(half_vectors);
   Grouped out;
+  out.rises = static_cast<int>(exponents.size());
   out.tangents.resize(groups.count);
   out.sums.resize(groups.count);
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -135,7 +138,7 @@ Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, do
     const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
     Bin& bin = out.bins[b];
     bin.s += grouped.sums[i].wee * s;
-    bin.add(grouped.sums[i]);
+    bin.add(grouped.sums[i], grouped.rises);
   }
   for (Bin& bin : out.bins) {
     if (bin.wee > 0.0) bin.s /= bin.wee;

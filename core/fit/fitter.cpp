@@ -400,7 +400,6 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
     std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
-    double rise_exponent = kSchlickRiseExponent;  // n of the amplitude's rise term
     bool linear_rise_tried = false;  // auto: the closed form searched with n = 1 too
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
@@ -531,7 +530,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           if (opt.rise_exponent == RiseExponent::automatic && !schlick && lobe_count == 1) {
             bool dims = false;
             for (int c = 0; c < 3; ++c) dims = dims || params.fresnel_rise[c] < -kDimmingShare * params.fresnel_r0[c];
-            if (dims || rise_exponent == kLinearRiseExponent) {
+            if (dims || params.fresnel_exponent == kLinearRiseExponent) {
               cs.rise_exponents.push_back(kLinearRiseExponent);
               linear_rise_tried = true;
             }
@@ -571,7 +570,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
           closed_fits.resize(lobe_count);
           closed_fits[l] = fitted;
-          rise_exponent = fitted.rise_exponent;
+          params.fresnel_exponent = fitted.rise_exponent;
           DensityParameters closed = to_density(
               initial_em_state(grid, Eigen::MatrixXd::Ones(grid.a_count(), grid.b_count()), 1, 1), grid);
           closed.profile = ProfileShape::student_t;
@@ -641,8 +640,11 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       std::vector<AmplitudeAccumulator> amplitude_accumulators(3);
       std::vector<double> lobe_values(samples.size() * lobe_count);
       // The closed form chose the exponent with its shape; the mixture's is the requested one.
-      if (!closed_form) rise_exponent = opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent;
-      params.fresnel_exponent = rise_exponent;
+      if (!closed_form) {
+        params.fresnel_exponent =
+            opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent;
+      }
+      const double rise_exponent = params.fresnel_exponent;
       for (std::size_t i = 0; i < samples.size(); ++i) {
         const PreparedSample& s = samples[i];
         for (int l = 0; l < lobe_count; ++l) lobe_values[i * lobe_count + l] = lobes[l].lobe_factor(s);

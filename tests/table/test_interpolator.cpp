@@ -31,18 +31,8 @@ BrdfTable multilinear_table(bool uniform_theta) {
   for (int i = 0; i < 12; ++i) grid.phi_i.push_back(i * kTwoPi / 12.0);
   for (int i = 0; i < 8; ++i) grid.phi_o.push_back(i * kTwoPi / 8.0);
   BrdfTable table;
-  for (double a : grid.theta_i)
-    for (double b : grid.phi_i)
-      for (double c : grid.theta_o)
-        for (double d : grid.phi_o) {
-          BrdfSample s;
-          s.theta_i = a;
-          s.phi_i = b;
-          s.theta_o = c;
-          s.phi_o = d;
-          s.value = multilinear(a, b, c, d);
-          table.samples.push_back(s);
-        }
+  table.samples = regular_grid_samples(grid);
+  for (BrdfSample& s : table.samples) s.value = multilinear(s.theta_i, s.phi_i, s.theta_o, s.phi_o);
   table.grid = grid;
   return table;
 }
