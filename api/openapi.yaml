@@ -133,6 +133,17 @@ paths:
             Student-t slope distribution, GGX to Beckmann, two shape numbers), `mixture` (the
             semi-parametric constrained mixture).
           schema: {type: string, enum: [auto, student-t, mixture], default: auto}
+        - name: tail_index
+          in: query
+          description: |
+            The closed-form profile's tail index nu: `auto` (the lobe is refined as GGX, nu = 1,
+            with Smith masking -- roughness, axes' angle, rho_d and amplitude fitted to the
+            samples by Levenberg-Marquardt -- and kept unless the free nu reproduces the samples
+            more than 2 % better in weighted squared error; diagnostics.tail_reason gives both
+            errors), `ggx` (nu = 1 whenever the refinement is admissible), `free` (nu as the
+            closed form fitted it). GGX is tried for one shared lobe with the rise exponent 5 and
+            amplitude free or bounded.
+          schema: {type: string, enum: [auto, ggx, free], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
@@ -1020,6 +1031,7 @@ components:
         rise_exponent: {type: string, enum: [auto, '5', '1'], description: 'Added later; absent means 5 (what older versions fitted).'}
         isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
         profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
+        tail_index: {type: string, enum: [auto, ggx, free], description: 'Added later; absent means free (older versions kept the closed form''s own nu).'}
         phi_period: {type: number}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -1055,6 +1067,7 @@ components:
         isotropic: {type: boolean, description: 'Added later. Whether the fitted density is rotation invariant about the normal (false when absent).'}
         isotropy_reason: {type: string, description: Added later. Why the density is (an)isotropic.}
         profile_reason: {type: string, description: 'Added later. elliptical: which profile was kept and why (with both observed relative RMS under profile auto).'}
+        tail_reason: {type: string, description: 'Added later. Closed-form profile: whether the lobe was refined as GGX (nu = 1) or kept its own nu, and why (both weighted squared errors under tail_index auto).'}
         amplitude_reason: {type: string, description: 'Added later. How the amplitude''s rise was fitted: free per channel, or tied across channels (fresnel_rise[c] = r (1 - fresnel_r0[c]), closed-form profile) with both errors.'}
         amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
         quality: {$ref: '#/components/schemas/FitQuality'}

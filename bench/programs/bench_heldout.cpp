@@ -30,6 +30,7 @@
 #include "baselines/tabulated_ndf_baseline.h"
 #include "common/bench_cli.h"
 #include "common/bench_support.h"
+#include "export/ggx_approximation.h"
 #include "fit/accuracy.h"
 #include "fit/fitter.h"
 #include "suite/material_suite.h"
@@ -379,6 +380,11 @@ int main(int argc, char** argv) {
       protos.size(), std::vector<std::vector<Cell>>(cases.size(), std::vector<Cell>(methods.size())));
   std::vector<std::vector<std::size_t>> held_counts(protos.size(),
                                                     std::vector<std::size_t>(cases.size()));
+  // The rounding floor of a GGX truth: its own parameters through the model's formula
+  // (model_of_ggx), no fit. No fit within the model family can be closer to the truth than the
+  // arithmetic of the two formulas (D G1 G1 F / (4 cos cos) and p <h.n> F / (4 g g)) allows.
+  std::vector<std::vector<std::optional<HeldoutScore>>> floors(
+      protos.size(), std::vector<std::optional<HeldoutScore>>(cases.size()));
   std::vector<std::string> consistency;
   std::string csv = "protocol,case,method,held_out_pairs,training_samples,rel_rms,log_rms,holes,"
                     "fit_seconds,failed,note\n";
@@ -399,6 +405,16 @@ int main(int argc, char** argv) {
       for (const DirectionPair& d : held) {
         truth.push_back(*cases[c].material->truth->evaluate(
             direction_from_spherical(d.theta_i, d.phi_i), direction_from_spherical(d.theta_o, d.phi_o)));
+      }
+      if (const auto* ggx = dynamic_cast<const AnisotropicGgx*>(cases[c].material->truth.get())) {
+        const FittedBrdf own_formula(model_of_ggx(ggx->parameters()));
+        std::vector<std::optional<Rgb>> predictions;
+        predictions.reserve(held.size());
+        for (const DirectionPair& d : held) {
+          predictions.push_back(own_formula.evaluate(direction_from_spherical(d.theta_i, d.phi_i),
+                                                     direction_from_spherical(d.theta_o, d.phi_o)));
+        }
+        floors[p][c] = score(held, truth, predictions);
       }
       for (std::size_t m = 0; m < methods.size(); ++m) {
         Cell& cell = results[p][c][m];
@@ -565,6 +581,27 @@ int main(int argc, char** argv) {
                     "%s%s\n",
                     metric_label, met, total, goal_word(met == total),
                     misses.empty() ? "" : (" Missed on:" + misses).c_str());
+      // The same with the GGX cells held against the larger of B3 and the rounding floor.
+      int floor_met = 0;
+      std::string floor_cells;
+      for (std::size_t p = 0; p < protos.size(); ++p) {
+        for (std::size_t c = 0; c < cases.size(); ++c) {
+          if (cases[c].noisy) continue;
+          const double a = value(results[p][c][own]), b = value(results[p][c][b3]);
+          if (!floors[p][c]) {
+            floor_met += a < b ? 1 : 0;
+            continue;
+          }
+          const double f = rel ? floors[p][c]->rel : floors[p][c]->log;
+          floor_met += a <= 1.25 * std::max(b, f) ? 1 : 0;
+          floor_cells += format(" (%s) %s %s, floor %s, B3 %s;", protos[p].key.c_str(), cases[c].name.c_str(),
+                                number(a).c_str(), number(f).c_str(), number(b).c_str());
+        }
+      }
+      out += format("- Held-out %s of brdfmap default within 1.25x of the larger of B3 and the rounding "
+                    "floor where the truth is GGX (the floor: the truth's own parameters evaluated "
+                    "through brdfmap's model, no fit), below B3 elsewhere, %d of %d: %s. GGX cells:%s\n",
+                    metric_label, floor_met, total, goal_word(floor_met == total), floor_cells.c_str());
     }
   }
   out += format("\nRun time of this section: %.0f s.\n\n", now_seconds() - start);

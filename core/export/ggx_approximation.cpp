@@ -9,6 +9,7 @@
 
 #include "formats/merl_format.h"
 #include "math/errors.h"
+#include "model/model_parameters.h"
 
 namespace brdfmap {
 namespace {
@@ -281,6 +282,27 @@ double approximation_error(const FittedBrdf& brdf, const BrdfFunction& stand_in,
   }
   if (!(norm > 0.0)) throw InvalidArgument("the fitted BRDF is zero everywhere");
   return std::sqrt(error / norm);
+}
+
+FitParameters model_of_ggx(const GgxParameters& ggx) {
+  FitParameters p;
+  p.rho_d = ggx.rho_d;
+  p.fresnel_r0 = ggx.r0;
+  for (int c = 0; c < 3; ++c) p.fresnel_rise[c] = 1.0 - ggx.r0[c];
+  p.fresnel_exponent = kSchlickRiseExponent;
+  DensityParameters lobe;
+  lobe.form = DensityForm::elliptical;
+  lobe.profile = ProfileShape::student_t;
+  lobe.profile_beta = 1.0;
+  lobe.profile_nu = 1.0;
+  lobe.rho_s = 1.0;
+  lobe.u = {{1.0}, 0.0, 1.0, 0.0};
+  lobe.v = {{1.0}, 0.0, kTwoPi, kTwoPi};
+  lobe.alpha_x = ggx.alpha_x;
+  lobe.alpha_y = ggx.alpha_y;
+  lobe.phi0 = ggx.tangent_angle;
+  p.lobes = {lobe};
+  return p;
 }
 
 }  // namespace brdfmap

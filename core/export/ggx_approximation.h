@@ -54,6 +54,12 @@ inline bool needs_tangent_rotation(const GgxApproximation& a) {
          std::abs(a.ggx.tangent_angle) > 0.5 * kPi / 180.0;
 }
 
+/// The model's own parameters of an analytic GGX (the inverse of the stand-in): one elliptical
+/// lobe with the closed-form profile at nu = beta = 1 (model/model_parameters.h,
+/// is_ggx_profile), axes (alpha_x, alpha_y) turned by the tangent angle, F = r0 + (1 - r0)
+/// (1 - c)^5 and rho_d. FittedBrdf of these equals AnisotropicGgx up to rounding.
+FitParameters model_of_ggx(const GgxParameters& ggx);
+
 /// rel_rms_cos of any BRDF against the reconstruction on the grid (the test of the number
 /// fit_ggx_approximation reports).
 double approximation_error(const FittedBrdf& brdf, const BrdfFunction& stand_in,

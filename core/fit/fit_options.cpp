@@ -217,6 +217,22 @@ ProfileShape parse_profile_shape(const std::string& text) {
   throw InvalidArgument("profile shape '" + text + "': expected one of mixture, student-t");
 }
 
+const char* to_string(TailIndex tail) {
+  switch (tail) {
+    case TailIndex::automatic: return "auto";
+    case TailIndex::ggx: return "ggx";
+    case TailIndex::free: return "free";
+  }
+  return "?";
+}
+
+TailIndex parse_tail_index(const std::string& text) {
+  if (text == "auto" || text == "automatic") return TailIndex::automatic;
+  if (text == "ggx") return TailIndex::ggx;
+  if (text == "free") return TailIndex::free;
+  throw InvalidArgument("tail index '" + text + "': expected one of auto, ggx, free");
+}
+
 ProfileMode parse_profile_mode(const std::string& text) {
   if (text == "auto" || text == "automatic") return ProfileMode::automatic;
   if (text == "mixture") return ProfileMode::mixture;

@@ -51,6 +51,15 @@ enum class ProfileMode {
   student_t,  ///< the closed form only
 };
 
+/// The closed-form profile's tail index nu (fit/ggx_refinement.h).
+enum class TailIndex {
+  /// The lobe is refined as GGX (nu = 1) and kept so unless its weighted squared error is more
+  /// than kGgxTolerance (fitter.cpp) above the free nu's. The default. Name "auto".
+  automatic,
+  ggx,   ///< nu = 1: GGX with Smith masking whenever the refinement is admissible. Name "ggx".
+  free,  ///< nu as the closed form fitted it. Name "free".
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -69,6 +78,7 @@ struct FitOptions {
   RiseExponent rise_exponent = RiseExponent::automatic;
   Isotropy isotropy = Isotropy::automatic;
   ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
+  TailIndex tail_index = TailIndex::automatic;   ///< closed-form profile only
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -100,6 +110,7 @@ const char* to_string(Isotropy isotropy);
 const char* to_string(RiseExponent exponent);  ///< "auto", "5", "1"
 const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
 const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
+const char* to_string(TailIndex tail);      ///< "auto", "ggx", "free"
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
 MissingMode parse_missing_mode(const std::string& text);
 DensityForm parse_density_form(const std::string& text);
@@ -110,6 +121,7 @@ RiseExponent parse_rise_exponent(const std::string& text);  ///< "auto", "5", "1
 Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
 ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
 ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
+TailIndex parse_tail_index(const std::string& text);        ///< "auto", "ggx", "free"
 
 
 }  // namespace brdfmap

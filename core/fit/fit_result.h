@@ -31,6 +31,9 @@ struct FitDiagnostics {
   std::string isotropy_reason;
   /// Which profile the elliptical form kept, and why (empty for the other forms).
   std::string profile_reason;
+  /// Closed-form profile: whether the lobe was refined as GGX (nu = 1) or kept its own nu, and
+  /// why (both weighted errors under tail index auto).
+  std::string tail_reason;
   /// How the amplitude's rise was fitted: per channel, or tied across channels (closed-form
   /// profile), and why.
   std::string amplitude_reason;

@@ -31,6 +31,8 @@
 #include "fit/lobe_axes.h"
 #include "fit/observed_distribution.h"
 #include "fit/closed_form_fit.h"
+#include "fit/ggx_refinement.h"
+#include "fit/prepared_sample.h"
 #include "math/errors.h"
 #include "model/microfacet_density.h"
 #include "model/fitted_brdf.h"
@@ -71,21 +73,19 @@ constexpr double kAngleSettled = 2e-5;
 constexpr double kClosedFormAdequate = 0.05;
 // Profile `auto`: outer iterations of the mixture before it is compared with the closed form.
 constexpr int kAutoMixtureIterations = 2;
+// Tail index `auto`: the closed form's lobe becomes GGX (nu = 1, ggx_refinement.h) unless its
+// weighted squared error is more than this fraction above the free tail's: GGX is one number
+// fewer and the family renderers take, so it is kept whenever the samples do not tell the two
+// apart.
+constexpr double kGgxTolerance = 0.02;
+// A weighted squared error over the weighted sum of values^2 below this is rounding: a relative
+// RMS of 4 machine epsilons (an exact GGX through the model's formula is 2e-16 to 4e-16 off
+// the same GGX written as D G1 G1 F / (4 cos cos)).
+constexpr double kRoundingError = 16.0 * 4.93e-32;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
-
-/// One observed sample, with everything that does not change across outer iterations.
-struct PreparedSample {
-  Vec3 k1, k2, h;
-  double theta_i = 0.0, phi_i = 0.0, theta_o = 0.0, phi_o = 0.0;
-  double cos_d = 1.0;         ///< k1.h
-  double weight = 0.0;        ///< cos^2 theta_i: the weighting of the accuracy metric (METHOD 5)
-  double value_factor = 1.0;  ///< p -> value stored on the grid of d
-  Rgb value{};
-  int cell = -1;
-};
 
 /// The current density of each lobe with its normalisers; empty before the first EM.
 struct LobeModel {
@@ -401,6 +401,10 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     std::vector<bool> angle_settled;  // per lobe: the axes' angle stopped moving
     std::vector<ClosedFormSample> points;  // the closed form's samples (fit_closed_form)
     bool linear_rise_tried = false;  // auto: the closed form searched with n = 1 too
+    // The amplitude's tie chosen by the last closed-form iteration (for the GGX refinement).
+    RiseTie amplitude_tie = RiseTie::per_channel;
+    bool amplitude_ratio_free = false;
+    double amplitude_ratio = 1.0;
     // `warm`: the mixture continues from its EM state instead of a fresh start.
     auto run_outer = [&](ProfileShape shape, int max_outer, bool warm) -> std::optional<std::string> {
     converged = false;
@@ -713,7 +717,11 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
                                 schlick_rise.error <= (1.0 + kSharedRiseTolerance) * shared.error;
         if (is_schlick) shared = schlick_rise;
         std::ostringstream why;
+        amplitude_tie = RiseTie::per_channel;
         if (shared.valid && shared.error <= (1.0 + kSharedRiseTolerance) * free_error) {
+          amplitude_tie = RiseTie::ratio;
+          amplitude_ratio_free = !is_schlick;
+          amplitude_ratio = is_schlick ? 1.0 : shared.ratio;
           for (int c = 0; c < 3; ++c) {
             params.rho_d[c] = shared.channels[c].rho_d;
             params.fresnel_r0[c] = shared.channels[c].amplitude.normal;
@@ -763,6 +771,111 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     return std::nullopt;
     };
 
+    // Weighted squared error of a model over the samples (cos^2 weights), over the weighted sum
+    // of values^2: the measure the closed form and the GGX refinement minimise.
+    auto weighted_error = [&](const FitParameters& candidate) {
+      const FittedBrdf brdf(candidate);
+      double error = 0.0, norm = 0.0;
+      for (const PreparedSample& s : samples) {
+        const Rgb f = *brdf.evaluate(s.k1, s.k2);
+        for (int c = 0; c < 3; ++c) {
+          error += s.weight * (f[c] - s.value[c]) * (f[c] - s.value[c]);
+          norm += s.weight * s.value[c] * s.value[c];
+        }
+      }
+      return norm > 0.0 ? error / norm : 0.0;
+    };
+    // Tail index: the closed form's lobe refined as GGX (ggx_refinement.h) and kept under `auto`
+    // when it fits the samples within kGgxTolerance of the free tail.
+    auto try_ggx = [&]() {
+      if (opt.tail_index == TailIndex::free) {
+        diag.tail_reason = "nu free: requested";
+        return;
+      }
+      if (lobe_count != 1 || schlick || params.lobes.size() != 1 || !(params.lobes[0].rho_s > 0.0) ||
+          params.lobes[0].profile != ProfileShape::student_t) {
+        diag.tail_reason = lobe_count != 1 ? "nu free: GGX is tried for one lobe, not one per channel"
+                           : schlick       ? "nu free: GGX is not tried with the Schlick R_s grid"
+                                           : "nu free: no specular lobe";
+        return;
+      }
+      if (params.fresnel_exponent != kSchlickRiseExponent) {
+        diag.tail_reason = "nu free: the linear rise was taken (GGX is tried with Schlick's rise)";
+        return;
+      }
+      const auto t0 = Clock::now();
+      const DensityParameters& lobe = params.lobes[0];
+      // The simplest amplitude first, Schlick's rise (b_c = 1 - a_c); the tie the closed form
+      // chose (a shared r, or a free rise per channel) only replaces it when it lowers the
+      // error by more than kSharedRiseTolerance, as in the closed form's own choice. That
+      // choice was made with the Student-t's shape, whose small misfit a freer rise absorbs (a
+      // GGX plastic: r = 1.00001); refined as GGX the shape is exact and Schlick's rise is again
+      // the simplest that fits.
+      GgxRefinementSettings gs;
+      gs.isotropic = diag.isotropic;
+      gs.rise_exponent = params.fresnel_exponent;
+      gs.tie = RiseTie::ratio;
+      gs.refine_ratio = false;
+      gs.bounded = opt.amplitude == AmplitudeMode::bounded;
+      for (int c = 0; c < 3; ++c) gs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
+      GgxRefinementStart from;
+      from.alpha_x = ggx_alpha_from_student_t(lobe.alpha_x, lobe.profile_beta, lobe.profile_nu);
+      from.alpha_y = ggx_alpha_from_student_t(lobe.alpha_y, lobe.profile_beta, lobe.profile_nu);
+      from.phi0 = lobe.phi0;
+      from.ratio = 1.0;
+      GgxRefinement ggx = refine_ggx(samples, from, gs);
+      std::string tie = "Schlick's rise, b_c = 1 - a_c";
+      if (amplitude_tie != RiseTie::ratio || amplitude_ratio_free) {
+        GgxRefinementSettings richer = gs;
+        richer.tie = amplitude_tie;
+        richer.refine_ratio = amplitude_ratio_free;
+        GgxRefinementStart near = from;
+        if (ggx.valid) {
+          near.alpha_x = ggx.alpha_x;
+          near.alpha_y = ggx.alpha_y;
+          near.phi0 = ggx.phi0;
+        }
+        const GgxRefinement rich = refine_ggx(samples, near, richer);
+        // Errors below kRoundingError are the arithmetic's, not the fit's: they compare equal.
+        if (rich.valid && (!ggx.valid || std::max(rich.error, kRoundingError) * (1.0 + kSharedRiseTolerance) <
+                                             std::max(ggx.error, kRoundingError))) {
+          ggx = rich;
+          tie = amplitude_tie == RiseTie::ratio ? "shared rise, b_c = r (1 - a_c), r = " + std::to_string(rich.ratio)
+                                                : std::string("free rise per channel");
+        }
+      }
+      std::ostringstream why;
+      if (!ggx.valid) {
+        why << "nu free (" << lobe.profile_nu << "): the GGX refinement gave no admissible amplitude";
+      } else {
+        FitParameters candidate = params;
+        DensityParameters& g = candidate.lobes[0];
+        g.profile_beta = 1.0;
+        g.profile_nu = 1.0;
+        g.alpha_x = ggx.alpha_x;
+        g.alpha_y = ggx.alpha_y;
+        g.phi0 = gs.isotropic ? lobe.phi0 : ggx.phi0;
+        candidate.rho_d = ggx.rho_d;
+        candidate.fresnel_r0 = ggx.normal;
+        candidate.fresnel_rise = ggx.rise;
+        // The refinement's error is this measure of the GGX model (its residuals are the
+        // fitted BRDF's at the samples).
+        const double free_error = weighted_error(params);
+        const double ggx_error = ggx.error;
+        const bool take = opt.tail_index == TailIndex::ggx || ggx_error <= (1.0 + kGgxTolerance) * free_error;
+        why << (take ? "GGX (nu = 1)" : "nu free") << ": weighted squared error " << ggx_error
+            << " as GGX against " << free_error << " with nu = " << lobe.profile_nu
+            << (opt.tail_index == TailIndex::ggx ? " (GGX requested)" : "") << "; GGX amplitude: " << tie;
+        if (take) {
+          params = candidate;
+          diag.amplitude_reason = tie + " (fitted with the GGX lobe; with the Student-t lobe before it: " +
+                                  diag.amplitude_reason + ")";
+        }
+      }
+      diag.tail_reason = why.str();
+      diag.timings_seconds["ggx"] = seconds_since(t0);
+    };
+
     // The profile: the mixture, the closed form, or (auto) the closed form first and the mixture
     // only when the closed form misses the observed samples by more than kClosedFormAdequate;
     // the mixture then replaces it only when its observed error is clearly lower
@@ -772,6 +885,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     std::optional<FitQuality> chosen_quality;
     if (try_closed && !try_mixture) {
       if (auto failure = run_outer(ProfileShape::student_t, opt.max_outer_iterations, false)) return fail(*failure);
+      try_ggx();
       diag.profile_reason = "student-t: requested";
     } else if (!try_closed) {
       if (auto failure = run_outer(ProfileShape::mixture, opt.max_outer_iterations, false)) return fail(*failure);
@@ -785,6 +899,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       pass_span = 0.6;
       const std::optional<std::string> closed_failure =
           run_outer(ProfileShape::student_t, opt.max_outer_iterations, false);
+      if (!closed_failure) try_ggx();
       t = Clock::now();
       std::optional<FitQuality> closed_quality;
       if (!closed_failure) closed_quality = assess_fit_quality(table, FittedBrdf(params));

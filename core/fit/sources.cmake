@@ -11,4 +11,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/fit_quality.cpp
   fit/lobe_axes.cpp
   fit/closed_form_fit.cpp
+  fit/ggx_refinement.cpp
 )

@@ -69,6 +69,15 @@ ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture) {
   return gmm;
 }
 
+// The mixture's lookup; an empty one for the closed-form profile, which reads neither mixture
+// (building the two 4096-node tables was most of the cost of a closed-form density).
+static MixtureLookup lookup_of(const ConstrainedGmm& mixture, const DensityParameters& parameters) {
+  if (parameters.form == DensityForm::elliptical && parameters.profile == ProfileShape::student_t) {
+    return MixtureLookup([](double) { return 0.0; }, 0.0, 1.0, 2);
+  }
+  return MixtureLookup(mixture);
+}
+
 static const DensityParameters& checked(const DensityParameters& parameters) {
   check_mixture(parameters.u, "u");
   check_mixture(parameters.v, "v");
@@ -93,8 +102,8 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     : parameters_(checked(parameters)),
       u_(to_constrained_gmm(parameters.u)),
       v_(to_constrained_gmm(parameters.v)),
-      u_lookup_(u_),
-      v_lookup_(v_),
+      u_lookup_(lookup_of(u_, parameters_)),
+      v_lookup_(lookup_of(v_, parameters_)),
       cos_phi0_(std::cos(parameters_.phi0)),
       sin_phi0_(std::sin(parameters_.phi0)) {
   if (parameters_.form == DensityForm::elliptical) {
@@ -104,7 +113,8 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     sin_over_alpha_y_ = sin_phi0_ / parameters_.alpha_y;
     elliptical_scale_ = parameters_.rho_s / (kPi * parameters_.alpha_x * parameters_.alpha_y);
     student_t_ = parameters_.profile == ProfileShape::student_t;
-    if (student_t_) {
+    ggx_ = is_ggx_profile(parameters_);
+    if (student_t_ && !ggx_) {
       // The closed form tabulated over zeta like a mixture, so evaluate_fast costs the same;
       // the last kExactProfileNodes nodes below zeta = 1 are left to the formula (a heavy tail,
       // nu < 1/2, makes u grow without bound there).
@@ -183,6 +193,11 @@ double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
   const double y_z = h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_;  // y h.z
   const double s_z2 = x_z * x_z + y_z * y_z;                             // s h.z^2
   const double inverse_z2 = inverse_z * inverse_z;
+  if (ggx_) {
+    // (1 + beta s)^-2 / cos^4 = (h.z^2 + beta s h.z^2)^-2: exact, and cheaper than the lookup.
+    const double inverse = 1.0 / (h.z * h.z + parameters_.profile_beta * s_z2);
+    return elliptical_scale_ * inverse * inverse;
+  }
   const double inverse_root = h.z / std::sqrt(h.z * h.z + s_z2);
   const double zeta = std::sqrt(1.0 - inverse_root);
   if (student_t_ && !(zeta < kLastTabulatedZeta)) {

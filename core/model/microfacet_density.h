@@ -68,6 +68,11 @@ inline double elliptical_profile_factor(double s) {
 /// (fit_result.h, ProfileShape::student_t), up to its normalisation (p is scale invariant).
 /// GGX for beta = nu = 1; exp(-beta s) (Beckmann) as nu grows.
 inline double student_t_slopes(double s, double beta, double nu) {
+  if (nu == 1.0) {
+    // GGX: (1 + beta s)^-2 without the exponential and logarithm (exact to rounding).
+    const double inverse = 1.0 / (1.0 + beta * s);
+    return inverse * inverse;
+  }
   return std::exp(-(nu + 1.0) * std::log1p(beta * s / nu));
 }
 
@@ -113,6 +118,7 @@ class MicrofacetDensity {
   double sin_over_alpha_y_ = 0.0;
   double elliptical_scale_ = 0.0;
   bool student_t_ = false;  ///< elliptical with the closed-form profile
+  bool ggx_ = false;        ///< the closed form with nu = 1 (is_ggx_profile): no lookup at all
 };
 
 /// Converts MixtureParameters (fit_result.h) to the math-layer mixture.

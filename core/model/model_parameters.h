@@ -71,6 +71,14 @@ struct DensityParameters {
   double profile_nu = 1.0;    ///< elliptical student_t: tail index (> 0; 1 = GGX)
 };
 
+/// True for the closed-form profile with tail index nu = 1 exactly: Trowbridge-Reitz (GGX) of
+/// roughness (alpha_x, alpha_y) / sqrt(beta). Its density and its normalisers g are elementary
+/// (no table: model/microfacet_density.h, model/shadowing_table.h), so a GGX lobe evaluates to
+/// rounding.
+inline bool is_ggx_profile(const DensityParameters& p) {
+  return p.form == DensityForm::elliptical && p.profile == ProfileShape::student_t && p.profile_nu == 1.0;
+}
+
 /// The rise term (1 - c)^n of the specular amplitude, c = k1.h clamped to [0, 1]: n = 5 is
 /// Schlick's Fresnel rise; n = 1 a lobe whose amplitude changes linearly in c (fitted with
 /// b = -a, F = a c: a sheen or Ward-like lobe that brightens towards grazing less than a

@@ -28,6 +28,8 @@ void ShadowingTable::build_closed_form(const DensityParameters& parameters) {
   alpha_x_ = parameters.alpha_x;
   alpha_y_ = parameters.alpha_y;
   root_beta_ = std::sqrt(beta);
+  inverse_beta_ = 1.0 / beta;
+  ggx_ = is_ggx_profile(parameters);
   // In the axes' units (X, Y) = (x / a_x, y / a_y) the facet mass per unit area is
   // Q(S) = rho_s (1 + a S)^-(nu + 1) / pi with S = X^2 + Y^2, a = beta / nu; its 1-D marginal is
   // m(z) = (rho_s / pi) B(1/2, nu + 1/2) a^-1/2 (1 + a z^2)^-(nu + 1/2), of total mass
@@ -53,7 +55,9 @@ void ShadowingTable::build_closed_form(const DensityParameters& parameters) {
     const double scaled = t / (1.0 - t);
     const double c_hat = scaled / root_nu;
     const double x = 1.0 / (1.0 + c_hat * c_hat);
-    const double tail_mass = half_complete * regularized_incomplete_beta(nu, 0.5, x);
+    // GGX: P(c_hat) = 1 - c_hat / sqrt(1 + c_hat^2), elementary (the table is then built in
+    // microseconds, which the GGX refinement's many trial densities rely on).
+    const double tail_mass = ggx_ ? 1.0 - c_hat * std::sqrt(x) : half_complete * regularized_incomplete_beta(nu, 0.5, x);
     tail_[j] = std::exp(-(nu - 0.5) * std::log1p(c_hat * c_hat)) / (2.0 * nu - 1.0) - c_hat * tail_mass;
     // d c_hat / d t = (1 + sqrt(beta) c)^2 / sqrt(nu).
     tail_slope_[j] = -tail_mass * (1.0 + scaled) * (1.0 + scaled) / root_nu * step;
@@ -73,6 +77,11 @@ double ShadowingTable::closed_form_g(const Vec3& k) const {
     const double ky = -k.x * sin_phi0_ + k.y * cos_phi0_;
     const double ax = alpha_x_ * kx, ay = alpha_y_ * ky;
     along = std::sqrt(ax * ax + ay * ay);
+  }
+  if (ggx_) {
+    // nu = 1: tau(c_hat) = sqrt(1 + c_hat^2) - c_hat, so g = <h.n> (k_z + sqrt(k_z^2 +
+    // A^2 / beta)) / 2 -- Smith's GGX masking, exact (the table is kept for the exports).
+    return std::max(0.5 * mean_cosine_ * (kz + std::sqrt(kz * kz + along * along * inverse_beta_)), floor_);
   }
   const double scaled_z = root_beta_ * kz;
   const double sum = along + scaled_z;

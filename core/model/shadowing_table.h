@@ -20,8 +20,9 @@
 //   and T is elementary but for an incomplete beta function (math/incomplete_beta.h),
 //   tabulated once per density over t = c sqrt(beta) / (1 + c sqrt(beta)) with its exact
 //   derivative (cubic Hermite, 1025 nodes: ~1e-10 relative). <h.n> = rho_s / beta exactly.
-//   GGX (beta = nu = 1) gives exactly Smith's GGX masking, so a GGX truth is reproduced to
-//   rounding. With nu <= 1/2 the mean slope is infinite and so is g (no finite projected
+//   GGX (nu = 1) gives exactly Smith's GGX masking, g = <h.n> (cos theta_k + sqrt(cos^2
+//   theta_k + alpha_k^2 sin^2 theta_k / beta)) / 2, which g() then evaluates as written (no
+//   table), so a GGX truth is reproduced to rounding. With nu <= 1/2 the mean slope is infinite and so is g (no finite projected
 //   area); such a density (the fitter does not produce one) takes the quadrature below.
 //
 // * Every other density: both by quadrature (math/quadrature.h). g is smooth in k even for a
@@ -118,6 +119,8 @@ class ShadowingTable {
   bool closed_form_ = false;
   double cos_phi0_ = 1.0, sin_phi0_ = 0.0;
   double alpha_x_ = 1.0, alpha_y_ = 1.0;
+  double inverse_beta_ = 1.0;
+  bool ggx_ = false;  ///< nu = 1 (is_ggx_profile): g is elementary, the T table is not read
   double root_beta_ = 1.0;
   double tail_scale_ = 0.0;
   std::vector<double> tail_;        ///< tau at t_j = j / (n - 1)

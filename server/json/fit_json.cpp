@@ -319,6 +319,7 @@ json fit_result_to_json(const FitResult& result) {
         {"isotropic", d.isotropic},
         {"isotropy_reason", d.isotropy_reason},
         {"profile_reason", d.profile_reason},
+        {"tail_reason", d.tail_reason},
         {"amplitude_reason", d.amplitude_reason},
         {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
         {"quality", quality_to_json(d.quality)}}}};
@@ -411,6 +412,9 @@ FitResult fit_result_from_json(const json& document) {
   }
   if (diag.contains("profile_reason")) {
     result.diagnostics.profile_reason = get_string(diag, "profile_reason", dpath);
+  }
+  if (diag.contains("tail_reason")) {
+    result.diagnostics.tail_reason = get_string(diag, "tail_reason", dpath);
   }
   if (diag.contains("amplitude_reason")) {
     result.diagnostics.amplitude_reason = get_string(diag, "amplitude_reason", dpath);

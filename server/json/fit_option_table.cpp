@@ -102,6 +102,10 @@ std::vector<FitOptionRow> make_table() {
                           "elliptical profile: auto (default; the closed form, the mixture only where "
                           "it fits clearly better), student-t (closed form), mixture (the semi-parametric one)",
                           &FitOptions::profile, parse_profile_mode, std::string("mixture")));
+  rows.push_back(text_row("tail_index", "tail-index", "MODE",
+                          "closed-form tail index nu: auto (default; GGX, nu = 1, unless the free nu fits "
+                          "more than 2 % better), ggx, free",
+                          &FitOptions::tail_index, parse_tail_index, std::string("free")));
   rows.push_back({"phi_period", "phi-period", "DEG", FitOptionKind::number,
                   "azimuth period of the separable form: 360 (default) or 180, ...",
                   [](FitOptions& o, const std::string& t) {

@@ -182,13 +182,12 @@ TEST_CASE("closed form: GGX is the profile beta = nu = 1 on its own axes", "[mod
   const MicrofacetDensity density(p);
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const double peak = truth.distribution(Vec3{0.0, 0.0, 1.0});
   for (int i = 0; i < 200; ++i) {
     const Vec3 h = direction_from_spherical(1.4 * uniform(rng), kTwoPi * uniform(rng));
     // Same scale: p = D exactly (rho_s 1 and the GGX normalisation 1 / (pi a_x a_y)).
     CHECK(density.evaluate(h) == Approx(truth.distribution(h)).epsilon(1e-12));
-    // The fast path reads the profile from a table (as a mixture's): within 1e-5 of the peak.
-    CHECK(density.evaluate_fast(h) == Approx(truth.distribution(h)).margin(1e-5 * peak));
+    // nu = 1: the fast path is the elementary formula too (no profile table).
+    CHECK(density.evaluate_fast(h) == Approx(truth.distribution(h)).epsilon(1e-13));
   }
   // The profile u(zeta) = 1 - zeta^2 (microfacet_density.h).
   for (double zeta : {0.0, 0.3, 0.7, 0.95}) CHECK(density.profile(zeta) == Approx(1.0 - zeta * zeta).epsilon(1e-12));

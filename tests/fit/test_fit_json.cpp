@@ -47,6 +47,8 @@ FitResult extended_result() {
   r.options.profile = ProfileMode::student_t;
   r.diagnostics.profile_reason = "student-t: requested";
   r.diagnostics.amplitude_reason = "shared rise";
+  r.diagnostics.tail_reason = "GGX (nu = 1): requested";
+  r.options.tail_index = TailIndex::ggx;
   r.options.isotropy = Isotropy::isotropic;
   r.options.per_channel_lobe = true;
   r.diagnostics.isotropic = true;
@@ -89,7 +91,8 @@ nlohmann::json first_layout(const FitResult& result) {
   document["options"].erase("rise_exponent");
   document["options"].erase("isotropy");
   document["options"].erase("profile");
-  for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "amplitude_reason",
+  document["options"].erase("tail_index");
+  for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "tail_reason", "amplitude_reason",
                           "amplitude_exceeds_bound", "quality"}) {
     document["diagnostics"].erase(key);
   }
@@ -157,6 +160,8 @@ TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and qu
   CHECK(back.options.profile == ProfileMode::student_t);
   CHECK(back.diagnostics.profile_reason == "student-t: requested");
   CHECK(back.diagnostics.amplitude_reason == "shared rise");
+  CHECK(back.diagnostics.tail_reason == "GGX (nu = 1): requested");
+  CHECK(back.options.tail_index == TailIndex::ggx);
   CHECK(back.options.amplitude == AmplitudeMode::bounded);
   CHECK(back.options.isotropy == Isotropy::isotropic);
   CHECK(back.options.density_form == original.options.density_form);
@@ -206,6 +211,9 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   CHECK(back.options.profile == ProfileMode::mixture);
   CHECK(back.diagnostics.profile_reason.empty());
   CHECK(back.diagnostics.amplitude_reason.empty());
+  CHECK(back.diagnostics.tail_reason.empty());
+  // Written before the GGX refinement: those versions kept the closed form's own nu.
+  CHECK(back.options.tail_index == TailIndex::free);
   CHECK(back.options.isotropy == Isotropy::anisotropic);
   CHECK_FALSE(back.diagnostics.isotropic);
   CHECK(back.diagnostics.isotropy_reason.empty());

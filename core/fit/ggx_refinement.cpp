@@ -1,0 +1,314 @@
+// Levenberg-Marquardt over the GGX roughness with the amplitude and rho_d solved inside.
+#include "fit/ggx_refinement.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "model/microfacet_density.h"
+#include "model/model_parameters.h"
+#include "model/shadowing_table.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Roughness searched within [kMinAlpha, kMaxAlpha] (log space): beyond it the lobe is a mirror
+// or flat, which no refinement of a fitted lobe should reach.
+constexpr double kMinAlpha = 1e-4;
+constexpr double kMaxAlpha = 10.0;
+// Forward-difference step of the Jacobian, relative to max(1, |theta|): the Jacobian is then
+// good to ~1e-7, and Gauss-Newton on a zero-residual problem contracts by about that factor per
+// iteration.
+constexpr double kDifferenceStep = 1e-7;
+// Converged when an accepted step lowers the squared residual by less than this fraction.
+constexpr double kRelativeDecrease = 1e-12;
+// Samples of the subset the first iterations run on, and the iterations on all samples after
+// it (refine_ggx).
+constexpr std::size_t kSubsetSamples = 8192;
+constexpr int kFullIterations = 1;
+// Damping increases (x8 each) tried in one iteration before the refinement stops.
+constexpr int kMaxRejections = 2;
+
+struct Trial {
+  Eigen::VectorXd residual;
+  double squared = std::numeric_limits<double>::infinity();
+  Rgb rho_d{}, normal{}, rise{};
+  double ratio = 1.0;
+};
+
+class Problem {
+ public:
+  Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings)
+      : samples_(samples), settings_(settings), lobe_(samples.size()), rise_(samples.size()), root_w_(samples.size()) {
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      rise_[i] = rise_term(samples[i].cos_d, settings.rise_exponent);
+      root_w_[i] = std::sqrt(samples[i].weight);
+    }
+  }
+
+  int parameter_count() const {
+    return (settings_.isotropic ? 1 : 3) + (settings_.tie == RiseTie::ratio && settings_.refine_ratio ? 1 : 0);
+  }
+
+  /// theta = (log alpha_x[, log alpha_y, phi0][, r]).
+  void unpack(const Eigen::VectorXd& theta, double ratio_fixed, double& ax, double& ay, double& phi0,
+              double& ratio) const {
+    ax = std::exp(theta[0]);
+    ay = settings_.isotropic ? ax : std::exp(theta[1]);
+    phi0 = settings_.isotropic ? 0.0 : theta[2];
+    ratio = settings_.tie == RiseTie::ratio && settings_.refine_ratio ? theta[parameter_count() - 1] : ratio_fixed;
+  }
+
+  /// Fills `out` for the parameters theta; false when the trial is not finite or out of range.
+  bool evaluate(const Eigen::VectorXd& theta, double ratio_fixed, Trial& out) {
+    double ax, ay, phi0, ratio;
+    unpack(theta, ratio_fixed, ax, ay, phi0, ratio);
+    out.squared = std::numeric_limits<double>::infinity();
+    if (!(ax >= kMinAlpha && ax <= kMaxAlpha && ay >= kMinAlpha && ay <= kMaxAlpha) || !std::isfinite(phi0) ||
+        !std::isfinite(ratio)) {
+      return false;
+    }
+    DensityParameters dp;
+    dp.form = DensityForm::elliptical;
+    dp.profile = ProfileShape::student_t;
+    dp.profile_beta = 1.0;
+    dp.profile_nu = 1.0;
+    dp.rho_s = 1.0;
+    dp.u = {{1.0}, 0.0, 1.0, 0.0};
+    dp.v = {{1.0}, 0.0, kTwoPi, kTwoPi};
+    dp.alpha_x = ax;
+    dp.alpha_y = ay;
+    dp.phi0 = phi0;
+    const MicrofacetDensity density(dp);
+    const ShadowingTable table(density);
+    const double mean_cosine = table.mean_cosine();
+    const std::size_t n = samples_.size();
+    // Tables list the outgoing directions of one incidence together: g(k1) is computed once
+    // per run of equal k1.
+    Vec3 last_k1{0.0, 0.0, -1.0};
+    double quarter_over_g1 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const PreparedSample& s = samples_[i];
+      if (s.k1.x != last_k1.x || s.k1.y != last_k1.y || s.k1.z != last_k1.z) {
+        last_k1 = s.k1;
+        quarter_over_g1 = mean_cosine / (4.0 * table.g(s.k1));
+      }
+      const double k = density.evaluate_fast(s.h) * quarter_over_g1 / table.g(s.k2);
+      lobe_[i] = std::isfinite(k) ? k : 0.0;
+    }
+    // The columns are the same in every channel (only the values differ): one n x k matrix A
+    // (row i: sqrt(w) (1/pi, K, K q), or (1/pi, K (1 - r q)) with the ratio tie) and three
+    // right-hand sides. Normal equations on unit-scaled columns, then one step of iterative
+    // refinement: the first solve leaves errors of the conditioning squared times the machine
+    // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
+    // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
+    // fused passes over the samples; A is never stored.
+    const int columns = settings_.tie == RiseTie::ratio ? 2 : 3;
+    auto row_of = [&](std::size_t i, double* row, double* rhs) {
+      const double w = root_w_[i], k = lobe_[i], q = rise_[i];
+      row[0] = w / kPi;
+      if (columns == 2) {
+        row[1] = w * k * (1.0 - ratio * q);
+        for (int c = 0; c < 3; ++c) rhs[c] = w * (samples_[i].value[c] - ratio * k * q);
+      } else {
+        row[1] = w * k;
+        row[2] = w * k * q;
+        for (int c = 0; c < 3; ++c) rhs[c] = w * samples_[i].value[c];
+      }
+    };
+    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d projected = Eigen::Matrix3d::Zero();  // A^T Y, one column per channel
+    double row[3] = {0.0, 0.0, 0.0}, rhs[3];
+    for (std::size_t i = 0; i < n; ++i) {
+      row_of(i, row, rhs);
+      for (int j = 0; j < columns; ++j) {
+        for (int l = j; l < columns; ++l) gram(j, l) += row[j] * row[l];
+        for (int c = 0; c < 3; ++c) projected(j, c) += row[j] * rhs[c];
+      }
+    }
+    const Eigen::Index m = columns;
+    Eigen::MatrixXd g = gram.topLeftCorner(m, m).selfadjointView<Eigen::Upper>();
+    Eigen::VectorXd scale(m);
+    for (int j = 0; j < columns; ++j) scale[j] = g(j, j) > 0.0 ? 1.0 / std::sqrt(g(j, j)) : 1.0;
+    const Eigen::LDLT<Eigen::MatrixXd> solver(scale.asDiagonal() * g * scale.asDiagonal());
+    auto solve = [&](const Eigen::MatrixXd& right) -> Eigen::MatrixXd {
+      return scale.asDiagonal() * solver.solve(scale.asDiagonal() * right);
+    };
+    Eigen::MatrixXd x = solve(projected.topRows(m));
+    Eigen::MatrixXd correction = Eigen::MatrixXd::Zero(m, 3);
+    for (std::size_t i = 0; i < n; ++i) {
+      row_of(i, row, rhs);
+      for (int c = 0; c < 3; ++c) {
+        double r = rhs[c];
+        for (int j = 0; j < columns; ++j) r -= row[j] * x(j, c);
+        for (int j = 0; j < columns; ++j) correction(j, c) += row[j] * r;
+      }
+    }
+    x += solve(correction);
+    out.residual.resize(static_cast<Eigen::Index>(3 * n));
+    double squared = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      row_of(i, row, rhs);
+      for (int c = 0; c < 3; ++c) {
+        double r = -rhs[c];
+        for (int j = 0; j < columns; ++j) r += row[j] * x(j, c);
+        out.residual[static_cast<Eigen::Index>(c * n + i)] = r;
+        squared += r * r;
+      }
+    }
+    out.squared = squared;
+    out.ratio = ratio;
+    for (int c = 0; c < 3; ++c) {
+      out.rho_d[c] = x(0, c);
+      out.normal[c] = x(1, c);
+      out.rise[c] = columns == 2 ? ratio * (1.0 - x(1, c)) : x(2, c);
+    }
+    return std::isfinite(out.squared);
+  }
+
+  /// The physical constraints of the amplitude (fresnel_fit.h): rho_d in [0, rho_d_max],
+  /// F = a + b q >= 0 over q in [0, 1], and F <= 1 when bounded.
+  bool admissible(const Trial& t) const {
+    for (int c = 0; c < 3; ++c) {
+      if (!(t.rho_d[c] >= 0.0 && t.rho_d[c] <= settings_.rho_d_max[c])) return false;
+      const double normal = t.normal[c], grazing = t.normal[c] + t.rise[c];
+      if (!(normal >= 0.0 && grazing >= 0.0)) return false;
+      // Schlick's tie puts F(grazing) at 1 exactly, up to rounding.
+      if (settings_.bounded && !(normal <= 1.0 + 1e-12 && grazing <= 1.0 + 1e-12)) return false;
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<PreparedSample>& samples_;
+  GgxRefinementSettings settings_;
+  std::vector<double> lobe_, rise_, root_w_;
+};
+
+}  // namespace
+
+double ggx_alpha_from_student_t(double alpha, double beta, double nu) {
+  return alpha * std::sqrt(2.0 * nu / (beta * (nu + 1.0)));
+}
+
+namespace {
+
+/// Levenberg-Marquardt from theta (updated in place) with `current` its evaluated trial;
+/// returns the iterations taken, or -1 when a trial could not be evaluated at all.
+int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, int max_iterations,
+                        Trial& current) {
+  const int p = problem.parameter_count();
+  double lambda = 1e-3;
+  Trial shifted, trial;
+  Eigen::MatrixXd jacobian(current.residual.size(), p);
+  int iteration = 0;
+  while (iteration < max_iterations) {
+    ++iteration;
+    for (int j = 0; j < p; ++j) {
+      Eigen::VectorXd moved = theta;
+      const double step = kDifferenceStep * std::max(1.0, std::fabs(theta[j]));
+      moved[j] += step;
+      if (!problem.evaluate(moved, ratio, shifted)) {
+        moved[j] = theta[j] - step;
+        if (!problem.evaluate(moved, ratio, shifted)) return -1;
+        jacobian.col(j) = (current.residual - shifted.residual) / step;
+      } else {
+        jacobian.col(j) = (shifted.residual - current.residual) / step;
+      }
+    }
+    const Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
+    const Eigen::VectorXd gradient = jacobian.transpose() * current.residual;
+    bool accepted = false;
+    double decrease = 0.0;
+    for (int rejected = 0; rejected <= kMaxRejections; ++rejected) {
+      Eigen::MatrixXd damped = normal;
+      for (int j = 0; j < p; ++j) damped(j, j) += lambda * std::max(normal(j, j), 1e-300);
+      const Eigen::VectorXd delta = damped.ldlt().solve(-gradient);
+      if (!delta.allFinite()) break;
+      // The decrease the linearised model predicts; below the tolerance the step is not even
+      // tried (the last iteration of a converged refinement costs the Jacobian only).
+      const double predicted = -(2.0 * gradient.dot(delta) + delta.dot(normal * delta));
+      if (!(predicted > kRelativeDecrease * current.squared)) break;
+      const Eigen::VectorXd candidate = theta + delta;
+      if (problem.evaluate(candidate, ratio, trial) && trial.squared < current.squared) {
+        decrease = current.squared - trial.squared;
+        theta = candidate;
+        std::swap(current, trial);
+        lambda = std::max(lambda / 4.0, 1e-12);
+        accepted = true;
+        break;
+      }
+      lambda *= 8.0;
+    }
+    if (!accepted || decrease <= kRelativeDecrease * (current.squared + decrease)) break;
+  }
+  return iteration;
+}
+
+}  // namespace
+
+GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
+                         const GgxRefinementSettings& settings) {
+  GgxRefinement out;
+  if (samples.empty()) return out;
+  double norm = 0.0;
+  for (const PreparedSample& s : samples) {
+    for (int c = 0; c < 3; ++c) norm += s.weight * s.value[c] * s.value[c];
+  }
+  if (!(norm > 0.0)) return out;
+  Problem problem(samples, settings);
+  const int p = problem.parameter_count();
+  Eigen::VectorXd theta(p);
+  theta[0] = std::log(start.alpha_x);
+  if (!settings.isotropic) {
+    theta[1] = std::log(start.alpha_y);
+    theta[2] = start.phi0;
+  }
+  if (settings.tie == RiseTie::ratio && settings.refine_ratio) theta[p - 1] = start.ratio;
+  int iterations = 0;
+  int full_iterations = settings.max_iterations;
+  // A large table: the iterations from the start run on every k-th sample (a regular subset
+  // of about kSubsetSamples), and at most kFullIterations on all of them. On an exact GGX the
+  // subset's optimum is already the truth's; on noisy samples it is close, and one
+  // Gauss-Newton step from there is converged (the second only confirms it, with its Jacobian).
+  if (samples.size() > 2 * kSubsetSamples) {
+    full_iterations = kFullIterations;
+    const std::size_t stride = samples.size() / kSubsetSamples;
+    std::vector<PreparedSample> subset;
+    subset.reserve(samples.size() / stride + 1);
+    for (std::size_t i = 0; i < samples.size(); i += stride) subset.push_back(samples[i]);
+    Problem coarse(subset, settings);
+    Trial trial;
+    if (coarse.evaluate(theta, start.ratio, trial)) {
+      Eigen::VectorXd refined = theta;
+      const int taken = levenberg_marquardt(coarse, refined, start.ratio, settings.max_iterations, trial);
+      if (taken > 0) {
+        theta = refined;
+        iterations += taken;
+      }
+    }
+  }
+  Trial current;
+  if (!problem.evaluate(theta, start.ratio, current)) return out;
+  const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, current);
+  if (taken < 0) return out;
+  iterations += taken;
+  double ax, ay, phi0, ratio;
+  problem.unpack(theta, start.ratio, ax, ay, phi0, ratio);
+  out.alpha_x = ax;
+  out.alpha_y = ay;
+  out.phi0 = phi0;
+  out.ratio = current.ratio;
+  out.rho_d = current.rho_d;
+  out.normal = current.normal;
+  out.rise = current.rise;
+  out.error = current.squared / norm;
+  out.iterations = iterations;
+  out.valid = problem.admissible(current);
+  return out;
+}
+
+}  // namespace brdfmap
