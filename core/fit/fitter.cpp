@@ -78,6 +78,9 @@ constexpr int kAutoMixtureIterations = 2;
 // fewer and the family renderers take, so it is kept whenever the samples do not tell the two
 // apart.
 constexpr double kGgxTolerance = 0.02;
+// ... and is not refined on all samples when its error on the refinement's subset is more than
+// this fraction above the free tail's error (a Ward satin: 7x): the decision is clear there.
+constexpr double kGgxScreen = 0.5;
 // A weighted squared error over the weighted sum of values^2 below this is rounding: a relative
 // RMS of 4 machine epsilons (an exact GGX through the model's formula is 2e-16 to 4e-16 off
 // the same GGX written as D G1 G1 F / (4 cos cos)).
@@ -818,6 +821,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       gs.refine_ratio = false;
       gs.bounded = opt.amplitude == AmplitudeMode::bounded;
       for (int c = 0; c < 3; ++c) gs.rho_d_max[c] = std::max(1.0, 2.0 * params.rho_d[c]);
+      const double free_error = weighted_error(params);
+      if (opt.tail_index != TailIndex::ggx) gs.screen_error = (1.0 + kGgxScreen) * free_error;
       GgxRefinementStart from;
       from.alpha_x = ggx_alpha_from_student_t(lobe.alpha_x, lobe.profile_beta, lobe.profile_nu);
       from.alpha_y = ggx_alpha_from_student_t(lobe.alpha_y, lobe.profile_beta, lobe.profile_nu);
@@ -825,7 +830,9 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       from.ratio = 1.0;
       GgxRefinement ggx = refine_ggx(samples, from, gs);
       std::string tie = "Schlick's rise, b_c = 1 - a_c";
-      if (amplitude_tie != RiseTie::ratio || amplitude_ratio_free) {
+      // Nothing beats an error at rounding, and a screened-out GGX stays out.
+      if ((amplitude_tie != RiseTie::ratio || amplitude_ratio_free) && !ggx.screened_out &&
+          !(ggx.valid && ggx.error <= kRoundingError)) {
         GgxRefinementSettings richer = gs;
         richer.tie = amplitude_tie;
         richer.refine_ratio = amplitude_ratio_free;
@@ -845,7 +852,10 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         }
       }
       std::ostringstream why;
-      if (!ggx.valid) {
+      if (ggx.screened_out) {
+        why << "nu free: as GGX the weighted squared error on a subset of the samples is " << ggx.error
+            << ", more than " << 1.0 + kGgxScreen << " times the " << free_error << " with nu = " << lobe.profile_nu;
+      } else if (!ggx.valid) {
         why << "nu free (" << lobe.profile_nu << "): the GGX refinement gave no admissible amplitude";
       } else {
         FitParameters candidate = params;
@@ -860,7 +870,6 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         candidate.fresnel_rise = ggx.rise;
         // The refinement's error is this measure of the GGX model (its residuals are the
         // fitted BRDF's at the samples).
-        const double free_error = weighted_error(params);
         const double ggx_error = ggx.error;
         const bool take = opt.tail_index == TailIndex::ggx || ggx_error <= (1.0 + kGgxTolerance) * free_error;
         why << (take ? "GGX (nu = 1)" : "nu free") << ": weighted squared error " << ggx_error

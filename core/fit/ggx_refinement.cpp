@@ -29,8 +29,12 @@ constexpr double kRelativeDecrease = 1e-12;
 // it (refine_ggx).
 constexpr std::size_t kSubsetSamples = 8192;
 constexpr int kFullIterations = 1;
+constexpr int kSubsetIterations = 8;
 // Damping increases (x8 each) tried in one iteration before the refinement stops.
-constexpr int kMaxRejections = 2;
+constexpr int kMaxRejections = 1;
+// A squared residual below this fraction of the values' is rounding (a relative RMS of two
+// machine epsilons): no step is tried from there.
+constexpr double kRoundingFloor = 4.0 * 4.93e-32;
 
 struct Trial {
   Eigen::VectorXd residual;
@@ -199,13 +203,13 @@ namespace {
 /// Levenberg-Marquardt from theta (updated in place) with `current` its evaluated trial;
 /// returns the iterations taken, or -1 when a trial could not be evaluated at all.
 int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, int max_iterations,
-                        Trial& current) {
+                        double norm, Trial& current) {
   const int p = problem.parameter_count();
   double lambda = 1e-3;
   Trial shifted, trial;
   Eigen::MatrixXd jacobian(current.residual.size(), p);
   int iteration = 0;
-  while (iteration < max_iterations) {
+  while (iteration < max_iterations && current.squared > kRoundingFloor * norm) {
     ++iteration;
     for (int j = 0; j < p; ++j) {
       Eigen::VectorXd moved = theta;
@@ -279,21 +283,32 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     const std::size_t stride = samples.size() / kSubsetSamples;
     std::vector<PreparedSample> subset;
     subset.reserve(samples.size() / stride + 1);
-    for (std::size_t i = 0; i < samples.size(); i += stride) subset.push_back(samples[i]);
+    double subset_norm = 0.0;
+    for (std::size_t i = 0; i < samples.size(); i += stride) {
+      subset.push_back(samples[i]);
+      for (int c = 0; c < 3; ++c) subset_norm += samples[i].weight * samples[i].value[c] * samples[i].value[c];
+    }
     Problem coarse(subset, settings);
     Trial trial;
     if (coarse.evaluate(theta, start.ratio, trial)) {
       Eigen::VectorXd refined = theta;
-      const int taken = levenberg_marquardt(coarse, refined, start.ratio, settings.max_iterations, trial);
+      const int taken = levenberg_marquardt(coarse, refined, start.ratio, std::min(settings.max_iterations, kSubsetIterations),
+                                            subset_norm, trial);
       if (taken > 0) {
         theta = refined;
         iterations += taken;
+      }
+      if (taken >= 0 && trial.squared > settings.screen_error * subset_norm) {
+        out.screened_out = true;
+        out.error = trial.squared / subset_norm;
+        out.iterations = iterations;
+        return out;
       }
     }
   }
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
-  const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, current);
+  const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, norm, current);
   if (taken < 0) return out;
   iterations += taken;
   double ax, ay, phi0, ratio;

@@ -15,6 +15,7 @@
 // kGgxTolerance): a lobe with another tail (Ward, Beckmann-like) keeps its own nu.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "fit/prepared_sample.h"
@@ -36,6 +37,10 @@ struct GgxRefinementSettings {
   bool bounded = false;         ///< F <= 1 required (AmplitudeMode::bounded)
   Rgb rho_d_max{1.0, 1.0, 1.0};
   int max_iterations = 30;
+  /// Screening (a table large enough for the subset stage, see refine_ggx): when the subset's
+  /// error exceeds this (same measure as GgxRefinement::error) the full stage is skipped and
+  /// the result is not valid (`screened_out`). Infinite: never.
+  double screen_error = std::numeric_limits<double>::infinity();
 };
 
 struct GgxRefinementStart {
@@ -50,6 +55,8 @@ struct GgxRefinement {
   /// Weighted squared error over the weighted sum of values^2 (closed_form_fit.h's measure).
   double error = 0.0;
   int iterations = 0;
+  /// The subset's error was above GgxRefinementSettings::screen_error: not refined further.
+  bool screened_out = false;
   /// False when no trial gave a valid model: a negative rho_d or amplitude, F above 1 while
   /// bounded, or a non-finite residual.
   bool valid = false;
