@@ -234,6 +234,25 @@ GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const Approximati
     start_y = lobe.alpha_y * shrink;
     start_angle = lobe.phi0;
   }
+  // A fit refined as GGX with Schlick's amplitude (fit/ggx_refinement.h) is its own stand-in:
+  // no search, the colours solved as for every trial.
+  const FitParameters& fitted = brdf.parameters();
+  bool exact = fitted.lobes.size() == 1 && is_ggx_profile(lobe) && fitted.fresnel_exponent == kSchlickRiseExponent;
+  for (int c = 0; c < 3 && exact; ++c) {
+    exact = std::abs(fitted.fresnel_rise[c] - (1.0 - fitted.fresnel_r0[c])) <= 1e-12 && fitted.fresnel_r0[c] >= 0.0 &&
+            fitted.fresnel_r0[c] <= 1.0 && fitted.rho_d[c] >= 0.0 && fitted.rho_d[c] <= 1.0;
+  }
+  if (exact) {
+    double alpha_x = start_x, alpha_y = start_y, angle = result.isotropic ? 0.0 : start_angle;
+    if (alpha_y > alpha_x) std::swap(alpha_x, alpha_y), angle += kHalfPi;
+    angle = wrap_angle(angle, kPi);
+    if (angle > kHalfPi) angle -= kPi;
+    const double relative = objective(alpha_x, alpha_y, angle, scratch);
+    result.ggx = scratch;
+    result.rel_rms_cos = std::sqrt(std::max(0.0, relative));
+    result.objective_evaluations = objective.evaluations();
+    return result;
+  }
   double best_start = objective(start_x, start_y, start_angle, scratch);
   for (double alpha : {0.01, 0.03, 0.1, 0.3, 0.6}) {
     const double value = objective(alpha, alpha, start_angle, scratch);

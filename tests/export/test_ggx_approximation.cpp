@@ -96,3 +96,30 @@ TEST_CASE("a metal with a little diffuse is still a conductor, and says what it 
   a.ggx.r0 = {0.04, 0.04, 0.04};
   CHECK(renderer_material(a.ggx) == RendererMaterial::coated_diffuse);
 }
+
+TEST_CASE("a fit refined as GGX with Schlick's amplitude is its own stand-in", "[export]") {
+  // The model of an analytic GGX (what the GGX refinement returns for one), axes turned by 0.35.
+  GgxParameters truth;
+  truth.alpha_x = 0.3;
+  truth.alpha_y = 0.12;
+  truth.tangent_angle = 0.35;
+  truth.r0 = {0.9, 0.6, 0.3};
+  truth.rho_d = {0.2, 0.1, 0.05};
+  const FittedBrdf brdf(model_of_ggx(truth));
+  const GgxApproximation a = fit_ggx_approximation(brdf);
+  CHECK_FALSE(a.isotropic);
+  CHECK(a.ggx.alpha_x == Approx(0.3).epsilon(1e-14));
+  CHECK(a.ggx.alpha_y == Approx(0.12).epsilon(1e-14));
+  CHECK(a.ggx.tangent_angle == Approx(0.35).epsilon(1e-14));
+  for (int c = 0; c < 3; ++c) {
+    CHECK(a.ggx.r0[c] == Approx(truth.r0[c]).epsilon(1e-12));
+    CHECK(a.ggx.rho_d[c] == Approx(truth.rho_d[c]).epsilon(1e-12));
+  }
+  CHECK(a.rel_rms_cos < 1e-13);
+  CHECK(approximation_error(brdf, AnisotropicGgx(truth)) < 1e-13);
+  // Axes given the other way round are turned by 90 degrees (alpha_x the larger, as renderers take it).
+  std::swap(truth.alpha_x, truth.alpha_y);
+  const GgxApproximation turned = fit_ggx_approximation(FittedBrdf(model_of_ggx(truth)));
+  CHECK(turned.ggx.alpha_x == Approx(0.3).epsilon(1e-14));
+  CHECK(turned.ggx.tangent_angle == Approx(0.35 + kHalfPi - kPi).epsilon(1e-13));
+}
