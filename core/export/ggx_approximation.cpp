@@ -309,18 +309,7 @@ FitParameters model_of_ggx(const GgxParameters& ggx) {
   p.fresnel_r0 = ggx.r0;
   for (int c = 0; c < 3; ++c) p.fresnel_rise[c] = 1.0 - ggx.r0[c];
   p.fresnel_exponent = kSchlickRiseExponent;
-  DensityParameters lobe;
-  lobe.form = DensityForm::elliptical;
-  lobe.profile = ProfileShape::student_t;
-  lobe.profile_beta = 1.0;
-  lobe.profile_nu = 1.0;
-  lobe.rho_s = 1.0;
-  lobe.u = {{1.0}, 0.0, 1.0, 0.0};
-  lobe.v = {{1.0}, 0.0, kTwoPi, kTwoPi};
-  lobe.alpha_x = ggx.alpha_x;
-  lobe.alpha_y = ggx.alpha_y;
-  lobe.phi0 = ggx.tangent_angle;
-  p.lobes = {lobe};
+  p.lobes = {ggx_lobe(ggx.alpha_x, ggx.alpha_y, ggx.tangent_angle)};
   return p;
 }
 

@@ -75,17 +75,7 @@ class Problem {
         !std::isfinite(ratio)) {
       return false;
     }
-    DensityParameters dp;
-    dp.form = DensityForm::elliptical;
-    dp.profile = ProfileShape::student_t;
-    dp.profile_beta = 1.0;
-    dp.profile_nu = 1.0;
-    dp.rho_s = 1.0;
-    dp.u = {{1.0}, 0.0, 1.0, 0.0};
-    dp.v = {{1.0}, 0.0, kTwoPi, kTwoPi};
-    dp.alpha_x = ax;
-    dp.alpha_y = ay;
-    dp.phi0 = phi0;
+    const DensityParameters dp = ggx_lobe(ax, ay, phi0);
     const MicrofacetDensity density(dp);
     const ShadowingTable table(density);
     const double mean_cosine = table.mean_cosine();

@@ -71,6 +71,23 @@ struct DensityParameters {
   double profile_nu = 1.0;    ///< elliptical student_t: tail index (> 0; 1 = GGX)
 };
 
+/// One GGX lobe: the elliptical form with the closed-form profile at nu = beta = 1, axes
+/// (alpha_x, alpha_y) turned by phi0, rho_s 1 (the unused mixtures one flat component each).
+inline DensityParameters ggx_lobe(double alpha_x, double alpha_y, double phi0) {
+  DensityParameters p;
+  p.form = DensityForm::elliptical;
+  p.profile = ProfileShape::student_t;
+  p.profile_beta = 1.0;
+  p.profile_nu = 1.0;
+  p.rho_s = 1.0;
+  p.u = {{1.0}, 0.0, 1.0, 0.0};
+  p.v = {{1.0}, 0.0, kTwoPi, kTwoPi};
+  p.alpha_x = alpha_x;
+  p.alpha_y = alpha_y;
+  p.phi0 = phi0;
+  return p;
+}
+
 /// True for the closed-form profile with tail index nu = 1 exactly: Trowbridge-Reitz (GGX) of
 /// roughness (alpha_x, alpha_y) / sqrt(beta). Its density and its normalisers g are elementary
 /// (no table: model/microfacet_density.h, model/shadowing_table.h), so a GGX lobe evaluates to

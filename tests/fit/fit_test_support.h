@@ -7,8 +7,61 @@
 
 #include "fit/fit_result.h"
 #include "math/conventions.h"
+#include "synth/analytic_brdfs.h"
+#include "synth/sample_table.h"
+#include "table/brdf_function.h"
+#include "table/brdf_table.h"
 
 namespace brdfmap::test {
+
+/// The suite's GGX metal: copper r0, rho_d 0.02, roughness (ax, ay), tangent turned by `tangent_deg`.
+inline GgxParameters copper(double ax, double ay, double tangent_deg) {
+  GgxParameters p;
+  p.alpha_x = ax;
+  p.alpha_y = ay;
+  p.tangent_angle = degrees_to_radians(tangent_deg);
+  p.r0 = {0.95, 0.64, 0.54};
+  p.rho_d = {0.02, 0.02, 0.02};
+  return p;
+}
+
+/// The suite's GGX plastic: isotropic alpha 0.12, r0 0.04, a red diffuse.
+inline GgxParameters plastic() {
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.12;
+  p.r0 = {0.04, 0.04, 0.04};
+  p.rho_d = {0.45, 0.12, 0.08};
+  return p;
+}
+
+/// Relative RMS of cosine-weighted values of `model` against the true values of `held`.
+inline double held_out_error(const BrdfFunction& model, const std::vector<BrdfSample>& held) {
+  double num = 0.0, den = 0.0;
+  for (const BrdfSample& s : held) {
+    const auto f = model.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                  direction_from_spherical(s.theta_o, s.phi_o));
+    const double c = std::cos(s.theta_i);
+    for (int ch = 0; ch < 3; ++ch) {
+      const double value = f ? (*f)[ch] : 0.0;
+      num += (value - s.value[ch]) * (value - s.value[ch]) * c * c;
+      den += s.value[ch] * s.value[ch] * c * c;
+    }
+  }
+  return std::sqrt(num / den);
+}
+
+/// `truth` on a Mini-Diff-like layout (theta_i 0, 20, 40, 60 at one phi_i, theta_o to 75 by 1,
+/// phi_o by 10) with theta_i = 60 held out: those samples are marked missing and copied to `held`.
+inline BrdfTable goniometer_holding_60(const BrdfFunction& truth, std::vector<BrdfSample>& held) {
+  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  for (BrdfSample& s : table.samples) {
+    if (s.theta_i > degrees_to_radians(50.0)) {
+      held.push_back(s);
+      s.missing = true;
+    }
+  }
+  return table;
+}
 
 /// A constrained mixture with bump-shaped weights (centre `peak` in component units).
 inline MixtureParameters bump_mixture(int count, double offset, double spacing, double peak,

@@ -16,46 +16,13 @@
 #include "model/microfacet_density.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
+#include "fit_test_support.h"
 
 using namespace brdfmap;
 
-namespace {
-
-GgxParameters copper(double ax, double ay, double tangent_deg) {
-  GgxParameters p;
-  p.alpha_x = ax;
-  p.alpha_y = ay;
-  p.tangent_angle = degrees_to_radians(tangent_deg);
-  p.r0 = {0.95, 0.64, 0.54};
-  p.rho_d = {0.02, 0.02, 0.02};
-  return p;
-}
-
-GgxParameters plastic() {
-  GgxParameters p;
-  p.alpha_x = p.alpha_y = 0.12;
-  p.r0 = {0.04, 0.04, 0.04};
-  p.rho_d = {0.45, 0.12, 0.08};
-  return p;
-}
-
-/// Relative RMS of cosine-weighted values of `model` against the true values of `held`.
-double held_out_error(const BrdfFunction& model, const std::vector<BrdfSample>& held) {
-  double num = 0.0, den = 0.0;
-  for (const BrdfSample& s : held) {
-    const auto f = model.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
-                                  direction_from_spherical(s.theta_o, s.phi_o));
-    REQUIRE(f);
-    const double c = std::cos(s.theta_i);
-    for (int ch = 0; ch < 3; ++ch) {
-      num += ((*f)[ch] - s.value[ch]) * ((*f)[ch] - s.value[ch]) * c * c;
-      den += s.value[ch] * s.value[ch] * c * c;
-    }
-  }
-  return std::sqrt(num / den);
-}
-
-}  // namespace
+using test::copper;
+using test::held_out_error;
+using test::plastic;
 
 TEST_CASE("closed form: Nelder-Mead finds the minimum of the Rosenbrock valley", "[math]") {
   const NelderMeadResult r = minimize_nelder_mead(
@@ -246,14 +213,8 @@ TEST_CASE("closed form: on a goniometer layout a GGX plastic predicts a held-out
           "[fit][elliptical]") {
   // A Mini-Diff-like layout: theta_i 0, 20, 40, 60 at one phi_i; 60 is held out.
   const AnisotropicGgx truth(plastic());
-  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
   std::vector<BrdfSample> held;
-  for (BrdfSample& s : table.samples) {
-    if (s.theta_i > degrees_to_radians(50.0)) {
-      held.push_back(s);
-      s.missing = true;
-    }
-  }
+  const BrdfTable table = test::goniometer_holding_60(truth, held);
   REQUIRE(!held.empty());
   FitOptions closed;
   closed.profile = ProfileMode::student_t;
@@ -355,16 +316,7 @@ TEST_CASE("closed form: a Ward lobe takes the linear rise and predicts a held-ou
   ward.variant = WardVariant::classic;
   const AnisotropicWard fabric(ward);
   const AnisotropicGgx gloss(plastic());
-  auto goniometer = [](const BrdfFunction& truth, std::vector<BrdfSample>& held) {
-    BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
-    for (BrdfSample& s : table.samples) {
-      if (s.theta_i > degrees_to_radians(50.0)) {
-        held.push_back(s);
-        s.missing = true;
-      }
-    }
-    return table;
-  };
+  const auto goniometer = test::goniometer_holding_60;
   std::vector<BrdfSample> fabric_held, gloss_held;
   const BrdfTable fabric_table = goniometer(fabric, fabric_held);
   const BrdfTable gloss_table = goniometer(gloss, gloss_held);

@@ -16,68 +16,20 @@
 #include "model/shadowing_table.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
+#include "fit_test_support.h"
 
 using namespace brdfmap;
 
 namespace {
 
-GgxParameters copper(double ax, double ay, double tangent_deg) {
-  GgxParameters p;
-  p.alpha_x = ax;
-  p.alpha_y = ay;
-  p.tangent_angle = degrees_to_radians(tangent_deg);
-  p.r0 = {0.95, 0.64, 0.54};
-  p.rho_d = {0.02, 0.02, 0.02};
-  return p;
-}
-
-GgxParameters plastic() {
-  GgxParameters p;
-  p.alpha_x = p.alpha_y = 0.12;
-  p.r0 = {0.04, 0.04, 0.04};
-  p.rho_d = {0.45, 0.12, 0.08};
-  return p;
-}
+using test::copper;
+using test::held_out_error;
+using test::plastic;
 
 DensityParameters ggx_density(double ax, double ay, double phi0, double beta = 1.0) {
-  DensityParameters d;
-  d.form = DensityForm::elliptical;
-  d.profile = ProfileShape::student_t;
+  DensityParameters d = ggx_lobe(ax, ay, phi0);
   d.profile_beta = beta;
-  d.profile_nu = 1.0;
-  d.u.weights = {1.0};
-  d.v.weights = {1.0};
-  d.alpha_x = ax;
-  d.alpha_y = ay;
-  d.phi0 = phi0;
   return d;
-}
-
-/// A Mini-Diff-like table (theta_i 0, 20, 40, 60 at one phi_i), 60 held out.
-BrdfTable goniometer(const BrdfFunction& truth, std::vector<BrdfSample>& held) {
-  BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
-  for (BrdfSample& s : table.samples) {
-    if (s.theta_i > degrees_to_radians(50.0)) {
-      held.push_back(s);
-      s.missing = true;
-    }
-  }
-  return table;
-}
-
-double held_out_error(const BrdfFunction& model, const std::vector<BrdfSample>& held) {
-  double num = 0.0, den = 0.0;
-  for (const BrdfSample& s : held) {
-    const auto f = model.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
-                                  direction_from_spherical(s.theta_o, s.phi_o));
-    REQUIRE(f);
-    const double c = std::cos(s.theta_i);
-    for (int ch = 0; ch < 3; ++ch) {
-      num += ((*f)[ch] - s.value[ch]) * ((*f)[ch] - s.value[ch]) * c * c;
-      den += s.value[ch] * s.value[ch] * c * c;
-    }
-  }
-  return std::sqrt(num / den);
 }
 
 std::vector<PreparedSample> refinement_samples(const BrdfTable& table) {
@@ -197,7 +149,7 @@ TEST_CASE("ggx: the fitter takes GGX for a GGX plastic and predicts a held-out i
           "[fit][elliptical]") {
   const AnisotropicGgx truth(plastic());
   std::vector<BrdfSample> held;
-  const BrdfTable table = goniometer(truth, held);
+  const BrdfTable table = test::goniometer_holding_60(truth, held);
   const FitResult r = fit_brdf(table, FitOptions{});
   REQUIRE(r.diagnostics.status != FitStatus::failed);
   INFO(r.diagnostics.tail_reason);
