@@ -14,6 +14,9 @@
 //      tried only when the closed form misses the observed samples by more than
 //      kClosedFormAdequate, replaces it only when its observed error is clearly lower
 //      (kProfileTolerance), and then finishes its budget.
+//   6. closed form, tail index auto or ggx: the lobe refined as GGX (nu = 1) on the samples with
+//      rho_d and the amplitude (ggx_refinement.h), kept under auto unless the free nu fits
+//      clearly better (kGgxTolerance).
 #include "fit/fitter.h"
 
 #include <algorithm>

@@ -265,9 +265,10 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
   int iterations = 0;
   int full_iterations = settings.max_iterations;
   // A large table: the iterations from the start run on every k-th sample (a regular subset
-  // of about kSubsetSamples), and at most kFullIterations on all of them. On an exact GGX the
-  // subset's optimum is already the truth's; on noisy samples it is close, and one
-  // Gauss-Newton step from there is converged (the second only confirms it, with its Jacobian).
+  // of about kSubsetSamples), and kFullIterations on all of them. On an exact GGX the subset's
+  // optimum is already the truth's (the full stage then costs one evaluation and a Jacobian);
+  // on noisy samples it is close, and one Gauss-Newton step from there is converged (a second
+  // changed no figure of the benchmark's noisy cases).
   if (samples.size() > 2 * kSubsetSamples) {
     full_iterations = kFullIterations;
     const std::size_t stride = samples.size() / kSubsetSamples;
