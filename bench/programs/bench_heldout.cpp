@@ -408,13 +408,7 @@ int main(int argc, char** argv) {
       }
       if (const auto* ggx = dynamic_cast<const AnisotropicGgx*>(cases[c].material->truth.get())) {
         const FittedBrdf own_formula(model_of_ggx(ggx->parameters()));
-        std::vector<std::optional<Rgb>> predictions;
-        predictions.reserve(held.size());
-        for (const DirectionPair& d : held) {
-          predictions.push_back(own_formula.evaluate(direction_from_spherical(d.theta_i, d.phi_i),
-                                                     direction_from_spherical(d.theta_o, d.phi_o)));
-        }
-        floors[p][c] = score(held, truth, predictions);
+        floors[p][c] = score(held, truth, evaluate_on(own_formula, held));
       }
       for (std::size_t m = 0; m < methods.size(); ++m) {
         Cell& cell = results[p][c][m];

@@ -213,6 +213,14 @@ double alpha_from_log(double log_alpha) {
   return std::clamp(std::exp(log_alpha), kMinAlpha, kMaxAlpha);
 }
 
+/// Renderers take the larger roughness along the tangent: swaps the axes by turning 90 deg, and
+/// folds the angle into (-pi/2, pi/2] (an axis and its opposite are the same axis).
+void to_renderer_axes(double& alpha_x, double& alpha_y, double& angle) {
+  if (alpha_y > alpha_x) std::swap(alpha_x, alpha_y), angle += kHalfPi;
+  angle = wrap_angle(angle, kPi);
+  if (angle > kHalfPi) angle -= kPi;
+}
+
 }  // namespace
 
 GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const ApproximationGrid& grid) {
@@ -244,9 +252,7 @@ GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const Approximati
   }
   if (exact) {
     double alpha_x = start_x, alpha_y = start_y, angle = result.isotropic ? 0.0 : start_angle;
-    if (alpha_y > alpha_x) std::swap(alpha_x, alpha_y), angle += kHalfPi;
-    angle = wrap_angle(angle, kPi);
-    if (angle > kHalfPi) angle -= kPi;
+    to_renderer_axes(alpha_x, alpha_y, angle);
     const double relative = objective(alpha_x, alpha_y, angle, scratch);
     result.ggx = scratch;
     result.rel_rms_cos = std::sqrt(std::max(0.0, relative));
@@ -273,11 +279,7 @@ GgxApproximation fit_ggx_approximation(const FittedBrdf& brdf, const Approximati
         {std::log(start_x), std::log(start_y), start_angle}, {0.3, 0.3, 0.2}, 400);
     double alpha_x = alpha_from_log(best[0]), alpha_y = alpha_from_log(best[1]);
     double angle = best[2];
-    // Renderers take the larger roughness along the tangent: swap the axes by turning 90 deg.
-    if (alpha_y > alpha_x) std::swap(alpha_x, alpha_y), angle += kHalfPi;
-    // An axis and its opposite are the same axis: fold into (-pi/2, pi/2].
-    angle = wrap_angle(angle, kPi);
-    if (angle > kHalfPi) angle -= kPi;
+    to_renderer_axes(alpha_x, alpha_y, angle);
     result.ggx.alpha_x = alpha_x;
     result.ggx.alpha_y = alpha_y;
     result.ggx.tangent_angle = angle;

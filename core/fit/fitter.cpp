@@ -82,7 +82,8 @@ constexpr int kAutoMixtureIterations = 2;
 // apart.
 constexpr double kGgxTolerance = 0.02;
 // ... and is not refined on all samples when its error on the refinement's subset is more than
-// this fraction above the free tail's error (a Ward satin: 7x): the decision is clear there.
+// this fraction above the free tail's error (the noisy Ward satin: 22x on the subset, 7x on all
+// samples): the decision is clear there.
 constexpr double kGgxScreen = 0.5;
 // A weighted squared error over the weighted sum of values^2 below this is rounding: a relative
 // RMS of 4 machine epsilons (an exact GGX through the model's formula is 2e-16 to 4e-16 off

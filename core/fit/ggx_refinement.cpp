@@ -36,6 +36,11 @@ constexpr int kMaxRejections = 1;
 // machine epsilons): no step is tried from there.
 constexpr double kRoundingFloor = 4.0 * 4.93e-32;
 
+/// The refined numbers: log alpha (isotropic) or log alpha_x, log alpha_y, phi0; then r.
+int parameters_of(const GgxRefinementSettings& settings) {
+  return (settings.isotropic ? 1 : 3) + (settings.tie == RiseTie::ratio && settings.refine_ratio ? 1 : 0);
+}
+
 struct Trial {
   Eigen::VectorXd residual;
   double squared = std::numeric_limits<double>::infinity();
@@ -53,9 +58,7 @@ class Problem {
     }
   }
 
-  int parameter_count() const {
-    return (settings_.isotropic ? 1 : 3) + (settings_.tie == RiseTie::ratio && settings_.refine_ratio ? 1 : 0);
-  }
+  int parameter_count() const { return parameters_of(settings_); }
 
   /// theta = (log alpha_x[, log alpha_y, phi0][, r]).
   void unpack(const Eigen::VectorXd& theta, double ratio_fixed, double& ax, double& ay, double& phi0,
@@ -253,8 +256,7 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     for (int c = 0; c < 3; ++c) norm += s.weight * s.value[c] * s.value[c];
   }
   if (!(norm > 0.0)) return out;
-  Problem problem(samples, settings);
-  const int p = problem.parameter_count();
+  const int p = parameters_of(settings);
   Eigen::VectorXd theta(p);
   theta[0] = std::log(start.alpha_x);
   if (!settings.isotropic) {
@@ -297,6 +299,8 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
       }
     }
   }
+  // All samples' per-sample terms, built only now: a lobe screened out above never needs them.
+  Problem problem(samples, settings);
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
   const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, norm, current);
