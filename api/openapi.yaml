@@ -1047,7 +1047,7 @@ components:
                  timings_seconds, notes, observed_samples, missing_samples]
       additionalProperties: false
       properties:
-        status: {type: string, enum: [converged, iteration_cap, failed], description: 'iteration_cap: the outer cap stopped the fit; the result is usable (see quality.still_moving).'}
+        status: {type: string, enum: [converged, iteration_cap, failed], description: 'iteration_cap: the outer cap (or, for a kept GGX lobe, the GGX refinement''s iteration limit) stopped the fit; the result is usable (see quality.still_moving).'}
         reason: {type: string, description: Why it failed or stopped; empty when converged.}
         outer_iterations: {type: integer, minimum: 0}
         inner_iterations: {type: integer, minimum: 0}
@@ -1098,7 +1098,7 @@ components:
         rel_rms_cos: {type: number, minimum: 0, description: Over all channels.}
         log_rms: {type: number, minimum: 0, description: Over all channels.}
         worst_region: {$ref: '#/components/schemas/ResidualRegion'}
-        last_relative_change: {type: number, minimum: 0, description: 'Relative change of the predictions in the last outer iteration (compared with options.tolerance).'}
+        last_relative_change: {type: number, minimum: 0, description: 'Relative change of the predictions in the last outer iteration, or in the GGX refinement''s last iteration when its lobe was kept (diagnostics.tail_reason); compared with options.tolerance.'}
         still_moving: {type: boolean, description: 'last_relative_change was above the tolerance when the fit stopped: usable, but more outer iterations could change it.'}
 
     ChannelQuality:

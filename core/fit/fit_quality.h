@@ -38,8 +38,9 @@ struct FitQuality {
   double log_rms = 0.0;      ///< over all channels
   ResidualRegion worst_region;
   /// Relative change of the model's predictions in the last outer iteration (the quantity the
-  /// outer loop's tolerance is compared with); with status iteration_cap it says how far from
-  /// settled the fit was.
+  /// outer loop's tolerance is compared with), or in the GGX refinement's last iteration on all
+  /// samples when its lobe was kept; with status iteration_cap it says how far from settled the
+  /// fit was.
   double last_relative_change = 0.0;
   /// True when last_relative_change is above the tolerance: the fit was still moving when it
   /// stopped (status iteration_cap). The result is usable; more outer iterations could change it.

@@ -402,6 +402,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     bool rotated = false;  // slope/disk/elliptical: the axes found from the first binning
     bool resolution_noted = false;
     double last_change = INFINITY;
+    bool ggx_taken = false;  // the result is the GGX refinement's (its convergence is reported)
     double binning_time = 0.0, em_time = 0.0, closed_form_time = 0.0, shadowing_time = 0.0, fresnel_time = 0.0;
     std::vector<ClosedFormFit> closed_fits;  // the previous closed-form fit per lobe
     bool ratio_refined = false;  // the axes' ratio was searched over its whole range once
@@ -883,6 +884,20 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           params = candidate;
           diag.amplitude_reason = tie + " (fitted with the GGX lobe; with the Student-t lobe before it: " +
                                   diag.amplitude_reason + ")";
+          // The result is the refinement's, so is its convergence: the outer loop's last change
+          // describes the Student-t model it replaced.
+          if (!converged) {
+            why << "; the outer loop before it stopped at its cap (";
+            if (std::isfinite(last_change)) {
+              why << "predictions still changing by " << last_change;
+            } else {
+              why << "a single outer iteration, no change measured";
+            }
+            why << "), the refinement replaces its result";
+          }
+          ggx_taken = true;
+          last_change = ggx.last_change;
+          converged = ggx.last_change < opt.tolerance;
         }
       }
       diag.tail_reason = why.str();
@@ -934,6 +949,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         const FitParameters closed_params = params;
         const bool closed_converged = converged;
         const double closed_change = last_change;
+        const bool closed_ggx = ggx_taken;
+        ggx_taken = false;
         const int closed_outer = diag.outer_iterations;
         params = start_params;
         for (int l = 0; l < lobe_count; ++l) {
@@ -958,6 +975,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           params = closed_params;
           converged = closed_converged;
           last_change = closed_change;
+          ggx_taken = closed_ggx;
           diag.outer_iterations = closed_outer;
           chosen_quality = closed_quality;
         } else {
@@ -1018,9 +1036,15 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     diag.quality.still_moving = !converged;
     if (!converged) {
       std::ostringstream why;
-      why << "outer iteration cap (" << opt.max_outer_iterations
-          << ") reached with the predictions still changing by " << diag.quality.last_relative_change
-          << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
+      if (ggx_taken) {
+        why << "GGX refinement's iteration limit reached with the predictions still changing by "
+            << diag.quality.last_relative_change << " (relative RMS; tolerance " << opt.tolerance
+            << "); the result is usable";
+      } else {
+        why << "outer iteration cap (" << opt.max_outer_iterations
+            << ") reached with the predictions still changing by " << diag.quality.last_relative_change
+            << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
+      }
       diag.reason = why.str();
     }
     t = Clock::now();

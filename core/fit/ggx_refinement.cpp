@@ -195,15 +195,20 @@ namespace {
 
 /// Levenberg-Marquardt from theta (updated in place) with `current` its evaluated trial;
 /// returns the iterations taken, or -1 when a trial could not be evaluated at all.
+/// `last_change` is the norm of the residuals' change in the last iteration: 0 when that
+/// iteration took no step (converged: no decrease predicted or found, or at rounding), the
+/// accepted step's change when the iteration limit ended the loop after a step.
 int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, int max_iterations,
-                        double norm, Trial& current) {
+                        double norm, Trial& current, double& last_change) {
   const int p = problem.parameter_count();
   double lambda = 1e-3;
   Trial shifted, trial;
   Eigen::MatrixXd jacobian(current.residual.size(), p);
   int iteration = 0;
+  last_change = 0.0;
   while (iteration < max_iterations && current.squared > kRoundingFloor * norm) {
     ++iteration;
+    last_change = 0.0;
     for (int j = 0; j < p; ++j) {
       Eigen::VectorXd moved = theta;
       const double step = kDifferenceStep * std::max(1.0, std::fabs(theta[j]));
@@ -232,6 +237,7 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
       const Eigen::VectorXd candidate = theta + delta;
       if (problem.evaluate(candidate, ratio, trial) && trial.squared < current.squared) {
         decrease = current.squared - trial.squared;
+        last_change = (trial.residual - current.residual).norm();
         theta = candidate;
         std::swap(current, trial);
         lambda = std::max(lambda / 4.0, 1e-12);
@@ -240,7 +246,11 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
       }
       lambda *= 8.0;
     }
-    if (!accepted || decrease <= kRelativeDecrease * (current.squared + decrease)) break;
+    if (!accepted) break;
+    if (decrease <= kRelativeDecrease * (current.squared + decrease)) {
+      // A step too small to matter: converged (its change is below the predictions' noise).
+      break;
+    }
   }
   return iteration;
 }
@@ -285,8 +295,9 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     Trial trial;
     if (coarse.evaluate(theta, start.ratio, trial)) {
       Eigen::VectorXd refined = theta;
+      double subset_change = 0.0;
       const int taken = levenberg_marquardt(coarse, refined, start.ratio, std::min(settings.max_iterations, kSubsetIterations),
-                                            subset_norm, trial);
+                                            subset_norm, trial, subset_change);
       if (taken > 0) {
         theta = refined;
         iterations += taken;
@@ -303,8 +314,10 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
   Problem problem(samples, settings);
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
-  const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, norm, current);
+  double change = 0.0;
+  const int taken = levenberg_marquardt(problem, theta, start.ratio, full_iterations, norm, current, change);
   if (taken < 0) return out;
+  out.last_change = change / std::sqrt(norm);
   iterations += taken;
   double ax, ay, phi0, ratio;
   problem.unpack(theta, start.ratio, ax, ay, phi0, ratio);

@@ -55,6 +55,10 @@ struct GgxRefinement {
   /// Weighted squared error over the weighted sum of values^2 (closed_form_fit.h's measure).
   double error = 0.0;
   int iterations = 0;
+  /// Relative RMS change of the weighted predictions in the last iteration on all samples,
+  /// ||sqrt(w) (f_after - f_before)|| / ||sqrt(w) value||: 0 when that iteration found no
+  /// step worth taking (converged), else the last step's size (the iteration limit stopped it).
+  double last_change = 0.0;
   /// The subset's error was above GgxRefinementSettings::screen_error: not refined further.
   bool screened_out = false;
   /// False when no trial gave a valid model: a negative rho_d or amplitude, F above 1 while

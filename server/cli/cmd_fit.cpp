@@ -1,4 +1,5 @@
 // brdfmap fit: fit the semi-parametric Ashikhmin-Shirley model to a table, write DIR/fit.json.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -34,7 +35,7 @@ double percent(double share) { return 100.0 * share; }
 
 /// The fit's agreement with the samples it was fitted to (FitDiagnostics::quality), and what an
 /// iteration-capped result means.
-void print_quality(const FitDiagnostics& d, double tolerance) {
+void print_quality(const FitDiagnostics& d, double tolerance, bool refined_as_ggx) {
   const FitQuality& q = d.quality;
   if (!q.assessed) {
     if (d.status != FitStatus::failed) std::printf("quality     not assessed\n");
@@ -54,7 +55,12 @@ void print_quality(const FitDiagnostics& d, double tolerance) {
       std::printf("            no residual: the model reproduces every compared sample\n");
     }
   }
-  if (d.status == FitStatus::iteration_cap) {
+  if (d.status == FitStatus::iteration_cap && refined_as_ggx) {
+    // The GGX refinement's lobe was kept: its iteration limit, not the outer cap, ended the fit.
+    std::printf("cap         the GGX refinement's iteration limit stopped the fit; the result is usable, "
+                "but its last step still moved the predictions by %.3g (tolerance %.3g)\n",
+                q.last_relative_change, tolerance);
+  } else if (d.status == FitStatus::iteration_cap) {
     if (q.still_moving) {
       std::printf("cap         the outer iteration cap stopped the fit; the result is usable, but "
                   "it was still moving (last relative change %.3g > tolerance %.3g): more outer "
@@ -119,7 +125,9 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   if (!d.profile_reason.empty()) std::printf("profile     %s\n", d.profile_reason.c_str());
   if (!d.tail_reason.empty()) std::printf("tail        %s\n", d.tail_reason.c_str());
   if (!d.amplitude_reason.empty()) std::printf("amplitude   %s\n", d.amplitude_reason.c_str());
-  print_quality(d, r.options.tolerance);
+  const bool refined_as_ggx =
+      std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
+  print_quality(d, r.options.tolerance, refined_as_ggx);
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());
   std::printf("wrote       %s\n", path.c_str());

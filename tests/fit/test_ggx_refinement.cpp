@@ -122,6 +122,17 @@ TEST_CASE("ggx: the refinement recovers an anisotropic GGX from a displaced star
     CHECK(r.rise[c] == Approx(1.0 - g.r0[c]).epsilon(1e-9));
   }
   CHECK(r.error < 1e-26);
+  // Converged: the last iteration on all samples found nothing left to move.
+  CHECK(r.last_change < 1e-12);
+  // One iteration per stage from the displaced start: the limit, not convergence, ends it,
+  // and last_change is that step's size.
+  GgxRefinementSettings one_step = settings;
+  one_step.max_iterations = 1;
+  const GgxRefinement limited = refine_ggx(samples, start, one_step);
+  REQUIRE(limited.valid);
+  INFO("one step: last change " << limited.last_change << ", error " << limited.error);
+  CHECK(limited.last_change > 1e-6);
+  CHECK(limited.error > 1e3 * r.error);
 
   // Schlick's tie with r refined: the same truth, r = 1.
   settings.tie = RiseTie::ratio;
@@ -210,4 +221,36 @@ TEST_CASE("ggx: the tail index option parses its names and refuses others", "[op
   for (TailIndex t : {TailIndex::automatic, TailIndex::ggx, TailIndex::free}) CHECK(parse_tail_index(to_string(t)) == t);
   CHECK_THROWS_AS(parse_tail_index("gauss"), InvalidArgument);
   CHECK(ggx_alpha_from_student_t(0.2, 1.0, 1.0) == Approx(0.2).epsilon(1e-15));
+}
+
+TEST_CASE("ggx: a fit the refinement replaced reports the refinement's convergence", "[fit][elliptical]") {
+  // A noisy brushed copper with the outer loop cut to two iterations: the Student-t model it
+  // leaves is still moving, but the result is the GGX refinement's, whose own last step is
+  // what the status and diagnostics.quality describe.
+  const AnisotropicGgx truth(copper(0.35, 0.05, 0.0));
+  MissingMask mask;
+  mask.theta_cutoff_deg = 75.0;
+  NoiseOptions noise;
+  noise.relative_sigma = 0.02;
+  noise.additive_sigma = 0.003;
+  const BrdfTable table = sample_table(truth, SynthGrid::utia(), mask, noise, 1006);
+  FitOptions options;
+  options.max_outer_iterations = 2;
+  const FitResult r = fit_brdf(table, options);
+  REQUIRE(r.diagnostics.status != FitStatus::failed);
+  INFO(r.diagnostics.tail_reason << " | " << r.diagnostics.reason);
+  REQUIRE(is_ggx_profile(r.parameters.lobes.at(0)));
+  CHECK(r.diagnostics.tail_reason.find("the outer loop before it stopped at its cap") != std::string::npos);
+  const double tolerance = resolve_quality_preset(options).tolerance;
+  CHECK(r.diagnostics.quality.last_relative_change < tolerance);
+  CHECK(r.diagnostics.status == FitStatus::converged);
+  CHECK_FALSE(r.diagnostics.quality.still_moving);
+
+  // With the tail left free the same cut leaves the Student-t model, still moving.
+  options.tail_index = TailIndex::free;
+  const FitResult f = fit_brdf(table, options);
+  REQUIRE(f.diagnostics.status != FitStatus::failed);
+  CHECK(f.diagnostics.status == FitStatus::iteration_cap);
+  CHECK(f.diagnostics.quality.still_moving);
+  CHECK(f.diagnostics.quality.last_relative_change > tolerance);
 }
