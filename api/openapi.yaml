@@ -913,10 +913,10 @@ components:
           description: Present while running.
           required: [stage, iteration, objective]
           properties:
-            stage: {type: string, example: em}
+            stage: {type: string, example: em, description: 'starting, diffuse, binning, closed_form, em or done.'}
             outer_iteration: {type: integer}
             iteration: {type: integer}
-            objective: {type: number, nullable: true}
+            objective: {type: number, nullable: true, description: 'The MAP objective in em, the previous iteration''s weighted squared error in closed_form; null in a stage without one.'}
             fraction: {type: number}
         error:
           type: string

@@ -47,6 +47,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// FitProgress::objective of a stage without one.
+constexpr double kNoObjective = std::numeric_limits<double>::quiet_NaN();
 // Interior gaps up to 2 x 4 cells wide are closed before every EM (fill_interior_gaps).
 constexpr int kGapRadius = 4;
 // Isotropy `auto`: the anisotropic ellipse is kept when it leaves at most this fraction of the
@@ -351,7 +353,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
   }
 
   try {
-    report("diffuse", 0, 0, 0.0, 0.0);
+    report("diffuse", 0, 0, kNoObjective, 0.0);
     Clock::time_point t = Clock::now();
     FitParameters& params = result.parameters;
     params.rho_d = estimate_diffuse_albedo(table);
@@ -420,7 +422,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     const int outer_before = diag.outer_iterations;
     for (int outer = 1; outer <= max_outer; ++outer) {
       diag.outer_iterations = outer_before + outer;
-      report("binning", outer, 0, 0.0, (outer - 1.0) / max_outer);
+      report("binning", outer, 0, kNoObjective, (outer - 1.0) / max_outer);
       t = Clock::now();
       // The closed form is fitted to the samples themselves (closed_form_fit.h); d is binned
       // only for the first iteration's axes.
@@ -525,7 +527,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       bool any_signal = false;
       for (int l = 0; l < lobe_count; ++l) {
         if (closed_form) {
-          report("closed_form", outer, 0, closed_fits.size() == static_cast<std::size_t>(lobe_count) ? closed_fits[l].error : 0.0,
+          report("closed_form", outer, 0, closed_fits.size() == static_cast<std::size_t>(lobe_count) ? closed_fits[l].error : kNoObjective,
                  (outer - 1.0 + (l + 0.5) / lobe_count) / max_outer);
           ClosedFormSettings cs;
           cs.phi0 = grid.phi0;
@@ -1059,7 +1061,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     diag.timings_seconds["quality"] = seconds_since(t);
     pass_start = 0.0;
     pass_span = 1.0;
-    report("done", diag.outer_iterations, 0, diag.objective_trace.empty() ? 0.0 : diag.objective_trace.back(), 1.0);
+    report("done", diag.outer_iterations, 0, diag.objective_trace.empty() ? kNoObjective : diag.objective_trace.back(), 1.0);
   } catch (const Cancelled&) {
     throw;
   } catch (const std::exception& e) {

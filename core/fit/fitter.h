@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -17,10 +18,12 @@ namespace brdfmap {
 
 /// Progress of a running fit, reported to the callback after every inner EM iteration batch.
 struct FitProgress {
-  std::string stage;        ///< "diffuse", "binning", "em", "fresnel", "done"
+  std::string stage;        ///< "diffuse", "binning", "closed_form", "em", "done"
   int outer_iteration = 0;
   int inner_iteration = 0;
-  double objective = 0.0;   ///< current MAP objective (eq. 20)
+  /// The stage's objective: the MAP objective (eq. 20) in "em" (and "done" after EM), the
+  /// previous iteration's weighted squared error in "closed_form"; NaN where there is none.
+  double objective = std::numeric_limits<double>::quiet_NaN();
   double fraction = 0.0;    ///< rough fraction of the work done, 0..1
 };
 

@@ -1,6 +1,7 @@
 // brdfmap fit: fit the semi-parametric Ashikhmin-Shirley model to a table, write DIR/fit.json.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -172,8 +173,11 @@ int cmd_fit(const Args& args) {
     const auto now = std::chrono::steady_clock::now();
     if (quiet || (now - last < std::chrono::milliseconds(100) && p.stage != "done")) return true;
     last = now;
-    std::fprintf(stderr, "\rfit: %-8s outer %d inner %4d objective %11.6g  %3.0f%%", p.stage.c_str(),
-                 p.outer_iteration, p.inner_iteration, p.objective, 100.0 * p.fraction);
+    // A stage without an objective (binning, the diffuse separation) shows a dash.
+    char objective[32] = "          -";
+    if (std::isfinite(p.objective)) std::snprintf(objective, sizeof objective, "%11.6g", p.objective);
+    std::fprintf(stderr, "\rfit: %-11s outer %d inner %4d objective %s  %3.0f%%", p.stage.c_str(),
+                 p.outer_iteration, p.inner_iteration, objective, 100.0 * p.fraction);
     printed = true;
     return true;
   });

@@ -59,6 +59,11 @@ TEST_CASE("the progress callback reports stages and can cancel", "[fit][status]"
       // Never backwards, also across the passes of profile auto.
       CHECK(p.fraction >= last_fraction - 1e-12);
       last_fraction = p.fraction;
+      // An objective only where the stage has one: the MAP objective in "em", a finite
+      // non-negative error in "closed_form" (after its first iteration), none while binning.
+      if (p.stage == "em") CHECK(std::isfinite(p.objective));
+      if (p.stage == "binning" || p.stage == "diffuse") CHECK(std::isnan(p.objective));
+      if (p.stage == "closed_form" && !std::isnan(p.objective)) CHECK(p.objective >= 0.0);
       return true;
     });
     CHECK(last_fraction == 1.0);
