@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "daemon/problem.h"
 #include "math/errors.h"
@@ -340,7 +341,7 @@ void JobManager::run_one(const std::string& id) {
       job.record.status = JobStatus::running;
       job.record.started_at = now_rfc3339();
       job.record.attempts += 1;
-      job.progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
+      job.progress = JobProgress{"starting", 0, 0, std::numeric_limits<double>::quiet_NaN(), 0.0};
       record = job.record;
       // Why moved out: the table is needed for this run only; an interrupted run parses again.
       upload.parsed = std::move(job.parsed);

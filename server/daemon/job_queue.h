@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,7 +34,7 @@ struct JobProgress {
   std::string stage;
   int outer_iteration = 0;
   int inner_iteration = 0;
-  double objective = 0.0;
+  double objective = std::numeric_limits<double>::quiet_NaN();  ///< NaN: the stage has none
   double fraction = 0.0;
 };
 

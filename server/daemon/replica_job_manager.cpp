@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "daemon/problem.h"
 #include "math/errors.h"
@@ -365,7 +366,7 @@ void ReplicaJobManager::run_claimed(PostgresJobStore& store, const JobRecord& re
   const std::string& id = record.id;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    running_[id].progress = JobProgress{"starting", 0, 0, 0.0, 0.0};
+    running_[id].progress = JobProgress{"starting", 0, 0, std::numeric_limits<double>::quiet_NaN(), 0.0};
   }
   changed_.notify_all();
   auto forget = [&] {
