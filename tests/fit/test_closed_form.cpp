@@ -163,9 +163,7 @@ TEST_CASE("closed form: GGX is the profile beta = nu = 1 on its own axes", "[mod
 TEST_CASE("closed form: an anisotropic GGX metal is recovered, in the hole too", "[fit][elliptical]") {
   const GgxParameters g = copper(0.35, 0.05, 0.0);
   const AnisotropicGgx truth(g);
-  MissingMask mask;
-  mask.theta_cutoff_deg = 75.0;
-  const BrdfTable table = sample_table(truth, SynthGrid::utia(), mask);
+  const BrdfTable table = test::utia_without_grazing(truth);
   FitOptions options;
   options.profile = ProfileMode::student_t;
   const FitResult r = fit_brdf(table, options);
@@ -197,11 +195,9 @@ TEST_CASE("closed form: the axes' angle of a turned anisotropic lobe is refined"
   for (double tangent_deg : {20.0, -37.0}) {
     INFO("tangent " << tangent_deg << " degrees");
     const AnisotropicGgx truth(copper(0.35, 0.05, tangent_deg));
-    MissingMask mask;
-    mask.theta_cutoff_deg = 75.0;
     FitOptions options;
     options.profile = ProfileMode::student_t;
-    const FitResult r = fit_brdf(sample_table(truth, SynthGrid::utia(), mask), options);
+    const FitResult r = fit_brdf(test::utia_without_grazing(truth), options);
     REQUIRE(r.diagnostics.status != FitStatus::failed);
     const double found = radians_to_degrees(wrap_angle(r.parameters.lobes.at(0).phi0, kPi));
     const double expected = radians_to_degrees(wrap_angle(degrees_to_radians(tangent_deg), kPi));

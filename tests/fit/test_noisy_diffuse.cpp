@@ -15,28 +15,14 @@
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
 #include "table/table_interpolator.h"
+#include "fit_test_support.h"
 
 using namespace brdfmap;
 
 namespace {
 
-AnisotropicGgx coloured_plastic() {
-  GgxParameters p;
-  p.alpha_x = 0.12;
-  p.alpha_y = 0.12;
-  p.r0 = {0.04, 0.04, 0.04};
-  p.rho_d = {0.45, 0.12, 0.08};
-  return AnisotropicGgx(p);
-}
+AnisotropicGgx coloured_plastic() { return AnisotropicGgx(test::plastic()); }
 
-BrdfTable noisy_utia_table(const BrdfFunction& truth, std::uint64_t seed) {
-  MissingMask mask;
-  mask.theta_cutoff_deg = 75.0;
-  NoiseOptions noise;
-  noise.relative_sigma = 0.02;
-  noise.additive_sigma = 0.003;
-  return sample_table(truth, SynthGrid::utia(), mask, noise, seed);
-}
 
 }  // namespace
 
@@ -44,7 +30,7 @@ TEST_CASE("Diffuse separation is not biased low by zero-mean noise", "[fit][diff
   const AnisotropicGgx truth = coloured_plastic();
   const Rgb expected{0.45, 0.12, 0.08};
   for (std::uint64_t seed : {1002u, 77u}) {
-    const Rgb rho_d = estimate_diffuse_albedo(noisy_utia_table(truth, seed));
+    const Rgb rho_d = estimate_diffuse_albedo(test::noisy_utia_without_grazing(truth, seed));
     for (int c = 0; c < 3; ++c) {
       INFO("seed " << seed << " channel " << c << " rho_d " << rho_d[c]);
       // The raw-sample percentile was 0.011-0.015 low here (about 1.3 noise sigmas).
@@ -56,7 +42,7 @@ TEST_CASE("Diffuse separation is not biased low by zero-mean noise", "[fit][diff
 TEST_CASE("Noisy coloured-diffuse GGX plastic: the fit beats clamped interpolation in the hole",
           "[fit][diffuse][accuracy]") {
   const AnisotropicGgx truth = coloured_plastic();
-  const BrdfTable table = noisy_utia_table(truth, 1002);
+  const BrdfTable table = test::noisy_utia_without_grazing(truth, 1002);
   const FitResult result = fit_brdf(table, FitOptions{});
   REQUIRE(result.diagnostics.status != FitStatus::failed);
   const FittedBrdf fitted(result.parameters);
