@@ -144,6 +144,15 @@ paths:
             closed form fitted it). GGX is tried for one shared lobe with the rise exponent 5 and
             amplitude free or bounded.
           schema: {type: string, enum: [auto, ggx, free], default: auto}
+        - name: noise_weighting
+          in: query
+          description: |
+            The GGX refinement on noisy samples: `auto` (when the kept GGX lobe leaves residuals
+            above rounding, the noise var = sigma_a^2 + (sigma_r f)^2 is estimated from them and
+            the lobe refitted with each sample's weight cos^2 theta_i divided by its variance;
+            diagnostics.noise gives sigma_a, sigma_r and whether the refit was taken), `off`
+            (the weight is cos^2 theta_i alone).
+          schema: {type: string, enum: [auto, off], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
@@ -1032,6 +1041,7 @@ components:
         isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
         profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
         tail_index: {type: string, enum: [auto, ggx, free], description: 'Added later; absent means free (older versions kept the closed form''s own nu).'}
+        noise_weighting: {type: string, enum: [auto, off], description: 'Added later; absent means off (older versions weighted by cos^2 theta_i alone).'}
         phi_period: {type: number}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -1070,6 +1080,16 @@ components:
         tail_reason: {type: string, description: 'Added later. Closed-form profile: whether the lobe was refined as GGX (nu = 1) or kept its own nu, and why (both weighted squared errors under tail_index auto).'}
         amplitude_reason: {type: string, description: 'Added later. How the amplitude''s rise was fitted: free per channel, or tied across channels (fresnel_rise[c] = r (1 - fresnel_r0[c]), closed-form profile) with both errors.'}
         amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
+        noise:
+          type: object
+          description: 'Added later. The measurement noise var = additive_sigma^2 + (relative_sigma f)^2 estimated from the GGX refinement''s residuals (docs/method.md 2.5.3); all false and 0 when absent or not estimated.'
+          required: [estimated, weighted, additive_sigma, relative_sigma]
+          additionalProperties: false
+          properties:
+            estimated: {type: boolean, description: 'The model was estimated: a GGX lobe was kept, its residuals are above rounding and noise_weighting is auto.'}
+            weighted: {type: boolean, description: 'The lobe was refitted with each sample''s weight cos^2 theta_i over its variance; the parameters are that fit.'}
+            additive_sigma: {type: number, minimum: 0, description: 'sigma_a, 1/sr.'}
+            relative_sigma: {type: number, minimum: 0, description: 'sigma_r, a fraction of the value.'}
         quality: {$ref: '#/components/schemas/FitQuality'}
 
     FitQuality:

@@ -233,6 +233,20 @@ TailIndex parse_tail_index(const std::string& text) {
   throw InvalidArgument("tail index '" + text + "': expected one of auto, ggx, free");
 }
 
+const char* to_string(NoiseWeighting weighting) {
+  switch (weighting) {
+    case NoiseWeighting::automatic: return "auto";
+    case NoiseWeighting::off: return "off";
+  }
+  return "?";
+}
+
+NoiseWeighting parse_noise_weighting(const std::string& text) {
+  if (text == "auto" || text == "automatic") return NoiseWeighting::automatic;
+  if (text == "off") return NoiseWeighting::off;
+  throw InvalidArgument("noise weighting '" + text + "': expected one of auto, off");
+}
+
 ProfileMode parse_profile_mode(const std::string& text) {
   if (text == "auto" || text == "automatic") return ProfileMode::automatic;
   if (text == "mixture") return ProfileMode::mixture;

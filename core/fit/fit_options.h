@@ -60,6 +60,15 @@ enum class TailIndex {
   free,  ///< nu as the closed form fitted it. Name "free".
 };
 
+/// The GGX refinement's weighting of noisy samples (fit/noise_model.h).
+enum class NoiseWeighting {
+  /// When the kept GGX fit leaves residuals above rounding, the noise var = sigma_a^2 +
+  /// sigma_r^2 f^2 is estimated from them and the lobe refitted with cos^2 theta_i / var as
+  /// each sample's weight. The default. Name "auto".
+  automatic,
+  off,  ///< the weight is cos^2 theta_i alone. Name "off".
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -79,6 +88,7 @@ struct FitOptions {
   Isotropy isotropy = Isotropy::automatic;
   ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
   TailIndex tail_index = TailIndex::automatic;   ///< closed-form profile only
+  NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -111,6 +121,7 @@ const char* to_string(RiseExponent exponent);  ///< "auto", "5", "1"
 const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
 const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
 const char* to_string(TailIndex tail);      ///< "auto", "ggx", "free"
+const char* to_string(NoiseWeighting weighting);  ///< "auto", "off"
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
 MissingMode parse_missing_mode(const std::string& text);
 DensityForm parse_density_form(const std::string& text);
@@ -122,6 +133,7 @@ Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "an
 ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
 ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
 TailIndex parse_tail_index(const std::string& text);        ///< "auto", "ggx", "free"
+NoiseWeighting parse_noise_weighting(const std::string& text);  ///< "auto", "off"
 
 
 }  // namespace brdfmap

@@ -16,6 +16,15 @@ namespace brdfmap {
 enum class FitStatus { converged, iteration_cap, failed };
 const char* to_string(FitStatus status);
 
+/// The noise the GGX refinement estimated from its residuals and weighted by
+/// (fit/noise_model.h): var = additive_sigma^2 + relative_sigma^2 f^2.
+struct NoiseDiagnostics {
+  bool estimated = false;  ///< the model was estimated (noise weighting auto, residuals above rounding)
+  bool weighted = false;   ///< the lobe was refitted with the noise weights (the result is that fit)
+  double additive_sigma = 0.0;  ///< 1/sr
+  double relative_sigma = 0.0;  ///< fraction of the value
+};
+
 struct FitDiagnostics {
   FitStatus status = FitStatus::failed;
   std::string reason;                  ///< why it failed or stopped; empty when converged
@@ -42,6 +51,8 @@ struct FitDiagnostics {
   /// reflects more than a perfect mirror's microfacets would (a scaled table, or a lobe shape
   /// the density cannot represent). Always false with AmplitudeMode::bounded.
   bool amplitude_exceeds_bound = false;
+  /// The noise estimated from the GGX refinement's residuals (not estimated otherwise).
+  NoiseDiagnostics noise;
   /// How well the fitted BRDF reproduces the observed samples (fit_quality.h).
   FitQuality quality;
 };

@@ -35,6 +35,7 @@
 #include "fit/observed_distribution.h"
 #include "fit/closed_form_fit.h"
 #include "fit/ggx_refinement.h"
+#include "fit/noise_model.h"
 #include "fit/prepared_sample.h"
 #include "math/errors.h"
 #include "model/microfacet_density.h"
@@ -836,6 +837,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       from.phi0 = lobe.phi0;
       from.ratio = 1.0;
       GgxRefinement ggx = refine_ggx(samples, from, gs);
+      GgxRefinementSettings kept_settings = gs;
       std::string tie = "Schlick's rise, b_c = 1 - a_c";
       // Nothing beats an error at rounding, and a screened-out GGX stays out.
       if ((amplitude_tie != RiseTie::ratio || amplitude_ratio_free) && !ggx.screened_out &&
@@ -854,6 +856,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
         if (rich.valid && (!ggx.valid || std::max(rich.error, kRoundingError) * (1.0 + kSharedRiseTolerance) <
                                              std::max(ggx.error, kRoundingError))) {
           ggx = rich;
+          kept_settings = richer;
           tie = amplitude_tie == RiseTie::ratio ? "shared rise, b_c = r (1 - a_c), r = " + std::to_string(rich.ratio)
                                                 : std::string("free rise per channel");
         }
@@ -900,6 +903,54 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
           ggx_taken = true;
           last_change = ggx.last_change;
           converged = ggx.last_change < opt.tolerance;
+          // Noisy samples: refit with each sample's weight divided by its noise variance,
+          // estimated from this fit's residuals (noise_model.h, docs/method.md 2.5.3).
+          if (opt.noise_weighting != NoiseWeighting::off && !(ggx.error <= kRoundingError)) {
+            const NoiseEstimate noise = estimate_noise(samples, FittedBrdf(params));
+            if (noise.noise.valid) {
+              GgxRefinementSettings weighted_settings = kept_settings;
+              weighted_settings.screen_error = std::numeric_limits<double>::infinity();
+              GgxRefinementStart near;
+              near.alpha_x = ggx.alpha_x;
+              near.alpha_y = ggx.alpha_y;
+              near.phi0 = ggx.phi0;
+              near.ratio = ggx.ratio;
+              const GgxRefinement weighted = refine_ggx(samples, near, weighted_settings, noise.weights);
+              diag.noise.additive_sigma = noise.noise.additive_sigma;
+              diag.noise.relative_sigma = noise.noise.relative_sigma;
+              diag.noise.estimated = true;
+              // Kept when it still reproduces the samples by the metric's own weight within
+              // kGgxTolerance of the unweighted fit: noise costs it a fraction of that, a
+              // systematic misfit the variance model mistook for noise more.
+              std::string verdict = "not refitted (no admissible amplitude)";
+              if (weighted.valid) {
+                FitParameters refitted = params;
+                DensityParameters& refit = refitted.lobes[0];
+                refit.alpha_x = weighted.alpha_x;
+                refit.alpha_y = weighted.alpha_y;
+                refit.phi0 = gs.isotropic ? lobe.phi0 : weighted.phi0;
+                refitted.rho_d = weighted.rho_d;
+                refitted.fresnel_r0 = weighted.normal;
+                refitted.fresnel_rise = weighted.rise;
+                const double refitted_error = weighted_error(refitted);
+                std::ostringstream said;
+                if (refitted_error <= (1.0 + kGgxTolerance) * ggx.error) {
+                  params = refitted;
+                  diag.noise.weighted = true;
+                  last_change = weighted.last_change;
+                  converged = weighted.last_change < opt.tolerance;
+                  said << "refitted";
+                } else {
+                  said << "not refitted (the noise-weighted fit's weighted squared error " << refitted_error
+                       << " is more than " << 100.0 * kGgxTolerance << " % above the unweighted " << ggx.error << ")";
+                }
+                verdict = said.str();
+              }
+              why << "; " << verdict
+                  << " with each sample's weight over its noise variance, estimated from the residuals as ("
+                  << noise.noise.additive_sigma << ")^2 + (" << noise.noise.relative_sigma << " f)^2";
+            }
+          }
         }
       }
       diag.tail_reason = why.str();

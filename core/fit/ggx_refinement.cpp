@@ -50,11 +50,13 @@ struct Trial {
 
 class Problem {
  public:
-  Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings)
+  /// `weights`: one per sample in place of PreparedSample::weight, or null.
+  Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings,
+          const std::vector<double>* weights = nullptr)
       : samples_(samples), settings_(settings), lobe_(samples.size()), rise_(samples.size()), root_w_(samples.size()) {
     for (std::size_t i = 0; i < samples.size(); ++i) {
       rise_[i] = rise_term(samples[i].cos_d, settings.rise_exponent);
-      root_w_[i] = std::sqrt(samples[i].weight);
+      root_w_[i] = std::sqrt(weights ? (*weights)[i] : samples[i].weight);
     }
   }
 
@@ -258,12 +260,15 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
 }  // namespace
 
 GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
-                         const GgxRefinementSettings& settings) {
+                         const GgxRefinementSettings& settings, const std::vector<double>& weights) {
   GgxRefinement out;
   if (samples.empty()) return out;
+  if (!weights.empty() && weights.size() != samples.size()) return out;
+  const std::vector<double>* weight_of = weights.empty() ? nullptr : &weights;
+  auto weight = [&](std::size_t i) { return weight_of ? weights[i] : samples[i].weight; };
   double norm = 0.0;
-  for (const PreparedSample& s : samples) {
-    for (int c = 0; c < 3; ++c) norm += s.weight * s.value[c] * s.value[c];
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    for (int c = 0; c < 3; ++c) norm += weight(i) * samples[i].value[c] * samples[i].value[c];
   }
   if (!(norm > 0.0)) return out;
   const int p = parameters_of(settings);
@@ -289,7 +294,8 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     double subset_norm = 0.0;
     for (std::size_t i = 0; i < samples.size(); i += stride) {
       subset.push_back(samples[i]);
-      for (int c = 0; c < 3; ++c) subset_norm += samples[i].weight * samples[i].value[c] * samples[i].value[c];
+      subset.back().weight = weight(i);
+      for (int c = 0; c < 3; ++c) subset_norm += weight(i) * samples[i].value[c] * samples[i].value[c];
     }
     Problem coarse(subset, settings);
     Trial trial;
@@ -311,7 +317,7 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     }
   }
   // All samples' per-sample terms, built only now: a lobe screened out above never needs them.
-  Problem problem(samples, settings);
+  Problem problem(samples, settings, weight_of);
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
   double change = 0.0;

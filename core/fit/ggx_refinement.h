@@ -70,8 +70,10 @@ struct GgxRefinement {
 /// alpha and shape (beta, nu): (1 + beta s / nu)^-(nu + 1) ~ 1 - beta (nu + 1) / nu s.
 double ggx_alpha_from_student_t(double alpha, double beta, double nu);
 
-/// Reads k1, k2, h, cos_d, weight and value of every sample.
+/// Reads k1, k2, h, cos_d, weight and value of every sample. `weights`, when not empty, holds
+/// one weight per sample in place of PreparedSample::weight (the noise-weighted refit,
+/// noise_model.h); GgxRefinement::error is then in those weights.
 GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
-                         const GgxRefinementSettings& settings);
+                         const GgxRefinementSettings& settings, const std::vector<double>& weights = {});
 
 }  // namespace brdfmap

@@ -12,4 +12,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/lobe_axes.cpp
   fit/closed_form_fit.cpp
   fit/ggx_refinement.cpp
+  fit/noise_model.cpp
 )

@@ -84,10 +84,10 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   std::printf("iterations  %d outer, %d inner EM; %.3f s\n", d.outer_iterations,
               d.inner_iterations, seconds);
   std::printf("options     density %s, missing %s, amplitude %s, rise exponent %s, isotropy %s, profile %s, "
-              "tail index %s, M %d, N %d, quality %s, R_s range %s\n",
+              "tail index %s, noise weighting %s, M %d, N %d, quality %s, R_s range %s\n",
               to_string(r.options.density_form), to_string(r.options.missing_mode),
               to_string(r.options.amplitude), to_string(r.options.rise_exponent), to_string(r.options.isotropy),
-              to_string(r.options.profile), to_string(r.options.tail_index),
+              to_string(r.options.profile), to_string(r.options.tail_index), to_string(r.options.noise_weighting),
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
   std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
@@ -126,6 +126,12 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   if (!d.profile_reason.empty()) std::printf("profile     %s\n", d.profile_reason.c_str());
   if (!d.tail_reason.empty()) std::printf("tail        %s\n", d.tail_reason.c_str());
   if (!d.amplitude_reason.empty()) std::printf("amplitude   %s\n", d.amplitude_reason.c_str());
+  if (d.noise.estimated) {
+    std::printf("noise       estimated from the residuals: sigma %.3g 1/sr + %.3g %% of the value%s\n",
+                d.noise.additive_sigma, 100.0 * d.noise.relative_sigma,
+                d.noise.weighted ? "; the lobe was refitted with each sample's weight over its variance"
+                                 : "; the noise-weighted refit was not admissible, the unweighted fit is kept");
+  }
   const bool refined_as_ggx =
       std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
   print_quality(d, r.options.tolerance, refined_as_ggx);

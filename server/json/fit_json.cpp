@@ -145,6 +145,26 @@ json quality_to_json(const FitQuality& q) {
               {"still_moving", q.still_moving}};
 }
 
+json noise_to_json(const NoiseDiagnostics& n) {
+  return json{{"estimated", n.estimated},
+              {"weighted", n.weighted},
+              {"additive_sigma", n.additive_sigma},
+              {"relative_sigma", n.relative_sigma}};
+}
+
+NoiseDiagnostics noise_from_json(const json& object, const std::string& path) {
+  if (!object.is_object()) fail(path, "an object");
+  NoiseDiagnostics n;
+  n.estimated = get_bool(object, "estimated", path);
+  n.weighted = get_bool(object, "weighted", path);
+  n.additive_sigma = get_number(object, "additive_sigma", path);
+  n.relative_sigma = get_number(object, "relative_sigma", path);
+  if (n.additive_sigma < 0.0) fail(join(path, "additive_sigma"), "a number >= 0");
+  if (n.relative_sigma < 0.0) fail(join(path, "relative_sigma"), "a number >= 0");
+  if (n.weighted && !n.estimated) fail(join(path, "weighted"), "false when estimated is false");
+  return n;
+}
+
 FitQuality quality_from_json(const json& object, const std::string& path) {
   if (!object.is_object()) fail(path, "an object");
   FitQuality q;
@@ -322,6 +342,7 @@ json fit_result_to_json(const FitResult& result) {
         {"tail_reason", d.tail_reason},
         {"amplitude_reason", d.amplitude_reason},
         {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
+        {"noise", noise_to_json(d.noise)},
         {"quality", quality_to_json(d.quality)}}}};
 }
 
@@ -421,6 +442,7 @@ FitResult fit_result_from_json(const json& document) {
   }
   result.diagnostics.amplitude_exceeds_bound =
       get_bool_or(diag, "amplitude_exceeds_bound", dpath, false);
+  if (diag.contains("noise")) result.diagnostics.noise = noise_from_json(diag.at("noise"), dpath + ".noise");
   if (diag.contains("quality")) {
     result.diagnostics.quality = quality_from_json(diag.at("quality"), dpath + ".quality");
   }

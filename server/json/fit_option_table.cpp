@@ -106,6 +106,10 @@ std::vector<FitOptionRow> make_table() {
                           "closed-form tail index nu: auto (default; GGX, nu = 1, unless the free nu fits "
                           "more than 2 % better), ggx, free",
                           &FitOptions::tail_index, parse_tail_index, std::string("free")));
+  rows.push_back(text_row("noise_weighting", "noise-weighting", "MODE",
+                          "GGX refinement on noisy samples: auto (default; refit with each sample's weight "
+                          "over its noise variance, estimated from the residuals), off",
+                          &FitOptions::noise_weighting, parse_noise_weighting, std::string("off")));
   rows.push_back({"phi_period", "phi-period", "DEG", FitOptionKind::number,
                   "azimuth period of the separable form: 360 (default) or 180, ...",
                   [](FitOptions& o, const std::string& t) {

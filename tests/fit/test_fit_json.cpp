@@ -54,6 +54,11 @@ FitResult extended_result() {
   r.diagnostics.isotropic = true;
   r.diagnostics.isotropy_reason = "one phi_i";
   r.diagnostics.amplitude_exceeds_bound = true;
+  r.options.noise_weighting = NoiseWeighting::off;
+  r.diagnostics.noise.estimated = true;
+  r.diagnostics.noise.weighted = true;
+  r.diagnostics.noise.additive_sigma = 0.003;
+  r.diagnostics.noise.relative_sigma = 0.0201;
   FitQuality& q = r.diagnostics.quality;
   q.assessed = true;
   q.samples = 60000;
@@ -92,8 +97,9 @@ nlohmann::json first_layout(const FitResult& result) {
   document["options"].erase("isotropy");
   document["options"].erase("profile");
   document["options"].erase("tail_index");
+  document["options"].erase("noise_weighting");
   for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "tail_reason", "amplitude_reason",
-                          "amplitude_exceeds_bound", "quality"}) {
+                          "amplitude_exceeds_bound", "noise", "quality"}) {
     document["diagnostics"].erase(key);
   }
   return document;
@@ -162,6 +168,11 @@ TEST_CASE("fit.json round-trips the amplitude, elliptical lobes, isotropy and qu
   CHECK(back.diagnostics.amplitude_reason == "shared rise");
   CHECK(back.diagnostics.tail_reason == "GGX (nu = 1): requested");
   CHECK(back.options.tail_index == TailIndex::ggx);
+  CHECK(back.options.noise_weighting == NoiseWeighting::off);
+  CHECK(back.diagnostics.noise.estimated);
+  CHECK(back.diagnostics.noise.weighted);
+  CHECK(back.diagnostics.noise.additive_sigma == 0.003);
+  CHECK(back.diagnostics.noise.relative_sigma == 0.0201);
   CHECK(back.options.amplitude == AmplitudeMode::bounded);
   CHECK(back.options.isotropy == Isotropy::isotropic);
   CHECK(back.options.density_form == original.options.density_form);
@@ -214,6 +225,10 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   CHECK(back.diagnostics.tail_reason.empty());
   // Written before the GGX refinement: those versions kept the closed form's own nu.
   CHECK(back.options.tail_index == TailIndex::free);
+  // Written before the noise weighting: those versions weighted by cos^2 theta_i alone.
+  CHECK(back.options.noise_weighting == NoiseWeighting::off);
+  CHECK_FALSE(back.diagnostics.noise.estimated);
+  CHECK_FALSE(back.diagnostics.noise.weighted);
   CHECK(back.options.isotropy == Isotropy::anisotropic);
   CHECK_FALSE(back.diagnostics.isotropic);
   CHECK(back.diagnostics.isotropy_reason.empty());
@@ -294,6 +309,18 @@ TEST_CASE("fit.json reader checks the new fields when present", "[json]") {
   bad = good;
   bad["diagnostics"]["isotropic"] = "yes";
   CHECK(format_error_of(bad).find("diagnostics.isotropic") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["noise"]["relative_sigma"] = -0.1;
+  CHECK(format_error_of(bad).find("diagnostics.noise.relative_sigma") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["noise"]["estimated"] = false;
+  CHECK(format_error_of(bad).find("diagnostics.noise.weighted") != std::string::npos);
+  bad = good;
+  bad["diagnostics"]["noise"].erase("additive_sigma");
+  CHECK(format_error_of(bad).find("diagnostics.noise.additive_sigma") != std::string::npos);
+  bad = good;
+  bad["options"]["noise_weighting"] = "strong";
+  CHECK(format_error_of(bad).find("options.noise_weighting") != std::string::npos);
   bad = good;
   bad["diagnostics"]["amplitude_exceeds_bound"] = 1;
   CHECK(format_error_of(bad).find("diagnostics.amplitude_exceeds_bound") != std::string::npos);
