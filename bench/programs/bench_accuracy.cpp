@@ -76,6 +76,10 @@ std::string method_name(const FitOptions& o) {
                             to_string(o.density_form), to_string(o.amplitude));
   if (o.isotropy != Isotropy::automatic) name += std::string(" ") + to_string(o.isotropy);
   if (o.profile != ProfileMode::automatic) name += std::string(" profile ") + to_string(o.profile);
+  if (o.tail_index != TailIndex::automatic) name += std::string(" tail-index ") + to_string(o.tail_index);
+  if (o.noise_weighting != NoiseWeighting::automatic) {
+    name += std::string(" noise-weighting ") + to_string(o.noise_weighting);
+  }
   if (o.printed_appendix_update) name += " printed-appendix";
   return name;
 }
@@ -249,6 +253,14 @@ int main(int argc, char** argv) {
     o.profile = p;
     add_brdfmap(o, false);
   }
+  {
+    FitOptions o = defaults;  // the closed form's own tail index, no GGX refinement
+    o.tail_index = TailIndex::free;
+    add_brdfmap(o, false);
+    o = defaults;  // the GGX refinement without the noise weighting
+    o.noise_weighting = NoiseWeighting::off;
+    add_brdfmap(o, false);
+  }
   for (AmplitudeMode a : {AmplitudeMode::schlick, AmplitudeMode::bounded}) {  // amplitude modes
     FitOptions o = defaults;
     o.amplitude = a;
@@ -408,13 +420,14 @@ int main(int argc, char** argv) {
   if (default_preset) {
     MarkdownTable t({"case", "observed rel", "missing rel", "observed log", "missing log",
                      "isotropic", "a = fresnel_r0 (r, g, b)", "b = fresnel_rise (r, g, b)",
-                     "n = fresnel_exponent", "F > 1", "status", "fit quality rel (observed samples)"});
+                     "n = fresnel_exponent", "F > 1", "noise sigma_a, sigma_r (weighted)", "status",
+                     "fit quality rel (observed samples)"});
     std::string reasons;
     for (std::size_t c = 0; c < cases.size(); ++c) {
       const CaseResult& cr = default_preset->cases[c];
       const FitRecord* rec = default_records[c];
       if (cr.failed || !rec) {
-        t.add_row({cases[c].name, "fail", "fail", "fail", "fail", "—", "—", "—", "—", "—",
+        t.add_row({cases[c].name, "fail", "fail", "fail", "fail", "—", "—", "—", "—", "—", "—",
                    rec ? to_string(rec->result.diagnostics.status) : "failed", "—"});
         reasons += format("- %s: failed: %s\n", cases[c].name.c_str(), cr.note.c_str());
         continue;
@@ -427,15 +440,21 @@ int main(int argc, char** argv) {
                  cell(cr.score.missing_relative_rms), cell(cr.score.observed_log_rms),
                  cell(cr.score.missing_log_rms), d.isotropic ? "yes" : "no",
                  rgb_text(p.fresnel_r0), rgb_text(p.fresnel_rise), format("%g", p.fresnel_exponent),
-                 d.amplitude_exceeds_bound ? "yes" : "no", status,
+                 d.amplitude_exceeds_bound ? "yes" : "no",
+                 d.noise.estimated ? format("%.4f, %.4f (%s)", d.noise.additive_sigma, d.noise.relative_sigma,
+                                            d.noise.weighted ? "yes" : "no")
+                                   : std::string("—"),
+                 status,
                  d.quality.assessed ? cell(d.quality.rel_rms_cos) : "—"});
       reasons += format("- %s: %s\n", cases[c].name.c_str(), d.isotropy_reason.c_str());
     }
     out += format("### Default preset (`%s`) per case\n\n", default_preset->method.c_str());
     out += "Errors as above (scored on the dense directions against the truth). `isotropic`: "
            "diagnostics.isotropic (the fitted density is rotation invariant about the normal); "
-           "a, b: the specular amplitude F_c = a_c + b_c (1 - k.h)^5 per channel; `F > 1`: "
-           "diagnostics.amplitude_exceeds_bound; fit quality: diagnostics.quality.rel_rms_cos, "
+           "a, b: the specular amplitude F_c = a_c + b_c (1 - k.h)^n per channel; `F > 1`: "
+           "diagnostics.amplitude_exceeds_bound; noise: diagnostics.noise, the noise the GGX "
+           "refinement estimated from its residuals and whether it refitted with those weights "
+           "(— where not estimated: an exact fit, or no GGX lobe); fit quality: diagnostics.quality.rel_rms_cos, "
            "the relative RMS of cosine-weighted values on the observed samples the fit saw "
            "(noisy samples for the noisy cases).\n\n";
     out += t.str() + "\nIsotropy decisions (diagnostics.isotropy_reason):\n\n" + reasons + "\n";
