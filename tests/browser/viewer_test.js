@@ -159,6 +159,36 @@ async function waitForLight(page, tag, id) {
     }), [tag, id]);
 }
 
+// The summary table's rows (data-key -> value text) against the job's own fit.json, fetched
+// here from the API: the page must show the fit's numbers, not other ones.
+async function checkSummary(page, server, name) {
+  await waitFor(page, name + ': the fit summary', (id) =>
+    document.getElementById('fit-summary').dataset.fit === id && !document.getElementById('fit-summary').hidden &&
+    document.querySelectorAll('#summary-table tr').length >= 5, server.id);
+  const rows = await page.evaluate(() => Object.fromEntries(
+    [...document.querySelectorAll('#summary-table tr')].map((tr) => [tr.dataset.key, tr.querySelector('td').textContent])));
+  const res = await fetch(server.url + '/v1/fits/' + server.id, { headers: { Authorization: 'Bearer ' + server.token } });
+  assert.strictEqual(res.status, 200, name + ': job resource');
+  const doc = (await res.json()).result;
+  const q = doc.diagnostics.quality;
+  const three = (x) => Number(x.toPrecision(3)).toString();
+  assert.ok(rows.rel_rms.startsWith(three(q.rel_rms_cos) + '  (r ' + three(q.channels.r.rel_rms_cos)),
+            name + ': relative RMS row ' + JSON.stringify(rows.rel_rms) + ' for ' + q.rel_rms_cos);
+  assert.ok(rows.rel_rms.endsWith('over ' + q.samples + ' observed samples'), name + ': ' + rows.rel_rms);
+  assert.strictEqual(rows.log_rms, three(q.log_rms), name + ': log RMS row');
+  assert.ok(rows.rho_d.startsWith(three(doc.parameters.rho_d[0]) + ', '), name + ': rho_d row ' + rows.rho_d);
+  if (doc.diagnostics.status === 'iteration_cap') {
+    assert.match(rows.status, /^iteration cap: usable, /, name + ': status row');
+  } else {
+    assert.strictEqual(rows.status, doc.diagnostics.status, name + ': status row');
+  }
+  const reasons = await page.$$eval('#summary-reasons dd', (dds) => dds.map((dd) => dd.textContent));
+  if (doc.diagnostics.isotropy_reason) {
+    assert.ok(reasons.includes(doc.diagnostics.isotropy_reason), name + ': the isotropy reason is not listed');
+  }
+  return { rows, doc };
+}
+
 // The live canvas (a screenshot of it) against the server's PNG for the same light, fetched
 // here directly from the API (not the page's copy of it).
 async function compareLiveWithServer(page, out, name, server) {
@@ -294,6 +324,11 @@ async function main() {
       [...document.querySelectorAll('#fit-list tbody tr')].some((tr) => /demo\.csv/.test(tr.textContent) && /succeeded/.test(tr.textContent)));
 
     const fitId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
+    // The summary: an exact GGX table is fitted as GGX, with no noise to estimate.
+    const summary = await checkSummary(page, { url: daemon.url, id: fitId, token }, 'first fit');
+    results.summary = summary.rows;
+    assert.match(summary.rows.lobe, /^GGX with Smith masking, α \S+ × \S+, axes at /, 'lobe row');
+    assert.strictEqual(summary.rows.noise, 'not estimated', 'noise row of an exact table');
     // Both spheres and the live view at the default light, and the plots.
     await waitForLight(page, '30,0|0', fitId);
     await waitFor(page, 'the plots', () => ['distribution-plot', 'slices-plot'].every((id) => {
@@ -401,6 +436,9 @@ async function main() {
     await setSlider(page, 'light-theta', 40);
     await setSlider(page, 'light-phi', 200);
     await waitForLight(page, '40,200|1', secondId);
+    // Its summary is the second fit's: a disk mixture, one lobe per channel.
+    const secondSummary = await checkSummary(page, { url: daemon.url, id: secondId, token }, 'second fit');
+    assert.match(secondSummary.rows.lobe, /^disk mixture density.*one lobe per channel/, 'second lobe row');
     const disk = await compareLiveWithServer(page, out, 'disk-light-40-200-ev1', { url: daemon.url, id: secondId, token });
     results.difference_disk_per_channel_40_200_ev1 = disk.difference;
     checkSphere('live disk', disk.images[0]);

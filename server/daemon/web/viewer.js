@@ -212,8 +212,99 @@
     $('fit-error').hidden = false;
   }
 
+  // ---- the fit's summary: what it reproduces, its model, and why (the fit.json document) -----
+  const num = (x, digits = 3) => (typeof x === 'number' && isFinite(x) ? Number(x.toPrecision(digits)).toString() : '—');
+  const triple = (v, digits = 3) => (Array.isArray(v) ? v.map((x) => num(x, digits)).join(', ') : '—');
+
+  function lobeText(parameters, isotropic) {
+    const lobes = parameters.lobes || [];
+    if (!lobes.length) return 'none (diffuse only)';
+    const lobe = lobes[0];
+    const shared = lobes.length === 1 ? '' : ' (one lobe per channel; the first shown)';
+    const angle = isotropic ? '' : ', axes at ' + num(lobe.phi0 * 180 / Math.PI, 4) + '°';
+    if (lobe.form === 'elliptical' && lobe.profile === 'student-t') {
+      const scale = Math.sqrt(lobe.profile_beta || 1);
+      if (lobe.profile_nu === 1) {
+        const roughness = isotropic ? 'α ' + num(lobe.alpha_x / scale, 4)
+                                    : 'α ' + num(lobe.alpha_x / scale, 4) + ' × ' + num(lobe.alpha_y / scale, 4);
+        return 'GGX with Smith masking, ' + roughness + angle + shared;
+      }
+      return 'Student-t slopes, α ' + num(lobe.alpha_x, 4) + (isotropic ? '' : ' × ' + num(lobe.alpha_y, 4)) +
+             ', β ' + num(lobe.profile_beta, 4) + ', ν ' + num(lobe.profile_nu, 4) + angle + shared;
+    }
+    return lobe.form + ' mixture density' + (lobe.form === 'elliptical' ? ', α ' + num(lobe.alpha_x, 4) +
+           (isotropic ? '' : ' × ' + num(lobe.alpha_y, 4)) : '') + angle + shared;
+  }
+
+  function renderSummary(doc, id) {
+    $('fit-summary').dataset.fit = id;
+    const body = document.querySelector('#summary-table tbody');
+    body.textContent = '';
+    const reasons = document.querySelector('#summary-reasons dl');
+    reasons.textContent = '';
+    if (!doc || !doc.diagnostics || !doc.parameters) {
+      $('fit-summary').hidden = true;
+      return;
+    }
+    $('fit-summary').hidden = false;
+    const d = doc.diagnostics;
+    const p = doc.parameters;
+    const q = d.quality || {};
+    const row = (label, value, key, warn) => {
+      const tr = body.insertRow();
+      tr.dataset.key = key;
+      const th = document.createElement('th');
+      th.textContent = label;
+      tr.appendChild(th);
+      const td = tr.insertCell();
+      td.textContent = value;
+      if (warn) td.className = 'warn';
+    };
+    if (q.assessed) {
+      const c = q.channels || {};
+      row('relative RMS (cos-weighted)', num(q.rel_rms_cos) + '  (r ' + num((c.r || {}).rel_rms_cos) + ', g ' +
+          num((c.g || {}).rel_rms_cos) + ', b ' + num((c.b || {}).rel_rms_cos) + ') over ' + q.samples +
+          ' observed samples', 'rel_rms');
+      row('log RMS', num(q.log_rms), 'log_rms');
+      const w = q.worst_region || {};
+      if (q.rel_rms_cos < 1e-12) {
+        row('largest residual', 'none above rounding: the fit reproduces every sample', 'worst_region');
+      } else if (w.samples > 0) {
+        row('largest residual', 'θi ' + w.theta_i_min_deg + '–' + w.theta_i_max_deg + '°, θo ' + w.theta_o_min_deg +
+            '–' + w.theta_o_max_deg + '°: ' + Math.round(100 * w.share) + ' % of the residual, relative RMS ' +
+            num(w.rel_rms_cos) + ' there', 'worst_region');
+      }
+    }
+    const moving = d.status === 'iteration_cap' && q.still_moving;
+    row('status', d.status === 'iteration_cap'
+      ? 'iteration cap: usable, ' + (moving ? 'still changing by ' + num(q.last_relative_change, 2) : 'no longer moving')
+      : d.status, 'status', moving);
+    row('specular lobe', lobeText(p, d.isotropic) + (d.isotropic ? ' (isotropic)' : ' (anisotropic)'), 'lobe');
+    row('diffuse ρd', triple(p.rho_d), 'rho_d');
+    row('amplitude F = a + b (1 − k·h)^' + num(p.fresnel_exponent === undefined ? 5 : p.fresnel_exponent),
+        'a ' + triple(p.fresnel_r0) + '; b ' + triple(p.fresnel_rise) +
+        (d.amplitude_exceeds_bound ? ' (F exceeds 1: brighter than a perfect mirror)' : ''),
+        'amplitude', d.amplitude_exceeds_bound);
+    const n = d.noise || {};
+    row('measurement noise', n.estimated
+      ? 'σ ' + num(n.additive_sigma, 2) + ' 1/sr + ' + num(100 * n.relative_sigma, 2) + ' % of the value' +
+        (n.weighted ? ' (the fit weights each sample by it)' : ' (estimated, not used)')
+      : 'not estimated', 'noise');
+    for (const [label, text] of [['isotropy', d.isotropy_reason], ['profile', d.profile_reason],
+                                 ['tail index', d.tail_reason], ['amplitude', d.amplitude_reason],
+                                 ...(d.notes || []).map((note) => ['note', note])]) {
+      if (!text) continue;
+      const dt = document.createElement('dt');
+      dt.textContent = label;
+      const dd = document.createElement('dd');
+      dd.textContent = text;
+      reasons.append(dt, dd);
+    }
+  }
+
   async function showResults(job) {
     $('results').hidden = false;
+    renderSummary(job.result, job.id);
     const id = job.id;
     loadImage($('distribution-plot'), '/v1/fits/' + id + '/plots/distribution.png?size=384');
     loadImage($('slices-plot'), '/v1/fits/' + id + '/plots/slices.png?size=384');
