@@ -868,16 +868,23 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       } else if (!ggx.valid) {
         why << "nu free (" << lobe.profile_nu << "): the GGX refinement gave no admissible amplitude";
       } else {
-        FitParameters candidate = params;
-        DensityParameters& g = candidate.lobes[0];
-        g.profile_beta = 1.0;
-        g.profile_nu = 1.0;
-        g.alpha_x = ggx.alpha_x;
-        g.alpha_y = ggx.alpha_y;
-        g.phi0 = gs.isotropic ? lobe.phi0 : ggx.phi0;
-        candidate.rho_d = ggx.rho_d;
-        candidate.fresnel_r0 = ggx.normal;
-        candidate.fresnel_rise = ggx.rise;
+        // The model with a refinement's lobe (GGX: beta 1, nu 1), rho_d and amplitude; an
+        // isotropic lobe keeps its angle (it has none that matters).
+        const double kept_phi0 = lobe.phi0;
+        auto with_refined = [&](const GgxRefinement& refined) {
+          FitParameters model = params;
+          DensityParameters& g = model.lobes[0];
+          g.profile_beta = 1.0;
+          g.profile_nu = 1.0;
+          g.alpha_x = refined.alpha_x;
+          g.alpha_y = refined.alpha_y;
+          g.phi0 = gs.isotropic ? kept_phi0 : refined.phi0;
+          model.rho_d = refined.rho_d;
+          model.fresnel_r0 = refined.normal;
+          model.fresnel_rise = refined.rise;
+          return model;
+        };
+        const FitParameters candidate = with_refined(ggx);
         // The refinement's error is this measure of the GGX model (its residuals are the
         // fitted BRDF's at the samples).
         const double ggx_error = ggx.error;
@@ -924,14 +931,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
               // systematic misfit the variance model mistook for noise more.
               std::string verdict = "not refitted (no admissible amplitude)";
               if (weighted.valid) {
-                FitParameters refitted = params;
-                DensityParameters& refit = refitted.lobes[0];
-                refit.alpha_x = weighted.alpha_x;
-                refit.alpha_y = weighted.alpha_y;
-                refit.phi0 = gs.isotropic ? lobe.phi0 : weighted.phi0;
-                refitted.rho_d = weighted.rho_d;
-                refitted.fresnel_r0 = weighted.normal;
-                refitted.fresnel_rise = weighted.rise;
+                const FitParameters refitted = with_refined(weighted);
                 const double refitted_error = weighted_error(refitted);
                 std::ostringstream said;
                 if (refitted_error <= (1.0 + kGgxTolerance) * ggx.error) {
