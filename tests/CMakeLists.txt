@@ -31,7 +31,7 @@ function(brdfmap_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600 LABELS "${ARG_LABELS}")
 endfunction()
 
-foreach(area architecture math table fit render export server store deploy client hard_cases hostile faults fuzz browser)
+foreach(area architecture bench math table fit render export server store deploy client hard_cases hostile faults fuzz browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -55,6 +55,11 @@ std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 /// Writes `text` to `path`; throws std::runtime_error naming the file on failure.
 void write_text_file(const std::string& path, const std::string& text);
 
+/// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, quotes
+/// doubled, a line break written as a space. Method names such as "B1 interpolation, theta
+/// clamped" hold commas.
+std::string csv_field(const std::string& text);
+
 /// "met" or "MISSED".
 inline const char* goal_word(bool met) { return met ? "**met**" : "**MISSED**"; }
 

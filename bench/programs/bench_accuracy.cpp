@@ -120,17 +120,6 @@ std::string cell(double v) {
   return format("%.4f", v);
 }
 
-/// A CSV field, quoted when it holds a comma or a quote.
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char ch : text) {
-    if (ch == '"') out += '"';
-    out += ch == '\n' ? ' ' : ch;
-  }
-  return out + "\"";
-}
-
 /// Worst relative spread (max - min) / max of f over rotations about the normal.
 struct RotationSpread {
   double worst = 0.0;

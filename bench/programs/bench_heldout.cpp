@@ -448,13 +448,10 @@ int main(int argc, char** argv) {
                      protos[p].key.c_str(), cases[c].name.c_str(), methods[m].name.c_str(),
                      cell.score.rel, cell.score.log, cell.score.holes, cell.seconds,
                      cell.note.c_str());
-        std::string note = cell.note;
-        std::replace(note.begin(), note.end(), ',', ';');
-        std::replace(note.begin(), note.end(), '\n', ' ');
-        csv += format("%s,%s,%s,%zu,%zu,%.6g,%.6g,%zu,%.4g,%d,%s\n", protos[p].name.c_str(),
-                      cases[c].name.c_str(), methods[m].name.c_str(), held.size(),
+        csv += format("%s,%s,%s,%zu,%zu,%.6g,%.6g,%zu,%.4g,%d,%s\n", csv_field(protos[p].name).c_str(),
+                      csv_field(cases[c].name).c_str(), csv_field(methods[m].name).c_str(), held.size(),
                       training.observed_count(), cell.score.rel, cell.score.log, cell.score.holes,
-                      cell.seconds, cell.failed ? 1 : 0, note.c_str());
+                      cell.seconds, cell.failed ? 1 : 0, csv_field(cell.note).c_str());
       }
     }
   }

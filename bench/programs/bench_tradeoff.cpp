@@ -137,8 +137,8 @@ int main(int argc, char** argv) {
     time.push_back(p.seconds());
     missing.push_back(ok ? p.result.mean_score.missing_relative_rms : nan);
     observed.push_back(ok ? p.result.mean_score.observed_relative_rms : nan);
-    csv += format("%s,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", p.setting->knob.c_str(),
-                  p.setting->label.c_str(), p.setting->preset ? 1 : 0, p.seconds(),
+    csv += format("%s,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", csv_field(p.setting->knob).c_str(),
+                  csv_field(p.setting->label).c_str(), p.setting->preset ? 1 : 0, p.seconds(),
                   p.result.mean_score.observed_relative_rms, p.result.mean_score.missing_relative_rms,
                   p.result.mean_score.observed_log_rms, p.result.mean_score.missing_log_rms,
                   p.result.failed_cases);
