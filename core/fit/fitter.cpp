@@ -1089,15 +1089,10 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     diag.quality.still_moving = !converged;
     if (!converged) {
       std::ostringstream why;
-      if (ggx_taken) {
-        why << "GGX refinement's iteration limit reached with the predictions still changing by "
-            << diag.quality.last_relative_change << " (relative RMS; tolerance " << opt.tolerance
-            << "); the result is usable";
-      } else {
-        why << "outer iteration cap (" << opt.max_outer_iterations
-            << ") reached with the predictions still changing by " << diag.quality.last_relative_change
-            << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
-      }
+      why << (ggx_taken ? std::string("GGX refinement's iteration limit")
+                        : "outer iteration cap (" + std::to_string(opt.max_outer_iterations) + ")")
+          << " reached with the predictions still changing by " << diag.quality.last_relative_change
+          << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
       diag.reason = why.str();
     }
     t = Clock::now();

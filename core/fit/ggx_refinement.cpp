@@ -248,11 +248,7 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
       }
       lambda *= 8.0;
     }
-    if (!accepted) break;
-    if (decrease <= kRelativeDecrease * (current.squared + decrease)) {
-      // A step too small to matter: converged (its change is below the predictions' noise).
-      break;
-    }
+    if (!accepted || decrease <= kRelativeDecrease * (current.squared + decrease)) break;
   }
   return iteration;
 }

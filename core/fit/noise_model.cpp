@@ -76,13 +76,17 @@ NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const B
   // A squared residual scatters about its variance by about the variance itself, so after the
   // first pass every sample is weighted by 1 / variance^2 (iteratively reweighted least squares):
   // the bright samples would otherwise decide sigma_a too.
+  auto mean_variance_of = [&](const Variance& v) {
+    double mean = 0.0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (f2[i] >= 0.0) mean += (v.additive + v.relative * f2[i]) / count;
+    }
+    return mean;
+  };
   std::vector<double> u(samples.size(), 1.0);
   Variance v = fit_variance(f2, r2, u);
   for (int pass = 0; pass < kVarianceRefinements; ++pass) {
-    double mean_variance = 0.0;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (f2[i] >= 0.0) mean_variance += (v.additive + v.relative * f2[i]) / count;
-    }
+    const double mean_variance = mean_variance_of(v);
     if (!(mean_variance > 0.0)) break;
     const double floor = kNoiseVarianceFloor * mean_variance;
     for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -91,10 +95,7 @@ NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const B
     }
     v = fit_variance(f2, r2, u);
   }
-  double mean_variance = 0.0;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (f2[i] >= 0.0) mean_variance += (v.additive + v.relative * f2[i]) / count;
-  }
+  const double mean_variance = mean_variance_of(v);
   if (!(mean_variance > 0.0) || !std::isfinite(mean_variance)) return out;
   out.noise.additive_sigma = std::sqrt(v.additive);
   out.noise.relative_sigma = std::sqrt(v.relative);

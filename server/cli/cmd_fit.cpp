@@ -130,7 +130,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
     std::printf("noise       estimated from the residuals: sigma %.3g 1/sr + %.3g %% of the value%s\n",
                 d.noise.additive_sigma, 100.0 * d.noise.relative_sigma,
                 d.noise.weighted ? "; the lobe was refitted with each sample's weight over its variance"
-                                 : "; the noise-weighted refit was not admissible, the unweighted fit is kept");
+                                 : "; the noise-weighted refit was not kept (the tail line says why), the unweighted fit is");
   }
   const bool refined_as_ggx =
       std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
