@@ -36,7 +36,10 @@ enum class RiseExponent {
 
 /// Whether the fitted density may differ between azimuths.
 enum class Isotropy {
-  automatic,    ///< decided from the data (single-phi_i tables are isotropic)
+  /// Decided from the data; a table declared isotropic or isotropic by its layout (MERL) is
+  /// fitted isotropic. A single-phi_i table is decided from the data too (its half vectors
+  /// cover every azimuth). Name "auto".
+  automatic,
   isotropic,    ///< rotation invariant about the normal
   anisotropic,  ///< the density's axes and widths are fitted
 };
