@@ -64,27 +64,27 @@ paths:
         - name: quality
           in: query
           description: |
-            Fit options: the names, meanings and defaults of the CLI's fit options (README,
-            section fit; server/json/fit_json.h fit_options_from_strings). An unknown name or a
-            malformed value is a 400. `quality` is the preset for grid resolutions, M, N and
-            iteration caps.
+            Fit options: each one is a row of the option table (docs/fitting.md, section
+            Options, the same as `brdfmap fit`'s flags and
+            fit.json's `options`). An unknown name or a malformed or out-of-range value is a 400.
+            `quality` is the preset for grid resolutions, M, N and iteration caps.
           schema: {type: string, enum: [draft, standard, high], default: standard}
         - name: M
           in: query
-          description: M, the number of components of u; 0 = from the quality preset. At most --max-components.
-          schema: {type: integer, minimum: 0, default: 0}
+          description: M, the number of components of u; 0 = from the quality preset, otherwise at least 1. At most --max-components.
+          schema: {type: integer, minimum: 0, maximum: 256, default: 0}
         - name: N
           in: query
-          description: N, the number of components of v; 0 = from the quality preset. At most --max-components.
-          schema: {type: integer, minimum: 0, default: 0}
+          description: N, the number of components of v; 0 = from the quality preset, otherwise at least 1. At most --max-components.
+          schema: {type: integer, minimum: 0, maximum: 256, default: 0}
         - name: missing
           in: query
-          description: How unobserved (theta_h, phi_h) cells are treated (default em).
+          description: How unobserved (theta_h, phi_h) cells are treated.
           schema: {type: string, enum: [prior, em, both], default: em}
         - name: prior_weight
           in: query
           description: Strength w_u of the Dirichlet prior on u (eq. 19), a fraction of the data's mass.
-          schema: {type: number, minimum: 0, default: 0.05}
+          schema: {type: number, minimum: 0, maximum: 1000, default: 0.05}
         - name: rs
           in: query
           description: Candidate range of the Fresnel reflectance R_s.
@@ -92,9 +92,9 @@ paths:
         - name: density
           in: query
           description: |
-            Microfacet density family (README, section fit): `elliptical` (the default; an
-            elliptical radial profile, exactly GGX for one profile, with fitted axes alpha_x,
-            alpha_y), `disk`, `separable` (the paper's form) or `slope`.
+            Microfacet density family (docs/fitting.md): `elliptical` (an elliptical radial
+            profile, exactly GGX for one profile, with fitted axes alpha_x, alpha_y), `disk`,
+            `separable` (the paper's form) or `slope`.
           schema: {type: string, enum: [elliptical, disk, separable, slope], default: elliptical}
         - name: amplitude
           in: query
@@ -152,11 +152,11 @@ paths:
             the lobe refitted with each sample's weight cos^2 theta_i divided by its variance;
             diagnostics.noise gives sigma_a, sigma_r and whether the refit was taken), `off`
             (the weight is cos^2 theta_i alone).
-          schema: {type: string, enum: [auto, off], default: auto}
+          schema: {type: string, enum: [auto, 'off'], default: auto}
         - name: phi_period
           in: query
-          description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
-          schema: {type: number, default: 360}
+          description: Period of phi_h in degrees, 360 divided by a whole number (180 for half-turn-symmetric materials).
+          schema: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360, default: 360}
         - name: per_channel
           in: query
           description: Fit one lobe shape per colour channel instead of a shared one.
@@ -167,24 +167,24 @@ paths:
           schema: {type: boolean, default: false}
         - name: theta_bins
           in: query
-          description: theta_h grid resolution of the observed distribution; 0 = from the preset.
-          schema: {type: integer, minimum: 0, default: 0}
+          description: theta_h grid resolution of the observed distribution; 0 = from the preset, otherwise at least 8.
+          schema: {type: integer, minimum: 0, maximum: 2048, default: 0}
         - name: phi_bins
           in: query
-          description: phi_h grid resolution; 0 = from the preset.
-          schema: {type: integer, minimum: 0, default: 0}
+          description: phi_h grid resolution; 0 = from the preset, otherwise at least 8.
+          schema: {type: integer, minimum: 0, maximum: 2048, default: 0}
         - name: max_outer_iterations
           in: query
           description: Cap of the outer (EM / shadowing / Fresnel) loop; 0 = from the preset.
-          schema: {type: integer, minimum: 0, default: 0}
+          schema: {type: integer, minimum: 0, maximum: 1000, default: 0}
         - name: max_inner_iterations
           in: query
           description: Cap of the EM iterations per outer iteration; 0 = from the preset.
-          schema: {type: integer, minimum: 0, default: 0}
+          schema: {type: integer, minimum: 0, maximum: 100000, default: 0}
         - name: tolerance
           in: query
           description: Relative change that stops the outer loop; 0 = from the preset.
-          schema: {type: number, minimum: 0, default: 0}
+          schema: {type: number, minimum: 0, maximum: 1, exclusiveMaximum: true, default: 0}
         - name: Prefer
           in: header
           description: '`wait=N`: wait up to N seconds (0-60) for the fit to finish.'
@@ -989,7 +989,7 @@ components:
 
     DensityLobe:
       type: object
-      description: One microfacet density p(h) (README section fit, density forms).
+      description: One microfacet density p(h) (docs/fitting.md, density forms).
       required: [form, rho_s, phi0, u, v]
       additionalProperties: false
       properties:
@@ -1023,33 +1023,35 @@ components:
       type: object
       description: |
         The options the fit actually used (preset values resolved); the keys and values of the
-        createFit query parameters, as JSON types (phi_period in degrees).
+        createFit query parameters, as JSON types (phi_period in degrees). A property added
+        after the first layout may be absent from documents written before it existed; its
+        `default` is then the value they stand for (what those versions fitted).
       required: [quality, M, N, missing, prior_weight, rs, density, phi_period, per_channel,
                  printed_appendix_update, theta_bins, phi_bins, max_outer_iterations,
                  max_inner_iterations, tolerance]
       additionalProperties: false
       properties:
         quality: {type: string, enum: [draft, standard, high]}
-        M: {type: integer}
-        N: {type: integer}
+        M: {type: integer, minimum: 0, maximum: 256}
+        N: {type: integer, minimum: 0, maximum: 256}
         missing: {type: string, enum: [prior, em, both]}
-        prior_weight: {type: number, minimum: 0}
+        prior_weight: {type: number, minimum: 0, maximum: 1000}
         rs: {type: string, enum: [metal, dielectric, auto]}
         density: {type: string, enum: [elliptical, disk, separable, slope]}
-        amplitude: {type: string, enum: [free, bounded, schlick], description: 'Added later; absent means schlick (what older versions fitted).'}
-        rise_exponent: {type: string, enum: [auto, '5', '1'], description: 'Added later; absent means 5 (what older versions fitted).'}
-        isotropy: {type: string, enum: [auto, isotropic, anisotropic], description: 'Added later; absent means anisotropic (older versions always fitted the azimuthal shape).'}
-        profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
-        tail_index: {type: string, enum: [auto, ggx, free], description: 'Added later; absent means free (older versions kept the closed form''s own nu).'}
-        noise_weighting: {type: string, enum: [auto, off], description: 'Added later; absent means off (older versions weighted by cos^2 theta_i alone).'}
-        phi_period: {type: number}
+        amplitude: {type: string, enum: [free, bounded, schlick], default: schlick, description: Added later.}
+        rise_exponent: {type: string, enum: [auto, '5', '1'], default: '5', description: Added later.}
+        isotropy: {type: string, enum: [auto, isotropic, anisotropic], default: anisotropic, description: 'Added later; older versions always fitted the azimuthal shape.'}
+        profile: {type: string, enum: [auto, student-t, mixture], default: mixture, description: Added later.}
+        tail_index: {type: string, enum: [auto, ggx, free], default: free, description: 'Added later; older versions kept the closed form''s own nu.'}
+        noise_weighting: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions weighted by cos^2 theta_i alone.'}
+        phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
-        theta_bins: {type: integer}
-        phi_bins: {type: integer}
-        max_outer_iterations: {type: integer}
-        max_inner_iterations: {type: integer}
-        tolerance: {type: number, minimum: 0}
+        theta_bins: {type: integer, minimum: 0, maximum: 2048}
+        phi_bins: {type: integer, minimum: 0, maximum: 2048}
+        max_outer_iterations: {type: integer, minimum: 0, maximum: 1000}
+        max_inner_iterations: {type: integer, minimum: 0, maximum: 100000}
+        tolerance: {type: number, minimum: 0, maximum: 1, exclusiveMaximum: true}
 
     FitDiagnostics:
       type: object

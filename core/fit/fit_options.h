@@ -1,9 +1,12 @@
-// Options of the MAP-EM fit (docs/method.md section 2). Every field has a documented default;
-// `validate()` throws InvalidArgument naming the field when a value is out of range.
+// Options of the MAP-EM fit (docs/method.md section 2). The struct's initialisers are the
+// defaults and the enumerations' names are declared here once (EnumNames); the option table
+// (fit/fit_option_table.h) reads both and holds each option's range, which `validate()` checks,
+// throwing InvalidArgument naming the option when a value is outside it.
 #pragma once
 
 #include <string>
 
+#include "math/enum_names.h"
 #include "model/model_parameters.h"
 
 namespace brdfmap {
@@ -114,29 +117,99 @@ struct FitOptions {
 /// value of its quality preset (draft / standard / high, documented in docs/fitting.md).
 FitOptions resolve_quality_preset(const FitOptions& options);
 
-const char* to_string(MissingMode mode);
-const char* to_string(DensityForm form);
-const char* to_string(FresnelRange range);
-const char* to_string(Quality quality);
-const char* to_string(AmplitudeMode mode);
-const char* to_string(Isotropy isotropy);
-const char* to_string(RiseExponent exponent);  ///< "auto", "5", "1"
-const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
-const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
-const char* to_string(TailIndex tail);      ///< "auto", "ggx", "free"
-const char* to_string(NoiseWeighting weighting);  ///< "auto", "off"
-/// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
-MissingMode parse_missing_mode(const std::string& text);
-DensityForm parse_density_form(const std::string& text);
-FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "dielectric", "auto"
-Quality parse_quality(const std::string& text);
-AmplitudeMode parse_amplitude_mode(const std::string& text);  ///< "free", "bounded", "schlick"
-RiseExponent parse_rise_exponent(const std::string& text);  ///< "auto", "5", "1"
-Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
-ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
-ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
-TailIndex parse_tail_index(const std::string& text);        ///< "auto", "ggx", "free"
-NoiseWeighting parse_noise_weighting(const std::string& text);  ///< "auto", "off"
+// The printed names of the enumerations (math/enum_names.h generates to_string, parse_enum and
+// enum_names from them), in documentation order: the order --help, api/openapi.yaml's enum
+// lists and docs/fitting.md's option table show.
+template <>
+struct EnumNames<Quality> {
+  static constexpr const char* noun = "quality";
+  static constexpr EnumName<Quality> entries[] = {
+      {Quality::draft, "draft"}, {Quality::standard, "standard"}, {Quality::high, "high"}};
+};
 
+template <>
+struct EnumNames<MissingMode> {
+  static constexpr const char* noun = "missing mode";
+  static constexpr EnumName<MissingMode> entries[] = {
+      {MissingMode::prior, "prior"}, {MissingMode::em, "em"}, {MissingMode::both, "both"}};
+};
+
+template <>
+struct EnumNames<FresnelRange> {
+  static constexpr const char* noun = "R_s range";
+  static constexpr EnumName<FresnelRange> entries[] = {{FresnelRange::metal, "metal"},
+                                                       {FresnelRange::dielectric, "dielectric"},
+                                                       {FresnelRange::automatic, "auto"},
+                                                       {FresnelRange::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<DensityForm> {
+  static constexpr const char* noun = "density form";
+  // "slope_space" and "projected_disk" (the enumerators' own names) are accepted as aliases.
+  static constexpr EnumName<DensityForm> entries[] = {
+      {DensityForm::elliptical, "elliptical"},        {DensityForm::projected_disk, "disk"},
+      {DensityForm::separable, "separable"},          {DensityForm::slope_space, "slope"},
+      {DensityForm::slope_space, "slope_space", true}, {DensityForm::projected_disk, "projected_disk", true}};
+};
+
+template <>
+struct EnumNames<AmplitudeMode> {
+  static constexpr const char* noun = "amplitude";
+  static constexpr EnumName<AmplitudeMode> entries[] = {{AmplitudeMode::free, "free"},
+                                                        {AmplitudeMode::bounded, "bounded"},
+                                                        {AmplitudeMode::schlick, "schlick"}};
+};
+
+template <>
+struct EnumNames<RiseExponent> {
+  static constexpr const char* noun = "rise exponent";
+  static constexpr EnumName<RiseExponent> entries[] = {{RiseExponent::automatic, "auto"},
+                                                       {RiseExponent::schlick, "5"},
+                                                       {RiseExponent::linear, "1"},
+                                                       {RiseExponent::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<Isotropy> {
+  static constexpr const char* noun = "isotropy";
+  static constexpr EnumName<Isotropy> entries[] = {{Isotropy::automatic, "auto"},
+                                                   {Isotropy::isotropic, "isotropic"},
+                                                   {Isotropy::anisotropic, "anisotropic"},
+                                                   {Isotropy::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<ProfileShape> {
+  static constexpr const char* noun = "profile shape";
+  static constexpr EnumName<ProfileShape> entries[] = {{ProfileShape::mixture, "mixture"},
+                                                       {ProfileShape::student_t, "student-t"}};
+};
+
+template <>
+struct EnumNames<ProfileMode> {
+  static constexpr const char* noun = "profile";
+  static constexpr EnumName<ProfileMode> entries[] = {{ProfileMode::automatic, "auto"},
+                                                      {ProfileMode::student_t, "student-t"},
+                                                      {ProfileMode::mixture, "mixture"},
+                                                      {ProfileMode::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<TailIndex> {
+  static constexpr const char* noun = "tail index";
+  static constexpr EnumName<TailIndex> entries[] = {{TailIndex::automatic, "auto"},
+                                                    {TailIndex::ggx, "ggx"},
+                                                    {TailIndex::free, "free"},
+                                                    {TailIndex::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<NoiseWeighting> {
+  static constexpr const char* noun = "noise weighting";
+  static constexpr EnumName<NoiseWeighting> entries[] = {{NoiseWeighting::automatic, "auto"},
+                                                         {NoiseWeighting::off, "off"},
+                                                         {NoiseWeighting::automatic, "automatic", true}};
+};
 
 }  // namespace brdfmap

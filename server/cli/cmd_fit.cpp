@@ -12,7 +12,7 @@
 #include "cli/table_read_options.h"
 #include "fit/fitter.h"
 #include "json/fit_json.h"
-#include "json/fit_option_table.h"
+#include "fit/fit_option_table.h"
 #include "json/table_io.h"
 
 namespace brdfmap::cli {
@@ -26,7 +26,7 @@ std::vector<OptionSpec> fit_option_specs() {
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
       {"out", "DIR", "output directory for fit.json (default: .)"},
   };
-  for (const FitOptionRow& row : fit_option_table()) specs.push_back({row.flag, row.metavar, row.help});
+  for (const FitOptionRow& row : fit_option_table()) specs.push_back({row.flag, row.metavar, fit_option_help(row)});
   specs.push_back({"quiet", "", "no progress line on stderr"});
   return with_table_read_options(specs);
 }

@@ -4,7 +4,6 @@ add_library(brdfmap_json STATIC
   table_json.cpp
   table_io.cpp
   fit_json.cpp
-  fit_option_table.cpp
   light_spec.cpp
   viewer_model.cpp
 )

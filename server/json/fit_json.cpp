@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "formats/number_text.h"
-#include "json/fit_option_table.h"
+#include "fit/fit_option_table.h"
 #include "math/conventions.h"
 #include "math/errors.h"
 
@@ -376,7 +376,7 @@ FitResult fit_result_from_json(const json& document) {
     const std::string path = "parameters.lobes[" + std::to_string(i) + "]";
     if (!lobes[i].is_object()) fail(path, "an object");
     DensityParameters lobe;
-    lobe.form = as_field(path + ".form", [&] { return parse_density_form(get_string(lobes[i], "form", path)); });
+    lobe.form = as_field(path + ".form", [&] { return parse_enum<DensityForm>(get_string(lobes[i], "form", path)); });
     lobe.rho_s = get_number(lobes[i], "rho_s", path);
     if (lobe.rho_s < 0.0) fail(path + ".rho_s", "a number >= 0");
     lobe.phi0 = get_number(lobes[i], "phi0", path);
@@ -386,7 +386,7 @@ FitResult fit_result_from_json(const json& document) {
     if (lobe.alpha_y <= 0.0) fail(path + ".alpha_y", "a number > 0");
     // Absent before the closed-form profile existed (every lobe was a mixture).
     if (lobes[i].contains("profile")) {
-      lobe.profile = as_field(path + ".profile", [&] { return parse_profile_shape(get_string(lobes[i], "profile", path)); });
+      lobe.profile = as_field(path + ".profile", [&] { return parse_enum<ProfileShape>(get_string(lobes[i], "profile", path)); });
     }
     lobe.profile_beta = get_number_or(lobes[i], "profile_beta", path, 1.0);
     lobe.profile_nu = get_number_or(lobes[i], "profile_nu", path, 1.0);

@@ -39,19 +39,17 @@ void write_fit_file(const FitResult& result, const std::string& path);
 /// FitOptions as the JSON object stored under "options" (keys as in fit_options_from_strings).
 nlohmann::json fit_options_to_json(const FitOptions& options);
 /// Inverse of fit_options_to_json; FormatError naming the field on wrong types/values;
-/// unknown keys are rejected. Absent "amplitude" / "isotropy" (older documents) read as
-/// schlick / anisotropic; every other key is required.
+/// unknown keys are rejected. A key added later that is absent (an older document) reads as
+/// its row's absent_in_older_documents (fit/fit_option_table.h); every other key is required.
 FitOptions fit_options_from_json(const nlohmann::json& object);
 
 /// The option keys accepted by fit_options_from_strings, in documentation order.
 const char* const* fit_option_keys();
 
-/// FitOptions from string pairs. Keys: quality, M, N, missing, prior_weight, rs, density,
-/// amplitude (free, bounded, schlick), isotropy (auto, isotropic, anisotropic), phi_period
-/// (degrees: 360 or 180, ...), per_channel (true/false/1/0), printed_appendix_update,
-/// theta_bins, phi_bins, max_outer_iterations, max_inner_iterations, tolerance. Keys not given
-/// keep their defaults. Throws InvalidArgument naming an unknown key (and listing the accepted
-/// ones) or a key whose value does not parse; the result is validated.
+/// FitOptions from string pairs: the keys and value texts of the option table
+/// (fit/fit_option_table.h; phi_period in degrees, booleans true/false/1/0/yes/no/on/off).
+/// Keys not given keep their defaults. Throws InvalidArgument naming an unknown key (and listing
+/// the accepted ones) or a key whose value does not parse; the result is validated.
 FitOptions fit_options_from_strings(const std::map<std::string, std::string>& values);
 
 /// The inverse: every option as a string (phi_period in degrees).

@@ -1,10 +1,16 @@
 // fit.json round trip and strictness; FitOptions from string pairs.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <map>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "fit_test_support.h"
+#include "fit/fit_option_table.h"
 #include "json/fit_json.h"
+#include "math/conventions.h"
 #include "math/errors.h"
 
 using namespace brdfmap;
@@ -431,7 +437,7 @@ TEST_CASE("fit options from strings: known keys parse, unknown keys are named", 
   CHECK(again.per_channel_lobe == o.per_channel_lobe);
 }
 
-TEST_CASE("option validation and names", "[options]") {
+TEST_CASE("option validation and the quality presets", "[options]") {
   FitOptions o;
   o.prior_weight = -1.0;
   CHECK_THROWS_AS(o.validate(), InvalidArgument);
@@ -442,22 +448,147 @@ TEST_CASE("option validation and names", "[options]") {
   CHECK(resolved.m_components > 0);
   CHECK(resolved.theta_bins > 0);
   CHECK(resolved.tolerance > 0.0);
-  for (MissingMode m : {MissingMode::prior, MissingMode::em, MissingMode::both}) {
-    CHECK(parse_missing_mode(to_string(m)) == m);
+}
+
+namespace {
+
+/// Every enumerator of E has one printed name that parses back to it, aliases parse to their
+/// enumerator, no spelling is used twice, and a wrong name is refused naming the accepted ones.
+template <class E>
+void check_enum_names(std::initializer_list<E> all) {
+  INFO(EnumNames<E>::noun);
+  std::set<std::string> spellings;
+  for (const EnumName<E>& entry : EnumNames<E>::entries) {
+    CHECK(spellings.insert(entry.name).second);
+    CHECK(parse_enum<E>(entry.name) == entry.value);
   }
-  for (DensityForm f : {DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk,
-                        DensityForm::elliptical}) {
-    CHECK(parse_density_form(to_string(f)) == f);
+  CHECK(enum_names<E>().size() == all.size());
+  for (E value : all) {
+    CHECK(std::string(to_string(value)) != "?");
+    CHECK(parse_enum<E>(to_string(value)) == value);
   }
-  for (FresnelRange r : {FresnelRange::metal, FresnelRange::dielectric, FresnelRange::automatic}) {
-    CHECK(parse_fresnel_range(to_string(r)) == r);
+  try {
+    parse_enum<E>("no-such-name");
+    FAIL("a wrong name was accepted");
+  } catch (const InvalidArgument& e) {
+    CHECK(std::string(e.what()) == std::string(EnumNames<E>::noun) + " 'no-such-name': expected one of " +
+                                       enum_name_list<E>());
   }
-  for (Quality q : {Quality::draft, Quality::standard, Quality::high}) CHECK(parse_quality(to_string(q)) == q);
-  for (AmplitudeMode a : {AmplitudeMode::free, AmplitudeMode::bounded, AmplitudeMode::schlick}) {
-    CHECK(parse_amplitude_mode(to_string(a)) == a);
+}
+
+}  // namespace
+
+TEST_CASE("enumeration names: one table per enumeration, printed and parsed from it", "[options]") {
+  check_enum_names({Quality::draft, Quality::standard, Quality::high});
+  check_enum_names({MissingMode::prior, MissingMode::em, MissingMode::both});
+  check_enum_names({FresnelRange::metal, FresnelRange::dielectric, FresnelRange::automatic});
+  check_enum_names({DensityForm::separable, DensityForm::slope_space, DensityForm::projected_disk,
+                    DensityForm::elliptical});
+  check_enum_names({AmplitudeMode::free, AmplitudeMode::bounded, AmplitudeMode::schlick});
+  check_enum_names({RiseExponent::automatic, RiseExponent::schlick, RiseExponent::linear});
+  check_enum_names({Isotropy::automatic, Isotropy::isotropic, Isotropy::anisotropic});
+  check_enum_names({ProfileShape::mixture, ProfileShape::student_t});
+  check_enum_names({ProfileMode::automatic, ProfileMode::mixture, ProfileMode::student_t});
+  check_enum_names({TailIndex::automatic, TailIndex::ggx, TailIndex::free});
+  check_enum_names({NoiseWeighting::automatic, NoiseWeighting::off});
+  // The names every front end has accepted (fit.json documents hold them), and the aliases.
+  CHECK(enum_names<DensityForm>() == std::vector<std::string>{"elliptical", "disk", "separable", "slope"});
+  CHECK(parse_enum<DensityForm>("slope_space") == DensityForm::slope_space);
+  CHECK(parse_enum<DensityForm>("projected_disk") == DensityForm::projected_disk);
+  CHECK(enum_names<RiseExponent>() == std::vector<std::string>{"auto", "5", "1"});
+  CHECK(parse_enum<TailIndex>("automatic") == TailIndex::automatic);
+  CHECK(std::string(to_string(ProfileShape::student_t)) == "student-t");
+}
+
+TEST_CASE("option rows: defaults from FitOptions, values, notes and legacy values parse", "[options]") {
+  std::set<std::string> keys, flags;
+  for (const FitOptionRow& row : fit_option_table()) {
+    INFO("option " << row.key);
+    CHECK(keys.insert(row.key).second);
+    CHECK(flags.insert(row.flag).second);
+    // The default is the struct's: setting it on a default FitOptions changes nothing.
+    FitOptions o;
+    row.set(o, row.default_text());
+    CHECK(fit_options_to_strings(o) == fit_options_to_strings(FitOptions{}));
+    // The help line is prose: the values and the default are added from the row.
+    CHECK(std::string(row.help).find("default") == std::string::npos);
+    CHECK(fit_option_help(row).find("default " + fit_option_default(row)) != std::string::npos);
+    if (row.kind == FitOptionKind::text) {
+      REQUIRE(!row.names.empty());
+      for (const std::string& name : row.names) {
+        row.set(o, name);
+        CHECK(row.text(o) == name);
+      }
+      for (const auto& [name, note] : row.notes) CHECK(std::count(row.names.begin(), row.names.end(), name) == 1);
+      CHECK_THROWS_WITH(row.set(o, "no-such-name"), Catch::Contains(std::string("fit option '") + row.key + "'"));
+    } else {
+      CHECK(row.names.empty());
+      CHECK(row.notes.empty());
+    }
+    CHECK(row.range.has_value() == (row.kind == FitOptionKind::integer || row.kind == FitOptionKind::number));
+    if (row.absent_in_older_documents) {
+      FitOptions older;
+      CHECK_NOTHROW(row.set(older, *row.absent_in_older_documents));
+      CHECK(row.text(older) == *row.absent_in_older_documents);
+    }
   }
-  for (Isotropy i : {Isotropy::automatic, Isotropy::isotropic, Isotropy::anisotropic}) {
-    CHECK(parse_isotropy(to_string(i)) == i);
+}
+
+TEST_CASE("option ranges: validate() checks each row's range, ends included or not", "[options]") {
+  for (const FitOptionRow& row : fit_option_table()) {
+    if (!row.range) continue;
+    INFO("option " << row.key);
+    const FitOptionRange& range = *row.range;
+    const double step = row.kind == FitOptionKind::integer ? 1.0 : 1e-6 * std::max(1.0, range.maximum);
+    auto accepts = [&](double value) {
+      FitOptions o;
+      row.set(o, row.kind == FitOptionKind::integer ? std::to_string(static_cast<long long>(value))
+                                                    : std::to_string(value));
+      try {
+        o.validate();
+        return true;
+      } catch (const InvalidArgument& e) {
+        CHECK(std::string(e.what()).find(std::string("fit option '") + row.key + "': expected " +
+                                         fit_option_values(row)) == 0);
+        return false;
+      }
+    };
+    CHECK(accepts(range.maximum) == !range.maximum_excluded);
+    CHECK_FALSE(accepts(range.maximum + step));
+    if (!range.divides_maximum) {
+      CHECK(accepts(range.minimum) == (!range.minimum_excluded || (range.zero_is_preset && range.minimum == 0.0)));
+      CHECK(accepts(range.minimum + step));
+      CHECK(accepts(range.maximum - step));
+    }
+    // Below the range is refused, unless that is the preset's 0.
+    if (!(range.zero_is_preset && range.minimum - step == 0.0)) CHECK_FALSE(accepts(range.minimum - step));
+    CHECK(accepts(0.0) == (range.zero_is_preset || (range.minimum == 0.0 && !range.minimum_excluded)));
   }
-  CHECK_THROWS_AS(parse_quality("best"), InvalidArgument);
+  // The ranges as they have been documented (what older fit.json documents and scripts hold).
+  auto valid = [](std::map<std::string, std::string> values) {
+    try {
+      fit_options_from_strings(values);
+      return true;
+    } catch (const InvalidArgument&) {
+      return false;
+    }
+  };
+  CHECK(valid({{"M", "256"}}));
+  CHECK_FALSE(valid({{"M", "257"}}));
+  CHECK_FALSE(valid({{"theta_bins", "7"}}));
+  CHECK(valid({{"phi_bins", "8"}}));
+  CHECK(valid({{"max_inner_iterations", "100000"}}));
+  CHECK_FALSE(valid({{"max_outer_iterations", "1001"}}));
+  CHECK(valid({{"prior_weight", "1000"}}));
+  CHECK_FALSE(valid({{"prior_weight", "inf"}}));
+  CHECK_FALSE(valid({{"tolerance", "1"}}));
+  CHECK(valid({{"phi_period", "120"}}));
+  CHECK(valid({{"phi_period", "360"}}));
+  CHECK_FALSE(valid({{"phi_period", "100"}}));
+  CHECK_FALSE(valid({{"phi_period", "0"}}));
+  CHECK_FALSE(valid({{"phi_period", "720"}}));
+  FitOptions radians;
+  radians.phi_period = kTwoPi;  // a full turn set in radians is 360 degrees exactly
+  CHECK_NOTHROW(radians.validate());
+  CHECK(find_fit_option("phi_period")->text(radians) == "360");
 }

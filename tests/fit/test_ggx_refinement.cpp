@@ -205,11 +205,11 @@ TEST_CASE("ggx: a Ward lobe keeps its own tail unless GGX is requested", "[fit][
 }
 
 TEST_CASE("ggx: the tail index option parses its names and refuses others", "[options]") {
-  CHECK(parse_tail_index("auto") == TailIndex::automatic);
-  CHECK(parse_tail_index("ggx") == TailIndex::ggx);
-  CHECK(parse_tail_index("free") == TailIndex::free);
-  for (TailIndex t : {TailIndex::automatic, TailIndex::ggx, TailIndex::free}) CHECK(parse_tail_index(to_string(t)) == t);
-  CHECK_THROWS_AS(parse_tail_index("gauss"), InvalidArgument);
+  CHECK(parse_enum<TailIndex>("auto") == TailIndex::automatic);
+  CHECK(parse_enum<TailIndex>("ggx") == TailIndex::ggx);
+  CHECK(parse_enum<TailIndex>("free") == TailIndex::free);
+  for (TailIndex t : {TailIndex::automatic, TailIndex::ggx, TailIndex::free}) CHECK(parse_enum<TailIndex>(to_string(t)) == t);
+  CHECK_THROWS_AS(parse_enum<TailIndex>("gauss"), InvalidArgument);
   CHECK(ggx_alpha_from_student_t(0.2, 1.0, 1.0) == Approx(0.2).epsilon(1e-15));
 }
 

@@ -146,9 +146,9 @@ TEST_CASE("noise weighting: an exact table is not weighted", "[fit][noise]") {
 }
 
 TEST_CASE("noise weighting: the option parses its names and refuses others", "[options]") {
-  CHECK(parse_noise_weighting("auto") == NoiseWeighting::automatic);
-  CHECK(parse_noise_weighting("off") == NoiseWeighting::off);
+  CHECK(parse_enum<NoiseWeighting>("auto") == NoiseWeighting::automatic);
+  CHECK(parse_enum<NoiseWeighting>("off") == NoiseWeighting::off);
   CHECK(std::string(to_string(NoiseWeighting::automatic)) == "auto");
   CHECK(std::string(to_string(NoiseWeighting::off)) == "off");
-  CHECK_THROWS_AS(parse_noise_weighting("on"), InvalidArgument);
+  CHECK_THROWS_AS(parse_enum<NoiseWeighting>("on"), InvalidArgument);
 }

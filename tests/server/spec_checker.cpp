@@ -1,6 +1,6 @@
 // SpecChecker: responses against api/openapi.yaml. Supports the schema keywords the spec
 // uses: $ref, type, required, properties, additionalProperties, items, enum, nullable,
-// minItems/maxItems, minimum/maximum.
+// minItems/maxItems, minimum/maximum with exclusiveMinimum/exclusiveMaximum.
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -55,11 +55,19 @@ void SpecChecker::check_schema(const nlohmann::json& schema_in, const nlohmann::
     if (!found) errors.push_back(where + ": " + value.dump() + " is not in the enum");
   }
   if (value.is_number()) {
-    if (schema.contains("minimum") && value.get<double>() < schema["minimum"].get<double>()) {
-      errors.push_back(where + ": below the minimum");
+    // OpenAPI 3.0: exclusiveMinimum / exclusiveMaximum are flags on minimum / maximum.
+    const double number = value.get<double>();
+    if (schema.contains("minimum")) {
+      const double minimum = schema["minimum"].get<double>();
+      if (number < minimum || (schema.value("exclusiveMinimum", false) && number == minimum)) {
+        errors.push_back(where + ": below the minimum");
+      }
     }
-    if (schema.contains("maximum") && value.get<double>() > schema["maximum"].get<double>()) {
-      errors.push_back(where + ": above the maximum");
+    if (schema.contains("maximum")) {
+      const double maximum = schema["maximum"].get<double>();
+      if (number > maximum || (schema.value("exclusiveMaximum", false) && number == maximum)) {
+        errors.push_back(where + ": above the maximum");
+      }
     }
   }
   if (value.is_object()) {

@@ -20,7 +20,6 @@
 #include "daemon/render_cache.h"
 #include "daemon/server_config.h"
 #include "daemon/work_slots.h"
-#include "json/fit_option_table.h"
 #include "math/errors.h"
 #include "table/brdf_table.h"
 #include <nlohmann/json.hpp>
@@ -420,44 +419,4 @@ TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histo
   CHECK(text.find("brdfmap_fit_duration_seconds_bucket{le=\"30\"} 2") != std::string::npos);
   CHECK(text.find("brdfmap_fit_duration_seconds_count 2") != std::string::npos);
   CHECK(text.find("brdfmap_queue_depth 3") != std::string::npos);
-}
-
-// The one option table (server/json/fit_option_table.h) against the API description and the
-// docs: a fit option added to the table but not documented (or documented but gone) fails.
-TEST_CASE("every fit option of the table is documented in api/openapi.yaml and docs/", "[options]") {
-  std::ifstream spec_file(BRDFMAP_OPENAPI_JSON);
-  REQUIRE(spec_file);
-  const nlohmann::json spec = nlohmann::json::parse(spec_file);
-  std::set<std::string> query, schema;
-  for (const auto& p : spec.at("paths").at("/v1/fits").at("post").at("parameters")) {
-    if (p.contains("name") && p.value("in", "") == "query") query.insert(p.at("name").get<std::string>());
-  }
-  for (const auto& [name, value] : spec.at("components").at("schemas").at("FitOptions").at("properties").items()) {
-    schema.insert(name);
-  }
-  // The fit options are documented in docs/fitting.md (flags) and docs/service.md (query keys).
-  std::string readme;
-  for (const char* doc : {"/docs/fitting.md", "/docs/service.md"}) {
-    std::ifstream file(std::string(BRDFMAP_SOURCE_DIR) + doc);
-    REQUIRE(file);
-    readme.append((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  }
-  std::set<std::string> keys;
-  for (const brdfmap::FitOptionRow& row : brdfmap::fit_option_table()) {
-    keys.insert(row.key);
-    INFO("option " << row.key);
-    CHECK(query.count(row.key) == 1);
-    CHECK(schema.count(row.key) == 1);
-    CHECK(readme.find(std::string("`--") + row.flag) != std::string::npos);
-    CHECK(readme.find(std::string("`") + row.key + "`") != std::string::npos);
-  }
-  for (const std::string& name : schema) {
-    INFO("FitOptions property " << name);
-    CHECK(keys.count(name) == 1);
-  }
-  // The query parameters of createFit are the options plus the upload's own.
-  for (const std::string& name : query) {
-    INFO("createFit query parameter " << name);
-    CHECK((keys.count(name) == 1 || name == "format" || name == "encoding" || name == "name"));
-  }
 }

@@ -1,0 +1,211 @@
+// The option rows against every copy that shows them outside the code: api/openapi.yaml (the
+// createFit query parameters, the FitOptions schema, the lobe's enumerations) and the docs'
+// option tables. Each copy is compared in full (type, enumeration in order, default, bounds,
+// help), not by name only, so a default, range or name changed in one place fails here.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fit/fit_option_table.h"
+
+using brdfmap::FitOptionKind;
+using brdfmap::FitOptionRow;
+using nlohmann::json;
+
+namespace {
+
+json openapi() {
+  std::ifstream file(BRDFMAP_OPENAPI_JSON);
+  REQUIRE(file);
+  return json::parse(file);
+}
+
+std::string read_doc(const std::string& name) {
+  std::ifstream file(std::string(BRDFMAP_SOURCE_DIR) + "/" + name);
+  REQUIRE(file);
+  return std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+}
+
+/// The rows of the markdown table whose header line starts with `header` (separator skipped).
+std::vector<std::string> markdown_table(const std::string& text, const std::string& header) {
+  std::vector<std::string> rows;
+  std::size_t at = text.find("\n" + header);
+  REQUIRE(at != std::string::npos);
+  at = text.find('\n', at + 1);             // end of the header line
+  at = text.find('\n', at + 1);             // end of the separator line
+  while (at != std::string::npos && at + 1 < text.size() && text[at + 1] == '|') {
+    const std::size_t end = text.find('\n', at + 1);
+    rows.push_back(text.substr(at + 1, end - at - 1));
+    at = end;
+  }
+  return rows;
+}
+
+const char* json_type(FitOptionKind kind) {
+  switch (kind) {
+    case FitOptionKind::text: return "string";
+    case FitOptionKind::integer: return "integer";
+    case FitOptionKind::number: return "number";
+    case FitOptionKind::boolean: return "boolean";
+  }
+  return "?";
+}
+
+/// An option's text as the JSON value of its kind.
+json typed(FitOptionKind kind, const std::string& text) {
+  switch (kind) {
+    case FitOptionKind::text: return text;
+    case FitOptionKind::integer: return std::stoll(text);
+    case FitOptionKind::number: return std::stod(text);
+    case FitOptionKind::boolean: return text == "true";
+  }
+  return nullptr;
+}
+
+/// A bound as the JSON number of the option's kind.
+json bound(FitOptionKind kind, double value) {
+  if (kind == FitOptionKind::integer) return static_cast<long long>(value);
+  return value;
+}
+
+/// The schema a row stands for, without its default: type, the enumeration in order, and the
+/// hull of the accepted values (a preset option's 0 lowers the minimum to 0; OpenAPI 3.0 has
+/// no gap between 0 and the range, which the validation reports in words).
+json value_schema(const FitOptionRow& row) {
+  json schema = {{"type", json_type(row.kind)}};
+  if (!row.names.empty()) schema["enum"] = row.names;
+  if (row.range) {
+    const bool zero = row.range->zero_is_preset && row.range->minimum >= 0.0;
+    schema["minimum"] = bound(row.kind, zero ? 0.0 : row.range->minimum);
+    if (row.range->minimum_excluded && !zero) schema["exclusiveMinimum"] = true;
+    schema["maximum"] = bound(row.kind, row.range->maximum);
+    if (row.range->maximum_excluded) schema["exclusiveMaximum"] = true;
+  }
+  return schema;
+}
+
+/// A schema without its prose (the one part that is not the row's).
+json without_description(json schema) {
+  schema.erase("description");
+  return schema;
+}
+
+/// docs/fitting.md's option table line of a row.
+std::string doc_line(const FitOptionRow& row) {
+  const std::string flag = std::string("`--") + row.flag + (row.metavar[0] ? std::string(" ") + row.metavar : "") + "`";
+  const std::string older = row.absent_in_older_documents ? "`" + *row.absent_in_older_documents + "`" : "";
+  return "| " + flag + " | `" + row.key + "` | " + row.help + " | " + brdfmap::fit_option_values(row) + " | " +
+         brdfmap::fit_option_default(row) + " | " + older + " |";
+}
+
+}  // namespace
+
+TEST_CASE("fit options: api/openapi.yaml's createFit query parameters are the rows", "[options]") {
+  const json spec = openapi();
+  std::map<std::string, json> query;
+  for (const json& p : spec.at("paths").at("/v1/fits").at("post").at("parameters")) {
+    if (p.value("in", "") == "query") query[p.at("name").get<std::string>()] = p;
+  }
+  std::set<std::string> keys;
+  for (const FitOptionRow& row : brdfmap::fit_option_table()) {
+    keys.insert(row.key);
+    INFO("option " << row.key);
+    REQUIRE(query.count(row.key) == 1);
+    json expected = value_schema(row);
+    expected["default"] = typed(row.kind, row.default_text());
+    INFO("api/openapi.yaml " << query[row.key].at("schema").dump() << ", the row " << expected.dump());
+    CHECK(query[row.key].at("schema") == expected);
+    // The prose explains; the default and the range are the schema's (from the row) alone.
+    CHECK(query[row.key].at("description").get<std::string>().find("default") == std::string::npos);
+  }
+  for (const auto& [name, parameter] : query) {
+    INFO("createFit query parameter " << name);
+    CHECK((keys.count(name) == 1 || name == "format" || name == "encoding" || name == "name"));
+  }
+}
+
+TEST_CASE("fit options: api/openapi.yaml's FitOptions schema is the rows", "[options]") {
+  const json spec = openapi();
+  const json& schema = spec.at("components").at("schemas").at("FitOptions");
+  CHECK(schema.at("additionalProperties") == false);
+  const json& properties = schema.at("properties");
+  std::set<std::string> required, keys;
+  for (const FitOptionRow& row : brdfmap::fit_option_table()) {
+    keys.insert(row.key);
+    INFO("option " << row.key);
+    REQUIRE(properties.contains(row.key));
+    // A document written before the option existed stands for its legacy value: the schema's
+    // default (the value an absent property means); the others are required.
+    json expected = value_schema(row);
+    if (row.absent_in_older_documents) {
+      expected["default"] = typed(row.kind, *row.absent_in_older_documents);
+    } else {
+      required.insert(row.key);
+    }
+    INFO("api/openapi.yaml " << properties.at(row.key).dump() << ", the row " << expected.dump());
+    CHECK(without_description(properties.at(row.key)) == expected);
+  }
+  std::set<std::string> names;
+  for (const auto& [name, value] : properties.items()) names.insert(name);
+  CHECK(names == keys);
+  CHECK(schema.at("required").get<std::set<std::string>>() == required);
+}
+
+/// Every enumeration of a property named `property` anywhere in `node` (lobes appear in fit.json
+/// and in the viewer model).
+void collect_enums(const json& node, const std::string& property, std::vector<json>& found) {
+  if (node.is_object()) {
+    if (node.contains("properties") && node["properties"].is_object() && node["properties"].contains(property) &&
+        node["properties"][property].contains("enum")) {
+      found.push_back(node["properties"][property]["enum"]);
+    }
+    for (const auto& [key, value] : node.items()) collect_enums(value, property, found);
+  } else if (node.is_array()) {
+    for (const json& value : node) collect_enums(value, property, found);
+  }
+}
+
+TEST_CASE("fit options: the lobes' density form and profile names in api/openapi.yaml", "[options]") {
+  const json spec = openapi();
+  std::vector<json> forms, profiles;
+  collect_enums(spec.at("components").at("schemas"), "form", forms);
+  CHECK(forms.size() == 2);  // DensityLobe (fit.json) and the viewer model's lobe
+  for (const json& names : forms) CHECK(names == brdfmap::enum_names<brdfmap::DensityForm>());
+  const json& lobe = spec.at("components").at("schemas").at("DensityLobe").at("properties");
+  CHECK(lobe.at("profile").at("enum") == brdfmap::enum_names<brdfmap::ProfileShape>());
+}
+
+TEST_CASE("fit options: docs/fitting.md's option table is the rows", "[options]") {
+  const std::vector<std::string> lines = markdown_table(read_doc("docs/fitting.md"), "| flag | key |");
+  const std::vector<FitOptionRow>& rows = brdfmap::fit_option_table();
+  CHECK(lines.size() == rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    INFO("option " << rows[i].key);
+    REQUIRE(i < lines.size());
+    CHECK(lines[i] == doc_line(rows[i]));  // Catch prints both lines
+  }
+}
+
+TEST_CASE("fit options: docs/fitting.md's preset table is resolve_quality_preset", "[options]") {
+  const std::vector<std::string> lines = markdown_table(read_doc("docs/fitting.md"), "| preset |");
+  const std::vector<std::string> presets = brdfmap::enum_names<brdfmap::Quality>();
+  REQUIRE(lines.size() == presets.size());
+  for (std::size_t i = 0; i < presets.size(); ++i) {
+    brdfmap::FitOptions options;
+    options.quality = brdfmap::parse_enum<brdfmap::Quality>(presets[i]);
+    const brdfmap::FitOptions r = brdfmap::resolve_quality_preset(options);
+    REQUIRE(r.m_components == r.n_components);  // the table's one "M = N" column
+    auto text = [&](const char* key) { return brdfmap::find_fit_option(key)->text(r); };
+    const std::string name = presets[i] + (options.quality == brdfmap::FitOptions{}.quality ? " (default)" : "");
+    CHECK(lines[i] == "| " + name + " | " + text("M") + " | " + text("theta_bins") + " × " + text("phi_bins") +
+                          " | " + text("max_outer_iterations") + " | " + text("max_inner_iterations") + " | " +
+                          text("tolerance") + " |");
+  }
+}
