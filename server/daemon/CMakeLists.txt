@@ -1,5 +1,6 @@
 # brdfmap_service: the HTTP fitting service as a library (config, job store, worker pool,
-# routes); brdfmapd: its thin main. cpp-httplib has no CMake config on Debian: pkg-config.
+# routes; sub-folders http/, jobs/, store/, routes/, web/); brdfmapd: its thin main.
+# cpp-httplib has no CMake config on Debian: pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
@@ -29,24 +30,24 @@ add_custom_command(OUTPUT ${BRDFMAP_VIEWER_HEADER} ${CMAKE_CURRENT_BINARY_DIR}/v
 
 add_library(brdfmap_service STATIC
   server_config.cpp
-  data_dir_lock.cpp
-  connection_guard.cpp
-  head_limits.cpp
-  problem.cpp
-  job_store.cpp
-  job_manager.cpp
-  metrics.cpp
-  render_cache.cpp
-  work_slots.cpp
-  http_params.cpp
-  fit_backend.cpp
-  fit_upload.cpp
+  store/data_dir_lock.cpp
+  http/connection_guard.cpp
+  http/head_limits.cpp
+  http/problem.cpp
+  store/job_store.cpp
+  jobs/job_manager.cpp
+  http/metrics.cpp
+  routes/render_cache.cpp
+  jobs/work_slots.cpp
+  http/http_params.cpp
+  jobs/fit_backend.cpp
+  jobs/fit_upload.cpp
   service.cpp
-  service_routes.cpp
-  result_routes.cpp
-  export_routes.cpp
+  routes/service_routes.cpp
+  routes/result_routes.cpp
+  routes/export_routes.cpp
   ${BRDFMAP_OPENAPI_HEADER}
-  viewer_routes.cpp
+  routes/viewer_routes.cpp
   ${BRDFMAP_VIEWER_HEADER}
 )
 target_include_directories(brdfmap_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
@@ -59,7 +60,7 @@ target_link_libraries(brdfmap_service
 
 # The PostgreSQL job store shared by brdfmapd replicas: libpq's C API (PkgConfig::LIBPQ, found
 # at the top level so that the tests see it too).
-add_library(brdfmap_postgres_store STATIC postgres_job_store.cpp replica_job_manager.cpp)
+add_library(brdfmap_postgres_store STATIC store/postgres_job_store.cpp jobs/replica_job_manager.cpp)
 target_link_libraries(brdfmap_postgres_store
   PUBLIC brdfmap_service PkgConfig::LIBPQ
   PRIVATE brdfmap_warnings)

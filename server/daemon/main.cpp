@@ -22,8 +22,8 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "daemon/data_dir_lock.h"
-#include "daemon/replica_job_manager.h"
+#include "daemon/store/data_dir_lock.h"
+#include "daemon/jobs/replica_job_manager.h"
 #include "daemon/server_config.h"
 #include "daemon/service.h"
 

@@ -6,9 +6,9 @@
 #include <chrono>
 #include <exception>
 
-#include "daemon/head_limits.h"
-#include "daemon/http_params.h"
-#include "daemon/problem.h"
+#include "daemon/http/head_limits.h"
+#include "daemon/http/http_params.h"
+#include "daemon/http/problem.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {

@@ -16,14 +16,14 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
-#include "daemon/connection_guard.h"
-#include "daemon/fit_backend.h"
-#include "daemon/head_limits.h"
-#include "daemon/job_manager.h"
-#include "daemon/job_store.h"
-#include "daemon/metrics.h"
-#include "daemon/render_cache.h"
-#include "daemon/work_slots.h"
+#include "daemon/http/connection_guard.h"
+#include "daemon/jobs/fit_backend.h"
+#include "daemon/http/head_limits.h"
+#include "daemon/jobs/job_manager.h"
+#include "daemon/store/job_store.h"
+#include "daemon/http/metrics.h"
+#include "daemon/routes/render_cache.h"
+#include "daemon/jobs/work_slots.h"
 #include "daemon/server_config.h"
 
 namespace brdfmap::service {

@@ -2,7 +2,7 @@
 // queued, without running the fit: query parsing (httplib's own parser), the strict query
 // checks, upload format and Content-Type rules, fit options (which validate FitOptions and the
 // --max-components limit) and the table upload (plus the "no observed sample" rule): the
-// handler's own validate_fit_upload (server/daemon/fit_upload.h).
+// handler's own validate_fit_upload (server/daemon/jobs/fit_upload.h).
 //
 // Input: byte 0 picks the Content-Type; then the query string up to the first '\n'; the rest
 // is the body. The documented outcomes are ApiError (a 4xx), FormatError and InvalidArgument
@@ -12,9 +12,9 @@
 #include <map>
 #include <string>
 
-#include "daemon/fit_backend.h"
-#include "daemon/fit_upload.h"
-#include "daemon/problem.h"
+#include "daemon/jobs/fit_backend.h"
+#include "daemon/jobs/fit_upload.h"
+#include "daemon/http/problem.h"
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -12,14 +12,14 @@
 #include <set>
 #include <thread>
 
-#include "daemon/head_limits.h"
-#include "daemon/job_manager.h"
-#include "daemon/job_store.h"
-#include "daemon/metrics.h"
-#include "daemon/problem.h"
-#include "daemon/render_cache.h"
+#include "daemon/http/head_limits.h"
+#include "daemon/jobs/job_manager.h"
+#include "daemon/store/job_store.h"
+#include "daemon/http/metrics.h"
+#include "daemon/http/problem.h"
+#include "daemon/routes/render_cache.h"
 #include "daemon/server_config.h"
-#include "daemon/work_slots.h"
+#include "daemon/jobs/work_slots.h"
 #include "json/fit_option_table.h"
 #include "math/errors.h"
 #include "table/brdf_table.h"

@@ -11,7 +11,7 @@
 #include <set>
 #include <thread>
 
-#include "daemon/postgres_job_store.h"
+#include "daemon/store/postgres_job_store.h"
 #include "store/postgres_server.h"
 
 namespace {

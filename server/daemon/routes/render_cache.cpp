@@ -1,4 +1,4 @@
-#include "daemon/render_cache.h"
+#include "daemon/routes/render_cache.h"
 
 namespace brdfmap::service {
 

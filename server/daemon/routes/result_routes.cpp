@@ -8,8 +8,8 @@
 
 #include "daemon/service.h"
 
-#include "daemon/http_params.h"
-#include "daemon/problem.h"
+#include "daemon/http/http_params.h"
+#include "daemon/http/problem.h"
 #include "formats/direction_csv.h"
 #include "json/front_end_defaults.h"
 #include "json/light_spec.h"

@@ -8,7 +8,7 @@
 
 #include <httplib.h>
 
-#include "daemon/fit_backend.h"
+#include "daemon/jobs/fit_backend.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap::service {

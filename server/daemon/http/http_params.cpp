@@ -1,4 +1,4 @@
-#include "daemon/http_params.h"
+#include "daemon/http/http_params.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "formats/number_text.h"
-#include "daemon/problem.h"
+#include "daemon/http/problem.h"
 
 namespace brdfmap::service {
 namespace {

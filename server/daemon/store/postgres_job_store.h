@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/job_store.h"
+#include "daemon/store/job_store.h"
 
 namespace brdfmap::service {
 

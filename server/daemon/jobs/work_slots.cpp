@@ -1,4 +1,4 @@
-#include "daemon/work_slots.h"
+#include "daemon/jobs/work_slots.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "daemon/replica_job_manager.h"
+#include "daemon/jobs/replica_job_manager.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "daemon/problem.h"
+#include "daemon/http/problem.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {

@@ -1,4 +1,4 @@
-#include "daemon/job_store.h"
+#include "daemon/store/job_store.h"
 
 #include <dirent.h>
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-#include "daemon/problem.h"
+#include "daemon/http/problem.h"
 
 #include <httplib.h>
 

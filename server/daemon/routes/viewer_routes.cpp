@@ -3,7 +3,7 @@
 // the page no network access beyond this service.
 #include "daemon/service.h"
 
-#include "daemon/http_params.h"
+#include "daemon/http/http_params.h"
 #include "daemon/viewer_page.h"
 
 namespace brdfmap::service {

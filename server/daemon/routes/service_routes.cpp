@@ -8,9 +8,9 @@
 
 #include "daemon/service.h"
 
-#include "daemon/fit_upload.h"
-#include "daemon/http_params.h"
-#include "daemon/problem.h"
+#include "daemon/jobs/fit_upload.h"
+#include "daemon/http/http_params.h"
+#include "daemon/http/problem.h"
 #include "formats/number_text.h"
 #include "math/errors.h"
 #include "openapi_yaml.h"

@@ -1,4 +1,4 @@
-#include "daemon/connection_guard.h"
+#include "daemon/http/connection_guard.h"
 
 #include <dirent.h>
 #include <netdb.h>

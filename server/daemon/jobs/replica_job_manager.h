@@ -26,8 +26,8 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/job_queue.h"
-#include "daemon/postgres_job_store.h"
+#include "daemon/jobs/job_queue.h"
+#include "daemon/store/postgres_job_store.h"
 
 namespace brdfmap::service {
 

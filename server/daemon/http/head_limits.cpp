@@ -1,4 +1,4 @@
-#include "daemon/head_limits.h"
+#include "daemon/http/head_limits.h"
 
 #include <sys/socket.h>
 #include <sys/syscall.h>

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/job_manager.h"
+#include "daemon/jobs/job_manager.h"
 #include "fit/fit_options.h"
 #include "json/front_end_defaults.h"
 #include "table/brdf_function.h"

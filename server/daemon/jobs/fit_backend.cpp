@@ -1,4 +1,4 @@
-#include "daemon/fit_backend.h"
+#include "daemon/jobs/fit_backend.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "daemon/problem.h"
+#include "daemon/http/problem.h"
 #include "fit/fitter.h"
 #include "image/image_io.h"
 #include "math/conventions.h"

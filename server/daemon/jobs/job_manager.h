@@ -31,8 +31,8 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/job_queue.h"
-#include "daemon/job_store.h"
+#include "daemon/jobs/job_queue.h"
+#include "daemon/store/job_store.h"
 
 namespace brdfmap::service {
 
@@ -61,9 +61,7 @@ class JobManager : public JobQueue {
   /// Every job, newest first.
   std::vector<JobSnapshot> list() const override;
 
-  /// One page of list(): at most `limit` jobs with `status` (empty: any) that come after the
-  /// job `after` (empty: from the newest) in newest-first order; `more` is set when further
-  /// matching jobs follow. Returns nullopt when `after` names no job.
+  /// How many jobs the store holds, whatever their status.
   std::size_t job_count() const override;
 
   /// Cancels a queued or running job, removes a finished one. Concurrent calls for one job are

@@ -1,4 +1,4 @@
-#include "daemon/data_dir_lock.h"
+#include "daemon/store/data_dir_lock.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

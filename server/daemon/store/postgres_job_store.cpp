@@ -1,4 +1,4 @@
-#include "daemon/postgres_job_store.h"
+#include "daemon/store/postgres_job_store.h"
 
 #include <libpq-fe.h>
 

@@ -1,7 +1,7 @@
-#include "daemon/fit_upload.h"
+#include "daemon/jobs/fit_upload.h"
 
-#include "daemon/http_params.h"
-#include "daemon/problem.h"
+#include "daemon/http/http_params.h"
+#include "daemon/http/problem.h"
 #include "formats/table_format.h"
 
 namespace brdfmap::service {

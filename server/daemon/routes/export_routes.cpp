@@ -5,8 +5,8 @@
 
 #include "daemon/service.h"
 
-#include "daemon/http_params.h"
-#include "daemon/problem.h"
+#include "daemon/http/http_params.h"
+#include "daemon/http/problem.h"
 
 namespace brdfmap::service {
 
