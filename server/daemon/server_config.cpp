@@ -13,167 +13,182 @@ extern char** environ;
 namespace brdfmap::service {
 namespace {
 
-/// One setting: its flag (without "--"), environment variable, value name, help and how a
-/// text value is stored into the config.
-struct Setting {
-  const char* flag;
-  const char* env;
-  const char* value_name;
-  const char* help;
-  std::function<void(ServerConfig&, const std::string& text, const std::string& where)> apply;
-};
-
-long long parse_integer(const std::string& text, const std::string& where, long long lo,
-                        long long hi) {
+long long parse_integer(const std::string& text, long long lo, long long hi, bool* ok) {
   errno = 0;
   char* end = nullptr;
   const long long value = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || value < lo ||
-      value > hi) {
-    throw ConfigError(where + " expects an integer in [" + std::to_string(lo) + ", " +
-                      std::to_string(hi) + "], got '" + text + "'");
-  }
+  *ok = !text.empty() && end == text.c_str() + text.size() && errno != ERANGE && value >= lo && value <= hi;
   return value;
 }
 
-const std::vector<Setting>& settings() {
-  static const std::vector<Setting> list = {
-      {"host", "BRDFMAP_HOST", "ADDR", "address to bind (default 127.0.0.1; expose through a reverse proxy)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         if (t.empty()) throw ConfigError(w + " expects an address, got an empty value");
-         c.host = t;
-       }},
-      {"port", "BRDFMAP_PORT", "PORT", "TCP port (default 8080; 0 = any free port)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.port = static_cast<int>(parse_integer(t, w, 0, 65535));
-       }},
-      {"data-dir", "BRDFMAP_DATA_DIR", "DIR", "job store directory (default ./var)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         if (t.empty()) throw ConfigError(w + " expects a directory, got an empty value");
-         c.data_dir = t;
-       }},
-      {"workers", "BRDFMAP_WORKERS", "N",
-       "fit worker threads (default: number of cores; 0 = store jobs without running them)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.workers = static_cast<int>(parse_integer(t, w, 0, 256));
-         c.workers_given = true;
-       }},
-      {"queue-size", "BRDFMAP_QUEUE_SIZE", "N",
-       "queued fits before POST /v1/fits answers 503 (default 64)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.queue_size = static_cast<int>(parse_integer(t, w, 0, 100000));
-       }},
-      {"token-file", "BRDFMAP_TOKEN_FILE", "FILE",
-       "require 'Authorization: Bearer TOKEN' with the token read from FILE (or set BRDFMAP_TOKEN)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         if (t.empty()) throw ConfigError(w + " expects a file name, got an empty value");
-         c.token_file = t;
-       }},
-      {"max-upload-bytes", "BRDFMAP_MAX_UPLOAD_BYTES", "BYTES",
-       "largest request body (default 67108864; a MERL file is 34992012)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.max_upload_bytes =
-             static_cast<std::size_t>(parse_integer(t, w, 1024, 4LL * 1024 * 1024 * 1024));
-       }},
-      {"max-preview-px", "BRDFMAP_MAX_PREVIEW_PX", "PX",
-       "largest preview or plot edge in pixels (default 1024)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.max_preview_px = static_cast<int>(parse_integer(t, w, 8, 8192));
-       }},
-      {"max-components", "BRDFMAP_MAX_COMPONENTS", "N",
-       "largest M and N a fit may ask for (default 64)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.max_components = static_cast<int>(parse_integer(t, w, 1, 1024));
-       }},
-      {"max-lights", "BRDFMAP_MAX_LIGHTS", "N", "most lights in one preview (default 16)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.max_lights = static_cast<int>(parse_integer(t, w, 1, 1024));
-       }},
-      {"request-timeout", "BRDFMAP_REQUEST_TIMEOUT", "SECONDS",
-       "socket read/write timeout, and the deadline of a whole request head (default 30)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.request_timeout_s = static_cast<int>(parse_integer(t, w, 1, 3600));
-       }},
-      {"body-timeout", "BRDFMAP_BODY_TIMEOUT", "SECONDS",
-       "a request body must arrive within this after its head (default 120)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.body_timeout_s = static_cast<int>(parse_integer(t, w, 1, 86400));
-       }},
-      {"drain-grace", "BRDFMAP_DRAIN_GRACE", "SECONDS",
-       "after SIGTERM, requests in flight are cut after this (default 10)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.drain_grace_s = static_cast<int>(parse_integer(t, w, 0, 600));
-       }},
-      {"http-threads", "BRDFMAP_HTTP_THREADS", "N",
-       "connection threads; each open connection holds one (default 64)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.http_threads = static_cast<int>(parse_integer(t, w, 2, 1024));
-       }},
-      {"render-slots", "BRDFMAP_RENDER_SLOTS", "N",
-       "previews, plots and reconstructed tables computed at once; others wait for a slot "
-       "(default 0 = the number of cores)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.render_slots = static_cast<int>(parse_integer(t, w, 0, 256));
-       }},
-      {"render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
-       "how long a render waits for a slot before it is answered 503 (default 30)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.render_wait_s = static_cast<int>(parse_integer(t, w, 1, 3600));
-       }},
-      {"render-cache-bytes", "BRDFMAP_RENDER_CACHE_BYTES", "BYTES",
-       "memory for cached previews and plots (default 67108864; 0 = no cache)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.render_cache_bytes =
-             static_cast<std::size_t>(parse_integer(t, w, 0, 64LL * 1024 * 1024 * 1024));
-       }},
-      {"store", "BRDFMAP_STORE", "KIND",
-       "embedded (default: the data directory) or postgres (a database shared by replicas; "
-       "its URL from BRDFMAP_DATABASE_URL or --database-url-file)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         if (t != "embedded" && t != "postgres") {
-           throw ConfigError(w + " expects embedded|postgres, got '" + t + "'");
-         }
-         c.store = t;
-       }},
-      {"database-url-file", "BRDFMAP_DATABASE_URL_FILE", "FILE",
-       "--store postgres: read the libpq connection string or URI from FILE (or set "
-       "BRDFMAP_DATABASE_URL)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         if (t.empty()) throw ConfigError(w + " expects a file name, got an empty value");
-         c.database_url_file = t;
-       }},
-      {"replica-id", "BRDFMAP_REPLICA_ID", "ID",
-       "--store postgres: this replica's name in the job leases (default HOSTNAME-PID)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         const bool printable = !t.empty() && t.size() <= 128 &&
-                                std::all_of(t.begin(), t.end(),
-                                            [](char ch) { return ch > 0x20 && ch < 0x7f; });
-         if (!printable) throw ConfigError(w + " expects 1-128 printable ASCII characters");
-         c.replica_id = t;
-       }},
-      {"lease-seconds", "BRDFMAP_LEASE_SECONDS", "SECONDS",
-       "--store postgres: a running fit's lease; another replica takes the fit over when its "
-       "replica has not renewed it for this long (default 30)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.lease_seconds = static_cast<int>(parse_integer(t, w, 1, 3600));
-       }},
-      {"poll-interval-ms", "BRDFMAP_POLL_INTERVAL_MS", "MS",
-       "--store postgres: how often idle workers look for queued fits (default 500)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         c.poll_interval_ms = static_cast<int>(parse_integer(t, w, 10, 60000));
-       }},
-      {"log-level", "BRDFMAP_LOG_LEVEL", "LEVEL",
-       "trace, debug, info, warn, error or off (default info)",
-       [](ServerConfig& c, const std::string& t, const std::string& w) {
-         static const char* levels[] = {"trace", "debug", "info", "warn", "error", "off"};
-         if (std::find(std::begin(levels), std::end(levels), t) == std::end(levels)) {
-           throw ConfigError(w + " expects trace|debug|info|warn|error|off, got '" + t + "'");
-         }
-         c.log_level = t;
-       }},
+/// An integer setting of `field` (int or std::size_t) accepting [lo, hi].
+template <class Field>
+ServerSetting integer_setting(const char* flag, const char* env, const char* value_name, const char* help,
+                              Field ServerConfig::*field, long long lo, long long hi) {
+  ServerSetting s;
+  s.flag = flag;
+  s.env = env;
+  s.value_name = value_name;
+  s.help = help;
+  s.integer = true;
+  s.minimum = lo;
+  s.maximum = hi;
+  s.store_value = [field](ServerConfig& c, const std::string& t) {
+    c.*field = static_cast<Field>(std::strtoll(t.c_str(), nullptr, 10));
   };
+  s.text = [field](const ServerConfig& c) { return std::to_string(c.*field); };
+  return s;
+}
+
+/// A text setting of `field`: any non-empty text described by `value_words`, or one of `choices`.
+ServerSetting text_setting(const char* flag, const char* env, const char* value_name, const char* help,
+                           std::string ServerConfig::*field, const char* value_words,
+                           std::vector<std::string> choices = {}) {
+  ServerSetting s;
+  s.flag = flag;
+  s.env = env;
+  s.value_name = value_name;
+  s.help = help;
+  s.value_words = value_words;
+  s.choices = std::move(choices);
+  s.store_value = [field](ServerConfig& c, const std::string& t) { c.*field = t; };
+  s.text = [field](const ServerConfig& c) { return c.*field; };
+  return s;
+}
+
+std::vector<ServerSetting> make_settings() {
+  std::vector<ServerSetting> list;
+  list.push_back(text_setting("host", "BRDFMAP_HOST", "ADDR", "address to bind (expose it through a reverse proxy)",
+                              &ServerConfig::host, "an address"));
+  list.push_back(integer_setting("port", "BRDFMAP_PORT", "PORT",
+                                 "TCP port; 0 = any free port (printed on stdout: brdfmapd listening on "
+                                 "http://HOST:PORT)",
+                                 &ServerConfig::port, 0, 65535));
+  list.push_back(text_setting("data-dir", "BRDFMAP_DATA_DIR", "DIR", "job store (created when missing)",
+                              &ServerConfig::data_dir, "a directory"));
+  ServerSetting workers = integer_setting("workers", "BRDFMAP_WORKERS", "N",
+                                          "fit worker threads; 0 stores jobs without running them (maintenance)",
+                                          &ServerConfig::workers, 0, 256);
+  workers.default_words = "the number of cores";
+  workers.store_value = [](ServerConfig& c, const std::string& t) {
+    c.workers = static_cast<int>(std::strtoll(t.c_str(), nullptr, 10));
+    c.workers_given = true;
+  };
+  list.push_back(std::move(workers));
+  list.push_back(integer_setting("queue-size", "BRDFMAP_QUEUE_SIZE", "N",
+                                 "fits waiting for a worker before POST /v1/fits answers 503",
+                                 &ServerConfig::queue_size, 0, 100000));
+  list.push_back(text_setting("token-file", "BRDFMAP_TOKEN_FILE", "FILE",
+                              "require 'Authorization: Bearer TOKEN' (the token is FILE's first line; "
+                              "BRDFMAP_TOKEN holds the token itself)",
+                              &ServerConfig::token_file, "a file name"));
+  list.push_back(integer_setting("max-upload-bytes", "BRDFMAP_MAX_UPLOAD_BYTES", "BYTES",
+                                 "largest request body (a MERL file is 34992012 bytes)",
+                                 &ServerConfig::max_upload_bytes, 1024, 4LL * 1024 * 1024 * 1024));
+  list.push_back(integer_setting("max-preview-px", "BRDFMAP_MAX_PREVIEW_PX", "PX",
+                                 "largest preview size or plot panel width in pixels", &ServerConfig::max_preview_px,
+                                 8, 8192));
+  list.push_back(integer_setting("max-components", "BRDFMAP_MAX_COMPONENTS", "N",
+                                 "largest M and N a fit may ask for (also those of its quality preset)",
+                                 &ServerConfig::max_components, 1, 1024));
+  list.push_back(integer_setting("max-lights", "BRDFMAP_MAX_LIGHTS", "N", "most light parameters in one preview",
+                                 &ServerConfig::max_lights, 1, 1024));
+  list.push_back(integer_setting("request-timeout", "BRDFMAP_REQUEST_TIMEOUT", "SECONDS",
+                                 "socket read and write timeout; also the deadline for a whole request head (and "
+                                 "the keep-alive idle time)",
+                                 &ServerConfig::request_timeout_s, 1, 3600));
+  list.push_back(integer_setting("body-timeout", "BRDFMAP_BODY_TIMEOUT", "SECONDS",
+                                 "a request body must have arrived this long after its head",
+                                 &ServerConfig::body_timeout_s, 1, 86400));
+  list.push_back(integer_setting("drain-grace", "BRDFMAP_DRAIN_GRACE", "SECONDS",
+                                 "after SIGTERM / SIGINT, requests in flight are cut after this",
+                                 &ServerConfig::drain_grace_s, 0, 600));
+  list.push_back(integer_setting("http-threads", "BRDFMAP_HTTP_THREADS", "N",
+                                 "connection threads (each open connection holds one)", &ServerConfig::http_threads, 2,
+                                 1024));
+  ServerSetting slots = integer_setting("render-slots", "BRDFMAP_RENDER_SLOTS", "N",
+                                        "previews, plots and reconstructed tables computed at once; the others wait "
+                                        "for a slot, so memory and the latency of cheap requests do not grow with "
+                                        "the number of clients",
+                                        &ServerConfig::render_slots, 0, 256);
+  slots.default_words = "0 = the number of cores";
+  list.push_back(std::move(slots));
+  list.push_back(integer_setting("render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
+                                 "how long a render waits for a slot before it is answered 503 with Retry-After",
+                                 &ServerConfig::render_wait_s, 1, 3600));
+  list.push_back(integer_setting("render-cache-bytes", "BRDFMAP_RENDER_CACHE_BYTES", "BYTES",
+                                 "memory for cached previews, plots and tables; 0 = no cache",
+                                 &ServerConfig::render_cache_bytes, 0, 64LL * 1024 * 1024 * 1024));
+  list.push_back(text_setting("log-level", "BRDFMAP_LOG_LEVEL", "LEVEL", "the least severe log lines written",
+                              &ServerConfig::log_level, "", {"trace", "debug", "info", "warn", "error", "off"}));
+  list.push_back(text_setting("store", "BRDFMAP_STORE", "KIND",
+                              "where jobs live: embedded (in --data-dir) or postgres (a PostgreSQL database "
+                              "shared by replicas, docs/scale-out.md)",
+                              &ServerConfig::store, "", {"embedded", "postgres"}));
+  list.push_back(text_setting("database-url-file", "BRDFMAP_DATABASE_URL_FILE", "FILE",
+                              "--store postgres: the libpq connection string or URI, read from FILE (first line); "
+                              "BRDFMAP_DATABASE_URL holds it itself; one of the two is required",
+                              &ServerConfig::database_url_file, "a file name"));
+  ServerSetting replica = text_setting("replica-id", "BRDFMAP_REPLICA_ID", "ID",
+                                       "--store postgres: this replica's name in job leases and result rows",
+                                       &ServerConfig::replica_id, "1-128 printable ASCII characters");
+  replica.accepts = [](const std::string& t) {
+    return !t.empty() && t.size() <= 128 &&
+           std::all_of(t.begin(), t.end(), [](char ch) { return ch > 0x20 && ch < 0x7f; });
+  };
+  replica.default_words = "HOSTNAME-PID";
+  list.push_back(std::move(replica));
+  list.push_back(integer_setting("lease-seconds", "BRDFMAP_LEASE_SECONDS", "SECONDS",
+                                 "--store postgres: a running fit's lease, renewed every third of it; a replica "
+                                 "that stops renewing (killed, cut off) loses its fits to the others after it",
+                                 &ServerConfig::lease_seconds, 1, 3600));
+  list.push_back(integer_setting("poll-interval-ms", "BRDFMAP_POLL_INTERVAL_MS", "MS",
+                                 "--store postgres: how often idle workers look for queued fits (a replica also "
+                                 "wakes its workers at once for an upload it accepted)",
+                                 &ServerConfig::poll_interval_ms, 10, 60000));
   return list;
 }
+
+/// Checks `text` against the row's values (ConfigError naming `where` and the values) and stores it.
+void apply(const ServerSetting& s, ServerConfig& config, const std::string& text, const std::string& where) {
+  bool ok = false;
+  if (s.integer) {
+    parse_integer(text, s.minimum, s.maximum, &ok);
+  } else if (!s.choices.empty()) {
+    ok = std::find(s.choices.begin(), s.choices.end(), text) != s.choices.end();
+  } else {
+    ok = s.accepts ? s.accepts(text) : !text.empty();
+  }
+  if (!ok) throw ConfigError(where + " expects " + server_setting_values(s) + ", got '" + text + "'");
+  s.store_value(config, text);
+}
+
+}  // namespace
+
+const std::vector<ServerSetting>& server_settings() {
+  static const std::vector<ServerSetting> list = make_settings();
+  return list;
+}
+
+std::string server_setting_values(const ServerSetting& s) {
+  if (s.integer) return "an integer in [" + std::to_string(s.minimum) + ", " + std::to_string(s.maximum) + "]";
+  if (s.choices.empty()) return s.value_words;
+  std::string words = "one of ";
+  for (std::size_t i = 0; i < s.choices.size(); ++i) words += (i ? ", " : "") + s.choices[i];
+  return words;
+}
+
+std::string server_setting_default(const ServerSetting& s) {
+  if (s.default_words) return s.default_words;
+  const std::string text = s.text(ServerConfig{});
+  return text.empty() ? "none" : text;
+}
+
+std::string server_setting_help(const ServerSetting& s) {
+  return std::string(s.help) + ": " + server_setting_values(s) + "; default " + server_setting_default(s);
+}
+
+namespace {
 
 std::string read_token_file(const std::string& path, const std::string& flag = "--token-file") {
   std::ifstream in(path, std::ios::binary);
@@ -203,9 +218,9 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
                                  const std::map<std::string, std::string>& env, bool* help) {
   ServerConfig config;
   if (help) *help = false;
-  for (const auto& s : settings()) {
+  for (const auto& s : server_settings()) {
     const auto it = env.find(s.env);
-    if (it != env.end()) s.apply(config, it->second, std::string("environment variable ") + s.env);
+    if (it != env.end()) apply(s, config, it->second, std::string("environment variable ") + s.env);
   }
   std::map<std::string, bool> seen;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -225,8 +240,8 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
       name.resize(eq);
       inline_value = true;
     }
-    const Setting* setting = nullptr;
-    for (const auto& s : settings()) {
+    const ServerSetting* setting = nullptr;
+    for (const auto& s : server_settings()) {
       if (name == s.flag) setting = &s;
     }
     if (!setting) throw ConfigError("unknown option --" + name + " (see --help)");
@@ -238,7 +253,7 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
       }
       value = args[++i];
     }
-    setting->apply(config, value, "option --" + name);
+    apply(*setting, config, value, "option --" + name);
   }
   if (!config.workers_given) {
     config.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -271,7 +286,7 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
     // in --store (BRDFMAP_DATABASE_URL alone is allowed: an environment may be shared).
     for (const char* flag : {"database-url-file", "replica-id", "lease-seconds", "poll-interval-ms"}) {
       const bool from_env = [&] {
-        for (const auto& s : settings()) {
+        for (const auto& s : server_settings()) {
           if (flag == std::string(s.flag)) return env.count(s.env) > 0;
         }
         return false;
@@ -291,10 +306,10 @@ std::string server_help_text() {
          "set by the environment variable shown; the command line wins. BRDFMAP_TOKEN holds\n"
          "the bearer token itself (prefer --token-file: the environment is visible to other\n"
          "processes of the same user).\n\noptions:\n";
-  for (const auto& s : settings()) {
+  for (const auto& s : server_settings()) {
     std::string left = std::string("  --") + s.flag + " " + s.value_name;
     left.resize(std::max<std::size_t>(left.size() + 2, 30), ' ');
-    out << left << s.help << "\n" << std::string(30, ' ') << "[" << s.env << "]\n";
+    out << left << server_setting_help(s) << "\n" << std::string(30, ' ') << "[" << s.env << "]\n";
   }
   out << "  --help                      show this help\n\n"
          "exit codes: 0 stopped by SIGTERM/SIGINT, 1 runtime failure (bind, data directory),\n"

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -10,7 +11,7 @@
 
 namespace brdfmap::service {
 
-/// All settings of the service. Defaults are the documented ones (docs/service.md).
+/// All settings of the service. The initialisers are the defaults; server_settings() reads them.
 struct ServerConfig {
   std::string host = "127.0.0.1";    ///< bind address; loopback unless asked otherwise
   int port = 8080;                   ///< 0 = an ephemeral port (printed on the "listening" line)
@@ -39,6 +40,48 @@ struct ServerConfig {
   int lease_seconds = 30;            ///< a running fit's lease (postgres)
   int poll_interval_ms = 500;        ///< idle workers look for queued fits this often (postgres)
 };
+
+/// One setting of brdfmapd as a row: its flag, environment variable, accepted values and help.
+/// Its default is read from a default-constructed ServerConfig (the struct's initialisers are
+/// the only copy). parse_server_config, --help and the test against docs/service.md's settings
+/// table read these rows.
+struct ServerSetting {
+  const char* flag = "";   ///< without the leading "--", e.g. "queue-size"
+  const char* env = "";    ///< environment variable, e.g. "BRDFMAP_QUEUE_SIZE"
+  const char* value_name = "";  ///< the value in --help, e.g. "N"
+  const char* help = "";   ///< what it sets, one line; its values and default are added from the row
+  /// Integer settings: the accepted values, [minimum, maximum].
+  bool integer = false;
+  long long minimum = 0;
+  long long maximum = 0;
+  /// Settings with a fixed set of values: the values, in documentation order.
+  std::vector<std::string> choices;
+  /// Other text settings: the accepted values in words ("an address"); any non-empty text
+  /// unless `accepts` says otherwise.
+  const char* value_words = "";
+  std::function<bool(const std::string&)> accepts;
+  /// The default in words where the stored default stands for something else (workers: 0 means
+  /// "the number of cores"); nullptr = the default's text ("none" when empty).
+  const char* default_words = nullptr;
+  /// Stores an accepted value (the text, or the integer it spells).
+  std::function<void(ServerConfig&, const std::string&)> store_value;
+  /// The setting's value as text.
+  std::function<std::string(const ServerConfig&)> text;
+};
+
+/// Every setting, in documentation order.
+const std::vector<ServerSetting>& server_settings();
+
+/// The accepted values in words: "an integer in [0, 65535]", "one of embedded, postgres", or
+/// the row's value_words.
+std::string server_setting_values(const ServerSetting& setting);
+
+/// The default in words: default_words, or the text of a default ServerConfig's value ("none"
+/// when empty).
+std::string server_setting_default(const ServerSetting& setting);
+
+/// The --help line of a setting: "HELP: VALUES; default DEFAULT".
+std::string server_setting_help(const ServerSetting& setting);
 
 /// Thrown for a bad command line or environment; main() prints it and exits with status 2.
 class ConfigError : public std::runtime_error {

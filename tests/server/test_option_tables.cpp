@@ -1,9 +1,11 @@
 // The option rows against every copy that shows them outside the code: api/openapi.yaml (the
-// createFit query parameters, the FitOptions schema, the lobe's enumerations) and the docs'
-// option tables. Each copy is compared in full (type, enumeration in order, default, bounds,
+// createFit query parameters, the FitOptions schema, the lobe's enumerations), the docs' option
+// tables and brdfmapd's settings (docs/service.md). Each copy is compared in full (type, enumeration in order, default, bounds,
 // help), not by name only, so a default, range or name changed in one place fails here.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -13,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "daemon/server_config.h"
 #include "fit/fit_option_table.h"
 
 using brdfmap::FitOptionKind;
@@ -208,4 +211,104 @@ TEST_CASE("fit options: docs/fitting.md's preset table is resolve_quality_preset
                           " | " + text("max_outer_iterations") + " | " + text("max_inner_iterations") + " | " +
                           text("tolerance") + " |");
   }
+}
+
+namespace {
+
+/// docs/service.md's settings table line of a brdfmapd setting.
+std::string setting_line(const brdfmap::service::ServerSetting& s) {
+  return std::string("| `--") + s.flag + " " + s.value_name + "` | `" + s.env + "` | " +
+         brdfmap::service::server_setting_values(s) + " | " + brdfmap::service::server_setting_default(s) + " | " +
+         s.help + " |";
+}
+
+}  // namespace
+
+TEST_CASE("daemon settings: docs/service.md's settings table is the rows", "[options]") {
+  const std::vector<std::string> lines = markdown_table(read_doc("docs/service.md"), "| option | environment |");
+  const auto& settings = brdfmap::service::server_settings();
+  REQUIRE(lines.size() == settings.size() + 1);
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    INFO("setting --" << settings[i].flag);
+    CHECK(lines[i] == setting_line(settings[i]));
+  }
+  CHECK(lines.back() == "| `--help` | | | | list the settings and exit |");
+}
+
+TEST_CASE("daemon settings: defaults from ServerConfig, values enforced, --help from the rows", "[options]") {
+  using brdfmap::service::ConfigError;
+  using brdfmap::service::ServerConfig;
+  std::set<std::string> flags, envs;
+  const std::string help = brdfmap::service::server_help_text();
+  for (const auto& s : brdfmap::service::server_settings()) {
+    INFO("setting --" << s.flag);
+    CHECK(flags.insert(s.flag).second);
+    CHECK(envs.insert(s.env).second);
+    CHECK(std::string(s.help).find("default") == std::string::npos);
+    CHECK(help.find(brdfmap::service::server_setting_help(s)) != std::string::npos);
+    // Without flags or environment a setting holds its default (the rows read it from a default
+    // ServerConfig; a default in words, such as the core count, is resolved at parsing).
+    const std::string defaults = s.text(ServerConfig{});
+    bool shown = false;
+    if (!s.default_words) CHECK(s.text(brdfmap::service::parse_server_config({}, {}, &shown)) == defaults);
+    auto parse = [&](const std::string& value) {
+      std::vector<std::string> args = {std::string("--") + s.flag, value};
+      std::map<std::string, std::string> env;
+      if (std::string(s.flag) == "database-url-file" || std::string(s.flag) == "replica-id" ||
+          std::string(s.flag) == "lease-seconds" || std::string(s.flag) == "poll-interval-ms") {
+        args.insert(args.end(), {"--store", "postgres"});
+        env["BRDFMAP_DATABASE_URL"] = "postgresql://db";
+      }
+      return brdfmap::service::parse_server_config(args, env, &shown);
+    };
+    if (s.integer) {
+      CHECK_NOTHROW(parse(std::to_string(s.minimum)));
+      CHECK(s.text(parse(std::to_string(s.maximum))) == std::to_string(s.maximum));
+      CHECK_THROWS_WITH(parse(std::to_string(s.minimum - 1)), Catch::Contains(brdfmap::service::server_setting_values(s)));
+      CHECK_THROWS_AS(parse(std::to_string(s.maximum + 1)), ConfigError);
+      CHECK_NOTHROW(parse(defaults));
+    } else if (!s.choices.empty()) {
+      CHECK(std::count(s.choices.begin(), s.choices.end(), defaults) == 1);
+      CHECK_THROWS_WITH(parse("no-such-value"), Catch::Contains(brdfmap::service::server_setting_values(s)));
+    } else {
+      CHECK_THROWS_WITH(parse(""), Catch::Contains(brdfmap::service::server_setting_values(s)));
+    }
+  }
+}
+
+TEST_CASE("daemon settings: docs/scale-out.md's settings table agrees with the rows", "[options]") {
+  // Its rows explain the replicas' settings in their own words; each flag's default named there
+  // must be the row's.
+  const std::vector<std::string> lines = markdown_table(read_doc("docs/scale-out.md"), "| setting | default |");
+  REQUIRE(!lines.empty());
+  std::size_t compared = 0;
+  for (const std::string& line : lines) {
+    // The cells between the pipes, trimmed (no cell of this table holds a pipe).
+    std::vector<std::string> cells;
+    for (std::size_t at = 1, next; (next = line.find('|', at)) != std::string::npos; at = next + 1) {
+      std::string cell = line.substr(at, next - at);
+      cell.erase(0, cell.find_first_not_of(' '));
+      cell.erase(cell.find_last_not_of(' ') + 1);
+      cells.push_back(cell);
+    }
+    REQUIRE(cells.size() == 3);
+    const std::string& setting_cell = cells[0];
+    std::string default_cell = cells[1];
+    default_cell.erase(std::remove(default_cell.begin(), default_cell.end(), '`'), default_cell.end());
+    for (const auto& s : brdfmap::service::server_settings()) {
+      const std::string flag = std::string("`--") + s.flag;
+      const std::size_t at = setting_cell.find(flag);
+      // The flag itself, not a longer one that starts like it.
+      if (at == std::string::npos || std::isalnum(static_cast<unsigned char>(setting_cell[at + flag.size()])) ||
+          setting_cell[at + flag.size()] == '-') {
+        continue;
+      }
+      INFO(line);
+      if (!default_cell.empty() && default_cell != "required") {
+        CHECK(default_cell == brdfmap::service::server_setting_default(s));
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared >= 4);
 }

@@ -120,7 +120,7 @@ TEST_CASE("config: --store postgres needs a database URL; its settings are refus
                     Catch::Contains("BRDFMAP_DATABASE_URL") && Catch::Contains("--database-url-file"));
   CHECK_THROWS_WITH(parse({"--store", "postgres", "--database-url-file", dir.path() + "/missing"}),
                     Catch::Contains("cannot read"));
-  CHECK_THROWS_WITH(parse({"--store", "sqlite"}), Catch::Contains("embedded|postgres"));
+  CHECK_THROWS_WITH(parse({"--store", "sqlite"}), Catch::Contains("one of embedded, postgres"));
   CHECK_THROWS_WITH(parse({"--lease-seconds", "5"}), Catch::Contains("--store postgres only"));
   CHECK_THROWS_AS(parse({}, {{"BRDFMAP_REPLICA_ID", "x"}}), ConfigError);
   CHECK_THROWS_AS(parse({"--store", "postgres", "--lease-seconds", "0"},
