@@ -312,3 +312,23 @@ TEST_CASE("daemon settings: docs/scale-out.md's settings table agrees with the r
   }
   CHECK(compared >= 4);
 }
+
+TEST_CASE("fit options: the defaults docs/fitting.md's sections mark are the rows'", "[options]") {
+  // A section such as "**Amplitude** (`--amplitude`): `free` (**default**; ..." explains the
+  // values in prose; the one it marks as the default must be the row's.
+  const std::string doc = read_doc("docs/fitting.md");
+  std::size_t compared = 0;
+  for (const FitOptionRow& row : brdfmap::fit_option_table()) {
+    const std::size_t section = doc.find(std::string("** (`--") + row.flag + "`");
+    if (section == std::string::npos) continue;
+    INFO("option " << row.key);
+    // Within the section: up to the next one ("\n**").
+    const std::size_t marker = doc.find("(**default**", section);
+    if (marker == std::string::npos || marker > doc.find("\n**", section)) continue;
+    const std::size_t close = doc.rfind('`', marker);
+    const std::size_t open = doc.rfind('`', close - 1);
+    CHECK(doc.substr(open + 1, close - open - 1) == row.default_text());
+    ++compared;
+  }
+  CHECK(compared >= 8);
+}
