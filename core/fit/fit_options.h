@@ -21,7 +21,7 @@ enum class MissingMode {
 
 /// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^n is fitted per channel (n: RiseExponent).
 enum class AmplitudeMode {
-  free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares (the default)
+  free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares
   bounded,  ///< as free, with a_c <= 1 and a_c + b_c <= 1 (F never above 1: energy conserving)
   schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (docs/method.md eq. 3)
 };
@@ -30,18 +30,17 @@ enum class AmplitudeMode {
 enum class RiseExponent {
   /// Once the amplitude dims towards grazing (some b_c < 0) the closed-form profile tries both
   /// and keeps n = 1 only when it fits the observed samples clearly better (closed_form_fit.h,
-  /// kLinearRiseTolerance); otherwise, and for the mixture profile, n = 5. The default. Name
-  /// "auto".
+  /// kLinearRiseTolerance); otherwise, and for the mixture profile, n = 5.
   automatic,
-  schlick,  ///< n = 5, Schlick's Fresnel rise. Name "5".
-  linear,   ///< n = 1 (with amplitude free or bounded only). Name "1".
+  schlick,  ///< n = 5, Schlick's Fresnel rise
+  linear,   ///< n = 1 (with amplitude free or bounded only)
 };
 
 /// Whether the fitted density may differ between azimuths.
 enum class Isotropy {
   /// Decided from the data; a table declared isotropic or isotropic by its layout (MERL) is
   /// fitted isotropic. A single-phi_i table is decided from the data too (its half vectors
-  /// cover every azimuth). Name "auto".
+  /// cover every azimuth).
   automatic,
   isotropic,    ///< rotation invariant about the normal
   anisotropic,  ///< the density's axes and widths are fitted
@@ -51,7 +50,7 @@ enum class Isotropy {
 /// Which profile the elliptical form fits.
 enum class ProfileMode {
   /// Both; the closed form is kept unless the mixture reproduces the observed samples clearly
-  /// better (fitter.cpp, kProfileTolerance). The default.
+  /// better (fitter.cpp, kProfileTolerance).
   automatic,
   mixture,    ///< the mixture only
   student_t,  ///< the closed form only
@@ -60,19 +59,19 @@ enum class ProfileMode {
 /// The closed-form profile's tail index nu (fit/ggx_refinement.h).
 enum class TailIndex {
   /// The lobe is refined as GGX (nu = 1) and kept so unless its weighted squared error is more
-  /// than kGgxTolerance (fitter.cpp) above the free nu's. The default. Name "auto".
+  /// than kGgxTolerance (fitter.cpp) above the free nu's.
   automatic,
-  ggx,   ///< nu = 1: GGX with Smith masking whenever the refinement is admissible. Name "ggx".
-  free,  ///< nu as the closed form fitted it. Name "free".
+  ggx,   ///< nu = 1: GGX with Smith masking whenever the refinement is admissible
+  free,  ///< nu as the closed form fitted it
 };
 
 /// The GGX refinement's weighting of noisy samples (fit/noise_model.h).
 enum class NoiseWeighting {
   /// When the kept GGX fit leaves residuals above rounding, the noise var = sigma_a^2 +
   /// sigma_r^2 f^2 is estimated from them and the lobe refitted with cos^2 theta_i / var as
-  /// each sample's weight. The default. Name "auto".
+  /// each sample's weight.
   automatic,
-  off,  ///< the weight is cos^2 theta_i alone. Name "off".
+  off,  ///< the weight is cos^2 theta_i alone
 };
 
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
