@@ -48,3 +48,19 @@ if(TARGET brdfmapd)
                     LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
   add_dependencies(bench_service brdfmapd)
 endif()
+
+# The real-data section (bench/real/README.md): measured files from $BRDFMAP_REAL_DATA, never
+# committed. Fit options are read through the option table of server/json.
+add_library(brdfmap_bench_real STATIC
+  real/real_files.cpp
+  real/real_protocols.cpp
+  real/real_scoring.cpp
+  real/real_presets.cpp
+  real/real_runner.cpp
+  real/real_report.cpp
+)
+target_include_directories(brdfmap_bench_real PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(brdfmap_bench_real PUBLIC brdfmap_bench_common brdfmap_json
+                                         PRIVATE brdfmap_warnings)
+find_package(Threads REQUIRED)
+brdfmap_add_bench(bench_real SOURCES programs/bench_real.cpp LIBS brdfmap_bench_real Threads::Threads)

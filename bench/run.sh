@@ -29,7 +29,7 @@ LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
   -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON >/dev/null
 cmake --build "$BUILD" -j2 --target bench_accuracy bench_heldout bench_tradeoff bench_scaling \
-  bench_render bench_preview bench_export bench_service brdfmapd
+  bench_render bench_preview bench_export bench_service brdfmapd bench_real
 BUILD_SECONDS=$(( $(date +%s) - START ))
 
 rm -rf "$FRAGMENTS"
@@ -51,6 +51,9 @@ run bench_scaling
 run bench_render
 run bench_preview
 run bench_export
+# Real measured files from $BRDFMAP_REAL_DATA (bench/real/README.md); says where to get them and
+# writes a "not measured" section when they are absent.
+run bench_real
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
 # Last: a build from scratch of its own, with nothing else running (not in a quick run).
 if [[ -z "$QUICK" ]]; then
@@ -70,6 +73,7 @@ fi
 # The raw numbers next to the report, from the same fragments (also after --assemble-only, when a
 # section was re-run on its own).
 cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
+for csv in "$FRAGMENTS"/real_*.csv; do if [[ -e $csv ]]; then cp "$csv" "$RESULTS/"; fi; done
 # shellcheck disable=SC1091
 source "$FRAGMENTS/run.env"
 
@@ -90,6 +94,9 @@ if [[ -f "$FRAGMENTS/setup.md" ]]; then SETUP_MD=("$FRAGMENTS/setup.md"); fi
 # And one from before bench_export existed has no export section.
 HAVE_EXPORT=0
 if [[ -f "$FRAGMENTS/export.md" ]]; then HAVE_EXPORT=1; fi
+# And one from before bench_real existed has no real-data section.
+REAL_MD=()
+if [[ -f "$FRAGMENTS/real.md" ]]; then REAL_MD=("$FRAGMENTS/real.md"); fi
 
 COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
 {
@@ -106,21 +113,22 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
        "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
        "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, exports ${SECONDS_bench_export:-?} s," \
-       "service ${SECONDS_bench_service} s, set-up ${SECONDS_setup:-?} s)."
+       "service ${SECONDS_bench_service} s, real data ${SECONDS_bench_real:-?} s, set-up ${SECONDS_setup:-?} s)."
   echo
   echo "## Goals"
   echo
   grep -h -E '\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured' \
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
-    ${SETUP_MD[@]+"${SETUP_MD[@]}"} | sed -e 's/^- //' -e 's/^/- /'
+    ${SETUP_MD[@]+"${SETUP_MD[@]}"} ${REAL_MD[@]+"${REAL_MD[@]}"} | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview export service setup; do
+  for part in accuracy heldout tradeoff scaling render preview export service setup real; do
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi
     if [[ $part == setup && ${#SETUP_MD[@]} == 0 ]]; then continue; fi
+    if [[ $part == real && ${#REAL_MD[@]} == 0 ]]; then continue; fi
     cat "$FRAGMENTS/$part.md"
   done
   echo "## Method notes"

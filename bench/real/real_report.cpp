@@ -1,0 +1,350 @@
+#include "real/real_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "common/bench_support.h"
+
+namespace brdfmap::bench {
+namespace {
+
+constexpr double kIsotropySpreadGoal = 0.01;
+constexpr double kRhoDFloorGoal = 0.25;
+constexpr double kMiniDiffTrainingGoal = 0.2;
+constexpr double kCornellTrainingGoal = 0.3;
+
+std::string number(double v) { return std::isfinite(v) ? format("%.3f", v) : "—"; }
+std::string seconds_text(double v) { return std::isfinite(v) ? format("%.2f", v) : "—"; }
+
+double held_value(const RealRun* run, bool log) {
+  if (run == nullptr || run->failed) return std::numeric_limits<double>::infinity();
+  return log ? run->held.log : run->held.rel;
+}
+
+std::size_t index_of_method(const RealResults& r, const std::string& name) {
+  for (std::size_t m = 0; m < r.methods.size(); ++m)
+    if (r.methods[m].name == name) return m;
+  return r.methods.size();
+}
+
+/// "median (min–max)" of finite values.
+std::string spread_text(const std::vector<double>& values) {
+  std::vector<double> finite;
+  for (double v : values)
+    if (std::isfinite(v)) finite.push_back(v);
+  if (finite.empty()) return "—";
+  const auto [low, high] = std::minmax_element(finite.begin(), finite.end());
+  return format("%.3f (%.3f–%.3f)", median_finite(finite), *low, *high);
+}
+
+/// The goals of issue 26 for one file and the first brdfmap method; std::nullopt where the
+/// protocols that decide a goal were not run.
+struct FileGoals {
+  std::optional<bool> elevation, incidence, azimuth, training, cornell, below_b2_b3, rho_d,
+      amplitude, isotropy;
+  double worst_training = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::optional<bool>> all() const {
+    return {elevation, incidence, azimuth, training, cornell, below_b2_b3, rho_d, amplitude, isotropy};
+  }
+};
+
+FileGoals evaluate_goals(const RealResults& r, std::size_t c) {
+  FileGoals g;
+  const std::size_t own = 0, b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
+  const RealCase& rc = r.cases[c];
+  const bool cornell = rc.file.instrument == Instrument::cornell;
+  double worst_training = -1.0, worst_amplitude = -1.0, lowest_ratio = INFINITY;
+  bool any_held = false, below = true, cornell_ok = true;
+  for (const RealProtocol* p : r.protocols_of(rc.file.instrument)) {
+    const RealRun* run = r.find(c, p->key, own);
+    if (run == nullptr) continue;
+    const double train = run->failed ? INFINITY : run->training.log;
+    worst_training = std::max(worst_training, train);
+    if (std::isfinite(run->max_amplitude)) worst_amplitude = std::max(worst_amplitude, run->max_amplitude);
+    if (std::isfinite(run->rho_d_floor_ratio)) lowest_ratio = std::min(lowest_ratio, run->rho_d_floor_ratio);
+    if (p->key == "full") {
+      if (std::isfinite(run->isotropy_spread)) g.isotropy = run->isotropy_spread <= kIsotropySpreadGoal;
+      continue;
+    }
+    any_held = true;
+    const RealScore& base = rc.baseline.at(p->key);
+    const double log = held_value(run, true), rel = held_value(run, false);
+    if (p->key == "a") g.elevation = log <= 1.5 * base.log;
+    if (p->key == "b") g.incidence = log <= base.log && rel <= base.rel;
+    if (p->key == "c") g.azimuth = log <= 1.5 * base.log && rel <= 1.5 * base.rel;
+    if (cornell) cornell_ok = cornell_ok && log <= base.log && rel <= base.rel;
+    for (std::size_t other : {b2, b3}) {
+      const RealRun* o = r.find(c, p->key, other);
+      if (o != nullptr) below = below && log < held_value(o, true) && rel < held_value(o, false);
+    }
+  }
+  if (worst_training >= 0.0) {
+    g.worst_training = worst_training;
+    g.training = worst_training <= (cornell ? kCornellTrainingGoal : kMiniDiffTrainingGoal);
+  }
+  if (cornell && any_held) g.cornell = cornell_ok;
+  if (any_held && b2 < r.methods.size()) g.below_b2_b3 = below;
+  if (std::isfinite(lowest_ratio)) g.rho_d = lowest_ratio >= kRhoDFloorGoal;
+  if (worst_amplitude >= 0.0) g.amplitude = worst_amplitude <= 1.0 + 1e-12;
+  return g;
+}
+
+std::string goal_cell(const std::optional<bool>& goal) {
+  if (!goal) return "—";
+  return *goal ? "met" : "**missed**";
+}
+
+std::string method_label(const RealResults& r, std::size_t m) {
+  return r.methods[m].brdfmap ? "brdfmap " + r.methods[m].name : r.methods[m].name;
+}
+
+std::string protocol_table(const RealResults& r, const RealProtocol& p) {
+  const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
+  MarkdownTable table({"file", "log", "rel", p.baseline_name + " log", "rel ", "B2 log", "B2 rel",
+                       "B3 log", "B3 rel", "train log", "fit s", "note"});
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    const RealRun* own = r.find(c, p.key, 0);
+    if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
+    const RealScore& base = r.cases[c].baseline.at(p.key);
+    auto pair = [&](std::size_t m) -> std::vector<std::string> {
+      const RealRun* o = r.find(c, p.key, m);
+      if (o == nullptr) return {"—", "—"};
+      if (o->failed) return {"fail", "fail"};
+      return {number(o->held.log), number(o->held.rel)};
+    };
+    std::vector<std::string> row{r.cases[c].file.name};
+    for (const std::string& s : pair(0)) row.push_back(s);
+    row.push_back(number(base.log));
+    row.push_back(number(base.rel));
+    for (const std::string& s : pair(b2)) row.push_back(s);
+    for (const std::string& s : pair(b3)) row.push_back(s);
+    row.push_back(own->failed ? "fail" : number(own->training.log));
+    row.push_back(seconds_text(own->fit_seconds));
+    row.push_back(own->note);
+    table.add_row(row);
+  }
+  return table.str();
+}
+
+std::string full_table(const RealResults& r, const RealProtocol& p) {
+  MarkdownTable table({"file", "train log", "train rel", "rho_d", "measured floor (pi x 5th pct)",
+                       "max F", "isotropy spread", "fit s", "note"});
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    const RealRun* own = r.find(c, p.key, 0);
+    if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
+    const Rgb& d = own->rho_d;
+    const Rgb& f = r.cases[c].floor;
+    table.add_row({r.cases[c].file.name, number(own->training.log), number(own->training.rel),
+                   format("%.4f %.4f %.4f", d[0], d[1], d[2]), format("%.4f %.4f %.4f", f[0], f[1], f[2]),
+                   number(own->max_amplitude), format("%.4f", own->isotropy_spread),
+                   seconds_text(own->fit_seconds), own->note});
+  }
+  return table.str();
+}
+
+/// Medians and ranges over files of every method's held-out and training scores.
+std::string summary_table(const RealResults& r) {
+  MarkdownTable table({"instrument", "protocol", "method", "files", "held-out log", "held-out rel",
+                       "training log", "fit s per file"});
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+    for (const RealProtocol* p : r.protocols_of(instrument)) {
+      auto collect = [&](std::size_t m, std::vector<double>& log, std::vector<double>& rel,
+                         std::vector<double>& train, std::vector<double>& seconds) {
+        for (std::size_t c = 0; c < r.cases.size(); ++c) {
+          const RealRun* o = r.find(c, p->key, m);
+          if (o == nullptr || r.cases[c].file.instrument != instrument) continue;
+          log.push_back(o->failed ? INFINITY : o->held.log);
+          rel.push_back(o->failed ? INFINITY : o->held.rel);
+          train.push_back(o->failed ? INFINITY : o->training.log);
+          seconds.push_back(o->fit_seconds);
+        }
+      };
+      for (std::size_t m = 0; m < r.methods.size(); ++m) {
+        std::vector<double> log, rel, train, seconds;
+        collect(m, log, rel, train, seconds);
+        if (log.empty()) continue;
+        table.add_row({to_string(instrument), p->key, method_label(r, m), format("%zu", log.size()),
+                       spread_text(log), spread_text(rel), spread_text(train), spread_text(seconds)});
+      }
+      if (p->key == "full") continue;
+      std::vector<double> log, rel;
+      for (std::size_t c = 0; c < r.cases.size(); ++c) {
+        if (r.cases[c].file.instrument != instrument || r.find(c, p->key, 0) == nullptr) continue;
+        log.push_back(r.cases[c].baseline.at(p->key).log);
+        rel.push_back(r.cases[c].baseline.at(p->key).rel);
+      }
+      if (!log.empty()) {
+        table.add_row({to_string(instrument), p->key, p->baseline_name, format("%zu", log.size()),
+                       spread_text(log), spread_text(rel), "—", "—"});
+      }
+    }
+  }
+  return table.str();
+}
+
+std::string goals_section(const RealResults& r) {
+  MarkdownTable table({"file", "(a) log <= 1.5x clamp", "(b) <= nearest", "(c) <= 1.5x linear",
+                       "training log", "Cornell <= baseline", "< B2, B3", "rho_d >= 25 % floor",
+                       "F <= 1", "isotropic 1 %", "met"});
+  const char* const labels[] = {
+      "(a) elevation: log <= 1.5x the clamp's",
+      "(b) incidence: log and rel <= nearest theta_i's",
+      "(c) azimuth gap: log and rel <= 1.5x linear-in-phi's",
+      "training rows: the worst protocol's log <= 0.2 (Mini-Diff) / 0.3 (Cornell)",
+      "Cornell: every protocol's log and rel <= the nearest-sample baseline's",
+      "every held-out protocol's log and rel below B2's and B3's",
+      "no rho_d channel below 25 % of the measured floor (pi x 5th percentile), any fit",
+      "no F above 1 in any fit",
+      "the full fit isotropic under rotation about the normal, spread <= 1 %",
+  };
+  std::vector<int> met(9, 0), total(9, 0);
+  std::vector<std::string> misses(9);
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    const FileGoals g = evaluate_goals(r, c);
+    const std::vector<std::optional<bool>> all = g.all();
+    std::vector<std::string> row{r.cases[c].file.name};
+    int file_met = 0, file_total = 0;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      std::string cell = goal_cell(all[k]);
+      if (k == 3 && all[k]) cell = number(g.worst_training) + (*all[k] ? "" : " **missed**");
+      row.push_back(cell);
+      if (!all[k]) continue;
+      ++total[k];
+      ++file_total;
+      if (*all[k]) {
+        ++met[k];
+        ++file_met;
+      } else {
+        misses[k] += (misses[k].empty() ? "" : ", ") + r.cases[c].file.name;
+      }
+    }
+    row.push_back(format("%d of %d", file_met, file_total));
+    table.add_row(row);
+  }
+  std::string out;
+  for (std::size_t k = 0; k < 9; ++k) {
+    if (total[k] == 0) {
+      out += format("- Goal (issue 26), real data: %s: **not measured** (its protocols were not run)\n", labels[k]);
+      continue;
+    }
+    out += format("- Goal (issue 26), real data, %s: %s, %d of %d files: %s%s\n",
+                  method_label(r, 0).c_str(), labels[k], met[k], total[k], goal_word(met[k] == total[k]),
+                  met[k] == total[k] ? "" : (" Missed on: " + misses[k] + ".").c_str());
+  }
+  return out + "\n" + table.str();
+}
+
+}  // namespace
+
+std::vector<const RealProtocol*> RealResults::protocols_of(Instrument instrument) const {
+  std::vector<const RealProtocol*> out;
+  for (const RealProtocol& p : real_protocols()) {
+    if (p.instrument == instrument && std::find(protocols.begin(), protocols.end(), p.key) != protocols.end())
+      out.push_back(&p);
+  }
+  return out;
+}
+
+std::string console_table(const RealResults& r) {
+  const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
+  std::string out = format("%-12s %-4s %-12s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+                           "file", "prot", "method", "log", "rel", "base", "log", "rel", "B2 log", "rel",
+                           "B3 log", "rel", "train", "fit s", "note");
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
+      for (std::size_t m = 0; m < r.methods.size(); ++m) {
+        const RealRun* run = r.find(c, p->key, m);
+        if (run == nullptr || !r.methods[m].brdfmap) continue;
+        const bool held = p->key != "full";
+        auto other = [&](std::size_t k, bool log) {
+          const RealRun* o = r.find(c, p->key, k);
+          return o == nullptr || !held ? std::string("—") : number(held_value(o, log));
+        };
+        const RealScore base = held ? r.cases[c].baseline.at(p->key) : RealScore{};
+        std::string note = run->note;
+        if (p->key == "full") note = format("iso %.4f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
+        out += format("%-12s %-4s %-12s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+                      r.cases[c].file.name.c_str(), p->key.c_str(), r.methods[m].name.substr(0, 12).c_str(),
+                      held ? number(held_value(run, true)).c_str() : "—",
+                      held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
+                      number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
+                      other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
+                      number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(), note.c_str());
+      }
+    }
+  }
+  out += "\nmedians over files (min-max):\n";
+  out += summary_table(r);
+  out += "\n";
+  out += goals_section(r);
+  out += format("\n%zu files, %d threads, %.1f s wall\n", r.cases.size(), r.threads, r.wall_seconds);
+  return out;
+}
+
+std::map<std::string, std::string> csv_files(const RealResults& r) {
+  std::map<std::string, std::string> out;
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+    for (const RealProtocol* p : r.protocols_of(instrument)) {
+      std::string csv = "file,family,instrument,protocol,method,held_out_rows,training_rows,log,rel,holes,"
+                        "training_log,training_rel,fits,fit_seconds,failed,max_amplitude,"
+                        "rho_d_floor_ratio,isotropy_spread,note\n";
+      bool any = false;
+      for (std::size_t c = 0; c < r.cases.size(); ++c) {
+        const RealCase& rc = r.cases[c];
+        if (rc.file.instrument != instrument || r.find(c, p->key, 0) == nullptr) continue;
+        any = true;
+        const std::string head = csv_field(rc.file.name) + "," + csv_field(rc.file.family) + "," +
+                                 to_string(instrument) + "," + p->key + ",";
+        for (std::size_t m = 0; m < r.methods.size(); ++m) {
+          const RealRun* run = r.find(c, p->key, m);
+          if (run == nullptr) continue;
+          csv += head + csv_field(method_label(r, m)) +
+                 format(",%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%d,%.4g,%d,%.6g,%.6g,%.6g,", run->held.rows,
+                        run->training.rows, run->held.log, run->held.rel, run->held.holes, run->training.log,
+                        run->training.rel, run->fits, run->fit_seconds, run->failed ? 1 : 0,
+                        run->max_amplitude, run->rho_d_floor_ratio, run->isotropy_spread) +
+                 csv_field(run->note) + "\n";
+        }
+        if (p->key == "full") continue;
+        const RealScore& base = rc.baseline.at(p->key);
+        csv += head + csv_field(p->baseline_name) +
+               format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,nan,nan,nan,", base.rows, base.log, base.rel,
+                      base.holes) + "\n";
+      }
+      if (!any) continue;
+      std::string name = p->name;
+      std::replace(name.begin(), name.end(), ' ', '_');
+      std::replace(name.begin(), name.end(), '-', '_');
+      out[format("real_%s_%s_%s.csv", instrument == Instrument::mini_diff ? "minidiff" : "cornell",
+                 p->key.c_str(), name.c_str())] = csv;
+    }
+  }
+  return out;
+}
+
+std::string markdown_section(const RealResults& r) {
+  std::string out = "## Real measurements (bench/real)\n\n";
+  out += format(
+      "Section `bench_real` (bench/real/README.md): %zu development files read with the project's "
+      "ASTM reader (Mini-Diff value columns %s, i.e. the 465/525/630 nm columns in file order as "
+      "the three channels; Cornell's 31 bands mapped to linear sRGB, the same mapping for the fit "
+      "and the measurement), each protocol fitted with `fit_brdf(table, options)` on its training "
+      "rows (the other rows marked missing) and scored on its held-out rows: `log` = RMS of "
+      "ln((f + 1e-3) / (m + 1e-3)), `rel` = cos theta_i-weighted relative RMS, f and m clamped at 0. "
+      "B2 and B3 fitted on the same training rows. Fit times are wall seconds of one fit (summed "
+      "over the folds of the 5-fold CV), %d fits at a time on a shared machine. Run time %.0f s.\n\n",
+      r.cases.size(), r.channels.c_str(), r.threads, r.wall_seconds);
+  out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
+  out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+    for (const RealProtocol* p : r.protocols_of(instrument)) {
+      out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(), p->name.c_str(),
+                    p->description.c_str());
+      out += (p->key == "full" ? full_table(r, *p) : protocol_table(r, *p)) + "\n";
+    }
+  }
+  return out;
+}
+
+}  // namespace brdfmap::bench

@@ -1,0 +1,130 @@
+#include "real/real_runner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "baselines/ggx_baseline.h"
+#include "baselines/tabulated_ndf_baseline.h"
+#include "common/bench_support.h"
+#include "fit/fitter.h"
+#include "formats/read_any_table.h"
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+
+namespace brdfmap::bench {
+namespace {
+
+const RealProtocol& protocol_of(Instrument instrument, const std::string& key) {
+  for (const RealProtocol& p : real_protocols()) {
+    if (p.instrument == instrument && p.key == key) return p;
+  }
+  throw InvalidArgument(std::string("no protocol '") + key + "' for " + to_string(instrument) + " files");
+}
+
+/// The largest F_c(c) = r0_c + rise_c (1 - c)^n over channels and c in [0, 1]: (1 - c)^n runs
+/// over [0, 1], so F's extremes are r0 and r0 + rise.
+double max_amplitude(const FitParameters& p) {
+  double out = 0.0;
+  for (int c = 0; c < 3; ++c) out = std::max({out, p.fresnel_r0[c], p.fresnel_r0[c] + p.fresnel_rise[c]});
+  return out;
+}
+
+/// A fitted model of `method` on `training` (its fit time added to `run`).
+std::shared_ptr<const BrdfFunction> fit_method(const RealMethod& method, const BrdfTable& training,
+                                               RealRun& run, FitParameters* parameters) {
+  const double t0 = now_seconds();
+  std::shared_ptr<const BrdfFunction> model;
+  if (method.brdfmap) {
+    const FitResult result = fit_brdf(training, method.options);
+    run.fit_seconds += now_seconds() - t0;
+    if (result.diagnostics.status == FitStatus::failed) {
+      run.failed = true;
+      run.note = "fit failed: " + result.diagnostics.reason;
+      return nullptr;
+    }
+    if (result.diagnostics.status != FitStatus::converged && run.note.empty()) {
+      run.note = to_string(result.diagnostics.status);
+    }
+    *parameters = result.parameters;
+    model = std::make_shared<FittedBrdf>(result.parameters);
+  } else if (method.b2) {
+    model = std::make_shared<TabulatedNdfBrdf>(fit_tabulated_ndf(training));
+    run.fit_seconds += now_seconds() - t0;
+  } else {
+    model = std::make_shared<GgxBaselineBrdf>(fit_ggx_baseline(training).parameters);
+    run.fit_seconds += now_seconds() - t0;
+  }
+  return model;
+}
+
+}  // namespace
+
+RealCase load_real_case(const RealFile& file, const std::string& path,
+                        const std::vector<std::string>& protocol_keys,
+                        ChannelMode mini_diff_channels, std::uint64_t seed) {
+  RealCase out;
+  out.file = file;
+  out.path = path;
+  ReadOptions read;
+  read.format = TableFormat::astm;
+  // Why: the Cornell files have 31 bands, which only the spectral mapping turns into 3
+  // channels; the Mini-Diff's 3 wavelength columns can be scored as they are.
+  read.channels = file.instrument == Instrument::mini_diff ? mini_diff_channels : ChannelMode::automatic;
+  out.table = read_any_table_file(path, read);
+  out.kept = kept_rows(out.table, file.instrument);
+  out.floor = measured_floor(out.table, out.kept);
+  for (const std::string& key : protocol_keys) {
+    const RealProtocol& protocol = protocol_of(file.instrument, key);
+    std::vector<RealFold> folds = split_protocol(protocol, out.table, out.kept, seed);
+    if (key != "full") {
+      ErrorSums sums;
+      for (const RealFold& fold : folds) add_rows(out.table, fold.held, fold.baseline, sums);
+      out.baseline[key] = sums.score();
+    }
+    out.folds[key] = std::move(folds);
+  }
+  return out;
+}
+
+RealRun run_real_method(const RealCase& real_case, const std::string& protocol_key,
+                        const RealMethod& method) {
+  RealRun run;
+  ErrorSums held, training;
+  const std::vector<RealFold>& folds = real_case.folds.at(protocol_key);
+  for (std::size_t k = 0; k < folds.size(); ++k) {
+    const RealFold& fold = folds[k];
+    std::shared_ptr<const BrdfFunction> model;
+    FitParameters parameters;
+    try {
+      model = fit_method(method, training_table(real_case.table, fold.training), run, &parameters);
+    } catch (const std::exception& e) {
+      run.failed = true;
+      run.note = e.what();
+    }
+    ++run.fits;
+    if (!model) break;
+    const std::vector<std::optional<Rgb>> predicted = predict_rows(*model, real_case.table, fold.held);
+    add_rows(real_case.table, fold.held, predicted, held);
+    for (std::size_t r = 0; method.keep_predictions && r < fold.held.size(); ++r) {
+      if (predicted[r]) run.predictions.push_back({fold.held[r], *predicted[r]});
+    }
+    add_rows(real_case.table, fold.training, predict_rows(*model, real_case.table, fold.training),
+             training);
+    if (!method.brdfmap) continue;
+    if (k == 0) run.rho_d = parameters.rho_d;
+    run.max_amplitude = std::isnan(run.max_amplitude) ? max_amplitude(parameters)
+                                                      : std::max(run.max_amplitude, max_amplitude(parameters));
+    for (int c = 0; c < real_case.table.channel_count; ++c) {
+      if (real_case.floor[c] <= 0.0) continue;
+      const double ratio = parameters.rho_d[c] / real_case.floor[c];
+      run.rho_d_floor_ratio = std::isnan(run.rho_d_floor_ratio) ? ratio : std::min(run.rho_d_floor_ratio, ratio);
+    }
+    if (protocol_key == "full") run.isotropy_spread = isotropy_spread(*model, real_case.table, fold.training);
+  }
+  run.held = held.score();
+  run.training = training.score();
+  return run;
+}
+
+}  // namespace brdfmap::bench
