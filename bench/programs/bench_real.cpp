@@ -164,7 +164,8 @@ int skip_section(const RealCli& cli, const std::string& why) {
   std::fprintf(stderr, "%s", text.c_str());
   if (!cli.fragments.empty()) {
     write_text_file(cli.fragments + "/real.md",
-                    "## Real measurements (bench/real)\n\nNot measured in this run. " + text + "\n");
+                    "## Real measurements (bench/real)\n\n- Goal (issue 26), real data: **not measured** "
+                    "in this run (the files are not here).\n\n" + text + "\n");
   }
   return 0;
 }

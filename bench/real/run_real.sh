@@ -4,6 +4,8 @@
 # default,bounded), copies bench/results/real_*.csv and replaces the section "Real measurements
 # (bench/real)" of bench/REPORT.md and its goal lines (inserted before "## Method notes" the
 # first time). `bash bench/run.sh` produces the same section as part of the whole report.
+#   --splice-only  put the last run's section (build dir) and the current ANALYSIS.md and
+#                  METHODS.md into the report without building or running anything.
 # Environment: BRDFMAP_REAL_DATA (required: the folder of the files, bench/real/README.md),
 # BRDFMAP_BENCH_BUILD = build directory (default <repo>/build-bench).
 set -euo pipefail
@@ -11,6 +13,9 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${BRDFMAP_BENCH_BUILD:-$ROOT/build-bench}
 FRAGMENTS="$BUILD/bench-fragments"
 REPORT="$ROOT/bench/REPORT.md"
+SPLICE_ONLY=0
+if [[ "${1:-}" == "--splice-only" ]]; then SPLICE_ONLY=1; shift; fi
+if [[ $SPLICE_ONLY == 0 ]]; then
 if [[ -z "${BRDFMAP_REAL_DATA:-}" ]]; then
   echo "BRDFMAP_REAL_DATA is not set: see bench/real/README.md for where to get the files" >&2
   exit 2
@@ -23,15 +28,17 @@ cmake --build "$BUILD" -j2 --target bench_real
 mkdir -p "$FRAGMENTS"
 rm -f "$FRAGMENTS"/real_*.csv "$FRAGMENTS/real.md"
 T0=$(date +%s)
+LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 "$BUILD/bench/bench_real" --fragments "$FRAGMENTS" "$@" > "$FRAGMENTS/bench_real.out" 2> "$FRAGMENTS/bench_real.log"
 echo "bench_real: $(( $(date +%s) - T0 )) s" >&2
 cp "$FRAGMENTS"/real_*.csv "$ROOT/bench/results/"
 {
   echo "Run on its own by \`bash bench/real/run_real.sh $*\` on $(date -u '+%Y-%m-%d %H:%M UTC') at commit" \
-       "$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown); load average before" \
-       "the run's end $(cut -d' ' -f1-3 /proc/loadavg)."
+       "$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown); load average (1, 5, 15 min)" \
+       "before the run $LOAD_BEFORE, after it $(cut -d' ' -f1-3 /proc/loadavg) (other processes shared the machine)."
   echo
 } > "$FRAGMENTS/real.stamp"
+fi
 # The section runs from its heading to the next level-2 heading; goal lines are recognised by
 # their "Goal (issue 26), real data" prefix.
 # The analysis (bench/ANALYSIS.md, hand-written) and the method notes (bench/METHODS.md) replace
