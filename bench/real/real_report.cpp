@@ -102,7 +102,7 @@ std::string method_label(const RealResults& r, std::size_t m) {
 std::string protocol_table(const RealResults& r, const RealProtocol& p) {
   const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
   MarkdownTable table({"file", "log", "rel", p.baseline_name + " log", "rel ", "B2 log", "B2 rel",
-                       "B3 log", "B3 rel", "train log", "fit s", "note"});
+                       "B3 log", "B3 rel", "train log", "max F", "isotropy", "fit s", "note"});
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const RealRun* own = r.find(c, p.key, 0);
     if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
@@ -120,6 +120,8 @@ std::string protocol_table(const RealResults& r, const RealProtocol& p) {
     for (const std::string& s : pair(b2)) row.push_back(s);
     for (const std::string& s : pair(b3)) row.push_back(s);
     row.push_back(own->failed ? "fail" : number(own->training.log));
+    row.push_back(number(own->max_amplitude));
+    row.push_back(number(own->isotropy_spread));
     row.push_back(seconds_text(own->fit_seconds));
     row.push_back(own->note);
     table.add_row(row);
@@ -129,7 +131,7 @@ std::string protocol_table(const RealResults& r, const RealProtocol& p) {
 
 std::string full_table(const RealResults& r, const RealProtocol& p) {
   MarkdownTable table({"file", "train log", "train rel", "rho_d", "measured floor (pi x 5th pct)",
-                       "max F", "isotropy spread", "fit s", "note"});
+                       "max F", "isotropy spread (goal)", "fit s", "note"});
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const RealRun* own = r.find(c, p.key, 0);
     if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
@@ -143,10 +145,43 @@ std::string full_table(const RealResults& r, const RealProtocol& p) {
   return table.str();
 }
 
+/// Per file and brdfmap preset: what accuracy costs in time (the headline score of each
+/// protocol and the mean seconds per fit).
+std::string preset_table(const RealResults& r) {
+  std::vector<std::string> header{"file"};
+  std::vector<std::size_t> presets;
+  for (std::size_t m = 0; m < r.methods.size(); ++m) {
+    if (!r.methods[m].brdfmap) continue;
+    presets.push_back(m);
+    header.push_back(r.methods[m].name);
+  }
+  MarkdownTable table(header);
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    std::vector<std::string> row{r.cases[c].file.name};
+    for (std::size_t m : presets) {
+      std::string cell;
+      double seconds = 0.0;
+      int fits = 0;
+      for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
+        const RealRun* run = r.find(c, p->key, m);
+        if (run == nullptr) continue;
+        seconds += run->fit_seconds;
+        fits += run->fits;
+        if (p->key == "full") continue;
+        cell += (cell.empty() ? "" : " · ") + p->key + " " + number(held_value(run, true)) + "/" +
+                number(held_value(run, false));
+      }
+      row.push_back(cell + format(" (%.2f s/fit)", fits > 0 ? seconds / fits : 0.0));
+    }
+    table.add_row(row);
+  }
+  return table.str();
+}
+
 /// Medians and ranges over files of every method's held-out and training scores.
 std::string summary_table(const RealResults& r) {
   MarkdownTable table({"instrument", "protocol", "method", "files", "held-out log", "held-out rel",
-                       "training log", "fit s per file"});
+                       "training log", "fit CPU s per file"});
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       auto collect = [&](std::size_t m, std::vector<double>& log, std::vector<double>& rel,
@@ -199,7 +234,7 @@ std::string goals_section(const RealResults& r) {
       "the full fit isotropic under rotation about the normal, spread <= 1 %",
   };
   std::vector<int> met(9, 0), total(9, 0);
-  std::vector<std::string> misses(9);
+  std::vector<std::string> misses(9), hits(9);
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const FileGoals g = evaluate_goals(r, c);
     const std::vector<std::optional<bool>> all = g.all();
@@ -215,6 +250,7 @@ std::string goals_section(const RealResults& r) {
       if (*all[k]) {
         ++met[k];
         ++file_met;
+        hits[k] += (hits[k].empty() ? "" : ", ") + r.cases[c].file.name;
       } else {
         misses[k] += (misses[k].empty() ? "" : ", ") + r.cases[c].file.name;
       }
@@ -228,9 +264,15 @@ std::string goals_section(const RealResults& r) {
       out += format("- Goal (issue 26), real data: %s: **not measured** (its protocols were not run)\n", labels[k]);
       continue;
     }
+    // Why: the shorter list names the files (most goals are missed on most files today).
+    std::string which;
+    if (met[k] != total[k]) {
+      which = met[k] * 2 < total[k] ? " Met on: " + (hits[k].empty() ? std::string("none") : hits[k]) + "."
+                                    : " Missed on: " + misses[k] + ".";
+    }
     out += format("- Goal (issue 26), real data, %s: %s, %d of %d files: %s%s\n",
                   method_label(r, 0).c_str(), labels[k], met[k], total[k], goal_word(met[k] == total[k]),
-                  met[k] == total[k] ? "" : (" Missed on: " + misses[k] + ".").c_str());
+                  which.c_str());
   }
   return out + "\n" + table.str();
 }
@@ -250,7 +292,7 @@ std::string console_table(const RealResults& r) {
   const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
   std::string out = format("%-12s %-4s %-12s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
                            "file", "prot", "method", "log", "rel", "base", "log", "rel", "B2 log", "rel",
-                           "B3 log", "rel", "train", "fit s", "note");
+                           "B3 log", "rel", "train", "cpu s", "note");
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
       for (std::size_t m = 0; m < r.methods.size(); ++m) {
@@ -263,7 +305,7 @@ std::string console_table(const RealResults& r) {
         };
         const RealScore base = held ? r.cases[c].baseline.at(p->key) : RealScore{};
         std::string note = run->note;
-        if (p->key == "full") note = format("iso %.4f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
+        note = format("iso %.3f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
         out += format("%-12s %-4s %-12s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
                       r.cases[c].file.name.c_str(), p->key.c_str(), r.methods[m].name.substr(0, 12).c_str(),
                       held ? number(held_value(run, true)).c_str() : "—",
@@ -287,7 +329,7 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       std::string csv = "file,family,instrument,protocol,method,held_out_rows,training_rows,log,rel,holes,"
-                        "training_log,training_rel,fits,fit_seconds,failed,max_amplitude,"
+                        "training_log,training_rel,fits,fit_cpu_seconds,fit_wall_seconds,failed,max_amplitude,"
                         "rho_d_floor_ratio,isotropy_spread,note\n";
       bool any = false;
       for (std::size_t c = 0; c < r.cases.size(); ++c) {
@@ -300,16 +342,16 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
           const RealRun* run = r.find(c, p->key, m);
           if (run == nullptr) continue;
           csv += head + csv_field(method_label(r, m)) +
-                 format(",%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%d,%.4g,%d,%.6g,%.6g,%.6g,", run->held.rows,
+                 format(",%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%d,%.4g,%.4g,%d,%.6g,%.6g,%.6g,", run->held.rows,
                         run->training.rows, run->held.log, run->held.rel, run->held.holes, run->training.log,
-                        run->training.rel, run->fits, run->fit_seconds, run->failed ? 1 : 0,
+                        run->training.rel, run->fits, run->fit_seconds, run->fit_wall_seconds, run->failed ? 1 : 0,
                         run->max_amplitude, run->rho_d_floor_ratio, run->isotropy_spread) +
                  csv_field(run->note) + "\n";
         }
         if (p->key == "full") continue;
         const RealScore& base = rc.baseline.at(p->key);
         csv += head + csv_field(p->baseline_name) +
-               format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,nan,nan,nan,", base.rows, base.log, base.rel,
+               format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,0,nan,nan,nan,", base.rows, base.log, base.rel,
                       base.holes) + "\n";
       }
       if (!any) continue;
@@ -332,11 +374,15 @@ std::string markdown_section(const RealResults& r) {
       "and the measurement), each protocol fitted with `fit_brdf(table, options)` on its training "
       "rows (the other rows marked missing) and scored on its held-out rows: `log` = RMS of "
       "ln((f + 1e-3) / (m + 1e-3)), `rel` = cos theta_i-weighted relative RMS, f and m clamped at 0. "
-      "B2 and B3 fitted on the same training rows. Fit times are wall seconds of one fit (summed "
-      "over the folds of the 5-fold CV), %d fits at a time on a shared machine. Run time %.0f s.\n\n",
+      "B2 and B3 fitted on the same training rows. Fit times are CPU seconds of one fit's thread "
+      "(summed over the folds of the 5-fold CV; the CSVs have wall seconds too), %d fits at a time "
+      "on a shared machine. `max F` is the "
+      "largest amplitude over channels and angles, `isotropy` the spread of the fit under rotation "
+      "about the normal on every kept row (the goal reads the full fit's). Run time %.0f s.\n\n",
       r.cases.size(), r.channels.c_str(), r.threads, r.wall_seconds);
   out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
+  out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" + preset_table(r) + "\n";
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(), p->name.c_str(),

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 
+#include <time.h>
+
 #include "baselines/ggx_baseline.h"
 #include "baselines/tabulated_ndf_baseline.h"
 #include "common/bench_support.h"
@@ -30,14 +32,28 @@ double max_amplitude(const FitParameters& p) {
   return out;
 }
 
+/// CPU seconds of the calling thread: a fit runs on one thread, so this is its own work, less
+/// disturbed than wall time by the other processes of a shared machine.
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Adds the time since (wall0, cpu0) to `run`.
+void add_fit_time(RealRun& run, double wall0, double cpu0) {
+  run.fit_wall_seconds += now_seconds() - wall0;
+  run.fit_seconds += thread_cpu_seconds() - cpu0;
+}
+
 /// A fitted model of `method` on `training` (its fit time added to `run`).
 std::shared_ptr<const BrdfFunction> fit_method(const RealMethod& method, const BrdfTable& training,
                                                RealRun& run, FitParameters* parameters) {
-  const double t0 = now_seconds();
+  const double t0 = now_seconds(), cpu0 = thread_cpu_seconds();
   std::shared_ptr<const BrdfFunction> model;
   if (method.brdfmap) {
     const FitResult result = fit_brdf(training, method.options);
-    run.fit_seconds += now_seconds() - t0;
+    add_fit_time(run, t0, cpu0);
     if (result.diagnostics.status == FitStatus::failed) {
       run.failed = true;
       run.note = "fit failed: " + result.diagnostics.reason;
@@ -50,10 +66,10 @@ std::shared_ptr<const BrdfFunction> fit_method(const RealMethod& method, const B
     model = std::make_shared<FittedBrdf>(result.parameters);
   } else if (method.b2) {
     model = std::make_shared<TabulatedNdfBrdf>(fit_tabulated_ndf(training));
-    run.fit_seconds += now_seconds() - t0;
+    add_fit_time(run, t0, cpu0);
   } else {
     model = std::make_shared<GgxBaselineBrdf>(fit_ggx_baseline(training).parameters);
-    run.fit_seconds += now_seconds() - t0;
+    add_fit_time(run, t0, cpu0);
   }
   return model;
 }
@@ -120,7 +136,9 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
       const double ratio = parameters.rho_d[c] / real_case.floor[c];
       run.rho_d_floor_ratio = std::isnan(run.rho_d_floor_ratio) ? ratio : std::min(run.rho_d_floor_ratio, ratio);
     }
-    if (protocol_key == "full") run.isotropy_spread = isotropy_spread(*model, real_case.table, fold.training);
+    // Every fit's spread on every kept row (the goal reads the full fit's).
+    const double spread = isotropy_spread(*model, real_case.table, real_case.kept);
+    run.isotropy_spread = std::isnan(run.isotropy_spread) ? spread : std::max(run.isotropy_spread, spread);
   }
   run.held = held.score();
   run.training = training.score();

@@ -47,13 +47,15 @@ struct RealRun {
   RealScore held;
   RealScore training;
   int fits = 0;
-  double fit_seconds = 0.0;  ///< sum over the folds' fits
+  double fit_seconds = 0.0;       ///< CPU seconds of the fits' thread, summed over the folds
+  double fit_wall_seconds = 0.0;  ///< wall seconds of the same
   bool failed = false;
   std::string note;          ///< failure reason, or the status when not converged
   // brdfmap only:
   double max_amplitude = std::numeric_limits<double>::quiet_NaN();  ///< max F over folds, channels, angles
   double rho_d_floor_ratio = std::numeric_limits<double>::quiet_NaN();  ///< min rho_d_c / floor_c
-  double isotropy_spread = std::numeric_limits<double>::quiet_NaN();    ///< protocol "full" only
+  /// isotropy_spread() of the fits on every kept row (the largest over the folds).
+  double isotropy_spread = std::numeric_limits<double>::quiet_NaN();
   Rgb rho_d{0.0, 0.0, 0.0};  ///< of the first fold
   /// (row, prediction) of every held-out row, when RealMethod::keep_predictions.
   std::vector<std::pair<std::size_t, Rgb>> predictions;
