@@ -71,11 +71,11 @@ paths:
           schema: {type: string, enum: [draft, standard, high], default: standard}
         - name: M
           in: query
-          description: M, the number of components of u; 0 = from the quality preset, otherwise at least 1. At most --max-components.
+          description: M, the number of components of u; 0 = from the quality preset. At most --max-components.
           schema: {type: integer, minimum: 0, maximum: 256, default: 0}
         - name: N
           in: query
-          description: N, the number of components of v; 0 = from the quality preset, otherwise at least 1. At most --max-components.
+          description: N, the number of components of v; 0 = from the quality preset. At most --max-components.
           schema: {type: integer, minimum: 0, maximum: 256, default: 0}
         - name: missing
           in: query

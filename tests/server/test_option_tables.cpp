@@ -125,8 +125,14 @@ TEST_CASE("fit options: api/openapi.yaml's createFit query parameters are the ro
     expected["default"] = typed(row.kind, row.default_text());
     INFO("api/openapi.yaml " << query[row.key].at("schema").dump() << ", the row " << expected.dump());
     CHECK(query[row.key].at("schema") == expected);
-    // The prose explains; the default and the range are the schema's (from the row) alone.
-    CHECK(query[row.key].at("description").get<std::string>().find("default") == std::string::npos);
+    // The prose explains; the default and the range are the schema's (from the row) alone,
+    // but for the gap the schema cannot show: between a preset option's 0 and its range.
+    const std::string description = query[row.key].at("description").get<std::string>();
+    CHECK(description.find("default") == std::string::npos);
+    if (row.range && row.range->zero_is_preset && row.kind == FitOptionKind::integer && row.range->minimum > 1) {
+      CHECK(description.find("otherwise at least " + std::to_string(static_cast<long long>(row.range->minimum))) !=
+            std::string::npos);
+    }
   }
   for (const auto& [name, parameter] : query) {
     INFO("createFit query parameter " << name);
