@@ -1,10 +1,12 @@
 #include "real/real_protocols.h"
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <random>
 #include <tuple>
+#include <utility>
 
 #include "math/errors.h"
 
