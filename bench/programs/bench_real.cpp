@@ -13,7 +13,8 @@
 //   --threads     fits run at once, one per thread (default 2)
 //   --no-baselines  leave B2 and B3 out (faster)
 //   --fragments   write real.md and real_*.csv there (default: print only)
-//   --dump DIR    write DIR/<file>_<protocol>.csv: every held-out row of the first preset's fit with
+//   --dump DIR    write DIR/<file>_<protocol>.csv: every held-out row of the first preset's fit
+//   with
 //                 its angles (radians), measurement and prediction (to check the scores elsewhere)
 //   --quick       three files (B&R_1&9, G&B_5&5, garnet_red)
 // Prints one line per file, protocol and preset, then medians and the goals.
@@ -38,7 +39,8 @@ std::vector<std::string> split_list(const std::string& text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (!item.empty()) out.push_back(item);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -61,11 +63,13 @@ struct RealCli {
 };
 
 [[noreturn]] void usage(const char* program, const std::string& problem) {
-  std::fprintf(stderr,
-               "%s: %s\nusage: %s [--files LIST] [--protocols a,b,c,full,inc,int,cv] [--preset LIST]\n"
-               "       [--fit-option KEY=VALUE]... [--threads N] [--no-baselines] [--channels as-is|spectral]\n"
-               "       [--seed N] [--data DIR] [--fragments DIR] [--plots DIR] [--dump DIR] [--quick]\n",
-               program, problem.c_str(), program);
+  std::fprintf(
+      stderr,
+      "%s: %s\nusage: %s [--files LIST] [--protocols a,b,c,full,inc,int,cv] [--preset LIST]\n"
+      "       [--fit-option KEY=VALUE]... [--threads N] [--no-baselines] [--channels "
+      "as-is|spectral]\n"
+      "       [--seed N] [--data DIR] [--fragments DIR] [--plots DIR] [--dump DIR] [--quick]\n",
+      program, problem.c_str(), program);
   std::exit(2);
 }
 
@@ -75,20 +79,34 @@ RealCli parse_cli(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
-    if (arg == "--files" && has_value) cli.files = split_list(argv[++i]);
-    else if (arg == "--protocols" && has_value) cli.protocols = split_list(argv[++i]);
-    else if (arg == "--preset" && has_value) cli.presets = split_list(argv[++i]);
-    else if (arg == "--fit-option" && has_value) cli.fit_options.push_back(argv[++i]);
-    else if (arg == "--threads" && has_value) cli.threads = std::max(1, std::atoi(argv[++i]));
-    else if (arg == "--no-baselines") cli.baselines = false;
-    else if (arg == "--channels" && has_value) cli.channels = parse_channel_mode(argv[++i]);
-    else if (arg == "--seed" && has_value) cli.seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (arg == "--data" && has_value) cli.data = argv[++i];
-    else if (arg == "--fragments" && has_value) cli.fragments = argv[++i];
-    else if (arg == "--dump" && has_value) cli.dump = argv[++i];
-    else if (arg == "--plots" && has_value) ++i;  // Why: run.sh passes it to every program.
-    else if (arg == "--quick") cli.files = {"B&R_1&9", "G&B_5&5", "garnet_red"};
-    else usage(argv[0], "unknown or incomplete option '" + arg + "'");
+    if (arg == "--files" && has_value)
+      cli.files = split_list(argv[++i]);
+    else if (arg == "--protocols" && has_value)
+      cli.protocols = split_list(argv[++i]);
+    else if (arg == "--preset" && has_value)
+      cli.presets = split_list(argv[++i]);
+    else if (arg == "--fit-option" && has_value)
+      cli.fit_options.push_back(argv[++i]);
+    else if (arg == "--threads" && has_value)
+      cli.threads = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--no-baselines")
+      cli.baselines = false;
+    else if (arg == "--channels" && has_value)
+      cli.channels = parse_channel_mode(argv[++i]);
+    else if (arg == "--seed" && has_value)
+      cli.seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (arg == "--data" && has_value)
+      cli.data = argv[++i];
+    else if (arg == "--fragments" && has_value)
+      cli.fragments = argv[++i];
+    else if (arg == "--dump" && has_value)
+      cli.dump = argv[++i];
+    else if (arg == "--plots" && has_value)
+      ++i;  // Why: run.sh passes it to every program.
+    else if (arg == "--quick")
+      cli.files = {"B&R_1&9", "G&B_5&5", "garnet_red"};
+    else
+      usage(argv[0], "unknown or incomplete option '" + arg + "'");
   }
   for (const std::string& key : cli.protocols) {
     bool known = false;
@@ -110,7 +128,8 @@ std::vector<RealFile> selected_files(const RealCli& cli, const char* program) {
         found = true;
       }
     }
-    if (!found) usage(program, "'" + name + "' is not a development file (bench/real/real_files.cpp)");
+    if (!found)
+      usage(program, "'" + name + "' is not a development file (bench/real/real_files.cpp)");
   }
   return out;
 }
@@ -151,8 +170,9 @@ void dump_predictions(const RealResults& results, const std::string& folder) {
     std::string csv = "theta_i,phi_i,theta_o,phi_o,m0,m1,m2,f0,f1,f2\n";
     for (const auto& [row, f] : run.predictions) {
       const BrdfSample& s = table.samples[row];
-      csv += format("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", s.theta_i, s.phi_i,
-                    s.theta_o, s.phi_o, s.value[0], s.value[1], s.value[2], f[0], f[1], f[2]);
+      csv +=
+          format("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", s.theta_i,
+                 s.phi_i, s.theta_o, s.phi_o, s.value[0], s.value[1], s.value[2], f[0], f[1], f[2]);
     }
     write_text_file(folder + "/" + results.cases[c].file.name + "_" + protocol + ".csv", csv);
   }
@@ -163,9 +183,11 @@ int skip_section(const RealCli& cli, const std::string& why) {
   const std::string text = "Real-data section skipped: " + why + "\n" + where_to_get_real_data();
   std::fprintf(stderr, "%s", text.c_str());
   if (!cli.fragments.empty()) {
-    write_text_file(cli.fragments + "/real.md",
-                    "## Real measurements (bench/real)\n\n- Goal (issue 26), real data: **not measured** "
-                    "in this run (the files are not here).\n\n" + text + "\n");
+    write_text_file(
+        cli.fragments + "/real.md",
+        "## Real measurements (bench/real)\n\n- Goal (issue 26), real data: **not measured** "
+        "in this run (the files are not here).\n\n" +
+            text + "\n");
   }
   return 0;
 }
@@ -189,8 +211,8 @@ void run_all(RealResults& results, int threads) {
       const Job& job = jobs[j];
       runs[j] = run_real_method(results.cases[job.c], job.protocol, results.methods[job.m]);
       const std::lock_guard<std::mutex> lock(log_mutex);
-      std::fprintf(stderr, "[%zu/%zu] %s %s %s: log %.3f rel %.3f train %.3f %.2fs %s\n", j + 1, jobs.size(),
-                   results.cases[job.c].file.name.c_str(), job.protocol.c_str(),
+      std::fprintf(stderr, "[%zu/%zu] %s %s %s: log %.3f rel %.3f train %.3f %.2fs %s\n", j + 1,
+                   jobs.size(), results.cases[job.c].file.name.c_str(), job.protocol.c_str(),
                    results.methods[job.m].name.c_str(), runs[j].held.log, runs[j].held.rel,
                    runs[j].training.log, runs[j].fit_seconds, runs[j].note.c_str());
     }
@@ -222,7 +244,8 @@ int main(int argc, char** argv) {
     const std::optional<std::string> path = find_real_file(cli.data, file);
     if (!path) {
       return skip_section(cli, "'" + file.name + ".astm' is not under " + cli.data + " (tried " +
-                                   candidate_paths(cli.data, file).front() + " and the other layouts).");
+                                   candidate_paths(cli.data, file).front() +
+                                   " and the other layouts).");
     }
     std::vector<std::string> keys;
     for (const RealProtocol* p : results.protocols_of(file.instrument)) keys.push_back(p->key);
@@ -232,7 +255,8 @@ int main(int argc, char** argv) {
   results.wall_seconds = now_seconds() - start;
   std::printf("%s", console_table(results).c_str());
   if (!cli.fragments.empty()) {
-    for (const auto& [name, text] : csv_files(results)) write_text_file(cli.fragments + "/" + name, text);
+    for (const auto& [name, text] : csv_files(results))
+      write_text_file(cli.fragments + "/" + name, text);
     write_text_file(cli.fragments + "/real.md", markdown_section(results));
   }
   if (!cli.dump.empty()) dump_predictions(results, cli.dump);

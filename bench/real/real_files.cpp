@@ -14,14 +14,13 @@ const std::vector<RealFile>& development_files() {
     // Why spelled out: a loop over families and mixes would be as safe, but the list is the
     // one thing a reviewer checks against the reserved families, so it reads as a list.
     const char* const mini_diff[] = {
-        "B&R_1&9",     "B&R_3&7",     "B&R_5&5",     "B&R_7&3",     "B&R_9&1",
-        "Blue&B_1&9",  "Blue&B_3&7",  "Blue&B_5&5",  "Blue&B_7&3",  "Blue&B_9&1",
-        "G&B_1&9",     "G&B_3&7",     "G&B_5&5",     "G&B_7&3",     "G&B_9&1",
-        "G&Blue_1&9",  "G&Blue_3&7",  "G&Blue_5&5",  "G&Blue_7&3",  "G&Blue_9&1",
-        "G&R_1&9",     "G&R_3&7",     "G&R_5&5",     "G&R_7&3",     "G&R_9&1",
-        "W&B_1&9",     "W&B_3&7",     "W&B_5&5",     "W&B_7&3",     "W&B_9&1",
-        "W&Blue_1&9",  "W&Blue_3&7",  "W&Blue_5&5",  "W&Blue_7&3",  "W&Blue_9&1",
-        "Y&B_1&9",     "Y&B_3&7",     "Y&B_5&5",     "Y&B_7&3",     "Y&B_9&1",
+        "B&R_1&9",    "B&R_3&7",    "B&R_5&5",    "B&R_7&3",    "B&R_9&1",    "Blue&B_1&9",
+        "Blue&B_3&7", "Blue&B_5&5", "Blue&B_7&3", "Blue&B_9&1", "G&B_1&9",    "G&B_3&7",
+        "G&B_5&5",    "G&B_7&3",    "G&B_9&1",    "G&Blue_1&9", "G&Blue_3&7", "G&Blue_5&5",
+        "G&Blue_7&3", "G&Blue_9&1", "G&R_1&9",    "G&R_3&7",    "G&R_5&5",    "G&R_7&3",
+        "G&R_9&1",    "W&B_1&9",    "W&B_3&7",    "W&B_5&5",    "W&B_7&3",    "W&B_9&1",
+        "W&Blue_1&9", "W&Blue_3&7", "W&Blue_5&5", "W&Blue_7&3", "W&Blue_9&1", "Y&B_1&9",
+        "Y&B_3&7",    "Y&B_5&5",    "Y&B_7&3",    "Y&B_9&1",
     };
     for (const char* name : mini_diff) {
       const std::string text = name;

@@ -41,7 +41,8 @@ void apply_fit_option(FitOptions& options, const std::string& key_equals_value) 
   const FitOptionRow* row = find_fit_option(key);
   if (equals == std::string::npos || row == nullptr) {
     std::string keys;
-    for (const FitOptionRow& r : fit_option_table()) keys += (keys.empty() ? "" : ", ") + std::string(r.key);
+    for (const FitOptionRow& r : fit_option_table())
+      keys += (keys.empty() ? "" : ", ") + std::string(r.key);
     throw InvalidArgument("--fit-option wants KEY=VALUE with KEY one of: " + keys + " (got '" +
                           key_equals_value + "')");
   }

@@ -18,7 +18,9 @@ constexpr double kEps = 1e-6;
 constexpr double kMiniDiffThetaMaxDeg = 75.0;
 constexpr int kFolds = 5;
 
-bool above_deg(double radians, double degrees) { return radians > degrees_to_radians(degrees) + kEps; }
+bool above_deg(double radians, double degrees) {
+  return radians > degrees_to_radians(degrees) + kEps;
+}
 
 /// An angle as an integer key in hundredths of a degree.
 long long key_of(double radians) { return std::llround(radians_to_degrees(radians) * 100.0); }
@@ -68,7 +70,8 @@ IncidenceGroups group_by_incidence(const BrdfTable& table, const std::vector<std
 
 /// The value of the row of `candidates` whose outgoing direction (relative to phi_i) is nearest
 /// to that of `row`.
-std::optional<Rgb> nearest_outgoing(const BrdfTable& table, const std::vector<std::size_t>& candidates,
+std::optional<Rgb> nearest_outgoing(const BrdfTable& table,
+                                    const std::vector<std::size_t>& candidates,
                                     const BrdfSample& row) {
   const Vec3 target = relative_outgoing(row);
   double best = -std::numeric_limits<double>::infinity();
@@ -126,7 +129,8 @@ std::optional<Rgb> neighbouring_incidences(const BrdfTable& table, const Inciden
   const long long incidence = incidence_deg(row);
   const auto upper = groups.upper_bound(incidence);
   std::vector<std::optional<Rgb>> found;
-  if (upper != groups.begin()) found.push_back(nearest_outgoing(table, std::prev(upper)->second, row));
+  if (upper != groups.begin())
+    found.push_back(nearest_outgoing(table, std::prev(upper)->second, row));
   if (upper != groups.end()) found.push_back(nearest_outgoing(table, upper->second, row));
   Rgb sum{0.0, 0.0, 0.0};
   int count = 0;
@@ -154,7 +158,8 @@ RealFold cornell_fold(const std::string& key, const BrdfTable& table,
     const BrdfSample& s = table.samples[r];
     if (key == "inc") {
       const auto it = groups.find(60);
-      fold.baseline.push_back(it == groups.end() ? std::nullopt : nearest_outgoing(table, it->second, s));
+      fold.baseline.push_back(it == groups.end() ? std::nullopt
+                                                 : nearest_outgoing(table, it->second, s));
     } else {
       fold.baseline.push_back(neighbouring_incidences(table, groups, s));
     }
@@ -183,8 +188,9 @@ std::vector<RealFold> cross_validation_folds(const BrdfTable& table,
     const IncidenceGroups groups = group_by_incidence(table, fold.training);
     for (std::size_t r : fold.held) {
       const auto it = groups.find(incidence_deg(table.samples[r]));
-      fold.baseline.push_back(it == groups.end() ? std::nullopt
-                                                 : nearest_outgoing(table, it->second, table.samples[r]));
+      fold.baseline.push_back(it == groups.end()
+                                  ? std::nullopt
+                                  : nearest_outgoing(table, it->second, table.samples[r]));
     }
   }
   return folds;
@@ -203,7 +209,8 @@ const std::vector<RealProtocol>& real_protocols() {
       {"full", "all rows", "fit every row with theta_s <= 75 deg", "", Instrument::mini_diff},
       {"inc", "incidence", "fit theta_i <= 60 deg, predict 70 and 80 deg", "nearest at 60",
        Instrument::cornell},
-      {"int", "interior", "hide theta_i 30 and 50 deg", "nearest at neighbours", Instrument::cornell},
+      {"int", "interior", "hide theta_i 30 and 50 deg", "nearest at neighbours",
+       Instrument::cornell},
       {"cv", "5-fold CV", "5 folds over the rows (seeded shuffle)", "nearest at same theta_i",
        Instrument::cornell},
       {"full", "all rows", "fit every row", "", Instrument::cornell},

@@ -45,7 +45,8 @@ struct FileGoals {
       amplitude, isotropy;
   double worst_training = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::optional<bool>> all() const {
-    return {elevation, incidence, azimuth, training, cornell, below_b2_b3, rho_d, amplitude, isotropy};
+    return {elevation,   incidence, azimuth,   training, cornell,
+            below_b2_b3, rho_d,     amplitude, isotropy};
   }
 };
 
@@ -61,10 +62,13 @@ FileGoals evaluate_goals(const RealResults& r, std::size_t c) {
     if (run == nullptr) continue;
     const double train = run->failed ? INFINITY : run->training.log;
     worst_training = std::max(worst_training, train);
-    if (std::isfinite(run->max_amplitude)) worst_amplitude = std::max(worst_amplitude, run->max_amplitude);
-    if (std::isfinite(run->rho_d_floor_ratio)) lowest_ratio = std::min(lowest_ratio, run->rho_d_floor_ratio);
+    if (std::isfinite(run->max_amplitude))
+      worst_amplitude = std::max(worst_amplitude, run->max_amplitude);
+    if (std::isfinite(run->rho_d_floor_ratio))
+      lowest_ratio = std::min(lowest_ratio, run->rho_d_floor_ratio);
     if (p->key == "full") {
-      if (std::isfinite(run->isotropy_spread)) g.isotropy = run->isotropy_spread <= kIsotropySpreadGoal;
+      if (std::isfinite(run->isotropy_spread))
+        g.isotropy = run->isotropy_spread <= kIsotropySpreadGoal;
       continue;
     }
     any_held = true;
@@ -138,9 +142,10 @@ std::string full_table(const RealResults& r, const RealProtocol& p) {
     const Rgb& d = own->rho_d;
     const Rgb& f = r.cases[c].floor;
     table.add_row({r.cases[c].file.name, number(own->training.log), number(own->training.rel),
-                   format("%.4f %.4f %.4f", d[0], d[1], d[2]), format("%.4f %.4f %.4f", f[0], f[1], f[2]),
-                   number(own->max_amplitude), format("%.4f", own->isotropy_spread),
-                   seconds_text(own->fit_seconds), own->note});
+                   format("%.4f %.4f %.4f", d[0], d[1], d[2]),
+                   format("%.4f %.4f %.4f", f[0], f[1], f[2]), number(own->max_amplitude),
+                   format("%.4f", own->isotropy_spread), seconds_text(own->fit_seconds),
+                   own->note});
   }
   return table.str();
 }
@@ -200,7 +205,8 @@ std::string summary_table(const RealResults& r) {
         collect(m, log, rel, train, seconds);
         if (log.empty()) continue;
         table.add_row({to_string(instrument), p->key, method_label(r, m), format("%zu", log.size()),
-                       spread_text(log), spread_text(rel), spread_text(train), spread_text(seconds)});
+                       spread_text(log), spread_text(rel), spread_text(train),
+                       spread_text(seconds)});
       }
       if (p->key == "full") continue;
       std::vector<double> log, rel;
@@ -261,18 +267,21 @@ std::string goals_section(const RealResults& r) {
   std::string out;
   for (std::size_t k = 0; k < 9; ++k) {
     if (total[k] == 0) {
-      out += format("- Goal (issue 26), real data: %s: **not measured** (its protocols were not run)\n", labels[k]);
+      out += format(
+          "- Goal (issue 26), real data: %s: **not measured** (its protocols were not run)\n",
+          labels[k]);
       continue;
     }
     // Why: the shorter list names the files (most goals are missed on most files today).
     std::string which;
     if (met[k] != total[k]) {
-      which = met[k] * 2 < total[k] ? " Met on: " + (hits[k].empty() ? std::string("none") : hits[k]) + "."
-                                    : " Missed on: " + misses[k] + ".";
+      which = met[k] * 2 < total[k]
+                  ? " Met on: " + (hits[k].empty() ? std::string("none") : hits[k]) + "."
+                  : " Missed on: " + misses[k] + ".";
     }
     out += format("- Goal (issue 26), real data, %s: %s, %d of %d files: %s%s\n",
-                  method_label(r, 0).c_str(), labels[k], met[k], total[k], goal_word(met[k] == total[k]),
-                  which.c_str());
+                  method_label(r, 0).c_str(), labels[k], met[k], total[k],
+                  goal_word(met[k] == total[k]), which.c_str());
   }
   return out + "\n" + table.str();
 }
@@ -282,7 +291,8 @@ std::string goals_section(const RealResults& r) {
 std::vector<const RealProtocol*> RealResults::protocols_of(Instrument instrument) const {
   std::vector<const RealProtocol*> out;
   for (const RealProtocol& p : real_protocols()) {
-    if (p.instrument == instrument && std::find(protocols.begin(), protocols.end(), p.key) != protocols.end())
+    if (p.instrument == instrument &&
+        std::find(protocols.begin(), protocols.end(), p.key) != protocols.end())
       out.push_back(&p);
   }
   return out;
@@ -290,9 +300,10 @@ std::vector<const RealProtocol*> RealResults::protocols_of(Instrument instrument
 
 std::string console_table(const RealResults& r) {
   const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
-  std::string out = format("%-12s %-4s %-12s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
-                           "file", "prot", "method", "log", "rel", "base", "log", "rel", "B2 log", "rel",
-                           "B3 log", "rel", "train", "cpu s", "note");
+  std::string out =
+      format("%-12s %-4s %-12s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n", "file",
+             "prot", "method", "log", "rel", "base", "log", "rel", "B2 log", "rel", "B3 log", "rel",
+             "train", "cpu s", "note");
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
       for (std::size_t m = 0; m < r.methods.size(); ++m) {
@@ -306,13 +317,15 @@ std::string console_table(const RealResults& r) {
         const RealScore base = held ? r.cases[c].baseline.at(p->key) : RealScore{};
         std::string note = run->note;
         note = format("iso %.3f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
-        out += format("%-12s %-4s %-12s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
-                      r.cases[c].file.name.c_str(), p->key.c_str(), r.methods[m].name.substr(0, 12).c_str(),
-                      held ? number(held_value(run, true)).c_str() : "—",
-                      held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
-                      number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
-                      other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
-                      number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(), note.c_str());
+        out += format(
+            "%-12s %-4s %-12s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+            r.cases[c].file.name.c_str(), p->key.c_str(), r.methods[m].name.substr(0, 12).c_str(),
+            held ? number(held_value(run, true)).c_str() : "—",
+            held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
+            number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
+            other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
+            number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(),
+            note.c_str());
       }
     }
   }
@@ -320,7 +333,8 @@ std::string console_table(const RealResults& r) {
   out += summary_table(r);
   out += "\n";
   out += goals_section(r);
-  out += format("\n%zu files, %d threads, %.1f s wall\n", r.cases.size(), r.threads, r.wall_seconds);
+  out +=
+      format("\n%zu files, %d threads, %.1f s wall\n", r.cases.size(), r.threads, r.wall_seconds);
   return out;
 }
 
@@ -328,9 +342,10 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
   std::map<std::string, std::string> out;
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
-      std::string csv = "file,family,instrument,protocol,method,held_out_rows,training_rows,log,rel,holes,"
-                        "training_log,training_rel,fits,fit_cpu_seconds,fit_wall_seconds,failed,max_amplitude,"
-                        "rho_d_floor_ratio,isotropy_spread,note\n";
+      std::string csv =
+          "file,family,instrument,protocol,method,held_out_rows,training_rows,log,rel,holes,"
+          "training_log,training_rel,fits,fit_cpu_seconds,fit_wall_seconds,failed,max_amplitude,"
+          "rho_d_floor_ratio,isotropy_spread,note\n";
       bool any = false;
       for (std::size_t c = 0; c < r.cases.size(); ++c) {
         const RealCase& rc = r.cases[c];
@@ -342,17 +357,19 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
           const RealRun* run = r.find(c, p->key, m);
           if (run == nullptr) continue;
           csv += head + csv_field(method_label(r, m)) +
-                 format(",%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%d,%.4g,%.4g,%d,%.6g,%.6g,%.6g,", run->held.rows,
-                        run->training.rows, run->held.log, run->held.rel, run->held.holes, run->training.log,
-                        run->training.rel, run->fits, run->fit_seconds, run->fit_wall_seconds, run->failed ? 1 : 0,
+                 format(",%zu,%zu,%.6g,%.6g,%zu,%.6g,%.6g,%d,%.4g,%.4g,%d,%.6g,%.6g,%.6g,",
+                        run->held.rows, run->training.rows, run->held.log, run->held.rel,
+                        run->held.holes, run->training.log, run->training.rel, run->fits,
+                        run->fit_seconds, run->fit_wall_seconds, run->failed ? 1 : 0,
                         run->max_amplitude, run->rho_d_floor_ratio, run->isotropy_spread) +
                  csv_field(run->note) + "\n";
         }
         if (p->key == "full") continue;
         const RealScore& base = rc.baseline.at(p->key);
         csv += head + csv_field(p->baseline_name) +
-               format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,0,nan,nan,nan,", base.rows, base.log, base.rel,
-                      base.holes) + "\n";
+               format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,0,nan,nan,nan,", base.rows, base.log,
+                      base.rel, base.holes) +
+               "\n";
       }
       if (!any) continue;
       std::string name = p->name;
@@ -373,7 +390,8 @@ std::string markdown_section(const RealResults& r) {
       "the three channels; Cornell's 31 bands mapped to linear sRGB, the same mapping for the fit "
       "and the measurement), each protocol fitted with `fit_brdf(table, options)` on its training "
       "rows (the other rows marked missing) and scored on its held-out rows: `log` = RMS of "
-      "ln((f + 1e-3) / (m + 1e-3)), `rel` = cos theta_i-weighted relative RMS, f and m clamped at 0. "
+      "ln((f + 1e-3) / (m + 1e-3)), `rel` = cos theta_i-weighted relative RMS, f and m clamped at "
+      "0. "
       "B2 and B3 fitted on the same training rows. Fit times are CPU seconds of one fit's thread "
       "(summed over the folds of the 5-fold CV; the CSVs have wall seconds too), %d fits at a time "
       "on a shared machine. `max F` is the "
@@ -382,11 +400,12 @@ std::string markdown_section(const RealResults& r) {
       r.cases.size(), r.channels.c_str(), r.threads, r.wall_seconds);
   out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
-  out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" + preset_table(r) + "\n";
+  out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" +
+         preset_table(r) + "\n";
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
-      out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(), p->name.c_str(),
-                    p->description.c_str());
+      out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(),
+                    p->name.c_str(), p->description.c_str());
       out += (p->key == "full" ? full_table(r, *p) : protocol_table(r, *p)) + "\n";
     }
   }

@@ -15,8 +15,9 @@ namespace brdfmap::bench {
 /// Everything one run of the section produced.
 struct RealResults {
   std::vector<RealCase> cases;
-  std::vector<RealMethod> methods;     ///< brdfmap presets first, then B2, B3 when run
-  std::vector<std::string> protocols;  ///< the keys asked for (each applies to one instrument or both)
+  std::vector<RealMethod> methods;  ///< brdfmap presets first, then B2, B3 when run
+  std::vector<std::string>
+      protocols;  ///< the keys asked for (each applies to one instrument or both)
   /// By (case index, protocol key, method index).
   std::map<std::tuple<std::size_t, std::string, std::size_t>, RealRun> runs;
   int threads = 1;

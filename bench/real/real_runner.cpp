@@ -1,10 +1,10 @@
 #include "real/real_runner.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
-
-#include <time.h>
 
 #include "baselines/ggx_baseline.h"
 #include "baselines/tabulated_ndf_baseline.h"
@@ -21,14 +21,16 @@ const RealProtocol& protocol_of(Instrument instrument, const std::string& key) {
   for (const RealProtocol& p : real_protocols()) {
     if (p.instrument == instrument && p.key == key) return p;
   }
-  throw InvalidArgument(std::string("no protocol '") + key + "' for " + to_string(instrument) + " files");
+  throw InvalidArgument(std::string("no protocol '") + key + "' for " + to_string(instrument) +
+                        " files");
 }
 
 /// The largest F_c(c) = r0_c + rise_c (1 - c)^n over channels and c in [0, 1]: (1 - c)^n runs
 /// over [0, 1], so F's extremes are r0 and r0 + rise.
 double max_amplitude(const FitParameters& p) {
   double out = 0.0;
-  for (int c = 0; c < 3; ++c) out = std::max({out, p.fresnel_r0[c], p.fresnel_r0[c] + p.fresnel_rise[c]});
+  for (int c = 0; c < 3; ++c)
+    out = std::max({out, p.fresnel_r0[c], p.fresnel_r0[c] + p.fresnel_rise[c]});
   return out;
 }
 
@@ -86,7 +88,8 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
   read.format = TableFormat::astm;
   // Why: the Cornell files have 31 bands, which only the spectral mapping turns into 3
   // channels; the Mini-Diff's 3 wavelength columns can be scored as they are.
-  read.channels = file.instrument == Instrument::mini_diff ? mini_diff_channels : ChannelMode::automatic;
+  read.channels =
+      file.instrument == Instrument::mini_diff ? mini_diff_channels : ChannelMode::automatic;
   out.table = read_any_table_file(path, read);
   out.kept = kept_rows(out.table, file.instrument);
   out.floor = measured_floor(out.table, out.kept);
@@ -120,7 +123,8 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
     }
     ++run.fits;
     if (!model) break;
-    const std::vector<std::optional<Rgb>> predicted = predict_rows(*model, real_case.table, fold.held);
+    const std::vector<std::optional<Rgb>> predicted =
+        predict_rows(*model, real_case.table, fold.held);
     add_rows(real_case.table, fold.held, predicted, held);
     for (std::size_t r = 0; method.keep_predictions && r < fold.held.size(); ++r) {
       if (predicted[r]) run.predictions.push_back({fold.held[r], *predicted[r]});
@@ -129,16 +133,19 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
              training);
     if (!method.brdfmap) continue;
     if (k == 0) run.rho_d = parameters.rho_d;
-    run.max_amplitude = std::isnan(run.max_amplitude) ? max_amplitude(parameters)
-                                                      : std::max(run.max_amplitude, max_amplitude(parameters));
+    run.max_amplitude = std::isnan(run.max_amplitude)
+                            ? max_amplitude(parameters)
+                            : std::max(run.max_amplitude, max_amplitude(parameters));
     for (int c = 0; c < real_case.table.channel_count; ++c) {
       if (real_case.floor[c] <= 0.0) continue;
       const double ratio = parameters.rho_d[c] / real_case.floor[c];
-      run.rho_d_floor_ratio = std::isnan(run.rho_d_floor_ratio) ? ratio : std::min(run.rho_d_floor_ratio, ratio);
+      run.rho_d_floor_ratio =
+          std::isnan(run.rho_d_floor_ratio) ? ratio : std::min(run.rho_d_floor_ratio, ratio);
     }
     // Every fit's spread on every kept row (the goal reads the full fit's).
     const double spread = isotropy_spread(*model, real_case.table, real_case.kept);
-    run.isotropy_spread = std::isnan(run.isotropy_spread) ? spread : std::max(run.isotropy_spread, spread);
+    run.isotropy_spread =
+        std::isnan(run.isotropy_spread) ? spread : std::max(run.isotropy_spread, spread);
   }
   run.held = held.score();
   run.training = training.score();

@@ -21,8 +21,8 @@ struct RealCase {
   RealFile file;
   std::string path;
   BrdfTable table;
-  std::vector<std::size_t> kept;  ///< kept_rows()
-  Rgb floor{0.0, 0.0, 0.0};       ///< measured_floor() of the kept rows
+  std::vector<std::size_t> kept;                       ///< kept_rows()
+  Rgb floor{0.0, 0.0, 0.0};                            ///< measured_floor() of the kept rows
   std::map<std::string, std::vector<RealFold>> folds;  ///< by protocol key
   std::map<std::string, RealScore> baseline;           ///< the protocol's baseline, by key
 };
@@ -35,10 +35,10 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
 
 /// A method of the section.
 struct RealMethod {
-  std::string name;   ///< "default", "default+amplitude=bounded", "B2", "B3"
+  std::string name;  ///< "default", "default+amplitude=bounded", "B2", "B3"
   bool brdfmap = true;
-  bool b2 = false;    ///< brdfmap false: B2 (true) or B3 (false)
-  FitOptions options; ///< brdfmap only
+  bool b2 = false;                ///< brdfmap false: B2 (true) or B3 (false)
+  FitOptions options;             ///< brdfmap only
   bool keep_predictions = false;  ///< fill RealRun::predictions (for --dump)
 };
 
@@ -50,9 +50,10 @@ struct RealRun {
   double fit_seconds = 0.0;       ///< CPU seconds of the fits' thread, summed over the folds
   double fit_wall_seconds = 0.0;  ///< wall seconds of the same
   bool failed = false;
-  std::string note;          ///< failure reason, or the status when not converged
+  std::string note;  ///< failure reason, or the status when not converged
   // brdfmap only:
-  double max_amplitude = std::numeric_limits<double>::quiet_NaN();  ///< max F over folds, channels, angles
+  double max_amplitude =
+      std::numeric_limits<double>::quiet_NaN();  ///< max F over folds, channels, angles
   double rho_d_floor_ratio = std::numeric_limits<double>::quiet_NaN();  ///< min rho_d_c / floor_c
   /// isotropy_spread() of the fits on every kept row (the largest over the folds).
   double isotropy_spread = std::numeric_limits<double>::quiet_NaN();

@@ -2,7 +2,6 @@
 // builds itself: no measured file is used. Each sample's values are its own angles in degrees
 // (theta_o, theta_i, phi_o), so a baseline's prediction says exactly which row it came from.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,7 +25,8 @@ namespace {
 BrdfTable angle_table(const SynthGrid& grid) {
   BrdfTable table = sample_table(Lambert({0.5, 0.5, 0.5}), grid);
   for (BrdfSample& s : table.samples) {
-    s.value = {radians_to_degrees(s.theta_o), radians_to_degrees(s.theta_i), radians_to_degrees(s.phi_o)};
+    s.value = {radians_to_degrees(s.theta_o), radians_to_degrees(s.theta_i),
+               radians_to_degrees(s.phi_o)};
   }
   return table;
 }
@@ -63,7 +63,8 @@ TEST_CASE("the log and rel scores follow their definitions, values clamped at 0"
   CHECK(negative.score().rows == 1);
 }
 
-TEST_CASE("Mini-Diff protocols hide the documented rows and their baselines read the right rows", "[real]") {
+TEST_CASE("Mini-Diff protocols hide the documented rows and their baselines read the right rows",
+          "[real]") {
   // The Mini-Diff layout up to 90 deg: the kept rows stop at 75 deg.
   const BrdfTable table = angle_table(SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
   const std::vector<std::size_t> kept = kept_rows(table, Instrument::mini_diff);
@@ -101,7 +102,8 @@ TEST_CASE("Mini-Diff protocols hide the documented rows and their baselines read
   }
 }
 
-TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cover every row once", "[real]") {
+TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cover every row once",
+          "[real]") {
   const BrdfTable table =
       angle_table(SynthGrid::instrument({10, 20, 30, 40, 50, 60, 70, 80}, {0}, 10, 30, 80));
   const std::vector<std::size_t> kept = kept_rows(table, Instrument::cornell);
@@ -116,7 +118,8 @@ TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cov
     CHECK((*inc.baseline[r])[0] == Approx(deg(s.theta_o)));
   }
 
-  const RealFold interior = split_protocol(protocol(Instrument::cornell, "int"), table, kept, 1).at(0);
+  const RealFold interior =
+      split_protocol(protocol(Instrument::cornell, "int"), table, kept, 1).at(0);
   for (std::size_t r = 0; r < interior.held.size(); ++r) {
     const BrdfSample& s = table.samples[interior.held[r]];
     REQUIRE(interior.baseline[r]);
@@ -124,7 +127,8 @@ TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cov
     CHECK((*interior.baseline[r])[1] == Approx(deg(s.theta_i)));
   }
 
-  const std::vector<RealFold> folds = split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 26);
+  const std::vector<RealFold> folds =
+      split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 26);
   REQUIRE(folds.size() == 5);
   std::multiset<std::size_t> held;
   for (const RealFold& fold : folds) {
@@ -138,11 +142,14 @@ TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cov
   CHECK(held.size() == kept.size());
   CHECK(std::set<std::size_t>(held.begin(), held.end()).size() == kept.size());
   // The same seed gives the same folds, another seed others.
-  CHECK(split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 26)[0].held == folds[0].held);
-  CHECK(split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 27)[0].held != folds[0].held);
+  CHECK(split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 26)[0].held ==
+        folds[0].held);
+  CHECK(split_protocol(protocol(Instrument::cornell, "cv"), table, kept, 27)[0].held !=
+        folds[0].held);
 }
 
-TEST_CASE("the isotropy spread is 0 for a rotation-invariant BRDF and large for an anisotropic one", "[real]") {
+TEST_CASE("the isotropy spread is 0 for a rotation-invariant BRDF and large for an anisotropic one",
+          "[real]") {
   const BrdfTable table = angle_table(SynthGrid::instrument({0, 20, 40, 60}, {180}, 5, 30, 75));
   const std::vector<std::size_t> rows = kept_rows(table, Instrument::mini_diff);
   GgxParameters isotropic;
@@ -192,7 +199,8 @@ TEST_CASE("the development set is named file by file and leaves the reserved fil
   }
   CHECK(names.size() == files.size());
 
-  const std::filesystem::path root = std::filesystem::temp_directory_path() / "brdfmap_real_files_test";
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / "brdfmap_real_files_test";
   std::filesystem::remove_all(root);
   std::filesystem::create_directories(root / "cornell");
   std::ofstream(root / "cornell" / "garnet_red.astm") << "NUM_POINTS 0\n";
