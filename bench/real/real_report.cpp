@@ -300,10 +300,12 @@ std::vector<const RealProtocol*> RealResults::protocols_of(Instrument instrument
 
 std::string console_table(const RealResults& r) {
   const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
+  int width = 7;
+  for (const RealMethod& m : r.methods) width = std::max(width, static_cast<int>(m.name.size()));
   std::string out =
-      format("%-12s %-4s %-12s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n", "file",
-             "prot", "method", "log", "rel", "base", "log", "rel", "B2 log", "rel", "B3 log", "rel",
-             "train", "cpu s", "note");
+      format("%-12s %-4s %-*s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n", "file",
+             "prot", width, "method", "log", "rel", "base", "log", "rel", "B2 log", "rel", "B3 log",
+             "rel", "train", "cpu s", "note");
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
       for (std::size_t m = 0; m < r.methods.size(); ++m) {
@@ -317,15 +319,14 @@ std::string console_table(const RealResults& r) {
         const RealScore base = held ? r.cases[c].baseline.at(p->key) : RealScore{};
         std::string note = run->note;
         note = format("iso %.3f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
-        out += format(
-            "%-12s %-4s %-12s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
-            r.cases[c].file.name.c_str(), p->key.c_str(), r.methods[m].name.substr(0, 12).c_str(),
-            held ? number(held_value(run, true)).c_str() : "—",
-            held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
-            number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
-            other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
-            number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(),
-            note.c_str());
+        out += format("%-12s %-4s %-*s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+                      r.cases[c].file.name.c_str(), p->key.c_str(), width,
+                      r.methods[m].name.c_str(), held ? number(held_value(run, true)).c_str() : "—",
+                      held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
+                      number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
+                      other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
+                      number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(),
+                      note.c_str());
       }
     }
   }
