@@ -3,6 +3,19 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/fit_options.cpp
   fit/fit_result.cpp
   fit/fitter.cpp
+  fit/fit_state.cpp
+  fit/fit_reasons.cpp
+  fit/sample_preparation.cpp
+  fit/density_binning.cpp
+  fit/lobe_orientation.cpp
+  fit/mixture_shape.cpp
+  fit/closed_form_shape.cpp
+  fit/amplitude_stage.cpp
+  fit/outer_loop.cpp
+  fit/ggx_stage.cpp
+  fit/noise_refit_stage.cpp
+  fit/profile_selection.cpp
+  fit/fit_completion.cpp
   fit/observed_distribution.cpp
   fit/em_fitter.cpp
   fit/diffuse_separation.cpp

@@ -1,0 +1,101 @@
+#include "fit/fit_completion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "model/fitted_brdf.h"
+
+namespace brdfmap {
+
+namespace {
+
+// F may exceed 1 by this much before the fit reports the physical bound exceeded: a Schlick
+// lobe (F(grazing) = 1 exactly) refitted from noisy samples lands a percent or two either side.
+constexpr double kAmplitudeBoundTolerance = 0.05;
+
+std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
+  static const char* names[] = {"r", "g", "b"};
+  std::ostringstream out;
+  out << "R_s of channel " << names[channel] << " = " << r_s << " lies outside the "
+      << (range == FresnelRange::metal        ? "metal (0.5-0.9)"
+          : range == FresnelRange::dielectric ? "dielectric (0.02-0.2)"
+                                              : "metal and dielectric")
+      << " range";
+  if (r_s > 1.0) out << " (above 1: the data is brighter than a perfect mirror; a scaled table?)";
+  return out.str();
+}
+
+/// Notes on the kept lobes (the resolution limit of d) and on R_s under the Schlick grid.
+void note_limits(FitState& state) {
+  const FitParameters& params = state.model.params;
+  FitDiagnostics& diag = state.diag;
+  for (std::size_t l = 0; l < params.lobes.size(); ++l) {
+    const DensityParameters& lobe = params.lobes[l];
+    if (!(lobe.rho_s > 0.0)) continue;
+    if (lobe.form == DensityForm::elliptical && lobe.profile == ProfileShape::student_t) continue;
+    // The floors of EM (see EmSettings) are active: the lobe is as narrow as the grid allows.
+    if (lobe.u.spacing <= state.settings.min_a_spacing * (1.0 + 1e-9) ||
+        (!state.elliptical && lobe.v.spacing <= state.settings.min_b_spacing * (1.0 + 1e-9))) {
+      diag.notes.push_back("lobe " + std::to_string(l) +
+                           " is at the resolution limit of d (a spacing equals half the finest "
+                           "cell); raise --theta-bins / --phi-bins for a sharper lobe");
+    }
+  }
+  if (!state.schlick) return;
+  for (int c = 0; c < 3; ++c) {
+    const double r_s = params.fresnel_r0[c];
+    const bool metal = r_s >= 0.5 - 1e-12 && r_s <= 0.9 + 1e-12;
+    const bool dielectric = r_s >= 0.02 - 1e-12 && r_s <= 0.2 + 1e-12;
+    const bool inside = state.opt.fresnel_range == FresnelRange::metal        ? metal
+                        : state.opt.fresnel_range == FresnelRange::dielectric ? dielectric
+                                                                              : metal || dielectric;
+    if (!inside) diag.notes.push_back(format_r_s_note(c, r_s, state.opt.fresnel_range));
+  }
+}
+
+}  // namespace
+
+void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
+  if (diag.amplitude_exceeds_bound) return;
+  for (int c = 0; c < 3; ++c) {
+    // F reaches its maximum a + b at grazing (b >= 0) or a at normal incidence (b < 0).
+    const double peak = params.fresnel_r0[c] + std::max(params.fresnel_rise[c], 0.0);
+    if (peak > 1.0 + kAmplitudeBoundTolerance) diag.amplitude_exceeds_bound = true;
+  }
+  if (diag.amplitude_exceeds_bound) {
+    diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1.05 for some "
+                         "channel): the lobe reflects more than a perfect mirror's facets would; "
+                         "use --amplitude bounded for an energy-conserving fit");
+  }
+}
+
+void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
+  FitDiagnostics& diag = state.diag;
+  const FitCandidate& model = state.model;
+  note_limits(state);
+  check_amplitude_bound(model.params, diag);
+  diag.timings_seconds["binning"] = state.times.binning;
+  diag.timings_seconds["em"] = state.times.em;
+  if (state.times.closed_form > 0.0) diag.timings_seconds["closed_form"] = state.times.closed_form;
+  diag.timings_seconds["shadowing"] = state.times.shadowing;
+  diag.timings_seconds["fresnel"] = state.times.fresnel;
+  diag.outer_iterations = model.outer_iterations;
+  diag.status = model.converged ? FitStatus::converged : FitStatus::iteration_cap;
+  const double last_change = std::isfinite(model.last_change) ? model.last_change : 1.0;
+  if (!model.converged) {
+    std::ostringstream why;
+    why << (model.ggx_taken ? std::string("GGX refinement's iteration limit")
+                            : "outer iteration cap (" + std::to_string(state.opt.max_outer_iterations) + ")")
+        << " reached with the predictions still changing by " << last_change << " (relative RMS; tolerance "
+        << state.opt.tolerance << "); the result is usable";
+    diag.reason = why.str();
+  }
+  const FitClock::time_point t = FitClock::now();
+  diag.quality = quality ? *quality : assess_fit_quality(state.table, FittedBrdf(model.params));
+  diag.quality.last_relative_change = last_change;
+  diag.quality.still_moving = !model.converged;
+  diag.timings_seconds["quality"] = seconds_since(t);
+}
+
+}  // namespace brdfmap

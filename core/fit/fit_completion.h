@@ -1,0 +1,20 @@
+// The last stage of the fit (fitter.cpp): notes on the kept model (a lobe at the grid's
+// resolution limit, R_s outside its range, F above its physical bound), the status and its
+// reason, the observed-sample quality and the stage timings.
+#pragma once
+
+#include <optional>
+
+#include "fit/fit_quality.h"
+#include "fit/fit_state.h"
+
+namespace brdfmap {
+
+/// Sets amplitude_exceeds_bound (with its note) when some channel's F can exceed 1.
+void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag);
+
+/// Completes diag for the kept candidate; `quality` is its observed-sample quality when the
+/// profile selection measured it (else it is assessed here).
+void complete_fit(FitState& state, const std::optional<FitQuality>& quality);
+
+}  // namespace brdfmap

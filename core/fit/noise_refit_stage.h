@@ -1,0 +1,20 @@
+// Stage 6 of the fit (fitter.cpp): a kept GGX refinement refitted with each sample's weight
+// divided by its noise variance, estimated from the fit's residuals (noise_model.h,
+// docs/method.md 2.5.3), and kept when it still reproduces the samples by the metric's own
+// weight within kGgxTolerance of the unweighted fit.
+#pragma once
+
+#include <string>
+
+#include "fit/fit_state.h"
+#include "fit/ggx_refinement.h"
+
+namespace brdfmap {
+
+/// `base`: the model before the refinement; `ggx`: the kept refinement with its `settings`.
+/// Replaces the candidate with the refit when it is kept, sets diag.noise; returns the part
+/// of the tail's reason that describes the refit (empty when the noise was not estimated).
+std::string refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
+                                     const GgxRefinementSettings& settings);
+
+}  // namespace brdfmap

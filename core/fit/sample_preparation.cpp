@@ -1,0 +1,41 @@
+#include "fit/sample_preparation.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace brdfmap {
+
+PreparedSamples prepare_samples(const BrdfTable& table) {
+  PreparedSamples out;
+  out.samples.reserve(table.samples.size());
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
+    PreparedSample p;
+    p.k1 = direction_from_spherical(s.theta_i, s.phi_i);
+    p.k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    // On or below the horizon the BRDF is not defined (and g may vanish): skip.
+    if (p.k1.z <= 1e-6 || p.k2.z <= 1e-6) continue;
+    p.h = half_vector(p.k1, p.k2);
+    p.theta_i = s.theta_i;
+    p.phi_i = wrap_angle(s.phi_i);
+    p.theta_o = s.theta_o;
+    p.phi_o = wrap_angle(s.phi_o);
+    p.cos_d = std::clamp(p.k1.dot(p.h), 0.0, 1.0);
+    p.weight = p.k1.z * p.k1.z;
+    p.value = s.value;
+    out.samples.push_back(p);
+    // phi_i is meaningless at normal incidence.
+    if (s.theta_i > 1e-6) out.incidence_azimuths.push_back(p.phi_i);
+  }
+  return out;
+}
+
+void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples) {
+  for (PreparedSample& s : samples) {
+    s.cell = grid.locate(s.h);
+    s.value_factor = grid.value_factor(s.h);
+  }
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,25 @@
+// Stage 1 of the fit (fitter.cpp): the observed samples above the horizon with their fixed
+// geometry (prepared_sample.h), and their cells on the grid of d.
+#pragma once
+
+#include <vector>
+
+#include "fit/observed_distribution.h"
+#include "fit/prepared_sample.h"
+#include "table/brdf_table.h"
+
+namespace brdfmap {
+
+struct PreparedSamples {
+  std::vector<PreparedSample> samples;
+  /// phi_i of the samples with theta_i > 0 (phi_i is meaningless at normal incidence).
+  std::vector<double> incidence_azimuths;
+};
+
+/// The observed samples with finite values whose directions are both above the horizon.
+PreparedSamples prepare_samples(const BrdfTable& table);
+
+/// Sets each sample's cell of `grid` and its p -> grid value factor.
+void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples);
+
+}  // namespace brdfmap
