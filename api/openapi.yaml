@@ -92,7 +92,7 @@ paths:
         - name: density
           in: query
           description: |
-            Microfacet density family (README, section fit): `elliptical` (the default; an
+            Microfacet density family (docs/fitting.md, density forms): `elliptical` (the default; an
             elliptical radial profile, exactly GGX for one profile, with fitted axes alpha_x,
             alpha_y), `disk`, `separable` (the paper's form) or `slope`.
           schema: {type: string, enum: [elliptical, disk, separable, slope], default: elliptical}
@@ -922,10 +922,10 @@ components:
           description: Present while running.
           required: [stage, iteration, objective]
           properties:
-            stage: {type: string, example: em, description: 'starting, diffuse, binning, closed_form, em or done.'}
+            stage: {type: string, example: em, description: 'starting, diffuse, binning, closed_form, em, ggx_refinement, noise_refit or done.'}
             outer_iteration: {type: integer}
             iteration: {type: integer}
-            objective: {type: number, nullable: true, description: 'The MAP objective in em, the previous iteration''s weighted squared error in closed_form; null in a stage without one.'}
+            objective: {type: number, nullable: true, description: 'The MAP objective in em, the previous iteration''s weighted squared error in closed_form, the unweighted GGX fit''s weighted squared error in noise_refit; null in a stage without one.'}
             fraction: {type: number}
         error:
           type: string

@@ -1,7 +1,6 @@
 #include "fit/amplitude_stage.h"
 
 #include <array>
-#include <sstream>
 
 #include "fit/candidate_selection.h"
 #include "fit/fresnel_fit.h"
@@ -10,33 +9,20 @@ namespace brdfmap {
 
 namespace {
 
-/// The rise exponent's part of FitDiagnostics::amplitude_reason.
-std::string rise_exponent_reason(const FitOptions& opt, double exponent, bool closed_form, bool linear_tried) {
-  std::ostringstream out;
-  out << "; rise (1 - k.h)^" << exponent;
-  if (opt.rise_exponent != RiseExponent::automatic) {
-    out << " (requested)";
-  } else if (!closed_form) {
-    out << " (Schlick's; only the closed-form profile tries the linear rise)";
-  } else if (opt.per_channel_lobe) {
-    out << " (Schlick's; one exponent per model, so a lobe per channel keeps it)";
-  } else if (!linear_tried) {
-    out << " (Schlick's; the linear rise was not tried: the amplitude never dimmed towards grazing)";
-  } else if (exponent == kLinearRiseExponent) {
-    out << " (linear: it fitted the samples more than " << 100.0 * kLinearRiseTolerance
-        << " % better than Schlick's fifth power)";
-  } else {
-    out << " (Schlick's: the linear rise did not fit the samples more than " << 100.0 * kLinearRiseTolerance
-        << " % better)";
-  }
-  return out.str();
+/// Why the amplitude has its rise exponent.
+RiseExponentChoice rise_exponent_choice(const FitOptions& opt, double exponent, bool closed_form, bool linear_tried) {
+  if (opt.rise_exponent != RiseExponent::automatic) return RiseExponentChoice::requested;
+  if (!closed_form) return RiseExponentChoice::mixture_schlick;
+  if (opt.per_channel_lobe) return RiseExponentChoice::per_channel_schlick;
+  if (!linear_tried) return RiseExponentChoice::linear_not_tried;
+  return exponent == kLinearRiseExponent ? RiseExponentChoice::linear_better : RiseExponentChoice::schlick_kept;
 }
 
 /// The closed form's rise tied across channels, b_c = r (1 - a_c), unless the free rises fit
 /// the samples clearly better (fresnel_fit.h, fit_shared_rise): far from grazing b is the
 /// least determined number (plastic, noisy, goniometer layout: b_g 1.15 for 0.96, 8 % on a
-/// held-out incidence). Returns the first part of the amplitude's reason.
-std::string tie_rise(FitState& state, const std::array<AmplitudeAccumulator, 3>& accs,
+/// held-out incidence). Records the tie in the candidate's amplitude decision.
+void tie_rise(FitState& state, const std::array<AmplitudeAccumulator, 3>& accs,
                      const std::array<AmplitudeDiffuseFit, 3>& free_fits, double rise_exponent) {
   FitParameters& params = state.model.params;
   Rgb rho_d_max{};
@@ -53,7 +39,8 @@ std::string tie_rise(FitState& state, const std::array<AmplitudeAccumulator, 3>&
   const bool is_schlick = rise_exponent == kSchlickRiseExponent && schlick_rise.valid && shared.valid &&
                           keeps_preferred(schlick_rise.error, shared.error, kSharedRiseTolerance);
   if (is_schlick) shared = schlick_rise;
-  std::ostringstream why;
+  AmplitudeDecision& decision = state.model.amplitude;
+  decision.free_error = free_error;
   state.model.amplitude_tie = RiseTie::per_channel;
   if (shared.valid && keeps_preferred(shared.error, free_error, kSharedRiseTolerance)) {
     state.model.amplitude_tie = RiseTie::ratio;
@@ -63,14 +50,12 @@ std::string tie_rise(FitState& state, const std::array<AmplitudeAccumulator, 3>&
       params.fresnel_r0[c] = shared.channels[c].amplitude.normal;
       params.fresnel_rise[c] = shared.channels[c].amplitude.rise;
     }
-    why << (is_schlick ? "Schlick's rise: b_c = 1 - a_c" : "shared rise: b_c = r (1 - a_c), r = ")
-        << (is_schlick ? std::string() : std::to_string(shared.ratio)) << "; weighted squared error "
-        << shared.error << " against " << free_error << " with a free rise per channel";
+    decision.kind = is_schlick ? AmplitudeDecision::Kind::schlick_rise : AmplitudeDecision::Kind::shared_rise;
   } else {
-    why << "free rise per channel: weighted squared error " << free_error << " against "
-        << shared.error << " with a shared rise (ratio " << shared.ratio << ")";
+    decision.kind = AmplitudeDecision::Kind::free_over_shared;
   }
-  return why.str();
+  decision.tied_error = shared.error;
+  decision.shared_ratio = shared.ratio;
 }
 
 }  // namespace
@@ -133,13 +118,13 @@ std::vector<double> fit_amplitude_stage(FitState& state, bool closed_form) {
       params.fresnel_rise[c] = fit.rise;
     }
   }
-  const std::string rise_reason = rise_exponent_reason(opt, rise_exponent, closed_form, model.linear_rise_tried);
+  model.amplitude = AmplitudeDecision{};
+  model.amplitude.rise_exponent = rise_exponent;
+  model.amplitude.rise = rise_exponent_choice(opt, rise_exponent, closed_form, model.linear_rise_tried);
   if (!schlick && closed_form) {
-    state.diag.amplitude_reason = tie_rise(state, amplitude_accumulators, free_fits, rise_exponent) + rise_reason;
-  } else if (!schlick) {
-    state.diag.amplitude_reason = "free rise per channel" + rise_reason;
+    tie_rise(state, amplitude_accumulators, free_fits, rise_exponent);
   } else {
-    state.diag.amplitude_reason = "schlick";
+    model.amplitude.kind = schlick ? AmplitudeDecision::Kind::schlick_grid : AmplitudeDecision::Kind::free_per_channel;
   }
   return lobe_values;
 }

@@ -10,8 +10,14 @@
 
 namespace brdfmap {
 
-/// FitDiagnostics::isotropy_reason: `decision` of the elliptical form, or (empty) why the
+/// FitDiagnostics::isotropy_reason: `decision` of the elliptical form, or (none) why the
 /// other forms do not decide.
 std::string isotropy_reason(const std::optional<IsotropyDecision>& decision, DensityForm form);
+/// FitDiagnostics::profile_reason (empty for the forms other than elliptical).
+std::string profile_reason(const ProfileDecision& decision);
+/// FitDiagnostics::tail_reason (empty when no closed form was fitted).
+std::string tail_reason(const TailDecision& decision);
+/// FitDiagnostics::amplitude_reason (empty before the amplitude is fitted).
+std::string amplitude_reason(const AmplitudeDecision& decision);
 
 }  // namespace brdfmap

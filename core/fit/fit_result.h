@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/fit_decisions.h"
 #include "fit/fit_options.h"
 #include "model/model_parameters.h"
 #include "fit/fit_quality.h"
@@ -35,6 +36,9 @@ struct FitDiagnostics {
   std::vector<std::string> notes;      ///< e.g. "R_s of channel r left the metal range"
   std::size_t observed_samples = 0;
   std::size_t missing_samples = 0;
+  /// What each stage decided, as data; the *_reason strings below are rendered from it
+  /// (fit_reasons.h). Not part of fit.json (the reasons are): empty in a result read back.
+  FitDecisions decisions;
   /// Whether the fitted density is rotation invariant about the normal, and why.
   bool isotropic = false;
   std::string isotropy_reason;

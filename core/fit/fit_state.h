@@ -66,6 +66,7 @@ struct FitCandidate {
   /// The amplitude's tie chosen by the last closed-form iteration (for the GGX refinement).
   RiseTie amplitude_tie = RiseTie::per_channel;
   bool amplitude_ratio_free = false;
+  AmplitudeDecision amplitude;  ///< how the candidate's amplitude was fitted
 };
 
 struct FitState {
@@ -87,6 +88,10 @@ struct FitState {
   bool resolution_noted = false;
   /// The elliptical form's isotropy decision (lobe_orientation.h); empty for the other forms.
   std::optional<IsotropyDecision> isotropy;
+  ProfileDecision profile;  ///< the elliptical form's profile (profile_selection.h)
+  /// The closed form's tail index (ggx_stage.h): the last closed form's refinement, also when
+  /// profile auto then keeps the mixture.
+  TailDecision tail;
   StageTimes times;
   FitDiagnostics diag;  ///< the log of the whole fit, every candidate's work included
   FitCandidate model;  ///< the candidate being fitted

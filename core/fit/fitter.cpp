@@ -46,8 +46,13 @@ FitResult result_of(FitState& state) {
   result.options = state.opt;
   result.parameters = state.model.params;
   state.diag.outer_iterations = state.model.outer_iterations;
-  state.diag.isotropy_reason = isotropy_reason(state.isotropy, state.opt.density_form);
-  result.diagnostics = state.diag;
+  FitDiagnostics& diag = state.diag;
+  diag.decisions = {state.isotropy, state.profile, state.tail, state.model.amplitude};
+  diag.isotropy_reason = isotropy_reason(state.isotropy, state.opt.density_form);
+  diag.profile_reason = profile_reason(state.profile);
+  diag.tail_reason = tail_reason(state.tail);
+  diag.amplitude_reason = amplitude_reason(state.model.amplitude);
+  result.diagnostics = diag;
   return result;
 }
 

@@ -18,11 +18,13 @@ namespace brdfmap {
 
 /// Progress of a running fit, reported to the callback after every inner EM iteration batch.
 struct FitProgress {
-  std::string stage;        ///< "diffuse", "binning", "closed_form", "em", "done"
+  /// "diffuse", "binning", "closed_form", "em", "ggx_refinement", "noise_refit", "done"
+  std::string stage;
   int outer_iteration = 0;
   int inner_iteration = 0;
   /// The stage's objective: the MAP objective (eq. 20) in "em" (and "done" after EM), the
-  /// previous iteration's weighted squared error in "closed_form"; NaN where there is none.
+  /// previous iteration's weighted squared error in "closed_form", the unweighted GGX fit's
+  /// weighted squared error in "noise_refit"; NaN where there is none.
   double objective = std::numeric_limits<double>::quiet_NaN();
   double fraction = 0.0;    ///< rough fraction of the work done, 0..1
 };

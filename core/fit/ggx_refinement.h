@@ -6,7 +6,8 @@
 // trial with its own density and normalisers g -- nothing is held from an earlier iteration
 // and nothing is tabulated (the GGX density and g are elementary: model/model_parameters.h,
 // is_ggx_profile). rho_d and the amplitude are linear for given roughness and are solved by
-// least squares (QR) inside each trial (variable projection); a shared rise ratio r
+// least squares inside each trial (normal equations solved by LDLT after a diagonal scaling,
+// with one step of iterative refinement; variable projection); a shared rise ratio r
 // (b_c = r (1 - a_c)) is refined with the roughness.
 //
 // The residual is sqrt(w) (f - value) per sample and channel, w = cos^2 theta_i (the accuracy

@@ -1,6 +1,6 @@
 #include "fit/ggx_stage.h"
 
-#include <sstream>
+#include <algorithm>
 
 #include "fit/candidate_selection.h"
 #include "fit/noise_refit_stage.h"
@@ -19,19 +19,28 @@ constexpr double kGgxScreen = 0.5;
 constexpr double kRoundingError = 16.0 * 4.93e-32;
 
 /// Why GGX is not tried for the candidate, or nothing when it is.
-std::optional<std::string> ggx_not_tried(const FitState& state) {
+std::optional<TailDecision::Kind> ggx_not_tried(const FitState& state) {
+  using Kind = TailDecision::Kind;
   const FitParameters& params = state.model.params;
-  if (state.opt.tail_index == TailIndex::free) return std::string("nu free: requested");
-  if (state.lobe_count != 1 || state.schlick || params.lobes.size() != 1 || !(params.lobes[0].rho_s > 0.0) ||
-      params.lobes[0].profile != ProfileShape::student_t) {
-    return std::string(state.lobe_count != 1 ? "nu free: GGX is tried for one lobe, not one per channel"
-                       : state.schlick       ? "nu free: GGX is not tried with the Schlick R_s grid"
-                                             : "nu free: no specular lobe");
+  if (state.opt.tail_index == TailIndex::free) return Kind::requested_free;
+  if (state.lobe_count != 1) return Kind::per_channel_lobes;
+  if (state.schlick) return Kind::schlick_grid;
+  if (params.lobes.size() != 1 || !(params.lobes[0].rho_s > 0.0) || params.lobes[0].profile != ProfileShape::student_t) {
+    return Kind::no_lobe;
   }
-  if (params.fresnel_exponent != kSchlickRiseExponent) {
-    return std::string("nu free: the linear rise was taken (GGX is tried with Schlick's rise)");
-  }
+  if (params.fresnel_exponent != kSchlickRiseExponent) return Kind::linear_rise;
   return std::nullopt;
+}
+
+GgxTie tie_of(const GgxRefinementSettings& settings, const GgxRefinement& refined) {
+  GgxTie tie;
+  if (settings.tie == RiseTie::per_channel) {
+    tie.kind = GgxTie::Kind::per_channel;
+  } else if (settings.refine_ratio) {
+    tie.kind = GgxTie::Kind::shared;
+    tie.ratio = refined.ratio;
+  }
+  return tie;
 }
 
 }  // namespace
@@ -52,8 +61,10 @@ FitParameters with_ggx_lobe(const FitParameters& base, const GgxRefinement& refi
 
 void refine_as_ggx(FitState& state) {
   FitDiagnostics& diag = state.diag;
-  if (auto reason = ggx_not_tried(state)) {
-    diag.tail_reason = *reason;
+  TailDecision& decision = state.tail;
+  decision = TailDecision{};
+  if (auto kind = ggx_not_tried(state)) {
+    decision.kind = *kind;
     return;
   }
   const FitOptions& opt = state.opt;
@@ -84,7 +95,6 @@ void refine_as_ggx(FitState& state) {
   from.ratio = 1.0;
   GgxRefinement ggx = refine_ggx(state.samples, from, gs);
   GgxRefinementSettings kept_settings = gs;
-  std::string tie = "Schlick's rise, b_c = 1 - a_c";
   // Nothing beats an error at rounding, and a screened-out GGX stays out.
   if ((model.amplitude_tie != RiseTie::ratio || model.amplitude_ratio_free) && !ggx.screened_out &&
       !(ggx.valid && ggx.error <= kRoundingError)) {
@@ -103,48 +113,38 @@ void refine_as_ggx(FitState& state) {
                                                       std::max(rich.error, kRoundingError), kSharedRiseTolerance))) {
       ggx = rich;
       kept_settings = richer;
-      tie = model.amplitude_tie == RiseTie::ratio ? "shared rise, b_c = r (1 - a_c), r = " + std::to_string(rich.ratio)
-                                                  : std::string("free rise per channel");
     }
   }
-  std::ostringstream why;
+  decision.ggx_error = ggx.error;
+  decision.free_error = free_error;
+  decision.free_nu = lobe.profile_nu;
+  decision.screen_factor = 1.0 + kGgxScreen;
+  decision.ggx_requested = opt.tail_index == TailIndex::ggx;
+  decision.tie = tie_of(kept_settings, ggx);
   if (ggx.screened_out) {
-    why << "nu free: as GGX the weighted squared error on a subset of the samples is " << ggx.error << ", more than "
-        << 1.0 + kGgxScreen << " times the " << free_error << " with nu = " << lobe.profile_nu;
+    decision.kind = TailDecision::Kind::screened_out;
   } else if (!ggx.valid) {
-    why << "nu free (" << lobe.profile_nu << "): the GGX refinement gave no admissible amplitude";
+    decision.kind = TailDecision::Kind::no_admissible;
   } else {
+    decision.kind = TailDecision::Kind::compared;
     // The refinement's error is this measure of the GGX model (its residuals are the
     // fitted BRDF's at the samples).
-    const bool take = opt.tail_index == TailIndex::ggx || keeps_preferred(ggx.error, free_error, kGgxTolerance);
-    why << (take ? "GGX (nu = 1)" : "nu free") << ": weighted squared error " << ggx.error << " as GGX against "
-        << free_error << " with nu = " << lobe.profile_nu << (opt.tail_index == TailIndex::ggx ? " (GGX requested)" : "")
-        << "; GGX amplitude: " << tie;
-    if (take) {
+    decision.ggx_kept = decision.ggx_requested || keeps_preferred(ggx.error, free_error, kGgxTolerance);
+    if (decision.ggx_kept) {
       model.params = with_ggx_lobe(base, ggx, gs.isotropic);
-      diag.amplitude_reason =
-          tie + " (fitted with the GGX lobe; with the Student-t lobe before it: " + diag.amplitude_reason + ")";
+      model.amplitude.ggx = decision.tie;
       // The result is the refinement's, so is its convergence: the outer loop's last change
       // describes the Student-t model it replaced.
-      if (!model.converged) {
-        why << "; the outer loop before it stopped at its cap (";
-        if (std::isfinite(model.last_change)) {
-          why << "predictions still changing by " << model.last_change;
-        } else {
-          why << "a single outer iteration, no change measured";
-        }
-        why << "), the refinement replaces its result";
-      }
+      if (!model.converged) decision.replaced_capped_change = model.last_change;
       model.ggx_taken = true;
       model.last_change = ggx.last_change;
       model.converged = ggx.last_change < opt.tolerance;
       // Noisy samples: refit with each sample's weight divided by its noise variance.
       if (opt.noise_weighting != NoiseWeighting::off && !(ggx.error <= kRoundingError)) {
-        why << refit_with_noise_weights(state, base, ggx, kept_settings);
+        decision.noise = refit_with_noise_weights(state, base, ggx, kept_settings);
       }
     }
   }
-  diag.tail_reason = why.str();
   diag.timings_seconds["ggx"] = seconds_since(t0);
 }
 

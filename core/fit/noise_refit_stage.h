@@ -4,17 +4,16 @@
 // weight within kGgxTolerance of the unweighted fit.
 #pragma once
 
-#include <string>
 
+#include "fit/fit_decisions.h"
 #include "fit/fit_state.h"
 #include "fit/ggx_refinement.h"
 
 namespace brdfmap {
 
 /// `base`: the model before the refinement; `ggx`: the kept refinement with its `settings`.
-/// Replaces the candidate with the refit when it is kept, sets diag.noise; returns the part
-/// of the tail's reason that describes the refit (empty when the noise was not estimated).
-std::string refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
+/// Replaces the candidate with the refit when it is kept, sets diag.noise; returns the decision.
+NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
                                      const GgxRefinementSettings& settings);
 
 }  // namespace brdfmap

@@ -1,7 +1,6 @@
 #include "fit/profile_selection.h"
 
 #include <algorithm>
-#include <sstream>
 
 #include "fit/candidate_selection.h"
 #include "fit/closed_form_shape.h"
@@ -35,93 +34,85 @@ FitQuality observed_quality(const FitState& state) {
 /// rho_d and amplitude; the axes and isotropy kept), for kAutoMixtureIterations, compared with
 /// the closed-form candidate, then for the rest of its budget only if it is kept.
 ProfileOutcome closed_form_or_mixture(FitState& state, const FitParameters& start_params,
-                                      const std::optional<FitQuality>& closed_quality,
-                                      const std::optional<std::string>& closed_failure, std::ostringstream& why) {
+                                      const std::optional<FitQuality>& closed_quality) {
   const int max_outer = state.opt.max_outer_iterations;
+  ProfileDecision& decision = state.profile;
   FitCandidate closed = std::move(state.model);
   state.model = state.fresh_candidate(start_params);
   state.pass_start = 0.6;
   state.pass_span = 0.3;
-  const int mixture_budget = std::min(kAutoMixtureIterations, max_outer);
+  decision.mixture_budget = std::min(kAutoMixtureIterations, max_outer);
   MixtureShape mixture(false);
-  if (auto failure = run_outer_loop(state, mixture, mixture_budget)) return {failure, std::nullopt};
+  if (auto failure = run_outer_loop(state, mixture, decision.mixture_budget)) return {failure, std::nullopt};
   const FitQuality mixture_quality = observed_quality(state);
+  decision.mixture_rel_rms = mixture_quality.rel_rms_cos;
+  decision.tolerance = kProfileTolerance;
   state.pass_start = 0.9;
   state.pass_span = 0.1;
   if (closed_quality && keeps_preferred(closed_quality->rel_rms_cos, mixture_quality.rel_rms_cos, kProfileTolerance)) {
-    why << "student-t (beta " << closed.params.lobes[0].profile_beta << ", nu " << closed.params.lobes[0].profile_nu
-        << "): observed relative RMS " << closed_quality->rel_rms_cos << " against the mixture's "
-        << mixture_quality.rel_rms_cos << " (the closed form is kept unless the mixture is more than "
-        << 100.0 * kProfileTolerance << "% better)";
+    decision.kind = ProfileDecision::Kind::closed_over_mixture;
     state.model = std::move(closed);
     return {std::nullopt, closed_quality};
   }
   FitQuality chosen = mixture_quality;
-  if (!state.model.converged && mixture_budget < max_outer) {
+  if (!state.model.converged && decision.mixture_budget < max_outer) {
     // The rest of the mixture's budget, from its own state.
     MixtureShape warm(true);
-    if (auto failure = run_outer_loop(state, warm, max_outer - mixture_budget)) return {failure, std::nullopt};
+    if (auto failure = run_outer_loop(state, warm, max_outer - decision.mixture_budget)) return {failure, std::nullopt};
     chosen = observed_quality(state);
   }
-  why << "mixture: observed relative RMS " << chosen.rel_rms_cos;
-  if (chosen.rel_rms_cos != mixture_quality.rel_rms_cos) {
-    why << " (after " << mixture_budget << " outer iterations " << mixture_quality.rel_rms_cos << ")";
-  }
-  if (closed_quality) {
-    why << " against the closed form's " << closed_quality->rel_rms_cos;
-  } else {
-    why << " (the closed form failed: " << *closed_failure << ")";
-  }
+  decision.kind = ProfileDecision::Kind::mixture_over_closed;
+  decision.final_rel_rms = chosen.rel_rms_cos;
   return {std::nullopt, chosen};
 }
 
 }  // namespace
 
 ProfileOutcome fit_profile(FitState& state) {
+  using Kind = ProfileDecision::Kind;
   const FitOptions& opt = state.opt;
   const bool try_closed = state.elliptical && opt.profile != ProfileMode::mixture;
   const bool try_mixture = !state.elliptical || opt.profile != ProfileMode::student_t;
-  FitDiagnostics& diag = state.diag;
+  ProfileDecision& decision = state.profile;
   if (try_closed && !try_mixture) {
     ClosedFormShape closed;
     if (auto failure = run_outer_loop(state, closed, opt.max_outer_iterations)) return {failure, std::nullopt};
     refine_as_ggx(state);
-    diag.profile_reason = "student-t: requested";
+    decision.kind = Kind::requested_student_t;
     return {};
   }
   if (!try_closed) {
     MixtureShape mixture(false);
     if (auto failure = run_outer_loop(state, mixture, opt.max_outer_iterations)) return {failure, std::nullopt};
-    if (state.elliptical) {
-      diag.profile_reason = has_signal(state.model.params) ? "mixture: requested" : "mixture: no specular signal";
-    }
+    if (state.elliptical) decision.kind = has_signal(state.model.params) ? Kind::requested_mixture : Kind::mixture_no_signal;
     return {};
   }
   const FitParameters start_params = state.model.params;  // rho_d from the separation, the first amplitude
   state.pass_span = 0.6;
   ClosedFormShape closed;
-  const std::optional<std::string> closed_failure = run_outer_loop(state, closed, opt.max_outer_iterations);
-  if (!closed_failure) refine_as_ggx(state);
+  decision.closed_failure = run_outer_loop(state, closed, opt.max_outer_iterations);
+  if (!decision.closed_failure) refine_as_ggx(state);
   const FitClock::time_point t = FitClock::now();
   std::optional<FitQuality> closed_quality;
-  if (!closed_failure) closed_quality = observed_quality(state);
-  const bool signal = !closed_failure && has_signal(state.model.params);
-  std::ostringstream why;
+  if (!decision.closed_failure) {
+    closed_quality = observed_quality(state);
+    decision.closed_rel_rms = closed_quality->rel_rms_cos;
+    decision.closed_beta = state.model.params.lobes[0].profile_beta;
+    decision.closed_nu = state.model.params.lobes[0].profile_nu;
+  }
   ProfileOutcome outcome;
-  if (closed_quality && !signal) {
-    why << "student-t: no specular signal";
+  if (closed_quality && !has_signal(state.model.params)) {
+    decision.kind = Kind::closed_no_signal;
     outcome.quality = closed_quality;
   } else if (closed_quality && closed_quality->rel_rms_cos <= kClosedFormAdequate) {
-    const DensityParameters& lobe = state.model.params.lobes[0];
-    why << "student-t (beta " << lobe.profile_beta << ", nu " << lobe.profile_nu << "): observed relative RMS "
-        << closed_quality->rel_rms_cos << " (within " << kClosedFormAdequate << ", the mixture was not tried)";
+    decision.kind = Kind::closed_adequate;
+    decision.adequate_bound = kClosedFormAdequate;
     outcome.quality = closed_quality;
   } else {
-    outcome = closed_form_or_mixture(state, start_params, closed_quality, closed_failure, why);
+    outcome = closed_form_or_mixture(state, start_params, closed_quality);
     if (outcome.failure) return outcome;
   }
-  diag.profile_reason = why.str();
-  diag.timings_seconds["profile"] = seconds_since(t);
+  state.diag.timings_seconds["profile"] = seconds_since(t);
   return outcome;
 }
 

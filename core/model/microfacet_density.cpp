@@ -116,8 +116,8 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     ggx_ = is_ggx_profile(parameters_);
     if (student_t_ && !ggx_) {
       // The closed form tabulated over zeta like a mixture, so evaluate_fast costs the same;
-      // the last kExactProfileNodes nodes below zeta = 1 are left to the formula (a heavy tail,
-      // nu < 1/2, makes u grow without bound there).
+      // zeta above kLastTabulatedZeta (the last 4 node spacings below 1) is left to the formula
+      // (a heavy tail, nu < 1/2, makes u grow without bound there).
       u_lookup_ = MixtureLookup([this](double zeta) { return zeta < kLastTabulatedZeta ? profile(zeta) : 0.0; },
                                 0.0, 1.0, kProfileNodes);
     }

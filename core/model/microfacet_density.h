@@ -65,7 +65,7 @@ inline double elliptical_profile_factor(double s) {
 }
 
 /// (1 + beta s / nu)^-(nu + 1): the Student-t slope distribution of the closed-form profile
-/// (fit_result.h, ProfileShape::student_t), up to its normalisation (p is scale invariant).
+/// (model_parameters.h, ProfileShape::student_t), up to its normalisation (p is scale invariant).
 /// GGX for beta = nu = 1; exp(-beta s) (Beckmann) as nu grows.
 inline double student_t_slopes(double s, double beta, double nu) {
   if (nu == 1.0) {
@@ -121,7 +121,7 @@ class MicrofacetDensity {
   bool ggx_ = false;        ///< the closed form with nu = 1 (is_ggx_profile): no lookup at all
 };
 
-/// Converts MixtureParameters (fit_result.h) to the math-layer mixture.
+/// Converts MixtureParameters (model_parameters.h) to the math-layer mixture.
 ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture);
 
 }  // namespace brdfmap
