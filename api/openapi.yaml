@@ -49,10 +49,11 @@ paths:
           in: query
           description: |
             Table format. `auto` detects it from the content (and size): CSV, JSON, UTIA .bin,
-            MERL .binary or ASTM text. `text/csv` and `application/json` bodies need no format.
-            `bin` and `binary` are aliases of utia and merl, as on the command line (the job
-            records the format's own name).
-          schema: {type: string, enum: [auto, csv, json, utia, merl, astm, bin, binary], default: auto}
+            MERL .binary, ASTM text or an RGL tensor file (.bsdf). `text/csv` and
+            `application/json` bodies need no format. `bin`, `binary` and `bsdf` are aliases
+            of utia, merl and rgl, as on the command line (the job records the format's own
+            name).
+          schema: {type: string, enum: [auto, csv, json, utia, merl, astm, rgl, bin, binary, bsdf], default: auto}
         - name: encoding
           in: query
           description: Value encoding of a UTIA .bin upload (linear, srgb, or utia_scaled, the 1/140-scaled variant).

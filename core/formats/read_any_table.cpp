@@ -8,6 +8,7 @@
 #include "formats/file_bytes.h"
 #include "formats/merl_format.h"
 #include "formats/pointer_file.h"
+#include "formats/rgl_format.h"
 #include "math/conventions.h"
 #include "math/errors.h"
 #include "table/table_isotropy.h"
@@ -38,6 +39,8 @@ BrdfTable read_in_format(std::string_view data, const std::string& source_name,
       return read_merl_table(data, source_name);
     case TableFormat::astm:
       return read_astm_table(data, source_name, options.channels);
+    case TableFormat::rgl:
+      return read_rgl_table(data, source_name);
   }
   throw InvalidArgument("read_any_table: unknown table format");
 }

@@ -10,6 +10,9 @@ list(APPEND BRDFMAP_CORE_SOURCES
   formats/utia_format.cpp
   formats/merl_format.cpp
   formats/astm_format.cpp
+  formats/tensor_file.cpp
+  formats/rgl_warp.cpp
+  formats/rgl_format.cpp
   formats/read_any_table.cpp
   formats/write_any_table.cpp
   formats/direction_csv.cpp

@@ -8,6 +8,7 @@
 #include "formats/little_endian.h"
 #include "formats/number_text.h"
 #include "formats/pointer_file.h"
+#include "formats/tensor_file.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -77,6 +78,8 @@ std::string to_string(TableFormat format) {
       return "merl";
     case TableFormat::astm:
       return "astm";
+    case TableFormat::rgl:
+      return "rgl";
   }
   return "unknown";
 }
@@ -88,8 +91,9 @@ TableFormat parse_table_format(std::string_view name) {
   if (key == "utia" || key == "bin") return TableFormat::utia;
   if (key == "merl" || key == "binary") return TableFormat::merl;
   if (key == "astm") return TableFormat::astm;
+  if (key == "rgl" || key == "bsdf") return TableFormat::rgl;
   throw InvalidArgument("unknown table format '" + std::string(name) +
-                        "' (expected one of csv, json, utia, merl, astm)");
+                        "' (expected one of csv, json, utia, merl, astm, rgl)");
 }
 
 std::optional<TableFormat> format_from_extension(std::string_view path) {
@@ -104,12 +108,14 @@ std::optional<TableFormat> format_from_extension(std::string_view path) {
   if (extension == "bin") return TableFormat::utia;
   if (extension == "binary") return TableFormat::merl;
   if (extension == "astm") return TableFormat::astm;
+  if (extension == "bsdf") return TableFormat::rgl;
   return std::nullopt;
 }
 
 TableFormat detect_table_format(std::string_view data, const std::string& source_name) {
   if (data.empty()) throw FormatError(source_name + ": empty input (0 bytes), not a BRDF table");
   reject_pointer_file(data, source_name);
+  if (is_tensor_file(data)) return TableFormat::rgl;
   // Text formats are recognised first, but only when the leading bytes are text: a CSV that
   // happens to be 1,990,656 bytes long is still a CSV, and a float64 array is never all text.
   if (looks_like_text(data)) {
@@ -129,7 +135,8 @@ TableFormat detect_table_format(std::string_view data, const std::string& source
                     std::to_string(data.size()) +
                     " bytes: expected exactly 1990656 bytes (utia), an int32 header 90 90 180 "
                     "(merl), a leading '{' (json), a NUM_POINTS or VARS header line (astm) or "
-                    "a header line theta_i,phi_i,theta_o,phi_o,... (csv); pass --format");
+                    "a header line theta_i,phi_i,theta_o,phi_o,... (csv) or \"tensor_file\" (rgl); "
+                    "name the format");
 }
 
 }  // namespace brdfmap

@@ -24,6 +24,9 @@ std::string write_any_table(const BrdfTable& table, TableFormat format,
       return write_astm_table(table);
     case TableFormat::merl:
       throw InvalidArgument("the merl format is read only; write csv, json, utia or astm");
+    case TableFormat::rgl:
+      throw InvalidArgument("the rgl format is read only as a table (a fit is written as a "
+                            ".bsdf file by export --to rgl); write csv, json, utia or astm");
   }
   throw InvalidArgument("write_any_table: unknown table format");
 }

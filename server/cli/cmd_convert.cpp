@@ -11,7 +11,7 @@ namespace brdfmap::cli {
 namespace {
 
 const std::vector<OptionSpec> kConvertOptions = with_table_read_options({
-    {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
+    {"format", "NAME", "input format: csv, json, utia, merl, astm, rgl (default: detected)"},
     {"to", "NAME", "output format: csv, json, utia, astm (default: from OUT's extension)"},
     {"encoding", "NAME", "UTIA input value encoding: linear (default), srgb, utia_scaled"},
     {"out-encoding", "NAME", "UTIA output value encoding: linear (default), srgb, utia_scaled"},

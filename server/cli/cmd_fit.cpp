@@ -22,7 +22,7 @@ namespace {
 /// same table the HTTP query and fit.json read), then the summary's.
 std::vector<OptionSpec> fit_option_specs() {
   std::vector<OptionSpec> specs = {
-      {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
+      {"format", "NAME", "input format: csv, json, utia, merl, astm, rgl (default: detected)"},
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
       {"out", "DIR", "output directory for fit.json (default: .)"},
   };

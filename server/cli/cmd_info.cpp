@@ -13,7 +13,7 @@ namespace brdfmap::cli {
 namespace {
 
 const std::vector<OptionSpec> kInfoOptions = with_table_read_options({
-    {"format", "NAME", "input format: csv, json, utia, merl, astm (default: detected)"},
+    {"format", "NAME", "input format: csv, json, utia, merl, astm, rgl (default: detected)"},
     {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
 });
 
