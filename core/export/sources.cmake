@@ -4,5 +4,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   export/renderer_material.cpp
   export/merl_writer.cpp
   export/brdf_explorer_writer.cpp
+  export/rgl_writer.cpp
   export/fit_export.cpp
 )

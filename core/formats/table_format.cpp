@@ -134,9 +134,9 @@ TableFormat detect_table_format(std::string_view data, const std::string& source
   throw FormatError(source_name + ": cannot recognise the table format from " +
                     std::to_string(data.size()) +
                     " bytes: expected exactly 1990656 bytes (utia), an int32 header 90 90 180 "
-                    "(merl), a leading '{' (json), a NUM_POINTS or VARS header line (astm) or "
-                    "a header line theta_i,phi_i,theta_o,phi_o,... (csv) or \"tensor_file\" (rgl); "
-                    "name the format");
+                    "(merl), a leading '{' (json), a NUM_POINTS or VARS header line (astm), "
+                    "a header line theta_i,phi_i,theta_o,phi_o,... (csv) or the bytes "
+                    "\"tensor_file\" (rgl); name the format");
 }
 
 }  // namespace brdfmap

@@ -12,7 +12,7 @@ seconds="${2:-60}"
 shift $(( $# > 2 ? 2 : $# )) || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(csv json astm utia merl detect fit_request)
+  targets=(csv json astm utia merl rgl detect fit_request)
 fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"

@@ -456,8 +456,9 @@ TEST_CASE("formats are detected by content and size before the extension") {
   std::string padded = read_file_bytes(kData + "tiny.csv");
   padded.resize(kUtiaFileBytes, '\n');
   CHECK(detect_table_format(padded, "x") == TableFormat::csv);
+  // The core's text names no CLI flag (the service answers with it too).
   CHECK_THROWS_WITH(detect_table_format("garbage", "upload"),
-                    Contains("upload") && Contains("--format"));
+                    Contains("upload") && Contains("name the format") && !Contains("--format"));
   CHECK_THROWS_WITH(detect_table_format("", "upload"), Contains("empty"));
   // Forced format overrides detection (and then fails on content that does not fit).
   ReadOptions as_csv;

@@ -1,0 +1,265 @@
+#include "export/rgl_writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "formats/rgl_format.h"
+#include "formats/rgl_warp.h"
+#include "formats/tensor_file.h"
+#include "math/errors.h"
+
+namespace brdfmap {
+namespace {
+
+/// The last theta_i node (the loaders hold its slice above it): below 90 deg, where the BRDF
+/// still has a value and the horizon leaves part of the value grid valid.
+const double kLastThetaI = degrees_to_radians(89.0);
+
+/// w of the warp density: the share of the grid spread over the whole hemisphere.
+constexpr double kBroadWeight = 0.3;
+
+/// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
+double ggx_d(double theta_m, double alpha) {
+  const double c = std::cos(theta_m), t2 = std::tan(theta_m) * std::tan(theta_m);
+  if (c <= 0.0) return 0.0;
+  const double a2 = alpha * alpha, denominator = a2 + t2;
+  return a2 / (kPi * c * c * c * c * denominator * denominator);
+}
+
+double ggx_lambda(double theta, double alpha) {
+  const double t = std::tan(std::min(theta, kHalfPi - 1e-9));
+  return 0.5 * (-1.0 + std::sqrt(1.0 + alpha * alpha * t * t));
+}
+
+/// The warp density D_w and its projected area sigma (header comment).
+struct WarpDensity {
+  double alpha = 0.1;
+  double broad = 0.3;
+  double d(double theta_m) const { return (1.0 - broad) * ggx_d(theta_m, alpha) + broad / kPi; }
+  double sigma(double theta) const {
+    const double c = std::cos(theta);
+    return (1.0 - broad) * c * (1.0 + ggx_lambda(theta, alpha)) + broad * 0.5 * (1.0 + c);
+  }
+};
+
+double luminance_of(const Rgb& value) { return (value[0] + value[1] + value[2]) / 3.0; }
+
+Rgb evaluate_or_zero(const BrdfFunction& brdf, const Vec3& k_i, const Vec3& k_o) {
+  const std::optional<Rgb> value = brdf.evaluate(k_i, k_o);
+  return value ? *value : Rgb{0.0, 0.0, 0.0};
+}
+
+/// The BRDF's mean channel at normal incidence along a half-vector profile (theta_h to 44 deg,
+/// azimuth phi_h): its half width (tan theta_h) above the floor, its peak above the floor and
+/// the floor.
+struct LobeProfile {
+  double half_width_tangent = 1.0;
+  double peak = 0.0;
+  double floor = 0.0;
+};
+
+LobeProfile lobe_profile(const BrdfFunction& brdf, double phi_h) {
+  const Vec3 normal{0.0, 0.0, 1.0};
+  std::vector<double> values, theta_h;
+  for (int i = 0; i <= 200; ++i) {
+    const double t = degrees_to_radians(44.0) * i / 200.0;
+    const Vec3 m = direction_from_spherical(t, phi_h);
+    values.push_back(luminance_of(evaluate_or_zero(brdf, normal, m * (2.0 * m.z) - normal)));
+    theta_h.push_back(t);
+  }
+  LobeProfile out;
+  out.floor = std::max(0.0, *std::min_element(values.begin(), values.end()));
+  out.peak = std::max(0.0, values.front() - out.floor);
+  // Why the threshold: a BRDF without a lobe (Lambert) has no width; the broad part of the
+  // warp then does the work.
+  if (out.peak <= 1e-9 * std::max(out.floor, 1e-12)) return out;
+  out.half_width_tangent = std::tan(theta_h.back());
+  for (std::size_t i = 1; i < values.size(); ++i) {
+    if (values[i] - out.floor <= 0.5 * out.peak) {
+      out.half_width_tangent = std::tan(theta_h[i]);
+      break;
+    }
+  }
+  return out;
+}
+
+std::string text_bytes(const std::string& text) { return text.empty() ? std::string(" ") : text; }
+
+/// One incidence slice: its vndf grid (ny_v x nx_v), value grid (channels x ny x nx) and
+/// luminance (ny x nx).
+struct Slice {
+  std::vector<float> vndf;
+  std::vector<float> values;
+  std::vector<float> luminance;
+};
+
+struct SliceWriter {
+  const BrdfFunction& brdf;
+  bool isotropic;
+  const RglWriteOptions& options;
+  const WarpDensity& density;
+  const ParametricWarp2D& ndf;
+  const ParametricWarp2D& sigma;
+
+  /// The density of u_m over the slice's vndf grid: D_w(m) (k_i . m) in the measure
+  /// d omega = 2 pi^2 u sin theta du dv where k_o lies above the horizon and at the nodes next
+  /// to those, zero elsewhere. Why one node more: the bilinear density then falls to zero
+  /// beyond the horizon, so the valid pairs map to the grid as smoothly as the interior (a
+  /// ramp inside the last valid cell would make the values there a square root of s).
+  std::vector<float> vndf_grid(const Vec3& k_i, double phi_in) const {
+    const std::size_t nw = options.warp_nodes, nv = options.warp_azimuths;
+    std::vector<double> density_at(nw * nv);
+    std::vector<char> valid(nw * nv);
+    for (std::size_t iy = 0; iy < nv; ++iy) {
+      const double phi_m = rgl_phi_from_u(static_cast<double>(iy) / (nv - 1)) +
+                           (isotropic ? phi_in : 0.0);
+      for (std::size_t ix = 0; ix < nw; ++ix) {
+        const double u = static_cast<double>(ix) / (nw - 1);
+        const double theta_m = rgl_theta_from_u(u);
+        const Vec3 m = direction_from_spherical(theta_m, phi_m);
+        const double visible = k_i.dot(m);
+        valid[iy * nw + ix] = visible > 0.0 && 2.0 * visible * m.z - k_i.z > 0.0;
+        density_at[iy * nw + ix] = density.d(theta_m) * std::max(visible, 1e-3) * 2.0 * kPi *
+                                   kPi * std::max(u * std::sin(theta_m), 1e-6);
+      }
+    }
+    std::vector<float> grid(nw * nv, 0.0f);
+    for (std::size_t iy = 0; iy < nv; ++iy) {
+      for (std::size_t ix = 0; ix < nw; ++ix) {
+        bool near_valid = false;
+        for (std::size_t y = iy > 0 ? iy - 1 : 0; y <= std::min(iy + 1, nv - 1); ++y) {
+          for (std::size_t x = ix > 0 ? ix - 1 : 0; x <= std::min(ix + 1, nw - 1); ++x) {
+            near_valid = near_valid || valid[y * nw + x];
+          }
+        }
+        if (near_valid) grid[iy * nw + ix] = static_cast<float>(density_at[iy * nw + ix]);
+      }
+    }
+    return grid;
+  }
+
+  Slice write(double theta_in, double phi_in) const {
+    const std::size_t nx = options.grid_x, ny = options.grid_y;
+    const Vec3 k_i = direction_from_spherical(theta_in, phi_in);
+    Slice slice;
+    slice.vndf = vndf_grid(k_i, phi_in);
+    slice.values.assign(3 * nx * ny, 0.0f);
+    slice.luminance.assign(nx * ny, 0.0f);
+    // As the loaders build it from the file's float32 field.
+    const ParametricWarp2D vndf(std::vector<double>(slice.vndf.begin(), slice.vndf.end()),
+                                options.warp_nodes, options.warp_azimuths, {}, true, true);
+    const double sigma_i = sigma.eval({rgl_u_from_theta(theta_in), rgl_u_from_phi(phi_in)}, {});
+    for (std::size_t iy = 0; iy < ny; ++iy) {
+      for (std::size_t ix = 0; ix < nx; ++ix) {
+        const UnitPoint s{static_cast<double>(ix) / (nx - 1), static_cast<double>(iy) / (ny - 1)};
+        const UnitPoint u_m = vndf.sample(s, {}).first;
+        const double theta_m = rgl_theta_from_u(u_m[0]);
+        const double phi_m = rgl_phi_from_u(u_m[1]) + (isotropic ? phi_in : 0.0);
+        const Vec3 m = direction_from_spherical(theta_m, phi_m);
+        const Vec3 k_o = m * (2.0 * k_i.dot(m)) - k_i;
+        const double jacobian = ndf.eval(u_m, {}) / (4.0 * sigma_i);
+        // A node the bilinear vndf puts a hair below the horizon: f_r at the mirrored
+        // direction times a negative cos theta_o, the value's linear continuation.
+        const Vec3 above{k_o.x, k_o.y, std::max(std::abs(k_o.z), 1e-4)};
+        const Rgb f = evaluate_or_zero(brdf, k_i, above.normalized());
+        Rgb value{};
+        for (int c = 0; c < 3; ++c) {
+          value[c] = f[c] * k_o.z / jacobian;
+          slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(value[c]);
+        }
+        slice.luminance[iy * nx + ix] = static_cast<float>(std::max(0.0, luminance_of(value)));
+      }
+    }
+    return slice;
+  }
+};
+
+void check_options(const RglWriteOptions& options) {
+  if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_x < 2 ||
+      options.grid_y < 2 || options.warp_nodes < 2 || options.warp_azimuths < 2 || options.threads < 1) {
+    throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
+                          "2 x 2, warp_nodes and warp_azimuths >= 2, threads >= 1");
+  }
+}
+
+}  // namespace
+
+double rgl_warp_alpha(const BrdfFunction& brdf) {
+  // GGX falls to half its peak at tan^2 theta_h = alpha^2 (sqrt 2 - 1) (cos^4 aside).
+  const double scale = std::sqrt(std::sqrt(2.0) - 1.0);
+  const double tangent = 0.5 * (lobe_profile(brdf, 0.0).half_width_tangent +
+                                lobe_profile(brdf, kHalfPi).half_width_tangent);
+  return std::clamp(tangent / scale, 0.01, 1.0);
+}
+
+std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
+                      const RglWriteOptions& options) {
+  check_options(options);
+  const WarpDensity density{rgl_warp_alpha(brdf), kBroadWeight};
+  const std::size_t nw = options.warp_nodes, nx = options.grid_x, ny = options.grid_y;
+  std::vector<float> ndf(2 * nw), sigma(2 * nw);
+  for (std::size_t i = 0; i < nw; ++i) {
+    const double theta = rgl_theta_from_u(static_cast<double>(i) / (nw - 1));
+    ndf[i] = ndf[nw + i] = static_cast<float>(density.d(theta));
+    sigma[i] = sigma[nw + i] = static_cast<float>(density.sigma(theta));
+  }
+  // As the loaders build them from the file's float32 fields.
+  const ParametricWarp2D ndf_warp(std::vector<double>(ndf.begin(), ndf.end()), nw, 2, {}, false,
+                                  false);
+  const ParametricWarp2D sigma_warp(std::vector<double>(sigma.begin(), sigma.end()), nw, 2, {},
+                                    false, false);
+
+  std::vector<double> theta_nodes(options.theta_i_nodes), phi_nodes{0.0};
+  for (std::size_t t = 0; t < theta_nodes.size(); ++t) {
+    const double fraction = static_cast<double>(t) / (theta_nodes.size() - 1);
+    theta_nodes[t] = kLastThetaI * std::sin(kHalfPi * fraction);
+  }
+  if (!isotropic) {
+    phi_nodes.resize(options.phi_i_nodes);
+    for (std::size_t p = 0; p < phi_nodes.size(); ++p) {
+      phi_nodes[p] = -kPi + kTwoPi * static_cast<double>(p) / (phi_nodes.size() - 1);
+    }
+  }
+  const std::size_t n_theta = theta_nodes.size(), n_phi = phi_nodes.size();
+  const std::size_t slices = n_theta * n_phi;
+  std::vector<Slice> written(slices);
+  const SliceWriter writer{brdf, isotropic, options, density, ndf_warp, sigma_warp};
+  std::vector<std::thread> workers;
+  const std::size_t thread_count = std::min<std::size_t>(options.threads, slices);
+  for (std::size_t w = 0; w < thread_count; ++w) {
+    workers.emplace_back([&, w] {
+      for (std::size_t k = w; k < slices; k += thread_count) {
+        written[k] = writer.write(theta_nodes[k % n_theta], phi_nodes[k / n_theta]);
+      }
+    });
+  }
+  for (std::thread& t : workers) t.join();
+
+  std::vector<float> values, luminance, vndf;
+  for (std::size_t k = 0; k < slices; ++k) {
+    values.insert(values.end(), written[k].values.begin(), written[k].values.end());
+    luminance.insert(luminance.end(), written[k].luminance.begin(), written[k].luminance.end());
+    vndf.insert(vndf.end(), written[k].vndf.begin(), written[k].vndf.end());
+  }
+  const auto floats = [](const std::vector<double>& v) {
+    return std::vector<float>(v.begin(), v.end());
+  };
+  std::vector<TensorFieldBytes> fields;
+  const std::string text = text_bytes(description);
+  fields.push_back({"description", TensorType::uint8, {text.size()}, text});
+  fields.push_back({"theta_i", TensorType::float32, {n_theta}, float32_bytes(floats(theta_nodes))});
+  fields.push_back({"phi_i", TensorType::float32, {n_phi}, float32_bytes(floats(phi_nodes))});
+  fields.push_back({"sigma", TensorType::float32, {2, nw}, float32_bytes(sigma)});
+  fields.push_back({"ndf", TensorType::float32, {2, nw}, float32_bytes(ndf)});
+  fields.push_back({"vndf", TensorType::float32, {n_phi, n_theta, options.warp_azimuths, nw},
+                    float32_bytes(vndf)});
+  fields.push_back({"luminance", TensorType::float32, {n_phi, n_theta, ny, nx},
+                    float32_bytes(luminance)});
+  fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx}, float32_bytes(values)});
+  fields.push_back({"jacobian", TensorType::uint8, {1}, std::string(1, '\1')});
+  return tensor_file_bytes(fields);
+}
+
+}  // namespace brdfmap

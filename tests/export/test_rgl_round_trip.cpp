@@ -1,0 +1,159 @@
+// The RGL .bsdf export (core/export/rgl_writer.h) read back by the decoder that follows
+// Mitsuba 3's and pbrt-v4's loaders (core/formats/rgl_format.h): the file reproduces the fit
+// over the whole hemisphere, and its nodes exactly.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "export/rgl_writer.h"
+#include "export_test_support.h"
+#include "formats/rgl_format.h"
+#include "formats/tensor_file.h"
+#include "model/fitted_brdf.h"
+
+using namespace brdfmap;
+
+namespace {
+
+/// A direction uniform over the upper hemisphere (by solid angle).
+Vec3 uniform_direction(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double z = u(rng), phi = kTwoPi * u(rng);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+/// The project's log RMS (offset 1e-3 per sr) of the file's values against the fit, over
+/// pairs of directions uniform over the hemisphere, both above 1 deg elevation (all of them)
+/// and both within `theta_max` of the normal.
+struct LogRms {
+  double hemisphere = 0.0;
+  double within = 0.0;
+};
+
+LogRms hemisphere_log_rms(const RglMaterial& file, const BrdfFunction& fit, int pairs,
+                          double theta_max_deg = 80.0) {
+  std::mt19937 rng(7);
+  double sum = 0.0, sum_within = 0.0;
+  int count = 0, count_within = 0;
+  const double lowest = std::sin(degrees_to_radians(1.0));
+  const double within = std::cos(degrees_to_radians(theta_max_deg));
+  while (count < pairs) {
+    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
+    if (k_i.z < lowest || k_o.z < lowest) continue;
+    const Rgb written = file.evaluate(k_i, k_o);
+    const Rgb expected = *fit.evaluate(k_i, k_o);
+    double pair = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const double ratio = std::log((std::max(0.0, written[c]) + 1e-3) /
+                                    (std::max(0.0, expected[c]) + 1e-3));
+      pair += ratio * ratio;
+    }
+    sum += pair;
+    ++count;
+    if (k_i.z >= within && k_o.z >= within) {
+      sum_within += pair;
+      ++count_within;
+    }
+  }
+  return {std::sqrt(sum / (3.0 * count)), std::sqrt(sum_within / (3.0 * count_within))};
+}
+
+RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options = {}) {
+  return parse_rgl_material(rgl_bytes(brdf, isotropic, "test fit", options), "<written>");
+}
+
+}  // namespace
+
+// The bounds are the writer's measured accuracy (rgl_writer.h) with a small margin: a change
+// that makes the file interpolate worse fails here.
+TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate",
+          "[export][rgl]") {
+  struct Case {
+    double alpha, hemisphere, within_80;
+  };
+  const Case c = GENERATE(Case{0.05, 0.08, 0.035}, Case{0.15, 0.035, 0.01}, Case{0.4, 0.035, 0.01});
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
+                                         {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  const RglMaterial file = written(brdf, true);
+  CHECK(file.isotropic);
+  CHECK(file.jacobian);
+  CHECK(file.description == "test fit");
+  const LogRms error = hemisphere_log_rms(file, brdf, 20000);
+  INFO("alpha " << c.alpha << ": log RMS " << error.hemisphere << ", within 80 deg "
+                << error.within);
+  CHECK(error.hemisphere < c.hemisphere);
+  CHECK(error.within < c.within_80);
+}
+
+TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpolate",
+          "[export][rgl]") {
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
+                                         {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  RglWriteOptions options;
+  // A coarser file than the default keeps the test quick; the bound is its own.
+  options.theta_i_nodes = 12;
+  options.phi_i_nodes = 13;
+  options.grid_x = options.grid_y = 48;
+  const RglMaterial file = written(brdf, false, options);
+  CHECK_FALSE(file.isotropic);
+  CHECK(file.reduction == 1);
+  const LogRms error = hemisphere_log_rms(file, brdf, 10000);
+  INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
+  CHECK(error.hemisphere < 0.18);
+  CHECK(error.within < 0.085);
+}
+
+TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2, 0.0),
+                                         {0.25, 0.25, 0.25}, {0.04, 0.04, 0.04}));
+  const std::string bytes = rgl_bytes(brdf, true, "nodes");
+  const BrdfTable table = read_rgl_table(bytes, "<written>");
+  REQUIRE(table.samples.size() > 10000);
+  double worst = 0.0;
+  for (const BrdfSample& s : table.samples) {
+    // Why the limit: near the horizon the value is divided by a small cos theta_o, which
+    // magnifies float32 rounding.
+    if (s.missing || s.theta_o > degrees_to_radians(85.0)) continue;
+    const Rgb expected = *brdf.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                        direction_from_spherical(s.theta_o, s.phi_o));
+    for (int c = 0; c < 3; ++c) {
+      worst = std::max(worst, std::abs(s.value[c] - expected[c]) / (expected[c] + 1e-3));
+    }
+  }
+  // float32 storage and the float32 warp fields bound the agreement.
+  CHECK(worst < 1e-3);
+}
+
+TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[export][rgl]") {
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2, 0.0),
+                                         {0.25, 0.25, 0.25}, {0.04, 0.04, 0.04}));
+  RglWriteOptions options;
+  options.theta_i_nodes = 6;
+  options.grid_x = 8;
+  options.grid_y = 10;
+  options.warp_nodes = 16;
+  options.warp_azimuths = 4;
+  const std::string bytes = rgl_bytes(brdf, true, "shapes", options);
+  const TensorFields fields = parse_tensor_file(bytes, "<written>");
+  const auto shape = [&](const char* name) { return fields.at(name).shape; };
+  using Shape = std::vector<std::uint64_t>;
+  CHECK(shape("theta_i") == Shape{6});
+  CHECK(shape("phi_i") == Shape{1});
+  CHECK(shape("ndf") == Shape{2, 16});
+  CHECK(shape("sigma") == Shape{2, 16});
+  CHECK(shape("vndf") == Shape{1, 6, 4, 16});
+  CHECK(shape("luminance") == Shape{1, 6, 10, 8});
+  CHECK(shape("rgb") == Shape{1, 6, 3, 10, 8});
+  CHECK(shape("jacobian") == Shape{1});
+  CHECK(fields.at("jacobian").type == TensorType::uint8);
+  CHECK(fields.at("description").type == TensorType::uint8);
+  for (const char* name : {"theta_i", "phi_i", "ndf", "sigma", "vndf", "luminance", "rgb"}) {
+    CHECK(fields.at(name).type == TensorType::float32);
+  }
+  // Field data is 8-byte aligned, as Mitsuba's tensor_io writes it.
+  for (const auto& [name, field] : fields) {
+    CHECK((field.data.data() - bytes.data()) % 8 == 0);
+  }
+}
