@@ -391,13 +391,15 @@ paths:
         comments. `brdf-explorer` is a BRDF Explorer `.brdf` file (`text/plain`) whose GLSL
         `BRDF(L, V, N, X, Y)` evaluates the fitted model itself: the Student-t profile as a
         formula, mixture profiles and the shadowing table g as constant arrays interpolated as
-        the service interpolates them. The same notes, joined by `; `, are in the
-        `X-Export-Notes` header.
+        the service interpolates them. `rgl` is the fitted model as an RGL tensor file
+        (`.bsdf`, `application/octet-stream`) for Mitsuba 3's `measured` plugin in an RGB
+        variant (docs/formats.md, "RGL tensor files"). The same notes, joined by `; `, are in
+        the `X-Export-Notes` header.
       parameters:
         - name: to
           in: query
           required: true
-          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer]}
+          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl]}
       responses:
         '200':
           description: The export.

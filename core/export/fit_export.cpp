@@ -6,6 +6,7 @@
 #include "export/ggx_approximation.h"
 #include "export/merl_writer.h"
 #include "export/renderer_material.h"
+#include "export/rgl_writer.h"
 #include "math/errors.h"
 #include "sampling/directional_albedo.h"
 
@@ -83,7 +84,8 @@ std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const Fitted
 
 ExportTarget parse_export_target(const std::string& name) {
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
-                         ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer}) {
+                         ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer,
+                         ExportTarget::rgl}) {
     if (name == to_string(t)) return t;
   }
   throw InvalidArgument("unknown export '" + name + "'; expected one of " + export_target_names());
@@ -97,11 +99,14 @@ const char* to_string(ExportTarget target) {
     case ExportTarget::merl: return "merl";
     case ExportTarget::albedo: return "albedo";
     case ExportTarget::brdf_explorer: return "brdf-explorer";
+    case ExportTarget::rgl: return "rgl";
   }
   return "?";
 }
 
-const char* export_target_names() { return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer"; }
+const char* export_target_names() {
+  return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl";
+}
 
 bool amplitude_bounded(const FitParameters& parameters) {
   for (int c = 0; c < 3; ++c) {
@@ -158,6 +163,17 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
       out.extension = ".brdf";
       out.notes.push_back("BRDF Explorer shader of the fitted model itself (mixtures and g as "
                           "constant arrays, interpolated as brdfmap does; 32-bit floats)");
+      break;
+    }
+    case ExportTarget::rgl: {
+      const bool isotropic = fit_is_isotropic(brdf);
+      out.bytes = rgl_bytes(brdf, isotropic, "brdfmap fit of " + source);
+      out.media_type = "application/octet-stream";
+      out.extension = ".bsdf";
+      out.notes.push_back(std::string("RGL tensor file of the fitted model itself (") +
+                          (isotropic ? "isotropic" : "anisotropic") +
+                          "), for Mitsuba 3's measured plugin in an RGB variant; pbrt-v4's "
+                          "measured material reads spectral .bsdf files only");
       break;
     }
   }

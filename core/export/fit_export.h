@@ -1,7 +1,7 @@
 // The exports of a fit, by name: what `brdfmap export --to NAME` and GET /v1/fits/{id}/export
 // write. Renderer materials are the GGX stand-in (ggx_approximation.h); merl and albedo are
 // computed from the reconstruction itself; brdf-explorer is the fitted model as GLSL
-// (brdf_explorer_writer.h).
+// (brdf_explorer_writer.h); rgl is the fitted model as an RGL tensor file (rgl_writer.h).
 #pragma once
 
 #include <string>
@@ -12,9 +12,9 @@
 
 namespace brdfmap {
 
-enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo, brdf_explorer };
+enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo, brdf_explorer, rgl };
 
-/// "mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"; InvalidArgument naming
+/// "mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer", "rgl"; InvalidArgument naming
 /// them otherwise.
 ExportTarget parse_export_target(const std::string& name);
 const char* to_string(ExportTarget target);
@@ -24,7 +24,7 @@ const char* export_target_names();
 struct ExportOutput {
   std::string bytes;
   std::string media_type;  ///< e.g. "application/xml", "text/csv"
-  std::string extension;   ///< e.g. ".xml", ".pbrt", ".mtlx", ".binary", ".csv", ".brdf"
+  std::string extension;   ///< e.g. ".xml", ".pbrt", ".mtlx", ".binary", ".csv", ".brdf", ".bsdf"
   /// What a user should know, one line each: the stand-in's relRMS, the azimuthal average of
   /// an anisotropic MERL export, the white-furnace result of the albedo table.
   std::vector<std::string> notes;

@@ -17,8 +17,11 @@ namespace {
 /// still has a value and the horizon leaves part of the value grid valid.
 const double kLastThetaI = degrees_to_radians(89.0);
 
-/// w of the warp density: the share of the grid spread over the whole hemisphere.
-constexpr double kBroadWeight = 0.3;
+/// w of the warp density, the share of the grid spread over the whole hemisphere: chosen by
+/// the round-trip error (tests/export/test_rgl_round_trip.cpp) of GGX lobes alpha 0.01-0.4;
+/// anisotropic files, interpolated over phi_i too, do better with more nodes on the lobe.
+constexpr double kBroadWeightIsotropic = 0.7;
+constexpr double kBroadWeightAnisotropic = 0.5;
 
 /// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
 double ggx_d(double theta_m, double alpha) {
@@ -103,11 +106,14 @@ struct SliceWriter {
   const ParametricWarp2D& ndf;
   const ParametricWarp2D& sigma;
 
-  /// The density of u_m over the slice's vndf grid: D_w(m) (k_i . m) in the measure
-  /// d omega = 2 pi^2 u sin theta du dv where k_o lies above the horizon and at the nodes next
-  /// to those, zero elsewhere. Why one node more: the bilinear density then falls to zero
-  /// beyond the horizon, so the valid pairs map to the grid as smoothly as the interior (a
-  /// ramp inside the last valid cell would make the values there a square root of s).
+  /// The density of u_m over the slice's vndf grid: D_w(m) in the measure d omega =
+  /// 2 pi^2 u sin theta du dv where k_o lies above the horizon and at the nodes next to those,
+  /// zero elsewhere. Why one node more: the bilinear density then falls to zero beyond the
+  /// horizon, so the valid pairs map to the grid as smoothly as the interior (a ramp inside
+  /// the last valid cell would make the values there a square root of s). Why D_w alone, not
+  /// the visible normals' D_w (k_i . m): the loaders interpolate values between theta_i nodes
+  /// at the same grid point, and a warp that changes little with k_i keeps that point on
+  /// nearly the same half vector (the round-trip error of sharp lobes halves).
   std::vector<float> vndf_grid(const Vec3& k_i, double phi_in) const {
     const std::size_t nw = options.warp_nodes, nv = options.warp_azimuths;
     std::vector<double> density_at(nw * nv);
@@ -121,7 +127,7 @@ struct SliceWriter {
         const Vec3 m = direction_from_spherical(theta_m, phi_m);
         const double visible = k_i.dot(m);
         valid[iy * nw + ix] = visible > 0.0 && 2.0 * visible * m.z - k_i.z > 0.0;
-        density_at[iy * nw + ix] = density.d(theta_m) * std::max(visible, 1e-3) * 2.0 * kPi *
+        density_at[iy * nw + ix] = density.d(theta_m) * 2.0 * kPi *
                                    kPi * std::max(u * std::sin(theta_m), 1e-6);
       }
     }
@@ -169,7 +175,8 @@ struct SliceWriter {
           value[c] = f[c] * k_o.z / jacobian;
           slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(value[c]);
         }
-        slice.luminance[iy * nx + ix] = static_cast<float>(std::max(0.0, luminance_of(value)));
+        slice.luminance[iy * nx + ix] =
+            static_cast<float>(std::max(0.0, luminance_of(value)) * std::max(0.0, k_i.dot(m)));
       }
     }
     return slice;
@@ -197,7 +204,8 @@ double rgl_warp_alpha(const BrdfFunction& brdf) {
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
                       const RglWriteOptions& options) {
   check_options(options);
-  const WarpDensity density{rgl_warp_alpha(brdf), kBroadWeight};
+  const WarpDensity density{rgl_warp_alpha(brdf),
+                            isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
   const std::size_t nw = options.warp_nodes, nx = options.grid_x, ny = options.grid_y;
   std::vector<float> ndf(2 * nw), sigma(2 * nw);
   for (std::size_t i = 0; i < nw; ++i) {

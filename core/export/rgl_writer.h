@@ -5,27 +5,27 @@
 // The file's parameterisation is chosen for the BRDF being written:
 //   * a warp density D_w(m) = (1 - w) D_GGX(m; alpha) + w / pi, alpha estimated from the
 //     BRDF's lobe at normal incidence (half width of its specular excess above its floor),
-//     w = 0.3:
+//     w = 0.7 (isotropic) or 0.5 (anisotropic):
 //     written as the ndf field, with sigma its projected area in closed form,
 //     sigma(theta) = (1 - w) cos theta (1 + Lambda_GGX(theta)) + w (1 + cos theta) / 2;
-//   * the vndf field, per incidence, is the density of u_m under D_w(m) (k_i . m) where the
-//     mirrored direction k_o lies above the horizon (and one vndf node beyond), zero
-//     elsewhere: the value grid covers the half vectors of valid pairs, dense where the lobe
-//     is;
+//   * the vndf field, per incidence, is the density of u_m under D_w(m) where the mirrored
+//     direction k_o lies above the horizon (and one vndf node beyond), zero elsewhere: the
+//     value grid covers the half vectors of valid pairs, dense where the lobe is, and a grid
+//     point stands for nearly the same half vector in neighbouring theta_i slices;
 //   * the value grid holds f_r(k_i, k_o) 4 sigma(u_i) cos theta_o / D_w(u_m) at each node
-//     (D_w and sigma as the reader interpolates them, so the node reproduces f_r exactly);
+//     (D_w and sigma as the loaders interpolate them, so the node reproduces f_r exactly);
 //     a node whose k_o is below the horizon holds the same expression with cos theta_o < 0
 //     and f_r taken at k_o mirrored above it: a linear continuation, so that the cells
 //     crossing the horizon interpolate a function that is smooth there;
 //   * the luminance field (used for sampling only) is the value grid's mean channel clamped
-//     at 0: with this vndf, the loaders' sampling density is then proportional to the mean
+//     at 0, times (k_i . m): the loaders' sampling density is then proportional to the mean
 //     channel of f_r cos theta_o.
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
-// direction pairs uniform on the hemisphere above 1 deg elevation, defaults): log RMS 0.031
-// for GGX-like lobes alpha 0.15-0.4 (0.005-0.009 with both directions within 80 deg), 0.072
-// for alpha 0.05 (0.032 within 80 deg); the error sits at grazing pairs, where f_r is the
-// interpolated value divided by a small cos theta_o. Anisotropic fits: 0.097 (0.039 within
-// 80 deg) in a 39 MB file.
+// direction pairs uniform on the hemisphere above 1 deg elevation, default options): log RMS
+// 0.021 for GGX lobes alpha 0.15 and 0.4, 0.027 for alpha 0.05, 0.061 for alpha 0.012; with
+// both directions within 80 deg 0.005-0.008 and 0.024. The error sits at grazing pairs,
+// where f_r is an interpolated value divided by a small cos theta_o. Anisotropic fits: 0.14
+// (0.018 within 80 deg) in a 39 MB file.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). Only RGB files are written: pbrt-v4's measured material reads spectral

@@ -1,5 +1,6 @@
 // brdfmap export: write a fit for a renderer (Mitsuba 3, pbrt-v4, MaterialX), as a MERL
-// .binary table, as a directional-albedo table, or as a BRDF Explorer shader.
+// .binary table, as a directional-albedo table, as a BRDF Explorer shader, or as an RGL
+// tensor file (.bsdf) of the fitted model.
 #include <fstream>
 #include <iostream>
 
@@ -22,12 +23,13 @@ int cmd_export(const Args& args) {
   const ParsedArgs parsed = parse_args(expanded, specs);
   if (parsed.help) {
     std::cout << format_help(
-        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer [-o OUT]",
+        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer|rgl [-o OUT]",
         "mitsuba, pbrt and materialx write an anisotropic GGX + Lambert stand-in fitted to the "
         "reconstruction (its relRMS is printed and written into the file); merl writes the "
         "reconstruction as a MERL .binary table (anisotropic fits as their azimuthal average); "
         "albedo writes E(theta_i) per channel as CSV with the white-furnace check; brdf-explorer "
-        "writes a BRDF Explorer .brdf file whose GLSL evaluates the fitted model itself.",
+        "writes a BRDF Explorer .brdf file whose GLSL evaluates the fitted model itself; rgl "
+        "writes the fitted model as an RGL tensor file (.bsdf) for Mitsuba 3's measured plugin.",
         specs);
     return kExitOk;
   }

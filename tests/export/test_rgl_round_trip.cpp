@@ -73,7 +73,8 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  const Case c = GENERATE(Case{0.05, 0.08, 0.035}, Case{0.15, 0.035, 0.01}, Case{0.4, 0.035, 0.01});
+  const Case c = GENERATE(Case{0.012, 0.066, 0.027}, Case{0.05, 0.03, 0.009},
+                          Case{0.15, 0.023, 0.007}, Case{0.4, 0.023, 0.0055});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -101,8 +102,8 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
   CHECK(file.reduction == 1);
   const LogRms error = hemisphere_log_rms(file, brdf, 10000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  CHECK(error.hemisphere < 0.18);
-  CHECK(error.within < 0.085);
+  CHECK(error.hemisphere < 0.28);
+  CHECK(error.within < 0.055);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {

@@ -17,6 +17,8 @@
 
 #include "service_harness.h"
 
+#include "formats/rgl_format.h"
+
 using namespace brdfmap::service_test;
 using nlohmann::json;
 
@@ -534,6 +536,16 @@ TEST_CASE("results: exports for renderers, MERL and albedo", "[http]") {
   CHECK(shader->body.rfind("analytic\n", 0) == 0);
   CHECK(shader->body.find("vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)") != std::string::npos);
   CHECK(shader->get_header_value("Content-Disposition").find(".brdf\"") != std::string::npos);
+  const auto rgl = client->Get((base + "?to=rgl").c_str());
+  REQUIRE(rgl);
+  REQUIRE(rgl->status == 200);
+  require_conforms("/v1/fits/{id}/export", "GET", rgl);
+  CHECK(rgl->get_header_value("Content-Type") == "application/octet-stream");
+  CHECK(rgl->get_header_value("Content-Disposition").find(".bsdf\"") != std::string::npos);
+  CHECK(rgl->get_header_value("X-Export-Notes").find("RGL tensor file") != std::string::npos);
+  // The body is an RGL file the reader takes (its fields as the renderers check them).
+  const brdfmap::RglMaterial material = brdfmap::parse_rgl_material(rgl->body, "<export>");
+  CHECK(material.description.find(shared_fit_id()) != std::string::npos);
   require_problem("/v1/fits/{id}/export", "GET", client->Get(base.c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=blender").c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=pbrt&size=3").c_str()), 400);

@@ -8,7 +8,10 @@
 #include <filesystem>
 #include <string>
 
+#include "export/rgl_writer.h"
 #include "formats/file_bytes.h"
+#include "formats/rgl_format.h"
+#include "synth/analytic_brdfs.h"
 
 namespace {
 
@@ -226,4 +229,42 @@ TEST_CASE("the new table options reject bad values and non-data files") {
     CHECK(lfs.exit_code == 3);
     CHECK_THAT(lfs.output, Catch::Contains("Git LFS pointer") && Catch::Contains("34992012"));
   }
+}
+
+TEST_CASE("info convert fit and export rgl work on an RGL .bsdf file") {
+  const Scratch dir("rgl");
+  // A glossy GGX written as an RGL file (the writer's tests check its values).
+  brdfmap::GgxParameters ggx;
+  ggx.alpha_x = ggx.alpha_y = 0.2;
+  ggx.rho_d = {0.3, 0.2, 0.1};
+  brdfmap::RglWriteOptions options;
+  options.theta_i_nodes = 8;
+  options.grid_x = options.grid_y = 24;
+  const std::string file = (dir / "ggx.bsdf").string();
+  brdfmap::write_file_bytes(
+      file, brdfmap::rgl_bytes(brdfmap::AnisotropicGgx(ggx), true, "a test GGX", options));
+  const Run info = run("info " + file);
+  INFO(info.output);
+  REQUIRE(info.exit_code == 0);
+  CHECK_THAT(info.output, Catch::Contains("format: rgl\n"));
+  CHECK_THAT(info.output, Catch::Contains("metadata description: a test GGX\n"));
+  CHECK_THAT(info.output, Catch::Contains("metadata rgl_grid: 1 phi_i x 8 theta_i x 24 x 24\n"));
+  const std::string csv = (dir / "ggx.csv").string();
+  REQUIRE(run("convert " + file + " " + csv).exit_code == 0);
+  CHECK_THAT(run("info " + csv).output, Catch::Contains("format: csv\n"));
+
+  const Run fit = run("fit " + file + " --quality draft --quiet --out " + (dir / "fit").string());
+  INFO(fit.output);
+  REQUIRE(fit.exit_code == 0);
+  const std::string fit_json = (dir / "fit" / "fit.json").string();
+  const std::string exported = (dir / "fit.bsdf").string();
+  const Run out = run("export " + fit_json + " --to rgl -o " + exported);
+  INFO(out.output);
+  REQUIRE(out.exit_code == 0);
+  CHECK_THAT(out.output, Catch::Contains("RGL tensor file of the fitted model itself"));
+  // The exported file is an RGL file the reader takes, named after the fit.
+  const brdfmap::RglMaterial material =
+      brdfmap::parse_rgl_material(brdfmap::read_file_bytes(exported), exported);
+  CHECK(material.description == "brdfmap fit of " + fit_json);
+  CHECK(material.jacobian);
 }

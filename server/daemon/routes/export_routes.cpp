@@ -18,7 +18,8 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
                    std::string("query parameter 'to' is required: one of ") + export_target_names());
   }
   const std::string to = query_choice(req, "to", "mitsuba",
-                                      {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"});
+                                      {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer",
+                                       "rgl"});
   const ExportTarget target = parse_export_target(to);
   const auto model = fitted_model(id);
   const std::string key = id + "|export|" + to;
@@ -51,8 +52,9 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
       ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
       notes = joined(output);
       bytes = std::move(output.bytes);
-      // Why not the MERL table: 35 MB would push every preview out of the cache.
-      if (target != ExportTarget::merl) {
+      // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of
+      // MB) would push every preview out of the cache.
+      if (target != ExportTarget::merl && target != ExportTarget::rgl) {
         render_cache_.put(key, notes + "\n" + bytes);
       }
     }
@@ -64,6 +66,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     case ExportTarget::merl: type = "application/octet-stream", extension = ".binary"; break;
     case ExportTarget::albedo: type = "text/csv", extension = ".csv"; break;
     case ExportTarget::brdf_explorer: type = "text/plain", extension = ".brdf"; break;
+    case ExportTarget::rgl: type = "application/octet-stream", extension = ".bsdf"; break;
   }
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
   res.set_header("X-Export-Notes", notes);
