@@ -42,13 +42,18 @@ std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std
 ExportOutput stand_in_output(const GgxApproximation& approximation, ExportTarget target,
                              const std::string& source) {
   ExportOutput out;
-  out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
+  out.notes.push_back(std::string(approximation.isotropic ? "isotropic" : "anisotropic") +
+                      " GGX + Lambert stand-in: relRMS " +
                       number(approximation.rel_rms_cos, "%.4f") +
                       " against the reconstruction (cos-weighted, whole hemisphere)");
   if (needs_tangent_rotation(approximation)) {
+    // MaterialX's specular_rotation carries the rotation; the other two have no parameter.
     out.notes.push_back("alpha_x lies along the tangent turned by " +
                         number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
-                        " deg: rotate the tangent frame by that angle");
+                        (target == ExportTarget::materialx
+                             ? " deg: specular_rotation holds it (do not also rotate the "
+                               "tangent frame)"
+                             : " deg: rotate the tangent frame by that angle"));
   }
   if (target == ExportTarget::mitsuba) {
     out.bytes = mitsuba_material(approximation, source);

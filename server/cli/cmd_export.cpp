@@ -24,7 +24,7 @@ int cmd_export(const Args& args) {
   if (parsed.help) {
     std::cout << format_help(
         "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer|rgl [-o OUT]",
-        "mitsuba, pbrt and materialx write an anisotropic GGX + Lambert stand-in fitted to the "
+        "mitsuba, pbrt and materialx write a GGX + Lambert stand-in (anisotropic where the fit is) fitted to the "
         "reconstruction (its relRMS is printed and written into the file); merl writes the "
         "reconstruction as a MERL .binary table (anisotropic fits as their azimuthal average); "
         "albedo writes E(theta_i) per channel as CSV with the white-furnace check; brdf-explorer "
