@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """A client for brdfmapd, the brdfmap fitting service (api/openapi.yaml).
 
-Standard library only; when numpy is importable, evaluate() returns an (n, 3) array.
+Standard library only; when numpy is importable, evaluate() returns an (n, 3) array and
+table() an (n, 7) array (else lists of rows). Installable: pip install ./clients/python
+(clients/python/README.md).
 
     from brdfmap_client import Client
     client = Client("http://127.0.0.1:8080", token=None)
@@ -9,18 +11,22 @@ Standard library only; when numpy is importable, evaluate() returns an (n, 3) ar
     fit = client.wait(fit["id"], progress=print_progress)
     parameters = client.parameters(fit["id"])
     values = client.evaluate(fit["id"], [[30, 0, 30, 180], [45, 90, 20, 270]])
+    rows = client.table(fit["id"], theta_step=15, phi_step=30)   # theta_i, phi_i, ..., r, g, b
     png = client.preview(fit["id"], lights=[(30, 0)], size=256)
     text, notes = client.export(fit["id"], "brdf-explorer")
 
 Every error answer of the service (an RFC 9457 problem document) raises BrdfmapError with its
-status, type, title and detail; connection failures raise the urllib / socket errors as they are.
+status, type, title and detail; a service that cannot be reached (connection refused, unknown
+host, timeout) raises ConnectionFailed, whose message is one line.
 
 The command line (`python3 brdfmap_client.py --help`) offers the same operations.
 """
 
 import argparse
 import json
+import math
 import os
+import socket
 import sys
 import time
 import urllib.error
@@ -32,7 +38,7 @@ try:  # optional: arrays from evaluate()
 except ImportError:  # pragma: no cover - depends on the machine
     numpy = None
 
-__all__ = ["Client", "BrdfmapError", "FitFailed"]
+__all__ = ["Client", "BrdfmapError", "ConnectionFailed", "FitFailed"]
 
 FINISHED = ("succeeded", "failed", "cancelled")
 
@@ -52,6 +58,15 @@ class BrdfmapError(Exception):
         self.method = method
         self.url = url
         super().__init__("%s %s: %d %s: %s" % (method, url, status, self.title, self.detail))
+
+
+class ConnectionFailed(Exception):
+    """The service could not be reached: `url` and the reason, in one line."""
+
+    def __init__(self, url, reason):
+        self.url = url
+        self.reason = reason
+        super().__init__("cannot reach %s: %s" % (url, reason))
 
 
 class FitFailed(Exception):
@@ -91,6 +106,13 @@ class Client:
             except ValueError:
                 problem = raw.decode("utf-8", "replace")
             raise BrdfmapError(error.code, problem, method, path) from None
+        except urllib.error.URLError as error:
+            reason = error.reason
+            text = getattr(reason, "strerror", None) or str(reason)
+            raise ConnectionFailed(self.url, text) from None
+        except (ConnectionError, socket.timeout) as error:
+            raise ConnectionFailed(self.url, getattr(error, "strerror", None) or str(error) or
+                                   type(error).__name__) from None
 
     def _json(self, method, path, query=None, body=None, headers=None):
         _, _, raw = self.request(method, path, query, body, headers)
@@ -203,9 +225,17 @@ class Client:
             return numpy.asarray(values, dtype=float).reshape(len(values), 3)
         return values
 
-    def table(self, fit_id, format="csv", **grid):
-        """The fitted BRDF on a grid (format csv, json or utia; theta_step, phi_step,
-        theta_max in degrees): the file's bytes."""
+    def table(self, fit_id, **grid):
+        """The fitted BRDF on a grid (theta_step, phi_step, theta_max in degrees) as rows
+        theta_i, phi_i, theta_o, phi_o (degrees), r, g, b: an (n, 7) numpy array when numpy is
+        importable, else a list of lists of floats."""
+        rows = _csv_rows(self.table_file(fit_id, "csv", **grid).decode("utf-8"))
+        if numpy is not None:
+            return numpy.asarray(rows, dtype=float).reshape(len(rows), 7)
+        return rows
+
+    def table_file(self, fit_id, format="csv", **grid):
+        """The same grid as a file's bytes: format csv, json or utia."""
         query = {"format": format}
         query.update({k: _query_value(v) for k, v in grid.items() if v is not None})
         return self.request("GET", "/v1/fits/%s/table" % fit_id, query)[2]
@@ -227,7 +257,7 @@ class Client:
         return self.request("GET", "/v1/fits/%s/plots/%s.png" % (fit_id, kind), query)[2]
 
     def export(self, fit_id, to):
-        """An export (mitsuba, pbrt, materialx, merl, albedo, brdf-explorer): (bytes, notes)."""
+        """An export (mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl): (bytes, notes)."""
         _, headers, body = self.request("GET", "/v1/fits/%s/export" % fit_id, {"to": to})
         return body, headers.get("X-Export-Notes", "")
 
@@ -238,12 +268,23 @@ class Client:
         return self.request("GET", "/openapi.yaml")[2].decode("utf-8")
 
     def ready(self):
-        """True when /readyz answers 200."""
+        """True when /readyz answers 200 (False also when the service cannot be reached)."""
         try:
             self.request("GET", "/readyz")
             return True
-        except BrdfmapError:
+        except (BrdfmapError, ConnectionFailed):
             return False
+
+
+def _csv_rows(text):
+    """The value rows of a brdfmap CSV table (comments and the header skipped) as floats."""
+    rows = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#") or line.startswith("theta_i"):
+            continue
+        rows.append([math.nan if v.strip() == "nan" else float(v) for v in line.split(",")])
+    return rows
 
 
 def _query_value(value):
@@ -340,7 +381,7 @@ def main(argv=None):
     export = commands.add_parser("export", help="an export for renderers")
     export.add_argument("id")
     export.add_argument("--to", required=True,
-                        help="mitsuba, pbrt, materialx, merl, albedo or brdf-explorer")
+                        help="mitsuba, pbrt, materialx, merl, albedo, brdf-explorer or rgl")
     export.add_argument("-o", "--out", required=True)
 
     args = parser.parse_args(argv)
@@ -385,7 +426,7 @@ def main(argv=None):
     except BrdfmapError as error:
         print("error: %s" % error, file=sys.stderr)
         return 1
-    except FitFailed as error:
+    except (FitFailed, ConnectionFailed) as error:
         print("error: %s" % error, file=sys.stderr)
         return 1
     return 0

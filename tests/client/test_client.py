@@ -13,6 +13,7 @@ import math
 import os
 import re
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
@@ -27,6 +28,8 @@ import brdfmap_client  # noqa: E402
 from brdfmap_client import BrdfmapError, Client  # noqa: E402
 
 TOKEN = "client-test-token"
+# The Debian interpreter, whose site packages hold setuptools and wheel (the package's build).
+SYSTEM_PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DAEMON = CLI = DAEMON_ARG = None
 
@@ -158,10 +161,66 @@ class ClientTest(unittest.TestCase):
         self.assertIn("brdf-explorer", caught.exception.detail)
 
     def test_table(self):
-        text = self.client.table(self.fit_id, theta_step=30, phi_step=90).decode("utf-8")
-        rows = [line for line in text.splitlines() if not line.startswith("#")]
-        self.assertEqual(rows[0], "theta_i,phi_i,theta_o,phi_o,r,g,b")
+        text = self.client.table_file(self.fit_id, theta_step=30, phi_step=90).decode("utf-8")
+        lines = [line for line in text.splitlines() if not line.startswith("#")]
+        self.assertEqual(lines[0], "theta_i,phi_i,theta_o,phi_o,r,g,b")
+        # table() is the same grid as rows of numbers (an array when numpy is there).
+        rows = self.client.table(self.fit_id, theta_step=30, phi_step=90)
+        if brdfmap_client.numpy is not None:
+            self.assertEqual(rows.shape, (len(lines) - 1, 7))
+            rows = rows.tolist()
+        self.assertEqual(len(rows), len(lines) - 1)
         self.assertGreater(len(rows), 10)
+        first = [float(v) for v in lines[1].split(",")]
+        for a, b in zip(rows[0], first):
+            self.assertAlmostEqual(a, b, delta=1e-12 * max(1.0, abs(b)))
+        # The values are the fit's own: evaluate() at the row's directions gives them.
+        value = self.client.evaluate(self.fit_id, [rows[5][:4]])
+        value = value.tolist() if hasattr(value, "tolist") else value
+        for a, b in zip(value[0], rows[5][4:]):
+            self.assertAlmostEqual(a, b, delta=1e-6 * max(1.0, abs(b)))
+
+    def test_a_refused_connection_is_one_line(self):
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            closed = "http://127.0.0.1:%d" % probe.getsockname()[1]
+        with self.assertRaises(brdfmap_client.ConnectionFailed) as caught:
+            Client(closed, timeout=5).get(self.fit_id)
+        self.assertIn(closed, str(caught.exception))
+        self.assertNotIn("\n", str(caught.exception))
+        self.assertFalse(Client(closed, timeout=5).ready())
+        env = dict(os.environ, BRDFMAP_URL=closed)
+        failed = subprocess.run([sys.executable, CLIENT, "list"], env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, timeout=60)
+        self.assertEqual(failed.returncode, 1)
+        lines = failed.stderr.decode().strip().splitlines()
+        self.assertEqual(len(lines), 1, failed.stderr.decode())
+        self.assertTrue(lines[0].startswith("error: cannot reach " + closed), lines[0])
+
+    def test_the_package_installs_and_runs(self):
+        # pip install ./clients/python offline: a venv that sees the system's setuptools.
+        venv = os.path.join(DAEMON.work, "venv")
+        subprocess.run([SYSTEM_PYTHON, "-m", "venv", "--system-site-packages", venv], check=True,
+                       stdout=subprocess.DEVNULL)
+        python = os.path.join(venv, "bin", "python")
+        # A copy, so that the build's files (build/, *.egg-info) stay out of the source tree.
+        source = os.path.join(DAEMON.work, "client-source")
+        shutil.copytree(os.path.join(ROOT, "clients", "python"), source,
+                        ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+        installed = subprocess.run(
+            [python, "-m", "pip", "install", "--no-build-isolation", "--no-index", "--no-deps",
+             "--quiet", "--disable-pip-version-check", source],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=300)
+        self.assertEqual(installed.returncode, 0, installed.stdout.decode())
+        # The module comes from the venv, not from the source folder.
+        where = subprocess.run([python, "-c", "import brdfmap_client; print(brdfmap_client.__file__)"],
+                               cwd=DAEMON.work, check=True, stdout=subprocess.PIPE).stdout.decode()
+        self.assertTrue(where.strip().startswith(venv), where)
+        env = dict(os.environ, BRDFMAP_URL=DAEMON.url, BRDFMAP_TOKEN=TOKEN)
+        listed = subprocess.run([os.path.join(venv, "bin", "brdfmap-client"), "list"], env=env,
+                                cwd=DAEMON.work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=120)
+        self.assertEqual(listed.returncode, 0, listed.stderr.decode())
+        self.assertIn(self.fit_id, listed.stdout.decode())
 
     def test_a_bad_table_raises_with_the_problem_detail(self):
         with self.assertRaises(BrdfmapError) as caught:
