@@ -1,4 +1,7 @@
-// brdfmap fit: fit the semi-parametric Ashikhmin-Shirley model to a table, write DIR/fit.json.
+// brdfmap fit: fit the semi-parametric Ashikhmin-Shirley model to a table, write DIR/fit.json
+// (or FILE.json).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +17,7 @@
 #include "json/fit_json.h"
 #include "json/fit_option_table.h"
 #include "json/table_io.h"
+#include "math/errors.h"
 
 namespace brdfmap::cli {
 namespace {
@@ -24,11 +28,40 @@ std::vector<OptionSpec> fit_option_specs() {
   std::vector<OptionSpec> specs = {
       {"format", "NAME", "input format: csv, json, utia, merl, astm, rgl (default: detected)"},
       {"encoding", "NAME", "UTIA value encoding: linear (default), srgb, utia_scaled"},
-      {"out", "DIR", "output directory for fit.json (default: .)"},
+      {"out", "DIR", "output directory for fit.json, or the file itself when it ends in .json; "
+                     "also -o (default: .)"},
   };
   for (const FitOptionRow& row : fit_option_table()) specs.push_back({row.flag, row.metavar, row.help});
   specs.push_back({"quiet", "", "no progress line on stderr"});
   return with_table_read_options(specs);
+}
+
+/// Where fit.json goes: OUT/fit.json, or OUT itself when it names a .json file (its folder is
+/// created either way).
+std::filesystem::path fit_json_path(const std::string& out) {
+  const std::filesystem::path path(out);
+  if (path.extension() == ".json") {
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    return path;
+  }
+  std::filesystem::create_directories(path);
+  return path / "fit.json";
+}
+
+/// Checks the options that take a name (text rows) on their own, so that an unknown name is a
+/// usage error (exit 2) like an unknown option, `--model phong` or `export --to blender`; a
+/// number outside its range stays bad input (exit 3).
+void check_named_options(const std::map<std::string, std::string>& values) {
+  for (const FitOptionRow& row : fit_option_table()) {
+    const auto it = values.find(row.key);
+    if (row.kind != FitOptionKind::text || it == values.end()) continue;
+    FitOptions scratch;
+    try {
+      row.set(scratch, it->second);
+    } catch (const InvalidArgument& e) {
+      throw UsageError(std::string("--") + row.flag + ": " + e.what());
+    }
+  }
 }
 
 /// Percent of a share in [0, 1], for the summary.
@@ -144,9 +177,11 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
 
 int cmd_fit(const Args& args) {
   const std::vector<OptionSpec> specs = fit_option_specs();
-  const ParsedArgs parsed = parse_args(args, specs);
+  Args expanded;
+  for (const std::string& arg : args) expanded.push_back(arg == "-o" ? "--out" : arg);
+  const ParsedArgs parsed = parse_args(expanded, specs);
   if (parsed.help) {
-    std::cout << format_help("brdfmap fit INPUT [--out DIR] [fit options]",
+    std::cout << format_help("brdfmap fit INPUT [--out DIR|FILE.json] [fit options]",
                              "Fits the semi-parametric Ashikhmin-Shirley model by MAP-EM and "
                              "writes DIR/fit.json (schema brdfmap.fit/1).",
                              specs);
@@ -159,6 +194,7 @@ int cmd_fit(const Args& args) {
     // A switch (no value) given alone means true.
     values[row.key] = row.metavar[0] == '\0' ? std::string("true") : parsed.get(row.flag);
   }
+  check_named_options(values);
   const FitOptions options = fit_options_from_strings(values);  // InvalidArgument -> exit 3
 
   ReadOptions read;
@@ -167,24 +203,30 @@ int cmd_fit(const Args& args) {
   apply_table_read_options(parsed, read);
   const BrdfTable table = read_table_file(parsed.positional[0], read);
 
-  const std::filesystem::path dir = parsed.get("out", ".");
-  std::filesystem::create_directories(dir);
-  const std::string out_path = (dir / "fit.json").string();
+  const std::string out_path = fit_json_path(parsed.get("out", ".")).string();
 
   const bool quiet = parsed.has("quiet");
+  // Into a terminal the progress line is rewritten in place; into a file or a pipe (a log)
+  // each stage gets one line of its own instead.
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  std::string last_stage;
   const auto start = std::chrono::steady_clock::now();
   auto last = start;
   bool printed = false;
   const FitResult result = fit_brdf(table, options, [&](const FitProgress& p) {
     const auto now = std::chrono::steady_clock::now();
-    if (quiet || (now - last < std::chrono::milliseconds(100) && p.stage != "done")) return true;
+    if (quiet) return true;
+    if (terminal && now - last < std::chrono::milliseconds(100) && p.stage != "done") return true;
+    if (!terminal && p.stage == last_stage) return true;
     last = now;
+    last_stage = p.stage;
     // A stage without an objective (binning, the diffuse separation) shows a dash.
     char objective[32] = "          -";
     if (std::isfinite(p.objective)) std::snprintf(objective, sizeof objective, "%11.6g", p.objective);
-    std::fprintf(stderr, "\rfit: %-11s outer %d inner %4d objective %s  %3.0f%%", p.stage.c_str(),
-                 p.outer_iteration, p.inner_iteration, objective, 100.0 * p.fraction);
-    printed = true;
+    std::fprintf(stderr, "%sfit: %-11s outer %d inner %4d objective %s  %3.0f%%%s",
+                 terminal ? "\r" : "", p.stage.c_str(), p.outer_iteration, p.inner_iteration,
+                 objective, 100.0 * p.fraction, terminal ? "" : "\n");
+    printed = terminal;
     return true;
   });
   if (printed) std::fprintf(stderr, "\n");

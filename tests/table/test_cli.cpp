@@ -268,3 +268,28 @@ TEST_CASE("info convert fit and export rgl work on an RGL .bsdf file") {
   CHECK(material.description == "brdfmap fit of " + fit_json);
   CHECK(material.jacobian);
 }
+
+TEST_CASE("fit takes -o and --out FILE.json, refuses unknown names as usage errors, logs whole lines") {
+  const Scratch dir("fit_out");
+  const std::string table = (dir / "ggx.csv").string();
+  REQUIRE(run("synth --model ggx --grid 15,75,30 --out " + table).exit_code == 0);
+  // -o is --out, as for export.
+  const Run short_out = run("fit " + table + " --quality draft -o " + (dir / "a").string());
+  INFO(short_out.output);
+  CHECK(short_out.exit_code == 0);
+  CHECK(std::filesystem::is_regular_file(dir / "a" / "fit.json"));
+  // A .json name is the file itself, not a folder.
+  const Run file_out = run("fit " + table + " --quality draft --quiet --out " + (dir / "b" / "x.json").string());
+  CHECK(file_out.exit_code == 0);
+  CHECK(std::filesystem::is_regular_file(dir / "b" / "x.json"));
+  // The progress into a pipe (this test reads it) is whole lines, no carriage returns.
+  CHECK(short_out.output.find('\r') == std::string::npos);
+  CHECK_THAT(short_out.output, Catch::Contains("fit: done"));
+  // An unknown name is a usage error everywhere (2), a value out of range bad input (3).
+  const Run ultra = run("fit " + table + " --quality ultra");
+  CHECK(ultra.exit_code == 2);
+  CHECK_THAT(ultra.output, Catch::Contains("--quality") && Catch::Contains("draft, standard, high"));
+  CHECK(run("export " + (dir / "a" / "fit.json").string() + " --to blender").exit_code == 2);
+  CHECK(run("synth --model phong --out " + (dir / "c.csv").string()).exit_code == 2);
+  CHECK(run("fit " + table + " --prior-weight -1").exit_code == 3);
+}
