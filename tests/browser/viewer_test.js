@@ -420,6 +420,23 @@ async function main() {
     assert.strictEqual(JSON.parse(fs.readFileSync(path.join(downloads, fitJson), 'utf8')).schema, 'brdfmap.fit/1');
     const csvHead = fs.readFileSync(path.join(downloads, tableCsv), 'utf8').slice(0, 400);
     assert.ok(/^theta_i,phi_i,theta_o,phi_o,r,g,b$/m.test(csvHead), 'table.csv: ' + csvHead);
+    // The fitted model itself for BRDF Explorer and as an RGL tensor file.
+    await page.click('#downloads a[data-path="export?to=brdf-explorer"]');
+    await page.click('#downloads a[data-path="export?to=rgl"]');
+    const exportDeadline = Date.now() + 30000;
+    let shaderFile, rglFile;
+    while (Date.now() < exportDeadline) {
+      files = fs.readdirSync(downloads).filter((f) => !f.endsWith('.crdownload'));
+      shaderFile = files.find((f) => f.endsWith('brdfmap.brdf'));
+      rglFile = files.find((f) => f.endsWith('brdfmap.bsdf'));
+      if (shaderFile && rglFile) break;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    assert.ok(shaderFile && rglFile, 'export downloads: ' + JSON.stringify(files));
+    assert.ok(fs.readFileSync(path.join(downloads, shaderFile), 'utf8').startsWith('analytic\n'),
+              'the BRDF Explorer download is not an analytic .brdf file');
+    assert.ok(fs.readFileSync(path.join(downloads, rglFile)).subarray(0, 12).equals(Buffer.from('tensor_file\0', 'latin1')),
+              'the RGL download is not a tensor file');
 
     // Another density form with one lobe per channel, uploaded through the API: the shader's
     // grid path and three lobes. Selected in the list, it is drawn and compared the same way.
@@ -454,6 +471,25 @@ async function main() {
     results.bad_upload_error = errorText;
     assert.match(errorText, /^bad\.csv: line 2, field theta_o: 95 is outside \[0, 90\] degrees$/);
     await page.screenshot({ path: path.join(out, 'viewer-bad-upload.png'), fullPage: true });
+
+    // Without WebGL 2 the page does not ask to drag a sphere it cannot show.
+    const plain = await browser.newPage();
+    await plain.evaluateOnNewDocument(() => {
+      const original = HTMLCanvasElement.prototype.getContext;
+      HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+        return kind === 'webgl2' ? null : original.call(this, kind, ...rest);
+      };
+    });
+    await plain.goto(daemon.url + '/', { waitUntil: 'load' });
+    const noWebgl = await plain.evaluate(() => ({
+      drag: document.getElementById('drag-note').textContent,
+      live: document.getElementById('live-note').hidden ? '' : document.getElementById('live-note').textContent,
+    }));
+    results.no_webgl = noWebgl;
+    assert.ok(!/drag on the live sphere/.test(noWebgl.drag), 'no WebGL: ' + JSON.stringify(noWebgl));
+    assert.match(noWebgl.drag, /sliders/);
+    assert.match(noWebgl.live, /no WebGL 2/);
+    await plain.close();
 
     // The token never travels in a URL and never reaches the log.
     assert.ok(requestUrls.length > 10, 'too few requests recorded');

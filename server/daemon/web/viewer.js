@@ -595,6 +595,8 @@ void main() {
     if (!gl) {
       note.textContent = 'this browser has no WebGL 2: the server previews only';
       note.hidden = false;
+      // Without the live sphere there is nothing to drag: the sliders move the light.
+      $('drag-note').textContent = 'move the light with the sliders (no live sphere without WebGL 2)';
       return { setModel() {}, clear() {}, draw() { return false; } };
     }
     function compile(type, source) {
