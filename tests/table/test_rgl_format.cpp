@@ -165,6 +165,32 @@ TEST_CASE("an RGL material evaluates its own nodes", "[table][rgl]") {
   CHECK(below == Rgb{0.0, 0.0, 0.0});
 }
 
+TEST_CASE("a spectral RGL file reads as linear sRGB of its spectra", "[table][rgl]") {
+  FileParts rgb;
+  FileParts spectral;
+  spectral.fields.erase(spectral.fields.begin() + 7);  // rgb
+  spectral.fields.push_back({"wavelengths", TensorType::float32, {4},
+                             float32_bytes({400.0f, 500.0f, 600.0f, 700.0f})});
+  // A flat spectrum (0.5 at every band) is grey 0.5; the rgb file holds 0.5 in each channel.
+  spectral.fields.push_back({"spectra", TensorType::float32, {1, 2, 4, 4, 4},
+                             float32_bytes(std::vector<float>(128, 0.5f))});
+  const BrdfTable from_rgb = read_rgl_table(rgb.bytes(), "rgb.bsdf");
+  const BrdfTable from_spectra = read_rgl_table(spectral.bytes(), "spectral.bsdf");
+  REQUIRE(from_rgb.samples.size() == from_spectra.samples.size());
+  for (std::size_t i = 0; i < from_rgb.samples.size(); ++i) {
+    // (The second slice repeats the first: padding, missing in both.)
+    REQUIRE(from_spectra.samples[i].missing == from_rgb.samples[i].missing);
+    if (from_rgb.samples[i].missing) continue;
+    for (int c = 0; c < 3; ++c) {
+      CHECK(from_spectra.samples[i].value[c] ==
+            Approx(from_rgb.samples[i].value[c]).epsilon(1e-6));
+    }
+  }
+  // Bands outside 360-830 nm are left out; none inside is an error.
+  spectral["wavelengths"].bytes = float32_bytes({900.0f, 950.0f, 1000.0f, 1050.0f});
+  CHECK_THROWS_WITH(read_rgl_table(spectral.bytes(), "ir.bsdf"), Contains("360-830 nm"));
+}
+
 TEST_CASE("RGL files with bad fields are refused naming the field", "[table][rgl]") {
   CHECK_NOTHROW(read_rgl_table(FileParts().bytes(), "ok.bsdf"));
   SECTION("magic") {
