@@ -393,13 +393,14 @@ paths:
         formula, mixture profiles and the shadowing table g as constant arrays interpolated as
         the service interpolates them. `rgl` is the fitted model as an RGL tensor file
         (`.bsdf`, `application/octet-stream`) for Mitsuba 3's `measured` plugin in an RGB
-        variant (docs/formats.md, "RGL tensor files"). The same notes, joined by `; `, are in
+        variant, `rgl-spectral` the same as a spectral file for pbrt-v4's `measured` material
+        and Mitsuba's spectral variants (docs/exports.md, "RGL tensor file"). The same notes, joined by `; `, are in
         the `X-Export-Notes` header.
       parameters:
         - name: to
           in: query
           required: true
-          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl]}
+          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl, rgl-spectral]}
       responses:
         '200':
           description: The export.

@@ -257,7 +257,8 @@ class Client:
         return self.request("GET", "/v1/fits/%s/plots/%s.png" % (fit_id, kind), query)[2]
 
     def export(self, fit_id, to):
-        """An export (mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl): (bytes, notes)."""
+        """An export (mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl, rgl-spectral):
+        (bytes, notes)."""
         _, headers, body = self.request("GET", "/v1/fits/%s/export" % fit_id, {"to": to})
         return body, headers.get("X-Export-Notes", "")
 
@@ -381,7 +382,7 @@ def main(argv=None):
     export = commands.add_parser("export", help="an export for renderers")
     export.add_argument("id")
     export.add_argument("--to", required=True,
-                        help="mitsuba, pbrt, materialx, merl, albedo, brdf-explorer or rgl")
+                        help="mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl or rgl-spectral")
     export.add_argument("-o", "--out", required=True)
 
     args = parser.parse_args(argv)

@@ -90,7 +90,7 @@ std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const Fitted
 ExportTarget parse_export_target(const std::string& name) {
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
                          ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer,
-                         ExportTarget::rgl}) {
+                         ExportTarget::rgl, ExportTarget::rgl_spectral}) {
     if (name == to_string(t)) return t;
   }
   throw InvalidArgument("unknown export '" + name + "'; expected one of " + export_target_names());
@@ -105,12 +105,13 @@ const char* to_string(ExportTarget target) {
     case ExportTarget::albedo: return "albedo";
     case ExportTarget::brdf_explorer: return "brdf-explorer";
     case ExportTarget::rgl: return "rgl";
+    case ExportTarget::rgl_spectral: return "rgl-spectral";
   }
   return "?";
 }
 
 const char* export_target_names() {
-  return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl";
+  return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl, rgl-spectral";
 }
 
 bool amplitude_bounded(const FitParameters& parameters) {
@@ -170,15 +171,20 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
                           "constant arrays, interpolated as brdfmap does; 32-bit floats)");
       break;
     }
-    case ExportTarget::rgl: {
+    case ExportTarget::rgl:
+    case ExportTarget::rgl_spectral: {
       const bool isotropic = fit_is_isotropic(brdf);
-      out.bytes = rgl_bytes(brdf, isotropic, "brdfmap fit of " + source);
+      RglWriteOptions options;
+      options.spectral = target == ExportTarget::rgl_spectral;
+      out.bytes = rgl_bytes(brdf, isotropic, "brdfmap fit of " + source, options);
       out.media_type = "application/octet-stream";
       out.extension = ".bsdf";
       out.notes.push_back(std::string("RGL tensor file of the fitted model itself (") +
-                          (isotropic ? "isotropic" : "anisotropic") +
-                          "), for Mitsuba 3's measured plugin in an RGB variant; pbrt-v4's "
-                          "measured material reads spectral .bsdf files only");
+                          (isotropic ? "isotropic" : "anisotropic") + ", " +
+                          (options.spectral ? "spectral: for pbrt-v4's measured material and "
+                                              "Mitsuba 3's measured plugin in a spectral variant)"
+                                            : "RGB: for Mitsuba 3's measured plugin in an RGB "
+                                              "variant; pbrt-v4 reads the rgl-spectral export)"));
       break;
     }
   }

@@ -1,7 +1,8 @@
 // The exports of a fit, by name: what `brdfmap export --to NAME` and GET /v1/fits/{id}/export
 // write. Renderer materials are the GGX stand-in (ggx_approximation.h); merl and albedo are
 // computed from the reconstruction itself; brdf-explorer is the fitted model as GLSL
-// (brdf_explorer_writer.h); rgl is the fitted model as an RGL tensor file (rgl_writer.h).
+// (brdf_explorer_writer.h); rgl and rgl-spectral are the fitted model as an RGL tensor file
+// (rgl_writer.h), RGB (Mitsuba's RGB variants) or spectral (pbrt-v4, Mitsuba's spectral ones).
 #pragma once
 
 #include <string>
@@ -12,9 +13,10 @@
 
 namespace brdfmap {
 
-enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo, brdf_explorer, rgl };
+enum class ExportTarget { mitsuba, pbrt, materialx, merl, albedo, brdf_explorer, rgl, rgl_spectral };
 
-/// "mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer", "rgl"; InvalidArgument naming
+/// "mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer", "rgl", "rgl-spectral";
+/// InvalidArgument naming
 /// them otherwise.
 ExportTarget parse_export_target(const std::string& name);
 const char* to_string(ExportTarget target);

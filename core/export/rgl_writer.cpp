@@ -1,17 +1,25 @@
 #include "export/rgl_writer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <thread>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "formats/rgl_format.h"
+#include "formats/spectral_to_rgb.h"
 #include "formats/rgl_warp.h"
 #include "formats/tensor_file.h"
 #include "math/errors.h"
 
 namespace brdfmap {
 namespace {
+
+/// The bands of spectral files: 380-780 nm.
+constexpr double kSpectralFirstNm = 380.0;
+constexpr double kSpectralLastNm = 780.0;
 
 /// The last theta_i node (the loaders hold its slice above it): below 90 deg, where the BRDF
 /// still has a value and the horizon leaves part of the value grid valid.
@@ -183,11 +191,41 @@ struct SliceWriter {
   }
 };
 
+/// The bands of a spectral file and, per band, the weights of R, G and B in its value.
+struct SpectralBasis {
+  std::vector<double> nm;
+  std::vector<std::array<double, 3>> weights;
+};
+
+/// Gaussian primaries (610, 545, 450 nm, sigma 40 nm) mixed so that the RGB reduction of
+/// formats/spectral_to_rgb.h (CIE 1931, linear sRGB, a flat spectrum grey) gives back the RGB
+/// exactly: basis = G (W G)^-1, W the reduction's 3 x n weights.
+SpectralBasis rgb_to_spectrum(std::size_t bands) {
+  SpectralBasis out;
+  for (std::size_t k = 0; k < bands; ++k) {
+    out.nm.push_back(kSpectralFirstNm + (kSpectralLastNm - kSpectralFirstNm) * k / (bands - 1));
+  }
+  const SpectralWeights reduction = spectral_to_rgb_weights(out.nm);
+  const double centre[3] = {610.0, 545.0, 450.0};
+  Eigen::MatrixXd primaries(bands, 3), weights(3, bands);
+  for (std::size_t k = 0; k < bands; ++k) {
+    for (int c = 0; c < 3; ++c) {
+      const double d = (out.nm[k] - centre[c]) / 40.0;
+      primaries(k, c) = std::exp(-0.5 * d * d);
+      weights(c, k) = reduction.weights[c][k];
+    }
+  }
+  const Eigen::MatrixXd basis = primaries * (weights * primaries).inverse();
+  for (std::size_t k = 0; k < bands; ++k) out.weights.push_back({basis(k, 0), basis(k, 1), basis(k, 2)});
+  return out;
+}
+
 void check_options(const RglWriteOptions& options) {
   if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_x < 2 ||
-      options.grid_y < 2 || options.warp_nodes < 2 || options.warp_azimuths < 2 || options.threads < 1) {
+      options.grid_y < 2 || options.warp_nodes < 2 || options.warp_azimuths < 2 ||
+      (options.spectral && options.spectral_bands < 3) || options.threads < 1) {
     throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
-                          "2 x 2, warp_nodes and warp_azimuths >= 2, threads >= 1");
+                          "2 x 2, warp_nodes and warp_azimuths >= 2, threads >= 1, spectral_bands >= 3");
   }
 }
 
@@ -265,7 +303,26 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
                     float32_bytes(vndf)});
   fields.push_back({"luminance", TensorType::float32, {n_phi, n_theta, ny, nx},
                     float32_bytes(luminance)});
-  fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx}, float32_bytes(values)});
+  if (options.spectral) {
+    // Each band's value from the node's R, G and B (rgb_to_spectrum).
+    const SpectralBasis basis = rgb_to_spectrum(options.spectral_bands);
+    const std::size_t nodes = nx * ny, bands = basis.nm.size();
+    std::vector<float> spectra(slices * bands * nodes);
+    for (std::size_t k = 0; k < slices; ++k) {
+      for (std::size_t b = 0; b < bands; ++b) {
+        for (std::size_t i = 0; i < nodes; ++i) {
+          double v = 0.0;
+          for (int c = 0; c < 3; ++c) v += basis.weights[b][c] * values[(k * 3 + c) * nodes + i];
+          spectra[(k * bands + b) * nodes + i] = static_cast<float>(v);
+        }
+      }
+    }
+    fields.push_back({"wavelengths", TensorType::float32, {bands}, float32_bytes(floats(basis.nm))});
+    fields.push_back({"spectra", TensorType::float32, {n_phi, n_theta, bands, ny, nx},
+                      float32_bytes(spectra)});
+  } else {
+    fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx}, float32_bytes(values)});
+  }
   fields.push_back({"jacobian", TensorType::uint8, {1}, std::string(1, '\1')});
   return tensor_file_bytes(fields);
 }

@@ -1,6 +1,6 @@
 // Writes a BRDF as an RGL tensor file (.bsdf, formats/rgl_format.h): the layout Mitsuba 3's
-// `measured` plugin (RGB variants) loads, so a renderer gets the whole fitted model instead of
-// a stand-in.
+// and pbrt-v4's `measured` materials load, so a renderer gets the whole fitted model instead
+// of a stand-in.
 //
 // The file's parameterisation is chosen for the BRDF being written:
 //   * a warp density D_w(m) = (1 - w) D_GGX(m; alpha) + w / pi, alpha estimated from the
@@ -28,8 +28,11 @@
 // (0.018 within 80 deg) in a 39 MB file.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
-// also requires). Only RGB files are written: pbrt-v4's measured material reads spectral
-// files (fields wavelengths and spectra), which this writer does not produce.
+// also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
+// wavelengths and spectra: pbrt-v4's measured material, Mitsuba's spectral variants) hold per
+// band a mix of the node's R, G and B: smooth primaries (Gaussians at 610, 545, 450 nm) mixed
+// so that the reduction to RGB of formats/spectral_to_rgb.h gives the RGB back exactly. A
+// saturated colour can need a band below zero, which pbrt-v4 clamps.
 #pragma once
 
 #include <cstddef>
@@ -47,6 +50,10 @@ struct RglWriteOptions {
   std::size_t warp_nodes = 128;    ///< nodes of the ndf, sigma and vndf fields along theta
   std::size_t warp_azimuths = 64;  ///< nodes of the vndf field along the azimuth
   int threads = 2;                 ///< worker threads (>= 1)
+  /// A spectral file (fields wavelengths and spectra, as pbrt-v4 and Mitsuba's spectral
+  /// variants read) instead of an RGB one (field rgb, Mitsuba's RGB variants).
+  bool spectral = false;
+  std::size_t spectral_bands = 21;  ///< spectral files: bands evenly over 380-780 nm (>= 3)
 };
 
 /// The lobe width alpha of the warp density (header comment), in [0.01, 1].

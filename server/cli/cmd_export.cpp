@@ -23,13 +23,14 @@ int cmd_export(const Args& args) {
   const ParsedArgs parsed = parse_args(expanded, specs);
   if (parsed.help) {
     std::cout << format_help(
-        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer|rgl [-o OUT]",
+        "brdfmap export FIT.json --to mitsuba|pbrt|materialx|merl|albedo|brdf-explorer|rgl|rgl-spectral [-o OUT]",
         "mitsuba, pbrt and materialx write a GGX + Lambert stand-in (anisotropic where the fit is) fitted to the "
         "reconstruction (its relRMS is printed and written into the file); merl writes the "
         "reconstruction as a MERL .binary table (anisotropic fits as their azimuthal average); "
         "albedo writes E(theta_i) per channel as CSV with the white-furnace check; brdf-explorer "
         "writes a BRDF Explorer .brdf file whose GLSL evaluates the fitted model itself; rgl "
-        "writes the fitted model as an RGL tensor file (.bsdf) for Mitsuba 3's measured plugin.",
+        "writes the fitted model as an RGL tensor file (.bsdf) for Mitsuba 3's measured plugin (RGB "
+        "variants), rgl-spectral as a spectral one for pbrt-v4's measured material.",
         specs);
     return kExitOk;
   }

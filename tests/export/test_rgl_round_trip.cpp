@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "export/fit_export.h"
 #include "export/rgl_writer.h"
 #include "export_test_support.h"
 #include "formats/rgl_format.h"
@@ -157,4 +158,33 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
   for (const auto& [name, field] : fields) {
     CHECK((field.data.data() - bytes.data()) % 8 == 0);
   }
+}
+
+TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB one", "[export][rgl]") {
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
+                                         {0.5, 0.2, 0.05}, {0.04, 0.04, 0.04}));
+  RglWriteOptions options;
+  options.spectral = true;
+  const std::string bytes = rgl_bytes(brdf, true, "spectral", options);
+  const TensorFields fields = parse_tensor_file(bytes, "<written>");
+  // pbrt-v4's MeasuredBxDFData needs wavelengths [n] and spectra [phi, theta, n, y, x].
+  REQUIRE(fields.count("wavelengths"));
+  REQUIRE(fields.count("spectra"));
+  CHECK_FALSE(fields.count("rgb"));
+  CHECK(fields.at("wavelengths").type == TensorType::float32);
+  CHECK(fields.at("wavelengths").shape == std::vector<std::uint64_t>{21});
+  CHECK(fields.at("spectra").shape.size() == 5);
+  CHECK(fields.at("spectra").shape[2] == 21);
+  CHECK(fields.at("wavelengths").value(0) == 380.0);
+  CHECK(fields.at("wavelengths").value(20) == 780.0);
+  // The reader reduces the spectra to linear sRGB: the RGB file's values come back.
+  const RglMaterial spectral = parse_rgl_material(bytes, "<spectral>");
+  const RglMaterial rgb = written(brdf, true);
+  std::mt19937 rng(3);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
+    const Rgb a = spectral.evaluate(k_i, k_o), b = rgb.evaluate(k_i, k_o);
+    for (int c = 0; c < 3; ++c) CHECK(a[c] == Approx(b[c]).epsilon(1e-4).margin(1e-6));
+  }
+  CHECK(parse_export_target("rgl-spectral") == ExportTarget::rgl_spectral);
 }

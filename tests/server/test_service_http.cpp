@@ -546,6 +546,11 @@ TEST_CASE("results: exports for renderers, MERL and albedo", "[http]") {
   // The body is an RGL file the reader takes (its fields as the renderers check them).
   const brdfmap::RglMaterial material = brdfmap::parse_rgl_material(rgl->body, "<export>");
   CHECK(material.description.find(shared_fit_id()) != std::string::npos);
+  const auto spectral = client->Get((base + "?to=rgl-spectral").c_str());
+  REQUIRE(spectral);
+  REQUIRE(spectral->status == 200);
+  require_conforms("/v1/fits/{id}/export", "GET", spectral);
+  CHECK_FALSE(brdfmap::parse_rgl_material(spectral->body, "<export>").wavelengths.empty());
   require_problem("/v1/fits/{id}/export", "GET", client->Get(base.c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=blender").c_str()), 400);
   require_problem("/v1/fits/{id}/export", "GET", client->Get((base + "?to=pbrt&size=3").c_str()), 400);

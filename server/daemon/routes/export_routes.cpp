@@ -19,7 +19,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   }
   const std::string to = query_choice(req, "to", "mitsuba",
                                       {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer",
-                                       "rgl"});
+                                       "rgl", "rgl-spectral"});
   const ExportTarget target = parse_export_target(to);
   const auto model = fitted_model(id);
   const std::string key = id + "|export|" + to;
@@ -54,7 +54,8 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
       bytes = std::move(output.bytes);
       // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of
       // MB) would push every preview out of the cache.
-      if (target != ExportTarget::merl && target != ExportTarget::rgl) {
+      if (target != ExportTarget::merl && target != ExportTarget::rgl &&
+          target != ExportTarget::rgl_spectral) {
         render_cache_.put(key, notes + "\n" + bytes);
       }
     }
@@ -66,7 +67,8 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     case ExportTarget::merl: type = "application/octet-stream", extension = ".binary"; break;
     case ExportTarget::albedo: type = "text/csv", extension = ".csv"; break;
     case ExportTarget::brdf_explorer: type = "text/plain", extension = ".brdf"; break;
-    case ExportTarget::rgl: type = "application/octet-stream", extension = ".bsdf"; break;
+    case ExportTarget::rgl:
+    case ExportTarget::rgl_spectral: type = "application/octet-stream", extension = ".bsdf"; break;
   }
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
   res.set_header("X-Export-Notes", notes);
