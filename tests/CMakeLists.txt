@@ -12,7 +12,8 @@ set(BRDFMAP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 #   slow       fits, renders and real daemons (the default)
 #   container  slow, and needs root / CAP_SYS_ADMIN (mounts a tmpfs); `ctest -LE container`
 #              leaves it out (one label per test: catch_discover_tests mangles label lists)
-#   browser    the web viewer in headless Chromium (tests/browser; needs `npm ci` there)
+#   browser    the web viewer in headless Chromium and the MaterialX export checked by
+#              MaterialX's own library (tests/browser; needs `npm ci` there)
 #   sanitizer  every test of a -DBRDFMAP_SANITIZE=ON build (instead of the labels above)
 function(brdfmap_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
