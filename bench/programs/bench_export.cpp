@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
     out += "\nExport sizes and times, for the " + fits.front().first + " fit (" +
            std::string(export_target_names()) + "):\n\n| export | bytes | s |\n|---|---:|---:|\n";
     const FittedBrdf brdf(fits.front().second);
-    for (const char* name : {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer"}) {
+    for (const char* name : {"mitsuba", "pbrt", "materialx", "merl", "albedo", "brdf-explorer", "rgl",
+                             "rgl-spectral"}) {
       const auto t0 = std::chrono::steady_clock::now();
       const ExportOutput e = export_fit(brdf, parse_export_target(name), "bench");
       out += format("| %s | %zu | %.3f |\n", name, e.bytes.size(), seconds_since(t0));
