@@ -49,10 +49,11 @@ paths:
           in: query
           description: |
             Table format. `auto` detects it from the content (and size): CSV, JSON, UTIA .bin,
-            MERL .binary or ASTM text. `text/csv` and `application/json` bodies need no format.
-            `bin` and `binary` are aliases of utia and merl, as on the command line (the job
-            records the format's own name).
-          schema: {type: string, enum: [auto, csv, json, utia, merl, astm, bin, binary], default: auto}
+            MERL .binary, ASTM text or an RGL tensor file (.bsdf). `text/csv` and
+            `application/json` bodies need no format. `bin`, `binary` and `bsdf` are aliases
+            of utia, merl and rgl, as on the command line (the job records the format's own
+            name).
+          schema: {type: string, enum: [auto, csv, json, utia, merl, astm, rgl, bin, binary, bsdf], default: auto}
         - name: encoding
           in: query
           description: Value encoding of a UTIA .bin upload (linear, srgb, or utia_scaled, the 1/140-scaled variant).
@@ -390,13 +391,16 @@ paths:
         comments. `brdf-explorer` is a BRDF Explorer `.brdf` file (`text/plain`) whose GLSL
         `BRDF(L, V, N, X, Y)` evaluates the fitted model itself: the Student-t profile as a
         formula, mixture profiles and the shadowing table g as constant arrays interpolated as
-        the service interpolates them. The same notes, joined by `; `, are in the
-        `X-Export-Notes` header.
+        the service interpolates them. `rgl` is the fitted model as an RGL tensor file
+        (`.bsdf`, `application/octet-stream`) for Mitsuba 3's `measured` plugin in an RGB
+        variant, `rgl-spectral` the same as a spectral file for pbrt-v4's `measured` material
+        and Mitsuba's spectral variants (docs/exports.md, "RGL tensor file"). The same notes, joined by `; `, are in
+        the `X-Export-Notes` header.
       parameters:
         - name: to
           in: query
           required: true
-          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer]}
+          schema: {type: string, enum: [mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl, rgl-spectral]}
       responses:
         '200':
           description: The export.

@@ -6,6 +6,7 @@
 #include "export/ggx_approximation.h"
 #include "export/merl_writer.h"
 #include "export/renderer_material.h"
+#include "export/rgl_writer.h"
 #include "math/errors.h"
 #include "sampling/directional_albedo.h"
 
@@ -41,13 +42,18 @@ std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std
 ExportOutput stand_in_output(const GgxApproximation& approximation, ExportTarget target,
                              const std::string& source) {
   ExportOutput out;
-  out.notes.push_back("anisotropic GGX + Lambert stand-in: relRMS " +
+  out.notes.push_back(std::string(approximation.isotropic ? "isotropic" : "anisotropic") +
+                      " GGX + Lambert stand-in: relRMS " +
                       number(approximation.rel_rms_cos, "%.4f") +
                       " against the reconstruction (cos-weighted, whole hemisphere)");
   if (needs_tangent_rotation(approximation)) {
+    // MaterialX's specular_rotation carries the rotation; the other two have no parameter.
     out.notes.push_back("alpha_x lies along the tangent turned by " +
                         number(radians_to_degrees(approximation.ggx.tangent_angle), "%.2f") +
-                        " deg: rotate the tangent frame by that angle");
+                        (target == ExportTarget::materialx
+                             ? " deg: specular_rotation holds it (do not also rotate the "
+                               "tangent frame)"
+                             : " deg: rotate the tangent frame by that angle"));
   }
   if (target == ExportTarget::mitsuba) {
     out.bytes = mitsuba_material(approximation, source);
@@ -83,7 +89,8 @@ std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const Fitted
 
 ExportTarget parse_export_target(const std::string& name) {
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx,
-                         ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer}) {
+                         ExportTarget::merl, ExportTarget::albedo, ExportTarget::brdf_explorer,
+                         ExportTarget::rgl, ExportTarget::rgl_spectral}) {
     if (name == to_string(t)) return t;
   }
   throw InvalidArgument("unknown export '" + name + "'; expected one of " + export_target_names());
@@ -97,11 +104,15 @@ const char* to_string(ExportTarget target) {
     case ExportTarget::merl: return "merl";
     case ExportTarget::albedo: return "albedo";
     case ExportTarget::brdf_explorer: return "brdf-explorer";
+    case ExportTarget::rgl: return "rgl";
+    case ExportTarget::rgl_spectral: return "rgl-spectral";
   }
   return "?";
 }
 
-const char* export_target_names() { return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer"; }
+const char* export_target_names() {
+  return "mitsuba, pbrt, materialx, merl, albedo, brdf-explorer, rgl, rgl-spectral";
+}
 
 bool amplitude_bounded(const FitParameters& parameters) {
   for (int c = 0; c < 3; ++c) {
@@ -158,6 +169,22 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
       out.extension = ".brdf";
       out.notes.push_back("BRDF Explorer shader of the fitted model itself (mixtures and g as "
                           "constant arrays, interpolated as brdfmap does; 32-bit floats)");
+      break;
+    }
+    case ExportTarget::rgl:
+    case ExportTarget::rgl_spectral: {
+      const bool isotropic = fit_is_isotropic(brdf);
+      RglWriteOptions options;
+      options.spectral = target == ExportTarget::rgl_spectral;
+      out.bytes = rgl_bytes(brdf, isotropic, "brdfmap fit of " + source, options);
+      out.media_type = "application/octet-stream";
+      out.extension = ".bsdf";
+      out.notes.push_back(std::string("RGL tensor file of the fitted model itself (") +
+                          (isotropic ? "isotropic" : "anisotropic") + ", " +
+                          (options.spectral ? "spectral: for pbrt-v4's measured material and "
+                                              "Mitsuba 3's measured plugin in a spectral variant)"
+                                            : "RGB: for Mitsuba 3's measured plugin in an RGB "
+                                              "variant; pbrt-v4 reads the rgl-spectral export)"));
       break;
     }
   }
