@@ -1,4 +1,4 @@
-// Stage 4 of the outer loop (fitter.cpp): with the lobe's new <h.n> and g, the specular
+// Step 3 of the fit pipeline (fitter.cpp), in every outer iteration after the shape (outer_loop.h): with the lobe's new <h.n> and g, the specular
 // amplitude F_c = a_c + b_c (1 - k1.h)^n per channel (fresnel_fit.h: free or bounded, the
 // paper's Schlick R_s grid, or under the closed form jointly with rho_d and tied across
 // channels when that fits as well).

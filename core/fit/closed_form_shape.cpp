@@ -47,7 +47,7 @@ ClosedFormSettings closed_form_settings(const FitState& state, int l) {
   // The axes' ratio is refined on every iteration whose g comes from a fitted density
   // (never for an isotropic fit: it would break the rotation invariance): over the
   // whole range the first time, then within kRatioRefinementStep of the last value.
-  cs.refine_ratio = !state.diag.isotropic && model.lobes[l].shadowing.has_value();
+  cs.refine_ratio = !state.diag.isotropic && model.lobes[l].lobe.has_value();
   if (cs.refine_ratio && model.ratio_refined) cs.ratio_bracket = kRatioRefinementStep;
   // The axes' angle with the ratio (never for an isotropic fit).
   // Once an iteration moved it by less than kAngleSettled the angle is kept.

@@ -1,4 +1,4 @@
-// The last stage of the fit (fitter.cpp): notes on the kept model (a lobe at the grid's
+// Step 6, the last of the fit pipeline (fitter.cpp): notes on the kept model (a lobe at the grid's
 // resolution limit, R_s outside its range, F above its physical bound), the status and its
 // reason, the observed-sample quality and the stage timings.
 #pragma once

@@ -13,19 +13,17 @@ double seconds_since(FitClock::time_point start) {
 }
 
 double LobeModel::inverse_factor(const PreparedSample& s) const {
-  if (!shadowing || !(shadowing->mean_cosine() > 0.0)) return 4.0 * s.k1.z * s.k2.z;
+  if (!lobe || !lobe->has_mass()) return 4.0 * s.k1.z * s.k2.z;
   // The closed form takes the directions (no sine or cosine), the table the angles (no
   // arc tangent).
-  if (shadowing->closed_form()) {
-    return 4.0 * shadowing->g(s.k1) * shadowing->g(s.k2) / shadowing->mean_cosine();
-  }
-  return 4.0 * shadowing->g_at(s.theta_i, s.phi_i) * shadowing->g_at(s.theta_o, s.phi_o) /
-         shadowing->mean_cosine();
+  const ShadowingTable& shadowing = lobe->shadowing();
+  if (shadowing.closed_form()) return lobe->inverse_factor(shadowing.g(s.k1), shadowing.g(s.k2));
+  return lobe->inverse_factor(shadowing.g_at(s.theta_i, s.phi_i), shadowing.g_at(s.theta_o, s.phi_o));
 }
 
 double LobeModel::lobe_factor(const PreparedSample& s) const {
-  if (!density || !shadowing || !(shadowing->mean_cosine() > 0.0)) return 0.0;
-  const double value = density->evaluate_fast(s.h) / inverse_factor(s);
+  if (!lobe || !lobe->has_mass()) return 0.0;
+  const double value = Lobe::factor_from_inverse(lobe->density().evaluate_fast(s.h), inverse_factor(s));
   return std::isfinite(value) ? value : 0.0;
 }
 

@@ -19,8 +19,7 @@
 #include "fit/ggx_refinement.h"
 #include "fit/observed_distribution.h"
 #include "fit/prepared_sample.h"
-#include "model/microfacet_density.h"
-#include "model/shadowing_table.h"
+#include "model/lobe.h"
 
 namespace brdfmap {
 
@@ -36,10 +35,9 @@ struct StageTimes {
   double binning = 0.0, em = 0.0, closed_form = 0.0, shadowing = 0.0, fresnel = 0.0;
 };
 
-/// The current density of one lobe with its normalisers; empty before the first fit.
+/// The current lobe (model/lobe.h) of the candidate; empty before the first fit.
 struct LobeModel {
-  std::optional<MicrofacetDensity> density;
-  std::optional<ShadowingTable> shadowing;
+  std::optional<Lobe> lobe;
 
   /// 4 g(k1) g(k2) / <h.n>: the factor turning a specular value / F into p(h). Before the
   /// first fit, the sharp-lobe limit g(k) = (k.n) <h.n> with <h.n> = 1.

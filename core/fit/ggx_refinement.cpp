@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "model/lobe.h"
 #include "model/microfacet_density.h"
 #include "model/model_parameters.h"
 #include "model/shadowing_table.h"
@@ -81,9 +82,9 @@ class Problem {
       return false;
     }
     const DensityParameters dp = ggx_lobe(ax, ay, phi0);
-    const MicrofacetDensity density(dp);
-    const ShadowingTable table(density);
-    const double mean_cosine = table.mean_cosine();
+    const Lobe lobe(dp);
+    const MicrofacetDensity& density = lobe.density();
+    const ShadowingTable& table = lobe.shadowing();
     const std::size_t n = samples_.size();
     // Tables list the outgoing directions of one incidence together: g(k1) is computed once
     // per run of equal k1.
@@ -93,9 +94,9 @@ class Problem {
       const PreparedSample& s = samples_[i];
       if (s.k1.x != last_k1.x || s.k1.y != last_k1.y || s.k1.z != last_k1.z) {
         last_k1 = s.k1;
-        quarter_over_g1 = mean_cosine / (4.0 * table.g(s.k1));
+        quarter_over_g1 = lobe.direction_factor(table.g(s.k1));
       }
-      const double k = density.evaluate_fast(s.h) * quarter_over_g1 / table.g(s.k2);
+      const double k = Lobe::factor(density.evaluate_fast(s.h), quarter_over_g1, table.g(s.k2));
       lobe_[i] = std::isfinite(k) ? k : 0.0;
     }
     // The columns are the same in every channel (only the values differ): one n x k matrix A

@@ -12,7 +12,7 @@
 //
 // The residual is sqrt(w) (f - value) per sample and channel, w = cos^2 theta_i (the accuracy
 // metric's weight); on samples of an exact GGX it converges to rounding. The fitter keeps the
-// result only when its weighted error is not clearly above the free Student-t's (fitter.cpp,
+// result only when its weighted error is not clearly above the free Student-t's (ggx_stage.cpp,
 // kGgxTolerance): a lobe with another tail (Ward, Beckmann-like) keeps its own nu.
 #pragma once
 

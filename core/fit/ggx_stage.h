@@ -1,4 +1,4 @@
-// Stage 5 of the fit (fitter.cpp): under tail index auto or ggx, the closed form's lobe refined
+// Step 4 of the fit pipeline (fitter.cpp): under tail index auto or ggx, the closed form's lobe refined
 // as GGX (nu = 1) on the samples with rho_d and the amplitude (ggx_refinement.h), and kept
 // unless the free tail fits clearly better (kGgxTolerance, candidate_selection.h); when it is
 // kept, the noise-weighted refit (noise_refit_stage.h) follows.

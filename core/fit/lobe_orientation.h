@@ -1,4 +1,4 @@
-// Stage 2 of the fit (fitter.cpp): the lobe's axes and, for the elliptical form, its
+// Step 3 of the fit pipeline (fitter.cpp), once, before the first outer iteration: the lobe's axes and, for the elliptical form, its
 // isotropy, found once from the density estimates of the first binning; the grid of d then
 // moves to the axes (a rotated 2-D grid, or the elliptical form's grid over zeta).
 #pragma once

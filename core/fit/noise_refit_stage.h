@@ -1,4 +1,4 @@
-// Stage 6 of the fit (fitter.cpp): a kept GGX refinement refitted with each sample's weight
+// Step 4 of the fit pipeline (fitter.cpp), after a kept GGX refinement: a kept GGX refinement refitted with each sample's weight
 // divided by its noise variance, estimated from the fit's residuals (noise_model.h,
 // docs/method.md 2.5.3), and kept when it still reproduces the samples by the metric's own
 // weight within kGgxTolerance of the unweighted fit.

@@ -69,8 +69,7 @@ std::optional<std::string> run_outer_loop(FitState& state, ShapeStage& shape, in
 
     t = FitClock::now();
     for (int l = 0; l < state.lobe_count; ++l) {
-      model.lobes[l].density.emplace(model.params.lobes[l]);
-      model.lobes[l].shadowing.emplace(*model.lobes[l].density);
+      model.lobes[l].lobe.emplace(model.params.lobes[l]);
     }
     state.times.shadowing += seconds_since(t);
 

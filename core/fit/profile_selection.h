@@ -1,4 +1,4 @@
-// Stage 7 of the fit (fitter.cpp): the profile. The mixture or the closed form as requested,
+// Steps 3 to 5 of the fit pipeline (fitter.cpp): the profile. The mixture or the closed form as requested,
 // or under profile auto the closed form first (with its GGX refinement) and the mixture only
 // when the closed form misses the observed samples by more than kClosedFormAdequate; the two
 // are then candidates, and the mixture replaces the closed form only when its observed error

@@ -1,4 +1,4 @@
-// Stage 1 of the fit (fitter.cpp): the observed samples above the horizon with their fixed
+// Step 1 of the fit pipeline (fitter.cpp): the observed samples above the horizon with their fixed
 // geometry (prepared_sample.h), and their cells on the grid of d.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Stage 3 of the outer loop (fitter.cpp): the lobe's shape, fitted per lobe by one of two
+// Step 3 of the fit pipeline (fitter.cpp), in every outer iteration (outer_loop.h): the lobe's shape, fitted per lobe by one of two
 // implementations behind this interface: the semi-parametric mixture by MAP-EM on the binned d
 // (mixture_shape.h) or the elliptical form's closed-form profile on the samples themselves
 // (closed_form_shape.h).

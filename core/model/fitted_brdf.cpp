@@ -26,10 +26,8 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
     throw InvalidArgument("FittedBrdf: fresnel_exponent must be in [" + std::to_string(kMinRiseExponent) + ", " +
                           std::to_string(kMaxRiseExponent) + "], got " + std::to_string(parameters.fresnel_exponent));
   }
-  for (const DensityParameters& lobe : parameters.lobes) {
-    densities_.emplace_back(lobe);
-    tables_.emplace_back(densities_.back(), resolution);
-  }
+  lobes_.reserve(lobes);
+  for (const DensityParameters& lobe : parameters.lobes) lobes_.emplace_back(lobe, resolution);
   for (int c = 0; c < 3; ++c) diffuse_[c] = parameters.rho_d[c] / kPi;
   if (shadowing_mode_ == ShadowingEvaluation::direct) {
     direct_nodes_ = hemisphere_quadrature(resolution.quadrature_theta, resolution.quadrature_phi);
@@ -37,22 +35,21 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
 }
 
 double FittedBrdf::density_value(int lobe, const Vec3& h) const {
-  return shadowing_mode_ == ShadowingEvaluation::direct ? densities_[lobe].evaluate(h)
-                                                        : densities_[lobe].evaluate_fast(h);
+  return shadowing_mode_ == ShadowingEvaluation::direct ? lobes_[lobe].density().evaluate(h)
+                                                        : lobes_[lobe].density().evaluate_fast(h);
 }
 
 double FittedBrdf::shadowing_value(int lobe, const Vec3& k) const {
-  const ShadowingTable& table = tables_[lobe];
+  const ShadowingTable& table = lobes_[lobe].shadowing();
   if (shadowing_mode_ == ShadowingEvaluation::table) return table.g(k);
   // Same floor as the table (see ShadowingTable::floor()).
-  return std::max(ShadowingTable::direct_g(densities_[lobe], direct_nodes_, k), table.floor());
+  return std::max(ShadowingTable::direct_g(lobes_[lobe].density(), direct_nodes_, k), table.floor());
 }
 
 double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const Vec3& h,
                                ViewShadowing& view) const {
-  const double mean_cosine = tables_[lobe].mean_cosine();
   // A density without mass (all weights zero) has no specular lobe.
-  if (!(mean_cosine > 0.0)) return 0.0;
+  if (!lobes_[lobe].has_mass()) return 0.0;
   const double p = density_value(lobe, h);
   // g1 and g2 are at least the (positive) floor, so a p that is zero, negative or NaN gives
   // a value the guard below sets to 0 anyway: skipping the g lookups changes nothing. Most
@@ -61,10 +58,10 @@ double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const V
   const double g1 = shadowing_value(lobe, k1);
   if (!view.known[lobe]) {
     // <h.n> / (4 g(k2)): the part of the factor that depends on the view alone.
-    view.scale[lobe] = mean_cosine / (4.0 * shadowing_value(lobe, k2));
+    view.scale[lobe] = lobes_[lobe].direction_factor(shadowing_value(lobe, k2));
     view.known[lobe] = true;
   }
-  const double value = p * view.scale[lobe] / g1;
+  const double value = Lobe::factor(p, view.scale[lobe], g1);
   // Guard: a pathological density could still overflow; the BRDF must stay finite.
   return std::isfinite(value) && value > 0.0 ? value : 0.0;
 }
@@ -81,7 +78,7 @@ Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& vie
   // k1 and k2 are unit vectors (the contract of BrdfFunction; the half vector above relies on
   // it too), so k1.h needs no normalisation of k1.
   const double cos_d = k1.dot(h);
-  if (densities_.size() == 1) {
+  if (lobes_.size() == 1) {
     const double factor = lobe_factor(0, k1, k2, h, view);
     for (int c = 0; c < 3; ++c) {
       out[c] = factor * parameters_.amplitude(c, cos_d);

@@ -15,6 +15,7 @@
 #include "model/model_parameters.h"
 #include "math/quadrature.h"
 #include "table/brdf_function.h"
+#include "model/lobe.h"
 #include "model/microfacet_density.h"
 #include "model/shadowing_table.h"
 
@@ -47,9 +48,10 @@ class FittedBrdf : public BrdfFunction {
 
   const FitParameters& parameters() const { return parameters_; }
   /// Number of densities: 1 (shared lobe) or 3 (per channel).
-  int lobe_count() const { return static_cast<int>(densities_.size()); }
-  const MicrofacetDensity& density(int lobe) const { return densities_[lobe]; }
-  const ShadowingTable& shadowing(int lobe) const { return tables_[lobe]; }
+  int lobe_count() const { return static_cast<int>(lobes_.size()); }
+  const Lobe& lobe(int lobe) const { return lobes_[lobe]; }
+  const MicrofacetDensity& density(int lobe) const { return lobes_[lobe].density(); }
+  const ShadowingTable& shadowing(int lobe) const { return lobes_[lobe].shadowing(); }
 
  private:
   /// <h.n> / (4 g(k2)) per lobe for one view direction k2, each computed when a lobe first
@@ -69,8 +71,7 @@ class FittedBrdf : public BrdfFunction {
   FitParameters parameters_;
   Rgb diffuse_{0.0, 0.0, 0.0};  ///< rho_d / pi per channel, divided once
   ShadowingEvaluation shadowing_mode_;
-  std::vector<MicrofacetDensity> densities_;
-  std::vector<ShadowingTable> tables_;
+  std::vector<Lobe> lobes_;
   std::vector<QuadratureNode> direct_nodes_;
 
   double density_value(int lobe, const Vec3& h) const;

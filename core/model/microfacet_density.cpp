@@ -138,7 +138,7 @@ bool MicrofacetDensity::isotropic() const {
   return parameters_.form == DensityForm::elliptical && parameters_.alpha_x == parameters_.alpha_y;
 }
 
-template <class U, class V>
+template <bool kFast, class U, class V>
 double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) const {
   if (h.z < kMinHalfVectorZ) return 0.0;
   const DensityParameters& p = parameters_;
@@ -157,6 +157,7 @@ double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) c
       return p.rho_s * u(xy.x) * v(xy.y) / (h.z * h.z * h.z);
     }
     case DensityForm::elliptical: {
+      if constexpr (kFast) return elliptical_fast(h, u);
       const SlopeCoordinates xy = rotated_slopes(h, cos_phi0_, sin_phi0_);
       const double x = xy.x / p.alpha_x;
       const double y = xy.y / p.alpha_y;
@@ -173,21 +174,15 @@ double MicrofacetDensity::evaluate_with(const Vec3& h, const U& u, const V& v) c
   return 0.0;
 }
 
-double MicrofacetDensity::evaluate(const Vec3& h) const {
-  return evaluate_with(
-      h, [this](double x) { return u_.density(x); }, [this](double y) { return v_.density(y); });
-}
-
-double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
-  if (parameters_.form != DensityForm::elliptical) return evaluate_with(h, u_lookup_, v_lookup_);
-  // The elliptical form of evaluate_with() rearranged for the many-evaluation callers (the
-  // renderer, the fitter's per-sample passes): with r = sqrt(1 + s),
+template <class U>
+double MicrofacetDensity::elliptical_fast(const Vec3& h, const U& u) const {
+  // The elliptical form above rearranged for the many-evaluation callers (the renderer, the
+  // fitter's per-sample passes): with r = sqrt(1 + s),
   //   zeta = sqrt(1 - 1/r),  1 / ((1 + s)^(3/2) cos^4) = (1/r)^3 (1/h.z)^4,
   // so one square root of 1 + s serves both (the rotation, 1/alpha and 1/(pi a_x a_y) are
   // folded into constants). 1/r = h.z / sqrt(h.z^2 + s h.z^2) takes the slopes times h.z, so
   // the division 1/h.z is not on the way to zeta (the two run side by side). Same value up to
   // the last bits (tests/fit test_density_fast.cpp bounds the difference).
-  if (h.z < kMinHalfVectorZ) return 0.0;
   const double inverse_z = 1.0 / h.z;
   const double x_z = h.x * cos_over_alpha_x_ + h.y * sin_over_alpha_x_;  // x h.z
   const double y_z = h.y * cos_over_alpha_y_ - h.x * sin_over_alpha_y_;  // y h.z
@@ -205,8 +200,14 @@ double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
            student_t_slopes(s_z2 * inverse_z2, parameters_.profile_beta, parameters_.profile_nu) *
            (inverse_z2 * inverse_z2);
   }
-  return elliptical_scale_ * u_lookup_(zeta) * (inverse_root * inverse_root * inverse_root) *
-         (inverse_z2 * inverse_z2);
+  return elliptical_scale_ * u(zeta) * (inverse_root * inverse_root * inverse_root) * (inverse_z2 * inverse_z2);
 }
+
+double MicrofacetDensity::evaluate(const Vec3& h) const {
+  return evaluate_with<false>(
+      h, [this](double x) { return u_.density(x); }, [this](double y) { return v_.density(y); });
+}
+
+double MicrofacetDensity::evaluate_fast(const Vec3& h) const { return evaluate_with<true>(h, u_lookup_, v_lookup_); }
 
 }  // namespace brdfmap

@@ -100,8 +100,13 @@ class MicrofacetDensity {
   const ConstrainedGmm& v() const { return v_; }
 
  private:
-  template <class U, class V>
+  /// p(h) of every form, the only place it is written: u and v are the mixtures (exact) or
+  /// their lookups (fast); kFast takes the elliptical form's rearranged arithmetic.
+  template <bool kFast, class U, class V>
   double evaluate_with(const Vec3& h, const U& u, const V& v) const;
+  /// The elliptical form of evaluate_with() with the rotation and scales folded into constants.
+  template <class U>
+  double elliptical_fast(const Vec3& h, const U& u) const;
 
   DensityParameters parameters_;
   ConstrainedGmm u_;

@@ -39,7 +39,8 @@ DistributionView distribution_view(const FittedBrdf& fitted, const BrdfTable* ta
   const std::size_t cells = view.fitted.size();
   std::vector<double> sums(cells, 0.0);
   view.sample_counts.assign(cells, 0);
-  const ShadowingTable& shadowing = fitted.shadowing(view.lobe);
+  const Lobe& lobe = fitted.lobe(view.lobe);
+  const ShadowingTable& shadowing = lobe.shadowing();
   const FitParameters& parameters = fitted.parameters();
   const int first_channel = fitted.lobe_count() == 3 ? view.lobe : 0;
   const int last_channel = fitted.lobe_count() == 3 ? view.lobe : 2;
@@ -64,9 +65,8 @@ DistributionView distribution_view(const FittedBrdf& fitted, const BrdfTable* ta
     const std::size_t cell = static_cast<std::size_t>(i) * options.phi_bins + j;
     ++view.sample_counts[cell];
     // Guard: a lobe without mass or a zero Fresnel factor carries no information about p.
-    if (!(shadowing.mean_cosine() > 0.0) || !(fresnel > 1e-12)) continue;
-    const double estimate =
-        residual * 4.0 * shadowing.g(k1) * shadowing.g(k2) / (shadowing.mean_cosine() * fresnel);
+    if (!lobe.has_mass() || !(fresnel > 1e-12)) continue;
+    const double estimate = residual * lobe.inverse_factor(shadowing.g(k1), shadowing.g(k2)) / fresnel;
     if (std::isfinite(estimate)) sums[cell] += estimate;
   }
   view.observed.assign(cells, 0.0);
