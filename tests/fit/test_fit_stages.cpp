@@ -3,16 +3,21 @@
 // progress stages of the GGX refinement and the noise refit.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "fit/amplitude_stage.h"
 #include "fit/candidate_selection.h"
+#include "fit/fit_completion.h"
+#include "fit/fit_state.h"
 #include "fit/fit_reasons.h"
 #include "fit/fitter.h"
 #include "fit/lobe_orientation.h"
 #include "fit/sample_preparation.h"
+#include "model/fitted_brdf.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
 #include "fit_test_support.h"
@@ -159,4 +164,78 @@ TEST_CASE("stages: the progress reports the GGX refinement and the noise refit, 
   CHECK(stages.front() == "diffuse");
   CHECK(stages.back() == "done");
   CHECK(monotone);
+}
+
+namespace {
+
+/// A FitState on the samples of a known model, with that model as the candidate and its lobe.
+struct KnownModel {
+  FitParameters truth;
+  BrdfTable table;
+  FitOptions options;
+  FitState state;
+
+  static FitParameters ggx_model() {
+    FitParameters p;
+    p.rho_d = {0.2, 0.15, 0.1};
+    p.fresnel_r0 = {0.05, 0.06, 0.07};
+    p.fresnel_rise = {0.3, 0.2, 0.1};
+    p.fresnel_exponent = kSchlickRiseExponent;
+    const DensityParameters lobe = ggx_lobe(0.2, 0.2, 0.0);
+    p.lobes = {lobe};
+    return p;
+  }
+
+  KnownModel()
+      : truth(ggx_model()),
+        table(sample_table(FittedBrdf(truth), SynthGrid::utia())),
+        state(table, options, ProgressCallback{}) {
+    PreparedSamples prepared = prepare_samples(table);
+    state.samples = std::move(prepared.samples);
+    state.model = state.fresh_candidate(truth);
+    state.model.lobes[0].lobe.emplace(truth.lobes[0]);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("stages: the amplitude stage recovers a known amplitude with the true lobe", "[fit][stages]") {
+  KnownModel known;
+  FitParameters& params = known.state.model.params;
+  params.fresnel_r0 = {0.5, 0.5, 0.5};  // a wrong start; rho_d stays the truth's (mixture path)
+  params.fresnel_rise = {0.0, 0.0, 0.0};
+  const std::vector<double> k = fit_amplitude_stage(known.state, false);
+  REQUIRE(k.size() == known.state.samples.size());
+  for (int c = 0; c < 3; ++c) {
+    CHECK(params.fresnel_r0[c] == Approx(known.truth.fresnel_r0[c]).epsilon(1e-6));
+    CHECK(params.fresnel_rise[c] == Approx(known.truth.fresnel_rise[c]).epsilon(1e-5));
+  }
+  CHECK(known.state.model.amplitude.kind == AmplitudeDecision::Kind::free_per_channel);
+  CHECK(known.state.model.amplitude.rise == RiseExponentChoice::mixture_schlick);
+}
+
+TEST_CASE("stages: with the true model the density estimate of every sample is the true p(h)", "[fit][stages]") {
+  KnownModel known;
+  const Lobe lobe(known.truth.lobes[0]);
+  double worst = 0.0;
+  for (const PreparedSample& s : known.state.samples) {
+    const double p = lobe.density().evaluate(s.h);
+    if (!(p > 1e-3)) continue;
+    worst = std::max(worst, std::abs(known.state.density_estimate(s, 0) / p - 1.0));
+  }
+  // The table's g (interpolated) against the closed form's: a few 1e-4 at most.
+  CHECK(worst < 1e-3);
+}
+
+TEST_CASE("stages: completion flags an amplitude above the physical bound once", "[fit][stages]") {
+  FitParameters params = KnownModel::ggx_model();
+  FitDiagnostics diag;
+  check_amplitude_bound(params, diag);
+  CHECK_FALSE(diag.amplitude_exceeds_bound);
+  params.fresnel_r0[1] = 0.9;
+  params.fresnel_rise[1] = 0.2;  // F(grazing) = 1.1
+  check_amplitude_bound(params, diag);
+  check_amplitude_bound(params, diag);
+  CHECK(diag.amplitude_exceeds_bound);
+  CHECK(diag.notes.size() == 1);
 }
