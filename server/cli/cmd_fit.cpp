@@ -115,8 +115,8 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   }
   if (d.status != FitStatus::failed) {
     const std::string word = d.isotropic ? "isotropic" : "anisotropic";
-    // The reason may already start with the verdict ("anisotropic: ..."); say it once.
-    if (d.isotropy_reason.compare(0, word.size(), word) == 0) {
+    // The elliptical form's reason starts with its verdict ("anisotropic: ..."); say it once.
+    if (d.decisions.isotropy) {
       std::printf("isotropy    %s\n", d.isotropy_reason.c_str());
     } else {
       std::printf("isotropy    %s%s%s\n", word.c_str(), d.isotropy_reason.empty() ? "" : ": ",
