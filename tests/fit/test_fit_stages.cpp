@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <set>
 #include <string>
 #include <vector>
@@ -88,31 +89,30 @@ TEST_CASE("stages: the isotropy decision is an enum the options and the axes dec
   CHECK(isotropy_reason(std::nullopt, DensityForm::separable).rfind("not decided", 0) == 0);
 }
 
+/// The prose of a decision of every kind in `kinds`, rendered by `render`.
+template <class Decision, class Render>
+void render_all(std::initializer_list<typename Decision::Kind> kinds, Render render, std::set<std::string>& texts) {
+  for (auto kind : kinds) {
+    Decision d;
+    d.kind = kind;
+    texts.insert(render(d));
+  }
+}
+
 TEST_CASE("stages: every decision kind renders its own prose", "[fit][stages]") {
+  using P = ProfileDecision::Kind;
+  using T = TailDecision::Kind;
+  using A = AmplitudeDecision::Kind;
   std::set<std::string> texts;
-  for (auto kind : {ProfileDecision::Kind::requested_student_t, ProfileDecision::Kind::requested_mixture,
-                    ProfileDecision::Kind::mixture_no_signal, ProfileDecision::Kind::closed_no_signal,
-                    ProfileDecision::Kind::closed_adequate, ProfileDecision::Kind::closed_over_mixture,
-                    ProfileDecision::Kind::mixture_over_closed}) {
-    ProfileDecision d;
-    d.kind = kind;
-    texts.insert(profile_reason(d));
-  }
-  for (auto kind : {TailDecision::Kind::requested_free, TailDecision::Kind::per_channel_lobes,
-                    TailDecision::Kind::schlick_grid, TailDecision::Kind::no_lobe, TailDecision::Kind::linear_rise,
-                    TailDecision::Kind::screened_out, TailDecision::Kind::no_admissible,
-                    TailDecision::Kind::compared}) {
-    TailDecision d;
-    d.kind = kind;
-    texts.insert(tail_reason(d));
-  }
-  for (auto kind : {AmplitudeDecision::Kind::schlick_grid, AmplitudeDecision::Kind::free_per_channel,
-                    AmplitudeDecision::Kind::schlick_rise, AmplitudeDecision::Kind::shared_rise,
-                    AmplitudeDecision::Kind::free_over_shared}) {
-    AmplitudeDecision d;
-    d.kind = kind;
-    texts.insert(amplitude_reason(d));
-  }
+  render_all<ProfileDecision>({P::requested_student_t, P::requested_mixture, P::mixture_no_signal, P::closed_no_signal,
+                               P::closed_adequate, P::closed_over_mixture, P::mixture_over_closed},
+                              profile_reason, texts);
+  render_all<TailDecision>({T::requested_free, T::per_channel_lobes, T::schlick_grid, T::no_lobe, T::linear_rise,
+                            T::screened_out, T::no_admissible, T::compared},
+                           tail_reason, texts);
+  render_all<AmplitudeDecision>(
+      {A::schlick_grid, A::free_per_channel, A::schlick_rise, A::shared_rise, A::free_over_shared},
+      amplitude_reason, texts);
   CHECK(texts.size() == 7 + 8 + 5);
   CHECK(texts.count("") == 0);
   CHECK(profile_reason(ProfileDecision{}).empty());
