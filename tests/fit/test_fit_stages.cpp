@@ -12,6 +12,7 @@
 
 #include "fit/amplitude_stage.h"
 #include "fit/candidate_selection.h"
+#include "fit/density_binning.h"
 #include "fit/fit_completion.h"
 #include "fit/fit_state.h"
 #include "fit/fit_reasons.h"
@@ -238,4 +239,49 @@ TEST_CASE("stages: completion flags an amplitude above the physical bound once",
   check_amplitude_bound(params, diag);
   CHECK(diag.amplitude_exceeds_bound);
   CHECK(diag.notes.size() == 1);
+}
+
+namespace {
+
+/// The first binning and the orientation stage of a fit of `table` under `options`.
+FitState oriented(const BrdfTable& table, const FitOptions& options) {
+  FitState state(table, options, ProgressCallback{});
+  PreparedSamples prepared = prepare_samples(table);
+  state.samples = std::move(prepared.samples);
+  state.incidence_azimuths = std::move(prepared.incidence_azimuths);
+  FitParameters start;
+  start.rho_d = {0.25, 0.22, 0.35};
+  start.set_schlick({0.05, 0.05, 0.05});
+  state.model = state.fresh_candidate(start);
+  state.grid = make_rotated_grid(DensityForm::slope_space, state.opt.theta_bins, state.opt.phi_bins, 0.0);
+  place_samples(state.grid, state.samples);
+  orient_lobe(state, bin_distributions(state));
+  return state;
+}
+
+}  // namespace
+
+TEST_CASE("stages: the orientation finds an anisotropic lobe's axes and decides by the data", "[fit][stages]") {
+  const BrdfTable table = test::utia_without_grazing(AnisotropicWard(test::satin()));
+  const FitState state = oriented(table, FitOptions{});
+  REQUIRE(state.rotated);
+  REQUIRE(state.isotropy.has_value());
+  CHECK(state.isotropy->kind == IsotropyDecision::Kind::anisotropic_by_data);
+  CHECK_FALSE(state.diag.isotropic);
+  CHECK(state.grid.form == DensityForm::elliptical);
+  // The truth: alpha (0.30, 0.12) with the tangent at 30 degrees.
+  CHECK(state.isotropy->axis_ratio > 1.8);
+  const double turn = std::remainder(state.grid.phi0 - degrees_to_radians(30.0), kHalfPi);
+  CHECK(std::abs(turn) < degrees_to_radians(3.0));
+  // The samples moved to the new grid.
+  const auto misplaced = std::count_if(state.samples.begin(), state.samples.end(),
+                                       [&](const PreparedSample& s) { return s.cell != state.grid.locate(s.h); });
+  CHECK(misplaced == 0);
+
+  FitOptions circle;
+  circle.isotropy = Isotropy::isotropic;
+  const FitState round = oriented(table, circle);
+  CHECK(round.isotropy->kind == IsotropyDecision::Kind::requested_isotropic);
+  CHECK(round.diag.isotropic);
+  CHECK(round.grid.alpha_x == round.grid.alpha_y);
 }
