@@ -3,16 +3,23 @@
 // progress stages of the GGX refinement and the noise refit.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "fit/amplitude_stage.h"
 #include "fit/candidate_selection.h"
+#include "fit/density_binning.h"
+#include "fit/fit_completion.h"
+#include "fit/fit_state.h"
 #include "fit/fit_reasons.h"
 #include "fit/fitter.h"
 #include "fit/lobe_orientation.h"
 #include "fit/sample_preparation.h"
+#include "model/fitted_brdf.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
 #include "fit_test_support.h"
@@ -83,31 +90,30 @@ TEST_CASE("stages: the isotropy decision is an enum the options and the axes dec
   CHECK(isotropy_reason(std::nullopt, DensityForm::separable).rfind("not decided", 0) == 0);
 }
 
+/// The prose of a decision of every kind in `kinds`, rendered by `render`.
+template <class Decision, class Render>
+void render_all(std::initializer_list<typename Decision::Kind> kinds, Render render, std::set<std::string>& texts) {
+  for (auto kind : kinds) {
+    Decision d;
+    d.kind = kind;
+    texts.insert(render(d));
+  }
+}
+
 TEST_CASE("stages: every decision kind renders its own prose", "[fit][stages]") {
+  using P = ProfileDecision::Kind;
+  using T = TailDecision::Kind;
+  using A = AmplitudeDecision::Kind;
   std::set<std::string> texts;
-  for (auto kind : {ProfileDecision::Kind::requested_student_t, ProfileDecision::Kind::requested_mixture,
-                    ProfileDecision::Kind::mixture_no_signal, ProfileDecision::Kind::closed_no_signal,
-                    ProfileDecision::Kind::closed_adequate, ProfileDecision::Kind::closed_over_mixture,
-                    ProfileDecision::Kind::mixture_over_closed}) {
-    ProfileDecision d;
-    d.kind = kind;
-    texts.insert(profile_reason(d));
-  }
-  for (auto kind : {TailDecision::Kind::requested_free, TailDecision::Kind::per_channel_lobes,
-                    TailDecision::Kind::schlick_grid, TailDecision::Kind::no_lobe, TailDecision::Kind::linear_rise,
-                    TailDecision::Kind::screened_out, TailDecision::Kind::no_admissible,
-                    TailDecision::Kind::compared}) {
-    TailDecision d;
-    d.kind = kind;
-    texts.insert(tail_reason(d));
-  }
-  for (auto kind : {AmplitudeDecision::Kind::schlick_grid, AmplitudeDecision::Kind::free_per_channel,
-                    AmplitudeDecision::Kind::schlick_rise, AmplitudeDecision::Kind::shared_rise,
-                    AmplitudeDecision::Kind::free_over_shared}) {
-    AmplitudeDecision d;
-    d.kind = kind;
-    texts.insert(amplitude_reason(d));
-  }
+  render_all<ProfileDecision>({P::requested_student_t, P::requested_mixture, P::mixture_no_signal, P::closed_no_signal,
+                               P::closed_adequate, P::closed_over_mixture, P::mixture_over_closed},
+                              profile_reason, texts);
+  render_all<TailDecision>({T::requested_free, T::per_channel_lobes, T::schlick_grid, T::no_lobe, T::linear_rise,
+                            T::screened_out, T::no_admissible, T::compared},
+                           tail_reason, texts);
+  render_all<AmplitudeDecision>(
+      {A::schlick_grid, A::free_per_channel, A::schlick_rise, A::shared_rise, A::free_over_shared},
+      amplitude_reason, texts);
   CHECK(texts.size() == 7 + 8 + 5);
   CHECK(texts.count("") == 0);
   CHECK(profile_reason(ProfileDecision{}).empty());
@@ -159,4 +165,123 @@ TEST_CASE("stages: the progress reports the GGX refinement and the noise refit, 
   CHECK(stages.front() == "diffuse");
   CHECK(stages.back() == "done");
   CHECK(monotone);
+}
+
+namespace {
+
+/// A FitState on the samples of a known model, with that model as the candidate and its lobe.
+struct KnownModel {
+  FitParameters truth;
+  BrdfTable table;
+  FitOptions options;
+  FitState state;
+
+  static FitParameters ggx_model() {
+    FitParameters p;
+    p.rho_d = {0.2, 0.15, 0.1};
+    p.fresnel_r0 = {0.05, 0.06, 0.07};
+    p.fresnel_rise = {0.3, 0.2, 0.1};
+    p.fresnel_exponent = kSchlickRiseExponent;
+    const DensityParameters lobe = ggx_lobe(0.2, 0.2, 0.0);
+    p.lobes = {lobe};
+    return p;
+  }
+
+  KnownModel()
+      : truth(ggx_model()),
+        table(sample_table(FittedBrdf(truth), SynthGrid::utia())),
+        state(table, options, ProgressCallback{}) {
+    PreparedSamples prepared = prepare_samples(table);
+    state.samples = std::move(prepared.samples);
+    state.model = state.fresh_candidate(truth);
+    state.model.lobes[0].lobe.emplace(truth.lobes[0]);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("stages: the amplitude stage recovers a known amplitude with the true lobe", "[fit][stages]") {
+  KnownModel known;
+  FitParameters& params = known.state.model.params;
+  params.fresnel_r0 = {0.5, 0.5, 0.5};  // a wrong start; rho_d stays the truth's (mixture path)
+  params.fresnel_rise = {0.0, 0.0, 0.0};
+  const std::vector<double> k = fit_amplitude_stage(known.state, false);
+  REQUIRE(k.size() == known.state.samples.size());
+  for (int c = 0; c < 3; ++c) {
+    CHECK(params.fresnel_r0[c] == Approx(known.truth.fresnel_r0[c]).epsilon(1e-6));
+    CHECK(params.fresnel_rise[c] == Approx(known.truth.fresnel_rise[c]).epsilon(1e-5));
+  }
+  CHECK(known.state.model.amplitude.kind == AmplitudeDecision::Kind::free_per_channel);
+  CHECK(known.state.model.amplitude.rise == RiseExponentChoice::mixture_schlick);
+}
+
+TEST_CASE("stages: with the true model the density estimate of every sample is the true p(h)", "[fit][stages]") {
+  KnownModel known;
+  const Lobe lobe(known.truth.lobes[0]);
+  double worst = 0.0;
+  for (const PreparedSample& s : known.state.samples) {
+    const double p = lobe.density().evaluate(s.h);
+    if (!(p > 1e-3)) continue;
+    worst = std::max(worst, std::abs(known.state.density_estimate(s, 0) / p - 1.0));
+  }
+  // The table's g (interpolated) against the closed form's: a few 1e-4 at most.
+  CHECK(worst < 1e-3);
+}
+
+TEST_CASE("stages: completion flags an amplitude above the physical bound once", "[fit][stages]") {
+  FitParameters params = KnownModel::ggx_model();
+  FitDiagnostics diag;
+  check_amplitude_bound(params, diag);
+  CHECK_FALSE(diag.amplitude_exceeds_bound);
+  params.fresnel_r0[1] = 0.9;
+  params.fresnel_rise[1] = 0.2;  // F(grazing) = 1.1
+  check_amplitude_bound(params, diag);
+  check_amplitude_bound(params, diag);
+  CHECK(diag.amplitude_exceeds_bound);
+  CHECK(diag.notes.size() == 1);
+}
+
+namespace {
+
+/// The first binning and the orientation stage of a fit of `table` under `options`.
+FitState oriented(const BrdfTable& table, const FitOptions& options) {
+  FitState state(table, options, ProgressCallback{});
+  PreparedSamples prepared = prepare_samples(table);
+  state.samples = std::move(prepared.samples);
+  state.incidence_azimuths = std::move(prepared.incidence_azimuths);
+  FitParameters start;
+  start.rho_d = {0.25, 0.22, 0.35};
+  start.set_schlick({0.05, 0.05, 0.05});
+  state.model = state.fresh_candidate(start);
+  state.grid = make_rotated_grid(DensityForm::slope_space, state.opt.theta_bins, state.opt.phi_bins, 0.0);
+  place_samples(state.grid, state.samples);
+  orient_lobe(state, bin_distributions(state));
+  return state;
+}
+
+}  // namespace
+
+TEST_CASE("stages: the orientation finds an anisotropic lobe's axes and decides by the data", "[fit][stages]") {
+  const BrdfTable table = test::utia_without_grazing(AnisotropicWard(test::satin()));
+  const FitState state = oriented(table, FitOptions{});
+  REQUIRE(state.rotated);
+  REQUIRE(state.isotropy.has_value());
+  CHECK(state.isotropy->kind == IsotropyDecision::Kind::anisotropic_by_data);
+  CHECK_FALSE(state.diag.isotropic);
+  CHECK(state.grid.form == DensityForm::elliptical);
+  // The truth: alpha (0.30, 0.12) with the tangent at 30 degrees.
+  CHECK(state.isotropy->axis_ratio > 1.8);
+  const double turn = std::remainder(state.grid.phi0 - degrees_to_radians(30.0), kHalfPi);
+  CHECK(std::abs(turn) < degrees_to_radians(3.0));
+  // The samples moved to the new grid.
+  const auto misplaced = std::count_if(state.samples.begin(), state.samples.end(),
+                                       [&](const PreparedSample& s) { return s.cell != state.grid.locate(s.h); });
+  CHECK(misplaced == 0);
+
+  FitOptions circle;
+  circle.isotropy = Isotropy::isotropic;
+  const FitState round = oriented(table, circle);
+  CHECK(round.isotropy->kind == IsotropyDecision::Kind::requested_isotropic);
+  CHECK(round.diag.isotropic);
+  CHECK(round.grid.alpha_x == round.grid.alpha_y);
 }
