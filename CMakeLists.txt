@@ -37,6 +37,8 @@ find_package(Threads REQUIRED)
 # Found here so that every directory sees the imported targets (they are directory-scoped).
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PkgConfig REQUIRED)
+# zlib: the PNG encoder of brdfmap_image (and its test's independent decoder).
+find_package(ZLIB REQUIRED)
 # libpq, the C client of the PostgreSQL job store (Debian libpq-dev); the store and its tests.
 if(BRDFMAP_BUILD_SERVER)
   pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)

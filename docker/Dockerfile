@@ -13,7 +13,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake pkg-config ca-certificates \
       libeigen3-dev nlohmann-json3-dev libcpp-httplib-dev libopenimageio-dev libspdlog-dev \
-      libpq-dev \
+      libpq-dev zlib1g-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt ./
@@ -24,7 +24,8 @@ COPY api api
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release \
       -DBRDFMAP_BUILD_TESTS=OFF -DBRDFMAP_BUILD_BENCH=OFF \
  && cmake --build /build -j"$(nproc)" --target brdfmapd brdfmap \
- && strip /build/server/daemon/brdfmapd /build/server/cli/brdfmap
+ && strip /build/server/daemon/brdfmapd /build/server/cli/brdfmap \
+      /build/core/image/libbrdfmap_image_oiio.so
 
 FROM ${BASE_IMAGE} AS runtime
 RUN apt-get update \
@@ -37,6 +38,9 @@ RUN apt-get update \
  && mkdir -p /var/lib/brdfmap \
  && chown brdfmap:brdfmap /var/lib/brdfmap
 COPY --from=build /build/server/daemon/brdfmapd /build/server/cli/brdfmap /usr/local/bin/
+# The image plug-in (OpenImageIO: EXR, environment maps, plots), opened by both executables on
+# first use from ../lib/brdfmap/ relative to their own directory.
+COPY --from=build /build/core/image/libbrdfmap_image_oiio.so /usr/local/lib/brdfmap/
 # Inside the container the service listens on every interface of the container's own network
 # namespace; publish it on the host's loopback only (-p 127.0.0.1:8080:8080).
 ENV BRDFMAP_HOST=0.0.0.0 \

@@ -13,28 +13,9 @@ namespace brdfmap {
 using image_detail::Align;
 using image_detail::Canvas;
 
-double relative_rms_difference(const RenderImage& measured, const RenderImage& reconstructed) {
-  if (measured.size != reconstructed.size) {
-    throw InvalidArgument("relative RMS difference: renders differ in size");
-  }
-  double difference = 0.0, reference = 0.0;
-  for (std::size_t i = 0; i < measured.on_sphere.size(); ++i) {
-    if (!measured.on_sphere[i] || !reconstructed.on_sphere[i] || measured.hole[i] ||
-        reconstructed.hole[i]) {
-      continue;
-    }
-    for (int c = 0; c < 3; ++c) {
-      const double m = measured.rgb[3 * i + c], r = reconstructed.rgb[3 * i + c];
-      difference += (m - r) * (m - r);
-      reference += m * m;
-    }
-  }
-  // A black reference has no scale to be relative to.
-  return reference > 0.0 ? std::sqrt(difference / reference) : 0.0;
-}
-
-std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>& rows,
-                                                const PngOptions& png, const PlotStyle& style) {
+std::vector<unsigned char> oiio::comparison_sheet_png(const std::vector<ComparisonRow>& rows,
+                                                      const PngOptions& png,
+                                                      const PlotStyle& style) {
   style.validate();
   png.validate();
   if (rows.empty()) throw InvalidArgument("comparison sheet: expected at least one row");

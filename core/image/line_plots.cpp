@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "image/oiio_output.h"
 #include "image/plot_canvas.h"
 #include "image/plots.h"
 #include "math/errors.h"
@@ -135,8 +136,8 @@ void draw_panel(Canvas& canvas, const LinePlot& panel, int x0, int y0, const Plo
 
 }  // namespace
 
-std::vector<unsigned char> plot_lines_png(const std::vector<LinePlot>& panels,
-                                          const PlotStyle& style) {
+std::vector<unsigned char> oiio::plot_lines_png(const std::vector<LinePlot>& panels,
+                                                const PlotStyle& style) {
   style.validate();
   if (panels.empty()) throw InvalidArgument("line plot: expected at least one panel");
   for (const auto& panel : panels) {
@@ -174,9 +175,9 @@ std::string degree_label(double radians) {
 
 }  // namespace
 
-std::vector<LinePlot> distribution_slices(const DistributionPlotData& data,
-                                          const std::vector<double>& phi_h_values,
-                                          const std::vector<double>& theta_h_values) {
+std::vector<LinePlot> oiio::distribution_slices(const DistributionPlotData& data,
+                                                const std::vector<double>& phi_h_values,
+                                                const std::vector<double>& theta_h_values) {
   data.fitted.validate("fitted distribution f");
   const bool with_observed = !data.observed.empty();
   if (with_observed) data.observed.validate("observed distribution d");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "image/oiio_output.h"
+#include "image/png_writer.h"
 
 namespace brdfmap::image_detail {
 
@@ -71,7 +72,11 @@ void Canvas::set_pixel(int x, int y, const Colour& colour) {
 }
 
 std::vector<unsigned char> Canvas::encode_png() const {
-  return encode_buffer(buffer_, "png", OIIO::TypeDesc::UINT8);
+  std::vector<unsigned char> pixels(3 * static_cast<std::size_t>(width_) * height_);
+  if (!buffer_.get_pixels(buffer_.roi(), OIIO::TypeDesc::UINT8, pixels.data())) {
+    throw std::runtime_error("cannot read the plot's pixels: " + buffer_.geterror());
+  }
+  return encode_png_rgb8(pixels.data(), width_, height_);
 }
 
 std::vector<double> nice_ticks(double low, double high, int target, double fixed_step) {

@@ -16,41 +16,6 @@ using image_detail::Align;
 using image_detail::Canvas;
 using image_detail::Colour;
 
-void HeatMapGrid::validate(const std::string& what) const {
-  const std::size_t cells = theta_h.size() * phi_h.size();
-  if (theta_h.empty() || phi_h.empty() || values.size() != cells) {
-    throw InvalidArgument(what + ": expected " + std::to_string(theta_h.size()) + " x " +
-                          std::to_string(phi_h.size()) + " values on non-empty axes, got " +
-                          std::to_string(values.size()));
-  }
-  if (!observed.empty() && observed.size() != cells) {
-    throw InvalidArgument(what + ": observed mask has " + std::to_string(observed.size()) +
-                          " entries, expected " + std::to_string(cells));
-  }
-  for (const auto* axis : {&theta_h, &phi_h}) {
-    for (std::size_t i = 0; i < axis->size(); ++i) {
-      if (!std::isfinite((*axis)[i]) || (i > 0 && (*axis)[i] <= (*axis)[i - 1])) {
-        throw InvalidArgument(what + ": axis values must be finite and strictly increasing");
-      }
-    }
-  }
-  for (const double v : values) {
-    if (!std::isfinite(v)) throw InvalidArgument(what + ": values must be finite");
-  }
-}
-
-void PlotStyle::validate() const {
-  if (panel_width < 64 || panel_height < 64 || panel_width > 4096 || panel_height > 4096) {
-    throw InvalidArgument("plot style: panel_width and panel_height must be in 64..4096");
-  }
-  if (!(log_decades >= 0.5 && log_decades <= 12.0)) {
-    throw InvalidArgument("plot style: log_decades must be in 0.5..12");
-  }
-  if (font_size < 8 || font_size > 48) {
-    throw InvalidArgument("plot style: font_size must be in 8..48");
-  }
-}
-
 namespace {
 
 constexpr Colour kHatchLight{0.85f, 0.85f, 0.85f};
@@ -223,8 +188,8 @@ void draw_colour_bar(Canvas& canvas, const ValueScale& scale, int x0, int y0, in
 
 }  // namespace
 
-std::vector<unsigned char> plot_distribution_png(const DistributionPlotData& data,
-                                                 const PlotStyle& style) {
+std::vector<unsigned char> oiio::plot_distribution_png(const DistributionPlotData& data,
+                                                       const PlotStyle& style) {
   style.validate();
   data.fitted.validate("fitted distribution f");
   const bool with_observed = !data.observed.empty();

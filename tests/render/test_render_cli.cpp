@@ -20,11 +20,14 @@ struct Run {
   std::string output;  ///< stdout and stderr
 };
 
-Run run(const std::string& arguments, const std::string& working_directory = "") {
+/// Runs brdfmap with `arguments`; `environment` ("NAME=value ...") is set for it alone.
+Run run(const std::string& arguments, const std::string& working_directory = "",
+        const std::string& environment = "") {
   Run result;
   const std::string command =
-      (working_directory.empty() ? "" : "cd " + working_directory + " && ") + kBinary + " " +
-      arguments + " 2>&1";
+      (working_directory.empty() ? "" : "cd " + working_directory + " && ") +
+      (environment.empty() ? "" : "env " + environment + " ") + kBinary + " " + arguments +
+      " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   REQUIRE(pipe != nullptr);
   std::array<char, 4096> buffer{};
@@ -187,6 +190,35 @@ TEST_CASE("brdfmap render and plot: exit codes") {
   CHECK(run("plot " + table).exit_code == 2);  // the first argument must be a fit
   std::ofstream(dir / "broken.json") << "{\"schema\": \"brdfmap.fit/1\", \"parameters\": 3}";
   CHECK(run("render " + (dir / "broken.json").string()).exit_code == 3);
+}
+
+TEST_CASE("brdfmap render: PNG without the image plug-in, a clear error for EXR and plots") {
+  const auto dir = scratch("no_plugin");
+  const std::string table = (dir / "ward.bin").string();
+  REQUIRE(run("synth --model ward --out " + table).exit_code == 0);
+  const std::string missing = (dir / "no_such_plugin.so").string();
+  const std::string environment = "BRDFMAP_IMAGE_PLUGIN=" + missing;
+  // A PNG preview never needs the plug-in.
+  const Run png = run("render " + table + " --size 32 -o " + (dir / "p.png").string(), "",
+                      environment);
+  INFO(png.output);
+  REQUIRE(png.exit_code == 0);
+  REQUIRE(read_image((dir / "p.png").string()).width == 32);
+  // An EXR does: the error names the file tried and the variable, and nothing is written.
+  const Run exr = run("render " + table + " --size 32 -o " + (dir / "p.exr").string(), "",
+                      environment);
+  INFO(exr.output);
+  REQUIRE(exr.exit_code == 4);
+  REQUIRE_THAT(exr.output, Catch::Contains("image plug-in") && Catch::Contains(missing) &&
+                               Catch::Contains("BRDFMAP_IMAGE_PLUGIN"));
+  REQUIRE_FALSE(std::filesystem::exists(dir / "p.exr"));
+  // With the variable naming the real plug-in the same command works.
+  const Run named = run("render " + table + " --size 32 -o " + (dir / "p.exr").string(), "",
+                        "BRDFMAP_IMAGE_PLUGIN=" BRDFMAP_BINARY_DIR
+                        "/core/image/libbrdfmap_image_oiio.so");
+  INFO(named.output);
+  REQUIRE(named.exit_code == 0);
+  REQUIRE(read_image((dir / "p.exr").string()).channels == 5);
 }
 
 TEST_CASE("brdfmap render: the Mini-Diff V2 red paint renders red, with its highlight") {

@@ -1,0 +1,21 @@
+// Internal to brdfmap_image: a render turned into the 8-bit sRGB pixels of the PNG rule in
+// image_io.h (tone mapping, hole checkerboard, background grey). Shared by the PNG encoder of
+// the previews and by the comparison sheet of the image plug-in.
+#pragma once
+
+#include <vector>
+
+#include "image/image_io.h"
+
+namespace brdfmap::image_detail {
+
+/// tone_map_to_srgb8 of a value already multiplied by 2^exposure_ev, by a search among the
+/// 255 values where the code changes instead of the sRGB curve itself: the same code for every
+/// input (tested), several times faster per pixel.
+unsigned char srgb8_of_scaled(double scaled_linear);
+
+/// 3 bytes (R, G, B) per pixel, rows top to bottom: the display codes of `image` under
+/// `options` (validated; InvalidArgument when they are out of range).
+std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOptions& options);
+
+}  // namespace brdfmap::image_detail

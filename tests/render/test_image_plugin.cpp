@@ -1,0 +1,165 @@
+// The image plug-in is loaded on demand (core/image/image_backend.h) and the PNG encoder that
+// needs no plug-in writes what a PNG decoder reads back. This executable links brdfmap_image
+// only, never OpenImageIO itself: whether OpenImageIO is in the process is the plug-in's doing.
+// The PNG is decoded here with zlib alone (an independent reading of the format).
+#include <zlib.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "image/display_pixels.h"
+#include "image/image_backend.h"
+#include "image/image_io.h"
+#include "image/plots.h"
+#include "math/errors.h"
+#include "synth/analytic_brdfs.h"
+#include "test_brdfs.h"
+
+using namespace brdfmap;
+
+namespace {
+
+bool open_image_io_mapped() {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    if (line.find("libOpenImageIO") != std::string::npos) return true;
+  }
+  return false;
+}
+
+RenderImage holey_render() {
+  static const AnisotropicWard ward(WardParameters{});
+  const test::ThetaCutoffBrdf measured(ward, degrees_to_radians(75.0));
+  RenderOptions options;
+  options.size = 37;
+  return render_sphere(measured, {directional_light_from_degrees(30.0, 0.0, {3.0, 2.0, 1.0})},
+                       options);
+}
+
+std::uint32_t read_u32(const std::vector<unsigned char>& bytes, std::size_t at) {
+  return (std::uint32_t{bytes.at(at)} << 24) | (std::uint32_t{bytes.at(at + 1)} << 16) |
+         (std::uint32_t{bytes.at(at + 2)} << 8) | std::uint32_t{bytes.at(at + 3)};
+}
+
+/// Decodes an 8-bit RGB, non-interlaced PNG with any of the five row filters; checks every
+/// chunk's CRC. Returns the pixels and sets width and height.
+std::vector<unsigned char> decode_png_rgb8(const std::vector<unsigned char>& png, int& width,
+                                           int& height) {
+  const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  REQUIRE(png.size() > 8);
+  REQUIRE(std::equal(signature, signature + 8, png.begin()));
+  std::vector<unsigned char> compressed;
+  bool ended = false;
+  for (std::size_t at = 8; at < png.size() && !ended;) {
+    const std::uint32_t length = read_u32(png, at);
+    const std::string type(png.begin() + at + 4, png.begin() + at + 8);
+    REQUIRE(at + 12 + length <= png.size());
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), png.data() + at + 4, length + 4);
+    REQUIRE(read_u32(png, at + 8 + length) == crc);
+    const unsigned char* data = png.data() + at + 8;
+    if (type == "IHDR") {
+      width = static_cast<int>(read_u32(png, at + 8));
+      height = static_cast<int>(read_u32(png, at + 12));
+      REQUIRE(data[8] == 8);   // bit depth
+      REQUIRE(data[9] == 2);   // RGB
+      REQUIRE(data[12] == 0);  // not interlaced
+    } else if (type == "IDAT") {
+      compressed.insert(compressed.end(), data, data + length);
+    } else if (type == "IEND") {
+      ended = true;
+    }
+    at += 12 + length;
+  }
+  REQUIRE(ended);
+  const std::size_t stride = 3 * static_cast<std::size_t>(width);
+  std::vector<unsigned char> raw((stride + 1) * height);
+  uLongf raw_size = raw.size();
+  REQUIRE(uncompress(raw.data(), &raw_size, compressed.data(), compressed.size()) == Z_OK);
+  REQUIRE(raw_size == raw.size());
+  std::vector<unsigned char> pixels(stride * height);
+  for (int y = 0; y < height; ++y) {
+    const unsigned char filter = raw[y * (stride + 1)];
+    const unsigned char* in = &raw[y * (stride + 1) + 1];
+    unsigned char* out = &pixels[y * stride];
+    const unsigned char* up = y > 0 ? &pixels[(y - 1) * stride] : nullptr;
+    for (std::size_t i = 0; i < stride; ++i) {
+      const int a = i >= 3 ? out[i - 3] : 0, b = up ? up[i] : 0, c = (up && i >= 3) ? up[i - 3] : 0;
+      int predictor = 0;
+      if (filter == 1) predictor = a;
+      if (filter == 2) predictor = b;
+      if (filter == 3) predictor = (a + b) / 2;
+      if (filter == 4) {
+        const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+        predictor = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+      }
+      REQUIRE(filter <= 4);
+      out[i] = static_cast<unsigned char>(in[i] + predictor);
+    }
+  }
+  return pixels;
+}
+
+}  // namespace
+
+TEST_CASE("A PNG preview is encoded without loading the image plug-in and decodes exactly") {
+  REQUIRE_FALSE(image_detail::image_backend_loaded());
+  REQUIRE_FALSE(open_image_io_mapped());
+  const RenderImage image = holey_render();
+  PngOptions options;
+  options.exposure_ev = 0.5;
+  options.checker_size = 3;
+  const std::vector<unsigned char> png = encode_png(image, options);
+  int width = 0, height = 0;
+  const std::vector<unsigned char> pixels = decode_png_rgb8(png, width, height);
+  REQUIRE(width == image.size);
+  REQUIRE(height == image.size);
+  REQUIRE(pixels == image_detail::render_to_srgb8(image, options));
+  // Same pixels, same bytes (no time stamp).
+  REQUIRE(encode_png(image, options) == png);
+  REQUIRE_FALSE(image_detail::image_backend_loaded());
+  REQUIRE_FALSE(open_image_io_mapped());
+}
+
+TEST_CASE("The display code lookup gives the sRGB curve's code for every value") {
+  const double scale = std::exp2(0.0);
+  std::mt19937_64 random(29);
+  std::uniform_real_distribution<double> unit(-0.1, 1.2);
+  for (int k = 0; k < 200000; ++k) {
+    const double v = k < 100000 ? unit(random) : std::pow(10.0, -8.0 + 8.0 * unit(random));
+    REQUIRE(image_detail::srgb8_of_scaled(v * scale) == tone_map_to_srgb8(v, 0.0));
+  }
+  // Both sides of every step: the smallest value of each code and the largest of the one below.
+  for (int code = 1; code <= 255; ++code) {
+    double low = 0.0, high = 1.0;
+    while (std::nextafter(low, high) < high) {
+      const double middle = low + 0.5 * (high - low);
+      (tone_map_to_srgb8(middle, 0.0) >= code ? high : low) = middle;
+    }
+    REQUIRE(image_detail::srgb8_of_scaled(high) == code);
+    REQUIRE(image_detail::srgb8_of_scaled(low) == code - 1);
+  }
+  REQUIRE(image_detail::srgb8_of_scaled(std::nan("")) == 0);
+  REQUIRE(image_detail::srgb8_of_scaled(HUGE_VAL) == tone_map_to_srgb8(HUGE_VAL, 0.0));
+}
+
+TEST_CASE("An EXR loads the image plug-in on first use, and its errors keep their types") {
+  const RenderImage image = holey_render();
+  const std::vector<unsigned char> exr = encode_exr(image);
+  REQUIRE(exr.size() > 4);
+  REQUIRE(read_u32(exr, 0) == 0x762f3101u);  // the OpenEXR magic number, 20000630 little-endian
+  REQUIRE(image_detail::image_backend_loaded());
+  REQUIRE(open_image_io_mapped());
+  // An InvalidArgument thrown inside the plug-in is caught as one here.
+  DistributionPlotData data;
+  data.fitted.theta_h = {0.1, 0.2};
+  data.fitted.phi_h = {0.0};
+  data.fitted.values = {1.0};  // two cells, one value
+  REQUIRE_THROWS_AS(plot_distribution_png(data), InvalidArgument);
+  REQUIRE_THROWS_WITH(read_environment_map("/nonexistent/sky.exr"),
+                      Catch::Contains("/nonexistent/sky.exr"));
+}
