@@ -28,12 +28,12 @@ std::string lower(std::string_view text) {
 }
 
 /// Number of value channels the header announces (1 or 3), or 0 when it is not a header.
-int header_channels(const std::vector<std::string_view>& fields) {
-  if (fields.size() != 5 && fields.size() != 7) return 0;
+int header_channels(const std::string_view* fields, std::size_t count) {
+  if (count != 5 && count != 7) return 0;
   for (std::size_t i = 0; i < 4; ++i) {
     if (lower(trim(fields[i])) != kRgbHeader[i]) return 0;
   }
-  if (fields.size() == 5) return lower(trim(fields[4])) == "value" ? 1 : 0;
+  if (count == 5) return lower(trim(fields[4])) == "value" ? 1 : 0;
   for (std::size_t i = 4; i < 7; ++i) {
     if (lower(trim(fields[i])) != kRgbHeader[i]) return 0;
   }
@@ -63,6 +63,31 @@ double parse_angle(std::string_view field, const char* name, double lower_deg, d
   return parsed.value;
 }
 
+/// The table's last data row ended the file without a line end: the file may have been cut.
+/// Fewer fields than the header was an error already; a full row cannot be told from a cut
+/// inside its last number, except by the grid: when the rows are a grid in its own order and
+/// the file stops before the grid's last node, every node after its last row absent, the file
+/// was cut (see docs/formats.md). `last` is that row, `rows` the number of rows read.
+void reject_cut_grid(const BrdfTable& table, const BrdfSample& last, std::size_t rows,
+                     const std::string& source_name, std::size_t line) {
+  if (!table.grid) return;
+  std::size_t trailing = 0;  // missing nodes after the last node with data, in grid order
+  auto node = table.samples.rbegin();
+  while (node != table.samples.rend() && node->missing) {
+    ++node;
+    ++trailing;
+  }
+  const bool last_row_is_that_node = node != table.samples.rend() &&
+                                     node->theta_i == last.theta_i && node->phi_i == last.phi_i &&
+                                     node->theta_o == last.theta_o && node->phi_o == last.phi_o;
+  const std::size_t absent = table.samples.size() - rows;
+  if (!last_row_is_that_node || trailing == 0 || absent < trailing) return;
+  throw FormatError(where(source_name, line) + ": the file ends inside or right after this row " +
+                    "without a line end, and the " + std::to_string(trailing) +
+                    " grid nodes after it have no row: the file looks cut (its last number may "
+                    "be cut too); if it is complete, end its last line with a line break");
+}
+
 }  // namespace
 
 BrdfTable read_csv_table(std::string_view data, const std::string& source_name) {
@@ -72,6 +97,12 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
   int channels = 0;
   std::size_t nan_values = 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  // One row per line: reserving for every line end saves the vector's regrowth copies.
+  table.samples.reserve(static_cast<std::size_t>(std::count(data.begin(), data.end(), '\n')) + 1);
+  // Up to 7 fields are used; one more slot tells "too many" without storing them.
+  std::array<std::string_view, 8> fields;
+  bool last_row_unterminated = false;
+  std::size_t last_row_line = 0;
   while (auto raw = lines.next()) {
     std::string_view line = *raw;
     const std::size_t hash = line.find('#');
@@ -88,9 +119,9 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
       line = line.substr(0, hash);
     }
     if (trim(line).empty()) continue;
-    const std::vector<std::string_view> fields = split_fields(line, ',');
+    const std::size_t field_count = split_fields_into(line, ',', fields.data(), fields.size());
     if (channels == 0) {
-      channels = header_channels(fields);
+      channels = header_channels(fields.data(), field_count);
       if (channels == 0) {
         throw FormatError(where(source_name, lines.line_number()) + ": expected the header " +
                           kExpectedHeader + ", got '" + excerpt(trim(line), 60) + "'");
@@ -98,10 +129,13 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
       continue;
     }
     const std::size_t expected_fields = channels == 3 ? 7 : 5;
-    if (fields.size() != expected_fields) {
+    if (field_count != expected_fields) {
       throw FormatError(where(source_name, lines.line_number()) + ": expected " +
                         std::to_string(expected_fields) + " comma-separated fields, got " +
-                        std::to_string(fields.size()));
+                        std::to_string(field_count) +
+                        (lines.line_terminated() ? ""
+                                                 : " (the file ends inside this row, without a "
+                                                   "line end: it looks cut)"));
     }
     const std::size_t line_no = lines.line_number();
     BrdfSample s;
@@ -131,6 +165,8 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
     // One NaN channel makes the whole sample missing: BrdfSample has one missing flag.
     if (s.missing) s.value = {nan, nan, nan};
     table.samples.push_back(s);
+    last_row_unterminated = !lines.line_terminated();
+    last_row_line = line_no;
   }
   if (channels == 0) {
     throw FormatError(source_name + ": empty input: expected the header " + kExpectedHeader);
@@ -140,7 +176,10 @@ BrdfTable read_csv_table(std::string_view data, const std::string& source_name) 
                       std::to_string(lines.line_number()) + ")");
   }
   table.channel_count = channels;
+  const BrdfSample last_row = table.samples.back();
+  const std::size_t rows = table.samples.size();
   grid_if_regular(table);
+  if (last_row_unterminated) reject_cut_grid(table, last_row, rows, source_name, last_row_line);
   table.metadata["source_format"] = "csv";
   table.metadata["source_file"] = source_name;
   table.metadata["source_nan_count"] = std::to_string(nan_values);

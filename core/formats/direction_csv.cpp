@@ -1,6 +1,7 @@
 #include "formats/direction_csv.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdio>
 #include <optional>
@@ -37,7 +38,8 @@ std::vector<DegreeDirections> parse_direction_csv(std::string_view text,
   bool header_seen = false;
   while (const auto raw = lines.next()) {
     std::string_view line = *raw;
-    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    if (const auto hash = line.find('#'); hash != std::string_view::npos)
+      line = line.substr(0, hash);
     line = trim(line);
     if (line.empty()) continue;
     const std::string where = source_name + ":" + std::to_string(lines.line_number()) + ": ";
@@ -48,10 +50,11 @@ std::vector<DegreeDirections> parse_direction_csv(std::string_view text,
       header_seen = true;
       continue;
     }
-    const std::vector<std::string_view> fields = split_fields(line, ',');
-    if (fields.size() != 4) {
+    std::array<std::string_view, 4> fields;
+    const std::size_t field_count = split_fields_into(line, ',', fields.data(), fields.size());
+    if (field_count != 4) {
       throw FormatError(where + "expected 4 values theta_i,phi_i,theta_o,phi_o, got " +
-                        std::to_string(fields.size()));
+                        std::to_string(field_count));
     }
     DegreeDirections d{};
     for (std::size_t k = 0; k < 4; ++k) {

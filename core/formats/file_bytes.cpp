@@ -2,9 +2,11 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
+#include <system_error>
+#include <vector>
 
 namespace brdfmap {
 
@@ -13,7 +15,16 @@ std::string read_file_bytes(const std::string& path) {
   if (!in) {
     throw std::runtime_error("cannot open '" + path + "' for reading: " + std::strerror(errno));
   }
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Read in large blocks (a character iterator took a tenth of reading a 6 MB CSV); the size,
+  // when the file has one, only reserves the memory: pipes and growing files read to their end.
+  std::string bytes;
+  std::error_code size_error;
+  const std::uintmax_t size = std::filesystem::file_size(path, size_error);
+  if (!size_error) bytes.reserve(static_cast<std::size_t>(size));
+  std::vector<char> block(1 << 16);
+  while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0) {
+    bytes.append(block.data(), static_cast<std::size_t>(in.gcount()));
+  }
   if (in.bad()) throw std::runtime_error("error while reading '" + path + "'");
   return bytes;
 }

@@ -116,6 +116,19 @@ std::vector<std::string_view> split_fields(std::string_view text, char separator
   }
 }
 
+std::size_t split_fields_into(std::string_view text, char separator, std::string_view* fields,
+                              std::size_t capacity) {
+  std::size_t count = 0, start = 0;
+  while (true) {
+    const std::size_t pos = text.find(separator, start);
+    const std::size_t end = pos == std::string_view::npos ? text.size() : pos;
+    if (count < capacity) fields[count] = text.substr(start, end - start);
+    ++count;
+    if (pos == std::string_view::npos) return count;
+    start = pos + 1;
+  }
+}
+
 std::string_view skip_byte_order_mark(std::string_view text) {
   if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.remove_prefix(3);
   return text;
@@ -129,7 +142,8 @@ std::string excerpt(std::string_view text, std::size_t limit) {
 std::optional<std::string_view> LineReader::next() {
   if (position_ >= data_.size()) return std::nullopt;
   std::size_t end = data_.find('\n', position_);
-  if (end == std::string_view::npos) end = data_.size();
+  terminated_ = end != std::string_view::npos;
+  if (!terminated_) end = data_.size();
   std::string_view line = data_.substr(position_, end - position_);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   position_ = end + 1;

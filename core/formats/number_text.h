@@ -47,6 +47,11 @@ std::string_view trim(std::string_view text);
 /// Splits on `separator` (no quoting); an empty text gives one empty field.
 std::vector<std::string_view> split_fields(std::string_view text, char separator);
 
+/// split_fields into a caller's array, without allocating: stores the first `capacity` fields
+/// in `fields` and returns how many fields `text` has (which may be more than `capacity`).
+std::size_t split_fields_into(std::string_view text, char separator, std::string_view* fields,
+                              std::size_t capacity);
+
 /// `text` without a leading UTF-8 byte-order mark (EF BB BF), if it has one.
 std::string_view skip_byte_order_mark(std::string_view text);
 
@@ -62,11 +67,15 @@ class LineReader {
   std::optional<std::string_view> next();
   /// 1-based number of the line last returned by next().
   std::size_t line_number() const { return line_number_; }
+  /// False when the line last returned by next() is the last of the text and ends without a
+  /// line end (a file that was cut, or one written without a final newline).
+  bool line_terminated() const { return terminated_; }
 
  private:
   std::string_view data_;
   std::size_t position_ = 0;
   std::size_t line_number_ = 0;
+  bool terminated_ = true;
 };
 
 }  // namespace brdfmap

@@ -1,6 +1,7 @@
 #include "table/table_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -9,7 +10,22 @@
 namespace brdfmap {
 namespace {
 
+/// The distinct values of `values`, sorted. Gridded tables hold a few dozen distinct angles in
+/// long runs, so values are first gathered into a small sorted set (a run costs one comparison
+/// per value) and only data with many distinct values falls back to sorting them all.
 std::vector<double> distinct_sorted(std::vector<double> values) {
+  std::vector<double> distinct;
+  constexpr std::size_t kSmallSet = 1024;
+  bool small = true;
+  for (std::size_t i = 0; i < values.size() && small; ++i) {
+    const double value = values[i];
+    if (i > 0 && value == values[i - 1]) continue;
+    const auto it = std::lower_bound(distinct.begin(), distinct.end(), value);
+    if (it != distinct.end() && *it == value) continue;
+    distinct.insert(it, value);
+    small = distinct.size() <= kSmallSet;
+  }
+  if (small) return distinct;
   std::sort(values.begin(), values.end());
   values.erase(std::unique(values.begin(), values.end()), values.end());
   return values;
@@ -22,16 +38,38 @@ std::size_t axis_position(const std::vector<double>& axis, double value) {
   return static_cast<std::size_t>(it - axis.begin());
 }
 
-bool node_index(const RegularGrid& grid, const BrdfSample& s, std::size_t& index) {
-  const std::size_t a = axis_position(grid.theta_i, s.theta_i);
-  const std::size_t b = axis_position(grid.phi_i, s.phi_i);
-  const std::size_t c = axis_position(grid.theta_o, s.theta_o);
-  const std::size_t d = axis_position(grid.phi_o, s.phi_o);
-  const std::size_t npos = static_cast<std::size_t>(-1);
-  if (a == npos || b == npos || c == npos || d == npos) return false;
-  index = grid.index(a, b, c, d);
-  return true;
-}
+/// Node indices of samples, remembering the last position on each axis: consecutive rows of a
+/// gridded file share theta_i, phi_i and theta_o and step phi_o by one node, so most lookups
+/// end at the first or second comparison instead of a binary search.
+class NodeLocator {
+ public:
+  explicit NodeLocator(const RegularGrid& grid) : grid_(grid) {}
+
+  /// Sets `index` and returns true when `s` lies on a node of the grid.
+  bool locate(const BrdfSample& s, std::size_t& index) {
+    const std::size_t a = position(0, grid_.theta_i, s.theta_i);
+    const std::size_t b = position(1, grid_.phi_i, s.phi_i);
+    const std::size_t c = position(2, grid_.theta_o, s.theta_o);
+    const std::size_t d = position(3, grid_.phi_o, s.phi_o);
+    const std::size_t npos = static_cast<std::size_t>(-1);
+    if (a == npos || b == npos || c == npos || d == npos) return false;
+    index = grid_.index(a, b, c, d);
+    return true;
+  }
+
+ private:
+  std::size_t position(int axis, const std::vector<double>& values, double value) {
+    std::size_t& last = last_[static_cast<std::size_t>(axis)];
+    if (last < values.size() && values[last] == value) return last;
+    if (last + 1 < values.size() && values[last + 1] == value) return ++last;
+    const std::size_t found = axis_position(values, value);
+    if (found != static_cast<std::size_t>(-1)) last = found;
+    return found;
+  }
+
+  const RegularGrid& grid_;
+  std::array<std::size_t, 4> last_{};
+};
 
 bool axis_matches(const std::vector<double>& axis, const std::vector<double>& expected) {
   if (axis.size() != expected.size()) return false;
@@ -67,9 +105,10 @@ std::optional<RegularGrid> find_regular_grid(const std::vector<BrdfSample>& samp
                        grid.theta_o.size() * grid.phi_o.size();
   if (nodes > 2.0 * static_cast<double>(samples.size())) return std::nullopt;
   std::vector<bool> seen(grid.size(), false);
+  NodeLocator locator(grid);
   for (const BrdfSample& s : samples) {
     std::size_t index = 0;
-    if (!node_index(grid, s, index) || seen[index]) return std::nullopt;
+    if (!locator.locate(s, index) || seen[index]) return std::nullopt;
     seen[index] = true;
   }
   return grid;
@@ -79,9 +118,10 @@ void arrange_on_grid(BrdfTable& table, const RegularGrid& grid) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<BrdfSample> ordered(grid.size());
   std::vector<bool> filled(grid.size(), false);
+  NodeLocator locator(grid);
   for (const BrdfSample& s : table.samples) {
     std::size_t index = 0;
-    if (!node_index(grid, s, index)) {
+    if (!locator.locate(s, index)) {
       throw InvalidArgument("arrange_on_grid: a sample does not lie on the grid");
     }
     ordered[index] = s;

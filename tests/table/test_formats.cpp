@@ -272,6 +272,34 @@ TEST_CASE("the CSV reader rejects each class of bad input with a precise message
                     Contains("line 3") && Contains("expected 7") && Contains("got 3"));
 }
 
+TEST_CASE("a gridded CSV cut inside its last number is an error naming the line") {
+  // The rule of docs/formats.md: a last row without a line end, on a grid whose nodes after it
+  // are all absent, is a cut file. A complete file without the final newline still reads.
+  const BrdfTable& table = noisy_utia_table();
+  const std::string text = write_csv_table(table);
+  REQUIRE(text.back() == '\n');
+  require_identical(table, read_csv_table(text.substr(0, text.size() - 1), "whole.csv"));
+
+  // Cut three quarters in, two characters before the end of a row whose last value is a
+  // number: that row keeps 7 fields and its last value loses digits ("0.7123" -> "0.71").
+  std::size_t end = text.find('\n', 3 * text.size() / 4);
+  while (text.compare(end - 3, 3, "nan") == 0) end = text.find('\n', end + 1);
+  const std::string cut = text.substr(0, end - 2);
+  const std::size_t line = static_cast<std::size_t>(std::count(cut.begin(), cut.end(), '\n')) + 1;
+  CHECK_THROWS_WITH(read_csv_table(cut, "cut.csv"),
+                    Contains("cut.csv: line " + std::to_string(line) + ":") && Contains("cut") &&
+                        Contains("grid nodes after it have no row"));
+  // Cut inside an earlier field: too few fields, and the message says the file ends there.
+  const std::string early = text.substr(0, text.rfind(',', end) - 3);
+  CHECK_THROWS_WITH(read_csv_table(early, "cut.csv"),
+                    Contains("expected 7 comma-separated fields") && Contains("looks cut"));
+  // Cut right after a line end: every row is whole, which a partial measurement also looks
+  // like; it reads, the absent nodes missing.
+  const BrdfTable partial = read_csv_table(text.substr(0, end + 1), "partial.csv");
+  REQUIRE(partial.grid.has_value());
+  CHECK(partial.missing_count() > table.missing_count());
+}
+
 TEST_CASE("the JSON reader rejects each class of bad input with a precise message") {
   CHECK_THROWS_WITH(read_json_table("", "b.json"), Contains("b.json") && Contains("empty"));
   CHECK_THROWS_WITH(read_json_table("{\"samples\": [[0,0,0,0,1,2,3]", "b.json"),
