@@ -211,6 +211,8 @@ std::string write_csv_table(const BrdfTable& table) {
     return it->second;
   };
   const int channels = table.channel_count == 1 ? 1 : 3;
+  // About 80 bytes a row: one allocation for the whole text instead of doubling steps.
+  out.reserve(out.size() + 80 * table.samples.size());
   for (const BrdfSample& s : table.samples) {
     out += angle(s.theta_i);
     out += ',';
@@ -221,7 +223,11 @@ std::string write_csv_table(const BrdfTable& table) {
     out += angle(s.phi_o);
     for (int c = 0; c < channels; ++c) {
       out += ',';
-      out += s.missing ? std::string("nan") : format_shortest(s.value[static_cast<std::size_t>(c)]);
+      if (s.missing) {
+        out += "nan";
+      } else {
+        append_shortest(out, s.value[static_cast<std::size_t>(c)]);
+      }
     }
     out += '\n';
   }

@@ -17,6 +17,16 @@ std::string format_shortest(double value) {
   return std::string(buffer, result.ptr);
 }
 
+void append_shortest(std::string& out, double value) {
+  if (!std::isfinite(value)) {
+    out += format_shortest(value);
+    return;
+  }
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out.append(buffer, result.ptr);
+}
+
 namespace {
 
 std::optional<double> parse_exact(const char* first, const char* last) {

@@ -14,6 +14,10 @@ namespace brdfmap {
 /// Shortest decimal text that parses back to exactly `value` ("nan" for NaN, "inf"/"-inf").
 std::string format_shortest(double value);
 
+/// Appends format_shortest(value) to `out` without a temporary string (the table writers call
+/// it once per value).
+void append_shortest(std::string& out, double value);
+
 /// The degrees value to print for an angle stored in radians, chosen so that
 /// degrees_to_radians(result) == radians exactly whenever such a double exists (always the
 /// case for angles that were read from degrees), and the shortest such decimal (so the UTIA

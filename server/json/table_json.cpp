@@ -199,15 +199,26 @@ std::string write_json_table(const BrdfTable& table) {
     return it->second;
   };
   const std::size_t channels = table.channel_count == 1 ? 1 : 3;
+  // About 100 bytes a row: one allocation for the whole text instead of doubling steps.
+  out.reserve(out.size() + 100 * table.samples.size());
   for (std::size_t i = 0; i < table.samples.size(); ++i) {
     const BrdfSample& s = table.samples[i];
     out += i == 0 ? "\n    [" : ",\n    [";
-    out +=
-        angle(s.theta_i) + ", " + angle(s.phi_i) + ", " + angle(s.theta_o) + ", " + angle(s.phi_o);
+    out += angle(s.theta_i);
+    out += ", ";
+    out += angle(s.phi_i);
+    out += ", ";
+    out += angle(s.theta_o);
+    out += ", ";
+    out += angle(s.phi_o);
     for (std::size_t c = 0; c < channels; ++c) {
       // JSON has no NaN: a missing (or non-finite) value is null.
-      const bool is_null = s.missing || !std::isfinite(s.value[c]);
-      out += ", " + (is_null ? std::string("null") : format_shortest(s.value[c]));
+      out += ", ";
+      if (s.missing || !std::isfinite(s.value[c])) {
+        out += "null";
+      } else {
+        append_shortest(out, s.value[c]);
+      }
     }
     out += "]";
   }
