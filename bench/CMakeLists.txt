@@ -39,6 +39,24 @@ brdfmap_add_bench(bench_tradeoff SOURCES programs/bench_tradeoff.cpp)
 brdfmap_add_bench(bench_scaling SOURCES programs/bench_scaling.cpp)
 brdfmap_add_bench(bench_export SOURCES programs/bench_export.cpp)
 
+# dj_brdf as a peer (issue 29): compiled from a checkout named by BRDFMAP_DJ_BRDF (a directory
+# holding dj_brdf.h, e.g. a clone of jdupuy/dj_brdf), never copied into this repository.
+# Without it bench_djbrdf is not built and bench/run.sh reports the section as skipped.
+set(BRDFMAP_DJ_BRDF "$ENV{BRDFMAP_DJ_BRDF}" CACHE PATH
+    "dj_brdf checkout (the directory of dj_brdf.h) for bench_djbrdf; empty = not built")
+if(BRDFMAP_DJ_BRDF)
+  if(NOT EXISTS "${BRDFMAP_DJ_BRDF}/dj_brdf.h")
+    message(FATAL_ERROR "BRDFMAP_DJ_BRDF=${BRDFMAP_DJ_BRDF}: no dj_brdf.h there")
+  endif()
+  add_library(brdfmap_bench_djbrdf STATIC baselines/dj_brdf_peer.cpp)
+  target_include_directories(brdfmap_bench_djbrdf PRIVATE "${BRDFMAP_DJ_BRDF}")
+  target_link_libraries(brdfmap_bench_djbrdf PUBLIC brdfmap_bench_common)
+  # Why no brdfmap_warnings: the file compiles dj_brdf's implementation, whose warnings are not
+  # this project's to fix.
+  target_compile_options(brdfmap_bench_djbrdf PRIVATE -w)
+  brdfmap_add_bench(bench_djbrdf SOURCES programs/bench_djbrdf.cpp LIBS brdfmap_bench_djbrdf)
+endif()
+
 # The service load test needs the JSON/table writers and cpp-httplib; it runs brdfmapd as a
 # child process, so it is only built when the daemon is.
 if(TARGET brdfmapd)
@@ -47,4 +65,8 @@ if(TARGET brdfmapd)
   brdfmap_add_bench(bench_service SOURCES programs/bench_service.cpp
                     LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
   add_dependencies(bench_service brdfmapd)
+  # Start-up and I/O of the CLI and the service as whole processes (issue 29).
+  brdfmap_add_bench(bench_startup SOURCES programs/bench_startup.cpp common/process_run.cpp
+                    LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
+  add_dependencies(bench_startup brdfmap brdfmapd)
 endif()

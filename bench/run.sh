@@ -27,9 +27,11 @@ if [[ $ASSEMBLE_ONLY == 0 ]]; then
 LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
-  -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON >/dev/null
+  -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON -DBRDFMAP_DJ_BRDF="${BRDFMAP_DJ_BRDF:-}" >/dev/null
 cmake --build "$BUILD" -j2 --target bench_accuracy bench_heldout bench_tradeoff bench_scaling \
-  bench_render bench_preview bench_export bench_service brdfmapd
+  bench_render bench_preview bench_export bench_service brdfmapd bench_startup brdfmap
+# dj_brdf as a peer: only when BRDFMAP_DJ_BRDF names a checkout (bench/startup.sh says so).
+if [[ -n "${BRDFMAP_DJ_BRDF:-}" ]]; then cmake --build "$BUILD" -j2 --target bench_djbrdf; fi
 BUILD_SECONDS=$(( $(date +%s) - START ))
 
 rm -rf "$FRAGMENTS"
@@ -52,6 +54,7 @@ run bench_render
 run bench_preview
 run bench_export
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
+BRDFMAP_BENCH_BUILD="$BUILD" bash "$ROOT/bench/startup.sh" --fragments-only "$FRAGMENTS" $QUICK
 # Last: a build from scratch of its own, with nothing else running (not in a quick run).
 if [[ -z "$QUICK" ]]; then
   SETUP_T0=$(date +%s)
@@ -113,10 +116,12 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
   grep -h -E '\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured' \
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
-    ${SETUP_MD[@]+"${SETUP_MD[@]}"} | sed -e 's/^- //' -e 's/^/- /'
+    ${SETUP_MD[@]+"${SETUP_MD[@]}"} $(ls "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) \
+    | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview export service setup; do
+  for part in accuracy heldout tradeoff scaling render preview export service setup startup djbrdf; do
+    if [[ ($part == startup || $part == djbrdf) && ! -f "$FRAGMENTS/$part.md" ]]; then continue; fi
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi

@@ -31,19 +31,34 @@ unsigned char scaled_to_srgb8(double linear, double scale) {
   return static_cast<unsigned char>(std::lround(std::clamp(encoded, 0.0, 1.0) * 255.0));
 }
 
-/// Smallest scaled linear value of each display code 1..255 under scaled_to_srgb8, found by
-/// bisection on doubles, so that looking a value up gives exactly the code of the formula.
-std::array<double, 255> code_thresholds() {
+/// Where the display code changes, and a coarse index into it.
+struct CodeLookup {
+  /// lower[code - 1]: the smallest scaled linear value of display code 1..255 under
+  /// scaled_to_srgb8, found by bisection on doubles, so a lookup gives exactly the formula's code.
   std::array<double, 255> lower{};
+  /// bucket[k]: the code of k / kBuckets. The curve rises by at most about one code per bucket
+  /// (its steepest part, 12.92 * 255 codes per unit near 0, is 0.8 codes per 1/4096), so a
+  /// lookup starts at its bucket's code and moves by a step or two.
+  static constexpr int kBuckets = 4096;
+  std::array<unsigned char, kBuckets + 1> bucket{};
+};
+
+CodeLookup make_code_lookup() {
+  CodeLookup lookup;
   for (int code = 1; code <= 255; ++code) {
     double low = 0.0, high = 1.0;  // scaled_to_srgb8(low) < code <= scaled_to_srgb8(high)
     while (std::nextafter(low, high) < high) {
       const double middle = low + 0.5 * (high - low);
       (scaled_to_srgb8(middle, 1.0) >= code ? high : low) = middle;
     }
-    lower[code - 1] = high;
+    lookup.lower[code - 1] = high;
   }
-  return lower;
+  for (int k = 0; k <= CodeLookup::kBuckets; ++k) {
+    const double v = static_cast<double>(k) / CodeLookup::kBuckets;
+    lookup.bucket[k] = static_cast<unsigned char>(
+        std::upper_bound(lookup.lower.begin(), lookup.lower.end(), v) - lookup.lower.begin());
+  }
+  return lookup;
 }
 
 }  // namespace
@@ -54,19 +69,37 @@ unsigned char tone_map_to_srgb8(double linear, double exposure_ev) {
 
 namespace image_detail {
 
+namespace {
+
+/// Built once per process (about 15,000 evaluations of the curve, well under a millisecond).
+const CodeLookup& code_lookup() {
+  static const CodeLookup lookup = make_code_lookup();
+  return lookup;
+}
+
+inline unsigned char code_of(const CodeLookup& lookup, double scaled_linear) {
+  // Non-finite values display as black, as in scaled_to_srgb8; the display range is [0, 1].
+  if (!std::isfinite(scaled_linear) || scaled_linear <= 0.0) return 0;
+  if (scaled_linear >= 1.0) return 255;
+  int code = lookup.bucket[static_cast<int>(scaled_linear * CodeLookup::kBuckets)];
+  // The bucket's code is that of its lower edge; the product above may also round up into the
+  // next bucket, so the search can go either way.
+  while (code < 255 && lookup.lower[code] <= scaled_linear) ++code;
+  while (code > 0 && lookup.lower[code - 1] > scaled_linear) --code;
+  return static_cast<unsigned char>(code);
+}
+
+}  // namespace
+
 unsigned char srgb8_of_scaled(double scaled_linear) {
-  // Built once per process (about 15,000 evaluations of the curve, well under a millisecond).
-  static const std::array<double, 255> lower = code_thresholds();
-  // Non-finite values display as black, as in scaled_to_srgb8.
-  if (!std::isfinite(scaled_linear)) return 0;
-  return static_cast<unsigned char>(std::upper_bound(lower.begin(), lower.end(), scaled_linear) -
-                                    lower.begin());
+  return code_of(code_lookup(), scaled_linear);
 }
 
 std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOptions& options) {
   options.validate();
   std::vector<unsigned char> pixels(3 * static_cast<std::size_t>(image.size) * image.size);
   const double scale = std::exp2(options.exposure_ev);
+  const CodeLookup& lookup = code_lookup();
   for (int row = 0; row < image.size; ++row) {
     for (int column = 0; column < image.size; ++column) {
       const std::size_t i = image.index(row, column);
@@ -80,7 +113,7 @@ std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOp
         out[1] = 0;
         out[2] = magenta;
       } else {
-        for (int c = 0; c < 3; ++c) out[c] = srgb8_of_scaled(image.rgb[3 * i + c] * scale);
+        for (int c = 0; c < 3; ++c) out[c] = code_of(lookup, image.rgb[3 * i + c] * scale);
       }
     }
   }
