@@ -29,7 +29,7 @@ LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
   -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON -DBRDFMAP_DJ_BRDF="${BRDFMAP_DJ_BRDF:-}" >/dev/null
 cmake --build "$BUILD" -j2 --target bench_accuracy bench_heldout bench_tradeoff bench_scaling \
-  bench_render bench_preview bench_export bench_service brdfmapd bench_startup brdfmap
+  bench_render bench_preview bench_export bench_service brdfmapd bench_real bench_startup brdfmap
 # dj_brdf as a peer: only when BRDFMAP_DJ_BRDF names a checkout (bench/startup.sh says so).
 if [[ -n "${BRDFMAP_DJ_BRDF:-}" ]]; then cmake --build "$BUILD" -j2 --target bench_djbrdf; fi
 BUILD_SECONDS=$(( $(date +%s) - START ))
@@ -53,6 +53,9 @@ run bench_scaling
 run bench_render
 run bench_preview
 run bench_export
+# Real measured files from $BRDFMAP_REAL_DATA (bench/real/README.md); says where to get them and
+# writes a "not measured" section when they are absent.
+run bench_real
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
 BRDFMAP_BENCH_BUILD="$BUILD" bash "$ROOT/bench/startup.sh" --fragments-only "$FRAGMENTS" $QUICK
 # Last: a build from scratch of its own, with nothing else running (not in a quick run).
@@ -73,6 +76,7 @@ fi
 # The raw numbers next to the report, from the same fragments (also after --assemble-only, when a
 # section was re-run on its own).
 cp "$FRAGMENTS/accuracy.csv" "$FRAGMENTS/heldout.csv" "$FRAGMENTS/tradeoff.csv" "$RESULTS/"
+for csv in "$FRAGMENTS"/real_*.csv; do if [[ -e $csv ]]; then cp "$csv" "$RESULTS/"; fi; done
 # shellcheck disable=SC1091
 source "$FRAGMENTS/run.env"
 
@@ -93,6 +97,9 @@ if [[ -f "$FRAGMENTS/setup.md" ]]; then SETUP_MD=("$FRAGMENTS/setup.md"); fi
 # And one from before bench_export existed has no export section.
 HAVE_EXPORT=0
 if [[ -f "$FRAGMENTS/export.md" ]]; then HAVE_EXPORT=1; fi
+# And one from before bench_real existed has no real-data section.
+REAL_MD=()
+if [[ -f "$FRAGMENTS/real.md" ]]; then REAL_MD=("$FRAGMENTS/real.md"); fi
 
 COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
 {
@@ -109,23 +116,24 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
        "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
        "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, exports ${SECONDS_bench_export:-?} s," \
-       "service ${SECONDS_bench_service} s, set-up ${SECONDS_setup:-?} s)."
+       "service ${SECONDS_bench_service} s, real data ${SECONDS_bench_real:-?} s, set-up ${SECONDS_setup:-?} s)."
   echo
   echo "## Goals"
   echo
   grep -h -E '\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured' \
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
-    ${SETUP_MD[@]+"${SETUP_MD[@]}"} $(ls "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) \
-    | sed -e 's/^- //' -e 's/^/- /'
+    ${SETUP_MD[@]+"${SETUP_MD[@]}"} ${REAL_MD[@]+"${REAL_MD[@]}"} \
+    $(ls "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview export service setup startup djbrdf; do
+  for part in accuracy heldout tradeoff scaling render preview export service setup real startup djbrdf; do
     if [[ ($part == startup || $part == djbrdf) && ! -f "$FRAGMENTS/$part.md" ]]; then continue; fi
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi
     if [[ $part == setup && ${#SETUP_MD[@]} == 0 ]]; then continue; fi
+    if [[ $part == real && ${#REAL_MD[@]} == 0 ]]; then continue; fi
     cat "$FRAGMENTS/$part.md"
   done
   echo "## Method notes"
