@@ -3,7 +3,7 @@
 # bench_startup (and bench_djbrdf when BRDFMAP_DJ_BRDF names a dj_brdf checkout: the directory
 # of dj_brdf.h, e.g. a clone of https://github.com/jdupuy/dj_brdf, kept outside this
 # repository), runs them, and puts both sections into bench/REPORT.md in place of the previous
-# ones, their goal lines into its goal list.
+# ones, their goal lines into its goal list (and the analysis as bench/ANALYSIS.md has it).
 # Usage: bash bench/startup.sh [--quick]
 #        bash bench/startup.sh --fragments-only DIR [--quick]
 #          (bench/run.sh: run both, write DIR/startup.md and DIR/djbrdf.md, touch nothing else)
@@ -50,10 +50,16 @@ else
 fi
 if [[ $SPLICE == 0 ]]; then exit 0; fi
 
-python3 - "$ROOT/bench/REPORT.md" "$FRAGMENTS/startup.md" "$FRAGMENTS/djbrdf.md" <<'PY'
+python3 - "$ROOT/bench/REPORT.md" "$ROOT/bench/ANALYSIS.md" "$FRAGMENTS/startup.md" \
+  "$FRAGMENTS/djbrdf.md" <<'PY'
 import re, sys
-report_path, *fragment_paths = sys.argv[1:]
+report_path, analysis_path, *fragment_paths = sys.argv[1:]
 lines = open(report_path).read().split("\n")
+# The written analysis as bench/ANALYSIS.md has it now (it discusses these sections too).
+analysis = open(analysis_path).read().rstrip("\n").split("\n") + [""]
+start = lines.index(analysis[0])
+end = next(i for i in range(start + 1, len(lines)) if lines[i].startswith("## "))
+lines[start:end] = analysis
 goal = re.compile(r"\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured")
 new_goals = []
 for path in fragment_paths:

@@ -18,6 +18,10 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -74,9 +78,33 @@ double fit_own_seconds(const std::string& output) {
 
 std::string ms(double seconds) { return format("%.1f", 1e3 * seconds); }
 
-std::string goal(const char* what, double value, double bound, const char* unit) {
-  return format("Goal (issue 29): %s <= %g %s: %.1f %s, %s.\n\n", what, bound, unit, value, unit,
+/// A goal line; `cpu` (same unit, < 0: none) is the CPU time beside it, since on a machine
+/// shared with other work the wall time includes waiting for a core.
+std::string goal(const char* what, double value, double bound, const char* unit, double cpu = -1) {
+  return format("Goal (issue 29): %s <= %g %s: %.1f %s%s, %s.\n\n", what, bound, unit, value, unit,
+                cpu >= 0.0 ? format(" (cpu %.1f %s)", cpu, unit).c_str() : "",
                 goal_word(value <= bound));
+}
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// User + system CPU seconds of process `pid` so far (/proc/PID/stat), -1 when unreadable.
+double process_cpu_seconds(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::size_t close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return -1.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && fields >> field; ++i) {
+    if (i == 14 || i == 15) ticks += std::atof(field.c_str());  // utime, stime
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 std::string job_status(httplib::Client& client, const std::string& id) {
@@ -120,12 +148,14 @@ void bench_daemon(const std::string& daemon_path, const BrdfTable& table, int re
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::vector<double> latencies;
+  double cpu_before = 0.0;
   int errors = 0;
   std::size_t bytes = 0;
   for (int r = 0; !id.empty() && r < repeats + 1; ++r) {
     // A light asked once only: the render cache misses every time.
     const std::string path = "/v1/fits/" + id + "/preview.png?size=512&light=" +
                              std::to_string(20 + r % 40) + "," + std::to_string(3 * r % 360);
+    if (r == 1) cpu_before = process_cpu_seconds(daemon.pid);
     const double start = now_seconds();
     const httplib::Result answer = client.Get(path.c_str());
     const double seconds = now_seconds() - start;
@@ -136,6 +166,7 @@ void bench_daemon(const std::string& daemon_path, const BrdfTable& table, int re
     bytes = answer->body.size();
     if (r > 0) latencies.push_back(seconds);  // the first opens the connection
   }
+  const double daemon_cpu = process_cpu_seconds(daemon.pid) - cpu_before;
   const bool mapped_after = process_maps_library(daemon.pid, "libOpenImageIO");
   stop_process(daemon);
   std::filesystem::remove_all(dir_template);
@@ -151,13 +182,14 @@ void bench_daemon(const std::string& daemon_path, const BrdfTable& table, int re
       "requests one after the other for `GET /v1/fits/{id}/preview.png?size=512&light=T,P` of a "
       "`standard` fit of the UTIA-sized table, each with a light not asked before (a "
       "render-cache miss: the render and the PNG encoding): median %s ms, min %s ms per request "
-      "(%zu bytes; errors %d). OpenImageIO mapped by the daemon at start: %s; after the "
-      "previews: %s.\n\n",
+      "(%zu bytes; errors %d); the daemon's CPU time over them (/proc, clock ticks) %.1f ms per "
+      "request. OpenImageIO mapped by the daemon at start: %s; after the previews: %s.\n\n",
       1e3 * daemon.seconds_to_ready, latencies.size(), ms(median).c_str(),
       ms(*std::min_element(latencies.begin(), latencies.end())).c_str(), bytes, errors,
-      mapped_at_start ? "yes" : "no", mapped_after ? "yes" : "no");
+      1e3 * daemon_cpu / latencies.size(), mapped_at_start ? "yes" : "no",
+      mapped_after ? "yes" : "no");
   out += goal("512 x 512 PNG preview per uncached request in the daemon, one client", 1e3 * median,
-              25.0, "ms");
+              25.0, "ms", 1e3 * daemon_cpu / latencies.size());
 }
 
 }  // namespace
@@ -201,7 +233,12 @@ int main(int argc, char** argv) {
   const ProcessTiming version = time_process({cli_path, "--version"}, repeats);
   const ProcessTiming info_small = time_process({cli_path, "info", small_csv}, repeats);
   const ProcessTiming info_big = time_process({cli_path, "info", big_csv}, repeats);
-  const Timing read = time_repeated(repeats, [&] { read_csv_table_file(big_csv); });
+  std::vector<double> read_cpu;
+  const Timing read = time_repeated(repeats, [&] {
+    const double start = thread_cpu_seconds();
+    read_csv_table_file(big_csv);
+    read_cpu.push_back(thread_cpu_seconds() - start);
+  });
 
   // The fit: whole process against its own timing, run by run.
   const std::string fit_dir = (dir / "fit").string();
@@ -250,8 +287,9 @@ int main(int argc, char** argv) {
   out += table.str() + "\n";
   const double read_ms = 1e3 * read.median();
   out += format("Reading the UTIA-sized CSV in this process (`read_csv_table_file`: the file, "
-                "parsing, grid detection), %d repeats: median %.1f ms, min %.1f ms.\n\n",
-                repeats, read_ms, 1e3 * read.minimum());
+                "parsing, grid detection), %d repeats: median %.1f ms, min %.1f ms (thread cpu "
+                "median %.1f ms).\n\n",
+                repeats, read_ms, 1e3 * read.minimum(), 1e3 * median_of(read_cpu));
   const double png_net = 1e3 * (png512.wall - png8.wall);
   const double png_net_cpu = 1e3 * (png512.cpu - png8.cpu);
   out += format("512 x 512 preview net of start-up (the size-512 command minus the size-8 one): "
@@ -264,12 +302,16 @@ int main(int argc, char** argv) {
                 "%d).\n\n",
                 static_cast<int>(fit_walls.size()), fit_walls.empty() ? 0.0 : median_of(fit_walls),
                 fit_own.empty() ? 0.0 : median_of(fit_own), fit_ratio, fit_failures);
-  out += goal("`brdfmap --version` wall median", 1e3 * version.wall, 30.0, "ms");
-  out += goal("`brdfmap info` of a small table wall median", 1e3 * info_small.wall, 30.0, "ms");
-  out += goal("reading the 82,944-row CSV, median", read_ms, 50.0, "ms");
+  out += goal("`brdfmap --version` wall median", 1e3 * version.wall, 30.0, "ms",
+              1e3 * version.cpu);
+  out += goal("`brdfmap info` of a small table wall median", 1e3 * info_small.wall, 30.0, "ms",
+              1e3 * info_small.cpu);
+  out += goal("reading the 82,944-row CSV, median", read_ms, 50.0, "ms",
+              1e3 * median_of(read_cpu));
   out += format("Goal (issue 29): `brdfmap fit` wall <= 1.3x the fit's own timing: %.3fx, %s.\n\n",
                 fit_ratio, goal_word(!fit_ratios.empty() && fit_ratio <= 1.3));
-  out += goal("512 x 512 PNG preview net of start-up in the CLI (wall)", png_net, 20.0, "ms");
+  out += goal("512 x 512 PNG preview net of start-up in the CLI (wall)", png_net, 20.0, "ms",
+              png_net_cpu);
 
   if (!daemon_path.empty()) bench_daemon(daemon_path, big, quick ? 5 : 30, out);
   std::filesystem::remove_all(dir);
