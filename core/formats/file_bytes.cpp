@@ -15,14 +15,20 @@ std::string read_file_bytes(const std::string& path) {
   if (!in) {
     throw std::runtime_error("cannot open '" + path + "' for reading: " + std::strerror(errno));
   }
-  // Read in large blocks (a character iterator took a tenth of reading a 6 MB CSV); the size,
-  // when the file has one, only reserves the memory: pipes and growing files read to their end.
+  // One read into the string when the file has a size (a character iterator took a tenth of
+  // reading a 6 MB CSV); then, and for pipes, blocks until the end, so a file that grew or has no
+  // size is still read whole.
   std::string bytes;
   std::error_code size_error;
   const std::uintmax_t size = std::filesystem::file_size(path, size_error);
-  if (!size_error) bytes.reserve(static_cast<std::size_t>(size));
+  if (!size_error && size > 0) {
+    bytes.resize(static_cast<std::size_t>(size));
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    bytes.resize(static_cast<std::size_t>(in.gcount()));
+  }
   std::vector<char> block(1 << 16);
-  while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0) {
+  while (in &&
+         (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0)) {
     bytes.append(block.data(), static_cast<std::size_t>(in.gcount()));
   }
   if (in.bad()) throw std::runtime_error("error while reading '" + path + "'");

@@ -116,6 +116,19 @@ std::optional<RegularGrid> find_regular_grid(const std::vector<BrdfSample>& samp
 
 void arrange_on_grid(BrdfTable& table, const RegularGrid& grid) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Every node present and already in grid order (a UTIA file, a table brdfmap wrote): the
+  // samples stay where they are, without a reordered copy of the whole table.
+  if (table.samples.size() == grid.size()) {
+    NodeLocator in_order(grid);
+    std::size_t position = 0;
+    for (std::size_t index = 0; position < table.samples.size(); ++position) {
+      if (!in_order.locate(table.samples[position], index) || index != position) break;
+    }
+    if (position == table.samples.size()) {
+      table.grid = grid;
+      return;
+    }
+  }
   std::vector<BrdfSample> ordered(grid.size());
   std::vector<bool> filled(grid.size(), false);
   NodeLocator locator(grid);
