@@ -33,6 +33,7 @@ if [[ -z "$FRAGMENTS" ]]; then
   FRAGMENTS="$BUILD/bench-fragments"
 fi
 mkdir -p "$FRAGMENTS"
+LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg)
 
 echo "== bench_startup" >&2
 "$BUILD/bench/bench_startup" --cli "$BUILD/server/cli/brdfmap" \
@@ -50,10 +51,12 @@ else
 fi
 if [[ $SPLICE == 0 ]]; then exit 0; fi
 
-python3 - "$ROOT/bench/REPORT.md" "$ROOT/bench/ANALYSIS.md" "$FRAGMENTS/startup.md" \
+# These sections come from another run than the rest of the report: each says which.
+RUN_NOTE="Run on its own by \`bash bench/startup.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC') at commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown); load average (1, 5, 15 min) before: $LOAD_BEFORE."
+python3 - "$ROOT/bench/REPORT.md" "$ROOT/bench/ANALYSIS.md" "$RUN_NOTE" "$FRAGMENTS/startup.md" \
   "$FRAGMENTS/djbrdf.md" <<'PY'
 import re, sys
-report_path, analysis_path, *fragment_paths = sys.argv[1:]
+report_path, analysis_path, run_note, *fragment_paths = sys.argv[1:]
 lines = open(report_path).read().split("\n")
 # The written analysis as bench/ANALYSIS.md has it now (it discusses these sections too).
 analysis = open(analysis_path).read().rstrip("\n").split("\n") + [""]
@@ -64,6 +67,7 @@ goal = re.compile(r"\*\*(met|MISSED)\*\*|\*\*not measured\*\*|^Not measured")
 new_goals = []
 for path in fragment_paths:
     section = open(path).read().rstrip("\n").split("\n") + [""]
+    section[1:1] = ["", run_note]
     heading = section[0]
     new_goals += ["- " + l.removeprefix("- ") for l in section if goal.search(l)]
     if heading in lines:
