@@ -279,17 +279,21 @@ BrdfTable read_astm_table(std::string_view data, const std::string& source_name,
   table.channel_count = mapping.channel_count;
   const std::string* angle_names = columns.angle_names;
   std::vector<double> values(columns.value_names.size());
+  // One buffer of fields for every row (one slot more than a row has, to tell "too many"); the
+  // samples reserved for NUM_POINTS, bounded by what the bytes can hold (a row is >= 8 bytes).
+  std::vector<std::string_view> fields(field_count + 1);
+  table.samples.reserve(std::min(static_cast<std::size_t>(num_points), data.size() / 8 + 1));
   auto parse_row = [&](std::string_view line, std::size_t line_no) {
     if (table.samples.size() >= static_cast<std::size_t>(num_points)) {
       throw FormatError(where(source_name, line_no) + ": more data rows than NUM_POINTS " +
                         std::to_string(num_points));
     }
-    const std::vector<std::string_view> fields = split_fields(line, ',');
-    if (fields.size() != field_count) {
+    const std::size_t row_fields = split_fields_into(line, ',', fields.data(), fields.size());
+    if (row_fields != field_count) {
       throw FormatError(where(source_name, line_no) + ": expected " + std::to_string(field_count) +
                         " comma-separated fields (VARS" +
                         (columns.inferred_phi_s ? " and the inferred phi_s" : "") + "), got " +
-                        std::to_string(fields.size()));
+                        std::to_string(row_fields));
     }
     double angles[4];
     for (std::size_t a = 0; a < 4; ++a)
