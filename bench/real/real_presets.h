@@ -1,6 +1,6 @@
 // The fit options the real-data section runs brdfmap with: named presets, plus KEY=VALUE
 // settings on top of them read through the option table every front end uses
-// (server/json/fit_option_table.h), so any option can be tried without recompiling.
+// (core/fit/fit_option_table.h), so any option can be tried without recompiling.
 #pragma once
 
 #include <string>

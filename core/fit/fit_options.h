@@ -1,9 +1,12 @@
-// Options of the MAP-EM fit (docs/method.md section 2). Every field has a documented default;
-// `validate()` throws InvalidArgument naming the field when a value is out of range.
+// Options of the MAP-EM fit (docs/method.md section 2). The struct's initialisers are the
+// defaults and the enumerations' names are declared here once (EnumNames); the option table
+// (fit/fit_option_table.h) reads both and holds each option's range, which `validate()` checks,
+// throwing InvalidArgument naming the option when a value is outside it.
 #pragma once
 
 #include <string>
 
+#include "math/enum_names.h"
 #include "model/model_parameters.h"
 
 namespace brdfmap {
@@ -18,7 +21,7 @@ enum class MissingMode {
 
 /// How the specular amplitude F_c(k.h) = a_c + b_c (1 - k.h)^n is fitted per channel (n: RiseExponent).
 enum class AmplitudeMode {
-  free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares (the default)
+  free,     ///< a_c >= 0, a_c + b_c >= 0 (F >= 0 at every angle), least squares
   bounded,  ///< as free, with a_c <= 1 and a_c + b_c <= 1 (F never above 1: energy conserving)
   schlick,  ///< the paper: b_c = 1 - a_c, a_c = R_s from the candidate grid (docs/method.md eq. 3)
 };
@@ -27,16 +30,18 @@ enum class AmplitudeMode {
 enum class RiseExponent {
   /// Once the amplitude dims towards grazing (some b_c < 0) the closed-form profile tries both
   /// and keeps n = 1 only when it fits the observed samples clearly better (closed_form_fit.h,
-  /// kLinearRiseTolerance); otherwise, and for the mixture profile, n = 5. The default. Name
-  /// "auto".
+  /// kLinearRiseTolerance); otherwise, and for the mixture profile, n = 5.
   automatic,
-  schlick,  ///< n = 5, Schlick's Fresnel rise. Name "5".
-  linear,   ///< n = 1 (with amplitude free or bounded only). Name "1".
+  schlick,  ///< n = 5, Schlick's Fresnel rise
+  linear,   ///< n = 1 (with amplitude free or bounded only)
 };
 
 /// Whether the fitted density may differ between azimuths.
 enum class Isotropy {
-  automatic,    ///< decided from the data (single-phi_i tables are isotropic)
+  /// Decided from the data; a table declared isotropic or isotropic by its layout (MERL) is
+  /// fitted isotropic. A single-phi_i table is decided from the data too (its half vectors
+  /// cover every azimuth).
+  automatic,
   isotropic,    ///< rotation invariant about the normal
   anisotropic,  ///< the density's axes and widths are fitted
 };
@@ -45,7 +50,7 @@ enum class Isotropy {
 /// Which profile the elliptical form fits.
 enum class ProfileMode {
   /// Both; the closed form is kept unless the mixture reproduces the observed samples clearly
-  /// better (fitter.cpp, kProfileTolerance). The default.
+  /// better (fitter.cpp, kProfileTolerance).
   automatic,
   mixture,    ///< the mixture only
   student_t,  ///< the closed form only
@@ -54,19 +59,19 @@ enum class ProfileMode {
 /// The closed-form profile's tail index nu (fit/ggx_refinement.h).
 enum class TailIndex {
   /// The lobe is refined as GGX (nu = 1) and kept so unless its weighted squared error is more
-  /// than kGgxTolerance (fitter.cpp) above the free nu's. The default. Name "auto".
+  /// than kGgxTolerance (fitter.cpp) above the free nu's.
   automatic,
-  ggx,   ///< nu = 1: GGX with Smith masking whenever the refinement is admissible. Name "ggx".
-  free,  ///< nu as the closed form fitted it. Name "free".
+  ggx,   ///< nu = 1: GGX with Smith masking whenever the refinement is admissible
+  free,  ///< nu as the closed form fitted it
 };
 
 /// The GGX refinement's weighting of noisy samples (fit/noise_model.h).
 enum class NoiseWeighting {
   /// When the kept GGX fit leaves residuals above rounding, the noise var = sigma_a^2 +
   /// sigma_r^2 f^2 is estimated from them and the lobe refitted with cos^2 theta_i / var as
-  /// each sample's weight. The default. Name "auto".
+  /// each sample's weight.
   automatic,
-  off,  ///< the weight is cos^2 theta_i alone. Name "off".
+  off,  ///< the weight is cos^2 theta_i alone
 };
 
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
@@ -111,29 +116,99 @@ struct FitOptions {
 /// value of its quality preset (draft / standard / high, documented in docs/fitting.md).
 FitOptions resolve_quality_preset(const FitOptions& options);
 
-const char* to_string(MissingMode mode);
-const char* to_string(DensityForm form);
-const char* to_string(FresnelRange range);
-const char* to_string(Quality quality);
-const char* to_string(AmplitudeMode mode);
-const char* to_string(Isotropy isotropy);
-const char* to_string(RiseExponent exponent);  ///< "auto", "5", "1"
-const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
-const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
-const char* to_string(TailIndex tail);      ///< "auto", "ggx", "free"
-const char* to_string(NoiseWeighting weighting);  ///< "auto", "off"
-/// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
-MissingMode parse_missing_mode(const std::string& text);
-DensityForm parse_density_form(const std::string& text);
-FresnelRange parse_fresnel_range(const std::string& text);  ///< "metal", "dielectric", "auto"
-Quality parse_quality(const std::string& text);
-AmplitudeMode parse_amplitude_mode(const std::string& text);  ///< "free", "bounded", "schlick"
-RiseExponent parse_rise_exponent(const std::string& text);  ///< "auto", "5", "1"
-Isotropy parse_isotropy(const std::string& text);  ///< "auto", "isotropic", "anisotropic"
-ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "student-t"
-ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
-TailIndex parse_tail_index(const std::string& text);        ///< "auto", "ggx", "free"
-NoiseWeighting parse_noise_weighting(const std::string& text);  ///< "auto", "off"
+// The printed names of the enumerations (math/enum_names.h generates to_string, parse_enum and
+// enum_names from them), in documentation order: the order --help, api/openapi.yaml's enum
+// lists and docs/fitting.md's option table show.
+template <>
+struct EnumNames<Quality> {
+  static constexpr const char* noun = "quality";
+  static constexpr EnumName<Quality> entries[] = {
+      {Quality::draft, "draft"}, {Quality::standard, "standard"}, {Quality::high, "high"}};
+};
 
+template <>
+struct EnumNames<MissingMode> {
+  static constexpr const char* noun = "missing mode";
+  static constexpr EnumName<MissingMode> entries[] = {
+      {MissingMode::prior, "prior"}, {MissingMode::em, "em"}, {MissingMode::both, "both"}};
+};
+
+template <>
+struct EnumNames<FresnelRange> {
+  static constexpr const char* noun = "R_s range";
+  static constexpr EnumName<FresnelRange> entries[] = {{FresnelRange::metal, "metal"},
+                                                       {FresnelRange::dielectric, "dielectric"},
+                                                       {FresnelRange::automatic, "auto"},
+                                                       {FresnelRange::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<DensityForm> {
+  static constexpr const char* noun = "density form";
+  // "slope_space" and "projected_disk" (the enumerators' own names) are accepted as aliases.
+  static constexpr EnumName<DensityForm> entries[] = {
+      {DensityForm::elliptical, "elliptical"},        {DensityForm::projected_disk, "disk"},
+      {DensityForm::separable, "separable"},          {DensityForm::slope_space, "slope"},
+      {DensityForm::slope_space, "slope_space", true}, {DensityForm::projected_disk, "projected_disk", true}};
+};
+
+template <>
+struct EnumNames<AmplitudeMode> {
+  static constexpr const char* noun = "amplitude";
+  static constexpr EnumName<AmplitudeMode> entries[] = {{AmplitudeMode::free, "free"},
+                                                        {AmplitudeMode::bounded, "bounded"},
+                                                        {AmplitudeMode::schlick, "schlick"}};
+};
+
+template <>
+struct EnumNames<RiseExponent> {
+  static constexpr const char* noun = "rise exponent";
+  static constexpr EnumName<RiseExponent> entries[] = {{RiseExponent::automatic, "auto"},
+                                                       {RiseExponent::schlick, "5"},
+                                                       {RiseExponent::linear, "1"},
+                                                       {RiseExponent::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<Isotropy> {
+  static constexpr const char* noun = "isotropy";
+  static constexpr EnumName<Isotropy> entries[] = {{Isotropy::automatic, "auto"},
+                                                   {Isotropy::isotropic, "isotropic"},
+                                                   {Isotropy::anisotropic, "anisotropic"},
+                                                   {Isotropy::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<ProfileShape> {
+  static constexpr const char* noun = "profile shape";
+  static constexpr EnumName<ProfileShape> entries[] = {{ProfileShape::mixture, "mixture"},
+                                                       {ProfileShape::student_t, "student-t"}};
+};
+
+template <>
+struct EnumNames<ProfileMode> {
+  static constexpr const char* noun = "profile";
+  static constexpr EnumName<ProfileMode> entries[] = {{ProfileMode::automatic, "auto"},
+                                                      {ProfileMode::student_t, "student-t"},
+                                                      {ProfileMode::mixture, "mixture"},
+                                                      {ProfileMode::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<TailIndex> {
+  static constexpr const char* noun = "tail index";
+  static constexpr EnumName<TailIndex> entries[] = {{TailIndex::automatic, "auto"},
+                                                    {TailIndex::ggx, "ggx"},
+                                                    {TailIndex::free, "free"},
+                                                    {TailIndex::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<NoiseWeighting> {
+  static constexpr const char* noun = "noise weighting";
+  static constexpr EnumName<NoiseWeighting> entries[] = {{NoiseWeighting::automatic, "auto"},
+                                                         {NoiseWeighting::off, "off"},
+                                                         {NoiseWeighting::automatic, "automatic", true}};
+};
 
 }  // namespace brdfmap
