@@ -14,6 +14,10 @@ namespace brdfmap {
 /// Shortest decimal text that parses back to exactly `value` ("nan" for NaN, "inf"/"-inf").
 std::string format_shortest(double value);
 
+/// Appends format_shortest(value) to `out` without a temporary string (the table writers call
+/// it once per value).
+void append_shortest(std::string& out, double value);
+
 /// The degrees value to print for an angle stored in radians, chosen so that
 /// degrees_to_radians(result) == radians exactly whenever such a double exists (always the
 /// case for angles that were read from degrees), and the shortest such decimal (so the UTIA
@@ -47,6 +51,11 @@ std::string_view trim(std::string_view text);
 /// Splits on `separator` (no quoting); an empty text gives one empty field.
 std::vector<std::string_view> split_fields(std::string_view text, char separator);
 
+/// split_fields into a caller's array, without allocating: stores the first `capacity` fields
+/// in `fields` and returns how many fields `text` has (which may be more than `capacity`).
+std::size_t split_fields_into(std::string_view text, char separator, std::string_view* fields,
+                              std::size_t capacity);
+
 /// `text` without a leading UTF-8 byte-order mark (EF BB BF), if it has one.
 std::string_view skip_byte_order_mark(std::string_view text);
 
@@ -62,11 +71,15 @@ class LineReader {
   std::optional<std::string_view> next();
   /// 1-based number of the line last returned by next().
   std::size_t line_number() const { return line_number_; }
+  /// False when the line last returned by next() is the last of the text and ends without a
+  /// line end (a file that was cut, or one written without a final newline).
+  bool line_terminated() const { return terminated_; }
 
  private:
   std::string_view data_;
   std::size_t position_ = 0;
   std::size_t line_number_ = 0;
+  bool terminated_ = true;
 };
 
 }  // namespace brdfmap
