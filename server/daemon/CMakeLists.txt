@@ -33,6 +33,7 @@ add_library(brdfmap_service STATIC
   store/data_dir_lock.cpp
   http/connection_guard.cpp
   http/head_limits.cpp
+  http/request_framing.cpp
   http/problem.cpp
   store/job_store.cpp
   jobs/job_manager.cpp

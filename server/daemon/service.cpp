@@ -53,6 +53,18 @@ std::string loggable(const std::string& text) {
   return out;
 }
 
+/// The body limit of requests whose body no handler reads.
+constexpr std::size_t kUnreadBodyLimit = 65536;
+
+/// POST /v1/fits/{id}/evaluate (the other route that reads a body).
+bool is_evaluate_path(const std::string& path) {
+  static const std::string prefix = "/v1/fits/", suffix = "/evaluate";
+  if (path.size() <= prefix.size() + suffix.size() || path.rfind(prefix, 0) != 0) return false;
+  if (path.compare(path.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+  const std::string id = path.substr(prefix.size(), path.size() - prefix.size() - suffix.size());
+  return id.find('/') == std::string::npos;
+}
+
 const char* const kAllMethods[] = {"GET", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"};
 
 /// Makes httplib end the connection after this response. Why: when a request body was not
@@ -160,14 +172,17 @@ void Service::setup(httplib::Server& server) {
   const auto threads = static_cast<std::size_t>(config_.http_threads);
   // Connection threads meter every request head as httplib reads it (head_limits.h).
   server.new_task_queue = [threads] { return new MeteredTaskQueue(threads); };
-  set_head_limits(HeadLimits{}, [this](int fd, HeadViolation violation) {
-    refuse_head(fd, violation);
-  });
+  set_head_limits(HeadLimits{}, config_.max_upload_bytes,
+                  [this](int fd, const FramingRefusal& refusal) { refuse_request(fd, refusal); });
 
   server.set_pre_routing_handler(
       [this](const httplib::Request& req, httplib::Response& res) { return pre_routing(req, res); });
   server.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { log_request(req, res); });
+  // Every answer, whoever wrote it: browsers must not guess another type than the one sent.
+  server.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+    if (!res.has_header("X-Content-Type-Options")) res.set_header("X-Content-Type-Options", "nosniff");
+  });
   // `Expect: 100-continue`: httplib asks this handler before it sends "100 Continue". The
   // same checks as every request (framing, token, Content-Length limit) decide, so a client
   // that would be refused 401 or 413 gets that answer instead of an invitation to send its body.
@@ -181,6 +196,7 @@ void Service::setup(httplib::Server& server) {
     // httplib's own answers to a request it could not parse (400, 414) run no pre-routing:
     // give them a request id too, so every answer can be found in the log.
     if (!res.has_header("X-Request-ID")) res.set_header("X-Request-ID", new_job_id());
+    if (!res.has_header("X-Content-Type-Options")) res.set_header("X-Content-Type-Options", "nosniff");
     // Only answers that carry no body yet (httplib's own 400/404/413/416...) get the
     // envelope; problem documents written by handlers pass unchanged.
     if (!res.body.empty() || res.content_provider_) return httplib::Server::HandlerResponse::Unhandled;
@@ -329,14 +345,9 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   // request, so the requests behind this one would never be answered and the client would wait
   // for the keep-alive timeout. Answer this one with Connection: close instead; clients retry
   // unanswered pipelined requests on a new connection (RFC 9112, 9.3.2).
-  {
-    const std::size_t ahead = head_limits_read_ahead();
-    const std::string length_text = req.get_header_value("Content-Length");
-    const bool digits = !length_text.empty() && length_text.size() <= 19 &&
-                        length_text.find_first_not_of("0123456789") == std::string::npos;
-    const unsigned long long declared = digits ? std::stoull(length_text) : 0;
-    t_pipelined = !req.has_header("Transfer-Encoding") && ahead > declared;
-  }
+  // The framing judge (request_framing.h) has refused any ambiguous request before this runs;
+  // it knows where this request ends, so whether bytes of another follow.
+  t_pipelined = head_limits_pipelined();
   const std::size_t length_headers = req.get_header_value_count("Content-Length");
   const std::size_t encoding_headers = req.get_header_value_count("Transfer-Encoding");
   const bool no_body_method = req.method == "GET" || req.method == "HEAD" || req.method == "OPTIONS";
@@ -354,7 +365,9 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   // The viewer's page holds no data (it asks for the token and sends it with every API call).
   const bool viewer_page = req.path == "/" && (req.method == "GET" || req.method == "HEAD");
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz" && !viewer_page) {
-    const std::string auth = req.get_header_value("Authorization");
+    // As sent: httplib percent-decodes header values ("ab%41cd" would match "abAcd").
+    const std::string auth =
+        head_limits_raw_authorization().value_or(req.get_header_value("Authorization"));
     const std::string token = bearer_token(auth);  // the scheme is case-insensitive
     const bool ok = !token.empty() && constant_time_equal(token, config_.token);
     if (!ok) {
@@ -387,16 +400,22 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     res.set_header("Connection", "close");
     return reject(411, "length-required", req.method + " needs Content-Length (or chunked)");
   }
+  // Only the uploads and evaluate read a body; any other request's body (a 405, a 404) is
+  // read and dropped by httplib, so it is bounded small, chunked or not, with or without token.
+  const bool takes_body = req.method == "POST" && (req.path == "/v1/fits" || is_evaluate_path(req.path));
+  const std::size_t body_limit = takes_body ? config_.max_upload_bytes : kUnreadBodyLimit;
+  head_limits_limit_body(body_limit);
   if (req.has_header("Content-Length")) {
     const std::string text = req.get_header_value("Content-Length");
     const bool digits = !text.empty() && text.size() <= 19 &&
                         text.find_first_not_of("0123456789") == std::string::npos;
     if (!digits) return reject(400, "bad-content-length", "Content-Length must be a number");
     const unsigned long long length = std::stoull(text);
-    if (length > config_.max_upload_bytes) {
+    if (length > body_limit) {
       return reject(413, "body-too-large",
-                    "the body has " + text + " bytes; the limit is " +
-                        std::to_string(config_.max_upload_bytes) + " (--max-upload-bytes)");
+                    "the body has " + text + " bytes; the limit is " + std::to_string(body_limit) +
+                        (takes_body ? " (--max-upload-bytes)" : " on " + req.method + " " +
+                                                                     loggable(req.path)));
     }
   }
   return httplib::Server::HandlerResponse::Unhandled;
@@ -459,13 +478,13 @@ std::string Service::route_label(const httplib::Request& req) const {
   return "unmatched";
 }
 
-void Service::refuse_head(int fd, HeadViolation violation) {
-  const int status = head_violation_status(violation);
+void Service::refuse_request(int fd, const FramingRefusal& refusal) {
+  const int status = refusal.status;
   const std::string request_id = new_job_id();
-  const std::string detail = std::string(head_violation_detail(violation)) +
-                             "; the request was not read further and the connection is closed";
+  const std::string detail =
+      refusal.detail + "; the request was not read further and the connection is closed";
   const std::string body =
-      nlohmann::json{{"type", "/problems/head-too-large"},
+      nlohmann::json{{"type", "/problems/" + refusal.slug},
                      {"title", status_title(status)},
                      {"status", status},
                      {"detail", detail},
@@ -473,7 +492,9 @@ void Service::refuse_head(int fd, HeadViolation violation) {
           .dump();
   const std::string answer = "HTTP/1.1 " + std::to_string(status) + " " + status_title(status) +
                              "\r\nContent-Type: application/problem+json\r\nX-Request-ID: " +
-                             request_id + "\r\nConnection: close\r\nContent-Length: " +
+                             request_id +
+                             "\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n"
+                             "Content-Length: " +
                              std::to_string(body.size()) + "\r\n\r\n" + body;
   // Best effort: the client may not read it; the connection is closed either way.
   std::size_t sent = 0;
@@ -482,9 +503,10 @@ void Service::refuse_head(int fd, HeadViolation violation) {
     if (n <= 0) break;
     sent += static_cast<std::size_t>(n);
   }
-  metrics_.count_request("(request head)", "-", status);
-  logger_->warn("request head refused with {}: {} rid={}", status, head_violation_detail(violation),
-                request_id);
+  metrics_.count_request(status == 400 ? "(request framing)" : "(request head)", "-", status);
+  logger_->warn("request refused while read, {}: {} rid={}", status, refusal.detail, request_id);
+  // Why: a refused request may have made httplib allocate (a long line, a body so far).
+  release_freed_heap();
 }
 
 void Service::log_request(const httplib::Request& req, const httplib::Response& res) {

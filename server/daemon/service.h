@@ -108,8 +108,9 @@ class Service {
   /// Puts a job's parsed upload into the measured_table cache.
   void remember_measured_table(const std::string& id, std::shared_ptr<const BrdfTable> table);
   void forget_job(const std::string& id);
-  /// Answers (414 / 431) and logs a request head that broke a limit (head_limits.h).
-  void refuse_head(int fd, HeadViolation violation);
+  /// Answers and logs a request refused while it was read (head_limits.h): a head past a limit
+  /// (414 / 431), ambiguous framing (400), a chunked body past its limit (413).
+  void refuse_request(int fd, const FramingRefusal& refusal);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();
 

@@ -22,3 +22,12 @@ if(TARGET brdfmapd)
                    LIBS PkgConfig::HOSTILE_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
   add_dependencies(test_hostile_store brdfmapd)
 endif()
+# test_framing_judge: ambiguous framing, unbounded chunked bodies, the token as sent and nosniff
+# over raw sockets (issue 28).
+if(TARGET brdfmapd)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME test_framing_judge
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_framing_judge.py
+                   $<TARGET_FILE:brdfmapd>)
+  set_tests_properties(test_framing_judge PROPERTIES LABELS slow TIMEOUT 300)
+endif()

@@ -17,6 +17,7 @@
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
 #include "daemon/http/problem.h"
+#include "daemon/http/request_framing.h"
 #include "daemon/routes/render_cache.h"
 #include "daemon/server_config.h"
 #include "daemon/jobs/work_slots.h"
@@ -338,6 +339,51 @@ TEST_CASE("head meter: request line, header lines, field count and head size bou
   CHECK(two.read_ahead() == std::string("GET /x HTTP/1.1\r\n\r\n").size());
   CHECK(head_violation_status(HeadViolation::request_line_too_long) == 414);
   CHECK(head_violation_status(HeadViolation::too_many_fields) == 431);
+}
+
+TEST_CASE("request framing: one strict judge of where each request ends") {
+  // Fed whole and one byte at a time, the judge reaches the same verdict.
+  auto judge = [](const std::string& text, std::size_t body_limit = SIZE_MAX) {
+    RequestFraming whole(body_limit), bytewise(body_limit);
+    const auto a = whole.feed(text.data(), text.size());
+    std::optional<FramingRefusal> b;
+    for (std::size_t i = 0; i < text.size() && !b; ++i) b = bytewise.feed(text.data() + i, 1);
+    CHECK(a.has_value() == b.has_value());
+    if (a && b) CHECK(a->status == b->status);
+    return a ? a->status : 0;
+  };
+  const std::string post = "POST /v1/fits HTTP/1.1\r\nHost: h\r\n";
+  CHECK(judge(post + "Content-Length: 5\r\n\r\nhello") == 0);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n5;a=b\r\nhello\r\n0\r\n\r\n") == 0);
+  CHECK(judge("\r\nGET / HTTP/1.0\r\n\r\n") == 0);  // an empty line before a request
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\nzz\r\n") == 400);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n5\r\nhelloGET") == 400);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n5 \r\nhello\r\n0\r\n\r\n") == 400);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n0\r\nX: 1\r\n\r\n") == 400);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n" + std::string(5000, '0')) == 400);
+  CHECK(judge(post + "Content-Length : 5\r\n\r\nhello") == 400);
+  CHECK(judge(post + "X: 1\r\n Content-Length: 5\r\n\r\nhello") == 400);
+  CHECK(judge("GET / HTTP/1.1\nHost: h\n\n") == 400);
+  CHECK(judge(post + "Content-Length: 5\r\nContent-Length: 5\r\n\r\nhello") == 400);
+  CHECK(judge(post + "Content-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n") == 400);
+  CHECK(judge(post + "Transfer-Encoding: gzip\r\n\r\n") == 400);
+  CHECK(judge(post + "X: a\x01b\r\n\r\n") == 400);
+  CHECK(judge("GET / HTTP/2.0\r\n\r\n") == 400);
+  // The body limit: chunk sizes are added up before their data is read.
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n4\r\nabcd\r\n", 6) == 0);
+  CHECK(judge(post + "Transfer-Encoding: chunked\r\n\r\n4\r\nabcd\r\n4\r\n", 6) == 413);
+  // Requests in sequence; the raw Authorization of the served one; pipelining.
+  RequestFraming f;
+  const std::string one = "GET /a HTTP/1.1\r\nAuthorization: Bearer ab%41cd \r\n\r\n";
+  CHECK(!f.feed(one.data(), one.size()));
+  CHECK(f.raw_authorization() == std::optional<std::string>("Bearer ab%41cd"));
+  CHECK(!f.pipelined());
+  const std::string two = "GET /b HTTP/1.1\r\n\r\n";
+  CHECK(!f.feed(two.data(), two.size()));
+  CHECK(f.pipelined());
+  f.next_request();
+  CHECK(!f.raw_authorization());
+  CHECK(!f.pipelined());
 }
 
 TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on release") {

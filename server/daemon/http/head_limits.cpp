@@ -81,6 +81,7 @@ struct ThreadState {
   bool metered = false;  ///< a connection thread of the server
   int fd = -1;           ///< the socket the meter's state belongs to
   HeadMeter meter;
+  RequestFraming framing;
 };
 
 thread_local ThreadState t_state;
@@ -88,21 +89,47 @@ thread_local ThreadState t_state;
 std::mutex g_mutex;
 std::atomic<bool> g_enabled{false};
 HeadLimits g_limits;
-HeadViolationHandler g_handler;
+std::size_t g_max_body = SIZE_MAX;
+RequestRefusalHandler g_handler;
+
+void refuse(int fd, const FramingRefusal& refusal) {
+  RequestRefusalHandler handler;
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    handler = g_handler;
+  }
+  if (handler) handler(fd, refusal);
+  // The rest of the request is never read: the connection ends here, and httplib sees its end.
+  ::shutdown(fd, SHUT_RDWR);
+}
 
 }  // namespace
 
-void set_head_limits(const HeadLimits& limits, HeadViolationHandler handler) {
+void set_head_limits(const HeadLimits& limits, std::size_t max_body,
+                     RequestRefusalHandler handler) {
   std::lock_guard<std::mutex> lock(g_mutex);
   g_limits = limits;
+  g_max_body = max_body;
   g_handler = std::move(handler);
   g_enabled = true;
 }
 
-void head_limits_next_request() { t_state.meter.start(); }
+void head_limits_next_request() {
+  t_state.meter.start();
+  t_state.framing.next_request();
+}
 
-std::size_t head_limits_read_ahead() {
-  return t_state.metered && t_state.fd >= 0 ? t_state.meter.read_ahead() : 0;
+bool head_limits_pipelined() {
+  return t_state.metered && t_state.fd >= 0 && t_state.framing.pipelined();
+}
+
+void head_limits_limit_body(std::size_t limit) {
+  if (t_state.metered && t_state.fd >= 0) t_state.framing.limit_body(limit);
+}
+
+std::optional<std::string> head_limits_raw_authorization() {
+  if (!t_state.metered || t_state.fd < 0) return std::nullopt;
+  return t_state.framing.raw_authorization();
 }
 
 void MeteredTaskQueue::enqueue(std::function<void()> fn) {
@@ -126,23 +153,27 @@ ssize_t after_recv(int fd, const void* buffer, ssize_t n) {
     if (s.fd >= 0) return n;
     s.fd = fd;
     HeadLimits limits;
+    std::size_t max_body = SIZE_MAX;
     {
       std::lock_guard<std::mutex> lock(g_mutex);
       limits = g_limits;
+      max_body = g_max_body;
     }
     s.meter = HeadMeter(limits);
+    s.framing = RequestFraming(max_body);
   }
   if (n <= 0) return n;
-  const HeadViolation v = s.meter.feed(static_cast<const char*>(buffer), static_cast<std::size_t>(n));
-  if (v == HeadViolation::none) return n;
-  HeadViolationHandler handler;
-  {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    handler = g_handler;
+  const char* bytes = static_cast<const char*>(buffer);
+  const HeadViolation v = s.meter.feed(bytes, static_cast<std::size_t>(n));
+  std::optional<FramingRefusal> refusal;
+  if (v != HeadViolation::none) {
+    refusal = FramingRefusal{head_violation_status(v), "head-too-large", head_violation_detail(v)};
+  } else {
+    // The framing judge (request_framing.h) reads the same bytes.
+    refusal = s.framing.feed(bytes, static_cast<std::size_t>(n));
   }
-  if (handler) handler(fd, v);
-  // The rest of the head is never read: the connection ends here, and httplib sees its end.
-  ::shutdown(fd, SHUT_RDWR);
+  if (!refusal) return n;
+  refuse(fd, *refusal);
   s.fd = -1;
   return 0;
 }

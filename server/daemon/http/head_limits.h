@@ -15,8 +15,12 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include <httplib.h>
+
+#include "daemon/http/request_framing.h"
 
 namespace brdfmap::service {
 
@@ -56,18 +60,26 @@ class HeadMeter {
 int head_violation_status(HeadViolation v);
 const char* head_violation_detail(HeadViolation v);
 
-/// Called on the connection thread when a head breaks a limit, before the connection is
-/// closed: `fd` is the socket (the callee may write an answer to it).
-using HeadViolationHandler = std::function<void(int fd, HeadViolation violation)>;
+/// Called on the connection thread when a request is refused while it is read (a head limit,
+/// its framing, its body limit), before the connection is closed: `fd` is the socket (the
+/// callee may write an answer to it).
+using RequestRefusalHandler = std::function<void(int fd, const FramingRefusal& refusal)>;
 
-/// Turns metering on for connection threads of this process with these limits.
-void set_head_limits(const HeadLimits& limits, HeadViolationHandler handler);
+/// Turns metering on for connection threads of this process: these head limits, the framing
+/// judge (request_framing.h) with `max_body` as every request's body limit until
+/// head_limits_limit_body lowers it.
+void set_head_limits(const HeadLimits& limits, std::size_t max_body, RequestRefusalHandler handler);
 /// The calling connection thread has sent a response: the next bytes are a new head.
 void head_limits_next_request();
-/// On a connection thread, between the end of a head and its body: the bytes httplib has read
-/// past the head (HeadMeter::read_ahead); 0 elsewhere. More than the declared body means
-/// pipelined requests, which httplib 0.11.4 would drop with its per-request read buffer.
-std::size_t head_limits_read_ahead();
+/// On a connection thread: bytes of a request after the one being served have been read
+/// (pipelining); httplib 0.11.4 would drop them with its per-request read buffer.
+bool head_limits_pipelined();
+/// On a connection thread: the served request's body may have at most `limit` bytes; a chunked
+/// body past it is refused 413 (and the connection closed) as its chunk sizes arrive.
+void head_limits_limit_body(std::size_t limit);
+/// On a connection thread: the served request's Authorization value as the client sent it
+/// (httplib percent-decodes header values); nullopt elsewhere or when there was none.
+std::optional<std::string> head_limits_raw_authorization();
 
 /// httplib's thread pool, with every task's thread marked as a connection thread (metered).
 class MeteredTaskQueue : public httplib::TaskQueue {

@@ -1,0 +1,269 @@
+#!/usr/bin/env python3
+"""Hostile framing and headers against the real brdfmapd over raw sockets (issue 28, D1-D4, D10,
+nosniff): every ambiguous request is answered 400 once and its connection closed, so no byte
+after it runs as a further request; bodies are bounded while they are read, chunked or not,
+token-exempt routes included; the token is compared as sent; every answer carries nosniff.
+
+Usage: test_framing_judge.py BRDFMAPD
+"""
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+BRDFMAPD = None
+TOKEN = "ab%41cd"  # a token with a percent sign: it must be compared as sent
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Daemon:
+    def __init__(self, extra_args=()):
+        self.dir = tempfile.mkdtemp(prefix="brdfmap-framing-")
+        self.port = free_port()
+        self.log = open(os.path.join(self.dir, "d.log"), "w")
+        self.proc = subprocess.Popen(
+            [BRDFMAPD, "--port", str(self.port), "--data-dir", os.path.join(self.dir, "data"),
+             "--workers", "0", "--request-timeout", "5", *extra_args],
+            stdout=self.log, stderr=subprocess.STDOUT)
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            try:
+                with socket.create_connection(("127.0.0.1", self.port), timeout=1):
+                    return
+            except OSError:
+                if self.proc.poll() is not None:
+                    raise RuntimeError("brdfmapd exited " + str(self.proc.returncode))
+                time.sleep(0.05)
+        raise RuntimeError("brdfmapd did not listen")
+
+    def stop(self):
+        self.proc.terminate()
+        try:
+            self.proc.wait(15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self.log.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def exchange(port, data, timeout=8.0):
+    """Sends `data`, reads until the server closes or `timeout`. Returns (bytes, closed)."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+    try:
+        try:
+            s.sendall(data)
+        except OSError:
+            pass  # the server may refuse before it has read everything
+        out = b""
+        closed = False
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            s.settimeout(max(0.05, deadline - time.time()))
+            try:
+                chunk = s.recv(65536)
+            except socket.timeout:
+                break
+            except ConnectionResetError:
+                closed = True
+                break
+            if not chunk:
+                closed = True
+                break
+            out += chunk
+        return out, closed
+    finally:
+        s.close()
+
+
+def status_of(answer):
+    try:
+        return int(answer.split(b" ", 2)[1])
+    except (IndexError, ValueError):
+        return 0
+
+
+def headers_of(answer):
+    head = answer.split(b"\r\n\r\n", 1)[0].decode("latin-1").split("\r\n")[1:]
+    return {line.split(":", 1)[0].strip().lower(): line.split(":", 1)[1].strip()
+            for line in head if ":" in line}
+
+
+SMUGGLED = b"GET /metrics HTTP/1.1\r\nHost: h\r\n\r\n"
+
+
+class FramingJudge(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.d = Daemon()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.d.stop()
+
+    def assert_refused_once(self, request, status=400):
+        answer, closed = exchange(self.d.port, request)
+        self.assertEqual(status_of(answer), status, answer[:300])
+        self.assertEqual(answer.count(b"HTTP/1.1 "), 1, answer[:600])  # no smuggled answer
+        self.assertNotIn(b"brdfmap_", answer)  # the metrics never ran
+        self.assertTrue(closed, "the connection was left open")
+        self.assertIn(b"application/problem+json", answer)
+        return answer
+
+    def test_d1_bad_chunk_size_on_every_route_closes(self):
+        for method, path in [("POST", "/livez"), ("POST", "/nope"), ("POST", "/v1/fits/abc"),
+                             ("POST", "/v1/fits"), ("PUT", "/v1/fits"), ("PATCH", "/readyz")]:
+            with self.subTest(method=method, path=path):
+                self.assert_refused_once(
+                    f"{method} {path} HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n"
+                    .encode() + b"zz\r\n" + SMUGGLED)
+                self.assert_refused_once(
+                    f"{method} {path} HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n"
+                    .encode() + b"5 x\r\nhello\r\n0\r\n\r\n" + SMUGGLED)
+
+    def test_d2_chunk_data_not_followed_by_crlf_closes(self):
+        for path in ["/v1/fits", "/livez", "/v1/fits/abc/evaluate"]:
+            with self.subTest(path=path):
+                head = f"POST {path} HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n".encode()
+                self.assert_refused_once(head + b"5\r\nhello" + SMUGGLED)
+                self.assert_refused_once(head + b"3\r\nhello\r\n0\r\n\r\n" + SMUGGLED)
+                # Trailer fields (httplib 0.11.4 cannot read them) are refused too.
+                self.assert_refused_once(head + b"5\r\nhello\r\n0\r\nX-T: 1\r\n\r\n" + SMUGGLED)
+
+    def test_d3_ambiguous_heads_close(self):
+        body = SMUGGLED
+        cases = {
+            "whitespace before the colon":
+                b"POST /livez HTTP/1.1\r\nHost: h\r\nContent-Length : %d\r\n\r\n" % len(body) + body,
+            "tab before the colon":
+                b"GET /livez HTTP/1.1\r\nHost: h\r\nContent-Length\t: %d\r\n\r\n" % len(body) + body,
+            "obs-fold":
+                b"GET /livez HTTP/1.1\r\nHost: h\r\nX-A: 1\r\n Content-Length: %d\r\n\r\n" % len(body) + body,
+            "bare LF": b"GET /livez HTTP/1.1\nHost: h\n\n" + body,
+            "bare CR": b"GET /livez HTTP/1.1\rHost: h\r\n\r\n" + body,
+            "duplicate equal Content-Length":
+                b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Length: 3\r\nContent-Length: 3\r\n\r\nabc" + body,
+            "Content-Length list": b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Length: 3, 3\r\n\r\nabc" + body,
+            "chunked twice":
+                b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked, chunked\r\n\r\n0\r\n\r\n" + body,
+            "chunked on HTTP/1.0":
+                b"POST /v1/fits HTTP/1.0\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n" + body,
+            "two Host headers": b"GET /livez HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n" + body,
+            "a line without a colon": b"GET /livez HTTP/1.1\r\nHost: h\r\nBroken\r\n\r\n" + body,
+            "two spaces in the request line": b"GET  /livez HTTP/1.1\r\nHost: h\r\n\r\n" + body,
+        }
+        for name, request in cases.items():
+            with self.subTest(case=name):
+                self.assert_refused_once(request)
+
+    def test_d4_chunked_bodies_bounded_while_read(self):
+        # Token-exempt /livez: its body is read by no handler, bounded small.
+        answer, closed = exchange(self.d.port, b"POST /livez HTTP/1.1\r\nHost: h\r\n"
+                                  b"Transfer-Encoding: chunked\r\n\r\n" + b"c800000\r\n" + b"x" * 65536)
+        self.assertEqual(status_of(answer), 413, answer[:300])
+        self.assertTrue(closed)
+        # Many small chunks add up: refused once past the limit, not after the client is done.
+        s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
+        s.sendall(b"POST /livez HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n")
+        sent = 0
+        try:
+            while sent < (64 << 20):
+                s.sendall(b"1000\r\n" + b"y" * 4096 + b"\r\n")
+                sent += 4096
+        except OSError:
+            pass
+        answer = b""
+        try:
+            while True:
+                chunk = s.recv(65536)
+                if not chunk:
+                    break
+                answer += chunk
+        except OSError:
+            pass
+        s.close()
+        self.assertEqual(status_of(answer), 413, answer[:300])
+        self.assertLess(sent, 8 << 20, "the daemon read far past the body limit")
+        # A chunk-size line without an end: refused within its bound.
+        s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
+        s.sendall(b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n")
+        sent = 0
+        try:
+            while sent < (64 << 20):
+                s.sendall(b"0" * 65536)
+                sent += 65536
+        except OSError:
+            pass
+        s.close()
+        self.assertLess(sent, 8 << 20, "the daemon buffered a chunk-size line without bound")
+
+    def test_a_good_chunked_request_and_keep_alive_still_work(self):
+        s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
+        s.sendall(b"GET /livez HTTP/1.1\r\nHost: h\r\n\r\n")
+        first = s.recv(65536)
+        self.assertEqual(status_of(first), 200, first)
+        s.sendall(b"GET /readyz HTTP/1.1\r\nHost: h\r\n\r\n")
+        second = s.recv(65536)
+        self.assertEqual(status_of(second), 200, second)
+        s.close()
+        table = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + b"".join(
+            b"%d,0,%d,180,0.5,0.5,0.5\n" % (ti, to) for ti in range(0, 80, 10) for to in range(0, 80, 10))
+        chunks = b"".join(b"%x;ext=1\r\n" % len(table[i:i + 100]) + table[i:i + 100] + b"\r\n"
+                          for i in range(0, len(table), 100))
+        answer, _ = exchange(self.d.port, b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Type: text/csv\r\n"
+                             b"Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n" + chunks + b"0\r\n\r\n")
+        self.assertEqual(status_of(answer), 202, answer[:400])
+
+    def test_nosniff_on_every_answer(self):
+        for request in [b"GET /livez HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n",
+                        b"GET /nope HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n",
+                        b"DELETE /livez HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n",
+                        b"GET /v1/fits?bogus=1 HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n",
+                        b"GET /livez HTTP/1.1\nHost: h\n\n",
+                        b"GET /" + b"a" * 9000 + b" HTTP/1.1\r\nHost: h\r\n\r\n"]:
+            with self.subTest(request=request[:40]):
+                answer, _ = exchange(self.d.port, request)
+                self.assertGreater(status_of(answer), 0, answer)
+                self.assertEqual(headers_of(answer).get("x-content-type-options"), "nosniff", answer[:400])
+
+
+class TokenAsSent(unittest.TestCase):
+    def test_d10_token_compared_as_sent(self):
+        d = None
+        token_dir = tempfile.mkdtemp(prefix="brdfmap-token-")
+        try:
+            path = os.path.join(token_dir, "token")
+            with open(path, "w") as f:
+                f.write(TOKEN + "\n")
+            d = Daemon(["--token-file", path])
+
+            def list_with(auth):
+                answer, _ = exchange(d.port, f"GET /v1/fits HTTP/1.1\r\nHost: h\r\nAuthorization: {auth}"
+                                     "\r\nConnection: close\r\n\r\n".encode())
+                return status_of(answer)
+
+            self.assertEqual(list_with("Bearer " + TOKEN), 200)
+            self.assertEqual(list_with("Bearer ab%2541cd"), 401)  # decodes to the token
+            self.assertEqual(list_with("Bearer abAcd"), 401)
+            answer, closed = exchange(d.port, ("GET /v1/fits HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer x"
+                                               "\r\nAuthorization: Bearer " + TOKEN + "\r\n\r\n").encode())
+            self.assertEqual(status_of(answer), 400)
+            self.assertTrue(closed)
+        finally:
+            if d:
+                d.stop()
+            shutil.rmtree(token_dir, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    BRDFMAPD = sys.argv.pop(1)
+    unittest.main(verbosity=2)
