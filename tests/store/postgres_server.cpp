@@ -2,6 +2,7 @@
 
 #include <libpq-fe.h>
 #include <pwd.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -85,6 +86,7 @@ PostgresServer::PostgresServer() : bindir_(find_bindir()) {
 }
 
 PostgresServer::~PostgresServer() {
+  thaw();
   if (running_) {
     try {
       stop();
@@ -118,6 +120,38 @@ void PostgresServer::start() {
 void PostgresServer::stop() {
   running_ = false;
   run_as_owner(bindir_ + "/pg_ctl -D " + dir_ + "/data -m fast -w -t 60 stop");
+}
+
+void PostgresServer::freeze() {
+  std::ifstream pid_file(dir_ + "/data/postmaster.pid");
+  int postmaster = 0;
+  if (!(pid_file >> postmaster) || postmaster <= 0) {
+    throw std::runtime_error("PostgreSQL test cluster: no postmaster.pid to freeze");
+  }
+  std::vector<int> pids = {postmaster};
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    // pid (comm) state ppid ...: comm may hold spaces, so read after the last ')'.
+    const std::size_t close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 1));
+    std::string state;
+    int ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == postmaster) pids.push_back(std::stoi(name));
+  }
+  for (int pid : pids) {
+    if (::kill(pid, SIGSTOP) == 0) frozen_.push_back(pid);
+  }
+}
+
+void PostgresServer::thaw() {
+  for (int pid : frozen_) ::kill(pid, SIGCONT);
+  frozen_.clear();
 }
 
 void PostgresServer::restart() {

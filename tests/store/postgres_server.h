@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace brdfmap::testing {
 
@@ -30,6 +31,11 @@ class PostgresServer {
   /// Stops the server; start() brings it back.
   void stop();
   void start();
+  /// SIGSTOP of the postmaster and every process it started: the server keeps its sockets but
+  /// answers nothing (a frozen database, as under a hung host). thaw() sends SIGCONT; the
+  /// destructor thaws a frozen server before it stops it.
+  void freeze();
+  void thaw();
 
  private:
   std::string run_as_owner(const std::string& command) const;  ///< throws with the output
@@ -37,6 +43,7 @@ class PostgresServer {
   std::string dir_;
   bool as_nobody_ = false;
   bool running_ = false;
+  std::vector<int> frozen_;  ///< pids stopped by freeze()
 };
 
 }  // namespace brdfmap::testing

@@ -386,6 +386,80 @@ TEST_CASE("replicas: the database stopped and restarted under load: 503 while do
   }
 }
 
+TEST_CASE("replicas: a frozen database: every request answered within 2 s, /livez at once, "
+          "503 naming no address", "[store][replicas]") {
+  Setup setup;
+  Replica replica("f0", setup.dir, setup.url_file,
+                  {"--workers", "0", "--queue-size", "1000", "--log-level", "warn"});
+  const auto posted = http_post(replica.port(), brdfmap::testing::small_csv_table(), "frozen-1");
+  REQUIRE(posted);
+  REQUIRE(posted->status == 202);
+  const std::string id = json::parse(posted->body).at("id").get<std::string>();
+
+  setup.server.freeze();  // SIGSTOP: connections stay open, nothing answers
+  std::atomic<bool> probing{true};
+  std::atomic<double> worst_livez{0.0};
+  std::atomic<int> livez_failed{0};
+  std::thread livez([&] {
+    while (probing) {
+      const auto t0 = Clock::now();
+      const auto r = http_get(replica.port(), "/livez");
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (!r || r->status != 200) ++livez_failed;
+      if (s > worst_livez) worst_livez = s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  // 70 database-bound requests at once (more than the connection threads).
+  const std::vector<std::string> paths = {"/v1/fits/" + id, "/v1/fits", "/readyz",
+                                          "/v1/fits/" + id + "/table"};
+  std::vector<std::thread> clients;
+  std::mutex mutex;
+  std::vector<double> seconds;
+  std::vector<int> statuses;
+  std::vector<std::string> bodies;
+  for (int i = 0; i < 70; ++i) {
+    clients.emplace_back([&, i] {
+      const auto t0 = Clock::now();
+      const auto r = http_get(replica.port(), paths[static_cast<std::size_t>(i) % paths.size()]);
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::lock_guard<std::mutex> lock(mutex);
+      seconds.push_back(s);
+      statuses.push_back(r ? r->status : 0);
+      bodies.push_back(r ? r->body : "");
+    });
+  }
+  for (auto& c : clients) c.join();
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // /livez keeps being asked
+  probing = false;
+  livez.join();
+  setup.server.thaw();
+
+  for (std::size_t i = 0; i < seconds.size(); ++i) {
+    INFO("request " << i << ": " << statuses[i] << " after " << seconds[i] << " s: " << bodies[i]);
+    CHECK((statuses[i] == 503 || statuses[i] == 200 || statuses[i] == 409));
+    CHECK(seconds[i] < 2.0);
+    if (statuses[i] == 503) {
+      // No internal address: neither the socket folder nor the port.
+      CHECK(bodies[i].find("5432") == std::string::npos);
+      CHECK(bodies[i].find(setup.server.conninfo().substr(5, 20)) == std::string::npos);
+    }
+  }
+  INFO("slowest /livez " << worst_livez << " s");
+  CHECK(livez_failed == 0);
+  CHECK(worst_livez < 1.0);
+  // Back by itself once the database answers.
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  int status = 0;
+  while (Clock::now() < deadline && status != 200) {
+    const auto r = http_get(replica.port(), "/v1/fits/" + id);
+    status = r ? r->status : 0;
+    if (status != 200) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  CHECK(status == 200);
+  CHECK(replica.terminate() == 0);
+}
+
 TEST_CASE("replicas: a DELETE through one replica cancels the fit another one runs, SIGTERM gives "
           "a running fit back", "[store][replicas]") {
   Setup setup;

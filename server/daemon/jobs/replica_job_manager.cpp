@@ -21,12 +21,11 @@ constexpr auto kFinishRetry = std::chrono::milliseconds(500);
 // How often wait_finished() reads the job again.
 constexpr auto kWaitPoll = std::chrono::milliseconds(100);
 
-ApiError database_unavailable(const PostgresError& e) {
+ApiError database_unavailable(const PostgresError&) {
   // Why 503 and not 500: the request was fine and will succeed once the database answers;
   // nothing was stored (or, for a read, nothing changed).
-  return ApiError(503, "database-unavailable",
-                  std::string("the job database cannot be reached; retry shortly (") + e.what() +
-                      ")",
+  // The detail names no host, port or server message (they stay in the log: note_outage).
+  return ApiError(503, "database-unavailable", "the job database cannot be reached; retry shortly",
                   {{"Retry-After", "2"}});
 }
 
@@ -42,7 +41,9 @@ ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
       on_info_(std::move(on_info)) {
   options_.workers = std::max(0, options_.workers);
   // The first connection migrates the schema; the others find it done.
-  reads_ = std::make_unique<PostgresJobStore>(options_.conninfo);
+  for (int i = 0; i < std::max(1, options_.read_connections); ++i) {
+    reads_.push_back(std::make_unique<PostgresJobStore>(options_.conninfo, options_.request_db_timeout));
+  }
   heartbeats_ = std::make_unique<PostgresJobStore>(options_.conninfo);
   for (int i = 0; i < options_.workers; ++i) {
     worker_stores_.push_back(std::make_unique<PostgresJobStore>(options_.conninfo));
@@ -51,6 +52,10 @@ ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
 
 ReplicaJobManager::~ReplicaJobManager() { stop(); }
 
+PostgresJobStore& ReplicaJobManager::reads() const {
+  return *reads_[next_read_.fetch_add(1, std::memory_order_relaxed) % reads_.size()];
+}
+
 std::vector<std::string> ReplicaJobManager::start() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -58,7 +63,7 @@ std::vector<std::string> ReplicaJobManager::start() {
     waiters_released_ = false;
   }
   try {
-    const auto counts = reads_->counts();
+    const auto counts = reads().counts();
     queued_gauge_ = counts.queued;
     total_gauge_ = counts.total;
   } catch (const PostgresError& e) {
@@ -88,14 +93,14 @@ JobQueue::Submitted ReplicaJobManager::submit(JobRecord record, const std::strin
   record.created_at.clear();
   CreateOutcome outcome;
   try {
-    if (reads_->counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
+    if (reads().counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
       throw ApiError(503, "queue-full",
                      "the fit queue is full (" + std::to_string(options_.queue_size) +
                          " jobs waiting); retry later",
                      {{"Retry-After", "5"}});
     }
     // The acknowledgement point: create() returns once its transaction committed.
-    outcome = reads_->create(record, upload);
+    outcome = reads().create(record, upload);
     note_recovered();
   } catch (const PostgresError& e) {
     note_outage(e.what());
@@ -133,7 +138,7 @@ JobSnapshot ReplicaJobManager::snapshot(const JobRecord& record) const {
 std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
   std::optional<JobRecord> record;
   try {
-    record = reads_->get(id);
+    record = reads().get(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -145,7 +150,7 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
 std::vector<JobSnapshot> ReplicaJobManager::list() const {
   std::vector<JobRecord> records;
   try {
-    records = reads_->list();
+    records = reads().list();
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -162,14 +167,14 @@ std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
 JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& id,
                                                             JobSnapshot* cancelled_job) {
   try {
-    const std::optional<JobRecord> record = reads_->get(id);
+    const std::optional<JobRecord> record = reads().get(id);
     if (!record) return DeleteOutcome::not_found;
     if (!is_finished(record->status)) {
-      switch (reads_->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
+      switch (reads().cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
         case CancelOutcome::not_found:
           return DeleteOutcome::not_found;
         case CancelOutcome::cancelled: {
-          const auto now = reads_->get(id);
+          const auto now = reads().get(id);
           if (cancelled_job && now) *cancelled_job = {*now, std::nullopt};
           if (on_finished_) on_finished_("cancelled", 0.0);
           return DeleteOutcome::cancelled;
@@ -192,7 +197,7 @@ JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& i
           break;  // finished meanwhile: removed below, as a DELETE of a finished job is
       }
     }
-    return reads_->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
+    return reads().remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -205,7 +210,7 @@ std::optional<JobSnapshot> ReplicaJobManager::wait_finished(
   std::optional<JobSnapshot> last;
   while (true) {
     try {
-      const auto record = reads_->get(id);
+      const auto record = reads().get(id);
       if (!record) return std::nullopt;
       last = snapshot(*record);
     } catch (const PostgresError& e) {
@@ -222,7 +227,7 @@ std::optional<JobSnapshot> ReplicaJobManager::wait_finished(
 
 std::optional<std::string> ReplicaJobManager::result_json(const std::string& id) const {
   try {
-    return reads_->load_result(id);
+    return reads().load_result(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -232,7 +237,7 @@ std::optional<std::string> ReplicaJobManager::result_json(const std::string& id)
 std::string ReplicaJobManager::upload(const std::string& id) const {
   std::optional<std::string> bytes;
   try {
-    bytes = reads_->load_upload(id);
+    bytes = reads().load_upload(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -270,7 +275,7 @@ std::size_t ReplicaJobManager::running_count() const {
 
 std::optional<std::string> ReplicaJobManager::not_ready_reason() {
   try {
-    reads_->ping();
+    reads().ping();
     note_recovered();
     return std::nullopt;
   } catch (const PostgresError& e) {

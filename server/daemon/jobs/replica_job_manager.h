@@ -40,6 +40,10 @@ class ReplicaJobManager : public JobQueue {
     int queue_size = 64;       ///< queued jobs (in the whole database) before submit() answers 503
     double lease_seconds = 30;
     std::chrono::milliseconds poll_interval{500};
+    /// How long an HTTP request waits on the database (a connection, a statement without
+    /// progress) before it is answered 503; the workers and lease renewals wait 5 s.
+    std::chrono::milliseconds request_db_timeout{1000};
+    int read_connections = 4;  ///< connections shared by the HTTP requests
   };
   /// Tells about what the replica did that the log should show (claims lost, outages).
   using InfoLog = std::function<void(const std::string& message)>;
@@ -106,7 +110,10 @@ class ReplicaJobManager : public JobQueue {
   StoreErrorLog on_store_error_;
   InfoLog on_info_;
 
-  std::unique_ptr<PostgresJobStore> reads_;       ///< HTTP requests
+  /// One of the HTTP requests' connections, in turn.
+  PostgresJobStore& reads() const;
+  std::vector<std::unique_ptr<PostgresJobStore>> reads_;  ///< HTTP requests
+  mutable std::atomic<std::size_t> next_read_{0};
   std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
   std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
 

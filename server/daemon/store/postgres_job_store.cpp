@@ -2,6 +2,11 @@
 
 #include <libpq-fe.h>
 
+#include <poll.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <functional>
 
@@ -159,20 +164,29 @@ const char* to_string(CompleteOutcome outcome) {
 }
 
 /// The libpq connection and the statement helpers; callers hold PostgresJobStore::mutex_.
+/// Nothing here waits for the server longer than `timeout` without progress: the connection is
+/// made and every statement runs through libpq's non-blocking calls and poll(2), so a database
+/// that stops answering (frozen, a network partition) fails the operation with PostgresError
+/// after `timeout` instead of holding the caller (an HTTP thread) until TCP gives up. A
+/// connection given up on in the middle of a statement is closed (its state is unknown) and
+/// made anew by the next operation.
 struct PostgresJobStore::Connection {
   PGconn* conn = nullptr;
+  std::string conninfo;
+  std::chrono::milliseconds timeout;
+  /// Until when (steady clock, ns) operations fail at once: the database did not answer
+  /// within `timeout` just now, and callers queued behind it need not wait to learn so.
+  std::atomic<long long> quiet_until{0};
 
-  explicit Connection(const std::string& conninfo) : conn(PQconnectdb(conninfo.c_str())) {
-    if (conn == nullptr) throw PostgresError("connect", "out of memory", "");
-    if (PQstatus(conn) != CONNECTION_OK) {
-      const std::string message = trimmed(PQerrorMessage(conn));
-      PQfinish(conn);
-      conn = nullptr;
-      throw PostgresError("connect", message, "");
-    }
+  Connection(std::string info, std::chrono::milliseconds wait)
+      : conninfo(std::move(info)), timeout(wait) {
+    connect("connect");
   }
-  ~Connection() {
+  ~Connection() { close(); }
+
+  void close() {
     if (conn != nullptr) PQfinish(conn);
+    conn = nullptr;
   }
 
   static std::string trimmed(const char* message) {
@@ -181,14 +195,86 @@ struct PostgresJobStore::Connection {
     return text.empty() ? "unknown error" : text;
   }
 
-  /// A connection the server dropped (restart, failover) is re-established here, before an
-  /// operation starts, never in the middle of one.
-  void ensure_connected(const std::string& operation) {
-    if (PQstatus(conn) == CONNECTION_OK) return;
-    PQreset(conn);
-    if (PQstatus(conn) != CONNECTION_OK) {
-      throw PostgresError(operation + " (reconnect)", trimmed(PQerrorMessage(conn)), "");
+  static long long now_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
+  std::string no_answer() {
+    quiet_until = now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    return "the database did not answer within " + std::to_string(timeout.count()) + " ms";
+  }
+
+  /// Waits until the socket is readable (or writable); false when `timeout` passed first.
+  bool wait_socket(bool for_write) const {
+    pollfd p{PQsocket(conn), static_cast<short>(for_write ? POLLOUT : POLLIN), 0};
+    if (p.fd < 0) return false;
+    for (;;) {
+      const int r = ::poll(&p, 1, static_cast<int>(timeout.count()));
+      if (r > 0) return true;
+      if (r == 0) return false;
+      if (errno != EINTR) return false;
     }
+  }
+
+  /// Connects without blocking. The server-side statement_timeout (30 s) and connect_timeout
+  /// are defaults the connection string may override.
+  void connect(const std::string& operation) {
+    close();
+    const char* keywords[] = {"connect_timeout", "options", "dbname", nullptr};
+    const char* values[] = {"5", "-c statement_timeout=30000", conninfo.c_str(), nullptr};
+    conn = PQconnectStartParams(keywords, values, 1);
+    if (conn == nullptr) throw PostgresError(operation, "out of memory", "");
+    if (PQstatus(conn) == CONNECTION_BAD) fail_connect(operation, trimmed(PQerrorMessage(conn)));
+    PostgresPollingStatusType state = PGRES_POLLING_WRITING;
+    while (state != PGRES_POLLING_OK) {
+      if (state == PGRES_POLLING_FAILED) fail_connect(operation, trimmed(PQerrorMessage(conn)));
+      if (!wait_socket(state == PGRES_POLLING_WRITING)) fail_connect(operation, no_answer());
+      state = PQconnectPoll(conn);
+    }
+    if (PQsetnonblocking(conn, 1) != 0) fail_connect(operation, trimmed(PQerrorMessage(conn)));
+  }
+
+  [[noreturn]] void fail_connect(const std::string& operation, const std::string& message) {
+    close();
+    throw PostgresError(operation, message, "");
+  }
+
+  /// A connection the server dropped (restart, failover) or one given up on is made anew here,
+  /// before an operation starts, never in the middle of one.
+  void ensure_connected(const std::string& operation) {
+    if (conn != nullptr && PQstatus(conn) == CONNECTION_OK) return;
+    connect(operation + " (reconnect)");
+  }
+
+  [[noreturn]] void fail_statement(const std::string& operation, const std::string& message) {
+    close();
+    throw PostgresError(operation, message, "");
+  }
+
+  /// Sends what libpq has buffered and collects the statement's result, within the timeout.
+  ResultPtr finish_statement(const std::string& operation) {
+    for (;;) {
+      const int flushed = PQflush(conn);
+      if (flushed == 0) break;
+      if (flushed < 0) fail_statement(operation, trimmed(PQerrorMessage(conn)));
+      // Writable means more can be sent; readable means the server answered (an error early).
+      if (!wait_socket(true)) fail_statement(operation, no_answer());
+      if (PQconsumeInput(conn) == 0) fail_statement(operation, trimmed(PQerrorMessage(conn)));
+    }
+    ResultPtr last(nullptr, &PQclear);
+    for (;;) {
+      while (PQisBusy(conn)) {
+        if (!wait_socket(false)) fail_statement(operation, no_answer());
+        if (PQconsumeInput(conn) == 0) fail_statement(operation, trimmed(PQerrorMessage(conn)));
+      }
+      PGresult* next = PQgetResult(conn);
+      if (next == nullptr) break;
+      last.reset(next);
+    }
+    if (!last) fail_statement(operation, trimmed(PQerrorMessage(conn)));
+    return last;
   }
 
   /// Runs one parameterised statement. Throws PostgresError unless the server answered with
@@ -210,10 +296,12 @@ struct PostgresJobStore::Connection {
       lengths.push_back(data != nullptr ? static_cast<int>(data->size()) : 0);
       formats.push_back(p.binary ? 1 : 0);
     }
-    ResultPtr res(PQexecParams(conn, sql, static_cast<int>(params.size()), nullptr, values.data(),
-                               lengths.data(), formats.data(), binary_result ? 1 : 0),
-                  &PQclear);
-    if (!res) throw PostgresError(operation, trimmed(PQerrorMessage(conn)), "");
+    if (conn == nullptr) throw PostgresError(operation, "not connected", "");
+    if (PQsendQueryParams(conn, sql, static_cast<int>(params.size()), nullptr, values.data(),
+                          lengths.data(), formats.data(), binary_result ? 1 : 0) == 0) {
+      fail_statement(operation, trimmed(PQerrorMessage(conn)));
+    }
+    ResultPtr res = finish_statement(operation);
     const ExecStatusType status = PQresultStatus(res.get());
     if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
       const char* state = PQresultErrorField(res.get(), PG_DIAG_SQLSTATE);
@@ -243,15 +331,37 @@ struct PostgresJobStore::Connection {
 
   void rollback() {
     // Best effort: when the connection is gone the server has rolled back already.
-    if (PQstatus(conn) == CONNECTION_OK) {
-      ResultPtr res(PQexec(conn, "ROLLBACK"), &PQclear);
+    if (conn == nullptr || PQstatus(conn) != CONNECTION_OK) return;
+    try {
+      exec("rollback", "ROLLBACK", {});
+    } catch (const PostgresError&) {
+      // the connection was closed: the server rolls back itself
     }
   }
 };
 
-PostgresJobStore::PostgresJobStore(const std::string& conninfo)
-    : conn_(std::make_unique<Connection>(conninfo)) {
+PostgresJobStore::PostgresJobStore(const std::string& conninfo, std::chrono::milliseconds timeout)
+    : timeout_(timeout), conn_(std::make_unique<Connection>(conninfo, timeout)) {
   migrate();
+}
+
+std::unique_lock<std::timed_mutex> PostgresJobStore::acquire() {
+  // Waits in short steps: when the holder finds the database silent, the waiters learn it at
+  // once instead of each waiting out its own timeout.
+  const auto give_up = std::chrono::steady_clock::now() + timeout_;
+  std::unique_lock<std::timed_mutex> lock(mutex_, std::defer_lock);
+  for (;;) {
+    if (Connection::now_ns() < conn_->quiet_until.load()) {
+      throw PostgresError("wait for the database", "it did not answer within " +
+                          std::to_string(timeout_.count()) + " ms a moment ago", "");
+    }
+    if (lock.owns_lock()) return lock;
+    if (std::chrono::steady_clock::now() >= give_up) {
+      throw PostgresError("wait for the database connection",
+                          "busy for more than " + std::to_string(timeout_.count()) + " ms", "");
+    }
+    (void)lock.try_lock_for(std::chrono::milliseconds(20));
+  }
 }
 
 PostgresJobStore::~PostgresJobStore() = default;
@@ -259,7 +369,7 @@ PostgresJobStore::~PostgresJobStore() = default;
 int PostgresJobStore::latest_schema_version() { return migrations().back().version; }
 
 void PostgresJobStore::migrate() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   for (const Migration& m : migrations()) {
     const std::string op = "migration " + std::to_string(m.version) + " (" + m.name + ")";
     conn_->transaction(op, [&] {
@@ -297,7 +407,7 @@ void PostgresJobStore::migrate() {
 }
 
 int PostgresJobStore::schema_version() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected("schema version");
   const ResultPtr res =
       conn_->exec("schema version", "SELECT coalesce(max(version), 0) FROM schema_migrations", {});
@@ -306,7 +416,7 @@ int PostgresJobStore::schema_version() {
 
 CreateOutcome PostgresJobStore::create(const JobRecord& record, const std::string& upload) {
   const std::string op = "create job '" + record.id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   // Two attempts: the job owning a replayed key may be deleted between the two transactions.
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -359,7 +469,7 @@ CreateOutcome PostgresJobStore::create(const JobRecord& record, const std::strin
 std::optional<JobRecord> PostgresJobStore::claim(const std::string& replica_id,
                                                  double lease_seconds) {
   const std::string op = "claim for replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   // One statement, one transaction: the row lock taken by FOR UPDATE is held until the UPDATE
   // commits, and SKIP LOCKED lets a concurrent claimer move on to the next job instead of
@@ -388,7 +498,7 @@ bool PostgresJobStore::heartbeat(const std::string& id, const std::string& repli
 std::optional<bool> PostgresJobStore::renew(const std::string& id, const std::string& replica_id,
                                             double lease_seconds) {
   const std::string op = "renewal of job '" + id + "' by replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   // An expired lease is lost even before another replica claims the job: the owner learns
   // it at the next renewal instead of racing the claimer.
@@ -404,7 +514,7 @@ std::optional<bool> PostgresJobStore::renew(const std::string& id, const std::st
 
 bool PostgresJobStore::release(const std::string& id, const std::string& replica_id) {
   const std::string op = "release of job '" + id + "' by replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   const ResultPtr res = conn_->exec(
       op,
@@ -417,7 +527,7 @@ bool PostgresJobStore::release(const std::string& id, const std::string& replica
 CancelOutcome PostgresJobStore::cancel(const std::string& id, const std::string& replica_id,
                                        const std::string& error) {
   const std::string op = "cancel job '" + id + "' by replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   CancelOutcome outcome = CancelOutcome::not_found;
   conn_->transaction(op, [&] {
@@ -450,13 +560,13 @@ CancelOutcome PostgresJobStore::cancel(const std::string& id, const std::string&
 }
 
 void PostgresJobStore::ping() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected("ping");
   conn_->exec("ping", "SELECT 1", {});
 }
 
 PostgresJobStore::Counts PostgresJobStore::counts() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected("count jobs");
   const ResultPtr res = conn_->exec(
       "count jobs",
@@ -476,7 +586,7 @@ CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::str
                                 to_string(status));
   }
   const std::string op = "complete job '" + id + "' by replica '" + replica_id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   CompleteOutcome outcome = CompleteOutcome::completed;
   conn_->transaction(op, [&] {
@@ -530,7 +640,7 @@ CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::str
 
 std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {
   const std::string op = "get job '" + id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   const ResultPtr res = conn_->exec(
       op, (std::string("SELECT ") + kRecordColumns + " FROM jobs WHERE id = $1").c_str(),
@@ -540,7 +650,7 @@ std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {
 }
 
 std::vector<JobRecord> PostgresJobStore::list() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected("list jobs");
   const ResultPtr res = conn_->exec(
       "list jobs",
@@ -554,7 +664,7 @@ std::vector<JobRecord> PostgresJobStore::list() {
 
 std::optional<std::string> PostgresJobStore::load_upload(const std::string& id) {
   const std::string op = "load upload of job '" + id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   const ResultPtr res =
       conn_->exec(op, "SELECT bytes FROM job_uploads WHERE job_id = $1", {text(id)}, true);
@@ -564,7 +674,7 @@ std::optional<std::string> PostgresJobStore::load_upload(const std::string& id) 
 
 std::optional<std::string> PostgresJobStore::load_result(const std::string& id) {
   const std::string op = "load result of job '" + id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   const ResultPtr res =
       conn_->exec(op, "SELECT document FROM job_results WHERE job_id = $1", {text(id)});
@@ -574,7 +684,7 @@ std::optional<std::string> PostgresJobStore::load_result(const std::string& id) 
 
 bool PostgresJobStore::remove(const std::string& id) {
   const std::string op = "remove job '" + id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   // Uploads, results and the idempotency key go with the job (ON DELETE CASCADE).
   const ResultPtr res = conn_->exec(op, "DELETE FROM jobs WHERE id = $1", {text(id)});
@@ -583,7 +693,7 @@ bool PostgresJobStore::remove(const std::string& id) {
 
 std::string PostgresJobStore::lease_owner(const std::string& id) {
   const std::string op = "lease owner of job '" + id + "'";
-  std::lock_guard<std::mutex> lock(mutex_);
+  const auto lock = acquire();
   conn_->ensure_connected(op);
   const ResultPtr res =
       conn_->exec(op, "SELECT coalesce(lease_owner, '') FROM jobs WHERE id = $1", {text(id)});

@@ -16,8 +16,12 @@
 //  * One connection per object, used under a mutex. A broken connection (database restarted)
 //    fails the operation in progress with PostgresError and is re-established at the next one;
 //    nothing is retried behind the caller's back, since a statement may have committed.
+//  * Nothing waits on the database without bound: connecting, each statement (no progress for
+//    `timeout`) and the wait for the mutex each give up after `timeout` with PostgresError, so a
+//    frozen database fails a request within about twice `timeout` instead of holding its thread.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -72,7 +76,9 @@ class PostgresJobStore {
  public:
   /// `conninfo` is a libpq connection string or URI (the daemon's BRDFMAP_DATABASE_URL).
   /// Connects and migrates; throws PostgresError naming the step that failed.
-  explicit PostgresJobStore(const std::string& conninfo);
+  /// `timeout` bounds every wait on the database (see above).
+  explicit PostgresJobStore(const std::string& conninfo,
+                            std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
   ~PostgresJobStore();
   PostgresJobStore(const PostgresJobStore&) = delete;
   PostgresJobStore& operator=(const PostgresJobStore&) = delete;
@@ -145,7 +151,10 @@ class PostgresJobStore {
  private:
   struct Connection;
   void migrate();
-  std::mutex mutex_;
+  /// The mutex within `timeout_`, or PostgresError.
+  std::unique_lock<std::timed_mutex> acquire();
+  std::chrono::milliseconds timeout_;
+  std::timed_mutex mutex_;
   std::unique_ptr<Connection> conn_;
 };
 
