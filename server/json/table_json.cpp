@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <array>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "formats/file_bytes.h"
@@ -25,15 +27,24 @@ std::string element_name(std::size_t row, std::size_t element, std::size_t row_l
   return "samples[" + std::to_string(row) + "][" + std::to_string(element) + "] (" + name + ")";
 }
 
-double read_angle(const json& element, std::size_t row, std::size_t index, std::size_t row_length,
-                  double lower, double upper, const std::string& source_name) {
-  if (!element.is_number()) {
+/// One element of a row as the parser delivered it (a row keeps at most 7).
+struct Element {
+  enum class Kind { number, null, other } kind = Kind::number;
+  double value = 0.0;
+  const char* type_name = "number";  ///< for the error message when not a number
+};
+
+double read_angle(const Element& element, std::size_t row, std::size_t index,
+                  std::size_t row_length, double lower, double upper,
+                  const std::string& source_name) {
+  if (element.kind != Element::Kind::number) {
     throw FormatError(source_name + ": " + element_name(row, index, row_length) +
                       ": expected a number of degrees, got " +
-                      (element.is_null() ? std::string("null (not allowed in an angle)")
-                                         : std::string(element.type_name())));
+                      (element.kind == Element::Kind::null
+                           ? std::string("null (not allowed in an angle)")
+                           : std::string(element.type_name)));
   }
-  const double value = element.get<double>();
+  const double value = element.value;
   if (!(value >= lower && value <= upper)) {
     throw FormatError(source_name + ": " + element_name(row, index, row_length) + ": " +
                       format_shortest(value) + " is outside [" + format_shortest(lower) + ", " +
@@ -41,6 +52,247 @@ double read_angle(const json& element, std::size_t row, std::size_t index, std::
   }
   return value;
 }
+
+/// The streaming (SAX) reader of a JSON table: samples go straight into the table as each row
+/// ends, so memory stays a small multiple of the body (a 64-byte sample per row of at least 16
+/// bytes of text), never a document tree (which took ~75 times the body); anything that cannot
+/// be a table is refused at the event that shows it (the first '[' of a body of '[', an unknown
+/// key), before the rest is parsed. Duplicate keys are found with a hash set: linear.
+class TableSax : public nlohmann::json_sax<json> {
+ public:
+  TableSax(BrdfTable& table, const std::string& source_name)
+      : table_(table), source_(source_name) {}
+
+  bool null() override { return scalar(Element{Element::Kind::null, 0.0, "null"}, "null", {}); }
+  bool boolean(bool v) override {
+    return scalar(Element{Element::Kind::other, 0.0, "boolean"}, "boolean", v ? "true" : "false");
+  }
+  bool number_integer(number_integer_t v) override { return number(static_cast<double>(v), v); }
+  bool number_unsigned(number_unsigned_t v) override { return number(static_cast<double>(v), v); }
+  bool number_float(number_float_t v, const string_t&) override { return number(v, v); }
+  bool string(string_t& v) override {
+    return scalar(Element{Element::Kind::other, 0.0, "string"}, "string", v);
+  }
+  bool binary(binary_t&) override {
+    return scalar(Element{Element::Kind::other, 0.0, "binary"}, "binary", {});
+  }
+
+  bool start_object(std::size_t) override {
+    switch (where_) {
+      case Where::top:
+        where_ = Where::root;
+        return true;
+      case Where::root:
+        if (key_ == "metadata") {
+          where_ = Where::metadata;
+          return true;
+        }
+        throw samples_not_array("object");
+      case Where::metadata:
+        throw metadata_value("object");
+      case Where::samples:
+        throw row_not_array("object");
+      case Where::row:
+        throw nested("object");
+      case Where::end:
+        break;
+    }
+    return false;
+  }
+  bool end_object() override {
+    if (where_ == Where::metadata) {
+      where_ = Where::root;
+      return true;
+    }
+    where_ = Where::end;
+    if (!has_samples_) throw FormatError(source_ + ": missing the key \"samples\" (an array of rows)");
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    switch (where_) {
+      case Where::top:
+        throw FormatError(source_ + ": expected a JSON object with a \"samples\" array, got array");
+      case Where::root:
+        if (key_ == "samples") {
+          where_ = Where::samples;
+          return true;
+        }
+        throw metadata_not_object("array");
+      case Where::metadata:
+        throw metadata_value("array");
+      case Where::samples:
+        where_ = Where::row;
+        elements_ = 0;
+        return true;
+      case Where::row:
+        throw nested("array");
+      case Where::end:
+        break;
+    }
+    return false;
+  }
+  bool end_array() override {
+    if (where_ == Where::row) {
+      end_row();
+      where_ = Where::samples;
+      return true;
+    }
+    // The samples array ends.
+    if (table_.samples.empty()) {
+      throw FormatError(source_ + ": \"samples\" must be a non-empty array of rows, got an empty array");
+    }
+    where_ = Where::root;
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (where_ == Where::root) {
+      if (k != "samples" && k != "metadata") {
+        throw FormatError(source_ + ": unknown key \"" + excerpt(k) +
+                          "\" (expected \"samples\" and optionally \"metadata\")");
+      }
+      bool& seen = k == "samples" ? has_samples_ : has_metadata_;
+      if (seen) throw duplicate(k);
+      seen = true;
+      key_ = k;
+      return true;
+    }
+    // metadata
+    if (!metadata_keys_.insert(k).second) throw duplicate(k);
+    key_ = k;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& e) override {
+    // Why two words: a number beyond the double range (1e999) is out_of_range (id 406).
+    if (e.id == 406) throw FormatError(source_ + ": invalid JSON: " + e.what());
+    throw FormatError(source_ + ": invalid JSON at byte offset " + std::to_string(position) +
+                      ": " + e.what());
+  }
+
+  std::size_t null_values() const { return null_values_; }
+  std::size_t row_length() const { return row_length_; }
+
+ private:
+  enum class Where { top, root, metadata, samples, row, end };
+
+  /// A number: its text only for metadata (as the value's JSON text), never per sample.
+  template <typename T>
+  bool number(double v, T original) {
+    if (where_ == Where::metadata) {
+      table_.metadata[key_] = json(original).dump();
+      return true;
+    }
+    return scalar(Element{Element::Kind::number, v, "number"}, "number", {});
+  }
+
+  /// A scalar value where it arrived: metadata value, row element, or a misplaced one.
+  bool scalar(const Element& element, const char* type, const std::string& text) {
+    switch (where_) {
+      case Where::top:
+        throw FormatError(source_ + ": expected a JSON object with a \"samples\" array, got " + type);
+      case Where::root:
+        if (key_ == "samples") throw samples_not_array(type);
+        throw metadata_not_object(type);
+      case Where::metadata:
+        if (element.kind == Element::Kind::null) throw metadata_value("null");
+        table_.metadata[key_] = text;
+        return true;
+      case Where::samples:
+        throw row_not_array(type);
+      case Where::row:
+        if (elements_ < row_.size()) row_[elements_] = element;
+        ++elements_;
+        return true;
+      case Where::end:
+        break;
+    }
+    return false;
+  }
+
+  FormatError duplicate(const std::string& k) const {
+    return FormatError(source_ + ": duplicate key \"" + excerpt(k) +
+                       "\" in an object (each key may appear once)");
+  }
+  FormatError samples_not_array(const std::string& type) const {
+    return FormatError(source_ + ": \"samples\" must be a non-empty array of rows, got " + type);
+  }
+  FormatError metadata_not_object(const std::string& type) const {
+    return FormatError(source_ + ": \"metadata\" must be an object, got " + type);
+  }
+  FormatError metadata_value(const std::string& type) const {
+    return FormatError(source_ + ": metadata[\"" + excerpt(key_) +
+                       "\"]: expected a string, number or boolean, got " + type);
+  }
+  FormatError row_not_array(const std::string& type) const {
+    return FormatError(source_ + ": samples[" + std::to_string(table_.samples.size()) +
+                       "]: expected an array of 5 or 7 numbers, got " + type);
+  }
+  /// An array or object inside a row: refused at once (nesting would only grow the parse).
+  FormatError nested(const std::string& type) const {
+    const std::size_t r = table_.samples.size();
+    if (elements_ >= 7) return row_length_error(r, elements_ + 1);
+    const std::size_t length = row_length_ ? row_length_ : 7;
+    return FormatError(source_ + ": " + element_name(r, elements_, length) +
+                       (elements_ < 4 ? ": expected a number of degrees, got " : ": expected a number or null, got ") +
+                       type);
+  }
+  FormatError row_length_error(std::size_t r, std::size_t got) const {
+    if (r == 0) {
+      return FormatError(source_ +
+                         ": samples[0]: expected 7 elements (theta_i, phi_i, "
+                         "theta_o, phi_o, r, g, b) or 5 (..., value), got " +
+                         std::to_string(got));
+    }
+    return FormatError(source_ + ": samples[" + std::to_string(r) + "]: expected " +
+                       std::to_string(row_length_) + " elements like samples[0], got " +
+                       std::to_string(got));
+  }
+
+  void end_row() {
+    const std::size_t r = table_.samples.size();
+    if (r == 0) {
+      if (elements_ != 5 && elements_ != 7) throw row_length_error(0, elements_);
+      row_length_ = elements_;
+    } else if (elements_ != row_length_) {
+      throw row_length_error(r, elements_);
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    BrdfSample s;
+    s.theta_i = degrees_to_radians(read_angle(row_[0], r, 0, row_length_, 0.0, 90.0, source_));
+    s.phi_i = wrap_angle(
+        degrees_to_radians(read_angle(row_[1], r, 1, row_length_, -360.0, 360.0, source_)));
+    s.theta_o = degrees_to_radians(read_angle(row_[2], r, 2, row_length_, 0.0, 90.0, source_));
+    s.phi_o = wrap_angle(
+        degrees_to_radians(read_angle(row_[3], r, 3, row_length_, -360.0, 360.0, source_)));
+    for (std::size_t c = 0; c + 4 < row_length_; ++c) {
+      const Element& element = row_[4 + c];
+      if (element.kind == Element::Kind::null) {
+        ++null_values_;
+        s.missing = true;
+      } else if (element.kind == Element::Kind::number) {
+        s.value[c] = element.value;
+      } else {
+        throw FormatError(source_ + ": " + element_name(r, 4 + c, row_length_) +
+                          ": expected a number or null, got " + element.type_name);
+      }
+    }
+    if (row_length_ == 5) s.value[1] = s.value[2] = s.value[0];
+    // One null channel makes the whole sample missing: BrdfSample has one missing flag.
+    if (s.missing) s.value = {nan, nan, nan};
+    table_.samples.push_back(s);
+  }
+
+  BrdfTable& table_;
+  const std::string& source_;
+  Where where_ = Where::top;
+  std::string key_;  ///< the key of the value being read (root or metadata)
+  bool has_samples_ = false, has_metadata_ = false;
+  std::unordered_set<std::string> metadata_keys_;
+  std::array<Element, 7> row_{};
+  std::size_t elements_ = 0;
+  std::size_t row_length_ = 0;
+  std::size_t null_values_ = 0;
+};
 
 }  // namespace
 
@@ -54,127 +306,16 @@ BrdfTable read_json_table(std::string_view data, const std::string& source_name)
     throw FormatError(source_name + ": a NUL byte at byte offset " + std::to_string(nul) +
                       ": JSON text cannot contain one (nothing may follow the document)");
   }
-  json document;
-  // Duplicate keys: the parser would keep the last one silently, so a second "samples" could
-  // hide the rows a reader of the first one sees. One set of keys per open object.
-  std::vector<std::vector<std::string>> keys;
-  const json::parser_callback_t unique_keys = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (event == json::parse_event_t::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == json::parse_event_t::key && !keys.empty()) {
-      const std::string key = parsed.get<std::string>();
-      auto& seen = keys.back();
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
-        throw FormatError(source_name + ": duplicate key \"" + excerpt(key) +
-                          "\" in an object (each key may appear once)");
-      }
-      seen.push_back(key);
-    }
-    return true;
-  };
-  try {
-    document = json::parse(data.begin(), data.end(), unique_keys);
-  } catch (const json::parse_error& e) {
-    throw FormatError(source_name + ": invalid JSON at byte offset " + std::to_string(e.byte) +
-                      ": " + e.what());
-  } catch (const json::exception& e) {
-    // Why: a number beyond the double range (1e999) is out_of_range, not parse_error.
-    throw FormatError(source_name + ": invalid JSON: " + e.what());
-  }
-  if (!document.is_object()) {
-    throw FormatError(source_name + ": expected a JSON object with a \"samples\" array, got " +
-                      std::string(document.type_name()));
-  }
-  for (const auto& item : document.items()) {
-    if (item.key() != "samples" && item.key() != "metadata") {
-      throw FormatError(source_name + ": unknown key \"" + excerpt(item.key()) +
-                        "\" (expected \"samples\" and optionally \"metadata\")");
-    }
-  }
-  if (!document.contains("samples")) {
-    throw FormatError(source_name + ": missing the key \"samples\" (an array of rows)");
-  }
-  const json& rows = document["samples"];
-  if (!rows.is_array() || rows.empty()) {
-    throw FormatError(
-        source_name + ": \"samples\" must be a non-empty array of rows, got " +
-        (rows.is_array() ? std::string("an empty array") : std::string(rows.type_name())));
-  }
   BrdfTable table;
-  if (document.contains("metadata")) {
-    const json& metadata = document["metadata"];
-    if (!metadata.is_object()) {
-      throw FormatError(source_name + ": \"metadata\" must be an object, got " +
-                        std::string(metadata.type_name()));
-    }
-    for (const auto& item : metadata.items()) {
-      const json& value = item.value();
-      if (value.is_string()) {
-        table.metadata[item.key()] = value.get<std::string>();
-      } else if (value.is_number() || value.is_boolean()) {
-        table.metadata[item.key()] = value.dump();
-      } else {
-        throw FormatError(source_name + ": metadata[\"" + excerpt(item.key()) +
-                          "\"]: expected a string, number or boolean, got " +
-                          std::string(value.type_name()));
-      }
-    }
+  TableSax reader(table, source_name);
+  if (!json::sax_parse(data.begin(), data.end(), &reader)) {
+    throw FormatError(source_name + ": invalid JSON: the parse stopped early");
   }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::size_t row_length = 0;
-  std::size_t null_values = 0;
-  table.samples.reserve(rows.size());
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const json& row = rows[r];
-    if (!row.is_array()) {
-      throw FormatError(source_name + ": samples[" + std::to_string(r) +
-                        "]: expected an array of 5 or 7 numbers, got " +
-                        std::string(row.type_name()));
-    }
-    if (r == 0) {
-      row_length = row.size();
-      if (row_length != 5 && row_length != 7) {
-        throw FormatError(source_name +
-                          ": samples[0]: expected 7 elements (theta_i, phi_i, "
-                          "theta_o, phi_o, r, g, b) or 5 (..., value), got " +
-                          std::to_string(row_length));
-      }
-    } else if (row.size() != row_length) {
-      throw FormatError(source_name + ": samples[" + std::to_string(r) + "]: expected " +
-                        std::to_string(row_length) + " elements like samples[0], got " +
-                        std::to_string(row.size()));
-    }
-    BrdfSample s;
-    s.theta_i = degrees_to_radians(read_angle(row[0], r, 0, row_length, 0.0, 90.0, source_name));
-    s.phi_i = wrap_angle(
-        degrees_to_radians(read_angle(row[1], r, 1, row_length, -360.0, 360.0, source_name)));
-    s.theta_o = degrees_to_radians(read_angle(row[2], r, 2, row_length, 0.0, 90.0, source_name));
-    s.phi_o = wrap_angle(
-        degrees_to_radians(read_angle(row[3], r, 3, row_length, -360.0, 360.0, source_name)));
-    for (std::size_t c = 0; c + 4 < row_length; ++c) {
-      const json& element = row[4 + c];
-      if (element.is_null()) {
-        ++null_values;
-        s.missing = true;
-      } else if (element.is_number()) {
-        s.value[c] = element.get<double>();
-      } else {
-        throw FormatError(source_name + ": " + element_name(r, 4 + c, row_length) +
-                          ": expected a number or null, got " + std::string(element.type_name()));
-      }
-    }
-    if (row_length == 5) s.value[1] = s.value[2] = s.value[0];
-    // One null channel makes the whole sample missing: BrdfSample has one missing flag.
-    if (s.missing) s.value = {nan, nan, nan};
-    table.samples.push_back(s);
-  }
-  table.channel_count = row_length == 5 ? 1 : 3;
+  table.channel_count = reader.row_length() == 5 ? 1 : 3;
   grid_if_regular(table);
   table.metadata["source_format"] = "json";
   table.metadata["source_file"] = source_name;
-  table.metadata["source_nan_count"] = std::to_string(null_values);
+  table.metadata["source_nan_count"] = std::to_string(reader.null_values());
   return table;
 }
 

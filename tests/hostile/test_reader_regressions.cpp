@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include <chrono>
 #include <cstring>
 
 #include "formats/utia_format.h"
@@ -39,4 +40,36 @@ TEST_CASE("regression: a finite UTIA value that decodes to infinity is a FormatE
   REQUIRE_NOTHROW(read_utia_table(bytes, "regression.bin", UtiaEncoding::linear));
   REQUIRE_THROWS_AS(read_utia_table(bytes, "regression.bin", UtiaEncoding::srgb), FormatError);
   REQUIRE_THROWS_AS(read_utia_table(bytes, "regression.bin", UtiaEncoding::utia_scaled), FormatError);
+}
+
+TEST_CASE("regression: a JSON body that cannot be a table is refused at the event that shows it",
+          "[hostile][reader]") {
+  using Catch::Matchers::Contains;
+  // 8 MiB of '[': the document tree of such a body took ~75 times its size; the streaming
+  // reader stops at the first '[' (not an object).
+  const std::string brackets(8u << 20, '[');
+  CHECK_THROWS_WITH(read_as(brackets, TableFormat::json),
+                    Contains("expected a JSON object") && Contains("got array"));
+  // Deep nesting inside a row: refused at the first nested '[' rather than after the parse.
+  const std::string nested = "{\"samples\": [[" + std::string(4u << 20, '[');
+  CHECK_THROWS_WITH(read_as(nested, TableFormat::json), Contains("samples[0][0]") && Contains("got array"));
+  // An unknown key is refused before the value after it is parsed (here: never closed).
+  CHECK_THROWS_WITH(read_as("{\"x\": [" + std::string(1u << 20, '['), TableFormat::json),
+                    Contains("unknown key \"x\""));
+}
+
+TEST_CASE("regression: duplicate metadata keys are found in linear time", "[hostile][reader]") {
+  using Catch::Matchers::Contains;
+  // 200,000 distinct keys and then one repeated: the list search of each new key took
+  // 0.2 s for 10,000 keys and grew with their square (80,000 keys: 9.1 s; 200,000: ~60 s).
+  std::string text = "{\"samples\": [[0, 0, 0, 0, 1, 1, 1]], \"metadata\": {";
+  for (int i = 0; i < 200000; ++i) text += "\"k" + std::to_string(i) + "\": 1, ";
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK_THROWS_WITH(read_as(text + "\"k7\": 2}}", TableFormat::json), Contains("duplicate key \"k7\""));
+  const BrdfTable t = read_as(text + "\"last\": true}}", TableFormat::json);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(t.metadata.at("k199999") == "1");
+  CHECK(t.metadata.at("last") == "true");
+  // A bound on the growth, not a speed goal: linear takes well under a second here.
+  CHECK(seconds < 10.0);
 }

@@ -44,54 +44,116 @@ std::vector<DegreeDirections> parse_direction_csv_body(const std::string& body,
   }
 }
 
+/// The streaming (SAX) reader of evaluate's JSON body {"directions": [[theta_i, phi_i, theta_o,
+/// phi_o], ...]}: rows go straight into the result, so memory is the directions themselves, and
+/// the request is refused at the event that shows it is wrong: 413 at the first row past
+/// `max_rows`, 400 at the first misplaced value, never after a document tree of the whole body.
+class DirectionSax : public json::json_sax_t {
+ public:
+  explicit DirectionSax(std::size_t max_rows) : max_rows_(max_rows) {}
+  std::vector<std::array<double, 4>> directions;
+
+  bool null() override { return value(false, 0.0); }
+  bool boolean(bool) override { return value(false, 0.0); }
+  bool number_integer(number_integer_t v) override { return value(true, static_cast<double>(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return value(true, static_cast<double>(v)); }
+  bool number_float(number_float_t v, const string_t&) override { return value(true, v); }
+  bool string(string_t&) override { return value(false, 0.0); }
+  bool binary(binary_t&) override { return value(false, 0.0); }
+  bool start_object(std::size_t) override {
+    if (depth_ != 0) return value(false, 0.0);
+    depth_ = 1;
+    return true;
+  }
+  bool end_object() override {
+    if (!seen_) throw shape();
+    depth_ = 0;
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (k != "directions") throw ApiError(400, "bad-directions", "directions: unknown field '" + k + "'");
+    if (seen_) throw ApiError(400, "bad-directions", "directions: the field 'directions' appears twice");
+    seen_ = true;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (depth_ == 1) {
+      depth_ = 2;
+      return true;
+    }
+    if (depth_ == 2) {
+      if (directions.size() >= max_rows_) {
+        throw ApiError(413, "too-many-rows",
+                       "at most " + std::to_string(max_rows_) + " directions per request");
+      }
+      depth_ = 3;
+      elements_ = 0;
+      return true;
+    }
+    return value(false, 0.0);
+  }
+  bool end_array() override {
+    if (depth_ == 3) {
+      if (elements_ != 4) throw row_error();
+      const auto& d = row_;
+      if (d[0] < 0 || d[0] > 90 || d[2] < 0 || d[2] > 90) {
+        throw ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                                  "]: theta_i and theta_o must lie in [0, 90] degrees");
+      }
+      directions.push_back(row_);
+      depth_ = 2;
+      return true;
+    }
+    depth_ = 1;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& e) override {
+    // Why two cases: a number beyond the double range (1e999) is out_of_range, not parse_error.
+    if (e.id == 406) throw ApiError(400, "bad-json", std::string("directions: invalid JSON: ") + e.what());
+    throw ApiError(400, "bad-json", "directions: invalid JSON at byte " + std::to_string(position) +
+                                        ": expected a JSON object");
+  }
+
+ private:
+  ApiError shape() const {
+    return ApiError(400, "bad-directions",
+                    "directions: expected {\"directions\": [[theta_i, phi_i, theta_o, phi_o], ...]}");
+  }
+  ApiError row_error() const {
+    return ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                               "]: expected an array of 4 numbers");
+  }
+  /// A scalar (or a nested value): only numbers inside a row are in place.
+  bool value(bool is_number, double v) {
+    if (depth_ != 3) {
+      if (depth_ == 2) throw row_error();
+      throw shape();
+    }
+    if (elements_ >= 4) throw row_error();
+    if (!is_number || !std::isfinite(v)) {
+      throw ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                                "][" + std::to_string(elements_) +
+                                                "]: expected a number");
+    }
+    row_[elements_++] = v;
+    return true;
+  }
+
+  std::size_t max_rows_;
+  int depth_ = 0;  ///< 0 outside, 1 the object, 2 the directions array, 3 a row
+  bool seen_ = false;
+  std::size_t elements_ = 0;
+  std::array<double, 4> row_{};
+};
+
 std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
                                                         std::size_t max_rows) {
-  json doc;
-  try {
-    doc = json::parse(body);
-  } catch (const json::parse_error& e) {
-    throw ApiError(400, "bad-json", std::string("directions: invalid JSON at byte ") +
-                                        std::to_string(e.byte) + ": expected a JSON object");
-  } catch (const json::exception& e) {
-    // Why: a number beyond the double range (1e999) is out_of_range, not parse_error.
-    throw ApiError(400, "bad-json", std::string("directions: invalid JSON: ") + e.what());
+  DirectionSax reader(max_rows);
+  if (!json::sax_parse(body.begin(), body.end(), &reader)) {
+    throw ApiError(400, "bad-json", "directions: invalid JSON");
   }
-  if (!doc.is_object() || !doc.contains("directions") || !doc["directions"].is_array()) {
-    throw ApiError(400, "bad-directions", "directions: expected {\"directions\": [[theta_i, phi_i, theta_o, phi_o], ...]}");
-  }
-  for (const auto& [key, value] : doc.items()) {
-    (void)value;
-    if (key != "directions") {
-      throw ApiError(400, "bad-directions", "directions: unknown field '" + key + "'");
-    }
-  }
-  const json& rows = doc["directions"];
-  if (rows.size() > max_rows) {
-    throw ApiError(413, "too-many-rows", "at most " + std::to_string(max_rows) + " directions per request");
-  }
-  std::vector<std::array<double, 4>> directions;
-  directions.reserve(rows.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const json& row = rows[i];
-    if (!row.is_array() || row.size() != 4) {
-      throw ApiError(400, "bad-directions",
-                     "directions[" + std::to_string(i) + "]: expected an array of 4 numbers");
-    }
-    std::array<double, 4> d{};
-    for (int k = 0; k < 4; ++k) {
-      if (!row[k].is_number() || !std::isfinite(row[k].get<double>())) {
-        throw ApiError(400, "bad-directions", "directions[" + std::to_string(i) + "][" +
-                                                  std::to_string(k) + "]: expected a number");
-      }
-      d[k] = row[k].get<double>();
-    }
-    if (d[0] < 0 || d[0] > 90 || d[2] < 0 || d[2] > 90) {
-      throw ApiError(400, "bad-directions", "directions[" + std::to_string(i) +
-                                                "]: theta_i and theta_o must lie in [0, 90] degrees");
-    }
-    directions.push_back(d);
-  }
-  return directions;
+  return std::move(reader.directions);
 }
 
 /// Light #index of the query (json/light_spec.h), 400 naming it when malformed.
