@@ -104,7 +104,8 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     : config_(std::move(config)),
       logger_(std::move(logger)),
       render_cache_(config_.render_cache_bytes),
-      render_slots_(config_.render_slots, release_freed_heap) {
+      render_slots_(config_.render_slots, release_freed_heap),
+      send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
   limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);
@@ -434,6 +435,13 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
     body.append(data, length);
     return true;
   });
+  if (too_large || !complete) {
+    // Why: the refused body's memory (up to the limit) goes back to the system, not to the
+    // arenas that keep it (846 MB stayed resident after large refused uploads).
+    body.clear();
+    body.shrink_to_fit();
+    release_freed_heap();
+  }
   if (too_large) {
     throw ApiError(413, "body-too-large",
                    "the body exceeds the limit of " + std::to_string(limit) +

@@ -113,6 +113,15 @@ class Service {
   void refuse_request(int fd, const FramingRefusal& refusal);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();
+  /// Sends shared bytes through a content provider (a reference per connection, not a copy),
+  /// with an ETag (304 on If-None-Match) unless `etag` is false; bodies of kLargeBodyBytes or
+  /// more hold a send slot until they are sent (503 when none frees within --render-wait).
+  void send_body(const httplib::Request& req, httplib::Response& res,
+                 std::shared_ptr<const std::string> bytes, const std::string& content_type,
+                 bool etag = true, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
+  /// A send slot, taken before a response known to be large is made; 503 as render_slot().
+  std::shared_ptr<WorkSlots::Lease> send_slot();
+  static constexpr std::size_t kLargeBodyBytes = 4u << 20;
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
@@ -120,6 +129,7 @@ class Service {
   Metrics metrics_;
   RenderCache render_cache_;
   WorkSlots render_slots_;
+  WorkSlots send_slots_;  ///< large responses being sent (send_body)
   std::unique_ptr<JobQueue> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};

@@ -23,6 +23,9 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   const auto model = fitted_model(id);
   const std::string key = id + "|export|" + to;
   std::string bytes, type, notes, extension;
+  // A MERL table (35 MB) is held while it is sent: its send slot first (send_body).
+  std::shared_ptr<WorkSlots::Lease> sending;
+  if (target == ExportTarget::merl) sending = send_slot();
   if (auto cached = render_cache_.get(key)) {
     // One entry holds both, so the notes cannot be evicted without the bytes.
     const auto newline = cached->find('\n');
@@ -67,8 +70,9 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   }
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
   res.set_header("X-Export-Notes", notes);
-  res.status = 200;
-  res.set_content(bytes, type.c_str());
+  // Streamed from one buffer (send_body): a MERL table is 35 MB.
+  send_body(req, res, std::make_shared<const std::string>(std::move(bytes)), type, false,
+            std::move(sending));
 }
 
 }  // namespace brdfmap::service

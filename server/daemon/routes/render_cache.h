@@ -1,9 +1,11 @@
 // RenderCache: least-recently-used cache of rendered bytes (previews, plots, tables) under a
-// byte budget. Renders are deterministic, so the same key always maps to the same bytes.
+// byte budget. Renders are deterministic, so the same key always maps to the same bytes. Values
+// are shared, never copied: every connection sending a cached render refers to one buffer.
 #pragma once
 
 #include <cstddef>
 #include <list>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -16,15 +18,19 @@ class RenderCache {
   /// `budget_bytes` 0 disables the cache.
   explicit RenderCache(std::size_t budget_bytes) : budget_(budget_bytes) {}
 
-  std::optional<std::string> get(const std::string& key);
+  /// The cached bytes (shared with the cache and other readers); null when absent.
+  std::shared_ptr<const std::string> get(const std::string& key);
   /// Stores a value; values larger than the budget are not kept.
-  void put(const std::string& key, const std::string& value);
+  void put(const std::string& key, std::shared_ptr<const std::string> value);
+  void put(const std::string& key, const std::string& value) {
+    put(key, std::make_shared<const std::string>(value));
+  }
   /// Drops every entry whose key starts with `prefix` (a deleted job's renders).
   void erase_prefix(const std::string& prefix);
   std::size_t bytes() const;
 
  private:
-  using Entry = std::pair<std::string, std::string>;  ///< key, value
+  using Entry = std::pair<std::string, std::shared_ptr<const std::string>>;  ///< key, value
   std::size_t budget_;
   std::size_t bytes_ = 0;
   mutable std::mutex mutex_;

@@ -8,6 +8,7 @@
 
 #include "daemon/service.h"
 
+#include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
 #include "formats/direction_csv.h"
@@ -166,18 +167,6 @@ DirectionalLight parse_light(const std::string& text, std::size_t index) {
   }
 }
 
-void send_bytes(const httplib::Request& req, httplib::Response& res, const std::string& bytes,
-                const std::string& content_type) {
-  const std::string etag = "\"" + fnv1a_hex(bytes) + "\"";
-  res.set_header("ETag", etag);
-  if (req.get_header_value("If-None-Match") == etag) {
-    res.status = 304;
-    return;
-  }
-  res.status = 200;
-  res.set_content(bytes, content_type.c_str());
-}
-
 }  // namespace
 
 std::shared_ptr<const FittedModel> Service::fitted_model(const std::string& id) {
@@ -204,6 +193,59 @@ std::shared_ptr<const FittedModel> Service::fitted_model(const std::string& id) 
   if (models_.size() >= 32) models_.erase(models_.begin());
   models_[id] = model;
   return model;
+}
+
+std::shared_ptr<WorkSlots::Lease> Service::send_slot() {
+  std::optional<WorkSlots::Lease> slot =
+      send_slots_.acquire(std::chrono::seconds(config_.render_wait_s));
+  if (!slot) {
+    throw ApiError(503, "busy",
+                   "every slot for large responses (" + std::to_string(send_slots_.capacity()) +
+                       ") stayed busy for " + std::to_string(config_.render_wait_s) +
+                       " s; retry later",
+                   {{"Retry-After", "2"}});
+  }
+  return std::make_shared<WorkSlots::Lease>(std::move(*slot));
+}
+
+void Service::send_body(const httplib::Request& req, httplib::Response& res,
+                        std::shared_ptr<const std::string> bytes, const std::string& content_type,
+                        bool etag, std::shared_ptr<WorkSlots::Lease> lease) {
+  if (etag) {
+    const std::string tag = "\"" + fnv1a_hex(*bytes) + "\"";
+    res.set_header("ETag", tag);
+    if (req.get_header_value("If-None-Match") == tag) {
+      res.status = 304;
+      return;
+    }
+  }
+  res.status = 200;
+  // Why a content provider over the shared bytes: set_content copies the body into every
+  // response, so clients that do not read held one copy each (20 of a MERL export: 700 MB).
+  // Here a connection holds a reference and writes it in 64 KiB pieces; a large body also
+  // holds one of a few send slots until it is sent, so bodies not cached and not shared are
+  // bounded in number, not only in time (the write timeout).
+  if (!lease && bytes->size() >= kLargeBodyBytes) lease = send_slot();
+  const std::size_t size = bytes->size();
+  // Pipelined requests behind this one: end the connection after the body (see
+  // close_after_response in service.cpp: httplib closes when a provider reports failure).
+  const bool close = head_limits_pipelined();
+  if (close) res.set_header("Connection", "close");
+  // One owner for both, the bytes destroyed before the slot is given back: the slot's release
+  // hands the freed heap back to the system (release_freed_heap).
+  struct Sending {
+    std::shared_ptr<WorkSlots::Lease> lease;
+    std::shared_ptr<const std::string> bytes;
+    ~Sending() { bytes.reset(); }
+  };
+  auto sending = std::make_shared<Sending>(Sending{std::move(lease), std::move(bytes)});
+  res.set_content_provider(
+      size, content_type,
+      [sending, close, size](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        const std::size_t piece = std::min<std::size_t>(length, 64 * 1024);
+        const bool written = sink.write(sending->bytes->data() + offset, piece);
+        return written && !(close && offset + piece >= size);
+      });
 }
 
 std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) {
@@ -278,12 +320,14 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   const auto model = fitted_model(id);
   const std::string key = id + "|table|" + format + "|" + canonical_number(grid.theta_step) + "|" +
                           canonical_number(grid.phi_step) + "|" + canonical_number(grid.theta_max);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::shared_ptr<WorkSlots::Lease> sending;
+  if (!bytes) {
+    // A large table is held while it is sent: take its send slot before making it, so that
+    // clients that do not read cannot each hold one (about 30 bytes per sample as text).
+    if (thetas * thetas * phis * phis * 30 >= kLargeBodyBytes) sending = send_slot();
     const auto slot = render_slot();
-    bytes = reconstructed_table(*model, format, grid);
+    bytes = std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
     render_cache_.put(key, bytes);
   }
   const std::string type = format == "csv"    ? "text/csv"
@@ -292,7 +336,7 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   if (format == "utia") {
     res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".bin\"");
   }
-  send_bytes(req, res, bytes, type);
+  send_body(req, res, std::move(bytes), type, true, std::move(sending));
 }
 
 void Service::handle_evaluate(const httplib::Request& req, httplib::Response& res,
@@ -354,17 +398,17 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
          "|" + preview.source + "|" + canonical_number(preview.exposure);
 
   const auto model = fitted_model(id);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes) {
+    // The slot first: parsing the stored upload (80 MB for a MERL table) is work that costs
+    // memory per request too.
+    const auto slot = render_slot();
     std::shared_ptr<const BrdfTable> measured;
     if (preview.source != "fitted") measured = measured_table(id);
-    const auto slot = render_slot();
-    bytes = render_preview(*model, measured.get(), preview);
+    bytes = std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, exr ? "image/x-exr" : "image/png");
+  send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png");
 }
 
 void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
@@ -375,16 +419,14 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
                                  config_.max_preview_px);
   const auto model = fitted_model(id);
   const std::string key = id + "|plot|" + kind + "|" + std::to_string(size);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes) {
+    const auto slot = render_slot();  // before the upload is parsed (see handle_preview)
     const auto measured = measured_table(id);
-    const auto slot = render_slot();
-    bytes = render_plot(*model, *measured, kind, size);
+    bytes = std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, "image/png");
+  send_body(req, res, std::move(bytes), "image/png");
 }
 
 void Service::handle_model(const httplib::Request& req, httplib::Response& res) {
@@ -392,14 +434,12 @@ void Service::handle_model(const httplib::Request& req, httplib::Response& res) 
   const std::string id = path_fit_id(req);
   const auto model = fitted_model(id);
   const std::string key = id + "|model";
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
-    bytes = viewer_model(*model);
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes) {
+    bytes = std::make_shared<const std::string>(viewer_model(*model));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, "application/json");
+  send_body(req, res, std::move(bytes), "application/json");
 }
 
 }  // namespace brdfmap::service
