@@ -98,6 +98,24 @@ def headers_of(answer):
             for line in head if ":" in line}
 
 
+def read_response(s):
+    """One whole response with a Content-Length body from socket `s`."""
+    data = b""
+    while b"\r\n\r\n" not in data:
+        chunk = s.recv(65536)
+        if not chunk:
+            return data
+        data += chunk
+    head, body = data.split(b"\r\n\r\n", 1)
+    length = int(headers_of(data).get("content-length", "0"))
+    while len(body) < length:
+        chunk = s.recv(65536)
+        if not chunk:
+            break
+        body += chunk
+    return head + b"\r\n\r\n" + body
+
+
 SMUGGLED = b"GET /metrics HTTP/1.1\r\nHost: h\r\n\r\n"
 
 
@@ -209,10 +227,11 @@ class FramingJudge(unittest.TestCase):
     def test_a_good_chunked_request_and_keep_alive_still_work(self):
         s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
         s.sendall(b"GET /livez HTTP/1.1\r\nHost: h\r\n\r\n")
-        first = s.recv(65536)
+        first = read_response(s)
         self.assertEqual(status_of(first), 200, first)
+        self.assertNotEqual(headers_of(first).get("connection"), "close")
         s.sendall(b"GET /readyz HTTP/1.1\r\nHost: h\r\n\r\n")
-        second = s.recv(65536)
+        second = read_response(s)
         self.assertEqual(status_of(second), 200, second)
         s.close()
         table = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + b"".join(
@@ -222,6 +241,19 @@ class FramingJudge(unittest.TestCase):
         answer, _ = exchange(self.d.port, b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Type: text/csv\r\n"
                              b"Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n" + chunks + b"0\r\n\r\n")
         self.assertEqual(status_of(answer), 202, answer[:400])
+
+    def test_d10_idempotency_key_compared_as_sent(self):
+        table = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + b"".join(
+            b"%d,0,%d,180,0.5,0.5,0.5\n" % (ti, to) for ti in range(0, 80, 10) for to in range(0, 80, 10))
+        ids = []
+        for key in [b"key%41", b"keyA", b"key%41"]:
+            answer, _ = exchange(self.d.port, b"POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Type: text/csv\r\n"
+                                 b"Idempotency-Key: " + key + b"\r\nConnection: close\r\nContent-Length: %d\r\n\r\n"
+                                 % len(table) + table)
+            self.assertIn(status_of(answer), (200, 202), answer[:300])
+            ids.append(answer.split(b'"id":"', 1)[1].split(b'"', 1)[0])
+        self.assertNotEqual(ids[0], ids[1], "two keys that differ as sent named one job")
+        self.assertEqual(ids[0], ids[2], "the same key as sent is a replay")
 
     def test_nosniff_on_every_answer(self):
         for request in [b"GET /livez HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n",

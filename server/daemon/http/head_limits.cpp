@@ -132,6 +132,11 @@ std::optional<std::string> head_limits_raw_authorization() {
   return t_state.framing.raw_authorization();
 }
 
+std::optional<std::string> head_limits_raw_idempotency_key() {
+  if (!t_state.metered || t_state.fd < 0) return std::nullopt;
+  return t_state.framing.raw_idempotency_key();
+}
+
 void MeteredTaskQueue::enqueue(std::function<void()> fn) {
   pool_.enqueue([fn = std::move(fn)] {
     t_state.metered = true;

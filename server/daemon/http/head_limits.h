@@ -80,6 +80,8 @@ void head_limits_limit_body(std::size_t limit);
 /// On a connection thread: the served request's Authorization value as the client sent it
 /// (httplib percent-decodes header values); nullopt elsewhere or when there was none.
 std::optional<std::string> head_limits_raw_authorization();
+/// The same for Idempotency-Key.
+std::optional<std::string> head_limits_raw_idempotency_key();
 
 /// httplib's thread pool, with every task's thread marked as a connection thread (metered).
 class MeteredTaskQueue : public httplib::TaskQueue {

@@ -78,6 +78,11 @@ std::optional<std::string> RequestFraming::raw_authorization() const {
   return heads_.front().authorization;
 }
 
+std::optional<std::string> RequestFraming::raw_idempotency_key() const {
+  if (heads_.empty() || !heads_.front().has_idempotency_key) return std::nullopt;
+  return heads_.front().idempotency_key;
+}
+
 std::optional<FramingRefusal> RequestFraming::feed(const char* data, std::size_t n) {
   std::size_t i = 0;
   while (i < n) {
@@ -216,6 +221,9 @@ std::optional<FramingRefusal> RequestFraming::field_line() {
     }
     head_.has_authorization = true;
     head_.authorization = value;
+  } else if (name == "idempotency-key" && !head_.has_idempotency_key) {
+    head_.has_idempotency_key = true;
+    head_.idempotency_key = value;
   }
   line_.clear();
   return std::nullopt;

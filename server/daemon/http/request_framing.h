@@ -19,8 +19,8 @@
 // limit of the request, 413 before the chunk's data arrives.
 //
 // Requests follow each other: once a message's framing ends, the next byte starts the next
-// message. The judge keeps the raw value of each head's Authorization field, as sent (httplib
-// percent-decodes header values).
+// message. The judge keeps the raw values of each head's Authorization and Idempotency-Key
+// fields, as sent (httplib percent-decodes header values: "ab%41cd" would match "abAcd").
 #pragma once
 
 #include <cstddef>
@@ -57,6 +57,8 @@ class RequestFraming {
   /// The served request's Authorization value as sent (leading and trailing OWS removed);
   /// nullopt when it had none or its head is not complete.
   std::optional<std::string> raw_authorization() const;
+  /// The same for Idempotency-Key (the first one, as httplib's get_header_value).
+  std::optional<std::string> raw_idempotency_key() const;
 
  private:
   enum class State {
@@ -73,6 +75,8 @@ class RequestFraming {
   struct Head {
     bool has_authorization = false;
     std::string authorization;
+    bool has_idempotency_key = false;
+    std::string idempotency_key;
   };
 
   std::optional<FramingRefusal> byte(char ch);

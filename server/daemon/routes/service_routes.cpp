@@ -9,6 +9,7 @@
 #include "daemon/service.h"
 
 #include "daemon/jobs/fit_upload.h"
+#include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
 #include "formats/number_text.h"
@@ -98,7 +99,9 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   const std::map<std::string, std::string>& options = upload.options;
 
   const int wait_seconds = preferred_wait(req);
-  const std::string key = req.get_header_value("Idempotency-Key");
+  // As sent: httplib percent-decodes header values, so "a%41" and "aA" would be one key.
+  const std::string key =
+      head_limits_raw_idempotency_key().value_or(req.get_header_value("Idempotency-Key"));
   if (req.has_header("Idempotency-Key")) {
     const bool printable = !key.empty() && key.size() <= 128 &&
                            std::all_of(key.begin(), key.end(), [](char c) { return c > 0x20 && c < 0x7f; });
