@@ -401,3 +401,48 @@ TEST_CASE("postgres store: a bad connection string is a clear error", "[postgres
   CHECK_THROWS_WITH(PostgresJobStore("not a connection string"),
                     Contains("postgres job store: connect"));
 }
+
+TEST_CASE("postgres store: a frozen database fails each operation within its timeout, then recovers",
+          "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore store(server.conninfo(), std::chrono::milliseconds(400));
+  const JobRecord record = make_record();
+  REQUIRE(store.create(record, "upload").kind == CreateOutcome::Kind::created);
+  server.freeze();  // the server keeps its sockets and answers nothing
+  // A statement in flight, the reconnect that follows it, and callers queued behind both: each
+  // gives up after about the timeout instead of waiting for TCP (minutes).
+  std::vector<std::thread> callers;
+  std::atomic<int> failed{0};
+  std::atomic<long long> slowest_ms{0};
+  for (int i = 0; i < 6; ++i) {
+    callers.emplace_back([&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        store.get(record.id);
+      } catch (const PostgresError&) {
+        ++failed;
+      }
+      const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          std::chrono::steady_clock::now() - t0)
+                          .count();
+      if (ms > slowest_ms) slowest_ms = ms;
+    });
+  }
+  for (auto& c : callers) c.join();
+  INFO("slowest caller " << slowest_ms << " ms");
+  CHECK(failed == 6);
+  CHECK(slowest_ms < 1500);
+  server.thaw();
+  // Back at the first operation after the quiet period.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::optional<JobRecord> back;
+  for (int attempt = 0; attempt < 20 && !back; ++attempt) {
+    try {
+      back = store.get(record.id);
+    } catch (const PostgresError&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+  REQUIRE(back);
+  CHECK(back->id == record.id);
+}
