@@ -14,6 +14,9 @@
 // Usage: bench_service --daemon PATH/TO/brdfmapd --fragments DIR [--plots DIR] [--quick]
 // Writes DIR/service.md. The daemon is started on an ephemeral port with a temporary data
 // directory and stopped with SIGTERM at the end.
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -27,6 +30,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -234,6 +238,74 @@ std::string job_status(httplib::Client& client, const std::string& id) {
 }
 
 }  // namespace
+
+/// A blocking loopback socket to the daemon (-1 on failure).
+int connect_loopback(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// Sends `head`, then `piece` over and over until `total` bytes or the daemon stops reading.
+/// Returns the bytes of the answer's status line ("" when none).
+std::string push_until_refused(int port, const std::string& head, const std::string& piece,
+                               std::size_t total) {
+  const int fd = connect_loopback(port);
+  if (fd < 0) return "";
+  timeval timeout{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  auto send_all = [fd](const std::string& bytes) {
+    std::size_t sent = 0;
+    while (sent < bytes.size()) {
+      const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<std::size_t>(n);
+    }
+    return true;
+  };
+  bool open = send_all(head);
+  for (std::size_t sent = 0; open && sent < total; sent += piece.size()) open = send_all(piece);
+  char answer[64] = {0};
+  const ssize_t n = ::recv(fd, answer, sizeof answer - 1, 0);
+  ::close(fd);
+  const std::string text = n > 0 ? std::string(answer, static_cast<std::size_t>(n)) : "";
+  return text.substr(0, text.find('\r'));
+}
+
+/// The daemon's VmRSS while `attack` runs (sampled every 50 ms) and 10 s after it.
+struct HostileMemory {
+  double idle = 0, peak = 0, after = 0;
+  std::string answer;
+};
+HostileMemory measure_hostile(pid_t pid, const std::function<std::string()>& attack) {
+  HostileMemory m;
+  m.idle = rss_mib(pid).first;
+  std::atomic<bool> running{true};
+  std::atomic<double> peak{m.idle};
+  std::thread sampler([&] {
+    while (running) {
+      const double now = rss_mib(pid).first;
+      if (now > peak) peak = now;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  m.answer = attack();
+  std::this_thread::sleep_for(std::chrono::seconds(10));
+  running = false;
+  sampler.join();
+  m.peak = peak;
+  m.after = rss_mib(pid).first;
+  return m;
+}
 
 int main(int argc, char** argv) {
   std::string daemon_path, fragments = ".";
@@ -603,6 +675,56 @@ int main(int argc, char** argv) {
       out += "First error: " + first_failure + "\n\n";
     }
   }
+  // --- Hostile memory (issue 28): requests built to make the daemon hold memory ------------
+  {
+    MarkdownTable hostile({"case", "answer", "idle MiB", "peak MiB", "10 s after MiB", "goal"});
+    bool hostile_met = true;
+    auto add = [&](const std::string& name, const HostileMemory& m) {
+      // Goal: at most 64 MiB above idle while it runs, back within 32 MiB of idle 10 s after.
+      const bool met = m.peak - m.idle <= 64.0 && m.after - m.idle <= 32.0;
+      hostile_met = hostile_met && met;
+      hostile.add_row({name, m.answer.empty() ? "(closed)" : m.answer, format("%.0f", m.idle),
+                       format("%.0f", m.peak), format("%.0f", m.after), met ? "met" : "MISSED"});
+    };
+    const std::string chunk = "100000\r\n" + std::string(0x100000, 'x') + "\r\n";
+    add("chunked 200 MiB body on POST /livez (no token needed)", measure_hostile(daemon.pid, [&] {
+          return push_until_refused(daemon.port,
+                                    "POST /livez HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n",
+                                    chunk, 200u << 20);
+        }));
+    add("a 200 MiB chunk-size line on POST /v1/fits", measure_hostile(daemon.pid, [&] {
+          return push_until_refused(daemon.port,
+                                    "POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Type: text/csv\r\n"
+                                    "Transfer-Encoding: chunked\r\n\r\n",
+                                    std::string(1u << 20, '1'), 200u << 20);
+        }));
+    const std::size_t brackets = 60u << 20;
+    add("a 60 MiB JSON body of '['", measure_hostile(daemon.pid, [&] {
+          return push_until_refused(daemon.port,
+                                    "POST /v1/fits HTTP/1.1\r\nHost: h\r\nContent-Type: application/json\r\n"
+                                    "Content-Length: " + std::to_string(brackets) + "\r\n\r\n",
+                                    std::string(1u << 20, '['), brackets);
+        }));
+    add("20 clients that do not read a MERL export", measure_hostile(daemon.pid, [&] {
+          std::vector<int> fds;
+          for (int i = 0; i < 20; ++i) {
+            const int fd = connect_loopback(daemon.port);
+            if (fd < 0) continue;
+            int small = 4096;
+            ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+            const std::string request = "GET /v1/fits/" + id + "/export?to=merl HTTP/1.1\r\nHost: h\r\n\r\n";
+            if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) > 0) fds.push_back(fd);
+          }
+          std::this_thread::sleep_for(std::chrono::seconds(15));
+          for (int fd : fds) ::close(fd);
+          return std::string("(not read)");
+        }));
+    out += "**Hostile memory** (issue 28): the daemon's VmRSS while each request runs (sampled "
+           "every 50 ms) and 10 s after it. Goal: at most 64 MiB above idle, back within 32 MiB "
+           "of idle 10 s after.\n\n" +
+           hostile.str() + "\n" + format("Hostile memory goal: **%s**.\n\n", hostile_met ? "met" : "MISSED");
+  }
+
   out += format("Goal (issue 6): no errors other than the documented 503 back-pressure: %s.\n\n",
                 goal_word(all_clean));
   stop_daemon(daemon);
