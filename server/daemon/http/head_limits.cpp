@@ -1,5 +1,6 @@
 #include "daemon/http/head_limits.h"
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -130,6 +131,12 @@ void head_limits_limit_body(std::size_t limit) {
 std::optional<std::string> head_limits_raw_authorization() {
   if (!t_state.metered || t_state.fd < 0) return std::nullopt;
   return t_state.framing.raw_authorization();
+}
+
+bool head_limits_client_gone() {
+  if (!t_state.metered || t_state.fd < 0) return false;
+  pollfd p{t_state.fd, POLLRDHUP, 0};
+  return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR)) != 0;
 }
 
 std::optional<std::string> head_limits_raw_idempotency_key() {

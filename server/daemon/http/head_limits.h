@@ -82,6 +82,9 @@ void head_limits_limit_body(std::size_t limit);
 std::optional<std::string> head_limits_raw_authorization();
 /// The same for Idempotency-Key.
 std::optional<std::string> head_limits_raw_idempotency_key();
+/// On a connection thread: the client has closed or reset its connection (nothing sent now
+/// could arrive); false elsewhere.
+bool head_limits_client_gone();
 
 /// httplib's thread pool, with every task's thread marked as a connection thread (metered).
 class MeteredTaskQueue : public httplib::TaskQueue {

@@ -205,6 +205,11 @@ std::shared_ptr<WorkSlots::Lease> Service::send_slot() {
                        " s; retry later",
                    {{"Retry-After", "2"}});
   }
+  // Why: a client that left while this waited (one that never read) would only make the
+  // service build a large body nobody receives.
+  if (head_limits_client_gone()) {
+    throw ApiError(503, "client-gone", "the client closed its connection while the response waited");
+  }
   return std::make_shared<WorkSlots::Lease>(std::move(*slot));
 }
 
