@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <regex>
@@ -122,6 +123,8 @@ class Service {
   /// A send slot, taken before a response known to be large is made; 503 as render_slot().
   std::shared_ptr<WorkSlots::Lease> send_slot();
   static constexpr std::size_t kLargeBodyBytes = 4u << 20;
+  /// Parsed uploads kept for previews and plots (measured_table), in bytes of samples.
+  static constexpr std::size_t kMeasuredTableBudget = 64u << 20;
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
@@ -140,6 +143,8 @@ class Service {
   std::mutex models_mutex_;
   std::map<std::string, std::shared_ptr<const FittedModel>> models_;
   std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
+  /// Jobs whose upload is known not to be gridded (source=measured answers 409 without a parse).
+  std::set<std::string> ungridded_;
 };
 
 }  // namespace brdfmap::service

@@ -26,13 +26,13 @@ def free_port():
 
 
 class Daemon:
-    def __init__(self, extra_args=()):
+    def __init__(self, extra_args=(), workers="0"):
         self.dir = tempfile.mkdtemp(prefix="brdfmap-framing-")
         self.port = free_port()
         self.log = open(os.path.join(self.dir, "d.log"), "w")
         self.proc = subprocess.Popen(
             [BRDFMAPD, "--port", str(self.port), "--data-dir", os.path.join(self.dir, "data"),
-             "--workers", "0", "--request-timeout", "5", *extra_args],
+             "--workers", workers, "--request-timeout", "5", *extra_args],
             stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.time() + 20
         while time.time() < deadline:
@@ -266,6 +266,35 @@ class FramingJudge(unittest.TestCase):
                 answer, _ = exchange(self.d.port, request)
                 self.assertGreater(status_of(answer), 0, answer)
                 self.assertEqual(headers_of(answer).get("x-content-type-options"), "nosniff", answer[:400])
+
+
+class MeasuredPreviewOfScatteredUpload(unittest.TestCase):
+    def test_409_before_and_after_the_upload_is_known_ungridded(self):
+        # The second answer comes from what the first parse learnt (no parse of the upload).
+        d = Daemon(workers="1")
+        try:
+            rows = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + b"".join(
+                b"%.3f,%.3f,%.3f,%.3f,0.3,0.3,0.3\n" % ((i * 7.3) % 80, (i * 53.1) % 360, (i * 3.7) % 80,
+                                                        (i * 97.9) % 360) for i in range(400))
+            answer, _ = exchange(d.port, b"POST /v1/fits?quality=draft HTTP/1.1\r\nHost: h\r\n"
+                                 b"Content-Type: text/csv\r\nConnection: close\r\nContent-Length: %d\r\n\r\n"
+                                 % len(rows) + rows)
+            self.assertEqual(status_of(answer), 202, answer[:300])
+            job = answer.split(b'"id":"', 1)[1].split(b'"', 1)[0].decode()
+            deadline = time.time() + 60
+            while time.time() < deadline:
+                answer, _ = exchange(d.port, f"GET /v1/fits/{job} HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n".encode())
+                if b'"status":"succeeded"' in answer:
+                    break
+                time.sleep(0.1)
+            self.assertIn(b'"status":"succeeded"', answer)
+            for _ in range(2):
+                answer, _ = exchange(d.port, f"GET /v1/fits/{job}/preview.png?source=measured&size=64 HTTP/1.1"
+                                     "\r\nHost: h\r\nConnection: close\r\n\r\n".encode())
+                self.assertEqual(status_of(answer), 409, answer[:300])
+                self.assertIn(b"not-gridded", answer)
+        finally:
+            d.stop()
 
 
 class TokenAsSent(unittest.TestCase):

@@ -268,8 +268,19 @@ std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) 
 void Service::remember_measured_table(const std::string& id,
                                       std::shared_ptr<const BrdfTable> table) {
   std::lock_guard<std::mutex> lock(models_mutex_);
-  // Why 4: a MERL table is about 80 MB in memory.
-  if (tables_.size() >= 4 && tables_.count(id) == 0) tables_.erase(tables_.begin());
+  if (!table->grid) ungridded_.insert(id);
+  // Why a byte bound and not only a count: a MERL table is about 90 MB in memory, so four of
+  // them held 360 MB after the plots that needed them. A table above the budget is parsed
+  // again (inside a render slot) when asked for; its plots are cached in the render cache.
+  const auto bytes_of = [](const BrdfTable& t) { return t.samples.size() * sizeof(BrdfSample); };
+  if (bytes_of(*table) > kMeasuredTableBudget) return;
+  tables_.erase(id);
+  std::size_t held = bytes_of(*table);
+  for (const auto& [key, kept] : tables_) held += bytes_of(*kept);
+  while (!tables_.empty() && (tables_.size() >= 4 || held > kMeasuredTableBudget)) {
+    held -= bytes_of(*tables_.begin()->second);
+    tables_.erase(tables_.begin());
+  }
   tables_[id] = std::move(table);
 }
 
@@ -278,6 +289,7 @@ void Service::forget_job(const std::string& id) {
     std::lock_guard<std::mutex> lock(models_mutex_);
     models_.erase(id);
     tables_.erase(id);
+    ungridded_.erase(id);
   }
   render_cache_.erase_prefix(id + "|");
 }
@@ -404,6 +416,16 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
 
   const auto model = fitted_model(id);
   std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes && preview.source != "fitted") {
+    std::lock_guard<std::mutex> lock(models_mutex_);
+    if (ungridded_.count(id) != 0) {
+      // Known from an earlier parse: answered without parsing the upload again.
+      throw ApiError(409, "not-gridded",
+                     "source=" + preview.source +
+                         " needs an upload on a regular grid (UTIA-like); this one is scattered "
+                         "or MERL's half/difference layout; use source=fitted");
+    }
+  }
   if (!bytes) {
     // The slot first: parsing the stored upload (80 MB for a MERL table) is work that costs
     // memory per request too.
