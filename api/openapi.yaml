@@ -15,6 +15,11 @@ info:
       the viewer page `/` needs `Authorization: Bearer TOKEN`.
     * Every request may carry `X-Request-ID` (1-128 characters of `A-Za-z0-9._-`); the response
       echoes it, or carries a generated one.
+    * Every response carries `X-Content-Type-Options: nosniff`. A request whose framing is
+      ambiguous (bad chunk syntax, chunk data not followed by CRLF, whitespace before a colon,
+      obs-fold, bare LF, duplicate or conflicting lengths) is answered 400 and its connection
+      closed; header values (the token, `Idempotency-Key`) are compared as sent, never
+      percent-decoded.
     * Every query parameter has a default, so the bare URL works. Unknown query parameters are
       rejected with 400.
 servers:
@@ -783,8 +788,9 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     RenderBusy:
       description: >-
-        Every render slot (--render-slots) stayed busy for --render-wait seconds, or (with
-        --store postgres) the database cannot be reached; retry after Retry-After seconds.
+        Every render slot (--render-slots), or every slot for large responses, stayed busy for
+        --render-wait seconds, or (with --store postgres) the database did not answer within
+        about a second; retry after Retry-After seconds.
       headers:
         Retry-After: {schema: {type: integer}}
       content:
