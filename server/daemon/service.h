@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <regex>
@@ -108,10 +109,22 @@ class Service {
   /// Puts a job's parsed upload into the measured_table cache.
   void remember_measured_table(const std::string& id, std::shared_ptr<const BrdfTable> table);
   void forget_job(const std::string& id);
-  /// Answers (414 / 431) and logs a request head that broke a limit (head_limits.h).
-  void refuse_head(int fd, HeadViolation violation);
+  /// Answers and logs a request refused while it was read (head_limits.h): a head past a limit
+  /// (414 / 431), ambiguous framing (400), a chunked body past its limit (413).
+  void refuse_request(int fd, const FramingRefusal& refusal);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();
+  /// Sends shared bytes through a content provider (a reference per connection, not a copy),
+  /// with an ETag (304 on If-None-Match) unless `etag` is false; bodies of kLargeBodyBytes or
+  /// more hold a send slot until they are sent (503 when none frees within --render-wait).
+  void send_body(const httplib::Request& req, httplib::Response& res,
+                 std::shared_ptr<const std::string> bytes, const std::string& content_type,
+                 bool etag = true, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
+  /// A send slot, taken before a response known to be large is made; 503 as render_slot().
+  std::shared_ptr<WorkSlots::Lease> send_slot();
+  static constexpr std::size_t kLargeBodyBytes = 4u << 20;
+  /// Parsed uploads kept for previews and plots (measured_table), in bytes of samples.
+  static constexpr std::size_t kMeasuredTableBudget = 64u << 20;
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
@@ -119,6 +132,7 @@ class Service {
   Metrics metrics_;
   RenderCache render_cache_;
   WorkSlots render_slots_;
+  WorkSlots send_slots_;  ///< large responses being sent (send_body)
   std::unique_ptr<JobQueue> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};
@@ -129,6 +143,8 @@ class Service {
   std::mutex models_mutex_;
   std::map<std::string, std::shared_ptr<const FittedModel>> models_;
   std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
+  /// Jobs whose upload is known not to be gridded (source=measured answers 409 without a parse).
+  std::set<std::string> ungridded_;
 };
 
 }  // namespace brdfmap::service

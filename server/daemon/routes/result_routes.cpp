@@ -8,6 +8,7 @@
 
 #include "daemon/service.h"
 
+#include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
 #include "formats/direction_csv.h"
@@ -44,54 +45,116 @@ std::vector<DegreeDirections> parse_direction_csv_body(const std::string& body,
   }
 }
 
+/// The streaming (SAX) reader of evaluate's JSON body {"directions": [[theta_i, phi_i, theta_o,
+/// phi_o], ...]}: rows go straight into the result, so memory is the directions themselves, and
+/// the request is refused at the event that shows it is wrong: 413 at the first row past
+/// `max_rows`, 400 at the first misplaced value, never after a document tree of the whole body.
+class DirectionSax : public json::json_sax_t {
+ public:
+  explicit DirectionSax(std::size_t max_rows) : max_rows_(max_rows) {}
+  std::vector<std::array<double, 4>> directions;
+
+  bool null() override { return value(false, 0.0); }
+  bool boolean(bool) override { return value(false, 0.0); }
+  bool number_integer(number_integer_t v) override { return value(true, static_cast<double>(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return value(true, static_cast<double>(v)); }
+  bool number_float(number_float_t v, const string_t&) override { return value(true, v); }
+  bool string(string_t&) override { return value(false, 0.0); }
+  bool binary(binary_t&) override { return value(false, 0.0); }
+  bool start_object(std::size_t) override {
+    if (depth_ != 0) return value(false, 0.0);
+    depth_ = 1;
+    return true;
+  }
+  bool end_object() override {
+    if (!seen_) throw shape();
+    depth_ = 0;
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (k != "directions") throw ApiError(400, "bad-directions", "directions: unknown field '" + k + "'");
+    if (seen_) throw ApiError(400, "bad-directions", "directions: the field 'directions' appears twice");
+    seen_ = true;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (depth_ == 1) {
+      depth_ = 2;
+      return true;
+    }
+    if (depth_ == 2) {
+      if (directions.size() >= max_rows_) {
+        throw ApiError(413, "too-many-rows",
+                       "at most " + std::to_string(max_rows_) + " directions per request");
+      }
+      depth_ = 3;
+      elements_ = 0;
+      return true;
+    }
+    return value(false, 0.0);
+  }
+  bool end_array() override {
+    if (depth_ == 3) {
+      if (elements_ != 4) throw row_error();
+      const auto& d = row_;
+      if (d[0] < 0 || d[0] > 90 || d[2] < 0 || d[2] > 90) {
+        throw ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                                  "]: theta_i and theta_o must lie in [0, 90] degrees");
+      }
+      directions.push_back(row_);
+      depth_ = 2;
+      return true;
+    }
+    depth_ = 1;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& e) override {
+    // Why two cases: a number beyond the double range (1e999) is out_of_range, not parse_error.
+    if (e.id == 406) throw ApiError(400, "bad-json", std::string("directions: invalid JSON: ") + e.what());
+    throw ApiError(400, "bad-json", "directions: invalid JSON at byte " + std::to_string(position) +
+                                        ": expected a JSON object");
+  }
+
+ private:
+  ApiError shape() const {
+    return ApiError(400, "bad-directions",
+                    "directions: expected {\"directions\": [[theta_i, phi_i, theta_o, phi_o], ...]}");
+  }
+  ApiError row_error() const {
+    return ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                               "]: expected an array of 4 numbers");
+  }
+  /// A scalar (or a nested value): only numbers inside a row are in place.
+  bool value(bool is_number, double v) {
+    if (depth_ != 3) {
+      if (depth_ == 2) throw row_error();
+      throw shape();
+    }
+    if (elements_ >= 4) throw row_error();
+    if (!is_number || !std::isfinite(v)) {
+      throw ApiError(400, "bad-directions", "directions[" + std::to_string(directions.size()) +
+                                                "][" + std::to_string(elements_) +
+                                                "]: expected a number");
+    }
+    row_[elements_++] = v;
+    return true;
+  }
+
+  std::size_t max_rows_;
+  int depth_ = 0;  ///< 0 outside, 1 the object, 2 the directions array, 3 a row
+  bool seen_ = false;
+  std::size_t elements_ = 0;
+  std::array<double, 4> row_{};
+};
+
 std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
                                                         std::size_t max_rows) {
-  json doc;
-  try {
-    doc = json::parse(body);
-  } catch (const json::parse_error& e) {
-    throw ApiError(400, "bad-json", std::string("directions: invalid JSON at byte ") +
-                                        std::to_string(e.byte) + ": expected a JSON object");
-  } catch (const json::exception& e) {
-    // Why: a number beyond the double range (1e999) is out_of_range, not parse_error.
-    throw ApiError(400, "bad-json", std::string("directions: invalid JSON: ") + e.what());
+  DirectionSax reader(max_rows);
+  if (!json::sax_parse(body.begin(), body.end(), &reader)) {
+    throw ApiError(400, "bad-json", "directions: invalid JSON");
   }
-  if (!doc.is_object() || !doc.contains("directions") || !doc["directions"].is_array()) {
-    throw ApiError(400, "bad-directions", "directions: expected {\"directions\": [[theta_i, phi_i, theta_o, phi_o], ...]}");
-  }
-  for (const auto& [key, value] : doc.items()) {
-    (void)value;
-    if (key != "directions") {
-      throw ApiError(400, "bad-directions", "directions: unknown field '" + key + "'");
-    }
-  }
-  const json& rows = doc["directions"];
-  if (rows.size() > max_rows) {
-    throw ApiError(413, "too-many-rows", "at most " + std::to_string(max_rows) + " directions per request");
-  }
-  std::vector<std::array<double, 4>> directions;
-  directions.reserve(rows.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const json& row = rows[i];
-    if (!row.is_array() || row.size() != 4) {
-      throw ApiError(400, "bad-directions",
-                     "directions[" + std::to_string(i) + "]: expected an array of 4 numbers");
-    }
-    std::array<double, 4> d{};
-    for (int k = 0; k < 4; ++k) {
-      if (!row[k].is_number() || !std::isfinite(row[k].get<double>())) {
-        throw ApiError(400, "bad-directions", "directions[" + std::to_string(i) + "][" +
-                                                  std::to_string(k) + "]: expected a number");
-      }
-      d[k] = row[k].get<double>();
-    }
-    if (d[0] < 0 || d[0] > 90 || d[2] < 0 || d[2] > 90) {
-      throw ApiError(400, "bad-directions", "directions[" + std::to_string(i) +
-                                                "]: theta_i and theta_o must lie in [0, 90] degrees");
-    }
-    directions.push_back(d);
-  }
-  return directions;
+  return std::move(reader.directions);
 }
 
 /// Light #index of the query (json/light_spec.h), 400 naming it when malformed.
@@ -102,18 +165,6 @@ DirectionalLight parse_light(const std::string& text, std::size_t index) {
     throw ApiError(400, "invalid-parameter",
                    "light #" + std::to_string(index + 1) + ": " + e.what());
   }
-}
-
-void send_bytes(const httplib::Request& req, httplib::Response& res, const std::string& bytes,
-                const std::string& content_type) {
-  const std::string etag = "\"" + fnv1a_hex(bytes) + "\"";
-  res.set_header("ETag", etag);
-  if (req.get_header_value("If-None-Match") == etag) {
-    res.status = 304;
-    return;
-  }
-  res.status = 200;
-  res.set_content(bytes, content_type.c_str());
 }
 
 }  // namespace
@@ -144,6 +195,64 @@ std::shared_ptr<const FittedModel> Service::fitted_model(const std::string& id) 
   return model;
 }
 
+std::shared_ptr<WorkSlots::Lease> Service::send_slot() {
+  std::optional<WorkSlots::Lease> slot =
+      send_slots_.acquire(std::chrono::seconds(config_.render_wait_s));
+  if (!slot) {
+    throw ApiError(503, "busy",
+                   "every slot for large responses (" + std::to_string(send_slots_.capacity()) +
+                       ") stayed busy for " + std::to_string(config_.render_wait_s) +
+                       " s; retry later",
+                   {{"Retry-After", "2"}});
+  }
+  // Why: a client that left while this waited (one that never read) would only make the
+  // service build a large body nobody receives.
+  if (head_limits_client_gone()) {
+    throw ApiError(503, "client-gone", "the client closed its connection while the response waited");
+  }
+  return std::make_shared<WorkSlots::Lease>(std::move(*slot));
+}
+
+void Service::send_body(const httplib::Request& req, httplib::Response& res,
+                        std::shared_ptr<const std::string> bytes, const std::string& content_type,
+                        bool etag, std::shared_ptr<WorkSlots::Lease> lease) {
+  if (etag) {
+    const std::string tag = "\"" + fnv1a_hex(*bytes) + "\"";
+    res.set_header("ETag", tag);
+    if (req.get_header_value("If-None-Match") == tag) {
+      res.status = 304;
+      return;
+    }
+  }
+  res.status = 200;
+  // Why a content provider over the shared bytes: set_content copies the body into every
+  // response, so clients that do not read held one copy each (20 of a MERL export: 700 MB).
+  // Here a connection holds a reference and writes it in 64 KiB pieces; a large body also
+  // holds one of a few send slots until it is sent, so bodies not cached and not shared are
+  // bounded in number, not only in time (the write timeout).
+  if (!lease && bytes->size() >= kLargeBodyBytes) lease = send_slot();
+  const std::size_t size = bytes->size();
+  // Pipelined requests behind this one: end the connection after the body (see
+  // close_after_response in service.cpp: httplib closes when a provider reports failure).
+  const bool close = head_limits_pipelined();
+  if (close) res.set_header("Connection", "close");
+  // One owner for both, the bytes destroyed before the slot is given back: the slot's release
+  // hands the freed heap back to the system (release_freed_heap).
+  struct Sending {
+    std::shared_ptr<WorkSlots::Lease> lease;
+    std::shared_ptr<const std::string> bytes;
+    ~Sending() { bytes.reset(); }
+  };
+  auto sending = std::make_shared<Sending>(Sending{std::move(lease), std::move(bytes)});
+  res.set_content_provider(
+      size, content_type,
+      [sending, close, size](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        const std::size_t piece = std::min<std::size_t>(length, 64 * 1024);
+        const bool written = sink.write(sending->bytes->data() + offset, piece);
+        return written && !(close && offset + piece >= size);
+      });
+}
+
 std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) {
   {
     std::lock_guard<std::mutex> lock(models_mutex_);
@@ -159,8 +268,19 @@ std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) 
 void Service::remember_measured_table(const std::string& id,
                                       std::shared_ptr<const BrdfTable> table) {
   std::lock_guard<std::mutex> lock(models_mutex_);
-  // Why 4: a MERL table is about 80 MB in memory.
-  if (tables_.size() >= 4 && tables_.count(id) == 0) tables_.erase(tables_.begin());
+  if (!table->grid) ungridded_.insert(id);
+  // Why a byte bound and not only a count: a MERL table is about 90 MB in memory, so four of
+  // them held 360 MB after the plots that needed them. A table above the budget is parsed
+  // again (inside a render slot) when asked for; its plots are cached in the render cache.
+  const auto bytes_of = [](const BrdfTable& t) { return t.samples.size() * sizeof(BrdfSample); };
+  if (bytes_of(*table) > kMeasuredTableBudget) return;
+  tables_.erase(id);
+  std::size_t held = bytes_of(*table);
+  for (const auto& [key, kept] : tables_) held += bytes_of(*kept);
+  while (!tables_.empty() && (tables_.size() >= 4 || held > kMeasuredTableBudget)) {
+    held -= bytes_of(*tables_.begin()->second);
+    tables_.erase(tables_.begin());
+  }
   tables_[id] = std::move(table);
 }
 
@@ -169,6 +289,7 @@ void Service::forget_job(const std::string& id) {
     std::lock_guard<std::mutex> lock(models_mutex_);
     models_.erase(id);
     tables_.erase(id);
+    ungridded_.erase(id);
   }
   render_cache_.erase_prefix(id + "|");
 }
@@ -216,12 +337,14 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   const auto model = fitted_model(id);
   const std::string key = id + "|table|" + format + "|" + canonical_number(grid.theta_step) + "|" +
                           canonical_number(grid.phi_step) + "|" + canonical_number(grid.theta_max);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::shared_ptr<WorkSlots::Lease> sending;
+  if (!bytes) {
+    // A large table is held while it is sent: take its send slot before making it, so that
+    // clients that do not read cannot each hold one (about 30 bytes per sample as text).
+    if (thetas * thetas * phis * phis * 30 >= kLargeBodyBytes) sending = send_slot();
     const auto slot = render_slot();
-    bytes = reconstructed_table(*model, format, grid);
+    bytes = std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
     render_cache_.put(key, bytes);
   }
   const std::string type = format == "csv"    ? "text/csv"
@@ -230,7 +353,7 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   if (format == "utia") {
     res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".bin\"");
   }
-  send_bytes(req, res, bytes, type);
+  send_body(req, res, std::move(bytes), type, true, std::move(sending));
 }
 
 void Service::handle_evaluate(const httplib::Request& req, httplib::Response& res,
@@ -292,17 +415,27 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
          "|" + preview.source + "|" + canonical_number(preview.exposure);
 
   const auto model = fitted_model(id);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes && preview.source != "fitted") {
+    std::lock_guard<std::mutex> lock(models_mutex_);
+    if (ungridded_.count(id) != 0) {
+      // Known from an earlier parse: answered without parsing the upload again.
+      throw ApiError(409, "not-gridded",
+                     "source=" + preview.source +
+                         " needs an upload on a regular grid (UTIA-like); this one is scattered "
+                         "or MERL's half/difference layout; use source=fitted");
+    }
+  }
+  if (!bytes) {
+    // The slot first: parsing the stored upload (80 MB for a MERL table) is work that costs
+    // memory per request too.
+    const auto slot = render_slot();
     std::shared_ptr<const BrdfTable> measured;
     if (preview.source != "fitted") measured = measured_table(id);
-    const auto slot = render_slot();
-    bytes = render_preview(*model, measured.get(), preview);
+    bytes = std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, exr ? "image/x-exr" : "image/png");
+  send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png");
 }
 
 void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
@@ -313,16 +446,14 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
                                  config_.max_preview_px);
   const auto model = fitted_model(id);
   const std::string key = id + "|plot|" + kind + "|" + std::to_string(size);
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes) {
+    const auto slot = render_slot();  // before the upload is parsed (see handle_preview)
     const auto measured = measured_table(id);
-    const auto slot = render_slot();
-    bytes = render_plot(*model, *measured, kind, size);
+    bytes = std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, "image/png");
+  send_body(req, res, std::move(bytes), "image/png");
 }
 
 void Service::handle_model(const httplib::Request& req, httplib::Response& res) {
@@ -330,14 +461,12 @@ void Service::handle_model(const httplib::Request& req, httplib::Response& res) 
   const std::string id = path_fit_id(req);
   const auto model = fitted_model(id);
   const std::string key = id + "|model";
-  std::string bytes;
-  if (auto cached = render_cache_.get(key)) {
-    bytes = std::move(*cached);
-  } else {
-    bytes = viewer_model(*model);
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  if (!bytes) {
+    bytes = std::make_shared<const std::string>(viewer_model(*model));
     render_cache_.put(key, bytes);
   }
-  send_bytes(req, res, bytes, "application/json");
+  send_body(req, res, std::move(bytes), "application/json");
 }
 
 }  // namespace brdfmap::service
