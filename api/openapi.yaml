@@ -1083,12 +1083,12 @@ components:
         isotropic: {type: boolean, description: 'Added later. Whether the fitted density is rotation invariant about the normal (false when absent).'}
         isotropy_reason: {type: string, description: Added later. Why the density is (an)isotropic.}
         profile_reason: {type: string, description: 'Added later. elliptical: which profile was kept and why (with both observed relative RMS under profile auto).'}
-        tail_reason: {type: string, description: 'Added later. Closed-form profile: whether the lobe was refined as GGX (nu = 1) or kept its own nu, and why (both weighted squared errors under tail_index auto).'}
+        tail_reason: {type: string, description: 'Added later. Closed-form profile: whether the lobe was refined as GGX (nu = 1) or kept its own nu, and why (both weighted squared errors under tail_index auto); empty when the result is a mixture, also when profile auto tried and discarded a closed form.'}
         amplitude_reason: {type: string, description: 'Added later. How the amplitude''s rise was fitted: free per channel, or tied across channels (fresnel_rise[c] = r (1 - fresnel_r0[c]), closed-form profile) with both errors.'}
         amplitude_exceeds_bound: {type: boolean, description: 'Added later. Some channel''s amplitude lets F exceed 1 (fresnel_r0 > 1 or fresnel_r0 + fresnel_rise > 1); always false with amplitude bounded or schlick.'}
         noise:
           type: object
-          description: 'Added later. The measurement noise var = additive_sigma^2 + (relative_sigma f)^2 estimated from the GGX refinement''s residuals (docs/method.md 2.5.3); all false and 0 when absent or not estimated.'
+          description: 'Added later. The measurement noise var = additive_sigma^2 + (relative_sigma f)^2 estimated from the kept GGX refinement''s residuals (docs/method.md 2.5.3); all false and 0 when absent or not estimated (also for a mixture kept over a closed form under profile auto).'
           required: [estimated, weighted, additive_sigma, relative_sigma]
           additionalProperties: false
           properties:

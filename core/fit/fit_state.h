@@ -1,7 +1,7 @@
 // The state the fit pipeline (fitter.cpp) passes from stage to stage: the options and samples
 // fixed for the whole fit, the grid of d, the diagnostics every stage appends to, and the
 // candidate being fitted (FitCandidate: its parameters, lobe normalisers, convergence and
-// typed decisions). Alternatives (the closed-form profile against the mixture, GGX against the
+// typed decisions, its noise estimate: the fit reports the kept candidate's). Alternatives (the closed-form profile against the mixture, GGX against the
 // free tail, the noise-weighted refit) are separate candidates chosen by one rule
 // (candidate_selection.h); nothing is saved and restored by hand.
 #pragma once
@@ -65,6 +65,9 @@ struct FitCandidate {
   RiseTie amplitude_tie = RiseTie::per_channel;
   bool amplitude_ratio_free = false;
   AmplitudeDecision amplitude;  ///< how the candidate's amplitude was fitted
+  /// The closed form's tail index (ggx_stage.h) with its noise refit; none for the mixture.
+  TailDecision tail;
+  NoiseDiagnostics noise;  ///< the noise its GGX refinement estimated (noise_refit_stage.h)
 };
 
 struct FitState {
@@ -87,9 +90,6 @@ struct FitState {
   /// The elliptical form's isotropy decision (lobe_orientation.h); empty for the other forms.
   std::optional<IsotropyDecision> isotropy;
   ProfileDecision profile;  ///< the elliptical form's profile (profile_selection.h)
-  /// The closed form's tail index (ggx_stage.h): the last closed form's refinement, also when
-  /// profile auto then keeps the mixture.
-  TailDecision tail;
   StageTimes times;
   FitDiagnostics diag;  ///< the log of the whole fit, every candidate's work included
   FitCandidate model;  ///< the candidate being fitted

@@ -47,10 +47,12 @@ FitResult result_of(FitState& state) {
   result.parameters = state.model.params;
   state.diag.outer_iterations = state.model.outer_iterations;
   FitDiagnostics& diag = state.diag;
-  diag.decisions = {state.isotropy, state.profile, state.tail, state.model.amplitude};
+  // The kept candidate's own decisions and noise estimate, not those of a discarded one.
+  diag.decisions = {state.isotropy, state.profile, state.model.tail, state.model.amplitude};
+  diag.noise = state.model.noise;
   diag.isotropy_reason = isotropy_reason(state.isotropy, state.opt.density_form);
   diag.profile_reason = profile_reason(state.profile);
-  diag.tail_reason = tail_reason(state.tail);
+  diag.tail_reason = tail_reason(state.model.tail);
   diag.amplitude_reason = amplitude_reason(state.model.amplitude);
   result.diagnostics = diag;
   return result;

@@ -61,7 +61,7 @@ FitParameters with_ggx_lobe(const FitParameters& base, const GgxRefinement& refi
 
 void refine_as_ggx(FitState& state) {
   FitDiagnostics& diag = state.diag;
-  TailDecision& decision = state.tail;
+  TailDecision& decision = state.model.tail;
   decision = TailDecision{};
   if (auto kind = ggx_not_tried(state)) {
     decision.kind = *kind;

@@ -14,7 +14,7 @@ namespace brdfmap {
 FitParameters with_ggx_lobe(const FitParameters& base, const GgxRefinement& refined, bool isotropic);
 
 /// Refines the candidate's closed-form lobe as GGX and replaces the candidate with it when it is
-/// kept; sets diag.tail_reason.
+/// kept; records the candidate's TailDecision (FitCandidate::tail).
 void refine_as_ggx(FitState& state);
 
 }  // namespace brdfmap

@@ -22,10 +22,10 @@ NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters
   near.phi0 = ggx.phi0;
   near.ratio = ggx.ratio;
   const GgxRefinement weighted = refine_ggx(state.samples, near, weighted_settings, noise.weights);
-  FitDiagnostics& diag = state.diag;
-  diag.noise.additive_sigma = noise.noise.additive_sigma;
-  diag.noise.relative_sigma = noise.noise.relative_sigma;
-  diag.noise.estimated = true;
+  NoiseDiagnostics& estimated = model.noise;
+  estimated.additive_sigma = noise.noise.additive_sigma;
+  estimated.relative_sigma = noise.noise.relative_sigma;
+  estimated.estimated = true;
   // Kept when it still reproduces the samples by the metric's own weight within
   // kGgxTolerance of the unweighted fit: noise costs it a fraction of that, a
   // systematic misfit the variance model mistook for noise more.
@@ -39,7 +39,7 @@ NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters
   decision.tolerance = kGgxTolerance;
   if (keeps_preferred(decision.refitted_error, ggx.error, kGgxTolerance)) {
     model.params = refitted;
-    diag.noise.weighted = true;
+    estimated.weighted = true;
     model.last_change = weighted.last_change;
     model.converged = weighted.last_change < state.opt.tolerance;
     decision.kind = NoiseRefitDecision::Kind::refitted;

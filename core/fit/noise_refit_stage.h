@@ -12,7 +12,7 @@
 namespace brdfmap {
 
 /// `base`: the model before the refinement; `ggx`: the kept refinement with its `settings`.
-/// Replaces the candidate with the refit when it is kept, sets diag.noise; returns the decision.
+/// Replaces the candidate with the refit when it is kept, records the noise estimate in the candidate (FitCandidate::noise); returns the decision.
 NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
                                      const GgxRefinementSettings& settings);
 

@@ -144,6 +144,60 @@ TEST_CASE("stages: under profile auto a kept closed form keeps its own amplitude
   CHECK(with_auto.diagnostics.outer_iterations == with_closed.diagnostics.outer_iterations);
 }
 
+namespace {
+
+/// An elliptical mixture lobe whose profile drops to a fifth half-way out: a step no Student-t
+/// follows, so profile auto tries the mixture and keeps it (the closed form misses the samples
+/// by 0.16 relative RMS, the mixture by 0.13), after the closed form's GGX refinement was kept
+/// and its noise-weighted refit tried.
+FitParameters step_profile_model() {
+  FitParameters p;
+  p.rho_d = {0.0206, 0.0202, 0.0200};
+  p.fresnel_r0 = {0.94, 0.63, 0.53};
+  p.fresnel_rise = {0.073, 0.366, 0.475};
+  p.fresnel_exponent = kSchlickRiseExponent;
+  DensityParameters lobe;
+  lobe.form = DensityForm::elliptical;
+  lobe.profile = ProfileShape::mixture;
+  lobe.rho_s = 18.5;
+  lobe.alpha_x = 0.3457;
+  lobe.alpha_y = 0.05096;
+  lobe.phi0 = 3.14135;
+  std::vector<double> weights(16, 0.1 / 0.96);
+  for (int k = 8; k < 16; ++k) weights[k] = 0.02 / 0.96;
+  lobe.u = {weights, -0.876402, 0.102541, 0.0};
+  lobe.v = {{1.0}, -0.5, 1.0, 1.0};
+  p.lobes = {lobe};
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("stages: under profile auto a kept mixture reports no closed-form tail or noise refit", "[fit][stages]") {
+  // Before the tail decision and the noise estimate were the candidate's, a kept mixture
+  // reported the discarded closed form's GGX refinement ("GGX (nu = 1): ...; refitted with each
+  // sample's weight over its noise variance") and its noise estimate.
+  const BrdfTable table = test::noisy_utia_without_grazing(FittedBrdf(step_profile_model()), 5);
+  const FitResult with_auto = fit_brdf(table, FitOptions{});
+  const FitDiagnostics& d = with_auto.diagnostics;
+  REQUIRE(d.decisions.profile.kind == ProfileDecision::Kind::mixture_over_closed);
+  // The discarded closed form was refined as GGX (and its noise-weighted refit tried).
+  REQUIRE(d.decisions.profile.closed_nu == 1.0);
+  FitOptions mixture;
+  mixture.profile = ProfileMode::mixture;
+  const FitResult with_mixture = fit_brdf(table, mixture);
+  REQUIRE(with_mixture.diagnostics.status != FitStatus::failed);
+  CHECK(d.decisions.tail.kind == TailDecision::Kind::none);
+  CHECK(d.decisions.tail.noise.kind == NoiseRefitDecision::Kind::not_tried);
+  CHECK(d.tail_reason.empty());
+  CHECK(d.tail_reason == with_mixture.diagnostics.tail_reason);
+  CHECK_FALSE(d.noise.estimated);
+  CHECK_FALSE(d.noise.weighted);
+  CHECK(d.noise.additive_sigma == 0.0);
+  CHECK(d.amplitude_reason == with_mixture.diagnostics.amplitude_reason);
+  CHECK(with_auto.parameters.lobes[0].profile == ProfileShape::mixture);
+}
+
 TEST_CASE("stages: the progress reports the GGX refinement and the noise refit, never going back",
           "[fit][stages]") {
   const BrdfTable table = test::noisy_utia_without_grazing(AnisotropicGgx(test::plastic()), 7);

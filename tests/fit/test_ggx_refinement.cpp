@@ -194,10 +194,14 @@ TEST_CASE("ggx: a Ward lobe keeps its own tail unless GGX is requested", "[fit][
   CHECK(r.parameters.lobes.at(0).profile_nu > 2.0);
   CHECK(r.diagnostics.tail_reason.rfind("nu free", 0) == 0);
 
+  // GGX forced on the closed form (under profile auto the forced GGX misses the samples by
+  // 0.083 and the mixture, 0.020, is kept: the result then has no tail index).
   options.tail_index = TailIndex::ggx;
+  options.profile = ProfileMode::student_t;
   const FitResult forced = fit_brdf(table, options);
   REQUIRE(forced.diagnostics.status != FitStatus::failed);
   INFO(forced.diagnostics.tail_reason);
+  CHECK(forced.parameters.lobes.at(0).profile == ProfileShape::student_t);
   CHECK(forced.parameters.lobes.at(0).profile_nu == 1.0);
   CHECK(forced.diagnostics.tail_reason.find("GGX requested") != std::string::npos);
   // GGX's heavier tail costs it on the observed samples.
