@@ -8,7 +8,8 @@ set(BRDFMAP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # brdfmap_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2 [LABELS l1 l2])
 # One executable per area; ctest gets one test per TEST_CASE. Labels (ctest -L NAME):
-#   fast       seconds in all; `ctest -L fast` is the quick check before a commit
+#   fast       seconds in all; `ctest -L fast` is the quick check before a commit (with
+#              tests/browser's shader test, which needs Node.js but no npm modules)
 #   slow       fits, renders and real daemons (the default)
 #   container  slow, and needs root / CAP_SYS_ADMIN (mounts a tmpfs); `ctest -LE container`
 #              leaves it out (one label per test: catch_discover_tests mangles label lists)

@@ -23,3 +23,15 @@ add_test(NAME test_materialx_export
                  --cli $<TARGET_FILE:brdfmap> --out ${CMAKE_CURRENT_BINARY_DIR}/materialx-output
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(test_materialx_export PROPERTIES TIMEOUT 300 LABELS browser)
+# The viewer's shader against the C++ lobe, sample by sample: viewer_reference fits the suite's
+# truths and writes each fit's viewer model with K = p <h.n> / (4 g g) at direction pairs;
+# viewer_shader_test.js evaluates the shader's lobe on the same textures (Node.js only).
+add_executable(viewer_reference viewer_reference.cpp)
+target_include_directories(viewer_reference PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(viewer_reference PRIVATE brdfmap_json brdfmap_core brdfmap_warnings)
+add_test(NAME test_viewer_shader
+         COMMAND ${BRDFMAP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_shader_test.js
+                 --reference $<TARGET_FILE:viewer_reference>
+                 --viewer ${PROJECT_SOURCE_DIR}/server/daemon/web/viewer.js
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/viewer-shader-output)
+set_tests_properties(test_viewer_shader PROPERTIES TIMEOUT 300 LABELS fast)
