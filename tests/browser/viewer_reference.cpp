@@ -1,9 +1,10 @@
 // The reference of the web viewer's shader test (viewer_shader_test.js): the suite's four
 // truths sampled as the suite samples them (UTIA grid, nothing above 75 deg, with and without
-// its noise), fitted with the default options and with the separable and slope forms, and for
-// each fit the viewer model (json/viewer_model.h, what GET /v1/fits/{id}/model serves) with the
-// C++ lobe factor K = p <h.n> / (4 g(k1) g(k2)) (model/lobe.h) at direction pairs: half of them
-// near the mirror direction (the lobe's peak), half anywhere above the horizon.
+// its noise) and fitted with the default options, the satin also with the separable and slope
+// forms and with a lobe per channel; for each fit the viewer model (json/viewer_model.h, what
+// GET /v1/fits/{id}/model serves) with the C++ lobe factor K = p <h.n> / (4 g(k1) g(k2))
+// (model/lobe.h) of each lobe at direction pairs: half of them near the mirror direction (the
+// lobe's peak), half anywhere above the horizon.
 //
 // usage: viewer_reference OUT.json
 #include <cmath>
@@ -114,6 +115,15 @@ int main(int argc, char** argv) {
     }
     cases.push_back(case_json(std::string("satin ") + to_string(form), FittedBrdf(fit.parameters), ++seed));
   }
+  // A lobe per channel: three rows of each texture.
+  FitOptions per_channel;
+  per_channel.per_channel_lobe = true;
+  const FitResult channels = fit_brdf(satin_table, per_channel);
+  if (channels.diagnostics.status == FitStatus::failed) {
+    std::fprintf(stderr, "viewer_reference: the per-channel fit failed: %s\n", channels.diagnostics.reason.c_str());
+    return 1;
+  }
+  cases.push_back(case_json("satin per channel", FittedBrdf(channels.parameters), ++seed));
   std::ofstream out(argv[1]);
   out << cases.dump();
   if (!out) {

@@ -295,7 +295,7 @@ function main() {
   const referenceFile = path.join(out, 'viewer_reference.json');
   execFileSync(argument('reference'), [referenceFile], { stdio: 'inherit' });
   const cases = JSON.parse(fs.readFileSync(referenceFile, 'utf8'));
-  if (cases.length < 10) failures.push('the reference holds ' + cases.length + ' fits, not 10');
+  if (cases.length < 11) failures.push('the reference holds ' + cases.length + ' fits, not 11');
   const report = [];
   for (const c of cases) {
     const s = shaderInputs(c.model);
