@@ -153,6 +153,23 @@ paths:
             diagnostics.noise gives sigma_a, sigma_r and whether the refit was taken), `off`
             (the weight is cos^2 theta_i alone).
           schema: {type: string, enum: [auto, off], default: auto}
+        - name: log_ratio_stage
+          in: query
+          description: |
+            The robust log-ratio stage for measurements: an isotropic GGX lobe, an amplitude
+            bounded by F <= 1 at every angle and a body reflection (lambert or coated), fitted to
+            ln((f + 1e-3) / (m + 1e-3)) with this robust loss, rho_d kept at or above a quarter of
+            the measured floor; it replaces the pipeline's model only when it predicts held-out
+            rows (every 5th sample) more than 10 % better in log-ratio RMS
+            (diagnostics.log_ratio). `off` skips it.
+          schema: {type: string, enum: [soft-l1, huber, cauchy, squared, off], default: soft-l1}
+        - name: body
+          in: query
+          description: |
+            The log-ratio stage's body reflection: `auto` (lambert, or coated when it predicts the
+            held-out rows more than 2 % better), `lambert` (rho_d / pi), `coated` (rho_d / pi
+            (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s fitted in [0, 1]).
+          schema: {type: string, enum: [auto, lambert, coated], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees (360, or 180 for half-turn-symmetric materials).
@@ -823,6 +840,13 @@ components:
         fresnel_r0: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
         fresnel_rise: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
         fresnel_exponent: {type: number, description: 'The exponent n of the rise (1 - k1.h)^n: 5 or 1.'}
+        body:
+          type: object
+          description: 'The body reflection: the diffuse rho_d / pi times 1 (lambert) or (1 - grazing (1 - cos theta_i)^5) (1 - grazing (1 - cos theta_o)^5) (coated).'
+          required: [kind, grazing]
+          properties:
+            kind: {type: string, enum: [lambert, coated]}
+            grazing: {type: number, minimum: 0, maximum: 1}
         lobes:
           type: array
           description: One lobe shared by the channels, or three (one per channel).
@@ -980,6 +1004,14 @@ components:
           minimum: 0.5
           maximum: 10
           description: 'Added later. The exponent n of the rise (1 - c)^n: 5 (Schlick''s, the value taken when absent) or 1 (linear); the fitter writes one of these two, a file may hold any n in [0.5, 10].'
+        body:
+          type: object
+          description: 'Added later. The body reflection: lambert (rho_d / pi; taken when absent) or coated (rho_d / pi T(cos theta_i) T(cos theta_o), T(c) = 1 - grazing (1 - c)^5: a clear coat''s Fresnel transmission at both ends, normalised to 1 at normal incidence).'
+          required: [kind, grazing]
+          additionalProperties: false
+          properties:
+            kind: {type: string, enum: [lambert, coated]}
+            grazing: {type: number, minimum: 0, maximum: 1, description: 's of the coated term; 0 for lambert.'}
         lobes:
           type: array
           description: One density shared by all channels, or three (one per channel).
@@ -1042,6 +1074,8 @@ components:
         profile: {type: string, enum: [auto, student-t, mixture], description: 'Added later; absent means mixture (what older versions fitted).'}
         tail_index: {type: string, enum: [auto, ggx, free], description: 'Added later; absent means free (older versions kept the closed form''s own nu).'}
         noise_weighting: {type: string, enum: [auto, off], description: 'Added later; absent means off (older versions weighted by cos^2 theta_i alone).'}
+        log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, off], description: 'Added later; absent means off (older versions had no log-ratio stage).'}
+        body: {type: string, enum: [auto, lambert, coated], description: 'Added later; absent means lambert (what older versions fitted).'}
         phi_period: {type: number}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -1091,6 +1125,56 @@ components:
             additive_sigma: {type: number, minimum: 0, description: 'sigma_a, 1/sr.'}
             relative_sigma: {type: number, minimum: 0, description: 'sigma_r, a fraction of the value.'}
         quality: {$ref: '#/components/schemas/FitQuality'}
+        log_ratio:
+          type: object
+          description: 'Added later. The robust log-ratio stage: whether it ran and was kept, the held-out log-ratio RMS it was decided by, and the values its loss down-weights under the kept model (how many, per channel, the 15-degree theta_i x theta_o cell holding most).'
+          required: [ran, taken, reason, current_holdout_log, candidate_holdout_log, lambert_holdout_log,
+                     coated_holdout_log, body, converged, down_weighted]
+          additionalProperties: false
+          properties:
+            ran: {type: boolean}
+            taken: {type: boolean}
+            reason: {type: string}
+            current_holdout_log: {type: number, minimum: 0}
+            candidate_holdout_log: {type: number, minimum: 0}
+            lambert_holdout_log: {type: number, minimum: 0}
+            coated_holdout_log: {type: number, minimum: 0}
+            body: {type: string, enum: [lambert, coated]}
+            converged: {type: boolean}
+            down_weighted:
+              type: object
+              required: [values, compared, per_channel, threshold, theta_i_min_deg, theta_i_max_deg,
+                         theta_o_min_deg, theta_o_max_deg, in_region]
+              additionalProperties: false
+              properties:
+                values: {type: integer, minimum: 0, description: '(sample, channel) values whose robust weight is below 0.5.'}
+                compared: {type: integer, minimum: 0}
+                per_channel:
+                  type: object
+                  required: [r, g, b]
+                  additionalProperties: false
+                  properties:
+                    r: {type: integer, minimum: 0}
+                    g: {type: integer, minimum: 0}
+                    b: {type: integer, minimum: 0}
+                threshold: {type: number, minimum: 0, description: '|log ratio| beyond which a value is down-weighted.'}
+                theta_i_min_deg: {type: number}
+                theta_i_max_deg: {type: number}
+                theta_o_min_deg: {type: number}
+                theta_o_max_deg: {type: number}
+                in_region: {type: integer, minimum: 0}
+        verdict:
+          type: object
+          description: 'Added later. The checks a measurement''s fit must pass: the diffuse (no rho_d channel below a quarter of the measured floor), the amplitude bound (F <= 1) and the log-ratio RMS on the fit''s own rows (within the noise floor 0.2); line names every failed check in one line (empty when all pass).'
+          required: [measured_floor, diffuse_lost, max_amplitude, amplitude_above_one, misses_rows, line]
+          additionalProperties: false
+          properties:
+            measured_floor: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
+            diffuse_lost: {type: boolean}
+            max_amplitude: {type: number}
+            amplitude_above_one: {type: boolean}
+            misses_rows: {type: boolean}
+            line: {type: string}
 
     FitQuality:
       type: object
@@ -1118,6 +1202,20 @@ components:
         rel_rms_cos: {type: number, minimum: 0, description: Over all channels.}
         log_rms: {type: number, minimum: 0, description: Over all channels.}
         worst_region: {$ref: '#/components/schemas/ResidualRegion'}
+        log_ratio_rms: {type: number, minimum: 0, description: 'Added later. RMS of ln((f^ + 1e-3) / (f + 1e-3)) over all channels: every direction counts alike, so a lost diffuse shows here (log_rms does not see it).'}
+        worst_log_region:
+          type: object
+          description: 'Added later. The theta_i x theta_o cell (15 degrees) holding the largest share of the squared log ratio.'
+          required: [theta_i_min_deg, theta_i_max_deg, theta_o_min_deg, theta_o_max_deg, share, log_ratio_rms, samples]
+          additionalProperties: false
+          properties:
+            theta_i_min_deg: {type: number}
+            theta_i_max_deg: {type: number}
+            theta_o_min_deg: {type: number}
+            theta_o_max_deg: {type: number}
+            share: {type: number, minimum: 0, maximum: 1}
+            log_ratio_rms: {type: number, minimum: 0}
+            samples: {type: integer, minimum: 0}
         last_relative_change: {type: number, minimum: 0, description: 'Relative change of the predictions in the last outer iteration, or in the GGX refinement''s last iteration when its lobe was kept (diagnostics.tail_reason); compared with options.tolerance.'}
         still_moving: {type: boolean, description: 'last_relative_change was above the tolerance when the fit stopped: usable, but more outer iterations could change it.'}
 
@@ -1128,6 +1226,7 @@ components:
       properties:
         rel_rms_cos: {type: number, minimum: 0}
         log_rms: {type: number, minimum: 0}
+        log_ratio_rms: {type: number, minimum: 0, description: 'Added later. RMS of ln((f^ + 1e-3) / (f + 1e-3)).'}
 
     ResidualRegion:
       type: object

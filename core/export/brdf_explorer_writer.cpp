@@ -284,7 +284,11 @@ std::string brdf_explorer_document(const FittedBrdf& brdf, const std::string& so
   const int lobes = brdf.lobe_count();
   std::string doc = "analytic\n\n";
   doc += "# The fitted semi-parametric Ashikhmin-Shirley BRDF of " + source + ", written by brdfmap:\n";
-  doc += "#   f = rho_d / pi + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)),  F = r0 + rise (1 - k1.h)^" + exponent_text(parameters.fresnel_exponent) + "\n";
+  doc += "#   f = rho_d / pi B + p(h) <h.n> F(k1.h) / (4 g(k1) g(k2)),  F = r0 + rise (1 - k1.h)^" + exponent_text(parameters.fresnel_exponent) + "\n";
+  doc += parameters.body.kind == BodyKind::coated
+             ? "#   B = (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s = " + literal(parameters.body.grazing) +
+                   " (a coated body)\n"
+             : std::string("#   B = 1 (a Lambertian body)\n");
   doc += "# evaluated as brdfmap evaluates it (p and g from the tables below where brdfmap uses\n";
   doc += "# tables). " + std::to_string(lobes) + (lobes == 1 ? " lobe shared by the channels"
                                                               : " lobes, one per channel (r, g, b)") + ":";
@@ -318,8 +322,17 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) {
   vec3 k1 = vec3(dot(L, X), dot(L, Y), dot(L, N));
   vec3 k2 = vec3(dot(V, X), dot(V, Y), dot(V, N));
   if (k1.z <= 0.0 || k2.z <= 0.0) return vec3(0.0);
-  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi : vec3(0.0);
-  vec3 sum = k1 + k2;
+)";
+  if (parameters.body.kind == BodyKind::coated) {
+    // The coated body (model/body_reflection.h): a coat's transmission at both ends.
+    doc += "  float brdfmap_mi = 1.0 - k1.z, brdfmap_mo = 1.0 - k2.z;\n";
+    doc += "  float brdfmap_s = " + literal(parameters.body.grazing) + ";\n";
+    doc += "  float brdfmap_body = (1.0 - brdfmap_s * pow(brdfmap_mi, 5.0)) * (1.0 - brdfmap_s * pow(brdfmap_mo, 5.0));\n";
+    doc += "  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi * brdfmap_body : vec3(0.0);\n";
+  } else {
+    doc += "  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi : vec3(0.0);\n";
+  }
+  doc += R"(  vec3 sum = k1 + k2;
   float len = length(sum);
   if (show_specular && len > 0.0) {
     vec3 h = sum / len;

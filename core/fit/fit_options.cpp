@@ -247,6 +247,42 @@ NoiseWeighting parse_noise_weighting(const std::string& text) {
   throw InvalidArgument("noise weighting '" + text + "': expected one of auto, off");
 }
 
+const char* to_string(LogRatioStage stage) {
+  switch (stage) {
+    case LogRatioStage::soft_l1: return "soft-l1";
+    case LogRatioStage::huber: return "huber";
+    case LogRatioStage::cauchy: return "cauchy";
+    case LogRatioStage::squared: return "squared";
+    case LogRatioStage::off: return "off";
+  }
+  return "?";
+}
+
+LogRatioStage parse_log_ratio_stage(const std::string& text) {
+  if (text == "soft-l1") return LogRatioStage::soft_l1;
+  if (text == "huber") return LogRatioStage::huber;
+  if (text == "cauchy") return LogRatioStage::cauchy;
+  if (text == "squared") return LogRatioStage::squared;
+  if (text == "off") return LogRatioStage::off;
+  throw InvalidArgument("log-ratio stage '" + text + "': expected one of soft-l1, huber, cauchy, squared, off");
+}
+
+const char* to_string(BodyChoice choice) {
+  switch (choice) {
+    case BodyChoice::automatic: return "auto";
+    case BodyChoice::lambert: return "lambert";
+    case BodyChoice::coated: return "coated";
+  }
+  return "?";
+}
+
+BodyChoice parse_body_choice(const std::string& text) {
+  if (text == "auto" || text == "automatic") return BodyChoice::automatic;
+  if (text == "lambert") return BodyChoice::lambert;
+  if (text == "coated") return BodyChoice::coated;
+  throw InvalidArgument("body '" + text + "': expected one of auto, lambert, coated");
+}
+
 ProfileMode parse_profile_mode(const std::string& text) {
   if (text == "auto" || text == "automatic") return ProfileMode::automatic;
   if (text == "mixture") return ProfileMode::mixture;

@@ -69,6 +69,22 @@ enum class NoiseWeighting {
   off,  ///< the weight is cos^2 theta_i alone. Name "off".
 };
 
+/// The robust log-ratio stage (fit/real_data_refinement.h): its loss, or off.
+enum class LogRatioStage {
+  soft_l1,  ///< the default: soft-l1 on the log ratio. Name "soft-l1".
+  huber,    ///< Name "huber".
+  cauchy,   ///< Name "cauchy".
+  squared,  ///< plain least squares on the log ratio. Name "squared".
+  off,      ///< the stage is not run (the pipeline as before it existed). Name "off".
+};
+
+/// The body reflection the log-ratio stage may choose (model/body_reflection.h).
+enum class BodyChoice {
+  automatic,  ///< lambert or coated, whichever predicts held-out rows better. Name "auto".
+  lambert,    ///< Name "lambert".
+  coated,     ///< Name "coated".
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -89,6 +105,8 @@ struct FitOptions {
   ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
   TailIndex tail_index = TailIndex::automatic;   ///< closed-form profile only
   NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
+  LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
+  BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -122,6 +140,8 @@ const char* to_string(ProfileShape shape);  ///< "mixture", "student-t"
 const char* to_string(ProfileMode mode);    ///< "auto", "mixture", "student-t"
 const char* to_string(TailIndex tail);      ///< "auto", "ggx", "free"
 const char* to_string(NoiseWeighting weighting);  ///< "auto", "off"
+const char* to_string(LogRatioStage stage);  ///< "soft-l1", "huber", "cauchy", "squared", "off"
+const char* to_string(BodyChoice choice);    ///< "auto", "lambert", "coated"
 /// Parse the names printed by to_string(); throw InvalidArgument listing the accepted names.
 MissingMode parse_missing_mode(const std::string& text);
 DensityForm parse_density_form(const std::string& text);
@@ -134,6 +154,8 @@ ProfileShape parse_profile_shape(const std::string& text);  ///< "mixture", "stu
 ProfileMode parse_profile_mode(const std::string& text);    ///< "auto", "mixture", "student-t"
 TailIndex parse_tail_index(const std::string& text);        ///< "auto", "ggx", "free"
 NoiseWeighting parse_noise_weighting(const std::string& text);  ///< "auto", "off"
+LogRatioStage parse_log_ratio_stage(const std::string& text);
+BodyChoice parse_body_choice(const std::string& text);  ///< "auto", "lambert", "coated"
 
 
 }  // namespace brdfmap

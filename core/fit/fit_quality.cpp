@@ -30,7 +30,14 @@ struct Sums {
   double squared_error = 0.0;  ///< sum (f^ - f)^2 cos^2 theta_i
   double squared_value = 0.0;  ///< sum f^2 cos^2 theta_i
   double squared_log = 0.0;    ///< sum (log(1 + f^ cos) - log(1 + f cos))^2
+  double squared_ratio = 0.0;  ///< sum ln((f^ + 1e-3) / (f + 1e-3))^2
   std::size_t values = 0;
+
+  void add_ratio(double f_hat, double f) {
+    const double r = std::log((std::max(f_hat, 0.0) + kLogRatioOffset) / (std::max(f, 0.0) + kLogRatioOffset));
+    squared_ratio += r * r;
+  }
+  double log_ratio_rms() const { return values > 0 ? std::sqrt(squared_ratio / values) : 0.0; }
 
   void add(double f_hat_cos, double f_cos) {
     squared_error += (f_hat_cos - f_cos) * (f_hat_cos - f_cos);
@@ -75,6 +82,9 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
       channels[c].add(f_hat_cos, f_cos);
       overall.add(f_hat_cos, f_cos);
       cells[cell].add(f_hat_cos, f_cos);
+      channels[c].add_ratio((*predicted)[c], s.value[c]);
+      overall.add_ratio((*predicted)[c], s.value[c]);
+      cells[cell].add_ratio((*predicted)[c], s.value[c]);
     }
     ++cell_samples[cell];
     ++samples;
@@ -87,6 +97,22 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
   for (int c = 0; c < 3; ++c) {
     quality.channels[c].rel_rms_cos = finite_or_zero(channels[c].rel_rms_cos());
     quality.channels[c].log_rms = finite_or_zero(channels[c].log_rms());
+    quality.channels[c].log_ratio_rms = finite_or_zero(channels[c].log_ratio_rms());
+  }
+  quality.log_ratio_rms = finite_or_zero(overall.log_ratio_rms());
+  if (overall.squared_ratio > 0.0 && std::isfinite(overall.squared_ratio)) {
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < cells.size(); ++i) {
+      if (cells[i].squared_ratio > cells[worst].squared_ratio) worst = i;
+    }
+    LogRatioRegion& region = quality.worst_log_region;
+    region.theta_i_min_deg = (static_cast<int>(worst) / kCells) * kQualityCellDegrees;
+    region.theta_i_max_deg = region.theta_i_min_deg + kQualityCellDegrees;
+    region.theta_o_min_deg = (static_cast<int>(worst) % kCells) * kQualityCellDegrees;
+    region.theta_o_max_deg = region.theta_o_min_deg + kQualityCellDegrees;
+    region.share = finite_or_zero(cells[worst].squared_ratio / overall.squared_ratio);
+    region.log_ratio_rms = finite_or_zero(cells[worst].log_ratio_rms());
+    region.samples = cell_samples[worst];
   }
   quality.rel_rms_cos = finite_or_zero(overall.rel_rms_cos());
   quality.log_rms = finite_or_zero(overall.log_rms());

@@ -17,6 +17,23 @@ class BrdfFunction;
 struct ChannelQuality {
   double rel_rms_cos = 0.0;
   double log_rms = 0.0;
+  /// RMS of ln((f^ + 1e-3) / (f + 1e-3)) (kLogRatioOffset, values clamped at 0): every
+  /// direction counts alike, so a lost diffuse body shows here, not in log_rms, whose values
+  /// f cos theta_i of a dark body are all near 0 (log(1 + x) ~ x).
+  double log_ratio_rms = 0.0;
+};
+
+/// The offset of the log ratio (1/sr): below a paint's darkest body (~0.013 1/sr), so dark
+/// directions count, and above a detector's zero, so dropouts stay finite.
+inline constexpr double kLogRatioOffset = 1e-3;
+
+/// The cell of theta_i x theta_o (degrees) holding the largest share of the squared log ratio.
+struct LogRatioRegion {
+  double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0;
+  double theta_o_min_deg = 0.0, theta_o_max_deg = 0.0;
+  double share = 0.0;          ///< fraction of the total squared log ratio inside the region
+  double log_ratio_rms = 0.0;  ///< inside the region, all channels
+  std::size_t samples = 0;
 };
 
 /// The region (a cell of theta_i x theta_o, in degrees) holding the largest share of the
@@ -36,7 +53,9 @@ struct FitQuality {
   std::array<ChannelQuality, 3> channels{};
   double rel_rms_cos = 0.0;  ///< over all channels
   double log_rms = 0.0;      ///< over all channels
+  double log_ratio_rms = 0.0;  ///< over all channels (ChannelQuality::log_ratio_rms)
   ResidualRegion worst_region;
+  LogRatioRegion worst_log_region;  ///< all zero when the log ratio is 0 everywhere
   /// Relative change of the model's predictions in the last outer iteration (the quantity the
   /// outer loop's tolerance is compared with), or in the GGX refinement's last iteration on all
   /// samples when its lobe was kept; with status iteration_cap it says how far from settled the
@@ -58,6 +77,7 @@ inline constexpr double kQualityCellDegrees = 15.0;
 ///                 (0 when the denominator is 0)
 ///   log_rms     = sqrt( mean (log(1 + f^ cos theta_i) - log(1 + f cos theta_i))^2 )
 ///                 (values clamped at 0 inside the logarithm: measured noise can be negative)
+///   log_ratio_rms = sqrt( mean ln((f^ + 1e-3) / (f + 1e-3))^2 )   (both clamped at 0)
 ///
 /// (the docs/method.md section 5 metrics of fit/accuracy.h, on the table's own directions). The
 /// samples are binned by theta_i and theta_o into kQualityCellDegrees cells; worst_region is

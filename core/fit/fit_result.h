@@ -8,6 +8,8 @@
 #include "fit/fit_options.h"
 #include "model/model_parameters.h"
 #include "fit/fit_quality.h"
+#include "fit/quality_verdict.h"
+#include "fit/real_data_refinement.h"
 #include "math/conventions.h"
 
 namespace brdfmap {
@@ -55,6 +57,11 @@ struct FitDiagnostics {
   NoiseDiagnostics noise;
   /// How well the fitted BRDF reproduces the observed samples (fit_quality.h).
   FitQuality quality;
+  /// The robust log-ratio stage (real_data_refinement.h): what it compared, whether its model
+  /// was kept, and the samples its loss down-weights.
+  LogRatioStageReport log_ratio;
+  /// The diffuse check, the amplitude bound and the log ratio on the fit's rows (quality_verdict.h).
+  QualityVerdict verdict;
 };
 
 struct FitResult {

@@ -35,6 +35,7 @@
 #include "fit/observed_distribution.h"
 #include "fit/closed_form_fit.h"
 #include "fit/ggx_refinement.h"
+#include "fit/log_ratio_stage.h"
 #include "fit/noise_model.h"
 #include "fit/prepared_sample.h"
 #include "math/errors.h"
@@ -358,6 +359,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     Clock::time_point t = Clock::now();
     FitParameters& params = result.parameters;
     params.rho_d = estimate_diffuse_albedo(table);
+    const Rgb measured_floor = params.rho_d;  // the log-ratio stage's diffuse floor
     const double r_s0 = initial_r_s(opt.fresnel_range);
     params.set_schlick({r_s0, r_s0, r_s0});
     diag.timings_seconds["diffuse"] = seconds_since(t);
@@ -1055,6 +1057,14 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       diag.timings_seconds["profile"] = seconds_since(t);
     }
 
+    // Measurements: the robust log-ratio stage, kept only when it predicts held-out rows
+    // clearly better (log_ratio_stage.h); its fit replaces the pipeline's and its convergence.
+    if (apply_log_ratio_stage(samples, opt, measured_floor, params, diag)) {
+      chosen_quality.reset();
+      ggx_taken = false;
+      converged = diag.log_ratio.converged;
+      last_change = converged ? 0.0 : INFINITY;
+    }
     for (std::size_t l = 0; l < params.lobes.size(); ++l) {
       const DensityParameters& lobe = params.lobes[l];
       if (!(lobe.rho_s > 0.0)) continue;
@@ -1103,6 +1113,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
       diag.quality = assessed;
       diag.quality.last_relative_change = change_kept;
       diag.quality.still_moving = moving_kept;
+      diag.verdict = judge_fit(table, params, diag.quality);
     }
     diag.timings_seconds["quality"] = seconds_since(t);
     pass_start = 0.0;

@@ -13,4 +13,9 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/closed_form_fit.cpp
   fit/ggx_refinement.cpp
   fit/noise_model.cpp
+  fit/robust_loss.cpp
+  fit/log_ratio_fit.cpp
+  fit/real_data_refinement.cpp
+  fit/quality_verdict.cpp
+  fit/log_ratio_stage.cpp
 )

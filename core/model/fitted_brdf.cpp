@@ -26,6 +26,7 @@ FittedBrdf::FittedBrdf(const FitParameters& parameters, ShadowingEvaluation shad
     throw InvalidArgument("FittedBrdf: fresnel_exponent must be in [" + std::to_string(kMinRiseExponent) + ", " +
                           std::to_string(kMaxRiseExponent) + "], got " + std::to_string(parameters.fresnel_exponent));
   }
+  validate_body(parameters.body);
   for (const DensityParameters& lobe : parameters.lobes) {
     densities_.emplace_back(lobe);
     tables_.emplace_back(densities_.back(), resolution);
@@ -98,8 +99,11 @@ Rgb FittedBrdf::evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& vie
   Rgb out{0.0, 0.0, 0.0};
   if (k1.z <= 0.0 || k2.z <= 0.0) return out;
   const Rgb spec = specular_with(k1, k2, view);
+  // Lambert: the factor is exactly 1 and is not applied (older fits evaluate bit-identically).
+  const bool lambert = parameters_.body.kind == BodyKind::lambert;
+  const double body = lambert ? 1.0 : parameters_.body.factor(k1.z, k2.z);
   for (int c = 0; c < 3; ++c) {
-    const double value = diffuse_[c] + spec[c];
+    const double value = (lambert ? diffuse_[c] : diffuse_[c] * body) + spec[c];
     // Non-negativity and finiteness are part of the contract (BrdfFunction).
     out[c] = std::isfinite(value) && value > 0.0 ? value : 0.0;
   }

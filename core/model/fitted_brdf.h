@@ -1,9 +1,10 @@
 // FittedBrdf: the fitted semi-parametric Ashikhmin-Shirley BRDF as a BrdfFunction
 // (docs/method.md eq. 1 plus the Lambert term), per channel c:
 //
-//   f_c(k1, k2) = rho_d_c / pi + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
+//   f_c(k1, k2) = rho_d_c / pi * B(k1, k2) + p(h) <h.n> F_c(k1.h) / (4 g(k1) g(k2))
 //
-// with one density p shared by the channels (or one per channel) and the specular amplitude
+// with the body factor B = 1 (Lambert) or the coated term's T(cos theta_i) T(cos theta_o)
+// (model/body_reflection.h), one density p shared by the channels (or one per channel) and the specular amplitude
 // F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n (Schlick's Fresnel when n = 5, rise = 1 - r0).
 // The value does not change when p is scaled (scale invariance), so rho_s plays no role here.
 #pragma once

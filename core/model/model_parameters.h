@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "math/conventions.h"
+#include "model/body_reflection.h"
 
 namespace brdfmap {
 
@@ -118,9 +119,12 @@ constexpr double kLinearRiseExponent = 1.0;
 constexpr double kMinRiseExponent = 0.5;
 constexpr double kMaxRiseExponent = 10.0;
 
-/// The fitted BRDF: f_r = rho_d / pi + rho(k1, k2) per channel (docs/method.md eq. 1).
+/// The fitted BRDF: f_r = rho_d / pi * body factor + rho(k1, k2) per channel (docs/method.md
+/// eq. 1; the body factor is 1 for Lambert's term, model/body_reflection.h).
 struct FitParameters {
   Rgb rho_d{0.0, 0.0, 0.0};       ///< diffuse albedo per channel
+  /// The body reflection's form: Lambert (the default, as every older fit) or coated.
+  BodyReflection body;
   /// Specular amplitude per channel: F_c(c) = fresnel_r0[c] + fresnel_rise[c] (1 - c)^n,
   /// c = k1.h, n = fresnel_exponent. Schlick's form (eq. 3) is n = 5, fresnel_rise = 1 -
   /// fresnel_r0; a fitted amplitude has both free (F >= 0), since p is scale invariant and F is

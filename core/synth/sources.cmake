@@ -2,4 +2,5 @@
 list(APPEND BRDFMAP_CORE_SOURCES
   synth/analytic_brdfs.cpp
   synth/sample_table.cpp
+  synth/coated_paint.cpp
 )

@@ -46,6 +46,15 @@ void print_quality(const FitDiagnostics& d, double tolerance, bool refined_as_gg
                 q.samples, q.channels[0].rel_rms_cos, q.channels[1].rel_rms_cos,
                 q.channels[2].rel_rms_cos, q.rel_rms_cos, q.channels[0].log_rms,
                 q.channels[1].log_rms, q.channels[2].log_rms, q.log_rms);
+    const LogRatioRegion& l = q.worst_log_region;
+    std::printf("            log-ratio RMS ln((f^ + 1e-3) / (f + 1e-3)) r/g/b %.4f/%.4f/%.4f (all %.4f)",
+                q.channels[0].log_ratio_rms, q.channels[1].log_ratio_rms, q.channels[2].log_ratio_rms,
+                q.log_ratio_rms);
+    if (l.samples > 0) {
+      std::printf(", worst at theta_i %g-%g, theta_o %g-%g deg (%.0f%% of it)", l.theta_i_min_deg,
+                  l.theta_i_max_deg, l.theta_o_min_deg, l.theta_o_max_deg, percent(l.share));
+    }
+    std::printf("\n");
     const ResidualRegion& w = q.worst_region;
     if (w.samples > 0) {
       std::printf("            worst region theta_i %g-%g, theta_o %g-%g deg (%.0f%% of the "
@@ -91,6 +100,12 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
               r.options.m_components, r.options.n_components, to_string(r.options.quality),
               to_string(r.options.fresnel_range));
   std::printf("rho_d       %.5f %.5f %.5f\n", p.rho_d[0], p.rho_d[1], p.rho_d[2]);
+  if (p.body.kind == BodyKind::coated) {
+    std::printf("body        coated: rho_d / pi (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s %.4f\n",
+                p.body.grazing);
+  } else {
+    std::printf("body        lambert: rho_d / pi\n");
+  }
   std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^%g)%s\n",
               p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],
               p.fresnel_rise[1], p.fresnel_rise[2], p.fresnel_exponent,
@@ -132,9 +147,23 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
                 d.noise.weighted ? "; the lobe was refitted with each sample's weight over its variance"
                                  : "; the noise-weighted refit was not kept (the tail line says why), the unweighted fit is");
   }
+  if (!d.log_ratio.reason.empty()) std::printf("log-ratio   %s\n", d.log_ratio.reason.c_str());
+  const DownWeightedSamples& dw = d.log_ratio.down_weighted;
+  if (dw.values > 0) {
+    std::printf("robust      %zu of %zu values down-weighted (|log ratio| above %.3g), r/g/b %zu/%zu/%zu; most "
+                "(%zu) at theta_i %g-%g, theta_o %g-%g deg\n",
+                dw.values, dw.compared, dw.threshold, dw.per_channel[0], dw.per_channel[1], dw.per_channel[2],
+                dw.in_region, dw.theta_i_min_deg, dw.theta_i_max_deg, dw.theta_o_min_deg, dw.theta_o_max_deg);
+  }
   const bool refined_as_ggx =
       std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
   print_quality(d, r.options.tolerance, refined_as_ggx);
+  if (d.status != FitStatus::failed) {
+    std::printf("verdict     %s\n", d.verdict.line.empty()
+                                      ? "passes: rho_d above a quarter of the measured floor, F <= 1, log ratio "
+                                        "on the fit's rows within the noise floor"
+                                      : d.verdict.line.c_str());
+  }
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());
   std::printf("wrote       %s\n", path.c_str());

@@ -125,9 +125,11 @@ json quality_to_json(const FitQuality& q) {
   json channels = json::object();
   for (int c = 0; c < 3; ++c) {
     channels[kChannelNames[c]] = json{{"rel_rms_cos", q.channels[c].rel_rms_cos},
-                                      {"log_rms", q.channels[c].log_rms}};
+                                      {"log_rms", q.channels[c].log_rms},
+                                      {"log_ratio_rms", q.channels[c].log_ratio_rms}};
   }
   const ResidualRegion& w = q.worst_region;
+  const LogRatioRegion& l = q.worst_log_region;
   return json{{"assessed", q.assessed},
               {"samples", q.samples},
               {"channels", channels},
@@ -141,6 +143,15 @@ json quality_to_json(const FitQuality& q) {
                 {"share", w.share},
                 {"rel_rms_cos", w.rel_rms_cos},
                 {"samples", w.samples}}},
+              {"log_ratio_rms", q.log_ratio_rms},
+              {"worst_log_region",
+               {{"theta_i_min_deg", l.theta_i_min_deg},
+                {"theta_i_max_deg", l.theta_i_max_deg},
+                {"theta_o_min_deg", l.theta_o_min_deg},
+                {"theta_o_max_deg", l.theta_o_max_deg},
+                {"share", l.share},
+                {"log_ratio_rms", l.log_ratio_rms},
+                {"samples", l.samples}}},
               {"last_relative_change", q.last_relative_change},
               {"still_moving", q.still_moving}};
 }
@@ -177,6 +188,8 @@ FitQuality quality_from_json(const json& object, const std::string& path) {
     const std::string chpath = join(cpath, kChannelNames[c]);
     q.channels[c].rel_rms_cos = get_number(channel, "rel_rms_cos", chpath);
     q.channels[c].log_rms = get_number(channel, "log_rms", chpath);
+    // Absent in documents written before the log ratio was reported.
+    q.channels[c].log_ratio_rms = get_number_or(channel, "log_ratio_rms", chpath, 0.0);
   }
   q.rel_rms_cos = get_number(object, "rel_rms_cos", path);
   q.log_rms = get_number(object, "log_rms", path);
@@ -192,9 +205,97 @@ FitQuality quality_from_json(const json& object, const std::string& path) {
   }
   q.worst_region.rel_rms_cos = get_number(w, "rel_rms_cos", wpath);
   q.worst_region.samples = get_count(w, "samples", wpath);
+  q.log_ratio_rms = get_number_or(object, "log_ratio_rms", path, 0.0);
+  if (object.contains("worst_log_region")) {
+    const std::string lpath = join(path, "worst_log_region");
+    const json& l = member(object, "worst_log_region", path);
+    q.worst_log_region.theta_i_min_deg = get_number(l, "theta_i_min_deg", lpath);
+    q.worst_log_region.theta_i_max_deg = get_number(l, "theta_i_max_deg", lpath);
+    q.worst_log_region.theta_o_min_deg = get_number(l, "theta_o_min_deg", lpath);
+    q.worst_log_region.theta_o_max_deg = get_number(l, "theta_o_max_deg", lpath);
+    q.worst_log_region.share = get_number(l, "share", lpath);
+    if (q.worst_log_region.share < 0.0 || q.worst_log_region.share > 1.0 + 1e-9) {
+      fail(join(lpath, "share"), "a number in [0, 1]");
+    }
+    q.worst_log_region.log_ratio_rms = get_number(l, "log_ratio_rms", lpath);
+    q.worst_log_region.samples = get_count(l, "samples", lpath);
+  }
   q.last_relative_change = get_number(object, "last_relative_change", path);
   q.still_moving = get_bool(object, "still_moving", path);
   return q;
+}
+
+json log_ratio_to_json(const LogRatioStageReport& r) {
+  const DownWeightedSamples& d = r.down_weighted;
+  return json{{"ran", r.ran},
+              {"taken", r.taken},
+              {"reason", r.reason},
+              {"current_holdout_log", r.current_holdout_log},
+              {"candidate_holdout_log", r.candidate_holdout_log},
+              {"lambert_holdout_log", r.lambert_holdout_log},
+              {"coated_holdout_log", r.coated_holdout_log},
+              {"body", to_string(r.body)},
+              {"converged", r.converged},
+              {"down_weighted",
+               {{"values", d.values},
+                {"compared", d.compared},
+                {"per_channel", {{"r", d.per_channel[0]}, {"g", d.per_channel[1]}, {"b", d.per_channel[2]}}},
+                {"threshold", d.threshold},
+                {"theta_i_min_deg", d.theta_i_min_deg},
+                {"theta_i_max_deg", d.theta_i_max_deg},
+                {"theta_o_min_deg", d.theta_o_min_deg},
+                {"theta_o_max_deg", d.theta_o_max_deg},
+                {"in_region", d.in_region}}}};
+}
+
+LogRatioStageReport log_ratio_from_json(const json& object, const std::string& path) {
+  if (!object.is_object()) fail(path, "an object");
+  LogRatioStageReport r;
+  r.ran = get_bool(object, "ran", path);
+  r.taken = get_bool(object, "taken", path);
+  r.reason = get_string(object, "reason", path);
+  r.current_holdout_log = get_number(object, "current_holdout_log", path);
+  r.candidate_holdout_log = get_number(object, "candidate_holdout_log", path);
+  r.lambert_holdout_log = get_number(object, "lambert_holdout_log", path);
+  r.coated_holdout_log = get_number(object, "coated_holdout_log", path);
+  const std::string body = get_string(object, "body", path);
+  if (body != "lambert" && body != "coated") fail(join(path, "body"), "one of lambert, coated");
+  r.body = parse_body_kind(body);
+  r.converged = get_bool(object, "converged", path);
+  const std::string dpath = join(path, "down_weighted");
+  const json& d = member(object, "down_weighted", path);
+  r.down_weighted.values = get_count(d, "values", dpath);
+  r.down_weighted.compared = get_count(d, "compared", dpath);
+  const json& per = member(d, "per_channel", dpath);
+  for (int c = 0; c < 3; ++c) r.down_weighted.per_channel[c] = get_count(per, kChannelNames[c], join(dpath, "per_channel"));
+  r.down_weighted.threshold = get_number(d, "threshold", dpath);
+  r.down_weighted.theta_i_min_deg = get_number(d, "theta_i_min_deg", dpath);
+  r.down_weighted.theta_i_max_deg = get_number(d, "theta_i_max_deg", dpath);
+  r.down_weighted.theta_o_min_deg = get_number(d, "theta_o_min_deg", dpath);
+  r.down_weighted.theta_o_max_deg = get_number(d, "theta_o_max_deg", dpath);
+  r.down_weighted.in_region = get_count(d, "in_region", dpath);
+  return r;
+}
+
+json verdict_to_json(const QualityVerdict& v) {
+  return json{{"measured_floor", v.measured_floor},
+              {"diffuse_lost", v.diffuse_lost},
+              {"max_amplitude", v.max_amplitude},
+              {"amplitude_above_one", v.amplitude_above_one},
+              {"misses_rows", v.misses_rows},
+              {"line", v.line}};
+}
+
+QualityVerdict verdict_from_json(const json& object, const std::string& path) {
+  if (!object.is_object()) fail(path, "an object");
+  QualityVerdict v;
+  v.measured_floor = get_rgb(object, "measured_floor", path);
+  v.diffuse_lost = get_bool(object, "diffuse_lost", path);
+  v.max_amplitude = get_number(object, "max_amplitude", path);
+  v.amplitude_above_one = get_bool(object, "amplitude_above_one", path);
+  v.misses_rows = get_bool(object, "misses_rows", path);
+  v.line = get_string(object, "line", path);
+  return v;
 }
 
 json mixture_to_json(const MixtureParameters& m) {
@@ -324,6 +425,7 @@ json fit_result_to_json(const FitResult& result) {
         {"fresnel_r0", result.parameters.fresnel_r0},
         {"fresnel_rise", result.parameters.fresnel_rise},
         {"fresnel_exponent", result.parameters.fresnel_exponent},
+        {"body", {{"kind", to_string(result.parameters.body.kind)}, {"grazing", result.parameters.body.grazing}}},
         {"lobes", lobes}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
@@ -343,7 +445,9 @@ json fit_result_to_json(const FitResult& result) {
         {"amplitude_reason", d.amplitude_reason},
         {"amplitude_exceeds_bound", d.amplitude_exceeds_bound},
         {"noise", noise_to_json(d.noise)},
-        {"quality", quality_to_json(d.quality)}}}};
+        {"quality", quality_to_json(d.quality)},
+        {"log_ratio", log_ratio_to_json(d.log_ratio)},
+        {"verdict", verdict_to_json(d.verdict)}}}};
 }
 
 FitResult fit_result_from_json(const json& document) {
@@ -367,6 +471,17 @@ FitResult fit_result_from_json(const json& document) {
       fail("parameters.fresnel_exponent", "a number in [0.5, 10] (the rise (1 - k1.h)^n)");
     }
     result.parameters.fresnel_exponent = n;
+  }
+  // Documents written before the body reflection existed have Lambert's.
+  if (parameters.contains("body")) {
+    const json& body = member(parameters, "body", "parameters");
+    if (!body.is_object()) fail("parameters.body", "an object {kind, grazing}");
+    result.parameters.body.kind =
+        as_field("parameters.body.kind", [&] { return parse_body_kind(get_string(body, "kind", "parameters.body")); });
+    result.parameters.body.grazing = get_number(body, "grazing", "parameters.body");
+    if (!(result.parameters.body.grazing >= 0.0 && result.parameters.body.grazing <= 1.0)) {
+      fail("parameters.body.grazing", "a number in [0, 1]");
+    }
   }
   const json& lobes = member(parameters, "lobes", "parameters");
   if (!lobes.is_array() || (lobes.size() != 1 && lobes.size() != 3)) {
@@ -445,6 +560,12 @@ FitResult fit_result_from_json(const json& document) {
   if (diag.contains("noise")) result.diagnostics.noise = noise_from_json(diag.at("noise"), dpath + ".noise");
   if (diag.contains("quality")) {
     result.diagnostics.quality = quality_from_json(diag.at("quality"), dpath + ".quality");
+  }
+  if (diag.contains("log_ratio")) {
+    result.diagnostics.log_ratio = log_ratio_from_json(diag.at("log_ratio"), dpath + ".log_ratio");
+  }
+  if (diag.contains("verdict")) {
+    result.diagnostics.verdict = verdict_from_json(diag.at("verdict"), dpath + ".verdict");
   }
   return result;
 }

@@ -110,6 +110,14 @@ std::vector<FitOptionRow> make_table() {
                           "GGX refinement on noisy samples: auto (default; refit with each sample's weight "
                           "over its noise variance, estimated from the residuals), off",
                           &FitOptions::noise_weighting, parse_noise_weighting, std::string("off")));
+  rows.push_back(text_row("log_ratio_stage", "log-ratio-stage", "LOSS",
+                          "robust log-ratio stage (GGX, F <= 1, a body reflection; kept when it predicts "
+                          "held-out rows better): soft-l1 (default), huber, cauchy, squared, off",
+                          &FitOptions::log_ratio_stage, parse_log_ratio_stage, std::string("off")));
+  rows.push_back(text_row("body", "body", "KIND",
+                          "body reflection of the log-ratio stage: auto (default; lambert or coated, by "
+                          "held-out rows), lambert, coated",
+                          &FitOptions::body, parse_body_choice, std::string("lambert")));
   rows.push_back({"phi_period", "phi-period", "DEG", FitOptionKind::number,
                   "azimuth period of the separable form: 360 (default) or 180, ...",
                   [](FitOptions& o, const std::string& t) {

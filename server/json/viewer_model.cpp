@@ -93,6 +93,7 @@ json viewer_model_json(const FittedBrdf& brdf) {
           {"fresnel_r0", rgb_json(parameters.fresnel_r0)},
           {"fresnel_rise", rgb_json(parameters.fresnel_rise)},
           {"fresnel_exponent", parameters.fresnel_exponent},
+          {"body", {{"kind", to_string(parameters.body.kind)}, {"grazing", parameters.body.grazing}}},
           {"lobes", lobes}};
 }
 

@@ -85,6 +85,7 @@ nlohmann::json first_layout(const FitResult& result) {
   nlohmann::json document = fit_result_to_json(result);
   document["parameters"].erase("fresnel_rise");
   document["parameters"].erase("fresnel_exponent");
+  document["parameters"].erase("body");
   for (auto& lobe : document["parameters"]["lobes"]) {
     lobe.erase("alpha_x");
     lobe.erase("alpha_y");
@@ -98,8 +99,10 @@ nlohmann::json first_layout(const FitResult& result) {
   document["options"].erase("profile");
   document["options"].erase("tail_index");
   document["options"].erase("noise_weighting");
+  document["options"].erase("log_ratio_stage");
+  document["options"].erase("body");
   for (const char* key : {"isotropic", "isotropy_reason", "profile_reason", "tail_reason", "amplitude_reason",
-                          "amplitude_exceeds_bound", "noise", "quality"}) {
+                          "amplitude_exceeds_bound", "noise", "quality", "log_ratio", "verdict"}) {
     document["diagnostics"].erase(key);
   }
   return document;
@@ -230,6 +233,12 @@ TEST_CASE("fit.json of the first layout (older versions) still reads", "[json]")
   CHECK_FALSE(back.diagnostics.noise.estimated);
   CHECK_FALSE(back.diagnostics.noise.weighted);
   CHECK(back.options.isotropy == Isotropy::anisotropic);
+  // Written before the log-ratio stage and the body reflection: Lambert's body, no stage.
+  CHECK(back.parameters.body.kind == BodyKind::lambert);
+  CHECK(back.options.log_ratio_stage == LogRatioStage::off);
+  CHECK(back.options.body == BodyChoice::lambert);
+  CHECK_FALSE(back.diagnostics.log_ratio.ran);
+  CHECK(back.diagnostics.verdict.line.empty());
   CHECK_FALSE(back.diagnostics.isotropic);
   CHECK(back.diagnostics.isotropy_reason.empty());
   CHECK_FALSE(back.diagnostics.amplitude_exceeds_bound);
@@ -460,4 +469,50 @@ TEST_CASE("option validation and names", "[options]") {
     CHECK(parse_isotropy(to_string(i)) == i);
   }
   CHECK_THROWS_AS(parse_quality("best"), InvalidArgument);
+}
+
+TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the verdict", "[json]") {
+  FitResult original = extended_result();
+  original.parameters.body = {BodyKind::coated, 0.37};
+  original.options.log_ratio_stage = LogRatioStage::cauchy;
+  original.options.body = BodyChoice::coated;
+  LogRatioStageReport& r = original.diagnostics.log_ratio;
+  r.ran = r.taken = true;
+  r.reason = "kept";
+  r.current_holdout_log = 0.6;
+  r.candidate_holdout_log = 0.2;
+  r.coated_holdout_log = 0.2;
+  r.body = BodyKind::coated;
+  r.down_weighted.values = 12;
+  r.down_weighted.compared = 300;
+  r.down_weighted.per_channel = {10, 2, 0};
+  r.down_weighted.theta_i_min_deg = 60.0;
+  r.down_weighted.in_region = 9;
+  original.diagnostics.verdict.measured_floor = {0.1, 0.2, 0.3};
+  original.diagnostics.verdict.diffuse_lost = true;
+  original.diagnostics.verdict.line = "the diffuse is lost";
+  original.diagnostics.quality.log_ratio_rms = 0.42;
+  original.diagnostics.quality.channels[1].log_ratio_rms = 0.5;
+  original.diagnostics.quality.worst_log_region.share = 0.7;
+  const FitResult back = fit_result_from_json(nlohmann::json::parse(fit_result_to_json(original).dump()));
+  CHECK(back.parameters.body.kind == BodyKind::coated);
+  CHECK(back.parameters.body.grazing == 0.37);
+  CHECK(back.options.log_ratio_stage == LogRatioStage::cauchy);
+  CHECK(back.options.body == BodyChoice::coated);
+  CHECK(back.diagnostics.log_ratio.taken);
+  CHECK(back.diagnostics.log_ratio.candidate_holdout_log == 0.2);
+  CHECK(back.diagnostics.log_ratio.down_weighted.per_channel[0] == 10);
+  CHECK(back.diagnostics.log_ratio.down_weighted.in_region == 9);
+  CHECK(back.diagnostics.verdict.diffuse_lost);
+  CHECK(back.diagnostics.verdict.measured_floor[2] == 0.3);
+  CHECK(back.diagnostics.verdict.line == "the diffuse is lost");
+  CHECK(back.diagnostics.quality.log_ratio_rms == 0.42);
+  CHECK(back.diagnostics.quality.channels[1].log_ratio_rms == 0.5);
+  CHECK(back.diagnostics.quality.worst_log_region.share == 0.7);
+  nlohmann::json bad = fit_result_to_json(original);
+  bad["parameters"]["body"]["grazing"] = 1.5;
+  CHECK(format_error_of(bad).find("parameters.body.grazing") != std::string::npos);
+  bad = fit_result_to_json(original);
+  bad["parameters"]["body"]["kind"] = "oren-nayar";
+  CHECK(format_error_of(bad).find("parameters.body.kind") != std::string::npos);
 }

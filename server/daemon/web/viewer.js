@@ -468,6 +468,7 @@ uniform vec2 norms[3];             // <h.n>, floor of g
 uniform float minHz;
 uniform vec3 rhoD, r0, rise;
 uniform float riseExponent;        // n of the rise (1 - k1.h)^n: 5 Schlick, 1 linear
+uniform float bodyGrazing;         // s of the coated body (1 - s (1 - cos)^5) at both ends; 0 = Lambert
 uniform vec3 lightDir, radiance;
 uniform float solidAngle, exposureScale, size, tangentAngle;
 out vec4 color;
@@ -561,7 +562,10 @@ vec3 brdf(vec3 k1, vec3 k2) {
   vec3 factor = lobeCount == 1 ? vec3(lobeFactor(0, k1, k2, h))
                                : vec3(lobeFactor(0, k1, k2, h), lobeFactor(1, k1, k2, h),
                                       lobeFactor(2, k1, k2, h));
-  return max(rhoD / PI + factor * amplitude, vec3(0.0));
+  // The body reflection: Lambert, or weighted by a coat's transmission at both ends.
+  float mi = 1.0 - k1.z, mo = 1.0 - k2.z;
+  float body = (1.0 - bodyGrazing * mi * mi * mi * mi * mi) * (1.0 - bodyGrazing * mo * mo * mo * mo * mo);
+  return max(rhoD / PI * body + factor * amplitude, vec3(0.0));
 }
 
 vec3 srgb(vec3 v) {
@@ -696,6 +700,8 @@ void main() {
       gl.uniform3fv(loc('rise'), model.fresnel_rise);
       // Models stored before the linear rise have Schlick's exponent.
       gl.uniform1f(loc('riseExponent'), model.fresnel_exponent === undefined ? 5 : model.fresnel_exponent);
+      // Models stored before the body reflection have Lambert's (grazing 0).
+      gl.uniform1f(loc('bodyGrazing'), model.body && model.body.kind === 'coated' ? model.body.grazing : 0);
       // One pixel drawn now: the driver finishes compiling the program here, so the frame
       // times shown are those of redraws.
       gl.viewport(0, 0, 1, 1);

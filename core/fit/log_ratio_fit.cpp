@@ -1,0 +1,261 @@
+// The robust log-ratio fit of the GGX-plus-body model (log_ratio_fit.h).
+#include "fit/log_ratio_fit.h"
+
+#include <array>
+#include <limits>
+
+namespace brdfmap {
+
+namespace {
+
+// Parameter vector: ln alpha, s, rho_d (3), a (3), g (3).
+constexpr int kCount = 11;
+using Vector = std::array<double, kCount>;
+using Matrix = std::array<std::array<double, kCount>, kCount>;
+constexpr int kAlpha = 0, kGrazing = 1, kRhoD = 2, kNormal = 5, kGrazingAmplitude = 8;
+// Roughness range: below 1e-3 a lobe is narrower than any goniometer resolves; above 1.5 it is
+// flatter than a Lambertian surface's facets.
+constexpr double kMinAlpha = 1e-3, kMaxAlpha = 1.5;
+// Relative step of ln alpha for the finite-difference derivative of the lobe.
+constexpr double kAlphaStep = 1e-6;
+
+/// GGX with Smith masking, D G1(k1) G1(k2) / (4 cos theta_i cos theta_o).
+double ggx_lobe_value(const PreparedSample& s, double alpha) {
+  const double a2 = alpha * alpha;
+  const double ch = std::clamp(s.h.z, 0.0, 1.0);
+  const double d = ch * ch * (a2 - 1.0) + 1.0;
+  const double density = a2 / (kPi * d * d);
+  auto g1 = [a2](double c) { return 2.0 * c / (c + std::sqrt(a2 + (1.0 - a2) * c * c)); };
+  const double ci = s.k1.z, co = s.k2.z;
+  return density * g1(ci) * g1(co) / (4.0 * ci * co);
+}
+
+double fifth(double c) {
+  const double m = 1.0 - std::clamp(c, 0.0, 1.0);
+  const double m2 = m * m;
+  return m2 * m2 * m;
+}
+
+struct Bounds {
+  Vector lo{}, hi{};
+  std::array<bool, kCount> fixed{};
+};
+
+Bounds make_bounds(const LogRatioSettings& settings) {
+  Bounds b;
+  b.lo[kAlpha] = std::log(kMinAlpha);
+  b.hi[kAlpha] = std::log(kMaxAlpha);
+  b.lo[kGrazing] = 0.0;
+  b.hi[kGrazing] = settings.body == BodyKind::coated ? 1.0 : 0.0;
+  b.fixed[kGrazing] = settings.body != BodyKind::coated;
+  // Unbounded amplitude: F may exceed 1 (asked for), but never go negative.
+  const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) {
+    b.lo[kRhoD + c] = settings.rho_d_floor[c];
+    b.hi[kRhoD + c] = std::max(settings.rho_d_ceiling, settings.rho_d_floor[c]);
+    b.lo[kNormal + c] = 0.0;
+    b.hi[kNormal + c] = amplitude_max;
+    b.lo[kGrazingAmplitude + c] = 0.0;
+    b.hi[kGrazingAmplitude + c] = amplitude_max;
+  }
+  return b;
+}
+
+Vector to_vector(const LogRatioModel& m) {
+  Vector x{};
+  x[kAlpha] = std::log(m.alpha);
+  x[kGrazing] = m.grazing;
+  for (int c = 0; c < 3; ++c) {
+    x[kRhoD + c] = m.rho_d[c];
+    x[kNormal + c] = m.normal[c];
+    x[kGrazingAmplitude + c] = m.grazing_amplitude[c];
+  }
+  return x;
+}
+
+LogRatioModel to_model(const Vector& x, BodyKind body) {
+  LogRatioModel m;
+  m.body = body;
+  m.alpha = std::exp(x[kAlpha]);
+  m.grazing = body == BodyKind::coated ? x[kGrazing] : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    m.rho_d[c] = x[kRhoD + c];
+    m.normal[c] = x[kNormal + c];
+    m.grazing_amplitude[c] = x[kGrazingAmplitude + c];
+  }
+  return m;
+}
+
+/// Solves A x = b (A symmetric positive definite after damping) by Gaussian elimination with
+/// partial pivoting; false when a pivot vanishes.
+bool solve(Matrix a, Vector b, Vector& x) {
+  for (int col = 0; col < kCount; ++col) {
+    int pivot = col;
+    for (int r = col + 1; r < kCount; ++r) {
+      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
+    }
+    if (!(std::abs(a[pivot][col]) > 1e-300)) return false;
+    std::swap(a[pivot], a[col]);
+    std::swap(b[pivot], b[col]);
+    for (int r = col + 1; r < kCount; ++r) {
+      const double f = a[r][col] / a[col][col];
+      for (int k = col; k < kCount; ++k) a[r][k] -= f * a[col][k];
+      b[r] -= f * b[col];
+    }
+  }
+  for (int r = kCount - 1; r >= 0; --r) {
+    double sum = b[r];
+    for (int k = r + 1; k < kCount; ++k) sum -= a[r][k] * x[k];
+    x[r] = sum / a[r][r];
+  }
+  return true;
+}
+
+/// The robust loss summed over the used samples and channels (infinite when not finite).
+double total_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                  const LogRatioModel& m, const LogRatioSettings& settings) {
+  double sum = 0.0;
+  for (std::size_t j : use) {
+    const Rgb f = m.value(samples[j]);
+    for (int c = 0; c < 3; ++c) {
+      sum += robust_rho(settings.loss, log_ratio(f[c], samples[j].value[c], settings.epsilon), settings.delta);
+    }
+  }
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+/// The IRLS normal equations J^T W J and J^T W r at x.
+void normal_equations(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                      const Vector& x, const LogRatioSettings& settings, Matrix& jtj, Vector& jtr) {
+  for (auto& row : jtj) row.fill(0.0);
+  jtr.fill(0.0);
+  const LogRatioModel m = to_model(x, settings.body);
+  const double alpha_up = m.alpha * std::exp(kAlphaStep);
+  for (std::size_t j : use) {
+    const PreparedSample& s = samples[j];
+    const double lobe = ggx_lobe_value(s, m.alpha);
+    const double lobe_slope = (ggx_lobe_value(s, alpha_up) - lobe) / kAlphaStep;
+    const double q = fifth(s.cos_d);
+    const double qi = fifth(s.k1.z), qo = fifth(s.k2.z);
+    const double ti = 1.0 - m.grazing * qi, to = 1.0 - m.grazing * qo;
+    const double body = m.body == BodyKind::coated ? ti * to : 1.0;
+    const double body_slope = -(qi * to + qo * ti);
+    for (int c = 0; c < 3; ++c) {
+      const double amplitude = m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q;
+      const double f = m.rho_d[c] / kPi * body + lobe * amplitude;
+      const double denominator = std::max(f, 0.0) + settings.epsilon;
+      const double r = log_ratio(f, s.value[c], settings.epsilon);
+      const double w = robust_weight(settings.loss, r, settings.delta);
+      std::array<std::pair<int, double>, 5> d = {{
+          {kAlpha, lobe_slope * amplitude / denominator},
+          {kGrazing, m.body == BodyKind::coated ? m.rho_d[c] / kPi * body_slope / denominator : 0.0},
+          {kRhoD + c, body / kPi / denominator},
+          {kNormal + c, lobe * (1.0 - q) / denominator},
+          {kGrazingAmplitude + c, lobe * q / denominator},
+      }};
+      for (const auto& [a, da] : d) {
+        jtr[a] += w * da * r;
+        for (const auto& [b, db] : d) jtj[a][b] += w * da * db;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+FitParameters LogRatioModel::to_parameters() const {
+  FitParameters p;
+  p.rho_d = rho_d;
+  p.fresnel_exponent = kSchlickRiseExponent;
+  for (int c = 0; c < 3; ++c) {
+    p.fresnel_r0[c] = normal[c];
+    p.fresnel_rise[c] = grazing_amplitude[c] - normal[c];
+  }
+  p.body.kind = body;
+  p.body.grazing = body == BodyKind::coated ? grazing : 0.0;
+  p.lobes = {ggx_lobe(alpha, alpha, 0.0)};
+  return p;
+}
+
+Rgb LogRatioModel::value(const PreparedSample& s) const {
+  const double lobe = ggx_lobe_value(s, alpha);
+  const double q = fifth(s.cos_d);
+  const double body_factor =
+      body == BodyKind::coated ? (1.0 - grazing * fifth(s.k1.z)) * (1.0 - grazing * fifth(s.k2.z)) : 1.0;
+  Rgb f{};
+  for (int c = 0; c < 3; ++c) {
+    f[c] = rho_d[c] / kPi * body_factor + lobe * (normal[c] + (grazing_amplitude[c] - normal[c]) * q);
+  }
+  return f;
+}
+
+LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use_in,
+                          const LogRatioModel& start, const LogRatioSettings& settings) {
+  std::vector<std::size_t> use = use_in;
+  if (use.empty()) {
+    use.resize(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) use[j] = j;
+  }
+  const Bounds bounds = make_bounds(settings);
+  Vector x = to_vector(start);
+  for (int i = 0; i < kCount; ++i) x[i] = std::clamp(x[i], bounds.lo[i], bounds.hi[i]);
+  LogRatioFit out;
+  double loss = total_loss(samples, use, to_model(x, settings.body), settings);
+  double lambda = 1e-3;
+  int iteration = 0;
+  bool settled = false;
+  for (; iteration < settings.max_iterations && !settled && std::isfinite(loss); ++iteration) {
+    Matrix jtj;
+    Vector jtr;
+    normal_equations(samples, use, x, settings, jtj, jtr);
+    // A parameter on a bound whose descent direction points out of the box stays there.
+    std::array<bool, kCount> frozen = bounds.fixed;
+    for (int i = 0; i < kCount; ++i) {
+      if (x[i] <= bounds.lo[i] && jtr[i] > 0.0) frozen[i] = true;
+      if (x[i] >= bounds.hi[i] && jtr[i] < 0.0) frozen[i] = true;
+    }
+    bool improved = false;
+    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+      Matrix a = jtj;
+      Vector b{};
+      for (int i = 0; i < kCount; ++i) {
+        b[i] = -jtr[i];
+        // Marquardt's scaling, with a floor so an unused parameter still has a pivot.
+        a[i][i] += lambda * std::max(jtj[i][i], 1e-12);
+        if (frozen[i]) {
+          for (int k = 0; k < kCount; ++k) a[i][k] = a[k][i] = 0.0;
+          a[i][i] = 1.0;
+          b[i] = 0.0;
+        }
+      }
+      Vector step{};
+      if (!solve(a, b, step)) {
+        lambda *= 4.0;
+        continue;
+      }
+      Vector trial = x;
+      for (int i = 0; i < kCount; ++i) trial[i] = std::clamp(x[i] + step[i], bounds.lo[i], bounds.hi[i]);
+      const double trial_loss = total_loss(samples, use, to_model(trial, settings.body), settings);
+      if (trial_loss < loss) {
+        improved = true;
+        const double gain = (loss - trial_loss) / std::max(loss, 1e-300);
+        x = trial;
+        loss = trial_loss;
+        lambda = std::max(lambda / 3.0, 1e-9);
+        settled = gain < 1e-10;  // the loss no longer moves
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    settled = settled || !improved;  // no step lowers the loss: a (constrained) minimum
+  }
+  out.model = to_model(x, settings.body);
+  out.iterations = iteration;
+  out.converged = settled;
+  const double values = 3.0 * static_cast<double>(use.size());
+  out.loss = values > 0.0 ? loss / values : 0.0;
+  out.valid = std::isfinite(loss);
+  return out;
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,78 @@
+// A robust fit of the GGX-plus-body model to measured values by their log ratio (issue: real
+// measurements). The residual of sample j, channel c is the log ratio a viewer sees,
+//
+//   r = ln((f + epsilon) / (m + epsilon)),   m the measured value clamped at 0,
+//
+// so the dark diffuse body, most of a rendered sphere, counts as much as the bright peak, and
+// the relative noise of a measurement is one scale for every sample; epsilon (1e-3 1/sr, below a
+// paint's darkest body) keeps dropouts and zeros finite. The loss is robust (robust_loss.h):
+// samples far off the model -- an instrument artifact, a corrupted column -- are down-weighted.
+//
+// The model: an isotropic GGX lobe of roughness alpha (Smith masking; the elliptical
+// closed-form profile at nu = 1, model_parameters.h ggx_lobe), the amplitude
+// F_c = a_c + (g_c - a_c) (1 - k1.h)^5 with a_c, g_c in [0, 1] when bounded (F <= 1 at every
+// angle: a surface does not reflect more than a mirror's facets), and the body reflection
+// (model/body_reflection.h) lambert or coated with grazing strength s in [0, 1]; rho_d,c is
+// bounded below by a floor the caller sets (the diffuse cannot collapse onto the lobe's tail).
+// 3 x 3 + 2 numbers. Minimised by Levenberg-Marquardt with iteratively reweighted least squares
+// and steps projected onto the bounds.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "fit/prepared_sample.h"
+#include "fit/robust_loss.h"
+#include "math/conventions.h"
+#include "model/model_parameters.h"
+
+namespace brdfmap {
+
+struct LogRatioSettings {
+  RobustLoss loss = RobustLoss::soft_l1;
+  double delta = 0.3;     ///< scale of the robust loss, in log-ratio units
+  double epsilon = 1e-3;  ///< offset of the log ratio, in the values' unit (1/sr)
+  BodyKind body = BodyKind::coated;
+  bool bounded = true;    ///< F <= 1 at every angle (a_c, g_c <= 1)
+  Rgb rho_d_floor{0.0, 0.0, 0.0};  ///< lower bound of rho_d per channel
+  double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
+  int max_iterations = 60;
+};
+
+/// The model's parameters in the fit's coordinates.
+struct LogRatioModel {
+  double alpha = 0.1;
+  double grazing = 0.0;  ///< s; 0 for lambert
+  Rgb rho_d{0.0, 0.0, 0.0};
+  Rgb normal{0.04, 0.04, 0.04};   ///< a_c = F_c at k1.h = 1
+  Rgb grazing_amplitude{1.0, 1.0, 1.0};  ///< g_c = F_c at k1.h = 0
+  BodyKind body = BodyKind::coated;
+
+  /// The FitParameters of this model: one GGX lobe, fresnel_r0 = a, fresnel_rise = g - a,
+  /// exponent 5, and the body. FittedBrdf evaluates them as value() does.
+  FitParameters to_parameters() const;
+  /// f_c at one sample (closed form: D G1 G1 F / (4 cos theta_i cos theta_o) + body).
+  Rgb value(const PreparedSample& s) const;
+};
+
+struct LogRatioFit {
+  LogRatioModel model;
+  double loss = 0.0;  ///< mean robust loss per value at the end
+  int iterations = 0;
+  bool converged = false;  ///< stopped because no step lowered the loss (not the iteration cap)
+  bool valid = false;  ///< false when no finite model was found
+};
+
+/// Fits the model to `samples` from `start` (its alpha, rho_d and amplitude are clamped into the
+/// bounds first). Only samples with index in `use` (all when empty) enter.
+LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                          const LogRatioModel& start, const LogRatioSettings& settings);
+
+/// ln((f + epsilon) / (m + epsilon)) with both clamped at 0.
+inline double log_ratio(double f, double m, double epsilon) {
+  return std::log((std::max(f, 0.0) + epsilon) / (std::max(m, 0.0) + epsilon));
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,21 @@
+// The fitter's step for the robust log-ratio stage (real_data_refinement.h): settings from the
+// options, the candidate compared with the pipeline's model, and the diagnostics it leaves.
+#pragma once
+
+#include <vector>
+
+#include "fit/fit_options.h"
+#include "fit/fit_result.h"
+#include "fit/prepared_sample.h"
+
+namespace brdfmap {
+
+/// Runs the stage unless the options turn it off (log_ratio_stage off, isotropy anisotropic,
+/// per-channel lobes) or the current lobe is anisotropic (the stage's lobe is isotropic: it
+/// would not be kept, and is not fitted). Fills diag.log_ratio; when the candidate is kept,
+/// replaces `params` and notes it in the isotropy and amplitude reasons. Returns whether it was
+/// kept. `measured_floor` is the diffuse separation's rho_d.
+bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
+                           const Rgb& measured_floor, FitParameters& params, FitDiagnostics& diag);
+
+}  // namespace brdfmap

@@ -1,0 +1,38 @@
+// The checks a fit of a measurement must pass before its numbers are worth reading, in one
+// verdict (fit.json diagnostics.verdict, the CLI's `verdict` line): the diffuse check (no rho_d
+// channel below a quarter of the table's measured floor: the lobe's tail cannot stand in for the
+// body), the amplitude bound (F <= 1 at every angle) and the log ratio on the fit's own rows
+// (above the noise floor of measured paints the fit misses what it was given).
+#pragma once
+
+#include <string>
+
+#include "fit/fit_quality.h"
+#include "math/conventions.h"
+#include "model/model_parameters.h"
+
+namespace brdfmap {
+
+struct BrdfTable;
+
+/// Log-ratio RMS on the fit's own rows above which a fit misses them: measured paints' mirror
+/// pairs (phi_o against 360 - phi_o, the same reflectance twice) differ by 0.07-0.15 per sample,
+/// so a model reproducing the table to within its noise and asymmetry stays below 0.2.
+inline constexpr double kLogRatioNoiseFloor = 0.2;
+/// A rho_d channel below this fraction of the measured floor has been lost to the lobe.
+inline constexpr double kDiffuseFloorFraction = 0.25;
+
+struct QualityVerdict {
+  Rgb measured_floor{0.0, 0.0, 0.0};  ///< the separation's rho_d (diffuse_separation.h)
+  bool diffuse_lost = false;          ///< some rho_d_c < kDiffuseFloorFraction * measured floor
+  double max_amplitude = 0.0;         ///< max over channels and angles of F
+  bool amplitude_above_one = false;   ///< max_amplitude > 1 (beyond rounding)
+  bool misses_rows = false;           ///< quality.log_ratio_rms > kLogRatioNoiseFloor
+  /// One line naming every failed check (empty when all pass).
+  std::string line;
+};
+
+/// Judges `parameters` (the kept fit) with `quality` (assessed on `table`).
+QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality);
+
+}  // namespace brdfmap

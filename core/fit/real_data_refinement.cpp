@@ -1,0 +1,183 @@
+// The robust log-ratio stage and its held-out decision (real_data_refinement.h).
+#include "fit/real_data_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+
+namespace brdfmap {
+
+namespace {
+
+/// 15-degree cells of theta, 0-15 ... 75-90.
+constexpr int kCells = 6;
+constexpr double kCellDegrees = 15.0;
+
+int cell_of(double theta) {
+  return std::clamp(static_cast<int>(std::floor(radians_to_degrees(theta) / kCellDegrees + 1e-9)), 0, kCells - 1);
+}
+
+/// RMS of the log ratio of `model` over the samples `rows`, all channels.
+double holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                   const FittedBrdf& model, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t j : rows) {
+    const Rgb f = model.evaluate(samples[j].k1, samples[j].k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], samples[j].value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// The best of a few starts of the log-ratio fit (roughness from the current lobe when it is
+/// GGX, and a sharp and a broad one).
+LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                     const FitParameters& current, const LogRatioSettings& settings) {
+  std::vector<double> starts = {0.05, 0.2};
+  if (current.lobes.size() == 1 && is_ggx_profile(current.lobes[0])) {
+    const DensityParameters& lobe = current.lobes[0];
+    starts.insert(starts.begin(), std::sqrt(lobe.alpha_x * lobe.alpha_y / lobe.profile_beta));
+  }
+  LogRatioFit best;
+  for (double alpha : starts) {
+    LogRatioModel start;
+    start.body = settings.body;
+    start.alpha = alpha;
+    start.grazing = settings.body == BodyKind::coated ? 0.5 : 0.0;
+    for (int c = 0; c < 3; ++c) {
+      start.rho_d[c] = std::max(current.rho_d[c], settings.rho_d_floor[c]);
+      start.normal[c] = 0.04;
+      start.grazing_amplitude[c] = 0.5;
+    }
+    const LogRatioFit fit = fit_log_ratio(samples, use, start, settings);
+    if (fit.valid && (!best.valid || fit.loss < best.loss)) best = fit;
+  }
+  return best;
+}
+
+}  // namespace
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
+                                       const RealDataStageSettings& settings) {
+  DownWeightedSamples out;
+  const FittedBrdf brdf(model);
+  std::vector<std::size_t> cells(kCells * kCells, 0);
+  for (const PreparedSample& s : samples) {
+    const Rgb f = brdf.evaluate(s.k1, s.k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      ++out.compared;
+      const double r = log_ratio(f[c], s.value[c], settings.epsilon);
+      if (robust_weight(settings.loss, r, settings.delta) >= kDownWeighted) continue;
+      ++out.values;
+      ++out.per_channel[c];
+      ++cells[cell_of(s.theta_i) * kCells + cell_of(s.theta_o)];
+    }
+  }
+  // |r| where the weight crosses kDownWeighted (robust_loss.h).
+  switch (settings.loss) {
+    case RobustLoss::soft_l1: out.threshold = std::sqrt(3.0) * settings.delta; break;
+    case RobustLoss::huber: out.threshold = 2.0 * settings.delta; break;
+    case RobustLoss::cauchy: out.threshold = settings.delta; break;
+    case RobustLoss::squared: out.threshold = 0.0; break;
+  }
+  if (out.values == 0) return out;
+  const auto worst = std::max_element(cells.begin(), cells.end()) - cells.begin();
+  out.in_region = cells[worst];
+  out.theta_i_min_deg = kCellDegrees * static_cast<double>(worst / kCells);
+  out.theta_i_max_deg = out.theta_i_min_deg + kCellDegrees;
+  out.theta_o_min_deg = kCellDegrees * static_cast<double>(worst % kCells);
+  out.theta_o_max_deg = out.theta_o_min_deg + kCellDegrees;
+  return out;
+}
+
+RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
+                                      const RealDataStageSettings& settings) {
+  RealDataDecision result;
+  LogRatioStageReport& decision = result.report;
+  if (settings.holdout_stride < 2) throw InvalidArgument("refine_for_real_data: holdout_stride must be >= 2");
+  // Held-out rows: every stride-th sample (from the middle of each run, so the first and last
+  // samples of a scan are fitted); the fit uses the rest, thinned evenly to max_fit_samples.
+  std::vector<std::size_t> held, fitted, all;
+  const std::size_t stride = static_cast<std::size_t>(settings.holdout_stride);
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    (j % stride == stride / 2 ? held : fitted).push_back(j);
+  }
+  auto thin = [&](const std::vector<std::size_t>& rows) {
+    if (rows.size() <= settings.max_fit_samples) return rows;
+    std::vector<std::size_t> out;
+    const double step = static_cast<double>(rows.size()) / static_cast<double>(settings.max_fit_samples);
+    for (double k = 0.0; static_cast<std::size_t>(k) < rows.size(); k += step) out.push_back(rows[static_cast<std::size_t>(k)]);
+    return out;
+  };
+  if (held.empty() || fitted.empty()) {
+    decision.reason = "not tried: too few samples for a held-out split";
+    return result;
+  }
+  decision.current_holdout_log = holdout_log(samples, held, FittedBrdf(current), settings.epsilon);
+  std::ostringstream why;
+  if (decision.current_holdout_log <= settings.settled_log) {
+    decision.reason = "not tried: the current model's held-out log-ratio RMS is " +
+                      std::to_string(decision.current_holdout_log) + " (at rounding)";
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
+  decision.ran = true;
+  LogRatioSettings fit_settings;
+  fit_settings.loss = settings.loss;
+  fit_settings.delta = settings.delta;
+  fit_settings.epsilon = settings.epsilon;
+  fit_settings.bounded = true;
+  for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
+  const std::vector<std::size_t> train = thin(fitted);
+  // One candidate per admissible body; the simpler (lambert) unless the coated one predicts the
+  // held-out rows more than 2 % better.
+  LogRatioFit chosen;
+  for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
+    if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
+    if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
+    fit_settings.body = body;
+    const LogRatioFit fit = best_fit(samples, train, current, fit_settings);
+    if (!fit.valid) continue;
+    const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+    (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
+    const bool better = !chosen.valid || log < (body == BodyKind::coated ? 0.98 : 1.0) * decision.candidate_holdout_log;
+    if (better) {
+      chosen = fit;
+      decision.candidate_holdout_log = log;
+      decision.body = body;
+    }
+  }
+  if (!chosen.valid) {
+    decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
+  decision.taken = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
+  why << (decision.taken ? "kept" : "not kept") << ": GGX with a " << to_string(decision.body)
+      << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
+      << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
+      << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower)";
+  if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {
+    why << "; body lambert " << decision.lambert_holdout_log << ", coated " << decision.coated_holdout_log;
+  }
+  if (decision.taken) {
+    fit_settings.body = decision.body;
+    std::vector<std::size_t> every(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
+    const LogRatioFit refit = fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
+    decision.converged = refit.valid ? refit.converged : chosen.converged;
+    result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
+  }
+  decision.reason = why.str();
+  decision.down_weighted = find_down_weighted(samples, decision.taken ? result.parameters : current, settings);
+  return result;
+}
+
+}  // namespace brdfmap

@@ -1,0 +1,86 @@
+// The fit stage real measurements need (docs/fitting.md "Robust log-ratio stage"): the robust
+// log-ratio fit of an isotropic GGX lobe, a bounded amplitude and a body reflection
+// (log_ratio_fit.h), compared with the pipeline's current model on rows neither was chosen by,
+// and kept only when it predicts them clearly better.
+//
+// Measured tables are not the model's family: the body falls off towards grazing, the
+// amplitude a free rise fits from a few incidences grows past a mirror's, the peak is blurred by
+// the instrument's aperture and some columns carry artifacts. The pipeline before this stage fits
+// by cos^2-weighted squared error, which the bright peak dominates: a lost diffuse or a rise of
+// F(90) = 10 costs it little. This stage fits what a viewer sees (the log ratio), robustly,
+// within physical bounds (F <= 1, rho_d not below a quarter of the measured floor) and decides
+// on held-out rows: every `holdout_stride`-th sample is left out of the candidate's fit, and the
+// candidate replaces the current model only when its log-ratio RMS on those rows is lower by
+// more than `margin` (the current model was fitted to them, so the test favours it). The body
+// (lambert or coated) is chosen the same way. The samples the robust loss down-weights are
+// reported: how many, in which channel, in which theta_i x theta_o cell.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "fit/fit_options.h"
+#include "fit/log_ratio_fit.h"
+#include "fit/prepared_sample.h"
+#include "model/model_parameters.h"
+
+namespace brdfmap {
+
+struct RealDataStageSettings {
+  RobustLoss loss = RobustLoss::soft_l1;
+  double delta = 0.3;     ///< scale of the robust loss (log-ratio units)
+  double epsilon = 1e-3;  ///< offset of the log ratio (1/sr)
+  BodyChoice body = BodyChoice::automatic;
+  /// The measured diffuse floor per channel (the separation's rho_d, diffuse_separation.h); the
+  /// candidate's rho_d stays at or above floor_fraction of it.
+  Rgb measured_floor{0.0, 0.0, 0.0};
+  double floor_fraction = 0.25;
+  int holdout_stride = 5;               ///< every 5th sample is held out
+  std::size_t max_fit_samples = 20000;  ///< larger tables are thinned evenly for the fit
+  double margin = 0.1;                  ///< the candidate must be this much lower on held-out rows
+  /// Below this held-out log-ratio RMS the current model is at rounding or noise-free: no
+  /// candidate can beat it by the margin, the stage does not fit.
+  double settled_log = 1e-3;
+};
+
+/// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
+struct DownWeightedSamples {
+  std::size_t values = 0;  ///< (sample, channel) values down-weighted
+  std::size_t compared = 0;  ///< values compared
+  std::array<std::size_t, 3> per_channel{};
+  /// The 15-degree theta_i x theta_o cell holding most of them (all 0 when values is 0).
+  double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0, theta_o_min_deg = 0.0, theta_o_max_deg = 0.0;
+  std::size_t in_region = 0;
+  double threshold = 0.0;  ///< |log ratio| beyond which a value is down-weighted
+};
+
+/// What the stage compared and decided (FitDiagnostics::log_ratio, fit.json
+/// diagnostics.log_ratio).
+struct LogRatioStageReport {
+  bool ran = false;    ///< the candidate was fitted (false: not run or the current model settled)
+  bool taken = false;  ///< the candidate replaced the current model
+  double current_holdout_log = 0.0;    ///< the current model's log-ratio RMS on the held-out rows
+  double candidate_holdout_log = 0.0;  ///< the chosen candidate's
+  double lambert_holdout_log = 0.0, coated_holdout_log = 0.0;  ///< 0 when not fitted
+  BodyKind body = BodyKind::lambert;   ///< the candidate's body
+  bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)
+  DownWeightedSamples down_weighted;   ///< under the kept model
+  std::string reason;                  ///< one sentence: what was compared, what was kept
+};
+
+struct RealDataDecision {
+  LogRatioStageReport report;
+  FitParameters parameters;  ///< the candidate refitted on all samples (when report.taken)
+};
+
+/// The stage. `current` is the pipeline's model (any density form FittedBrdf evaluates).
+RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
+                                      const RealDataStageSettings& settings);
+
+/// The down-weighted samples of `model` (log_ratio_fit.h's residuals under `settings`' loss).
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
+                                       const RealDataStageSettings& settings);
+
+}  // namespace brdfmap

@@ -1,0 +1,230 @@
+// The robust log-ratio stage (fit/log_ratio_fit.h, fit/real_data_refinement.h), the coated body
+// (model/body_reflection.h), the fit verdict (fit/quality_verdict.h), on goniometer-like tables of
+// a coated-paint truth outside the model's family (synth/coated_paint.h).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "fit/fit_quality.h"
+#include "fit/fitter.h"
+#include "fit/log_ratio_fit.h"
+#include "fit/quality_verdict.h"
+#include "fit/real_data_refinement.h"
+#include "fit/robust_loss.h"
+#include "math/errors.h"
+#include "model/body_reflection.h"
+#include "model/fitted_brdf.h"
+#include "synth/coated_paint.h"
+#include "table/brdf_table.h"
+
+using namespace brdfmap;
+
+namespace {
+
+/// A goniometer-like scan: the given incidences at phi_i = 180 deg, theta_o 0-75 by 2.5 deg,
+/// phi_o 0-350 by 10 deg (one phi_i, as a Mini-Diff writes).
+BrdfTable goniometer_table(const BrdfFunction& truth, const std::vector<double>& incidences_deg) {
+  BrdfTable table;
+  table.isotropic = true;
+  table.metadata["isotropy_declared"] = "yes";
+  for (double ti : incidences_deg) {
+    for (int io = 0; io <= 30; ++io) {
+      for (int jo = 0; jo < 36; ++jo) {
+        BrdfSample s;
+        s.theta_i = degrees_to_radians(ti);
+        s.phi_i = kPi;
+        s.theta_o = degrees_to_radians(2.5 * io);
+        s.phi_o = degrees_to_radians(10.0 * jo);
+        s.value = truth.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                 direction_from_spherical(s.theta_o, s.phi_o))
+                      .value();
+        table.samples.push_back(s);
+      }
+    }
+  }
+  return table;
+}
+
+std::vector<PreparedSample> prepared(const BrdfTable& table) {
+  std::vector<PreparedSample> out;
+  for (const BrdfSample& s : table.samples) {
+    PreparedSample p;
+    p.k1 = direction_from_spherical(s.theta_i, s.phi_i);
+    p.k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    if (p.k1.z <= 1e-6 || p.k2.z <= 1e-6) continue;
+    p.h = half_vector(p.k1, p.k2);
+    p.theta_i = s.theta_i;
+    p.phi_i = s.phi_i;
+    p.theta_o = s.theta_o;
+    p.phi_o = s.phi_o;
+    p.cos_d = std::clamp(p.k1.dot(p.h), 0.0, 1.0);
+    p.weight = p.k1.z * p.k1.z;
+    p.value = s.value;
+    out.push_back(p);
+  }
+  return out;
+}
+
+/// RMS of ln((f + 1e-3) / (m + 1e-3)) of `model` against `table` (all channels).
+double log_ratio_rms(const BrdfFunction& model, const BrdfTable& table) {
+  double sum = 0.0;
+  int n = 0;
+  for (const BrdfSample& s : table.samples) {
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
+    const Rgb f = model.evaluate(k1, k2).value();
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], s.value[c], 1e-3);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return std::sqrt(sum / n);
+}
+
+CoatedPaintParameters paint() {
+  CoatedPaintParameters p;
+  p.eta = 1.5;
+  p.alpha = 0.08;
+  p.rho_d = {0.30, 0.15, 0.05};
+  return p;
+}
+
+/// The instrument artifact of real scans: one wavelength column stays bright at theta_i = 60,
+/// theta_o 65-75 deg in the plane of incidence and beside it, while the others fall.
+void add_grazing_artifact(BrdfTable& table, int channel) {
+  for (BrdfSample& s : table.samples) {
+    const double ti = radians_to_degrees(s.theta_i), to = radians_to_degrees(s.theta_o);
+    const double po = radians_to_degrees(s.phi_o);
+    const bool forward = po <= 40.0 + 1e-9 || po >= 320.0 - 1e-9;
+    if (std::abs(ti - 60.0) < 1e-6 && to >= 65.0 - 1e-9 && forward) s.value[channel] = 8.0;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("body reflection: lambert is exactly 1, coated is 1 at normal incidence, reciprocal and falls off",
+          "[log_ratio]") {
+  BodyReflection lambert;
+  CHECK(lambert.factor(0.3, 0.01) == 1.0);
+  BodyReflection coated{BodyKind::coated, 0.7};
+  CHECK(coated.factor(1.0, 1.0) == 1.0);
+  CHECK(coated.factor(0.2, 0.9) == coated.factor(0.9, 0.2));
+  CHECK(coated.transmission(0.0) == Approx(0.3).epsilon(1e-12));
+  CHECK(coated.factor(0.1, 0.1) < coated.factor(0.5, 0.5));
+  CHECK_THROWS_AS(validate_body(BodyReflection{BodyKind::coated, 1.5}), InvalidArgument);
+  CHECK(parse_body_kind(to_string(BodyKind::coated)) == BodyKind::coated);
+}
+
+TEST_CASE("robust losses: weight 1 at 0, below kDownWeighted far out, squared never down-weights", "[log_ratio]") {
+  for (RobustLoss loss : {RobustLoss::soft_l1, RobustLoss::huber, RobustLoss::cauchy}) {
+    CHECK(robust_weight(loss, 0.0, 0.3) == 1.0);
+    CHECK(robust_weight(loss, 2.0, 0.3) < kDownWeighted);
+    CHECK(robust_rho(loss, 0.01, 0.3) == Approx(1e-4).epsilon(1e-3));
+    CHECK(parse_robust_loss(to_string(loss)) == loss);
+  }
+  CHECK(robust_weight(RobustLoss::squared, 5.0, 0.3) == 1.0);
+}
+
+TEST_CASE("the log-ratio model evaluates as FittedBrdf does with its parameters", "[log_ratio]") {
+  LogRatioModel m;
+  m.alpha = 0.13;
+  m.grazing = 0.6;
+  m.body = BodyKind::coated;
+  m.rho_d = {0.2, 0.1, 0.05};
+  m.normal = {0.04, 0.05, 0.06};
+  m.grazing_amplitude = {0.9, 0.5, 0.2};
+  const FittedBrdf brdf(m.to_parameters());
+  const BrdfTable table = goniometer_table(CoatedPaint(paint()), {0.0, 35.0, 70.0});
+  for (const PreparedSample& s : prepared(table)) {
+    const Rgb a = m.value(s), b = brdf.evaluate(s.k1, s.k2).value();
+    for (int c = 0; c < 3; ++c) REQUIRE(a[c] == Approx(b[c]).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("coated paint with a grazing artifact: default fit keeps rho_d within 10 % and predicts a held-out incidence",
+          "[log_ratio]") {
+  const CoatedPaint truth(paint());
+  BrdfTable train = goniometer_table(truth, {0.0, 20.0, 60.0});
+  add_grazing_artifact(train, 0);
+  const BrdfTable held = goniometer_table(truth, {40.0});
+  const FitResult fit = fit_brdf(train, FitOptions{});
+  REQUIRE(fit.diagnostics.status != FitStatus::failed);
+  const FitParameters& p = fit.parameters;
+  for (int c = 0; c < 3; ++c) CHECK(p.rho_d[c] == Approx(paint().rho_d[c]).epsilon(0.10));
+  CHECK(fit.diagnostics.log_ratio.taken);
+  // Stated bound: the held-out incidence within 0.08 in log ratio (8 % typical).
+  const double held_log = log_ratio_rms(FittedBrdf(p), held);
+  CHECK(held_log < 0.08);
+  // F <= 1 everywhere, the artifact seen where it is.
+  CHECK_FALSE(fit.diagnostics.verdict.amplitude_above_one);
+  const DownWeightedSamples& dw = fit.diagnostics.log_ratio.down_weighted;
+  CHECK(dw.per_channel[0] >= 20);
+  CHECK(dw.theta_i_min_deg == 60.0);
+  CHECK(dw.theta_o_min_deg == 60.0);
+}
+
+TEST_CASE("the robust loss ignores a corrupted column that least squares on the log ratio follows", "[log_ratio]") {
+  const CoatedPaint truth(paint());
+  const BrdfTable clean = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  BrdfTable corrupted = clean;
+  int corrupted_values = 0;
+  // A hot detector column: channel 1 of every sample at phi_o 90-150 deg reads 20x.
+  for (BrdfSample& s : corrupted.samples) {
+    const double po = radians_to_degrees(s.phi_o);
+    if (po > 85.0 && po < 155.0 && s.theta_o > 0.0) {
+      s.value[1] *= 20.0;
+      ++corrupted_values;
+    }
+  }
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  start.body = BodyKind::coated;
+  start.grazing = 0.5;
+  LogRatioSettings robust;
+  robust.body = BodyKind::coated;
+  LogRatioSettings squared = robust;
+  squared.loss = RobustLoss::squared;
+  const std::vector<PreparedSample> samples = prepared(corrupted);
+  const LogRatioFit a = fit_log_ratio(samples, {}, start, robust);
+  const LogRatioFit b = fit_log_ratio(samples, {}, start, squared);
+  REQUIRE(a.valid);
+  REQUIRE(b.valid);
+  const double robust_error = log_ratio_rms(FittedBrdf(a.model.to_parameters()), clean);
+  const double squared_error = log_ratio_rms(FittedBrdf(b.model.to_parameters()), clean);
+  CHECK(a.model.rho_d[1] == Approx(paint().rho_d[1]).epsilon(0.10));
+  CHECK(robust_error < 0.1);
+  CHECK(squared_error > 2.0 * robust_error);
+  RealDataStageSettings report_settings;
+  const DownWeightedSamples dw = find_down_weighted(samples, a.model.to_parameters(), report_settings);
+  CHECK(dw.per_channel[1] >= static_cast<std::size_t>(0.9 * corrupted_values));
+  CHECK(dw.per_channel[0] + dw.per_channel[2] < static_cast<std::size_t>(0.05 * corrupted_values));
+}
+
+TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it was taken from", "[log_ratio]") {
+  const CoatedPaint truth(paint());
+  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  LogRatioSettings settings;
+  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, settings);
+  REQUIRE(fit.valid);
+  FitParameters good = fit.model.to_parameters();
+  const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
+  CHECK(pass.line.empty());
+  CHECK_FALSE(pass.diffuse_lost);
+  FitParameters lost = good;
+  lost.rho_d = {0.0, 0.0, 0.004};
+  const FitQuality q = assess_fit_quality(table, FittedBrdf(lost));
+  const QualityVerdict v = judge_fit(table, lost, q);
+  CHECK(v.diffuse_lost);
+  CHECK(v.misses_rows);
+  CHECK(v.line.find("the diffuse is lost") != std::string::npos);
+  CHECK(v.line.find("misses its own rows") != std::string::npos);
+  // The older log(1 + f cos) measure stays small on the same fit: it cannot see the loss.
+  CHECK(q.log_rms < 0.05);
+  CHECK(q.log_ratio_rms > 1.0);
+}
