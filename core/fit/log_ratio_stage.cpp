@@ -1,7 +1,8 @@
 // The fitter's step for the robust log-ratio stage (log_ratio_stage.h).
 #include "fit/log_ratio_stage.h"
 
-#include <cmath>
+#include <chrono>
+
 
 namespace brdfmap {
 
@@ -18,15 +19,6 @@ RobustLoss loss_of(LogRatioStage stage) {
   return RobustLoss::soft_l1;
 }
 
-/// True when every lobe is circular (alpha_x = alpha_y of the elliptical form).
-bool isotropic_lobes(const FitParameters& params) {
-  for (const DensityParameters& lobe : params.lobes) {
-    if (lobe.form != DensityForm::elliptical) return false;
-    if (std::abs(lobe.alpha_x - lobe.alpha_y) > 1e-12 * std::max(lobe.alpha_x, lobe.alpha_y)) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
@@ -36,16 +28,19 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
     report.reason = "not run: off";
     return false;
   }
-  if (options.isotropy == Isotropy::anisotropic || options.per_channel_lobe || !isotropic_lobes(params)) {
-    report.reason = "not run: its lobe is one isotropic GGX and the fit's is anisotropic or per channel";
+  if (options.isotropy == Isotropy::anisotropic || options.per_channel_lobe) {
+    report.reason = "not run: its lobe is one isotropic GGX, and an anisotropic or per-channel lobe was asked for";
     return false;
   }
+  const auto start = std::chrono::steady_clock::now();
   RealDataStageSettings settings;
   settings.loss = loss_of(options.log_ratio_stage);
   settings.body = options.body;
   settings.measured_floor = measured_floor;
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;
+  diag.timings_seconds["log_ratio"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!report.taken) return false;
   params = decision.parameters;
   diag.isotropic = true;

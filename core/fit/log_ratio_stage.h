@@ -11,8 +11,9 @@
 namespace brdfmap {
 
 /// Runs the stage unless the options turn it off (log_ratio_stage off, isotropy anisotropic,
-/// per-channel lobes) or the current lobe is anisotropic (the stage's lobe is isotropic: it
-/// would not be kept, and is not fitted). Fills diag.log_ratio; when the candidate is kept,
+/// per-channel lobes: the stage's lobe is one isotropic GGX). An anisotropic lobe the pipeline
+/// chose is compared like any other: on a one-phi_i scan a noisy azimuthal pattern can pass for
+/// an ellipse, and only the held-out rows tell. Fills diag.log_ratio; when the candidate is kept,
 /// replaces `params` and notes it in the isotropy and amplitude reasons. Returns whether it was
 /// kept. `measured_floor` is the diffuse separation's rho_d.
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,

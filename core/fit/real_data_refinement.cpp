@@ -15,6 +15,12 @@ namespace {
 /// 15-degree cells of theta, 0-15 ... 75-90.
 constexpr int kCells = 6;
 constexpr double kCellDegrees = 15.0;
+/// A candidate within the bounds replaces a current model outside them when its held-out error
+/// is at most this multiple of the current model's.
+constexpr double kInadmissibleTolerance = 1.5;
+/// The screening's candidate must come within this multiple of the current model's held-out
+/// error (on the screening rows) to be fitted in full.
+constexpr double kScreenTolerance = 1.25;
 
 int cell_of(double theta) {
   return std::clamp(static_cast<int>(std::floor(radians_to_degrees(theta) / kCellDegrees + 1e-9)), 0, kCells - 1);
@@ -34,6 +40,27 @@ double holdout_log(const std::vector<PreparedSample>& samples, const std::vector
     }
   }
   return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// `rows` thinned evenly to at most `count`.
+std::vector<std::size_t> thin_to(const std::vector<std::size_t>& rows, std::size_t count) {
+  if (rows.size() <= count) return rows;
+  std::vector<std::size_t> out;
+  const double step = static_cast<double>(rows.size()) / static_cast<double>(count);
+  for (double k = 0.0; static_cast<std::size_t>(k) < rows.size(); k += step) out.push_back(rows[static_cast<std::size_t>(k)]);
+  return out;
+}
+
+/// Which physical bound `model` breaks ("F exceeds 1", "rho_d is under the floor"), or null.
+const char* outside_bounds(const FitParameters& model, const Rgb& rho_d_floor) {
+  for (int c = 0; c < 3; ++c) {
+    // F = a + b (1 - c)^n runs between a and a + b; 1e-9: rounding of a bounded fit.
+    if (std::max(model.fresnel_r0[c], model.fresnel_r0[c] + model.fresnel_rise[c]) > 1.0 + 1e-9) return "F exceeds 1";
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (model.rho_d[c] < rho_d_floor[c]) return "rho_d is under the floor";
+  }
+  return nullptr;
 }
 
 /// The best of a few starts of the log-ratio fit (roughness from the current lobe when it is
@@ -109,13 +136,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   for (std::size_t j = 0; j < samples.size(); ++j) {
     (j % stride == stride / 2 ? held : fitted).push_back(j);
   }
-  auto thin = [&](const std::vector<std::size_t>& rows) {
-    if (rows.size() <= settings.max_fit_samples) return rows;
-    std::vector<std::size_t> out;
-    const double step = static_cast<double>(rows.size()) / static_cast<double>(settings.max_fit_samples);
-    for (double k = 0.0; static_cast<std::size_t>(k) < rows.size(); k += step) out.push_back(rows[static_cast<std::size_t>(k)]);
-    return out;
-  };
+  auto thin = [&](const std::vector<std::size_t>& rows) { return thin_to(rows, settings.max_fit_samples); };
   if (held.empty() || fitted.empty()) {
     decision.reason = "not tried: too few samples for a held-out split";
     return result;
@@ -135,15 +156,37 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   fit_settings.epsilon = settings.epsilon;
   fit_settings.bounded = true;
   for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
+  const char* inadmissible = outside_bounds(current, fit_settings.rho_d_floor);
+  const double tolerance = inadmissible != nullptr ? kInadmissibleTolerance : 1.0;
+  // Screening on small evenly thinned subsets (three starts, the wider body): a candidate that
+  // does not come near the current model there is not fitted in full (on a table of the
+  // model's own family, or an anisotropic one, that saves most of the stage's time).
+  fit_settings.body = settings.body == BodyChoice::lambert ? BodyKind::lambert : BodyKind::coated;
+  const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
+  const LogRatioFit screen = best_fit(samples, thin_to(fitted, settings.screen_samples), current, fit_settings);
+  const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
+  const double screen_log =
+      screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
+  if (!screen.valid || screen_log > kScreenTolerance * tolerance * screen_current) {
+    std::ostringstream screened;
+    screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
+             << screen_log << " against the current model's " << screen_current << ")";
+    decision.reason = screened.str();
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
   const std::vector<std::size_t> train = thin(fitted);
-  // One candidate per admissible body; the simpler (lambert) unless the coated one predicts the
-  // held-out rows more than 2 % better.
+  // One candidate per admissible body, from the screening's roughness; the simpler (lambert)
+  // unless the coated one predicts the held-out rows more than 2 % better.
   LogRatioFit chosen;
   for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
     if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
     if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
     fit_settings.body = body;
-    const LogRatioFit fit = best_fit(samples, train, current, fit_settings);
+    LogRatioModel start = screen.model;
+    start.body = body;
+    start.grazing = body == BodyKind::coated ? 0.5 : 0.0;
+    const LogRatioFit fit = fit_log_ratio(samples, train, start, fit_settings);
     if (!fit.valid) continue;
     const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
     (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
@@ -159,11 +202,21 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     decision.down_weighted = find_down_weighted(samples, current, settings);
     return result;
   }
-  decision.taken = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
+  // A current model outside the physical bounds (F above 1, rho_d under the floor) gives way to
+  // an admissible candidate that predicts the held-out rows about as well: within
+  // kInadmissibleTolerance, since the current model was fitted to those rows and the candidate
+  // was not (on a noise-free truth that alone puts the candidate 25 % behind).
+  const bool clearly_better = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
+  const bool as_good = decision.candidate_holdout_log <= tolerance * decision.current_holdout_log;
+  decision.taken = clearly_better || (inadmissible != nullptr && as_good);
   why << (decision.taken ? "kept" : "not kept") << ": GGX with a " << to_string(decision.body)
       << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
       << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
-      << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower)";
+      << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower";
+  if (inadmissible != nullptr) {
+    why << ", or up to " << 100.0 * (kInadmissibleTolerance - 1.0) << " % higher since the current model's " << inadmissible;
+  }
+  why << ")";
   if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {
     why << "; body lambert " << decision.lambert_holdout_log << ", coated " << decision.coated_holdout_log;
   }

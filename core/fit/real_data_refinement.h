@@ -38,7 +38,8 @@ struct RealDataStageSettings {
   Rgb measured_floor{0.0, 0.0, 0.0};
   double floor_fraction = 0.25;
   int holdout_stride = 5;               ///< every 5th sample is held out
-  std::size_t max_fit_samples = 20000;  ///< larger tables are thinned evenly for the fit
+  std::size_t max_fit_samples = 8000;   ///< larger tables are thinned evenly for the fit
+  std::size_t screen_samples = 2000;    ///< the screening fit's and its held-out rows' size
   double margin = 0.1;                  ///< the candidate must be this much lower on held-out rows
   /// Below this held-out log-ratio RMS the current model is at rounding or noise-free: no
   /// candidate can beat it by the margin, the stage does not fit.

@@ -228,3 +228,52 @@ TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it w
   CHECK(q.log_rms < 0.05);
   CHECK(q.log_ratio_rms > 1.0);
 }
+
+TEST_CASE("truths outside the family (two-scale roughness, a detector aperture): rho_d and a held-out incidence",
+          "[log_ratio]") {
+  CoatedPaintParameters two_scale = paint();
+  two_scale.second_weight = 0.3;
+  two_scale.alpha_2 = 0.3;
+  CoatedPaintParameters aperture = paint();
+  aperture.alpha = 0.04;
+  aperture.aperture = degrees_to_radians(2.0);
+  for (const CoatedPaintParameters& p : {two_scale, aperture}) {
+    INFO("second weight " << p.second_weight << ", aperture " << p.aperture);
+    const CoatedPaint truth(p);
+    const FitResult fit = fit_brdf(goniometer_table(truth, {0.0, 20.0, 60.0}), FitOptions{});
+    REQUIRE(fit.diagnostics.status != FitStatus::failed);
+    for (int c = 0; c < 3; ++c) CHECK(fit.parameters.rho_d[c] == Approx(p.rho_d[c]).epsilon(0.10));
+    // Stated bound: the held-out incidence within 0.15 in log ratio (one GGX lobe cannot draw a
+    // second roughness scale or a blurred peak exactly).
+    CHECK(log_ratio_rms(FittedBrdf(fit.parameters), goniometer_table(truth, {40.0})) < 0.15);
+    CHECK_FALSE(fit.diagnostics.verdict.amplitude_above_one);
+  }
+}
+
+TEST_CASE("a current model with F above 1 gives way to a bounded candidate that predicts as well", "[log_ratio]") {
+  const CoatedPaint truth(paint());
+  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  const std::vector<PreparedSample> samples = prepared(table);
+  LogRatioModel m;
+  m.rho_d = paint().rho_d;
+  m.body = BodyKind::coated;
+  LogRatioSettings settings;
+  const LogRatioFit fit = fit_log_ratio(samples, {}, m, settings);
+  REQUIRE(fit.valid);
+  RealDataStageSettings stage;
+  stage.measured_floor = paint().rho_d;
+  // The same model with its amplitude doubled and its lobe halved: nearly the same values, F > 1.
+  FitParameters over = fit.model.to_parameters();
+  for (int c = 0; c < 3; ++c) {
+    over.fresnel_r0[c] *= 1.0;
+    over.fresnel_rise[c] = 1.5 - over.fresnel_r0[c];
+  }
+  const RealDataDecision d = refine_for_real_data(samples, over, stage);
+  INFO(d.report.reason);
+  CHECK(d.report.ran);
+  CHECK(d.report.taken);
+  CHECK(d.report.reason.find("F exceeds 1") != std::string::npos);
+  // The same model within the bounds is not replaced by a candidate no better than it.
+  const RealDataDecision kept = refine_for_real_data(samples, fit.model.to_parameters(), stage);
+  CHECK_FALSE(kept.report.taken);
+}
