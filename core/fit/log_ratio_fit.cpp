@@ -48,6 +48,7 @@ Bounds make_bounds(const LogRatioSettings& settings) {
   b.lo[kGrazing] = 0.0;
   b.hi[kGrazing] = settings.body == BodyKind::coated ? 1.0 : 0.0;
   b.fixed[kGrazing] = settings.body != BodyKind::coated;
+  b.fixed[kAlpha] = settings.fixed_lobe != nullptr;
   // Unbounded amplitude: F may exceed 1 (asked for), but never go negative.
   const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
   for (int c = 0; c < 3; ++c) {
@@ -73,8 +74,9 @@ Vector to_vector(const LogRatioModel& m) {
   return x;
 }
 
-LogRatioModel to_model(const Vector& x, BodyKind body) {
+LogRatioModel to_model(const Vector& x, BodyKind body, const std::vector<DensityParameters>& lobes = {}) {
   LogRatioModel m;
+  m.lobes = lobes;
   m.body = body;
   m.alpha = std::exp(x[kAlpha]);
   m.grazing = body == BodyKind::coated ? x[kGrazing] : 0.0;
@@ -116,7 +118,7 @@ double total_loss(const std::vector<PreparedSample>& samples, const std::vector<
                   const LogRatioModel& m, const LogRatioSettings& settings) {
   double sum = 0.0;
   for (std::size_t j : use) {
-    const Rgb f = m.value(samples[j]);
+    const Rgb f = m.value(samples[j], settings.fixed_lobe ? (*settings.fixed_lobe)[j] : -1.0);
     for (int c = 0; c < 3; ++c) {
       sum += robust_rho(settings.loss, log_ratio(f[c], samples[j].value[c], settings.epsilon), settings.delta);
     }
@@ -133,8 +135,9 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   const double alpha_up = m.alpha * std::exp(kAlphaStep);
   for (std::size_t j : use) {
     const PreparedSample& s = samples[j];
-    const double lobe = ggx_lobe_value(s, m.alpha);
-    const double lobe_slope = (ggx_lobe_value(s, alpha_up) - lobe) / kAlphaStep;
+    const bool fixed = settings.fixed_lobe != nullptr;
+    const double lobe = fixed ? (*settings.fixed_lobe)[j] : ggx_lobe_value(s, m.alpha);
+    const double lobe_slope = fixed ? 0.0 : (ggx_lobe_value(s, alpha_up) - lobe) / kAlphaStep;
     const double q = fifth(s.cos_d);
     const double qi = fifth(s.k1.z), qo = fifth(s.k2.z);
     const double ti = 1.0 - m.grazing * qi, to = 1.0 - m.grazing * qo;
@@ -173,12 +176,12 @@ FitParameters LogRatioModel::to_parameters() const {
   }
   p.body.kind = body;
   p.body.grazing = body == BodyKind::coated ? grazing : 0.0;
-  p.lobes = {ggx_lobe(alpha, alpha, 0.0)};
+  p.lobes = lobes.empty() ? std::vector<DensityParameters>{ggx_lobe(alpha, alpha, 0.0)} : lobes;
   return p;
 }
 
-Rgb LogRatioModel::value(const PreparedSample& s) const {
-  const double lobe = ggx_lobe_value(s, alpha);
+Rgb LogRatioModel::value(const PreparedSample& s, double fixed_lobe) const {
+  const double lobe = fixed_lobe >= 0.0 ? fixed_lobe : ggx_lobe_value(s, alpha);
   const double q = fifth(s.cos_d);
   const double body_factor =
       body == BodyKind::coated ? (1.0 - grazing * fifth(s.k1.z)) * (1.0 - grazing * fifth(s.k2.z)) : 1.0;
@@ -249,7 +252,7 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
     }
     settled = settled || !improved;  // no step lowers the loss: a (constrained) minimum
   }
-  out.model = to_model(x, settings.body);
+  out.model = to_model(x, settings.body, start.lobes);
   out.iterations = iteration;
   out.converged = settled;
   const double values = 3.0 * static_cast<double>(use.size());

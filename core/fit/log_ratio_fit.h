@@ -37,6 +37,10 @@ struct LogRatioSettings {
   BodyKind body = BodyKind::coated;
   bool bounded = true;    ///< F <= 1 at every angle (a_c, g_c <= 1)
   Rgb rho_d_floor{0.0, 0.0, 0.0};  ///< lower bound of rho_d per channel
+  /// When not null: the lobe's value at unit amplitude per sample (index as `samples`), held
+  /// fixed in place of the GGX lobe (alpha is then not fitted): the pipeline's own lobe shape
+  /// with its body and amplitude refitted (real_data_refinement.h).
+  const std::vector<double>* fixed_lobe = nullptr;
   double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
   int max_iterations = 60;
 };
@@ -49,12 +53,15 @@ struct LogRatioModel {
   Rgb normal{0.04, 0.04, 0.04};   ///< a_c = F_c at k1.h = 1
   Rgb grazing_amplitude{1.0, 1.0, 1.0};  ///< g_c = F_c at k1.h = 0
   BodyKind body = BodyKind::coated;
+  /// When not empty, the lobe(s) in place of the GGX lobe of roughness alpha (a fixed shape).
+  std::vector<DensityParameters> lobes;
 
   /// The FitParameters of this model: one GGX lobe, fresnel_r0 = a, fresnel_rise = g - a,
   /// exponent 5, and the body. FittedBrdf evaluates them as value() does.
   FitParameters to_parameters() const;
-  /// f_c at one sample (closed form: D G1 G1 F / (4 cos theta_i cos theta_o) + body).
-  Rgb value(const PreparedSample& s) const;
+  /// f_c at one sample (closed form: D G1 G1 F / (4 cos theta_i cos theta_o) + body), or with
+  /// `lobe` (the lobe's value at unit amplitude) in place of the GGX term when it is >= 0.
+  Rgb value(const PreparedSample& s, double lobe = -1.0) const;
 };
 
 struct LogRatioFit {

@@ -32,6 +32,13 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
     report.reason = "not run: its lobe is one isotropic GGX, and an anisotropic or per-channel lobe was asked for";
     return false;
   }
+  // A density form or profile the user chose is kept as chosen: the stage replaces the lobe of
+  // the default path (elliptical form, profile auto) only.
+  if (options.density_form != DensityForm::elliptical || options.profile != ProfileMode::automatic) {
+    report.reason = std::string("not run: density ") + to_string(options.density_form) + ", profile " +
+                    to_string(options.profile) + " was asked for (the stage runs with elliptical and auto)";
+    return false;
+  }
   const auto start = std::chrono::steady_clock::now();
   RealDataStageSettings settings;
   settings.loss = loss_of(options.log_ratio_stage);
@@ -43,8 +50,11 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!report.taken) return false;
   params = decision.parameters;
-  diag.isotropic = true;
-  diag.isotropy_reason += "; the log-ratio stage's lobe, kept, is isotropic GGX";
+  const DensityParameters& lobe = params.lobes[0];
+  if (lobe.form == DensityForm::elliptical && lobe.alpha_x == lobe.alpha_y) {
+    diag.isotropic = true;
+    diag.isotropy_reason += "; the log-ratio stage's lobe, kept, is isotropic";
+  }
   diag.amplitude_reason = "bounded per channel (F <= 1 at every angle), fitted by the log-ratio stage; before it: " +
                           diag.amplitude_reason;
   return true;

@@ -197,6 +197,37 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
       decision.body = body;
     }
   }
+  // The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
+  // the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
+  // Kept over the GGX candidate when it predicts the held-out rows at least as well (2 %).
+  std::vector<double> pipeline_lobe;
+  bool pipeline_shape = false;
+  if (chosen.valid && current.lobes.size() == 1) {
+    FitParameters unit = current;
+    unit.rho_d = {0.0, 0.0, 0.0};
+    unit.body = BodyReflection{};
+    unit.fresnel_r0 = {1.0, 1.0, 1.0};
+    unit.fresnel_rise = {0.0, 0.0, 0.0};
+    const FittedBrdf shape(unit);
+    pipeline_lobe.resize(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) pipeline_lobe[j] = shape.specular(samples[j].k1, samples[j].k2)[0];
+    LogRatioSettings kept = fit_settings;
+    kept.body = decision.body;
+    kept.fixed_lobe = &pipeline_lobe;
+    LogRatioModel start = chosen.model;
+    start.lobes = current.lobes;
+    const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
+    if (fit.valid) {
+      const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+      if (log <= 1.02 * decision.candidate_holdout_log) {
+        why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log
+            << ", GGX " << decision.candidate_holdout_log << "); ";
+        chosen = fit;
+        decision.candidate_holdout_log = log;
+        pipeline_shape = true;
+      }
+    }
+  }
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
     decision.down_weighted = find_down_weighted(samples, current, settings);
@@ -209,7 +240,10 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   const bool clearly_better = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
   const bool as_good = decision.candidate_holdout_log <= tolerance * decision.current_holdout_log;
   decision.taken = clearly_better || (inadmissible != nullptr && as_good);
-  why << (decision.taken ? "kept" : "not kept") << ": GGX with a " << to_string(decision.body)
+  std::ostringstream head;
+  head << (decision.taken ? "kept" : "not kept") << ": " << why.str();
+  why.str("");
+  why << head.str() << (pipeline_shape ? "the pipeline's lobe" : "GGX") << " with a " << to_string(decision.body)
       << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
       << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
       << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower";
@@ -222,6 +256,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   if (decision.taken) {
     fit_settings.body = decision.body;
+    if (pipeline_shape) fit_settings.fixed_lobe = &pipeline_lobe;
     std::vector<std::size_t> every(samples.size());
     for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
     const LogRatioFit refit = fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
