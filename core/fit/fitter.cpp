@@ -1099,8 +1099,9 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options,
     diag.quality.still_moving = !converged;
     if (!converged) {
       std::ostringstream why;
-      why << (ggx_taken ? std::string("GGX refinement's iteration limit")
-                        : "outer iteration cap (" + std::to_string(opt.max_outer_iterations) + ")")
+      why << (diag.log_ratio.taken ? std::string("log-ratio stage's iteration limit")
+              : ggx_taken        ? std::string("GGX refinement's iteration limit")
+                                 : "outer iteration cap (" + std::to_string(opt.max_outer_iterations) + ")")
           << " reached with the predictions still changing by " << diag.quality.last_relative_change
           << " (relative RMS; tolerance " << opt.tolerance << "); the result is usable";
       diag.reason = why.str();

@@ -277,3 +277,23 @@ TEST_CASE("a current model with F above 1 gives way to a bounded candidate that 
   const RealDataDecision kept = refine_for_real_data(samples, fit.model.to_parameters(), stage);
   CHECK_FALSE(kept.report.taken);
 }
+
+TEST_CASE("the log-ratio stage keeps a requested profile or turned off: the fit is the pipeline's", "[log_ratio]") {
+  const BrdfTable table = goniometer_table(CoatedPaint(paint()), {0.0, 20.0, 40.0, 60.0});
+  FitOptions mixture;
+  mixture.profile = ProfileMode::mixture;
+  mixture.max_outer_iterations = 2;
+  const FitResult a = fit_brdf(table, mixture);
+  CHECK_FALSE(a.diagnostics.log_ratio.ran);
+  CHECK(a.diagnostics.log_ratio.reason.rfind("not run", 0) == 0);
+  CHECK(a.parameters.body.kind == BodyKind::lambert);
+  FitOptions off;
+  off.log_ratio_stage = LogRatioStage::off;
+  const FitResult b = fit_brdf(table, off);
+  CHECK_FALSE(b.diagnostics.log_ratio.taken);
+  CHECK(b.parameters.body.kind == BodyKind::lambert);
+  // The default fit of the same table takes the stage's model and is better on the log ratio.
+  const FitResult c = fit_brdf(table, FitOptions{});
+  CHECK(c.diagnostics.log_ratio.taken);
+  CHECK(c.diagnostics.quality.log_ratio_rms < b.diagnostics.quality.log_ratio_rms);
+}
