@@ -199,7 +199,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   // The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
   // the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
-  // Kept over the GGX candidate when it predicts the held-out rows at least as well (2 %).
+  // Kept over the GGX candidate when it predicts the held-out rows more than 2 % better.
   std::vector<double> pipeline_lobe;
   bool pipeline_shape = false;
   if (chosen.valid && current.lobes.size() == 1) {
@@ -219,7 +219,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
     if (fit.valid) {
       const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
-      if (log <= 1.02 * decision.candidate_holdout_log) {
+      if (log < 0.98 * decision.candidate_holdout_log) {
         why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log
             << ", GGX " << decision.candidate_holdout_log << "); ";
         chosen = fit;
