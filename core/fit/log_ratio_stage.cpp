@@ -50,11 +50,8 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!report.taken) return false;
   params = decision.parameters;
-  const DensityParameters& lobe = params.lobes[0];
-  if (lobe.form == DensityForm::elliptical && lobe.alpha_x == lobe.alpha_y) {
-    diag.isotropic = true;
-    diag.isotropy_reason += "; the log-ratio stage's lobe, kept, is isotropic";
-  }
+  diag.isotropic = true;
+  diag.isotropy_reason += "; the log-ratio stage's lobe, kept, is isotropic";
   diag.amplitude_reason = "bounded per channel (F <= 1 at every angle), fitted by the log-ratio stage; before it: " +
                           diag.amplitude_reason;
   return true;

@@ -202,7 +202,10 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   // Kept over the GGX candidate when it predicts the held-out rows more than 2 % better.
   std::vector<double> pipeline_lobe;
   bool pipeline_shape = false;
-  if (chosen.valid && current.lobes.size() == 1) {
+  // Only an isotropic pipeline lobe: the stage's model is rotation invariant about the normal.
+  const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
+                        current.lobes[0].alpha_x == current.lobes[0].alpha_y;
+  if (chosen.valid && circular) {
     FitParameters unit = current;
     unit.rho_d = {0.0, 0.0, 0.0};
     unit.body = BodyReflection{};
