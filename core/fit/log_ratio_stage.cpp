@@ -34,9 +34,11 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   }
   // A density form or profile the user chose is kept as chosen: the stage replaces the lobe of
   // the default path (elliptical form, profile auto) only.
-  if (options.density_form != DensityForm::elliptical || options.profile != ProfileMode::automatic) {
+  if (options.density_form != DensityForm::elliptical || options.profile != ProfileMode::automatic ||
+      options.amplitude == AmplitudeMode::schlick) {
     report.reason = std::string("not run: density ") + to_string(options.density_form) + ", profile " +
-                    to_string(options.profile) + " was asked for (the stage runs with elliptical and auto)";
+                    to_string(options.profile) + ", amplitude " + to_string(options.amplitude) +
+                    " was asked for (the stage runs with elliptical, auto and a free or bounded amplitude)";
     return false;
   }
   const auto start = std::chrono::steady_clock::now();

@@ -12,7 +12,8 @@ namespace brdfmap {
 
 /// Runs the stage unless the options turn it off (log_ratio_stage off, isotropy anisotropic,
 /// per-channel lobes: the stage's lobe is one isotropic GGX; a density form other than elliptical
-/// or a profile other than auto: a lobe the user chose is kept). An anisotropic lobe the pipeline
+/// or a profile other than auto, or Schlick's amplitude: a lobe or amplitude the user chose is
+/// kept). An anisotropic lobe the pipeline
 /// chose is compared like any other: on a one-phi_i scan a noisy azimuthal pattern can pass for
 /// an ellipse, and only the held-out rows tell. Fills diag.log_ratio; when the candidate is kept,
 /// replaces `params` and notes it in the isotropy and amplitude reasons. Returns whether it was
