@@ -70,6 +70,10 @@ inline std::vector<NamedFit> brdf_explorer_fits() {
   for (int c = 0; c < 3; ++c) linear.fresnel_rise[c] = -r0[c];
   linear.fresnel_exponent = kLinearRiseExponent;
   out.push_back({"linear_rise", linear});
+  // The coated body of the log-ratio stage: rho_d / pi (1 - s (1 - cos)^5) at both ends.
+  FitParameters coated = model_with(ggx_profile_lobe(0.1, 0.1, 0.0), rho_d, r0);
+  coated.body = {BodyKind::coated, 0.8};
+  out.push_back({"coated_body", coated});
   return out;
 }
 
