@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fit/quality_verdict.h"
 #include "model/fitted_brdf.h"
 
 namespace brdfmap {
@@ -85,8 +86,9 @@ void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
   const double last_change = std::isfinite(model.last_change) ? model.last_change : 1.0;
   if (!model.converged) {
     std::ostringstream why;
-    why << (model.ggx_taken ? std::string("GGX refinement's iteration limit")
-                            : "outer iteration cap (" + std::to_string(state.opt.max_outer_iterations) + ")")
+    why << (diag.log_ratio.taken ? std::string("log-ratio stage's iteration limit")
+            : model.ggx_taken    ? std::string("GGX refinement's iteration limit")
+                                 : "outer iteration cap (" + std::to_string(state.opt.max_outer_iterations) + ")")
         << " reached with the predictions still changing by " << last_change << " (relative RMS; tolerance "
         << state.opt.tolerance << "); the result is usable";
     diag.reason = why.str();
@@ -95,6 +97,7 @@ void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
   diag.quality = quality ? *quality : assess_fit_quality(state.table, FittedBrdf(model.params));
   diag.quality.last_relative_change = last_change;
   diag.quality.still_moving = !model.converged;
+  diag.verdict = judge_fit(state.table, model.params, diag.quality);
   diag.timings_seconds["quality"] = seconds_since(t);
 }
 

@@ -24,6 +24,8 @@ struct IsotropyDecision {
   double unexplained_anisotropic = 0.0;  ///< variance the ellipse leaves (lobe_axes.h)
   double unexplained_isotropic = 0.0;    ///< variance the circle leaves
   bool one_azimuth = false;              ///< every sample has the same phi_i
+  /// The log-ratio stage's lobe (isotropic by construction) was kept (log_ratio_stage.h).
+  bool log_ratio_isotropic = false;
 
   bool isotropic() const { return kind != Kind::requested_anisotropic && kind != Kind::anisotropic_by_data; }
 };
@@ -122,6 +124,9 @@ struct AmplitudeDecision {
   double tied_error = 0.0, free_error = 0.0, shared_ratio = 1.0;
   /// The kept GGX refinement's tie (the decision above is then the Student-t lobe's before it).
   std::optional<GgxTie> ggx;
+  /// The log-ratio stage's amplitude (F <= 1 at every angle) was kept; the fields above describe
+  /// the pipeline's amplitude before it.
+  bool log_ratio_bounded = false;
 };
 
 /// Every decision of one fit.

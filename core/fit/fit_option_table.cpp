@@ -162,6 +162,22 @@ std::vector<FitOptionRow> make_table() {
                           {{"auto", "refit over each sample's noise variance, estimated from the residuals"},
                            {"off", "cos^2 theta_i alone"}},
                           std::string("off")));
+  rows.push_back(text_row("log_ratio_stage", "log-ratio-stage", "LOSS",
+                          "the robust log-ratio stage (GGX, F <= 1, a body reflection; kept when it "
+                          "predicts held-out samples better)",
+                          &FitOptions::log_ratio_stage,
+                          {{"soft-l1", "soft-l1 loss on the log ratio"},
+                           {"huber", "Huber's loss"},
+                           {"cauchy", "Cauchy's loss"},
+                           {"squared", "plain least squares"},
+                           {"off", "the stage is not run"}},
+                          std::string("off")));
+  rows.push_back(text_row("body", "body", "KIND", "the log-ratio stage's body reflection",
+                          &FitOptions::body,
+                          {{"auto", "lambert or coated, whichever predicts held-out samples better"},
+                           {"lambert", "rho_d / pi"},
+                           {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"}},
+                          std::string("lambert")));
   FitOptionRange period_range;
   period_range.maximum = 360.0;
   period_range.minimum_excluded = true;

@@ -74,6 +74,22 @@ enum class NoiseWeighting {
   off,  ///< the weight is cos^2 theta_i alone
 };
 
+/// The robust log-ratio stage (fit/real_data_refinement.h): its loss, or off.
+enum class LogRatioStage {
+  soft_l1,  ///< soft-l1 on the log ratio
+  huber,    ///< Huber's loss on the log ratio
+  cauchy,   ///< Cauchy's (Lorentzian) loss on the log ratio
+  squared,  ///< plain least squares on the log ratio
+  off,      ///< the stage is not run (the pipeline as before it existed)
+};
+
+/// The body reflection the log-ratio stage may choose (model/body_reflection.h).
+enum class BodyChoice {
+  automatic,  ///< lambert or coated, whichever predicts held-out rows better
+  lambert,    ///< rho_d / pi
+  coated,     ///< rho_d / pi weighted by a coat's Fresnel transmission at both ends
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -94,6 +110,8 @@ struct FitOptions {
   ProfileMode profile = ProfileMode::automatic;  ///< elliptical form only
   TailIndex tail_index = TailIndex::automatic;   ///< closed-form profile only
   NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
+  LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
+  BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -209,6 +227,25 @@ struct EnumNames<NoiseWeighting> {
   static constexpr EnumName<NoiseWeighting> entries[] = {{NoiseWeighting::automatic, "auto"},
                                                          {NoiseWeighting::off, "off"},
                                                          {NoiseWeighting::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<LogRatioStage> {
+  static constexpr const char* noun = "log-ratio stage";
+  static constexpr EnumName<LogRatioStage> entries[] = {{LogRatioStage::soft_l1, "soft-l1"},
+                                                        {LogRatioStage::huber, "huber"},
+                                                        {LogRatioStage::cauchy, "cauchy"},
+                                                        {LogRatioStage::squared, "squared"},
+                                                        {LogRatioStage::off, "off"}};
+};
+
+template <>
+struct EnumNames<BodyChoice> {
+  static constexpr const char* noun = "body";
+  static constexpr EnumName<BodyChoice> entries[] = {{BodyChoice::automatic, "auto"},
+                                                     {BodyChoice::lambert, "lambert"},
+                                                     {BodyChoice::coated, "coated"},
+                                                     {BodyChoice::automatic, "automatic", true}};
 };
 
 }  // namespace brdfmap

@@ -90,6 +90,7 @@ std::string isotropy_reason(const std::optional<IsotropyDecision>& decision, Den
       if (d.one_azimuth) why << " (one phi_i: decided from the outgoing azimuths)";
       break;
   }
+  if (d.log_ratio_isotropic) why << "; the log-ratio stage's lobe, kept, is isotropic";
   return why.str();
 }
 
@@ -181,8 +182,11 @@ std::string amplitude_reason(const AmplitudeDecision& d) {
           << " with a shared rise (ratio " << d.shared_ratio << ")" << rise_exponent_text(d.rise, d.rise_exponent);
       break;
   }
-  if (!d.ggx) return why.str();
-  return ggx_tie_text(*d.ggx) + " (fitted with the GGX lobe; with the Student-t lobe before it: " + why.str() + ")";
+  const std::string pipeline =
+      d.ggx ? ggx_tie_text(*d.ggx) + " (fitted with the GGX lobe; with the Student-t lobe before it: " + why.str() + ")"
+            : why.str();
+  if (!d.log_ratio_bounded) return pipeline;
+  return "bounded per channel (F <= 1 at every angle), fitted by the log-ratio stage; before it: " + pipeline;
 }
 
 }  // namespace brdfmap

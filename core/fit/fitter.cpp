@@ -11,12 +11,18 @@
 //      (noise_refit_stage.h);
 //   5. under profile auto the closed form and the mixture are candidates chosen by the one
 //      rule of candidate_selection.h;
-//   6. the notes, status and observed-sample quality of the kept candidate (fit_completion.h).
+//   6. measurements: the robust log-ratio stage (log_ratio_stage.h: GGX, F <= 1, a body
+//      reflection, soft-l1 on the log ratio), kept only when it predicts held-out samples
+//      clearly better than the candidate of 3.-5.;
+//   7. the notes, status, observed-sample quality and verdict of the kept model
+//      (fit_completion.h).
 // Tables whose values would overflow or underflow when squared are fitted scaled.
 #include "fit/fitter.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -24,6 +30,7 @@
 #include "fit/fit_completion.h"
 #include "fit/fit_reasons.h"
 #include "fit/fit_state.h"
+#include "fit/log_ratio_stage.h"
 #include "fit/profile_selection.h"
 #include "fit/sample_preparation.h"
 #include "math/errors.h"
@@ -105,8 +112,18 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     // 3.-5. The profile, its refinements and the choice between candidates.
     const ProfileOutcome profile = fit_profile(state);
     if (profile.failure) return failed(state, *profile.failure);
-    // 6. Notes, status and quality.
-    complete_fit(state, profile.quality);
+    // 6. The log-ratio stage; its model, when kept, replaces the candidate and its convergence.
+    std::optional<FitQuality> quality = profile.quality;
+    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, state.model.params, diag)) {
+      state.model.converged = diag.log_ratio.converged;
+      state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
+      state.model.ggx_taken = false;
+      state.model.amplitude.log_ratio_bounded = true;
+      if (state.isotropy) state.isotropy->log_ratio_isotropic = true;
+      quality.reset();
+    }
+    // 7. Notes, status, quality and verdict.
+    complete_fit(state, quality);
     state.pass_start = 0.0;
     state.pass_span = 1.0;
     state.report("done", state.model.outer_iterations, 0,

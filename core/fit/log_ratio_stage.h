@@ -1,0 +1,24 @@
+// The fitter's step for the robust log-ratio stage (real_data_refinement.h): settings from the
+// options, the candidate compared with the pipeline's model, and the diagnostics it leaves.
+#pragma once
+
+#include <vector>
+
+#include "fit/fit_options.h"
+#include "fit/fit_result.h"
+#include "fit/prepared_sample.h"
+
+namespace brdfmap {
+
+/// Runs the stage unless the options turn it off (log_ratio_stage off, isotropy anisotropic,
+/// per-channel lobes: the stage's lobe is one isotropic GGX; a density form other than elliptical
+/// or a profile other than auto, or Schlick's amplitude: a lobe or amplitude the user chose is
+/// kept). An anisotropic lobe the pipeline
+/// chose is compared like any other: on a one-phi_i scan a noisy azimuthal pattern can pass for
+/// an ellipse, and only the held-out rows tell. Fills diag.log_ratio; when the candidate is kept,
+/// replaces `params` and sets diag.isotropic. Returns whether it was kept (the caller records it
+/// in the isotropy and amplitude decisions, fit_decisions.h). `measured_floor` is the diffuse separation's rho_d.
+bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
+                           const Rgb& measured_floor, FitParameters& params, FitDiagnostics& diag);
+
+}  // namespace brdfmap

@@ -1,0 +1,274 @@
+// The robust log-ratio stage and its held-out decision (real_data_refinement.h).
+#include "fit/real_data_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+
+namespace brdfmap {
+
+namespace {
+
+/// 15-degree cells of theta, 0-15 ... 75-90.
+constexpr int kCells = 6;
+constexpr double kCellDegrees = 15.0;
+/// A candidate within the bounds replaces a current model outside them when its held-out error
+/// is at most this multiple of the current model's.
+constexpr double kInadmissibleTolerance = 1.5;
+/// The screening's candidate must come within this multiple of the current model's held-out
+/// error (on the screening rows) to be fitted in full.
+constexpr double kScreenTolerance = 1.25;
+
+int cell_of(double theta) {
+  return std::clamp(static_cast<int>(std::floor(radians_to_degrees(theta) / kCellDegrees + 1e-9)), 0, kCells - 1);
+}
+
+/// RMS of the log ratio of `model` over the samples `rows`, all channels.
+double holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                   const FittedBrdf& model, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t j : rows) {
+    const Rgb f = model.evaluate(samples[j].k1, samples[j].k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], samples[j].value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// `rows` thinned evenly to at most `count`.
+std::vector<std::size_t> thin_to(const std::vector<std::size_t>& rows, std::size_t count) {
+  if (rows.size() <= count) return rows;
+  std::vector<std::size_t> out;
+  const double step = static_cast<double>(rows.size()) / static_cast<double>(count);
+  for (double k = 0.0; static_cast<std::size_t>(k) < rows.size(); k += step) out.push_back(rows[static_cast<std::size_t>(k)]);
+  return out;
+}
+
+/// Which physical bound `model` breaks ("F exceeds 1", "rho_d is under the floor"), or null.
+const char* outside_bounds(const FitParameters& model, const Rgb& rho_d_floor) {
+  for (int c = 0; c < 3; ++c) {
+    // F = a + b (1 - c)^n runs between a and a + b; 1e-9: rounding of a bounded fit.
+    if (std::max(model.fresnel_r0[c], model.fresnel_r0[c] + model.fresnel_rise[c]) > 1.0 + 1e-9) return "F exceeds 1";
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (model.rho_d[c] < rho_d_floor[c]) return "rho_d is under the floor";
+  }
+  return nullptr;
+}
+
+/// The best of a few starts of the log-ratio fit (roughness from the current lobe when it is
+/// GGX, and a sharp and a broad one).
+LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                     const FitParameters& current, const LogRatioSettings& settings) {
+  std::vector<double> starts = {0.05, 0.2};
+  if (current.lobes.size() == 1 && is_ggx_profile(current.lobes[0])) {
+    const DensityParameters& lobe = current.lobes[0];
+    starts.insert(starts.begin(), std::sqrt(lobe.alpha_x * lobe.alpha_y / lobe.profile_beta));
+  }
+  LogRatioFit best;
+  for (double alpha : starts) {
+    LogRatioModel start;
+    start.body = settings.body;
+    start.alpha = alpha;
+    start.grazing = settings.body == BodyKind::coated ? 0.5 : 0.0;
+    for (int c = 0; c < 3; ++c) {
+      start.rho_d[c] = std::max(current.rho_d[c], settings.rho_d_floor[c]);
+      start.normal[c] = 0.04;
+      start.grazing_amplitude[c] = 0.5;
+    }
+    const LogRatioFit fit = fit_log_ratio(samples, use, start, settings);
+    if (fit.valid && (!best.valid || fit.loss < best.loss)) best = fit;
+  }
+  return best;
+}
+
+}  // namespace
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
+                                       const RealDataStageSettings& settings) {
+  DownWeightedSamples out;
+  const FittedBrdf brdf(model);
+  std::vector<std::size_t> cells(kCells * kCells, 0);
+  for (const PreparedSample& s : samples) {
+    const Rgb f = brdf.evaluate(s.k1, s.k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      ++out.compared;
+      const double r = log_ratio(f[c], s.value[c], settings.epsilon);
+      if (robust_weight(settings.loss, r, settings.delta) >= kDownWeighted) continue;
+      ++out.values;
+      ++out.per_channel[c];
+      ++cells[cell_of(s.theta_i) * kCells + cell_of(s.theta_o)];
+    }
+  }
+  // |r| where the weight crosses kDownWeighted (robust_loss.h).
+  switch (settings.loss) {
+    case RobustLoss::soft_l1: out.threshold = std::sqrt(3.0) * settings.delta; break;
+    case RobustLoss::huber: out.threshold = 2.0 * settings.delta; break;
+    case RobustLoss::cauchy: out.threshold = settings.delta; break;
+    case RobustLoss::squared: out.threshold = 0.0; break;
+  }
+  if (out.values == 0) return out;
+  const auto worst = std::max_element(cells.begin(), cells.end()) - cells.begin();
+  out.in_region = cells[worst];
+  out.theta_i_min_deg = kCellDegrees * static_cast<double>(worst / kCells);
+  out.theta_i_max_deg = out.theta_i_min_deg + kCellDegrees;
+  out.theta_o_min_deg = kCellDegrees * static_cast<double>(worst % kCells);
+  out.theta_o_max_deg = out.theta_o_min_deg + kCellDegrees;
+  return out;
+}
+
+RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
+                                      const RealDataStageSettings& settings) {
+  RealDataDecision result;
+  LogRatioStageReport& decision = result.report;
+  if (settings.holdout_stride < 2) throw InvalidArgument("refine_for_real_data: holdout_stride must be >= 2");
+  // Held-out rows: every stride-th sample (from the middle of each run, so the first and last
+  // samples of a scan are fitted); the fit uses the rest, thinned evenly to max_fit_samples.
+  std::vector<std::size_t> held, fitted, all;
+  const std::size_t stride = static_cast<std::size_t>(settings.holdout_stride);
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    (j % stride == stride / 2 ? held : fitted).push_back(j);
+  }
+  auto thin = [&](const std::vector<std::size_t>& rows) { return thin_to(rows, settings.max_fit_samples); };
+  if (held.empty() || fitted.empty()) {
+    decision.reason = "not tried: too few samples for a held-out split";
+    return result;
+  }
+  decision.current_holdout_log = holdout_log(samples, held, FittedBrdf(current), settings.epsilon);
+  std::ostringstream why;
+  if (decision.current_holdout_log <= settings.settled_log) {
+    decision.reason = "not tried: the current model's held-out log-ratio RMS is " +
+                      std::to_string(decision.current_holdout_log) + " (at rounding)";
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
+  decision.ran = true;
+  LogRatioSettings fit_settings;
+  fit_settings.loss = settings.loss;
+  fit_settings.delta = settings.delta;
+  fit_settings.epsilon = settings.epsilon;
+  fit_settings.bounded = true;
+  for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
+  const char* inadmissible = outside_bounds(current, fit_settings.rho_d_floor);
+  const double tolerance = inadmissible != nullptr ? kInadmissibleTolerance : 1.0;
+  // Screening on small evenly thinned subsets (three starts, the wider body): a candidate that
+  // does not come near the current model there is not fitted in full (on a table of the
+  // model's own family, or an anisotropic one, that saves most of the stage's time).
+  fit_settings.body = settings.body == BodyChoice::lambert ? BodyKind::lambert : BodyKind::coated;
+  const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
+  const LogRatioFit screen = best_fit(samples, thin_to(fitted, settings.screen_samples), current, fit_settings);
+  const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
+  const double screen_log =
+      screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
+  if (!screen.valid || screen_log > kScreenTolerance * tolerance * screen_current) {
+    std::ostringstream screened;
+    screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
+             << screen_log << " against the current model's " << screen_current << ")";
+    decision.reason = screened.str();
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
+  const std::vector<std::size_t> train = thin(fitted);
+  // One candidate per admissible body, from the screening's roughness; the simpler (lambert)
+  // unless the coated one predicts the held-out rows more than 2 % better.
+  LogRatioFit chosen;
+  for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
+    if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
+    if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
+    fit_settings.body = body;
+    LogRatioModel start = screen.model;
+    start.body = body;
+    start.grazing = body == BodyKind::coated ? 0.5 : 0.0;
+    const LogRatioFit fit = fit_log_ratio(samples, train, start, fit_settings);
+    if (!fit.valid) continue;
+    const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+    (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
+    const bool better = !chosen.valid || log < (body == BodyKind::coated ? 0.98 : 1.0) * decision.candidate_holdout_log;
+    if (better) {
+      chosen = fit;
+      decision.candidate_holdout_log = log;
+      decision.body = body;
+    }
+  }
+  // The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
+  // the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
+  // Kept over the GGX candidate when it predicts the held-out rows more than 2 % better.
+  std::vector<double> pipeline_lobe;
+  bool pipeline_shape = false;
+  // Only an isotropic pipeline lobe: the stage's model is rotation invariant about the normal.
+  const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
+                        current.lobes[0].alpha_x == current.lobes[0].alpha_y;
+  if (chosen.valid && circular) {
+    FitParameters unit = current;
+    unit.rho_d = {0.0, 0.0, 0.0};
+    unit.body = BodyReflection{};
+    unit.fresnel_r0 = {1.0, 1.0, 1.0};
+    unit.fresnel_rise = {0.0, 0.0, 0.0};
+    const FittedBrdf shape(unit);
+    pipeline_lobe.resize(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) pipeline_lobe[j] = shape.specular(samples[j].k1, samples[j].k2)[0];
+    LogRatioSettings kept = fit_settings;
+    kept.body = decision.body;
+    kept.fixed_lobe = &pipeline_lobe;
+    LogRatioModel start = chosen.model;
+    start.lobes = current.lobes;
+    const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
+    if (fit.valid) {
+      const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+      if (log < 0.98 * decision.candidate_holdout_log) {
+        why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log
+            << ", GGX " << decision.candidate_holdout_log << "); ";
+        chosen = fit;
+        decision.candidate_holdout_log = log;
+        pipeline_shape = true;
+      }
+    }
+  }
+  if (!chosen.valid) {
+    decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
+    decision.down_weighted = find_down_weighted(samples, current, settings);
+    return result;
+  }
+  // A current model outside the physical bounds (F above 1, rho_d under the floor) gives way to
+  // an admissible candidate that predicts the held-out rows about as well: within
+  // kInadmissibleTolerance, since the current model was fitted to those rows and the candidate
+  // was not (on a noise-free truth that alone puts the candidate 25 % behind).
+  const bool clearly_better = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
+  const bool as_good = decision.candidate_holdout_log <= tolerance * decision.current_holdout_log;
+  decision.taken = clearly_better || (inadmissible != nullptr && as_good);
+  std::ostringstream head;
+  head << (decision.taken ? "kept" : "not kept") << ": " << why.str();
+  why.str("");
+  why << head.str() << (pipeline_shape ? "the pipeline's lobe" : "GGX") << " with a " << to_string(decision.body)
+      << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
+      << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
+      << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower";
+  if (inadmissible != nullptr) {
+    why << ", or up to " << 100.0 * (kInadmissibleTolerance - 1.0) << " % higher since the current model's " << inadmissible;
+  }
+  why << ")";
+  if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {
+    why << "; body lambert " << decision.lambert_holdout_log << ", coated " << decision.coated_holdout_log;
+  }
+  if (decision.taken) {
+    fit_settings.body = decision.body;
+    if (pipeline_shape) fit_settings.fixed_lobe = &pipeline_lobe;
+    std::vector<std::size_t> every(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
+    const LogRatioFit refit = fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
+    decision.converged = refit.valid ? refit.converged : chosen.converged;
+    result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
+  }
+  decision.reason = why.str();
+  decision.down_weighted = find_down_weighted(samples, decision.taken ? result.parameters : current, settings);
+  return result;
+}
+
+}  // namespace brdfmap
