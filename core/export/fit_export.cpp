@@ -5,6 +5,7 @@
 #include "export/brdf_explorer_writer.h"
 #include "export/ggx_approximation.h"
 #include "export/merl_writer.h"
+#include "export/renderer_bsdf.h"
 #include "export/renderer_material.h"
 #include "export/rgl_writer.h"
 #include "math/errors.h"
@@ -39,13 +40,27 @@ std::string albedo_csv(const std::vector<AlbedoRow>& rows, const std::vector<std
   return text;
 }
 
-ExportOutput stand_in_output(const GgxApproximation& approximation, ExportTarget target,
+RendererFamily family_of(ExportTarget target) {
+  if (target == ExportTarget::mitsuba) return RendererFamily::mitsuba;
+  if (target == ExportTarget::pbrt) return RendererFamily::pbrt;
+  return RendererFamily::materialx;
+}
+
+ExportOutput stand_in_output(const FittedBrdf& brdf, const GgxApproximation& approximation, ExportTarget target,
                              const std::string& source) {
   ExportOutput out;
-  out.notes.push_back(std::string(approximation.isotropic ? "isotropic" : "anisotropic") +
-                      " GGX + Lambert stand-in: relRMS " +
-                      number(approximation.rel_rms_cos, "%.4f") +
-                      " against the reconstruction (cos-weighted, whole hemisphere)");
+  const RendererStandIn rendition = renderer_stand_in(brdf, approximation, family_of(target));
+  const std::string kind = std::string(approximation.isotropic ? "isotropic" : "anisotropic") + " GGX + Lambert stand-in";
+  if (rendition.renderer_formula) {
+    out.notes.push_back(kind + " as " + to_string(target) + " renders it: relRMS " +
+                        number(rendition.rel_rms_cos, "%.4f") +
+                        " against the reconstruction (cos-weighted, whole hemisphere; the idealised stand-in's " +
+                        number(approximation.rel_rms_cos, "%.4f") + ")");
+  } else {
+    out.notes.push_back(kind + ": relRMS " + number(approximation.rel_rms_cos, "%.4f") +
+                        " against the reconstruction (cos-weighted, whole hemisphere; idealised GGX + Lambert: "
+                        "the renderer's principled formula is not evaluated)");
+  }
   if (needs_tangent_rotation(approximation)) {
     // MaterialX's specular_rotation carries the rotation; the other two have no parameter.
     out.notes.push_back("alpha_x lies along the tangent turned by " +
@@ -56,15 +71,15 @@ ExportOutput stand_in_output(const GgxApproximation& approximation, ExportTarget
                              : " deg: rotate the tangent frame by that angle"));
   }
   if (target == ExportTarget::mitsuba) {
-    out.bytes = mitsuba_material(approximation, source);
+    out.bytes = mitsuba_material(approximation, source, &rendition);
     out.media_type = "application/xml";
     out.extension = ".xml";
   } else if (target == ExportTarget::pbrt) {
-    out.bytes = pbrt_material(approximation, source);
+    out.bytes = pbrt_material(approximation, source, &rendition);
     out.media_type = "text/plain";
     out.extension = ".pbrt";
   } else {
-    out.bytes = materialx_document(approximation, source);
+    out.bytes = materialx_document(approximation, source, &rendition);
     out.media_type = "application/xml";
     out.extension = ".mtlx";
   }
@@ -82,7 +97,7 @@ std::vector<std::pair<ExportTarget, ExportOutput>> stand_in_exports(const Fitted
   const GgxApproximation approximation = fit_ggx_approximation(brdf);
   std::vector<std::pair<ExportTarget, ExportOutput>> out;
   for (ExportTarget t : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx}) {
-    out.emplace_back(t, stand_in_output(approximation, t, source));
+    out.emplace_back(t, stand_in_output(brdf, approximation, t, source));
   }
   return out;
 }
@@ -129,7 +144,7 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
     case ExportTarget::mitsuba:
     case ExportTarget::pbrt:
     case ExportTarget::materialx:
-      return stand_in_output(fit_ggx_approximation(brdf), target, source);
+      return stand_in_output(brdf, fit_ggx_approximation(brdf), target, source);
     case ExportTarget::merl: {
       MerlWriteOptions options;
       options.average_azimuths = !fit_is_isotropic(brdf);

@@ -305,6 +305,23 @@ double approximation_error(const FittedBrdf& brdf, const BrdfFunction& stand_in,
   return std::sqrt(error / norm);
 }
 
+Rgb fit_diffuse_weights(const FittedBrdf& brdf, const std::function<Rgb(const Vec3&, const Vec3&)>& specular,
+                        const std::function<double(const Vec3&, const Vec3&)>& shape, const Rgb& upper,
+                        const ApproximationGrid& grid) {
+  double shape_norm = 0.0;
+  Rgb projection{0.0, 0.0, 0.0};
+  for (const WeightedPair& p : pair_grid(brdf, grid)) {
+    const double s = shape(p.k1, p.k2);
+    const Rgb value = specular(p.k1, p.k2);
+    shape_norm += p.weight * s * s;
+    for (int c = 0; c < 3; ++c) projection[c] += p.weight * s * (p.reference[c] - value[c]);
+  }
+  Rgb weights{0.0, 0.0, 0.0};
+  if (!(shape_norm > 0.0)) return weights;
+  for (int c = 0; c < 3; ++c) weights[c] = std::clamp(projection[c] / shape_norm, 0.0, upper[c]);
+  return weights;
+}
+
 FitParameters model_of_ggx(const GgxParameters& ggx) {
   FitParameters p;
   p.rho_d = ggx.rho_d;

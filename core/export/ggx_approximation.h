@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 
 #include "model/fitted_brdf.h"
 #include "synth/analytic_brdfs.h"
@@ -64,5 +65,12 @@ FitParameters model_of_ggx(const GgxParameters& ggx);
 /// fit_ggx_approximation reports).
 double approximation_error(const FittedBrdf& brdf, const BrdfFunction& stand_in,
                            const ApproximationGrid& grid = {});
+
+/// The weights w_c in [0, upper_c] that minimise rel_rms_cos (same grid and weights) of
+/// specular(k1, k2) + w_c shape(k1, k2) against the reconstruction: per channel a
+/// one-dimensional least squares, clamped (the error is a parabola in w_c).
+Rgb fit_diffuse_weights(const FittedBrdf& brdf, const std::function<Rgb(const Vec3&, const Vec3&)>& specular,
+                        const std::function<double(const Vec3&, const Vec3&)>& shape, const Rgb& upper,
+                        const ApproximationGrid& grid = {});
 
 }  // namespace brdfmap

@@ -15,31 +15,35 @@ std::string number(double value) {
   return text;
 }
 
-std::string triple(const Rgb& rgb, const char* separator) {
-  return number(rgb[0]) + separator + number(rgb[1]) + separator + number(rgb[2]);
+std::string precise(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", value);
+  return text;
 }
 
-/// k of a conductor with eta = 1 whose normal-incidence reflectance is r0:
-/// r0 = k^2 / (4 + k^2).
-Rgb conductor_k(const Rgb& r0) {
-  Rgb k{};
-  for (int c = 0; c < 3; ++c) {
-    const double r = std::clamp(r0[c], 0.0, 0.999);
-    k[c] = 2.0 * std::sqrt(r / (1.0 - r));
-  }
-  return k;
+std::string triple(const Rgb& rgb, const char* separator) {
+  return number(rgb[0]) + separator + number(rgb[1]) + separator + number(rgb[2]);
 }
 
 /// The comment lines every export starts with, without comment markers. `rotation_written`:
 /// the material carries the tangent rotation itself (MaterialX), so the user must not apply it.
 std::vector<std::string> header_lines(const GgxApproximation& a, const std::string& source,
+                                      const RendererStandIn* rendition, const std::string& renderer,
                                       bool rotation_written = false) {
   std::vector<std::string> lines;
   lines.push_back("brdfmap export of " + source + ": " +
                   (a.isotropic ? "isotropic" : "anisotropic") +
                   " GGX + Lambert fitted to the reconstruction");
-  lines.push_back("relRMS (cos-weighted, whole hemisphere) against the reconstruction: " +
-                  number(a.rel_rms_cos));
+  if (rendition != nullptr && rendition->renderer_formula) {
+    lines.push_back("relRMS (cos-weighted, whole hemisphere) of " + renderer +
+                    "'s own formula for this material against the reconstruction: " +
+                    precise(rendition->rel_rms_cos) + " (the GGX + Lambert stand-in's: " +
+                    number(a.rel_rms_cos) + ")");
+  } else {
+    lines.push_back("relRMS (cos-weighted, whole hemisphere) of the idealised GGX + Lambert stand-in "
+                    "against the reconstruction: " + number(a.rel_rms_cos) +
+                    (rendition != nullptr ? " (" + renderer + "'s own formula is not evaluated)" : ""));
+  }
   lines.push_back("alpha_x " + number(a.ggx.alpha_x) + ", alpha_y " + number(a.ggx.alpha_y) +
                   ", r0 " + triple(a.ggx.r0, " ") + ", rho_d " + triple(a.ggx.rho_d, " "));
   if (needs_tangent_rotation(a)) {
@@ -66,6 +70,15 @@ std::string commented(const std::vector<std::string>& lines, const std::string& 
 }
 
 }  // namespace
+
+Rgb conductor_k(const Rgb& r0) {
+  Rgb k{};
+  for (int c = 0; c < 3; ++c) {
+    const double r = std::clamp(r0[c], 0.0, 0.999);
+    k[c] = 2.0 * std::sqrt(r / (1.0 - r));
+  }
+  return k;
+}
 
 RendererMaterial renderer_material(const GgxParameters& ggx) {
   const double largest_diffuse = std::max({ggx.rho_d[0], ggx.rho_d[1], ggx.rho_d[2]});
@@ -121,6 +134,8 @@ double coated_diffuse_albedo(double rho, double eta, double thickness) {
   return coat.k * rho / (1.0 - rho * coat.returning);
 }
 
+double coat_internal_reflectance(double eta, double thickness) { return coat_terms(eta, thickness).returning; }
+
 double coated_diffuse_base(double albedo, double eta, double thickness) {
   // A (1 - rho R) = k rho, solved for rho.
   const CoatTerms coat = coat_terms(eta, thickness);
@@ -134,9 +149,11 @@ double coat_ior(const GgxParameters& ggx) {
   return (1.0 + root) / (1.0 - root);
 }
 
-std::string mitsuba_material(const GgxApproximation& a, const std::string& source) {
-  std::string text = commented(header_lines(a, source), "<!-- ", " -->");
+std::string mitsuba_material(const GgxApproximation& a, const std::string& source,
+                             const RendererStandIn* rendition) {
+  std::string text = commented(header_lines(a, source, rendition, "Mitsuba 3"), "<!-- ", " -->");
   const GgxParameters& g = a.ggx;
+  const Rgb colour = rendition != nullptr ? rendition->diffuse_parameter : g.rho_d;
   if (renderer_material(g) == RendererMaterial::conductor) {
     text += "<bsdf type=\"roughconductor\" id=\"brdfmap\" version=\"3.0.0\">\n"
             "    <string name=\"distribution\" value=\"ggx\"/>\n"
@@ -151,7 +168,7 @@ std::string mitsuba_material(const GgxApproximation& a, const std::string& sourc
             "    <float name=\"alpha\" value=\"" + number(g.alpha_x) + "\"/>\n"
             "    <float name=\"int_ior\" value=\"" + number(coat_ior(g)) + "\"/>\n"
             "    <float name=\"ext_ior\" value=\"1\"/>\n"
-            "    <rgb name=\"diffuse_reflectance\" value=\"" + triple(g.rho_d, ", ") + "\"/>\n"
+            "    <rgb name=\"diffuse_reflectance\" value=\"" + triple(colour, ", ") + "\"/>\n"
             "</bsdf>\n";
   } else {
     // principled: alpha_u = r^2 / aspect, alpha_v = r^2 aspect, aspect = sqrt(1 - 0.9 an).
@@ -168,8 +185,9 @@ std::string mitsuba_material(const GgxApproximation& a, const std::string& sourc
   return text;
 }
 
-std::string pbrt_material(const GgxApproximation& a, const std::string& source) {
-  std::string text = commented(header_lines(a, source), "# ", "");
+std::string pbrt_material(const GgxApproximation& a, const std::string& source,
+                          const RendererStandIn* rendition) {
+  std::string text = commented(header_lines(a, source, rendition, "pbrt-v4"), "# ", "");
   const GgxParameters& g = a.ggx;
   const std::string roughness = "    \"float uroughness\" [ " + number(g.alpha_x) +
                                 " ]\n    \"float vroughness\" [ " + number(g.alpha_y) +
@@ -178,11 +196,13 @@ std::string pbrt_material(const GgxApproximation& a, const std::string& source) 
     text += "MakeNamedMaterial \"brdfmap\"\n    \"string type\" [ \"conductor\" ]\n"
             "    \"rgb reflectance\" [ " + triple(g.r0, " ") + " ]\n" + roughness;
   } else {
-    // coateddiffuse's reflectance is the base under the coat: the base whose layered
-    // albedo at normal incidence is the stand-in's rho_d (renderer_material.h).
+    // coateddiffuse's reflectance is the base under the coat: fitted through pbrt's layering
+    // (renderer_bsdf.h), or else the base whose layered albedo at normal incidence is the
+    // stand-in's rho_d (renderer_material.h).
     const double eta = coat_ior(g);
     Rgb base{};
     for (int c = 0; c < 3; ++c) base[c] = coated_diffuse_base(g.rho_d[c], eta, kPbrtCoatThickness);
+    if (rendition != nullptr) base = rendition->diffuse_parameter;
     text += "MakeNamedMaterial \"brdfmap\"\n    \"string type\" [ \"coateddiffuse\" ]\n"
             "    \"rgb reflectance\" [ " + triple(base, " ") + " ]\n"
             "    \"float eta\" [ " + number(eta) + " ]\n"
@@ -192,10 +212,12 @@ std::string pbrt_material(const GgxApproximation& a, const std::string& source) 
   return text;
 }
 
-std::string materialx_document(const GgxApproximation& a, const std::string& source) {
+std::string materialx_document(const GgxApproximation& a, const std::string& source,
+                               const RendererStandIn* rendition) {
   const GgxParameters& g = a.ggx;
-  std::string text =
-      "<?xml version=\"1.0\"?>\n" + commented(header_lines(a, source, true), "<!-- ", " -->");
+  std::string text = "<?xml version=\"1.0\"?>\n" +
+                     commented(header_lines(a, source, rendition, "MaterialX standard_surface", true), "<!-- ", " -->");
+  const Rgb colour = rendition != nullptr ? rendition->diffuse_parameter : g.rho_d;
   // standard_surface: alpha_x = r^2 / aspect, alpha_y = r^2 aspect, aspect = sqrt(1 - anisotropy).
   const double roughness = std::pow(g.alpha_x * g.alpha_y, 0.25);
   const double anisotropy = std::clamp(1.0 - g.alpha_y / g.alpha_x, 0.0, 0.98);
@@ -205,7 +227,7 @@ std::string materialx_document(const GgxApproximation& a, const std::string& sou
   };
   text += "<materialx version=\"1.38\">\n  <standard_surface name=\"brdfmap_surface\" type=\"surfaceshader\">\n";
   text += input("base", "float", "1");
-  text += input("base_color", "color3", triple(metal ? g.r0 : g.rho_d, ", "));
+  text += input("base_color", "color3", triple(metal ? g.r0 : colour, ", "));
   text += input("metalness", "float", metal ? "1" : "0");
   text += input("specular", "float", "1");
   text += input("specular_color", "color3", "1, 1, 1");

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "export/ggx_approximation.h"
+#include "export/renderer_bsdf.h"
 
 namespace brdfmap {
 
@@ -55,6 +56,13 @@ constexpr int kPbrtCoatMaxDepth = 64;
 /// cosine-weighted average over the hemisphere inside the coat.
 double coated_diffuse_albedo(double rho, double eta, double thickness);
 
+/// R of coated_diffuse_albedo: the fraction the coat sends back down, <F_in(mu) e(mu)^2>.
+double coat_internal_reflectance(double eta, double thickness);
+
+/// k of a conductor with eta = 1 whose normal-incidence reflectance is r0 (clamped to 0.999):
+/// r0 = k^2 / (4 + k^2), k = 2 sqrt(r0 / (1 - r0)).
+Rgb conductor_k(const Rgb& r0);
+
 /// The base albedo whose coated_diffuse_albedo is `albedo`, clamped to [0, 1].
 double coated_diffuse_base(double albedo, double eta, double thickness);
 
@@ -64,14 +72,23 @@ double coat_ior(const GgxParameters& ggx);
 /// Mitsuba 3 <bsdf> element: roughconductor (eta, k, alpha_u, alpha_v), roughplastic
 /// (isotropic stand-ins: alpha, diffuse_reflectance, int_ior) or principled (anisotropic
 /// diffuse stand-ins: base_color, roughness, anisotropic, eta). `source` names the fit.
-std::string mitsuba_material(const GgxApproximation& approximation, const std::string& source);
+/// With `rendition` (renderer_stand_in for Mitsuba) the colour written is its
+/// diffuse_parameter and the stated relRMS that of Mitsuba's formula; without, rho_d and the
+/// GGX + Lambert stand-in's relRMS.
+std::string mitsuba_material(const GgxApproximation& approximation, const std::string& source,
+                             const RendererStandIn* rendition = nullptr);
 
 /// pbrt-v4 MakeNamedMaterial: conductor (reflectance, uroughness, vroughness) or
 /// coateddiffuse (reflectance = coated_diffuse_base of rho_d, uroughness, vroughness, eta,
 /// thickness, maxdepth), remaproughness false.
-std::string pbrt_material(const GgxApproximation& approximation, const std::string& source);
+/// With `rendition` the base is its diffuse_parameter (fitted through pbrt's layering) and the
+/// stated relRMS that of pbrt's formula.
+std::string pbrt_material(const GgxApproximation& approximation, const std::string& source,
+                          const RendererStandIn* rendition = nullptr);
 
 /// MaterialX 1.38 document with one standard_surface node and its surfacematerial.
-std::string materialx_document(const GgxApproximation& approximation, const std::string& source);
+/// With `rendition` base_color is its diffuse_parameter and the stated relRMS standard_surface's.
+std::string materialx_document(const GgxApproximation& approximation, const std::string& source,
+                               const RendererStandIn* rendition = nullptr);
 
 }  // namespace brdfmap

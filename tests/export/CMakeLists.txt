@@ -13,7 +13,7 @@ add_custom_command(OUTPUT ${BRDFMAP_EXPLORER_SHADERS}
 
 brdfmap_add_test(test_export SOURCES test_ggx_approximation.cpp test_merl_round_trip.cpp
                  test_rgl_round_trip.cpp test_renderer_material.cpp
-                 test_renderer_parsers.cpp
+                 test_renderer_parsers.cpp test_renderer_bsdf.cpp
                  test_lobe_sampler.cpp test_white_furnace.cpp
                  LIBS brdfmap_core)
 # The BRDF Explorer export: tables read back, shaders compiled by glslangValidator (which
