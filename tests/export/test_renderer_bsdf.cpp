@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -73,6 +74,31 @@ RendererFamily family(ExportTarget target) {
                                          : RendererFamily::materialx;
 }
 
+/// pbrt-v4's coateddiffuse with a smooth coat lit from cos theta = mu_i, simulated as the random
+/// walk its LayeredBxDF follows (Fresnel at the coat, exp(-t / cos) across the layer, a
+/// Lambertian base): the fraction of the light that leaves through the coat after reaching the
+/// base.
+double walked_coated_diffuse(double mu_i, double base, double eta, double thickness) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int paths = 200000;
+  int escaped = 0;
+  for (int p = 0; p < paths; ++p) {
+    if (u(rng) < dielectric_fresnel(mu_i, eta)) continue;  // the coat's own reflection
+    double mu = std::sqrt(1.0 - (1.0 - mu_i * mu_i) / (eta * eta));
+    for (int bounce = 0; bounce < 200; ++bounce) {
+      if (u(rng) > std::exp(-thickness / mu) || u(rng) > base) break;  // down, then the base
+      mu = std::sqrt(u(rng));                                           // Lambertian, upwards
+      if (u(rng) > std::exp(-thickness / mu)) break;
+      if (u(rng) >= dielectric_fresnel(mu, 1.0 / eta)) {
+        ++escaped;
+        break;
+      }
+    }
+  }
+  return static_cast<double>(escaped) / paths;
+}
+
 }  // namespace
 
 TEST_CASE("each stand-in file states its renderer's formula's error, recomputed from the file", "[export][renderers]") {
@@ -120,6 +146,13 @@ TEST_CASE("the renderer's formula is not the idealised stand-in's", "[export][re
       for (int ch = 0; ch < 3; ++ch) unfitted[ch] = coated_diffuse_base(a.ggx.rho_d[ch], coat_ior(a.ggx), kPbrtCoatThickness);
     }
     CHECK(rendition.rel_rms_cos <= approximation_error(brdf, renderer_bsdf(family(target), a, unfitted)) + 1e-12);
+    if (target == ExportTarget::pbrt) {
+      // The fitted base still renders the fit's diffuse albedo at normal incidence within 5 %.
+      for (int ch = 0; ch < 3; ++ch) {
+        CHECK(coated_diffuse_albedo(rendition.diffuse_parameter[ch], coat_ior(a.ggx), kPbrtCoatThickness) ==
+              Approx(a.ggx.rho_d[ch]).epsilon(0.05));
+      }
+    }
   }
 }
 
@@ -176,4 +209,13 @@ TEST_CASE("the MaterialX layering passes the white furnace and pbrt's coat rende
   const double eta = coat_ior(a.ggx);
   CHECK(albedo(pbrt, {0.0, 0.0, 1.0}, true) ==
         Approx(coated_diffuse_albedo(base[0], eta, kPbrtCoatThickness)).epsilon(0.01));
+  // And at oblique incidence, against the random walk of the layer started there (the diffuse
+  // term's reciprocity makes its albedo towards the viewer the walk's from the light).
+  for (double mu : {0.25, 0.6, 1.0}) {
+    INFO("incidence mu " << mu);
+    const Vec3 k{std::sqrt(1.0 - mu * mu), 0.0, mu};
+    const double closed = albedo(pbrt, k, true), walked = walked_coated_diffuse(mu, base[0], eta, kPbrtCoatThickness);
+    std::printf("pbrt coateddiffuse diffuse albedo at mu %.2f: closed form %.4f, random walk %.4f\n", mu, closed, walked);
+    CHECK(closed == Approx(walked).epsilon(0.02));
+  }
 }
