@@ -51,16 +51,10 @@ ExportOutput stand_in_output(const FittedBrdf& brdf, const GgxApproximation& app
   ExportOutput out;
   const RendererStandIn rendition = renderer_stand_in(brdf, approximation, family_of(target));
   const std::string kind = std::string(approximation.isotropic ? "isotropic" : "anisotropic") + " GGX + Lambert stand-in";
-  if (rendition.renderer_formula) {
-    out.notes.push_back(kind + " as " + to_string(target) + " renders it: relRMS " +
-                        number(rendition.rel_rms_cos, "%.4f") +
-                        " against the reconstruction (cos-weighted, whole hemisphere; the idealised stand-in's " +
-                        number(approximation.rel_rms_cos, "%.4f") + ")");
-  } else {
-    out.notes.push_back(kind + ": relRMS " + number(approximation.rel_rms_cos, "%.4f") +
-                        " against the reconstruction (cos-weighted, whole hemisphere; idealised GGX + Lambert: "
-                        "the renderer's principled formula is not evaluated)");
-  }
+  out.notes.push_back(kind + " as " + to_string(target) + " renders it: relRMS " +
+                      number(rendition.rel_rms_cos, "%.4f") +
+                      " against the reconstruction (cos-weighted, whole hemisphere; the idealised stand-in's " +
+                      number(approximation.rel_rms_cos, "%.4f") + ")");
   if (needs_tangent_rotation(approximation)) {
     // MaterialX's specular_rotation carries the rotation; the other two have no parameter.
     out.notes.push_back("alpha_x lies along the tangent turned by " +

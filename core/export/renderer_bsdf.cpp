@@ -39,11 +39,6 @@ RendererStandIn renderer_stand_in(const FittedBrdf& brdf, const GgxApproximation
                                   const ApproximationGrid& grid) {
   RendererStandIn out;
   out.diffuse_parameter = a.ggx.rho_d;
-  if (family == RendererFamily::mitsuba && mitsuba_is_principled(a)) {
-    out.renderer_formula = false;
-    out.rel_rms_cos = a.rel_rms_cos;
-    return out;
-  }
   const RendererBsdf full = renderer_bsdf(family, a, {1.0, 1.0, 1.0});
   if (full.diffuse_shape()) {
     // The weight of a colour of 1 bounds the weights (the weight grows with the colour).

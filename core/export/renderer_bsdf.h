@@ -4,7 +4,7 @@
 //   f(k1, k2) = specular(k1, k2) + w_c diffuse_shape(k1, k2),
 //
 // where w_c is the diffuse weight the written colour gives: Mitsuba 3's roughplastic
-// w = diffuse_reflectance / (1 - R_int), pbrt-v4's coateddiffuse w = rho / (1 - rho R), MaterialX
+// w = diffuse_reflectance / (1 - R_int), its principled w = base_color, pbrt-v4's coateddiffuse w = rho / (1 - rho R), MaterialX
 // standard_surface w = base_color; conductors have no diffuse term. The colour a file writes is
 // fitted through that formula (renderer_stand_in): w_c minimises the same cos-weighted relRMS
 // against the reconstruction that the GGX stand-in minimises (ggx_approximation.h), over the
@@ -55,13 +55,9 @@ struct RendererStandIn {
   Rgb diffuse_parameter{0.0, 0.0, 0.0};
   /// relRMS (as GgxApproximation::rel_rms_cos) of the renderer's formula against the fit.
   double rel_rms_cos = 0.0;
-  /// False for Mitsuba's principled (anisotropic diffuse stand-ins): its Disney formula is not
-  /// evaluated here, so the colour is rho_d and the error that of the GGX + Lambert stand-in.
-  bool renderer_formula = true;
 };
 
-/// The renderer's BSDF for the file written from `a` with colour `diffuse_parameter`. Throws
-/// InvalidArgument for Mitsuba's principled (not evaluated).
+/// The renderer's BSDF for the file written from `a` with colour `diffuse_parameter`.
 RendererBsdf mitsuba_bsdf(const GgxApproximation& a, const Rgb& diffuse_reflectance);
 RendererBsdf pbrt_bsdf(const GgxApproximation& a, const Rgb& base);
 RendererBsdf materialx_bsdf(const GgxApproximation& a, const Rgb& base_color);

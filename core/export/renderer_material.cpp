@@ -34,15 +34,14 @@ std::vector<std::string> header_lines(const GgxApproximation& a, const std::stri
   lines.push_back("brdfmap export of " + source + ": " +
                   (a.isotropic ? "isotropic" : "anisotropic") +
                   " GGX + Lambert fitted to the reconstruction");
-  if (rendition != nullptr && rendition->renderer_formula) {
+  if (rendition != nullptr) {
     lines.push_back("relRMS (cos-weighted, whole hemisphere) of " + renderer +
                     "'s own formula for this material against the reconstruction: " +
                     precise(rendition->rel_rms_cos) + " (the GGX + Lambert stand-in's: " +
                     number(a.rel_rms_cos) + ")");
   } else {
     lines.push_back("relRMS (cos-weighted, whole hemisphere) of the idealised GGX + Lambert stand-in "
-                    "against the reconstruction: " + number(a.rel_rms_cos) +
-                    (rendition != nullptr ? " (" + renderer + "'s own formula is not evaluated)" : ""));
+                    "against the reconstruction: " + number(a.rel_rms_cos));
   }
   lines.push_back("alpha_x " + number(a.ggx.alpha_x) + ", alpha_y " + number(a.ggx.alpha_y) +
                   ", r0 " + triple(a.ggx.r0, " ") + ", rho_d " + triple(a.ggx.rho_d, " "));
@@ -175,7 +174,7 @@ std::string mitsuba_material(const GgxApproximation& a, const std::string& sourc
     const double roughness = std::pow(g.alpha_x * g.alpha_y, 0.25);
     const double anisotropic = std::clamp((1.0 - g.alpha_y / g.alpha_x) / 0.9, 0.0, 1.0);
     text += "<bsdf type=\"principled\" id=\"brdfmap\" version=\"3.0.0\">\n"
-            "    <rgb name=\"base_color\" value=\"" + triple(g.rho_d, ", ") + "\"/>\n"
+            "    <rgb name=\"base_color\" value=\"" + triple(colour, ", ") + "\"/>\n"
             "    <float name=\"roughness\" value=\"" + number(roughness) + "\"/>\n"
             "    <float name=\"anisotropic\" value=\"" + number(anisotropic) + "\"/>\n"
             "    <float name=\"eta\" value=\"" + number(coat_ior(g)) + "\"/>\n"

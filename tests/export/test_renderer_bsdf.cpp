@@ -109,14 +109,11 @@ TEST_CASE("each stand-in file states its renderer's formula's error, recomputed 
     for (ExportTarget target : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx}) {
       INFO(c.name << ", " << to_string(target));
       const std::string text = export_fit(brdf, target, "fit.json").bytes;
-      if (target == ExportTarget::mitsuba && mitsuba_is_principled(a)) {
-        // Not evaluated: the file says so instead of claiming the renderer's error.
-        CHECK(text.find("own formula is not evaluated") != std::string::npos);
-        continue;
-      }
       // The colour as written (pbrt's base for metals is unused; MaterialX's base_color then
       // holds r0 and the formula ignores the colour).
-      const Rgb colour = conductor ? Rgb{0.0, 0.0, 0.0} : written_colour(text, colour_key(target));
+      const bool principled = target == ExportTarget::mitsuba && mitsuba_is_principled(a);
+      const Rgb colour =
+          conductor ? Rgb{0.0, 0.0, 0.0} : written_colour(text, principled ? "base_color" : colour_key(target));
       const double recomputed = approximation_error(brdf, renderer_bsdf(family(target), a, colour));
       const double stated = stated_error(text);
       std::printf("%-46s %-9s stand-in relRMS %.5f  renderer formula %.5f\n", c.name, to_string(target), a.rel_rms_cos,
@@ -136,7 +133,6 @@ TEST_CASE("the renderer's formula is not the idealised stand-in's", "[export][re
   for (ExportTarget target : {ExportTarget::mitsuba, ExportTarget::pbrt, ExportTarget::materialx}) {
     INFO(to_string(target));
     const RendererStandIn rendition = renderer_stand_in(brdf, a, family(target));
-    CHECK(rendition.renderer_formula);
     CHECK(rendition.rel_rms_cos > 0.005);
     CHECK(stated_error(export_fit(brdf, target, "fit.json").bytes) == Approx(rendition.rel_rms_cos).epsilon(1e-6));
     // The colour fitted through the formula does better than writing rho_d unchanged (for pbrt,
@@ -218,4 +214,25 @@ TEST_CASE("the MaterialX layering passes the white furnace and pbrt's coat rende
     std::printf("pbrt coateddiffuse diffuse albedo at mu %.2f: closed form %.4f, random walk %.4f\n", mu, closed, walked);
     CHECK(closed == Approx(walked).epsilon(0.02));
   }
+}
+
+TEST_CASE("Mitsuba's principled diffuse is Disney's: Lambert at normal incidence, darker at grazing for a smooth one",
+          "[export][renderers]") {
+  GgxApproximation a;
+  a.ggx.alpha_x = 0.09;
+  a.ggx.alpha_y = 0.01;  // roughness (ax ay)^(1/4) = 0.17
+  a.ggx.r0 = {0.04, 0.04, 0.04};
+  a.ggx.rho_d = {0.5, 0.5, 0.5};
+  a.isotropic = false;
+  REQUIRE(mitsuba_is_principled(a));
+  const RendererBsdf principled = mitsuba_bsdf(a, {1.0, 1.0, 1.0});
+  const Vec3 normal{0.0, 0.0, 1.0};
+  CHECK(principled.diffuse_shape()(normal, normal) == Approx(1.0 / kPi).epsilon(1e-12));
+  // Both at 80 deg, mirrored: F = (1 - cos 80)^5 = 0.385, h = n, R_r = 2 r cos^2 80.
+  const Vec3 grazing{std::sin(80.0 * kPi / 180.0), 0.0, std::cos(80.0 * kPi / 180.0)};
+  const Vec3 mirrored{-grazing.x, 0.0, grazing.z};
+  const double f = std::pow(1.0 - grazing.z, 5.0), r = std::pow(0.09 * 0.01, 0.25), rr = 2.0 * r * grazing.z * grazing.z;
+  CHECK(principled.diffuse_shape()(grazing, mirrored) ==
+        Approx(((1.0 - 0.5 * f) * (1.0 - 0.5 * f) + rr * (2.0 * f + f * f * (rr - 1.0))) / kPi).epsilon(1e-9));
+  CHECK(principled.diffuse_shape()(grazing, mirrored) < 0.75 / kPi);
 }
