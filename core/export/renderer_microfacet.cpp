@@ -29,6 +29,9 @@ double GgxMicrofacets::lambda(const Vec3& k) const {
 }
 
 double conductor_fresnel(double cos_i, double eta, double k) {
+  // k = 0 is a dielectric (and eta = 1, k = 0 no interface at all, where the form below is 0 / 0
+  // at grazing incidence).
+  if (k == 0.0) return dielectric_fresnel(cos_i, eta);
   const double c = std::clamp(cos_i, 0.0, 1.0);
   const double cos2 = c * c, sin2 = 1.0 - cos2;
   const double base = eta * eta - k * k - sin2;

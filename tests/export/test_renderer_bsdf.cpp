@@ -165,6 +165,10 @@ TEST_CASE("the rough interface tends to the smooth one, and conserves what it do
   }
   // A conductor with k = 0 is a dielectric; with eta = 1 its normal reflectance is k^2 / (4 + k^2).
   CHECK(conductor_fresnel(0.6, 1.5, 0.0) == Approx(dielectric_fresnel(0.6, 1.5)).epsilon(1e-9));
+  // A black channel of a metal (eta 1, k 0): no interface, and no NaN at grazing.
+  CHECK(conductor_fresnel(0.3, 1.0, 0.0) == Approx(0.0).margin(1e-12));
+  CHECK(std::isfinite(conductor_fresnel(0.0, 1.0, 0.0)));
+  CHECK(conductor_fresnel(0.0, 1.0, 0.5) == Approx(1.0));
   const double k = conductor_k({0.7, 0.7, 0.7})[0];
   CHECK(conductor_fresnel(1.0, 1.0, k) == Approx(0.7).epsilon(1e-9));
 }
