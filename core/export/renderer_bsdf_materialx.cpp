@@ -36,7 +36,7 @@ RendererBsdf materialx_bsdf(const GgxApproximation& a, const Rgb& base_color) {
     }
     auto specular = [lobe, n, k](const Vec3& k1, const Vec3& k2) {
       const Vec3 h = half_vector(k1, k2);
-      const double common = lobe.distribution(h) * lobe.correlated_masking(k1, k2) / (4.0 * k1.z * k2.z);
+      const double common = lobe.reflection(k1, k2, true);
       return Rgb{common * conductor_fresnel(k1.dot(h), n[0], k[0]), common * conductor_fresnel(k1.dot(h), n[1], k[1]),
                  common * conductor_fresnel(k1.dot(h), n[2], k[2])};
     };
@@ -47,8 +47,7 @@ RendererBsdf materialx_bsdf(const GgxApproximation& a, const Rgb& base_color) {
   auto albedo = std::make_shared<MuTable>(32, [&](double mu) { return dielectric_specular_albedo(mu, average_alpha, eta); });
   auto specular = [lobe, eta](const Vec3& k1, const Vec3& k2) {
     const Vec3 h = half_vector(k1, k2);
-    const double v =
-        lobe.distribution(h) * lobe.correlated_masking(k1, k2) * dielectric_fresnel(k2.dot(h), eta) / (4.0 * k1.z * k2.z);
+    const double v = lobe.reflection(k1, k2, true) * dielectric_fresnel(k2.dot(h), eta);
     return Rgb{v, v, v};
   };
   auto shape = [albedo](const Vec3&, const Vec3& k2) { return (1.0 - (*albedo)(k2.z)) / kPi; };

@@ -35,8 +35,7 @@ RendererBsdf mitsuba_principled_bsdf(const GgxApproximation& a, const Rgb& base_
   const double eta = coat_ior(g);
   auto specular = [lobe, eta](const Vec3& k1, const Vec3& k2) {
     const Vec3 h = half_vector(k1, k2);
-    const double v = lobe.distribution(h) * lobe.masking(k1) * lobe.masking(k2) * dielectric_fresnel(k1.dot(h), eta) /
-                     (4.0 * k1.z * k2.z);
+    const double v = lobe.reflection(k1, k2, false) * dielectric_fresnel(k1.dot(h), eta);
     return Rgb{v, v, v};
   };
   auto shape = [roughness](const Vec3& k1, const Vec3& k2) {
@@ -63,7 +62,7 @@ RendererBsdf mitsuba_bsdf(const GgxApproximation& a, const Rgb& diffuse_reflecta
     const Rgb k = conductor_k(g.r0);
     auto specular = [lobe, k](const Vec3& k1, const Vec3& k2) {
       const Vec3 h = half_vector(k1, k2);
-      const double common = lobe.distribution(h) * lobe.masking(k1) * lobe.masking(k2) / (4.0 * k1.z * k2.z);
+      const double common = lobe.reflection(k1, k2, false);
       return Rgb{common * conductor_fresnel(k1.dot(h), 1.0, k[0]), common * conductor_fresnel(k1.dot(h), 1.0, k[1]),
                  common * conductor_fresnel(k1.dot(h), 1.0, k[2])};
     };
@@ -75,8 +74,7 @@ RendererBsdf mitsuba_bsdf(const GgxApproximation& a, const Rgb& diffuse_reflecta
   const double internal = rough_reflectance_average(alpha, 1.0 / eta);
   auto specular = [lobe, eta](const Vec3& k1, const Vec3& k2) {
     const Vec3 h = half_vector(k1, k2);
-    const double v = lobe.distribution(h) * lobe.masking(k1) * lobe.masking(k2) * dielectric_fresnel(k1.dot(h), eta) /
-                     (4.0 * k1.z * k2.z);
+    const double v = lobe.reflection(k1, k2, false) * dielectric_fresnel(k1.dot(h), eta);
     return Rgb{v, v, v};
   };
   auto shape = [transmittance, eta](const Vec3& k1, const Vec3& k2) {

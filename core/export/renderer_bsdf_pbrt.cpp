@@ -28,7 +28,7 @@ RendererBsdf pbrt_bsdf(const GgxApproximation& a, const Rgb& base) {
     }
     auto specular = [lobe, k](const Vec3& k1, const Vec3& k2) {
       const Vec3 h = half_vector(k1, k2);
-      const double common = lobe.distribution(h) * lobe.correlated_masking(k1, k2) / (4.0 * k1.z * k2.z);
+      const double common = lobe.reflection(k1, k2, true);
       return Rgb{common * conductor_fresnel(k1.dot(h), 1.0, k[0]), common * conductor_fresnel(k1.dot(h), 1.0, k[1]),
                  common * conductor_fresnel(k1.dot(h), 1.0, k[2])};
     };
@@ -44,8 +44,7 @@ RendererBsdf pbrt_bsdf(const GgxApproximation& a, const Rgb& base) {
   const double returning = coat_internal_reflectance(eta, thickness);
   auto specular = [lobe, eta](const Vec3& k1, const Vec3& k2) {
     const Vec3 h = half_vector(k1, k2);
-    const double v =
-        lobe.distribution(h) * lobe.correlated_masking(k1, k2) * dielectric_fresnel(k1.dot(h), eta) / (4.0 * k1.z * k2.z);
+    const double v = lobe.reflection(k1, k2, true) * dielectric_fresnel(k1.dot(h), eta);
     return Rgb{v, v, v};
   };
   auto shape = [through, eta](const Vec3& k1, const Vec3& k2) {

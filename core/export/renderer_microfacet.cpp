@@ -71,11 +71,10 @@ double visible_normal_mean(double mu, double alpha, int n, Term term) {
   return sum / (static_cast<double>(n) * n);
 }
 
-double separable_g1(const Vec3& v, const Vec3& m, double alpha) {
+/// Mitsuba's smith_g1(v, m): G1 of v, 0 when v sees the back of the facet m.
+double sided_masking(const Vec3& v, const Vec3& m, double alpha) {
   if (v.dot(m) * v.z <= 0.0) return 0.0;
-  const double xy = alpha * alpha * (v.x * v.x + v.y * v.y);
-  if (xy == 0.0) return 1.0;
-  return 2.0 / (1.0 + std::sqrt(1.0 + xy / (v.z * v.z)));
+  return GgxMicrofacets(alpha, alpha).masking(v);
 }
 
 }  // namespace
@@ -89,7 +88,7 @@ double rough_transmittance(double mu, double alpha, double eta, int n) {
     const double cos_t = std::sqrt(std::max(0.0, 1.0 - (1.0 - c * c) / (eta * eta)));
     const Vec3 wt = m * (c / eta - cos_t) - wi * (1.0 / eta);
     if (wt.z >= 0.0) return 0.0;
-    return (1.0 - fresnel) * separable_g1(wt, m, alpha);
+    return (1.0 - fresnel) * sided_masking(wt, m, alpha);
   });
 }
 
@@ -98,7 +97,7 @@ double rough_reflectance(double mu, double alpha, double eta, int n) {
     const double c = wi.dot(m);
     const Vec3 wr = m * (2.0 * c) - wi;
     if (wr.z <= 0.0) return 0.0;
-    return dielectric_fresnel(c, eta) * separable_g1(wr, m, alpha);
+    return dielectric_fresnel(c, eta) * sided_masking(wr, m, alpha);
   });
 }
 

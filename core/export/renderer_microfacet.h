@@ -26,6 +26,13 @@ class GgxMicrofacets {
   double correlated_masking(const Vec3& k1, const Vec3& k2) const {
     return 1.0 / (1.0 + lambda(k1) + lambda(k2));
   }
+  /// The microfacet reflection without its Fresnel term, D(h) G / (4 cos_i cos_o), h the half
+  /// vector, G separable (Mitsuba) or height-correlated (pbrt-v4, MaterialX).
+  double reflection(const Vec3& k1, const Vec3& k2, bool correlated) const {
+    const Vec3 h = half_vector(k1, k2);
+    const double masking_shadowing = correlated ? correlated_masking(k1, k2) : masking(k1) * masking(k2);
+    return distribution(h) * masking_shadowing / (4.0 * k1.z * k2.z);
+  }
   double alpha_x() const { return alpha_x_; }
   double alpha_y() const { return alpha_y_; }
 
