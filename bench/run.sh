@@ -52,8 +52,9 @@ run bench_render
 run bench_preview
 run bench_export
 # Real measured files from $BRDFMAP_REAL_DATA (bench/real/README.md); says where to get them and
-# writes a "not measured" section when they are absent.
-run bench_real
+# writes a "not measured" section when they are absent. The RGL files have a section of their
+# own: bash bench/real/run_real.sh --rgl.
+run bench_real --instruments mini-diff,cornell
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
 # Last: a build from scratch of its own, with nothing else running (not in a quick run).
 if [[ -z "$QUICK" ]]; then

@@ -6,8 +6,10 @@
 // Usage: bench_real [--files LIST] [--protocols LIST] [--preset LIST] [--fit-option KEY=VALUE]...
 //                   [--threads N] [--no-baselines] [--channels as-is|spectral] [--seed N]
 //                   [--data DIR] [--fragments DIR] [--plots DIR] [--quick]
-//   --files       comma-separated development file names (default: all 42)
-//   --protocols   a,b,c,full (Mini-Diff) and inc,int,cv,full (Cornell) (default: all)
+//   --files       comma-separated development file names (default: all 46)
+//   --protocols   a,b,c,full (Mini-Diff), inc,int,cv,full (Cornell), rgl-int,rgl-inc,full (RGL)
+//                 (default: all)
+//   --instruments mini-diff,cornell,rgl: only these instruments' files (default: all)
 //   --preset      comma-separated presets (real_presets.h; default "default")
 //   --fit-option  a fit option on top of every preset, by its fit_option_table() key; repeatable
 //   --threads     fits run at once, one per thread (default 2)
@@ -19,6 +21,7 @@
 //   --quick       three files (B&R_1&9, G&B_5&5, garnet_red)
 // Prints one line per file, protocol and preset, then medians and the goals.
 #include <atomic>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
@@ -50,7 +53,9 @@ std::vector<std::string> split_list(const std::string& text) {
 
 struct RealCli {
   std::vector<std::string> files;
-  std::vector<std::string> protocols{"a", "b", "c", "full", "inc", "int", "cv"};
+  std::vector<std::string> protocols{"a",  "b",   "c",  "full",    "inc",
+                                     "int", "cv", "rgl-int", "rgl-inc"};
+  std::vector<std::string> instruments;
   std::vector<std::string> presets{"default"};
   std::vector<std::string> fit_options;
   int threads = 2;
@@ -65,7 +70,8 @@ struct RealCli {
 [[noreturn]] void usage(const char* program, const std::string& problem) {
   std::fprintf(
       stderr,
-      "%s: %s\nusage: %s [--files LIST] [--protocols a,b,c,full,inc,int,cv] [--preset LIST]\n"
+      "%s: %s\nusage: %s [--files LIST] [--instruments mini-diff,cornell,rgl]\n"
+      "       [--protocols a,b,c,full,inc,int,cv,rgl-int,rgl-inc] [--preset LIST]\n"
       "       [--fit-option KEY=VALUE]... [--threads N] [--no-baselines] [--channels "
       "as-is|spectral]\n"
       "       [--seed N] [--data DIR] [--fragments DIR] [--plots DIR] [--dump DIR] [--quick]\n",
@@ -81,6 +87,8 @@ RealCli parse_cli(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (arg == "--files" && has_value)
       cli.files = split_list(argv[++i]);
+    else if (arg == "--instruments" && has_value)
+      cli.instruments = split_list(argv[++i]);
     else if (arg == "--protocols" && has_value)
       cli.protocols = split_list(argv[++i]);
     else if (arg == "--preset" && has_value)
@@ -108,6 +116,10 @@ RealCli parse_cli(int argc, char** argv) {
     else
       usage(argv[0], "unknown or incomplete option '" + arg + "'");
   }
+  for (const std::string& name : cli.instruments) {
+    if (name != "mini-diff" && name != "cornell" && name != "rgl")
+      usage(argv[0], "unknown instrument '" + name + "' (mini-diff, cornell, rgl)");
+  }
   for (const std::string& key : cli.protocols) {
     bool known = false;
     for (const RealProtocol& p : real_protocols()) known = known || p.key == key;
@@ -118,8 +130,16 @@ RealCli parse_cli(int argc, char** argv) {
 
 /// The development files asked for, in list order; unknown names are a usage error.
 std::vector<RealFile> selected_files(const RealCli& cli, const char* program) {
-  if (cli.files.empty()) return development_files();
   std::vector<RealFile> out;
+  if (cli.files.empty()) {
+    for (const RealFile& f : development_files()) {
+      if (cli.instruments.empty() ||
+          std::find(cli.instruments.begin(), cli.instruments.end(), to_string(f.instrument)) !=
+              cli.instruments.end())
+        out.push_back(f);
+    }
+    return out;
+  }
   for (const std::string& name : cli.files) {
     bool found = false;
     for (const RealFile& f : development_files()) {

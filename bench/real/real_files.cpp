@@ -5,7 +5,15 @@
 namespace brdfmap::bench {
 
 const char* to_string(Instrument instrument) {
-  return instrument == Instrument::mini_diff ? "mini-diff" : "cornell";
+  switch (instrument) {
+    case Instrument::mini_diff:
+      return "mini-diff";
+    case Instrument::cornell:
+      return "cornell";
+    case Instrument::rgl:
+      return "rgl";
+  }
+  return "unknown";
 }
 
 const std::vector<RealFile>& development_files() {
@@ -28,12 +36,21 @@ const std::vector<RealFile>& development_files() {
     }
     out.push_back({"garnet_red", "cornell", Instrument::cornell});
     out.push_back({"krylon_blue", "cornell", Instrument::cornell});
+    out.push_back({"cc_ibiza_sunset", "rgl", Instrument::rgl});
+    out.push_back({"cg_sunflower", "rgl", Instrument::rgl});
+    out.push_back({"paper_white", "rgl", Instrument::rgl});
+    out.push_back({"satin_rosaline", "rgl", Instrument::rgl});
     return out;
   }();
   return files;
 }
 
 std::vector<std::string> candidate_paths(const std::string& root, const RealFile& file) {
+  if (file.instrument == Instrument::rgl) {
+    const std::string name = file.name + "_rgb.bsdf";
+    return {root + "/luminiferous/assets/brdfs/" + name, root + "/assets/brdfs/" + name,
+            root + "/rgl/" + name};
+  }
   const std::string name = file.name + ".astm";
   if (file.instrument == Instrument::mini_diff) {
     return {root + "/Mixing_Paint/measured_BRDF/" + name, root + "/measured_BRDF/" + name,
@@ -52,14 +69,17 @@ std::optional<std::string> find_real_file(const std::string& root, const RealFil
 
 std::string where_to_get_real_data() {
   return "The real-data section reads measured files that the repository does not hold (no "
-         "licence to redistribute). Clone the two public repositories into one folder and name "
+         "licence to redistribute). Clone the three public repositories into one folder and name "
          "it in BRDFMAP_REAL_DATA:\n"
          "  git clone https://github.com/Bambootree0818/Mixing_Paint        "
          "(files measured_BRDF/<name>.astm)\n"
          "  git clone https://github.com/chicio/Spectral-Clara-Lux-Tracer  "
          "(files Scenes/BRDFs/<name>.astm)\n"
+         "  git clone https://github.com/adenine-dev/luminiferous          "
+         "(files assets/brdfs/<name>_rgb.bsdf)\n"
          "  export BRDFMAP_REAL_DATA=$PWD\n"
-         "Flat folders <root>/mixing_paint/<name>.astm and <root>/cornell/<name>.astm work too. "
+         "Flat folders <root>/mixing_paint/<name>.astm, <root>/cornell/<name>.astm and "
+         "<root>/rgl/<name>_rgb.bsdf work too. "
          "Only the development files listed in bench/real/real_files.cpp are read.\n";
 }
 

@@ -15,12 +15,14 @@ namespace brdfmap::bench {
 enum class Instrument {
   mini_diff,  ///< Light Tec Mini-Diff V2: theta_i 0/20/40/60 deg, one phi_i, a regular grid
   cornell,    ///< Cornell/Kodak gonioreflectometer: scattered samples, theta_i 10..80 deg
+  rgl,        ///< RGL material database tensor file (.bsdf): 8 theta_i slices, one phi_i
 };
 
-const char* to_string(Instrument instrument);  ///< "mini-diff", "cornell"
+const char* to_string(Instrument instrument);  ///< "mini-diff", "cornell", "rgl"
 
-/// One development file: its name (the file name without ".astm"), its colour family (the
-/// Mini-Diff paints are mixes of two colours) and instrument.
+/// One development file: its name (the file name without ".astm", or without "_rgb.bsdf" for
+/// the RGL files), its colour family (the Mini-Diff paints are mixes of two colours) and
+/// instrument.
 struct RealFile {
   std::string name;
   std::string family;
@@ -28,7 +30,8 @@ struct RealFile {
 };
 
 /// The development set, in report order: 40 Mini-Diff paints (families B&R, Blue&B, G&B,
-/// G&Blue, G&R, W&B, W&Blue, Y&B, mixes 1&9 3&7 5&5 7&3 9&1), then 2 Cornell files.
+/// G&Blue, G&R, W&B, W&Blue, Y&B, mixes 1&9 3&7 5&5 7&3 9&1), then 2 Cornell files, then 4
+/// RGL files (cc_ibiza_sunset, cg_sunflower, paper_white, satin_rosaline).
 const std::vector<RealFile>& development_files();
 
 /// The environment variable naming the folder of the real files.
@@ -37,7 +40,8 @@ constexpr const char* kRealDataVariable = "BRDFMAP_REAL_DATA";
 /// The paths tried for `file` under `root`, in order: the public repositories' own layout
 /// (Mixing_Paint/measured_BRDF/, Spectral-Clara-Lux-Tracer/Scenes/BRDFs/), the repositories'
 /// folders copied directly under root (measured_BRDF/, Scenes/BRDFs/), and one flat folder per
-/// instrument (mixing_paint/, cornell/).
+/// instrument (mixing_paint/, cornell/). RGL files: luminiferous/assets/brdfs/, assets/brdfs/,
+/// rgl/, each <name>_rgb.bsdf.
 std::vector<std::string> candidate_paths(const std::string& root, const RealFile& file);
 
 /// The first candidate path that is a readable file, or std::nullopt.

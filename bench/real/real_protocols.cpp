@@ -1,6 +1,8 @@
 #include "real/real_protocols.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -167,6 +169,52 @@ RealFold cornell_fold(const std::string& key, const BrdfTable& table,
   return fold;
 }
 
+/// The distinct incidences (whole degrees) of `rows`, increasing.
+std::vector<long long> incidences_of(const BrdfTable& table, const std::vector<std::size_t>& rows) {
+  std::vector<long long> out;
+  for (const auto& [incidence, group] : group_by_incidence(table, rows)) out.push_back(incidence);
+  return out;
+}
+
+/// The held-out incidences of an RGL protocol among the measured ones: "rgl-int" the slice
+/// nearest 40 deg, "rgl-inc" the slices above max(second-largest, 60 deg).
+std::vector<long long> rgl_held_incidences(const std::string& key,
+                                           const std::vector<long long>& incidences) {
+  if (incidences.size() < 3) {
+    throw InvalidArgument("the RGL protocols need at least 3 measured theta_i slices, the file has " +
+                          std::to_string(incidences.size()));
+  }
+  if (key == "rgl-int") {
+    long long best = incidences[0];
+    for (long long i : incidences)
+      if (std::llabs(i - 40) < std::llabs(best - 40)) best = i;
+    return {best};
+  }
+  const long long threshold = std::max(incidences[incidences.size() - 2], 60LL);
+  std::vector<long long> out;
+  for (long long i : incidences)
+    if (i > threshold) out.push_back(i);
+  return out;
+}
+
+/// The interior and incidence folds of an RGL file: whole theta_i slices hidden; the baseline
+/// is the mean of the nearest outgoing samples at the neighbouring training incidences (the one
+/// below alone above the last training slice).
+RealFold rgl_fold(const std::string& key, const BrdfTable& table,
+                  const std::vector<std::size_t>& kept) {
+  const std::vector<long long> hidden = rgl_held_incidences(key, incidences_of(table, kept));
+  RealFold fold;
+  for (std::size_t r : kept) {
+    const long long incidence = incidence_deg(table.samples[r]);
+    const bool held = std::find(hidden.begin(), hidden.end(), incidence) != hidden.end();
+    (held ? fold.held : fold.training).push_back(r);
+  }
+  const IncidenceGroups groups = group_by_incidence(table, fold.training);
+  for (std::size_t r : fold.held)
+    fold.baseline.push_back(neighbouring_incidences(table, groups, table.samples[r]));
+  return fold;
+}
+
 /// Five folds over the shuffled rows; a Fisher-Yates shuffle on std::mt19937_64 (whose output
 /// the standard fixes) so the folds are the same with every standard library.
 std::vector<RealFold> cross_validation_folds(const BrdfTable& table,
@@ -214,6 +262,12 @@ const std::vector<RealProtocol>& real_protocols() {
       {"cv", "5-fold CV", "5 folds over the rows (seeded shuffle)", "nearest at same theta_i",
        Instrument::cornell},
       {"full", "all rows", "fit every row", "", Instrument::cornell},
+      {"rgl-int", "interior", "hide the theta_i slice nearest 40 deg", "nearest at neighbours",
+       Instrument::rgl},
+      {"rgl-inc", "incidence",
+       "hide the theta_i slices above the second-largest measured theta_i (and above 60 deg)",
+       "nearest at the highest kept", Instrument::rgl},
+      {"full", "all rows", "fit every measured row", "", Instrument::rgl},
   };
   return protocols;
 }
@@ -245,6 +299,12 @@ std::vector<RealFold> split_protocol(const RealProtocol& protocol, const BrdfTab
       throw InvalidArgument("unknown Mini-Diff protocol '" + protocol.key + "'");
     }
     return {mini_diff_fold(protocol.key, table, kept)};
+  }
+  if (protocol.instrument == Instrument::rgl) {
+    if (protocol.key != "rgl-int" && protocol.key != "rgl-inc") {
+      throw InvalidArgument("unknown RGL protocol '" + protocol.key + "'");
+    }
+    return {rgl_fold(protocol.key, table, kept)};
   }
   if (protocol.key == "cv") return cross_validation_folds(table, kept, seed);
   if (protocol.key != "inc" && protocol.key != "int") {

@@ -15,7 +15,12 @@
 //         at the two neighbouring incidences.
 //   cv    5-fold cross-validation over rows (seeded shuffle). Baseline: the nearest outgoing
 //         sample at the same theta_i among the fold's training rows.
-// Both:
+// RGL tensor files (one phi_i, whole theta_i slices; the padded 90 deg slice is missing):
+//   rgl-int  interior: hide the theta_i slice nearest 40 deg. Baseline: the mean of the nearest
+//            outgoing samples at the two neighbouring incidences.
+//   rgl-inc  incidence: hide the slices above the second-largest measured theta_i (and above
+//            60 deg). Baseline: the nearest outgoing sample at the highest kept incidence.
+// All:
 //   full  every kept row: the fit the isotropy, diffuse and amplitude checks look at.
 // Every protocol also scores each fit on its own training rows.
 #pragma once
@@ -32,7 +37,7 @@
 namespace brdfmap::bench {
 
 struct RealProtocol {
-  std::string key;            ///< "a", "b", "c", "inc", "int", "cv", "full"
+  std::string key;            ///< "a", "b", "c", "inc", "int", "cv", "rgl-int", "rgl-inc", "full"
   std::string name;           ///< "elevation", ...
   std::string description;    ///< one line for the report
   std::string baseline_name;  ///< "clamp at 60", ...; empty for "full"

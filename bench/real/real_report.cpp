@@ -54,7 +54,9 @@ FileGoals evaluate_goals(const RealResults& r, std::size_t c) {
   FileGoals g;
   const std::size_t own = 0, b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
   const RealCase& rc = r.cases[c];
-  const bool cornell = rc.file.instrument == Instrument::cornell;
+  // Why: the RGL files are scattered goniometer measurements too; their goals are Cornell's.
+  const bool cornell =
+      rc.file.instrument == Instrument::cornell || rc.file.instrument == Instrument::rgl;
   double worst_training = -1.0, worst_amplitude = -1.0, lowest_ratio = INFINITY;
   bool any_held = false, below = true, cornell_ok = true;
   for (const RealProtocol* p : r.protocols_of(rc.file.instrument)) {
@@ -187,7 +189,7 @@ std::string preset_table(const RealResults& r) {
 std::string summary_table(const RealResults& r) {
   MarkdownTable table({"instrument", "protocol", "method", "files", "held-out log", "held-out rel",
                        "training log", "fit CPU s per file"});
-  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       auto collect = [&](std::size_t m, std::vector<double>& log, std::vector<double>& rel,
                          std::vector<double>& train, std::vector<double>& seconds) {
@@ -224,11 +226,34 @@ std::string summary_table(const RealResults& r) {
   return table.str();
 }
 
+/// Whether every case of the run is an RGL file: such a run is the report's RGL section, with
+/// the goals of issue 27 (the goniometer goals applied to the RGL files).
+bool rgl_only(const RealResults& r) {
+  if (r.cases.empty()) return false;
+  for (const RealCase& c : r.cases)
+    if (c.file.instrument != Instrument::rgl) return false;
+  return true;
+}
+
 std::string goals_section(const RealResults& r) {
-  MarkdownTable table({"file", "(a) log <= 1.5x clamp", "(b) <= nearest", "(c) <= 1.5x linear",
-                       "training log", "Cornell <= baseline", "< B2, B3", "rho_d >= 25 % floor",
-                       "F <= 1", "isotropic 1 %", "met"});
-  const char* const labels[] = {
+  const bool rgl = rgl_only(r);
+  MarkdownTable table(
+      rgl ? std::vector<std::string>{"file", "training log", "<= baseline", "< B2, B3",
+                                     "rho_d >= 25 % floor", "F <= 1", "isotropic 1 %", "met"}
+          : std::vector<std::string>{"file", "(a) log <= 1.5x clamp", "(b) <= nearest",
+                                     "(c) <= 1.5x linear", "training log", "Cornell <= baseline",
+                                     "< B2, B3", "rho_d >= 25 % floor", "F <= 1", "isotropic 1 %",
+                                     "met"});
+  const char* const labels_rgl[] = {
+      "(a) elevation", "(b) incidence", "(c) azimuth gap",
+      "training rows: the worst protocol's log <= 0.3 (as for Cornell)",
+      "RGL: every protocol's log and rel <= the nearest-sample baseline's",
+      "every held-out protocol's log and rel below B2's and B3's",
+      "no rho_d channel below 25 % of the measured floor (pi x 5th percentile), any fit",
+      "no F above 1 in any fit",
+      "the full fit isotropic under rotation about the normal, spread <= 1 %",
+  };
+  const char* const labels_goniometer[] = {
       "(a) elevation: log <= 1.5x the clamp's",
       "(b) incidence: log and rel <= nearest theta_i's",
       "(c) azimuth gap: log and rel <= 1.5x linear-in-phi's",
@@ -239,6 +264,8 @@ std::string goals_section(const RealResults& r) {
       "no F above 1 in any fit",
       "the full fit isotropic under rotation about the normal, spread <= 1 %",
   };
+  const char* const* labels = rgl ? labels_rgl : labels_goniometer;
+  const char* prefix = rgl ? "- Goal (issue 27), RGL data" : "- Goal (issue 26), real data";
   std::vector<int> met(9, 0), total(9, 0);
   std::vector<std::string> misses(9), hits(9);
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
@@ -246,7 +273,8 @@ std::string goals_section(const RealResults& r) {
     const std::vector<std::optional<bool>> all = g.all();
     std::vector<std::string> row{r.cases[c].file.name};
     int file_met = 0, file_total = 0;
-    for (std::size_t k = 0; k < all.size(); ++k) {
+    // Why: the RGL section has no Mini-Diff protocol, so no (a), (b), (c) columns.
+    for (std::size_t k = rgl ? 3 : 0; k < all.size(); ++k) {
       std::string cell = goal_cell(all[k]);
       if (k == 3 && all[k]) cell = number(g.worst_training) + (*all[k] ? "" : " **missed**");
       row.push_back(cell);
@@ -267,9 +295,9 @@ std::string goals_section(const RealResults& r) {
   std::string out;
   for (std::size_t k = 0; k < 9; ++k) {
     if (total[k] == 0) {
-      out += format(
-          "- Goal (issue 26), real data: %s: **not measured** (its protocols were not run)\n",
-          labels[k]);
+      // Why: the Mini-Diff goals have no protocol on the RGL files; saying so would be noise.
+      if (rgl && k < 3) continue;
+      out += format("%s: %s: **not measured** (its protocols were not run)\n", prefix, labels[k]);
       continue;
     }
     // Why: the shorter list names the files (most goals are missed on most files today).
@@ -279,8 +307,7 @@ std::string goals_section(const RealResults& r) {
                   ? " Met on: " + (hits[k].empty() ? std::string("none") : hits[k]) + "."
                   : " Missed on: " + misses[k] + ".";
     }
-    out += format("- Goal (issue 26), real data, %s: %s, %d of %d files: %s%s\n",
-                  method_label(r, 0).c_str(), labels[k], met[k], total[k],
+    out += format("%s, %s: %s, %d of %d files: %s%s\n", prefix, method_label(r, 0).c_str(), labels[k], met[k], total[k],
                   goal_word(met[k] == total[k]), which.c_str());
   }
   return out + "\n" + table.str();
@@ -341,7 +368,7 @@ std::string console_table(const RealResults& r) {
 
 std::map<std::string, std::string> csv_files(const RealResults& r) {
   std::map<std::string, std::string> out;
-  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       std::string csv =
           "file,family,instrument,protocol,method,held_out_rows,training_rows,log,rel,holes,"
@@ -376,14 +403,55 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
       std::string name = p->name;
       std::replace(name.begin(), name.end(), ' ', '_');
       std::replace(name.begin(), name.end(), '-', '_');
-      out[format("real_%s_%s_%s.csv", instrument == Instrument::mini_diff ? "minidiff" : "cornell",
+      out[format("real_%s_%s_%s.csv", instrument == Instrument::mini_diff ? "minidiff" : to_string(instrument),
                  p->key.c_str(), name.c_str())] = csv;
     }
   }
   return out;
 }
 
+namespace {
+
+/// The protocol tables of every instrument of the run.
+std::string protocol_tables(const RealResults& r) {
+  std::string out;
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
+    for (const RealProtocol* p : r.protocols_of(instrument)) {
+      bool any = false;
+      for (std::size_t c = 0; c < r.cases.size(); ++c)
+        any = any || (r.cases[c].file.instrument == instrument && r.find(c, p->key, 0) != nullptr);
+      if (!any) continue;
+      out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(),
+                    p->name.c_str(), p->description.c_str());
+      out += (p->key == "full" ? full_table(r, *p) : protocol_table(r, *p)) + "\n";
+    }
+  }
+  return out;
+}
+
+/// The report's section of the RGL files (issue 27), run on its own.
+std::string rgl_markdown_section(const RealResults& r) {
+  std::string out = "## Real measurements: RGL tensor files (bench/real)\n\n";
+  out += format(
+      "Section `bench_real --instruments rgl` (bench/real/README.md): %zu RGL development files "
+      "(isotropic, one phi_i) read with the project's RGL reader (one sample per value-grid node "
+      "and theta_i slice; the padded 90 deg slice and the below-horizon nodes are missing), each "
+      "protocol fitted with `fit_brdf(table, options)` on its training rows (the other rows marked "
+      "missing) and scored on its held-out rows with the same `log` and `rel` as the goniometer "
+      "files; baselines as for Cornell (the nearest outgoing sample, azimuth relative to phi_i, at "
+      "the neighbouring training incidence(s)); B2 and B3 fitted on the same training rows. Fit "
+      "times are CPU seconds of one fit's thread, %d fits at a time on a shared machine. Run time "
+      "%.0f s.\n\n",
+      r.cases.size(), r.threads, r.wall_seconds);
+  out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
+  out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
+  return out + protocol_tables(r);
+}
+
+}  // namespace
+
 std::string markdown_section(const RealResults& r) {
+  if (rgl_only(r)) return rgl_markdown_section(r);
   std::string out = "## Real measurements (bench/real)\n\n";
   out += format(
       "Section `bench_real` (bench/real/README.md): %zu development files read with the project's "
@@ -403,7 +471,7 @@ std::string markdown_section(const RealResults& r) {
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
   out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" +
          preset_table(r) + "\n";
-  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell}) {
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
     for (const RealProtocol* p : r.protocols_of(instrument)) {
       out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(),
                     p->name.c_str(), p->description.c_str());

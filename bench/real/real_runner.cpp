@@ -85,7 +85,7 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
   out.file = file;
   out.path = path;
   ReadOptions read;
-  read.format = TableFormat::astm;
+  read.format = file.instrument == Instrument::rgl ? TableFormat::rgl : TableFormat::astm;
   // Why: the Cornell files have 31 bands, which only the spectral mapping turns into 3
   // channels; the Mini-Diff's 3 wavelength columns can be scored as they are.
   read.channels =

@@ -148,6 +148,56 @@ TEST_CASE("Cornell protocols: nearest outgoing baselines and five folds that cov
         folds[0].held);
 }
 
+TEST_CASE("RGL protocols hide whole theta_i slices and read the neighbouring slices", "[real]") {
+  // The RGL files' eight incidences; the last (90 deg) is the database's padding, read as missing.
+  const std::vector<double> incidences{0.0, 29.6, 42.5, 52.9, 62.2, 71.0, 79.8, 90.0};
+  BrdfTable table = angle_table(SynthGrid::instrument(incidences, {0}, 10, 30, 80));
+  for (BrdfSample& s : table.samples) {
+    if (deg(s.theta_i) > 89.0) {
+      s.missing = true;
+      s.value = {NAN, NAN, NAN};
+    }
+  }
+  const std::vector<std::size_t> kept = kept_rows(table, Instrument::rgl);
+  const std::size_t per_slice = 1 + 8 * 12;
+  REQUIRE(kept.size() == 7 * per_slice);
+
+  const RealFold interior =
+      split_protocol(protocol(Instrument::rgl, "rgl-int"), table, kept, 1).at(0);
+  CHECK(interior.held.size() == per_slice);
+  CHECK(interior.training.size() == 6 * per_slice);
+  for (std::size_t r = 0; r < interior.held.size(); ++r) {
+    const BrdfSample& s = table.samples[interior.held[r]];
+    CHECK(deg(s.theta_i) == Approx(42.5));
+    REQUIRE(interior.baseline[r]);
+    // The mean of the nearest outgoing samples at 29.6 and 52.9 deg.
+    CHECK((*interior.baseline[r])[1] == Approx(0.5 * (29.6 + 52.9)));
+    CHECK((*interior.baseline[r])[0] == Approx(deg(s.theta_o)));
+  }
+
+  // Incidence: the slices above the second-largest measured one (71 deg): 79.8 deg alone, the
+  // padded slice being missing; its baseline reads the 71 deg slice.
+  const RealFold inc = split_protocol(protocol(Instrument::rgl, "rgl-inc"), table, kept, 1).at(0);
+  CHECK(inc.held.size() == per_slice);
+  for (std::size_t r = 0; r < inc.held.size(); ++r) {
+    const BrdfSample& s = table.samples[inc.held[r]];
+    CHECK(deg(s.theta_i) == Approx(79.8));
+    REQUIRE(inc.baseline[r]);
+    CHECK((*inc.baseline[r])[1] == Approx(71.0));
+    CHECK((*inc.baseline[r])[0] == Approx(deg(s.theta_o)));
+  }
+
+  // When the top slices lie below 60 deg, only slices above 60 deg are hidden: here none.
+  const BrdfTable low = angle_table(SynthGrid::instrument({0, 20, 40, 50}, {0}, 10, 30, 80));
+  const std::vector<std::size_t> low_kept = kept_rows(low, Instrument::rgl);
+  CHECK(split_protocol(protocol(Instrument::rgl, "rgl-inc"), low, low_kept, 1).at(0).held.empty());
+  // Two slices are too few for an interior and an incidence protocol.
+  const BrdfTable two = angle_table(SynthGrid::instrument({0, 40}, {0}, 10, 30, 80));
+  CHECK_THROWS_AS(split_protocol(protocol(Instrument::rgl, "rgl-int"), two,
+                                 kept_rows(two, Instrument::rgl), 1),
+                  InvalidArgument);
+}
+
 TEST_CASE("the isotropy spread is 0 for a rotation-invariant BRDF and large for an anisotropic one",
           "[real]") {
   const BrdfTable table = angle_table(SynthGrid::instrument({0, 20, 40, 60}, {180}, 5, 30, 75));
@@ -188,7 +238,7 @@ TEST_CASE("fit options pass through the option table", "[real]") {
 
 TEST_CASE("the development set is named file by file and leaves the reserved files out", "[real]") {
   const std::vector<RealFile>& files = development_files();
-  CHECK(files.size() == 42);
+  CHECK(files.size() == 46);
   const std::set<std::string> reserved{"G&W", "G&Y", "R&Blue", "R&Y", "W&R", "Y&Blue", "Y&W"};
   std::set<std::string> names;
   for (const RealFile& f : files) {
@@ -196,6 +246,9 @@ TEST_CASE("the development set is named file by file and leaves the reserved fil
     CHECK(reserved.count(f.family) == 0);
     CHECK(f.name != "acryl_blue");
     CHECK(f.name != "cayman");
+    CHECK(f.name != "cc_iris_purple_gem");
+    CHECK(f.name != "colodur_napoli_4f");
+    CHECK(f.name != "vch_golden_yellow");
   }
   CHECK(names.size() == files.size());
 
@@ -208,5 +261,11 @@ TEST_CASE("the development set is named file by file and leaves the reserved fil
   REQUIRE(garnet.name == "garnet_red");
   CHECK(find_real_file(root.string(), garnet) == (root / "cornell" / "garnet_red.astm").string());
   CHECK_FALSE(find_real_file(root.string(), files[41]));
+  std::filesystem::create_directories(root / "rgl");
+  std::ofstream(root / "rgl" / "paper_white_rgb.bsdf") << "tensor_file";
+  const RealFile& paper = files[44];
+  REQUIRE(paper.name == "paper_white");
+  CHECK(paper.instrument == Instrument::rgl);
+  CHECK(find_real_file(root.string(), paper) == (root / "rgl" / "paper_white_rgb.bsdf").string());
   std::filesystem::remove_all(root);
 }
