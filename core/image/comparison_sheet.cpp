@@ -6,6 +6,7 @@
 #include "image/oiio_output.h"
 #include "image/plot_canvas.h"
 #include "image/plots.h"
+#include "math/conventions.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -31,6 +32,41 @@ double relative_rms_difference(const RenderImage& measured, const RenderImage& r
   }
   // A black reference has no scale to be relative to.
   return reference > 0.0 ? std::sqrt(difference / reference) : 0.0;
+}
+
+double relative_rms_at_nodes(const BrdfFunction& fit, const BrdfTable& table) {
+  double difference = 0.0, reference = 0.0;
+  std::size_t observed = 0;
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    ++observed;
+    const std::optional<Rgb> f = fit.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                              direction_from_spherical(s.theta_o, s.phi_o));
+    for (int c = 0; c < 3; ++c) {
+      const double m = s.value[c], r = f ? (*f)[c] : 0.0;
+      difference += (m - r) * (m - r);
+      reference += m * m;
+    }
+  }
+  if (observed == 0) throw InvalidArgument("relative RMS at the nodes: the table has no sample");
+  return reference > 0.0 ? std::sqrt(difference / reference) : 0.0;
+}
+
+std::string comparison_row_stats(const ComparisonRow& row) {
+  char text[192];
+  const double renders = 100.0 * relative_rms_difference(row.measured, row.reconstructed);
+  if (std::isfinite(row.node_relative_rms)) {
+    std::snprintf(text, sizeof text,
+                  "holes %zu px; rel. RMS fit vs table at its nodes %.1f%%, renders (table "
+                  "interpolated between nodes) %.1f%%",
+                  row.measured.hole_pixels, 100.0 * row.node_relative_rms, renders);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "holes %zu px; rel. RMS of the renders (table interpolated between nodes vs "
+                  "fit) %.1f%%",
+                  row.measured.hole_pixels, renders);
+  }
+  return text;
 }
 
 std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>& rows,
@@ -70,11 +106,7 @@ std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>
       }
     }
     const int y = header + static_cast<int>(r) * row_height;
-    char stats[128];
-    std::snprintf(stats, sizeof stats,
-                  "holes: %zu px   relative RMS difference (pixels without holes): %.1f%%",
-                  row.measured.hole_pixels,
-                  100.0 * relative_rms_difference(row.measured, row.reconstructed));
+    const std::string stats = comparison_row_stats(row);
     canvas.text(margin, y + 4, row.label, style.font_size - 1, image_detail::kBlack, Align::start,
                 Align::start);
     canvas.text(margin, y + 8 + style.font_size, stats, style.font_size - 3, image_detail::kBlack,

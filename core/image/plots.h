@@ -19,11 +19,14 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "image/image_io.h"
 #include "render/sphere_renderer.h"
+#include "table/brdf_function.h"
+#include "table/brdf_table.h"
 
 namespace brdfmap {
 
@@ -104,15 +107,30 @@ std::vector<LinePlot> distribution_slices(const DistributionPlotData& data,
 /// One row of the comparison sheet: two renders of the same scene and a label for it.
 struct ComparisonRow {
   std::string label;          ///< e.g. "light near the view direction (theta 10, phi 0)"
-  RenderImage measured;       ///< eq. 22, from the table (with holes)
+  RenderImage measured;       ///< eq. 22, from the table interpolated between its nodes (holes)
   RenderImage reconstructed;  ///< eq. 23 (cosine restored), from the fit
+  /// The fit against the table at the table's own measured nodes (relative_rms_at_nodes), NaN
+  /// when not computed. The renders' difference also holds the interpolation error of the
+  /// measured render between nodes (a coarse grid shows tens of per cent for an exact fit).
+  double node_relative_rms = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// sqrt(sum |f - m|^2 / sum |m|^2) over the observed samples of `table` and three channels,
+/// f = `fit` at the sample's directions, m the measured value; 0 for a black table. Throws
+/// InvalidArgument when the table has no observed sample.
+double relative_rms_at_nodes(const BrdfFunction& fit, const BrdfTable& table);
+
+/// The statistics line of a comparison row: the hole count, the fit's relative RMS at the
+/// table's nodes (when known) and the renders' relative RMS difference, named as what it is
+/// (the table interpolated between its nodes against the fit).
+std::string comparison_row_stats(const ComparisonRow& row);
 
 /// compare.png: per row, measured | reconstructed | |measured - reconstructed|, all tone
 /// mapped with `png` (same exposure, so the difference is to scale). Holes of the measured
 /// render are drawn as the hole checkerboard in the measured and the difference column. Each
-/// row's label carries the hole count and the relative RMS difference over pixels that are on
-/// the sphere and not holes, sqrt(sum |m - r|^2 / sum |m|^2) over the three channels.
+/// row's label carries comparison_row_stats: the hole count, the fit at the table's nodes and
+/// the relative RMS difference of the renders over pixels that are on the sphere and not
+/// holes, sqrt(sum |m - r|^2 / sum |m|^2) over the three channels.
 /// Throws InvalidArgument when the two renders of a row differ in size or there are no rows.
 std::vector<unsigned char> comparison_sheet_png(const std::vector<ComparisonRow>& rows,
                                                 const PngOptions& png = {},

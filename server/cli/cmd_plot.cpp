@@ -138,7 +138,8 @@ int cmd_plot(const Args& raw_args) {
         std::to_string(static_cast<int>(std::lround(radians_to_degrees(angles.theta)))) + ", phi " +
         std::to_string(static_cast<int>(std::lround(radians_to_degrees(angles.phi)))) + ")";
     rows.push_back({label, render_sphere(*measured, {light}, render_options),
-                    render_sphere(fitted, {light}, render_options)});
+                    render_sphere(fitted, {light}, render_options),
+                    relative_rms_at_nodes(fitted, *table)});
   }
   write_bytes((dir / "compare.png").string(), comparison_sheet_png(rows, png, style));
   std::cout << "wrote " << (dir / "compare.png").string() << "\n";

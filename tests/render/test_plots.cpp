@@ -9,6 +9,8 @@
 #include "image/plots.h"
 #include "math/errors.h"
 #include "synth/analytic_brdfs.h"
+#include "synth/sample_table.h"
+#include "table/table_interpolator.h"
 #include "test_brdfs.h"
 
 using namespace brdfmap;
@@ -162,4 +164,39 @@ TEST_CASE("Comparison sheet: holes in the measured column only, difference stati
       (measured[1] == 0 && (measured[0] == 255 || measured[0] == 0) && measured[0] == measured[2]));
   REQUIRE(!(reconstructed[0] == 255 && reconstructed[1] == 0 && reconstructed[2] == 255));
   REQUIRE_THROWS_AS(comparison_sheet_png({}), InvalidArgument);
+}
+
+TEST_CASE("Comparison sheet: a fit exact at the table's nodes is labelled so, the renders' "
+          "difference as the table's interpolation") {
+  // A 15 degree grid of a Ward lobe; the "fit" is the Ward lobe itself, exact at every node.
+  WardParameters parameters;
+  parameters.alpha_x = parameters.alpha_y = 0.15;
+  const AnisotropicWard ward(parameters);
+  const BrdfTable table = sample_table(ward, SynthGrid::regular(15.0, 75.0, 15.0));
+  const TableInterpolator interpolated(table);
+  RenderOptions options;
+  options.size = 48;
+  const std::vector<DirectionalLight> lights = {directional_light_from_degrees(10.0, 0.0)};
+  ComparisonRow row{"near", render_sphere(interpolated, lights, options),
+                    render_sphere(ward, lights, options), relative_rms_at_nodes(ward, table)};
+  CHECK(row.node_relative_rms < 1e-12);
+  // The renders differ by the interpolation between the 15 degree nodes, not by the fit.
+  const double renders = relative_rms_difference(row.measured, row.reconstructed);
+  CHECK(renders > 0.02);
+  const std::string stats = comparison_row_stats(row);
+  INFO(stats);
+  CHECK(stats.find("fit vs table at its nodes 0.0%") != std::string::npos);
+  CHECK(stats.find("interpolated between nodes") != std::string::npos);
+  // Without the nodes' score the line still names what the renders' difference is.
+  row.node_relative_rms = std::numeric_limits<double>::quiet_NaN();
+  CHECK(comparison_row_stats(row).find("table interpolated between nodes vs fit") !=
+        std::string::npos);
+  // A fit off by 10 % at the nodes says so.
+  const BrdfTable brighter = [&] {
+    BrdfTable t = table;
+    for (BrdfSample& s : t.samples)
+      for (double& v : s.value) v /= 1.1;
+    return t;
+  }();
+  CHECK(relative_rms_at_nodes(ward, brighter) == Approx(0.1).epsilon(1e-9));
 }
