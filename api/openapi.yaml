@@ -495,6 +495,7 @@ paths:
         - $ref: '#/components/parameters/Size'
         - $ref: '#/components/parameters/Tangent'
         - $ref: '#/components/parameters/Source'
+        - $ref: '#/components/parameters/MeasuredInterp'
         - $ref: '#/components/parameters/Exposure'
       responses:
         '304': {description: 'If-None-Match matched the ETag.'}
@@ -522,6 +523,7 @@ paths:
         - $ref: '#/components/parameters/Size'
         - $ref: '#/components/parameters/Tangent'
         - $ref: '#/components/parameters/Source'
+        - $ref: '#/components/parameters/MeasuredInterp'
       responses:
         '304': {description: 'If-None-Match matched the ETag.'}
         '200':
@@ -745,6 +747,15 @@ components:
         its multilinear interpolator (holes where it has no data; the table must be gridded),
         `compare` a sheet measured | fitted | difference.
       schema: {type: string, enum: [measured, fitted, compare], default: fitted}
+    MeasuredInterp:
+      name: measured_interp
+      in: query
+      description: |
+        With source=measured or compare (400 with source=fitted): what a missing grid corner of the
+        measured table does. `strict` leaves a hole wherever a weighted corner is missing (dropouts
+        show), `renormalize` blends the corners that exist, `nearest` takes the heaviest corner
+        that exists (the CLI's `render --measured-interp`).
+      schema: {type: string, enum: [strict, renormalize, nearest], default: strict}
     Exposure:
       name: exposure
       in: query

@@ -43,9 +43,13 @@ int main(int argc, char** argv) {
   using namespace brdfmap::service;
   ServerConfig config;
   try {
-    bool help = false;
+    bool help = false, version = false;
     config = parse_server_config(std::vector<std::string>(argv + 1, argv + argc),
-                                 process_environment(), &help);
+                                 process_environment(), &help, &version);
+    if (version) {
+      std::cout << server_version_text();
+      return 0;
+    }
     if (help) {
       std::cout << server_help_text();
       return 0;

@@ -215,9 +215,11 @@ void check_token(const std::string& token, const std::string& where) {
 }  // namespace
 
 ServerConfig parse_server_config(const std::vector<std::string>& args,
-                                 const std::map<std::string, std::string>& env, bool* help) {
+                                 const std::map<std::string, std::string>& env, bool* help,
+                                 bool* version) {
   ServerConfig config;
   if (help) *help = false;
+  if (version) *version = false;
   for (const auto& s : server_settings()) {
     const auto it = env.find(s.env);
     if (it != env.end()) apply(s, config, it->second, std::string("environment variable ") + s.env);
@@ -227,6 +229,10 @@ ServerConfig parse_server_config(const std::vector<std::string>& args,
     const std::string& arg = args[i];
     if (arg == "--help" || arg == "-h") {
       if (help) *help = true;
+      continue;
+    }
+    if (arg == "--version") {
+      if (version) *version = true;
       continue;
     }
     if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) {
@@ -311,11 +317,14 @@ std::string server_help_text() {
     left.resize(std::max<std::size_t>(left.size() + 2, 30), ' ');
     out << left << server_setting_help(s) << "\n" << std::string(30, ' ') << "[" << s.env << "]\n";
   }
-  out << "  --help                      show this help\n\n"
+  out << "  --help                      show this help\n"
+         "  --version                   print the version and exit\n\n"
          "exit codes: 0 stopped by SIGTERM/SIGINT, 1 runtime failure (bind, data directory),\n"
          "2 bad command line or environment\n";
   return out.str();
 }
+
+std::string server_version_text() { return std::string("brdfmapd ") + BRDFMAP_VERSION + "\n"; }
 
 std::map<std::string, std::string> process_environment() {
   std::map<std::string, std::string> env;

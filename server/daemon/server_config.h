@@ -92,10 +92,15 @@ class ConfigError : public std::runtime_error {
 /// Parses the arguments after the program name. `env` maps variable names to values
 /// (BRDFMAP_HOST, BRDFMAP_PORT, BRDFMAP_DATA_DIR, BRDFMAP_WORKERS, BRDFMAP_QUEUE_SIZE,
 /// BRDFMAP_TOKEN, BRDFMAP_TOKEN_FILE, BRDFMAP_MAX_UPLOAD_BYTES, BRDFMAP_LOG_LEVEL, ...).
-/// Sets `*help` and returns defaults when --help is given. Reads the token file. Throws
-/// ConfigError naming the flag or variable and the expected form.
+/// Sets `*help` and returns defaults when --help is given, `*version` (when not null) when
+/// --version is given. Reads the token file. Throws ConfigError naming the flag or variable and
+/// the expected form.
 ServerConfig parse_server_config(const std::vector<std::string>& args,
-                                 const std::map<std::string, std::string>& env, bool* help);
+                                 const std::map<std::string, std::string>& env, bool* help,
+                                 bool* version = nullptr);
+
+/// The --version line: "brdfmapd VERSION\n" (the project's version).
+std::string server_version_text();
 
 /// The --help text, listing every flag, its environment variable and default.
 std::string server_help_text();

@@ -233,12 +233,13 @@ std::string setting_line(const brdfmap::service::ServerSetting& s) {
 TEST_CASE("daemon settings: docs/service.md's settings table is the rows", "[options]") {
   const std::vector<std::string> lines = markdown_table(read_doc("docs/service.md"), "| option | environment |");
   const auto& settings = brdfmap::service::server_settings();
-  REQUIRE(lines.size() == settings.size() + 1);
+  REQUIRE(lines.size() == settings.size() + 2);
   for (std::size_t i = 0; i < settings.size(); ++i) {
     INFO("setting --" << settings[i].flag);
     CHECK(lines[i] == setting_line(settings[i]));
   }
-  CHECK(lines.back() == "| `--help` | | | | list the settings and exit |");
+  CHECK(lines[settings.size()] == "| `--help` | | | | list the settings and exit |");
+  CHECK(lines.back() == "| `--version` | | | | print `brdfmapd VERSION` and exit |");
 }
 
 TEST_CASE("daemon settings: defaults from ServerConfig, values enforced, --help from the rows", "[options]") {

@@ -392,6 +392,48 @@ TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
   require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
 }
 
+TEST_CASE("results: measured previews fill dropout holes when asked (measured_interp)", "[http]") {
+  auto client = make_client(suite_target());
+  // The synthetic grid with every seventh data row dropped: the measured preview has holes.
+  std::istringstream lines(synthetic_csv(0));
+  std::string line, holed;
+  int data_rows = 0;
+  while (std::getline(lines, line)) {
+    const bool data = !line.empty() && line[0] != '#' && line.rfind("theta_i", 0) != 0;
+    if (data && ++data_rows % 7 == 3) continue;
+    holed += line + "\n";
+  }
+  const auto posted = post_table(*client, holed);
+  REQUIRE(posted);
+  REQUIRE(posted->status == 202);
+  const std::string id = json::parse(posted->body).at("id");
+  REQUIRE(wait_finished(*client, id).at("status") == "succeeded");
+  const std::string base = "/v1/fits/" + id + "/preview.png?size=48&source=measured";
+  const auto strict = client->Get(base.c_str());
+  const auto strict_named = client->Get((base + "&measured_interp=strict").c_str());
+  const auto filled = client->Get((base + "&measured_interp=renormalize").c_str());
+  const auto nearest = client->Get((base + "&measured_interp=nearest").c_str());
+  for (const auto* res : {&strict, &strict_named, &filled, &nearest}) {
+    REQUIRE(*res);
+    INFO((*res)->body.substr(0, 300));
+    REQUIRE((*res)->status == 200);
+    require_conforms("/v1/fits/{id}/preview.png", "GET", *res);
+  }
+  CHECK(strict_named->body == strict->body);  // strict is the default
+  CHECK(filled->body != strict->body);        // the holes are filled
+  CHECK(nearest->body != strict->body);
+  const auto exr = client->Get(("/v1/fits/" + id +
+                                "/preview.exr?size=32&source=measured&measured_interp=nearest")
+                                   .c_str());
+  REQUIRE(exr);
+  CHECK(exr->status == 200);
+  require_problem("/v1/fits/{id}/preview.png", "GET",
+                  client->Get((base + "&measured_interp=smooth").c_str()), 400);
+  require_problem("/v1/fits/{id}/preview.png", "GET",
+                  client->Get(("/v1/fits/" + id + "/preview.png?measured_interp=nearest").c_str()),
+                  400);
+}
+
 namespace {
 
 /// Linear interpolation in a sampled row: values at lo + (hi - lo) j / (n - 1).

@@ -218,6 +218,10 @@ TEST_CASE("process: the command line and environment are validated strictly", "[
     INFO(flag);
     CHECK(help.output.find(flag) != std::string::npos);
   }
+  const auto version = run_daemon({"--version"});
+  CHECK(version.exit_code == 0);
+  CHECK(version.output.rfind("brdfmapd ", 0) == 0);
+  CHECK(help.output.find("--version") != std::string::npos);
   const auto unknown = run_daemon({"--colour", "red"});
   CHECK(unknown.exit_code == 2);
   CHECK(unknown.output.find("--colour") != std::string::npos);

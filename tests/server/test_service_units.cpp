@@ -99,6 +99,11 @@ TEST_CASE("config: defaults, flags, environment and strict errors") {
   bool help = false;
   parse_server_config({"--help"}, {}, &help);
   CHECK(help);
+  bool version = false;
+  parse_server_config({"--version"}, {}, &help, &version);
+  CHECK(version);
+  CHECK_FALSE(help);
+  CHECK(server_version_text().rfind("brdfmapd ", 0) == 0);
 }
 
 TEST_CASE("config: --store postgres needs a database URL; its settings are refused without it") {

@@ -132,7 +132,9 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
                          " needs an upload on a regular grid (UTIA-like); this one is scattered "
                          "or MERL's half/difference layout; use source=fitted");
     }
-    interpolator = std::make_unique<TableInterpolator>(*measured);
+    InterpolatorOptions interpolation;
+    interpolation.corners = request.measured_interp;
+    interpolator = std::make_unique<TableInterpolator>(*measured, interpolation);
   }
   PngOptions png;
   png.exposure_ev = request.exposure;

@@ -16,6 +16,7 @@
 #include "table/brdf_function.h"
 #include "render/scene_light.h"
 #include "table/brdf_table.h"
+#include "table/table_interpolator.h"
 
 namespace brdfmap {
 // Forward declaration only: fitted_brdf.h brings Eigen, whose parameter names clash with the
@@ -84,6 +85,9 @@ struct PreviewRequest {
   int size = 256;
   double tangent_degrees = 0.0;
   std::string source = "fitted";  ///< measured|fitted|compare
+  /// source=measured|compare: what a missing grid corner of the measured table does (the
+  /// interpolator's rule; strict leaves the dropout holes).
+  CornerRule measured_interp = CornerRule::strict;
   double exposure = 0.0;
   bool exr = false;
 };

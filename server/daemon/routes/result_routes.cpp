@@ -258,9 +258,10 @@ void Service::handle_evaluate(const httplib::Request& req, httplib::Response& re
 
 void Service::handle_preview(const httplib::Request& req, httplib::Response& res, bool exr) {
   if (exr) {
-    check_query(req, {"light", "size", "tangent", "source"}, {"light"});
+    check_query(req, {"light", "size", "tangent", "source", "measured_interp"}, {"light"});
   } else {
-    check_query(req, {"light", "size", "tangent", "source", "exposure"}, {"light"});
+    check_query(req, {"light", "size", "tangent", "source", "measured_interp", "exposure"},
+                {"light"});
   }
   const std::string id = path_fit_id(req);
   PreviewRequest preview;
@@ -287,9 +288,17 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
                                config_.max_preview_px);
   preview.tangent_degrees = query_number(req, "tangent", 0.0, -360.0, 360.0);
   preview.source = query_choice(req, "source", "fitted", {"measured", "fitted", "compare"});
+  const std::string interp =
+      query_choice(req, "measured_interp", "strict", {"strict", "renormalize", "nearest"});
+  if (req.has_param("measured_interp") && preview.source == "fitted") {
+    throw ApiError(400, "invalid-parameter",
+                   "measured_interp applies to source=measured or source=compare (the measured "
+                   "table's interpolation), not to source=fitted");
+  }
+  preview.measured_interp = parse_corner_rule(interp);
   preview.exposure = exr ? 0.0 : query_number(req, "exposure", 0.0, -64.0, 64.0);
   key += "|" + std::to_string(preview.size) + "|" + canonical_number(preview.tangent_degrees) +
-         "|" + preview.source + "|" + canonical_number(preview.exposure);
+         "|" + preview.source + "|" + interp + "|" + canonical_number(preview.exposure);
 
   const auto model = fitted_model(id);
   std::string bytes;

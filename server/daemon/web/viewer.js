@@ -357,7 +357,8 @@
     const note = $('measured-note');
     const [fittedOk, measuredOk] = await Promise.all([
       loadImage(fitted, '/v1/fits/' + id + '/preview.png?' + query),
-      loadImage(measured, '/v1/fits/' + id + '/preview.png?source=measured&' + query, (e) => {
+      loadImage(measured, '/v1/fits/' + id + '/preview.png?source=measured&measured_interp=' +
+                encodeURIComponent($('measured-interp').value) + '&' + query, (e) => {
         measured.hidden = true;
         note.textContent = 'measured preview: ' + e.message;
         note.hidden = false;
@@ -424,6 +425,7 @@
     $('exposure-value').textContent = String(light.exposure);
     changed();
   });
+  $('measured-interp').addEventListener('change', () => refreshPreviews());
   const canvas = $('live');
   let dragging = false;
   function dragTo(event) {
