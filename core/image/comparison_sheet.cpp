@@ -6,6 +6,7 @@
 #include "image/oiio_output.h"
 #include "image/plot_canvas.h"
 #include "image/plots.h"
+#include "math/conventions.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -51,11 +52,7 @@ std::vector<unsigned char> oiio::comparison_sheet_png(const std::vector<Comparis
       }
     }
     const int y = header + static_cast<int>(r) * row_height;
-    char stats[128];
-    std::snprintf(stats, sizeof stats,
-                  "holes: %zu px   relative RMS difference (pixels without holes): %.1f%%",
-                  row.measured.hole_pixels,
-                  100.0 * relative_rms_difference(row.measured, row.reconstructed));
+    const std::string stats = comparison_row_stats(row);
     canvas.text(margin, y + 4, row.label, style.font_size - 1, image_detail::kBlack, Align::start,
                 Align::start);
     canvas.text(margin, y + 8 + style.font_size, stats, style.font_size - 3, image_detail::kBlack,

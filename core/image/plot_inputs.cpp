@@ -1,8 +1,13 @@
 // The parts of plots.h that need no image library: validation of the plot inputs and the
-// difference figure of the comparison sheet (linked into the executables and the plug-in).
+// difference figures and row captions of the comparison sheet (linked into the executables and
+// the plug-in).
 #include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
 
 #include "image/plots.h"
+#include "math/conventions.h"
 #include "math/errors.h"
 
 namespace brdfmap {
@@ -60,6 +65,41 @@ double relative_rms_difference(const RenderImage& measured, const RenderImage& r
   }
   // A black reference has no scale to be relative to.
   return reference > 0.0 ? std::sqrt(difference / reference) : 0.0;
+}
+
+double relative_rms_at_nodes(const BrdfFunction& fit, const BrdfTable& table) {
+  double difference = 0.0, reference = 0.0;
+  std::size_t observed = 0;
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    ++observed;
+    const std::optional<Rgb> f = fit.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                              direction_from_spherical(s.theta_o, s.phi_o));
+    for (int c = 0; c < 3; ++c) {
+      const double m = s.value[c], r = f ? (*f)[c] : 0.0;
+      difference += (m - r) * (m - r);
+      reference += m * m;
+    }
+  }
+  if (observed == 0) throw InvalidArgument("relative RMS at the nodes: the table has no sample");
+  return reference > 0.0 ? std::sqrt(difference / reference) : 0.0;
+}
+
+std::string comparison_row_stats(const ComparisonRow& row) {
+  char text[192];
+  const double renders = 100.0 * relative_rms_difference(row.measured, row.reconstructed);
+  if (std::isfinite(row.node_relative_rms)) {
+    std::snprintf(text, sizeof text,
+                  "holes %zu px; rel. RMS fit vs table at its nodes %.1f%%, renders (table "
+                  "interpolated between nodes) %.1f%%",
+                  row.measured.hole_pixels, 100.0 * row.node_relative_rms, renders);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "holes %zu px; rel. RMS of the renders (table interpolated between nodes vs "
+                  "fit) %.1f%%",
+                  row.measured.hole_pixels, renders);
+  }
+  return text;
 }
 
 }  // namespace brdfmap
