@@ -186,7 +186,56 @@ async function checkSummary(page, server, name) {
   if (doc.diagnostics.isotropy_reason) {
     assert.ok(reasons.includes(doc.diagnostics.isotropy_reason), name + ': the isotropy reason is not listed');
   }
+  const flagged = await page.$eval('#summary-table tr[data-key="verdict"]', (tr) => tr.classList.contains('flagged'));
+  checkQualityReport(rows, reasons, flagged, doc, name);
   return { rows, doc };
+}
+
+// The quality report's rows (verdict, log-ratio RMS and its worst cell, body, log-ratio stage,
+// down-weighted samples) against fit.json's quality, verdict, log_ratio and parameters.body.
+function checkQualityReport(rows, reasons, flagged, doc, name) {
+  const d = doc.diagnostics;
+  const q = d.quality;
+  const v = d.verdict;
+  const lr = d.log_ratio;
+  const three = (x) => Number(x.toPrecision(3)).toString();
+  const cell = (w) => 'θi ' + w.theta_i_min_deg + '–' + w.theta_i_max_deg + '°, θo ' + w.theta_o_min_deg + '–' +
+                      w.theta_o_max_deg + '°';
+  const fails = v.diffuse_lost || v.amplitude_above_one || v.misses_rows;
+  if (fails) {
+    assert.strictEqual(rows.verdict, v.line, name + ': verdict row');
+    assert.ok(v.line.length > 0, name + ': a failed check without its line');
+  } else {
+    assert.match(rows.verdict, /^passes: /, name + ': verdict row');
+  }
+  assert.strictEqual(flagged, fails, name + ': the verdict is prominent exactly when it flags something');
+  const c = q.channels;
+  assert.ok(rows.log_ratio_rms.startsWith(three(q.log_ratio_rms) + '  (r ' + three(c.r.log_ratio_rms) + ', g ' +
+                                          three(c.g.log_ratio_rms) + ', b ' + three(c.b.log_ratio_rms) + ')'),
+            name + ': log-ratio RMS row ' + JSON.stringify(rows.log_ratio_rms));
+  const l = q.worst_log_region;
+  if (l.samples > 0) {
+    assert.ok(rows.log_ratio_rms.endsWith('; worst at ' + cell(l) + ': ' + Math.round(100 * l.share) + ' % of it, ' +
+                                          three(l.log_ratio_rms) + ' there'),
+              name + ': worst log-ratio cell ' + JSON.stringify(rows.log_ratio_rms));
+  }
+  const body = doc.parameters.body;
+  assert.ok(rows.body.startsWith(body.kind + ': '), name + ': body row ' + rows.body);
+  if (body.kind === 'coated') assert.ok(rows.body.endsWith(', s ' + Number(body.grazing.toPrecision(4))), name + ': ' + rows.body);
+  const held = 'held-out log ratio ' + three(lr.candidate_holdout_log) + " against the previous model's " +
+               three(lr.current_holdout_log);
+  const stage = lr.taken ? 'kept (' + lr.body + ' body): ' + held : lr.ran ? 'not kept: ' + held : 'not run';
+  assert.ok(rows.log_ratio_stage.startsWith(stage), name + ': log-ratio stage row ' + JSON.stringify(rows.log_ratio_stage) +
+            ' for ' + JSON.stringify(stage));
+  if (lr.reason) assert.ok(reasons.includes(lr.reason), name + ': the log-ratio stage reason is not listed');
+  const dw = lr.down_weighted;
+  if (dw.values > 0) {
+    assert.strictEqual(rows.down_weighted, dw.values + ' of ' + dw.compared + ' values (|log ratio| above ' +
+                       three(dw.threshold) + '), r/g/b ' + dw.per_channel.r + '/' + dw.per_channel.g + '/' +
+                       dw.per_channel.b + '; most (' + dw.in_region + ') at ' + cell(dw), name + ': down-weighted row');
+  } else {
+    assert.strictEqual(rows.down_weighted, 'none', name + ': down-weighted row');
+  }
 }
 
 // The live canvas (a screenshot of it) against the server's PNG for the same light, fetched
@@ -228,6 +277,12 @@ async function main() {
   fs.writeFileSync(tokenFile, token + '\n', { mode: 0o600 });
   const table = path.join(work, 'demo.csv');
   execFileSync(args.cli, ['synth', '--grid', '15,75,30', '--out', table], { stdio: 'ignore' });
+  // A goniometer-like noisy table (four incidences, 20 % relative and 0.02 1/sr additive noise):
+  // the log-ratio stage is kept, the fit misses its own rows by more than the noise floor and
+  // the robust loss down-weights many samples.
+  const noisy = path.join(work, 'noisy.csv');
+  execFileSync(args.cli, ['synth', '--incidence', '0,20,40,60', '--outgoing-step', '3,30', '--noise', '0.2',
+                          '--negatives', '0.02', '--rho-d', '0.3,0.15,0.05', '--out', noisy], { stdio: 'ignore' });
   const bad = path.join(work, 'bad.csv');
   fs.writeFileSync(bad, 'theta_i,phi_i,theta_o,phi_o,r,g,b\n0,0,95,0,1,1,1\n');
 
@@ -329,6 +384,11 @@ async function main() {
     results.summary = summary.rows;
     assert.match(summary.rows.lobe, /^GGX with Smith masking, α \S+ × \S+, axes at /, 'lobe row');
     assert.strictEqual(summary.rows.noise, 'not estimated', 'noise row of an exact table');
+    // An exact table: the log-ratio stage is not run (the current model is at rounding), the
+    // verdict passes, nothing is down-weighted.
+    assert.strictEqual(summary.rows.log_ratio_stage, 'not run', 'log-ratio stage row of an exact table');
+    assert.match(summary.rows.verdict, /^passes: /, 'verdict row of an exact table');
+    assert.strictEqual(summary.rows.down_weighted, 'none', 'down-weighted row of an exact table');
     // Both spheres and the live view at the default light, and the plots.
     await waitForLight(page, '30,0|0', fitId);
     await waitFor(page, 'the plots', () => ['distribution-plot', 'slices-plot'].every((id) => {
@@ -463,6 +523,28 @@ async function main() {
               `disk form: WebGL vs server mean |difference| ${disk.difference.mean.toFixed(3)} levels >= ${MAX_MEAN_DIFFERENCE}`);
     assert.ok(disk.difference.max <= MAX_PIXEL_DIFFERENCE,
               `disk form: WebGL vs server largest |difference| ${disk.difference.max} levels > ${MAX_PIXEL_DIFFERENCE}`);
+
+    // A noisy goniometer-like table: the log-ratio stage kept, the verdict flagged, samples
+    // down-weighted, each as the job's fit.json has it.
+    const third = await fetch(daemon.url + '/v1/fits?quality=draft&name=noisy.csv',
+                              { method: 'POST', body: fs.readFileSync(noisy),
+                                headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'text/csv' } });
+    assert.strictEqual(third.status, 202, 'noisy upload');
+    const thirdId = (await third.json()).id;
+    await waitFor(page, 'the noisy fit in the list', (id) =>
+      !!document.querySelector('#fit-list tr[data-id="' + id + '"]'), thirdId);
+    await page.click('#fit-list tr[data-id="' + thirdId + '"]');
+    await waitFor(page, 'the noisy fit to succeed', () =>
+      document.getElementById('progress-box').dataset.state === 'succeeded', undefined, 120000);
+    const noisySummary = await checkSummary(page, { url: daemon.url, id: thirdId, token }, 'noisy fit');
+    results.noisy_summary = noisySummary.rows;
+    const noisyDiag = noisySummary.doc.diagnostics;
+    assert.ok(noisyDiag.log_ratio.taken, 'noisy fit: the log-ratio stage was not kept: ' + noisyDiag.log_ratio.reason);
+    assert.match(noisySummary.rows.log_ratio_stage, /^kept \((lambert|coated) body\): held-out log ratio /);
+    assert.ok(noisyDiag.verdict.misses_rows, 'noisy fit: the verdict does not say it misses its rows');
+    assert.match(noisySummary.rows.verdict, /misses its own rows/, 'noisy fit: verdict row');
+    assert.ok(noisyDiag.log_ratio.down_weighted.values > 0, 'noisy fit: nothing down-weighted');
+    await page.screenshot({ path: path.join(out, 'viewer-noisy.png'), fullPage: true });
 
     // A bad file: the problem document's detail appears under the drop zone.
     await (await page.$('#file-input')).uploadFile(bad);

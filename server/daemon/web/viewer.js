@@ -236,6 +236,10 @@
            (isotropic ? '' : ' × ' + num(lobe.alpha_y, 4)) : '') + angle + shared;
   }
 
+  // A θi × θo cell of the quality report ({theta_i_min_deg, ..., theta_o_max_deg}).
+  const cellText = (w) => 'θi ' + w.theta_i_min_deg + '–' + w.theta_i_max_deg + '°, θo ' + w.theta_o_min_deg +
+                          '–' + w.theta_o_max_deg + '°';
+
   function renderSummary(doc, id) {
     $('fit-summary').dataset.fit = id;
     const body = document.querySelector('#summary-table tbody');
@@ -260,12 +264,24 @@
       td.textContent = value;
       if (warn) td.className = 'warn';
     };
+    const v = d.verdict;
+    if (v && d.status !== 'failed') {
+      const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows);
+      row('verdict', flagged ? v.line : 'passes: ρd above a quarter of the measured floor, F ≤ 1, log ratio ' +
+          'on the fit\'s rows within the noise floor', 'verdict', flagged);
+      if (flagged) body.rows[body.rows.length - 1].classList.add('flagged');
+    }
     if (q.assessed) {
       const c = q.channels || {};
       row('relative RMS (cos-weighted)', num(q.rel_rms_cos) + '  (r ' + num((c.r || {}).rel_rms_cos) + ', g ' +
           num((c.g || {}).rel_rms_cos) + ', b ' + num((c.b || {}).rel_rms_cos) + ') over ' + q.samples +
           ' observed samples', 'rel_rms');
       row('log RMS', num(q.log_rms), 'log_rms');
+      const l = q.worst_log_region || {};
+      row('log-ratio RMS ln((f̂ + 10⁻³) / (f + 10⁻³))', num(q.log_ratio_rms) + '  (r ' + num((c.r || {}).log_ratio_rms) +
+          ', g ' + num((c.g || {}).log_ratio_rms) + ', b ' + num((c.b || {}).log_ratio_rms) + ')' +
+          (l.samples > 0 ? '; worst at ' + cellText(l) + ': ' + Math.round(100 * l.share) + ' % of it, ' +
+                           num(l.log_ratio_rms) + ' there' : ''), 'log_ratio_rms');
       const w = q.worst_region || {};
       if (q.rel_rms_cos < 1e-12) {
         row('largest residual', 'none above rounding: the fit reproduces every sample', 'worst_region');
@@ -280,7 +296,26 @@
       ? 'iteration cap: usable, ' + (moving ? 'still changing by ' + num(q.last_relative_change, 2) : 'no longer moving')
       : d.status, 'status', moving);
     row('specular lobe', lobeText(p, d.isotropic) + (d.isotropic ? ' (isotropic)' : ' (anisotropic)'), 'lobe');
-    row('diffuse ρd', triple(p.rho_d), 'rho_d');
+    row('diffuse ρd', triple(p.rho_d) + (v && v.measured_floor ? '  (measured floor ' + triple(v.measured_floor) + ')' : ''),
+        'rho_d', v && v.diffuse_lost);
+    const b = p.body || { kind: 'lambert' };
+    row('body reflection', b.kind === 'coated'
+      ? 'coated: ρd / π (1 − s (1 − cos θi)⁵) (1 − s (1 − cos θo)⁵), s ' + num(b.grazing, 4)
+      : 'lambert: ρd / π', 'body');
+    const lr = d.log_ratio;
+    if (lr) {
+      const held = 'held-out log ratio ' + num(lr.candidate_holdout_log) + ' against the previous model\'s ' +
+                   num(lr.current_holdout_log) + (lr.lambert_holdout_log > 0 ? '; lambert body ' + num(lr.lambert_holdout_log) : '') +
+                   (lr.coated_holdout_log > 0 ? ', coated ' + num(lr.coated_holdout_log) : '');
+      row('log-ratio stage', lr.taken ? 'kept (' + lr.body + ' body): ' + held
+        : lr.ran ? 'not kept: ' + held : 'not run', 'log_ratio_stage');
+      const dw = lr.down_weighted || {};
+      row('down-weighted samples', dw.values > 0
+        ? dw.values + ' of ' + dw.compared + ' values (|log ratio| above ' + num(dw.threshold) + '), r/g/b ' +
+          ((dw.per_channel || {}).r) + '/' + ((dw.per_channel || {}).g) + '/' + ((dw.per_channel || {}).b) +
+          '; most (' + dw.in_region + ') at ' + cellText(dw)
+        : 'none', 'down_weighted', dw.values > 0);
+    }
     row('amplitude F = a + b (1 − k·h)^' + num(p.fresnel_exponent === undefined ? 5 : p.fresnel_exponent),
         'a ' + triple(p.fresnel_r0) + '; b ' + triple(p.fresnel_rise) +
         (d.amplitude_exceeds_bound ? ' (F exceeds 1: brighter than a perfect mirror)' : ''),
@@ -292,6 +327,7 @@
       : 'not estimated', 'noise');
     for (const [label, text] of [['isotropy', d.isotropy_reason], ['profile', d.profile_reason],
                                  ['tail index', d.tail_reason], ['amplitude', d.amplitude_reason],
+                                 ['log-ratio stage', (d.log_ratio || {}).reason],
                                  ...(d.notes || []).map((note) => ['note', note])]) {
       if (!text) continue;
       const dt = document.createElement('dt');
