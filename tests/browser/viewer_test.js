@@ -267,6 +267,60 @@ function checkSphere(label, s) {
   assert.ok(s.max > 150, label + ': no highlight on the sphere: ' + JSON.stringify(s));
 }
 
+// A clear coat (index 1.5, GGX α 0.08) over a Lambertian base of albedo (0.3, 0.15, 0.05), as
+// core/synth/coated_paint.h defines it (exact unpolarised Fresnel reflectance F; the body weighted
+// by the transmission 1 − F at both ends, normalised at normal incidence), on a goniometer layout:
+// θi 0, 20, 40, 60° at φi 180°, θo 0–87° by 3°, φo by 30°. Outside the model's family: its body
+// falls off towards grazing as the coated body does, which a Lambert body cannot follow.
+function coatedPaintCsv() {
+  const eta = 1.5, alpha = 0.08, rhoD = [0.3, 0.15, 0.05];
+  const fresnel = (c) => {
+    c = Math.min(1, Math.max(0, c));
+    const g = Math.sqrt(eta * eta - 1 + c * c);
+    const a = (g - c) / (g + c), b = (c * (g + c) - 1) / (c * (g - c) + 1);
+    return 0.5 * a * a * (1 + b * b);
+  };
+  const dir = (theta, phi) => {
+    const t = theta * Math.PI / 180, p = phi * Math.PI / 180;
+    return [Math.sin(t) * Math.cos(p), Math.sin(t) * Math.sin(p), Math.cos(t)];
+  };
+  const smithG1 = (k) => 2 / (1 + Math.sqrt(1 + alpha * alpha * (1 - k[2] * k[2]) / (k[2] * k[2])));
+  const normalTransmission = (1 - fresnel(1)) ** 2;
+  const lines = ['theta_i,phi_i,theta_o,phi_o,r,g,b'];
+  for (const thetaI of [0, 20, 40, 60]) {
+    for (let thetaO = 0; thetaO < 90; thetaO += 3) {
+      for (let phiO = 0; phiO < 360; phiO += 30) {
+        if (thetaO === 0 && phiO > 0) continue;
+        const k1 = dir(thetaI, 180), k2 = dir(thetaO, phiO);
+        const sum = k1.map((x, i) => x + k2[i]);
+        const norm = Math.hypot(...sum);
+        const h = sum.map((x) => x / norm);
+        const d = alpha * alpha / (Math.PI * (h[2] * h[2] * (alpha * alpha - 1) + 1) ** 2);
+        const specular = fresnel(k1[0] * h[0] + k1[1] * h[1] + k1[2] * h[2]) * d * smithG1(k1) * smithG1(k2) /
+                         (4 * k1[2] * k2[2]);
+        const body = (1 - fresnel(k1[2])) * (1 - fresnel(k2[2])) / normalTransmission / Math.PI;
+        lines.push([thetaI, 180, thetaO, phiO, ...rhoD.map((r) => (specular + r * body).toPrecision(7))].join(','));
+      }
+    }
+  }
+  return lines.join('\n') + '\n';
+}
+
+// Uploads `file` through the API, selects it in the page, waits for it to succeed and checks its
+// summary against its fit.json.
+async function uploadAndCheck(page, daemon, token, file, name) {
+  const res = await fetch(daemon.url + '/v1/fits?quality=draft&name=' + path.basename(file),
+                          { method: 'POST', body: fs.readFileSync(file),
+                            headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'text/csv' } });
+  assert.strictEqual(res.status, 202, name + ': upload');
+  const id = (await res.json()).id;
+  await waitFor(page, name + ' in the list', (i) => !!document.querySelector('#fit-list tr[data-id="' + i + '"]'), id);
+  await page.click('#fit-list tr[data-id="' + id + '"]');
+  await waitFor(page, name + ' to succeed', () =>
+    document.getElementById('progress-box').dataset.state === 'succeeded', undefined, 120000);
+  return checkSummary(page, { url: daemon.url, id, token }, name);
+}
+
 async function main() {
   const args = parseArgs(process.argv);
   const out = path.resolve(args.out);
@@ -283,6 +337,8 @@ async function main() {
   const noisy = path.join(work, 'noisy.csv');
   execFileSync(args.cli, ['synth', '--incidence', '0,20,40,60', '--outgoing-step', '3,30', '--noise', '0.2',
                           '--negatives', '0.02', '--rho-d', '0.3,0.15,0.05', '--out', noisy], { stdio: 'ignore' });
+  const coated = path.join(work, 'coated.csv');
+  fs.writeFileSync(coated, coatedPaintCsv());
   const bad = path.join(work, 'bad.csv');
   fs.writeFileSync(bad, 'theta_i,phi_i,theta_o,phi_o,r,g,b\n0,0,95,0,1,1,1\n');
 
@@ -526,17 +582,7 @@ async function main() {
 
     // A noisy goniometer-like table: the log-ratio stage kept, the verdict flagged, samples
     // down-weighted, each as the job's fit.json has it.
-    const third = await fetch(daemon.url + '/v1/fits?quality=draft&name=noisy.csv',
-                              { method: 'POST', body: fs.readFileSync(noisy),
-                                headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'text/csv' } });
-    assert.strictEqual(third.status, 202, 'noisy upload');
-    const thirdId = (await third.json()).id;
-    await waitFor(page, 'the noisy fit in the list', (id) =>
-      !!document.querySelector('#fit-list tr[data-id="' + id + '"]'), thirdId);
-    await page.click('#fit-list tr[data-id="' + thirdId + '"]');
-    await waitFor(page, 'the noisy fit to succeed', () =>
-      document.getElementById('progress-box').dataset.state === 'succeeded', undefined, 120000);
-    const noisySummary = await checkSummary(page, { url: daemon.url, id: thirdId, token }, 'noisy fit');
+    const noisySummary = await uploadAndCheck(page, daemon, token, noisy, 'noisy fit');
     results.noisy_summary = noisySummary.rows;
     const noisyDiag = noisySummary.doc.diagnostics;
     assert.ok(noisyDiag.log_ratio.taken, 'noisy fit: the log-ratio stage was not kept: ' + noisyDiag.log_ratio.reason);
@@ -545,6 +591,17 @@ async function main() {
     assert.match(noisySummary.rows.verdict, /misses its own rows/, 'noisy fit: verdict row');
     assert.ok(noisyDiag.log_ratio.down_weighted.values > 0, 'noisy fit: nothing down-weighted');
     await page.screenshot({ path: path.join(out, 'viewer-noisy.png'), fullPage: true });
+    // A coated paint: the stage is kept with the coated body (its held-out error far below the
+    // Lambert body's), and the verdict passes.
+    const coatedSummary = await uploadAndCheck(page, daemon, token, coated, 'coated paint');
+    results.coated_summary = coatedSummary.rows;
+    const coatedStage = coatedSummary.doc.diagnostics.log_ratio;
+    assert.ok(coatedStage.taken && coatedStage.body === 'coated' && coatedSummary.doc.parameters.body.kind === 'coated',
+              'coated paint: the coated body was not kept: ' + coatedStage.reason);
+    assert.match(coatedSummary.rows.body, /^coated: .*, s 0\.\d+$/, 'coated paint: body row');
+    assert.match(coatedSummary.rows.log_ratio_stage, /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+$/);
+    assert.match(coatedSummary.rows.verdict, /^passes: /, 'coated paint: verdict row');
+    await page.screenshot({ path: path.join(out, 'viewer-coated.png'), fullPage: true });
 
     // A bad file: the problem document's detail appears under the drop zone.
     await (await page.$('#file-input')).uploadFile(bad);
