@@ -209,6 +209,9 @@ function checkQualityReport(rows, reasons, flagged, doc, name) {
     assert.match(rows.verdict, /^passes: /, name + ': verdict row');
   }
   assert.strictEqual(flagged, fails, name + ': the verdict is prominent exactly when it flags something');
+  if (v.amplitude_above_one) {
+    assert.match(rows.amplitude, /\(F (exceeds 1|reaches \S+): brighter than a perfect mirror\)$/, name + ': amplitude row');
+  }
   const c = q.channels;
   assert.ok(rows.log_ratio_rms.startsWith(three(q.log_ratio_rms) + '  (r ' + three(c.r.log_ratio_rms) + ', g ' +
                                           three(c.g.log_ratio_rms) + ', b ' + three(c.b.log_ratio_rms) + ')'),
@@ -222,8 +225,9 @@ function checkQualityReport(rows, reasons, flagged, doc, name) {
   const body = doc.parameters.body;
   assert.ok(rows.body.startsWith(body.kind + ': '), name + ': body row ' + rows.body);
   if (body.kind === 'coated') assert.ok(rows.body.endsWith(', s ' + Number(body.grazing.toPrecision(4))), name + ': ' + rows.body);
-  const held = 'held-out log ratio ' + three(lr.candidate_holdout_log) + " against the previous model's " +
-               three(lr.current_holdout_log);
+  const held = lr.candidate_holdout_log > 0
+    ? 'held-out log ratio ' + three(lr.candidate_holdout_log) + " against the previous model's " + three(lr.current_holdout_log)
+    : "screened out; the current model's held-out log ratio " + three(lr.current_holdout_log);
   const stage = lr.taken ? 'kept (' + lr.body + ' body): ' + held : lr.ran ? 'not kept: ' + held : 'not run';
   assert.ok(rows.log_ratio_stage.startsWith(stage), name + ': log-ratio stage row ' + JSON.stringify(rows.log_ratio_stage) +
             ' for ' + JSON.stringify(stage));
@@ -337,6 +341,11 @@ async function main() {
   const noisy = path.join(work, 'noisy.csv');
   execFileSync(args.cli, ['synth', '--incidence', '0,20,40,60', '--outgoing-step', '3,30', '--noise', '0.2',
                           '--negatives', '0.02', '--rho-d', '0.3,0.15,0.05', '--out', noisy], { stdio: 'ignore' });
+  // The same layout with 5 % relative noise only: the log-ratio stage runs and is not kept (its
+  // candidate is screened out), and the verdict flags F above 1.
+  const mild = path.join(work, 'mild.csv');
+  execFileSync(args.cli, ['synth', '--incidence', '0,20,40,60', '--outgoing-step', '3,30', '--noise', '0.05',
+                          '--out', mild], { stdio: 'ignore' });
   const coated = path.join(work, 'coated.csv');
   fs.writeFileSync(coated, coatedPaintCsv());
   const bad = path.join(work, 'bad.csv');
@@ -602,6 +611,14 @@ async function main() {
     assert.match(coatedSummary.rows.log_ratio_stage, /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+$/);
     assert.match(coatedSummary.rows.verdict, /^passes: /, 'coated paint: verdict row');
     await page.screenshot({ path: path.join(out, 'viewer-coated.png'), fullPage: true });
+    const mildSummary = await uploadAndCheck(page, daemon, token, mild, 'mild noise');
+    results.mild_summary = mildSummary.rows;
+    const mildStage = mildSummary.doc.diagnostics.log_ratio;
+    assert.ok(mildStage.ran && !mildStage.taken, 'mild noise: the stage was not run or was kept: ' + mildStage.reason);
+    assert.match(mildSummary.rows.log_ratio_stage, /^not kept: /, 'mild noise: log-ratio stage row');
+    if (mildSummary.doc.diagnostics.verdict.amplitude_above_one) {
+      assert.match(mildSummary.rows.verdict, /above a mirror's 1/, 'mild noise: verdict row');
+    }
 
     // A bad file: the problem document's detail appears under the drop zone.
     await (await page.$('#file-input')).uploadFile(bad);

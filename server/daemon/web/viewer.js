@@ -304,8 +304,11 @@
       : 'lambert: ρd / π', 'body');
     const lr = d.log_ratio;
     if (lr) {
-      const held = 'held-out log ratio ' + num(lr.candidate_holdout_log) + ' against the previous model\'s ' +
-                   num(lr.current_holdout_log) + (lr.lambert_holdout_log > 0 ? '; lambert body ' + num(lr.lambert_holdout_log) : '') +
+      // A candidate screened out on a subset has no full-size held-out error (0): the reason says why.
+      const held = (lr.candidate_holdout_log > 0
+        ? 'held-out log ratio ' + num(lr.candidate_holdout_log) + ' against the previous model\'s ' + num(lr.current_holdout_log)
+        : 'screened out; the current model\'s held-out log ratio ' + num(lr.current_holdout_log)) +
+                   (lr.lambert_holdout_log > 0 ? '; lambert body ' + num(lr.lambert_holdout_log) : '') +
                    (lr.coated_holdout_log > 0 ? ', coated ' + num(lr.coated_holdout_log) : '');
       row('log-ratio stage', lr.taken ? 'kept (' + lr.body + ' body): ' + held
         : lr.ran ? 'not kept: ' + held : 'not run', 'log_ratio_stage');
@@ -318,8 +321,9 @@
     }
     row('amplitude F = a + b (1 − k·h)^' + num(p.fresnel_exponent === undefined ? 5 : p.fresnel_exponent),
         'a ' + triple(p.fresnel_r0) + '; b ' + triple(p.fresnel_rise) +
-        (d.amplitude_exceeds_bound ? ' (F exceeds 1: brighter than a perfect mirror)' : ''),
-        'amplitude', d.amplitude_exceeds_bound);
+        (d.amplitude_exceeds_bound ? ' (F exceeds 1: brighter than a perfect mirror)'
+          : v && v.amplitude_above_one ? ' (F reaches ' + num(v.max_amplitude) + ': brighter than a perfect mirror)' : ''),
+        'amplitude', d.amplitude_exceeds_bound || (v && v.amplitude_above_one));
     const n = d.noise || {};
     row('measurement noise', n.estimated
       ? 'σ ' + num(n.additive_sigma, 2) + ' 1/sr + ' + num(100 * n.relative_sigma, 2) + ' % of the value' +
