@@ -3,7 +3,9 @@
 // loopback port and a temporary data directory, headless Chromium driven by puppeteer-core.
 // It enters the token, uploads a synthetic table, watches the progress bar reach done, checks
 // from screenshots that the spheres are drawn, compares the WebGL frame with the server's PNG
-// for the same light, uploads a bad file and sees its error, downloads fit.json, and fails on
+// for the same light, checks the summary (the quality report included) against each job's
+// fit.json for five fits (exact, disk, noisy, coated paint, mild noise), uploads a bad file and
+// sees its error, downloads fit.json, and fails on
 // any console error.
 //
 // node viewer_test.js --daemon PATH/brdfmapd --cli PATH/brdfmap --out DIR [--chromium PATH]
