@@ -81,12 +81,46 @@ struct Tangent {
   double y = 0.0;
 };
 
+/// A Sums packed into consecutive doubles, of the rise sums only those in use: wee, we, wev,
+/// then weeq, weeqq, weq, weqv per rise exponent. Binning streams every group's sums once per
+/// trial, so they are kept as short as the candidates allow.
+constexpr int kPackedBase = 5;
+constexpr int kPackedPerRise = 6;
+constexpr int packed_size(int rises) { return kPackedBase + kPackedPerRise * rises; }
+
+void pack(const Sums& sum, int rises, double* out) {
+  out[0] = sum.wee;
+  out[1] = sum.we;
+  for (int c = 0; c < 3; ++c) out[2 + c] = sum.wev[c];
+  for (int r = 0; r < rises; ++r) {
+    double* rise = out + kPackedBase + kPackedPerRise * r;
+    rise[0] = sum.rise[r].weeq;
+    rise[1] = sum.rise[r].weeqq;
+    rise[2] = sum.rise[r].weq;
+    for (int c = 0; c < 3; ++c) rise[3 + c] = sum.rise[r].weqv[c];
+  }
+}
+
+void unpack(const double* in, int rises, Sums& sum) {
+  sum.wee = in[0];
+  sum.we = in[1];
+  for (int c = 0; c < 3; ++c) sum.wev[c] = in[2 + c];
+  for (int r = 0; r < rises; ++r) {
+    const double* rise = in + kPackedBase + kPackedPerRise * r;
+    sum.rise[r].weeq = rise[0];
+    sum.rise[r].weeqq = rise[1];
+    sum.rise[r].weq = rise[2];
+    for (int c = 0; c < 3; ++c) sum.rise[r].weqv[c] = rise[3 + c];
+  }
+}
+
 /// The samples grouped by half vector (math/equal_directions.h): each trial bins the groups,
 /// not the samples. `totals` holds the sums over all samples that do not depend on the bins.
 struct Grouped {
   int rises = 0;                  ///< rise exponents summed (ClosedFormSettings::rise_exponents)
   std::vector<Tangent> tangents;  ///< per group
-  std::vector<Sums> sums;         ///< per group
+  std::vector<double> packed;     ///< per group, packed_size(rises) doubles (pack)
+  std::vector<std::size_t> counts;  ///< samples per group
   Binned totals;                  ///< wv, wvv, w, count; no bins
 };
 
@@ -98,12 +132,12 @@ Grouped group_samples(const std::vector<ClosedFormSample>& samples, const std::v
   Grouped out;
   out.rises = static_cast<int>(exponents.size());
   out.tangents.resize(groups.count);
-  out.sums.resize(groups.count);
+  std::vector<Sums> sums(groups.count);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const ClosedFormSample& p = samples[i];
     const int g = groups.group[i];
     out.tangents[g] = {p.h.x / p.h.z, p.h.y / p.h.z};
-    Sums& sum = out.sums[g];
+    Sums& sum = sums[g];
     const double w = p.weight, e = p.lobe_scale;
     const double wee = w * e * e;
     sum.wee += wee;
@@ -125,27 +159,58 @@ Grouped group_samples(const std::vector<ClosedFormSample>& samples, const std::v
     out.totals.w += w;
     ++out.totals.count;
   }
+  const int size = packed_size(out.rises);
+  out.packed.resize(sums.size() * size);
+  out.counts.resize(sums.size());
+  for (std::size_t g = 0; g < sums.size(); ++g) {
+    pack(sums[g], out.rises, &out.packed[g * size]);
+    out.counts[g] = sums[g].count;
+  }
   return out;
+}
+
+// Each group's packed sums added to its bin's, in group order (as Sums::add would, field by
+// field); a bin's slot holds sum w E^2 s, then the packed sums. `Size` is packed_size(rises).
+static_assert(kMaxRiseCandidates == 2, "bin_samples dispatches on 1 or 2 rise exponents");
+
+template <int Size>
+void accumulate_bins(const Grouped& grouped, const std::vector<Slopes>& slopes, double ex, double ey, int bins,
+                     std::vector<double>& slots, std::vector<std::size_t>& counts) {
+  constexpr int kSlot = Size + 1;
+  for (std::size_t i = 0; i < grouped.counts.size(); ++i) {
+    const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
+    const double zeta = elliptical_coordinate(s);
+    const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
+    double* slot = &slots[static_cast<std::size_t>(b) * kSlot];
+    const double* sums = &grouped.packed[i * Size];
+    slot[0] += sums[0] * s;
+    for (int k = 0; k < Size; ++k) slot[1 + k] += sums[k];
+    counts[b] += grouped.counts[i];
+  }
 }
 
 Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, double kappa, int bins = kBins) {
   Binned out = grouped.totals;
-  out.bins.assign(bins, Bin{});
   const double ex = std::exp(-kappa), ey = std::exp(kappa);
-  for (std::size_t i = 0; i < grouped.sums.size(); ++i) {
-    const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
-    const double zeta = elliptical_coordinate(s);
-    const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
-    Bin& bin = out.bins[b];
-    bin.s += grouped.sums[i].wee * s;
-    bin.add(grouped.sums[i], grouped.rises);
+  const int size = packed_size(grouped.rises);
+  std::vector<double> slots(static_cast<std::size_t>(bins) * (size + 1), 0.0);
+  std::vector<std::size_t> counts(bins, 0);
+  switch (grouped.rises) {
+    case 1: accumulate_bins<packed_size(1)>(grouped, slopes, ex, ey, bins, slots, counts); break;
+    case 2: accumulate_bins<packed_size(2)>(grouped, slopes, ex, ey, bins, slots, counts); break;
+    default: break;  // fit_closed_form admits 1 to kMaxRiseCandidates exponents (static_assert below)
   }
-  for (Bin& bin : out.bins) {
+  // Only occupied bins count (error_of skips the others): only they are kept.
+  for (int b = 0; b < bins; ++b) {
+    if (counts[b] == 0) continue;
+    const double* slot = &slots[static_cast<std::size_t>(b) * (size + 1)];
+    Bin bin;
+    unpack(slot + 1, grouped.rises, bin);
+    bin.count = counts[b];
+    bin.s = slot[0];
     if (bin.wee > 0.0) bin.s /= bin.wee;
+    out.bins.push_back(bin);
   }
-  // Only occupied bins count (error_of skips the others); drop them once here.
-  out.bins.erase(std::remove_if(out.bins.begin(), out.bins.end(), [](const Bin& b) { return b.count == 0; }),
-                 out.bins.end());
   return out;
 }
 
@@ -194,8 +259,9 @@ struct ShapeFit {
 
 // (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead (first step
 // `warm_step` in log beta when warm-started, stopping at `tolerance` in the logarithms).
+// `start_error`, when given, receives the error at the start on these bins.
 ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, int rise, const ShapeFit* start,
-                   double warm_step = 0.05, double tolerance = 1e-4) {
+                   double warm_step = 0.05, double tolerance = 1e-4, double* start_error = nullptr) {
   auto cost = [&](double lb, double ln) {
     return error_of(binned, settings, rise, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
   };
@@ -213,10 +279,16 @@ ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, int
       }
     }
   }
+  if (start && start_error) *start_error = best.error;
   const double step = start ? warm_step : 0.25;
+  // The simplex's first vertex is the point just measured: its error is not computed again.
+  const ShapeFit first = best;
   const NelderMeadResult r = minimize_nelder_mead(
-      [&](const std::vector<double>& x) { return cost(x[0], x[1]); }, {best.log_beta, best.log_nu},
-      {step, 1.5 * step}, tolerance, 200);
+      [&](const std::vector<double>& x) {
+        if (x[0] == first.log_beta && x[1] == first.log_nu) return first.error;
+        return cost(x[0], x[1]);
+      },
+      {best.log_beta, best.log_nu}, {step, 1.5 * step}, tolerance, 200);
   if (r.value < best.error) best = {clamp_log_beta(r.x[0]), clamp_log_nu(r.x[1]), r.value};
   return best;
 }
@@ -308,8 +380,14 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     }
     // The refinement on fine bins (see kFineBins).
     const Binned fine = bin_samples(grouped, slopes, kappa, kFineBins);
-    const ShapeFit polished = fit_shape(fine, settings, rise, &shape, 0.01, 1e-7);
-    if (polished.error <= error_of(fine, settings, rise, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr)) {
+    // The error at the unpolished shape on the fine bins is the polish's start error, measured
+    // at the clamped logarithms: the same numbers when the shape is within the clamps.
+    double unpolished_error = INFINITY;
+    const ShapeFit polished = fit_shape(fine, settings, rise, &shape, 0.01, 1e-7, &unpolished_error);
+    if (clamp_log_beta(shape.log_beta) != shape.log_beta || clamp_log_nu(shape.log_nu) != shape.log_nu) {
+      unpolished_error = error_of(fine, settings, rise, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr);
+    }
+    if (polished.error <= unpolished_error) {
       shape = polished;
     }
     fit.beta = std::exp(shape.log_beta);
