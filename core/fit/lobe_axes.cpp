@@ -36,25 +36,41 @@ struct Estimates {
   std::vector<double> n;        ///< estimates in the group
   std::vector<double> mean;     ///< mean of sqrt(max(p, 0)) over the group
   std::vector<double> scatter;  ///< sum of (sqrt(max(p, 0)) - mean)^2 over the group
+  // What does not depend on the ellipse, computed once (set_profile_terms).
+  std::vector<double> z;          ///< sqrt(q) of the mean: mean cos^2 theta_h
+  std::vector<double> nz;         ///< n z
+  std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
+  std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
 };
 
-/// t = log(1 + s) and sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a
-/// function of s alone for an elliptical lobe), of every group's mean for one ellipse, and the
-/// factor cos^2 theta_h that takes sqrt(p) to sqrt(q).
-void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t,
-                    std::vector<double>& z, std::vector<double>& factor) {
+/// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
+void set_profile_terms(Estimates& e) {
+  const std::size_t groups = e.h.size();
+  e.z.resize(groups);
+  e.nz.resize(groups);
+  e.scatter_q.resize(groups);
+  e.q_sum.resize(groups);
+  for (std::size_t i = 0; i < groups; ++i) {
+    const double factor = e.h[i].z * e.h[i].z;
+    e.z[i] = e.mean[i] * factor;
+    e.nz[i] = e.n[i] * e.z[i];
+    e.scatter_q[i] = e.scatter[i] * factor * factor;
+    e.q_sum[i] = e.n[i] * e.z[i] * e.z[i] + e.scatter_q[i];
+  }
+}
+
+/// t = log(1 + s) of every group for one ellipse. Against it the profile is sqrt(q), q = p
+/// cos^4 theta_h (the facet mass per unit slope area, a function of s alone for an elliptical
+/// lobe): Estimates::z, which does not depend on the ellipse.
+void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
   t.resize(e.h.size());
-  z.resize(e.h.size());
-  factor.resize(e.h.size());
   for (std::size_t i = 0; i < e.h.size(); ++i) {
     const Vec3& h = e.h[i];
     const double x = (h.x * c + h.y * sn) / (h.z * ax);
     const double y = (-h.x * sn + h.y * c) / (h.z * ay);
     const double one_plus_s = 1.0 + x * x + y * y;
     t[i] = std::log(one_plus_s);
-    factor[i] = h.z * h.z;
-    z[i] = e.mean[i] * factor[i];
   }
 }
 
@@ -64,19 +80,20 @@ void profile_points(const Estimates& e, double phi0, double ax, double ay, std::
 /// and so biases the axis ratio low). A group of n estimates with mean m and scatter S about it
 /// adds n (m - fit)^2 + S to the residual, exactly what its estimates add one by one.
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t, z, factor;
-  profile_points(e, phi0, ax, ay, t, z, factor);
+  std::vector<double> t;
+  profile_points(e, phi0, ax, ay, t);
   const double t_max = *std::max_element(t.begin(), t.end());
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  std::vector<int> bin(t.size());
   double total = 0.0, total2 = 0.0, n = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    const double group_scatter = e.scatter[i] * factor[i] * factor[i];
-    sum[b] += e.n[i] * z[i];
+    bin[i] = b;
+    sum[b] += e.nz[i];
     count[b] += e.n[i];
-    total += e.n[i] * z[i];
-    total2 += e.n[i] * z[i] * z[i] + group_scatter;
+    total += e.nz[i];
+    total2 += e.q_sum[i];
     n += e.n[i];
   }
   const double total_variance = total2 - total * total / n;
@@ -95,7 +112,7 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     // The first centre above t[i] (what upper_bound would find): the group's own bin is
     // non-empty, and every centre before it lies below t[i], every one after it above.
-    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+    const int b = bin[i];
     const auto upper = centre.begin() + position[b] + (centre[position[b]] > t[i] ? 0 : 1);
     double fit = 0.0;
     if (upper == centre.begin()) {
@@ -107,22 +124,22 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
       const double w = (t[i] - centre[k - 1]) / (centre[k] - centre[k - 1]);
       fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
     }
-    residual += e.n[i] * (z[i] - fit) * (z[i] - fit) + e.scatter[i] * factor[i] * factor[i];
+    residual += e.n[i] * (e.z[i] - fit) * (e.z[i] - fit) + e.scatter_q[i];
   }
   return residual / total_variance;
 }
 
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
 double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t, z, factor;
-  profile_points(e, phi0, ax, ay, t, z, factor);
+  std::vector<double> t;
+  profile_points(e, phi0, ax, ay, t);
   const double t_max = *std::max_element(t.begin(), t.end());
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
     // The group's sum of q: n m^2 + S, times cos^4 theta_h.
-    sum[b] += e.n[i] * z[i] * z[i] + e.scatter[i] * factor[i] * factor[i];
+    sum[b] += e.q_sum[i];
     count[b] += e.n[i];
   }
   const double step = t_max / kProfileBins;
@@ -197,6 +214,7 @@ LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double
     const int g = groups.group[i];
     e.scatter[g] += (roots[i] - e.mean[g]) * (roots[i] - e.mean[g]);
   }
+  set_profile_terms(e);
   LobeAxes axes;
   if (used_h.size() < 8) return axes;
   auto clamp_alpha = [](double a) { return std::clamp(a, kMinAlpha, kMaxAlpha); };
