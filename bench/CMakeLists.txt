@@ -62,8 +62,13 @@ endif()
 if(TARGET brdfmapd)
   pkg_check_modules(BENCH_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   find_package(nlohmann_json 3.2 REQUIRED)
+  # --postgres starts its own throw-away PostgreSQL cluster with the tests' helper
+  # (tests/store/postgres_server.h: initdb + pg_ctl into a temporary folder).
   brdfmap_add_bench(bench_service SOURCES programs/bench_service.cpp
-                    LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json)
+                    ${PROJECT_SOURCE_DIR}/tests/store/postgres_server.cpp
+                    LIBS brdfmap_json PkgConfig::BENCH_HTTPLIB nlohmann_json::nlohmann_json
+                         PkgConfig::LIBPQ)
+  target_include_directories(bench_service PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(bench_service brdfmapd)
   # Start-up and I/O of the CLI and the service as whole processes (issue 29).
   brdfmap_add_bench(bench_startup SOURCES programs/bench_startup.cpp common/process_run.cpp

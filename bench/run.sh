@@ -37,11 +37,13 @@ BUILD_SECONDS=$(( $(date +%s) - START ))
 rm -rf "$FRAGMENTS"
 mkdir -p "$FRAGMENTS" "$PLOTS" "$RESULTS"
 declare -A SECONDS_OF=()
+# RUN_LABEL names a second run of the same program (its log, output and time).
 run() {
-  local name=$1; shift
+  local program=$1; shift
+  local name=${RUN_LABEL:-$program}
   local t0; t0=$(date +%s)
   echo "== $name" >&2
-  "$BUILD/bench/$name" --fragments "$FRAGMENTS" --plots "$PLOTS" $QUICK "$@" \
+  "$BUILD/bench/$program" --fragments "$FRAGMENTS" --plots "$PLOTS" $QUICK "$@" \
     > "$FRAGMENTS/$name.out" 2> "$FRAGMENTS/$name.log"
   SECONDS_OF[$name]=$(( $(date +%s) - t0 ))
   echo "   ${SECONDS_OF[$name]} s" >&2
@@ -58,6 +60,8 @@ run bench_export
 # own: bash bench/real/run_real.sh --rgl.
 run bench_real --instruments mini-diff,cornell
 run bench_service --daemon "$BUILD/server/daemon/brdfmapd"
+# The same mix on two replicas sharing one PostgreSQL cluster the program starts (issue 28).
+RUN_LABEL=bench_service_postgres run bench_service --daemon "$BUILD/server/daemon/brdfmapd" --postgres
 BRDFMAP_BENCH_BUILD="$BUILD" bash "$ROOT/bench/startup.sh" --fragments-only "$FRAGMENTS" $QUICK
 # Last: a build from scratch of its own, with nothing else running (not in a quick run).
 if [[ -z "$QUICK" ]]; then
@@ -117,7 +121,7 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
        "held-out ${HELDOUT_TIME}," \
        "trade-off ${SECONDS_bench_tradeoff} s, scaling ${SECONDS_bench_scaling} s," \
        "renders ${SECONDS_bench_render} s, previews ${SECONDS_bench_preview:-?} s, exports ${SECONDS_bench_export:-?} s," \
-       "service ${SECONDS_bench_service} s, real data ${SECONDS_bench_real:-?} s, set-up ${SECONDS_setup:-?} s)."
+       "service ${SECONDS_bench_service} s, service on PostgreSQL ${SECONDS_bench_service_postgres:-?} s, real data ${SECONDS_bench_real:-?} s, set-up ${SECONDS_setup:-?} s)."
   echo
   echo "## Goals"
   echo
@@ -125,11 +129,11 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
     ${SETUP_MD[@]+"${SETUP_MD[@]}"} ${REAL_MD[@]+"${REAL_MD[@]}"} \
-    $(ls "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) | sed -e 's/^- //' -e 's/^/- /'
+    $(ls "$FRAGMENTS"/service_postgres.md "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
-  for part in accuracy heldout tradeoff scaling render preview export service setup real startup djbrdf; do
-    if [[ ($part == startup || $part == djbrdf) && ! -f "$FRAGMENTS/$part.md" ]]; then continue; fi
+  for part in accuracy heldout tradeoff scaling render preview export service service_postgres setup real startup djbrdf; do
+    if [[ ($part == service_postgres || $part == startup || $part == djbrdf) && ! -f "$FRAGMENTS/$part.md" ]]; then continue; fi
     if [[ $part == heldout && ${#HELDOUT_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == preview && ${#PREVIEW_MD[@]} == 0 ]]; then continue; fi
     if [[ $part == export && $HAVE_EXPORT == 0 ]]; then continue; fi

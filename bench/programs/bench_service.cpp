@@ -11,8 +11,13 @@
 // Every scenario is bounded in request count and in time; only 127.0.0.1 is contacted. Any
 // answer other than 2xx or the documented 503 back-pressure counts as an error.
 //
+// With --postgres the same fit scenario and 64-client mix run against two replicas
+// (--store postgres) sharing one PostgreSQL cluster the bench starts itself (initdb + pg_ctl into
+// a temporary folder, unix socket only); the mix's clients alternate between the replicas.
+//
 // Usage: bench_service --daemon PATH/TO/brdfmapd --fragments DIR [--plots DIR] [--quick]
-// Writes DIR/service.md. The daemon is started on an ephemeral port with a temporary data
+//        [--postgres]
+// Writes DIR/service.md (DIR/service_postgres.md with --postgres). The daemon is started on an ephemeral port with a temporary data
 // directory and stopped with SIGTERM at the end.
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -39,6 +44,7 @@
 #include <vector>
 
 #include "common/bench_support.h"
+#include "store/postgres_server.h"
 #include "json/table_io.h"
 #include "suite/material_suite.h"
 
@@ -56,7 +62,8 @@ struct Daemon {
 };
 
 /// Starts brdfmapd and waits for its "listening" line (at most 20 s).
-bool start_daemon(const std::string& binary, Daemon& daemon, std::string& error) {
+bool start_daemon(const std::string& binary, Daemon& daemon, std::string& error,
+                  const std::vector<std::string>& extra_args = {}) {
   char dir_template[] = "/tmp/brdfmap-bench-XXXXXX";
   if (!mkdtemp(dir_template)) {
     error = "cannot create a temporary data directory";
@@ -74,6 +81,7 @@ bool start_daemon(const std::string& binary, Daemon& daemon, std::string& error)
   posix_spawn_file_actions_addclose(&actions, fds[0]);
   std::vector<std::string> args{binary, "--host", "127.0.0.1", "--port", "0", "--data-dir",
                                 daemon.data_dir, "--log-level", "warn"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -309,29 +317,53 @@ HostileMemory measure_hostile(pid_t pid, const std::function<std::string()>& att
 
 int main(int argc, char** argv) {
   std::string daemon_path, fragments = ".";
-  bool quick = false;
+  bool quick = false, postgres = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--daemon" && i + 1 < argc) daemon_path = argv[++i];
     else if (arg == "--fragments" && i + 1 < argc) fragments = argv[++i];
     else if (arg == "--plots" && i + 1 < argc) ++i;  // accepted for a uniform command line
     else if (arg == "--quick") quick = true;
+    else if (arg == "--postgres") postgres = true;
     else {
-      std::fprintf(stderr, "usage: %s --daemon PATH [--fragments DIR] [--quick]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s --daemon PATH [--fragments DIR] [--quick] [--postgres]\n",
+                   argv[0]);
       return 2;
     }
   }
-  std::string out = "## Service load (loopback)\n\n";
-  Daemon daemon;
+  const std::string fragment = fragments + (postgres ? "/service_postgres.md" : "/service.md");
+  std::string out = postgres ? "## Service load on two PostgreSQL replicas (loopback)\n\n"
+                             : "## Service load (loopback)\n\n";
+  Daemon daemon, second;  // `second`: the other PostgreSQL replica (--postgres only)
   std::string error;
-  if (daemon_path.empty() || !start_daemon(daemon_path, daemon, error)) {
+  std::unique_ptr<brdfmap::testing::PostgresServer> database;
+  if (postgres && !daemon_path.empty()) {
+    try {
+      database = std::make_unique<brdfmap::testing::PostgresServer>();
+      database->create_database("brdfmap_bench");
+      ::setenv("BRDFMAP_DATABASE_URL", database->conninfo("brdfmap_bench").c_str(), 1);
+    } catch (const std::exception& e) {
+      error = std::string("cannot start PostgreSQL: ") + e.what();
+    }
+  }
+  const auto replica_args = [&](const char* name) {
+    return postgres ? std::vector<std::string>{"--store", "postgres", "--replica-id", name}
+                    : std::vector<std::string>{};
+  };
+  if (daemon_path.empty() || !error.empty() ||
+      !start_daemon(daemon_path, daemon, error, replica_args("bench-a")) ||
+      (postgres && !start_daemon(daemon_path, second, error, replica_args("bench-b")))) {
     out += "Not measured: " + (daemon_path.empty() ? std::string("no --daemon given") : error) +
            "\n\n";
-    write_text_file(fragments + "/service.md", out);
+    write_text_file(fragment, out);
     std::printf("%s", out.c_str());
     stop_daemon(daemon);
+    stop_daemon(second);
     return 0;
   }
+  // The mix's clients alternate between the replicas; every other scenario talks to the first.
+  const std::vector<int> mix_ports =
+      postgres ? std::vector<int>{daemon.port, second.port} : std::vector<int>{daemon.port};
   const std::vector<SuiteMaterial> materials = suite_materials();
   const BrdfTable table = sample_case(*materials[1].truth, SynthGrid::utia(), false, 11);
   const std::string upload = write_table(table, TableFormat::utia);
@@ -391,6 +423,11 @@ int main(int argc, char** argv) {
     httplib::Client c("127.0.0.1", daemon.port);
     for (const std::string& id : ids) succeeded += job_status(c, id) == "succeeded" ? 1 : 0;
   }
+  if (postgres) {
+    out += "Two replicas (`--store postgres`, replica ids bench-a and bench-b) on one PostgreSQL "
+           "15 cluster started for the run (unix socket, temporary folder); the fits are posted "
+           "to the first replica, and any replica may run them.\n\n";
+  }
   out += format("Daemon: default options (2 fit workers = cores, queue 64, 64 HTTP threads, 2 render slots = cores), "
                 "ephemeral port, temporary data directory.\n\n"
                 "**Fit throughput:** %d clients each posted one UTIA-sized table (82,944 pairs, "
@@ -410,9 +447,10 @@ int main(int argc, char** argv) {
   if (ids.empty() || succeeded == 0) {
     out += "No fit succeeded, so the latency scenarios were not run" +
            (fits.first_error.empty() ? std::string(".") : ": " + fits.first_error) + "\n\n";
-    write_text_file(fragments + "/service.md", out);
+    write_text_file(fragment, out);
     std::printf("%s", out.c_str());
     stop_daemon(daemon);
+    stop_daemon(second);
     return 0;
   }
   std::string id;
@@ -455,7 +493,9 @@ int main(int argc, char** argv) {
   MarkdownTable latency({"endpoint", "clients", "requests ok", "503", "errors", "req/s",
                          "p50 ms", "p99 ms", "listen overflows"});
   std::string error_notes;
-  for (const Endpoint& e : endpoints) {
+  // Why not with --postgres: the single-endpoint scenarios measure the HTTP layer, the same for
+  // both stores; the mix below is what the two-replica goals are about.
+  for (const Endpoint& e : postgres ? std::vector<Endpoint>{} : endpoints) {
     for (int clients : {1, 8, 64}) {
       const int total = quick ? 50 : 1000;
       const long overflows_before = listen_overflows();
@@ -472,7 +512,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  out += "**Latency** (one connection per request; each scenario stops after 1,000 requests or "
+  if (!postgres) out += "**Latency** (one connection per request; each scenario stops after 1,000 requests or "
          "6 s; no fit running meanwhile). `listen overflows` is the host's TcpExt ListenOverflows "
          "counter during the scenario: connection attempts the kernel dropped because the "
          "daemon's listen queue was full; the client's SYN is then retransmitted after about "
@@ -522,7 +562,7 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<httplib::Client>> clients;
     std::vector<std::uint64_t> states;
     for (int c = 0; c < 64; ++c) {
-      clients.push_back(std::make_unique<httplib::Client>("127.0.0.1", daemon.port));
+      clients.push_back(std::make_unique<httplib::Client>("127.0.0.1", mix_ports[c % mix_ports.size()]));
       clients.back()->set_connection_timeout(10, 0);
       clients.back()->set_read_timeout(60, 0);
       states.push_back(0x9e3779b97f4a7c15ull * (c + 1));
@@ -674,9 +714,19 @@ int main(int argc, char** argv) {
       all_clean = false;
       out += "First error: " + first_failure + "\n\n";
     }
+    if (postgres) {
+      // Goals of issue 28 for two replicas on one database (kinds 0 and 3: status and list).
+      const double status_p99 = 1e3 * percentile(kind_latency[0], 0.99);
+      const double list_p99 = 1e3 * percentile(kind_latency[3], 0.99);
+      out += format("Goal (issue 28): on two PostgreSQL replicas, status p99 <= 50 ms (measured "
+                    "%.2f) and list p99 <= 100 ms (measured %.2f), no 5xx other than 503: **%s**.\n\n",
+                    status_p99, list_p99,
+                    status_p99 <= 50.0 && list_p99 <= 100.0 && all_failed == 0 ? "met" : "MISSED");
+    }
   }
   // --- Hostile memory (issue 28): requests built to make the daemon hold memory ------------
-  {
+  // Why not with --postgres: the responses held are the same whichever store keeps the jobs.
+  if (!postgres) {
     MarkdownTable hostile({"case", "answer", "idle MiB", "peak MiB", "10 s after MiB", "goal"});
     bool hostile_met = true;
     auto add = [&](const std::string& name, const HostileMemory& m) {
@@ -728,7 +778,8 @@ int main(int argc, char** argv) {
   out += format("Goal (issue 6): no errors other than the documented 503 back-pressure: %s.\n\n",
                 goal_word(all_clean));
   stop_daemon(daemon);
-  write_text_file(fragments + "/service.md", out);
+  stop_daemon(second);
+  write_text_file(fragment, out);
   std::printf("%s", out.c_str());
   return 0;
 }

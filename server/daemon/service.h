@@ -120,9 +120,12 @@ class Service {
   void send_body(const httplib::Request& req, httplib::Response& res,
                  std::shared_ptr<const std::string> bytes, const std::string& content_type,
                  bool etag = true, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
-  /// A send slot, taken before a response known to be large is made; 503 as render_slot().
-  std::shared_ptr<WorkSlots::Lease> send_slot();
+  /// A send slot for a body of about `bytes`, taken before a response known to be large is
+  /// made; 503 as render_slot(). Bodies of kHugeBodyBytes or more (a MERL table) share one slot
+  /// of their own, so clients that do not read hold at most one of them.
+  std::shared_ptr<WorkSlots::Lease> send_slot(std::size_t bytes);
   static constexpr std::size_t kLargeBodyBytes = 4u << 20;
+  static constexpr std::size_t kHugeBodyBytes = 16u << 20;
   /// Parsed uploads kept for previews and plots (measured_table), in bytes of samples.
   static constexpr std::size_t kMeasuredTableBudget = 64u << 20;
 
@@ -133,6 +136,7 @@ class Service {
   RenderCache render_cache_;
   WorkSlots render_slots_;
   WorkSlots send_slots_;  ///< large responses being sent (send_body)
+  WorkSlots huge_send_slots_;  ///< responses of kHugeBodyBytes or more being sent (one)
   std::unique_ptr<JobQueue> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};

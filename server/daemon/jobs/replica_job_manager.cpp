@@ -43,6 +43,7 @@ ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
   // The first connection migrates the schema; the others find it done.
   for (int i = 0; i < std::max(1, options_.read_connections); ++i) {
     reads_.push_back(std::make_unique<PostgresJobStore>(options_.conninfo, options_.request_db_timeout));
+    free_reads_.push_back(reads_.back().get());
   }
   heartbeats_ = std::make_unique<PostgresJobStore>(options_.conninfo);
   for (int i = 0; i < options_.workers; ++i) {
@@ -52,8 +53,27 @@ ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
 
 ReplicaJobManager::~ReplicaJobManager() { stop(); }
 
-PostgresJobStore& ReplicaJobManager::reads() const {
-  return *reads_[next_read_.fetch_add(1, std::memory_order_relaxed) % reads_.size()];
+// Why a pool rather than the connections in turn: a request given a connection that a slow
+// statement holds (an upload's insert, a full list) waited behind it while others stood idle.
+ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
+  std::unique_lock<std::mutex> lock(reads_mutex_);
+  if (!read_freed_.wait_for(lock, options_.request_db_timeout, [this] { return !free_reads_.empty(); })) {
+    throw PostgresError("wait for a database connection",
+                        "all " + std::to_string(reads_.size()) + " connections for requests stayed busy for " +
+                            std::to_string(options_.request_db_timeout.count()) + " ms",
+                        "");
+  }
+  PostgresJobStore* store = free_reads_.back();
+  free_reads_.pop_back();
+  return ReadLease(*this, *store);
+}
+
+ReplicaJobManager::ReadLease::~ReadLease() {
+  {
+    std::lock_guard<std::mutex> lock(owner_->reads_mutex_);
+    owner_->free_reads_.push_back(store_);
+  }
+  owner_->read_freed_.notify_one();
 }
 
 std::vector<std::string> ReplicaJobManager::start() {
@@ -63,7 +83,7 @@ std::vector<std::string> ReplicaJobManager::start() {
     waiters_released_ = false;
   }
   try {
-    const auto counts = reads().counts();
+    const auto counts = reads()->counts();
     queued_gauge_ = counts.queued;
     total_gauge_ = counts.total;
   } catch (const PostgresError& e) {
@@ -93,14 +113,14 @@ JobQueue::Submitted ReplicaJobManager::submit(JobRecord record, const std::strin
   record.created_at.clear();
   CreateOutcome outcome;
   try {
-    if (reads().counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
+    if (reads()->counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
       throw ApiError(503, "queue-full",
                      "the fit queue is full (" + std::to_string(options_.queue_size) +
                          " jobs waiting); retry later",
                      {{"Retry-After", "5"}});
     }
     // The acknowledgement point: create() returns once its transaction committed.
-    outcome = reads().create(record, upload);
+    outcome = reads()->create(record, upload);
     note_recovered();
   } catch (const PostgresError& e) {
     note_outage(e.what());
@@ -138,7 +158,7 @@ JobSnapshot ReplicaJobManager::snapshot(const JobRecord& record) const {
 std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
   std::optional<JobRecord> record;
   try {
-    record = reads().get(id);
+    record = reads()->get(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -150,7 +170,7 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
 std::vector<JobSnapshot> ReplicaJobManager::list() const {
   std::vector<JobRecord> records;
   try {
-    records = reads().list();
+    records = reads()->list();
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -167,14 +187,14 @@ std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
 JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& id,
                                                             JobSnapshot* cancelled_job) {
   try {
-    const std::optional<JobRecord> record = reads().get(id);
+    const std::optional<JobRecord> record = reads()->get(id);
     if (!record) return DeleteOutcome::not_found;
     if (!is_finished(record->status)) {
-      switch (reads().cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
+      switch (reads()->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
         case CancelOutcome::not_found:
           return DeleteOutcome::not_found;
         case CancelOutcome::cancelled: {
-          const auto now = reads().get(id);
+          const auto now = reads()->get(id);
           if (cancelled_job && now) *cancelled_job = {*now, std::nullopt};
           if (on_finished_) on_finished_("cancelled", 0.0);
           return DeleteOutcome::cancelled;
@@ -197,7 +217,7 @@ JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& i
           break;  // finished meanwhile: removed below, as a DELETE of a finished job is
       }
     }
-    return reads().remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
+    return reads()->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -210,7 +230,7 @@ std::optional<JobSnapshot> ReplicaJobManager::wait_finished(
   std::optional<JobSnapshot> last;
   while (true) {
     try {
-      const auto record = reads().get(id);
+      const auto record = reads()->get(id);
       if (!record) return std::nullopt;
       last = snapshot(*record);
     } catch (const PostgresError& e) {
@@ -227,7 +247,7 @@ std::optional<JobSnapshot> ReplicaJobManager::wait_finished(
 
 std::optional<std::string> ReplicaJobManager::result_json(const std::string& id) const {
   try {
-    return reads().load_result(id);
+    return reads()->load_result(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -237,7 +257,7 @@ std::optional<std::string> ReplicaJobManager::result_json(const std::string& id)
 std::string ReplicaJobManager::upload(const std::string& id) const {
   std::optional<std::string> bytes;
   try {
-    bytes = reads().load_upload(id);
+    bytes = reads()->load_upload(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -275,7 +295,7 @@ std::size_t ReplicaJobManager::running_count() const {
 
 std::optional<std::string> ReplicaJobManager::not_ready_reason() {
   try {
-    reads().ping();
+    reads()->ping();
     note_recovered();
     return std::nullopt;
   } catch (const PostgresError& e) {

@@ -110,10 +110,26 @@ class ReplicaJobManager : public JobQueue {
   StoreErrorLog on_store_error_;
   InfoLog on_info_;
 
-  /// One of the HTTP requests' connections, in turn.
-  PostgresJobStore& reads() const;
+  /// A free connection of the HTTP requests' pool, given back when the lease ends (at the end
+  /// of the full expression for `reads()->get(id)`).
+  class ReadLease {
+   public:
+    ReadLease(const ReplicaJobManager& owner, PostgresJobStore& store) : owner_(&owner), store_(&store) {}
+    ReadLease(const ReadLease&) = delete;
+    ReadLease& operator=(const ReadLease&) = delete;
+    ~ReadLease();
+    PostgresJobStore* operator->() const { return store_; }
+
+   private:
+    const ReplicaJobManager* owner_;
+    PostgresJobStore* store_;
+  };
+  /// Waits up to request_db_timeout for a free connection; PostgresError (503) when none frees.
+  ReadLease reads() const;
   std::vector<std::unique_ptr<PostgresJobStore>> reads_;  ///< HTTP requests
-  mutable std::atomic<std::size_t> next_read_{0};
+  mutable std::mutex reads_mutex_;
+  mutable std::condition_variable read_freed_;
+  mutable std::vector<PostgresJobStore*> free_reads_;  ///< the ones no request holds
   std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
   std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
 

@@ -26,7 +26,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   std::string bytes, type, notes, extension;
   // A MERL table (35 MB) is held while it is sent: its send slot first (send_body).
   std::shared_ptr<WorkSlots::Lease> sending;
-  if (target == ExportTarget::merl) sending = send_slot();
+  if (target == ExportTarget::merl) sending = send_slot(kHugeBodyBytes);
   if (auto cached = render_cache_.get(key)) {
     // One entry holds both, so the notes cannot be evicted without the bytes.
     const auto newline = cached->find('\n');

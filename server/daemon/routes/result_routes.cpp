@@ -195,12 +195,14 @@ std::shared_ptr<const FittedModel> Service::fitted_model(const std::string& id) 
   return model;
 }
 
-std::shared_ptr<WorkSlots::Lease> Service::send_slot() {
-  std::optional<WorkSlots::Lease> slot =
-      send_slots_.acquire(std::chrono::seconds(config_.render_wait_s));
+std::shared_ptr<WorkSlots::Lease> Service::send_slot(std::size_t bytes) {
+  // Why one slot for the largest bodies: two 35 MB MERL tables held by clients that do not
+  // read already pass the 64 MB bound on memory per hostile case.
+  WorkSlots& slots = bytes >= kHugeBodyBytes ? huge_send_slots_ : send_slots_;
+  std::optional<WorkSlots::Lease> slot = slots.acquire(std::chrono::seconds(config_.render_wait_s));
   if (!slot) {
     throw ApiError(503, "busy",
-                   "every slot for large responses (" + std::to_string(send_slots_.capacity()) +
+                   "every slot for large responses (" + std::to_string(slots.capacity()) +
                        ") stayed busy for " + std::to_string(config_.render_wait_s) +
                        " s; retry later",
                    {{"Retry-After", "2"}});
@@ -230,7 +232,7 @@ void Service::send_body(const httplib::Request& req, httplib::Response& res,
   // Here a connection holds a reference and writes it in 64 KiB pieces; a large body also
   // holds one of a few send slots until it is sent, so bodies not cached and not shared are
   // bounded in number, not only in time (the write timeout).
-  if (!lease && bytes->size() >= kLargeBodyBytes) lease = send_slot();
+  if (!lease && bytes->size() >= kLargeBodyBytes) lease = send_slot(bytes->size());
   const std::size_t size = bytes->size();
   // Pipelined requests behind this one: end the connection after the body (see
   // close_after_response in service.cpp: httplib closes when a provider reports failure).
@@ -342,7 +344,8 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   if (!bytes) {
     // A large table is held while it is sent: take its send slot before making it, so that
     // clients that do not read cannot each hold one (about 30 bytes per sample as text).
-    if (thetas * thetas * phis * phis * 30 >= kLargeBodyBytes) sending = send_slot();
+    const std::size_t estimate = static_cast<std::size_t>(thetas * thetas * phis * phis * 30);
+    if (estimate >= kLargeBodyBytes) sending = send_slot(estimate);
     const auto slot = render_slot();
     bytes = std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
     render_cache_.put(key, bytes);
