@@ -43,7 +43,9 @@ class ReplicaJobManager : public JobQueue {
     /// How long an HTTP request waits on the database (a connection, a statement without
     /// progress) before it is answered 503; the workers and lease renewals wait 5 s.
     std::chrono::milliseconds request_db_timeout{1000};
-    int read_connections = 4;  ///< connections shared by the HTTP requests
+    /// Connections shared by the HTTP requests (a pool: a request takes a free one). Why 8:
+    /// with 4, the 64-client mix on two replicas queued status reads behind uploads.
+    int read_connections = 8;
   };
   /// Tells about what the replica did that the log should show (claims lost, outages).
   using InfoLog = std::function<void(const std::string& message)>;
