@@ -114,7 +114,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     if (profile.failure) return failed(state, *profile.failure);
     // 6. The log-ratio stage; its model, when kept, replaces the candidate and its convergence.
     std::optional<FitQuality> quality = profile.quality;
-    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, state.model.params, diag)) {
+    const bool one_azimuth = state.isotropy && state.isotropy->one_azimuth;
+    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, one_azimuth, state.model.params, diag)) {
       state.model.converged = diag.log_ratio.converged;
       state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
       state.model.ggx_taken = false;

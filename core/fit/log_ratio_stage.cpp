@@ -1,7 +1,11 @@
 // The fitter's step for the robust log-ratio stage (log_ratio_stage.h).
 #include "fit/log_ratio_stage.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
+
+#include "math/conventions.h"
 
 
 namespace brdfmap {
@@ -19,10 +23,26 @@ RobustLoss loss_of(LogRatioStage stage) {
   return RobustLoss::soft_l1;
 }
 
+/// The measured diffuse floor per channel: the larger of the separation's rho_d and pi times the
+/// 5th percentile of the values (a body rho_d / pi lies under every value but a few grazing ones).
+Rgb measured_floor_of(const std::vector<PreparedSample>& samples, const Rgb& separated_rho_d) {
+  Rgb out = separated_rho_d;
+  if (samples.empty()) return out;
+  std::vector<double> values(samples.size());
+  const std::size_t k = static_cast<std::size_t>(0.05 * static_cast<double>(samples.size() - 1));
+  for (int c = 0; c < 3; ++c) {
+    for (std::size_t j = 0; j < samples.size(); ++j) values[j] = std::max(samples[j].value[c], 0.0);
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+    out[c] = std::max(out[c], kPi * values[k]);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
-                           const Rgb& measured_floor, FitParameters& params, FitDiagnostics& diag) {
+                           const Rgb& separated_rho_d, bool one_azimuth, FitParameters& params,
+                           FitDiagnostics& diag) {
   LogRatioStageReport& report = diag.log_ratio;
   if (options.log_ratio_stage == LogRatioStage::off) {
     report.reason = "not run: off";
@@ -45,7 +65,8 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   RealDataStageSettings settings;
   settings.loss = loss_of(options.log_ratio_stage);
   settings.body = options.body;
-  settings.measured_floor = measured_floor;
+  settings.measured_floor = measured_floor_of(samples, separated_rho_d);
+  settings.one_azimuth = one_azimuth && options.isotropy == Isotropy::automatic;
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;
   diag.timings_seconds["log_ratio"] =

@@ -17,8 +17,12 @@ namespace brdfmap {
 /// chose is compared like any other: on a one-phi_i scan a noisy azimuthal pattern can pass for
 /// an ellipse, and only the held-out rows tell. Fills diag.log_ratio; when the candidate is kept,
 /// replaces `params` and sets diag.isotropic. Returns whether it was kept (the caller records it
-/// in the isotropy and amplitude decisions, fit_decisions.h). `measured_floor` is the diffuse separation's rho_d.
+/// in the isotropy and amplitude decisions, fit_decisions.h). `separated_rho_d` is the diffuse
+/// separation's rho_d; the measured floor per channel is the larger of it and pi times the 5th
+/// percentile of the samples' values. `one_azimuth`: every sample has the same phi_i (with
+/// isotropy auto, an anisotropic lobe then breaks the bounds).
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
-                           const Rgb& measured_floor, FitParameters& params, FitDiagnostics& diag);
+                           const Rgb& separated_rho_d, bool one_azimuth, FitParameters& params,
+                           FitDiagnostics& diag);
 
 }  // namespace brdfmap

@@ -15,9 +15,14 @@ namespace {
 /// 15-degree cells of theta, 0-15 ... 75-90.
 constexpr int kCells = 6;
 constexpr double kCellDegrees = 15.0;
-/// A candidate within the bounds replaces a current model outside them when its held-out error
-/// is at most this multiple of the current model's.
+/// An isotropic candidate replaces an anisotropic current model outside the bounds on a table of
+/// several phi_i (where the ellipse is measured) when its held-out error is at most this multiple
+/// of the current model's.
 constexpr double kInadmissibleTolerance = 1.5;
+/// An isotropic candidate replaces an anisotropic current model on a one-phi_i table when its
+/// held-out error is at most this multiple of the current model's (an anisotropic material
+/// measured in one plane of incidence predicts its rows many times better than any circle).
+constexpr double kIsotropyTolerance = 1.5;
 /// The screening's candidate must come within this multiple of the current model's held-out
 /// error (on the screening rows) to be fitted in full.
 constexpr double kScreenTolerance = 1.25;
@@ -49,6 +54,14 @@ std::vector<std::size_t> thin_to(const std::vector<std::size_t>& rows, std::size
   const double step = static_cast<double>(rows.size()) / static_cast<double>(count);
   for (double k = 0.0; static_cast<std::size_t>(k) < rows.size(); k += step) out.push_back(rows[static_cast<std::size_t>(k)]);
   return out;
+}
+
+/// Whether the lobes of `model` are rotation invariant about the normal.
+bool rotation_invariant(const FitParameters& model) {
+  for (const DensityParameters& lobe : model.lobes) {
+    if (lobe.form != DensityForm::elliptical || lobe.alpha_x != lobe.alpha_y) return false;
+  }
+  return true;
 }
 
 /// Which physical bound `model` breaks ("F exceeds 1", "rho_d is under the floor"), or null.
@@ -157,17 +170,25 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   fit_settings.bounded = true;
   for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
   const char* inadmissible = outside_bounds(current, fit_settings.rho_d_floor);
-  const double tolerance = inadmissible != nullptr ? kInadmissibleTolerance : 1.0;
+  const bool invariant = rotation_invariant(current);
+  const bool anisotropic_one_azimuth = settings.one_azimuth && !invariant;
+  // Outside a physical bound the current model always gives way, unless its lobe is an ellipse
+  // measured over several phi_i, which the stage's isotropic lobe cannot draw.
+  const bool forced = inadmissible != nullptr && (invariant || settings.one_azimuth);
+  const double tolerance = forced ? 1.0
+                           : inadmissible != nullptr ? kInadmissibleTolerance
+                           : anisotropic_one_azimuth ? kIsotropyTolerance : 1.0;
   // Screening on small evenly thinned subsets (three starts, the wider body): a candidate that
   // does not come near the current model there is not fitted in full (on a table of the
-  // model's own family, or an anisotropic one, that saves most of the stage's time).
+  // model's own family, or an anisotropic one, that saves most of the stage's time). A current
+  // model outside the bounds is not screened against: any admissible candidate replaces it.
   fit_settings.body = settings.body == BodyChoice::lambert ? BodyKind::lambert : BodyKind::coated;
   const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
   const LogRatioFit screen = best_fit(samples, thin_to(fitted, settings.screen_samples), current, fit_settings);
   const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
   const double screen_log =
       screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
-  if (!screen.valid || screen_log > kScreenTolerance * tolerance * screen_current) {
+  if (!screen.valid || (!forced && screen_log > kScreenTolerance * tolerance * screen_current)) {
     std::ostringstream screened;
     screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
              << screen_log << " against the current model's " << screen_current << ")";
@@ -237,12 +258,15 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     return result;
   }
   // A current model outside the physical bounds (F above 1, rho_d under the floor) gives way to
-  // an admissible candidate that predicts the held-out rows about as well: within
-  // kInadmissibleTolerance, since the current model was fitted to those rows and the candidate
-  // was not (on a noise-free truth that alone puts the candidate 25 % behind).
+  // the admissible candidate: the bounds are the defaults' contract, and a model that breaks
+  // them predicts other incidences wrongly even where it matches the held-out rows (they lie
+  // between its training rows); an ellipse measured over several phi_i only to a candidate
+  // within kInadmissibleTolerance. An anisotropic lobe on a one-phi_i table gives way to the
+  // isotropic candidate unless it predicts the held-out rows more than kIsotropyTolerance times
+  // better (the data demand the ellipse).
   const bool clearly_better = decision.candidate_holdout_log < (1.0 - settings.margin) * decision.current_holdout_log;
   const bool as_good = decision.candidate_holdout_log <= tolerance * decision.current_holdout_log;
-  decision.taken = clearly_better || (inadmissible != nullptr && as_good);
+  decision.taken = clearly_better || forced || ((inadmissible != nullptr || anisotropic_one_azimuth) && as_good);
   std::ostringstream head;
   head << (decision.taken ? "kept" : "not kept") << ": " << why.str();
   why.str("");
@@ -250,8 +274,14 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
       << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
       << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
       << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower";
-  if (inadmissible != nullptr) {
-    why << ", or up to " << 100.0 * (kInadmissibleTolerance - 1.0) << " % higher since the current model's " << inadmissible;
+  if (forced) {
+    why << ", or always since the current model's " << inadmissible;
+  } else if (inadmissible != nullptr) {
+    why << ", or up to " << 100.0 * (kInadmissibleTolerance - 1.0) << " % higher since the current model's "
+        << inadmissible << " (its lobe is an ellipse measured over several phi_i)";
+  } else if (anisotropic_one_azimuth) {
+    why << ", or up to " << 100.0 * (kIsotropyTolerance - 1.0)
+        << " % higher since the current model's lobe is anisotropic on a one-phi_i table";
   }
   why << ")";
   if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {

@@ -10,8 +10,10 @@
 // F(90) = 10 costs it little. This stage fits what a viewer sees (the log ratio), robustly,
 // within physical bounds (F <= 1, rho_d not below a quarter of the measured floor) and decides
 // on held-out rows: every `holdout_stride`-th sample is left out of the candidate's fit, and the
-// candidate replaces the current model only when its log-ratio RMS on those rows is lower by
-// more than `margin` (the current model was fitted to them, so the test favours it). The body
+// candidate replaces the current model when its log-ratio RMS on those rows is lower by more
+// than `margin` (the current model was fitted to them, so the test favours it), or whenever the
+// current model breaks a bound (F above 1 at some angle, a rho_d channel under the floor, an
+// anisotropic lobe on a one-phi_i table) and does not reproduce the rows to rounding. The body
 // (lambert or coated) is chosen the same way. The samples the robust loss down-weights are
 // reported: how many, in which channel, in which theta_i x theta_o cell.
 #pragma once
@@ -37,6 +39,9 @@ struct RealDataStageSettings {
   /// candidate's rho_d stays at or above floor_fraction of it.
   Rgb measured_floor{0.0, 0.0, 0.0};
   double floor_fraction = 0.25;
+  /// Every sample has the same phi_i and the user left the isotropy to the data: a lobe that is
+  /// not rotation invariant about the normal is then outside the bounds like F > 1.
+  bool one_azimuth = false;
   int holdout_stride = 5;               ///< every 5th sample is held out
   std::size_t max_fit_samples = 8000;   ///< larger tables are thinned evenly for the fit
   std::size_t screen_samples = 2000;    ///< the screening fit's and its held-out rows' size

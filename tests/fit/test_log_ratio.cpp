@@ -297,3 +297,40 @@ TEST_CASE("the log-ratio stage keeps a requested profile or turned off: the fit 
   CHECK(c.diagnostics.log_ratio.taken);
   CHECK(c.diagnostics.quality.log_ratio_rms < b.diagnostics.quality.log_ratio_rms);
 }
+
+TEST_CASE("a default fit never keeps F above 1: a table the free amplitude fits with F = 1.6", "[log_ratio]") {
+  // A GGX lobe with a flat amplitude of 1.6 over a grey body, with a deterministic +-4 %
+  // ripple: the pipeline's free amplitude draws it far better than any F <= 1 can (held-out
+  // rows several times better), yet the default fit must stay within the bound.
+  LogRatioModel m;
+  m.rho_d = {0.2, 0.2, 0.2};
+  m.alpha = 0.15;
+  FitParameters truth = m.to_parameters();
+  truth.fresnel_r0 = {1.6, 1.6, 1.6};
+  truth.fresnel_rise = {0.0, 0.0, 0.0};
+  BrdfTable table = goniometer_table(FittedBrdf(truth), {0.0, 20.0, 40.0, 60.0});
+  for (std::size_t j = 0; j < table.samples.size(); ++j) {
+    for (int c = 0; c < 3; ++c) table.samples[j].value[c] *= 1.0 + 0.04 * std::sin(1.7 * static_cast<double>(3 * j + c));
+  }
+  FitOptions free_pipeline;
+  free_pipeline.log_ratio_stage = LogRatioStage::off;
+  const FitResult pipeline = fit_brdf(table, free_pipeline);
+  REQUIRE(pipeline.diagnostics.status != FitStatus::failed);
+  double pipeline_f = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    pipeline_f = std::max({pipeline_f, pipeline.parameters.fresnel_r0[c],
+                           pipeline.parameters.fresnel_r0[c] + pipeline.parameters.fresnel_rise[c]});
+  }
+  REQUIRE(pipeline_f > 1.2);  // the case is one where the pipeline breaks the bound
+  const FitResult fit = fit_brdf(table, FitOptions{});
+  REQUIRE(fit.diagnostics.status != FitStatus::failed);
+  INFO(fit.diagnostics.log_ratio.reason);
+  CHECK(fit.diagnostics.log_ratio.taken);
+  for (int c = 0; c < 3; ++c) {
+    CHECK(fit.parameters.fresnel_r0[c] <= 1.0 + 1e-9);
+    CHECK(fit.parameters.fresnel_r0[c] + fit.parameters.fresnel_rise[c] <= 1.0 + 1e-9);
+    // ... and the diffuse stays at the body's level.
+    CHECK(fit.parameters.rho_d[c] > 0.25 * 0.2);
+  }
+  CHECK_FALSE(fit.diagnostics.verdict.amplitude_above_one);
+}
