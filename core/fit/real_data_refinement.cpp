@@ -21,8 +21,9 @@ constexpr double kCellDegrees = 15.0;
 constexpr double kInadmissibleTolerance = 1.5;
 /// An isotropic candidate replaces an anisotropic current model on a one-phi_i table when its
 /// held-out error is at most this multiple of the current model's (an anisotropic material
-/// measured in one plane of incidence predicts its rows many times better than any circle).
-constexpr double kIsotropyTolerance = 1.5;
+/// measured in one plane of incidence predicts its rows clearly better than any circle: the
+/// suite's noisy fabric came within 1.5x, and an isotropic fit was 18x worse at other incidences).
+constexpr double kIsotropyTolerance = 1.1;
 /// The screening's candidate must come within this multiple of the current model's held-out
 /// error (on the screening rows) to be fitted in full.
 constexpr double kScreenTolerance = 1.25;
