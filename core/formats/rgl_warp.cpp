@@ -145,7 +145,9 @@ std::pair<UnitPoint, double> ParametricWarp2D::invert(UnitPoint position,
   const std::vector<Corner> at = corners(parameters);
   const std::size_t n = nx_ * ny_, n_cond = ny_ * (nx_ - 1), n_marg = ny_ - 1;
   const auto [cx, fx] = cell_of(position[0], nx_);
-  const auto [cy, fy] = cell_of(position[1], ny_);
+  const auto [cy, fy_binding] = cell_of(position[1], ny_);
+  // A plain copy: a lambda may not capture a structured binding before C++20 (clang 14).
+  const double fy = fy_binding;
   const std::size_t i = cy * nx_ + cx;
   const double v00 = lookup(data_, n, at, i), v10 = lookup(data_, n, at, i + 1);
   const double v01 = lookup(data_, n, at, i + nx_), v11 = lookup(data_, n, at, i + nx_ + 1);
