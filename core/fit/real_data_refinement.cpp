@@ -138,6 +138,76 @@ DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& sample
   return out;
 }
 
+namespace {
+
+/// One candidate per admissible body, from the screening's roughness; the simpler (lambert)
+/// unless the coated one predicts the held-out rows more than 2 % better. Records the bodies'
+/// held-out errors and the chosen one in `decision`.
+LogRatioFit fit_bodies(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
+                       const std::vector<std::size_t>& held, const LogRatioModel& screened,
+                       const RealDataStageSettings& settings, LogRatioSettings& fit_settings,
+                       LogRatioStageReport& decision) {
+  LogRatioFit chosen;
+  for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
+    if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
+    if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
+    fit_settings.body = body;
+    LogRatioModel start = screened;
+    start.body = body;
+    start.grazing = body == BodyKind::coated ? 0.5 : 0.0;
+    const LogRatioFit fit = fit_log_ratio(samples, train, start, fit_settings);
+    if (!fit.valid) continue;
+    const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+    (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
+    const bool better = !chosen.valid || log < (body == BodyKind::coated ? 0.98 : 1.0) * decision.candidate_holdout_log;
+    if (better) {
+      chosen = fit;
+      decision.candidate_holdout_log = log;
+      decision.body = body;
+    }
+  }
+  return chosen;
+}
+
+/// The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
+/// the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
+/// Replaces `chosen` when it predicts the held-out rows more than 2 % better; only an isotropic
+/// pipeline lobe (the stage's model is rotation invariant about the normal). Returns whether it
+/// did; `pipeline_lobe` then holds the lobe's values at the samples.
+bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
+                         const std::vector<std::size_t>& held, const FitParameters& current,
+                         const RealDataStageSettings& settings, const LogRatioSettings& fit_settings,
+                         LogRatioFit& chosen, LogRatioStageReport& decision, std::vector<double>& pipeline_lobe,
+                         std::ostringstream& why) {
+  const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
+                        current.lobes[0].alpha_x == current.lobes[0].alpha_y;
+  if (!chosen.valid || !circular) return false;
+  FitParameters unit = current;
+  unit.rho_d = {0.0, 0.0, 0.0};
+  unit.body = BodyReflection{};
+  unit.fresnel_r0 = {1.0, 1.0, 1.0};
+  unit.fresnel_rise = {0.0, 0.0, 0.0};
+  const FittedBrdf shape(unit);
+  pipeline_lobe.resize(samples.size());
+  for (std::size_t j = 0; j < samples.size(); ++j) pipeline_lobe[j] = shape.specular(samples[j].k1, samples[j].k2)[0];
+  LogRatioSettings kept = fit_settings;
+  kept.body = decision.body;
+  kept.fixed_lobe = &pipeline_lobe;
+  LogRatioModel start = chosen.model;
+  start.lobes = current.lobes;
+  const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
+  if (!fit.valid) return false;
+  const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  if (!(log < 0.98 * decision.candidate_holdout_log)) return false;
+  why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log << ", GGX "
+      << decision.candidate_holdout_log << "); ";
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  return true;
+}
+
+}  // namespace
+
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
                                       const RealDataStageSettings& settings) {
   RealDataDecision result;
@@ -198,61 +268,10 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     return result;
   }
   const std::vector<std::size_t> train = thin(fitted);
-  // One candidate per admissible body, from the screening's roughness; the simpler (lambert)
-  // unless the coated one predicts the held-out rows more than 2 % better.
-  LogRatioFit chosen;
-  for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
-    if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
-    if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
-    fit_settings.body = body;
-    LogRatioModel start = screen.model;
-    start.body = body;
-    start.grazing = body == BodyKind::coated ? 0.5 : 0.0;
-    const LogRatioFit fit = fit_log_ratio(samples, train, start, fit_settings);
-    if (!fit.valid) continue;
-    const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
-    (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
-    const bool better = !chosen.valid || log < (body == BodyKind::coated ? 0.98 : 1.0) * decision.candidate_holdout_log;
-    if (better) {
-      chosen = fit;
-      decision.candidate_holdout_log = log;
-      decision.body = body;
-    }
-  }
-  // The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
-  // the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
-  // Kept over the GGX candidate when it predicts the held-out rows more than 2 % better.
+  LogRatioFit chosen = fit_bodies(samples, train, held, screen.model, settings, fit_settings, decision);
   std::vector<double> pipeline_lobe;
-  bool pipeline_shape = false;
-  // Only an isotropic pipeline lobe: the stage's model is rotation invariant about the normal.
-  const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
-                        current.lobes[0].alpha_x == current.lobes[0].alpha_y;
-  if (chosen.valid && circular) {
-    FitParameters unit = current;
-    unit.rho_d = {0.0, 0.0, 0.0};
-    unit.body = BodyReflection{};
-    unit.fresnel_r0 = {1.0, 1.0, 1.0};
-    unit.fresnel_rise = {0.0, 0.0, 0.0};
-    const FittedBrdf shape(unit);
-    pipeline_lobe.resize(samples.size());
-    for (std::size_t j = 0; j < samples.size(); ++j) pipeline_lobe[j] = shape.specular(samples[j].k1, samples[j].k2)[0];
-    LogRatioSettings kept = fit_settings;
-    kept.body = decision.body;
-    kept.fixed_lobe = &pipeline_lobe;
-    LogRatioModel start = chosen.model;
-    start.lobes = current.lobes;
-    const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
-    if (fit.valid) {
-      const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
-      if (log < 0.98 * decision.candidate_holdout_log) {
-        why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log
-            << ", GGX " << decision.candidate_holdout_log << "); ";
-        chosen = fit;
-        decision.candidate_holdout_log = log;
-        pipeline_shape = true;
-      }
-    }
-  }
+  const bool pipeline_shape =
+      refit_pipeline_lobe(samples, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
     decision.down_weighted = find_down_weighted(samples, current, settings);
