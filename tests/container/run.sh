@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Container test: builds docker/Dockerfile with podman as docs/service.md (containers) describes
-# describes (no registry: a debootstrap base image, a private CONTAINERS_CONF, --format docker
+# (no registry: a debootstrap base image, a private CONTAINERS_CONF, --format docker
 # so HEALTHCHECK is kept, --network=host), runs the image on 127.0.0.1, and runs the same HTTP
 # suite (test_service_http) against it; then checks the healthcheck, the non-root user,
 # kill -9 persistence of the data volume and a clean SIGTERM stop.
