@@ -24,6 +24,11 @@ constexpr double kInadmissibleTolerance = 1.5;
 /// measured in one plane of incidence predicts its rows clearly better than any circle: the
 /// suite's noisy fabric came within 1.5x, and an isotropic fit was 18x worse at other incidences).
 constexpr double kIsotropyTolerance = 1.1;
+// F above 1 by at most this much is noise around a lobe whose F reaches 1 at grazing (the fit's
+// physical-bound note allows the same margin, fit_completion.cpp): such a model gives way to the
+// bounded candidate within kInadmissibleTolerance, not always (a noisy GGX goniometer table fitted
+// to a held-out log RMS of 0.049 with F = 1.03 was replaced by a candidate at 0.160).
+constexpr double kSlightExcess = 0.05;
 /// The screening's candidate must come within this multiple of the current model's held-out
 /// error (on the screening rows) to be fitted in full.
 constexpr double kScreenTolerance = 1.25;
@@ -75,6 +80,15 @@ const char* outside_bounds(const FitParameters& model, const Rgb& rho_d_floor) {
     if (model.rho_d[c] < rho_d_floor[c]) return "rho_d is under the floor";
   }
   return nullptr;
+}
+
+/// True when the model's only bound broken is F above 1 by at most kSlightExcess.
+bool only_slightly_above_one(const FitParameters& model, const Rgb& rho_d_floor) {
+  for (int c = 0; c < 3; ++c) {
+    if (model.rho_d[c] < rho_d_floor[c]) return false;
+    if (std::max(model.fresnel_r0[c], model.fresnel_r0[c] + model.fresnel_rise[c]) > 1.0 + kSlightExcess) return false;
+  }
+  return true;
 }
 
 /// The best of a few starts of the log-ratio fit (roughness from the current lobe when it is
@@ -244,8 +258,10 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   const bool invariant = rotation_invariant(current);
   const bool anisotropic_one_azimuth = settings.one_azimuth && !invariant;
   // Outside a physical bound the current model always gives way, unless its lobe is an ellipse
-  // measured over several phi_i, which the stage's isotropic lobe cannot draw.
-  const bool forced = inadmissible != nullptr && (invariant || settings.one_azimuth);
+  // measured over several phi_i, which the stage's isotropic lobe cannot draw, or its F exceeds 1
+  // by no more than the noise (kSlightExcess): both give way within kInadmissibleTolerance.
+  const bool forced = inadmissible != nullptr && !only_slightly_above_one(current, fit_settings.rho_d_floor) &&
+                      (invariant || settings.one_azimuth);
   const double tolerance = forced ? 1.0
                            : inadmissible != nullptr ? kInadmissibleTolerance
                            : anisotropic_one_azimuth ? kIsotropyTolerance : 1.0;
