@@ -268,6 +268,14 @@ BrdfTable read_rgl_table(std::string_view data, const std::string& source_name) 
               for (int r = 0; r < 3; ++r) value[r] += material.rgb_weights[r][c] * f;
             }
           }
+          // Why: the fields are finite one by one, but ndf / sigma (sigma 0) or their product
+          // with a large value can leave the double range; such a file has no usable value.
+          if (!copy && !(std::isfinite(value[0]) && std::isfinite(value[1]) && std::isfinite(value[2]))) {
+            throw FormatError(source_name + ": RGL .bsdf value at theta_i " + std::to_string(theta_in) +
+                              " rad, phi_i " + std::to_string(phi_in) + " rad, node (" + std::to_string(ix) +
+                              ", " + std::to_string(iy) +
+                              ") is not finite (a zero 'sigma' or values past the double range)");
+          }
           const Spherical out = spherical_from_direction(k_o);
           BrdfSample sample;
           sample.theta_i = theta_in;
