@@ -1162,6 +1162,7 @@ components:
             candidate_holdout_log: {type: number, minimum: 0}
             lambert_holdout_log: {type: number, minimum: 0}
             coated_holdout_log: {type: number, minimum: 0}
+            profile_holdout_log: {type: number, minimum: 0, description: 'Added later. The semi-parametric profile candidate''s held-out log-ratio RMS; 0 when it was not fitted. Absent in older documents.'}
             body: {type: string, enum: [lambert, coated]}
             converged: {type: boolean}
             down_weighted:

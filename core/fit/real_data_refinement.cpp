@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fit/log_ratio_profile.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 
@@ -220,6 +221,31 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   return true;
 }
 
+/// The semi-parametric profile (log_ratio_profile.h) at the chosen candidate's scale, with its
+/// body: it draws a peak neither GGX nor the pipeline's lobe can (an aperture-blurred top, a tail
+/// steeper than GGX's). Replaces `chosen` when it predicts the held-out rows more than 2 % better.
+bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
+                   const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
+                   const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                   std::ostringstream& why) {
+  if (!chosen.valid) return false;
+  LogRatioSettings profile_settings = fit_settings;
+  profile_settings.body = decision.body;
+  profile_settings.fixed_lobe = nullptr;
+  LogRatioModel start = chosen.model;
+  start.lobes.clear();
+  const LogRatioFit fit = fit_log_ratio_profile(samples, train, start, profile_settings);
+  if (!fit.valid) return false;
+  const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  decision.profile_holdout_log = log;
+  if (!(log < 0.98 * decision.candidate_holdout_log)) return false;
+  why << "the semi-parametric profile refitted on the log ratio (held-out log RMS " << log << ", against "
+      << decision.candidate_holdout_log << "); ";
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  return true;
+}
+
 }  // namespace
 
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
@@ -288,6 +314,8 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   std::vector<double> pipeline_lobe;
   const bool pipeline_shape =
       refit_pipeline_lobe(samples, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
+  const bool profile_shape =
+      settings.profile_candidate && refit_profile(samples, train, held, settings, fit_settings, chosen, decision, why);
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
     decision.down_weighted = find_down_weighted(samples, current, settings);
@@ -306,7 +334,8 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   std::ostringstream head;
   head << (decision.taken ? "kept" : "not kept") << ": " << why.str();
   why.str("");
-  why << head.str() << (pipeline_shape ? "the pipeline's lobe" : "GGX") << " with a " << to_string(decision.body)
+  why << head.str()
+      << (profile_shape ? "the semi-parametric profile" : pipeline_shape ? "the pipeline's lobe" : "GGX") << " with a " << to_string(decision.body)
       << " body fitted by " << to_string(settings.loss) << " on the log ratio predicts the held-out rows (every "
       << stride << "th sample) to log RMS " << decision.candidate_holdout_log << " against the current model's "
       << decision.current_holdout_log << " (kept when more than " << 100.0 * settings.margin << " % lower";
@@ -325,10 +354,11 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   if (decision.taken) {
     fit_settings.body = decision.body;
-    if (pipeline_shape) fit_settings.fixed_lobe = &pipeline_lobe;
+    if (pipeline_shape && !profile_shape) fit_settings.fixed_lobe = &pipeline_lobe;
     std::vector<std::size_t> every(samples.size());
     for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
-    const LogRatioFit refit = fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
+    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(samples, thin(every), chosen.model, fit_settings)
+                                            : fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
     decision.converged = refit.valid ? refit.converged : chosen.converged;
     result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
   }

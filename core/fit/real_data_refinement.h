@@ -49,6 +49,8 @@ struct RealDataStageSettings {
   /// Below this held-out log-ratio RMS the current model is at rounding or noise-free: no
   /// candidate can beat it by the margin, the stage does not fit.
   double settled_log = 1e-3;
+  /// Also try the semi-parametric profile fitted on the log ratio (log_ratio_profile.h).
+  bool profile_candidate = true;
 };
 
 /// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
@@ -70,6 +72,7 @@ struct LogRatioStageReport {
   double current_holdout_log = 0.0;    ///< the current model's log-ratio RMS on the held-out rows
   double candidate_holdout_log = 0.0;  ///< the chosen candidate's
   double lambert_holdout_log = 0.0, coated_holdout_log = 0.0;  ///< 0 when not fitted
+  double profile_holdout_log = 0.0;  ///< the semi-parametric profile's; 0 when not fitted
   BodyKind body = BodyKind::lambert;   ///< the candidate's body
   bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)
   DownWeightedSamples down_weighted;   ///< under the kept model

@@ -29,6 +29,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/noise_model.cpp
   fit/robust_loss.cpp
   fit/log_ratio_fit.cpp
+  fit/log_ratio_profile.cpp
   fit/real_data_refinement.cpp
   fit/quality_verdict.cpp
   fit/log_ratio_stage.cpp

@@ -234,6 +234,7 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"candidate_holdout_log", r.candidate_holdout_log},
               {"lambert_holdout_log", r.lambert_holdout_log},
               {"coated_holdout_log", r.coated_holdout_log},
+              {"profile_holdout_log", r.profile_holdout_log},
               {"body", to_string(r.body)},
               {"converged", r.converged},
               {"down_weighted",
@@ -258,6 +259,7 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   r.candidate_holdout_log = get_number(object, "candidate_holdout_log", path);
   r.lambert_holdout_log = get_number(object, "lambert_holdout_log", path);
   r.coated_holdout_log = get_number(object, "coated_holdout_log", path);
+  r.profile_holdout_log = get_number_or(object, "profile_holdout_log", path, 0.0);
   const std::string body = get_string(object, "body", path);
   if (body != "lambert" && body != "coated") fail(join(path, "body"), "one of lambert, coated");
   r.body = parse_body_kind(body);

@@ -610,7 +610,11 @@ async function main() {
     assert.ok(coatedStage.taken && coatedStage.body === 'coated' && coatedSummary.doc.parameters.body.kind === 'coated',
               'coated paint: the coated body was not kept: ' + coatedStage.reason);
     assert.match(coatedSummary.rows.body, /^coated: .*, s 0\.\d+$/, 'coated paint: body row');
-    assert.match(coatedSummary.rows.log_ratio_stage, /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+$/);
+    // The profile candidate's error is listed when it was fitted (diagnostics.log_ratio.profile_holdout_log).
+    assert.match(coatedSummary.rows.log_ratio_stage,
+                 coatedStage.profile_holdout_log > 0
+                   ? /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+; semi-parametric profile \S+$/
+                   : /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+$/);
     assert.match(coatedSummary.rows.verdict, /^passes: /, 'coated paint: verdict row');
     await page.screenshot({ path: path.join(out, 'viewer-coated.png'), fullPage: true });
     const mildSummary = await uploadAndCheck(page, daemon, token, mild, 'mild noise');

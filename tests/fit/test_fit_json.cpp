@@ -613,6 +613,7 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   r.current_holdout_log = 0.6;
   r.candidate_holdout_log = 0.2;
   r.coated_holdout_log = 0.2;
+  r.profile_holdout_log = 0.15;
   r.body = BodyKind::coated;
   r.down_weighted.values = 12;
   r.down_weighted.compared = 300;
@@ -632,6 +633,7 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   CHECK(back.options.body == BodyChoice::coated);
   CHECK(back.diagnostics.log_ratio.taken);
   CHECK(back.diagnostics.log_ratio.candidate_holdout_log == 0.2);
+  CHECK(back.diagnostics.log_ratio.profile_holdout_log == 0.15);
   CHECK(back.diagnostics.log_ratio.down_weighted.per_channel[0] == 10);
   CHECK(back.diagnostics.log_ratio.down_weighted.in_region == 9);
   CHECK(back.diagnostics.verdict.diffuse_lost);

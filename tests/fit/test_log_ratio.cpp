@@ -11,6 +11,7 @@
 #include "fit/fit_quality.h"
 #include "fit/fitter.h"
 #include "fit/log_ratio_fit.h"
+#include "fit/log_ratio_profile.h"
 #include "fit/quality_verdict.h"
 #include "fit/real_data_refinement.h"
 #include "fit/robust_loss.h"
@@ -333,4 +334,65 @@ TEST_CASE("a default fit never keeps F above 1: a table the free amplitude fits 
     CHECK(fit.parameters.rho_d[c] > 0.25 * 0.2);
   }
   CHECK_FALSE(fit.diagnostics.verdict.amplitude_above_one);
+}
+
+TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot, isotropic and bounded",
+          "[log_ratio]") {
+  CoatedPaintParameters p = paint();
+  p.alpha = 0.02;
+  p.aperture = degrees_to_radians(4.0);
+  const CoatedPaint truth(p);
+  const BrdfTable training = goniometer_table(truth, {0.0, 20.0, 60.0});
+  const BrdfTable held_out = goniometer_table(truth, {40.0});
+  const std::vector<PreparedSample> samples = prepared(training);
+  LogRatioSettings settings;
+  settings.body = BodyKind::coated;
+  LogRatioModel start;
+  start.rho_d = p.rho_d;
+  start.body = BodyKind::coated;
+  start.alpha = 0.05;
+  const LogRatioFit ggx = fit_log_ratio(samples, {}, start, settings);
+  REQUIRE(ggx.valid);
+  const LogRatioFit profile = fit_log_ratio_profile(samples, {}, ggx.model, settings);
+  REQUIRE(profile.valid);
+  const FitParameters fitted = profile.model.to_parameters();
+  REQUIRE(fitted.lobes.size() == 1);
+  const DensityParameters& lobe = fitted.lobes[0];
+  CHECK(lobe.profile == ProfileShape::mixture);
+  CHECK(lobe.alpha_x == lobe.alpha_y);  // rotation invariant about the normal
+  double sum = 0.0;
+  for (std::size_t k = 0; k < lobe.u.weights.size(); ++k) {
+    CHECK(lobe.u.weights[k] >= 0.0);
+    CHECK(lobe.u.weights[k] == Approx(lobe.u.weights[lobe.u.weights.size() - 1 - k]).margin(1e-15));
+    sum += lobe.u.weights[k];
+  }
+  CHECK(sum == Approx(1.0).margin(1e-12));
+  for (int c = 0; c < 3; ++c) {
+    CHECK(fitted.fresnel_r0[c] <= 1.0);
+    CHECK(fitted.fresnel_r0[c] + fitted.fresnel_rise[c] <= 1.0);
+  }
+  const double ggx_train = log_ratio_rms(FittedBrdf(ggx.model.to_parameters()), training);
+  const double profile_train = log_ratio_rms(FittedBrdf(fitted), training);
+  const double ggx_held = log_ratio_rms(FittedBrdf(ggx.model.to_parameters()), held_out);
+  const double profile_held = log_ratio_rms(FittedBrdf(fitted), held_out);
+  INFO("training GGX " << ggx_train << " profile " << profile_train << "; held-out GGX " << ggx_held << " profile "
+                       << profile_held);
+  // A 4-degree aperture over a sharp coat (alpha 0.02): GGX reproduces its own rows to 0.077, the
+  // profile, which follows the blurred top and the steeper fall-off, to 0.021; it also predicts
+  // the incidence it did not see better (0.035 against 0.045). Every number is FittedBrdf's
+  // evaluation of the returned parameters, not the fit's own loss (whose normalisers are held
+  // fixed within a round).
+  CHECK(profile_train < 0.5 * ggx_train);
+  CHECK(profile_held < ggx_held);
+  CHECK(profile_held < 0.05);
+  // The default fit's log-ratio stage tries the same candidate, reports its held-out error and
+  // keeps it here.
+  const FitResult fit = fit_brdf(training, FitOptions{});
+  INFO(fit.diagnostics.log_ratio.reason);
+  CHECK(fit.diagnostics.log_ratio.taken);
+  CHECK(fit.diagnostics.log_ratio.profile_holdout_log > 0.0);
+  REQUIRE(fit.parameters.lobes.size() == 1);
+  CHECK(fit.parameters.lobes[0].profile == ProfileShape::mixture);
+  CHECK(fit.diagnostics.log_ratio.reason.find("semi-parametric profile") != std::string::npos);
+  CHECK(log_ratio_rms(FittedBrdf(fit.parameters), held_out) < 0.05);
 }

@@ -309,7 +309,8 @@
         ? 'held-out log ratio ' + num(lr.candidate_holdout_log) + ' against the previous model\'s ' + num(lr.current_holdout_log)
         : 'screened out; the current model\'s held-out log ratio ' + num(lr.current_holdout_log)) +
                    (lr.lambert_holdout_log > 0 ? '; lambert body ' + num(lr.lambert_holdout_log) : '') +
-                   (lr.coated_holdout_log > 0 ? ', coated ' + num(lr.coated_holdout_log) : '');
+                   (lr.coated_holdout_log > 0 ? ', coated ' + num(lr.coated_holdout_log) : '') +
+                   (lr.profile_holdout_log > 0 ? '; semi-parametric profile ' + num(lr.profile_holdout_log) : '');
       row('log-ratio stage', lr.taken ? 'kept (' + lr.body + ' body): ' + held
         : lr.ran ? 'not kept: ' + held : 'not run', 'log_ratio_stage');
       const dw = lr.down_weighted || {};

@@ -1,0 +1,339 @@
+// The semi-parametric profile fitted by the log ratio (log_ratio_profile.h).
+#include "fit/log_ratio_profile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+#include "model/microfacet_density.h"
+
+namespace brdfmap {
+
+namespace {
+
+// Softmax logits stay within +-kLogitBound: a weight e^-60 of the largest is zero for any
+// purpose, and the bound keeps every step finite.
+constexpr double kLogitBound = 30.0;
+
+/// The layout of the parameter vector: the P logits, then s, rho_d (3), a (3), g (3).
+struct Layout {
+  int pairs = 0;
+  int grazing() const { return pairs; }
+  int rho_d(int c) const { return pairs + 1 + c; }
+  int normal(int c) const { return pairs + 4 + c; }
+  int grazing_amplitude(int c) const { return pairs + 7 + c; }
+  int size() const { return pairs + 10; }
+};
+
+std::vector<double> softmax(const Eigen::VectorXd& x, int pairs) {
+  double top = -std::numeric_limits<double>::infinity();
+  for (int p = 0; p < pairs; ++p) top = std::max(top, x[p]);
+  std::vector<double> w(static_cast<std::size_t>(pairs));
+  double sum = 0.0;
+  for (int p = 0; p < pairs; ++p) sum += (w[static_cast<std::size_t>(p)] = std::exp(x[p] - top));
+  for (double& v : w) v /= sum;
+  return w;
+}
+
+/// What the fit holds fixed within one round: per sample the density of each component pair
+/// (p_p(h), linear pieces of p) and the normalising factor <h.n> / (4 g(k1) g(k2)) of the
+/// round's density.
+struct RoundTerms {
+  std::vector<double> pair_density;  ///< sample-major: [j * pairs + p]
+  std::vector<double> normaliser;    ///< per sample
+};
+
+/// The lobe's parameters at unit amplitude (rho_d 0, F = 1): FittedBrdf's specular part is then K.
+FitParameters unit_lobe(const DensityParameters& lobe) {
+  FitParameters unit;
+  unit.rho_d = {0.0, 0.0, 0.0};
+  unit.fresnel_r0 = {1.0, 1.0, 1.0};
+  unit.fresnel_rise = {0.0, 0.0, 0.0};
+  unit.lobes = {lobe};
+  return unit;
+}
+
+RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                       double alpha, const std::vector<double>& weights, const RoundTerms* previous) {
+  const int pairs = static_cast<int>(weights.size());
+  RoundTerms t;
+  t.normaliser.assign(samples.size(), 0.0);
+  if (previous != nullptr) {
+    t.pair_density = previous->pair_density;
+  } else {
+    t.pair_density.assign(samples.size() * static_cast<std::size_t>(pairs), 0.0);
+    for (int p = 0; p < pairs; ++p) {
+      std::vector<double> one(weights.size(), 0.0);
+      one[static_cast<std::size_t>(p)] = 1.0;
+      const MicrofacetDensity density(symmetric_profile_lobe(alpha, one));
+      for (std::size_t j : use) t.pair_density[j * pairs + p] = density.evaluate(samples[j].h);
+    }
+  }
+  const FittedBrdf lobe(unit_lobe(symmetric_profile_lobe(alpha, weights)));
+  for (std::size_t j : use) {
+    double density = 0.0;
+    for (int p = 0; p < pairs; ++p) density += weights[static_cast<std::size_t>(p)] * t.pair_density[j * pairs + p];
+    const double k = lobe.specular(samples[j].k1, samples[j].k2)[0];
+    t.normaliser[j] = density > 0.0 && std::isfinite(k) ? k / density : 0.0;
+  }
+  return t;
+}
+
+struct Evaluation {
+  double lobe = 0.0;       ///< K at unit amplitude
+  double body = 1.0;       ///< the body factor
+  double body_slope = 0.0; ///< its derivative in s (coated)
+  double rise = 0.0;       ///< (1 - k1.h)^5
+};
+
+Evaluation evaluate(const PreparedSample& s, std::size_t j, const std::vector<double>& w, const RoundTerms& t,
+                    BodyKind body, double grazing) {
+  Evaluation e;
+  const int pairs = static_cast<int>(w.size());
+  double density = 0.0;
+  for (int p = 0; p < pairs; ++p) density += w[static_cast<std::size_t>(p)] * t.pair_density[j * pairs + p];
+  e.lobe = t.normaliser[j] * density;
+  e.rise = rise_term(s.cos_d, kSchlickRiseExponent);
+  if (body == BodyKind::coated) {
+    const double qi = rise_term(s.k1.z, kSchlickRiseExponent), qo = rise_term(s.k2.z, kSchlickRiseExponent);
+    const double ti = 1.0 - grazing * qi, to = 1.0 - grazing * qo;
+    e.body = ti * to;
+    e.body_slope = -(qi * to + qo * ti);
+  }
+  return e;
+}
+
+double channel_value(const Evaluation& e, const Eigen::VectorXd& x, const Layout& l, int c) {
+  const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
+  return x[l.rho_d(c)] / kPi * e.body + e.lobe * (a + (g - a) * e.rise);
+}
+
+double total_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                  const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t, const LogRatioSettings& settings) {
+  const std::vector<double> w = softmax(x, l.pairs);
+  double sum = 0.0;
+  for (std::size_t j : use) {
+    const Evaluation e = evaluate(samples[j], j, w, t, settings.body, x[l.grazing()]);
+    for (int c = 0; c < 3; ++c) {
+      sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c), samples[j].value[c], settings.epsilon),
+                        settings.delta);
+    }
+  }
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+void normal_equations(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                      const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t,
+                      const LogRatioSettings& settings, Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr) {
+  const int n = l.size();
+  jtj.setZero(n, n);
+  jtr.setZero(n);
+  const std::vector<double> w = softmax(x, l.pairs);
+  Eigen::VectorXd d(n);
+  for (std::size_t j : use) {
+    const PreparedSample& s = samples[j];
+    const Evaluation e = evaluate(s, j, w, t, settings.body, x[l.grazing()]);
+    const double density = e.lobe / std::max(t.normaliser[j], 1e-300);
+    for (int c = 0; c < 3; ++c) {
+      const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
+      const double amplitude = a + (g - a) * e.rise;
+      const double f = channel_value(e, x, l, c);
+      const double denominator = std::max(f, 0.0) + settings.epsilon;
+      const double r = log_ratio(f, s.value[c], settings.epsilon);
+      const double weight = robust_weight(settings.loss, r, settings.delta);
+      d.setZero();
+      // d lobe / d eta_p = normaliser w_p (p_p - p): the softmax keeps the weights on the simplex.
+      for (int p = 0; p < l.pairs; ++p) {
+        const double wp = w[static_cast<std::size_t>(p)];
+        d[p] = amplitude * t.normaliser[j] * wp * (t.pair_density[j * l.pairs + p] - density) / denominator;
+      }
+      if (settings.body == BodyKind::coated) d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
+      d[l.rho_d(c)] = e.body / kPi / denominator;
+      d[l.normal(c)] = e.lobe * (1.0 - e.rise) / denominator;
+      d[l.grazing_amplitude(c)] = e.lobe * e.rise / denominator;
+      jtr.noalias() += weight * r * d;
+      jtj.selfadjointView<Eigen::Lower>().rankUpdate(d, weight);
+    }
+  }
+  jtj = jtj.selfadjointView<Eigen::Lower>();
+}
+
+struct Box {
+  Eigen::VectorXd lo, hi;
+  std::vector<bool> fixed;
+};
+
+Box make_box(const Layout& l, const LogRatioSettings& settings) {
+  Box b;
+  b.lo = Eigen::VectorXd::Constant(l.size(), -kLogitBound);
+  b.hi = Eigen::VectorXd::Constant(l.size(), kLogitBound);
+  b.fixed.assign(static_cast<std::size_t>(l.size()), false);
+  b.lo[l.grazing()] = 0.0;
+  b.hi[l.grazing()] = settings.body == BodyKind::coated ? 1.0 : 0.0;
+  b.fixed[static_cast<std::size_t>(l.grazing())] = settings.body != BodyKind::coated;
+  const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) {
+    b.lo[l.rho_d(c)] = settings.rho_d_floor[c];
+    b.hi[l.rho_d(c)] = std::max(settings.rho_d_ceiling, settings.rho_d_floor[c]);
+    b.lo[l.normal(c)] = b.lo[l.grazing_amplitude(c)] = 0.0;
+    b.hi[l.normal(c)] = b.hi[l.grazing_amplitude(c)] = amplitude_max;
+  }
+  return b;
+}
+
+/// Levenberg-Marquardt with steps projected onto the box, on one round's fixed terms. Returns
+/// the loss at the end; `settled` whether no step lowered it further.
+double minimise(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use, Eigen::VectorXd& x,
+                const Layout& l, const RoundTerms& t, const LogRatioSettings& settings, const Box& box,
+                int max_iterations, bool& settled, int& iterations) {
+  double loss = total_loss(samples, use, x, l, t, settings);
+  double lambda = 1e-3;
+  settled = false;
+  const int n = l.size();
+  for (int iteration = 0; iteration < max_iterations && !settled && std::isfinite(loss); ++iteration, ++iterations) {
+    Eigen::MatrixXd jtj;
+    Eigen::VectorXd jtr;
+    normal_equations(samples, use, x, l, t, settings, jtj, jtr);
+    std::vector<bool> frozen = box.fixed;
+    for (int i = 0; i < n; ++i) {
+      if (x[i] <= box.lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;
+      if (x[i] >= box.hi[i] && jtr[i] < 0.0) frozen[static_cast<std::size_t>(i)] = true;
+    }
+    bool improved = false;
+    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+      Eigen::MatrixXd a = jtj;
+      Eigen::VectorXd b = -jtr;
+      for (int i = 0; i < n; ++i) {
+        a(i, i) += lambda * std::max(jtj(i, i), 1e-12);
+        if (frozen[static_cast<std::size_t>(i)]) {
+          a.row(i).setZero();
+          a.col(i).setZero();
+          a(i, i) = 1.0;
+          b[i] = 0.0;
+        }
+      }
+      const Eigen::LDLT<Eigen::MatrixXd> solver(a);
+      if (solver.info() != Eigen::Success) {
+        lambda *= 4.0;
+        continue;
+      }
+      const Eigen::VectorXd step = solver.solve(b);
+      const Eigen::VectorXd trial = (x + step).cwiseMax(box.lo).cwiseMin(box.hi);
+      const double trial_loss = step.allFinite() ? total_loss(samples, use, trial, l, t, settings)
+                                                 : std::numeric_limits<double>::infinity();
+      if (trial_loss < loss) {
+        improved = true;
+        settled = (loss - trial_loss) / std::max(loss, 1e-300) < 1e-10;
+        x = trial;
+        loss = trial_loss;
+        lambda = std::max(lambda / 3.0, 1e-9);
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    settled = settled || !improved;
+  }
+  return loss;
+}
+
+/// Start weights: the pairs' mixture drawn through GGX's profile u = 1 - zeta^2 at the pairs'
+/// means (a smooth bump of the right width; the fit reshapes it).
+std::vector<double> ggx_like_weights(int components) {
+  const double spacing = 2.0 / (components + 1);
+  std::vector<double> w(static_cast<std::size_t>(components / 2));
+  double sum = 0.0;
+  for (int p = 0; p < components / 2; ++p) {
+    const double mean = -1.0 + spacing * (p + 1);
+    sum += (w[static_cast<std::size_t>(p)] = std::max(1.0 - mean * mean, 1e-3));
+  }
+  for (double& v : w) v /= sum;
+  return w;
+}
+
+}  // namespace
+
+DensityParameters symmetric_profile_lobe(double alpha, const std::vector<double>& pair_weights) {
+  const int pairs = static_cast<int>(pair_weights.size());
+  if (pairs < 1) throw InvalidArgument("symmetric_profile_lobe: at least one pair of components");
+  const int components = 2 * pairs;
+  DensityParameters p = ggx_lobe(alpha, alpha, 0.0);
+  p.profile = ProfileShape::mixture;
+  p.u.spacing = 2.0 / (components + 1);
+  p.u.offset = -1.0;  // means -1 + spacing k, k = 1..K: symmetric about 0, inside (-1, 1)
+  p.u.period = 0.0;
+  p.u.weights.assign(static_cast<std::size_t>(components), 0.0);
+  for (int q = 0; q < pairs; ++q) {
+    const double half = 0.5 * pair_weights[static_cast<std::size_t>(q)];
+    p.u.weights[static_cast<std::size_t>(q)] += half;
+    p.u.weights[static_cast<std::size_t>(components - 1 - q)] += half;
+  }
+  return p;
+}
+
+LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use_in,
+                                  const LogRatioModel& start, const LogRatioSettings& settings,
+                                  const ProfileFitSettings& profile) {
+  if (profile.components < 2 || profile.components % 2 != 0) {
+    throw InvalidArgument("fit_log_ratio_profile: components must be even and at least 2");
+  }
+  std::vector<std::size_t> use = use_in;
+  if (use.empty()) {
+    use.resize(samples.size());
+    for (std::size_t j = 0; j < samples.size(); ++j) use[j] = j;
+  }
+  Layout l;
+  l.pairs = profile.components / 2;
+  LogRatioSettings body_settings = settings;
+  body_settings.body = start.body;
+  const Box box = make_box(l, body_settings);
+  Eigen::VectorXd x(l.size());
+  std::vector<double> weights = ggx_like_weights(profile.components);
+  // A start that already is such a profile (a refit of a fitted candidate) starts from its weights.
+  if (start.lobes.size() == 1 && start.lobes[0].profile == ProfileShape::mixture &&
+      start.lobes[0].u.weights.size() == static_cast<std::size_t>(profile.components)) {
+    const std::vector<double>& u = start.lobes[0].u.weights;
+    for (int p = 0; p < l.pairs; ++p) {
+      weights[static_cast<std::size_t>(p)] =
+          std::max(u[static_cast<std::size_t>(p)] + u[static_cast<std::size_t>(profile.components - 1 - p)], 1e-12);
+    }
+  }
+  for (int p = 0; p < l.pairs; ++p) x[p] = std::log(weights[static_cast<std::size_t>(p)]);
+  x[l.grazing()] = start.body == BodyKind::coated ? start.grazing : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    x[l.rho_d(c)] = start.rho_d[c];
+    x[l.normal(c)] = start.normal[c];
+    x[l.grazing_amplitude(c)] = start.grazing_amplitude[c];
+  }
+  x = x.cwiseMax(box.lo).cwiseMin(box.hi);
+  LogRatioFit out;
+  RoundTerms terms;
+  double loss = std::numeric_limits<double>::infinity();
+  bool settled = false;
+  for (int round = 0; round < profile.rounds; ++round) {
+    terms = round_terms(samples, use, start.alpha, softmax(x, l.pairs), round == 0 ? nullptr : &terms);
+    loss = minimise(samples, use, x, l, terms, body_settings, box, profile.max_iterations, settled, out.iterations);
+  }
+  weights = softmax(x, l.pairs);
+  LogRatioModel& m = out.model;
+  m.alpha = start.alpha;
+  m.body = start.body;
+  m.grazing = start.body == BodyKind::coated ? x[l.grazing()] : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    m.rho_d[c] = x[l.rho_d(c)];
+    m.normal[c] = x[l.normal(c)];
+    m.grazing_amplitude[c] = x[l.grazing_amplitude(c)];
+  }
+  m.lobes = {symmetric_profile_lobe(start.alpha, weights)};
+  const double values = 3.0 * static_cast<double>(use.size());
+  out.loss = values > 0.0 ? loss / values : 0.0;
+  out.converged = settled;
+  out.valid = std::isfinite(loss);
+  return out;
+}
+
+}  // namespace brdfmap
