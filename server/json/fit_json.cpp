@@ -119,6 +119,29 @@ std::size_t get_count(const json& object, const std::string& key, const std::str
   return static_cast<std::size_t>(value);
 }
 
+/// An optional string field: `fallback` when absent (a present field must be a string).
+std::string get_string_or(const json& object, const std::string& key, const std::string& path,
+                          const std::string& fallback) {
+  return object.contains(key) ? get_string(object, key, path) : fallback;
+}
+
+/// Reads the four bounds (degrees) of a theta_i x theta_o cell into any struct that has them
+/// (ResidualRegion, LogRatioRegion, DownWeightedSamples).
+template <typename Cell>
+void read_cell_bounds(const json& object, const std::string& path, Cell& cell) {
+  cell.theta_i_min_deg = get_number(object, "theta_i_min_deg", path);
+  cell.theta_i_max_deg = get_number(object, "theta_i_max_deg", path);
+  cell.theta_o_min_deg = get_number(object, "theta_o_min_deg", path);
+  cell.theta_o_max_deg = get_number(object, "theta_o_max_deg", path);
+}
+
+/// A region's `share` of the total: a fraction in [0, 1] (1e-9 over 1 for rounding).
+double get_share(const json& object, const std::string& path) {
+  const double share = get_number(object, "share", path);
+  if (share < 0.0 || share > 1.0 + 1e-9) fail(join(path, "share"), "a number in [0, 1]");
+  return share;
+}
+
 constexpr const char* kChannelNames[] = {"r", "g", "b"};
 
 json quality_to_json(const FitQuality& q) {
@@ -195,28 +218,16 @@ FitQuality quality_from_json(const json& object, const std::string& path) {
   q.log_rms = get_number(object, "log_rms", path);
   const std::string wpath = join(path, "worst_region");
   const json& w = member(object, "worst_region", path);
-  q.worst_region.theta_i_min_deg = get_number(w, "theta_i_min_deg", wpath);
-  q.worst_region.theta_i_max_deg = get_number(w, "theta_i_max_deg", wpath);
-  q.worst_region.theta_o_min_deg = get_number(w, "theta_o_min_deg", wpath);
-  q.worst_region.theta_o_max_deg = get_number(w, "theta_o_max_deg", wpath);
-  q.worst_region.share = get_number(w, "share", wpath);
-  if (q.worst_region.share < 0.0 || q.worst_region.share > 1.0 + 1e-9) {
-    fail(join(wpath, "share"), "a number in [0, 1]");
-  }
+  read_cell_bounds(w, wpath, q.worst_region);
+  q.worst_region.share = get_share(w, wpath);
   q.worst_region.rel_rms_cos = get_number(w, "rel_rms_cos", wpath);
   q.worst_region.samples = get_count(w, "samples", wpath);
   q.log_ratio_rms = get_number_or(object, "log_ratio_rms", path, 0.0);
   if (object.contains("worst_log_region")) {
     const std::string lpath = join(path, "worst_log_region");
     const json& l = member(object, "worst_log_region", path);
-    q.worst_log_region.theta_i_min_deg = get_number(l, "theta_i_min_deg", lpath);
-    q.worst_log_region.theta_i_max_deg = get_number(l, "theta_i_max_deg", lpath);
-    q.worst_log_region.theta_o_min_deg = get_number(l, "theta_o_min_deg", lpath);
-    q.worst_log_region.theta_o_max_deg = get_number(l, "theta_o_max_deg", lpath);
-    q.worst_log_region.share = get_number(l, "share", lpath);
-    if (q.worst_log_region.share < 0.0 || q.worst_log_region.share > 1.0 + 1e-9) {
-      fail(join(lpath, "share"), "a number in [0, 1]");
-    }
+    read_cell_bounds(l, lpath, q.worst_log_region);
+    q.worst_log_region.share = get_share(l, lpath);
     q.worst_log_region.log_ratio_rms = get_number(l, "log_ratio_rms", lpath);
     q.worst_log_region.samples = get_count(l, "samples", lpath);
   }
@@ -269,10 +280,7 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   const json& per = member(d, "per_channel", dpath);
   for (int c = 0; c < 3; ++c) r.down_weighted.per_channel[c] = get_count(per, kChannelNames[c], join(dpath, "per_channel"));
   r.down_weighted.threshold = get_number(d, "threshold", dpath);
-  r.down_weighted.theta_i_min_deg = get_number(d, "theta_i_min_deg", dpath);
-  r.down_weighted.theta_i_max_deg = get_number(d, "theta_i_max_deg", dpath);
-  r.down_weighted.theta_o_min_deg = get_number(d, "theta_o_min_deg", dpath);
-  r.down_weighted.theta_o_max_deg = get_number(d, "theta_o_max_deg", dpath);
+  read_cell_bounds(d, dpath, r.down_weighted);
   r.down_weighted.in_region = get_count(d, "in_region", dpath);
   return r;
 }
@@ -543,18 +551,10 @@ FitResult fit_result_from_json(const json& document) {
   result.diagnostics.missing_samples = static_cast<std::size_t>(missing);
   // Fields added after the first layout: absent in results stored by older versions.
   result.diagnostics.isotropic = get_bool_or(diag, "isotropic", dpath, false);
-  if (diag.contains("isotropy_reason")) {
-    result.diagnostics.isotropy_reason = get_string(diag, "isotropy_reason", dpath);
-  }
-  if (diag.contains("profile_reason")) {
-    result.diagnostics.profile_reason = get_string(diag, "profile_reason", dpath);
-  }
-  if (diag.contains("tail_reason")) {
-    result.diagnostics.tail_reason = get_string(diag, "tail_reason", dpath);
-  }
-  if (diag.contains("amplitude_reason")) {
-    result.diagnostics.amplitude_reason = get_string(diag, "amplitude_reason", dpath);
-  }
+  result.diagnostics.isotropy_reason = get_string_or(diag, "isotropy_reason", dpath, "");
+  result.diagnostics.profile_reason = get_string_or(diag, "profile_reason", dpath, "");
+  result.diagnostics.tail_reason = get_string_or(diag, "tail_reason", dpath, "");
+  result.diagnostics.amplitude_reason = get_string_or(diag, "amplitude_reason", dpath, "");
   result.diagnostics.amplitude_exceeds_bound =
       get_bool_or(diag, "amplitude_exceeds_bound", dpath, false);
   if (diag.contains("noise")) result.diagnostics.noise = noise_from_json(diag.at("noise"), dpath + ".noise");
