@@ -10,10 +10,10 @@
 #include <cstring>
 
 #include "formats/rgl_format.h"
-#include "formats/tensor_file.h"
 #include "formats/utia_format.h"
 #include "json/table_io.h"
 #include "math/errors.h"
+#include "table/rgl_test_file.h"
 
 using namespace brdfmap;
 
@@ -82,18 +82,7 @@ TEST_CASE("regression: an RGL file whose decoded value leaves the double range i
   // fuzz_rgl's small valid file with one byte patched (the finding: 'r' then '`', i.e. byte 0x60
   // written at offset 0x72 modulo the file's size): each field stays finite, the decoded value
   // ndf / (4 sigma) x value / cos theta_o does not, and once reached the fitter as observed.
-  const auto floats = [](std::size_t n, float v) { return float32_bytes(std::vector<float>(n, v)); };
-  std::string file = tensor_file_bytes({
-      {"description", TensorType::uint8, {4}, "fuzz"},
-      {"phi_i", TensorType::float32, {1}, floats(1, 0.0f)},
-      {"theta_i", TensorType::float32, {2}, float32_bytes({0.0f, 0.5f})},
-      {"sigma", TensorType::float32, {2, 3}, floats(6, 1.0f)},
-      {"ndf", TensorType::float32, {2, 3}, floats(6, 1.0f)},
-      {"vndf", TensorType::float32, {1, 2, 3, 3}, floats(18, 1.0f)},
-      {"luminance", TensorType::float32, {1, 2, 4, 4}, floats(32, 1.0f)},
-      {"rgb", TensorType::float32, {1, 2, 3, 4, 4}, floats(96, 0.5f)},
-      {"jacobian", TensorType::uint8, {1}, std::string(1, '\1')},
-  });
+  std::string file = test::RglTestFile("fuzz").bytes();
   REQUIRE_NOTHROW(read_rgl_table(file, "valid.bsdf"));
   file[0x72 % file.size()] = '\x60';
   REQUIRE_THROWS_AS(read_rgl_table(file, "patched.bsdf"), FormatError);

@@ -14,8 +14,10 @@
 #include "formats/table_format.h"
 #include "formats/tensor_file.h"
 #include "math/errors.h"
+#include "table/rgl_test_file.h"
 
 using namespace brdfmap;
+using brdfmap::test::RglTestFile;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -28,34 +30,6 @@ std::string file_bytes(const std::string& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-/// A valid little file in the database's layout, built field by field so each rejection test
-/// can spoil one thing.
-struct FileParts {
-  std::vector<TensorFieldBytes> fields;
-
-  FileParts() {
-    const auto floats = [](std::size_t n, float v) { return float32_bytes(std::vector<float>(n, v)); };
-    fields = {
-        {"description", TensorType::uint8, {4}, "test"},
-        {"phi_i", TensorType::float32, {1}, floats(1, 0.0f)},
-        {"theta_i", TensorType::float32, {2}, float32_bytes({0.0f, 0.5f})},
-        {"sigma", TensorType::float32, {2, 3}, floats(6, 1.0f)},
-        {"ndf", TensorType::float32, {2, 3}, floats(6, 1.0f)},
-        {"vndf", TensorType::float32, {1, 2, 3, 3}, floats(18, 1.0f)},
-        {"luminance", TensorType::float32, {1, 2, 4, 4}, floats(32, 1.0f)},
-        {"rgb", TensorType::float32, {1, 2, 3, 4, 4}, floats(96, 0.5f)},
-        {"jacobian", TensorType::uint8, {1}, std::string(1, '\1')},
-    };
-  }
-  TensorFieldBytes& operator[](const std::string& name) {
-    for (TensorFieldBytes& f : fields) {
-      if (f.name == name) return f;
-    }
-    throw std::logic_error("no field " + name);
-  }
-  std::string bytes() const { return tensor_file_bytes(fields); }
-};
 
 }  // namespace
 
@@ -166,8 +140,8 @@ TEST_CASE("an RGL material evaluates its own nodes", "[table][rgl]") {
 }
 
 TEST_CASE("a spectral RGL file reads as linear sRGB of its spectra", "[table][rgl]") {
-  FileParts rgb;
-  FileParts spectral;
+  RglTestFile rgb;
+  RglTestFile spectral;
   spectral.fields.erase(spectral.fields.begin() + 7);  // rgb
   spectral.fields.push_back({"wavelengths", TensorType::float32, {4},
                              float32_bytes({400.0f, 500.0f, 600.0f, 700.0f})});
@@ -192,58 +166,58 @@ TEST_CASE("a spectral RGL file reads as linear sRGB of its spectra", "[table][rg
 }
 
 TEST_CASE("RGL files with bad fields are refused naming the field", "[table][rgl]") {
-  CHECK_NOTHROW(read_rgl_table(FileParts().bytes(), "ok.bsdf"));
+  CHECK_NOTHROW(read_rgl_table(RglTestFile().bytes(), "ok.bsdf"));
   SECTION("magic") {
-    std::string bytes = FileParts().bytes();
+    std::string bytes = RglTestFile().bytes();
     bytes[0] = 'T';
     CHECK_THROWS_WITH(parse_tensor_file(bytes, "x.bsdf"), Contains("tensor_file"));
   }
   SECTION("version") {
-    std::string bytes = FileParts().bytes();
+    std::string bytes = RglTestFile().bytes();
     bytes[12] = 2;
     CHECK_THROWS_WITH(read_rgl_table(bytes, "x.bsdf"), Contains("version 2.0"));
   }
   SECTION("truncated header") {
-    const std::string bytes = FileParts().bytes().substr(0, 40);
+    const std::string bytes = RglTestFile().bytes().substr(0, 40);
     CHECK_THROWS_AS(read_rgl_table(bytes, "x.bsdf"), FormatError);
   }
   SECTION("data past the end") {
-    const std::string bytes = FileParts().bytes();
+    const std::string bytes = RglTestFile().bytes();
     CHECK_THROWS_WITH(read_rgl_table(bytes.substr(0, bytes.size() - 4), "x.bsdf"),
                       Contains("past the end"));
   }
   SECTION("missing field") {
-    FileParts parts;
+    RglTestFile parts;
     parts.fields.erase(parts.fields.begin() + 4);  // ndf
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'ndf' is missing"));
   }
   SECTION("wrong type") {
-    FileParts parts;
+    RglTestFile parts;
     parts["jacobian"].type = TensorType::int8;
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'jacobian' must be uint8"));
   }
   SECTION("wrong shape") {
-    FileParts parts;
+    RglTestFile parts;
     parts["vndf"].shape = {1, 1, 6, 3};
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'vndf' must have shape"));
   }
   SECTION("non-finite value") {
-    FileParts parts;
+    RglTestFile parts;
     parts["rgb"].bytes = float32_bytes(std::vector<float>(96, std::nanf("")));
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'rgb' element 0"));
   }
   SECTION("negative density") {
-    FileParts parts;
+    RglTestFile parts;
     parts["ndf"].bytes = float32_bytes({1, 1, -1, 1, 1, 1});
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'ndf' element 2"));
   }
   SECTION("theta_i not increasing") {
-    FileParts parts;
+    RglTestFile parts;
     parts["theta_i"].bytes = float32_bytes({0.5f, 0.5f});
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("strictly increasing"));
   }
   SECTION("unknown element type") {
-    std::string bytes = FileParts().bytes();
+    std::string bytes = RglTestFile().bytes();
     // The first field entry: name length (2) + "description" (11) + rank (2), then the type.
     bytes[18 + 2 + 11 + 2] = 12;
     CHECK_THROWS_WITH(read_rgl_table(bytes, "x.bsdf"), Contains("element type 12"));
