@@ -36,6 +36,7 @@ add_library(brdfmap_service STATIC
   http/request_framing.cpp
   http/problem.cpp
   store/job_store.cpp
+  jobs/worker_job_queue.cpp
   jobs/job_manager.cpp
   http/metrics.cpp
   routes/render_cache.cpp

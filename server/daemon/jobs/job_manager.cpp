@@ -1,9 +1,5 @@
 #include "daemon/jobs/job_manager.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <limits>
 
@@ -12,19 +8,12 @@
 
 namespace brdfmap::service {
 
-namespace {
-// The nice value of a fit worker thread (0 = the HTTP threads' priority, 19 = the lowest).
-constexpr int kWorkerNice = 10;
-}  // namespace
-
 JobManager::JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
                        FinishObserver on_finished, StoreErrorLog on_store_error)
-    : store_(store),
+    : WorkerJobQueue(std::move(runner), std::move(on_finished), std::move(on_store_error)),
+      store_(store),
       worker_count_(std::max(0, workers)),
-      queue_size_(static_cast<std::size_t>(std::max(0, queue_size))),
-      runner_(std::move(runner)),
-      on_finished_(std::move(on_finished)),
-      on_store_error_(std::move(on_store_error)) {}
+      queue_size_(static_cast<std::size_t>(std::max(0, queue_size))) {}
 
 JobManager::~JobManager() { stop(); }
 
@@ -262,25 +251,7 @@ std::string JobManager::upload(const std::string& id) const {
   throw ApiError(404, "not-found", "no fit with id '" + id + "'");
 }
 
-void JobManager::release_waiters() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    waiters_released_ = true;
-  }
-  changed_.notify_all();
-}
-
-void JobManager::stop() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
-  }
-  work_.notify_all();
-  for (auto& thread : threads_) {
-    if (thread.joinable()) thread.join();
-  }
-  threads_.clear();
-}
+void JobManager::wake_workers() { work_.notify_all(); }
 
 std::size_t JobManager::queue_depth() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -308,10 +279,7 @@ bool JobManager::persist(const JobRecord& record, const char* what) {
 }
 
 void JobManager::worker_loop() {
-  // Fits are batch work: below the HTTP threads in the scheduler, so a status request is
-  // answered promptly while every worker computes (Linux: the nice value is per thread). If the
-  // call fails the worker keeps the normal priority, which is only slower to answer beside.
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  lower_worker_priority();
   while (true) {
     std::string id;
     {

@@ -28,16 +28,15 @@
 #include <optional>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "daemon/jobs/job_queue.h"
+#include "daemon/jobs/worker_job_queue.h"
 #include "daemon/store/job_store.h"
 
 namespace brdfmap::service {
 
 /// The embedded JobQueue: one process, one data directory.
-class JobManager : public JobQueue {
+class JobManager : public WorkerJobQueue {
  public:
   JobManager(JobStore& store, int workers, int queue_size, FitRunner runner,
              FinishObserver on_finished = {}, StoreErrorLog on_store_error = {});
@@ -78,13 +77,6 @@ class JobManager : public JobQueue {
   /// The upload of a job as received; ApiError 404 when there is no such job.
   std::string upload(const std::string& id) const override;
 
-  /// Wakes every wait_finished() caller now and makes later calls return at once (shutdown:
-  /// a request waiting for a fit must not hold up the graceful stop).
-  void release_waiters() override;
-
-  /// Stops the workers (see the file comment). Idempotent.
-  void stop() override;
-
   std::size_t queue_depth() const override;
   std::size_t running_count() const override;
   /// Ready while the data directory takes new files.
@@ -105,6 +97,8 @@ class JobManager : public JobQueue {
     std::shared_ptr<std::mutex> io = std::make_shared<std::mutex>();
   };
 
+  /// stop(): the workers wait on `work_`.
+  void wake_workers() override;
   void worker_loop();
   void run_one(const std::string& id);
   /// save_record; false (and the StoreErrorLog told) when it could not be stored.
@@ -115,21 +109,12 @@ class JobManager : public JobQueue {
   JobStore& store_;
   int worker_count_;
   std::size_t queue_size_;
-  FitRunner runner_;
-  FinishObserver on_finished_;
-  StoreErrorLog on_store_error_;
-
-  mutable std::mutex mutex_;
-  mutable std::condition_variable changed_;  ///< any job changed state
   std::condition_variable work_;             ///< the queue got a job or stopping_ was set
   std::map<std::string, Job> jobs_;
   std::deque<std::string> queue_;
   std::map<std::string, std::string> idempotency_;  ///< key -> job id
   std::size_t running_ = 0;
-  bool stopping_ = false;
-  bool waiters_released_ = false;
   std::mutex submit_mutex_;  ///< serialises submissions (idempotency check + store write)
-  std::vector<std::thread> threads_;
 };
 
 }  // namespace brdfmap::service

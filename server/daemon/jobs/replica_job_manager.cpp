@@ -1,9 +1,5 @@
 #include "daemon/jobs/replica_job_manager.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <limits>
 
@@ -13,9 +9,6 @@
 namespace brdfmap::service {
 namespace {
 
-// The nice value of a fit worker thread, as in JobManager: below the HTTP and heartbeat
-// threads, so a lease is renewed on time while every worker computes.
-constexpr int kWorkerNice = 10;
 // How often a final state that could not be written is tried again during an outage.
 constexpr auto kFinishRetry = std::chrono::milliseconds(500);
 // How often wait_finished() reads the job again.
@@ -34,10 +27,8 @@ ApiError database_unavailable(const PostgresError&) {
 ReplicaJobManager::ReplicaJobManager(Options options, FitRunner runner,
                                      FinishObserver on_finished, StoreErrorLog on_store_error,
                                      InfoLog on_info)
-    : options_(std::move(options)),
-      runner_(std::move(runner)),
-      on_finished_(std::move(on_finished)),
-      on_store_error_(std::move(on_store_error)),
+    : WorkerJobQueue(std::move(runner), std::move(on_finished), std::move(on_store_error)),
+      options_(std::move(options)),
       on_info_(std::move(on_info)) {
   options_.workers = std::max(0, options_.workers);
   // The first connection migrates the schema; the others find it done.
@@ -266,26 +257,6 @@ std::string ReplicaJobManager::upload(const std::string& id) const {
   return *bytes;
 }
 
-void ReplicaJobManager::release_waiters() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    waiters_released_ = true;
-  }
-  changed_.notify_all();
-}
-
-void ReplicaJobManager::stop() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
-  }
-  changed_.notify_all();
-  for (auto& thread : threads_) {
-    if (thread.joinable()) thread.join();
-  }
-  threads_.clear();
-}
-
 std::size_t ReplicaJobManager::queue_depth() const { return queued_gauge_; }
 
 std::size_t ReplicaJobManager::running_count() const {
@@ -360,7 +331,7 @@ void ReplicaJobManager::heartbeat_loop() {
 }
 
 void ReplicaJobManager::worker_loop(PostgresJobStore& store) {
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  lower_worker_priority();
   while (true) {
     std::uint64_t generation = 0;
     {

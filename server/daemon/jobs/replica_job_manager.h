@@ -26,12 +26,12 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/jobs/job_queue.h"
+#include "daemon/jobs/worker_job_queue.h"
 #include "daemon/store/postgres_job_store.h"
 
 namespace brdfmap::service {
 
-class ReplicaJobManager : public JobQueue {
+class ReplicaJobManager : public WorkerJobQueue {
  public:
   struct Options {
     std::string conninfo;      ///< libpq connection string or URI
@@ -72,8 +72,6 @@ class ReplicaJobManager : public JobQueue {
                                            std::chrono::milliseconds timeout) const override;
   std::optional<std::string> result_json(const std::string& id) const override;
   std::string upload(const std::string& id) const override;
-  void release_waiters() override;
-  void stop() override;
   /// The last count of queued jobs in the database (refreshed by the heartbeat thread).
   std::size_t queue_depth() const override;
   /// Fits running on this replica.
@@ -107,9 +105,6 @@ class ReplicaJobManager : public JobQueue {
   void note_recovered() const;
 
   Options options_;
-  FitRunner runner_;
-  FinishObserver on_finished_;
-  StoreErrorLog on_store_error_;
   InfoLog on_info_;
 
   /// A free connection of the HTTP requests' pool, given back when the lease ends (at the end
@@ -135,16 +130,11 @@ class ReplicaJobManager : public JobQueue {
   std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
   std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
 
-  mutable std::mutex mutex_;
-  mutable std::condition_variable changed_;  ///< stop, wake-ups, local state changes
   std::map<std::string, Running> running_;
   std::uint64_t wake_generation_ = 0;
-  bool stopping_ = false;
-  bool waiters_released_ = false;
   mutable std::atomic<bool> outage_{false};
   std::atomic<std::size_t> queued_gauge_{0};
   std::atomic<std::size_t> total_gauge_{0};
-  std::vector<std::thread> threads_;
 };
 
 }  // namespace brdfmap::service
