@@ -412,7 +412,8 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
 
 namespace {
 
-/// The protocol tables of every instrument of the run.
+/// The protocol tables of every instrument of the run; none for a protocol no file of the run
+/// has (the goniometer section, run without the RGL files, has no RGL tables).
 std::string protocol_tables(const RealResults& r) {
   std::string out;
   for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
@@ -471,14 +472,7 @@ std::string markdown_section(const RealResults& r) {
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
   out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" +
          preset_table(r) + "\n";
-  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
-    for (const RealProtocol* p : r.protocols_of(instrument)) {
-      out += format("### %s (%s) %s: %s\n\n", to_string(instrument), p->key.c_str(),
-                    p->name.c_str(), p->description.c_str());
-      out += (p->key == "full" ? full_table(r, *p) : protocol_table(r, *p)) + "\n";
-    }
-  }
-  return out;
+  return out + protocol_tables(r);
 }
 
 }  // namespace brdfmap::bench

@@ -12,6 +12,7 @@
 #include "real/real_files.h"
 #include "real/real_presets.h"
 #include "real/real_protocols.h"
+#include "real/real_report.h"
 #include "real/real_scoring.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
@@ -268,4 +269,36 @@ TEST_CASE("the development set is named file by file and leaves the reserved fil
   CHECK(paper.instrument == Instrument::rgl);
   CHECK(find_real_file(root.string(), paper) == (root / "rgl" / "paper_white_rgb.bsdf").string());
   std::filesystem::remove_all(root);
+}
+
+TEST_CASE("the report has a protocol table only where a file of the run has that protocol",
+          "[real]") {
+  // A goniometer run without RGL (or Mini-Diff) files: one Cornell file, its "full" fit only,
+  // while the protocol list also names the RGL ones.
+  RealResults results;
+  RealCase garnet;
+  garnet.file = development_files()[40];
+  REQUIRE(garnet.file.instrument == Instrument::cornell);
+  results.cases.push_back(garnet);
+  RealMethod method;
+  method.name = "default";
+  results.methods.push_back(method);
+  results.protocols = {"full", "rgl-int", "rgl-inc"};
+  RealRun run;
+  run.training.log = 0.25;
+  results.runs[{0, "full", 0}] = run;
+  const std::string section = markdown_section(results);
+  CHECK(section.find("### cornell (full)") != std::string::npos);
+  CHECK(section.find("### rgl") == std::string::npos);
+  CHECK(section.find("### mini-diff") == std::string::npos);
+  // The same run with an RGL file has the RGL tables.
+  RealCase paper;
+  paper.file = development_files()[44];
+  REQUIRE(paper.file.instrument == Instrument::rgl);
+  results.cases.push_back(paper);
+  results.runs[{1, "full", 0}] = run;
+  const std::string both = markdown_section(results);
+  CHECK(both.find("### cornell (full)") != std::string::npos);
+  CHECK(both.find("### rgl (full)") != std::string::npos);
+  CHECK(both.find("### rgl (rgl-int)") == std::string::npos);  // no file ran it
 }
