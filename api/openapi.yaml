@@ -165,9 +165,11 @@ paths:
             The robust log-ratio stage for measurements: an isotropic GGX lobe, an amplitude
             bounded by F <= 1 at every angle and a body reflection (lambert or coated), fitted to
             ln((f + 1e-3) / (m + 1e-3)) with this robust loss, rho_d kept at or above a quarter of
-            the measured floor; it replaces the pipeline's model only when it predicts held-out
-            rows (every 5th sample) more than 10 % better in log-ratio RMS
-            (diagnostics.log_ratio). `off` skips it.
+            the measured floor; it replaces the pipeline's model when it predicts held-out rows
+            (every 5th sample) more than 10 % better in log-ratio RMS (diagnostics.log_ratio), and
+            a pipeline model that breaks a bound (F above 1, rho_d under a quarter of the measured
+            floor, an anisotropic lobe on a one-phi_i table) always or when within 1.1-1.5x of its
+            held-out error. `off` skips it.
           schema: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: soft-l1}
         - name: body
           in: query

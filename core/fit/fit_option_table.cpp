@@ -163,8 +163,11 @@ std::vector<FitOptionRow> make_table() {
                            {"off", "cos^2 theta_i alone"}},
                           std::string("off")));
   rows.push_back(text_row("log_ratio_stage", "log-ratio-stage", "LOSS",
-                          "the robust log-ratio stage (GGX, F <= 1, a body reflection; kept when it "
-                          "predicts held-out samples better)",
+                          "the robust log-ratio stage (GGX, F <= 1, a body reflection), kept when it "
+                          "predicts held-out rows more than 10 % better, and in place of a current model "
+                          "that breaks a bound (F above 1, rho_d under a quarter of the measured floor, an "
+                          "anisotropic lobe on a one-phi_i table) always or within 1.1-1.5x of its "
+                          "held-out error",
                           &FitOptions::log_ratio_stage,
                           {{"soft-l1", "soft-l1 loss on the log ratio"},
                            {"huber", "Huber's loss"},
