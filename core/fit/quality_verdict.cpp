@@ -2,9 +2,15 @@
 #include "fit/quality_verdict.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "fit/diffuse_separation.h"
+#include "fit/log_ratio_fit.h"
+#include "model/fitted_brdf.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {
@@ -13,6 +19,53 @@ namespace {
 constexpr const char* kChannelNames[3] = {"r", "g", "b"};
 // F above 1 by less than this is rounding of a bounded fit.
 constexpr double kAmplitudeRounding = 1e-9;
+// The log ratio's offset (1/sr), as the quality report's and the log-ratio stage's.
+constexpr double kLogRatioEpsilon = 1e-3;
+
+HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& parameters) {
+  HighlightCheck h;
+  std::vector<std::pair<double, std::size_t>> bright;
+  for (std::size_t j = 0; j < table.samples.size(); ++j) {
+    const BrdfSample& s = table.samples[j];
+    if (s.missing) continue;
+    const double mean = (s.value[0] + s.value[1] + s.value[2]) / 3.0;
+    if (std::isfinite(mean)) bright.emplace_back(mean, j);
+  }
+  if (bright.empty()) return h;
+  const std::size_t count = std::min(
+      bright.size(), std::max(kMinHighlightSamples, static_cast<std::size_t>(kHighlightFraction * bright.size())));
+  std::partial_sort(bright.begin(), bright.begin() + static_cast<std::ptrdiff_t>(count), bright.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  const FittedBrdf model(parameters);
+  std::vector<double> per_sample;
+  double squares = 0.0;
+  std::size_t values = 0;
+  h.theta_i_min_deg = 90.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const BrdfSample& s = table.samples[bright[k].second];
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const std::optional<Rgb> f = model.evaluate(k1, k2);
+    if (!f) continue;
+    double mean = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio((*f)[c], s.value[c], kLogRatioEpsilon);
+      mean += r / 3.0;
+      squares += r * r;
+      ++values;
+    }
+    per_sample.push_back(mean);
+    ++h.samples;
+    h.threshold = bright[k].first;
+    h.theta_i_min_deg = std::min(h.theta_i_min_deg, radians_to_degrees(s.theta_i));
+    h.theta_i_max_deg = std::max(h.theta_i_max_deg, radians_to_degrees(s.theta_i));
+  }
+  if (values == 0) return HighlightCheck{};
+  const auto middle = per_sample.begin() + static_cast<std::ptrdiff_t>(per_sample.size() / 2);
+  std::nth_element(per_sample.begin(), middle, per_sample.end());
+  h.median_log_ratio = *middle;
+  h.rms_log_ratio = std::sqrt(squares / static_cast<double>(values));
+  return h;
+}
 }  // namespace
 
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality) {
@@ -31,6 +84,8 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
   }
   v.amplitude_above_one = v.max_amplitude > 1.0 + kAmplitudeRounding;
   v.misses_rows = quality.assessed && quality.log_ratio_rms > kLogRatioNoiseFloor;
+  v.highlight = check_highlight(table, parameters);
+  v.highlight_missed = v.highlight.samples > 0 && std::abs(v.highlight.median_log_ratio) > kHighlightTolerance;
   std::ostringstream line;
   line.precision(3);
   auto separator = [&] {
@@ -42,6 +97,15 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
          << kLogRatioNoiseFloor << "), worst at theta_i " << r.theta_i_min_deg << "-" << r.theta_i_max_deg
          << ", theta_o " << r.theta_o_min_deg << "-" << r.theta_o_max_deg << " deg (" << 100.0 * r.share
          << " % of it)";
+  }
+  if (v.highlight_missed) {
+    separator();
+    const HighlightCheck& h = v.highlight;
+    const double percent = 100.0 * std::abs(std::exp(h.median_log_ratio) - 1.0);
+    line << "the highlight is " << percent << " % too " << (h.median_log_ratio < 0.0 ? "dim" : "bright")
+         << " (median log ratio " << h.median_log_ratio << " over the " << h.samples
+         << " brightest samples, above " << h.threshold << " 1/sr, at theta_i " << h.theta_i_min_deg << "-"
+         << h.theta_i_max_deg << " deg)";
   }
   if (v.diffuse_lost) {
     separator();

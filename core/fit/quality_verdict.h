@@ -2,9 +2,12 @@
 // verdict (fit.json diagnostics.verdict, the CLI's `verdict` line): the diffuse check (no rho_d
 // channel below a quarter of the table's measured floor: the lobe's tail cannot stand in for the
 // body), the amplitude bound (F <= 1 at every angle) and the log ratio on the fit's own rows
-// (above the noise floor of measured paints the fit misses what it was given).
+// (above the noise floor of measured paints the fit misses what it was given), and the
+// highlight: the brightest measured samples, the part of a rendered sphere a viewer looks at
+// first, whose error the table-wide RMS (most samples are body) can hide.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "fit/fit_quality.h"
@@ -21,13 +24,33 @@ struct BrdfTable;
 inline constexpr double kLogRatioNoiseFloor = 0.2;
 /// A rho_d channel below this fraction of the measured floor has been lost to the lobe.
 inline constexpr double kDiffuseFloorFraction = 0.25;
+/// The highlight: the brightest kHighlightFraction of the observed samples (by the mean of
+/// their channels), at least kMinHighlightSamples.
+inline constexpr double kHighlightFraction = 0.005;
+inline constexpr std::size_t kMinHighlightSamples = 20;
+/// A highlight whose median log ratio exceeds this in magnitude (25 % too bright, 20 % too dim) is
+/// missed: twice the mirror pairs' typical disagreement, so noise alone does not trip it.
+inline constexpr double kHighlightTolerance = 0.223;
 
+/// The fit against the brightest measured samples.
+struct HighlightCheck {
+  std::size_t samples = 0;       ///< samples in the highlight (0: none observed)
+  /// The median over them of the channels' mean ln((f + eps)/(m + eps)): < 0 too dim. The
+  /// median, since an instrument's artifact (a column staying bright where the others fall) puts
+  /// a minority of samples among the brightest that no model should follow.
+  double median_log_ratio = 0.0;
+  double rms_log_ratio = 0.0;    ///< RMS of the same
+  double threshold = 0.0;        ///< the smallest measured value (channel mean) in the highlight, 1/sr
+  double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0;  ///< the incidences they were measured at
+};
 struct QualityVerdict {
   Rgb measured_floor{0.0, 0.0, 0.0};  ///< the separation's rho_d (diffuse_separation.h)
   bool diffuse_lost = false;          ///< some rho_d_c < kDiffuseFloorFraction * measured floor
   double max_amplitude = 0.0;         ///< max over channels and angles of F
   bool amplitude_above_one = false;   ///< max_amplitude > 1 (beyond rounding)
   bool misses_rows = false;           ///< quality.log_ratio_rms > kLogRatioNoiseFloor
+  HighlightCheck highlight;
+  bool highlight_missed = false;      ///< |highlight.median_log_ratio| > kHighlightTolerance
   /// One line naming every failed check (empty when all pass).
   std::string line;
 };

@@ -623,6 +623,10 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   original.diagnostics.verdict.measured_floor = {0.1, 0.2, 0.3};
   original.diagnostics.verdict.diffuse_lost = true;
   original.diagnostics.verdict.line = "the diffuse is lost";
+  original.diagnostics.verdict.highlight_missed = true;
+  original.diagnostics.verdict.highlight.samples = 64;
+  original.diagnostics.verdict.highlight.median_log_ratio = -0.4;
+  original.diagnostics.verdict.highlight.theta_i_max_deg = 60.0;
   original.diagnostics.quality.log_ratio_rms = 0.42;
   original.diagnostics.quality.channels[1].log_ratio_rms = 0.5;
   original.diagnostics.quality.worst_log_region.share = 0.7;
@@ -639,6 +643,10 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   CHECK(back.diagnostics.verdict.diffuse_lost);
   CHECK(back.diagnostics.verdict.measured_floor[2] == 0.3);
   CHECK(back.diagnostics.verdict.line == "the diffuse is lost");
+  CHECK(back.diagnostics.verdict.highlight_missed);
+  CHECK(back.diagnostics.verdict.highlight.samples == 64);
+  CHECK(back.diagnostics.verdict.highlight.median_log_ratio == -0.4);
+  CHECK(back.diagnostics.verdict.highlight.theta_i_max_deg == 60.0);
   CHECK(back.diagnostics.quality.log_ratio_rms == 0.42);
   CHECK(back.diagnostics.quality.channels[1].log_ratio_rms == 0.5);
   CHECK(back.diagnostics.quality.worst_log_region.share == 0.7);

@@ -396,3 +396,34 @@ TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot
   CHECK(fit.diagnostics.log_ratio.reason.find("semi-parametric profile") != std::string::npos);
   CHECK(log_ratio_rms(FittedBrdf(fit.parameters), held_out) < 0.05);
 }
+
+TEST_CASE("the verdict flags a highlight the table-wide log ratio hides", "[log_ratio]") {
+  const CoatedPaint truth(paint());
+  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
+  REQUIRE(fit.valid);
+  const FitParameters good = fit.model.to_parameters();
+  const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
+  CHECK(pass.highlight.samples >= kMinHighlightSamples);
+  // 0.13: one GGX lobe with Schlick's amplitude against the coat's exact Fresnel and its
+  // refracted body, 14 % too bright at the brightest samples; within the tolerance.
+  CHECK(std::abs(pass.highlight.median_log_ratio) < 0.15);
+  CHECK_FALSE(pass.highlight_missed);
+  // The same fit with its specular amplitude halved: the peak is 2x too dim, while the
+  // table-wide log ratio (mostly body samples) stays under the noise floor.
+  FitParameters dim = good;
+  for (int c = 0; c < 3; ++c) {
+    dim.fresnel_r0[c] *= 0.5;
+    dim.fresnel_rise[c] *= 0.5;
+  }
+  const FitQuality q = assess_fit_quality(table, FittedBrdf(dim));
+  const QualityVerdict v = judge_fit(table, dim, q);
+  INFO(v.line);
+  CHECK_FALSE(v.misses_rows);
+  CHECK(v.highlight_missed);
+  CHECK(v.highlight.median_log_ratio < -0.5);
+  CHECK(v.line.find("the highlight is") != std::string::npos);
+  CHECK(v.line.find("too dim") != std::string::npos);
+}

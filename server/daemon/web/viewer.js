@@ -266,9 +266,11 @@
     };
     const v = d.verdict;
     if (v && d.status !== 'failed') {
-      const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows);
+      const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed);
       row('verdict', flagged ? v.line : 'passes: ρd above a quarter of the measured floor, F ≤ 1, log ratio ' +
-          'on the fit\'s rows within the noise floor', 'verdict', flagged);
+          'on the fit\'s rows within the noise floor' + (v.highlight && v.highlight.samples > 0
+            ? ', highlight within ' + num(100 * Math.abs(Math.exp(v.highlight.median_log_ratio) - 1), 2) + ' %' : ''),
+          'verdict', flagged);
       if (flagged) body.rows[body.rows.length - 1].classList.add('flagged');
     }
     if (q.assessed) {
