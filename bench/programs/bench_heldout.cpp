@@ -6,8 +6,16 @@
 //   (b) elevation: fit on theta_o <= 60 deg, predict 60 < theta_o <= 75 deg;
 //   (c) azimuth gap: fit without phi_o in [50, 130] deg, predict those azimuths.
 // Every method is scored on the hidden pairs against the noise-free truth (relative RMS of
-// cosine-weighted values and log RMS, the formulas of core/fit/accuracy.h). States the goals
-// as met or missed.
+// cosine-weighted values and log RMS, the formulas of core/fit/accuracy.h, and the log ratio
+// RMS ln((f^ + 1e-3) / (f + 1e-3)) the real-data bench uses). States the goals as met or missed.
+//
+// Besides the four suite materials (whose goals are issue 10's), truths outside the model's
+// family (synth/coated_paint.h), chosen once like the suite's: a clear coat (eta 1.5, GGX alpha
+// 0.08) over a Lambertian base (Fresnel transmission at both ends), the same with a second
+// roughness scale (30 % of the lobe at alpha 0.3), a sharp coat (alpha 0.04) seen through a 2 deg
+// detector aperture, and the coat with the goniometer artifact of real scans (one wavelength
+// column stays at 8 1/sr at theta_i = 60, theta_o 65-75 deg, forward) in its training values only:
+// a fit that follows the artifact is scored against the truth without it.
 //
 // Usage: bench_heldout --fragments DIR --plots DIR [--quick]
 //   --quick: two materials, clean only (a smoke run).
@@ -35,6 +43,7 @@
 #include "fit/fitter.h"
 #include "suite/material_suite.h"
 #include "suite/suite_runner.h"
+#include "synth/coated_paint.h"
 #include "synth/sample_table.h"
 
 using namespace brdfmap;
@@ -81,6 +90,7 @@ std::vector<Protocol> protocols() {
 struct Case {
   const SuiteMaterial* material = nullptr;
   bool noisy = false;
+  bool outside_family = false;  ///< a truth outside the model's family (not in issue 10's goals)
   std::string name;  ///< "<material>" or "<material>+noise"
   BrdfTable table;
 };
@@ -92,12 +102,13 @@ using Predictions = std::vector<std::optional<Rgb>>;
 struct HeldoutScore {
   double rel = std::numeric_limits<double>::quiet_NaN();
   double log = std::numeric_limits<double>::quiet_NaN();
+  double log_ratio = std::numeric_limits<double>::quiet_NaN();  ///< RMS ln((f^ + 1e-3) / (f + 1e-3))
   std::size_t holes = 0;  ///< pairs without a prediction (left out of the sums)
 };
 
 HeldoutScore score(const std::vector<DirectionPair>& pairs, const std::vector<Rgb>& truth,
                    const Predictions& predicted) {
-  double squared_error = 0.0, squared_truth = 0.0, squared_log = 0.0;
+  double squared_error = 0.0, squared_truth = 0.0, squared_log = 0.0, squared_ratio = 0.0;
   std::size_t values = 0;
   HeldoutScore out;
   out.holes = 0;
@@ -114,12 +125,15 @@ HeldoutScore score(const std::vector<DirectionPair>& pairs, const std::vector<Rg
       squared_truth += f * f;
       const double dl = std::log1p(std::max(f_hat, 0.0)) - std::log1p(std::max(f, 0.0));
       squared_log += dl * dl;
+      const double lr = std::log((std::max((*predicted[p])[c], 0.0) + 1e-3) / (std::max(truth[p][c], 0.0) + 1e-3));
+      squared_ratio += lr * lr;
       ++values;
     }
   }
   if (values > 0) {
     out.rel = squared_truth > 0.0 ? std::sqrt(squared_error / squared_truth) : 0.0;
     out.log = std::sqrt(squared_log / static_cast<double>(values));
+    out.log_ratio = std::sqrt(squared_ratio / static_cast<double>(values));
   }
   return out;
 }
@@ -303,6 +317,85 @@ std::string cell_text(const Cell& c) {
   return text;
 }
 
+/// The goniometer artifact of real scans (the real-data bench's Mini-Diff files): the first
+/// wavelength column stays at 8 1/sr at theta_i = 60 deg, theta_o 65-75 deg, phi_o within 40 deg
+/// of the forward direction, while the others fall.
+void add_grazing_artifact(BrdfTable& table) {
+  for (BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    const double ti = radians_to_degrees(s.theta_i), to = radians_to_degrees(s.theta_o);
+    const double po = radians_to_degrees(s.phi_o);
+    const bool forward = po <= 40.0 + 1e-6 || po >= 320.0 - 1e-6;
+    if (std::abs(ti - 60.0) < 1e-6 && to >= 65.0 - 1e-6 && forward) s.value[0] = 8.0;
+  }
+}
+
+/// The truths outside the model's family: per protocol and case brdfmap default against the
+/// baselines in the log ratio and rel, and how often it is the best.
+std::string outside_family_section(const std::vector<Protocol>& protos, const std::vector<Case>& cases,
+                                   const std::vector<Method>& methods,
+                                   const std::vector<std::vector<std::vector<Cell>>>& results, std::size_t own) {
+  std::vector<std::size_t> rows;
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    if (cases[c].outside_family) rows.push_back(c);
+  }
+  if (rows.empty()) return "";
+  std::string out =
+      "\n### Truths outside the model's family\n\n"
+      "Coated-paint truths (`synth/coated_paint.h`): the exact Fresnel reflectance of a clear coat "
+      "and its transmission at both ends over a Lambertian base, a second roughness scale, a "
+      "detector aperture, and a goniometer artifact column in the training values (scored against "
+      "the truth without it). None is in the model's family, so no method reproduces them to "
+      "rounding and the suite does not saturate here. Cells are `log ratio / rel`: the RMS of "
+      "ln((f^ + 1e-3) / (f + 1e-3)) over the hidden pairs and channels (the real-data bench's "
+      "metric: every direction counts alike) and the relative RMS of cosine-weighted values.\n\n";
+  for (std::size_t p = 0; p < protos.size(); ++p) {
+    std::vector<std::string> header{"case"};
+    for (const Method& m : methods) {
+      if (!m.azimuth_only || protos[p].azimuth_gap) header.push_back(m.name);
+    }
+    MarkdownTable table(header);
+    for (std::size_t c : rows) {
+      std::vector<std::string> row{cases[c].name};
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        const Cell& cell = results[p][c][m];
+        if (!cell.applicable) continue;
+        row.push_back(cell.failed ? "fail" : number(cell.score.log_ratio) + " / " + number(cell.score.rel));
+      }
+      table.add_row(row);
+    }
+    out += format("#### (%s) %s\n\n", protos[p].key.c_str(), protos[p].name.c_str()) + table.str() + "\n";
+  }
+  // How often brdfmap default has the lowest log ratio of every applicable method.
+  int best = 0, total = 0;
+  std::string others;
+  for (std::size_t p = 0; p < protos.size(); ++p) {
+    for (std::size_t c : rows) {
+      const Cell& mine = results[p][c][own];
+      ++total;
+      bool lowest = !mine.failed;
+      std::string winner;
+      for (std::size_t m = 0; m < methods.size() && lowest; ++m) {
+        const Cell& cell = results[p][c][m];
+        if (m == own || !cell.applicable || cell.failed) continue;
+        if (cell.score.log_ratio < mine.score.log_ratio) {
+          lowest = false;
+          winner = methods[m].name;
+        }
+      }
+      if (lowest) {
+        ++best;
+      } else {
+        others += format(" (%s) %s: %s;", protos[p].key.c_str(), cases[c].name.c_str(), winner.c_str());
+      }
+    }
+  }
+  out += format("- Outside the family: brdfmap default has the lowest held-out log ratio of all methods in %d of "
+                "%d protocol x case cells.%s\n",
+                best, total, others.empty() ? "" : (" Beaten on:" + others).c_str());
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -329,6 +422,28 @@ int main(int argc, char** argv) {
       c.name = noisy ? material.name + "+noise" : material.name;
       c.table = sample_table(*material.truth, layout, {}, noise, seed++);
       cases.push_back(std::move(c));
+    }
+  }
+  const std::vector<SuiteMaterial> outside = outside_family_materials();
+  if (!cli.quick) {
+    for (const SuiteMaterial& material : outside) {
+      const bool artifact = material.name == "coat+artifact";
+      for (bool noisy : {false, true}) {
+        if (artifact && !noisy) continue;  // the artifact case is a noisy scan
+        NoiseOptions noise;
+        if (noisy) {
+          noise.relative_sigma = kNoiseRelativeSigma;
+          noise.additive_sigma = kNoiseAdditiveSigma;
+        }
+        Case c;
+        c.material = &material;
+        c.noisy = noisy;
+        c.outside_family = true;
+        c.name = noisy && !artifact ? material.name + "+noise" : material.name;
+        c.table = sample_table(*material.truth, layout, {}, noise, seed++);
+        if (artifact) add_grazing_artifact(c.table);
+        cases.push_back(std::move(c));
+      }
     }
   }
 
@@ -387,7 +502,7 @@ int main(int argc, char** argv) {
       protos.size(), std::vector<std::optional<HeldoutScore>>(cases.size()));
   std::vector<std::string> consistency;
   std::string csv = "protocol,case,method,held_out_pairs,training_samples,rel_rms,log_rms,holes,"
-                    "fit_seconds,failed,note\n";
+                    "fit_seconds,failed,note,log_ratio_rms\n";
   for (std::size_t p = 0; p < protos.size(); ++p) {
     for (std::size_t c = 0; c < cases.size(); ++c) {
       BrdfTable training = cases[c].table;
@@ -448,10 +563,10 @@ int main(int argc, char** argv) {
                      protos[p].key.c_str(), cases[c].name.c_str(), methods[m].name.c_str(),
                      cell.score.rel, cell.score.log, cell.score.holes, cell.seconds,
                      cell.note.c_str());
-        csv += format("%s,%s,%s,%zu,%zu,%.6g,%.6g,%zu,%.4g,%d,%s\n", csv_field(protos[p].name).c_str(),
+        csv += format("%s,%s,%s,%zu,%zu,%.6g,%.6g,%zu,%.4g,%d,%s,%.6g\n", csv_field(protos[p].name).c_str(),
                       csv_field(cases[c].name).c_str(), csv_field(methods[m].name).c_str(), held.size(),
                       training.observed_count(), cell.score.rel, cell.score.log, cell.score.holes,
-                      cell.seconds, cell.failed ? 1 : 0, csv_field(cell.note).c_str());
+                      cell.seconds, cell.failed ? 1 : 0, csv_field(cell.note).c_str(), cell.score.log_ratio);
       }
     }
   }
@@ -490,6 +605,7 @@ int main(int argc, char** argv) {
     }
     MarkdownTable table(header);
     for (std::size_t c = 0; c < cases.size(); ++c) {
+      if (cases[c].outside_family) continue;
       std::vector<std::string> row{cases[c].name};
       for (std::size_t m = 0; m < methods.size(); ++m) {
         if (results[p][c][m].applicable) row.push_back(cell_text(results[p][c][m]));
@@ -531,7 +647,7 @@ int main(int argc, char** argv) {
       std::string misses;
       for (std::size_t p = 0; p < protos.size(); ++p) {
         for (std::size_t c = 0; c < cases.size(); ++c) {
-          if (cases[c].noisy || !results[p][c][other].applicable) continue;
+          if (cases[c].noisy || cases[c].outside_family || !results[p][c][other].applicable) continue;
           ++total;
           const double a = value(results[p][c][own]), b = value(results[p][c][other]);
           if (a < b) {
@@ -553,7 +669,7 @@ int main(int argc, char** argv) {
       std::string misses;
       for (std::size_t p = 0; p < protos.size(); ++p) {
         for (std::size_t c = 0; c < cases.size(); ++c) {
-          if (cases[c].noisy) continue;
+          if (cases[c].noisy || cases[c].outside_family) continue;
           const bool ggx_truth =
               cases[c].material->name == "plastic" || cases[c].material->name == "brushed";
           ++total;
@@ -577,7 +693,7 @@ int main(int argc, char** argv) {
       std::string floor_cells;
       for (std::size_t p = 0; p < protos.size(); ++p) {
         for (std::size_t c = 0; c < cases.size(); ++c) {
-          if (cases[c].noisy) continue;
+          if (cases[c].noisy || cases[c].outside_family) continue;
           const double a = value(results[p][c][own]), b = value(results[p][c][b3]);
           if (!floors[p][c]) {
             floor_met += a < b ? 1 : 0;
@@ -595,6 +711,7 @@ int main(int argc, char** argv) {
                     metric_label, floor_met, total, goal_word(floor_met == total), floor_cells.c_str());
     }
   }
+  out += outside_family_section(protos, cases, methods, results, own);
   out += format("\nRun time of this section: %.0f s.\n\n", now_seconds() - start);
   write_text_file(cli.fragments + "/heldout.md", out);
   std::printf("%s", out.c_str());

@@ -1,6 +1,7 @@
 #include "suite/material_suite.h"
 
 #include "synth/analytic_brdfs.h"
+#include "synth/coated_paint.h"
 
 namespace brdfmap::bench {
 
@@ -45,6 +46,27 @@ std::vector<SuiteMaterial> suite_materials() {
                    std::make_shared<AnisotropicWard>(p)});
   }
   return out;
+}
+
+std::vector<SuiteMaterial> outside_family_materials() {
+  CoatedPaintParameters coat;
+  coat.eta = 1.5;
+  coat.alpha = 0.08;
+  coat.rho_d = {0.30, 0.15, 0.05};
+  CoatedPaintParameters two_scale = coat;
+  two_scale.second_weight = 0.3;
+  two_scale.alpha_2 = 0.3;
+  CoatedPaintParameters aperture = coat;
+  aperture.alpha = 0.04;
+  aperture.aperture = degrees_to_radians(2.0);
+  return {
+      {"coat", "clear coat (eta 1.5, GGX 0.08) over a Lambertian base", std::make_shared<CoatedPaint>(coat)},
+      {"two-scale", "the coat with 30 % of its lobe at alpha 0.3", std::make_shared<CoatedPaint>(two_scale)},
+      {"aperture", "a sharp coat (alpha 0.04) through a 2 deg detector aperture",
+       std::make_shared<CoatedPaint>(aperture)},
+      {"coat+artifact", "the coat; one column at 8 1/sr at theta_i 60, theta_o 65-75 in its training values",
+       std::make_shared<CoatedPaint>(coat)},
+  };
 }
 
 BrdfTable sample_case(const BrdfFunction& truth, const SynthGrid& grid, bool noisy,

@@ -36,6 +36,14 @@ struct SuiteMaterial {
 /// The four materials, in a fixed order.
 std::vector<SuiteMaterial> suite_materials();
 
+/// Truths outside the fitted model's family (synth/coated_paint.h), chosen once like the
+/// suite's, for the held-out bench: "coat" (a clear coat, eta 1.5, GGX alpha 0.08, over a
+/// Lambertian base of albedo (0.30, 0.15, 0.05): Fresnel transmission at both ends), "two-scale"
+/// (the same with 30 % of the lobe at alpha 0.3), "aperture" (alpha 0.04 seen through a 2 deg
+/// detector half-angle) and "coat+artifact" (the coat's truth; the bench adds the artifact to
+/// its sampled values).
+std::vector<SuiteMaterial> outside_family_materials();
+
 /// One fitting problem: a material sampled at UTIA directions, with or without noise.
 struct SuiteCase {
   std::string name;  ///< "<material>" or "<material>+noise"
