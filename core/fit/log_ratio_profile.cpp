@@ -40,12 +40,13 @@ std::vector<double> softmax(const Eigen::VectorXd& x, int pairs) {
   return w;
 }
 
-/// What the fit holds fixed within one round: per sample the density of each component pair
+/// What the fit holds fixed within one round: per used sample (position k in `use`, so a large
+/// table thinned for the fit costs only its fitted rows) the density of each component pair
 /// (p_p(h), linear pieces of p) and the normalising factor <h.n> / (4 g(k1) g(k2)) of the
 /// round's density.
 struct RoundTerms {
-  std::vector<double> pair_density;  ///< sample-major: [j * pairs + p]
-  std::vector<double> normaliser;    ///< per sample
+  std::vector<double> pair_density;  ///< position-major: [k * pairs + p]
+  std::vector<double> normaliser;    ///< per position
 };
 
 /// The lobe's parameters at unit amplitude (rho_d 0, F = 1): FittedBrdf's specular part is then K.
@@ -62,24 +63,24 @@ RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::ve
                        double alpha, const std::vector<double>& weights, const RoundTerms* previous) {
   const int pairs = static_cast<int>(weights.size());
   RoundTerms t;
-  t.normaliser.assign(samples.size(), 0.0);
+  t.normaliser.assign(use.size(), 0.0);
   if (previous != nullptr) {
     t.pair_density = previous->pair_density;
   } else {
-    t.pair_density.assign(samples.size() * static_cast<std::size_t>(pairs), 0.0);
+    t.pair_density.assign(use.size() * static_cast<std::size_t>(pairs), 0.0);
     for (int p = 0; p < pairs; ++p) {
       std::vector<double> one(weights.size(), 0.0);
       one[static_cast<std::size_t>(p)] = 1.0;
       const MicrofacetDensity density(symmetric_profile_lobe(alpha, one));
-      for (std::size_t j : use) t.pair_density[j * pairs + p] = density.evaluate(samples[j].h);
+      for (std::size_t k = 0; k < use.size(); ++k) t.pair_density[k * pairs + p] = density.evaluate(samples[use[k]].h);
     }
   }
   const FittedBrdf lobe(unit_lobe(symmetric_profile_lobe(alpha, weights)));
-  for (std::size_t j : use) {
+  for (std::size_t k = 0; k < use.size(); ++k) {
     double density = 0.0;
-    for (int p = 0; p < pairs; ++p) density += weights[static_cast<std::size_t>(p)] * t.pair_density[j * pairs + p];
-    const double k = lobe.specular(samples[j].k1, samples[j].k2)[0];
-    t.normaliser[j] = density > 0.0 && std::isfinite(k) ? k / density : 0.0;
+    for (int p = 0; p < pairs; ++p) density += weights[static_cast<std::size_t>(p)] * t.pair_density[k * pairs + p];
+    const double factor = lobe.specular(samples[use[k]].k1, samples[use[k]].k2)[0];
+    t.normaliser[k] = density > 0.0 && std::isfinite(factor) ? factor / density : 0.0;
   }
   return t;
 }
@@ -91,13 +92,13 @@ struct Evaluation {
   double rise = 0.0;       ///< (1 - k1.h)^5
 };
 
-Evaluation evaluate(const PreparedSample& s, std::size_t j, const std::vector<double>& w, const RoundTerms& t,
+Evaluation evaluate(const PreparedSample& s, std::size_t k, const std::vector<double>& w, const RoundTerms& t,
                     BodyKind body, double grazing) {
   Evaluation e;
   const int pairs = static_cast<int>(w.size());
   double density = 0.0;
-  for (int p = 0; p < pairs; ++p) density += w[static_cast<std::size_t>(p)] * t.pair_density[j * pairs + p];
-  e.lobe = t.normaliser[j] * density;
+  for (int p = 0; p < pairs; ++p) density += w[static_cast<std::size_t>(p)] * t.pair_density[k * pairs + p];
+  e.lobe = t.normaliser[k] * density;
   e.rise = rise_term(s.cos_d, kSchlickRiseExponent);
   if (body == BodyKind::coated) {
     const double qi = rise_term(s.k1.z, kSchlickRiseExponent), qo = rise_term(s.k2.z, kSchlickRiseExponent);
@@ -117,10 +118,11 @@ double total_loss(const std::vector<PreparedSample>& samples, const std::vector<
                   const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t, const LogRatioSettings& settings) {
   const std::vector<double> w = softmax(x, l.pairs);
   double sum = 0.0;
-  for (std::size_t j : use) {
-    const Evaluation e = evaluate(samples[j], j, w, t, settings.body, x[l.grazing()]);
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    const PreparedSample& s = samples[use[k]];
+    const Evaluation e = evaluate(s, k, w, t, settings.body, x[l.grazing()]);
     for (int c = 0; c < 3; ++c) {
-      sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c), samples[j].value[c], settings.epsilon),
+      sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c), s.value[c], settings.epsilon),
                         settings.delta);
     }
   }
@@ -135,10 +137,10 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   jtr.setZero(n);
   const std::vector<double> w = softmax(x, l.pairs);
   Eigen::VectorXd d(n);
-  for (std::size_t j : use) {
-    const PreparedSample& s = samples[j];
-    const Evaluation e = evaluate(s, j, w, t, settings.body, x[l.grazing()]);
-    const double density = e.lobe / std::max(t.normaliser[j], 1e-300);
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    const PreparedSample& s = samples[use[k]];
+    const Evaluation e = evaluate(s, k, w, t, settings.body, x[l.grazing()]);
+    const double density = e.lobe / std::max(t.normaliser[k], 1e-300);
     for (int c = 0; c < 3; ++c) {
       const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
       const double amplitude = a + (g - a) * e.rise;
@@ -150,7 +152,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       // d lobe / d eta_p = normaliser w_p (p_p - p): the softmax keeps the weights on the simplex.
       for (int p = 0; p < l.pairs; ++p) {
         const double wp = w[static_cast<std::size_t>(p)];
-        d[p] = amplitude * t.normaliser[j] * wp * (t.pair_density[j * l.pairs + p] - density) / denominator;
+        d[p] = amplitude * t.normaliser[k] * wp * (t.pair_density[k * l.pairs + p] - density) / denominator;
       }
       if (settings.body == BodyKind::coated) d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
       d[l.rho_d(c)] = e.body / kPi / denominator;
