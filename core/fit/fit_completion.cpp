@@ -27,10 +27,15 @@ std::string format_r_s_note(int channel, double r_s, FresnelRange range) {
   return out.str();
 }
 
-/// Notes on the kept lobes (the resolution limit of d) and on R_s under the Schlick grid.
+/// Notes on the input (a horizon taper the reader cut), on the kept lobes (the resolution limit
+/// of d) and on R_s under the Schlick grid.
 void note_limits(FitState& state) {
   const FitParameters& params = state.model.params;
   FitDiagnostics& diag = state.diag;
+  // What the reader left out of the table (formats/read_any_table.h): the fit never saw it.
+  if (const auto taper = state.table.metadata.find("horizon_taper"); taper != state.table.metadata.end()) {
+    diag.notes.push_back(taper->second);
+  }
   for (std::size_t l = 0; l < params.lobes.size(); ++l) {
     const DensityParameters& lobe = params.lobes[l];
     if (!(lobe.rho_s > 0.0)) continue;

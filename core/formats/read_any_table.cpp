@@ -11,6 +11,7 @@
 #include "formats/rgl_format.h"
 #include "math/conventions.h"
 #include "math/errors.h"
+#include "table/horizon_taper.h"
 #include "table/table_isotropy.h"
 
 namespace brdfmap {
@@ -45,6 +46,27 @@ BrdfTable read_in_format(std::string_view data, const std::string& source_name,
   throw InvalidArgument("read_any_table: unknown table format");
 }
 
+/// Marks the samples with theta_i or theta_o above `limit` (degrees) missing; returns how many.
+std::size_t cut_above(BrdfTable& table, double limit) {
+  if (!std::isfinite(limit) || limit <= 0.0 || limit > 90.0) {
+    throw InvalidArgument("theta max must be in (0, 90] degrees");
+  }
+  // A hair above the limit, so samples exactly on it (75 deg read from radians) stay.
+  const double theta_max = degrees_to_radians(limit) + 1e-9;
+  std::size_t cut = 0;
+  for (BrdfSample& s : table.samples) {
+    if (s.missing || (s.theta_i <= theta_max && s.theta_o <= theta_max)) continue;
+    s.missing = true;
+    s.value = {NAN, NAN, NAN};
+    ++cut;
+  }
+  std::ostringstream text;
+  text << limit;
+  table.metadata["theta_max_deg"] = text.str();
+  table.metadata["theta_max_cut"] = std::to_string(cut);
+  return cut;
+}
+
 }  // namespace
 
 BrdfTable read_any_table(std::string_view data, const std::string& source_name,
@@ -56,23 +78,16 @@ BrdfTable read_any_table(std::string_view data, const std::string& source_name,
       options.format ? *options.format : detect_table_format(data, source_name);
   BrdfTable table = read_in_format(data, source_name, format, options, json);
   if (options.theta_max_deg) {
-    const double limit = *options.theta_max_deg;
-    if (!std::isfinite(limit) || limit <= 0.0 || limit > 90.0) {
-      throw InvalidArgument("theta max must be in (0, 90] degrees");
+    cut_above(table, *options.theta_max_deg);
+  } else if (options.detect_horizon_taper) {
+    if (const std::optional<HorizonTaper> taper = detect_horizon_taper(table)) {
+      const std::size_t cut = cut_above(table, taper->start_deg);
+      std::ostringstream note;
+      note << "the values fall to 0 towards the horizon above " << taper->start_deg << " deg in " << taper->tapered
+           << " of " << taper->scans << " scans (an instrument's taper, not reflectance): the " << cut
+           << " samples above " << taper->start_deg << " deg are read as missing (a theta max of 90 keeps them)";
+      table.metadata["horizon_taper"] = note.str();
     }
-    // A hair above the limit, so samples exactly on it (75 deg read from radians) stay.
-    const double theta_max = degrees_to_radians(limit) + 1e-9;
-    std::size_t cut = 0;
-    for (BrdfSample& s : table.samples) {
-      if (s.missing || (s.theta_i <= theta_max && s.theta_o <= theta_max)) continue;
-      s.missing = true;
-      s.value = {NAN, NAN, NAN};
-      ++cut;
-    }
-    std::ostringstream text;
-    text << limit;
-    table.metadata["theta_max_deg"] = text.str();
-    table.metadata["theta_max_cut"] = std::to_string(cut);
   }
   mark_isotropy(table, options.isotropic);
   return table;

@@ -29,8 +29,13 @@ struct ReadOptions {
   bool isotropic = false;
   /// Samples with theta_i or theta_o above this (degrees) are read as missing: goniometer
   /// software tapers its values towards 0 near the horizon (a Mini-Diff above 75 deg), which no
-  /// BRDF does. std::nullopt (the default): every sample as it is.
+  /// BRDF does. std::nullopt (the default): the limit is detected (below), else every sample as
+  /// it is.
   std::optional<double> theta_max_deg;
+  /// Without theta_max_deg: detect a horizon taper from the values (table/horizon_taper.h) and
+  /// read the ramp as missing, saying so in the metadata entry "horizon_taper". An explicit
+  /// theta_max_deg (90 keeps every sample) always wins.
+  bool detect_horizon_taper = true;
 };
 
 /// Parses a JSON table (server/json/table_json.h provides one).

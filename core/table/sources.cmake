@@ -5,4 +5,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   table/table_interpolator.cpp
   table/table_summary.cpp
   table/table_isotropy.cpp
+  table/horizon_taper.cpp
 )

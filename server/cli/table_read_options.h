@@ -23,7 +23,9 @@ inline std::vector<OptionSpec> table_read_option_specs() {
        "treated so without it"},
       {"theta-max", "DEG",
        "read samples with theta_i or theta_o above DEG as missing (goniometer software tapers "
-       "its values to 0 near the horizon, e.g. a Mini-Diff above 75)"},
+       "its values to 0 near the horizon, e.g. a Mini-Diff above 75); default: such a taper is "
+       "detected from the values and cut where it starts (said in the metadata and the fit's "
+       "notes); 90 keeps every sample"},
   };
 }
 

@@ -20,6 +20,7 @@
 #include "formats/utia_format.h"
 #include "json/table_io.h"
 #include "math/errors.h"
+#include "table/horizon_taper.h"
 #include "table/table_summary.h"
 
 using namespace brdfmap;
@@ -176,8 +177,13 @@ TEST_CASE("theta max: --theta-max reads an instrument's horizon taper as missing
   const std::string csv = write_table(table, TableFormat::csv);
   ReadOptions cut;
   cut.theta_max_deg = 75.0;
-  const BrdfTable all = read_table(csv, "taper.csv");
+  ReadOptions keep_all;  // an explicit 90 keeps every sample (no taper detection)
+  keep_all.theta_max_deg = 90.0;
+  const BrdfTable all = read_table(csv, "taper.csv", keep_all);
   const BrdfTable kept = read_table(csv, "taper.csv", cut);
+  // This layout stops at 87 deg, where the ramp is still at a fifth of its start: the defaults
+  // do not call that a taper (the next test has the layout that reaches the horizon).
+  CHECK(read_table(csv, "taper.csv").metadata.count("horizon_taper") == 0);
   const TableSummary before = summarize_table(all), after = summarize_table(kept);
   CHECK(after.missing_count > before.missing_count);
   CHECK(kept.metadata.at("theta_max_deg") == "75");
@@ -303,4 +309,56 @@ TEST_CASE("a Git LFS pointer is named as such by every reader and by detection")
   CHECK_THROWS_WITH(read_merl_table("# version https://git-lfs\n", "z.binary"),
                     Contains("12-byte header") || Contains("dimensions"));
 #undef says_pointer
+}
+
+TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at the ramp's start, and nowhere else",
+          "[fit]") {
+  GgxParameters g;
+  g.alpha_x = g.alpha_y = 0.2;
+  g.r0 = {0.04, 0.04, 0.04};
+  g.rho_d = {0.5, 0.17, 0.05};
+  const AnisotropicGgx truth(g);
+  const BrdfTable clean = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
+  auto tapered = [&](double start) {
+    BrdfTable t = clean;
+    for (BrdfSample& s : t.samples) {
+      const double theta_o = radians_to_degrees(s.theta_o);
+      if (theta_o > start + 1e-9) {
+        for (double& v : s.value) v *= (90.0 - theta_o) / (90.0 - start);
+      }
+    }
+    return t;
+  };
+  // A BRDF up to the horizon (a body, a lobe whose value grows at grazing) has no taper.
+  CHECK_FALSE(detect_horizon_taper(clean));
+  GgxParameters body;  // r0 = 0: Lambert's term alone
+  body.r0 = {0.0, 0.0, 0.0};
+  body.rho_d = {0.3, 0.3, 0.3};
+  CHECK_FALSE(detect_horizon_taper(
+      sample_table(AnisotropicGgx(body), SynthGrid::instrument({0, 30, 60}, {180}, 1, 10, 90))));
+  // Ramps up to 15 deg long (the Mini-Diff's) are read exactly (horizon_taper.h).
+  for (double start : {75.0, 78.0, 80.0}) {
+    INFO("ramp from " << start << " deg");
+    const std::optional<HorizonTaper> taper = detect_horizon_taper(tapered(start));
+    REQUIRE(taper);
+    CHECK(taper->start_deg == Approx(start).margin(1e-9));
+    CHECK(taper->tapered == taper->scans);
+  }
+  // A few tapered scans among untapered ones are not a table's taper.
+  BrdfTable some = clean;
+  for (BrdfSample& s : some.samples) {
+    const double theta_o = radians_to_degrees(s.theta_o), phi_o = radians_to_degrees(s.phi_o);
+    if (theta_o > 75.0 + 1e-9 && phi_o < 45.0) {
+      for (double& v : s.value) v *= (90.0 - theta_o) / 15.0;
+    }
+  }
+  CHECK_FALSE(detect_horizon_taper(some));
+  // The fit says what the reader left out.
+  const std::string csv = write_table(tapered(75.0), TableFormat::csv);
+  FitOptions options;
+  options.quality = Quality::draft;
+  const FitResult fit = fit_brdf(read_table(csv, "taper.csv"), options);
+  bool noted = false;
+  for (const std::string& note : fit.diagnostics.notes) noted = noted || note.find("towards the horizon above 75 deg") != std::string::npos;
+  CHECK(noted);
 }
