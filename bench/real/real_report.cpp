@@ -15,11 +15,34 @@ constexpr double kMiniDiffTrainingGoal = 0.2;
 constexpr double kCornellTrainingGoal = 0.3;
 
 std::string number(double v) { return std::isfinite(v) ? format("%.3f", v) : "—"; }
+/// A mirror floor: three decimals, or two digits below 0.01 (the RGL files' pairs agree to
+/// about 1e-3, which three decimals would print as 0).
+std::string floor_number(double v) {
+  return std::isfinite(v) && v > 0.0 && v < 0.01 ? format("%.1e", v) : number(v);
+}
 std::string seconds_text(double v) { return std::isfinite(v) ? format("%.2f", v) : "—"; }
 
 double held_value(const RealRun* run, bool log) {
   if (run == nullptr || run->failed) return std::numeric_limits<double>::infinity();
   return log ? run->held.log : run->held.rel;
+}
+
+/// The label of the mirror floor (real_mirror_floor.h) in the tables; "mirror floor" in the CSVs.
+constexpr const char* kMirrorFloorLabel = "mirror floor (best symmetric)";
+
+/// The mirror floor of a protocol of a case; nullptr where the table has more than one phi_i or
+/// no scored row has a partner.
+const RealScore* mirror_floor_of(const RealCase& rc, const std::string& key) {
+  const auto it = rc.mirror_floor.find(key);
+  return it == rc.mirror_floor.end() || it->second.rows == 0 ? nullptr : &it->second;
+}
+
+/// The score of a run the mirror floor is read against: the held-out rows, or the training rows
+/// of "full" (where the floor is on every kept row).
+double floor_comparable(const RealRun* run, const std::string& key, bool log) {
+  if (run == nullptr || run->failed) return std::numeric_limits<double>::infinity();
+  const RealScore& score = key == "full" ? run->training : run->held;
+  return log ? score.log : score.rel;
 }
 
 std::size_t index_of_method(const RealResults& r, const std::string& name) {
@@ -107,8 +130,9 @@ std::string method_label(const RealResults& r, std::size_t m) {
 
 std::string protocol_table(const RealResults& r, const RealProtocol& p) {
   const std::size_t b2 = index_of_method(r, "B2"), b3 = index_of_method(r, "B3");
-  MarkdownTable table({"file", "log", "rel", p.baseline_name + " log", "rel ", "B2 log", "B2 rel",
-                       "B3 log", "B3 rel", "train log", "max F", "isotropy", "fit s", "note"});
+  MarkdownTable table({"file", "log", "rel", p.baseline_name + " log", "rel ", "mirror floor log",
+                       "floor rel", "B2 log", "B2 rel", "B3 log", "B3 rel", "train log", "max F",
+                       "isotropy", "fit s", "note"});
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const RealRun* own = r.find(c, p.key, 0);
     if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
@@ -123,6 +147,9 @@ std::string protocol_table(const RealResults& r, const RealProtocol& p) {
     for (const std::string& s : pair(0)) row.push_back(s);
     row.push_back(number(base.log));
     row.push_back(number(base.rel));
+    const RealScore* mirror = mirror_floor_of(r.cases[c], p.key);
+    row.push_back(mirror != nullptr ? floor_number(mirror->log) : "—");
+    row.push_back(mirror != nullptr ? floor_number(mirror->rel) : "—");
     for (const std::string& s : pair(b2)) row.push_back(s);
     for (const std::string& s : pair(b3)) row.push_back(s);
     row.push_back(own->failed ? "fail" : number(own->training.log));
@@ -136,14 +163,18 @@ std::string protocol_table(const RealResults& r, const RealProtocol& p) {
 }
 
 std::string full_table(const RealResults& r, const RealProtocol& p) {
-  MarkdownTable table({"file", "train log", "train rel", "rho_d", "measured floor (pi x 5th pct)",
-                       "max F", "isotropy spread (goal)", "fit s", "note"});
+  MarkdownTable table({"file", "train log", "train rel", "mirror floor log", "floor rel", "rho_d",
+                       "measured floor (pi x 5th pct)", "max F", "isotropy spread (goal)", "fit s",
+                       "note"});
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const RealRun* own = r.find(c, p.key, 0);
     if (own == nullptr || r.cases[c].file.instrument != p.instrument) continue;
     const Rgb& d = own->rho_d;
     const Rgb& f = r.cases[c].floor;
+    const RealScore* mirror = mirror_floor_of(r.cases[c], p.key);
     table.add_row({r.cases[c].file.name, number(own->training.log), number(own->training.rel),
+                   mirror != nullptr ? floor_number(mirror->log) : "—",
+                   mirror != nullptr ? floor_number(mirror->rel) : "—",
                    format("%.4f %.4f %.4f", d[0], d[1], d[2]),
                    format("%.4f %.4f %.4f", f[0], f[1], f[2]), number(own->max_amplitude),
                    format("%.4f", own->isotropy_spread), seconds_text(own->fit_seconds),
@@ -210,6 +241,19 @@ std::string summary_table(const RealResults& r) {
                        spread_text(log), spread_text(rel), spread_text(train),
                        spread_text(seconds)});
       }
+      std::vector<double> floor_log, floor_rel;
+      for (std::size_t c = 0; c < r.cases.size(); ++c) {
+        if (r.cases[c].file.instrument != instrument || r.find(c, p->key, 0) == nullptr) continue;
+        if (const RealScore* mirror = mirror_floor_of(r.cases[c], p->key)) {
+          floor_log.push_back(mirror->log);
+          floor_rel.push_back(mirror->rel);
+        }
+      }
+      // Why the columns: the floor of "full" is on its training rows, read against training log.
+      if (!floor_log.empty() && p->key == "full") {
+        table.add_row({to_string(instrument), p->key, kMirrorFloorLabel,
+                       format("%zu", floor_log.size()), "—", "—", spread_text(floor_log), "—"});
+      }
       if (p->key == "full") continue;
       std::vector<double> log, rel;
       for (std::size_t c = 0; c < r.cases.size(); ++c) {
@@ -220,6 +264,11 @@ std::string summary_table(const RealResults& r) {
       if (!log.empty()) {
         table.add_row({to_string(instrument), p->key, p->baseline_name, format("%zu", log.size()),
                        spread_text(log), spread_text(rel), "—", "—"});
+      }
+      if (!floor_log.empty()) {
+        table.add_row({to_string(instrument), p->key, kMirrorFloorLabel,
+                       format("%zu", floor_log.size()), spread_text(floor_log),
+                       spread_text(floor_rel), "—", "—"});
       }
     }
   }
@@ -233,6 +282,45 @@ bool rgl_only(const RealResults& r) {
   for (const RealCase& c : r.cases)
     if (c.file.instrument != Instrument::rgl) return false;
   return true;
+}
+
+/// One line per protocol with a mirror floor: on how many files the first brdfmap method's
+/// score is within 1.5x and 2x of the floor, in log and in rel (the held-out rows; the training
+/// rows for "full"). A reference beside the goals, not a goal.
+std::string mirror_floor_lines(const RealResults& r) {
+  std::string out;
+  for (Instrument instrument : {Instrument::mini_diff, Instrument::cornell, Instrument::rgl}) {
+    for (const RealProtocol* p : r.protocols_of(instrument)) {
+      int files = 0;
+      int within[2][2] = {{0, 0}, {0, 0}};  // [log, rel][1.5x, 2x]
+      std::vector<double> floor_log, floor_rel;
+      for (std::size_t c = 0; c < r.cases.size(); ++c) {
+        const RealRun* run = r.find(c, p->key, 0);
+        const RealScore* mirror = mirror_floor_of(r.cases[c], p->key);
+        if (r.cases[c].file.instrument != instrument || run == nullptr || mirror == nullptr)
+          continue;
+        ++files;
+        floor_log.push_back(mirror->log);
+        floor_rel.push_back(mirror->rel);
+        for (int metric = 0; metric < 2; ++metric) {
+          const double own = floor_comparable(run, p->key, metric == 0);
+          const double floor = metric == 0 ? mirror->log : mirror->rel;
+          if (own <= 1.5 * floor) ++within[metric][0];
+          if (own <= 2.0 * floor) ++within[metric][1];
+        }
+      }
+      if (files == 0) continue;
+      out += format(
+          "- Mirror floor (a reference, not a goal), %s, %s (%s) %s: %s log within 1.5x of the "
+          "floor on %d of %d files, within 2x on %d; rel within 1.5x on %d, within 2x on %d "
+          "(floor median log %s, rel %s).\n",
+          method_label(r, 0).c_str(), to_string(instrument), p->key.c_str(), p->name.c_str(),
+          p->key == "full" ? "training rows'" : "held-out", within[0][0], files, within[0][1],
+          within[1][0], within[1][1], floor_number(median_finite(floor_log)).c_str(),
+          floor_number(median_finite(floor_rel)).c_str());
+    }
+  }
+  return out;
 }
 
 std::string goals_section(const RealResults& r) {
@@ -310,7 +398,7 @@ std::string goals_section(const RealResults& r) {
     out += format("%s, %s: %s, %d of %d files: %s%s\n", prefix, method_label(r, 0).c_str(), labels[k], met[k], total[k],
                   goal_word(met[k] == total[k]), which.c_str());
   }
-  return out + "\n" + table.str();
+  return out + mirror_floor_lines(r) + "\n" + table.str();
 }
 
 }  // namespace
@@ -330,9 +418,9 @@ std::string console_table(const RealResults& r) {
   int width = 7;
   for (const RealMethod& m : r.methods) width = std::max(width, static_cast<int>(m.name.size()));
   std::string out =
-      format("%-12s %-4s %-*s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n", "file",
-             "prot", width, "method", "log", "rel", "base", "log", "rel", "B2 log", "rel", "B3 log",
-             "rel", "train", "cpu s", "note");
+      format("%-12s %-4s %-*s %7s %7s | %-7s %7s %7s | %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+             "file", "prot", width, "method", "log", "rel", "base", "log", "rel", "floor", "rel",
+             "B2 log", "rel", "B3 log", "rel", "train", "cpu s", "note");
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     for (const RealProtocol* p : r.protocols_of(r.cases[c].file.instrument)) {
       for (std::size_t m = 0; m < r.methods.size(); ++m) {
@@ -344,16 +432,20 @@ std::string console_table(const RealResults& r) {
           return o == nullptr || !held ? std::string("—") : number(held_value(o, log));
         };
         const RealScore base = held ? r.cases[c].baseline.at(p->key) : RealScore{};
+        // The mirror floor of "full" is on its training rows: it reads against "train".
+        const RealScore* mirror = mirror_floor_of(r.cases[c], p->key);
+        const RealScore floor = mirror != nullptr ? *mirror : RealScore{};
         std::string note = run->note;
         note = format("iso %.3f maxF %.2f ", run->isotropy_spread, run->max_amplitude) + note;
-        out += format("%-12s %-4s %-*s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
-                      r.cases[c].file.name.c_str(), p->key.c_str(), width,
-                      r.methods[m].name.c_str(), held ? number(held_value(run, true)).c_str() : "—",
-                      held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
-                      number(base.log).c_str(), number(base.rel).c_str(), other(b2, true).c_str(),
-                      other(b2, false).c_str(), other(b3, true).c_str(), other(b3, false).c_str(),
-                      number(run->training.log).c_str(), seconds_text(run->fit_seconds).c_str(),
-                      note.c_str());
+        out += format(
+            "%-12s %-4s %-*s %7s %7s | %-7.7s %7s %7s | %7s %7s | %7s %7s | %7s %7s | %6s %6s %s\n",
+            r.cases[c].file.name.c_str(), p->key.c_str(), width, r.methods[m].name.c_str(),
+            held ? number(held_value(run, true)).c_str() : "—",
+            held ? number(held_value(run, false)).c_str() : "—", p->baseline_name.c_str(),
+            number(base.log).c_str(), number(base.rel).c_str(), floor_number(floor.log).c_str(),
+            floor_number(floor.rel).c_str(), other(b2, true).c_str(), other(b2, false).c_str(),
+            other(b3, true).c_str(), other(b3, false).c_str(), number(run->training.log).c_str(),
+            seconds_text(run->fit_seconds).c_str(), note.c_str());
       }
     }
   }
@@ -392,6 +484,17 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
                         run->max_amplitude, run->rho_d_floor_ratio, run->isotropy_spread) +
                  csv_field(run->note) + "\n";
         }
+        // The mirror floor: on the held-out rows, or as training rows for "full"; `holes` are
+        // the rows without a mirror partner.
+        if (const RealScore* mirror = mirror_floor_of(rc, p->key)) {
+          csv +=
+              head + "mirror floor" +
+              (p->key == "full" ? format(",0,%zu,nan,nan,%zu,%.6g,%.6g,0,0,0,0,nan,nan,nan,",
+                                         mirror->rows, mirror->holes, mirror->log, mirror->rel)
+                                : format(",%zu,0,%.6g,%.6g,%zu,nan,nan,0,0,0,0,nan,nan,nan,",
+                                         mirror->rows, mirror->log, mirror->rel, mirror->holes)) +
+              "\n";
+        }
         if (p->key == "full") continue;
         const RealScore& base = rc.baseline.at(p->key);
         csv += head + csv_field(p->baseline_name) +
@@ -411,6 +514,20 @@ std::map<std::string, std::string> csv_files(const RealResults& r) {
 }
 
 namespace {
+
+/// What the mirror floor is, for both sections' introductions.
+constexpr const char* kMirrorFloorText =
+    "The mirror floor (best symmetric) is not a baseline (it reads the held-out values "
+    "themselves): on a table with one phi_i it predicts each scored row from the row and its "
+    "mirror partner (same incidence, phi_s' = 2 phi_i - phi_s within 0.05 deg, observed and "
+    "kept), per channel sqrt((m + 1e-3)(m' + 1e-3)) - 1e-3, the one value that minimises the "
+    "pair's summed squared log error: no mirror-symmetric (reciprocal isotropic or "
+    "plane-symmetric) model has a lower mean log error over a row and its partner together, so "
+    "its log is the least a symmetric model reaches on those rows (in (c) the partners are "
+    "training rows: beating it on a held-out row means missing the partner by more); its rel is "
+    "that value's rel. Rows without a partner (in the plane of incidence, or the mirror image not "
+    "measured) are left out of it. Held-out rows; for `full` every kept row, read against the "
+    "training log. ";
 
 /// The protocol tables of every instrument of the run; none for a protocol no file of the run
 /// has (the goniometer section, run without the RGL files, has no RGL tables).
@@ -440,10 +557,10 @@ std::string rgl_markdown_section(const RealResults& r) {
       "protocol fitted with `fit_brdf(table, options)` on its training rows (the other rows marked "
       "missing) and scored on its held-out rows with the same `log` and `rel` as the goniometer "
       "files; baselines as for Cornell (the nearest outgoing sample, azimuth relative to phi_i, at "
-      "the neighbouring training incidence(s)); B2 and B3 fitted on the same training rows. Fit "
-      "times are CPU seconds of one fit's thread, %d fits at a time on a shared machine. Run time "
-      "%.0f s.\n\n",
-      r.cases.size(), r.threads, r.wall_seconds);
+      "the neighbouring training incidence(s)); B2 and B3 fitted on the same training rows. %s"
+      "Fit times are CPU seconds of one fit's thread, %d fits at a time on a shared machine. Run "
+      "time %.0f s.\n\n",
+      r.cases.size(), kMirrorFloorText, r.threads, r.wall_seconds);
   out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
   return out + protocol_tables(r);
@@ -462,12 +579,12 @@ std::string markdown_section(const RealResults& r) {
       "rows (the other rows marked missing) and scored on its held-out rows: `log` = RMS of "
       "ln((f + 1e-3) / (m + 1e-3)), `rel` = cos theta_i-weighted relative RMS, f and m clamped at "
       "0. "
-      "B2 and B3 fitted on the same training rows. Fit times are CPU seconds of one fit's thread "
+      "B2 and B3 fitted on the same training rows. %sFit times are CPU seconds of one fit's thread "
       "(summed over the folds of the 5-fold CV; the CSVs have wall seconds too), %d fits at a time "
       "on a shared machine. `max F` is the "
       "largest amplitude over channels and angles, `isotropy` the spread of the fit under rotation "
       "about the normal on every kept row (the goal reads the full fit's). Run time %.0f s.\n\n",
-      r.cases.size(), r.channels.c_str(), r.threads, r.wall_seconds);
+      r.cases.size(), r.channels.c_str(), kMirrorFloorText, r.threads, r.wall_seconds);
   out += "### Goals per file (" + method_label(r, 0) + ")\n\n" + goals_section(r) + "\n";
   out += "### Medians and ranges over files\n\n" + summary_table(r) + "\n";
   out += "### Presets per file: held-out log/rel per protocol, mean CPU seconds per fit\n\n" +

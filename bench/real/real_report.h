@@ -1,6 +1,7 @@
 // What the real-data section prints and writes: the compact table of the development loop, one
 // CSV per protocol (bench/results/real_*.csv) and the Markdown section of bench/REPORT.md with
-// the goals of issue 26 evaluated per file.
+// the goals of issue 26 evaluated per file, the mirror floor (real_mirror_floor.h) beside the
+// baselines and the goals.
 #pragma once
 
 #include <map>

@@ -13,6 +13,7 @@
 #include "formats/read_any_table.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
+#include "real/real_mirror_floor.h"
 
 namespace brdfmap::bench {
 namespace {
@@ -96,6 +97,15 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
   for (const std::string& key : protocol_keys) {
     const RealProtocol& protocol = protocol_of(file.instrument, key);
     std::vector<RealFold> folds = split_protocol(protocol, out.table, out.kept, seed);
+    // The floor's rows are the scored ones: the held-out rows, or every kept row for "full"
+    // (its training rows); partners among the kept rows, whichever fold holds them.
+    std::vector<std::size_t> scored;
+    for (const RealFold& fold : folds) {
+      const std::vector<std::size_t>& rows = key == "full" ? fold.training : fold.held;
+      scored.insert(scored.end(), rows.begin(), rows.end());
+    }
+    if (const std::optional<RealScore> mirror = mirror_floor_score(out.table, scored, out.kept))
+      out.mirror_floor[key] = *mirror;
     if (key != "full") {
       ErrorSums sums;
       for (const RealFold& fold : folds) add_rows(out.table, fold.held, fold.baseline, sums);

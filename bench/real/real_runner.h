@@ -25,6 +25,9 @@ struct RealCase {
   Rgb floor{0.0, 0.0, 0.0};                            ///< measured_floor() of the kept rows
   std::map<std::string, std::vector<RealFold>> folds;  ///< by protocol key
   std::map<std::string, RealScore> baseline;           ///< the protocol's baseline, by key
+  /// The mirror floor (real_mirror_floor.h) by protocol key, on the held-out rows ("full": on
+  /// every kept row); none on a table with more than one phi_i.
+  std::map<std::string, RealScore> mirror_floor;
 };
 
 /// Reads `path` with the project's reader (ASTM; Mini-Diff value columns as `mini_diff_channels`

@@ -10,6 +10,7 @@
 
 #include "math/errors.h"
 #include "real/real_files.h"
+#include "real/real_mirror_floor.h"
 #include "real/real_presets.h"
 #include "real/real_protocols.h"
 #include "real/real_report.h"
@@ -39,6 +40,24 @@ const RealProtocol& protocol(Instrument instrument, const std::string& key) {
 }
 
 double deg(double radians) { return radians_to_degrees(radians); }
+
+/// A Mini-Diff-like table (phi_i 180 deg) with a known mirror asymmetry: m + eps = c r on the
+/// side 0 < phi_s < 180 deg, c / r on the other, so every pair's geometric mean is c - eps and
+/// each row of a pair misses it by ln r in log. Rows in the plane of incidence (their own mirror
+/// image) hold 1000, far from anything, so a score that took them in would show it.
+constexpr double kAsymmetryC = 2.0;
+BrdfTable asymmetric_table(double r) {
+  BrdfTable table = sample_table(Lambert({0.5, 0.5, 0.5}),
+                                 SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
+  for (BrdfSample& s : table.samples) {
+    const long long phi = std::llround(deg(s.phi_o)) % 360;
+    const bool in_plane = std::llround(deg(s.theta_o)) == 0 || phi == 0 || phi == 180;
+    const double v =
+        in_plane ? 1000.0 : (phi < 180 ? kAsymmetryC * r : kAsymmetryC / r) - kLogOffset;
+    s.value = {v, v, v};
+  }
+  return table;
+}
 
 }  // namespace
 
@@ -301,4 +320,172 @@ TEST_CASE("the report has a protocol table only where a file of the run has that
   CHECK(both.find("### cornell (full)") != std::string::npos);
   CHECK(both.find("### rgl (full)") != std::string::npos);
   CHECK(both.find("### rgl (rgl-int)") == std::string::npos);  // no file ran it
+}
+
+TEST_CASE("the mirror floor is the geometric mean of a row and its partner, clamped as scored",
+          "[real]") {
+  const Rgb v = mirror_floor_value({1.0, -2.0, 3.0}, {4.0, 0.0, -1.0});
+  CHECK(v[0] == Approx(std::sqrt((1.0 + kLogOffset) * (4.0 + kLogOffset)) - kLogOffset));
+  CHECK(v[1] == 0.0);  // both clamped at 0
+  CHECK(v[2] == Approx(std::sqrt((3.0 + kLogOffset) * kLogOffset) - kLogOffset));
+  // The value is the one that minimises the pair's summed squared log error.
+  auto pair_error = [](double f) {
+    return std::pow(std::log((f + kLogOffset) / (1.0 + kLogOffset)), 2) +
+           std::pow(std::log((f + kLogOffset) / (4.0 + kLogOffset)), 2);
+  };
+  CHECK(pair_error(v[0]) < pair_error(v[0] * 1.01));
+  CHECK(pair_error(v[0]) < pair_error(v[0] * 0.99));
+  CHECK(pair_error(v[0]) < pair_error(2.5));  // the arithmetic mean
+}
+
+TEST_CASE("the mirror floor is 0 on a symmetric table and ln r on a known asymmetry", "[real]") {
+  // Symmetric: the values depend on phi_s only through |phi_s - phi_i|.
+  BrdfTable symmetric = angle_table(SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
+  for (BrdfSample& s : symmetric.samples)
+    s.value = {1.0 + deg(s.theta_o), 1.0 + deg(s.theta_i), 1.0 + std::fabs(deg(s.phi_o) - 180.0)};
+  const std::vector<std::size_t> kept = kept_rows(symmetric, Instrument::mini_diff);
+  for (const std::string key : {"a", "b", "c"}) {
+    const RealFold fold =
+        split_protocol(protocol(Instrument::mini_diff, key), symmetric, kept, 1).at(0);
+    const std::optional<RealScore> floor = mirror_floor_score(symmetric, fold.held, kept);
+    REQUIRE(floor);
+    CHECK(floor->rows > 0);
+    CHECK(floor->log == Approx(0.0).margin(1e-12));
+    CHECK(floor->rel == Approx(0.0).margin(1e-12));
+  }
+
+  const double r = 1.2, c = kAsymmetryC, e = kLogOffset;
+  const BrdfTable table = asymmetric_table(r);
+  const std::vector<std::size_t> rows = kept_rows(table, Instrument::mini_diff);
+  // (c): every held-out row (50 <= phi_s <= 130) has its partner at 230-310 deg.
+  const RealFold c_fold =
+      split_protocol(protocol(Instrument::mini_diff, "c"), table, rows, 1).at(0);
+  const std::optional<RealScore> gap = mirror_floor_score(table, c_fold.held, rows);
+  REQUIRE(gap);
+  CHECK(gap->rows == 4u * 75 * 9);
+  CHECK(gap->holes == 0);
+  CHECK(gap->log == Approx(std::log(r)).epsilon(1e-12));
+  // All held-out rows on one side: f - m = c (1 - r), m = c r - eps, the cos weights cancel.
+  CHECK(gap->rel == Approx(c * (r - 1.0) / (c * r - e)).epsilon(1e-12));
+  // Every kept row: both sides, as many rows each at every incidence.
+  const std::optional<RealScore> all = mirror_floor_score(table, rows, rows);
+  REQUIRE(all);
+  CHECK(all->log == Approx(std::log(r)).epsilon(1e-12));
+  const double both = std::sqrt((std::pow(c * (1.0 - r), 2) + std::pow(c * (1.0 - 1.0 / r), 2)) /
+                                (std::pow(c * r - e, 2) + std::pow(c / r - e, 2)));
+  CHECK(all->rel == Approx(both).epsilon(1e-12));
+}
+
+TEST_CASE("rows without a measured mirror partner are not scored by the mirror floor", "[real]") {
+  const double r = 1.2;
+  BrdfTable table = asymmetric_table(r);
+  // The plane of incidence is its own mirror image: theta_s = 0 and phi_s 0 and 180 deg.
+  std::vector<std::size_t> kept = kept_rows(table, Instrument::mini_diff);
+  const std::optional<RealScore> all = mirror_floor_score(table, kept, kept);
+  REQUIRE(all);
+  CHECK(all->holes == 4u * (1 + 75 * 2));
+  CHECK(all->rows == kept.size() - all->holes);
+
+  // The partners of the (c) rows at theta_i = 20 deg not measured; one partner at theta_i = 40
+  // deg moved by 0.2 deg (beyond the tolerance), another by 0.01 deg (within it).
+  std::size_t moved_far = 0, moved_near = 0;
+  for (std::size_t k = 0; k < table.samples.size(); ++k) {
+    BrdfSample& s = table.samples[k];
+    const long long phi = std::llround(deg(s.phi_o)), theta = std::llround(deg(s.theta_o));
+    if (std::llround(deg(s.theta_i)) == 20 && theta > 0 && phi >= 230 && phi <= 310) {
+      s.missing = true;
+      s.value = {NAN, NAN, NAN};
+    }
+    if (std::llround(deg(s.theta_i)) == 40 && theta == 30 && phi == 270) {
+      s.phi_o += degrees_to_radians(0.2);
+      moved_far = k;
+    }
+    if (std::llround(deg(s.theta_i)) == 40 && theta == 30 && phi == 250) {
+      s.phi_o += degrees_to_radians(0.01);
+      moved_near = k;
+    }
+  }
+  REQUIRE(moved_far > 0);
+  REQUIRE(moved_near > 0);
+  kept = kept_rows(table, Instrument::mini_diff);
+  const RealFold fold = split_protocol(protocol(Instrument::mini_diff, "c"), table, kept, 1).at(0);
+  const std::vector<std::optional<std::size_t>> partners = mirror_partners(table, fold.held, kept);
+  std::size_t found = 0;
+  for (std::size_t k = 0; k < fold.held.size(); ++k) {
+    const BrdfSample& s = table.samples[fold.held[k]];
+    const long long phi = std::llround(deg(s.phi_o)), theta = std::llround(deg(s.theta_o));
+    const bool at_20 = std::llround(deg(s.theta_i)) == 20;
+    const bool far = std::llround(deg(s.theta_i)) == 40 && theta == 30 && phi == 90;
+    CHECK(partners[k].has_value() == !(at_20 || far));
+    if (std::llround(deg(s.theta_i)) == 40 && theta == 30 && phi == 110) {
+      REQUIRE(partners[k]);
+      CHECK(*partners[k] == moved_near);
+    }
+    found += partners[k] ? 1 : 0;
+  }
+  const std::optional<RealScore> gap = mirror_floor_score(table, fold.held, kept);
+  REQUIRE(gap);
+  CHECK(gap->rows == found);
+  CHECK(gap->holes == 75u * 9 + 1);
+  CHECK(gap->rows + gap->holes == fold.held.size());
+  // The rows left out change nothing: each scored row still misses by ln r exactly.
+  CHECK(gap->log == Approx(std::log(r)).epsilon(1e-12));
+
+  // A table with two phi_i has no floor.
+  const BrdfTable two = angle_table(SynthGrid::instrument({20, 40}, {0, 90}, 10, 30, 80));
+  const std::vector<std::size_t> two_kept = kept_rows(two, Instrument::mini_diff);
+  CHECK_FALSE(single_incidence_azimuth(two, two_kept));
+  CHECK_FALSE(mirror_floor_score(two, two_kept, two_kept));
+}
+
+TEST_CASE("the report shows the mirror floor in the medians, the CSVs and beside the goals",
+          "[real]") {
+  RealResults results;
+  RealMethod method;
+  method.name = "default";
+  results.methods.push_back(method);
+  results.protocols = {"c"};
+  // Two Mini-Diff files: the fit's (c) log/rel against floors 0.1/0.2 and 0.1/0.1.
+  const double own[2][2] = {{0.14, 0.35}, {0.25, 0.15}};
+  const double floor[2][2] = {{0.1, 0.2}, {0.1, 0.1}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    RealCase rc;
+    rc.file = development_files()[c];
+    REQUIRE(rc.file.instrument == Instrument::mini_diff);
+    rc.baseline["c"] = RealScore{0.05, 0.05, 10, 0};
+    rc.mirror_floor["c"] = RealScore{floor[c][0], floor[c][1], 10, 2};
+    results.cases.push_back(rc);
+    RealRun run;
+    run.held = RealScore{own[c][0], own[c][1], 10, 0};
+    run.training = RealScore{0.1, 0.1, 40, 0};
+    results.runs[{c, "c", 0}] = run;
+  }
+  const std::string section = markdown_section(results);
+  CHECK(section.find("| mini-diff | c | mirror floor (best symmetric) | 2 | 0.100 (0.100–0.100) | "
+                     "0.150 (0.100–0.200) |") != std::string::npos);
+  // log: 0.14 <= 1.5 x 0.1 (file 1 only), 2x on file 1; rel: 0.15 <= 1.5 x 0.1 (file 2),
+  // 0.35 <= 2 x 0.2 and 0.15 <= 2 x 0.1 (both).
+  CHECK(section.find("- Mirror floor (a reference, not a goal), brdfmap default, mini-diff (c) "
+                     "azimuth gap: held-out log within 1.5x of the floor on 1 of 2 files, within "
+                     "2x on 1; rel within 1.5x on 1, within 2x on 2") != std::string::npos);
+  // The existing goal line is unchanged: neither file within 1.5x of linear in phi.
+  CHECK(section.find("(c) azimuth gap: log and rel <= 1.5x linear-in-phi's, 0 of 2 files") !=
+        std::string::npos);
+
+  const std::map<std::string, std::string> csv = csv_files(results);
+  REQUIRE(csv.size() == 1);
+  const std::string& text = csv.begin()->second;
+  const std::size_t columns = std::count(text.begin(), text.begin() + text.find('\n'), ',');
+  std::size_t floors = 0, start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string line = text.substr(start, end - start);
+    CHECK(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) == columns);
+    if (line.find(",c,mirror floor,10,0,0.1,") != std::string::npos) ++floors;
+    start = end + 1;
+  }
+  CHECK(floors == 2);
+  // Without a floor (a Cornell-like table, no pair) nothing is reported.
+  results.cases[0].mirror_floor["c"] = RealScore{};
+  CHECK(markdown_section(results).find("0.150 (0.100–0.200)") == std::string::npos);
 }
