@@ -23,6 +23,7 @@
 #include <atomic>
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -250,6 +251,15 @@ void run_all(RealResults& results, int threads) {
 int main(int argc, char** argv) {
   const RealCli cli = parse_cli(argc, argv);
   const double start = now_seconds();
+  // The output folders are made here, so a run does not end in an unwritable file after the fits.
+  for (const std::string& folder : {cli.fragments, cli.dump}) {
+    std::error_code error;
+    if (!folder.empty()) std::filesystem::create_directories(folder, error);
+    if (error) {
+      std::fprintf(stderr, "bench_real: cannot create %s: %s\n", folder.c_str(), error.message().c_str());
+      return 4;
+    }
+  }
   if (cli.data.empty()) return skip_section(cli, std::string(kRealDataVariable) + " is not set.");
   RealResults results;
   try {
