@@ -100,8 +100,10 @@ class Service {
   void handle_viewer(const httplib::Request& req, httplib::Response& res);
 
   // Caches and helpers shared by the handlers (result_routes.cpp, service_routes.cpp).
-  /// The job resource as JSON (with the result document when `with_result`).
-  nlohmann::json job_json(const JobSnapshot& job, bool with_result) const;
+  /// The job resource as JSON, with `result_json` (the job's fit.json) as its result when given
+  /// and the job finished other than cancelled.
+  nlohmann::json job_json(const JobSnapshot& job,
+                          const std::optional<std::string>& result_json = std::nullopt) const;
   /// The fitted model of a succeeded job (404 / 409 problems otherwise), cached in memory.
   std::shared_ptr<const FittedModel> fitted_model(const std::string& id);
   /// The parsed upload of a job, cached in memory (the last few).

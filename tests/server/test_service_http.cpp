@@ -209,6 +209,80 @@ TEST_CASE("fits: upload, poll, parameters, listing and removal", "[http]") {
   require_problem("/v1/fits/{id}", "GET", client->Get(("/v1/fits/" + id).c_str()), 404);
 }
 
+namespace {
+
+/// One GET /v1/fits page: its ids and its next link ("" when there is none), spec-checked.
+std::pair<std::vector<std::string>, std::string> list_page(httplib::Client& client,
+                                                           const std::string& url) {
+  const auto res = client.Get(url.c_str());
+  REQUIRE(res);
+  INFO(url << ": " << res->body.substr(0, 400));
+  REQUIRE(res->status == 200);
+  require_conforms("/v1/fits", "GET", res);
+  const json doc = json::parse(res->body);
+  std::vector<std::string> ids;
+  for (const auto& f : doc.at("fits")) ids.push_back(f.at("id").get<std::string>());
+  std::string next;
+  if (doc.contains("links")) next = doc.at("links").at("next").get<std::string>();
+  return {ids, next};
+}
+
+}  // namespace
+
+TEST_CASE("fits: list pages meet at their boundary, survive a deletion, end empty, refuse a gone cursor",
+          "[http]") {
+  auto client = make_client(suite_target());
+  // Fits that fail at once (no sample above the horizon): finished, so one DELETE removes them.
+  const std::string horizon =
+      "theta_i,phi_i,theta_o,phi_o,r,g,b\n90,0,90,180,0.5,0.5,0.5\n90,0,90,90,0.5,0.5,0.5\n";
+  std::set<std::string> mine;
+  for (int k = 0; k < 5; ++k) {
+    const auto res = post_table(*client, horizon, kFastFit);
+    REQUIRE(res);
+    REQUIRE(res->status == 202);
+    const std::string id = json::parse(res->body).at("id").get<std::string>();
+    REQUIRE(wait_finished(*client, id).at("status") == "failed");
+    mine.insert(id);
+  }
+  // The whole list in one page is the order every smaller page must follow.
+  const auto [all, none] = list_page(*client, "/v1/fits?limit=1000");
+  REQUIRE(none.empty());
+  const std::size_t n = all.size();
+  REQUIRE(n >= 5);
+  REQUIRE(std::set<std::string>(all.begin(), all.begin() + 5) == mine);  // the newest five
+  std::vector<std::string> walked;
+  std::string next = "/v1/fits?limit=2";
+  while (!next.empty()) {
+    const auto [ids, link] = list_page(*client, next);
+    REQUIRE(ids.size() <= 2);
+    walked.insert(walked.end(), ids.begin(), ids.end());
+    // A next link exactly when more follow, naming the page's last fit and keeping the limit.
+    CHECK(link.empty() == (walked.size() == n));
+    if (!link.empty()) CHECK(link == "/v1/fits?limit=2&after=" + ids.back());
+    next = link;
+    REQUIRE(walked.size() <= n);
+  }
+  CHECK(walked == all);
+  // The boundary: exactly `limit` left is one page without a next link; one fewer has one.
+  CHECK(list_page(*client, "/v1/fits?limit=2&after=" + all[n - 3]) ==
+        std::make_pair(std::vector<std::string>{all[n - 2], all[n - 1]}, std::string()));
+  CHECK(list_page(*client, "/v1/fits?limit=1&after=" + all[n - 3]) ==
+        std::make_pair(std::vector<std::string>{all[n - 2]}, "/v1/fits?limit=1&after=" + all[n - 2]));
+  // After the last fit: an empty page, no next link.
+  CHECK(list_page(*client, "/v1/fits?after=" + all[n - 1]) ==
+        std::make_pair(std::vector<std::string>{}, std::string()));
+  // A fit deleted between two pages is left out of the second; nothing else moves.
+  const auto [first, first_next] = list_page(*client, "/v1/fits?limit=2");
+  REQUIRE(first == std::vector<std::string>{all[0], all[1]});
+  REQUIRE(client->Delete(("/v1/fits/" + all[2]).c_str())->status == 204);
+  CHECK(list_page(*client, first_next).first == std::vector<std::string>{all[3], all[4]});
+  // The cursor itself deleted: 400, as documented, naming the parameter.
+  REQUIRE(client->Delete(("/v1/fits/" + all[1]).c_str())->status == 204);
+  const json gone = require_problem("/v1/fits", "GET", client->Get(first_next.c_str()), 400);
+  CHECK(gone.at("detail").get<std::string>().find("'after'") != std::string::npos);
+  require_problem("/v1/fits", "GET", client->Get("/v1/fits?after=0123456789ABCDEF"), 400);
+}
+
 TEST_CASE("fits: JSON and octet-stream uploads are accepted with their formats", "[http]") {
   auto client = make_client(suite_target());
   const auto as_json = post_table(*client, synthetic_json(), kFastFit, "application/json");

@@ -241,8 +241,9 @@ TEST_CASE("job manager: bounded queue, idempotency, cancel, and re-queue after r
     CHECK(done->record.attempts == 2);  // interrupted once, then run to the end
     CHECK(*jobs.result_json(queued_id) == "{\"upload\": 2}\n");
     // The idempotency key survives the restart.
-    const auto replay = jobs.list();
-    CHECK(replay.size() == 2);
+    const auto replay = jobs.list_page("", "", 10);
+    REQUIRE(replay);
+    CHECK(replay->jobs.size() == 2);
     CHECK(jobs.cancel_or_remove(queued_id, nullptr) == JobManager::DeleteOutcome::removed);
     CHECK(!jobs.get(queued_id));
   }
@@ -278,6 +279,75 @@ TEST_CASE("job manager: a job cancelled while queued lets go of its parsed uploa
   }
   CHECK(jobs.job_count() == 0);
   CHECK(script.runs == 0);
+}
+
+TEST_CASE("job manager: list pages walk the newest-first order from the cursor") {
+  TempDir dir("job-manager-pages");
+  JobStore store(dir.path());
+  // Seven stored jobs, three created in the same millisecond (the id decides among them), two
+  // failed (one DELETE removes a finished job).
+  const std::vector<std::string> times{"2026-01-01T00:00:01.000Z", "2026-01-01T00:00:02.000Z",
+                                       "2026-01-01T00:00:02.000Z", "2026-01-01T00:00:02.000Z",
+                                       "2026-01-01T00:00:03.250Z", "2026-01-01T00:00:04.000Z",
+                                       "2026-01-01T00:00:05.999Z"};
+  std::vector<std::pair<std::string, std::string>> order;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    JobRecord r = record_with();
+    r.id = new_job_id();
+    r.created_at = times[k];
+    r.status = (k == 2 || k == 4) ? JobStatus::failed : JobStatus::queued;
+    store.create(r, "x");
+    order.emplace_back(r.created_at, r.id);
+  }
+  std::sort(order.rbegin(), order.rend());
+  std::vector<std::string> all;
+  for (const auto& [at, id] : order) all.push_back(id);
+  ScriptedRunner script;
+  JobManager jobs(store, 0, 16, script.runner());  // 0 workers: nothing changes by itself
+  jobs.start();
+  using Page = std::pair<std::vector<std::string>, bool>;
+  const auto page = [&](const std::string& status, const std::string& after, std::size_t limit) {
+    const auto got = jobs.list_page(status, after, limit);
+    if (!got) return Page{{"gone"}, false};
+    Page ids{{}, got->more};
+    for (const JobSnapshot& j : got->jobs) ids.first.push_back(j.record.id);
+    return ids;
+  };
+  const auto slice = [&](std::size_t from, std::size_t to) {
+    return std::vector<std::string>(all.begin() + from, all.begin() + to);
+  };
+  CHECK(page("", "", 3) == Page{slice(0, 3), true});
+  CHECK(page("", all[2], 3) == Page{slice(3, 6), true});
+  CHECK(page("", all[5], 3) == Page{slice(6, 7), false});
+  // The boundary: exactly `limit` jobs left is a page without more.
+  CHECK(page("", "", 7) == Page{all, false});
+  CHECK(page("", "", 6) == Page{slice(0, 6), true});
+  CHECK(page("", all[3], 3) == Page{slice(4, 7), false});
+  // After the oldest: an empty page, not a missing cursor.
+  CHECK(page("", all[6], 3) == Page{{}, false});
+  // A status filter; the cursor marks its place whatever its own status.
+  std::vector<std::string> failed;
+  for (const std::string& id : all) {
+    if (jobs.get(id)->record.status == JobStatus::failed) failed.push_back(id);
+  }
+  REQUIRE(failed.size() == 2);
+  CHECK(page("failed", "", 1) == Page{{failed[0]}, true});
+  CHECK(page("failed", failed[0], 1) == Page{{failed[1]}, false});
+  CHECK(page("succeeded", "", 5) == Page{{}, false});
+  // A job deleted between two pages is left out of the next one; nothing else moves; its id
+  // is no cursor any more.
+  const std::size_t gone = static_cast<std::size_t>(
+      std::find(all.begin(), all.end(), failed[0]) - all.begin());
+  REQUIRE(jobs.cancel_or_remove(failed[0], nullptr) == JobManager::DeleteOutcome::removed);
+  std::vector<std::string> rest = all;
+  rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(gone));
+  CHECK(page("", "", 7) == Page{rest, false});
+  CHECK(page("", failed[0], 3) == Page{{"gone"}, false});
+  CHECK(page("", "0123456789abcdef", 3) == Page{{"gone"}, false});
+  // A new job comes first and shifts no later page.
+  const std::string newest = jobs.submit(record_with(), "y").job.record.id;
+  CHECK(page("", "", 1) == Page{{newest}, true});
+  CHECK(page("", rest[1], 2) == Page{{rest[2], rest[3]}, true});
 }
 
 TEST_CASE("render cache: least recently used entries leave first, budget respected") {

@@ -4,6 +4,7 @@
 // with its own cluster.
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -162,6 +163,130 @@ TEST_CASE("postgres store: create, idempotent replay and a conflicting key", "[p
   CHECK_FALSE(store.get(first.id).has_value());
   CHECK_FALSE(store.load_upload(first.id).has_value());
   CHECK(store.create(make_record("key-1", "hash-b"), "new").kind == CreateOutcome::Kind::created);
+}
+
+namespace {
+
+/// The ids of one list_page() answer and its `more`; {"gone"} when the cursor named no job.
+std::pair<std::vector<std::string>, bool> page_ids(PostgresJobStore& store, const std::string& status,
+                                                   const std::string& after, std::size_t limit) {
+  bool more = false;
+  const auto page = store.list_page(status, after, limit, &more);
+  if (!page) return {{"gone"}, false};
+  std::vector<std::string> ids;
+  for (const JobRecord& r : *page) ids.push_back(r.id);
+  return {ids, more};
+}
+
+using Page = std::pair<std::vector<std::string>, bool>;
+
+}  // namespace
+
+TEST_CASE("postgres store: list pages walk the newest-first index from the cursor", "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore store(server.conninfo());
+  CHECK(page_ids(store, "", "", 10) == Page{{}, false});  // no job at all
+
+  // Seven jobs, three of them created in the same millisecond: newest first by created_at,
+  // then by id (both descending), as the embedded store orders them.
+  const std::vector<std::string> times{"2026-01-01T00:00:01.000Z", "2026-01-01T00:00:02.000Z",
+                                       "2026-01-01T00:00:02.000Z", "2026-01-01T00:00:02.000Z",
+                                       "2026-01-01T00:00:03.250Z", "2026-01-01T00:00:04.000Z",
+                                       "2026-01-01T00:00:05.999Z"};
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const std::string& at : times) {
+    JobRecord r = make_record();
+    r.created_at = at;
+    REQUIRE(store.create(r, "u").kind == CreateOutcome::Kind::created);
+    order.emplace_back(at, r.id);
+  }
+  std::sort(order.rbegin(), order.rend());
+  std::vector<std::string> all;
+  for (const auto& [at, id] : order) all.push_back(id);
+  const auto slice = [&](std::size_t from, std::size_t to) {
+    return std::vector<std::string>(all.begin() + from, all.begin() + to);
+  };
+
+  // Pages of three: full, full, the last one; `more` exactly while jobs follow.
+  CHECK(page_ids(store, "", "", 3) == Page{slice(0, 3), true});
+  CHECK(page_ids(store, "", all[2], 3) == Page{slice(3, 6), true});
+  CHECK(page_ids(store, "", all[5], 3) == Page{slice(6, 7), false});
+  // The boundary: exactly `limit` jobs left is a page without more.
+  CHECK(page_ids(store, "", "", 7) == Page{all, false});
+  CHECK(page_ids(store, "", "", 6) == Page{slice(0, 6), true});
+  CHECK(page_ids(store, "", all[3], 3) == Page{slice(4, 7), false});
+  // After the oldest: an empty page, not a missing cursor.
+  CHECK(page_ids(store, "", all[6], 3) == Page{{}, false});
+  // A job deleted between two pages is left out of the next one; nothing else moves.
+  REQUIRE(store.remove(all[4]));
+  CHECK(page_ids(store, "", all[2], 3) == Page{{all[3], all[5], all[6]}, false});
+  // A cursor that names no job (deleted, or never there).
+  CHECK(page_ids(store, "", all[4], 3) == Page{{"gone"}, false});
+  CHECK(page_ids(store, "", "0123456789abcdef", 3) == Page{{"gone"}, false});
+  // A status filter; the cursor marks its place whatever its own status.
+  raw_query(server.conninfo(), "UPDATE jobs SET status = 'failed' WHERE id IN ('" + all[1] + "', '" +
+                                   all[6] + "')");
+  CHECK(page_ids(store, "failed", "", 1) == Page{{all[1]}, true});
+  CHECK(page_ids(store, "failed", all[1], 1) == Page{{all[6]}, false});
+  CHECK(page_ids(store, "failed", all[3], 5) == Page{{all[6]}, false});
+  CHECK(page_ids(store, "queued", all[1], 2) == Page{{all[2], all[3]}, true});
+  CHECK(page_ids(store, "succeeded", "", 2) == Page{{}, false});
+
+  // With thousands of jobs the store's statements walk the index (its scan count grows; the
+  // counts of a connection reach pg_stat_user_indexes when it closes).
+  raw_query(server.conninfo(),
+            "INSERT INTO jobs (id, status, source_name, format, encoding, content_type,"
+            " upload_bytes, options, request_hash, created_at) SELECT lpad(to_hex(g), 16, '0'),"
+            " 'succeeded', 'x', 'csv', 'auto', 'text/csv', 0, '{}', 'h',"
+            " timestamptz '2025-01-01' + g * interval '1 second' FROM generate_series(1, 5000) g");
+  raw_query(server.conninfo(), "ANALYZE jobs");
+  const auto index_scans = [&] {
+    return std::stol(raw_query(server.conninfo(),
+                               "SELECT coalesce(sum(idx_scan), 0) FROM pg_stat_user_indexes"
+                               " WHERE indexrelname = 'jobs_newest_first'"));
+  };
+  const long before = index_scans();
+  {
+    PostgresJobStore reader(server.conninfo());
+    CHECK(page_ids(reader, "", "", 100).first.size() == 100);
+    const auto [tail, more] = page_ids(reader, "", "0000000000000064", 100);  // the 100th of 5000
+    CHECK(tail.size() == 99);
+    CHECK(tail.front() == "0000000000000063");
+    CHECK_FALSE(more);
+  }
+  long after = before;
+  for (int i = 0; i < 50 && after < before + 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    after = index_scans();
+  }
+  CHECK(after >= before + 2);
+}
+
+TEST_CASE("postgres store: the list index migration finds the index made by hand or makes it",
+          "[postgres]") {
+  PostgresServer server;
+  const int latest = PostgresJobStore::latest_schema_version();
+  REQUIRE(latest == 4);  // the index is the newest migration (revisit when another is added)
+  const std::string index_exists = "SELECT to_regclass('jobs_newest_first') IS NOT NULL";
+  { PostgresJobStore store(server.conninfo()); }
+  CHECK(raw_query(server.conninfo(), index_exists) == "t");
+  // A database at the version before the index, where an operator already made it (as with
+  // CREATE INDEX CONCURRENTLY on a busy table): the migration succeeds and keeps it.
+  raw_query(server.conninfo(), "DELETE FROM schema_migrations WHERE version = " + std::to_string(latest));
+  {
+    PostgresJobStore store(server.conninfo());
+    CHECK(store.schema_version() == latest);
+  }
+  CHECK(raw_query(server.conninfo(), index_exists) == "t");
+  // The same database without it: the migration makes it.
+  raw_query(server.conninfo(), "DROP INDEX jobs_newest_first");
+  raw_query(server.conninfo(), "DELETE FROM schema_migrations WHERE version = " + std::to_string(latest));
+  CHECK(raw_query(server.conninfo(), index_exists) == "f");
+  {
+    PostgresJobStore store(server.conninfo());
+    CHECK(store.schema_version() == latest);
+  }
+  CHECK(raw_query(server.conninfo(), index_exists) == "t");
 }
 
 TEST_CASE("postgres store: three replicas claim 200 queued jobs, each exactly once", "[postgres]") {

@@ -48,6 +48,7 @@ std::vector<std::string> JobManager::start() {
       if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
       Job job;
       job.record = record;
+      newest_first_.emplace(record.created_at, record.id);
       jobs_[record.id] = std::move(job);
     }
     stopping_ = false;
@@ -108,6 +109,7 @@ JobManager::Submitted JobManager::submit(JobRecord record, const std::string& up
   Job job;
   job.record = record;
   job.parsed = std::move(parsed);
+  newest_first_.emplace(record.created_at, record.id);
   jobs_[record.id] = std::move(job);
   if (!record.idempotency_key.empty()) idempotency_[record.idempotency_key] = record.id;
   queue_.push_back(record.id);
@@ -123,14 +125,26 @@ std::optional<JobSnapshot> JobManager::get(const std::string& id) const {
   return JobSnapshot{it->second.record, it->second.progress};
 }
 
-std::vector<JobSnapshot> JobManager::list() const {
-  std::vector<JobSnapshot> all;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& [id, job] : jobs_) all.push_back({job.record, job.progress});
+std::optional<JobPage> JobManager::list_page(const std::string& status, const std::string& after,
+                                             std::size_t limit) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto next = newest_first_.begin();
+  if (!after.empty()) {
+    const auto cursor = jobs_.find(after);
+    if (cursor == jobs_.end()) return std::nullopt;
+    next = newest_first_.upper_bound({cursor->second.record.created_at, after});
   }
-  std::sort(all.begin(), all.end(), newest_first);
-  return all;
+  JobPage page;
+  for (; next != newest_first_.end(); ++next) {
+    const Job& job = jobs_.at(next->second);
+    if (!status.empty() && status != to_string(job.record.status)) continue;
+    if (page.jobs.size() >= limit) {
+      page.more = true;
+      break;
+    }
+    page.jobs.push_back({job.record, job.progress});
+  }
+  return page;
 }
 
 std::size_t JobManager::job_count() const {
@@ -179,6 +193,7 @@ JobManager::DeleteOutcome JobManager::cancel_or_remove(const std::string& id,
     it = jobs_.find(id);
     if (it != jobs_.end()) {
       const std::string key = it->second.record.idempotency_key;
+      newest_first_.erase({it->second.record.created_at, id});
       jobs_.erase(it);
       if (!key.empty()) {
         const auto k = idempotency_.find(key);

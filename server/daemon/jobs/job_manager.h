@@ -58,8 +58,9 @@ class JobManager : public JobQueue {
                    std::shared_ptr<const BrdfTable> parsed = nullptr) override;
 
   std::optional<JobSnapshot> get(const std::string& id) const override;
-  /// Every job, newest first.
-  std::vector<JobSnapshot> list() const override;
+  /// Walks the newest-first index from the cursor: no other job is copied.
+  std::optional<JobPage> list_page(const std::string& status, const std::string& after,
+                                   std::size_t limit) const override;
 
   /// How many jobs the store holds, whatever their status.
   std::size_t job_count() const override;
@@ -123,6 +124,8 @@ class JobManager : public JobQueue {
   mutable std::condition_variable changed_;  ///< any job changed state
   std::condition_variable work_;             ///< the queue got a job or stopping_ was set
   std::map<std::string, Job> jobs_;
+  /// (created_at, id) of every job in jobs_, newest first: the list order (job_queue.h).
+  std::set<std::pair<std::string, std::string>, std::greater<>> newest_first_;
   std::deque<std::string> queue_;
   std::map<std::string, std::string> idempotency_;  ///< key -> job id
   std::size_t running_ = 0;

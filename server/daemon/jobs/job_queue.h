@@ -11,7 +11,6 @@
 // the store cannot answer now (queue full, stopping, database unreachable), 507 for a full disk.
 #pragma once
 
-#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <functional>
@@ -74,11 +73,20 @@ using FinishObserver = std::function<void(const std::string& outcome, double sec
 /// Told about every state change that could not be stored (the message names the job).
 using StoreErrorLog = std::function<void(const std::string& message)>;
 
-/// The order of JobQueue::list(): newest first by created_at, then by id.
-inline bool newest_first(const JobSnapshot& a, const JobSnapshot& b) {
-  return a.record.created_at != b.record.created_at ? a.record.created_at > b.record.created_at
-                                                    : a.record.id > b.record.id;
-}
+/// One job with its fit.json, when it has one.
+struct JobWithResult {
+  JobSnapshot job;
+  std::optional<std::string> result_json;
+};
+
+/// One page of JobQueue::list_page().
+struct JobPage {
+  std::vector<JobSnapshot> jobs;
+  bool more = false;  ///< other jobs with the requested status follow this page
+};
+
+// The order of JobQueue::list_page(): newest first by created_at, then by id, both descending
+// (created_at to the millisecond, as JobRecord shows it; ids as 16 hex digits).
 
 class JobQueue {
  public:
@@ -98,33 +106,26 @@ class JobQueue {
   virtual Submitted submit(JobRecord record, const std::string& upload,
                            std::shared_ptr<const BrdfTable> parsed = nullptr) = 0;
   virtual std::optional<JobSnapshot> get(const std::string& id) const = 0;
-  /// Every job, newest first (newest_first below).
-  virtual std::vector<JobSnapshot> list() const = 0;
-  /// One page of list(): the jobs after the job `after` (all when empty) with `status` (any
-  /// when empty), at most `limit`; `more` says whether others follow. nullopt when `after`
-  /// names no job. The same for every store, so it is written once, over list().
-  std::optional<std::vector<JobSnapshot>> list_page(const std::string& status, const std::string& after,
-                                                    std::size_t limit, bool* more) const {
-    const std::vector<JobSnapshot> all = list();
-    std::size_t begin = 0;
-    if (!after.empty()) {
-      const auto at = std::find_if(all.begin(), all.end(),
-                                   [&](const JobSnapshot& j) { return j.record.id == after; });
-      if (at == all.end()) return std::nullopt;
-      begin = static_cast<std::size_t>(at - all.begin()) + 1;
+  /// get() with result_json() of a finished job (not of a cancelled one): what GET
+  /// /v1/fits/{id} answers. Here two calls; a store that answers both at once (the database,
+  /// in one statement) overrides it.
+  virtual std::optional<JobWithResult> get_with_result(const std::string& id) const {
+    std::optional<JobSnapshot> job = get(id);
+    if (!job) return std::nullopt;
+    JobWithResult found{std::move(*job), std::nullopt};
+    if (is_finished(found.job.record.status) && found.job.record.status != JobStatus::cancelled) {
+      found.result_json = result_json(id);
     }
-    std::vector<JobSnapshot> page;
-    if (more) *more = false;
-    for (std::size_t i = begin; i < all.size(); ++i) {
-      if (!status.empty() && status != to_string(all[i].record.status)) continue;
-      if (page.size() >= limit) {
-        if (more) *more = true;
-        break;
-      }
-      page.push_back(all[i]);
-    }
-    return page;
+    return found;
   }
+  /// One page of the list, newest first (the order above): the jobs that come after the
+  /// job `after` (from the newest when empty) with `status` (any when empty), at most `limit`.
+  /// nullopt when `after` names no job. The job `after` marks its place whatever its status.
+  /// Each store computes the page itself (an index walked from the cursor, never every job
+  /// read and paged), so a page costs about `limit` jobs however many are stored (more only
+  /// with a status filter that few jobs match).
+  virtual std::optional<JobPage> list_page(const std::string& status, const std::string& after,
+                                           std::size_t limit) const = 0;
   virtual std::size_t job_count() const = 0;
   /// Cancels a queued or running job, removes a finished one.
   virtual DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) = 0;

@@ -167,19 +167,36 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
   return snapshot(*record);
 }
 
-std::vector<JobSnapshot> ReplicaJobManager::list() const {
-  std::vector<JobRecord> records;
+std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::string& id) const {
+  std::optional<std::pair<JobRecord, std::optional<std::string>>> found;
   try {
-    records = reads()->list();
+    found = reads()->get_with_result(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
   }
-  std::vector<JobSnapshot> all;
-  all.reserve(records.size());
-  for (const JobRecord& r : records) all.push_back(snapshot(r));
-  std::sort(all.begin(), all.end(), newest_first);
-  return all;
+  if (!found) return std::nullopt;
+  // As JobQueue::get_with_result: a cancelled job's result row carries no document to show.
+  std::optional<std::string> result;
+  if (found->first.status != JobStatus::cancelled) result = std::move(found->second);
+  return JobWithResult{snapshot(found->first), std::move(result)};
+}
+
+std::optional<JobPage> ReplicaJobManager::list_page(const std::string& status,
+                                                    const std::string& after,
+                                                    std::size_t limit) const {
+  std::optional<std::vector<JobRecord>> records;
+  JobPage page;
+  try {
+    records = reads()->list_page(status, after, limit, &page.more);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+  if (!records) return std::nullopt;
+  page.jobs.reserve(records->size());
+  for (const JobRecord& r : *records) page.jobs.push_back(snapshot(r));
+  return page;
 }
 
 std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }

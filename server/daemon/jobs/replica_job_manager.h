@@ -62,7 +62,11 @@ class ReplicaJobManager : public JobQueue {
   Submitted submit(JobRecord record, const std::string& upload,
                    std::shared_ptr<const BrdfTable> parsed = nullptr) override;
   std::optional<JobSnapshot> get(const std::string& id) const override;
-  std::vector<JobSnapshot> list() const override;
+  /// One statement (PostgresJobStore::get_with_result).
+  std::optional<JobWithResult> get_with_result(const std::string& id) const override;
+  /// One statement on the database (PostgresJobStore::list_page).
+  std::optional<JobPage> list_page(const std::string& status, const std::string& after,
+                                   std::size_t limit) const override;
   /// The last count of stored jobs (refreshed by the heartbeat thread; metrics only).
   std::size_t job_count() const override;
   DeleteOutcome cancel_or_remove(const std::string& id, JobSnapshot* cancelled_job) override;

@@ -39,7 +39,8 @@ int preferred_wait(const httplib::Request& req) {
 
 }  // namespace
 
-json Service::job_json(const JobSnapshot& job, bool with_result) const {
+json Service::job_json(const JobSnapshot& job,
+                       const std::optional<std::string>& result_json) const {
   const JobRecord& r = job.record;
   const std::string self = "/v1/fits/" + r.id;
   json doc = {
@@ -76,13 +77,11 @@ json Service::job_json(const JobSnapshot& job, bool with_result) const {
                        {"objective", std::isfinite(job.progress->objective) ? json(job.progress->objective) : json(nullptr)},
                        {"fraction", job.progress->fraction}};
   }
-  if (with_result && is_finished(r.status) && r.status != JobStatus::cancelled) {
-    if (const auto text = jobs_->result_json(r.id)) {
-      try {
-        doc["result"] = json::parse(*text);
-      } catch (const std::exception& e) {
-        logger_->warn("job {}: result.json is unreadable: {}", r.id, e.what());
-      }
+  if (result_json && is_finished(r.status) && r.status != JobStatus::cancelled) {
+    try {
+      doc["result"] = json::parse(*result_json);
+    } catch (const std::exception& e) {
+      logger_->warn("job {}: result.json is unreadable: {}", r.id, e.what());
     }
   }
   return doc;
@@ -134,17 +133,18 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   const std::string location = "/v1/fits/" + job.record.id;
   res.set_header("Location", location);
   res.status = (submitted.replayed || is_finished(job.record.status)) ? 200 : 202;
-  json doc;
-  try {
-    doc = job_json(job, true);
-  } catch (const ApiError& e) {
-    // Why: the job is stored (acknowledged). A store that cannot read its result just now
-    // (--store postgres, the database gone since) must not turn the acknowledgement into a 503
-    // the client would answer by uploading again; the result is one GET away.
-    if (e.status() != 503) throw;
-    doc = job_json(job, false);
+  std::optional<std::string> result;
+  if (is_finished(job.record.status) && job.record.status != JobStatus::cancelled) {
+    try {
+      result = jobs_->result_json(job.record.id);
+    } catch (const ApiError& e) {
+      // Why: the job is stored (acknowledged). A store that cannot read its result just now
+      // (--store postgres, the database gone since) must not turn the acknowledgement into a
+      // 503 the client would answer by uploading again; the result is one GET away.
+      if (e.status() != 503) throw;
+    }
   }
-  res.set_content(doc.dump(), "application/json");
+  res.set_content(job_json(job, result).dump(), "application/json");
 }
 
 void Service::handle_list_fits(const httplib::Request& req, httplib::Response& res) {
@@ -159,22 +159,21 @@ void Service::handle_list_fits(const httplib::Request& req, httplib::Response& r
                    "query parameter 'after': expected the id of a fit (16 hex digits), as in the "
                    "'next' link of the previous page");
   }
-  bool more = false;
-  const auto page = jobs_->list_page(status, after, static_cast<std::size_t>(limit), &more);
+  const auto page = jobs_->list_page(status, after, static_cast<std::size_t>(limit));
   if (!page) {
     throw ApiError(400, "invalid-parameter",
                    "query parameter 'after': no fit with id '" + after +
                        "' (it was deleted); start again from the first page");
   }
   json fits = json::array();
-  for (const auto& job : *page) fits.push_back(job_json(job, false));
+  for (const auto& job : page->jobs) fits.push_back(job_json(job));
   json doc = {{"fits", fits}};
-  if (more) {
+  if (page->more) {
     // Why the id of the last job: the order (newest first) is stable, so the next page starts
     // right after it however many jobs were added in between.
     std::string next = "/v1/fits?limit=" + std::to_string(limit);
     if (!status.empty()) next += "&status=" + status;
-    next += "&after=" + page->back().record.id;
+    next += "&after=" + page->jobs.back().record.id;
     doc["links"] = {{"next", next}};
   }
   res.set_content(doc.dump(), "application/json");
@@ -183,9 +182,9 @@ void Service::handle_list_fits(const httplib::Request& req, httplib::Response& r
 void Service::handle_get_fit(const httplib::Request& req, httplib::Response& res) {
   check_query(req, {});
   const std::string id = path_fit_id(req);
-  const auto job = jobs_->get(id);
-  if (!job) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
-  res.set_content(job_json(*job, true).dump(), "application/json");
+  const auto found = jobs_->get_with_result(id);
+  if (!found) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
+  res.set_content(job_json(found->job, found->result_json).dump(), "application/json");
 }
 
 void Service::handle_delete_fit(const httplib::Request& req, httplib::Response& res) {
@@ -196,7 +195,7 @@ void Service::handle_delete_fit(const httplib::Request& req, httplib::Response& 
     case JobQueue::DeleteOutcome::not_found:
       throw ApiError(404, "not-found", "no fit with id '" + id + "'");
     case JobQueue::DeleteOutcome::cancelled:
-      res.set_content(job_json(cancelled, false).dump(), "application/json");
+      res.set_content(job_json(cancelled).dump(), "application/json");
       return;
     case JobQueue::DeleteOutcome::removed:
       forget_job(id);

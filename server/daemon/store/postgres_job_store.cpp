@@ -4,6 +4,7 @@
 
 #include <poll.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -75,6 +76,10 @@ const std::vector<Migration>& migrations() {
       // its next lease renewal.
       {3, "cancellation requests",
        {"ALTER TABLE jobs ADD COLUMN cancel_requested boolean NOT NULL DEFAULT false"}},
+      // GET /v1/fits walks this index backwards from the cursor (list_page()). IF NOT EXISTS:
+      // an operator may have made it by hand (CREATE INDEX CONCURRENTLY on a busy table).
+      {4, "list order index",
+       {"CREATE INDEX IF NOT EXISTS jobs_newest_first ON jobs (created_at, id)"}},
   };
   return all;
 }
@@ -434,7 +439,7 @@ CreateOutcome PostgresJobStore::create(const JobRecord& record, const std::strin
                   "INSERT INTO jobs (id, status, source_name, format, encoding, content_type,"
                   " upload_bytes, options, request_hash, created_at)"
                   " VALUES ($1, 'queued', $2, $3, $4, $5, $6::bigint, $7::jsonb, $8,"
-                  " coalesce(nullif($9, '')::timestamptz, now()))",
+                  " date_trunc('milliseconds', coalesce(nullif($9, '')::timestamptz, now())))",
                   {text(record.id), text(record.source_name), text(record.format),
                    text(record.encoding), text(record.content_type),
                    text(std::to_string(upload.size())), text(nlohmann::json(record.options).dump()),
@@ -649,6 +654,24 @@ std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {
   return row_to_record(res.get(), 0);
 }
 
+std::optional<std::pair<JobRecord, std::optional<std::string>>>
+PostgresJobStore::get_with_result(const std::string& id) {
+  const std::string op = "get job '" + id + "' with its result";
+  const auto lock = acquire();
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(
+      op,
+      (std::string("SELECT ") + kRecordColumns +
+       ", r.document FROM jobs LEFT JOIN job_results r ON r.job_id = jobs.id WHERE jobs.id = $1")
+          .c_str(),
+      {text(id)});
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  constexpr int kDocument = 16;  // after the record's columns
+  std::optional<std::string> document;
+  if (!PQgetisnull(res.get(), 0, kDocument)) document = field(res.get(), 0, kDocument);
+  return std::make_pair(row_to_record(res.get(), 0), std::move(document));
+}
+
 std::vector<JobRecord> PostgresJobStore::list() {
   const auto lock = acquire();
   conn_->ensure_connected("list jobs");
@@ -660,6 +683,47 @@ std::vector<JobRecord> PostgresJobStore::list() {
   for (int row = 0; row < PQntuples(res.get()); ++row)
     records.push_back(row_to_record(res.get(), row));
   return records;
+}
+
+std::optional<std::vector<JobRecord>> PostgresJobStore::list_page(const std::string& status,
+                                                                  const std::string& after,
+                                                                  std::size_t limit, bool* more) {
+  const std::string op = "list jobs";
+  // One row more than the page: it says whether others follow.
+  std::vector<Param> params{text(std::to_string(limit + 1))};
+  if (!status.empty()) params.push_back(text(status));
+  const auto status_filter = [&](const char* table) {
+    return status.empty() ? std::string() : std::string(" AND ") + table + ".status = $2";
+  };
+  std::string sql = std::string("SELECT ") + kRecordColumns;
+  if (after.empty()) {
+    sql += " FROM jobs WHERE true" + status_filter("jobs") +
+           " ORDER BY jobs.created_at DESC, jobs.id DESC LIMIT $1::bigint";
+  } else {
+    // The cursor's (created_at, id) as a row of its own, so that the row comparison is an
+    // index condition; the LEFT JOIN keeps one row of NULLs when the cursor exists but nothing
+    // follows it, and there is no row at all when no job has that id.
+    params.push_back(text(after));
+    sql += " FROM (SELECT created_at, id FROM jobs WHERE id = $" + std::to_string(params.size()) +
+           ") AS place LEFT JOIN LATERAL (SELECT * FROM jobs AS j"
+           " WHERE (j.created_at, j.id) < (place.created_at, place.id)" + status_filter("j") +
+           " ORDER BY j.created_at DESC, j.id DESC LIMIT $1::bigint) AS jobs ON true"
+           " ORDER BY jobs.created_at DESC, jobs.id DESC";
+  }
+  const auto lock = acquire();
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(op, sql.c_str(), params);
+  const int rows = PQntuples(res.get());
+  if (!after.empty() && rows == 0) return std::nullopt;
+  std::vector<JobRecord> page;
+  page.reserve(std::min<std::size_t>(limit, static_cast<std::size_t>(rows)));
+  std::size_t found = 0;
+  for (int row = 0; row < rows; ++row) {
+    if (PQgetisnull(res.get(), row, 0)) continue;  // the cursor's row of NULLs
+    if (++found <= limit) page.push_back(row_to_record(res.get(), row));
+  }
+  if (more) *more = found > limit;
+  return page;
 }
 
 std::optional<std::string> PostgresJobStore::load_upload(const std::string& id) {

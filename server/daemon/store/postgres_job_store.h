@@ -28,6 +28,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "daemon/store/job_store.h"
@@ -136,8 +137,20 @@ class PostgresJobStore {
   Counts counts();
 
   std::optional<JobRecord> get(const std::string& id);
+  /// get() and load_result() in one statement: the record and its result document
+  /// (std::nullopt when it has none yet); std::nullopt when the job does not exist.
+  std::optional<std::pair<JobRecord, std::optional<std::string>>> get_with_result(
+      const std::string& id);
   /// Every job, oldest first.
   std::vector<JobRecord> list();
+  /// One page of jobs, newest first (created_at, then id, both descending): those after the
+  /// job `after` (from the newest when empty) with `status` (any when empty), at most `limit`;
+  /// `more` says whether others follow. nullopt when `after` names no job. One statement: the
+  /// cursor's place is looked up and the index jobs_newest_first walked from it (keyset
+  /// pagination), reading `limit` + 1 rows, never every job.
+  std::optional<std::vector<JobRecord>> list_page(const std::string& status,
+                                                  const std::string& after, std::size_t limit,
+                                                  bool* more);
   /// The upload bytes; std::nullopt when the job does not exist.
   std::optional<std::string> load_upload(const std::string& id);
   /// The result document; std::nullopt when the job has none (yet).
