@@ -231,6 +231,10 @@ TEST_CASE("postgres store: list pages walk the newest-first index from the curso
   CHECK(page_ids(store, "failed", all[3], 5) == Page{{all[6]}, false});
   CHECK(page_ids(store, "queued", all[1], 2) == Page{{all[2], all[3]}, true});
   CHECK(page_ids(store, "succeeded", "", 2) == Page{{}, false});
+  // The queue bound of an upload counts queued jobs only, and no further than asked.
+  CHECK(store.queued_up_to(100) == 4);
+  CHECK(store.queued_up_to(3) == 3);
+  CHECK(store.queued_up_to(0) == 0);
 
   // With thousands of jobs the store's statements walk the index (its scan count grows; the
   // counts of a connection reach pg_stat_user_indexes when it closes).

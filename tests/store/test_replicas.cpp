@@ -522,3 +522,34 @@ TEST_CASE("replicas: a DELETE through one replica cancels the fit another one ru
   CHECK(after[0][1].empty());
   CHECK(count(setup.conninfo, "SELECT count(*) FROM job_results WHERE job_id = '" + second + "'") == 0);
 }
+
+TEST_CASE("replicas: --queue-size bounds the jobs queued in the whole database", "[store][replicas]") {
+  Setup setup;
+  Replica a("q0", setup.dir, setup.url_file, {"--workers", "0", "--queue-size", "2", "--log-level", "warn"});
+  Replica b("q1", setup.dir, setup.url_file, {"--workers", "0", "--queue-size", "2", "--log-level", "warn"});
+  const std::string table = brdfmap::testing::small_csv_table();
+  std::vector<std::string> ids;
+  for (const char* key : {"queue-1", "queue-2"}) {
+    const auto res = http_post(a.port(), table, key);
+    REQUIRE(res);
+    REQUIRE(res->status == 202);
+    ids.push_back(json::parse(res->body).at("id").get<std::string>());
+  }
+  // Two queued through the first replica fill the queue for the second one too.
+  const auto full = http_post(b.port(), table, "queue-3");
+  REQUIRE(full);
+  INFO(full->body);
+  CHECK(full->status == 503);
+  CHECK(full->get_header_value("Retry-After") == "5");
+  CHECK(json::parse(full->body).at("type").get<std::string>().find("queue-full") != std::string::npos);
+  // A cancelled job is no longer queued: the next upload fits.
+  httplib::Client c("127.0.0.1", b.port());
+  const auto cancelled = c.Delete(("/v1/fits/" + ids[0]).c_str());
+  REQUIRE(cancelled);
+  CHECK(cancelled->status == 200);
+  const auto again = http_post(b.port(), table, "queue-3");
+  REQUIRE(again);
+  CHECK(again->status == 202);
+  CHECK(a.terminate() == 0);
+  CHECK(b.terminate() == 0);
+}

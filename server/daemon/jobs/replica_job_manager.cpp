@@ -113,14 +113,17 @@ JobQueue::Submitted ReplicaJobManager::submit(JobRecord record, const std::strin
   record.created_at.clear();
   CreateOutcome outcome;
   try {
-    if (reads()->counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
+    // One connection for the check and the creation: an upload waits for the pool once.
+    const ReadLease store = reads();
+    const auto queue_size = static_cast<std::size_t>(std::max(0, options_.queue_size));
+    if (store->queued_up_to(queue_size) >= queue_size) {
       throw ApiError(503, "queue-full",
                      "the fit queue is full (" + std::to_string(options_.queue_size) +
                          " jobs waiting); retry later",
                      {{"Retry-After", "5"}});
     }
     // The acknowledgement point: create() returns once its transaction committed.
-    outcome = reads()->create(record, upload);
+    outcome = store->create(record, upload);
     note_recovered();
   } catch (const PostgresError& e) {
     note_outage(e.what());
@@ -204,14 +207,16 @@ std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
 JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& id,
                                                             JobSnapshot* cancelled_job) {
   try {
-    const std::optional<JobRecord> record = reads()->get(id);
+    // One connection for the DELETE's statements: it waits for the pool once.
+    const ReadLease store = reads();
+    const std::optional<JobRecord> record = store->get(id);
     if (!record) return DeleteOutcome::not_found;
     if (!is_finished(record->status)) {
-      switch (reads()->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
+      switch (store->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
         case CancelOutcome::not_found:
           return DeleteOutcome::not_found;
         case CancelOutcome::cancelled: {
-          const auto now = reads()->get(id);
+          const auto now = store->get(id);
           if (cancelled_job && now) *cancelled_job = {*now, std::nullopt};
           if (on_finished_) on_finished_("cancelled", 0.0);
           return DeleteOutcome::cancelled;
@@ -234,7 +239,7 @@ JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& i
           break;  // finished meanwhile: removed below, as a DELETE of a finished job is
       }
     }
-    return reads()->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
+    return store->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);

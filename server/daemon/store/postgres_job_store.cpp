@@ -582,6 +582,16 @@ PostgresJobStore::Counts PostgresJobStore::counts() {
                 std::stoull(field(res.get(), 0, 2))};
 }
 
+std::size_t PostgresJobStore::queued_up_to(std::size_t cap) {
+  const auto lock = acquire();
+  conn_->ensure_connected("count queued jobs");
+  const ResultPtr res = conn_->exec(
+      "count queued jobs",
+      "SELECT count(*) FROM (SELECT 1 FROM jobs WHERE status = 'queued' LIMIT $1::bigint) AS q",
+      {text(std::to_string(cap))});
+  return std::stoull(field(res.get(), 0, 0));
+}
+
 CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::string& replica_id,
                                            JobStatus status,
                                            const std::optional<std::string>& result_json,

@@ -135,6 +135,10 @@ class PostgresJobStore {
     std::size_t queued = 0, running = 0, total = 0;
   };
   Counts counts();
+  /// How many jobs are queued, counting no further than `cap` (the queue bound an upload is
+  /// checked against): reads at most `cap` entries of the index of queued and running jobs,
+  /// where counts() reads every job.
+  std::size_t queued_up_to(std::size_t cap);
 
   std::optional<JobRecord> get(const std::string& id);
   /// get() and load_result() in one statement: the record and its result document
