@@ -13,7 +13,10 @@
 //
 // With --postgres the same fit scenario and 64-client mix run against two replicas
 // (--store postgres) sharing one PostgreSQL cluster the bench starts itself (initdb + pg_ctl into
-// a temporary folder, unix socket only); the mix's clients alternate between the replicas.
+// a temporary folder, unix socket only); the mix's clients alternate between the replicas. After
+// the mix, 5,000 more jobs that fail at once are stored and a list page (the first one and one
+// 2,000 jobs down) and a status read are timed with 8 clients: the cost of a page must not grow
+// with the jobs stored.
 //
 // Usage: bench_service --daemon PATH/TO/brdfmapd --fragments DIR [--plots DIR] [--quick]
 //        [--postgres]
@@ -723,6 +726,96 @@ int main(int argc, char** argv) {
                     status_p99, list_p99,
                     status_p99 <= 50.0 && list_p99 <= 100.0 && all_failed == 0 ? "met" : "MISSED");
     }
+  }
+  // --- Many stored jobs (--postgres): a list page and a status read once the database holds
+  // thousands of jobs, as a replica that has run for a while does. The mix above stores a few
+  // hundred; the cost of a list page must not grow with the jobs stored.
+  if (postgres) {
+    const int stored_target = quick ? 500 : 5000;
+    // Fits that fail at once (no sample above the horizon): the workers finish them in
+    // microseconds, so the jobs pile up as finished ones without fitting load.
+    const std::string horizon =
+        "theta_i,phi_i,theta_o,phi_o,r,g,b\n90,0,90,180,0.5,0.5,0.5\n90,0,90,90,0.5,0.5,0.5\n";
+    const double fill_start = now_seconds();
+    std::atomic<int> posted{0}, fill_errors{0};
+    std::mutex fill_mutex;
+    std::string fill_first_error;
+    std::vector<std::thread> fillers;
+    for (int t = 0; t < 4; ++t) {
+      fillers.emplace_back([&, t] {
+        httplib::Client c("127.0.0.1", mix_ports[static_cast<std::size_t>(t) % mix_ports.size()]);
+        c.set_read_timeout(30, 0);
+        while (posted.fetch_add(1) < stored_target && now_seconds() - fill_start < 240.0) {
+          for (;;) {
+            const httplib::Result r = c.Post("/v1/fits?format=csv&quality=draft&name=stored", horizon, "text/csv");
+            if (r && r->status == 503) {  // the queue of 64 is full: wait for the workers
+              std::this_thread::sleep_for(std::chrono::milliseconds(50));
+              continue;
+            }
+            // 200: the job finished before the answer was sent (as these do).
+            if (!r || (r->status != 202 && r->status != 200)) {
+              ++fill_errors;
+              std::lock_guard<std::mutex> lock(fill_mutex);
+              if (fill_first_error.empty()) {
+                fill_first_error = r ? format("HTTP %d: %.200s", r->status, r->body.c_str())
+                                     : "transport error " + httplib::to_string(r.error());
+              }
+            }
+            break;
+          }
+        }
+      });
+    }
+    for (std::thread& t : fillers) t.join();
+    httplib::Client c("127.0.0.1", daemon.port);
+    c.set_read_timeout(30, 0);
+    const auto none_with = [&](const char* status) {
+      const httplib::Result r = c.Get((std::string("/v1/fits?limit=1&status=") + status).c_str());
+      return r && r->status == 200 && nlohmann::json::parse(r->body).at("fits").empty();
+    };
+    while (now_seconds() - fill_start < 300.0 && !(none_with("queued") && none_with("running"))) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    const double fill_seconds = now_seconds() - fill_start;
+    // Every page once: the number of jobs stored, and the id 2,000 jobs down the list (a cursor
+    // deep in it; the last job when fewer are stored).
+    std::string deep;
+    std::size_t stored = 0;
+    for (std::string next = "/v1/fits?limit=1000"; !next.empty();) {
+      const httplib::Result r = c.Get(next.c_str());
+      if (!r || r->status != 200) break;
+      const nlohmann::json doc = nlohmann::json::parse(r->body);
+      for (const auto& fit : doc.at("fits")) {
+        if (++stored <= 2000) deep = fit.at("id").get<std::string>();
+      }
+      next = doc.contains("links") ? doc.at("links").at("next").get<std::string>() : "";
+    }
+    struct Read {
+      std::string name, path;
+      int total;
+    };
+    const std::vector<Read> reads{{"list `GET /v1/fits?limit=100`", "/v1/fits?limit=100", 500},
+                                  {format("list, the page after job %zu", std::min<std::size_t>(stored, 2000)),
+                                   "/v1/fits?limit=100&after=" + deep, 500},
+                                  {"status `GET /v1/fits/{id}`", status_path, 2000}};
+    MarkdownTable stored_reads({"request", "clients", "requests ok", "503", "errors", "req/s", "p50 ms", "p99 ms"});
+    for (const Read& read : reads) {
+      const LoadResult r = run_load(daemon.port, 8, quick ? 50 : read.total, 30.0,
+                                    [&](httplib::Client& client) { return client.Get(read.path.c_str()); });
+      stored_reads.add_row({read.name, "8", std::to_string(r.ok), std::to_string(r.back_pressure),
+                     std::to_string(r.errors), format("%.0f", r.ok / r.wall),
+                     format("%.2f", 1e3 * percentile(r.latency, 0.5)),
+                     format("%.2f", 1e3 * percentile(r.latency, 0.99))});
+      if (r.errors > 0) all_clean = false;
+    }
+    if (fill_errors > 0) all_clean = false;
+    out += format("**Many stored jobs:** %d more uploads that fail at once (no sample above the "
+                  "horizon) were posted through both replicas and finished in %.1f s (%d errors), "
+                  "so the database held %zu jobs; then, with no other request of the bench in flight, 8 clients read "
+                  "from the first replica (one keep-alive connection each):\n\n",
+                  stored_target, fill_seconds, fill_errors.load(), stored) +
+           stored_reads.str() + "\n";
+    if (!fill_first_error.empty()) out += "First error while storing them: " + fill_first_error + "\n\n";
   }
   // --- Hostile memory (issue 28): requests built to make the daemon hold memory ------------
   // Why not with --postgres: the responses held are the same whichever store keeps the jobs.
