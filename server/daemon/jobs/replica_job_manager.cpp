@@ -104,14 +104,17 @@ JobQueue::Submitted ReplicaJobManager::submit(JobRecord record, const std::strin
   record.created_at.clear();
   CreateOutcome outcome;
   try {
-    if (reads()->counts().queued >= static_cast<std::size_t>(std::max(0, options_.queue_size))) {
+    // One connection for the check and the creation: an upload waits for the pool once.
+    const ReadLease store = reads();
+    const auto queue_size = static_cast<std::size_t>(std::max(0, options_.queue_size));
+    if (store->queued_up_to(queue_size) >= queue_size) {
       throw ApiError(503, "queue-full",
                      "the fit queue is full (" + std::to_string(options_.queue_size) +
                          " jobs waiting); retry later",
                      {{"Retry-After", "5"}});
     }
     // The acknowledgement point: create() returns once its transaction committed.
-    outcome = reads()->create(record, upload);
+    outcome = store->create(record, upload);
     note_recovered();
   } catch (const PostgresError& e) {
     note_outage(e.what());
@@ -158,19 +161,36 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
   return snapshot(*record);
 }
 
-std::vector<JobSnapshot> ReplicaJobManager::list() const {
-  std::vector<JobRecord> records;
+std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::string& id) const {
+  std::optional<std::pair<JobRecord, std::optional<std::string>>> found;
   try {
-    records = reads()->list();
+    found = reads()->get_with_result(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
   }
-  std::vector<JobSnapshot> all;
-  all.reserve(records.size());
-  for (const JobRecord& r : records) all.push_back(snapshot(r));
-  std::sort(all.begin(), all.end(), newest_first);
-  return all;
+  if (!found) return std::nullopt;
+  // As JobQueue::get_with_result: a cancelled job's result row carries no document to show.
+  std::optional<std::string> result;
+  if (found->first.status != JobStatus::cancelled) result = std::move(found->second);
+  return JobWithResult{snapshot(found->first), std::move(result)};
+}
+
+std::optional<JobPage> ReplicaJobManager::list_page(const std::string& status,
+                                                    const std::string& after,
+                                                    std::size_t limit) const {
+  std::optional<std::vector<JobRecord>> records;
+  JobPage page;
+  try {
+    records = reads()->list_page(status, after, limit, &page.more);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+  if (!records) return std::nullopt;
+  page.jobs.reserve(records->size());
+  for (const JobRecord& r : *records) page.jobs.push_back(snapshot(r));
+  return page;
 }
 
 std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
@@ -178,14 +198,16 @@ std::size_t ReplicaJobManager::job_count() const { return total_gauge_; }
 JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& id,
                                                             JobSnapshot* cancelled_job) {
   try {
-    const std::optional<JobRecord> record = reads()->get(id);
+    // One connection for the DELETE's statements: it waits for the pool once.
+    const ReadLease store = reads();
+    const std::optional<JobRecord> record = store->get(id);
     if (!record) return DeleteOutcome::not_found;
     if (!is_finished(record->status)) {
-      switch (reads()->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
+      switch (store->cancel(id, options_.replica_id, "cancelled by DELETE before it started")) {
         case CancelOutcome::not_found:
           return DeleteOutcome::not_found;
         case CancelOutcome::cancelled: {
-          const auto now = reads()->get(id);
+          const auto now = store->get(id);
           if (cancelled_job && now) *cancelled_job = {*now, std::nullopt};
           if (on_finished_) on_finished_("cancelled", 0.0);
           return DeleteOutcome::cancelled;
@@ -208,7 +230,7 @@ JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& i
           break;  // finished meanwhile: removed below, as a DELETE of a finished job is
       }
     }
-    return reads()->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
+    return store->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
