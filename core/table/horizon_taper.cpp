@@ -38,6 +38,13 @@ long long rounded(double radians) { return std::llround(radians * 1e6); }
 }  // namespace
 
 std::optional<HorizonTaper> detect_horizon_taper(const BrdfTable& table) {
+  // Scans are a gridded table's (scan files are read as grids); a table without samples at the
+  // horizon (UTIA's end at 75 deg) has none that qualify: both return before any grouping.
+  if (!table.grid) return std::nullopt;
+  const double horizon = degrees_to_radians(kHorizonDeg);
+  std::size_t at_horizon = 0;
+  for (const BrdfSample& s : table.samples) at_horizon += !s.missing && s.theta_o >= horizon ? 1 : 0;
+  if (at_horizon < kMinScans) return std::nullopt;
   std::map<ScanKey, std::vector<std::pair<double, double>>> scans;  // theta_o (deg), value
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;

@@ -5,7 +5,8 @@
 // grazing for every direction. This detects the taper from the values alone, so that the
 // readers can mark the ramp missing and say so (formats/read_any_table.h).
 //
-// A scan is the samples of one (theta_i, phi_i, phi_o) with theta_o nodes up to the horizon
+// Gridded tables only (the readers of scan files build the grid; a scattered table has no
+// scans). A scan is the samples of one (theta_i, phi_i, phi_o) with theta_o nodes up to the horizon
 // (>= 88 deg) and at least 6 nodes above 60 deg. It is tapered when its value (the channels'
 // mean) at the last node is below 10 % of its median over 50-65 deg. The table is tapered when
 // at least 10 scans qualify and 80 % of them are tapered. The ramp's start: per tapered scan,

@@ -318,6 +318,15 @@ TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at th
   g.r0 = {0.04, 0.04, 0.04};
   g.rho_d = {0.5, 0.17, 0.05};
   const AnisotropicGgx truth(g);
+  // Read back as a file is (a CSV of the scan layout is read as a grid, the readers' layout for
+  // scans), with every sample kept: detect_horizon_taper sees what the readers give it.
+  ReadOptions keep_all;
+  keep_all.theta_max_deg = 90.0;
+  auto as_read = [&](const BrdfTable& t) {
+    const BrdfTable read = read_table(write_table(t, TableFormat::csv), "scan.csv", keep_all);
+    REQUIRE(read.grid);
+    return read;
+  };
   const BrdfTable clean = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
   auto tapered = [&](double start) {
     BrdfTable t = clean;
@@ -330,16 +339,17 @@ TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at th
     return t;
   };
   // A BRDF up to the horizon (a body, a lobe whose value grows at grazing) has no taper.
-  CHECK_FALSE(detect_horizon_taper(clean));
+  CHECK_FALSE(detect_horizon_taper(as_read(clean)));
+  CHECK_FALSE(detect_horizon_taper(clean));  // scattered (not read): no scans
   GgxParameters body;  // r0 = 0: Lambert's term alone
   body.r0 = {0.0, 0.0, 0.0};
   body.rho_d = {0.3, 0.3, 0.3};
   CHECK_FALSE(detect_horizon_taper(
-      sample_table(AnisotropicGgx(body), SynthGrid::instrument({0, 30, 60}, {180}, 1, 10, 90))));
+      as_read(sample_table(AnisotropicGgx(body), SynthGrid::instrument({0, 30, 60}, {180}, 1, 10, 90)))));
   // Ramps up to 15 deg long (the Mini-Diff's) are read exactly (horizon_taper.h).
   for (double start : {75.0, 78.0, 80.0}) {
     INFO("ramp from " << start << " deg");
-    const std::optional<HorizonTaper> taper = detect_horizon_taper(tapered(start));
+    const std::optional<HorizonTaper> taper = detect_horizon_taper(as_read(tapered(start)));
     REQUIRE(taper);
     CHECK(taper->start_deg == Approx(start).margin(1e-9));
     CHECK(taper->tapered == taper->scans);
@@ -352,7 +362,7 @@ TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at th
       for (double& v : s.value) v *= (90.0 - theta_o) / 15.0;
     }
   }
-  CHECK_FALSE(detect_horizon_taper(some));
+  CHECK_FALSE(detect_horizon_taper(as_read(some)));
   // The fit says what the reader left out.
   const std::string csv = write_table(tapered(75.0), TableFormat::csv);
   FitOptions options;
