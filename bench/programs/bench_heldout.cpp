@@ -407,44 +407,39 @@ int main(int argc, char** argv) {
 
   std::vector<Case> cases;
   std::uint64_t seed = 2001;
+  // One case: the material sampled on the layout, with the suite's noise when `noisy` (seeds in
+  // the order the cases are made).
+  auto add_case = [&](const SuiteMaterial& material, bool noisy, bool outside_family) {
+    NoiseOptions noise;
+    if (noisy) {
+      noise.relative_sigma = kNoiseRelativeSigma;
+      noise.additive_sigma = kNoiseAdditiveSigma;
+    }
+    Case c;
+    c.material = &material;
+    c.noisy = noisy;
+    c.outside_family = outside_family;
+    c.name = noisy ? material.name + "+noise" : material.name;
+    c.table = sample_table(*material.truth, layout, {}, noise, seed++);
+    cases.push_back(std::move(c));
+  };
   for (const SuiteMaterial& material : materials) {
     if (cli.quick && cases.size() >= 2) break;
     for (bool noisy : {false, true}) {
-      if (noisy && cli.quick) continue;
-      NoiseOptions noise;
-      if (noisy) {
-        noise.relative_sigma = kNoiseRelativeSigma;
-        noise.additive_sigma = kNoiseAdditiveSigma;
-      }
-      Case c;
-      c.material = &material;
-      c.noisy = noisy;
-      c.name = noisy ? material.name + "+noise" : material.name;
-      c.table = sample_table(*material.truth, layout, {}, noise, seed++);
-      cases.push_back(std::move(c));
+      if (!(noisy && cli.quick)) add_case(material, noisy, false);
     }
   }
   const std::vector<SuiteMaterial> outside = outside_family_materials();
-  if (!cli.quick) {
-    for (const SuiteMaterial& material : outside) {
-      const bool artifact = material.name == "coat+artifact";
-      for (bool noisy : {false, true}) {
-        if (artifact && !noisy) continue;  // the artifact case is a noisy scan
-        NoiseOptions noise;
-        if (noisy) {
-          noise.relative_sigma = kNoiseRelativeSigma;
-          noise.additive_sigma = kNoiseAdditiveSigma;
-        }
-        Case c;
-        c.material = &material;
-        c.noisy = noisy;
-        c.outside_family = true;
-        c.name = noisy && !artifact ? material.name + "+noise" : material.name;
-        c.table = sample_table(*material.truth, layout, {}, noise, seed++);
-        if (artifact) add_grazing_artifact(c.table);
-        cases.push_back(std::move(c));
-      }
+  for (const SuiteMaterial& material : outside) {
+    if (cli.quick) break;
+    if (material.name == "coat+artifact") {
+      // A noisy scan, named by its material alone, with the artifact in its values.
+      add_case(material, true, true);
+      cases.back().name = material.name;
+      add_grazing_artifact(cases.back().table);
+      continue;
     }
+    for (bool noisy : {false, true}) add_case(material, noisy, true);
   }
 
   const FitOptions defaults;

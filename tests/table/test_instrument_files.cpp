@@ -51,6 +51,15 @@ const std::string kPointer =
     "oid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\n"
     "size 34992012\n";
 
+/// The plastic the horizon-taper tests sample: GGX 0.2, r0 0.04, a red body.
+GgxParameters taper_truth() {
+  GgxParameters g;
+  g.alpha_x = g.alpha_y = 0.2;
+  g.r0 = {0.04, 0.04, 0.04};
+  g.rho_d = {0.5, 0.17, 0.05};
+  return g;
+}
+
 }  // namespace
 
 TEST_CASE("the Mini-Diff V2 layout reads: blank header lines, CRLF, VARS without phi_s") {
@@ -162,11 +171,7 @@ TEST_CASE("the real-layout red paint fits red: the horizon taper does not zero r
 TEST_CASE("theta max: --theta-max reads an instrument's horizon taper as missing, and the fit improves",
           "[fit]") {
   // A Mini-Diff-like layout whose software tapers the values linearly to 0 from 75 to 90 deg.
-  GgxParameters g;
-  g.alpha_x = g.alpha_y = 0.2;
-  g.r0 = {0.04, 0.04, 0.04};
-  g.rho_d = {0.5, 0.17, 0.05};
-  const AnisotropicGgx truth(g);
+  const AnisotropicGgx truth(taper_truth());
   BrdfTable table = sample_table(truth, SynthGrid::instrument({0, 20, 40, 60}, {180}, 3, 15, 89));
   for (BrdfSample& s : table.samples) {
     const double theta_o = radians_to_degrees(s.theta_o);
@@ -313,11 +318,7 @@ TEST_CASE("a Git LFS pointer is named as such by every reader and by detection")
 
 TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at the ramp's start, and nowhere else",
           "[fit]") {
-  GgxParameters g;
-  g.alpha_x = g.alpha_y = 0.2;
-  g.r0 = {0.04, 0.04, 0.04};
-  g.rho_d = {0.5, 0.17, 0.05};
-  const AnisotropicGgx truth(g);
+  const AnisotropicGgx truth(taper_truth());
   // Read back as a file is (a CSV of the scan layout is read as a grid, the readers' layout for
   // scans), with every sample kept: detect_horizon_taper sees what the readers give it.
   ReadOptions keep_all;
