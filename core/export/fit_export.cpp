@@ -183,7 +183,7 @@ ExportOutput export_fit(const FittedBrdf& brdf, ExportTarget target, const std::
     case ExportTarget::rgl:
     case ExportTarget::rgl_spectral: {
       const bool isotropic = fit_is_isotropic(brdf);
-      RglWriteOptions options;
+      RglWriteOptions options = rgl_default_options(isotropic);
       options.spectral = target == ExportTarget::rgl_spectral;
       out.bytes = rgl_bytes(brdf, isotropic, "brdfmap fit of " + source, options);
       out.media_type = "application/octet-stream";

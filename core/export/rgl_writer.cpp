@@ -114,42 +114,70 @@ struct SliceWriter {
   const ParametricWarp2D& ndf;
   const ParametricWarp2D& sigma;
 
-  /// The density of u_m over the slice's vndf grid: D_w(m) in the measure d omega =
-  /// 2 pi^2 u sin theta du dv where k_o lies above the horizon and at the nodes next to those,
-  /// zero elsewhere. Why one node more: the bilinear density then falls to zero beyond the
-  /// horizon, so the valid pairs map to the grid as smoothly as the interior (a ramp inside
-  /// the last valid cell would make the values there a square root of s). Why D_w alone, not
-  /// the visible normals' D_w (k_i . m): the loaders interpolate values between theta_i nodes
-  /// at the same grid point, and a warp that changes little with k_i keeps that point on
-  /// nearly the same half vector (the round-trip error of sharp lobes halves).
+  /// The density of u_m along one row of the vndf grid (azimuth phi_m), whose k_o reaches
+  /// the horizon at node coordinate `horizon` (node k = floor(horizon) above it, k + 1
+  /// below): D_w in the measure d omega = 2 pi^2 u sin theta du dv up to the horizon and past
+  /// it, as far as puts the row's share `kept` of its mass above the horizon, then zero.
+  /// Why a fixed share: the value grid's column x = kept then lies on the horizon in every
+  /// row and every theta_i slice, so the loaders' interpolation across rows and slices puts
+  /// the zero of the value (f_r cos theta_o ...) where cos theta_o is zero (a horizon that
+  /// moves from column to column makes the value divided by a small cos theta_o wrong by
+  /// tens of percent). Why D_w past the horizon: a row between two warp rows, or a theta_i
+  /// between two slices, has its horizon between theirs, where its density is then D_w too.
+  void vndf_row(double horizon, double kept, float* row) const {
+    const std::size_t nw = options.warp_nodes;
+    const std::size_t k = std::min(static_cast<std::size_t>(horizon), nw - 2);
+    const double t = horizon - static_cast<double>(k);
+    std::vector<double> d(nw);
+    for (std::size_t ix = 0; ix < nw; ++ix) {
+      const double u = static_cast<double>(ix) / (nw - 1);
+      const double theta_m = rgl_theta_from_u(u);
+      d[ix] = density.d(theta_m) * 2.0 * kPi * kPi * std::max(u * std::sin(theta_m), 1e-6);
+    }
+    for (std::size_t ix = 0; ix <= k; ++ix) row[ix] = static_cast<float>(d[ix]);
+    // Masses in units of the node spacing (bilinear: trapezoids between nodes).
+    double mass = 0.0;
+    for (std::size_t ix = 0; ix < k; ++ix) mass += 0.5 * (d[ix] + d[ix + 1]);
+    const double above = mass + t * d[k] + 0.5 * t * t * (d[k + 1] - d[k]);
+    const double wanted_below = above * (1.0 - kept) / kept;
+    // Below the horizon with nodes k+1 .. k+n at D_w and node k+n+1 at rho: B_n + rho, and
+    // B_{n+1} = B_n + d[k+n+1], so the share is met by the first n with B_n + d >= wanted.
+    double below = (1.0 - t) * d[k] + 0.5 * (1.0 - t * t) * (d[k + 1] - d[k]) + 0.5 * d[k + 1];
+    if (below <= wanted_below) {
+      std::size_t n = 1;
+      row[k + 1] = static_cast<float>(d[k + 1]);
+      while (k + n + 1 < nw && below + d[k + n + 1] < wanted_below) {
+        below += d[k + n + 1];
+        ++n;
+        row[k + n] = static_cast<float>(d[k + n]);
+      }
+      if (k + n + 1 < nw) row[k + n + 1] = static_cast<float>(wanted_below - below);
+      return;
+    }
+    // A row too short for the share (the horizon a few nodes from the pole, at grazing
+    // incidence): node k + 1 lowered so that the density ends there; at 0 the share is the
+    // nearest this grid can do.
+    const double above_if_zero = mass + t * d[k] - 0.5 * t * t * d[k];
+    const double rho = (above_if_zero - kept * (mass + 0.5 * d[k])) / (kept - 0.5 * t * t);
+    row[k + 1] = static_cast<float>(std::clamp(rho, 0.0, d[k + 1]));
+  }
+
+  /// The slice's vndf grid, row by row (vndf_row). The horizon of a row in closed form:
+  /// cos theta_o = sin theta_i cos(phi_m - phi_i) sin 2 theta_m + cos theta_i cos 2 theta_m,
+  /// zero at 2 theta_m = atan2(sin theta_i cos(phi_m - phi_i), cos theta_i) + pi / 2.
   std::vector<float> vndf_grid(const Vec3& k_i, double phi_in) const {
     const std::size_t nw = options.warp_nodes, nv = options.warp_azimuths;
-    std::vector<double> density_at(nw * nv);
-    std::vector<char> valid(nw * nv);
-    for (std::size_t iy = 0; iy < nv; ++iy) {
-      const double phi_m = rgl_phi_from_u(static_cast<double>(iy) / (nv - 1)) +
-                           (isotropic ? phi_in : 0.0);
-      for (std::size_t ix = 0; ix < nw; ++ix) {
-        const double u = static_cast<double>(ix) / (nw - 1);
-        const double theta_m = rgl_theta_from_u(u);
-        const Vec3 m = direction_from_spherical(theta_m, phi_m);
-        const double visible = k_i.dot(m);
-        valid[iy * nw + ix] = visible > 0.0 && 2.0 * visible * m.z - k_i.z > 0.0;
-        density_at[iy * nw + ix] = density.d(theta_m) * 2.0 * kPi *
-                                   kPi * std::max(u * std::sin(theta_m), 1e-6);
-      }
-    }
+    const double kept = 1.0 - static_cast<double>(options.horizon_columns) /
+                                  static_cast<double>(options.grid_x - 1);
+    const double sin_i = std::sqrt(std::max(0.0, 1.0 - k_i.z * k_i.z));
     std::vector<float> grid(nw * nv, 0.0f);
     for (std::size_t iy = 0; iy < nv; ++iy) {
-      for (std::size_t ix = 0; ix < nw; ++ix) {
-        bool near_valid = false;
-        for (std::size_t y = iy > 0 ? iy - 1 : 0; y <= std::min(iy + 1, nv - 1); ++y) {
-          for (std::size_t x = ix > 0 ? ix - 1 : 0; x <= std::min(ix + 1, nw - 1); ++x) {
-            near_valid = near_valid || valid[y * nw + x];
-          }
-        }
-        if (near_valid) grid[iy * nw + ix] = static_cast<float>(density_at[iy * nw + ix]);
-      }
+      // Isotropic files: the azimuth relative to phi_i; anisotropic ones: absolute.
+      const double phi_m = rgl_phi_from_u(static_cast<double>(iy) / (nv - 1)) +
+                           (isotropic ? phi_in : 0.0);
+      const double twice_theta_h = std::atan2(sin_i * std::cos(phi_m - phi_in), k_i.z) + kHalfPi;
+      const double horizon = rgl_u_from_theta(0.5 * twice_theta_h) * static_cast<double>(nw - 1);
+      vndf_row(horizon, kept, grid.data() + iy * nw);
     }
     return grid;
   }
@@ -174,8 +202,9 @@ struct SliceWriter {
         const Vec3 m = direction_from_spherical(theta_m, phi_m);
         const Vec3 k_o = m * (2.0 * k_i.dot(m)) - k_i;
         const double jacobian = ndf.eval(u_m, {}) / (4.0 * sigma_i);
-        // A node the bilinear vndf puts a hair below the horizon: f_r at the mirrored
-        // direction times a negative cos theta_o, the value's linear continuation.
+        // A node past the horizon (the last horizon_columns columns, vndf_row): f_r at the
+        // mirrored direction times a negative cos theta_o, the value's linear continuation,
+        // so that the cells at the horizon interpolate a value that is linear there.
         const Vec3 above{k_o.x, k_o.y, std::max(std::abs(k_o.z), 1e-4)};
         const Rgb f = evaluate_or_zero(brdf, k_i, above.normalized());
         Rgb value{};
@@ -183,8 +212,15 @@ struct SliceWriter {
           value[c] = f[c] * k_o.z / jacobian;
           slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(value[c]);
         }
-        slice.luminance[iy * nx + ix] =
-            static_cast<float>(std::max(0.0, luminance_of(value)) * std::max(0.0, k_i.dot(m)));
+        // The sampling density of k_o the loaders derive, luminance(s) vndf(u_m) /
+        // (2 pi^2 u sin theta_m 4 (k_i . m)), is then proportional to f_r cos theta_o.
+        const double measure = density.d(theta_m) * 2.0 * kPi * kPi *
+                               std::max(u_m[0] * std::sin(theta_m), 1e-6);
+        const double vndf_density = vndf.eval(u_m, {});
+        slice.luminance[iy * nx + ix] = static_cast<float>(
+            vndf_density > 0.0 ? std::max(0.0, luminance_of(value)) * std::max(0.0, k_i.dot(m)) *
+                                     measure / vndf_density
+                               : 0.0);
       }
     }
     return slice;
@@ -222,14 +258,26 @@ SpectralBasis rgb_to_spectrum(std::size_t bands) {
 
 void check_options(const RglWriteOptions& options) {
   if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_x < 2 ||
+      options.horizon_columns + 1 >= options.grid_x ||
       options.grid_y < 2 || options.warp_nodes < 2 || options.warp_azimuths < 2 ||
       (options.spectral && options.spectral_bands < 3) || options.threads < 1) {
     throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
-                          "2 x 2, warp_nodes and warp_azimuths >= 2, threads >= 1, spectral_bands >= 3");
+                          "2 x 2, horizon_columns < grid_x - 1, warp_nodes and warp_azimuths >= 2, "
+                          "threads >= 1, spectral_bands >= 3");
   }
 }
 
 }  // namespace
+
+RglWriteOptions rgl_default_options(bool isotropic) {
+  RglWriteOptions options;
+  if (isotropic) {
+    options.theta_i_nodes = 24;
+    options.grid_y = 128;
+    options.horizon_columns = 8;
+  }
+  return options;
+}
 
 double rgl_warp_alpha(const BrdfFunction& brdf) {
   // GGX falls to half its peak at tan^2 theta_h = alpha^2 (sqrt 2 - 1) (cos^4 aside).
@@ -237,6 +285,10 @@ double rgl_warp_alpha(const BrdfFunction& brdf) {
   const double tangent = 0.5 * (lobe_profile(brdf, 0.0).half_width_tangent +
                                 lobe_profile(brdf, kHalfPi).half_width_tangent);
   return std::clamp(tangent / scale, 0.01, 1.0);
+}
+
+std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description) {
+  return rgl_bytes(brdf, isotropic, description, rgl_default_options(isotropic));
 }
 
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,

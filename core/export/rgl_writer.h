@@ -8,24 +8,31 @@
 //     w = 0.7 (isotropic) or 0.5 (anisotropic):
 //     written as the ndf field, with sigma its projected area in closed form,
 //     sigma(theta) = (1 - w) cos theta (1 + Lambda_GGX(theta)) + w (1 + cos theta) / 2;
-//   * the vndf field, per incidence, is the density of u_m under D_w(m) where the mirrored
-//     direction k_o lies above the horizon (and one vndf node beyond), zero elsewhere: the
-//     value grid covers the half vectors of valid pairs, dense where the lobe is, and a grid
-//     point stands for nearly the same half vector in neighbouring theta_i slices;
+//   * the vndf field, per incidence, is a density of u_m that puts the horizon on one column
+//     of the value grid: along each of its rows (azimuths phi_m) it is D_w(m) up to the
+//     half vector whose mirrored direction k_o lies on the horizon (in closed form) and on
+//     past it, until the row's share 1 - h / (grid_x - 1) of its mass lies above the horizon
+//     (h = horizon_columns), then zero. The value grid's column x = 1 - h / (grid_x - 1) is
+//     then the horizon in every row and every theta_i slice, so the loaders' interpolation
+//     across rows and slices puts the zero of the value where cos theta_o is zero, and the
+//     value grid covers the half vectors of valid pairs, dense where the lobe is;
 //   * the value grid holds f_r(k_i, k_o) 4 sigma(u_i) cos theta_o / D_w(u_m) at each node
 //     (D_w and sigma as the loaders interpolate them, so the node reproduces f_r exactly);
-//     a node whose k_o is below the horizon holds the same expression with cos theta_o < 0
-//     and f_r taken at k_o mirrored above it: a linear continuation, so that the cells
-//     crossing the horizon interpolate a function that is smooth there;
-//   * the luminance field (used for sampling only) is the value grid's mean channel clamped
-//     at 0, times (k_i . m): the loaders' sampling density is then proportional to the mean
-//     channel of f_r cos theta_o.
+//     a node whose k_o is below the horizon (the last h columns) holds the same expression
+//     with cos theta_o < 0 and f_r taken at k_o mirrored above it: a linear continuation,
+//     so that the cells at the horizon interpolate a value that is linear there;
+//   * the luminance field (used for sampling only) is chosen so that the loaders' sampling
+//     density of k_o, luminance(s) vndf(u_m) / (2 pi^2 u sin theta_m 4 (k_i . m)), is
+//     proportional to the mean channel of f_r cos theta_o (the value's mean clamped at 0).
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
-// direction pairs uniform on the hemisphere above 1 deg elevation, default options): log RMS
-// 0.021 for GGX lobes alpha 0.15 and 0.4, 0.027 for alpha 0.05, 0.061 for alpha 0.012; with
-// both directions within 80 deg 0.005-0.008 and 0.024. The error sits at grazing pairs,
-// where f_r is an interpolated value divided by a small cos theta_o. Anisotropic fits: 0.14
-// (0.018 within 80 deg) in a 39 MB file.
+// 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
+// options rgl_default_options): log RMS 0.0066, 0.0064, 0.0146 and 0.0216 for lobes of alpha
+// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0033-0.0040 and 0.0141), in
+// a 3.9 MB file (24 theta_i x 64 x 128). What is left sits at grazing pairs near the
+// specular direction, where the horizon passes within a few degrees of the normal and moves
+// across a sharp lobe between theta_i slices. Anisotropic fits (16 theta_i x 25 phi_i,
+// 64 x 64, 39 MB): 0.063 over 10,000 pairs (0.0185 within 80 deg), most of it from a few
+// grazing pairs whose interpolated value is 0.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
@@ -42,11 +49,16 @@
 
 namespace brdfmap {
 
+/// The file's resolution. These member defaults are the anisotropic export's;
+/// rgl_default_options gives the exports' defaults for either kind.
 struct RglWriteOptions {
   std::size_t theta_i_nodes = 16;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
   std::size_t phi_i_nodes = 25;    ///< anisotropic only: nodes over [-pi, pi]
   std::size_t grid_x = 64;         ///< value-grid nodes along the warped elevation
   std::size_t grid_y = 64;         ///< value-grid nodes along the (relative) azimuth
+  /// Value-grid columns past the horizon (the vndf's share of each row below it, header
+  /// comment): < grid_x - 1.
+  std::size_t horizon_columns = 6;
   std::size_t warp_nodes = 128;    ///< nodes of the ndf, sigma and vndf fields along theta
   std::size_t warp_azimuths = 64;  ///< nodes of the vndf field along the azimuth
   int threads = 2;                 ///< worker threads (>= 1)
@@ -56,12 +68,19 @@ struct RglWriteOptions {
   std::size_t spectral_bands = 21;  ///< spectral files: bands evenly over 380-780 nm (>= 3)
 };
 
+/// The options the exports use: isotropic files 24 theta_i nodes, a 64 x 128 value grid and
+/// 8 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 25 phi_i
+/// nodes, 64 x 64, 6 columns).
+RglWriteOptions rgl_default_options(bool isotropic);
+
 /// The lobe width alpha of the warp density (header comment), in [0.01, 1].
 double rgl_warp_alpha(const BrdfFunction& brdf);
 
 /// The bytes of the .bsdf file of `brdf`. `description` is stored as the description field.
 /// Throws InvalidArgument for options outside their range.
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
-                      const RglWriteOptions& options = {});
+                      const RglWriteOptions& options);
+/// The same with rgl_default_options(isotropic).
+std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description);
 
 }  // namespace brdfmap

@@ -61,8 +61,13 @@ LogRms hemisphere_log_rms(const RglMaterial& file, const BrdfFunction& fit, int 
   return {std::sqrt(sum / (3.0 * count)), std::sqrt(sum_within / (3.0 * count_within))};
 }
 
-RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options = {}) {
+RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options) {
   return parse_rgl_material(rgl_bytes(brdf, isotropic, "test fit", options), "<written>");
+}
+
+/// With the options the exports use (rgl_default_options).
+RglMaterial written(const FittedBrdf& brdf, bool isotropic) {
+  return written(brdf, isotropic, rgl_default_options(isotropic));
 }
 
 }  // namespace
@@ -74,8 +79,11 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  const Case c = GENERATE(Case{0.012, 0.066, 0.027}, Case{0.05, 0.03, 0.009},
-                          Case{0.15, 0.023, 0.007}, Case{0.4, 0.023, 0.0055});
+  // Measured: hemisphere 0.0216, 0.0146, 0.0064, 0.0066; within 80 deg 0.0141, 0.0040,
+  // 0.0033, 0.0035. Every bound is below what the writer measured before the vndf put the
+  // horizon on one value-grid column (0.061, 0.027, 0.021, 0.021; 0.024, 0.008, 0.006, 0.005).
+  const Case c = GENERATE(Case{0.012, 0.025, 0.016}, Case{0.05, 0.017, 0.0048},
+                          Case{0.15, 0.0078, 0.0040}, Case{0.4, 0.0078, 0.0042});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -93,18 +101,16 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
           "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
-  RglWriteOptions options;
-  // A coarser file than the default keeps the test quick; the bound is its own.
-  options.theta_i_nodes = 12;
-  options.phi_i_nodes = 13;
-  options.grid_x = options.grid_y = 48;
-  const RglMaterial file = written(brdf, false, options);
+  // The export's own file (rgl_default_options: 16 theta_i x 25 phi_i slices, 39 MB).
+  const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
   const LogRms error = hemisphere_log_rms(file, brdf, 10000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  CHECK(error.hemisphere < 0.28);
-  CHECK(error.within < 0.055);
+  // Measured 0.063 (0.109 before the vndf put the horizon on one value-grid column); within
+  // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
+  CHECK(error.hemisphere < 0.075);
+  CHECK(error.within < 0.021);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
@@ -163,7 +169,7 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
 TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB one", "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
                                          {0.5, 0.2, 0.05}, {0.04, 0.04, 0.04}));
-  RglWriteOptions options;
+  RglWriteOptions options = rgl_default_options(true);
   options.spectral = true;
   const std::string bytes = rgl_bytes(brdf, true, "spectral", options);
   const TensorFields fields = parse_tensor_file(bytes, "<written>");
