@@ -3,7 +3,10 @@
 //     against the reconstruction and its fitted roughnesses, and the time of its fit;
 //   * importance sampling of the fitted lobe (core/sampling): the sampler's build time, ns per
 //     sample() and per pdf() call, over a fixed stream of light directions and random numbers;
-//   * the size in bytes and the time of every export kind (core/export export_fit).
+//   * the size in bytes and the time of every export kind (core/export export_fit);
+//   * per suite material, the RGL export read back as Mitsuba 3's and pbrt-v4's loaders
+//     interpolate it (core/export/rgl_round_trip.h): its log RMS against the fit, its size and
+//     its write time.
 // Usage: bench_export --fragments DIR [--plots DIR] [--quick]. Writes DIR/export.md.
 #include <array>
 #include <chrono>
@@ -15,8 +18,10 @@
 #include "common/bench_cli.h"
 #include "common/bench_support.h"
 #include "export/fit_export.h"
+#include "export/rgl_round_trip.h"
 #include "export/ggx_approximation.h"
 #include "fit/fitter.h"
+#include "formats/rgl_format.h"
 #include "model/fitted_brdf.h"
 #include "sampling/specular_lobe_sampler.h"
 #include "suite/material_suite.h"
@@ -102,6 +107,30 @@ int main(int argc, char** argv) {
     }
     out += "\n(mitsuba, pbrt and materialx each fit the stand-in here; the service fits it once for "
            "all three and caches them.)\n\n";
+  }
+  if (!fits.empty()) {
+    const int pairs = cli.quick ? 5000 : 20000;
+    out += format("RGL export (`--to rgl`) of each fit, read back as Mitsuba 3's and pbrt-v4's "
+                  "loaders interpolate it (core/formats/rgl_format.h): log RMS (offset 1e-3 per sr) "
+                  "against the fit over %d direction pairs uniform on the hemisphere above 1 deg "
+                  "elevation, and over those with both directions within 80 deg of the normal "
+                  "(core/export/rgl_round_trip.h); issue 27 asks for <= 0.02 over the hemisphere. "
+                  "Write time with the writer's 2 threads.\n\n",
+                  pairs);
+    out += "| material | kind | bytes | write s | log RMS hemisphere | log RMS within 80 deg |\n"
+           "|---|---|---:|---:|---:|---:|\n";
+    for (const auto& [name, parameters] : fits) {
+      const FittedBrdf brdf(parameters);
+      const auto t0 = std::chrono::steady_clock::now();
+      const ExportOutput e = export_fit(brdf, ExportTarget::rgl, "bench");
+      const double seconds = seconds_since(t0);
+      const RglMaterial file = parse_rgl_material(e.bytes, name);
+      const RglRoundTrip error = rgl_round_trip(file, brdf, pairs);
+      out += format("| %s | %s | %zu | %.3f | %.4f | %.4f |\n", name.c_str(),
+                    file.isotropic ? "isotropic" : "anisotropic", e.bytes.size(), seconds,
+                    error.hemisphere, error.within);
+    }
+    out += "\n";
   }
   write_text_file(cli.fragments + "/export.md", out);
   std::printf("%s", out.c_str());

@@ -10,5 +10,6 @@ list(APPEND BRDFMAP_CORE_SOURCES
   export/merl_writer.cpp
   export/brdf_explorer_writer.cpp
   export/rgl_writer.cpp
+  export/rgl_round_trip.cpp
   export/fit_export.cpp
 )

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "export/fit_export.h"
+#include "export/rgl_round_trip.h"
 #include "export/rgl_writer.h"
 #include "export_test_support.h"
 #include "formats/rgl_format.h"
@@ -16,50 +17,6 @@
 using namespace brdfmap;
 
 namespace {
-
-/// A direction uniform over the upper hemisphere (by solid angle).
-Vec3 uniform_direction(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double z = u(rng), phi = kTwoPi * u(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
-
-/// The project's log RMS (offset 1e-3 per sr) of the file's values against the fit, over
-/// pairs of directions uniform over the hemisphere, both above 1 deg elevation (all of them)
-/// and both within `theta_max` of the normal.
-struct LogRms {
-  double hemisphere = 0.0;
-  double within = 0.0;
-};
-
-LogRms hemisphere_log_rms(const RglMaterial& file, const BrdfFunction& fit, int pairs,
-                          double theta_max_deg = 80.0) {
-  std::mt19937 rng(7);
-  double sum = 0.0, sum_within = 0.0;
-  int count = 0, count_within = 0;
-  const double lowest = std::sin(degrees_to_radians(1.0));
-  const double within = std::cos(degrees_to_radians(theta_max_deg));
-  while (count < pairs) {
-    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
-    if (k_i.z < lowest || k_o.z < lowest) continue;
-    const Rgb written = file.evaluate(k_i, k_o);
-    const Rgb expected = *fit.evaluate(k_i, k_o);
-    double pair = 0.0;
-    for (int c = 0; c < 3; ++c) {
-      const double ratio = std::log((std::max(0.0, written[c]) + 1e-3) /
-                                    (std::max(0.0, expected[c]) + 1e-3));
-      pair += ratio * ratio;
-    }
-    sum += pair;
-    ++count;
-    if (k_i.z >= within && k_o.z >= within) {
-      sum_within += pair;
-      ++count_within;
-    }
-  }
-  return {std::sqrt(sum / (3.0 * count)), std::sqrt(sum_within / (3.0 * count_within))};
-}
 
 RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options) {
   return parse_rgl_material(rgl_bytes(brdf, isotropic, "test fit", options), "<written>");
@@ -90,7 +47,7 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   CHECK(file.isotropic);
   CHECK(file.jacobian);
   CHECK(file.description == "test fit");
-  const LogRms error = hemisphere_log_rms(file, brdf, 20000);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
   INFO("alpha " << c.alpha << ": log RMS " << error.hemisphere << ", within 80 deg "
                 << error.within);
   CHECK(error.hemisphere < c.hemisphere);
@@ -105,7 +62,7 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
   const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
-  const LogRms error = hemisphere_log_rms(file, brdf, 10000);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 10000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
   // Measured 0.063 (0.109 before the vndf put the horizon on one value-grid column); within
   // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
@@ -188,7 +145,7 @@ TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB on
   const RglMaterial rgb = written(brdf, true);
   std::mt19937 rng(3);
   for (int i = 0; i < 2000; ++i) {
-    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
+    const Vec3 k_i = uniform_hemisphere_direction(rng), k_o = uniform_hemisphere_direction(rng);
     const Rgb a = spectral.evaluate(k_i, k_o), b = rgb.evaluate(k_i, k_o);
     for (int c = 0; c < 3; ++c) CHECK(a[c] == Approx(b[c]).epsilon(1e-4).margin(1e-6));
   }
