@@ -151,3 +151,40 @@ TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB on
   }
   CHECK(parse_export_target("rgl-spectral") == ExportTarget::rgl_spectral);
 }
+
+TEST_CASE("a written RGL file samples k_o in proportion to f_r cos theta_o", "[export][rgl]") {
+  // The loaders sample s from the luminance field, then u_m = vndf(s); the density of k_o is
+  // luminance(s) vndf(u_m) / (2 pi^2 u_m sin theta_m 4 (k_i . m)). The writer chooses the
+  // luminance so that this is the file's own f_r cos theta_o over its integral: the ratio of
+  // the two is then one constant per incidence, up to interpolating a product (measured spread
+  // 0.4 %, 3.5 % and 7.8 % at theta_i 0, 56 and 84 deg; without the factor k_i . m it would
+  // be some 30 %).
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
+                                         {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  const RglMaterial file = written(brdf, true);
+  for (const std::size_t t : {std::size_t{0}, std::size_t{10}, std::size_t{18}}) {
+    const double theta_in = file.theta_i[t];
+    const Vec3 k_i = direction_from_spherical(theta_in, 0.0);
+    const std::vector<double> incidence{0.0, theta_in};
+    double lowest = 1e300, highest = 0.0;
+    for (int a = 1; a <= 40; ++a) {
+      for (int b = 0; b < 36; ++b) {
+        const Vec3 k_o = direction_from_spherical(degrees_to_radians(2.0 * a), kTwoPi * b / 36.0);
+        const Vec3 m = (k_i + k_o).normalized();
+        const double theta_m = std::acos(m.z);
+        UnitPoint u_m{rgl_u_from_theta(theta_m), rgl_u_from_phi(std::atan2(m.y, m.x))};
+        u_m[1] -= std::floor(u_m[1]);
+        const auto [s, vndf_density] = file.vndf.invert(u_m, incidence);
+        const double luminance_density = file.luminance.invert(s, incidence).second;
+        const double pdf = luminance_density * vndf_density /
+                           (2.0 * kPi * kPi * u_m[0] * std::sin(theta_m) * 4.0 * k_i.dot(m));
+        const Rgb f = file.evaluate(k_i, k_o);
+        const double target = (f[0] + f[1] + f[2]) / 3.0 * k_o.z;
+        lowest = std::min(lowest, pdf / target);
+        highest = std::max(highest, pdf / target);
+      }
+    }
+    INFO("theta_i " << theta_in << ": pdf / (f_r cos theta_o) from " << lowest << " to " << highest);
+    CHECK(highest < 1.1 * lowest);
+  }
+}
