@@ -168,7 +168,7 @@ struct SliceWriter {
   std::vector<float> vndf_grid(const Vec3& k_i, double phi_in) const {
     const std::size_t nw = options.warp_nodes, nv = options.warp_azimuths;
     const double kept = 1.0 - static_cast<double>(options.horizon_columns) /
-                                  static_cast<double>(options.grid_x - 1);
+                                  static_cast<double>(options.grid_nodes - 1);
     const double sin_i = std::sqrt(std::max(0.0, 1.0 - k_i.z * k_i.z));
     std::vector<float> grid(nw * nv, 0.0f);
     for (std::size_t iy = 0; iy < nv; ++iy) {
@@ -183,7 +183,7 @@ struct SliceWriter {
   }
 
   Slice write(double theta_in, double phi_in) const {
-    const std::size_t nx = options.grid_x, ny = options.grid_y;
+    const std::size_t nx = options.grid_nodes, ny = options.grid_nodes;
     const Vec3 k_i = direction_from_spherical(theta_in, phi_in);
     Slice slice;
     slice.vndf = vndf_grid(k_i, phi_in);
@@ -202,14 +202,16 @@ struct SliceWriter {
         const Vec3 m = direction_from_spherical(theta_m, phi_m);
         const Vec3 k_o = m * (2.0 * k_i.dot(m)) - k_i;
         const double jacobian = ndf.eval(u_m, {}) / (4.0 * sigma_i);
-        // A node past the horizon (the last horizon_columns columns, vndf_row): f_r at the
-        // mirrored direction times a negative cos theta_o, the value's linear continuation,
-        // so that the cells at the horizon interpolate a value that is linear there.
-        const Vec3 above{k_o.x, k_o.y, std::max(std::abs(k_o.z), 1e-4)};
-        const Rgb f = evaluate_or_zero(brdf, k_i, above.normalized());
+        // A node past the horizon (the last horizon_columns columns, vndf_row) holds 0. Why
+        // not the linear continuation f_r cos theta_o < 0: where the horizon is steep across
+        // the vndf's azimuths (grazing theta_i, m at right angles to k_i) the interpolation
+        // mixes in such nodes for pairs above the horizon, and negative ones take the value to
+        // 0 (the whole-hemisphere log RMS of a fitted plastic 0.050 against 0.011 with 0);
+        // where the horizon is on its column, these nodes are never interpolated.
+        const Rgb f = k_o.z > 0.0 ? evaluate_or_zero(brdf, k_i, k_o) : Rgb{0.0, 0.0, 0.0};
         Rgb value{};
         for (int c = 0; c < 3; ++c) {
-          value[c] = f[c] * k_o.z / jacobian;
+          value[c] = f[c] * std::max(0.0, k_o.z) / jacobian;
           slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(value[c]);
         }
         // The sampling density of k_o the loaders derive, luminance(s) vndf(u_m) /
@@ -257,12 +259,11 @@ SpectralBasis rgb_to_spectrum(std::size_t bands) {
 }
 
 void check_options(const RglWriteOptions& options) {
-  if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_x < 2 ||
-      options.horizon_columns + 1 >= options.grid_x ||
-      options.grid_y < 2 || options.warp_nodes < 2 || options.warp_azimuths < 2 ||
+  if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_nodes < 2 ||
+      options.horizon_columns + 1 >= options.grid_nodes || options.warp_nodes < 2 || options.warp_azimuths < 2 ||
       (options.spectral && options.spectral_bands < 3) || options.threads < 1) {
     throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
-                          "2 x 2, horizon_columns < grid_x - 1, warp_nodes and warp_azimuths >= 2, "
+                          "2 x 2, horizon_columns < grid_nodes - 1, warp_nodes and warp_azimuths >= 2, "
                           "threads >= 1, spectral_bands >= 3");
   }
 }
@@ -273,8 +274,8 @@ RglWriteOptions rgl_default_options(bool isotropic) {
   RglWriteOptions options;
   if (isotropic) {
     options.theta_i_nodes = 24;
-    options.grid_y = 128;
-    options.horizon_columns = 8;
+    options.grid_nodes = 96;
+    options.horizon_columns = 12;
   }
   return options;
 }
@@ -296,7 +297,7 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   check_options(options);
   const WarpDensity density{rgl_warp_alpha(brdf),
                             isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
-  const std::size_t nw = options.warp_nodes, nx = options.grid_x, ny = options.grid_y;
+  const std::size_t nw = options.warp_nodes, nx = options.grid_nodes, ny = options.grid_nodes;
   std::vector<float> ndf(2 * nw), sigma(2 * nw);
   for (std::size_t i = 0; i < nw; ++i) {
     const double theta = rgl_theta_from_u(static_cast<double>(i) / (nw - 1));

@@ -11,28 +11,31 @@
 //   * the vndf field, per incidence, is a density of u_m that puts the horizon on one column
 //     of the value grid: along each of its rows (azimuths phi_m) it is D_w(m) up to the
 //     half vector whose mirrored direction k_o lies on the horizon (in closed form) and on
-//     past it, until the row's share 1 - h / (grid_x - 1) of its mass lies above the horizon
-//     (h = horizon_columns), then zero. The value grid's column x = 1 - h / (grid_x - 1) is
+//     past it, until the row's share 1 - h / (n - 1) of its mass lies above the horizon
+//     (h = horizon_columns, n = grid_nodes), then zero. The value grid's column
+//     x = 1 - h / (n - 1) is
 //     then the horizon in every row and every theta_i slice, so the loaders' interpolation
 //     across rows and slices puts the zero of the value where cos theta_o is zero, and the
 //     value grid covers the half vectors of valid pairs, dense where the lobe is;
 //   * the value grid holds f_r(k_i, k_o) 4 sigma(u_i) cos theta_o / D_w(u_m) at each node
 //     (D_w and sigma as the loaders interpolate them, so the node reproduces f_r exactly);
-//     a node whose k_o is below the horizon (the last h columns) holds the same expression
-//     with cos theta_o < 0 and f_r taken at k_o mirrored above it: a linear continuation,
-//     so that the cells at the horizon interpolate a value that is linear there;
+//     a node whose k_o is below the horizon (the last h columns) holds 0: measured against
+//     the continuation linear in cos theta_o (f_r at k_o mirrored above the horizon times a
+//     negative cos theta_o), equal where the horizon is on its column and far better where
+//     the interpolation mixes such nodes into pairs above the horizon (negative ones take
+//     the value to 0 there);
 //   * the luminance field (used for sampling only) is chosen so that the loaders' sampling
 //     density of k_o, luminance(s) vndf(u_m) / (2 pi^2 u sin theta_m 4 (k_i . m)), is
 //     proportional to the mean channel of f_r cos theta_o (the value's mean clamped at 0).
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
 // 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
-// options rgl_default_options): log RMS 0.0066, 0.0064, 0.0146 and 0.0216 for lobes of alpha
-// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0033-0.0040 and 0.0141), in
-// a 3.9 MB file (24 theta_i x 64 x 128). What is left sits at grazing pairs near the
+// options rgl_default_options): log RMS 0.0057, 0.0068, 0.0149 and 0.0242 for lobes of alpha
+// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0025-0.0037 and 0.0145), in
+// a 4.3 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs near the
 // specular direction, where the horizon passes within a few degrees of the normal and moves
 // across a sharp lobe between theta_i slices. Anisotropic fits (16 theta_i x 25 phi_i,
-// 64 x 64, 39 MB): 0.063 over 10,000 pairs (0.0185 within 80 deg), most of it from a few
-// grazing pairs whose interpolated value is 0.
+// 64 x 64, 39 MB): 0.045 over 10,000 pairs (0.0185 within 80 deg), most of it at grazing
+// pairs where the horizon is steep across the vndf's azimuths.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
@@ -54,10 +57,11 @@ namespace brdfmap {
 struct RglWriteOptions {
   std::size_t theta_i_nodes = 16;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
   std::size_t phi_i_nodes = 25;    ///< anisotropic only: nodes over [-pi, pi]
-  std::size_t grid_x = 64;         ///< value-grid nodes along the warped elevation
-  std::size_t grid_y = 64;         ///< value-grid nodes along the (relative) azimuth
+  /// Value-grid nodes along the warped elevation and along the (relative) azimuth: one
+  /// number, since both loaders refuse a value grid that is not square.
+  std::size_t grid_nodes = 64;
   /// Value-grid columns past the horizon (the vndf's share of each row below it, header
-  /// comment): < grid_x - 1.
+  /// comment): < grid_nodes - 1.
   std::size_t horizon_columns = 6;
   std::size_t warp_nodes = 128;    ///< nodes of the ndf, sigma and vndf fields along theta
   std::size_t warp_azimuths = 64;  ///< nodes of the vndf field along the azimuth
@@ -68,8 +72,8 @@ struct RglWriteOptions {
   std::size_t spectral_bands = 21;  ///< spectral files: bands evenly over 380-780 nm (>= 3)
 };
 
-/// The options the exports use: isotropic files 24 theta_i nodes, a 64 x 128 value grid and
-/// 8 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 25 phi_i
+/// The options the exports use: isotropic files 24 theta_i nodes, a 96 x 96 value grid and
+/// 12 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 25 phi_i
 /// nodes, 64 x 64, 6 columns).
 RglWriteOptions rgl_default_options(bool isotropic);
 

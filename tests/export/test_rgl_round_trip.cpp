@@ -36,11 +36,11 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  // Measured: hemisphere 0.0216, 0.0146, 0.0064, 0.0066; within 80 deg 0.0141, 0.0040,
-  // 0.0033, 0.0035. Every bound is below what the writer measured before the vndf put the
+  // Measured: hemisphere 0.0242, 0.0149, 0.0068, 0.0057; within 80 deg 0.0145, 0.0037,
+  // 0.0028, 0.0025. Every bound is below what the writer measured before the vndf put the
   // horizon on one value-grid column (0.061, 0.027, 0.021, 0.021; 0.024, 0.008, 0.006, 0.005).
-  const Case c = GENERATE(Case{0.012, 0.025, 0.016}, Case{0.05, 0.017, 0.0048},
-                          Case{0.15, 0.0078, 0.0040}, Case{0.4, 0.0078, 0.0042});
+  const Case c = GENERATE(Case{0.012, 0.027, 0.016}, Case{0.05, 0.017, 0.0045},
+                          Case{0.15, 0.0078, 0.0034}, Case{0.4, 0.0066, 0.0031});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -64,9 +64,9 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
   CHECK(file.reduction == 1);
   const RglRoundTrip error = rgl_round_trip(file, brdf, 10000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  // Measured 0.063 (0.109 before the vndf put the horizon on one value-grid column); within
+  // Measured 0.045 (0.109 before the vndf put the horizon on one value-grid column); within
   // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
-  CHECK(error.hemisphere < 0.075);
+  CHECK(error.hemisphere < 0.055);
   CHECK(error.within < 0.021);
 }
 
@@ -96,8 +96,7 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
                                          {0.25, 0.25, 0.25}, {0.04, 0.04, 0.04}));
   RglWriteOptions options;
   options.theta_i_nodes = 6;
-  options.grid_x = 8;
-  options.grid_y = 10;
+  options.grid_nodes = 8;
   options.warp_nodes = 16;
   options.warp_azimuths = 4;
   const std::string bytes = rgl_bytes(brdf, true, "shapes", options);
@@ -109,8 +108,10 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
   CHECK(shape("ndf") == Shape{2, 16});
   CHECK(shape("sigma") == Shape{2, 16});
   CHECK(shape("vndf") == Shape{1, 6, 4, 16});
-  CHECK(shape("luminance") == Shape{1, 6, 10, 8});
-  CHECK(shape("rgb") == Shape{1, 6, 3, 10, 8});
+  // Both loaders refuse a value grid that is not square (luminance [.., n, n], rgb or
+  // spectra [.., n, n]), and one whose luminance and values differ in size.
+  CHECK(shape("luminance") == Shape{1, 6, 8, 8});
+  CHECK(shape("rgb") == Shape{1, 6, 3, 8, 8});
   CHECK(shape("jacobian") == Shape{1});
   CHECK(fields.at("jacobian").type == TensorType::uint8);
   CHECK(fields.at("description").type == TensorType::uint8);

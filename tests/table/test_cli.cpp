@@ -239,7 +239,7 @@ TEST_CASE("info convert fit and export rgl work on an RGL .bsdf file") {
   ggx.rho_d = {0.3, 0.2, 0.1};
   brdfmap::RglWriteOptions options;
   options.theta_i_nodes = 8;
-  options.grid_x = options.grid_y = 24;
+  options.grid_nodes = 24;
   const std::string file = (dir / "ggx.bsdf").string();
   brdfmap::write_file_bytes(
       file, brdfmap::rgl_bytes(brdfmap::AnisotropicGgx(ggx), true, "a test GGX", options));
