@@ -182,6 +182,14 @@ RglMaterial parse_rgl_material(std::string_view data, const std::string& source_
                     values.shape[2] == material.channel_parameter.size() &&
                     values.shape[3] >= 2 && values.shape[4] >= 2,
                 source_name, values_name, "[n_phi_i, n_theta_i, channels, >= 2, >= 2]");
+  // Why: Mitsuba 3's and pbrt-v4's loaders refuse a value grid that is not square, or a
+  // luminance grid of another size ("Invalid file structure").
+  const TensorField& luminance = require(fields, source_name, "luminance", TensorType::float32, 4);
+  require_shape(values.shape[3] == values.shape[4] && luminance.shape[2] == values.shape[3] &&
+                    luminance.shape[3] == values.shape[4],
+                source_name, values_name,
+                "[n_phi_i, n_theta_i, channels, n, n] with 'luminance' [n_phi_i, n_theta_i, n, n] "
+                "(a square grid, as Mitsuba 3 and pbrt-v4 require)");
   material.nx = values.shape[4];
   material.ny = values.shape[3];
   material.stored_values = finite_values(values, source_name, values_name, false);

@@ -36,7 +36,8 @@
 // 360-830 nm. Negative values (the database's fits below zero) are kept, as for the other
 // formats' detector negatives.
 //
-// Validation: every field the renderers read is present with the type and shape above,
+// Validation: every field the renderers read is present with the type and shape above, the
+// value grid square (ny = nx) and the luminance grid of its size, as both renderers require,
 // every value finite, theta_i and phi_i strictly increasing, ndf, sigma, vndf and luminance
 // non-negative, theta_i within [0, pi/2]. Errors name the file and the field.
 #pragma once

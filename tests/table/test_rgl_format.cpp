@@ -201,6 +201,13 @@ TEST_CASE("RGL files with bad fields are refused naming the field", "[table][rgl
     parts["vndf"].shape = {1, 1, 6, 3};
     CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("'vndf' must have shape"));
   }
+  SECTION("a value grid that is not square") {
+    // Mitsuba 3's and pbrt-v4's loaders refuse it.
+    RglTestFile parts;
+    parts["luminance"].shape = {1, 2, 2, 8};
+    parts["rgb"].shape = {1, 2, 3, 2, 8};
+    CHECK_THROWS_WITH(read_rgl_table(parts.bytes(), "x.bsdf"), Contains("a square grid"));
+  }
   SECTION("non-finite value") {
     RglTestFile parts;
     parts["rgb"].bytes = float32_bytes(std::vector<float>(96, std::nanf("")));
