@@ -7,6 +7,7 @@
 #include <random>
 
 #include "export/fit_export.h"
+#include "export/rgl_round_trip.h"
 #include "export/rgl_writer.h"
 #include "export_test_support.h"
 #include "formats/rgl_format.h"
@@ -17,52 +18,13 @@ using namespace brdfmap;
 
 namespace {
 
-/// A direction uniform over the upper hemisphere (by solid angle).
-Vec3 uniform_direction(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const double z = u(rng), phi = kTwoPi * u(rng);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
-
-/// The project's log RMS (offset 1e-3 per sr) of the file's values against the fit, over
-/// pairs of directions uniform over the hemisphere, both above 1 deg elevation (all of them)
-/// and both within `theta_max` of the normal.
-struct LogRms {
-  double hemisphere = 0.0;
-  double within = 0.0;
-};
-
-LogRms hemisphere_log_rms(const RglMaterial& file, const BrdfFunction& fit, int pairs,
-                          double theta_max_deg = 80.0) {
-  std::mt19937 rng(7);
-  double sum = 0.0, sum_within = 0.0;
-  int count = 0, count_within = 0;
-  const double lowest = std::sin(degrees_to_radians(1.0));
-  const double within = std::cos(degrees_to_radians(theta_max_deg));
-  while (count < pairs) {
-    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
-    if (k_i.z < lowest || k_o.z < lowest) continue;
-    const Rgb written = file.evaluate(k_i, k_o);
-    const Rgb expected = *fit.evaluate(k_i, k_o);
-    double pair = 0.0;
-    for (int c = 0; c < 3; ++c) {
-      const double ratio = std::log((std::max(0.0, written[c]) + 1e-3) /
-                                    (std::max(0.0, expected[c]) + 1e-3));
-      pair += ratio * ratio;
-    }
-    sum += pair;
-    ++count;
-    if (k_i.z >= within && k_o.z >= within) {
-      sum_within += pair;
-      ++count_within;
-    }
-  }
-  return {std::sqrt(sum / (3.0 * count)), std::sqrt(sum_within / (3.0 * count_within))};
-}
-
-RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options = {}) {
+RglMaterial written(const FittedBrdf& brdf, bool isotropic, const RglWriteOptions& options) {
   return parse_rgl_material(rgl_bytes(brdf, isotropic, "test fit", options), "<written>");
+}
+
+/// With the options the exports use (rgl_default_options).
+RglMaterial written(const FittedBrdf& brdf, bool isotropic) {
+  return written(brdf, isotropic, rgl_default_options(isotropic));
 }
 
 }  // namespace
@@ -74,15 +36,18 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  const Case c = GENERATE(Case{0.012, 0.066, 0.027}, Case{0.05, 0.03, 0.009},
-                          Case{0.15, 0.023, 0.007}, Case{0.4, 0.023, 0.0055});
+  // Measured: hemisphere 0.0242, 0.0149, 0.0068, 0.0057; within 80 deg 0.0145, 0.0037,
+  // 0.0028, 0.0025. Every bound is below what the writer measured before the vndf put the
+  // horizon on one value-grid column (0.061, 0.027, 0.021, 0.021; 0.024, 0.008, 0.006, 0.005).
+  const Case c = GENERATE(Case{0.012, 0.027, 0.016}, Case{0.05, 0.017, 0.0045},
+                          Case{0.15, 0.0078, 0.0034}, Case{0.4, 0.0066, 0.0031});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
   CHECK(file.isotropic);
   CHECK(file.jacobian);
   CHECK(file.description == "test fit");
-  const LogRms error = hemisphere_log_rms(file, brdf, 20000);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
   INFO("alpha " << c.alpha << ": log RMS " << error.hemisphere << ", within 80 deg "
                 << error.within);
   CHECK(error.hemisphere < c.hemisphere);
@@ -93,18 +58,16 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
           "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
-  RglWriteOptions options;
-  // A coarser file than the default keeps the test quick; the bound is its own.
-  options.theta_i_nodes = 12;
-  options.phi_i_nodes = 13;
-  options.grid_x = options.grid_y = 48;
-  const RglMaterial file = written(brdf, false, options);
+  // The export's own file (rgl_default_options: 16 theta_i x 25 phi_i slices, 39 MB).
+  const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
-  const LogRms error = hemisphere_log_rms(file, brdf, 10000);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 10000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  CHECK(error.hemisphere < 0.28);
-  CHECK(error.within < 0.055);
+  // Measured 0.045 (0.109 before the vndf put the horizon on one value-grid column); within
+  // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
+  CHECK(error.hemisphere < 0.055);
+  CHECK(error.within < 0.021);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
@@ -133,8 +96,7 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
                                          {0.25, 0.25, 0.25}, {0.04, 0.04, 0.04}));
   RglWriteOptions options;
   options.theta_i_nodes = 6;
-  options.grid_x = 8;
-  options.grid_y = 10;
+  options.grid_nodes = 8;
   options.warp_nodes = 16;
   options.warp_azimuths = 4;
   const std::string bytes = rgl_bytes(brdf, true, "shapes", options);
@@ -146,8 +108,10 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
   CHECK(shape("ndf") == Shape{2, 16});
   CHECK(shape("sigma") == Shape{2, 16});
   CHECK(shape("vndf") == Shape{1, 6, 4, 16});
-  CHECK(shape("luminance") == Shape{1, 6, 10, 8});
-  CHECK(shape("rgb") == Shape{1, 6, 3, 10, 8});
+  // Both loaders refuse a value grid that is not square (luminance [.., n, n], rgb or
+  // spectra [.., n, n]), and one whose luminance and values differ in size.
+  CHECK(shape("luminance") == Shape{1, 6, 8, 8});
+  CHECK(shape("rgb") == Shape{1, 6, 3, 8, 8});
   CHECK(shape("jacobian") == Shape{1});
   CHECK(fields.at("jacobian").type == TensorType::uint8);
   CHECK(fields.at("description").type == TensorType::uint8);
@@ -163,7 +127,7 @@ TEST_CASE("a written RGL file has the fields and shapes the renderers check", "[
 TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB one", "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
                                          {0.5, 0.2, 0.05}, {0.04, 0.04, 0.04}));
-  RglWriteOptions options;
+  RglWriteOptions options = rgl_default_options(true);
   options.spectral = true;
   const std::string bytes = rgl_bytes(brdf, true, "spectral", options);
   const TensorFields fields = parse_tensor_file(bytes, "<written>");
@@ -182,9 +146,46 @@ TEST_CASE("a spectral RGL file has pbrt-v4's fields and reads back as the RGB on
   const RglMaterial rgb = written(brdf, true);
   std::mt19937 rng(3);
   for (int i = 0; i < 2000; ++i) {
-    const Vec3 k_i = uniform_direction(rng), k_o = uniform_direction(rng);
+    const Vec3 k_i = uniform_hemisphere_direction(rng), k_o = uniform_hemisphere_direction(rng);
     const Rgb a = spectral.evaluate(k_i, k_o), b = rgb.evaluate(k_i, k_o);
     for (int c = 0; c < 3; ++c) CHECK(a[c] == Approx(b[c]).epsilon(1e-4).margin(1e-6));
   }
   CHECK(parse_export_target("rgl-spectral") == ExportTarget::rgl_spectral);
+}
+
+TEST_CASE("a written RGL file samples k_o in proportion to f_r cos theta_o", "[export][rgl]") {
+  // The loaders sample s from the luminance field, then u_m = vndf(s); the density of k_o is
+  // luminance(s) vndf(u_m) / (2 pi^2 u_m sin theta_m 4 (k_i . m)). The writer chooses the
+  // luminance so that this is the file's own f_r cos theta_o over its integral: the ratio of
+  // the two is then one constant per incidence, up to interpolating a product (measured spread
+  // 0.4 %, 3.5 % and 7.8 % at theta_i 0, 56 and 84 deg; without the factor k_i . m it would
+  // be some 30 %).
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
+                                         {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  const RglMaterial file = written(brdf, true);
+  for (const std::size_t t : {std::size_t{0}, std::size_t{10}, std::size_t{18}}) {
+    const double theta_in = file.theta_i[t];
+    const Vec3 k_i = direction_from_spherical(theta_in, 0.0);
+    const std::vector<double> incidence{0.0, theta_in};
+    double lowest = 1e300, highest = 0.0;
+    for (int a = 1; a <= 40; ++a) {
+      for (int b = 0; b < 36; ++b) {
+        const Vec3 k_o = direction_from_spherical(degrees_to_radians(2.0 * a), kTwoPi * b / 36.0);
+        const Vec3 m = (k_i + k_o).normalized();
+        const double theta_m = std::acos(m.z);
+        UnitPoint u_m{rgl_u_from_theta(theta_m), rgl_u_from_phi(std::atan2(m.y, m.x))};
+        u_m[1] -= std::floor(u_m[1]);
+        const auto [s, vndf_density] = file.vndf.invert(u_m, incidence);
+        const double luminance_density = file.luminance.invert(s, incidence).second;
+        const double pdf = luminance_density * vndf_density /
+                           (2.0 * kPi * kPi * u_m[0] * std::sin(theta_m) * 4.0 * k_i.dot(m));
+        const Rgb f = file.evaluate(k_i, k_o);
+        const double target = (f[0] + f[1] + f[2]) / 3.0 * k_o.z;
+        lowest = std::min(lowest, pdf / target);
+        highest = std::max(highest, pdf / target);
+      }
+    }
+    INFO("theta_i " << theta_in << ": pdf / (f_r cos theta_o) from " << lowest << " to " << highest);
+    CHECK(highest < 1.1 * lowest);
+  }
 }
