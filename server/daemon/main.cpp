@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
@@ -98,6 +99,9 @@ int main(int argc, char** argv) {
         options.queue_size = config.queue_size;
         options.lease_seconds = config.lease_seconds;
         options.poll_interval = std::chrono::milliseconds(config.poll_interval_ms);
+        // Threads for /livez, /metrics and the requests that need no database stay free even
+        // when the database hangs (every waiting request holds a thread for up to 1 s).
+        options.max_waiting_requests = std::max(1, config.http_threads - options.read_connections - 4);
         try {
           return std::make_unique<ReplicaJobManager>(
               options, std::move(runner), std::move(on_finished), std::move(on_store_error),

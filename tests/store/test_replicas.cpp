@@ -447,7 +447,9 @@ TEST_CASE("replicas: a frozen database: every request answered within 2 s, /live
   }
   INFO("slowest /livez " << worst_livez << " s");
   CHECK(livez_failed == 0);
-  CHECK(worst_livez < 1.0);
+  // At once: the requests beyond the waiting bound are answered 503 at once, so a thread is free
+  // (without the bound, /livez waited for the 1 s request timeout, 0.95 s).
+  CHECK(worst_livez < 0.5);
   // Back by itself once the database answers.
   const auto deadline = Clock::now() + std::chrono::seconds(20);
   int status = 0;

@@ -48,7 +48,16 @@ ReplicaJobManager::~ReplicaJobManager() { stop(); }
 // statement holds (an upload's insert, a full list) waited behind it while others stood idle.
 ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
   std::unique_lock<std::mutex> lock(reads_mutex_);
-  if (!read_freed_.wait_for(lock, options_.request_db_timeout, [this] { return !free_reads_.empty(); })) {
+  if (free_reads_.empty() && options_.max_waiting_requests > 0 && waiting_reads_ >= options_.max_waiting_requests) {
+    throw PostgresError("wait for a database connection",
+                        "all " + std::to_string(reads_.size()) + " connections for requests are busy and " +
+                            std::to_string(waiting_reads_) + " requests already wait for one",
+                        "");
+  }
+  ++waiting_reads_;
+  const bool freed = read_freed_.wait_for(lock, options_.request_db_timeout, [this] { return !free_reads_.empty(); });
+  --waiting_reads_;
+  if (!freed) {
     throw PostgresError("wait for a database connection",
                         "all " + std::to_string(reads_.size()) + " connections for requests stayed busy for " +
                             std::to_string(options_.request_db_timeout.count()) + " ms",

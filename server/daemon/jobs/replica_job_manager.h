@@ -46,6 +46,11 @@ class ReplicaJobManager : public WorkerJobQueue {
     /// Connections shared by the HTTP requests (a pool: a request takes a free one). Why 8:
     /// with 4, the 64-client mix on two replicas queued status reads behind uploads.
     int read_connections = 8;
+    /// Requests that may wait for a connection at once; one more is answered 503 at once
+    /// (0: no bound). The daemon sets it to its HTTP threads less the connections and a few:
+    /// with the database frozen, every waiting request holds an HTTP thread for
+    /// request_db_timeout, and /livez must still find a thread at once.
+    int max_waiting_requests = 0;
   };
   /// Tells about what the replica did that the log should show (claims lost, outages).
   using InfoLog = std::function<void(const std::string& message)>;
@@ -131,6 +136,7 @@ class ReplicaJobManager : public WorkerJobQueue {
   mutable std::mutex reads_mutex_;
   mutable std::condition_variable read_freed_;
   mutable std::vector<PostgresJobStore*> free_reads_;  ///< the ones no request holds
+  mutable int waiting_reads_ = 0;  ///< requests waiting for a free connection (under reads_mutex_)
   std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
   std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
 
