@@ -116,6 +116,11 @@ std::vector<ServerSetting> make_settings() {
   list.push_back(integer_setting("render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
                                  "how long a render waits for a slot before it is answered 503 with Retry-After",
                                  &ServerConfig::render_wait_s, 1, 3600));
+  list.push_back(integer_setting("render-nice", "BRDFMAP_RENDER_NICE", "N",
+                                 "nice value of the threads that compute previews, plots, tables and exports "
+                                 "(0 = the connection threads' priority, 19 = the lowest; fits run at 10), so "
+                                 "status reads and lists are answered first while they compute",
+                                 &ServerConfig::render_nice, 0, 19));
   list.push_back(integer_setting("render-cache-bytes", "BRDFMAP_RENDER_CACHE_BYTES", "BYTES",
                                  "memory for cached previews, plots and tables; 0 = no cache",
                                  &ServerConfig::render_cache_bytes, 0, 64LL * 1024 * 1024 * 1024));

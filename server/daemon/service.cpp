@@ -106,7 +106,8 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
       render_cache_(config_.render_cache_bytes),
       render_slots_(config_.render_slots, release_freed_heap),
       send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap),
-      huge_send_slots_(1, release_freed_heap) {
+      huge_send_slots_(1, release_freed_heap),
+      render_pool_(render_slots_.capacity(), config_.render_nice) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
   limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);
@@ -161,6 +162,7 @@ void Service::stop() {
   ready_ = false;
   if (jobs_) jobs_->stop();
   if (guard_) guard_->stop();
+  render_pool_.stop();
 }
 
 void Service::setup(httplib::Server& server) {

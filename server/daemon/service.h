@@ -20,10 +20,12 @@
 #include "daemon/http/connection_guard.h"
 #include "daemon/jobs/fit_backend.h"
 #include "daemon/http/head_limits.h"
+#include "daemon/http/problem.h"
 #include "daemon/jobs/job_manager.h"
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
 #include "daemon/routes/render_cache.h"
+#include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
 #include "daemon/server_config.h"
 
@@ -116,6 +118,24 @@ class Service {
   void refuse_request(int fd, const FramingRefusal& refusal);
   /// A render slot (WorkSlots) for one preview, plot or table; 503 when none frees in time.
   WorkSlots::Lease render_slot();
+  /// Takes a render slot (503 as render_slot()), then runs `work` on the render threads
+  /// (RenderPool, at --render-nice) while this connection thread waits; the slot is held until
+  /// the work ends. 503 `client-gone` when the client closes its connection meanwhile (work not
+  /// started is dropped). `work` must own what it uses: it may outlive the request.
+  template <class Work>
+  auto render_off_thread(Work work) -> decltype(work()) {
+    // Captured by the task alone: the slot is given back on the render thread when the work
+    // ends, also when its client has left.
+    auto slot = std::make_shared<WorkSlots::Lease>(render_slot());
+    try {
+      return render_pool_.run([slot = std::move(slot), work = std::move(work)]() mutable { return work(); },
+                              [] { return head_limits_client_gone(); });
+    } catch (const RenderAbandoned& e) {
+      throw render_abandoned(e);
+    }
+  }
+  /// The 503 problem of a render its client left (or that shutdown dropped).
+  static ApiError render_abandoned(const RenderAbandoned& e);
   /// Sends shared bytes through a content provider (a reference per connection, not a copy),
   /// with an ETag (304 on If-None-Match) unless `etag` is false; bodies of kLargeBodyBytes or
   /// more hold a send slot until they are sent (503 when none frees within --render-wait).
@@ -151,6 +171,8 @@ class Service {
   std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
   /// Jobs whose upload is known not to be gridded (source=measured answers 409 without a parse).
   std::set<std::string> ungridded_;
+  /// Last: destroyed (and joined) first, before anything its work refers to.
+  RenderPool render_pool_;
 };
 
 }  // namespace brdfmap::service

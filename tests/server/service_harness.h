@@ -42,6 +42,8 @@ class Daemon {
   Daemon& operator=(const Daemon&) = delete;
 
   int port() const { return port_; }
+  /// The daemon's process id (its threads are /proc/PID/task/*).
+  pid_t pid() const { return pid_; }
   /// SIGTERM and wait; returns the exit status (or -1 when killed by a signal).
   int terminate();
   /// SIGKILL and wait (a crash).

@@ -3,7 +3,11 @@
 // line. Each starts its own daemon on an ephemeral loopback port with its own data directory.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <sstream>
 #include <thread>
 
 #include "service_harness.h"
@@ -46,6 +50,36 @@ TEST_CASE("process: finished fits survive a SIGTERM restart unchanged", "[proces
   CHECK(doc.at("status") == "succeeded");
   CHECK(doc.at("result").dump() == result);
   CHECK(client->Get(("/v1/fits/" + id + "/table?theta_step=30&phi_step=90").c_str())->body == table);
+}
+
+TEST_CASE("process: previews are made on --render-slots threads at --render-nice", "[process]") {
+  TempDir dir("brdfmapd-render-nice");
+  Daemon daemon(dir.path() + "/var", {"--workers", "1", "--render-slots", "3", "--render-nice", "9"});
+  // The nice value of each of the daemon's threads (field 19 of /proc/PID/task/TID/stat).
+  const auto nice_counts = [&] {
+    std::map<int, int> counts;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(daemon.pid()) + "/task")) {
+      std::ifstream stat(task.path() / "stat");
+      std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+      std::istringstream fields(text.substr(text.rfind(')') + 2));
+      std::string field;
+      for (int i = 3; i <= 19; ++i) fields >> field;
+      ++counts[std::stoi(field)];
+    }
+    return counts;
+  };
+  auto client = make_client(daemon.port());
+  const std::string id = post_id(*client, synthetic_csv(3));
+  REQUIRE(wait_finished(*client, id).at("status") == "succeeded");
+  const auto png = client->Get(("/v1/fits/" + id + "/preview.png?size=32").c_str());
+  REQUIRE(png);
+  REQUIRE(png->status == 200);
+  CHECK(png->body.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
+  const auto counts = nice_counts();
+  INFO("threads per nice value: " << json(counts).dump());
+  CHECK(counts.count(9) == 1);
+  CHECK(counts.at(9) == 3);  // the render threads, and no other
+  CHECK(counts.count(0) == 1);  // the connection threads keep the normal priority
 }
 
 TEST_CASE("process: accepted jobs survive kill -9 and run after the restart", "[process]") {

@@ -2,7 +2,10 @@
 // store, the bounded job manager (with a scripted fit runner), the render cache and metrics.
 #include <catch2/catch.hpp>
 
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -20,6 +23,7 @@
 #include "daemon/http/request_framing.h"
 #include "daemon/routes/render_cache.h"
 #include "daemon/server_config.h"
+#include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
 #include "math/errors.h"
 #include "table/brdf_table.h"
@@ -498,6 +502,63 @@ TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on rele
   CHECK(most.load() == 1);  // `second` is still held: one slot left for the eight threads
   second.reset();
   CHECK(slots.in_use() == 0);
+}
+
+TEST_CASE("render pool: its threads run at the lowered nice value, the caller's does not change") {
+  const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  REQUIRE(own_nice < 7);  // else the pool could not be seen to lower anything
+  RenderPool pool(2, 7);
+  const std::vector<pid_t> ids = pool.thread_ids();
+  REQUIRE(ids.size() == 2);
+  for (const pid_t id : ids) {
+    errno = 0;
+    CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(id)) == 7);
+    CHECK(errno == 0);
+  }
+  // The work runs on one of them, at that priority, and its value comes back to the caller.
+  const auto ran_on = pool.run([] { return static_cast<pid_t>(syscall(SYS_gettid)); }, {});
+  CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
+  CHECK(pool.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }, {}) == 7);
+  CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
+  // What the work throws reaches the caller.
+  CHECK_THROWS_WITH(pool.run([]() -> int { throw ApiError(409, "not-gridded", "scattered"); }, {}),
+                    "scattered");
+}
+
+TEST_CASE("render pool: work its waiter gave up on before it started never runs, and stop joins") {
+  RenderPool pool(1, 5);
+  std::atomic<bool> release{false}, blocker_started{false}, late_ran{false};
+  std::thread blocker([&] {
+    pool.run([&] {
+      blocker_started = true;
+      while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      return 0;
+    }, {});
+  });
+  while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // The one thread is busy: this waits in the queue, then its client "leaves".
+  std::atomic<int> polls{0};
+  CHECK_THROWS_AS(pool.run([&] { late_ran = true; return 0; }, [&] { return ++polls >= 3; },
+                           std::chrono::milliseconds(5)),
+                  RenderAbandoned);
+  CHECK(pool.queued() == 0);  // dropped from the queue, not left behind
+  release = true;
+  blocker.join();
+  CHECK(pool.run([] { return 1; }, {}) == 1);  // the thread took the next work, not the dropped one
+  CHECK(!late_ran);
+  // Work already running when its waiter leaves finishes, owning what it uses.
+  auto finished = std::make_shared<std::atomic<bool>>(false);
+  std::atomic<bool> running{false};
+  CHECK_THROWS_AS(pool.run([finished, &running] {
+                    running = true;
+                    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                    *finished = true;
+                    return 0;
+                  }, [&] { return running.load(); }, std::chrono::milliseconds(5)),
+                  RenderAbandoned);
+  pool.stop();  // joins after the running work
+  CHECK(*finished);
+  CHECK_THROWS_AS(pool.run([] { return 0; }, {}), RenderAbandoned);  // stopped: refused, no hang
 }
 
 TEST_CASE("work slots: the after-release hook runs once per release, with the slot free") {

@@ -33,35 +33,37 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     notes = cached->substr(0, newline);
     bytes = cached->substr(newline + 1);
   } else {
-    const auto slot = render_slot();
-    auto joined = [](const ExportOutput& output) {
-      std::string text;
-      for (const auto& note : output.notes) text += (text.empty() ? "" : "; ") + note;
-      return text;
-    };
-    if (is_stand_in(target)) {
-      // One stand-in fit makes all three materials: keep them all, so asking for the next
-      // renderer's costs nothing.
-      for (const auto& [material, output] : stand_in_exports(*model->brdf, "fit " + id)) {
-        const std::string output_notes = joined(output);
-        const std::string name = to_string(material);
-        if (material == target) {
-          notes = output_notes;
-          bytes = output.bytes;
+    // Made on the render threads; the cache is filled there (it may outlive this request).
+    auto made = render_off_thread([this, model, id, target, key] {
+      auto joined = [](const ExportOutput& output) {
+        std::string text;
+        for (const auto& note : output.notes) text += (text.empty() ? "" : "; ") + note;
+        return text;
+      };
+      std::pair<std::string, std::string> notes_and_bytes;
+      if (is_stand_in(target)) {
+        // One stand-in fit makes all three materials: keep them all, so asking for the next
+        // renderer's costs nothing.
+        for (const auto& [material, output] : stand_in_exports(*model->brdf, "fit " + id)) {
+          const std::string output_notes = joined(output);
+          const std::string name = to_string(material);
+          if (material == target) notes_and_bytes = {output_notes, output.bytes};
+          render_cache_.put(id + "|export|" + name, output_notes + "\n" + output.bytes);
         }
-        render_cache_.put(id + "|export|" + name, output_notes + "\n" + output.bytes);
+      } else {
+        ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
+        notes_and_bytes = {joined(output), std::move(output.bytes)};
+        // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of
+        // MB) would push every preview out of the cache.
+        if (target != ExportTarget::merl && target != ExportTarget::rgl &&
+            target != ExportTarget::rgl_spectral) {
+          render_cache_.put(key, notes_and_bytes.first + "\n" + notes_and_bytes.second);
+        }
       }
-    } else {
-      ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
-      notes = joined(output);
-      bytes = std::move(output.bytes);
-      // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of
-      // MB) would push every preview out of the cache.
-      if (target != ExportTarget::merl && target != ExportTarget::rgl &&
-          target != ExportTarget::rgl_spectral) {
-        render_cache_.put(key, notes + "\n" + bytes);
-      }
-    }
+      return notes_and_bytes;
+    });
+    notes = std::move(made.first);
+    bytes = std::move(made.second);
   }
   switch (target) {
     case ExportTarget::mitsuba: type = "application/xml", extension = ".xml"; break;

@@ -309,6 +309,13 @@ WorkSlots::Lease Service::render_slot() {
   return std::move(*slot);
 }
 
+ApiError Service::render_abandoned(const RenderAbandoned& e) {
+  if (head_limits_client_gone()) {
+    return ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
+  }
+  return ApiError(503, "stopping", std::string(e.what()) + "; retry shortly", {{"Retry-After", "5"}});
+}
+
 void Service::handle_table(const httplib::Request& req, httplib::Response& res) {
   check_query(req, {"format", "theta_step", "phi_step", "theta_max"});
   const std::string id = path_fit_id(req);
@@ -346,8 +353,9 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
     // clients that do not read cannot each hold one (about 30 bytes per sample as text).
     const std::size_t estimate = static_cast<std::size_t>(thetas * thetas * phis * phis * 30);
     if (estimate >= kLargeBodyBytes) sending = send_slot(estimate);
-    const auto slot = render_slot();
-    bytes = std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
+    bytes = render_off_thread([model, format, grid] {
+      return std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
+    });
     render_cache_.put(key, bytes);
   }
   const std::string type = format == "csv"    ? "text/csv"
@@ -440,11 +448,12 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   }
   if (!bytes) {
     // The slot first: parsing the stored upload (80 MB for a MERL table) is work that costs
-    // memory per request too.
-    const auto slot = render_slot();
-    std::shared_ptr<const BrdfTable> measured;
-    if (preview.source != "fitted") measured = measured_table(id);
-    bytes = std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
+    // memory per request too; both run on the render threads.
+    bytes = render_off_thread([this, model, id, preview] {
+      std::shared_ptr<const BrdfTable> measured;
+      if (preview.source != "fitted") measured = measured_table(id);
+      return std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
+    });
     render_cache_.put(key, bytes);
   }
   send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png");
@@ -460,9 +469,11 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
   const std::string key = id + "|plot|" + kind + "|" + std::to_string(size);
   std::shared_ptr<const std::string> bytes = render_cache_.get(key);
   if (!bytes) {
-    const auto slot = render_slot();  // before the upload is parsed (see handle_preview)
-    const auto measured = measured_table(id);
-    bytes = std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
+    // The upload is parsed inside the slot too (see handle_preview).
+    bytes = render_off_thread([this, model, id, kind, size] {
+      const auto measured = measured_table(id);
+      return std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
+    });
     render_cache_.put(key, bytes);
   }
   send_body(req, res, std::move(bytes), "image/png");
