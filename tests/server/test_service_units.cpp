@@ -561,6 +561,41 @@ TEST_CASE("render pool: work its waiter gave up on before it started never runs,
   CHECK_THROWS_AS(pool.run([] { return 0; }, {}), RenderAbandoned);  // stopped: refused, no hang
 }
 
+TEST_CASE("work slots: a waiter whose client left gives up at its next poll, others still get slots") {
+  WorkSlots slots(1);
+  auto held = slots.acquire(std::chrono::milliseconds(10));
+  REQUIRE(held);
+  std::atomic<bool> left{false};
+  std::optional<bool> gave_up;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread waiter([&] {
+    gave_up = !slots.acquire(std::chrono::seconds(30), [&] { return left.load(); },
+                             std::chrono::milliseconds(5))
+                   .has_value();
+  });
+  while (slots.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  left = true;
+  waiter.join();
+  REQUIRE(gave_up);
+  CHECK(*gave_up);
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10));  // not the 30 s wait
+  CHECK(slots.waiting() == 0);
+  CHECK(slots.in_use() == 1);
+  // A waiter whose client stays gets the slot when it is released, and times out otherwise.
+  std::thread second([&] {
+    auto lease = slots.acquire(std::chrono::seconds(30), [] { return false; }, std::chrono::milliseconds(5));
+    CHECK(lease.has_value());
+  });
+  while (slots.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a few polls
+  held.reset();
+  second.join();
+  CHECK(slots.in_use() == 0);
+  auto again = slots.acquire(std::chrono::milliseconds(10));
+  CHECK(!slots.acquire(std::chrono::milliseconds(30), [] { return false; }, std::chrono::milliseconds(5)));
+  CHECK(slots.waiting() == 0);
+}
+
 TEST_CASE("work slots: the after-release hook runs once per release, with the slot free") {
   // The daemon returns a render's freed heap to the system from this hook.
   std::atomic<int> calls{0};

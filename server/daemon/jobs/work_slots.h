@@ -37,6 +37,10 @@ class WorkSlots {
 
   /// A slot, waiting at most `wait` for one; nothing when none came free in time.
   std::optional<Lease> acquire(std::chrono::milliseconds wait);
+  /// The same, but `gone()` is asked every `poll` while waiting (outside the lock); when it
+  /// says the slot is no longer wanted, nothing is returned at once.
+  std::optional<Lease> acquire(std::chrono::milliseconds wait, const std::function<bool()>& gone,
+                               std::chrono::milliseconds poll);
 
   int capacity() const { return capacity_; }
   int in_use() const;

@@ -297,8 +297,14 @@ void Service::forget_job(const std::string& id) {
 }
 
 WorkSlots::Lease Service::render_slot() {
+  // Why ask whether the client is still there while waiting: a render for a client that left
+  // would hold this connection thread for --render-wait and then a slot, for nobody.
   std::optional<WorkSlots::Lease> slot =
-      render_slots_.acquire(std::chrono::seconds(config_.render_wait_s));
+      render_slots_.acquire(std::chrono::seconds(config_.render_wait_s),
+                            [] { return head_limits_client_gone(); }, std::chrono::milliseconds(100));
+  if (!slot && head_limits_client_gone()) {
+    throw ApiError(503, "client-gone", "the client closed its connection while the render waited for a slot");
+  }
   if (!slot) {
     throw ApiError(503, "busy",
                    "every render slot (" + std::to_string(render_slots_.capacity()) +
