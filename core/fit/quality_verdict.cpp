@@ -19,8 +19,6 @@ namespace {
 constexpr const char* kChannelNames[3] = {"r", "g", "b"};
 // F above 1 by less than this is rounding of a bounded fit.
 constexpr double kAmplitudeRounding = 1e-9;
-// The log ratio's offset (1/sr), as the quality report's and the log-ratio stage's.
-constexpr double kLogRatioEpsilon = 1e-3;
 
 HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& parameters) {
   HighlightCheck h;
@@ -37,9 +35,8 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
   std::partial_sort(bright.begin(), bright.begin() + static_cast<std::ptrdiff_t>(count), bright.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });
   const FittedBrdf model(parameters);
-  std::vector<double> per_sample;
+  std::vector<double> per_sample;  // the channels' mean log ratio of each evaluated sample
   double squares = 0.0;
-  std::size_t values = 0;
   h.theta_i_min_deg = 90.0;
   for (std::size_t k = 0; k < count; ++k) {
     const BrdfSample& s = table.samples[bright[k].second];
@@ -48,22 +45,21 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
     if (!f) continue;
     double mean = 0.0;
     for (int c = 0; c < 3; ++c) {
-      const double r = log_ratio((*f)[c], s.value[c], kLogRatioEpsilon);
+      const double r = log_ratio((*f)[c], s.value[c], kLogRatioOffset);
       mean += r / 3.0;
       squares += r * r;
-      ++values;
     }
     per_sample.push_back(mean);
-    ++h.samples;
     h.threshold = bright[k].first;
     h.theta_i_min_deg = std::min(h.theta_i_min_deg, radians_to_degrees(s.theta_i));
     h.theta_i_max_deg = std::max(h.theta_i_max_deg, radians_to_degrees(s.theta_i));
   }
-  if (values == 0) return HighlightCheck{};
+  if (per_sample.empty()) return HighlightCheck{};
+  h.samples = per_sample.size();
   const auto middle = per_sample.begin() + static_cast<std::ptrdiff_t>(per_sample.size() / 2);
   std::nth_element(per_sample.begin(), middle, per_sample.end());
   h.median_log_ratio = *middle;
-  h.rms_log_ratio = std::sqrt(squares / static_cast<double>(values));
+  h.rms_log_ratio = std::sqrt(squares / (3.0 * static_cast<double>(per_sample.size())));
   return h;
 }
 }  // namespace
