@@ -184,6 +184,17 @@ LogRatioFit fit_bodies(const std::vector<PreparedSample>& samples, const std::ve
   return chosen;
 }
 
+/// A candidate after the body's (`fit`, its held-out log RMS `log`) replaces `chosen` when it
+/// predicts the held-out rows more than 2 % better; says so in `why`.
+bool replaces_chosen(const LogRatioFit& fit, double log, const char* what, LogRatioFit& chosen,
+                     LogRatioStageReport& decision, std::ostringstream& why) {
+  if (!(log < 0.98 * decision.candidate_holdout_log)) return false;
+  why << what << " (held-out log RMS " << log << ", against " << decision.candidate_holdout_log << "); ";
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  return true;
+}
+
 /// The pipeline's own lobe shape (its profile: Student-t or the semi-parametric mixture) with
 /// the body and a bounded amplitude refitted: it keeps a peak shape one GGX lobe cannot draw.
 /// Replaces `chosen` when it predicts the held-out rows more than 2 % better; only an isotropic
@@ -213,12 +224,7 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
   if (!fit.valid) return false;
   const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
-  if (!(log < 0.98 * decision.candidate_holdout_log)) return false;
-  why << "the pipeline's lobe with a refitted body and amplitude (held-out log RMS " << log << ", GGX "
-      << decision.candidate_holdout_log << "); ";
-  chosen = fit;
-  decision.candidate_holdout_log = log;
-  return true;
+  return replaces_chosen(fit, log, "the pipeline's lobe with a refitted body and amplitude", chosen, decision, why);
 }
 
 /// The semi-parametric profile (log_ratio_profile.h) at the chosen candidate's scale, with its
@@ -238,12 +244,7 @@ bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector
   if (!fit.valid) return false;
   const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
   decision.profile_holdout_log = log;
-  if (!(log < 0.98 * decision.candidate_holdout_log)) return false;
-  why << "the semi-parametric profile refitted on the log ratio (held-out log RMS " << log << ", against "
-      << decision.candidate_holdout_log << "); ";
-  chosen = fit;
-  decision.candidate_holdout_log = log;
-  return true;
+  return replaces_chosen(fit, log, "the semi-parametric profile refitted on the log ratio", chosen, decision, why);
 }
 
 }  // namespace
