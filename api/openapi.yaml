@@ -178,6 +178,14 @@ paths:
             held-out rows more than 2 % better), `lambert` (rho_d / pi), `coated` (rho_d / pi
             (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s fitted in [0, 1]).
           schema: {type: string, enum: [auto, lambert, coated], default: auto}
+        - name: instrument_artifacts
+          in: query
+          description: |
+            A wavelength column that stays lobe-bright towards grazing while the other columns
+            fall (a goniometer's artifact, found from the values of fine scans; docs/formats.md):
+            `exclude` leaves its samples out of the fit and a note in diagnostics.notes says how
+            many and where, `keep` fits them like every sample.
+          schema: {type: string, enum: [exclude, keep], default: exclude}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees, 360 divided by a whole number (180 for half-turn-symmetric materials).
@@ -1101,6 +1109,7 @@ components:
         noise_weighting: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions weighted by cos^2 theta_i alone.'}
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
         body: {type: string, enum: [auto, lambert, coated], default: lambert, description: Added later.}
+        instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}

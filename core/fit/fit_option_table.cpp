@@ -181,6 +181,13 @@ std::vector<FitOptionRow> make_table() {
                            {"lambert", "rho_d / pi"},
                            {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"}},
                           std::string("lambert")));
+  rows.push_back(text_row("instrument_artifacts", "instrument-artifacts", "MODE",
+                          "a wavelength column that stays lobe-bright towards grazing while the others "
+                          "fall (a goniometer's artifact, found from the values of fine scans)",
+                          &FitOptions::instrument_artifacts,
+                          {{"exclude", "its samples are left out of the fit and a note says where"},
+                           {"keep", "fitted like every sample"}},
+                          std::string("keep")));
   FitOptionRange period_range;
   period_range.maximum = 360.0;
   period_range.minimum_excluded = true;

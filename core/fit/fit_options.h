@@ -90,6 +90,13 @@ enum class BodyChoice {
   coated,     ///< rho_d / pi weighted by a coat's Fresnel transmission at both ends
 };
 
+/// A wavelength column that stays lobe-bright towards grazing while the others fall
+/// (table/channel_artifact.h): left out of the fit, or fitted like any sample.
+enum class InstrumentArtifacts {
+  exclude,  ///< the column's samples are left out, and a note says where
+  keep,     ///< every sample is fitted (the robust stage may still down-weight them)
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -112,6 +119,7 @@ struct FitOptions {
   NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
   LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
   BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
+  InstrumentArtifacts instrument_artifacts = InstrumentArtifacts::exclude;
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -246,6 +254,13 @@ struct EnumNames<BodyChoice> {
                                                      {BodyChoice::lambert, "lambert"},
                                                      {BodyChoice::coated, "coated"},
                                                      {BodyChoice::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<InstrumentArtifacts> {
+  static constexpr const char* noun = "instrument artifacts";
+  static constexpr EnumName<InstrumentArtifacts> entries[] = {{InstrumentArtifacts::exclude, "exclude"},
+                                                              {InstrumentArtifacts::keep, "keep"}};
 };
 
 }  // namespace brdfmap

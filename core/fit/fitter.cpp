@@ -16,7 +16,8 @@
 //      clearly better than the candidate of 3.-5.;
 //   7. the notes, status, observed-sample quality and verdict of the kept model
 //      (fit_completion.h).
-// Tables whose values would overflow or underflow when squared are fitted scaled.
+// Tables whose values would overflow or underflow when squared are fitted scaled; a wavelength
+// column that stays lobe-bright towards grazing (table/channel_artifact.h) is left out first.
 #include "fit/fitter.h"
 
 #include <algorithm>
@@ -34,6 +35,7 @@
 #include "fit/profile_selection.h"
 #include "fit/sample_preparation.h"
 #include "math/errors.h"
+#include "table/channel_artifact.h"
 
 namespace brdfmap {
 
@@ -139,10 +141,28 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
   return result_of(state);
 }
 
-}  // namespace
 
-FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
-                   const ProgressCallback& progress) {
+/// The fit.json note on the left-out column: how many samples, the largest run's place.
+std::string artifact_note(const ChannelArtifact& artifact) {
+  const ChannelArtifactRun* longest = &artifact.runs.front();
+  for (const ChannelArtifactRun& run : artifact.runs) {
+    if (run.theta_o_to_deg - run.theta_o_from_deg > longest->theta_o_to_deg - longest->theta_o_from_deg) longest = &run;
+  }
+  static constexpr const char* kChannel[] = {"r", "g", "b"};
+  std::ostringstream note;
+  note.precision(3);
+  note << artifact.samples.size() << " samples in " << artifact.runs.size()
+       << " scan(s) are left out of the fit: one channel stays lobe-bright towards grazing while the others fall "
+          "(an instrument's artifact, not reflectance), e.g. theta_i "
+       << longest->theta_i_deg << ", phi_o " << longest->phi_o_deg << " deg, theta_o " << longest->theta_o_from_deg
+       << "-" << longest->theta_o_to_deg << " deg: " << kChannel[longest->channel] << " at " << longest->bright_value
+       << " 1/sr against " << longest->dim_value << " (--instrument-artifacts keep fits them)";
+  return note.str();
+}
+
+/// fit_in_range, on the table scaled to a largest value of 1 where its squares would leave the
+/// double range.
+FitResult fit_scaled(const BrdfTable& table, const FitOptions& options, const ProgressCallback& progress) {
   double largest = 0.0;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
@@ -184,6 +204,21 @@ FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
   // A bounded amplitude is bounded for the scaled table: the flag is about the physics.
   if (result.options.amplitude != AmplitudeMode::bounded) check_amplitude_bound(params, diag);
   return result;
+}
+
+}  // namespace
+
+FitResult fit_brdf(const BrdfTable& table, const FitOptions& options,
+                   const ProgressCallback& progress) {
+  if (options.instrument_artifacts == InstrumentArtifacts::exclude) {
+    const ChannelArtifact artifact = detect_channel_artifact(table);
+    if (!artifact.samples.empty()) {
+      FitResult result = fit_scaled(without_samples(table, artifact.samples), options, progress);
+      result.diagnostics.notes.push_back(artifact_note(artifact));
+      return result;
+    }
+  }
+  return fit_scaled(table, options, progress);
 }
 
 }  // namespace brdfmap

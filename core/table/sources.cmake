@@ -6,4 +6,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   table/table_summary.cpp
   table/table_isotropy.cpp
   table/horizon_taper.cpp
+  table/channel_artifact.cpp
 )

@@ -1,6 +1,7 @@
 // Files as instruments write them: the Light Tec Mini-Diff V2 ASTM layout (blank lines in the
 // header, CRLF, VARS without phi_s, spectral columns), the spectral -> RGB reduction, and
 // files that are not data at all (Git LFS pointers).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -20,6 +21,7 @@
 #include "formats/utia_format.h"
 #include "json/table_io.h"
 #include "math/errors.h"
+#include "table/channel_artifact.h"
 #include "table/horizon_taper.h"
 #include "table/table_summary.h"
 
@@ -372,4 +374,113 @@ TEST_CASE("horizon taper: found where the values ramp to 0 at the horizon, at th
   bool noted = false;
   for (const std::string& note : fit.diagnostics.notes) noted = noted || note.find("towards the horizon above 75 deg") != std::string::npos;
   CHECK(noted);
+}
+
+namespace {
+
+/// A glossy grey plastic on the Mini-Diff's layout up to 75 deg, read back as a file is (a grid).
+BrdfTable glossy_scans(const GgxParameters& truth) {
+  ReadOptions keep_all;
+  keep_all.theta_max_deg = 90.0;
+  const BrdfTable t = sample_table(AnisotropicGgx(truth), SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  return read_table(write_table(t, TableFormat::csv), "scan.csv", keep_all);
+}
+
+GgxParameters glossy_truth() {
+  GgxParameters g;
+  g.alpha_x = g.alpha_y = 0.05;
+  g.r0 = {0.04, 0.04, 0.04};
+  g.rho_d = {0.1, 0.1, 0.1};
+  return g;
+}
+
+/// The Mini-Diff's artifact copied: at theta_i = 60 deg in the plane of incidence (phi_o = 0),
+/// channel 0 stays at 60 % of its peak from theta_o = `from` to the last node while the others
+/// fall as the lobe does. Returns the indices of the samples it changed.
+std::vector<std::size_t> add_bright_column(BrdfTable& table, double from) {
+  double peak = 0.0;
+  for (const BrdfSample& s : table.samples) {
+    if (!s.missing && std::abs(radians_to_degrees(s.theta_i) - 60.0) < 1e-6) peak = std::max(peak, s.value[0]);
+  }
+  std::vector<std::size_t> changed;
+  for (std::size_t i = 0; i < table.samples.size(); ++i) {
+    BrdfSample& s = table.samples[i];
+    if (s.missing || std::abs(radians_to_degrees(s.theta_i) - 60.0) > 1e-6 || std::abs(s.phi_o) > 1e-9) continue;
+    if (radians_to_degrees(s.theta_o) < from - 1e-9) continue;
+    s.value[0] = 0.6 * peak;
+    changed.push_back(i);
+  }
+  return changed;
+}
+
+}  // namespace
+
+TEST_CASE("a wavelength column that stays bright towards grazing is found where it is, and nowhere else",
+          "[fit]") {
+  BrdfTable table = glossy_scans(glossy_truth());
+  REQUIRE(table.grid);
+  CHECK(detect_channel_artifact(table).samples.empty());
+  const std::vector<std::size_t> changed = add_bright_column(table, 66.0);
+  REQUIRE(changed.size() == 10);  // theta_o 66 ... 75
+  const ChannelArtifact found = detect_channel_artifact(table);
+  REQUIRE(found.runs.size() == 1);
+  const ChannelArtifactRun& run = found.runs.front();
+  CHECK(run.theta_i_deg == Approx(60.0));
+  CHECK(run.phi_o_deg == Approx(0.0).margin(1e-9));
+  CHECK(run.theta_o_to_deg == Approx(75.0));
+  CHECK(run.channel == 0);
+  // The run starts where the others have fallen far enough below the column (within 2 nodes of
+  // where it was put), and every sample it names is one that was changed.
+  CHECK(run.theta_o_from_deg >= 66.0 - 1e-9);
+  CHECK(run.theta_o_from_deg <= 68.0 + 1e-9);
+  CHECK(found.samples.size() >= 8);
+  for (std::size_t i : found.samples) CHECK(std::find(changed.begin(), changed.end(), i) != changed.end());
+  // What reflectance does is not flagged: a coloured metal's highlight (its colour stays along
+  // the lobe), a grey lobe over a red body (the tail falls to the body's colour), a broad lobe
+  // whose channels stay bright together. The same scans unread (a scattered table) are scans too.
+  GgxParameters metal = glossy_truth();
+  metal.r0 = {0.95, 0.64, 0.54};
+  metal.rho_d = {0.01, 0.01, 0.01};
+  CHECK(detect_channel_artifact(glossy_scans(metal)).samples.empty());
+  GgxParameters red_body = glossy_truth();
+  red_body.rho_d = {0.5, 0.17, 0.05};
+  CHECK(detect_channel_artifact(glossy_scans(red_body)).samples.empty());
+  GgxParameters broad = glossy_truth();
+  broad.alpha_x = broad.alpha_y = 0.3;
+  broad.rho_d = {0.005, 0.005, 0.005};
+  CHECK(detect_channel_artifact(glossy_scans(broad)).samples.empty());
+  BrdfTable scattered = sample_table(AnisotropicGgx(glossy_truth()), SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  CHECK(add_bright_column(scattered, 66.0).size() == 10);
+  CHECK(detect_channel_artifact(scattered).samples.size() == found.samples.size());
+}
+
+TEST_CASE("the fit leaves a bright column out and says where; --instrument-artifacts keep fits it", "[fit]") {
+  BrdfTable table = glossy_scans(glossy_truth());
+  add_bright_column(table, 66.0);
+  const std::size_t flagged = detect_channel_artifact(table).samples.size();
+  REQUIRE(flagged > 0);
+  FitOptions options;
+  options.quality = Quality::draft;
+  const FitResult left_out = fit_brdf(table, options);
+  REQUIRE(left_out.diagnostics.status != FitStatus::failed);
+  CHECK(left_out.diagnostics.missing_samples == table.missing_count() + flagged);
+  bool named = false;
+  for (const std::string& note : left_out.diagnostics.notes) {
+    if (note.find("left out of the fit") != std::string::npos) {
+      named = true;
+      CHECK_THAT(note, Contains(std::to_string(flagged) + " samples") && Contains("theta_i 60") &&
+                           Contains("phi_o 0 deg") && Contains("-75 deg"));
+    }
+  }
+  CHECK(named);
+  options.instrument_artifacts = InstrumentArtifacts::keep;
+  const FitResult kept = fit_brdf(table, options);
+  CHECK(kept.diagnostics.missing_samples == table.missing_count());
+  for (const std::string& note : kept.diagnostics.notes) CHECK(note.find("left out of the fit") == std::string::npos);
+  // Left out, the grey highlight stays grey: channel 0's peak amplitude within 5 % of channel 1's.
+  const std::optional<Rgb> f = FittedBrdf(left_out.parameters)
+                                   .evaluate(direction_from_spherical(degrees_to_radians(60.0), kPi),
+                                             direction_from_spherical(degrees_to_radians(60.0), 0.0));
+  REQUIRE(f);
+  CHECK((*f)[0] == Approx((*f)[1]).epsilon(0.05));
 }
