@@ -323,6 +323,49 @@ std::string mirror_floor_lines(const RealResults& r) {
   return out;
 }
 
+/// One line per Mini-Diff held-out protocol: the protocol's goal and the medians on the held-out
+/// rows outside the rows the fit's wavelength-column check flags in the whole file
+/// (table/channel_artifact.h). A reference beside the goals, not a goal: the goals count every
+/// row, the artifact's too (the clamp copies it; a fit leaves it out).
+std::string artifact_lines(const RealResults& r) {
+  std::string out;
+  for (const RealProtocol* p : r.protocols_of(Instrument::mini_diff)) {
+    if (p->key == "full") continue;
+    // The goal's factor on the baseline and whether rel counts: (a) log within 1.5x, (b) both at
+    // or below, (c) both within 1.5x.
+    const double factor = p->key == "b" ? 1.0 : 1.5;
+    const bool with_rel = p->key != "a";
+    int files = 0, met = 0, flagged_files = 0;
+    std::vector<double> own_log, own_rel, base_log, base_rel, flagged;
+    for (std::size_t c = 0; c < r.cases.size(); ++c) {
+      const RealCase& rc = r.cases[c];
+      const RealRun* run = r.find(c, p->key, 0);
+      const auto base = rc.baseline_outside_artifact.find(p->key);
+      if (rc.file.instrument != Instrument::mini_diff || run == nullptr || base == rc.baseline_outside_artifact.end())
+        continue;
+      ++files;
+      if (!rc.artifact_rows.empty()) ++flagged_files;
+      flagged.push_back(static_cast<double>(rc.artifact_rows.size()));
+      const RealScore& own = run->held_outside_artifact;
+      own_log.push_back(own.log);
+      own_rel.push_back(own.rel);
+      base_log.push_back(base->second.log);
+      base_rel.push_back(base->second.rel);
+      if (own.log <= factor * base->second.log && (!with_rel || own.rel <= factor * base->second.rel)) ++met;
+    }
+    if (files == 0) continue;
+    out += format(
+        "- Outside the instrument's column (a reference, not a goal), %s, %s %s: the goal holds on %d of %d files "
+        "on the held-out rows outside the samples the fit's wavelength-column check flags in the whole file "
+        "(on %d files, median %.0f samples); brdfmap median log %s, rel %s against the baseline's %s, %s.\n",
+        method_label(r, 0).c_str(), p->key.c_str(), p->name.c_str(), met, files, flagged_files,
+        median_finite(flagged), floor_number(median_finite(own_log)).c_str(),
+        floor_number(median_finite(own_rel)).c_str(), floor_number(median_finite(base_log)).c_str(),
+        floor_number(median_finite(base_rel)).c_str());
+  }
+  return out;
+}
+
 std::string goals_section(const RealResults& r) {
   const bool rgl = rgl_only(r);
   MarkdownTable table(
@@ -398,7 +441,7 @@ std::string goals_section(const RealResults& r) {
     out += format("%s, %s: %s, %d of %d files: %s%s\n", prefix, method_label(r, 0).c_str(), labels[k], met[k], total[k],
                   goal_word(met[k] == total[k]), which.c_str());
   }
-  return out + mirror_floor_lines(r) + "\n" + table.str();
+  return out + mirror_floor_lines(r) + artifact_lines(r) + "\n" + table.str();
 }
 
 }  // namespace

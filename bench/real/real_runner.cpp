@@ -11,6 +11,7 @@
 #include "common/bench_support.h"
 #include "fit/fitter.h"
 #include "formats/read_any_table.h"
+#include "table/channel_artifact.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 #include "real/real_mirror_floor.h"
@@ -77,6 +78,20 @@ std::shared_ptr<const BrdfFunction> fit_method(const RealMethod& method, const B
   return model;
 }
 
+/// Scores the rows not in `excluded` (sorted) into `sums`.
+void add_rows_outside(const BrdfTable& table, const std::vector<std::size_t>& rows,
+                      const std::vector<std::optional<Rgb>>& predicted, const std::vector<std::size_t>& excluded,
+                      ErrorSums& sums) {
+  std::vector<std::size_t> kept_rows;
+  std::vector<std::optional<Rgb>> kept_predictions;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (std::binary_search(excluded.begin(), excluded.end(), rows[r])) continue;
+    kept_rows.push_back(rows[r]);
+    kept_predictions.push_back(predicted[r]);
+  }
+  add_rows(table, kept_rows, kept_predictions, sums);
+}
+
 }  // namespace
 
 RealCase load_real_case(const RealFile& file, const std::string& path,
@@ -94,6 +109,7 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
   out.table = read_any_table_file(path, read);
   out.kept = kept_rows(out.table, file.instrument);
   out.floor = measured_floor(out.table, out.kept);
+  out.artifact_rows = detect_channel_artifact(out.table).samples;
   for (const std::string& key : protocol_keys) {
     const RealProtocol& protocol = protocol_of(file.instrument, key);
     std::vector<RealFold> folds = split_protocol(protocol, out.table, out.kept, seed);
@@ -107,9 +123,13 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
     if (const std::optional<RealScore> mirror = mirror_floor_score(out.table, scored, out.kept))
       out.mirror_floor[key] = *mirror;
     if (key != "full") {
-      ErrorSums sums;
-      for (const RealFold& fold : folds) add_rows(out.table, fold.held, fold.baseline, sums);
+      ErrorSums sums, outside;
+      for (const RealFold& fold : folds) {
+        add_rows(out.table, fold.held, fold.baseline, sums);
+        add_rows_outside(out.table, fold.held, fold.baseline, out.artifact_rows, outside);
+      }
       out.baseline[key] = sums.score();
+      out.baseline_outside_artifact[key] = outside.score();
     }
     out.folds[key] = std::move(folds);
   }
@@ -119,7 +139,7 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
 RealRun run_real_method(const RealCase& real_case, const std::string& protocol_key,
                         const RealMethod& method) {
   RealRun run;
-  ErrorSums held, training;
+  ErrorSums held, training, held_outside;
   const std::vector<RealFold>& folds = real_case.folds.at(protocol_key);
   for (std::size_t k = 0; k < folds.size(); ++k) {
     const RealFold& fold = folds[k];
@@ -136,6 +156,7 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
     const std::vector<std::optional<Rgb>> predicted =
         predict_rows(*model, real_case.table, fold.held);
     add_rows(real_case.table, fold.held, predicted, held);
+    add_rows_outside(real_case.table, fold.held, predicted, real_case.artifact_rows, held_outside);
     for (std::size_t r = 0; method.keep_predictions && r < fold.held.size(); ++r) {
       if (predicted[r]) run.predictions.push_back({fold.held[r], *predicted[r]});
     }
@@ -159,6 +180,7 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
   }
   run.held = held.score();
   run.training = training.score();
+  run.held_outside_artifact = held_outside.score();
   return run;
 }
 

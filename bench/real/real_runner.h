@@ -28,6 +28,11 @@ struct RealCase {
   /// The mirror floor (real_mirror_floor.h) by protocol key, on the held-out rows ("full": on
   /// every kept row); none on a table with more than one phi_i.
   std::map<std::string, RealScore> mirror_floor;
+  /// The rows the fit's wavelength-column check flags in the whole file (table/channel_artifact.h),
+  /// sorted, and the protocol's baseline on the held-out rows outside them (a reference: where
+  /// the scores stand on what the instrument measured as reflectance).
+  std::vector<std::size_t> artifact_rows;
+  std::map<std::string, RealScore> baseline_outside_artifact;
 };
 
 /// Reads `path` with the project's reader (ASTM; Mini-Diff value columns as `mini_diff_channels`
@@ -49,6 +54,7 @@ struct RealMethod {
 struct RealRun {
   RealScore held;
   RealScore training;
+  RealScore held_outside_artifact;  ///< held, without RealCase::artifact_rows
   int fits = 0;
   double fit_seconds = 0.0;       ///< CPU seconds of the fits' thread, summed over the folds
   double fit_wall_seconds = 0.0;  ///< wall seconds of the same
