@@ -363,6 +363,27 @@ std::string artifact_lines(const RealResults& r) {
         floor_number(median_finite(own_rel)).c_str(), floor_number(median_finite(base_log)).c_str(),
         floor_number(median_finite(base_rel)).c_str());
   }
+  // The training-rows goal on the same terms: the worst Mini-Diff protocol's training log per
+  // file, outside the flagged samples (the fit was given them and left them out).
+  int files = 0, met = 0;
+  std::vector<double> worst_outside;
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    if (r.cases[c].file.instrument != Instrument::mini_diff) continue;
+    double worst = -1.0;
+    for (const RealProtocol* p : r.protocols_of(Instrument::mini_diff)) {
+      if (const RealRun* run = r.find(c, p->key, 0)) worst = std::max(worst, run->training_outside_artifact.log);
+    }
+    if (worst < 0.0) continue;
+    ++files;
+    worst_outside.push_back(worst);
+    if (worst <= 0.2) ++met;
+  }
+  if (files > 0) {
+    out += format(
+        "- Outside the instrument's column (a reference, not a goal), %s, training rows: the worst protocol's "
+        "log <= 0.2 on %d of %d Mini-Diff files outside the flagged samples (median %s).\n",
+        method_label(r, 0).c_str(), met, files, floor_number(median_finite(worst_outside)).c_str());
+  }
   return out;
 }
 

@@ -139,7 +139,7 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
 RealRun run_real_method(const RealCase& real_case, const std::string& protocol_key,
                         const RealMethod& method) {
   RealRun run;
-  ErrorSums held, training, held_outside;
+  ErrorSums held, training, held_outside, training_outside;
   const std::vector<RealFold>& folds = real_case.folds.at(protocol_key);
   for (std::size_t k = 0; k < folds.size(); ++k) {
     const RealFold& fold = folds[k];
@@ -160,8 +160,9 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
     for (std::size_t r = 0; method.keep_predictions && r < fold.held.size(); ++r) {
       if (predicted[r]) run.predictions.push_back({fold.held[r], *predicted[r]});
     }
-    add_rows(real_case.table, fold.training, predict_rows(*model, real_case.table, fold.training),
-             training);
+    const std::vector<std::optional<Rgb>> fitted = predict_rows(*model, real_case.table, fold.training);
+    add_rows(real_case.table, fold.training, fitted, training);
+    add_rows_outside(real_case.table, fold.training, fitted, real_case.artifact_rows, training_outside);
     if (!method.brdfmap) continue;
     if (k == 0) run.rho_d = parameters.rho_d;
     run.max_amplitude = std::isnan(run.max_amplitude)
@@ -181,6 +182,7 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
   run.held = held.score();
   run.training = training.score();
   run.held_outside_artifact = held_outside.score();
+  run.training_outside_artifact = training_outside.score();
   return run;
 }
 

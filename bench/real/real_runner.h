@@ -54,7 +54,8 @@ struct RealMethod {
 struct RealRun {
   RealScore held;
   RealScore training;
-  RealScore held_outside_artifact;  ///< held, without RealCase::artifact_rows
+  RealScore held_outside_artifact;      ///< held, without RealCase::artifact_rows
+  RealScore training_outside_artifact;  ///< training, without RealCase::artifact_rows
   int fits = 0;
   double fit_seconds = 0.0;       ///< CPU seconds of the fits' thread, summed over the folds
   double fit_wall_seconds = 0.0;  ///< wall seconds of the same
