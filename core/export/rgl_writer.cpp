@@ -98,6 +98,19 @@ LobeProfile lobe_profile(const BrdfFunction& brdf, double phi_h) {
 
 std::string text_bytes(const std::string& text) { return text.empty() ? std::string(" ") : text; }
 
+/// How fast the horizon's half vector moves with the relative azimuth delta = phi_m - phi_i
+/// at incidence k_i: |d (2 theta_h) / d delta| (rad / rad) for tan 2 theta_h = -cot theta_i /
+/// cos delta (vndf_grid). 0 at normal incidence; at grazing incidence it peaks at delta =
+/// +-90 deg with tan theta_i, and its integral over delta is 4 theta_i.
+double horizon_swing(const Vec3& k_i, double delta) {
+  const double cos_i = k_i.z, sin_i = std::sqrt(std::max(0.0, 1.0 - cos_i * cos_i));
+  const double cos_d = std::cos(delta);
+  // cot theta_i |sin delta| / (cot^2 theta_i + cos^2 delta), times sin^2 theta_i above and
+  // below so that normal incidence needs no cot.
+  const double denominator = cos_i * cos_i + sin_i * sin_i * cos_d * cos_d;
+  return denominator > 0.0 ? cos_i * sin_i * std::abs(std::sin(delta)) / denominator : 0.0;
+}
+
 /// One incidence slice: its vndf grid (ny_v x nx_v), value grid (channels x ny x nx) and
 /// luminance (ny x nx).
 struct Slice {
@@ -162,6 +175,19 @@ struct SliceWriter {
     row[k + 1] = static_cast<float>(std::clamp(rho, 0.0, d[k + 1]));
   }
 
+  /// Scales one vndf row so that its integral (the loaders' trapezoids) is `share`: the
+  /// marginal of the vndf, which places the value grid's rows, then follows the shares
+  /// instead of the rows' masses.
+  void scale_to_row_share(float* row, double share) const {
+    double mass = 0.0;
+    for (std::size_t ix = 0; ix + 1 < options.warp_nodes; ++ix) mass += 0.5 * (row[ix] + row[ix + 1]);
+    // Why the guard: a row without mass stays without it.
+    if (!(mass > 0.0)) return;
+    for (std::size_t ix = 0; ix < options.warp_nodes; ++ix) {
+      row[ix] = static_cast<float>(row[ix] * share / mass);
+    }
+  }
+
   /// The slice's vndf grid, row by row (vndf_row). The horizon of a row in closed form:
   /// cos theta_o = sin theta_i cos(phi_m - phi_i) sin 2 theta_m + cos theta_i cos 2 theta_m,
   /// zero at 2 theta_m = atan2(sin theta_i cos(phi_m - phi_i), cos theta_i) + pi / 2.
@@ -177,7 +203,36 @@ struct SliceWriter {
                            (isotropic ? phi_in : 0.0);
       const double twice_theta_h = std::atan2(sin_i * std::cos(phi_m - phi_in), k_i.z) + kHalfPi;
       const double horizon = rgl_u_from_theta(0.5 * twice_theta_h) * static_cast<double>(nw - 1);
-      vndf_row(horizon, kept, grid.data() + iy * nw);
+      float* row = grid.data() + iy * nw;
+      vndf_row(horizon, kept, row);
+    }
+    // Isotropic files: each row's share of the value grid's rows (the vndf's marginal) is
+    // its mass relative to the mean plus horizon_swing. Why: a value-grid column at a given
+    // x stands for an elevation theta_m that scales with its row's horizon; at grazing
+    // incidence the horizon swings from near the normal to near 90 deg within a few degrees
+    // of delta = +-90 deg (at theta_i 85.7 deg from 18 to 65 deg between two rows of 96),
+    // and the bilinear interpolation between such rows mixes the values of half vectors tens
+    // of degrees apart (a narrow lobe's 1e3 with a tail's 0.3). Rows placed by their masses
+    // alone put 1.5 rows on that swing; with the swing added (its integral over delta is 4
+    // theta_i, the masses' 2 pi) about half of them at grazing incidence, none at normal
+    // incidence. Measured (the round-trip test, alpha 0.012, 0.05, 0.15, 0.4): log RMS
+    // 0.0242, 0.0149, 0.0068, 0.0057 by mass alone; 0.0123, 0.0085, 0.0086, 0.0098 by the
+    // swing alone (uniform at normal incidence); 0.0114, 0.0066, 0.0062, 0.0071 by both. Anisotropic files keep their rows by mass:
+    // there the marginal is interpolated between phi_i slices whose swings lie at other
+    // absolute azimuths, and the mixture does worse (0.144 against 0.045).
+    if (isotropic) {
+      std::vector<double> masses(nv, 0.0);
+      double mean = 0.0;
+      for (std::size_t iy = 0; iy < nv; ++iy) {
+        const float* row = grid.data() + iy * nw;
+        for (std::size_t ix = 0; ix + 1 < nw; ++ix) masses[iy] += 0.5 * (row[ix] + row[ix + 1]);
+        mean += masses[iy] / static_cast<double>(nv);
+      }
+      for (std::size_t iy = 0; iy < nv; ++iy) {
+        const double delta = rgl_phi_from_u(static_cast<double>(iy) / (nv - 1));
+        const double share = (mean > 0.0 ? masses[iy] / mean : 1.0) + horizon_swing(k_i, delta);
+        scale_to_row_share(grid.data() + iy * nw, share);
+      }
     }
     return grid;
   }

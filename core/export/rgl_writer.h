@@ -27,13 +27,17 @@
 //   * the luminance field (used for sampling only) is chosen so that the loaders' sampling
 //     density of k_o, luminance(s) vndf(u_m) / (2 pi^2 u sin theta_m 4 (k_i . m)), is
 //     proportional to the mean channel of f_r cos theta_o (the value's mean clamped at 0).
+//   * isotropic files only: the vndf's rows are scaled so that the value grid's rows follow
+//     each row's mass plus how fast the horizon moves with the azimuth (rgl_writer.cpp,
+//     vndf_grid): at grazing incidence the horizon swings from near the normal to near
+//     90 deg within a few degrees of azimuth, and rows placed by mass alone left about 1.5
+//     rows there (what held an alpha 0.012 lobe at 0.024).
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
 // 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
-// options rgl_default_options): log RMS 0.0057, 0.0068, 0.0149 and 0.0242 for lobes of alpha
-// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0025-0.0037 and 0.0145), in
-// a 4.3 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs near the
-// specular direction, where the horizon passes within a few degrees of the normal and moves
-// across a sharp lobe between theta_i slices. Anisotropic fits (16 theta_i x 25 phi_i,
+// options rgl_default_options): log RMS 0.0071, 0.0062, 0.0066 and 0.0114 for lobes of alpha
+// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0027-0.0033 and 0.0096), in
+// a 4.3 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs (theta_i or
+// theta_o above 85 deg). Anisotropic fits (16 theta_i x 25 phi_i,
 // 64 x 64, 39 MB): 0.045 over 10,000 pairs (0.0185 within 80 deg), most of it at grazing
 // pairs where the horizon is steep across the vndf's azimuths.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);

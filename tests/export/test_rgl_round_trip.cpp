@@ -36,11 +36,12 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  // Measured: hemisphere 0.0242, 0.0149, 0.0068, 0.0057; within 80 deg 0.0145, 0.0037,
-  // 0.0028, 0.0025. Every bound is below what the writer measured before the vndf put the
-  // horizon on one value-grid column (0.061, 0.027, 0.021, 0.021; 0.024, 0.008, 0.006, 0.005).
-  const Case c = GENERATE(Case{0.012, 0.027, 0.016}, Case{0.05, 0.017, 0.0045},
-                          Case{0.15, 0.0078, 0.0034}, Case{0.4, 0.0066, 0.0031});
+  // Measured: hemisphere 0.0114, 0.0066, 0.0062, 0.0071; within 80 deg 0.0096, 0.0033,
+  // 0.0031, 0.0027. Before the rows of the value grid followed the horizon's swing
+  // (rgl_writer.cpp, vndf_grid) the narrowest lobe gave 0.0242 (0.0145), above the 0.02 the
+  // export promises.
+  const Case c = GENERATE(Case{0.012, 0.0125, 0.0105}, Case{0.05, 0.0075, 0.0037},
+                          Case{0.15, 0.0070, 0.0034}, Case{0.4, 0.0080, 0.0030});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -52,6 +53,8 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
                 << error.within);
   CHECK(error.hemisphere < c.hemisphere);
   CHECK(error.within < c.within_80);
+  // The export's promise (docs/exports.md): at most 2 % log RMS over the hemisphere.
+  CHECK(error.hemisphere <= 0.02);
 }
 
 TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpolate",
