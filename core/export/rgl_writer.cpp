@@ -217,7 +217,8 @@ struct SliceWriter {
     // theta_i, the masses' 2 pi) about half of them at grazing incidence, none at normal
     // incidence. Measured (the round-trip test, alpha 0.012, 0.05, 0.15, 0.4): log RMS
     // 0.0242, 0.0149, 0.0068, 0.0057 by mass alone; 0.0123, 0.0085, 0.0086, 0.0098 by the
-    // swing alone (uniform at normal incidence); 0.0114, 0.0066, 0.0062, 0.0071 by both. Anisotropic files keep their rows by mass:
+    // swing alone (uniform at normal incidence); 0.0115, 0.0066, 0.0061, 0.0069 by both.
+    // Anisotropic files keep their rows by mass:
     // there the marginal is interpolated between phi_i slices whose swings lie at other
     // absolute azimuths, and the mixture does worse (0.144 against 0.045).
     if (isotropic) {
@@ -391,14 +392,20 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   }
   for (std::thread& t : workers) t.join();
 
-  std::vector<float> values, luminance, vndf;
-  for (std::size_t k = 0; k < slices; ++k) {
-    values.insert(values.end(), written[k].values.begin(), written[k].values.end());
-    luminance.insert(luminance.end(), written[k].luminance.begin(), written[k].luminance.end());
-    vndf.insert(vndf.end(), written[k].vndf.begin(), written[k].vndf.end());
-  }
   const auto floats = [](const std::vector<double>& v) {
     return std::vector<float>(v.begin(), v.end());
+  };
+  // The per-slice fields' bytes are built slice by slice and each slice's part released once
+  // written: an anisotropic spectral file is some 370 MB, and a concatenated copy of every
+  // field before its bytes would double the peak.
+  const auto slice_bytes = [&](std::vector<float> Slice::*member) {
+    std::string out;
+    out.reserve(4 * written.size() * (written.front().*member).size());
+    for (Slice& slice : written) {
+      out += float32_bytes(slice.*member);
+      std::vector<float>().swap(slice.*member);
+    }
+    return out;
   };
   std::vector<TensorFieldBytes> fields;
   const std::string text = text_bytes(description);
@@ -408,28 +415,33 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   fields.push_back({"sigma", TensorType::float32, {2, nw}, float32_bytes(sigma)});
   fields.push_back({"ndf", TensorType::float32, {2, nw}, float32_bytes(ndf)});
   fields.push_back({"vndf", TensorType::float32, {n_phi, n_theta, options.warp_azimuths, nw},
-                    float32_bytes(vndf)});
+                    slice_bytes(&Slice::vndf)});
   fields.push_back({"luminance", TensorType::float32, {n_phi, n_theta, ny, nx},
-                    float32_bytes(luminance)});
+                    slice_bytes(&Slice::luminance)});
   if (options.spectral) {
     // Each band's value from the node's R, G and B (rgb_to_spectrum).
     const SpectralBasis basis = rgb_to_spectrum(options.spectral_bands);
     const std::size_t nodes = nx * ny, bands = basis.nm.size();
-    std::vector<float> spectra(slices * bands * nodes);
-    for (std::size_t k = 0; k < slices; ++k) {
+    std::vector<float> spectra(bands * nodes);
+    std::string spectra_bytes;
+    spectra_bytes.reserve(4 * slices * spectra.size());
+    for (Slice& slice : written) {
       for (std::size_t b = 0; b < bands; ++b) {
         for (std::size_t i = 0; i < nodes; ++i) {
           double v = 0.0;
-          for (int c = 0; c < 3; ++c) v += basis.weights[b][c] * values[(k * 3 + c) * nodes + i];
-          spectra[(k * bands + b) * nodes + i] = static_cast<float>(v);
+          for (int c = 0; c < 3; ++c) v += basis.weights[b][c] * slice.values[c * nodes + i];
+          spectra[b * nodes + i] = static_cast<float>(v);
         }
       }
+      spectra_bytes += float32_bytes(spectra);
+      std::vector<float>().swap(slice.values);
     }
     fields.push_back({"wavelengths", TensorType::float32, {bands}, float32_bytes(floats(basis.nm))});
     fields.push_back({"spectra", TensorType::float32, {n_phi, n_theta, bands, ny, nx},
-                      float32_bytes(spectra)});
+                      std::move(spectra_bytes)});
   } else {
-    fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx}, float32_bytes(values)});
+    fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx},
+                      slice_bytes(&Slice::values)});
   }
   fields.push_back({"jacobian", TensorType::uint8, {1}, std::string(1, '\1')});
   return tensor_file_bytes(fields);

@@ -34,12 +34,15 @@
 //     rows there (what held an alpha 0.012 lobe at 0.024).
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
 // 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
-// options rgl_default_options): log RMS 0.0071, 0.0062, 0.0066 and 0.0114 for lobes of alpha
-// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0027-0.0033 and 0.0096), in
-// a 4.3 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs (theta_i or
-// theta_o above 85 deg). Anisotropic fits (16 theta_i x 25 phi_i,
-// 64 x 64, 39 MB): 0.045 over 10,000 pairs (0.0185 within 80 deg), most of it at grazing
-// pairs where the horizon is steep across the vndf's azimuths.
+// options rgl_default_options): log RMS 0.0069, 0.0061, 0.0066 and 0.0115 for lobes of alpha
+// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0027-0.0034 and 0.0099), in
+// a 3.9 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs (theta_i or
+// theta_o above 85 deg). Anisotropic fits (16 theta_i x 61 phi_i, 64 x 64, 80 MB): 0.0183
+// (0.0104 within 80 deg) for a lobe of alpha 0.2 x 0.067. Their error is mostly the
+// loaders' linear interpolation between phi_i slices (with 25 slices, 15 deg apart: 0.045, and
+// 0.016 with k_i moved onto its nearest phi_i node), hence the 61 slices; a lobe elongated
+// further (0.3 x 0.02) needs more than these files hold: 0.071, and 0.048 with k_i on its
+// slices' nodes (the 64 x 64 value grid is too coarse for it; 96 x 96 gives 0.026 there).
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
@@ -60,14 +63,14 @@ namespace brdfmap {
 /// rgl_default_options gives the exports' defaults for either kind.
 struct RglWriteOptions {
   std::size_t theta_i_nodes = 16;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
-  std::size_t phi_i_nodes = 25;    ///< anisotropic only: nodes over [-pi, pi]
+  std::size_t phi_i_nodes = 61;    ///< anisotropic only: nodes over [-pi, pi]
   /// Value-grid nodes along the warped elevation and along the (relative) azimuth: one
   /// number, since both loaders refuse a value grid that is not square.
   std::size_t grid_nodes = 64;
   /// Value-grid columns past the horizon (the vndf's share of each row below it, header
   /// comment): < grid_nodes - 1.
   std::size_t horizon_columns = 6;
-  std::size_t warp_nodes = 128;    ///< nodes of the ndf, sigma and vndf fields along theta
+  std::size_t warp_nodes = 64;     ///< nodes of the ndf, sigma and vndf fields along theta
   std::size_t warp_azimuths = 64;  ///< nodes of the vndf field along the azimuth
   int threads = 2;                 ///< worker threads (>= 1)
   /// A spectral file (fields wavelengths and spectra, as pbrt-v4 and Mitsuba's spectral
@@ -77,7 +80,7 @@ struct RglWriteOptions {
 };
 
 /// The options the exports use: isotropic files 24 theta_i nodes, a 96 x 96 value grid and
-/// 12 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 25 phi_i
+/// 12 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 61 phi_i
 /// nodes, 64 x 64, 6 columns).
 RglWriteOptions rgl_default_options(bool isotropic);
 

@@ -234,6 +234,9 @@ std::string tensor_file_bytes(const std::vector<TensorFieldBytes>& fields) {
     for (std::uint64_t extent : f.shape) append_unsigned_le(out, extent, 8);
     offset = aligned(offset + f.bytes.size());
   }
+  // Why: the data of an RGL export runs to hundreds of MB; growing by doubling would hold
+  // twice that for a moment.
+  out.reserve(offset);
   for (const TensorFieldBytes& f : fields) {
     out.resize(aligned(out.size()), '\0');
     out += f.bytes;

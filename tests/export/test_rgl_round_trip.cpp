@@ -36,7 +36,7 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  // Measured: hemisphere 0.0114, 0.0066, 0.0062, 0.0071; within 80 deg 0.0096, 0.0033,
+  // Measured: hemisphere 0.0115, 0.0066, 0.0061, 0.0069; within 80 deg 0.0099, 0.0034,
   // 0.0031, 0.0027. Before the rows of the value grid followed the horizon's swing
   // (rgl_writer.cpp, vndf_grid) the narrowest lobe gave 0.0242 (0.0145), above the 0.02 the
   // export promises.
@@ -61,16 +61,19 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
           "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
-  // The export's own file (rgl_default_options: 16 theta_i x 25 phi_i slices, 39 MB).
+  // The export's own file (rgl_default_options: 16 theta_i x 61 phi_i slices, 80 MB).
   const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
-  const RglRoundTrip error = rgl_round_trip(file, brdf, 10000);
+  CHECK(file.phi_i.size() == 61);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  // Measured 0.045 (0.109 before the vndf put the horizon on one value-grid column); within
-  // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
-  CHECK(error.hemisphere < 0.055);
-  CHECK(error.within < 0.021);
+  // Measured 0.0183 (within 80 deg 0.0104). With 25 phi_i slices (39 MB) it was 0.045, above
+  // the export's 0.02, most of it from the interpolation between phi_i slices 15 deg apart:
+  // 0.016 with k_i moved onto its nearest phi_i node, 0.007 onto its nearest theta_i and phi_i
+  // nodes. Over 10,000 pairs 49 slices gave 0.0197, 61 0.0184.
+  CHECK(error.hemisphere <= 0.02);
+  CHECK(error.within < 0.0115);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
