@@ -31,6 +31,22 @@ const double kLastThetaI = degrees_to_radians(89.0);
 constexpr double kBroadWeightIsotropic = 0.7;
 constexpr double kBroadWeightAnisotropic = 0.5;
 
+/// What isotropic files add to rgl_warp_alpha for the warp lobe's width. Why: a fitted
+/// lobe's tail is often heavier than GGX's (a student-t profile), and a warp as narrow as the
+/// lobe's core left the tail, 2-10 deg from the peak, with few value-grid nodes while the
+/// value (f_r over D_w) rose steeply across it; a width added (rather than a factor) widens
+/// narrow lobes most, where that matters, and broad ones hardly, whose sampling density
+/// (test "samples k_o in proportion") suffers from a warp broader than the lobe. Measured
+/// (the round-trip test; alpha 0.012, 0.05, 0.15, 0.4 lobes, the RGL development file
+/// cg_sunflower's fit; spread of the sampling density's ratio at theta_i 84 deg):
+///   + 0:    log RMS 0.0115, 0.0066, 0.0061, 0.0069; 0.0203; 6.4 %
+///   + 0.02: log RMS 0.0074, 0.0063, 0.0062, 0.0070; 0.0093; 8.4 %
+///   + 0.03: log RMS 0.0068, 0.0063, 0.0062, 0.0070; 0.0087; 9.3 %
+///   x 2:    log RMS 0.0076, 0.0064, 0.0077, 0.0092; 0.0114; 19 %
+/// Anisotropic files add nothing (at twice the width their 0.2 x 0.067 lobe gave 0.0228
+/// against 0.0183).
+constexpr double kWarpWidthIsotropic = 0.02;
+
 /// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
 double ggx_d(double theta_m, double alpha) {
   const double c = std::cos(theta_m), t2 = std::tan(theta_m) * std::tan(theta_m);
@@ -351,8 +367,9 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
                       const RglWriteOptions& options) {
   check_options(options);
-  const WarpDensity density{rgl_warp_alpha(brdf),
-                            isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
+  const WarpDensity density{
+      isotropic ? std::min(1.0, kWarpWidthIsotropic + rgl_warp_alpha(brdf)) : rgl_warp_alpha(brdf),
+      isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
   const std::size_t nw = options.warp_nodes, nx = options.grid_nodes, ny = options.grid_nodes;
   std::vector<float> ndf(2 * nw), sigma(2 * nw);
   for (std::size_t i = 0; i < nw; ++i) {

@@ -4,7 +4,9 @@
 //
 // The file's parameterisation is chosen for the BRDF being written:
 //   * a warp density D_w(m) = (1 - w) D_GGX(m; alpha) + w / pi, alpha estimated from the
-//     BRDF's lobe at normal incidence (half width of its specular excess above its floor),
+//     BRDF's lobe at normal incidence (half width of its specular excess above its floor;
+//     that GGX width plus 0.02 in isotropic files, where the lobe's tail then keeps its
+//     nodes),
 //     w = 0.7 (isotropic) or 0.5 (anisotropic):
 //     written as the ndf field, with sigma its projected area in closed form,
 //     sigma(theta) = (1 - w) cos theta (1 + Lambda_GGX(theta)) + w (1 + cos theta) / 2;
@@ -34,8 +36,8 @@
 //     rows there (what held an alpha 0.012 lobe at 0.024).
 // Accuracy (tests/export/test_rgl_round_trip.cpp, evaluated as the loaders interpolate, over
 // 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
-// options rgl_default_options): log RMS 0.0069, 0.0061, 0.0066 and 0.0115 for lobes of alpha
-// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0027-0.0034 and 0.0099), in
+// options rgl_default_options): log RMS 0.0070, 0.0062, 0.0063 and 0.0074 for lobes of alpha
+// 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0028-0.0051), in
 // a 3.9 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs (theta_i or
 // theta_o above 85 deg). Anisotropic fits (16 theta_i x 61 phi_i, 64 x 64, 80 MB): 0.0183
 // (0.0104 within 80 deg) for a lobe of alpha 0.2 x 0.067. Their error is mostly the
@@ -84,7 +86,8 @@ struct RglWriteOptions {
 /// nodes, 64 x 64, 6 columns).
 RglWriteOptions rgl_default_options(bool isotropic);
 
-/// The lobe width alpha of the warp density (header comment), in [0.01, 1].
+/// The GGX width alpha of the BRDF's lobe at half maximum (the warp density's, header
+/// comment, plus 0.02 in isotropic files), in [0.01, 1].
 double rgl_warp_alpha(const BrdfFunction& brdf);
 
 /// The bytes of the .bsdf file of `brdf`. `description` is stored as the description field.

@@ -36,12 +36,12 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  // Measured: hemisphere 0.0115, 0.0066, 0.0061, 0.0069; within 80 deg 0.0099, 0.0034,
-  // 0.0031, 0.0027. Before the rows of the value grid followed the horizon's swing
-  // (rgl_writer.cpp, vndf_grid) the narrowest lobe gave 0.0242 (0.0145), above the 0.02 the
-  // export promises.
-  const Case c = GENERATE(Case{0.012, 0.0125, 0.0105}, Case{0.05, 0.0075, 0.0037},
-                          Case{0.15, 0.0070, 0.0034}, Case{0.4, 0.0080, 0.0030});
+  // Measured: hemisphere 0.0074, 0.0063, 0.0062, 0.0070; within 80 deg 0.0051, 0.0033,
+  // 0.0033, 0.0028. Before the rows of the value grid followed the horizon's swing and the
+  // warp's lobe was widened (rgl_writer.cpp) the narrowest lobe gave 0.0242 (0.0145), above
+  // the 0.02 the export promises.
+  const Case c = GENERATE(Case{0.012, 0.0085, 0.0060}, Case{0.05, 0.0072, 0.0038},
+                          Case{0.15, 0.0071, 0.0038}, Case{0.4, 0.0080, 0.0032});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -164,8 +164,9 @@ TEST_CASE("a written RGL file samples k_o in proportion to f_r cos theta_o", "[e
   // luminance(s) vndf(u_m) / (2 pi^2 u_m sin theta_m 4 (k_i . m)). The writer chooses the
   // luminance so that this is the file's own f_r cos theta_o over its integral: the ratio of
   // the two is then one constant per incidence, up to interpolating a product (measured spread
-  // 0.4 %, 3.5 % and 7.8 % at theta_i 0, 56 and 84 deg; without the factor k_i . m it would
-  // be some 30 %).
+  // 1.5 %, 6.2 % and 8.4 % at theta_i 0, 56 and 84 deg; 0.4 %, 3.5 % and 7.8 % with the warp
+  // as narrow as the lobe, 19 % at 84 deg with it twice as wide; without the factor k_i . m
+  // it would be some 30 %).
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
