@@ -38,7 +38,7 @@
 // 20,000 direction pairs uniform on the hemisphere above 1 deg elevation, the exports'
 // options rgl_default_options): log RMS 0.0070, 0.0062, 0.0063 and 0.0074 for lobes of alpha
 // 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0028-0.0051), in
-// a 3.9 MB file (24 theta_i x 96 x 96). What is left sits at grazing pairs (theta_i or
+// a 3.9 MB file (24 theta_i x 96 x 96). Most of what is left sits at grazing pairs (theta_i or
 // theta_o above 85 deg). Anisotropic fits (16 theta_i x 61 phi_i, 64 x 64, 80 MB): 0.0183
 // (0.0104 within 80 deg) for a lobe of alpha 0.2 x 0.067. Their error is mostly the
 // loaders' linear interpolation between phi_i slices (with 25 slices, 15 deg apart: 0.045, and
