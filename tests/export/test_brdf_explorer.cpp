@@ -1,6 +1,7 @@
 // The BRDF Explorer export: the tables it emits reproduce the model (read back from the text,
 // interpolated as the shader does, compared with FittedBrdf's own tables and profiles), and
-// its GLSL compiles with glslangValidator as a complete fragment shader.
+// its GLSL compiles with glslangValidator as a complete fragment shader, and loaded by BRDF
+// Explorer's own reading rules it compiles in the form of its shader templates.
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
@@ -186,6 +187,114 @@ std::filesystem::path scratch_dir() {
   return dir;
 }
 
+/// A .brdf document as BRDF Explorer reads it (BRDFBase::loadBRDF and BRDFAnalytic in
+/// wdas/brdf): the first line names the type (analytic); every line whose trimmed text is
+/// empty or starts with '#' is skipped, inside sections too (a '#define' in the shader would
+/// vanish); sections open with ::begin NAME and close with ::end NAME, not nested; a
+/// parameter line is `float NAME MIN MAX DEFAULT`, `bool NAME DEFAULT` or `color NAME R G B`,
+/// anything else fails the load; shader lines are kept as written. The uniforms are what
+/// BRDFBase::loadShaderFromFile puts where a template says ::INSERT_UNIFORMS_HERE:: (floats,
+/// then bools, then colours).
+struct BrdfExplorerLoad {
+  bool loaded = false;
+  std::string failure;
+  std::string uniforms;
+  std::string shader;
+};
+
+BrdfExplorerLoad load_as_brdf_explorer(const std::string& document) {
+  BrdfExplorerLoad out;
+  std::istringstream lines(document);
+  std::string line;
+  const auto trimmed = [](const std::string& text) {
+    const auto first = text.find_first_not_of(" \t\r");
+    if (first == std::string::npos) return std::string();
+    return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
+  };
+  if (!std::getline(lines, line) || trimmed(line).substr(0, trimmed(line).find(' ')) != "analytic") {
+    out.failure = "the first line is not 'analytic'";
+    return out;
+  }
+  std::string section, floats, bools, colours;
+  while (std::getline(lines, line)) {
+    const std::string text = trimmed(line);
+    if (text.empty() || text[0] == '#') continue;
+    std::istringstream words(text);
+    std::string token, name;
+    words >> token;
+    if (token == "::begin") {
+      if (!section.empty()) {
+        out.failure = "a section inside " + section;
+        return out;
+      }
+      words >> section;
+    } else if (token == "::end") {
+      words >> name;
+      if (name != section) {
+        out.failure = "::end " + name + " closes " + section;
+        return out;
+      }
+      section.clear();
+    } else if (section == "parameters") {
+      words >> name;
+      if (token == "float") {
+        floats += "uniform float " + name + ";\n";
+      } else if (token == "bool") {
+        bools += "uniform bool " + name + ";\n";
+      } else if (token == "color") {
+        colours += "uniform vec3 " + name + ";\n";
+      } else {
+        out.failure = "parameter line '" + text + "'";
+        return out;
+      }
+    } else if (section == "shader") {
+      out.shader += line + "\n";
+    }
+  }
+  out.loaded = true;
+  out.uniforms = floats + bools + colours;
+  return out;
+}
+
+/// The global names BRDF Explorer's shader templates (src/shaderTemplates, wdas/brdf) declare
+/// around the inserted BRDF: a shader defining any of them would not compile inside them.
+/// Declared here as floats, so that a clash of any kind is an error.
+const char* const kTemplateNames[] = {
+    "PI_", "RGB2L", "BlinnPDF", "BlinnSample", "CosinePDF", "CosineSample", "MISPowerHeuristic",
+    "PolarPDF", "PolarSample", "Sqr", "UniformPDF", "UniformSample", "fInvSamples", "fSamples",
+    "hammersleySample", "lightDistanceFromCenter", "modifyLog", "rand", "warpSample1D",
+    "texCoord", "eyeSpaceBitangent", "eyeSpaceNormal", "eyeSpaceTangent", "worldSpaceVert",
+    "v_albedoData", "brightness", "exposure", "gamma", "incidentPhi", "incidentTheta", "phiD",
+    "phiV", "renderWithIBL", "sampleMultOn", "showChroma", "thetaD", "thetaH",
+    "useBRDFImportance", "useIBLImportance", "useLogPlot", "useMIS", "useThetaHSquared",
+    "nSamples", "passNumber", "samplingMode", "stepSize", "totalSamples", "envRotMatrix",
+    "envRotMatrixInverse", "modelViewMatrix", "projectionMatrix", "marginalProbTex", "probTex",
+    "envCube", "texDims", "colorMask", "vectorToUV", "warpSample", "computeWithAreaLight",
+    "computeWithDirectionalLight", "computeWithPointLight", "esNormal", "esTangent",
+    "esBitangent", "tsSampleDir", "tsViewVec", "rotate", "rotate_vector", "uvToVector",
+    "computeIBL", "envMapSample", "sampleBRDF"};
+
+/// The loaded BRDF in the shape of BRDF Explorer's templates (#version 410, the template's
+/// globals, the uniforms, the BRDF, a main that calls it as they do): the sphere's fragment
+/// shader (`fragment`) or the 3-D plot's vertex shader.
+std::string as_template_stage(const BrdfExplorerLoad& load, bool fragment) {
+  std::string globals = "uniform vec3 incidentVector;\nuniform float useNDotL;\n";
+  for (const char* name : kTemplateNames) globals += std::string("uniform float ") + name + ";\n";
+  const std::string call =
+      "  vec3 N = vec3(0.0, 0.0, 1.0), X = vec3(1.0, 0.0, 0.0), Y = vec3(0.0, 1.0, 0.0);\n"
+      "  vec3 b = max(BRDF(normalize(incidentVector), normalize(direction), N, X, Y), vec3(0.0));\n"
+      "  if (useNDotL != 0.0) b *= dot(N, normalize(incidentVector));\n";
+  if (fragment) {
+    return "#version 410\n" + globals + "in vec4 eyeSpaceVert;\nout vec4 fragColor;\n" +
+           load.uniforms + "\n" + load.shader + "\nvoid main() {\n  vec3 direction = eyeSpaceVert.xyz;\n" +
+           call + "  fragColor = vec4(b, 1.0);\n}\n";
+  }
+  return "#version 410\n" + globals + "in vec3 vtx_position;\nout vec4 eyeSpaceVert;\n" + load.uniforms +
+         "\n" + load.shader + "\nvoid main() {\n  vec3 direction = vtx_position;\n" + call +
+         "  eyeSpaceVert = vec4(normalize(vtx_position) * dot(b, vec3(1.0)), 1.0);\n"
+         "  gl_Position = eyeSpaceVert;\n}\n";
+}
+
 }  // namespace
 
 TEST_CASE("the BRDF Explorer document has the format's blocks and the fitted constants",
@@ -317,6 +426,41 @@ TEST_CASE("the BRDF Explorer GLSL compiles with glslangValidator", "[export][brd
     const int status = run(tool + " -l " + path.string(), output);
     INFO(output);
     CHECK(status == 0);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the BRDF Explorer file loads by BRDF Explorer's rules and compiles in its templates' form",
+          "[export][brdf-explorer][glsl]") {
+  const std::string tool = validator();
+  const auto dir = scratch_dir();
+  std::string output;
+  // The reading can fail: BRDF Explorer refuses a parameter type it does not know, and drops
+  // a shader's '#' lines (the shader then lacks what they defined).
+  CHECK_FALSE(load_as_brdf_explorer("analytic\n::begin parameters\nint n 1\n::end parameters\n").loaded);
+  const BrdfExplorerLoad hashed = load_as_brdf_explorer(
+      "analytic\n::begin shader\n#define K 2.0\nvec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) "
+      "{ return vec3(K); }\n::end shader\n");
+  REQUIRE(hashed.loaded);
+  {
+    const auto path = dir / "hashed.frag";
+    std::ofstream(path) << as_template_stage(hashed, true);
+    CHECK(run(tool + " " + path.string(), output) != 0);
+  }
+  for (const test::NamedFit& fit : test::brdf_explorer_fits()) {
+    INFO(fit.name);
+    const BrdfExplorerLoad load = load_as_brdf_explorer(brdf_explorer_document(FittedBrdf(fit.parameters), fit.name));
+    INFO(load.failure);
+    REQUIRE(load.loaded);
+    for (const bool fragment : {true, false}) {
+      // The sphere's fragment shader and the 3-D plot's vertex shader: the BRDF must compile in
+      // both stages (no fragment-only built-ins).
+      const auto path = dir / (fit.name + (fragment ? ".frag" : ".vert"));
+      std::ofstream(path) << as_template_stage(load, fragment);
+      const int status = run(tool + " " + path.string(), output);
+      INFO(output);
+      CHECK(status == 0);
+    }
   }
   std::filesystem::remove_all(dir);
 }
