@@ -4,9 +4,9 @@
 // It enters the token, uploads a synthetic table, watches the progress bar reach done, checks
 // from screenshots that the spheres are drawn, compares the WebGL frame with the server's PNG
 // for the same light, checks the summary (the quality report included) against each job's
-// fit.json for five fits (exact, disk, noisy, coated paint, mild noise), uploads a bad file and
-// sees its error, downloads fit.json, and fails on
-// any console error.
+// fit.json for five fits (exact, disk, noisy, coated paint, mild noise), fills a holed table's
+// measured preview through the "measured holes" choice, uploads a bad file and sees its error,
+// downloads fit.json, and fails on any console error.
 //
 // node viewer_test.js --daemon PATH/brdfmapd --cli PATH/brdfmap --out DIR [--chromium PATH]
 const assert = require('assert');
@@ -348,6 +348,10 @@ async function main() {
   const mild = path.join(work, 'mild.csv');
   execFileSync(args.cli, ['synth', '--incidence', '0,20,40,60', '--outgoing-step', '3,30', '--noise', '0.05',
                           '--out', mild], { stdio: 'ignore' });
+  // A grid with dropouts: the measured preview has holes, which "measured holes" fills.
+  const holed = path.join(work, 'holed.csv');
+  execFileSync(args.cli, ['synth', '--grid', '15,75,30', '--dropout', '0.15', '--seed', '4', '--out', holed],
+               { stdio: 'ignore' });
   const coated = path.join(work, 'coated.csv');
   fs.writeFileSync(coated, coatedPaintCsv());
   const bad = path.join(work, 'bad.csv');
@@ -633,6 +637,46 @@ async function main() {
     results.bad_upload_error = errorText;
     assert.match(errorText, /^bad\.csv: line 2, field theta_o: 95 is outside \[0, 90\] degrees$/);
     await page.screenshot({ path: path.join(out, 'viewer-bad-upload.png'), fullPage: true });
+
+    // Dropout holes in a measured preview: strict leaves them (magenta), the viewer's "measured
+    // holes" choice reaches the service as measured_interp and fills them.
+    await uploadAndCheck(page, daemon, token, holed, 'holed table');
+    const holedId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
+    await waitFor(page, 'the holed measured preview', (id) =>
+      document.getElementById('measured-preview').dataset.fit === id, holedId);
+    const magentaPixels = () => page.evaluate(() => {
+      const img = document.getElementById('measured-preview');
+      const canvas = document.createElement('canvas');
+      canvas.width = img.naturalWidth;
+      canvas.height = img.naturalHeight;
+      const context = canvas.getContext('2d');
+      context.drawImage(img, 0, 0);
+      const data = context.getImageData(0, 0, canvas.width, canvas.height).data;
+      let count = 0;
+      for (let i = 0; i < data.length; i += 4) {
+        if (data[i] > 200 && data[i + 1] < 80 && data[i + 2] > 200) ++count;
+      }
+      return count;
+    });
+    assert.strictEqual(await page.$eval('#measured-interp', (el) => el.value), 'strict');
+    const holesStrict = await magentaPixels();
+    fs.writeFileSync(path.join(out, 'measured-holes-strict.png'),
+                     await (await page.$('#measured-preview')).screenshot({ type: 'png' }));
+    await page.evaluate(() => { delete document.getElementById('measured-preview').dataset.light; });
+    await page.select('#measured-interp', 'nearest');
+    await waitFor(page, 'the filled measured preview', () => !!document.getElementById('measured-preview').dataset.light);
+    const holesNearest = await magentaPixels();
+    fs.writeFileSync(path.join(out, 'measured-holes-nearest.png'),
+                     await (await page.$('#measured-preview')).screenshot({ type: 'png' }));
+    results.measured_hole_pixels = { strict: holesStrict, nearest: holesNearest };
+    assert.ok(requestUrls.some((u) => u.includes('/v1/fits/' + holedId + '/preview.png?source=measured&measured_interp=nearest&')),
+              'the measured-holes choice did not reach the service');
+    // Measured 21110 and 4173 pixels: what stays magenta is the rim beyond the grid's 75 deg,
+    // which is not a dropout.
+    assert.ok(holesStrict > 1000 && holesNearest < holesStrict / 3,
+              'measured holes not filled: ' + JSON.stringify(results.measured_hole_pixels));
+    await page.screenshot({ path: path.join(out, 'viewer-holes-filled.png'), fullPage: true });
+    await page.select('#measured-interp', 'strict');
 
     // Without WebGL 2 the page does not ask to drag a sphere it cannot show.
     const plain = await browser.newPage();
