@@ -163,7 +163,8 @@ ValueMapping resolve_values(const AstmColumns& columns, ChannelMode mode,
       } else if (wavelength_name) {
         throw FormatError(field + "mixes columns named by wavelength ('" + *wavelength_name +
                           "') with others ('" + *not_wavelength +
-                          "'); pass --channels as-is to read 1 or 3 columns in file order");
+                          "'): name every value column by its wavelength, or read 1 or 3 "
+                          "columns in file order (channel mode as-is)");
       } else if (names.size() != 1 && names.size() != 3) {
         throw FormatError(field + count_text +
                           "; brdfmap reads 1 (one channel), 3 (R, G, B in file order) or any "

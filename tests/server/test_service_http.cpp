@@ -151,6 +151,22 @@ TEST_CASE("errors: unknown paths, wrong methods and bad parameters are problem d
     require_problem("/v1/fits", "POST", post_table(*client, "{\"samples\": 5}", kFastFit, "application/json"), 400);
     require_problem("/v1/fits", "POST", post_table(*client, "", kFastFit), 400);
   }
+  SECTION("400 texts about the table name what a request can change, never a CLI flag") {
+    // The format: an undetectable body (the fix is the format query parameter).
+    const json unknown = require_problem("/v1/fits", "POST",
+                                         post_table(*client, "garbage bytes", kFastFit, "application/octet-stream"), 400);
+    const std::string unknown_detail = unknown.at("detail");
+    CHECK(unknown_detail.find("name the format") != std::string::npos);
+    CHECK(unknown_detail.find("--") == std::string::npos);
+    // The channels: ASTM value columns that mix wavelengths with other names.
+    const std::string mixed = "NUM_POINTS 1\nVARS theta_i,phi_i,theta_s,phi_s,465nm,G,B\n\n0,0,0,0,1,1,1\n";
+    const json channels = require_problem("/v1/fits", "POST",
+                                          post_table(*client, mixed, kFastFit, "application/octet-stream"), 400);
+    const std::string channels_detail = channels.at("detail");
+    INFO(channels_detail);
+    CHECK(channels_detail.find("mixes") != std::string::npos);
+    CHECK(channels_detail.find("--") == std::string::npos);
+  }
   SECTION("415 for an unsupported media type or a compressed body") {
     require_problem("/v1/fits", "POST", post_table(*client, synthetic_csv(), kFastFit, "text/plain"), 415);
     const httplib::Headers gzip = {{"Content-Encoding", "gzip"}};

@@ -255,7 +255,7 @@ TEST_CASE("the ASTM reader rejects each class of bad instrument header with a pr
   CHECK_THROWS_WITH(read_astm_table("NUM_POINTS 1\nVARS theta_i,phi_i,theta_s,phi_s,465nm,G,B\n\n" +
                                         row7, "e.astm"),
                     Contains("line 2") && Contains("mixes") && Contains("'465nm'") &&
-                        Contains("'G'"));
+                        Contains("'G'") && Contains("channel mode as-is") && !Contains("--"));
   // A wavelength outside the colour-matching functions, and one given twice.
   CHECK_THROWS_WITH(read_astm_table("NUM_POINTS 1\nVARS theta_i,phi_i,theta_s,465nm,525nm,900nm\n\n" +
                                         row7, "f.astm"),
