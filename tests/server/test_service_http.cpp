@@ -17,7 +17,9 @@
 
 #include "service_harness.h"
 
+#include "export/rgl_writer.h"
 #include "formats/rgl_format.h"
+#include "synth/analytic_brdfs.h"
 
 using namespace brdfmap::service_test;
 using nlohmann::json;
@@ -297,6 +299,35 @@ TEST_CASE("fits: list pages meet at their boundary, survive a deletion, end empt
   const json gone = require_problem("/v1/fits", "GET", client->Get(first_next.c_str()), 400);
   CHECK(gone.at("detail").get<std::string>().find("'after'") != std::string::npos);
   require_problem("/v1/fits", "GET", client->Get("/v1/fits?after=0123456789ABCDEF"), 400);
+}
+
+TEST_CASE("fits: an RGL .bsdf upload is detected, read and fitted", "[http]") {
+  auto client = make_client(suite_target());
+  // A glossy GGX written as a small RGL tensor file (as the viewer sends any file: octet-stream).
+  brdfmap::GgxParameters ggx;
+  ggx.alpha_x = ggx.alpha_y = 0.2;
+  ggx.rho_d = {0.3, 0.2, 0.1};
+  brdfmap::RglWriteOptions options;
+  options.theta_i_nodes = 8;
+  options.grid_nodes = 24;
+  const std::string bsdf = brdfmap::rgl_bytes(brdfmap::AnisotropicGgx(ggx), true, "a test GGX", options);
+  const auto posted = post_table(*client, bsdf, kFastFit, "application/octet-stream");
+  REQUIRE(posted);
+  INFO(posted->body.substr(0, 400));
+  REQUIRE(posted->status == 202);
+  const json accepted = json::parse(posted->body);
+  const json done = wait_finished(*client, accepted.at("id"));
+  INFO(done.dump().substr(0, 600));
+  REQUIRE(done.at("status") == "succeeded");
+  // The samples are the file's value-grid nodes above the horizon (8 slices of 24 x 24).
+  const json& result = done.at("result");
+  CHECK(result.at("diagnostics").at("observed_samples").get<int>() > 3000);
+  CHECK(result.at("diagnostics").at("observed_samples").get<int>() < 8 * 24 * 24);
+  // The fit reproduces the file's GGX: its diffuse albedo comes back.
+  const json rho_d = result.at("parameters").at("rho_d");
+  CHECK(rho_d.at(0).get<double>() == Approx(0.3).epsilon(0.02));
+  CHECK(rho_d.at(1).get<double>() == Approx(0.2).epsilon(0.02));
+  CHECK(rho_d.at(2).get<double>() == Approx(0.1).epsilon(0.02));
 }
 
 TEST_CASE("fits: JSON and octet-stream uploads are accepted with their formats", "[http]") {
