@@ -5,7 +5,8 @@
 // from screenshots that the spheres are drawn, compares the WebGL frame with the server's PNG
 // for the same light, checks the summary (the quality report included) against each job's
 // fit.json for five fits (exact, disk, noisy, coated paint, mild noise), fills a holed table's
-// measured preview through the "measured holes" choice, uploads a bad file and sees its error,
+// measured preview through the "measured holes" choice, fits an RGL .bsdf file picked as a
+// table, uploads a bad file and sees its error,
 // downloads fit.json, and fails on any console error.
 //
 // node viewer_test.js --daemon PATH/brdfmapd --cli PATH/brdfmap --out DIR [--chromium PATH]
@@ -352,6 +353,15 @@ async function main() {
   const holed = path.join(work, 'holed.csv');
   execFileSync(args.cli, ['synth', '--grid', '15,75,30', '--dropout', '0.15', '--seed', '4', '--out', holed],
                { stdio: 'ignore' });
+  // An RGL .bsdf tensor file: an isotropic GGX table fitted and exported by the CLI.
+  const isoTable = path.join(work, 'iso.csv');
+  const bsdf = path.join(work, 'iso.bsdf');
+  execFileSync(args.cli, ['synth', '--alpha-x', '0.2', '--alpha-y', '0.2', '--grid', '15,75,30', '--out', isoTable],
+               { stdio: 'ignore' });
+  execFileSync(args.cli, ['fit', isoTable, '--quality', 'draft', '--quiet', '-o', path.join(work, 'iso-fit')],
+               { stdio: 'ignore' });
+  execFileSync(args.cli, ['export', path.join(work, 'iso-fit', 'fit.json'), '--to', 'rgl', '-o', bsdf],
+               { stdio: 'ignore' });
   const coated = path.join(work, 'coated.csv');
   fs.writeFileSync(coated, coatedPaintCsv());
   const bad = path.join(work, 'bad.csv');
@@ -383,9 +393,11 @@ async function main() {
     });
     const page = await browser.newPage();
     // Chromium logs every 4xx answer as a console error. Two are expected, once each: the
-    // first list request before the token is entered (401) and the bad upload (400).
+    // first list request before the token is entered (401) and the bad upload (400). While the
+    // RGL file is shown, its measured previews answer 409 (its samples lie on no regular grid).
     const expectedFailures = [{ status: 401, url: /\/v1\/fits\?limit=/ },
                               { status: 400, url: /\/v1\/fits\?name=bad\.csv&/ }];
+    let scatteredPhase = false;
     page.on('console', (message) => {
       if (message.type() !== 'error' && message.type() !== 'assert') return;
       const failed = /^Failed to load resource: the server responded with a status of (\d+)/.exec(message.text());
@@ -393,6 +405,7 @@ async function main() {
       if (failed) {
         const i = expectedFailures.findIndex((f) => f.status === +failed[1] && f.url.test(url));
         if (i >= 0) { expectedFailures.splice(i, 1); return; }
+        if (+failed[1] === 409 && scatteredPhase && /\/preview\.png\?source=measured&/.test(url)) return;
       }
       problems.push('console: ' + message.text() + (url ? ' (' + url + ')' : ''));
     });
@@ -677,6 +690,35 @@ async function main() {
               'measured holes not filled: ' + JSON.stringify(results.measured_hole_pixels));
     await page.screenshot({ path: path.join(out, 'viewer-holes-filled.png'), fullPage: true });
     await page.select('#measured-interp', 'strict');
+
+    // An RGL .bsdf file by the file picker: the service detects it and fits it; the viewer shows
+    // the fit and says why there is no measured preview (the file's samples, the nodes of its
+    // warped grid, lie on no regular grid).
+    await page.select('#quality', 'draft');
+    scatteredPhase = true;
+    await (await page.$('#file-input')).uploadFile(bsdf);
+    await waitFor(page, 'the RGL upload selected', () => {
+      const row = document.querySelector('#fit-list tr.selected');
+      return !!row && /iso\.bsdf/.test(row.textContent);
+    });
+    const rglId = await page.evaluate(() => document.querySelector('#fit-list tr.selected').dataset.id);
+    await waitFor(page, 'the RGL fit to succeed', (id) =>
+      document.getElementById('fit-summary').dataset.fit === id &&
+      document.getElementById('progress-box').dataset.state === 'succeeded', rglId, 120000);
+    const rglSummary = await checkSummary(page, { url: daemon.url, id: rglId, token }, 'RGL upload');
+    results.rgl_summary = rglSummary.rows;
+    assert.ok(rglSummary.doc.diagnostics.observed_samples > 3000,
+              'RGL upload: ' + rglSummary.doc.diagnostics.observed_samples + ' samples');
+    await waitFor(page, 'the RGL fitted preview and the measured note', (id) =>
+      document.getElementById('fitted-preview').dataset.fit === id && !document.getElementById('measured-note').hidden, rglId);
+    const rglNote = await page.$eval('#measured-note', (el) => el.textContent);
+    results.rgl_measured_note = rglNote;
+    assert.match(rglNote, /^measured preview: .*regular grid/);
+    // And the previous fit's measured sphere is not left on screen above the note.
+    assert.strictEqual(await page.$eval('#measured-preview', (el) => getComputedStyle(el).display), 'none',
+                       'the previous fit\'s measured preview stays on screen');
+    await page.screenshot({ path: path.join(out, 'viewer-rgl.png'), fullPage: true });
+    scatteredPhase = false;
 
     // Without WebGL 2 the page does not ask to drag a sphere it cannot show.
     const plain = await browser.newPage();
