@@ -31,6 +31,22 @@ const double kLastThetaI = degrees_to_radians(89.0);
 constexpr double kBroadWeightIsotropic = 0.7;
 constexpr double kBroadWeightAnisotropic = 0.5;
 
+/// What isotropic files add to rgl_warp_alpha for the warp lobe's width. Why: a fitted
+/// lobe's tail is often heavier than GGX's (a student-t profile), and a warp as narrow as the
+/// lobe's core left the tail, 2-10 deg from the peak, with few value-grid nodes while the
+/// value (f_r over D_w) rose steeply across it; a width added (rather than a factor) widens
+/// narrow lobes most, where that matters, and broad ones hardly, whose sampling density
+/// (test "samples k_o in proportion") suffers from a warp broader than the lobe. Measured
+/// (the round-trip test; alpha 0.012, 0.05, 0.15, 0.4 lobes, the RGL development file
+/// cg_sunflower's fit; spread of the sampling density's ratio at theta_i 84 deg):
+///   + 0:    log RMS 0.0115, 0.0066, 0.0061, 0.0069; 0.0203; 6.4 %
+///   + 0.02: log RMS 0.0074, 0.0063, 0.0062, 0.0070; 0.0093; 8.4 %
+///   + 0.03: log RMS 0.0068, 0.0063, 0.0062, 0.0070; 0.0087; 9.3 %
+///   x 2:    log RMS 0.0076, 0.0064, 0.0077, 0.0092; 0.0114; 19 %
+/// Anisotropic files add nothing (at twice the width their 0.2 x 0.067 lobe gave 0.0228
+/// against 0.0183).
+constexpr double kWarpWidthIsotropic = 0.02;
+
 /// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
 double ggx_d(double theta_m, double alpha) {
   const double c = std::cos(theta_m), t2 = std::tan(theta_m) * std::tan(theta_m);
@@ -98,6 +114,19 @@ LobeProfile lobe_profile(const BrdfFunction& brdf, double phi_h) {
 
 std::string text_bytes(const std::string& text) { return text.empty() ? std::string(" ") : text; }
 
+/// How fast the horizon's half vector moves with the relative azimuth delta = phi_m - phi_i
+/// at incidence k_i: |d (2 theta_h) / d delta| (rad / rad) for tan 2 theta_h = -cot theta_i /
+/// cos delta (vndf_grid). 0 at normal incidence; at grazing incidence it peaks at delta =
+/// +-90 deg with tan theta_i, and its integral over delta is 4 theta_i.
+double horizon_swing(const Vec3& k_i, double delta) {
+  const double cos_i = k_i.z, sin_i = std::sqrt(std::max(0.0, 1.0 - cos_i * cos_i));
+  const double cos_d = std::cos(delta);
+  // cot theta_i |sin delta| / (cot^2 theta_i + cos^2 delta), times sin^2 theta_i above and
+  // below so that normal incidence needs no cot.
+  const double denominator = cos_i * cos_i + sin_i * sin_i * cos_d * cos_d;
+  return denominator > 0.0 ? cos_i * sin_i * std::abs(std::sin(delta)) / denominator : 0.0;
+}
+
 /// One incidence slice: its vndf grid (ny_v x nx_v), value grid (channels x ny x nx) and
 /// luminance (ny x nx).
 struct Slice {
@@ -162,6 +191,19 @@ struct SliceWriter {
     row[k + 1] = static_cast<float>(std::clamp(rho, 0.0, d[k + 1]));
   }
 
+  /// Scales one vndf row so that its integral (the loaders' trapezoids) is `share`: the
+  /// marginal of the vndf, which places the value grid's rows, then follows the shares
+  /// instead of the rows' masses.
+  void scale_to_row_share(float* row, double share) const {
+    double mass = 0.0;
+    for (std::size_t ix = 0; ix + 1 < options.warp_nodes; ++ix) mass += 0.5 * (row[ix] + row[ix + 1]);
+    // Why the guard: a row without mass stays without it.
+    if (!(mass > 0.0)) return;
+    for (std::size_t ix = 0; ix < options.warp_nodes; ++ix) {
+      row[ix] = static_cast<float>(row[ix] * share / mass);
+    }
+  }
+
   /// The slice's vndf grid, row by row (vndf_row). The horizon of a row in closed form:
   /// cos theta_o = sin theta_i cos(phi_m - phi_i) sin 2 theta_m + cos theta_i cos 2 theta_m,
   /// zero at 2 theta_m = atan2(sin theta_i cos(phi_m - phi_i), cos theta_i) + pi / 2.
@@ -177,7 +219,37 @@ struct SliceWriter {
                            (isotropic ? phi_in : 0.0);
       const double twice_theta_h = std::atan2(sin_i * std::cos(phi_m - phi_in), k_i.z) + kHalfPi;
       const double horizon = rgl_u_from_theta(0.5 * twice_theta_h) * static_cast<double>(nw - 1);
-      vndf_row(horizon, kept, grid.data() + iy * nw);
+      float* row = grid.data() + iy * nw;
+      vndf_row(horizon, kept, row);
+    }
+    // Isotropic files: each row's share of the value grid's rows (the vndf's marginal) is
+    // its mass relative to the mean plus horizon_swing. Why: a value-grid column at a given
+    // x stands for an elevation theta_m that scales with its row's horizon; at grazing
+    // incidence the horizon swings from near the normal to near 90 deg within a few degrees
+    // of delta = +-90 deg (at theta_i 85.7 deg from 18 to 65 deg between two rows of 96),
+    // and the bilinear interpolation between such rows mixes the values of half vectors tens
+    // of degrees apart (a narrow lobe's 1e3 with a tail's 0.3). Rows placed by their masses
+    // alone put 1.5 rows on that swing; with the swing added (its integral over delta is 4
+    // theta_i, the masses' 2 pi) about half of them at grazing incidence, none at normal
+    // incidence. Measured (the round-trip test, alpha 0.012, 0.05, 0.15, 0.4): log RMS
+    // 0.0242, 0.0149, 0.0068, 0.0057 by mass alone; 0.0123, 0.0085, 0.0086, 0.0098 by the
+    // swing alone (uniform at normal incidence); 0.0115, 0.0066, 0.0061, 0.0069 by both.
+    // Anisotropic files keep their rows by mass:
+    // there the marginal is interpolated between phi_i slices whose swings lie at other
+    // absolute azimuths, and the mixture does worse (0.144 against 0.045).
+    if (isotropic) {
+      std::vector<double> masses(nv, 0.0);
+      double mean = 0.0;
+      for (std::size_t iy = 0; iy < nv; ++iy) {
+        const float* row = grid.data() + iy * nw;
+        for (std::size_t ix = 0; ix + 1 < nw; ++ix) masses[iy] += 0.5 * (row[ix] + row[ix + 1]);
+        mean += masses[iy] / static_cast<double>(nv);
+      }
+      for (std::size_t iy = 0; iy < nv; ++iy) {
+        const double delta = rgl_phi_from_u(static_cast<double>(iy) / (nv - 1));
+        const double share = (mean > 0.0 ? masses[iy] / mean : 1.0) + horizon_swing(k_i, delta);
+        scale_to_row_share(grid.data() + iy * nw, share);
+      }
     }
     return grid;
   }
@@ -295,8 +367,9 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
                       const RglWriteOptions& options) {
   check_options(options);
-  const WarpDensity density{rgl_warp_alpha(brdf),
-                            isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
+  const WarpDensity density{
+      isotropic ? std::min(1.0, kWarpWidthIsotropic + rgl_warp_alpha(brdf)) : rgl_warp_alpha(brdf),
+      isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
   const std::size_t nw = options.warp_nodes, nx = options.grid_nodes, ny = options.grid_nodes;
   std::vector<float> ndf(2 * nw), sigma(2 * nw);
   for (std::size_t i = 0; i < nw; ++i) {
@@ -336,14 +409,20 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   }
   for (std::thread& t : workers) t.join();
 
-  std::vector<float> values, luminance, vndf;
-  for (std::size_t k = 0; k < slices; ++k) {
-    values.insert(values.end(), written[k].values.begin(), written[k].values.end());
-    luminance.insert(luminance.end(), written[k].luminance.begin(), written[k].luminance.end());
-    vndf.insert(vndf.end(), written[k].vndf.begin(), written[k].vndf.end());
-  }
   const auto floats = [](const std::vector<double>& v) {
     return std::vector<float>(v.begin(), v.end());
+  };
+  // The per-slice fields' bytes are built slice by slice and each slice's part released once
+  // written: an anisotropic spectral file is some 370 MB, and a concatenated copy of every
+  // field before its bytes would double the peak.
+  const auto slice_bytes = [&](std::vector<float> Slice::*member) {
+    std::string out;
+    out.reserve(4 * written.size() * (written.front().*member).size());
+    for (Slice& slice : written) {
+      out += float32_bytes(slice.*member);
+      std::vector<float>().swap(slice.*member);
+    }
+    return out;
   };
   std::vector<TensorFieldBytes> fields;
   const std::string text = text_bytes(description);
@@ -353,28 +432,33 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   fields.push_back({"sigma", TensorType::float32, {2, nw}, float32_bytes(sigma)});
   fields.push_back({"ndf", TensorType::float32, {2, nw}, float32_bytes(ndf)});
   fields.push_back({"vndf", TensorType::float32, {n_phi, n_theta, options.warp_azimuths, nw},
-                    float32_bytes(vndf)});
+                    slice_bytes(&Slice::vndf)});
   fields.push_back({"luminance", TensorType::float32, {n_phi, n_theta, ny, nx},
-                    float32_bytes(luminance)});
+                    slice_bytes(&Slice::luminance)});
   if (options.spectral) {
     // Each band's value from the node's R, G and B (rgb_to_spectrum).
     const SpectralBasis basis = rgb_to_spectrum(options.spectral_bands);
     const std::size_t nodes = nx * ny, bands = basis.nm.size();
-    std::vector<float> spectra(slices * bands * nodes);
-    for (std::size_t k = 0; k < slices; ++k) {
+    std::vector<float> spectra(bands * nodes);
+    std::string spectra_bytes;
+    spectra_bytes.reserve(4 * slices * spectra.size());
+    for (Slice& slice : written) {
       for (std::size_t b = 0; b < bands; ++b) {
         for (std::size_t i = 0; i < nodes; ++i) {
           double v = 0.0;
-          for (int c = 0; c < 3; ++c) v += basis.weights[b][c] * values[(k * 3 + c) * nodes + i];
-          spectra[(k * bands + b) * nodes + i] = static_cast<float>(v);
+          for (int c = 0; c < 3; ++c) v += basis.weights[b][c] * slice.values[c * nodes + i];
+          spectra[b * nodes + i] = static_cast<float>(v);
         }
       }
+      spectra_bytes += float32_bytes(spectra);
+      std::vector<float>().swap(slice.values);
     }
     fields.push_back({"wavelengths", TensorType::float32, {bands}, float32_bytes(floats(basis.nm))});
     fields.push_back({"spectra", TensorType::float32, {n_phi, n_theta, bands, ny, nx},
-                      float32_bytes(spectra)});
+                      std::move(spectra_bytes)});
   } else {
-    fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx}, float32_bytes(values)});
+    fields.push_back({"rgb", TensorType::float32, {n_phi, n_theta, 3, ny, nx},
+                      slice_bytes(&Slice::values)});
   }
   fields.push_back({"jacobian", TensorType::uint8, {1}, std::string(1, '\1')});
   return tensor_file_bytes(fields);

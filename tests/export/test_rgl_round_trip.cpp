@@ -36,11 +36,12 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
   struct Case {
     double alpha, hemisphere, within_80;
   };
-  // Measured: hemisphere 0.0242, 0.0149, 0.0068, 0.0057; within 80 deg 0.0145, 0.0037,
-  // 0.0028, 0.0025. Every bound is below what the writer measured before the vndf put the
-  // horizon on one value-grid column (0.061, 0.027, 0.021, 0.021; 0.024, 0.008, 0.006, 0.005).
-  const Case c = GENERATE(Case{0.012, 0.027, 0.016}, Case{0.05, 0.017, 0.0045},
-                          Case{0.15, 0.0078, 0.0034}, Case{0.4, 0.0066, 0.0031});
+  // Measured: hemisphere 0.0074, 0.0063, 0.0062, 0.0070; within 80 deg 0.0051, 0.0033,
+  // 0.0033, 0.0028. Before the rows of the value grid followed the horizon's swing and the
+  // warp's lobe was widened (rgl_writer.cpp) the narrowest lobe gave 0.0242 (0.0145), above
+  // the 0.02 the export promises.
+  const Case c = GENERATE(Case{0.012, 0.0085, 0.0060}, Case{0.05, 0.0072, 0.0038},
+                          Case{0.15, 0.0071, 0.0038}, Case{0.4, 0.0080, 0.0032});
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(c.alpha, c.alpha, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
@@ -52,22 +53,27 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
                 << error.within);
   CHECK(error.hemisphere < c.hemisphere);
   CHECK(error.within < c.within_80);
+  // The export's promise (docs/exports.md): at most 2 % log RMS over the hemisphere.
+  CHECK(error.hemisphere <= 0.02);
 }
 
 TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpolate",
           "[export][rgl]") {
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
-  // The export's own file (rgl_default_options: 16 theta_i x 25 phi_i slices, 39 MB).
+  // The export's own file (rgl_default_options: 16 theta_i x 61 phi_i slices, 80 MB).
   const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
-  const RglRoundTrip error = rgl_round_trip(file, brdf, 10000);
+  CHECK(file.phi_i.size() == 61);
+  const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
   INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  // Measured 0.045 (0.109 before the vndf put the horizon on one value-grid column); within
-  // 80 deg 0.0185 (0.0171 before: 6 of the 63 columns now lie past the horizon).
-  CHECK(error.hemisphere < 0.055);
-  CHECK(error.within < 0.021);
+  // Measured 0.0183 (within 80 deg 0.0104). With 25 phi_i slices (39 MB) it was 0.045, above
+  // the export's 0.02, most of it from the interpolation between phi_i slices 15 deg apart:
+  // 0.016 with k_i moved onto its nearest phi_i node, 0.007 onto its nearest theta_i and phi_i
+  // nodes. Over 10,000 pairs 49 slices gave 0.0197, 61 0.0184.
+  CHECK(error.hemisphere <= 0.02);
+  CHECK(error.within < 0.0115);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
@@ -158,8 +164,9 @@ TEST_CASE("a written RGL file samples k_o in proportion to f_r cos theta_o", "[e
   // luminance(s) vndf(u_m) / (2 pi^2 u_m sin theta_m 4 (k_i . m)). The writer chooses the
   // luminance so that this is the file's own f_r cos theta_o over its integral: the ratio of
   // the two is then one constant per incidence, up to interpolating a product (measured spread
-  // 0.4 %, 3.5 % and 7.8 % at theta_i 0, 56 and 84 deg; without the factor k_i . m it would
-  // be some 30 %).
+  // 1.5 %, 6.2 % and 8.4 % at theta_i 0, 56 and 84 deg; 0.4 %, 3.5 % and 7.8 % with the warp
+  // as narrow as the lobe, 19 % at 84 deg with it twice as wide; without the factor k_i . m
+  // it would be some 30 %).
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.15, 0.15, 0.0),
                                          {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   const RglMaterial file = written(brdf, true);
