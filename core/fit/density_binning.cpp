@@ -47,7 +47,8 @@ std::vector<ObservedDistribution> bin_distributions(FitState& state) {
     for (const ObservedDistribution& d : distributions) {
       if (peak_is_unresolved(d)) {
         state.diag.notes.push_back("the observed lobe is at most 2 cells of d wide (resolution limit of "
-                                   "the grid); raise --theta-bins / --phi-bins or expect a wider lobe");
+                                   "the grid); raise the options theta_bins / phi_bins (--theta-bins / "
+                                   "--phi-bins) or expect a wider lobe");
         state.resolution_noted = true;
         break;
       }

@@ -45,7 +45,7 @@ void note_limits(FitState& state) {
         (!state.elliptical && lobe.v.spacing <= state.settings.min_b_spacing * (1.0 + 1e-9))) {
       diag.notes.push_back("lobe " + std::to_string(l) +
                            " is at the resolution limit of d (a spacing equals half the finest "
-                           "cell); raise --theta-bins / --phi-bins for a sharper lobe");
+                           "cell); raise the options theta_bins / phi_bins (--theta-bins / --phi-bins) for a sharper lobe");
     }
   }
   if (!state.schlick) return;
@@ -72,7 +72,7 @@ void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
   if (diag.amplitude_exceeds_bound) {
     diag.notes.push_back("the specular amplitude exceeds the physical bound (F above 1.05 for some "
                          "channel): the lobe reflects more than a perfect mirror's facets would; "
-                         "use --amplitude bounded for an energy-conserving fit");
+                         "the option amplitude bounded (--amplitude bounded) gives an energy-conserving fit");
   }
 }
 

@@ -156,7 +156,7 @@ std::string artifact_note(const ChannelArtifact& artifact) {
           "(an instrument's artifact, not reflectance), e.g. theta_i "
        << longest->theta_i_deg << ", phi_o " << longest->phi_o_deg << " deg, theta_o " << longest->theta_o_from_deg
        << "-" << longest->theta_o_to_deg << " deg: " << kChannel[longest->channel] << " at " << longest->bright_value
-       << " 1/sr against " << longest->dim_value << " (--instrument-artifacts keep fits them)";
+       << " 1/sr against " << longest->dim_value << " (the option instrument_artifacts keep, --instrument-artifacts keep, fits them)";
   return note.str();
 }
 
