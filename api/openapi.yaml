@@ -174,10 +174,12 @@ paths:
         - name: body
           in: query
           description: |
-            The log-ratio stage's body reflection: `auto` (lambert, or coated when it predicts the
-            held-out rows more than 2 % better), `lambert` (rho_d / pi), `coated` (rho_d / pi
-            (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s fitted in [0, 1]).
-          schema: {type: string, enum: [auto, lambert, coated], default: auto}
+            The log-ratio stage's body reflection: `auto` (lambert, or the better of coated and
+            shadowed when it predicts the held-out rows more than 2 % better), `lambert` (rho_d /
+            pi), `coated` (rho_d / pi (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s
+            fitted in [0, 1]), `shadowed` (rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)):
+            falls only where both directions are grazing).
+          schema: {type: string, enum: [auto, lambert, coated, shadowed], default: auto}
         - name: instrument_artifacts
           in: query
           description: |
@@ -873,10 +875,10 @@ components:
         fresnel_exponent: {type: number, description: 'The exponent n of the rise (1 - k1.h)^n: 5 or 1.'}
         body:
           type: object
-          description: 'The body reflection: the diffuse rho_d / pi times 1 (lambert) or (1 - grazing (1 - cos theta_i)^5) (1 - grazing (1 - cos theta_o)^5) (coated).'
+          description: 'The body reflection: the diffuse rho_d / pi times 1 (lambert), (1 - grazing (1 - cos theta_i)^5) (1 - grazing (1 - cos theta_o)^5) (coated) or 1 - grazing (1 - cos theta_i) (1 - cos theta_o) (shadowed).'
           required: [kind, grazing]
           properties:
-            kind: {type: string, enum: [lambert, coated]}
+            kind: {type: string, enum: [lambert, coated, shadowed]}
             grazing: {type: number, minimum: 0, maximum: 1}
         lobes:
           type: array
@@ -1037,12 +1039,12 @@ components:
           description: 'Added later. The exponent n of the rise (1 - c)^n: 5 (Schlick''s, the value taken when absent) or 1 (linear); the fitter writes one of these two, a file may hold any n in [0.5, 10].'
         body:
           type: object
-          description: 'Added later. The body reflection: lambert (rho_d / pi; taken when absent) or coated (rho_d / pi T(cos theta_i) T(cos theta_o), T(c) = 1 - grazing (1 - c)^5: a clear coat''s Fresnel transmission at both ends, normalised to 1 at normal incidence).'
+          description: 'Added later. The body reflection: lambert (rho_d / pi; taken when absent) or coated (rho_d / pi T(cos theta_i) T(cos theta_o), T(c) = 1 - grazing (1 - c)^5: a clear coat''s Fresnel transmission at both ends, normalised to 1 at normal incidence) or shadowed (rho_d / pi (1 - grazing (1 - cos theta_i) (1 - cos theta_o)): falls only where both directions are grazing; added later).'
           required: [kind, grazing]
           additionalProperties: false
           properties:
-            kind: {type: string, enum: [lambert, coated]}
-            grazing: {type: number, minimum: 0, maximum: 1, description: 's of the coated term; 0 for lambert.'}
+            kind: {type: string, enum: [lambert, coated, shadowed]}
+            grazing: {type: number, minimum: 0, maximum: 1, description: 's of the coated or shadowed term; 0 for lambert.'}
         lobes:
           type: array
           description: One density shared by all channels, or three (one per channel).
@@ -1108,7 +1110,7 @@ components:
         tail_index: {type: string, enum: [auto, ggx, free], default: free, description: 'Added later; older versions kept the closed form''s own nu.'}
         noise_weighting: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions weighted by cos^2 theta_i alone.'}
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
-        body: {type: string, enum: [auto, lambert, coated], default: lambert, description: Added later.}
+        body: {type: string, enum: [auto, lambert, coated, shadowed], default: lambert, description: 'Added later; shadowed later still.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
@@ -1173,8 +1175,9 @@ components:
             candidate_holdout_log: {type: number, minimum: 0}
             lambert_holdout_log: {type: number, minimum: 0}
             coated_holdout_log: {type: number, minimum: 0}
+            shadowed_holdout_log: {type: number, minimum: 0, description: 'Added later. The shadowed body''s held-out log-ratio RMS; 0 when it was not fitted. Absent in older documents.'}
             profile_holdout_log: {type: number, minimum: 0, description: 'Added later. The semi-parametric profile candidate''s held-out log-ratio RMS; 0 when it was not fitted. Absent in older documents.'}
-            body: {type: string, enum: [lambert, coated]}
+            body: {type: string, enum: [lambert, coated, shadowed]}
             converged: {type: boolean}
             down_weighted:
               type: object

@@ -288,6 +288,9 @@ std::string brdf_explorer_document(const FittedBrdf& brdf, const std::string& so
   doc += parameters.body.kind == BodyKind::coated
              ? "#   B = (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s = " + literal(parameters.body.grazing) +
                    " (a coated body)\n"
+         : parameters.body.kind == BodyKind::shadowed
+             ? "#   B = 1 - s (1 - cos theta_i) (1 - cos theta_o), s = " + literal(parameters.body.grazing) +
+                   " (a shadowed body)\n"
              : std::string("#   B = 1 (a Lambertian body)\n");
   doc += "# evaluated as brdfmap evaluates it (p and g from the tables below where brdfmap uses\n";
   doc += "# tables). " + std::to_string(lobes) + (lobes == 1 ? " lobe shared by the channels"
@@ -328,6 +331,11 @@ vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y) {
     doc += "  float brdfmap_mi = 1.0 - k1.z, brdfmap_mo = 1.0 - k2.z;\n";
     doc += "  float brdfmap_s = " + literal(parameters.body.grazing) + ";\n";
     doc += "  float brdfmap_body = (1.0 - brdfmap_s * pow(brdfmap_mi, 5.0)) * (1.0 - brdfmap_s * pow(brdfmap_mo, 5.0));\n";
+    doc += "  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi * brdfmap_body : vec3(0.0);\n";
+  } else if (parameters.body.kind == BodyKind::shadowed) {
+    // The shadowed body (model/body_reflection.h): falls where both directions are grazing.
+    doc += "  float brdfmap_s = " + literal(parameters.body.grazing) + ";\n";
+    doc += "  float brdfmap_body = 1.0 - brdfmap_s * (1.0 - k1.z) * (1.0 - k2.z);\n";
     doc += "  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi * brdfmap_body : vec3(0.0);\n";
   } else {
     doc += "  vec3 value = show_diffuse ? brdfmap_rho_d / brdfmap_pi : vec3(0.0);\n";

@@ -177,9 +177,10 @@ std::vector<FitOptionRow> make_table() {
                           std::string("off")));
   rows.push_back(text_row("body", "body", "KIND", "the log-ratio stage's body reflection",
                           &FitOptions::body,
-                          {{"auto", "lambert or coated, whichever predicts held-out samples better"},
+                          {{"auto", "lambert, coated or shadowed, whichever predicts held-out samples better"},
                            {"lambert", "rho_d / pi"},
-                           {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"}},
+                           {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"},
+                           {"shadowed", "rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)): falls where both are grazing"}},
                           std::string("lambert")));
   rows.push_back(text_row("instrument_artifacts", "instrument-artifacts", "MODE",
                           "a wavelength column that stays lobe-bright towards grazing while the others "

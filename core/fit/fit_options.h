@@ -85,9 +85,10 @@ enum class LogRatioStage {
 
 /// The body reflection the log-ratio stage may choose (model/body_reflection.h).
 enum class BodyChoice {
-  automatic,  ///< lambert or coated, whichever predicts held-out rows better
+  automatic,  ///< lambert, coated or shadowed, whichever predicts held-out rows better
   lambert,    ///< rho_d / pi
   coated,     ///< rho_d / pi weighted by a coat's Fresnel transmission at both ends
+  shadowed,   ///< rho_d / pi falling where both directions are grazing
 };
 
 /// A wavelength column that stays lobe-bright towards grazing while the others fall
@@ -253,6 +254,7 @@ struct EnumNames<BodyChoice> {
   static constexpr EnumName<BodyChoice> entries[] = {{BodyChoice::automatic, "auto"},
                                                      {BodyChoice::lambert, "lambert"},
                                                      {BodyChoice::coated, "coated"},
+                                                     {BodyChoice::shadowed, "shadowed"},
                                                      {BodyChoice::automatic, "automatic", true}};
 };
 

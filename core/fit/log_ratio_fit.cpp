@@ -46,8 +46,9 @@ Bounds make_bounds(const LogRatioSettings& settings) {
   b.lo[kAlpha] = std::log(kMinAlpha);
   b.hi[kAlpha] = std::log(kMaxAlpha);
   b.lo[kGrazing] = 0.0;
-  b.hi[kGrazing] = settings.body == BodyKind::coated ? 1.0 : 0.0;
-  b.fixed[kGrazing] = settings.body != BodyKind::coated;
+  const bool grazing_free = settings.body != BodyKind::lambert;
+  b.hi[kGrazing] = grazing_free ? 1.0 : 0.0;
+  b.fixed[kGrazing] = !grazing_free;
   b.fixed[kAlpha] = settings.fixed_lobe != nullptr;
   // Unbounded amplitude: F may exceed 1 (asked for), but never go negative.
   const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
@@ -79,7 +80,7 @@ LogRatioModel to_model(const Vector& x, BodyKind body, const std::vector<Density
   m.lobes = lobes;
   m.body = body;
   m.alpha = std::exp(x[kAlpha]);
-  m.grazing = body == BodyKind::coated ? x[kGrazing] : 0.0;
+  m.grazing = body != BodyKind::lambert ? x[kGrazing] : 0.0;
   for (int c = 0; c < 3; ++c) {
     m.rho_d[c] = x[kRhoD + c];
     m.normal[c] = x[kNormal + c];
@@ -141,8 +142,11 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
     const double q = fifth(s.cos_d);
     const double qi = fifth(s.k1.z), qo = fifth(s.k2.z);
     const double ti = 1.0 - m.grazing * qi, to = 1.0 - m.grazing * qo;
-    const double body = m.body == BodyKind::coated ? ti * to : 1.0;
-    const double body_slope = -(qi * to + qo * ti);
+    const double pair = BodyReflection::shadowed_pair(s.k1.z, s.k2.z);
+    const double body = m.body == BodyKind::coated ? ti * to
+                        : m.body == BodyKind::shadowed ? 1.0 - m.grazing * pair
+                                                       : 1.0;
+    const double body_slope = m.body == BodyKind::shadowed ? -pair : -(qi * to + qo * ti);
     for (int c = 0; c < 3; ++c) {
       const double amplitude = m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q;
       const double f = m.rho_d[c] / kPi * body + lobe * amplitude;
@@ -151,7 +155,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       const double w = robust_weight(settings.loss, r, settings.delta);
       std::array<std::pair<int, double>, 5> d = {{
           {kAlpha, lobe_slope * amplitude / denominator},
-          {kGrazing, m.body == BodyKind::coated ? m.rho_d[c] / kPi * body_slope / denominator : 0.0},
+          {kGrazing, m.body != BodyKind::lambert ? m.rho_d[c] / kPi * body_slope / denominator : 0.0},
           {kRhoD + c, body / kPi / denominator},
           {kNormal + c, lobe * (1.0 - q) / denominator},
           {kGrazingAmplitude + c, lobe * q / denominator},
@@ -175,7 +179,7 @@ FitParameters LogRatioModel::to_parameters() const {
     p.fresnel_rise[c] = grazing_amplitude[c] - normal[c];
   }
   p.body.kind = body;
-  p.body.grazing = body == BodyKind::coated ? grazing : 0.0;
+  p.body.grazing = body != BodyKind::lambert ? grazing : 0.0;
   p.lobes = lobes.empty() ? std::vector<DensityParameters>{ggx_lobe(alpha, alpha, 0.0)} : lobes;
   return p;
 }
@@ -184,7 +188,9 @@ Rgb LogRatioModel::value(const PreparedSample& s, double fixed_lobe) const {
   const double lobe = fixed_lobe >= 0.0 ? fixed_lobe : ggx_lobe_value(s, alpha);
   const double q = fifth(s.cos_d);
   const double body_factor =
-      body == BodyKind::coated ? (1.0 - grazing * fifth(s.k1.z)) * (1.0 - grazing * fifth(s.k2.z)) : 1.0;
+      body == BodyKind::coated     ? (1.0 - grazing * fifth(s.k1.z)) * (1.0 - grazing * fifth(s.k2.z))
+      : body == BodyKind::shadowed ? 1.0 - grazing * BodyReflection::shadowed_pair(s.k1.z, s.k2.z)
+                                   : 1.0;
   Rgb f{};
   for (int c = 0; c < 3; ++c) {
     f[c] = rho_d[c] / kPi * body_factor + lobe * (normal[c] + (grazing_amplitude[c] - normal[c]) * q);

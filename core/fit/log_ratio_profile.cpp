@@ -88,7 +88,7 @@ RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::ve
 struct Evaluation {
   double lobe = 0.0;       ///< K at unit amplitude
   double body = 1.0;       ///< the body factor
-  double body_slope = 0.0; ///< its derivative in s (coated)
+  double body_slope = 0.0; ///< its derivative in s (coated, shadowed)
   double rise = 0.0;       ///< (1 - k1.h)^5
 };
 
@@ -105,6 +105,10 @@ Evaluation evaluate(const PreparedSample& s, std::size_t k, const std::vector<do
     const double ti = 1.0 - grazing * qi, to = 1.0 - grazing * qo;
     e.body = ti * to;
     e.body_slope = -(qi * to + qo * ti);
+  } else if (body == BodyKind::shadowed) {
+    const double pair = BodyReflection::shadowed_pair(s.k1.z, s.k2.z);
+    e.body = 1.0 - grazing * pair;
+    e.body_slope = -pair;
   }
   return e;
 }
@@ -154,7 +158,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
         const double wp = w[static_cast<std::size_t>(p)];
         d[p] = amplitude * t.normaliser[k] * wp * (t.pair_density[k * l.pairs + p] - density) / denominator;
       }
-      if (settings.body == BodyKind::coated) d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
+      if (settings.body != BodyKind::lambert) d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
       d[l.rho_d(c)] = e.body / kPi / denominator;
       d[l.normal(c)] = e.lobe * (1.0 - e.rise) / denominator;
       d[l.grazing_amplitude(c)] = e.lobe * e.rise / denominator;
@@ -176,8 +180,8 @@ Box make_box(const Layout& l, const LogRatioSettings& settings) {
   b.hi = Eigen::VectorXd::Constant(l.size(), kLogitBound);
   b.fixed.assign(static_cast<std::size_t>(l.size()), false);
   b.lo[l.grazing()] = 0.0;
-  b.hi[l.grazing()] = settings.body == BodyKind::coated ? 1.0 : 0.0;
-  b.fixed[static_cast<std::size_t>(l.grazing())] = settings.body != BodyKind::coated;
+  b.hi[l.grazing()] = settings.body != BodyKind::lambert ? 1.0 : 0.0;
+  b.fixed[static_cast<std::size_t>(l.grazing())] = settings.body == BodyKind::lambert;
   const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
   for (int c = 0; c < 3; ++c) {
     b.lo[l.rho_d(c)] = settings.rho_d_floor[c];
@@ -305,7 +309,7 @@ LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, co
     }
   }
   for (int p = 0; p < l.pairs; ++p) x[p] = std::log(weights[static_cast<std::size_t>(p)]);
-  x[l.grazing()] = start.body == BodyKind::coated ? start.grazing : 0.0;
+  x[l.grazing()] = start.body != BodyKind::lambert ? start.grazing : 0.0;
   for (int c = 0; c < 3; ++c) {
     x[l.rho_d(c)] = start.rho_d[c];
     x[l.normal(c)] = start.normal[c];
@@ -324,7 +328,7 @@ LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, co
   LogRatioModel& m = out.model;
   m.alpha = start.alpha;
   m.body = start.body;
-  m.grazing = start.body == BodyKind::coated ? x[l.grazing()] : 0.0;
+  m.grazing = start.body != BodyKind::lambert ? x[l.grazing()] : 0.0;
   for (int c = 0; c < 3; ++c) {
     m.rho_d[c] = x[l.rho_d(c)];
     m.normal[c] = x[l.normal(c)];

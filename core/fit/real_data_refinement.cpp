@@ -106,7 +106,7 @@ LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vect
     LogRatioModel start;
     start.body = settings.body;
     start.alpha = alpha;
-    start.grazing = settings.body == BodyKind::coated ? 0.5 : 0.0;
+    start.grazing = settings.body != BodyKind::lambert ? 0.5 : 0.0;
     for (int c = 0; c < 3; ++c) {
       start.rho_d[c] = std::max(current.rho_d[c], settings.rho_d_floor[c]);
       start.normal[c] = 0.04;
@@ -156,25 +156,40 @@ DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& sample
 namespace {
 
 /// One candidate per admissible body, from the screening's roughness; the simpler (lambert)
-/// unless the coated one predicts the held-out rows more than 2 % better. Records the bodies'
-/// held-out errors and the chosen one in `decision`.
+/// unless the better of the one-parameter bodies (coated, shadowed) predicts the held-out rows
+/// more than 2 % better. Records the bodies' held-out errors and the chosen one in `decision`.
 LogRatioFit fit_bodies(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
                        const std::vector<std::size_t>& held, const LogRatioModel& screened,
                        const RealDataStageSettings& settings, LogRatioSettings& fit_settings,
                        LogRatioStageReport& decision) {
+  const auto admissible = [&](BodyKind body) {
+    switch (settings.body) {
+      case BodyChoice::automatic: return true;
+      case BodyChoice::lambert: return body == BodyKind::lambert;
+      case BodyChoice::coated: return body == BodyKind::coated;
+      case BodyChoice::shadowed: return body == BodyKind::shadowed;
+    }
+    return false;
+  };
   LogRatioFit chosen;
-  for (BodyKind body : {BodyKind::lambert, BodyKind::coated}) {
-    if (settings.body == BodyChoice::lambert && body != BodyKind::lambert) continue;
-    if (settings.body == BodyChoice::coated && body != BodyKind::coated) continue;
+  double lambert_log = 0.0;
+  for (BodyKind body : {BodyKind::lambert, BodyKind::coated, BodyKind::shadowed}) {
+    if (!admissible(body)) continue;
     fit_settings.body = body;
     LogRatioModel start = screened;
     start.body = body;
-    start.grazing = body == BodyKind::coated ? 0.5 : 0.0;
+    start.grazing = body != BodyKind::lambert ? 0.5 : 0.0;
     const LogRatioFit fit = fit_log_ratio(samples, train, start, fit_settings);
     if (!fit.valid) continue;
     const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
-    (body == BodyKind::lambert ? decision.lambert_holdout_log : decision.coated_holdout_log) = log;
-    const bool better = !chosen.valid || log < (body == BodyKind::coated ? 0.98 : 1.0) * decision.candidate_holdout_log;
+    (body == BodyKind::lambert   ? decision.lambert_holdout_log
+     : body == BodyKind::coated ? decision.coated_holdout_log
+                                : decision.shadowed_holdout_log) = log;
+    if (body == BodyKind::lambert) lambert_log = log;
+    // A one-parameter body needs 2 % over lambert; between the two, the lower one.
+    const bool better = !chosen.valid ||
+                        (log < decision.candidate_holdout_log &&
+                         (!(lambert_log > 0.0) || log < 0.98 * lambert_log));
     if (better) {
       chosen = fit;
       decision.candidate_holdout_log = log;
@@ -296,7 +311,9 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   // does not come near the current model there is not fitted in full (on a table of the
   // model's own family, or an anisotropic one, that saves most of the stage's time). A current
   // model outside the bounds is not screened against: any admissible candidate replaces it.
-  fit_settings.body = settings.body == BodyChoice::lambert ? BodyKind::lambert : BodyKind::coated;
+  fit_settings.body = settings.body == BodyChoice::lambert    ? BodyKind::lambert
+                      : settings.body == BodyChoice::shadowed ? BodyKind::shadowed
+                                                              : BodyKind::coated;
   const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
   const LogRatioFit screen = best_fit(samples, thin_to(fitted, settings.screen_samples), current, fit_settings);
   const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
@@ -352,6 +369,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   why << ")";
   if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {
     why << "; body lambert " << decision.lambert_holdout_log << ", coated " << decision.coated_holdout_log;
+    if (decision.shadowed_holdout_log > 0.0) why << ", shadowed " << decision.shadowed_holdout_log;
   }
   if (decision.taken) {
     fit_settings.body = decision.body;

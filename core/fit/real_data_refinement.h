@@ -72,6 +72,7 @@ struct LogRatioStageReport {
   double current_holdout_log = 0.0;    ///< the current model's log-ratio RMS on the held-out rows
   double candidate_holdout_log = 0.0;  ///< the chosen candidate's
   double lambert_holdout_log = 0.0, coated_holdout_log = 0.0;  ///< 0 when not fitted
+  double shadowed_holdout_log = 0.0;                            ///< 0 when not fitted
   double profile_holdout_log = 0.0;  ///< the semi-parametric profile's; 0 when not fitted
   BodyKind body = BodyKind::lambert;   ///< the candidate's body
   bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)

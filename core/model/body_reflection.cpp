@@ -11,6 +11,7 @@ const char* to_string(BodyKind kind) {
   switch (kind) {
     case BodyKind::lambert: return "lambert";
     case BodyKind::coated: return "coated";
+    case BodyKind::shadowed: return "shadowed";
   }
   return "?";
 }
@@ -18,7 +19,8 @@ const char* to_string(BodyKind kind) {
 BodyKind parse_body_kind(const std::string& text) {
   if (text == "lambert") return BodyKind::lambert;
   if (text == "coated") return BodyKind::coated;
-  throw InvalidArgument("body kind '" + text + "': expected one of lambert, coated");
+  if (text == "shadowed") return BodyKind::shadowed;
+  throw InvalidArgument("body kind '" + text + "': expected one of lambert, coated, shadowed");
 }
 
 void validate_body(const BodyReflection& body) {

@@ -136,6 +136,8 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   if (p.body.kind == BodyKind::coated) {
     std::printf("body        coated: rho_d / pi (1 - s (1 - cos theta_i)^5) (1 - s (1 - cos theta_o)^5), s %.4f\n",
                 p.body.grazing);
+  } else if (p.body.kind == BodyKind::shadowed) {
+    std::printf("body        shadowed: rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)), s %.4f\n", p.body.grazing);
   } else {
     std::printf("body        lambert: rho_d / pi\n");
   }

@@ -245,6 +245,7 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"candidate_holdout_log", r.candidate_holdout_log},
               {"lambert_holdout_log", r.lambert_holdout_log},
               {"coated_holdout_log", r.coated_holdout_log},
+              {"shadowed_holdout_log", r.shadowed_holdout_log},
               {"profile_holdout_log", r.profile_holdout_log},
               {"body", to_string(r.body)},
               {"converged", r.converged},
@@ -271,8 +272,10 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   r.lambert_holdout_log = get_number(object, "lambert_holdout_log", path);
   r.coated_holdout_log = get_number(object, "coated_holdout_log", path);
   r.profile_holdout_log = get_number_or(object, "profile_holdout_log", path, 0.0);
+  r.shadowed_holdout_log = get_number_or(object, "shadowed_holdout_log", path, 0.0);
   const std::string body = get_string(object, "body", path);
-  if (body != "lambert" && body != "coated") fail(join(path, "body"), "one of lambert, coated");
+  if (body != "lambert" && body != "coated" && body != "shadowed")
+    fail(join(path, "body"), "one of lambert, coated, shadowed");
   r.body = parse_body_kind(body);
   r.converged = get_bool(object, "converged", path);
   const std::string dpath = join(path, "down_weighted");

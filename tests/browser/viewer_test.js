@@ -227,7 +227,7 @@ function checkQualityReport(rows, reasons, flagged, doc, name) {
   }
   const body = doc.parameters.body;
   assert.ok(rows.body.startsWith(body.kind + ': '), name + ': body row ' + rows.body);
-  if (body.kind === 'coated') assert.ok(rows.body.endsWith(', s ' + Number(body.grazing.toPrecision(4))), name + ': ' + rows.body);
+  if (body.kind === 'coated' || body.kind === 'shadowed') assert.ok(rows.body.endsWith(', s ' + Number(body.grazing.toPrecision(4))), name + ': ' + rows.body);
   const held = lr.candidate_holdout_log > 0
     ? 'held-out log ratio ' + three(lr.candidate_holdout_log) + " against the previous model's " + three(lr.current_holdout_log)
     : "screened out; the current model's held-out log ratio " + three(lr.current_holdout_log);
@@ -627,11 +627,13 @@ async function main() {
     assert.ok(coatedStage.taken && coatedStage.body === 'coated' && coatedSummary.doc.parameters.body.kind === 'coated',
               'coated paint: the coated body was not kept: ' + coatedStage.reason);
     assert.match(coatedSummary.rows.body, /^coated: .*, s 0\.\d+$/, 'coated paint: body row');
-    // The profile candidate's error is listed when it was fitted (diagnostics.log_ratio.profile_holdout_log).
+    // Every body's and the profile candidate's error is listed when it was fitted
+    // (diagnostics.log_ratio.shadowed_holdout_log, profile_holdout_log).
+    assert.ok(coatedStage.shadowed_holdout_log > 0, 'coated paint: the shadowed body was not compared');
     assert.match(coatedSummary.rows.log_ratio_stage,
                  coatedStage.profile_holdout_log > 0
-                   ? /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+; semi-parametric profile \S+$/
-                   : /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+$/);
+                   ? /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+, shadowed \S+; semi-parametric profile \S+$/
+                   : /^kept \(coated body\): held-out log ratio \S+ against .*; lambert body \S+, coated \S+, shadowed \S+$/);
     assert.match(coatedSummary.rows.verdict, /^passes: /, 'coated paint: verdict row');
     await page.screenshot({ path: path.join(out, 'viewer-coated.png'), fullPage: true });
     const mildSummary = await uploadAndCheck(page, daemon, token, mild, 'mild noise');

@@ -74,6 +74,10 @@ inline std::vector<NamedFit> brdf_explorer_fits() {
   FitParameters coated = model_with(ggx_profile_lobe(0.1, 0.1, 0.0), rho_d, r0);
   coated.body = {BodyKind::coated, 0.8};
   out.push_back({"coated_body", coated});
+  // The shadowed body: rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)).
+  FitParameters shadowed = model_with(ggx_profile_lobe(0.1, 0.1, 0.0), rho_d, r0);
+  shadowed.body = {BodyKind::shadowed, 0.6};
+  out.push_back({"shadowed_body", shadowed});
   return out;
 }
 

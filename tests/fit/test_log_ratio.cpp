@@ -120,6 +120,27 @@ TEST_CASE("body reflection: lambert is exactly 1, coated is 1 at normal incidenc
   CHECK(parse_body_kind(to_string(BodyKind::coated)) == BodyKind::coated);
 }
 
+TEST_CASE("body reflection: shadowed is 1 where either direction is normal, reciprocal, falls where both graze",
+          "[log_ratio]") {
+  const BodyReflection shadowed{BodyKind::shadowed, 0.6};
+  CHECK(parse_body_kind(to_string(BodyKind::shadowed)) == BodyKind::shadowed);
+  for (double c : {0.0, 0.1, 0.5, 0.9, 1.0}) {
+    // A scan at normal incidence (or a view along the normal) sees Lambert's body at every angle:
+    // unlike the coated product, which falls on either side alone.
+    CHECK(shadowed.factor(1.0, c) == 1.0);
+    CHECK(shadowed.factor(c, 1.0) == 1.0);
+    for (double d : {0.0, 0.3, 0.7}) {
+      CHECK(shadowed.factor(c, d) == shadowed.factor(d, c));
+      CHECK(shadowed.factor(c, d) >= 0.0);
+      CHECK(shadowed.factor(c, d) <= 1.0);
+    }
+  }
+  CHECK(shadowed.factor(0.0, 0.0) == Approx(0.4).epsilon(1e-12));
+  CHECK(shadowed.factor(0.5, 0.26) < shadowed.factor(0.77, 0.26));  // theta_i 60 below 40 at theta_o 75
+  CHECK(BodyReflection{BodyKind::coated, 0.6}.factor(1.0, 0.26) < 1.0);
+  CHECK_THROWS_AS(validate_body(BodyReflection{BodyKind::shadowed, -0.1}), InvalidArgument);
+}
+
 TEST_CASE("robust losses: weight 1 at 0, below kDownWeighted far out, squared never down-weights", "[log_ratio]") {
   for (RobustLoss loss : {RobustLoss::soft_l1, RobustLoss::huber, RobustLoss::cauchy}) {
     CHECK(robust_weight(loss, 0.0, 0.3) == 1.0);
@@ -131,10 +152,11 @@ TEST_CASE("robust losses: weight 1 at 0, below kDownWeighted far out, squared ne
 }
 
 TEST_CASE("the log-ratio model evaluates as FittedBrdf does with its parameters", "[log_ratio]") {
+  const BodyKind body = GENERATE(BodyKind::coated, BodyKind::shadowed);
   LogRatioModel m;
   m.alpha = 0.13;
   m.grazing = 0.6;
-  m.body = BodyKind::coated;
+  m.body = body;
   m.rho_d = {0.2, 0.1, 0.05};
   m.normal = {0.04, 0.05, 0.06};
   m.grazing_amplitude = {0.9, 0.5, 0.2};
@@ -426,4 +448,39 @@ TEST_CASE("the verdict flags a highlight the table-wide log ratio hides", "[log_
   CHECK(v.highlight.median_log_ratio < -0.5);
   CHECK(v.line.find("the highlight is") != std::string::npos);
   CHECK(v.line.find("too dim") != std::string::npos);
+}
+
+TEST_CASE("a body that falls where both directions graze is fitted as shadowed and predicts the grazing band",
+          "[log_ratio]") {
+  // The truth: one GGX lobe over a shadowed body (s = 0.6), the fall the Mini-Diff paints show at
+  // theta_i = 60 deg, theta_s 61-75 deg while theta_s = 75 deg at theta_i = 0 stays flat.
+  LogRatioModel truth;
+  truth.alpha = 0.08;
+  truth.body = BodyKind::shadowed;
+  truth.grazing = 0.6;
+  truth.rho_d = {0.30, 0.15, 0.05};
+  truth.normal = {0.04, 0.04, 0.04};
+  truth.grazing_amplitude = {1.0, 1.0, 1.0};
+  const FittedBrdf brdf(truth.to_parameters());
+  const BrdfTable all = goniometer_table(brdf, {0.0, 20.0, 40.0, 60.0});
+  BrdfTable train = all, band = all;
+  for (std::size_t i = 0; i < all.samples.size(); ++i) {
+    const bool grazing = all.samples[i].theta_o > degrees_to_radians(60.0) + 1e-9;
+    (grazing ? train : band).samples[i].missing = true;
+  }
+  band.samples.erase(std::remove_if(band.samples.begin(), band.samples.end(), [](const BrdfSample& s) { return s.missing; }),
+                     band.samples.end());
+  const FitResult fit = fit_brdf(train, FitOptions{});
+  REQUIRE(fit.diagnostics.status != FitStatus::failed);
+  CHECK(fit.parameters.body.kind == BodyKind::shadowed);
+  CHECK(fit.parameters.body.grazing == Approx(0.6).margin(0.1));
+  CHECK(fit.diagnostics.log_ratio.shadowed_holdout_log > 0.0);
+  FitOptions lambert;
+  lambert.body = BodyChoice::lambert;
+  const FitResult flat = fit_brdf(train, lambert);
+  const double shadowed_band = log_ratio_rms(FittedBrdf(fit.parameters), band);
+  const double lambert_band = log_ratio_rms(FittedBrdf(flat.parameters), band);
+  // Stated bound: the unseen grazing band within 0.03 in log ratio, a third of Lambert's miss.
+  CHECK(shadowed_band < 0.03);
+  CHECK(shadowed_band < lambert_band / 3.0);
 }

@@ -303,7 +303,9 @@
     const b = p.body || { kind: 'lambert' };
     row('body reflection', b.kind === 'coated'
       ? 'coated: ρd / π (1 − s (1 − cos θi)⁵) (1 − s (1 − cos θo)⁵), s ' + num(b.grazing, 4)
-      : 'lambert: ρd / π', 'body');
+      : b.kind === 'shadowed'
+        ? 'shadowed: ρd / π (1 − s (1 − cos θi) (1 − cos θo)), s ' + num(b.grazing, 4)
+        : 'lambert: ρd / π', 'body');
     const lr = d.log_ratio;
     if (lr) {
       // A candidate screened out on a subset has no full-size held-out error (0): the reason says why.
@@ -312,6 +314,7 @@
         : 'screened out; the current model\'s held-out log ratio ' + num(lr.current_holdout_log)) +
                    (lr.lambert_holdout_log > 0 ? '; lambert body ' + num(lr.lambert_holdout_log) : '') +
                    (lr.coated_holdout_log > 0 ? ', coated ' + num(lr.coated_holdout_log) : '') +
+                   (lr.shadowed_holdout_log > 0 ? ', shadowed ' + num(lr.shadowed_holdout_log) : '') +
                    (lr.profile_holdout_log > 0 ? '; semi-parametric profile ' + num(lr.profile_holdout_log) : '');
       row('log-ratio stage', lr.taken ? 'kept (' + lr.body + ' body): ' + held
         : lr.ran ? 'not kept: ' + held : 'not run', 'log_ratio_stage');
@@ -514,6 +517,7 @@ uniform float minHz;
 uniform vec3 rhoD, r0, rise;
 uniform float riseExponent;        // n of the rise (1 - k1.h)^n: 5 Schlick, 1 linear
 uniform float bodyGrazing;         // s of the coated body (1 - s (1 - cos)^5) at both ends; 0 = Lambert
+uniform float bodyShadowed;        // s of the shadowed body 1 - s (1 - cos_i) (1 - cos_o); 0 = none
 uniform vec3 lightDir, radiance;
 uniform float solidAngle, exposureScale, size, tangentAngle;
 out vec4 color;
@@ -607,9 +611,11 @@ vec3 brdf(vec3 k1, vec3 k2) {
   vec3 factor = lobeCount == 1 ? vec3(lobeFactor(0, k1, k2, h))
                                : vec3(lobeFactor(0, k1, k2, h), lobeFactor(1, k1, k2, h),
                                       lobeFactor(2, k1, k2, h));
-  // The body reflection: Lambert, or weighted by a coat's transmission at both ends.
+  // The body reflection: Lambert, weighted by a coat's transmission at both ends, or shadowed
+  // where both directions are grazing (at most one of the two strengths is not 0).
   float mi = 1.0 - k1.z, mo = 1.0 - k2.z;
-  float body = (1.0 - bodyGrazing * mi * mi * mi * mi * mi) * (1.0 - bodyGrazing * mo * mo * mo * mo * mo);
+  float body = (1.0 - bodyGrazing * mi * mi * mi * mi * mi) * (1.0 - bodyGrazing * mo * mo * mo * mo * mo) *
+               (1.0 - bodyShadowed * mi * mo);
   return max(rhoD / PI * body + factor * amplitude, vec3(0.0));
 }
 
@@ -749,6 +755,7 @@ void main() {
       gl.uniform1f(loc('riseExponent'), model.fresnel_exponent === undefined ? 5 : model.fresnel_exponent);
       // Models stored before the body reflection have Lambert's (grazing 0).
       gl.uniform1f(loc('bodyGrazing'), model.body && model.body.kind === 'coated' ? model.body.grazing : 0);
+      gl.uniform1f(loc('bodyShadowed'), model.body && model.body.kind === 'shadowed' ? model.body.grazing : 0);
       // One pixel drawn now: the driver finishes compiling the program here, so the frame
       // times shown are those of redraws.
       gl.viewport(0, 0, 1, 1);
