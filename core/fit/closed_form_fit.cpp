@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "fit/closed_form_binning.h"
 #include "fit/fresnel_fit.h"
-#include "math/equal_directions.h"
 #include "math/golden_section.h"
 #include "math/nelder_mead.h"
 #include "model/microfacet_density.h"
@@ -25,214 +25,23 @@ namespace {
 constexpr int kBins = 512;
 constexpr int kFineBins = 8192;
 
-// The sums of one rise exponent's term q = (1 - k1.h)^n (ClosedFormSettings::rise_exponents).
-struct RiseSums {
-  double weeq = 0.0;   ///< sum w E^2 q
-  double weeqq = 0.0;  ///< sum w E^2 q^2
-  double weq = 0.0;    ///< sum w E q
-  std::array<double, 3> weqv{};  ///< sum w E q v_c
-
-  void add(const RiseSums& o) {
-    weeq += o.weeq;
-    weeqq += o.weeqq;
-    weq += o.weq;
-    for (int c = 0; c < 3; ++c) weqv[c] += o.weqv[c];
-  }
-};
-
-// The sums the channel accumulators are built from, over the samples of one bin (t is applied
-// per bin) or of one group of samples with the same half vector (which always share a bin).
-struct Sums {
-  double wee = 0.0;   ///< sum w E^2
-  double we = 0.0;    ///< sum w E
-  std::array<double, 3> wev{};   ///< sum w E v_c
-  std::array<RiseSums, kMaxRiseCandidates> rise{};  ///< per candidate exponent
-  std::size_t count = 0;
-
-  /// Adds `o`; of the rise sums only the first `rises` (the candidates in use).
-  void add(const Sums& o, int rises) {
-    wee += o.wee;
-    we += o.we;
-    for (int c = 0; c < 3; ++c) wev[c] += o.wev[c];
-    for (int r = 0; r < rises; ++r) rise[r].add(o.rise[r]);
-    count += o.count;
-  }
-};
-
-struct Bin : Sums {
-  double s = 0.0;  ///< representative s (w E^2-weighted mean)
-};
-
-struct Binned {
-  std::vector<Bin> bins;
-  std::array<double, 3> wv{}, wvv{};
-  double w = 0.0;
-  std::size_t count = 0;
-};
-
-struct Slopes {
-  double x2 = 0.0;  ///< (x / alpha_x)^2 on the base axes
-  double y2 = 0.0;
-};
-
-/// h_x / h_z and h_y / h_z: a half vector's slopes before any rotation.
-struct Tangent {
-  double x = 0.0;
-  double y = 0.0;
-};
-
-/// A Sums packed into consecutive doubles, of the rise sums only those in use: wee, we, wev,
-/// then weeq, weeqq, weq, weqv per rise exponent. Binning streams every group's sums once per
-/// trial, so they are kept as short as the candidates allow.
-constexpr int kPackedBase = 5;
-constexpr int kPackedPerRise = 6;
-constexpr int packed_size(int rises) { return kPackedBase + kPackedPerRise * rises; }
-
-void pack(const Sums& sum, int rises, double* out) {
-  out[0] = sum.wee;
-  out[1] = sum.we;
-  for (int c = 0; c < 3; ++c) out[2 + c] = sum.wev[c];
-  for (int r = 0; r < rises; ++r) {
-    double* rise = out + kPackedBase + kPackedPerRise * r;
-    rise[0] = sum.rise[r].weeq;
-    rise[1] = sum.rise[r].weeqq;
-    rise[2] = sum.rise[r].weq;
-    for (int c = 0; c < 3; ++c) rise[3 + c] = sum.rise[r].weqv[c];
-  }
-}
-
-void unpack(const double* in, int rises, Sums& sum) {
-  sum.wee = in[0];
-  sum.we = in[1];
-  for (int c = 0; c < 3; ++c) sum.wev[c] = in[2 + c];
-  for (int r = 0; r < rises; ++r) {
-    const double* rise = in + kPackedBase + kPackedPerRise * r;
-    sum.rise[r].weeq = rise[0];
-    sum.rise[r].weeqq = rise[1];
-    sum.rise[r].weq = rise[2];
-    for (int c = 0; c < 3; ++c) sum.rise[r].weqv[c] = rise[3 + c];
-  }
-}
-
-/// The samples grouped by half vector (math/equal_directions.h): each trial bins the groups,
-/// not the samples. `totals` holds the sums over all samples that do not depend on the bins.
-struct Grouped {
-  int rises = 0;                  ///< rise exponents summed (ClosedFormSettings::rise_exponents)
-  std::vector<Tangent> tangents;  ///< per group
-  std::vector<double> packed;     ///< per group, packed_size(rises) doubles (pack)
-  std::vector<std::size_t> counts;  ///< samples per group
-  Binned totals;                  ///< wv, wvv, w, count; no bins
-};
-
-Grouped group_samples(const std::vector<ClosedFormSample>& samples, const std::vector<double>& exponents) {
-  std::vector<Vec3> half_vectors;
-  half_vectors.reserve(samples.size());
-  for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
-  const DirectionGroups groups = group_equal_directions(half_vectors);
-  Grouped out;
-  out.rises = static_cast<int>(exponents.size());
-  out.tangents.resize(groups.count);
-  std::vector<Sums> sums(groups.count);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const ClosedFormSample& p = samples[i];
-    const int g = groups.group[i];
-    out.tangents[g] = {p.h.x / p.h.z, p.h.y / p.h.z};
-    Sums& sum = sums[g];
-    const double w = p.weight, e = p.lobe_scale;
-    const double wee = w * e * e;
-    sum.wee += wee;
-    sum.we += w * e;
-    for (int c = 0; c < 3; ++c) {
-      sum.wev[c] += w * e * p.value[c];
-      out.totals.wv[c] += w * p.value[c];
-      out.totals.wvv[c] += w * p.value[c] * p.value[c];
-    }
-    for (std::size_t r = 0; r < exponents.size(); ++r) {
-      const double q = rise_term(p.cos_d, exponents[r]);
-      RiseSums& rise = sum.rise[r];
-      rise.weeq += wee * q;
-      rise.weeqq += wee * q * q;
-      rise.weq += w * e * q;
-      for (int c = 0; c < 3; ++c) rise.weqv[c] += w * e * q * p.value[c];
-    }
-    ++sum.count;
-    out.totals.w += w;
-    ++out.totals.count;
-  }
-  const int size = packed_size(out.rises);
-  out.packed.resize(sums.size() * size);
-  out.counts.resize(sums.size());
-  for (std::size_t g = 0; g < sums.size(); ++g) {
-    pack(sums[g], out.rises, &out.packed[g * size]);
-    out.counts[g] = sums[g].count;
-  }
-  return out;
-}
-
-// Each group's packed sums added to its bin's, in group order (as Sums::add would, field by
-// field); a bin's slot holds sum w E^2 s, then the packed sums. `Size` is packed_size(rises).
-static_assert(kMaxRiseCandidates == 2, "bin_samples dispatches on 1 or 2 rise exponents");
-
-template <int Size>
-void accumulate_bins(const Grouped& grouped, const std::vector<Slopes>& slopes, double ex, double ey, int bins,
-                     std::vector<double>& slots, std::vector<std::size_t>& counts) {
-  constexpr int kSlot = Size + 1;
-  for (std::size_t i = 0; i < grouped.counts.size(); ++i) {
-    const double s = slopes[i].x2 * ex + slopes[i].y2 * ey;
-    const double zeta = elliptical_coordinate(s);
-    const int b = std::min(bins - 1, static_cast<int>(zeta * bins));
-    double* slot = &slots[static_cast<std::size_t>(b) * kSlot];
-    const double* sums = &grouped.packed[i * Size];
-    slot[0] += sums[0] * s;
-    for (int k = 0; k < Size; ++k) slot[1 + k] += sums[k];
-    counts[b] += grouped.counts[i];
-  }
-}
-
-Binned bin_samples(const Grouped& grouped, const std::vector<Slopes>& slopes, double kappa, int bins = kBins) {
-  Binned out = grouped.totals;
-  const double ex = std::exp(-kappa), ey = std::exp(kappa);
-  const int size = packed_size(grouped.rises);
-  std::vector<double> slots(static_cast<std::size_t>(bins) * (size + 1), 0.0);
-  std::vector<std::size_t> counts(bins, 0);
-  switch (grouped.rises) {
-    case 1: accumulate_bins<packed_size(1)>(grouped, slopes, ex, ey, bins, slots, counts); break;
-    case 2: accumulate_bins<packed_size(2)>(grouped, slopes, ex, ey, bins, slots, counts); break;
-    default: break;  // fit_closed_form admits 1 to kMaxRiseCandidates exponents (static_assert below)
-  }
-  // Only occupied bins count (error_of skips the others): only they are kept.
-  for (int b = 0; b < bins; ++b) {
-    if (counts[b] == 0) continue;
-    const double* slot = &slots[static_cast<std::size_t>(b) * (size + 1)];
-    Bin bin;
-    unpack(slot + 1, grouped.rises, bin);
-    bin.count = counts[b];
-    bin.s = slot[0];
-    if (bin.wee > 0.0) bin.s /= bin.wee;
-    out.bins.push_back(bin);
-  }
-  return out;
-}
-
-// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel, for
-// the rise exponent settings.rise_exponents[rise].
-double error_of(const Binned& binned, const ClosedFormSettings& settings, int rise, double beta, double nu,
+// The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel, on
+// bins of one rise exponent's sums.
+double error_of(const ClosedFormBins& binned, const ClosedFormSettings& settings, double beta, double nu,
                 Rgb* rho_d) {
   std::array<double, 3> kv{}, kqv{};
   double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
-  for (const Bin& bin : binned.bins) {
-    if (bin.count == 0) continue;
+  for (const ClosedFormBin& bin : binned.bins) {
     const double t = student_t_slopes(bin.s, beta, nu);
     const double t2 = t * t;
-    const RiseSums& q = bin.rise[rise];
     g11 += t2 * bin.wee;
-    g12 += t2 * q.weeq;
-    g22 += t2 * q.weeqq;
+    g12 += t2 * bin.weeq;
+    g22 += t2 * bin.weeqq;
     k += t * bin.we;
-    kq += t * q.weq;
+    kq += t * bin.weq;
     for (int c : settings.channels) {
       kv[c] += t * bin.wev[c];
-      kqv[c] += t * q.weqv[c];
+      kqv[c] += t * bin.weqv[c];
     }
   }
   double error = 0.0, total = 0.0;
@@ -260,10 +69,10 @@ struct ShapeFit {
 // (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead (first step
 // `warm_step` in log beta when warm-started, stopping at `tolerance` in the logarithms).
 // `start_error`, when given, receives the error at the start on these bins.
-ShapeFit fit_shape(const Binned& binned, const ClosedFormSettings& settings, int rise, const ShapeFit* start,
+ShapeFit fit_shape(const ClosedFormBins& binned, const ClosedFormSettings& settings, const ShapeFit* start,
                    double warm_step = 0.05, double tolerance = 1e-4, double* start_error = nullptr) {
   auto cost = [&](double lb, double ln) {
-    return error_of(binned, settings, rise, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
+    return error_of(binned, settings, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
   };
   ShapeFit best;
   if (start) {
@@ -299,29 +108,20 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   ClosedFormFit out;
   if (samples.empty()) return out;
   if (settings.rise_exponents.empty() || settings.rise_exponents.size() > kMaxRiseCandidates) return out;
-  const Grouped grouped = group_samples(samples, settings.rise_exponents);
-  // The squared slopes on the base axes turned by phi0 + angle, from the slopes h_xy / h_z
-  // computed once per group (the angle search turns them many times).
-  auto slopes_at = [&](double angle) {
-    std::vector<Slopes> out_slopes;
-    out_slopes.reserve(grouped.tangents.size());
-    const double c = std::cos(settings.phi0 + angle) / settings.alpha_x;
-    const double sx = std::sin(settings.phi0 + angle) / settings.alpha_x;
-    const double cy = std::cos(settings.phi0 + angle) / settings.alpha_y;
-    const double sy = std::sin(settings.phi0 + angle) / settings.alpha_y;
-    for (const Tangent& t : grouped.tangents) {
-      const double x = t.x * c + t.y * sx;
-      const double y = -t.x * sy + t.y * cy;
-      out_slopes.push_back({x * x, y * y});
-    }
-    return out_slopes;
+  const ClosedFormGroups grouped(samples, settings.rise_exponents);
+  // The base axes turned by phi0 + angle.
+  auto axes_at = [&](double angle) {
+    return axes_rotation(settings.phi0 + angle, settings.alpha_x, settings.alpha_y);
   };
   // One candidate exponent's whole search; warm-started from the settings' shape only when
   // `warm_start` (the exponent the previous iteration chose: another one's shape may be far).
   auto solve = [&](int rise, bool warm_start) {
     ClosedFormFit fit;
     double angle = settings.start_angle;
-    std::vector<Slopes> slopes = slopes_at(angle);
+    AxesRotation axes = axes_at(angle);
+    auto bin = [&](const AxesRotation& at, double kappa_at, int bins = kBins) {
+      return grouped.bin(rise, at, kappa_at, bins);
+    };
 
     ShapeFit warm;
     const ShapeFit* start = nullptr;
@@ -330,7 +130,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       start = &warm;
     }
     double kappa = settings.start_kappa;
-    ShapeFit shape = fit_shape(bin_samples(grouped, slopes, kappa), settings, rise, start);
+    ShapeFit shape = fit_shape(bin(axes, kappa), settings, start);
     if (settings.refine_ratio) {
       // Golden section over kappa, (beta, nu) warm-started from the neighbouring trial: each
       // probe starts from the fit at the probe kept beside it (the first two from the fit at
@@ -338,7 +138,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       std::vector<ShapeFit> fits;  // by probe index
       auto trial = [&](const GoldenSectionProbe& p) {
         const ShapeFit from = p.beside < 0 ? shape : fits[p.beside];
-        fits.push_back(fit_shape(bin_samples(grouped, slopes, p.x), settings, rise, &from));
+        fits.push_back(fit_shape(bin(axes, p.x), settings, &from));
         return fits.back().error;
       };
       GoldenSectionOptions golden;
@@ -361,7 +161,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       // angle is ~3e-4 rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
       const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
       auto trial = [&](const GoldenSectionProbe& p) {
-        return error_of(bin_samples(grouped, slopes_at(p.x), kappa), settings, rise, beta, nu, nullptr);
+        return error_of(bin(axes_at(p.x), kappa), settings, beta, nu, nullptr);
       };
       GoldenSectionOptions golden;
       golden.max_iterations = 1000;
@@ -369,23 +169,23 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       const GoldenSectionResult best = minimize_golden_section(
           trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
       if (best.value < shape.error) {
-        const std::vector<Slopes> turned = slopes_at(best.x);
-        const ShapeFit refitted = fit_shape(bin_samples(grouped, turned, kappa), settings, rise, &shape);
+        const AxesRotation turned = axes_at(best.x);
+        const ShapeFit refitted = fit_shape(bin(turned, kappa), settings, &shape);
         if (refitted.error < shape.error) {
           shape = refitted;
           angle = best.x;
-          slopes = turned;
+          axes = turned;
         }
       }
     }
     // The refinement on fine bins (see kFineBins).
-    const Binned fine = bin_samples(grouped, slopes, kappa, kFineBins);
+    const ClosedFormBins fine = bin(axes, kappa, kFineBins);
     // The error at the unpolished shape on the fine bins is the polish's start error, measured
     // at the clamped logarithms: the same numbers when the shape is within the clamps.
     double unpolished_error = INFINITY;
-    const ShapeFit polished = fit_shape(fine, settings, rise, &shape, 0.01, 1e-7, &unpolished_error);
+    const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7, &unpolished_error);
     if (clamp_log_beta(shape.log_beta) != shape.log_beta || clamp_log_nu(shape.log_nu) != shape.log_nu) {
-      unpolished_error = error_of(fine, settings, rise, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr);
+      unpolished_error = error_of(fine, settings, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr);
     }
     if (polished.error <= unpolished_error) {
       shape = polished;
@@ -395,7 +195,7 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     fit.kappa = kappa;
     fit.angle = angle;
     fit.rise_exponent = settings.rise_exponents[rise];
-    fit.error = error_of(fine, settings, rise, fit.beta, fit.nu, &fit.rho_d);
+    fit.error = error_of(fine, settings, fit.beta, fit.nu, &fit.rho_d);
     fit.valid = std::isfinite(fit.error);
     return fit;
   };

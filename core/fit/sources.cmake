@@ -24,6 +24,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/accuracy.cpp
   fit/fit_quality.cpp
   fit/lobe_axes.cpp
+  fit/closed_form_binning.cpp
   fit/closed_form_fit.cpp
   fit/ggx_refinement.cpp
   fit/noise_model.cpp
