@@ -74,9 +74,11 @@ std::vector<double> fit_amplitude_stage(FitState& state, bool closed_form) {
     params.fresnel_exponent = opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent;
   }
   const double rise_exponent = params.fresnel_exponent;
+  std::vector<std::vector<double>> factors(lobe_count);
+  for (int l = 0; l < lobe_count; ++l) factors[l] = model.lobes[l].lobe_factors(state.samples, state.directions);
   for (std::size_t i = 0; i < state.samples.size(); ++i) {
     const PreparedSample& s = state.samples[i];
-    for (int l = 0; l < lobe_count; ++l) lobe_values[i * lobe_count + l] = model.lobes[l].lobe_factor(s);
+    for (int l = 0; l < lobe_count; ++l) lobe_values[i * lobe_count + l] = factors[l][i];
     const double rise = rise_term(s.cos_d, rise_exponent);
     for (int c = 0; c < 3; ++c) {
       const double k = lobe_values[i * lobe_count + (lobe_count == 3 ? c : 0)];

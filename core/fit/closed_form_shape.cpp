@@ -82,9 +82,11 @@ std::optional<std::string> ClosedFormShape::fit_lobe(FitState& state, int l, int
   if (cs.rise_exponents.size() > 1) model.linear_rise_tried = true;
   points_.clear();
   points_.reserve(state.samples.size());
-  for (const PreparedSample& s : state.samples) {
+  const std::vector<double> inverse = model.lobes[l].inverse_factors(state.samples, state.directions);
+  for (std::size_t i = 0; i < state.samples.size(); ++i) {
+    const PreparedSample& s = state.samples[i];
     const double cos2 = s.h.z * s.h.z;
-    const double scale = 1.0 / (model.lobes[l].inverse_factor(s) * cos2 * cos2);
+    const double scale = 1.0 / (inverse[i] * cos2 * cos2);
     if (!std::isfinite(scale) || !(scale > 0.0)) continue;
     points_.push_back({s.h, s.weight, scale, s.cos_d, s.value});
   }

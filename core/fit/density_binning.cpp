@@ -29,9 +29,10 @@ std::vector<ObservedDistribution> bin_distributions(FitState& state) {
   for (int l = 0; l < state.lobe_count; ++l) {
     std::vector<int> cells(samples.size());
     std::vector<double> values(samples.size());
+    const std::vector<double> inverse = state.model.lobes[l].inverse_factors(samples, state.directions);
     for (std::size_t i = 0; i < samples.size(); ++i) {
       cells[i] = samples[i].cell;
-      values[i] = state.density_estimate(samples[i], l) * samples[i].value_factor;
+      values[i] = state.density_estimate(samples[i], l, inverse[i]) * samples[i].value_factor;
     }
     ObservedDistribution d = bin_distribution(state.grid, cells, values);
     // Close the sampling pattern's interior gaps (cells between observed ones) by

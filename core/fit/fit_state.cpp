@@ -27,6 +27,44 @@ double LobeModel::lobe_factor(const PreparedSample& s) const {
   return std::isfinite(value) ? value : 0.0;
 }
 
+std::vector<double> LobeModel::inverse_factors(const std::vector<PreparedSample>& samples,
+                                               const SampleDirections& directions) const {
+  std::vector<double> out(samples.size());
+  const bool matching = directions.k1.of_sample.size() == samples.size() &&
+                        directions.k2.of_sample.size() == samples.size();
+  // Only the closed form takes the directions; the table's angles are per sample as before.
+  if (!matching || !lobe || !lobe->has_mass() || !lobe->shadowing().closed_form()) {
+    for (std::size_t i = 0; i < samples.size(); ++i) out[i] = inverse_factor(samples[i]);
+    return out;
+  }
+  const ShadowingTable& shadowing = lobe->shadowing();
+  auto g = [&](const Vec3& k) { return shadowing.g(k); };
+  const std::vector<double> g1 = directions.k1.evaluate(g), g2 = directions.k2.evaluate(g);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    out[i] = lobe->inverse_factor(g1[static_cast<std::size_t>(directions.k1.of_sample[i])],
+                                  g2[static_cast<std::size_t>(directions.k2.of_sample[i])]);
+  }
+  return out;
+}
+
+std::vector<double> LobeModel::lobe_factors(const std::vector<PreparedSample>& samples,
+                                            const SampleDirections& directions) const {
+  std::vector<double> out(samples.size(), 0.0);
+  if (!lobe || !lobe->has_mass()) return out;
+  if (directions.h.of_sample.size() != samples.size()) {
+    for (std::size_t i = 0; i < samples.size(); ++i) out[i] = lobe_factor(samples[i]);
+    return out;
+  }
+  const std::vector<double> inverse = inverse_factors(samples, directions);
+  const MicrofacetDensity& density = lobe->density();
+  const std::vector<double> p = directions.h.evaluate([&](const Vec3& h) { return density.evaluate_fast(h); });
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double value = Lobe::factor_from_inverse(p[static_cast<std::size_t>(directions.h.of_sample[i])], inverse[i]);
+    out[i] = std::isfinite(value) ? value : 0.0;
+  }
+  return out;
+}
+
 FitState::FitState(const BrdfTable& table_in, const FitOptions& options, const ProgressCallback& progress_in)
     : table(table_in),
       opt(resolve_quality_preset(options)),  // throws InvalidArgument
@@ -43,6 +81,10 @@ void FitState::report(const char* stage, int outer, int inner, double objective,
 }
 
 double FitState::density_estimate(const PreparedSample& s, int l) const {
+  return density_estimate(s, l, model.lobes[l].inverse_factor(s));
+}
+
+double FitState::density_estimate(const PreparedSample& s, int l, double inverse_factor) const {
   double residual = 0.0, amplitude = 0.0;
   for (int c = 0; c < 3; ++c) {
     if (lobe_count == 3 && c != l) continue;
@@ -50,7 +92,7 @@ double FitState::density_estimate(const PreparedSample& s, int l) const {
     amplitude += model.params.amplitude(c, s.cos_d);
   }
   // Guard: F >= a >= 0; a zero amplitude carries no information about p.
-  return amplitude > 1e-12 ? residual * model.lobes[l].inverse_factor(s) / amplitude : 0.0;
+  return amplitude > 1e-12 ? residual * inverse_factor / amplitude : 0.0;
 }
 
 double FitState::weighted_error(const FitParameters& candidate) const {

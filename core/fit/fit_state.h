@@ -19,6 +19,7 @@
 #include "fit/ggx_refinement.h"
 #include "fit/observed_distribution.h"
 #include "fit/prepared_sample.h"
+#include "fit/sample_directions.h"
 #include "model/lobe.h"
 
 namespace brdfmap {
@@ -44,6 +45,13 @@ struct LobeModel {
   double inverse_factor(const PreparedSample& s) const;
   /// K = p <h.n> / (4 g g), the specular value divided by F.
   double lobe_factor(const PreparedSample& s) const;
+  /// inverse_factor of every sample, g computed once per distinct direction (`directions` are
+  /// those of `samples`; when they are not, per sample).
+  std::vector<double> inverse_factors(const std::vector<PreparedSample>& samples,
+                                      const SampleDirections& directions) const;
+  /// lobe_factor of every sample, g and p computed once per distinct direction.
+  std::vector<double> lobe_factors(const std::vector<PreparedSample>& samples,
+                                   const SampleDirections& directions) const;
 };
 
 /// One candidate model and the working state of the outer loop that fits it.
@@ -82,6 +90,7 @@ struct FitState {
   const int lobe_count;  ///< 3 with a lobe per channel, else 1
 
   std::vector<PreparedSample> samples;  ///< observed samples above the horizon
+  SampleDirections directions;  ///< the samples' distinct k1, k2 and h
   std::vector<double> incidence_azimuths;  ///< phi_i of the samples with theta_i > 0
   DistributionGrid grid;
   EmSettings settings;
@@ -103,6 +112,8 @@ struct FitState {
   /// Density estimate p(h) of one sample for lobe l with the current model (the lobe's
   /// channels' specular residual over the sum of their amplitudes).
   double density_estimate(const PreparedSample& s, int l) const;
+  /// The same with the sample's inverse factor given (LobeModel::inverse_factors).
+  double density_estimate(const PreparedSample& s, int l, double inverse_factor) const;
   /// Weighted squared error of a model over the samples (cos^2 weights), over the weighted
   /// sum of values^2: the measure the closed form and the GGX refinement minimise.
   double weighted_error(const FitParameters& candidate) const;

@@ -32,6 +32,7 @@
 #include "fit/fit_state.h"
 #include "fit/log_ratio_stage.h"
 #include "fit/profile_selection.h"
+#include "fit/sample_directions.h"
 #include "fit/sample_preparation.h"
 #include "math/errors.h"
 
@@ -91,6 +92,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
   PreparedSamples prepared = prepare_samples(table);
   state.samples = std::move(prepared.samples);
   state.incidence_azimuths = std::move(prepared.incidence_azimuths);
+  state.directions = sample_directions(state.samples);
   if (state.samples.empty()) return failed(state, "the table has no observed samples above the horizon");
   try {
     // 2. rho_d and the first amplitude.

@@ -59,19 +59,23 @@ void set_profile_terms(Estimates& e) {
   }
 }
 
-/// t = log(1 + s) of every group for one ellipse. Against it the profile is sqrt(q), q = p
-/// cos^4 theta_h (the facet mass per unit slope area, a function of s alone for an elliptical
-/// lobe): Estimates::z, which does not depend on the ellipse.
-void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
+/// t = log(1 + s) of every group for one ellipse, and the largest t (the first of equal ones, as
+/// std::max_element finds it; kept in a register: the criterion runs ~60 times per search). Against
+/// t the profile is sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a function
+/// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
+double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
   t.resize(e.h.size());
+  double t_max = 0.0;
   for (std::size_t i = 0; i < e.h.size(); ++i) {
     const Vec3& h = e.h[i];
     const double x = (h.x * c + h.y * sn) / (h.z * ax);
     const double y = (-h.x * sn + h.y * c) / (h.z * ay);
     const double one_plus_s = 1.0 + x * x + y * y;
     t[i] = std::log(one_plus_s);
+    if (i == 0 || t_max < t[i]) t_max = t[i];
   }
+  return t_max;
 }
 
 /// Fraction of the variance of sqrt(q) that a smooth function of t leaves unexplained: the
@@ -81,8 +85,7 @@ void profile_points(const Estimates& e, double phi0, double ax, double ay, std::
 /// adds n (m - fit)^2 + S to the residual, exactly what its estimates add one by one.
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<double> t;
-  profile_points(e, phi0, ax, ay, t);
-  const double t_max = *std::max_element(t.begin(), t.end());
+  const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   std::vector<int> bin(t.size());
@@ -132,8 +135,7 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
 double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<double> t;
-  profile_points(e, phi0, ax, ay, t);
-  const double t_max = *std::max_element(t.begin(), t.end());
+  const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   for (std::size_t i = 0; i < t.size(); ++i) {

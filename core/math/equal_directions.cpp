@@ -24,8 +24,8 @@ std::uint64_t hash_of(const Key& k) {
   return mix(k.x) ^ (mix(k.y) * 3) ^ (mix(k.z) * 7);
 }
 
-std::uint64_t bits(double v) {
-  if (v == 0.0) v = 0.0;  // -0 and +0 alike
+std::uint64_t bits(double v, SignedZeros zeros) {
+  if (zeros == SignedZeros::equal && v == 0.0) v = 0.0;  // -0 and +0 alike
   std::uint64_t out;
   std::memcpy(&out, &v, sizeof out);
   return out;
@@ -33,7 +33,7 @@ std::uint64_t bits(double v) {
 
 }  // namespace
 
-DirectionGroups group_equal_directions(const std::vector<Vec3>& directions) {
+DirectionGroups group_equal_directions(const std::vector<Vec3>& directions, SignedZeros zeros) {
   DirectionGroups out;
   out.group.resize(directions.size());
   // Open addressing with linear probing in a power-of-two table at most half full: one flat
@@ -51,7 +51,7 @@ DirectionGroups group_equal_directions(const std::vector<Vec3>& directions) {
       out.group[i] = out.count++;
       continue;
     }
-    const Key key{bits(d.x), bits(d.y), bits(d.z)};
+    const Key key{bits(d.x, zeros), bits(d.y, zeros), bits(d.z, zeros)};
     std::size_t slot = static_cast<std::size_t>(hash_of(key)) & mask;
     while (slot_group[slot] != kEmpty && !(slot_key[slot] == key)) slot = (slot + 1) & mask;
     if (slot_group[slot] == kEmpty) {

@@ -15,8 +15,15 @@ struct DirectionGroups {
   int count = 0;           ///< number of groups
 };
 
-/// Groups `directions` by exact equality of their three components (+0 and -0 equal; NaN
-/// components are never equal, so such a direction stands alone).
-DirectionGroups group_equal_directions(const std::vector<Vec3>& directions);
+/// Whether +0 and -0 count as the same component.
+enum class SignedZeros {
+  equal,     ///< as the comparison operator has it (the searches that bin directions)
+  distinct,  ///< bit for bit: any function of a direction gives one value per group
+};
+
+/// Groups `directions` by exact equality of their three components (+0 and -0 equal unless
+/// `zeros` is distinct; NaN components are never equal, so such a direction stands alone).
+DirectionGroups group_equal_directions(const std::vector<Vec3>& directions,
+                                       SignedZeros zeros = SignedZeros::equal);
 
 }  // namespace brdfmap

@@ -1,0 +1,27 @@
+// Distinct directions of the samples (sample_directions.h).
+#include "fit/sample_directions.h"
+
+#include "math/equal_directions.h"
+
+namespace brdfmap {
+
+DistinctDirections distinct_directions(const std::vector<PreparedSample>& samples, Vec3 PreparedSample::*direction) {
+  std::vector<Vec3> all;
+  all.reserve(samples.size());
+  for (const PreparedSample& s : samples) all.push_back(s.*direction);
+  // Bit for bit: g and p may tell -0 from +0 (an azimuth from atan2), so such directions are
+  // kept apart.
+  const DirectionGroups groups = group_equal_directions(all, SignedZeros::distinct);
+  DistinctDirections out;
+  out.directions.resize(static_cast<std::size_t>(groups.count));
+  for (std::size_t i = 0; i < all.size(); ++i) out.directions[static_cast<std::size_t>(groups.group[i])] = all[i];
+  out.of_sample = groups.group;
+  return out;
+}
+
+SampleDirections sample_directions(const std::vector<PreparedSample>& samples) {
+  return {distinct_directions(samples, &PreparedSample::k1), distinct_directions(samples, &PreparedSample::k2),
+          distinct_directions(samples, &PreparedSample::h)};
+}
+
+}  // namespace brdfmap
