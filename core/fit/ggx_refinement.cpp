@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fit/sample_directions.h"
 #include "model/lobe.h"
 #include "model/microfacet_density.h"
 #include "model/model_parameters.h"
@@ -54,7 +55,13 @@ class Problem {
   /// `weights`: one per sample in place of PreparedSample::weight, or null.
   Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings,
           const std::vector<double>* weights = nullptr)
-      : samples_(samples), settings_(settings), lobe_(samples.size()), rise_(samples.size()), root_w_(samples.size()) {
+      : samples_(samples),
+        settings_(settings),
+        half_vectors_(distinct_directions(samples, &PreparedSample::h)),
+        viewers_(distinct_directions(samples, &PreparedSample::k2)),
+        lobe_(samples.size()),
+        rise_(samples.size()),
+        root_w_(samples.size()) {
     for (std::size_t i = 0; i < samples.size(); ++i) {
       rise_[i] = rise_term(samples[i].cos_d, settings.rise_exponent);
       root_w_[i] = std::sqrt(weights ? (*weights)[i] : samples[i].weight);
@@ -87,7 +94,9 @@ class Problem {
     const ShadowingTable& table = lobe.shadowing();
     const std::size_t n = samples_.size();
     // Tables list the outgoing directions of one incidence together: g(k1) is computed once
-    // per run of equal k1.
+    // per run of equal k1; p(h) and g(k2) once per distinct direction (sample_directions.h).
+    const std::vector<double> p = half_vectors_.evaluate([&](const Vec3& h) { return density.evaluate_fast(h); });
+    const std::vector<double> g2 = viewers_.evaluate([&](const Vec3& k) { return table.g(k); });
     Vec3 last_k1{0.0, 0.0, -1.0};
     double quarter_over_g1 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -96,7 +105,8 @@ class Problem {
         last_k1 = s.k1;
         quarter_over_g1 = lobe.direction_factor(table.g(s.k1));
       }
-      const double k = Lobe::factor(density.evaluate_fast(s.h), quarter_over_g1, table.g(s.k2));
+      const double k = Lobe::factor(p[static_cast<std::size_t>(half_vectors_.of_sample[i])], quarter_over_g1,
+                                    g2[static_cast<std::size_t>(viewers_.of_sample[i])]);
       lobe_[i] = std::isfinite(k) ? k : 0.0;
     }
     // The columns are the same in every channel (only the values differ): one n x k matrix A
@@ -185,6 +195,7 @@ class Problem {
  private:
   const std::vector<PreparedSample>& samples_;
   GgxRefinementSettings settings_;
+  DistinctDirections half_vectors_, viewers_;  ///< the samples' h and k2, grouped
   std::vector<double> lobe_, rise_, root_w_;
 };
 

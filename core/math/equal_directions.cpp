@@ -1,6 +1,7 @@
 #include "math/equal_directions.h"
 
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -13,15 +14,12 @@ struct Key {
   bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
 };
 
-// splitmix64-style mixing of the three bit patterns.
+// Multiplicative mixing of the three bit patterns (odd 64-bit constants), the high bits taken by
+// the table: cheap enough to run once per sample, and the directions' low mantissa bits, which
+// differ between neighbouring directions, reach the high bits through the products.
 std::uint64_t hash_of(const Key& k) {
-  auto mix = [](std::uint64_t v) {
-    v += 0x9e3779b97f4a7c15ull;
-    v = (v ^ (v >> 30)) * 0xbf58476d1ce4e5b9ull;
-    v = (v ^ (v >> 27)) * 0x94d049bb133111ebull;
-    return v ^ (v >> 31);
-  };
-  return mix(k.x) ^ (mix(k.y) * 3) ^ (mix(k.z) * 7);
+  const std::uint64_t h = (k.x * 0x9e3779b97f4a7c15ull) ^ (k.y * 0xc2b2ae3d27d4eb4full) ^ (k.z * 0x165667b19e3779f9ull);
+  return h ^ (h >> 29);
 }
 
 std::uint64_t bits(double v, SignedZeros zeros) {
@@ -31,34 +29,67 @@ std::uint64_t bits(double v, SignedZeros zeros) {
   return out;
 }
 
+/// Open addressing with linear probing in a power-of-two table kept at most a quarter full: one
+/// flat array of slots instead of a node per key, grown with the groups (not sized by the
+/// directions), so the 241 distinct directions of a UTIA table's 82,944 samples stay in a table
+/// that fits the first-level cache.
+class GroupTable {
+ public:
+  /// The group of `key`, a new one (numbered `next`) when the key is new.
+  int find_or_insert(const Key& key, int next) {
+    if (4 * (size_ + 1) > slots_.size()) grow();
+    Slot& slot = slots_[slot_of(key)];
+    if (slot.group == kEmpty) {
+      slot = {key, next};
+      ++size_;
+    }
+    return slot.group;
+  }
+
+ private:
+  static constexpr int kEmpty = -1;
+  struct Slot {
+    Key key{};
+    int group = kEmpty;
+  };
+
+  std::size_t slot_of(const Key& key) const {
+    const std::size_t mask = slots_.size() - 1;
+    std::size_t slot = static_cast<std::size_t>(hash_of(key) >> shift_) & mask;
+    while (slots_[slot].group != kEmpty && !(slots_[slot].key == key)) slot = (slot + 1) & mask;
+    return slot;
+  }
+
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<std::size_t>(1024, 2 * old.size()), Slot{});
+    shift_ = 64;
+    for (std::size_t size = slots_.size(); size > 1; size /= 2) --shift_;
+    for (const Slot& s : old) {
+      if (s.group != kEmpty) slots_[slot_of(s.key)] = s;
+    }
+  }
+
+  std::vector<Slot> slots_;
+  int shift_ = 0;  ///< the hash's top log2(slots) bits index the table
+  std::size_t size_ = 0;
+};
+
 }  // namespace
 
 DirectionGroups group_equal_directions(const std::vector<Vec3>& directions, SignedZeros zeros) {
   DirectionGroups out;
   out.group.resize(directions.size());
-  // Open addressing with linear probing in a power-of-two table at most half full: one flat
-  // array instead of a node per key (grouping runs in every closed-form fit and lobe-axis
-  // search, on ~83,000 directions of a UTIA table).
-  std::size_t capacity = 16;
-  while (capacity < 2 * directions.size()) capacity *= 2;
-  const std::size_t mask = capacity - 1;
-  constexpr int kEmpty = -1;
-  std::vector<int> slot_group(capacity, kEmpty);
-  std::vector<Key> slot_key(capacity);
+  GroupTable table;
   for (std::size_t i = 0; i < directions.size(); ++i) {
     const Vec3& d = directions[i];
     if (!(d.x == d.x && d.y == d.y && d.z == d.z)) {  // NaN: never equal to anything
       out.group[i] = out.count++;
       continue;
     }
-    const Key key{bits(d.x, zeros), bits(d.y, zeros), bits(d.z, zeros)};
-    std::size_t slot = static_cast<std::size_t>(hash_of(key)) & mask;
-    while (slot_group[slot] != kEmpty && !(slot_key[slot] == key)) slot = (slot + 1) & mask;
-    if (slot_group[slot] == kEmpty) {
-      slot_group[slot] = out.count++;
-      slot_key[slot] = key;
-    }
-    out.group[i] = slot_group[slot];
+    const int group = table.find_or_insert({bits(d.x, zeros), bits(d.y, zeros), bits(d.z, zeros)}, out.count);
+    if (group == out.count) ++out.count;
+    out.group[i] = group;
   }
   return out;
 }
