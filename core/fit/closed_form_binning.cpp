@@ -32,6 +32,13 @@ struct BinSlot {
 
 }  // namespace
 
+DirectionGroups group_half_vectors(const std::vector<ClosedFormSample>& samples) {
+  std::vector<Vec3> half_vectors;
+  half_vectors.reserve(samples.size());
+  for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
+  return group_equal_directions(half_vectors);
+}
+
 AxesRotation axes_rotation(double phi, double alpha_x, double alpha_y) {
   AxesRotation r;
   r.cos_x = std::cos(phi) / alpha_x;
@@ -42,11 +49,9 @@ AxesRotation axes_rotation(double phi, double alpha_x, double alpha_y) {
 }
 
 ClosedFormGroups::ClosedFormGroups(const std::vector<ClosedFormSample>& samples,
-                                   const std::vector<double>& exponents) {
-  std::vector<Vec3> half_vectors;
-  half_vectors.reserve(samples.size());
-  for (const ClosedFormSample& p : samples) half_vectors.push_back(p.h);
-  const DirectionGroups groups = group_equal_directions(half_vectors);
+                                   const std::vector<double>& exponents, const DirectionGroups* given) {
+  const DirectionGroups own = given ? DirectionGroups{} : group_half_vectors(samples);
+  const DirectionGroups& groups = given ? *given : own;
   const std::size_t count = static_cast<std::size_t>(groups.count);
   tangent_x_.resize(count);
   tangent_y_.resize(count);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -46,6 +47,9 @@ struct ClosedFormBins {
   std::size_t count = 0;              ///< samples
 };
 
+/// The samples' half vectors grouped (group_equal_directions, +0 and -0 equal).
+DirectionGroups group_half_vectors(const std::vector<ClosedFormSample>& samples);
+
 /// The lobe's base axes turned by an angle, as the coefficients that take a half vector's slopes
 /// (h_x / h_z, h_y / h_z) to (x / alpha_x, y / alpha_y) on the axes.
 struct AxesRotation {
@@ -60,8 +64,10 @@ AxesRotation axes_rotation(double phi, double alpha_x, double alpha_y);
 /// exponent the sums of ClosedFormSums: each binning visits the groups, not the samples.
 class ClosedFormGroups {
  public:
-  /// `exponents`: the candidate rise exponents n, at least one.
-  ClosedFormGroups(const std::vector<ClosedFormSample>& samples, const std::vector<double>& exponents);
+  /// `exponents`: the candidate rise exponents n, at least one; `groups`: the samples' half
+  /// vectors grouped (group_half_vectors), or null to group them here.
+  ClosedFormGroups(const std::vector<ClosedFormSample>& samples, const std::vector<double>& exponents,
+                   const DirectionGroups* groups = nullptr);
 
   /// The samples binned on `bins` bins of zeta(s) for rise exponent `rise` (an index into the
   /// exponents), s = (x / alpha_x)^2 e^-kappa + (y / alpha_y)^2 e^kappa on the axes `axes`.

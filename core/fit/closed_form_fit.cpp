@@ -104,11 +104,12 @@ ShapeFit fit_shape(const ClosedFormBins& binned, const ClosedFormSettings& setti
 
 }  // namespace
 
-ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings) {
+ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings,
+                              const DirectionGroups* groups) {
   ClosedFormFit out;
   if (samples.empty()) return out;
   if (settings.rise_exponents.empty() || settings.rise_exponents.size() > kMaxRiseCandidates) return out;
-  const ClosedFormGroups grouped(samples, settings.rise_exponents);
+  const ClosedFormGroups grouped(samples, settings.rise_exponents, groups);
   // The base axes turned by phi0 + angle.
   auto axes_at = [&](double angle) {
     return axes_rotation(settings.phi0 + angle, settings.alpha_x, settings.alpha_y);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -75,6 +76,9 @@ constexpr double kLinearRiseTolerance = 0.05;
 /// Bound of |kappa|: the axis ratio is refined by at most e^0.3 (35 %) either way.
 constexpr double kMaxAxisRatioChange = 0.3;
 
-ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings);
+/// The fit. `groups`, when given, is group_half_vectors(samples) (closed_form_binning.h): a
+/// caller fitting the same samples every outer iteration groups them once.
+ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, const ClosedFormSettings& settings,
+                              const DirectionGroups* groups = nullptr);
 
 }  // namespace brdfmap

@@ -8,8 +8,11 @@
 #include <random>
 
 #include "fit/accuracy.h"
+#include "fit/closed_form_binning.h"
+#include "fit/closed_form_fit.h"
 #include "fit/fitter.h"
 #include "fit/fresnel_fit.h"
+#include "fit/sample_preparation.h"
 #include "math/errors.h"
 #include "math/nelder_mead.h"
 #include "model/fitted_brdf.h"
@@ -364,4 +367,39 @@ TEST_CASE("closed form: the rise term is (1 - c)^n, clamped, and a model's expon
   o.amplitude = AmplitudeMode::schlick;
   o.rise_exponent = RiseExponent::linear;
   CHECK_THROWS_AS(o.validate(), InvalidArgument);
+}
+
+TEST_CASE("closed form: half vectors grouped by the caller give the same fit, bit for bit", "[fit][elliptical]") {
+  // The closed-form shape groups the samples once per fit and hands the groups to every outer
+  // iteration's fit: the fit must not depend on who grouped them.
+  GgxParameters truth;
+  truth.alpha_x = 0.3;
+  truth.alpha_y = 0.12;
+  truth.tangent_angle = 0.3;
+  const std::vector<PreparedSample> prepared =
+      prepare_samples(sample_table(AnisotropicGgx(truth), SynthGrid::utia())).samples;
+  std::vector<ClosedFormSample> points;
+  for (const PreparedSample& s : prepared) {
+    const double cos2 = s.h.z * s.h.z;
+    points.push_back({s.h, s.weight, 1.0 / (4.0 * s.k1.z * s.k2.z * cos2 * cos2), s.cos_d, s.value});
+  }
+  ClosedFormSettings settings;
+  settings.phi0 = 0.25;
+  settings.alpha_x = 0.28;
+  settings.alpha_y = 0.13;
+  settings.refine_ratio = true;
+  settings.refine_angle = true;
+  settings.rise_exponents = {5.0, 1.0};
+  const ClosedFormFit own = fit_closed_form(points, settings);
+  const DirectionGroups groups = group_half_vectors(points);
+  const ClosedFormFit given = fit_closed_form(points, settings, &groups);
+  REQUIRE(own.valid);
+  CHECK(given.valid);
+  CHECK(given.beta == own.beta);
+  CHECK(given.nu == own.nu);
+  CHECK(given.kappa == own.kappa);
+  CHECK(given.angle == own.angle);
+  CHECK(given.error == own.error);
+  CHECK(given.rise_exponent == own.rise_exponent);
+  for (int c = 0; c < 3; ++c) CHECK(given.rho_d[c] == own.rho_d[c]);
 }
