@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -25,6 +26,24 @@ int cell_of(double theta) {
   return std::clamp(cell, 0, kCells - 1);
 }
 
+/// One value's terms of the sums below. Computed once per value and added to its channel's,
+/// the overall and its cell's sums (three logarithms per value, not nine).
+struct Terms {
+  double squared_error = 0.0, squared_value = 0.0, squared_log = 0.0, squared_ratio = 0.0;
+
+  /// f^ and f, the fitted and the measured value, and the cosine of theta_i.
+  Terms(double f_hat, double f, double cosine) {
+    const double f_cos = f * cosine;
+    const double f_hat_cos = f_hat * cosine;
+    squared_error = (f_hat_cos - f_cos) * (f_hat_cos - f_cos);
+    squared_value = f_cos * f_cos;
+    const double dl = std::log1p(std::max(f_hat_cos, 0.0)) - std::log1p(std::max(f_cos, 0.0));
+    squared_log = dl * dl;
+    const double r = std::log((std::max(f_hat, 0.0) + kLogRatioOffset) / (std::max(f, 0.0) + kLogRatioOffset));
+    squared_ratio = r * r;
+  }
+};
+
 /// Sums of one channel (or of all channels together).
 struct Sums {
   double squared_error = 0.0;  ///< sum (f^ - f)^2 cos^2 theta_i
@@ -33,24 +52,22 @@ struct Sums {
   double squared_ratio = 0.0;  ///< sum ln((f^ + 1e-3) / (f + 1e-3))^2
   std::size_t values = 0;
 
-  void add_ratio(double f_hat, double f) {
-    const double r = std::log((std::max(f_hat, 0.0) + kLogRatioOffset) / (std::max(f, 0.0) + kLogRatioOffset));
-    squared_ratio += r * r;
-  }
-  double log_ratio_rms() const { return values > 0 ? std::sqrt(squared_ratio / values) : 0.0; }
-
-  void add(double f_hat_cos, double f_cos) {
-    squared_error += (f_hat_cos - f_cos) * (f_hat_cos - f_cos);
-    squared_value += f_cos * f_cos;
-    const double dl = std::log1p(std::max(f_hat_cos, 0.0)) - std::log1p(std::max(f_cos, 0.0));
-    squared_log += dl * dl;
+  void add(const Terms& t) {
+    squared_error += t.squared_error;
+    squared_value += t.squared_value;
+    squared_log += t.squared_log;
+    squared_ratio += t.squared_ratio;
     ++values;
   }
+  double log_ratio_rms() const { return values > 0 ? std::sqrt(squared_ratio / values) : 0.0; }
   double rel_rms_cos() const {
     return squared_value > 0.0 ? std::sqrt(squared_error / squared_value) : 0.0;
   }
   double log_rms() const { return values > 0 ? std::sqrt(squared_log / values) : 0.0; }
 };
+
+/// True when two angles have the same bits (so every function of them gives the same value).
+bool same_angle(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 /// A finite number, or 0: the quality goes to JSON, which has no NaN or infinity.
 double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0; }
@@ -64,10 +81,19 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
   std::vector<std::size_t> cell_samples(cells.size(), 0);
   std::size_t samples = 0;
 
+  // Tables list the outgoing directions of one incidence together: k1 and cos theta_i are
+  // computed once per run of the same incidence angles.
+  const BrdfSample* incidence = nullptr;
+  Vec3 k1{};
+  double cosine = 0.0;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
-    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i);
+    if (!incidence || !same_angle(incidence->theta_i, s.theta_i) || !same_angle(incidence->phi_i, s.phi_i)) {
+      incidence = &s;
+      k1 = direction_from_spherical(s.theta_i, s.phi_i);
+      cosine = std::cos(s.theta_i);
+    }
     const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
     // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
     if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
@@ -75,16 +101,11 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
     if (!predicted) continue;
     const std::size_t cell =
         static_cast<std::size_t>(cell_of(s.theta_i) * kCells + cell_of(s.theta_o));
-    const double cosine = std::cos(s.theta_i);
     for (int c = 0; c < 3; ++c) {
-      const double f_cos = s.value[c] * cosine;
-      const double f_hat_cos = (*predicted)[c] * cosine;
-      channels[c].add(f_hat_cos, f_cos);
-      overall.add(f_hat_cos, f_cos);
-      cells[cell].add(f_hat_cos, f_cos);
-      channels[c].add_ratio((*predicted)[c], s.value[c]);
-      overall.add_ratio((*predicted)[c], s.value[c]);
-      cells[cell].add_ratio((*predicted)[c], s.value[c]);
+      const Terms terms((*predicted)[c], s.value[c], cosine);
+      channels[c].add(terms);
+      overall.add(terms);
+      cells[cell].add(terms);
     }
     ++cell_samples[cell];
     ++samples;
