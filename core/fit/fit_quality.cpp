@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/incidence_direction.h"
 #include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
@@ -66,9 +66,6 @@ struct Sums {
   double log_rms() const { return values > 0 ? std::sqrt(squared_log / values) : 0.0; }
 };
 
-/// True when two angles have the same bits (so every function of them gives the same value).
-bool same_angle(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
 /// A finite number, or 0: the quality goes to JSON, which has no NaN or infinity.
 double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0; }
 
@@ -81,19 +78,12 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
   std::vector<std::size_t> cell_samples(cells.size(), 0);
   std::size_t samples = 0;
 
-  // Tables list the outgoing directions of one incidence together: k1 and cos theta_i are
-  // computed once per run of the same incidence angles.
-  const BrdfSample* incidence = nullptr;
-  Vec3 k1{};
-  double cosine = 0.0;
+  IncidenceDirection incidence;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
-    if (!incidence || !same_angle(incidence->theta_i, s.theta_i) || !same_angle(incidence->phi_i, s.phi_i)) {
-      incidence = &s;
-      k1 = direction_from_spherical(s.theta_i, s.phi_i);
-      cosine = std::cos(s.theta_i);
-    }
+    const Vec3 k1 = incidence.at(s.theta_i, s.phi_i);
+    const double cosine = incidence.cos_theta();
     const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
     // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
     if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
