@@ -81,13 +81,24 @@ DirectionGroups group_equal_directions(const std::vector<Vec3>& directions, Sign
   DirectionGroups out;
   out.group.resize(directions.size());
   GroupTable table;
+  Key previous{};
+  int previous_group = -1;
   for (std::size_t i = 0; i < directions.size(); ++i) {
     const Vec3& d = directions[i];
     if (!(d.x == d.x && d.y == d.y && d.z == d.z)) {  // NaN: never equal to anything
       out.group[i] = out.count++;
       continue;
     }
-    const int group = table.find_or_insert({bits(d.x, zeros), bits(d.y, zeros), bits(d.z, zeros)}, out.count);
+    const Key key{bits(d.x, zeros), bits(d.y, zeros), bits(d.z, zeros)};
+    // Tables repeat a direction in runs (the incidence of a row of outgoing directions): the
+    // previous direction's group needs no lookup.
+    if (previous_group >= 0 && key == previous) {
+      out.group[i] = previous_group;
+      continue;
+    }
+    const int group = table.find_or_insert(key, out.count);
+    previous = key;
+    previous_group = group;
     if (group == out.count) ++out.count;
     out.group[i] = group;
   }
