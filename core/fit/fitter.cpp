@@ -105,7 +105,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     diag.timings_seconds["diffuse"] = seconds_since(t);
     state.model = state.fresh_candidate(start);
     state.grid = initial_grid(state.opt);
-    place_samples(state.grid, state.samples);
+    place_samples(state.grid, state.samples, &state.directions.h);
     state.settings.max_iterations = state.opt.max_inner_iterations;
     state.settings.tolerance = 1e-9;
     state.settings.prior_weight = state.opt.missing_mode == MissingMode::em ? 0.0 : state.opt.prior_weight;

@@ -80,7 +80,7 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
   const double phi0 = principal_axis(summed);
   if (!state.elliptical) {
     state.grid = make_rotated_grid(opt.density_form, opt.theta_bins, opt.phi_bins, phi0);
-    place_samples(state.grid, state.samples);
+    place_samples(state.grid, state.samples, &state.directions.h);
     return;
   }
   const std::vector<PreparedSample>& samples = state.samples;
@@ -111,7 +111,7 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
   state.isotropy = decision;
   state.diag.isotropic = decision.isotropic();
   state.grid = elliptical_grid(chosen, opt.theta_bins);
-  place_samples(state.grid, state.samples);
+  place_samples(state.grid, state.samples, &state.directions.h);
 }
 
 }  // namespace brdfmap

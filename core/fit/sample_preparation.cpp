@@ -34,10 +34,23 @@ PreparedSamples prepare_samples(const BrdfTable& table) {
   return out;
 }
 
-void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples) {
-  for (PreparedSample& s : samples) {
-    s.cell = grid.locate(s.h);
-    s.value_factor = grid.value_factor(s.h);
+void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples,
+                   const DistinctDirections* half_vectors) {
+  if (!half_vectors || half_vectors->of_sample.size() != samples.size()) {
+    for (PreparedSample& s : samples) {
+      s.cell = grid.locate(s.h);
+      s.value_factor = grid.value_factor(s.h);
+    }
+    return;
+  }
+  // Both are functions of h alone: once per distinct half vector.
+  std::vector<int> cells(half_vectors->directions.size());
+  for (std::size_t j = 0; j < cells.size(); ++j) cells[j] = grid.locate(half_vectors->directions[j]);
+  const std::vector<double> factors = half_vectors->evaluate([&](const Vec3& h) { return grid.value_factor(h); });
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::size_t j = static_cast<std::size_t>(half_vectors->of_sample[i]);
+    samples[i].cell = cells[j];
+    samples[i].value_factor = factors[j];
   }
 }
 

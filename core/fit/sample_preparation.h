@@ -6,6 +6,7 @@
 
 #include "fit/observed_distribution.h"
 #include "fit/prepared_sample.h"
+#include "fit/sample_directions.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {
@@ -19,7 +20,9 @@ struct PreparedSamples {
 /// The observed samples with finite values whose directions are both above the horizon.
 PreparedSamples prepare_samples(const BrdfTable& table);
 
-/// Sets each sample's cell of `grid` and its p -> grid value factor.
-void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples);
+/// Sets each sample's cell of `grid` and its p -> grid value factor; with `half_vectors` (the
+/// samples' distinct h, sample_directions.h) once per distinct half vector.
+void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples,
+                   const DistinctDirections* half_vectors = nullptr);
 
 }  // namespace brdfmap

@@ -102,3 +102,19 @@ TEST_CASE("sample directions: grouped lobe factors equal the per-sample ones bit
     CHECK(differing_factors(model, fewer, directions) == 0);
   }
 }
+
+TEST_CASE("sample directions: samples placed once per distinct half vector land where they did", "[fit]") {
+  std::vector<PreparedSample> samples = utia_samples();
+  const SampleDirections directions = sample_directions(samples);
+  for (const DistributionGrid& grid : {make_separable_grid(72, 64, kTwoPi),
+                                       make_rotated_grid(DensityForm::slope_space, 72, 64, 0.3)}) {
+    std::vector<PreparedSample> each = samples, grouped = samples;
+    place_samples(grid, each);
+    place_samples(grid, grouped, &directions.h);
+    int differing = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      differing += each[i].cell == grouped[i].cell && same_bits(each[i].value_factor, grouped[i].value_factor) ? 0 : 1;
+    }
+    CHECK(differing == 0);
+  }
+}
