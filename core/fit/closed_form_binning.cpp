@@ -23,13 +23,6 @@ void add(ClosedFormSums& to, const ClosedFormSums& from) {
   for (int c = 0; c < 3; ++c) to.weqv[c] += from.weqv[c];
 }
 
-/// One bin while it is filled: sum w E^2 s (for the representative s), the sums, the samples.
-struct BinSlot {
-  double wee_s = 0.0;
-  ClosedFormSums sums;
-  std::size_t count = 0;
-};
-
 }  // namespace
 
 DirectionGroups group_half_vectors(const std::vector<ClosedFormSample>& samples) {
@@ -90,8 +83,10 @@ ClosedFormBins ClosedFormGroups::bin(int rise, const AxesRotation& axes, double 
   const double ex = std::exp(-kappa), ey = std::exp(kappa);
   const std::size_t count = counts_.size();
   // Every group's s and bin first: the square roots of zeta do not wait on the sums.
-  std::vector<double> s(count);
-  std::vector<int> index(count);
+  std::vector<double>& s = s_;
+  std::vector<int>& index = index_;
+  s.resize(count);
+  index.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     const double x = tangent_x_[i] * axes.cos_x + tangent_y_[i] * axes.sin_x;
     const double y = -tangent_x_[i] * axes.sin_y + tangent_y_[i] * axes.cos_y;
@@ -101,7 +96,8 @@ ClosedFormBins ClosedFormGroups::bin(int rise, const AxesRotation& axes, double 
     index[i] = std::min(bins - 1, static_cast<int>(elliptical_coordinate(s[i]) * bins));
   }
   const std::vector<ClosedFormSums>& sums = sums_[static_cast<std::size_t>(rise)];
-  std::vector<BinSlot> slots(static_cast<std::size_t>(bins));
+  std::vector<BinSlot>& slots = slots_;
+  slots.assign(static_cast<std::size_t>(bins), BinSlot{});  // zeroed in place, not reallocated
   for (std::size_t i = 0; i < count; ++i) {
     BinSlot& slot = slots[static_cast<std::size_t>(index[i])];
     slot.wee_s += sums[i].wee * s[i];
@@ -110,7 +106,8 @@ ClosedFormBins ClosedFormGroups::bin(int rise, const AxesRotation& axes, double 
   }
   // Only occupied bins are kept (the error skips the others).
   ClosedFormBins out = totals_;
-  for (const BinSlot& slot : slots) {
+  for (int b = 0; b < bins; ++b) {
+    const BinSlot& slot = slots[static_cast<std::size_t>(b)];
     if (slot.count == 0) continue;
     ClosedFormBin bin;
     static_cast<ClosedFormSums&>(bin) = slot.sums;

@@ -74,10 +74,23 @@ class ClosedFormGroups {
   ClosedFormBins bin(int rise, const AxesRotation& axes, double kappa, int bins) const;
 
  private:
+  /// One bin while it is filled: sum w E^2 s (for the representative s), the sums, the samples.
+  struct BinSlot {
+    double wee_s = 0.0;
+    ClosedFormSums sums;
+    std::size_t count = 0;
+  };
+
   std::vector<double> tangent_x_, tangent_y_;  ///< per group: h_x / h_z, h_y / h_z
   std::vector<std::size_t> counts_;            ///< per group: samples
   std::vector<std::vector<ClosedFormSums>> sums_;  ///< per rise exponent, per group
   ClosedFormBins totals_;                      ///< wv, wvv, w, count; no bins
+  // Scratch of bin(), kept between calls (not state: every call overwrites it): a fit bins ~100
+  // times, and fresh arrays of this size cost their zeroing and, past the allocator's mapping
+  // threshold, page faults.
+  mutable std::vector<double> s_;
+  mutable std::vector<int> index_;
+  mutable std::vector<BinSlot> slots_;
 };
 
 }  // namespace brdfmap

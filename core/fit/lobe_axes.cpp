@@ -41,6 +41,11 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
+  // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
+  // overwrites it): fresh arrays of a UTIA table's ~29,000 groups cost their zeroing and page
+  // faults every time.
+  mutable std::vector<double> t;
+  mutable std::vector<int> bin;
 };
 
 /// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
@@ -84,11 +89,12 @@ double profile_points(const Estimates& e, double phi0, double ax, double ay, std
 /// and so biases the axis ratio low). A group of n estimates with mean m and scatter S about it
 /// adds n (m - fit)^2 + S to the residual, exactly what its estimates add one by one.
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t;
+  std::vector<double>& t = e.t;
   const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
-  std::vector<int> bin(t.size());
+  std::vector<int>& bin = e.bin;
+  bin.resize(t.size());
   double total = 0.0, total2 = 0.0, n = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
@@ -134,7 +140,7 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
 
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
 double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t;
+  std::vector<double>& t = e.t;
   const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
