@@ -52,13 +52,14 @@ struct Trial {
 
 class Problem {
  public:
-  /// `weights`: one per sample in place of PreparedSample::weight, or null.
+  /// `weights`: one per sample in place of PreparedSample::weight, or null; `directions`: the
+  /// samples' grouped directions, or null to group them here.
   Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings,
-          const std::vector<double>* weights = nullptr)
+          const std::vector<double>* weights = nullptr, const SampleDirections* directions = nullptr)
       : samples_(samples),
         settings_(settings),
-        half_vectors_(distinct_directions(samples, &PreparedSample::h)),
-        viewers_(distinct_directions(samples, &PreparedSample::k2)),
+        half_vectors_(directions ? directions->h : distinct_directions(samples, &PreparedSample::h)),
+        viewers_(directions ? directions->k2 : distinct_directions(samples, &PreparedSample::k2)),
         lobe_(samples.size()),
         rise_(samples.size()),
         root_w_(samples.size()) {
@@ -268,7 +269,10 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
 }  // namespace
 
 GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
-                         const GgxRefinementSettings& settings, const std::vector<double>& weights) {
+                         const GgxRefinementSettings& settings, const std::vector<double>& weights,
+                         const SampleDirections* directions) {
+  // Directions of other samples are not these samples' groups.
+  if (directions && directions->h.of_sample.size() != samples.size()) directions = nullptr;
   GgxRefinement out;
   if (samples.empty()) return out;
   if (!weights.empty() && weights.size() != samples.size()) return out;
@@ -325,7 +329,7 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     }
   }
   // All samples' per-sample terms, built only now: a lobe screened out above never needs them.
-  Problem problem(samples, settings, weight_of);
+  Problem problem(samples, settings, weight_of, directions);
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
   double change = 0.0;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fit/prepared_sample.h"
+#include "fit/sample_directions.h"
 #include "math/conventions.h"
 
 namespace brdfmap {
@@ -73,8 +74,10 @@ double ggx_alpha_from_student_t(double alpha, double beta, double nu);
 
 /// Reads k1, k2, h, cos_d, weight and value of every sample. `weights`, when not empty, holds
 /// one weight per sample in place of PreparedSample::weight (the noise-weighted refit,
-/// noise_model.h); GgxRefinement::error is then in those weights.
+/// noise_model.h); GgxRefinement::error is then in those weights. `directions`, when given, are
+/// sample_directions(samples) (the fit's, found once): else the refinement groups them itself.
 GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
-                         const GgxRefinementSettings& settings, const std::vector<double>& weights = {});
+                         const GgxRefinementSettings& settings, const std::vector<double>& weights = {},
+                         const SampleDirections* directions = nullptr);
 
 }  // namespace brdfmap

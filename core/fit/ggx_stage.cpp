@@ -93,7 +93,7 @@ void refine_as_ggx(FitState& state) {
   from.alpha_y = ggx_alpha_from_student_t(lobe.alpha_y, lobe.profile_beta, lobe.profile_nu);
   from.phi0 = lobe.phi0;
   from.ratio = 1.0;
-  GgxRefinement ggx = refine_ggx(state.samples, from, gs);
+  GgxRefinement ggx = refine_ggx(state.samples, from, gs, {}, &state.directions);
   GgxRefinementSettings kept_settings = gs;
   // Nothing beats an error at rounding, and a screened-out GGX stays out.
   if ((model.amplitude_tie != RiseTie::ratio || model.amplitude_ratio_free) && !ggx.screened_out &&
@@ -107,7 +107,7 @@ void refine_as_ggx(FitState& state) {
       near.alpha_y = ggx.alpha_y;
       near.phi0 = ggx.phi0;
     }
-    const GgxRefinement rich = refine_ggx(state.samples, near, richer);
+    const GgxRefinement rich = refine_ggx(state.samples, near, richer, {}, &state.directions);
     // Errors below kRoundingError are the arithmetic's, not the fit's: they compare equal.
     if (rich.valid && (!ggx.valid || !keeps_preferred(std::max(ggx.error, kRoundingError),
                                                       std::max(rich.error, kRoundingError), kSharedRiseTolerance))) {

@@ -21,7 +21,7 @@ NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters
   near.alpha_y = ggx.alpha_y;
   near.phi0 = ggx.phi0;
   near.ratio = ggx.ratio;
-  const GgxRefinement weighted = refine_ggx(state.samples, near, weighted_settings, noise.weights);
+  const GgxRefinement weighted = refine_ggx(state.samples, near, weighted_settings, noise.weights, &state.directions);
   NoiseDiagnostics& estimated = model.noise;
   estimated.additive_sigma = noise.noise.additive_sigma;
   estimated.relative_sigma = noise.noise.relative_sigma;

@@ -243,3 +243,32 @@ TEST_CASE("ggx: a fit the refinement replaced reports the refinement's convergen
   CHECK(f.diagnostics.quality.still_moving);
   CHECK(f.diagnostics.quality.last_relative_change > tolerance);
 }
+
+TEST_CASE("ggx: the refinement gives the same result with the fit's grouped directions", "[fit][elliptical]") {
+  // The fit hands its samples' distinct directions (sample_directions.h) to the refinement
+  // instead of letting it group them again: bit for bit the same refinement either way.
+  const GgxParameters g = copper(0.35, 0.05, 30.0);
+  const std::vector<PreparedSample> samples = refinement_samples(test::utia_without_grazing(AnisotropicGgx(g)));
+  const SampleDirections directions = sample_directions(samples);
+  GgxRefinementSettings settings;
+  settings.isotropic = false;
+  settings.tie = RiseTie::per_channel;
+  GgxRefinementStart start;
+  start.alpha_x = 0.35 * 1.08;
+  start.alpha_y = 0.05 * 0.93;
+  start.phi0 = degrees_to_radians(31.0);
+  const GgxRefinement own = refine_ggx(samples, start, settings);
+  const GgxRefinement given = refine_ggx(samples, start, settings, {}, &directions);
+  REQUIRE(own.valid);
+  CHECK(given.valid);
+  CHECK(given.alpha_x == own.alpha_x);
+  CHECK(given.alpha_y == own.alpha_y);
+  CHECK(given.phi0 == own.phi0);
+  CHECK(given.error == own.error);
+  CHECK(given.iterations == own.iterations);
+  for (int c = 0; c < 3; ++c) {
+    CHECK(given.rho_d[c] == own.rho_d[c]);
+    CHECK(given.normal[c] == own.normal[c]);
+    CHECK(given.rise[c] == own.rise[c]);
+  }
+}
