@@ -110,18 +110,29 @@ class Problem {
                                     g2[static_cast<std::size_t>(viewers_.of_sample[i])]);
       lobe_[i] = std::isfinite(k) ? k : 0.0;
     }
-    // The columns are the same in every channel (only the values differ): one n x k matrix A
-    // (row i: sqrt(w) (1/pi, K, K q), or (1/pi, K (1 - r q)) with the ratio tie) and three
-    // right-hand sides. Normal equations on unit-scaled columns, then one step of iterative
-    // refinement: the first solve leaves errors of the conditioning squared times the machine
-    // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
-    // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
-    // fused passes over the samples; A is never stored.
-    const int columns = settings_.tie == RiseTie::ratio ? 2 : 3;
+    if (settings_.tie == RiseTie::ratio) {
+      solve_amplitude<2>(ratio, out);
+    } else {
+      solve_amplitude<3>(ratio, out);
+    }
+    return std::isfinite(out.squared);
+  }
+
+  // The columns are the same in every channel (only the values differ): one n x k matrix A
+  // (row i: sqrt(w) (1/pi, K, K q), or (1/pi, K (1 - r q)) with the ratio tie: Columns 2) and
+  // three right-hand sides. Normal equations on unit-scaled columns, then one step of iterative
+  // refinement: the first solve leaves errors of the conditioning squared times the machine
+  // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
+  // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
+  // fused passes over the samples; A is never stored. Columns is a template parameter so that
+  // the passes' loops over the columns unroll and their sums stay in registers.
+  template <int Columns>
+  void solve_amplitude(double ratio, Trial& out) const {
+    const std::size_t n = samples_.size();
     auto row_of = [&](std::size_t i, double* row, double* rhs) {
       const double w = root_w_[i], k = lobe_[i], q = rise_[i];
       row[0] = w / kPi;
-      if (columns == 2) {
+      if constexpr (Columns == 2) {
         row[1] = w * k * (1.0 - ratio * q);
         for (int c = 0; c < 3; ++c) rhs[c] = w * (samples_[i].value[c] - ratio * k * q);
       } else {
@@ -130,42 +141,56 @@ class Problem {
         for (int c = 0; c < 3; ++c) rhs[c] = w * samples_[i].value[c];
       }
     };
-    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
-    Eigen::Matrix3d projected = Eigen::Matrix3d::Zero();  // A^T Y, one column per channel
-    double row[3] = {0.0, 0.0, 0.0}, rhs[3];
+    double gram[Columns][Columns] = {};
+    double projected[Columns][3] = {};  // A^T Y, one column per channel
+    double row[Columns], rhs[3];
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
-      for (int j = 0; j < columns; ++j) {
-        for (int l = j; l < columns; ++l) gram(j, l) += row[j] * row[l];
-        for (int c = 0; c < 3; ++c) projected(j, c) += row[j] * rhs[c];
+      for (int j = 0; j < Columns; ++j) {
+        for (int l = j; l < Columns; ++l) gram[j][l] += row[j] * row[l];
+        for (int c = 0; c < 3; ++c) projected[j][c] += row[j] * rhs[c];
       }
     }
-    const Eigen::Index m = columns;
-    Eigen::MatrixXd g = gram.topLeftCorner(m, m).selfadjointView<Eigen::Upper>();
-    Eigen::VectorXd scale(m);
-    for (int j = 0; j < columns; ++j) scale[j] = g(j, j) > 0.0 ? 1.0 / std::sqrt(g(j, j)) : 1.0;
+    Eigen::MatrixXd g(Columns, Columns), right(Columns, 3);
+    for (int j = 0; j < Columns; ++j) {
+      for (int l = 0; l < Columns; ++l) g(j, l) = l >= j ? gram[j][l] : gram[l][j];
+      for (int c = 0; c < 3; ++c) right(j, c) = projected[j][c];
+    }
+    Eigen::VectorXd scale(Columns);
+    for (int j = 0; j < Columns; ++j) scale[j] = g(j, j) > 0.0 ? 1.0 / std::sqrt(g(j, j)) : 1.0;
     const Eigen::LDLT<Eigen::MatrixXd> solver(scale.asDiagonal() * g * scale.asDiagonal());
-    auto solve = [&](const Eigen::MatrixXd& right) -> Eigen::MatrixXd {
-      return scale.asDiagonal() * solver.solve(scale.asDiagonal() * right);
+    auto solve = [&](const Eigen::MatrixXd& b) -> Eigen::MatrixXd {
+      return scale.asDiagonal() * solver.solve(scale.asDiagonal() * b);
     };
-    Eigen::MatrixXd x = solve(projected.topRows(m));
-    Eigen::MatrixXd correction = Eigen::MatrixXd::Zero(m, 3);
+    Eigen::MatrixXd x = solve(right);
+    double xs[Columns][3];
+    auto copy_x = [&] {
+      for (int j = 0; j < Columns; ++j) {
+        for (int c = 0; c < 3; ++c) xs[j][c] = x(j, c);
+      }
+    };
+    copy_x();
+    double correction[Columns][3] = {};
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
       for (int c = 0; c < 3; ++c) {
         double r = rhs[c];
-        for (int j = 0; j < columns; ++j) r -= row[j] * x(j, c);
-        for (int j = 0; j < columns; ++j) correction(j, c) += row[j] * r;
+        for (int j = 0; j < Columns; ++j) r -= row[j] * xs[j][c];
+        for (int j = 0; j < Columns; ++j) correction[j][c] += row[j] * r;
       }
     }
-    x += solve(correction);
+    for (int j = 0; j < Columns; ++j) {
+      for (int c = 0; c < 3; ++c) right(j, c) = correction[j][c];
+    }
+    x += solve(right);
+    copy_x();
     out.residual.resize(static_cast<Eigen::Index>(3 * n));
     double squared = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
       for (int c = 0; c < 3; ++c) {
         double r = -rhs[c];
-        for (int j = 0; j < columns; ++j) r += row[j] * x(j, c);
+        for (int j = 0; j < Columns; ++j) r += row[j] * xs[j][c];
         out.residual[static_cast<Eigen::Index>(c * n + i)] = r;
         squared += r * r;
       }
@@ -173,11 +198,10 @@ class Problem {
     out.squared = squared;
     out.ratio = ratio;
     for (int c = 0; c < 3; ++c) {
-      out.rho_d[c] = x(0, c);
-      out.normal[c] = x(1, c);
-      out.rise[c] = columns == 2 ? ratio * (1.0 - x(1, c)) : x(2, c);
+      out.rho_d[c] = xs[0][c];
+      out.normal[c] = xs[1][c];
+      out.rise[c] = Columns == 2 ? ratio * (1.0 - xs[1][c]) : xs[2][c];
     }
-    return std::isfinite(out.squared);
   }
 
   /// The physical constraints of the amplitude (fresnel_fit.h): rho_d in [0, rho_d_max],
