@@ -25,29 +25,47 @@ namespace {
 constexpr int kBins = 512;
 constexpr int kFineBins = 8192;
 
+// The sums over the bins that the channels' least squares are built from, at (beta, nu).
+struct TrialSums {
+  double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
+  std::array<double, 3> kv{}, kqv{};
+};
+
+// `Channels`: the channels the lobe carries, a fixed {0, 1, 2} (the loop over them unrolls: this
+// runs once per bin and trial, millions of times per fit) or a list.
+template <typename Channels>
+TrialSums trial_sums(const ClosedFormBins& binned, const Channels& channels, double beta, double nu) {
+  TrialSums sums;
+  for (const ClosedFormBin& bin : binned.bins) {
+    const double t = student_t_slopes(bin.s, beta, nu);
+    const double t2 = t * t;
+    sums.g11 += t2 * bin.wee;
+    sums.g12 += t2 * bin.weeq;
+    sums.g22 += t2 * bin.weeqq;
+    sums.k += t * bin.we;
+    sums.kq += t * bin.weq;
+    for (int c : channels) {
+      sums.kv[c] += t * bin.wev[c];
+      sums.kqv[c] += t * bin.weqv[c];
+    }
+  }
+  return sums;
+}
+
 // The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel, on
 // bins of one rise exponent's sums.
 double error_of(const ClosedFormBins& binned, const ClosedFormSettings& settings, double beta, double nu,
                 Rgb* rho_d) {
-  std::array<double, 3> kv{}, kqv{};
-  double g11 = 0.0, g12 = 0.0, g22 = 0.0, k = 0.0, kq = 0.0;
-  for (const ClosedFormBin& bin : binned.bins) {
-    const double t = student_t_slopes(bin.s, beta, nu);
-    const double t2 = t * t;
-    g11 += t2 * bin.wee;
-    g12 += t2 * bin.weeq;
-    g22 += t2 * bin.weeqq;
-    k += t * bin.we;
-    kq += t * bin.weq;
-    for (int c : settings.channels) {
-      kv[c] += t * bin.wev[c];
-      kqv[c] += t * bin.weqv[c];
-    }
-  }
+  static constexpr std::array<int, 3> kAllChannels = {0, 1, 2};
+  const bool all = settings.channels.size() == 3 && std::equal(kAllChannels.begin(), kAllChannels.end(),
+                                                               settings.channels.begin());
+  const TrialSums sums = all ? trial_sums(binned, kAllChannels, beta, nu)
+                             : trial_sums(binned, settings.channels, beta, nu);
   double error = 0.0, total = 0.0;
   for (int c : settings.channels) {
-    const AmplitudeAccumulator acc = AmplitudeAccumulator::from_sums(
-        g11, g12, g22, kv[c], kqv[c], binned.wvv[c], binned.w, k, kq, binned.wv[c], binned.count);
+    const AmplitudeAccumulator acc =
+        AmplitudeAccumulator::from_sums(sums.g11, sums.g12, sums.g22, sums.kv[c], sums.kqv[c], binned.wvv[c],
+                                        binned.w, sums.k, sums.kq, binned.wv[c], binned.count);
     const AmplitudeDiffuseFit fit = fit_amplitude_and_diffuse(acc, settings.bounded, settings.rho_d_max[c]);
     error += fit.amplitude.error;
     total += binned.wvv[c];
