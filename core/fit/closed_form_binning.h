@@ -45,6 +45,9 @@ struct ClosedFormBins {
   std::array<double, 3> wv{}, wvv{};  ///< sum w v_c, sum w v_c^2
   double w = 0.0;                     ///< sum w
   std::size_t count = 0;              ///< samples
+  /// Scratch of the error at a trial shape (closed_form_fit.cpp): t per bin, kept between its
+  /// hundreds of trials on these bins. Not part of the bins' value.
+  mutable std::vector<double> slope_scratch;
 };
 
 /// The samples' half vectors grouped (group_equal_directions, +0 and -0 equal).

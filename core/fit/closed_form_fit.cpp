@@ -33,11 +33,17 @@ struct TrialSums {
 
 // `Channels`: the channels the lobe carries, a fixed {0, 1, 2} (the loop over them unrolls: this
 // runs once per bin and trial, millions of times per fit) or a list.
+// t of every bin first, then the sums: with no call between them the eleven sums stay in
+// registers (a call to exp or log1p would spill them every bin).
 template <typename Channels>
 TrialSums trial_sums(const ClosedFormBins& binned, const Channels& channels, double beta, double nu) {
+  std::vector<double>& slopes = binned.slope_scratch;
+  slopes.resize(binned.bins.size());
+  for (std::size_t b = 0; b < binned.bins.size(); ++b) slopes[b] = student_t_slopes(binned.bins[b].s, beta, nu);
   TrialSums sums;
-  for (const ClosedFormBin& bin : binned.bins) {
-    const double t = student_t_slopes(bin.s, beta, nu);
+  for (std::size_t b = 0; b < binned.bins.size(); ++b) {
+    const ClosedFormBin& bin = binned.bins[b];
+    const double t = slopes[b];
     const double t2 = t * t;
     sums.g11 += t2 * bin.wee;
     sums.g12 += t2 * bin.weeq;
