@@ -72,12 +72,15 @@ double profile_points(const Estimates& e, double phi0, double ax, double ay, std
   const double c = std::cos(phi0), sn = std::sin(phi0);
   t.resize(e.h.size());
   double t_max = 0.0;
+  // 1 + s of every group first (divisions without a call between them), then the logarithms.
   for (std::size_t i = 0; i < e.h.size(); ++i) {
     const Vec3& h = e.h[i];
     const double x = (h.x * c + h.y * sn) / (h.z * ax);
     const double y = (-h.x * sn + h.y * c) / (h.z * ay);
-    const double one_plus_s = 1.0 + x * x + y * y;
-    t[i] = std::log(one_plus_s);
+    t[i] = 1.0 + x * x + y * y;
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    t[i] = std::log(t[i]);
     if (i == 0 || t_max < t[i]) t_max = t[i];
   }
   return t_max;
@@ -96,9 +99,12 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<int>& bin = e.bin;
   bin.resize(t.size());
   double total = 0.0, total2 = 0.0, n = 0.0;
+  // The bins first (divisions without the sums' chains through memory), then the sums.
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    bin[i] = b;
+    bin[i] = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const int b = bin[i];
     sum[b] += e.nz[i];
     count[b] += e.n[i];
     total += e.nz[i];
