@@ -201,6 +201,13 @@ double golden_minimum(const std::function<double(double)>& f, double lo, double 
 
 }  // namespace
 
+LobeAxes circle_of(const LobeAxes& axes) {
+  LobeAxes circle;
+  circle.alpha_x = circle.alpha_y = circle.isotropic_alpha = axes.isotropic_alpha;
+  circle.unexplained_isotropic = circle.unexplained_anisotropic = axes.unexplained_isotropic;
+  return circle;
+}
+
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
                             double phi0_guess, bool anisotropic) {
   if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
@@ -239,7 +246,7 @@ LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double
     alpha = clamp_alpha(alpha * factor);
     if (std::fabs(std::log(factor)) < 0.02) break;
   }
-  axes.alpha_x = axes.alpha_y = alpha;
+  axes.alpha_x = axes.alpha_y = axes.isotropic_alpha = alpha;
   axes.unexplained_isotropic = unexplained(e, 0.0, alpha, alpha);
   axes.unexplained_anisotropic = axes.unexplained_isotropic;
   if (!anisotropic) return axes;

@@ -28,7 +28,14 @@ struct LobeAxes {
   /// isotropic ellipse (a circle) and for the best anisotropic one (<= the isotropic value).
   double unexplained_isotropic = 1.0;
   double unexplained_anisotropic = 1.0;
+  /// The best circle's scale (alpha_x = alpha_y of the isotropic fit, found first): a caller
+  /// that decides for a circle takes circle_of() instead of searching again.
+  double isotropic_alpha = 0.1;
 };
+
+/// What estimate_lobe_axes returns for the same estimates with `anisotropic` false: the circle
+/// of `axes` (phi0 0, both scales isotropic_alpha, both fractions unexplained_isotropic).
+LobeAxes circle_of(const LobeAxes& axes);
 
 /// Estimates the axes from density estimates `p` at unit half vectors `h` (same length; negative
 /// estimates count as 0). `phi0_guess` starts the rotation search (e.g. the principal axis of the

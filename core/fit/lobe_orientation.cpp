@@ -106,8 +106,9 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
   const bool try_anisotropic = opt.isotropy != Isotropy::isotropic && !by_construction;
   const LobeAxes axes = estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic);
   const IsotropyDecision decision = decide_isotropy(opt.isotropy, axes, by_construction, one_azimuth);
-  const LobeAxes chosen =
-      decision.isotropic() ? estimate_lobe_axes(half_vectors, estimates, 0.0, false) : axes;
+  // A circle is the isotropic part of the search just run (its scale does not depend on the
+  // rest): not searched again.
+  const LobeAxes chosen = decision.isotropic() ? circle_of(axes) : axes;
   state.isotropy = decision;
   state.diag.isotropic = decision.isotropic();
   state.grid = elliptical_grid(chosen, opt.theta_bins);

@@ -270,6 +270,33 @@ TEST_CASE("elliptical: the lobe axes of an anisotropic GGX are recovered", "[fit
   }
 }
 
+TEST_CASE("elliptical: the circle of an axis search is the isotropic search's result", "[fit][elliptical]") {
+  // The fit takes circle_of() of the anisotropic search when it decides for a circle: it must be
+  // exactly what a search for a circle alone returns, for an anisotropic and an isotropic lobe.
+  for (double ratio : {1.0, 3.0}) {
+    const AnisotropicGgx truth(ggx(0.3, 0.3 / ratio, 20.0));
+    std::mt19937_64 rng(7);
+    std::vector<Vec3> h;
+    std::vector<double> p;
+    for (int i = 0; i < 5000; ++i) {
+      h.push_back(random_half_vector(rng));
+      p.push_back(truth.distribution(h.back()));
+    }
+    const LobeAxes circle = circle_of(estimate_lobe_axes(h, p, 0.5, true));
+    const LobeAxes alone = estimate_lobe_axes(h, p, 0.0, false);
+    CHECK(circle.phi0 == alone.phi0);
+    CHECK(circle.alpha_x == alone.alpha_x);
+    CHECK(circle.alpha_y == alone.alpha_y);
+    CHECK(circle.unexplained_isotropic == alone.unexplained_isotropic);
+    CHECK(circle.unexplained_anisotropic == alone.unexplained_anisotropic);
+    CHECK(circle.isotropic_alpha == alone.isotropic_alpha);
+  }
+  // Too few estimates: the defaults either way.
+  const std::vector<Vec3> few(3, Vec3{0.0, 0.0, 1.0});
+  const std::vector<double> ones(3, 1.0);
+  CHECK(circle_of(estimate_lobe_axes(few, ones, 0.5, true)).alpha_x == estimate_lobe_axes(few, ones, 0.0, false).alpha_x);
+}
+
 TEST_CASE("amplitude: the constrained least squares is optimal and feasible", "[fit][amplitude]") {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 1.0);
