@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "fit/closed_form_binning.h"
 
 namespace brdfmap {
 
@@ -92,10 +91,11 @@ std::optional<std::string> ClosedFormShape::fit_lobe(FitState& state, int l, int
     if (!std::isfinite(scale) || !(scale > 0.0)) continue;
     points_.push_back({s.h, s.weight, scale, s.cos_d, s.value});
   }
-  // The groups are those of state.samples: only when no sample was left out are they the points'.
-  const bool every_sample = points_.size() == state.samples.size();
-  if (every_sample && groups_.group.size() != points_.size()) groups_ = group_half_vectors(points_);
-  const ClosedFormFit fitted = fit_closed_form(points_, cs, every_sample ? &groups_ : nullptr);
+  // The fit's groups of half vectors are those of state.samples: only when no sample was left
+  // out are they the points'.
+  const DirectionGroups& groups = state.directions.h_folded;
+  const bool every_sample = points_.size() == state.samples.size() && groups.group.size() == points_.size();
+  const ClosedFormFit fitted = fit_closed_form(points_, cs, every_sample ? &groups : nullptr);
   if (cs.refine_ratio && l == lobe_count - 1) model.ratio_refined = true;
   model.angle_settled.resize(lobe_count, false);
   if (cs.refine_angle && std::fabs(fitted.angle - cs.start_angle) < kAngleSettled) model.angle_settled[l] = true;

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "fit/shape_stage.h"
-#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -19,9 +18,6 @@ class ClosedFormShape : public ShapeStage {
 
  private:
   std::vector<ClosedFormSample> points_;  ///< reused: its capacity stays across iterations
-  /// The half vectors of the samples grouped (group_equal_directions), the same in every outer
-  /// iteration: grouped once. Empty until the first iteration that keeps every sample.
-  DirectionGroups groups_;
 };
 
 }  // namespace brdfmap

@@ -199,6 +199,21 @@ double golden_minimum(const std::function<double(double)>& f, double lo, double 
   return minimize_golden_section(f, lo, hi, options).x;
 }
 
+/// The groups of the used half vectors, numbered in order of first appearance among them: from
+/// the groups of all of them renumbered (the same groups group_equal_directions(used) finds).
+DirectionGroups used_groups(const DirectionGroups& all, const std::vector<std::size_t>& used) {
+  DirectionGroups out;
+  out.group.resize(used.size());
+  std::vector<int> renumbered(static_cast<std::size_t>(all.count), -1);
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    int& g = renumbered[static_cast<std::size_t>(all.group[used[k]])];
+    if (g < 0) g = out.count++;
+    out.group[k] = g;
+  }
+  return out;
+}
+
+
 }  // namespace
 
 LobeAxes circle_of(const LobeAxes& axes) {
@@ -209,16 +224,19 @@ LobeAxes circle_of(const LobeAxes& axes) {
 }
 
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
-                            double phi0_guess, bool anisotropic) {
+                            double phi0_guess, bool anisotropic, const DirectionGroups* all_groups) {
   if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
+  if (all_groups && all_groups->group.size() != h.size()) all_groups = nullptr;
   std::vector<Vec3> used_h;
   std::vector<double> roots;
+  std::vector<std::size_t> used;
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!(h[i].z >= kMinHalfVectorZ) || !std::isfinite(p[i])) continue;
     used_h.push_back(h[i]);
     roots.push_back(std::sqrt(std::max(p[i], 0.0)));
+    used.push_back(i);
   }
-  const DirectionGroups groups = group_equal_directions(used_h);
+  const DirectionGroups groups = all_groups ? used_groups(*all_groups, used) : group_equal_directions(used_h);
   Estimates e;
   e.h.resize(groups.count);
   e.n.assign(groups.count, 0.0);

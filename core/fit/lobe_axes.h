@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -42,7 +43,9 @@ LobeAxes circle_of(const LobeAxes& axes);
 /// binned distribution). With `anisotropic` false only a circle is fitted (alpha_x == alpha_y,
 /// phi0 = 0) and unexplained_anisotropic equals unexplained_isotropic. Throws InvalidArgument for
 /// inputs of different lengths; returns the defaults when fewer than 8 usable estimates exist.
+/// `groups`, when given, is group_equal_directions(h) (the fit's, found once): else h is grouped
+/// here.
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
-                            double phi0_guess, bool anisotropic);
+                            double phi0_guess, bool anisotropic, const DirectionGroups* groups = nullptr);
 
 }  // namespace brdfmap

@@ -104,7 +104,8 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
       opt.isotropy == Isotropy::automatic && state.table.isotropic &&
       (!one_azimuth || (declared != state.table.metadata.end() && declared->second == "yes"));
   const bool try_anisotropic = opt.isotropy != Isotropy::isotropic && !by_construction;
-  const LobeAxes axes = estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic);
+  const LobeAxes axes =
+      estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic, &state.directions.h_folded);
   const IsotropyDecision decision = decide_isotropy(opt.isotropy, axes, by_construction, one_azimuth);
   // A circle is the isotropic part of the search just run (its scale does not depend on the
   // rest): not searched again.

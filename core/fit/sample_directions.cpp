@@ -20,8 +20,19 @@ DistinctDirections distinct_directions(const std::vector<PreparedSample>& sample
 }
 
 SampleDirections sample_directions(const std::vector<PreparedSample>& samples) {
-  return {distinct_directions(samples, &PreparedSample::k1), distinct_directions(samples, &PreparedSample::k2),
-          distinct_directions(samples, &PreparedSample::h)};
+  SampleDirections out{distinct_directions(samples, &PreparedSample::k1),
+                       distinct_directions(samples, &PreparedSample::k2),
+                       distinct_directions(samples, &PreparedSample::h), {}};
+  // The bit-identical groups' representatives folded (+0 == -0), in the order the groups first
+  // appear: a folded group first appears with its earliest bit-identical group, so the folded
+  // groups come numbered as group_equal_directions numbers them over all samples.
+  const DirectionGroups folded = group_equal_directions(out.h.directions);
+  out.h_folded.count = folded.count;
+  out.h_folded.group.resize(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    out.h_folded.group[i] = folded.group[static_cast<std::size_t>(out.h.of_sample[i])];
+  }
+  return out;
 }
 
 }  // namespace brdfmap

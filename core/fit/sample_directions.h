@@ -10,6 +10,7 @@
 
 #include "fit/prepared_sample.h"
 #include "math/conventions.h"
+#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -33,6 +34,9 @@ DistinctDirections distinct_directions(const std::vector<PreparedSample>& sample
 /// The three directions of the samples, grouped once per fit.
 struct SampleDirections {
   DistinctDirections k1, k2, h;
+  /// The half vectors grouped with +0 and -0 equal (group_equal_directions' default): the groups
+  /// the closed form and the lobe-axis search bin by, derived from `h`'s.
+  DirectionGroups h_folded;
 };
 
 SampleDirections sample_directions(const std::vector<PreparedSample>& samples);

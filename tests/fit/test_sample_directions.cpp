@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fit/fit_state.h"
+#include "fit/lobe_axes.h"
 #include "fit/sample_directions.h"
 #include "fit/sample_preparation.h"
 #include "math/equal_directions.h"
@@ -117,4 +118,43 @@ TEST_CASE("sample directions: samples placed once per distinct half vector land 
     }
     CHECK(differing == 0);
   }
+}
+
+TEST_CASE("sample directions: the folded half-vector groups are group_equal_directions' own", "[fit]") {
+  std::vector<PreparedSample> samples = utia_samples();
+  // Normal incidence and exitance give h with -0 and +0 components: they fold together.
+  REQUIRE(samples.size() > 10);
+  samples[3].h = {-0.0, 0.0, 1.0};
+  samples[7].h = {0.0, -0.0, 1.0};
+  samples[9].h = {0.0, 0.0, 1.0};
+  const SampleDirections directions = sample_directions(samples);
+  std::vector<Vec3> h;
+  for (const PreparedSample& s : samples) h.push_back(s.h);
+  const DirectionGroups expected = group_equal_directions(h);
+  CHECK(directions.h_folded.count == expected.count);
+  CHECK(directions.h_folded.group == expected.group);
+  CHECK(directions.h.directions.size() > static_cast<std::size_t>(expected.count) - 1);
+}
+
+TEST_CASE("sample directions: the lobe axes from the fit's groups equal those found alone", "[fit][elliptical]") {
+  std::vector<PreparedSample> samples = utia_samples();
+  // Half vectors the search leaves out (near the horizon), some repeated, so the used ones are
+  // renumbered.
+  const Vec3 grazing = direction_from_spherical(degrees_to_radians(87.0), 0.4);
+  for (std::size_t i : {5u, 17u, 300u, 301u}) samples[i].h = grazing;
+  const SampleDirections directions = sample_directions(samples);
+  std::vector<Vec3> h;
+  std::vector<double> p;
+  for (const PreparedSample& s : samples) {
+    h.push_back(s.h);
+    p.push_back(s.value[0] * 4.0 * s.k1.z * s.k2.z);  // a density estimate up to scale
+  }
+  p[40] = std::nan("");  // left out too
+  const LobeAxes alone = estimate_lobe_axes(h, p, 0.2, true);
+  const LobeAxes grouped = estimate_lobe_axes(h, p, 0.2, true, &directions.h_folded);
+  CHECK(grouped.phi0 == alone.phi0);
+  CHECK(grouped.alpha_x == alone.alpha_x);
+  CHECK(grouped.alpha_y == alone.alpha_y);
+  CHECK(grouped.unexplained_isotropic == alone.unexplained_isotropic);
+  CHECK(grouped.unexplained_anisotropic == alone.unexplained_anisotropic);
 }
