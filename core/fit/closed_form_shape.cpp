@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+
 namespace brdfmap {
 
 namespace {
@@ -82,13 +83,19 @@ std::optional<std::string> ClosedFormShape::fit_lobe(FitState& state, int l, int
   if (cs.rise_exponents.size() > 1) model.linear_rise_tried = true;
   points_.clear();
   points_.reserve(state.samples.size());
-  for (const PreparedSample& s : state.samples) {
+  const std::vector<double> inverse = model.lobes[l].inverse_factors(state.samples, state.directions);
+  for (std::size_t i = 0; i < state.samples.size(); ++i) {
+    const PreparedSample& s = state.samples[i];
     const double cos2 = s.h.z * s.h.z;
-    const double scale = 1.0 / (model.lobes[l].inverse_factor(s) * cos2 * cos2);
+    const double scale = 1.0 / (inverse[i] * cos2 * cos2);
     if (!std::isfinite(scale) || !(scale > 0.0)) continue;
     points_.push_back({s.h, s.weight, scale, s.cos_d, s.value});
   }
-  const ClosedFormFit fitted = fit_closed_form(points_, cs);
+  // The fit's groups of half vectors are those of state.samples: only when no sample was left
+  // out are they the points'.
+  const DirectionGroups& groups = state.directions.h_folded;
+  const bool every_sample = points_.size() == state.samples.size() && groups.group.size() == points_.size();
+  const ClosedFormFit fitted = fit_closed_form(points_, cs, every_sample ? &groups : nullptr);
   if (cs.refine_ratio && l == lobe_count - 1) model.ratio_refined = true;
   model.angle_settled.resize(lobe_count, false);
   if (cs.refine_angle && std::fabs(fitted.angle - cs.start_angle) < kAngleSettled) model.angle_settled[l] = true;

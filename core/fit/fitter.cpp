@@ -33,6 +33,7 @@
 #include "fit/fit_state.h"
 #include "fit/log_ratio_stage.h"
 #include "fit/profile_selection.h"
+#include "fit/sample_directions.h"
 #include "fit/sample_preparation.h"
 #include "math/errors.h"
 #include "table/channel_artifact.h"
@@ -93,6 +94,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
   PreparedSamples prepared = prepare_samples(table);
   state.samples = std::move(prepared.samples);
   state.incidence_azimuths = std::move(prepared.incidence_azimuths);
+  state.directions = sample_directions(state.samples);
   if (state.samples.empty()) return failed(state, "the table has no observed samples above the horizon");
   try {
     // 2. rho_d and the first amplitude.
@@ -105,7 +107,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     diag.timings_seconds["diffuse"] = seconds_since(t);
     state.model = state.fresh_candidate(start);
     state.grid = initial_grid(state.opt);
-    place_samples(state.grid, state.samples);
+    place_samples(state.grid, state.samples, &state.directions.h);
     state.settings.max_iterations = state.opt.max_inner_iterations;
     state.settings.tolerance = 1e-9;
     state.settings.prior_weight = state.opt.missing_mode == MissingMode::em ? 0.0 : state.opt.prior_weight;

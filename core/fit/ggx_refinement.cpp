@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fit/sample_directions.h"
 #include "model/lobe.h"
 #include "model/microfacet_density.h"
 #include "model/model_parameters.h"
@@ -51,10 +52,17 @@ struct Trial {
 
 class Problem {
  public:
-  /// `weights`: one per sample in place of PreparedSample::weight, or null.
+  /// `weights`: one per sample in place of PreparedSample::weight, or null; `directions`: the
+  /// samples' grouped directions, or null to group them here.
   Problem(const std::vector<PreparedSample>& samples, const GgxRefinementSettings& settings,
-          const std::vector<double>* weights = nullptr)
-      : samples_(samples), settings_(settings), lobe_(samples.size()), rise_(samples.size()), root_w_(samples.size()) {
+          const std::vector<double>* weights = nullptr, const SampleDirections* directions = nullptr)
+      : samples_(samples),
+        settings_(settings),
+        half_vectors_(directions ? directions->h : distinct_directions(samples, &PreparedSample::h)),
+        viewers_(directions ? directions->k2 : distinct_directions(samples, &PreparedSample::k2)),
+        lobe_(samples.size()),
+        rise_(samples.size()),
+        root_w_(samples.size()) {
     for (std::size_t i = 0; i < samples.size(); ++i) {
       rise_[i] = rise_term(samples[i].cos_d, settings.rise_exponent);
       root_w_[i] = std::sqrt(weights ? (*weights)[i] : samples[i].weight);
@@ -87,7 +95,9 @@ class Problem {
     const ShadowingTable& table = lobe.shadowing();
     const std::size_t n = samples_.size();
     // Tables list the outgoing directions of one incidence together: g(k1) is computed once
-    // per run of equal k1.
+    // per run of equal k1; p(h) and g(k2) once per distinct direction (sample_directions.h).
+    const std::vector<double> p = half_vectors_.evaluate([&](const Vec3& h) { return density.evaluate_fast(h); });
+    const std::vector<double> g2 = viewers_.evaluate([&](const Vec3& k) { return table.g(k); });
     Vec3 last_k1{0.0, 0.0, -1.0};
     double quarter_over_g1 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -96,21 +106,33 @@ class Problem {
         last_k1 = s.k1;
         quarter_over_g1 = lobe.direction_factor(table.g(s.k1));
       }
-      const double k = Lobe::factor(density.evaluate_fast(s.h), quarter_over_g1, table.g(s.k2));
+      const double k = Lobe::factor(p[static_cast<std::size_t>(half_vectors_.of_sample[i])], quarter_over_g1,
+                                    g2[static_cast<std::size_t>(viewers_.of_sample[i])]);
       lobe_[i] = std::isfinite(k) ? k : 0.0;
     }
-    // The columns are the same in every channel (only the values differ): one n x k matrix A
-    // (row i: sqrt(w) (1/pi, K, K q), or (1/pi, K (1 - r q)) with the ratio tie) and three
-    // right-hand sides. Normal equations on unit-scaled columns, then one step of iterative
-    // refinement: the first solve leaves errors of the conditioning squared times the machine
-    // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
-    // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
-    // fused passes over the samples; A is never stored.
-    const int columns = settings_.tie == RiseTie::ratio ? 2 : 3;
+    if (settings_.tie == RiseTie::ratio) {
+      solve_amplitude<2>(ratio, out);
+    } else {
+      solve_amplitude<3>(ratio, out);
+    }
+    return std::isfinite(out.squared);
+  }
+
+  // The columns are the same in every channel (only the values differ): one n x k matrix A
+  // (row i: sqrt(w) (1/pi, K, K q), or (1/pi, K (1 - r q)) with the ratio tie: Columns 2) and
+  // three right-hand sides. Normal equations on unit-scaled columns, then one step of iterative
+  // refinement: the first solve leaves errors of the conditioning squared times the machine
+  // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
+  // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
+  // fused passes over the samples; A is never stored. Columns is a template parameter so that
+  // the passes' loops over the columns unroll and their sums stay in registers.
+  template <int Columns>
+  void solve_amplitude(double ratio, Trial& out) const {
+    const std::size_t n = samples_.size();
     auto row_of = [&](std::size_t i, double* row, double* rhs) {
       const double w = root_w_[i], k = lobe_[i], q = rise_[i];
       row[0] = w / kPi;
-      if (columns == 2) {
+      if constexpr (Columns == 2) {
         row[1] = w * k * (1.0 - ratio * q);
         for (int c = 0; c < 3; ++c) rhs[c] = w * (samples_[i].value[c] - ratio * k * q);
       } else {
@@ -119,42 +141,56 @@ class Problem {
         for (int c = 0; c < 3; ++c) rhs[c] = w * samples_[i].value[c];
       }
     };
-    Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
-    Eigen::Matrix3d projected = Eigen::Matrix3d::Zero();  // A^T Y, one column per channel
-    double row[3] = {0.0, 0.0, 0.0}, rhs[3];
+    double gram[Columns][Columns] = {};
+    double projected[Columns][3] = {};  // A^T Y, one column per channel
+    double row[Columns], rhs[3];
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
-      for (int j = 0; j < columns; ++j) {
-        for (int l = j; l < columns; ++l) gram(j, l) += row[j] * row[l];
-        for (int c = 0; c < 3; ++c) projected(j, c) += row[j] * rhs[c];
+      for (int j = 0; j < Columns; ++j) {
+        for (int l = j; l < Columns; ++l) gram[j][l] += row[j] * row[l];
+        for (int c = 0; c < 3; ++c) projected[j][c] += row[j] * rhs[c];
       }
     }
-    const Eigen::Index m = columns;
-    Eigen::MatrixXd g = gram.topLeftCorner(m, m).selfadjointView<Eigen::Upper>();
-    Eigen::VectorXd scale(m);
-    for (int j = 0; j < columns; ++j) scale[j] = g(j, j) > 0.0 ? 1.0 / std::sqrt(g(j, j)) : 1.0;
+    Eigen::MatrixXd g(Columns, Columns), right(Columns, 3);
+    for (int j = 0; j < Columns; ++j) {
+      for (int l = 0; l < Columns; ++l) g(j, l) = l >= j ? gram[j][l] : gram[l][j];
+      for (int c = 0; c < 3; ++c) right(j, c) = projected[j][c];
+    }
+    Eigen::VectorXd scale(Columns);
+    for (int j = 0; j < Columns; ++j) scale[j] = g(j, j) > 0.0 ? 1.0 / std::sqrt(g(j, j)) : 1.0;
     const Eigen::LDLT<Eigen::MatrixXd> solver(scale.asDiagonal() * g * scale.asDiagonal());
-    auto solve = [&](const Eigen::MatrixXd& right) -> Eigen::MatrixXd {
-      return scale.asDiagonal() * solver.solve(scale.asDiagonal() * right);
+    auto solve = [&](const Eigen::MatrixXd& b) -> Eigen::MatrixXd {
+      return scale.asDiagonal() * solver.solve(scale.asDiagonal() * b);
     };
-    Eigen::MatrixXd x = solve(projected.topRows(m));
-    Eigen::MatrixXd correction = Eigen::MatrixXd::Zero(m, 3);
+    Eigen::MatrixXd x = solve(right);
+    double xs[Columns][3];
+    auto copy_x = [&] {
+      for (int j = 0; j < Columns; ++j) {
+        for (int c = 0; c < 3; ++c) xs[j][c] = x(j, c);
+      }
+    };
+    copy_x();
+    double correction[Columns][3] = {};
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
       for (int c = 0; c < 3; ++c) {
         double r = rhs[c];
-        for (int j = 0; j < columns; ++j) r -= row[j] * x(j, c);
-        for (int j = 0; j < columns; ++j) correction(j, c) += row[j] * r;
+        for (int j = 0; j < Columns; ++j) r -= row[j] * xs[j][c];
+        for (int j = 0; j < Columns; ++j) correction[j][c] += row[j] * r;
       }
     }
-    x += solve(correction);
+    for (int j = 0; j < Columns; ++j) {
+      for (int c = 0; c < 3; ++c) right(j, c) = correction[j][c];
+    }
+    x += solve(right);
+    copy_x();
     out.residual.resize(static_cast<Eigen::Index>(3 * n));
     double squared = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       row_of(i, row, rhs);
       for (int c = 0; c < 3; ++c) {
         double r = -rhs[c];
-        for (int j = 0; j < columns; ++j) r += row[j] * x(j, c);
+        for (int j = 0; j < Columns; ++j) r += row[j] * xs[j][c];
         out.residual[static_cast<Eigen::Index>(c * n + i)] = r;
         squared += r * r;
       }
@@ -162,11 +198,10 @@ class Problem {
     out.squared = squared;
     out.ratio = ratio;
     for (int c = 0; c < 3; ++c) {
-      out.rho_d[c] = x(0, c);
-      out.normal[c] = x(1, c);
-      out.rise[c] = columns == 2 ? ratio * (1.0 - x(1, c)) : x(2, c);
+      out.rho_d[c] = xs[0][c];
+      out.normal[c] = xs[1][c];
+      out.rise[c] = Columns == 2 ? ratio * (1.0 - xs[1][c]) : xs[2][c];
     }
-    return std::isfinite(out.squared);
   }
 
   /// The physical constraints of the amplitude (fresnel_fit.h): rho_d in [0, rho_d_max],
@@ -185,6 +220,7 @@ class Problem {
  private:
   const std::vector<PreparedSample>& samples_;
   GgxRefinementSettings settings_;
+  DistinctDirections half_vectors_, viewers_;  ///< the samples' h and k2, grouped
   std::vector<double> lobe_, rise_, root_w_;
 };
 
@@ -257,7 +293,10 @@ int levenberg_marquardt(Problem& problem, Eigen::VectorXd& theta, double ratio, 
 }  // namespace
 
 GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRefinementStart& start,
-                         const GgxRefinementSettings& settings, const std::vector<double>& weights) {
+                         const GgxRefinementSettings& settings, const std::vector<double>& weights,
+                         const SampleDirections* directions) {
+  // Directions of other samples are not these samples' groups.
+  if (directions && directions->h.of_sample.size() != samples.size()) directions = nullptr;
   GgxRefinement out;
   if (samples.empty()) return out;
   if (!weights.empty() && weights.size() != samples.size()) return out;
@@ -314,7 +353,7 @@ GgxRefinement refine_ggx(const std::vector<PreparedSample>& samples, const GgxRe
     }
   }
   // All samples' per-sample terms, built only now: a lobe screened out above never needs them.
-  Problem problem(samples, settings, weight_of);
+  Problem problem(samples, settings, weight_of, directions);
   Trial current;
   if (!problem.evaluate(theta, start.ratio, current)) return out;
   double change = 0.0;

@@ -41,6 +41,11 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
+  // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
+  // overwrites it): fresh arrays of a UTIA table's ~29,000 groups cost their zeroing and page
+  // faults every time.
+  mutable std::vector<double> t;
+  mutable std::vector<int> bin;
 };
 
 /// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
@@ -59,19 +64,26 @@ void set_profile_terms(Estimates& e) {
   }
 }
 
-/// t = log(1 + s) of every group for one ellipse. Against it the profile is sqrt(q), q = p
-/// cos^4 theta_h (the facet mass per unit slope area, a function of s alone for an elliptical
-/// lobe): Estimates::z, which does not depend on the ellipse.
-void profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
+/// t = log(1 + s) of every group for one ellipse, and the largest t (the first of equal ones, as
+/// std::max_element finds it; kept in a register: the criterion runs ~60 times per search). Against
+/// t the profile is sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a function
+/// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
+double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
   t.resize(e.h.size());
+  double t_max = 0.0;
+  // 1 + s of every group first (divisions without a call between them), then the logarithms.
   for (std::size_t i = 0; i < e.h.size(); ++i) {
     const Vec3& h = e.h[i];
     const double x = (h.x * c + h.y * sn) / (h.z * ax);
     const double y = (-h.x * sn + h.y * c) / (h.z * ay);
-    const double one_plus_s = 1.0 + x * x + y * y;
-    t[i] = std::log(one_plus_s);
+    t[i] = 1.0 + x * x + y * y;
   }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    t[i] = std::log(t[i]);
+    if (i == 0 || t_max < t[i]) t_max = t[i];
+  }
+  return t_max;
 }
 
 /// Fraction of the variance of sqrt(q) that a smooth function of t leaves unexplained: the
@@ -80,16 +92,19 @@ void profile_points(const Estimates& e, double phi0, double ax, double ay, std::
 /// and so biases the axis ratio low). A group of n estimates with mean m and scatter S about it
 /// adds n (m - fit)^2 + S to the residual, exactly what its estimates add one by one.
 double unexplained(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t;
-  profile_points(e, phi0, ax, ay, t);
-  const double t_max = *std::max_element(t.begin(), t.end());
+  std::vector<double>& t = e.t;
+  const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
-  std::vector<int> bin(t.size());
+  std::vector<int>& bin = e.bin;
+  bin.resize(t.size());
   double total = 0.0, total2 = 0.0, n = 0.0;
+  // The bins first (divisions without the sums' chains through memory), then the sums.
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    bin[i] = b;
+    bin[i] = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const int b = bin[i];
     sum[b] += e.nz[i];
     count[b] += e.n[i];
     total += e.nz[i];
@@ -131,9 +146,8 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
 
 /// The scale factor that moves the profile's half maximum to s = kHalfMaximumS.
 double half_maximum_rescale(const Estimates& e, double phi0, double ax, double ay) {
-  std::vector<double> t;
-  profile_points(e, phi0, ax, ay, t);
-  const double t_max = *std::max_element(t.begin(), t.end());
+  std::vector<double>& t = e.t;
+  const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -185,19 +199,44 @@ double golden_minimum(const std::function<double(double)>& f, double lo, double 
   return minimize_golden_section(f, lo, hi, options).x;
 }
 
+/// The groups of the used half vectors, numbered in order of first appearance among them: from
+/// the groups of all of them renumbered (the same groups group_equal_directions(used) finds).
+DirectionGroups used_groups(const DirectionGroups& all, const std::vector<std::size_t>& used) {
+  DirectionGroups out;
+  out.group.resize(used.size());
+  std::vector<int> renumbered(static_cast<std::size_t>(all.count), -1);
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    int& g = renumbered[static_cast<std::size_t>(all.group[used[k]])];
+    if (g < 0) g = out.count++;
+    out.group[k] = g;
+  }
+  return out;
+}
+
+
 }  // namespace
 
+LobeAxes circle_of(const LobeAxes& axes) {
+  LobeAxes circle;
+  circle.alpha_x = circle.alpha_y = circle.isotropic_alpha = axes.isotropic_alpha;
+  circle.unexplained_isotropic = circle.unexplained_anisotropic = axes.unexplained_isotropic;
+  return circle;
+}
+
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
-                            double phi0_guess, bool anisotropic) {
+                            double phi0_guess, bool anisotropic, const DirectionGroups* all_groups) {
   if (h.size() != p.size()) throw InvalidArgument("estimate_lobe_axes: h and p differ in length");
+  if (all_groups && all_groups->group.size() != h.size()) all_groups = nullptr;
   std::vector<Vec3> used_h;
   std::vector<double> roots;
+  std::vector<std::size_t> used;
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!(h[i].z >= kMinHalfVectorZ) || !std::isfinite(p[i])) continue;
     used_h.push_back(h[i]);
     roots.push_back(std::sqrt(std::max(p[i], 0.0)));
+    used.push_back(i);
   }
-  const DirectionGroups groups = group_equal_directions(used_h);
+  const DirectionGroups groups = all_groups ? used_groups(*all_groups, used) : group_equal_directions(used_h);
   Estimates e;
   e.h.resize(groups.count);
   e.n.assign(groups.count, 0.0);
@@ -225,7 +264,7 @@ LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double
     alpha = clamp_alpha(alpha * factor);
     if (std::fabs(std::log(factor)) < 0.02) break;
   }
-  axes.alpha_x = axes.alpha_y = alpha;
+  axes.alpha_x = axes.alpha_y = axes.isotropic_alpha = alpha;
   axes.unexplained_isotropic = unexplained(e, 0.0, alpha, alpha);
   axes.unexplained_anisotropic = axes.unexplained_isotropic;
   if (!anisotropic) return axes;

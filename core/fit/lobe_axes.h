@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/equal_directions.h"
 
 namespace brdfmap {
 
@@ -28,14 +29,23 @@ struct LobeAxes {
   /// isotropic ellipse (a circle) and for the best anisotropic one (<= the isotropic value).
   double unexplained_isotropic = 1.0;
   double unexplained_anisotropic = 1.0;
+  /// The best circle's scale (alpha_x = alpha_y of the isotropic fit, found first): a caller
+  /// that decides for a circle takes circle_of() instead of searching again.
+  double isotropic_alpha = 0.1;
 };
+
+/// What estimate_lobe_axes returns for the same estimates with `anisotropic` false: the circle
+/// of `axes` (phi0 0, both scales isotropic_alpha, both fractions unexplained_isotropic).
+LobeAxes circle_of(const LobeAxes& axes);
 
 /// Estimates the axes from density estimates `p` at unit half vectors `h` (same length; negative
 /// estimates count as 0). `phi0_guess` starts the rotation search (e.g. the principal axis of the
 /// binned distribution). With `anisotropic` false only a circle is fitted (alpha_x == alpha_y,
 /// phi0 = 0) and unexplained_anisotropic equals unexplained_isotropic. Throws InvalidArgument for
 /// inputs of different lengths; returns the defaults when fewer than 8 usable estimates exist.
+/// `groups`, when given, is group_equal_directions(h) (the fit's, found once): else h is grouped
+/// here.
 LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double>& p,
-                            double phi0_guess, bool anisotropic);
+                            double phi0_guess, bool anisotropic, const DirectionGroups* groups = nullptr);
 
 }  // namespace brdfmap

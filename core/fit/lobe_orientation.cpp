@@ -80,7 +80,7 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
   const double phi0 = principal_axis(summed);
   if (!state.elliptical) {
     state.grid = make_rotated_grid(opt.density_form, opt.theta_bins, opt.phi_bins, phi0);
-    place_samples(state.grid, state.samples);
+    place_samples(state.grid, state.samples, &state.directions.h);
     return;
   }
   const std::vector<PreparedSample>& samples = state.samples;
@@ -104,14 +104,16 @@ void orient_lobe(FitState& state, const std::vector<ObservedDistribution>& distr
       opt.isotropy == Isotropy::automatic && state.table.isotropic &&
       (!one_azimuth || (declared != state.table.metadata.end() && declared->second == "yes"));
   const bool try_anisotropic = opt.isotropy != Isotropy::isotropic && !by_construction;
-  const LobeAxes axes = estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic);
+  const LobeAxes axes =
+      estimate_lobe_axes(half_vectors, estimates, phi0, try_anisotropic, &state.directions.h_folded);
   const IsotropyDecision decision = decide_isotropy(opt.isotropy, axes, by_construction, one_azimuth);
-  const LobeAxes chosen =
-      decision.isotropic() ? estimate_lobe_axes(half_vectors, estimates, 0.0, false) : axes;
+  // A circle is the isotropic part of the search just run (its scale does not depend on the
+  // rest): not searched again.
+  const LobeAxes chosen = decision.isotropic() ? circle_of(axes) : axes;
   state.isotropy = decision;
   state.diag.isotropic = decision.isotropic();
   state.grid = elliptical_grid(chosen, opt.theta_bins);
-  place_samples(state.grid, state.samples);
+  place_samples(state.grid, state.samples, &state.directions.h);
 }
 
 }  // namespace brdfmap

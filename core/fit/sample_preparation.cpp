@@ -3,16 +3,19 @@
 #include <algorithm>
 #include <cmath>
 
+#include "math/incidence_direction.h"
+
 namespace brdfmap {
 
 PreparedSamples prepare_samples(const BrdfTable& table) {
   PreparedSamples out;
   out.samples.reserve(table.samples.size());
+  IncidenceDirection incidence;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
     PreparedSample p;
-    p.k1 = direction_from_spherical(s.theta_i, s.phi_i);
+    p.k1 = incidence.at(s.theta_i, s.phi_i);
     p.k2 = direction_from_spherical(s.theta_o, s.phi_o);
     // On or below the horizon the BRDF is not defined (and g may vanish): skip.
     if (p.k1.z <= 1e-6 || p.k2.z <= 1e-6) continue;
@@ -31,10 +34,23 @@ PreparedSamples prepare_samples(const BrdfTable& table) {
   return out;
 }
 
-void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples) {
-  for (PreparedSample& s : samples) {
-    s.cell = grid.locate(s.h);
-    s.value_factor = grid.value_factor(s.h);
+void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& samples,
+                   const DistinctDirections* half_vectors) {
+  if (!half_vectors || half_vectors->of_sample.size() != samples.size()) {
+    for (PreparedSample& s : samples) {
+      s.cell = grid.locate(s.h);
+      s.value_factor = grid.value_factor(s.h);
+    }
+    return;
+  }
+  // Both are functions of h alone: once per distinct half vector.
+  std::vector<int> cells(half_vectors->directions.size());
+  for (std::size_t j = 0; j < cells.size(); ++j) cells[j] = grid.locate(half_vectors->directions[j]);
+  const std::vector<double> factors = half_vectors->evaluate([&](const Vec3& h) { return grid.value_factor(h); });
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::size_t j = static_cast<std::size_t>(half_vectors->of_sample[i]);
+    samples[i].cell = cells[j];
+    samples[i].value_factor = factors[j];
   }
 }
 

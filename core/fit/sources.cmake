@@ -7,6 +7,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/fit_state.cpp
   fit/fit_reasons.cpp
   fit/sample_preparation.cpp
+  fit/sample_directions.cpp
   fit/density_binning.cpp
   fit/lobe_orientation.cpp
   fit/mixture_shape.cpp
@@ -24,6 +25,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/accuracy.cpp
   fit/fit_quality.cpp
   fit/lobe_axes.cpp
+  fit/closed_form_binning.cpp
   fit/closed_form_fit.cpp
   fit/ggx_refinement.cpp
   fit/noise_model.cpp
