@@ -97,10 +97,11 @@ TEST_CASE("ggx: the truth's parameters reproduce an anisotropic GGX to rounding"
   }
 }
 
-TEST_CASE("ggx: the refinement recovers an anisotropic GGX from a displaced start", "[fit][elliptical]") {
-  const GgxParameters g = copper(0.35, 0.05, 30.0);
-  const AnisotropicGgx truth(g);
-  const std::vector<PreparedSample> samples = refinement_samples(test::utia_without_grazing(truth));
+namespace {
+
+/// The anisotropic copper's refinement settings and a start displaced from its truth (alpha_x
+/// 0.35 * 1.08, alpha_y 0.05 * 0.93, phi0 31 deg for 30).
+std::pair<GgxRefinementSettings, GgxRefinementStart> displaced_copper_start() {
   GgxRefinementSettings settings;
   settings.isotropic = false;
   settings.tie = RiseTie::per_channel;
@@ -108,6 +109,16 @@ TEST_CASE("ggx: the refinement recovers an anisotropic GGX from a displaced star
   start.alpha_x = 0.35 * 1.08;
   start.alpha_y = 0.05 * 0.93;
   start.phi0 = degrees_to_radians(31.0);
+  return {settings, start};
+}
+
+}  // namespace
+
+TEST_CASE("ggx: the refinement recovers an anisotropic GGX from a displaced start", "[fit][elliptical]") {
+  const GgxParameters g = copper(0.35, 0.05, 30.0);
+  const AnisotropicGgx truth(g);
+  const std::vector<PreparedSample> samples = refinement_samples(test::utia_without_grazing(truth));
+  auto [settings, start] = displaced_copper_start();
   const GgxRefinement r = refine_ggx(samples, start, settings);
   REQUIRE(r.valid);
   INFO("iterations " << r.iterations << ", error " << r.error);
@@ -250,13 +261,7 @@ TEST_CASE("ggx: the refinement gives the same result with the fit's grouped dire
   const GgxParameters g = copper(0.35, 0.05, 30.0);
   const std::vector<PreparedSample> samples = refinement_samples(test::utia_without_grazing(AnisotropicGgx(g)));
   const SampleDirections directions = sample_directions(samples);
-  GgxRefinementSettings settings;
-  settings.isotropic = false;
-  settings.tie = RiseTie::per_channel;
-  GgxRefinementStart start;
-  start.alpha_x = 0.35 * 1.08;
-  start.alpha_y = 0.05 * 0.93;
-  start.phi0 = degrees_to_radians(31.0);
+  auto [settings, start] = displaced_copper_start();
   const GgxRefinement own = refine_ggx(samples, start, settings);
   const GgxRefinement given = refine_ggx(samples, start, settings, {}, &directions);
   REQUIRE(own.valid);

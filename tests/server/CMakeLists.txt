@@ -35,6 +35,8 @@ foreach(suite http process)
   target_link_libraries(test_service_${suite} PRIVATE brdfmap_catch_main brdfmap_service_harness
                         brdfmap_warnings)
   target_compile_definitions(test_service_${suite} PRIVATE BRDFMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The shared test files of other folders (table/rgl_test_file.h).
+  target_include_directories(test_service_${suite} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(test_service_${suite} brdfmapd)
   add_test(NAME test_service_${suite} COMMAND test_service_${suite} --durations yes)
   set_tests_properties(test_service_${suite} PROPERTIES TIMEOUT 900 LABELS ${BRDFMAP_SERVICE_LABEL})

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "service_harness.h"
+#include "table/rgl_test_file.h"
 
 #include "export/rgl_writer.h"
 #include "formats/rgl_format.h"
@@ -304,13 +305,7 @@ TEST_CASE("fits: list pages meet at their boundary, survive a deletion, end empt
 TEST_CASE("fits: an RGL .bsdf upload is detected, read and fitted", "[http]") {
   auto client = make_client(suite_target());
   // A glossy GGX written as a small RGL tensor file (as the viewer sends any file: octet-stream).
-  brdfmap::GgxParameters ggx;
-  ggx.alpha_x = ggx.alpha_y = 0.2;
-  ggx.rho_d = {0.3, 0.2, 0.1};
-  brdfmap::RglWriteOptions options;
-  options.theta_i_nodes = 8;
-  options.grid_nodes = 24;
-  const std::string bsdf = brdfmap::rgl_bytes(brdfmap::AnisotropicGgx(ggx), true, "a test GGX", options);
+  const std::string bsdf = brdfmap::test::small_ggx_bsdf();
   const auto posted = post_table(*client, bsdf, kFastFit, "application/octet-stream");
   REQUIRE(posted);
   INFO(posted->body.substr(0, 400));

@@ -11,9 +11,24 @@
 #include <string>
 #include <vector>
 
+#include "export/rgl_writer.h"
 #include "formats/tensor_file.h"
+#include "synth/analytic_brdfs.h"
 
 namespace brdfmap::test {
+
+/// A glossy isotropic GGX (alpha 0.2, rho_d 0.3 / 0.2 / 0.1) written by the RGL writer as a small
+/// tensor file (8 theta_i nodes, a 24 x 24 value grid), described "a test GGX": what the CLI and
+/// service tests read, convert and fit (the writer's own tests check its values).
+inline std::string small_ggx_bsdf() {
+  GgxParameters ggx;
+  ggx.alpha_x = ggx.alpha_y = 0.2;
+  ggx.rho_d = {0.3, 0.2, 0.1};
+  RglWriteOptions options;
+  options.theta_i_nodes = 8;
+  options.grid_nodes = 24;
+  return rgl_bytes(AnisotropicGgx(ggx), true, "a test GGX", options);
+}
 
 struct RglTestFile {
   std::vector<TensorFieldBytes> fields;

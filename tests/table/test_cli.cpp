@@ -12,6 +12,7 @@
 #include "formats/file_bytes.h"
 #include "formats/rgl_format.h"
 #include "synth/analytic_brdfs.h"
+#include "table/rgl_test_file.h"
 
 namespace {
 
@@ -233,16 +234,9 @@ TEST_CASE("the new table options reject bad values and non-data files") {
 
 TEST_CASE("info convert fit and export rgl work on an RGL .bsdf file") {
   const Scratch dir("rgl");
-  // A glossy GGX written as an RGL file (the writer's tests check its values).
-  brdfmap::GgxParameters ggx;
-  ggx.alpha_x = ggx.alpha_y = 0.2;
-  ggx.rho_d = {0.3, 0.2, 0.1};
-  brdfmap::RglWriteOptions options;
-  options.theta_i_nodes = 8;
-  options.grid_nodes = 24;
+  // A glossy GGX written as an RGL file.
   const std::string file = (dir / "ggx.bsdf").string();
-  brdfmap::write_file_bytes(
-      file, brdfmap::rgl_bytes(brdfmap::AnisotropicGgx(ggx), true, "a test GGX", options));
+  brdfmap::write_file_bytes(file, brdfmap::test::small_ggx_bsdf());
   const Run info = run("info " + file);
   INFO(info.output);
   REQUIRE(info.exit_code == 0);
