@@ -46,6 +46,27 @@ FitFunction timed_on_cpu(FitFunction fit, CpuLog& log) {
 
 std::string error_cell(double v) { return v != 0.0 && v < 1e-3 ? format("%.1e", v) : format("%.4f", v); }
 
+/// The arithmetic means of the cases' errors over those that did not fail (as run_method's).
+Score mean_score_of(const std::vector<CaseResult>& results) {
+  Score mean;
+  int scored = 0;
+  for (const CaseResult& r : results) {
+    if (r.failed) continue;
+    mean.observed_relative_rms += r.score.observed_relative_rms;
+    mean.missing_relative_rms += r.score.missing_relative_rms;
+    mean.observed_log_rms += r.score.observed_log_rms;
+    mean.missing_log_rms += r.score.missing_log_rms;
+    ++scored;
+  }
+  if (scored > 0) {
+    mean.observed_relative_rms /= scored;
+    mean.missing_relative_rms /= scored;
+    mean.observed_log_rms /= scored;
+    mean.missing_log_rms /= scored;
+  }
+  return mean;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,20 +78,42 @@ int main(int argc, char** argv) {
   const RepeatPolicy policy{cli.quick ? 1 : 3, 1e9};
   CpuLog brdfmap_cpu, dj_cpu;
   auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  const MethodResult brdfmap = run_method(
-      "brdfmap standard", timed_on_cpu(brdfmap_fit_function(FitOptions{}), brdfmap_cpu), cases,
-      truths, policy, progress);
-  const MethodResult dj = run_method(
-      format("dj_brdf tabular_anisotropic %d x %d", kElevationRes, kAzimuthalRes),
-      timed_on_cpu(
-          [](const BrdfTable& table) {
-            FittedModel model;
-            model.brdf = fit_dj_brdf_tabular(table, kElevationRes, kAzimuthalRes);
-            model.parameter_count = 2L * kElevationRes * kAzimuthalRes;  // p22 and sigma tables
-            return model;
-          },
-          dj_cpu),
-      cases, truths, policy, progress);
+  const FitFunction brdfmap_fit = timed_on_cpu(brdfmap_fit_function(FitOptions{}), brdfmap_cpu);
+  const FitFunction dj_fit = timed_on_cpu(
+      [](const BrdfTable& table) {
+        FittedModel model;
+        model.brdf = fit_dj_brdf_tabular(table, kElevationRes, kAzimuthalRes);
+        model.parameter_count = 2L * kElevationRes * kAzimuthalRes;  // p22 and sigma tables
+        return model;
+      },
+      dj_cpu);
+  // Case after case, both methods on each before the next (a change of the machine's load during
+  // the run then weighs on both sides of a ratio alike), the first method alternating.
+  std::vector<CaseResult> brdfmap_cases, dj_cases;
+  std::vector<double> brdfmap_seconds, dj_seconds;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::vector<SuiteCase> one{cases[i]};
+    const std::vector<TruthValues> truth{truths[i]};
+    const auto run_brdfmap = [&] {
+      brdfmap_cases.push_back(run_method("brdfmap standard", brdfmap_fit, one, truth, policy, progress).cases[0]);
+      brdfmap_seconds.push_back(median_of(brdfmap_cpu[&one[0].table]));
+    };
+    const auto run_dj = [&] {
+      dj_cases.push_back(run_method(format("dj_brdf tabular_anisotropic %d x %d", kElevationRes, kAzimuthalRes),
+                                    dj_fit, one, truth, policy, progress)
+                             .cases[0]);
+      dj_seconds.push_back(median_of(dj_cpu[&one[0].table]));
+    };
+    if (i % 2 == 0) {
+      run_brdfmap();
+      run_dj();
+    } else {
+      run_dj();
+      run_brdfmap();
+    }
+  }
+  const Score brdfmap_mean = mean_score_of(brdfmap_cases);
+  const Score dj_mean = mean_score_of(dj_cases);
 
   std::string out = "## dj_brdf as a peer\n\n";
   out += format(
@@ -78,7 +121,8 @@ int main(int argc, char** argv) {
       "`BRDFMAP_DJ_BRDF`, float precision, its defaults) builds `tabular_anisotropic` at %d x %d "
       "from the table seen through its clamped interpolation (B1): a microfacet BRDF with "
       "tabulated p22 and sigma and a fitted Fresnel, no diffuse term. brdfmap fits the default "
-      "preset (`standard`). Both run in this process, case after case; CPU seconds are the "
+      "preset (`standard`). Both run in this process, case after case (both on a case before the "
+      "next, the first of the two alternating); CPU seconds are the "
       "process's user + system time around each fit call (median of %d), the ratio is dj_brdf's "
       "over brdfmap's. Errors are the suite's (relative RMS over the observed and the missing "
       "region of the dense directions).\n\n",
@@ -90,36 +134,36 @@ int main(int argc, char** argv) {
   double lowest_ratio = 1e300;
   std::vector<double> ratios;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const double b = median_of(brdfmap_cpu[&cases[i].table]);
-    const double d = median_of(dj_cpu[&cases[i].table]);
+    const double b = brdfmap_seconds[i];
+    const double d = dj_seconds[i];
     const double ratio = b > 0.0 ? d / b : 0.0;
     ratios.push_back(ratio);
     lowest_ratio = std::min(lowest_ratio, ratio);
     faster += ratio >= kSpeedGoal ? 1 : 0;
-    const Score& sb = brdfmap.cases[i].score;
-    const Score& sd = dj.cases[i].score;
+    const Score& sb = brdfmap_cases[i].score;
+    const Score& sd = dj_cases[i].score;
     table.add_row({cases[i].name, format("%.3f", b), format("%.3f", d), format("%.2fx", ratio),
                    error_cell(sb.observed_relative_rms), error_cell(sb.missing_relative_rms),
                    error_cell(sd.observed_relative_rms), error_cell(sd.missing_relative_rms)});
   }
   table.add_row({"mean", "", "", format("median %.2fx", median_of(ratios)),
-                 error_cell(brdfmap.mean_score.observed_relative_rms),
-                 error_cell(brdfmap.mean_score.missing_relative_rms),
-                 error_cell(dj.mean_score.observed_relative_rms),
-                 error_cell(dj.mean_score.missing_relative_rms)});
+                 error_cell(brdfmap_mean.observed_relative_rms),
+                 error_cell(brdfmap_mean.missing_relative_rms),
+                 error_cell(dj_mean.observed_relative_rms),
+                 error_cell(dj_mean.missing_relative_rms)});
   out += table.str() + "\n";
-  const bool accurate = brdfmap.mean_score.observed_relative_rms < dj.mean_score.observed_relative_rms &&
-                        brdfmap.mean_score.missing_relative_rms < dj.mean_score.missing_relative_rms;
+  const bool accurate = brdfmap_mean.observed_relative_rms < dj_mean.observed_relative_rms &&
+                        brdfmap_mean.missing_relative_rms < dj_mean.missing_relative_rms;
   out += format("Goal (issue 29): brdfmap's fit >= %.0fx faster than dj_brdf %d x %d in CPU time "
                 "on every suite table, in one run: %d of %zu (lowest %.2fx, median %.2fx), %s.\n\n",
                 kSpeedGoal, kElevationRes, kAzimuthalRes, faster, cases.size(), lowest_ratio,
                 median_of(ratios), goal_word(faster == static_cast<int>(cases.size())));
   out += format("brdfmap's mean relative RMS below dj_brdf's in both regions (observed %s vs %s, "
                 "missing %s vs %s): %s.\n\n",
-                error_cell(brdfmap.mean_score.observed_relative_rms).c_str(),
-                error_cell(dj.mean_score.observed_relative_rms).c_str(),
-                error_cell(brdfmap.mean_score.missing_relative_rms).c_str(),
-                error_cell(dj.mean_score.missing_relative_rms).c_str(), accurate ? "yes" : "no");
+                error_cell(brdfmap_mean.observed_relative_rms).c_str(),
+                error_cell(dj_mean.observed_relative_rms).c_str(),
+                error_cell(brdfmap_mean.missing_relative_rms).c_str(),
+                error_cell(dj_mean.missing_relative_rms).c_str(), accurate ? "yes" : "no");
   write_text_file(cli.fragments + "/djbrdf.md", out);
   std::printf("%s", out.c_str());
   return 0;

@@ -143,7 +143,6 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
   return result_of(state);
 }
 
-
 /// The fit.json note on the left-out column: how many samples, the largest run's place.
 std::string artifact_note(const ChannelArtifact& artifact) {
   const ChannelArtifactRun* longest = &artifact.runs.front();
@@ -158,7 +157,8 @@ std::string artifact_note(const ChannelArtifact& artifact) {
           "(an instrument's artifact, not reflectance), e.g. theta_i "
        << longest->theta_i_deg << ", phi_o " << longest->phi_o_deg << " deg, theta_o " << longest->theta_o_from_deg
        << "-" << longest->theta_o_to_deg << " deg: " << kChannel[longest->channel] << " at " << longest->bright_value
-       << " 1/sr against " << longest->dim_value << " (the option instrument_artifacts keep, --instrument-artifacts keep, fits them)";
+       << " 1/sr against " << longest->dim_value
+       << " (the option instrument_artifacts keep, --instrument-artifacts keep, fits them)";
   return note.str();
 }
 
