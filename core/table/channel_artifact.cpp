@@ -77,6 +77,14 @@ std::pair<std::size_t, std::size_t> divergent_run(const std::vector<std::pair<do
 ChannelArtifact detect_channel_artifact(const BrdfTable& table) {
   ChannelArtifact out;
   if (table.channel_count != 3) return out;
+  // A grid whose theta_o nodes are all farther apart than a fine scan's step has no fine scan
+  // (UTIA's 15 deg): said before any grouping, since every fit asks.
+  if (table.grid && table.grid->theta_o.size() >= 2) {
+    const std::vector<double>& theta_o = table.grid->theta_o;
+    double smallest = theta_o[1] - theta_o[0];
+    for (std::size_t k = 2; k < theta_o.size(); ++k) smallest = std::min(smallest, theta_o[k] - theta_o[k - 1]);
+    if (smallest > degrees_to_radians(kMaxStepDeg) + 1e-9) return out;
+  }
   // The body: the median of the channels' mean over the observed samples.
   std::vector<double> means;
   means.reserve(table.samples.size());

@@ -10,7 +10,8 @@
 //
 // Tables with fine scans only: a scan is the observed samples of one (theta_i, phi_i, phi_o)
 // in theta_o order, gridded or scattered, with at least 8 nodes at most 2.5 deg apart (UTIA's
-// 15 deg steps never qualify, nor a scan with a hole). The scan's peak is its node with the largest
+// 15 deg steps never qualify, nor a scan with a hole; a grid whose theta_o nodes are all farther
+// apart than 2.5 deg returns before any grouping, since every fit asks). The scan's peak is its node with the largest
 // dimmest channel (a bright column can outshine the peak in the mean, never in the minimum); the
 // scan takes part when the peak's mean is at least 20x the table's body (the median of the
 // channels' mean over all samples). Beyond the peak, towards the horizon, a node is divergent when
