@@ -140,13 +140,8 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
     const double lobe = fixed ? (*settings.fixed_lobe)[j] : ggx_lobe_value(s, m.alpha);
     const double lobe_slope = fixed ? 0.0 : (ggx_lobe_value(s, alpha_up) - lobe) / kAlphaStep;
     const double q = fifth(s.cos_d);
-    const double qi = fifth(s.k1.z), qo = fifth(s.k2.z);
-    const double ti = 1.0 - m.grazing * qi, to = 1.0 - m.grazing * qo;
-    const double pair = BodyReflection::shadowed_pair(s.k1.z, s.k2.z);
-    const double body = m.body == BodyKind::coated ? ti * to
-                        : m.body == BodyKind::shadowed ? 1.0 - m.grazing * pair
-                                                       : 1.0;
-    const double body_slope = m.body == BodyKind::shadowed ? -pair : -(qi * to + qo * ti);
+    const BodyTerm term = body_term(m.body, m.grazing, s.k1.z, s.k2.z);
+    const double body = term.factor;
     for (int c = 0; c < 3; ++c) {
       const double amplitude = m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q;
       const double f = m.rho_d[c] / kPi * body + lobe * amplitude;
@@ -155,7 +150,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       const double w = robust_weight(settings.loss, r, settings.delta);
       std::array<std::pair<int, double>, 5> d = {{
           {kAlpha, lobe_slope * amplitude / denominator},
-          {kGrazing, m.body != BodyKind::lambert ? m.rho_d[c] / kPi * body_slope / denominator : 0.0},
+          {kGrazing, m.rho_d[c] / kPi * term.slope / denominator},
           {kRhoD + c, body / kPi / denominator},
           {kNormal + c, lobe * (1.0 - q) / denominator},
           {kGrazingAmplitude + c, lobe * q / denominator},
@@ -169,6 +164,21 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
 }
 
 }  // namespace
+
+BodyTerm body_term(BodyKind body, double grazing, double cos_i, double cos_o) {
+  BodyTerm t;
+  if (body == BodyKind::coated) {
+    const double qi = fifth(cos_i), qo = fifth(cos_o);
+    const double ti = 1.0 - grazing * qi, to = 1.0 - grazing * qo;
+    t.factor = ti * to;
+    t.slope = -(qi * to + qo * ti);
+  } else if (body == BodyKind::shadowed) {
+    const double pair = BodyReflection::shadowed_pair(cos_i, cos_o);
+    t.factor = 1.0 - grazing * pair;
+    t.slope = -pair;
+  }
+  return t;
+}
 
 FitParameters LogRatioModel::to_parameters() const {
   FitParameters p;
@@ -187,10 +197,7 @@ FitParameters LogRatioModel::to_parameters() const {
 Rgb LogRatioModel::value(const PreparedSample& s, double fixed_lobe) const {
   const double lobe = fixed_lobe >= 0.0 ? fixed_lobe : ggx_lobe_value(s, alpha);
   const double q = fifth(s.cos_d);
-  const double body_factor =
-      body == BodyKind::coated     ? (1.0 - grazing * fifth(s.k1.z)) * (1.0 - grazing * fifth(s.k2.z))
-      : body == BodyKind::shadowed ? 1.0 - grazing * BodyReflection::shadowed_pair(s.k1.z, s.k2.z)
-                                   : 1.0;
+  const double body_factor = body_term(body, grazing, s.k1.z, s.k2.z).factor;
   Rgb f{};
   for (int c = 0; c < 3; ++c) {
     f[c] = rho_d[c] / kPi * body_factor + lobe * (normal[c] + (grazing_amplitude[c] - normal[c]) * q);

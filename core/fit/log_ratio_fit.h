@@ -77,6 +77,16 @@ struct LogRatioFit {
 LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                           const LogRatioModel& start, const LogRatioSettings& settings);
 
+/// The body factor B of the log-ratio fits at one sample and its derivative in s (0 for
+/// lambert, whose B is exactly 1): coated (1 - s q_i)(1 - s q_o) with q = (1 - cos)^5, shadowed
+/// 1 - s (1 - cos_i)(1 - cos_o) (model/body_reflection.h). One place for the fits' Jacobians and
+/// values (log_ratio_fit.cpp, log_ratio_profile.cpp).
+struct BodyTerm {
+  double factor = 1.0;
+  double slope = 0.0;  ///< d factor / d s
+};
+BodyTerm body_term(BodyKind body, double grazing, double cos_i, double cos_o);
+
 /// ln((f + epsilon) / (m + epsilon)) with both clamped at 0.
 inline double log_ratio(double f, double m, double epsilon) {
   return std::log((std::max(f, 0.0) + epsilon) / (std::max(m, 0.0) + epsilon));

@@ -100,16 +100,9 @@ Evaluation evaluate(const PreparedSample& s, std::size_t k, const std::vector<do
   for (int p = 0; p < pairs; ++p) density += w[static_cast<std::size_t>(p)] * t.pair_density[k * pairs + p];
   e.lobe = t.normaliser[k] * density;
   e.rise = rise_term(s.cos_d, kSchlickRiseExponent);
-  if (body == BodyKind::coated) {
-    const double qi = rise_term(s.k1.z, kSchlickRiseExponent), qo = rise_term(s.k2.z, kSchlickRiseExponent);
-    const double ti = 1.0 - grazing * qi, to = 1.0 - grazing * qo;
-    e.body = ti * to;
-    e.body_slope = -(qi * to + qo * ti);
-  } else if (body == BodyKind::shadowed) {
-    const double pair = BodyReflection::shadowed_pair(s.k1.z, s.k2.z);
-    e.body = 1.0 - grazing * pair;
-    e.body_slope = -pair;
-  }
+  const BodyTerm term = body_term(body, grazing, s.k1.z, s.k2.z);
+  e.body = term.factor;
+  e.body_slope = term.slope;
   return e;
 }
 
@@ -158,7 +151,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
         const double wp = w[static_cast<std::size_t>(p)];
         d[p] = amplitude * t.normaliser[k] * wp * (t.pair_density[k * l.pairs + p] - density) / denominator;
       }
-      if (settings.body != BodyKind::lambert) d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
+      d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
       d[l.rho_d(c)] = e.body / kPi / denominator;
       d[l.normal(c)] = e.lobe * (1.0 - e.rise) / denominator;
       d[l.grazing_amplitude(c)] = e.lobe * e.rise / denominator;

@@ -56,8 +56,6 @@ struct BodyReflection {
     const auto clamp = [](double c) { return c < 0.0 ? 0.0 : (c > 1.0 ? 1.0 : c); };
     return (1.0 - clamp(cos_i)) * (1.0 - clamp(cos_o));
   }
-  /// True for the kinds whose grazing strength s is a parameter.
-  bool has_grazing() const { return kind != BodyKind::lambert; }
 };
 
 const char* to_string(BodyKind kind);  ///< "lambert", "coated", "shadowed"

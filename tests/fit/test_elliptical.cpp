@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <cstdint>
 #include <random>
 
 #include "fit/em_fitter.h"
@@ -28,6 +29,22 @@ Vec3 random_half_vector(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double theta = 0.5 * kHalfPi * uniform(rng) * 1.7;  // up to ~76 degrees
   return direction_from_spherical(theta, kTwoPi * uniform(rng));
+}
+
+/// `count` random half vectors (random_half_vector from a generator seeded with `seed`) and the
+/// truth's density at each: the density estimates the lobe-axis search takes.
+struct SampledLobe {
+  std::vector<Vec3> h;
+  std::vector<double> p;
+};
+SampledLobe sampled_lobe(const AnisotropicGgx& truth, std::uint64_t seed, int count) {
+  std::mt19937_64 rng(seed);
+  SampledLobe out;
+  for (int i = 0; i < count; ++i) {
+    out.h.push_back(random_half_vector(rng));
+    out.p.push_back(truth.distribution(out.h.back()));
+  }
+  return out;
 }
 
 GgxParameters ggx(double ax, double ay, double tangent_deg) {
@@ -247,15 +264,8 @@ TEST_CASE("elliptical: a fit of an isotropic table is isotropic and rotation inv
 
 TEST_CASE("elliptical: the lobe axes of an anisotropic GGX are recovered", "[fit][elliptical]") {
   for (double tangent : {0.0, 25.0, 120.0}) {
-    const AnisotropicGgx truth(ggx(0.30, 0.08, tangent));
-    std::mt19937_64 rng(3);
-    std::vector<Vec3> h;
-    std::vector<double> p;
-    for (int i = 0; i < 20000; ++i) {
-      h.push_back(random_half_vector(rng));
-      p.push_back(truth.distribution(h.back()));
-    }
-    const LobeAxes axes = estimate_lobe_axes(h, p, degrees_to_radians(tangent) + 0.2, true);
+    const SampledLobe lobe = sampled_lobe(AnisotropicGgx(ggx(0.30, 0.08, tangent)), 3, 20000);
+    const LobeAxes axes = estimate_lobe_axes(lobe.h, lobe.p, degrees_to_radians(tangent) + 0.2, true);
     const double ratio = axes.alpha_x / axes.alpha_y;
     // The ellipse has a 180-degree symmetry and swapping the axes is a 90-degree turn.
     const double turn = ratio >= 1.0 ? 0.0 : kHalfPi;
@@ -274,16 +284,9 @@ TEST_CASE("elliptical: the circle of an axis search is the isotropic search's re
   // The fit takes circle_of() of the anisotropic search when it decides for a circle: it must be
   // exactly what a search for a circle alone returns, for an anisotropic and an isotropic lobe.
   for (double ratio : {1.0, 3.0}) {
-    const AnisotropicGgx truth(ggx(0.3, 0.3 / ratio, 20.0));
-    std::mt19937_64 rng(7);
-    std::vector<Vec3> h;
-    std::vector<double> p;
-    for (int i = 0; i < 5000; ++i) {
-      h.push_back(random_half_vector(rng));
-      p.push_back(truth.distribution(h.back()));
-    }
-    const LobeAxes circle = circle_of(estimate_lobe_axes(h, p, 0.5, true));
-    const LobeAxes alone = estimate_lobe_axes(h, p, 0.0, false);
+    const SampledLobe lobe = sampled_lobe(AnisotropicGgx(ggx(0.3, 0.3 / ratio, 20.0)), 7, 5000);
+    const LobeAxes circle = circle_of(estimate_lobe_axes(lobe.h, lobe.p, 0.5, true));
+    const LobeAxes alone = estimate_lobe_axes(lobe.h, lobe.p, 0.0, false);
     CHECK(circle.phi0 == alone.phi0);
     CHECK(circle.alpha_x == alone.alpha_x);
     CHECK(circle.alpha_y == alone.alpha_y);
