@@ -188,6 +188,16 @@ paths:
             `exclude` leaves its samples out of the fit and a note in diagnostics.notes says how
             many and where, `keep` fits them like every sample.
           schema: {type: string, enum: [exclude, keep], default: exclude}
+        - name: measured_response
+          in: query
+          description: |
+            The instrument's response (docs/method.md "The measured response"): `auto` refits the
+            log-ratio stage's candidate through trial spot sizes (a Gaussian in the projected disk
+            (sin theta cos phi, sin theta sin phi), the aperture of a lens-imaging instrument) and
+            keeps one when it predicts the held-out rows more than 2 % better; the fit document's
+            `measured_response` then names it, and the material (parameters, renders, exports) is
+            the unblurred one. `off` reads the values as the material's.
+          schema: {type: string, enum: [auto, 'off'], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees, 360 divided by a whole number (180 for half-turn-symmetric materials).
@@ -1005,6 +1015,13 @@ components:
       properties:
         schema: {type: string, enum: [brdfmap.fit/1]}
         parameters: {$ref: '#/components/schemas/FitParameters'}
+        measured_response:
+          type: object
+          description: 'Added later. How the instrument read the material, not part of it (docs/method.md "The measured response"): its peak seen through a Gaussian spot of standard deviation disk_sigma in the projected disk (sin theta cos phi, sin theta sin phi); 0 (the value taken when absent) reads the values as the material''s. Renders, previews and exports ignore it; `brdfmap eval --as-measured` applies it.'
+          required: [disk_sigma]
+          additionalProperties: false
+          properties:
+            disk_sigma: {type: number, minimum: 0, maximum: 0.1}
         options: {$ref: '#/components/schemas/FitOptions'}
         diagnostics: {$ref: '#/components/schemas/FitDiagnostics'}
 
@@ -1112,6 +1129,7 @@ components:
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
         body: {type: string, enum: [auto, lambert, coated, shadowed], default: lambert, description: 'Added later; shadowed later still.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
+        measured_response: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -1178,6 +1196,16 @@ components:
             shadowed_holdout_log: {type: number, minimum: 0, description: 'Added later. The shadowed body''s held-out log-ratio RMS; 0 when it was not fitted. Absent in older documents.'}
             profile_holdout_log: {type: number, minimum: 0, description: 'Added later. The semi-parametric profile candidate''s held-out log-ratio RMS; 0 when it was not fitted. Absent in older documents.'}
             body: {type: string, enum: [lambert, coated, shadowed]}
+            response_trials:
+              type: array
+              description: 'Added later. Each trial spot size of the measured response and the held-out log-ratio RMS of the GGX candidate read through it (on the screening''s thinned rows); empty when none was tried. Absent in older documents.'
+              items:
+                type: object
+                required: [disk_sigma, holdout_log]
+                additionalProperties: false
+                properties:
+                  disk_sigma: {type: number, minimum: 0}
+                  holdout_log: {type: number, minimum: 0}
             converged: {type: boolean}
             down_weighted:
               type: object

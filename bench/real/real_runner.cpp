@@ -14,6 +14,7 @@
 #include "table/channel_artifact.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 #include "real/real_mirror_floor.h"
 
 namespace brdfmap::bench {
@@ -67,7 +68,9 @@ std::shared_ptr<const BrdfFunction> fit_method(const RealMethod& method, const B
       run.note = to_string(result.diagnostics.status);
     }
     *parameters = result.parameters;
-    model = std::make_shared<FittedBrdf>(result.parameters);
+    // The held-out rows are measurements: predicted as the instrument reads the material.
+    model = std::make_shared<AsMeasuredBrdf>(std::make_shared<FittedBrdf>(result.parameters),
+                                             result.parameters.response);
   } else if (method.b2) {
     model = std::make_shared<TabulatedNdfBrdf>(fit_tabulated_ndf(training));
     add_fit_time(run, t0, cpu0);

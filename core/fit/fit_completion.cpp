@@ -6,6 +6,7 @@
 
 #include "fit/quality_verdict.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 
 namespace brdfmap {
 
@@ -76,11 +77,25 @@ void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
   }
 }
 
+void note_response(const FitParameters& params, FitDiagnostics& diag) {
+  if (params.response.identity()) return;
+  const double sigma = params.response.disk_sigma;
+  std::ostringstream note;
+  note.precision(3);
+  note << "the peak was read through a spot of sigma " << sigma << " in the projected disk (about "
+       << radians_to_degrees(sigma) << " deg at normal incidence, " << radians_to_degrees(2.0 * sigma)
+       << " deg in theta at 60 deg), fitted with the material and kept apart from it: renders, previews and exports "
+          "show the material; `brdfmap eval --as-measured` writes what the instrument reads (the option "
+          "measured_response off, --measured-response off, reads the values as the material's)";
+  diag.notes.push_back(note.str());
+}
+
 void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
   FitDiagnostics& diag = state.diag;
   const FitCandidate& model = state.model;
   note_limits(state);
   check_amplitude_bound(model.params, diag);
+  note_response(model.params, diag);
   diag.timings_seconds["binning"] = state.times.binning;
   diag.timings_seconds["em"] = state.times.em;
   if (state.times.closed_form > 0.0) diag.timings_seconds["closed_form"] = state.times.closed_form;
@@ -99,7 +114,7 @@ void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
     diag.reason = why.str();
   }
   const FitClock::time_point t = FitClock::now();
-  diag.quality = quality ? *quality : assess_fit_quality(state.table, FittedBrdf(model.params));
+  diag.quality = quality ? *quality : assess_fit_quality(state.table, *as_measured(model.params));
   diag.quality.last_relative_change = last_change;
   diag.quality.still_moving = !model.converged;
   diag.verdict = judge_fit(state.table, model.params, diag.quality);

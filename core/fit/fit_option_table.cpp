@@ -189,6 +189,14 @@ std::vector<FitOptionRow> make_table() {
                           {{"exclude", "its samples are left out of the fit and a note says where"},
                            {"keep", "fitted like every sample"}},
                           std::string("keep")));
+  rows.push_back(text_row("measured_response", "measured-response", "MODE",
+                          "the instrument's response: the peak read through a spot of fixed size in the "
+                          "projected disk (a lens-imaging instrument's aperture), fitted with the material "
+                          "and kept apart from it",
+                          &FitOptions::measured_response,
+                          {{"auto", "trial spot sizes; one is kept when it predicts held-out rows more than 2 % better"},
+                           {"off", "the values are read as the material's"}},
+                          std::string("off")));
   FitOptionRange period_range;
   period_range.maximum = 360.0;
   period_range.minimum_excluded = true;

@@ -98,6 +98,13 @@ enum class InstrumentArtifacts {
   keep,     ///< every sample is fitted (the robust stage may still down-weight them)
 };
 
+/// Whether the log-ratio stage may find the instrument's response (model/measured_response.h):
+/// the spot through which the peak was read.
+enum class MeasuredResponseMode {
+  automatic,  ///< trial spot sizes, one kept when it predicts held-out rows more than 2 % better
+  off,        ///< the values are the material's
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -121,6 +128,7 @@ struct FitOptions {
   LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
   BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
   InstrumentArtifacts instrument_artifacts = InstrumentArtifacts::exclude;
+  MeasuredResponseMode measured_response = MeasuredResponseMode::automatic;  ///< the log-ratio stage's
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -263,6 +271,14 @@ struct EnumNames<InstrumentArtifacts> {
   static constexpr const char* noun = "instrument artifacts";
   static constexpr EnumName<InstrumentArtifacts> entries[] = {{InstrumentArtifacts::exclude, "exclude"},
                                                               {InstrumentArtifacts::keep, "keep"}};
+};
+
+template <>
+struct EnumNames<MeasuredResponseMode> {
+  static constexpr const char* noun = "measured response";
+  static constexpr EnumName<MeasuredResponseMode> entries[] = {{MeasuredResponseMode::automatic, "auto"},
+                                                               {MeasuredResponseMode::off, "off"},
+                                                               {MeasuredResponseMode::automatic, "automatic", true}};
 };
 
 }  // namespace brdfmap

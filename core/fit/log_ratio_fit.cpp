@@ -30,6 +30,18 @@ double ggx_lobe_value(const PreparedSample& s, double alpha) {
   return density * g1(ci) * g1(co) / (4.0 * ci * co);
 }
 
+/// The GGX lobe at sample j as `response` reads it (the nodes' weighted mean when the sample is
+/// spread, the sample's own value otherwise).
+double response_lobe(const std::vector<PreparedSample>& samples, std::size_t j, double alpha,
+                     const ResponseSamples* response) {
+  if (response == nullptr || !response->spread(j)) return ggx_lobe_value(samples[j], alpha);
+  double sum = 0.0;
+  for (std::size_t q = response->first[j]; q < response->first[j + 1]; ++q) {
+    sum += response->weight[q] * ggx_lobe_value(response->nodes[q], alpha);
+  }
+  return sum;
+}
+
 double fifth(double c) {
   const double m = 1.0 - std::clamp(c, 0.0, 1.0);
   const double m2 = m * m;
@@ -119,7 +131,9 @@ double total_loss(const std::vector<PreparedSample>& samples, const std::vector<
                   const LogRatioModel& m, const LogRatioSettings& settings) {
   double sum = 0.0;
   for (std::size_t j : use) {
-    const Rgb f = m.value(samples[j], settings.fixed_lobe ? (*settings.fixed_lobe)[j] : -1.0);
+    const Rgb f = m.value(samples[j], settings.fixed_lobe ? (*settings.fixed_lobe)[j]
+                                      : settings.response ? response_lobe(samples, j, m.alpha, settings.response)
+                                                          : -1.0);
     for (int c = 0; c < 3; ++c) {
       sum += robust_rho(settings.loss, log_ratio(f[c], samples[j].value[c], settings.epsilon), settings.delta);
     }
@@ -137,8 +151,9 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   for (std::size_t j : use) {
     const PreparedSample& s = samples[j];
     const bool fixed = settings.fixed_lobe != nullptr;
-    const double lobe = fixed ? (*settings.fixed_lobe)[j] : ggx_lobe_value(s, m.alpha);
-    const double lobe_slope = fixed ? 0.0 : (ggx_lobe_value(s, alpha_up) - lobe) / kAlphaStep;
+    const double lobe = fixed ? (*settings.fixed_lobe)[j] : response_lobe(samples, j, m.alpha, settings.response);
+    const double lobe_slope =
+        fixed ? 0.0 : (response_lobe(samples, j, alpha_up, settings.response) - lobe) / kAlphaStep;
     const double q = fifth(s.cos_d);
     const BodyTerm term = body_term(m.body, m.grazing, s.k1.z, s.k2.z);
     const double body = term.factor;

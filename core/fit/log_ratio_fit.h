@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "fit/prepared_sample.h"
+#include "fit/response_samples.h"
 #include "fit/robust_loss.h"
 #include "math/conventions.h"
 #include "model/model_parameters.h"
@@ -41,6 +42,10 @@ struct LogRatioSettings {
   /// fixed in place of the GGX lobe (alpha is then not fitted): the pipeline's own lobe shape
   /// with its body and amplitude refitted (real_data_refinement.h).
   const std::vector<double>* fixed_lobe = nullptr;
+  /// When not null: the samples as the instrument's response reads them (response_samples.h);
+  /// the lobe of a spread sample is its nodes' weighted mean (the amplitude taken at the
+  /// sample's own k1.h). A fixed_lobe is then the caller's, already read through it.
+  const ResponseSamples* response = nullptr;
   double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
   int max_iterations = 60;
 };

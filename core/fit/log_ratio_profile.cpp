@@ -11,6 +11,7 @@
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 #include "model/microfacet_density.h"
+#include "fit/response_samples.h"
 
 namespace brdfmap {
 
@@ -47,6 +48,9 @@ std::vector<double> softmax(const Eigen::VectorXd& x, int pairs) {
 struct RoundTerms {
   std::vector<double> pair_density;  ///< position-major: [k * pairs + p]
   std::vector<double> normaliser;    ///< per position
+  /// The pairs' densities at the response's nodes of spread samples ([q * pairs + p], q the
+  /// node's index in ResponseSamples::nodes): they do not change from round to round.
+  std::vector<double> node_pair_density;
 };
 
 /// The lobe's parameters at unit amplitude (rho_d 0, F = 1): FittedBrdf's specular part is then K.
@@ -60,27 +64,60 @@ FitParameters unit_lobe(const DensityParameters& lobe) {
 }
 
 RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
-                       double alpha, const std::vector<double>& weights, const RoundTerms* previous) {
+                       double alpha, const std::vector<double>& weights, const RoundTerms* previous,
+                       const ResponseSamples* response) {
   const int pairs = static_cast<int>(weights.size());
   RoundTerms t;
   t.normaliser.assign(use.size(), 0.0);
+  std::vector<MicrofacetDensity> pair_densities;
+  pair_densities.reserve(static_cast<std::size_t>(pairs));
+  for (int p = 0; p < pairs && (previous == nullptr || (response != nullptr && previous->node_pair_density.empty())); ++p) {
+    std::vector<double> one(weights.size(), 0.0);
+    one[static_cast<std::size_t>(p)] = 1.0;
+    pair_densities.emplace_back(symmetric_profile_lobe(alpha, one));
+  }
   if (previous != nullptr) {
     t.pair_density = previous->pair_density;
   } else {
     t.pair_density.assign(use.size() * static_cast<std::size_t>(pairs), 0.0);
     for (int p = 0; p < pairs; ++p) {
-      std::vector<double> one(weights.size(), 0.0);
-      one[static_cast<std::size_t>(p)] = 1.0;
-      const MicrofacetDensity density(symmetric_profile_lobe(alpha, one));
-      for (std::size_t k = 0; k < use.size(); ++k) t.pair_density[k * pairs + p] = density.evaluate(samples[use[k]].h);
+      for (std::size_t k = 0; k < use.size(); ++k) {
+        t.pair_density[k * pairs + p] = pair_densities[static_cast<std::size_t>(p)].evaluate(samples[use[k]].h);
+      }
     }
   }
   const FittedBrdf lobe(unit_lobe(symmetric_profile_lobe(alpha, weights)));
-  for (std::size_t k = 0; k < use.size(); ++k) {
+  // <h.n> / (4 g g) over the round's density at one pair of directions.
+  auto normaliser = [&](const PreparedSample& s, const double* pair_density) {
     double density = 0.0;
-    for (int p = 0; p < pairs; ++p) density += weights[static_cast<std::size_t>(p)] * t.pair_density[k * pairs + p];
-    const double factor = lobe.specular(samples[use[k]].k1, samples[use[k]].k2)[0];
-    t.normaliser[k] = density > 0.0 && std::isfinite(factor) ? factor / density : 0.0;
+    for (int p = 0; p < pairs; ++p) density += weights[static_cast<std::size_t>(p)] * pair_density[p];
+    const double factor = lobe.specular(s.k1, s.k2)[0];
+    return density > 0.0 && std::isfinite(factor) ? factor / density : 0.0;
+  };
+  const bool nodes_known = previous != nullptr && !previous->node_pair_density.empty();
+  if (response != nullptr) {
+    t.node_pair_density = nodes_known ? previous->node_pair_density
+                                      : std::vector<double>(response->nodes.size() * static_cast<std::size_t>(pairs), 0.0);
+  }
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    const std::size_t j = use[k];
+    if (response == nullptr || !response->spread(j)) {
+      t.normaliser[k] = normaliser(samples[j], &t.pair_density[k * pairs]);
+      continue;
+    }
+    // A spread sample: each pair's lobe read through the nodes (normaliser 1, the pair terms
+    // carry the nodes' normalisers), so the lobe stays linear in the weights.
+    for (int p = 0; p < pairs; ++p) t.pair_density[k * pairs + p] = 0.0;
+    for (std::size_t q = response->first[j]; q < response->first[j + 1]; ++q) {
+      const PreparedSample& node = response->nodes[q];
+      double* node_density = &t.node_pair_density[q * static_cast<std::size_t>(pairs)];
+      if (!nodes_known) {
+        for (int p = 0; p < pairs; ++p) node_density[p] = pair_densities[static_cast<std::size_t>(p)].evaluate(node.h);
+      }
+      const double n = normaliser(node, node_density);
+      for (int p = 0; p < pairs; ++p) t.pair_density[k * pairs + p] += response->weight[q] * n * node_density[p];
+    }
+    t.normaliser[k] = 1.0;
   }
   return t;
 }
@@ -314,7 +351,7 @@ LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, co
   double loss = std::numeric_limits<double>::infinity();
   bool settled = false;
   for (int round = 0; round < profile.rounds; ++round) {
-    terms = round_terms(samples, use, start.alpha, softmax(x, l.pairs), round == 0 ? nullptr : &terms);
+    terms = round_terms(samples, use, start.alpha, softmax(x, l.pairs), round == 0 ? nullptr : &terms, settings.response);
     loss = minimise(samples, use, x, l, terms, body_settings, box, profile.max_iterations, settled, out.iterations);
   }
   weights = softmax(x, l.pairs);

@@ -11,6 +11,7 @@
 #include "fit/diffuse_separation.h"
 #include "fit/log_ratio_fit.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 #include "table/brdf_table.h"
 
 namespace brdfmap {
@@ -34,7 +35,9 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
       bright.size(), std::max(kMinHighlightSamples, static_cast<std::size_t>(kHighlightFraction * bright.size())));
   std::partial_sort(bright.begin(), bright.begin() + static_cast<std::ptrdiff_t>(count), bright.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });
-  const FittedBrdf model(parameters);
+  // As the instrument reads the fit: the highlight is compared with measured values.
+  const std::shared_ptr<const BrdfFunction> read = as_measured(parameters);
+  const BrdfFunction& model = *read;
   std::vector<double> per_sample;  // the channels' mean log ratio of each evaluated sample
   double squares = 0.0;
   h.theta_i_min_deg = 90.0;

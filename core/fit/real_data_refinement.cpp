@@ -40,11 +40,11 @@ int cell_of(double theta) {
 
 /// RMS of the log ratio of `model` over the samples `rows`, all channels.
 double holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
-                   const FittedBrdf& model, double epsilon) {
+                   const FittedBrdf& model, double epsilon, const ResponseSamples* response = nullptr) {
   double sum = 0.0;
   std::size_t n = 0;
   for (std::size_t j : rows) {
-    const Rgb f = model.evaluate(samples[j].k1, samples[j].k2).value_or(Rgb{0.0, 0.0, 0.0});
+    const Rgb f = response_value(model, samples, response, j);
     for (int c = 0; c < 3; ++c) {
       const double r = log_ratio(f[c], samples[j].value[c], epsilon);
       sum += r * r;
@@ -230,7 +230,9 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   unit.fresnel_rise = {0.0, 0.0, 0.0};
   const FittedBrdf shape(unit);
   pipeline_lobe.resize(samples.size());
-  for (std::size_t j = 0; j < samples.size(); ++j) pipeline_lobe[j] = shape.specular(samples[j].k1, samples[j].k2)[0];
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    pipeline_lobe[j] = response_specular(shape, samples, fit_settings.response, j)[0];
+  }
   LogRatioSettings kept = fit_settings;
   kept.body = decision.body;
   kept.fixed_lobe = &pipeline_lobe;
@@ -238,8 +240,63 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   start.lobes = current.lobes;
   const LogRatioFit fit = fit_log_ratio(samples, train, start, kept);
   if (!fit.valid) return false;
-  const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  const double log =
+      holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, fit_settings.response);
   return replaces_chosen(fit, log, "the pipeline's lobe with a refitted body and amplitude", chosen, decision, why);
+}
+
+/// The instrument's response (model/measured_response.h). The chosen GGX candidate is refitted
+/// through each trial spot size of `settings.disk_sigmas` on the screening's thinned rows (a
+/// tenth of the cost of a full fit each); the best size is then fitted on every training row and
+/// replaces `chosen` when it predicts the held-out rows (as the instrument reads them) more than
+/// `settings.response_margin` better than the unblurred candidate. Returns whether it did;
+/// `store` then holds the samples read through it (the later candidates and the final fit use
+/// them).
+bool choose_response(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
+                     const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
+                     const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                     ResponseSamples& store, std::ostringstream& why) {
+  if (!chosen.valid || settings.disk_sigmas.empty()) return false;
+  const FittedBrdf reference(chosen.model.to_parameters());
+  LogRatioSettings blurred = fit_settings;
+  blurred.body = decision.body;
+  blurred.fixed_lobe = nullptr;
+  const std::vector<std::size_t> trial_train = thin_to(train, settings.screen_samples);
+  const std::vector<std::size_t> trial_held = thin_to(held, settings.screen_samples);
+  std::vector<std::size_t> trial_rows = trial_train;
+  trial_rows.insert(trial_rows.end(), trial_held.begin(), trial_held.end());
+  const double unblurred = holdout_log(samples, trial_held, reference, settings.epsilon);
+  double best_log = unblurred, best_sigma = 0.0;
+  for (double sigma : settings.disk_sigmas) {
+    MeasuredResponse response;
+    response.disk_sigma = sigma;
+    const ResponseSamples read = response_samples(samples, response, reference, settings.epsilon, &trial_rows);
+    blurred.response = &read;
+    const LogRatioFit fit = fit_log_ratio(samples, trial_train, chosen.model, blurred);
+    if (!fit.valid) continue;
+    const double log = holdout_log(samples, trial_held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, &read);
+    decision.response_trials.push_back({sigma, log});
+    if (log < best_log) {
+      best_log = log;
+      best_sigma = sigma;
+    }
+  }
+  if (!(best_sigma > 0.0) || !(best_log < (1.0 - settings.response_margin) * unblurred)) return false;
+  MeasuredResponse response;
+  response.disk_sigma = best_sigma;
+  ResponseSamples read = response_samples(samples, response, reference, settings.epsilon);
+  blurred.response = &read;
+  const LogRatioFit fit = fit_log_ratio(samples, train, chosen.model, blurred);
+  if (!fit.valid) return false;
+  const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, &read);
+  if (!(log < (1.0 - settings.response_margin) * decision.candidate_holdout_log)) return false;
+  why << "the peak read through a spot of sigma " << best_sigma << " in the projected disk (held-out log RMS "
+      << log << ", against " << decision.candidate_holdout_log << " unblurred); ";
+  store = std::move(read);
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  decision.response = store.response;
+  return true;
 }
 
 /// The semi-parametric profile (log_ratio_profile.h) at the chosen candidate's scale, with its
@@ -257,7 +314,8 @@ bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector
   start.lobes.clear();
   const LogRatioFit fit = fit_log_ratio_profile(samples, train, start, profile_settings);
   if (!fit.valid) return false;
-  const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  const double log =
+      holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, fit_settings.response);
   decision.profile_holdout_log = log;
   return replaces_chosen(fit, log, "the semi-parametric profile refitted on the log ratio", chosen, decision, why);
 }
@@ -329,6 +387,10 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   const std::vector<std::size_t> train = thin(fitted);
   LogRatioFit chosen = fit_bodies(samples, train, held, screen.model, settings, fit_settings, decision);
+  ResponseSamples response;
+  if (choose_response(samples, train, held, settings, fit_settings, chosen, decision, response, why)) {
+    fit_settings.response = &response;
+  }
   std::vector<double> pipeline_lobe;
   const bool pipeline_shape =
       refit_pipeline_lobe(samples, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
@@ -380,6 +442,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
                                             : fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
     decision.converged = refit.valid ? refit.converged : chosen.converged;
     result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
+    result.parameters.response = decision.response;
   }
   decision.reason = why.str();
   decision.down_weighted = find_down_weighted(samples, decision.taken ? result.parameters : current, settings);

@@ -51,6 +51,11 @@ struct RealDataStageSettings {
   double settled_log = 1e-3;
   /// Also try the semi-parametric profile fitted on the log ratio (log_ratio_profile.h).
   bool profile_candidate = true;
+  /// Trial spot sizes of the instrument's response (model/measured_response.h); empty: the
+  /// values are read as the material's.
+  std::vector<double> disk_sigmas = {0.01, 0.02, 0.03, 0.04, 0.05};
+  /// A response is kept when its candidate is this much lower on the held-out rows.
+  double response_margin = 0.02;
 };
 
 /// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
@@ -75,6 +80,13 @@ struct LogRatioStageReport {
   double shadowed_holdout_log = 0.0;                            ///< 0 when not fitted
   double profile_holdout_log = 0.0;  ///< the semi-parametric profile's; 0 when not fitted
   BodyKind body = BodyKind::lambert;   ///< the candidate's body
+  /// Each trial spot size and its GGX candidate's held-out log RMS (empty when none was tried).
+  struct ResponseTrial {
+    double disk_sigma = 0.0;
+    double holdout_log = 0.0;
+  };
+  std::vector<ResponseTrial> response_trials;
+  MeasuredResponse response;           ///< the kept candidate's (identity when none was kept)
   bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)
   DownWeightedSamples down_weighted;   ///< under the kept model
   std::string reason;                  ///< one sentence: what was compared, what was kept

@@ -10,6 +10,7 @@
 
 #include "math/conventions.h"
 #include "model/body_reflection.h"
+#include "model/measured_response.h"
 
 namespace brdfmap {
 
@@ -145,6 +146,10 @@ struct FitParameters {
   }
   /// One density shared by all channels, or three (one per channel) when fitted per channel.
   std::vector<DensityParameters> lobes;
+  /// How the instrument read the material (model/measured_response.h): not part of the material
+  /// (FittedBrdf, renderers and exports ignore it); AsMeasuredBrdf applies it. Identity unless
+  /// the fit found the table's peak read through a spot.
+  MeasuredResponse response;
 };
 
 }  // namespace brdfmap

@@ -6,4 +6,5 @@ list(APPEND BRDFMAP_CORE_SOURCES
   model/body_reflection.cpp
   model/reconstruct_table.cpp
   model/evaluate_directions.cpp
+  model/measured_response.cpp
 )

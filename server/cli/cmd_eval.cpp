@@ -1,5 +1,6 @@
 // brdfmap eval: evaluate a fit at the directions of a CSV file (degrees), write CSV to stdout.
 #include <iostream>
+#include <memory>
 
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -9,11 +10,14 @@
 #include "math/errors.h"
 #include "model/evaluate_directions.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 
 namespace brdfmap::cli {
 
 int cmd_eval(const Args& args) {
-  const std::vector<OptionSpec> specs = {};
+  const std::vector<OptionSpec> specs = {
+      {"as-measured", "", "the values the instrument would read: the fit's measured response (fit.json "
+                          "measured_response) applied to the material; without it, the material itself"}};
   const ParsedArgs parsed = parse_args(args, specs);
   if (parsed.help) {
     std::cout << format_help("brdfmap eval FIT.json DIRECTIONS.csv",
@@ -25,10 +29,11 @@ int cmd_eval(const Args& args) {
   }
   if (parsed.positional.size() != 2) throw UsageError("expected FIT.json and DIRECTIONS.csv (see --help)");
   const FitResult fit = read_fit_file(parsed.positional[0]);
-  const FittedBrdf brdf(fit.parameters);
+  const std::shared_ptr<const BrdfFunction> brdf =
+      parsed.has("as-measured") ? as_measured(fit.parameters) : std::make_shared<FittedBrdf>(fit.parameters);
   const std::string& path = parsed.positional[1];
   const std::vector<DegreeDirections> directions = parse_direction_csv(read_file_bytes(path), path);
-  std::cout << write_direction_values_csv(directions, evaluate_at_degrees(brdf, directions));
+  std::cout << write_direction_values_csv(directions, evaluate_at_degrees(*brdf, directions));
   return kExitOk;
 }
 

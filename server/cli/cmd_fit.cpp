@@ -141,6 +141,10 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   } else {
     std::printf("body        lambert: rho_d / pi\n");
   }
+  if (!p.response.identity()) {
+    std::printf("response    the peak read through a spot of sigma %.4f in the projected disk (the material is unblurred; eval --as-measured applies it)\n",
+                p.response.disk_sigma);
+  }
   std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^%g)%s\n",
               p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],
               p.fresnel_rise[1], p.fresnel_rise[2], p.fresnel_exponent,

@@ -236,6 +236,26 @@ FitQuality quality_from_json(const json& object, const std::string& path) {
   return q;
 }
 
+json response_trials_to_json(const std::vector<LogRatioStageReport::ResponseTrial>& trials) {
+  json out = json::array();
+  for (const auto& t : trials) out.push_back({{"disk_sigma", t.disk_sigma}, {"holdout_log", t.holdout_log}});
+  return out;
+}
+
+/// The instrument's response of a document (identity when absent: documents written before it
+/// existed, and fits that found none).
+MeasuredResponse measured_response_from_json(const json& document) {
+  MeasuredResponse response;
+  if (!document.contains("measured_response")) return response;
+  const json& r = member(document, "measured_response", "");
+  if (!r.is_object()) fail("measured_response", "an object {disk_sigma}");
+  response.disk_sigma = get_number(r, "disk_sigma", "measured_response");
+  if (!(response.disk_sigma >= 0.0 && response.disk_sigma <= kMaxDiskSigma)) {
+    fail("measured_response.disk_sigma", "a number in [0, 0.1] (projected-disk units)");
+  }
+  return response;
+}
+
 json log_ratio_to_json(const LogRatioStageReport& r) {
   const DownWeightedSamples& d = r.down_weighted;
   return json{{"ran", r.ran},
@@ -248,6 +268,7 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"shadowed_holdout_log", r.shadowed_holdout_log},
               {"profile_holdout_log", r.profile_holdout_log},
               {"body", to_string(r.body)},
+              {"response_trials", response_trials_to_json(r.response_trials)},
               {"converged", r.converged},
               {"down_weighted",
                {{"values", d.values},
@@ -278,6 +299,17 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
     fail(join(path, "body"), "one of lambert, coated, shadowed");
   r.body = parse_body_kind(body);
   r.converged = get_bool(object, "converged", path);
+  // Documents written before the measured response have no trials.
+  if (object.contains("response_trials")) {
+    const json& trials = member(object, "response_trials", path);
+    const std::string tpath = join(path, "response_trials");
+    if (!trials.is_array()) fail(tpath, "an array of {disk_sigma, holdout_log}");
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      const std::string ipath = tpath + "[" + std::to_string(i) + "]";
+      if (!trials[i].is_object()) fail(ipath, "an object {disk_sigma, holdout_log}");
+      r.response_trials.push_back({get_number(trials[i], "disk_sigma", ipath), get_number(trials[i], "holdout_log", ipath)});
+    }
+  }
   const std::string dpath = join(path, "down_weighted");
   const json& d = member(object, "down_weighted", path);
   r.down_weighted.values = get_count(d, "values", dpath);
@@ -460,6 +492,7 @@ json fit_result_to_json(const FitResult& result) {
         {"fresnel_exponent", result.parameters.fresnel_exponent},
         {"body", {{"kind", to_string(result.parameters.body.kind)}, {"grazing", result.parameters.body.grazing}}},
         {"lobes", lobes}}},
+      {"measured_response", {{"disk_sigma", result.parameters.response.disk_sigma}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
        {{"status", to_string(d.status)},
@@ -516,6 +549,7 @@ FitResult fit_result_from_json(const json& document) {
       fail("parameters.body.grazing", "a number in [0, 1]");
     }
   }
+  result.parameters.response = measured_response_from_json(document);
   const json& lobes = member(parameters, "lobes", "parameters");
   if (!lobes.is_array() || (lobes.size() != 1 && lobes.size() != 3)) {
     fail("parameters.lobes", "an array of 1 or 3 lobes");
@@ -588,6 +622,7 @@ FitResult fit_result_from_json(const json& document) {
   }
   if (diag.contains("log_ratio")) {
     result.diagnostics.log_ratio = log_ratio_from_json(diag.at("log_ratio"), dpath + ".log_ratio");
+    result.diagnostics.log_ratio.response = result.parameters.response;
   }
   if (diag.contains("verdict")) {
     result.diagnostics.verdict = verdict_from_json(diag.at("verdict"), dpath + ".verdict");

@@ -657,3 +657,34 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   bad["parameters"]["body"]["kind"] = "oren-nayar";
   CHECK(format_error_of(bad).find("parameters.body.kind") != std::string::npos);
 }
+
+TEST_CASE("fit.json keeps the measured response beside the material and reads documents without it", "[json]") {
+  FitResult original = extended_result();
+  original.parameters.response.disk_sigma = 0.03;
+  original.options.measured_response = MeasuredResponseMode::off;
+  original.diagnostics.log_ratio.response_trials = {{0.01, 0.12}, {0.03, 0.09}};
+  const nlohmann::json written = fit_result_to_json(original);
+  CHECK(written.at("measured_response").at("disk_sigma") == 0.03);
+  CHECK_FALSE(written.at("parameters").contains("measured_response"));  // not the material's
+  const FitResult back = fit_result_from_json(nlohmann::json::parse(written.dump()));
+  CHECK(back.parameters.response.disk_sigma == 0.03);
+  CHECK(back.options.measured_response == MeasuredResponseMode::off);
+  REQUIRE(back.diagnostics.log_ratio.response_trials.size() == 2);
+  CHECK(back.diagnostics.log_ratio.response_trials[1].disk_sigma == 0.03);
+  CHECK(back.diagnostics.log_ratio.response_trials[1].holdout_log == 0.09);
+  // An older document: no response (the identity), no trials, the option's legacy value.
+  nlohmann::json older = written;
+  older.erase("measured_response");
+  older["options"].erase("measured_response");
+  older["diagnostics"]["log_ratio"].erase("response_trials");
+  const FitResult old = fit_result_from_json(older);
+  CHECK(old.parameters.response.identity());
+  CHECK(old.options.measured_response == MeasuredResponseMode::off);
+  CHECK(old.diagnostics.log_ratio.response_trials.empty());
+  nlohmann::json bad = written;
+  bad["measured_response"]["disk_sigma"] = 0.5;
+  CHECK(format_error_of(bad).find("measured_response.disk_sigma") != std::string::npos);
+  bad = written;
+  bad["diagnostics"]["log_ratio"]["response_trials"] = {{{"disk_sigma", 0.01}}};
+  CHECK(format_error_of(bad).find("response_trials[0]") != std::string::npos);
+}

@@ -1,0 +1,123 @@
+// The instrument's response and the material as it reads it (measured_response.h).
+#include "model/measured_response.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "math/errors.h"
+#include "model/fitted_brdf.h"
+
+namespace brdfmap {
+
+namespace {
+
+// A node this close to the disk's rim is at the horizon: cos theta below 1e-3.
+constexpr double kRimRadiusSquared = 1.0 - 1e-6;
+// The rule spans +-kReach sigma (the Gaussian's mass beyond it, 0.05 % per axis, is left out
+// and the rest renormalised).
+constexpr double kReach = 3.5;
+// Widths below this are floored (a lobe that narrow is a mirror for any instrument).
+constexpr double kMinWidth = 1e-4;
+
+/// An odd node count along one axis for a lobe of `width` under a spot of `sigma`.
+int nodes_along(double sigma, double width) {
+  const double span = 2.0 * kReach * sigma;
+  const int n = static_cast<int>(std::ceil(span / (kNodeSpacing * std::max(width, kMinWidth))));
+  const int odd = n % 2 == 0 ? n + 1 : n;
+  return std::clamp(odd, 5, kMaxNodesPerAxis);
+}
+
+}  // namespace
+
+LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2) {
+  const double half = 2.0 * 0.64 * alpha;  // theta_o half width
+  const Vec3 h = half_vector(k1, k2);
+  LobeWidths w;
+  w.along = std::max(half * std::max(k2.z, 0.0), kMinWidth);
+  w.across = std::max(half * std::clamp(k1.dot(h), 0.0, 1.0), kMinWidth);
+  return w;
+}
+
+void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3& k2, const LobeWidths& widths,
+                    std::vector<ResponseNode>& out) {
+  out.clear();
+  if (response.identity()) {
+    out.push_back({k2, 1.0});
+    return;
+  }
+  const double sigma = response.disk_sigma;
+  // The rule's first axis: along the plane of incidence.
+  double ax = k1.x, ay = k1.y;
+  double length = std::hypot(ax, ay);
+  if (!(length > 1e-9)) {
+    ax = k2.x;
+    ay = k2.y;
+    length = std::hypot(ax, ay);
+  }
+  if (length > 1e-9) {
+    ax /= length;
+    ay /= length;
+  } else {
+    ax = 1.0;
+    ay = 0.0;
+  }
+  const int na = nodes_along(sigma, widths.along), nb = nodes_along(sigma, widths.across);
+  const double step_a = 2.0 * kReach * sigma / na, step_b = 2.0 * kReach * sigma / nb;
+  double total = 0.0;
+  for (int a = 0; a < na; ++a) {
+    const double along = (a - (na - 1) / 2) * step_a;
+    for (int b = 0; b < nb; ++b) {
+      const double across = (b - (nb - 1) / 2) * step_b;
+      // Within the circle of radius kReach sigma (the square's corners carry 1e-5 of the mass).
+      if (along * along + across * across > kReach * kReach * sigma * sigma) continue;
+      const double x = k2.x + along * ax - across * ay;
+      const double y = k2.y + along * ay + across * ax;
+      const double r2 = x * x + y * y;
+      if (r2 >= kRimRadiusSquared) continue;
+      const double w = std::exp(-0.5 * (along * along + across * across) / (sigma * sigma));
+      out.push_back({Vec3{x, y, std::sqrt(1.0 - r2)}, w});
+      total += w;
+    }
+  }
+  if (out.empty()) {
+    out.push_back({k2, 1.0});
+    return;
+  }
+  for (ResponseNode& n : out) n.weight /= total;
+}
+
+AsMeasuredBrdf::AsMeasuredBrdf(std::shared_ptr<const FittedBrdf> material, const MeasuredResponse& response)
+    : material_(std::move(material)), response_(response) {
+  if (!material_) throw InvalidArgument("AsMeasuredBrdf: no material");
+  if (!(response_.disk_sigma >= 0.0) || response_.disk_sigma > kMaxDiskSigma) {
+    throw InvalidArgument("AsMeasuredBrdf: disk_sigma must be in [0, 0.1]");
+  }
+  for (const DensityParameters& lobe : material_->parameters().lobes) {
+    alpha_ = std::min({alpha_, lobe.alpha_x, lobe.alpha_y});
+  }
+}
+
+std::optional<Rgb> AsMeasuredBrdf::evaluate(const Vec3& k1, const Vec3& k2) const {
+  const std::optional<Rgb> material = material_->evaluate(k1, k2);
+  if (response_.identity() || !material || k1.z <= 0.0 || k2.z <= 0.0) return material;
+  thread_local std::vector<ResponseNode> nodes;
+  response_nodes(response_, k1, k2, lobe_widths(alpha_, k1, k2), nodes);
+  const Rgb nominal = material_->specular(k1, k2);
+  Rgb out = *material;
+  for (int c = 0; c < 3; ++c) out[c] -= nominal[c];
+  for (const ResponseNode& n : nodes) {
+    const Rgb s = material_->specular(k1, n.k2);
+    for (int c = 0; c < 3; ++c) out[c] += n.weight * s[c];
+  }
+  for (int c = 0; c < 3; ++c) out[c] = std::max(out[c], 0.0);
+  return out;
+}
+
+std::shared_ptr<const BrdfFunction> as_measured(const FitParameters& parameters) {
+  auto material = std::make_shared<FittedBrdf>(parameters);
+  if (parameters.response.identity()) return material;
+  return std::make_shared<AsMeasuredBrdf>(std::move(material), parameters.response);
+}
+
+}  // namespace brdfmap

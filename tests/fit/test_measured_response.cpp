@@ -1,0 +1,199 @@
+// The instrument's response (model/measured_response.h, fit/response_samples.h): the node rule
+// against a brute-force integral of the projected-disk Gaussian, rotation invariance, the
+// identity, and a fit that finds the spot a truth was read through.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "fit/fitter.h"
+#include "fit/response_samples.h"
+#include "math/errors.h"
+#include "table/brdf_table.h"
+#include "model/fitted_brdf.h"
+#include "model/measured_response.h"
+
+using namespace brdfmap;
+
+namespace {
+
+FitParameters ggx_plastic(double alpha) {
+  FitParameters p;
+  p.rho_d = {0.2, 0.3, 0.4};
+  p.set_schlick({0.04, 0.04, 0.04});
+  p.lobes = {ggx_lobe(alpha, alpha, 0.0)};
+  return p;
+}
+
+/// The specular part of `material` averaged over the projected-disk Gaussian of `sigma` around
+/// k2 by a 401 x 401 midpoint grid over +-6 sigma (the reference the rule is held to).
+double brute_force(const FittedBrdf& material, const Vec3& k1, const Vec3& k2, double sigma) {
+  constexpr int kSteps = 401;
+  const double step = 12.0 * sigma / kSteps;
+  double sum = 0.0, weights = 0.0;
+  for (int a = 0; a < kSteps; ++a) {
+    for (int b = 0; b < kSteps; ++b) {
+      const double dx = -6.0 * sigma + (a + 0.5) * step, dy = -6.0 * sigma + (b + 0.5) * step;
+      const double x = k2.x + dx, y = k2.y + dy, r2 = x * x + y * y;
+      if (r2 >= 1.0 - 1e-6) continue;
+      const double w = std::exp(-0.5 * (dx * dx + dy * dy) / (sigma * sigma));
+      sum += w * material.specular(k1, Vec3{x, y, std::sqrt(1.0 - r2)})[0];
+      weights += w;
+    }
+  }
+  return sum / weights;
+}
+
+}  // namespace
+
+TEST_CASE("the response's 21-node rule follows the projected-disk Gaussian's integral of a GGX lobe",
+          "[response]") {
+  for (double alpha : {0.03, 0.08}) {
+    const auto material = std::make_shared<FittedBrdf>(ggx_plastic(alpha));
+    for (double sigma : {0.015, 0.03}) {
+      MeasuredResponse response;
+      response.disk_sigma = sigma;
+      const AsMeasuredBrdf read(material, response);
+      for (double theta_i_deg : {0.0, 40.0, 60.0}) {
+        const Vec3 k1 = direction_from_spherical(degrees_to_radians(theta_i_deg), kPi);
+        const Vec3 mirror{-k1.x, -k1.y, k1.z};
+        const double peak = brute_force(*material, k1, mirror, sigma);
+        double worst = 0.0;
+        for (double offset_deg : {0.0, 1.0, 2.0, 4.0, 8.0}) {
+          for (double azimuth : {0.0, 0.5 * kPi}) {
+            const double t = degrees_to_radians(theta_i_deg + (azimuth == 0.0 ? offset_deg : 0.0));
+            const double p = azimuth == 0.0 ? 0.0 : degrees_to_radians(offset_deg);
+            const Vec3 k2 = direction_from_spherical(std::min(t, degrees_to_radians(85.0)), p);
+            const double reference = brute_force(*material, k1, k2, sigma);
+            const double diffuse = material->evaluate(k1, k2).value()[0] - material->specular(k1, k2)[0];
+            const double rule = read.evaluate(k1, k2).value()[0] - diffuse;
+            worst = std::max(worst, std::abs(rule - reference) / peak);
+          }
+        }
+        INFO("alpha " << alpha << " sigma " << sigma << " theta_i " << theta_i_deg << ": worst error " << worst
+                      << " of the read peak");
+        CHECK(worst < 0.015);
+      }
+    }
+  }
+}
+
+TEST_CASE("an isotropic material read through the response stays rotation invariant about the normal",
+          "[response]") {
+  MeasuredResponse response;
+  response.disk_sigma = 0.03;
+  const AsMeasuredBrdf read(std::make_shared<FittedBrdf>(ggx_plastic(0.04)), response);
+  for (double theta_i_deg : {0.0, 30.0, 60.0}) {
+    for (double theta_o_deg : {2.0, 30.0, 61.0}) {
+      const double base = read.evaluate(direction_from_spherical(degrees_to_radians(theta_i_deg), kPi),
+                                        direction_from_spherical(degrees_to_radians(theta_o_deg), 0.2))
+                              .value()[0];
+      for (double turn : {0.7, 2.1, 4.0}) {
+        const double turned =
+            read.evaluate(direction_from_spherical(degrees_to_radians(theta_i_deg), kPi + turn),
+                          direction_from_spherical(degrees_to_radians(theta_o_deg), 0.2 + turn))
+                .value()[0];
+        CHECK(turned == Approx(base).epsilon(1e-9));
+      }
+    }
+  }
+}
+
+TEST_CASE("the identity response reads the material itself; a smooth lobe is read almost unchanged",
+          "[response]") {
+  const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.5));
+  const AsMeasuredBrdf identity(material, MeasuredResponse{});
+  MeasuredResponse wide;
+  wide.disk_sigma = 0.02;
+  const AsMeasuredBrdf smooth(material, wide);
+  for (double theta_o_deg : {0.0, 20.0, 45.0, 70.0}) {
+    const Vec3 k1 = direction_from_spherical(degrees_to_radians(30.0), kPi);
+    const Vec3 k2 = direction_from_spherical(degrees_to_radians(theta_o_deg), 0.0);
+    const Rgb m = material->evaluate(k1, k2).value();
+    CHECK(identity.evaluate(k1, k2).value()[1] == m[1]);
+    CHECK(smooth.evaluate(k1, k2).value()[1] == Approx(m[1]).epsilon(5e-3));
+  }
+  MeasuredResponse too_wide;
+  too_wide.disk_sigma = 0.2;
+  CHECK_THROWS_AS(AsMeasuredBrdf(material, too_wide), InvalidArgument);
+}
+
+namespace {
+
+/// A Mini-Diff-like scan of `truth`: theta_i 0, 20, 40, 60 at phi_i = 180 deg, theta_o 0-75 by
+/// 1 deg, phi_o by 10 deg; the rows with theta_i above `max_theta_i_deg` marked missing.
+BrdfTable fine_scan(const BrdfFunction& truth, double max_theta_i_deg) {
+  BrdfTable table;
+  table.isotropic = true;
+  table.metadata["isotropy_declared"] = "yes";
+  for (double ti : {0.0, 20.0, 40.0, 60.0}) {
+    for (int io = 0; io <= 75; ++io) {
+      for (int jo = 0; jo < 36; ++jo) {
+        BrdfSample s;
+        s.theta_i = degrees_to_radians(ti);
+        s.phi_i = kPi;
+        s.theta_o = degrees_to_radians(static_cast<double>(io));
+        s.phi_o = degrees_to_radians(10.0 * jo);
+        s.value = truth.evaluate(direction_from_spherical(s.theta_i, s.phi_i),
+                                 direction_from_spherical(s.theta_o, s.phi_o))
+                      .value();
+        s.missing = ti > max_theta_i_deg;
+        table.samples.push_back(s);
+      }
+    }
+  }
+  return table;
+}
+
+/// RMS of the log ratio of `model` against `truth` over the rows of `table` at theta_i = 60 deg.
+double incidence_60_log(const BrdfFunction& model, const BrdfFunction& truth, const BrdfTable& table) {
+  double sum = 0.0;
+  int n = 0;
+  for (const BrdfSample& s : table.samples) {
+    if (std::abs(s.theta_i - degrees_to_radians(60.0)) > 1e-9) continue;
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const Rgb f = model.evaluate(k1, k2).value(), m = truth.evaluate(k1, k2).value();
+    for (int c = 0; c < 3; ++c) {
+      const double r = std::log((std::max(f[c], 0.0) + 1e-3) / (std::max(m[c], 0.0) + 1e-3));
+      sum += r * r;
+      ++n;
+    }
+  }
+  return std::sqrt(sum / n);
+}
+
+}  // namespace
+
+TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an unseen incidence better for it",
+          "[response][slow]") {
+  // The truth: a GGX plastic of alpha 0.04 read through a spot of sigma 0.03 (a paint on a
+  // lens-imaging instrument), fitted on theta_i <= 40 deg and predicted at 60 deg, where the
+  // spot widens the peak twice as much in theta as at normal incidence.
+  MeasuredResponse spot;
+  spot.disk_sigma = 0.03;
+  const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.04));
+  const AsMeasuredBrdf truth(material, spot);
+  const BrdfTable table = fine_scan(truth, 40.0);
+  FitOptions with;
+  const FitResult found = fit_brdf(table, with);
+  FitOptions without;
+  without.measured_response = MeasuredResponseMode::off;
+  const FitResult plain = fit_brdf(table, without);
+  INFO(found.diagnostics.log_ratio.reason);
+  CHECK(found.parameters.response.disk_sigma >= 0.02);
+  CHECK(found.parameters.response.disk_sigma <= 0.04);
+  CHECK(plain.parameters.response.identity());
+  const BrdfTable full = fine_scan(truth, 90.0);
+  const double with_log = incidence_60_log(*as_measured(found.parameters), truth, full);
+  const double plain_log = incidence_60_log(*as_measured(plain.parameters), truth, full);
+  INFO("theta_i = 60 deg log RMS: with the response " << with_log << ", without " << plain_log);
+  CHECK(with_log < 0.8 * plain_log);
+  // The material itself is sharper than what was read: its normal-incidence peak above the
+  // read one, as the truth's is.
+  const Vec3 normal{0.0, 0.0, 1.0};
+  const double material_peak = FittedBrdf(found.parameters).evaluate(normal, normal).value()[1];
+  const double read_peak = truth.evaluate(normal, normal).value()[1];
+  CHECK(material_peak > 1.1 * read_peak);
+}
