@@ -1017,11 +1017,13 @@ components:
         parameters: {$ref: '#/components/schemas/FitParameters'}
         measured_response:
           type: object
-          description: 'Added later. How the instrument read the material, not part of it (docs/method.md "The measured response"): its peak seen through a Gaussian spot of standard deviation disk_sigma in the projected disk (sin theta cos phi, sin theta sin phi); 0 (the value taken when absent) reads the values as the material''s. Renders, previews and exports ignore it; `brdfmap eval --as-measured` applies it.'
+          description: 'Added later. How the instrument read the material, not part of it (docs/method.md "The measured response"): the sample''s tilt (its normal (tilt_x, tilt_y, ...) in the instrument''s frame) and the peak seen through a Gaussian spot of standard deviation disk_sigma in the projected disk (sin theta cos phi, sin theta sin phi); zeros (the values taken when absent) read the values as the material''s. Renders, previews and exports ignore it; `brdfmap eval --as-measured` applies it.'
           required: [disk_sigma]
           additionalProperties: false
           properties:
             disk_sigma: {type: number, minimum: 0, maximum: 0.1}
+            tilt_x: {type: number, minimum: -0.02, maximum: 0.02, description: 'The sample normal''s x in the instrument''s frame (a sample mounted slightly off the axis); 0 when absent.'}
+            tilt_y: {type: number, minimum: -0.02, maximum: 0.02, description: 'Its y; 0 when absent.'}
         options: {$ref: '#/components/schemas/FitOptions'}
         diagnostics: {$ref: '#/components/schemas/FitDiagnostics'}
 
@@ -1206,6 +1208,7 @@ components:
                 properties:
                   disk_sigma: {type: number, minimum: 0}
                   holdout_log: {type: number, minimum: 0}
+            tilt_holdout_log: {type: number, minimum: 0, description: 'Added later. The GGX candidate with the sample''s tilt fitted: its held-out log-ratio RMS; 0 when not fitted. Absent in older documents.'}
             converged: {type: boolean}
             down_weighted:
               type: object

@@ -177,8 +177,9 @@ RealRun run_real_method(const RealCase& real_case, const std::string& protocol_k
       run.rho_d_floor_ratio =
           std::isnan(run.rho_d_floor_ratio) ? ratio : std::min(run.rho_d_floor_ratio, ratio);
     }
-    // Every fit's spread on every kept row (the goal reads the full fit's).
-    const double spread = isotropy_spread(*model, real_case.table, real_case.kept);
+    // Every fit's spread on every kept row (the goal reads the full fit's): of the material, since
+    // the instrument's response (a tilted sample) is not turned with the material.
+    const double spread = isotropy_spread(FittedBrdf(parameters), real_case.table, real_case.kept);
     run.isotropy_spread =
         std::isnan(run.isotropy_spread) ? spread : std::max(run.isotropy_spread, spread);
   }

@@ -78,15 +78,25 @@ void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
 }
 
 void note_response(const FitParameters& params, FitDiagnostics& diag) {
-  if (params.response.identity()) return;
-  const double sigma = params.response.disk_sigma;
+  const MeasuredResponse& r = params.response;
+  if (r.identity()) return;
   std::ostringstream note;
   note.precision(3);
-  note << "the peak was read through a spot of sigma " << sigma << " in the projected disk (about "
-       << radians_to_degrees(sigma) << " deg at normal incidence, " << radians_to_degrees(2.0 * sigma)
-       << " deg in theta at 60 deg), fitted with the material and kept apart from it: renders, previews and exports "
-          "show the material; `brdfmap eval --as-measured` writes what the instrument reads (the option "
-          "measured_response off, --measured-response off, reads the values as the material's)";
+  note << "the instrument's response, fitted with the material and kept apart from it:";
+  if (r.tilted()) {
+    const double tilt = std::asin(std::min(std::hypot(r.tilt_x, r.tilt_y), 1.0));
+    note << " the sample's normal " << radians_to_degrees(tilt) << " deg off the instrument's axis towards phi "
+         << radians_to_degrees(wrap_angle(std::atan2(r.tilt_y, r.tilt_x))) << " deg"
+         << (r.blurred() ? ";" : "");
+  }
+  if (r.blurred()) {
+    note << " the peak read through a spot of sigma " << r.disk_sigma << " in the projected disk (about "
+         << radians_to_degrees(r.disk_sigma) << " deg at normal incidence, " << radians_to_degrees(2.0 * r.disk_sigma)
+         << " deg in theta at 60 deg)";
+  }
+  note << ". Renders, previews and exports show the material; `brdfmap eval --as-measured` writes what the "
+          "instrument reads (the option measured_response off, --measured-response off, reads the values as "
+          "the material's)";
   diag.notes.push_back(note.str());
 }
 

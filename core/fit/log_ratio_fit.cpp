@@ -8,26 +8,37 @@ namespace brdfmap {
 
 namespace {
 
-// Parameter vector: ln alpha, s, rho_d (3), a (3), g (3).
-constexpr int kCount = 11;
+// Parameter vector: ln alpha, s, rho_d (3), a (3), g (3), the sample normal's x and y.
+constexpr int kCount = 13;
 using Vector = std::array<double, kCount>;
 using Matrix = std::array<std::array<double, kCount>, kCount>;
-constexpr int kAlpha = 0, kGrazing = 1, kRhoD = 2, kNormal = 5, kGrazingAmplitude = 8;
+constexpr int kAlpha = 0, kGrazing = 1, kRhoD = 2, kNormal = 5, kGrazingAmplitude = 8, kTiltX = 11, kTiltY = 12;
+// Step of the tilt's finite-difference derivative (1e-6 of a radian).
+constexpr double kTiltStep = 1e-6;
 // Roughness range: below 1e-3 a lobe is narrower than any goniometer resolves; above 1.5 it is
 // flatter than a Lambertian surface's facets.
 constexpr double kMinAlpha = 1e-3, kMaxAlpha = 1.5;
 // Relative step of ln alpha for the finite-difference derivative of the lobe.
 constexpr double kAlphaStep = 1e-6;
 
-/// GGX with Smith masking, D G1(k1) G1(k2) / (4 cos theta_i cos theta_o).
-double ggx_lobe_value(const PreparedSample& s, double alpha) {
+/// GGX with Smith masking, D G1(k1) G1(k2) / (4 cos theta_i cos theta_o), from h.n, k1.n, k2.n.
+double ggx_lobe(double h_n, double ci, double co, double alpha) {
   const double a2 = alpha * alpha;
-  const double ch = std::clamp(s.h.z, 0.0, 1.0);
+  const double ch = std::clamp(h_n, 0.0, 1.0);
   const double d = ch * ch * (a2 - 1.0) + 1.0;
   const double density = a2 / (kPi * d * d);
   auto g1 = [a2](double c) { return 2.0 * c / (c + std::sqrt(a2 + (1.0 - a2) * c * c)); };
-  const double ci = s.k1.z, co = s.k2.z;
   return density * g1(ci) * g1(co) / (4.0 * ci * co);
+}
+
+double ggx_lobe_value(const PreparedSample& s, double alpha) { return ggx_lobe(s.h.z, s.k1.z, s.k2.z, alpha); }
+
+/// The lobe at `s` for a sample whose normal is `n` (0 where a direction is at or below its
+/// horizon).
+double tilted_lobe(const PreparedSample& s, double alpha, const Vec3& n) {
+  const double ci = s.k1.dot(n), co = s.k2.dot(n);
+  if (ci <= 1e-9 || co <= 1e-9) return 0.0;
+  return ggx_lobe(s.h.dot(n), ci, co, alpha);
 }
 
 /// The GGX lobe at sample j as `response` reads it (the nodes' weighted mean when the sample is
@@ -40,6 +51,22 @@ double response_lobe(const std::vector<PreparedSample>& samples, std::size_t j, 
     sum += response->weight[q] * ggx_lobe_value(response->nodes[q], alpha);
   }
   return sum;
+}
+
+/// The GGX lobe at sample j for the sample normal `n`, read through `response` like
+/// response_lobe.
+double tilted_response_lobe(const std::vector<PreparedSample>& samples, std::size_t j, double alpha, const Vec3& n,
+                            const ResponseSamples* response) {
+  if (response == nullptr || !response->spread(j)) return tilted_lobe(samples[j], alpha, n);
+  double sum = 0.0;
+  for (std::size_t q = response->first[j]; q < response->first[j + 1]; ++q) {
+    sum += response->weight[q] * tilted_lobe(response->nodes[q], alpha, n);
+  }
+  return sum;
+}
+
+Vec3 normal_of(double tilt_x, double tilt_y) {
+  return Vec3{tilt_x, tilt_y, std::sqrt(std::max(1.0 - tilt_x * tilt_x - tilt_y * tilt_y, 0.0))};
 }
 
 double fifth(double c) {
@@ -62,6 +89,12 @@ Bounds make_bounds(const LogRatioSettings& settings) {
   b.hi[kGrazing] = grazing_free ? 1.0 : 0.0;
   b.fixed[kGrazing] = !grazing_free;
   b.fixed[kAlpha] = settings.fixed_lobe != nullptr;
+  const bool tilt_free = settings.fit_tilt && settings.fixed_lobe == nullptr;
+  for (int i : {kTiltX, kTiltY}) {
+    b.lo[i] = tilt_free ? -kMaxTilt : 0.0;
+    b.hi[i] = tilt_free ? kMaxTilt : 0.0;
+    b.fixed[i] = !tilt_free;
+  }
   // Unbounded amplitude: F may exceed 1 (asked for), but never go negative.
   const double amplitude_max = settings.bounded ? 1.0 : std::numeric_limits<double>::infinity();
   for (int c = 0; c < 3; ++c) {
@@ -79,6 +112,8 @@ Vector to_vector(const LogRatioModel& m) {
   Vector x{};
   x[kAlpha] = std::log(m.alpha);
   x[kGrazing] = m.grazing;
+  x[kTiltX] = m.tilt_x;
+  x[kTiltY] = m.tilt_y;
   for (int c = 0; c < 3; ++c) {
     x[kRhoD + c] = m.rho_d[c];
     x[kNormal + c] = m.normal[c];
@@ -93,6 +128,8 @@ LogRatioModel to_model(const Vector& x, BodyKind body, const std::vector<Density
   m.body = body;
   m.alpha = std::exp(x[kAlpha]);
   m.grazing = body != BodyKind::lambert ? x[kGrazing] : 0.0;
+  m.tilt_x = x[kTiltX];
+  m.tilt_y = x[kTiltY];
   for (int c = 0; c < 3; ++c) {
     m.rho_d[c] = x[kRhoD + c];
     m.normal[c] = x[kNormal + c];
@@ -126,9 +163,80 @@ bool solve(Matrix a, Vector b, Vector& x) {
   return true;
 }
 
+/// f_c of sample j under `m` with the sample normal `n` (the tilt fit's values).
+Rgb tilted_value(const std::vector<PreparedSample>& samples, std::size_t j, const LogRatioModel& m, double alpha,
+                 const Vec3& n, const LogRatioSettings& settings) {
+  const PreparedSample& s = samples[j];
+  const double lobe = tilted_response_lobe(samples, j, alpha, n, settings.response);
+  const double q = fifth(s.cos_d);
+  const double ci = std::max(s.k1.dot(n), 0.0), co = std::max(s.k2.dot(n), 0.0);
+  const double body = body_term(m.body, m.grazing, ci, co).factor;
+  Rgb f{};
+  for (int c = 0; c < 3; ++c) {
+    f[c] = m.rho_d[c] / kPi * body + lobe * (m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q);
+  }
+  return f;
+}
+
+/// The robust loss of the tilt fit.
+double tilted_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                   const LogRatioModel& m, const LogRatioSettings& settings) {
+  const Vec3 n = normal_of(m.tilt_x, m.tilt_y);
+  double sum = 0.0;
+  for (std::size_t j : use) {
+    const Rgb f = tilted_value(samples, j, m, m.alpha, n, settings);
+    for (int c = 0; c < 3; ++c) {
+      sum += robust_rho(settings.loss, log_ratio(f[c], samples[j].value[c], settings.epsilon), settings.delta);
+    }
+  }
+  return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
+}
+
+/// The tilt fit's normal equations: every parameter's derivative by forward differences of the
+/// lobe in ln alpha and in the tilt, the linear ones exactly.
+void tilted_normal_equations(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                             const Vector& x, const LogRatioSettings& settings, Matrix& jtj, Vector& jtr) {
+  for (auto& row : jtj) row.fill(0.0);
+  jtr.fill(0.0);
+  const LogRatioModel m = to_model(x, settings.body);
+  const double alpha_up = m.alpha * std::exp(kAlphaStep);
+  const Vec3 n = normal_of(m.tilt_x, m.tilt_y);
+  const Vec3 nx = normal_of(m.tilt_x + kTiltStep, m.tilt_y), ny = normal_of(m.tilt_x, m.tilt_y + kTiltStep);
+  for (std::size_t j : use) {
+    const PreparedSample& s = samples[j];
+    const Rgb f = tilted_value(samples, j, m, m.alpha, n, settings);
+    const Rgb f_alpha = tilted_value(samples, j, m, alpha_up, n, settings);
+    const Rgb f_x = tilted_value(samples, j, m, m.alpha, nx, settings);
+    const Rgb f_y = tilted_value(samples, j, m, m.alpha, ny, settings);
+    const double lobe = tilted_response_lobe(samples, j, m.alpha, n, settings.response);
+    const double q = fifth(s.cos_d);
+    const double ci = std::max(s.k1.dot(n), 0.0), co = std::max(s.k2.dot(n), 0.0);
+    const BodyTerm term = body_term(m.body, m.grazing, ci, co);
+    for (int c = 0; c < 3; ++c) {
+      const double denominator = std::max(f[c], 0.0) + settings.epsilon;
+      const double r = log_ratio(f[c], s.value[c], settings.epsilon);
+      const double w = robust_weight(settings.loss, r, settings.delta);
+      std::array<std::pair<int, double>, 7> d = {{
+          {kAlpha, (f_alpha[c] - f[c]) / kAlphaStep / denominator},
+          {kGrazing, m.rho_d[c] / kPi * term.slope / denominator},
+          {kRhoD + c, term.factor / kPi / denominator},
+          {kNormal + c, lobe * (1.0 - q) / denominator},
+          {kGrazingAmplitude + c, lobe * q / denominator},
+          {kTiltX, (f_x[c] - f[c]) / kTiltStep / denominator},
+          {kTiltY, (f_y[c] - f[c]) / kTiltStep / denominator},
+      }};
+      for (const auto& [a, da] : d) {
+        jtr[a] += w * da * r;
+        for (const auto& [b, db] : d) jtj[a][b] += w * da * db;
+      }
+    }
+  }
+}
+
 /// The robust loss summed over the used samples and channels (infinite when not finite).
 double total_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                   const LogRatioModel& m, const LogRatioSettings& settings) {
+  if (settings.fit_tilt && settings.fixed_lobe == nullptr) return tilted_loss(samples, use, m, settings);
   double sum = 0.0;
   for (std::size_t j : use) {
     const Rgb f = m.value(samples[j], settings.fixed_lobe ? (*settings.fixed_lobe)[j]
@@ -144,6 +252,10 @@ double total_loss(const std::vector<PreparedSample>& samples, const std::vector<
 /// The IRLS normal equations J^T W J and J^T W r at x.
 void normal_equations(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                       const Vector& x, const LogRatioSettings& settings, Matrix& jtj, Vector& jtr) {
+  if (settings.fit_tilt && settings.fixed_lobe == nullptr) {
+    tilted_normal_equations(samples, use, x, settings, jtj, jtr);
+    return;
+  }
   for (auto& row : jtj) row.fill(0.0);
   jtr.fill(0.0);
   const LogRatioModel m = to_model(x, settings.body);
@@ -206,6 +318,8 @@ FitParameters LogRatioModel::to_parameters() const {
   p.body.kind = body;
   p.body.grazing = body != BodyKind::lambert ? grazing : 0.0;
   p.lobes = lobes.empty() ? std::vector<DensityParameters>{ggx_lobe(alpha, alpha, 0.0)} : lobes;
+  p.response.tilt_x = tilt_x;
+  p.response.tilt_y = tilt_y;
   return p;
 }
 

@@ -46,6 +46,9 @@ struct LogRatioSettings {
   /// the lobe of a spread sample is its nodes' weighted mean (the amplitude taken at the
   /// sample's own k1.h). A fixed_lobe is then the caller's, already read through it.
   const ResponseSamples* response = nullptr;
+  /// Also fit the sample's tilt (model/measured_response.h): the normal's x and y within
+  /// +-kMaxTilt, the values compared with the model in the tilted frame (not with a fixed_lobe).
+  bool fit_tilt = false;
   double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
   int max_iterations = 60;
 };
@@ -58,11 +61,13 @@ struct LogRatioModel {
   Rgb normal{0.04, 0.04, 0.04};   ///< a_c = F_c at k1.h = 1
   Rgb grazing_amplitude{1.0, 1.0, 1.0};  ///< g_c = F_c at k1.h = 0
   BodyKind body = BodyKind::coated;
+  double tilt_x = 0.0, tilt_y = 0.0;  ///< the sample normal's x, y (fit_tilt; else 0)
   /// When not empty, the lobe(s) in place of the GGX lobe of roughness alpha (a fixed shape).
   std::vector<DensityParameters> lobes;
 
   /// The FitParameters of this model: one GGX lobe, fresnel_r0 = a, fresnel_rise = g - a,
-  /// exponent 5, and the body. FittedBrdf evaluates them as value() does.
+  /// exponent 5, the body, and the tilt in response. FittedBrdf evaluates them as value() does
+  /// (in the sample's frame).
   FitParameters to_parameters() const;
   /// f_c at one sample (closed form: D G1 G1 F / (4 cos theta_i cos theta_o) + body), or with
   /// `lobe` (the lobe's value at unit amplitude) in place of the GGX term when it is >= 0.

@@ -67,7 +67,10 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   settings.body = options.body;
   settings.measured_floor = measured_floor_of(samples, separated_rho_d);
   settings.one_azimuth = one_azimuth && options.isotropy == Isotropy::automatic;
-  if (options.measured_response == MeasuredResponseMode::off) settings.disk_sigmas.clear();
+  if (options.measured_response == MeasuredResponseMode::off) {
+    settings.disk_sigmas.clear();
+    settings.fit_tilt = false;
+  }
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;
   diag.timings_seconds["log_ratio"] =

@@ -245,6 +245,36 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   return replaces_chosen(fit, log, "the pipeline's lobe with a refitted body and amplitude", chosen, decision, why);
 }
 
+/// The sample's tilt (model/measured_response.h): the chosen GGX candidate refitted with the
+/// sample normal's x and y free. Kept when it predicts the held-out rows (in the tilted frame)
+/// more than `settings.tilt_margin` better; `decision.response` then holds it.
+bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
+                 const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
+                 const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                 std::ostringstream& why) {
+  if (!chosen.valid || !settings.fit_tilt) return false;
+  LogRatioSettings tilted = fit_settings;
+  tilted.body = decision.body;
+  tilted.fixed_lobe = nullptr;
+  tilted.fit_tilt = true;
+  LogRatioFit fit = fit_log_ratio(samples, train, chosen.model, tilted);
+  if (!fit.valid || (fit.model.tilt_x == 0.0 && fit.model.tilt_y == 0.0)) return false;
+  MeasuredResponse tilt;
+  tilt.tilt_x = fit.model.tilt_x;
+  tilt.tilt_y = fit.model.tilt_y;
+  const std::vector<PreparedSample> turned = turned_samples(samples, tilt);
+  fit.model.tilt_x = fit.model.tilt_y = 0.0;  // the material, in the sample's frame
+  const double log = holdout_log(turned, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  decision.tilt_holdout_log = log;
+  if (!(log < (1.0 - settings.tilt_margin) * decision.candidate_holdout_log)) return false;
+  why << "the sample tilted by (" << tilt.tilt_x << ", " << tilt.tilt_y << ") (held-out log RMS " << log
+      << ", against " << decision.candidate_holdout_log << " untilted); ";
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  decision.response = tilt;
+  return true;
+}
+
 /// The instrument's response (model/measured_response.h). The chosen GGX candidate is refitted
 /// through each trial spot size of `settings.disk_sigmas` on the screening's thinned rows (a
 /// tenth of the cost of a full fit each); the best size is then fitted on every training row and
@@ -252,10 +282,10 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
 /// `settings.response_margin` better than the unblurred candidate. Returns whether it did;
 /// `store` then holds the samples read through it (the later candidates and the final fit use
 /// them).
-bool choose_response(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
-                     const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
-                     const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
-                     ResponseSamples& store, std::ostringstream& why) {
+bool choose_response(const std::vector<PreparedSample>& instrument, const std::vector<PreparedSample>& samples,
+                     const std::vector<std::size_t>& train, const std::vector<std::size_t>& held,
+                     const RealDataStageSettings& settings, const LogRatioSettings& fit_settings, LogRatioFit& chosen,
+                     LogRatioStageReport& decision, ResponseSamples& store, std::ostringstream& why) {
   if (!chosen.valid || settings.disk_sigmas.empty()) return false;
   const FittedBrdf reference(chosen.model.to_parameters());
   LogRatioSettings blurred = fit_settings;
@@ -268,9 +298,9 @@ bool choose_response(const std::vector<PreparedSample>& samples, const std::vect
   const double unblurred = holdout_log(samples, trial_held, reference, settings.epsilon);
   double best_log = unblurred, best_sigma = 0.0;
   for (double sigma : settings.disk_sigmas) {
-    MeasuredResponse response;
+    MeasuredResponse response = decision.response;
     response.disk_sigma = sigma;
-    const ResponseSamples read = response_samples(samples, response, reference, settings.epsilon, &trial_rows);
+    const ResponseSamples read = response_samples(instrument, response, reference, settings.epsilon, &trial_rows);
     blurred.response = &read;
     const LogRatioFit fit = fit_log_ratio(samples, trial_train, chosen.model, blurred);
     if (!fit.valid) continue;
@@ -282,9 +312,9 @@ bool choose_response(const std::vector<PreparedSample>& samples, const std::vect
     }
   }
   if (!(best_sigma > 0.0) || !(best_log < (1.0 - settings.response_margin) * unblurred)) return false;
-  MeasuredResponse response;
+  MeasuredResponse response = decision.response;
   response.disk_sigma = best_sigma;
-  ResponseSamples read = response_samples(samples, response, reference, settings.epsilon);
+  ResponseSamples read = response_samples(instrument, response, reference, settings.epsilon);
   blurred.response = &read;
   const LogRatioFit fit = fit_log_ratio(samples, train, chosen.model, blurred);
   if (!fit.valid) return false;
@@ -387,15 +417,20 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   const std::vector<std::size_t> train = thin(fitted);
   LogRatioFit chosen = fit_bodies(samples, train, held, screen.model, settings, fit_settings, decision);
+  // With a tilt kept, every later candidate is fitted in the sample's frame.
+  const std::vector<PreparedSample> turned = choose_tilt(samples, train, held, settings, fit_settings, chosen, decision, why)
+                                                 ? turned_samples(samples, decision.response)
+                                                 : std::vector<PreparedSample>{};
+  const std::vector<PreparedSample>& frame = turned.empty() ? samples : turned;
   ResponseSamples response;
-  if (choose_response(samples, train, held, settings, fit_settings, chosen, decision, response, why)) {
+  if (choose_response(samples, frame, train, held, settings, fit_settings, chosen, decision, response, why)) {
     fit_settings.response = &response;
   }
   std::vector<double> pipeline_lobe;
   const bool pipeline_shape =
-      refit_pipeline_lobe(samples, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
+      refit_pipeline_lobe(frame, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
   const bool profile_shape =
-      settings.profile_candidate && refit_profile(samples, train, held, settings, fit_settings, chosen, decision, why);
+      settings.profile_candidate && refit_profile(frame, train, held, settings, fit_settings, chosen, decision, why);
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
     decision.down_weighted = find_down_weighted(samples, current, settings);
@@ -438,14 +473,15 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     if (pipeline_shape && !profile_shape) fit_settings.fixed_lobe = &pipeline_lobe;
     std::vector<std::size_t> every(samples.size());
     for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
-    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(samples, thin(every), chosen.model, fit_settings)
-                                            : fit_log_ratio(samples, thin(every), chosen.model, fit_settings);
+    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(frame, thin(every), chosen.model, fit_settings)
+                                            : fit_log_ratio(frame, thin(every), chosen.model, fit_settings);
     decision.converged = refit.valid ? refit.converged : chosen.converged;
     result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
     result.parameters.response = decision.response;
   }
   decision.reason = why.str();
-  decision.down_weighted = find_down_weighted(samples, decision.taken ? result.parameters : current, settings);
+  decision.down_weighted = decision.taken ? find_down_weighted(frame, result.parameters, settings)
+                                          : find_down_weighted(samples, current, settings);
   return result;
 }
 

@@ -56,6 +56,10 @@ struct RealDataStageSettings {
   std::vector<double> disk_sigmas = {0.01, 0.02, 0.03, 0.04, 0.05};
   /// A response is kept when its candidate is this much lower on the held-out rows.
   double response_margin = 0.02;
+  /// Also try the sample's tilt (model/measured_response.h), kept when its candidate is
+  /// tilt_margin lower on the held-out rows.
+  bool fit_tilt = true;
+  double tilt_margin = 0.005;
 };
 
 /// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
@@ -86,6 +90,7 @@ struct LogRatioStageReport {
     double holdout_log = 0.0;
   };
   std::vector<ResponseTrial> response_trials;
+  double tilt_holdout_log = 0.0;       ///< the tilted GGX candidate's; 0 when not fitted
   MeasuredResponse response;           ///< the kept candidate's (identity when none was kept)
   bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)
   DownWeightedSamples down_weighted;   ///< under the kept model

@@ -69,15 +69,17 @@ ResponseSamples response_samples(const std::vector<PreparedSample>& samples, con
     const LobeWidths widths = lobe_widths(alpha, s.k1, s.k2);
     if (!response.identity() && (listed.empty() || listed[j] != 0) && may_spread(reference, s, response.disk_sigma, widths, epsilon)) {
       response_nodes(response, s.k1, s.k2, widths, nodes);
-      const Rgb nominal = reference.specular(s.k1, s.k2);
-      const Rgb value = reference.evaluate(s.k1, s.k2).value_or(nominal);
+      const Vec3 s1 = to_sample_frame(response, s.k1), s2 = to_sample_frame(response, s.k2);
+      const Rgb nominal = reference.specular(s1, s2);
+      const Rgb value = reference.evaluate(s1, s2).value_or(nominal);
       Rgb spread{0.0, 0.0, 0.0};
       candidates.clear();
       for (const ResponseNode& n : nodes) {
         PreparedSample node = s;
-        node.k2 = n.k2;
-        node.h = half_vector(s.k1, n.k2);
-        node.cos_d = std::clamp(s.k1.dot(node.h), 0.0, 1.0);
+        node.k1 = to_sample_frame(response, s.k1);
+        node.k2 = to_sample_frame(response, n.k2);
+        node.h = half_vector(node.k1, node.k2);
+        node.cos_d = std::clamp(node.k1.dot(node.h), 0.0, 1.0);
         const Rgb f = reference.specular(node.k1, node.k2);
         for (int c = 0; c < 3; ++c) spread[c] += n.weight * f[c];
         candidates.push_back(node);
@@ -98,6 +100,17 @@ ResponseSamples response_samples(const std::vector<PreparedSample>& samples, con
     out.weight.push_back(1.0);
   }
   out.first.push_back(out.nodes.size());
+  return out;
+}
+
+std::vector<PreparedSample> turned_samples(const std::vector<PreparedSample>& samples, const MeasuredResponse& response) {
+  std::vector<PreparedSample> out = samples;
+  if (!response.tilted()) return out;
+  for (PreparedSample& s : out) {
+    s.k1 = to_sample_frame(response, s.k1);
+    s.k2 = to_sample_frame(response, s.k2);
+    s.h = to_sample_frame(response, s.h);
+  }
   return out;
 }
 

@@ -37,9 +37,16 @@ inline constexpr double kResponseTolerance = 2e-3;
 /// The samples read through `response`, judged spread or not by `reference` (a model near the
 /// one being fitted: the stage's GGX candidate), with `epsilon` the log ratio's offset. Only the
 /// samples listed in `rows` (every sample when null) may be spread; the others keep one node.
+/// `samples` are in the instrument's frame: the nodes are placed in its disk and, when the
+/// response is tilted, turned into the sample's frame (a spread sample's nodes then go with
+/// turned_samples' copy of it).
 ResponseSamples response_samples(const std::vector<PreparedSample>& samples, const MeasuredResponse& response,
                                  const FittedBrdf& reference, double epsilon,
                                  const std::vector<std::size_t>* rows = nullptr);
+
+/// `samples` turned into the sample's frame of `response` (model/measured_response.h
+/// to_sample_frame: k1, k2 and h; k1.h is unchanged). A copy of them when it is not tilted.
+std::vector<PreparedSample> turned_samples(const std::vector<PreparedSample>& samples, const MeasuredResponse& response);
 
 /// Sample j's specular part of `model` as the response reads it (the nodes' weighted mean), or
 /// the nominal value when `response` is null or the sample is not spread.

@@ -30,6 +30,20 @@ int nodes_along(double sigma, double width) {
 
 }  // namespace
 
+Vec3 MeasuredResponse::normal() const {
+  return Vec3{tilt_x, tilt_y, std::sqrt(std::max(1.0 - tilt_x * tilt_x - tilt_y * tilt_y, 0.0))};
+}
+
+Vec3 to_sample_frame(const MeasuredResponse& response, const Vec3& k) {
+  if (!response.tilted()) return k;
+  // Rodrigues' rotation of n onto z: v = n x z, R = I + [v]x + [v]x^2 / (1 + n.z).
+  const Vec3 n = response.normal();
+  const Vec3 v{n.y, -n.x, 0.0};
+  const Vec3 vk{v.y * k.z - v.z * k.y, v.z * k.x - v.x * k.z, v.x * k.y - v.y * k.x};
+  const Vec3 vvk{v.y * vk.z - v.z * vk.y, v.z * vk.x - v.x * vk.z, v.x * vk.y - v.y * vk.x};
+  return k + vk + vvk * (1.0 / (1.0 + n.z));
+}
+
 LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2) {
   const double half = 2.0 * 0.64 * alpha;  // theta_o half width
   const Vec3 h = half_vector(k1, k2);
@@ -42,7 +56,7 @@ LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2) {
 void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3& k2, const LobeWidths& widths,
                     std::vector<ResponseNode>& out) {
   out.clear();
-  if (response.identity()) {
+  if (!response.blurred()) {
     out.push_back({k2, 1.0});
     return;
   }
@@ -93,21 +107,26 @@ AsMeasuredBrdf::AsMeasuredBrdf(std::shared_ptr<const FittedBrdf> material, const
   if (!(response_.disk_sigma >= 0.0) || response_.disk_sigma > kMaxDiskSigma) {
     throw InvalidArgument("AsMeasuredBrdf: disk_sigma must be in [0, 0.1]");
   }
+  if (!(std::abs(response_.tilt_x) <= kMaxTilt && std::abs(response_.tilt_y) <= kMaxTilt)) {
+    throw InvalidArgument("AsMeasuredBrdf: tilt_x and tilt_y must be in [-0.02, 0.02]");
+  }
   for (const DensityParameters& lobe : material_->parameters().lobes) {
     alpha_ = std::min({alpha_, lobe.alpha_x, lobe.alpha_y});
   }
 }
 
 std::optional<Rgb> AsMeasuredBrdf::evaluate(const Vec3& k1, const Vec3& k2) const {
-  const std::optional<Rgb> material = material_->evaluate(k1, k2);
-  if (response_.identity() || !material || k1.z <= 0.0 || k2.z <= 0.0) return material;
+  if (response_.identity()) return material_->evaluate(k1, k2);
+  const Vec3 s1 = to_sample_frame(response_, k1), s2 = to_sample_frame(response_, k2);
+  const std::optional<Rgb> material = material_->evaluate(s1, s2);
+  if (!response_.blurred() || !material || s1.z <= 0.0 || k2.z <= 0.0) return material;
   thread_local std::vector<ResponseNode> nodes;
-  response_nodes(response_, k1, k2, lobe_widths(alpha_, k1, k2), nodes);
-  const Rgb nominal = material_->specular(k1, k2);
+  response_nodes(response_, k1, k2, lobe_widths(alpha_, s1, s2), nodes);
+  const Rgb nominal = material_->specular(s1, s2);
   Rgb out = *material;
   for (int c = 0; c < 3; ++c) out[c] -= nominal[c];
   for (const ResponseNode& n : nodes) {
-    const Rgb s = material_->specular(k1, n.k2);
+    const Rgb s = material_->specular(s1, to_sample_frame(response_, n.k2));
     for (int c = 0; c < 3; ++c) out[c] += n.weight * s[c];
   }
   for (int c = 0; c < 3; ++c) out[c] = std::max(out[c], 0.0);

@@ -27,12 +27,30 @@ namespace brdfmap {
 class FittedBrdf;
 struct FitParameters;
 
-/// The instrument's response: identity (sigma 0, every fit before it and every table the fit
-/// finds unblurred) or a projected-disk Gaussian of standard deviation disk_sigma.
+/// The instrument's response: identity (every fit before it and every table the fit finds read
+/// as it is), a projected-disk Gaussian of standard deviation disk_sigma, and the sample's tilt:
+/// the sample's normal is (tilt_x, tilt_y, sqrt(1 - tilt_x^2 - tilt_y^2)) in the instrument's
+/// frame (a sample mounted a fraction of a degree off the stage's axis moves the mirror direction
+/// by twice that: at normal incidence the peak leaves theta_o = 0 and one side of every ring
+/// reads brighter than the other).
 struct MeasuredResponse {
   double disk_sigma = 0.0;  ///< in projected-disk units (sin theta); 0.0175 is about 1 deg at normal incidence
-  bool identity() const { return !(disk_sigma > 0.0); }
+  double tilt_x = 0.0;      ///< the sample normal's x in the instrument frame
+  double tilt_y = 0.0;      ///< its y
+  bool blurred() const { return disk_sigma > 0.0; }
+  bool tilted() const { return tilt_x != 0.0 || tilt_y != 0.0; }
+  bool identity() const { return !blurred() && !tilted(); }
+  /// The sample's normal in the instrument frame.
+  Vec3 normal() const;
 };
+
+/// The largest tilt component the fit and fit.json accept: 0.02 (1.15 deg) is more than any
+/// mounted sample is off; a larger "tilt" is a lobe's asymmetry, not the mounting.
+inline constexpr double kMaxTilt = 0.02;
+
+/// `k` (in the instrument's frame) in the sample's frame: the rotation that takes the sample's
+/// normal to z, about the axis normal x z. The identity when the response is not tilted.
+Vec3 to_sample_frame(const MeasuredResponse& response, const Vec3& k);
 
 /// One node of the response around a nominal outgoing direction.
 struct ResponseNode {
@@ -70,9 +88,10 @@ void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3
 inline constexpr double kNodeSpacing = 1.0;
 inline constexpr int kMaxNodesPerAxis = 25;
 
-/// The material as `response` reads it: the body of `material` at (k1, k2) plus its specular
-/// part averaged over the response's nodes around k2 (the lobe widths from the material's
-/// narrowest elliptical scale). Equals `material` for the identity.
+/// The material as `response` reads it: the directions turned into the sample's frame, the body
+/// of `material` there plus its specular part averaged over the response's nodes around k2
+/// (placed in the instrument's disk, then turned; the lobe widths from the material's narrowest
+/// elliptical scale). Equals `material` for the identity.
 class AsMeasuredBrdf : public BrdfFunction {
  public:
   AsMeasuredBrdf(std::shared_ptr<const FittedBrdf> material, const MeasuredResponse& response);

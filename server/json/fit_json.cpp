@@ -248,10 +248,16 @@ MeasuredResponse measured_response_from_json(const json& document) {
   MeasuredResponse response;
   if (!document.contains("measured_response")) return response;
   const json& r = member(document, "measured_response", "");
-  if (!r.is_object()) fail("measured_response", "an object {disk_sigma}");
+  if (!r.is_object()) fail("measured_response", "an object {disk_sigma, tilt_x, tilt_y}");
   response.disk_sigma = get_number(r, "disk_sigma", "measured_response");
   if (!(response.disk_sigma >= 0.0 && response.disk_sigma <= kMaxDiskSigma)) {
     fail("measured_response.disk_sigma", "a number in [0, 0.1] (projected-disk units)");
+  }
+  // The tilt came with the spot; a document with only disk_sigma has none.
+  for (const char* key : {"tilt_x", "tilt_y"}) {
+    const double t = get_number_or(r, key, "measured_response", 0.0);
+    if (!(std::abs(t) <= kMaxTilt)) fail(std::string("measured_response.") + key, "a number in [-0.02, 0.02]");
+    (std::string(key) == "tilt_x" ? response.tilt_x : response.tilt_y) = t;
   }
   return response;
 }
@@ -269,6 +275,7 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"profile_holdout_log", r.profile_holdout_log},
               {"body", to_string(r.body)},
               {"response_trials", response_trials_to_json(r.response_trials)},
+              {"tilt_holdout_log", r.tilt_holdout_log},
               {"converged", r.converged},
               {"down_weighted",
                {{"values", d.values},
@@ -299,6 +306,7 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
     fail(join(path, "body"), "one of lambert, coated, shadowed");
   r.body = parse_body_kind(body);
   r.converged = get_bool(object, "converged", path);
+  r.tilt_holdout_log = get_number_or(object, "tilt_holdout_log", path, 0.0);
   // Documents written before the measured response have no trials.
   if (object.contains("response_trials")) {
     const json& trials = member(object, "response_trials", path);
@@ -492,7 +500,10 @@ json fit_result_to_json(const FitResult& result) {
         {"fresnel_exponent", result.parameters.fresnel_exponent},
         {"body", {{"kind", to_string(result.parameters.body.kind)}, {"grazing", result.parameters.body.grazing}}},
         {"lobes", lobes}}},
-      {"measured_response", {{"disk_sigma", result.parameters.response.disk_sigma}}},
+      {"measured_response",
+       {{"disk_sigma", result.parameters.response.disk_sigma},
+        {"tilt_x", result.parameters.response.tilt_x},
+        {"tilt_y", result.parameters.response.tilt_y}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
        {{"status", to_string(d.status)},
