@@ -27,9 +27,13 @@ const double kLastThetaI = degrees_to_radians(89.0);
 
 /// w of the warp density, the share of the grid spread over the whole hemisphere: chosen by
 /// the round-trip error (tests/export/test_rgl_round_trip.cpp) of GGX lobes alpha 0.01-0.4;
-/// anisotropic files, interpolated over phi_i too, do better with more nodes on the lobe.
+/// anisotropic files, interpolated over phi_i too and warped by an elliptical lobe that
+/// follows theirs, do better with more nodes on the lobe (log RMS of the satin and brushed
+/// suite fits, 24 x 61 slices of 64 x 64, no horizon ramp, 5,000 pairs: with the warp's
+/// widths + 0.08, w 0.5 0.0256 and 0.0295, 0.3 0.0199 and 0.0181, 0.2 0.0200 and 0.0173;
+/// with them widened by 0.11 in quadrature, w 0.25 0.0168 and 0.0175).
 constexpr double kBroadWeightIsotropic = 0.7;
-constexpr double kBroadWeightAnisotropic = 0.5;
+constexpr double kBroadWeightAnisotropic = 0.25;
 
 /// What isotropic files add to rgl_warp_alpha for the warp lobe's width. Why: a fitted
 /// lobe's tail is often heavier than GGX's (a student-t profile), and a warp as narrow as the
@@ -43,9 +47,23 @@ constexpr double kBroadWeightAnisotropic = 0.5;
 ///   + 0.02: log RMS 0.0074, 0.0063, 0.0062, 0.0070; 0.0093; 8.4 %
 ///   + 0.03: log RMS 0.0068, 0.0063, 0.0062, 0.0070; 0.0087; 9.3 %
 ///   x 2:    log RMS 0.0076, 0.0064, 0.0077, 0.0092; 0.0114; 19 %
-/// Anisotropic files add nothing (at twice the width their 0.2 x 0.067 lobe gave 0.0228
-/// against 0.0183).
+/// Anisotropic files widen their elliptical lobe in quadrature instead
+/// (kWarpWidthAnisotropic).
 constexpr double kWarpWidthIsotropic = 0.02;
+
+/// What anisotropic files add in quadrature to each axis of their elliptical warp lobe,
+/// alpha -> sqrt(alpha^2 + 0.11^2). Why: as in isotropic files the fitted lobe's tail needs
+/// nodes, most along the narrow axis (a brushed fit's 0.054 becomes 0.12, its long axis 0.35
+/// 0.37); added linearly the broad satin lobe got too wide. Measured (log RMS of satin and
+/// brushed, no horizon ramp): unwidened 0.0257 and 0.1215 (16 x 61 slices, w 0.5, 10,000
+/// pairs; the round warp lobe gave 0.0288 and 0.0821 there); 24 x 61 slices, 5,000 pairs:
+/// + 0.05 linearly 0.0180 and 0.0281, + 0.12 linearly 0.0226 and 0.0159 (w 0.3), 0.08 in
+/// quadrature 0.0156 and 0.0274, 0.11 in quadrature 0.0168 and 0.0175 (w 0.25).
+constexpr double kWarpWidthAnisotropic = 0.11;
+
+/// Half width, in vndf nodes, of the ramp anisotropic files add to each row's density at its
+/// horizon (SliceWriter::add_horizon_ramp).
+constexpr double kHorizonRampNodes = 8.0;
 
 /// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
 double ggx_d(double theta_m, double alpha) {
@@ -60,14 +78,40 @@ double ggx_lambda(double theta, double alpha) {
   return 0.5 * (-1.0 + std::sqrt(1.0 + alpha * alpha * t * t));
 }
 
-/// The warp density D_w and its projected area sigma (header comment).
+/// GGX's D of an elliptical lobe (Walter et al. 2007 eq. 33 with the widths alpha_x, alpha_y
+/// along axes turned by psi from x): 1 / (pi alpha_x alpha_y cos^4 theta_m (1 + tan^2 theta_m
+/// (cos^2(phi - psi) / alpha_x^2 + sin^2(phi - psi) / alpha_y^2))^2).
+double ggx_d_elliptical(double theta_m, double phi_m, double alpha_x, double alpha_y, double psi) {
+  const double c = std::cos(theta_m), t2 = std::tan(theta_m) * std::tan(theta_m);
+  if (c <= 0.0) return 0.0;
+  const double cos_p = std::cos(phi_m - psi), sin_p = std::sin(phi_m - psi);
+  const double q =
+      1.0 + t2 * (cos_p * cos_p / (alpha_x * alpha_x) + sin_p * sin_p / (alpha_y * alpha_y));
+  return 1.0 / (kPi * alpha_x * alpha_y * c * c * c * c * q * q);
+}
+
+/// The warp density D_w and its projected area sigma (header comment). Isotropic files use
+/// the round lobe (alpha); anisotropic ones an elliptical lobe (alpha_x, alpha_y, psi), whose
+/// Smith Lambda is the round one's with the width alpha(phi) = sqrt(alpha_x^2 cos^2(phi -
+/// psi) + alpha_y^2 sin^2(phi - psi)) of the direction's azimuth (Heitz 2014, eq. 86).
 struct WarpDensity {
   double alpha = 0.1;
   double broad = 0.3;
-  double d(double theta_m) const { return (1.0 - broad) * ggx_d(theta_m, alpha) + broad / kPi; }
-  double sigma(double theta) const {
+  bool elliptical = false;
+  double alpha_x = 0.1, alpha_y = 0.1, psi = 0.0;
+  double d(double theta_m, double phi_m) const {
+    const double lobe = elliptical ? ggx_d_elliptical(theta_m, phi_m, alpha_x, alpha_y, psi)
+                                   : ggx_d(theta_m, alpha);
+    return (1.0 - broad) * lobe + broad / kPi;
+  }
+  double sigma(double theta, double phi) const {
     const double c = std::cos(theta);
-    return (1.0 - broad) * c * (1.0 + ggx_lambda(theta, alpha)) + broad * 0.5 * (1.0 + c);
+    double width = alpha;
+    if (elliptical) {
+      const double cos_p = std::cos(phi - psi), sin_p = std::sin(phi - psi);
+      width = std::sqrt(alpha_x * alpha_x * cos_p * cos_p + alpha_y * alpha_y * sin_p * sin_p);
+    }
+    return (1.0 - broad) * c * (1.0 + ggx_lambda(theta, width)) + broad * 0.5 * (1.0 + c);
   }
 };
 
@@ -153,7 +197,7 @@ struct SliceWriter {
   /// moves from column to column makes the value divided by a small cos theta_o wrong by
   /// tens of percent). Why D_w past the horizon: a row between two warp rows, or a theta_i
   /// between two slices, has its horizon between theirs, where its density is then D_w too.
-  void vndf_row(double horizon, double kept, float* row) const {
+  void vndf_row(double horizon, double kept, double phi_m, float* row) const {
     const std::size_t nw = options.warp_nodes;
     const std::size_t k = std::min(static_cast<std::size_t>(horizon), nw - 2);
     const double t = horizon - static_cast<double>(k);
@@ -161,8 +205,9 @@ struct SliceWriter {
     for (std::size_t ix = 0; ix < nw; ++ix) {
       const double u = static_cast<double>(ix) / (nw - 1);
       const double theta_m = rgl_theta_from_u(u);
-      d[ix] = density.d(theta_m) * 2.0 * kPi * kPi * std::max(u * std::sin(theta_m), 1e-6);
+      d[ix] = density.d(theta_m, phi_m) * 2.0 * kPi * kPi * std::max(u * std::sin(theta_m), 1e-6);
     }
+    if (!isotropic) add_horizon_ramp(horizon, k, d);
     for (std::size_t ix = 0; ix <= k; ++ix) row[ix] = static_cast<float>(d[ix]);
     // Masses in units of the node spacing (bilinear: trapezoids between nodes).
     double mass = 0.0;
@@ -189,6 +234,25 @@ struct SliceWriter {
     const double above_if_zero = mass + t * d[k] - 0.5 * t * t * d[k];
     const double rho = (above_if_zero - kept * (mass + 0.5 * d[k])) / (kept - 0.5 * t * t);
     row[k + 1] = static_cast<float>(std::clamp(rho, 0.0, d[k + 1]));
+  }
+
+  /// Anisotropic files: adds to a row's density (`d`, nodes 0 .. k above its horizon at node
+  /// coordinate `horizon`) a ramp of height the row's mean density above the horizon,
+  /// falling to 0 at kHorizonRampNodes nodes either side of it. Why: the value is divided by
+  /// cos theta_o, so near the horizon a small error of the interpolated value is a large one
+  /// of f_r, and with D_w alone the last columns before the horizon lay in the warp's tail,
+  /// degrees apart (satin and brushed fits: log RMS 0.0248 and 0.0285 without the ramp,
+  /// 0.0222 and 0.0258 with it, 16 x 61 slices of 64 x 64; heights 0.5-3 and widths 3-16
+  /// nodes measured, 1 and 8 the best). Isotropic files place their rows by the horizon's
+  /// swing instead (vndf_grid) and were not measured with it.
+  void add_horizon_ramp(double horizon, std::size_t k, std::vector<double>& d) const {
+    double mean = 0.0;
+    for (std::size_t ix = 0; ix < k; ++ix) mean += 0.5 * (d[ix] + d[ix + 1]);
+    mean /= std::max(1.0, horizon);
+    for (std::size_t ix = 0; ix < d.size(); ++ix) {
+      const double distance = std::abs(horizon - static_cast<double>(ix));
+      d[ix] += mean * std::max(0.0, 1.0 - distance / kHorizonRampNodes);
+    }
   }
 
   /// Scales one vndf row so that its integral (the loaders' trapezoids) is `share`: the
@@ -220,7 +284,7 @@ struct SliceWriter {
       const double twice_theta_h = std::atan2(sin_i * std::cos(phi_m - phi_in), k_i.z) + kHalfPi;
       const double horizon = rgl_u_from_theta(0.5 * twice_theta_h) * static_cast<double>(nw - 1);
       float* row = grid.data() + iy * nw;
-      vndf_row(horizon, kept, row);
+      vndf_row(horizon, kept, phi_m, row);
     }
     // Isotropic files: each row's share of the value grid's rows (the vndf's marginal) is
     // its mass relative to the mean plus horizon_swing. Why: a value-grid column at a given
@@ -288,7 +352,7 @@ struct SliceWriter {
         }
         // The sampling density of k_o the loaders derive, luminance(s) vndf(u_m) /
         // (2 pi^2 u sin theta_m 4 (k_i . m)), is then proportional to f_r cos theta_o.
-        const double measure = density.d(theta_m) * 2.0 * kPi * kPi *
+        const double measure = density.d(theta_m, phi_m) * 2.0 * kPi * kPi *
                                std::max(u_m[0] * std::sin(theta_m), 1e-6);
         const double vndf_density = vndf.eval(u_m, {});
         slice.luminance[iy * nx + ix] = static_cast<float>(
@@ -332,12 +396,48 @@ SpectralBasis rgb_to_spectrum(std::size_t bands) {
 
 void check_options(const RglWriteOptions& options) {
   if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_nodes < 2 ||
-      options.horizon_columns + 1 >= options.grid_nodes || options.warp_nodes < 2 || options.warp_azimuths < 2 ||
+      options.horizon_columns + 1 >= options.grid_nodes || options.warp_nodes < 2 ||
+      options.warp_azimuths < 2 || options.density_azimuths < 2 ||
       (options.spectral && options.spectral_bands < 3) || options.threads < 1) {
     throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
-                          "2 x 2, horizon_columns < grid_nodes - 1, warp_nodes and warp_azimuths >= 2, "
+                          "2 x 2, horizon_columns < grid_nodes - 1, warp_nodes, warp_azimuths "
+                          "and density_azimuths >= 2, "
                           "threads >= 1, spectral_bands >= 3");
   }
+}
+
+/// The elliptical warp density of an anisotropic BRDF: the half widths of its lobe at normal
+/// incidence along four azimuths phi_h (0, 45, 90, 135 deg; lobe_profile) give the quadratic
+/// form q(phi) = (sqrt 2 - 1) / tan^2 theta_half(phi) that GGX's D halves at (cos^4 aside),
+/// q(phi) = a cos^2 phi + 2 b cos phi sin phi + c sin^2 phi with a = q(0), c = q(90 deg) and
+/// b = (q(45 deg) - q(135 deg)) / 2; its eigenvalues are 1 / alpha^2 along its axes, each
+/// alpha then widened (kWarpWidthAnisotropic). A lobe turned about the normal: the warp
+/// follows it (test "an anisotropic RGL file's warp lobe follows the fit's lobe").
+WarpDensity elliptical_warp_density(const BrdfFunction& brdf) {
+  const double scale2 = std::sqrt(2.0) - 1.0;
+  std::array<double, 4> q{};
+  for (int k = 0; k < 4; ++k) {
+    const double tangent = lobe_profile(brdf, 0.25 * kPi * k).half_width_tangent;
+    q[k] = scale2 / (tangent * tangent);
+  }
+  const double a = q[0], c = q[2], b = 0.5 * (q[1] - q[3]);
+  const double mean = 0.5 * (a + c), radius = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+  // Why the clamps: a profile without a lobe, or four widths no ellipse has (the form not
+  // positive), fall back to widths within the range rgl_warp_alpha allows.
+  const auto width = [](double eigenvalue) {
+    return eigenvalue > 0.0 ? std::clamp(1.0 / std::sqrt(eigenvalue), 0.01, 1.0) : 1.0;
+  };
+  WarpDensity out;
+  out.broad = kBroadWeightAnisotropic;
+  out.elliptical = true;
+  const auto widened = [](double alpha) {
+    return std::min(1.0, std::sqrt(alpha * alpha + kWarpWidthAnisotropic * kWarpWidthAnisotropic));
+  };
+  out.alpha_x = widened(width(mean + radius));
+  out.alpha_y = widened(width(mean - radius));
+  out.psi = 0.5 * std::atan2(2.0 * b, a - c);
+  out.alpha = std::sqrt(out.alpha_x * out.alpha_y);
+  return out;
 }
 
 }  // namespace
@@ -367,20 +467,27 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
 std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::string& description,
                       const RglWriteOptions& options) {
   check_options(options);
-  const WarpDensity density{
-      isotropic ? std::min(1.0, kWarpWidthIsotropic + rgl_warp_alpha(brdf)) : rgl_warp_alpha(brdf),
-      isotropic ? kBroadWeightIsotropic : kBroadWeightAnisotropic};
+  const WarpDensity density =
+      isotropic ? WarpDensity{std::min(1.0, kWarpWidthIsotropic + rgl_warp_alpha(brdf)),
+                              kBroadWeightIsotropic}
+                : elliptical_warp_density(brdf);
   const std::size_t nw = options.warp_nodes, nx = options.grid_nodes, ny = options.grid_nodes;
-  std::vector<float> ndf(2 * nw), sigma(2 * nw);
-  for (std::size_t i = 0; i < nw; ++i) {
-    const double theta = rgl_theta_from_u(static_cast<double>(i) / (nw - 1));
-    ndf[i] = ndf[nw + i] = static_cast<float>(density.d(theta));
-    sigma[i] = sigma[nw + i] = static_cast<float>(density.sigma(theta));
+  // Isotropic files: D_w and sigma depend on theta alone (two identical rows); anisotropic
+  // ones: rows over phi in [-pi, pi].
+  const std::size_t na = isotropic ? 2 : options.density_azimuths;
+  std::vector<float> ndf(na * nw), sigma(na * nw);
+  for (std::size_t a = 0; a < na; ++a) {
+    const double phi = rgl_phi_from_u(static_cast<double>(a) / (na - 1));
+    for (std::size_t i = 0; i < nw; ++i) {
+      const double theta = rgl_theta_from_u(static_cast<double>(i) / (nw - 1));
+      ndf[a * nw + i] = static_cast<float>(density.d(theta, phi));
+      sigma[a * nw + i] = static_cast<float>(density.sigma(theta, phi));
+    }
   }
   // As the loaders build them from the file's float32 fields.
-  const ParametricWarp2D ndf_warp(std::vector<double>(ndf.begin(), ndf.end()), nw, 2, {}, false,
+  const ParametricWarp2D ndf_warp(std::vector<double>(ndf.begin(), ndf.end()), nw, na, {}, false,
                                   false);
-  const ParametricWarp2D sigma_warp(std::vector<double>(sigma.begin(), sigma.end()), nw, 2, {},
+  const ParametricWarp2D sigma_warp(std::vector<double>(sigma.begin(), sigma.end()), nw, na, {},
                                     false, false);
 
   std::vector<double> theta_nodes(options.theta_i_nodes), phi_nodes{0.0};
@@ -413,7 +520,7 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
     return std::vector<float>(v.begin(), v.end());
   };
   // The per-slice fields' bytes are built slice by slice and each slice's part released once
-  // written: an anisotropic spectral file is some 370 MB, and a concatenated copy of every
+  // written: an anisotropic spectral file is some 360 MB, and a concatenated copy of every
   // field before its bytes would double the peak.
   const auto slice_bytes = [&](std::vector<float> Slice::*member) {
     std::string out;
@@ -429,8 +536,8 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   fields.push_back({"description", TensorType::uint8, {text.size()}, text});
   fields.push_back({"theta_i", TensorType::float32, {n_theta}, float32_bytes(floats(theta_nodes))});
   fields.push_back({"phi_i", TensorType::float32, {n_phi}, float32_bytes(floats(phi_nodes))});
-  fields.push_back({"sigma", TensorType::float32, {2, nw}, float32_bytes(sigma)});
-  fields.push_back({"ndf", TensorType::float32, {2, nw}, float32_bytes(ndf)});
+  fields.push_back({"sigma", TensorType::float32, {na, nw}, float32_bytes(sigma)});
+  fields.push_back({"ndf", TensorType::float32, {na, nw}, float32_bytes(ndf)});
   fields.push_back({"vndf", TensorType::float32, {n_phi, n_theta, options.warp_azimuths, nw},
                     slice_bytes(&Slice::vndf)});
   fields.push_back({"luminance", TensorType::float32, {n_phi, n_theta, ny, nx},

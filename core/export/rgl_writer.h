@@ -6,10 +6,12 @@
 //   * a warp density D_w(m) = (1 - w) D_GGX(m; alpha) + w / pi, alpha estimated from the
 //     BRDF's lobe at normal incidence (half width of its specular excess above its floor;
 //     that GGX width plus 0.02 in isotropic files, where the lobe's tail then keeps its
-//     nodes),
-//     w = 0.7 (isotropic) or 0.5 (anisotropic):
-//     written as the ndf field, with sigma its projected area in closed form,
-//     sigma(theta) = (1 - w) cos theta (1 + Lambda_GGX(theta)) + w (1 + cos theta) / 2;
+//     nodes), w = 0.7; anisotropic files an elliptical GGX lobe instead, its axes and widths
+//     from the half widths along four azimuths (each width widened in quadrature by 0.11),
+//     w = 0.25, so that the value (f_r over D_w) varies slowly over an elongated lobe too:
+//     written as the ndf field (anisotropic files: 256 azimuths), with sigma its projected
+//     area in closed form, sigma(theta, phi) = (1 - w) cos theta (1 + Lambda_GGX(theta;
+//     alpha(phi))) + w (1 + cos theta) / 2 (alpha(phi) the lobe's width along phi);
 //   * the vndf field, per incidence, is a density of u_m that puts the horizon on one column
 //     of the value grid: along each of its rows (azimuths phi_m) it is D_w(m) up to the
 //     half vector whose mirrored direction k_o lies on the horizon (in closed form) and on
@@ -19,6 +21,9 @@
 //     then the horizon in every row and every theta_i slice, so the loaders' interpolation
 //     across rows and slices puts the zero of the value where cos theta_o is zero, and the
 //     value grid covers the half vectors of valid pairs, dense where the lobe is;
+//     anisotropic files add to each row's density a ramp at its horizon (8 vndf nodes either
+//     side), so that the columns just above the horizon, where f_r is the value over a small
+//     cos theta_o, lie close together;
 //   * the value grid holds f_r(k_i, k_o) 4 sigma(u_i) cos theta_o / D_w(u_m) at each node
 //     (D_w and sigma as the loaders interpolate them, so the node reproduces f_r exactly);
 //     a node whose k_o is below the horizon (the last h columns) holds 0: measured against
@@ -39,12 +44,16 @@
 // options rgl_default_options): log RMS 0.0070, 0.0062, 0.0063 and 0.0074 for lobes of alpha
 // 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0028-0.0051), in
 // a 3.9 MB file (24 theta_i x 96 x 96). Most of what is left sits at grazing pairs (theta_i or
-// theta_o above 85 deg). Anisotropic fits (16 theta_i x 61 phi_i, 64 x 64, 80 MB): 0.0183
-// (0.0104 within 80 deg) for a lobe of alpha 0.2 x 0.067. Their error is mostly the
-// loaders' linear interpolation between phi_i slices (with 25 slices, 15 deg apart: 0.045, and
-// 0.016 with k_i moved onto its nearest phi_i node), hence the 61 slices; a lobe elongated
-// further (0.3 x 0.02) needs more than these files hold: 0.071, and 0.048 with k_i on its
-// slices' nodes (the 64 x 64 value grid is too coarse for it; 96 x 96 gives 0.026 there).
+// theta_o above 85 deg). Anisotropic fits (20 theta_i x 61 phi_i, 56 x 56, 81 MB): 0.0153
+// (0.0090 within 80 deg) for a lobe of alpha 0.2 x 0.067 and 0.0174 for a GGX-profile lobe
+// of 0.35 x 0.05; the suite's satin and brushed fits 0.0217 and 0.0197 (they were 0.032 and
+// 0.082 with a round warp lobe, 16 x 61 slices of 64 x 64). What is left is mostly at
+// grazing theta_o (above 85 deg, where f_r is the value over a small cos theta_o) and comes
+// from the loaders' linear interpolation between theta_i and phi_i slices: the horizon of a
+// value-grid row moves nonlinearly with k_i (fastest where m is at right angles to k_i's
+// plane at grazing incidence), and the interpolated horizon misses it. More slices buy
+// little for their size: 24 x 61 of 64 x 64 (120 MB) gives satin 0.0172, brushed 0.0220. A
+// lobe of 0.3 x 0.02: 0.0243 (0.071 with the round warp lobe).
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
@@ -64,16 +73,19 @@ namespace brdfmap {
 /// The file's resolution. These member defaults are the anisotropic export's;
 /// rgl_default_options gives the exports' defaults for either kind.
 struct RglWriteOptions {
-  std::size_t theta_i_nodes = 16;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
+  std::size_t theta_i_nodes = 20;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
   std::size_t phi_i_nodes = 61;    ///< anisotropic only: nodes over [-pi, pi]
   /// Value-grid nodes along the warped elevation and along the (relative) azimuth: one
   /// number, since both loaders refuse a value grid that is not square.
-  std::size_t grid_nodes = 64;
+  std::size_t grid_nodes = 56;
   /// Value-grid columns past the horizon (the vndf's share of each row below it, header
   /// comment): < grid_nodes - 1.
   std::size_t horizon_columns = 6;
   std::size_t warp_nodes = 64;     ///< nodes of the ndf, sigma and vndf fields along theta
   std::size_t warp_azimuths = 64;  ///< nodes of the vndf field along the azimuth
+  /// Anisotropic files: nodes of the ndf and sigma fields along the azimuth (isotropic ones
+  /// hold 2, the fields depending on theta alone).
+  std::size_t density_azimuths = 256;
   int threads = 2;                 ///< worker threads (>= 1)
   /// A spectral file (fields wavelengths and spectra, as pbrt-v4 and Mitsuba's spectral
   /// variants read) instead of an RGB one (field rgb, Mitsuba's RGB variants).
@@ -82,8 +94,8 @@ struct RglWriteOptions {
 };
 
 /// The options the exports use: isotropic files 24 theta_i nodes, a 96 x 96 value grid and
-/// 12 columns past the horizon; anisotropic ones the member defaults (16 theta_i x 61 phi_i
-/// nodes, 64 x 64, 6 columns).
+/// 12 columns past the horizon; anisotropic ones the member defaults (20 theta_i x 61 phi_i
+/// nodes, 56 x 56, 6 columns).
 RglWriteOptions rgl_default_options(bool isotropic);
 
 /// The GGX width alpha of the BRDF's lobe at half maximum (the warp density's, header

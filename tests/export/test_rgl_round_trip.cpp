@@ -59,21 +59,60 @@ TEST_CASE("an isotropic fit written as RGL matches it as the loaders interpolate
 
 TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpolate",
           "[export][rgl]") {
-  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4),
-                                         {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
-  // The export's own file (rgl_default_options: 16 theta_i x 61 phi_i slices, 80 MB).
+  struct Case {
+    const char* name;
+    DensityParameters lobe;
+    double hemisphere, within_80;
+  };
+  // Measured 0.0153 (within 80 deg 0.0090) and 0.0174 (0.0119). With a round warp lobe
+  // (w 0.5) and 16 x 61 slices of 64 x 64 they were 0.0183 (0.0104) and 0.040 (0.0245):
+  // the elongated lobe above the export's 0.02. Before that, with 25 phi_i slices, the first
+  // was 0.045.
+  const Case c = GENERATE(
+      Case{"elliptical 0.2 x 0.067", test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4), 0.017, 0.0105},
+      Case{"GGX profile 0.35 x 0.05", test::ggx_profile_lobe(0.35, 0.05, 0.0), 0.0195, 0.0135});
+  const FittedBrdf brdf(test::model_with(c.lobe, {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  // The export's own file (rgl_default_options: 20 theta_i x 61 phi_i slices of 56 x 56, 81 MB).
   const RglMaterial file = written(brdf, false);
   CHECK_FALSE(file.isotropic);
   CHECK(file.reduction == 1);
+  CHECK(file.theta_i.size() == 20);
   CHECK(file.phi_i.size() == 61);
   const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
-  INFO("log RMS " << error.hemisphere << ", within 80 deg " << error.within);
-  // Measured 0.0183 (within 80 deg 0.0104). With 25 phi_i slices (39 MB) it was 0.045, above
-  // the export's 0.02, most of it from the interpolation between phi_i slices 15 deg apart:
-  // 0.016 with k_i moved onto its nearest phi_i node, 0.007 onto its nearest theta_i and phi_i
-  // nodes. Over 10,000 pairs 49 slices gave 0.0197, 61 0.0184.
+  INFO(c.name << ": log RMS " << error.hemisphere << ", within 80 deg " << error.within);
+  CHECK(error.hemisphere < c.hemisphere);
+  CHECK(error.within < c.within_80);
   CHECK(error.hemisphere <= 0.02);
-  CHECK(error.within < 0.0115);
+}
+
+TEST_CASE("an anisotropic RGL file's warp lobe follows the fit's lobe", "[export][rgl]") {
+  // The ndf field of an anisotropic file is an elliptical lobe estimated from the BRDF: at a
+  // half-vector elevation beyond the lobe's narrow width its azimuth of largest density is
+  // the lobe's long axis, as the BRDF's own largest value at normal incidence says; with a
+  // round warp lobe (the writer before) every azimuth had the same density.
+  const double phi0 = GENERATE(0.0, 0.5, 1.2);
+  const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.3, 0.06, phi0), {0.1, 0.1, 0.1},
+                                         {0.04, 0.04, 0.04}));
+  const RglMaterial file = written(brdf, false);
+  const double theta_m = degrees_to_radians(8.0);
+  const Vec3 normal{0.0, 0.0, 1.0};
+  double best_file = -1.0, best_brdf = -1.0, phi_file = 0.0, phi_brdf = 0.0;
+  double lowest_file = 1e300;
+  for (int k = 0; k < 360; ++k) {
+    const double phi = kPi * k / 360.0;  // a lobe is symmetric under phi -> phi + pi
+    const double d = file.ndf.eval({rgl_u_from_theta(theta_m), rgl_u_from_phi(phi)}, {});
+    const Vec3 m = direction_from_spherical(theta_m, phi);
+    const double f = (*brdf.evaluate(normal, m * (2.0 * m.z) - normal))[0];
+    if (d > best_file) best_file = d, phi_file = phi;
+    if (f > best_brdf) best_brdf = f, phi_brdf = phi;
+    lowest_file = std::min(lowest_file, d);
+  }
+  INFO("phi0 " << phi0 << ": file's long axis " << phi_file << ", the BRDF's " << phi_brdf
+                << "; density along / across it " << best_file / lowest_file);
+  const double apart = std::abs(std::remainder(phi_file - phi_brdf, kPi));
+  CHECK(apart < degrees_to_radians(3.0));
+  // Elongated (measured 3.3, 2.9, 2.9; the warp is widened and holds a broad share).
+  CHECK(best_file > 2.5 * lowest_file);
 }
 
 TEST_CASE("the nodes of a written RGL file read back as the fit's values", "[export][rgl]") {
