@@ -104,6 +104,48 @@ TEST_CASE("Light at the view direction lights the whole disc with the cosine law
   }
 }
 
+TEST_CASE("The pixel frame is the documented tangent field, orthonormal and right-handed") {
+  // sphere_frame.h: t0 = normalize(x_axis - (x_axis . n) n), t = cos(a) t0 + sin(a) (n x t0),
+  // b = n x t, evaluated here with normalize() at every step; the frame's closed form must give
+  // the same vectors.
+  const double angle = GENERATE(0.0, 0.7, -2.0);
+  const double c = std::cos(angle), s = std::sin(angle);
+  double worst = 0.0;
+  int checked = 0;
+  for (int row = 0; row < 97; ++row) {
+    for (int column = 0; column < 97; ++column) {
+      const double x = pixel_center_x(column, 97), y = pixel_center_y(row, 97);
+      const auto frame = sphere_surface_frame(x, y, c, s);
+      if (x * x + y * y > 1.0) {
+        CHECK_FALSE(frame);
+        continue;
+      }
+      REQUIRE(frame);
+      const Vec3 n{x, y, std::sqrt(std::max(0.0, 1.0 - x * x - y * y))};
+      const Vec3 t0 = (Vec3{1.0, 0.0, 0.0} - n * n.x).normalized();
+      const Vec3 t = (t0 * c + n.cross(t0) * s).normalized();
+      const Vec3 b = n.cross(t);
+      for (const Vec3& d : {frame->normal - n, frame->tangent - t, frame->bitangent - b}) {
+        worst = std::max(worst, d.length());
+      }
+      worst = std::max({worst, std::abs(frame->tangent.length() - 1.0),
+                        std::abs(frame->bitangent.length() - 1.0),
+                        std::abs(frame->tangent.dot(frame->normal)),
+                        std::abs(frame->tangent.cross(frame->bitangent).dot(frame->normal) - 1.0)});
+      ++checked;
+    }
+  }
+  INFO("angle " << angle << ": largest departure " << worst);
+  CHECK(checked > 7000);
+  // Rounding only (a wrong closed form is off by order 1).
+  CHECK(worst < 1e-12);
+  // The sphere's centre: t = (cos a, sin a, 0).
+  const auto centre = sphere_surface_frame(0.0, 0.0, c, s);
+  REQUIRE(centre);
+  CHECK(centre->tangent.x == Approx(c).margin(1e-15));
+  CHECK(centre->tangent.y == Approx(s).margin(1e-15));
+}
+
 TEST_CASE("Rendered anisotropic model equals direct per-pixel evaluation") {
   GgxParameters parameters;
   parameters.alpha_x = 0.15;
