@@ -46,6 +46,7 @@ add_library(brdfmap_service STATIC
   jobs/fit_backend.cpp
   jobs/fit_upload.cpp
   service.cpp
+  heap_release.cpp
   routes/service_routes.cpp
   routes/result_routes.cpp
   routes/export_routes.cpp

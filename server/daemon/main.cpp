@@ -64,9 +64,13 @@ int main(int argc, char** argv) {
   // to 8 per core) and raises its mmap threshold after large frees, so the image and table
   // buffers of previews stay in fragmented arenas. Under a 64-client mix (bench_service) that
   // held 410 MiB after the load; with 4 arenas and large blocks always mapped (and returned on
-  // free) 205 MiB, without growth over 6,000 requests.
+  // free) 205 MiB, without growth over 6,000 requests. The threshold is 4 MiB rather than 1:
+  // the 3 MiB float image of a 512² preview then comes from the arenas and is reused by the
+  // next render instead of being mapped, faulted in and unmapped per request (with the render
+  // slots' trim past 16 MiB of free heap, heap_release.h: the daemon's CPU per uncached 512²
+  // preview 24.2 -> 22.2 ms; the mix's RSS unchanged, 201 MiB after 6,000 requests).
   mallopt(M_ARENA_MAX, 4);
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
 
   auto logger = spdlog::stderr_logger_mt("brdfmapd");
   logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");

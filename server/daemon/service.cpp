@@ -1,11 +1,11 @@
 #include "daemon/service.h"
 
-#include <malloc.h>
 #include <sys/socket.h>
 
 #include <chrono>
 #include <exception>
 
+#include "daemon/heap_release.h"
 #include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
@@ -84,18 +84,8 @@ void close_after_response(httplib::Response& res) {
                            });
 }
 
-/// Hands the heap a finished render freed back to the system. A preview, plot or table
-/// allocates and frees many blocks below the mmap threshold (main.cpp); glibc keeps those free
-/// pages in its arenas, pinned between long-lived blocks such as render-cache entries, so the
-/// retained memory grew with every render. Under the 64-client mix (bench_service), with RSS
-/// sampled between rounds of 1,000 requests: RSS minus the render cache's bytes rose 148 ->
-/// 162 MiB from 1,000 to 6,000 requests without this and 139 -> 142 MiB with it (the rest is
-/// the cancelled jobs the mix leaves listed). One trim costs well under a render's time.
-void release_freed_heap() {
-#ifdef __GLIBC__
-  malloc_trim(0);
-#endif
-}
+/// What the render and send slots run after each release (heap_release.h).
+void release_freed_heap_of_render() { release_freed_heap_beyond(kRetainedFreeHeap); }
 
 }  // namespace
 
@@ -104,9 +94,9 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     : config_(std::move(config)),
       logger_(std::move(logger)),
       render_cache_(config_.render_cache_bytes),
-      render_slots_(config_.render_slots, release_freed_heap),
-      send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap),
-      huge_send_slots_(1, release_freed_heap),
+      render_slots_(config_.render_slots, release_freed_heap_of_render),
+      send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap_of_render),
+      huge_send_slots_(1, release_freed_heap_of_render),
       render_pool_(render_slots_.capacity(), config_.render_nice) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
