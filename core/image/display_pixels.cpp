@@ -36,10 +36,12 @@ struct CodeLookup {
   /// lower[code - 1]: the smallest scaled linear value of display code 1..255 under
   /// scaled_to_srgb8, found by bisection on doubles, so a lookup gives exactly the formula's code.
   std::array<double, 255> lower{};
-  /// bucket[k]: the code of k / kBuckets. The curve rises by at most about one code per bucket
-  /// (its steepest part, 12.92 * 255 codes per unit near 0, is 0.8 codes per 1/4096), so a
-  /// lookup starts at its bucket's code and moves by a step or two.
-  static constexpr int kBuckets = 4096;
+  /// bucket[k]: the code of k / kBuckets. The curve rises by at most 0.05 codes per bucket
+  /// (its steepest part, 12.92 * 255 codes per unit near 0, per 1/65536), so a lookup starts at
+  /// its bucket's code and almost never moves. Why so fine: with 4,096 buckets (up to 0.8 codes
+  /// each near black) the steps were frequent and unpredictable there, and the conversion of a
+  /// 512 x 512 preview took 2.0 ms against 1.6 ms with these (64 KiB of table).
+  static constexpr int kBuckets = 65536;
   std::array<unsigned char, kBuckets + 1> bucket{};
 };
 
