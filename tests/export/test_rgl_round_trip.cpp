@@ -93,7 +93,12 @@ TEST_CASE("an anisotropic RGL file's warp lobe follows the fit's lobe", "[export
   const double phi0 = GENERATE(0.0, 0.5, 1.2);
   const FittedBrdf brdf(test::model_with(test::elliptical_lobe(0.3, 0.06, phi0), {0.1, 0.1, 0.1},
                                          {0.04, 0.04, 0.04}));
-  const RglMaterial file = written(brdf, false);
+  // The ndf field does not depend on the slices: a small file.
+  RglWriteOptions options;
+  options.theta_i_nodes = 4;
+  options.phi_i_nodes = 5;
+  options.grid_nodes = 16;
+  const RglMaterial file = written(brdf, false, options);
   const double theta_m = degrees_to_radians(8.0);
   const Vec3 normal{0.0, 0.0, 1.0};
   double best_file = -1.0, best_brdf = -1.0, phi_file = 0.0, phi_brdf = 0.0;
