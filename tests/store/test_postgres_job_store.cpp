@@ -270,13 +270,18 @@ TEST_CASE("postgres store: the list index migration finds the index made by hand
           "[postgres]") {
   PostgresServer server;
   const int latest = PostgresJobStore::latest_schema_version();
-  REQUIRE(latest == 4);  // the index is the newest migration (revisit when another is added)
+  constexpr int kIndexVersion = 4;
+  REQUIRE(latest >= kIndexVersion);
+  // Back to the version before the index: its row and every later one (the store applies the
+  // migrations above the highest version recorded).
+  const std::string before_index =
+      "DELETE FROM schema_migrations WHERE version >= " + std::to_string(kIndexVersion);
   const std::string index_exists = "SELECT to_regclass('jobs_newest_first') IS NOT NULL";
   { PostgresJobStore store(server.conninfo()); }
   CHECK(raw_query(server.conninfo(), index_exists) == "t");
   // A database at the version before the index, where an operator already made it (as with
   // CREATE INDEX CONCURRENTLY on a busy table): the migration succeeds and keeps it.
-  raw_query(server.conninfo(), "DELETE FROM schema_migrations WHERE version = " + std::to_string(latest));
+  raw_query(server.conninfo(), before_index);
   {
     PostgresJobStore store(server.conninfo());
     CHECK(store.schema_version() == latest);
@@ -284,13 +289,62 @@ TEST_CASE("postgres store: the list index migration finds the index made by hand
   CHECK(raw_query(server.conninfo(), index_exists) == "t");
   // The same database without it: the migration makes it.
   raw_query(server.conninfo(), "DROP INDEX jobs_newest_first");
-  raw_query(server.conninfo(), "DELETE FROM schema_migrations WHERE version = " + std::to_string(latest));
+  raw_query(server.conninfo(), before_index);
   CHECK(raw_query(server.conninfo(), index_exists) == "f");
   {
     PostgresJobStore store(server.conninfo());
     CHECK(store.schema_version() == latest);
   }
   CHECK(raw_query(server.conninfo(), index_exists) == "t");
+}
+
+TEST_CASE("postgres store: uploads and results are compressed with lz4 (also after an upgrade)",
+          "[postgres]") {
+  PostgresServer server;
+  // A compressible value above the TOAST threshold (~2 KB), as a CSV upload and a fit.json are.
+  std::string csv = "theta_i,phi_i,theta_o,phi_o,r,g,b\n";
+  for (int i = 0; csv.size() < 64 * 1024; ++i) csv += std::to_string(i % 90) + ",0,45,180,0.5,0.5,0.5\n";
+  const std::string document = "{\"samples\": \"" + std::string(32 * 1024, 'a') + "\"}";
+  const auto store_one = [&](PostgresJobStore& store) {
+    const JobRecord record = make_record();
+    REQUIRE(store.create(record, csv).kind == CreateOutcome::Kind::created);
+    REQUIRE(store.claim("replica-a", 30.0).has_value());
+    REQUIRE(store.complete(record.id, "replica-a", JobStatus::succeeded, document) ==
+            CompleteOutcome::completed);
+    CHECK(store.load_upload(record.id) == csv);
+    CHECK(store.load_result(record.id) == document);
+    return record.id;
+  };
+  const auto methods = [&](const std::string& id) {
+    return raw_query(server.conninfo(), "SELECT pg_column_compression(bytes) FROM job_uploads WHERE job_id = '" +
+                                            id + "'") +
+           "," +
+           raw_query(server.conninfo(),
+                     "SELECT pg_column_compression(document) FROM job_results WHERE job_id = '" + id + "'");
+  };
+  {
+    PostgresJobStore store(server.conninfo());
+    CHECK(methods(store_one(store)) == "lz4,lz4");
+  }
+  // A database made by a build before the migration: its rows keep pglz and stay readable,
+  // new rows get lz4 once the migration ran.
+  std::string old_id;
+  {
+    PostgresJobStore store(server.conninfo());
+    // The columns and the migration record as before the migration (after the constructor,
+    // which migrates): rows written as the older build wrote them.
+    raw_query(server.conninfo(), "ALTER TABLE job_uploads ALTER COLUMN bytes SET COMPRESSION pglz");
+    raw_query(server.conninfo(), "ALTER TABLE job_results ALTER COLUMN document SET COMPRESSION pglz");
+    raw_query(server.conninfo(), "DELETE FROM schema_migrations WHERE version >= 5");
+    old_id = store_one(store);
+  }
+  CHECK(methods(old_id) == "pglz,pglz");
+  {
+    PostgresJobStore store(server.conninfo());
+    CHECK(store.schema_version() == PostgresJobStore::latest_schema_version());
+    CHECK(store.load_upload(old_id) == csv);
+    CHECK(methods(store_one(store)) == "lz4,lz4");
+  }
 }
 
 TEST_CASE("postgres store: three replicas claim 200 queued jobs, each exactly once", "[postgres]") {

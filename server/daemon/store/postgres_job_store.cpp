@@ -80,6 +80,20 @@ const std::vector<Migration>& migrations() {
       // an operator may have made it by hand (CREATE INDEX CONCURRENTLY on a busy table).
       {4, "list order index",
        {"CREATE INDEX IF NOT EXISTS jobs_newest_first ON jobs (created_at, id)"}},
+      // Why: PostgreSQL compresses a value above ~2 KB with pglz by default, about ten times
+      // slower than lz4; under the 64-client mix pglz_compress of the uploads was half of the
+      // database's CPU, taken from the requests waiting for it. New rows only (nothing is
+      // rewritten); a server built without lz4 (or older than 14, where the syntax does not
+      // exist) keeps pglz and says so in a notice.
+      {5, "lz4 compression of uploads and results",
+       {R"sql(DO $$
+           BEGIN
+             EXECUTE 'ALTER TABLE job_uploads ALTER COLUMN bytes SET COMPRESSION lz4';
+             EXECUTE 'ALTER TABLE job_results ALTER COLUMN document SET COMPRESSION lz4';
+           EXCEPTION WHEN feature_not_supported OR syntax_error THEN
+             RAISE NOTICE 'lz4 is not available: uploads and results stay compressed with pglz';
+           END
+           $$)sql"}},
   };
   return all;
 }
