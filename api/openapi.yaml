@@ -15,6 +15,10 @@ info:
       the viewer page `/` needs `Authorization: Bearer TOKEN`.
     * Every request may carry `X-Request-ID` (1-128 characters of `A-Za-z0-9._-`); the response
       echoes it, or carries a generated one.
+    * Every answer of a route handler carries `Server-Timing: app;dur=MS` (the handler's wall
+      time in milliseconds, a body streamed afterwards not included) and, when the request used
+      the job database (`--store postgres`), `, db;dur=MS`: the part of it spent waiting for a
+      database connection and on the statements.
     * Every response carries `X-Content-Type-Options: nosniff`. A request whose framing is
       ambiguous (bad chunk syntax, chunk data not followed by CRLF, whitespace before a colon,
       obs-fold, bare LF, duplicate or conflicting lengths) is answered 400 and its connection

@@ -242,6 +242,19 @@ double metric_gauge(int port, const std::string& name) {
   return std::atof(r->body.c_str() + pos + 1 + name.size() + 1);
 }
 
+/// One duration of a response's Server-Timing header ("app;dur=0.734, db;dur=0.512"), in ms;
+/// -1 when the header or that name is absent.
+double server_timing_part(const httplib::Response& res, const std::string& name) {
+  const std::string header = res.get_header_value("Server-Timing");
+  const std::string key = name + ";dur=";
+  for (std::size_t at = header.find(key); at != std::string::npos; at = header.find(key, at + 1)) {
+    if (at == 0 || header[at - 1] == ' ' || header[at - 1] == ',') {
+      return std::atof(header.c_str() + at + key.size());
+    }
+  }
+  return -1.0;
+}
+
 std::string job_status(httplib::Client& client, const std::string& id) {
   const httplib::Result r = client.Get(("/v1/fits/" + id).c_str());
   if (!r || r->status != 200) return "unreachable";
@@ -535,6 +548,13 @@ int main(int argc, char** argv) {
     const std::vector<Kind> kinds{{"status", 35}, {"evaluate", 20}, {"preview (uncached)", 15},
                                   {"list", 10}, {"upload + delete", 10}, {"plot / table", 10}};
     std::vector<std::vector<double>> kind_latency(kinds.size());
+    // Per answered request of each kind: the daemon's Server-Timing (app = its handler, db = the
+    // part spent on the job database, both ms; -1 when the header or the part is absent) next
+    // to the latency the client saw.
+    struct Timing {
+      double latency_ms, app_ms, db_ms;
+    };
+    std::vector<std::vector<Timing>> kind_timing(kinds.size());
     std::vector<int> ok(kinds.size(), 0), busy(kinds.size(), 0), failed(kinds.size(), 0);
     std::string first_failure;
     std::mutex mutex;
@@ -625,6 +645,7 @@ int main(int argc, char** argv) {
         if (r && r->status >= 200 && r->status < 300) {
           ++ok[kind];
           kind_latency[kind].push_back(dt);
+          kind_timing[kind].push_back({1e3 * dt, server_timing_part(*r, "app"), server_timing_part(*r, "db")});
         } else if (r && r->status == 503) {
           ++busy[kind];
         } else {
@@ -669,6 +690,42 @@ int main(int argc, char** argv) {
     }
     mixed.add_row({"all", std::to_string(all.size()), "", std::to_string(all_failed),
                    format("%.2f", 1e3 * percentile(all, 0.5)), format("%.2f", 1e3 * percentile(all, 0.99))});
+    // Where the time of the status and list reads went: in the daemon's handler (of that, on
+    // the database) or outside it (the kernel's queues, waiting for a CPU, reading the request
+    // and writing the answer, the client's own thread).
+    MarkdownTable where({"request", "latency p50 / p99 ms", "handler p50 / p99 ms",
+                         "database p50 / p99 ms", "outside the handler p50 / p99 ms",
+                         "slowest 1 %: mean latency / handler / database ms"});
+    for (const std::size_t k : {std::size_t{0}, std::size_t{3}}) {
+      std::vector<double> seen, app, db, outside;
+      for (const Timing& t : kind_timing[k]) {
+        seen.push_back(t.latency_ms);
+        if (t.app_ms >= 0) {
+          app.push_back(t.app_ms);
+          outside.push_back(t.latency_ms - t.app_ms);
+        }
+        if (t.db_ms >= 0) db.push_back(t.db_ms);
+      }
+      const auto pair = [](const std::vector<double>& v) {
+        return v.empty() ? std::string("n/a")
+                         : format("%.2f / %.2f", percentile(v, 0.5), percentile(v, 0.99));
+      };
+      // The slowest 1 % of the requests by latency, and what the daemon said of them.
+      std::vector<Timing> slowest = kind_timing[k];
+      std::sort(slowest.begin(), slowest.end(),
+                [](const Timing& a, const Timing& b) { return a.latency_ms > b.latency_ms; });
+      if (!slowest.empty()) slowest.resize(std::max<std::size_t>(1, slowest.size() / 100));
+      double sum_latency = 0, sum_app = 0, sum_db = 0;
+      for (const Timing& t : slowest) {
+        sum_latency += t.latency_ms;
+        sum_app += std::max(0.0, t.app_ms);
+        sum_db += std::max(0.0, t.db_ms);
+      }
+      const double n = std::max<std::size_t>(1, slowest.size());
+      where.add_row({kinds[k].name, pair(seen), pair(app), pair(db), pair(outside),
+                     app.empty() ? "n/a"
+                                 : format("%.1f / %.1f / %.1f", sum_latency / n, sum_app / n, sum_db / n)});
+    }
     std::string growth;
     for (const MemoryPoint& m : memory_at) {
       growth += format("%s%d: %.0f", growth.empty() ? "" : ", ", m.requests, m.rss);
@@ -686,6 +743,10 @@ int main(int argc, char** argv) {
                   "connection per client (keep-alive).\n\n",
                   static_cast<int>(all.size()) + all_failed, wall) +
            mixed.str() + "\n" +
+           "**Where the status and list time went** (the daemon's `Server-Timing` header of each "
+           "answer: its handler's wall time and, of that, the wait for the job database; "
+           "\"outside\" is the client's latency less the handler's, per request):\n\n" +
+           where.str() + "\n" +
            format("Daemon memory (VmRSS): %.0f MiB before, %.0f MiB after, peak %.0f MiB (VmHWM, "
                   "since the daemon started: includes the fit-throughput scenario) / %.0f MiB "
                   "(sampled every 0.1 s during this scenario). After every %d requests: %s MiB.\n\n",

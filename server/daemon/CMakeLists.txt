@@ -39,6 +39,7 @@ add_library(brdfmap_service STATIC
   jobs/worker_job_queue.cpp
   jobs/job_manager.cpp
   http/metrics.cpp
+  http/server_timing.cpp
   routes/render_cache.cpp
   jobs/render_pool.cpp
   jobs/work_slots.cpp

@@ -9,6 +9,7 @@
 #include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
+#include "daemon/http/server_timing.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -463,6 +464,8 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
 
 void Service::guarded(const httplib::Request& req, httplib::Response& res,
                       const Handler& handler) {
+  const auto started = std::chrono::steady_clock::now();
+  server_timing::begin();
   try {
     handler(req, res);
   } catch (const ApiError& e) {
@@ -476,6 +479,7 @@ void Service::guarded(const httplib::Request& req, httplib::Response& res,
     logger_->error("request {} failed: {}", rid, e.what());
     write_problem(req, res, 500, "internal", "internal error; request id " + rid);
   }
+  res.set_header("Server-Timing", server_timing::header_value(std::chrono::steady_clock::now() - started));
   if (t_pipelined && res.get_header_value("Connection") != "close") {
     res.set_header("Connection", "close");
     if (!res.content_provider_) close_after_response(res);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -183,6 +184,19 @@ TEST_CASE("errors: unknown paths, wrong methods and bad parameters are problem d
     const auto generated = client->Get("/livez", {{"X-Request-ID", "bad id with spaces"}});
     REQUIRE(generated);
     CHECK(generated->get_header_value("X-Request-ID").size() == 16);
+  }
+  SECTION("every handler's answer carries its time in Server-Timing, the database's part within it") {
+    // A 404 of a status read: the handler asked the store (the database with --store postgres).
+    const auto res = client->Get("/v1/fits/0123456789abcdef");
+    REQUIRE(res);
+    const std::string timing = res->get_header_value("Server-Timing");
+    INFO(timing);
+    std::smatch m;
+    REQUIRE(std::regex_match(timing, m, std::regex(R"(app;dur=([0-9]+\.[0-9]{3})(, db;dur=([0-9]+\.[0-9]{3}))?)")));
+    if (m[3].matched) CHECK(std::stod(m[3].str()) <= std::stod(m[1].str()));
+    const auto live = client->Get("/livez");
+    REQUIRE(live);
+    CHECK(std::regex_match(live->get_header_value("Server-Timing"), std::regex(R"(app;dur=[0-9]+\.[0-9]{3})")));
   }
 }
 

@@ -16,6 +16,7 @@
 #include <atomic>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <memory>
 #include <set>
 #include <thread>
@@ -554,4 +555,30 @@ TEST_CASE("replicas: --queue-size bounds the jobs queued in the whole database",
   CHECK(again->status == 202);
   CHECK(a.terminate() == 0);
   CHECK(b.terminate() == 0);
+}
+
+TEST_CASE("replicas: Server-Timing tells a status read's database time apart from its handler's",
+          "[store][replicas]") {
+  Setup setup;
+  Replica a("t0", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  const auto posted = http_post(a.port(), brdfmap::testing::small_csv_table(), "timing-1");
+  REQUIRE(posted);
+  REQUIRE(posted->status == 202);
+  const std::string id = json::parse(posted->body).at("id").get<std::string>();
+  httplib::Client c("127.0.0.1", a.port());
+  const auto status = c.Get(("/v1/fits/" + id).c_str());
+  REQUIRE(status);
+  REQUIRE(status->status == 200);
+  const std::string timing = status->get_header_value("Server-Timing");
+  INFO(timing);
+  std::smatch m;
+  REQUIRE(std::regex_match(timing, m, std::regex(R"(app;dur=([0-9]+\.[0-9]{3}), db;dur=([0-9]+\.[0-9]{3}))")));
+  const double app = std::stod(m[1].str()), db = std::stod(m[2].str());
+  CHECK(db > 0.0);  // one statement on the database at least
+  CHECK(db <= app);
+  // A request that asks nothing of the database says so by leaving `db` out.
+  const auto live = c.Get("/livez");
+  REQUIRE(live);
+  CHECK(std::regex_match(live->get_header_value("Server-Timing"), std::regex(R"(app;dur=[0-9]+\.[0-9]{3})")));
+  CHECK(a.terminate() == 0);
 }

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "daemon/http/problem.h"
+#include "daemon/http/server_timing.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -47,8 +48,10 @@ ReplicaJobManager::~ReplicaJobManager() { stop(); }
 // Why a pool rather than the connections in turn: a request given a connection that a slow
 // statement holds (an upload's insert, a full list) waited behind it while others stood idle.
 ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
+  const auto asked = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(reads_mutex_);
   if (free_reads_.empty() && options_.max_waiting_requests > 0 && waiting_reads_ >= options_.max_waiting_requests) {
+    server_timing::add_database(std::chrono::steady_clock::now() - asked);
     throw PostgresError("wait for a database connection",
                         "all " + std::to_string(reads_.size()) + " connections for requests are busy and " +
                             std::to_string(waiting_reads_) + " requests already wait for one",
@@ -58,6 +61,7 @@ ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
   const bool freed = read_freed_.wait_for(lock, options_.request_db_timeout, [this] { return !free_reads_.empty(); });
   --waiting_reads_;
   if (!freed) {
+    server_timing::add_database(std::chrono::steady_clock::now() - asked);
     throw PostgresError("wait for a database connection",
                         "all " + std::to_string(reads_.size()) + " connections for requests stayed busy for " +
                             std::to_string(options_.request_db_timeout.count()) + " ms",
@@ -65,10 +69,11 @@ ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
   }
   PostgresJobStore* store = free_reads_.back();
   free_reads_.pop_back();
-  return ReadLease(*this, *store);
+  return ReadLease(*this, *store, asked);
 }
 
 ReplicaJobManager::ReadLease::~ReadLease() {
+  server_timing::add_database(std::chrono::steady_clock::now() - asked_);
   {
     std::lock_guard<std::mutex> lock(owner_->reads_mutex_);
     owner_->free_reads_.push_back(store_);

@@ -117,10 +117,13 @@ class ReplicaJobManager : public WorkerJobQueue {
   InfoLog on_info_;
 
   /// A free connection of the HTTP requests' pool, given back when the lease ends (at the end
-  /// of the full expression for `reads()->get(id)`).
+  /// of the full expression for `reads()->get(id)`). The time from asking for it to giving it
+  /// back is the request's database time (http/server_timing.h).
   class ReadLease {
    public:
-    ReadLease(const ReplicaJobManager& owner, PostgresJobStore& store) : owner_(&owner), store_(&store) {}
+    ReadLease(const ReplicaJobManager& owner, PostgresJobStore& store,
+              std::chrono::steady_clock::time_point asked)
+        : owner_(&owner), store_(&store), asked_(asked) {}
     ReadLease(const ReadLease&) = delete;
     ReadLease& operator=(const ReadLease&) = delete;
     ~ReadLease();
@@ -129,6 +132,7 @@ class ReplicaJobManager : public WorkerJobQueue {
    private:
     const ReplicaJobManager* owner_;
     PostgresJobStore* store_;
+    std::chrono::steady_clock::time_point asked_;  ///< when the request asked for it
   };
   /// Waits up to request_db_timeout for a free connection; PostgresError (503) when none frees.
   ReadLease reads() const;
