@@ -40,6 +40,7 @@ add_library(brdfmap_service STATIC
   jobs/job_manager.cpp
   http/metrics.cpp
   http/server_timing.cpp
+  http/thread_slice.cpp
   routes/render_cache.cpp
   jobs/render_pool.cpp
   jobs/work_slots.cpp

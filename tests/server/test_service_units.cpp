@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -16,6 +18,7 @@
 #include <thread>
 
 #include "daemon/http/head_limits.h"
+#include "daemon/http/thread_slice.h"
 #include "daemon/jobs/job_manager.h"
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
@@ -502,6 +505,62 @@ TEST_CASE("work slots: at most `capacity` holders, a bounded wait, freed on rele
   CHECK(most.load() == 1);  // `second` is still held: one slot left for the eight threads
   second.reset();
   CHECK(slots.in_use() == 0);
+}
+
+TEST_CASE("connection threads: each asks for the short time slice and keeps its nice value") {
+  // Whether this kernel keeps a custom slice at all (EEVDF, Linux 6.12+): a thread of the test
+  // asks for one and reads it back. Where it does not, the connection threads cannot be seen
+  // to have one either.
+  std::optional<std::chrono::nanoseconds> probe;
+  std::thread([&] {
+    if (request_time_slice(std::chrono::microseconds(700))) probe = current_time_slice();
+  }).join();
+  if (probe != std::chrono::nanoseconds(std::chrono::microseconds(700))) {
+    WARN("this kernel does not keep a thread's time slice; nothing to check");
+    return;
+  }
+  // Two connection threads of the pool brdfmapd serves requests with, and the slice and nice
+  // value each one runs a task at.
+  MeteredTaskQueue queue(2);
+  std::mutex mutex;
+  std::condition_variable done;
+  std::vector<std::pair<std::optional<std::chrono::nanoseconds>, int>> seen;
+  for (int i = 0; i < 4; ++i) {
+    queue.enqueue([&] {
+      const auto slice = current_time_slice();
+      const int nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+      std::lock_guard<std::mutex> lock(mutex);
+      seen.emplace_back(slice, nice);
+      done.notify_all();
+    });
+  }
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    REQUIRE(done.wait_for(lock, std::chrono::seconds(10), [&] { return seen.size() == 4; }));
+  }
+  queue.shutdown();
+  const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  for (const auto& [slice, nice] : seen) {
+    CHECK(slice == std::chrono::nanoseconds(kConnectionThreadSlice));
+    CHECK(nice == own_nice);
+  }
+  // The caller's own slice is not changed.
+  CHECK(current_time_slice() != std::chrono::nanoseconds(kConnectionThreadSlice));
+}
+
+TEST_CASE("thread slice: asking keeps a lowered nice value") {
+  std::optional<std::chrono::nanoseconds> slice;
+  int nice_after = -100;
+  bool asked = false;
+  std::thread([&] {
+    (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 9);
+    asked = request_time_slice(std::chrono::microseconds(500));
+    slice = current_time_slice();
+    nice_after = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  }).join();
+  CHECK(asked);
+  CHECK(nice_after == 9);  // sched_setattr sets the nice value too: the current one is passed
+  CHECK(slice.has_value());
 }
 
 TEST_CASE("render pool: its threads run at the lowered nice value, the caller's does not change") {

@@ -1,4 +1,5 @@
 #include "daemon/http/head_limits.h"
+#include "daemon/http/thread_slice.h"
 
 #include <poll.h>
 #include <sys/socket.h>
@@ -146,6 +147,9 @@ std::optional<std::string> head_limits_raw_idempotency_key() {
 
 void MeteredTaskQueue::enqueue(std::function<void()> fn) {
   pool_.enqueue([fn = std::move(fn)] {
+    // Once per connection thread (thread_slice.h): a refusal leaves the default slice.
+    thread_local const bool sliced = request_time_slice(kConnectionThreadSlice);
+    (void)sliced;
     t_state.metered = true;
     t_state.fd = -1;  // each task is one connection
     fn();
