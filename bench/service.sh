@@ -31,7 +31,7 @@ if [[ -n "$SPLICE_FROM" ]]; then
     if [[ -f "$FRAGMENTS/$part.md" ]]; then WHICH+=("$part"); fi
   done
   if [[ ${#WHICH[@]} == 0 ]]; then echo "no service.md or service_postgres.md in $FRAGMENTS" >&2; exit 2; fi
-  RUN_NOTE="Spliced from the fragments in $(basename "$FRAGMENTS") by \`bash bench/service.sh --splice-only\` on $(date -u '+%Y-%m-%d %H:%M UTC') at commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown) (the run is described in the analysis)."
+  RUN_NOTE="From a run of bench_service made by hand (the analysis says which), spliced by \`bash bench/service.sh --splice-only\` on $(date -u '+%Y-%m-%d %H:%M UTC') at commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)."
 else
   cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBRDFMAP_BUILD_TESTS=OFF \
     -DBRDFMAP_BUILD_SERVER=ON -DBRDFMAP_BUILD_BENCH=ON >/dev/null
