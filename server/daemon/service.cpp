@@ -1,14 +1,15 @@
 #include "daemon/service.h"
 
-#include <malloc.h>
 #include <sys/socket.h>
 
 #include <chrono>
 #include <exception>
 
+#include "daemon/heap_release.h"
 #include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
+#include "daemon/http/server_timing.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -84,18 +85,8 @@ void close_after_response(httplib::Response& res) {
                            });
 }
 
-/// Hands the heap a finished render freed back to the system. A preview, plot or table
-/// allocates and frees many blocks below the mmap threshold (main.cpp); glibc keeps those free
-/// pages in its arenas, pinned between long-lived blocks such as render-cache entries, so the
-/// retained memory grew with every render. Under the 64-client mix (bench_service), with RSS
-/// sampled between rounds of 1,000 requests: RSS minus the render cache's bytes rose 148 ->
-/// 162 MiB from 1,000 to 6,000 requests without this and 139 -> 142 MiB with it (the rest is
-/// the cancelled jobs the mix leaves listed). One trim costs well under a render's time.
-void release_freed_heap() {
-#ifdef __GLIBC__
-  malloc_trim(0);
-#endif
-}
+/// What the render and send slots run after each release (heap_release.h).
+void release_freed_heap_of_render() { release_freed_heap_beyond(kRetainedFreeHeap); }
 
 }  // namespace
 
@@ -104,9 +95,9 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     : config_(std::move(config)),
       logger_(std::move(logger)),
       render_cache_(config_.render_cache_bytes),
-      render_slots_(config_.render_slots, release_freed_heap),
-      send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap),
-      huge_send_slots_(1, release_freed_heap),
+      render_slots_(config_.render_slots, release_freed_heap_of_render),
+      send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap_of_render),
+      huge_send_slots_(1, release_freed_heap_of_render),
       render_pool_(render_slots_.capacity(), config_.render_nice) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
@@ -463,6 +454,8 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
 
 void Service::guarded(const httplib::Request& req, httplib::Response& res,
                       const Handler& handler) {
+  const auto started = std::chrono::steady_clock::now();
+  server_timing::begin();
   try {
     handler(req, res);
   } catch (const ApiError& e) {
@@ -476,6 +469,7 @@ void Service::guarded(const httplib::Request& req, httplib::Response& res,
     logger_->error("request {} failed: {}", rid, e.what());
     write_problem(req, res, 500, "internal", "internal error; request id " + rid);
   }
+  res.set_header("Server-Timing", server_timing::header_value(std::chrono::steady_clock::now() - started));
   if (t_pipelined && res.get_header_value("Connection") != "close") {
     res.set_header("Connection", "close");
     if (!res.content_provider_) close_after_response(res);
