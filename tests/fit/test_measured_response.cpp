@@ -197,3 +197,29 @@ TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an un
   const double read_peak = truth.evaluate(normal, normal).value()[1];
   CHECK(material_peak > 1.1 * read_peak);
 }
+
+TEST_CASE("a fit finds the tilt of a sample mounted off the axis and keeps the material upright", "[response][slow]") {
+  // A GGX plastic whose normal is 0.29 deg off the instrument's axis: at normal incidence its
+  // peak sits at theta_o = 0.57 deg, and one side of every ring near it reads brighter.
+  MeasuredResponse tilt;
+  tilt.tilt_x = 0.004;
+  tilt.tilt_y = -0.003;
+  const AsMeasuredBrdf truth(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), tilt);
+  const FitResult found = fit_brdf(fine_scan(truth, 90.0), FitOptions{});
+  INFO(found.diagnostics.log_ratio.reason);
+  CHECK(found.parameters.response.tilt_x == Approx(0.004).margin(5e-4));
+  CHECK(found.parameters.response.tilt_y == Approx(-0.003).margin(5e-4));
+  // The material is the untilted plastic: rotation invariant about its normal.
+  const FittedBrdf material(found.parameters);
+  const Vec3 k1 = direction_from_spherical(degrees_to_radians(30.0), kPi);
+  const Vec3 k2 = direction_from_spherical(degrees_to_radians(31.0), 0.1);
+  const double base = material.evaluate(k1, k2).value()[0];
+  const double turned = material.evaluate(direction_from_spherical(degrees_to_radians(30.0), kPi + 1.3),
+                                          direction_from_spherical(degrees_to_radians(31.0), 1.4))
+                            .value()[0];
+  CHECK(turned == Approx(base).epsilon(1e-9));
+  // An upright sample's fit finds no tilt worth keeping (or one far below a mounting error's).
+  const AsMeasuredBrdf upright(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), MeasuredResponse{});
+  const FitResult plain = fit_brdf(fine_scan(upright, 90.0), FitOptions{});
+  CHECK(std::hypot(plain.parameters.response.tilt_x, plain.parameters.response.tilt_y) < 2e-4);
+}
