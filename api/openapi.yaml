@@ -195,13 +195,14 @@ paths:
         - name: measured_response
           in: query
           description: |
-            The instrument's response (docs/method.md "The measured response"): `auto` refits the
-            log-ratio stage's candidate through trial spot sizes (a Gaussian in the projected disk
-            (sin theta cos phi, sin theta sin phi), the aperture of a lens-imaging instrument) and
-            keeps one when it predicts the held-out rows more than 2 % better; the fit document's
-            `measured_response` then names it, and the material (parameters, renders, exports) is
-            the unblurred one. `off` reads the values as the material's.
-          schema: {type: string, enum: [auto, 'off'], default: auto}
+            The instrument's response (docs/method.md "The measured response"), fitted with the
+            material and kept apart from it: `auto` tries the sample's tilt, and the spot the peak
+            was read through where the upload names an instrument whose spot is known (an ASTM
+            SYSTEM_NAME of a Light Tec Mini-Diff: a Gaussian in the projected disk; of a
+            gonioreflectometer: a cone about each direction); `on` tries the spot on both charts
+            whatever the instrument; `off` reads the values as the material's. The fit document's
+            `measured_response` names what was kept; parameters, renders and exports are the material.
+          schema: {type: string, enum: [auto, 'on', 'off'], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees, 360 divided by a whole number (180 for half-turn-symmetric materials).
@@ -1025,7 +1026,8 @@ components:
           required: [disk_sigma]
           additionalProperties: false
           properties:
-            disk_sigma: {type: number, minimum: 0, maximum: 0.1}
+            disk_sigma: {type: number, minimum: 0, maximum: 0.1, description: 'The spot''s standard deviation: projected-disk units for the disk chart, radians for the sphere chart.'}
+            chart: {type: string, enum: [disk, sphere], description: 'Where the spot has one size: the projected disk (a lens-imaging instrument) or the sphere of directions (a goniometer''s detector cone); disk when absent.'}
             tilt_x: {type: number, minimum: -0.02, maximum: 0.02, description: 'The sample normal''s x in the instrument''s frame (a sample mounted slightly off the axis); 0 when absent.'}
             tilt_y: {type: number, minimum: -0.02, maximum: 0.02, description: 'Its y; 0 when absent.'}
         options: {$ref: '#/components/schemas/FitOptions'}
@@ -1135,7 +1137,7 @@ components:
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
         body: {type: string, enum: [auto, lambert, coated, shadowed], default: lambert, description: 'Added later; shadowed later still.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
-        measured_response: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
+        measured_response: {type: string, enum: [auto, 'on', 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}
@@ -1212,6 +1214,7 @@ components:
                 properties:
                   disk_sigma: {type: number, minimum: 0}
                   holdout_log: {type: number, minimum: 0}
+                  chart: {type: string, enum: [disk, sphere]}
             tilt_holdout_log: {type: number, minimum: 0, description: 'Added later. The GGX candidate with the sample''s tilt fitted: its held-out log-ratio RMS; 0 when not fitted. Absent in older documents.'}
             converged: {type: boolean}
             down_weighted:

@@ -27,6 +27,7 @@
 #include "common/bench_support.h"
 #include "fit/fitter.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 #include "suite/suite_runner.h"
 #include "synth/analytic_brdfs.h"
 
@@ -103,7 +104,10 @@ FitFunction recording_fit_function(const FitOptions& options, std::shared_ptr<Fi
       model.note = d.reason;
     } else {
       record.brdf = std::make_shared<FittedBrdf>(record.result.parameters);
-      model.brdf = record.brdf;
+      // Scored against the table's values: the material as the instrument reads it.
+      model.brdf = record.result.parameters.response.identity()
+                       ? std::shared_ptr<const BrdfFunction>(record.brdf)
+                       : std::make_shared<AsMeasuredBrdf>(record.brdf, record.result.parameters.response);
       model.parameter_count = brdfmap_parameter_count(record.result.parameters);
       if (d.status == FitStatus::iteration_cap) model.note = "iteration cap";
     }

@@ -2,6 +2,7 @@
 
 #include "fit/fitter.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 
 namespace brdfmap::bench {
 
@@ -78,6 +79,8 @@ long brdfmap_parameter_count(const FitParameters& parameters) {
     count += static_cast<long>(lobe.u.weights.size() + lobe.v.weights.size()) + 5;
     if (lobe.form != DensityForm::separable) count += 1;  // phi0 of the rotated forms
   }
+  if (parameters.response.blurred()) count += 1;  // the spot's sigma
+  if (parameters.response.tilted()) count += 2;   // the sample normal's x, y
   return count;
 }
 
@@ -89,7 +92,8 @@ FitFunction brdfmap_fit_function(const FitOptions& options) {
       model.note = fit.diagnostics.reason;
       return model;
     }
-    model.brdf = std::make_shared<FittedBrdf>(fit.parameters);
+    // Scored against measured values: the material as the instrument reads it.
+    model.brdf = as_measured(fit.parameters);
     model.parameter_count = brdfmap_parameter_count(fit.parameters);
     if (fit.diagnostics.status == FitStatus::iteration_cap) model.note = "iteration cap";
     return model;

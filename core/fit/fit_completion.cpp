@@ -90,9 +90,14 @@ void note_response(const FitParameters& params, FitDiagnostics& diag) {
          << (r.blurred() ? ";" : "");
   }
   if (r.blurred()) {
-    note << " the peak read through a spot of sigma " << r.disk_sigma << " in the projected disk (about "
-         << radians_to_degrees(r.disk_sigma) << " deg at normal incidence, " << radians_to_degrees(2.0 * r.disk_sigma)
-         << " deg in theta at 60 deg)";
+    if (r.chart == SpotChart::disk) {
+      note << " the peak read through a spot of sigma " << r.disk_sigma << " in the projected disk (about "
+           << radians_to_degrees(r.disk_sigma) << " deg at normal incidence, " << radians_to_degrees(2.0 * r.disk_sigma)
+           << " deg in theta at 60 deg: a lens-imaging instrument's)";
+    } else {
+      note << " the peak read through a cone of sigma " << radians_to_degrees(r.disk_sigma)
+           << " deg about each outgoing direction (a goniometer detector's)";
+    }
   }
   note << ". Renders, previews and exports show the material; `brdfmap eval --as-measured` writes what the "
           "instrument reads (the option measured_response off, --measured-response off, reads the values as "

@@ -190,11 +190,12 @@ std::vector<FitOptionRow> make_table() {
                            {"keep", "fitted like every sample"}},
                           std::string("keep")));
   rows.push_back(text_row("measured_response", "measured-response", "MODE",
-                          "the instrument's response: the peak read through a spot of fixed size in the "
-                          "projected disk (a lens-imaging instrument's aperture), fitted with the material "
-                          "and kept apart from it",
+                          "the instrument's response, fitted with the material and kept apart from it: the "
+                          "sample's tilt, and the spot its peak was read through",
                           &FitOptions::measured_response,
-                          {{"auto", "trial spot sizes; one is kept when it predicts held-out rows more than 2 % better"},
+                          {{"auto", "the tilt; the spot where the file names an instrument whose spot is known "
+                                    "(a lens-imaging Mini-Diff: on the projected disk; a gonioreflectometer: a cone)"},
+                           {"on", "the tilt and the spot on both charts, whatever the instrument"},
                            {"off", "the values are read as the material's"}},
                           std::string("off")));
   FitOptionRange period_range;

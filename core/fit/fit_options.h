@@ -101,7 +101,8 @@ enum class InstrumentArtifacts {
 /// Whether the log-ratio stage may find the instrument's response (model/measured_response.h):
 /// the spot through which the peak was read.
 enum class MeasuredResponseMode {
-  automatic,  ///< trial spot sizes, one kept when it predicts held-out rows more than 2 % better
+  automatic,  ///< the tilt; the spot in the chart the table's instrument has (its file names it)
+  on,         ///< the tilt and the spot, both charts tried, whatever the instrument
   off,        ///< the values are the material's
 };
 
@@ -277,6 +278,7 @@ template <>
 struct EnumNames<MeasuredResponseMode> {
   static constexpr const char* noun = "measured response";
   static constexpr EnumName<MeasuredResponseMode> entries[] = {{MeasuredResponseMode::automatic, "auto"},
+                                                               {MeasuredResponseMode::on, "on"},
                                                                {MeasuredResponseMode::off, "off"},
                                                                {MeasuredResponseMode::automatic, "automatic", true}};
 };

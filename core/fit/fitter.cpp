@@ -119,7 +119,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     // 6. The log-ratio stage; its model, when kept, replaces the candidate and its convergence.
     std::optional<FitQuality> quality = profile.quality;
     const bool one_azimuth = state.isotropy && state.isotropy->one_azimuth;
-    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, one_azimuth, state.model.params, diag)) {
+    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, one_azimuth, state.table.metadata, state.model.params, diag)) {
       state.model.converged = diag.log_ratio.converged;
       state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
       state.model.ggx_taken = false;

@@ -41,7 +41,8 @@ Rgb measured_floor_of(const std::vector<PreparedSample>& samples, const Rgb& sep
 }  // namespace
 
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
-                           const Rgb& separated_rho_d, bool one_azimuth, FitParameters& params,
+                           const Rgb& separated_rho_d, bool one_azimuth,
+                           const std::map<std::string, std::string>& metadata, FitParameters& params,
                            FitDiagnostics& diag) {
   LogRatioStageReport& report = diag.log_ratio;
   if (options.log_ratio_stage == LogRatioStage::off) {
@@ -67,9 +68,21 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   settings.body = options.body;
   settings.measured_floor = measured_floor_of(samples, separated_rho_d);
   settings.one_azimuth = one_azimuth && options.isotropy == Isotropy::automatic;
-  if (options.measured_response == MeasuredResponseMode::off) {
-    settings.disk_sigmas.clear();
-    settings.fit_tilt = false;
+  switch (options.measured_response) {
+    case MeasuredResponseMode::off:
+      settings.disk_sigmas.clear();
+      settings.fit_tilt = false;
+      break;
+    case MeasuredResponseMode::on: break;  // both charts
+    case MeasuredResponseMode::automatic: {
+      // The spot only where the file names an instrument whose spot is known: a spot on the
+      // wrong chart fits the rows between measured ones and mispredicts an unseen incidence.
+      const auto name = metadata.find("astm.SYSTEM_NAME");
+      const std::optional<SpotChart> chart =
+          name != metadata.end() ? instrument_spot_chart(name->second) : std::nullopt;
+      settings.spot_charts = chart ? std::vector<SpotChart>{*chart} : std::vector<SpotChart>{};
+      break;
+    }
   }
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;

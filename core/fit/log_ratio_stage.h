@@ -2,6 +2,9 @@
 // options, the candidate compared with the pipeline's model, and the diagnostics it leaves.
 #pragma once
 
+#include <map>
+#include <string>
+
 #include <vector>
 
 #include "fit/fit_options.h"
@@ -20,9 +23,11 @@ namespace brdfmap {
 /// in the isotropy and amplitude decisions, fit_decisions.h). `separated_rho_d` is the diffuse
 /// separation's rho_d; the measured floor per channel is the larger of it and pi times the 5th
 /// percentile of the samples' values. `one_azimuth`: every sample has the same phi_i (with
-/// isotropy auto, an anisotropic lobe then breaks the bounds).
+/// isotropy auto, an anisotropic lobe then breaks the bounds). `metadata` is the table's (its
+/// instrument's name chooses the chart of the measured response's spot under auto).
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
-                           const Rgb& separated_rho_d, bool one_azimuth, FitParameters& params,
+                           const Rgb& separated_rho_d, bool one_azimuth,
+                           const std::map<std::string, std::string>& metadata, FitParameters& params,
                            FitDiagnostics& diag);
 
 }  // namespace brdfmap

@@ -286,7 +286,7 @@ bool choose_response(const std::vector<PreparedSample>& instrument, const std::v
                      const std::vector<std::size_t>& train, const std::vector<std::size_t>& held,
                      const RealDataStageSettings& settings, const LogRatioSettings& fit_settings, LogRatioFit& chosen,
                      LogRatioStageReport& decision, ResponseSamples& store, std::ostringstream& why) {
-  if (!chosen.valid || settings.disk_sigmas.empty()) return false;
+  if (!chosen.valid || settings.disk_sigmas.empty() || settings.spot_charts.empty()) return false;
   const FittedBrdf reference(chosen.model.to_parameters());
   LogRatioSettings blurred = fit_settings;
   blurred.body = decision.body;
@@ -297,30 +297,38 @@ bool choose_response(const std::vector<PreparedSample>& instrument, const std::v
   trial_rows.insert(trial_rows.end(), trial_held.begin(), trial_held.end());
   const double unblurred = holdout_log(samples, trial_held, reference, settings.epsilon);
   double best_log = unblurred, best_sigma = 0.0;
-  for (double sigma : settings.disk_sigmas) {
-    MeasuredResponse response = decision.response;
-    response.disk_sigma = sigma;
-    const ResponseSamples read = response_samples(instrument, response, reference, settings.epsilon, &trial_rows);
-    blurred.response = &read;
-    const LogRatioFit fit = fit_log_ratio(samples, trial_train, chosen.model, blurred);
-    if (!fit.valid) continue;
-    const double log = holdout_log(samples, trial_held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, &read);
-    decision.response_trials.push_back({sigma, log});
-    if (log < best_log) {
-      best_log = log;
-      best_sigma = sigma;
+  SpotChart best_chart = SpotChart::disk;
+  for (SpotChart chart : settings.spot_charts) {
+    for (double sigma : settings.disk_sigmas) {
+      MeasuredResponse response = decision.response;
+      response.disk_sigma = sigma;
+      response.chart = chart;
+      const ResponseSamples read = response_samples(instrument, response, reference, settings.epsilon, &trial_rows);
+      blurred.response = &read;
+      const LogRatioFit fit = fit_log_ratio(samples, trial_train, chosen.model, blurred);
+      if (!fit.valid) continue;
+      const double log =
+          holdout_log(samples, trial_held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, &read);
+      decision.response_trials.push_back({sigma, log, chart});
+      if (log < best_log) {
+        best_log = log;
+        best_sigma = sigma;
+        best_chart = chart;
+      }
     }
   }
   if (!(best_sigma > 0.0) || !(best_log < (1.0 - settings.response_margin) * unblurred)) return false;
   MeasuredResponse response = decision.response;
   response.disk_sigma = best_sigma;
+  response.chart = best_chart;
   ResponseSamples read = response_samples(instrument, response, reference, settings.epsilon);
   blurred.response = &read;
   const LogRatioFit fit = fit_log_ratio(samples, train, chosen.model, blurred);
   if (!fit.valid) return false;
   const double log = holdout_log(samples, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon, &read);
   if (!(log < (1.0 - settings.response_margin) * decision.candidate_holdout_log)) return false;
-  why << "the peak read through a spot of sigma " << best_sigma << " in the projected disk (held-out log RMS "
+  why << "the peak read through a spot of sigma " << best_sigma
+      << (best_chart == SpotChart::disk ? " in the projected disk" : " rad on the sphere") << " (held-out log RMS "
       << log << ", against " << decision.candidate_holdout_log << " unblurred); ";
   store = std::move(read);
   chosen = fit;

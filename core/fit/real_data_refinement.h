@@ -51,15 +51,18 @@ struct RealDataStageSettings {
   double settled_log = 1e-3;
   /// Also try the semi-parametric profile fitted on the log ratio (log_ratio_profile.h).
   bool profile_candidate = true;
-  /// Trial spot sizes of the instrument's response (model/measured_response.h); empty: the
-  /// values are read as the material's.
+  /// Trial spot sizes of the instrument's response (model/measured_response.h), each on the
+  /// disk and on the sphere; empty: the values are read as the material's.
   std::vector<double> disk_sigmas = {0.01, 0.02, 0.03, 0.04, 0.05};
-  /// A response is kept when its candidate is this much lower on the held-out rows.
-  double response_margin = 0.02;
+  /// The charts the spot is tried on (empty: no spot).
+  std::vector<SpotChart> spot_charts = {SpotChart::disk, SpotChart::sphere};
+  /// A response is kept when its candidate is this much lower on the held-out rows (a spot
+  /// that only smooths the noise of a model's own family gains 5-7 %; a real instrument's 6-30 %).
+  double response_margin = 0.05;
   /// Also try the sample's tilt (model/measured_response.h), kept when its candidate is
   /// tilt_margin lower on the held-out rows.
   bool fit_tilt = true;
-  double tilt_margin = 0.005;
+  double tilt_margin = 0.03;
 };
 
 /// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
@@ -88,6 +91,7 @@ struct LogRatioStageReport {
   struct ResponseTrial {
     double disk_sigma = 0.0;
     double holdout_log = 0.0;
+    SpotChart chart = SpotChart::disk;
   };
   std::vector<ResponseTrial> response_trials;
   double tilt_holdout_log = 0.0;       ///< the tilted GGX candidate's; 0 when not fitted

@@ -66,7 +66,7 @@ ResponseSamples response_samples(const std::vector<PreparedSample>& samples, con
   for (std::size_t j = 0; j < samples.size(); ++j) {
     const PreparedSample& s = samples[j];
     out.first.push_back(out.nodes.size());
-    const LobeWidths widths = lobe_widths(alpha, s.k1, s.k2);
+    const LobeWidths widths = lobe_widths(alpha, s.k1, s.k2, response.chart);
     if (!response.identity() && (listed.empty() || listed[j] != 0) && may_spread(reference, s, response.disk_sigma, widths, epsilon)) {
       response_nodes(response, s.k1, s.k2, widths, nodes);
       const Vec3 s1 = to_sample_frame(response, s.k1), s2 = to_sample_frame(response, s.k2);

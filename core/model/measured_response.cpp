@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 
 #include "math/errors.h"
@@ -30,6 +31,14 @@ int nodes_along(double sigma, double width) {
 
 }  // namespace
 
+std::optional<SpotChart> instrument_spot_chart(const std::string& system_name) {
+  std::string name = system_name;
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (name.find("mini-diff") != std::string::npos || name.find("minidiff") != std::string::npos) return SpotChart::disk;
+  if (name.find("gonio") != std::string::npos) return SpotChart::sphere;
+  return std::nullopt;
+}
+
 Vec3 MeasuredResponse::normal() const {
   return Vec3{tilt_x, tilt_y, std::sqrt(std::max(1.0 - tilt_x * tilt_x - tilt_y * tilt_y, 0.0))};
 }
@@ -44,11 +53,11 @@ Vec3 to_sample_frame(const MeasuredResponse& response, const Vec3& k) {
   return k + vk + vvk * (1.0 / (1.0 + n.z));
 }
 
-LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2) {
+LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2, SpotChart chart) {
   const double half = 2.0 * 0.64 * alpha;  // theta_o half width
   const Vec3 h = half_vector(k1, k2);
   LobeWidths w;
-  w.along = std::max(half * std::max(k2.z, 0.0), kMinWidth);
+  w.along = std::max(chart == SpotChart::disk ? half * std::max(k2.z, 0.0) : half, kMinWidth);
   w.across = std::max(half * std::clamp(k1.dot(h), 0.0, 1.0), kMinWidth);
   return w;
 }
@@ -77,6 +86,11 @@ void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3
     ay = 0.0;
   }
   const int na = nodes_along(sigma, widths.along), nb = nodes_along(sigma, widths.across);
+  // The sphere chart's tangent basis at k2: t1 along the plane of incidence, t2 across it.
+  Vec3 t1{ax, ay, 0.0};
+  t1 = (t1 - k2 * k2.dot(t1)).normalized();
+  if (!(t1.length() > 0.5)) t1 = Vec3{1.0, 0.0, 0.0};
+  const Vec3 t2{k2.y * t1.z - k2.z * t1.y, k2.z * t1.x - k2.x * t1.z, k2.x * t1.y - k2.y * t1.x};
   const double step_a = 2.0 * kReach * sigma / na, step_b = 2.0 * kReach * sigma / nb;
   double total = 0.0;
   for (int a = 0; a < na; ++a) {
@@ -85,12 +99,22 @@ void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3
       const double across = (b - (nb - 1) / 2) * step_b;
       // Within the circle of radius kReach sigma (the square's corners carry 1e-5 of the mass).
       if (along * along + across * across > kReach * kReach * sigma * sigma) continue;
-      const double x = k2.x + along * ax - across * ay;
-      const double y = k2.y + along * ay + across * ax;
-      const double r2 = x * x + y * y;
-      if (r2 >= kRimRadiusSquared) continue;
+      Vec3 node;
+      if (response.chart == SpotChart::disk) {
+        const double x = k2.x + along * ax - across * ay;
+        const double y = k2.y + along * ay + across * ax;
+        const double r2 = x * x + y * y;
+        if (r2 >= kRimRadiusSquared) continue;
+        node = Vec3{x, y, std::sqrt(1.0 - r2)};
+      } else {
+        // The exponential map: the offset's length is the angle from k2.
+        const double angle = std::hypot(along, across);
+        const Vec3 direction = angle > 0.0 ? (t1 * (along / angle) + t2 * (across / angle)) : t1;
+        node = k2 * std::cos(angle) + direction * std::sin(angle);
+        if (node.z * node.z <= 1.0 - kRimRadiusSquared || node.z <= 0.0) continue;
+      }
       const double w = std::exp(-0.5 * (along * along + across * across) / (sigma * sigma));
-      out.push_back({Vec3{x, y, std::sqrt(1.0 - r2)}, w});
+      out.push_back({node, w});
       total += w;
     }
   }
@@ -121,7 +145,7 @@ std::optional<Rgb> AsMeasuredBrdf::evaluate(const Vec3& k1, const Vec3& k2) cons
   const std::optional<Rgb> material = material_->evaluate(s1, s2);
   if (!response_.blurred() || !material || s1.z <= 0.0 || k2.z <= 0.0) return material;
   thread_local std::vector<ResponseNode> nodes;
-  response_nodes(response_, k1, k2, lobe_widths(alpha_, s1, s2), nodes);
+  response_nodes(response_, k1, k2, lobe_widths(alpha_, s1, s2, response_.chart), nodes);
   const Rgb nominal = material_->specular(s1, s2);
   Rgb out = *material;
   for (int c = 0; c < 3; ++c) out[c] -= nominal[c];

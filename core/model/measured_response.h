@@ -17,6 +17,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "math/conventions.h"
@@ -33,8 +34,16 @@ struct FitParameters;
 /// frame (a sample mounted a fraction of a degree off the stage's axis moves the mirror direction
 /// by twice that: at normal incidence the peak leaves theta_o = 0 and one side of every ring
 /// reads brighter than the other).
+/// Where the spot has one size: on the projected disk (a lens-imaging instrument: its detector
+/// is the disk plane) or on the sphere of directions (a goniometer's detector: a cone of fixed
+/// angle about k2).
+enum class SpotChart { disk, sphere };
+
 struct MeasuredResponse {
-  double disk_sigma = 0.0;  ///< in projected-disk units (sin theta); 0.0175 is about 1 deg at normal incidence
+  /// The spot's standard deviation: in projected-disk units (sin theta) for the disk chart, in
+  /// radians for the sphere chart; 0.0175 is about 1 deg at normal incidence either way.
+  double disk_sigma = 0.0;
+  SpotChart chart = SpotChart::disk;
   double tilt_x = 0.0;      ///< the sample normal's x in the instrument frame
   double tilt_y = 0.0;      ///< its y
   bool blurred() const { return disk_sigma > 0.0; }
@@ -43,6 +52,11 @@ struct MeasuredResponse {
   /// The sample's normal in the instrument frame.
   Vec3 normal() const;
 };
+
+/// The chart of an instrument's spot from its name (an ASTM file's SYSTEM_NAME): a Light Tec
+/// Mini-Diff images the outgoing hemisphere through a lens (the disk); a gonioreflectometer's
+/// detector subtends a cone (the sphere); none for a name that says neither.
+std::optional<SpotChart> instrument_spot_chart(const std::string& system_name);
 
 /// The largest tilt component the fit and fit.json accept: 0.02 (1.15 deg) is more than any
 /// mounted sample is off; a larger "tilt" is a lobe's asymmetry, not the mounting.
@@ -62,18 +76,19 @@ struct ResponseNode {
 /// wider than any instrument's spot; a wider "response" would be a lobe, not a response.
 inline constexpr double kMaxDiskSigma = 0.1;
 
-/// Widths (projected-disk units) of the specular lobe near k2 for light from k1 along the plane
-/// of incidence and across it, for a lobe of elliptical scale alpha: a GGX lobe falls to half
-/// at theta_h = 0.64 alpha, and theta_o moves twice as far as theta_h; in the disk plane that is
-/// scaled by cos theta_o along the plane and by k1.h across it.
+/// Widths (in `chart`'s units) of the specular lobe near k2 for light from k1 along the plane of
+/// incidence and across it, for a lobe of elliptical scale alpha: a GGX lobe falls to half at
+/// theta_h = 0.64 alpha, and theta_o moves twice as far as theta_h; across the plane that is
+/// scaled by k1.h, and along it, in the disk plane, by cos theta_o.
 struct LobeWidths {
   double along = 1.0;
   double across = 1.0;
 };
-LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2);
+LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2, SpotChart chart = SpotChart::disk);
 
 /// The nodes of `response` around `k2` for light from `k1`: a product midpoint rule over the
-/// disk of radius 3.5 sigma of the Gaussian in the projected-disk plane, weighted by the Gaussian, its axes
+/// disk of radius 3.5 sigma of the Gaussian in the response's chart (the projected-disk plane,
+/// or the sphere's tangent plane at k2 mapped back onto the sphere), weighted by the Gaussian, its axes
 /// along and across the plane of incidence (k1's azimuth; k2's at normal incidence) so that
 /// turning both directions about the normal turns the nodes with them (an isotropic material
 /// stays isotropic as read). Along each axis the spacing is at most `kNodeSpacing` times the

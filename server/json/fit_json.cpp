@@ -236,9 +236,22 @@ FitQuality quality_from_json(const json& object, const std::string& path) {
   return q;
 }
 
+const char* chart_name(SpotChart chart) { return chart == SpotChart::disk ? "disk" : "sphere"; }
+
+SpotChart parse_chart(const json& object, const std::string& path) {
+  if (!object.contains("chart")) return SpotChart::disk;  // written before the sphere chart
+  const std::string name = get_string(object, "chart", path);
+  if (name == "disk") return SpotChart::disk;
+  if (name == "sphere") return SpotChart::sphere;
+  fail(join(path, "chart"), "one of disk, sphere");
+  return SpotChart::disk;
+}
+
 json response_trials_to_json(const std::vector<LogRatioStageReport::ResponseTrial>& trials) {
   json out = json::array();
-  for (const auto& t : trials) out.push_back({{"disk_sigma", t.disk_sigma}, {"holdout_log", t.holdout_log}});
+  for (const auto& t : trials) {
+    out.push_back({{"disk_sigma", t.disk_sigma}, {"holdout_log", t.holdout_log}, {"chart", chart_name(t.chart)}});
+  }
   return out;
 }
 
@@ -253,6 +266,7 @@ MeasuredResponse measured_response_from_json(const json& document) {
   if (!(response.disk_sigma >= 0.0 && response.disk_sigma <= kMaxDiskSigma)) {
     fail("measured_response.disk_sigma", "a number in [0, 0.1] (projected-disk units)");
   }
+  response.chart = parse_chart(r, "measured_response");
   // The tilt came with the spot; a document with only disk_sigma has none.
   for (const char* key : {"tilt_x", "tilt_y"}) {
     const double t = get_number_or(r, key, "measured_response", 0.0);
@@ -315,7 +329,8 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
     for (std::size_t i = 0; i < trials.size(); ++i) {
       const std::string ipath = tpath + "[" + std::to_string(i) + "]";
       if (!trials[i].is_object()) fail(ipath, "an object {disk_sigma, holdout_log}");
-      r.response_trials.push_back({get_number(trials[i], "disk_sigma", ipath), get_number(trials[i], "holdout_log", ipath)});
+      r.response_trials.push_back({get_number(trials[i], "disk_sigma", ipath), get_number(trials[i], "holdout_log", ipath),
+                                   parse_chart(trials[i], ipath)});
     }
   }
   const std::string dpath = join(path, "down_weighted");
@@ -502,6 +517,7 @@ json fit_result_to_json(const FitResult& result) {
         {"lobes", lobes}}},
       {"measured_response",
        {{"disk_sigma", result.parameters.response.disk_sigma},
+        {"chart", chart_name(result.parameters.response.chart)},
         {"tilt_x", result.parameters.response.tilt_x},
         {"tilt_y", result.parameters.response.tilt_y}}},
       {"options", fit_options_to_json(result.options)},

@@ -48,7 +48,14 @@ double brute_force(const FittedBrdf& material, const Vec3& k1, const Vec3& k2, d
 
 }  // namespace
 
-TEST_CASE("the response's 21-node rule follows the projected-disk Gaussian's integral of a GGX lobe",
+TEST_CASE("the instrument's name chooses the spot's chart", "[response]") {
+  CHECK(instrument_spot_chart("Mini-Diff V2") == SpotChart::disk);
+  CHECK(instrument_spot_chart("Cornell/Kodak gonioreflectometer") == SpotChart::sphere);
+  CHECK_FALSE(instrument_spot_chart("a photometric camera").has_value());
+  CHECK_FALSE(instrument_spot_chart("").has_value());
+}
+
+TEST_CASE("the response's node rule follows the projected-disk Gaussian's integral of a GGX lobe",
           "[response]") {
   for (double alpha : {0.03, 0.08}) {
     const auto material = std::make_shared<FittedBrdf>(ggx_plastic(alpha));
@@ -78,6 +85,25 @@ TEST_CASE("the response's 21-node rule follows the projected-disk Gaussian's int
       }
     }
   }
+}
+
+TEST_CASE("the sphere chart's cone agrees with the disk's spot where the two charts meet, and widens less at grazing",
+          "[response]") {
+  const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.04));
+  MeasuredResponse disk, sphere;
+  disk.disk_sigma = sphere.disk_sigma = 0.02;
+  sphere.chart = SpotChart::sphere;
+  const AsMeasuredBrdf on_disk(material, disk), on_sphere(material, sphere);
+  const Vec3 normal{0.0, 0.0, 1.0};
+  // At normal incidence the charts agree to second order in theta.
+  for (double theta_o_deg : {0.0, 1.0, 2.0, 4.0}) {
+    const Vec3 k2 = direction_from_spherical(degrees_to_radians(theta_o_deg), 0.3);
+    CHECK(on_sphere.evaluate(normal, k2).value()[0] == Approx(on_disk.evaluate(normal, k2).value()[0]).epsilon(0.01));
+  }
+  // At theta_i = 60 deg the disk's spot spans twice the angle along the plane: its peak is lower.
+  const Vec3 k1 = direction_from_spherical(degrees_to_radians(60.0), kPi);
+  const Vec3 mirror{-k1.x, -k1.y, k1.z};
+  CHECK(on_disk.evaluate(k1, mirror).value()[0] < 0.95 * on_sphere.evaluate(k1, mirror).value()[0]);
 }
 
 TEST_CASE("an isotropic material read through the response stays rotation invariant about the normal",
@@ -175,9 +201,16 @@ TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an un
   spot.disk_sigma = 0.03;
   const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.04));
   const AsMeasuredBrdf truth(material, spot);
-  const BrdfTable table = fine_scan(truth, 40.0);
+  BrdfTable table = fine_scan(truth, 40.0);
+  // A file without an instrument's name: auto tries the tilt only.
+  const FitResult unnamed = fit_brdf(table, FitOptions{});
+  CHECK_FALSE(unnamed.parameters.response.blurred());
+  CHECK(unnamed.diagnostics.log_ratio.response_trials.empty());
+  // The ASTM header of a Mini-Diff names it: auto tries the spot on the projected disk.
+  table.metadata["astm.SYSTEM_NAME"] = "Mini-Diff V2";
   FitOptions with;
   const FitResult found = fit_brdf(table, with);
+  CHECK(found.parameters.response.chart == SpotChart::disk);
   FitOptions without;
   without.measured_response = MeasuredResponseMode::off;
   const FitResult plain = fit_brdf(table, without);
@@ -185,6 +218,13 @@ TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an un
   CHECK(found.parameters.response.disk_sigma >= 0.02);
   CHECK(found.parameters.response.disk_sigma <= 0.04);
   CHECK(plain.parameters.response.identity());
+  // `on` tries both charts whatever the file says; the disk still wins on this truth.
+  table.metadata.erase("astm.SYSTEM_NAME");
+  FitOptions on;
+  on.measured_response = MeasuredResponseMode::on;
+  const FitResult both = fit_brdf(table, on);
+  CHECK(both.parameters.response.chart == SpotChart::disk);
+  CHECK(both.diagnostics.log_ratio.response_trials.size() == 10);
   const BrdfTable full = fine_scan(truth, 90.0);
   const double with_log = incidence_60_log(*as_measured(found.parameters), truth, full);
   const double plain_log = incidence_60_log(*as_measured(plain.parameters), truth, full);
