@@ -19,15 +19,8 @@ bool may_spread(const FittedBrdf& reference, const PreparedSample& s, double sig
   const double mx = -s.k1.x - s.k2.x, my = -s.k1.y - s.k2.y;
   const double near = 3.5 * sigma + 2.0 * std::max(widths.along, widths.across);
   if (mx * mx + my * my < near * near) return true;
-  double ax = s.k1.x, ay = s.k1.y;
-  const double length = std::hypot(ax, ay);
-  if (length > 1e-9) {
-    ax /= length;
-    ay /= length;
-  } else {
-    ax = 1.0;
-    ay = 0.0;
-  }
+  const DiskAxis axis = incidence_axis(s.k1, s.k2);
+  const double ax = axis.x, ay = axis.y;
   const double h = 1.5 * sigma;
   const Rgb center = reference.specular(s.k1, s.k2);
   Rgb sum{0.0, 0.0, 0.0};

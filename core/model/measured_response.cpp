@@ -53,6 +53,14 @@ Vec3 to_sample_frame(const MeasuredResponse& response, const Vec3& k) {
   return k + vk + vvk * (1.0 / (1.0 + n.z));
 }
 
+DiskAxis incidence_axis(const Vec3& k1, const Vec3& k2) {
+  for (const Vec3* k : {&k1, &k2}) {
+    const double length = std::hypot(k->x, k->y);
+    if (length > 1e-9) return {k->x / length, k->y / length};
+  }
+  return {};
+}
+
 LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2, SpotChart chart) {
   const double half = 2.0 * 0.64 * alpha;  // theta_o half width
   const Vec3 h = half_vector(k1, k2);
@@ -71,20 +79,8 @@ void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3
   }
   const double sigma = response.disk_sigma;
   // The rule's first axis: along the plane of incidence.
-  double ax = k1.x, ay = k1.y;
-  double length = std::hypot(ax, ay);
-  if (!(length > 1e-9)) {
-    ax = k2.x;
-    ay = k2.y;
-    length = std::hypot(ax, ay);
-  }
-  if (length > 1e-9) {
-    ax /= length;
-    ay /= length;
-  } else {
-    ax = 1.0;
-    ay = 0.0;
-  }
+  const DiskAxis axis = incidence_axis(k1, k2);
+  const double ax = axis.x, ay = axis.y;
   const int na = nodes_along(sigma, widths.along), nb = nodes_along(sigma, widths.across);
   // The sphere chart's tangent basis at k2: t1 along the plane of incidence, t2 across it.
   Vec3 t1{ax, ay, 0.0};

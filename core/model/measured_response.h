@@ -86,6 +86,13 @@ struct LobeWidths {
 };
 LobeWidths lobe_widths(double alpha, const Vec3& k1, const Vec3& k2, SpotChart chart = SpotChart::disk);
 
+/// The unit direction of the plane of incidence in the disk plane: k1's azimuth, k2's at normal
+/// incidence, x when both are at the normal. The axis the response's rule is laid along.
+struct DiskAxis {
+  double x = 1.0, y = 0.0;
+};
+DiskAxis incidence_axis(const Vec3& k1, const Vec3& k2);
+
 /// The nodes of `response` around `k2` for light from `k1`: a product midpoint rule over the
 /// disk of radius 3.5 sigma of the Gaussian in the response's chart (the projected-disk plane,
 /// or the sphere's tangent plane at k2 mapped back onto the sphere), weighted by the Gaussian, its axes
