@@ -485,6 +485,15 @@ paths:
         row; `text/csv` out: the same columns with `r,g,b` appended. `application/json` in:
         `{"directions": [[theta_i, phi_i, theta_o, phi_o], ...]}`; out: `{"values": [[r, g, b], ...]}`.
         The answer has the body's media type. At most 1,000,000 rows.
+      parameters:
+        - name: read
+          in: query
+          description: |
+            `material` (the default): the fitted material, what renders and exports show;
+            `measured`: what the instrument reads of it, the fit document's `measured_response`
+            (the sample's tilt, the spot) applied, as `brdfmap eval --as-measured`. A fit without
+            a response gives the same values either way.
+          schema: {type: string, enum: [material, measured], default: material}
       requestBody:
         required: true
         content:

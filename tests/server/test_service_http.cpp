@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "service_harness.h"
 #include "table/rgl_test_file.h"
@@ -86,7 +88,14 @@ TEST_CASE("probes: livez, readyz and metrics answer as documented", "[http]") {
   REQUIRE(ready);
   CHECK(ready->status == 200);
   require_conforms("/readyz", "GET", ready);
-  const auto metrics = client->Get("/metrics");
+  // A request is counted once its answer is written, which the client may see first: the
+  // counter of the /livez above may show up a scrape later on a busy machine.
+  const char* livez_counter = "brdfmap_http_requests_total{route=\"/livez\",method=\"GET\",status=\"200\"}";
+  auto metrics = client->Get("/metrics");
+  for (int attempt = 0; attempt < 40 && metrics && metrics->body.find(livez_counter) == std::string::npos; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    metrics = client->Get("/metrics");
+  }
   REQUIRE(metrics);
   CHECK(metrics->status == 200);
   CHECK(metrics->get_header_value("Content-Type").rfind("text/plain", 0) == 0);
@@ -465,6 +474,17 @@ TEST_CASE("results: evaluate in CSV and JSON", "[http]") {
   REQUIRE(values.size() == 1);
   // The same direction pair through CSV and JSON gives the same value.
   CHECK(values[0][0].get<double>() == Approx(first_r).epsilon(1e-6));
+  // read=measured applies the fit's measured response: this synthetic fit has none, so the
+  // values are the material's; an unknown reading is refused.
+  const auto measured = client->Post((path + "?read=measured").c_str(), R"({"directions": [[30, 0, 30, 180]]})",
+                                     "application/json");
+  REQUIRE(measured);
+  REQUIRE(measured->status == 200);
+  CHECK(json::parse(measured->body).at("values")[0][0].get<double>() == values[0][0].get<double>());
+  require_problem("/v1/fits/{id}/evaluate", "POST",
+                  client->Post((path + "?read=instrument").c_str(), R"({"directions": [[30, 0, 30, 180]]})",
+                               "application/json"),
+                  400);
 
   require_problem("/v1/fits/{id}/evaluate", "POST", client->Post(path.c_str(), "a,b\n1,2\n", "text/csv"), 400);
   require_problem("/v1/fits/{id}/evaluate", "POST", client->Post(path.c_str(), R"({"directions": [[1, 2]]})", "application/json"), 400);

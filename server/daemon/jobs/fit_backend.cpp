@@ -14,6 +14,7 @@
 #include "math/errors.h"
 #include "model/evaluate_directions.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 #include "model/reconstruct_table.h"
 #include "render/distribution_view.h"
 #include "render/sphere_renderer.h"
@@ -108,9 +109,11 @@ std::string reconstructed_table(const FittedModel& model, const std::string& for
   return write_table(table, parse_table_format(format));
 }
 
-std::vector<Rgb> evaluate_model(const FittedModel& model,
-                                const std::vector<std::array<double, 4>>& directions) {
-  return evaluate_at_degrees(*model.brdf, directions);
+std::vector<Rgb> evaluate_model(const FittedModel& model, const std::vector<std::array<double, 4>>& directions,
+                                bool as_measured) {
+  const MeasuredResponse& response = model.brdf->parameters().response;
+  if (!as_measured || response.identity()) return evaluate_at_degrees(*model.brdf, directions);
+  return evaluate_at_degrees(AsMeasuredBrdf(model.brdf, response), directions);
 }
 
 std::string viewer_model(const FittedModel& model) {

@@ -75,9 +75,10 @@ struct GridRequest {
 std::string reconstructed_table(const FittedModel& model, const std::string& format,
                                 const GridRequest& grid);
 
-/// f_r at direction pairs (degrees: theta_i, phi_i, theta_o, phi_o).
-std::vector<Rgb> evaluate_model(const FittedModel& model,
-                                const std::vector<std::array<double, 4>>& directions);
+/// f_r at direction pairs (degrees: theta_i, phi_i, theta_o, phi_o): of the material, or with
+/// `as_measured` as the instrument reads it (the fit's measured response applied).
+std::vector<Rgb> evaluate_model(const FittedModel& model, const std::vector<std::array<double, 4>>& directions,
+                                bool as_measured = false);
 
 /// A preview request (every field validated by the handler).
 struct PreviewRequest {

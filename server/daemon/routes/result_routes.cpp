@@ -375,8 +375,11 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
 
 void Service::handle_evaluate(const httplib::Request& req, httplib::Response& res,
                               const std::string& body) {
-  check_query(req, {});
+  check_query(req, {"read"});
   const std::string id = path_fit_id(req);
+  // read=material (the default): the fitted material; read=measured: what the instrument reads
+  // of it (the fit's measured response applied, as `brdfmap eval --as-measured`).
+  const bool as_measured = query_choice(req, "read", "material", {"material", "measured"}) == "measured";
   const std::string type = media_type(req);
   if (type != "text/csv" && type != "application/json") {
     throw ApiError(415, "unsupported-media-type",
@@ -386,7 +389,7 @@ void Service::handle_evaluate(const httplib::Request& req, httplib::Response& re
   const auto model = fitted_model(id);
   const auto directions = type == "text/csv" ? parse_direction_csv_body(body, max_rows)
                                              : parse_direction_json(body, max_rows);
-  const auto values = evaluate_model(*model, directions);
+  const auto values = evaluate_model(*model, directions, as_measured);
   if (type == "text/csv") {
     res.set_content(write_direction_values_csv(directions, values), "text/csv");
   } else {
