@@ -246,8 +246,10 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
 }
 
 /// The sample's tilt (model/measured_response.h): the chosen GGX candidate refitted with the
-/// sample normal's x and y free. Kept when it predicts the held-out rows (in the tilted frame)
-/// more than `settings.tilt_margin` better; `decision.response` then holds it.
+/// sample normal's x and y free, first on the screening's thinned rows and, when that predicts
+/// its held-out rows more than `settings.tilt_margin` better, on every training row. Kept when it
+/// predicts the held-out rows (in the tilted frame) more than `settings.tilt_margin` better;
+/// `decision.response` then holds it.
 bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
                  const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
                  const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
@@ -257,7 +259,24 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   tilted.body = decision.body;
   tilted.fixed_lobe = nullptr;
   tilted.fit_tilt = true;
-  LogRatioFit fit = fit_log_ratio(samples, train, chosen.model, tilted);
+  // First on the screening's thinned rows: most tables have no tilt worth keeping, and the
+  // full fit (four evaluations of the lobe per sample and step) is then not paid for.
+  const std::vector<std::size_t> trial_train = thin_to(train, settings.screen_samples);
+  const std::vector<std::size_t> trial_held = thin_to(held, settings.screen_samples);
+  LogRatioFit screen = fit_log_ratio(samples, trial_train, chosen.model, tilted);
+  if (!screen.valid || (screen.model.tilt_x == 0.0 && screen.model.tilt_y == 0.0)) return false;
+  MeasuredResponse screened;
+  screened.tilt_x = screen.model.tilt_x;
+  screened.tilt_y = screen.model.tilt_y;
+  screen.model.tilt_x = screen.model.tilt_y = 0.0;
+  const double screen_log = holdout_log(turned_samples(samples, screened), trial_held,
+                                        FittedBrdf(screen.model.to_parameters()), settings.epsilon);
+  const double untilted = holdout_log(samples, trial_held, FittedBrdf(chosen.model.to_parameters()), settings.epsilon);
+  if (!(screen_log < (1.0 - settings.tilt_margin) * untilted)) return false;
+  LogRatioModel start = chosen.model;
+  start.tilt_x = screened.tilt_x;
+  start.tilt_y = screened.tilt_y;
+  LogRatioFit fit = fit_log_ratio(samples, train, start, tilted);
   if (!fit.valid || (fit.model.tilt_x == 0.0 && fit.model.tilt_y == 0.0)) return false;
   MeasuredResponse tilt;
   tilt.tilt_x = fit.model.tilt_x;
