@@ -48,6 +48,13 @@ TEST_CASE("the heap is trimmed only past the free bytes the slots may keep", "[s
 #endif
   std::vector<char*> pins;
   leave_freed_blocks(pins);
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's allocator replaces glibc's: it reports no free arena bytes, and the slots
+  // then never trim.
+  CHECK_FALSE(release_freed_heap_beyond(kRetainedFreeHeap));
+  for (char* pin : pins) std::free(pin);
+  return;
+#endif
   const std::size_t free_before = free_heap_bytes();
   INFO("free heap " << free_before << " bytes, resident " << resident_bytes());
   REQUIRE(free_before >= (24u << 20));
