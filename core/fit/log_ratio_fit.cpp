@@ -170,12 +170,7 @@ Rgb tilted_value(const std::vector<PreparedSample>& samples, std::size_t j, cons
   const double lobe = tilted_response_lobe(samples, j, alpha, n, settings.response);
   const double q = fifth(s.cos_d);
   const double ci = std::max(s.k1.dot(n), 0.0), co = std::max(s.k2.dot(n), 0.0);
-  const double body = body_term(m.body, m.grazing, ci, co).factor;
-  Rgb f{};
-  for (int c = 0; c < 3; ++c) {
-    f[c] = m.rho_d[c] / kPi * body + lobe * (m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q);
-  }
-  return f;
+  return m.channels(body_term(m.body, m.grazing, ci, co).factor, lobe, q);
 }
 
 /// The robust loss of the tilt fit.
@@ -326,7 +321,10 @@ FitParameters LogRatioModel::to_parameters() const {
 Rgb LogRatioModel::value(const PreparedSample& s, double fixed_lobe) const {
   const double lobe = fixed_lobe >= 0.0 ? fixed_lobe : ggx_lobe_value(s, alpha);
   const double q = fifth(s.cos_d);
-  const double body_factor = body_term(body, grazing, s.k1.z, s.k2.z).factor;
+  return channels(body_term(body, grazing, s.k1.z, s.k2.z).factor, lobe, q);
+}
+
+Rgb LogRatioModel::channels(double body_factor, double lobe, double q) const {
   Rgb f{};
   for (int c = 0; c < 3; ++c) {
     f[c] = rho_d[c] / kPi * body_factor + lobe * (normal[c] + (grazing_amplitude[c] - normal[c]) * q);

@@ -72,6 +72,9 @@ struct LogRatioModel {
   /// f_c at one sample (closed form: D G1 G1 F / (4 cos theta_i cos theta_o) + body), or with
   /// `lobe` (the lobe's value at unit amplitude) in place of the GGX term when it is >= 0.
   Rgb value(const PreparedSample& s, double lobe = -1.0) const;
+  /// f_c from the body factor B, the lobe at unit amplitude and q = (1 - k1.h)^5: value()'s
+  /// and the tilt fit's one formula.
+  Rgb channels(double body_factor, double lobe, double q) const;
 };
 
 struct LogRatioFit {
