@@ -1250,7 +1250,7 @@ components:
                 in_region: {type: integer, minimum: 0}
         verdict:
           type: object
-          description: 'Added later. The checks a measurement''s fit must pass: the diffuse (no rho_d channel below a quarter of the measured floor), the amplitude bound (F <= 1) the log-ratio RMS on the fit''s own rows (within the noise floor 0.2) and the highlight (the brightest samples within 25 %); line names every failed check in one line (empty when all pass).'
+          description: 'Added later. The checks a measurement''s fit must pass: the diffuse (no rho_d channel below a quarter of the measured floor), the amplitude bound (F <= 1) the log-ratio RMS on the fit''s own rows (within the noise floor 0.2) and the highlight (the brightest samples within 25 %, and its channels within 20 % of each other); line names every failed check in one line (empty when all pass).'
           required: [measured_floor, diffuse_lost, max_amplitude, amplitude_above_one, misses_rows, line]
           additionalProperties: false
           properties:
@@ -1260,6 +1260,7 @@ components:
             amplitude_above_one: {type: boolean}
             misses_rows: {type: boolean}
             highlight_missed: {type: boolean, description: 'Added later (absent in older documents). The median log ratio over the highlight exceeds 0.223 in magnitude (25 % too bright or 20 % too dim).'}
+            highlight_tinted: {type: boolean, description: 'Added later (absent in older documents). The highlight''s channels'' median log ratios (highlight.channel_median_log_ratio) differ by more than 0.182: between its brightest and dimmest channel the fitted highlight is more than 20 % off the measured colour (a white clear-coat highlight rendered pink).'}
             highlight:
               type: object
               description: 'Added later (absent in older documents). The fit against the brightest 0.5 % of the observed samples (at least 20), by the mean of their channels.'
@@ -1268,6 +1269,7 @@ components:
               properties:
                 samples: {type: integer, minimum: 0}
                 median_log_ratio: {type: number, description: 'Median over them of the channels'' mean ln((f + 1e-3)/(m + 1e-3)): below 0 the fitted highlight is too dim (the median: an artifact column among the brightest samples does not move it).'}
+                channel_median_log_ratio: {type: array, minItems: 3, maxItems: 3, items: {type: number}, description: 'Added later (absent in older documents). Per channel (r, g, b), the median over them of ln((f_c + 1e-3)/(m_c + 1e-3)): the highlight''s colour as fitted against as measured.'}
                 rms_log_ratio: {type: number, minimum: 0}
                 threshold: {type: number, description: 'The smallest measured value (channel mean, 1/sr) among them.'}
                 theta_i_min_deg: {type: number}

@@ -2,6 +2,7 @@
 #include "fit/quality_verdict.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <optional>
@@ -21,6 +22,12 @@ constexpr const char* kChannelNames[3] = {"r", "g", "b"};
 // F above 1 by less than this is rounding of a bounded fit.
 constexpr double kAmplitudeRounding = 1e-9;
 
+double median_of(std::vector<double>& values) {
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
 HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& parameters) {
   HighlightCheck h;
   std::vector<std::pair<double, std::size_t>> bright;
@@ -39,6 +46,7 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
   const std::shared_ptr<const BrdfFunction> read = as_measured(parameters);
   const BrdfFunction& model = *read;
   std::vector<double> per_sample;  // the channels' mean log ratio of each evaluated sample
+  std::array<std::vector<double>, 3> per_channel;  // each channel's log ratio of each evaluated sample
   double squares = 0.0;
   h.theta_i_min_deg = 90.0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -51,6 +59,7 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
       const double r = log_ratio((*f)[c], s.value[c], kLogRatioOffset);
       mean += r / 3.0;
       squares += r * r;
+      per_channel[c].push_back(r);
     }
     per_sample.push_back(mean);
     h.threshold = bright[k].first;
@@ -59,13 +68,17 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
   }
   if (per_sample.empty()) return HighlightCheck{};
   h.samples = per_sample.size();
-  const auto middle = per_sample.begin() + static_cast<std::ptrdiff_t>(per_sample.size() / 2);
-  std::nth_element(per_sample.begin(), middle, per_sample.end());
-  h.median_log_ratio = *middle;
+  h.median_log_ratio = median_of(per_sample);
+  for (int c = 0; c < 3; ++c) h.channel_median_log_ratio[c] = median_of(per_channel[c]);
   h.rms_log_ratio = std::sqrt(squares / (3.0 * static_cast<double>(per_sample.size())));
   return h;
 }
 }  // namespace
+
+double HighlightCheck::tint() const {
+  const Rgb& r = channel_median_log_ratio;
+  return std::max({r[0], r[1], r[2]}) - std::min({r[0], r[1], r[2]});
+}
 
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality) {
   QualityVerdict v;
@@ -85,6 +98,7 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
   v.misses_rows = quality.assessed && quality.log_ratio_rms > kLogRatioNoiseFloor;
   v.highlight = check_highlight(table, parameters);
   v.highlight_missed = v.highlight.samples > 0 && std::abs(v.highlight.median_log_ratio) > kHighlightTolerance;
+  v.highlight_tinted = v.highlight.samples > 0 && v.highlight.tint() > kHighlightTintTolerance;
   std::ostringstream line;
   line.precision(3);
   auto separator = [&] {
@@ -105,6 +119,15 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
          << " (median log ratio " << h.median_log_ratio << " over the " << h.samples
          << " brightest samples, above " << h.threshold << " 1/sr, at theta_i " << h.theta_i_min_deg << "-"
          << h.theta_i_max_deg << " deg)";
+  }
+  if (v.highlight_tinted) {
+    separator();
+    const HighlightCheck& h = v.highlight;
+    line << "the highlight's colour is off: r/g/b at ";
+    for (int c = 0; c < 3; ++c) {
+      line << (c > 0 ? "/" : "") << std::lround(100.0 * std::exp(h.channel_median_log_ratio[c]));
+    }
+    line << " % of the measured (medians over the " << h.samples << " brightest samples)";
   }
   if (v.diffuse_lost) {
     separator();

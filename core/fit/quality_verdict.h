@@ -4,7 +4,8 @@
 // body), the amplitude bound (F <= 1 at every angle) and the log ratio on the fit's own rows
 // (above the noise floor of measured paints the fit misses what it was given), and the
 // highlight: the brightest measured samples, the part of a rendered sphere a viewer looks at
-// first, whose error the table-wide RMS (most samples are body) can hide.
+// first, whose error the table-wide RMS (most samples are body) can hide, in brightness and in
+// colour.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +32,10 @@ inline constexpr std::size_t kMinHighlightSamples = 20;
 /// A highlight whose median log ratio exceeds this in magnitude (25 % too bright, 20 % too dim) is
 /// missed: twice the mirror pairs' typical disagreement, so noise alone does not trip it.
 inline constexpr double kHighlightTolerance = 0.223;
+/// A highlight whose channels' median log ratios differ by more than this (20 % between the
+/// brightest and the dimmest channel) is tinted: a white clear-coat highlight rendered pink. The
+/// channels of one sample share its noise, so their spread is far below the mirror pairs'.
+inline constexpr double kHighlightTintTolerance = 0.182;
 
 /// The fit against the brightest measured samples.
 struct HighlightCheck {
@@ -40,6 +45,11 @@ struct HighlightCheck {
   /// a minority of samples among the brightest that no model should follow.
   double median_log_ratio = 0.0;
   double rms_log_ratio = 0.0;    ///< RMS of the same
+  /// Per channel, the median over them of ln((f_c + eps)/(m_c + eps)): the highlight's colour
+  /// as fitted against as measured (a coloured specular where the measured one is white).
+  Rgb channel_median_log_ratio{0.0, 0.0, 0.0};
+  /// The largest minus the smallest of channel_median_log_ratio.
+  double tint() const;
   double threshold = 0.0;        ///< the smallest measured value (channel mean) in the highlight, 1/sr
   double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0;  ///< the incidences they were measured at
 };
@@ -51,6 +61,7 @@ struct QualityVerdict {
   bool misses_rows = false;           ///< quality.log_ratio_rms > kLogRatioNoiseFloor
   HighlightCheck highlight;
   bool highlight_missed = false;      ///< |highlight.median_log_ratio| > kHighlightTolerance
+  bool highlight_tinted = false;      ///< highlight.tint() > kHighlightTintTolerance
   /// One line naming every failed check (empty when all pass).
   std::string line;
 };

@@ -102,9 +102,8 @@ TableInterpolator::TableInterpolator(const BrdfTable& table, const InterpolatorO
     : options_(options) {
   if (!table.grid) {
     throw InvalidArgument(
-        "TableInterpolator needs a gridded table (table.grid set); this one "
-        "is scattered" +
-        std::string(table.isotropic ? " and isotropic (MERL?)" : ""));
+        "TableInterpolator needs a gridded table (table.grid set); this one is scattered (" +
+        std::to_string(table.samples.size()) + " samples)");
   }
   grid_ = *table.grid;
   if (grid_.size() != table.samples.size()) {

@@ -15,6 +15,7 @@
 #include "render/environment_lights.h"
 #include "render/sphere_renderer.h"
 #include "table/table_interpolator.h"
+#include "math/errors.h"
 
 namespace brdfmap::cli {
 namespace {
@@ -119,6 +120,13 @@ int cmd_render(const Args& raw_args) {
     interpolator.clamp_theta_to_edge = parsed.has("clamp-theta");
     if (parsed.has("measured-interp")) {
       interpolator.corners = parse_corner_rule(parsed.get("measured-interp"));
+    }
+    if (!source.table->grid) {
+      // A goniometer's scattered samples (e.g. a Cornell ASTM file) have no grid to interpolate.
+      throw brdfmap::InvalidArgument(
+          "TABLE is scattered (" + std::to_string(source.table->samples.size()) +
+          " samples, no regular grid of directions): a measured preview interpolates a grid; fit it "
+          "(brdfmap fit TABLE -o fit.json) and render the fit");
     }
     brdf = std::make_unique<TableInterpolator>(*source.table, interpolator);
   }

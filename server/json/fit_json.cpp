@@ -352,9 +352,11 @@ json verdict_to_json(const QualityVerdict& v) {
               {"amplitude_above_one", v.amplitude_above_one},
               {"misses_rows", v.misses_rows},
               {"highlight_missed", v.highlight_missed},
+              {"highlight_tinted", v.highlight_tinted},
               {"highlight",
                {{"samples", v.highlight.samples},
                 {"median_log_ratio", v.highlight.median_log_ratio},
+                {"channel_median_log_ratio", v.highlight.channel_median_log_ratio},
                 {"rms_log_ratio", v.highlight.rms_log_ratio},
                 {"threshold", v.highlight.threshold},
                 {"theta_i_min_deg", v.highlight.theta_i_min_deg},
@@ -372,11 +374,16 @@ QualityVerdict verdict_from_json(const json& object, const std::string& path) {
   v.misses_rows = get_bool(object, "misses_rows", path);
   // The highlight check was added later: older documents have neither field.
   v.highlight_missed = get_bool_or(object, "highlight_missed", path, false);
+  // The highlight's colour, later still.
+  v.highlight_tinted = get_bool_or(object, "highlight_tinted", path, false);
   if (object.contains("highlight")) {
     const std::string hpath = join(path, "highlight");
     const json& h = member(object, "highlight", path);
     v.highlight.samples = get_count(h, "samples", hpath);
     v.highlight.median_log_ratio = get_number(h, "median_log_ratio", hpath);
+    if (h.contains("channel_median_log_ratio")) {
+      v.highlight.channel_median_log_ratio = get_rgb(h, "channel_median_log_ratio", hpath);
+    }
     v.highlight.rms_log_ratio = get_number(h, "rms_log_ratio", hpath);
     v.highlight.threshold = get_number(h, "threshold", hpath);
     v.highlight.theta_i_min_deg = get_number(h, "theta_i_min_deg", hpath);

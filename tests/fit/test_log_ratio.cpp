@@ -450,6 +450,37 @@ TEST_CASE("the verdict flags a highlight the table-wide log ratio hides", "[log_
   CHECK(v.line.find("too dim") != std::string::npos);
 }
 
+TEST_CASE("the verdict flags a highlight whose colour the fit changed", "[log_ratio]") {
+  // A white clear-coat highlight over a coloured body: the faithful fit's highlight channels
+  // agree; the same fit with the green and blue lobe at 60 % renders the highlight pink, which
+  // neither the brightness check (the channels' mean moves by less) nor the table-wide RMS sees.
+  const CoatedPaint truth(paint());
+  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
+  REQUIRE(fit.valid);
+  const FitParameters good = fit.model.to_parameters();
+  const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
+  INFO(pass.line);
+  CHECK(pass.highlight.tint() < 0.05);
+  CHECK_FALSE(pass.highlight_tinted);
+  CHECK(pass.line.find("colour") == std::string::npos);
+
+  FitParameters pink = good;
+  for (int c = 1; c < 3; ++c) {
+    pink.fresnel_r0[c] *= 0.6;
+    pink.fresnel_rise[c] *= 0.6;
+  }
+  const QualityVerdict v = judge_fit(table, pink, assess_fit_quality(table, FittedBrdf(pink)));
+  INFO(v.line);
+  CHECK(v.highlight_tinted);
+  // ln 0.6 = -0.51 in green and blue against red's own: the spread is about 0.5.
+  CHECK(v.highlight.tint() > 0.4);
+  CHECK(v.highlight.channel_median_log_ratio[1] < v.highlight.channel_median_log_ratio[0] - 0.4);
+  CHECK(v.line.find("the highlight's colour is off") != std::string::npos);
+}
+
 TEST_CASE("a body that falls where both directions graze is fitted as shadowed and predicts the grazing band",
           "[log_ratio]") {
   // The truth: one GGX lobe over a shadowed body (s = 0.6), the fall the Mini-Diff paints show at

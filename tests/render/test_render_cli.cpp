@@ -190,6 +190,17 @@ TEST_CASE("brdfmap render and plot: exit codes") {
   CHECK(run("plot " + table).exit_code == 2);  // the first argument must be a fit
   std::ofstream(dir / "broken.json") << "{\"schema\": \"brdfmap.fit/1\", \"parameters\": 3}";
   CHECK(run("render " + (dir / "broken.json").string()).exit_code == 3);
+  // A scattered table (a goniometer's ASTM samples) cannot be interpolated: bad input, and the
+  // message says what to do instead.
+  std::ofstream(dir / "scattered.astm") << "SYSTEM_NAME gonio\nNUM_POINTS 3\nVARS theta_i,phi_i,theta_s,phi_s,r,g,b\n"
+                                           "0.2,0,0.3,3.1,0.1,0.1,0.1\n0.5,0,0.4,3.0,0.2,0.2,0.2\n"
+                                           "0.7,0,0.9,1.0,0.05,0.05,0.05\n";
+  const Run scattered = run("render " + (dir / "scattered.astm").string() + " -o " + (dir / "s.png").string());
+  INFO(scattered.output);
+  CHECK(scattered.exit_code == 3);
+  CHECK(scattered.output.find("scattered (3 samples") != std::string::npos);
+  CHECK(scattered.output.find("brdfmap fit") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "s.png"));
 }
 
 TEST_CASE("brdfmap render: PNG without the image plug-in, a clear error for EXR and plots") {

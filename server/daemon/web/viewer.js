@@ -266,7 +266,8 @@
     };
     const v = d.verdict;
     if (v && d.status !== 'failed') {
-      const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed);
+      const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed ||
+          v.highlight_tinted);
       row('verdict', flagged ? v.line : 'passes: ρd above a quarter of the measured floor, F ≤ 1, log ratio ' +
           'on the fit\'s rows within the noise floor' + (v.highlight && v.highlight.samples > 0
             ? ', highlight within ' + num(100 * Math.abs(Math.exp(v.highlight.median_log_ratio) - 1), 2) + ' %' : ''),
