@@ -121,12 +121,14 @@ LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vect
 }  // namespace
 
 DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
-                                       const RealDataStageSettings& settings) {
+                                       const RealDataStageSettings& settings, const ResponseSamples* response) {
   DownWeightedSamples out;
   const FittedBrdf brdf(model);
   std::vector<std::size_t> cells(kCells * kCells, 0);
-  for (const PreparedSample& s : samples) {
-    const Rgb f = brdf.evaluate(s.k1, s.k2).value_or(Rgb{0.0, 0.0, 0.0});
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    const PreparedSample& s = samples[j];
+    // As the fit read it: through the spot where the response spreads the sample.
+    const Rgb f = response_value(brdf, samples, response, j);
     for (int c = 0; c < 3; ++c) {
       ++out.compared;
       const double r = log_ratio(f[c], s.value[c], settings.epsilon);
@@ -507,7 +509,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
     result.parameters.response = decision.response;
   }
   decision.reason = why.str();
-  decision.down_weighted = decision.taken ? find_down_weighted(frame, result.parameters, settings)
+  decision.down_weighted = decision.taken ? find_down_weighted(frame, result.parameters, settings, fit_settings.response)
                                           : find_down_weighted(samples, current, settings);
   return result;
 }

@@ -110,8 +110,10 @@ struct RealDataDecision {
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
                                       const RealDataStageSettings& settings);
 
-/// The down-weighted samples of `model` (log_ratio_fit.h's residuals under `settings`' loss).
+/// The down-weighted samples of `model` (log_ratio_fit.h's residuals under `settings`' loss),
+/// compared as the fit read them: through `response` (the spot's nodes) when it is not null.
 DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
-                                       const RealDataStageSettings& settings);
+                                       const RealDataStageSettings& settings,
+                                       const ResponseSamples* response = nullptr);
 
 }  // namespace brdfmap

@@ -218,6 +218,13 @@ TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an un
   CHECK(found.parameters.response.disk_sigma >= 0.02);
   CHECK(found.parameters.response.disk_sigma <= 0.04);
   CHECK(plain.parameters.response.identity());
+  // The down-weighted report compares the samples as the fit read them: on this noise-free
+  // truth none is far off the read fit, while the material alone is far off at the peak.
+  INFO("down-weighted values " << found.diagnostics.log_ratio.down_weighted.values << " of "
+                               << found.diagnostics.log_ratio.down_weighted.compared);
+  CHECK(found.diagnostics.log_ratio.taken);
+  CHECK(found.diagnostics.log_ratio.down_weighted.compared > 0);
+  CHECK(found.diagnostics.log_ratio.down_weighted.values == 0);
   // `on` tries both charts whatever the file says; the disk still wins on this truth.
   table.metadata.erase("astm.SYSTEM_NAME");
   FitOptions on;
