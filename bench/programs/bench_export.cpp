@@ -5,10 +5,12 @@
 //     sample() and per pdf() call, over a fixed stream of light directions and random numbers;
 //   * the size in bytes and the time of every export kind (core/export export_fit);
 //   * per suite material, the RGL export read back as Mitsuba 3's and pbrt-v4's loaders
-//     interpolate it (core/export/rgl_round_trip.h): its log RMS against the fit, its size and
-//     its write time.
+//     interpolate it (core/export/rgl_round_trip.h): its log RMS against the fit (the fixed
+//     seed, a second one, and over six seeds), its size and its write time.
 // Usage: bench_export --fragments DIR [--plots DIR] [--quick]. Writes DIR/export.md.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -30,6 +32,10 @@ using namespace brdfmap;
 using namespace brdfmap::bench;
 
 namespace {
+
+/// The RGL round trip's seeds: 7 is the fixed one the tests use.
+constexpr unsigned kSeeds[] = {7, 11, 13, 17, 19, 23};
+constexpr int kSeedCount = 6;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -114,11 +120,14 @@ int main(int argc, char** argv) {
                   "loaders interpolate it (core/formats/rgl_format.h): log RMS (offset 1e-3 per sr) "
                   "against the fit over %d direction pairs uniform on the hemisphere above 1 deg "
                   "elevation, and over those with both directions within 80 deg of the normal "
-                  "(core/export/rgl_round_trip.h); issue 27 asks for <= 0.02 over the hemisphere. "
-                  "Write time with the writer's 2 threads.\n\n",
-                  pairs);
-    out += "| material | kind | bytes | write s | log RMS hemisphere | log RMS within 80 deg |\n"
-           "|---|---|---:|---:|---:|---:|\n";
+                  "(core/export/rgl_round_trip.h; seed 7, the fixed one); issue 27 asks for <= 0.02 "
+                  "over the hemisphere. A few grazing pairs weigh heavily in one seed's figure, so "
+                  "the same is given for seed 11 and, over %d seeds (7, 11, 13, 17, 19, 23; %d "
+                  "pairs in all), the log RMS of all their pairs and the worst seed's. Write time "
+                  "with the writer's 2 threads.\n\n",
+                  pairs, kSeedCount, kSeedCount * pairs);
+    out += "| material | kind | bytes | write s | log RMS hemisphere | within 80 deg | seed 11 | "
+           "all seeds | worst seed |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& [name, parameters] : fits) {
       const FittedBrdf brdf(parameters);
       const auto t0 = std::chrono::steady_clock::now();
@@ -126,9 +135,19 @@ int main(int argc, char** argv) {
       const double seconds = seconds_since(t0);
       const RglMaterial file = parse_rgl_material(e.bytes, name);
       const RglRoundTrip error = rgl_round_trip(file, brdf, pairs);
-      out += format("| %s | %s | %zu | %.3f | %.4f | %.4f |\n", name.c_str(),
+      // Equal pair counts per seed: the log RMS of all pairs is the RMS of the seeds' figures.
+      double squares = 0.0, worst = 0.0, second = 0.0;
+      for (const unsigned seed : kSeeds) {
+        const double e_seed =
+            seed == 7 ? error.hemisphere : rgl_round_trip(file, brdf, pairs, 80.0, seed).hemisphere;
+        if (seed == 11) second = e_seed;
+        squares += e_seed * e_seed;
+        worst = std::max(worst, e_seed);
+      }
+      out += format("| %s | %s | %zu | %.3f | %.4f | %.4f | %.4f | %.4f | %.4f |\n", name.c_str(),
                     file.isotropic ? "isotropic" : "anisotropic", e.bytes.size(), seconds,
-                    error.hemisphere, error.within);
+                    error.hemisphere, error.within, second, std::sqrt(squares / kSeedCount),
+                    worst);
     }
     out += "\n";
   }

@@ -23,6 +23,18 @@ constexpr double kSpectralLastNm = 780.0;
 
 /// The last theta_i node (the loaders hold its slice above it): below 90 deg, where the BRDF
 /// still has a value and the horizon leaves part of the value grid valid.
+///
+/// Where the nodes lie below it (RglWriteOptions::theta_i_exponent, q): theta_k = 89 deg
+/// sin(90 deg (k / (n - 1))^q). A value-grid row's horizon moves with the incidence fastest at
+/// grazing incidence (at theta_i, |d 2 theta_h / d phi_i| reaches tan theta_i where the half
+/// vector is at right angles to the plane of incidence), and the loaders' linear interpolation
+/// between slices misses it most there; in isotropic files the rows follow the horizon's
+/// swing instead (vndf_grid). Measured for anisotropic files (log RMS over 6 seeds of 10,000
+/// pairs each, ramp of height 2 and half width 12; satin, brushed, fabric; lobes 0.2 x 0.067,
+/// GGX profile 0.35 x 0.05, 0.3 x 0.02): q 1: 0.0183, 0.0181, 0.0160; 0.0136, 0.0160, 0.0242;
+/// q 0.8: 0.0173, 0.0169, 0.0145; 0.0128, 0.0150, 0.0231; q 0.7: 0.0185, 0.0174, 0.0177; q 0.6:
+/// 0.0252, 0.0238, 0.0290 (the first slices then lie too far apart, 17 deg at q 0.6). Isotropic
+/// files keep q = 1 (they meet their bounds, tests/export/test_rgl_round_trip.cpp).
 const double kLastThetaI = degrees_to_radians(89.0);
 
 /// w of the warp density, the share of the grid spread over the whole hemisphere: chosen by
@@ -61,9 +73,11 @@ constexpr double kWarpWidthIsotropic = 0.02;
 /// quadrature 0.0156 and 0.0274, 0.11 in quadrature 0.0168 and 0.0175 (w 0.25).
 constexpr double kWarpWidthAnisotropic = 0.11;
 
-/// Half width, in vndf nodes, of the ramp anisotropic files add to each row's density at its
-/// horizon (SliceWriter::add_horizon_ramp).
-constexpr double kHorizonRampNodes = 8.0;
+/// Half width, in vndf nodes, and height, in units of the row's mean density above its
+/// horizon, of the ramp anisotropic files add to each row's density at its horizon
+/// (SliceWriter::add_horizon_ramp).
+constexpr double kHorizonRampNodes = 12.0;
+constexpr double kHorizonRampHeight = 2.0;
 
 /// GGX's isotropic D(theta_m) and Smith Lambda(theta) (Walter et al. 2007, eqs. 33 and 72).
 double ggx_d(double theta_m, double alpha) {
@@ -237,21 +251,28 @@ struct SliceWriter {
   }
 
   /// Anisotropic files: adds to a row's density (`d`, nodes 0 .. k above its horizon at node
-  /// coordinate `horizon`) a ramp of height the row's mean density above the horizon,
-  /// falling to 0 at kHorizonRampNodes nodes either side of it. Why: the value is divided by
-  /// cos theta_o, so near the horizon a small error of the interpolated value is a large one
-  /// of f_r, and with D_w alone the last columns before the horizon lay in the warp's tail,
-  /// degrees apart (satin and brushed fits: log RMS 0.0248 and 0.0285 without the ramp,
-  /// 0.0222 and 0.0258 with it, 16 x 61 slices of 64 x 64; heights 0.5-3 and widths 3-16
-  /// nodes measured, 1 and 8 the best). Isotropic files place their rows by the horizon's
-  /// swing instead (vndf_grid) and were not measured with it.
+  /// coordinate `horizon`) a ramp of height kHorizonRampHeight times the row's mean density
+  /// above the horizon, falling to 0 at kHorizonRampNodes nodes either side of it. Why: the
+  /// value is divided by cos theta_o, so near the horizon a small error of the interpolated
+  /// value is a large one of f_r, and with D_w alone the last columns before the horizon lay
+  /// in the warp's tail, degrees apart (satin and brushed fits: log RMS 0.0248 and 0.0285
+  /// without the ramp, 0.0222 and 0.0258 with one of height 1 and half width 8, 16 x 61
+  /// slices of 64 x 64). Height and width measured again on the export's 20 x 61 slices of
+  /// 56 x 56, as the log RMS over 6 seeds of 10,000 pairs each (satin, brushed, fabric; the
+  /// test lobes 0.2 x 0.067, GGX profile 0.35 x 0.05, 0.3 x 0.02): height 1, width 8: 0.0191,
+  /// 0.0190, 0.0161; 0.0145, 0.0171, 0.0247; height 2, width 12: 0.0183, 0.0181, 0.0160;
+  /// 0.0136, 0.0160, 0.0242; 3 and 16 or 4 and 8 no better (0.0192, 0.0191; 0.0190, 0.0181 for
+  /// satin and brushed), 0.5 and 8 worse (0.0197, 0.0205). With the incidence nodes moved
+  /// towards grazing (theta_i_exponent) and 8 columns past the horizon: 0.0167, 0.0163,
+  /// 0.0131; 0.0131, 0.0151, 0.0226. Isotropic files place their rows by the horizon's swing
+  /// instead (vndf_grid) and were not measured with it.
   void add_horizon_ramp(double horizon, std::size_t k, std::vector<double>& d) const {
     double mean = 0.0;
     for (std::size_t ix = 0; ix < k; ++ix) mean += 0.5 * (d[ix] + d[ix + 1]);
     mean /= std::max(1.0, horizon);
     for (std::size_t ix = 0; ix < d.size(); ++ix) {
       const double distance = std::abs(horizon - static_cast<double>(ix));
-      d[ix] += mean * std::max(0.0, 1.0 - distance / kHorizonRampNodes);
+      d[ix] += kHorizonRampHeight * mean * std::max(0.0, 1.0 - distance / kHorizonRampNodes);
     }
   }
 
@@ -398,8 +419,10 @@ void check_options(const RglWriteOptions& options) {
   if (options.theta_i_nodes < 2 || options.phi_i_nodes < 3 || options.grid_nodes < 2 ||
       options.horizon_columns + 1 >= options.grid_nodes || options.warp_nodes < 2 ||
       options.warp_azimuths < 2 || options.density_azimuths < 2 ||
+      !(options.theta_i_exponent > 0.0 && options.theta_i_exponent <= 1.0) ||
       (options.spectral && options.spectral_bands < 3) || options.threads < 1) {
-    throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, phi_i_nodes >= 3, grids >= "
+    throw InvalidArgument("RGL writer options: theta_i_nodes >= 2, theta_i_exponent in (0, 1], "
+                          "phi_i_nodes >= 3, grids >= "
                           "2 x 2, horizon_columns < grid_nodes - 1, warp_nodes, warp_azimuths "
                           "and density_azimuths >= 2, "
                           "threads >= 1, spectral_bands >= 3");
@@ -448,6 +471,10 @@ RglWriteOptions rgl_default_options(bool isotropic) {
     options.theta_i_nodes = 24;
     options.grid_nodes = 96;
     options.horizon_columns = 12;
+  } else {
+    // Measured: rgl_writer.cpp, kLastThetaI and add_horizon_ramp.
+    options.theta_i_exponent = 0.8;
+    options.horizon_columns = 8;
   }
   return options;
 }
@@ -493,7 +520,7 @@ std::string rgl_bytes(const BrdfFunction& brdf, bool isotropic, const std::strin
   std::vector<double> theta_nodes(options.theta_i_nodes), phi_nodes{0.0};
   for (std::size_t t = 0; t < theta_nodes.size(); ++t) {
     const double fraction = static_cast<double>(t) / (theta_nodes.size() - 1);
-    theta_nodes[t] = kLastThetaI * std::sin(kHalfPi * fraction);
+    theta_nodes[t] = kLastThetaI * std::sin(kHalfPi * std::pow(fraction, options.theta_i_exponent));
   }
   if (!isotropic) {
     phi_nodes.resize(options.phi_i_nodes);

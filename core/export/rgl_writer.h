@@ -70,10 +70,15 @@
 
 namespace brdfmap {
 
-/// The file's resolution. These member defaults are the anisotropic export's;
-/// rgl_default_options gives the exports' defaults for either kind.
+/// The file's resolution. rgl_default_options gives the exports' defaults for either kind;
+/// the anisotropic export's are these member defaults but for theta_i_exponent (0.8) and
+/// horizon_columns (8).
 struct RglWriteOptions {
-  std::size_t theta_i_nodes = 20;  ///< incidence nodes theta_k = 89 deg sin(90 deg k / (n - 1))
+  /// Incidence nodes theta_k = 89 deg sin(90 deg (k / (n - 1))^q), q = theta_i_exponent.
+  std::size_t theta_i_nodes = 20;
+  /// q of the incidence nodes, in (0, 1]: below 1 the nodes move towards grazing incidence,
+  /// where a value-grid row's horizon moves fastest with the incidence (rgl_writer.cpp).
+  double theta_i_exponent = 1.0;
   std::size_t phi_i_nodes = 61;    ///< anisotropic only: nodes over [-pi, pi]
   /// Value-grid nodes along the warped elevation and along the (relative) azimuth: one
   /// number, since both loaders refuse a value grid that is not square.
@@ -93,9 +98,9 @@ struct RglWriteOptions {
   std::size_t spectral_bands = 21;  ///< spectral files: bands evenly over 380-780 nm (>= 3)
 };
 
-/// The options the exports use: isotropic files 24 theta_i nodes, a 96 x 96 value grid and
-/// 12 columns past the horizon; anisotropic ones the member defaults (20 theta_i x 61 phi_i
-/// nodes, 56 x 56, 6 columns).
+/// The options the exports use: isotropic files 24 theta_i nodes (q = 1), a 96 x 96 value
+/// grid and 12 columns past the horizon; anisotropic ones 20 theta_i nodes with q = 0.8 x 61
+/// phi_i nodes, 56 x 56, 8 columns.
 RglWriteOptions rgl_default_options(bool isotropic);
 
 /// The GGX width alpha of the BRDF's lobe at half maximum (the warp density's, header

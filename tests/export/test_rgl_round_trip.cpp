@@ -64,13 +64,14 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
     DensityParameters lobe;
     double hemisphere, within_80;
   };
-  // Measured 0.0153 (within 80 deg 0.0090) and 0.0174 (0.0119). With a round warp lobe
-  // (w 0.5) and 16 x 61 slices of 64 x 64 they were 0.0183 (0.0104) and 0.040 (0.0245):
-  // the elongated lobe above the export's 0.02. Before that, with 25 phi_i slices, the first
-  // was 0.045.
+  // Measured 0.0145 (within 80 deg 0.0092) and 0.0151 (0.0115); over a second seed (11)
+  // 0.0135 and 0.0151. Before the incidence nodes moved towards grazing and the horizon ramp
+  // was raised (rgl_writer.cpp) 0.0153 (0.0090) and 0.0174 (0.0119); with a round warp lobe
+  // (w 0.5) and 16 x 61 slices of 64 x 64 0.0183 (0.0104) and 0.040 (0.0245): the elongated
+  // lobe above the export's 0.02. Before that, with 25 phi_i slices, the first was 0.045.
   const Case c = GENERATE(
-      Case{"elliptical 0.2 x 0.067", test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4), 0.017, 0.0105},
-      Case{"GGX profile 0.35 x 0.05", test::ggx_profile_lobe(0.35, 0.05, 0.0), 0.0195, 0.0135});
+      Case{"elliptical 0.2 x 0.067", test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4), 0.016, 0.0105},
+      Case{"GGX profile 0.35 x 0.05", test::ggx_profile_lobe(0.35, 0.05, 0.0), 0.0165, 0.0125});
   const FittedBrdf brdf(test::model_with(c.lobe, {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   // The export's own file (rgl_default_options: 20 theta_i x 61 phi_i slices of 56 x 56, 81 MB).
   const RglMaterial file = written(brdf, false);
@@ -78,11 +79,21 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
   CHECK(file.reduction == 1);
   CHECK(file.theta_i.size() == 20);
   CHECK(file.phi_i.size() == 61);
+  // The incidence nodes lie closer together towards grazing incidence, where a row's horizon
+  // moves fastest (theta_k = 89 deg sin(90 deg (k / 19)^0.8)).
+  CHECK(file.theta_i.back() == Approx(degrees_to_radians(89.0)).epsilon(1e-6));
+  CHECK(file.theta_i[1] == Approx(degrees_to_radians(89.0) *
+                                  std::sin(kHalfPi * std::pow(1.0 / 19.0, 0.8))).epsilon(1e-6));
+  CHECK(file.theta_i[19] - file.theta_i[18] < file.theta_i[1] - file.theta_i[0]);
   const RglRoundTrip error = rgl_round_trip(file, brdf, 20000);
   INFO(c.name << ": log RMS " << error.hemisphere << ", within 80 deg " << error.within);
   CHECK(error.hemisphere < c.hemisphere);
   CHECK(error.within < c.within_80);
   CHECK(error.hemisphere <= 0.02);
+  // A few grazing pairs weigh heavily in one seed's figure: the promise holds on another.
+  const RglRoundTrip other = rgl_round_trip(file, brdf, 20000, 80.0, 11);
+  INFO("seed 11: log RMS " << other.hemisphere);
+  CHECK(other.hemisphere < c.hemisphere);
 }
 
 TEST_CASE("an anisotropic RGL file's warp lobe follows the fit's lobe", "[export][rgl]") {
