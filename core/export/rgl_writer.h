@@ -21,9 +21,9 @@
 //     then the horizon in every row and every theta_i slice, so the loaders' interpolation
 //     across rows and slices puts the zero of the value where cos theta_o is zero, and the
 //     value grid covers the half vectors of valid pairs, dense where the lobe is;
-//     anisotropic files add to each row's density a ramp at its horizon (8 vndf nodes either
-//     side), so that the columns just above the horizon, where f_r is the value over a small
-//     cos theta_o, lie close together;
+//     anisotropic files add to each row's density a ramp at its horizon (twice the row's
+//     mean density, 12 vndf nodes either side), so that the columns just above the horizon,
+//     where f_r is the value over a small cos theta_o, lie close together;
 //   * the value grid holds f_r(k_i, k_o) 4 sigma(u_i) cos theta_o / D_w(u_m) at each node
 //     (D_w and sigma as the loaders interpolate them, so the node reproduces f_r exactly);
 //     a node whose k_o is below the horizon (the last h columns) holds 0: measured against
@@ -44,16 +44,24 @@
 // options rgl_default_options): log RMS 0.0070, 0.0062, 0.0063 and 0.0074 for lobes of alpha
 // 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0028-0.0051), in
 // a 3.9 MB file (24 theta_i x 96 x 96). Most of what is left sits at grazing pairs (theta_i or
-// theta_o above 85 deg). Anisotropic fits (20 theta_i x 61 phi_i, 56 x 56, 81 MB): 0.0153
-// (0.0090 within 80 deg) for a lobe of alpha 0.2 x 0.067 and 0.0174 for a GGX-profile lobe
-// of 0.35 x 0.05; the suite's satin and brushed fits 0.0217 and 0.0197 (they were 0.032 and
-// 0.082 with a round warp lobe, 16 x 61 slices of 64 x 64). What is left is mostly at
-// grazing theta_o (above 85 deg, where f_r is the value over a small cos theta_o) and comes
-// from the loaders' linear interpolation between theta_i and phi_i slices: the horizon of a
-// value-grid row moves nonlinearly with k_i (fastest where m is at right angles to k_i's
-// plane at grazing incidence), and the interpolated horizon misses it. More slices buy
-// little for their size: 24 x 61 of 64 x 64 (120 MB) gives satin 0.0172, brushed 0.0220. A
-// lobe of 0.3 x 0.02: 0.0243 (0.071 with the round warp lobe).
+// theta_o above 85 deg). Anisotropic fits (20 theta_i x 61 phi_i, 56 x 56, 81 MB; theta_i
+// nodes moved towards grazing, rgl_writer.cpp): 0.0145 (0.0092 within 80 deg) for a lobe of
+// alpha 0.2 x 0.067 and 0.0151 (0.0115) for a GGX-profile lobe of 0.35 x 0.05; the suite's
+// satin and brushed fits 0.0193 and 0.0166 (bench/REPORT.md gives six seeds; over seeds 7,
+// 11, 29, 31, 37, 41 of 20,000 pairs 0.0178 and 0.0163, worst seed 0.0214 and 0.0172; they
+// were 0.032 and 0.082 with a round warp lobe, 0.0217 and 0.0197 with sin-spaced theta_i
+// nodes and the lower ramp). What is left is mostly at grazing theta_o (above 85 deg, where
+// f_r is the value over a small cos theta_o) and comes from the loaders' linear interpolation
+// between theta_i and phi_i slices: the horizon of a value-grid row moves nonlinearly with
+// k_i (fastest where m is at right angles to k_i's plane at grazing incidence), and the
+// interpolated horizon misses it; the single worst pair
+// of the satin fit (theta_i 86 deg, theta_o 87 deg, nearly opposite azimuths: m 31 deg from
+// the normal, at right angles to the plane of incidence, below the horizon of the slices
+// 4 deg of phi_i away and above that of the others) holds a quarter of its squared error.
+// Redistributing nodes buys little (satin, six seeds of 10,000 pairs: 0.0167): 81 instead
+// of 61 phi_i with 48 vndf azimuths (101 MB) 0.0165, 60 x 60 value grids (88 MB) 0.0184. A
+// lobe of 0.3 x 0.02: 0.0224 (0.071 with the round warp lobe), held by its interior (two
+// thirds of its squared error within 85 deg).
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
