@@ -200,10 +200,18 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
       std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
   print_quality(d, r.options.tolerance, refined_as_ggx);
   if (d.status != FitStatus::failed) {
-    std::printf("verdict     %s\n", d.verdict.line.empty()
-                                      ? "passes: rho_d above a quarter of the measured floor, F <= 1, log ratio "
-                                        "on the fit's rows within the noise floor"
-                                      : d.verdict.line.c_str());
+    if (d.verdict.line.empty()) {
+      std::printf("verdict     passes: rho_d above a quarter of the measured floor, F <= 1, log ratio on the "
+                  "fit's rows within the noise floor");
+      const HighlightCheck& h = d.verdict.highlight;
+      if (h.samples > 0) {
+        std::printf(", the highlight within %.0f %% and its channels within %.0f %% of each other",
+                    100.0 * std::abs(std::exp(h.median_log_ratio) - 1.0), 100.0 * (std::exp(h.tint()) - 1.0));
+      }
+      std::printf("\n");
+    } else {
+      std::printf("verdict     %s\n", d.verdict.line.c_str());
+    }
   }
   if (!d.objective_trace.empty()) std::printf("objective   %.6g (final)\n", d.objective_trace.back());
   for (const std::string& note : d.notes) std::printf("note        %s\n", note.c_str());

@@ -185,6 +185,8 @@ TEST_CASE("info convert fit and render work on the Mini-Diff V2 layout file") {
   // One phi_i: the fit decides isotropy from the outgoing azimuths (the paint is isotropic).
   CHECK_THAT(fit.output, Catch::Contains("isotropy    isotropic: the best ellipse"));
   CHECK_THAT(fit.output, Catch::Contains("(one phi_i: decided from the outgoing azimuths)"));
+  // A draft fit of this small scan misses its own rows, and the verdict says which check failed.
+  CHECK_THAT(fit.output, Catch::Contains("verdict     the fit misses its own rows"));
   const Run declared = run("fit " + file + " --isotropic --quality draft --quiet --out " +
                            (dir / "fit-declared").string());
   CHECK(declared.exit_code == 0);
@@ -279,6 +281,10 @@ TEST_CASE("fit takes -o and --out FILE.json, refuses unknown names as usage erro
   // The progress into a pipe (this test reads it) is whole lines, no carriage returns.
   CHECK(short_out.output.find('\r') == std::string::npos);
   CHECK_THAT(short_out.output, Catch::Contains("fit: done"));
+  // A fit of its own GGX truth passes every check, and the line gives the highlight's numbers:
+  // within 0 % in brightness and colour.
+  CHECK_THAT(short_out.output, Catch::Contains("verdict     passes: rho_d above a quarter of the measured floor"));
+  CHECK_THAT(short_out.output, Catch::Contains("the highlight within 0 % and its channels within 0 % of each other"));
   // An unknown name is a usage error everywhere (2), a value out of range bad input (3).
   const Run ultra = run("fit " + table + " --quality ultra");
   CHECK(ultra.exit_code == 2);
