@@ -419,7 +419,7 @@ TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot
   CHECK(log_ratio_rms(FittedBrdf(fit.parameters), held_out) < 0.05);
 }
 
-TEST_CASE("the verdict flags a highlight the table-wide log ratio hides", "[log_ratio]") {
+TEST_CASE("the verdict flags a highlight the table-wide log ratio hides, in brightness and in colour", "[log_ratio]") {
   const CoatedPaint truth(paint());
   const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
   LogRatioModel start;
@@ -448,37 +448,27 @@ TEST_CASE("the verdict flags a highlight the table-wide log ratio hides", "[log_
   CHECK(v.highlight.median_log_ratio < -0.5);
   CHECK(v.line.find("the highlight is") != std::string::npos);
   CHECK(v.line.find("too dim") != std::string::npos);
-}
 
-TEST_CASE("the verdict flags a highlight whose colour the fit changed", "[log_ratio]") {
-  // A white clear-coat highlight over a coloured body: the faithful fit's highlight channels
-  // agree; the same fit with the green and blue lobe at 60 % renders the highlight pink, which
-  // neither the brightness check (the channels' mean moves by less) nor the table-wide RMS sees.
-  const CoatedPaint truth(paint());
-  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
-  LogRatioModel start;
-  start.rho_d = {0.2, 0.2, 0.2};
-  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
-  REQUIRE(fit.valid);
-  const FitParameters good = fit.model.to_parameters();
-  const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
-  INFO(pass.line);
+  // Its colour: the faithful fit's highlight channels agree. With the red lobe at 125 % and the
+  // green and blue at 85 % the highlight is as bright on average (the brightness check passes)
+  // but rendered pink, which the colour check names.
   CHECK(pass.highlight.tint() < 0.05);
   CHECK_FALSE(pass.highlight_tinted);
   CHECK(pass.line.find("colour") == std::string::npos);
-
   FitParameters pink = good;
-  for (int c = 1; c < 3; ++c) {
-    pink.fresnel_r0[c] *= 0.6;
-    pink.fresnel_rise[c] *= 0.6;
+  for (int c = 0; c < 3; ++c) {
+    const double scale = c == 0 ? 1.25 : 0.85;
+    pink.fresnel_r0[c] *= scale;
+    pink.fresnel_rise[c] *= scale;
   }
-  const QualityVerdict v = judge_fit(table, pink, assess_fit_quality(table, FittedBrdf(pink)));
-  INFO(v.line);
-  CHECK(v.highlight_tinted);
-  // ln 0.6 = -0.51 in green and blue against red's own: the spread is about 0.5.
-  CHECK(v.highlight.tint() > 0.4);
-  CHECK(v.highlight.channel_median_log_ratio[1] < v.highlight.channel_median_log_ratio[0] - 0.4);
-  CHECK(v.line.find("the highlight's colour is off") != std::string::npos);
+  const QualityVerdict tinted = judge_fit(table, pink, assess_fit_quality(table, FittedBrdf(pink)));
+  INFO(tinted.line);
+  CHECK_FALSE(tinted.highlight_missed);
+  CHECK(tinted.highlight_tinted);
+  // ln 1.25 - ln 0.85 = 0.386 where the lobe is the whole value; the body dilutes it a little.
+  CHECK(tinted.highlight.tint() > 0.3);
+  CHECK(tinted.highlight.channel_median_log_ratio[1] < tinted.highlight.channel_median_log_ratio[0] - 0.3);
+  CHECK(tinted.line.find("the highlight's colour is off") != std::string::npos);
 }
 
 TEST_CASE("a body that falls where both directions graze is fitted as shadowed and predicts the grazing band",
