@@ -146,9 +146,11 @@ struct LoadResult {
 };
 
 /// `clients` threads, each with its own client, issue `request` until `total` requests are done
-/// or `budget` seconds have passed.
+/// or `budget` seconds have passed; `keep_alive`: each client keeps one connection (else
+/// httplib's default, a new connection per request).
 LoadResult run_load(int port, int clients, int total, double budget,
-                    const std::function<httplib::Result(httplib::Client&)>& request) {
+                    const std::function<httplib::Result(httplib::Client&)>& request,
+                    bool keep_alive = false) {
   LoadResult result;
   std::mutex mutex;
   std::atomic<int> issued{0};
@@ -157,6 +159,7 @@ LoadResult run_load(int port, int clients, int total, double budget,
     httplib::Client client("127.0.0.1", port);
     client.set_connection_timeout(10, 0);
     client.set_read_timeout(30, 0);
+    client.set_keep_alive(keep_alive);
     while (issued.fetch_add(1) < total && now_seconds() - start < budget) {
       const double t0 = now_seconds();
       const httplib::Result r = request(client);
@@ -232,9 +235,83 @@ double anon_rss_mib(pid_t pid) {
   return anon;
 }
 
-/// One gauge of GET /metrics ("brdfmap_render_cache_bytes"); -1 when unavailable.
-double metric_gauge(int port, const std::string& name) {
-  httplib::Client c("127.0.0.1", port);
+/// CPU seconds (utime + stime, /proc/PID/stat) a process has used so far; 0 when it is gone.
+double cpu_seconds(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!f) return 0.0;
+  char line[1024];
+  const bool read = std::fgets(line, sizeof line, f) != nullptr;
+  std::fclose(f);
+  if (!read) return 0.0;
+  // pid (comm) state ppid ...: comm may hold spaces, so count fields after the last ')'.
+  const char* rest = std::strrchr(line, ')');
+  if (!rest) return 0.0;
+  unsigned long long utime = 0, stime = 0;
+  if (std::sscanf(rest + 1, " %*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &utime,
+                  &stime) != 2) {
+    return 0.0;
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+/// The parent pid of a process (/proc/PID/stat); -1 when unavailable.
+pid_t parent_pid(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (!f) return -1;
+  char line[1024];
+  const bool read = std::fgets(line, sizeof line, f) != nullptr;
+  std::fclose(f);
+  const char* rest = read ? std::strrchr(line, ')') : nullptr;
+  int ppid = -1;
+  if (!rest || std::sscanf(rest + 1, " %*c %d", &ppid) != 1) return -1;
+  return ppid;
+}
+
+/// A process and every process it started (one level, as PostgreSQL's postmaster starts its
+/// backends): their CPU seconds so far, summed. A backend that exited meanwhile is not counted.
+double cpu_seconds_with_children(pid_t parent) {
+  double total = cpu_seconds(parent);
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name));
+    if (parent_pid(pid) == parent) total += cpu_seconds(pid);
+  }
+  return total;
+}
+
+/// Busy and total CPU seconds of the whole machine so far (the "cpu" line of /proc/stat).
+std::pair<double, double> machine_cpu_seconds() {
+  std::FILE* f = std::fopen("/proc/stat", "r");
+  if (!f) return {0.0, 0.0};
+  unsigned long long user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0,
+                     steal = 0;
+  const int n = std::fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &user, &nice,
+                            &system, &idle, &iowait, &irq, &softirq, &steal);
+  std::fclose(f);
+  if (n != 8) return {0.0, 0.0};
+  const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+  const double busy = static_cast<double>(user + nice + system + irq + softirq + steal) / tick;
+  return {busy, busy + static_cast<double>(idle + iowait) / tick};
+}
+
+/// The postmaster's pid of the cluster a libpq connection string points at ("host=DIR ..."):
+/// the first line of DIR/data/postmaster.pid; -1 when unavailable.
+pid_t postmaster_pid(const std::string& conninfo) {
+  const auto at = conninfo.find("host=");
+  if (at == std::string::npos) return -1;
+  const std::string dir = conninfo.substr(at + 5, conninfo.find(' ', at) - at - 5);
+  std::FILE* f = std::fopen((dir + "/data/postmaster.pid").c_str(), "r");
+  if (!f) return -1;
+  int pid = -1;
+  if (std::fscanf(f, "%d", &pid) != 1) pid = -1;
+  std::fclose(f);
+  return pid;
+}
+
+/// One gauge of GET /metrics ("brdfmap_render_cache_bytes"), asked through `c`; -1 when
+/// unavailable.
+double metric_gauge(httplib::Client& c, const std::string& name) {
   const httplib::Result r = c.Get("/metrics");
   if (!r || r->status != 200) return -1.0;
   const auto pos = r->body.find("\n" + name + " ");
@@ -588,6 +665,8 @@ int main(int argc, char** argv) {
       clients.push_back(std::make_unique<httplib::Client>("127.0.0.1", mix_ports[c % mix_ports.size()]));
       clients.back()->set_connection_timeout(10, 0);
       clients.back()->set_read_timeout(60, 0);
+      // Why: httplib's client opens a new connection per request unless told otherwise.
+      clients.back()->set_keep_alive(true);
       states.push_back(0x9e3779b97f4a7c15ull * (c + 1));
     }
     auto worker = [&](int seed, int round_end) {
@@ -660,17 +739,41 @@ int main(int argc, char** argv) {
       // The claim that ended the loop belongs to the next round.
       issued.fetch_sub(1);
     };
+    // CPU seconds used while the rounds run (the quiet samples between them left out): each
+    // daemon, the database cluster, this bench (its 64 client threads and the memory sampler)
+    // and the whole machine, whose other processes share the cores.
+    const pid_t postmaster = database ? postmaster_pid(database->conninfo("brdfmap_bench")) : -1;
+    struct CpuUse {
+      double first = 0, second = 0, database = 0, bench = 0, busy = 0, total = 0;
+    };
+    const auto cpu_now = [&] {
+      const auto machine = machine_cpu_seconds();
+      return CpuUse{cpu_seconds(daemon.pid), second.pid > 0 ? cpu_seconds(second.pid) : 0.0,
+                    postmaster > 0 ? cpu_seconds_with_children(postmaster) : 0.0,
+                    cpu_seconds(::getpid()), machine.first, machine.second};
+    };
+    CpuUse cpu_used;
     double quiet_seconds = 0.0;
     for (int round_end = checkpoint; round_end <= total; round_end += checkpoint) {
       std::vector<std::thread> pool;
+      const CpuUse round_start = cpu_now();
       for (int c = 0; c < 64; ++c) pool.emplace_back(worker, c, round_end);
       for (std::thread& t : pool) t.join();
+      const CpuUse round_stop = cpu_now();
+      cpu_used.first += round_stop.first - round_start.first;
+      cpu_used.second += round_stop.second - round_start.second;
+      cpu_used.database += round_stop.database - round_start.database;
+      cpu_used.bench += round_stop.bench - round_start.bench;
+      cpu_used.busy += round_stop.busy - round_start.busy;
+      cpu_used.total += round_stop.total - round_start.total;
       const double quiet_start = now_seconds();
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      const double cache = metric_gauge(daemon.port, "brdfmap_render_cache_bytes");
+      // Through a mix client's own connection: with the embedded store the 64 connections
+      // hold all 64 connection threads, and a new one would wait for a thread.
+      const double cache = metric_gauge(*clients[0], "brdfmap_render_cache_bytes");
       memory_at.push_back({std::min(issued.load(), round_end), rss_mib(daemon.pid).first,
                            anon_rss_mib(daemon.pid), cache >= 0 ? cache / (1024.0 * 1024.0) : -1.0,
-                           metric_gauge(daemon.port, "brdfmap_jobs_stored")});
+                           metric_gauge(*clients[0], "brdfmap_jobs_stored")});
       quiet_seconds += now_seconds() - quiet_start;
       if (now_seconds() - start >= 240.0) break;
     }
@@ -743,6 +846,19 @@ int main(int argc, char** argv) {
                   "connection per client (keep-alive).\n\n",
                   static_cast<int>(all.size()) + all_failed, wall) +
            mixed.str() + "\n" +
+           format("**CPU used by the mix** (utime + stime from /proc while the rounds ran, %.1f s "
+                  "of wall): %s, this bench's clients %.1f s; the machine's %u cores were busy "
+                  "%.1f of %.1f CPU-seconds (other processes: %.1f s). Per request: %.2f ms of "
+                  "%s CPU.\n\n",
+                  wall,
+                  postgres ? format("replicas %.1f + %.1f s, PostgreSQL %.1f s", cpu_used.first,
+                                    cpu_used.second, cpu_used.database).c_str()
+                           : format("daemon %.1f s", cpu_used.first).c_str(),
+                  cpu_used.bench, std::thread::hardware_concurrency(), cpu_used.busy, cpu_used.total,
+                  cpu_used.busy - cpu_used.first - cpu_used.second - cpu_used.database - cpu_used.bench,
+                  1e3 * (cpu_used.first + cpu_used.second + cpu_used.database) /
+                      std::max<double>(1.0, static_cast<double>(all.size()) + all_failed),
+                  postgres ? "replica and database" : "daemon") +
            "**Where the status and list time went** (the daemon's `Server-Timing` header of each "
            "answer: its handler's wall time and, of that, the wait for the job database; "
            "\"outside\" is the client's latency less the handler's, per request):\n\n" +
@@ -861,8 +977,9 @@ int main(int argc, char** argv) {
                                   {"status `GET /v1/fits/{id}`", status_path, 2000}};
     MarkdownTable stored_reads({"request", "clients", "requests ok", "503", "errors", "req/s", "p50 ms", "p99 ms"});
     for (const Read& read : reads) {
-      const LoadResult r = run_load(daemon.port, 8, quick ? 50 : read.total, 30.0,
-                                    [&](httplib::Client& client) { return client.Get(read.path.c_str()); });
+      const LoadResult r = run_load(
+          daemon.port, 8, quick ? 50 : read.total, 30.0,
+          [&](httplib::Client& client) { return client.Get(read.path.c_str()); }, true);
       stored_reads.add_row({read.name, "8", std::to_string(r.ok), std::to_string(r.back_pressure),
                      std::to_string(r.errors), format("%.0f", r.ok / r.wall),
                      format("%.2f", 1e3 * percentile(r.latency, 0.5)),
