@@ -102,10 +102,14 @@ class Service {
   void handle_viewer(const httplib::Request& req, httplib::Response& res);
 
   // Caches and helpers shared by the handlers (result_routes.cpp, service_routes.cpp).
-  /// The job resource as JSON, with `result_json` (the job's fit.json) as its result when given
-  /// and the job finished other than cancelled.
-  nlohmann::json job_json(const JobSnapshot& job,
-                          const std::optional<std::string>& result_json = std::nullopt) const;
+  /// The job resource as compact JSON text (routes/job_document.h), with `result_json` (the
+  /// job's fit.json) as its result when given and the job finished other than cancelled.
+  std::string job_json(const JobSnapshot& job,
+                       const std::optional<std::string>& result_json = std::nullopt) const;
+  /// The compact text of a job's result document (throws when it is not JSON), kept for the
+  /// last few jobs asked for: a result is written once, and a status read would otherwise
+  /// compact the same 6 KB document every time. A hit needs the very same document text.
+  std::string compact_result(const std::string& job_id, const std::string& document) const;
   /// The fitted model of a succeeded job (404 / 409 problems otherwise), cached in memory.
   std::shared_ptr<const FittedModel> fitted_model(const std::string& id);
   /// The parsed upload of a job, cached in memory (the last few).
@@ -137,11 +141,15 @@ class Service {
   /// The 503 problem of a render its client left (or that shutdown dropped).
   static ApiError render_abandoned(const RenderAbandoned& e);
   /// Sends shared bytes through a content provider (a reference per connection, not a copy),
-  /// with an ETag (304 on If-None-Match) unless `etag` is false; bodies of kLargeBodyBytes or
-  /// more hold a send slot until they are sent (503 when none frees within --render-wait).
+  /// with `etag` as its ETag (304 on If-None-Match; none when empty: entity_tag() makes one);
+  /// bodies of kLargeBodyBytes or more hold a send slot until they are sent (503 when none
+  /// frees within --render-wait).
   void send_body(const httplib::Request& req, httplib::Response& res,
                  std::shared_ptr<const std::string> bytes, const std::string& content_type,
-                 bool etag = true, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
+                 const std::string& etag, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
+  /// The ETag of a body: a quoted hash of its bytes, made once with the body (the render
+  /// cache keeps it beside the bytes).
+  static std::string entity_tag(const std::string& bytes);
   /// A send slot for a body of about `bytes`, taken before a response known to be large is
   /// made; 503 as render_slot(). Bodies of kHugeBodyBytes or more (a MERL table) share one slot
   /// of their own, so clients that do not read hold at most one of them.
@@ -171,6 +179,9 @@ class Service {
   std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
   /// Jobs whose upload is known not to be gridded (source=measured answers 409 without a parse).
   std::set<std::string> ungridded_;
+  /// compact_result's cache: job id -> (the document as stored, its compact text).
+  mutable std::mutex results_mutex_;
+  mutable std::map<std::string, std::pair<std::string, std::string>> compact_results_;
   /// Last: destroyed (and joined) first, before anything its work refers to.
   RenderPool render_pool_;
 };

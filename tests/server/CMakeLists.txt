@@ -23,7 +23,7 @@ target_link_libraries(brdfmap_service_harness PUBLIC brdfmap_service brdfmap_jso
 add_dependencies(brdfmap_service_harness brdfmap_openapi_json)
 
 brdfmap_add_test(test_service_units SOURCES test_service_units.cpp test_option_tables.cpp
-                 test_heap_release.cpp
+                 test_heap_release.cpp test_job_document.cpp
                  LIBS brdfmap_service_harness brdfmap_service LABELS fast)
 target_compile_definitions(test_service_units PRIVATE BRDFMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

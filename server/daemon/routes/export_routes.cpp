@@ -78,7 +78,7 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
   res.set_header("X-Export-Notes", notes);
   // Streamed from one buffer (send_body): a MERL table is 35 MB.
-  send_body(req, res, std::make_shared<const std::string>(std::move(bytes)), type, false,
+  send_body(req, res, std::make_shared<const std::string>(std::move(bytes)), type, "",
             std::move(sending));
 }
 

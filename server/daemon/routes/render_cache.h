@@ -18,10 +18,12 @@ class RenderCache {
   /// `budget_bytes` 0 disables the cache.
   explicit RenderCache(std::size_t budget_bytes) : budget_(budget_bytes) {}
 
-  /// The cached bytes (shared with the cache and other readers); null when absent.
-  std::shared_ptr<const std::string> get(const std::string& key);
-  /// Stores a value; values larger than the budget are not kept.
-  void put(const std::string& key, std::shared_ptr<const std::string> value);
+  /// The cached bytes (shared with the cache and other readers); null when absent. `etag`,
+  /// when given, receives the entity tag stored with them ("" when none was).
+  std::shared_ptr<const std::string> get(const std::string& key, std::string* etag = nullptr);
+  /// Stores a value and its entity tag (computed once when the value is made, so a cached
+  /// body is not hashed again at every request); values larger than the budget are not kept.
+  void put(const std::string& key, std::shared_ptr<const std::string> value, std::string etag = "");
   void put(const std::string& key, const std::string& value) {
     put(key, std::make_shared<const std::string>(value));
   }
@@ -30,7 +32,11 @@ class RenderCache {
   std::size_t bytes() const;
 
  private:
-  using Entry = std::pair<std::string, std::shared_ptr<const std::string>>;  ///< key, value
+  struct Entry {
+    std::string key;
+    std::shared_ptr<const std::string> value;
+    std::string etag;
+  };
   std::size_t budget_;
   std::size_t bytes_ = 0;
   mutable std::mutex mutex_;

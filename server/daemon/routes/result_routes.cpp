@@ -215,13 +215,14 @@ std::shared_ptr<WorkSlots::Lease> Service::send_slot(std::size_t bytes) {
   return std::make_shared<WorkSlots::Lease>(std::move(*slot));
 }
 
+std::string Service::entity_tag(const std::string& bytes) { return "\"" + fnv1a_hex(bytes) + "\""; }
+
 void Service::send_body(const httplib::Request& req, httplib::Response& res,
                         std::shared_ptr<const std::string> bytes, const std::string& content_type,
-                        bool etag, std::shared_ptr<WorkSlots::Lease> lease) {
-  if (etag) {
-    const std::string tag = "\"" + fnv1a_hex(*bytes) + "\"";
-    res.set_header("ETag", tag);
-    if (req.get_header_value("If-None-Match") == tag) {
+                        const std::string& etag, std::shared_ptr<WorkSlots::Lease> lease) {
+  if (!etag.empty()) {
+    res.set_header("ETag", etag);
+    if (req.get_header_value("If-None-Match") == etag) {
       res.status = 304;
       return;
     }
@@ -352,7 +353,8 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   const auto model = fitted_model(id);
   const std::string key = id + "|table|" + format + "|" + canonical_number(grid.theta_step) + "|" +
                           canonical_number(grid.phi_step) + "|" + canonical_number(grid.theta_max);
-  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::string etag;
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   std::shared_ptr<WorkSlots::Lease> sending;
   if (!bytes) {
     // A large table is held while it is sent: take its send slot before making it, so that
@@ -362,7 +364,8 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
     bytes = render_off_thread([model, format, grid] {
       return std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
     });
-    render_cache_.put(key, bytes);
+    etag = entity_tag(*bytes);
+    render_cache_.put(key, bytes, etag);
   }
   const std::string type = format == "csv"    ? "text/csv"
                            : format == "json" ? "application/json"
@@ -370,7 +373,7 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   if (format == "utia") {
     res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".bin\"");
   }
-  send_body(req, res, std::move(bytes), type, true, std::move(sending));
+  send_body(req, res, std::move(bytes), type, etag, std::move(sending));
 }
 
 void Service::handle_evaluate(const httplib::Request& req, httplib::Response& res,
@@ -444,7 +447,8 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
          "|" + preview.source + "|" + interp + "|" + canonical_number(preview.exposure);
 
   const auto model = fitted_model(id);
-  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::string etag;
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   if (!bytes && preview.source != "fitted") {
     std::lock_guard<std::mutex> lock(models_mutex_);
     if (ungridded_.count(id) != 0) {
@@ -463,9 +467,10 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
       if (preview.source != "fitted") measured = measured_table(id);
       return std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
     });
-    render_cache_.put(key, bytes);
+    etag = entity_tag(*bytes);
+    render_cache_.put(key, bytes, etag);
   }
-  send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png");
+  send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png", etag);
 }
 
 void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
@@ -476,16 +481,18 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
                                  config_.max_preview_px);
   const auto model = fitted_model(id);
   const std::string key = id + "|plot|" + kind + "|" + std::to_string(size);
-  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::string etag;
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   if (!bytes) {
     // The upload is parsed inside the slot too (see handle_preview).
     bytes = render_off_thread([this, model, id, kind, size] {
       const auto measured = measured_table(id);
       return std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
     });
-    render_cache_.put(key, bytes);
+    etag = entity_tag(*bytes);
+    render_cache_.put(key, bytes, etag);
   }
-  send_body(req, res, std::move(bytes), "image/png");
+  send_body(req, res, std::move(bytes), "image/png", etag);
 }
 
 void Service::handle_model(const httplib::Request& req, httplib::Response& res) {
@@ -493,12 +500,14 @@ void Service::handle_model(const httplib::Request& req, httplib::Response& res) 
   const std::string id = path_fit_id(req);
   const auto model = fitted_model(id);
   const std::string key = id + "|model";
-  std::shared_ptr<const std::string> bytes = render_cache_.get(key);
+  std::string etag;
+  std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   if (!bytes) {
     bytes = std::make_shared<const std::string>(viewer_model(*model));
-    render_cache_.put(key, bytes);
+    etag = entity_tag(*bytes);
+    render_cache_.put(key, bytes, etag);
   }
-  send_body(req, res, std::move(bytes), "application/json");
+  send_body(req, res, std::move(bytes), "application/json", etag);
 }
 
 }  // namespace brdfmap::service

@@ -12,6 +12,7 @@
 #include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
+#include "daemon/routes/job_document.h"
 #include "formats/number_text.h"
 #include "math/errors.h"
 #include "openapi_yaml.h"
@@ -39,52 +40,36 @@ int preferred_wait(const httplib::Request& req) {
 
 }  // namespace
 
-json Service::job_json(const JobSnapshot& job,
-                       const std::optional<std::string>& result_json) const {
+std::string Service::job_json(const JobSnapshot& job,
+                              const std::optional<std::string>& result_json) const {
   const JobRecord& r = job.record;
-  const std::string self = "/v1/fits/" + r.id;
-  json doc = {
-      {"id", r.id},
-      {"status", to_string(r.status)},
-      {"source",
-       {{"name", r.source_name},
-        {"format", r.format},
-        {"encoding", r.encoding},
-        {"bytes", r.upload_bytes},
-        {"content_type", r.content_type}}},
-      {"options", r.options},
-      {"created_at", r.created_at},
-      {"attempts", r.attempts},
-      {"links",
-       {{"self", self},
-        {"table", self + "/table"},
-        {"evaluate", self + "/evaluate"},
-        {"preview", self + "/preview.png"},
-        {"preview_exr", self + "/preview.exr"},
-        {"distribution_plot", self + "/plots/distribution.png"},
-        {"slices_plot", self + "/plots/slices.png"}}},
-  };
-  if (!r.started_at.empty()) doc["started_at"] = r.started_at;
-  if (!r.finished_at.empty()) {
-    doc["finished_at"] = r.finished_at;
-    doc["duration_seconds"] = r.duration_seconds;
-  }
-  if (!r.error.empty()) doc["error"] = r.error;
-  if (job.progress) {
-    doc["progress"] = {{"stage", job.progress->stage},
-                       {"outer_iteration", job.progress->outer_iteration},
-                       {"iteration", job.progress->inner_iteration},
-                       {"objective", std::isfinite(job.progress->objective) ? json(job.progress->objective) : json(nullptr)},
-                       {"fraction", job.progress->fraction}};
-  }
+  std::optional<std::string> result;
   if (result_json && is_finished(r.status) && r.status != JobStatus::cancelled) {
     try {
-      doc["result"] = json::parse(*result_json);
+      result = compact_result(r.id, *result_json);
     } catch (const std::exception& e) {
       logger_->warn("job {}: result.json is unreadable: {}", r.id, e.what());
     }
   }
-  return doc;
+  std::string out;
+  append_job_document(out, job, result ? &*result : nullptr);
+  return out;
+}
+
+std::string Service::compact_result(const std::string& job_id, const std::string& document) const {
+  {
+    std::lock_guard<std::mutex> lock(results_mutex_);
+    const auto it = compact_results_.find(job_id);
+    if (it != compact_results_.end() && it->second.first == document) return it->second.second;
+  }
+  std::string compact = compact_json_text(document);
+  std::lock_guard<std::mutex> lock(results_mutex_);
+  // Why bounded: a few documents of the jobs being watched; any other is compacted again.
+  if (compact_results_.size() >= 64 && !compact_results_.count(job_id)) {
+    compact_results_.erase(compact_results_.begin());
+  }
+  compact_results_[job_id] = {document, compact};
+  return compact;
 }
 
 void Service::handle_create_fit(const httplib::Request& req, httplib::Response& res,
@@ -144,7 +129,7 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
       if (e.status() != 503) throw;
     }
   }
-  res.set_content(job_json(job, result).dump(), "application/json");
+  res.set_content(job_json(job, result), "application/json");
 }
 
 void Service::handle_list_fits(const httplib::Request& req, httplib::Response& res) {
@@ -165,18 +150,26 @@ void Service::handle_list_fits(const httplib::Request& req, httplib::Response& r
                    "query parameter 'after': no fit with id '" + after +
                        "' (it was deleted); start again from the first page");
   }
-  json fits = json::array();
-  for (const auto& job : page->jobs) fits.push_back(job_json(job));
-  json doc = {{"fits", fits}};
+  // {"fits":[...],"links":{"next":...}}, written as nlohmann::json would write it.
+  std::string body = "{\"fits\":[";
+  body.reserve(page->jobs.size() * 800 + 64);
+  for (std::size_t i = 0; i < page->jobs.size(); ++i) {
+    if (i > 0) body += ',';
+    append_job_document(body, page->jobs[i], nullptr);
+  }
+  body += ']';
   if (page->more) {
     // Why the id of the last job: the order (newest first) is stable, so the next page starts
     // right after it however many jobs were added in between.
     std::string next = "/v1/fits?limit=" + std::to_string(limit);
     if (!status.empty()) next += "&status=" + status;
     next += "&after=" + page->jobs.back().record.id;
-    doc["links"] = {{"next", next}};
+    body += ",\"links\":{\"next\":";
+    append_json_string(body, next);
+    body += '}';
   }
-  res.set_content(doc.dump(), "application/json");
+  body += '}';
+  res.set_content(body, "application/json");
 }
 
 void Service::handle_get_fit(const httplib::Request& req, httplib::Response& res) {
@@ -184,7 +177,7 @@ void Service::handle_get_fit(const httplib::Request& req, httplib::Response& res
   const std::string id = path_fit_id(req);
   const auto found = jobs_->get_with_result(id);
   if (!found) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
-  res.set_content(job_json(found->job, found->result_json).dump(), "application/json");
+  res.set_content(job_json(found->job, found->result_json), "application/json");
 }
 
 void Service::handle_delete_fit(const httplib::Request& req, httplib::Response& res) {
@@ -195,7 +188,7 @@ void Service::handle_delete_fit(const httplib::Request& req, httplib::Response& 
     case JobQueue::DeleteOutcome::not_found:
       throw ApiError(404, "not-found", "no fit with id '" + id + "'");
     case JobQueue::DeleteOutcome::cancelled:
-      res.set_content(job_json(cancelled).dump(), "application/json");
+      res.set_content(job_json(cancelled), "application/json");
       return;
     case JobQueue::DeleteOutcome::removed:
       forget_job(id);
