@@ -33,6 +33,7 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -41,6 +42,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -630,6 +632,7 @@ int main(int argc, char** argv) {
     // to the latency the client saw.
     struct Timing {
       double latency_ms, app_ms, db_ms;
+      double started;  ///< seconds since the mix began
     };
     std::vector<std::vector<Timing>> kind_timing(kinds.size());
     std::vector<int> ok(kinds.size(), 0), busy(kinds.size(), 0), failed(kinds.size(), 0);
@@ -724,7 +727,8 @@ int main(int argc, char** argv) {
         if (r && r->status >= 200 && r->status < 300) {
           ++ok[kind];
           kind_latency[kind].push_back(dt);
-          kind_timing[kind].push_back({1e3 * dt, server_timing_part(*r, "app"), server_timing_part(*r, "db")});
+          kind_timing[kind].push_back({1e3 * dt, server_timing_part(*r, "app"),
+                                       server_timing_part(*r, "db"), t0 - start});
         } else if (r && r->status == 503) {
           ++busy[kind];
         } else {
@@ -798,7 +802,8 @@ int main(int argc, char** argv) {
     // and writing the answer, the client's own thread).
     MarkdownTable where({"request", "latency p50 / p99 ms", "handler p50 / p99 ms",
                          "database p50 / p99 ms", "outside the handler p50 / p99 ms",
-                         "slowest 1 %: mean latency / handler / database ms"});
+                         "slowest 1 %: mean latency / handler / database ms",
+                         "slowest 1 %: in how many 0.1 s windows"});
     for (const std::size_t k : {std::size_t{0}, std::size_t{3}}) {
       std::vector<double> seen, app, db, outside;
       for (const Timing& t : kind_timing[k]) {
@@ -819,7 +824,12 @@ int main(int argc, char** argv) {
                 [](const Timing& a, const Timing& b) { return a.latency_ms > b.latency_ms; });
       if (!slowest.empty()) slowest.resize(std::max<std::size_t>(1, slowest.size() / 100));
       double sum_latency = 0, sum_app = 0, sum_db = 0;
+      // Whether the slowest requests bunch up (a periodic stall: a poll, a checkpoint) or are
+      // spread over the mix (waiting for a CPU throughout): the distinct 0.1 s windows in which
+      // they were sent.
+      std::set<long> windows;
       for (const Timing& t : slowest) {
+        windows.insert(static_cast<long>(std::floor(t.started / 0.1)));
         sum_latency += t.latency_ms;
         sum_app += std::max(0.0, t.app_ms);
         sum_db += std::max(0.0, t.db_ms);
@@ -827,7 +837,8 @@ int main(int argc, char** argv) {
       const double n = std::max<std::size_t>(1, slowest.size());
       where.add_row({kinds[k].name, pair(seen), pair(app), pair(db), pair(outside),
                      app.empty() ? "n/a"
-                                 : format("%.1f / %.1f / %.1f", sum_latency / n, sum_app / n, sum_db / n)});
+                                 : format("%.1f / %.1f / %.1f", sum_latency / n, sum_app / n, sum_db / n),
+                     format("%zu of %zu", windows.size(), slowest.size())});
     }
     std::string growth;
     for (const MemoryPoint& m : memory_at) {
