@@ -554,6 +554,7 @@ paths:
         - $ref: '#/components/parameters/Tangent'
         - $ref: '#/components/parameters/Source'
         - $ref: '#/components/parameters/MeasuredInterp'
+        - $ref: '#/components/parameters/IncidenceInterp'
         - $ref: '#/components/parameters/Exposure'
       responses:
         '304': {description: 'If-None-Match matched the ETag.'}
@@ -582,6 +583,7 @@ paths:
         - $ref: '#/components/parameters/Tangent'
         - $ref: '#/components/parameters/Source'
         - $ref: '#/components/parameters/MeasuredInterp'
+        - $ref: '#/components/parameters/IncidenceInterp'
       responses:
         '304': {description: 'If-None-Match matched the ETag.'}
         '200':
@@ -814,6 +816,16 @@ components:
         show), `renormalize` blends the corners that exist, `nearest` takes the heaviest corner
         that exists (the CLI's `render --measured-interp`).
       schema: {type: string, enum: [strict, renormalize, nearest], default: strict}
+    IncidenceInterp:
+      name: incidence_interp
+      in: query
+      description: |
+        Added later. With source=measured or compare (400 with source=fitted): how the measured
+        table is read between its incidences. `linear` (in theta_i like every axis) splits a
+        highlight that lies between a goniometer's few incidences; `mirror` reads each bracketing
+        incidence at the query's offset from its mirror direction and blends them geometrically,
+        so the highlight stays one (the CLI's `render --incidence-interp`).
+      schema: {type: string, enum: [linear, mirror], default: linear}
     Exposure:
       name: exposure
       in: query

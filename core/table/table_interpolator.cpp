@@ -64,6 +64,22 @@ CornerRule parse_corner_rule(const std::string& text) {
                         "': expected one of strict, renormalize, nearest");
 }
 
+const char* to_string(IncidenceRule rule) {
+  switch (rule) {
+    case IncidenceRule::linear:
+      return "linear";
+    case IncidenceRule::mirror:
+      return "mirror";
+  }
+  return "unknown";
+}
+
+IncidenceRule parse_incidence_rule(const std::string& text) {
+  if (text == "linear") return IncidenceRule::linear;
+  if (text == "mirror") return IncidenceRule::mirror;
+  throw InvalidArgument("incidence interpolation '" + text + "': expected one of linear, mirror");
+}
+
 TableInterpolator::Axis TableInterpolator::make_axis(const std::vector<double>& values,
                                                      bool periodic, const char* name) {
   if (values.empty()) {
@@ -246,6 +262,9 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
   }
   Bracket b[4];
   if (!bracket_theta(theta_i_, theta_i, b[0])) return std::nullopt;
+  if (options_.incidence == IncidenceRule::mirror && b[0].weight_upper > 0.0 && b[0].weight_upper < 1.0) {
+    return evaluate_mirror(theta_i, phi_i, theta_o, phi_o, b[0]);
+  }
   bracket_phi(phi_i_, wrap_fast(phi_i), b[1]);
   if (!bracket_theta(theta_o_, theta_o, b[2])) return std::nullopt;
   bracket_phi(phi_o_, wrap_fast(phi_o), b[3]);
@@ -312,6 +331,46 @@ std::optional<Rgb> TableInterpolator::evaluate_angles(double theta_i, double phi
   // A missing corner with non-zero weight made the sum NaN.
   if (std::isnan(r) || std::isnan(g) || std::isnan(bl)) return std::nullopt;
   return Rgb{r, g, bl};
+}
+
+std::optional<Rgb> TableInterpolator::evaluate_mirror(double theta_i, double phi_i, double theta_o,
+                                                      double phi_o, const Bracket& bracket) const {
+  // The axis normal to the plane of incidence, a = z x e1 with e1 = (cos phi_i, sin phi_i, 0):
+  // turning by beta about it takes z towards e1, so k1 turned by +delta reaches theta_i + delta
+  // and its mirror direction moves by -delta.
+  const double ax = -std::sin(phi_i), ay = std::cos(phi_i);
+  const Vec3 k2 = direction_from_spherical(theta_o, phi_o);
+  const auto turned = [&](double beta) {
+    // Rodrigues about the unit axis (ax, ay, 0).
+    const double c = std::cos(beta), s = std::sin(beta);
+    const double dot = ax * k2.x + ay * k2.y;
+    const Vec3 cross{ay * k2.z, -ax * k2.z, ax * k2.y - ay * k2.x};
+    return Vec3{k2.x * c + cross.x * s + ax * dot * (1.0 - c), k2.y * c + cross.y * s + ay * dot * (1.0 - c),
+                k2.z * c + cross.z * s};
+  };
+  const std::size_t nodes[2] = {bracket.lower, bracket.upper};
+  const double weights[2] = {1.0 - bracket.weight_upper, bracket.weight_upper};
+  std::optional<Rgb> slice[2];
+  for (int k = 0; k < 2; ++k) {
+    const double theta_k = theta_i_.values[nodes[k]];
+    const Vec3 k2_turned = turned(-(theta_k - theta_i));
+    if (k2_turned.z <= 0.0) continue;
+    slice[k] = evaluate_angles(theta_k, phi_i, theta_of(k2_turned), phi_of(k2_turned));
+  }
+  if (slice[0] && slice[1]) {
+    // Geometric where both are positive: a peak's height grows with the incidence roughly
+    // exponentially (1 / cos^2 theta_i and the Fresnel rise), which a linear blend overshoots.
+    Rgb out{};
+    for (int c = 0; c < 3; ++c) {
+      const double a = (*slice[0])[c], b = (*slice[1])[c];
+      out[c] = a > 0.0 && b > 0.0 ? std::exp(weights[0] * std::log(a) + weights[1] * std::log(b))
+                                  : weights[0] * a + weights[1] * b;
+    }
+    return out;
+  }
+  // One slice has no data: strict leaves a hole, renormalize and nearest take the other one.
+  if (options_.corners == CornerRule::strict) return std::nullopt;
+  return slice[0] ? slice[0] : slice[1];
 }
 
 std::optional<Rgb> TableInterpolator::evaluate(const Vec3& k1, const Vec3& k2) const {

@@ -52,10 +52,20 @@ enum class CornerRule {
   nearest,      ///< the present corner of largest weight
 };
 
+/// How values between two measured incidences are found (see IncidenceRule below).
+enum class IncidenceRule {
+  linear,  ///< multilinear in theta_i like every axis (the default, eq. 22)
+  mirror,  ///< each bracketing incidence's slice read at the same offset from its mirror direction
+};
+
 /// "strict", "renormalize", "nearest".
 const char* to_string(CornerRule rule);
 /// Parses the names of to_string; throws InvalidArgument listing them.
 CornerRule parse_corner_rule(const std::string& text);
+/// "linear", "mirror".
+const char* to_string(IncidenceRule rule);
+/// Parses the names of to_string; throws InvalidArgument listing them.
+IncidenceRule parse_incidence_rule(const std::string& text);
 
 /// Options of TableInterpolator.
 struct InterpolatorOptions {
@@ -63,6 +73,15 @@ struct InterpolatorOptions {
   bool clamp_theta_to_edge = false;
   /// How missing corners are treated.
   CornerRule corners = CornerRule::strict;
+  /// Between measured incidences. A goniometer measures a few theta_i (a Mini-Diff: 0, 20, 40,
+  /// 60 deg); linear in theta_i, the peak of a query at 30 deg blends the 20 and 40 deg slices at
+  /// the same theta_o, both off their peaks, and a rendered highlight splits in two. `mirror`
+  /// reads each bracketing slice theta_k at the query's offset from the mirror direction: the
+  /// configuration turned about the axis normal to the plane of incidence, k1 by
+  /// theta_k - theta_i and k2 by the opposite angle, so the mirror direction of the turned k1 is
+  /// where the query's mirror direction went. A slice whose turned k2 leaves the hemisphere has
+  /// no data there (the corner rule then decides). At a measured incidence both rules agree.
+  IncidenceRule incidence = IncidenceRule::linear;
 };
 
 /// The measured table as a BrdfFunction, by multilinear interpolation (eq. 22).
@@ -110,6 +129,9 @@ class TableInterpolator final : public BrdfFunction {
   static void bracket_phi(const Axis& axis, double phi, Bracket& out);
   /// Fills missing nodes at theta = 0 from the measured nodes at the same pole.
   void fill_pole_nodes();
+  /// IncidenceRule::mirror between the slices of `bracket` (theta_i strictly inside it).
+  std::optional<Rgb> evaluate_mirror(double theta_i, double phi_i, double theta_o, double phi_o,
+                                     const Bracket& bracket) const;
 
   RegularGrid grid_;
   InterpolatorOptions options_;

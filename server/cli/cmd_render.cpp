@@ -39,6 +39,10 @@ const std::vector<OptionSpec> kRenderOptions = with_table_read_options({
      "TABLE: missing grid corners: strict (default; a hole wherever a weighted corner is "
      "missing), renormalize (blend the corners that exist), nearest (the heaviest corner that "
      "exists)"},
+    {"incidence-interp", "RULE",
+     "TABLE: between measured incidences: linear (default; in theta_i like every axis) or mirror "
+     "(each bracketing incidence read at the same offset from its mirror direction, blended "
+     "geometrically: a highlight between a goniometer's few incidences stays one highlight)"},
     {"encoding", "NAME", "UTIA table value encoding: linear (default), srgb, utia_scaled"},
     {"out", "FILE", "output image, .png or .exr (default render.png); -o is the same"},
 });
@@ -111,6 +115,9 @@ int cmd_render(const Args& raw_args) {
     if (parsed.has("measured-interp")) {
       throw UsageError("--measured-interp applies to a TABLE only");
     }
+    if (parsed.has("incidence-interp")) {
+      throw UsageError("--incidence-interp applies to a TABLE only");
+    }
     brdf = std::make_unique<FittedBrdf>(source.fit->parameters, shadowing == "direct"
                                                                     ? ShadowingEvaluation::direct
                                                                     : ShadowingEvaluation::table);
@@ -120,6 +127,9 @@ int cmd_render(const Args& raw_args) {
     interpolator.clamp_theta_to_edge = parsed.has("clamp-theta");
     if (parsed.has("measured-interp")) {
       interpolator.corners = parse_corner_rule(parsed.get("measured-interp"));
+    }
+    if (parsed.has("incidence-interp")) {
+      interpolator.incidence = parse_incidence_rule(parsed.get("incidence-interp"));
     }
     if (!source.table->grid) {
       // A goniometer's scattered samples (e.g. a Cornell ASTM file) have no grid to interpolate.

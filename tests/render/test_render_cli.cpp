@@ -190,6 +190,10 @@ TEST_CASE("brdfmap render and plot: exit codes") {
   CHECK(run("plot " + table).exit_code == 2);  // the first argument must be a fit
   std::ofstream(dir / "broken.json") << "{\"schema\": \"brdfmap.fit/1\", \"parameters\": 3}";
   CHECK(run("render " + (dir / "broken.json").string()).exit_code == 3);
+  // The incidence rule: a TABLE option, one of two names.
+  CHECK(run("render " + table + " --incidence-interp mirror --size 16 -o " + (dir / "m.png").string()).exit_code == 0);
+  CHECK(run("render " + table + " --incidence-interp cubic").exit_code == 3);
+  CHECK(run("render " + fit + " --incidence-interp mirror").exit_code == 2);
   // A scattered table (a goniometer's ASTM samples) cannot be interpolated: bad input, and the
   // message says what to do instead.
   std::ofstream(dir / "scattered.astm") << "SYSTEM_NAME gonio\nNUM_POINTS 3\nVARS theta_i,phi_i,theta_s,phi_s,r,g,b\n"

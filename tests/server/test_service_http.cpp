@@ -582,6 +582,20 @@ TEST_CASE("results: measured previews fill dropout holes when asked (measured_in
   require_problem("/v1/fits/{id}/preview.png", "GET",
                   client->Get(("/v1/fits/" + id + "/preview.png?measured_interp=nearest").c_str()),
                   400);
+  // Between the upload's incidences: linear (the default) or along the mirror direction.
+  const auto linear = client->Get((base + "&incidence_interp=linear").c_str());
+  const auto mirror = client->Get((base + "&incidence_interp=mirror&measured_interp=renormalize").c_str());
+  REQUIRE(linear);
+  REQUIRE(mirror);
+  REQUIRE(linear->status == 200);
+  REQUIRE(mirror->status == 200);
+  require_conforms("/v1/fits/{id}/preview.png", "GET", mirror);
+  CHECK(linear->body == strict->body);
+  CHECK(mirror->body != filled->body);
+  require_problem("/v1/fits/{id}/preview.png", "GET",
+                  client->Get((base + "&incidence_interp=cubic").c_str()), 400);
+  require_problem("/v1/fits/{id}/preview.png", "GET",
+                  client->Get(("/v1/fits/" + id + "/preview.png?incidence_interp=mirror").c_str()), 400);
 }
 
 namespace {

@@ -287,3 +287,49 @@ TEST_CASE("renormalize blends the present corners with their relative weights") 
   CHECK((*value)[0] == Approx(expected).epsilon(1e-12));
   CHECK_FALSE(TableInterpolator(table).evaluate_angles(0.5, 0.0, 0.3, kPi / 2.0));
 }
+
+TEST_CASE("between measured incidences the mirror rule follows the peak that linear splits") {
+  // A glossy GGX measured at theta_i 0, 20, 40, 60 deg (one phi_i, 1 x 5 deg outgoing steps):
+  // at theta_i = 30 deg the peak lies between the slices. Linear in theta_i blends the 20 and
+  // 40 deg slices at the query's theta_o, both off their own peaks; the mirror rule reads each at
+  // the query's offset from its mirror direction.
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.12;
+  p.rho_d = {0.1, 0.1, 0.1};
+  const AnisotropicGgx truth(p);
+  const BrdfTable table = goniometer_table(truth, 1.0, 5.0);
+  InterpolatorOptions mirror_options;
+  mirror_options.incidence = IncidenceRule::mirror;
+  const TableInterpolator linear(table), mirror(table, mirror_options);
+  double linear_sq = 0.0, mirror_sq = 0.0;
+  int compared = 0;
+  for (double theta_i_deg : {10.0, 30.0, 50.0}) {
+    const Vec3 k1 = direction_from_spherical(degrees_to_radians(theta_i_deg), kPi);
+    for (double offset_deg : {-6.0, -3.0, 0.0, 3.0, 6.0}) {
+      const Vec3 k2 = direction_from_spherical(degrees_to_radians(theta_i_deg + offset_deg), 0.0);
+      const double expected = (*truth.evaluate(k1, k2))[0];
+      const auto a = linear.evaluate(k1, k2), b = mirror.evaluate(k1, k2);
+      REQUIRE(a);
+      REQUIRE(b);
+      linear_sq += std::pow(std::log((*a)[0] / expected), 2);
+      mirror_sq += std::pow(std::log((*b)[0] / expected), 2);
+      ++compared;
+    }
+  }
+  const double linear_log = std::sqrt(linear_sq / compared), mirror_log = std::sqrt(mirror_sq / compared);
+  INFO("log RMS near the mirror direction: linear " << linear_log << ", mirror " << mirror_log);
+  // Linear misses the peak by about half (0.49); the mirror rule by 3-7 % at 10 and 30 deg and
+  // 20-30 % between 40 and 60 deg, where the peak itself grows and narrows towards grazing
+  // (log RMS 0.14).
+  CHECK(linear_log > 0.4);
+  CHECK(mirror_log < 0.16);
+  CHECK(mirror_log < 0.35 * linear_log);
+  // At a measured incidence both rules read the slice itself.
+  const Vec3 k1 = direction_from_spherical(degrees_to_radians(40.0), kPi);
+  for (double theta_o_deg : {30.0, 40.0, 47.0}) {
+    const Vec3 k2 = direction_from_spherical(degrees_to_radians(theta_o_deg), degrees_to_radians(12.0));
+    CHECK((*mirror.evaluate(k1, k2))[1] == Approx((*linear.evaluate(k1, k2))[1]).epsilon(1e-12));
+  }
+  CHECK(parse_incidence_rule("mirror") == IncidenceRule::mirror);
+  CHECK_THROWS_AS(parse_incidence_rule("cubic"), InvalidArgument);
+}

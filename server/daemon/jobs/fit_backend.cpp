@@ -137,6 +137,7 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
     }
     InterpolatorOptions interpolation;
     interpolation.corners = request.measured_interp;
+    interpolation.incidence = request.incidence_interp;
     interpolator = std::make_unique<TableInterpolator>(*measured, interpolation);
   }
   PngOptions png;

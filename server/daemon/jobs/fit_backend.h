@@ -89,6 +89,7 @@ struct PreviewRequest {
   /// source=measured|compare: what a missing grid corner of the measured table does (the
   /// interpolator's rule; strict leaves the dropout holes).
   CornerRule measured_interp = CornerRule::strict;
+  IncidenceRule incidence_interp = IncidenceRule::linear;  ///< between the upload's incidences
   double exposure = 0.0;
   bool exr = false;
 };

@@ -404,9 +404,9 @@ void Service::handle_evaluate(const httplib::Request& req, httplib::Response& re
 
 void Service::handle_preview(const httplib::Request& req, httplib::Response& res, bool exr) {
   if (exr) {
-    check_query(req, {"light", "size", "tangent", "source", "measured_interp"}, {"light"});
+    check_query(req, {"light", "size", "tangent", "source", "measured_interp", "incidence_interp"}, {"light"});
   } else {
-    check_query(req, {"light", "size", "tangent", "source", "measured_interp", "exposure"},
+    check_query(req, {"light", "size", "tangent", "source", "measured_interp", "incidence_interp", "exposure"},
                 {"light"});
   }
   const std::string id = path_fit_id(req);
@@ -442,9 +442,16 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
                    "table's interpolation), not to source=fitted");
   }
   preview.measured_interp = parse_corner_rule(interp);
+  const std::string incidence = query_choice(req, "incidence_interp", "linear", {"linear", "mirror"});
+  if (req.has_param("incidence_interp") && preview.source == "fitted") {
+    throw ApiError(400, "invalid-parameter",
+                   "incidence_interp applies to source=measured or source=compare (the measured "
+                   "table's interpolation between its incidences), not to source=fitted");
+  }
+  preview.incidence_interp = parse_incidence_rule(incidence);
   preview.exposure = exr ? 0.0 : query_number(req, "exposure", 0.0, -64.0, 64.0);
   key += "|" + std::to_string(preview.size) + "|" + canonical_number(preview.tangent_degrees) +
-         "|" + preview.source + "|" + interp + "|" + canonical_number(preview.exposure);
+         "|" + preview.source + "|" + interp + "|" + incidence + "|" + canonical_number(preview.exposure);
 
   const auto model = fitted_model(id);
   std::string etag;
