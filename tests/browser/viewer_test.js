@@ -691,6 +691,14 @@ async function main() {
     assert.ok(holesStrict > 1000 && holesNearest < holesStrict / 3,
               'measured holes not filled: ' + JSON.stringify(results.measured_hole_pixels));
     await page.screenshot({ path: path.join(out, 'viewer-holes-filled.png'), fullPage: true });
+    // Between incidences: the choice reaches the service and the preview is redrawn.
+    assert.strictEqual(await page.$eval('#incidence-interp', (el) => el.value), 'linear');
+    await page.evaluate(() => { delete document.getElementById('measured-preview').dataset.light; });
+    await page.select('#incidence-interp', 'mirror');
+    await waitFor(page, 'the measured preview along the mirror', () => !!document.getElementById('measured-preview').dataset.light);
+    assert.ok(requestUrls.some((u) => u.includes('/v1/fits/' + holedId + '/preview.png?source=measured&measured_interp=nearest&incidence_interp=mirror&')),
+              'the between-incidences choice did not reach the service');
+    await page.select('#incidence-interp', 'linear');
     await page.select('#measured-interp', 'strict');
 
     // An RGL .bsdf file by the file picker: the service detects it and fits it; the viewer shows

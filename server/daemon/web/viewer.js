@@ -405,7 +405,8 @@
     const [fittedOk, measuredOk] = await Promise.all([
       loadImage(fitted, '/v1/fits/' + id + '/preview.png?' + query),
       loadImage(measured, '/v1/fits/' + id + '/preview.png?source=measured&measured_interp=' +
-                encodeURIComponent($('measured-interp').value) + '&' + query, (e) => {
+                encodeURIComponent($('measured-interp').value) + '&incidence_interp=' +
+                encodeURIComponent($('incidence-interp').value) + '&' + query, (e) => {
         measured.hidden = true;
         note.textContent = 'measured preview: ' + e.message;
         note.hidden = false;
@@ -473,6 +474,7 @@
     changed();
   });
   $('measured-interp').addEventListener('change', () => refreshPreviews());
+  $('incidence-interp').addEventListener('change', () => refreshPreviews());
   const canvas = $('live');
   let dragging = false;
   function dragTo(event) {
