@@ -132,7 +132,7 @@ void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
   diag.quality = quality ? *quality : assess_fit_quality(state.table, *as_measured(model.params));
   diag.quality.last_relative_change = last_change;
   diag.quality.still_moving = !model.converged;
-  diag.verdict = judge_fit(state.table, model.params, diag.quality);
+  diag.verdict = judge_fit(state.table, model.params, diag.quality, state.measured_floor);
   diag.timings_seconds["quality"] = seconds_since(t);
 }
 

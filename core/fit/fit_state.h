@@ -92,6 +92,9 @@ struct FitState {
   std::vector<PreparedSample> samples;  ///< observed samples above the horizon
   SampleDirections directions;  ///< the samples' distinct k1, k2 and h
   std::vector<double> incidence_azimuths;  ///< phi_i of the samples with theta_i > 0
+  /// rho_d of the table's robust separation (diffuse_separation.h): the fit's start and the
+  /// verdict's measured floor (quality_verdict.h), estimated once.
+  Rgb measured_floor{0.0, 0.0, 0.0};
   DistributionGrid grid;
   EmSettings settings;
   bool rotated = false;  ///< slope/disk/elliptical: the axes found from the first binning

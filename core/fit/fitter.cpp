@@ -101,7 +101,8 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     state.report("diffuse", 0, 0, kNoObjective, 0.0);
     const FitClock::time_point t = FitClock::now();
     FitParameters start;
-    start.rho_d = estimate_diffuse_albedo(table);
+    state.measured_floor = estimate_diffuse_albedo(table);
+    start.rho_d = state.measured_floor;
     const double r_s0 = initial_r_s(state.opt.fresnel_range);
     start.set_schlick({r_s0, r_s0, r_s0});
     diag.timings_seconds["diffuse"] = seconds_since(t);

@@ -2,6 +2,7 @@
 #include "fit/log_ratio_profile.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -74,7 +75,7 @@ RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::ve
   for (int p = 0; p < pairs && (previous == nullptr || (response != nullptr && previous->node_pair_density.empty())); ++p) {
     std::vector<double> one(weights.size(), 0.0);
     one[static_cast<std::size_t>(p)] = 1.0;
-    pair_densities.emplace_back(symmetric_profile_lobe(alpha, one));
+    pair_densities.emplace_back(symmetric_profile_lobe(alpha, one), DensityLookups::exact);
   }
   if (previous != nullptr) {
     t.pair_density = previous->pair_density;
@@ -122,6 +123,10 @@ RoundTerms round_terms(const std::vector<PreparedSample>& samples, const std::ve
   return t;
 }
 
+/// The pair count of the default profile (ProfileFitSettings: 16 components): the per-value
+/// loops below are compiled for it (they unroll) and for any count at run time.
+constexpr int kDefaultPairs = 8;
+
 struct Evaluation {
   double lobe = 0.0;       ///< K at unit amplitude
   double body = 1.0;       ///< the body factor
@@ -129,10 +134,12 @@ struct Evaluation {
   double rise = 0.0;       ///< (1 - k1.h)^5
 };
 
+/// `kPairs` as for add_value_term.
+template <int kPairs>
 Evaluation evaluate(const PreparedSample& s, std::size_t k, const std::vector<double>& w, const RoundTerms& t,
                     BodyKind body, double grazing) {
   Evaluation e;
-  const int pairs = static_cast<int>(w.size());
+  const int pairs = kPairs > 0 ? kPairs : static_cast<int>(w.size());
   double density = 0.0;
   for (int p = 0; p < pairs; ++p) density += w[static_cast<std::size_t>(p)] * t.pair_density[k * pairs + p];
   e.lobe = t.normaliser[k] * density;
@@ -148,13 +155,15 @@ double channel_value(const Evaluation& e, const Eigen::VectorXd& x, const Layout
   return x[l.rho_d(c)] / kPi * e.body + e.lobe * (a + (g - a) * e.rise);
 }
 
-double total_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+/// `kPairs` as for add_value_term.
+template <int kPairs>
+double total_loss_with(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                   const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t, const LogRatioSettings& settings) {
   const std::vector<double> w = softmax(x, l.pairs);
   double sum = 0.0;
   for (std::size_t k = 0; k < use.size(); ++k) {
     const PreparedSample& s = samples[use[k]];
-    const Evaluation e = evaluate(s, k, w, t, settings.body, x[l.grazing()]);
+    const Evaluation e = evaluate<kPairs>(s, k, w, t, settings.body, x[l.grazing()]);
     for (int c = 0; c < 3; ++c) {
       sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c), s.value[c], settings.epsilon),
                         settings.delta);
@@ -163,17 +172,60 @@ double total_loss(const std::vector<PreparedSample>& samples, const std::vector<
   return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
 }
 
+double total_loss(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
+                  const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t, const LogRatioSettings& settings) {
+  return l.pairs == kDefaultPairs ? total_loss_with<kDefaultPairs>(samples, use, x, l, t, settings)
+                                  : total_loss_with<0>(samples, use, x, l, t, settings);
+}
+
+/// Adds one value's term to the normal equations: jtr += weight r d and the lower triangle of
+/// jtj += weight d d^T, where d is the value's gradient, nonzero only at the logits, the body's
+/// grazing parameter (positions 0..pairs, `shared`) and the value's channel's rho_d, a and g
+/// (`own`, at `own_index`). The other channels' entries of d are exactly zero, and a zero term
+/// leaves every sum as it was, so only the nonzero ones are added: the same sums, term for term
+/// in the same order, as the dense rank-1 update (jtj(i, j) += (weight d_j) d_i), at a third of
+/// its cost (the update was a sixth of a log-ratio fit's time).
+/// `kPairs` > 0: the pair count fixed at compile time (the loops unroll: this runs for every value
+/// in every iteration); 0: `pairs` at run time.
+template <int kPairs>
+void add_value_term(const double* shared, const std::array<double, 3>& own, const std::array<int, 3>& own_index,
+                    int pairs, double weight, double r, Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr) {
+  const int m = (kPairs > 0 ? kPairs : pairs) + 1;
+  const double weight_r = weight * r;
+  for (int i = 0; i < m; ++i) jtr[i] += weight_r * shared[i];
+  for (int i = 0; i < 3; ++i) jtr[own_index[i]] += weight_r * own[static_cast<std::size_t>(i)];
+  double* a = jtj.data();
+  const Eigen::Index stride = jtj.outerStride();
+  for (int j = 0; j < m; ++j) {
+    const double t = weight * shared[j];
+    double* column = a + stride * j;
+    for (int i = j; i < m; ++i) column[i] += t * shared[i];
+    for (int i = 0; i < 3; ++i) column[own_index[i]] += t * own[static_cast<std::size_t>(i)];
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double t = weight * own[static_cast<std::size_t>(j)];
+    double* column = a + stride * own_index[j];
+    for (int i = j; i < 3; ++i) column[own_index[i]] += t * own[static_cast<std::size_t>(i)];
+  }
+}
+
+/// `kPairs` as for add_value_term.
+template <int kPairs>
 void normal_equations(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                       const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t,
                       const LogRatioSettings& settings, Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr) {
   const int n = l.size();
+  const int pairs = kPairs > 0 ? kPairs : l.pairs;
   jtj.setZero(n, n);
   jtr.setZero(n);
   const std::vector<double> w = softmax(x, l.pairs);
+  // The gradient's nonzero entries (add_value_term); d, the whole gradient, only for a
+  // non-finite one, whose products with the zeros are not zero (NaN): the dense update then.
+  std::vector<double> shared(static_cast<std::size_t>(pairs + 1));
   Eigen::VectorXd d(n);
   for (std::size_t k = 0; k < use.size(); ++k) {
     const PreparedSample& s = samples[use[k]];
-    const Evaluation e = evaluate(s, k, w, t, settings.body, x[l.grazing()]);
+    const Evaluation e = evaluate<kPairs>(s, k, w, t, settings.body, x[l.grazing()]);
     const double density = e.lobe / std::max(t.normaliser[k], 1e-300);
     for (int c = 0; c < 3; ++c) {
       const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
@@ -182,16 +234,27 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       const double denominator = std::max(f, 0.0) + settings.epsilon;
       const double r = log_ratio(f, s.value[c], settings.epsilon);
       const double weight = robust_weight(settings.loss, r, settings.delta);
-      d.setZero();
       // d lobe / d eta_p = normaliser w_p (p_p - p): the softmax keeps the weights on the simplex.
-      for (int p = 0; p < l.pairs; ++p) {
+      bool finite = true;
+      for (int p = 0; p < pairs; ++p) {
         const double wp = w[static_cast<std::size_t>(p)];
-        d[p] = amplitude * t.normaliser[k] * wp * (t.pair_density[k * l.pairs + p] - density) / denominator;
+        shared[static_cast<std::size_t>(p)] =
+            amplitude * t.normaliser[k] * wp * (t.pair_density[k * pairs + p] - density) / denominator;
+        finite = finite && std::isfinite(shared[static_cast<std::size_t>(p)]);
       }
-      d[l.grazing()] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
-      d[l.rho_d(c)] = e.body / kPi / denominator;
-      d[l.normal(c)] = e.lobe * (1.0 - e.rise) / denominator;
-      d[l.grazing_amplitude(c)] = e.lobe * e.rise / denominator;
+      shared[static_cast<std::size_t>(l.grazing())] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
+      const std::array<double, 3> own = {e.body / kPi / denominator, e.lobe * (1.0 - e.rise) / denominator,
+                                         e.lobe * e.rise / denominator};
+      const std::array<int, 3> own_index = {l.rho_d(c), l.normal(c), l.grazing_amplitude(c)};
+      finite = finite && std::isfinite(shared[static_cast<std::size_t>(l.grazing())]) && std::isfinite(own[0]) &&
+               std::isfinite(own[1]) && std::isfinite(own[2]) && std::isfinite(weight) && std::isfinite(r);
+      if (finite) {
+        add_value_term<kPairs>(shared.data(), own, own_index, pairs, weight, r, jtj, jtr);
+        continue;
+      }
+      d.setZero();
+      for (int p = 0; p <= pairs; ++p) d[p] = shared[static_cast<std::size_t>(p)];
+      for (int i = 0; i < 3; ++i) d[own_index[static_cast<std::size_t>(i)]] = own[static_cast<std::size_t>(i)];
       jtr.noalias() += weight * r * d;
       jtj.selfadjointView<Eigen::Lower>().rankUpdate(d, weight);
     }
@@ -234,7 +297,11 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
   for (int iteration = 0; iteration < max_iterations && !settled && std::isfinite(loss); ++iteration, ++iterations) {
     Eigen::MatrixXd jtj;
     Eigen::VectorXd jtr;
-    normal_equations(samples, use, x, l, t, settings, jtj, jtr);
+    if (l.pairs == kDefaultPairs) {
+      normal_equations<kDefaultPairs>(samples, use, x, l, t, settings, jtj, jtr);
+    } else {
+      normal_equations<0>(samples, use, x, l, t, settings, jtj, jtr);
+    }
     std::vector<bool> frozen = box.fixed;
     for (int i = 0; i < n; ++i) {
       if (x[i] <= box.lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;

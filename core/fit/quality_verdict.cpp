@@ -68,8 +68,13 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
 }  // namespace
 
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality) {
+  return judge_fit(table, parameters, quality, estimate_diffuse_albedo(table));
+}
+
+QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality,
+                         const Rgb& measured_floor) {
   QualityVerdict v;
-  v.measured_floor = estimate_diffuse_albedo(table);
+  v.measured_floor = measured_floor;
   std::ostringstream lost;
   lost.precision(3);
   for (int c = 0; c < 3; ++c) {

@@ -57,5 +57,9 @@ struct QualityVerdict {
 
 /// Judges `parameters` (the kept fit) with `quality` (assessed on `table`).
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality);
+/// The same with the table's measured floor given: estimate_diffuse_albedo(table) with the
+/// default settings, as the fitter has it already (the separation is a pass over the table).
+QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality,
+                         const Rgb& measured_floor);
 
 }  // namespace brdfmap

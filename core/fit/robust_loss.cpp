@@ -1,4 +1,4 @@
-// Robust losses and their IRLS weights (robust_loss.h).
+// Robust losses: their names (robust_loss.h; the losses and weights are inline there).
 #include "fit/robust_loss.h"
 
 #include <cmath>
@@ -6,34 +6,6 @@
 #include "math/errors.h"
 
 namespace brdfmap {
-
-double robust_rho(RobustLoss loss, double residual, double delta) {
-  const double z = (residual / delta) * (residual / delta);
-  switch (loss) {
-    case RobustLoss::squared: return residual * residual;
-    case RobustLoss::soft_l1: return 2.0 * delta * delta * (std::sqrt(1.0 + z) - 1.0);
-    case RobustLoss::huber: {
-      const double a = std::abs(residual);
-      return a <= delta ? residual * residual : 2.0 * delta * a - delta * delta;
-    }
-    case RobustLoss::cauchy: return delta * delta * std::log1p(z);
-  }
-  return residual * residual;
-}
-
-double robust_weight(RobustLoss loss, double residual, double delta) {
-  const double z = (residual / delta) * (residual / delta);
-  switch (loss) {
-    case RobustLoss::squared: return 1.0;
-    case RobustLoss::soft_l1: return 1.0 / std::sqrt(1.0 + z);
-    case RobustLoss::huber: {
-      const double a = std::abs(residual);
-      return a <= delta ? 1.0 : delta / a;
-    }
-    case RobustLoss::cauchy: return 1.0 / (1.0 + z);
-  }
-  return 1.0;
-}
 
 const char* to_string(RobustLoss loss) {
   switch (loss) {

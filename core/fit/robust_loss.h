@@ -14,16 +14,43 @@
 // (all normalised so that rho ~ r^2 for |r| << delta).
 #pragma once
 
+#include <cmath>
 #include <string>
 
 namespace brdfmap {
 
 enum class RobustLoss { squared, soft_l1, huber, cauchy };
 
-/// rho(r) of the loss with scale delta > 0 (see above).
-double robust_rho(RobustLoss loss, double residual, double delta);
-/// The IRLS weight w(r) = rho'(r) / (2 r), in (0, 1]; 1 at r = 0.
-double robust_weight(RobustLoss loss, double residual, double delta);
+/// rho(r) of the loss with scale delta > 0 (see above). Inline: the log-ratio fits call it for
+/// every value of every trial.
+inline double robust_rho(RobustLoss loss, double residual, double delta) {
+  const double z = (residual / delta) * (residual / delta);
+  switch (loss) {
+    case RobustLoss::squared: return residual * residual;
+    case RobustLoss::soft_l1: return 2.0 * delta * delta * (std::sqrt(1.0 + z) - 1.0);
+    case RobustLoss::huber: {
+      const double a = std::abs(residual);
+      return a <= delta ? residual * residual : 2.0 * delta * a - delta * delta;
+    }
+    case RobustLoss::cauchy: return delta * delta * std::log1p(z);
+  }
+  return residual * residual;
+}
+
+/// The IRLS weight w(r) = rho'(r) / (2 r), in (0, 1]; 1 at r = 0. Inline like robust_rho.
+inline double robust_weight(RobustLoss loss, double residual, double delta) {
+  const double z = (residual / delta) * (residual / delta);
+  switch (loss) {
+    case RobustLoss::squared: return 1.0;
+    case RobustLoss::soft_l1: return 1.0 / std::sqrt(1.0 + z);
+    case RobustLoss::huber: {
+      const double a = std::abs(residual);
+      return a <= delta ? 1.0 : delta / a;
+    }
+    case RobustLoss::cauchy: return 1.0 / (1.0 + z);
+  }
+  return 1.0;
+}
 
 /// A sample counts as down-weighted when its weight falls below this: for soft-l1 beyond
 /// |r| = sqrt(3) delta, for cauchy beyond delta, for huber beyond 2 delta.

@@ -71,8 +71,13 @@ ConstrainedGmm to_constrained_gmm(const MixtureParameters& mixture) {
 
 // The mixture's lookup; an empty one for the closed-form profile, which reads neither mixture
 // (building the two 4096-node tables was most of the cost of a closed-form density).
-static MixtureLookup lookup_of(const ConstrainedGmm& mixture, const DensityParameters& parameters) {
-  if (parameters.form == DensityForm::elliptical && parameters.profile == ProfileShape::student_t) {
+/// The lookup of u (`first`) or v. A trivial one where evaluate_fast never reads it: the closed
+/// form's u (tabulated in the constructor instead), the elliptical form's v (it has no second
+/// axis), and every mixture of a density evaluated exactly only.
+static MixtureLookup lookup_of(const ConstrainedGmm& mixture, const DensityParameters& parameters, bool first,
+                               DensityLookups lookups) {
+  const bool elliptical = parameters.form == DensityForm::elliptical;
+  if (lookups == DensityLookups::exact || (elliptical && (!first || parameters.profile == ProfileShape::student_t))) {
     return MixtureLookup([](double) { return 0.0; }, 0.0, 1.0, 2);
   }
   return MixtureLookup(mixture);
@@ -98,14 +103,15 @@ static const DensityParameters& checked(const DensityParameters& parameters) {
   return parameters;
 }
 
-MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
+MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters, DensityLookups lookups)
     : parameters_(checked(parameters)),
       u_(to_constrained_gmm(parameters.u)),
       v_(to_constrained_gmm(parameters.v)),
-      u_lookup_(lookup_of(u_, parameters_)),
-      v_lookup_(lookup_of(v_, parameters_)),
+      u_lookup_(lookup_of(u_, parameters_, true, lookups)),
+      v_lookup_(lookup_of(v_, parameters_, false, lookups)),
       cos_phi0_(std::cos(parameters_.phi0)),
-      sin_phi0_(std::sin(parameters_.phi0)) {
+      sin_phi0_(std::sin(parameters_.phi0)),
+      exact_(lookups == DensityLookups::exact) {
   if (parameters_.form == DensityForm::elliptical) {
     cos_over_alpha_x_ = cos_phi0_ / parameters_.alpha_x;
     sin_over_alpha_x_ = sin_phi0_ / parameters_.alpha_x;
@@ -114,7 +120,7 @@ MicrofacetDensity::MicrofacetDensity(const DensityParameters& parameters)
     elliptical_scale_ = parameters_.rho_s / (kPi * parameters_.alpha_x * parameters_.alpha_y);
     student_t_ = parameters_.profile == ProfileShape::student_t;
     ggx_ = is_ggx_profile(parameters_);
-    if (student_t_ && !ggx_) {
+    if (student_t_ && !ggx_ && lookups == DensityLookups::tabulated) {
       // The closed form tabulated over zeta like a mixture, so evaluate_fast costs the same;
       // zeta above kLastTabulatedZeta (the last 4 node spacings below 1) is left to the formula
       // (a heavy tail, nu < 1/2, makes u grow without bound there).
@@ -208,6 +214,8 @@ double MicrofacetDensity::evaluate(const Vec3& h) const {
       h, [this](double x) { return u_.density(x); }, [this](double y) { return v_.density(y); });
 }
 
-double MicrofacetDensity::evaluate_fast(const Vec3& h) const { return evaluate_with<true>(h, u_lookup_, v_lookup_); }
+double MicrofacetDensity::evaluate_fast(const Vec3& h) const {
+  return exact_ ? evaluate(h) : evaluate_with<true>(h, u_lookup_, v_lookup_);
+}
 
 }  // namespace brdfmap

@@ -76,17 +76,24 @@ inline double student_t_slopes(double s, double beta, double nu) {
   return std::exp(-(nu + 1.0) * std::log1p(beta * s / nu));
 }
 
+/// Whether a MicrofacetDensity tabulates its mixtures for evaluate_fast: `tabulated` (the
+/// default), or `exact` for a density only ever evaluated exactly, where the tables (4096 nodes
+/// of a mixture each) would cost more than the evaluations: evaluate_fast is then evaluate.
+enum class DensityLookups { tabulated, exact };
+
 /// Evaluates p(h). Immutable, thread-safe.
 class MicrofacetDensity {
  public:
   /// Throws InvalidArgument when the parameters are not a valid density (empty or negative
   /// weights, non-positive spacing, non-finite values).
-  explicit MicrofacetDensity(const DensityParameters& parameters);
+  explicit MicrofacetDensity(const DensityParameters& parameters,
+                             DensityLookups lookups = DensityLookups::tabulated);
 
   /// p(h) for a unit half vector, the mixtures summed exactly; 0 near and below the horizon.
   double evaluate(const Vec3& h) const;
   /// p(h) with u and v read from tables (math/constrained_gmm.h MixtureLookup, ~1e-5 of the
   /// peak): for evaluating very many half vectors. Same coordinates and horizon guard.
+  /// evaluate() itself for a density built with DensityLookups::exact.
   double evaluate_fast(const Vec3& h) const;
 
   /// True when p is exactly invariant under rotation about the normal (elliptical form with
@@ -124,6 +131,7 @@ class MicrofacetDensity {
   double elliptical_scale_ = 0.0;
   bool student_t_ = false;  ///< elliptical with the closed-form profile
   bool ggx_ = false;        ///< the closed form with nu = 1 (is_ggx_profile): no lookup at all
+  bool exact_ = false;      ///< DensityLookups::exact: no lookups, evaluate_fast is evaluate
 };
 
 /// Converts MixtureParameters (model_parameters.h) to the math-layer mixture.
