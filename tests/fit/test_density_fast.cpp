@@ -119,3 +119,25 @@ TEST_CASE("evaluate_fast of the elliptical form is the defining formula to the l
     CHECK(worst < 1e-12);
   }
 }
+
+TEST_CASE("A density built without lookups evaluates exactly, and its lookups do not change the values",
+          "[model][density]") {
+  // DensityLookups::exact skips the tables: evaluate is the same arithmetic either way, and
+  // evaluate_fast falls back to it (to the last bit).
+  const std::vector<DensityParameters> lobes = {elliptical_lobe(0.35, 0.05, 0.7), slope_lobe(),
+                                                test::separable_model_parameters().lobes[0]};
+  const std::vector<Vec3> hs = half_vectors(4000, 41);
+  for (std::size_t l = 0; l < lobes.size(); ++l) {
+    INFO("lobe " << l);
+    const MicrofacetDensity tabulated(lobes[l]);
+    const MicrofacetDensity exact(lobes[l], DensityLookups::exact);
+    int positive = 0;
+    for (const Vec3& h : hs) {
+      const double reference = tabulated.evaluate(h);
+      REQUIRE(exact.evaluate(h) == reference);
+      REQUIRE(exact.evaluate_fast(h) == reference);
+      if (reference > 0.0) ++positive;
+    }
+    CHECK(positive > 100);
+  }
+}

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/diffuse_separation.h"
 #include "fit/fit_quality.h"
 #include "fit/fitter.h"
 #include "fit/log_ratio_fit.h"
@@ -245,6 +246,11 @@ TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it w
   const QualityVerdict v = judge_fit(table, lost, q);
   CHECK(v.diffuse_lost);
   CHECK(v.misses_rows);
+  // The fitter hands the verdict the floor it estimated already: the same verdict.
+  const QualityVerdict given = judge_fit(table, lost, q, estimate_diffuse_albedo(table));
+  CHECK(given.measured_floor == v.measured_floor);
+  CHECK(given.line == v.line);
+  CHECK(given.diffuse_lost);
   CHECK(v.line.find("the diffuse is lost") != std::string::npos);
   CHECK(v.line.find("misses its own rows") != std::string::npos);
   // The older log(1 + f cos) measure stays small on the same fit: it cannot see the loss.
