@@ -194,18 +194,26 @@ void add_value_term(const double* shared, const std::array<double, 3>& own, cons
   const double weight_r = weight * r;
   for (int i = 0; i < m; ++i) jtr[i] += weight_r * shared[i];
   for (int i = 0; i < 3; ++i) jtr[own_index[i]] += weight_r * own[static_cast<std::size_t>(i)];
+  // The channel's three entries are a column's rows own_index[0] + 0, 3, 6 (Layout); with
+  // kPairs fixed the column stride (pairs + 10) is too, and the loops unroll to fixed offsets.
   double* a = jtj.data();
-  const Eigen::Index stride = jtj.outerStride();
+  const Eigen::Index stride = kPairs > 0 ? kPairs + 10 : jtj.outerStride();
+  const int first = own_index[0];
+#pragma GCC unroll 16
   for (int j = 0; j < m; ++j) {
     const double t = weight * shared[j];
     double* column = a + stride * j;
+#pragma GCC unroll 16
     for (int i = j; i < m; ++i) column[i] += t * shared[i];
-    for (int i = 0; i < 3; ++i) column[own_index[i]] += t * own[static_cast<std::size_t>(i)];
+    double* rows = column + first;
+    rows[0] += t * own[0];
+    rows[3] += t * own[1];
+    rows[6] += t * own[2];
   }
   for (int j = 0; j < 3; ++j) {
     const double t = weight * own[static_cast<std::size_t>(j)];
-    double* column = a + stride * own_index[j];
-    for (int i = j; i < 3; ++i) column[own_index[i]] += t * own[static_cast<std::size_t>(i)];
+    double* rows = a + stride * (first + 3 * j) + first;
+    for (int i = j; i < 3; ++i) rows[3 * i] += t * own[static_cast<std::size_t>(i)];
   }
 }
 

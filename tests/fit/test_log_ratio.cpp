@@ -413,6 +413,18 @@ TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot
   CHECK(profile_train < 0.5 * ggx_train);
   CHECK(profile_held < ggx_held);
   CHECK(profile_held < 0.05);
+  // Another component count takes the normal equations' run-time pair count (the default 16
+  // components are compiled for): the same fit, as well drawn.
+  ProfileFitSettings fourteen;
+  fourteen.components = 14;
+  const LogRatioFit other = fit_log_ratio_profile(samples, {}, ggx.model, settings, fourteen);
+  REQUIRE(other.valid);
+  REQUIRE(other.model.lobes.size() == 1);
+  CHECK(other.model.lobes[0].u.weights.size() == 14);
+  const double other_train = log_ratio_rms(FittedBrdf(other.model.to_parameters()), training);
+  INFO("14 components: training " << other_train);
+  CHECK(other_train < 0.5 * ggx_train);
+  CHECK(other_train < 1.5 * profile_train);
   // The default fit's log-ratio stage tries the same candidate, reports its held-out error and
   // keeps it here.
   const FitResult fit = fit_brdf(training, FitOptions{});
