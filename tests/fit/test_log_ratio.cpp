@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/diffuse_separation.h"
 #include "fit/fit_quality.h"
 #include "fit/fitter.h"
 #include "fit/log_ratio_fit.h"
@@ -245,6 +246,11 @@ TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it w
   const QualityVerdict v = judge_fit(table, lost, q);
   CHECK(v.diffuse_lost);
   CHECK(v.misses_rows);
+  // The fitter hands the verdict the floor it estimated already: the same verdict.
+  const QualityVerdict given = judge_fit(table, lost, q, estimate_diffuse_albedo(table));
+  CHECK(given.measured_floor == v.measured_floor);
+  CHECK(given.line == v.line);
+  CHECK(given.diffuse_lost);
   CHECK(v.line.find("the diffuse is lost") != std::string::npos);
   CHECK(v.line.find("misses its own rows") != std::string::npos);
   // The older log(1 + f cos) measure stays small on the same fit: it cannot see the loss.
@@ -407,6 +413,18 @@ TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot
   CHECK(profile_train < 0.5 * ggx_train);
   CHECK(profile_held < ggx_held);
   CHECK(profile_held < 0.05);
+  // Another component count takes the normal equations' run-time pair count (the default 16
+  // components are compiled for): the same fit, as well drawn.
+  ProfileFitSettings fourteen;
+  fourteen.components = 14;
+  const LogRatioFit other = fit_log_ratio_profile(samples, {}, ggx.model, settings, fourteen);
+  REQUIRE(other.valid);
+  REQUIRE(other.model.lobes.size() == 1);
+  CHECK(other.model.lobes[0].u.weights.size() == 14);
+  const double other_train = log_ratio_rms(FittedBrdf(other.model.to_parameters()), training);
+  INFO("14 components: training " << other_train);
+  CHECK(other_train < 0.5 * ggx_train);
+  CHECK(other_train < 1.5 * profile_train);
   // The default fit's log-ratio stage tries the same candidate, reports its held-out error and
   // keeps it here.
   const FitResult fit = fit_brdf(training, FitOptions{});
