@@ -29,6 +29,23 @@ void append_link(std::string& out, const char* key, const std::string& open_self
   if (!last) out += ',';
 }
 
+/// `"key":value,` for a number, an integer and a string.
+void number_field(std::string& out, const char* key, double value) {
+  append_key(out, key);
+  append_number(out, value);
+  out += ',';
+}
+void integer_field(std::string& out, const char* key, long long value) {
+  append_key(out, key);
+  out += std::to_string(value);
+  out += ',';
+}
+void string_field(std::string& out, const char* key, const std::string& value) {
+  append_key(out, key);
+  append_json_string(out, value);
+  out += ',';
+}
+
 }  // namespace
 
 void append_json_string(std::string& out, const std::string& text) {
@@ -55,27 +72,11 @@ void append_job_document(std::string& out, const JobSnapshot& job, const std::st
   self.pop_back();
   // The keys in nlohmann::json's order (byte-wise sorted), optional ones where they sort.
   out += '{';
-  append_key(out, "attempts");
-  out += std::to_string(r.attempts);
-  out += ',';
-  append_key(out, "created_at");
-  append_json_string(out, r.created_at);
-  out += ',';
-  if (!r.finished_at.empty()) {
-    append_key(out, "duration_seconds");
-    append_number(out, r.duration_seconds);
-    out += ',';
-  }
-  if (!r.error.empty()) {
-    append_key(out, "error");
-    append_json_string(out, r.error);
-    out += ',';
-  }
-  if (!r.finished_at.empty()) {
-    append_key(out, "finished_at");
-    append_json_string(out, r.finished_at);
-    out += ',';
-  }
+  integer_field(out, "attempts", r.attempts);
+  string_field(out, "created_at", r.created_at);
+  if (!r.finished_at.empty()) number_field(out, "duration_seconds", r.duration_seconds);
+  if (!r.error.empty()) string_field(out, "error", r.error);
+  if (!r.finished_at.empty()) string_field(out, "finished_at", r.finished_at);
   append_key(out, "id");
   append_json_string(out, r.id);
   out += ',';
@@ -104,18 +105,10 @@ void append_job_document(std::string& out, const JobSnapshot& job, const std::st
     const JobProgress& p = *job.progress;
     append_key(out, "progress");
     out += '{';
-    append_key(out, "fraction");
-    append_number(out, p.fraction);
-    out += ',';
-    append_key(out, "iteration");
-    out += std::to_string(p.inner_iteration);
-    out += ',';
-    append_key(out, "objective");
-    append_number(out, p.objective);  // a stage without an objective reports NaN: null
-    out += ',';
-    append_key(out, "outer_iteration");
-    out += std::to_string(p.outer_iteration);
-    out += ',';
+    number_field(out, "fraction", p.fraction);
+    integer_field(out, "iteration", p.inner_iteration);
+    number_field(out, "objective", p.objective);  // a stage without an objective reports NaN: null
+    integer_field(out, "outer_iteration", p.outer_iteration);
     append_key(out, "stage");
     append_json_string(out, p.stage);
     out += "},";
@@ -127,26 +120,14 @@ void append_job_document(std::string& out, const JobSnapshot& job, const std::st
   }
   append_key(out, "source");
   out += '{';
-  append_key(out, "bytes");
-  out += std::to_string(r.upload_bytes);
-  out += ',';
-  append_key(out, "content_type");
-  append_json_string(out, r.content_type);
-  out += ',';
-  append_key(out, "encoding");
-  append_json_string(out, r.encoding);
-  out += ',';
-  append_key(out, "format");
-  append_json_string(out, r.format);
-  out += ',';
+  integer_field(out, "bytes", static_cast<long long>(r.upload_bytes));
+  string_field(out, "content_type", r.content_type);
+  string_field(out, "encoding", r.encoding);
+  string_field(out, "format", r.format);
   append_key(out, "name");
   append_json_string(out, r.source_name);
   out += "},";
-  if (!r.started_at.empty()) {
-    append_key(out, "started_at");
-    append_json_string(out, r.started_at);
-    out += ',';
-  }
+  if (!r.started_at.empty()) string_field(out, "started_at", r.started_at);
   append_key(out, "status");
   append_json_string(out, to_string(r.status));
   out += '}';
