@@ -338,15 +338,11 @@ std::optional<Rgb> TableInterpolator::evaluate_mirror(double theta_i, double phi
   // The axis normal to the plane of incidence, a = z x e1 with e1 = (cos phi_i, sin phi_i, 0):
   // turning by beta about it takes z towards e1, so k1 turned by +delta reaches theta_i + delta
   // and its mirror direction moves by -delta.
-  const double ax = -std::sin(phi_i), ay = std::cos(phi_i);
+  const Vec3 axis{-std::sin(phi_i), std::cos(phi_i), 0.0};
   const Vec3 k2 = direction_from_spherical(theta_o, phi_o);
-  const auto turned = [&](double beta) {
-    // Rodrigues about the unit axis (ax, ay, 0).
-    const double c = std::cos(beta), s = std::sin(beta);
-    const double dot = ax * k2.x + ay * k2.y;
-    const Vec3 cross{ay * k2.z, -ax * k2.z, ax * k2.y - ay * k2.x};
-    return Vec3{k2.x * c + cross.x * s + ax * dot * (1.0 - c), k2.y * c + cross.y * s + ay * dot * (1.0 - c),
-                k2.z * c + cross.z * s};
+  const auto turned = [&](double beta) {  // Rodrigues' rotation about the unit axis
+    const double c = std::cos(beta);
+    return k2 * c + axis.cross(k2) * std::sin(beta) + axis * (axis.dot(k2) * (1.0 - c));
   };
   const std::size_t nodes[2] = {bracket.lower, bracket.upper};
   const double weights[2] = {1.0 - bracket.weight_upper, bracket.weight_upper};

@@ -11,11 +11,11 @@
 #include "cli/render_inputs.h"
 #include "cli/table_read_options.h"
 #include "image/image_io.h"
+#include "math/errors.h"
 #include "model/fitted_brdf.h"
 #include "render/environment_lights.h"
 #include "render/sphere_renderer.h"
 #include "table/table_interpolator.h"
-#include "math/errors.h"
 
 namespace brdfmap::cli {
 namespace {

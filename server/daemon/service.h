@@ -106,9 +106,10 @@ class Service {
   /// job's fit.json) as its result when given and the job finished other than cancelled.
   std::string job_json(const JobSnapshot& job,
                        const std::optional<std::string>& result_json = std::nullopt) const;
-  /// The compact text of a job's result document (throws when it is not JSON), kept for the
-  /// last few jobs asked for: a result is written once, and a status read would otherwise
-  /// compact the same 6 KB document every time. A hit needs the very same document text.
+  /// The compact text of a job's result document (throws when it is not JSON), kept for up to
+  /// 64 jobs (when full, the entry of the smallest job id gives way: not the least recently
+  /// used): a result is written once, and a status read would otherwise compact the same 6 KB
+  /// document every time. A hit needs the very same document text.
   std::string compact_result(const std::string& job_id, const std::string& document) const;
   /// The fitted model of a succeeded job (404 / 409 problems otherwise), cached in memory.
   std::shared_ptr<const FittedModel> fitted_model(const std::string& id);
