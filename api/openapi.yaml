@@ -184,6 +184,14 @@ paths:
             fitted in [0, 1]), `shadowed` (rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)):
             falls only where both directions are grazing).
           schema: {type: string, enum: [auto, lambert, coated, shadowed], default: auto}
+        - name: rise
+          in: query
+          description: |
+            The log-ratio stage's Fresnel rise F(90 deg) - F(0): `shared`, one for every channel
+            (a clear coat's or a dielectric's Fresnel rises alike at every wavelength; F(0) stays
+            per channel), or `per-channel`. A table measured up to theta_i = 60 deg barely sees the
+            rise, and fitted per channel it colours every grazing highlight (docs/method.md).
+          schema: {type: string, enum: [shared, per-channel], default: shared}
         - name: instrument_artifacts
           in: query
           description: |
@@ -1157,6 +1165,7 @@ components:
         noise_weighting: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions weighted by cos^2 theta_i alone.'}
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
         body: {type: string, enum: [auto, lambert, coated, shadowed], default: lambert, description: 'Added later; shadowed later still.'}
+        rise: {type: string, enum: [shared, per-channel], default: per-channel, description: 'Added later; older versions fitted a rise per channel.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
         measured_response: {type: string, enum: [auto, 'on', 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}

@@ -182,6 +182,11 @@ std::vector<FitOptionRow> make_table() {
                            {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"},
                            {"shadowed", "rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)): falls where both are grazing"}},
                           std::string("lambert")));
+  rows.push_back(text_row("rise", "rise", "MODE", "the log-ratio stage's Fresnel rise F(90 deg) - F(0) per channel",
+                          &FitOptions::rise,
+                          {{"shared", "one for every channel, as a coat's or a dielectric's (F(0) stays per channel)"},
+                           {"per-channel", "one per channel"}},
+                          std::string("per-channel")));
   rows.push_back(text_row("instrument_artifacts", "instrument-artifacts", "MODE",
                           "a wavelength column that stays lobe-bright towards grazing while the others "
                           "fall (a goniometer's artifact, found from the values of fine scans)",

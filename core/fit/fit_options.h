@@ -91,6 +91,12 @@ enum class BodyChoice {
   shadowed,   ///< rho_d / pi falling where both directions are grazing
 };
 
+/// The log-ratio stage's Fresnel rise g_c - a_c (fit/shared_rise.h).
+enum class RiseChannels {
+  shared,       ///< one rise for every channel (a coat's or a dielectric's Fresnel), a_c per channel
+  per_channel,  ///< a rise of its own per channel
+};
+
 /// A wavelength column that stays lobe-bright towards grazing while the others fall
 /// (table/channel_artifact.h): left out of the fit, or fitted like any sample.
 enum class InstrumentArtifacts {
@@ -128,6 +134,7 @@ struct FitOptions {
   NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
   LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
   BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
+  RiseChannels rise = RiseChannels::shared;  ///< the log-ratio stage's Fresnel rise
   InstrumentArtifacts instrument_artifacts = InstrumentArtifacts::exclude;
   MeasuredResponseMode measured_response = MeasuredResponseMode::automatic;  ///< the log-ratio stage's
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
@@ -265,6 +272,13 @@ struct EnumNames<BodyChoice> {
                                                      {BodyChoice::coated, "coated"},
                                                      {BodyChoice::shadowed, "shadowed"},
                                                      {BodyChoice::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<RiseChannels> {
+  static constexpr const char* noun = "rise";
+  static constexpr EnumName<RiseChannels> entries[] = {{RiseChannels::shared, "shared"},
+                                                       {RiseChannels::per_channel, "per-channel"}};
 };
 
 template <>

@@ -4,6 +4,8 @@
 #include <array>
 #include <limits>
 
+#include "fit/shared_rise.h"
+
 namespace brdfmap {
 
 namespace {
@@ -285,6 +287,31 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   }
 }
 
+constexpr RiseSlots kRiseSlots{kNormal, kGrazingAmplitude};
+
+Eigen::VectorXd to_eigen(const Vector& x) { return Eigen::Map<const Eigen::VectorXd>(x.data(), kCount); }
+
+/// The normal equations reduced to the shared rise (shared_rise.h), in place.
+void reduce_to_shared_rise(Matrix& jtj, Vector& jtr) {
+  Eigen::MatrixXd a(kCount, kCount);
+  for (int i = 0; i < kCount; ++i) {
+    for (int k = 0; k < kCount; ++k) a(i, k) = jtj[i][k];
+  }
+  Eigen::VectorXd b = to_eigen(jtr);
+  reduce_to_shared_rise(a, b, kRiseSlots);
+  for (int i = 0; i < kCount; ++i) {
+    jtr[i] = b[i];
+    for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
+  }
+}
+
+/// x with g_c = a_c + b (shared_rise.h).
+void impose_shared_rise(Vector& x, double b, bool bounded) {
+  Eigen::VectorXd e = to_eigen(x);
+  impose_shared_rise(e, b, kRiseSlots, bounded);
+  for (int c = 0; c < 3; ++c) x[kGrazingAmplitude + c] = e[kGrazingAmplitude + c];
+}
+
 }  // namespace
 
 BodyTerm body_term(BodyKind body, double grazing, double cos_i, double cos_o) {
@@ -342,6 +369,8 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
   const Bounds bounds = make_bounds(settings);
   Vector x = to_vector(start);
   for (int i = 0; i < kCount; ++i) x[i] = std::clamp(x[i], bounds.lo[i], bounds.hi[i]);
+  const bool shared = settings.shared_rise;
+  if (shared) impose_shared_rise(x, shared_rise_of(to_eigen(x), kRiseSlots), settings.bounded);
   LogRatioFit out;
   double loss = total_loss(samples, use, to_model(x, settings.body), settings);
   double lambda = 1e-3;
@@ -351,11 +380,22 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
     Matrix jtj;
     Vector jtr;
     normal_equations(samples, use, x, settings, jtj, jtr);
-    // A parameter on a bound whose descent direction points out of the box stays there.
+    // A parameter on a bound whose descent direction points out of the box stays there. With a
+    // shared rise the equations are the tied ones: b in g_0's place, g_1 and g_2 fixed.
     std::array<bool, kCount> frozen = bounds.fixed;
+    Vector lo = bounds.lo, hi = bounds.hi;
+    double rise = 0.0;
+    if (shared) {
+      reduce_to_shared_rise(jtj, jtr);
+      rise = shared_rise_of(to_eigen(x), kRiseSlots);
+      shared_rise_bounds(to_eigen(x), kRiseSlots, settings.bounded, lo[kGrazingAmplitude], hi[kGrazingAmplitude]);
+      frozen[kGrazingAmplitude + 1] = frozen[kGrazingAmplitude + 2] = true;
+    }
+    const double at_g0 = shared ? rise : x[kGrazingAmplitude];
     for (int i = 0; i < kCount; ++i) {
-      if (x[i] <= bounds.lo[i] && jtr[i] > 0.0) frozen[i] = true;
-      if (x[i] >= bounds.hi[i] && jtr[i] < 0.0) frozen[i] = true;
+      const double xi = i == kGrazingAmplitude ? at_g0 : x[i];
+      if (xi <= lo[i] && jtr[i] > 0.0) frozen[i] = true;
+      if (xi >= hi[i] && jtr[i] < 0.0) frozen[i] = true;
     }
     bool improved = false;
     for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
@@ -378,6 +418,7 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
       }
       Vector trial = x;
       for (int i = 0; i < kCount; ++i) trial[i] = std::clamp(x[i] + step[i], bounds.lo[i], bounds.hi[i]);
+      if (shared) impose_shared_rise(trial, rise + step[kGrazingAmplitude], settings.bounded);
       const double trial_loss = total_loss(samples, use, to_model(trial, settings.body), settings);
       if (trial_loss < loss) {
         improved = true;

@@ -49,6 +49,8 @@ struct LogRatioSettings {
   /// Also fit the sample's tilt (model/measured_response.h): the normal's x and y within
   /// +-kMaxTilt, the values compared with the model in the tilted frame (not with a fixed_lobe).
   bool fit_tilt = false;
+  /// One Fresnel rise g_c - a_c for every channel (fit/shared_rise.h); a_c stay per channel.
+  bool shared_rise = false;
   double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
   int max_iterations = 60;
 };

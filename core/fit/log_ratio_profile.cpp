@@ -13,6 +13,7 @@
 #include "model/fitted_brdf.h"
 #include "model/microfacet_density.h"
 #include "fit/response_samples.h"
+#include "fit/shared_rise.h"
 
 namespace brdfmap {
 
@@ -311,9 +312,20 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
       normal_equations<0>(samples, use, x, l, t, settings, jtj, jtr);
     }
     std::vector<bool> frozen = box.fixed;
+    // With a shared rise the equations are the tied ones (shared_rise.h): b in g_0's place,
+    // g_1 and g_2 fixed.
+    const RiseSlots slots{l.normal(0), l.grazing_amplitude(0)};
+    const bool shared = settings.shared_rise;
+    Eigen::VectorXd lo = box.lo, hi = box.hi, at = x;
+    if (shared) {
+      reduce_to_shared_rise(jtj, jtr, slots);
+      at[slots.grazing] = shared_rise_of(x, slots);
+      shared_rise_bounds(x, slots, settings.bounded, lo[slots.grazing], hi[slots.grazing]);
+      frozen[static_cast<std::size_t>(slots.grazing + 1)] = frozen[static_cast<std::size_t>(slots.grazing + 2)] = true;
+    }
     for (int i = 0; i < n; ++i) {
-      if (x[i] <= box.lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;
-      if (x[i] >= box.hi[i] && jtr[i] < 0.0) frozen[static_cast<std::size_t>(i)] = true;
+      if (at[i] <= lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;
+      if (at[i] >= hi[i] && jtr[i] < 0.0) frozen[static_cast<std::size_t>(i)] = true;
     }
     bool improved = false;
     for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
@@ -334,7 +346,8 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
         continue;
       }
       const Eigen::VectorXd step = solver.solve(b);
-      const Eigen::VectorXd trial = (x + step).cwiseMax(box.lo).cwiseMin(box.hi);
+      Eigen::VectorXd trial = (x + step).cwiseMax(box.lo).cwiseMin(box.hi);
+      if (shared) impose_shared_rise(trial, at[slots.grazing] + step[slots.grazing], slots, settings.bounded);
       const double trial_loss = step.allFinite() ? total_loss(samples, use, trial, l, t, settings)
                                                  : std::numeric_limits<double>::infinity();
       if (trial_loss < loss) {
@@ -421,6 +434,8 @@ LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, co
     x[l.grazing_amplitude(c)] = start.grazing_amplitude[c];
   }
   x = x.cwiseMax(box.lo).cwiseMin(box.hi);
+  const RiseSlots slots{l.normal(0), l.grazing_amplitude(0)};
+  if (settings.shared_rise) impose_shared_rise(x, shared_rise_of(x, slots), slots, settings.bounded);
   LogRatioFit out;
   RoundTerms terms;
   double loss = std::numeric_limits<double>::infinity();

@@ -412,6 +412,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   fit_settings.delta = settings.delta;
   fit_settings.epsilon = settings.epsilon;
   fit_settings.bounded = true;
+  fit_settings.shared_rise = settings.shared_rise;
   for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
   const char* inadmissible = outside_bounds(current, fit_settings.rho_d_floor);
   const bool invariant = rotation_invariant(current);

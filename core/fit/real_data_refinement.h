@@ -51,6 +51,8 @@ struct RealDataStageSettings {
   double settled_log = 1e-3;
   /// Also try the semi-parametric profile fitted on the log ratio (log_ratio_profile.h).
   bool profile_candidate = true;
+  /// One Fresnel rise for every channel in every candidate (fit/shared_rise.h).
+  bool shared_rise = true;
   /// Trial spot sizes of the instrument's response (model/measured_response.h), each on the
   /// disk and on the sphere; empty: the values are read as the material's.
   std::vector<double> disk_sigmas = {0.01, 0.02, 0.03, 0.04, 0.05};

@@ -32,6 +32,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/robust_loss.cpp
   fit/log_ratio_fit.cpp
   fit/log_ratio_profile.cpp
+  fit/shared_rise.cpp
   fit/response_samples.cpp
   fit/real_data_refinement.cpp
   fit/quality_verdict.cpp

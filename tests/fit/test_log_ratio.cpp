@@ -16,6 +16,7 @@
 #include "fit/quality_verdict.h"
 #include "fit/real_data_refinement.h"
 #include "fit/robust_loss.h"
+#include "fit/shared_rise.h"
 #include "math/errors.h"
 #include "model/body_reflection.h"
 #include "model/fitted_brdf.h"
@@ -522,4 +523,83 @@ TEST_CASE("a body that falls where both directions graze is fitted as shadowed a
   // Stated bound: the unseen grazing band within 0.03 in log ratio, a third of Lambert's miss.
   CHECK(shadowed_band < 0.03);
   CHECK(shadowed_band < lambert_band / 3.0);
+}
+
+TEST_CASE("the shared rise: the tied normal equations are those of the tied parameters", "[log_ratio]") {
+  // A random Jacobian of the untied parameters (two others, a_0..2 at 2, g_0..2 at 5) and the
+  // tied one by the chain rule, column by column: d/da_c = d/da_c + d/dg_c, d/db = sum_c d/dg_c.
+  const RiseSlots slots{2, 5};
+  const int n = 8, m = 20;
+  Eigen::MatrixXd j(m, n);
+  Eigen::VectorXd r(m);
+  for (int i = 0; i < m; ++i) {
+    r[i] = std::sin(1.3 * i + 0.2);
+    for (int k = 0; k < n; ++k) j(i, k) = std::cos(0.7 * i * (k + 1) + 0.1 * k);
+  }
+  Eigen::MatrixXd tied = Eigen::MatrixXd::Zero(m, n);
+  for (int k : {0, 1}) tied.col(k) = j.col(k);
+  for (int c = 0; c < 3; ++c) {
+    tied.col(slots.normal + c) = j.col(slots.normal + c) + j.col(slots.grazing + c);
+    tied.col(slots.grazing) += j.col(slots.grazing + c);
+  }
+  Eigen::MatrixXd jtj = j.transpose() * j;
+  Eigen::VectorXd jtr = j.transpose() * r;
+  reduce_to_shared_rise(jtj, jtr, slots);
+  CHECK((jtj - tied.transpose() * tied).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((jtr - tied.transpose() * r).cwiseAbs().maxCoeff() < 1e-12);
+  // The tie within the bounds: F = a_c + b in [0, 1] at every angle.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  x[2] = 0.9;
+  x[3] = 0.1;
+  x[4] = 0.5;
+  impose_shared_rise(x, 0.5, slots, true);
+  CHECK(x[5] == Approx(1.0));
+  CHECK(x[6] == Approx(0.2));
+  CHECK(x[7] == Approx(0.6));
+  CHECK(shared_rise_of(x, slots) == Approx(0.1));
+  impose_shared_rise(x, -0.5, slots, true);
+  CHECK(x[6] == Approx(0.0).margin(1e-15));
+}
+
+TEST_CASE("a rise the table barely sees is one for every channel: per-wavelength peaks at 60 deg do not colour the rim",
+          "[log_ratio]") {
+  // The coat's Fresnel is the same at every wavelength; at theta_i = 60 the instrument reads the
+  // peak 30 % low in red and 60 % high in blue (the per-wavelength structure of real scans at
+  // their last incidence). A rise per channel follows it and colours F(90 deg); the shared one
+  // cannot.
+  const CoatedPaint truth(paint());
+  BrdfTable train = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  for (BrdfSample& s : train.samples) {
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const bool peak = half_vector(k1, k2).z > std::cos(degrees_to_radians(25.0));  // theta_h < 25 deg
+    if (std::abs(radians_to_degrees(s.theta_i) - 60.0) < 1e-6 && peak) {
+      s.value[0] *= 0.7;
+      s.value[2] *= 1.5;
+    }
+  }
+  const BrdfTable held = goniometer_table(truth, {50.0});
+  FitOptions per_channel;
+  per_channel.rise = RiseChannels::per_channel;
+  const FitResult shared_fit = fit_brdf(train, FitOptions{});
+  const FitResult free_fit = fit_brdf(train, per_channel);
+  REQUIRE(shared_fit.diagnostics.log_ratio.taken);
+  REQUIRE(free_fit.diagnostics.log_ratio.taken);
+  auto grazing_spread = [](const FitParameters& p) {
+    double lo = 1e300, hi = -1e300;
+    for (int c = 0; c < 3; ++c) {
+      lo = std::min(lo, p.fresnel_r0[c] + p.fresnel_rise[c]);
+      hi = std::max(hi, p.fresnel_r0[c] + p.fresnel_rise[c]);
+    }
+    return hi - lo;
+  };
+  const FitParameters& p = shared_fit.parameters;
+  for (int c = 1; c < 3; ++c) CHECK(p.fresnel_rise[c] == Approx(p.fresnel_rise[0]).margin(1e-12));
+  INFO("F(90) spread: shared " << grazing_spread(p) << ", per channel " << grazing_spread(free_fit.parameters));
+  CHECK(grazing_spread(free_fit.parameters) > 0.2);
+  CHECK(grazing_spread(p) < 0.05);
+  // It predicts an incidence it never saw as well as the per-channel rise does.
+  const double shared_log = log_ratio_rms(FittedBrdf(p), held);
+  const double free_log = log_ratio_rms(FittedBrdf(free_fit.parameters), held);
+  INFO("held-out log: shared " << shared_log << ", per channel " << free_log);
+  CHECK(shared_log < 1.05 * free_log + 0.005);
 }
