@@ -129,7 +129,7 @@ COMPILER=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
     "$FRAGMENTS/accuracy.md" ${HELDOUT_MD[@]+"${HELDOUT_MD[@]}"} "$FRAGMENTS/scaling.md" \
     "$FRAGMENTS/render.md" ${PREVIEW_MD[@]+"${PREVIEW_MD[@]}"} "$FRAGMENTS/service.md" \
     ${SETUP_MD[@]+"${SETUP_MD[@]}"} ${REAL_MD[@]+"${REAL_MD[@]}"} \
-    $(ls "$FRAGMENTS"/service_postgres.md "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) | sed -e 's/^- //' -e 's/^/- /'
+    $(ls "$FRAGMENTS"/export.md "$FRAGMENTS"/service_postgres.md "$FRAGMENTS"/startup.md "$FRAGMENTS"/djbrdf.md 2>/dev/null) | sed -e 's/^- //' -e 's/^/- /'
   echo
   if [[ -f "$ROOT/bench/ANALYSIS.md" ]]; then cat "$ROOT/bench/ANALYSIS.md"; echo; fi
   for part in accuracy heldout tradeoff scaling render preview export service service_postgres setup real startup djbrdf; do

@@ -10,9 +10,10 @@
 // Usage: bench_export --fragments DIR [--plots DIR] [--quick]. Writes DIR/export.md.
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -20,8 +21,8 @@
 #include "common/bench_cli.h"
 #include "common/bench_support.h"
 #include "export/fit_export.h"
-#include "export/rgl_round_trip.h"
 #include "export/ggx_approximation.h"
+#include "export/rgl_round_trip.h"
 #include "fit/fitter.h"
 #include "formats/rgl_format.h"
 #include "model/fitted_brdf.h"
@@ -40,6 +41,30 @@ constexpr int kSeedCount = 6;
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+/// The round-trip test's narrowest anisotropic lobe (tests/export/test_rgl_round_trip.cpp):
+/// elliptical, 0.3 x 0.02 (1.1 deg across), a bump-shaped profile, rho_d (0.3, 0.2, 0.1),
+/// Schlick r0 0.04.
+FitParameters narrow_test_lobe() {
+  DensityParameters lobe;
+  lobe.form = DensityForm::elliptical;
+  lobe.rho_s = 1.0;
+  lobe.alpha_x = 0.3;
+  lobe.alpha_y = 0.02;
+  lobe.phi0 = 0.0;
+  lobe.u = {{0.2, 0.5, 0.9, 0.5, 0.2}, -0.5, 0.25, 0.0};
+  lobe.v = {{1.0}, -0.5, 1.0, 1.0};
+  FitParameters parameters;
+  parameters.rho_d = {0.3, 0.2, 0.1};
+  parameters.set_schlick({0.04, 0.04, 0.04});
+  parameters.lobes = {lobe};
+  return parameters;
+}
+
+/// issue 27's bounds for the RGL export: log RMS over the hemisphere on every seed, and the
+/// file's size.
+constexpr double kRglLogRmsBound = 0.02;
+constexpr double kRglBytesBound = 100e6;
 
 }  // namespace
 
@@ -116,22 +141,32 @@ int main(int argc, char** argv) {
   }
   if (!fits.empty()) {
     const int pairs = cli.quick ? 5000 : 20000;
-    out += format("RGL export (`--to rgl`) of each fit, read back as Mitsuba 3's and pbrt-v4's "
-                  "loaders interpolate it (core/formats/rgl_format.h): log RMS (offset 1e-3 per sr) "
-                  "against the fit over %d direction pairs uniform on the hemisphere above 1 deg "
-                  "elevation, and over those with both directions within 80 deg of the normal "
-                  "(core/export/rgl_round_trip.h; seed 7, the fixed one); issue 27 asks for <= 0.02 "
-                  "over the hemisphere. A few grazing pairs weigh heavily in one seed's figure, so "
-                  "the same is given for seed 11 and, over %d seeds (7, 11, 13, 17, 19, 23; %d "
-                  "pairs in all), the log RMS of all their pairs and the worst seed's. Write time "
-                  "with the writer's 2 threads.\n\n",
-                  pairs, kSeedCount, kSeedCount * pairs);
-    out += "| material | kind | bytes | write s | log RMS hemisphere | within 80 deg | seed 11 | "
-           "all seeds | worst seed |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
-    for (const auto& [name, parameters] : fits) {
+    out += format(
+        "RGL export (`--to rgl`) of each fit, and of the round-trip test's 0.3 x 0.02 lobe "
+        "(1.1 deg across; tests/export/test_rgl_round_trip.cpp), read back as Mitsuba 3's and "
+        "pbrt-v4's "
+        "loaders interpolate it (core/formats/rgl_format.h): log RMS (offset 1e-3 per sr) "
+        "against the fit over %d direction pairs uniform on the hemisphere above 1 deg "
+        "elevation, and over those with both directions within 80 deg of the normal "
+        "(core/export/rgl_round_trip.h; seed 7, the fixed one); issue 27 asks for <= 0.02 "
+        "over the hemisphere. A few grazing pairs weigh heavily in one seed's figure, so "
+        "the same is given for seed 11 and, over %d seeds (7, 11, 13, 17, 19, 23; %d "
+        "pairs in all), the log RMS of all their pairs and the worst seed's. Write time "
+        "with the writer's 2 threads: wall and CPU (the process's, both threads).\n\n",
+        pairs, kSeedCount, kSeedCount * pairs);
+    out +=
+        "| material | kind | bytes | write s | write CPU s | log RMS hemisphere | within 80 deg | "
+        "seed 11 | all seeds | worst seed |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    std::vector<std::pair<std::string, FitParameters>> rgl_cases = fits;
+    rgl_cases.emplace_back("test lobe 0.3 x 0.02", narrow_test_lobe());
+    double worst_all = 0.0, largest = 0.0;
+    std::string worst_list;
+    for (const auto& [name, parameters] : rgl_cases) {
       const FittedBrdf brdf(parameters);
       const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       const ExportOutput e = export_fit(brdf, ExportTarget::rgl, "bench");
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       const double seconds = seconds_since(t0);
       const RglMaterial file = parse_rgl_material(e.bytes, name);
       const RglRoundTrip error = rgl_round_trip(file, brdf, pairs);
@@ -144,12 +179,23 @@ int main(int argc, char** argv) {
         squares += e_seed * e_seed;
         worst = std::max(worst, e_seed);
       }
-      out += format("| %s | %s | %zu | %.3f | %.4f | %.4f | %.4f | %.4f | %.4f |\n", name.c_str(),
-                    file.isotropic ? "isotropic" : "anisotropic", e.bytes.size(), seconds,
-                    error.hemisphere, error.within, second, std::sqrt(squares / kSeedCount),
-                    worst);
+      out += format("| %s | %s | %zu | %.3f | %.2f | %.4f | %.4f | %.4f | %.4f | %.4f |\n",
+                    name.c_str(), file.isotropic ? "isotropic" : "anisotropic", e.bytes.size(),
+                    seconds, cpu, error.hemisphere, error.within, second,
+                    std::sqrt(squares / kSeedCount), worst);
+      worst_all = std::max(worst_all, worst);
+      largest = std::max(largest, static_cast<double>(e.bytes.size()));
+      worst_list += format("%s%s %.4f", worst_list.empty() ? "" : ", ", name.c_str(), worst);
     }
     out += "\n";
+    out += format(
+        "- Goal (issue 27): RGL export log RMS over the hemisphere <= %.2f on each of the %d "
+        "seeds, for every fit and the 0.3 x 0.02 test lobe (worst seed: %s): **%s**.\n",
+        kRglLogRmsBound, kSeedCount, worst_list.c_str(),
+        worst_all <= kRglLogRmsBound ? "met" : "MISSED");
+    out += format(
+        "- Goal (issue 27): RGL export files not above %.0f MB: largest %.1f MB: **%s**.\n\n",
+        kRglBytesBound / 1e6, largest / 1e6, largest <= kRglBytesBound ? "met" : "MISSED");
   }
   write_text_file(cli.fragments + "/export.md", out);
   std::printf("%s", out.c_str());

@@ -1,16 +1,17 @@
 #include "export/rgl_writer.h"
 
+#include <Eigen/Dense>
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <thread>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "formats/rgl_format.h"
-#include "formats/spectral_to_rgb.h"
 #include "formats/rgl_warp.h"
+#include "formats/spectral_to_rgb.h"
 #include "formats/tensor_file.h"
 #include "math/errors.h"
 
@@ -339,6 +340,39 @@ struct SliceWriter {
     return grid;
   }
 
+  /// What the value grid should hold at a point s of it, f_r cos theta_o / J (0 past the
+  /// horizon), with what the luminance field and the least-squares fit (fit_values) need:
+  /// the half vector, cos theta_o and the metric's offset (1e-3 per sr of f_r, the round
+  /// trip's) in value units.
+  struct Target {
+    Rgb value{};
+    UnitPoint u_m{};
+    double theta_m = 0.0, phi_m = 0.0, cos_i_m = 0.0, cos_o = 0.0, offset = 0.0;
+  };
+
+  Target target(const UnitPoint& s, const Vec3& k_i, double phi_in, double sigma_i,
+                const ParametricWarp2D& vndf) const {
+    Target out;
+    out.u_m = vndf.sample(s, {}).first;
+    out.theta_m = rgl_theta_from_u(out.u_m[0]);
+    out.phi_m = rgl_phi_from_u(out.u_m[1]) + (isotropic ? phi_in : 0.0);
+    const Vec3 m = direction_from_spherical(out.theta_m, out.phi_m);
+    out.cos_i_m = k_i.dot(m);
+    const Vec3 k_o = m * (2.0 * out.cos_i_m) - k_i;
+    out.cos_o = k_o.z;
+    const double jacobian = ndf.eval(out.u_m, {}) / (4.0 * sigma_i);
+    // A node past the horizon (the last horizon_columns columns, vndf_row) holds 0. Why
+    // not the linear continuation f_r cos theta_o < 0: where the horizon is steep across
+    // the vndf's azimuths (grazing theta_i, m at right angles to k_i) the interpolation
+    // mixes in such nodes for pairs above the horizon, and negative ones take the value to
+    // 0 (the whole-hemisphere log RMS of a fitted plastic 0.050 against 0.011 with 0);
+    // where the horizon is on its column, these nodes are never interpolated.
+    const Rgb f = k_o.z > 0.0 ? evaluate_or_zero(brdf, k_i, k_o) : Rgb{0.0, 0.0, 0.0};
+    for (int c = 0; c < 3; ++c) out.value[c] = f[c] * std::max(0.0, k_o.z) / jacobian;
+    out.offset = 1e-3 * std::max(0.0, k_o.z) / jacobian;
+    return out;
+  }
+
   Slice write(double theta_in, double phi_in) const {
     const std::size_t nx = options.grid_nodes, ny = options.grid_nodes;
     const Vec3 k_i = direction_from_spherical(theta_in, phi_in);
@@ -350,39 +384,104 @@ struct SliceWriter {
     const ParametricWarp2D vndf(std::vector<double>(slice.vndf.begin(), slice.vndf.end()),
                                 options.warp_nodes, options.warp_azimuths, {}, true, true);
     const double sigma_i = sigma.eval({rgl_u_from_theta(theta_in), rgl_u_from_phi(phi_in)}, {});
+    const auto at = [&](const UnitPoint& s) { return target(s, k_i, phi_in, sigma_i, vndf); };
+    std::vector<Target> nodes(nx * ny);
     for (std::size_t iy = 0; iy < ny; ++iy) {
       for (std::size_t ix = 0; ix < nx; ++ix) {
         const UnitPoint s{static_cast<double>(ix) / (nx - 1), static_cast<double>(iy) / (ny - 1)};
-        const UnitPoint u_m = vndf.sample(s, {}).first;
-        const double theta_m = rgl_theta_from_u(u_m[0]);
-        const double phi_m = rgl_phi_from_u(u_m[1]) + (isotropic ? phi_in : 0.0);
-        const Vec3 m = direction_from_spherical(theta_m, phi_m);
-        const Vec3 k_o = m * (2.0 * k_i.dot(m)) - k_i;
-        const double jacobian = ndf.eval(u_m, {}) / (4.0 * sigma_i);
-        // A node past the horizon (the last horizon_columns columns, vndf_row) holds 0. Why
-        // not the linear continuation f_r cos theta_o < 0: where the horizon is steep across
-        // the vndf's azimuths (grazing theta_i, m at right angles to k_i) the interpolation
-        // mixes in such nodes for pairs above the horizon, and negative ones take the value to
-        // 0 (the whole-hemisphere log RMS of a fitted plastic 0.050 against 0.011 with 0);
-        // where the horizon is on its column, these nodes are never interpolated.
-        const Rgb f = k_o.z > 0.0 ? evaluate_or_zero(brdf, k_i, k_o) : Rgb{0.0, 0.0, 0.0};
-        Rgb value{};
+        const Target& node = nodes[iy * nx + ix] = at(s);
         for (int c = 0; c < 3; ++c) {
-          value[c] = f[c] * std::max(0.0, k_o.z) / jacobian;
-          slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(value[c]);
+          slice.values[(c * ny + iy) * nx + ix] = static_cast<float>(node.value[c]);
         }
         // The sampling density of k_o the loaders derive, luminance(s) vndf(u_m) /
         // (2 pi^2 u sin theta_m 4 (k_i . m)), is then proportional to f_r cos theta_o.
-        const double measure = density.d(theta_m, phi_m) * 2.0 * kPi * kPi *
-                               std::max(u_m[0] * std::sin(theta_m), 1e-6);
-        const double vndf_density = vndf.eval(u_m, {});
+        const double measure = density.d(node.theta_m, node.phi_m) * 2.0 * kPi * kPi *
+                               std::max(node.u_m[0] * std::sin(node.theta_m), 1e-6);
+        const double vndf_density = vndf.eval(node.u_m, {});
         slice.luminance[iy * nx + ix] = static_cast<float>(
-            vndf_density > 0.0 ? std::max(0.0, luminance_of(value)) * std::max(0.0, k_i.dot(m)) *
-                                     measure / vndf_density
+            vndf_density > 0.0 ? std::max(0.0, luminance_of(node.value)) *
+                                     std::max(0.0, node.cos_i_m) * measure / vndf_density
                                : 0.0);
       }
     }
+    if (options.least_squares_values) fit_values(nodes, at, slice.values);
     return slice;
+  }
+
+  /// RglWriteOptions::least_squares_values: replaces the nodes' point values by those whose
+  /// bilinear interpolation, as the loaders interpolate within the slice, best matches the
+  /// value at the nodes and at the cells' centres, in the round trip's log scale: weighted
+  /// least squares, each point weighted by 1 / (v + offset)^2 (v and the offset of the mean
+  /// channel, one weight for the three). Why: a point-sampled grid interpolates a curved
+  /// value with an error of one sign across a cell (above a convex one, below a concave
+  /// one); the fit shares it out. Nodes past the horizon keep 0, and a cell with a corner
+  /// past it gives no centre point: the zeros there are no continuation of the value, and
+  /// with those centres (weighted heavily, the value small near the horizon) the nodes next
+  /// to the horizon column moved off the linear fall to its zero (satin fit, 10,000 pairs:
+  /// worst of six seeds 0.0181 but the grazing error up by a third). Measured (satin fit and
+  /// the 0.3 x 0.02 test lobe, worst of six seeds of 20,000 pairs; point values 0.0211 and
+  /// 0.0241): as here 0.0180 and 0.0192 (0.0181 and 0.0194 before negatives were clamped);
+  /// with those centres and only nodes whose k_o is within 85 deg of the normal fitted,
+  /// 0.0192 and 0.0191 (80 deg 0.0204 and 0.0204, 88 deg 0.0355 and 0.0335); the centres
+  /// weighted by their solid angle too 0.0195 and 0.0195; the midpoints of the cells' edges
+  /// added changed nothing in the fourth digit (nodes within 80 deg fitted). Negative
+  /// results are clamped to 0: beside a lobe the grid hardly resolves the fit rings below
+  /// zero (a renderer would evaluate a negative BRDF there; the test lobe on 24 x 24 grids:
+  /// within-slice log RMS 0.068 unclamped, 0.054 clamped, 0.058 with point values). Solved by
+  /// conjugate gradients from the point values (the normal equations are symmetric positive
+  /// definite: each free node has its own point). The luminance field keeps the point
+  /// values (it only steers sampling).
+  template <class At>
+  void fit_values(const std::vector<Target>& nodes, const At& at,
+                  std::vector<float>& values) const {
+    const std::size_t n = options.grid_nodes, unknowns = n * n;
+    const auto is_free = [&](std::size_t i) { return nodes[i].cos_o > 0.0; };
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(unknowns * 18);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 3);
+    // One point's equation: its bilinear weights on up to 4 free nodes against its value.
+    const auto add_point = [&](const Target& point, const std::array<std::size_t, 4>& index,
+                               const std::array<double, 4>& weight, int count) {
+      const double scale = luminance_of(point.value) + point.offset;
+      if (!(scale > 0.0)) return;
+      const double w = 1.0 / (scale * scale);
+      for (int i = 0; i < count; ++i) {
+        for (int c = 0; c < 3; ++c) rhs(index[i], c) += w * weight[i] * point.value[c];
+        for (int j = 0; j < count; ++j)
+          entries.emplace_back(index[i], index[j], w * weight[i] * weight[j]);
+      }
+    };
+    for (std::size_t i = 0; i < unknowns; ++i) {
+      if (is_free(i)) add_point(nodes[i], {i, 0, 0, 0}, {1.0, 0, 0, 0}, 1);
+    }
+    for (std::size_t iy = 0; iy + 1 < n; ++iy) {
+      for (std::size_t ix = 0; ix + 1 < n; ++ix) {
+        const std::size_t corner = iy * n + ix;
+        if (!(is_free(corner) && is_free(corner + 1) && is_free(corner + n) &&
+              is_free(corner + n + 1))) {
+          continue;
+        }
+        const Target centre = at({(ix + 0.5) / (n - 1), (iy + 0.5) / (n - 1)});
+        add_point(centre, {corner, corner + 1, corner + n, corner + n + 1},
+                  {0.25, 0.25, 0.25, 0.25}, 4);
+      }
+    }
+    for (std::size_t i = 0; i < unknowns; ++i) {
+      if (!is_free(i)) entries.emplace_back(i, i, 1.0);
+    }
+    Eigen::SparseMatrix<double> normal(unknowns, unknowns);
+    normal.setFromTriplets(entries.begin(), entries.end());
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> solver(
+        normal);
+    solver.setTolerance(1e-6);
+    for (int c = 0; c < 3; ++c) {
+      Eigen::VectorXd guess(unknowns);
+      for (std::size_t i = 0; i < unknowns; ++i) guess(i) = is_free(i) ? nodes[i].value[c] : 0.0;
+      const Eigen::VectorXd solved = solver.solveWithGuess(rhs.col(c), guess);
+      for (std::size_t i = 0; i < unknowns; ++i) {
+        if (is_free(i)) values[c * unknowns + i] = static_cast<float>(std::max(0.0, solved(i)));
+      }
+    }
   }
 };
 
@@ -475,6 +574,7 @@ RglWriteOptions rgl_default_options(bool isotropic) {
     // Measured: rgl_writer.cpp, kLastThetaI and add_horizon_ramp.
     options.theta_i_exponent = 0.8;
     options.horizon_columns = 8;
+    options.least_squares_values = true;
   }
   return options;
 }

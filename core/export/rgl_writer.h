@@ -31,6 +31,11 @@
 //     negative cos theta_o), equal where the horizon is on its column and far better where
 //     the interpolation mixes such nodes into pairs above the horizon (negative ones take
 //     the value to 0 there);
+//   * anisotropic files (RglWriteOptions::least_squares_values) then replace each slice's
+//     node values by those whose bilinear interpolation best matches that value at the
+//     nodes and the cells' centres in the round trip's log scale (weighted least squares;
+//     nodes past the horizon stay 0, cells with a corner past it are left out, results
+//     clamped at 0): a point-sampled grid errs to one side across a curved cell;
 //   * the luminance field (used for sampling only) is chosen so that the loaders' sampling
 //     density of k_o, luminance(s) vndf(u_m) / (2 pi^2 u sin theta_m 4 (k_i . m)), is
 //     proportional to the mean channel of f_r cos theta_o (the value's mean clamped at 0).
@@ -45,23 +50,20 @@
 // 0.4, 0.15, 0.05 and 0.012 (with both directions within 80 deg 0.0028-0.0051), in
 // a 3.9 MB file (24 theta_i x 96 x 96). Most of what is left sits at grazing pairs (theta_i or
 // theta_o above 85 deg). Anisotropic fits (20 theta_i x 61 phi_i, 56 x 56, 81 MB; theta_i
-// nodes moved towards grazing, rgl_writer.cpp): 0.0145 (0.0092 within 80 deg) for a lobe of
-// alpha 0.2 x 0.067 and 0.0151 (0.0115) for a GGX-profile lobe of 0.35 x 0.05; the suite's
-// satin and brushed fits 0.0193 and 0.0166 (bench/REPORT.md gives six seeds; over seeds 7,
-// 11, 29, 31, 37, 41 of 20,000 pairs 0.0178 and 0.0163, worst seed 0.0214 and 0.0172; they
-// were 0.032 and 0.082 with a round warp lobe, 0.0217 and 0.0197 with sin-spaced theta_i
-// nodes and the lower ramp). What is left is mostly at grazing theta_o (above 85 deg, where
-// f_r is the value over a small cos theta_o) and comes from the loaders' linear interpolation
-// between theta_i and phi_i slices: the horizon of a value-grid row moves nonlinearly with
-// k_i (fastest where m is at right angles to k_i's plane at grazing incidence), and the
-// interpolated horizon misses it; the single worst pair
-// of the satin fit (theta_i 86 deg, theta_o 87 deg, nearly opposite azimuths: m 31 deg from
-// the normal, at right angles to the plane of incidence, below the horizon of the slices
-// 4 deg of phi_i away and above that of the others) holds a quarter of its squared error.
-// Redistributing nodes buys little (satin, six seeds of 10,000 pairs: 0.0167): 81 instead
-// of 61 phi_i with 48 vndf azimuths (101 MB) 0.0165, 60 x 60 value grids (88 MB) 0.0184. A
-// lobe of 0.3 x 0.02: 0.0224 (0.071 with the round warp lobe), held by its interior (two
-// thirds of its squared error within 85 deg).
+// nodes moved towards grazing, least-squares node values, rgl_writer.cpp): 0.0128 (0.0079
+// within 80 deg) for a lobe of alpha 0.2 x 0.067, 0.0137 (0.0095) for a GGX-profile lobe of
+// 0.35 x 0.05 and 0.0189 (0.0155) for one of 0.3 x 0.02; the suite's satin and brushed fits
+// 0.0175 and 0.0135 (bench/REPORT.md gives six seeds: worst seed 0.0180 and 0.0145; over
+// seeds 29, 31, 37, 41, 43, 47 0.0194 and 0.0146). With point values at the nodes they were
+// 0.0145, 0.0151, 0.0223, 0.0193 and 0.0166 (worst seeds of satin and the 0.3 x 0.02 lobe
+// 0.0211 and 0.0241); with a round warp lobe satin and brushed were 0.032 and 0.082. What
+// is left is mostly at grazing theta_o (above 85 deg, where f_r is the value over a small
+// cos theta_o) and comes from the loaders' linear interpolation between theta_i and phi_i
+// slices: the horizon of a value-grid row moves nonlinearly with k_i (fastest where m is at
+// right angles to k_i's plane at grazing incidence), and the interpolated horizon misses it.
+// Redistributing nodes bought little (satin, point values, six seeds of 10,000 pairs:
+// 0.0167): 81 instead of 61 phi_i with 48 vndf azimuths (101 MB) 0.0165, 60 x 60 value
+// grids (88 MB) 0.0184, 96 vndf azimuths (91 MB) 0.0166.
 // Isotropic BRDFs are written with one phi_i (the half vector's azimuth relative to phi_i);
 // anisotropic ones with phi_i nodes over [-pi, pi] (no symmetry reduction, the form pbrt-v4
 // also requires). RGB files (field rgb) are for Mitsuba's RGB variants; spectral files (fields
@@ -79,8 +81,8 @@
 namespace brdfmap {
 
 /// The file's resolution. rgl_default_options gives the exports' defaults for either kind;
-/// the anisotropic export's are these member defaults but for theta_i_exponent (0.8) and
-/// horizon_columns (8).
+/// the anisotropic export's are these member defaults but for theta_i_exponent (0.8),
+/// horizon_columns (8) and least_squares_values (true).
 struct RglWriteOptions {
   /// Incidence nodes theta_k = 89 deg sin(90 deg (k / (n - 1))^q), q = theta_i_exponent.
   std::size_t theta_i_nodes = 20;
@@ -99,6 +101,11 @@ struct RglWriteOptions {
   /// Anisotropic files: nodes of the ndf and sigma fields along the azimuth (isotropic ones
   /// hold 2, the fields depending on theta alone).
   std::size_t density_azimuths = 256;
+  /// Node values fitted by least squares to the value between the nodes as the loaders
+  /// interpolate it within a slice, instead of the value at the nodes (rgl_writer.cpp,
+  /// SliceWriter::fit_values); the anisotropic export's default (isotropic files meet their
+  /// bounds with point values and were not measured with it).
+  bool least_squares_values = false;
   int threads = 2;                 ///< worker threads (>= 1)
   /// A spectral file (fields wavelengths and spectra, as pbrt-v4 and Mitsuba's spectral
   /// variants read) instead of an RGB one (field rgb, Mitsuba's RGB variants).
@@ -108,7 +115,7 @@ struct RglWriteOptions {
 
 /// The options the exports use: isotropic files 24 theta_i nodes (q = 1), a 96 x 96 value
 /// grid and 12 columns past the horizon; anisotropic ones 20 theta_i nodes with q = 0.8 x 61
-/// phi_i nodes, 56 x 56, 8 columns.
+/// phi_i nodes, 56 x 56, 8 columns, least-squares node values.
 RglWriteOptions rgl_default_options(bool isotropic);
 
 /// The GGX width alpha of the BRDF's lobe at half maximum (the warp density's, header

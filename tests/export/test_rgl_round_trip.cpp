@@ -1,8 +1,8 @@
 // The RGL .bsdf export (core/export/rgl_writer.h) read back by the decoder that follows
 // Mitsuba 3's and pbrt-v4's loaders (core/formats/rgl_format.h): the file reproduces the fit
 // over the whole hemisphere, and its nodes exactly.
+#include <algorithm>
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -64,14 +64,17 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
     DensityParameters lobe;
     double hemisphere, within_80;
   };
-  // Measured 0.0145 (within 80 deg 0.0092) and 0.0151 (0.0115); over a second seed (11)
-  // 0.0135 and 0.0151. Before the incidence nodes moved towards grazing and the horizon ramp
-  // was raised (rgl_writer.cpp) 0.0153 (0.0090) and 0.0174 (0.0119); with a round warp lobe
-  // (w 0.5) and 16 x 61 slices of 64 x 64 0.0183 (0.0104) and 0.040 (0.0245): the elongated
-  // lobe above the export's 0.02. Before that, with 25 phi_i slices, the first was 0.045.
+  // Measured 0.0128 (within 80 deg 0.0079), 0.0137 (0.0095) and 0.0189 (0.0155); worst of six
+  // seeds 0.0130, 0.0146 and 0.0194. With point values at the nodes instead of the
+  // least-squares fit (rgl_writer.cpp, fit_values) 0.0145 (0.0092), 0.0151 (0.0115) and 0.0223,
+  // the narrow lobe's worst seed 0.0241, above the export's 0.02. Before the incidence nodes
+  // moved towards grazing and the horizon ramp was raised 0.0153 (0.0090) and 0.0174 (0.0119);
+  // with a round warp lobe (w 0.5) and 16 x 61 slices of 64 x 64 0.0183 (0.0104) and 0.040
+  // (0.0245). Before that, with 25 phi_i slices, the first was 0.045.
   const Case c = GENERATE(
-      Case{"elliptical 0.2 x 0.067", test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4), 0.016, 0.0105},
-      Case{"GGX profile 0.35 x 0.05", test::ggx_profile_lobe(0.35, 0.05, 0.0), 0.0165, 0.0125});
+      Case{"elliptical 0.2 x 0.067", test::elliptical_lobe(0.2, 0.2 / 3.0, 0.4), 0.0140, 0.0088},
+      Case{"GGX profile 0.35 x 0.05", test::ggx_profile_lobe(0.35, 0.05, 0.0), 0.0150, 0.0105},
+      Case{"narrow 0.3 x 0.02", test::elliptical_lobe(0.3, 0.02, 0.0), 0.0200, 0.0170});
   const FittedBrdf brdf(test::model_with(c.lobe, {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
   // The export's own file (rgl_default_options: 20 theta_i x 61 phi_i slices of 56 x 56, 81 MB).
   const RglMaterial file = written(brdf, false);
@@ -90,10 +93,57 @@ TEST_CASE("an anisotropic fit written as RGL matches it as the loaders interpola
   CHECK(error.hemisphere < c.hemisphere);
   CHECK(error.within < c.within_80);
   CHECK(error.hemisphere <= 0.02);
-  // A few grazing pairs weigh heavily in one seed's figure: the promise holds on another.
-  const RglRoundTrip other = rgl_round_trip(file, brdf, 20000, 80.0, 11);
-  INFO("seed 11: log RMS " << other.hemisphere);
-  CHECK(other.hemisphere < c.hemisphere);
+  // A few grazing pairs weigh heavily in one seed's figure: the promise holds on each of the
+  // six seeds bench_export reports.
+  for (const unsigned seed : {11u, 13u, 17u, 19u, 23u}) {
+    const RglRoundTrip other = rgl_round_trip(file, brdf, 20000, 80.0, seed);
+    INFO("seed " << seed << ": log RMS " << other.hemisphere);
+    CHECK(other.hemisphere <= 0.02);
+  }
+}
+
+TEST_CASE("least-squares node values interpolate a slice better than point values",
+          "[export][rgl]") {
+  // Within a slice (k_i on a theta_i and phi_i node, so that only the value grid's bilinear
+  // interpolation is between the file and the fit) the fitted nodes (RglWriteOptions::
+  // least_squares_values) match the fit more closely than its values at the nodes, for
+  // pairs away from the horizon (k_o within 80 deg). Measured on this file (the export's
+  // options but 13 phi_i slices instead of 61): log RMS 0.0104 against 0.0125.
+  const FittedBrdf brdf(
+      test::model_with(test::elliptical_lobe(0.3, 0.02, 0.0), {0.3, 0.2, 0.1}, {0.04, 0.04, 0.04}));
+  RglWriteOptions options = rgl_default_options(false);
+  options.phi_i_nodes = 13;
+  REQUIRE(options.least_squares_values);
+  const RglMaterial fitted = written(brdf, false, options);
+  options.least_squares_values = false;
+  const RglMaterial point = written(brdf, false, options);
+  // The fit can ring below zero next to a narrow lobe; the writer clamps it (a renderer
+  // would otherwise evaluate a negative BRDF there).
+  CHECK(*std::min_element(fitted.stored_values.begin(), fitted.stored_values.end()) >= 0.0);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::size_t> theta_node(0, options.theta_i_nodes - 1);
+  std::uniform_int_distribution<std::size_t> phi_node(0, options.phi_i_nodes - 1);
+  double sum_fitted = 0.0, sum_point = 0.0;
+  int count = 0;
+  while (count < 20000) {
+    const Vec3 k_i =
+        direction_from_spherical(fitted.theta_i[theta_node(rng)], fitted.phi_i[phi_node(rng)]);
+    const Vec3 k_o = uniform_hemisphere_direction(rng);
+    if (k_o.z < std::cos(degrees_to_radians(80.0))) continue;
+    const Rgb expected = *brdf.evaluate(k_i, k_o);
+    const Rgb a = fitted.evaluate(k_i, k_o), b = point.evaluate(k_i, k_o);
+    for (int ch = 0; ch < 3; ++ch) {
+      const double la = std::log((std::max(0.0, a[ch]) + 1e-3) / (expected[ch] + 1e-3));
+      const double lb = std::log((std::max(0.0, b[ch]) + 1e-3) / (expected[ch] + 1e-3));
+      sum_fitted += la * la;
+      sum_point += lb * lb;
+    }
+    ++count;
+  }
+  const double fitted_rms = std::sqrt(sum_fitted / (3.0 * count));
+  const double point_rms = std::sqrt(sum_point / (3.0 * count));
+  INFO("log RMS within the slices: fitted " << fitted_rms << ", point values " << point_rms);
+  CHECK(fitted_rms < 0.9 * point_rms);
 }
 
 TEST_CASE("an anisotropic RGL file's warp lobe follows the fit's lobe", "[export][rgl]") {
