@@ -567,7 +567,9 @@ async function main() {
     // The fitted model itself for BRDF Explorer and as an RGL tensor file.
     await page.click('#downloads a[data-path="export?to=brdf-explorer"]');
     await page.click('#downloads a[data-path="export?to=rgl"]');
-    const exportDeadline = Date.now() + 30000;
+    // An anisotropic RGL file is 81 MB and takes the writer seconds of CPU time (docs/exports.md)
+    // on the render slots' lowered priority: the deadline leaves room for a loaded machine.
+    const exportDeadline = Date.now() + 120000;
     let shaderFile, rglFile;
     while (Date.now() < exportDeadline) {
       files = fs.readdirSync(downloads).filter((f) => !f.endsWith('.crdownload'));
