@@ -17,6 +17,8 @@ const os = require('os');
 const path = require('path');
 const { spawn, execFileSync } = require('child_process');
 
+// Passing verdict rows whose highlight clause checkQualityReport compared (at least one must be).
+let passingHighlights = 0;
 let puppeteer;
 try {
   puppeteer = require('puppeteer-core');
@@ -210,6 +212,19 @@ function checkQualityReport(rows, reasons, flagged, doc, name) {
     assert.ok(v.line.length > 0, name + ': a failed check without its line');
   } else {
     assert.match(rows.verdict, /^passes: /, name + ': verdict row');
+    // The highlight's brightness and colour, as the CLI's report words them (cmd_fit.cpp):
+    // |exp(median) - 1| and exp(largest - smallest channel median) - 1, in whole percent.
+    const h = v.highlight;
+    if (h && h.samples > 0) {
+      const r = h.channel_median_log_ratio;
+      assert.ok(Array.isArray(r) && r.length === 3, name + ': fit.json without the channels\' medians');
+      const expected = ', the highlight within ' + (100 * Math.abs(Math.exp(h.median_log_ratio) - 1)).toFixed(0) +
+                       ' % and its channels within ' + (100 * (Math.exp(Math.max(...r) - Math.min(...r)) - 1)).toFixed(0) +
+                       ' % of each other';
+      assert.ok(rows.verdict.endsWith(expected), name + ': verdict row ' + JSON.stringify(rows.verdict) +
+                ' does not end with ' + JSON.stringify(expected));
+      passingHighlights += 1;
+    }
   }
   assert.strictEqual(flagged, fails, name + ': the verdict is prominent exactly when it flags something');
   if (v.amplitude_above_one) {
@@ -472,6 +487,8 @@ async function main() {
     // verdict passes, nothing is down-weighted.
     assert.strictEqual(summary.rows.log_ratio_stage, 'not run', 'log-ratio stage row of an exact table');
     assert.match(summary.rows.verdict, /^passes: /, 'verdict row of an exact table');
+    assert.match(summary.rows.verdict, /, the highlight within \d+ % and its channels within \d+ % of each other$/,
+                 'verdict row of an exact table: the highlight\'s brightness and colour');
     assert.strictEqual(summary.rows.down_weighted, 'none', 'down-weighted row of an exact table');
     // Both spheres and the live view at the default light, and the plots.
     await waitForLight(page, '30,0|0', fitId);
@@ -758,6 +775,7 @@ async function main() {
     assert.ok(/GET \/v1\/fits\/[0-9a-f]+\/model" 200/.test(daemon.log()), 'the model was not fetched');
     assert.deepStrictEqual(problems, [], 'console errors');
     results.screenshots = out;
+    assert.ok(passingHighlights > 0, 'no passing verdict with a highlight was compared with the CLI\'s wording');
     console.log(JSON.stringify(results, null, 1));
     console.log('browser test OK');
   } catch (error) {

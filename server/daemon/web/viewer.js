@@ -214,6 +214,19 @@
 
   // ---- the fit's summary: what it reproduces, its model, and why (the fit.json document) -----
   const num = (x, digits = 3) => (typeof x === 'number' && isFinite(x) ? Number(x.toPrecision(digits)).toString() : '—');
+  // The passing verdict's highlight clause, as the CLI's fit report words it: the highlight's
+  // brightness (its median log ratio) and its colour (the spread of the channels' medians),
+  // each in whole percent. Empty without highlight samples.
+  function highlightVerdict(h) {
+    if (!h || !(h.samples > 0)) return '';
+    let clause = ', the highlight within ' + (100 * Math.abs(Math.exp(h.median_log_ratio) - 1)).toFixed(0) + ' %';
+    const r = h.channel_median_log_ratio;
+    if (Array.isArray(r) && r.length === 3 && r.every((x) => typeof x === 'number' && isFinite(x))) {
+      const tint = Math.max(...r) - Math.min(...r);
+      clause += ' and its channels within ' + (100 * (Math.exp(tint) - 1)).toFixed(0) + ' % of each other';
+    }
+    return clause;
+  }
   const triple = (v, digits = 3) => (Array.isArray(v) ? v.map((x) => num(x, digits)).join(', ') : '—');
 
   function lobeText(parameters, isotropic) {
@@ -269,9 +282,7 @@
       const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed ||
           v.highlight_tinted);
       row('verdict', flagged ? v.line : 'passes: ρd above a quarter of the measured floor, F ≤ 1, log ratio ' +
-          'on the fit\'s rows within the noise floor' + (v.highlight && v.highlight.samples > 0
-            ? ', highlight within ' + num(100 * Math.abs(Math.exp(v.highlight.median_log_ratio) - 1), 2) + ' %' : ''),
-          'verdict', flagged);
+          'on the fit\'s rows within the noise floor' + highlightVerdict(v.highlight), 'verdict', flagged);
       if (flagged) body.rows[body.rows.length - 1].classList.add('flagged');
     }
     if (q.assessed) {
