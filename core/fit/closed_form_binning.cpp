@@ -11,20 +11,6 @@
 
 namespace brdfmap {
 
-namespace {
-
-void add(ClosedFormSums& to, const ClosedFormSums& from) {
-  to.wee += from.wee;
-  to.we += from.we;
-  for (int c = 0; c < 3; ++c) to.wev[c] += from.wev[c];
-  to.weeq += from.weeq;
-  to.weeqq += from.weeqq;
-  to.weq += from.weq;
-  for (int c = 0; c < 3; ++c) to.weqv[c] += from.weqv[c];
-}
-
-}  // namespace
-
 DirectionGroups group_half_vectors(const std::vector<ClosedFormSample>& samples) {
   std::vector<Vec3> half_vectors;
   half_vectors.reserve(samples.size());
@@ -101,7 +87,7 @@ ClosedFormBins ClosedFormGroups::bin(int rise, const AxesRotation& axes, double 
   for (std::size_t i = 0; i < count; ++i) {
     BinSlot& slot = slots[static_cast<std::size_t>(index[i])];
     slot.wee_s += sums[i].wee * s[i];
-    add(slot.sums, sums[i]);
+    add_sums(slot.sums, sums[i]);
     slot.count += counts_[i];
   }
   // Only occupied bins are kept (the error skips the others).

@@ -12,9 +12,11 @@
 
 #include <array>
 #include <cstddef>
+#include <cstring>
 #include <vector>
 
 #include "math/conventions.h"
+#include "math/double_pair.h"
 #include "math/equal_directions.h"
 
 namespace brdfmap {
@@ -33,6 +35,33 @@ struct ClosedFormSums {
   double weq = 0.0;   ///< sum w E q
   std::array<double, 3> weqv{};  ///< sum w E q v_c
 };
+
+// The sums as eleven consecutive doubles, read and added two at a time (math/double_pair.h):
+// pairs 0-4 are (wee, we), (wev_0, wev_1), (wev_2, weeq), (weeqq, weq), (weqv_0, weqv_1), the
+// last double alone is weqv_2.
+static_assert(offsetof(ClosedFormSums, we) == 8 && offsetof(ClosedFormSums, wev) == 16 &&
+                  offsetof(ClosedFormSums, weeq) == 40 && offsetof(ClosedFormSums, weeqq) == 48 &&
+                  offsetof(ClosedFormSums, weq) == 56 && offsetof(ClosedFormSums, weqv) == 64 &&
+                  sizeof(ClosedFormSums) == 88,
+              "ClosedFormSums: eleven doubles, in the order the pairs read them");
+constexpr int kSumPairs = 5;
+
+/// Pair k (0 to kSumPairs - 1) of the sums.
+inline DoublePair sum_pair(const ClosedFormSums& sums, int k) {
+  DoublePair v;
+  std::memcpy(&v, reinterpret_cast<const unsigned char*>(&sums) + 16 * k, sizeof v);
+  return v;
+}
+
+/// to += from, each of the eleven sums on its own (the same additions as one by one).
+inline void add_sums(ClosedFormSums& to, const ClosedFormSums& from) {
+  unsigned char* bytes = reinterpret_cast<unsigned char*>(&to);
+  for (int k = 0; k < kSumPairs; ++k) {
+    const DoublePair v = sum_pair(to, k) + sum_pair(from, k);
+    std::memcpy(bytes + 16 * k, &v, sizeof v);
+  }
+  to.weqv[2] += from.weqv[2];
+}
 
 struct ClosedFormBin : ClosedFormSums {
   double s = 0.0;          ///< representative s (w E^2-weighted mean)

@@ -31,15 +31,18 @@ struct TrialSums {
   std::array<double, 3> kv{}, kqv{};
 };
 
-// `Channels`: the channels the lobe carries, a fixed {0, 1, 2} (the loop over them unrolls: this
-// runs once per bin and trial, millions of times per fit) or a list.
-// t of every bin first, then the sums: with no call between them the eleven sums stay in
-// registers (a call to exp or log1p would spill them every bin).
-template <typename Channels>
-TrialSums trial_sums(const ClosedFormBins& binned, const Channels& channels, double beta, double nu) {
+// t of every bin first, then the sums: with no call between them the sums stay in registers
+// (a call to exp or log1p would spill them every bin).
+void fill_slopes(const ClosedFormBins& binned, double beta, double nu) {
   std::vector<double>& slopes = binned.slope_scratch;
   slopes.resize(binned.bins.size());
   for (std::size_t b = 0; b < binned.bins.size(); ++b) slopes[b] = student_t_slopes(binned.bins[b].s, beta, nu);
+}
+
+// The sums for a list of channels.
+TrialSums trial_sums(const ClosedFormBins& binned, const std::vector<int>& channels, double beta, double nu) {
+  fill_slopes(binned, beta, nu);
+  const std::vector<double>& slopes = binned.slope_scratch;
   TrialSums sums;
   for (std::size_t b = 0; b < binned.bins.size(); ++b) {
     const ClosedFormBin& bin = binned.bins[b];
@@ -58,6 +61,38 @@ TrialSums trial_sums(const ClosedFormBins& binned, const Channels& channels, dou
   return sums;
 }
 
+// The sums for all three channels (this runs once per bin and trial, millions of times per
+// fit): the eleven sums two at a time (closed_form_binning.h, sum_pair), each added in bin order
+// as above, so the same numbers. Pair k of a bin is multiplied by (t^2, t), (t, t), (t, t^2),
+// (t^2, t), (t, t) and weqv_2 by t.
+TrialSums trial_sums_all(const ClosedFormBins& binned, double beta, double nu) {
+  fill_slopes(binned, beta, nu);
+  const std::vector<double>& slopes = binned.slope_scratch;
+  DoublePair g11_k{0.0, 0.0}, kv01{0.0, 0.0}, kv2_g12{0.0, 0.0}, g22_kq{0.0, 0.0}, kqv01{0.0, 0.0};
+  double kqv2 = 0.0;
+  for (std::size_t b = 0; b < binned.bins.size(); ++b) {
+    const ClosedFormBin& bin = binned.bins[b];
+    const double t = slopes[b];
+    const double t2 = t * t;
+    const DoublePair tt{t, t}, t2_t{t2, t}, t_t2{t, t2};
+    g11_k += sum_pair(bin, 0) * t2_t;
+    kv01 += sum_pair(bin, 1) * tt;
+    kv2_g12 += sum_pair(bin, 2) * t_t2;
+    g22_kq += sum_pair(bin, 3) * t2_t;
+    kqv01 += sum_pair(bin, 4) * tt;
+    kqv2 += t * bin.weqv[2];
+  }
+  TrialSums sums;
+  sums.g11 = g11_k[0];
+  sums.k = g11_k[1];
+  sums.kv = {kv01[0], kv01[1], kv2_g12[0]};
+  sums.g12 = kv2_g12[1];
+  sums.g22 = g22_kq[0];
+  sums.kq = g22_kq[1];
+  sums.kqv = {kqv01[0], kqv01[1], kqv2};
+  return sums;
+}
+
 // The relative weighted squared error at (beta, nu), with (rho_d, a, b) solved per channel, on
 // bins of one rise exponent's sums.
 double error_of(const ClosedFormBins& binned, const ClosedFormSettings& settings, double beta, double nu,
@@ -65,8 +100,7 @@ double error_of(const ClosedFormBins& binned, const ClosedFormSettings& settings
   static constexpr std::array<int, 3> kAllChannels = {0, 1, 2};
   const bool all = settings.channels.size() == 3 && std::equal(kAllChannels.begin(), kAllChannels.end(),
                                                                settings.channels.begin());
-  const TrialSums sums = all ? trial_sums(binned, kAllChannels, beta, nu)
-                             : trial_sums(binned, settings.channels, beta, nu);
+  const TrialSums sums = all ? trial_sums_all(binned, beta, nu) : trial_sums(binned, settings.channels, beta, nu);
   double error = 0.0, total = 0.0;
   for (int c : settings.channels) {
     const AmplitudeAccumulator acc =

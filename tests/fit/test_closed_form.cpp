@@ -403,3 +403,59 @@ TEST_CASE("closed form: half vectors grouped by the caller give the same fit, bi
   CHECK(given.rise_exponent == own.rise_exponent);
   for (int c = 0; c < 3; ++c) CHECK(given.rho_d[c] == own.rho_d[c]);
 }
+
+TEST_CASE("closed form: the sums added two at a time are the sums added one by one", "[fit]") {
+  // The binning and the trial sums read ClosedFormSums as pairs of doubles: every field must
+  // land on its own lane (a pair read at the wrong offset mixes two sums).
+  ClosedFormSums a, b;
+  double* fields_a[] = {&a.wee, &a.we, &a.wev[0], &a.wev[1], &a.wev[2], &a.weeq,
+                        &a.weeqq, &a.weq, &a.weqv[0], &a.weqv[1], &a.weqv[2]};
+  double* fields_b[] = {&b.wee, &b.we, &b.wev[0], &b.wev[1], &b.wev[2], &b.weeq,
+                        &b.weeqq, &b.weq, &b.weqv[0], &b.weqv[1], &b.weqv[2]};
+  for (int k = 0; k < 11; ++k) {
+    *fields_a[k] = 1.0 / (k + 3.0);
+    *fields_b[k] = std::sqrt(k + 2.0);
+  }
+  ClosedFormSums sum = a;
+  add_sums(sum, b);
+  const double* fields_sum[] = {&sum.wee, &sum.we, &sum.wev[0], &sum.wev[1], &sum.wev[2], &sum.weeq,
+                                &sum.weeqq, &sum.weq, &sum.weqv[0], &sum.weqv[1], &sum.weqv[2]};
+  for (int k = 0; k < 11; ++k) CHECK(*fields_sum[k] == *fields_a[k] + *fields_b[k]);
+  CHECK(sum_pair(a, 2)[0] == a.wev[2]);
+  CHECK(sum_pair(a, 2)[1] == a.weeq);
+  CHECK(sum_pair(a, 4)[1] == a.weqv[1]);
+}
+
+TEST_CASE("closed form: the three channels' paired sums fit as the sums of a channel list", "[fit][elliptical]") {
+  // Channels {0, 1, 2} take the paired sums, any other list the sums one channel at a time; in
+  // the order {2, 1, 0} the fit differs only by the order of adding the channels' errors.
+  GgxParameters truth;
+  truth.alpha_x = 0.25;
+  truth.alpha_y = 0.1;
+  truth.tangent_angle = 0.2;
+  const std::vector<PreparedSample> prepared =
+      prepare_samples(sample_table(AnisotropicGgx(truth), SynthGrid::utia())).samples;
+  std::vector<ClosedFormSample> points;
+  for (const PreparedSample& s : prepared) {
+    const double cos2 = s.h.z * s.h.z;
+    // Distinct channels: a pair read at the wrong lane would fit another channel's values.
+    const Rgb value = {s.value[0], 0.5 * s.value[1] + 0.01, 2.0 * s.value[2] + 0.03};
+    points.push_back({s.h, s.weight, 1.0 / (4.0 * s.k1.z * s.k2.z * cos2 * cos2), s.cos_d, value});
+  }
+  ClosedFormSettings settings;
+  settings.phi0 = 0.2;
+  settings.alpha_x = 0.24;
+  settings.alpha_y = 0.11;
+  settings.refine_ratio = true;
+  settings.rise_exponents = {5.0};
+  const ClosedFormFit paired = fit_closed_form(points, settings);
+  settings.channels = {2, 1, 0};
+  const ClosedFormFit listed = fit_closed_form(points, settings);
+  REQUIRE(paired.valid);
+  REQUIRE(listed.valid);
+  CHECK(paired.beta == Approx(listed.beta).epsilon(1e-5));
+  CHECK(paired.nu == Approx(listed.nu).epsilon(1e-5));
+  CHECK(paired.kappa == Approx(listed.kappa).margin(1e-5));
+  CHECK(paired.error == Approx(listed.error).epsilon(1e-6));
+  for (int c = 0; c < 3; ++c) CHECK(paired.rho_d[c] == Approx(listed.rho_d[c]).epsilon(1e-5));
+}
