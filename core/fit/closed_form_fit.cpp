@@ -129,8 +129,18 @@ struct ShapeFit {
 // `start_error`, when given, receives the error at the start on these bins.
 ShapeFit fit_shape(const ClosedFormBins& binned, const ClosedFormSettings& settings, const ShapeFit* start,
                    double warm_step = 0.05, double tolerance = 1e-4, double* start_error = nullptr) {
+  // Every error computed here, by its clamped logarithms: a point the search comes back to, or
+  // one that clamps to a point already measured (the simplex beyond a bound), is not computed
+  // again (the error is a function of the clamped point alone, so the numbers are the same).
+  std::vector<std::array<double, 3>> measured;
   auto cost = [&](double lb, double ln) {
-    return error_of(binned, settings, std::exp(clamp_log_beta(lb)), std::exp(clamp_log_nu(ln)), nullptr);
+    const double clamped_lb = clamp_log_beta(lb), clamped_ln = clamp_log_nu(ln);
+    for (const std::array<double, 3>& m : measured) {
+      if (m[0] == clamped_lb && m[1] == clamped_ln) return m[2];
+    }
+    const double error = error_of(binned, settings, std::exp(clamped_lb), std::exp(clamped_ln), nullptr);
+    measured.push_back({clamped_lb, clamped_ln, error});
+    return error;
   };
   ShapeFit best;
   if (start) {
