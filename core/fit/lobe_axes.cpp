@@ -41,6 +41,8 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
+  // Their sums over the groups in group order (what the criterion adds up every evaluation).
+  double nz_total = 0.0, q_total = 0.0, n_total = 0.0;
   // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
   // overwrites it): fresh arrays of a UTIA table's ~29,000 groups cost their zeroing and page
   // faults every time.
@@ -61,6 +63,12 @@ void set_profile_terms(Estimates& e) {
     e.nz[i] = e.n[i] * e.z[i];
     e.scatter_q[i] = e.scatter[i] * factor * factor;
     e.q_sum[i] = e.n[i] * e.z[i] * e.z[i] + e.scatter_q[i];
+  }
+  e.nz_total = e.q_total = e.n_total = 0.0;
+  for (std::size_t i = 0; i < groups; ++i) {
+    e.nz_total += e.nz[i];
+    e.q_total += e.q_sum[i];
+    e.n_total += e.n[i];
   }
 }
 
@@ -98,7 +106,6 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
   std::vector<int>& bin = e.bin;
   bin.resize(t.size());
-  double total = 0.0, total2 = 0.0, n = 0.0;
   // The bins first (divisions without the sums' chains through memory), then the sums.
   for (std::size_t i = 0; i < t.size(); ++i) {
     bin[i] = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
@@ -107,11 +114,9 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
     const int b = bin[i];
     sum[b] += e.nz[i];
     count[b] += e.n[i];
-    total += e.nz[i];
-    total2 += e.q_sum[i];
-    n += e.n[i];
   }
-  const double total_variance = total2 - total * total / n;
+  const double total = e.nz_total, n = e.n_total;
+  const double total_variance = e.q_total - total * total / n;
   if (!(total_variance > 0.0)) return 1.0;
   // Bin means at the bin centres; empty bins are skipped by the interpolation.
   std::vector<double> centre, mean;
