@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "math/incidence_direction.h"
+#include "math/outgoing_direction.h"
 
 namespace brdfmap {
 
@@ -29,11 +30,12 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
   std::vector<signed char> is_far(table.samples.size(), -1);
   const double cos_limit = std::cos(settings.min_theta_h);
   IncidenceDirection incidence;
+  OutgoingDirection outgoing;
   for (std::size_t i = 0; i < table.samples.size(); ++i) {
     const BrdfSample& s = table.samples[i];
     if (s.missing) continue;
     const Vec3 k1 = incidence.at(s.theta_i, s.phi_i);
-    const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const Vec3 k2 = outgoing.at(s.theta_o, s.phi_o);
     if (k1.z <= 0.0 || k2.z <= 0.0) continue;
     // Far from the peak, and neither direction grazing: there Fresnel and the 1/(g g) factor
     // lift even a lobe's tail above the diffuse level.
@@ -57,7 +59,7 @@ Rgb estimate_diffuse_albedo(const BrdfTable& table, const DiffuseSeparationSetti
       if (is_far[i] != 1) continue;
       const BrdfSample& s = table.samples[i];
       const Spherical h = spherical_from_direction(
-          half_vector(far_incidence.at(s.theta_i, s.phi_i), direction_from_spherical(s.theta_o, s.phi_o)));
+          half_vector(far_incidence.at(s.theta_i, s.phi_i), outgoing.at(s.theta_o, s.phi_o)));
       const int a = std::clamp(static_cast<int>(h.theta / theta_h_step), 0, theta_groups - 1);
       const int b = std::clamp(static_cast<int>(wrap_angle(h.phi) / kTwoPi * phi_groups), 0, phi_groups - 1);
       group[i] = a * phi_groups + b;

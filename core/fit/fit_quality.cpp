@@ -9,6 +9,7 @@
 
 #include "math/conventions.h"
 #include "math/incidence_direction.h"
+#include "math/outgoing_direction.h"
 #include "table/brdf_function.h"
 #include "table/brdf_table.h"
 
@@ -79,12 +80,13 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
   std::size_t samples = 0;
 
   IncidenceDirection incidence;
+  OutgoingDirection outgoing;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
     const Vec3 k1 = incidence.at(s.theta_i, s.phi_i);
     const double cosine = incidence.cos_theta();
-    const Vec3 k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const Vec3 k2 = outgoing.at(s.theta_o, s.phi_o);
     // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
     if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
     const std::optional<Rgb> predicted = model.evaluate(k1, k2);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "math/incidence_direction.h"
+#include "math/outgoing_direction.h"
 
 namespace brdfmap {
 
@@ -11,12 +12,13 @@ PreparedSamples prepare_samples(const BrdfTable& table) {
   PreparedSamples out;
   out.samples.reserve(table.samples.size());
   IncidenceDirection incidence;
+  OutgoingDirection outgoing;
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
     if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
     PreparedSample p;
     p.k1 = incidence.at(s.theta_i, s.phi_i);
-    p.k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    p.k2 = outgoing.at(s.theta_o, s.phi_o);
     // On or below the horizon the BRDF is not defined (and g may vanish): skip.
     if (p.k1.z <= 1e-6 || p.k2.z <= 1e-6) continue;
     p.h = half_vector(p.k1, p.k2);
