@@ -1,8 +1,8 @@
 // Two doubles added and multiplied lane by lane in one instruction (a 128-bit vector: SSE2 on
 // x86-64, NEON on AArch64; GCC and Clang vector extensions). Each lane is rounded as the scalar
 // operation would round it, so a sum kept in a lane is bit for bit the scalar sum, added in the
-// same order: long runs of independent sums (the closed-form fit's eleven per bin) take half
-// the instructions.
+// same order: long runs of independent sums (the closed-form fit's eleven per bin) take fewer
+// instructions (one multiply and one add per pair of sums).
 #pragma once
 
 #include <cstring>
