@@ -887,8 +887,10 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     Busy:
       description: >-
-        The fit queue is full, the service is stopping, or (with --store postgres) the database
-        cannot be reached; retry after the given seconds.
+        The fit queue is full, the service is stopping, every upload parse slot
+        (--render-slots) stayed busy for --render-wait seconds (`busy`), or (with --store
+        postgres) the database cannot be reached; nothing was stored; retry after the given
+        seconds.
       headers:
         Retry-After:
           schema: {type: integer, example: 5}

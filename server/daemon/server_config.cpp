@@ -107,18 +107,20 @@ std::vector<ServerSetting> make_settings() {
                                  "connection threads (each open connection holds one)", &ServerConfig::http_threads, 2,
                                  1024));
   ServerSetting slots = integer_setting("render-slots", "BRDFMAP_RENDER_SLOTS", "N",
-                                        "previews, plots and reconstructed tables computed at once; the others wait "
+                                        "previews, plots and reconstructed tables computed at once, and as many "
+                                        "uploads parsed at once (slots of their own); the others wait "
                                         "for a slot, so memory and the latency of cheap requests do not grow with "
                                         "the number of clients",
                                         &ServerConfig::render_slots, 0, 256);
   slots.default_words = "0 = the number of cores";
   list.push_back(std::move(slots));
   list.push_back(integer_setting("render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
-                                 "how long a render waits for a slot before it is answered 503 with Retry-After",
+                                 "how long a render, or an upload's parse, waits for a slot before it is "
+                                 "answered 503 with Retry-After",
                                  &ServerConfig::render_wait_s, 1, 3600));
   list.push_back(integer_setting("render-nice", "BRDFMAP_RENDER_NICE", "N",
                                  "nice value of the threads that compute previews, plots, tables and exports "
-                                 "(0 = the connection threads' priority, 19 = the lowest; fits run at 10), so "
+                                 "and parse uploads (0 = the connection threads' priority, 19 = the lowest; fits run at 10), so "
                                  "status reads and lists are answered first while they compute",
                                  &ServerConfig::render_nice, 0, 19));
   list.push_back(integer_setting("render-cache-bytes", "BRDFMAP_RENDER_CACHE_BYTES", "BYTES",

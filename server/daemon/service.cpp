@@ -98,7 +98,8 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
       render_slots_(config_.render_slots, release_freed_heap_of_render),
       send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap_of_render),
       huge_send_slots_(1, release_freed_heap_of_render),
-      render_pool_(render_slots_.capacity(), config_.render_nice) {
+      render_pool_(render_slots_.capacity(), config_.render_nice),
+      upload_lane_(render_slots_.capacity(), config_.render_nice, release_freed_heap_of_render) {
   ConnectionGuard::Limits limits;
   limits.head_deadline = std::chrono::seconds(config_.request_timeout_s);
   limits.body_deadline = std::chrono::seconds(config_.body_timeout_s);
@@ -154,6 +155,7 @@ void Service::stop() {
   if (jobs_) jobs_->stop();
   if (guard_) guard_->stop();
   render_pool_.stop();
+  upload_lane_.stop();
 }
 
 void Service::setup(httplib::Server& server) {

@@ -25,6 +25,7 @@
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
 #include "daemon/routes/render_cache.h"
+#include "daemon/jobs/priority_lane.h"
 #include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
 #include "daemon/server_config.h"
@@ -139,6 +140,25 @@ class Service {
       throw render_abandoned(e);
     }
   }
+  /// Runs `work` (the parse of an upload) on the upload lane (PriorityLane, --render-slots
+  /// threads at --render-nice) while this connection thread waits: 503 `busy` when no lane
+  /// slot frees within --render-wait, 503 `client-gone` when the client left meanwhile; what
+  /// `work` throws (a 400) is rethrown. `work` may use what the caller owns.
+  template <class Work>
+  auto upload_off_thread(Work work) -> decltype(work()) {
+    try {
+      return upload_lane_.run(std::move(work), std::chrono::seconds(config_.render_wait_s),
+                              [] { return head_limits_client_gone(); });
+    } catch (const LaneBusy&) {
+      throw ApiError(503, "busy",
+                     "every upload parse slot (" + std::to_string(upload_lane_.threads()) +
+                         ", --render-slots) stayed busy for " + std::to_string(config_.render_wait_s) +
+                         " s; nothing was stored; retry later",
+                     {{"Retry-After", "2"}});
+    } catch (const RenderAbandoned& e) {
+      throw render_abandoned(e);
+    }
+  }
   /// The 503 problem of a render its client left (or that shutdown dropped).
   static ApiError render_abandoned(const RenderAbandoned& e);
   /// Sends shared bytes through a content provider (a reference per connection, not a copy),
@@ -185,6 +205,8 @@ class Service {
   mutable std::map<std::string, std::pair<std::string, std::string>> compact_results_;
   /// Last: destroyed (and joined) first, before anything its work refers to.
   RenderPool render_pool_;
+  /// The parses of uploads (upload_off_thread); their callers wait for them.
+  PriorityLane upload_lane_;
 };
 
 }  // namespace brdfmap::service

@@ -26,6 +26,7 @@
 #include "daemon/http/request_framing.h"
 #include "daemon/routes/render_cache.h"
 #include "daemon/server_config.h"
+#include "daemon/jobs/priority_lane.h"
 #include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
 #include "math/errors.h"
@@ -618,6 +619,79 @@ TEST_CASE("render pool: work its waiter gave up on before it started never runs,
   pool.stop();  // joins after the running work
   CHECK(*finished);
   CHECK_THROWS_AS(pool.run([] { return 0; }, {}), RenderAbandoned);  // stopped: refused, no hang
+}
+
+TEST_CASE("upload lane: the work runs at the lowered nice value and its errors reach the caller") {
+  const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  REQUIRE(own_nice < 6);  // else the lane could not be seen to lower anything
+  PriorityLane lane(2, 6);
+  REQUIRE(lane.thread_ids().size() == 2);
+  const auto tid = [] { return static_cast<pid_t>(syscall(SYS_gettid)); };
+  const pid_t caller = tid();
+  const std::function<bool()> stays = [] { return false; };
+  const pid_t ran_on = lane.run(tid, std::chrono::seconds(1), stays);
+  CHECK(ran_on != caller);
+  const auto ids = lane.thread_ids();
+  CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
+  CHECK(lane.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); },
+                 std::chrono::seconds(1), stays) == 6);
+  CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
+  // A bad table's error comes back to the connection thread (its 400), the slot is given back.
+  CHECK_THROWS_WITH(lane.run([]() -> int { throw brdfmap::FormatError("upload: line 3: bad"); },
+                             std::chrono::seconds(1), stays),
+                    "upload: line 3: bad");
+  CHECK(lane.in_use() == 0);
+  // The work may use what its caller owns: it always ends before run returns.
+  const std::string body(1000, 'x');
+  CHECK(lane.run([&body] { return body.size(); }, std::chrono::seconds(1), stays) == 1000);
+}
+
+TEST_CASE("upload lane: at most `threads` parses at once; a caller beyond them is refused after its wait") {
+  PriorityLane lane(1, 5);
+  std::atomic<bool> release{false}, started{false};
+  std::atomic<int> running{0}, most{0};
+  const std::function<bool()> stays = [] { return false; };
+  auto slow = [&] {
+    const int now = ++running;
+    most = std::max(most.load(), now);
+    started = true;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    --running;
+    return 1;
+  };
+  std::thread first([&] { CHECK(lane.run(slow, std::chrono::seconds(30), stays) == 1); });
+  while (!started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // The one slot is held: a caller waits at most its wait, then LaneBusy (the 503), and its
+  // work never runs.
+  std::atomic<bool> refused_ran{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK_THROWS_AS(lane.run([&] { refused_ran = true; return 0; }, std::chrono::milliseconds(150), stays),
+                  LaneBusy);
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  CHECK(waited >= std::chrono::milliseconds(140));
+  CHECK(waited < std::chrono::seconds(10));
+  CHECK(!refused_ran);
+  // A caller whose client leaves while it waits gives up without the whole wait.
+  std::atomic<bool> left{false};
+  std::thread leaver([&] {
+    CHECK_THROWS_AS(lane.run([&] { refused_ran = true; return 0; }, std::chrono::seconds(30),
+                             [&] { return left.load(); }),
+                    RenderAbandoned);
+  });
+  while (lane.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  left = true;
+  leaver.join();
+  CHECK(!refused_ran);
+  // A caller that waits long enough gets the slot once it is given back; never two at once.
+  std::thread second([&] { CHECK(lane.run(slow, std::chrono::seconds(30), stays) == 1); });
+  while (lane.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  first.join();
+  second.join();
+  CHECK(most == 1);
+  CHECK(lane.in_use() == 0);
+  lane.stop();
+  CHECK_THROWS_AS(lane.run([] { return 0; }, std::chrono::seconds(1), stays), RenderAbandoned);
 }
 
 TEST_CASE("work slots: a waiter whose client left gives up at its next poll, others still get slots") {

@@ -6,8 +6,8 @@
 
 namespace brdfmap::service {
 
-FitUpload validate_fit_upload(const httplib::Request& req, const std::string& body,
-                              int max_components) {
+FitRequest check_fit_request(const httplib::Request& req, const std::string& body,
+                             int max_components) {
   std::vector<std::string> allowed = {"format", "encoding", "name"};
   for (const auto& n : fit_option_names()) allowed.push_back(n);
   check_query(req, allowed);
@@ -49,12 +49,24 @@ FitUpload validate_fit_upload(const httplib::Request& req, const std::string& bo
     if (req.has_param(n.c_str())) options[n] = req.get_param_value(n.c_str());
   }
   fit_options_from_query(options, max_components);  // 400 on a bad option
+  return FitRequest{format, type, options};
+}
+
+std::shared_ptr<const BrdfTable> parse_fit_table(const std::string& body,
+                                                 const UploadFormat& format) {
   // Parsed once: the job manager hands this table to the worker (and on to previews).
   auto table = std::make_shared<const BrdfTable>(parse_upload(body, format));  // 400 on a bad table
   if (table->observed_count() == 0) {
     throw ApiError(400, "bad-table", format.source_name + ": the table has no observed sample");
   }
-  return FitUpload{format, type, options, table};
+  return table;
+}
+
+FitUpload validate_fit_upload(const httplib::Request& req, const std::string& body,
+                              int max_components) {
+  FitUpload upload{check_fit_request(req, body, max_components), nullptr};
+  upload.table = parse_fit_table(body, upload.format);
+  return upload;
 }
 
 }  // namespace brdfmap::service

@@ -77,10 +77,20 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   if (stopping_) {
     throw ApiError(503, "stopping", "the service is stopping; retry shortly", {{"Retry-After", "5"}});
   }
-  const FitUpload upload = validate_fit_upload(req, body, config_.max_components);
-  const UploadFormat& format = upload.format;
-  const std::string& type = upload.content_type;
-  const std::map<std::string, std::string>& options = upload.options;
+  const FitRequest request = check_fit_request(req, body, config_.max_components);
+  const UploadFormat& format = request.format;
+  const std::string& type = request.content_type;
+  const std::map<std::string, std::string>& options = request.options;
+  // The parse (and the body's hash) off this thread, at the render threads' lowered priority:
+  // status reads and lists are answered first meanwhile (priority_lane.h). A bad table is
+  // still refused here, before anything is stored or acknowledged.
+  struct Parsed {
+    std::shared_ptr<const BrdfTable> table;
+    std::string body_hash;
+  };
+  const Parsed parsed = upload_off_thread([&body, &format] {
+    return Parsed{parse_fit_table(body, format), fnv1a_hex(body)};
+  });
 
   const int wait_seconds = preferred_wait(req);
   // As sent: httplib percent-decodes header values, so "a%41" and "aA" would be one key.
@@ -104,9 +114,9 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
   record.idempotency_key = key;
   std::string fingerprint = format.format + "\n" + format.encoding + "\n" + format.source_name;
   for (const auto& [name, value] : options) fingerprint += "\n" + name + "=" + value;
-  record.request_hash = fnv1a_hex(body) + fnv1a_hex(fingerprint);
+  record.request_hash = parsed.body_hash + fnv1a_hex(fingerprint);
 
-  JobQueue::Submitted submitted = jobs_->submit(record, body, upload.table);
+  JobQueue::Submitted submitted = jobs_->submit(record, body, parsed.table);
   JobSnapshot job = submitted.job;
   if (wait_seconds > 0 && !is_finished(job.record.status)) {
     if (auto done = jobs_->wait_finished(job.record.id, std::chrono::seconds(wait_seconds))) {
