@@ -42,6 +42,7 @@ add_library(brdfmap_service STATIC
   http/server_timing.cpp
   http/thread_slice.cpp
   routes/render_cache.cpp
+  routes/render_flights.cpp
   routes/job_document.cpp
   jobs/render_pool.cpp
   jobs/work_slots.cpp

@@ -25,6 +25,7 @@
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
 #include "daemon/routes/render_cache.h"
+#include "daemon/routes/render_flights.h"
 #include "daemon/jobs/priority_lane.h"
 #include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
@@ -159,6 +160,31 @@ class Service {
       throw render_abandoned(e);
     }
   }
+  /// The bytes of `key` from the render cache, or made by `work` on the render threads
+  /// (render_off_thread) and cached, once for all the requests that miss the cache meanwhile
+  /// (RenderFlights: the others wait without a render slot and get the same bytes, or the
+  /// same error). 503 `client-gone` when this request's client leaves while it waits.
+  template <class Work>
+  RenderFlights::Rendered cached_render(const std::string& key, Work work) {
+    const auto make = [&]() -> RenderFlights::Rendered {
+      RenderFlights::Rendered made;
+      made.bytes = render_cache_.get(key, &made.etag);
+      if (made.bytes) return made;
+      made.bytes = render_off_thread(work);
+      made.etag = entity_tag(*made.bytes);
+      render_cache_.put(key, made.bytes, made.etag);
+      return made;
+    };
+    try {
+      return render_flights_.run(key, make, &Service::outcome_is_shared,
+                                 [] { return head_limits_client_gone(); });
+    } catch (const FlightAbandoned& e) {
+      throw ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
+    }
+  }
+  /// Whether a render's failure holds for the requests that waited for it: all but the 503
+  /// client-gone of a leader whose own client left.
+  static bool outcome_is_shared(const std::exception_ptr& error);
   /// The 503 problem of a render its client left (or that shutdown dropped).
   static ApiError render_abandoned(const RenderAbandoned& e);
   /// Sends shared bytes through a content provider (a reference per connection, not a copy),
@@ -185,6 +211,7 @@ class Service {
   std::unique_ptr<JobStore> store_;  ///< the embedded store; null with another JobQueue
   Metrics metrics_;
   RenderCache render_cache_;
+  RenderFlights render_flights_;  ///< concurrent identical misses rendered once (cached_render)
   WorkSlots render_slots_;
   WorkSlots send_slots_;  ///< large responses being sent (send_body)
   WorkSlots huge_send_slots_;  ///< responses of kHugeBodyBytes or more being sent (one)

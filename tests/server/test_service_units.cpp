@@ -25,6 +25,7 @@
 #include "daemon/http/problem.h"
 #include "daemon/http/request_framing.h"
 #include "daemon/routes/render_cache.h"
+#include "daemon/routes/render_flights.h"
 #include "daemon/server_config.h"
 #include "daemon/jobs/priority_lane.h"
 #include "daemon/jobs/render_pool.h"
@@ -372,6 +373,119 @@ TEST_CASE("render cache: least recently used entries leave first, budget respect
   cache.erase_prefix("a|");
   CHECK(!cache.get("a|1"));
   CHECK(cache.get("c|1"));
+}
+
+TEST_CASE("render flights: concurrent identical misses are made once and share the bytes") {
+  RenderFlights flights;
+  std::atomic<int> made{0};
+  std::atomic<bool> release{false};
+  const auto make = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return {std::make_shared<const std::string>("png bytes"), "\"tag\""};
+  };
+  const auto shared = [](const std::exception_ptr&) { return true; };
+  const auto stays = [] { return false; };
+  constexpr int kCallers = 6;
+  std::vector<RenderFlights::Rendered> got(kCallers);
+  std::vector<std::thread> callers;
+  for (int i = 0; i < kCallers; ++i) {
+    callers.emplace_back([&, i] { got[static_cast<std::size_t>(i)] = flights.run("a|plot", make, shared, stays, std::chrono::milliseconds(5)); });
+  }
+  // Another key is not held up by this one's flight.
+  std::thread other([&] {
+    const auto r = flights.run("b|plot", [] { return RenderFlights::Rendered{std::make_shared<const std::string>("b"), "b"}; },
+                               shared, stays);
+    CHECK(*r.bytes == "b");
+  });
+  other.join();
+  while (flights.waiting() < kCallers - 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  CHECK(made == 1);
+  CHECK(flights.in_flight() == 1);
+  release = true;
+  for (auto& t : callers) t.join();
+  CHECK(made == 1);
+  CHECK(flights.joined() == kCallers - 1);
+  for (const auto& r : got) {
+    REQUIRE(r.bytes);
+    CHECK(r.bytes == got[0].bytes);  // one buffer, not copies
+    CHECK(r.etag == "\"tag\"");
+  }
+  CHECK(flights.in_flight() == 0);
+  // Once the flight ended, the next miss makes the bytes again (the cache, not the flight, keeps them).
+  release = true;
+  flights.run("a|plot", make, shared, stays);
+  CHECK(made == 2);
+}
+
+TEST_CASE("render flights: a failure is shared unless the leader's client left; a waiter whose client left gives up") {
+  RenderFlights flights;
+  const auto stays = [] { return false; };
+  const auto not_client_gone = [](const std::exception_ptr& e) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const ApiError& a) {
+      return a.type_slug() != "client-gone";
+    }
+  };
+  std::atomic<int> made{0};
+  std::atomic<bool> release{false};
+  // The leader fails with an error of the render itself: its follower gets the same error.
+  const auto fails = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    throw ApiError(409, "not-gridded", "scattered");
+  };
+  std::thread leader([&] { CHECK_THROWS_WITH(flights.run("k", fails, not_client_gone, stays), "scattered"); });
+  while (made == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::thread follower([&] {
+    CHECK_THROWS_WITH(flights.run("k", fails, not_client_gone, stays, std::chrono::milliseconds(5)), "scattered");
+  });
+  while (flights.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  leader.join();
+  follower.join();
+  CHECK(made == 1);
+
+  // The leader's own client left: its follower does not get that 503, it renders instead.
+  made = 0;
+  release = false;
+  const auto leader_gone = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    throw ApiError(503, "client-gone", "left");
+  };
+  const auto renders = [&]() -> RenderFlights::Rendered {
+    ++made;
+    return {std::make_shared<const std::string>("bytes"), "t"};
+  };
+  std::thread gone_leader([&] { CHECK_THROWS_WITH(flights.run("k", leader_gone, not_client_gone, stays), "left"); });
+  while (made == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::optional<std::string> second_got;
+  std::thread second([&] { second_got = *flights.run("k", renders, not_client_gone, stays, std::chrono::milliseconds(5)).bytes; });
+  while (flights.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  gone_leader.join();
+  second.join();
+  CHECK(made == 2);
+  REQUIRE(second_got);
+  CHECK(*second_got == "bytes");
+
+  // A follower whose client leaves while the leader renders gives up at its next poll.
+  release = false;
+  const auto slow = [&]() -> RenderFlights::Rendered {
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return {std::make_shared<const std::string>("late"), "t"};
+  };
+  std::thread slow_leader([&] { CHECK(*flights.run("k", slow, not_client_gone, stays).bytes == "late"); });
+  while (flights.in_flight() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::atomic<int> polls{0};
+  CHECK_THROWS_AS(flights.run("k", slow, not_client_gone, [&] { return ++polls >= 3; }, std::chrono::milliseconds(5)),
+                  FlightAbandoned);
+  release = true;
+  slow_leader.join();
+  CHECK(flights.in_flight() == 0);
+  CHECK(flights.waiting() == 0);
 }
 
 TEST_CASE("head meter: request line, header lines, field count and head size bounded") {

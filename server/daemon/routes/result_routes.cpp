@@ -316,6 +316,16 @@ WorkSlots::Lease Service::render_slot() {
   return std::move(*slot);
 }
 
+bool Service::outcome_is_shared(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const ApiError& e) {
+    return e.type_slug() != "client-gone";
+  } catch (...) {
+    return true;
+  }
+}
+
 ApiError Service::render_abandoned(const RenderAbandoned& e) {
   if (head_limits_client_gone()) {
     return ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
@@ -361,11 +371,11 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
     // clients that do not read cannot each hold one (about 30 bytes per sample as text).
     const std::size_t estimate = static_cast<std::size_t>(thetas * thetas * phis * phis * 30);
     if (estimate >= kLargeBodyBytes) sending = send_slot(estimate);
-    bytes = render_off_thread([model, format, grid] {
+    const auto made = cached_render(key, [model, format, grid] {
       return std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
     });
-    etag = entity_tag(*bytes);
-    render_cache_.put(key, bytes, etag);
+    bytes = made.bytes;
+    etag = made.etag;
   }
   const std::string type = format == "csv"    ? "text/csv"
                            : format == "json" ? "application/json"
@@ -469,13 +479,13 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   if (!bytes) {
     // The slot first: parsing the stored upload (80 MB for a MERL table) is work that costs
     // memory per request too; both run on the render threads.
-    bytes = render_off_thread([this, model, id, preview] {
+    const auto made = cached_render(key, [this, model, id, preview] {
       std::shared_ptr<const BrdfTable> measured;
       if (preview.source != "fitted") measured = measured_table(id);
       return std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
     });
-    etag = entity_tag(*bytes);
-    render_cache_.put(key, bytes, etag);
+    bytes = made.bytes;
+    etag = made.etag;
   }
   send_body(req, res, std::move(bytes), exr ? "image/x-exr" : "image/png", etag);
 }
@@ -492,12 +502,12 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
   std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   if (!bytes) {
     // The upload is parsed inside the slot too (see handle_preview).
-    bytes = render_off_thread([this, model, id, kind, size] {
+    const auto made = cached_render(key, [this, model, id, kind, size] {
       const auto measured = measured_table(id);
       return std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
     });
-    etag = entity_tag(*bytes);
-    render_cache_.put(key, bytes, etag);
+    bytes = made.bytes;
+    etag = made.etag;
   }
   send_body(req, res, std::move(bytes), "image/png", etag);
 }
