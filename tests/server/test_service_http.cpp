@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -540,6 +541,53 @@ TEST_CASE("results: previews and plots, cached byte for byte", "[http]") {
   for (int i = 0; i < 40; ++i) many += "&light=10,0";
   require_problem("/v1/fits/{id}/preview.png", "GET", client->Get(many.c_str()), 400);
   require_problem("/v1/fits/{id}/preview.exr", "GET", client->Get((base + "/preview.exr?exposure=2").c_str()), 400);
+}
+
+TEST_CASE("results: identical uncached previews asked at once are rendered once for all", "[http]") {
+  auto client = make_client(suite_target());
+  const auto shared_count = [&client] {
+    const auto metrics = client->Get("/metrics");
+    REQUIRE(metrics);
+    REQUIRE(metrics->status == 200);
+    const std::string name = "\nbrdfmap_renders_shared_total ";
+    const std::size_t at = metrics->body.find(name);
+    REQUIRE(at != std::string::npos);
+    return std::stod(metrics->body.substr(at + name.size()));
+  };
+  // A light no other test asks for: every request misses the cache; 1024 px renders long
+  // enough that the eight arrive while the first is being made.
+  const std::string path = "/v1/fits/" + shared_fit_id() + "/preview.png?size=1024&light=33,77";
+  const double before = shared_count();
+  constexpr int kClients = 8;
+  std::vector<std::unique_ptr<httplib::Client>> clients;
+  for (int i = 0; i < kClients; ++i) clients.push_back(make_client(suite_target()));
+  std::vector<int> status(kClients, 0);
+  std::vector<std::string> bodies(kClients), tags(kClients);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      ++ready;
+      while (ready < kClients) std::this_thread::yield();
+      const auto res = clients[static_cast<std::size_t>(i)]->Get(path.c_str());
+      if (!res) return;
+      status[static_cast<std::size_t>(i)] = res->status;
+      bodies[static_cast<std::size_t>(i)] = res->body;
+      tags[static_cast<std::size_t>(i)] = res->get_header_value("ETag");
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int i = 0; i < kClients; ++i) {
+    INFO("client " << i << ": " << bodies[static_cast<std::size_t>(i)].substr(0, 300));
+    REQUIRE(status[static_cast<std::size_t>(i)] == 200);
+    CHECK(is_png(bodies[static_cast<std::size_t>(i)]));
+    CHECK(bodies[static_cast<std::size_t>(i)] == bodies[0]);
+    CHECK(tags[static_cast<std::size_t>(i)] == tags[0]);
+  }
+  // Some of the eight were answered with another's render (before: each rendered its own).
+  const double shared = shared_count() - before;
+  CHECK(shared >= 1);
+  CHECK(shared <= kClients - 1);
 }
 
 TEST_CASE("results: measured previews fill dropout holes when asked (measured_interp)", "[http]") {

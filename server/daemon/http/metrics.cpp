@@ -63,7 +63,11 @@ std::string Metrics::render(const MetricGauges& gauges) const {
       << "brdfmap_render_slots_in_use " << gauges.render_slots_in_use << "\n"
       << "# HELP brdfmap_render_slots_waiting Requests waiting for a render slot.\n"
          "# TYPE brdfmap_render_slots_waiting gauge\n"
-      << "brdfmap_render_slots_waiting " << gauges.render_slots_waiting << "\n";
+      << "brdfmap_render_slots_waiting " << gauges.render_slots_waiting << "\n"
+      << "# HELP brdfmap_renders_shared_total Previews, plots and tables that waited for the same "
+         "render of another request instead of rendering again.\n"
+         "# TYPE brdfmap_renders_shared_total counter\n"
+      << "brdfmap_renders_shared_total " << gauges.renders_shared << "\n";
   return out.str();
 }
 

@@ -18,6 +18,7 @@ struct MetricGauges {
   std::size_t jobs_stored = 0;
   std::size_t render_slots_in_use = 0;
   std::size_t render_slots_waiting = 0;
+  std::size_t renders_shared = 0;  ///< a counter: answers made of another request's render
 };
 
 /// Thread-safe counters: requests by route/method/status, fits by outcome, fit durations.

@@ -237,6 +237,7 @@ void Service::handle_metrics(const httplib::Request& req, httplib::Response& res
   gauges.jobs_stored = jobs_->job_count();
   gauges.render_slots_in_use = static_cast<std::size_t>(render_slots_.in_use());
   gauges.render_slots_waiting = static_cast<std::size_t>(render_slots_.waiting());
+  gauges.renders_shared = render_flights_.joined();
   res.set_content(metrics_.render(gauges), "text/plain; version=0.0.4");
 }
 
