@@ -732,7 +732,10 @@ paths:
       description: |
         `brdfmap_http_requests_total{route,method,status}`, `brdfmap_fit_duration_seconds`
         (histogram), `brdfmap_queue_depth`, `brdfmap_fits_running`,
-        `brdfmap_fits_total{outcome}`, `brdfmap_render_cache_bytes`.
+        `brdfmap_fits_total{outcome}`, `brdfmap_jobs_stored`, `brdfmap_render_cache_bytes`,
+        `brdfmap_render_slots_in_use`, `brdfmap_render_slots_waiting`,
+        `brdfmap_renders_shared_total` (previews, plots and tables answered with another
+        request's render of the same bytes).
       responses:
         '200':
           description: Metrics.
