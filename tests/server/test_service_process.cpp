@@ -52,7 +52,7 @@ TEST_CASE("process: finished fits survive a SIGTERM restart unchanged", "[proces
   CHECK(client->Get(("/v1/fits/" + id + "/table?theta_step=30&phi_step=90").c_str())->body == table);
 }
 
-TEST_CASE("process: previews are made on --render-slots threads at --render-nice", "[process]") {
+TEST_CASE("process: previews and upload parses are made on --render-slots threads each at --render-nice", "[process]") {
   TempDir dir("brdfmapd-render-nice");
   Daemon daemon(dir.path() + "/var", {"--workers", "1", "--render-slots", "3", "--render-nice", "9"});
   // The nice value of each of the daemon's threads (field 19 of /proc/PID/task/TID/stat).
@@ -78,7 +78,8 @@ TEST_CASE("process: previews are made on --render-slots threads at --render-nice
   const auto counts = nice_counts();
   INFO("threads per nice value: " << json(counts).dump());
   CHECK(counts.count(9) == 1);
-  CHECK(counts.at(9) == 3);  // the render threads, and no other
+  // The render threads and the upload lane's (one of each per slot), and no other.
+  CHECK(counts.at(9) == 2 * 3);
   CHECK(counts.count(0) == 1);  // the connection threads keep the normal priority
 }
 
