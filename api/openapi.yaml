@@ -740,7 +740,10 @@ paths:
       description: |
         `brdfmap_http_requests_total{route,method,status}`, `brdfmap_fit_duration_seconds`
         (histogram), `brdfmap_queue_depth`, `brdfmap_fits_running`,
-        `brdfmap_fits_total{outcome}`, `brdfmap_render_cache_bytes`.
+        `brdfmap_fits_total{outcome}`, `brdfmap_jobs_stored`, `brdfmap_render_cache_bytes`,
+        `brdfmap_render_slots_in_use`, `brdfmap_render_slots_waiting`,
+        `brdfmap_renders_shared_total` (previews, plots and tables answered with another
+        request's render of the same bytes).
       responses:
         '200':
           description: Metrics.
@@ -895,8 +898,10 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     Busy:
       description: >-
-        The fit queue is full, the service is stopping, or (with --store postgres) the database
-        cannot be reached; retry after the given seconds.
+        The fit queue is full, the service is stopping, every upload parse slot
+        (--render-slots) stayed busy for --render-wait seconds (`busy`), or (with --store
+        postgres) the database cannot be reached; nothing was stored; retry after the given
+        seconds.
       headers:
         Retry-After:
           schema: {type: integer, example: 5}

@@ -25,7 +25,9 @@
 #include "daemon/http/problem.h"
 #include "daemon/http/request_framing.h"
 #include "daemon/routes/render_cache.h"
+#include "daemon/routes/render_flights.h"
 #include "daemon/server_config.h"
+#include "daemon/jobs/priority_lane.h"
 #include "daemon/jobs/render_pool.h"
 #include "daemon/jobs/work_slots.h"
 #include "math/errors.h"
@@ -373,6 +375,119 @@ TEST_CASE("render cache: least recently used entries leave first, budget respect
   CHECK(cache.get("c|1"));
 }
 
+TEST_CASE("render flights: concurrent identical misses are made once and share the bytes") {
+  RenderFlights flights;
+  std::atomic<int> made{0};
+  std::atomic<bool> release{false};
+  const auto make = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return {std::make_shared<const std::string>("png bytes"), "\"tag\""};
+  };
+  const auto shared = [](const std::exception_ptr&) { return true; };
+  const auto stays = [] { return false; };
+  constexpr int kCallers = 6;
+  std::vector<RenderFlights::Rendered> got(kCallers);
+  std::vector<std::thread> callers;
+  for (int i = 0; i < kCallers; ++i) {
+    callers.emplace_back([&, i] { got[static_cast<std::size_t>(i)] = flights.run("a|plot", make, shared, stays, std::chrono::milliseconds(5)); });
+  }
+  // Another key is not held up by this one's flight.
+  std::thread other([&] {
+    const auto r = flights.run("b|plot", [] { return RenderFlights::Rendered{std::make_shared<const std::string>("b"), "b"}; },
+                               shared, stays);
+    CHECK(*r.bytes == "b");
+  });
+  other.join();
+  while (flights.waiting() < kCallers - 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  CHECK(made == 1);
+  CHECK(flights.in_flight() == 1);
+  release = true;
+  for (auto& t : callers) t.join();
+  CHECK(made == 1);
+  CHECK(flights.joined() == kCallers - 1);
+  for (const auto& r : got) {
+    REQUIRE(r.bytes);
+    CHECK(r.bytes == got[0].bytes);  // one buffer, not copies
+    CHECK(r.etag == "\"tag\"");
+  }
+  CHECK(flights.in_flight() == 0);
+  // Once the flight ended, the next miss makes the bytes again (the cache, not the flight, keeps them).
+  release = true;
+  flights.run("a|plot", make, shared, stays);
+  CHECK(made == 2);
+}
+
+TEST_CASE("render flights: a failure is shared unless the leader's client left; a waiter whose client left gives up") {
+  RenderFlights flights;
+  const auto stays = [] { return false; };
+  const auto not_client_gone = [](const std::exception_ptr& e) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const ApiError& a) {
+      return a.type_slug() != "client-gone";
+    }
+  };
+  std::atomic<int> made{0};
+  std::atomic<bool> release{false};
+  // The leader fails with an error of the render itself: its follower gets the same error.
+  const auto fails = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    throw ApiError(409, "not-gridded", "scattered");
+  };
+  std::thread leader([&] { CHECK_THROWS_WITH(flights.run("k", fails, not_client_gone, stays), "scattered"); });
+  while (made == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::thread follower([&] {
+    CHECK_THROWS_WITH(flights.run("k", fails, not_client_gone, stays, std::chrono::milliseconds(5)), "scattered");
+  });
+  while (flights.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  leader.join();
+  follower.join();
+  CHECK(made == 1);
+
+  // The leader's own client left: its follower does not get that 503, it renders instead.
+  made = 0;
+  release = false;
+  const auto leader_gone = [&]() -> RenderFlights::Rendered {
+    ++made;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    throw ApiError(503, "client-gone", "left");
+  };
+  const auto renders = [&]() -> RenderFlights::Rendered {
+    ++made;
+    return {std::make_shared<const std::string>("bytes"), "t"};
+  };
+  std::thread gone_leader([&] { CHECK_THROWS_WITH(flights.run("k", leader_gone, not_client_gone, stays), "left"); });
+  while (made == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::optional<std::string> second_got;
+  std::thread second([&] { second_got = *flights.run("k", renders, not_client_gone, stays, std::chrono::milliseconds(5)).bytes; });
+  while (flights.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  gone_leader.join();
+  second.join();
+  CHECK(made == 2);
+  REQUIRE(second_got);
+  CHECK(*second_got == "bytes");
+
+  // A follower whose client leaves while the leader renders gives up at its next poll.
+  release = false;
+  const auto slow = [&]() -> RenderFlights::Rendered {
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return {std::make_shared<const std::string>("late"), "t"};
+  };
+  std::thread slow_leader([&] { CHECK(*flights.run("k", slow, not_client_gone, stays).bytes == "late"); });
+  while (flights.in_flight() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::atomic<int> polls{0};
+  CHECK_THROWS_AS(flights.run("k", slow, not_client_gone, [&] { return ++polls >= 3; }, std::chrono::milliseconds(5)),
+                  FlightAbandoned);
+  release = true;
+  slow_leader.join();
+  CHECK(flights.in_flight() == 0);
+  CHECK(flights.waiting() == 0);
+}
+
 TEST_CASE("head meter: request line, header lines, field count and head size bounded") {
   HeadLimits limits;
   limits.max_request_line = 20;
@@ -618,6 +733,79 @@ TEST_CASE("render pool: work its waiter gave up on before it started never runs,
   pool.stop();  // joins after the running work
   CHECK(*finished);
   CHECK_THROWS_AS(pool.run([] { return 0; }, {}), RenderAbandoned);  // stopped: refused, no hang
+}
+
+TEST_CASE("upload lane: the work runs at the lowered nice value and its errors reach the caller") {
+  const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  REQUIRE(own_nice < 6);  // else the lane could not be seen to lower anything
+  PriorityLane lane(2, 6);
+  REQUIRE(lane.thread_ids().size() == 2);
+  const auto tid = [] { return static_cast<pid_t>(syscall(SYS_gettid)); };
+  const pid_t caller = tid();
+  const std::function<bool()> stays = [] { return false; };
+  const pid_t ran_on = lane.run(tid, std::chrono::seconds(1), stays);
+  CHECK(ran_on != caller);
+  const auto ids = lane.thread_ids();
+  CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
+  CHECK(lane.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); },
+                 std::chrono::seconds(1), stays) == 6);
+  CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
+  // A bad table's error comes back to the connection thread (its 400), the slot is given back.
+  CHECK_THROWS_WITH(lane.run([]() -> int { throw brdfmap::FormatError("upload: line 3: bad"); },
+                             std::chrono::seconds(1), stays),
+                    "upload: line 3: bad");
+  CHECK(lane.in_use() == 0);
+  // The work may use what its caller owns: it always ends before run returns.
+  const std::string body(1000, 'x');
+  CHECK(lane.run([&body] { return body.size(); }, std::chrono::seconds(1), stays) == 1000);
+}
+
+TEST_CASE("upload lane: at most `threads` parses at once; a caller beyond them is refused after its wait") {
+  PriorityLane lane(1, 5);
+  std::atomic<bool> release{false}, started{false};
+  std::atomic<int> running{0}, most{0};
+  const std::function<bool()> stays = [] { return false; };
+  auto slow = [&] {
+    const int now = ++running;
+    most = std::max(most.load(), now);
+    started = true;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    --running;
+    return 1;
+  };
+  std::thread first([&] { CHECK(lane.run(slow, std::chrono::seconds(30), stays) == 1); });
+  while (!started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // The one slot is held: a caller waits at most its wait, then LaneBusy (the 503), and its
+  // work never runs.
+  std::atomic<bool> refused_ran{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK_THROWS_AS(lane.run([&] { refused_ran = true; return 0; }, std::chrono::milliseconds(150), stays),
+                  LaneBusy);
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  CHECK(waited >= std::chrono::milliseconds(140));
+  CHECK(waited < std::chrono::seconds(10));
+  CHECK(!refused_ran);
+  // A caller whose client leaves while it waits gives up without the whole wait.
+  std::atomic<bool> left{false};
+  std::thread leaver([&] {
+    CHECK_THROWS_AS(lane.run([&] { refused_ran = true; return 0; }, std::chrono::seconds(30),
+                             [&] { return left.load(); }),
+                    RenderAbandoned);
+  });
+  while (lane.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  left = true;
+  leaver.join();
+  CHECK(!refused_ran);
+  // A caller that waits long enough gets the slot once it is given back; never two at once.
+  std::thread second([&] { CHECK(lane.run(slow, std::chrono::seconds(30), stays) == 1); });
+  while (lane.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  release = true;
+  first.join();
+  second.join();
+  CHECK(most == 1);
+  CHECK(lane.in_use() == 0);
+  lane.stop();
+  CHECK_THROWS_AS(lane.run([] { return 0; }, std::chrono::seconds(1), stays), RenderAbandoned);
 }
 
 TEST_CASE("work slots: a waiter whose client left gives up at its next poll, others still get slots") {
