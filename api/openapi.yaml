@@ -1296,6 +1296,7 @@ components:
                 samples: {type: integer, minimum: 0}
                 median_log_ratio: {type: number, description: 'Median over them of the channels'' mean ln((f + 1e-3)/(m + 1e-3)): below 0 the fitted highlight is too dim (the median: an artifact column among the brightest samples does not move it).'}
                 channel_median_log_ratio: {type: array, minItems: 3, maxItems: 3, items: {type: number}, description: 'Added later (absent in older documents). Per channel (r, g, b), the median over them of ln((f_c + 1e-3)/(m_c + 1e-3)): the highlight''s colour as fitted against as measured.'}
+                channel_peak_width_deg: {type: array, minItems: 3, maxItems: 3, items: {type: number, minimum: 0}, description: 'Added later (absent in older documents). Per channel (r, g, b), the measured peak''s RMS width about the mirror in degrees: the half vector''s angle from the normal weighted by the value above rho_d / pi, over the samples within 8 deg. A material''s peak has one shape at every wavelength; when these differ by more than 15 %, the verdict line says the instrument reads each wavelength through a spot of its own. Measured for a tinted highlight (highlight_tinted) only, 0 otherwise.'}
                 rms_log_ratio: {type: number, minimum: 0}
                 threshold: {type: number, description: 'The smallest measured value (channel mean, 1/sr) among them.'}
                 theta_i_min_deg: {type: number}

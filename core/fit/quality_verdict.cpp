@@ -28,6 +28,28 @@ double median_of(std::vector<double>& values) {
   return *middle;
 }
 
+/// HighlightCheck::channel_peak_width_deg of the measured samples.
+Rgb peak_widths(const BrdfTable& table, const FitParameters& parameters) {
+  const double cap = degrees_to_radians(kPeakWidthCapDeg);
+  Rgb moment{0.0, 0.0, 0.0}, mass{0.0, 0.0, 0.0};
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    if (k1.z <= 0.0 || k2.z <= 0.0) continue;
+    const double theta_h = std::acos(std::clamp(half_vector(k1, k2).z, -1.0, 1.0));
+    if (!(theta_h < cap)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double excess = s.value[c] - parameters.rho_d[c] / kPi;
+      if (!(excess > 0.0) || !std::isfinite(excess)) continue;
+      moment[c] += excess * theta_h * theta_h;
+      mass[c] += excess;
+    }
+  }
+  Rgb width{0.0, 0.0, 0.0};
+  for (int c = 0; c < 3; ++c) width[c] = mass[c] > 0.0 ? radians_to_degrees(std::sqrt(moment[c] / mass[c])) : 0.0;
+  return width;
+}
+
 HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& parameters) {
   HighlightCheck h;
   std::vector<std::pair<double, std::size_t>> bright;
@@ -80,6 +102,12 @@ double HighlightCheck::tint() const {
   return std::max({r[0], r[1], r[2]}) - std::min({r[0], r[1], r[2]});
 }
 
+double HighlightCheck::peak_width_spread() const {
+  const Rgb& w = channel_peak_width_deg;
+  const double narrowest = std::min({w[0], w[1], w[2]});
+  return narrowest > 0.0 ? std::max({w[0], w[1], w[2]}) / narrowest - 1.0 : 0.0;
+}
+
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality) {
   return judge_fit(table, parameters, quality, estimate_diffuse_albedo(table));
 }
@@ -104,6 +132,8 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
   v.highlight = check_highlight(table, parameters);
   v.highlight_missed = v.highlight.samples > 0 && std::abs(v.highlight.median_log_ratio) > kHighlightTolerance;
   v.highlight_tinted = v.highlight.samples > 0 && v.highlight.tint() > kHighlightTintTolerance;
+  // Measured only where it explains something (a pass over every sample's directions).
+  if (v.highlight_tinted) v.highlight.channel_peak_width_deg = peak_widths(table, parameters);
   std::ostringstream line;
   line.precision(3);
   auto separator = [&] {
@@ -133,6 +163,15 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
       line << (c > 0 ? "/" : "") << std::lround(100.0 * std::exp(h.channel_median_log_ratio[c]));
     }
     line << " % of the measured (medians over the " << h.samples << " brightest samples)";
+    if (h.peak_width_spread() > kPeakWidthSpread) {
+      // The measurement's channels disagree in shape: no one lobe draws them all.
+      line << ", and the measured peak's width about the mirror differs by channel (r/g/b ";
+      for (int c = 0; c < 3; ++c) {
+        line << (c > 0 ? "/" : "") << std::round(10.0 * h.channel_peak_width_deg[c]) / 10.0;
+      }
+      line << " deg): an instrument that reads each wavelength through a spot of its own, which one lobe "
+              "for every channel draws between";
+    }
   }
   if (v.diffuse_lost) {
     separator();

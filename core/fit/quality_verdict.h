@@ -36,6 +36,12 @@ inline constexpr double kHighlightTolerance = 0.223;
 /// brightest and the dimmest channel) is tinted: a white clear-coat highlight rendered pink. The
 /// channels of one sample share its noise, so their spread is far below the mirror pairs'.
 inline constexpr double kHighlightTintTolerance = 0.182;
+/// The measured peak's width about the mirror direction (HighlightCheck::channel_peak_width_deg)
+/// is taken over the samples whose half vector lies within this angle of the normal (deg).
+inline constexpr double kPeakWidthCapDeg = 8.0;
+/// A tinted highlight's line says the measured channels' peaks differ in width when the widest
+/// is more than this fraction wider than the narrowest.
+inline constexpr double kPeakWidthSpread = 0.15;
 
 /// The fit against the brightest measured samples.
 struct HighlightCheck {
@@ -50,6 +56,16 @@ struct HighlightCheck {
   Rgb channel_median_log_ratio{0.0, 0.0, 0.0};
   /// The largest minus the smallest of channel_median_log_ratio.
   double tint() const;
+  /// Per channel, the measured peak's RMS width about the mirror (deg): theta_h, the half
+  /// vector's angle from the normal, weighted by the value above the fitted body (rho_d / pi)
+  /// over the samples with theta_h < kPeakWidthCapDeg. A material's specular peak is one shape
+  /// at every wavelength; an instrument that reads each wavelength through a spot of its own
+  /// (a lens's chromatic spread) measures three, which one lobe for every channel cannot draw,
+  /// and the brightest samples' colours then differ from the fit's. Measured for a tinted
+  /// highlight only (judge_fit); 0 otherwise.
+  Rgb channel_peak_width_deg{0.0, 0.0, 0.0};
+  /// The widest of channel_peak_width_deg over the narrowest, minus 1 (0 when not measured).
+  double peak_width_spread() const;
   double threshold = 0.0;        ///< the smallest measured value (channel mean) in the highlight, 1/sr
   double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0;  ///< the incidences they were measured at
 };

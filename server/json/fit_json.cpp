@@ -357,6 +357,7 @@ json verdict_to_json(const QualityVerdict& v) {
                {{"samples", v.highlight.samples},
                 {"median_log_ratio", v.highlight.median_log_ratio},
                 {"channel_median_log_ratio", v.highlight.channel_median_log_ratio},
+                {"channel_peak_width_deg", v.highlight.channel_peak_width_deg},
                 {"rms_log_ratio", v.highlight.rms_log_ratio},
                 {"threshold", v.highlight.threshold},
                 {"theta_i_min_deg", v.highlight.theta_i_min_deg},
@@ -383,6 +384,9 @@ QualityVerdict verdict_from_json(const json& object, const std::string& path) {
     v.highlight.median_log_ratio = get_number(h, "median_log_ratio", hpath);
     if (h.contains("channel_median_log_ratio")) {
       v.highlight.channel_median_log_ratio = get_rgb(h, "channel_median_log_ratio", hpath);
+    }
+    if (h.contains("channel_peak_width_deg")) {
+      v.highlight.channel_peak_width_deg = get_rgb(h, "channel_peak_width_deg", hpath);
     }
     v.highlight.rms_log_ratio = get_number(h, "rms_log_ratio", hpath);
     v.highlight.threshold = get_number(h, "threshold", hpath);

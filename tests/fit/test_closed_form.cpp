@@ -23,6 +23,17 @@
 
 using namespace brdfmap;
 
+namespace {
+
+/// The closed form's sample of a prepared one with `value`: its half vector, weight, the
+/// 1 / (4 cos theta_i cos theta_o cos^4 theta_h) of the density's estimate, and cos theta_d.
+ClosedFormSample closed_form_point(const PreparedSample& s, const Rgb& value) {
+  const double cos2 = s.h.z * s.h.z;
+  return {s.h, s.weight, 1.0 / (4.0 * s.k1.z * s.k2.z * cos2 * cos2), s.cos_d, value};
+}
+
+}  // namespace
+
 using test::copper;
 using test::held_out_error;
 using test::plastic;
@@ -379,10 +390,7 @@ TEST_CASE("closed form: half vectors grouped by the caller give the same fit, bi
   const std::vector<PreparedSample> prepared =
       prepare_samples(sample_table(AnisotropicGgx(truth), SynthGrid::utia())).samples;
   std::vector<ClosedFormSample> points;
-  for (const PreparedSample& s : prepared) {
-    const double cos2 = s.h.z * s.h.z;
-    points.push_back({s.h, s.weight, 1.0 / (4.0 * s.k1.z * s.k2.z * cos2 * cos2), s.cos_d, s.value});
-  }
+  for (const PreparedSample& s : prepared) points.push_back(closed_form_point(s, s.value));
   ClosedFormSettings settings;
   settings.phi0 = 0.25;
   settings.alpha_x = 0.28;
@@ -437,10 +445,8 @@ TEST_CASE("closed form: the three channels' paired sums fit as the sums of a cha
       prepare_samples(sample_table(AnisotropicGgx(truth), SynthGrid::utia())).samples;
   std::vector<ClosedFormSample> points;
   for (const PreparedSample& s : prepared) {
-    const double cos2 = s.h.z * s.h.z;
     // Distinct channels: a pair read at the wrong lane would fit another channel's values.
-    const Rgb value = {s.value[0], 0.5 * s.value[1] + 0.01, 2.0 * s.value[2] + 0.03};
-    points.push_back({s.h, s.weight, 1.0 / (4.0 * s.k1.z * s.k2.z * cos2 * cos2), s.cos_d, value});
+    points.push_back(closed_form_point(s, {s.value[0], 0.5 * s.value[1] + 0.01, 2.0 * s.value[2] + 0.03}));
   }
   ClosedFormSettings settings;
   settings.phi0 = 0.2;

@@ -628,6 +628,7 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   original.diagnostics.verdict.highlight.median_log_ratio = -0.4;
   original.diagnostics.verdict.highlight_tinted = true;
   original.diagnostics.verdict.highlight.channel_median_log_ratio = {-0.1, -0.45, -0.4};
+  original.diagnostics.verdict.highlight.channel_peak_width_deg = {1.5, 1.6, 1.8};
   original.diagnostics.verdict.highlight.theta_i_max_deg = 60.0;
   original.diagnostics.quality.log_ratio_rms = 0.42;
   original.diagnostics.quality.channels[1].log_ratio_rms = 0.5;
@@ -651,6 +652,8 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   CHECK(back.diagnostics.verdict.highlight_tinted);
   CHECK(back.diagnostics.verdict.highlight.channel_median_log_ratio[1] == -0.45);
   CHECK(back.diagnostics.verdict.highlight.tint() == Approx(0.35));
+  CHECK(back.diagnostics.verdict.highlight.channel_peak_width_deg[2] == 1.8);
+  CHECK(back.diagnostics.verdict.highlight.peak_width_spread() == Approx(0.2));
   CHECK(back.diagnostics.verdict.highlight.theta_i_max_deg == 60.0);
   CHECK(back.diagnostics.quality.log_ratio_rms == 0.42);
   CHECK(back.diagnostics.quality.channels[1].log_ratio_rms == 0.5);

@@ -488,6 +488,38 @@ TEST_CASE("the verdict flags a highlight the table-wide log ratio hides, in brig
   CHECK(tinted.highlight.tint() > 0.3);
   CHECK(tinted.highlight.channel_median_log_ratio[1] < tinted.highlight.channel_median_log_ratio[0] - 0.3);
   CHECK(tinted.line.find("the highlight's colour is off") != std::string::npos);
+  // The material's peak has one shape in every channel: the measured widths agree, and the
+  // tinted line does not blame the instrument. They are measured for a tinted highlight only.
+  CHECK(pass.highlight.channel_peak_width_deg[0] == 0.0);
+  const Rgb& w = tinted.highlight.channel_peak_width_deg;
+  CHECK(w[0] > 0.5);
+  CHECK(tinted.highlight.peak_width_spread() < 0.05);
+  CHECK(tinted.line.find("width about the mirror") == std::string::npos);
+}
+
+TEST_CASE("a tinted highlight whose measured channels differ in width says the instrument drew them", "[log_ratio]") {
+  // The blue channel measured through a wider spot: a sharp paint's peak at alpha 0.04 in red
+  // and green, at 0.06 in blue (the same energy spread wider), as a lens-imaging goniometer reads
+  // each wavelength through a spot of its own. One lobe for every channel draws between them.
+  CoatedPaintParameters sharp = paint();
+  sharp.alpha = 0.04;
+  CoatedPaintParameters wide = sharp;
+  wide.alpha = 0.06;
+  const CoatedPaint truth(sharp), blue_truth(wide);
+  BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  const BrdfTable blue = goniometer_table(blue_truth, {0.0, 20.0, 40.0, 60.0});
+  for (std::size_t j = 0; j < table.samples.size(); ++j) table.samples[j].value[2] = blue.samples[j].value[2];
+  const FitResult fit = fit_brdf(table, FitOptions{});
+  REQUIRE(fit.diagnostics.status != FitStatus::failed);
+  const QualityVerdict& v = fit.diagnostics.verdict;
+  INFO(v.line);
+  const Rgb& w = v.highlight.channel_peak_width_deg;
+  CHECK(w[2] > 1.2 * w[0]);
+  CHECK(w[1] == Approx(w[0]).epsilon(0.05));
+  CHECK(v.highlight.peak_width_spread() > kPeakWidthSpread);
+  REQUIRE(v.highlight_tinted);
+  CHECK(v.line.find("width about the mirror differs by channel") != std::string::npos);
+  CHECK(v.line.find("a spot of its own") != std::string::npos);
 }
 
 TEST_CASE("a body that falls where both directions graze is fitted as shadowed and predicts the grazing band",
