@@ -387,8 +387,9 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
     double rise = 0.0;
     if (shared) {
       reduce_to_shared_rise(jtj, jtr);
-      rise = shared_rise_of(to_eigen(x), kRiseSlots);
-      shared_rise_bounds(to_eigen(x), kRiseSlots, settings.bounded, lo[kGrazingAmplitude], hi[kGrazingAmplitude]);
+      const Eigen::VectorXd untied = to_eigen(x);
+      rise = shared_rise_of(untied, kRiseSlots);
+      shared_rise_bounds(untied, kRiseSlots, settings.bounded, lo[kGrazingAmplitude], hi[kGrazingAmplitude]);
       frozen[kGrazingAmplitude + 1] = frozen[kGrazingAmplitude + 2] = true;
     }
     const double at_g0 = shared ? rise : x[kGrazingAmplitude];
