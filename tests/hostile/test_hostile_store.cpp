@@ -271,24 +271,42 @@ TEST_CASE("store: GET /v1/fits pages past 1,000 jobs with ?after= and a next lin
   constexpr int kJobs = 1010;
   std::set<std::string> created;
   {
-    // Two submitters: each POST waits for two fsyncs.
-    std::vector<std::future<std::vector<std::string>>> parts;
+    // Two submitters: each POST waits for two fsyncs. Each keeps one connection alive: a new
+    // connection per POST left 1,010 client ports in TIME_WAIT, and beside the other hostile
+    // tests of a parallel ctest run the ephemeral ports ran out (every connect failed at once).
+    struct Part {
+      std::vector<std::string> ids;
+      std::string first_failure;
+    };
+    std::vector<std::future<Part>> parts;
     for (int t = 0; t < 2; ++t) {
       parts.push_back(std::async(std::launch::async, [&f, t] {
-        std::vector<std::string> ids;
+        Part part;
         auto c = f.client();
+        c.set_keep_alive(true);
+        c.set_tcp_nodelay(true);  // the head and the body are two writes: no Nagle wait between them
         for (int k = t; k < kJobs; k += 2) {
           const auto res = c.Post(("/v1/fits?name=page-" + std::to_string(k)).c_str(), kTinyCsv, "text/csv");
-          if (res && (res->status == 202 || res->status == 200)) ids.push_back(json::parse(res->body).at("id"));
+          if (res && (res->status == 202 || res->status == 200)) {
+            part.ids.push_back(json::parse(res->body).at("id"));
+          } else if (part.first_failure.empty()) {
+            part.first_failure = "POST " + std::to_string(k) + ": " +
+                                 (res ? "status " + std::to_string(res->status) + ", " + res->body.substr(0, 300)
+                                      : "no response, " + httplib::to_string(res.error()));
+          }
         }
-        return ids;
+        return part;
       }));
     }
+    std::string failures;
     for (auto& p : parts) {
-      for (auto& id : p.get()) created.insert(id);
+      Part part = p.get();
+      for (auto& id : part.ids) created.insert(id);
+      if (!part.first_failure.empty()) failures += part.first_failure + "; ";
     }
+    INFO("first failures: " << failures);
+    REQUIRE(created.size() == kJobs);
   }
-  REQUIRE(created.size() == kJobs);
   auto c = f.client();
   // The newest-first order of the whole list, page by page.
   std::vector<std::string> seen;
