@@ -291,18 +291,19 @@ constexpr RiseSlots kRiseSlots{kNormal, kGrazingAmplitude};
 
 Eigen::VectorXd to_eigen(const Vector& x) { return Eigen::Map<const Eigen::VectorXd>(x.data(), kCount); }
 
-/// The normal equations reduced to the shared rise (shared_rise.h), in place.
-void reduce_to_shared_rise(Matrix& jtj, Vector& jtr) {
+/// The normal equations tied to the shared rise at x (shared_rise.h: tie_shared_rise), in place.
+SharedRiseTie tie_shared_rise(Matrix& jtj, Vector& jtr, const Vector& x, bool bounded) {
   Eigen::MatrixXd a(kCount, kCount);
   for (int i = 0; i < kCount; ++i) {
     for (int k = 0; k < kCount; ++k) a(i, k) = jtj[i][k];
   }
   Eigen::VectorXd b = to_eigen(jtr);
-  reduce_to_shared_rise(a, b, kRiseSlots);
+  const SharedRiseTie tie = tie_shared_rise(a, b, to_eigen(x), kRiseSlots, bounded);
   for (int i = 0; i < kCount; ++i) {
     jtr[i] = b[i];
     for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
   }
+  return tie;
 }
 
 /// x with g_c = a_c + b (shared_rise.h).
@@ -310,6 +311,13 @@ void impose_shared_rise(Vector& x, double b, bool bounded) {
   Eigen::VectorXd e = to_eigen(x);
   impose_shared_rise(e, b, kRiseSlots, bounded);
   for (int c = 0; c < 3; ++c) x[kGrazingAmplitude + c] = e[kGrazingAmplitude + c];
+}
+
+/// A trial point with the tie of this iteration (shared_rise.h: impose_tied_step).
+void impose_tied_step(Vector& trial, const Vector& step, const SharedRiseTie& tie, bool bounded) {
+  Eigen::VectorXd e = to_eigen(trial);
+  impose_tied_step(e, to_eigen(step), tie, kRiseSlots, bounded);
+  for (int c = 0; c < 3; ++c) trial[kGrazingAmplitude + c] = e[kGrazingAmplitude + c];
 }
 
 }  // namespace
@@ -381,18 +389,19 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
     Vector jtr;
     normal_equations(samples, use, x, settings, jtj, jtr);
     // A parameter on a bound whose descent direction points out of the box stays there. With a
-    // shared rise the equations are the tied ones: b in g_0's place, g_1 and g_2 fixed.
+    // shared rise the equations are the tied ones: b in g_0's place, g_1 and g_2 fixed, and b
+    // too while it follows the channel that sets its active bound.
     std::array<bool, kCount> frozen = bounds.fixed;
     Vector lo = bounds.lo, hi = bounds.hi;
-    double rise = 0.0;
+    SharedRiseTie tie;
     if (shared) {
-      reduce_to_shared_rise(jtj, jtr);
-      const Eigen::VectorXd untied = to_eigen(x);
-      rise = shared_rise_of(untied, kRiseSlots);
-      shared_rise_bounds(untied, kRiseSlots, settings.bounded, lo[kGrazingAmplitude], hi[kGrazingAmplitude]);
+      tie = tie_shared_rise(jtj, jtr, x, settings.bounded);
+      lo[kGrazingAmplitude] = tie.lo;
+      hi[kGrazingAmplitude] = tie.hi;
       frozen[kGrazingAmplitude + 1] = frozen[kGrazingAmplitude + 2] = true;
+      if (tie.follows >= 0) frozen[kGrazingAmplitude] = true;
     }
-    const double at_g0 = shared ? rise : x[kGrazingAmplitude];
+    const double at_g0 = shared ? tie.rise : x[kGrazingAmplitude];
     for (int i = 0; i < kCount; ++i) {
       const double xi = i == kGrazingAmplitude ? at_g0 : x[i];
       if (xi <= lo[i] && jtr[i] > 0.0) frozen[i] = true;
@@ -419,7 +428,7 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
       }
       Vector trial = x;
       for (int i = 0; i < kCount; ++i) trial[i] = std::clamp(x[i] + step[i], bounds.lo[i], bounds.hi[i]);
-      if (shared) impose_shared_rise(trial, rise + step[kGrazingAmplitude], settings.bounded);
+      if (shared) impose_tied_step(trial, step, tie, settings.bounded);
       const double trial_loss = total_loss(samples, use, to_model(trial, settings.body), settings);
       if (trial_loss < loss) {
         improved = true;

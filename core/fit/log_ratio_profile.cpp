@@ -313,15 +313,18 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
     }
     std::vector<bool> frozen = box.fixed;
     // With a shared rise the equations are the tied ones (shared_rise.h): b in g_0's place,
-    // g_1 and g_2 fixed.
+    // g_1 and g_2 fixed, and b too while it follows the channel that sets its active bound.
     const RiseSlots slots{l.normal(0), l.grazing_amplitude(0)};
     const bool shared = settings.shared_rise;
     Eigen::VectorXd lo = box.lo, hi = box.hi, at = x;
+    SharedRiseTie tie;
     if (shared) {
-      reduce_to_shared_rise(jtj, jtr, slots);
-      at[slots.grazing] = shared_rise_of(x, slots);
-      shared_rise_bounds(x, slots, settings.bounded, lo[slots.grazing], hi[slots.grazing]);
+      tie = tie_shared_rise(jtj, jtr, x, slots, settings.bounded);
+      at[slots.grazing] = tie.rise;
+      lo[slots.grazing] = tie.lo;
+      hi[slots.grazing] = tie.hi;
       frozen[static_cast<std::size_t>(slots.grazing + 1)] = frozen[static_cast<std::size_t>(slots.grazing + 2)] = true;
+      if (tie.follows >= 0) frozen[static_cast<std::size_t>(slots.grazing)] = true;
     }
     for (int i = 0; i < n; ++i) {
       if (at[i] <= lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;
@@ -347,7 +350,7 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
       }
       const Eigen::VectorXd step = solver.solve(b);
       Eigen::VectorXd trial = (x + step).cwiseMax(box.lo).cwiseMin(box.hi);
-      if (shared) impose_shared_rise(trial, at[slots.grazing] + step[slots.grazing], slots, settings.bounded);
+      if (shared) impose_tied_step(trial, step, tie, slots, settings.bounded);
       const double trial_loss = step.allFinite() ? total_loss(samples, use, trial, l, t, settings)
                                                  : std::numeric_limits<double>::infinity();
       if (trial_loss < loss) {

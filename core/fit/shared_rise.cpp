@@ -21,6 +21,44 @@ void reduce_to_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots
   jtr = t.transpose() * jtr;
 }
 
+SharedRiseTie tie_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, const Eigen::VectorXd& x,
+                              RiseSlots slots, bool bounded) {
+  reduce_to_shared_rise(jtj, jtr, slots);
+  SharedRiseTie tie;
+  tie.rise = shared_rise_of(x, slots);
+  shared_rise_bounds(x, slots, bounded, tie.lo, tie.hi);
+  const int b = slots.grazing;
+  // The descent is -jtr: jtr[b] < 0 pushes b up, > 0 down. On a bound within rounding (the
+  // previous step's b, 1 - a_k, is that bound to the last bit or two).
+  constexpr double kOnBound = 1e-12;
+  const bool top = tie.rise >= tie.hi - kOnBound && jtr[b] < 0.0;
+  const bool bottom = !top && tie.rise <= tie.lo + kOnBound && jtr[b] > 0.0;
+  if (!top && !bottom) return tie;
+  int k = slots.normal;
+  for (int c = 1; c < 3; ++c) {
+    const double a = x[slots.normal + c];
+    if (top ? a > x[k] : a < x[k]) k = slots.normal + c;
+  }
+  tie.follows = k;
+  tie.top = top;
+  // S = d(tied) / d(tied without b): identity, b = const - a_k, b no parameter of its own.
+  const Eigen::Index n = jtr.size();
+  Eigen::MatrixXd s = Eigen::MatrixXd::Identity(n, n);
+  s(b, b) = 0.0;
+  s(b, k) = -1.0;
+  jtj = s.transpose() * jtj * s;
+  jtr = s.transpose() * jtr;
+  return tie;
+}
+
+void impose_tied_step(Eigen::VectorXd& trial, const Eigen::VectorXd& step,
+                      const SharedRiseTie& tie, RiseSlots slots, bool bounded) {
+  // On the bound: b is the bound at the trial's a_k (clamped again below should another channel
+  // now set it).
+  const double b = tie.follows < 0 ? tie.rise + step[slots.grazing] : tie.top ? 1.0 - trial[tie.follows] : -trial[tie.follows];
+  impose_shared_rise(trial, b, slots, bounded);
+}
+
 void shared_rise_bounds(const Eigen::VectorXd& x, RiseSlots slots, bool bounded, double& lo, double& hi) {
   double a_min = x[slots.normal], a_max = x[slots.normal];
   for (int c = 1; c < 3; ++c) {

@@ -28,6 +28,32 @@ struct RiseSlots {
 /// and columns of g_1, g_2 become zero: the caller holds them fixed).
 void reduce_to_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots);
 
+/// One iteration's tie at x (tie_shared_rise).
+struct SharedRiseTie {
+  double rise = 0.0;  ///< b at x
+  double lo = 0.0;    ///< b's bounds at x: -min a_c and 1 - max a_c (infinite when unbounded)
+  double hi = 0.0;
+  /// The slot of the a_k that b follows on an active bound (b = 1 - a_k at the top, b = -a_k at
+  /// the bottom: the channel that sets the bound), -1 when b moves on its own. b's own slot is
+  /// then no parameter of this iteration: the caller holds it fixed.
+  int follows = -1;
+  bool top = false;  ///< the bound b follows: the top (1 - a_k) or the bottom (-a_k)
+};
+
+/// reduce_to_shared_rise, and an active bound of b folded in. When b sits on a bound and its
+/// descent points out of it, b stays on that bound while the channel that sets it moves: the
+/// equations are reduced once more, by b = 1 - a_k (or -a_k), so a_k's column becomes
+/// J_a_k - J_b. Without it b would be held fixed while a_k stepped past it, and the trial's
+/// clamp then pulled b off its optimum (each step undone, Levenberg-Marquardt crawling: a
+/// Schlick truth's F(90 deg) = 1 took 10 times the iterations of an untied fit).
+SharedRiseTie tie_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, const Eigen::VectorXd& x,
+                              RiseSlots slots, bool bounded);
+
+/// Writes the tie into a trial point: b = the tie's rise plus b's step, or, when b follows a_k,
+/// the bound at the trial's a_k; g_c = a_c + b clamped as impose_shared_rise does.
+void impose_tied_step(Eigen::VectorXd& trial, const Eigen::VectorXd& step,
+                      const SharedRiseTie& tie, RiseSlots slots, bool bounded);
+
 /// The shared rise b of an untied vector: the mean of g_c - a_c, within its bounds.
 double shared_rise_of(const Eigen::VectorXd& x, RiseSlots slots);
 

@@ -20,6 +20,7 @@
 #include "math/errors.h"
 #include "model/body_reflection.h"
 #include "model/fitted_brdf.h"
+#include "synth/analytic_brdfs.h"
 #include "synth/coated_paint.h"
 #include "table/brdf_table.h"
 
@@ -591,6 +592,102 @@ TEST_CASE("the shared rise: the tied normal equations are those of the tied para
   CHECK(shared_rise_of(x, slots) == Approx(0.1));
   impose_shared_rise(x, -0.5, slots, true);
   CHECK(x[6] == Approx(0.0).margin(1e-15));
+}
+
+TEST_CASE("the shared rise on an active bound follows the channel that sets it", "[log_ratio]") {
+  const RiseSlots slots{2, 5};
+  const int n = 8, m = 20;
+  Eigen::MatrixXd j(m, n);
+  Eigen::VectorXd r(m);
+  for (int i = 0; i < m; ++i) {
+    r[i] = std::sin(0.9 * i + 0.4);
+    for (int k = 0; k < n; ++k) j(i, k) = std::cos(0.6 * i * (k + 1) + 0.2 * k);
+  }
+  Eigen::MatrixXd tied = Eigen::MatrixXd::Zero(m, n);
+  for (int k : {0, 1}) tied.col(k) = j.col(k);
+  for (int c = 0; c < 3; ++c) {
+    tied.col(slots.normal + c) = j.col(slots.normal + c) + j.col(slots.grazing + c);
+    tied.col(slots.grazing) += j.col(slots.grazing + c);
+  }
+  // a = (0.05, 0.08, 0.03): the top bound of b is 1 - 0.08, set by channel 1.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  x[2] = 0.05;
+  x[3] = 0.08;
+  x[4] = 0.03;
+  for (const double direction : {-1.0, 1.0}) {
+    // The residuals' sign chosen so that the descent pushes b up (jtr_b < 0) or down.
+    const Eigen::VectorXd rr = -direction * r * ((tied.col(slots.grazing).dot(r) < 0.0) ? 1.0 : -1.0);
+    for (const bool on_bound : {false, true}) {
+      impose_shared_rise(x, on_bound ? 1.0 : 0.5, slots, true);  // b = 0.92 (the top) or 0.5
+      Eigen::MatrixXd jtj = j.transpose() * j;
+      Eigen::VectorXd jtr = j.transpose() * rr;
+      const SharedRiseTie tie = tie_shared_rise(jtj, jtr, x, slots, true);
+      INFO("descent " << (direction < 0 ? "up" : "down") << ", b " << tie.rise);
+      CHECK(tie.hi == Approx(0.92));
+      CHECK(tie.lo == Approx(-0.03));
+      const bool active = on_bound && direction < 0.0;
+      CHECK(tie.follows == (active ? 3 : -1));
+      // On the active bound b = 1 - a_1: a_1's column is d/da_1 - d/db, b's is gone.
+      Eigen::MatrixXd expect = tied;
+      if (active) {
+        expect.col(3) -= tied.col(slots.grazing);
+        expect.col(slots.grazing).setZero();
+      }
+      CHECK((jtj - expect.transpose() * expect).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK((jtr - expect.transpose() * rr).cwiseAbs().maxCoeff() < 1e-12);
+      // A step that lowers a_1 by 0.02 raises b with it on the bound: F(90 deg) stays 1 in channel 1.
+      Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
+      step[3] = -0.02;
+      step[slots.grazing] = 0.01;  // b's own step, used only when b moves on its own
+      Eigen::VectorXd trial = x + step;
+      impose_tied_step(trial, step, tie, slots, true);
+      CHECK(shared_rise_of(trial, slots) == Approx(active ? 0.94 : tie.rise + 0.01));
+      if (active) CHECK(trial[6] == Approx(1.0));
+    }
+  }
+}
+
+TEST_CASE("a shared rise on its bound converges as fast as a free one (a noisy Schlick plastic)", "[log_ratio]") {
+  // GGX with Schlick's rise, r0 0.04 in every channel: F(90 deg) = 1, so the shared rise sits on
+  // its top bound 1 - max a_c, which the noise makes one channel's. Held there while a_c moved,
+  // b was clamped back after every step and the profile fit crawled through its iteration cap.
+  GgxParameters p;
+  p.alpha_x = p.alpha_y = 0.12;
+  p.r0 = {0.04, 0.04, 0.04};
+  p.rho_d = {0.45, 0.12, 0.08};
+  const AnisotropicGgx truth(p);
+  BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  for (std::size_t i = 0; i < table.samples.size(); ++i) {
+    for (int c = 0; c < 3; ++c) table.samples[i].value[c] *= 1.0 + 0.02 * std::sin(1.7 * i + 2.1 * c);
+  }
+  const std::vector<PreparedSample> samples = prepared(table);
+  LogRatioModel start;
+  start.rho_d = p.rho_d;
+  start.alpha = 0.12;
+  start.normal = {0.05, 0.05, 0.05};
+  start.grazing_amplitude = {0.9, 0.9, 0.9};
+  LogRatioSettings free_rise;
+  LogRatioSettings shared = free_rise;
+  shared.shared_rise = true;
+  const LogRatioFit ggx_free = fit_log_ratio(samples, {}, start, free_rise);
+  const LogRatioFit ggx_shared = fit_log_ratio(samples, {}, start, shared);
+  REQUIRE(ggx_free.valid);
+  REQUIRE(ggx_shared.valid);
+  const LogRatioFit free_fit = fit_log_ratio_profile(samples, {}, ggx_free.model, free_rise);
+  const LogRatioFit shared_fit = fit_log_ratio_profile(samples, {}, ggx_shared.model, shared);
+  REQUIRE(shared_fit.valid);
+  INFO("GGX iterations: free " << ggx_free.iterations << ", shared " << ggx_shared.iterations
+                               << "; profile: free " << free_fit.iterations << " (loss " << free_fit.loss
+                               << "), shared " << shared_fit.iterations << " (loss " << shared_fit.loss << ")");
+  const LogRatioModel& m = shared_fit.model;
+  double a_max = 0.0;
+  for (int c = 0; c < 3; ++c) a_max = std::max(a_max, m.normal[c]);
+  for (int c = 0; c < 3; ++c) CHECK(m.grazing_amplitude[c] - m.normal[c] == Approx(1.0 - a_max).margin(1e-12));
+  CHECK(shared_fit.converged);
+  CHECK(shared_fit.iterations <= 2 * free_fit.iterations + 3);
+  CHECK(ggx_shared.iterations <= 2 * ggx_free.iterations + 3);
+  // One rise for the three channels costs almost nothing where the truth has one.
+  CHECK(shared_fit.loss < free_fit.loss * 1.002);
 }
 
 TEST_CASE("a rise the table barely sees is one for every channel: per-wavelength peaks at 60 deg do not colour the rim",
