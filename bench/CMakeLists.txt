@@ -83,6 +83,7 @@ add_library(brdfmap_bench_real STATIC
   real/real_protocols.cpp
   real/real_scoring.cpp
   real/real_mirror_floor.cpp
+  real/real_ring_reference.cpp
   real/real_presets.cpp
   real/real_runner.cpp
   real/real_report.cpp

@@ -323,6 +323,48 @@ std::string mirror_floor_lines(const RealResults& r) {
   return out;
 }
 
+/// One line per held-out protocol whose held-out rows reach theta_i = 0 with rings the training
+/// rows share (the azimuth gap): the normal-incidence ring references (real_ring_reference.h)
+/// against the protocol's goal, and brdfmap's rel against the training rows' ring means.
+std::string ring_reference_lines(const RealResults& r) {
+  std::string out;
+  for (const RealProtocol* p : r.protocols_of(Instrument::mini_diff)) {
+    if (p->key != "c") continue;  // the goal's factor below is (c)'s: log and rel within 1.5x
+    int files = 0, training_met = 0, floor_met = 0, own_within = 0;
+    std::vector<double> training_rel, floor_rel;
+    for (std::size_t c = 0; c < r.cases.size(); ++c) {
+      const RealCase& rc = r.cases[c];
+      const RealRun* run = r.find(c, p->key, 0);
+      const auto base = rc.baseline.find(p->key);
+      const auto trained = rc.ring_training.find(p->key);
+      const auto floor = rc.ring_floor.find(p->key);
+      if (run == nullptr || base == rc.baseline.end() || trained == rc.ring_training.end() ||
+          floor == rc.ring_floor.end() || trained->second.rows == 0)
+        continue;
+      ++files;
+      auto meets = [&](const RealScore& s) {
+        return s.log <= 1.5 * base->second.log && s.rel <= 1.5 * base->second.rel;
+      };
+      training_met += meets(trained->second);
+      floor_met += meets(floor->second);
+      own_within += run->held.rel <= 1.1 * trained->second.rel;
+      training_rel.push_back(trained->second.rel);
+      floor_rel.push_back(floor->second.rel);
+    }
+    if (files == 0) continue;
+    out += format(
+        "- Normal-incidence ring (a reference, not a goal), mini-diff (%s) %s: every held-out row at theta_i = 0 "
+        "predicted by its ring's mean (same theta_s; what an isotropic model predicts there), every other held-out "
+        "row counted exact. From the training rows' ring means, the value an isotropic fit that reproduces its "
+        "training rows there predicts, the goal (log and rel within 1.5x of linear-in-phi) holds on %d of %d "
+        "files (median rel %s); from the held-out rows' own means, the least any isotropic model reaches, on %d "
+        "(median rel %s). %s's rel is within 1.1x of the training rows' reference on %d files.\n",
+        p->key.c_str(), p->name.c_str(), training_met, files, floor_number(median_finite(training_rel)).c_str(),
+        floor_met, floor_number(median_finite(floor_rel)).c_str(), method_label(r, 0).c_str(), own_within);
+  }
+  return out;
+}
+
 /// One line per Mini-Diff held-out protocol: the protocol's goal and the medians on the held-out
 /// rows outside the rows the fit's wavelength-column check flags in the whole file
 /// (table/channel_artifact.h). A reference beside the goals, not a goal: the goals count every
@@ -462,7 +504,7 @@ std::string goals_section(const RealResults& r) {
     out += format("%s, %s: %s, %d of %d files: %s%s\n", prefix, method_label(r, 0).c_str(), labels[k], met[k], total[k],
                   goal_word(met[k] == total[k]), which.c_str());
   }
-  return out + mirror_floor_lines(r) + artifact_lines(r) + "\n" + table.str();
+  return out + mirror_floor_lines(r) + ring_reference_lines(r) + artifact_lines(r) + "\n" + table.str();
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "model/fitted_brdf.h"
 #include "model/measured_response.h"
 #include "real/real_mirror_floor.h"
+#include "real/real_ring_reference.h"
 
 namespace brdfmap::bench {
 namespace {
@@ -133,6 +134,8 @@ RealCase load_real_case(const RealFile& file, const std::string& path,
       }
       out.baseline[key] = sums.score();
       out.baseline_outside_artifact[key] = outside.score();
+      if (const auto ring = normal_ring_reference(out.table, folds, RingMean::training)) out.ring_training[key] = *ring;
+      if (const auto ring = normal_ring_reference(out.table, folds, RingMean::held_out)) out.ring_floor[key] = *ring;
     }
     out.folds[key] = std::move(folds);
   }

@@ -33,6 +33,10 @@ struct RealCase {
   /// the scores stand on what the instrument measured as reflectance).
   std::vector<std::size_t> artifact_rows;
   std::map<std::string, RealScore> baseline_outside_artifact;
+  /// The normal-incidence ring references (real_ring_reference.h) by protocol key, where held-out
+  /// rows lie at theta_i = 0: the training rows' ring means, and the held-out rows' own (a floor).
+  std::map<std::string, RealScore> ring_training;
+  std::map<std::string, RealScore> ring_floor;
 };
 
 /// Reads `path` with the project's reader (ASTM; Mini-Diff value columns as `mini_diff_channels`

@@ -14,6 +14,7 @@
 #include "real/real_presets.h"
 #include "real/real_protocols.h"
 #include "real/real_report.h"
+#include "real/real_ring_reference.h"
 #include "real/real_scoring.h"
 #include "synth/analytic_brdfs.h"
 #include "synth/sample_table.h"
@@ -374,6 +375,64 @@ TEST_CASE("the mirror floor is 0 on a symmetric table and ln r on a known asymme
   const double both = std::sqrt((std::pow(c * (1.0 - r), 2) + std::pow(c * (1.0 - 1.0 / r), 2)) /
                                 (std::pow(c * r - e, 2) + std::pow(c / r - e, 2)));
   CHECK(all->rel == Approx(both).epsilon(1e-12));
+}
+
+TEST_CASE("the normal-incidence ring references: 0 on an isotropic ring, the known miss on an uneven one",
+          "[real]") {
+  // theta_i = 0 rows hold (1 + theta_s) (1 + k sin phi_s): k = 0 is an isotropic ring; with k > 0
+  // the gap (phi_s 50-130 deg) is the ring's bright side. Other
+  // incidences hold `other`, which the references count as exact.
+  auto ring_table = [](double k, double other) {
+    BrdfTable table = sample_table(Lambert({0.5, 0.5, 0.5}), SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 90));
+    for (BrdfSample& s : table.samples) {
+      const double v = s.theta_i > 1e-9 ? other : (1.0 + deg(s.theta_o)) * (1.0 + k * std::sin(s.phi_o));
+      s.value = {v, v, v};
+    }
+    return table;
+  };
+  const RealProtocol& gap = protocol(Instrument::mini_diff, "c");
+  const BrdfTable isotropic = ring_table(0.0, 1000.0);
+  const std::vector<std::size_t> kept = kept_rows(isotropic, Instrument::mini_diff);
+  const std::vector<RealFold> folds = split_protocol(gap, isotropic, kept, 1);
+  for (const RingMean source : {RingMean::training, RingMean::held_out}) {
+    const std::optional<RealScore> ring = normal_ring_reference(isotropic, folds, source);
+    REQUIRE(ring);
+    CHECK(ring->holes == 0);
+    CHECK(ring->log == Approx(0.0).margin(1e-12));
+    CHECK(ring->rel == Approx(0.0).margin(1e-12));
+  }
+  // k = 0.2, other incidences 0 (exact, and nothing in rel's denominator): every ring's miss is
+  // its azimuth profile's, scaled by 1 + theta_s alike in the error and the measurement, so rel is
+  // one ring's, computed here by hand for both means.
+  const double k = 0.2;
+  const BrdfTable uneven = ring_table(k, 0.0);
+  const std::vector<RealFold> uneven_folds = split_protocol(gap, uneven, kept, 1);
+  const std::optional<RealScore> trained = normal_ring_reference(uneven, uneven_folds, RingMean::training);
+  const std::optional<RealScore> floor = normal_ring_reference(uneven, uneven_folds, RingMean::held_out);
+  REQUIRE(trained);
+  REQUIRE(floor);
+  std::vector<double> held, training;
+  for (int p = 0; p < 360; p += 10) {
+    const double v = 1.0 + k * std::sin(degrees_to_radians(p));
+    (p >= 50 && p <= 130 ? held : training).push_back(v);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  auto rel_of = [&](double prediction) {
+    double se = 0.0, sm = 0.0;
+    for (double v : held) {
+      se += (prediction - v) * (prediction - v);
+      sm += v * v;
+    }
+    return std::sqrt(se / sm);
+  };
+  CHECK(floor->rel == Approx(rel_of(mean(held))).epsilon(1e-9));
+  CHECK(trained->rel == Approx(rel_of(mean(training))).epsilon(1e-9));
+  CHECK(trained->rel > floor->rel);
+  CHECK(trained->holes == 0);
 }
 
 TEST_CASE("rows without a measured mirror partner are not scored by the mirror floor", "[real]") {
