@@ -490,7 +490,8 @@ paths:
       summary: Evaluate the fitted BRDF at given directions
       description: |
         `text/csv` in: header `theta_i,phi_i,theta_o,phi_o` (degrees), one direction pair per
-        row; `text/csv` out: the same columns with `r,g,b` appended. `application/json` in:
+        row (further columns, such as a table's `r,g,b`, are ignored); `text/csv` out: the four
+        angles with `r,g,b` appended. `application/json` in:
         `{"directions": [[theta_i, phi_i, theta_o, phi_o], ...]}`; out: `{"values": [[r, g, b], ...]}`.
         The answer has the body's media type. At most 1,000,000 rows.
       parameters:

@@ -36,6 +36,10 @@ std::vector<DegreeDirections> parse_direction_csv(std::string_view text,
   std::vector<DegreeDirections> directions;
   LineReader lines(text);
   bool header_seen = false;
+  // Columns after the four angles (a table's r,g,b, or eval's own output read back) are
+  // carried by every row and ignored: the directions of a table file are its first four columns.
+  std::size_t columns = 4;
+  std::vector<std::string_view> fields(4);
   while (const auto raw = lines.next()) {
     std::string_view line = *raw;
     if (const auto hash = line.find('#'); hash != std::string_view::npos)
@@ -44,17 +48,22 @@ std::vector<DegreeDirections> parse_direction_csv(std::string_view text,
     if (line.empty()) continue;
     const std::string where = source_name + ":" + std::to_string(lines.line_number()) + ": ";
     if (!header_seen) {
-      if (lower_compact(line) != kHeader) {
-        throw FormatError(where + "expected the header " + kHeader);
+      const std::string header = lower_compact(line);
+      const std::string expected = kHeader;
+      if (header != expected && header.rfind(expected + ",", 0) != 0) {
+        throw FormatError(where + "expected the header " + kHeader +
+                          " (further columns, such as a table's r,g,b, are allowed and ignored)");
       }
+      columns = static_cast<std::size_t>(std::count(header.begin(), header.end(), ',')) + 1;
       header_seen = true;
       continue;
     }
-    std::array<std::string_view, 4> fields;
     const std::size_t field_count = split_fields_into(line, ',', fields.data(), fields.size());
-    if (field_count != 4) {
-      throw FormatError(where + "expected 4 values theta_i,phi_i,theta_o,phi_o, got " +
-                        std::to_string(field_count));
+    if (field_count != columns) {
+      throw FormatError(where + "expected " + std::to_string(columns) + " values (" +
+                        (columns == 4 ? std::string("theta_i,phi_i,theta_o,phi_o")
+                                      : "the header's " + std::to_string(columns) + " columns") +
+                        "), got " + std::to_string(field_count));
     }
     DegreeDirections d{};
     for (std::size_t k = 0; k < 4; ++k) {

@@ -60,6 +60,17 @@ TEST_CASE("direction lists: comments, any-case header, errors name the line", "[
                   TooManyDirections);
   CHECK(write_direction_values_csv(d, {Rgb{0.5, 0.25, 1.0}}) ==
         "theta_i,phi_i,theta_o,phi_o,r,g,b\n30,0,30,180,0.5,0.25,1\n");
+  // A table file's directions: its first four columns, the values (nan for a missing sample) ignored;
+  // every row still has the header's column count.
+  const auto table = parse_direction_csv("theta_i,phi_i,theta_o,phi_o,r,g,b\n30,0,30,180,0.1,nan,0.3\n40,0,20,90,1,1,1\n", "t");
+  REQUIRE(table.size() == 2);
+  CHECK(table[1][0] == 40.0);
+  CHECK(table[1][3] == 90.0);
+  CHECK_THROWS_WITH(parse_direction_csv("theta_i,phi_i,theta_o,phi_o,r,g,b\n30,0,30,180\n", "t"),
+                    Contains("t:2:") && Contains("expected 7 values"));
+  CHECK_THROWS_WITH(parse_direction_csv("theta_o,phi_o,theta_i,phi_i\n30,0,30,180\n", "t"),
+                    Contains("expected the header theta_i,phi_i,theta_o,phi_o"));
+  CHECK_THROWS_AS(parse_direction_csv("theta_i,phi_i,theta_o,phi_ox\n30,0,30,180\n", "t"), FormatError);
 }
 
 TEST_CASE("core format dispatch reads every format but JSON on its own", "[formats]") {
