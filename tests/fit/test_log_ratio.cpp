@@ -558,23 +558,38 @@ TEST_CASE("a body that falls where both directions graze is fitted as shadowed a
   CHECK(shadowed_band < lambert_band / 3.0);
 }
 
+namespace {
+
+/// A deterministic, well-mixed Jacobian of the untied parameters (two others, a_0..2 at 2, g_0..2 at
+/// 5), its residuals, and the tied Jacobian by the chain rule, column by column: d/da_c = d/da_c +
+/// d/dg_c, d/db = sum_c d/dg_c (b in g_0's column, g_1 and g_2's columns zero).
+struct RiseJacobian {
+  static constexpr int n = 8, m = 20;
+  RiseSlots slots{2, 5};
+  Eigen::MatrixXd j = Eigen::MatrixXd(m, n), tied = Eigen::MatrixXd::Zero(m, n);
+  Eigen::VectorXd r = Eigen::VectorXd(m);
+  RiseJacobian(double frequency, double phase) {
+    for (int i = 0; i < m; ++i) {
+      r[i] = std::sin((frequency + 0.6) * i + phase);
+      for (int k = 0; k < n; ++k) j(i, k) = std::cos(frequency * i * (k + 1) + 0.5 * phase * k);
+    }
+    for (int k : {0, 1}) tied.col(k) = j.col(k);
+    for (int c = 0; c < 3; ++c) {
+      tied.col(slots.normal + c) = j.col(slots.normal + c) + j.col(slots.grazing + c);
+      tied.col(slots.grazing) += j.col(slots.grazing + c);
+    }
+  }
+};
+
+}  // namespace
+
 TEST_CASE("the shared rise: the tied normal equations are those of the tied parameters", "[log_ratio]") {
-  // A random Jacobian of the untied parameters (two others, a_0..2 at 2, g_0..2 at 5) and the
-  // tied one by the chain rule, column by column: d/da_c = d/da_c + d/dg_c, d/db = sum_c d/dg_c.
-  const RiseSlots slots{2, 5};
-  const int n = 8, m = 20;
-  Eigen::MatrixXd j(m, n);
-  Eigen::VectorXd r(m);
-  for (int i = 0; i < m; ++i) {
-    r[i] = std::sin(1.3 * i + 0.2);
-    for (int k = 0; k < n; ++k) j(i, k) = std::cos(0.7 * i * (k + 1) + 0.1 * k);
-  }
-  Eigen::MatrixXd tied = Eigen::MatrixXd::Zero(m, n);
-  for (int k : {0, 1}) tied.col(k) = j.col(k);
-  for (int c = 0; c < 3; ++c) {
-    tied.col(slots.normal + c) = j.col(slots.normal + c) + j.col(slots.grazing + c);
-    tied.col(slots.grazing) += j.col(slots.grazing + c);
-  }
+  const RiseJacobian rj(0.7, 0.2);
+  const RiseSlots slots = rj.slots;
+  const int n = RiseJacobian::n;
+  const Eigen::MatrixXd& j = rj.j;
+  const Eigen::MatrixXd& tied = rj.tied;
+  const Eigen::VectorXd& r = rj.r;
   Eigen::MatrixXd jtj = j.transpose() * j;
   Eigen::VectorXd jtr = j.transpose() * r;
   reduce_to_shared_rise(jtj, jtr, slots);
@@ -595,20 +610,12 @@ TEST_CASE("the shared rise: the tied normal equations are those of the tied para
 }
 
 TEST_CASE("the shared rise on an active bound follows the channel that sets it", "[log_ratio]") {
-  const RiseSlots slots{2, 5};
-  const int n = 8, m = 20;
-  Eigen::MatrixXd j(m, n);
-  Eigen::VectorXd r(m);
-  for (int i = 0; i < m; ++i) {
-    r[i] = std::sin(0.9 * i + 0.4);
-    for (int k = 0; k < n; ++k) j(i, k) = std::cos(0.6 * i * (k + 1) + 0.2 * k);
-  }
-  Eigen::MatrixXd tied = Eigen::MatrixXd::Zero(m, n);
-  for (int k : {0, 1}) tied.col(k) = j.col(k);
-  for (int c = 0; c < 3; ++c) {
-    tied.col(slots.normal + c) = j.col(slots.normal + c) + j.col(slots.grazing + c);
-    tied.col(slots.grazing) += j.col(slots.grazing + c);
-  }
+  const RiseJacobian rj(0.6, 0.4);
+  const RiseSlots slots = rj.slots;
+  const int n = RiseJacobian::n;
+  const Eigen::MatrixXd& j = rj.j;
+  const Eigen::MatrixXd& tied = rj.tied;
+  const Eigen::VectorXd& r = rj.r;
   // a = (0.05, 0.08, 0.03): the top bound of b is 1 - 0.08, set by channel 1.
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   x[2] = 0.05;
