@@ -743,7 +743,10 @@ paths:
         `brdfmap_fits_total{outcome}`, `brdfmap_jobs_stored`, `brdfmap_render_cache_bytes`,
         `brdfmap_render_slots_in_use`, `brdfmap_render_slots_waiting`,
         `brdfmap_renders_shared_total` (previews, plots and tables answered with another
-        request's render of the same bytes).
+        request's render of the same bytes), `brdfmap_exports_shared_total` (exports answered
+        with the same export made for another request), `brdfmap_exports_waiting` (export
+        requests waiting for it now), `brdfmap_upload_slots_in_use` (uploads being parsed on the
+        upload lane), `brdfmap_upload_slots_waiting` (uploads waiting for a parse slot).
       responses:
         '200':
           description: Metrics.

@@ -116,8 +116,9 @@ std::vector<ServerSetting> make_settings() {
   list.push_back(std::move(slots));
   list.push_back(integer_setting("render-wait", "BRDFMAP_RENDER_WAIT", "SECONDS",
                                  "how long a render, or an upload's parse, waits for a slot before it is "
-                                 "answered 503 with Retry-After",
-                                 &ServerConfig::render_wait_s, 1, 3600));
+                                 "answered 503 with Retry-After (0 = refused at once when every slot is "
+                                 "busy, for replicas behind a balancer that retries another one)",
+                                 &ServerConfig::render_wait_s, 0, 3600));
   list.push_back(integer_setting("render-nice", "BRDFMAP_RENDER_NICE", "N",
                                  "nice value of the threads that compute previews, plots, tables and exports "
                                  "and parse uploads (0 = the connection threads' priority, 19 = the lowest; fits run at 10), so "

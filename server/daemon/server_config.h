@@ -30,7 +30,7 @@ struct ServerConfig {
   int drain_grace_s = 10;            ///< after SIGTERM: requests in flight get this long, then are cut
   int http_threads = 64;             ///< connection threads (each open connection holds one)
   int render_slots = 0;              ///< renders / plots / tables at once; 0 = the core count
-  int render_wait_s = 30;            ///< how long a render waits for a slot before 503
+  int render_wait_s = 30;            ///< how long a render waits for a slot before 503 (0: none)
   int render_nice = 5;               ///< nice value of the render threads (0 = the HTTP threads')
   std::size_t render_cache_bytes = 64u << 20;  ///< memory for cached renders and plots
   std::string log_level = "info";    ///< trace, debug, info, warn, error, off

@@ -143,7 +143,7 @@ class Service {
   }
   /// Runs `work` (the parse of an upload) on the upload lane (PriorityLane, --render-slots
   /// threads at --render-nice) while this connection thread waits: 503 `busy` when no lane
-  /// slot frees within --render-wait, 503 `client-gone` when the client left meanwhile; what
+  /// slot frees within --render-wait (at once with --render-wait 0), 503 `client-gone` when the client left meanwhile; what
   /// `work` throws (a 400) is rethrown. `work` may use what the caller owns.
   template <class Work>
   auto upload_off_thread(Work work) -> decltype(work()) {
@@ -151,10 +151,12 @@ class Service {
       return upload_lane_.run(std::move(work), std::chrono::seconds(config_.render_wait_s),
                               [] { return head_limits_client_gone(); });
     } catch (const LaneBusy&) {
+      const std::string waited = config_.render_wait_s == 0
+                                     ? std::string(" was busy (--render-wait 0: no wait)")
+                                     : " stayed busy for " + std::to_string(config_.render_wait_s) + " s";
       throw ApiError(503, "busy",
                      "every upload parse slot (" + std::to_string(upload_lane_.threads()) +
-                         ", --render-slots) stayed busy for " + std::to_string(config_.render_wait_s) +
-                         " s; nothing was stored; retry later",
+                         ", --render-slots)" + waited + "; nothing was stored; retry later",
                      {{"Retry-After", "2"}});
     } catch (const RenderAbandoned& e) {
       throw render_abandoned(e);
@@ -212,6 +214,7 @@ class Service {
   Metrics metrics_;
   RenderCache render_cache_;
   RenderFlights render_flights_;  ///< concurrent identical misses rendered once (cached_render)
+  RenderFlights export_flights_;  ///< concurrent identical exports made once (handle_export)
   WorkSlots render_slots_;
   WorkSlots send_slots_;  ///< large responses being sent (send_body)
   WorkSlots huge_send_slots_;  ///< responses of kHugeBodyBytes or more being sent (one)

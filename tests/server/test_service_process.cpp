@@ -3,12 +3,20 @@
 // line. Each starts its own daemon on an ephemeral loopback port with its own data directory.
 #include <catch2/catch.hpp>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "service_harness.h"
 
@@ -182,6 +190,173 @@ TEST_CASE("process: a full queue answers 503 with Retry-After, never a hang", "[
   const std::string metrics = client->Get("/metrics")->body;
   CHECK(metrics.find("brdfmap_queue_depth 2") != std::string::npos);
   CHECK(metrics.find("status=\"503\"") != std::string::npos);
+}
+
+TEST_CASE("process: an upload that finds every parse slot busy is refused 503 busy and not stored",
+          "[process]") {
+  TempDir dir("brdfmapd-lane-busy");
+  // One parse slot, no wait for it (--render-wait 0): an upload that arrives while another is
+  // being parsed is refused whatever the machine's speed, as long as that parse still runs;
+  // at the lowest priority (--render-nice 19) a loaded machine only makes it run longer.
+  Daemon daemon(dir.path() + "/var",
+                {"--workers", "0", "--render-slots", "1", "--render-wait", "0", "--render-nice", "19"});
+  auto watcher = make_client(daemon.port());
+  watcher->set_keep_alive(true);
+  const auto gauge = [&watcher](const std::string& name) {
+    const auto metrics = watcher->Get("/metrics");
+    REQUIRE(metrics);
+    REQUIRE(metrics->status == 200);
+    const std::string line = "\n" + name + " ";
+    const std::size_t at = metrics->body.find(line);
+    REQUIRE(at != std::string::npos);
+    return std::stod(metrics->body.substr(at + line.size()));
+  };
+  CHECK(gauge("brdfmap_upload_slots_in_use") == 0);
+  CHECK(gauge("brdfmap_upload_slots_waiting") == 0);
+
+  // A scattered table of 48 MB: its parse takes about a second on a fast idle core (2.8 s for
+  // the whole POST on a loaded 2-core machine), against the few milliseconds between seeing it
+  // start and the next upload asking for a slot.
+  std::string large = "theta_i,phi_i,theta_o,phi_o,r,g,b\n";
+  large.reserve(48u << 20);
+  char row[96];
+  for (unsigned i = 0; large.size() < (48u << 20) - sizeof(row); ++i) {
+    const int length = std::snprintf(row, sizeof(row), "%u.%u,%u.5,%u.25,%u.75,0.%04u,0.%04u,0.%04u\n",
+                                     i % 80, i % 7, (i * 7) % 360, (i * 13) % 80, (i * 31) % 360,
+                                     i % 9973, (i * 3) % 9973, (i * 5) % 9973);
+    large.append(row, static_cast<std::size_t>(length));
+  }
+  int large_status = 0;
+  std::string large_body;
+  std::thread uploader([&] {
+    auto client = make_client(daemon.port());
+    const auto res = client->Post("/v1/fits?name=large", large, "text/csv");
+    if (!res) return;
+    large_status = res->status;
+    large_body = res->body;
+  });
+  auto refused_client = make_client(daemon.port());
+  refused_client->set_keep_alive(true);
+  REQUIRE(refused_client->Get("/livez"));  // connected before the parse starts
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  bool parsing = false;
+  while (!parsing && std::chrono::steady_clock::now() < deadline) {
+    parsing = gauge("brdfmap_upload_slots_in_use") == 1;
+    if (!parsing) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  REQUIRE(parsing);
+  const auto refused =
+      refused_client->Post((std::string("/v1/fits?") + kFastFit).c_str(), synthetic_csv(30), "text/csv");
+  uploader.join();
+  REQUIRE(refused);
+  INFO(refused->body);
+  CHECK(refused->status == 503);
+  CHECK(refused->get_header_value("Content-Type") == "application/problem+json");
+  CHECK(refused->get_header_value("Retry-After") == "2");
+  const json problem = json::parse(refused->body);
+  CHECK(problem.at("type").get<std::string>().find("busy") != std::string::npos);
+  CHECK(problem.at("detail").get<std::string>().find("busy") != std::string::npos);
+  const auto problems = SpecChecker::instance().check("/v1/fits", "POST", refused);
+  INFO(join_problems(problems));
+  CHECK(problems.empty());
+
+  INFO(large_body.substr(0, 300));
+  REQUIRE(large_status == 202);
+  const std::string large_id = json::parse(large_body).at("id");
+  // Nothing was stored for the refused upload: the only job is the large one.
+  const auto listed = watcher->Get("/v1/fits");
+  REQUIRE(listed);
+  REQUIRE(listed->status == 200);
+  const json jobs = json::parse(listed->body).at("fits");
+  REQUIRE(jobs.size() == 1);
+  CHECK(jobs[0].at("id") == large_id);
+  CHECK(gauge("brdfmap_jobs_stored") == 1);
+  CHECK(gauge("brdfmap_upload_slots_in_use") == 0);
+  // The slot is free again: the same upload is taken now.
+  post_id(*refused_client, synthetic_csv(30));
+  CHECK(gauge("brdfmap_jobs_stored") == 2);
+}
+
+TEST_CASE("process: identical exports asked while one is made are made once, the same bytes for all",
+          "[process]") {
+  TempDir dir("brdfmapd-export-flight");
+  Daemon daemon(dir.path() + "/var",
+                {"--workers", "1", "--render-wait", "300", "--request-timeout", "300"});
+  auto client = make_client(daemon.port());
+  client->set_keep_alive(true);
+  const std::string id = post_id(*client, synthetic_csv(31));
+  REQUIRE(wait_finished(*client, id).at("status") == "succeeded");
+  const auto metric = [&client](const std::string& name) {
+    const auto metrics = client->Get("/metrics");
+    REQUIRE(metrics);
+    REQUIRE(metrics->status == 200);
+    const std::string line = "\n" + name + " ";
+    const std::size_t at = metrics->body.find(line);
+    REQUIRE(at != std::string::npos);
+    return std::stod(metrics->body.substr(at + line.size()));
+  };
+  const std::string path = "/v1/fits/" + id + "/export?to=merl";
+
+  // A client that reads only the head of a MERL export (35 MB, never cached): its table holds
+  // the one send slot kept for such bodies until the connection is closed, so the next MERL
+  // export cannot be made before that, and every identical request meanwhile joins it.
+  const int holder = ::socket(AF_INET, SOCK_STREAM, 0);
+  REQUIRE(holder >= 0);
+  const int small = 4096;
+  ::setsockopt(holder, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(daemon.port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::connect(holder, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0);
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  REQUIRE(::send(holder, request.data(), request.size(), MSG_NOSIGNAL) ==
+          static_cast<ssize_t>(request.size()));
+  std::string head;
+  while (head.find("\r\n\r\n") == std::string::npos && head.size() < 65536) {
+    char buffer[512];
+    const ssize_t got = ::recv(holder, buffer, sizeof(buffer), 0);
+    REQUIRE(got > 0);
+    head.append(buffer, static_cast<std::size_t>(got));
+  }
+  INFO(head.substr(0, 300));
+  REQUIRE(head.rfind("HTTP/1.1 200", 0) == 0);
+
+  const double shared_before = metric("brdfmap_exports_shared_total");
+  constexpr int kClients = 3;
+  std::vector<int> status(kClients, 0);
+  std::vector<std::string> bodies(kClients), notes(kClients);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      auto own = make_client(daemon.port());
+      const auto res = own->Get(path.c_str());
+      if (!res) return;
+      status[static_cast<std::size_t>(i)] = res->status;
+      bodies[static_cast<std::size_t>(i)] = res->body;
+      notes[static_cast<std::size_t>(i)] = res->get_header_value("X-Export-Notes");
+    });
+  }
+  // All but the first wait for the first's export, which waits for the send slot.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  double waiting = 0;
+  while (waiting < kClients - 1 && std::chrono::steady_clock::now() < deadline) {
+    waiting = metric("brdfmap_exports_waiting");
+    if (waiting < kClients - 1) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::close(holder);  // its table goes, and the slot with it
+  for (auto& thread : threads) thread.join();
+  REQUIRE(waiting == kClients - 1);
+  for (int i = 0; i < kClients; ++i) {
+    INFO("client " << i << ": " << bodies[static_cast<std::size_t>(i)].substr(0, 300));
+    REQUIRE(status[static_cast<std::size_t>(i)] == 200);
+    CHECK(bodies[static_cast<std::size_t>(i)].size() == 34992012u);  // a MERL table
+    CHECK(bodies[static_cast<std::size_t>(i)] == bodies[0]);
+    CHECK(notes[static_cast<std::size_t>(i)] == notes[0]);
+  }
+  // One export made for the three (before: three, each waiting for the slot in turn).
+  CHECK(metric("brdfmap_exports_shared_total") - shared_before == kClients - 1);
+  CHECK(metric("brdfmap_exports_waiting") == 0);
 }
 
 TEST_CASE("process: the bearer token guards everything but the probes and the page, and stays out of the log",

@@ -105,7 +105,8 @@ TEST_CASE("config: defaults, flags, environment and strict errors") {
   CHECK(d.render_slots >= 1);  // 0 (the default) resolves to the core count
   CHECK(parse({"--render-slots", "3", "--render-wait", "5"}).render_slots == 3);
   CHECK(parse({}, {{"BRDFMAP_RENDER_WAIT", "7"}}).render_wait_s == 7);
-  CHECK_THROWS_AS(parse({"--render-wait", "0"}), ConfigError);
+  CHECK(parse({"--render-wait", "0"}).render_wait_s == 0);  // refused at once when busy
+  CHECK_THROWS_AS(parse({"--render-wait", "-1"}), ConfigError);
   bool help = false;
   parse_server_config({"--help"}, {}, &help);
   CHECK(help);

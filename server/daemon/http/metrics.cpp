@@ -67,7 +67,21 @@ std::string Metrics::render(const MetricGauges& gauges) const {
       << "# HELP brdfmap_renders_shared_total Previews, plots and tables that waited for the same "
          "render of another request instead of rendering again.\n"
          "# TYPE brdfmap_renders_shared_total counter\n"
-      << "brdfmap_renders_shared_total " << gauges.renders_shared << "\n";
+      << "brdfmap_renders_shared_total " << gauges.renders_shared << "\n"
+      << "# HELP brdfmap_exports_shared_total Exports that waited for the same export made for "
+         "another request instead of making it again.\n"
+         "# TYPE brdfmap_exports_shared_total counter\n"
+      << "brdfmap_exports_shared_total " << gauges.exports_shared << "\n"
+      << "# HELP brdfmap_exports_waiting Export requests waiting for the same export made for "
+         "another request.\n"
+         "# TYPE brdfmap_exports_waiting gauge\n"
+      << "brdfmap_exports_waiting " << gauges.exports_waiting << "\n"
+      << "# HELP brdfmap_upload_slots_in_use Uploads being parsed (POST /v1/fits).\n"
+         "# TYPE brdfmap_upload_slots_in_use gauge\n"
+      << "brdfmap_upload_slots_in_use " << gauges.upload_slots_in_use << "\n"
+      << "# HELP brdfmap_upload_slots_waiting Uploads waiting for a parse slot.\n"
+         "# TYPE brdfmap_upload_slots_waiting gauge\n"
+      << "brdfmap_upload_slots_waiting " << gauges.upload_slots_waiting << "\n";
   return out.str();
 }
 

@@ -19,6 +19,10 @@ struct MetricGauges {
   std::size_t render_slots_in_use = 0;
   std::size_t render_slots_waiting = 0;
   std::size_t renders_shared = 0;  ///< a counter: answers made of another request's render
+  std::size_t exports_shared = 0;  ///< a counter: exports answered with another request's
+  std::size_t exports_waiting = 0;  ///< export requests waiting for another request's export
+  std::size_t upload_slots_in_use = 0;  ///< upload parses running (the upload lane's slots)
+  std::size_t upload_slots_waiting = 0;  ///< uploads waiting for a parse slot
 };
 
 /// Thread-safe counters: requests by route/method/status, fits by outcome, fit durations.

@@ -10,6 +10,55 @@
 
 namespace brdfmap::service {
 
+namespace {
+
+/// The notes and bytes of an export of fit `id`, made now, and put into `cache` as `key` (with
+/// the other stand-in materials, made by the same fit) unless too large to be kept.
+std::pair<std::string, std::string> make_export(RenderCache& cache, const FittedModel& model,
+                                                const std::string& id, ExportTarget target,
+                                                const std::string& key) {
+  auto joined = [](const ExportOutput& output) {
+    std::string text;
+    for (const auto& note : output.notes) text += (text.empty() ? "" : "; ") + note;
+    return text;
+  };
+  std::pair<std::string, std::string> notes_and_bytes;
+  if (is_stand_in(target)) {
+    // One stand-in fit makes all three materials: keep them all, so asking for the next
+    // renderer's costs nothing.
+    for (const auto& [material, output] : stand_in_exports(*model.brdf, "fit " + id)) {
+      const std::string output_notes = joined(output);
+      const std::string name = to_string(material);
+      if (material == target) notes_and_bytes = {output_notes, output.bytes};
+      cache.put(id + "|export|" + name, output_notes + "\n" + output.bytes);
+    }
+    return notes_and_bytes;
+  }
+  ExportOutput output = export_fit(*model.brdf, target, "fit " + id);
+  notes_and_bytes = {joined(output), std::move(output.bytes)};
+  // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of MB)
+  // would push every preview out of the cache.
+  if (target != ExportTarget::merl && target != ExportTarget::rgl &&
+      target != ExportTarget::rgl_spectral) {
+    cache.put(key, notes_and_bytes.first + "\n" + notes_and_bytes.second);
+  }
+  return notes_and_bytes;
+}
+
+/// A cached export: one entry holds the notes and the bytes, so the notes cannot be evicted
+/// without the bytes. Null bytes when `key` is not cached.
+RenderFlights::Rendered cached_export(RenderCache& cache, const std::string& key) {
+  RenderFlights::Rendered found;
+  if (auto cached = cache.get(key)) {
+    const auto newline = cached->find('\n');
+    found.notes = cached->substr(0, newline);
+    found.bytes = std::make_shared<const std::string>(cached->substr(newline + 1));
+  }
+  return found;
+}
+
+}  // namespace
+
 void Service::handle_export(const httplib::Request& req, httplib::Response& res) {
   check_query(req, {"to"});
   const std::string id = path_fit_id(req);
@@ -23,48 +72,36 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
   const ExportTarget target = parse_export_target(to);
   const auto model = fitted_model(id);
   const std::string key = id + "|export|" + to;
-  std::string bytes, type, notes, extension;
-  // A MERL table (35 MB) is held while it is sent: its send slot first (send_body).
-  std::shared_ptr<WorkSlots::Lease> sending;
-  if (target == ExportTarget::merl) sending = send_slot(kHugeBodyBytes);
-  if (auto cached = render_cache_.get(key)) {
-    // One entry holds both, so the notes cannot be evicted without the bytes.
-    const auto newline = cached->find('\n');
-    notes = cached->substr(0, newline);
-    bytes = cached->substr(newline + 1);
-  } else {
+  // Made once for all the requests of the same export that arrive while it is made (the other
+  // requests wait without a render slot, export_flights_), then sent from one shared buffer.
+  const auto make = [this, &model, &id, target, &key]() -> RenderFlights::Rendered {
+    // Again: a flight that ended just before may have filled the cache.
+    RenderFlights::Rendered made = cached_export(render_cache_, key);
+    if (made.bytes) return made;
+    // A MERL table (35 MB) is held while it is sent: its send slot first (send_body), held by
+    // the table for as long as any request that shared it sends it.
+    if (target == ExportTarget::merl) made.send_slot = send_slot(kHugeBodyBytes);
     // Made on the render threads; the cache is filled there (it may outlive this request).
-    auto made = render_off_thread([this, model, id, target, key] {
-      auto joined = [](const ExportOutput& output) {
-        std::string text;
-        for (const auto& note : output.notes) text += (text.empty() ? "" : "; ") + note;
-        return text;
-      };
-      std::pair<std::string, std::string> notes_and_bytes;
-      if (is_stand_in(target)) {
-        // One stand-in fit makes all three materials: keep them all, so asking for the next
-        // renderer's costs nothing.
-        for (const auto& [material, output] : stand_in_exports(*model->brdf, "fit " + id)) {
-          const std::string output_notes = joined(output);
-          const std::string name = to_string(material);
-          if (material == target) notes_and_bytes = {output_notes, output.bytes};
-          render_cache_.put(id + "|export|" + name, output_notes + "\n" + output.bytes);
-        }
-      } else {
-        ExportOutput output = export_fit(*model->brdf, target, "fit " + id);
-        notes_and_bytes = {joined(output), std::move(output.bytes)};
-        // Why not the MERL table and the RGL file: 35 MB (and an anisotropic .bsdf's tens of
-        // MB) would push every preview out of the cache.
-        if (target != ExportTarget::merl && target != ExportTarget::rgl &&
-            target != ExportTarget::rgl_spectral) {
-          render_cache_.put(key, notes_and_bytes.first + "\n" + notes_and_bytes.second);
-        }
-      }
-      return notes_and_bytes;
+    auto notes_and_bytes = render_off_thread([this, model, id, target, key] {
+      return make_export(render_cache_, *model, id, target, key);
     });
-    notes = std::move(made.first);
-    bytes = std::move(made.second);
+    made.notes = std::move(notes_and_bytes.first);
+    made.bytes = std::make_shared<const std::string>(std::move(notes_and_bytes.second));
+    // An RGL file of tens of MB: its send slot is the buffer's too, as a MERL table's, so the
+    // requests that share the buffer hold one slot between them.
+    if (!made.send_slot && made.bytes->size() >= kLargeBodyBytes) {
+      made.send_slot = send_slot(made.bytes->size());
+    }
+    return made;
+  };
+  RenderFlights::Rendered made = cached_export(render_cache_, key);
+  try {
+    if (!made.bytes) made = export_flights_.run(key, make, &Service::outcome_is_shared,
+                               [] { return head_limits_client_gone(); });
+  } catch (const FlightAbandoned& e) {
+    throw ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
   }
+  std::string type, extension;
   switch (target) {
     case ExportTarget::mitsuba: type = "application/xml", extension = ".xml"; break;
     case ExportTarget::pbrt: type = "text/plain", extension = ".pbrt"; break;
@@ -76,10 +113,9 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     case ExportTarget::rgl_spectral: type = "application/octet-stream", extension = ".bsdf"; break;
   }
   res.set_header("Content-Disposition", "attachment; filename=\"" + id + extension + "\"");
-  res.set_header("X-Export-Notes", notes);
+  res.set_header("X-Export-Notes", made.notes);
   // Streamed from one buffer (send_body): a MERL table is 35 MB.
-  send_body(req, res, std::make_shared<const std::string>(std::move(bytes)), type, "",
-            std::move(sending));
+  send_body(req, res, std::move(made.bytes), type, "", std::move(made.send_slot));
 }
 
 }  // namespace brdfmap::service

@@ -1,8 +1,10 @@
-// RenderFlights: one render for concurrent identical cache misses. Before, a preview, plot or
-// table asked again while its first render waited for a slot or ran was rendered again, each
-// request taking a render slot of its own for the same bytes. Now the first request of a key
-// (the leader) makes the bytes; the others that miss the cache meanwhile (followers) wait for
-// them without taking a slot, and get the leader's bytes or, when it failed, its error.
+// RenderFlights: one render for concurrent identical cache misses. Before, a preview, plot,
+// table or export asked again while its first render waited for a slot or ran was rendered
+// again, each request taking a render slot of its own for the same bytes. Now the first request
+// of a key (the leader) makes the bytes; the others that miss the cache meanwhile (followers)
+// wait for them without taking a slot, and get the leader's bytes or, when it failed, its error.
+// The daemon keeps one RenderFlights for images and tables and one for exports (each with its
+// own count of shared answers).
 //
 // One failure is not shared: a leader whose own client left (`shared(error)` false, the
 // daemon's 503 client-gone) says nothing about the render, so its followers try again, one of
@@ -19,6 +21,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "daemon/jobs/work_slots.h"
+
 namespace brdfmap::service {
 
 /// Thrown by RenderFlights::run to a follower whose client left while it waited.
@@ -29,10 +33,14 @@ class FlightAbandoned : public std::runtime_error {
 
 class RenderFlights {
  public:
-  /// Rendered bytes and their entity tag, as the render cache keeps them.
+  /// Rendered bytes and their entity tag, as the render cache keeps them; an export's notes,
+  /// and the send slot that bodies too large to be cached hold while any request sends them
+  /// (a MERL table's: shared, so the followers send the leader's one buffer under its slot).
   struct Rendered {
     std::shared_ptr<const std::string> bytes;
     std::string etag;
+    std::string notes = {};
+    std::shared_ptr<WorkSlots::Lease> send_slot = {};
   };
 
   /// `make()` on this thread when no other caller is making `key` now; otherwise waits for

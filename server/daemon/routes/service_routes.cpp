@@ -238,6 +238,10 @@ void Service::handle_metrics(const httplib::Request& req, httplib::Response& res
   gauges.render_slots_in_use = static_cast<std::size_t>(render_slots_.in_use());
   gauges.render_slots_waiting = static_cast<std::size_t>(render_slots_.waiting());
   gauges.renders_shared = render_flights_.joined();
+  gauges.exports_shared = export_flights_.joined();
+  gauges.exports_waiting = export_flights_.waiting();
+  gauges.upload_slots_in_use = static_cast<std::size_t>(upload_lane_.in_use());
+  gauges.upload_slots_waiting = static_cast<std::size_t>(upload_lane_.waiting());
   res.set_content(metrics_.render(gauges), "text/plain; version=0.0.4");
 }
 
