@@ -883,7 +883,7 @@ components:
     RenderBusy:
       description: >-
         Every render slot (--render-slots), or every slot for large responses, stayed busy for
-        --render-wait seconds, or (with --store postgres) the database did not answer within
+        --render-wait seconds (or was busy, with --render-wait 0), or (with --store postgres) the database did not answer within
         about a second; retry after Retry-After seconds.
       headers:
         Retry-After: {schema: {type: integer}}
@@ -902,7 +902,8 @@ components:
     Busy:
       description: >-
         The fit queue is full, the service is stopping, every upload parse slot
-        (--render-slots) stayed busy for --render-wait seconds (`busy`), or (with --store
+        (--render-slots) stayed busy for --render-wait seconds (or was busy, with
+        --render-wait 0) (`busy`), or (with --store
         postgres) the database cannot be reached; nothing was stored; retry after the given
         seconds.
       headers:

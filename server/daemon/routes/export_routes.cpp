@@ -95,11 +95,13 @@ void Service::handle_export(const httplib::Request& req, httplib::Response& res)
     return made;
   };
   RenderFlights::Rendered made = cached_export(render_cache_, key);
-  try {
-    if (!made.bytes) made = export_flights_.run(key, make, &Service::outcome_is_shared,
-                               [] { return head_limits_client_gone(); });
-  } catch (const FlightAbandoned& e) {
-    throw ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
+  if (!made.bytes) {
+    try {
+      made = export_flights_.run(key, make, &Service::outcome_is_shared,
+                                 [] { return head_limits_client_gone(); });
+    } catch (const FlightAbandoned& e) {
+      throw ApiError(503, "client-gone", std::string(e.what()) + "; nothing is delivered");
+    }
   }
   std::string type, extension;
   switch (target) {
