@@ -786,6 +786,12 @@ TEST_CASE("upload lane: at most `threads` parses at once; a caller beyond them i
   CHECK(waited >= std::chrono::milliseconds(140));
   CHECK(waited < std::chrono::seconds(10));
   CHECK(!refused_ran);
+  // No wait at all (--render-wait 0): refused at once, still without running.
+  CHECK_THROWS_AS(lane.run([&] { refused_ran = true; return 0; }, std::chrono::milliseconds(0), stays),
+                  LaneBusy);
+  CHECK(!refused_ran);
+  CHECK(lane.in_use() == 1);
+  CHECK(lane.waiting() == 0);
   // A caller whose client leaves while it waits gives up without the whole wait.
   std::atomic<bool> left{false};
   std::thread leaver([&] {
@@ -884,4 +890,18 @@ TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histo
   CHECK(text.find("brdfmap_fit_duration_seconds_bucket{le=\"30\"} 2") != std::string::npos);
   CHECK(text.find("brdfmap_fit_duration_seconds_count 2") != std::string::npos);
   CHECK(text.find("brdfmap_queue_depth 3") != std::string::npos);
+  // The shared exports and the upload lane, each with its type.
+  gauges.exports_shared = 7;
+  gauges.exports_waiting = 2;
+  gauges.upload_slots_in_use = 1;
+  gauges.upload_slots_waiting = 4;
+  const std::string lanes = metrics.render(gauges);
+  CHECK(lanes.find("\nbrdfmap_exports_shared_total 7\n") != std::string::npos);
+  CHECK(lanes.find("# TYPE brdfmap_exports_shared_total counter\n") != std::string::npos);
+  CHECK(lanes.find("\nbrdfmap_exports_waiting 2\n") != std::string::npos);
+  CHECK(lanes.find("# TYPE brdfmap_exports_waiting gauge\n") != std::string::npos);
+  CHECK(lanes.find("\nbrdfmap_upload_slots_in_use 1\n") != std::string::npos);
+  CHECK(lanes.find("# TYPE brdfmap_upload_slots_in_use gauge\n") != std::string::npos);
+  CHECK(lanes.find("\nbrdfmap_upload_slots_waiting 4\n") != std::string::npos);
+  CHECK(lanes.find("# TYPE brdfmap_upload_slots_waiting gauge\n") != std::string::npos);
 }
