@@ -33,6 +33,35 @@ std::string post_id(httplib::Client& client, const std::string& body, int expect
   return json::parse(res->body).at("id");
 }
 
+/// A loopback connection to `port` with a small receive buffer that has sent `GET path` (and
+/// reads nothing yet): a client that does not read its response.
+int send_get(int port, const std::string& path) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  REQUIRE(fd >= 0);
+  const int small = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0);
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  REQUIRE(::send(fd, request.data(), request.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(request.size()));
+  return fd;
+}
+
+/// Reads the head of the response on `fd` (and perhaps the first bytes of its body), no more.
+std::string read_head(int fd) {
+  std::string head;
+  while (head.find("\r\n\r\n") == std::string::npos && head.size() < 65536) {
+    char buffer[512];
+    const ssize_t got = ::recv(fd, buffer, sizeof(buffer), 0);
+    REQUIRE(got > 0);
+    head.append(buffer, static_cast<std::size_t>(got));
+  }
+  return head;
+}
+
 }  // namespace
 
 TEST_CASE("process: finished fits survive a SIGTERM restart unchanged", "[process]") {
@@ -281,7 +310,7 @@ TEST_CASE("process: identical exports asked while one is made are made once, the
           "[process]") {
   TempDir dir("brdfmapd-export-flight");
   Daemon daemon(dir.path() + "/var",
-                {"--workers", "1", "--render-wait", "300", "--request-timeout", "300"});
+                {"--workers", "1", "--render-wait", "60", "--request-timeout", "300"});
   auto client = make_client(daemon.port());
   client->set_keep_alive(true);
   const std::string id = post_id(*client, synthetic_csv(31));
@@ -300,34 +329,20 @@ TEST_CASE("process: identical exports asked while one is made are made once, the
   // A client that reads only the head of a MERL export (35 MB, never cached): its table holds
   // the one send slot kept for such bodies until the connection is closed, so the next MERL
   // export cannot be made before that, and every identical request meanwhile joins it.
-  const int holder = ::socket(AF_INET, SOCK_STREAM, 0);
-  REQUIRE(holder >= 0);
-  const int small = 4096;
-  ::setsockopt(holder, SOL_SOCKET, SO_RCVBUF, &small, sizeof(small));
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(daemon.port()));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  REQUIRE(::connect(holder, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0);
-  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-  REQUIRE(::send(holder, request.data(), request.size(), MSG_NOSIGNAL) ==
-          static_cast<ssize_t>(request.size()));
-  std::string head;
-  while (head.find("\r\n\r\n") == std::string::npos && head.size() < 65536) {
-    char buffer[512];
-    const ssize_t got = ::recv(holder, buffer, sizeof(buffer), 0);
-    REQUIRE(got > 0);
-    head.append(buffer, static_cast<std::size_t>(got));
-  }
-  INFO(head.substr(0, 300));
-  REQUIRE(head.rfind("HTTP/1.1 200", 0) == 0);
+  const int holder = send_get(daemon.port(), path);
+  const std::string held = read_head(holder);
+  INFO(held.substr(0, 300));
+  REQUIRE(held.rfind("HTTP/1.1 200", 0) == 0);
 
   const double shared_before = metric("brdfmap_exports_shared_total");
-  constexpr int kClients = 3;
-  std::vector<int> status(kClients, 0);
-  std::vector<std::string> bodies(kClients), notes(kClients);
+  // Of the four that ask now, one never reads either: the three others still get the whole
+  // table while it holds its connection open, for the four share one table and its one slot.
+  const int idle = send_get(daemon.port(), path);
+  constexpr int kReaders = 3;
+  std::vector<int> status(kReaders, 0);
+  std::vector<std::string> bodies(kReaders), notes(kReaders);
   std::vector<std::thread> threads;
-  for (int i = 0; i < kClients; ++i) {
+  for (int i = 0; i < kReaders; ++i) {
     threads.emplace_back([&, i] {
       auto own = make_client(daemon.port());
       const auto res = own->Get(path.c_str());
@@ -337,25 +352,29 @@ TEST_CASE("process: identical exports asked while one is made are made once, the
       notes[static_cast<std::size_t>(i)] = res->get_header_value("X-Export-Notes");
     });
   }
-  // All but the first wait for the first's export, which waits for the send slot.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  // All but the first of the four wait for the first's export, which waits for the send slot.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(50);
   double waiting = 0;
-  while (waiting < kClients - 1 && std::chrono::steady_clock::now() < deadline) {
+  while (waiting < kReaders && std::chrono::steady_clock::now() < deadline) {
     waiting = metric("brdfmap_exports_waiting");
-    if (waiting < kClients - 1) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (waiting < kReaders) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ::close(holder);  // its table goes, and the slot with it
   for (auto& thread : threads) thread.join();
-  REQUIRE(waiting == kClients - 1);
-  for (int i = 0; i < kClients; ++i) {
+  const std::string idle_head = read_head(idle);
+  ::close(idle);
+  REQUIRE(waiting == kReaders);
+  for (int i = 0; i < kReaders; ++i) {
     INFO("client " << i << ": " << bodies[static_cast<std::size_t>(i)].substr(0, 300));
     REQUIRE(status[static_cast<std::size_t>(i)] == 200);
     CHECK(bodies[static_cast<std::size_t>(i)].size() == 34992012u);  // a MERL table
     CHECK(bodies[static_cast<std::size_t>(i)] == bodies[0]);
     CHECK(notes[static_cast<std::size_t>(i)] == notes[0]);
   }
-  // One export made for the three (before: three, each waiting for the slot in turn).
-  CHECK(metric("brdfmap_exports_shared_total") - shared_before == kClients - 1);
+  INFO(idle_head.substr(0, 300));
+  CHECK(idle_head.rfind("HTTP/1.1 200", 0) == 0);
+  // One export made for the four (before: four, each waiting for the slot in turn).
+  CHECK(metric("brdfmap_exports_shared_total") - shared_before == kReaders);
   CHECK(metric("brdfmap_exports_waiting") == 0);
 }
 
