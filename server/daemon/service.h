@@ -143,8 +143,9 @@ class Service {
   }
   /// Runs `work` (the parse of an upload) on the upload lane (PriorityLane, --render-slots
   /// threads at --render-nice) while this connection thread waits: 503 `busy` when no lane
-  /// slot frees within --render-wait (at once with --render-wait 0), 503 `client-gone` when the client left meanwhile; what
-  /// `work` throws (a 400) is rethrown. `work` may use what the caller owns.
+  /// slot frees within --render-wait (at once with --render-wait 0), 503 `client-gone` when
+  /// the client left meanwhile; what `work` throws (a 400) is rethrown. `work` may use what
+  /// the caller owns.
   template <class Work>
   auto upload_off_thread(Work work) -> decltype(work()) {
     try {
