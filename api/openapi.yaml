@@ -883,7 +883,8 @@ components:
     RenderBusy:
       description: >-
         Every render slot (--render-slots), or every slot for large responses, stayed busy for
-        --render-wait seconds (or was busy, with --render-wait 0), or (with --store postgres) the database did not answer within
+        --render-wait seconds (or was busy, with --render-wait 0), or (with --store postgres)
+        the database did not answer within
         about a second; retry after Retry-After seconds.
       headers:
         Retry-After: {schema: {type: integer}}

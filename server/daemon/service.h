@@ -152,9 +152,9 @@ class Service {
       return upload_lane_.run(std::move(work), std::chrono::seconds(config_.render_wait_s),
                               [] { return head_limits_client_gone(); });
     } catch (const LaneBusy&) {
-      const std::string waited = config_.render_wait_s == 0
-                                     ? std::string(" was busy (--render-wait 0: no wait)")
-                                     : " stayed busy for " + std::to_string(config_.render_wait_s) + " s";
+      const int wait = config_.render_wait_s;
+      const std::string waited = wait == 0 ? std::string(" was busy (--render-wait 0: no wait)")
+                                           : " stayed busy for " + std::to_string(wait) + " s";
       throw ApiError(503, "busy",
                      "every upload parse slot (" + std::to_string(upload_lane_.threads()) +
                          ", --render-slots)" + waited + "; nothing was stored; retry later",

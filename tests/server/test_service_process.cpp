@@ -46,7 +46,8 @@ int send_get(int port, const std::string& path) {
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   REQUIRE(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0);
   const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-  REQUIRE(::send(fd, request.data(), request.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(request.size()));
+  const ssize_t sent = ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  REQUIRE(sent == static_cast<ssize_t>(request.size()));
   return fd;
 }
 
@@ -228,7 +229,8 @@ TEST_CASE("process: an upload that finds every parse slot busy is refused 503 bu
   // being parsed is refused whatever the machine's speed, as long as that parse still runs;
   // at the lowest priority (--render-nice 19) a loaded machine only makes it run longer.
   Daemon daemon(dir.path() + "/var",
-                {"--workers", "0", "--render-slots", "1", "--render-wait", "0", "--render-nice", "19"});
+                {"--workers", "0", "--render-slots", "1", "--render-wait", "0", "--render-nice",
+                 "19"});
   auto watcher = make_client(daemon.port());
   watcher->set_keep_alive(true);
   const auto gauge = [&watcher](const std::string& name) {
