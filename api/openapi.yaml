@@ -744,7 +744,10 @@ paths:
         `brdfmap_fits_total{outcome}`, `brdfmap_jobs_stored`, `brdfmap_render_cache_bytes`,
         `brdfmap_render_slots_in_use`, `brdfmap_render_slots_waiting`,
         `brdfmap_renders_shared_total` (previews, plots and tables answered with another
-        request's render of the same bytes).
+        request's render of the same bytes), `brdfmap_exports_shared_total` (exports answered
+        with the same export made for another request), `brdfmap_exports_waiting` (export
+        requests waiting for it now), `brdfmap_upload_slots_in_use` (uploads being parsed on the
+        upload lane), `brdfmap_upload_slots_waiting` (uploads waiting for a parse slot).
       responses:
         '200':
           description: Metrics.
@@ -881,7 +884,8 @@ components:
     RenderBusy:
       description: >-
         Every render slot (--render-slots), or every slot for large responses, stayed busy for
-        --render-wait seconds, or (with --store postgres) the database did not answer within
+        --render-wait seconds (or was busy, with --render-wait 0), or (with --store postgres)
+        the database did not answer within
         about a second; retry after Retry-After seconds.
       headers:
         Retry-After: {schema: {type: integer}}
@@ -900,7 +904,8 @@ components:
     Busy:
       description: >-
         The fit queue is full, the service is stopping, every upload parse slot
-        (--render-slots) stayed busy for --render-wait seconds (`busy`), or (with --store
+        (--render-slots) stayed busy for --render-wait seconds (or was busy, with
+        --render-wait 0) (`busy`), or (with --store
         postgres) the database cannot be reached; nothing was stored; retry after the given
         seconds.
       headers:
