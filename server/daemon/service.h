@@ -33,6 +33,13 @@
 
 namespace brdfmap::service {
 
+/// How long a refused request waited for a slot, for a 503 `busy` detail (" stayed busy for 5 s",
+/// or that --render-wait 0 refuses without waiting).
+inline std::string busy_wait_text(int wait_s) {
+  return wait_s == 0 ? std::string(" was busy (--render-wait 0: no wait)")
+                     : " stayed busy for " + std::to_string(wait_s) + " s";
+}
+
 /// Makes the JobQueue of a store other than the embedded one (brdfmapd --store postgres), given
 /// what runs a fit and what observes the outcomes.
 using JobQueueFactory = std::function<std::unique_ptr<JobQueue>(
@@ -152,12 +159,10 @@ class Service {
       return upload_lane_.run(std::move(work), std::chrono::seconds(config_.render_wait_s),
                               [] { return head_limits_client_gone(); });
     } catch (const LaneBusy&) {
-      const int wait = config_.render_wait_s;
-      const std::string waited = wait == 0 ? std::string(" was busy (--render-wait 0: no wait)")
-                                           : " stayed busy for " + std::to_string(wait) + " s";
       throw ApiError(503, "busy",
                      "every upload parse slot (" + std::to_string(upload_lane_.threads()) +
-                         ", --render-slots)" + waited + "; nothing was stored; retry later",
+                         ", --render-slots)" + busy_wait_text(config_.render_wait_s) +
+                         "; nothing was stored; retry later",
                      {{"Retry-After", "2"}});
     } catch (const RenderAbandoned& e) {
       throw render_abandoned(e);

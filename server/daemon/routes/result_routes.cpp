@@ -202,9 +202,8 @@ std::shared_ptr<WorkSlots::Lease> Service::send_slot(std::size_t bytes) {
   std::optional<WorkSlots::Lease> slot = slots.acquire(std::chrono::seconds(config_.render_wait_s));
   if (!slot) {
     throw ApiError(503, "busy",
-                   "every slot for large responses (" + std::to_string(slots.capacity()) +
-                       ") stayed busy for " + std::to_string(config_.render_wait_s) +
-                       " s; retry later",
+                   "every slot for large responses (" + std::to_string(slots.capacity()) + ")" +
+                       busy_wait_text(config_.render_wait_s) + "; retry later",
                    {{"Retry-After", "2"}});
   }
   // Why: a client that left while this waited (one that never read) would only make the
@@ -308,9 +307,8 @@ WorkSlots::Lease Service::render_slot() {
   }
   if (!slot) {
     throw ApiError(503, "busy",
-                   "every render slot (" + std::to_string(render_slots_.capacity()) +
-                       ", --render-slots) stayed busy for " + std::to_string(config_.render_wait_s) +
-                       " s; retry later",
+                   "every render slot (" + std::to_string(render_slots_.capacity()) + ", --render-slots)" +
+                       busy_wait_text(config_.render_wait_s) + "; retry later",
                    {{"Retry-After", "2"}});
   }
   return std::move(*slot);
