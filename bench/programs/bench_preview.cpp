@@ -151,7 +151,8 @@ int main(int argc, char** argv) {
     measured_md.add_row({std::to_string(threads), ms(t.minimum()), ms(t.median()),
                          std::to_string(image.hole_pixels)});
   }
-  const Timing png = time_repeated(fast_repeats, [&] { encode_png(one_light_image); });
+  const Timing png = time_repeated(fast_repeats, [&] { encode_png(one_light_image, {}, 1); });
+  const Timing png2 = time_repeated(fast_repeats, [&] { encode_png(one_light_image, {}, 2); });
   const std::size_t png_bytes = encode_png(one_light_image).size();
 
   out += format("512 x 512 sphere (%zu covered pixels), satin fitted at `standard` on the UTIA "
@@ -165,10 +166,12 @@ int main(int argc, char** argv) {
   out += md.str() + "\n";
   out += format("Other parts of a preview request: building the FittedBrdf (densities and "
                 "shadowing tables) min %s ms, median %s ms (the service caches the model, the "
-                "CLI builds it once per command); PNG encoding of the 1-light image (%zu bytes) "
-                "min %s ms, median %s ms.\n\n",
+                "CLI builds it once per command); PNG encoding of the 1-light image (%zu bytes, "
+                "display codes, filter, deflate) on 1 thread min %s ms, median %s ms, on 2 "
+                "threads min %s ms, median %s ms.\n\n",
                 ms(build.minimum()).c_str(), ms(build.median()).c_str(), png_bytes,
-                ms(png.minimum()).c_str(), ms(png.median()).c_str());
+                ms(png.minimum()).c_str(), ms(png.median()).c_str(), ms(png2.minimum()).c_str(),
+                ms(png2.median()).c_str());
   out += "The measured-table preview (the satin table itself, interpolated; 1 light, " +
          std::to_string(fast_repeats) + " repeats):\n\n" + measured_md.str() + "\n";
   // Peak RSS per request kind, each in a child process of its own (common/peak_rss.h).

@@ -97,27 +97,32 @@ unsigned char srgb8_of_scaled(double scaled_linear) {
   return code_of(code_lookup(), scaled_linear);
 }
 
-std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOptions& options) {
-  options.validate();
-  std::vector<unsigned char> pixels(3 * static_cast<std::size_t>(image.size) * image.size);
+void render_row_to_srgb8(const RenderImage& image, const PngOptions& options, int row,
+                         unsigned char* out) {
   const double scale = std::exp2(options.exposure_ev);
   const CodeLookup& lookup = code_lookup();
-  for (int row = 0; row < image.size; ++row) {
-    for (int column = 0; column < image.size; ++column) {
-      const std::size_t i = image.index(row, column);
-      unsigned char* out = &pixels[3 * i];
-      if (!image.on_sphere[i]) {
-        std::fill(out, out + 3, kPngBackground);
-      } else if (image.hole[i]) {
-        const unsigned char magenta =
-            hole_checker_is_magenta(row, column, options.checker_size) ? 255 : 0;
-        out[0] = magenta;
-        out[1] = 0;
-        out[2] = magenta;
-      } else {
-        for (int c = 0; c < 3; ++c) out[c] = code_of(lookup, image.rgb[3 * i + c] * scale);
-      }
+  for (int column = 0; column < image.size; ++column, out += 3) {
+    const std::size_t i = image.index(row, column);
+    if (!image.on_sphere[i]) {
+      std::fill(out, out + 3, kPngBackground);
+    } else if (image.hole[i]) {
+      const unsigned char magenta =
+          hole_checker_is_magenta(row, column, options.checker_size) ? 255 : 0;
+      out[0] = magenta;
+      out[1] = 0;
+      out[2] = magenta;
+    } else {
+      for (int c = 0; c < 3; ++c) out[c] = code_of(lookup, image.rgb[3 * i + c] * scale);
     }
+  }
+}
+
+std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOptions& options) {
+  options.validate();
+  const std::size_t row_bytes = 3 * static_cast<std::size_t>(image.size);
+  std::vector<unsigned char> pixels(row_bytes * image.size);
+  for (int row = 0; row < image.size; ++row) {
+    render_row_to_srgb8(image, options, row, pixels.data() + row * row_bytes);
   }
   return pixels;
 }

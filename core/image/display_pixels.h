@@ -14,6 +14,12 @@ namespace brdfmap::image_detail {
 /// input (tested), several times faster per pixel.
 unsigned char srgb8_of_scaled(double scaled_linear);
 
+/// The 3 * image.size display codes (R, G, B per pixel) of row `row` of `image` into `out`, as
+/// render_to_srgb8 has them; `options` must be valid (PngOptions::validate). Safe to call
+/// concurrently (the PNG encoder converts the rows of its bands in parallel).
+void render_row_to_srgb8(const RenderImage& image, const PngOptions& options, int row,
+                         unsigned char* out);
+
 /// 3 bytes (R, G, B) per pixel, rows top to bottom: the display codes of `image` under
 /// `options` (validated; InvalidArgument when they are out of range).
 std::vector<unsigned char> render_to_srgb8(const RenderImage& image, const PngOptions& options);

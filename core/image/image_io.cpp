@@ -1,4 +1,4 @@
-// image_io.h without OpenImageIO: PNG previews through the streaming encoder of png_writer.h,
+// image_io.h without OpenImageIO: PNG previews through the band-parallel encoder of png_writer.h,
 // file writing, and EXR / environment maps through the image plug-in (image_backend.h).
 #include "image/image_io.h"
 
@@ -36,10 +36,18 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
-std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options) {
+std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options,
+                                      int threads) {
   check_render(image);
-  const std::vector<unsigned char> pixels = image_detail::render_to_srgb8(image, options);
-  return image_detail::encode_png_rgb8(pixels.data(), image.size, image.size);
+  options.validate();
+  // The rows are converted by the encoder's threads, band by band, just before they are
+  // deflated: no image-sized buffer of display codes, and the conversion runs in parallel.
+  return image_detail::encode_png_rgb8(
+      image.size, image.size,
+      [&image, &options](int row, unsigned char* out) {
+        image_detail::render_row_to_srgb8(image, options, row, out);
+      },
+      threads);
 }
 
 std::vector<unsigned char> encode_exr(const RenderImage& image) {
@@ -55,18 +63,20 @@ void write_bytes(const std::string& path, const std::vector<unsigned char>& byte
   if (!out) throw std::runtime_error(path + ": cannot write the file");
 }
 
-void write_png(const std::string& path, const RenderImage& image, const PngOptions& options) {
-  write_bytes(path, encode_png(image, options));
+void write_png(const std::string& path, const RenderImage& image, const PngOptions& options,
+               int threads) {
+  write_bytes(path, encode_png(image, options, threads));
 }
 
 void write_exr(const std::string& path, const RenderImage& image) {
   write_bytes(path, encode_exr(image));
 }
 
-void write_render(const std::string& path, const RenderImage& image, const PngOptions& options) {
+void write_render(const std::string& path, const RenderImage& image, const PngOptions& options,
+                  int threads) {
   const std::string extension = lower_extension(path);
   if (extension == "png") {
-    write_png(path, image, options);
+    write_png(path, image, options, threads);
   } else if (extension == "exr") {
     write_exr(path, image);
   } else {

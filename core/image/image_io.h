@@ -48,18 +48,21 @@ inline bool hole_checker_is_magenta(int row, int column, int checker_size) {
   return ((row / checker_size) + (column / checker_size)) % 2 == 0;
 }
 
-/// PNG bytes of a render.
-std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options = {});
+/// PNG bytes of a render, converted to display codes and deflated on `threads` threads (0 = all
+/// cores; the bytes are the same for every thread count).
+std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options = {},
+                                      int threads = 1);
 /// EXR bytes of a render.
 std::vector<unsigned char> encode_exr(const RenderImage& image);
-/// Writes a render as PNG.
-void write_png(const std::string& path, const RenderImage& image, const PngOptions& options = {});
+/// Writes a render as PNG (encode_png on `threads` threads).
+void write_png(const std::string& path, const RenderImage& image, const PngOptions& options = {},
+               int threads = 1);
 /// Writes a render as EXR.
 void write_exr(const std::string& path, const RenderImage& image);
 /// Writes PNG or EXR chosen by the extension of `path` (".png" / ".exr", any case);
-/// InvalidArgument for any other extension.
+/// InvalidArgument for any other extension. `threads` as for encode_png (PNG only).
 void write_render(const std::string& path, const RenderImage& image,
-                  const PngOptions& options = {});
+                  const PngOptions& options = {}, int threads = 1);
 
 /// Writes `bytes` to `path` (binary); std::runtime_error naming the file on failure.
 void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes);

@@ -32,7 +32,7 @@ const std::vector<OptionSpec> kRenderOptions = with_table_read_options({
     {"size", "PX", "image width and height (default 256)"},
     {"tangent-angle", "DEG", "rotation of the tangent field about the normal (default 0)"},
     {"exposure", "EV", "PNG exposure in stops (default 0)"},
-    {"threads", "N", "render threads, 0 = all cores (default 0)"},
+    {"threads", "N", "render and PNG encoding threads, 0 = all cores (default 0)"},
     {"shadowing", "MODE", "FIT: g(k) from the 'table' (default) or by 'direct' quadrature"},
     {"clamp-theta", "", "TABLE: clamp theta to the measured range instead of leaving holes"},
     {"measured-interp", "RULE",
@@ -147,7 +147,8 @@ int cmd_render(const Args& raw_args) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
-  write_render(out_path, image, png);
+  // The PNG encoder uses the render's threads too (--threads; 0 = all cores).
+  write_render(out_path, image, png, options.threads);
   std::cout << "wrote " << out_path << " (" << image.size << "x" << image.size << ", "
             << lights.size() << " lights, " << image.hole_pixels << " hole pixels of "
             << image.covered_pixels << " on the sphere, " << seconds << " s)\n";

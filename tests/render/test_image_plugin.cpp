@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
 #include <fstream>
 #include <random>
 #include <string>
@@ -14,6 +15,7 @@
 #include "image/display_pixels.h"
 #include "image/image_backend.h"
 #include "image/image_io.h"
+#include "image/png_writer.h"
 #include "image/plots.h"
 #include "math/errors.h"
 #include "synth/analytic_brdfs.h"
@@ -123,6 +125,109 @@ TEST_CASE("A PNG preview is encoded without loading the image plug-in and decode
   REQUIRE(encode_png(image, options) == png);
   REQUIRE_FALSE(image_detail::image_backend_loaded());
   REQUIRE_FALSE(open_image_io_mapped());
+}
+
+/// The chunk types of a PNG in file order.
+std::vector<std::string> chunk_types(const std::vector<unsigned char>& png) {
+  std::vector<std::string> types;
+  for (std::size_t at = 8; at + 8 <= png.size(); at += 12 + read_u32(png, at)) {
+    types.emplace_back(png.begin() + at + 4, png.begin() + at + 8);
+  }
+  return types;
+}
+
+/// `width` x `height` RGB test pixels: "noise" is uniform random bytes (incompressible, so
+/// deflate's output outgrows its input), "shaded" a flat background with a smooth disc.
+std::vector<unsigned char> test_pixels(int width, int height, bool noise, std::uint64_t seed) {
+  std::vector<unsigned char> pixels(3 * static_cast<std::size_t>(width) * height);
+  std::mt19937_64 random(seed);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      unsigned char* p = &pixels[3 * (static_cast<std::size_t>(y) * width + x)];
+      const double u = (x + 0.5) / width - 0.5, v = (y + 0.5) / height - 0.5;
+      const bool inside = u * u + v * v < 0.2;
+      for (int c = 0; c < 3; ++c) {
+        p[c] = noise ? static_cast<unsigned char>(random() & 0xffu)
+                     : inside ? static_cast<unsigned char>(255.0 * (0.5 + u * (c + 1) * 0.4 - v * 0.3))
+                              : kPngBackground;
+      }
+    }
+  }
+  return pixels;
+}
+
+TEST_CASE("The band-parallel PNG encoder decodes to its pixels at every size and thread count") {
+  struct Size {
+    int width, height;
+  };
+  // 1 x 1; odd widths; one band only; several bands with a short last one (513 is 42 rows a
+  // band); a width whose one row exceeds a band (a band a row).
+  const std::vector<Size> sizes = {{1, 1}, {1, 5}, {5, 1}, {2, 3}, {37, 37}, {513, 300},
+                                   {256, 512}, {30001, 3}};
+  REQUIRE(image_detail::png_band_rows(513) == 42);
+  REQUIRE(image_detail::png_band_rows(30001) == 1);
+  for (const Size size : sizes) {
+    for (const bool noise : {false, true}) {
+      CAPTURE(size.width, size.height, noise);
+      const std::vector<unsigned char> pixels =
+          test_pixels(size.width, size.height, noise, 1000u * size.width + size.height);
+      const std::vector<unsigned char> png =
+          image_detail::encode_png_rgb8(pixels.data(), size.width, size.height, 1);
+      REQUIRE(chunk_types(png) == std::vector<std::string>{"IHDR", "sRGB", "IDAT", "IEND"});
+      int width = 0, height = 0;
+      // Checks the signature and every chunk's CRC; zlib's uncompress checks the stream's
+      // Adler-32 and that it ends where the IDAT does.
+      REQUIRE(decode_png_rgb8(png, width, height) == pixels);
+      REQUIRE(width == size.width);
+      REQUIRE(height == size.height);
+      for (const int threads : {2, 3, 0}) {
+        CAPTURE(threads);
+        REQUIRE(image_detail::encode_png_rgb8(pixels.data(), size.width, size.height, threads) ==
+                png);
+      }
+      const std::size_t raw = pixels.size() + static_cast<std::size_t>(size.height);
+      if (noise) {
+        // Incompressible: deflate's stored blocks, a few bytes over the raw size.
+        REQUIRE(png.size() < raw + raw / 50 + 200);
+      } else if (size.width >= 256) {
+        // The flat background and the smooth disc (a gradient per channel) to under a fifth.
+        REQUIRE(png.size() < raw / 5);
+      }
+    }
+  }
+}
+
+TEST_CASE("A preview's PNG is the same on any thread count and its errors name the cause") {
+  const RenderImage image = holey_render();
+  PngOptions options;
+  options.checker_size = 2;
+  const std::vector<unsigned char> png = encode_png(image, options, 1);
+  int width = 0, height = 0;
+  REQUIRE(decode_png_rgb8(png, width, height) == image_detail::render_to_srgb8(image, options));
+  REQUIRE(encode_png(image, options, 2) == png);
+  REQUIRE(encode_png(image, options, 0) == png);
+  // A one-pixel render.
+  static const AnisotropicWard ward(WardParameters{});
+  RenderOptions one_pixel;
+  one_pixel.size = 1;
+  const RenderImage dot = render_sphere(ward, {directional_light_from_degrees(0.0, 0.0)}, one_pixel);
+  REQUIRE(decode_png_rgb8(encode_png(dot, options, 2), width, height) ==
+          image_detail::render_to_srgb8(dot, options));
+  REQUIRE(width == 1);
+  REQUIRE(height == 1);
+
+  REQUIRE_THROWS_WITH(encode_png(image, options, -1), Catch::Contains("threads"));
+  REQUIRE_THROWS_WITH(encode_png(image, options, 257), Catch::Contains("threads"));
+  REQUIRE_THROWS_WITH(image_detail::encode_png_rgb8(0, 4, [](int, unsigned char*) {}, 1),
+                      Catch::Contains("0 x 4"));
+  // What the row source throws reaches the caller from the encoder's threads.
+  const image_detail::PngRowSource failing = [](int row, unsigned char* out) {
+    if (row == 300) throw FormatError("row 300 cannot be read");
+    std::fill(out, out + 3 * 64, 0);
+  };
+  REQUIRE_THROWS_AS(image_detail::encode_png_rgb8(64, 400, failing, 2), FormatError);
+  options.checker_size = 0;
+  REQUIRE_THROWS_WITH(encode_png(image, options, 2), Catch::Contains("checker_size"));
 }
 
 TEST_CASE("The display code lookup gives the sRGB curve's code for every value") {

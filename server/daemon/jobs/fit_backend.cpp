@@ -156,7 +156,9 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
     const BrdfFunction& brdf =
         request.source == "measured" ? static_cast<const BrdfFunction&>(*interpolator) : *model.brdf;
     const RenderImage image = render_sphere(brdf, request.lights, options);
-    bytes = request.exr ? encode_exr(image) : encode_png(image, png);
+    // The encoding on every core: a lone client gets its preview sooner, and with every render
+    // slot busy it costs no more CPU than on one (the bytes are the same).
+    bytes = request.exr ? encode_exr(image) : encode_png(image, png, 0);
   }
   return std::string(bytes.begin(), bytes.end());
 }
