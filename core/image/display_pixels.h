@@ -14,6 +14,12 @@ namespace brdfmap::image_detail {
 /// input (tested), several times faster per pixel.
 unsigned char srgb8_of_scaled(double scaled_linear);
 
+/// srgb8_of_scaled(linear) for a float that no exposure scales (exposure 0), through a table
+/// indexed by the float's bits: the same code for every float (tested over every float from the
+/// first step to 1); a 512 x 512 preview's conversion takes half the instructions of the search.
+/// The PNG encoder's path at exposure 0.
+unsigned char srgb8_of_unscaled_float(float linear);
+
 /// The 3 * image.size display codes (R, G, B per pixel) of row `row` of `image` into `out`, as
 /// render_to_srgb8 has them; `options` must be valid (PngOptions::validate). Safe to call
 /// concurrently (the PNG encoder converts the rows of its bands in parallel).

@@ -7,6 +7,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <algorithm>
 #include <fstream>
 #include <random>
@@ -250,6 +252,53 @@ TEST_CASE("The display code lookup gives the sRGB curve's code for every value")
   }
   REQUIRE(image_detail::srgb8_of_scaled(std::nan("")) == 0);
   REQUIRE(image_detail::srgb8_of_scaled(HUGE_VAL) == tone_map_to_srgb8(HUGE_VAL, 0.0));
+}
+
+TEST_CASE("The unscaled float lookup gives the double lookup's code for every float") {
+  auto of_bits = [](std::uint32_t bits) {
+    float value;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+  };
+  // Every float from just below the step to code 1 (about 1.5e-4) up to 1.0f, one by one.
+  const std::uint32_t first = 0x39000000u, one = 0x3f800000u;
+  REQUIRE(image_detail::srgb8_of_scaled(static_cast<double>(of_bits(first))) == 0);
+  std::size_t mismatches = 0;
+  for (std::uint32_t bits = first; bits <= one; ++bits) {
+    const float value = of_bits(bits);
+    mismatches += image_detail::srgb8_of_unscaled_float(value) !=
+                  image_detail::srgb8_of_scaled(static_cast<double>(value));
+  }
+  REQUIRE(mismatches == 0);
+  // Below it, above 1, negative, infinite, NaN and denormal values, by random bit patterns.
+  std::mt19937 random(7);
+  for (int k = 0; k < 1000000; ++k) {
+    const float value = of_bits(static_cast<std::uint32_t>(random()));
+    if (std::isnan(value)) {
+      REQUIRE(image_detail::srgb8_of_unscaled_float(value) == 0);
+    } else {
+      REQUIRE(image_detail::srgb8_of_unscaled_float(value) ==
+              image_detail::srgb8_of_scaled(static_cast<double>(value)));
+    }
+  }
+  for (const float value : {0.0f, -0.0f, 1.0f, std::nextafter(1.0f, 0.0f), HUGE_VALF, -HUGE_VALF,
+                            std::numeric_limits<float>::denorm_min()}) {
+    REQUIRE(image_detail::srgb8_of_unscaled_float(value) ==
+            image_detail::srgb8_of_scaled(static_cast<double>(value)));
+  }
+  // The display codes of a render at exposure 0 (the table's path, the encoder's default) are
+  // the documented rule's, pixel by pixel.
+  const RenderImage image = holey_render();
+  std::vector<unsigned char> expected(3 * image.on_sphere.size());
+  for (std::size_t i = 0; i < image.on_sphere.size(); ++i) {
+    const int row = static_cast<int>(i) / image.size, column = static_cast<int>(i) % image.size;
+    for (int c = 0; c < 3; ++c) {
+      expected[3 * i + c] = !image.on_sphere[i] ? kPngBackground
+                            : image.hole[i]     ? (c == 1 || !hole_checker_is_magenta(row, column, 8) ? 0 : 255)
+                                                : tone_map_to_srgb8(image.rgb[3 * i + c], 0.0);
+    }
+  }
+  REQUIRE(image_detail::render_to_srgb8(image, PngOptions{}) == expected);
 }
 
 TEST_CASE("An EXR loads the image plug-in on first use, and its errors keep their types") {
