@@ -35,6 +35,7 @@ install(TARGETS brdfmap_image_oiio LIBRARY DESTINATION lib/brdfmap)
 
 add_library(brdfmap_image STATIC
   image_io.cpp
+  render_png.cpp
   image_backend.cpp
   distribution_plot_data.cpp
   ${BRDFMAP_IMAGE_COMMON_SOURCES}

@@ -52,6 +52,22 @@ inline bool hole_checker_is_magenta(int row, int column, int checker_size) {
 /// cores; the bytes are the same for every thread count).
 std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options = {},
                                       int threads = 1);
+/// A render and its PNG bytes (render_sphere_png).
+struct RenderedPng {
+  RenderImage image;
+  std::vector<unsigned char> png;
+};
+
+/// render_sphere() and encode_png() at once: the encoder's `encode_threads` threads (0 = all
+/// cores) convert and deflate each band of rows as soon as the render has shaded its rows, so
+/// with a free core the encoding hides behind the render instead of following it (the service
+/// renders a preview on one thread). The same image and the same PNG bytes as the two calls
+/// one after the other. Throws what render_sphere() and encode_png() throw (a cancelled render
+/// stops the encoder too).
+RenderedPng render_sphere_png(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+                              const RenderOptions& options, const PngOptions& png_options,
+                              int encode_threads);
+
 /// EXR bytes of a render.
 std::vector<unsigned char> encode_exr(const RenderImage& image);
 /// Writes a render as PNG (encode_png on `threads` threads).

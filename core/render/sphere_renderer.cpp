@@ -101,10 +101,18 @@ void shade_row(const BrdfFunction& brdf, const std::vector<DirectionalLight>& li
 
 RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
                           const RenderOptions& options) {
+  RenderImage image;
+  render_sphere_into(brdf, lights, options, image);
+  return image;
+}
+
+void render_sphere_into(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+                        const RenderOptions& options, RenderImage& image) {
   options.validate();
   validate_lights(lights);
-  RenderImage image;
   image.size = options.size;
+  image.covered_pixels = 0;
+  image.hole_pixels = 0;
   const std::size_t pixels = static_cast<std::size_t>(options.size) * options.size;
   image.rgb.assign(3 * pixels, 0.0f);
   image.on_sphere.assign(pixels, 0);
@@ -137,6 +145,7 @@ RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<Directiona
           return;
         }
         shade_row(brdf, lights, cos_tangent, sin_tangent, row, image, scratch);
+        if (options.row_done) options.row_done(row);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
@@ -159,7 +168,6 @@ RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<Directiona
     image.covered_pixels += image.on_sphere[i];
     image.hole_pixels += image.hole[i];
   }
-  return image;
 }
 
 }  // namespace brdfmap

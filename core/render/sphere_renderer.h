@@ -39,6 +39,11 @@ struct RenderOptions {
   /// Polled once per row from the worker threads; returning false stops the render and
   /// render_sphere() throws Cancelled. Empty = never cancel. Must be thread-safe.
   std::function<bool()> keep_going;
+  /// Called from the worker thread that shaded row `row`, right after the row is complete;
+  /// empty = nothing. Rows complete in no promised order. Must be thread-safe. Lets a consumer
+  /// (the PNG encoder of render_sphere_png, image_io.h) work on finished rows while the render
+  /// goes on.
+  std::function<void(int row)> row_done;
 
   /// Throws InvalidArgument naming the field when a value is out of range.
   void validate() const;
@@ -72,5 +77,12 @@ std::optional<Rgb> shade_sphere_point(const BrdfFunction& brdf,
 /// `options.keep_going` returns false; exceptions thrown by the BRDF propagate.
 RenderImage render_sphere(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
                           const RenderOptions& options = {});
+
+/// render_sphere() into `image`, which the caller owns: its buffers are sized (and zeroed)
+/// before the first row is shaded and do not move afterwards, so another thread may read a row
+/// once `options.row_done` has reported it. Same pixels as render_sphere(); the counts
+/// (covered_pixels, hole_pixels) are set at the end. Throws as render_sphere().
+void render_sphere_into(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+                        const RenderOptions& options, RenderImage& image);
 
 }  // namespace brdfmap

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <algorithm>
+#include <atomic>
 #include <fstream>
 #include <random>
 #include <string>
@@ -252,6 +253,48 @@ TEST_CASE("The display code lookup gives the sRGB curve's code for every value")
   }
   REQUIRE(image_detail::srgb8_of_scaled(std::nan("")) == 0);
   REQUIRE(image_detail::srgb8_of_scaled(HUGE_VAL) == tone_map_to_srgb8(HUGE_VAL, 0.0));
+}
+
+TEST_CASE("A render encoded while it goes on equals the render and its PNG one after the other") {
+  static const AnisotropicWard ward(WardParameters{});
+  const test::ThetaCutoffBrdf measured(ward, degrees_to_radians(75.0));
+  const std::vector<DirectionalLight> lights = {directional_light_from_degrees(30.0, 0.0, {3.0, 2.0, 1.0}),
+                                                directional_light_from_degrees(50.0, 120.0)};
+  PngOptions png;
+  png.checker_size = 3;
+  for (const int size : {1, 37, 300}) {
+    RenderOptions options;
+    options.size = size;
+    const RenderImage reference = render_sphere(measured, lights, options);
+    const std::vector<unsigned char> reference_png = encode_png(reference, png, 1);
+    for (const int render_threads : {1, 2}) {
+      for (const int encode_threads : {1, 2, 0}) {
+        CAPTURE(size, render_threads, encode_threads);
+        options.threads = render_threads;
+        std::atomic<int> rows_reported{0};
+        options.row_done = [&rows_reported](int) { ++rows_reported; };
+        const RenderedPng rendered = render_sphere_png(measured, lights, options, png, encode_threads);
+        REQUIRE(rows_reported.load() == size);
+        REQUIRE(rendered.image.rgb == reference.rgb);
+        REQUIRE(rendered.image.on_sphere == reference.on_sphere);
+        REQUIRE(rendered.image.hole == reference.hole);
+        REQUIRE(rendered.image.covered_pixels == reference.covered_pixels);
+        REQUIRE(rendered.image.hole_pixels == reference.hole_pixels);
+        REQUIRE(rendered.png == reference_png);
+      }
+    }
+  }
+  REQUIRE(render_sphere(measured, lights, RenderOptions{}).hole_pixels > 0);
+  // A cancelled render stops the encoder that waits on its rows (no hang) and is reported.
+  RenderOptions cancelled;
+  cancelled.size = 300;
+  cancelled.threads = 2;
+  std::atomic<int> polls{0};
+  cancelled.keep_going = [&polls] { return ++polls < 100; };
+  REQUIRE_THROWS_AS(render_sphere_png(measured, lights, cancelled, png, 2), Cancelled);
+  png.checker_size = 0;
+  REQUIRE_THROWS_WITH(render_sphere_png(measured, lights, RenderOptions{}, png, 1),
+                      Catch::Contains("checker_size"));
 }
 
 TEST_CASE("The unscaled float lookup gives the double lookup's code for every float") {

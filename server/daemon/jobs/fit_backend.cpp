@@ -155,10 +155,14 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
   } else {
     const BrdfFunction& brdf =
         request.source == "measured" ? static_cast<const BrdfFunction&>(*interpolator) : *model.brdf;
-    const RenderImage image = render_sphere(brdf, request.lights, options);
-    // The encoding on every core: a lone client gets its preview sooner, and with every render
-    // slot busy it costs no more CPU than on one (the bytes are the same).
-    bytes = request.exr ? encode_exr(image) : encode_png(image, png, 0);
+    if (request.exr) {
+      bytes = encode_exr(render_sphere(brdf, request.lights, options));
+    } else {
+      // The PNG encoded on every core while the render goes on, band by band: a lone client
+      // gets its preview about when the render ends, and with every render slot busy it costs
+      // no more CPU than after it (the bytes are the same).
+      bytes = render_sphere_png(brdf, request.lights, options, png, 0).png;
+    }
   }
   return std::string(bytes.begin(), bytes.end());
 }
