@@ -1,5 +1,6 @@
 // render_sphere_png (image_io.h): the render on the caller's thread(s), the PNG encoder on its
 // own, each band of rows encoded once the render reports its rows done (RenderOptions::row_done).
+#include <algorithm>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -14,17 +15,25 @@ namespace brdfmap {
 
 namespace {
 
-/// Which rows of the render are done, for the encoder's threads to wait on.
+/// How far the render has come, for the encoder's threads to wait on: the rows done so far
+/// from the top without a gap. A waiter waits for a whole band of rows, and the render wakes
+/// waiters only when that prefix completes a band: waking them row by row (a sleep and a wake
+/// per row and thread) cost more CPU than the encoding it let run early.
 class RowGate {
  public:
-  explicit RowGate(int rows) : done_(static_cast<std::size_t>(rows), 0) {}
+  RowGate(int rows, int band_rows)
+      : done_(static_cast<std::size_t>(rows), 0), rows_(rows), band_rows_(band_rows) {}
 
   void open(int row) {
+    bool band_completed = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       done_[static_cast<std::size_t>(row)] = 1;
+      const int before = prefix_;
+      while (prefix_ < rows_ && done_[static_cast<std::size_t>(prefix_)] != 0) ++prefix_;
+      band_completed = prefix_ != before && (prefix_ == rows_ || before / band_rows_ != prefix_ / band_rows_);
     }
-    changed_.notify_all();
+    if (band_completed) changed_.notify_all();
   }
 
   /// The render stopped (failed or cancelled): every waiter gives up.
@@ -36,11 +45,13 @@ class RowGate {
     changed_.notify_all();
   }
 
-  /// Returns once `row` is done; throws Cancelled when the render was abandoned first.
-  void wait(int row) {
+  /// Returns once every row of the band of `row` is done; throws Cancelled when the render was
+  /// abandoned first.
+  void wait_for_band_of(int row) {
+    const int end = std::min(rows_, (row / band_rows_ + 1) * band_rows_);
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return abandoned_ || done_[static_cast<std::size_t>(row)] != 0; });
-    if (done_[static_cast<std::size_t>(row)] == 0) {
+    changed_.wait(lock, [&] { return abandoned_ || prefix_ >= end; });
+    if (prefix_ < end) {
       throw Cancelled("PNG encoding: the render stopped before row " + std::to_string(row));
     }
   }
@@ -49,6 +60,8 @@ class RowGate {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<char> done_;
+  const int rows_, band_rows_;
+  int prefix_ = 0;  ///< rows 0 .. prefix_ - 1 are done
   bool abandoned_ = false;
 };
 
@@ -64,7 +77,7 @@ RenderedPng render_sphere_png(const BrdfFunction& brdf, const std::vector<Direct
                           std::to_string(encode_threads));
   }
   RenderedPng result;
-  RowGate gate(options.size);
+  RowGate gate(options.size, image_detail::png_band_rows(options.size));
   RenderOptions render = options;
   render.row_done = [&gate, &options](int row) {
     if (options.row_done) options.row_done(row);
@@ -76,7 +89,7 @@ RenderedPng render_sphere_png(const BrdfFunction& brdf, const std::vector<Direct
       result.png = image_detail::encode_png_rgb8(
           options.size, options.size,
           [&](int row, unsigned char* out) {
-            gate.wait(row);
+            gate.wait_for_band_of(row);
             // The row's pixels were written before the gate opened (under its mutex).
             image_detail::render_row_to_srgb8(result.image, png_options, row, out);
           },
