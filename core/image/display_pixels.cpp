@@ -133,8 +133,8 @@ FloatCodeLookup make_float_code_lookup(const CodeLookup& lookup) {
   const std::uint32_t end_bucket = FloatCodeLookup::kOneBits >> FloatCodeLookup::kShift;
   for (std::uint32_t bucket = table.first_bucket; bucket < end_bucket; ++bucket) {
     const float low = float_of_bits(bucket << FloatCodeLookup::kShift);
-    const float high = float_of_bits((bucket << FloatCodeLookup::kShift) |
-                                     ((1u << FloatCodeLookup::kShift) - 1));
+    const float high =
+        float_of_bits((bucket << FloatCodeLookup::kShift) | ((1u << FloatCodeLookup::kShift) - 1));
     const unsigned char low_code = code_of(lookup, low), high_code = code_of(lookup, high);
     float step = std::numeric_limits<float>::infinity();
     if (high_code == low_code + 1) {

@@ -77,8 +77,8 @@ void write_png(const std::string& path, const RenderImage& image, const PngOptio
 void write_exr(const std::string& path, const RenderImage& image);
 /// Writes PNG or EXR chosen by the extension of `path` (".png" / ".exr", any case);
 /// InvalidArgument for any other extension. `threads` as for encode_png (PNG only).
-void write_render(const std::string& path, const RenderImage& image,
-                  const PngOptions& options = {}, int threads = 1);
+void write_render(const std::string& path, const RenderImage& image, const PngOptions& options = {},
+                  int threads = 1);
 
 /// Writes `bytes` to `path` (binary); std::runtime_error naming the file on failure.
 void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes);

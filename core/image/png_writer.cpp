@@ -136,7 +136,8 @@ std::vector<DeflatedBand> deflate_bands(int width, int height, const PngRowSourc
           filter_sub(source.data(), row_bytes,
                      filtered.data() + static_cast<std::size_t>(row - first) * (1 + row_bytes));
         }
-        deflater.deflate_band(filtered.data(), static_cast<std::size_t>(end - first) * (1 + row_bytes),
+        deflater.deflate_band(filtered.data(),
+                              static_cast<std::size_t>(end - first) * (1 + row_bytes),
                               band + 1 == band_count, bands[static_cast<std::size_t>(band)]);
       }
     } catch (...) {

@@ -31,7 +31,8 @@ class RowGate {
       done_[static_cast<std::size_t>(row)] = 1;
       const int before = prefix_;
       while (prefix_ < rows_ && done_[static_cast<std::size_t>(prefix_)] != 0) ++prefix_;
-      band_completed = prefix_ != before && (prefix_ == rows_ || before / band_rows_ != prefix_ / band_rows_);
+      band_completed =
+          prefix_ != before && (prefix_ == rows_ || before / band_rows_ != prefix_ / band_rows_);
     }
     if (band_completed) changed_.notify_all();
   }

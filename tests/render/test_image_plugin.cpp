@@ -4,22 +4,22 @@
 // The PNG is decoded here with zlib alone (an independent reading of the format).
 #include <zlib.h>
 
+#include <algorithm>
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
-#include <algorithm>
-#include <atomic>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 
 #include "image/display_pixels.h"
 #include "image/image_backend.h"
 #include "image/image_io.h"
-#include "image/png_writer.h"
 #include "image/plots.h"
+#include "image/png_writer.h"
 #include "math/errors.h"
 #include "synth/analytic_brdfs.h"
 #include "test_brdfs.h"
@@ -150,9 +150,9 @@ std::vector<unsigned char> test_pixels(int width, int height, bool noise, std::u
       const double u = (x + 0.5) / width - 0.5, v = (y + 0.5) / height - 0.5;
       const bool inside = u * u + v * v < 0.2;
       for (int c = 0; c < 3; ++c) {
-        p[c] = noise ? static_cast<unsigned char>(random() & 0xffu)
-                     : inside ? static_cast<unsigned char>(255.0 * (0.5 + u * (c + 1) * 0.4 - v * 0.3))
-                              : kPngBackground;
+        p[c] = noise    ? static_cast<unsigned char>(random() & 0xffu)
+               : inside ? static_cast<unsigned char>(255.0 * (0.5 + u * (c + 1) * 0.4 - v * 0.3))
+                        : kPngBackground;
       }
     }
   }
@@ -165,8 +165,8 @@ TEST_CASE("The band-parallel PNG encoder decodes to its pixels at every size and
   };
   // 1 x 1; odd widths; one band only; several bands with a short last one (513 is 42 rows a
   // band); a width whose one row exceeds a band (a band a row).
-  const std::vector<Size> sizes = {{1, 1}, {1, 5}, {5, 1}, {2, 3}, {37, 37}, {513, 300},
-                                   {256, 512}, {30001, 3}};
+  const std::vector<Size> sizes = {{1, 1},   {1, 5},     {5, 1},     {2, 3},
+                                   {37, 37}, {513, 300}, {256, 512}, {30001, 3}};
   REQUIRE(image_detail::png_band_rows(513) == 42);
   REQUIRE(image_detail::png_band_rows(30001) == 1);
   for (const Size size : sizes) {
@@ -213,7 +213,8 @@ TEST_CASE("A preview's PNG is the same on any thread count and its errors name t
   static const AnisotropicWard ward(WardParameters{});
   RenderOptions one_pixel;
   one_pixel.size = 1;
-  const RenderImage dot = render_sphere(ward, {directional_light_from_degrees(0.0, 0.0)}, one_pixel);
+  const RenderImage dot =
+      render_sphere(ward, {directional_light_from_degrees(0.0, 0.0)}, one_pixel);
   REQUIRE(decode_png_rgb8(encode_png(dot, options, 2), width, height) ==
           image_detail::render_to_srgb8(dot, options));
   REQUIRE(width == 1);
@@ -221,7 +222,8 @@ TEST_CASE("A preview's PNG is the same on any thread count and its errors name t
 
   REQUIRE_THROWS_WITH(encode_png(image, options, -1), Catch::Contains("threads"));
   REQUIRE_THROWS_WITH(encode_png(image, options, 257), Catch::Contains("threads"));
-  REQUIRE_THROWS_WITH(image_detail::encode_png_rgb8(0, 4, [](int, unsigned char*) {}, 1),
+  REQUIRE_THROWS_WITH(image_detail::encode_png_rgb8(
+                          0, 4, [](int, unsigned char*) {}, 1),
                       Catch::Contains("0 x 4"));
   // What the row source throws reaches the caller from the encoder's threads.
   const image_detail::PngRowSource failing = [](int row, unsigned char* out) {
@@ -258,8 +260,9 @@ TEST_CASE("The display code lookup gives the sRGB curve's code for every value")
 TEST_CASE("A render encoded while it goes on equals the render and its PNG one after the other") {
   static const AnisotropicWard ward(WardParameters{});
   const test::ThetaCutoffBrdf measured(ward, degrees_to_radians(75.0));
-  const std::vector<DirectionalLight> lights = {directional_light_from_degrees(30.0, 0.0, {3.0, 2.0, 1.0}),
-                                                directional_light_from_degrees(50.0, 120.0)};
+  const std::vector<DirectionalLight> lights = {
+      directional_light_from_degrees(30.0, 0.0, {3.0, 2.0, 1.0}),
+      directional_light_from_degrees(50.0, 120.0)};
   PngOptions png;
   png.checker_size = 3;
   for (const int size : {1, 37, 300}) {
@@ -273,7 +276,8 @@ TEST_CASE("A render encoded while it goes on equals the render and its PNG one a
         options.threads = render_threads;
         std::atomic<int> rows_reported{0};
         options.row_done = [&rows_reported](int) { ++rows_reported; };
-        const RenderedPng rendered = render_sphere_png(measured, lights, options, png, encode_threads);
+        const RenderedPng rendered =
+            render_sphere_png(measured, lights, options, png, encode_threads);
         REQUIRE(rows_reported.load() == size);
         REQUIRE(rendered.image.rgb == reference.rgb);
         REQUIRE(rendered.image.on_sphere == reference.on_sphere);
@@ -337,8 +341,9 @@ TEST_CASE("The unscaled float lookup gives the double lookup's code for every fl
     const int row = static_cast<int>(i) / image.size, column = static_cast<int>(i) % image.size;
     for (int c = 0; c < 3; ++c) {
       expected[3 * i + c] = !image.on_sphere[i] ? kPngBackground
-                            : image.hole[i]     ? (c == 1 || !hole_checker_is_magenta(row, column, 8) ? 0 : 255)
-                                                : tone_map_to_srgb8(image.rgb[3 * i + c], 0.0);
+                            : image.hole[i]
+                                ? (c == 1 || !hole_checker_is_magenta(row, column, 8) ? 0 : 255)
+                                : tone_map_to_srgb8(image.rgb[3 * i + c], 0.0);
     }
   }
   REQUIRE(image_detail::render_to_srgb8(image, PngOptions{}) == expected);
