@@ -23,9 +23,9 @@
 #include <functional>
 #include <vector>
 
+#include "table/brdf_function.h"
 #include "render/scene_light.h"
 #include "render/sphere_frame.h"
-#include "table/brdf_function.h"
 
 namespace brdfmap {
 
