@@ -49,20 +49,37 @@ struct CodeLookup {
   std::array<unsigned char, kBuckets + 1> bucket{};
 };
 
+/// The smallest double of display code `code` (1..255) under scaled_to_srgb8, by bisection on
+/// doubles. The bracket starts a millionth of a percent around the inverse curve at the code's
+/// rounding edge ((code - 0.5) / 255), about 26 halvings from adjacent doubles instead of 60
+/// from [0, 1] (each one a pow), and widens to [0, 1] if the inverse's rounding put the step
+/// outside it.
+double lowest_of_code(int code) {
+  const double encoded = (code - 0.5) / 255.0;
+  const double guess = encoded <= 12.92 * 0.0031308 ? encoded / 12.92
+                                                    : std::pow((encoded + 0.055) / 1.055, 2.4);
+  double low = guess * (1.0 - 1e-8), high = std::min(1.0, guess * (1.0 + 1e-8));
+  if (!(scaled_to_srgb8(low, 1.0) < code && scaled_to_srgb8(high, 1.0) >= code)) {
+    low = 0.0;
+    high = 1.0;
+  }
+  // Invariant: scaled_to_srgb8(low) < code <= scaled_to_srgb8(high).
+  while (std::nextafter(low, high) < high) {
+    const double middle = low + 0.5 * (high - low);
+    (scaled_to_srgb8(middle, 1.0) >= code ? high : low) = middle;
+  }
+  return high;
+}
+
 CodeLookup make_code_lookup() {
   CodeLookup lookup;
-  for (int code = 1; code <= 255; ++code) {
-    double low = 0.0, high = 1.0;  // scaled_to_srgb8(low) < code <= scaled_to_srgb8(high)
-    while (std::nextafter(low, high) < high) {
-      const double middle = low + 0.5 * (high - low);
-      (scaled_to_srgb8(middle, 1.0) >= code ? high : low) = middle;
-    }
-    lookup.lower[code - 1] = high;
-  }
+  for (int code = 1; code <= 255; ++code) lookup.lower[code - 1] = lowest_of_code(code);
+  // One sweep: the codes of k / kBuckets only rise with k.
+  int code = 0;
   for (int k = 0; k <= CodeLookup::kBuckets; ++k) {
     const double v = static_cast<double>(k) / CodeLookup::kBuckets;
-    lookup.bucket[k] = static_cast<unsigned char>(
-        std::upper_bound(lookup.lower.begin(), lookup.lower.end(), v) - lookup.lower.begin());
+    while (code < 255 && lookup.lower[code] <= v) ++code;
+    lookup.bucket[k] = static_cast<unsigned char>(code);
   }
   return lookup;
 }
