@@ -56,8 +56,8 @@ struct CodeLookup {
 /// outside it.
 double lowest_of_code(int code) {
   const double encoded = (code - 0.5) / 255.0;
-  const double guess = encoded <= 12.92 * 0.0031308 ? encoded / 12.92
-                                                    : std::pow((encoded + 0.055) / 1.055, 2.4);
+  const double guess =
+      encoded <= 12.92 * 0.0031308 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
   double low = guess * (1.0 - 1e-8), high = std::min(1.0, guess * (1.0 + 1e-8));
   if (!(scaled_to_srgb8(low, 1.0) < code && scaled_to_srgb8(high, 1.0) >= code)) {
     low = 0.0;
