@@ -158,10 +158,11 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
     if (request.exr) {
       bytes = encode_exr(render_sphere(brdf, request.lights, options));
     } else {
-      // The PNG encoded on every core while the render goes on, band by band: a lone client
-      // gets its preview about when the render ends, and with every render slot busy it costs
-      // no more CPU than after it (the bytes are the same).
-      bytes = render_sphere_png(brdf, request.lights, options, png, 0).png;
+      // The PNG encoded while the render goes on, band by band: a lone client gets its preview
+      // about when the render ends, and with every render slot busy it costs no more CPU than
+      // after it (the bytes are the same). Why one encoder thread: it deflates a band in a
+      // fraction of the time the one-thread render takes to shade it, so more would only wait.
+      bytes = render_sphere_png(brdf, request.lights, options, png, 1).png;
     }
   }
   return std::string(bytes.begin(), bytes.end());
