@@ -154,6 +154,17 @@ int main(int argc, char** argv) {
   const Timing png = time_repeated(fast_repeats, [&] { encode_png(one_light_image, {}, 1); });
   const Timing png2 = time_repeated(fast_repeats, [&] { encode_png(one_light_image, {}, 2); });
   const std::size_t png_bytes = encode_png(one_light_image).size();
+  // The service's path: a one-thread render, and its PNG either after it or beside it
+  // (render_sphere_png, one encoder thread), as render_preview runs it.
+  RenderOptions service_options;
+  service_options.size = kSize;
+  service_options.threads = 1;
+  const Timing after = time_repeated(fast_repeats, [&] {
+    encode_png(render_sphere(brdf, scenes[0].lights, service_options), {}, 1);
+  });
+  const Timing beside = time_repeated(fast_repeats, [&] {
+    render_sphere_png(brdf, scenes[0].lights, service_options, {}, 1);
+  });
 
   out += format("512 x 512 sphere (%zu covered pixels), satin fitted at `standard` on the UTIA "
                 "grid; %d repeats per 1-light timing, %d per environment timing (the per-pixel "
@@ -168,10 +179,13 @@ int main(int argc, char** argv) {
                 "shadowing tables) min %s ms, median %s ms (the service caches the model, the "
                 "CLI builds it once per command); PNG encoding of the 1-light image (%zu bytes, "
                 "display codes, filter, deflate) on 1 thread min %s ms, median %s ms, on 2 "
-                "threads min %s ms, median %s ms.\n\n",
+                "threads min %s ms, median %s ms. The service's path (1 render thread): render "
+                "then PNG min %s ms, median %s ms; PNG encoded beside the render "
+                "(`render_sphere_png`, 1 encoder thread) min %s ms, median %s ms.\n\n",
                 ms(build.minimum()).c_str(), ms(build.median()).c_str(), png_bytes,
                 ms(png.minimum()).c_str(), ms(png.median()).c_str(), ms(png2.minimum()).c_str(),
-                ms(png2.median()).c_str());
+                ms(png2.median()).c_str(), ms(after.minimum()).c_str(), ms(after.median()).c_str(),
+                ms(beside.minimum()).c_str(), ms(beside.median()).c_str());
   out += "The measured-table preview (the satin table itself, interpolated; 1 light, " +
          std::to_string(fast_repeats) + " repeats):\n\n" + measured_md.str() + "\n";
   // Peak RSS per request kind, each in a child process of its own (common/peak_rss.h).
