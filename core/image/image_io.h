@@ -48,18 +48,37 @@ inline bool hole_checker_is_magenta(int row, int column, int checker_size) {
   return ((row / checker_size) + (column / checker_size)) % 2 == 0;
 }
 
-/// PNG bytes of a render.
-std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options = {});
+/// PNG bytes of a render, converted to display codes and deflated on `threads` threads (0 = all
+/// cores; the bytes are the same for every thread count).
+std::vector<unsigned char> encode_png(const RenderImage& image, const PngOptions& options = {},
+                                      int threads = 1);
+/// A render and its PNG bytes (render_sphere_png).
+struct RenderedPng {
+  RenderImage image;
+  std::vector<unsigned char> png;
+};
+
+/// render_sphere() and encode_png() at once: the encoder's `encode_threads` threads (0 = all
+/// cores) convert and deflate each band of rows as soon as the render has shaded its rows, so
+/// with a free core the encoding hides behind the render instead of following it (the service
+/// renders a preview on one thread). The same image and the same PNG bytes as the two calls
+/// one after the other. Throws what render_sphere() and encode_png() throw (a cancelled render
+/// stops the encoder too).
+RenderedPng render_sphere_png(const BrdfFunction& brdf, const std::vector<DirectionalLight>& lights,
+                              const RenderOptions& options, const PngOptions& png_options,
+                              int encode_threads);
+
 /// EXR bytes of a render.
 std::vector<unsigned char> encode_exr(const RenderImage& image);
-/// Writes a render as PNG.
-void write_png(const std::string& path, const RenderImage& image, const PngOptions& options = {});
+/// Writes a render as PNG (encode_png on `threads` threads).
+void write_png(const std::string& path, const RenderImage& image, const PngOptions& options = {},
+               int threads = 1);
 /// Writes a render as EXR.
 void write_exr(const std::string& path, const RenderImage& image);
 /// Writes PNG or EXR chosen by the extension of `path` (".png" / ".exr", any case);
-/// InvalidArgument for any other extension.
-void write_render(const std::string& path, const RenderImage& image,
-                  const PngOptions& options = {});
+/// InvalidArgument for any other extension. `threads` as for encode_png (PNG only).
+void write_render(const std::string& path, const RenderImage& image, const PngOptions& options = {},
+                  int threads = 1);
 
 /// Writes `bytes` to `path` (binary); std::runtime_error naming the file on failure.
 void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes);

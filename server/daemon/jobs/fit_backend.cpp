@@ -155,8 +155,15 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
   } else {
     const BrdfFunction& brdf =
         request.source == "measured" ? static_cast<const BrdfFunction&>(*interpolator) : *model.brdf;
-    const RenderImage image = render_sphere(brdf, request.lights, options);
-    bytes = request.exr ? encode_exr(image) : encode_png(image, png);
+    if (request.exr) {
+      bytes = encode_exr(render_sphere(brdf, request.lights, options));
+    } else {
+      // The PNG encoded while the render goes on, band by band: a lone client gets its preview
+      // about when the render ends, and with every render slot busy it costs no more CPU than
+      // after it (the bytes are the same). Why one encoder thread: it deflates a band in a
+      // fraction of the time the one-thread render takes to shade it, so more would only wait.
+      bytes = render_sphere_png(brdf, request.lights, options, png, 1).png;
+    }
   }
   return std::string(bytes.begin(), bytes.end());
 }
