@@ -125,8 +125,7 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
   RenderOptions options;
   options.size = request.size;
   options.tangent_angle = degrees_to_radians(request.tangent_degrees);
-  // Why one thread: the service already runs requests and fits in parallel.
-  options.threads = 1;
+  options.threads = std::max(1, request.threads);
   std::unique_ptr<TableInterpolator> interpolator;
   if (request.source != "fitted") {
     if (!measured || !measured->grid) {

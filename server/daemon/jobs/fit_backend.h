@@ -92,6 +92,9 @@ struct PreviewRequest {
   IncidenceRule incidence_interp = IncidenceRule::linear;  ///< between the upload's incidences
   double exposure = 0.0;
   bool exr = false;
+  /// Render threads: 1 while other work runs (the service runs requests and fits in parallel);
+  /// the caller gives a lone preview on an idle service more.
+  int threads = 1;
 };
 
 /// The model document of a fit for clients that evaluate it themselves (the web viewer's

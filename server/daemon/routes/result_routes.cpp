@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <thread>
 
 #include "daemon/service.h"
 
@@ -480,7 +481,12 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
     const auto made = cached_render(key, [this, model, id, preview] {
       std::shared_ptr<const BrdfTable> measured;
       if (preview.source != "fitted") measured = measured_table(id);
-      return std::make_shared<const std::string>(render_preview(*model, measured.get(), preview));
+      // A lone preview on an idle service (no other render, upload parse or fit running: its
+      // own slot is the one in use) renders on every core; otherwise on its slot's thread alone.
+      PreviewRequest request = preview;
+      const bool alone = render_slots_.in_use() <= 1 && upload_lane_.in_use() == 0 && jobs_->running_count() == 0;
+      request.threads = alone ? std::max(1, static_cast<int>(std::thread::hardware_concurrency())) : 1;
+      return std::make_shared<const std::string>(render_preview(*model, measured.get(), request));
     });
     bytes = made.bytes;
     etag = made.etag;
