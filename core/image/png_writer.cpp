@@ -6,13 +6,12 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
-#include <exception>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
 #include "math/errors.h"
+#include "math/work_threads.h"
 
 namespace brdfmap::image_detail {
 
@@ -118,44 +117,25 @@ std::vector<DeflatedBand> deflate_bands(int width, int height, const PngRowSourc
   std::vector<DeflatedBand> bands(static_cast<std::size_t>(band_count));
   std::atomic<int> next_band{0};
   std::atomic<bool> stop{false};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&]() {
-    try {
-      BandDeflater deflater;
-      std::vector<unsigned char> source(row_bytes);
-      std::vector<unsigned char> filtered((1 + row_bytes) * static_cast<std::size_t>(band_rows));
-      for (;;) {
-        if (stop.load()) return;
-        const int band = next_band.fetch_add(1);
-        if (band >= band_count) return;
-        const int first = band * band_rows;
-        const int end = std::min(height, first + band_rows);
-        for (int row = first; row < end; ++row) {
-          rows(row, source.data());
-          filter_sub(source.data(), row_bytes,
-                     filtered.data() + static_cast<std::size_t>(row - first) * (1 + row_bytes));
-        }
-        deflater.deflate_band(filtered.data(),
-                              static_cast<std::size_t>(end - first) * (1 + row_bytes),
-                              band + 1 == band_count, bands[static_cast<std::size_t>(band)]);
+  run_on_threads(std::clamp(thread_count, 1, band_count), stop, [&](const std::atomic<bool>& stopped) {
+    BandDeflater deflater;
+    std::vector<unsigned char> source(row_bytes);
+    std::vector<unsigned char> filtered((1 + row_bytes) * static_cast<std::size_t>(band_rows));
+    for (;;) {
+      if (stopped.load()) return;
+      const int band = next_band.fetch_add(1);
+      if (band >= band_count) return;
+      const int first = band * band_rows;
+      const int end = std::min(height, first + band_rows);
+      for (int row = first; row < end; ++row) {
+        rows(row, source.data());
+        filter_sub(source.data(), row_bytes,
+                   filtered.data() + static_cast<std::size_t>(row - first) * (1 + row_bytes));
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      stop = true;
+      deflater.deflate_band(filtered.data(), static_cast<std::size_t>(end - first) * (1 + row_bytes),
+                            band + 1 == band_count, bands[static_cast<std::size_t>(band)]);
     }
-  };
-  thread_count = std::clamp(thread_count, 1, band_count);
-  if (thread_count == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(thread_count));
-    for (int t = 0; t < thread_count; ++t) pool.emplace_back(worker);
-    for (auto& thread : pool) thread.join();
-  }
-  if (failure) std::rethrow_exception(failure);
+  });
   return bands;
 }
 

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "math/errors.h"
+#include "math/work_threads.h"
 
 namespace brdfmap {
 
@@ -126,42 +125,24 @@ void render_sphere_into(const BrdfFunction& brdf, const std::vector<DirectionalL
   // Rows are handed out one at a time so the short rows near the poles balance the long ones.
   std::atomic<int> next_row{0};
   std::atomic<bool> stop{false};
-  bool cancelled = false;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
+  std::atomic<bool> cancelled{false};
   const double cos_tangent = std::cos(options.tangent_angle);
   const double sin_tangent = std::sin(options.tangent_angle);
-  auto worker = [&]() {
-    try {
-      RowScratch scratch(lights.size());
-      for (;;) {
-        if (stop.load()) return;
-        const int row = next_row.fetch_add(1);
-        if (row >= options.size) return;
-        if (options.keep_going && !options.keep_going()) {
-          std::lock_guard<std::mutex> lock(failure_mutex);
-          cancelled = true;
-          stop = true;
-          return;
-        }
-        shade_row(brdf, lights, cos_tangent, sin_tangent, row, image, scratch);
-        if (options.row_done) options.row_done(row);
+  run_on_threads(thread_count, stop, [&](std::atomic<bool>& stopping) {
+    RowScratch scratch(lights.size());
+    for (;;) {
+      if (stopping.load()) return;
+      const int row = next_row.fetch_add(1);
+      if (row >= options.size) return;
+      if (options.keep_going && !options.keep_going()) {
+        cancelled = true;
+        stopping = true;
+        return;
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      stop = true;
+      shade_row(brdf, lights, cos_tangent, sin_tangent, row, image, scratch);
+      if (options.row_done) options.row_done(row);
     }
-  };
-  if (thread_count == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(thread_count));
-    for (int t = 0; t < thread_count; ++t) pool.emplace_back(worker);
-    for (auto& thread : pool) thread.join();
-  }
-  if (failure) std::rethrow_exception(failure);
+  });
   if (cancelled) throw Cancelled("render cancelled by its caller");
 
   for (std::size_t i = 0; i < pixels; ++i) {

@@ -46,42 +46,37 @@ std::string Metrics::render(const MetricGauges& gauges) const {
   out << "brdfmap_fit_duration_seconds_bucket{le=\"+Inf\"} " << fit_count_ << "\n"
       << "brdfmap_fit_duration_seconds_sum " << fit_seconds_sum_ << "\n"
       << "brdfmap_fit_duration_seconds_count " << fit_count_ << "\n";
-  out << "# HELP brdfmap_queue_depth Fit jobs waiting for a worker.\n"
-         "# TYPE brdfmap_queue_depth gauge\n"
-      << "brdfmap_queue_depth " << gauges.queue_depth << "\n"
-      << "# HELP brdfmap_fits_running Fit jobs running now.\n"
-         "# TYPE brdfmap_fits_running gauge\n"
-      << "brdfmap_fits_running " << gauges.fits_running << "\n"
-      << "# HELP brdfmap_jobs_stored Jobs in the data directory.\n"
-         "# TYPE brdfmap_jobs_stored gauge\n"
-      << "brdfmap_jobs_stored " << gauges.jobs_stored << "\n"
-      << "# HELP brdfmap_render_cache_bytes Bytes held by the render cache.\n"
-         "# TYPE brdfmap_render_cache_bytes gauge\n"
-      << "brdfmap_render_cache_bytes " << gauges.render_cache_bytes << "\n"
-      << "# HELP brdfmap_render_slots_in_use Previews, plots and tables being computed.\n"
-         "# TYPE brdfmap_render_slots_in_use gauge\n"
-      << "brdfmap_render_slots_in_use " << gauges.render_slots_in_use << "\n"
-      << "# HELP brdfmap_render_slots_waiting Requests waiting for a render slot.\n"
-         "# TYPE brdfmap_render_slots_waiting gauge\n"
-      << "brdfmap_render_slots_waiting " << gauges.render_slots_waiting << "\n"
-      << "# HELP brdfmap_renders_shared_total Previews, plots and tables that waited for the same "
-         "render of another request instead of rendering again.\n"
-         "# TYPE brdfmap_renders_shared_total counter\n"
-      << "brdfmap_renders_shared_total " << gauges.renders_shared << "\n"
-      << "# HELP brdfmap_exports_shared_total Exports that waited for the same export made for "
-         "another request instead of making it again.\n"
-         "# TYPE brdfmap_exports_shared_total counter\n"
-      << "brdfmap_exports_shared_total " << gauges.exports_shared << "\n"
-      << "# HELP brdfmap_exports_waiting Export requests waiting for the same export made for "
-         "another request.\n"
-         "# TYPE brdfmap_exports_waiting gauge\n"
-      << "brdfmap_exports_waiting " << gauges.exports_waiting << "\n"
-      << "# HELP brdfmap_upload_slots_in_use Uploads being parsed (POST /v1/fits).\n"
-         "# TYPE brdfmap_upload_slots_in_use gauge\n"
-      << "brdfmap_upload_slots_in_use " << gauges.upload_slots_in_use << "\n"
-      << "# HELP brdfmap_upload_slots_waiting Uploads waiting for a parse slot.\n"
-         "# TYPE brdfmap_upload_slots_waiting gauge\n"
-      << "brdfmap_upload_slots_waiting " << gauges.upload_slots_waiting << "\n";
+  // The service's gauges and counters: one sample each.
+  struct Sample {
+    const char* name;
+    const char* type;
+    const char* help;
+    std::size_t value;
+  };
+  const Sample samples[] = {
+      {"brdfmap_queue_depth", "gauge", "Fit jobs waiting for a worker.", gauges.queue_depth},
+      {"brdfmap_fits_running", "gauge", "Fit jobs running now.", gauges.fits_running},
+      {"brdfmap_jobs_stored", "gauge", "Jobs in the data directory.", gauges.jobs_stored},
+      {"brdfmap_render_cache_bytes", "gauge", "Bytes held by the render cache.", gauges.render_cache_bytes},
+      {"brdfmap_render_slots_in_use", "gauge", "Previews, plots and tables being computed.",
+       gauges.render_slots_in_use},
+      {"brdfmap_render_slots_waiting", "gauge", "Requests waiting for a render slot.", gauges.render_slots_waiting},
+      {"brdfmap_renders_shared_total", "counter",
+       "Previews, plots and tables that waited for the same render of another request instead of rendering again.",
+       gauges.renders_shared},
+      {"brdfmap_exports_shared_total", "counter",
+       "Exports that waited for the same export made for another request instead of making it again.",
+       gauges.exports_shared},
+      {"brdfmap_exports_waiting", "gauge", "Export requests waiting for the same export made for another request.",
+       gauges.exports_waiting},
+      {"brdfmap_upload_slots_in_use", "gauge", "Uploads being parsed (POST /v1/fits).", gauges.upload_slots_in_use},
+      {"brdfmap_upload_slots_waiting", "gauge", "Uploads waiting for a parse slot.", gauges.upload_slots_waiting},
+  };
+  for (const Sample& sample : samples) {
+    out << "# HELP " << sample.name << " " << sample.help << "\n"
+        << "# TYPE " << sample.name << " " << sample.type << "\n"
+        << sample.name << " " << sample.value << "\n";
+  }
   return out.str();
 }
 
