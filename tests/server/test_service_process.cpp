@@ -25,6 +25,17 @@ using nlohmann::json;
 
 namespace {
 
+/// The value of the sample `name` in the daemon's /metrics (one without labels).
+double metric_value(httplib::Client& client, const std::string& name) {
+  const auto metrics = client.Get("/metrics");
+  REQUIRE(metrics);
+  REQUIRE(metrics->status == 200);
+  const std::string line = "\n" + name + " ";
+  const std::size_t at = metrics->body.find(line);
+  REQUIRE(at != std::string::npos);
+  return std::stod(metrics->body.substr(at + line.size()));
+}
+
 std::string post_id(httplib::Client& client, const std::string& body, int expected = 202) {
   const auto res = client.Post((std::string("/v1/fits?") + kFastFit).c_str(), body, "text/csv");
   REQUIRE(res);
@@ -233,15 +244,7 @@ TEST_CASE("process: an upload that finds every parse slot busy is refused 503 bu
                  "19"});
   auto watcher = make_client(daemon.port());
   watcher->set_keep_alive(true);
-  const auto gauge = [&watcher](const std::string& name) {
-    const auto metrics = watcher->Get("/metrics");
-    REQUIRE(metrics);
-    REQUIRE(metrics->status == 200);
-    const std::string line = "\n" + name + " ";
-    const std::size_t at = metrics->body.find(line);
-    REQUIRE(at != std::string::npos);
-    return std::stod(metrics->body.substr(at + line.size()));
-  };
+  const auto gauge = [&watcher](const std::string& name) { return metric_value(*watcher, name); };
   CHECK(gauge("brdfmap_upload_slots_in_use") == 0);
   CHECK(gauge("brdfmap_upload_slots_waiting") == 0);
 
@@ -317,15 +320,7 @@ TEST_CASE("process: identical exports asked while one is made are made once, the
   client->set_keep_alive(true);
   const std::string id = post_id(*client, synthetic_csv(31));
   REQUIRE(wait_finished(*client, id).at("status") == "succeeded");
-  const auto metric = [&client](const std::string& name) {
-    const auto metrics = client->Get("/metrics");
-    REQUIRE(metrics);
-    REQUIRE(metrics->status == 200);
-    const std::string line = "\n" + name + " ";
-    const std::size_t at = metrics->body.find(line);
-    REQUIRE(at != std::string::npos);
-    return std::stod(metrics->body.substr(at + line.size()));
-  };
+  const auto metric = [&client](const std::string& name) { return metric_value(*client, name); };
   const std::string path = "/v1/fits/" + id + "/export?to=merl";
 
   // A client that reads only the head of a MERL export (35 MB, never cached): its table holds
