@@ -146,19 +146,11 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
 
 /// The fit.json note on the left-out column: how many samples, the largest run's place.
 std::string artifact_note(const ChannelArtifact& artifact) {
-  const ChannelArtifactRun* longest = &artifact.runs.front();
-  for (const ChannelArtifactRun& run : artifact.runs) {
-    if (run.theta_o_to_deg - run.theta_o_from_deg > longest->theta_o_to_deg - longest->theta_o_from_deg) longest = &run;
-  }
-  static constexpr const char* kChannel[] = {"r", "g", "b"};
   std::ostringstream note;
-  note.precision(3);
   note << artifact.samples.size() << " samples in " << artifact.runs.size()
        << " scan(s) are left out of the fit: one channel stays lobe-bright towards grazing while the others fall "
-          "(an instrument's artifact, not reflectance), e.g. theta_i "
-       << longest->theta_i_deg << ", phi_o " << longest->phi_o_deg << " deg, theta_o " << longest->theta_o_from_deg
-       << "-" << longest->theta_o_to_deg << " deg: " << kChannel[longest->channel] << " at " << longest->bright_value
-       << " 1/sr against " << longest->dim_value
+          "(an instrument's artifact, not reflectance), e.g. "
+       << describe_longest_run(artifact)
        << " (the option instrument_artifacts keep, --instrument-artifacts keep, fits them)";
   return note.str();
 }

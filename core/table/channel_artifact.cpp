@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <tuple>
 
 #include "math/conventions.h"
@@ -135,6 +136,21 @@ BrdfTable without_samples(const BrdfTable& table, const std::vector<std::size_t>
     out.samples[i].value = {nan, nan, nan};
   }
   return out;
+}
+
+std::string describe_longest_run(const ChannelArtifact& artifact) {
+  if (artifact.runs.empty()) return {};
+  const ChannelArtifactRun* longest = &artifact.runs.front();
+  for (const ChannelArtifactRun& run : artifact.runs) {
+    if (run.theta_o_to_deg - run.theta_o_from_deg > longest->theta_o_to_deg - longest->theta_o_from_deg) longest = &run;
+  }
+  static constexpr const char* kChannel[] = {"r", "g", "b"};
+  std::ostringstream text;
+  text.precision(3);
+  text << "theta_i " << longest->theta_i_deg << ", phi_o " << longest->phi_o_deg << " deg, theta_o "
+       << longest->theta_o_from_deg << "-" << longest->theta_o_to_deg << " deg: " << kChannel[longest->channel]
+       << " at " << longest->bright_value << " 1/sr against " << longest->dim_value;
+  return text.str();
 }
 
 }  // namespace brdfmap

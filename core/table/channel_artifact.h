@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "table/brdf_table.h"
@@ -50,6 +51,11 @@ struct ChannelArtifact {
 
 /// The table's wavelength-column artifacts (empty when it has none, no fine scans or is not RGB).
 ChannelArtifact detect_channel_artifact(const BrdfTable& table);
+
+/// Where the artifact is, for a note: its longest run, "theta_i 60, phi_o 0 deg, theta_o
+/// 64-75 deg: b at 17.9 1/sr against 0.68" (channels r, g, b in the table's order). Empty when
+/// the artifact has no run.
+std::string describe_longest_run(const ChannelArtifact& artifact);
 
 /// The table with the artifact's samples marked missing (values NaN).
 BrdfTable without_samples(const BrdfTable& table, const std::vector<std::size_t>& samples);

@@ -7,6 +7,7 @@
 #include "cli/table_read_options.h"
 #include "json/table_io.h"
 #include "math/conventions.h"
+#include "table/channel_artifact.h"
 #include "table/table_summary.h"
 
 namespace brdfmap::cli {
@@ -107,6 +108,14 @@ int cmd_info(const Args& args) {
     out << "nan values in source: " << meta("source_nan_count") << "\n";
   if (!meta("negative_count").empty())
     out << "negative values in source: " << meta("negative_count") << "\n";
+  // The wavelength-column check the fit runs (table/channel_artifact.h): what it will leave out.
+  const ChannelArtifact artifact = detect_channel_artifact(table);
+  if (!artifact.samples.empty()) {
+    out << "instrument artifact: " << artifact.samples.size() << " samples in " << artifact.runs.size()
+        << " scan(s): one channel stays lobe-bright towards grazing while the others fall (not "
+           "reflectance; `fit` leaves them out unless --instrument-artifacts keep), e.g. "
+        << describe_longest_run(artifact) << "\n";
+  }
   for (const auto& [key, value] : table.metadata) {
     if (key == "source_format" || key == "source_file" || key == "encoding" ||
         key == "source_nan_count" || key == "negative_count" || key == "channel_mapping" ||

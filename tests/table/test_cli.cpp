@@ -2,16 +2,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "export/rgl_writer.h"
+#include "formats/csv_format.h"
 #include "formats/file_bytes.h"
 #include "formats/rgl_format.h"
 #include "synth/analytic_brdfs.h"
+#include "synth/sample_table.h"
+#include "table/channel_artifact.h"
 #include "table/rgl_test_file.h"
 
 namespace {
@@ -232,6 +237,42 @@ TEST_CASE("the new table options reject bad values and non-data files") {
     CHECK(lfs.exit_code == 3);
     CHECK_THAT(lfs.output, Catch::Contains("Git LFS pointer") && Catch::Contains("34992012"));
   }
+}
+
+TEST_CASE("info names the wavelength-column artifact the fit will leave out, and only where there is one") {
+  // A glossy scan on the Mini-Diff layout; at theta_i = 60 deg in the plane of incidence channel 0
+  // stays at 60 % of its peak from theta_o = 66 deg on (the instrument's artifact).
+  brdfmap::GgxParameters truth;
+  truth.alpha_x = truth.alpha_y = 0.05;
+  truth.rho_d = {0.1, 0.1, 0.1};
+  brdfmap::BrdfTable table = brdfmap::sample_table(brdfmap::AnisotropicGgx(truth),
+                                                   brdfmap::SynthGrid::instrument({0, 20, 40, 60}, {180}, 1, 10, 75));
+  Scratch scratch("artifact");
+  const std::string clean = (scratch / "clean.csv").string(), bright = (scratch / "bright.csv").string();
+  brdfmap::write_file_bytes(clean, brdfmap::write_csv_table(table));
+  double peak = 0.0;
+  for (const auto& s : table.samples) {
+    if (std::abs(s.theta_i - brdfmap::degrees_to_radians(60.0)) < 1e-9) peak = std::max(peak, s.value[0]);
+  }
+  for (auto& s : table.samples) {
+    if (std::abs(s.theta_i - brdfmap::degrees_to_radians(60.0)) < 1e-9 && std::abs(s.phi_o) < 1e-9 &&
+        s.theta_o >= brdfmap::degrees_to_radians(66.0) - 1e-9)
+      s.value[0] = 0.6 * peak;
+  }
+  brdfmap::write_file_bytes(bright, brdfmap::write_csv_table(table));
+  // What the fit's check finds in the table as written (the run's start lies where the other
+  // channels have fallen far enough: 68 deg here).
+  const brdfmap::ChannelArtifact expected = brdfmap::detect_channel_artifact(table);
+  REQUIRE(expected.samples.size() >= 5);
+  const Run flagged = run("info " + bright);
+  REQUIRE(flagged.exit_code == 0);
+  CHECK_THAT(flagged.output,
+             Catch::Contains("instrument artifact: " + std::to_string(expected.samples.size()) + " samples in 1 scan(s)") &&
+                 Catch::Contains("e.g. " + brdfmap::describe_longest_run(expected)) &&
+                 Catch::Contains("theta_i 60, phi_o 0 deg, theta_o ") && Catch::Contains("-75 deg: r at"));
+  const Run plain = run("info " + clean);
+  REQUIRE(plain.exit_code == 0);
+  CHECK_THAT(plain.output, !Catch::Contains("instrument artifact"));
 }
 
 TEST_CASE("info convert fit and export rgl work on an RGL .bsdf file") {
