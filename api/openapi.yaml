@@ -187,11 +187,15 @@ paths:
         - name: rise
           in: query
           description: |
-            The log-ratio stage's Fresnel rise F(90 deg) - F(0): `shared`, one for every channel
-            (a clear coat's or a dielectric's Fresnel rises alike at every wavelength; F(0) stays
-            per channel), or `per-channel`. A table measured up to theta_i = 60 deg barely sees the
-            rise, and fitted per channel it colours every grazing highlight (docs/method.md).
-          schema: {type: string, enum: [shared, per-channel], default: shared}
+            The log-ratio stage's amplitude F = F(0) + rise (1 - k1.h)^5 across the channels:
+            `neutral`, one F for every channel (a dielectric's highlight has no colour of its own);
+            `shared`, one rise for every channel (a clear coat's or a dielectric's Fresnel rises
+            alike at every wavelength; F(0) stays per channel); `per-channel`; or `auto`, neutral
+            unless F(0) per channel (with a shared rise) predicts the screening's held-out rows more
+            than 3 % better (a metal's coloured F(0)). A table measured up to theta_i = 60 deg
+            barely sees the rise, and fitted per channel it colours every grazing highlight
+            (docs/method.md).
+          schema: {type: string, enum: [auto, neutral, shared, per-channel], default: auto}
         - name: instrument_artifacts
           in: query
           description: |
@@ -1176,7 +1180,7 @@ components:
         noise_weighting: {type: string, enum: [auto, 'off'], default: 'off', description: 'Added later; older versions weighted by cos^2 theta_i alone.'}
         log_ratio_stage: {type: string, enum: [soft-l1, huber, cauchy, squared, 'off'], default: 'off', description: 'Added later; older versions had no log-ratio stage.'}
         body: {type: string, enum: [auto, lambert, coated, shadowed], default: lambert, description: 'Added later; shadowed later still.'}
-        rise: {type: string, enum: [shared, per-channel], default: per-channel, description: 'Added later; older versions fitted a rise per channel.'}
+        rise: {type: string, enum: [auto, neutral, shared, per-channel], default: per-channel, description: 'Added later; older versions fitted a rise per channel.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
         measured_response: {type: string, enum: [auto, 'on', 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
@@ -1257,6 +1261,9 @@ components:
                   holdout_log: {type: number, minimum: 0}
                   chart: {type: string, enum: [disk, sphere]}
             tilt_holdout_log: {type: number, minimum: 0, description: 'Added later. The GGX candidate with the sample''s tilt fitted: its held-out log-ratio RMS; 0 when not fitted. Absent in older documents.'}
+            neutral_amplitude: {type: boolean, description: 'Added later. The candidates carry one amplitude F for every channel (a dielectric''s uncoloured highlight) rather than F(0) per channel. Absent in older documents (false).'}
+            neutral_screen_log: {type: number, minimum: 0, description: 'Added later. Under rise auto: the screening candidate''s held-out log-ratio RMS with one amplitude for every channel; 0 when not compared.'}
+            coloured_screen_log: {type: number, minimum: 0, description: 'Added later. Under rise auto: the same with F(0) per channel; 0 when not compared.'}
             converged: {type: boolean}
             down_weighted:
               type: object

@@ -182,10 +182,13 @@ std::vector<FitOptionRow> make_table() {
                            {"coated", "rho_d / pi weighted by a coat's Fresnel transmission at both ends"},
                            {"shadowed", "rho_d / pi (1 - s (1 - cos theta_i) (1 - cos theta_o)): falls where both are grazing"}},
                           std::string("lambert")));
-  rows.push_back(text_row("rise", "rise", "MODE", "the log-ratio stage's Fresnel rise F(90 deg) - F(0) per channel",
+  rows.push_back(text_row("rise", "rise", "MODE",
+                          "the log-ratio stage's amplitude F = F(0) + rise (1 - k1.h)^5 across the channels",
                           &FitOptions::rise,
-                          {{"shared", "one for every channel, as a coat's or a dielectric's (F(0) stays per channel)"},
-                           {"per-channel", "one per channel"}},
+                          {{"auto", "neutral unless F(0) per channel (with a shared rise) predicts held-out rows more than 3 % better"},
+                           {"neutral", "one F for every channel, a dielectric's uncoloured highlight"},
+                           {"shared", "one rise for every channel, as a coat's or a dielectric's (F(0) stays per channel)"},
+                           {"per-channel", "F(0) and the rise per channel"}},
                           std::string("per-channel")));
   rows.push_back(text_row("instrument_artifacts", "instrument-artifacts", "MODE",
                           "a wavelength column that stays lobe-bright towards grazing while the others "

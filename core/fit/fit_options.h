@@ -93,8 +93,10 @@ enum class BodyChoice {
 
 /// The log-ratio stage's Fresnel rise g_c - a_c (fit/shared_rise.h).
 enum class RiseChannels {
+  automatic,    ///< neutral unless F(0) per channel (with a shared rise) predicts clearly better
   shared,       ///< one rise for every channel (a coat's or a dielectric's Fresnel), a_c per channel
   per_channel,  ///< a rise of its own per channel
+  neutral,      ///< one amplitude F(theta) for every channel: a dielectric's uncoloured highlight
 };
 
 /// A wavelength column that stays lobe-bright towards grazing while the others fall
@@ -134,7 +136,7 @@ struct FitOptions {
   NoiseWeighting noise_weighting = NoiseWeighting::automatic;  ///< GGX refinement only
   LogRatioStage log_ratio_stage = LogRatioStage::soft_l1;  ///< the robust log-ratio stage
   BodyChoice body = BodyChoice::automatic;  ///< the log-ratio stage's body reflection
-  RiseChannels rise = RiseChannels::shared;  ///< the log-ratio stage's Fresnel rise
+  RiseChannels rise = RiseChannels::automatic;  ///< the log-ratio stage's Fresnel rise
   InstrumentArtifacts instrument_artifacts = InstrumentArtifacts::exclude;
   MeasuredResponseMode measured_response = MeasuredResponseMode::automatic;  ///< the log-ratio stage's
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
@@ -277,7 +279,9 @@ struct EnumNames<BodyChoice> {
 template <>
 struct EnumNames<RiseChannels> {
   static constexpr const char* noun = "rise";
-  static constexpr EnumName<RiseChannels> entries[] = {{RiseChannels::shared, "shared"},
+  static constexpr EnumName<RiseChannels> entries[] = {{RiseChannels::automatic, "auto"},
+                                                       {RiseChannels::neutral, "neutral"},
+                                                       {RiseChannels::shared, "shared"},
                                                        {RiseChannels::per_channel, "per-channel"}};
 };
 

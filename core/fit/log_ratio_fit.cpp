@@ -313,6 +313,34 @@ void impose_shared_rise(Vector& x, double b, bool bounded) {
   for (int c = 0; c < 3; ++c) x[kGrazingAmplitude + c] = e[kGrazingAmplitude + c];
 }
 
+/// The normal equations reduced to one amplitude for every channel (shared_rise.h), in place.
+void reduce_to_neutral_amplitude(Matrix& jtj, Vector& jtr) {
+  Eigen::MatrixXd a(kCount, kCount);
+  for (int i = 0; i < kCount; ++i) {
+    for (int k = 0; k < kCount; ++k) a(i, k) = jtj[i][k];
+  }
+  Eigen::VectorXd b = to_eigen(jtr);
+  reduce_to_neutral_amplitude(a, b, kRiseSlots);
+  for (int i = 0; i < kCount; ++i) {
+    jtr[i] = b[i];
+    for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
+  }
+}
+
+/// x with a_c = a_0 and g_c = g_0 (shared_rise.h); `start`: a_0, g_0 the channels' means first.
+void impose_neutral_amplitude(Vector& x, bool start) {
+  Eigen::VectorXd e = to_eigen(x);
+  if (start) {
+    start_neutral_amplitude(e, kRiseSlots);
+  } else {
+    impose_neutral_amplitude(e, kRiseSlots);
+  }
+  for (int c = 0; c < 3; ++c) {
+    x[kNormal + c] = e[kNormal + c];
+    x[kGrazingAmplitude + c] = e[kGrazingAmplitude + c];
+  }
+}
+
 /// A trial point with the tie of this iteration (shared_rise.h: impose_tied_step).
 void impose_tied_step(Vector& trial, const Vector& step, const SharedRiseTie& tie, bool bounded) {
   Eigen::VectorXd e = to_eigen(trial);
@@ -377,8 +405,10 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
   const Bounds bounds = make_bounds(settings);
   Vector x = to_vector(start);
   for (int i = 0; i < kCount; ++i) x[i] = std::clamp(x[i], bounds.lo[i], bounds.hi[i]);
-  const bool shared = settings.shared_rise;
+  const bool neutral = settings.neutral_amplitude;
+  const bool shared = settings.shared_rise && !neutral;
   if (shared) impose_shared_rise(x, shared_rise_of(to_eigen(x), kRiseSlots), settings.bounded);
+  if (neutral) impose_neutral_amplitude(x, true);
   LogRatioFit out;
   double loss = total_loss(samples, use, to_model(x, settings.body), settings);
   double lambda = 1e-3;
@@ -400,6 +430,10 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
       hi[kGrazingAmplitude] = tie.hi;
       frozen[kGrazingAmplitude + 1] = frozen[kGrazingAmplitude + 2] = true;
       if (tie.follows >= 0) frozen[kGrazingAmplitude] = true;
+    }
+    if (neutral) {
+      reduce_to_neutral_amplitude(jtj, jtr);
+      for (int c = 1; c < 3; ++c) frozen[kNormal + c] = frozen[kGrazingAmplitude + c] = true;
     }
     const double at_g0 = shared ? tie.rise : x[kGrazingAmplitude];
     for (int i = 0; i < kCount; ++i) {
@@ -429,6 +463,7 @@ LogRatioFit fit_log_ratio(const std::vector<PreparedSample>& samples, const std:
       Vector trial = x;
       for (int i = 0; i < kCount; ++i) trial[i] = std::clamp(x[i] + step[i], bounds.lo[i], bounds.hi[i]);
       if (shared) impose_tied_step(trial, step, tie, settings.bounded);
+      if (neutral) impose_neutral_amplitude(trial, false);
       const double trial_loss = total_loss(samples, use, to_model(trial, settings.body), settings);
       if (trial_loss < loss) {
         improved = true;

@@ -51,6 +51,9 @@ struct LogRatioSettings {
   bool fit_tilt = false;
   /// One Fresnel rise g_c - a_c for every channel (fit/shared_rise.h); a_c stay per channel.
   bool shared_rise = false;
+  /// One amplitude a + (g - a) q for every channel (fit/shared_rise.h: neutral); overrides
+  /// shared_rise.
+  bool neutral_amplitude = false;
   double rho_d_ceiling = 1.0;      ///< upper bound of rho_d (an albedo)
   int max_iterations = 60;
 };

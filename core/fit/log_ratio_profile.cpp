@@ -315,7 +315,8 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
     // With a shared rise the equations are the tied ones (shared_rise.h): b in g_0's place,
     // g_1 and g_2 fixed, and b too while it follows the channel that sets its active bound.
     const RiseSlots slots{l.normal(0), l.grazing_amplitude(0)};
-    const bool shared = settings.shared_rise;
+    const bool neutral = settings.neutral_amplitude;
+    const bool shared = settings.shared_rise && !neutral;
     Eigen::VectorXd lo = box.lo, hi = box.hi, at = x;
     SharedRiseTie tie;
     if (shared) {
@@ -325,6 +326,12 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
       hi[slots.grazing] = tie.hi;
       frozen[static_cast<std::size_t>(slots.grazing + 1)] = frozen[static_cast<std::size_t>(slots.grazing + 2)] = true;
       if (tie.follows >= 0) frozen[static_cast<std::size_t>(slots.grazing)] = true;
+    }
+    if (neutral) {
+      reduce_to_neutral_amplitude(jtj, jtr, slots);
+      for (int c = 1; c < 3; ++c) {
+        frozen[static_cast<std::size_t>(slots.normal + c)] = frozen[static_cast<std::size_t>(slots.grazing + c)] = true;
+      }
     }
     for (int i = 0; i < n; ++i) {
       if (at[i] <= lo[i] && jtr[i] > 0.0) frozen[static_cast<std::size_t>(i)] = true;
@@ -351,6 +358,7 @@ double minimise(const std::vector<PreparedSample>& samples, const std::vector<st
       const Eigen::VectorXd step = solver.solve(b);
       Eigen::VectorXd trial = (x + step).cwiseMax(box.lo).cwiseMin(box.hi);
       if (shared) impose_tied_step(trial, step, tie, slots, settings.bounded);
+      if (neutral) impose_neutral_amplitude(trial, slots);
       const double trial_loss = step.allFinite() ? total_loss(samples, use, trial, l, t, settings)
                                                  : std::numeric_limits<double>::infinity();
       if (trial_loss < loss) {
@@ -438,7 +446,11 @@ LogRatioFit fit_log_ratio_profile(const std::vector<PreparedSample>& samples, co
   }
   x = x.cwiseMax(box.lo).cwiseMin(box.hi);
   const RiseSlots slots{l.normal(0), l.grazing_amplitude(0)};
-  if (settings.shared_rise) impose_shared_rise(x, shared_rise_of(x, slots), slots, settings.bounded);
+  if (settings.neutral_amplitude) {
+    start_neutral_amplitude(x, slots);
+  } else if (settings.shared_rise) {
+    impose_shared_rise(x, shared_rise_of(x, slots), slots, settings.bounded);
+  }
   LogRatioFit out;
   RoundTerms terms;
   double loss = std::numeric_limits<double>::infinity();

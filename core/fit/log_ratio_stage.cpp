@@ -67,7 +67,9 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   settings.loss = loss_of(options.log_ratio_stage);
   settings.body = options.body;
   settings.measured_floor = measured_floor_of(samples, separated_rho_d);
-  settings.shared_rise = options.rise == RiseChannels::shared;
+  settings.shared_rise = options.rise == RiseChannels::shared || options.rise == RiseChannels::automatic;
+  settings.neutral_amplitude = options.rise == RiseChannels::neutral;
+  settings.choose_neutral = options.rise == RiseChannels::automatic;
   settings.one_azimuth = one_azimuth && options.isotropy == Isotropy::automatic;
   switch (options.measured_response) {
     case MeasuredResponseMode::off:

@@ -413,6 +413,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   fit_settings.epsilon = settings.epsilon;
   fit_settings.bounded = true;
   fit_settings.shared_rise = settings.shared_rise;
+  fit_settings.neutral_amplitude = settings.neutral_amplitude;
   for (int c = 0; c < 3; ++c) fit_settings.rho_d_floor[c] = settings.floor_fraction * std::max(settings.measured_floor[c], 0.0);
   const char* inadmissible = outside_bounds(current, fit_settings.rho_d_floor);
   const bool invariant = rotation_invariant(current);
@@ -433,10 +434,29 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
                       : settings.body == BodyChoice::shadowed ? BodyKind::shadowed
                                                               : BodyKind::coated;
   const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
-  const LogRatioFit screen = best_fit(samples, thin_to(fitted, settings.screen_samples), current, fit_settings);
+  const std::vector<std::size_t> screen_fitted = thin_to(fitted, settings.screen_samples);
+  LogRatioFit screen = best_fit(samples, screen_fitted, current, fit_settings);
   const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
-  const double screen_log =
+  double screen_log =
       screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
+  if (settings.choose_neutral && screen.valid) {
+    // A dielectric's highlight has no colour of its own: one amplitude for every channel
+    // unless the rows ask for a coloured F(0) (a metal's) by more than the margin.
+    LogRatioSettings neutral_settings = fit_settings;
+    neutral_settings.neutral_amplitude = true;
+    const LogRatioFit neutral = best_fit(samples, screen_fitted, current, neutral_settings);
+    const double neutral_log =
+        neutral.valid ? holdout_log(samples, screen_held, FittedBrdf(neutral.model.to_parameters()), settings.epsilon)
+                      : 0.0;
+    decision.coloured_screen_log = screen_log;
+    decision.neutral_screen_log = neutral_log;
+    if (neutral.valid && screen_log >= (1.0 - settings.colour_margin) * neutral_log) {
+      fit_settings.neutral_amplitude = true;
+      screen = neutral;
+      screen_log = neutral_log;
+    }
+  }
+  decision.neutral_amplitude = fit_settings.neutral_amplitude;
   if (!screen.valid || (!forced && screen_log > kScreenTolerance * tolerance * screen_current)) {
     std::ostringstream screened;
     screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
@@ -497,6 +517,14 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   if (decision.lambert_holdout_log > 0.0 && decision.coated_holdout_log > 0.0) {
     why << "; body lambert " << decision.lambert_holdout_log << ", coated " << decision.coated_holdout_log;
     if (decision.shadowed_holdout_log > 0.0) why << ", shadowed " << decision.shadowed_holdout_log;
+  }
+  if (decision.neutral_screen_log > 0.0) {
+    why << "; amplitude " << (decision.neutral_amplitude ? "one for every channel" : "F(0) per channel")
+        << " (screening held-out log RMS " << decision.neutral_screen_log << " with one for every channel, "
+        << decision.coloured_screen_log << " with F(0) per channel; one for every channel unless F(0) per channel is more than "
+        << 100.0 * settings.colour_margin << " % lower)";
+  } else if (decision.neutral_amplitude) {
+    why << "; amplitude one for every channel (asked for)";
   }
   if (decision.taken) {
     fit_settings.body = decision.body;

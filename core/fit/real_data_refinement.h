@@ -53,6 +53,13 @@ struct RealDataStageSettings {
   bool profile_candidate = true;
   /// One Fresnel rise for every channel in every candidate (fit/shared_rise.h).
   bool shared_rise = true;
+  /// One amplitude for every channel in every candidate (fit/shared_rise.h: neutral).
+  bool neutral_amplitude = false;
+  /// Choose between one amplitude for every channel and one F(0) per channel (with the shared
+  /// or per-channel rise above) on the screening's held-out rows: the neutral one unless the
+  /// coloured one is more than colour_margin lower there (`--rise auto`).
+  bool choose_neutral = false;
+  double colour_margin = 0.03;
   /// Trial spot sizes of the instrument's response (model/measured_response.h), each on the
   /// disk and on the sphere; empty: the values are read as the material's.
   std::vector<double> disk_sigmas = {0.01, 0.02, 0.03, 0.04, 0.05};
@@ -97,6 +104,11 @@ struct LogRatioStageReport {
   };
   std::vector<ResponseTrial> response_trials;
   double tilt_holdout_log = 0.0;       ///< the tilted GGX candidate's; 0 when not fitted
+  /// The amplitude the candidates carry: one for every channel (neutral) or F(0) per channel.
+  bool neutral_amplitude = false;
+  /// Under `--rise auto`: the screening candidates' held-out log RMS with one amplitude for
+  /// every channel and with F(0) per channel (0 when not compared).
+  double neutral_screen_log = 0.0, coloured_screen_log = 0.0;
   MeasuredResponse response;           ///< the kept candidate's (identity when none was kept)
   bool converged = false;              ///< the kept candidate's fit stopped moving (not its cap)
   DownWeightedSamples down_weighted;   ///< under the kept model

@@ -82,4 +82,33 @@ void impose_shared_rise(Eigen::VectorXd& x, double b, RiseSlots slots, bool boun
   for (int c = 0; c < 3; ++c) x[slots.grazing + c] = x[slots.normal + c] + rise;
 }
 
+void reduce_to_neutral_amplitude(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots) {
+  const Eigen::Index n = jtr.size();
+  // T = d(untied) / d(tied): a_c follows a_0's column and g_c g_0's; the other slots of both
+  // are no parameters of their own.
+  Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
+  for (int c = 1; c < 3; ++c) {
+    const int a = slots.normal + c, g = slots.grazing + c;
+    t(a, a) = 0.0;
+    t(a, slots.normal) = 1.0;
+    t(g, g) = 0.0;
+    t(g, slots.grazing) = 1.0;
+  }
+  jtj = t.transpose() * jtj * t;
+  jtr = t.transpose() * jtr;
+}
+
+void impose_neutral_amplitude(Eigen::VectorXd& x, RiseSlots slots) {
+  for (int c = 1; c < 3; ++c) {
+    x[slots.normal + c] = x[slots.normal];
+    x[slots.grazing + c] = x[slots.grazing];
+  }
+}
+
+void start_neutral_amplitude(Eigen::VectorXd& x, RiseSlots slots) {
+  x[slots.normal] = (x[slots.normal] + x[slots.normal + 1] + x[slots.normal + 2]) / 3.0;
+  x[slots.grazing] = (x[slots.grazing] + x[slots.grazing + 1] + x[slots.grazing + 2]) / 3.0;
+  impose_neutral_amplitude(x, slots);
+}
+
 }  // namespace brdfmap

@@ -61,6 +61,19 @@ double shared_rise_of(const Eigen::VectorXd& x, RiseSlots slots);
 /// [-min a, inf) when the amplitude is unbounded, `bounded` false).
 void impose_shared_rise(Eigen::VectorXd& x, double b, RiseSlots slots, bool bounded);
 
+/// One amplitude for every channel (`--rise neutral`): a_c = a_0 and g_c = g_0, a dielectric's
+/// uncoloured highlight (a clear coat's or a plastic's Fresnel reflectance is the same at every
+/// visible wavelength to a few per cent; the colour is the body's). The normal equations reduced
+/// to (a_0, g_0), in place: a_1, a_2, g_1 and g_2 move with them, their rows and columns become
+/// zero and the caller holds them fixed. a_0 and g_0 keep their box [0, 1] (bounded) as they are.
+void reduce_to_neutral_amplitude(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots);
+
+/// Writes the tie into `x`: a_c = a_0 and g_c = g_0.
+void impose_neutral_amplitude(Eigen::VectorXd& x, RiseSlots slots);
+
+/// A start for the tie: a_0 and g_0 the means over the channels, then imposed.
+void start_neutral_amplitude(Eigen::VectorXd& x, RiseSlots slots);
+
 /// The bounds of b at `x`'s a_c.
 void shared_rise_bounds(const Eigen::VectorXd& x, RiseSlots slots, bool bounded, double& lo, double& hi);
 

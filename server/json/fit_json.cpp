@@ -290,6 +290,9 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"body", to_string(r.body)},
               {"response_trials", response_trials_to_json(r.response_trials)},
               {"tilt_holdout_log", r.tilt_holdout_log},
+              {"neutral_amplitude", r.neutral_amplitude},
+              {"neutral_screen_log", r.neutral_screen_log},
+              {"coloured_screen_log", r.coloured_screen_log},
               {"converged", r.converged},
               {"down_weighted",
                {{"values", d.values},
@@ -321,6 +324,10 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   r.body = parse_body_kind(body);
   r.converged = get_bool(object, "converged", path);
   r.tilt_holdout_log = get_number_or(object, "tilt_holdout_log", path, 0.0);
+  // Documents written before the amplitude's colour was chosen: F(0) per channel.
+  r.neutral_amplitude = object.contains("neutral_amplitude") ? get_bool(object, "neutral_amplitude", path) : false;
+  r.neutral_screen_log = get_number_or(object, "neutral_screen_log", path, 0.0);
+  r.coloured_screen_log = get_number_or(object, "coloured_screen_log", path, 0.0);
   // Documents written before the measured response have no trials.
   if (object.contains("response_trials")) {
     const json& trials = member(object, "response_trials", path);

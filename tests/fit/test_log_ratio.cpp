@@ -739,3 +739,79 @@ TEST_CASE("a rise the table barely sees is one for every channel: per-wavelength
   INFO("held-out log: shared " << shared_log << ", per channel " << free_log);
   CHECK(shared_log < 1.05 * free_log + 0.005);
 }
+
+TEST_CASE("one amplitude for every channel: the tied normal equations are those of the tied parameters",
+          "[log_ratio]") {
+  const RiseJacobian rj(0.45, 0.9);
+  const RiseSlots slots = rj.slots;
+  const Eigen::MatrixXd& j = rj.j;
+  const Eigen::VectorXd& r = rj.r;
+  // Tied parameters: a_0 for every a_c, g_0 for every g_c; the other four slots are none.
+  Eigen::MatrixXd tied = Eigen::MatrixXd::Zero(RiseJacobian::m, RiseJacobian::n);
+  for (int k : {0, 1}) tied.col(k) = j.col(k);
+  for (int c = 0; c < 3; ++c) {
+    tied.col(slots.normal) += j.col(slots.normal + c);
+    tied.col(slots.grazing) += j.col(slots.grazing + c);
+  }
+  Eigen::MatrixXd jtj = j.transpose() * j;
+  Eigen::VectorXd jtr = j.transpose() * r;
+  reduce_to_neutral_amplitude(jtj, jtr, slots);
+  CHECK((jtj - tied.transpose() * tied).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((jtr - tied.transpose() * r).cwiseAbs().maxCoeff() < 1e-12);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(RiseJacobian::n);
+  x[2] = 0.03;
+  x[3] = 0.06;
+  x[4] = 0.09;
+  x[5] = 0.5;
+  x[6] = 0.8;
+  x[7] = 1.1;
+  start_neutral_amplitude(x, slots);
+  for (int c = 0; c < 3; ++c) {
+    CHECK(x[slots.normal + c] == Approx(0.06));
+    CHECK(x[slots.grazing + c] == Approx(0.8));
+  }
+  x[2] = 0.1;
+  x[5] = 0.7;
+  impose_neutral_amplitude(x, slots);
+  CHECK(x[4] == 0.1);
+  CHECK(x[7] == 0.7);
+}
+
+TEST_CASE("rise auto: a dielectric's highlight is one for every channel, a metal's keeps its colour", "[log_ratio]") {
+  auto noisy = [](BrdfTable table) {
+    for (std::size_t i = 0; i < table.samples.size(); ++i) {
+      for (int c = 0; c < 3; ++c) table.samples[i].value[c] *= 1.0 + 0.03 * std::sin(1.3 * i + 2.7 * c);
+    }
+    return table;
+  };
+  // A coated paint: a coloured body under a clear coat whose Fresnel is one for every channel.
+  const CoatedPaint paint_truth(paint());
+  const BrdfTable painted = noisy(goniometer_table(paint_truth, {0.0, 20.0, 40.0, 60.0}));
+  const FitResult dielectric = fit_brdf(painted, FitOptions{});
+  const LogRatioStageReport& d = dielectric.diagnostics.log_ratio;
+  REQUIRE(d.taken);
+  INFO("paint: screening log one amplitude " << d.neutral_screen_log << ", F(0) per channel " << d.coloured_screen_log);
+  CHECK(d.neutral_screen_log > 0.0);
+  CHECK(d.neutral_amplitude);
+  const FitParameters& p = dielectric.parameters;
+  for (int c = 1; c < 3; ++c) {
+    CHECK(p.fresnel_r0[c] == p.fresnel_r0[0]);
+    CHECK(p.fresnel_rise[c] == p.fresnel_rise[0]);
+  }
+  CHECK(d.reason.find("amplitude one for every channel") != std::string::npos);
+  // A gold-like conductor: F(0) differs by a factor of two between the channels, no body.
+  GgxParameters gold;
+  gold.alpha_x = gold.alpha_y = 0.15;
+  gold.r0 = {0.95, 0.70, 0.35};
+  gold.rho_d = {0.0, 0.0, 0.0};
+  const AnisotropicGgx metal_truth(gold);
+  const BrdfTable metal_table = noisy(goniometer_table(metal_truth, {0.0, 20.0, 40.0, 60.0}));
+  const FitResult metal = fit_brdf(metal_table, FitOptions{});
+  const LogRatioStageReport& m = metal.diagnostics.log_ratio;
+  INFO("metal: screening log one amplitude " << m.neutral_screen_log << ", F(0) per channel " << m.coloured_screen_log
+                                             << "; " << m.reason);
+  REQUIRE(m.neutral_screen_log > 0.0);
+  CHECK(!m.neutral_amplitude);
+  CHECK(m.coloured_screen_log < 0.5 * m.neutral_screen_log);
+  CHECK(metal.parameters.fresnel_r0[0] > 1.5 * metal.parameters.fresnel_r0[2]);
+}
