@@ -127,6 +127,8 @@ struct AmplitudeDecision {
   /// The log-ratio stage's amplitude (F <= 1 at every angle) was kept; the fields above describe
   /// the pipeline's amplitude before it.
   bool log_ratio_bounded = false;
+  /// ... with one amplitude for every channel (fit/shared_rise.h: neutral).
+  bool log_ratio_neutral = false;
 };
 
 /// Every decision of one fit.

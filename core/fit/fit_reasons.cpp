@@ -186,6 +186,10 @@ std::string amplitude_reason(const AmplitudeDecision& d) {
       d.ggx ? ggx_tie_text(*d.ggx) + " (fitted with the GGX lobe; with the Student-t lobe before it: " + why.str() + ")"
             : why.str();
   if (!d.log_ratio_bounded) return pipeline;
+  if (d.log_ratio_neutral) {
+    return "bounded, one for every channel (a dielectric's uncoloured highlight; F <= 1 at every angle), fitted by "
+           "the log-ratio stage; before it: " + pipeline;
+  }
   return "bounded per channel (F <= 1 at every angle), fitted by the log-ratio stage; before it: " + pipeline;
 }
 

@@ -125,6 +125,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
       state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
       state.model.ggx_taken = false;
       state.model.amplitude.log_ratio_bounded = true;
+      state.model.amplitude.log_ratio_neutral = diag.log_ratio.neutral_amplitude;
       if (state.isotropy) state.isotropy->log_ratio_isotropic = true;
       quality.reset();
     }

@@ -799,6 +799,7 @@ TEST_CASE("rise auto: a dielectric's highlight is one for every channel, a metal
     CHECK(p.fresnel_rise[c] == p.fresnel_rise[0]);
   }
   CHECK(d.reason.find("amplitude one for every channel") != std::string::npos);
+  CHECK(dielectric.diagnostics.amplitude_reason.find("one for every channel") != std::string::npos);
   // A gold-like conductor: F(0) differs by a factor of two between the channels, no body.
   GgxParameters gold;
   gold.alpha_x = gold.alpha_y = 0.15;
@@ -814,4 +815,5 @@ TEST_CASE("rise auto: a dielectric's highlight is one for every channel, a metal
   CHECK(!m.neutral_amplitude);
   CHECK(m.coloured_screen_log < 0.5 * m.neutral_screen_log);
   CHECK(metal.parameters.fresnel_r0[0] > 1.5 * metal.parameters.fresnel_r0[2]);
+  CHECK(metal.diagnostics.amplitude_reason.find("one for every channel") == std::string::npos);
 }
