@@ -174,7 +174,6 @@ LogRatioFit fit_bodies(const std::vector<PreparedSample>& samples, const std::ve
     return false;
   };
   LogRatioFit chosen;
-  double lambert_log = 0.0;
   for (BodyKind body : {BodyKind::lambert, BodyKind::coated, BodyKind::shadowed}) {
     if (!admissible(body)) continue;
     fit_settings.body = body;
@@ -187,12 +186,13 @@ LogRatioFit fit_bodies(const std::vector<PreparedSample>& samples, const std::ve
     (body == BodyKind::lambert   ? decision.lambert_holdout_log
      : body == BodyKind::coated ? decision.coated_holdout_log
                                 : decision.shadowed_holdout_log) = log;
-    if (body == BodyKind::lambert) lambert_log = log;
-    // A one-parameter body needs 2 % over lambert; between the two, the lower one.
-    const bool better = !chosen.valid ||
-                        (log < decision.candidate_holdout_log &&
-                         (!(lambert_log > 0.0) || log < 0.98 * lambert_log));
-    if (better) {
+    // The body that predicts the held-out rows best; Lambert's on a tie (it is tried first).
+    // Why no margin for Lambert's: the held-out rows are every 5th sample of the same angles,
+    // so the grazing fall-off a one-parameter body adds shows there only a little, while the
+    // rows it decides (an unseen elevation band, an unseen incidence) lie where that fall-off
+    // is largest. A 2 % margin kept Lambert's body on paints whose backward body at
+    // theta_i 60, theta_o >= 60 deg is 20 % below it (bench/ANALYSIS.md).
+    if (!chosen.valid || log < decision.candidate_holdout_log) {
       chosen = fit;
       decision.candidate_holdout_log = log;
       decision.body = body;

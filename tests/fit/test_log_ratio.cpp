@@ -817,3 +817,47 @@ TEST_CASE("rise auto: a dielectric's highlight is one for every channel, a metal
   CHECK(metal.parameters.fresnel_r0[0] > 1.5 * metal.parameters.fresnel_r0[2]);
   CHECK(metal.diagnostics.amplitude_reason.find("one for every channel") == std::string::npos);
 }
+
+TEST_CASE("the body that predicts the held-out rows best is kept (no margin for Lambert's)",
+          "[log_ratio]") {
+  // Truths whose bodies fall towards grazing a little and much (s from 0.03 to 0.3): on each the
+  // stage fits Lambert's, the coated and the shadowed body on the same rows, and keeps the one
+  // with the lowest held-out log RMS (Lambert's on a tie: it is tried first). A fall of a few
+  // per cent shows in the held-out rows only a little, so a margin for Lambert's body would keep
+  // it on the weak falls here.
+  int shadowed_kept = 0;
+  for (double s : {0.03, 0.06, 0.1, 0.3}) {
+    CAPTURE(s);
+    LogRatioModel truth;
+    truth.alpha = 0.08;
+    truth.body = BodyKind::shadowed;
+    truth.grazing = s;
+    truth.rho_d = {0.30, 0.15, 0.05};
+    truth.normal = {0.04, 0.04, 0.04};
+    truth.grazing_amplitude = {1.0, 1.0, 1.0};
+    BrdfTable table = goniometer_table(FittedBrdf(truth.to_parameters()), {0.0, 20.0, 40.0, 60.0});
+    // 2 % multiplicative noise, deterministic, so that no body reproduces the rows to rounding.
+    for (std::size_t i = 0; i < table.samples.size(); ++i) {
+      const double wobble = 0.02 * std::sin(12.9898 * static_cast<double>(i) + 78.233);
+      for (double& v : table.samples[i].value) v *= 1.0 + wobble;
+    }
+    const FitResult fit = fit_brdf(table, FitOptions{});
+    REQUIRE(fit.diagnostics.status != FitStatus::failed);
+    const LogRatioStageReport& r = fit.diagnostics.log_ratio;
+    REQUIRE(r.lambert_holdout_log > 0.0);
+    REQUIRE(r.shadowed_holdout_log > 0.0);
+    CAPTURE(r.lambert_holdout_log, r.coated_holdout_log, r.shadowed_holdout_log);
+    BodyKind best = BodyKind::lambert;
+    double best_log = r.lambert_holdout_log;
+    if (r.coated_holdout_log > 0.0 && r.coated_holdout_log < best_log) {
+      best = BodyKind::coated;
+      best_log = r.coated_holdout_log;
+    }
+    if (r.shadowed_holdout_log < best_log) best = BodyKind::shadowed;
+    CHECK(r.body == best);
+    if (r.body == BodyKind::shadowed) ++shadowed_kept;
+  }
+  // Every truth here is shadowed; at s = 0.03 its body predicts the held-out rows 1.3 % better
+  // than Lambert's (0.01379 against 0.01397).
+  CHECK(shadowed_kept == 4);
+}
