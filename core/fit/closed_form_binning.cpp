@@ -81,17 +81,28 @@ ClosedFormBins ClosedFormGroups::bin(int rise, const AxesRotation& axes, double 
     // zeta < 1 for finite s, but rounding can reach 1: the last bin takes it.
     index[i] = std::min(bins - 1, static_cast<int>(elliptical_coordinate(s[i]) * bins));
   }
-  const std::vector<ClosedFormSums>& sums = sums_[static_cast<std::size_t>(rise)];
   std::vector<BinSlot>& slots = slots_;
   slots.assign(static_cast<std::size_t>(bins), BinSlot{});  // zeroed in place, not reallocated
-  for (std::size_t i = 0; i < count; ++i) {
-    BinSlot& slot = slots[static_cast<std::size_t>(index[i])];
-    slot.wee_s += sums[i].wee * s[i];
-    add_sums(slot.sums, sums[i]);
-    slot.count += counts_[i];
+  {
+    // The arrays through local pointers: the sums are stored through memcpy (add_sums), which
+    // may alias anything, so pointers read from the vectors would be read again every group.
+    const ClosedFormSums* sums = sums_[static_cast<std::size_t>(rise)].data();
+    const double* group_s = s.data();
+    const int* group_bin = index.data();
+    const std::size_t* group_count = counts_.data();
+    BinSlot* slot_of = slots.data();
+    for (std::size_t i = 0; i < count; ++i) {
+      BinSlot& slot = slot_of[group_bin[i]];
+      slot.wee_s += sums[i].wee * group_s[i];
+      add_sums(slot.sums, sums[i]);
+      slot.count += group_count[i];
+    }
   }
   // Only occupied bins are kept (the error skips the others).
   ClosedFormBins out = totals_;
+  std::size_t occupied = 0;
+  for (const BinSlot& slot : slots) occupied += slot.count != 0 ? 1 : 0;
+  out.bins.reserve(occupied);
   for (int b = 0; b < bins; ++b) {
     const BinSlot& slot = slots[static_cast<std::size_t>(b)];
     if (slot.count == 0) continue;

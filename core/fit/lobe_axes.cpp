@@ -41,6 +41,9 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
+  // h's coordinates as three arrays (the ellipse's loop over them then runs two groups per
+  // instruction; a Vec3 array interleaves them).
+  std::vector<double> hx, hy, hz;
   // Their sums over the groups in group order (what the criterion adds up every evaluation).
   double nz_total = 0.0, q_total = 0.0, n_total = 0.0;
   // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
@@ -57,6 +60,14 @@ void set_profile_terms(Estimates& e) {
   e.nz.resize(groups);
   e.scatter_q.resize(groups);
   e.q_sum.resize(groups);
+  e.hx.resize(groups);
+  e.hy.resize(groups);
+  e.hz.resize(groups);
+  for (std::size_t i = 0; i < groups; ++i) {
+    e.hx[i] = e.h[i].x;
+    e.hy[i] = e.h[i].y;
+    e.hz[i] = e.h[i].z;
+  }
   for (std::size_t i = 0; i < groups; ++i) {
     const double factor = e.h[i].z * e.h[i].z;
     e.z[i] = e.mean[i] * factor;
@@ -78,18 +89,25 @@ void set_profile_terms(Estimates& e) {
 /// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
 double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
-  t.resize(e.h.size());
-  double t_max = 0.0;
+  const std::size_t groups = e.h.size();
+  t.resize(groups);
+  double* out = t.data();
+  const double* hx = e.hx.data();
+  const double* hy = e.hy.data();
+  const double* hz = e.hz.data();
   // 1 + s of every group first (divisions without a call between them), then the logarithms.
-  for (std::size_t i = 0; i < e.h.size(); ++i) {
-    const Vec3& h = e.h[i];
-    const double x = (h.x * c + h.y * sn) / (h.z * ax);
-    const double y = (-h.x * sn + h.y * c) / (h.z * ay);
-    t[i] = 1.0 + x * x + y * y;
+  for (std::size_t i = 0; i < groups; ++i) {
+    const double x = (hx[i] * c + hy[i] * sn) / (hz[i] * ax);
+    const double y = (-hx[i] * sn + hy[i] * c) / (hz[i] * ay);
+    out[i] = 1.0 + x * x + y * y;
   }
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    t[i] = std::log(t[i]);
-    if (i == 0 || t_max < t[i]) t_max = t[i];
+  if (groups == 0) return 0.0;
+  out[0] = std::log(out[0]);
+  double t_max = out[0];
+  for (std::size_t i = 1; i < groups; ++i) {
+    const double v = std::log(out[i]);
+    out[i] = v;
+    if (t_max < v) t_max = v;
   }
   return t_max;
 }
@@ -128,23 +146,31 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
       mean.push_back(sum[b] / count[b]);
     }
   }
+  // The spacing below each centre (the same subtraction as per group, done once per centre).
+  const std::size_t centres = centre.size();
+  std::array<double, kProfileBins> below{};
+  for (std::size_t k = 1; k < centres; ++k) below[k] = centre[k] - centre[k - 1];
+  const double* ts = t.data();
+  const int* bins = bin.data();
+  const double* ns = e.n.data();
+  const double* zs = e.z.data();
+  const double* scatter = e.scatter_q.data();
   double residual = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     // The first centre above t[i] (what upper_bound would find): the group's own bin is
     // non-empty, and every centre before it lies below t[i], every one after it above.
-    const int b = bin[i];
-    const auto upper = centre.begin() + position[b] + (centre[position[b]] > t[i] ? 0 : 1);
+    const std::size_t own = static_cast<std::size_t>(position[static_cast<std::size_t>(bins[i])]);
+    const std::size_t k = own + (centre[own] > ts[i] ? 0 : 1);
     double fit = 0.0;
-    if (upper == centre.begin()) {
+    if (k == 0) {
       fit = mean.front();
-    } else if (upper == centre.end()) {
+    } else if (k == centres) {
       fit = mean.back();
     } else {
-      const std::size_t k = static_cast<std::size_t>(upper - centre.begin());
-      const double w = (t[i] - centre[k - 1]) / (centre[k] - centre[k - 1]);
+      const double w = (ts[i] - centre[k - 1]) / below[k];
       fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
     }
-    residual += e.n[i] * (e.z[i] - fit) * (e.z[i] - fit) + e.scatter_q[i];
+    residual += ns[i] * (zs[i] - fit) * (zs[i] - fit) + scatter[i];
   }
   return residual / total_variance;
 }
