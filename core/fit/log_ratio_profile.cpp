@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "math/double_pair.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 #include "model/microfacet_density.h"
@@ -193,8 +194,19 @@ void add_value_term(const double* shared, const std::array<double, 3>& own, cons
                     int pairs, double weight, double r, Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr) {
   const int m = (kPairs > 0 ? kPairs : pairs) + 1;
   const double weight_r = weight * r;
-  for (int i = 0; i < m; ++i) jtr[i] += weight_r * shared[i];
-  for (int i = 0; i < 3; ++i) jtr[own_index[i]] += weight_r * own[static_cast<std::size_t>(i)];
+  double* right = jtr.data();
+  if constexpr (kPairs > 0) {
+    // Two entries per instruction where they are consecutive (math/double_pair.h: each lane
+    // rounds as the scalar update would, and every entry is updated once per value).
+    const DoublePair wr{weight_r, weight_r};
+    int i = 0;
+#pragma GCC unroll 16
+    for (; i + 1 < m; i += 2) store_pair(right + i, load_pair(right + i) + wr * load_pair(shared + i));
+    for (; i < m; ++i) right[i] += weight_r * shared[i];
+  } else {
+    for (int i = 0; i < m; ++i) right[i] += weight_r * shared[i];
+  }
+  for (int i = 0; i < 3; ++i) right[own_index[i]] += weight_r * own[static_cast<std::size_t>(i)];
   // The channel's three entries are a column's rows own_index[0] + 0, 3, 6 (Layout); with
   // kPairs fixed the column stride (pairs + 10) is too, and the loops unroll to fixed offsets.
   double* a = jtj.data();
@@ -204,8 +216,15 @@ void add_value_term(const double* shared, const std::array<double, 3>& own, cons
   for (int j = 0; j < m; ++j) {
     const double t = weight * shared[j];
     double* column = a + stride * j;
+    if constexpr (kPairs > 0) {
+      const DoublePair tt{t, t};
+      int i = j;
 #pragma GCC unroll 16
-    for (int i = j; i < m; ++i) column[i] += t * shared[i];
+      for (; i + 1 < m; i += 2) store_pair(column + i, load_pair(column + i) + tt * load_pair(shared + i));
+      if (i < m) column[i] += t * shared[i];
+    } else {
+      for (int i = j; i < m; ++i) column[i] += t * shared[i];
+    }
     double* rows = column + first;
     rows[0] += t * own[0];
     rows[3] += t * own[1];
@@ -245,12 +264,25 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       const double weight = robust_weight(settings.loss, r, settings.delta);
       // d lobe / d eta_p = normaliser w_p (p_p - p): the softmax keeps the weights on the simplex.
       bool finite = true;
-      for (int p = 0; p < pairs; ++p) {
-        const double wp = w[static_cast<std::size_t>(p)];
-        shared[static_cast<std::size_t>(p)] =
-            amplitude * t.normaliser[k] * wp * (t.pair_density[k * pairs + p] - density) / denominator;
-        finite = finite && std::isfinite(shared[static_cast<std::size_t>(p)]);
+      int pair = 0;
+      if constexpr (kPairs > 0) {
+        // Two pairs per instruction (math/double_pair.h), each lane the scalar expression's
+        // operations in its order: ((amplitude normaliser) w_p (p_p - p)) / denominator.
+        const double scaled = amplitude * t.normaliser[k];
+        const DoublePair scale{scaled, scaled}, lobe{density, density}, below{denominator, denominator};
+        const double* pair_density = &t.pair_density[k * pairs];
+#pragma GCC unroll 8
+        for (; pair + 1 < pairs; pair += 2) {
+          store_pair(&shared[static_cast<std::size_t>(pair)], scale * load_pair(&w[static_cast<std::size_t>(pair)]) *
+                                                                  (load_pair(pair_density + pair) - lobe) / below);
+        }
       }
+      for (; pair < pairs; ++pair) {
+        const double wp = w[static_cast<std::size_t>(pair)];
+        shared[static_cast<std::size_t>(pair)] =
+            amplitude * t.normaliser[k] * wp * (t.pair_density[k * pairs + pair] - density) / denominator;
+      }
+      for (int q = 0; q < pairs; ++q) finite = finite && std::isfinite(shared[static_cast<std::size_t>(q)]);
       shared[static_cast<std::size_t>(l.grazing())] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
       const std::array<double, 3> own = {e.body / kPi / denominator, e.lobe * (1.0 - e.rise) / denominator,
                                          e.lobe * e.rise / denominator};
