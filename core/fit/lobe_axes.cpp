@@ -32,7 +32,9 @@ constexpr double kMaxLogRatio = 4.0;
 /// The estimates grouped by half vector (math/equal_directions.h): estimates at one h share t,
 /// so each criterion evaluation takes one logarithm per group.
 struct Estimates {
-  std::vector<Vec3> h;          ///< per group
+  // Per group: h as three arrays (the ellipse's loop over them then runs two groups per
+  // instruction; a Vec3 array interleaves them).
+  std::vector<double> hx, hy, hz;
   std::vector<double> n;        ///< estimates in the group
   std::vector<double> mean;     ///< mean of sqrt(max(p, 0)) over the group
   std::vector<double> scatter;  ///< sum of (sqrt(max(p, 0)) - mean)^2 over the group
@@ -41,9 +43,6 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
-  // h's coordinates as three arrays (the ellipse's loop over them then runs two groups per
-  // instruction; a Vec3 array interleaves them).
-  std::vector<double> hx, hy, hz;
   // Their sums over the groups in group order (what the criterion adds up every evaluation).
   double nz_total = 0.0, q_total = 0.0, n_total = 0.0;
   // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
@@ -55,21 +54,13 @@ struct Estimates {
 
 /// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
 void set_profile_terms(Estimates& e) {
-  const std::size_t groups = e.h.size();
+  const std::size_t groups = e.hz.size();
   e.z.resize(groups);
   e.nz.resize(groups);
   e.scatter_q.resize(groups);
   e.q_sum.resize(groups);
-  e.hx.resize(groups);
-  e.hy.resize(groups);
-  e.hz.resize(groups);
   for (std::size_t i = 0; i < groups; ++i) {
-    e.hx[i] = e.h[i].x;
-    e.hy[i] = e.h[i].y;
-    e.hz[i] = e.h[i].z;
-  }
-  for (std::size_t i = 0; i < groups; ++i) {
-    const double factor = e.h[i].z * e.h[i].z;
+    const double factor = e.hz[i] * e.hz[i];
     e.z[i] = e.mean[i] * factor;
     e.nz[i] = e.n[i] * e.z[i];
     e.scatter_q[i] = e.scatter[i] * factor * factor;
@@ -89,7 +80,7 @@ void set_profile_terms(Estimates& e) {
 /// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
 double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
-  const std::size_t groups = e.h.size();
+  const std::size_t groups = e.hz.size();
   t.resize(groups);
   double* out = t.data();
   const double* hx = e.hx.data();
@@ -269,13 +260,17 @@ LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double
   }
   const DirectionGroups groups = all_groups ? used_groups(*all_groups, used) : group_equal_directions(used_h);
   Estimates e;
-  e.h.resize(groups.count);
+  e.hx.resize(groups.count);
+  e.hy.resize(groups.count);
+  e.hz.resize(groups.count);
   e.n.assign(groups.count, 0.0);
   e.mean.assign(groups.count, 0.0);
   e.scatter.assign(groups.count, 0.0);
   for (std::size_t i = 0; i < used_h.size(); ++i) {
     const int g = groups.group[i];
-    e.h[g] = used_h[i];
+    e.hx[g] = used_h[i].x;
+    e.hy[g] = used_h[i].y;
+    e.hz[g] = used_h[i].z;
     e.n[g] += 1.0;
     e.mean[g] += roots[i];
   }
