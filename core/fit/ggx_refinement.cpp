@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "fit/sample_directions.h"
+#include "math/double_pair.h"
 #include "model/lobe.h"
 #include "model/microfacet_density.h"
 #include "model/model_parameters.h"
@@ -124,8 +125,9 @@ class Problem {
   // refinement: the first solve leaves errors of the conditioning squared times the machine
   // epsilon (~1e-14 in a_c on a GGX plastic), the solve of the residual's projection removes
   // them, so on samples the model fits exactly the amplitude is exact to rounding too. Three
-  // fused passes over the samples; A is never stored. Columns is a template parameter so that
-  // the passes' loops over the columns unroll and their sums stay in registers.
+  // passes over the samples: the first makes A and the right-hand sides (kept for the other two:
+  // a row costs more to make than to read) with the normal equations. Columns is a template
+  // parameter so that the passes' loops over the columns unroll and their sums stay in registers.
   template <int Columns>
   void solve_amplitude(double ratio, Trial& out) const {
     const std::size_t n = samples_.size();
@@ -143,12 +145,23 @@ class Problem {
     };
     double gram[Columns][Columns] = {};
     double projected[Columns][3] = {};  // A^T Y, one column per channel
-    double row[Columns], rhs[3];
+    // The rows are made once, in the first pass, and read by the other two; channels 0 and 1 of
+    // each sum are added as a pair (math/double_pair.h: each lane rounds as the scalar sum),
+    // channel 2 alone.
+    rows_.resize(n * Columns);
+    rhs_.resize(n * 3);
+    double* const rows = rows_.data();
+    double* const rhss = rhs_.data();
     for (std::size_t i = 0; i < n; ++i) {
+      double* row = rows + i * Columns;
+      double* rhs = rhss + i * 3;
       row_of(i, row, rhs);
+      const DoublePair rhs01 = load_pair(rhs);
       for (int j = 0; j < Columns; ++j) {
         for (int l = j; l < Columns; ++l) gram[j][l] += row[j] * row[l];
-        for (int c = 0; c < 3; ++c) projected[j][c] += row[j] * rhs[c];
+        const DoublePair rj{row[j], row[j]};
+        store_pair(projected[j], load_pair(projected[j]) + rj * rhs01);
+        projected[j][2] += row[j] * rhs[2];
       }
     }
     Eigen::MatrixXd g(Columns, Columns), right(Columns, 3);
@@ -164,19 +177,29 @@ class Problem {
     };
     Eigen::MatrixXd x = solve(right);
     double xs[Columns][3];
+    DoublePair x01[Columns];  // channels 0 and 1 of xs
     auto copy_x = [&] {
       for (int j = 0; j < Columns; ++j) {
         for (int c = 0; c < 3; ++c) xs[j][c] = x(j, c);
+        x01[j] = load_pair(xs[j]);
       }
     };
     copy_x();
     double correction[Columns][3] = {};
     for (std::size_t i = 0; i < n; ++i) {
-      row_of(i, row, rhs);
-      for (int c = 0; c < 3; ++c) {
-        double r = rhs[c];
-        for (int j = 0; j < Columns; ++j) r -= row[j] * xs[j][c];
-        for (int j = 0; j < Columns; ++j) correction[j][c] += row[j] * r;
+      const double* row = rows + i * Columns;
+      const double* rhs = rhss + i * 3;
+      DoublePair r01 = load_pair(rhs);
+      double r2 = rhs[2];
+      for (int j = 0; j < Columns; ++j) {
+        const DoublePair rj{row[j], row[j]};
+        r01 -= rj * x01[j];
+        r2 -= row[j] * xs[j][2];
+      }
+      for (int j = 0; j < Columns; ++j) {
+        const DoublePair rj{row[j], row[j]};
+        store_pair(correction[j], load_pair(correction[j]) + rj * r01);
+        correction[j][2] += row[j] * r2;
       }
     }
     for (int j = 0; j < Columns; ++j) {
@@ -185,15 +208,24 @@ class Problem {
     x += solve(right);
     copy_x();
     out.residual.resize(static_cast<Eigen::Index>(3 * n));
+    double* const residual = out.residual.data();
     double squared = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      row_of(i, row, rhs);
-      for (int c = 0; c < 3; ++c) {
-        double r = -rhs[c];
-        for (int j = 0; j < Columns; ++j) r += row[j] * xs[j][c];
-        out.residual[static_cast<Eigen::Index>(c * n + i)] = r;
-        squared += r * r;
+      const double* row = rows + i * Columns;
+      const double* rhs = rhss + i * 3;
+      DoublePair r01 = -load_pair(rhs);
+      double r2 = -rhs[2];
+      for (int j = 0; j < Columns; ++j) {
+        const DoublePair rj{row[j], row[j]};
+        r01 += rj * x01[j];
+        r2 += row[j] * xs[j][2];
       }
+      residual[i] = r01[0];
+      residual[n + i] = r01[1];
+      residual[2 * n + i] = r2;
+      squared += r01[0] * r01[0];
+      squared += r01[1] * r01[1];
+      squared += r2 * r2;
     }
     out.squared = squared;
     out.ratio = ratio;
@@ -222,6 +254,9 @@ class Problem {
   GgxRefinementSettings settings_;
   DistinctDirections half_vectors_, viewers_;  ///< the samples' h and k2, grouped
   std::vector<double> lobe_, rise_, root_w_;
+  // Scratch of solve_amplitude, kept between the trials (not state: each overwrites it): the
+  // rows of A and the right-hand sides.
+  mutable std::vector<double> rows_, rhs_;
 };
 
 }  // namespace
