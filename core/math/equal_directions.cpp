@@ -32,47 +32,45 @@ std::uint64_t bits(double v, SignedZeros zeros) {
 /// Open addressing with linear probing in a power-of-two table kept at most a quarter full: one
 /// flat array of slots instead of a node per key, grown with the groups (not sized by the
 /// directions), so the 241 distinct directions of a UTIA table's 82,944 samples stay in a table
-/// that fits the first-level cache.
+/// that fits the first-level cache. A slot holds only the index of its key (the keys and their
+/// groups are kept in insertion order beside it): the ~58,000 half vectors of a UTIA table take
+/// a 1 MB table of slots and 1.6 MB of keys, where slots holding the keys took 8 MB (and 12 MB
+/// while the table grew), memory every fit touched for the first time and paid in page faults.
 class GroupTable {
  public:
   /// The group of `key`, a new one (numbered `next`) when the key is new.
   int find_or_insert(const Key& key, int next) {
-    if (4 * (size_ + 1) > slots_.size()) grow();
-    Slot& slot = slots_[slot_of(key)];
-    if (slot.group == kEmpty) {
-      slot = {key, next};
-      ++size_;
+    if (4 * (keys_.size() + 1) > slots_.size()) grow();
+    int& slot = slots_[slot_of(key)];
+    if (slot == kEmpty) {
+      slot = static_cast<int>(keys_.size());
+      keys_.push_back(key);
+      groups_.push_back(next);
     }
-    return slot.group;
+    return groups_[static_cast<std::size_t>(slot)];
   }
 
  private:
   static constexpr int kEmpty = -1;
-  struct Slot {
-    Key key{};
-    int group = kEmpty;
-  };
 
   std::size_t slot_of(const Key& key) const {
     const std::size_t mask = slots_.size() - 1;
     std::size_t slot = static_cast<std::size_t>(hash_of(key) >> shift_) & mask;
-    while (slots_[slot].group != kEmpty && !(slots_[slot].key == key)) slot = (slot + 1) & mask;
+    while (slots_[slot] != kEmpty && !(keys_[static_cast<std::size_t>(slots_[slot])] == key)) slot = (slot + 1) & mask;
     return slot;
   }
 
   void grow() {
-    std::vector<Slot> old = std::move(slots_);
-    slots_.assign(std::max<std::size_t>(1024, 2 * old.size()), Slot{});
+    slots_.assign(std::max<std::size_t>(1024, 2 * slots_.size()), kEmpty);
     shift_ = 64;
     for (std::size_t size = slots_.size(); size > 1; size /= 2) --shift_;
-    for (const Slot& s : old) {
-      if (s.group != kEmpty) slots_[slot_of(s.key)] = s;
-    }
+    for (std::size_t k = 0; k < keys_.size(); ++k) slots_[slot_of(keys_[k])] = static_cast<int>(k);
   }
 
-  std::vector<Slot> slots_;
+  std::vector<int> slots_;        ///< index into keys_ and groups_, or kEmpty
+  std::vector<Key> keys_;         ///< in order of insertion
+  std::vector<int> groups_;       ///< the group of each key
   int shift_ = 0;  ///< the hash's top log2(slots) bits index the table
-  std::size_t size_ = 0;
 };
 
 }  // namespace
