@@ -86,10 +86,13 @@ double FitState::density_estimate(const PreparedSample& s, int l) const {
 
 double FitState::density_estimate(const PreparedSample& s, int l, double inverse_factor) const {
   double residual = 0.0, amplitude = 0.0;
+  // FitParameters::amplitude per channel, its rise term computed once: the same numbers.
+  const FitParameters& params = model.params;
+  const double rise = rise_term(s.cos_d, params.fresnel_exponent);
   for (int c = 0; c < 3; ++c) {
     if (lobe_count == 3 && c != l) continue;
-    residual += s.value[c] - model.params.rho_d[c] / kPi;
-    amplitude += model.params.amplitude(c, s.cos_d);
+    residual += s.value[c] - params.rho_d[c] / kPi;
+    amplitude += params.fresnel_r0[c] + params.fresnel_rise[c] * rise;
   }
   // Guard: F >= a >= 0; a zero amplitude carries no information about p.
   return amplitude > 1e-12 ? residual * inverse_factor / amplitude : 0.0;

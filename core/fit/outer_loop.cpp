@@ -1,5 +1,6 @@
 #include "fit/outer_loop.h"
 
+#include <array>
 #include <cmath>
 
 #include "fit/amplitude_stage.h"
@@ -15,13 +16,19 @@ namespace {
 std::pair<double, double> prediction_change(FitState& state, const std::vector<double>& lobe_values) {
   const int lobe_count = state.lobe_count;
   FitCandidate& model = state.model;
+  const FitParameters& params = model.params;
+  // What FitParameters::amplitude computes, its rise term once per sample and rho_d / pi once
+  // per channel: the same numbers.
+  std::array<double, 3> diffuse{};
+  for (int c = 0; c < 3; ++c) diffuse[c] = params.rho_d[c] / kPi;
   double change = 0.0, norm = 0.0;
   for (std::size_t i = 0; i < state.samples.size(); ++i) {
     const PreparedSample& s = state.samples[i];
+    const double rise = rise_term(s.cos_d, params.fresnel_exponent);
     double predicted = 0.0;
     for (int c = 0; c < 3; ++c) {
       const double k = lobe_values[i * lobe_count + (lobe_count == 3 ? c : 0)];
-      predicted += model.params.rho_d[c] / kPi + k * model.params.amplitude(c, s.cos_d);
+      predicted += diffuse[c] + k * (params.fresnel_r0[c] + params.fresnel_rise[c] * rise);
     }
     change += (predicted - model.predictions[i]) * (predicted - model.predictions[i]) * s.weight;
     norm += predicted * predicted * s.weight;
