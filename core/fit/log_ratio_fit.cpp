@@ -199,6 +199,7 @@ void tilted_normal_equations(const std::vector<PreparedSample>& samples, const s
   const double alpha_up = m.alpha * std::exp(kAlphaStep);
   const Vec3 n = normal_of(m.tilt_x, m.tilt_y);
   const Vec3 nx = normal_of(m.tilt_x + kTiltStep, m.tilt_y), ny = normal_of(m.tilt_x, m.tilt_y + kTiltStep);
+  const std::array<double, 3> diffuse = {m.rho_d[0] / kPi, m.rho_d[1] / kPi, m.rho_d[2] / kPi};
   for (std::size_t j : use) {
     const PreparedSample& s = samples[j];
     const Rgb f = tilted_value(samples, j, m, m.alpha, n, settings);
@@ -209,14 +210,15 @@ void tilted_normal_equations(const std::vector<PreparedSample>& samples, const s
     const double q = fifth(s.cos_d);
     const double ci = std::max(s.k1.dot(n), 0.0), co = std::max(s.k2.dot(n), 0.0);
     const BodyTerm term = body_term(m.body, m.grazing, ci, co);
+    const double body_over_pi = term.factor / kPi;
     for (int c = 0; c < 3; ++c) {
       const double denominator = std::max(f[c], 0.0) + settings.epsilon;
       const double r = log_ratio(f[c], s.value[c], settings.epsilon);
       const double w = robust_weight(settings.loss, r, settings.delta);
       std::array<std::pair<int, double>, 7> d = {{
           {kAlpha, (f_alpha[c] - f[c]) / kAlphaStep / denominator},
-          {kGrazing, m.rho_d[c] / kPi * term.slope / denominator},
-          {kRhoD + c, term.factor / kPi / denominator},
+          {kGrazing, diffuse[static_cast<std::size_t>(c)] * term.slope / denominator},
+          {kRhoD + c, body_over_pi / denominator},
           {kNormal + c, lobe * (1.0 - q) / denominator},
           {kGrazingAmplitude + c, lobe * q / denominator},
           {kTiltX, (f_x[c] - f[c]) / kTiltStep / denominator},
@@ -257,6 +259,8 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   jtr.fill(0.0);
   const LogRatioModel m = to_model(x, settings.body);
   const double alpha_up = m.alpha * std::exp(kAlphaStep);
+  // rho_d / pi per channel and body / pi per sample, once each (the same numbers as per value).
+  const std::array<double, 3> diffuse = {m.rho_d[0] / kPi, m.rho_d[1] / kPi, m.rho_d[2] / kPi};
   for (std::size_t j : use) {
     const PreparedSample& s = samples[j];
     const bool fixed = settings.fixed_lobe != nullptr;
@@ -266,16 +270,17 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
     const double q = fifth(s.cos_d);
     const BodyTerm term = body_term(m.body, m.grazing, s.k1.z, s.k2.z);
     const double body = term.factor;
+    const double body_over_pi = body / kPi;
     for (int c = 0; c < 3; ++c) {
       const double amplitude = m.normal[c] + (m.grazing_amplitude[c] - m.normal[c]) * q;
-      const double f = m.rho_d[c] / kPi * body + lobe * amplitude;
+      const double f = diffuse[static_cast<std::size_t>(c)] * body + lobe * amplitude;
       const double denominator = std::max(f, 0.0) + settings.epsilon;
       const double r = log_ratio(f, s.value[c], settings.epsilon);
       const double w = robust_weight(settings.loss, r, settings.delta);
       std::array<std::pair<int, double>, 5> d = {{
           {kAlpha, lobe_slope * amplitude / denominator},
-          {kGrazing, m.rho_d[c] / kPi * term.slope / denominator},
-          {kRhoD + c, body / kPi / denominator},
+          {kGrazing, diffuse[static_cast<std::size_t>(c)] * term.slope / denominator},
+          {kRhoD + c, body_over_pi / denominator},
           {kNormal + c, lobe * (1.0 - q) / denominator},
           {kGrazingAmplitude + c, lobe * q / denominator},
       }};

@@ -152,9 +152,17 @@ Evaluation evaluate(const PreparedSample& s, std::size_t k, const std::vector<do
   return e;
 }
 
-double channel_value(const Evaluation& e, const Eigen::VectorXd& x, const Layout& l, int c) {
+/// rho_d / pi of each channel at x (what channel_value multiplies the body factor by), once per
+/// pass over the values instead of once per value.
+std::array<double, 3> diffuse_of(const Eigen::VectorXd& x, const Layout& l) {
+  return {x[l.rho_d(0)] / kPi, x[l.rho_d(1)] / kPi, x[l.rho_d(2)] / kPi};
+}
+
+/// The model's value in channel c; `diffuse` = diffuse_of(x, l).
+double channel_value(const Evaluation& e, const Eigen::VectorXd& x, const Layout& l, int c,
+                     const std::array<double, 3>& diffuse) {
   const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
-  return x[l.rho_d(c)] / kPi * e.body + e.lobe * (a + (g - a) * e.rise);
+  return diffuse[static_cast<std::size_t>(c)] * e.body + e.lobe * (a + (g - a) * e.rise);
 }
 
 /// `kPairs` as for add_value_term.
@@ -162,12 +170,13 @@ template <int kPairs>
 double total_loss_with(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& use,
                   const Eigen::VectorXd& x, const Layout& l, const RoundTerms& t, const LogRatioSettings& settings) {
   const std::vector<double> w = softmax(x, l.pairs);
+  const std::array<double, 3> diffuse = diffuse_of(x, l);
   double sum = 0.0;
   for (std::size_t k = 0; k < use.size(); ++k) {
     const PreparedSample& s = samples[use[k]];
     const Evaluation e = evaluate<kPairs>(s, k, w, t, settings.body, x[l.grazing()]);
     for (int c = 0; c < 3; ++c) {
-      sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c), s.value[c], settings.epsilon),
+      sum += robust_rho(settings.loss, log_ratio(channel_value(e, x, l, c, diffuse), s.value[c], settings.epsilon),
                         settings.delta);
     }
   }
@@ -247,6 +256,7 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   jtj.setZero(n, n);
   jtr.setZero(n);
   const std::vector<double> w = softmax(x, l.pairs);
+  const std::array<double, 3> diffuse = diffuse_of(x, l);
   // The gradient's nonzero entries (add_value_term); d, the whole gradient, only for a
   // non-finite one, whose products with the zeros are not zero (NaN): the dense update then.
   std::vector<double> shared(static_cast<std::size_t>(pairs + 1));
@@ -255,10 +265,11 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
     const PreparedSample& s = samples[use[k]];
     const Evaluation e = evaluate<kPairs>(s, k, w, t, settings.body, x[l.grazing()]);
     const double density = e.lobe / std::max(t.normaliser[k], 1e-300);
+    const double body_over_pi = e.body / kPi;
     for (int c = 0; c < 3; ++c) {
       const double a = x[l.normal(c)], g = x[l.grazing_amplitude(c)];
       const double amplitude = a + (g - a) * e.rise;
-      const double f = channel_value(e, x, l, c);
+      const double f = channel_value(e, x, l, c, diffuse);
       const double denominator = std::max(f, 0.0) + settings.epsilon;
       const double r = log_ratio(f, s.value[c], settings.epsilon);
       const double weight = robust_weight(settings.loss, r, settings.delta);
@@ -283,8 +294,8 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
             amplitude * t.normaliser[k] * wp * (t.pair_density[k * pairs + pair] - density) / denominator;
       }
       for (int q = 0; q < pairs; ++q) finite = finite && std::isfinite(shared[static_cast<std::size_t>(q)]);
-      shared[static_cast<std::size_t>(l.grazing())] = x[l.rho_d(c)] / kPi * e.body_slope / denominator;
-      const std::array<double, 3> own = {e.body / kPi / denominator, e.lobe * (1.0 - e.rise) / denominator,
+      shared[static_cast<std::size_t>(l.grazing())] = diffuse[static_cast<std::size_t>(c)] * e.body_slope / denominator;
+      const std::array<double, 3> own = {body_over_pi / denominator, e.lobe * (1.0 - e.rise) / denominator,
                                          e.lobe * e.rise / denominator};
       const std::array<int, 3> own_index = {l.rho_d(c), l.normal(c), l.grazing_amplitude(c)};
       finite = finite && std::isfinite(shared[static_cast<std::size_t>(l.grazing())]) && std::isfinite(own[0]) &&
