@@ -32,7 +32,9 @@ constexpr double kMaxLogRatio = 4.0;
 /// The estimates grouped by half vector (math/equal_directions.h): estimates at one h share t,
 /// so each criterion evaluation takes one logarithm per group.
 struct Estimates {
-  std::vector<Vec3> h;          ///< per group
+  // Per group: h as three arrays (the ellipse's loop over them then runs two groups per
+  // instruction; a Vec3 array interleaves them).
+  std::vector<double> hx, hy, hz;
   std::vector<double> n;        ///< estimates in the group
   std::vector<double> mean;     ///< mean of sqrt(max(p, 0)) over the group
   std::vector<double> scatter;  ///< sum of (sqrt(max(p, 0)) - mean)^2 over the group
@@ -52,13 +54,13 @@ struct Estimates {
 
 /// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
 void set_profile_terms(Estimates& e) {
-  const std::size_t groups = e.h.size();
+  const std::size_t groups = e.hz.size();
   e.z.resize(groups);
   e.nz.resize(groups);
   e.scatter_q.resize(groups);
   e.q_sum.resize(groups);
   for (std::size_t i = 0; i < groups; ++i) {
-    const double factor = e.h[i].z * e.h[i].z;
+    const double factor = e.hz[i] * e.hz[i];
     e.z[i] = e.mean[i] * factor;
     e.nz[i] = e.n[i] * e.z[i];
     e.scatter_q[i] = e.scatter[i] * factor * factor;
@@ -78,18 +80,25 @@ void set_profile_terms(Estimates& e) {
 /// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
 double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
   const double c = std::cos(phi0), sn = std::sin(phi0);
-  t.resize(e.h.size());
-  double t_max = 0.0;
+  const std::size_t groups = e.hz.size();
+  t.resize(groups);
+  double* out = t.data();
+  const double* hx = e.hx.data();
+  const double* hy = e.hy.data();
+  const double* hz = e.hz.data();
   // 1 + s of every group first (divisions without a call between them), then the logarithms.
-  for (std::size_t i = 0; i < e.h.size(); ++i) {
-    const Vec3& h = e.h[i];
-    const double x = (h.x * c + h.y * sn) / (h.z * ax);
-    const double y = (-h.x * sn + h.y * c) / (h.z * ay);
-    t[i] = 1.0 + x * x + y * y;
+  for (std::size_t i = 0; i < groups; ++i) {
+    const double x = (hx[i] * c + hy[i] * sn) / (hz[i] * ax);
+    const double y = (-hx[i] * sn + hy[i] * c) / (hz[i] * ay);
+    out[i] = 1.0 + x * x + y * y;
   }
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    t[i] = std::log(t[i]);
-    if (i == 0 || t_max < t[i]) t_max = t[i];
+  if (groups == 0) return 0.0;
+  out[0] = std::log(out[0]);
+  double t_max = out[0];
+  for (std::size_t i = 1; i < groups; ++i) {
+    const double v = std::log(out[i]);
+    out[i] = v;
+    if (t_max < v) t_max = v;
   }
   return t_max;
 }
@@ -128,23 +137,31 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
       mean.push_back(sum[b] / count[b]);
     }
   }
+  // The spacing below each centre (the same subtraction as per group, done once per centre).
+  const std::size_t centres = centre.size();
+  std::array<double, kProfileBins> below{};
+  for (std::size_t k = 1; k < centres; ++k) below[k] = centre[k] - centre[k - 1];
+  const double* ts = t.data();
+  const int* bins = bin.data();
+  const double* ns = e.n.data();
+  const double* zs = e.z.data();
+  const double* scatter = e.scatter_q.data();
   double residual = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     // The first centre above t[i] (what upper_bound would find): the group's own bin is
     // non-empty, and every centre before it lies below t[i], every one after it above.
-    const int b = bin[i];
-    const auto upper = centre.begin() + position[b] + (centre[position[b]] > t[i] ? 0 : 1);
+    const std::size_t own = static_cast<std::size_t>(position[static_cast<std::size_t>(bins[i])]);
+    const std::size_t k = own + (centre[own] > ts[i] ? 0 : 1);
     double fit = 0.0;
-    if (upper == centre.begin()) {
+    if (k == 0) {
       fit = mean.front();
-    } else if (upper == centre.end()) {
+    } else if (k == centres) {
       fit = mean.back();
     } else {
-      const std::size_t k = static_cast<std::size_t>(upper - centre.begin());
-      const double w = (t[i] - centre[k - 1]) / (centre[k] - centre[k - 1]);
+      const double w = (ts[i] - centre[k - 1]) / below[k];
       fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
     }
-    residual += e.n[i] * (e.z[i] - fit) * (e.z[i] - fit) + e.scatter_q[i];
+    residual += ns[i] * (zs[i] - fit) * (zs[i] - fit) + scatter[i];
   }
   return residual / total_variance;
 }
@@ -243,13 +260,17 @@ LobeAxes estimate_lobe_axes(const std::vector<Vec3>& h, const std::vector<double
   }
   const DirectionGroups groups = all_groups ? used_groups(*all_groups, used) : group_equal_directions(used_h);
   Estimates e;
-  e.h.resize(groups.count);
+  e.hx.resize(groups.count);
+  e.hy.resize(groups.count);
+  e.hz.resize(groups.count);
   e.n.assign(groups.count, 0.0);
   e.mean.assign(groups.count, 0.0);
   e.scatter.assign(groups.count, 0.0);
   for (std::size_t i = 0; i < used_h.size(); ++i) {
     const int g = groups.group[i];
-    e.h[g] = used_h[i];
+    e.hx[g] = used_h[i].x;
+    e.hy[g] = used_h[i].y;
+    e.hz[g] = used_h[i].z;
     e.n[g] += 1.0;
     e.mean[g] += roots[i];
   }
