@@ -5,9 +5,11 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -126,10 +128,17 @@ TEST_CASE("process: previews and upload parses are made on --render-slots thread
   CHECK(png->body.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
   const auto counts = nice_counts();
   INFO("threads per nice value: " << json(counts).dump());
-  CHECK(counts.count(9) == 1);
+  // Counted from the daemon's own nice value (this test's, which it inherits): the render
+  // threads and the upload lane's stay 9 steps below the connection threads also when the
+  // tests run under `nice`, and the fit worker 10 steps (19 at most).
+  const int base = getpriority(PRIO_PROCESS, 0);
+  const int lowered = std::min(19, base + 9);
+  REQUIRE(lowered != base);
+  CHECK(counts.count(lowered) == 1);
   // The render threads and the upload lane's (one of each per slot), and no other.
-  CHECK(counts.at(9) == 2 * 3);
-  CHECK(counts.count(0) == 1);  // the connection threads keep the normal priority
+  CHECK(counts.at(lowered) == 2 * 3 + (std::min(19, base + 10) == lowered ? 1 : 0));
+  CHECK(counts.count(base) == 1);  // the connection threads keep the daemon's priority
+  CHECK(counts.count(std::min(19, base + 10)) == 1);  // the fit worker
 }
 
 TEST_CASE("process: accepted jobs survive kill -9 and run after the restart", "[process]") {

@@ -39,8 +39,8 @@ class LaneBusy : public std::runtime_error {
 
 class PriorityLane {
  public:
-  /// `threads` >= 1 threads at nice value `nice` (0..19) and as many slots; `after_release`
-  /// runs after every slot's release (WorkSlots).
+  /// `threads` >= 1 threads whose nice value lies `nice` (0..19) above the caller's (19 at
+  /// most) and as many slots; `after_release` runs after every slot's release (WorkSlots).
   PriorityLane(int threads, int nice, std::function<void()> after_release = {})
       : slots_(threads, std::move(after_release)), pool_(slots_.capacity(), nice) {}
 

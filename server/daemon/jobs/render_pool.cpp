@@ -1,6 +1,7 @@
 #include "daemon/jobs/render_pool.h"
 
-#include <sys/resource.h>
+#include "daemon/jobs/thread_priority.h"
+
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -87,10 +88,11 @@ void RenderPool::run_task(std::function<void()> work, const std::function<bool()
 }
 
 void RenderPool::thread_main(int nice) {
-  // Lowered once, for this thread only (Linux: the nice value is per thread); if the call fails
-  // the thread keeps the normal priority, which only makes renders compete with status reads.
+  // Lowered once, for this thread only, below the connection threads' (thread_priority.h); if
+  // the call fails the thread keeps their priority, which only makes renders compete with
+  // status reads.
   const auto tid = static_cast<pid_t>(syscall(SYS_gettid));
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(tid), nice);
+  (void)lower_thread_priority(nice);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     thread_ids_.push_back(tid);

@@ -34,7 +34,8 @@ class RenderAbandoned : public std::runtime_error {
 
 class RenderPool {
  public:
-  /// Starts `threads` >= 1 threads, each lowering its own nice value to `nice` (0..19) first.
+  /// Starts `threads` >= 1 threads, each raising its own nice value by `nice` (0..19) first,
+  /// from the one it started with (thread_priority.h; 19 at most).
   RenderPool(int threads, int nice);
   ~RenderPool();
   RenderPool(const RenderPool&) = delete;

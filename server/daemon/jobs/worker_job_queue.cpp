@@ -1,15 +1,13 @@
 #include "daemon/jobs/worker_job_queue.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
+#include "daemon/jobs/thread_priority.h"
 
 #include <utility>
 
 namespace brdfmap::service {
 
 namespace {
-// The nice value of a fit worker thread (0 = the HTTP threads' priority, 19 = the lowest).
+// How far a fit worker thread's nice value lies above the HTTP threads' (19 at most).
 constexpr int kWorkerNice = 10;
 }  // namespace
 
@@ -46,7 +44,7 @@ void WorkerJobQueue::lower_worker_priority() {
   // request is answered and a lease renewed on time while every worker computes (Linux: the
   // nice value is per thread). If the call fails the worker keeps the normal priority, which
   // is only slower to answer beside.
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  (void)lower_thread_priority(kWorkerNice);
 }
 
 }  // namespace brdfmap::service
