@@ -681,19 +681,21 @@ TEST_CASE("thread slice: asking keeps a lowered nice value") {
 
 TEST_CASE("render pool: its threads run at the lowered nice value, the caller's does not change") {
   const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  REQUIRE(own_nice < 7);  // else the pool could not be seen to lower anything
+  // Seven steps below the caller, counted from its nice value (also under `nice`).
+  const int lowered = own_nice + 7;
+  REQUIRE(lowered <= 19);  // else the pool could not be seen to lower by seven
   RenderPool pool(2, 7);
   const std::vector<pid_t> ids = pool.thread_ids();
   REQUIRE(ids.size() == 2);
   for (const pid_t id : ids) {
     errno = 0;
-    CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(id)) == 7);
+    CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(id)) == lowered);
     CHECK(errno == 0);
   }
   // The work runs on one of them, at that priority, and its value comes back to the caller.
   const auto ran_on = pool.run([] { return static_cast<pid_t>(syscall(SYS_gettid)); }, {});
   CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
-  CHECK(pool.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }, {}) == 7);
+  CHECK(pool.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }, {}) == lowered);
   CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
   // What the work throws reaches the caller.
   CHECK_THROWS_WITH(pool.run([]() -> int { throw ApiError(409, "not-gridded", "scattered"); }, {}),
@@ -738,7 +740,8 @@ TEST_CASE("render pool: work its waiter gave up on before it started never runs,
 
 TEST_CASE("upload lane: the work runs at the lowered nice value and its errors reach the caller") {
   const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  REQUIRE(own_nice < 6);  // else the lane could not be seen to lower anything
+  const int lowered = own_nice + 6;  // six steps below the caller
+  REQUIRE(lowered <= 19);  // else the lane could not be seen to lower by six
   PriorityLane lane(2, 6);
   REQUIRE(lane.thread_ids().size() == 2);
   const auto tid = [] { return static_cast<pid_t>(syscall(SYS_gettid)); };
@@ -749,7 +752,7 @@ TEST_CASE("upload lane: the work runs at the lowered nice value and its errors r
   const auto ids = lane.thread_ids();
   CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
   CHECK(lane.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); },
-                 std::chrono::seconds(1), stays) == 6);
+                 std::chrono::seconds(1), stays) == lowered);
   CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
   // A bad table's error comes back to the connection thread (its 400), the slot is given back.
   CHECK_THROWS_WITH(lane.run([]() -> int { throw brdfmap::FormatError("upload: line 3: bad"); },
