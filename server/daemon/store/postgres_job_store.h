@@ -12,7 +12,9 @@
 //  * complete() writes the result once: the results table's primary key is the job id and the
 //    job's UPDATE requires the caller to hold the lease, both in one transaction. A second
 //    writer is refused by the database (unique violation or no row owned), not by timing.
-//  * Every statement is parameterised (PQexecParams); uploads travel as binary bytea.
+//  * Every statement is parameterised and prepared once per connection (PQsendPrepare, then
+//    PQsendQueryPrepared); uploads travel as binary bytea. Migrations and transaction control
+//    run unprepared.
 //  * One connection per object, used under a mutex. A broken connection (database restarted)
 //    fails the operation in progress with PostgresError and is re-established at the next one;
 //    nothing is retried behind the caller's back, since a statement may have committed.
