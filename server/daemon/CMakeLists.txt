@@ -45,6 +45,7 @@ add_library(brdfmap_service STATIC
   routes/render_flights.cpp
   routes/job_document.cpp
   jobs/render_pool.cpp
+  jobs/finished_jobs.cpp
   jobs/thread_priority.cpp
   jobs/work_slots.cpp
   http/http_params.cpp

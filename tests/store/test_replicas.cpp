@@ -582,3 +582,41 @@ TEST_CASE("replicas: Server-Timing tells a status read's database time apart fro
   CHECK(std::regex_match(live->get_header_value("Server-Timing"), std::regex(R"(app;dur=[0-9]+\.[0-9]{3})")));
   CHECK(a.terminate() == 0);
 }
+
+TEST_CASE("replicas: a finished job read through one replica and deleted through another is gone "
+          "from both at once", "[store][replicas]") {
+  Setup setup;
+  Replica a("d0", setup.dir, setup.url_file, {"--workers", "1", "--poll-interval-ms", "100", "--log-level", "warn"});
+  Replica b("d1", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  const auto posted = http_post(a.port(), brdfmap::testing::small_csv_table(), "kept-1");
+  REQUIRE(posted);
+  REQUIRE(posted->status == 202);
+  const std::string id = json::parse(posted->body).at("id").get<std::string>();
+  REQUIRE(wait_all_finished(setup.conninfo, std::chrono::seconds(60)));
+  const std::string path = "/v1/fits/" + id;
+  // Read twice through b: the second answer comes from what b kept of the finished job (a key
+  // lookup on the database), and must be the same document, result included.
+  const auto first = http_get(b.port(), path);
+  REQUIRE(first);
+  REQUIRE(first->status == 200);
+  REQUIRE(json::parse(first->body).at("status") == "succeeded");
+  REQUIRE(json::parse(first->body).contains("result"));
+  const auto second = http_get(b.port(), path);
+  REQUIRE(second);
+  CHECK(second->status == 200);
+  CHECK(second->body == first->body);
+  CHECK(second->body == http_get(a.port(), path)->body);
+  // Deleted through a: b answers 404 at once.
+  httplib::Client c("127.0.0.1", a.port());
+  const auto removed = c.Delete(path.c_str());
+  REQUIRE(removed);
+  REQUIRE(removed->status == 204);
+  const auto gone = http_get(b.port(), path);
+  REQUIRE(gone);
+  CHECK(gone->status == 404);
+  const auto gone_again = http_get(b.port(), path);
+  REQUIRE(gone_again);
+  CHECK(gone_again->status == 404);
+  CHECK(a.terminate() == 0);
+  CHECK(b.terminate() == 0);
+}

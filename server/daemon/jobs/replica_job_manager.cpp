@@ -164,6 +164,16 @@ JobSnapshot ReplicaJobManager::snapshot(const JobRecord& record) const {
 }
 
 std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
+  if (std::optional<JobWithResult> kept = finished_.find(id)) {
+    try {
+      if (reads()->exists(id)) return std::move(kept->job);
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+      throw database_unavailable(e);
+    }
+    finished_.forget(id);  // deleted, maybe through another replica
+    return std::nullopt;
+  }
   std::optional<JobRecord> record;
   try {
     record = reads()->get(id);
@@ -176,6 +186,16 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
 }
 
 std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::string& id) const {
+  if (std::optional<JobWithResult> kept = finished_.find(id)) {
+    try {
+      if (reads()->exists(id)) return kept;
+    } catch (const PostgresError& e) {
+      note_outage(e.what());
+      throw database_unavailable(e);
+    }
+    finished_.forget(id);  // deleted, maybe through another replica
+    return std::nullopt;
+  }
   std::optional<std::pair<JobRecord, std::optional<std::string>>> found;
   try {
     found = reads()->get_with_result(id);
@@ -187,7 +207,9 @@ std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::strin
   // As JobQueue::get_with_result: a cancelled job's result row carries no document to show.
   std::optional<std::string> result;
   if (found->first.status != JobStatus::cancelled) result = std::move(found->second);
-  return JobWithResult{snapshot(found->first), std::move(result)};
+  JobWithResult job{snapshot(found->first), std::move(result)};
+  finished_.remember(job);  // only when finished
+  return job;
 }
 
 std::optional<JobPage> ReplicaJobManager::list_page(const std::string& status,
@@ -244,6 +266,7 @@ JobQueue::DeleteOutcome ReplicaJobManager::cancel_or_remove(const std::string& i
           break;  // finished meanwhile: removed below, as a DELETE of a finished job is
       }
     }
+    finished_.forget(id);
     return store->remove(id) ? DeleteOutcome::removed : DeleteOutcome::not_found;
   } catch (const PostgresError& e) {
     note_outage(e.what());

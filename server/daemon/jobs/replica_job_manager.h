@@ -10,7 +10,8 @@
 //    replica stops it as cancelled. The result is written once by complete(), retried while
 //    the database is unreachable.
 //  * Every read (GET of a job, a result, a list) goes to the database, so any replica answers
-//    for every job. While the database cannot be reached, reads and submissions throw ApiError
+//    for every job (a finished job read before asks only whether it still exists:
+//    finished_jobs.h). While the database cannot be reached, reads and submissions throw ApiError
 //    503 (problem type database-unavailable, Retry-After) and the workers wait; connections are
 //    re-established by the store at the next operation, so the replica recovers by itself.
 //  * stop() interrupts the fits running here and gives their jobs back to the queue.
@@ -26,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/jobs/finished_jobs.h"
 #include "daemon/jobs/worker_job_queue.h"
 #include "daemon/store/postgres_job_store.h"
 
@@ -66,8 +68,9 @@ class ReplicaJobManager : public WorkerJobQueue {
   std::vector<std::string> start() override;
   Submitted submit(JobRecord record, const std::string& upload,
                    std::shared_ptr<const BrdfTable> parsed = nullptr) override;
+  /// A finished job read before (FinishedJobs) costs a key lookup on the database; any other
+  /// one statement (PostgresJobStore::get_with_result for get_with_result).
   std::optional<JobSnapshot> get(const std::string& id) const override;
-  /// One statement (PostgresJobStore::get_with_result).
   std::optional<JobWithResult> get_with_result(const std::string& id) const override;
   /// One statement on the database (PostgresJobStore::list_page).
   std::optional<JobPage> list_page(const std::string& status, const std::string& after,
@@ -144,6 +147,11 @@ class ReplicaJobManager : public WorkerJobQueue {
   std::unique_ptr<PostgresJobStore> heartbeats_;  ///< lease renewals and gauges
   std::vector<std::unique_ptr<PostgresJobStore>> worker_stores_;
 
+  /// Finished jobs read by requests (status reads of the same jobs are the most frequent
+  /// request): kept with their results, asked for by id, answered once the database says
+  /// the job still exists. Why 256 and 16 MiB: a few result documents of a few KB each per
+  /// job being watched; a job not kept costs one full read.
+  mutable FinishedJobs finished_{256, std::size_t{16} << 20};
   std::map<std::string, Running> running_;
   std::uint64_t wake_generation_ = 0;
   mutable std::atomic<bool> outage_{false};

@@ -710,6 +710,14 @@ std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {
   return row_to_record(res.get(), 0);
 }
 
+bool PostgresJobStore::exists(const std::string& id) {
+  const std::string op = "look up job '" + id + "'";
+  const auto lock = acquire();
+  conn_->ensure_connected(op);
+  const ResultPtr res = conn_->exec(op, "SELECT 1 FROM jobs WHERE id = $1", {text(id)});
+  return PQntuples(res.get()) == 1;
+}
+
 std::optional<std::pair<JobRecord, std::optional<std::string>>>
 PostgresJobStore::get_with_result(const std::string& id) {
   const std::string op = "get job '" + id + "' with its result";

@@ -143,6 +143,8 @@ class PostgresJobStore {
   std::size_t queued_up_to(std::size_t cap);
 
   std::optional<JobRecord> get(const std::string& id);
+  /// Whether a job with this id is stored (one key lookup that reads nothing else).
+  bool exists(const std::string& id);
   /// get() and load_result() in one statement: the record and its result document
   /// (std::nullopt when it has none yet); std::nullopt when the job does not exist.
   std::optional<std::pair<JobRecord, std::optional<std::string>>> get_with_result(
