@@ -19,6 +19,7 @@
 
 #include "daemon/http/head_limits.h"
 #include "daemon/http/thread_slice.h"
+#include "daemon/jobs/finished_jobs.h"
 #include "daemon/jobs/job_manager.h"
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
@@ -907,4 +908,61 @@ TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histo
   CHECK(lanes.find("# TYPE brdfmap_upload_slots_in_use gauge\n") != std::string::npos);
   CHECK(lanes.find("\nbrdfmap_upload_slots_waiting 4\n") != std::string::npos);
   CHECK(lanes.find("# TYPE brdfmap_upload_slots_waiting gauge\n") != std::string::npos);
+}
+
+namespace {
+brdfmap::service::JobWithResult finished_job(const std::string& id, brdfmap::service::JobStatus status,
+                                             std::optional<std::string> result) {
+  brdfmap::service::JobWithResult job;
+  job.job.record.id = id;
+  job.job.record.status = status;
+  job.result_json = std::move(result);
+  return job;
+}
+}  // namespace
+
+TEST_CASE("finished jobs: only finished ones are kept, the least recently used go first, "
+          "within the count and the bytes") {
+  using brdfmap::service::FinishedJobs;
+  using brdfmap::service::JobStatus;
+  FinishedJobs kept(3, 1 << 20);
+  kept.remember(finished_job("queued", JobStatus::queued, std::nullopt));
+  kept.remember(finished_job("running", JobStatus::running, std::nullopt));
+  CHECK(kept.size() == 0);
+  kept.remember(finished_job("a", JobStatus::succeeded, std::string("{\"a\":1}")));
+  kept.remember(finished_job("b", JobStatus::failed, std::string("{}")));
+  kept.remember(finished_job("c", JobStatus::cancelled, std::nullopt));
+  REQUIRE(kept.size() == 3);
+  const auto a = kept.find("a");  // now the most recently used
+  REQUIRE(a);
+  CHECK(a->job.record.status == JobStatus::succeeded);
+  CHECK(a->result_json == std::string("{\"a\":1}"));
+  kept.remember(finished_job("d", JobStatus::succeeded, std::string("{}")));
+  CHECK(kept.size() == 3);
+  CHECK_FALSE(kept.find("b"));  // the least recently used went
+  CHECK(kept.find("a"));
+  CHECK(kept.find("c"));
+  CHECK(kept.find("d"));
+  kept.forget("c");
+  CHECK_FALSE(kept.find("c"));
+  CHECK(kept.size() == 2);
+  // Remembered again: the newer copy replaces the older one.
+  kept.remember(finished_job("a", JobStatus::succeeded, std::string("{\"a\":2}")));
+  CHECK(kept.size() == 2);
+  CHECK(kept.find("a")->result_json == std::string("{\"a\":2}"));
+
+  // The bytes: a document above the bound is never kept, and older ones make room for new ones.
+  FinishedJobs small(100, 8192);
+  small.remember(finished_job("huge", JobStatus::succeeded, std::string(10000, 'x')));
+  CHECK(small.size() == 0);
+  for (int i = 0; i < 10; ++i) {
+    small.remember(finished_job("j" + std::to_string(i), JobStatus::succeeded, std::string(2000, 'x')));
+  }
+  CHECK(small.size() >= 1);
+  CHECK(small.size() < 4);  // about 2 KB each within 8 KB
+  CHECK(small.find("j9"));
+  CHECK_FALSE(small.find("j0"));
+  FinishedJobs none(0, 8192);
+  none.remember(finished_job("a", JobStatus::succeeded, std::nullopt));
+  CHECK(none.size() == 0);
 }
