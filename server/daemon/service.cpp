@@ -4,12 +4,14 @@
 
 #include <chrono>
 #include <exception>
+#include <set>
 
 #include "daemon/heap_release.h"
 #include "daemon/http/head_limits.h"
 #include "daemon/http/http_params.h"
 #include "daemon/http/problem.h"
 #include "daemon/http/server_timing.h"
+#include "daemon/http/thread_slice.h"
 #include "math/errors.h"
 
 namespace brdfmap::service {
@@ -222,15 +224,22 @@ void Service::setup(httplib::Server& server) {
       });
 
   const std::string id = "([^/]+)";
+  // The status reads, lists and probes keep the connection threads' short slice; every other
+  // request runs on the bulk slice until its answer is sent (thread_slice.h).
+  const std::set<std::string> quick = {"/v1/fits", "/v1/fits/{id}", "/livez", "/readyz",
+                                       "/metrics", "/", "/openapi.yaml"};
   auto add_get = [&](const std::string& pattern, const std::string& label, Handler handler) {
     routes_.push_back({"GET", pattern, label});
-    server.Get(pattern, [this, handler](const httplib::Request& req, httplib::Response& res) {
+    const bool bulk = quick.count(label) == 0;
+    server.Get(pattern, [this, handler, bulk](const httplib::Request& req, httplib::Response& res) {
+      if (bulk) begin_bulk_request();
       guarded(req, res, handler);
     });
   };
   auto add_delete = [&](const std::string& pattern, const std::string& label, Handler handler) {
     routes_.push_back({"DELETE", pattern, label});
     server.Delete(pattern, [this, handler](const httplib::Request& req, httplib::Response& res) {
+      begin_bulk_request();
       guarded(req, res, handler);
     });
   };
@@ -238,6 +247,7 @@ void Service::setup(httplib::Server& server) {
     routes_.push_back({"POST", pattern, label});
     server.Post(pattern, [this, handler](const httplib::Request& req, httplib::Response& res,
                                          const httplib::ContentReader& reader) {
+      begin_bulk_request();
       guarded(req, res, [&](const httplib::Request& r, httplib::Response& s) {
         const std::string body = read_body(r, reader);
         handler(r, s, body);
@@ -518,6 +528,7 @@ void Service::refuse_request(int fd, const FramingRefusal& refusal) {
 
 void Service::log_request(const httplib::Request& req, const httplib::Response& res) {
   head_limits_next_request();
+  end_bulk_request();  // the answer is sent: wait for the next request on the short slice
   // httplib's own answers (a head it could not parse) never reached pre_routing: no start time.
   const bool timed = t_request_start != std::chrono::steady_clock::time_point{};
   const double ms = timed ? std::chrono::duration<double, std::milli>(

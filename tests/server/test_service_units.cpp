@@ -665,6 +665,40 @@ TEST_CASE("connection threads: each asks for the short time slice and keeps its 
   CHECK(current_time_slice() != std::chrono::nanoseconds(kConnectionThreadSlice));
 }
 
+TEST_CASE("thread slice: a bulk request runs on the longer slice until it ends; only a thread "
+          "on the connection threads' slice changes") {
+  std::optional<std::chrono::nanoseconds> probe;
+  std::thread([&] {
+    if (request_time_slice(kConnectionThreadSlice)) probe = current_time_slice();
+  }).join();
+  if (probe != std::chrono::nanoseconds(kConnectionThreadSlice)) {
+    WARN("this kernel does not keep a thread's time slice; nothing to check");
+    return;
+  }
+  std::optional<std::chrono::nanoseconds> during, twice, after, other_before, other_during;
+  std::thread([&] {
+    REQUIRE(request_time_slice(kConnectionThreadSlice));
+    begin_bulk_request();
+    during = current_time_slice();
+    begin_bulk_request();  // already on it: nothing changes, one end restores
+    twice = current_time_slice();
+    end_bulk_request();
+    after = current_time_slice();
+    end_bulk_request();  // nothing to restore
+  }).join();
+  CHECK(during == std::chrono::nanoseconds(kBulkRequestSlice));
+  CHECK(twice == std::chrono::nanoseconds(kBulkRequestSlice));
+  CHECK(after == std::chrono::nanoseconds(kConnectionThreadSlice));
+  std::thread([&] {
+    REQUIRE(request_time_slice(std::chrono::microseconds(700)));  // not a connection thread's
+    other_before = current_time_slice();
+    begin_bulk_request();
+    other_during = current_time_slice();
+    end_bulk_request();
+  }).join();
+  CHECK(other_during == other_before);
+}
+
 TEST_CASE("thread slice: asking keeps a lowered nice value") {
   std::optional<std::chrono::nanoseconds> slice;
   int nice_after = -100;

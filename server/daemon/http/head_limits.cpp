@@ -153,6 +153,7 @@ void MeteredTaskQueue::enqueue(std::function<void()> fn) {
     t_state.metered = true;
     t_state.fd = -1;  // each task is one connection
     fn();
+    end_bulk_request();  // a connection that ended in a bulk request's answer
   });
 }
 

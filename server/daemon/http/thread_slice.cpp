@@ -46,6 +46,24 @@ bool request_time_slice(std::chrono::nanoseconds slice) {
 #endif
 }
 
+namespace {
+thread_local bool t_bulk = false;
+}  // namespace
+
+void begin_bulk_request() {
+  if (t_bulk) return;
+  const auto slice = current_time_slice();
+  // Only a thread that has the connection threads' slice (the kernel took it) changes it.
+  if (!slice || *slice != std::chrono::nanoseconds(kConnectionThreadSlice)) return;
+  t_bulk = request_time_slice(kBulkRequestSlice);
+}
+
+void end_bulk_request() {
+  if (!t_bulk) return;
+  t_bulk = false;
+  (void)request_time_slice(kConnectionThreadSlice);
+}
+
 std::optional<std::chrono::nanoseconds> current_time_slice() {
 #if defined(SYS_sched_getattr)
   SchedAttr attr;

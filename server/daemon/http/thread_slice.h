@@ -17,6 +17,23 @@ namespace brdfmap::service {
 /// The slice the connection threads ask for.
 inline constexpr std::chrono::microseconds kConnectionThreadSlice{300};
 
+/// The slice a connection thread runs a bulk request on: everything but the status reads,
+/// lists and probes (uploads, deletions, evaluations, previews, plots, tables, exports). Why:
+/// the 64-client mix's status reads that wait longest arrive in bursts with bulk requests on
+/// the other connections, all woken at once; among threads woken together the scheduler runs
+/// the earliest virtual deadline first, which the shorter slice gives, so the status reads and
+/// lists are answered before the bulk requests' CPU instead of after a fair share of it.
+/// Longer than the kernel's default (0.75 ms x (1 + log2 cores)), so that the database's
+/// backends, which answer the status reads, come first too.
+inline constexpr std::chrono::microseconds kBulkRequestSlice{4000};
+
+/// The calling connection thread runs on kBulkRequestSlice until end_bulk_request() (no
+/// effect when it does already, or when the kernel refused the connection threads' slice).
+void begin_bulk_request();
+/// Back to kConnectionThreadSlice when begin_bulk_request() changed it: after a bulk
+/// request's answer was sent, and when its connection ends.
+void end_bulk_request();
+
 /// Asks for `slice` for the calling thread (its policy, SCHED_OTHER, and nice value kept).
 /// False when the kernel refuses; a kernel without custom slices accepts and ignores it.
 bool request_time_slice(std::chrono::nanoseconds slice);
