@@ -23,6 +23,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/http/thread_slice.h"
 #include "daemon/store/data_dir_lock.h"
 #include "daemon/jobs/replica_job_manager.h"
 #include "daemon/server_config.h"
@@ -192,6 +193,10 @@ int main(int argc, char** argv) {
         _exit(1);
       }
     });
+    // The accepting thread (this one) only hands new connections to the connection threads:
+    // on their short slice it does so before a render, a fit or another program's slice ends
+    // (a client polling with a new connection per request waits for it first).
+    (void)request_time_slice(kConnectionThreadSlice);
     const bool listened = server.listen_after_bind();
     if (!listened) logger->error("the listening socket failed");
     service.stop();
