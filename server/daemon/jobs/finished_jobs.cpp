@@ -11,10 +11,10 @@ std::size_t FinishedJobs::bytes_of(const JobWithResult& job) {
   return bytes;
 }
 
-std::optional<JobWithResult> FinishedJobs::find(const std::string& id) {
+std::shared_ptr<const JobWithResult> FinishedJobs::find(const std::string& id) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return std::nullopt;
+  if (it == jobs_.end()) return nullptr;
   order_.splice(order_.begin(), order_, it->second.place);
   return it->second.job;
 }
@@ -24,14 +24,16 @@ void FinishedJobs::remember(const JobWithResult& job) {
   const std::size_t bytes = bytes_of(job);
   if (bytes > max_bytes_) return;
   const std::string& id = job.job.record.id;
+  // The progress of a finished job is never shown; a snapshot keeps none. Copied before the
+  // lock is taken.
+  auto kept = std::make_shared<const JobWithResult>(
+      JobWithResult{JobSnapshot{job.job.record, std::nullopt}, job.result_json});
   std::lock_guard<std::mutex> lock(mutex_);
   if (const auto it = jobs_.find(id); it != jobs_.end()) erase(it);
   while (!order_.empty() && (jobs_.size() >= max_jobs_ || bytes_ + bytes > max_bytes_)) {
     erase(jobs_.find(order_.back()));
   }
   order_.push_front(id);
-  // The progress of a finished job is never shown; a snapshot keeps none.
-  JobWithResult kept{JobSnapshot{job.job.record, std::nullopt}, job.result_json};
   jobs_.emplace(id, Entry{std::move(kept), bytes, order_.begin()});
   bytes_ += bytes;
 }

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <list>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -26,8 +27,9 @@ class FinishedJobs {
   FinishedJobs(std::size_t max_jobs, std::size_t max_bytes)
       : max_jobs_(max_jobs), max_bytes_(max_bytes) {}
 
-  /// The kept job (most recently used now); std::nullopt when it is not kept.
-  std::optional<JobWithResult> find(const std::string& id);
+  /// The kept job (most recently used now); null when it is not kept. Shared, so that the
+  /// lock is held for a lookup only, not for a copy of the document.
+  std::shared_ptr<const JobWithResult> find(const std::string& id);
   /// Keeps `job` when it is finished and small enough; anything else is ignored.
   void remember(const JobWithResult& job);
   void forget(const std::string& id);
@@ -35,7 +37,7 @@ class FinishedJobs {
 
  private:
   struct Entry {
-    JobWithResult job;
+    std::shared_ptr<const JobWithResult> job;
     std::size_t bytes = 0;
     std::list<std::string>::iterator place;  ///< in order_
   };

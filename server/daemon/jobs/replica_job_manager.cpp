@@ -164,9 +164,9 @@ JobSnapshot ReplicaJobManager::snapshot(const JobRecord& record) const {
 }
 
 std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
-  if (std::optional<JobWithResult> kept = finished_.find(id)) {
+  if (const auto kept = finished_.find(id)) {
     try {
-      if (reads()->exists(id)) return std::move(kept->job);
+      if (reads()->exists(id)) return kept->job;
     } catch (const PostgresError& e) {
       note_outage(e.what());
       throw database_unavailable(e);
@@ -186,9 +186,9 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
 }
 
 std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::string& id) const {
-  if (std::optional<JobWithResult> kept = finished_.find(id)) {
+  if (const auto kept = finished_.find(id)) {
     try {
-      if (reads()->exists(id)) return kept;
+      if (reads()->exists(id)) return *kept;
     } catch (const PostgresError& e) {
       note_outage(e.what());
       throw database_unavailable(e);
