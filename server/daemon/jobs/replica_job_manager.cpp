@@ -47,10 +47,16 @@ ReplicaJobManager::~ReplicaJobManager() { stop(); }
 
 // Why a pool rather than the connections in turn: a request given a connection that a slow
 // statement holds (an upload's insert, a full list) waited behind it while others stood idle.
-ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
+ReplicaJobManager::ReadLease ReplicaJobManager::reads(ReadKind kind) const {
   const auto asked = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(reads_mutex_);
-  if (free_reads_.empty() && options_.max_waiting_requests > 0 && waiting_reads_ >= options_.max_waiting_requests) {
+  // Why a reserve: uploads and DELETEs hold a connection for several statements each; when a
+  // burst of them took every connection, the status reads and lists behind them waited for
+  // whole transactions.
+  const std::size_t reserve =
+      kind == ReadKind::quick ? 0 : std::min<std::size_t>(kQuickReserve, reads_.size() - 1);
+  const auto available = [this, reserve] { return free_reads_.size() > reserve; };
+  if (!available() && options_.max_waiting_requests > 0 && waiting_reads_ >= options_.max_waiting_requests) {
     server_timing::add_database(std::chrono::steady_clock::now() - asked);
     throw PostgresError("wait for a database connection",
                         "all " + std::to_string(reads_.size()) + " connections for requests are busy and " +
@@ -58,7 +64,7 @@ ReplicaJobManager::ReadLease ReplicaJobManager::reads() const {
                         "");
   }
   ++waiting_reads_;
-  const bool freed = read_freed_.wait_for(lock, options_.request_db_timeout, [this] { return !free_reads_.empty(); });
+  const bool freed = read_freed_.wait_for(lock, options_.request_db_timeout, available);
   --waiting_reads_;
   if (!freed) {
     server_timing::add_database(std::chrono::steady_clock::now() - asked);
@@ -78,7 +84,8 @@ ReplicaJobManager::ReadLease::~ReadLease() {
     std::lock_guard<std::mutex> lock(owner_->reads_mutex_);
     owner_->free_reads_.push_back(store_);
   }
-  owner_->read_freed_.notify_one();
+  // All: the waiters ask for different numbers of free connections (the reserve).
+  owner_->read_freed_.notify_all();
 }
 
 std::vector<std::string> ReplicaJobManager::start() {
@@ -188,7 +195,7 @@ std::optional<JobSnapshot> ReplicaJobManager::get(const std::string& id) const {
 std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::string& id) const {
   if (const auto kept = finished_.find(id)) {
     try {
-      if (reads()->exists(id)) return *kept;
+      if (reads(ReadKind::quick)->exists(id)) return *kept;
     } catch (const PostgresError& e) {
       note_outage(e.what());
       throw database_unavailable(e);
@@ -198,7 +205,7 @@ std::optional<JobWithResult> ReplicaJobManager::get_with_result(const std::strin
   }
   std::optional<std::pair<JobRecord, std::optional<std::string>>> found;
   try {
-    found = reads()->get_with_result(id);
+    found = reads(ReadKind::quick)->get_with_result(id);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -218,7 +225,7 @@ std::optional<JobPage> ReplicaJobManager::list_page(const std::string& status,
   std::optional<std::vector<JobRecord>> records;
   JobPage page;
   try {
-    records = reads()->list_page(status, after, limit, &page.more);
+    records = reads(ReadKind::quick)->list_page(status, after, limit, &page.more);
   } catch (const PostgresError& e) {
     note_outage(e.what());
     throw database_unavailable(e);
@@ -325,7 +332,7 @@ std::size_t ReplicaJobManager::running_count() const {
 
 std::optional<std::string> ReplicaJobManager::not_ready_reason() {
   try {
-    reads()->ping();
+    reads(ReadKind::quick)->ping();
     note_recovered();
     return std::nullopt;
   } catch (const PostgresError& e) {

@@ -137,8 +137,12 @@ class ReplicaJobManager : public WorkerJobQueue {
     PostgresJobStore* store_;
     std::chrono::steady_clock::time_point asked_;  ///< when the request asked for it
   };
+  /// Status reads, lists and readiness (`quick`) may take any free connection; the other
+  /// requests leave kQuickReserve of them free for those.
+  enum class ReadKind { quick, bulk };
+  static constexpr std::size_t kQuickReserve = 2;
   /// Waits up to request_db_timeout for a free connection; PostgresError (503) when none frees.
-  ReadLease reads() const;
+  ReadLease reads(ReadKind kind = ReadKind::bulk) const;
   std::vector<std::unique_ptr<PostgresJobStore>> reads_;  ///< HTTP requests
   mutable std::mutex reads_mutex_;
   mutable std::condition_variable read_freed_;
