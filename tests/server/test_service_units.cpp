@@ -19,6 +19,7 @@
 
 #include "daemon/http/head_limits.h"
 #include "daemon/http/thread_slice.h"
+#include "daemon/jobs/finished_jobs.h"
 #include "daemon/jobs/job_manager.h"
 #include "daemon/store/job_store.h"
 #include "daemon/http/metrics.h"
@@ -664,6 +665,40 @@ TEST_CASE("connection threads: each asks for the short time slice and keeps its 
   CHECK(current_time_slice() != std::chrono::nanoseconds(kConnectionThreadSlice));
 }
 
+TEST_CASE("thread slice: a bulk request runs on the longer slice until it ends; only a thread "
+          "on the connection threads' slice changes") {
+  std::optional<std::chrono::nanoseconds> probe;
+  std::thread([&] {
+    if (request_time_slice(kConnectionThreadSlice)) probe = current_time_slice();
+  }).join();
+  if (probe != std::chrono::nanoseconds(kConnectionThreadSlice)) {
+    WARN("this kernel does not keep a thread's time slice; nothing to check");
+    return;
+  }
+  std::optional<std::chrono::nanoseconds> during, twice, after, other_before, other_during;
+  std::thread([&] {
+    REQUIRE(request_time_slice(kConnectionThreadSlice));
+    begin_bulk_request();
+    during = current_time_slice();
+    begin_bulk_request();  // already on it: nothing changes, one end restores
+    twice = current_time_slice();
+    end_bulk_request();
+    after = current_time_slice();
+    end_bulk_request();  // nothing to restore
+  }).join();
+  CHECK(during == std::chrono::nanoseconds(kBulkRequestSlice));
+  CHECK(twice == std::chrono::nanoseconds(kBulkRequestSlice));
+  CHECK(after == std::chrono::nanoseconds(kConnectionThreadSlice));
+  std::thread([&] {
+    REQUIRE(request_time_slice(std::chrono::microseconds(700)));  // not a connection thread's
+    other_before = current_time_slice();
+    begin_bulk_request();
+    other_during = current_time_slice();
+    end_bulk_request();
+  }).join();
+  CHECK(other_during == other_before);
+}
+
 TEST_CASE("thread slice: asking keeps a lowered nice value") {
   std::optional<std::chrono::nanoseconds> slice;
   int nice_after = -100;
@@ -681,19 +716,21 @@ TEST_CASE("thread slice: asking keeps a lowered nice value") {
 
 TEST_CASE("render pool: its threads run at the lowered nice value, the caller's does not change") {
   const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  REQUIRE(own_nice < 7);  // else the pool could not be seen to lower anything
+  // Seven steps below the caller, counted from its nice value (also under `nice`).
+  const int lowered = own_nice + 7;
+  REQUIRE(lowered <= 19);  // else the pool could not be seen to lower by seven
   RenderPool pool(2, 7);
   const std::vector<pid_t> ids = pool.thread_ids();
   REQUIRE(ids.size() == 2);
   for (const pid_t id : ids) {
     errno = 0;
-    CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(id)) == 7);
+    CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(id)) == lowered);
     CHECK(errno == 0);
   }
   // The work runs on one of them, at that priority, and its value comes back to the caller.
   const auto ran_on = pool.run([] { return static_cast<pid_t>(syscall(SYS_gettid)); }, {});
   CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
-  CHECK(pool.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }, {}) == 7);
+  CHECK(pool.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }, {}) == lowered);
   CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
   // What the work throws reaches the caller.
   CHECK_THROWS_WITH(pool.run([]() -> int { throw ApiError(409, "not-gridded", "scattered"); }, {}),
@@ -738,7 +775,8 @@ TEST_CASE("render pool: work its waiter gave up on before it started never runs,
 
 TEST_CASE("upload lane: the work runs at the lowered nice value and its errors reach the caller") {
   const int own_nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
-  REQUIRE(own_nice < 6);  // else the lane could not be seen to lower anything
+  const int lowered = own_nice + 6;  // six steps below the caller
+  REQUIRE(lowered <= 19);  // else the lane could not be seen to lower by six
   PriorityLane lane(2, 6);
   REQUIRE(lane.thread_ids().size() == 2);
   const auto tid = [] { return static_cast<pid_t>(syscall(SYS_gettid)); };
@@ -749,7 +787,7 @@ TEST_CASE("upload lane: the work runs at the lowered nice value and its errors r
   const auto ids = lane.thread_ids();
   CHECK(std::find(ids.begin(), ids.end(), ran_on) != ids.end());
   CHECK(lane.run([] { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); },
-                 std::chrono::seconds(1), stays) == 6);
+                 std::chrono::seconds(1), stays) == lowered);
   CHECK(getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))) == own_nice);
   // A bad table's error comes back to the connection thread (its 400), the slot is given back.
   CHECK_THROWS_WITH(lane.run([]() -> int { throw brdfmap::FormatError("upload: line 3: bad"); },
@@ -904,4 +942,61 @@ TEST_CASE("metrics: Prometheus text with counters, gauges and a cumulative histo
   CHECK(lanes.find("# TYPE brdfmap_upload_slots_in_use gauge\n") != std::string::npos);
   CHECK(lanes.find("\nbrdfmap_upload_slots_waiting 4\n") != std::string::npos);
   CHECK(lanes.find("# TYPE brdfmap_upload_slots_waiting gauge\n") != std::string::npos);
+}
+
+namespace {
+brdfmap::service::JobWithResult finished_job(const std::string& id, brdfmap::service::JobStatus status,
+                                             std::optional<std::string> result) {
+  brdfmap::service::JobWithResult job;
+  job.job.record.id = id;
+  job.job.record.status = status;
+  job.result_json = std::move(result);
+  return job;
+}
+}  // namespace
+
+TEST_CASE("finished jobs: only finished ones are kept, the least recently used go first, "
+          "within the count and the bytes") {
+  using brdfmap::service::FinishedJobs;
+  using brdfmap::service::JobStatus;
+  FinishedJobs kept(3, 1 << 20);
+  kept.remember(finished_job("queued", JobStatus::queued, std::nullopt));
+  kept.remember(finished_job("running", JobStatus::running, std::nullopt));
+  CHECK(kept.size() == 0);
+  kept.remember(finished_job("a", JobStatus::succeeded, std::string("{\"a\":1}")));
+  kept.remember(finished_job("b", JobStatus::failed, std::string("{}")));
+  kept.remember(finished_job("c", JobStatus::cancelled, std::nullopt));
+  REQUIRE(kept.size() == 3);
+  const auto a = kept.find("a");  // now the most recently used
+  REQUIRE(a);
+  CHECK(a->job.record.status == JobStatus::succeeded);
+  CHECK(a->result_json == std::string("{\"a\":1}"));
+  kept.remember(finished_job("d", JobStatus::succeeded, std::string("{}")));
+  CHECK(kept.size() == 3);
+  CHECK_FALSE(kept.find("b"));  // the least recently used went
+  CHECK(kept.find("a"));
+  CHECK(kept.find("c"));
+  CHECK(kept.find("d"));
+  kept.forget("c");
+  CHECK_FALSE(kept.find("c"));
+  CHECK(kept.size() == 2);
+  // Remembered again: the newer copy replaces the older one.
+  kept.remember(finished_job("a", JobStatus::succeeded, std::string("{\"a\":2}")));
+  CHECK(kept.size() == 2);
+  CHECK(kept.find("a")->result_json == std::string("{\"a\":2}"));
+
+  // The bytes: a document above the bound is never kept, and older ones make room for new ones.
+  FinishedJobs small(100, 8192);
+  small.remember(finished_job("huge", JobStatus::succeeded, std::string(10000, 'x')));
+  CHECK(small.size() == 0);
+  for (int i = 0; i < 10; ++i) {
+    small.remember(finished_job("j" + std::to_string(i), JobStatus::succeeded, std::string(2000, 'x')));
+  }
+  CHECK(small.size() >= 1);
+  CHECK(small.size() < 4);  // about 2 KB each within 8 KB
+  CHECK(small.find("j9"));
+  CHECK_FALSE(small.find("j0"));
+  FinishedJobs none(0, 8192);
+  none.remember(finished_job("a", JobStatus::succeeded, std::nullopt));
+  CHECK(none.size() == 0);
 }
