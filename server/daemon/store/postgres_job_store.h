@@ -12,7 +12,9 @@
 //  * complete() writes the result once: the results table's primary key is the job id and the
 //    job's UPDATE requires the caller to hold the lease, both in one transaction. A second
 //    writer is refused by the database (unique violation or no row owned), not by timing.
-//  * Every statement is parameterised (PQexecParams); uploads travel as binary bytea.
+//  * Every statement is parameterised and prepared once per connection (PQsendPrepare, then
+//    PQsendQueryPrepared); uploads travel as binary bytea. Migrations and transaction control
+//    run unprepared.
 //  * One connection per object, used under a mutex. A broken connection (database restarted)
 //    fails the operation in progress with PostgresError and is re-established at the next one;
 //    nothing is retried behind the caller's back, since a statement may have committed.
@@ -141,6 +143,8 @@ class PostgresJobStore {
   std::size_t queued_up_to(std::size_t cap);
 
   std::optional<JobRecord> get(const std::string& id);
+  /// Whether a job with this id is stored (one key lookup that reads nothing else).
+  bool exists(const std::string& id);
   /// get() and load_result() in one statement: the record and its result document
   /// (std::nullopt when it has none yet); std::nullopt when the job does not exist.
   std::optional<std::pair<JobRecord, std::optional<std::string>>> get_with_result(
