@@ -2,23 +2,37 @@
 #include "fit/shared_rise.h"
 
 #include <algorithm>
+#include <initializer_list>
 #include <limits>
 
 namespace brdfmap {
 
-void reduce_to_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots) {
+namespace {
+
+/// The normal equations of the untied parameters turned into those of the tied ones: with
+/// T = d(untied) / d(tied), which `tie` fills from the identity, jtj -> T' jtj T, jtr -> T' jtr.
+template <class Tie>
+void reduce_tied(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, Tie tie) {
   const Eigen::Index n = jtr.size();
-  // T = d(untied) / d(tied): identity, except that g_c = a_c + b moves with a_c and with b
-  // (held in g_0's column), and g_1, g_2 are no parameters of their own.
   Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
-  for (int c = 0; c < 3; ++c) {
-    const int a = slots.normal + c, g = slots.grazing + c;
-    t(g, g) = 0.0;
-    t(g, a) = 1.0;
-    t(g, slots.grazing) = 1.0;
-  }
+  tie(t);
   jtj = t.transpose() * jtj * t;
   jtr = t.transpose() * jtr;
+}
+
+/// Untied slot `slot` is no parameter of its own: it moves with the tied columns `columns`.
+void follows(Eigen::MatrixXd& t, int slot, std::initializer_list<int> columns) {
+  t(slot, slot) = 0.0;
+  for (int column : columns) t(slot, column) = 1.0;
+}
+
+}  // namespace
+
+void reduce_to_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots) {
+  // g_c = a_c + b moves with a_c and with b (held in g_0's column); g_1, g_2 are no parameters.
+  reduce_tied(jtj, jtr, [slots](Eigen::MatrixXd& t) {
+    for (int c = 0; c < 3; ++c) follows(t, slots.grazing + c, {slots.normal + c, slots.grazing});
+  });
 }
 
 SharedRiseTie tie_shared_rise(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, const Eigen::VectorXd& x,
@@ -83,19 +97,13 @@ void impose_shared_rise(Eigen::VectorXd& x, double b, RiseSlots slots, bool boun
 }
 
 void reduce_to_neutral_amplitude(Eigen::MatrixXd& jtj, Eigen::VectorXd& jtr, RiseSlots slots) {
-  const Eigen::Index n = jtr.size();
-  // T = d(untied) / d(tied): a_c follows a_0's column and g_c g_0's; the other slots of both
-  // are no parameters of their own.
-  Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
-  for (int c = 1; c < 3; ++c) {
-    const int a = slots.normal + c, g = slots.grazing + c;
-    t(a, a) = 0.0;
-    t(a, slots.normal) = 1.0;
-    t(g, g) = 0.0;
-    t(g, slots.grazing) = 1.0;
-  }
-  jtj = t.transpose() * jtj * t;
-  jtr = t.transpose() * jtr;
+  // a_c follows a_0's column and g_c g_0's; the other slots of both are no parameters.
+  reduce_tied(jtj, jtr, [slots](Eigen::MatrixXd& t) {
+    for (int c = 1; c < 3; ++c) {
+      follows(t, slots.normal + c, {slots.normal});
+      follows(t, slots.grazing + c, {slots.grazing});
+    }
+  });
 }
 
 void impose_neutral_amplitude(Eigen::VectorXd& x, RiseSlots slots) {
