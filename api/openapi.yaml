@@ -1314,6 +1314,22 @@ components:
                 threshold: {type: number, description: 'The smallest measured value (channel mean, 1/sr) among them.'}
                 theta_i_min_deg: {type: number}
                 theta_i_max_deg: {type: number}
+            dark:
+              type: object
+              description: 'Added later (absent in older documents). Samples that read dark in every channel (at most 1e-3 1/sr) where the fit, as the instrument reads it, predicts more than 0.05 1/sr in some channel: a detector or its arm in the beam''s path near grazing, a dropout. No reflectance model predicts them; the verdict line names them when they hold 5 % or more of the squared log ratio or the fit misses its rows. samples 0: none (the other fields 0).'
+              required: [samples, share, log_ratio_rms_without, max_measured, predicted_min, predicted_max, theta_i_min_deg, theta_i_max_deg, theta_o_min_deg, theta_o_max_deg]
+              additionalProperties: false
+              properties:
+                samples: {type: integer, minimum: 0}
+                share: {type: number, minimum: 0, maximum: 1, description: 'Their part of the squared log ratio ln((f + 1e-3)/(m + 1e-3)) over every observed sample and channel.'}
+                log_ratio_rms_without: {type: number, minimum: 0, description: 'The log-ratio RMS over the other observed samples.'}
+                max_measured: {type: number, description: 'The largest value they read, 1/sr.'}
+                predicted_min: {type: number, description: 'The smallest of the fit''s largest channel at them, 1/sr.'}
+                predicted_max: {type: number}
+                theta_i_min_deg: {type: number}
+                theta_i_max_deg: {type: number}
+                theta_o_min_deg: {type: number}
+                theta_o_max_deg: {type: number}
             line: {type: string}
 
     FitQuality:

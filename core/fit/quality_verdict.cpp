@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 #include <optional>
 #include <utility>
@@ -95,6 +97,48 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
   h.rms_log_ratio = std::sqrt(squares / (3.0 * static_cast<double>(per_sample.size())));
   return h;
 }
+DarkSamples find_dark_samples(const BrdfTable& table, const FitParameters& parameters) {
+  const std::shared_ptr<const BrdfFunction> read = as_measured(parameters);
+  DarkSamples d;
+  double all = 0.0, dark = 0.0;
+  std::size_t values = 0;
+  d.theta_i_min_deg = d.theta_o_min_deg = 90.0;
+  d.predicted_min = std::numeric_limits<double>::infinity();
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    const std::optional<Rgb> f = read->evaluate(k1, k2);
+    if (!f) continue;
+    double squares = 0.0, measured = -std::numeric_limits<double>::infinity(), predicted = 0.0;
+    bool finite = true;
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio((*f)[c], s.value[c], kLogRatioOffset);
+      finite = finite && std::isfinite(r);
+      squares += r * r;
+      measured = std::max(measured, s.value[c]);
+      predicted = std::max(predicted, (*f)[c]);
+    }
+    if (!finite) continue;
+    all += squares;
+    values += 3;
+    if (!(measured <= kDarkValue) || !(predicted > kDarkPrediction)) continue;
+    dark += squares;
+    ++d.samples;
+    d.max_measured = d.samples == 1 ? measured : std::max(d.max_measured, measured);
+    d.predicted_min = std::min(d.predicted_min, predicted);
+    d.predicted_max = std::max(d.predicted_max, predicted);
+    d.theta_i_min_deg = std::min(d.theta_i_min_deg, radians_to_degrees(s.theta_i));
+    d.theta_i_max_deg = std::max(d.theta_i_max_deg, radians_to_degrees(s.theta_i));
+    d.theta_o_min_deg = std::min(d.theta_o_min_deg, radians_to_degrees(s.theta_o));
+    d.theta_o_max_deg = std::max(d.theta_o_max_deg, radians_to_degrees(s.theta_o));
+  }
+  if (d.samples == 0) return DarkSamples{};
+  d.max_measured = std::max(d.max_measured, 0.0);
+  d.share = all > 0.0 ? dark / all : 0.0;
+  const std::size_t rest = values - 3 * d.samples;
+  d.log_ratio_rms_without = rest > 0 ? std::sqrt((all - dark) / static_cast<double>(rest)) : 0.0;
+  return d;
+}
 }  // namespace
 
 double HighlightCheck::tint() const {
@@ -134,6 +178,7 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
   v.highlight_tinted = v.highlight.samples > 0 && v.highlight.tint() > kHighlightTintTolerance;
   // Measured only where it explains something (a pass over every sample's directions).
   if (v.highlight_tinted) v.highlight.channel_peak_width_deg = peak_widths(table, parameters);
+  v.dark = find_dark_samples(table, parameters);
   std::ostringstream line;
   line.precision(3);
   auto separator = [&] {
@@ -145,6 +190,24 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
          << kLogRatioNoiseFloor << "), worst at theta_i " << r.theta_i_min_deg << "-" << r.theta_i_max_deg
          << ", theta_o " << r.theta_o_min_deg << "-" << r.theta_o_max_deg << " deg (" << 100.0 * r.share
          << " % of it)";
+  }
+  if (v.dark.samples > 0 && (v.misses_rows || v.dark.share >= kDarkShare)) {
+    separator();
+    const DarkSamples& d = v.dark;
+    const auto range = [&](double lo, double hi) {
+      line << std::lround(lo);
+      if (std::lround(hi) != std::lround(lo)) line << "-" << std::lround(hi);
+    };
+    line << d.samples << (d.samples == 1 ? " sample reads" : " samples read") << " dark in every channel (at most "
+         << d.max_measured << " 1/sr) where the fit predicts " << d.predicted_min;
+    if (d.predicted_max > 1.005 * d.predicted_min) line << "-" << d.predicted_max;
+    line << " 1/sr, at theta_i ";
+    range(d.theta_i_min_deg, d.theta_i_max_deg);
+    line << ", theta_o ";
+    range(d.theta_o_min_deg, d.theta_o_max_deg);
+    line << " deg: " << std::lround(100.0 * d.share) << " % of the log-ratio error, " << d.log_ratio_rms_without
+         << " without " << (d.samples == 1 ? "it" : "them")
+         << " (a detector or its arm in the beam's path, or a dropout: no reflectance reads 0 there)";
   }
   if (v.highlight_missed) {
     separator();

@@ -69,6 +69,26 @@ struct HighlightCheck {
   double threshold = 0.0;        ///< the smallest measured value (channel mean) in the highlight, 1/sr
   double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0;  ///< the incidences they were measured at
 };
+/// Samples that read dark in every channel (at most kDarkValue) where the fit, as the instrument
+/// reads it, predicts more than kDarkPrediction in some channel: a detector or its arm in the
+/// beam's path near grazing, a beam dump, a dropout. No reflectance model predicts them, and the
+/// log ratio, which weighs every direction alike, counts each at ln(50) or more per channel: three
+/// such rows beside a gonioreflectometer's grazing peak can hold a third of a table's error.
+inline constexpr double kDarkValue = 1e-3;       ///< 1/sr, the log ratio's offset
+inline constexpr double kDarkPrediction = 0.05;  ///< 1/sr, fifty times it
+/// The verdict line names the dark samples when they hold at least this share of the squared
+/// log ratio (or the fit misses its rows).
+inline constexpr double kDarkShare = 0.05;
+
+struct DarkSamples {
+  std::size_t samples = 0;             ///< 0: none
+  double share = 0.0;                  ///< their part of the squared log ratio over every observed sample
+  double log_ratio_rms_without = 0.0;  ///< the log-ratio RMS over the other samples
+  double max_measured = 0.0;           ///< the largest value they read, 1/sr
+  double predicted_min = 0.0, predicted_max = 0.0;  ///< the fit's largest channel there, 1/sr
+  double theta_i_min_deg = 0.0, theta_i_max_deg = 0.0, theta_o_min_deg = 0.0, theta_o_max_deg = 0.0;
+};
+
 struct QualityVerdict {
   Rgb measured_floor{0.0, 0.0, 0.0};  ///< the separation's rho_d (diffuse_separation.h)
   bool diffuse_lost = false;          ///< some rho_d_c < kDiffuseFloorFraction * measured floor
@@ -78,6 +98,7 @@ struct QualityVerdict {
   HighlightCheck highlight;
   bool highlight_missed = false;      ///< |highlight.median_log_ratio| > kHighlightTolerance
   bool highlight_tinted = false;      ///< highlight.tint() > kHighlightTintTolerance
+  DarkSamples dark;
   /// One line naming every failed check (empty when all pass).
   std::string line;
 };

@@ -200,7 +200,11 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
       std::any_of(p.lobes.begin(), p.lobes.end(), [](const DensityParameters& lobe) { return is_ggx_profile(lobe); });
   print_quality(d, r.options.tolerance, refined_as_ggx);
   if (d.status != FitStatus::failed) {
-    if (d.verdict.line.empty()) {
+    const QualityVerdict& v = d.verdict;
+    // Dark samples alone are no failed check: the fit passes and the line says what the table holds.
+    const bool failed =
+        v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed || v.highlight_tinted;
+    if (!failed) {
       std::printf("verdict     passes: rho_d above a quarter of the measured floor, F <= 1, log ratio on the "
                   "fit's rows within the noise floor");
       const HighlightCheck& h = d.verdict.highlight;
@@ -208,6 +212,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
         std::printf(", the highlight within %.0f %% and its channels within %.0f %% of each other",
                     100.0 * std::abs(std::exp(h.median_log_ratio) - 1.0), 100.0 * (std::exp(h.tint()) - 1.0));
       }
+      if (!v.line.empty()) std::printf("; %s", v.line.c_str());
       std::printf("\n");
     } else {
       std::printf("verdict     %s\n", d.verdict.line.c_str());

@@ -369,6 +369,17 @@ json verdict_to_json(const QualityVerdict& v) {
                 {"threshold", v.highlight.threshold},
                 {"theta_i_min_deg", v.highlight.theta_i_min_deg},
                 {"theta_i_max_deg", v.highlight.theta_i_max_deg}}},
+              {"dark",
+               {{"samples", v.dark.samples},
+                {"share", v.dark.share},
+                {"log_ratio_rms_without", v.dark.log_ratio_rms_without},
+                {"max_measured", v.dark.max_measured},
+                {"predicted_min", v.dark.predicted_min},
+                {"predicted_max", v.dark.predicted_max},
+                {"theta_i_min_deg", v.dark.theta_i_min_deg},
+                {"theta_i_max_deg", v.dark.theta_i_max_deg},
+                {"theta_o_min_deg", v.dark.theta_o_min_deg},
+                {"theta_o_max_deg", v.dark.theta_o_max_deg}}},
               {"line", v.line}};
 }
 
@@ -399,6 +410,23 @@ QualityVerdict verdict_from_json(const json& object, const std::string& path) {
     v.highlight.threshold = get_number(h, "threshold", hpath);
     v.highlight.theta_i_min_deg = get_number(h, "theta_i_min_deg", hpath);
     v.highlight.theta_i_max_deg = get_number(h, "theta_i_max_deg", hpath);
+  }
+  // The dark samples, later still.
+  if (object.contains("dark")) {
+    const std::string kpath = join(path, "dark");
+    const json& k = member(object, "dark", path);
+    DarkSamples& d = v.dark;
+    d.samples = get_count(k, "samples", kpath);
+    d.share = get_number(k, "share", kpath);
+    if (!(d.share >= 0.0 && d.share <= 1.0)) fail(join(kpath, "share"), "a number in [0, 1]");
+    d.log_ratio_rms_without = get_number(k, "log_ratio_rms_without", kpath);
+    d.max_measured = get_number(k, "max_measured", kpath);
+    d.predicted_min = get_number(k, "predicted_min", kpath);
+    d.predicted_max = get_number(k, "predicted_max", kpath);
+    d.theta_i_min_deg = get_number(k, "theta_i_min_deg", kpath);
+    d.theta_i_max_deg = get_number(k, "theta_i_max_deg", kpath);
+    d.theta_o_min_deg = get_number(k, "theta_o_min_deg", kpath);
+    d.theta_o_max_deg = get_number(k, "theta_o_max_deg", kpath);
   }
   v.line = get_string(object, "line", path);
   return v;

@@ -633,7 +633,7 @@ async function main() {
     results.noisy_summary = noisySummary.rows;
     const noisyDiag = noisySummary.doc.diagnostics;
     assert.ok(noisyDiag.log_ratio.taken, 'noisy fit: the log-ratio stage was not kept: ' + noisyDiag.log_ratio.reason);
-    assert.match(noisySummary.rows.log_ratio_stage, /^kept \((lambert|coated) body\): held-out log ratio /);
+    assert.match(noisySummary.rows.log_ratio_stage, /^kept \((lambert|coated|shadowed) body\): held-out log ratio /);
     assert.ok(noisyDiag.verdict.misses_rows, 'noisy fit: the verdict does not say it misses its rows');
     assert.match(noisySummary.rows.verdict, /misses its own rows/, 'noisy fit: verdict row');
     assert.ok(noisyDiag.log_ratio.down_weighted.values > 0, 'noisy fit: nothing down-weighted');

@@ -630,6 +630,11 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   original.diagnostics.verdict.highlight.channel_median_log_ratio = {-0.1, -0.45, -0.4};
   original.diagnostics.verdict.highlight.channel_peak_width_deg = {1.5, 1.6, 1.8};
   original.diagnostics.verdict.highlight.theta_i_max_deg = 60.0;
+  original.diagnostics.verdict.dark.samples = 3;
+  original.diagnostics.verdict.dark.share = 0.28;
+  original.diagnostics.verdict.dark.log_ratio_rms_without = 0.369;
+  original.diagnostics.verdict.dark.predicted_max = 0.48;
+  original.diagnostics.verdict.dark.theta_o_max_deg = 79.0;
   original.diagnostics.quality.log_ratio_rms = 0.42;
   original.diagnostics.quality.channels[1].log_ratio_rms = 0.5;
   original.diagnostics.quality.worst_log_region.share = 0.7;
@@ -655,6 +660,11 @@ TEST_CASE("fit.json round-trips the coated body, the log-ratio stage and the ver
   CHECK(back.diagnostics.verdict.highlight.channel_peak_width_deg[2] == 1.8);
   CHECK(back.diagnostics.verdict.highlight.peak_width_spread() == Approx(0.2));
   CHECK(back.diagnostics.verdict.highlight.theta_i_max_deg == 60.0);
+  CHECK(back.diagnostics.verdict.dark.samples == 3);
+  CHECK(back.diagnostics.verdict.dark.share == 0.28);
+  CHECK(back.diagnostics.verdict.dark.log_ratio_rms_without == 0.369);
+  CHECK(back.diagnostics.verdict.dark.predicted_max == 0.48);
+  CHECK(back.diagnostics.verdict.dark.theta_o_max_deg == 79.0);
   CHECK(back.diagnostics.quality.log_ratio_rms == 0.42);
   CHECK(back.diagnostics.quality.channels[1].log_ratio_rms == 0.5);
   CHECK(back.diagnostics.quality.worst_log_region.share == 0.7);

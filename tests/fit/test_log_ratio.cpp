@@ -260,6 +260,49 @@ TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it w
   CHECK(q.log_ratio_rms > 1.0);
 }
 
+TEST_CASE("the verdict names samples that read dark beside a lit peak and what they cost", "[log_ratio]") {
+  // A coated paint measured as a goniometer does, and the same table with three rows beside the
+  // theta_i = 60 deg peak read as 0 in every channel (a detector in the beam's path).
+  const CoatedPaint truth(paint());
+  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
+  REQUIRE(fit.valid);
+  const FitParameters parameters = fit.model.to_parameters();
+  const QualityVerdict clean = judge_fit(table, parameters, assess_fit_quality(table, FittedBrdf(parameters)));
+  CHECK(clean.dark.samples == 0);
+  CHECK(clean.line.find("dark") == std::string::npos);
+  BrdfTable blocked = table;
+  int darkened = 0;
+  for (BrdfSample& s : blocked.samples) {
+    const bool beside_peak = std::abs(radians_to_degrees(s.theta_i) - 60.0) < 1e-6 &&
+                             std::abs(radians_to_degrees(s.theta_o) - 60.0) < 1e-6 &&
+                             (std::abs(radians_to_degrees(s.phi_o) - 10.0) < 1e-6 ||
+                              std::abs(radians_to_degrees(s.phi_o) - 20.0) < 1e-6 ||
+                              std::abs(radians_to_degrees(s.phi_o) - 350.0) < 1e-6);
+    if (!beside_peak) continue;
+    REQUIRE(std::max({s.value[0], s.value[1], s.value[2]}) > kDarkPrediction);  // lit in the truth
+    s.value = {0.0, 0.0, 0.0};
+    ++darkened;
+  }
+  REQUIRE(darkened == 3);
+  const FitQuality q = assess_fit_quality(blocked, FittedBrdf(parameters));
+  const QualityVerdict v = judge_fit(blocked, parameters, q);
+  CHECK(v.dark.samples == 3);
+  CHECK(v.dark.max_measured == 0.0);
+  CHECK(v.dark.predicted_min > kDarkPrediction);
+  CHECK(v.dark.theta_i_min_deg == Approx(60.0));
+  CHECK(v.dark.theta_o_max_deg == Approx(60.0));
+  // Three rows of 4,464 hold most of the table's squared log ratio; without them the fit is
+  // as good as on the clean table.
+  CHECK(v.dark.share > 0.5);
+  CHECK(v.dark.log_ratio_rms_without < 0.05);
+  CHECK(q.log_ratio_rms > 3.0 * v.dark.log_ratio_rms_without);
+  CHECK(v.line.find("3 samples read dark in every channel") != std::string::npos);
+  CHECK(v.line.find("without them") != std::string::npos);
+}
+
 TEST_CASE("truths outside the family (two-scale roughness, a detector aperture): rho_d and a held-out incidence",
           "[log_ratio]") {
   CoatedPaintParameters two_scale = paint();

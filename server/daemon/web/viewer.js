@@ -281,8 +281,10 @@
     if (v && d.status !== 'failed') {
       const flagged = !!(v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed ||
           v.highlight_tinted);
+      // Dark samples alone are no failed check: the fit passes and the line says what the table holds.
       row('verdict', flagged ? v.line : 'passes: ρd above a quarter of the measured floor, F ≤ 1, log ratio ' +
-          'on the fit\'s rows within the noise floor' + highlightVerdict(v.highlight), 'verdict', flagged);
+          'on the fit\'s rows within the noise floor' + highlightVerdict(v.highlight) + (v.line ? '; ' + v.line : ''),
+          'verdict', flagged);
       if (flagged) body.rows[body.rows.length - 1].classList.add('flagged');
     }
     if (q.assessed) {
