@@ -97,6 +97,23 @@ CoatedPaintParameters paint() {
   return p;
 }
 
+/// The coated paint on the goniometer layout (theta_i 0, 20, 40, 60 deg) and a log-ratio fit of
+/// it from a grey start, the fit the verdict tests judge.
+struct FittedPaint {
+  BrdfTable table;
+  FitParameters parameters;
+};
+FittedPaint fitted_paint() {
+  FittedPaint out;
+  out.table = goniometer_table(CoatedPaint(paint()), {0.0, 20.0, 40.0, 60.0});
+  LogRatioModel start;
+  start.rho_d = {0.2, 0.2, 0.2};
+  const LogRatioFit fit = fit_log_ratio(prepared(out.table), {}, start, LogRatioSettings{});
+  REQUIRE(fit.valid);
+  out.parameters = fit.model.to_parameters();
+  return out;
+}
+
 /// The instrument artifact of real scans: one wavelength column stays bright at theta_i = 60,
 /// theta_o 65-75 deg in the plane of incidence and beside it, while the others fall.
 void add_grazing_artifact(BrdfTable& table, int channel) {
@@ -231,14 +248,9 @@ TEST_CASE("the robust loss ignores a corrupted column that least squares on the 
 }
 
 TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it was taken from", "[log_ratio]") {
-  const CoatedPaint truth(paint());
-  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
-  LogRatioModel start;
-  start.rho_d = {0.2, 0.2, 0.2};
-  LogRatioSettings settings;
-  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, settings);
-  REQUIRE(fit.valid);
-  FitParameters good = fit.model.to_parameters();
+  const FittedPaint paint_fit = fitted_paint();
+  const BrdfTable& table = paint_fit.table;
+  const FitParameters& good = paint_fit.parameters;
   const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
   CHECK(pass.line.empty());
   CHECK_FALSE(pass.diffuse_lost);
@@ -263,13 +275,9 @@ TEST_CASE("the verdict flags a deliberately lost diffuse and passes the fit it w
 TEST_CASE("the verdict names samples that read dark beside a lit peak and what they cost", "[log_ratio]") {
   // A coated paint measured as a goniometer does, and the same table with three rows beside the
   // theta_i = 60 deg peak read as 0 in every channel (a detector in the beam's path).
-  const CoatedPaint truth(paint());
-  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
-  LogRatioModel start;
-  start.rho_d = {0.2, 0.2, 0.2};
-  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
-  REQUIRE(fit.valid);
-  const FitParameters parameters = fit.model.to_parameters();
+  const FittedPaint paint_fit = fitted_paint();
+  const BrdfTable& table = paint_fit.table;
+  const FitParameters& parameters = paint_fit.parameters;
   const QualityVerdict clean = judge_fit(table, parameters, assess_fit_quality(table, FittedBrdf(parameters)));
   CHECK(clean.dark.samples == 0);
   CHECK(clean.line.find("dark") == std::string::npos);
@@ -483,13 +491,9 @@ TEST_CASE("the semi-parametric profile draws an aperture-blurred peak GGX cannot
 }
 
 TEST_CASE("the verdict flags a highlight the table-wide log ratio hides, in brightness and in colour", "[log_ratio]") {
-  const CoatedPaint truth(paint());
-  const BrdfTable table = goniometer_table(truth, {0.0, 20.0, 40.0, 60.0});
-  LogRatioModel start;
-  start.rho_d = {0.2, 0.2, 0.2};
-  const LogRatioFit fit = fit_log_ratio(prepared(table), {}, start, LogRatioSettings{});
-  REQUIRE(fit.valid);
-  const FitParameters good = fit.model.to_parameters();
+  const FittedPaint paint_fit = fitted_paint();
+  const BrdfTable& table = paint_fit.table;
+  const FitParameters& good = paint_fit.parameters;
   const QualityVerdict pass = judge_fit(table, good, assess_fit_quality(table, FittedBrdf(good)));
   CHECK(pass.highlight.samples >= kMinHighlightSamples);
   // 0.13: one GGX lobe with Schlick's amplitude against the coat's exact Fresnel and its
