@@ -3,6 +3,7 @@
 
 #include <array>
 #include <limits>
+#include <type_traits>
 
 #include "fit/shared_rise.h"
 
@@ -296,19 +297,36 @@ constexpr RiseSlots kRiseSlots{kNormal, kGrazingAmplitude};
 
 Eigen::VectorXd to_eigen(const Vector& x) { return Eigen::Map<const Eigen::VectorXd>(x.data(), kCount); }
 
-/// The normal equations tied to the shared rise at x (shared_rise.h: tie_shared_rise), in place.
-SharedRiseTie tie_shared_rise(Matrix& jtj, Vector& jtr, const Vector& x, bool bounded) {
+/// `reduce` (one of shared_rise.h's reductions, on Eigen's types) applied to jtj and jtr in
+/// place; returns what it returns.
+template <class Reduce>
+auto reduce_in_place(Matrix& jtj, Vector& jtr, Reduce reduce) {
   Eigen::MatrixXd a(kCount, kCount);
   for (int i = 0; i < kCount; ++i) {
     for (int k = 0; k < kCount; ++k) a(i, k) = jtj[i][k];
   }
   Eigen::VectorXd b = to_eigen(jtr);
-  const SharedRiseTie tie = tie_shared_rise(a, b, to_eigen(x), kRiseSlots, bounded);
-  for (int i = 0; i < kCount; ++i) {
-    jtr[i] = b[i];
-    for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
+  const auto copy_back = [&] {
+    for (int i = 0; i < kCount; ++i) {
+      jtr[i] = b[i];
+      for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
+    }
+  };
+  if constexpr (std::is_void_v<std::invoke_result_t<Reduce&, Eigen::MatrixXd&, Eigen::VectorXd&>>) {
+    reduce(a, b);
+    copy_back();
+  } else {
+    const auto out = reduce(a, b);
+    copy_back();
+    return out;
   }
-  return tie;
+}
+
+/// The normal equations tied to the shared rise at x (shared_rise.h: tie_shared_rise), in place.
+SharedRiseTie tie_shared_rise(Matrix& jtj, Vector& jtr, const Vector& x, bool bounded) {
+  return reduce_in_place(jtj, jtr, [&](Eigen::MatrixXd& a, Eigen::VectorXd& b) {
+    return tie_shared_rise(a, b, to_eigen(x), kRiseSlots, bounded);
+  });
 }
 
 /// x with g_c = a_c + b (shared_rise.h).
@@ -320,16 +338,8 @@ void impose_shared_rise(Vector& x, double b, bool bounded) {
 
 /// The normal equations reduced to one amplitude for every channel (shared_rise.h), in place.
 void reduce_to_neutral_amplitude(Matrix& jtj, Vector& jtr) {
-  Eigen::MatrixXd a(kCount, kCount);
-  for (int i = 0; i < kCount; ++i) {
-    for (int k = 0; k < kCount; ++k) a(i, k) = jtj[i][k];
-  }
-  Eigen::VectorXd b = to_eigen(jtr);
-  reduce_to_neutral_amplitude(a, b, kRiseSlots);
-  for (int i = 0; i < kCount; ++i) {
-    jtr[i] = b[i];
-    for (int k = 0; k < kCount; ++k) jtj[i][k] = a(i, k);
-  }
+  reduce_in_place(jtj, jtr,
+                  [](Eigen::MatrixXd& a, Eigen::VectorXd& b) { reduce_to_neutral_amplitude(a, b, kRiseSlots); });
 }
 
 /// x with a_c = a_0 and g_c = g_0 (shared_rise.h); `start`: a_0, g_0 the channels' means first.

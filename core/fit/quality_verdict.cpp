@@ -97,34 +97,34 @@ HighlightCheck check_highlight(const BrdfTable& table, const FitParameters& para
   h.rms_log_ratio = std::sqrt(squares / (3.0 * static_cast<double>(per_sample.size())));
   return h;
 }
-DarkSamples find_dark_samples(const BrdfTable& table, const FitParameters& parameters) {
+/// The dark samples of `table` under `parameters`, their share of the squared log ratio taken
+/// from `quality` (assess_fit_quality of the same model, as the instrument reads it, over the
+/// same samples: not missing, finite, above the horizon). Only the samples that read dark are
+/// evaluated: the table-wide sum is the quality's.
+DarkSamples find_dark_samples(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality) {
+  if (!quality.assessed) return DarkSamples{};
   const std::shared_ptr<const BrdfFunction> read = as_measured(parameters);
   DarkSamples d;
-  double all = 0.0, dark = 0.0;
-  std::size_t values = 0;
+  double dark = 0.0;
   d.theta_i_min_deg = d.theta_o_min_deg = 90.0;
   d.predicted_min = std::numeric_limits<double>::infinity();
   for (const BrdfSample& s : table.samples) {
     if (s.missing) continue;
+    const double measured = std::max({s.value[0], s.value[1], s.value[2]});
+    // Also false for a NaN value, which the quality leaves out.
+    if (!(measured <= kDarkValue) || !std::isfinite(s.value[0] + s.value[1] + s.value[2])) continue;
     const Vec3 k1 = direction_from_spherical(s.theta_i, s.phi_i), k2 = direction_from_spherical(s.theta_o, s.phi_o);
+    if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
     const std::optional<Rgb> f = read->evaluate(k1, k2);
     if (!f) continue;
-    double squares = 0.0, measured = -std::numeric_limits<double>::infinity(), predicted = 0.0;
-    bool finite = true;
+    const double predicted = std::max({(*f)[0], (*f)[1], (*f)[2]});
+    if (!(predicted > kDarkPrediction)) continue;
     for (int c = 0; c < 3; ++c) {
       const double r = log_ratio((*f)[c], s.value[c], kLogRatioOffset);
-      finite = finite && std::isfinite(r);
-      squares += r * r;
-      measured = std::max(measured, s.value[c]);
-      predicted = std::max(predicted, (*f)[c]);
+      dark += r * r;
     }
-    if (!finite) continue;
-    all += squares;
-    values += 3;
-    if (!(measured <= kDarkValue) || !(predicted > kDarkPrediction)) continue;
-    dark += squares;
+    d.max_measured = d.samples == 0 ? measured : std::max(d.max_measured, measured);
     ++d.samples;
-    d.max_measured = d.samples == 1 ? measured : std::max(d.max_measured, measured);
     d.predicted_min = std::min(d.predicted_min, predicted);
     d.predicted_max = std::max(d.predicted_max, predicted);
     d.theta_i_min_deg = std::min(d.theta_i_min_deg, radians_to_degrees(s.theta_i));
@@ -134,9 +134,11 @@ DarkSamples find_dark_samples(const BrdfTable& table, const FitParameters& param
   }
   if (d.samples == 0) return DarkSamples{};
   d.max_measured = std::max(d.max_measured, 0.0);
+  const double values = 3.0 * static_cast<double>(quality.samples);
+  const double all = std::max(quality.log_ratio_rms * quality.log_ratio_rms * values, dark);
   d.share = all > 0.0 ? dark / all : 0.0;
-  const std::size_t rest = values - 3 * d.samples;
-  d.log_ratio_rms_without = rest > 0 ? std::sqrt((all - dark) / static_cast<double>(rest)) : 0.0;
+  const double rest = values - 3.0 * static_cast<double>(d.samples);
+  d.log_ratio_rms_without = rest > 0.0 ? std::sqrt(std::max(all - dark, 0.0) / rest) : 0.0;
   return d;
 }
 }  // namespace
@@ -178,7 +180,7 @@ QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters
   v.highlight_tinted = v.highlight.samples > 0 && v.highlight.tint() > kHighlightTintTolerance;
   // Measured only where it explains something (a pass over every sample's directions).
   if (v.highlight_tinted) v.highlight.channel_peak_width_deg = peak_widths(table, parameters);
-  v.dark = find_dark_samples(table, parameters);
+  v.dark = find_dark_samples(table, parameters, quality);
   std::ostringstream line;
   line.precision(3);
   auto separator = [&] {

@@ -99,11 +99,17 @@ struct QualityVerdict {
   bool highlight_missed = false;      ///< |highlight.median_log_ratio| > kHighlightTolerance
   bool highlight_tinted = false;      ///< highlight.tint() > kHighlightTintTolerance
   DarkSamples dark;
+  /// Every check passes (the line may still name dark samples, which fail none).
+  bool passes() const {
+    return !(diffuse_lost || amplitude_above_one || misses_rows || highlight_missed || highlight_tinted);
+  }
   /// One line naming every failed check (empty when all pass).
   std::string line;
 };
 
-/// Judges `parameters` (the kept fit) with `quality` (assessed on `table`).
+/// Judges `parameters` (the kept fit) with `quality` (assessed on `table` with the fit as the
+/// instrument reads it, as_measured: the dark samples' share of its squared log ratio is taken
+/// from it).
 QualityVerdict judge_fit(const BrdfTable& table, const FitParameters& parameters, const FitQuality& quality);
 /// The same with the table's measured floor given: estimate_diffuse_albedo(table) with the
 /// default settings, as the fitter has it already (the separation is a pass over the table).

@@ -202,9 +202,7 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
   if (d.status != FitStatus::failed) {
     const QualityVerdict& v = d.verdict;
     // Dark samples alone are no failed check: the fit passes and the line says what the table holds.
-    const bool failed =
-        v.diffuse_lost || v.amplitude_above_one || v.misses_rows || v.highlight_missed || v.highlight_tinted;
-    if (!failed) {
+    if (v.passes()) {
       std::printf("verdict     passes: rho_d above a quarter of the measured floor, F <= 1, log ratio on the "
                   "fit's rows within the noise floor");
       const HighlightCheck& h = d.verdict.highlight;
