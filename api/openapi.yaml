@@ -210,9 +210,11 @@ paths:
             The instrument's response (docs/method.md "The measured response"), fitted with the
             material and kept apart from it: `auto` tries the sample's tilt, and the spot the peak
             was read through where the upload names an instrument whose spot is known (an ASTM
-            SYSTEM_NAME of a Light Tec Mini-Diff: a Gaussian in the projected disk; of a
+            SYSTEM_NAME of a Light Tec Mini-Diff: a Gaussian in the projected disk, and the rows
+            read through its lens's calibrated distortion unless they ask for another; of a
             gonioreflectometer: a cone about each direction); `on` tries the spot on both charts
-            whatever the instrument; `off` reads the values as the material's. The fit document's
+            and a lens's distortion whatever the instrument; `off` reads the values as the
+            material's. The fit document's
             `measured_response` names what was kept; parameters, renders and exports are the material.
           schema: {type: string, enum: [auto, 'on', 'off'], default: auto}
         - name: phi_period
@@ -1074,6 +1076,7 @@ components:
             chart: {type: string, enum: [disk, sphere], description: 'Where the spot has one size: the projected disk (a lens-imaging instrument) or the sphere of directions (a goniometer''s detector cone); disk when absent.'}
             tilt_x: {type: number, minimum: -0.02, maximum: 0.02, description: 'The sample normal''s x in the instrument''s frame (a sample mounted slightly off the axis); 0 when absent.'}
             tilt_y: {type: number, minimum: -0.02, maximum: 0.02, description: 'Its y; 0 when absent.'}
+            distortion: {type: number, minimum: -0.1, maximum: 0.1, description: 'Added later. The radial distortion kappa of a lens-imaging instrument: the detector point recorded as the outgoing direction of projected-disk radius r = sin theta receives the light of radius r (1 - kappa r^4), same azimuth (a Light Tec Mini-Diff is read through its calibration, 0.019, unless the rows ask for another); 0 when absent.'}
         options: {$ref: '#/components/schemas/FitOptions'}
         diagnostics: {$ref: '#/components/schemas/FitDiagnostics'}
 
@@ -1261,6 +1264,17 @@ components:
                   holdout_log: {type: number, minimum: 0}
                   chart: {type: string, enum: [disk, sphere]}
             tilt_holdout_log: {type: number, minimum: 0, description: 'Added later. The GGX candidate with the sample''s tilt fitted: its held-out log-ratio RMS; 0 when not fitted. Absent in older documents.'}
+            distortion_trials:
+              type: array
+              description: 'Added later. Each trial lens distortion kappa and the held-out log-ratio RMS of the GGX candidate whose recorded directions were corrected by it (on the screening''s thinned rows; the first is the distortion the candidate already read through); empty when none was tried (only a lens-imaging instrument''s rows are). Absent in older documents.'
+              items:
+                type: object
+                required: [distortion, holdout_log]
+                additionalProperties: false
+                properties:
+                  distortion: {type: number}
+                  holdout_log: {type: number, minimum: 0}
+            distortion_holdout_log: {type: number, minimum: 0, description: 'Added later. The best trial distortion refitted on every training row: its held-out log-ratio RMS; 0 when not fitted. Absent in older documents.'}
             neutral_amplitude: {type: boolean, description: 'Added later. The candidates carry one amplitude F for every channel (a dielectric''s uncoloured highlight) rather than F(0) per channel. Absent in older documents (false).'}
             neutral_screen_log: {type: number, minimum: 0, description: 'Added later. Under rise auto: the screening candidate''s held-out log-ratio RMS with one amplitude for every channel; 0 when not compared.'}
             coloured_screen_log: {type: number, minimum: 0, description: 'Added later. Under rise auto: the same with F(0) per channel; 0 when not compared.'}

@@ -83,6 +83,15 @@ void note_response(const FitParameters& params, FitDiagnostics& diag) {
   std::ostringstream note;
   note.precision(3);
   note << "the instrument's response, fitted with the material and kept apart from it:";
+  if (r.distorted()) {
+    // Where the lens records the direction that is truly at 60 deg (r (1 - kappa r^4) = sin 60).
+    const double truth = std::sin(degrees_to_radians(60.0));
+    double recorded = truth;
+    for (int k = 0; k < 50; ++k) recorded = truth / (1.0 - r.distortion * std::pow(recorded, 4.0));
+    note << " the lens's radial distortion kappa " << r.distortion << " (a direction at theta_o 60 deg recorded at "
+         << radians_to_degrees(std::asin(std::min(recorded, 1.0))) << " deg)"
+         << (r.tilted() || r.blurred() ? ";" : "");
+  }
   if (r.tilted()) {
     const double tilt = std::asin(std::min(std::hypot(r.tilt_x, r.tilt_y), 1.0));
     note << " the sample's normal " << radians_to_degrees(tilt) << " deg off the instrument's axis towards phi "

@@ -199,11 +199,12 @@ std::vector<FitOptionRow> make_table() {
                           std::string("keep")));
   rows.push_back(text_row("measured_response", "measured-response", "MODE",
                           "the instrument's response, fitted with the material and kept apart from it: the "
-                          "sample's tilt, and the spot its peak was read through",
+                          "sample's tilt, the spot its peak was read through and the lens's distortion",
                           &FitOptions::measured_response,
                           {{"auto", "the tilt; the spot where the file names an instrument whose spot is known "
-                                    "(a lens-imaging Mini-Diff: on the projected disk; a gonioreflectometer: a cone)"},
-                           {"on", "the tilt and the spot on both charts, whatever the instrument"},
+                                    "(a lens-imaging Mini-Diff: on the projected disk, and its lens's distortion "
+                                    "from its calibration; a gonioreflectometer: a cone)"},
+                           {"on", "the tilt, the spot on both charts and a lens's distortion, whatever the instrument"},
                            {"off", "the values are read as the material's"}},
                           std::string("off")));
   FitOptionRange period_range;

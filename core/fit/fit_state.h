@@ -21,6 +21,7 @@
 #include "fit/prepared_sample.h"
 #include "fit/sample_directions.h"
 #include "model/lobe.h"
+#include "model/measured_response.h"
 
 namespace brdfmap {
 
@@ -90,6 +91,9 @@ struct FitState {
   const int lobe_count;  ///< 3 with a lobe per channel, else 1
 
   std::vector<PreparedSample> samples;  ///< observed samples above the horizon
+  /// The instrument's calibrated lens (lens_calibration, log_ratio_stage.h): `samples` read
+  /// through it (their outgoing directions corrected), the identity when there is none.
+  MeasuredResponse lens;
   SampleDirections directions;  ///< the samples' distinct k1, k2 and h
   std::vector<double> incidence_azimuths;  ///< phi_i of the samples with theta_i > 0
   /// rho_d of the table's robust separation (diffuse_separation.h): the fit's start and the

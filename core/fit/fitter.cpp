@@ -33,6 +33,7 @@
 #include "fit/fit_state.h"
 #include "fit/log_ratio_stage.h"
 #include "fit/profile_selection.h"
+#include "fit/response_samples.h"
 #include "fit/sample_directions.h"
 #include "fit/sample_preparation.h"
 #include "math/errors.h"
@@ -94,6 +95,14 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
   PreparedSamples prepared = prepare_samples(table);
   state.samples = std::move(prepared.samples);
   state.incidence_azimuths = std::move(prepared.incidence_azimuths);
+  // An instrument whose lens is calibrated: every stage reads the corrected directions; the
+  // log-ratio stage gets the recorded ones too (it may find the rows ask for another lens).
+  state.lens.distortion = lens_calibration(state.opt, table.metadata);
+  std::vector<PreparedSample> recorded;
+  if (!state.lens.identity()) {
+    recorded = state.samples;
+    state.samples = corrected_samples(recorded, state.lens);
+  }
   state.directions = sample_directions(state.samples);
   if (state.samples.empty()) return failed(state, "the table has no observed samples above the horizon");
   try {
@@ -120,13 +129,18 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     // 6. The log-ratio stage; its model, when kept, replaces the candidate and its convergence.
     std::optional<FitQuality> quality = profile.quality;
     const bool one_azimuth = state.isotropy && state.isotropy->one_azimuth;
-    if (apply_log_ratio_stage(state.samples, state.opt, start.rho_d, one_azimuth, state.table.metadata, state.model.params, diag)) {
+    const std::vector<PreparedSample>& stage_samples = recorded.empty() ? state.samples : recorded;
+    if (apply_log_ratio_stage(stage_samples, state.opt, start.rho_d, one_azimuth, state.table.metadata,
+                              state.model.params, diag)) {
       state.model.converged = diag.log_ratio.converged;
       state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
       state.model.ggx_taken = false;
       state.model.amplitude.log_ratio_bounded = true;
       state.model.amplitude.log_ratio_neutral = diag.log_ratio.neutral_amplitude;
       if (state.isotropy) state.isotropy->log_ratio_isotropic = true;
+      quality.reset();
+    } else if (!state.lens.identity()) {
+      state.model.params.response = state.lens;  // the pipeline's model, read through the lens
       quality.reset();
     }
     // 7. Notes, status, quality and verdict.

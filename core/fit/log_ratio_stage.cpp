@@ -40,6 +40,12 @@ Rgb measured_floor_of(const std::vector<PreparedSample>& samples, const Rgb& sep
 
 }  // namespace
 
+double lens_calibration(const FitOptions& options, const std::map<std::string, std::string>& metadata) {
+  if (options.measured_response == MeasuredResponseMode::off) return 0.0;
+  const auto name = metadata.find("astm.SYSTEM_NAME");
+  return name != metadata.end() ? instrument_lens_distortion(name->second) : 0.0;
+}
+
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
                            const Rgb& separated_rho_d, bool one_azimuth,
                            const std::map<std::string, std::string>& metadata, FitParameters& params,
@@ -74,6 +80,7 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   switch (options.measured_response) {
     case MeasuredResponseMode::off:
       settings.disk_sigmas.clear();
+      settings.distortions.clear();
       settings.fit_tilt = false;
       break;
     case MeasuredResponseMode::on: break;  // both charts
@@ -87,6 +94,8 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
       break;
     }
   }
+  // A lens whose distortion is known is read through it unless the rows ask for another.
+  settings.calibrated_distortion = lens_calibration(options, metadata);
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;
   diag.timings_seconds["log_ratio"] =

@@ -25,6 +25,14 @@ namespace brdfmap {
 /// percentile of the samples' values. `one_azimuth`: every sample has the same phi_i (with
 /// isotropy auto, an anisotropic lobe then breaks the bounds). `metadata` is the table's (its
 /// instrument's name chooses the chart of the measured response's spot under auto).
+/// The calibrated lens distortion (model/measured_response.h) the fit reads the table through:
+/// instrument_lens_distortion of the table's instrument (its ASTM SYSTEM_NAME), 0 when the
+/// options turn the measured response off or the instrument's lens is not known.
+double lens_calibration(const FitOptions& options, const std::map<std::string, std::string>& metadata);
+
+/// `samples` are the recorded ones (not corrected by lens_calibration: the stage does that and
+/// tries other distortions against it); `params`, the pipeline's model, was fitted to the
+/// corrected ones.
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
                            const Rgb& separated_rho_d, bool one_azimuth,
                            const std::map<std::string, std::string>& metadata, FitParameters& params,

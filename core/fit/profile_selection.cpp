@@ -8,6 +8,7 @@
 #include "fit/mixture_shape.h"
 #include "fit/outer_loop.h"
 #include "model/fitted_brdf.h"
+#include "model/measured_response.h"
 
 namespace brdfmap {
 
@@ -27,7 +28,12 @@ bool has_signal(const FitParameters& params) {
 }
 
 FitQuality observed_quality(const FitState& state) {
-  return assess_fit_quality(state.table, FittedBrdf(state.model.params));
+  if (state.lens.identity()) return assess_fit_quality(state.table, FittedBrdf(state.model.params));
+  // The candidate was fitted to the corrected directions: compared with the recorded table as
+  // the lens reads it.
+  FitParameters read = state.model.params;
+  read.response = state.lens;
+  return assess_fit_quality(state.table, *as_measured(read));
 }
 
 /// Profile auto once the closed form missed the samples: the mixture from the start (its own

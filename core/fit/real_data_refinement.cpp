@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "fit/log_ratio_profile.h"
@@ -247,6 +248,81 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   return replaces_chosen(fit, log, "the pipeline's lobe with a refitted body and amplitude", chosen, decision, why);
 }
 
+/// The lens's radial distortion (model/measured_response.h to_true_direction): the chosen GGX
+/// candidate refitted on the screening's thinned rows with the recorded directions corrected by
+/// each trial kappa of `settings.distortions`; the best (moved to the vertex of the parabola
+/// through it and its two neighbours when they bracket it) refitted on every training row and
+/// kept when it predicts the held-out rows more than `settings.distortion_margin` better.
+/// `decision.response` then holds it. Only where a lens images the hemisphere (the projected
+/// disk is among the spot's charts): a goniometer reads its angles from its arms.
+bool choose_distortion(const std::vector<PreparedSample>& recorded, const std::vector<PreparedSample>& samples,
+                       const std::vector<std::size_t>& train,
+                       const std::vector<std::size_t>& held, const RealDataStageSettings& settings,
+                       const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                       std::ostringstream& why) {
+  const bool lens = std::find(settings.spot_charts.begin(), settings.spot_charts.end(), SpotChart::disk) !=
+                    settings.spot_charts.end();
+  if (!chosen.valid || settings.distortions.empty() || !lens) return false;
+  LogRatioSettings lens_settings = fit_settings;
+  lens_settings.body = decision.body;
+  lens_settings.fixed_lobe = nullptr;
+  const std::vector<std::size_t> trial_train = thin_to(train, settings.screen_samples);
+  const std::vector<std::size_t> trial_held = thin_to(held, settings.screen_samples);
+  // The trials' reference: the candidate as it reads the directions now (undistorted, or
+  // through the calibrated lens), refitted on the same thinned rows (the chosen candidate,
+  // fitted on every training row, would favour itself).
+  const LogRatioFit plain = fit_log_ratio(samples, trial_train, chosen.model, lens_settings);
+  if (!plain.valid) return false;
+  const double undistorted = holdout_log(samples, trial_held, FittedBrdf(plain.model.to_parameters()), settings.epsilon);
+  decision.distortion_trials.push_back({decision.response.distortion, undistorted});
+  std::size_t best = settings.distortions.size();
+  double best_log = undistorted;
+  std::vector<double> logs(settings.distortions.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t t = 0; t < settings.distortions.size(); ++t) {
+    MeasuredResponse response = decision.response;
+    if (settings.distortions[t] == response.distortion) {
+      logs[t] = undistorted;
+      continue;
+    }
+    response.distortion = settings.distortions[t];
+    const std::vector<PreparedSample> corrected = corrected_samples(recorded, response);
+    const LogRatioFit fit = fit_log_ratio(corrected, trial_train, chosen.model, lens_settings);
+    if (!fit.valid) continue;
+    const double log = holdout_log(corrected, trial_held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+    logs[t] = log;
+    decision.distortion_trials.push_back({settings.distortions[t], log});
+    if (log < best_log) {
+      best_log = log;
+      best = t;
+    }
+  }
+  if (best == settings.distortions.size() || !(best_log < (1.0 - settings.distortion_margin) * undistorted)) return false;
+  double kappa = settings.distortions[best];
+  if (best > 0 && best + 1 < settings.distortions.size()) {
+    // The vertex of the parabola through the best trial and its neighbours (equally spaced).
+    const double lo = logs[best - 1], hi = logs[best + 1];
+    const double curvature = lo - 2.0 * best_log + hi;
+    const double step = settings.distortions[best + 1] - settings.distortions[best];
+    if (std::isfinite(lo) && std::isfinite(hi) && curvature > 0.0) {
+      kappa += std::clamp(0.5 * (lo - hi) / curvature, -0.5, 0.5) * step;
+    }
+  }
+  MeasuredResponse response = decision.response;
+  response.distortion = kappa;
+  const std::vector<PreparedSample> corrected = corrected_samples(recorded, response);
+  const LogRatioFit fit = fit_log_ratio(corrected, train, chosen.model, lens_settings);
+  if (!fit.valid) return false;
+  const double log = holdout_log(corrected, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  decision.distortion_holdout_log = log;
+  if (!(log < (1.0 - settings.distortion_margin) * decision.candidate_holdout_log)) return false;
+  why << "the lens's radial distortion kappa " << kappa << " (held-out log RMS " << log << ", against "
+      << decision.candidate_holdout_log << " at kappa " << decision.response.distortion << "); ";
+  chosen = fit;
+  decision.candidate_holdout_log = log;
+  decision.response = response;
+  return true;
+}
+
 /// The sample's tilt (model/measured_response.h): the chosen GGX candidate refitted with the
 /// sample normal's x and y free, first on the screening's thinned rows and, when that predicts
 /// its held-out rows more than `settings.tilt_margin` better, on every training row. Kept when it
@@ -280,7 +356,7 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   start.tilt_y = screened.tilt_y;
   LogRatioFit fit = fit_log_ratio(samples, train, start, tilted);
   if (!fit.valid || (fit.model.tilt_x == 0.0 && fit.model.tilt_y == 0.0)) return false;
-  MeasuredResponse tilt;
+  MeasuredResponse tilt = decision.response;  // a lens distortion kept before it stays
   tilt.tilt_x = fit.model.tilt_x;
   tilt.tilt_y = fit.model.tilt_y;
   const std::vector<PreparedSample> turned = turned_samples(samples, tilt);
@@ -381,7 +457,7 @@ bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector
 
 }  // namespace
 
-RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
+RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorded, const FitParameters& current,
                                       const RealDataStageSettings& settings) {
   RealDataDecision result;
   LogRatioStageReport& decision = result.report;
@@ -390,9 +466,15 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   // samples of a scan are fitted); the fit uses the rest, thinned evenly to max_fit_samples.
   std::vector<std::size_t> held, fitted, all;
   const std::size_t stride = static_cast<std::size_t>(settings.holdout_stride);
-  for (std::size_t j = 0; j < samples.size(); ++j) {
+  for (std::size_t j = 0; j < recorded.size(); ++j) {
     (j % stride == stride / 2 ? held : fitted).push_back(j);
   }
+  // A lens whose distortion is known (its instrument's calibration): the candidates read the
+  // corrected directions from the start, as the current model (fitted to them) does.
+  decision.response.distortion = settings.calibrated_distortion;
+  const std::vector<PreparedSample> calibrated =
+      decision.response.distorted() ? corrected_samples(recorded, decision.response) : std::vector<PreparedSample>{};
+  const std::vector<PreparedSample>& samples = calibrated.empty() ? recorded : calibrated;
   auto thin = [&](const std::vector<std::size_t>& rows) { return thin_to(rows, settings.max_fit_samples); };
   if (held.empty() || fitted.empty()) {
     decision.reason = "not tried: too few samples for a held-out split";
@@ -467,13 +549,24 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples
   }
   const std::vector<std::size_t> train = thin(fitted);
   LogRatioFit chosen = fit_bodies(samples, train, held, screen.model, settings, fit_settings, decision);
+  // With a lens distortion kept, every later candidate reads the corrected directions.
+  const bool own_distortion = choose_distortion(recorded, samples, train, held, settings, fit_settings, chosen, decision, why);
+  if (!own_distortion && decision.response.distorted()) {
+    why << "the recorded directions read through the instrument's calibrated lens distortion kappa "
+        << decision.response.distortion << " (no trial predicted the held-out rows " << 100.0 * settings.distortion_margin
+        << " % better); ";
+  }
+  const std::vector<PreparedSample> corrected =
+      own_distortion ? corrected_samples(recorded, decision.response) : std::vector<PreparedSample>{};
+  const std::vector<PreparedSample>& instrument = corrected.empty() ? samples : corrected;
   // With a tilt kept, every later candidate is fitted in the sample's frame.
-  const std::vector<PreparedSample> turned = choose_tilt(samples, train, held, settings, fit_settings, chosen, decision, why)
-                                                 ? turned_samples(samples, decision.response)
-                                                 : std::vector<PreparedSample>{};
-  const std::vector<PreparedSample>& frame = turned.empty() ? samples : turned;
+  const std::vector<PreparedSample> turned =
+      choose_tilt(instrument, train, held, settings, fit_settings, chosen, decision, why)
+          ? turned_samples(instrument, decision.response)
+          : std::vector<PreparedSample>{};
+  const std::vector<PreparedSample>& frame = turned.empty() ? instrument : turned;
   ResponseSamples response;
-  if (choose_response(samples, frame, train, held, settings, fit_settings, chosen, decision, response, why)) {
+  if (choose_response(instrument, frame, train, held, settings, fit_settings, chosen, decision, response, why)) {
     fit_settings.response = &response;
   }
   std::vector<double> pipeline_lobe;

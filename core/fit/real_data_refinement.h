@@ -68,6 +68,17 @@ struct RealDataStageSettings {
   /// A response is kept when its candidate is this much lower on the held-out rows (a spot
   /// that only smooths the noise of a model's own family gains 5-7 %; a real instrument's 6-30 %).
   double response_margin = 0.05;
+  /// Trial radial distortions kappa of an imaging instrument's lens (model/measured_response.h
+  /// to_true_direction), tried only where the spot's chart is the projected disk (a lens images
+  /// the hemisphere): each on the screening's thinned rows (equally spaced; the one the
+  /// candidate reads through already is not refitted), the best (refined between its
+  /// neighbours) on every training row, kept when its candidate is distortion_margin lower on
+  /// the held-out rows. Empty: none.
+  std::vector<double> distortions = {0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06};
+  double distortion_margin = 0.01;
+  /// The distortion the instrument's lens is known to have (instrument_lens_distortion): the
+  /// candidates read the directions through it, and a trial replaces it only by the margin.
+  double calibrated_distortion = 0.0;
   /// Also try the sample's tilt (model/measured_response.h), kept when its candidate is
   /// tilt_margin lower on the held-out rows.
   bool fit_tilt = true;
@@ -104,6 +115,15 @@ struct LogRatioStageReport {
   };
   std::vector<ResponseTrial> response_trials;
   double tilt_holdout_log = 0.0;       ///< the tilted GGX candidate's; 0 when not fitted
+  /// Each trial lens distortion and its GGX candidate's held-out log RMS on the screening rows,
+  /// the first the undistorted one (empty when none was tried), and the best one's refitted on every training row (0 when
+  /// not fitted).
+  struct DistortionTrial {
+    double distortion = 0.0;
+    double holdout_log = 0.0;
+  };
+  std::vector<DistortionTrial> distortion_trials;
+  double distortion_holdout_log = 0.0;
   /// The amplitude the candidates carry: one for every channel (neutral) or F(0) per channel.
   bool neutral_amplitude = false;
   /// Under `--rise auto`: the screening candidates' held-out log RMS with one amplitude for
@@ -121,7 +141,7 @@ struct RealDataDecision {
 };
 
 /// The stage. `current` is the pipeline's model (any density form FittedBrdf evaluates).
-RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& samples, const FitParameters& current,
+RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorded, const FitParameters& current,
                                       const RealDataStageSettings& settings);
 
 /// The down-weighted samples of `model` (log_ratio_fit.h's residuals under `settings`' loss),

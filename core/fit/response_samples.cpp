@@ -96,6 +96,20 @@ ResponseSamples response_samples(const std::vector<PreparedSample>& samples, con
   return out;
 }
 
+std::vector<PreparedSample> corrected_samples(const std::vector<PreparedSample>& samples,
+                                              const MeasuredResponse& response) {
+  std::vector<PreparedSample> out = samples;
+  if (!response.distorted()) return out;
+  for (PreparedSample& s : out) {
+    s.k2 = to_true_direction(response, s.k2);
+    s.h = half_vector(s.k1, s.k2);
+    s.cos_d = s.k1.dot(s.h);
+    s.theta_o = std::acos(std::clamp(s.k2.z, -1.0, 1.0));
+    s.phi_o = wrap_angle(std::atan2(s.k2.y, s.k2.x));
+  }
+  return out;
+}
+
 std::vector<PreparedSample> turned_samples(const std::vector<PreparedSample>& samples, const MeasuredResponse& response) {
   std::vector<PreparedSample> out = samples;
   if (!response.tilted()) return out;

@@ -44,6 +44,13 @@ ResponseSamples response_samples(const std::vector<PreparedSample>& samples, con
                                  const FittedBrdf& reference, double epsilon,
                                  const std::vector<std::size_t>* rows = nullptr);
 
+/// `samples` with each recorded outgoing direction taken to the one whose light the detector
+/// point receives (model/measured_response.h to_true_direction; k2, h, k1.h, theta_o and phi_o
+/// follow): the samples in the instrument's frame as the lens of `response` sees them. A copy
+/// of them when it has no distortion.
+std::vector<PreparedSample> corrected_samples(const std::vector<PreparedSample>& samples,
+                                              const MeasuredResponse& response);
+
 /// `samples` turned into the sample's frame of `response` (model/measured_response.h
 /// to_sample_frame: k1, k2 and h; k1.h is unchanged). A copy of them when it is not tilted.
 std::vector<PreparedSample> turned_samples(const std::vector<PreparedSample>& samples, const MeasuredResponse& response);

@@ -39,8 +39,20 @@ std::optional<SpotChart> instrument_spot_chart(const std::string& system_name) {
   return std::nullopt;
 }
 
+double instrument_lens_distortion(const std::string& system_name) {
+  return instrument_spot_chart(system_name) == SpotChart::disk ? kMiniDiffDistortion : 0.0;
+}
+
 Vec3 MeasuredResponse::normal() const {
   return Vec3{tilt_x, tilt_y, std::sqrt(std::max(1.0 - tilt_x * tilt_x - tilt_y * tilt_y, 0.0))};
+}
+
+Vec3 to_true_direction(const MeasuredResponse& response, const Vec3& k2) {
+  if (!response.distorted()) return k2;
+  const double r2 = k2.x * k2.x + k2.y * k2.y;
+  const double scale = 1.0 - response.distortion * r2 * r2;
+  const double x = k2.x * scale, y = k2.y * scale;
+  return Vec3{x, y, std::sqrt(std::max(1.0 - x * x - y * y, 0.0))};
 }
 
 Vec3 to_sample_frame(const MeasuredResponse& response, const Vec3& k) {
@@ -135,8 +147,9 @@ AsMeasuredBrdf::AsMeasuredBrdf(std::shared_ptr<const FittedBrdf> material, const
   }
 }
 
-std::optional<Rgb> AsMeasuredBrdf::evaluate(const Vec3& k1, const Vec3& k2) const {
-  if (response_.identity()) return material_->evaluate(k1, k2);
+std::optional<Rgb> AsMeasuredBrdf::evaluate(const Vec3& k1, const Vec3& recorded) const {
+  if (response_.identity()) return material_->evaluate(k1, recorded);
+  const Vec3 k2 = to_true_direction(response_, recorded);
   const Vec3 s1 = to_sample_frame(response_, k1), s2 = to_sample_frame(response_, k2);
   const std::optional<Rgb> material = material_->evaluate(s1, s2);
   if (!response_.blurred() || !material || s1.z <= 0.0 || k2.z <= 0.0) return material;

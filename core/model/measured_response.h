@@ -46,9 +46,13 @@ struct MeasuredResponse {
   SpotChart chart = SpotChart::disk;
   double tilt_x = 0.0;      ///< the sample normal's x in the instrument frame
   double tilt_y = 0.0;      ///< its y
+  /// The lens's radial distortion kappa: the detector point the file calls k2 (projected-disk
+  /// radius r = sin theta_o) receives the light of radius r (1 - kappa r^4) (to_true_direction).
+  double distortion = 0.0;
   bool blurred() const { return disk_sigma > 0.0; }
   bool tilted() const { return tilt_x != 0.0 || tilt_y != 0.0; }
-  bool identity() const { return !blurred() && !tilted(); }
+  bool distorted() const { return distortion != 0.0; }
+  bool identity() const { return !blurred() && !tilted() && !distorted(); }
   /// The sample's normal in the instrument frame.
   Vec3 normal() const;
 };
@@ -58,9 +62,30 @@ struct MeasuredResponse {
 /// detector subtends a cone (the sphere); none for a name that says neither.
 std::optional<SpotChart> instrument_spot_chart(const std::string& system_name);
 
+/// The radial distortion (to_true_direction) of the lens of an instrument named `system_name`
+/// (an ASTM file's SYSTEM_NAME), 0 when it is not known. A Light Tec Mini-Diff records the
+/// specular peak of a 60 deg incidence 1-2 deg beyond the mirror direction while its 20 and 40
+/// deg peaks lie within 0.5 deg of theirs: kMiniDiffDistortion (docs/method.md "The measured
+/// response" says how it was measured).
+double instrument_lens_distortion(const std::string& system_name);
+inline constexpr double kMiniDiffDistortion = 0.019;
+
 /// The largest tilt component the fit and fit.json accept: 0.02 (1.15 deg) is more than any
 /// mounted sample is off; a larger "tilt" is a lobe's asymmetry, not the mounting.
 inline constexpr double kMaxTilt = 0.02;
+
+/// The largest |kappa| the fit and fit.json accept: 0.1 moves a direction recorded at
+/// theta_o = 75 deg by 6 deg, more than any calibrated lens is off.
+inline constexpr double kMaxDistortion = 0.1;
+
+/// The outgoing direction whose light reaches the detector point the instrument records as
+/// `k2` (both in the instrument's frame): the same azimuth, the projected-disk radius
+/// r = |(k2.x, k2.y)| taken to r (1 - kappa r^4). A lens-imaging instrument maps directions to
+/// detector points through its lens; a lens calibrated near the axis and a little off towards
+/// the rim of its field records a peak at theta_o = 62 deg that lies at 60 deg (the r^4 term:
+/// the error grows with the fifth power of the radius and vanishes near the axis). The
+/// identity when the response has no distortion.
+Vec3 to_true_direction(const MeasuredResponse& response, const Vec3& k2);
 
 /// `k` (in the instrument's frame) in the sample's frame: the rotation that takes the sample's
 /// normal to z, about the axis normal x z. The identity when the response is not tilted.
@@ -110,7 +135,9 @@ void response_nodes(const MeasuredResponse& response, const Vec3& k1, const Vec3
 inline constexpr double kNodeSpacing = 1.0;
 inline constexpr int kMaxNodesPerAxis = 25;
 
-/// The material as `response` reads it: the directions turned into the sample's frame, the body
+/// The material as `response` reads it: the recorded outgoing direction taken to the one whose
+/// light the detector point receives (to_true_direction), the directions turned into the
+/// sample's frame, the body
 /// of `material` there plus its specular part averaged over the response's nodes around k2
 /// (placed in the instrument's disk, then turned; the lobe widths from the material's narrowest
 /// elliptical scale). Equals `material` for the identity.

@@ -142,10 +142,10 @@ void print_summary(const FitResult& r, const std::string& path, double seconds) 
     std::printf("body        lambert: rho_d / pi\n");
   }
   if (!p.response.identity()) {
-    std::printf("response    spot sigma %.4f %s, sample normal (%.5f, %.5f) in the instrument's frame "
-                "(the material is without them; eval --as-measured applies them)\n",
+    std::printf("response    spot sigma %.4f %s, sample normal (%.5f, %.5f) in the instrument's frame, "
+                "lens distortion kappa %.4f (the material is without them; eval --as-measured applies them)\n",
                 p.response.disk_sigma, p.response.chart == SpotChart::disk ? "in the projected disk" : "rad on the sphere",
-                p.response.tilt_x, p.response.tilt_y);
+                p.response.tilt_x, p.response.tilt_y, p.response.distortion);
   }
   std::printf("F(c)        r0 %.5f %.5f %.5f, rise %.5f %.5f %.5f (F = r0 + rise (1 - c)^%g)%s\n",
               p.fresnel_r0[0], p.fresnel_r0[1], p.fresnel_r0[2], p.fresnel_rise[0],

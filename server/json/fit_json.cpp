@@ -255,6 +255,12 @@ json response_trials_to_json(const std::vector<LogRatioStageReport::ResponseTria
   return out;
 }
 
+json distortion_trials_to_json(const std::vector<LogRatioStageReport::DistortionTrial>& trials) {
+  json out = json::array();
+  for (const auto& t : trials) out.push_back({{"distortion", t.distortion}, {"holdout_log", t.holdout_log}});
+  return out;
+}
+
 /// The instrument's response of a document (identity when absent: documents written before it
 /// existed, and fits that found none).
 MeasuredResponse measured_response_from_json(const json& document) {
@@ -273,6 +279,9 @@ MeasuredResponse measured_response_from_json(const json& document) {
     if (!(std::abs(t) <= kMaxTilt)) fail(std::string("measured_response.") + key, "a number in [-0.02, 0.02]");
     (std::string(key) == "tilt_x" ? response.tilt_x : response.tilt_y) = t;
   }
+  // The lens distortion came after the tilt; a document without it has none.
+  response.distortion = get_number_or(r, "distortion", "measured_response", 0.0);
+  if (!(std::abs(response.distortion) <= kMaxDistortion)) fail("measured_response.distortion", "a number in [-0.1, 0.1]");
   return response;
 }
 
@@ -290,6 +299,8 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
               {"body", to_string(r.body)},
               {"response_trials", response_trials_to_json(r.response_trials)},
               {"tilt_holdout_log", r.tilt_holdout_log},
+              {"distortion_trials", distortion_trials_to_json(r.distortion_trials)},
+              {"distortion_holdout_log", r.distortion_holdout_log},
               {"neutral_amplitude", r.neutral_amplitude},
               {"neutral_screen_log", r.neutral_screen_log},
               {"coloured_screen_log", r.coloured_screen_log},
@@ -324,6 +335,18 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   r.body = parse_body_kind(body);
   r.converged = get_bool(object, "converged", path);
   r.tilt_holdout_log = get_number_or(object, "tilt_holdout_log", path, 0.0);
+  r.distortion_holdout_log = get_number_or(object, "distortion_holdout_log", path, 0.0);
+  // Documents written before the lens distortion have no trials.
+  if (object.contains("distortion_trials")) {
+    const json& trials = member(object, "distortion_trials", path);
+    const std::string tpath = join(path, "distortion_trials");
+    if (!trials.is_array()) fail(tpath, "an array of {distortion, holdout_log}");
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      const std::string ipath = tpath + "[" + std::to_string(i) + "]";
+      if (!trials[i].is_object()) fail(ipath, "an object {distortion, holdout_log}");
+      r.distortion_trials.push_back({get_number(trials[i], "distortion", ipath), get_number(trials[i], "holdout_log", ipath)});
+    }
+  }
   // Documents written before the amplitude's colour was chosen: F(0) per channel.
   r.neutral_amplitude = object.contains("neutral_amplitude") ? get_bool(object, "neutral_amplitude", path) : false;
   r.neutral_screen_log = get_number_or(object, "neutral_screen_log", path, 0.0);
@@ -565,7 +588,8 @@ json fit_result_to_json(const FitResult& result) {
        {{"disk_sigma", result.parameters.response.disk_sigma},
         {"chart", chart_name(result.parameters.response.chart)},
         {"tilt_x", result.parameters.response.tilt_x},
-        {"tilt_y", result.parameters.response.tilt_y}}},
+        {"tilt_y", result.parameters.response.tilt_y},
+        {"distortion", result.parameters.response.distortion}}},
       {"options", fit_options_to_json(result.options)},
       {"diagnostics",
        {{"status", to_string(d.status)},

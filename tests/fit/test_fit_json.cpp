@@ -706,3 +706,33 @@ TEST_CASE("fit.json keeps the measured response beside the material and reads do
   bad["diagnostics"]["log_ratio"]["response_trials"] = {{{"disk_sigma", 0.01}}};
   CHECK(format_error_of(bad).find("response_trials[0]") != std::string::npos);
 }
+
+TEST_CASE("fit.json keeps the lens distortion and its trials, and reads documents written before them", "[json]") {
+  FitResult original = extended_result();
+  original.parameters.response.distortion = 0.0235;
+  original.diagnostics.log_ratio.distortion_trials = {{0.019, 0.131}, {0.0, 0.135}, {0.02, 0.129}};
+  original.diagnostics.log_ratio.distortion_holdout_log = 0.127;
+  const nlohmann::json written = fit_result_to_json(original);
+  CHECK(written.at("measured_response").at("distortion") == 0.0235);
+  const FitResult back = fit_result_from_json(nlohmann::json::parse(written.dump()));
+  CHECK(back.parameters.response.distortion == 0.0235);
+  CHECK(back.parameters.response.distorted());
+  REQUIRE(back.diagnostics.log_ratio.distortion_trials.size() == 3);
+  CHECK(back.diagnostics.log_ratio.distortion_trials[2].distortion == 0.02);
+  CHECK(back.diagnostics.log_ratio.distortion_trials[2].holdout_log == 0.129);
+  CHECK(back.diagnostics.log_ratio.distortion_holdout_log == 0.127);
+  // Written before the lens: no distortion, no trials.
+  nlohmann::json older = written;
+  older["measured_response"].erase("distortion");
+  older["diagnostics"]["log_ratio"].erase("distortion_trials");
+  older["diagnostics"]["log_ratio"].erase("distortion_holdout_log");
+  const FitResult old = fit_result_from_json(older);
+  CHECK(old.parameters.response.distortion == 0.0);
+  CHECK(old.diagnostics.log_ratio.distortion_trials.empty());
+  nlohmann::json bad = written;
+  bad["measured_response"]["distortion"] = 0.5;
+  CHECK(format_error_of(bad).find("measured_response.distortion") != std::string::npos);
+  bad = written;
+  bad["diagnostics"]["log_ratio"]["distortion_trials"] = {{{"distortion", 0.01}}};
+  CHECK(format_error_of(bad).find("distortion_trials[0]") != std::string::npos);
+}

@@ -197,14 +197,18 @@ TEST_CASE("a fit finds the spot a sharp lobe was read through and predicts an un
   // The truth: a GGX plastic of alpha 0.04 read through a spot of sigma 0.03 (a paint on a
   // lens-imaging instrument), fitted on theta_i <= 40 deg and predicted at 60 deg, where the
   // spot widens the peak twice as much in theta as at normal incidence.
+  // Recorded through the Mini-Diff's calibrated lens too (instrument_lens_distortion): the
+  // file below names one, and the fit reads a Mini-Diff's rows through its lens.
   MeasuredResponse spot;
   spot.disk_sigma = 0.03;
+  spot.distortion = kMiniDiffDistortion;
   const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.04));
   const AsMeasuredBrdf truth(material, spot);
   BrdfTable table = fine_scan(truth, 40.0);
-  // A file without an instrument's name: auto tries the tilt only.
+  // A file without an instrument's name: auto tries the tilt only (no spot, no lens).
   const FitResult unnamed = fit_brdf(table, FitOptions{});
   CHECK_FALSE(unnamed.parameters.response.blurred());
+  CHECK_FALSE(unnamed.parameters.response.distorted());
   CHECK(unnamed.diagnostics.log_ratio.response_trials.empty());
   // The ASTM header of a Mini-Diff names it: auto tries the spot on the projected disk.
   table.metadata["astm.SYSTEM_NAME"] = "Mini-Diff V2";
@@ -269,4 +273,84 @@ TEST_CASE("a fit finds the tilt of a sample mounted off the axis and keeps the m
   const AsMeasuredBrdf upright(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), MeasuredResponse{});
   const FitResult plain = fit_brdf(fine_scan(upright, 90.0), FitOptions{});
   CHECK(std::hypot(plain.parameters.response.tilt_x, plain.parameters.response.tilt_y) < 2e-4);
+}
+
+TEST_CASE("the lens's distortion moves a recorded direction inwards by r^5, keeps its azimuth and vanishes on the axis",
+          "[response]") {
+  MeasuredResponse lens;
+  lens.distortion = 0.03;
+  for (double theta_deg : {0.0, 10.0, 40.0, 62.0, 89.0}) {
+    for (double phi : {0.0, 1.1, 4.0}) {
+      const Vec3 recorded = direction_from_spherical(degrees_to_radians(theta_deg), phi);
+      const Vec3 t = to_true_direction(lens, recorded);
+      const double r = std::hypot(recorded.x, recorded.y);
+      CHECK(t.length() == Approx(1.0).epsilon(1e-12));
+      CHECK(std::hypot(t.x, t.y) == Approx(r * (1.0 - 0.03 * std::pow(r, 4.0))).margin(1e-12));
+      if (r > 1e-9) CHECK(std::atan2(t.y, t.x) == Approx(std::atan2(recorded.y, recorded.x)).margin(1e-12));
+      CHECK(to_true_direction(MeasuredResponse{}, recorded).x == recorded.x);
+    }
+  }
+  // kappa 0.019 (the Mini-Diff's calibration) takes a direction recorded at 61.1 deg to 60 deg
+  // and one recorded at 40.2 deg to 40.04 deg.
+  MeasuredResponse mini;
+  mini.distortion = instrument_lens_distortion("Mini-Diff V2");
+  CHECK(mini.distortion == kMiniDiffDistortion);
+  CHECK(instrument_lens_distortion("Cornell/Kodak gonioreflectometer") == 0.0);
+  const auto theta_of = [&](double recorded_deg) {
+    return radians_to_degrees(std::acos(to_true_direction(mini, direction_from_spherical(degrees_to_radians(recorded_deg), 0.0)).z));
+  };
+  CHECK(theta_of(61.1) == Approx(60.0).margin(0.1));
+  CHECK(theta_of(40.2) == Approx(40.04).margin(0.01));
+  CHECK(theta_of(10.0) == Approx(10.0).margin(0.001));
+  // The material read through the lens alone is the material at the corrected direction.
+  const auto material = std::make_shared<FittedBrdf>(ggx_plastic(0.05));
+  const AsMeasuredBrdf read(material, lens);
+  const Vec3 k1 = direction_from_spherical(degrees_to_radians(60.0), kPi);
+  const Vec3 k2 = direction_from_spherical(degrees_to_radians(62.0), 0.0);
+  CHECK(read.evaluate(k1, k2).value()[1] == Approx(material->evaluate(k1, to_true_direction(lens, k2)).value()[1]).epsilon(1e-12));
+  CHECK_FALSE(lens.identity());
+  CHECK(lens.distorted());
+}
+
+TEST_CASE("a fit finds the lens distortion a sharp lobe was recorded through, and reads a perfect lens as one",
+          "[response][slow]") {
+  // A GGX plastic of alpha 0.05 recorded through a lens of kappa 0.04: its 60 deg peak lies at
+  // theta_o = 62.3 deg in the file, its 40 deg one at 40.5 deg.
+  MeasuredResponse lens;
+  lens.distortion = 0.04;
+  const AsMeasuredBrdf truth(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), lens);
+  BrdfTable table = fine_scan(truth, 90.0);
+  // Named a Mini-Diff: read through its calibration (0.019) unless the rows ask for another.
+  table.metadata["astm.SYSTEM_NAME"] = "Mini-Diff V2";
+  const FitResult found = fit_brdf(table, FitOptions{});
+  INFO(found.diagnostics.log_ratio.reason);
+  CHECK(found.parameters.response.distortion == Approx(0.04).margin(0.005));
+  CHECK(found.diagnostics.log_ratio.distortion_trials.size() >= 7);
+  // The material's own peak at 60 deg incidence is at the mirror direction (the lens is kept
+  // apart from it): above its values 2.3 deg to either side, all three the truth's material's;
+  // read through the lens, the peak is where the file has it.
+  const FittedBrdf material(found.parameters);
+  const Vec3 k1 = direction_from_spherical(degrees_to_radians(60.0), kPi);
+  const auto at = [&](const BrdfFunction& f, double theta_deg) {
+    return f.evaluate(k1, direction_from_spherical(degrees_to_radians(theta_deg), 0.0)).value()[1];
+  };
+  CHECK(at(material, 60.0) > at(material, 62.3));
+  CHECK(at(material, 60.0) > at(material, 57.7));
+  const FittedBrdf plastic(ggx_plastic(0.05));
+  for (double theta_deg : {57.7, 60.0, 62.3}) CHECK(at(material, theta_deg) == Approx(at(plastic, theta_deg)).epsilon(0.02));
+  const auto read = as_measured(found.parameters);
+  CHECK(at(*read, 62.3) > at(*read, 60.0));
+  // The same material recorded through a perfect lens, named a Mini-Diff: the rows ask for no
+  // distortion and get (nearly) none.
+  const AsMeasuredBrdf perfect(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), MeasuredResponse{});
+  BrdfTable straight = fine_scan(perfect, 90.0);
+  straight.metadata["astm.SYSTEM_NAME"] = "Mini-Diff V2";
+  const FitResult plain = fit_brdf(straight, FitOptions{});
+  INFO(plain.diagnostics.log_ratio.reason);
+  CHECK(std::abs(plain.parameters.response.distortion) < 0.006);
+  // An unnamed file is read as recorded (no lens is assumed) unless the response is asked for.
+  table.metadata.erase("astm.SYSTEM_NAME");
+  const FitResult unnamed = fit_brdf(table, FitOptions{});
+  CHECK(unnamed.parameters.response.distortion == 0.0);
+  CHECK(unnamed.diagnostics.log_ratio.distortion_trials.empty());
 }
