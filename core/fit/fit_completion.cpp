@@ -77,7 +77,7 @@ void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag) {
   }
 }
 
-void note_response(const FitParameters& params, FitDiagnostics& diag) {
+void note_response(const FitParameters& params, const MeasuredResponse& calibration, FitDiagnostics& diag) {
   const MeasuredResponse& r = params.response;
   if (r.identity()) return;
   std::ostringstream note;
@@ -88,7 +88,9 @@ void note_response(const FitParameters& params, FitDiagnostics& diag) {
     const double truth = std::sin(degrees_to_radians(60.0));
     double recorded = truth;
     for (int k = 0; k < 50; ++k) recorded = truth / (1.0 - r.distortion * std::pow(recorded, 4.0));
-    note << " the lens's radial distortion kappa " << r.distortion << " (a direction at theta_o 60 deg recorded at "
+    note << (r.distortion == calibration.distortion ? " the lens's radial distortion from the instrument's calibration, kappa "
+                                                    : " the lens's radial distortion kappa ")
+         << r.distortion << " (a direction at theta_o 60 deg recorded at "
          << radians_to_degrees(std::asin(std::min(recorded, 1.0))) << " deg)"
          << (r.tilted() || r.blurred() ? ";" : "");
   }
@@ -119,7 +121,7 @@ void complete_fit(FitState& state, const std::optional<FitQuality>& quality) {
   const FitCandidate& model = state.model;
   note_limits(state);
   check_amplitude_bound(model.params, diag);
-  note_response(model.params, diag);
+  note_response(model.params, state.lens, diag);
   diag.timings_seconds["binning"] = state.times.binning;
   diag.timings_seconds["em"] = state.times.em;
   if (state.times.closed_form > 0.0) diag.timings_seconds["closed_form"] = state.times.closed_form;

@@ -13,8 +13,9 @@ namespace brdfmap {
 /// Sets amplitude_exceeds_bound (with its note) when some channel's F can exceed 1.
 void check_amplitude_bound(const FitParameters& params, FitDiagnostics& diag);
 
-/// A note naming the instrument's response the fit found (none for the identity).
-void note_response(const FitParameters& params, FitDiagnostics& diag);
+/// A note naming the instrument's response the fit found (none for the identity); a lens distortion
+/// equal to `calibration`'s is named the instrument's calibration.
+void note_response(const FitParameters& params, const MeasuredResponse& calibration, FitDiagnostics& diag);
 
 /// Completes diag for the kept candidate; `quality` is its observed-sample quality when the
 /// profile selection measured it (else it is assessed here).

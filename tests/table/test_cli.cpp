@@ -190,8 +190,12 @@ TEST_CASE("info convert fit and render work on the Mini-Diff V2 layout file") {
   // One phi_i: the fit decides isotropy from the outgoing azimuths (the paint is isotropic).
   CHECK_THAT(fit.output, Catch::Contains("isotropy    isotropic: the best ellipse"));
   CHECK_THAT(fit.output, Catch::Contains("(one phi_i: decided from the outgoing azimuths)"));
-  // A draft fit of this small scan misses its own rows, and the verdict says which check failed.
-  CHECK_THAT(fit.output, Catch::Contains("verdict     the fit misses its own rows"));
+  // A Mini-Diff's rows: the lens's distortion is decided by them (this small scan's rows prefer
+  // none to the instrument's calibration), and the draft fit then reproduces them within the
+  // noise floor; the verdict names the checks it passed.
+  CHECK_THAT(fit.output, Catch::Contains("kept: the lens's radial distortion kappa 0 "));
+  CHECK_THAT(fit.output, Catch::Contains("verdict     passes: rho_d above a quarter of the measured floor, F <= 1, log "
+                                         "ratio on the fit's rows within the noise floor"));
   const Run declared = run("fit " + file + " --isotropic --quality draft --quiet --out " +
                            (dir / "fit-declared").string());
   CHECK(declared.exit_code == 0);
