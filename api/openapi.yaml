@@ -217,6 +217,16 @@ paths:
             material's. The fit document's
             `measured_response` names what was kept; parameters, renders and exports are the material.
           schema: {type: string, enum: [auto, 'on', 'off'], default: auto}
+        - name: lens
+          in: query
+          description: |
+            How a lens-imaging instrument's recorded outgoing directions are read (docs/method.md
+            "The measured response": the lens's radial distortion kappa). `auto` reads a Light Tec
+            Mini-Diff's rows (ASTM SYSTEM_NAME) through its lens's calibration unless they ask for
+            another distortion, and every other upload as recorded; `fit` lets the rows choose the
+            distortion, from none, whatever the instrument; `recorded` reads them as recorded. With
+            `measured_response=off` every upload is read as recorded.
+          schema: {type: string, enum: [auto, fit, recorded], default: auto}
         - name: phi_period
           in: query
           description: Period of phi_h in degrees, 360 divided by a whole number (180 for half-turn-symmetric materials).
@@ -1186,6 +1196,7 @@ components:
         rise: {type: string, enum: [auto, neutral, shared, per-channel], default: per-channel, description: 'Added later; older versions fitted a rise per channel.'}
         instrument_artifacts: {type: string, enum: [exclude, keep], default: keep, description: 'Added later; older versions fitted every sample.'}
         measured_response: {type: string, enum: [auto, 'on', 'off'], default: 'off', description: 'Added later; older versions read the values as the material''s.'}
+        lens: {type: string, enum: [auto, fit, recorded], default: recorded, description: 'Added later; older versions read the recorded directions as they are.'}
         phi_period: {type: number, minimum: 0, exclusiveMinimum: true, maximum: 360}
         per_channel: {type: boolean}
         printed_appendix_update: {type: boolean}

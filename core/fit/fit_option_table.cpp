@@ -207,6 +207,15 @@ std::vector<FitOptionRow> make_table() {
                            {"on", "the tilt, the spot on both charts and a lens's distortion, whatever the instrument"},
                            {"off", "the values are read as the material's"}},
                           std::string("off")));
+  rows.push_back(text_row("lens", "lens", "MODE",
+                          "how a lens-imaging instrument's recorded outgoing directions are read (its lens's "
+                          "radial distortion, part of the measured response)",
+                          &FitOptions::lens,
+                          {{"auto", "a Mini-Diff's through its lens's calibration unless its rows ask for another "
+                                    "distortion; other instruments' as recorded"},
+                           {"fit", "through the distortion the rows choose, from none, whatever the instrument"},
+                           {"recorded", "as recorded"}},
+                          std::string("recorded")));
   FitOptionRange period_range;
   period_range.maximum = 360.0;
   period_range.minimum_excluded = true;

@@ -114,6 +114,15 @@ enum class MeasuredResponseMode {
   off,        ///< the values are the material's
 };
 
+/// How the fit reads a lens-imaging instrument's recorded outgoing directions
+/// (model/measured_response.h to_true_direction).
+enum class LensMode {
+  automatic,   ///< through the lens's calibration where the file names an instrument whose lens is known,
+               ///< another distortion where its rows ask for it (lens-imaging instruments only)
+  fitted,      ///< the distortion the rows choose, from none, whatever the instrument
+  recorded,    ///< as recorded: no distortion
+};
+
 /// Candidate range of the Fresnel reflectance at normal incidence R_s.
 enum class FresnelRange { metal, dielectric, automatic };
 
@@ -139,6 +148,7 @@ struct FitOptions {
   RiseChannels rise = RiseChannels::automatic;  ///< the log-ratio stage's Fresnel rise
   InstrumentArtifacts instrument_artifacts = InstrumentArtifacts::exclude;
   MeasuredResponseMode measured_response = MeasuredResponseMode::automatic;  ///< the log-ratio stage's
+  LensMode lens = LensMode::automatic;  ///< the recorded directions (measured_response off: recorded)
   /// w_u, strength of the Dirichlet prior on u (eq. 19), as a fraction of the total mass of the
   /// observed distribution (d is normalised to unit mass before the EM), so 0.05 means the prior
   /// weighs as much as 5% of the data. Used by the `prior` and `both` missing-data modes.
@@ -299,6 +309,15 @@ struct EnumNames<MeasuredResponseMode> {
                                                                {MeasuredResponseMode::on, "on"},
                                                                {MeasuredResponseMode::off, "off"},
                                                                {MeasuredResponseMode::automatic, "automatic", true}};
+};
+
+template <>
+struct EnumNames<LensMode> {
+  static constexpr const char* noun = "lens";
+  static constexpr EnumName<LensMode> entries[] = {{LensMode::automatic, "auto"},
+                                                   {LensMode::fitted, "fit"},
+                                                   {LensMode::recorded, "recorded"},
+                                                   {LensMode::automatic, "automatic", true}};
 };
 
 }  // namespace brdfmap

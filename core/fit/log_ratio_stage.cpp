@@ -41,7 +41,7 @@ Rgb measured_floor_of(const std::vector<PreparedSample>& samples, const Rgb& sep
 }  // namespace
 
 double lens_calibration(const FitOptions& options, const std::map<std::string, std::string>& metadata) {
-  if (options.measured_response == MeasuredResponseMode::off) return 0.0;
+  if (options.measured_response == MeasuredResponseMode::off || options.lens != LensMode::automatic) return 0.0;
   const auto name = metadata.find("astm.SYSTEM_NAME");
   return name != metadata.end() ? instrument_lens_distortion(name->second) : 0.0;
 }
@@ -96,6 +96,8 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   }
   // A lens whose distortion is known is read through it unless the rows ask for another.
   settings.calibrated_distortion = lens_calibration(options, metadata);
+  if (options.lens == LensMode::recorded) settings.distortions.clear();
+  settings.any_lens = options.lens == LensMode::fitted;
   const RealDataDecision decision = refine_for_real_data(samples, params, settings);
   report = decision.report;
   diag.timings_seconds["log_ratio"] =

@@ -26,8 +26,9 @@ namespace brdfmap {
 /// isotropy auto, an anisotropic lobe then breaks the bounds). `metadata` is the table's (its
 /// instrument's name chooses the chart of the measured response's spot under auto).
 /// The calibrated lens distortion (model/measured_response.h) the fit reads the table through:
-/// instrument_lens_distortion of the table's instrument (its ASTM SYSTEM_NAME), 0 when the
-/// options turn the measured response off or the instrument's lens is not known.
+/// instrument_lens_distortion of the table's instrument (its ASTM SYSTEM_NAME) under `--lens
+/// auto`, 0 when the options turn the measured response off, ask for another lens mode, or the
+/// instrument's lens is not known.
 double lens_calibration(const FitOptions& options, const std::map<std::string, std::string>& metadata);
 
 /// `samples` are the recorded ones (not corrected by lens_calibration: the stage does that and

@@ -262,7 +262,7 @@ bool choose_distortion(const std::vector<PreparedSample>& recorded, const std::v
                        std::ostringstream& why) {
   const bool lens = std::find(settings.spot_charts.begin(), settings.spot_charts.end(), SpotChart::disk) !=
                     settings.spot_charts.end();
-  if (!chosen.valid || settings.distortions.empty() || !lens) return false;
+  if (!chosen.valid || settings.distortions.empty() || !(lens || settings.any_lens)) return false;
   LogRatioSettings lens_settings = fit_settings;
   lens_settings.body = decision.body;
   lens_settings.fixed_lobe = nullptr;

@@ -79,6 +79,8 @@ struct RealDataStageSettings {
   /// The distortion the instrument's lens is known to have (instrument_lens_distortion): the
   /// candidates read the directions through it, and a trial replaces it only by the margin.
   double calibrated_distortion = 0.0;
+  /// Try the distortions whatever the spot's charts (`--lens fit`).
+  bool any_lens = false;
   /// Also try the sample's tilt (model/measured_response.h), kept when its candidate is
   /// tilt_margin lower on the held-out rows.
   bool fit_tilt = true;

@@ -348,9 +348,20 @@ TEST_CASE("a fit finds the lens distortion a sharp lobe was recorded through, an
   const FitResult plain = fit_brdf(straight, FitOptions{});
   INFO(plain.diagnostics.log_ratio.reason);
   CHECK(std::abs(plain.parameters.response.distortion) < 0.006);
-  // An unnamed file is read as recorded (no lens is assumed) unless the response is asked for.
+  // `--lens recorded` reads even a Mini-Diff as recorded.
+  FitOptions recorded;
+  recorded.lens = LensMode::recorded;
+  const FitResult as_recorded = fit_brdf(table, recorded);
+  CHECK(as_recorded.parameters.response.distortion == 0.0);
+  CHECK(as_recorded.diagnostics.log_ratio.distortion_trials.empty());
+  // An unnamed file is read as recorded (no lens is assumed) unless the lens is asked for.
   table.metadata.erase("astm.SYSTEM_NAME");
   const FitResult unnamed = fit_brdf(table, FitOptions{});
   CHECK(unnamed.parameters.response.distortion == 0.0);
   CHECK(unnamed.diagnostics.log_ratio.distortion_trials.empty());
+  FitOptions fitted;
+  fitted.lens = LensMode::fitted;
+  const FitResult own = fit_brdf(table, fitted);
+  INFO(own.diagnostics.log_ratio.reason);
+  CHECK(own.parameters.response.distortion == Approx(0.04).margin(0.005));
 }
