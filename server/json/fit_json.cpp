@@ -317,6 +317,21 @@ json log_ratio_to_json(const LogRatioStageReport& r) {
                 {"in_region", d.in_region}}}};
 }
 
+/// Calls `read` on each object of the array object[key] (absent: none), with its path; a value
+/// of another kind fails naming it and `shape` (the objects' members).
+template <class Read>
+void for_each_trial(const json& object, const char* key, const std::string& path, const char* shape, Read read) {
+  if (!object.contains(key)) return;
+  const json& trials = member(object, key, path);
+  const std::string tpath = join(path, key);
+  if (!trials.is_array()) fail(tpath, std::string("an array of ") + shape);
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const std::string ipath = tpath + "[" + std::to_string(i) + "]";
+    if (!trials[i].is_object()) fail(ipath, std::string("an object ") + shape);
+    read(trials[i], ipath);
+  }
+}
+
 LogRatioStageReport log_ratio_from_json(const json& object, const std::string& path) {
   if (!object.is_object()) fail(path, "an object");
   LogRatioStageReport r;
@@ -337,32 +352,21 @@ LogRatioStageReport log_ratio_from_json(const json& object, const std::string& p
   r.tilt_holdout_log = get_number_or(object, "tilt_holdout_log", path, 0.0);
   r.distortion_holdout_log = get_number_or(object, "distortion_holdout_log", path, 0.0);
   // Documents written before the lens distortion have no trials.
-  if (object.contains("distortion_trials")) {
-    const json& trials = member(object, "distortion_trials", path);
-    const std::string tpath = join(path, "distortion_trials");
-    if (!trials.is_array()) fail(tpath, "an array of {distortion, holdout_log}");
-    for (std::size_t i = 0; i < trials.size(); ++i) {
-      const std::string ipath = tpath + "[" + std::to_string(i) + "]";
-      if (!trials[i].is_object()) fail(ipath, "an object {distortion, holdout_log}");
-      r.distortion_trials.push_back({get_number(trials[i], "distortion", ipath), get_number(trials[i], "holdout_log", ipath)});
-    }
-  }
+  for_each_trial(object, "distortion_trials", path, "{distortion, holdout_log}",
+                 [&](const json& trial, const std::string& ipath) {
+                   r.distortion_trials.push_back(
+                       {get_number(trial, "distortion", ipath), get_number(trial, "holdout_log", ipath)});
+                 });
   // Documents written before the amplitude's colour was chosen: F(0) per channel.
   r.neutral_amplitude = object.contains("neutral_amplitude") ? get_bool(object, "neutral_amplitude", path) : false;
   r.neutral_screen_log = get_number_or(object, "neutral_screen_log", path, 0.0);
   r.coloured_screen_log = get_number_or(object, "coloured_screen_log", path, 0.0);
   // Documents written before the measured response have no trials.
-  if (object.contains("response_trials")) {
-    const json& trials = member(object, "response_trials", path);
-    const std::string tpath = join(path, "response_trials");
-    if (!trials.is_array()) fail(tpath, "an array of {disk_sigma, holdout_log}");
-    for (std::size_t i = 0; i < trials.size(); ++i) {
-      const std::string ipath = tpath + "[" + std::to_string(i) + "]";
-      if (!trials[i].is_object()) fail(ipath, "an object {disk_sigma, holdout_log}");
-      r.response_trials.push_back({get_number(trials[i], "disk_sigma", ipath), get_number(trials[i], "holdout_log", ipath),
-                                   parse_chart(trials[i], ipath)});
-    }
-  }
+  for_each_trial(object, "response_trials", path, "{disk_sigma, holdout_log}",
+                 [&](const json& trial, const std::string& ipath) {
+                   r.response_trials.push_back({get_number(trial, "disk_sigma", ipath),
+                                                get_number(trial, "holdout_log", ipath), parse_chart(trial, ipath)});
+                 });
   const std::string dpath = join(path, "down_weighted");
   const json& d = member(object, "down_weighted", path);
   r.down_weighted.values = get_count(d, "values", dpath);
