@@ -50,7 +50,10 @@ Vec3 MeasuredResponse::normal() const {
 Vec3 to_true_direction(const MeasuredResponse& response, const Vec3& k2) {
   if (!response.distorted()) return k2;
   const double r2 = k2.x * k2.x + k2.y * k2.y;
-  const double scale = 1.0 - response.distortion * r2 * r2;
+  // A negative kappa (a lens that records directions inwards) may take a grazing direction past
+  // the rim: it is read at the horizon.
+  const double r = std::sqrt(r2);
+  const double scale = r > 0.0 ? std::min(1.0 - response.distortion * r2 * r2, 1.0 / r) : 1.0;
   const double x = k2.x * scale, y = k2.y * scale;
   return Vec3{x, y, std::sqrt(std::max(1.0 - x * x - y * y, 0.0))};
 }

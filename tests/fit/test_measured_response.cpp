@@ -310,6 +310,14 @@ TEST_CASE("the lens's distortion moves a recorded direction inwards by r^5, keep
   CHECK(read.evaluate(k1, k2).value()[1] == Approx(material->evaluate(k1, to_true_direction(lens, k2)).value()[1]).epsilon(1e-12));
   CHECK_FALSE(lens.identity());
   CHECK(lens.distorted());
+  // A negative kappa at its bound takes a grazing direction to the horizon, never past it.
+  MeasuredResponse outwards;
+  outwards.distortion = -kMaxDistortion;
+  for (double theta_deg : {80.0, 85.0, 89.9, 90.0}) {
+    const Vec3 t = to_true_direction(outwards, direction_from_spherical(degrees_to_radians(theta_deg), 0.7));
+    CHECK(t.length() == Approx(1.0).epsilon(1e-12));
+    CHECK(t.z >= 0.0);
+  }
 }
 
 TEST_CASE("a fit finds the lens distortion a sharp lobe was recorded through, and reads a perfect lens as one",
