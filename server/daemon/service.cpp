@@ -328,7 +328,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   t_request_start = std::chrono::steady_clock::now();
   // Set once: with `Expect: 100-continue` these checks have run already (see setup()).
   if (!res.has_header("X-Request-ID")) {
-    std::string request_id = req.get_header_value("X-Request-ID");
+    std::string request_id = header_as_sent(req, "X-Request-ID");
     if (!valid_request_id(request_id)) request_id = new_job_id();
     res.set_header("X-Request-ID", request_id);
   }
@@ -373,8 +373,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   const bool viewer_page = req.path == "/" && (req.method == "GET" || req.method == "HEAD");
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz" && !viewer_page) {
     // As sent: httplib percent-decodes header values ("ab%41cd" would match "abAcd").
-    const std::string auth =
-        head_limits_raw_authorization().value_or(req.get_header_value("Authorization"));
+    const std::string auth = header_as_sent(req, "Authorization");
     const std::string token = bearer_token(auth);  // the scheme is case-insensitive
     const bool ok = !token.empty() && constant_time_equal(token, config_.token);
     if (!ok) {
@@ -385,7 +384,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     }
   }
   if (req.has_header("Content-Encoding")) {
-    const std::string encoding = req.get_header_value("Content-Encoding");
+    const std::string encoding = header_as_sent(req, "Content-Encoding");
     if (encoding != "identity") {
       // Why: httplib would inflate a compressed body without any size limit.
       return reject(415, "unsupported-content-encoding",

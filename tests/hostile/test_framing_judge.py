@@ -297,6 +297,79 @@ class MeasuredPreviewOfScatteredUpload(unittest.TestCase):
             d.stop()
 
 
+class HeaderValuesAsSent(unittest.TestCase):
+    """Every header value the service reads is taken as sent: httplib percent-decodes header
+    values, so '%22' in If-None-Match would match a quote, 'text%2Fcsv' would be text/csv."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.d = Daemon(workers="1")
+        table = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + b"".join(
+            b"%d,0,%d,180,0.5,0.5,0.5\n" % (ti, to) for ti in range(0, 80, 10) for to in range(0, 80, 10))
+        cls.table = table
+        answer, _ = exchange(cls.d.port, b"POST /v1/fits?quality=draft HTTP/1.1\r\nHost: h\r\n"
+                             b"Content-Type: text/csv\r\nConnection: close\r\nContent-Length: %d\r\n\r\n"
+                             % len(table) + table)
+        cls.job = answer.split(b'"id":"', 1)[1].split(b'"', 1)[0].decode()
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            answer, _ = exchange(cls.d.port, f"GET /v1/fits/{cls.job} HTTP/1.1\r\nHost: h\r\n"
+                                 "Connection: close\r\n\r\n".encode())
+            if b'"status":"succeeded"' in answer:
+                break
+            time.sleep(0.1)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.d.stop()
+
+    def get(self, path, extra=""):
+        answer, _ = exchange(self.d.port, f"GET {path} HTTP/1.1\r\nHost: h\r\n{extra}"
+                             "Connection: close\r\n\r\n".encode())
+        return answer
+
+    def post(self, path, body, extra):
+        answer, _ = exchange(self.d.port, f"POST {path} HTTP/1.1\r\nHost: h\r\n{extra}"
+                             f"Connection: close\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)
+        return answer
+
+    def test_if_none_match_as_sent(self):
+        path = f"/v1/fits/{self.job}/preview.png?size=16"
+        first = self.get(path)
+        self.assertEqual(status_of(first), 200, first[:300])
+        etag = headers_of(first)["etag"]
+        self.assertEqual(status_of(self.get(path, f"If-None-Match: {etag}\r\n")), 304)
+        encoded = etag.replace('"', "%22")
+        self.assertEqual(status_of(self.get(path, f"If-None-Match: {encoded}\r\n")), 200,
+                         "an entity tag that matches only once percent-decoded")
+
+    def test_content_type_as_sent(self):
+        answer = self.post("/v1/fits?quality=draft", self.table, "Content-Type: text%2Fcsv\r\n")
+        self.assertEqual(status_of(answer), 415, answer[:300])
+        self.assertIn(b"text%2fcsv", answer.lower())
+        answer = self.post(f"/v1/fits/{self.job}/evaluate", b"theta_i,phi_i,theta_o,phi_o\n10,0,10,180\n",
+                           "Content-Type: text%2Fcsv\r\n")
+        self.assertEqual(status_of(answer), 415, answer[:300])
+
+    def test_content_encoding_as_sent(self):
+        answer = self.post("/v1/fits?quality=draft", self.table,
+                           "Content-Type: text/csv\r\nContent-Encoding: identit%79\r\n")
+        self.assertEqual(status_of(answer), 415, answer[:300])
+
+    def test_prefer_as_sent(self):
+        # 'wait%3D5' is not the preference wait=5: the upload is answered 202 at once.
+        answer = self.post("/v1/fits?quality=draft", self.table + b"5,0,5,180,0.5,0.5,0.5\n",
+                           "Content-Type: text/csv\r\nPrefer: wait%3D5\r\n")
+        self.assertEqual(status_of(answer), 202, answer[:300])
+        self.assertNotIn("preference-applied", headers_of(answer))
+
+    def test_request_id_as_sent(self):
+        answer = self.get("/livez", "X-Request-ID: abc%41\r\n")
+        self.assertNotEqual(headers_of(answer).get("x-request-id"), "abcA")
+        answer = self.get("/livez", "X-Request-ID: abc-1\r\n")
+        self.assertEqual(headers_of(answer).get("x-request-id"), "abc-1")
+
+
 class TokenAsSent(unittest.TestCase):
     def test_d10_token_compared_as_sent(self):
         d = None

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cstring>
 #include <mutex>
 
@@ -129,9 +130,18 @@ void head_limits_limit_body(std::size_t limit) {
   if (t_state.metered && t_state.fd >= 0) t_state.framing.limit_body(limit);
 }
 
-std::optional<std::string> head_limits_raw_authorization() {
+std::optional<std::string> head_limits_raw_field(const std::string& lower_name) {
   if (!t_state.metered || t_state.fd < 0) return std::nullopt;
-  return t_state.framing.raw_authorization();
+  return t_state.framing.raw_field(lower_name);
+}
+
+std::string header_as_sent(const httplib::Request& req, const char* name) {
+  std::string lower(name);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (RequestFraming::keeps_field(lower)) {
+    if (auto raw = head_limits_raw_field(lower)) return *raw;
+  }
+  return req.get_header_value(name);
 }
 
 bool head_limits_client_gone() {
@@ -140,10 +150,6 @@ bool head_limits_client_gone() {
   return ::poll(&p, 1, 0) > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR)) != 0;
 }
 
-std::optional<std::string> head_limits_raw_idempotency_key() {
-  if (!t_state.metered || t_state.fd < 0) return std::nullopt;
-  return t_state.framing.raw_idempotency_key();
-}
 
 void MeteredTaskQueue::enqueue(std::function<void()> fn) {
   pool_.enqueue([fn = std::move(fn)] {

@@ -77,11 +77,14 @@ bool head_limits_pipelined();
 /// On a connection thread: the served request's body may have at most `limit` bytes; a chunked
 /// body past it is refused 413 (and the connection closed) as its chunk sizes arrive.
 void head_limits_limit_body(std::size_t limit);
-/// On a connection thread: the served request's Authorization value as the client sent it
-/// (httplib percent-decodes header values); nullopt elsewhere or when there was none.
-std::optional<std::string> head_limits_raw_authorization();
-/// The same for Idempotency-Key.
-std::optional<std::string> head_limits_raw_idempotency_key();
+/// On a connection thread: the served request's value of the field `lower_name` as the client
+/// sent it (httplib percent-decodes header values; RequestFraming::keeps_field names the fields
+/// kept); nullopt elsewhere or when there was none.
+std::optional<std::string> head_limits_raw_field(const std::string& lower_name);
+/// The value of header `name` as sent: the judge's raw value on a connection thread, else
+/// httplib's (decoded) one; "" when the request has none. Every header value the service
+/// compares or interprets is read through this.
+std::string header_as_sent(const httplib::Request& req, const char* name);
 /// On a connection thread: the client has closed or reset its connection (nothing sent now
 /// could arrive); false elsewhere.
 bool head_limits_client_gone();

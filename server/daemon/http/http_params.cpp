@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "formats/number_text.h"
+#include "daemon/http/head_limits.h"
 #include "daemon/http/problem.h"
 
 namespace brdfmap::service {
@@ -145,7 +146,8 @@ std::vector<std::string> query_values(const httplib::Request& req, const std::st
 }
 
 std::string media_type(const httplib::Request& req) {
-  std::string type = req.get_header_value("Content-Type");
+  // As sent: httplib percent-decodes header values ("text%2Fcsv" is not text/csv).
+  std::string type = header_as_sent(req, "Content-Type");
   const auto semicolon = type.find(';');
   if (semicolon != std::string::npos) type.resize(semicolon);
   while (!type.empty() && std::isspace(static_cast<unsigned char>(type.back()))) type.pop_back();

@@ -73,14 +73,22 @@ void RequestFraming::next_request() {
   ++served_;
 }
 
-std::optional<std::string> RequestFraming::raw_authorization() const {
-  if (heads_.empty() || !heads_.front().has_authorization) return std::nullopt;
-  return heads_.front().authorization;
+bool RequestFraming::keeps_field(const std::string& lower_name) {
+  static const char* const kKept[] = {"authorization", "idempotency-key", "if-none-match",
+                                      "content-type",  "content-encoding", "prefer",
+                                      "x-request-id"};
+  for (const char* name : kKept) {
+    if (lower_name == name) return true;
+  }
+  return false;
 }
 
-std::optional<std::string> RequestFraming::raw_idempotency_key() const {
-  if (heads_.empty() || !heads_.front().has_idempotency_key) return std::nullopt;
-  return heads_.front().idempotency_key;
+std::optional<std::string> RequestFraming::raw_field(const std::string& lower_name) const {
+  if (heads_.empty()) return std::nullopt;
+  for (const auto& [name, value] : heads_.front().fields) {
+    if (name == lower_name) return value;
+  }
+  return std::nullopt;
 }
 
 std::optional<FramingRefusal> RequestFraming::feed(const char* data, std::size_t n) {
@@ -215,15 +223,13 @@ std::optional<FramingRefusal> RequestFraming::field_line() {
     transfer_encoding_ = value;
   } else if (name == "host") {
     ++hosts_;
-  } else if (name == "authorization") {
-    if (head_.has_authorization) {
+  } else if (keeps_field(name)) {
+    const bool seen = std::any_of(head_.fields.begin(), head_.fields.end(),
+                                  [&](const auto& field) { return field.first == name; });
+    if (seen && name == "authorization") {
       return refuse(400, "ambiguous-framing", "more than one Authorization header");
     }
-    head_.has_authorization = true;
-    head_.authorization = value;
-  } else if (name == "idempotency-key" && !head_.has_idempotency_key) {
-    head_.has_idempotency_key = true;
-    head_.idempotency_key = value;
+    if (!seen) head_.fields.emplace_back(name, value);
   }
   line_.clear();
   return std::nullopt;

@@ -19,8 +19,10 @@
 // limit of the request, 413 before the chunk's data arrives.
 //
 // Requests follow each other: once a message's framing ends, the next byte starts the next
-// message. The judge keeps the raw values of each head's Authorization and Idempotency-Key
-// fields, as sent (httplib percent-decodes header values: "ab%41cd" would match "abAcd").
+// message. The judge keeps the raw values, as sent, of each head's fields that the service reads
+// (Authorization, Idempotency-Key, If-None-Match, Content-Type, Content-Encoding, Prefer,
+// X-Request-ID): httplib percent-decodes header values, so "ab%41cd" would match "abAcd",
+// "%22" in an entity tag a quote and "text%2Fcsv" the media type text/csv.
 #pragma once
 
 #include <cstddef>
@@ -28,6 +30,8 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace brdfmap::service {
 
@@ -54,11 +58,15 @@ class RequestFraming {
   void next_request();
   /// Bytes of a request after the served one have been read (pipelining).
   bool pipelined() const { return message_ > served_; }
-  /// The served request's Authorization value as sent (leading and trailing OWS removed);
-  /// nullopt when it had none or its head is not complete.
-  std::optional<std::string> raw_authorization() const;
-  /// The same for Idempotency-Key (the first one, as httplib's get_header_value).
-  std::optional<std::string> raw_idempotency_key() const;
+  /// The served request's value of the field `lower_name` (lower case; one of the fields kept,
+  /// see the file comment) as sent, leading and trailing OWS removed, the first one when it
+  /// repeats (as httplib's get_header_value); nullopt when it had none or its head is not
+  /// complete.
+  std::optional<std::string> raw_field(const std::string& lower_name) const;
+  std::optional<std::string> raw_authorization() const { return raw_field("authorization"); }
+  std::optional<std::string> raw_idempotency_key() const { return raw_field("idempotency-key"); }
+  /// Whether the judge keeps the raw value of the field `lower_name`.
+  static bool keeps_field(const std::string& lower_name);
 
  private:
   enum class State {
@@ -73,10 +81,8 @@ class RequestFraming {
     refused,
   };
   struct Head {
-    bool has_authorization = false;
-    std::string authorization;
-    bool has_idempotency_key = false;
-    std::string idempotency_key;
+    /// (lower-case name, raw value) of the kept fields, first occurrence of each.
+    std::vector<std::pair<std::string, std::string>> fields;
   };
 
   std::optional<FramingRefusal> byte(char ch);

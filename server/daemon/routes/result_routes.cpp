@@ -222,7 +222,8 @@ void Service::send_body(const httplib::Request& req, httplib::Response& res,
                         const std::string& etag, std::shared_ptr<WorkSlots::Lease> lease) {
   if (!etag.empty()) {
     res.set_header("ETag", etag);
-    if (req.get_header_value("If-None-Match") == etag) {
+    // As sent: a "%22" that httplib decodes to a quote is not the tag.
+    if (header_as_sent(req, "If-None-Match") == etag) {
       res.status = 304;
       return;
     }

@@ -24,7 +24,7 @@ using nlohmann::json;
 
 int preferred_wait(const httplib::Request& req) {
   int wait = 0;
-  for (const auto& token : split(req.get_header_value("Prefer"), ',')) {
+  for (const auto& token : split(header_as_sent(req, "Prefer"), ',')) {
     const std::string t(trim(token));
     if (t.compare(0, 5, "wait=") == 0) {
       double seconds = 0.0;
@@ -94,8 +94,7 @@ void Service::handle_create_fit(const httplib::Request& req, httplib::Response& 
 
   const int wait_seconds = preferred_wait(req);
   // As sent: httplib percent-decodes header values, so "a%41" and "aA" would be one key.
-  const std::string key =
-      head_limits_raw_idempotency_key().value_or(req.get_header_value("Idempotency-Key"));
+  const std::string key = header_as_sent(req, "Idempotency-Key");
   if (req.has_header("Idempotency-Key")) {
     const bool printable = !key.empty() && key.size() <= 128 &&
                            std::all_of(key.begin(), key.end(), [](char c) { return c > 0x20 && c < 0x7f; });
