@@ -248,10 +248,15 @@ void Service::setup(httplib::Server& server) {
     server.Post(pattern, [this, handler](const httplib::Request& req, httplib::Response& res,
                                          const httplib::ContentReader& reader) {
       begin_bulk_request();
+      std::size_t body_bytes = 0;
       guarded(req, res, [&](const httplib::Request& r, httplib::Response& s) {
         const std::string body = read_body(r, reader);
+        body_bytes = body.size();
         handler(r, s, body);
       });
+      // Why: a large body (up to --max-upload-bytes) freed here stays in the allocator's arenas
+      // otherwise (8 evaluations of 200,000 rows: 345 MiB still resident 10 s after).
+      if (body_bytes >= kLargeBodyBytes) release_freed_heap_beyond(kRetainedFreeHeap);
       if (res.get_header_value("Connection") == "close") close_after_response(res);
     });
   };
@@ -431,15 +436,56 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
   std::string body;
   bool too_large = false;
   const std::size_t limit = config_.max_upload_bytes;
+  // A JSON body (the uploads and evaluate take only objects) is refused at its first byte that
+  // is not whitespace or a byte order mark when that is not '{', before the rest is read: a
+  // 60 MiB body of '[' had been held whole (VmRSS +63 MiB) for a 400 its first byte decides.
+  const bool json_object = media_type(req) == "application/json";
+  bool object_seen = !json_object;
+  bool not_object = false;
+  // Why reserve: grown by doubling, the body's string held its old and new buffers at once
+  // when it passed 32 MiB (64 MiB resident for a 43 MiB body). Pages are resident only once
+  // written, so a length announced but not sent costs nothing (pre_routing bounds it).
+  if (req.has_header("Content-Length")) {
+    const std::string length = req.get_header_value("Content-Length");
+    if (!length.empty() && length.size() <= 19 && length.find_first_not_of("0123456789") == std::string::npos) {
+      body.reserve(static_cast<std::size_t>(std::min<unsigned long long>(std::stoull(length), limit)));
+    }
+  }
+  char first = 0;
   const bool complete = reader([&](const char* data, std::size_t length) {
     // Why count here: chunked bodies carry no Content-Length for the pre-routing check.
     if (body.size() + length > limit) {
       too_large = true;
       return false;
     }
+    for (std::size_t i = 0; !object_seen && i < length; ++i) {
+      const auto c = static_cast<unsigned char>(data[i]);
+      const bool skipped = c == ' ' || c == '\t' || c == '\r' || c == '\n' ||
+                           ((c == 0xEF || c == 0xBB || c == 0xBF) && body.size() + i < 3);
+      if (skipped) continue;
+      if (c != '{') {
+        not_object = true;
+        first = static_cast<char>(c);
+        return false;
+      }
+      object_seen = true;
+    }
     body.append(data, length);
     return true;
   });
+  if (not_object) {
+    body.clear();
+    body.shrink_to_fit();
+    const bool evaluate = is_evaluate_path(req.path);
+    const std::string begins =
+        first >= 0x20 && first < 0x7f ? std::string("'") + first + "'" : std::string("a control byte");
+    throw ApiError(400, evaluate ? "bad-directions" : "bad-table",
+                   std::string(evaluate ? "directions: expected {\"directions\": [[theta_i, phi_i, "
+                                          "theta_o, phi_o], ...]}"
+                                        : "upload: expected a JSON object with a \"samples\" array") +
+                       "; the body begins with " + begins + " (not read further)",
+                   {{"Connection", "close"}});
+  }
   if (too_large || !complete) {
     // Why: the refused body's memory (up to the limit) goes back to the system, not to the
     // arenas that keep it (846 MB stayed resident after large refused uploads).
