@@ -202,6 +202,14 @@ class Service {
   void send_body(const httplib::Request& req, httplib::Response& res,
                  std::shared_ptr<const std::string> bytes, const std::string& content_type,
                  const std::string& etag, std::shared_ptr<WorkSlots::Lease> lease = nullptr);
+  /// Sends an answer made piece by piece with chunked transfer coding: `piece(i)` for i = 0 ..
+  /// `count` - 1, each made on the render threads under a render slot (render_off_thread) once
+  /// the connection has sent the one before, so that a connection holds one piece at a time
+  /// whatever the whole answer's size (a table at the 2,000,000-sample cap is 200 MB of JSON).
+  /// `piece` must own what it uses. A piece that cannot be made (every render slot busy past
+  /// --render-wait, the client gone) ends the connection without the last chunk.
+  void stream_pieces(const httplib::Request& req, httplib::Response& res, const std::string& content_type,
+                     std::size_t count, std::function<std::string(std::size_t)> piece);
   /// The ETag of a body: a quoted hash of its bytes, made once with the body (the render
   /// cache keeps it beside the bytes).
   static std::string entity_tag(const std::string& bytes);

@@ -34,9 +34,60 @@ std::string canonical_number(double value) {
   return text;
 }
 
+/// The rows of a JSON directions body as far as its brackets tell: its '[' outside strings,
+/// less the list's own (in a body the reader accepts, every other '[' opens a row).
+std::size_t json_row_count(const std::string& body) {
+  std::size_t opens = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : body) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[') {
+      ++opens;
+    }
+  }
+  return opens == 0 ? 0 : opens - 1;
+}
+
+/// The direction rows of a CSV body at least: its lines with something before a '#' other than
+/// blanks, less the header. The reader (formats/direction_csv.h) skips blank lines and comments
+/// and reads every other line as the header or a row, so it reads at least this many rows.
+std::size_t csv_row_count(const std::string& body) {
+  std::size_t lines = 0;
+  bool content = false, comment = false;
+  for (const char c : body) {
+    if (c == '\n') {
+      lines += content ? 1 : 0;
+      content = comment = false;
+    } else if (c == '#') {
+      comment = true;
+    } else if (!comment && static_cast<unsigned char>(c) > ' ') {
+      content = true;
+    }
+  }
+  lines += content ? 1 : 0;
+  return lines == 0 ? 0 : lines - 1;
+}
+
+/// 413 before anything is parsed when the body has more rows than `max_rows`: parsed, the
+/// rows past the limit had cost up to 1.5 times the 32 MB of a million rows on top of the body
+/// (4.5 million JSON rows in 42 MiB: VmRSS +75 MiB before their 413).
+void check_row_count(std::size_t rows, std::size_t max_rows) {
+  if (rows > max_rows) {
+    throw ApiError(413, "too-many-rows",
+                   "at most " + std::to_string(max_rows) + " directions per request; the body has " +
+                       std::to_string(rows));
+  }
+}
+
 /// Reads evaluate's CSV body (formats/direction_csv.h) as 400 / 413 problems.
 std::vector<DegreeDirections> parse_direction_csv_body(const std::string& body,
                                                        std::size_t max_rows) {
+  check_row_count(csv_row_count(body), max_rows);
   try {
     return parse_direction_csv(body, "directions", max_rows);
   } catch (const TooManyDirections& e) {
@@ -151,6 +202,7 @@ class DirectionSax : public json::json_sax_t {
 
 std::vector<std::array<double, 4>> parse_direction_json(const std::string& body,
                                                         std::size_t max_rows) {
+  check_row_count(json_row_count(body), max_rows);
   DirectionSax reader(max_rows);
   if (!json::sax_parse(body.begin(), body.end(), &reader)) {
     throw ApiError(400, "bad-json", "directions: invalid JSON");
@@ -254,6 +306,41 @@ void Service::send_body(const httplib::Request& req, httplib::Response& res,
         const std::size_t piece = std::min<std::size_t>(length, 64 * 1024);
         const bool written = sink.write(sending->bytes->data() + offset, piece);
         return written && !(close && offset + piece >= size);
+      });
+}
+
+void Service::stream_pieces(const httplib::Request& req, httplib::Response& res,
+                            const std::string& content_type, std::size_t count,
+                            std::function<std::string(std::size_t)> piece) {
+  (void)req;
+  res.status = 200;
+  // Pipelined requests behind this one: end the connection after the body (see send_body).
+  const bool close = head_limits_pipelined();
+  if (close) res.set_header("Connection", "close");
+  struct Progress {
+    std::size_t next = 0;
+  };
+  auto progress = std::make_shared<Progress>();
+  auto make = std::make_shared<std::function<std::string(std::size_t)>>(std::move(piece));
+  res.set_chunked_content_provider(
+      content_type, [this, progress, make, count, close](std::size_t, httplib::DataSink& sink) {
+        if (progress->next >= count) {
+          sink.done();
+          return !close;
+        }
+        const std::size_t index = progress->next++;
+        try {
+          const auto text = render_off_thread([make, index] {
+            return std::make_shared<const std::string>((*make)(index));
+          });
+          // An empty write would end httplib's loop; a piece with no text is skipped.
+          return text->empty() || sink.write(text->data(), text->size());
+        } catch (const std::exception& e) {
+          // The status line is sent: the connection ends without the last chunk, which tells
+          // the client the answer is incomplete.
+          logger_->warn("streamed answer cut at piece {} of {}: {}", index, count, e.what());
+          return false;
+        }
       });
 }
 
@@ -400,16 +487,45 @@ void Service::handle_evaluate(const httplib::Request& req, httplib::Response& re
   }
   const std::size_t max_rows = 1000000;
   const auto model = fitted_model(id);
-  const auto directions = type == "text/csv" ? parse_direction_csv_body(body, max_rows)
-                                             : parse_direction_json(body, max_rows);
-  const auto values = evaluate_model(*model, directions, as_measured);
-  if (type == "text/csv") {
-    res.set_content(write_direction_values_csv(directions, values), "text/csv");
-  } else {
-    json rows = json::array();
-    for (const auto& v : values) rows.push_back({v[0], v[1], v[2]});
-    res.set_content(json{{"values", rows}}.dump(), "application/json");
-  }
+  const bool csv = type == "text/csv";
+  const std::size_t rows = csv ? csv_row_count(body) : json_row_count(body);
+  check_row_count(rows, max_rows);
+  // A large answer (about 25 bytes a row as CSV, 60 as JSON, a million rows allowed) holds a
+  // send slot from before its directions are parsed until it is sent: the directions (32 bytes
+  // a row) are held while it streams, and clients that do not read could otherwise hold them
+  // each (before: the whole answer, set_content's copy and a JSON document tree of the values;
+  // 8 clients that did not read 200,000 rows: VmRSS +541 MiB).
+  std::shared_ptr<WorkSlots::Lease> sending;
+  if (rows * 64 >= kLargeBodyBytes) sending = send_slot(rows * 64);
+  auto directions = std::make_shared<const std::vector<DegreeDirections>>(
+      csv ? parse_direction_csv_body(body, max_rows) : parse_direction_json(body, max_rows));
+  // Evaluated and written in pieces of kRowsPerPiece rows on the render threads (a million rows
+  // are seconds of CPU), each piece's text as the whole answer's would be: the CSV writer's
+  // rows after its header line, the JSON values row by row (never a document tree of them).
+  constexpr std::size_t kRowsPerPiece = 16384;
+  const std::size_t count = std::max<std::size_t>(1, (directions->size() + kRowsPerPiece - 1) / kRowsPerPiece);
+  auto piece = [model, directions, as_measured, csv, count, sending](std::size_t index) {
+    const std::size_t begin = std::min(directions->size(), index * kRowsPerPiece);
+    const std::size_t end = std::min(directions->size(), begin + kRowsPerPiece);
+    const std::vector<DegreeDirections> part(directions->begin() + static_cast<std::ptrdiff_t>(begin),
+                                             directions->begin() + static_cast<std::ptrdiff_t>(end));
+    const auto values = evaluate_model(*model, part, as_measured);
+    std::string out;
+    if (csv) {
+      out = write_direction_values_csv(part, values);
+      if (index != 0) out.erase(0, out.find('\n') + 1);  // the header line once
+      return out;
+    }
+    out = index == 0 ? "{\"values\":[" : "";
+    out.reserve(out.size() + values.size() * 60 + 2);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (begin + i != 0) out += ',';
+      out += json::array({values[i][0], values[i][1], values[i][2]}).dump();
+    }
+    if (index + 1 == count) out += "]}";
+    return out;
+  };
+  stream_pieces(req, res, csv ? "text/csv" : "application/json", count, std::move(piece));
 }
 
 void Service::handle_preview(const httplib::Request& req, httplib::Response& res, bool exr) {
