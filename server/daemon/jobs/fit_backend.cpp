@@ -109,6 +109,58 @@ std::string reconstructed_table(const FittedModel& model, const std::string& for
   return write_table(table, parse_table_format(format));
 }
 
+TablePieces::TablePieces(std::shared_ptr<const FittedModel> model, const std::string& format,
+                         const GridRequest& grid)
+    : model_(std::move(model)),
+      nodes_(regular_grid(degrees_to_radians(grid.theta_step), degrees_to_radians(grid.theta_max),
+                          degrees_to_radians(grid.phi_step))) {
+  const TableFormat table_format = parse_table_format(format);
+  if (table_format != TableFormat::csv && table_format != TableFormat::json) {
+    throw InvalidArgument("a table in pieces is csv or json, not " + format);
+  }
+  format_ = static_cast<int>(table_format);
+  // The text around the samples, as the writers make it: that of the same table without samples.
+  const std::string empty = write_table(reconstruct_table(*model_->brdf, RegularGrid{}), table_format);
+  const std::string json_tail = "\n  ]\n}\n";
+  if (table_format == TableFormat::json) {
+    if (empty.size() < json_tail.size() || empty.compare(empty.size() - json_tail.size(), json_tail.size(), json_tail) != 0) {
+      throw std::logic_error("the JSON table writer's text after the samples is not the expected one");
+    }
+    head_ = empty.substr(0, empty.size() - json_tail.size());
+    tail_ = json_tail;
+  } else {
+    head_ = empty;
+  }
+  const std::size_t incidences = nodes_.theta_i.size() * nodes_.phi_i.size();
+  const std::size_t per_incidence = std::max<std::size_t>(1, nodes_.theta_o.size() * nodes_.phi_o.size());
+  incidences_per_piece_ = std::max<std::size_t>(1, kTableSamplesPerPiece / per_incidence);
+  pieces_ = std::max<std::size_t>(1, (incidences + incidences_per_piece_ - 1) / incidences_per_piece_);
+}
+
+std::string TablePieces::piece(std::size_t index) const {
+  const auto table_format = static_cast<TableFormat>(format_);
+  const std::size_t incidences = nodes_.theta_i.size() * nodes_.phi_i.size();
+  const std::size_t first = index * incidences_per_piece_;
+  const std::size_t last = std::min(incidences, first + incidences_per_piece_);
+  std::string out = index == 0 ? head_ : std::string();
+  for (std::size_t k = first; k < last; ++k) {
+    // The samples of one incidence in the whole grid's order (phi_o fastest, then theta_o): the
+    // grid of this theta_i and phi_i alone, written as the whole table would be.
+    RegularGrid one = nodes_;
+    one.theta_i = {nodes_.theta_i[k / nodes_.phi_i.size()]};
+    one.phi_i = {nodes_.phi_i[k % nodes_.phi_i.size()]};
+    const std::string text = write_table(reconstruct_table(*model_->brdf, one), table_format);
+    if (text.size() < head_.size() + tail_.size() || text.compare(0, head_.size(), head_) != 0) {
+      throw std::logic_error("a table piece does not begin with the table's head");
+    }
+    // JSON rows after the first are separated by a comma (",\n    [...]").
+    if (table_format == TableFormat::json && k != 0) out += ',';
+    out.append(text, head_.size(), text.size() - head_.size() - tail_.size());
+  }
+  if (index + 1 == pieces_) out += tail_;
+  return out;
+}
+
 std::vector<Rgb> evaluate_model(const FittedModel& model, const std::vector<std::array<double, 4>>& directions,
                                 bool as_measured) {
   const MeasuredResponse& response = model.brdf->parameters().response;

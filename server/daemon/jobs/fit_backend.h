@@ -75,6 +75,27 @@ struct GridRequest {
 std::string reconstructed_table(const FittedModel& model, const std::string& format,
                                 const GridRequest& grid);
 
+/// reconstructed_table (csv or json) in pieces, for answers too large to be held whole: the
+/// text of piece 0, 1, ..., pieces - 1 joined is reconstructed_table's text byte for byte. Each
+/// piece holds the samples of a few consecutive incidences (theta_i, phi_i) of the grid, about
+/// kTableSamplesPerPiece samples, the first one the text before the samples, the last one the
+/// text after them.
+class TablePieces {
+ public:
+  static constexpr std::size_t kTableSamplesPerPiece = 8192;
+  TablePieces(std::shared_ptr<const FittedModel> model, const std::string& format, const GridRequest& grid);
+  std::size_t pieces() const { return pieces_; }
+  /// The text of piece `index` (< pieces()).
+  std::string piece(std::size_t index) const;
+
+ private:
+  std::shared_ptr<const FittedModel> model_;
+  int format_;  ///< TableFormat
+  RegularGrid nodes_;
+  std::string head_, tail_;  ///< the text before and after the samples
+  std::size_t incidences_per_piece_ = 1, pieces_ = 1;
+};
+
 /// f_r at direction pairs (degrees: theta_i, phi_i, theta_o, phi_o): of the material, or with
 /// `as_measured` as the instrument reads it (the fit's measured response applied).
 std::vector<Rgb> evaluate_model(const FittedModel& model, const std::vector<std::array<double, 4>>& directions,

@@ -450,13 +450,32 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
   const auto model = fitted_model(id);
   const std::string key = id + "|table|" + format + "|" + canonical_number(grid.theta_step) + "|" +
                           canonical_number(grid.phi_step) + "|" + canonical_number(grid.theta_max);
+  // About 30 bytes a sample as CSV, 100 as JSON.
+  const std::size_t estimate = static_cast<std::size_t>(thetas * thetas * phis * phis * 30);
+  const std::string type = format == "csv"    ? "text/csv"
+                           : format == "json" ? "application/json"
+                                              : "application/octet-stream";
+  if (format != "utia" && estimate >= kLargeBodyBytes) {
+    // Streamed in pieces made as the client reads (TablePieces): held whole, such a table
+    // (up to 200 MB of JSON at the sample cap, and its samples beside it while written) cost
+    // each connection that much; 8 clients that did not read one: VmRSS +499 MiB. Its bytes
+    // depend only on the fit and the grid, so its ETag is made from them.
+    const std::string etag = entity_tag(key + "\n" + model->result_json);
+    res.set_header("ETag", etag);
+    if (header_as_sent(req, "If-None-Match") == etag) {
+      res.status = 304;
+      return;
+    }
+    auto pieces = std::make_shared<const TablePieces>(model, format, grid);
+    stream_pieces(req, res, type, pieces->pieces(), [pieces](std::size_t i) { return pieces->piece(i); });
+    return;
+  }
   std::string etag;
   std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   std::shared_ptr<WorkSlots::Lease> sending;
   if (!bytes) {
     // A large table is held while it is sent: take its send slot before making it, so that
-    // clients that do not read cannot each hold one (about 30 bytes per sample as text).
-    const std::size_t estimate = static_cast<std::size_t>(thetas * thetas * phis * phis * 30);
+    // clients that do not read cannot each hold one (larger CSV and JSON tables are streamed).
     if (estimate >= kLargeBodyBytes) sending = send_slot(estimate);
     const auto made = cached_render(key, [model, format, grid] {
       return std::make_shared<const std::string>(reconstructed_table(*model, format, grid));
@@ -464,9 +483,6 @@ void Service::handle_table(const httplib::Request& req, httplib::Response& res) 
     bytes = made.bytes;
     etag = made.etag;
   }
-  const std::string type = format == "csv"    ? "text/csv"
-                           : format == "json" ? "application/json"
-                                              : "application/octet-stream";
   if (format == "utia") {
     res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".bin\"");
   }
