@@ -100,6 +100,7 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
       render_slots_(config_.render_slots, release_freed_heap_of_render),
       send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap_of_render),
       huge_send_slots_(1, release_freed_heap_of_render),
+      huge_parse_slots_(1, release_freed_heap_of_render),
       render_pool_(render_slots_.capacity(), config_.render_nice),
       upload_lane_(render_slots_.capacity(), config_.render_nice, release_freed_heap_of_render) {
   ConnectionGuard::Limits limits;
@@ -114,7 +115,18 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     if (!table) table = std::make_shared<const BrdfTable>(parse_job_upload(record, upload.bytes));
     // Why: previews and plots of this job need the same table; keep it for them.
     remember_measured_table(record.id, table);
-    return run_fit_job(record, *table, progress, max_components);
+    FitOutcome outcome = run_fit_job(record, *table, progress, max_components);
+    // Why: a large table (a MERL file's 93 MB of samples) is not kept; its plots would parse
+    // the stored upload again, per render slot at once (20 plots of two MERL fits: VmRSS
+    // +220 MiB). What they draw of it is kept instead, made here while the table is at hand.
+    if (!outcome.fit_failed && table->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
+      try {
+        remember_plot_view(record.id, plot_view(*load_fitted_model(outcome.result_json), *table));
+      } catch (const std::exception& e) {
+        logger_->warn("fit {}: no plot view kept: {}", record.id, e.what());
+      }
+    }
+    return outcome;
   };
   FinishObserver on_finished = [this](const std::string& outcome, double seconds) {
     metrics_.observe_fit(outcome, seconds);

@@ -126,6 +126,11 @@ class Service {
   std::shared_ptr<const BrdfTable> measured_table(const std::string& id);
   /// Puts a job's parsed upload into the measured_table cache.
   void remember_measured_table(const std::string& id, std::shared_ptr<const BrdfTable> table);
+  /// The plot view (fit_backend.h plot_view) of a job kept in place of its measured table, or
+  /// null; views of the last kPlotViews jobs whose tables have kPlotViewTableBytes of samples or
+  /// more are kept, made when their fit ends (or their table is parsed for a plot).
+  std::shared_ptr<const DistributionView> remembered_plot_view(const std::string& id);
+  void remember_plot_view(const std::string& id, std::shared_ptr<const DistributionView> view);
   void forget_job(const std::string& id);
   /// Answers and logs a request refused while it was read (head_limits.h): a head past a limit
   /// (414 / 431), ambiguous framing (400), a chunked body past its limit (413).
@@ -221,6 +226,9 @@ class Service {
   static constexpr std::size_t kHugeBodyBytes = 16u << 20;
   /// Parsed uploads kept for previews and plots (measured_table), in bytes of samples.
   static constexpr std::size_t kMeasuredTableBudget = 64u << 20;
+  /// Tables with this many bytes of samples or more get a plot view kept (remember_plot_view).
+  static constexpr std::size_t kPlotViewTableBytes = 4u << 20;
+  static constexpr std::size_t kPlotViews = 64;
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
@@ -232,6 +240,7 @@ class Service {
   WorkSlots render_slots_;
   WorkSlots send_slots_;  ///< large responses being sent (send_body)
   WorkSlots huge_send_slots_;  ///< responses of kHugeBodyBytes or more being sent (one)
+  WorkSlots huge_parse_slots_;  ///< stored uploads of kHugeBodyBytes or more being parsed (one)
   std::unique_ptr<JobQueue> jobs_;
   std::unique_ptr<ConnectionGuard> guard_;
   std::atomic<bool> ready_{false};
@@ -242,6 +251,7 @@ class Service {
   std::mutex models_mutex_;
   std::map<std::string, std::shared_ptr<const FittedModel>> models_;
   std::map<std::string, std::shared_ptr<const BrdfTable>> tables_;
+  std::map<std::string, std::shared_ptr<const DistributionView>> views_;  ///< remember_plot_view
   /// Jobs whose upload is known not to be gridded (source=measured answers 409 without a parse).
   std::set<std::string> ungridded_;
   /// compact_result's cache: job id -> (the document as stored, its compact text).

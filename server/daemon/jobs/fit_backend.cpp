@@ -221,8 +221,15 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
 
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size) {
-  DistributionPlotData data =
-      distribution_plot_data(distribution_view(*model.brdf, &measured), "");
+  return render_plot(*plot_view(model, measured), kind, size);
+}
+
+std::shared_ptr<const DistributionView> plot_view(const FittedModel& model, const BrdfTable& measured) {
+  return std::make_shared<const DistributionView>(distribution_view(*model.brdf, &measured));
+}
+
+std::string render_plot(const DistributionView& view, const std::string& kind, int size) {
+  DistributionPlotData data = distribution_plot_data(view, "");
   PlotStyle style;
   style.panel_width = size;
   // Why 64: the smallest panel the plot layer accepts.

@@ -22,6 +22,7 @@ namespace brdfmap {
 // Forward declaration only: fitted_brdf.h brings Eigen, whose parameter names clash with the
 // `_res` macro of <resolv.h> that httplib.h includes.
 class FittedBrdf;
+struct DistributionView;
 }  // namespace brdfmap
 
 namespace brdfmap::service {
@@ -132,5 +133,12 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
 /// the width of one panel in pixels (height 2/3 of it).
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size);
+
+/// What the plots draw of a fit and its measured table: the observed distribution d beside the
+/// fitted density f on the plot grid (render/distribution_view.h), about 100 KB whatever the
+/// table's size, so it can be kept in place of the table (a MERL table is 93 MB of samples).
+std::shared_ptr<const DistributionView> plot_view(const FittedModel& model, const BrdfTable& measured);
+/// render_plot from a plot_view: the same bytes.
+std::string render_plot(const DistributionView& view, const std::string& kind, int size);
 
 }  // namespace brdfmap::service

@@ -351,9 +351,38 @@ std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) 
   }
   const auto job = jobs_->get(id);
   if (!job) throw ApiError(404, "not-found", "no fit with id '" + id + "'");
+  // Why one at a time: a large upload (a MERL file: 35 MB read, 93 MB of samples) parsed in
+  // every render slot at once held that much per slot.
+  const bool large_upload = job->record.upload_bytes >= kHugeBodyBytes;
+  const std::optional<WorkSlots::Lease> large =
+      large_upload ? huge_parse_slots_.acquire(std::chrono::seconds(config_.render_wait_s))
+                   : std::optional<WorkSlots::Lease>();
+  if (large_upload) {
+    if (!large) {
+      throw ApiError(503, "busy",
+                     "the slot for parsing large uploads" + busy_wait_text(config_.render_wait_s) +
+                         "; retry later",
+                     {{"Retry-After", "2"}});
+    }
+    std::lock_guard<std::mutex> lock(models_mutex_);
+    if (const auto it = tables_.find(id); it != tables_.end()) return it->second;
+  }
   auto table = std::make_shared<const BrdfTable>(parse_job_upload(job->record, jobs_->upload(id)));
   remember_measured_table(id, table);
   return table;
+}
+
+std::shared_ptr<const DistributionView> Service::remembered_plot_view(const std::string& id) {
+  std::lock_guard<std::mutex> lock(models_mutex_);
+  const auto it = views_.find(id);
+  return it == views_.end() ? nullptr : it->second;
+}
+
+void Service::remember_plot_view(const std::string& id, std::shared_ptr<const DistributionView> view) {
+  std::lock_guard<std::mutex> lock(models_mutex_);
+  views_.erase(id);
+  if (views_.size() >= kPlotViews) views_.erase(views_.begin());
+  views_[id] = std::move(view);
 }
 
 void Service::remember_measured_table(const std::string& id,
@@ -380,6 +409,7 @@ void Service::forget_job(const std::string& id) {
     std::lock_guard<std::mutex> lock(models_mutex_);
     models_.erase(id);
     tables_.erase(id);
+    views_.erase(id);
     ungridded_.erase(id);
   }
   render_cache_.erase_prefix(id + "|");
@@ -640,8 +670,15 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
   if (!bytes) {
     // The upload is parsed inside the slot too (see handle_preview).
     const auto made = cached_render(key, [this, model, id, kind, size] {
-      const auto measured = measured_table(id);
-      return std::make_shared<const std::string>(render_plot(*model, *measured, kind, size));
+      std::shared_ptr<const DistributionView> view = remembered_plot_view(id);
+      if (!view) {
+        std::shared_ptr<const BrdfTable> measured = measured_table(id);
+        view = plot_view(*model, *measured);
+        if (measured->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
+          remember_plot_view(id, view);
+        }
+      }
+      return std::make_shared<const std::string>(render_plot(*view, kind, size));
     });
     bytes = made.bytes;
     etag = made.etag;
