@@ -31,3 +31,13 @@ if(TARGET brdfmapd)
                    $<TARGET_FILE:brdfmapd>)
   set_tests_properties(test_framing_judge PROPERTIES LABELS slow TIMEOUT 300)
 endif()
+# test_hostile_memory: VmRSS bounded per hostile request (issue 28: D4, D5, D7, D8), each case at
+# most 64 MiB above idle and back within 32 MiB 10 s after. Not in a sanitizer build, whose
+# allocator's memory is not the daemon's.
+if(TARGET brdfmapd AND NOT BRDFMAP_SANITIZE)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME test_hostile_memory
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_memory.py
+                   $<TARGET_FILE:brdfmapd>)
+  set_tests_properties(test_hostile_memory PROPERTIES LABELS slow TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
