@@ -41,3 +41,14 @@ if(TARGET brdfmapd AND NOT BRDFMAP_SANITIZE)
                    $<TARGET_FILE:brdfmapd>)
   set_tests_properties(test_hostile_memory PROPERTIES LABELS slow TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+# test_frozen_database: PostgreSQL SIGSTOPped 12 s under brdfmapd --store postgres and waves of
+# database-bound requests (issue 28, D9): every request answered within 2 s, /livez p99 <= 50 ms,
+# no address in a 503. Starts its own cluster (initdb, as nobody when root). Latency bounds: not
+# in a sanitizer build.
+if(TARGET brdfmapd AND NOT BRDFMAP_SANITIZE)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME test_frozen_database
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_frozen_database.py
+                   $<TARGET_FILE:brdfmapd>)
+  set_tests_properties(test_frozen_database PROPERTIES LABELS slow TIMEOUT 300)
+endif()
