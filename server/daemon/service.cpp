@@ -100,6 +100,7 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
       render_slots_(config_.render_slots, release_freed_heap_of_render),
       send_slots_(std::max(2, render_slots_.capacity()), release_freed_heap_of_render),
       huge_send_slots_(1, release_freed_heap_of_render),
+      huge_parse_slots_(1, release_freed_heap_of_render),
       render_pool_(render_slots_.capacity(), config_.render_nice),
       upload_lane_(render_slots_.capacity(), config_.render_nice, release_freed_heap_of_render) {
   ConnectionGuard::Limits limits;
@@ -114,7 +115,18 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     if (!table) table = std::make_shared<const BrdfTable>(parse_job_upload(record, upload.bytes));
     // Why: previews and plots of this job need the same table; keep it for them.
     remember_measured_table(record.id, table);
-    return run_fit_job(record, *table, progress, max_components);
+    FitOutcome outcome = run_fit_job(record, *table, progress, max_components);
+    // Why: a large table (a MERL file's 93 MB of samples) is not kept; its plots would parse
+    // the stored upload again, per render slot at once (20 plots of two MERL fits: VmRSS
+    // +220 MiB). What they draw of it is kept instead, made here while the table is at hand.
+    if (!outcome.fit_failed && table->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
+      try {
+        remember_plot_view(record.id, plot_view(*load_fitted_model(outcome.result_json), *table));
+      } catch (const std::exception& e) {
+        logger_->warn("fit {}: no plot view kept: {}", record.id, e.what());
+      }
+    }
+    return outcome;
   };
   FinishObserver on_finished = [this](const std::string& outcome, double seconds) {
     metrics_.observe_fit(outcome, seconds);
@@ -248,10 +260,15 @@ void Service::setup(httplib::Server& server) {
     server.Post(pattern, [this, handler](const httplib::Request& req, httplib::Response& res,
                                          const httplib::ContentReader& reader) {
       begin_bulk_request();
+      std::size_t body_bytes = 0;
       guarded(req, res, [&](const httplib::Request& r, httplib::Response& s) {
         const std::string body = read_body(r, reader);
+        body_bytes = body.size();
         handler(r, s, body);
       });
+      // Why: a large body (up to --max-upload-bytes) freed here stays in the allocator's arenas
+      // otherwise (8 evaluations of 200,000 rows: 345 MiB still resident 10 s after).
+      if (body_bytes >= kLargeBodyBytes) release_freed_heap_beyond(kRetainedFreeHeap);
       if (res.get_header_value("Connection") == "close") close_after_response(res);
     });
   };
@@ -328,7 +345,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   t_request_start = std::chrono::steady_clock::now();
   // Set once: with `Expect: 100-continue` these checks have run already (see setup()).
   if (!res.has_header("X-Request-ID")) {
-    std::string request_id = req.get_header_value("X-Request-ID");
+    std::string request_id = header_as_sent(req, "X-Request-ID");
     if (!valid_request_id(request_id)) request_id = new_job_id();
     res.set_header("X-Request-ID", request_id);
   }
@@ -373,8 +390,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   const bool viewer_page = req.path == "/" && (req.method == "GET" || req.method == "HEAD");
   if (!config_.token.empty() && req.path != "/livez" && req.path != "/readyz" && !viewer_page) {
     // As sent: httplib percent-decodes header values ("ab%41cd" would match "abAcd").
-    const std::string auth =
-        head_limits_raw_authorization().value_or(req.get_header_value("Authorization"));
+    const std::string auth = header_as_sent(req, "Authorization");
     const std::string token = bearer_token(auth);  // the scheme is case-insensitive
     const bool ok = !token.empty() && constant_time_equal(token, config_.token);
     if (!ok) {
@@ -385,7 +401,7 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
     }
   }
   if (req.has_header("Content-Encoding")) {
-    const std::string encoding = req.get_header_value("Content-Encoding");
+    const std::string encoding = header_as_sent(req, "Content-Encoding");
     if (encoding != "identity") {
       // Why: httplib would inflate a compressed body without any size limit.
       return reject(415, "unsupported-content-encoding",
@@ -432,15 +448,56 @@ std::string Service::read_body(const httplib::Request& req, const httplib::Conte
   std::string body;
   bool too_large = false;
   const std::size_t limit = config_.max_upload_bytes;
+  // A JSON body (the uploads and evaluate take only objects) is refused at its first byte that
+  // is not whitespace or a byte order mark when that is not '{', before the rest is read: a
+  // 60 MiB body of '[' had been held whole (VmRSS +63 MiB) for a 400 its first byte decides.
+  const bool json_object = media_type(req) == "application/json";
+  bool object_seen = !json_object;
+  bool not_object = false;
+  // Why reserve: grown by doubling, the body's string held its old and new buffers at once
+  // when it passed 32 MiB (64 MiB resident for a 43 MiB body). Pages are resident only once
+  // written, so a length announced but not sent costs nothing (pre_routing bounds it).
+  if (req.has_header("Content-Length")) {
+    const std::string length = req.get_header_value("Content-Length");
+    if (!length.empty() && length.size() <= 19 && length.find_first_not_of("0123456789") == std::string::npos) {
+      body.reserve(static_cast<std::size_t>(std::min<unsigned long long>(std::stoull(length), limit)));
+    }
+  }
+  char first = 0;
   const bool complete = reader([&](const char* data, std::size_t length) {
     // Why count here: chunked bodies carry no Content-Length for the pre-routing check.
     if (body.size() + length > limit) {
       too_large = true;
       return false;
     }
+    for (std::size_t i = 0; !object_seen && i < length; ++i) {
+      const auto c = static_cast<unsigned char>(data[i]);
+      const bool skipped = c == ' ' || c == '\t' || c == '\r' || c == '\n' ||
+                           ((c == 0xEF || c == 0xBB || c == 0xBF) && body.size() + i < 3);
+      if (skipped) continue;
+      if (c != '{') {
+        not_object = true;
+        first = static_cast<char>(c);
+        return false;
+      }
+      object_seen = true;
+    }
     body.append(data, length);
     return true;
   });
+  if (not_object) {
+    body.clear();
+    body.shrink_to_fit();
+    const bool evaluate = is_evaluate_path(req.path);
+    const std::string begins =
+        first >= 0x20 && first < 0x7f ? std::string("'") + first + "'" : std::string("a control byte");
+    throw ApiError(400, evaluate ? "bad-directions" : "bad-table",
+                   std::string(evaluate ? "directions: expected {\"directions\": [[theta_i, phi_i, "
+                                          "theta_o, phi_o], ...]}"
+                                        : "upload: expected a JSON object with a \"samples\" array") +
+                       "; the body begins with " + begins + " (not read further)",
+                   {{"Connection", "close"}});
+  }
   if (too_large || !complete) {
     // Why: the refused body's memory (up to the limit) goes back to the system, not to the
     // arenas that keep it (846 MB stayed resident after large refused uploads).

@@ -22,6 +22,7 @@ namespace brdfmap {
 // Forward declaration only: fitted_brdf.h brings Eigen, whose parameter names clash with the
 // `_res` macro of <resolv.h> that httplib.h includes.
 class FittedBrdf;
+struct DistributionView;
 }  // namespace brdfmap
 
 namespace brdfmap::service {
@@ -75,6 +76,27 @@ struct GridRequest {
 std::string reconstructed_table(const FittedModel& model, const std::string& format,
                                 const GridRequest& grid);
 
+/// reconstructed_table (csv or json) in pieces, for answers too large to be held whole: the
+/// text of piece 0, 1, ..., pieces - 1 joined is reconstructed_table's text byte for byte. Each
+/// piece holds the samples of a few consecutive incidences (theta_i, phi_i) of the grid, about
+/// kTableSamplesPerPiece samples, the first one the text before the samples, the last one the
+/// text after them.
+class TablePieces {
+ public:
+  static constexpr std::size_t kTableSamplesPerPiece = 8192;
+  TablePieces(std::shared_ptr<const FittedModel> model, const std::string& format, const GridRequest& grid);
+  std::size_t pieces() const { return pieces_; }
+  /// The text of piece `index` (< pieces()).
+  std::string piece(std::size_t index) const;
+
+ private:
+  std::shared_ptr<const FittedModel> model_;
+  int format_;  ///< TableFormat
+  RegularGrid nodes_;
+  std::string head_, tail_;  ///< the text before and after the samples
+  std::size_t incidences_per_piece_ = 1, pieces_ = 1;
+};
+
 /// f_r at direction pairs (degrees: theta_i, phi_i, theta_o, phi_o): of the material, or with
 /// `as_measured` as the instrument reads it (the fit's measured response applied).
 std::vector<Rgb> evaluate_model(const FittedModel& model, const std::vector<std::array<double, 4>>& directions,
@@ -111,5 +133,12 @@ std::string render_preview(const FittedModel& model, const BrdfTable* measured,
 /// the width of one panel in pixels (height 2/3 of it).
 std::string render_plot(const FittedModel& model, const BrdfTable& measured,
                         const std::string& kind, int size);
+
+/// What the plots draw of a fit and its measured table: the observed distribution d beside the
+/// fitted density f on the plot grid (render/distribution_view.h), about 100 KB whatever the
+/// table's size, so it can be kept in place of the table (a MERL table is 93 MB of samples).
+std::shared_ptr<const DistributionView> plot_view(const FittedModel& model, const BrdfTable& measured);
+/// render_plot from a plot_view: the same bytes.
+std::string render_plot(const DistributionView& view, const std::string& kind, int size);
 
 }  // namespace brdfmap::service
