@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -70,39 +71,39 @@ struct Sums {
 /// A finite number, or 0: the quality goes to JSON, which has no NaN or infinity.
 double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0; }
 
-}  // namespace
+/// The sums of every compared sample, added in sample order.
+class QualitySums {
+ public:
+  QualitySums() : cells_(static_cast<std::size_t>(kCells * kCells)), cell_samples_(cells_.size(), 0) {}
 
-FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model) {
-  std::array<Sums, 3> channels{};
-  Sums overall;
-  std::vector<Sums> cells(static_cast<std::size_t>(kCells * kCells));
-  std::vector<std::size_t> cell_samples(cells.size(), 0);
-  std::size_t samples = 0;
-
-  IncidenceDirection incidence;
-  OutgoingDirection outgoing;
-  for (const BrdfSample& s : table.samples) {
-    if (s.missing) continue;
-    if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
-    const Vec3 k1 = incidence.at(s.theta_i, s.phi_i);
-    const double cosine = incidence.cos_theta();
-    const Vec3 k2 = outgoing.at(s.theta_o, s.phi_o);
-    // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
-    if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
-    const std::optional<Rgb> predicted = model.evaluate(k1, k2);
-    if (!predicted) continue;
-    const std::size_t cell =
-        static_cast<std::size_t>(cell_of(s.theta_i) * kCells + cell_of(s.theta_o));
+  /// One sample: the model's value f^, the measured f, cos theta_i and the angles.
+  void add(const Rgb& predicted, const Rgb& value, double cosine, double theta_i, double theta_o) {
+    const std::size_t cell = static_cast<std::size_t>(cell_of(theta_i) * kCells + cell_of(theta_o));
     for (int c = 0; c < 3; ++c) {
-      const Terms terms((*predicted)[c], s.value[c], cosine);
-      channels[c].add(terms);
-      overall.add(terms);
-      cells[cell].add(terms);
+      const Terms terms(predicted[c], value[c], cosine);
+      channels_[c].add(terms);
+      overall_.add(terms);
+      cells_[cell].add(terms);
     }
-    ++cell_samples[cell];
-    ++samples;
+    ++cell_samples_[cell];
+    ++samples_;
   }
+  FitQuality quality() const;
 
+ private:
+  std::array<Sums, 3> channels_{};
+  Sums overall_;
+  std::vector<Sums> cells_;
+  std::vector<std::size_t> cell_samples_;
+  std::size_t samples_ = 0;
+};
+
+FitQuality QualitySums::quality() const {
+  const std::array<Sums, 3>& channels = channels_;
+  const Sums& overall = overall_;
+  const std::vector<Sums>& cells = cells_;
+  const std::vector<std::size_t>& cell_samples = cell_samples_;
+  const std::size_t samples = samples_;
   FitQuality quality;
   quality.samples = samples;
   quality.assessed = samples > 0;
@@ -149,6 +150,44 @@ FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model)
     region.samples = cell_samples[worst];
   }
   return quality;
+}
+
+}  // namespace
+
+FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model) {
+  QualitySums sums;
+  IncidenceDirection incidence;
+  OutgoingDirection outgoing;
+  for (const BrdfSample& s : table.samples) {
+    if (s.missing) continue;
+    if (!std::isfinite(s.value[0]) || !std::isfinite(s.value[1]) || !std::isfinite(s.value[2])) continue;
+    const Vec3 k1 = incidence.at(s.theta_i, s.phi_i);
+    const double cosine = incidence.cos_theta();
+    const Vec3 k2 = outgoing.at(s.theta_o, s.phi_o);
+    // On or below the horizon the BRDF is not defined; the fitter skips these samples too.
+    if (k1.z <= 1e-6 || k2.z <= 1e-6) continue;
+    const std::optional<Rgb> predicted = model.evaluate(k1, k2);
+    if (!predicted) continue;
+    sums.add(*predicted, s.value, cosine, s.theta_i, s.theta_o);
+  }
+  return sums.quality();
+}
+
+FitQuality assess_fit_quality(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values) {
+  QualitySums sums;
+  // cos theta_i once per run of the same theta_i (std::cos of the same angle: the same number).
+  double theta = 0.0, cosine = 1.0;
+  bool known = false;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const PreparedSample& s = samples[i];
+    if (!known || std::memcmp(&theta, &s.theta_i, sizeof theta) != 0) {
+      theta = s.theta_i;
+      cosine = std::cos(theta);
+      known = true;
+    }
+    sums.add(model_values[i], s.value, cosine, s.theta_i, s.theta_o);
+  }
+  return sums.quality();
 }
 
 }  // namespace brdfmap

@@ -6,6 +6,10 @@
 #include <array>
 #include <cstddef>
 #include <string>
+#include <vector>
+
+#include "fit/prepared_sample.h"
+#include "math/conventions.h"
 
 namespace brdfmap {
 
@@ -86,5 +90,10 @@ inline constexpr double kQualityCellDegrees = 15.0;
 /// was compared. last_relative_change and still_moving are left at their defaults: the fitter
 /// fills them.
 FitQuality assess_fit_quality(const BrdfTable& table, const BrdfFunction& model);
+
+/// The same from a model's values at the fitter's samples of the table (prepare_samples: the
+/// samples compared above, in table order), one per sample: the same numbers as the table's
+/// assessment of that model.
+FitQuality assess_fit_quality(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values);
 
 }  // namespace brdfmap

@@ -99,10 +99,11 @@ double FitState::density_estimate(const PreparedSample& s, int l, double inverse
 }
 
 double FitState::weighted_error(const FitParameters& candidate) const {
-  const FittedBrdf brdf(candidate);
+  const std::vector<Rgb>& predicted = values.of(candidate, samples);
   double error = 0.0, norm = 0.0;
-  for (const PreparedSample& s : samples) {
-    const Rgb f = *brdf.evaluate(s.k1, s.k2);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const PreparedSample& s = samples[i];
+    const Rgb& f = predicted[i];
     for (int c = 0; c < 3; ++c) {
       error += s.weight * (f[c] - s.value[c]) * (f[c] - s.value[c]);
       norm += s.weight * s.value[c] * s.value[c];

@@ -20,6 +20,7 @@
 #include "fit/observed_distribution.h"
 #include "fit/prepared_sample.h"
 #include "fit/sample_directions.h"
+#include "fit/sample_values.h"
 #include "model/lobe.h"
 #include "model/measured_response.h"
 
@@ -109,6 +110,9 @@ struct FitState {
   StageTimes times;
   FitDiagnostics diag;  ///< the log of the whole fit, every candidate's work included
   FitCandidate model;  ///< the candidate being fitted
+  /// The values of the last model compared with the samples (sample_values.h): the weighted
+  /// error, the noise estimate, the observed quality and the log-ratio stage read them.
+  mutable SampleValues values;
   /// The part of the whole fit the current pass covers: under profile auto the closed form,
   /// the mixture and (when it is kept) the rest of the mixture run one after the other, and the
   /// fraction reported must not go back.

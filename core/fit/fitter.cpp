@@ -131,7 +131,7 @@ FitResult fit_in_range(const BrdfTable& table, const FitOptions& options, const 
     const bool one_azimuth = state.isotropy && state.isotropy->one_azimuth;
     const std::vector<PreparedSample>& stage_samples = recorded.empty() ? state.samples : recorded;
     if (apply_log_ratio_stage(stage_samples, state.opt, start.rho_d, one_azimuth, state.table.metadata,
-                              state.model.params, diag)) {
+                              state.model.params, diag, &state.values)) {
       state.model.converged = diag.log_ratio.converged;
       state.model.last_change = state.model.converged ? 0.0 : std::numeric_limits<double>::infinity();
       state.model.ggx_taken = false;

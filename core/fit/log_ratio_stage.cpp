@@ -49,7 +49,7 @@ double lens_calibration(const FitOptions& options, const std::map<std::string, s
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
                            const Rgb& separated_rho_d, bool one_azimuth,
                            const std::map<std::string, std::string>& metadata, FitParameters& params,
-                           FitDiagnostics& diag) {
+                           FitDiagnostics& diag, SampleValues* values) {
   LogRatioStageReport& report = diag.log_ratio;
   if (options.log_ratio_stage == LogRatioStage::off) {
     report.reason = "not run: off";
@@ -98,7 +98,7 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   settings.calibrated_distortion = lens_calibration(options, metadata);
   if (options.lens == LensMode::recorded) settings.distortions.clear();
   settings.any_lens = options.lens == LensMode::fitted;
-  const RealDataDecision decision = refine_for_real_data(samples, params, settings);
+  const RealDataDecision decision = refine_for_real_data(samples, params, settings, values);
   report = decision.report;
   diag.timings_seconds["log_ratio"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -10,6 +10,7 @@
 #include "fit/fit_options.h"
 #include "fit/fit_result.h"
 #include "fit/prepared_sample.h"
+#include "fit/sample_values.h"
 
 namespace brdfmap {
 
@@ -34,9 +35,12 @@ double lens_calibration(const FitOptions& options, const std::map<std::string, s
 /// `samples` are the recorded ones (not corrected by lens_calibration: the stage does that and
 /// tries other distortions against it); `params`, the pipeline's model, was fitted to the
 /// corrected ones.
+/// `values`, when given, holds the values of the models last compared with the fit's samples
+/// (sample_values.h: the corrected ones when the lens is calibrated, as the stage reads them):
+/// the stage reads those of `params` from it.
 bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const FitOptions& options,
                            const Rgb& separated_rho_d, bool one_azimuth,
                            const std::map<std::string, std::string>& metadata, FitParameters& params,
-                           FitDiagnostics& diag);
+                           FitDiagnostics& diag, SampleValues* values = nullptr);
 
 }  // namespace brdfmap

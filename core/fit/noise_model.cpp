@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "table/brdf_function.h"
 
@@ -45,9 +46,10 @@ Variance fit_variance(const std::vector<double>& f2, const std::vector<double>& 
   return {a_only, 0.0};
 }
 
-}  // namespace
-
-NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const BrdfFunction& model) {
+/// The estimate from the model's value at each sample, `value_at(i)` (std::nullopt: the model
+/// has none there).
+template <typename ValueAt>
+NoiseEstimate estimate_from(const std::vector<PreparedSample>& samples, ValueAt&& value_at) {
   NoiseEstimate out;
   // Per sample, the means over the channels of f^2 and of the squared residual; f2 = -1: not
   // compared.
@@ -55,7 +57,7 @@ NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const B
   double count = 0.0, residuals = 0.0, values = 0.0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const PreparedSample& s = samples[i];
-    const std::optional<Rgb> f = model.evaluate(s.k1, s.k2);
+    const std::optional<Rgb> f = value_at(i);
     if (!f) continue;
     double m2 = 0.0, e2 = 0.0, v2 = 0.0;
     for (int c = 0; c < 3; ++c) {
@@ -108,6 +110,16 @@ NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const B
     out.weights[i] = samples[i].weight * mean_variance / variance;
   }
   return out;
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const BrdfFunction& model) {
+  return estimate_from(samples, [&](std::size_t i) { return model.evaluate(samples[i].k1, samples[i].k2); });
+}
+
+NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values) {
+  return estimate_from(samples, [&](std::size_t i) { return std::optional<Rgb>(model_values[i]); });
 }
 
 }  // namespace brdfmap

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fit/prepared_sample.h"
+#include "math/conventions.h"
 
 namespace brdfmap {
 
@@ -44,5 +45,7 @@ inline constexpr double kNoiseResidualFloor = 1e-9;
 /// `model` at the samples (channels pooled: r^2 and f^2 are the means over the channels), and
 /// the weights that follow.
 NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const BrdfFunction& model);
+/// The same from the model's values at the samples (one per sample, in sample order).
+NoiseEstimate estimate_noise(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values);
 
 }  // namespace brdfmap

@@ -3,14 +3,13 @@
 #include "fit/candidate_selection.h"
 #include "fit/ggx_stage.h"
 #include "fit/noise_model.h"
-#include "model/fitted_brdf.h"
 
 namespace brdfmap {
 
 NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
                                      const GgxRefinementSettings& settings) {
   FitCandidate& model = state.model;
-  const NoiseEstimate noise = estimate_noise(state.samples, FittedBrdf(model.params));
+  const NoiseEstimate noise = estimate_noise(state.samples, state.values.of(model.params, state.samples));
   NoiseRefitDecision decision;
   if (!noise.noise.valid) return decision;
   state.report("noise_refit", model.outer_iterations, 0, ggx.error, 1.0);

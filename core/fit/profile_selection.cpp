@@ -4,6 +4,7 @@
 
 #include "fit/candidate_selection.h"
 #include "fit/closed_form_shape.h"
+#include "fit/fit_quality.h"
 #include "fit/ggx_stage.h"
 #include "fit/mixture_shape.h"
 #include "fit/outer_loop.h"
@@ -28,7 +29,7 @@ bool has_signal(const FitParameters& params) {
 }
 
 FitQuality observed_quality(const FitState& state) {
-  if (state.lens.identity()) return assess_fit_quality(state.table, FittedBrdf(state.model.params));
+  if (state.lens.identity()) return assess_fit_quality(state.samples, state.values.of(state.model.params, state.samples));
   // The candidate was fitted to the corrected directions: compared with the recorded table as
   // the lens reads it.
   FitParameters read = state.model.params;

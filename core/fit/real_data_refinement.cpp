@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fit/log_ratio_profile.h"
+#include "fit/sample_values.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 
@@ -46,6 +47,23 @@ double holdout_log(const std::vector<PreparedSample>& samples, const std::vector
   std::size_t n = 0;
   for (std::size_t j : rows) {
     const Rgb f = response_value(model, samples, response, j);
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], samples[j].value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// holdout_log of a model from its values at the samples (sample_values.h: FittedBrdf's, as
+/// response_value reads it without a response): the same numbers.
+double holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                   const std::vector<Rgb>& model_values, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t j : rows) {
+    const Rgb& f = model_values[j];
     for (int c = 0; c < 3; ++c) {
       const double r = log_ratio(f[c], samples[j].value[c], epsilon);
       sum += r * r;
@@ -121,15 +139,17 @@ LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vect
 
 }  // namespace
 
-DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
-                                       const RealDataStageSettings& settings, const ResponseSamples* response) {
+namespace {
+
+/// find_down_weighted from the model's value at each sample, `value_at(j)`.
+template <typename ValueAt>
+DownWeightedSamples down_weighted_of(const std::vector<PreparedSample>& samples, const RealDataStageSettings& settings,
+                                     ValueAt&& value_at) {
   DownWeightedSamples out;
-  const FittedBrdf brdf(model);
   std::vector<std::size_t> cells(kCells * kCells, 0);
   for (std::size_t j = 0; j < samples.size(); ++j) {
     const PreparedSample& s = samples[j];
-    // As the fit read it: through the spot where the response spreads the sample.
-    const Rgb f = response_value(brdf, samples, response, j);
+    const Rgb f = value_at(j);
     for (int c = 0; c < 3; ++c) {
       ++out.compared;
       const double r = log_ratio(f[c], s.value[c], settings.epsilon);
@@ -154,6 +174,20 @@ DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& sample
   out.theta_o_min_deg = kCellDegrees * static_cast<double>(worst % kCells);
   out.theta_o_max_deg = out.theta_o_min_deg + kCellDegrees;
   return out;
+}
+
+}  // namespace
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
+                                       const RealDataStageSettings& settings, const ResponseSamples* response) {
+  const FittedBrdf brdf(model);
+  // As the fit read it: through the spot where the response spreads the sample.
+  return down_weighted_of(samples, settings, [&](std::size_t j) { return response_value(brdf, samples, response, j); });
+}
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values,
+                                       const RealDataStageSettings& settings) {
+  return down_weighted_of(samples, settings, [&](std::size_t j) { return model_values[j]; });
 }
 
 namespace {
@@ -458,7 +492,7 @@ bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector
 }  // namespace
 
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorded, const FitParameters& current,
-                                      const RealDataStageSettings& settings) {
+                                      const RealDataStageSettings& settings, SampleValues* current_values) {
   RealDataDecision result;
   LogRatioStageReport& decision = result.report;
   if (settings.holdout_stride < 2) throw InvalidArgument("refine_for_real_data: holdout_stride must be >= 2");
@@ -480,12 +514,17 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
     decision.reason = "not tried: too few samples for a held-out split";
     return result;
   }
-  decision.current_holdout_log = holdout_log(samples, held, FittedBrdf(current), settings.epsilon);
+  // The current model's values at every sample, once (the held-out rows, the screening's and
+  // the down-weighted samples read them).
+  std::vector<Rgb> own_values;
+  if (current_values == nullptr) own_values = model_values(current, samples);
+  const std::vector<Rgb>& current_at = current_values != nullptr ? current_values->of(current, samples) : own_values;
+  decision.current_holdout_log = holdout_log(samples, held, current_at, settings.epsilon);
   std::ostringstream why;
   if (decision.current_holdout_log <= settings.settled_log) {
     decision.reason = "not tried: the current model's held-out log-ratio RMS is " +
                       std::to_string(decision.current_holdout_log) + " (at rounding)";
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   decision.ran = true;
@@ -518,7 +557,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
   const std::vector<std::size_t> screen_fitted = thin_to(fitted, settings.screen_samples);
   LogRatioFit screen = best_fit(samples, screen_fitted, current, fit_settings);
-  const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
+  const double screen_current = holdout_log(samples, screen_held, current_at, settings.epsilon);
   double screen_log =
       screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
   if (settings.choose_neutral && screen.valid) {
@@ -544,7 +583,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
     screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
              << screen_log << " against the current model's " << screen_current << ")";
     decision.reason = screened.str();
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   const std::vector<std::size_t> train = thin(fitted);
@@ -576,7 +615,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
       settings.profile_candidate && refit_profile(frame, train, held, settings, fit_settings, chosen, decision, why);
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   // A current model outside the physical bounds (F above 1, rho_d under the floor) gives way to
@@ -632,7 +671,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   }
   decision.reason = why.str();
   decision.down_weighted = decision.taken ? find_down_weighted(frame, result.parameters, settings, fit_settings.response)
-                                          : find_down_weighted(samples, current, settings);
+                                          : find_down_weighted(samples, current_at, settings);
   return result;
 }
 

@@ -26,6 +26,7 @@
 #include "fit/fit_options.h"
 #include "fit/log_ratio_fit.h"
 #include "fit/prepared_sample.h"
+#include "fit/sample_values.h"
 #include "model/model_parameters.h"
 
 namespace brdfmap {
@@ -142,14 +143,19 @@ struct RealDataDecision {
   FitParameters parameters;  ///< the candidate refitted on all samples (when report.taken)
 };
 
-/// The stage. `current` is the pipeline's model (any density form FittedBrdf evaluates).
+/// The stage. `current` is the pipeline's model (any density form FittedBrdf evaluates);
+/// `current_values`, when given, the values of the models last compared with these samples
+/// (sample_values.h), the current model's read from it.
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorded, const FitParameters& current,
-                                      const RealDataStageSettings& settings);
+                                      const RealDataStageSettings& settings, SampleValues* current_values = nullptr);
 
 /// The down-weighted samples of `model` (log_ratio_fit.h's residuals under `settings`' loss),
 /// compared as the fit read them: through `response` (the spot's nodes) when it is not null.
 DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
                                        const RealDataStageSettings& settings,
                                        const ResponseSamples* response = nullptr);
+/// The same from the model's values at the samples (without a response).
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values,
+                                       const RealDataStageSettings& settings);
 
 }  // namespace brdfmap

@@ -8,6 +8,7 @@ list(APPEND BRDFMAP_CORE_SOURCES
   fit/fit_reasons.cpp
   fit/sample_preparation.cpp
   fit/sample_directions.cpp
+  fit/sample_values.cpp
   fit/density_binning.cpp
   fit/lobe_orientation.cpp
   fit/mixture_shape.cpp

@@ -152,4 +152,8 @@ struct FitParameters {
   MeasuredResponse response;
 };
 
+/// True when `a` and `b` hold the same numbers bit for bit (every field; +0 and -0 differ):
+/// the same model, whose values a caller computed for one may reuse for the other.
+bool identical(const FitParameters& a, const FitParameters& b);
+
 }  // namespace brdfmap

@@ -2,6 +2,7 @@
 list(APPEND BRDFMAP_CORE_SOURCES
   model/microfacet_density.cpp
   model/shadowing_table.cpp
+  model/model_parameters.cpp
   model/fitted_brdf.cpp
   model/body_reflection.cpp
   model/reconstruct_table.cpp
