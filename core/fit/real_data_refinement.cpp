@@ -73,6 +73,28 @@ double holdout_log(const std::vector<PreparedSample>& samples, const std::vector
   return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 
+/// holdout_log of `model` over `rows` of turned_samples(samples, response), each row's
+/// directions turned into the sample's frame here (the same numbers, without turning and
+/// copying the rows not read).
+double turned_holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                          const MeasuredResponse& response, const FittedBrdf& model, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  const bool tilted = response.tilted();
+  for (std::size_t j : rows) {
+    const PreparedSample& s = samples[j];
+    const Vec3 k1 = tilted ? to_sample_frame(response, s.k1) : s.k1;
+    const Vec3 k2 = tilted ? to_sample_frame(response, s.k2) : s.k2;
+    const Rgb f = model.evaluate(k1, k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], s.value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
 /// `rows` thinned evenly to at most `count`.
 std::vector<std::size_t> thin_to(const std::vector<std::size_t>& rows, std::size_t count) {
   if (rows.size() <= count) return rows;
@@ -253,10 +275,10 @@ bool replaces_chosen(const LogRatioFit& fit, double log, const char* what, LogRa
 /// pipeline lobe (the stage's model is rotation invariant about the normal). Returns whether it
 /// did; `pipeline_lobe` then holds the lobe's values at the samples.
 bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
-                         const std::vector<std::size_t>& held, const FitParameters& current,
-                         const RealDataStageSettings& settings, const LogRatioSettings& fit_settings,
-                         LogRatioFit& chosen, LogRatioStageReport& decision, std::vector<double>& pipeline_lobe,
-                         std::ostringstream& why) {
+                         const std::vector<std::size_t>& held, const std::vector<std::size_t>& refit_rows,
+                         const FitParameters& current, const RealDataStageSettings& settings,
+                         const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                         std::vector<double>& pipeline_lobe, std::ostringstream& why) {
   const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
                         current.lobes[0].alpha_x == current.lobes[0].alpha_y;
   if (!chosen.valid || !circular) return false;
@@ -266,9 +288,11 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   unit.fresnel_r0 = {1.0, 1.0, 1.0};
   unit.fresnel_rise = {0.0, 0.0, 0.0};
   const FittedBrdf shape(unit);
-  pipeline_lobe.resize(samples.size());
-  for (std::size_t j = 0; j < samples.size(); ++j) {
-    pipeline_lobe[j] = response_specular(shape, samples, fit_settings.response, j)[0];
+  // Only at the rows a fit reads (the training rows, and those of the final refit when the
+  // candidate is kept): the others stay NaN.
+  pipeline_lobe.assign(samples.size(), std::numeric_limits<double>::quiet_NaN());
+  for (const std::vector<std::size_t>* rows : {&train, &refit_rows}) {
+    for (std::size_t j : *rows) pipeline_lobe[j] = response_specular(shape, samples, fit_settings.response, j)[0];
   }
   LogRatioSettings kept = fit_settings;
   kept.body = decision.body;
@@ -381,8 +405,8 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   screened.tilt_x = screen.model.tilt_x;
   screened.tilt_y = screen.model.tilt_y;
   screen.model.tilt_x = screen.model.tilt_y = 0.0;
-  const double screen_log = holdout_log(turned_samples(samples, screened), trial_held,
-                                        FittedBrdf(screen.model.to_parameters()), settings.epsilon);
+  const double screen_log = turned_holdout_log(samples, trial_held, screened,
+                                               FittedBrdf(screen.model.to_parameters()), settings.epsilon);
   const double untilted = holdout_log(samples, trial_held, FittedBrdf(chosen.model.to_parameters()), settings.epsilon);
   if (!(screen_log < (1.0 - settings.tilt_margin) * untilted)) return false;
   LogRatioModel start = chosen.model;
@@ -393,9 +417,8 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   MeasuredResponse tilt = decision.response;  // a lens distortion kept before it stays
   tilt.tilt_x = fit.model.tilt_x;
   tilt.tilt_y = fit.model.tilt_y;
-  const std::vector<PreparedSample> turned = turned_samples(samples, tilt);
   fit.model.tilt_x = fit.model.tilt_y = 0.0;  // the material, in the sample's frame
-  const double log = holdout_log(turned, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  const double log = turned_holdout_log(samples, held, tilt, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
   decision.tilt_holdout_log = log;
   if (!(log < (1.0 - settings.tilt_margin) * decision.candidate_holdout_log)) return false;
   why << "the sample tilted by (" << tilt.tilt_x << ", " << tilt.tilt_y << ") (held-out log RMS " << log
@@ -608,9 +631,13 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   if (choose_response(instrument, frame, train, held, settings, fit_settings, chosen, decision, response, why)) {
     fit_settings.response = &response;
   }
+  // The rows of the final refit on every sample (when the candidate is kept).
+  std::vector<std::size_t> every(samples.size());
+  for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
+  const std::vector<std::size_t> refit_rows = thin(every);
   std::vector<double> pipeline_lobe;
-  const bool pipeline_shape =
-      refit_pipeline_lobe(frame, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
+  const bool pipeline_shape = refit_pipeline_lobe(frame, train, held, refit_rows, current, settings, fit_settings,
+                                                  chosen, decision, pipeline_lobe, why);
   const bool profile_shape =
       settings.profile_candidate && refit_profile(frame, train, held, settings, fit_settings, chosen, decision, why);
   if (!chosen.valid) {
@@ -661,10 +688,8 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   if (decision.taken) {
     fit_settings.body = decision.body;
     if (pipeline_shape && !profile_shape) fit_settings.fixed_lobe = &pipeline_lobe;
-    std::vector<std::size_t> every(samples.size());
-    for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
-    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(frame, thin(every), chosen.model, fit_settings)
-                                            : fit_log_ratio(frame, thin(every), chosen.model, fit_settings);
+    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(frame, refit_rows, chosen.model, fit_settings)
+                                            : fit_log_ratio(frame, refit_rows, chosen.model, fit_settings);
     decision.converged = refit.valid ? refit.converged : chosen.converged;
     result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
     result.parameters.response = decision.response;
