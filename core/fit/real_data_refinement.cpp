@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fit/log_ratio_profile.h"
+#include "fit/sample_values.h"
 #include "math/errors.h"
 #include "model/fitted_brdf.h"
 
@@ -48,6 +49,45 @@ double holdout_log(const std::vector<PreparedSample>& samples, const std::vector
     const Rgb f = response_value(model, samples, response, j);
     for (int c = 0; c < 3; ++c) {
       const double r = log_ratio(f[c], samples[j].value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// holdout_log of a model from its values at the samples (sample_values.h: FittedBrdf's, as
+/// response_value reads it without a response): the same numbers.
+double holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                   const std::vector<Rgb>& model_values, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t j : rows) {
+    const Rgb& f = model_values[j];
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], samples[j].value[c], epsilon);
+      sum += r * r;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+/// holdout_log of `model` over `rows` of turned_samples(samples, response), each row's
+/// directions turned into the sample's frame here (the same numbers, without turning and
+/// copying the rows not read).
+double turned_holdout_log(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& rows,
+                          const MeasuredResponse& response, const FittedBrdf& model, double epsilon) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  const bool tilted = response.tilted();
+  for (std::size_t j : rows) {
+    const PreparedSample& s = samples[j];
+    const Vec3 k1 = tilted ? to_sample_frame(response, s.k1) : s.k1;
+    const Vec3 k2 = tilted ? to_sample_frame(response, s.k2) : s.k2;
+    const Rgb f = model.evaluate(k1, k2).value_or(Rgb{0.0, 0.0, 0.0});
+    for (int c = 0; c < 3; ++c) {
+      const double r = log_ratio(f[c], s.value[c], epsilon);
       sum += r * r;
       ++n;
     }
@@ -121,15 +161,17 @@ LogRatioFit best_fit(const std::vector<PreparedSample>& samples, const std::vect
 
 }  // namespace
 
-DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
-                                       const RealDataStageSettings& settings, const ResponseSamples* response) {
+namespace {
+
+/// find_down_weighted from the model's value at each sample, `value_at(j)`.
+template <typename ValueAt>
+DownWeightedSamples down_weighted_of(const std::vector<PreparedSample>& samples, const RealDataStageSettings& settings,
+                                     ValueAt&& value_at) {
   DownWeightedSamples out;
-  const FittedBrdf brdf(model);
   std::vector<std::size_t> cells(kCells * kCells, 0);
   for (std::size_t j = 0; j < samples.size(); ++j) {
     const PreparedSample& s = samples[j];
-    // As the fit read it: through the spot where the response spreads the sample.
-    const Rgb f = response_value(brdf, samples, response, j);
+    const Rgb f = value_at(j);
     for (int c = 0; c < 3; ++c) {
       ++out.compared;
       const double r = log_ratio(f[c], s.value[c], settings.epsilon);
@@ -154,6 +196,20 @@ DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& sample
   out.theta_o_min_deg = kCellDegrees * static_cast<double>(worst % kCells);
   out.theta_o_max_deg = out.theta_o_min_deg + kCellDegrees;
   return out;
+}
+
+}  // namespace
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const FitParameters& model,
+                                       const RealDataStageSettings& settings, const ResponseSamples* response) {
+  const FittedBrdf brdf(model);
+  // As the fit read it: through the spot where the response spreads the sample.
+  return down_weighted_of(samples, settings, [&](std::size_t j) { return response_value(brdf, samples, response, j); });
+}
+
+DownWeightedSamples find_down_weighted(const std::vector<PreparedSample>& samples, const std::vector<Rgb>& model_values,
+                                       const RealDataStageSettings& settings) {
+  return down_weighted_of(samples, settings, [&](std::size_t j) { return model_values[j]; });
 }
 
 namespace {
@@ -219,10 +275,10 @@ bool replaces_chosen(const LogRatioFit& fit, double log, const char* what, LogRa
 /// pipeline lobe (the stage's model is rotation invariant about the normal). Returns whether it
 /// did; `pipeline_lobe` then holds the lobe's values at the samples.
 bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::vector<std::size_t>& train,
-                         const std::vector<std::size_t>& held, const FitParameters& current,
-                         const RealDataStageSettings& settings, const LogRatioSettings& fit_settings,
-                         LogRatioFit& chosen, LogRatioStageReport& decision, std::vector<double>& pipeline_lobe,
-                         std::ostringstream& why) {
+                         const std::vector<std::size_t>& held, const std::vector<std::size_t>& refit_rows,
+                         const FitParameters& current, const RealDataStageSettings& settings,
+                         const LogRatioSettings& fit_settings, LogRatioFit& chosen, LogRatioStageReport& decision,
+                         std::vector<double>& pipeline_lobe, std::ostringstream& why) {
   const bool circular = current.lobes.size() == 1 && current.lobes[0].form == DensityForm::elliptical &&
                         current.lobes[0].alpha_x == current.lobes[0].alpha_y;
   if (!chosen.valid || !circular) return false;
@@ -232,9 +288,11 @@ bool refit_pipeline_lobe(const std::vector<PreparedSample>& samples, const std::
   unit.fresnel_r0 = {1.0, 1.0, 1.0};
   unit.fresnel_rise = {0.0, 0.0, 0.0};
   const FittedBrdf shape(unit);
-  pipeline_lobe.resize(samples.size());
-  for (std::size_t j = 0; j < samples.size(); ++j) {
-    pipeline_lobe[j] = response_specular(shape, samples, fit_settings.response, j)[0];
+  // Only at the rows a fit reads (the training rows, and those of the final refit when the
+  // candidate is kept): the others stay NaN.
+  pipeline_lobe.assign(samples.size(), std::numeric_limits<double>::quiet_NaN());
+  for (const std::vector<std::size_t>* rows : {&train, &refit_rows}) {
+    for (std::size_t j : *rows) pipeline_lobe[j] = response_specular(shape, samples, fit_settings.response, j)[0];
   }
   LogRatioSettings kept = fit_settings;
   kept.body = decision.body;
@@ -347,8 +405,8 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   screened.tilt_x = screen.model.tilt_x;
   screened.tilt_y = screen.model.tilt_y;
   screen.model.tilt_x = screen.model.tilt_y = 0.0;
-  const double screen_log = holdout_log(turned_samples(samples, screened), trial_held,
-                                        FittedBrdf(screen.model.to_parameters()), settings.epsilon);
+  const double screen_log = turned_holdout_log(samples, trial_held, screened,
+                                               FittedBrdf(screen.model.to_parameters()), settings.epsilon);
   const double untilted = holdout_log(samples, trial_held, FittedBrdf(chosen.model.to_parameters()), settings.epsilon);
   if (!(screen_log < (1.0 - settings.tilt_margin) * untilted)) return false;
   LogRatioModel start = chosen.model;
@@ -359,9 +417,8 @@ bool choose_tilt(const std::vector<PreparedSample>& samples, const std::vector<s
   MeasuredResponse tilt = decision.response;  // a lens distortion kept before it stays
   tilt.tilt_x = fit.model.tilt_x;
   tilt.tilt_y = fit.model.tilt_y;
-  const std::vector<PreparedSample> turned = turned_samples(samples, tilt);
   fit.model.tilt_x = fit.model.tilt_y = 0.0;  // the material, in the sample's frame
-  const double log = holdout_log(turned, held, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
+  const double log = turned_holdout_log(samples, held, tilt, FittedBrdf(fit.model.to_parameters()), settings.epsilon);
   decision.tilt_holdout_log = log;
   if (!(log < (1.0 - settings.tilt_margin) * decision.candidate_holdout_log)) return false;
   why << "the sample tilted by (" << tilt.tilt_x << ", " << tilt.tilt_y << ") (held-out log RMS " << log
@@ -458,7 +515,7 @@ bool refit_profile(const std::vector<PreparedSample>& samples, const std::vector
 }  // namespace
 
 RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorded, const FitParameters& current,
-                                      const RealDataStageSettings& settings) {
+                                      const RealDataStageSettings& settings, SampleValues* current_values) {
   RealDataDecision result;
   LogRatioStageReport& decision = result.report;
   if (settings.holdout_stride < 2) throw InvalidArgument("refine_for_real_data: holdout_stride must be >= 2");
@@ -480,12 +537,17 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
     decision.reason = "not tried: too few samples for a held-out split";
     return result;
   }
-  decision.current_holdout_log = holdout_log(samples, held, FittedBrdf(current), settings.epsilon);
+  // The current model's values at every sample, once (the held-out rows, the screening's and
+  // the down-weighted samples read them).
+  std::vector<Rgb> own_values;
+  if (current_values == nullptr) own_values = model_values(current, samples);
+  const std::vector<Rgb>& current_at = current_values != nullptr ? current_values->of(current, samples) : own_values;
+  decision.current_holdout_log = holdout_log(samples, held, current_at, settings.epsilon);
   std::ostringstream why;
   if (decision.current_holdout_log <= settings.settled_log) {
     decision.reason = "not tried: the current model's held-out log-ratio RMS is " +
                       std::to_string(decision.current_holdout_log) + " (at rounding)";
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   decision.ran = true;
@@ -518,7 +580,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   const std::vector<std::size_t> screen_held = thin_to(held, settings.screen_samples);
   const std::vector<std::size_t> screen_fitted = thin_to(fitted, settings.screen_samples);
   LogRatioFit screen = best_fit(samples, screen_fitted, current, fit_settings);
-  const double screen_current = holdout_log(samples, screen_held, FittedBrdf(current), settings.epsilon);
+  const double screen_current = holdout_log(samples, screen_held, current_at, settings.epsilon);
   double screen_log =
       screen.valid ? holdout_log(samples, screen_held, FittedBrdf(screen.model.to_parameters()), settings.epsilon) : 0.0;
   if (settings.choose_neutral && screen.valid) {
@@ -544,7 +606,7 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
     screened << "not kept: screened out (on " << screen_held.size() << " held-out rows the candidate's log RMS is "
              << screen_log << " against the current model's " << screen_current << ")";
     decision.reason = screened.str();
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   const std::vector<std::size_t> train = thin(fitted);
@@ -569,14 +631,18 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   if (choose_response(instrument, frame, train, held, settings, fit_settings, chosen, decision, response, why)) {
     fit_settings.response = &response;
   }
+  // The rows of the final refit on every sample (when the candidate is kept).
+  std::vector<std::size_t> every(samples.size());
+  for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
+  const std::vector<std::size_t> refit_rows = thin(every);
   std::vector<double> pipeline_lobe;
-  const bool pipeline_shape =
-      refit_pipeline_lobe(frame, train, held, current, settings, fit_settings, chosen, decision, pipeline_lobe, why);
+  const bool pipeline_shape = refit_pipeline_lobe(frame, train, held, refit_rows, current, settings, fit_settings,
+                                                  chosen, decision, pipeline_lobe, why);
   const bool profile_shape =
       settings.profile_candidate && refit_profile(frame, train, held, settings, fit_settings, chosen, decision, why);
   if (!chosen.valid) {
     decision.reason = "no admissible candidate (the log-ratio fit found no finite model)";
-    decision.down_weighted = find_down_weighted(samples, current, settings);
+    decision.down_weighted = find_down_weighted(samples, current_at, settings);
     return result;
   }
   // A current model outside the physical bounds (F above 1, rho_d under the floor) gives way to
@@ -622,17 +688,15 @@ RealDataDecision refine_for_real_data(const std::vector<PreparedSample>& recorde
   if (decision.taken) {
     fit_settings.body = decision.body;
     if (pipeline_shape && !profile_shape) fit_settings.fixed_lobe = &pipeline_lobe;
-    std::vector<std::size_t> every(samples.size());
-    for (std::size_t j = 0; j < samples.size(); ++j) every[j] = j;
-    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(frame, thin(every), chosen.model, fit_settings)
-                                            : fit_log_ratio(frame, thin(every), chosen.model, fit_settings);
+    const LogRatioFit refit = profile_shape ? fit_log_ratio_profile(frame, refit_rows, chosen.model, fit_settings)
+                                            : fit_log_ratio(frame, refit_rows, chosen.model, fit_settings);
     decision.converged = refit.valid ? refit.converged : chosen.converged;
     result.parameters = (refit.valid ? refit.model : chosen.model).to_parameters();
     result.parameters.response = decision.response;
   }
   decision.reason = why.str();
   decision.down_weighted = decision.taken ? find_down_weighted(frame, result.parameters, settings, fit_settings.response)
-                                          : find_down_weighted(samples, current, settings);
+                                          : find_down_weighted(samples, current_at, settings);
   return result;
 }
 
