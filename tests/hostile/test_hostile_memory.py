@@ -174,8 +174,9 @@ def wait_fit(port, job, timeout=600):
 
 
 class MemoryCase(unittest.TestCase):
-    def measure(self, daemon, name, attack):
-        """Runs `attack` and checks the growth bounds; returns (idle, peak, after) in MiB."""
+    def measure(self, daemon, name, attack, growth=GROWTH_MIB):
+        """Runs `attack` and checks the growth bounds (`growth` above idle at the peak, None: the
+        peak not checked); returns (idle, peak, after) in MiB."""
         time.sleep(0.5)
         idle = daemon.rss()
         pid = daemon.proc.pid
@@ -206,7 +207,8 @@ class MemoryCase(unittest.TestCase):
         after = daemon.rss()
         print(f"{name}: VmRSS idle {idle:.1f} MiB, peak {peak:.1f} MiB, {SETTLE_S} s after {after:.1f} MiB "
               f"(RssAnon {status_value(pid, 'RssAnon'):.1f} MiB)", flush=True)
-        self.assertLessEqual(peak - idle, GROWTH_MIB, f"{name}: grew {peak - idle:.1f} MiB")
+        if growth is not None:
+            self.assertLessEqual(peak - idle, growth, f"{name}: grew {peak - idle:.1f} MiB")
         self.assertLessEqual(after - idle, AFTER_MIB, f"{name}: {after - idle:.1f} MiB not returned")
         return idle, peak, after
 
@@ -306,6 +308,39 @@ class LargeResponses(MemoryCase):
         samples = json.loads(body)["samples"]
         self.assertEqual(len(samples), 16 * 24 * 16 * 24)
         self.assertEqual(samples[0][:4], [0, 0, 0, 0])
+
+
+class QueuedUploads(MemoryCase):
+    """Accepted uploads that wait for a worker keep their parsed tables within a budget only
+    (jobs/job_manager.h): a queue of large uploads held every table until it ran."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.d = Daemon("--workers", "0")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.d.stop()
+
+    def test_large_uploads_waiting_in_the_queue(self):
+        row = b"10.5,20.25,30.125,40.0625,0.5,0.25,0.125\n"
+        body = b"theta_i,phi_i,theta_o,phi_o,r,g,b\n" + row * ((60 << 20) // len(row))
+        statuses = []
+
+        def upload(i):
+            statuses.append(request(self.d.port, "POST", "/v1/fits?quality=draft",
+                                    body + b"%d,0,%d,180,0.5,0.5,0.5\n" % (i, i), "text/csv", timeout=300)[0])
+
+        def attack():
+            threads = [threading.Thread(target=upload, args=(i,)) for i in range(8)]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            self.assertEqual(statuses, [202] * 8)
+        # Eight 60 MiB bodies are read at once (each bounded by --max-upload-bytes, not their
+        # sum): only what stays is checked here.
+        self.measure(self.d, "8 accepted 60 MiB uploads waiting for a worker", attack, growth=None)
 
 
 class MeasuredTables(MemoryCase):

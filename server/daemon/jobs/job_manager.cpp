@@ -5,6 +5,7 @@
 
 #include "daemon/http/problem.h"
 #include "math/errors.h"
+#include "table/brdf_table.h"
 
 namespace brdfmap::service {
 
@@ -97,6 +98,19 @@ JobManager::Submitted JobManager::submit(JobRecord record, const std::string& up
   std::lock_guard<std::mutex> lock(mutex_);
   Job job;
   job.record = record;
+  // Why a budget: every queued job kept its parsed table until a worker ran it, so a queue of
+  // large uploads held them all (8 uploads of 60 MiB of CSV, one worker: 631 MiB still resident
+  // 10 s after; a full queue of 64 MERL files would hold some 6 GB). Past the budget the worker
+  // parses the stored upload when it starts the job, as after a restart.
+  if (parsed) {
+    const auto bytes_of = [](const BrdfTable& t) { return t.samples.size() * sizeof(BrdfSample); };
+    std::size_t held = bytes_of(*parsed);
+    for (const std::string& queued : queue_) {
+      const auto it = jobs_.find(queued);
+      if (it != jobs_.end() && it->second.parsed) held += bytes_of(*it->second.parsed);
+    }
+    if (held > kQueuedTablesBudget) parsed.reset();
+  }
   job.parsed = std::move(parsed);
   newest_first_.emplace(record.created_at, record.id);
   jobs_[record.id] = std::move(job);

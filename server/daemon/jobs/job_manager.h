@@ -52,9 +52,11 @@ class JobManager : public WorkerJobQueue {
   /// With an idempotency key already used for the same request_hash the first job is returned
   /// (replayed = true); for another hash, ApiError 422. Queue full or stopping: ApiError 503.
   /// `parsed`, the table already parsed from `upload`, is handed to the worker in memory and
-  /// dropped once the job ran.
+  /// dropped once the job ran, as long as the tables so kept for queued jobs hold at most
+  /// kQueuedTablesBudget bytes of samples; beyond that the worker parses the stored upload.
   Submitted submit(JobRecord record, const std::string& upload,
                    std::shared_ptr<const BrdfTable> parsed = nullptr) override;
+  static constexpr std::size_t kQueuedTablesBudget = 32u << 20;
 
   std::optional<JobSnapshot> get(const std::string& id) const override;
   /// Walks the newest-first index from the cursor: no other job is copied.
