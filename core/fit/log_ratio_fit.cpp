@@ -262,6 +262,14 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
   const double alpha_up = m.alpha * std::exp(kAlphaStep);
   // rho_d / pi per channel and body / pi per sample, once each (the same numbers as per value).
   const std::array<double, 3> diffuse = {m.rho_d[0] / kPi, m.rho_d[1] / kPi, m.rho_d[2] / kPi};
+  // A value's gradient is nonzero at ln alpha, s and its channel's rho_d, a and g only (local
+  // positions 0-4). The entries of ln alpha and s among themselves take every value's term, every
+  // other nonzero entry one channel's: summed in these blocks (fixed offsets instead of the
+  // positions' pairs), each entry gets the same terms in the same order, so the same numbers.
+  double shared[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+  double shared_r[2] = {0.0, 0.0};
+  double block[3][5][5] = {};  // [c][p][q]; p, q both below 2 unused (`shared`)
+  double block_r[3][5] = {};   // [c][p], p >= 2
   for (std::size_t j : use) {
     const PreparedSample& s = samples[j];
     const bool fixed = settings.fixed_lobe != nullptr;
@@ -278,18 +286,36 @@ void normal_equations(const std::vector<PreparedSample>& samples, const std::vec
       const double denominator = std::max(f, 0.0) + settings.epsilon;
       const double r = log_ratio(f, s.value[c], settings.epsilon);
       const double w = robust_weight(settings.loss, r, settings.delta);
-      std::array<std::pair<int, double>, 5> d = {{
-          {kAlpha, lobe_slope * amplitude / denominator},
-          {kGrazing, diffuse[static_cast<std::size_t>(c)] * term.slope / denominator},
-          {kRhoD + c, body_over_pi / denominator},
-          {kNormal + c, lobe * (1.0 - q) / denominator},
-          {kGrazingAmplitude + c, lobe * q / denominator},
-      }};
-      for (const auto& [a, da] : d) {
-        jtr[a] += w * da * r;
-        for (const auto& [b, db] : d) jtj[a][b] += w * da * db;
+      const double d[5] = {lobe_slope * amplitude / denominator,
+                           diffuse[static_cast<std::size_t>(c)] * term.slope / denominator,
+                           body_over_pi / denominator, lobe * (1.0 - q) / denominator, lobe * q / denominator};
+      double wd[5];
+      for (int p = 0; p < 5; ++p) wd[p] = w * d[p];
+      double (&own)[5][5] = block[c];
+      for (int p = 0; p < 2; ++p) {
+        shared_r[p] += wd[p] * r;
+        shared[p][0] += wd[p] * d[0];
+        shared[p][1] += wd[p] * d[1];
+        for (int k = 2; k < 5; ++k) own[p][k] += wd[p] * d[k];
+      }
+      for (int p = 2; p < 5; ++p) {
+        block_r[c][p] += wd[p] * r;
+        for (int k = 0; k < 5; ++k) own[p][k] += wd[p] * d[k];
       }
     }
+  }
+  for (int c = 0; c < 3; ++c) {
+    const int at[5] = {kAlpha, kGrazing, kRhoD + c, kNormal + c, kGrazingAmplitude + c};
+    for (int p = 0; p < 5; ++p) {
+      if (p >= 2) jtr[at[p]] = block_r[c][p];
+      for (int k = 0; k < 5; ++k) {
+        if (p >= 2 || k >= 2) jtj[at[p]][at[k]] = block[c][p][k];
+      }
+    }
+  }
+  for (int p = 0; p < 2; ++p) {
+    jtr[p == 0 ? kAlpha : kGrazing] = shared_r[p];
+    for (int k = 0; k < 2; ++k) jtj[p == 0 ? kAlpha : kGrazing][k == 0 ? kAlpha : kGrazing] = shared[p][k];
   }
 }
 
