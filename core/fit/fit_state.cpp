@@ -99,7 +99,7 @@ double FitState::density_estimate(const PreparedSample& s, int l, double inverse
 }
 
 double FitState::weighted_error(const FitParameters& candidate) const {
-  const std::vector<Rgb>& predicted = values.of(candidate, samples);
+  const std::vector<Rgb>& predicted = values.of(candidate, samples, &directions);
   double error = 0.0, norm = 0.0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const PreparedSample& s = samples[i];

@@ -9,7 +9,7 @@ namespace brdfmap {
 NoiseRefitDecision refit_with_noise_weights(FitState& state, const FitParameters& base, const GgxRefinement& ggx,
                                      const GgxRefinementSettings& settings) {
   FitCandidate& model = state.model;
-  const NoiseEstimate noise = estimate_noise(state.samples, state.values.of(model.params, state.samples));
+  const NoiseEstimate noise = estimate_noise(state.samples, state.values.of(model.params, state.samples, &state.directions));
   NoiseRefitDecision decision;
   if (!noise.noise.valid) return decision;
   state.report("noise_refit", model.outer_iterations, 0, ggx.error, 1.0);

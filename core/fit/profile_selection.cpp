@@ -29,7 +29,7 @@ bool has_signal(const FitParameters& params) {
 }
 
 FitQuality observed_quality(const FitState& state) {
-  if (state.lens.identity()) return assess_fit_quality(state.samples, state.values.of(state.model.params, state.samples));
+  if (state.lens.identity()) return assess_fit_quality(state.samples, state.values.of(state.model.params, state.samples, &state.directions));
   // The candidate was fitted to the corrected directions: compared with the recorded table as
   // the lens reads it.
   FitParameters read = state.model.params;

@@ -28,20 +28,28 @@ std::uint64_t directions_hash(const std::vector<PreparedSample>& samples) {
 
 }  // namespace
 
-std::vector<Rgb> model_values(const FitParameters& parameters, const std::vector<PreparedSample>& samples) {
+std::vector<Rgb> model_values(const FitParameters& parameters, const std::vector<PreparedSample>& samples,
+                              const SampleDirections* directions) {
   const FittedBrdf brdf(parameters);
   std::vector<Rgb> out(samples.size());
+  if (directions != nullptr && directions->k1.of_sample.size() == samples.size() &&
+      directions->k2.of_sample.size() == samples.size()) {
+    brdf.evaluate_indexed(directions->k1.directions, directions->k1.of_sample, directions->k2.directions,
+                          directions->k2.of_sample, out.data());
+    return out;
+  }
   for (std::size_t i = 0; i < samples.size(); ++i) out[i] = *brdf.evaluate(samples[i].k1, samples[i].k2);
   return out;
 }
 
-const std::vector<Rgb>& SampleValues::of(const FitParameters& parameters, const std::vector<PreparedSample>& samples) {
-  const std::uint64_t directions = directions_hash(samples);
-  if (!known_ || count_ != samples.size() || directions_ != directions || !identical(parameters, parameters_)) {
-    values_ = model_values(parameters, samples);
+const std::vector<Rgb>& SampleValues::of(const FitParameters& parameters, const std::vector<PreparedSample>& samples,
+                                         const SampleDirections* directions) {
+  const std::uint64_t hash = directions_hash(samples);
+  if (!known_ || count_ != samples.size() || directions_ != hash || !identical(parameters, parameters_)) {
+    values_ = model_values(parameters, samples, directions);
     parameters_ = parameters;
     count_ = samples.size();
-    directions_ = directions;
+    directions_ = hash;
     known_ = true;
   }
   return values_;

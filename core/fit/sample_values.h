@@ -10,21 +10,26 @@
 #include <vector>
 
 #include "fit/prepared_sample.h"
+#include "fit/sample_directions.h"
 #include "math/conventions.h"
 #include "model/model_parameters.h"
 
 namespace brdfmap {
 
-/// FittedBrdf(parameters)'s values at every sample's (k1, k2), in sample order.
-std::vector<Rgb> model_values(const FitParameters& parameters, const std::vector<PreparedSample>& samples);
+/// FittedBrdf(parameters)'s values at every sample's (k1, k2), in sample order; with
+/// `directions` (sample_directions(samples)) g once per distinct k1 and k2 (FittedBrdf::
+/// evaluate_indexed: the same numbers).
+std::vector<Rgb> model_values(const FitParameters& parameters, const std::vector<PreparedSample>& samples,
+                              const SampleDirections* directions = nullptr);
 
 /// The values of the last parameters asked for.
 class SampleValues {
  public:
   /// model_values(parameters, samples), computed only when `parameters` are not identical
   /// (model_parameters.h) to the last ones asked for or the samples' directions are not
-  /// bit-identical to theirs.
-  const std::vector<Rgb>& of(const FitParameters& parameters, const std::vector<PreparedSample>& samples);
+  /// bit-identical to theirs; `directions` as for model_values.
+  const std::vector<Rgb>& of(const FitParameters& parameters, const std::vector<PreparedSample>& samples,
+                             const SampleDirections* directions = nullptr);
 
  private:
   bool known_ = false;

@@ -67,7 +67,8 @@ double FittedBrdf::lobe_factor(int lobe, const Vec3& k1, const Vec3& k2, const V
   return std::isfinite(value) && value > 0.0 ? value : 0.0;
 }
 
-Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
+template <typename Factor>
+Rgb FittedBrdf::specular_from(const Vec3& k1, const Vec3& k2, Factor&& factor_of) const {
   Rgb out{0.0, 0.0, 0.0};
   if (k1.z <= 0.0 || k2.z <= 0.0) return out;
   const Vec3 sum = k1 + k2;
@@ -80,22 +81,23 @@ Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& vie
   // it too), so k1.h needs no normalisation of k1.
   const double cos_d = k1.dot(h);
   if (lobes_.size() == 1) {
-    const double factor = lobe_factor(0, k1, k2, h, view);
+    const double factor = factor_of(0, h);
     for (int c = 0; c < 3; ++c) {
       out[c] = factor * parameters_.amplitude(c, cos_d);
     }
   } else {
     for (int c = 0; c < 3; ++c) {
-      out[c] = lobe_factor(c, k1, k2, h, view) * parameters_.amplitude(c, cos_d);
+      out[c] = factor_of(c, h) * parameters_.amplitude(c, cos_d);
     }
   }
   return out;
 }
 
-Rgb FittedBrdf::evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
+template <typename Factor>
+Rgb FittedBrdf::evaluate_from(const Vec3& k1, const Vec3& k2, Factor&& factor_of) const {
   Rgb out{0.0, 0.0, 0.0};
   if (k1.z <= 0.0 || k2.z <= 0.0) return out;
-  const Rgb spec = specular_with(k1, k2, view);
+  const Rgb spec = specular_from(k1, k2, factor_of);
   // Lambert: the factor is exactly 1 and is not applied (older fits evaluate bit-identically).
   const bool lambert = parameters_.body.kind == BodyKind::lambert;
   const double body = lambert ? 1.0 : parameters_.body.factor(k1.z, k2.z);
@@ -105,6 +107,41 @@ Rgb FittedBrdf::evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& vie
     out[c] = std::isfinite(value) && value > 0.0 ? value : 0.0;
   }
   return out;
+}
+
+Rgb FittedBrdf::specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
+  return specular_from(k1, k2, [&](int lobe, const Vec3& h) { return lobe_factor(lobe, k1, k2, h, view); });
+}
+
+Rgb FittedBrdf::evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const {
+  return evaluate_from(k1, k2, [&](int lobe, const Vec3& h) { return lobe_factor(lobe, k1, k2, h, view); });
+}
+
+void FittedBrdf::evaluate_indexed(const std::vector<Vec3>& k1s, const std::vector<int>& k1_of,
+                                  const std::vector<Vec3>& k2s, const std::vector<int>& k2_of, Rgb* values) const {
+  // Per lobe with mass: g(k1) of every k1s and <h.n> / (4 g(k2)) of every k2s, as lobe_factor
+  // computes them.
+  const std::size_t lobes = lobes_.size();
+  std::vector<std::vector<double>> g1(lobes), scale2(lobes);
+  for (std::size_t l = 0; l < lobes; ++l) {
+    if (!lobes_[l].has_mass()) continue;
+    const int lobe = static_cast<int>(l);
+    g1[l].resize(k1s.size());
+    for (std::size_t a = 0; a < k1s.size(); ++a) g1[l][a] = shadowing_value(lobe, k1s[a]);
+    scale2[l].resize(k2s.size());
+    for (std::size_t b = 0; b < k2s.size(); ++b) scale2[l][b] = lobes_[l].direction_factor(shadowing_value(lobe, k2s[b]));
+  }
+  for (std::size_t i = 0; i < k1_of.size(); ++i) {
+    const std::size_t a = static_cast<std::size_t>(k1_of[i]), b = static_cast<std::size_t>(k2_of[i]);
+    values[i] = evaluate_from(k1s[a], k2s[b], [&](int lobe, const Vec3& h) {
+      // lobe_factor with g looked up.
+      if (!lobes_[lobe].has_mass()) return 0.0;
+      const double p = density_value(lobe, h);
+      if (!(p > 0.0)) return 0.0;
+      const double value = Lobe::factor(p, scale2[lobe][b], g1[lobe][a]);
+      return std::isfinite(value) && value > 0.0 ? value : 0.0;
+    });
+  }
 }
 
 Rgb FittedBrdf::specular(const Vec3& k1, const Vec3& k2) const {

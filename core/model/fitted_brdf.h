@@ -44,6 +44,12 @@ class FittedBrdf : public BrdfFunction {
   bool evaluate_view(const Vec3& k2, const Vec3* k1, std::size_t count,
                      Rgb* values) const override;
 
+  /// evaluate() at the pairs (k1s[k1_of[i]], k2s[k2_of[i]]), i < k1_of.size() (k2_of as long),
+  /// into values[i]: g of each lobe computed once per direction of k1s and of k2s (the same
+  /// numbers: g is a function of the direction alone), for a caller whose pairs repeat their
+  /// directions (a measured table's samples).
+  void evaluate_indexed(const std::vector<Vec3>& k1s, const std::vector<int>& k1_of, const std::vector<Vec3>& k2s,
+                        const std::vector<int>& k2_of, Rgb* values) const;
   /// The specular part only (without rho_d / pi).
   Rgb specular(const Vec3& k1, const Vec3& k2) const;
 
@@ -68,6 +74,12 @@ class FittedBrdf : public BrdfFunction {
                      ViewShadowing& view) const;
   Rgb specular_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const;
   Rgb evaluate_with(const Vec3& k1, const Vec3& k2, ViewShadowing& view) const;
+  /// specular_with and evaluate_with with K of lobe l from `factor_of(l, h)` (lobe_factor's, or
+  /// from g looked up).
+  template <typename Factor>
+  Rgb specular_from(const Vec3& k1, const Vec3& k2, Factor&& factor_of) const;
+  template <typename Factor>
+  Rgb evaluate_from(const Vec3& k1, const Vec3& k2, Factor&& factor_of) const;
 
   FitParameters parameters_;
   Rgb diffuse_{0.0, 0.0, 0.0};  ///< rho_d / pi per channel, divided once

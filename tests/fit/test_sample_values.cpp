@@ -7,6 +7,7 @@
 
 #include "fit/fit_quality.h"
 #include "fit/sample_preparation.h"
+#include "fit/sample_directions.h"
 #include "fit/sample_values.h"
 #include "model/fitted_brdf.h"
 #include "synth/sample_table.h"
@@ -103,4 +104,28 @@ TEST_CASE("fit quality from the fitter's samples and a model's values equals the
   CHECK(from_values.worst_region.theta_i_min_deg == from_table.worst_region.theta_i_min_deg);
   CHECK(from_values.worst_log_region.share == from_table.worst_log_region.share);
   CHECK(from_values.worst_log_region.samples == from_table.worst_log_region.samples);
+}
+
+TEST_CASE("model values with g once per distinct direction equal FittedBrdf::evaluate's, bit for bit",
+          "[sample_values]") {
+  FitParameters one = a_model();
+  one.body.kind = BodyKind::coated;
+  one.body.grazing = 0.4;
+  FitParameters three = a_model();
+  three.lobes = {ggx_lobe(0.3, 0.3, 0.0), three.lobes[0], ggx_lobe(0.05, 0.2, 1.0)};
+  FitParameters massless = a_model();
+  massless.lobes[0].profile = ProfileShape::mixture;
+  massless.lobes[0].u.weights = {0.0};
+  const BrdfTable table = sample_table(FittedBrdf(a_model()), SynthGrid::utia());
+  const std::vector<PreparedSample> samples = prepare_samples(table).samples;
+  const SampleDirections directions = sample_directions(samples);
+  REQUIRE(directions.k1.directions.size() < samples.size() / 100);
+  for (const FitParameters* p : {&one, &three, &massless}) {
+    const std::vector<Rgb> per_sample = model_values(*p, samples);
+    const std::vector<Rgb> indexed = model_values(*p, samples, &directions);
+    REQUIRE(indexed.size() == per_sample.size());
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) differing += same_bits(indexed[i], per_sample[i]) ? 0 : 1;
+    CHECK(differing == 0);
+  }
 }
