@@ -465,3 +465,41 @@ TEST_CASE("closed form: the three channels' paired sums fit as the sums of a cha
   CHECK(paired.error == Approx(listed.error).epsilon(1e-6));
   for (int c = 0; c < 3; ++c) CHECK(paired.rho_d[c] == Approx(listed.rho_d[c]).epsilon(1e-5));
 }
+
+TEST_CASE("closed form: a candidate rise exponent's fit does not depend on the others; the first's error is kept",
+          "[fit][elliptical]") {
+  // The later outer iterations search a settled linear rise alone (closed_form_shape.cpp): that
+  // must give the fit it gives beside Schlick's, bit for bit.
+  WardParameters ward;
+  ward.alpha_x = 0.5;
+  ward.alpha_y = 0.35;
+  ward.rho_s = {0.06, 0.06, 0.06};
+  ward.rho_d = {0.55, 0.50, 0.40};
+  ward.variant = WardVariant::classic;
+  const std::vector<PreparedSample> prepared =
+      prepare_samples(sample_table(AnisotropicWard(ward), SynthGrid::regular(10.0, 70.0, 15.0))).samples;
+  std::vector<ClosedFormSample> points;
+  for (const PreparedSample& s : prepared) points.push_back(closed_form_point(s, s.value));
+  ClosedFormSettings settings;
+  settings.alpha_x = 0.5;
+  settings.alpha_y = 0.35;
+  settings.refine_ratio = true;
+  settings.rise_exponents = {5.0, 1.0};
+  const ClosedFormFit both = fit_closed_form(points, settings);
+  settings.rise_exponents = {1.0};
+  const ClosedFormFit linear = fit_closed_form(points, settings);
+  settings.rise_exponents = {5.0};
+  const ClosedFormFit fifth = fit_closed_form(points, settings);
+  REQUIRE(both.valid);
+  REQUIRE(linear.valid);
+  CHECK(both.rise_exponent == 1.0);
+  CHECK(both.error < 0.75 * both.preferred_error);
+  CHECK(both.preferred_error == fifth.error);
+  CHECK(fifth.preferred_error == fifth.error);
+  CHECK(linear.preferred_error == linear.error);
+  CHECK(both.beta == linear.beta);
+  CHECK(both.nu == linear.nu);
+  CHECK(both.kappa == linear.kappa);
+  CHECK(both.error == linear.error);
+  for (int c = 0; c < 3; ++c) CHECK(both.rho_d[c] == linear.rho_d[c]);
+}
