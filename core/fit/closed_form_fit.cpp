@@ -270,14 +270,11 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
   };
   // The first candidate is the preferred one; another is taken only when its error is below
   // (1 - kLinearRiseTolerance) times the first's.
-  double preferred_error = 0.0;
   for (std::size_t r = 0; r < settings.rise_exponents.size(); ++r) {
     const bool warm_start = settings.start_valid && settings.rise_exponents[r] == settings.start_rise_exponent;
     const ClosedFormFit fit = solve(static_cast<int>(r), warm_start);
-    if (r == 0) preferred_error = fit.error;
     if (r == 0 || (fit.valid && (!out.valid || fit.error < (1.0 - kLinearRiseTolerance) * out.error))) out = fit;
   }
-  out.preferred_error = preferred_error;
   return out;
 }
 

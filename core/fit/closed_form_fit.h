@@ -63,9 +63,6 @@ struct ClosedFormFit {
   Rgb rho_d{0.0, 0.0, 0.0};
   double rise_exponent = 5.0;  ///< the candidate taken at the final shape
   double error = 0.0;  ///< weighted squared error over the weighted sum of values^2
-  /// The first candidate's error (the preferred exponent's, at its own best shape): `error`
-  /// when it was taken or the only one.
-  double preferred_error = 0.0;
   bool valid = false;
 };
 

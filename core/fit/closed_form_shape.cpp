@@ -18,12 +18,6 @@ constexpr double kAngleSettled = 2e-5;
 /// channel (a near 1, b near 0) can dip a little below 0 in an early iteration, and a search
 /// more for it costs ~15 % of the fit (brushed copper, paired runs: 0.215 -> 0.257 s) and keeps n = 5.
 constexpr double kDimmingShare = 0.25;
-/// Once the linear rise's error is below (1 - kLinearRiseSettled) times Schlick's at their own
-/// best shapes (five times the margin it must win by, kLinearRiseTolerance), the later outer
-/// iterations search the linear rise alone: they change g a little (the errors by 1-2 % per
-/// iteration on the suite's fabric, where the linear rise is 35 % lower with noise and 99 %
-/// without), and Schlick's search from scratch was a fifth of such a fit's closed form.
-constexpr double kLinearRiseSettled = 0.25;
 
 /// The closed form's settings for lobe l of the candidate.
 ClosedFormSettings closed_form_settings(const FitState& state, int l) {
@@ -40,13 +34,10 @@ ClosedFormSettings closed_form_settings(const FitState& state, int l) {
   // linear one is requested (three lobes could choose differently). Under auto the
   // linear rise is tried once the amplitude dims towards grazing (some channel's F falls
   // by more than kDimmingShare from normal incidence to grazing: a lobe no Fresnel rise
-  // describes) or was chosen before, and alone once it fitted clearly better
-  // (kLinearRiseSettled); a lobe that rises towards grazing (metals, dielectrics) pays for
-  // one search only.
+  // describes) or was chosen before; a lobe that rises towards grazing (metals,
+  // dielectrics) pays for one search only.
   cs.rise_exponents = {opt.rise_exponent == RiseExponent::linear ? kLinearRiseExponent : kSchlickRiseExponent};
-  if (opt.rise_exponent == RiseExponent::automatic && !state.schlick && lobe_count == 1 && model.linear_rise_settled) {
-    cs.rise_exponents = {kLinearRiseExponent};
-  } else if (opt.rise_exponent == RiseExponent::automatic && !state.schlick && lobe_count == 1) {
+  if (opt.rise_exponent == RiseExponent::automatic && !state.schlick && lobe_count == 1) {
     bool dims = false;
     for (int c = 0; c < 3; ++c) dims = dims || params.fresnel_rise[c] < -kDimmingShare * params.fresnel_r0[c];
     if (dims || params.fresnel_exponent == kLinearRiseExponent) cs.rise_exponents.push_back(kLinearRiseExponent);
@@ -109,10 +100,6 @@ std::optional<std::string> ClosedFormShape::fit_lobe(FitState& state, int l, int
   model.angle_settled.resize(lobe_count, false);
   if (cs.refine_angle && std::fabs(fitted.angle - cs.start_angle) < kAngleSettled) model.angle_settled[l] = true;
   if (!fitted.valid) return std::string("the closed-form profile could not be fitted");
-  if (cs.rise_exponents.size() > 1 && fitted.rise_exponent == kLinearRiseExponent &&
-      fitted.error < (1.0 - kLinearRiseSettled) * fitted.preferred_error) {
-    model.linear_rise_settled = true;
-  }
   model.closed_fits.resize(lobe_count);
   model.closed_fits[l] = fitted;
   model.params.fresnel_exponent = fitted.rise_exponent;

@@ -71,9 +71,6 @@ struct FitCandidate {
   bool ratio_refined = false;  ///< the axes' ratio was searched over its whole range once
   std::vector<bool> angle_settled;  ///< per lobe: the axes' angle stopped moving
   bool linear_rise_tried = false;  ///< auto: the closed form searched with n = 1 too
-  /// auto: n = 1 fitted clearly better than n = 5 (closed_form_shape.cpp, kLinearRiseSettled);
-  /// the later iterations search n = 1 alone.
-  bool linear_rise_settled = false;
   /// The amplitude's tie chosen by the last closed-form iteration (for the GGX refinement).
   RiseTie amplitude_tie = RiseTie::per_channel;
   bool amplitude_ratio_free = false;
