@@ -15,12 +15,12 @@
 //   --threads     fits run at once, one per thread (default 2)
 //   --no-baselines  leave B2 and B3 out (faster)
 //   --fragments   write real.md and real_*.csv there (default: print only)
-//   --dump DIR    write DIR/<file>_<protocol>.csv: every held-out row of the first preset's fit
-//   with
-//                 its angles (radians), measurement and prediction (to check the scores elsewhere)
+//   --dump DIR    write DIR/<file>_<protocol>[_<method>].csv: every held-out row of each method's
+//                 fit (B2 and B3 too), with its angles (radians), measurement and prediction (to check the scores elsewhere)
 //   --quick       three files (B&R_1&9, G&B_5&5, garnet_red)
 // Prints one line per file, protocol and preset, then medians and the goals.
 #include <atomic>
+#include <cctype>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -165,7 +165,7 @@ std::vector<RealMethod> methods_of(const RealCli& cli) {
       apply_fit_option(m.options, option);
       m.name += "+" + option;
     }
-    m.keep_predictions = out.empty() && !cli.dump.empty();
+    m.keep_predictions = !cli.dump.empty();
     out.push_back(m);
   }
   if (cli.baselines) {
@@ -173,20 +173,23 @@ std::vector<RealMethod> methods_of(const RealCli& cli) {
     b2.name = "B2";
     b2.brdfmap = false;
     b2.b2 = true;
+    b2.keep_predictions = !cli.dump.empty();
     out.push_back(b2);
     RealMethod b3;
     b3.name = "B3";
     b3.brdfmap = false;
+    b3.keep_predictions = !cli.dump.empty();
     out.push_back(b3);
   }
   return out;
 }
 
-/// The held-out rows of the first preset's fits, one CSV per file and protocol.
+/// The held-out rows of every method's fits, one CSV per file, protocol and method: the first
+/// preset's as <file>_<protocol>.csv, the others' as <file>_<protocol>_<method>.csv.
 void dump_predictions(const RealResults& results, const std::string& folder) {
   for (const auto& [key, run] : results.runs) {
     const auto& [c, protocol, m] = key;
-    if (m != 0 || run.predictions.empty()) continue;
+    if (run.predictions.empty()) continue;
     const BrdfTable& table = results.cases[c].table;
     std::string csv = "theta_i,phi_i,theta_o,phi_o,m0,m1,m2,f0,f1,f2\n";
     for (const auto& [row, f] : run.predictions) {
@@ -195,7 +198,13 @@ void dump_predictions(const RealResults& results, const std::string& folder) {
           format("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", s.theta_i,
                  s.phi_i, s.theta_o, s.phi_o, s.value[0], s.value[1], s.value[2], f[0], f[1], f[2]);
     }
-    write_text_file(folder + "/" + results.cases[c].file.name + "_" + protocol + ".csv", csv);
+    std::string suffix;
+    if (m != 0) {
+      suffix = "_" + results.methods[m].name;
+      for (char& ch : suffix)
+        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') ch = '_';
+    }
+    write_text_file(folder + "/" + results.cases[c].file.name + "_" + protocol + suffix + ".csv", csv);
   }
 }
 
