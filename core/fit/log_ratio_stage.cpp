@@ -96,6 +96,11 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   }
   // A lens whose distortion is known is read through it unless the rows ask for another.
   settings.calibrated_distortion = lens_calibration(options, metadata);
+  // A lens-imaging instrument images its normal-incidence rings, where a tilt shows most, on a
+  // few hundred of its rows: its tilt is kept whenever it predicts the held-out rows better.
+  const auto system = metadata.find("astm.SYSTEM_NAME");
+  if (system != metadata.end() && instrument_spot_chart(system->second) == SpotChart::disk)
+    settings.tilt_margin = kLensTiltMargin;
   if (options.lens == LensMode::recorded) settings.distortions.clear();
   settings.any_lens = options.lens == LensMode::fitted;
   const RealDataDecision decision = refine_for_real_data(samples, params, settings, values);

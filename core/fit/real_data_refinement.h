@@ -83,10 +83,17 @@ struct RealDataStageSettings {
   /// Try the distortions whatever the spot's charts (`--lens fit`).
   bool any_lens = false;
   /// Also try the sample's tilt (model/measured_response.h), kept when its candidate is
-  /// tilt_margin lower on the held-out rows.
+  /// tilt_margin lower on the held-out rows: 3 % (a spurious tilt of about 0.1 deg gains
+  /// 0.6-2 % on a noisy untilted truth), kLensTiltMargin for a lens-imaging instrument.
   bool fit_tilt = true;
   double tilt_margin = 0.03;
 };
+
+/// The tilt margin for a lens-imaging instrument (a spot on the projected disk, such as a
+/// Light Tec Mini-Diff): the rows at normal incidence near the peak, where a tilt offsets every
+/// ring, are about 2 % of its table (180 of 10,800 on a paint), too few to move the held-out log
+/// of the whole table by 3 %, while they hold nearly all of an azimuth gap's peak-weighted error.
+inline constexpr double kLensTiltMargin = 0.0;
 
 /// The samples the robust loss down-weights under the kept model (weight < kDownWeighted).
 struct DownWeightedSamples {

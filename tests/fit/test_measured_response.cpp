@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "fit/fitter.h"
 #include "fit/response_samples.h"
 #include "math/errors.h"
+#include "synth/coated_paint.h"
 #include "table/brdf_table.h"
 #include "model/fitted_brdf.h"
 #include "model/measured_response.h"
@@ -273,6 +275,77 @@ TEST_CASE("a fit finds the tilt of a sample mounted off the axis and keeps the m
   const AsMeasuredBrdf upright(std::make_shared<FittedBrdf>(ggx_plastic(0.05)), MeasuredResponse{});
   const FitResult plain = fit_brdf(fine_scan(upright, 90.0), FitOptions{});
   CHECK(std::hypot(plain.parameters.response.tilt_x, plain.parameters.response.tilt_y) < 2e-4);
+}
+
+namespace {
+
+/// `material` as an instrument whose response is `response` (its tilt and lens; no spot) reads
+/// it: AsMeasuredBrdf's mapping for a truth that is not a FittedBrdf.
+class ReadThrough final : public BrdfFunction {
+ public:
+  ReadThrough(const BrdfFunction& material, const MeasuredResponse& response)
+      : material_(material), response_(response) {}
+  std::optional<Rgb> evaluate(const Vec3& k1, const Vec3& k2) const override {
+    return material_.evaluate(to_sample_frame(response_, k1),
+                              to_sample_frame(response_, to_true_direction(response_, k2)));
+  }
+
+ private:
+  const BrdfFunction& material_;
+  MeasuredResponse response_;
+};
+
+}  // namespace
+
+TEST_CASE("a lens-imaging instrument keeps a small tilt that any held-out gain shows; an unnamed table needs 3 %",
+          "[response][slow]") {
+  // A clear-coated paint with a second roughness scale (outside the model's family, so the
+  // log-ratio stage replaces the pipeline's model) mounted 0.16 deg off the axis, recorded
+  // through the Mini-Diff's lens with 15 % multiplicative noise. The tilt offsets the
+  // normal-incidence rings, a few hundred of the scan's 11,000 rows, and gains less on the
+  // held-out rows of the whole scan than the 3 % a table without an instrument's name asks for.
+  // Named a Mini-Diff (a lens-imaging instrument: kLensTiltMargin) the fit keeps the tilt
+  // whenever it predicts the held-out rows better.
+  CoatedPaintParameters coat;
+  coat.alpha = 0.06;
+  coat.alpha_2 = 0.25;
+  coat.second_weight = 0.2;
+  const CoatedPaint paint(coat);
+  MeasuredResponse mounting;
+  mounting.tilt_x = -0.002;
+  mounting.tilt_y = 0.002;
+  mounting.distortion = kMiniDiffDistortion;
+  const ReadThrough truth(paint, mounting);
+  BrdfTable table = fine_scan(truth, 90.0);
+  std::uint64_t state = 0x9e3779b97f4a7c15ULL;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (BrdfSample& s : table.samples) {
+    for (int c = 0; c < 3; ++c) {
+      // Box-Muller: a normal deviate of standard deviation 0.15 in the log of the value.
+      const double u1 = std::max(uniform(), 1e-12), u2 = uniform();
+      s.value[c] *= std::exp(0.15 * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2));
+    }
+  }
+  table.metadata["astm.SYSTEM_NAME"] = "Mini-Diff V2";
+  const FitResult named = fit_brdf(table, FitOptions{});
+  INFO("named: " << named.diagnostics.log_ratio.reason);
+  table.metadata.erase("astm.SYSTEM_NAME");
+  const FitResult unnamed = fit_brdf(table, FitOptions{});
+  INFO("unnamed: " << unnamed.diagnostics.log_ratio.reason);
+  REQUIRE(named.diagnostics.log_ratio.taken);
+  REQUIRE(unnamed.diagnostics.log_ratio.taken);
+  CHECK_FALSE(unnamed.parameters.response.tilted());
+  REQUIRE(named.parameters.response.tilted());
+  // The kept tilt points the mounting's way and has its size (the noise and the coat, which
+  // the model does not draw, pull it by a few hundredths of a degree).
+  const MeasuredResponse& kept = named.parameters.response;
+  const double turn = std::remainder(std::atan2(kept.tilt_y, kept.tilt_x) - std::atan2(0.002, -0.002), 2.0 * kPi);
+  CHECK(std::abs(turn) < degrees_to_radians(20.0));
+  CHECK(std::hypot(kept.tilt_x, kept.tilt_y) == Approx(std::hypot(0.002, 0.002)).epsilon(0.25));
+  CHECK(named.diagnostics.log_ratio.tilt_holdout_log > 0.0);
 }
 
 TEST_CASE("the lens's distortion moves a recorded direction inwards by r^5, keeps its azimuth and vanishes on the axis",
