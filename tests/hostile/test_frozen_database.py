@@ -219,10 +219,11 @@ class FrozenDatabase(unittest.TestCase):
                 self.assertIn(status, (200, 202, 204, 404, 409, 503), body[:300])
                 self.assertLess(took, 2.0, f"{what} took {took:.2f} s")
                 if status == 503:
-                    # No internal address (the random request id left out: its hex digits may
-                    # spell a port by chance).
+                    # No internal address (the random request id and the instance, the path
+                    # with a random fit id, left out: their hex digits may spell a port by chance).
                     problem = json.loads(body)
                     problem.pop("request_id", None)
+                    problem.pop("instance", None)
                     text = json.dumps(problem)
                     self.assertNotIn("127.0.0.1", text)
                     self.assertNotIn(str(self.pg.port), text)

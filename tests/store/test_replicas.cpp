@@ -64,6 +64,18 @@ long long count(const std::string& conninfo, const std::string& sql) {
   return std::stoll(query(conninfo, sql).at(0).at(0));
 }
 
+/// A problem document without the fields that differ from run to run: the request id (random hex)
+/// and the instance (the path, which holds a random fit id); either can hold "5432" by chance.
+/// What stays (type, title, status, detail) is what the server wrote about the failure. A body
+/// that is not JSON is returned whole, so it is still searched.
+std::string without_random_fields(const std::string& body) {
+  json doc = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (!doc.is_object()) return body;
+  doc.erase("request_id");
+  doc.erase("instance");
+  return doc.dump();
+}
+
 /// A replica: brdfmapd --store postgres as a child process, restartable under a new id.
 class Replica {
  public:
@@ -387,6 +399,25 @@ TEST_CASE("replicas: the database stopped and restarted under load: 503 while do
   }
 }
 
+TEST_CASE("replicas: the 503 check drops only the random fields", "[store][replicas]") {
+  // The check can still fail: a detail that names the port or the socket folder stays in.
+  const std::string leaky =
+      json{{"type", "/problems/database-unavailable"}, {"status", 503},
+           {"detail", "could not connect to host=/tmp/pg port=5432"},
+           {"instance", "/v1/fits/ab5432cd"}, {"request_id", "0054320000000000"}}
+          .dump();
+  CHECK(without_random_fields(leaky).find("5432") != std::string::npos);
+  CHECK(without_random_fields(leaky).find("/tmp/pg") != std::string::npos);
+  // Random digits in the request id or the path alone do not.
+  const std::string clean =
+      json{{"type", "/problems/database-unavailable"}, {"status", 503},
+           {"detail", "the job store is not answering"},
+           {"instance", "/v1/fits/ab5432cd"}, {"request_id", "0054320000000000"}}
+          .dump();
+  CHECK(without_random_fields(clean).find("5432") == std::string::npos);
+  CHECK(without_random_fields("not json 5432").find("5432") != std::string::npos);
+}
+
 TEST_CASE("replicas: a frozen database: every request answered within 2 s, /livez at once, "
           "503 naming no address", "[store][replicas]") {
   Setup setup;
@@ -441,9 +472,11 @@ TEST_CASE("replicas: a frozen database: every request answered within 2 s, /live
     CHECK((statuses[i] == 503 || statuses[i] == 200 || statuses[i] == 409));
     CHECK(seconds[i] < 2.0);
     if (statuses[i] == 503) {
-      // No internal address: neither the socket folder nor the port.
-      CHECK(bodies[i].find("5432") == std::string::npos);
-      CHECK(bodies[i].find(setup.server.conninfo().substr(5, 20)) == std::string::npos);
+      // No internal address: neither the socket folder nor the port. Searched without the
+      // request id and the path, whose random hex can hold "5432".
+      const std::string fixed = without_random_fields(bodies[i]);
+      CHECK(fixed.find("5432") == std::string::npos);
+      CHECK(fixed.find(setup.server.conninfo().substr(5, 20)) == std::string::npos);
     }
   }
   INFO("slowest /livez " << worst_livez << " s");
