@@ -119,9 +119,14 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     // Why: a large table (a MERL file's 93 MB of samples) is not kept; its plots would parse
     // the stored upload again, per render slot at once (20 plots of two MERL fits: VmRSS
     // +220 MiB). What they draw of it is kept instead, made here while the table is at hand.
+    // Stored with the result too (the job store's plot_view), so that a daemon started later
+    // draws the plots, and answers a measured preview 409, without parsing the upload again
+    // (after a restart the first slice plots of two MERL fits had cost +152 MiB).
     if (!outcome.fit_failed && table->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
       try {
-        remember_plot_view(record.id, plot_view(*load_fitted_model(outcome.result_json), *table));
+        auto view = plot_view(*load_fitted_model(outcome.result_json), *table);
+        outcome.plot_view = stored_plot_view(*view, static_cast<bool>(table->grid));
+        remember_plot_view(record.id, std::move(view));
       } catch (const std::exception& e) {
         logger_->warn("fit {}: no plot view kept: {}", record.id, e.what());
       }

@@ -41,11 +41,15 @@ def status_value(pid, key):
 class Daemon:
     def __init__(self, *extra):
         self.dir = tempfile.mkdtemp(prefix="brdfmap-memory-")
-        self.port = free_port()
+        self.extra = extra
         self.log = open(os.path.join(self.dir, "d.log"), "w")
+        self.start()
+
+    def start(self):
+        self.port = free_port()
         self.proc = subprocess.Popen(
             [BRDFMAPD, "--port", str(self.port), "--data-dir", os.path.join(self.dir, "data"),
-             "--log-level", "warn", *extra], stdout=self.log, stderr=subprocess.STDOUT)
+             "--log-level", "warn", *self.extra], stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.time() + 20
         while time.time() < deadline:
             try:
@@ -57,13 +61,21 @@ class Daemon:
                 time.sleep(0.05)
         raise RuntimeError("brdfmapd did not listen")
 
-    def stop(self):
+    def terminate(self):
         self.proc.terminate()
         try:
             self.proc.wait(20)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
+
+    def restart(self):
+        """SIGTERM, then a new daemon on the same data directory (nothing kept in memory)."""
+        self.terminate()
+        self.start()
+
+    def stop(self):
+        self.terminate()
         self.log.close()
         shutil.rmtree(self.dir, ignore_errors=True)
 
@@ -344,7 +356,8 @@ class QueuedUploads(MemoryCase):
 
 
 class MeasuredTables(MemoryCase):
-    """D8: the measured table parsed inside the render slots and not once per request."""
+    """D8: the measured table parsed inside the render slots and not once per request, also by
+    a daemon restarted on the fits' data directory (nothing of them in its memory)."""
 
     @classmethod
     def setUpClass(cls):
@@ -353,14 +366,31 @@ class MeasuredTables(MemoryCase):
                              "application/octet-stream") for level in (0.2, 0.3)]
         for job in cls.jobs:
             wait_fit(cls.d.port, job, timeout=900)
+        cls.small = post_fit(cls.d.port, small_table())
+        wait_fit(cls.d.port, cls.small)
+        cls.first_plot()
+        # The plots as the daemon that ran the fits draws them (from the tables it held).
+        cls.plots = {job: cls.plot(job) for job in cls.jobs}
+
+    @classmethod
+    def plot(cls, job):
+        status, body = request(cls.d.port, "GET", f"/v1/fits/{job}/plots/slices.png?size=96")
+        if status != 200:
+            raise AssertionError(f"the slice plot of {job} answered {status}")
+        return body
+
+    @classmethod
+    def first_plot(cls):
         # The first plot of a process opens the OpenImageIO plug-in (some 110 MiB of shared
         # libraries mapped, once): a plot of a small fit first, so that idle is a daemon that
         # has drawn a plot, as it was when every process loaded them at start.
-        small = post_fit(cls.d.port, small_table())
-        wait_fit(cls.d.port, small)
-        status, _ = request(cls.d.port, "GET", f"/v1/fits/{small}/plots/slices.png?size=64")
+        status, _ = request(cls.d.port, "GET", f"/v1/fits/{cls.small}/plots/slices.png?size=64")
         if status != 200:
             raise AssertionError(f"the first plot answered {status}")
+
+    def restart(self):
+        self.d.restart()
+        self.first_plot()
 
     @classmethod
     def tearDownClass(cls):
@@ -386,6 +416,37 @@ class MeasuredTables(MemoryCase):
     def test_d8_measured_previews_that_answer_409(self):
         paths = [f"/v1/fits/{self.jobs[i % 2]}/preview.png?source=measured&size=64" for i in range(40)]
         self.measure(self.d, "D8 40 measured previews of MERL fits (409)",
+                     lambda: self.concurrent(paths, {409}))
+
+    def test_d8_slice_plots_after_a_restart(self):
+        # A cold daemon: the first plots of a stored MERL fit had parsed its whole upload (35 MB
+        # read, 93 MB of samples): +152 MiB.
+        self.restart()
+        paths = [f"/v1/fits/{self.jobs[i % 2]}/plots/slices.png?size=96" for i in range(20)]
+        self.measure(self.d, "D8 after a restart: 20 concurrent slice plots of MERL fits",
+                     lambda: self.concurrent(paths, {200}))
+        # Drawn from the view stored with the fit: the same bytes.
+        for job in self.jobs:
+            self.assertEqual(self.plot(job), self.plots[job])
+
+    def test_d8_a_damaged_plot_view_is_not_used(self):
+        # A stored view cut short is not read: the plot parses the upload (one at a time) and
+        # stores the view again, whole.
+        path = os.path.join(self.d.dir, "data", "jobs", self.jobs[0], "plot_view")
+        with open(path, "rb") as f:
+            whole = f.read()
+        with open(path, "r+b") as f:
+            f.truncate(len(whole) // 2)
+        self.restart()
+        self.assertEqual(self.plot(self.jobs[0]), self.plots[self.jobs[0]])
+        with open(path, "rb") as f:
+            self.assertEqual(f.read(), whole)
+
+    def test_d8_measured_previews_after_a_restart(self):
+        # A cold daemon did not know that the uploads are not gridded: it parsed them to say 409.
+        self.restart()
+        paths = [f"/v1/fits/{self.jobs[i % 2]}/preview.png?source=measured&size=64" for i in range(40)]
+        self.measure(self.d, "D8 after a restart: 40 measured previews of MERL fits (409)",
                      lambda: self.concurrent(paths, {409}))
 
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -244,6 +246,93 @@ std::string render_plot(const DistributionView& view, const std::string& kind, i
     bytes = plot_lines_png(panels, style);
   }
   return std::string(bytes.begin(), bytes.end());
+}
+
+namespace {
+
+constexpr char kPlotViewMagic[] = "brdfmap-plot-view/1\n";
+constexpr std::uint32_t kByteOrderMark = 0x01020304u;
+
+template <class T>
+void append_raw(std::string& out, const T& value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+template <class T>
+void append_array(std::string& out, const std::vector<T>& values) {
+  append_raw(out, static_cast<std::uint64_t>(values.size()));
+  if (!values.empty()) out.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+}
+
+/// Reads what append_raw / append_array wrote; false when the bytes end first.
+class RawReader {
+ public:
+  explicit RawReader(const std::string& bytes, std::size_t offset) : bytes_(bytes), at_(offset) {}
+  template <class T>
+  bool read(T& value) {
+    if (bytes_.size() - at_ < sizeof value) return false;
+    std::memcpy(&value, bytes_.data() + at_, sizeof value);
+    at_ += sizeof value;
+    return true;
+  }
+  template <class T>
+  bool read_array(std::vector<T>& values, std::uint64_t max_count) {
+    std::uint64_t count = 0;
+    if (!read(count) || count > max_count || (bytes_.size() - at_) / sizeof(T) < count) return false;
+    values.resize(static_cast<std::size_t>(count));
+    if (count != 0) std::memcpy(values.data(), bytes_.data() + at_, values.size() * sizeof(T));
+    at_ += values.size() * sizeof(T);
+    return true;
+  }
+  bool at_end() const { return at_ == bytes_.size(); }
+
+ private:
+  const std::string& bytes_;
+  std::size_t at_;
+};
+
+}  // namespace
+
+std::string stored_plot_view(const DistributionView& view, bool gridded) {
+  std::string out(kPlotViewMagic);
+  append_raw(out, kByteOrderMark);
+  append_raw(out, static_cast<std::int32_t>(view.lobe));
+  append_raw(out, static_cast<std::uint8_t>(gridded ? 1 : 0));
+  append_array(out, view.theta_h);
+  append_array(out, view.phi_h);
+  append_array(out, view.fitted);
+  append_array(out, view.observed);
+  append_array(out, view.observed_mask);
+  std::vector<std::uint64_t> counts(view.sample_counts.begin(), view.sample_counts.end());
+  append_array(out, counts);
+  return out;
+}
+
+std::optional<StoredPlotView> parse_stored_plot_view(const std::string& bytes) {
+  const std::size_t magic = sizeof kPlotViewMagic - 1;
+  if (bytes.compare(0, magic, kPlotViewMagic) != 0) return std::nullopt;
+  RawReader in(bytes, magic);
+  std::uint32_t order = 0;
+  std::int32_t lobe = 0;
+  std::uint8_t gridded = 0;
+  if (!in.read(order) || order != kByteOrderMark || !in.read(lobe) || !in.read(gridded)) return std::nullopt;
+  // The bounds of DistributionViewOptions (render/distribution_view.h).
+  constexpr std::uint64_t kMaxTheta = 1000, kMaxPhi = 4000, kMaxCells = kMaxTheta * kMaxPhi;
+  auto view = std::make_shared<DistributionView>();
+  std::vector<std::uint64_t> counts;
+  if (!in.read_array(view->theta_h, kMaxTheta) || !in.read_array(view->phi_h, kMaxPhi) ||
+      !in.read_array(view->fitted, kMaxCells) || !in.read_array(view->observed, kMaxCells) ||
+      !in.read_array(view->observed_mask, kMaxCells) || !in.read_array(counts, kMaxCells) || !in.at_end()) {
+    return std::nullopt;
+  }
+  const std::size_t cells = view->theta_h.size() * view->phi_h.size();
+  if (cells == 0 || view->fitted.size() != cells || view->observed.size() != cells ||
+      view->observed_mask.size() != cells || counts.size() != cells || (lobe != 0 && lobe != 1)) {
+    return std::nullopt;
+  }
+  view->sample_counts.assign(counts.begin(), counts.end());
+  view->lobe = lobe;
+  return StoredPlotView{std::move(view), gridded != 0};
 }
 
 }  // namespace brdfmap::service

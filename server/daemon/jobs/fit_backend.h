@@ -7,6 +7,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -140,5 +141,20 @@ std::string render_plot(const FittedModel& model, const BrdfTable& measured,
 std::shared_ptr<const DistributionView> plot_view(const FittedModel& model, const BrdfTable& measured);
 /// render_plot from a plot_view: the same bytes.
 std::string render_plot(const DistributionView& view, const std::string& kind, int size);
+
+/// A plot view as stored with a fit's results (the job's `plot_view` file), and whether the
+/// measured table it was made from is gridded (what source=measured needs): a daemon that
+/// restarted draws the plots and answers a measured preview of a scattered or MERL upload 409
+/// from it, without parsing the upload (35 MB read, 93 MB of samples for a MERL file).
+/// The doubles and counts as this machine holds them, after a header that names the format
+/// and the byte order; about 100 KB for the plot grid.
+std::string stored_plot_view(const DistributionView& view, bool gridded);
+struct StoredPlotView {
+  std::shared_ptr<const DistributionView> view;
+  bool gridded = false;
+};
+/// The view back from stored_plot_view's bytes; nullopt when they are not such bytes (another
+/// format version, another byte order, cut short, sizes that do not fit together).
+std::optional<StoredPlotView> parse_stored_plot_view(const std::string& bytes);
 
 }  // namespace brdfmap::service

@@ -271,6 +271,29 @@ std::optional<std::string> JobManager::result_json(const std::string& id) const 
   return store_.load_result(id);
 }
 
+std::optional<std::string> JobManager::plot_view(const std::string& id) const {
+  const auto io = io_mutex(id);
+  if (!io) return std::nullopt;
+  std::lock_guard<std::mutex> io_lock(*io);
+  if (io_mutex(id) != io) return std::nullopt;
+  return store_.load_plot_view(id);
+}
+
+bool JobManager::save_plot_view(const std::string& id, const std::string& bytes) {
+  const auto io = io_mutex(id);
+  if (!io) return false;
+  // Under the job's mutex: a DELETE removes the folder either before (nothing is written) or
+  // after (the file goes with it).
+  std::lock_guard<std::mutex> io_lock(*io);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end() || it->second.io != io || it->second.record.status != JobStatus::succeeded) return false;
+  }
+  store_.save_plot_view(id, bytes);
+  return true;
+}
+
 std::string JobManager::upload(const std::string& id) const {
   const auto io = io_mutex(id);
   if (io) {
@@ -374,6 +397,15 @@ void JobManager::run_one(const std::string& id) {
 
   bool interrupted = false;
   if (!cancelled && error.empty()) {
+    // The plot view first: a result.json on disk has its view beside it (a crash in between
+    // runs the fit again, which writes both again). Without it the plots parse the upload.
+    if (!outcome.plot_view.empty()) {
+      try {
+        store_.save_plot_view(id, outcome.plot_view);
+      } catch (const std::exception& e) {
+        if (on_store_error_) on_store_error_("job " + id + ": cannot store its plot view: " + e.what());
+      }
+    }
     try {
       store_.save_result(id, outcome.result_json);
     } catch (const std::exception& e) {

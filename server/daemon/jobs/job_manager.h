@@ -79,6 +79,10 @@ class JobManager : public WorkerJobQueue {
   std::optional<std::string> result_json(const std::string& id) const override;
   /// The upload of a job as received; ApiError 404 when there is no such job.
   std::string upload(const std::string& id) const override;
+  /// DATA_DIR/jobs/ID/plot_view, written with the result (before result.json) and by
+  /// save_plot_view; read and written under the job's mutex, as result.json.
+  std::optional<std::string> plot_view(const std::string& id) const override;
+  bool save_plot_view(const std::string& id, const std::string& bytes) override;
 
   std::size_t queue_depth() const override;
   std::size_t running_count() const override;

@@ -48,6 +48,9 @@ struct FitOutcome {
   std::string result_json;
   bool fit_failed = false;
   std::string reason;  ///< the fit's failure reason
+  /// What the plots draw of a large measured table (fit_backend.h stored_plot_view), stored
+  /// with the result when the store keeps such files; empty: none.
+  std::string plot_view;
 };
 
 /// Reports progress; returns false when the job must stop (cancelled or shutting down).
@@ -136,6 +139,13 @@ class JobQueue {
   virtual std::optional<std::string> result_json(const std::string& id) const = 0;
   /// The upload as received; ApiError 404 when there is no such job.
   virtual std::string upload(const std::string& id) const = 0;
+  /// The stored plot view of a succeeded job (FitOutcome::plot_view), nullopt when there is
+  /// none or the store keeps none (here: none).
+  virtual std::optional<std::string> plot_view(const std::string& /*id*/) const { return std::nullopt; }
+  /// Stores a plot view made after the fit (its plots parsed the upload) for a succeeded job;
+  /// false when it was not stored (no such job, not succeeded, a store that keeps none).
+  /// Throws when the store cannot write it.
+  virtual bool save_plot_view(const std::string& /*id*/, const std::string& /*bytes*/) { return false; }
   /// Wakes every wait_finished() caller and makes later calls return at once (shutdown).
   virtual void release_waiters() = 0;
   /// Stops the workers; running fits are left to run again (idempotent).

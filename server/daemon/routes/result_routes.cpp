@@ -373,9 +373,31 @@ std::shared_ptr<const BrdfTable> Service::measured_table(const std::string& id) 
 }
 
 std::shared_ptr<const DistributionView> Service::remembered_plot_view(const std::string& id) {
-  std::lock_guard<std::mutex> lock(models_mutex_);
-  const auto it = views_.find(id);
-  return it == views_.end() ? nullptr : it->second;
+  {
+    std::lock_guard<std::mutex> lock(models_mutex_);
+    const auto it = views_.find(id);
+    if (it != views_.end()) return it->second;
+  }
+  // Not in memory (a restart since the fit, or evicted): the view stored with the fit's results.
+  std::optional<std::string> bytes;
+  try {
+    bytes = jobs_->plot_view(id);
+  } catch (const std::exception& e) {
+    logger_->warn("fit {}: cannot read its plot view: {}", id, e.what());
+  }
+  if (!bytes) return nullptr;
+  std::optional<StoredPlotView> stored = parse_stored_plot_view(*bytes);
+  bytes.reset();
+  if (!stored) {
+    logger_->warn("fit {}: its stored plot view is not readable; its plots parse the upload", id);
+    return nullptr;
+  }
+  if (!stored->gridded) {
+    std::lock_guard<std::mutex> lock(models_mutex_);
+    ungridded_.insert(id);
+  }
+  remember_plot_view(id, stored->view);
+  return stored->view;
 }
 
 void Service::remember_plot_view(const std::string& id, std::shared_ptr<const DistributionView> view) {
@@ -629,6 +651,9 @@ void Service::handle_preview(const httplib::Request& req, httplib::Response& res
   std::string etag;
   std::shared_ptr<const std::string> bytes = render_cache_.get(key, &etag);
   if (!bytes && preview.source != "fitted") {
+    // A large table's stored plot view says whether it is gridded (after a restart, before
+    // anything parsed the upload): it is loaded here if it is not in memory yet.
+    (void)remembered_plot_view(id);
     std::lock_guard<std::mutex> lock(models_mutex_);
     if (ungridded_.count(id) != 0) {
       // Known from an earlier parse: answered without parsing the upload again.
@@ -676,6 +701,13 @@ void Service::handle_plot(const httplib::Request& req, httplib::Response& res,
         view = plot_view(*model, *measured);
         if (measured->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
           remember_plot_view(id, view);
+          // Stored too (a fit that ended without one: before plot views were stored, or one
+          // that could not be written then), so that no later daemon parses the upload again.
+          try {
+            jobs_->save_plot_view(id, stored_plot_view(*view, static_cast<bool>(measured->grid)));
+          } catch (const std::exception& e) {
+            logger_->warn("fit {}: cannot store its plot view: {}", id, e.what());
+          }
         }
       }
       return std::make_shared<const std::string>(render_plot(*view, kind, size));

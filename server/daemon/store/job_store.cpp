@@ -218,6 +218,14 @@ std::optional<std::string> JobStore::load_result(const std::string& id) const {
   return read_file(job_dir(id) + "/result.json");
 }
 
+void JobStore::save_plot_view(const std::string& id, const std::string& bytes) {
+  write_file_atomic(job_dir(id) + "/plot_view", bytes);
+}
+
+std::optional<std::string> JobStore::load_plot_view(const std::string& id) const {
+  return read_file(job_dir(id) + "/plot_view");
+}
+
 std::string JobStore::load_upload(const std::string& id) const {
   auto bytes = read_file(job_dir(id) + "/upload");
   if (!bytes) throw std::runtime_error("job " + id + ": the stored upload is missing");

@@ -3,6 +3,8 @@
 // Layout (one folder per job):   DATA_DIR/jobs/ID/upload    the body exactly as received
 //                                DATA_DIR/jobs/ID/job.json  request, options, status, timings
 //                                DATA_DIR/jobs/ID/result.json  fit.json of a finished fit
+//                                DATA_DIR/jobs/ID/plot_view  what the plots draw of a large
+//                                                            measured table (fit_backend.h)
 // Every file is written atomically: write ID/.NAME.tmp, fsync, rename over NAME, fsync the
 // folder. A job folder without job.json is an upload that was never acknowledged and is
 // removed on load; after a crash (kill -9) every acknowledged job is found again. A deletion
@@ -71,6 +73,8 @@ class JobStore {
   void save_record(const JobRecord& record);
   void save_result(const std::string& id, const std::string& result_json);
   std::optional<std::string> load_result(const std::string& id) const;
+  void save_plot_view(const std::string& id, const std::string& bytes);
+  std::optional<std::string> load_plot_view(const std::string& id) const;
   std::string load_upload(const std::string& id) const;
   /// Deletes the job folder and everything in it: renamed to a tombstone first (atomic; the
   /// job is gone for load_all() from then on), then removed. Throws std::runtime_error, with
