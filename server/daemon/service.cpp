@@ -432,7 +432,14 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   // read and dropped by httplib, so it is bounded small, chunked or not, with or without token.
   const bool takes_body = req.method == "POST" && (req.path == "/v1/fits" || is_evaluate_path(req.path));
   const std::size_t body_limit = takes_body ? config_.max_upload_bytes : kUnreadBodyLimit;
-  head_limits_limit_body(body_limit);
+  if (!head_limits_limit_body(body_limit)) {
+    // Why here: the first chunk-size line came with the head and was judged against
+    // --max-upload-bytes; httplib would read that chunk whole (a 32 MiB one on POST /livez:
+    // VmRSS +32 MiB) before the judge saw the next size line.
+    return reject(413, "body-too-large",
+                  "the chunked body exceeds the limit of " + std::to_string(body_limit) + " bytes" +
+                      (takes_body ? " (--max-upload-bytes)" : " on " + req.method + " " + loggable(req.path)));
+  }
   if (req.has_header("Content-Length")) {
     const std::string text = req.get_header_value("Content-Length");
     const bool digits = !text.empty() && text.size() <= 19 &&

@@ -224,6 +224,36 @@ class FramingJudge(unittest.TestCase):
         s.close()
         self.assertLess(sent, 8 << 20, "the daemon buffered a chunk-size line without bound")
 
+    def test_d4_first_chunk_sent_with_the_head_bounded_small(self):
+        # The first chunk-size line in the same packet as the head is judged before the route's
+        # 64 KiB bound is known: a 32 MiB chunk (under --max-upload-bytes) on a route that reads
+        # no body was accepted and buffered whole (VmRSS +32 MiB) instead of refused 413.
+        for path in (b"/livez", b"/v1/nothing", b"/v1/fits/0123456789abcdef"):
+            with self.subTest(path=path):
+                s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
+                s.sendall(b"POST " + path + b" HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n"
+                          b"2000000\r\n")
+                sent = 0
+                try:
+                    while sent < (32 << 20):
+                        s.sendall(b"z" * 65536)
+                        sent += 65536
+                except OSError:
+                    pass
+                answer = b""
+                try:
+                    while True:
+                        chunk = s.recv(65536)
+                        if not chunk:
+                            break
+                        answer += chunk
+                except OSError:
+                    pass
+                s.close()
+                self.assertEqual(status_of(answer), 413, answer[:300])
+                self.assertIn(b"65536", answer)
+                self.assertLess(sent, 8 << 20, "the daemon read the chunk past the 64 KiB bound")
+
     def test_a_good_chunked_request_and_keep_alive_still_work(self):
         s = socket.create_connection(("127.0.0.1", self.d.port), timeout=5)
         s.sendall(b"GET /livez HTTP/1.1\r\nHost: h\r\n\r\n")

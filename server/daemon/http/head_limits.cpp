@@ -126,8 +126,9 @@ bool head_limits_pipelined() {
   return t_state.metered && t_state.fd >= 0 && t_state.framing.pipelined();
 }
 
-void head_limits_limit_body(std::size_t limit) {
-  if (t_state.metered && t_state.fd >= 0) t_state.framing.limit_body(limit);
+bool head_limits_limit_body(std::size_t limit) {
+  if (t_state.metered && t_state.fd >= 0) return t_state.framing.limit_body(limit);
+  return true;
 }
 
 std::optional<std::string> head_limits_raw_field(const std::string& lower_name) {

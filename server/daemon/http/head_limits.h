@@ -75,8 +75,9 @@ void head_limits_next_request();
 /// (pipelining); httplib 0.11.4 would drop them with its per-request read buffer.
 bool head_limits_pipelined();
 /// On a connection thread: the served request's body may have at most `limit` bytes; a chunked
-/// body past it is refused 413 (and the connection closed) as its chunk sizes arrive.
-void head_limits_limit_body(std::size_t limit);
+/// body past it is refused 413 (and the connection closed) as its chunk sizes arrive. Returns
+/// false when the chunk sizes already read (with the head) add up past it: the caller refuses.
+bool head_limits_limit_body(std::size_t limit);
 /// On a connection thread: the served request's value of the field `lower_name` as the client
 /// sent it (httplib percent-decodes header values; RequestFraming::keeps_field names the fields
 /// kept); nullopt elsewhere or when there was none.

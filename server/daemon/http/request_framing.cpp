@@ -64,8 +64,10 @@ void RequestFraming::begin_message() {
   head_ = Head{};
 }
 
-void RequestFraming::limit_body(std::size_t limit) {
-  if (message_ == served_) body_limit_ = limit;
+bool RequestFraming::limit_body(std::size_t limit) {
+  if (message_ != served_) return true;
+  body_limit_ = limit;
+  return body_bytes_ <= limit;
 }
 
 void RequestFraming::next_request() {

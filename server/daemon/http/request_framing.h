@@ -52,8 +52,11 @@ class RequestFraming {
   std::optional<FramingRefusal> feed(const char* data, std::size_t n);
 
   /// The served request's body may have at most `limit` bytes (chunked bodies are checked as
-  /// they arrive). Ignored when the judge is already past that request (pipelining).
-  void limit_body(std::size_t limit);
+  /// they arrive). Ignored when the judge is already past that request (pipelining). Returns
+  /// false when the chunk sizes read so far already add up past `limit`: a chunk-size line that
+  /// arrived in the same read as the head was judged against the default limit, before the
+  /// route's was known (the caller refuses the request).
+  bool limit_body(std::size_t limit);
   /// The served request has been answered: the next one is served.
   void next_request();
   /// Bytes of a request after the served one have been read (pipelining).
