@@ -578,6 +578,52 @@ TEST_CASE("postgres store: results survive a database restart and a reconnect", 
   CHECK(later.create(make_record("key-r", "hash-r"), "x").kind == CreateOutcome::Kind::replayed);
 }
 
+TEST_CASE("postgres store: a plot view is written with a succeeded result, or later, and goes with "
+          "the job", "[postgres]") {
+  PostgresServer server;
+  PostgresJobStore store(server.conninfo());
+  // Bytes as a plot view has them: NULs and every byte value.
+  std::string view("brdfmap-plot-view/1\n\0\x01\x02", 23);
+  for (int b = 0; b < 256; ++b) view.push_back(static_cast<char>(b));
+  const std::string doc = "{\"model\":\"student-t\"}";
+
+  // With the result, in the same transaction.
+  const JobRecord first = make_record();
+  REQUIRE(store.create(first, "upload").kind == CreateOutcome::Kind::created);
+  REQUIRE(store.claim("replica-a", 30.0).has_value());
+  CHECK_FALSE(store.save_plot_view(first.id, view));  // not succeeded yet
+  CHECK_FALSE(store.load_plot_view(first.id).has_value());
+  REQUIRE(store.complete(first.id, "replica-a", JobStatus::succeeded, doc, "", nullptr, view) ==
+          CompleteOutcome::completed);
+  CHECK(store.load_plot_view(first.id) == view);
+  CHECK_FALSE(store.save_plot_view(first.id, "another"));  // it has one
+  CHECK(store.load_plot_view(first.id) == view);
+
+  // A succeeded job stored without one (a small table, or an older build): saved later.
+  const JobRecord second = make_record();
+  REQUIRE(store.create(second, "upload").kind == CreateOutcome::Kind::created);
+  REQUIRE(store.claim("replica-a", 30.0).has_value());
+  REQUIRE(store.complete(second.id, "replica-a", JobStatus::succeeded, doc) == CompleteOutcome::completed);
+  CHECK_FALSE(store.load_plot_view(second.id).has_value());
+  CHECK(store.save_plot_view(second.id, view));
+  CHECK(store.load_plot_view(second.id) == view);
+
+  // A failed job never gets one, not even with complete().
+  const JobRecord failed = make_record();
+  REQUIRE(store.create(failed, "upload").kind == CreateOutcome::Kind::created);
+  REQUIRE(store.claim("replica-a", 30.0).has_value());
+  REQUIRE(store.complete(failed.id, "replica-a", JobStatus::failed, std::nullopt, "bad", nullptr, view) ==
+          CompleteOutcome::completed);
+  CHECK_FALSE(store.load_plot_view(failed.id).has_value());
+  CHECK_FALSE(store.save_plot_view(failed.id, view));
+
+  // Deleted with the job; a deleted job takes none.
+  REQUIRE(store.remove(first.id));
+  CHECK_FALSE(store.load_plot_view(first.id).has_value());
+  CHECK_FALSE(store.save_plot_view(first.id, view));
+  CHECK(raw_query(server.conninfo(), "SELECT count(*) FROM job_plot_views") == "1");
+}
+
 TEST_CASE("postgres store: a bad connection string is a clear error", "[postgres]") {
   CHECK_THROWS_WITH(PostgresJobStore("host=/nonexistent-brdfmap-socket-dir dbname=x"),
                     Contains("postgres job store: connect"));

@@ -14,11 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <memory>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "hostile/daemon_process.h"
@@ -176,6 +178,44 @@ void require_exactly_once(const std::string& conninfo, const std::set<std::strin
 const std::vector<std::string> kReplicaArgs = {"--workers", "1", "--lease-seconds", "2",
                                                "--poll-interval-ms", "100", "--queue-size", "1000",
                                                "--log-level", "warn"};
+
+/// One statement that returns no rows, on a fresh connection.
+void execute(const std::string& conninfo, const std::string& sql) {
+  PGconn* conn = PQconnectdb(conninfo.c_str());
+  PGresult* res = PQexec(conn, sql.c_str());
+  const bool ok = PQresultStatus(res) == PGRES_COMMAND_OK;
+  const std::string message = PQresultErrorMessage(res);
+  PQclear(res);
+  PQfinish(conn);
+  if (!ok) throw std::runtime_error("test statement '" + sql + "': " + message);
+}
+
+/// small_csv_table's material on a finer grid: 6 x 16 x 16 x 48 = 73,728 samples, 4.5 MiB in
+/// memory (64 bytes a sample), past the 4 MiB from which the plot view is kept and stored.
+std::string large_csv_table() {
+  std::ostringstream out;
+  out << "theta_i,phi_i,theta_o,phi_o,r,g,b\n";
+  const double pi = 3.14159265358979323846;
+  for (int ti = 0; ti <= 75; ti += 15) {
+    for (int k = 0; k < 16; ++k) {
+      const double pi_deg = 22.5 * k;
+      for (int to = 0; to <= 75; to += 5) {
+        for (int m = 0; m < 48; ++m) {
+          const double po_deg = 7.5 * m;
+          const double a = ti * pi / 180, b = pi_deg * pi / 180, c = to * pi / 180, d = po_deg * pi / 180;
+          const double hx = std::sin(a) * std::cos(b) + std::sin(c) * std::cos(d);
+          const double hy = std::sin(a) * std::sin(b) + std::sin(c) * std::sin(d);
+          const double hz = std::cos(a) + std::cos(c);
+          const double theta_h = std::atan2(std::sqrt(hx * hx + hy * hy), hz);
+          const double w = 12.0 * pi / 180;
+          const double v = 0.2 / pi + 4.0 * std::exp(-theta_h * theta_h / (2 * w * w));
+          out << ti << ',' << pi_deg << ',' << to << ',' << po_deg << ',' << v << ',' << v << ',' << v << '\n';
+        }
+      }
+    }
+  }
+  return out.str();
+}
 
 /// `count` replicas r0, r1, ... on the setup's database, with kReplicaArgs.
 std::vector<std::unique_ptr<Replica>> start_replicas(const Setup& setup, int count) {
@@ -494,6 +534,69 @@ TEST_CASE("replicas: a frozen database: every request answered within 2 s, /live
   }
   CHECK(status == 200);
   CHECK(replica.terminate() == 0);
+}
+
+TEST_CASE("replicas: the plots of a large table come from the plot view stored with its result, "
+          "on any replica, without the upload", "[store][replicas]") {
+  Setup setup;
+  Replica worker("pv-worker", setup.dir, setup.url_file, kReplicaArgs);
+  Replica front("pv-front", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  const std::string table = large_csv_table();
+  std::vector<std::string> ids;
+  for (int i = 0; i < 2; ++i) {
+    const auto posted = http_post(front.port(), table, "plot-view-" + std::to_string(i));
+    REQUIRE(posted);
+    REQUIRE(posted->status == 202);
+    ids.push_back(json::parse(posted->body).at("id").get<std::string>());
+  }
+  REQUIRE(wait_all_finished(setup.conninfo, std::chrono::seconds(300)));
+  for (const auto& id : ids) {
+    INFO("fit " << id);
+    REQUIRE(count(setup.conninfo, "SELECT count(*) FROM jobs WHERE id = '" + id + "' AND status = 'succeeded'") == 1);
+    // Written with the result by the replica that ran the fit.
+    CHECK(count(setup.conninfo, "SELECT count(*) FROM job_plot_views WHERE job_id = '" + id + "'") == 1);
+  }
+  const std::string path = "/v1/fits/" + ids[0] + "/plots/slices.png?size=96";
+  // Drawn by the worker from the view it made while it held the table.
+  const auto drawn = http_get(worker.port(), path);
+  REQUIRE(drawn);
+  REQUIRE(drawn->status == 200);
+  // Without the upload, another replica can draw the plots only from the stored view (parsing
+  // the upload would answer 404): the same bytes.
+  execute(setup.conninfo, "DELETE FROM job_uploads WHERE job_id = '" + ids[0] + "'");
+  const auto other = http_get(front.port(), path);
+  REQUIRE(other);
+  INFO(other->body.substr(0, 300));
+  CHECK(other->status == 200);
+  CHECK(other->body == drawn->body);
+  const auto distribution = http_get(front.port(), "/v1/fits/" + ids[0] + "/plots/distribution.png?size=96");
+  REQUIRE(distribution);
+  CHECK(distribution->status == 200);
+
+  // A fit stored without a view (an older build): its first plot parses the upload and stores
+  // the view, which a replica started afterwards reads.
+  execute(setup.conninfo, "DELETE FROM job_plot_views WHERE job_id = '" + ids[1] + "'");
+  const std::string second = "/v1/fits/" + ids[1] + "/plots/slices.png?size=96";
+  const auto parsed = http_get(front.port(), second);
+  REQUIRE(parsed);
+  REQUIRE(parsed->status == 200);
+  CHECK(count(setup.conninfo, "SELECT count(*) FROM job_plot_views WHERE job_id = '" + ids[1] + "'") == 1);
+  execute(setup.conninfo, "DELETE FROM job_uploads WHERE job_id = '" + ids[1] + "'");
+  Replica late("pv-late", setup.dir, setup.url_file, {"--workers", "0", "--log-level", "warn"});
+  const auto stored = http_get(late.port(), second);
+  REQUIRE(stored);
+  CHECK(stored->status == 200);
+  CHECK(stored->body == parsed->body);
+
+  // Deleted with the job.
+  httplib::Client c("127.0.0.1", front.port());
+  const auto deleted = c.Delete(("/v1/fits/" + ids[0]).c_str());
+  REQUIRE(deleted);
+  CHECK(deleted->status == 204);
+  CHECK(count(setup.conninfo, "SELECT count(*) FROM job_plot_views WHERE job_id = '" + ids[0] + "'") == 0);
+  CHECK(late.terminate() == 0);
+  CHECK(front.terminate() == 0);
+  CHECK(worker.terminate() == 0);
 }
 
 TEST_CASE("replicas: a DELETE through one replica cancels the fit another one runs, SIGTERM gives "

@@ -311,6 +311,24 @@ std::optional<std::string> ReplicaJobManager::result_json(const std::string& id)
   }
 }
 
+std::optional<std::string> ReplicaJobManager::plot_view(const std::string& id) const {
+  try {
+    return reads()->load_plot_view(id);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+}
+
+bool ReplicaJobManager::save_plot_view(const std::string& id, const std::string& bytes) {
+  try {
+    return reads()->save_plot_view(id, bytes);
+  } catch (const PostgresError& e) {
+    note_outage(e.what());
+    throw database_unavailable(e);
+  }
+}
+
 std::string ReplicaJobManager::upload(const std::string& id) const {
   std::optional<std::string> bytes;
   try {
@@ -519,19 +537,19 @@ void ReplicaJobManager::run_claimed(PostgresJobStore& store, const JobRecord& re
   } else {
     result = outcome.result_json;
   }
-  const bool written = finish(store, id, &status, result, error);
+  const bool written = finish(store, id, &status, result, error, outcome.plot_view);
   forget();
   if (written && on_finished_) on_finished_(to_string(status), seconds);
 }
 
 bool ReplicaJobManager::finish(PostgresJobStore& store, const std::string& id, JobStatus* status,
                                const std::optional<std::string>& result_json,
-                               const std::string& error) {
+                               const std::string& error, const std::string& plot_view) {
   const JobStatus requested = *status;  // a failed attempt may have set *status already
   while (true) {
     try {
       const CompleteOutcome outcome =
-          store.complete(id, options_.replica_id, requested, result_json, error, status);
+          store.complete(id, options_.replica_id, requested, result_json, error, status, plot_view);
       note_recovered();
       if (outcome == CompleteOutcome::completed) return true;
       if (on_info_) on_info_("job " + id + ": result not written (" + to_string(outcome) + ")");

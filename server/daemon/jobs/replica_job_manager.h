@@ -84,6 +84,11 @@ class ReplicaJobManager : public WorkerJobQueue {
                                            std::chrono::milliseconds timeout) const override;
   std::optional<std::string> result_json(const std::string& id) const override;
   std::string upload(const std::string& id) const override;
+  /// The job_plot_views row, written with the result (PostgresJobStore::complete) or by
+  /// save_plot_view: any replica draws a large table's plots from it. 503 ApiError while the
+  /// database cannot be reached.
+  std::optional<std::string> plot_view(const std::string& id) const override;
+  bool save_plot_view(const std::string& id, const std::string& bytes) override;
   /// The last count of queued jobs in the database (refreshed by the heartbeat thread).
   std::size_t queue_depth() const override;
   /// Fits running on this replica.
@@ -108,7 +113,8 @@ class ReplicaJobManager : public WorkerJobQueue {
   /// not be written (lease lost, or stopping during an outage: the lease then expires).
   /// `*status` becomes the status written (cancelled when a DELETE came first).
   bool finish(PostgresJobStore& store, const std::string& id, JobStatus* status,
-              const std::optional<std::string>& result_json, const std::string& error);
+              const std::optional<std::string>& result_json, const std::string& error,
+              const std::string& plot_view = "");
   /// Sleeps up to `d` or until stop(); true when stopping.
   bool pause(std::chrono::milliseconds d) const;
   JobSnapshot snapshot(const JobRecord& record) const;

@@ -95,6 +95,14 @@ const std::vector<Migration>& migrations() {
              RAISE NOTICE 'lz4 is not available: uploads and results stay compressed with pglz';
            END
            $$)sql"}},
+      // What the plots draw of a large measured table (fit_backend.h stored_plot_view), so that
+      // a replica that did not run the fit, or restarted since, draws its plots without parsing
+      // the upload. IF NOT EXISTS: a database taken back to an earlier version keeps it.
+      {6, "plot views",
+       {R"sql(CREATE TABLE IF NOT EXISTS job_plot_views (
+             job_id text PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+             bytes bytea NOT NULL
+           ))sql"}},
   };
   return all;
 }
@@ -641,7 +649,8 @@ std::size_t PostgresJobStore::queued_up_to(std::size_t cap) {
 CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::string& replica_id,
                                            JobStatus status,
                                            const std::optional<std::string>& result_json,
-                                           const std::string& error, JobStatus* written_status) {
+                                           const std::string& error, JobStatus* written_status,
+                                           const std::string& plot_view) {
   if (!is_finished(status)) {
     throw std::invalid_argument(std::string("complete() needs a final status, got ") +
                                 to_string(status));
@@ -694,9 +703,45 @@ CompleteOutcome PostgresJobStore::complete(const std::string& id, const std::str
       outcome = CompleteOutcome::not_lease_owner;
       return false;
     }
+    // In the same transaction: a succeeded job's result and its plot view are there together.
+    if (final_status == JobStatus::succeeded && !plot_view.empty()) {
+      conn_->exec(op,
+                  "INSERT INTO job_plot_views (job_id, bytes) VALUES ($1, $2::bytea)"
+                  " ON CONFLICT (job_id) DO NOTHING",
+                  {text(id), bytes(plot_view)});
+    }
     return true;
   });
   return outcome;
+}
+
+std::optional<std::string> PostgresJobStore::load_plot_view(const std::string& id) {
+  const std::string op = "load plot view of job '" + id + "'";
+  const auto lock = acquire();
+  conn_->ensure_connected(op);
+  const ResultPtr res =
+      conn_->exec(op, "SELECT bytes FROM job_plot_views WHERE job_id = $1", {text(id)}, true);
+  if (PQntuples(res.get()) == 0) return std::nullopt;
+  return field(res.get(), 0, 0);
+}
+
+bool PostgresJobStore::save_plot_view(const std::string& id, const std::string& view) {
+  const std::string op = "save plot view of job '" + id + "'";
+  const auto lock = acquire();
+  conn_->ensure_connected(op);
+  try {
+    const ResultPtr res = conn_->exec(
+        op,
+        "INSERT INTO job_plot_views (job_id, bytes)"
+        " SELECT $1, $2::bytea WHERE EXISTS"
+        " (SELECT 1 FROM job_results WHERE job_id = $1 AND status = 'succeeded')"
+        " ON CONFLICT (job_id) DO NOTHING",
+        {text(id), bytes(view)});
+    return std::string(PQcmdTuples(res.get())) == "1";
+  } catch (const PostgresError& e) {
+    if (e.sqlstate() == kSqlStateForeignKeyViolation) return false;  // deleted meanwhile
+    throw;
+  }
 }
 
 std::optional<JobRecord> PostgresJobStore::get(const std::string& id) {

@@ -111,9 +111,12 @@ class PostgresJobStore {
   /// have expired as long as no other replica has claimed the job since. A job whose
   /// cancellation was requested (cancel()) is written as cancelled, without the document;
   /// `written_status` (when given) receives the status written.
+  /// A succeeded job's `plot_view` (FitOutcome::plot_view; none when empty) is written in the
+  /// same transaction.
   CompleteOutcome complete(const std::string& id, const std::string& replica_id, JobStatus status,
                            const std::optional<std::string>& result_json,
-                           const std::string& error = "", JobStatus* written_status = nullptr);
+                           const std::string& error = "", JobStatus* written_status = nullptr,
+                           const std::string& plot_view = "");
 
   /// heartbeat() that also reports whether a cancellation was requested (cancel()):
   /// std::nullopt when the lease is lost, else the flag.
@@ -163,6 +166,11 @@ class PostgresJobStore {
   std::optional<std::string> load_upload(const std::string& id);
   /// The result document; std::nullopt when the job has none (yet).
   std::optional<std::string> load_result(const std::string& id);
+  /// The plot view stored with a succeeded job's result; std::nullopt when it has none.
+  std::optional<std::string> load_plot_view(const std::string& id);
+  /// Stores a plot view made after the fit for a succeeded job that has none; false when the
+  /// job is not (or no longer) a succeeded one, or already has one.
+  bool save_plot_view(const std::string& id, const std::string& view);
   /// Deletes the job with its upload, result and idempotency key; false when it did not exist.
   bool remove(const std::string& id);
 
