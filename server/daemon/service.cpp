@@ -119,9 +119,14 @@ Service::Service(ServerConfig config, std::shared_ptr<spdlog::logger> logger,
     // Why: a large table (a MERL file's 93 MB of samples) is not kept; its plots would parse
     // the stored upload again, per render slot at once (20 plots of two MERL fits: VmRSS
     // +220 MiB). What they draw of it is kept instead, made here while the table is at hand.
+    // Stored with the result too (the job store's plot_view), so that a daemon started later
+    // draws the plots, and answers a measured preview 409, without parsing the upload again
+    // (after a restart the first slice plots of two MERL fits had cost +152 MiB).
     if (!outcome.fit_failed && table->samples.size() * sizeof(BrdfSample) >= kPlotViewTableBytes) {
       try {
-        remember_plot_view(record.id, plot_view(*load_fitted_model(outcome.result_json), *table));
+        auto view = plot_view(*load_fitted_model(outcome.result_json), *table);
+        outcome.plot_view = stored_plot_view(*view, static_cast<bool>(table->grid));
+        remember_plot_view(record.id, std::move(view));
       } catch (const std::exception& e) {
         logger_->warn("fit {}: no plot view kept: {}", record.id, e.what());
       }
@@ -427,7 +432,14 @@ httplib::Server::HandlerResponse Service::pre_routing(const httplib::Request& re
   // read and dropped by httplib, so it is bounded small, chunked or not, with or without token.
   const bool takes_body = req.method == "POST" && (req.path == "/v1/fits" || is_evaluate_path(req.path));
   const std::size_t body_limit = takes_body ? config_.max_upload_bytes : kUnreadBodyLimit;
-  head_limits_limit_body(body_limit);
+  if (!head_limits_limit_body(body_limit)) {
+    // Why here: the first chunk-size line came with the head and was judged against
+    // --max-upload-bytes; httplib would read that chunk whole (a 32 MiB one on POST /livez:
+    // VmRSS +32 MiB) before the judge saw the next size line.
+    return reject(413, "body-too-large",
+                  "the chunked body exceeds the limit of " + std::to_string(body_limit) + " bytes" +
+                      (takes_body ? " (--max-upload-bytes)" : " on " + req.method + " " + loggable(req.path)));
+  }
   if (req.has_header("Content-Length")) {
     const std::string text = req.get_header_value("Content-Length");
     const bool digits = !text.empty() && text.size() <= 19 &&
