@@ -73,7 +73,7 @@ struct ScriptedRunner {
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-      return FitOutcome{"{\"upload\": " + std::to_string(upload.bytes.size()) + "}\n", false, ""};
+      return FitOutcome{"{\"upload\": " + std::to_string(upload.bytes.size()) + "}\n", false, "", ""};
     };
   }
 };
