@@ -15,14 +15,10 @@ import tempfile
 import time
 import unittest
 
+from daemon_helpers import free_port, stop_process, wait_until_listening
+
 BRDFMAPD = None
 TOKEN = "ab%41cd"  # a token with a percent sign: it must be compared as sent
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Daemon:
@@ -34,24 +30,10 @@ class Daemon:
             [BRDFMAPD, "--port", str(self.port), "--data-dir", os.path.join(self.dir, "data"),
              "--workers", workers, "--request-timeout", "5", *extra_args],
             stdout=self.log, stderr=subprocess.STDOUT)
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                with socket.create_connection(("127.0.0.1", self.port), timeout=1):
-                    return
-            except OSError:
-                if self.proc.poll() is not None:
-                    raise RuntimeError("brdfmapd exited " + str(self.proc.returncode))
-                time.sleep(0.05)
-        raise RuntimeError("brdfmapd did not listen")
+        wait_until_listening(self.proc, self.port)
 
     def stop(self):
-        self.proc.terminate()
-        try:
-            self.proc.wait(15)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
+        stop_process(self.proc, 15)
         self.log.close()
         shutil.rmtree(self.dir, ignore_errors=True)
 

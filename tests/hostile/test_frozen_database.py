@@ -22,15 +22,11 @@ import threading
 import time
 import unittest
 
+from daemon_helpers import free_port, stop_process
+
 BRDFMAPD = None
 FREEZE_S = 12.0
 PG_BINDIR = os.environ.get("BRDFMAP_PG_BINDIR", "/usr/lib/postgresql/15/bin")
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def request(port, method, path, body=None, timeout=30):
@@ -139,12 +135,7 @@ class FrozenDatabase(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.pg.thaw()
-        cls.proc.terminate()
-        try:
-            cls.proc.wait(20)
-        except subprocess.TimeoutExpired:
-            cls.proc.kill()
-            cls.proc.wait()
+        stop_process(cls.proc, 20)
         cls.pg.stop()
 
     def test_every_request_answered_within_2_s_and_livez_at_once(self):

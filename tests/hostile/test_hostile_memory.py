@@ -18,16 +18,12 @@ import threading
 import time
 import unittest
 
+from daemon_helpers import free_port, stop_process, wait_until_listening
+
 BRDFMAPD = None
 GROWTH_MIB = 64
 AFTER_MIB = 32
 SETTLE_S = 10
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def status_value(pid, key):
@@ -50,24 +46,10 @@ class Daemon:
         self.proc = subprocess.Popen(
             [BRDFMAPD, "--port", str(self.port), "--data-dir", os.path.join(self.dir, "data"),
              "--log-level", "warn", *self.extra], stdout=self.log, stderr=subprocess.STDOUT)
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                with socket.create_connection(("127.0.0.1", self.port), timeout=1):
-                    return
-            except OSError:
-                if self.proc.poll() is not None:
-                    raise RuntimeError("brdfmapd exited " + str(self.proc.returncode))
-                time.sleep(0.05)
-        raise RuntimeError("brdfmapd did not listen")
+        wait_until_listening(self.proc, self.port)
 
     def terminate(self):
-        self.proc.terminate()
-        try:
-            self.proc.wait(20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
+        stop_process(self.proc, 20)
 
     def restart(self):
         """SIGTERM, then a new daemon on the same data directory (nothing kept in memory)."""
