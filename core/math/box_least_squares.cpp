@@ -1,6 +1,8 @@
 #include "math/box_least_squares.h"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <utility>
 
 #include "math/errors.h"
@@ -61,46 +63,89 @@ bool solve_free_block(const BoxQuadratic& q, const int* free_index, int free_cou
   return true;
 }
 
+/// The bit of variable i in state s (0 free, 1 at the lower bound, 2 at the upper bound).
+constexpr unsigned state_bit(int i, int s) { return 1u << (3 * i + s); }
+
+/// One of the 3^n choices: every variable's state, the free variables and the fixed ones (each
+/// in increasing order), and the states as bits.
+struct BoxChoice {
+  std::array<int, 3> state{};
+  std::array<int, 3> free_index{};
+  std::array<int, 3> fixed_index{};
+  int free_count = 0;
+  int fixed_count = 0;
+  unsigned bits = 0;
+};
+
+/// The choices for n variables, in the order of their codes (variable 0 varies fastest).
+struct BoxChoices {
+  std::array<BoxChoice, 27> choice{};
+  int count = 0;
+};
+
+constexpr BoxChoices box_choices(int n) {
+  BoxChoices out{};
+  out.count = 1;
+  for (int i = 0; i < n; ++i) out.count *= 3;
+  for (int code = 0; code < out.count; ++code) {
+    BoxChoice& c = out.choice[static_cast<std::size_t>(code)];
+    for (int i = 0, rest = code; i < n; ++i, rest /= 3) {
+      const int state = rest % 3;
+      c.state[static_cast<std::size_t>(i)] = state;
+      c.bits |= state_bit(i, state);
+      if (state == 0) {
+        c.free_index[static_cast<std::size_t>(c.free_count++)] = i;
+      } else {
+        c.fixed_index[static_cast<std::size_t>(c.fixed_count++)] = i;
+      }
+    }
+  }
+  return out;
+}
+
+constexpr std::array<BoxChoices, 3> kBoxChoices = {box_choices(1), box_choices(2), box_choices(3)};
+
 }  // namespace
 
 BoxMinimum minimize_box_quadratic(const BoxQuadratic& q, const std::function<double(const BoxPoint&)>& rank) {
   if (q.n < 1 || q.n > 3) throw InvalidArgument("minimize_box_quadratic: n must be 1, 2 or 3");
+  const BoxChoices& choices = kBoxChoices[static_cast<std::size_t>(q.n - 1)];
+  // Each variable's value in each state (free: 0 until solved) and the states whose bound is
+  // infinite (their choices are skipped), once per call instead of once per choice.
+  double value_in[3][3] = {};
+  unsigned infinite = 0;
+  for (int i = 0; i < q.n; ++i) {
+    value_in[i][1] = q.lo[i];
+    value_in[i][2] = q.hi[i];
+    if (!std::isfinite(q.lo[i])) infinite |= state_bit(i, 1);
+    if (!std::isfinite(q.hi[i])) infinite |= state_bit(i, 2);
+  }
   BoxMinimum best;
   best.value = INFINITY;
-  int choices = 1;
-  for (int i = 0; i < q.n; ++i) choices *= 3;
-  for (int code = 0; code < choices; ++code) {
-    // state 0 = free, 1 = at the lower bound, 2 = at the upper bound.
-    int state[3] = {0, 0, 0};
-    for (int i = 0, rest = code; i < q.n; ++i, rest /= 3) state[i] = rest % 3;
+  for (int code = 0; code < choices.count; ++code) {
+    const BoxChoice& choice = choices.choice[static_cast<std::size_t>(code)];
+    if (choice.bits & infinite) continue;
     BoxPoint x{};
-    int free_index[3], free_count = 0;
-    bool skip = false;
-    for (int i = 0; i < q.n; ++i) {
-      if (state[i] == 0) {
-        free_index[free_count++] = i;
-      } else {
-        x[i] = state[i] == 1 ? q.lo[i] : q.hi[i];
-        if (!std::isfinite(x[i])) skip = true;
-      }
-    }
-    if (skip) continue;
+    for (int i = 0; i < q.n; ++i) x[i] = value_in[i][choice.state[i]];
+    const int free_count = choice.free_count;
     if (free_count > 0) {
       // The free block's stationary point: A_ff x_f = b_f - A_fc x_c.
       double rhs[3];
       for (int k = 0; k < free_count; ++k) {
-        const int i = free_index[k];
+        const int i = choice.free_index[k];
         rhs[k] = q.b[i];
-        for (int j = 0; j < q.n; ++j) {
-          if (state[j] != 0) rhs[k] -= q.a[i][j] * x[j];
+        for (int f = 0; f < choice.fixed_count; ++f) {
+          const int j = choice.fixed_index[f];
+          rhs[k] -= q.a[i][j] * x[j];
         }
       }
-      if (!solve_free_block(q, free_index, free_count, rhs, x)) continue;
+      if (!solve_free_block(q, choice.free_index.data(), free_count, rhs, x)) continue;
+      bool outside = false;
       for (int k = 0; k < free_count; ++k) {
-        const int i = free_index[k];
-        if (!(x[i] >= q.lo[i]) || x[i] > q.hi[i]) skip = true;
+        const int i = choice.free_index[k];
+        if (!(x[i] >= q.lo[i]) || x[i] > q.hi[i]) outside = true;
       }
-      if (skip) continue;
+      if (outside) continue;
     }
     const double v = rank ? rank(x) : quadratic_value(q, x);
     if (std::isfinite(v) && v < best.value) {
