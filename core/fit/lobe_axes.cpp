@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <functional>
 
+#include "math/double_pair.h"
 #include "math/equal_directions.h"
 #include "math/errors.h"
 #include "math/golden_section.h"
@@ -43,6 +45,9 @@ struct Estimates {
   std::vector<double> nz;         ///< n z
   std::vector<double> scatter_q;  ///< the scatter of sqrt(q): scatter cos^4 theta_h
   std::vector<double> q_sum;      ///< the group's sum of q: n z^2 + scatter_q
+  // (nz, n) and (q_sum, n) of every group side by side: a bin's two sums are added as a pair
+  // (math/double_pair.h: each lane rounds as the scalar sum).
+  std::vector<double> nz_n, q_n;
   // Their sums over the groups in group order (what the criterion adds up every evaluation).
   double nz_total = 0.0, q_total = 0.0, n_total = 0.0;
   // Scratch of the criterion, kept between its ~60 evaluations per search (not state: each
@@ -50,6 +55,12 @@ struct Estimates {
   // faults every time.
   mutable std::vector<double> t;
   mutable std::vector<int> bin;
+  // The groups' h turned to the axes at angle rotation_phi0 (the numerators of x and y in
+  // profile_points), kept while the angle stays: most of a search's evaluations share it (the
+  // ratio searches and the rescaling hold phi0), so only the angle's search turns h every time.
+  mutable std::vector<double> turned_x, turned_y;
+  mutable double rotation_phi0 = 0.0;
+  mutable bool rotated = false;
 };
 
 /// Fills Estimates::z, nz, scatter_q and q_sum from h, n, mean and scatter.
@@ -59,12 +70,18 @@ void set_profile_terms(Estimates& e) {
   e.nz.resize(groups);
   e.scatter_q.resize(groups);
   e.q_sum.resize(groups);
+  e.nz_n.resize(2 * groups);
+  e.q_n.resize(2 * groups);
   for (std::size_t i = 0; i < groups; ++i) {
     const double factor = e.hz[i] * e.hz[i];
     e.z[i] = e.mean[i] * factor;
     e.nz[i] = e.n[i] * e.z[i];
     e.scatter_q[i] = e.scatter[i] * factor * factor;
     e.q_sum[i] = e.n[i] * e.z[i] * e.z[i] + e.scatter_q[i];
+    e.nz_n[2 * i] = e.nz[i];
+    e.nz_n[2 * i + 1] = e.n[i];
+    e.q_n[2 * i] = e.q_sum[i];
+    e.q_n[2 * i + 1] = e.n[i];
   }
   e.nz_total = e.q_total = e.n_total = 0.0;
   for (std::size_t i = 0; i < groups; ++i) {
@@ -79,17 +96,31 @@ void set_profile_terms(Estimates& e) {
 /// t the profile is sqrt(q), q = p cos^4 theta_h (the facet mass per unit slope area, a function
 /// of s alone for an elliptical lobe): Estimates::z, which does not depend on the ellipse.
 double profile_points(const Estimates& e, double phi0, double ax, double ay, std::vector<double>& t) {
-  const double c = std::cos(phi0), sn = std::sin(phi0);
   const std::size_t groups = e.hz.size();
+  if (!e.rotated || std::memcmp(&e.rotation_phi0, &phi0, sizeof phi0) != 0) {
+    const double c = std::cos(phi0), sn = std::sin(phi0);
+    e.turned_x.resize(groups);
+    e.turned_y.resize(groups);
+    double* tx = e.turned_x.data();
+    double* ty = e.turned_y.data();
+    const double* hx = e.hx.data();
+    const double* hy = e.hy.data();
+    for (std::size_t i = 0; i < groups; ++i) {
+      tx[i] = hx[i] * c + hy[i] * sn;
+      ty[i] = -hx[i] * sn + hy[i] * c;
+    }
+    e.rotation_phi0 = phi0;
+    e.rotated = true;
+  }
   t.resize(groups);
   double* out = t.data();
-  const double* hx = e.hx.data();
-  const double* hy = e.hy.data();
+  const double* tx = e.turned_x.data();
+  const double* ty = e.turned_y.data();
   const double* hz = e.hz.data();
   // 1 + s of every group first (divisions without a call between them), then the logarithms.
   for (std::size_t i = 0; i < groups; ++i) {
-    const double x = (hx[i] * c + hy[i] * sn) / (hz[i] * ax);
-    const double y = (-hx[i] * sn + hy[i] * c) / (hz[i] * ay);
+    const double x = tx[i] / (hz[i] * ax);
+    const double y = ty[i] / (hz[i] * ay);
     out[i] = 1.0 + x * x + y * y;
   }
   if (groups == 0) return 0.0;
@@ -112,35 +143,47 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   std::vector<double>& t = e.t;
   const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
-  std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  std::array<double, 2 * kProfileBins> sum_count{};  // per bin: the sum of nz, the sum of n
   std::vector<int>& bin = e.bin;
   bin.resize(t.size());
   // The bins first (divisions without the sums' chains through memory), then the sums.
   for (std::size_t i = 0; i < t.size(); ++i) {
     bin[i] = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
   }
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    const int b = bin[i];
-    sum[b] += e.nz[i];
-    count[b] += e.n[i];
+  {
+    const int* bins = bin.data();
+    const double* nz_n = e.nz_n.data();
+    double* to = sum_count.data();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      double* slot = to + 2 * bins[i];
+      store_pair(slot, load_pair(slot) + load_pair(nz_n + 2 * i));
+    }
   }
   const double total = e.nz_total, n = e.n_total;
   const double total_variance = e.q_total - total * total / n;
   if (!(total_variance > 0.0)) return 1.0;
-  // Bin means at the bin centres; empty bins are skipped by the interpolation.
-  std::vector<double> centre, mean;
+  // Bin means at the bin centres; empty bins are skipped by the interpolation. Entry k + 1 of
+  // centre, mean and below is the k-th non-empty bin's: entry 0 and the one after the last hold
+  // the ends' means with an infinite spacing, so the interpolation at either end gives w = 0 and
+  // that end's mean exactly (m (1 - 0) + m 0 = m), as a branch to it would.
+  std::array<double, kProfileBins + 2> centre{}, mean{}, below{};
   std::array<int, kProfileBins> position{};  // index in centre of each non-empty bin
+  std::size_t centres = 0;
   for (int b = 0; b < kProfileBins; ++b) {
-    if (count[b] > 0.0) {
-      position[b] = static_cast<int>(centre.size());
-      centre.push_back((b + 0.5) * t_max / kProfileBins);
-      mean.push_back(sum[b] / count[b]);
+    const double sum = sum_count[2 * b], count = sum_count[2 * b + 1];
+    if (count > 0.0) {
+      position[b] = static_cast<int>(centres);
+      centre[centres + 1] = (b + 0.5) * t_max / kProfileBins;
+      mean[centres + 1] = sum / count;
+      ++centres;
     }
   }
+  if (centres == 0) return INFINITY;  // not reached: every group's bin is non-empty
   // The spacing below each centre (the same subtraction as per group, done once per centre).
-  const std::size_t centres = centre.size();
-  std::array<double, kProfileBins> below{};
-  for (std::size_t k = 1; k < centres; ++k) below[k] = centre[k] - centre[k - 1];
+  for (std::size_t k = 2; k <= centres; ++k) below[k] = centre[k] - centre[k - 1];
+  below[1] = below[centres + 1] = INFINITY;
+  mean[0] = mean[1];
+  mean[centres + 1] = mean[centres];
   const double* ts = t.data();
   const int* bins = bin.data();
   const double* ns = e.n.data();
@@ -150,17 +193,10 @@ double unexplained(const Estimates& e, double phi0, double ax, double ay) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     // The first centre above t[i] (what upper_bound would find): the group's own bin is
     // non-empty, and every centre before it lies below t[i], every one after it above.
-    const std::size_t own = static_cast<std::size_t>(position[static_cast<std::size_t>(bins[i])]);
+    const std::size_t own = static_cast<std::size_t>(position[static_cast<std::size_t>(bins[i])]) + 1;
     const std::size_t k = own + (centre[own] > ts[i] ? 0 : 1);
-    double fit = 0.0;
-    if (k == 0) {
-      fit = mean.front();
-    } else if (k == centres) {
-      fit = mean.back();
-    } else {
-      const double w = (ts[i] - centre[k - 1]) / below[k];
-      fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
-    }
+    const double w = (ts[i] - centre[k - 1]) / below[k];
+    const double fit = mean[k - 1] * (1.0 - w) + mean[k] * w;
     residual += ns[i] * (zs[i] - fit) * (zs[i] - fit) + scatter[i];
   }
   return residual / total_variance;
@@ -171,12 +207,17 @@ double half_maximum_rescale(const Estimates& e, double phi0, double ax, double a
   std::vector<double>& t = e.t;
   const double t_max = profile_points(e, phi0, ax, ay, t);
   if (!(t_max > 0.0)) return 1.0;
-  std::vector<double> sum(kProfileBins, 0.0), count(kProfileBins, 0.0);
+  std::array<double, 2 * kProfileBins> sum_count{};  // per bin: the sum of q, the sum of n
   for (std::size_t i = 0; i < t.size(); ++i) {
     const int b = std::min(static_cast<int>(t[i] / t_max * kProfileBins), kProfileBins - 1);
-    // The group's sum of q: n m^2 + S, times cos^4 theta_h.
-    sum[b] += e.q_sum[i];
-    count[b] += e.n[i];
+    // The group's sum of q (n m^2 + S, times cos^4 theta_h) and its estimates.
+    double* slot = sum_count.data() + 2 * b;
+    store_pair(slot, load_pair(slot) + load_pair(e.q_n.data() + 2 * i));
+  }
+  std::array<double, kProfileBins> sum{}, count{};
+  for (int b = 0; b < kProfileBins; ++b) {
+    sum[b] = sum_count[2 * b];
+    count[b] = sum_count[2 * b + 1];
   }
   const double step = t_max / kProfileBins;
   int peak = -1;
