@@ -124,23 +124,42 @@ struct ShapeFit {
   double log_beta = 0.0, log_nu = 0.0, error = INFINITY;
 };
 
+// An error measured on one set of bins at the clamped logarithms (log_beta, log_nu), with the
+// channels' rho_d when it was measured by fit_shape (rho_d_known).
+struct Measured {
+  double log_beta = 0.0, log_nu = 0.0, error = INFINITY;
+  Rgb rho_d{};
+  bool rho_d_known = false;
+};
+
+// The measurement at (log_beta, log_nu) exactly, or null.
+const Measured* measured_at(const std::vector<Measured>& measured, double log_beta, double log_nu) {
+  for (const Measured& m : measured) {
+    if (m.log_beta == log_beta && m.log_nu == log_nu) return &m;
+  }
+  return nullptr;
+}
+
 // (beta, nu) for one kappa: a coarse grid (unless warm-started), then Nelder-Mead (first step
 // `warm_step` in log beta when warm-started, stopping at `tolerance` in the logarithms).
-// `start_error`, when given, receives the error at the start on these bins.
+// `start_error`, when given, receives the error at the start on these bins. `record`, when
+// given, holds errors already measured on these bins (they are not computed again) and
+// receives every error measured here.
 ShapeFit fit_shape(const ClosedFormBins& binned, const ClosedFormSettings& settings, const ShapeFit* start,
-                   double warm_step = 0.05, double tolerance = 1e-4, double* start_error = nullptr) {
+                   double warm_step = 0.05, double tolerance = 1e-4, double* start_error = nullptr,
+                   std::vector<Measured>* record = nullptr) {
   // Every error computed here, by its clamped logarithms: a point the search comes back to, or
   // one that clamps to a point already measured (the simplex beyond a bound), is not computed
   // again (the error is a function of the clamped point alone, so the numbers are the same).
-  std::vector<std::array<double, 3>> measured;
+  std::vector<Measured> own;
+  std::vector<Measured>& measured = record ? *record : own;
   auto cost = [&](double lb, double ln) {
     const double clamped_lb = clamp_log_beta(lb), clamped_ln = clamp_log_nu(ln);
-    for (const std::array<double, 3>& m : measured) {
-      if (m[0] == clamped_lb && m[1] == clamped_ln) return m[2];
-    }
-    const double error = error_of(binned, settings, std::exp(clamped_lb), std::exp(clamped_ln), nullptr);
-    measured.push_back({clamped_lb, clamped_ln, error});
-    return error;
+    if (const Measured* m = measured_at(measured, clamped_lb, clamped_ln)) return m->error;
+    Measured m{clamped_lb, clamped_ln, INFINITY, {}, true};
+    m.error = error_of(binned, settings, std::exp(clamped_lb), std::exp(clamped_ln), &m.rho_d);
+    measured.push_back(m);
+    return m.error;
   };
   ShapeFit best;
   if (start) {
@@ -229,8 +248,10 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
       // alternate them anyway); the shape is refitted at the angle found. The axis estimate's
       // angle is ~3e-4 rad off for a 7:1 lobe, which moves s by ~0.8 % at the lobe's flank.
       const double beta = std::exp(shape.log_beta), nu = std::exp(shape.log_nu);
+      std::vector<ClosedFormBins> probe_bins;  // by probe index: the refit's bins are the best probe's
       auto trial = [&](const GoldenSectionProbe& p) {
-        return error_of(bin(axes_at(p.x), kappa), settings, beta, nu, nullptr);
+        probe_bins.push_back(bin(axes_at(p.x), kappa));
+        return error_of(probe_bins.back(), settings, beta, nu, nullptr);
       };
       GoldenSectionOptions golden;
       golden.max_iterations = 1000;
@@ -239,7 +260,14 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
           trial, angle - settings.angle_bracket, angle + settings.angle_bracket, golden);
       if (best.value < shape.error) {
         const AxesRotation turned = axes_at(best.x);
-        const ShapeFit refitted = fit_shape(bin(turned, kappa), settings, &shape);
+        // The refit's first error is the probe's: the same bins at the same (beta, nu) when
+        // the shape is within the clamps.
+        std::vector<Measured> known;
+        if (clamp_log_beta(shape.log_beta) == shape.log_beta && clamp_log_nu(shape.log_nu) == shape.log_nu) {
+          known.push_back({shape.log_beta, shape.log_nu, best.value, {}, false});
+        }
+        const ShapeFit refitted =
+            fit_shape(probe_bins[static_cast<std::size_t>(best.index)], settings, &shape, 0.05, 1e-4, nullptr, &known);
         if (refitted.error < shape.error) {
           shape = refitted;
           angle = best.x;
@@ -252,7 +280,8 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     // The error at the unpolished shape on the fine bins is the polish's start error, measured
     // at the clamped logarithms: the same numbers when the shape is within the clamps.
     double unpolished_error = INFINITY;
-    const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7, &unpolished_error);
+    std::vector<Measured> fine_measured;
+    const ShapeFit polished = fit_shape(fine, settings, &shape, 0.01, 1e-7, &unpolished_error, &fine_measured);
     if (clamp_log_beta(shape.log_beta) != shape.log_beta || clamp_log_nu(shape.log_nu) != shape.log_nu) {
       unpolished_error = error_of(fine, settings, std::exp(shape.log_beta), std::exp(shape.log_nu), nullptr);
     }
@@ -264,7 +293,16 @@ ClosedFormFit fit_closed_form(const std::vector<ClosedFormSample>& samples, cons
     fit.kappa = kappa;
     fit.angle = angle;
     fit.rise_exponent = settings.rise_exponents[rise];
-    fit.error = error_of(fine, settings, fit.beta, fit.nu, &fit.rho_d);
+    // The error and rho_d at the kept shape: measured by the polish when the shape is within
+    // the clamps (the same bins and the same (beta, nu)).
+    const Measured* kept = measured_at(fine_measured, shape.log_beta, shape.log_nu);
+    if (kept && kept->rho_d_known && clamp_log_beta(shape.log_beta) == shape.log_beta &&
+        clamp_log_nu(shape.log_nu) == shape.log_nu) {
+      fit.error = kept->error;
+      fit.rho_d = kept->rho_d;
+    } else {
+      fit.error = error_of(fine, settings, fit.beta, fit.nu, &fit.rho_d);
+    }
     fit.valid = std::isfinite(fit.error);
     return fit;
   };
