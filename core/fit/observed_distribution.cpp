@@ -17,27 +17,42 @@ const double kMaxSlope = std::tan(degrees_to_radians(85.0));
 // x = scale * sinh(t): cells are ~scale * t_step wide at the normal (0.0085 slope units, half a
 // degree, at 72 bins) and widen towards grazing, where densities are smooth.
 constexpr double kSlopeScale = 0.05;
+// The elliptical grid's lowest h.z: half vectors within 5 degrees of the horizon carry no usable
+// data (see kMaxSlope). Computed once, not per located direction.
+const double kMinEllipticalZ = std::cos(std::atan(kMaxSlope));
 
-}  // namespace
-
-double elliptical_radius_squared(const Vec3& h, double phi0, double alpha_x, double alpha_y) {
-  const double c = std::cos(phi0);
-  const double sn = std::sin(phi0);
+/// elliptical_radius_squared with the rotation's cosine c and sine sn given.
+double radius_squared(const Vec3& h, double c, double sn, double alpha_x, double alpha_y) {
   const double x = (h.x * c + h.y * sn) / (h.z * alpha_x);
   const double y = (-h.x * sn + h.y * c) / (h.z * alpha_y);
   return x * x + y * y;
 }
 
+/// The elliptical grid's cell of a direction inside it, at its s = r2.
+int elliptical_cell(const DistributionGrid& grid, double r2) {
+  // The positive half: cells a_padding + half_bins ... (bin_distribution mirrors them).
+  const int half_bins = (grid.a_count() - 2 * grid.a_padding) / 2;
+  const int i = std::min(static_cast<int>(elliptical_coordinate(r2) / grid.a_step), half_bins - 1);
+  return grid.a_padding + half_bins + i;
+}
+
+/// The elliptical grid's value factor of h at its s = r2.
+double elliptical_factor(const DistributionGrid& grid, const Vec3& h, double r2) {
+  const double cos2 = h.z * h.z;
+  return kPi * grid.alpha_x * grid.alpha_y * elliptical_profile_factor(r2) * cos2 * cos2;
+}
+
+}  // namespace
+
+double elliptical_radius_squared(const Vec3& h, double phi0, double alpha_x, double alpha_y) {
+  return radius_squared(h, std::cos(phi0), std::sin(phi0), alpha_x, alpha_y);
+}
+
 int DistributionGrid::locate(const Vec3& h) const {
   if (h.z <= 0.0) return -1;
   if (form == DensityForm::elliptical) {
-    // Half vectors within 5 degrees of the horizon carry no usable data (see kMaxSlope).
-    if (h.z < std::cos(std::atan(kMaxSlope))) return -1;
-    const double r2 = elliptical_radius_squared(h, phi0, alpha_x, alpha_y);
-    // The positive half: cells a_padding + half_bins ... (bin_distribution mirrors them).
-    const int half_bins = (a_count() - 2 * a_padding) / 2;
-    const int i = std::min(static_cast<int>(elliptical_coordinate(r2) / a_step), half_bins - 1);
-    return a_padding + half_bins + i;
+    if (h.z < kMinEllipticalZ) return -1;
+    return elliptical_cell(*this, elliptical_radius_squared(h, phi0, alpha_x, alpha_y));
   }
   if (form == DensityForm::separable) {
     const Spherical s = spherical_from_direction(h);
@@ -68,11 +83,29 @@ int DistributionGrid::locate(const Vec3& h) const {
 double DistributionGrid::value_factor(const Vec3& h) const {
   if (form == DensityForm::slope_space) return h.z * h.z * h.z;
   if (form == DensityForm::elliptical) {
-    const double r2 = elliptical_radius_squared(h, phi0, alpha_x, alpha_y);
-    const double cos2 = h.z * h.z;
-    return kPi * alpha_x * alpha_y * elliptical_profile_factor(r2) * cos2 * cos2;
+    return elliptical_factor(*this, h, elliptical_radius_squared(h, phi0, alpha_x, alpha_y));
   }
   return 1.0;
+}
+
+void DistributionGrid::place_all(const std::vector<Vec3>& directions, std::vector<int>& cells,
+                                 std::vector<double>& factors) const {
+  cells.resize(directions.size());
+  factors.resize(directions.size());
+  if (form != DensityForm::elliptical) {
+    for (std::size_t j = 0; j < directions.size(); ++j) {
+      cells[j] = locate(directions[j]);
+      factors[j] = value_factor(directions[j]);
+    }
+    return;
+  }
+  const double c = std::cos(phi0), sn = std::sin(phi0);
+  for (std::size_t j = 0; j < directions.size(); ++j) {
+    const Vec3& h = directions[j];
+    const double r2 = radius_squared(h, c, sn, alpha_x, alpha_y);
+    cells[j] = h.z <= 0.0 || h.z < kMinEllipticalZ ? -1 : elliptical_cell(*this, r2);
+    factors[j] = elliptical_factor(*this, h, r2);
+  }
 }
 
 DistributionGrid make_elliptical_grid(int zeta_bins, double phi0, double alpha_x, double alpha_y) {

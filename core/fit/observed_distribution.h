@@ -47,6 +47,9 @@ struct DistributionGrid {
   /// Factor turning p(h) into the value stored on this grid: 1 (separable, disk),
   /// cos^3 theta_h (slope) or pi alpha_x alpha_y (1 + s)^(3/2) cos^4 theta_h (elliptical).
   double value_factor(const Vec3& h) const;
+  /// locate and value_factor of every direction: the same numbers, with the elliptical form's
+  /// rotation and s computed once per direction instead of in each.
+  void place_all(const std::vector<Vec3>& directions, std::vector<int>& cells, std::vector<double>& factors) const;
 
   // Private layout of the axes, filled by the make_* functions.
   double a_step = 0.0;         ///< separable: theta step; slope: step of the sinh parameter

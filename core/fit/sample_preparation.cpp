@@ -46,9 +46,9 @@ void place_samples(const DistributionGrid& grid, std::vector<PreparedSample>& sa
     return;
   }
   // Both are functions of h alone: once per distinct half vector.
-  std::vector<int> cells(half_vectors->directions.size());
-  for (std::size_t j = 0; j < cells.size(); ++j) cells[j] = grid.locate(half_vectors->directions[j]);
-  const std::vector<double> factors = half_vectors->evaluate([&](const Vec3& h) { return grid.value_factor(h); });
+  std::vector<int> cells;
+  std::vector<double> factors;
+  grid.place_all(half_vectors->directions, cells, factors);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const std::size_t j = static_cast<std::size_t>(half_vectors->of_sample[i]);
     samples[i].cell = cells[j];
