@@ -35,3 +35,17 @@ def stop_process(proc, grace=15.0):
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
+
+
+def read_until_closed(sock):
+    """Everything `sock` receives until the peer closes it (or the connection fails)."""
+    answer = b""
+    try:
+        while True:
+            chunk = sock.recv(65536)
+            if not chunk:
+                break
+            answer += chunk
+    except OSError:
+        pass
+    return answer

@@ -15,7 +15,7 @@ import tempfile
 import time
 import unittest
 
-from daemon_helpers import free_port, stop_process, wait_until_listening
+from daemon_helpers import free_port, read_until_closed, stop_process, wait_until_listening
 
 BRDFMAPD = None
 TOKEN = "ab%41cd"  # a token with a percent sign: it must be compared as sent
@@ -181,15 +181,7 @@ class FramingJudge(unittest.TestCase):
                 sent += 4096
         except OSError:
             pass
-        answer = b""
-        try:
-            while True:
-                chunk = s.recv(65536)
-                if not chunk:
-                    break
-                answer += chunk
-        except OSError:
-            pass
+        answer = read_until_closed(s)
         s.close()
         self.assertEqual(status_of(answer), 413, answer[:300])
         self.assertLess(sent, 8 << 20, "the daemon read far past the body limit")
@@ -222,15 +214,7 @@ class FramingJudge(unittest.TestCase):
                         sent += 65536
                 except OSError:
                     pass
-                answer = b""
-                try:
-                    while True:
-                        chunk = s.recv(65536)
-                        if not chunk:
-                            break
-                        answer += chunk
-                except OSError:
-                    pass
+                answer = read_until_closed(s)
                 s.close()
                 self.assertEqual(status_of(answer), 413, answer[:300])
                 self.assertIn(b"65536", answer)

@@ -18,7 +18,7 @@ import threading
 import time
 import unittest
 
-from daemon_helpers import free_port, stop_process, wait_until_listening
+from daemon_helpers import free_port, read_until_closed, stop_process, wait_until_listening
 
 BRDFMAPD = None
 GROWTH_MIB = 64
@@ -109,15 +109,7 @@ def stream(port, head, pieces):
             s.sendall(piece)
     except OSError:
         pass
-    answer = b""
-    try:
-        while True:
-            chunk = s.recv(65536)
-            if not chunk:
-                break
-            answer += chunk
-    except OSError:
-        pass
+    answer = read_until_closed(s)
     s.close()
     return status_of(answer)
 
