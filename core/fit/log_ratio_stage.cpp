@@ -77,6 +77,10 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
   settings.neutral_amplitude = options.rise == RiseChannels::neutral;
   settings.choose_neutral = options.rise == RiseChannels::automatic;
   settings.one_azimuth = one_azimuth && options.isotropy == Isotropy::automatic;
+  // The chart of the spot of the instrument the file names: one, or none when it names none.
+  std::vector<SpotChart> named_chart;
+  if (const auto name = metadata.find("astm.SYSTEM_NAME"); name != metadata.end())
+    if (const std::optional<SpotChart> chart = instrument_spot_chart(name->second)) named_chart.push_back(*chart);
   switch (options.measured_response) {
     case MeasuredResponseMode::off:
       settings.disk_sigmas.clear();
@@ -84,23 +88,17 @@ bool apply_log_ratio_stage(const std::vector<PreparedSample>& samples, const Fit
       settings.fit_tilt = false;
       break;
     case MeasuredResponseMode::on: break;  // both charts
-    case MeasuredResponseMode::automatic: {
+    case MeasuredResponseMode::automatic:
       // The spot only where the file names an instrument whose spot is known: a spot on the
       // wrong chart fits the rows between measured ones and mispredicts an unseen incidence.
-      const auto name = metadata.find("astm.SYSTEM_NAME");
-      const std::optional<SpotChart> chart =
-          name != metadata.end() ? instrument_spot_chart(name->second) : std::nullopt;
-      settings.spot_charts = chart ? std::vector<SpotChart>{*chart} : std::vector<SpotChart>{};
+      settings.spot_charts = named_chart;
       break;
-    }
   }
   // A lens whose distortion is known is read through it unless the rows ask for another.
   settings.calibrated_distortion = lens_calibration(options, metadata);
   // A lens-imaging instrument images its normal-incidence rings, where a tilt shows most, on a
   // few hundred of its rows: its tilt is kept whenever it predicts the held-out rows better.
-  const auto system = metadata.find("astm.SYSTEM_NAME");
-  if (system != metadata.end() && instrument_spot_chart(system->second) == SpotChart::disk)
-    settings.tilt_margin = kLensTiltMargin;
+  if (named_chart == std::vector<SpotChart>{SpotChart::disk}) settings.tilt_margin = kLensTiltMargin;
   if (options.lens == LensMode::recorded) settings.distortions.clear();
   settings.any_lens = options.lens == LensMode::fitted;
   const RealDataDecision decision = refine_for_real_data(samples, params, settings, values);
